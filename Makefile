@@ -1,0 +1,39 @@
+# handeye_ata: the two commands of the README, and their parts.
+#   make demo   install system packages, build the private workspace .ws/, run the demo
+#   make test   install, build, run every test; exits non-zero when any test fails
+#   make bench  (see docs/benchmarks.md)
+SHELL := /bin/bash
+# Debian's python3 (where rospy lives) must win over any other python3 on PATH.
+export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
+ROOT := $(abspath .)
+WS := $(ROOT)/.ws
+JOBS ?= 2
+CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
+
+.PHONY: all deps build test demo clean
+
+all: build
+
+deps:
+	@$(ROOT)/scripts/install_deps.sh
+
+$(WS)/src/handeye_ata:
+	mkdir -p $(WS)/src
+	ln -sfn ../.. $(WS)/src/handeye_ata
+
+build: deps $(WS)/src/handeye_ata
+	cd $(WS) && catkin_make $(CATKIN_ARGS) -j$(JOBS)
+
+# catkin_make run_tests exits 0 even when tests fail: build the tests, then gate on ctest and
+# catkin_test_results.
+test: build
+	cd $(WS) && catkin_make $(CATKIN_ARGS) -j$(JOBS) tests
+	rm -rf $(WS)/build/test_results/handeye_ata
+	cd $(WS)/build && ctest --output-on-failure
+	cd $(WS) && catkin_test_results build/test_results
+
+demo: build
+	$(ROOT)/scripts/demo.sh
+
+clean:
+	rm -rf $(WS)

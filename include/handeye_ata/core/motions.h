@@ -1,0 +1,66 @@
+// Relative motions (the A and B of AX = XB, Eqs. 2-4) from absolute poses, for both setups.
+//
+// For samples i and j, with C = camera_T_target and P = anchor_T_parent (types.h):
+//   A = C(j) * C(i)^-1     camera(j)_T_camera(i)   the camera motion (Eq. 3)
+//   B = P(j)^-1 * P(i)     parent(j)_T_parent(i)   the robot motion  (Eq. 4)
+//   X = camera_T_parent    (the paper's camT_robot), so that A X = X B (Eq. 2).
+// For eye_in_hand P = base_T_effector; for eye_on_base P = effector_T_base, which turns the fixed camera
+// into the same equation.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "handeye_ata/core/types.h"
+
+namespace handeye_ata {
+
+/// Which camera observations a motion was formed from. Mono calibration uses Left only; the stereo
+/// formulation (Eqs. 19, 22-24) adds the other three, each rewritten as a motion of the left camera.
+enum class MotionKind { Left, Right, LeftRight, RightLeft };
+
+struct Motion {
+  Eigen::Isometry3d A = Eigen::Isometry3d::Identity();  // camera(j)_T_camera(i), left camera frame
+  Eigen::Isometry3d B = Eigen::Isometry3d::Identity();  // parent(j)_T_parent(i)
+  int i = 0;                                            // sample index of the earlier pose
+  int j = 0;                                            // sample index of the later pose
+  MotionKind kind = MotionKind::Left;
+};
+
+enum class Pairing { Consecutive, All };
+std::string toString(Pairing pairing);
+Pairing parsePairing(const std::string& text);
+
+struct MotionOptions {
+  Pairing pairing = Pairing::All;
+  double min_rotation_deg = 1.0;    // motions rotating less carry no rotation-axis information
+  double max_rotation_deg = 170.0;  // near 180 deg the log (Eq. 11) is not unique
+};
+
+/// How many candidate motions were kept and why the others were left out.
+struct MotionStats {
+  int candidates = 0;
+  int used = 0;
+  int left_out_small_rotation = 0;
+  int left_out_near_180 = 0;
+  int leftOut() const { return left_out_small_rotation + left_out_near_180; }
+};
+
+struct MotionSet {
+  std::vector<Motion> motions;
+  MotionStats stats;
+};
+
+/// The sample index pairs (i, j), i < j, of the chosen pairing over n samples.
+std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing);
+
+/// Forms the Left motions of the chosen pairs, leaving out (and counting) the ones whose rotation is
+/// below min_rotation_deg (camera and robot both) or above max_rotation_deg (camera or robot).
+MotionSet buildMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
+                       const std::vector<Eigen::Isometry3d>& camera_T_target, const MotionOptions& options);
+
+/// True when the motion passes the rotation-angle filter of `options`; otherwise counts it in `stats`.
+bool acceptMotion(const Motion& motion, const MotionOptions& options, MotionStats* stats);
+
+}  // namespace handeye_ata

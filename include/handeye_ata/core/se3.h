@@ -1,0 +1,68 @@
+// SE(3) / SO(3) utilities on Eigen types (metres, radians).
+//
+// Twists are ordered [omega; v] as in the paper (Eq. 13): omega is the rotation part, v the translation
+// part of the Lie algebra element (Eq. 32), so that expSE3(twist) is Eq. 31.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+namespace handeye_ata {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+/// [w]_x, the skew-symmetric matrix with skew(w) * u == w.cross(u).
+Eigen::Matrix3d skew(const Eigen::Vector3d& w);
+
+/// Rotation matrix of a rotation vector (Rodrigues), accurate near 0.
+Eigen::Matrix3d expSO3(const Eigen::Vector3d& rotation_vector);
+
+/// Rotation vector of a rotation matrix (Eqs. 33-34), accurate near 0 and near pi.
+/// Near pi the axis sign is ambiguous; the returned vector has norm in [0, pi].
+Eigen::Vector3d logSO3(const Eigen::Matrix3d& R);
+
+/// Rotation angle in [0, pi] of a rotation matrix, accurate near 0 and near pi.
+double rotationAngle(const Eigen::Matrix3d& R);
+
+/// The V matrix of Eq. 35 for a rotation vector (so that t = V v).
+Eigen::Matrix3d leftJacobianSO3(const Eigen::Vector3d& rotation_vector);
+
+/// expm of the 4x4 Lie algebra element (Eqs. 31-32) for twist [omega; v].
+Eigen::Isometry3d expSE3(const Vector6d& twist);
+
+/// Twist [omega; v] of a rigid transform (Eqs. 33-36).
+Vector6d logSE3(const Eigen::Isometry3d& T);
+
+/// 6x6 adjoint of T acting on twists [omega; v] (Eq. 13): Ad(T) * log(B) == log(T * B * T^-1).
+Matrix6d adjoint(const Eigen::Isometry3d& T);
+
+/// Builds an isometry from a rotation vector and a translation.
+Eigen::Isometry3d makePose(const Eigen::Vector3d& rotation_vector, const Eigen::Vector3d& translation);
+
+/// Builds an isometry from a quaternion (normalised here) and a translation.
+Eigen::Isometry3d makePose(const Eigen::Quaterniond& q, const Eigen::Vector3d& translation);
+
+/// Unit quaternion of a rotation with a non-negative scalar part (a canonical sign).
+Eigen::Quaterniond canonicalQuaternion(const Eigen::Matrix3d& R);
+
+/// Distance between two poses as the paper measures errors: Eq. 27 (translation, same unit as the
+/// poses) and Eqs. 28-29 (rotation, radians).
+struct PoseError {
+  double rotation_rad = 0.0;
+  double translation = 0.0;
+};
+PoseError poseError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth);
+
+/// Mean of rigid transforms: rotation by the quaternion average (principal eigenvector of sum q q^T,
+/// the chordal L2 mean), translation by the arithmetic mean.
+Eigen::Isometry3d meanPose(const std::vector<Eigen::Isometry3d>& poses);
+
+/// Largest |R^T R - I| entry and the determinant check: true when R is a rotation within tolerance.
+bool isRotation(const Eigen::Matrix3d& R, double tolerance = 1e-6);
+
+/// True when every entry of T's 3x4 block is finite.
+bool isFinite(const Eigen::Isometry3d& T);
+
+}  // namespace handeye_ata

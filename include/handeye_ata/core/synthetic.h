@@ -1,0 +1,49 @@
+// Synthetic hand-eye data by the paper's protocol (Eqs. 25-26), seeded and reproducible.
+//
+// A ground-truth hand-eye transform parent_T_camera and a fixed anchor_T_target are drawn; robot poses are
+// a nominal pose perturbed by a rotation vector ~ N(0, motion_rotation_deg) and a translation
+// ~ N(0, motion_translation_m) per axis (the "motion range" of Fig. 6a); camera poses follow from
+// Eq. 25, camera_T_target = parent_T_camera^-1 anchor_T_parent^-1 anchor_T_target. Noise is then
+// right-multiplied by Eq. 26, T * [rodrigues(sigma_r v_r), sigma_t v_t], independently on the robot
+// poses, the camera poses, the right camera poses and the stereo extrinsic.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "handeye_ata/core/types.h"
+
+namespace handeye_ata {
+
+struct SyntheticOptions {
+  Setup setup = Setup::EyeInHand;
+  int num_poses = 10;
+  double motion_rotation_deg = 10.0;    // std of each rotation-vector component of the robot poses
+  double motion_translation_m = 0.01;   // std of each translation component of the robot poses
+  double robot_noise_rotation_deg = 0.0;
+  double robot_noise_translation_m = 0.0;
+  double camera_noise_rotation_deg = 0.0;
+  double camera_noise_translation_m = 0.0;
+  bool stereo = false;
+  Eigen::Isometry3d left_T_right = Eigen::Isometry3d(Eigen::Translation3d(0.005, 0.0, 0.0));  // 5 mm baseline
+  double stereo_noise_rotation_deg = 0.0;
+  double stereo_noise_translation_m = 0.0;
+  // Ground truth; drawn from the seed when unset (a rotation of up to 180 deg, translation ~ N(0, 0.1 m)).
+  std::optional<Eigen::Isometry3d> parent_T_camera;
+  double target_distance_m = 0.2;  // camera-to-target distance at the nominal pose
+  uint64_t seed = 1;
+};
+
+struct SyntheticData {
+  SampleSet samples;                    // noisy, as a calibration sees them
+  std::vector<Sample> truth;            // the same samples without noise
+  Eigen::Isometry3d parent_T_camera;    // ground truth result
+  Eigen::Isometry3d anchor_T_target;    // ground truth fixed pose
+  Eigen::Isometry3d left_T_right;       // ground truth stereo extrinsic
+};
+
+SyntheticData generateSynthetic(const SyntheticOptions& options);
+
+}  // namespace handeye_ata

@@ -1,0 +1,55 @@
+// Core data types: the setup, the frame names and the samples a calibration is computed from.
+//
+// Frame convention: a_T_b is the pose of frame b in frame a (a_T_b * b_T_c == a_T_c), metres, radians.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace handeye_ata {
+
+/// eye_in_hand: the camera rides on the effector, the target is fixed in the robot base;
+///              the result is effector_T_camera.
+/// eye_on_base: the camera is fixed in the robot base, the target rides on the effector;
+///              the result is base_T_camera.
+enum class Setup { EyeInHand, EyeOnBase };
+
+std::string toString(Setup setup);
+/// Parses "eye_in_hand" / "eye_on_base"; throws HandEyeError naming the value otherwise.
+Setup parseSetup(const std::string& text);
+
+struct Frames {
+  std::string robot_base = "base";
+  std::string robot_effector = "tool";
+  std::string camera = "camera";              // left (or only) camera optical frame
+  std::string camera_right = "camera_right";  // right camera optical frame (stereo)
+  std::string target = "target";
+};
+
+/// One calibration sample: the robot and the camera(s) observed at the same instant.
+struct Sample {
+  double stamp = 0.0;                                        // seconds
+  Eigen::Isometry3d base_T_effector = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d camera_T_target = Eigen::Isometry3d::Identity();        // left camera
+  std::optional<Eigen::Isometry3d> camera_right_T_target;                   // right camera, stereo
+};
+
+/// The content of a samples file (format handeye_ata/samples-1).
+struct SampleSet {
+  Setup setup = Setup::EyeInHand;
+  Frames frames;
+  std::optional<Eigen::Isometry3d> left_T_right;  // stereo extrinsic: right camera in the left frame
+  std::vector<Sample> samples;
+};
+
+/// Parent frame of the hand-eye transform: robot_effector (eye_in_hand) or robot_base (eye_on_base).
+std::string parentFrame(const SampleSet& set);
+
+/// The frame the target is fixed in: robot_base (eye_in_hand) or robot_effector (eye_on_base).
+/// Every sample then satisfies  anchor_T_target = anchor_T_parent(i) * parent_T_camera * camera_T_target(i).
+/// anchor_T_parent is base_T_effector for eye_in_hand and its inverse for eye_on_base.
+Eigen::Isometry3d anchorTParent(Setup setup, const Eigen::Isometry3d& base_T_effector);
+
+}  // namespace handeye_ata

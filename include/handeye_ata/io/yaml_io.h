@@ -1,0 +1,59 @@
+// The file formats other tools rely on (documented in docs/file_formats.md):
+//   samples file  format: handeye_ata/samples-1
+//   result file   format: handeye_ata/result-1
+// Quaternions on disk are [qx, qy, qz, qw] (ROS order), translations in metres.
+// Loaders throw HandEyeError "FILE: FIELD: reason"; writers replace the file atomically.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+
+#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/core/types.h"
+
+namespace YAML {
+class Node;
+class Emitter;
+}
+
+namespace handeye_ata {
+
+constexpr const char* kSamplesFormat = "handeye_ata/samples-1";
+constexpr const char* kResultFormat = "handeye_ata/result-1";
+
+/// Quaternions whose norm is further than this from 1 are rejected; closer ones are normalised.
+constexpr double kQuaternionNormTolerance = 1e-3;
+
+/// Writes `content` to a temporary file beside `path`, flushes it to disk and renames it over `path`,
+/// so that a crash at any moment leaves either the old or the new file. Creates missing directories.
+void writeFileAtomically(const std::string& path, const std::string& content);
+
+SampleSet loadSamples(const std::string& path);
+SampleSet parseSamples(const std::string& yaml_text, const std::string& source_name);
+std::string samplesToYaml(const SampleSet& set);
+void saveSamples(const std::string& path, const SampleSet& set);
+
+/// What a result file holds (the fields deployment needs, plus the quality figures).
+struct ResultFile {
+  Setup setup = Setup::EyeInHand;
+  std::string parent_frame;
+  std::string child_frame;
+  Eigen::Isometry3d parent_T_child = Eigen::Isometry3d::Identity();
+  std::string method;
+  std::string refine;
+  bool stereo = false;
+  int samples_used = 0;
+  double rms_rotation_deg = 0.0;
+  double rms_translation_mm = 0.0;
+};
+
+std::string resultToYaml(const CalibrationResult& result);
+void saveResult(const std::string& path, const CalibrationResult& result);
+ResultFile loadResult(const std::string& path);
+ResultFile parseResult(const std::string& yaml_text, const std::string& source_name);
+
+/// {translation: [x, y, z], rotation: [qx, qy, qz, qw]} <-> pose; `field` names the node in errors.
+Eigen::Isometry3d parsePose(const YAML::Node& node, const std::string& field);
+void emitPose(YAML::Emitter& out, const Eigen::Isometry3d& pose);
+
+}  // namespace handeye_ata

@@ -1,0 +1,44 @@
+#!/bin/bash
+# Installs every Debian 12 package handeye_ata needs to build, test and run the demo.
+# Idempotent: packages already installed are skipped quickly; safe to run on every `make`.
+set -eu
+
+PACKAGES=(
+  # build tools
+  build-essential cmake catkin python3-catkin-pkg ros-message-generation ros-message-runtime
+  ros-cmake-modules googletest libgtest-dev
+  # core libraries
+  libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libyaml-cpp-dev
+  # ROS 1 (Debian's own packages, ros_comm 1.15)
+  libroscpp-dev librosconsole-dev libroslib-dev librosbag-dev librostest-dev
+  libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev libtf2-msgs-dev
+  libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libstd-srvs-dev
+  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-std-srvs ros-tf2-msgs ros-visualization-msgs
+  libcv-bridge-dev libimage-transport-dev libmessage-filters-dev
+  python3-rospy python3-rosbag python3-rostest python3-roslaunch python3-rosservice
+  python3-rostopic python3-rosnode python3-tf2-ros python3-tf2-geometry-msgs python3-cv-bridge
+  python3-std-msgs python3-geometry-msgs python3-sensor-msgs
+  rosbash tf2-tools rviz
+  # python tools (simulator, benchmark plots)
+  libboost-program-options-dev
+  python3-numpy python3-yaml python3-opencv python3-matplotlib
+  # headless rviz smoke test
+  xvfb
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install_deps: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update
+$SUDO apt-get install -y --no-install-recommends "${missing[@]}"

@@ -1,0 +1,64 @@
+#include "handeye_ata/core/motions.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+
+namespace handeye_ata {
+
+std::string toString(Pairing pairing) { return pairing == Pairing::All ? "all" : "consecutive"; }
+
+Pairing parsePairing(const std::string& text) {
+  if (text == "all") return Pairing::All;
+  if (text == "consecutive") return Pairing::Consecutive;
+  throw HandEyeError("unknown motion pairing '" + text + "' (expected consecutive or all)");
+}
+
+std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing) {
+  std::vector<std::pair<int, int>> pairs;
+  if (pairing == Pairing::Consecutive) {
+    for (int i = 0; i + 1 < n; ++i) pairs.emplace_back(i, i + 1);
+  } else {
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) pairs.emplace_back(i, j);
+  }
+  return pairs;
+}
+
+bool acceptMotion(const Motion& motion, const MotionOptions& options, MotionStats* stats) {
+  constexpr double kDeg = M_PI / 180.0;
+  const double angle_a = rotationAngle(motion.A.linear());
+  const double angle_b = rotationAngle(motion.B.linear());
+  ++stats->candidates;
+  if (std::max(angle_a, angle_b) > options.max_rotation_deg * kDeg) {
+    ++stats->left_out_near_180;
+    return false;
+  }
+  if (std::min(angle_a, angle_b) < options.min_rotation_deg * kDeg) {
+    ++stats->left_out_small_rotation;
+    return false;
+  }
+  ++stats->used;
+  return true;
+}
+
+MotionSet buildMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
+                       const std::vector<Eigen::Isometry3d>& camera_T_target, const MotionOptions& options) {
+  if (anchor_T_parent.size() != camera_T_target.size()) {
+    throw HandEyeError("robot and camera pose lists differ in length");
+  }
+  MotionSet set;
+  for (const auto& [i, j] : motionPairs(static_cast<int>(anchor_T_parent.size()), options.pairing)) {
+    Motion m;
+    m.i = i;
+    m.j = j;
+    m.A = camera_T_target[j] * camera_T_target[i].inverse();  // Eq. 3
+    m.B = anchor_T_parent[j].inverse() * anchor_T_parent[i];  // Eq. 4
+    if (acceptMotion(m, options, &set.stats)) set.motions.push_back(m);
+  }
+  return set;
+}
+
+}  // namespace handeye_ata

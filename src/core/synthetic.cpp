@@ -1,0 +1,90 @@
+#include "handeye_ata/core/synthetic.h"
+
+#include <cmath>
+#include <random>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+
+namespace handeye_ata {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : engine_(seed) {}
+  Eigen::Vector3d normal3(double sigma) {
+    std::normal_distribution<double> n(0.0, 1.0);
+    return sigma * Eigen::Vector3d(n(engine_), n(engine_), n(engine_));
+  }
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
+  Eigen::Matrix3d randomRotation() {  // uniform on SO(3)
+    std::normal_distribution<double> n(0.0, 1.0);
+    Eigen::Quaterniond q(n(engine_), n(engine_), n(engine_), n(engine_));
+    return q.normalized().toRotationMatrix();
+  }
+  // Eq. 26: T * [rodrigues(sigma_r v_r), sigma_t v_t]
+  Eigen::Isometry3d corrupt(const Eigen::Isometry3d& T, double sigma_r_rad, double sigma_t) {
+    return T * makePose(normal3(sigma_r_rad), normal3(sigma_t));
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+}  // namespace
+
+SyntheticData generateSynthetic(const SyntheticOptions& o) {
+  if (o.num_poses < 1) throw HandEyeError("synthetic data needs at least 1 pose");
+  Rng rng(o.seed);
+  SyntheticData d;
+  if (o.parent_T_camera) {
+    d.parent_T_camera = *o.parent_T_camera;
+  } else {
+    d.parent_T_camera = Eigen::Isometry3d::Identity();
+    d.parent_T_camera.linear() = rng.randomRotation();
+    d.parent_T_camera.translation() = rng.normal3(0.1);
+  }
+  d.left_T_right = o.left_T_right;
+
+  // Nominal robot pose and a target in front of the camera (optical axis +z) at that pose.
+  Eigen::Isometry3d base_T_effector0 = Eigen::Isometry3d::Identity();
+  base_T_effector0.linear() = rng.randomRotation();
+  base_T_effector0.translation() = Eigen::Vector3d(0.4, 0.0, 0.3) + rng.normal3(0.05);
+  Eigen::Isometry3d camera_T_target0 = Eigen::Isometry3d::Identity();
+  camera_T_target0.linear() = expSO3(Eigen::Vector3d(M_PI, 0.0, 0.0) + rng.normal3(0.1));
+  camera_T_target0.translation() = Eigen::Vector3d(0.0, 0.0, o.target_distance_m) + rng.normal3(0.01);
+  d.anchor_T_target = anchorTParent(o.setup, base_T_effector0) * d.parent_T_camera * camera_T_target0;
+
+  d.samples.setup = o.setup;
+  if (o.stereo) {
+    d.samples.left_T_right =
+        rng.corrupt(o.left_T_right, o.stereo_noise_rotation_deg * kDeg, o.stereo_noise_translation_m);
+  }
+  const Eigen::Isometry3d right_T_left = o.left_T_right.inverse();
+  for (int i = 0; i < o.num_poses; ++i) {
+    Sample truth;
+    truth.stamp = static_cast<double>(i);
+    truth.base_T_effector =
+        base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDeg), rng.normal3(o.motion_translation_m));
+    // Eq. 25 (written for both setups through anchor_T_parent).
+    truth.camera_T_target =
+        d.parent_T_camera.inverse() * anchorTParent(o.setup, truth.base_T_effector).inverse() * d.anchor_T_target;
+    if (o.stereo) truth.camera_right_T_target = right_T_left * truth.camera_T_target;
+
+    Sample noisy = truth;
+    noisy.base_T_effector =
+        rng.corrupt(truth.base_T_effector, o.robot_noise_rotation_deg * kDeg, o.robot_noise_translation_m);
+    noisy.camera_T_target =
+        rng.corrupt(truth.camera_T_target, o.camera_noise_rotation_deg * kDeg, o.camera_noise_translation_m);
+    if (o.stereo) {
+      noisy.camera_right_T_target =
+          rng.corrupt(*truth.camera_right_T_target, o.camera_noise_rotation_deg * kDeg, o.camera_noise_translation_m);
+    }
+    d.truth.push_back(truth);
+    d.samples.samples.push_back(noisy);
+  }
+  return d;
+}
+
+}  // namespace handeye_ata

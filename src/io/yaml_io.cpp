@@ -1,0 +1,356 @@
+#include "handeye_ata/io/yaml_io.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+
+namespace handeye_ata {
+
+namespace {
+
+// Errors while reading one file carry its name; nested helpers throw FieldError, rewrapped at the top.
+struct FieldError : HandEyeError {
+  using HandEyeError::HandEyeError;
+};
+
+[[noreturn]] void fail(const std::string& field, const std::string& reason) {
+  throw FieldError(field + ": " + reason);
+}
+
+const YAML::Node required(const YAML::Node& node, const std::string& key, const std::string& field) {
+  if (!node.IsMap()) fail(field, "expected a mapping");
+  const YAML::Node child = node[key];
+  if (!child) fail(field.empty() ? key : field + "." + key, "missing");
+  return child;
+}
+
+
+double toDouble(const YAML::Node& node, const std::string& field) {
+  try {
+    const double v = node.as<double>();
+    if (!std::isfinite(v)) fail(field, "not a finite number");
+    return v;
+  } catch (const YAML::Exception&) {
+    fail(field, "expected a number");
+  }
+}
+
+std::string toStringField(const YAML::Node& node, const std::string& field) {
+  if (!node.IsScalar()) fail(field, "expected a string");
+  return node.as<std::string>();
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> toVector(const YAML::Node& node, const std::string& field) {
+  if (!node.IsSequence() || node.size() != N) fail(field, "expected a list of " + std::to_string(N) + " numbers");
+  Eigen::Matrix<double, N, 1> v;
+  for (int k = 0; k < N; ++k) v(k) = toDouble(node[k], field + "[" + std::to_string(k) + "]");
+  return v;
+}
+
+void emitVector(YAML::Emitter& out, const double* v, int n) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (int k = 0; k < n; ++k) out << v[k];
+  out << YAML::EndSeq;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw HandEyeError(path + ": cannot open (" + std::strerror(errno) + ")");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+YAML::Node parseDocument(const std::string& text, const std::string& source) {
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (!root.IsMap()) throw HandEyeError(source + ": not a YAML mapping");
+    return root;
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": invalid YAML: " + e.what());
+  }
+}
+
+void checkFormat(const YAML::Node& root, const char* expected) {
+  const std::string format = toStringField(required(root, "format", ""), "format");
+  if (format != expected) fail("format", "is '" + format + "', expected '" + expected + "'");
+}
+
+Setup readSetup(const YAML::Node& root) {
+  const std::string text = toStringField(required(root, "setup", ""), "setup");
+  try {
+    return parseSetup(text);
+  } catch (const HandEyeError& e) {
+    fail("setup", e.what());
+  }
+}
+
+std::string isoTimeNow() {
+  char buf[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return buf;
+}
+
+}  // namespace
+
+Eigen::Isometry3d parsePose(const YAML::Node& node, const std::string& field) {
+  if (!node.IsMap()) fail(field, "expected {translation: [x, y, z], rotation: [qx, qy, qz, qw]}");
+  const Eigen::Vector3d t = toVector<3>(required(node, "translation", field), field + ".translation");
+  const Eigen::Vector4d q = toVector<4>(required(node, "rotation", field), field + ".rotation");
+  const double norm = q.norm();
+  if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
+    std::ostringstream s;
+    s << "quaternion [qx, qy, qz, qw] has norm " << norm << ", not 1 (tolerance " << kQuaternionNormTolerance << ")";
+    fail(field + ".rotation", s.str());
+  }
+  return makePose(Eigen::Quaterniond(q(3), q(0), q(1), q(2)), t);
+}
+
+void emitPose(YAML::Emitter& out, const Eigen::Isometry3d& pose) {
+  const Eigen::Quaterniond q = canonicalQuaternion(pose.linear());
+  const double t[3] = {pose.translation().x(), pose.translation().y(), pose.translation().z()};
+  const double r[4] = {q.x(), q.y(), q.z(), q.w()};
+  out << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "translation" << YAML::Value;
+  emitVector(out, t, 3);
+  out << YAML::Key << "rotation" << YAML::Value;
+  emitVector(out, r, 4);
+  out << YAML::EndMap;
+}
+
+void writeFileAtomically(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  std::error_code ec;
+  if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw HandEyeError(path + ": cannot write (" + std::strerror(errno) + ")");
+  size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      const std::string err = std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw HandEyeError(path + ": write failed (" + err + ")");
+    }
+    done += static_cast<size_t>(w);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const std::string err = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw HandEyeError(path + ": flush failed (" + err + ")");
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string err = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw HandEyeError(path + ": rename failed (" + err + ")");
+  }
+  // Make the rename itself durable.
+  const std::string dir = target.has_parent_path() ? target.parent_path().string() : ".";
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+// ---- samples ---------------------------------------------------------------------------------------
+
+SampleSet parseSamples(const std::string& yaml_text, const std::string& source) {
+  const YAML::Node root = parseDocument(yaml_text, source);
+  try {
+    checkFormat(root, kSamplesFormat);
+    SampleSet set;
+    set.setup = readSetup(root);
+    if (const YAML::Node frames = root["frames"]) {
+      if (!frames.IsMap()) fail("frames", "expected a mapping");
+      auto read = [&](const char* key, std::string* value) {
+        if (frames[key]) *value = toStringField(frames[key], std::string("frames.") + key);
+      };
+      read("robot_base", &set.frames.robot_base);
+      read("robot_effector", &set.frames.robot_effector);
+      read("camera", &set.frames.camera);
+      read("camera_right", &set.frames.camera_right);
+      read("target", &set.frames.target);
+    }
+    if (const YAML::Node stereo = root["stereo"]) {
+      if (!stereo.IsNull()) set.left_T_right = parsePose(stereo, "stereo");
+    }
+    const YAML::Node samples = required(root, "samples", "");
+    if (!samples.IsSequence()) fail("samples", "expected a list");
+    for (size_t i = 0; i < samples.size(); ++i) {
+      const std::string field = "samples[" + std::to_string(i) + "]";
+      const YAML::Node s = samples[i];
+      if (!s.IsMap()) fail(field, "expected a mapping");
+      Sample sample;
+      if (s["stamp"]) sample.stamp = toDouble(s["stamp"], field + ".stamp");
+      sample.base_T_effector = parsePose(required(s, "robot", field), field + ".robot");
+      sample.camera_T_target = parsePose(required(s, "camera", field), field + ".camera");
+      if (s["camera_right"] && !s["camera_right"].IsNull()) {
+        sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
+      }
+      set.samples.push_back(sample);
+    }
+    return set;
+  } catch (const FieldError& e) {
+    throw HandEyeError(source + ": " + e.what());
+  }
+}
+
+SampleSet loadSamples(const std::string& path) { return parseSamples(readFile(path), path); }
+
+std::string samplesToYaml(const SampleSet& set) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << kSamplesFormat;
+  out << YAML::Key << "setup" << YAML::Value << toString(set.setup);
+  out << YAML::Key << "frames" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "robot_base" << YAML::Value << set.frames.robot_base;
+  out << YAML::Key << "robot_effector" << YAML::Value << set.frames.robot_effector;
+  out << YAML::Key << "camera" << YAML::Value << set.frames.camera;
+  out << YAML::Key << "camera_right" << YAML::Value << set.frames.camera_right;
+  out << YAML::Key << "target" << YAML::Value << set.frames.target;
+  out << YAML::EndMap;
+  if (set.left_T_right) {
+    out << YAML::Key << "stereo" << YAML::Value;
+    emitPose(out, *set.left_T_right);
+  }
+  out << YAML::Key << "samples" << YAML::Value << YAML::BeginSeq;
+  for (const auto& s : set.samples) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "stamp" << YAML::Value << s.stamp;
+    out << YAML::Key << "robot" << YAML::Value;
+    emitPose(out, s.base_T_effector);
+    out << YAML::Key << "camera" << YAML::Value;
+    emitPose(out, s.camera_T_target);
+    if (s.camera_right_T_target) {
+      out << YAML::Key << "camera_right" << YAML::Value;
+      emitPose(out, *s.camera_right_T_target);
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+void saveSamples(const std::string& path, const SampleSet& set) { writeFileAtomically(path, samplesToYaml(set)); }
+
+// ---- results ---------------------------------------------------------------------------------------
+
+std::string resultToYaml(const CalibrationResult& r) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << kResultFormat;
+  out << YAML::Key << "setup" << YAML::Value << toString(r.setup);
+  out << YAML::Key << "parent_frame" << YAML::Value << r.parent_frame;
+  out << YAML::Key << "child_frame" << YAML::Value << r.child_frame;
+  out << YAML::Key << "transform" << YAML::Value;
+  emitPose(out, r.parent_T_camera);
+  out << YAML::Comment("pose of child_frame in parent_frame; rotation [qx, qy, qz, qw]");
+  out << YAML::Key << "method" << YAML::Value << r.method;
+  out << YAML::Key << "refine" << YAML::Value << toString(r.refine);
+  out << YAML::Key << "stereo" << YAML::Value << r.stereo;
+  out << YAML::Key << "samples_used" << YAML::Value << r.samples_used;
+  out << YAML::Key << "motions" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "used" << YAML::Value << r.motions.used;
+  out << YAML::Key << "left_out_small_rotation" << YAML::Value << r.motions.left_out_small_rotation;
+  out << YAML::Key << "left_out_near_180" << YAML::Value << r.motions.left_out_near_180;
+  out << YAML::EndMap;
+  out << YAML::Key << "residual_rms" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "rotation_deg" << YAML::Value << r.rms_rotation_deg;
+  out << YAML::Key << "translation_mm" << YAML::Value << r.rms_translation_mm;
+  out << YAML::EndMap;
+  out << YAML::Key << "iterations" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "solver" << YAML::Value << r.solver_iterations;
+  out << YAML::Key << "refine" << YAML::Value << r.refine_iterations;
+  out << YAML::EndMap;
+  if (r.refine == Refinement::Pose) {
+    out << YAML::Key << "sigmas" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "robot_rotation_deg" << YAML::Value << r.sigmas.robot_rotation_deg;
+    out << YAML::Key << "robot_translation_m" << YAML::Value << r.sigmas.robot_translation_m;
+    out << YAML::Key << "camera_rotation_deg" << YAML::Value << r.sigmas.camera_rotation_deg;
+    out << YAML::Key << "camera_translation_m" << YAML::Value << r.sigmas.camera_translation_m;
+    out << YAML::EndMap;
+  }
+  out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "axis_spread_deg" << YAML::Value << r.diagnostics.axis_spread_deg;
+  out << YAML::Key << "max_rotation_deg" << YAML::Value << r.diagnostics.max_rotation_deg;
+  out << YAML::Key << "max_translation_mm" << YAML::Value << r.diagnostics.max_translation_mm;
+  out << YAML::Key << "warnings" << YAML::Value << YAML::BeginSeq;
+  for (const auto& w : r.diagnostics.warnings) out << w;
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "target" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "frame" << YAML::Value << r.anchor_frame;
+  out << YAML::Key << "pose" << YAML::Value;
+  emitPose(out, r.anchor_T_target);
+  out << YAML::EndMap;
+  out << YAML::Key << "residuals" << YAML::Value << YAML::BeginSeq;
+  for (const auto& s : r.residuals) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "index" << YAML::Value << s.index;
+    out << YAML::Key << "rotation_deg" << YAML::Value << s.rotation_deg;
+    out << YAML::Key << "translation_mm" << YAML::Value << s.translation_mm;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "created" << YAML::Value << isoTimeNow();
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+void saveResult(const std::string& path, const CalibrationResult& result) {
+  writeFileAtomically(path, resultToYaml(result));
+}
+
+ResultFile parseResult(const std::string& yaml_text, const std::string& source) {
+  const YAML::Node root = parseDocument(yaml_text, source);
+  try {
+    checkFormat(root, kResultFormat);
+    ResultFile r;
+    r.setup = readSetup(root);
+    r.parent_frame = toStringField(required(root, "parent_frame", ""), "parent_frame");
+    r.child_frame = toStringField(required(root, "child_frame", ""), "child_frame");
+    if (r.parent_frame.empty()) fail("parent_frame", "empty");
+    if (r.child_frame.empty()) fail("child_frame", "empty");
+    r.parent_T_child = parsePose(required(root, "transform", ""), "transform");
+    if (root["method"]) r.method = toStringField(root["method"], "method");
+    if (root["refine"]) r.refine = toStringField(root["refine"], "refine");
+    if (root["stereo"]) {
+      try {
+        r.stereo = root["stereo"].as<bool>();
+      } catch (const YAML::Exception&) {
+        fail("stereo", "expected true or false");
+      }
+    }
+    if (root["samples_used"]) r.samples_used = static_cast<int>(toDouble(root["samples_used"], "samples_used"));
+    if (const YAML::Node rms = root["residual_rms"]) {
+      if (rms["rotation_deg"]) r.rms_rotation_deg = toDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
+      if (rms["translation_mm"]) r.rms_translation_mm = toDouble(rms["translation_mm"], "residual_rms.translation_mm");
+    }
+    return r;
+  } catch (const FieldError& e) {
+    throw HandEyeError(source + ": " + e.what());
+  }
+}
+
+ResultFile loadResult(const std::string& path) { return parseResult(readFile(path), path); }
+
+}  // namespace handeye_ata

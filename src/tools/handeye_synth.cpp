@@ -1,0 +1,89 @@
+// handeye_synth: write a synthetic samples file by the paper's protocol (Eqs. 25-26) and its ground truth.
+#include <boost/program_options.hpp>
+#include <iostream>
+#include <string>
+
+#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/synthetic.h"
+#include "handeye_ata/io/yaml_io.h"
+
+namespace po = boost::program_options;
+using namespace handeye_ata;
+
+int main(int argc, char** argv) {
+  SyntheticOptions o;
+  std::string out_path, truth_path, setup = "eye_in_hand";
+  double motion_translation_mm = 10.0, robot_noise_mm = 0.0, camera_noise_mm = 0.0, stereo_noise_mm = 0.0;
+  po::options_description desc(
+      "handeye_synth: synthetic hand-eye samples by the paper's protocol (Eqs. 25-26), seeded.\n"
+      "Usage: handeye_synth --out SAMPLES.yaml [--truth TRUTH.yaml] [options]\n\nOptions");
+  // clang-format off
+  desc.add_options()
+    ("help,h", "print this help and exit")
+    ("out,o", po::value(&out_path), "samples file to write (required)")
+    ("truth,t", po::value(&truth_path), "write the ground truth here, as a result file (method: ground_truth)")
+    ("setup", po::value(&setup)->default_value(setup), "eye_in_hand|eye_on_base")
+    ("poses,n", po::value(&o.num_poses)->default_value(o.num_poses), "number of poses")
+    ("motion-rotation-deg", po::value(&o.motion_rotation_deg)->default_value(o.motion_rotation_deg),
+     "robot pose rotation spread: std per rotation-vector axis (deg)")
+    ("motion-translation-mm", po::value(&motion_translation_mm)->default_value(motion_translation_mm),
+     "robot pose translation spread: std per axis (mm)")
+    ("robot-noise-deg", po::value(&o.robot_noise_rotation_deg)->default_value(0.0), "robot rotation noise (deg)")
+    ("robot-noise-mm", po::value(&robot_noise_mm)->default_value(0.0), "robot translation noise (mm)")
+    ("camera-noise-deg", po::value(&o.camera_noise_rotation_deg)->default_value(0.0), "camera rotation noise (deg)")
+    ("camera-noise-mm", po::value(&camera_noise_mm)->default_value(0.0), "camera translation noise (mm)")
+    ("stereo", po::bool_switch(&o.stereo), "also write right-camera poses and the stereo extrinsic")
+    ("stereo-noise-deg", po::value(&o.stereo_noise_rotation_deg)->default_value(0.0), "stereo extrinsic rotation noise (deg)")
+    ("stereo-noise-mm", po::value(&stereo_noise_mm)->default_value(0.0), "stereo extrinsic translation noise (mm)")
+    ("seed", po::value(&o.seed)->default_value(o.seed), "random seed");
+  // clang-format on
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    std::cerr << "handeye_synth: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  if (vm.count("help")) {
+    std::cout << desc << "\n";
+    return 0;
+  }
+  if (out_path.empty()) {
+    std::cerr << "handeye_synth: --out FILE is required (see --help)\n";
+    return 2;
+  }
+  try {
+    o.setup = parseSetup(setup);
+    o.motion_translation_m = motion_translation_mm / 1000.0;
+    o.robot_noise_translation_m = robot_noise_mm / 1000.0;
+    o.camera_noise_translation_m = camera_noise_mm / 1000.0;
+    o.stereo_noise_translation_m = stereo_noise_mm / 1000.0;
+    SyntheticData d = generateSynthetic(o);
+    d.samples.frames.robot_base = "base";
+    d.samples.frames.robot_effector = "effector";
+    d.samples.frames.camera = "camera_left";
+    d.samples.frames.camera_right = "camera_right";
+    saveSamples(out_path, d.samples);
+    std::cout << "wrote " << d.samples.samples.size() << " samples to " << out_path << "\n";
+    if (!truth_path.empty()) {
+      CalibrationResult truth;
+      truth.setup = o.setup;
+      truth.parent_frame = parentFrame(d.samples);
+      truth.child_frame = d.samples.frames.camera;
+      truth.anchor_frame = o.setup == Setup::EyeInHand ? d.samples.frames.robot_base : d.samples.frames.robot_effector;
+      truth.parent_T_camera = d.parent_T_camera;
+      truth.anchor_T_target = d.anchor_T_target;
+      truth.method = "ground_truth";
+      truth.stereo = o.stereo;
+      truth.samples_used = o.num_poses;
+      saveResult(truth_path, truth);
+      std::cout << "wrote the ground truth to " << truth_path << "\n";
+    }
+    return 0;
+  } catch (const HandEyeError& e) {
+    std::cerr << "handeye_synth: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,204 @@
+// The calibrate() pipeline: degenerate and invalid input give errors naming the problem; results carry
+// their diagnostics; and noisy-data orderings that are statistically safe (fixed seeds, many trials).
+#include "handeye_ata/core/calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "handeye_ata/core/error.h"
+#include "test_util.h"
+
+using namespace handeye_ata;
+
+namespace {
+
+std::string errorOf(const SampleSet& set, const CalibrationOptions& options = CalibrationOptions()) {
+  try {
+    calibrate(set, options);
+  } catch (const HandEyeError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+SyntheticOptions paperProtocol(uint64_t seed, double noise_deg = 0.2, double noise_mm = 0.4) {
+  SyntheticOptions o;
+  o.num_poses = 10;
+  o.motion_rotation_deg = 10.0;
+  o.motion_translation_m = 0.01;
+  o.robot_noise_rotation_deg = noise_deg;
+  o.robot_noise_translation_m = noise_mm / 1000.0;
+  o.camera_noise_rotation_deg = noise_deg;
+  o.camera_noise_translation_m = noise_mm / 1000.0;
+  o.seed = seed;
+  return o;
+}
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+TEST(Calibration, NoiseFreeEveryMethodAndRefinementIsExact) {
+  for (handeye_ata::Setup setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    const SyntheticData d = test::noiseFree(setup, test::farFromIdentity());
+    for (const auto& m : solverNames()) {
+      for (Refinement r : {Refinement::None, Refinement::Motion, Refinement::Pose}) {
+        CalibrationOptions o;
+        o.method = m;
+        o.refine = r;
+        o.solver.ata_tolerance = 1e-10;  // see test_solvers.cpp
+        const CalibrationResult res = calibrate(d.samples, o);
+        EXPECT_POSE_NEAR(res.parent_T_camera, d.parent_T_camera, 1e-9, 1e-9) << m << " " << toString(r);
+        EXPECT_LT(res.rms_translation_mm, 1e-6);
+        EXPECT_POSE_NEAR(res.anchor_T_target, d.anchor_T_target, 1e-9, 1e-9);
+      }
+    }
+  }
+}
+
+TEST(Calibration, ResultCarriesItsReport) {
+  const SyntheticData d = generateSynthetic(paperProtocol(3));
+  CalibrationOptions o;
+  const CalibrationResult r = calibrate(d.samples, o);
+  EXPECT_EQ(r.method, "ata");
+  EXPECT_EQ(r.refine, Refinement::Pose);
+  EXPECT_EQ(r.samples_used, 10);
+  EXPECT_EQ(r.motions.candidates, 45);
+  EXPECT_EQ(r.motions.used + r.motions.leftOut(), 45);
+  EXPECT_EQ(r.residuals.size(), 10u);
+  EXPECT_GT(r.rms_translation_mm, 0.0);
+  EXPECT_GT(r.solver_iterations, 0);
+  EXPECT_GT(r.refine_iterations, 0);
+  EXPECT_GT(r.diagnostics.axis_spread_deg, 30.0);
+  EXPECT_EQ(r.parent_frame, d.samples.frames.robot_effector);
+  EXPECT_EQ(r.child_frame, d.samples.frames.camera);
+  // The reported RMS is the RMS of the per-sample residuals.
+  double s = 0.0;
+  for (const auto& e : r.residuals) s += e.translation_mm * e.translation_mm;
+  EXPECT_NEAR(std::sqrt(s / 10.0), r.rms_translation_mm, 1e-9);
+}
+
+TEST(Calibration, AtaInitialisedFromAnotherMethod) {
+  const SyntheticData d = generateSynthetic(paperProtocol(4));
+  CalibrationOptions a, b;
+  a.refine = b.refine = Refinement::None;
+  a.solver.ata_tolerance = b.solver.ata_tolerance = 1e-10;
+  b.ata_init = "tsai";
+  EXPECT_POSE_NEAR(calibrate(d.samples, a).parent_T_camera, calibrate(d.samples, b).parent_T_camera, 1e-7, 1e-7);
+  b.ata_init = "nonsense";
+  EXPECT_TRUE(contains(errorOf(d.samples, b), "nonsense"));
+}
+
+TEST(Calibration, FewerThanThreeSamples) {
+  SyntheticData d = test::noiseFree(handeye_ata::Setup::EyeInHand, test::farFromIdentity(), 2);
+  EXPECT_TRUE(contains(errorOf(d.samples), "at least 3 samples")) << errorOf(d.samples);
+}
+
+TEST(Calibration, ParallelRotationAxes) {
+  // Every pose rotates about the same z axis: the rotation about z and the translation along it are unknown.
+  SampleSet set;
+  const Eigen::Isometry3d X = test::farFromIdentity();
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(0.5, 0.1, 0.2));
+  for (int i = 0; i < 6; ++i) {
+    Sample s;
+    s.base_T_effector = makePose(Eigen::Vector3d(0, 0, 0.3 * i), Eigen::Vector3d(0.05 * i, 0.02 * i * i, 0));
+    s.camera_T_target = X.inverse() * s.base_T_effector.inverse() * base_T_target;
+    set.samples.push_back(s);
+  }
+  const std::string e = errorOf(set);
+  EXPECT_TRUE(contains(e, "parallel")) << e;
+}
+
+TEST(Calibration, NanAndNonOrthonormalPosesNameTheSample) {
+  SyntheticData d = test::noiseFree(handeye_ata::Setup::EyeInHand, test::farFromIdentity(), 5);
+  SampleSet nan = d.samples;
+  nan.samples[3].base_T_effector.translation().x() = std::nan("");
+  std::string e = errorOf(nan);
+  EXPECT_TRUE(contains(e, "sample 3") && contains(e, "robot") && contains(e, "NaN")) << e;
+
+  SampleSet skewed = d.samples;
+  skewed.samples[2].camera_T_target.linear()(0, 1) += 0.01;
+  e = errorOf(skewed);
+  EXPECT_TRUE(contains(e, "sample 2") && contains(e, "camera") && contains(e, "orthonormal")) << e;
+
+  SampleSet mirrored = d.samples;
+  mirrored.samples[1].base_T_effector.linear() *= -1.0;
+  e = errorOf(mirrored);
+  EXPECT_TRUE(contains(e, "sample 1") && contains(e, "orthonormal")) << e;
+}
+
+TEST(Calibration, TooFewUsableMotions) {
+  // Three nearly identical poses: every motion rotates less than the minimum angle.
+  SampleSet set;
+  for (int i = 0; i < 3; ++i) {
+    Sample s;
+    s.base_T_effector = makePose(Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0.01 * i, 0, 0));
+    s.camera_T_target = s.base_T_effector.inverse();
+    set.samples.push_back(s);
+  }
+  const std::string e = errorOf(set);
+  EXPECT_TRUE(contains(e, "usable") && contains(e, "rotate less than")) << e;
+}
+
+TEST(Calibration, UnknownMethodAndRefinement) {
+  const SyntheticData d = test::noiseFree(handeye_ata::Setup::EyeInHand, test::farFromIdentity());
+  CalibrationOptions o;
+  o.method = "magic";
+  EXPECT_TRUE(contains(errorOf(d.samples, o), "magic"));
+  EXPECT_THROW(parseRefinement("lm"), HandEyeError);
+  EXPECT_EQ(parseRefinement("pose"), Refinement::Pose);
+}
+
+TEST(Calibration, SmallMotionRangeIsWarnedAbout) {
+  SyntheticOptions so = paperProtocol(5);
+  so.motion_rotation_deg = 1.0;
+  const SyntheticData d = generateSynthetic(so);
+  CalibrationOptions o;
+  o.motions.min_rotation_deg = 0.1;
+  const CalibrationResult r = calibrate(d.samples, o);
+  bool warned = false;
+  for (const auto& w : r.diagnostics.warnings) warned |= contains(w, "small rotations");
+  EXPECT_TRUE(warned);
+}
+
+TEST(Calibration, ErrorGrowsWithNoise) {
+  // 30 seeded trials per level; the median error at 10x the noise is far above the low-noise median.
+  std::vector<double> low, high;
+  for (uint64_t seed = 100; seed < 130; ++seed) {
+    for (double level : {0.05, 0.5}) {
+      const SyntheticData d = generateSynthetic(paperProtocol(seed, level, 2.0 * level));
+      CalibrationOptions o;
+      o.refine = Refinement::None;
+      const double e = test::translationDistance(calibrate(d.samples, o).parent_T_camera, d.parent_T_camera);
+      (level < 0.1 ? low : high).push_back(e);
+    }
+  }
+  EXPECT_GT(median(high), 4.0 * median(low));
+}
+
+TEST(Calibration, PoseRefinementImprovesOnAtaAlone) {
+  // ../shared/notes/accuracy.md: on the paper's protocol the errors-in-variables refinement from ATA
+  // reaches the limit, well below ATA alone (0.55 vs 0.76 deg, 6.7 vs 9.8 mm medians). 40 seeded trials.
+  std::vector<double> rot_ata, rot_eiv, tr_ata, tr_eiv;
+  for (uint64_t seed = 200; seed < 240; ++seed) {
+    const SyntheticData d = generateSynthetic(paperProtocol(seed));
+    CalibrationOptions o;
+    o.refine = Refinement::None;
+    const CalibrationResult a = calibrate(d.samples, o);
+    o.refine = Refinement::Pose;
+    o.refinement.sigmas = {0.2, 0.0004, 0.2, 0.0004};
+    const CalibrationResult p = calibrate(d.samples, o);
+    rot_ata.push_back(test::rotationDistance(a.parent_T_camera, d.parent_T_camera));
+    rot_eiv.push_back(test::rotationDistance(p.parent_T_camera, d.parent_T_camera));
+    tr_ata.push_back(test::translationDistance(a.parent_T_camera, d.parent_T_camera));
+    tr_eiv.push_back(test::translationDistance(p.parent_T_camera, d.parent_T_camera));
+  }
+  EXPECT_LT(median(rot_eiv), median(rot_ata));
+  EXPECT_LT(median(tr_eiv), median(tr_ata));
+}

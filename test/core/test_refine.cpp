@@ -1,0 +1,121 @@
+// The two Ceres refinements: they lower their cost, keep an exact answer, and the errors-in-variables
+// refinement lands on the same minimum from ATA as from the truth.
+#include "handeye_ata/solvers/refine.h"
+
+#include <gtest/gtest.h>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/solvers/ata.h"
+#include "handeye_ata/solvers/tsai.h"
+#include "test_util.h"
+
+using namespace handeye_ata;
+
+namespace {
+
+SyntheticData noisy(handeye_ata::Setup setup, uint64_t seed) {
+  SyntheticOptions o;
+  o.setup = setup;
+  o.num_poses = 10;
+  o.parent_T_camera = test::farFromIdentity();
+  o.robot_noise_rotation_deg = 0.2;
+  o.robot_noise_translation_m = 0.0004;
+  o.camera_noise_rotation_deg = 0.2;
+  o.camera_noise_translation_m = 0.0004;
+  o.seed = seed;
+  return generateSynthetic(o);
+}
+
+PoseData poseData(const SampleSet& set) {
+  PoseData p;
+  p.setup = set.setup;
+  for (const auto& s : set.samples) {
+    p.base_T_effector.push_back(s.base_T_effector);
+    p.camera_T_target.push_back(s.camera_T_target);
+  }
+  return p;
+}
+
+RefineOptions trueSigmas() {
+  RefineOptions o;
+  o.sigmas.robot_rotation_deg = 0.2;
+  o.sigmas.robot_translation_m = 0.0004;
+  o.sigmas.camera_rotation_deg = 0.2;
+  o.sigmas.camera_translation_m = 0.0004;
+  return o;
+}
+
+}  // namespace
+
+TEST(RefineMotion, LowersTheCostOfEq18) {
+  for (handeye_ata::Setup setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    const SyntheticData d = noisy(setup, 5);
+    const auto motions = test::motionsOf(d.samples);
+    const Eigen::Isometry3d start = solveTsai(motions, SolverOptions()).camera_T_parent.inverse();
+    const RefineOutput out = refineMotion(motions, start, RefineOptions());
+    EXPECT_LT(out.final_cost, out.initial_cost);
+    EXPECT_GT(out.iterations, 0);
+  }
+}
+
+TEST(RefinePose, LowersItsCost) {
+  for (handeye_ata::Setup setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    const SyntheticData d = noisy(setup, 6);
+    const auto motions = test::motionsOf(d.samples);
+    const Eigen::Isometry3d start = solveAta(motions, SolverOptions()).camera_T_parent.inverse();
+    const RefineOutput out = refinePose(poseData(d.samples), start, std::nullopt, trueSigmas());
+    EXPECT_LT(out.final_cost, 0.9 * out.initial_cost) << toString(setup);
+    EXPECT_EQ(out.base_T_effector.size(), d.samples.samples.size());
+  }
+}
+
+TEST(Refine, NoiseFreeDataStaysExact) {
+  for (handeye_ata::Setup setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    const SyntheticData d = test::noiseFree(setup, test::farFromIdentity());
+    const auto motions = test::motionsOf(d.samples);
+    const RefineOutput m = refineMotion(motions, d.parent_T_camera, RefineOptions());
+    EXPECT_POSE_NEAR(m.parent_T_camera, d.parent_T_camera, 1e-9, 1e-9);
+    const RefineOutput p = refinePose(poseData(d.samples), d.parent_T_camera, std::nullopt, RefineOptions());
+    EXPECT_POSE_NEAR(p.parent_T_camera, d.parent_T_camera, 1e-9, 1e-9);
+    EXPECT_POSE_NEAR(p.anchor_T_target, d.anchor_T_target, 1e-9, 1e-9);
+  }
+}
+
+TEST(Refine, NoiseFreeDataIsRecoveredFromAPerturbedStart) {
+  for (handeye_ata::Setup setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    const SyntheticData d = test::noiseFree(setup, test::farFromIdentity());
+    const Eigen::Isometry3d start =
+        d.parent_T_camera * makePose(Eigen::Vector3d(0.02, -0.03, 0.01), Eigen::Vector3d(0.01, 0.005, -0.01));
+    const RefineOutput m = refineMotion(test::motionsOf(d.samples), start, RefineOptions());
+    EXPECT_POSE_NEAR(m.parent_T_camera, d.parent_T_camera, 1e-9, 1e-9) << toString(setup);
+    const RefineOutput p = refinePose(poseData(d.samples), start, std::nullopt, RefineOptions());
+    EXPECT_POSE_NEAR(p.parent_T_camera, d.parent_T_camera, 1e-9, 1e-9) << toString(setup);
+  }
+}
+
+TEST(RefinePose, FromAtaLandsWhereItLandsFromTheTruth) {
+  // The property that makes it the accuracy limit (../shared/notes/accuracy.md, point 2).
+  for (handeye_ata::Setup setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    for (uint64_t seed : {7, 8, 9}) {
+      const SyntheticData d = noisy(setup, seed);
+      const PoseData data = poseData(d.samples);
+      const Eigen::Isometry3d ata = solveAta(test::motionsOf(d.samples), SolverOptions()).camera_T_parent.inverse();
+      const RefineOutput from_ata = refinePose(data, ata, std::nullopt, trueSigmas());
+      const RefineOutput from_truth = refinePose(data, d.parent_T_camera, d.anchor_T_target, trueSigmas());
+      EXPECT_POSE_NEAR(from_ata.parent_T_camera, from_truth.parent_T_camera, 1e-7, 1e-8)
+          << toString(setup) << " seed " << seed;
+      EXPECT_NEAR(from_ata.final_cost, from_truth.final_cost, 1e-6 * from_truth.final_cost);
+    }
+  }
+}
+
+TEST(RefinePose, RejectsBadSigmasAndTooFewSamples) {
+  const SyntheticData d = noisy(handeye_ata::Setup::EyeInHand, 10);
+  RefineOptions bad = trueSigmas();
+  bad.sigmas.camera_translation_m = 0.0;
+  EXPECT_THROW(refinePose(poseData(d.samples), d.parent_T_camera, std::nullopt, bad), HandEyeError);
+  PoseData two = poseData(d.samples);
+  two.base_T_effector.resize(2);
+  two.camera_T_target.resize(2);
+  EXPECT_THROW(refinePose(two, d.parent_T_camera, std::nullopt, trueSigmas()), HandEyeError);
+}

@@ -1,0 +1,122 @@
+// The offline tools as a user runs them: handeye_calibrate on a hand-written samples file, the method
+// table, --help, and one-line errors with a non-zero exit code.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "handeye_ata/io/yaml_io.h"
+#include "test_util.h"
+
+using namespace handeye_ata;
+
+namespace {
+
+struct CommandRun {
+  int code;
+  std::string out;
+};
+
+CommandRun run(const std::string& command) {
+  CommandRun r{-1, ""};
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+const std::string kCalibrate = HANDEYE_CALIBRATE_BIN;
+const std::string kSynth = HANDEYE_SYNTH_BIN;
+const std::string kData = std::string(TEST_DATA_DIR);
+
+std::string tempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("handeye_ata_tools_" + std::to_string(getpid()) + "_" + name))
+      .string();
+}
+
+}  // namespace
+
+TEST(HandeyeCalibrate, HandWrittenFileGivesTheRightTransform) {
+  const std::string out = tempPath("result.yaml");
+  for (const std::string method : {"ata", "idq", "tsai", "park", "daniilidis"}) {
+    for (const std::string refine : {"none", "motion", "pose"}) {
+      const CommandRun r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --method " + method +
+                        " --refine " + refine + " --output " + out);
+      ASSERT_EQ(r.code, 0) << r.out;
+      const ResultFile res = loadResult(out);
+      EXPECT_EQ(res.parent_frame, "tool");
+      EXPECT_EQ(res.child_frame, "camera_optical");
+      EXPECT_EQ(res.method, method);
+      // The file's numbers are rounded to 1e-9, so the answer is exact to about that.
+      const Eigen::Isometry3d truth = makePose(Eigen::Quaterniond(std::sqrt(0.5), 0, 0, std::sqrt(0.5)),
+                                               Eigen::Vector3d(0.05, -0.02, 0.1));
+      EXPECT_POSE_NEAR(res.parent_T_child, truth, 1e-7, 1e-7) << method << " " << refine;
+    }
+  }
+  std::filesystem::remove(out);
+}
+
+TEST(HandeyeCalibrate, MethodAllPrintsOneRowPerMethod) {
+  const CommandRun r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --method all --refine none");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const auto& m : solverNames()) EXPECT_NE(r.out.find("\n" + m + " "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rms_rot_deg"), std::string::npos);
+  EXPECT_NE(r.out.find("time_ms"), std::string::npos);
+}
+
+TEST(HandeyeCalibrate, GroundTruthAddsErrorColumns) {
+  const std::string samples = tempPath("s.yaml"), truth = tempPath("t.yaml");
+  CommandRun r = run(kSynth + " --out " + samples + " --truth " + truth + " --poses 8 --robot-noise-deg 0.1 --seed 5");
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run(kCalibrate + " --samples " + samples + " --method all --refine all --ground-truth " + truth);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("err_rot_deg"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("failed"), std::string::npos) << r.out;
+  std::filesystem::remove(samples);
+  std::filesystem::remove(truth);
+}
+
+TEST(HandeyeCalibrate, BadInputGivesOneLineAndNonZeroExit) {
+  const std::string bad = tempPath("bad.yaml");
+  writeFileAtomically(bad,
+                      "format: handeye_ata/samples-1\nsetup: eye_in_hand\nsamples:\n"
+                      "  - robot: {translation: [0, 0, 0], rotation: [0, 0, 0, 3]}\n"
+                      "    camera: {translation: [0, 0, 1], rotation: [0, 0, 0, 1]}\n");
+  CommandRun r = run(kCalibrate + " --samples " + bad);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_NE(r.out.find("samples[0].robot.rotation"), std::string::npos) << r.out;
+
+  r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --method magic");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("unknown method 'magic'"), std::string::npos) << r.out;
+
+  r = run(kCalibrate + " --samples /nonexistent.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("cannot open"), std::string::npos) << r.out;
+
+  r = run(kCalibrate + " --bogus-flag");
+  EXPECT_EQ(r.code, 2);
+  r = run(kCalibrate);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--samples"), std::string::npos);
+  std::filesystem::remove(bad);
+}
+
+TEST(Tools, HelpDescribesEveryOption) {
+  CommandRun r = run(kCalibrate + " --help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* flag : {"--samples", "--method", "--refine", "--pairs", "--output", "--ground-truth"}) {
+    EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
+  }
+  r = run(kSynth + " --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("--seed"), std::string::npos);
+}

@@ -1,0 +1,194 @@
+// The samples and result file contracts: round trips, and malformed files rejected with the file name,
+// the field and the reason.
+#include "handeye_ata/io/yaml_io.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "handeye_ata/core/error.h"
+#include "test_util.h"
+
+using namespace handeye_ata;
+namespace fs = std::filesystem;
+
+namespace {
+
+class TempDir {
+ public:
+  TempDir() {
+    char tmpl[] = "/tmp/handeye_ata_test_XXXXXX";
+    path_ = mkdtemp(tmpl);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string file(const std::string& name) const { return (fs::path(path_) / name).string(); }
+
+ private:
+  std::string path_;
+};
+
+std::string errorOfSamples(const std::string& text) {
+  try {
+    parseSamples(text, "bad.yaml");
+  } catch (const HandEyeError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kHeader = "format: handeye_ata/samples-1\nsetup: eye_in_hand\n";
+const char* kGoodSample =
+    "  - stamp: 1.5\n"
+    "    robot: {translation: [0.1, 0.2, 0.3], rotation: [0, 0, 0, 1]}\n"
+    "    camera: {translation: [0, 0, 0.4], rotation: [1, 0, 0, 0]}\n";
+
+}  // namespace
+
+TEST(SamplesFile, RoundTripIsExact) {
+  SyntheticOptions o;
+  o.stereo = true;
+  o.robot_noise_rotation_deg = 0.3;
+  o.camera_noise_translation_m = 0.001;
+  SyntheticData d = generateSynthetic(o);
+  d.samples.frames.robot_base = "world";
+  d.samples.frames.camera = "left_optical";
+  TempDir dir;
+  const std::string path = dir.file("samples.yaml");
+  saveSamples(path, d.samples);
+  const SampleSet back = loadSamples(path);
+  EXPECT_EQ(back.setup, d.samples.setup);
+  EXPECT_EQ(back.frames.robot_base, "world");
+  EXPECT_EQ(back.frames.camera, "left_optical");
+  ASSERT_TRUE(back.left_T_right.has_value());
+  EXPECT_POSE_NEAR(*back.left_T_right, *d.samples.left_T_right, 1e-15, 1e-16);
+  ASSERT_EQ(back.samples.size(), d.samples.samples.size());
+  for (size_t i = 0; i < back.samples.size(); ++i) {
+    EXPECT_EQ(back.samples[i].stamp, d.samples.samples[i].stamp);
+    EXPECT_POSE_NEAR(back.samples[i].base_T_effector, d.samples.samples[i].base_T_effector, 1e-15, 1e-16);
+    EXPECT_POSE_NEAR(back.samples[i].camera_T_target, d.samples.samples[i].camera_T_target, 1e-15, 1e-16);
+    ASSERT_TRUE(back.samples[i].camera_right_T_target.has_value());
+  }
+}
+
+TEST(SamplesFile, QuaternionOrderIsXYZW) {
+  const SampleSet s = parseSamples(std::string(kHeader) + "samples:\n" + kGoodSample, "x.yaml");
+  ASSERT_EQ(s.samples.size(), 1u);
+  EXPECT_NEAR(s.samples[0].stamp, 1.5, 0);
+  // [1, 0, 0, 0] in [qx, qy, qz, qw] is 180 deg about x.
+  EXPECT_NEAR(rotationAngle(s.samples[0].camera_T_target.linear()), M_PI, 1e-12);
+  EXPECT_NEAR(s.samples[0].camera_T_target.linear()(1, 1), -1.0, 1e-12);
+  EXPECT_TRUE(s.samples[0].base_T_effector.linear().isIdentity(1e-15));
+}
+
+TEST(SamplesFile, MalformedFilesNameTheFieldAndReason) {
+  struct Case {
+    std::string text, expect;
+  };
+  const std::vector<Case> cases = {
+      {"format: handeye_ata/samples-2\nsetup: eye_in_hand\nsamples: []\n", "format: is 'handeye_ata/samples-2'"},
+      {"setup: eye_in_hand\nsamples: []\n", "format: missing"},
+      {"format: handeye_ata/samples-1\nsetup: eye_to_sky\nsamples: []\n", "setup: unknown setup 'eye_to_sky'"},
+      {std::string(kHeader), "samples: missing"},
+      {std::string(kHeader) + "samples: 3\n", "samples: expected a list"},
+      {std::string(kHeader) + "samples:\n  - stamp: 1\n    camera: {translation: [0, 0, 1], rotation: [0, 0, 0, 1]}\n",
+       "samples[0].robot: missing"},
+      {std::string(kHeader) + "samples:\n" + kGoodSample +
+           "  - robot: {translation: [0, 0], rotation: [0, 0, 0, 1]}\n"
+           "    camera: {translation: [0, 0, 1], rotation: [0, 0, 0, 1]}\n",
+       "samples[1].robot.translation: expected a list of 3 numbers"},
+      {std::string(kHeader) + "samples:\n  - robot: {translation: [0, 0, 0], rotation: [0, 0, 0, 1.2]}\n"
+                              "    camera: {translation: [0, 0, 1], rotation: [0, 0, 0, 1]}\n",
+       "samples[0].robot.rotation: quaternion [qx, qy, qz, qw] has norm 1.2"},
+      {std::string(kHeader) + "samples:\n  - robot: {translation: [0, zero, 0], rotation: [0, 0, 0, 1]}\n"
+                              "    camera: {translation: [0, 0, 1], rotation: [0, 0, 0, 1]}\n",
+       "samples[0].robot.translation[1]: expected a number"},
+      {std::string(kHeader) + "samples:\n  - robot: {translation: [0, .nan, 0], rotation: [0, 0, 0, 1]}\n"
+                              "    camera: {translation: [0, 0, 1], rotation: [0, 0, 0, 1]}\n",
+       "samples[0].robot.translation[1]: not a finite number"},
+      {std::string(kHeader) + "stereo: {translation: [0.005, 0, 0]}\nsamples: []\n", "stereo.rotation: missing"},
+      {"format: [unclosed\n", "bad.yaml: invalid YAML"},
+      {"- just\n- a list\n", "bad.yaml: not a YAML mapping"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = errorOfSamples(c.text);
+    EXPECT_NE(e.find("bad.yaml"), std::string::npos) << e;
+    EXPECT_NE(e.find(c.expect), std::string::npos) << "got: " << e << "\nexpected: " << c.expect;
+  }
+}
+
+TEST(SamplesFile, SlightlyDenormalisedQuaternionsAreAccepted) {
+  const std::string text = std::string(kHeader) +
+                           "samples:\n  - robot: {translation: [0, 0, 0], rotation: [0, 0, 0, 1.0004]}\n"
+                           "    camera: {translation: [0, 0, 1], rotation: [0, 0, 0, 0.9996]}\n";
+  const SampleSet s = parseSamples(text, "ok.yaml");
+  EXPECT_TRUE(isRotation(s.samples[0].base_T_effector.linear(), 1e-12));
+}
+
+TEST(SamplesFile, MissingFileIsAnError) {
+  try {
+    loadSamples("/nonexistent/dir/samples.yaml");
+    FAIL();
+  } catch (const HandEyeError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/samples.yaml: cannot open"), std::string::npos);
+  }
+}
+
+TEST(ResultFile, RoundTrip) {
+  const SyntheticData d = generateSynthetic(SyntheticOptions());
+  CalibrationOptions o;
+  o.refine = Refinement::Motion;
+  const CalibrationResult r = calibrate(d.samples, o);
+  TempDir dir;
+  const std::string path = dir.file("sub/dir/result.yaml");  // directories are created
+  saveResult(path, r);
+  const ResultFile back = loadResult(path);
+  EXPECT_EQ(back.setup, r.setup);
+  EXPECT_EQ(back.parent_frame, r.parent_frame);
+  EXPECT_EQ(back.child_frame, r.child_frame);
+  EXPECT_EQ(back.method, "ata");
+  EXPECT_EQ(back.refine, "motion");
+  EXPECT_FALSE(back.stereo);
+  EXPECT_EQ(back.samples_used, r.samples_used);
+  EXPECT_NEAR(back.rms_translation_mm, r.rms_translation_mm, 1e-9);
+  EXPECT_POSE_NEAR(back.parent_T_child, r.parent_T_camera, 1e-11, 1e-11);
+}
+
+TEST(ResultFile, MalformedFilesAreRejected) {
+  auto err = [](const std::string& text) {
+    try {
+      parseResult(text, "r.yaml");
+    } catch (const HandEyeError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err("format: handeye_ata/samples-1\n").find("r.yaml: format: is"), std::string::npos);
+  EXPECT_NE(err("format: handeye_ata/result-1\nsetup: eye_in_hand\nparent_frame: a\nchild_frame: b\n")
+                .find("r.yaml: transform: missing"),
+            std::string::npos);
+  EXPECT_NE(err("format: handeye_ata/result-1\nsetup: eye_in_hand\nchild_frame: b\n").find("parent_frame: missing"),
+            std::string::npos);
+}
+
+TEST(AtomicWrite, ReplacesTheFileAndLeavesNoTemporary) {
+  TempDir dir;
+  const std::string path = dir.file("f.yaml");
+  writeFileAtomically(path, "first\n");
+  writeFileAtomically(path, "second\n");
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "second");
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(path).parent_path())) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+}
+
+TEST(AtomicWrite, UnwritableDirectoryIsAnError) {
+  EXPECT_THROW(writeFileAtomically("/proc/handeye_ata_cannot_write_here.yaml", "x"), HandEyeError);
+}
