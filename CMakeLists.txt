@@ -48,12 +48,13 @@ add_library(handeye_ata_core
   src/solvers/refine_motion.cpp
   src/solvers/refine_pose.cpp
   src/io/yaml_io.cpp
+  src/io/options_io.cpp
 )
 target_include_directories(handeye_ata_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(handeye_ata_core PUBLIC Ceres::ceres yaml-cpp)
 
 # ---- offline tools (run without a ROS master) ----
-foreach(tool handeye_calibrate handeye_synth)
+foreach(tool handeye_calibrate handeye_synth handeye_bench_speed)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} handeye_ata_core Boost::program_options)
 endforeach()
@@ -62,16 +63,17 @@ install(TARGETS handeye_ata_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS handeye_calibrate handeye_synth RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS handeye_calibrate handeye_synth handeye_bench_speed RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/handeye_ata/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
-  set(HANDEYE_CORE_TESTS test_se3 test_motions test_solvers test_ata test_refine test_calibration test_yaml_io test_synthetic)
+  set(HANDEYE_CORE_TESTS test_se3 test_motions test_solvers test_ata test_refine test_calibration test_yaml_io test_options_io test_synthetic)
   foreach(t ${HANDEYE_CORE_TESTS})
     catkin_add_gtest(${t} test/core/${t}.cpp)
     target_link_libraries(${t} handeye_ata_core GTest::gtest_main)
+    target_compile_definitions(${t} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
   catkin_add_gtest(test_tools test/core/test_tools.cpp)
   target_link_libraries(test_tools handeye_ata_core GTest::gtest_main)

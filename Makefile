@@ -10,7 +10,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps build test demo clean
+.PHONY: all deps build test demo bench clean
 
 all: build
 
@@ -34,6 +34,10 @@ test: build
 
 demo: build
 	$(ROOT)/scripts/demo.sh
+
+# Benchmarks are measurements, not tests: not part of `make test`.
+bench: build
+	$(WS)/devel/lib/handeye_ata/handeye_bench_speed
 
 clean:
 	rm -rf $(WS)

@@ -12,6 +12,7 @@
 #include "handeye_ata/core/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/io/options_io.h"
 #include "handeye_ata/io/yaml_io.h"
 
 namespace po = boost::program_options;
@@ -46,8 +47,10 @@ void printResult(const CalibrationResult& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CalibrationOptions options;
-  std::string samples_path, method, refine, pairs, output, truth_path;
+  // Built-in defaults; a --config file replaces them, and flags given on the command line win over both.
+  const CalibrationOptions defaults;
+  CalibrationOptions cli = defaults;
+  std::string samples_path, method, refine, pairs, output, truth_path, config_path;
   po::options_description desc(
       "handeye_calibrate: hand-eye calibration of a samples file (format handeye_ata/samples-1).\n"
       "Usage: handeye_calibrate --samples FILE [options]\n\nOptions");
@@ -55,33 +58,36 @@ int main(int argc, char** argv) {
   desc.add_options()
     ("help,h", "print this help and exit")
     ("samples,s", po::value(&samples_path), "samples file (required)")
-    ("method,m", po::value(&method)->default_value("ata"), "ata|idq|tsai|park|daniilidis|all")
-    ("refine,r", po::value(&refine)->default_value("pose"),
+    ("config,c", po::value(&config_path), "solver settings file (see config/calibration.yaml); flags override it")
+    ("method,m", po::value(&method)->default_value(defaults.method), "ata|idq|tsai|park|daniilidis|all")
+    ("refine,r", po::value(&refine)->default_value(toString(defaults.refine)),
      "none|motion|pose|all: motion = Eq. 18 over motions, pose = errors-in-variables maximum likelihood")
-    ("pairs,p", po::value(&pairs)->default_value("all"), "motion pairing: consecutive|all")
+    ("pairs,p", po::value(&pairs)->default_value(toString(defaults.motions.pairing)), "motion pairing: consecutive|all")
     ("output,o", po::value(&output),
      "write the result file here (with --method/--refine all: the first row's result)")
     ("ground-truth", po::value(&truth_path),
      "a result file holding the true transform: adds error columns (Eqs. 27-29)")
-    ("ata-init", po::value(&options.ata_init)->default_value("identity"), "ATA start: identity or a method name")
-    ("ata-tolerance", po::value(&options.solver.ata_tolerance)->default_value(1e-4), "ATA convergence tolerance")
-    ("ata-stable-iterations", po::value(&options.solver.ata_stable_iterations)->default_value(20),
+    ("ata-init", po::value(&cli.ata_init)->default_value(defaults.ata_init), "ATA start: identity or a method name")
+    ("ata-tolerance", po::value(&cli.solver.ata_tolerance)->default_value(defaults.solver.ata_tolerance),
+     "ATA convergence tolerance")
+    ("ata-stable-iterations", po::value(&cli.solver.ata_stable_iterations)->default_value(defaults.solver.ata_stable_iterations),
      "ATA: consecutive iterations below the tolerance to stop")
-    ("ata-max-iterations", po::value(&options.solver.ata_max_iterations)->default_value(1000), "ATA iteration cap")
-    ("min-rotation-deg", po::value(&options.motions.min_rotation_deg)->default_value(1.0),
+    ("ata-max-iterations", po::value(&cli.solver.ata_max_iterations)->default_value(defaults.solver.ata_max_iterations),
+     "ATA iteration cap")
+    ("min-rotation-deg", po::value(&cli.motions.min_rotation_deg)->default_value(defaults.motions.min_rotation_deg),
      "leave out motions rotating less than this")
-    ("max-rotation-deg", po::value(&options.motions.max_rotation_deg)->default_value(170.0),
+    ("max-rotation-deg", po::value(&cli.motions.max_rotation_deg)->default_value(defaults.motions.max_rotation_deg),
      "leave out motions rotating more than this (near 180 deg)")
-    ("min-axis-spread-deg", po::value(&options.min_axis_spread_deg)->default_value(2.0),
+    ("min-axis-spread-deg", po::value(&cli.min_axis_spread_deg)->default_value(defaults.min_axis_spread_deg),
      "fail when the motions' rotation axes spread less than this")
-    ("sigma-robot-rotation-deg", po::value(&options.refinement.sigmas.robot_rotation_deg)->default_value(0.2),
-     "pose refinement: robot rotation noise (deg)")
-    ("sigma-robot-translation-m", po::value(&options.refinement.sigmas.robot_translation_m)->default_value(0.0005),
-     "pose refinement: robot translation noise (m)")
-    ("sigma-camera-rotation-deg", po::value(&options.refinement.sigmas.camera_rotation_deg)->default_value(0.1),
-     "pose refinement: camera pose rotation noise (deg)")
-    ("sigma-camera-translation-m", po::value(&options.refinement.sigmas.camera_translation_m)->default_value(0.0005),
-     "pose refinement: camera pose translation noise (m)");
+    ("sigma-robot-rotation-deg", po::value(&cli.refinement.sigmas.robot_rotation_deg)
+       ->default_value(defaults.refinement.sigmas.robot_rotation_deg), "pose refinement: robot rotation noise (deg)")
+    ("sigma-robot-translation-m", po::value(&cli.refinement.sigmas.robot_translation_m)
+       ->default_value(defaults.refinement.sigmas.robot_translation_m), "pose refinement: robot translation noise (m)")
+    ("sigma-camera-rotation-deg", po::value(&cli.refinement.sigmas.camera_rotation_deg)
+       ->default_value(defaults.refinement.sigmas.camera_rotation_deg), "pose refinement: camera rotation noise (deg)")
+    ("sigma-camera-translation-m", po::value(&cli.refinement.sigmas.camera_translation_m)
+       ->default_value(defaults.refinement.sigmas.camera_translation_m), "pose refinement: camera translation noise (m)");
   // clang-format on
 
   po::variables_map vm;
@@ -101,9 +107,26 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  const auto given = [&](const char* name) { return vm.count(name) && !vm[name].defaulted(); };
   try {
+    CalibrationOptions options = config_path.empty() ? defaults : loadCalibrationOptions(config_path);
+    if (given("ata-init")) options.ata_init = cli.ata_init;
+    if (given("ata-tolerance")) options.solver.ata_tolerance = cli.solver.ata_tolerance;
+    if (given("ata-stable-iterations")) options.solver.ata_stable_iterations = cli.solver.ata_stable_iterations;
+    if (given("ata-max-iterations")) options.solver.ata_max_iterations = cli.solver.ata_max_iterations;
+    if (given("min-rotation-deg")) options.motions.min_rotation_deg = cli.motions.min_rotation_deg;
+    if (given("max-rotation-deg")) options.motions.max_rotation_deg = cli.motions.max_rotation_deg;
+    if (given("min-axis-spread-deg")) options.min_axis_spread_deg = cli.min_axis_spread_deg;
+    NoiseSigmas& sig = options.refinement.sigmas;
+    if (given("sigma-robot-rotation-deg")) sig.robot_rotation_deg = cli.refinement.sigmas.robot_rotation_deg;
+    if (given("sigma-robot-translation-m")) sig.robot_translation_m = cli.refinement.sigmas.robot_translation_m;
+    if (given("sigma-camera-rotation-deg")) sig.camera_rotation_deg = cli.refinement.sigmas.camera_rotation_deg;
+    if (given("sigma-camera-translation-m")) sig.camera_translation_m = cli.refinement.sigmas.camera_translation_m;
+    if (given("pairs") || config_path.empty()) options.motions.pairing = parsePairing(pairs);
+    if (!given("method") && !config_path.empty()) method = options.method;
+    if (!given("refine") && !config_path.empty()) refine = toString(options.refine);
+
     const SampleSet set = loadSamples(samples_path);
-    options.motions.pairing = parsePairing(pairs);
     std::optional<ResultFile> truth;
     if (!truth_path.empty()) truth = loadResult(truth_path);
 

@@ -120,3 +120,23 @@ TEST(Tools, HelpDescribesEveryOption) {
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("--seed"), std::string::npos);
 }
+
+TEST(HandeyeCalibrate, ConfigFileIsReadAndFlagsOverrideIt) {
+  const std::string config = tempPath("config.yaml"), out = tempPath("r.yaml");
+  writeFileAtomically(config, "method: park\nrefine: none\n");
+  CommandRun r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --config " + config +
+                     " --output " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(loadResult(out).method, "park");
+  EXPECT_EQ(loadResult(out).refine, "none");
+  r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --config " + config +
+          " --method idq --output " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(loadResult(out).method, "idq");
+  writeFileAtomically(config, "methd: park\n");
+  r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --config " + config);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("methd: unknown key"), std::string::npos) << r.out;
+  std::filesystem::remove(config);
+  std::filesystem::remove(out);
+}

@@ -1,0 +1,24 @@
+# Solver settings of handeye_ata, read by `handeye_calibrate --config FILE` and by the calibration node.
+# Every key is optional; the value shown is the default. Units are in the key names.
+
+method: ata                 # ata | idq | tsai | park | daniilidis
+refine: pose                # none | motion (Eq. 18 over motions) | pose (errors-in-variables ML over poses)
+ata_init: identity          # ATA's starting point: identity, or the name of another method
+pairing: all                # motions from: all (every pair of samples) | consecutive (sample i with i+1)
+min_rotation_deg: 1.0       # leave out motions rotating less than this (no rotation-axis information)
+max_rotation_deg: 170.0     # leave out motions rotating more than this (near 180 deg the log is not unique)
+min_axis_spread_deg: 2.0    # fail when the motions' rotation axes spread less than this (parallel axes)
+refine_max_iterations: 100  # Ceres iteration cap of either refinement
+
+ata:                        # Adjoint Transformation Algorithm (Algorithm 1 of the paper)
+  tolerance: 1.0e-4         # convergence: rotation change (rad) and relative translation change below this...
+  stable_iterations: 20     # ...for this many consecutive iterations (the paper's 1e-4 and 20)
+  max_iterations: 1000      # iteration cap; reaching it is reported as a warning
+  weighting: residual       # Eq. 16 vs Eq. 8 row weighting: residual (by each block's residual level) | length_scale
+  twist_weight: 1.0         # extra factor on that weight
+
+sigmas:                     # pose noise (Eq. 26 model), weights of the `pose` refinement; say what your hardware does
+  robot_rotation_deg: 0.2       # robot end-effector orientation accuracy, deg (1 sigma per axis)
+  robot_translation_m: 0.0005   # robot end-effector position accuracy, m
+  camera_rotation_deg: 0.1      # target pose in the camera, orientation, deg
+  camera_translation_m: 0.0005  # target pose in the camera, position, m

@@ -1,0 +1,142 @@
+#include "handeye_ata/io/options_io.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "handeye_ata/core/error.h"
+
+namespace handeye_ata {
+
+namespace {
+
+using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
+
+double number(const YAML::Node& n, const std::string& key, bool positive) {
+  double v;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    throw HandEyeError(key + ": expected a number");
+  }
+  if (!std::isfinite(v) || (positive && v <= 0.0) || v < 0.0) {
+    throw HandEyeError(key + ": must be " + (positive ? "positive" : "non-negative"));
+  }
+  return v;
+}
+
+int count(const YAML::Node& n, const std::string& key) {
+  const double v = number(n, key, true);
+  if (v != std::floor(v)) throw HandEyeError(key + ": expected a whole number");
+  return static_cast<int>(v);
+}
+
+std::string text(const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) throw HandEyeError(key + ": expected a string");
+  return n.as<std::string>();
+}
+
+void apply(const YAML::Node& node, const std::string& prefix, const std::map<std::string, Setter>& setters) {
+  if (!node.IsMap()) throw HandEyeError((prefix.empty() ? std::string("document") : prefix) + ": expected a mapping");
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    const std::string full = prefix.empty() ? key : prefix + "." + key;
+    const auto it = setters.find(key);
+    if (it == setters.end()) throw HandEyeError(full + ": unknown key");
+    it->second(kv.second, full);
+  }
+}
+
+}  // namespace
+
+CalibrationOptions parseCalibrationOptions(const std::string& yaml_text, const std::string& source,
+                                           const CalibrationOptions& base) {
+  CalibrationOptions o = base;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": invalid YAML: " + e.what());
+  }
+  if (root.IsNull()) return o;
+  const std::map<std::string, Setter> ata = {
+      {"tolerance", [&](const YAML::Node& n, const std::string& k) { o.solver.ata_tolerance = number(n, k, true); }},
+      {"stable_iterations",
+       [&](const YAML::Node& n, const std::string& k) { o.solver.ata_stable_iterations = count(n, k); }},
+      {"max_iterations", [&](const YAML::Node& n, const std::string& k) { o.solver.ata_max_iterations = count(n, k); }},
+      {"twist_weight", [&](const YAML::Node& n, const std::string& k) { o.solver.ata_twist_weight = number(n, k, true); }},
+      {"weighting",
+       [&](const YAML::Node& n, const std::string& k) {
+         const std::string v = text(n, k);
+         if (v == "residual") o.solver.ata_weighting = AtaWeighting::Residual;
+         else if (v == "length_scale") o.solver.ata_weighting = AtaWeighting::LengthScale;
+         else throw HandEyeError(k + ": unknown weighting '" + v + "' (expected residual or length_scale)");
+       }},
+  };
+  NoiseSigmas& s = o.refinement.sigmas;
+  const std::map<std::string, Setter> sigmas = {
+      {"robot_rotation_deg", [&](const YAML::Node& n, const std::string& k) { s.robot_rotation_deg = number(n, k, true); }},
+      {"robot_translation_m", [&](const YAML::Node& n, const std::string& k) { s.robot_translation_m = number(n, k, true); }},
+      {"camera_rotation_deg", [&](const YAML::Node& n, const std::string& k) { s.camera_rotation_deg = number(n, k, true); }},
+      {"camera_translation_m",
+       [&](const YAML::Node& n, const std::string& k) { s.camera_translation_m = number(n, k, true); }},
+  };
+  const std::map<std::string, Setter> top = {
+      {"method",
+       [&](const YAML::Node& n, const std::string& k) {
+         o.method = text(n, k);
+         try {
+           findSolver(o.method);
+         } catch (const HandEyeError& e) {
+           throw HandEyeError(k + ": " + e.what());
+         }
+       }},
+      {"refine",
+       [&](const YAML::Node& n, const std::string& k) {
+         try {
+           o.refine = parseRefinement(text(n, k));
+         } catch (const HandEyeError& e) {
+           throw HandEyeError(k + ": " + e.what());
+         }
+       }},
+      {"ata_init", [&](const YAML::Node& n, const std::string& k) { o.ata_init = text(n, k); }},
+      {"pairing",
+       [&](const YAML::Node& n, const std::string& k) {
+         try {
+           o.motions.pairing = parsePairing(text(n, k));
+         } catch (const HandEyeError& e) {
+           throw HandEyeError(k + ": " + e.what());
+         }
+       }},
+      {"min_rotation_deg", [&](const YAML::Node& n, const std::string& k) { o.motions.min_rotation_deg = number(n, k, false); }},
+      {"max_rotation_deg", [&](const YAML::Node& n, const std::string& k) { o.motions.max_rotation_deg = number(n, k, true); }},
+      {"min_axis_spread_deg", [&](const YAML::Node& n, const std::string& k) { o.min_axis_spread_deg = number(n, k, false); }},
+      {"refine_max_iterations",
+       [&](const YAML::Node& n, const std::string& k) { o.refinement.max_iterations = count(n, k); }},
+      {"ata", [&](const YAML::Node& n, const std::string& k) { apply(n, k, ata); }},
+      {"sigmas", [&](const YAML::Node& n, const std::string& k) { apply(n, k, sigmas); }},
+  };
+  try {
+    apply(root, "", top);
+  } catch (const HandEyeError& e) {
+    throw HandEyeError(source + ": " + e.what());
+  }
+  if (o.motions.max_rotation_deg <= o.motions.min_rotation_deg) {
+    throw HandEyeError(source + ": max_rotation_deg must be above min_rotation_deg");
+  }
+  return o;
+}
+
+CalibrationOptions loadCalibrationOptions(const std::string& path, const CalibrationOptions& base) {
+  std::ifstream in(path);
+  if (!in) throw HandEyeError(path + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseCalibrationOptions(ss.str(), path, base);
+}
+
+}  // namespace handeye_ata

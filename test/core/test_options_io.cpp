@@ -1,0 +1,68 @@
+#include "handeye_ata/io/options_io.h"
+
+#include <gtest/gtest.h>
+
+#include "handeye_ata/core/error.h"
+
+using namespace handeye_ata;
+
+namespace {
+std::string errorOf(const std::string& text) {
+  try {
+    parseCalibrationOptions(text, "opts.yaml");
+  } catch (const HandEyeError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(OptionsFile, ShippedConfigHoldsTheBuiltInDefaults) {
+  const CalibrationOptions d;
+  const CalibrationOptions o = loadCalibrationOptions(std::string(PACKAGE_DIR) + "/config/calibration.yaml");
+  EXPECT_EQ(o.method, d.method);
+  EXPECT_EQ(o.refine, d.refine);
+  EXPECT_EQ(o.ata_init, d.ata_init);
+  EXPECT_EQ(o.motions.pairing, d.motions.pairing);
+  EXPECT_EQ(o.motions.min_rotation_deg, d.motions.min_rotation_deg);
+  EXPECT_EQ(o.motions.max_rotation_deg, d.motions.max_rotation_deg);
+  EXPECT_EQ(o.min_axis_spread_deg, d.min_axis_spread_deg);
+  EXPECT_EQ(o.solver.ata_tolerance, d.solver.ata_tolerance);
+  EXPECT_EQ(o.solver.ata_stable_iterations, d.solver.ata_stable_iterations);
+  EXPECT_EQ(o.solver.ata_max_iterations, d.solver.ata_max_iterations);
+  EXPECT_EQ(o.solver.ata_weighting, d.solver.ata_weighting);
+  EXPECT_EQ(o.solver.ata_twist_weight, d.solver.ata_twist_weight);
+  EXPECT_EQ(o.refinement.max_iterations, d.refinement.max_iterations);
+  EXPECT_EQ(o.refinement.sigmas.robot_rotation_deg, d.refinement.sigmas.robot_rotation_deg);
+  EXPECT_EQ(o.refinement.sigmas.robot_translation_m, d.refinement.sigmas.robot_translation_m);
+  EXPECT_EQ(o.refinement.sigmas.camera_rotation_deg, d.refinement.sigmas.camera_rotation_deg);
+  EXPECT_EQ(o.refinement.sigmas.camera_translation_m, d.refinement.sigmas.camera_translation_m);
+}
+
+TEST(OptionsFile, KeysOverrideTheBase) {
+  const CalibrationOptions o = parseCalibrationOptions(
+      "method: tsai\nrefine: motion\npairing: consecutive\nata: {tolerance: 1.0e-6, weighting: length_scale}\n"
+      "sigmas: {robot_translation_m: 0.002}\n",
+      "x");
+  EXPECT_EQ(o.method, "tsai");
+  EXPECT_EQ(o.refine, Refinement::Motion);
+  EXPECT_EQ(o.motions.pairing, Pairing::Consecutive);
+  EXPECT_EQ(o.solver.ata_tolerance, 1e-6);
+  EXPECT_EQ(o.solver.ata_weighting, AtaWeighting::LengthScale);
+  EXPECT_EQ(o.refinement.sigmas.robot_translation_m, 0.002);
+  EXPECT_EQ(o.refinement.sigmas.camera_translation_m, CalibrationOptions().refinement.sigmas.camera_translation_m);
+  EXPECT_EQ(parseCalibrationOptions("", "empty").method, "ata");
+}
+
+TEST(OptionsFile, TyposAndBadValuesAreErrors) {
+  EXPECT_NE(errorOf("metod: ata\n").find("opts.yaml: metod: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf("ata: {tolerence: 1}\n").find("ata.tolerence: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf("method: magic\n").find("method: unknown method 'magic'"), std::string::npos);
+  EXPECT_NE(errorOf("refine: lm\n").find("refine: unknown refinement"), std::string::npos);
+  EXPECT_NE(errorOf("sigmas: {robot_rotation_deg: -1}\n").find("sigmas.robot_rotation_deg: must be positive"),
+            std::string::npos);
+  EXPECT_NE(errorOf("ata: {stable_iterations: 2.5}\n").find("whole number"), std::string::npos);
+  EXPECT_NE(errorOf("min_rotation_deg: ten\n").find("expected a number"), std::string::npos);
+  EXPECT_NE(errorOf("min_rotation_deg: 50\nmax_rotation_deg: 40\n").find("above min_rotation_deg"), std::string::npos);
+  EXPECT_NE(errorOf("[1, 2]\n").find("expected a mapping"), std::string::npos);
+}
