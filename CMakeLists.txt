@@ -45,6 +45,7 @@ add_library(handeye_ata_core
   src/solvers/daniilidis.cpp
   src/solvers/idq.cpp
   src/solvers/ata.cpp
+  src/solvers/ceres_pose.cpp
   src/solvers/refine_motion.cpp
   src/solvers/refine_pose.cpp
   src/io/yaml_io.cpp

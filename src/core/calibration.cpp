@@ -30,6 +30,17 @@ void checkPose(const Eigen::Isometry3d& T, const std::string& what, double toler
                        ", det = " + std::to_string(R.determinant()) + ")");
   }
 }
+Uncertainty makeUncertainty(const Matrix6d& covariance, double reduced_chi2) {
+  Uncertainty u;
+  u.covariance = covariance;
+  u.reduced_chi2 = reduced_chi2;
+  for (int k = 0; k < 3; ++k) {
+    u.sigma_rotation_deg(k) = std::sqrt(std::max(0.0, covariance(k, k))) * kRadToDeg;
+    u.sigma_translation_mm(k) = std::sqrt(std::max(0.0, covariance(3 + k, 3 + k))) * 1000.0;
+  }
+  return u;
+}
+
 }  // namespace
 
 std::string toString(Refinement refinement) {
@@ -175,6 +186,7 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
                                      ? refineMotion(motions.motions, parent_T_camera, options.refinement)
                                      : refinePose(data, parent_T_camera, std::nullopt, options.refinement);
     parent_T_camera = refined.parent_T_camera;
+    if (refined.covariance) result.uncertainty = makeUncertainty(*refined.covariance, refined.reduced_chi2);
     result.refine_iterations = refined.iterations;
     result.refine_initial_cost = refined.initial_cost;
     result.refine_final_cost = refined.final_cost;

@@ -290,6 +290,19 @@ std::string resultToYaml(const CalibrationResult& r) {
     out << YAML::Key << "camera_translation_m" << YAML::Value << r.sigmas.camera_translation_m;
     out << YAML::EndMap;
   }
+  if (r.uncertainty) {
+    const Uncertainty& u = *r.uncertainty;
+    out << YAML::Key << "uncertainty" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "sigma_rotation_deg" << YAML::Value;
+    emitVector(out, u.sigma_rotation_deg.data(), 3);
+    out << YAML::Key << "sigma_translation_mm" << YAML::Value;
+    emitVector(out, u.sigma_translation_mm.data(), 3);
+    out << YAML::Key << "reduced_chi2" << YAML::Value << u.reduced_chi2;
+    out << YAML::Key << "covariance" << YAML::Value;
+    emitVector(out, u.covariance.data(), 36);
+    out << YAML::Comment("6x6 row-major, [rotation vector (rad); translation (m)] on parent_frame axes");
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "axis_spread_deg" << YAML::Value << r.diagnostics.axis_spread_deg;
   out << YAML::Key << "max_rotation_deg" << YAML::Value << r.diagnostics.max_rotation_deg;
@@ -344,6 +357,12 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
     if (const YAML::Node rms = root["residual_rms"]) {
       if (rms["rotation_deg"]) r.rms_rotation_deg = toDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
       if (rms["translation_mm"]) r.rms_translation_mm = toDouble(rms["translation_mm"], "residual_rms.translation_mm");
+    }
+    if (const YAML::Node u = root["uncertainty"]) {
+      if (u["sigma_rotation_deg"]) r.sigma_rotation_deg = toVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
+      if (u["sigma_translation_mm"]) {
+        r.sigma_translation_mm = toVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
+      }
     }
     return r;
   } catch (const FieldError& e) {

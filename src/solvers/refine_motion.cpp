@@ -55,6 +55,12 @@ RefineOutput refineMotion(const std::vector<Motion>& motions, const Eigen::Isome
   ceres::Solve(so, &problem, &summary);
 
   RefineOutput out;
+  // Eq. 18 has no noise model, so the covariance is meaningful only through the reduced chi-square.
+  const int dof = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
+  out.reduced_chi2 = dof > 0 ? 2.0 * summary.final_cost / dof : 0.0;
+  if (options.compute_covariance && dof > 0) {
+    out.covariance = ceres_pose::blockCovariance(problem, h.data(), out.reduced_chi2);
+  }
   out.parent_T_camera = ceres_pose::fromBlock(h);
   out.initial_cost = summary.initial_cost;
   out.final_cost = summary.final_cost;

@@ -120,6 +120,11 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   ceres::Solve(so, &problem, &summary);
 
   RefineOutput out;
+  const int dof = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
+  out.reduced_chi2 = dof > 0 ? 2.0 * summary.final_cost / dof : 0.0;
+  if (options.compute_covariance && dof > 0) {
+    out.covariance = ceres_pose::blockCovariance(problem, h.data(), out.reduced_chi2);
+  }
   out.parent_T_camera = ceres_pose::fromBlock(h);
   out.anchor_T_target = ceres_pose::fromBlock(f);
   for (const auto& b : robot) out.base_T_effector.push_back(ceres_pose::fromBlock(b));

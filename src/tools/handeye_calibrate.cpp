@@ -39,6 +39,12 @@ void printResult(const CalibrationResult& r) {
               r.motions.used, r.motions.left_out_small_rotation, r.motions.left_out_near_180);
   std::printf("residual RMS %.4f deg, %.4f mm; iterations: solver %d, refine %d; %.2f ms\n", r.rms_rotation_deg,
               r.rms_translation_mm, r.solver_iterations, r.refine_iterations, r.solve_time_ms);
+  if (r.uncertainty) {
+    const Uncertainty& u = *r.uncertainty;
+    std::printf("1-sigma (axes of %s): rotation [%.4f, %.4f, %.4f] deg, translation [%.4f, %.4f, %.4f] mm\n",
+                r.parent_frame.c_str(), u.sigma_rotation_deg.x(), u.sigma_rotation_deg.y(), u.sigma_rotation_deg.z(),
+                u.sigma_translation_mm.x(), u.sigma_translation_mm.y(), u.sigma_translation_mm.z());
+  }
   std::printf("motion axis spread %.1f deg, largest rotation %.1f deg, largest translation %.1f mm\n",
               r.diagnostics.axis_spread_deg, r.diagnostics.max_rotation_deg, r.diagnostics.max_translation_mm);
   for (const auto& w : r.diagnostics.warnings) std::printf("warning: %s\n", w.c_str());

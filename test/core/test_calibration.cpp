@@ -202,3 +202,20 @@ TEST(Calibration, PoseRefinementImprovesOnAtaAlone) {
   EXPECT_LT(median(rot_eiv), median(rot_ata));
   EXPECT_LT(median(tr_eiv), median(tr_ata));
 }
+
+TEST(Calibration, RefinedResultsCarryUncertainty) {
+  const SyntheticData d = generateSynthetic(paperProtocol(9));
+  CalibrationOptions o;
+  o.refine = Refinement::None;
+  EXPECT_FALSE(calibrate(d.samples, o).uncertainty.has_value());
+  for (Refinement r : {Refinement::Motion, Refinement::Pose}) {
+    o.refine = r;
+    const CalibrationResult res = calibrate(d.samples, o);
+    ASSERT_TRUE(res.uncertainty.has_value());
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GT(res.uncertainty->sigma_rotation_deg(k), 0.0);
+      EXPECT_NEAR(res.uncertainty->sigma_translation_mm(k), 1000.0 * std::sqrt(res.uncertainty->covariance(3 + k, 3 + k)),
+                  1e-12);
+    }
+  }
+}

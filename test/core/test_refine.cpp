@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
+#include "handeye_ata/core/calibration.h"
+
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/solvers/ata.h"
 #include "handeye_ata/solvers/tsai.h"
@@ -118,4 +122,53 @@ TEST(RefinePose, RejectsBadSigmasAndTooFewSamples) {
   two.base_T_effector.resize(2);
   two.camera_T_target.resize(2);
   EXPECT_THROW(refinePose(two, d.parent_T_camera, std::nullopt, trueSigmas()), HandEyeError);
+}
+
+TEST(RefineCovariance, IsSymmetricPositiveAndShrinksWithMorePoses) {
+  for (Refinement which : {Refinement::Motion, Refinement::Pose}) {
+    double previous = 1e9;
+    for (int poses : {6, 12, 24}) {
+      SyntheticOptions o;
+      o.num_poses = poses;
+      o.parent_T_camera = test::farFromIdentity();
+      o.robot_noise_rotation_deg = o.camera_noise_rotation_deg = 0.2;
+      o.robot_noise_translation_m = o.camera_noise_translation_m = 0.0004;
+      o.seed = 77;
+      const SyntheticData d = generateSynthetic(o);
+      const auto motions = test::motionsOf(d.samples);
+      const Eigen::Isometry3d start = solveAta(motions, SolverOptions()).camera_T_parent.inverse();
+      const RefineOutput out = which == Refinement::Motion
+                                   ? refineMotion(motions, start, trueSigmas())
+                                   : refinePose(poseData(d.samples), start, std::nullopt, trueSigmas());
+      ASSERT_TRUE(out.covariance.has_value());
+      const Matrix6d& C = *out.covariance;
+      EXPECT_LT((C - C.transpose()).cwiseAbs().maxCoeff(), 1e-12 * C.cwiseAbs().maxCoeff());
+      EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix6d>(C).eigenvalues().minCoeff(), 0.0);
+      const double trace = C.trace();
+      EXPECT_LT(trace, previous) << poses << " poses, refinement " << static_cast<int>(which);
+      previous = trace;
+    }
+  }
+}
+
+TEST(RefineCovariance, PoseSigmasMatchTheObservedErrorSpread) {
+  // With the true noise sigmas, the predicted 1-sigma per axis matches the spread of the actual error over
+  // 60 seeded trials: the covariance is calibrated, not just a number.
+  double predicted_r = 0, predicted_t = 0, observed_r = 0, observed_t = 0;
+  const int trials = 60;
+  for (int k = 0; k < trials; ++k) {
+    const SyntheticData d = noisy(handeye_ata::Setup::EyeInHand, 500 + k);
+    const Eigen::Isometry3d start = solveAta(test::motionsOf(d.samples), SolverOptions()).camera_T_parent.inverse();
+    const RefineOutput out = refinePose(poseData(d.samples), start, std::nullopt, trueSigmas());
+    ASSERT_TRUE(out.covariance.has_value());
+    predicted_r += out.covariance->topLeftCorner<3, 3>().trace() / 3.0;
+    predicted_t += out.covariance->bottomRightCorner<3, 3>().trace() / 3.0;
+    observed_r += logSO3(out.parent_T_camera.linear() * d.parent_T_camera.linear().transpose()).squaredNorm() / 3.0;
+    observed_t += (out.parent_T_camera.translation() - d.parent_T_camera.translation()).squaredNorm() / 3.0;
+  }
+  const double ratio_r = std::sqrt(observed_r / predicted_r), ratio_t = std::sqrt(observed_t / predicted_t);
+  EXPECT_GT(ratio_r, 0.7);
+  EXPECT_LT(ratio_r, 1.4);
+  EXPECT_GT(ratio_t, 0.7);
+  EXPECT_LT(ratio_t, 1.4);
 }

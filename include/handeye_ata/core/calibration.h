@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,15 @@ struct MotionDiagnostics {
   std::vector<std::string> warnings;
 };
 
+/// 1-sigma uncertainty of parent_T_camera from the refinement's covariance (refine.h): per axis of the
+/// parent frame, rotation in degrees and translation in millimetres.
+struct Uncertainty {
+  Matrix6d covariance = Matrix6d::Zero();  // [rotation vector (rad); translation (m)]
+  Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_translation_mm = Eigen::Vector3d::Zero();
+  double reduced_chi2 = 0.0;  // the factor the covariance was scaled by
+};
+
 struct CalibrationResult {
   Setup setup = Setup::EyeInHand;
   std::string parent_frame;  // robot_effector (eye_in_hand) or robot_base (eye_on_base)
@@ -66,6 +76,7 @@ struct CalibrationResult {
   double refine_initial_cost = 0.0;
   double refine_final_cost = 0.0;
   NoiseSigmas sigmas;  // the ones the pose refinement used
+  std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements
   MotionDiagnostics diagnostics;
   double solve_time_ms = 0.0;
 };

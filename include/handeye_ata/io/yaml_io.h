@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 
 #include "handeye_ata/core/calibration.h"
@@ -45,6 +46,8 @@ struct ResultFile {
   int samples_used = 0;
   double rms_rotation_deg = 0.0;
   double rms_translation_mm = 0.0;
+  std::optional<Eigen::Vector3d> sigma_rotation_deg;    // 1-sigma per parent axis, when the file has it
+  std::optional<Eigen::Vector3d> sigma_translation_mm;
 };
 
 std::string resultToYaml(const CalibrationResult& result);

@@ -4,11 +4,15 @@
 #pragma once
 
 #include <ceres/manifold.h>
+#include <ceres/problem.h>
 #include <ceres/product_manifold.h>
 
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <optional>
+
+#include "handeye_ata/core/se3.h"
 
 namespace handeye_ata {
 namespace ceres_pose {
@@ -81,6 +85,10 @@ void poseResidual(const Pose<T>& truth, const Pose<T>& measured, T sigma_r, T si
     residual[3 + k] = d.t[k] / sigma_t;
   }
 }
+
+/// Covariance of one pose block of a solved problem as [rotation vector (rad); translation], both on the
+/// block frame's parent axes, multiplied by `scale`; unset when Ceres finds it rank deficient.
+std::optional<Matrix6d> blockCovariance(ceres::Problem& problem, double* block, double scale);
 
 }  // namespace ceres_pose
 }  // namespace handeye_ata

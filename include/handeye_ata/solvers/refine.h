@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "handeye_ata/core/motions.h"
+#include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/types.h"
 
 namespace handeye_ata {
@@ -34,6 +35,7 @@ struct NoiseSigmas {
 struct RefineOptions {
   NoiseSigmas sigmas;
   int max_iterations = 100;
+  bool compute_covariance = true;
 };
 
 struct RefineOutput {
@@ -45,6 +47,12 @@ struct RefineOutput {
   int iterations = 0;
   bool converged = false;
   std::string report;  // Ceres' one-line summary
+  // Covariance of parent_T_camera (ceres::Covariance) as [rotation vector (rad); translation (m)], both on
+  // the parent frame's axes (a perturbation exp(d) * parent_T_camera), scaled by the reduced chi-square
+  // 2 cost / (residuals - parameters) so that it follows the observed residuals even when the sigmas are
+  // off. Unset when not requested or when the problem is rank deficient there.
+  std::optional<Matrix6d> covariance;
+  double reduced_chi2 = 0.0;
 };
 
 /// Eq. 18 over `motions`, started at parent_T_camera.
