@@ -3,6 +3,7 @@
 
 method: ata                 # ata | idq | tsai | park | daniilidis
 refine: pose                # none | motion (Eq. 18 over motions) | pose (errors-in-variables ML over poses)
+stereo: auto                # auto (use the right camera when every sample has it) | on | off
 ata_init: identity          # ATA's starting point: identity, or the name of another method
 pairing: all                # motions from: all (every pair of samples) | consecutive (sample i with i+1)
 min_rotation_deg: 1.0       # leave out motions rotating less than this (no rotation-axis information)

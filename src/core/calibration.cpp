@@ -59,6 +59,22 @@ Refinement parseRefinement(const std::string& text) {
   throw HandEyeError("unknown refinement '" + text + "' (expected none, motion or pose)");
 }
 
+std::string toString(StereoMode mode) {
+  switch (mode) {
+    case StereoMode::Auto: return "auto";
+    case StereoMode::On: return "on";
+    case StereoMode::Off: return "off";
+  }
+  return "auto";
+}
+
+StereoMode parseStereoMode(const std::string& text) {
+  if (text == "auto") return StereoMode::Auto;
+  if (text == "on") return StereoMode::On;
+  if (text == "off") return StereoMode::Off;
+  throw HandEyeError("unknown stereo mode '" + text + "' (expected auto, on or off)");
+}
+
 void validateSamples(const SampleSet& set, double rotation_tolerance) {
   const size_t n = set.samples.size();
   if (n < 3) {
@@ -129,6 +145,10 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   const auto t0 = std::chrono::steady_clock::now();
   validateSamples(set, options.rotation_tolerance);
   const SolverFunction& solve = findSolver(options.method);
+  if (options.stereo == StereoMode::On) {
+    // The stereo formulation (Eqs. 19-24) is not part of this build yet; say so rather than run mono.
+    throw HandEyeError("stereo calibration (--stereo on) is not available yet; use auto or off");
+  }
 
   std::vector<Eigen::Isometry3d> anchor_T_parent, camera_T_target;
   for (const auto& s : set.samples) {

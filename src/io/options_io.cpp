@@ -103,6 +103,14 @@ CalibrationOptions parseCalibrationOptions(const std::string& yaml_text, const s
            throw HandEyeError(k + ": " + e.what());
          }
        }},
+      {"stereo",
+       [&](const YAML::Node& n, const std::string& k) {
+         try {
+           o.stereo = parseStereoMode(text(n, k));
+         } catch (const HandEyeError& e) {
+           throw HandEyeError(k + ": " + e.what());
+         }
+       }},
       {"ata_init", [&](const YAML::Node& n, const std::string& k) { o.ata_init = text(n, k); }},
       {"pairing",
        [&](const YAML::Node& n, const std::string& k) {

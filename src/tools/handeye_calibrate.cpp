@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   // Built-in defaults; a --config file replaces them, and flags given on the command line win over both.
   const CalibrationOptions defaults;
   CalibrationOptions cli = defaults;
-  std::string samples_path, method, refine, pairs, output, truth_path, config_path;
+  std::string samples_path, method, refine, pairs, output, truth_path, config_path, stereo;
   po::options_description desc(
       "handeye_calibrate: hand-eye calibration of a samples file (format handeye_ata/samples-1).\n"
       "Usage: handeye_calibrate --samples FILE [options]\n\nOptions");
@@ -68,6 +68,8 @@ int main(int argc, char** argv) {
     ("method,m", po::value(&method)->default_value(defaults.method), "ata|idq|tsai|park|daniilidis|all")
     ("refine,r", po::value(&refine)->default_value(toString(defaults.refine)),
      "none|motion|pose|all: motion = Eq. 18 over motions, pose = errors-in-variables maximum likelihood")
+    ("stereo", po::value(&stereo)->default_value(toString(defaults.stereo)),
+     "auto|on|off: use the right camera (auto = when every sample has a right-camera pose)")
     ("pairs,p", po::value(&pairs)->default_value(toString(defaults.motions.pairing)), "motion pairing: consecutive|all")
     ("output,o", po::value(&output),
      "write the result file here (with --method/--refine all: the first row's result)")
@@ -129,6 +131,7 @@ int main(int argc, char** argv) {
     if (given("sigma-camera-rotation-deg")) sig.camera_rotation_deg = cli.refinement.sigmas.camera_rotation_deg;
     if (given("sigma-camera-translation-m")) sig.camera_translation_m = cli.refinement.sigmas.camera_translation_m;
     if (given("pairs") || config_path.empty()) options.motions.pairing = parsePairing(pairs);
+    if (given("stereo") || config_path.empty()) options.stereo = parseStereoMode(stereo);
     if (!given("method") && !config_path.empty()) method = options.method;
     if (!given("refine") && !config_path.empty()) refine = toString(options.refine);
 

@@ -22,6 +22,7 @@ TEST(OptionsFile, ShippedConfigHoldsTheBuiltInDefaults) {
   const CalibrationOptions o = loadCalibrationOptions(std::string(PACKAGE_DIR) + "/config/calibration.yaml");
   EXPECT_EQ(o.method, d.method);
   EXPECT_EQ(o.refine, d.refine);
+  EXPECT_EQ(o.stereo, d.stereo);
   EXPECT_EQ(o.ata_init, d.ata_init);
   EXPECT_EQ(o.motions.pairing, d.motions.pairing);
   EXPECT_EQ(o.motions.min_rotation_deg, d.motions.min_rotation_deg);
@@ -59,6 +60,7 @@ TEST(OptionsFile, TyposAndBadValuesAreErrors) {
   EXPECT_NE(errorOf("ata: {tolerence: 1}\n").find("ata.tolerence: unknown key"), std::string::npos);
   EXPECT_NE(errorOf("method: magic\n").find("method: unknown method 'magic'"), std::string::npos);
   EXPECT_NE(errorOf("refine: lm\n").find("refine: unknown refinement"), std::string::npos);
+  EXPECT_NE(errorOf("stereo: maybe\n").find("stereo: unknown stereo mode 'maybe'"), std::string::npos);
   EXPECT_NE(errorOf("sigmas: {robot_rotation_deg: -1}\n").find("sigmas.robot_rotation_deg: must be positive"),
             std::string::npos);
   EXPECT_NE(errorOf("ata: {stable_iterations: 2.5}\n").find("whole number"), std::string::npos);

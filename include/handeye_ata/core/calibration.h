@@ -18,9 +18,15 @@ enum class Refinement { None, Motion, Pose };
 std::string toString(Refinement refinement);
 Refinement parseRefinement(const std::string& text);
 
+/// Whether to use the right camera (Eqs. 19-24): auto = when every sample has a right-camera observation.
+enum class StereoMode { Auto, On, Off };
+std::string toString(StereoMode mode);
+StereoMode parseStereoMode(const std::string& text);
+
 struct CalibrationOptions {
   std::string method = "ata";           // a name of solverNames()
   Refinement refine = Refinement::Pose;
+  StereoMode stereo = StereoMode::Auto;
   std::string ata_init = "identity";    // ATA's starting point: identity or another method's name
   MotionOptions motions;
   SolverOptions solver;
