@@ -84,3 +84,19 @@ if(CATKIN_ENABLE_TESTING)
     TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   add_dependencies(test_tools handeye_calibrate handeye_synth)
 endif()
+
+# ---- ROS node (issue 4) ----
+# Core additions (no ROS header): pairing, the session's samples store, node settings, deployed results.
+target_sources(handeye_ata_core PRIVATE
+  src/core/pairing.cpp
+  src/io/sample_store.cpp
+  src/io/node_settings.cpp
+  src/io/calibration_file.cpp
+)
+if(CATKIN_ENABLE_TESTING)
+  foreach(t test_pairing test_sample_store test_node_settings test_calibration_file)
+    catkin_add_gtest(${t} test/core/${t}.cpp)
+    target_link_libraries(${t} handeye_ata_core GTest::gtest_main)
+    target_compile_definitions(${t} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endforeach()
+endif()

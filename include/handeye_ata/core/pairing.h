@@ -1,0 +1,183 @@
+// Sample pairing: a camera observation of the target and the robot pose at the same instant.
+//
+// The robot pose at a camera stamp is interpolated (slerp on the rotation, lerp on the translation)
+// between the two robot poses that bracket the stamp, so the pairing skew is set by the stamps, not by
+// when messages arrive. Every decision depends only on stamps and on the caller's clock (`now`, used for
+// waiting), so a live node and a bag replay fed the same messages take the same samples.
+//
+// Frames: robot poses are base_T_effector, camera observations camera_T_target (types.h).
+// Quaternions arrive as [qx, qy, qz, qw] and are checked, not silently normalised.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <deque>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/core/types.h"
+
+namespace handeye_ata {
+
+/// A pose as received from a message, before any check.
+struct StampedPose {
+  double stamp = 0.0;                                          // seconds
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();       // metres
+  Eigen::Vector4d rotation_xyzw = Eigen::Vector4d(0, 0, 0, 1);  // [qx, qy, qz, qw] exactly as received
+};
+
+/// Why an input was not turned into a sample. Observations count each at most once, under the first
+/// reason found (in this order of checks).
+enum class Rejection {
+  NotFinite,          // NaN or infinite value in the pose or stamp
+  NonUnitQuaternion,  // |q| differs from 1 by more than quaternion_tolerance
+  Stale,              // stamp older than max_age_s behind the newest robot pose when it arrived
+  Extrapolation,      // no robot poses on both sides of the stamp (before the buffer, or none after it in max_wait_s)
+  GapTooLarge,        // the robot poses around the stamp (or inside the stillness window) are more than max_gap_s apart
+  Moving,             // the robot moved more than the stillness thresholds within the window around the stamp
+  NoRightMatch,       // stereo: no right-camera observation within stereo_tolerance_s of the left one
+};
+constexpr int kRejectionCount = 7;
+std::string toString(Rejection reason);  // not_finite, non_unit_quaternion, stale, extrapolation, gap_too_large, ...
+std::array<Rejection, kRejectionCount> allRejections();
+
+/// Checks a received pose and converts it (quaternion normalised) when it passes.
+std::optional<Rejection> checkPose(const StampedPose& pose, double quaternion_tolerance, Eigen::Isometry3d* out);
+
+/// Time-ordered robot poses with interpolation, trimmed to the last `history_s` seconds.
+class RobotPoseBuffer {
+ public:
+  explicit RobotPoseBuffer(double history_s = 10.0) : history_s_(history_s) {}
+
+  /// Inserts in stamp order (a pose with an existing stamp replaces it). A stamp more than history_s
+  /// before the newest one means time jumped back (a bag restarted): the buffer starts over.
+  void insert(double stamp, const Eigen::Isometry3d& base_T_effector);
+  void clear() { poses_.clear(); }
+
+  struct Lookup {
+    std::optional<Rejection> rejection;  // Extrapolation or GapTooLarge; unset on success
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    double before_s = 0.0;  // stamp minus the robot pose before it
+    double after_s = 0.0;   // the robot pose after it minus stamp
+    std::string detail;     // why, when rejected
+  };
+  /// The pose at `stamp`, interpolated between the bracketing poses when they are at most max_gap_s apart.
+  Lookup at(double stamp, double max_gap_s) const;
+
+  /// Largest rotation (rad) and translation (m) of the robot over [t0, t1] relative to `reference`: the
+  /// interpolated poses at both ends and every stored pose between. Rejects like at() when the window is
+  /// not covered or holds a gap larger than max_gap_s.
+  struct Motion {
+    std::optional<Rejection> rejection;
+    double rotation_rad = 0.0;
+    double translation_m = 0.0;
+    std::string detail;
+  };
+  Motion motionWithin(double t0, double t1, const Eigen::Isometry3d& reference, double max_gap_s) const;
+
+  bool empty() const { return poses_.empty(); }
+  size_t size() const { return poses_.size(); }
+  double oldest() const { return poses_.front().first; }
+  double newest() const { return poses_.back().first; }
+
+ private:
+  double history_s_;
+  std::deque<std::pair<double, Eigen::Isometry3d>> poses_;
+};
+
+/// Interpolates between two poses: slerp on the rotation, lerp on the translation, s in [0, 1].
+Eigen::Isometry3d interpolatePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s);
+
+enum class CaptureMode { Manual, Auto };
+std::string toString(CaptureMode mode);
+CaptureMode parseCaptureMode(const std::string& text);
+
+/// Every threshold of the pairing; config/handeye_calibrator.yaml documents them with the same names.
+struct PairingOptions {
+  CaptureMode mode = CaptureMode::Manual;  // manual: a request takes the next valid pair; auto: see auto_min_*
+  double history_s = 10.0;                 // robot poses kept
+  double max_gap_s = 0.05;                 // largest spacing of the robot poses used for one pair
+  double max_age_s = 0.5;                  // an observation older than this behind the newest robot pose is stale
+  double max_wait_s = 0.5;                 // clock time an observation waits for robot poses after its stamp
+  double still_window_s = 0.2;             // stillness window, centred on the stamp (0 = no stillness gate)
+  double still_rotation_deg = 0.1;         // the robot may rotate at most this much within the window...
+  double still_translation_mm = 0.5;       // ...and move at most this far
+  double stereo_tolerance_s = 0.005;       // left and right stamps closer than this form one stereo observation
+  double quaternion_tolerance = 1e-3;      // largest accepted | |q| - 1 |
+  double auto_min_rotation_deg = 5.0;      // auto: a new sample must differ from every sample taken by this rotation...
+  double auto_min_translation_mm = 10.0;   // ...or by this translation (robot poses)
+  bool stereo = false;                     // expect right-camera observations and pair them with the left ones
+};
+
+/// Counters and the last pairing figures, for the status topic.
+struct PairingStats {
+  std::array<int, kRejectionCount> rejected{};        // camera observations, by reason
+  std::array<int, kRejectionCount> robot_rejected{};  // robot poses (NotFinite / NonUnitQuaternion only)
+  int robot_poses = 0;            // accepted into the buffer
+  int observations = 0;           // left (or only) camera observations received
+  int right_observations = 0;     // right camera observations received
+  int valid_pairs = 0;            // observations that passed every check
+  int skipped_close = 0;          // auto: valid pairs too close to a sample already taken
+  int taken = 0;                  // samples produced
+  double last_skew_s = -1.0;      // last valid pair: camera stamp to the nearest robot pose used (-1 = none yet)
+  double last_gap_s = -1.0;       // last valid pair: spacing of the two robot poses interpolated between
+  double last_stereo_skew_s = -1.0;  // last stereo pair: |left stamp - right stamp|
+  std::string last_rejection;     // the reason and detail of the last rejected observation
+  int rejectedTotal() const;
+};
+
+/// Pairs camera observations with robot poses (see the file comment). Feed it robot poses and camera
+/// observations in any interleaving; update() decides the observations the robot poses now cover.
+class SamplePairer {
+ public:
+  explicit SamplePairer(const PairingOptions& options = PairingOptions());
+
+  void addRobotPose(const StampedPose& pose);
+  /// A target observation; `now` is the caller's clock (ROS time live, the bag's record time offline).
+  void addObservation(const StampedPose& camera_T_target, double now, bool right = false);
+
+  /// Decides every pending observation that can be decided at `now` and returns the samples taken, in
+  /// stamp order. `taken` are the samples of the session so far (auto mode keeps away from them).
+  std::vector<Sample> update(double now, const std::vector<Sample>& taken);
+
+  /// Manual mode: the next valid pair with stamp >= `not_before` is taken (one per request).
+  void requestSample(double not_before);
+  void cancelRequest() { request_.reset(); }
+  bool requestPending() const { return request_.has_value(); }
+
+  /// Whether the robot has been still over the last still_window_s of its poses (for the status topic).
+  bool robotStill() const;
+
+  const PairingOptions& options() const { return options_; }
+  const PairingStats& stats() const { return stats_; }
+  const RobotPoseBuffer& robotPoses() const { return robot_; }
+  size_t pending() const { return pending_.size(); }
+
+ private:
+  struct Pending {
+    double stamp;
+    double arrival;  // caller's clock when it arrived
+    Eigen::Isometry3d pose;
+  };
+  void reject(Rejection reason, const std::string& detail);
+  // Decides one left observation that the robot poses cover; returns the sample when it is a valid pair.
+  std::optional<Sample> evaluate(const Pending& observation);
+  bool farFromAll(const Eigen::Isometry3d& base_T_effector, const std::vector<Sample>& taken) const;
+
+  PairingOptions options_;
+  RobotPoseBuffer robot_;
+  std::deque<Pending> pending_;  // left observations, in stamp order
+  std::deque<Pending> right_;    // right observations, in stamp order
+  std::optional<double> request_;
+  PairingStats stats_;
+};
+
+/// Motion diversity of a sample set: the diagnostics calibrate() reports (axis spread of the robot
+/// motions' rotation axes, largest rotation and translation), computed from the samples taken so far.
+/// Zero when fewer than two motions pass the filters of `motion_options`.
+MotionDiagnostics motionDiversity(const SampleSet& set, const MotionOptions& motion_options = MotionOptions());
+
+}  // namespace handeye_ata

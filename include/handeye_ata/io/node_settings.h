@@ -1,0 +1,62 @@
+// Settings of the calibration node and of handeye_from_bag, read from one YAML mapping so that both read
+// them the same way (config/handeye_calibrator.yaml documents every key). The node turns its private
+// ROS parameters into this mapping; handeye_from_bag reads the same files directly.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+
+#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/core/pairing.h"
+#include "handeye_ata/core/types.h"
+
+namespace handeye_ata {
+
+/// Where a pose stream comes from: a topic (PoseStamped or TransformStamped) or the TF tree.
+enum class PoseSource { Topic, Tf };
+std::string toString(PoseSource source);
+
+struct NodeSettings {
+  NodeSettings() { frames.camera_right.clear(); }
+  Setup setup = Setup::EyeInHand;
+  Frames frames;  // camera_right empty = mono
+
+  PoseSource robot_source = PoseSource::Tf;      // tf: robot_base -> robot_effector from TF
+  std::string robot_pose_topic = "robot_pose";   // when robot_source is topic
+  PoseSource target_source = PoseSource::Topic;  // tf: camera -> target from TF (aruco_ros, apriltag_ros)
+  std::string target_pose_topic = "target_pose";
+  std::string target_pose_right_topic;           // empty = mono
+  std::string camera_right_info_topic;           // rectified right camera: baseline from P
+  double stereo_baseline_m = 0.0;                // last resort: right camera at [b, 0, 0] in the left; 0 = unset
+
+  PairingOptions pairing;
+
+  std::string samples_file;  // resolved (sessionPath)
+  std::string result_file;   // resolved
+  bool resume = false;
+  bool publish_tf = true;
+  double status_rate_hz = 2.0;
+  double take_timeout_s = 2.0;
+
+  CalibrationOptions solver;  // solver_config file, then the `solver` mapping on top
+
+  bool stereo() const { return !target_pose_right_topic.empty() && !frames.camera_right.empty(); }
+  /// The setup and frames a session's samples file carries.
+  SampleSet sessionHeader() const;
+};
+
+/// Applies the keys of `yaml_text` (a mapping) on top of `base`. Unknown keys and invalid values throw
+/// HandEyeError "SOURCE: KEY: reason". File paths are resolved with sessionPath().
+NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& source,
+                               const NodeSettings& base = NodeSettings());
+
+/// Parses "key=value" (the value as YAML) into a one-key mapping for parseNodeSettings.
+std::string keyValueToYaml(const std::string& assignment);
+
+/// The stereo extrinsic of a rectified pair from the right camera's projection matrix entries
+/// P(0,0) = fx' and P(0,3) = -fx' * baseline: the right camera at [baseline, 0, 0] in the left frame.
+/// nullopt when fx' is not positive or the baseline is zero (a left or unrectified camera).
+std::optional<Eigen::Isometry3d> rectifiedLeftTRight(double P00, double P03);
+
+}  // namespace handeye_ata

@@ -1,0 +1,342 @@
+#include "handeye_ata/core/pairing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/motions.h"
+#include "handeye_ata/core/se3.h"
+
+namespace handeye_ata {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+std::string fmt(double v, int precision = 3) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::string toString(Rejection reason) {
+  switch (reason) {
+    case Rejection::NotFinite: return "not_finite";
+    case Rejection::NonUnitQuaternion: return "non_unit_quaternion";
+    case Rejection::Stale: return "stale";
+    case Rejection::Extrapolation: return "extrapolation";
+    case Rejection::GapTooLarge: return "gap_too_large";
+    case Rejection::Moving: return "moving";
+    case Rejection::NoRightMatch: return "no_right_match";
+  }
+  return "unknown";
+}
+
+std::array<Rejection, kRejectionCount> allRejections() {
+  return {Rejection::NotFinite,     Rejection::NonUnitQuaternion, Rejection::Stale,       Rejection::Extrapolation,
+          Rejection::GapTooLarge,   Rejection::Moving,            Rejection::NoRightMatch};
+}
+
+std::optional<Rejection> checkPose(const StampedPose& pose, double quaternion_tolerance, Eigen::Isometry3d* out) {
+  if (!std::isfinite(pose.stamp) || !pose.translation.allFinite() || !pose.rotation_xyzw.allFinite()) {
+    return Rejection::NotFinite;
+  }
+  const double norm = pose.rotation_xyzw.norm();
+  if (std::abs(norm - 1.0) > quaternion_tolerance) return Rejection::NonUnitQuaternion;
+  const Eigen::Vector4d& q = pose.rotation_xyzw;
+  if (out) *out = makePose(Eigen::Quaterniond(q(3), q(0), q(1), q(2)), pose.translation);
+  return std::nullopt;
+}
+
+Eigen::Isometry3d interpolatePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
+  const Eigen::Quaterniond qa(a.linear()), qb(b.linear());
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = qa.slerp(s, qb).normalized().toRotationMatrix();  // Eigen's slerp takes the shorter arc
+  out.translation() = (1.0 - s) * a.translation() + s * b.translation();
+  return out;
+}
+
+// ---- RobotPoseBuffer -----------------------------------------------------------------------------
+
+void RobotPoseBuffer::insert(double stamp, const Eigen::Isometry3d& base_T_effector) {
+  if (!poses_.empty() && stamp < poses_.back().first - history_s_) poses_.clear();  // time jumped back
+  if (poses_.empty() || stamp > poses_.back().first) {
+    poses_.emplace_back(stamp, base_T_effector);
+  } else {
+    auto it = std::lower_bound(poses_.begin(), poses_.end(), stamp,
+                               [](const std::pair<double, Eigen::Isometry3d>& p, double t) { return p.first < t; });
+    if (it != poses_.end() && it->first == stamp) {
+      it->second = base_T_effector;
+    } else {
+      poses_.emplace(it, stamp, base_T_effector);
+    }
+  }
+  const double oldest_kept = poses_.back().first - history_s_;
+  while (poses_.size() > 1 && poses_.front().first < oldest_kept) poses_.pop_front();
+}
+
+RobotPoseBuffer::Lookup RobotPoseBuffer::at(double stamp, double max_gap_s) const {
+  Lookup r;
+  if (poses_.empty()) {
+    r.rejection = Rejection::Extrapolation;
+    r.detail = "no robot pose received yet";
+    return r;
+  }
+  if (stamp < poses_.front().first || stamp > poses_.back().first) {
+    r.rejection = Rejection::Extrapolation;
+    r.detail = "stamp " + fmt(stamp) + " is outside the robot poses [" + fmt(poses_.front().first) + ", " +
+               fmt(poses_.back().first) + "]";
+    return r;
+  }
+  auto after = std::upper_bound(poses_.begin(), poses_.end(), stamp,
+                                [](double t, const std::pair<double, Eigen::Isometry3d>& p) { return t < p.first; });
+  if (after == poses_.end()) {  // stamp == newest
+    r.pose = poses_.back().second;
+    return r;
+  }
+  const auto before = std::prev(after);  // exists: stamp >= front
+  const double gap = after->first - before->first;
+  r.before_s = stamp - before->first;
+  r.after_s = after->first - stamp;
+  if (r.before_s == 0.0) {
+    r.pose = before->second;
+    return r;
+  }
+  if (gap > max_gap_s) {
+    r.rejection = Rejection::GapTooLarge;
+    r.detail = "robot poses around stamp " + fmt(stamp) + " are " + fmt(gap) + " s apart (max_gap_s " +
+               fmt(max_gap_s) + ")";
+    return r;
+  }
+  r.pose = interpolatePose(before->second, after->second, r.before_s / gap);
+  return r;
+}
+
+RobotPoseBuffer::Motion RobotPoseBuffer::motionWithin(double t0, double t1, const Eigen::Isometry3d& reference,
+                                                      double max_gap_s) const {
+  Motion m;
+  const Eigen::Isometry3d inv = reference.inverse();
+  auto account = [&](const Eigen::Isometry3d& pose) {
+    const Eigen::Isometry3d d = inv * pose;
+    m.rotation_rad = std::max(m.rotation_rad, rotationAngle(d.linear()));
+    m.translation_m = std::max(m.translation_m, d.translation().norm());
+  };
+  for (const double t : {t0, t1}) {
+    const Lookup end = at(t, max_gap_s);
+    if (end.rejection) {
+      m.rejection = end.rejection;
+      m.detail = "stillness window: " + end.detail;
+      return m;
+    }
+    account(end.pose);
+  }
+  // Stored poses strictly inside the window, and their spacing (the ends' brackets were checked above).
+  auto it = std::upper_bound(poses_.begin(), poses_.end(), t0,
+                             [](double t, const std::pair<double, Eigen::Isometry3d>& p) { return t < p.first; });
+  double previous = t0;
+  for (; it != poses_.end() && it->first < t1; ++it) {
+    if (it->first - previous > max_gap_s) {
+      m.rejection = Rejection::GapTooLarge;
+      m.detail = "stillness window: robot poses " + fmt(it->first - previous) + " s apart near " + fmt(it->first);
+      return m;
+    }
+    previous = it->first;
+    account(it->second);
+  }
+  return m;
+}
+
+// ---- modes, stats --------------------------------------------------------------------------------
+
+std::string toString(CaptureMode mode) { return mode == CaptureMode::Auto ? "auto" : "manual"; }
+
+CaptureMode parseCaptureMode(const std::string& text) {
+  if (text == "manual") return CaptureMode::Manual;
+  if (text == "auto") return CaptureMode::Auto;
+  throw HandEyeError("unknown mode '" + text + "' (expected manual or auto)");
+}
+
+int PairingStats::rejectedTotal() const {
+  int n = 0;
+  for (int v : rejected) n += v;
+  return n;
+}
+
+// ---- SamplePairer --------------------------------------------------------------------------------
+
+SamplePairer::SamplePairer(const PairingOptions& options) : options_(options), robot_(options.history_s) {}
+
+void SamplePairer::reject(Rejection reason, const std::string& detail) {
+  ++stats_.rejected[static_cast<int>(reason)];
+  stats_.last_rejection = toString(reason) + ": " + detail;
+}
+
+void SamplePairer::addRobotPose(const StampedPose& pose) {
+  Eigen::Isometry3d T;
+  if (const auto bad = checkPose(pose, options_.quaternion_tolerance, &T)) {
+    ++stats_.robot_rejected[static_cast<int>(*bad)];
+    return;
+  }
+  robot_.insert(pose.stamp, T);
+  ++stats_.robot_poses;
+}
+
+void SamplePairer::addObservation(const StampedPose& camera_T_target, double now, bool right) {
+  ++(right ? stats_.right_observations : stats_.observations);
+  const std::string which = right ? "right camera observation" : "camera observation";
+  Eigen::Isometry3d T;
+  if (const auto bad = checkPose(camera_T_target, options_.quaternion_tolerance, &T)) {
+    const Eigen::Vector4d& q = camera_T_target.rotation_xyzw;
+    reject(*bad, which + " at " + fmt(camera_T_target.stamp) +
+                     (*bad == Rejection::NotFinite ? " has a NaN or infinite value"
+                                                   : " has quaternion norm " + fmt(q.norm(), 4)));
+    return;
+  }
+  if (right && !options_.stereo) return;  // not asked for: ignored, not an error
+  if (!robot_.empty() && robot_.newest() - camera_T_target.stamp > options_.max_age_s) {
+    reject(Rejection::Stale, which + " at " + fmt(camera_T_target.stamp) + " is " +
+                                 fmt(robot_.newest() - camera_T_target.stamp) +
+                                 " s older than the newest robot pose (max_age_s " + fmt(options_.max_age_s) + ")");
+    return;
+  }
+  std::deque<Pending>& queue = right ? right_ : pending_;
+  const Pending p{camera_T_target.stamp, now, T};
+  // Messages of one topic arrive in order; keep the queue sorted anyway.
+  auto it = std::upper_bound(queue.begin(), queue.end(), p.stamp,
+                             [](double t, const Pending& q) { return t < q.stamp; });
+  queue.insert(it, p);
+}
+
+void SamplePairer::requestSample(double not_before) { request_ = not_before; }
+
+bool SamplePairer::farFromAll(const Eigen::Isometry3d& base_T_effector, const std::vector<Sample>& taken) const {
+  for (const auto& s : taken) {
+    const Eigen::Isometry3d d = s.base_T_effector.inverse() * base_T_effector;
+    const bool rotated = rotationAngle(d.linear()) * kRadToDeg >= options_.auto_min_rotation_deg;
+    const bool moved = d.translation().norm() * 1000.0 >= options_.auto_min_translation_mm;
+    if (!rotated && !moved) return false;
+  }
+  return true;
+}
+
+std::optional<Sample> SamplePairer::evaluate(const Pending& obs) {
+  const RobotPoseBuffer::Lookup robot = robot_.at(obs.stamp, options_.max_gap_s);
+  if (robot.rejection) {
+    reject(*robot.rejection, robot.detail);
+    return std::nullopt;
+  }
+  if (options_.still_window_s > 0.0) {
+    const double h = 0.5 * options_.still_window_s;
+    const auto motion = robot_.motionWithin(obs.stamp - h, obs.stamp + h, robot.pose, options_.max_gap_s);
+    if (motion.rejection) {
+      reject(*motion.rejection, motion.detail);
+      return std::nullopt;
+    }
+    const double rot_deg = motion.rotation_rad * kRadToDeg, trans_mm = motion.translation_m * 1000.0;
+    if (rot_deg > options_.still_rotation_deg || trans_mm > options_.still_translation_mm) {
+      reject(Rejection::Moving, "robot moved " + fmt(rot_deg) + " deg / " + fmt(trans_mm) + " mm within " +
+                                    fmt(options_.still_window_s) + " s around " + fmt(obs.stamp) + " (limits " +
+                                    fmt(options_.still_rotation_deg) + " deg / " +
+                                    fmt(options_.still_translation_mm) + " mm)");
+      return std::nullopt;
+    }
+  }
+  Sample sample;
+  sample.stamp = obs.stamp;
+  sample.base_T_effector = robot.pose;
+  sample.camera_T_target = obs.pose;
+  if (options_.stereo) {
+    // Right observations older than this left one can no longer match a later left one.
+    std::optional<Pending> best;
+    while (!right_.empty() && right_.front().stamp <= obs.stamp + options_.stereo_tolerance_s) {
+      const Pending r = right_.front();
+      right_.pop_front();
+      if (std::abs(r.stamp - obs.stamp) <= options_.stereo_tolerance_s &&
+          (!best || std::abs(r.stamp - obs.stamp) < std::abs(best->stamp - obs.stamp))) {
+        best = r;
+      }
+    }
+    if (!best) {
+      reject(Rejection::NoRightMatch, "no right camera observation within " + fmt(options_.stereo_tolerance_s) +
+                                          " s of the left one at " + fmt(obs.stamp));
+      return std::nullopt;
+    }
+    sample.camera_right_T_target = best->pose;
+    stats_.last_stereo_skew_s = std::abs(best->stamp - obs.stamp);
+  }
+  ++stats_.valid_pairs;
+  stats_.last_skew_s = std::min(robot.before_s, robot.after_s);
+  stats_.last_gap_s = robot.before_s + robot.after_s;
+  return sample;
+}
+
+std::vector<Sample> SamplePairer::update(double now, const std::vector<Sample>& taken) {
+  std::vector<Sample> out;
+  std::vector<Sample> all = taken;
+  const double h = options_.still_window_s > 0.0 ? 0.5 * options_.still_window_s : 0.0;
+  while (!pending_.empty()) {
+    const Pending& obs = pending_.front();
+    const bool expired = std::abs(now - obs.arrival) > options_.max_wait_s;  // also when the clock jumped back
+    const bool covered = !robot_.empty() && robot_.newest() >= obs.stamp + h;
+    if (!covered) {
+      if (!expired) break;  // keep stamp order: later observations wait behind this one
+      reject(Rejection::Extrapolation, "no robot pose after camera stamp " + fmt(obs.stamp + h) + " within " +
+                                           fmt(options_.max_wait_s) + " s (max_wait_s): robot poses stopped or lag");
+      pending_.pop_front();
+      continue;
+    }
+    if (options_.stereo && !expired) {
+      // Wait until a right observation at or after this stamp (within tolerance) has arrived.
+      const bool right_decided = !right_.empty() && right_.back().stamp >= obs.stamp - options_.stereo_tolerance_s;
+      if (!right_decided) break;
+    }
+    const Pending current = obs;
+    pending_.pop_front();
+    std::optional<Sample> sample = evaluate(current);
+    if (!sample) continue;
+    bool take = false;
+    if (request_ && current.stamp >= *request_) {
+      take = true;  // a request takes the next valid pair in either mode
+      request_.reset();
+    } else if (options_.mode == CaptureMode::Auto) {
+      take = farFromAll(sample->base_T_effector, all);
+      if (!take) ++stats_.skipped_close;
+    }
+    if (take) {
+      ++stats_.taken;
+      all.push_back(*sample);
+      out.push_back(*sample);
+    }
+  }
+  // Right observations that no pending left one can match any more.
+  const double oldest_left = pending_.empty() ? (robot_.empty() ? now : robot_.newest()) : pending_.front().stamp;
+  while (!right_.empty() && right_.front().stamp < oldest_left - options_.max_age_s) right_.pop_front();
+  return out;
+}
+
+bool SamplePairer::robotStill() const {
+  if (robot_.empty() || options_.still_window_s <= 0.0) return false;
+  const double t1 = robot_.newest();
+  const RobotPoseBuffer::Lookup ref = robot_.at(t1, options_.max_gap_s);
+  const auto m = robot_.motionWithin(t1 - options_.still_window_s, t1, ref.pose, options_.max_gap_s);
+  return !m.rejection && m.rotation_rad * kRadToDeg <= options_.still_rotation_deg &&
+         m.translation_m * 1000.0 <= options_.still_translation_mm;
+}
+
+MotionDiagnostics motionDiversity(const SampleSet& set, const MotionOptions& motion_options) {
+  std::vector<Eigen::Isometry3d> anchor_T_parent, camera_T_target;
+  for (const auto& s : set.samples) {
+    anchor_T_parent.push_back(anchorTParent(set.setup, s.base_T_effector));
+    camera_T_target.push_back(s.camera_T_target);
+  }
+  const MotionSet motions = buildMotions(anchor_T_parent, camera_T_target, motion_options);
+  if (motions.motions.size() < 2) return MotionDiagnostics();
+  return diagnoseMotions(motions.motions);
+}
+
+}  // namespace handeye_ata

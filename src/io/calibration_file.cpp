@@ -1,0 +1,107 @@
+#include "handeye_ata/io/calibration_file.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+
+namespace handeye_ata {
+
+namespace {
+
+YAML::Node load(const std::string& text, const std::string& source) {
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (!root.IsMap()) throw HandEyeError(source + ": not a YAML mapping");
+    return root;
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": invalid YAML: " + e.what());
+  }
+}
+
+std::string frameName(const YAML::Node& params, const std::string& prefix, std::initializer_list<const char*> keys) {
+  for (const char* key : keys) {
+    if (params[key] && params[key].IsScalar() && !params[key].as<std::string>().empty()) {
+      return params[key].as<std::string>();
+    }
+  }
+  throw HandEyeError(prefix + *keys.begin() + ": missing");
+}
+
+double number(const YAML::Node& map, const char* key, const std::string& field) {
+  if (!map[key]) throw HandEyeError(field + "." + key + ": missing");
+  try {
+    const double v = map[key].as<double>();
+    if (!std::isfinite(v)) throw HandEyeError(field + "." + key + ": not a finite number");
+    return v;
+  } catch (const YAML::Exception&) {
+    throw HandEyeError(field + "." + key + ": expected a number");
+  }
+}
+
+}  // namespace
+
+ResultFile parseEasyHandeye(const std::string& yaml_text, const std::string& source) {
+  const YAML::Node root = load(yaml_text, source);
+  try {
+    // 0.4 and later keep the calibration parameters in a `parameters` mapping; before, at the top level.
+    const bool nested = root["parameters"] && root["parameters"].IsMap();
+    const YAML::Node params = nested ? root["parameters"] : root;
+    const std::string prefix = nested ? "parameters." : "";
+    if (!params["eye_on_hand"]) throw HandEyeError(prefix + "eye_on_hand: missing");
+    bool eye_on_hand;
+    try {
+      eye_on_hand = params["eye_on_hand"].as<bool>();
+    } catch (const YAML::Exception&) {
+      throw HandEyeError(prefix + "eye_on_hand: expected true or false");
+    }
+    ResultFile r;
+    r.setup = eye_on_hand ? Setup::EyeInHand : Setup::EyeOnBase;
+    // The oldest releases (package handeyecalibration) named the frames tool_frame, base_link_frame and
+    // optical_origin_frame.
+    r.parent_frame = eye_on_hand ? frameName(params, prefix, {"robot_effector_frame", "tool_frame"})
+                                 : frameName(params, prefix, {"robot_base_frame", "base_link_frame"});
+    r.child_frame = frameName(params, prefix, {"tracking_base_frame", "optical_origin_frame"});
+    const YAML::Node tr = root["transformation"];
+    if (!tr || !tr.IsMap()) throw HandEyeError("transformation: missing (expected {x, y, z, qx, qy, qz, qw})");
+    const Eigen::Vector3d t(number(tr, "x", "transformation"), number(tr, "y", "transformation"),
+                            number(tr, "z", "transformation"));
+    const Eigen::Vector4d q(number(tr, "qx", "transformation"), number(tr, "qy", "transformation"),
+                            number(tr, "qz", "transformation"), number(tr, "qw", "transformation"));
+    if (std::abs(q.norm() - 1.0) > kQuaternionNormTolerance) {
+      std::ostringstream s;
+      s << "transformation: quaternion [qx, qy, qz, qw] has norm " << q.norm() << ", not 1 (tolerance "
+        << kQuaternionNormTolerance << ")";
+      throw HandEyeError(s.str());
+    }
+    r.parent_T_child = makePose(Eigen::Quaterniond(q(3), q(0), q(1), q(2)), t);
+    r.method = "easy_handeye";
+    return r;
+  } catch (const HandEyeError& e) {
+    throw HandEyeError(source + ": " + e.what());
+  }
+}
+
+ResultFile parseDeployedCalibration(const std::string& yaml_text, const std::string& source) {
+  const YAML::Node root = load(yaml_text, source);
+  if (root["format"]) return parseResult(yaml_text, source);
+  if (root["transformation"]) return parseEasyHandeye(yaml_text, source);
+  throw HandEyeError(source + ": neither a handeye_ata result (no 'format' key) nor an easy_handeye calibration "
+                     "(no 'transformation' key)");
+}
+
+ResultFile loadDeployedCalibration(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw HandEyeError(path + ": cannot open (" + std::strerror(errno) + ")");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseDeployedCalibration(ss.str(), path);
+}
+
+}  // namespace handeye_ata

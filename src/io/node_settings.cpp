@@ -1,0 +1,190 @@
+#include "handeye_ata/io/node_settings.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/io/options_io.h"
+#include "handeye_ata/io/sample_store.h"
+
+namespace handeye_ata {
+
+namespace {
+
+using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
+
+double number(const YAML::Node& n, const std::string& key, bool allow_zero) {
+  double v;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    throw HandEyeError(key + ": expected a number");
+  }
+  if (!std::isfinite(v) || v < 0.0 || (!allow_zero && v == 0.0)) {
+    throw HandEyeError(key + ": must be " + (allow_zero ? "non-negative" : "positive"));
+  }
+  return v;
+}
+
+std::string text(const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) throw HandEyeError(key + ": expected a string");
+  return n.as<std::string>();
+}
+
+bool boolean(const YAML::Node& n, const std::string& key) {
+  try {
+    return n.as<bool>();
+  } catch (const YAML::Exception&) {
+    throw HandEyeError(key + ": expected true or false");
+  }
+}
+
+PoseSource poseSource(const YAML::Node& n, const std::string& key) {
+  const std::string v = text(n, key);
+  if (v == "tf") return PoseSource::Tf;
+  if (v == "topic") return PoseSource::Topic;
+  throw HandEyeError(key + ": unknown source '" + v + "' (expected tf or topic)");
+}
+
+template <class F>
+auto rethrowWithKey(const std::string& key, F f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const HandEyeError& e) {
+    throw HandEyeError(key + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+std::string toString(PoseSource source) { return source == PoseSource::Tf ? "tf" : "topic"; }
+
+SampleSet NodeSettings::sessionHeader() const {
+  SampleSet header;
+  header.setup = setup;
+  header.frames = frames;
+  return header;
+}
+
+NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& source, const NodeSettings& base) {
+  NodeSettings o = base;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": invalid YAML: " + e.what());
+  }
+  if (root.IsNull()) return o;
+  if (!root.IsMap()) throw HandEyeError(source + ": expected a mapping of parameters");
+
+  PairingOptions& p = o.pairing;
+  std::optional<std::string> solver_config;
+  std::optional<YAML::Node> solver;
+  auto num = [](double* v, bool allow_zero) {
+    return [v, allow_zero](const YAML::Node& n, const std::string& k) { *v = number(n, k, allow_zero); };
+  };
+  auto str = [](std::string* v) { return [v](const YAML::Node& n, const std::string& k) { *v = text(n, k); }; };
+  auto flag = [](bool* v) { return [v](const YAML::Node& n, const std::string& k) { *v = boolean(n, k); }; };
+  const std::map<std::string, Setter> keys = {
+      {"setup", [&](const YAML::Node& n, const std::string& k) {
+         o.setup = rethrowWithKey(k, [&] { return parseSetup(text(n, k)); });
+       }},
+      {"robot_base_frame", str(&o.frames.robot_base)},
+      {"robot_effector_frame", str(&o.frames.robot_effector)},
+      {"camera_frame", str(&o.frames.camera)},
+      {"camera_right_frame", str(&o.frames.camera_right)},
+      {"target_frame", str(&o.frames.target)},
+      {"robot_source", [&](const YAML::Node& n, const std::string& k) { o.robot_source = poseSource(n, k); }},
+      {"robot_pose_topic", str(&o.robot_pose_topic)},
+      {"target_source", [&](const YAML::Node& n, const std::string& k) { o.target_source = poseSource(n, k); }},
+      {"target_pose_topic", str(&o.target_pose_topic)},
+      {"target_pose_right_topic", str(&o.target_pose_right_topic)},
+      {"camera_right_info_topic", str(&o.camera_right_info_topic)},
+      {"stereo_baseline_m", [&](const YAML::Node& n, const std::string& k) {
+         try {
+           o.stereo_baseline_m = n.as<double>();
+         } catch (const YAML::Exception&) {
+           throw HandEyeError(k + ": expected a number");
+         }
+         if (!std::isfinite(o.stereo_baseline_m)) throw HandEyeError(k + ": not a finite number");
+       }},
+      {"mode", [&](const YAML::Node& n, const std::string& k) {
+         p.mode = rethrowWithKey(k, [&] { return parseCaptureMode(text(n, k)); });
+       }},
+      {"history_s", num(&p.history_s, false)},
+      {"max_gap_s", num(&p.max_gap_s, false)},
+      {"max_age_s", num(&p.max_age_s, false)},
+      {"max_wait_s", num(&p.max_wait_s, false)},
+      {"still_window_s", num(&p.still_window_s, true)},
+      {"still_rotation_deg", num(&p.still_rotation_deg, true)},
+      {"still_translation_mm", num(&p.still_translation_mm, true)},
+      {"stereo_tolerance_s", num(&p.stereo_tolerance_s, true)},
+      {"quaternion_tolerance", num(&p.quaternion_tolerance, false)},
+      {"auto_min_rotation_deg", num(&p.auto_min_rotation_deg, true)},
+      {"auto_min_translation_mm", num(&p.auto_min_translation_mm, true)},
+      {"samples_file", str(&o.samples_file)},
+      {"result_file", str(&o.result_file)},
+      {"resume", flag(&o.resume)},
+      {"publish_tf", flag(&o.publish_tf)},
+      {"status_rate_hz", num(&o.status_rate_hz, false)},
+      {"take_timeout_s", num(&o.take_timeout_s, false)},
+      {"solver_config", [&](const YAML::Node& n, const std::string& k) { solver_config = text(n, k); }},
+      {"solver", [&](const YAML::Node& n, const std::string& k) {
+         if (!n.IsMap() && !n.IsNull()) throw HandEyeError(k + ": expected a mapping of solver settings");
+         solver = n;
+       }},
+  };
+  try {
+    for (const auto& kv : root) {
+      const std::string key = kv.first.as<std::string>();
+      const auto it = keys.find(key);
+      if (it == keys.end()) throw HandEyeError(key + ": unknown parameter (see config/handeye_calibrator.yaml)");
+      it->second(kv.second, key);
+    }
+    if (!o.target_pose_right_topic.empty() && o.frames.camera_right.empty()) {
+      throw HandEyeError("camera_right_frame: required when target_pose_right_topic is set (stereo)");
+    }
+    if (p.history_s < 2.0 * std::max(p.max_age_s, p.still_window_s)) {
+      throw HandEyeError("history_s: must be at least twice max_age_s and still_window_s");
+    }
+  } catch (const HandEyeError& e) {
+    throw HandEyeError(source + ": " + e.what());
+  }
+  // The solver file first, the inline settings on top, whatever their order in the mapping.
+  if (solver_config && !solver_config->empty()) {
+    o.solver = loadCalibrationOptions(sessionPath(*solver_config, ""), o.solver);
+  }
+  if (solver && solver->IsMap()) o.solver = parseCalibrationOptions(YAML::Dump(*solver), source + ": solver", o.solver);
+  o.samples_file = sessionPath(o.samples_file, "samples.yaml");
+  o.result_file = sessionPath(o.result_file, "result.yaml");
+  o.pairing.stereo = o.stereo();
+  return o;
+}
+
+std::string keyValueToYaml(const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw HandEyeError("'" + assignment + "': expected KEY=VALUE");
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError("'" + assignment + "': invalid value: " + e.what());
+  }
+  YAML::Node map;
+  map[assignment.substr(0, eq)] = value.IsNull() ? YAML::Node(std::string()) : value;
+  return YAML::Dump(map);
+}
+
+std::optional<Eigen::Isometry3d> rectifiedLeftTRight(double P00, double P03) {
+  if (!(P00 > 0.0) || !std::isfinite(P03) || P03 == 0.0) return std::nullopt;
+  Eigen::Isometry3d left_T_right = Eigen::Isometry3d::Identity();
+  left_T_right.translation() = Eigen::Vector3d(-P03 / P00, 0.0, 0.0);
+  return left_T_right;
+}
+
+}  // namespace handeye_ata

@@ -1,0 +1,132 @@
+// Node settings (src/io/node_settings.cpp): the shipped config files parse, every key reaches its field,
+// typos and bad values are errors naming the key, and the solver settings come from config/calibration.yaml.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/io/node_settings.h"
+
+using namespace handeye_ata;
+
+namespace {
+std::string readConfig(const std::string& name) {
+  std::ifstream in(std::string(PACKAGE_DIR) + "/config/" + name);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST(NodeSettings, ShippedTemplateHoldsTheDefaults) {
+  const std::string text = readConfig("handeye_calibrator.yaml");
+  ASSERT_FALSE(text.empty());
+  const NodeSettings parsed = parseNodeSettings(text, "handeye_calibrator.yaml");
+  const NodeSettings defaults;
+  EXPECT_EQ(parsed.setup, defaults.setup);
+  EXPECT_EQ(parsed.frames.robot_base, defaults.frames.robot_base);
+  EXPECT_EQ(parsed.frames.robot_effector, defaults.frames.robot_effector);
+  EXPECT_EQ(parsed.frames.camera, defaults.frames.camera);
+  EXPECT_EQ(parsed.frames.camera_right, defaults.frames.camera_right);
+  EXPECT_EQ(parsed.frames.target, defaults.frames.target);
+  EXPECT_EQ(parsed.robot_source, defaults.robot_source);
+  EXPECT_EQ(parsed.robot_pose_topic, defaults.robot_pose_topic);
+  EXPECT_EQ(parsed.target_source, defaults.target_source);
+  EXPECT_EQ(parsed.target_pose_topic, defaults.target_pose_topic);
+  EXPECT_EQ(parsed.target_pose_right_topic, defaults.target_pose_right_topic);
+  EXPECT_EQ(parsed.camera_right_info_topic, defaults.camera_right_info_topic);
+  EXPECT_EQ(parsed.stereo_baseline_m, defaults.stereo_baseline_m);
+  const PairingOptions &a = parsed.pairing, &b = defaults.pairing;
+  EXPECT_EQ(a.mode, b.mode);
+  EXPECT_EQ(a.history_s, b.history_s);
+  EXPECT_EQ(a.max_gap_s, b.max_gap_s);
+  EXPECT_EQ(a.max_age_s, b.max_age_s);
+  EXPECT_EQ(a.max_wait_s, b.max_wait_s);
+  EXPECT_EQ(a.still_window_s, b.still_window_s);
+  EXPECT_EQ(a.still_rotation_deg, b.still_rotation_deg);
+  EXPECT_EQ(a.still_translation_mm, b.still_translation_mm);
+  EXPECT_EQ(a.stereo_tolerance_s, b.stereo_tolerance_s);
+  EXPECT_EQ(a.quaternion_tolerance, b.quaternion_tolerance);
+  EXPECT_EQ(a.auto_min_rotation_deg, b.auto_min_rotation_deg);
+  EXPECT_EQ(a.auto_min_translation_mm, b.auto_min_translation_mm);
+  EXPECT_EQ(parsed.resume, defaults.resume);
+  EXPECT_EQ(parsed.publish_tf, defaults.publish_tf);
+  EXPECT_EQ(parsed.status_rate_hz, defaults.status_rate_hz);
+  EXPECT_EQ(parsed.take_timeout_s, defaults.take_timeout_s);
+  EXPECT_NE(parsed.samples_file.find("/handeye_ata/samples.yaml"), std::string::npos);
+  EXPECT_NE(parsed.result_file.find("/handeye_ata/result.yaml"), std::string::npos);
+  EXPECT_FALSE(parsed.stereo());
+  // The dVRK file is a valid overlay too.
+  const NodeSettings dvrk = parseNodeSettings(readConfig("dvrk_ecm.yaml"), "dvrk_ecm.yaml", parsed);
+  EXPECT_EQ(dvrk.robot_source, PoseSource::Topic);
+}
+
+TEST(NodeSettings, KeysReachTheirFieldsAndSolverSettingsComeFromTheSolverFile) {
+  const std::string yaml =
+      "setup: eye_on_base\nrobot_base_frame: psm_base\nrobot_effector_frame: psm_tip\ncamera_frame: left\n"
+      "camera_right_frame: right\ntarget_frame: board\nrobot_source: topic\nrobot_pose_topic: /PSM1/measured_cp\n"
+      "target_source: topic\ntarget_pose_topic: left/pose\ntarget_pose_right_topic: right/pose\n"
+      "camera_right_info_topic: right/camera_info\nstereo_baseline_m: 0.0042\nmode: auto\nmax_gap_s: 0.02\n"
+      "still_window_s: 0.3\nauto_min_rotation_deg: 7\nsamples_file: /tmp/s.yaml\nresume: true\n"
+      "solver_config: " + std::string(PACKAGE_DIR) + "/config/calibration.yaml\n"
+      "solver: {method: park, refine: motion, sigmas: {robot_rotation_deg: 0.05}}\n";
+  const NodeSettings s = parseNodeSettings(yaml, "test");
+  EXPECT_EQ(s.setup, handeye_ata::Setup::EyeOnBase);
+  EXPECT_EQ(s.frames.robot_base, "psm_base");
+  EXPECT_EQ(s.frames.camera_right, "right");
+  EXPECT_EQ(s.robot_source, PoseSource::Topic);
+  EXPECT_EQ(s.robot_pose_topic, "/PSM1/measured_cp");
+  EXPECT_TRUE(s.stereo());
+  EXPECT_TRUE(s.pairing.stereo);
+  EXPECT_EQ(s.stereo_baseline_m, 0.0042);
+  EXPECT_EQ(s.pairing.mode, CaptureMode::Auto);
+  EXPECT_EQ(s.pairing.max_gap_s, 0.02);
+  EXPECT_EQ(s.pairing.still_window_s, 0.3);
+  EXPECT_EQ(s.pairing.auto_min_rotation_deg, 7.0);
+  EXPECT_EQ(s.samples_file, "/tmp/s.yaml");
+  EXPECT_TRUE(s.resume);
+  EXPECT_EQ(s.solver.method, "park");
+  EXPECT_EQ(s.solver.refine, Refinement::Motion);
+  EXPECT_EQ(s.solver.refinement.sigmas.robot_rotation_deg, 0.05);
+  EXPECT_EQ(s.solver.refinement.sigmas.camera_rotation_deg, 0.1);  // from the file
+
+  // Command-line style overrides on top.
+  const NodeSettings t = parseNodeSettings(keyValueToYaml("mode=manual"), "--set", s);
+  EXPECT_EQ(t.pairing.mode, CaptureMode::Manual);
+  EXPECT_EQ(t.frames.robot_base, "psm_base");
+  EXPECT_EQ(parseNodeSettings(keyValueToYaml("camera_right_info_topic="), "--set", s).camera_right_info_topic, "");
+}
+
+TEST(NodeSettings, TyposAndBadValuesNameTheKey) {
+  auto error = [](const std::string& yaml) {
+    try {
+      parseNodeSettings(yaml, "params.yaml");
+    } catch (const HandEyeError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("robot_base_fram: base").find("params.yaml: robot_base_fram: unknown parameter"), std::string::npos);
+  EXPECT_NE(error("setup: eye_on_hand").find("setup:"), std::string::npos);
+  EXPECT_NE(error("mode: sometimes").find("mode: unknown mode 'sometimes'"), std::string::npos);
+  EXPECT_NE(error("max_gap_s: -1").find("max_gap_s: must be positive"), std::string::npos);
+  EXPECT_NE(error("max_gap_s: fast").find("max_gap_s: expected a number"), std::string::npos);
+  EXPECT_NE(error("robot_source: joints").find("robot_source: unknown source 'joints'"), std::string::npos);
+  EXPECT_NE(error("resume: maybe").find("resume: expected true or false"), std::string::npos);
+  EXPECT_NE(error("target_pose_right_topic: right/pose").find("camera_right_frame: required"), std::string::npos);
+  EXPECT_NE(error("solver: {methd: ata}").find("methd: unknown key"), std::string::npos);
+  EXPECT_NE(error("solver_config: /nonexistent/calibration.yaml").find("cannot open"), std::string::npos);
+  EXPECT_NE(error("[1, 2]").find("expected a mapping"), std::string::npos);
+  EXPECT_THROW(keyValueToYaml("novalue"), HandEyeError);
+}
+
+TEST(NodeSettings, RectifiedBaselineFromTheRightProjectionMatrix) {
+  // P(0,3) = -fx' * baseline: fx' = 800 px, baseline 5 mm.
+  const auto left_T_right = rectifiedLeftTRight(800.0, -4.0);
+  ASSERT_TRUE(left_T_right.has_value());
+  EXPECT_NEAR(left_T_right->translation().x(), 0.005, 1e-15);
+  EXPECT_TRUE(left_T_right->linear().isIdentity());
+  EXPECT_FALSE(rectifiedLeftTRight(800.0, 0.0).has_value());  // the left camera
+  EXPECT_FALSE(rectifiedLeftTRight(0.0, -4.0).has_value());   // not calibrated
+}

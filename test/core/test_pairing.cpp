@@ -1,0 +1,374 @@
+// Pairing camera observations with robot poses (src/core/pairing.cpp): interpolation, every rejection
+// reason, the stillness gate, manual and auto modes, stereo matching, and order independence.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "../common/trajectory.h"
+#include "handeye_ata/core/pairing.h"
+#include "handeye_ata/core/se3.h"
+#include "test_util.h"
+
+using namespace handeye_ata;
+using handeye_ata::test::PausingTrajectory;
+
+namespace {
+
+StampedPose stamped(double t, const Eigen::Isometry3d& T) {
+  StampedPose p;
+  p.stamp = t;
+  p.translation = T.translation();
+  const Eigen::Quaterniond q(T.linear());
+  p.rotation_xyzw = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+  return p;
+}
+
+// Four poses rotated about different axes, far enough apart for the auto mode defaults.
+PausingTrajectory fourPoses() {
+  PausingTrajectory traj;
+  traj.poses = {makePose(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.4, 0, 0.3)),
+                makePose(Eigen::Vector3d(0.3, 0, 0), Eigen::Vector3d(0.42, 0.02, 0.3)),
+                makePose(Eigen::Vector3d(0, 0.3, 0.1), Eigen::Vector3d(0.38, -0.03, 0.32)),
+                makePose(Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(0.41, 0.01, 0.27))};
+  return traj;
+}
+
+const Eigen::Isometry3d kCameraTTarget = makePose(Eigen::Vector3d(0.1, 0.2, -0.1), Eigen::Vector3d(0.01, 0.02, 0.3));
+
+void feedRobot(SamplePairer* p, const PausingTrajectory& traj, double t0, double t1, double rate_hz) {
+  for (int k = 0; t0 + k / rate_hz <= t1 + 1e-9; ++k) p->addRobotPose(stamped(t0 + k / rate_hz, traj.at(t0 + k / rate_hz)));
+}
+
+int count(const SamplePairer& p, Rejection r) { return p.stats().rejected[static_cast<int>(r)]; }
+
+}  // namespace
+
+TEST(CheckPose, RejectsNanAndNonUnitQuaternionsAndNormalisesSmallErrors) {
+  StampedPose p;
+  p.translation = Eigen::Vector3d(1, 2, 3);
+  Eigen::Isometry3d T;
+  EXPECT_FALSE(checkPose(p, 1e-3, &T).has_value());
+  p.rotation_xyzw = Eigen::Vector4d(0, 0, 0, 1.0005);  // within tolerance: normalised
+  ASSERT_FALSE(checkPose(p, 1e-3, &T).has_value());
+  EXPECT_TRUE(isRotation(T.linear(), 1e-12));
+  p.rotation_xyzw = Eigen::Vector4d(0, 0, 0, 2.0);
+  EXPECT_EQ(checkPose(p, 1e-3, &T), Rejection::NonUnitQuaternion);
+  p.rotation_xyzw = Eigen::Vector4d(0, 0, 0, 0);
+  EXPECT_EQ(checkPose(p, 1e-3, &T), Rejection::NonUnitQuaternion);
+  p.rotation_xyzw = Eigen::Vector4d(0, 0, 0, 1);
+  p.translation.y() = std::nan("");
+  EXPECT_EQ(checkPose(p, 1e-3, &T), Rejection::NotFinite);
+  p.translation.y() = 0;
+  p.rotation_xyzw.x() = INFINITY;
+  EXPECT_EQ(checkPose(p, 1e-3, &T), Rejection::NotFinite);
+  p.rotation_xyzw.x() = 0;
+  p.stamp = std::nan("");
+  EXPECT_EQ(checkPose(p, 1e-3, &T), Rejection::NotFinite);
+}
+
+TEST(RobotPoseBuffer, InterpolatesBetweenBracketingPoses) {
+  RobotPoseBuffer buf;
+  const Eigen::Isometry3d a = makePose(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0));
+  const Eigen::Isometry3d b = makePose(Eigen::Vector3d(0, 0, 0.2), Eigen::Vector3d(0.01, 0, 0));
+  buf.insert(1.00, a);
+  buf.insert(1.01, b);
+  const auto mid = buf.at(1.0025, 0.05);
+  ASSERT_FALSE(mid.rejection) << mid.detail;
+  EXPECT_POSE_NEAR(mid.pose, makePose(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.0025, 0, 0)), 1e-9, 1e-12);
+  EXPECT_NEAR(mid.before_s, 0.0025, 1e-12);
+  EXPECT_NEAR(mid.after_s, 0.0075, 1e-12);
+  EXPECT_POSE_NEAR(buf.at(1.00, 0.05).pose, a, 1e-12, 1e-12);
+  EXPECT_POSE_NEAR(buf.at(1.01, 0.05).pose, b, 1e-12, 1e-12);
+}
+
+TEST(RobotPoseBuffer, RejectsExtrapolationAndGaps) {
+  RobotPoseBuffer buf;
+  EXPECT_EQ(buf.at(1.0, 0.05).rejection, Rejection::Extrapolation);  // empty
+  buf.insert(1.0, Eigen::Isometry3d::Identity());
+  buf.insert(1.01, Eigen::Isometry3d::Identity());
+  buf.insert(1.2, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(buf.at(0.99, 0.05).rejection, Rejection::Extrapolation);
+  EXPECT_EQ(buf.at(1.21, 0.05).rejection, Rejection::Extrapolation);
+  const auto gap = buf.at(1.1, 0.05);
+  EXPECT_EQ(gap.rejection, Rejection::GapTooLarge);
+  EXPECT_NE(gap.detail.find("0.190 s apart"), std::string::npos) << gap.detail;
+  EXPECT_FALSE(buf.at(1.1, 0.2).rejection);  // a larger max_gap_s accepts it
+  EXPECT_FALSE(buf.at(1.005, 0.05).rejection);
+}
+
+TEST(RobotPoseBuffer, KeepsStampOrderTrimsHistoryAndRestartsWhenTimeJumpsBack) {
+  RobotPoseBuffer buf(2.0);
+  const Eigen::Isometry3d a = makePose(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0));
+  const Eigen::Isometry3d b = makePose(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2, 0, 0));
+  buf.insert(1.02, b);
+  buf.insert(1.00, a);  // out of order: inserted before
+  EXPECT_EQ(buf.oldest(), 1.00);
+  EXPECT_NEAR(buf.at(1.01, 0.05).pose.translation().x(), 1.5, 1e-12);
+  buf.insert(1.02, a);  // same stamp: replaces
+  EXPECT_EQ(buf.size(), 2u);
+  EXPECT_NEAR(buf.at(1.01, 0.05).pose.translation().x(), 1.0, 1e-12);
+  for (int k = 0; k <= 400; ++k) buf.insert(1.02 + 0.01 * k, a);  // up to 5.02: older than 3.02 trimmed
+  EXPECT_NEAR(buf.oldest(), 3.02, 1e-9);
+  buf.insert(0.5, b);  // 4.5 s before the newest: time jumped back
+  EXPECT_EQ(buf.size(), 1u);
+  EXPECT_EQ(buf.newest(), 0.5);
+}
+
+// How far interpolation of a 200 Hz robot stream is from the true pose while the robot moves (0.5 s
+// smoothsteps between the poses of fourPoses()): the pairing error a moving robot would add, which the
+// stillness gate keeps out of samples.
+TEST(RobotPoseBuffer, InterpolationErrorOnAMovingRobotIsSmall) {
+  const PausingTrajectory traj = fourPoses();
+  RobotPoseBuffer buf;
+  const double rate = 200.0, h = 1.0 / rate;
+  for (int k = 0; traj.start_s + k * h <= traj.end(); ++k) buf.insert(traj.start_s + k * h, traj.at(traj.start_s + k * h));
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(traj.start_s, traj.end() - 0.01);
+  double max_rot = 0, max_trans = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const double t = u(rng);
+    const auto look = buf.at(t, 0.05);
+    ASSERT_FALSE(look.rejection) << look.detail;
+    const PoseError e = poseError(look.pose, traj.at(t));
+    max_rot = std::max(max_rot, e.rotation_rad);
+    max_trans = std::max(max_trans, e.translation);
+  }
+  // Linear interpolation of a curve with second derivative a over a step h errs by at most a h^2 / 8; a
+  // smoothstep over distance d in time T has a <= 6 d / T^2. Slerp between samples follows the fixed
+  // rotation axis of each move exactly, so only the angle's curvature errs.
+  double d_rot = 0, d_trans = 0;
+  for (size_t k = 0; k + 1 < traj.poses.size(); ++k) {
+    const PoseError d = poseError(traj.poses[k], traj.poses[k + 1]);
+    d_rot = std::max(d_rot, d.rotation_rad);
+    d_trans = std::max(d_trans, d.translation);
+  }
+  const double bound = 6.0 / (traj.move_s * traj.move_s) * h * h / 8.0;
+  std::printf("interpolation error at 200 Hz while moving (peak %.0f deg/s, %.0f mm/s): max %.2e deg, %.2e mm "
+              "(bounds %.2e deg, %.2e mm)\n",
+              1.5 * d_rot / traj.move_s * 180 / M_PI, 1.5 * d_trans / traj.move_s * 1000, max_rot * 180 / M_PI,
+              max_trans * 1000, bound * d_rot * 180 / M_PI, bound * d_trans * 1000);
+  EXPECT_LE(max_rot, bound * d_rot * 1.01);
+  EXPECT_LE(max_trans, bound * d_trans * 1.01);
+  EXPECT_GT(max_rot, 0.0);  // the measurement saw motion
+}
+
+TEST(SamplePairer, ManualModeTakesTheNextValidPairAfterTheRequest) {
+  const PausingTrajectory traj = fourPoses();
+  SamplePairer p;  // manual, defaults
+  feedRobot(&p, traj, traj.start_s, traj.pauseStart(0) + 0.6, 200.0);
+  p.addObservation(stamped(traj.pauseStart(0) + 0.3, kCameraTTarget), traj.pauseStart(0) + 0.35);
+  EXPECT_TRUE(p.update(traj.pauseStart(0) + 0.6, {}).empty());  // valid, but nobody asked
+  EXPECT_EQ(p.stats().valid_pairs, 1);
+  p.requestSample(traj.pauseStart(0) + 0.4);
+  p.addObservation(stamped(traj.pauseStart(0) + 0.35, kCameraTTarget), traj.pauseStart(0) + 0.6);  // before it
+  p.addObservation(stamped(traj.pauseStart(0) + 0.45, kCameraTTarget), traj.pauseStart(0) + 0.6);
+  p.addObservation(stamped(traj.pauseStart(0) + 0.46, kCameraTTarget), traj.pauseStart(0) + 0.6);
+  const auto taken = p.update(traj.pauseStart(0) + 0.6, {});
+  ASSERT_EQ(taken.size(), 1u);  // one per request
+  EXPECT_DOUBLE_EQ(taken[0].stamp, traj.pauseStart(0) + 0.45);
+  EXPECT_POSE_NEAR(taken[0].base_T_effector, traj.poses[0], 1e-12, 1e-12);
+  EXPECT_POSE_NEAR(taken[0].camera_T_target, kCameraTTarget, 1e-12, 1e-12);
+  EXPECT_FALSE(p.requestPending());
+  EXPECT_EQ(p.stats().taken, 1);
+  EXPECT_EQ(p.stats().rejectedTotal(), 0);
+  EXPECT_LE(p.stats().last_skew_s, 0.0025 + 1e-9);
+}
+
+TEST(SamplePairer, EachBadObservationIsRejectedAndCountedUnderItsReason) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  SamplePairer p(o);
+  const double t = traj.pauseStart(1);
+  // Robot poses over pause 1, with a 0.2 s hole in the middle.
+  feedRobot(&p, traj, t - 0.9, t + 0.4, 200.0);
+  feedRobot(&p, traj, t + 0.6, t + 0.95, 200.0);
+
+  StampedPose nan = stamped(t + 0.3, kCameraTTarget);
+  nan.translation.x() = std::nan("");
+  p.addObservation(nan, t + 1.0);
+  EXPECT_EQ(count(p, Rejection::NotFinite), 1);
+
+  StampedPose big = stamped(t + 0.3, kCameraTTarget);
+  big.rotation_xyzw *= 1.1;
+  p.addObservation(big, t + 1.0);
+  EXPECT_EQ(count(p, Rejection::NonUnitQuaternion), 1);
+  EXPECT_NE(p.stats().last_rejection.find("norm 1.1000"), std::string::npos) << p.stats().last_rejection;
+
+  p.addObservation(stamped(t + 0.2, kCameraTTarget), t + 1.0);  // 0.75 s behind the newest robot pose
+  EXPECT_EQ(count(p, Rejection::Stale), 1);
+
+  p.addObservation(stamped(t + 0.5, kCameraTTarget), t + 1.0);  // inside the hole
+  p.addObservation(stamped(t + 0.68, kCameraTTarget), t + 1.0);  // its stillness window reaches into the hole
+  p.addObservation(stamped(t + 0.84, kCameraTTarget), t + 1.0);  // valid
+  p.addObservation(stamped(t + 0.9, kCameraTTarget), t + 1.0);  // window not covered yet: waits
+  auto taken = p.update(t + 1.0, {});
+  EXPECT_EQ(count(p, Rejection::GapTooLarge), 2) << p.stats().last_rejection;
+  ASSERT_EQ(taken.size(), 1u);
+  EXPECT_DOUBLE_EQ(taken[0].stamp, t + 0.84);
+  EXPECT_EQ(p.pending(), 1u);
+  // No more robot poses: after max_wait_s of the caller's clock the waiting one is extrapolation.
+  EXPECT_TRUE(p.update(t + 1.3, taken).empty());
+  EXPECT_EQ(p.pending(), 1u);
+  EXPECT_TRUE(p.update(t + 1.6, taken).empty());
+  EXPECT_EQ(p.pending(), 0u);
+  EXPECT_EQ(count(p, Rejection::Extrapolation), 1);
+
+  // Before the oldest robot pose.
+  SamplePairer q(o);
+  q.addObservation(stamped(t, kCameraTTarget), t);
+  feedRobot(&q, traj, t + 0.01, t + 0.5, 200.0);
+  EXPECT_TRUE(q.update(t + 0.5, {}).empty());
+  EXPECT_EQ(count(q, Rejection::Extrapolation), 1);
+
+  // Robot poses with NaN or a bad quaternion are counted and kept out of the buffer.
+  StampedPose bad_robot = stamped(t + 2.0, traj.at(t));
+  bad_robot.rotation_xyzw = Eigen::Vector4d(0, 0, 0, 3);
+  p.addRobotPose(bad_robot);
+  bad_robot.translation.z() = INFINITY;
+  p.addRobotPose(bad_robot);
+  EXPECT_EQ(p.stats().robot_rejected[static_cast<int>(Rejection::NonUnitQuaternion)], 1);
+  EXPECT_EQ(p.stats().robot_rejected[static_cast<int>(Rejection::NotFinite)], 1);
+  EXPECT_NEAR(p.robotPoses().newest(), t + 0.95, 1e-9);
+}
+
+TEST(SamplePairer, StillnessGateRejectsObservationsWhileTheRobotMoves) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  // Camera at 20 Hz over the whole run; the stale check sees only the newest robot pose, so feed each
+  // observation with the robot stream ending just after it (as a live robot would).
+  SamplePairer live(o);
+  std::vector<Sample> all;
+  double tr = traj.start_s;
+  for (double tc = traj.start_s + 0.05; tc < traj.end() - 0.2; tc += 0.05) {
+    for (; tr <= tc + 0.15; tr += 0.005) live.addRobotPose(stamped(tr, traj.at(tr)));
+    live.addObservation(stamped(tc, kCameraTTarget), tc + 0.15);
+    for (const auto& s : live.update(tc + 0.15, all)) all.push_back(s);
+  }
+  // One sample per pause, at the first observation whose window is still; the rest are too close.
+  ASSERT_EQ(all.size(), traj.poses.size());
+  for (size_t k = 0; k < all.size(); ++k) {
+    EXPECT_POSE_NEAR(all[k].base_T_effector, traj.poses[k], 1e-12, 1e-12) << k;
+    EXPECT_GE(all[k].stamp, traj.pauseStart(static_cast<int>(k)) + 0.1 - 1e-9) << k;  // window after the move
+  }
+  EXPECT_GT(count(live, Rejection::Moving), 10);
+  EXPECT_GT(live.stats().skipped_close, 40);
+  EXPECT_EQ(count(live, Rejection::Stale), 0);
+  EXPECT_NE(live.stats().last_rejection.find("moving"), std::string::npos);
+}
+
+TEST(SamplePairer, AutoModeNeedsRotationOrTranslationAwayFromEverySample) {
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  o.still_window_s = 0.0;
+  SamplePairer p(o);
+  const Eigen::Isometry3d base = makePose(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
+  std::vector<Sample> taken;
+  auto offer = [&](double t, const Eigen::Isometry3d& robot) {
+    p.addRobotPose(stamped(t - 0.01, robot));
+    p.addRobotPose(stamped(t, robot));
+    p.addObservation(stamped(t, kCameraTTarget), t);
+    const auto out = p.update(t, taken);
+    taken.insert(taken.end(), out.begin(), out.end());
+    return out.size();
+  };
+  EXPECT_EQ(offer(1.0, base), 1u);
+  EXPECT_EQ(offer(2.0, base * makePose(Eigen::Vector3d(0, 0, 4 * M_PI / 180), Eigen::Vector3d::Zero())),
+            0u);  // 4 deg < 5 deg
+  EXPECT_EQ(offer(3.0, base * makePose(Eigen::Vector3d(0, 0, 6 * M_PI / 180), Eigen::Vector3d::Zero())), 1u);
+  EXPECT_EQ(offer(4.0, base * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.008, 0, 0))), 0u);  // 8 mm
+  EXPECT_EQ(offer(5.0, base * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.012, 0, 0))), 1u);  // 12 mm
+  EXPECT_EQ(p.stats().skipped_close, 2);
+  // A request takes a close one anyway.
+  p.requestSample(5.5);
+  EXPECT_EQ(offer(6.0, base), 1u);
+  EXPECT_EQ(taken.size(), 4u);
+}
+
+TEST(SamplePairer, StereoObservationsAreMatchedWithinTheTolerance) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  o.stereo = true;
+  SamplePairer p(o);
+  const double t = traj.pauseStart(0) + 0.5;
+  feedRobot(&p, traj, traj.start_s, t + 0.3, 200.0);
+  const Eigen::Isometry3d right = makePose(Eigen::Vector3d(0.1, 0.2, -0.1), Eigen::Vector3d(0.006, 0.02, 0.3));
+  p.addObservation(stamped(t, kCameraTTarget), t + 0.3);
+  EXPECT_TRUE(p.update(t + 0.3, {}).empty());  // waits for the right camera
+  EXPECT_EQ(p.pending(), 1u);
+  p.addObservation(stamped(t + 0.003, right), t + 0.3, true);
+  const auto taken = p.update(t + 0.3, {});
+  ASSERT_EQ(taken.size(), 1u);
+  ASSERT_TRUE(taken[0].camera_right_T_target.has_value());
+  EXPECT_POSE_NEAR(*taken[0].camera_right_T_target, right, 1e-12, 1e-12);
+  EXPECT_NEAR(p.stats().last_stereo_skew_s, 0.003, 1e-9);
+
+  // A right observation 10 ms away does not match (tolerance 5 ms); a later right one decides it.
+  p.addObservation(stamped(t + 0.1, kCameraTTarget), t + 0.3);
+  p.addObservation(stamped(t + 0.11, right), t + 0.3, true);
+  EXPECT_TRUE(p.update(t + 0.3, {}).empty());
+  EXPECT_EQ(count(p, Rejection::NoRightMatch), 1);
+
+  // Right observations are ignored in mono.
+  SamplePairer mono;
+  mono.addObservation(stamped(t, right), t, true);
+  EXPECT_EQ(mono.stats().right_observations, 1);
+  EXPECT_EQ(mono.pending(), 0u);
+}
+
+// The node and handeye_from_bag receive the same messages in different interleavings (rosbag play
+// sends each topic on its own connection); the samples must not depend on it.
+TEST(SamplePairer, SamplesDoNotDependOnHowTopicsInterleave) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  std::vector<double> robot_t, cam_t;
+  for (double t = traj.start_s; t <= traj.end(); t += 0.005) robot_t.push_back(t);
+  for (double t = traj.start_s + 0.02; t < traj.end() - 0.2; t += 0.05) cam_t.push_back(t);
+  auto run = [&](double camera_latency) {
+    SamplePairer p(o);
+    std::vector<Sample> all;
+    size_t c = 0;
+    for (double tr : robot_t) {
+      p.addRobotPose(stamped(tr, traj.at(tr)));
+      while (c < cam_t.size() && cam_t[c] + camera_latency <= tr) {
+        p.addObservation(stamped(cam_t[c], kCameraTTarget), tr);
+        ++c;
+      }
+      for (const auto& s : p.update(tr, all)) all.push_back(s);
+    }
+    return all;
+  };
+  const auto a = run(0.02), b = run(0.13), c = run(0.3);
+  ASSERT_EQ(a.size(), traj.poses.size());
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), c.size());
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].stamp, b[k].stamp);
+    EXPECT_EQ(a[k].stamp, c[k].stamp);
+    EXPECT_TRUE(a[k].base_T_effector.isApprox(c[k].base_T_effector, 0.0));
+  }
+}
+
+TEST(MotionDiversity, AxisSpreadSeesRotationsAboutOneAxis) {
+  SampleSet one_axis, two_axes;
+  // Camera poses consistent with a target fixed in the base and the camera at the effector.
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.5, 0, 0));
+  for (int k = 0; k < 5; ++k) {
+    Sample s;
+    s.base_T_effector = makePose(Eigen::Vector3d(0, 0, 0.2 * k), Eigen::Vector3d(0.01 * k, 0, 0));
+    s.camera_T_target = s.base_T_effector.inverse() * base_T_target;
+    one_axis.samples.push_back(s);
+    s.base_T_effector = makePose(Eigen::Vector3d(k % 2 ? 0.3 : 0.0, 0, 0.2 * k), Eigen::Vector3d(0.01 * k, 0, 0));
+    s.camera_T_target = s.base_T_effector.inverse() * base_T_target;
+    two_axes.samples.push_back(s);
+  }
+  EXPECT_LT(motionDiversity(one_axis).axis_spread_deg, 0.01);
+  EXPECT_GT(motionDiversity(two_axes).axis_spread_deg, 10.0);
+  EXPECT_NEAR(motionDiversity(one_axis).max_rotation_deg, 0.8 * 180.0 / M_PI, 1e-9);
+  EXPECT_EQ(motionDiversity(SampleSet()).axis_spread_deg, 0.0);
+}
