@@ -14,20 +14,31 @@ find_package(catkin REQUIRED COMPONENTS
   geometry_msgs
   std_srvs
   message_generation
+  # ROS node (issue 4)
+  sensor_msgs
+  tf2
+  tf2_ros
+  tf2_eigen
+  tf2_msgs
+  rosbag
+  topic_tools
 )
 find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
-add_message_files(FILES SampleResidual.msg)
-add_service_files(FILES ComputeHandEye.srv)
+add_message_files(FILES Residual.msg  # was SampleResidual.msg: its C++ type clashed with the core's SampleResidual
+  Status.msg SampleInfo.msg)  # ROS node (issue 4)
+add_service_files(FILES ComputeHandEye.srv
+  RemoveSample.srv FileOperation.srv ListSamples.srv)  # ROS node (issue 4)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES handeye_ata_core
+  LIBRARIES handeye_ata_core handeye_ata_ros
   CATKIN_DEPENDS roscpp std_msgs geometry_msgs std_srvs message_runtime
+    sensor_msgs tf2 tf2_ros tf2_eigen tf2_msgs rosbag topic_tools
   DEPENDS EIGEN3
 )
 
@@ -98,5 +109,42 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${t} test/core/${t}.cpp)
     target_link_libraries(${t} handeye_ata_core GTest::gtest_main)
     target_compile_definitions(${t} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endforeach()
+endif()
+
+# ROS layer: conversions, the shared sample collector, the nodes' classes, bag reading.
+add_library(handeye_ata_ros
+  src/ros/conversions.cpp
+  src/ros/sample_collector.cpp
+  src/ros/calibrator_node.cpp
+  src/ros/result_publisher.cpp
+  src/ros/bag_collection.cpp
+)
+target_include_directories(handeye_ata_ros PUBLIC include ${CATKIN_DEVEL_PREFIX}/include ${catkin_INCLUDE_DIRS})
+target_link_libraries(handeye_ata_ros PUBLIC handeye_ata_core ${catkin_LIBRARIES})
+add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+
+add_executable(handeye_calibrator src/nodes/handeye_calibrator_node.cpp)
+add_executable(handeye_publisher src/nodes/handeye_publisher_node.cpp)
+add_executable(handeye_from_bag src/tools/handeye_from_bag.cpp)
+target_link_libraries(handeye_calibrator handeye_ata_ros)
+target_link_libraries(handeye_publisher handeye_ata_ros)
+target_link_libraries(handeye_from_bag handeye_ata_ros Boost::program_options)
+
+install(TARGETS handeye_ata_ros
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS handeye_calibrator handeye_publisher handeye_from_bag RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/handeye_client DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # Writes the synthetic test bags (never committed: each test generates its own).
+  add_executable(make_test_bag test/ros/make_test_bag.cpp)
+  target_link_libraries(make_test_bag handeye_ata_ros Boost::program_options)
+  add_dependencies(tests make_test_bag)
+  foreach(t replay bad_input resume publish)
+    add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)
   endforeach()
 endif()

@@ -19,6 +19,8 @@ PACKAGES=(
   python3-rostopic python3-rosnode python3-tf2-ros python3-tf2-geometry-msgs python3-cv-bridge
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs
   rosbash tf2-tools rviz
+  # ROS node (issue 4): ShapeShifter accepts PoseStamped and TransformStamped on one topic
+  libtopic-tools-dev
   # python tools (simulator, benchmark plots)
   libboost-program-options-dev
   python3-numpy python3-yaml python3-opencv python3-matplotlib

@@ -61,14 +61,17 @@ std::optional<std::string> SampleStore::mismatch(const SampleSet& other) const {
   return std::nullopt;
 }
 
-void SampleStore::write() { saveSamples(path_, set_); }
+void SampleStore::write() {
+  if (!path_.empty()) saveSamples(path_, set_);
+}
 
 std::string SampleStore::backup(const std::string& why) const {
-  if (!fs::exists(path_)) return "";
+  if (path_.empty() || !fs::exists(path_)) return "";
   return moveAside(path_, why);
 }
 
 std::string SampleStore::open(bool resume) {
+  if (path_.empty()) return "samples kept in memory only";
   std::string account;
   if (fs::exists(path_)) {
     std::optional<SampleSet> existing;
@@ -122,6 +125,7 @@ std::string SampleStore::reset() {
 
 std::string SampleStore::load(const std::string& path) {
   const std::string source = path.empty() ? path_ : path;
+  if (source.empty()) throw HandEyeError("no samples file given");
   const SampleSet loaded = loadSamples(source);  // throws on a corrupt file; nothing changed yet
   if (const auto why = mismatch(loaded)) {
     throw HandEyeError(source + ": " + *why + "; the current samples are kept");
@@ -134,7 +138,11 @@ std::string SampleStore::load(const std::string& path) {
   return moved;
 }
 
-void SampleStore::save(const std::string& path) const { saveSamples(path.empty() ? path_ : path, set_); }
+void SampleStore::save(const std::string& path) const {
+  const std::string target = path.empty() ? path_ : path;
+  if (target.empty()) throw HandEyeError("no samples file given");
+  saveSamples(target, set_);
+}
 
 void SampleStore::setStereoExtrinsic(const Eigen::Isometry3d& left_T_right) {
   set_.left_T_right = left_T_right;

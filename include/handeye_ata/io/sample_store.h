@@ -18,7 +18,8 @@ namespace handeye_ata {
 
 class SampleStore {
  public:
-  /// `header` gives the setup and frames every sample of the session must share; `path` is the session file.
+  /// `header` gives the setup and frames every sample of the session must share; `path` is the session
+  /// file (empty: the samples are kept in memory only, as handeye_from_bag does until it writes its output).
   SampleStore(const SampleSet& header, const std::string& path);
 
   /// Starts the session. resume = true: loads the session file when it exists (it must be valid and match

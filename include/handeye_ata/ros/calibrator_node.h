@@ -1,0 +1,86 @@
+// The calibration node: subscribes to the robot and target poses, takes samples through the shared
+// SampleCollector, keeps them on disk (SampleStore), and answers /compute_handeye with the core's
+// calibrate(). Parameters: config/handeye_calibrator.yaml.
+//
+// Threads: messages and the status timer run on the global callback queue (one thread, ros::spin in
+// main); services run on their own queue and thread, so that ~take_sample can wait for the next valid
+// pair while messages keep arriving, and a long /compute_handeye does not stall the subscriptions.
+#pragma once
+
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_msgs/TFMessage.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <topic_tools/shape_shifter.h>
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "handeye_ata/ComputeHandEye.h"
+#include "handeye_ata/FileOperation.h"
+#include "handeye_ata/ListSamples.h"
+#include "handeye_ata/RemoveSample.h"
+#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/io/node_settings.h"
+#include "handeye_ata/io/sample_store.h"
+#include "handeye_ata/ros/sample_collector.h"
+
+namespace handeye_ata {
+
+/// Reads the node's private parameters into NodeSettings (the same parser handeye_from_bag uses);
+/// throws HandEyeError naming the parameter.
+NodeSettings readNodeSettings(const ros::NodeHandle& private_nh);
+
+class CalibratorNode {
+ public:
+  /// Throws HandEyeError on invalid parameters (main() reports it and exits).
+  CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh);
+  ~CalibratorNode();
+
+ private:
+  void onTf(const tf2_msgs::TFMessage::ConstPtr& msg, bool is_static);
+  void onRobotPose(const topic_tools::ShapeShifter::ConstPtr& msg);
+  void onTargetPose(const topic_tools::ShapeShifter::ConstPtr& msg, bool right, const std::string& topic);
+  void onRightCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg);
+  void onStatusTimer(const ros::WallTimerEvent&);
+  // Runs the pairing at the current time and stores what it takes. Caller holds mutex_.
+  void processLocked();
+  void publishStatusLocked();
+
+  bool onCompute(ComputeHandEye::Request& req, ComputeHandEye::Response& res);
+  bool onTakeSample(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  bool onRemoveSample(RemoveSample::Request& req, RemoveSample::Response& res);
+  bool onReset(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  bool onSaveSamples(FileOperation::Request& req, FileOperation::Response& res);
+  bool onLoadSamples(FileOperation::Request& req, FileOperation::Response& res);
+  bool onSaveCalibration(FileOperation::Request& req, FileOperation::Response& res);
+  bool onListSamples(ListSamples::Request& req, ListSamples::Response& res);
+
+  void warnWrongType(const std::string& topic, const std::string& type);
+
+  ros::NodeHandle nh_, pnh_;
+  NodeSettings settings_;
+
+  std::mutex mutex_;  // guards everything below except the ROS handles
+  std::condition_variable taken_cv_;
+  SampleCollector collector_;
+  SampleStore store_;
+  int taken_count_ = 0;  // samples taken in this run (wakes ~take_sample)
+  std::optional<CalibrationResult> last_result_;
+  std::string last_write_error_;
+
+  std::vector<ros::Subscriber> subscribers_;
+  ros::Publisher status_pub_;
+  ros::WallTimer status_timer_;  // wall time: the status keeps coming while a bag's clock is paused
+  tf2_ros::StaticTransformBroadcaster static_broadcaster_;
+
+  ros::CallbackQueue service_queue_;
+  std::unique_ptr<ros::AsyncSpinner> service_spinner_;
+  std::vector<ros::ServiceServer> services_;
+};
+
+}  // namespace handeye_ata

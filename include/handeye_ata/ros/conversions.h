@@ -1,0 +1,71 @@
+// The one place that converts between ROS messages and core types (see ../shared/ARCHITECTURE.md).
+// Poses: geometry_msgs translation in metres, quaternion [x, y, z, w]; core Eigen::Isometry3d a_T_b.
+#pragma once
+
+#include <XmlRpcValue.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Transform.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <ros/time.h>
+#include <sensor_msgs/CameraInfo.h>
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+
+#include "handeye_ata/ComputeHandEye.h"
+#include "handeye_ata/SampleInfo.h"
+#include "handeye_ata/Status.h"
+#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/core/pairing.h"
+#include "handeye_ata/io/yaml_io.h"
+
+namespace handeye_ata {
+
+/// Raw values of a pose message (quaternion not normalised, so the pairing can reject a bad one).
+StampedPose toStampedPose(const geometry_msgs::PoseStamped& msg);
+StampedPose toStampedPose(const geometry_msgs::TransformStamped& msg);
+
+constexpr const char* kPoseStampedType = "geometry_msgs/PoseStamped";
+constexpr const char* kTransformStampedType = "geometry_msgs/TransformStamped";
+
+/// A PoseStamped or TransformStamped held by a type-erased message: topic_tools::ShapeShifter (live)
+/// or rosbag::MessageInstance (bag), which share getDataType() and instantiate<T>(). nullopt for any
+/// other type, so one topic accepts both (dVRK 2.0-2.1 publish TransformStamped, 1.x and 2.2+ PoseStamped).
+template <class AnyMessage>
+std::optional<StampedPose> poseFromAnyMessage(const AnyMessage& message) {
+  const std::string type = message.getDataType();
+  if (type == kPoseStampedType) {
+    const auto pose = message.template instantiate<geometry_msgs::PoseStamped>();
+    if (pose) return toStampedPose(*pose);
+  } else if (type == kTransformStampedType) {
+    const auto transform = message.template instantiate<geometry_msgs::TransformStamped>();
+    if (transform) return toStampedPose(*transform);
+  }
+  return std::nullopt;
+}
+
+Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& msg);
+geometry_msgs::Transform toTransformMsg(const Eigen::Isometry3d& pose);
+/// The TF parent -> child carrying parent_T_child.
+geometry_msgs::TransformStamped toTransformStamped(const Eigen::Isometry3d& parent_T_child, const std::string& parent,
+                                                   const std::string& child, const ros::Time& stamp);
+geometry_msgs::TransformStamped toTransformStamped(const ResultFile& result, const ros::Time& stamp);
+
+/// Stereo extrinsic of a rectified pair from the right camera's projection matrix (rectifiedLeftTRight).
+std::optional<Eigen::Isometry3d> leftTRightFromCameraInfo(const sensor_msgs::CameraInfo& right_info);
+
+/// A parameter tree (what ros::param::get returns for a namespace) as YAML text, for the core parsers.
+std::string toYaml(const XmlRpc::XmlRpcValue& value);
+
+SampleInfo toSampleInfo(const Sample& sample, int index);
+
+/// The pairing counters and the motion diversity into the ~status message (header and the node's own
+/// fields are left to the caller).
+void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, Status* status);
+
+/// A calibration result into the /compute_handeye response (success and message left to the caller).
+void fillResponse(const CalibrationResult& result, int samples_taken, const ros::Time& stamp,
+                  ComputeHandEye::Response* response);
+
+}  // namespace handeye_ata

@@ -1,0 +1,62 @@
+// Turns the messages of a calibration session into samples: the part the live node and handeye_from_bag
+// share, so that both take the same samples from the same messages.
+//
+// TF messages go into a tf2::BufferCore. With robot_source: tf, every /tf message is followed by a
+// lookup of robot_base -> robot_effector at the latest time the chain is known, and a newer result
+// becomes a robot pose of the pairing; with target_source: tf, every transform whose child is the target
+// frame becomes a camera observation (camera -> target at its stamp). Pose topics feed the pairing
+// directly. The core SamplePairer (core/pairing.h) decides; process() stores what it takes.
+#pragma once
+
+#include <sensor_msgs/CameraInfo.h>
+#include <tf2/buffer_core.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "handeye_ata/core/pairing.h"
+#include "handeye_ata/io/node_settings.h"
+#include "handeye_ata/io/sample_store.h"
+
+namespace handeye_ata {
+
+class SampleCollector {
+ public:
+  explicit SampleCollector(const NodeSettings& settings);
+
+  /// `now`: the caller's clock in seconds (ROS time live; the message's record time in a bag).
+  void onTf(const tf2_msgs::TFMessage& message, bool is_static, double now);
+  void onRobotPose(const StampedPose& base_T_effector);
+  void onTargetPose(const StampedPose& camera_T_target, bool right, double now);
+  void onRightCameraInfo(const sensor_msgs::CameraInfo& info);
+
+  /// Lets the pairing decide what it can at `now`, appends the samples it takes to `store` (which writes
+  /// them to disk) and sets the store's stereo extrinsic once it is known. Returns the samples taken.
+  /// A failed write leaves the sample in the store's memory and is reported in *write_error.
+  std::vector<Sample> process(double now, SampleStore* store, std::string* write_error = nullptr);
+
+  /// The stereo extrinsic (right camera in the left frame) from the best source available: TF between
+  /// the camera frames, else the right camera_info of a rectified pair, else stereo_baseline_m.
+  std::optional<Eigen::Isometry3d> stereoExtrinsic(std::string* source) const;
+
+  SamplePairer& pairer() { return pairer_; }
+  const SamplePairer& pairer() const { return pairer_; }
+  /// The last TF lookup failure (frames not connected yet, ...), for the status; empty when fine.
+  const std::string& tfProblem() const { return tf_problem_; }
+  /// Where the store's stereo extrinsic came from ("" until known).
+  const std::string& stereoSource() const { return stereo_source_; }
+
+ private:
+  NodeSettings settings_;
+  SamplePairer pairer_;
+  tf2::BufferCore tf_;
+  double last_robot_stamp_ = -1.0;
+  std::optional<sensor_msgs::CameraInfo> right_info_;
+  std::string tf_problem_;
+  std::string stereo_source_;
+};
+
+}  // namespace handeye_ata

@@ -1,0 +1,30 @@
+# Progress of a calibration session, published on ~status at status_rate_hz and whenever a sample is taken.
+Header header
+string mode                        # manual | auto
+int32 samples                      # samples taken in this session (all on disk in samples_file)
+string samples_file
+int32 pending                      # camera observations waiting for robot poses after their stamp
+bool robot_still                   # the robot moved less than the stillness thresholds over the last window
+bool sample_requested              # a ~take_sample request is waiting for a valid pair
+int32 robot_poses                  # robot poses received and buffered
+int32 observations                 # left (or only) camera observations received
+int32 valid_pairs                  # observations that passed every check
+int32 skipped_close                # auto mode: valid pairs too close to a sample already taken
+# Camera observations rejected, by reason (config/handeye_calibrator.yaml explains the thresholds)
+int32 rejected_not_finite          # NaN or infinite value
+int32 rejected_non_unit_quaternion # quaternion norm off by more than quaternion_tolerance
+int32 rejected_stale               # older than max_age_s behind the newest robot pose
+int32 rejected_extrapolation       # no robot poses on both sides of the stamp
+int32 rejected_gap_too_large       # robot poses around the stamp more than max_gap_s apart
+int32 rejected_moving              # the robot moved within the stillness window
+int32 rejected_no_right_match      # stereo: no right observation within stereo_tolerance_s
+int32 robot_poses_rejected         # robot poses with NaN/inf or a non-unit quaternion
+string last_rejection              # reason and detail of the last rejected observation
+float64 last_skew_s                # last valid pair: camera stamp to the nearest robot pose interpolated from; -1 = none
+float64 last_gap_s                 # last valid pair: spacing of the two robot poses interpolated between; -1 = none
+# Motion diversity of the samples taken (what the calibration will see)
+float64 axis_spread_deg            # spread of the robot motions' rotation axes: 0 = all parallel (degenerate)
+float64 max_rotation_deg           # largest rotation between two samples
+float64 max_translation_mm         # largest translation between two samples
+string[] warnings                  # plain-language advice on the motions
+string stereo_extrinsic_source     # where the stereo extrinsic came from: tf | camera_info | parameter | samples_file; "" = unknown or mono

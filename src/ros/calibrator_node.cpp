@@ -1,0 +1,378 @@
+#include "handeye_ata/ros/calibrator_node.h"
+
+#include <chrono>
+#include <cstdio>
+#include <set>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/ros/conversions.h"
+
+namespace handeye_ata {
+
+namespace {
+
+std::string fmt(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, v);
+  return buf;
+}
+
+}  // namespace
+
+NodeSettings readNodeSettings(const ros::NodeHandle& private_nh) {
+  XmlRpc::XmlRpcValue params;
+  if (!ros::param::get(private_nh.getNamespace(), params)) return parseNodeSettings("", private_nh.getNamespace());
+  return parseNodeSettings(toYaml(params), "parameters of " + private_nh.getNamespace());
+}
+
+CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
+    : nh_(nh),
+      pnh_(private_nh),
+      settings_(readNodeSettings(private_nh)),
+      collector_(settings_),
+      store_(settings_.sessionHeader(), settings_.samples_file) {
+  try {
+    ROS_INFO_STREAM("handeye_calibrator: " << store_.open(settings_.resume));
+  } catch (const HandEyeError& e) {
+    ROS_ERROR_STREAM("handeye_calibrator: cannot write the samples file: " << e.what()
+                                                                           << " (samples are kept in memory)");
+  }
+  if (store_.set().left_T_right) {
+    // A resumed session keeps its stereo extrinsic.
+    ROS_INFO("handeye_calibrator: stereo extrinsic from the resumed samples file");
+  }
+
+  const auto hints = ros::TransportHints().tcpNoDelay();
+  const bool need_tf = settings_.robot_source == PoseSource::Tf || settings_.target_source == PoseSource::Tf;
+  if (need_tf) {
+    subscribers_.push_back(nh_.subscribe<tf2_msgs::TFMessage>(
+        "/tf", 1000, [this](const tf2_msgs::TFMessage::ConstPtr& m) { onTf(m, false); }, ros::VoidConstPtr(), hints));
+  }
+  subscribers_.push_back(nh_.subscribe<tf2_msgs::TFMessage>(
+      "/tf_static", 100, [this](const tf2_msgs::TFMessage::ConstPtr& m) { onTf(m, true); }, ros::VoidConstPtr(),
+      hints));
+  if (settings_.robot_source == PoseSource::Topic) {
+    subscribers_.push_back(nh_.subscribe<topic_tools::ShapeShifter>(
+        settings_.robot_pose_topic, 1000, [this](const topic_tools::ShapeShifter::ConstPtr& m) { onRobotPose(m); },
+        ros::VoidConstPtr(), hints));
+  }
+  if (settings_.target_source == PoseSource::Topic) {
+    const std::string left = settings_.target_pose_topic;
+    subscribers_.push_back(nh_.subscribe<topic_tools::ShapeShifter>(
+        left, 100, [this, left](const topic_tools::ShapeShifter::ConstPtr& m) { onTargetPose(m, false, left); },
+        ros::VoidConstPtr(), hints));
+    if (settings_.stereo()) {
+      const std::string right = settings_.target_pose_right_topic;
+      subscribers_.push_back(nh_.subscribe<topic_tools::ShapeShifter>(
+          right, 100, [this, right](const topic_tools::ShapeShifter::ConstPtr& m) { onTargetPose(m, true, right); },
+          ros::VoidConstPtr(), hints));
+    }
+  }
+  if (settings_.stereo() && !settings_.camera_right_info_topic.empty()) {
+    subscribers_.push_back(nh_.subscribe(settings_.camera_right_info_topic, 1, &CalibratorNode::onRightCameraInfo, this));
+  }
+
+  status_pub_ = pnh_.advertise<Status>("status", 10);
+  status_timer_ =
+      nh_.createWallTimer(ros::WallDuration(1.0 / settings_.status_rate_hz), &CalibratorNode::onStatusTimer, this);
+
+  // Services on their own queue and thread (see the header).
+  ros::NodeHandle snh(nh_), spnh(pnh_);
+  snh.setCallbackQueue(&service_queue_);
+  spnh.setCallbackQueue(&service_queue_);
+  services_.push_back(snh.advertiseService("/compute_handeye", &CalibratorNode::onCompute, this));
+  services_.push_back(spnh.advertiseService("take_sample", &CalibratorNode::onTakeSample, this));
+  services_.push_back(spnh.advertiseService("remove_sample", &CalibratorNode::onRemoveSample, this));
+  services_.push_back(spnh.advertiseService("reset", &CalibratorNode::onReset, this));
+  services_.push_back(spnh.advertiseService("save_samples", &CalibratorNode::onSaveSamples, this));
+  services_.push_back(spnh.advertiseService("load_samples", &CalibratorNode::onLoadSamples, this));
+  services_.push_back(spnh.advertiseService("save_calibration", &CalibratorNode::onSaveCalibration, this));
+  services_.push_back(spnh.advertiseService("list_samples", &CalibratorNode::onListSamples, this));
+  service_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &service_queue_);
+  service_spinner_->start();
+
+  ROS_INFO_STREAM("handeye_calibrator: " << toString(settings_.setup) << ", mode " << toString(settings_.pairing.mode)
+                  << ", robot " << settings_.frames.robot_base << " -> " << settings_.frames.robot_effector << " from "
+                  << (settings_.robot_source == PoseSource::Tf ? std::string("tf")
+                                                              : "topic " + nh_.resolveName(settings_.robot_pose_topic))
+                  << ", target from "
+                  << (settings_.target_source == PoseSource::Tf
+                          ? "tf " + settings_.frames.camera + " -> " + settings_.frames.target
+                          : "topic " + nh_.resolveName(settings_.target_pose_topic))
+                  << (settings_.stereo() ? " and " + nh_.resolveName(settings_.target_pose_right_topic) : "")
+                  << "; " << store_.samples().size() << " samples");
+}
+
+CalibratorNode::~CalibratorNode() {
+  if (service_spinner_) service_spinner_->stop();
+}
+
+// ---- messages ------------------------------------------------------------------------------------
+
+void CalibratorNode::onTf(const tf2_msgs::TFMessage::ConstPtr& msg, bool is_static) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  collector_.onTf(*msg, is_static, ros::Time::now().toSec());
+  processLocked();
+}
+
+void CalibratorNode::warnWrongType(const std::string& topic, const std::string& type) {
+  ROS_ERROR_STREAM_THROTTLE(5.0, "handeye_calibrator: " << nh_.resolveName(topic) << " has type " << type
+                                                        << "; expected geometry_msgs/PoseStamped or TransformStamped");
+}
+
+void CalibratorNode::onRobotPose(const topic_tools::ShapeShifter::ConstPtr& msg) {
+  const auto pose = poseFromAnyMessage(*msg);
+  if (!pose) return warnWrongType(settings_.robot_pose_topic, msg->getDataType());
+  std::lock_guard<std::mutex> lock(mutex_);
+  collector_.onRobotPose(*pose);
+  processLocked();
+}
+
+void CalibratorNode::onTargetPose(const topic_tools::ShapeShifter::ConstPtr& msg, bool right, const std::string& topic) {
+  const auto pose = poseFromAnyMessage(*msg);
+  if (!pose) return warnWrongType(topic, msg->getDataType());
+  std::lock_guard<std::mutex> lock(mutex_);
+  collector_.onTargetPose(*pose, right, ros::Time::now().toSec());
+  processLocked();
+}
+
+void CalibratorNode::onRightCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  collector_.onRightCameraInfo(*msg);
+}
+
+void CalibratorNode::onStatusTimer(const ros::WallTimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  processLocked();  // decides observations whose wait for robot poses has run out
+  publishStatusLocked();
+}
+
+void CalibratorNode::processLocked() {
+  std::string write_error;
+  const auto taken = collector_.process(ros::Time::now().toSec(), &store_, &write_error);
+  if (!write_error.empty() && write_error != last_write_error_) {
+    ROS_ERROR_STREAM("handeye_calibrator: " << write_error << " (the samples are kept in memory; retrying on the next)");
+  }
+  last_write_error_ = write_error;
+  if (taken.empty()) return;
+  const auto& stats = collector_.pairer().stats();
+  for (const auto& s : taken) {
+    ROS_INFO("handeye_calibrator: sample %zu taken at %.3f (robot pose interpolated %.1f ms from the nearest)",
+             store_.samples().size() - taken.size() + (&s - &taken[0]) + 1, s.stamp, stats.last_skew_s * 1000.0);
+  }
+  taken_count_ += static_cast<int>(taken.size());
+  taken_cv_.notify_all();
+  publishStatusLocked();
+}
+
+void CalibratorNode::publishStatusLocked() {
+  Status s;
+  s.header.stamp = ros::Time::now();
+  s.mode = toString(settings_.pairing.mode);
+  s.samples = static_cast<int>(store_.samples().size());
+  s.samples_file = store_.path();
+  s.pending = static_cast<int>(collector_.pairer().pending());
+  s.robot_still = collector_.pairer().robotStill();
+  s.sample_requested = collector_.pairer().requestPending();
+  fillStatus(collector_.pairer().stats(), motionDiversity(store_.set(), settings_.solver.motions), &s);
+  if (!collector_.tfProblem().empty()) s.warnings.push_back(collector_.tfProblem());
+  s.stereo_extrinsic_source = store_.set().left_T_right ? collector_.stereoSource() : "";
+  if (store_.set().left_T_right && s.stereo_extrinsic_source.empty()) s.stereo_extrinsic_source = "samples_file";
+  status_pub_.publish(s);
+}
+
+// ---- services ------------------------------------------------------------------------------------
+
+bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Response& res) {
+  CalibrationOptions options = settings_.solver;
+  try {
+    if (!req.method.empty()) {
+      findSolver(req.method);
+      options.method = req.method;
+    }
+    if (!req.refine.empty()) options.refine = parseRefinement(req.refine);
+    if (!req.stereo.empty()) options.stereo = parseStereoMode(req.stereo);
+  } catch (const HandEyeError& e) {
+    res.success = false;
+    res.message = std::string("bad request: ") + e.what();
+    return true;
+  }
+  SampleSet set;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (settings_.stereo() && !store_.set().left_T_right) {
+      std::string source;
+      if (const auto left_T_right = collector_.stereoExtrinsic(&source)) {
+        try {
+          store_.setStereoExtrinsic(*left_T_right);
+        } catch (const HandEyeError& e) {
+          ROS_ERROR_STREAM("handeye_calibrator: " << e.what());
+        }
+      }
+    }
+    set = store_.set();  // a copy: the solver runs without the lock, samples keep coming
+  }
+  CalibrationResult result;
+  try {
+    result = calibrate(set, options);
+  } catch (const HandEyeError& e) {
+    res.success = false;
+    res.message = e.what();
+    ROS_WARN_STREAM("handeye_calibrator: /compute_handeye: " << e.what());
+    return true;
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = std::string("internal error: ") + e.what();
+    ROS_ERROR_STREAM("handeye_calibrator: /compute_handeye: " << res.message);
+    return true;
+  }
+  const ros::Time now = ros::Time::now();
+  fillResponse(result, static_cast<int>(set.samples.size()), now, &res);
+  if (settings_.publish_tf) static_broadcaster_.sendTransform(res.transform);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_result_ = result;
+  }
+  char summary[256];
+  std::snprintf(summary, sizeof(summary), "%s -> %s from %d samples (%s + %s refinement): residual RMS %.3f deg, %.3f mm",
+                result.parent_frame.c_str(), result.child_frame.c_str(), result.samples_used, result.method.c_str(),
+                toString(result.refine).c_str(), result.rms_rotation_deg, result.rms_translation_mm);
+  try {
+    saveResult(settings_.result_file, result);
+    res.result_file = settings_.result_file;
+    res.success = true;
+    res.message = std::string(summary) + "; written to " + settings_.result_file +
+                  (settings_.publish_tf ? "; static TF published" : "");
+    ROS_INFO_STREAM("handeye_calibrator: " << res.message);
+  } catch (const HandEyeError& e) {
+    res.success = false;
+    res.message = std::string(summary) + ", but the result file could not be written: " + e.what() +
+                  " (call ~save_calibration with another path)";
+    ROS_ERROR_STREAM("handeye_calibrator: " << res.message);
+  }
+  for (const auto& w : result.diagnostics.warnings) ROS_WARN_STREAM("handeye_calibrator: " << w);
+  return true;
+}
+
+bool CalibratorNode::onTakeSample(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const int before = taken_count_;
+  collector_.pairer().requestSample(ros::Time::now().toSec());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.take_timeout_s);
+  const bool taken = taken_cv_.wait_until(lock, deadline, [&] { return taken_count_ > before || !ros::ok(); });
+  if (taken && taken_count_ > before) {
+    const Sample& s = store_.samples().back();
+    res.success = true;
+    res.message = "sample " + std::to_string(store_.samples().size() - 1) + " taken at " + fmt("%.3f", s.stamp) +
+                  " (robot pose interpolated " + fmt("%.1f", collector_.pairer().stats().last_skew_s * 1000.0) +
+                  " ms from the nearest); " + std::to_string(store_.samples().size()) + " samples";
+    return true;
+  }
+  collector_.pairer().cancelRequest();
+  const auto& stats = collector_.pairer().stats();
+  res.success = false;
+  res.message = "no valid pair within " + fmt("%.1f", settings_.take_timeout_s) + " s: ";
+  if (stats.observations == 0) {
+    res.message += "no camera observation received yet";
+  } else if (stats.robot_poses == 0) {
+    res.message += "no robot pose received yet" + (collector_.tfProblem().empty() ? "" : " (" + collector_.tfProblem() + ")");
+  } else if (!stats.last_rejection.empty()) {
+    res.message += "last rejection: " + stats.last_rejection;
+  } else {
+    res.message += "no camera observation arrived after the request";
+  }
+  return true;
+}
+
+bool CalibratorNode::onRemoveSample(RemoveSample::Request& req, RemoveSample::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  try {
+    store_.remove(req.index);
+    res.success = true;
+    res.message = "removed sample " + std::to_string(req.index);
+  } catch (const HandEyeError& e) {
+    res.success = false;
+    res.message = e.what();
+  }
+  res.samples = static_cast<int>(store_.samples().size());
+  publishStatusLocked();
+  return true;
+}
+
+bool CalibratorNode::onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  try {
+    const std::string backup = store_.reset();
+    res.success = true;
+    res.message = backup.empty() ? "no samples to clear" : "samples cleared; the previous ones are kept in " + backup;
+    ROS_INFO_STREAM("handeye_calibrator: " << res.message);
+  } catch (const HandEyeError& e) {
+    res.success = false;
+    res.message = e.what();
+  }
+  publishStatusLocked();
+  return true;
+}
+
+bool CalibratorNode::onSaveSamples(FileOperation::Request& req, FileOperation::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  res.path = req.path.empty() ? store_.path() : sessionPath(req.path, "");
+  try {
+    store_.save(res.path);
+    res.success = true;
+    res.message = std::to_string(store_.samples().size()) + " samples written to " + res.path;
+  } catch (const HandEyeError& e) {
+    res.success = false;
+    res.message = e.what();
+  }
+  return true;
+}
+
+bool CalibratorNode::onLoadSamples(FileOperation::Request& req, FileOperation::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  res.path = req.path.empty() ? store_.path() : sessionPath(req.path, "");
+  try {
+    const std::string backup = store_.load(res.path);
+    res.success = true;
+    res.message = "loaded " + std::to_string(store_.samples().size()) + " samples from " + res.path +
+                  (backup.empty() ? "" : "; the previous ones are kept in " + backup);
+    ROS_INFO_STREAM("handeye_calibrator: " << res.message);
+  } catch (const HandEyeError& e) {
+    res.success = false;
+    res.message = e.what();
+    ROS_WARN_STREAM("handeye_calibrator: ~load_samples: " << e.what());
+  }
+  publishStatusLocked();
+  return true;
+}
+
+bool CalibratorNode::onSaveCalibration(FileOperation::Request& req, FileOperation::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  res.path = req.path.empty() ? settings_.result_file : sessionPath(req.path, "");
+  if (!last_result_) {
+    res.success = false;
+    res.message = "no calibration computed yet (call /compute_handeye)";
+    return true;
+  }
+  try {
+    saveResult(res.path, *last_result_);
+    res.success = true;
+    res.message = "result written to " + res.path;
+  } catch (const HandEyeError& e) {
+    res.success = false;
+    res.message = e.what();
+  }
+  return true;
+}
+
+bool CalibratorNode::onListSamples(ListSamples::Request&, ListSamples::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (size_t i = 0; i < store_.samples().size(); ++i) {
+    res.samples.push_back(toSampleInfo(store_.samples()[i], static_cast<int>(i)));
+  }
+  res.samples_file = store_.path();
+  return true;
+}
+
+}  // namespace handeye_ata

@@ -1,0 +1,158 @@
+#include "handeye_ata/ros/conversions.h"
+
+#include <tf2_eigen/tf2_eigen.h>
+#include <yaml-cpp/yaml.h>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+#include "handeye_ata/io/node_settings.h"
+
+namespace handeye_ata {
+
+namespace {
+
+StampedPose raw(const ros::Time& stamp, double tx, double ty, double tz, double qx, double qy, double qz, double qw) {
+  StampedPose p;
+  p.stamp = stamp.toSec();
+  p.translation = Eigen::Vector3d(tx, ty, tz);
+  p.rotation_xyzw = Eigen::Vector4d(qx, qy, qz, qw);
+  return p;
+}
+
+YAML::Node toYamlNode(const XmlRpc::XmlRpcValue& v) {
+  // XmlRpcValue's accessors are non-const; the value is not changed.
+  XmlRpc::XmlRpcValue& value = const_cast<XmlRpc::XmlRpcValue&>(v);
+  switch (value.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean: return YAML::Node(static_cast<bool>(value));
+    case XmlRpc::XmlRpcValue::TypeInt: return YAML::Node(static_cast<int>(value));
+    case XmlRpc::XmlRpcValue::TypeDouble: return YAML::Node(static_cast<double>(value));
+    case XmlRpc::XmlRpcValue::TypeString: return YAML::Node(static_cast<std::string>(value));
+    case XmlRpc::XmlRpcValue::TypeArray: {
+      YAML::Node seq(YAML::NodeType::Sequence);
+      for (int i = 0; i < value.size(); ++i) seq.push_back(toYamlNode(value[i]));
+      return seq;
+    }
+    case XmlRpc::XmlRpcValue::TypeStruct: {
+      YAML::Node map(YAML::NodeType::Map);
+      for (auto it = value.begin(); it != value.end(); ++it) map[it->first] = toYamlNode(it->second);
+      return map;
+    }
+    default: return YAML::Node();
+  }
+}
+
+}  // namespace
+
+StampedPose toStampedPose(const geometry_msgs::PoseStamped& m) {
+  const auto& p = m.pose.position;
+  const auto& q = m.pose.orientation;
+  return raw(m.header.stamp, p.x, p.y, p.z, q.x, q.y, q.z, q.w);
+}
+
+StampedPose toStampedPose(const geometry_msgs::TransformStamped& m) {
+  const auto& t = m.transform.translation;
+  const auto& q = m.transform.rotation;
+  return raw(m.header.stamp, t.x, t.y, t.z, q.x, q.y, q.z, q.w);
+}
+
+Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& msg) { return tf2::transformToEigen(msg); }
+
+geometry_msgs::Transform toTransformMsg(const Eigen::Isometry3d& pose) {
+  geometry_msgs::Transform t = tf2::eigenToTransform(pose).transform;
+  // The canonical sign (qw >= 0) of the files, so that the message and the YAML agree number for number.
+  const Eigen::Quaterniond q = canonicalQuaternion(pose.linear());
+  t.rotation.x = q.x();
+  t.rotation.y = q.y();
+  t.rotation.z = q.z();
+  t.rotation.w = q.w();
+  return t;
+}
+
+geometry_msgs::TransformStamped toTransformStamped(const Eigen::Isometry3d& parent_T_child, const std::string& parent,
+                                                   const std::string& child, const ros::Time& stamp) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  t.transform = toTransformMsg(parent_T_child);
+  return t;
+}
+
+geometry_msgs::TransformStamped toTransformStamped(const ResultFile& result, const ros::Time& stamp) {
+  return toTransformStamped(result.parent_T_child, result.parent_frame, result.child_frame, stamp);
+}
+
+std::optional<Eigen::Isometry3d> leftTRightFromCameraInfo(const sensor_msgs::CameraInfo& right_info) {
+  return rectifiedLeftTRight(right_info.P[0], right_info.P[3]);
+}
+
+std::string toYaml(const XmlRpc::XmlRpcValue& value) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << toYamlNode(value);
+  return out.c_str();
+}
+
+SampleInfo toSampleInfo(const Sample& sample, int index) {
+  SampleInfo info;
+  info.index = index;
+  info.stamp = sample.stamp;
+  info.robot = toTransformMsg(sample.base_T_effector);
+  info.camera = toTransformMsg(sample.camera_T_target);
+  info.has_right = sample.camera_right_T_target.has_value();
+  info.camera_right = toTransformMsg(sample.camera_right_T_target.value_or(Eigen::Isometry3d::Identity()));
+  return info;
+}
+
+void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, Status* s) {
+  auto rejected = [&](Rejection r) { return stats.rejected[static_cast<int>(r)]; };
+  s->robot_poses = stats.robot_poses;
+  s->observations = stats.observations;
+  s->valid_pairs = stats.valid_pairs;
+  s->skipped_close = stats.skipped_close;
+  s->rejected_not_finite = rejected(Rejection::NotFinite);
+  s->rejected_non_unit_quaternion = rejected(Rejection::NonUnitQuaternion);
+  s->rejected_stale = rejected(Rejection::Stale);
+  s->rejected_extrapolation = rejected(Rejection::Extrapolation);
+  s->rejected_gap_too_large = rejected(Rejection::GapTooLarge);
+  s->rejected_moving = rejected(Rejection::Moving);
+  s->rejected_no_right_match = rejected(Rejection::NoRightMatch);
+  s->robot_poses_rejected = 0;
+  for (int v : stats.robot_rejected) s->robot_poses_rejected += v;
+  s->last_rejection = stats.last_rejection;
+  s->last_skew_s = stats.last_skew_s;
+  s->last_gap_s = stats.last_gap_s;
+  s->axis_spread_deg = diversity.axis_spread_deg;
+  s->max_rotation_deg = diversity.max_rotation_deg;
+  s->max_translation_mm = diversity.max_translation_mm;
+  s->warnings = diversity.warnings;
+}
+
+void fillResponse(const CalibrationResult& r, int samples_taken, const ros::Time& stamp,
+                  ComputeHandEye::Response* res) {
+  res->transform = toTransformStamped(r.parent_T_camera, r.parent_frame, r.child_frame, stamp);
+  res->residual_rotation_deg = r.rms_rotation_deg;
+  res->residual_translation_mm = r.rms_translation_mm;
+  res->has_uncertainty = r.uncertainty.has_value();
+  if (r.uncertainty) {
+    for (int k = 0; k < 3; ++k) {
+      res->sigma_rotation_deg[k] = r.uncertainty->sigma_rotation_deg(k);
+      res->sigma_translation_mm[k] = r.uncertainty->sigma_translation_mm(k);
+    }
+  }
+  res->samples_used = r.samples_used;
+  res->samples_rejected = samples_taken - r.samples_used;
+  res->motions_used = r.motions.used;
+  res->motions_left_out = r.motions.leftOut();
+  res->warnings = r.diagnostics.warnings;
+  res->residuals.clear();
+  for (const auto& s : r.residuals) {
+    handeye_ata::Residual m;
+    m.index = s.index;
+    m.rotation_deg = s.rotation_deg;
+    m.translation_mm = s.translation_mm;
+    res->residuals.push_back(m);
+  }
+}
+
+}  // namespace handeye_ata

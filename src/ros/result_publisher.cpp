@@ -1,0 +1,27 @@
+#include "handeye_ata/ros/result_publisher.h"
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/io/calibration_file.h"
+#include "handeye_ata/io/sample_store.h"
+#include "handeye_ata/ros/conversions.h"
+
+namespace handeye_ata {
+
+ResultPublisher::ResultPublisher(ros::NodeHandle pnh) {
+  std::string path;
+  if (!pnh.getParam("calibration_file", path) || path.empty()) {
+    throw HandEyeError("parameter ~calibration_file is required (a handeye_ata result or an easy_handeye YAML)");
+  }
+  calibration_ = loadDeployedCalibration(sessionPath(path, ""));
+  // Like easy_handeye's publisher: the frames of the file unless overridden (name clashes in a new setup).
+  std::string parent, child;
+  if (pnh.getParam("parent_frame", parent) && !parent.empty()) calibration_.parent_frame = parent;
+  if (pnh.getParam("child_frame", child) && !child.empty()) calibration_.child_frame = child;
+  broadcaster_.sendTransform(toTransformStamped(calibration_, ros::Time::now()));
+  const Eigen::Vector3d t = calibration_.parent_T_child.translation();
+  ROS_INFO("handeye_publisher: %s -> %s from %s (%s): translation [%.6f, %.6f, %.6f] m",
+           calibration_.parent_frame.c_str(), calibration_.child_frame.c_str(), path.c_str(),
+           calibration_.method.empty() ? "handeye_ata" : calibration_.method.c_str(), t.x(), t.y(), t.z());
+}
+
+}  // namespace handeye_ata

@@ -1,0 +1,122 @@
+// handeye_from_bag: the calibration node's pairing and solving straight from a bag file, no ROS master.
+#include <boost/program_options.hpp>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+#include "handeye_ata/io/node_settings.h"
+#include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/ros/bag_collection.h"
+
+namespace po = boost::program_options;
+using namespace handeye_ata;
+
+namespace {
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw HandEyeError(path + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void printStats(const BagCollection& c) {
+  const PairingStats& s = c.stats;
+  std::printf("bag: %d messages read over %.1f s; %d robot poses, %d camera observations", c.messages_read,
+              c.last_time - c.first_time, s.robot_poses, s.observations);
+  if (s.right_observations > 0) std::printf(" (+%d right)", s.right_observations);
+  std::printf("\n");
+  std::printf("pairs: %d valid, %d taken, %d skipped as too close to a sample\n", s.valid_pairs, s.taken,
+              s.skipped_close);
+  std::printf("rejected:");
+  for (const Rejection r : allRejections()) std::printf(" %s %d", toString(r).c_str(), s.rejected[static_cast<int>(r)]);
+  int robot_rejected = 0;
+  for (int v : s.robot_rejected) robot_rejected += v;
+  std::printf("; robot poses rejected %d\n", robot_rejected);
+  if (c.wrong_type > 0) std::printf("warning: %d pose-topic messages were neither PoseStamped nor TransformStamped\n", c.wrong_type);
+  if (!c.tf_problem.empty()) std::printf("warning: last TF lookup failure: %s\n", c.tf_problem.c_str());
+  if (!c.stereo_source.empty()) std::printf("stereo extrinsic from %s\n", c.stereo_source.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string bag_path, samples_out, result_out;
+  std::vector<std::string> param_files, assignments;
+  bool samples_only = false;
+  po::options_description desc(
+      "handeye_from_bag: take the calibration samples from a bag file exactly as the handeye_calibrator node\n"
+      "would if the bag were played to it in auto mode, and calibrate them. No ROS master needed.\n"
+      "Usage: handeye_from_bag BAG [--params FILE]... [--set KEY=VALUE]... [options]\n\nOptions");
+  // clang-format off
+  desc.add_options()
+    ("help,h", "print this help and exit")
+    ("bag", po::value(&bag_path), "the bag file (also the first positional argument)")
+    ("params,p", po::value(&param_files),
+     "node parameter file (config/handeye_calibrator.yaml format); repeatable, later files win")
+    ("set,s", po::value(&assignments), "one parameter, KEY=VALUE (e.g. robot_source=topic); applied after --params")
+    ("samples-out", po::value(&samples_out), "write the samples here (default: BAG with .samples.yaml)")
+    ("result-out", po::value(&result_out), "write the result here (default: BAG with .result.yaml)")
+    ("samples-only", po::bool_switch(&samples_only), "take the samples, do not calibrate");
+  // clang-format on
+  po::positional_options_description positional;
+  positional.add("bag", 1);
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(argc, argv).options(desc).positional(positional).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    std::cerr << "handeye_from_bag: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  if (vm.count("help")) {
+    std::cout << desc << "\nThe mode is always auto (a bag has no service calls). Topic names are matched as\n"
+                         "global names. Solver settings: the solver_config and solver keys of the parameters.\n";
+    return 0;
+  }
+  if (bag_path.empty()) {
+    std::cerr << "handeye_from_bag: a BAG file is required (see --help)\n";
+    return 2;
+  }
+  const std::string stem = bag_path.size() > 4 && bag_path.substr(bag_path.size() - 4) == ".bag"
+                               ? bag_path.substr(0, bag_path.size() - 4)
+                               : bag_path;
+  if (samples_out.empty()) samples_out = stem + ".samples.yaml";
+  if (result_out.empty()) result_out = stem + ".result.yaml";
+
+  try {
+    NodeSettings settings;
+    for (const auto& file : param_files) settings = parseNodeSettings(readText(file), file, settings);
+    for (const auto& a : assignments) settings = parseNodeSettings(keyValueToYaml(a), "--set " + a, settings);
+    settings.pairing.mode = CaptureMode::Auto;
+
+    const BagCollection collection = collectFromBag(bag_path, settings);
+    printStats(collection);
+    saveSamples(samples_out, collection.samples);
+    std::printf("%zu samples written to %s\n", collection.samples.samples.size(), samples_out.c_str());
+    if (samples_only) return 0;
+
+    const CalibrationResult result = calibrate(collection.samples, settings.solver);
+    saveResult(result_out, result);
+    const Eigen::Vector3d t = result.parent_T_camera.translation();
+    const Eigen::Quaterniond q = canonicalQuaternion(result.parent_T_camera.linear());
+    std::printf("pose of %s in %s: translation [%.6f, %.6f, %.6f] m, rotation [qx, qy, qz, qw] [%.6f, %.6f, %.6f, %.6f]\n",
+                result.child_frame.c_str(), result.parent_frame.c_str(), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(),
+                q.w());
+    std::printf("%s + %s refinement, %d samples, residual RMS %.3f deg, %.3f mm; result written to %s\n",
+                result.method.c_str(), toString(result.refine).c_str(), result.samples_used, result.rms_rotation_deg,
+                result.rms_translation_mm, result_out.c_str());
+    for (const auto& w : result.diagnostics.warnings) std::printf("warning: %s\n", w.c_str());
+  } catch (const HandEyeError& e) {
+    std::cerr << "handeye_from_bag: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

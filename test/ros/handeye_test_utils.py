@@ -1,0 +1,87 @@
+"""Helpers shared by the rostests: start and stop the package's nodes as processes (so a test can kill
+and restart them), wait for their services and status, and read the files they write."""
+import os
+import signal
+import subprocess
+import time
+
+import roslib.packages
+import rospy
+import yaml
+
+
+def find_exe(name):
+    found = roslib.packages.find_node('handeye_ata', name)
+    if not found:
+        raise RuntimeError('cannot find the executable %s of handeye_ata (built?)' % name)
+    return found[0]
+
+
+def package_dir():
+    return roslib.packages.get_pkg_dir('handeye_ata')
+
+
+class NodeProcess(object):
+    """A node started with its private parameters set on the parameter server first."""
+
+    def __init__(self, exe, name, params, log_dir):
+        self.name = name
+        if rospy.has_param('/' + name):
+            rospy.delete_param('/' + name)
+        rospy.set_param('/' + name, params)
+        self.log_path = os.path.join(log_dir, '%s.%d.log' % (name, int(time.time() * 1000)))
+        self.log = open(self.log_path, 'w')
+        self.proc = subprocess.Popen([find_exe(exe), '__name:=' + name], stdout=self.log, stderr=subprocess.STDOUT)
+
+    def alive(self):
+        return self.proc.poll() is None
+
+    def kill(self, sig=signal.SIGINT, timeout=10.0):
+        if self.alive():
+            self.proc.send_signal(sig)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.log.close()
+
+    def output(self):
+        self.log.flush()
+        with open(self.log_path) as f:
+            return f.read()
+
+
+def wait_for(predicate, timeout, what, interval=0.05):
+    """Polls `predicate` (wall time) until it is true; raises AssertionError naming `what` on timeout."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(interval)
+    raise AssertionError('timed out after %.1f s waiting for %s' % (timeout, what))
+
+
+class StatusWatcher(object):
+    def __init__(self, topic):
+        from handeye_ata.msg import Status
+        self.last = None
+        self.sub = rospy.Subscriber(topic, Status, self._cb, queue_size=10)
+
+    def _cb(self, msg):
+        self.last = msg
+
+    def wait(self, predicate, timeout, what):
+        return wait_for(lambda: self.last is not None and predicate(self.last) and self.last, timeout, what)
+
+
+def load_yaml(path):
+    with open(path) as f:
+        return yaml.safe_load(f)
+
+
+def run(cmd, timeout=120):
+    """Runs a command; returns (exit code, combined output)."""
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout)
+    return p.returncode, p.stdout.decode()

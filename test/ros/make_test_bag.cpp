@@ -1,0 +1,231 @@
+// make_test_bag: writes a bag of a synthetic calibration session for the rostests (never committed).
+//
+// The robot pauses at the poses of a seeded synthetic data set (core/synthetic.h, noise-free) and moves
+// smoothly between them (test/common/trajectory.h). TF carries the robot at --tf-rate as a static
+// robot_base -> mount and a moving mount -> robot_effector (so the node composes a chain), recorded 1 ms
+// after its stamp; the target pose in the camera (Eq. 25, plus Eq. 26 noise) comes at --camera-rate on a
+// PoseStamped topic, stamped at capture and recorded after --latency with jitter. --bad adds one of each
+// bad message (NaN, non-unit quaternion, stale stamp, future stamp, an outlier while moving) and a gap
+// in the TF stream, and writes how many of each to --expect.
+#include <rosbag/bag.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <boost/make_shared.hpp>
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <random>
+
+#include "../common/trajectory.h"
+#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/synthetic.h"
+#include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/ros/conversions.h"
+
+namespace po = boost::program_options;
+using namespace handeye_ata;
+
+namespace {
+
+geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& T, const std::string& frame, double stamp) {
+  geometry_msgs::PoseStamped p;
+  p.header.frame_id = frame;
+  p.header.stamp.fromSec(stamp);
+  const geometry_msgs::Transform t = toTransformMsg(T);
+  p.pose.position.x = t.translation.x;
+  p.pose.position.y = t.translation.y;
+  p.pose.position.z = t.translation.z;
+  p.pose.orientation = t.rotation;
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out, truth_path, expect_path, setup = "eye_in_hand", robot_topic, right_topic, right_info_topic;
+  std::string base = "base", mount = "mount", tool = "tool", camera = "camera", camera_right = "camera_right",
+              target = "target", camera_topic = "/target_pose";
+  int poses = 12;
+  uint64_t seed = 11;
+  double tf_rate = 200.0, camera_rate = 20.0, latency = 0.04, noise_deg = 0.05, noise_mm = 0.2, pause = 1.0,
+         move = 0.5, start = 100.0, baseline = 0.005;
+  bool bad = false, stereo_tf = false;
+  po::options_description desc("make_test_bag: a synthetic calibration session as a bag (for the tests)\nOptions");
+  // clang-format off
+  desc.add_options()
+    ("help,h", "print this help")
+    ("out,o", po::value(&out), "bag file to write (required)")
+    ("truth", po::value(&truth_path), "write the true hand-eye transform here (result-1 format)")
+    ("expect", po::value(&expect_path), "write the numbers of injected bad messages here (YAML)")
+    ("setup", po::value(&setup)->default_value(setup), "eye_in_hand|eye_on_base")
+    ("poses", po::value(&poses)->default_value(poses), "robot poses (pauses)")
+    ("seed", po::value(&seed)->default_value(seed), "random seed")
+    ("tf-rate", po::value(&tf_rate)->default_value(tf_rate), "robot TF rate, Hz")
+    ("camera-rate", po::value(&camera_rate)->default_value(camera_rate), "camera rate, Hz")
+    ("latency", po::value(&latency)->default_value(latency), "camera message latency, s")
+    ("noise-deg", po::value(&noise_deg)->default_value(noise_deg), "camera rotation noise, deg")
+    ("noise-mm", po::value(&noise_mm)->default_value(noise_mm), "camera translation noise, mm")
+    ("pause", po::value(&pause)->default_value(pause), "time still at each pose, s")
+    ("move", po::value(&move)->default_value(move), "time to move between poses, s")
+    ("start", po::value(&start)->default_value(start), "time of the first pause, s")
+    ("robot-topic", po::value(&robot_topic), "publish the robot pose as TransformStamped on this topic instead of TF")
+    ("camera-topic", po::value(&camera_topic)->default_value(camera_topic), "target pose topic (PoseStamped)")
+    ("right-topic", po::value(&right_topic), "also the right camera's target pose (stereo) on this topic")
+    ("right-info-topic", po::value(&right_info_topic), "right camera_info of a rectified pair (baseline in P)")
+    ("stereo-tf", po::bool_switch(&stereo_tf), "publish the stereo extrinsic as static TF camera -> camera_right")
+    ("baseline", po::value(&baseline)->default_value(baseline), "stereo baseline, m")
+    ("bad", po::bool_switch(&bad), "inject bad messages and a TF gap");
+  // clang-format on
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    std::cerr << "make_test_bag: " << e.what() << "\n";
+    return 2;
+  }
+  if (vm.count("help") || out.empty()) {
+    std::cout << desc << "\n";
+    return out.empty() && !vm.count("help") ? 2 : 0;
+  }
+
+  SyntheticOptions so;
+  so.setup = parseSetup(setup);
+  so.num_poses = poses;
+  so.motion_rotation_deg = 15.0;
+  so.motion_translation_m = 0.03;
+  so.seed = seed;
+  const SyntheticData data = generateSynthetic(so);
+  test::PausingTrajectory traj;
+  for (const auto& s : data.truth) traj.poses.push_back(s.base_T_effector);
+  traj.start_s = start;
+  traj.pause_s = pause;
+  traj.move_s = move;
+  const Eigen::Isometry3d left_T_right(Eigen::Translation3d(baseline, 0.0, 0.0));
+  const Eigen::Isometry3d base_T_mount = makePose(Eigen::Vector3d(0, 0, 0.3), Eigen::Vector3d(0.1, 0.0, 0.05));
+
+  std::mt19937_64 rng(seed * 7919 + 1);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> jitter(-0.005, 0.005);
+  auto noise = [&]() {
+    const Eigen::Vector3d r(n01(rng), n01(rng), n01(rng)), t(n01(rng), n01(rng), n01(rng));
+    return makePose(Eigen::Vector3d(r * noise_deg * M_PI / 180.0), Eigen::Vector3d(t * noise_mm * 1e-3));  // Eq. 26
+  };
+  auto cameraTTarget = [&](double t) {  // Eq. 25
+    return data.parent_T_camera.inverse() * anchorTParent(so.setup, traj.at(t)).inverse() * data.anchor_T_target;
+  };
+
+  rosbag::Bag bag;
+  bag.open(out, rosbag::bagmode::Write);
+  const double t0 = start - 1.0, t1 = traj.end() + 0.3;
+  // TF gap: 0.3 s in the middle of pause 6's still time, after its sample is taken.
+  const double gap0 = traj.pauseStart(6) + 0.45, gap1 = gap0 + 0.3;
+  int gap_messages = 0;
+
+  tf2_msgs::TFMessage statics;
+  statics.transforms.push_back(toTransformStamped(base_T_mount, base, mount, ros::Time(t0)));
+  if (stereo_tf) statics.transforms.push_back(toTransformStamped(left_T_right, camera, camera_right, ros::Time(t0)));
+  // Latched, as a recorded /tf_static is, so that rosbag play latches it too.
+  auto latched = boost::make_shared<ros::M_string>();
+  (*latched)["latching"] = "1";
+  (*latched)["type"] = ros::message_traits::datatype<tf2_msgs::TFMessage>();
+  (*latched)["md5sum"] = ros::message_traits::md5sum<tf2_msgs::TFMessage>();
+  (*latched)["message_definition"] = ros::message_traits::definition<tf2_msgs::TFMessage>();
+  (*latched)["callerid"] = "/make_test_bag";
+  bag.write("/tf_static", ros::Time(t0), statics, latched);
+
+  const int tf_count = static_cast<int>(std::floor((t1 - t0) * tf_rate));
+  for (int k = 0; k <= tf_count; ++k) {
+    const double t = t0 + k / tf_rate;
+    if (bad && t >= gap0 && t < gap1) {
+      ++gap_messages;
+      continue;
+    }
+    const Eigen::Isometry3d base_T_tool = traj.at(t);
+    if (robot_topic.empty()) {
+      tf2_msgs::TFMessage m;
+      m.transforms.push_back(toTransformStamped(base_T_mount.inverse() * base_T_tool, mount, tool, ros::Time(t)));
+      bag.write("/tf", ros::Time(t + 0.001), m);
+    } else {
+      bag.write(robot_topic, ros::Time(t + 0.001), toTransformStamped(base_T_tool, base, tool, ros::Time(t)));
+    }
+  }
+
+  int nan = 0, non_unit = 0, stale = 0, future = 0, outlier = 0, observations = 0;
+  const int cam_count = static_cast<int>(std::floor((traj.end() - start) * camera_rate));
+  for (int k = 0; k <= cam_count; ++k) {
+    const double t = start + 0.013 + k / camera_rate;
+    const double record = t + latency + jitter(rng);
+    const Eigen::Isometry3d left = cameraTTarget(t) * noise();
+    bag.write(camera_topic, ros::Time(record), toPoseStamped(left, camera, t));
+    ++observations;
+    if (!right_topic.empty()) {
+      const double tr = t + 0.001;  // the right channel a millisecond later
+      bag.write(right_topic, ros::Time(record + 0.001),
+                toPoseStamped(left_T_right.inverse() * cameraTTarget(tr) * noise(), camera_right, tr));
+    }
+  }
+  if (!right_info_topic.empty()) {
+    sensor_msgs::CameraInfo info;
+    info.header.frame_id = camera_right;
+    info.width = 640;
+    info.height = 480;
+    const double fx = 800.0;
+    info.P = {fx, 0, 320, -fx * baseline, 0, fx, 240, 0, 0, 0, 1, 0};
+    for (double t = t0; t < t1; t += 0.5) {
+      info.header.stamp.fromSec(t);
+      bag.write(right_info_topic, ros::Time(t), info);
+    }
+  }
+  if (bad) {
+    // Each during a different pause, 0.6 s in (after the pause's sample), with its own stamp.
+    auto at = [&](int pause_index) { return traj.pauseStart(pause_index) + 0.6 + 0.021; };
+    geometry_msgs::PoseStamped m = toPoseStamped(cameraTTarget(at(2)), camera, at(2));
+    m.pose.position.y = std::nan("");
+    bag.write(camera_topic, ros::Time(at(2) + latency), m);
+    ++nan;
+    m = toPoseStamped(cameraTTarget(at(3)), camera, at(3));
+    m.pose.orientation.w *= 1.2;
+    m.pose.orientation.x *= 1.2;
+    bag.write(camera_topic, ros::Time(at(3) + latency), m);
+    ++non_unit;
+    m = toPoseStamped(cameraTTarget(at(4) - 2.0), camera, at(4) - 2.0);  // 2 s old when it arrives
+    bag.write(camera_topic, ros::Time(at(4) + latency), m);
+    ++stale;
+    m = toPoseStamped(cameraTTarget(at(5)), camera, at(5) + 30.0);  // a clock 30 s ahead
+    bag.write(camera_topic, ros::Time(at(5) + latency), m);
+    ++future;
+    const double moving = traj.pauseStart(7) - 0.25 + 0.021;  // mid-move, 5 cm off
+    m = toPoseStamped(cameraTTarget(moving) * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.05, 0, 0)), camera,
+                      moving);
+    bag.write(camera_topic, ros::Time(moving + latency), m);
+    ++outlier;
+    observations += nan + non_unit + stale + future + outlier;
+  }
+  bag.close();
+
+  if (!truth_path.empty()) {
+    CalibrationResult truth;
+    truth.setup = so.setup;
+    truth.parent_frame = so.setup == Setup::EyeInHand ? tool : base;
+    truth.child_frame = camera;
+    truth.parent_T_camera = data.parent_T_camera;
+    truth.anchor_T_target = data.anchor_T_target;
+    truth.anchor_frame = so.setup == Setup::EyeInHand ? base : tool;
+    truth.method = "ground_truth";
+    truth.samples_used = poses;
+    saveResult(truth_path, truth);
+  }
+  if (!expect_path.empty()) {
+    std::ofstream e(expect_path);
+    e << "poses: " << poses << "\nobservations: " << observations << "\nnot_finite: " << nan
+      << "\nnon_unit_quaternion: " << non_unit << "\nstale: " << stale << "\nextrapolation: " << future
+      << "\noutlier_while_moving: " << outlier << "\ntf_gap_messages: " << gap_messages
+      << "\ncamera_stamp_offset_s: 0.013\npause_s: " << pause << "\nmove_s: " << move << "\nstart_s: " << start
+      << "\n";
+  }
+  return 0;
+}

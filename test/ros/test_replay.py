@@ -1,0 +1,199 @@
+#!/usr/bin/python3
+"""The whole pipeline on a synthetic session: a bag written by make_test_bag (TF at 200 Hz with the robot
+pausing at 12 poses, camera poses at 20 Hz with 40 ms latency, one NaN, one non-unit quaternion, one stale,
+one future-stamped and one outlier message, and a 0.3 s TF gap) is played with its clock into the node in
+auto mode; /compute_handeye must give the true transform, publish it as a static TF, write a result file
+that reads back the same, and agree with handeye_from_bag on the same bag."""
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from handeye_test_utils import NodeProcess, StatusWatcher, find_exe, load_yaml, package_dir, run, wait_for  # noqa
+
+from handeye_ata.srv import ComputeHandEye, ListSamples  # noqa: E402
+
+REASONS = ['not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large', 'moving', 'no_right_match']
+
+
+def quaternion_matrix(q):
+    x, y, z, w = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def pose(translation, rotation_xyzw):
+    T = np.eye(4)
+    T[:3, :3] = quaternion_matrix(rotation_xyzw)
+    T[:3, 3] = translation
+    return T
+
+
+def from_msg(t):
+    return pose([t.translation.x, t.translation.y, t.translation.z],
+                [t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w])
+
+
+def from_yaml(p):
+    return pose(p['translation'], p['rotation'])
+
+
+def error(A, B):
+    """Rotation (deg) and translation (mm) between two poses (Eqs. 27-29)."""
+    R = (np.linalg.inv(B) @ A)[:3, :3]
+    # atan2 of sine and cosine: accurate near 0, where acos of the trace is not.
+    s = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
+    angle = math.degrees(math.atan2(s, (np.trace(R) - 1) / 2))
+    return angle, np.linalg.norm(A[:3, 3] - B[:3, 3]) * 1000.0
+
+
+class Replay(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node('test_replay')
+        cls.dir = tempfile.mkdtemp(prefix='handeye_replay_')
+        cls.bag = os.path.join(cls.dir, 'session.bag')
+        cls.truth = os.path.join(cls.dir, 'truth.yaml')
+        cls.expect_path = os.path.join(cls.dir, 'expect.yaml')
+        code, out = run([find_exe('make_test_bag'), '--out', cls.bag, '--truth', cls.truth, '--expect',
+                         cls.expect_path, '--bad', '--poses', '12', '--seed', '11'])
+        assert code == 0, out
+        cls.expect = load_yaml(cls.expect_path)
+        cls.params_file = os.path.join(package_dir(), 'test', 'ros', 'replay_params.yaml')
+        params = load_yaml(cls.params_file)
+        params['samples_file'] = os.path.join(cls.dir, 'node', 'samples.yaml')
+        params['result_file'] = os.path.join(cls.dir, 'node', 'result.yaml')
+        params['solver_config'] = os.path.join(package_dir(), 'config', 'calibration.yaml')
+        cls.params = params
+        cls.node = NodeProcess('handeye_calibrator', 'handeye_calibrator', params, cls.dir)
+        rospy.wait_for_service('/compute_handeye', timeout=30)
+        cls.status = StatusWatcher('/handeye_calibrator/status')
+        cls.tf_buffer = tf2_ros.Buffer()
+        cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
+
+        # Real rosbag play with its clock (the node runs on use_sim_time), at twice the recorded speed.
+        play = subprocess.run(['rosbag', 'play', '--clock', '-d', '1', '--wait-for-subscribers', '-r', '2', '-q',
+                               cls.bag], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=120)
+        assert play.returncode == 0, play.stdout.decode()
+        cls.final = cls.status.wait(lambda s: s.observations == cls.expect['observations'] and s.pending == 0, 20,
+                                    'the node to receive every camera observation')
+        cls.response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.node.kill()
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def test_01_samples_one_per_pause_and_rejections_counted(self):
+        s = self.final
+        self.assertEqual(s.samples, self.expect['poses'], self.node.output())
+        self.assertEqual(s.rejected_not_finite, self.expect['not_finite'])
+        self.assertEqual(s.rejected_non_unit_quaternion, self.expect['non_unit_quaternion'])
+        self.assertEqual(s.rejected_stale, self.expect['stale'])
+        self.assertEqual(s.rejected_extrapolation, self.expect['extrapolation'])
+        self.assertGreaterEqual(s.rejected_gap_too_large, 1)  # the camera observations during the TF gap
+        self.assertGreater(s.rejected_moving, 10 * self.expect['outlier_while_moving'])
+        self.assertEqual(s.rejected_no_right_match, 0)
+        self.assertGreater(s.axis_spread_deg, 10.0)
+        self.assertGreaterEqual(s.last_skew_s, 0.0)
+        self.assertLessEqual(s.last_skew_s, 0.0025 + 1e-9)  # half the 5 ms TF period
+
+    def test_02_result_matches_the_truth(self):
+        r = self.response
+        self.assertTrue(r.success, r.message)
+        truth = load_yaml(self.truth)
+        self.assertEqual(r.transform.header.frame_id, truth['parent_frame'])
+        self.assertEqual(r.transform.child_frame_id, truth['child_frame'])
+        rot, trans = error(from_msg(r.transform.transform), from_yaml(truth['transform']))
+        print('result vs truth: %.4f deg, %.4f mm (camera noise 0.05 deg / 0.2 mm, %d samples); residual RMS '
+              '%.4f deg, %.4f mm' % (rot, trans, r.samples_used, r.residual_rotation_deg, r.residual_translation_mm))
+        self.assertLess(rot, 0.1)
+        self.assertLess(trans, 1.0)
+        self.assertEqual(r.samples_used, self.expect['poses'])
+        self.assertTrue(r.has_uncertainty)
+        self.assertEqual(r.result_file, self.params['result_file'])
+
+    def test_03_static_tf_is_in_the_tree(self):
+        r = self.response
+        parent, child = r.transform.header.frame_id, r.transform.child_frame_id
+        wait_for(lambda: self.tf_buffer.can_transform(parent, child, rospy.Time(0)), 10, 'the static TF')
+        t = self.tf_buffer.lookup_transform(parent, child, rospy.Time(0))
+        rot, trans = error(from_msg(t.transform), from_msg(r.transform.transform))
+        self.assertLess(rot, 1e-6)
+        self.assertLess(trans, 1e-6)
+
+    def test_04_yaml_round_trip(self):
+        r = self.response
+        result = load_yaml(self.params['result_file'])
+        self.assertEqual(result['format'], 'handeye_ata/result-1')
+        self.assertEqual(result['parent_frame'], r.transform.header.frame_id)
+        self.assertEqual(result['child_frame'], r.transform.child_frame_id)
+        rot, trans = error(from_yaml(result['transform']), from_msg(r.transform.transform))
+        self.assertLess(rot, 1e-7)
+        self.assertLess(trans, 1e-7)
+        samples = load_yaml(self.params['samples_file'])
+        self.assertEqual(len(samples['samples']), self.final.samples)
+        listed = rospy.ServiceProxy('/handeye_calibrator/list_samples', ListSamples)()
+        self.assertEqual(len(listed.samples), len(samples['samples']))
+        for info, s in zip(listed.samples, samples['samples']):
+            self.assertEqual(info.stamp, s['stamp'])
+            rot, trans = error(from_msg(info.robot), from_yaml(s['robot']))
+            self.assertLess(trans, 1e-9)
+        # The samples file alone reproduces the node's answer offline.
+        out = os.path.join(self.dir, 'offline_result.yaml')
+        code, text = run([find_exe('handeye_calibrate'), '--samples', self.params['samples_file'], '--config',
+                          self.params['solver_config'], '--output', out])
+        self.assertEqual(code, 0, text)
+        rot, trans = error(from_yaml(load_yaml(out)['transform']), from_msg(r.transform.transform))
+        self.assertLess(rot, 1e-7)
+        self.assertLess(trans, 1e-7)
+
+    def test_05_handeye_from_bag_agrees_with_the_live_node(self):
+        samples_out = os.path.join(self.dir, 'bag_samples.yaml')
+        result_out = os.path.join(self.dir, 'bag_result.yaml')
+        code, text = run([find_exe('handeye_from_bag'), self.bag, '--params', self.params_file, '--set',
+                          'solver_config=' + self.params['solver_config'], '--samples-out', samples_out,
+                          '--result-out', result_out])
+        self.assertEqual(code, 0, text)
+        print(text)
+        live = load_yaml(self.params['samples_file'])['samples']
+        offline = load_yaml(samples_out)['samples']
+        self.assertEqual([s['stamp'] for s in offline], [s['stamp'] for s in live])
+        for i, (a, b) in enumerate(zip(offline, live)):
+            for key in ('robot', 'camera'):
+                rot, trans = error(from_yaml(a[key]), from_yaml(b[key]))
+                self.assertLess(rot, 1e-9, 'sample %d %s: %s vs %s' % (i, key, a[key], b[key]))
+                self.assertLess(trans, 1e-9, 'sample %d %s' % (i, key))
+        rot, trans = error(from_yaml(load_yaml(result_out)['transform']), from_msg(self.response.transform.transform))
+        self.assertLess(rot, 1e-7)
+        self.assertLess(trans, 1e-7)
+        # The same counts, reason by reason.
+        counts = dict(re.findall(r'(\w+) (\d+)', re.search(r'rejected:([^;]*);', text).group(1)))
+        for reason in REASONS:
+            self.assertEqual(int(counts[reason]), getattr(self.final, 'rejected_' + reason), reason)
+
+    def test_06_pairing_skew_and_interpolation_error(self):
+        # TF stamps lie on a 5 ms grid from start - 1 s; camera stamps are 13 ms + k * 50 ms after start.
+        start, grid = self.expect['start_s'], 0.005
+        skews = []
+        for s in load_yaml(self.params['samples_file'])['samples']:
+            k = round((s['stamp'] - (start - 1.0)) / grid)
+            skews.append(abs(s['stamp'] - (start - 1.0 + k * grid)))
+        print('pairing skew (camera stamp to the nearest robot TF stamp) over %d samples: max %.2f ms; the robot pose '
+              'is interpolated at the camera stamp itself' % (len(skews), max(skews) * 1e3))
+        self.assertLessEqual(max(skews), grid / 2 + 1e-9)
+
+
+if __name__ == '__main__':
+    rostest.rosrun('handeye_ata', 'replay', Replay)
