@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- Calibrate from a recorded session: plays the bag with its clock (use_sim_time) into the calibration
      node, in auto mode by default. Call /compute_handeye when the bag has played. The same samples come
-     out of `rosrun handeye_ata handeye_from_bag BAG --params PARAMS` without a master.
+     out of handeye_from_bag (rosrun handeye_ata handeye_from_bag BAG, with the params option) without a master.
        roslaunch handeye_ata replay.launch bag:=session.bag params_file:=my_setup.yaml -->
 <launch>
   <arg name="bag" doc="the bag file"/>

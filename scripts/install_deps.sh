@@ -21,6 +21,8 @@ PACKAGES=(
   rosbash tf2-tools rviz
   # ROS node (issue 4): ShapeShifter accepts PoseStamped and TransformStamped on one topic
   libtopic-tools-dev
+  # the rospy client (handeye_client) and the rostests call std_srvs/Trigger services
+  python3-std-srvs
   # python tools (simulator, benchmark plots)
   libboost-program-options-dev
   python3-numpy python3-yaml python3-opencv python3-matplotlib

@@ -31,7 +31,9 @@ class NodeProcess(object):
         rospy.set_param('/' + name, params)
         self.log_path = os.path.join(log_dir, '%s.%d.log' % (name, int(time.time() * 1000)))
         self.log = open(self.log_path, 'w')
-        self.proc = subprocess.Popen([find_exe(exe), '__name:=' + name], stdout=self.log, stderr=subprocess.STDOUT)
+        env = dict(os.environ, ROSCONSOLE_STDOUT_LINE_BUFFERED='1')  # the log file is complete at any time
+        self.proc = subprocess.Popen([find_exe(exe), '__name:=' + name], stdout=self.log, stderr=subprocess.STDOUT,
+                                     env=env)
 
     def alive(self):
         return self.proc.poll() is None
@@ -47,7 +49,8 @@ class NodeProcess(object):
         self.log.close()
 
     def output(self):
-        self.log.flush()
+        if not self.log.closed:
+            self.log.flush()
         with open(self.log_path) as f:
             return f.read()
 

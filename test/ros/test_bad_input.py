@@ -1,0 +1,238 @@
+#!/usr/bin/python3
+"""Bad input to the live node, one case at a time: each kind of bad message is rejected and counted under
+its reason on ~status, too few samples and degenerate motions give success: false with the reason, corrupt
+and mismatched samples files are refused without touching the current samples, and the node keeps
+running through all of it. The robot pose comes as TransformStamped, the target pose as PoseStamped."""
+import math
+import os
+import shutil
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from geometry_msgs.msg import PoseStamped, TransformStamped
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from handeye_test_utils import NodeProcess, StatusWatcher, load_yaml, package_dir, wait_for  # noqa: E402
+
+from handeye_ata.srv import ComputeHandEye, ComputeHandEyeRequest, FileOperation, ListSamples, RemoveSample  # noqa
+from std_srvs.srv import Trigger  # noqa: E402
+
+NODE = 'bad_input_calibrator'
+
+
+def rot_z(deg):
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def make(R, t):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, t
+    return T
+
+
+def quaternion(R):
+    w = math.sqrt(max(0.0, 1 + R[0, 0] + R[1, 1] + R[2, 2])) / 2
+    x = math.copysign(math.sqrt(max(0.0, 1 + R[0, 0] - R[1, 1] - R[2, 2])) / 2, R[2, 1] - R[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] + R[1, 1] - R[2, 2])) / 2, R[0, 2] - R[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] - R[1, 1] + R[2, 2])) / 2, R[1, 0] - R[0, 1])
+    return [x, y, z, w]
+
+
+# A camera 10 cm in front of the effector, looking along its z; the target fixed 40 cm away in the base.
+EFFECTOR_T_CAMERA = make(rot_z(90), [0.0, 0.02, 0.1])
+BASE_T_TARGET = make(np.eye(3), [0.5, 0.0, 0.0])
+
+
+class BadInput(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node('test_bad_input')
+        cls.dir = tempfile.mkdtemp(prefix='handeye_bad_input_')
+        cls.samples_file = os.path.join(cls.dir, 'samples.yaml')
+        params = {'setup': 'eye_in_hand', 'robot_base_frame': 'base', 'robot_effector_frame': 'tool',
+                  'camera_frame': 'camera', 'target_frame': 'target', 'robot_source': 'topic',
+                  'robot_pose_topic': '/bad_input/robot_pose', 'target_pose_topic': '/bad_input/target_pose',
+                  'mode': 'auto', 'status_rate_hz': 20.0, 'take_timeout_s': 0.5, 'samples_file': cls.samples_file,
+                  'result_file': os.path.join(cls.dir, 'result.yaml'),
+                  'solver_config': os.path.join(package_dir(), 'config', 'calibration.yaml')}
+        cls.node = NodeProcess('handeye_calibrator', NODE, params, cls.dir)
+        cls.robot = rospy.Publisher('/bad_input/robot_pose', TransformStamped, queue_size=5000)
+        cls.camera = rospy.Publisher('/bad_input/target_pose', PoseStamped, queue_size=100)
+        wait_for(lambda: cls.robot.get_num_connections() > 0 and cls.camera.get_num_connections() > 0, 30,
+                 'the node to subscribe')
+        cls.status = StatusWatcher('/%s/status' % NODE)
+        cls.status.wait(lambda s: True, 10, 'a status message')
+        cls.clock = rospy.get_time() + 1.0  # stamps of the next burst; the node runs on wall time
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.node.kill()
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    # ---- helpers ----
+    def publish_robot(self, base_T_effector_at, t0, t1, rate=200.0):
+        n = int(round((t1 - t0) * rate))
+        for k in range(n + 1):
+            t = t0 + k / rate
+            T = base_T_effector_at(t)
+            m = TransformStamped()
+            m.header.stamp = rospy.Time.from_sec(t)
+            m.header.frame_id, m.child_frame_id = 'base', 'tool'
+            m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = T[:3, 3]
+            (m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z,
+             m.transform.rotation.w) = quaternion(T[:3, :3])
+            self.robot.publish(m)
+
+    def publish_camera(self, base_T_effector, stamp, mutate=None):
+        C = np.linalg.inv(EFFECTOR_T_CAMERA) @ np.linalg.inv(base_T_effector) @ BASE_T_TARGET  # Eq. 25
+        m = PoseStamped()
+        m.header.stamp = rospy.Time.from_sec(stamp)
+        m.header.frame_id = 'camera'
+        m.pose.position.x, m.pose.position.y, m.pose.position.z = C[:3, 3]
+        (m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,
+         m.pose.orientation.w) = quaternion(C[:3, :3])
+        if mutate:
+            mutate(m)
+        self.camera.publish(m)
+
+    def still_sample(self, base_T_effector):
+        """A burst of robot poses at one pose and one camera observation in its middle: a valid pair."""
+        tc = self.__class__.clock
+        self.__class__.clock += 1.0
+        self.publish_robot(lambda t: base_T_effector, tc - 0.4, tc + 0.2)
+        self.publish_camera(base_T_effector, tc)
+        return tc
+
+    def expect_count(self, field, value, what):
+        self.status.wait(lambda s: getattr(s, field) == value, 10, what)
+
+    def compute(self, **request):
+        return rospy.ServiceProxy('/compute_handeye', ComputeHandEye)(ComputeHandEyeRequest(**request))
+
+    def samples_on_disk(self):
+        return len(load_yaml(self.samples_file)['samples'])
+
+    # ---- cases, in order ----
+    def test_01_bad_messages_are_rejected_by_reason(self):
+        P0 = make(np.eye(3), [0.3, 0.0, 0.2])
+        tc = self.still_sample(P0)
+        self.expect_count('samples', 1, 'the first valid sample')
+
+        def nan(m):
+            m.pose.position.y = float('nan')
+        self.publish_camera(P0, tc + 0.05, nan)
+        self.expect_count('rejected_not_finite', 1, 'a NaN camera pose to be rejected')
+
+        def scale(m):
+            m.pose.orientation.w *= 1.5
+        self.publish_camera(P0, tc + 0.06, scale)
+        self.expect_count('rejected_non_unit_quaternion', 1, 'a non-unit quaternion to be rejected')
+        self.assertIn('quaternion norm', self.status.last.last_rejection)
+
+        self.publish_camera(P0, tc - 0.4)  # 0.6 s behind the newest robot pose
+        self.expect_count('rejected_stale', 1, 'a stale camera pose to be rejected')
+
+        # Robot poses with NaN or a bad quaternion are counted and kept out.
+        def bad_robot(t):
+            T = P0.copy()
+            T[0, 3] = float('nan')
+            return T
+        self.publish_robot(bad_robot, tc + 0.3, tc + 0.3)
+        self.expect_count('robot_poses_rejected', 1, 'a NaN robot pose to be rejected')
+
+        # No robot pose after the stamp: extrapolation once max_wait_s (0.5 s) has passed.
+        self.publish_camera(P0, tc + 0.5)
+        self.expect_count('rejected_extrapolation', 1, 'an observation with no robot pose after it')
+        self.assertIn('extrapolation', self.status.last.last_rejection)
+
+        # A 0.3 s hole in the robot poses around the stamp.
+        t = self.__class__.clock
+        self.__class__.clock += 1.0
+        self.publish_robot(lambda _: P0, t - 0.4, t - 0.15)
+        self.publish_robot(lambda _: P0, t + 0.15, t + 0.4)
+        self.publish_camera(P0, t)
+        self.expect_count('rejected_gap_too_large', 1, 'an observation inside a robot gap')
+
+        # The robot turning at 30 deg/s.
+        t = self.__class__.clock
+        self.__class__.clock += 1.0
+        self.publish_robot(lambda s: make(rot_z(30.0 * (s - t)), [0.3, 0.0, 0.2]), t - 0.4, t + 0.4)
+        self.publish_camera(make(np.eye(3), [0.3, 0.0, 0.2]), t)
+        self.expect_count('rejected_moving', 1, 'an observation while the robot moves')
+        self.assertEqual(self.status.last.samples, 1)
+        self.assertTrue(self.node.alive())
+
+    def test_02_too_few_samples_fail_with_the_reason(self):
+        r = self.compute()
+        self.assertFalse(r.success)
+        self.assertIn('at least 3 samples', r.message)
+        self.still_sample(make(rot_z(15), [0.32, 0.01, 0.2]))
+        self.expect_count('samples', 2, 'the second sample')
+        r = self.compute()
+        self.assertFalse(r.success)
+        self.assertIn('got 2', r.message)
+
+    def test_03_degenerate_motions_fail_with_the_reason(self):
+        # Every sample rotated about the same (z) axis: the rotation axes are parallel.
+        self.still_sample(make(rot_z(30), [0.29, 0.02, 0.21]))
+        self.still_sample(make(rot_z(45), [0.31, -0.01, 0.19]))
+        self.expect_count('samples', 4, 'four samples')
+        self.assertLess(self.status.last.axis_spread_deg, 1.0)
+        self.assertTrue(any('one direction' in w for w in self.status.last.warnings), self.status.last.warnings)
+        r = self.compute()
+        self.assertFalse(r.success)
+        self.assertIn('parallel', r.message)
+        r = self.compute(method='nonsense')
+        self.assertFalse(r.success)
+        self.assertIn('bad request', r.message)
+        self.assertIn('nonsense', r.message)
+        self.assertTrue(self.node.alive())
+
+    def test_04_corrupt_and_mismatched_files_are_refused(self):
+        load = rospy.ServiceProxy('/%s/load_samples' % NODE, FileOperation)
+        corrupt = os.path.join(self.dir, 'corrupt.yaml')
+        with open(corrupt, 'w') as f:
+            f.write('format: handeye_ata/samples-1\nsetup: eye_in_hand\nsamples: [{robot: {translation: [1, 2')
+        r = load(corrupt)
+        self.assertFalse(r.success)
+        self.assertIn('corrupt.yaml', r.message)
+        self.assertIn('invalid YAML', r.message)
+        mismatched = os.path.join(self.dir, 'eye_on_base.yaml')
+        with open(mismatched, 'w') as f:
+            f.write('format: handeye_ata/samples-1\nsetup: eye_on_base\n'
+                    'frames: {robot_base: base, robot_effector: tool, camera: camera, target: target}\n'
+                    'samples:\n  - robot: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}\n'
+                    '    camera: {translation: [0, 0, 0.3], rotation: [0, 0, 0, 1]}\n')
+        r = load(mismatched)
+        self.assertFalse(r.success)
+        self.assertIn('setup is eye_on_base', r.message)
+        r = load(os.path.join(self.dir, 'does_not_exist.yaml'))
+        self.assertFalse(r.success)
+        self.assertIn('cannot open', r.message)
+        listed = rospy.ServiceProxy('/%s/list_samples' % NODE, ListSamples)()
+        self.assertEqual(len(listed.samples), 4)
+        self.assertEqual(self.samples_on_disk(), 4)
+
+    def test_05_remove_and_take_report_failures(self):
+        remove = rospy.ServiceProxy('/%s/remove_sample' % NODE, RemoveSample)
+        r = remove(99)
+        self.assertFalse(r.success)
+        self.assertIn('no sample 99', r.message)
+        r = remove(0)
+        self.assertTrue(r.success, r.message)
+        self.assertEqual(r.samples, 3)
+        self.assertEqual(self.samples_on_disk(), 3)
+        r = rospy.ServiceProxy('/%s/take_sample' % NODE, Trigger)()  # no new data: times out with the reason
+        self.assertFalse(r.success)
+        self.assertIn('no valid pair within', r.message)
+        self.assertTrue(self.node.alive())
+        self.assertNotIn('FATAL', self.node.output())
+
+
+if __name__ == '__main__':
+    rostest.rosrun('handeye_ata', 'bad_input', BadInput)
