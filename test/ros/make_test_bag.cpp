@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   uint64_t seed = 11;
   double tf_rate = 200.0, camera_rate = 20.0, latency = 0.04, noise_deg = 0.05, noise_mm = 0.2, pause = 1.0,
          move = 0.5, start = 100.0, baseline = 0.005;
-  bool bad = false, stereo_tf = false;
+  bool bad = false, stereo_tf = false, target_tf = false;
   po::options_description desc("make_test_bag: a synthetic calibration session as a bag (for the tests)\nOptions");
   // clang-format off
   desc.add_options()
@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
     ("right-info-topic", po::value(&right_info_topic), "right camera_info of a rectified pair (baseline in P)")
     ("stereo-tf", po::bool_switch(&stereo_tf), "publish the stereo extrinsic as static TF camera -> camera_right")
     ("baseline", po::value(&baseline)->default_value(baseline), "stereo baseline, m")
+    ("target-tf", po::bool_switch(&target_tf), "the target pose as TF camera -> target (as aruco_ros does), not a topic")
     ("bad", po::bool_switch(&bad), "inject bad messages and a TF gap");
   // clang-format on
   po::variables_map vm;
@@ -160,7 +161,13 @@ int main(int argc, char** argv) {
     const double t = start + 0.013 + k / camera_rate;
     const double record = t + latency + jitter(rng);
     const Eigen::Isometry3d left = cameraTTarget(t) * noise();
-    bag.write(camera_topic, ros::Time(record), toPoseStamped(left, camera, t));
+    if (target_tf) {
+      tf2_msgs::TFMessage m;
+      m.transforms.push_back(toTransformStamped(left, camera, target, ros::Time(t)));
+      bag.write("/tf", ros::Time(record), m);
+    } else {
+      bag.write(camera_topic, ros::Time(record), toPoseStamped(left, camera, t));
+    }
     ++observations;
     if (!right_topic.empty()) {
       const double tr = t + 0.001;  // the right channel a millisecond later

@@ -1,0 +1,124 @@
+// Samples from bags (src/ros/bag_collection.cpp and the SampleCollector it shares with the node), without
+// a master: robot pose from TF chains or from a TransformStamped topic, the target from a topic or from TF,
+// and the stereo extrinsic from TF, camera_info or the parameter, in that order of preference.
+#include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <std_msgs/String.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "../core/test_util.h"
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/ros/bag_collection.h"
+
+using namespace handeye_ata;
+namespace fs = std::filesystem;
+
+namespace {
+
+class BagCollectionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("handeye_bag_" + std::to_string(getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    settings_.pairing.mode = CaptureMode::Auto;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs make_test_bag with `args`; returns the bag path.
+  std::string makeBag(const std::string& args) {
+    const std::string bag = (dir_ / "s.bag").string();
+    const std::string cmd = std::string(MAKE_TEST_BAG_BIN) + " --out " + bag + " --truth " + truth() + " " + args;
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return bag;
+  }
+  std::string truth() const { return (dir_ / "truth.yaml").string(); }
+
+  fs::path dir_;
+  NodeSettings settings_;
+};
+
+}  // namespace
+
+TEST_F(BagCollectionTest, RobotFromATfChainAndTargetFromATopic) {
+  const std::string bag = makeBag("--poses 6");
+  const BagCollection c = collectFromBag(bag, settings_);
+  ASSERT_EQ(c.samples.samples.size(), 6u) << c.stats.last_rejection << " " << c.tf_problem;
+  EXPECT_FALSE(c.samples.left_T_right.has_value());
+  EXPECT_EQ(c.stats.rejectedTotal() - c.stats.rejected[static_cast<int>(Rejection::Moving)], 0)
+      << c.stats.last_rejection;
+  const CalibrationResult r = calibrate(c.samples, CalibrationOptions());
+  EXPECT_POSE_NEAR(r.parent_T_camera, loadResult(truth()).parent_T_child, 0.2 * M_PI / 180, 0.001);
+}
+
+TEST_F(BagCollectionTest, RobotFromATransformStampedTopicGivesTheSameSamples) {
+  const BagCollection tf = collectFromBag(makeBag("--poses 5"), settings_);
+  settings_.robot_source = PoseSource::Topic;
+  settings_.robot_pose_topic = "ECM/measured_cp";  // relative names read as global ones
+  const BagCollection topic = collectFromBag(makeBag("--poses 5 --robot-topic /ECM/measured_cp"), settings_);
+  ASSERT_EQ(topic.samples.samples.size(), 5u) << topic.stats.last_rejection;
+  ASSERT_EQ(tf.samples.samples.size(), 5u);
+  for (size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(topic.samples.samples[k].stamp, tf.samples.samples[k].stamp);
+    // The TF version composes a static and a moving link; the topic carries the product directly.
+    EXPECT_POSE_NEAR(topic.samples.samples[k].base_T_effector, tf.samples.samples[k].base_T_effector, 1e-9, 1e-12);
+  }
+}
+
+TEST_F(BagCollectionTest, TargetFromTf) {
+  settings_.target_source = PoseSource::Tf;
+  const BagCollection c = collectFromBag(makeBag("--poses 5 --target-tf"), settings_);
+  ASSERT_EQ(c.samples.samples.size(), 5u) << c.stats.last_rejection << " " << c.tf_problem;
+  EXPECT_EQ(c.stats.observations, c.stats.valid_pairs + c.stats.rejectedTotal());  // every one decided
+}
+
+TEST_F(BagCollectionTest, StereoExtrinsicFromTfThenCameraInfoThenParameter) {
+  settings_.frames.camera_right = "camera_right";
+  settings_.target_pose_right_topic = "/right/target_pose";
+  settings_.camera_right_info_topic = "/right/camera_info";
+  settings_.stereo_baseline_m = 0.007;
+  settings_.pairing.stereo = true;
+  const std::string stereo = "--poses 4 --right-topic /right/target_pose --baseline 0.005";
+
+  BagCollection c = collectFromBag(makeBag(stereo + " --stereo-tf --right-info-topic /right/camera_info"), settings_);
+  ASSERT_EQ(c.samples.samples.size(), 4u) << c.stats.last_rejection;
+  for (const auto& s : c.samples.samples) EXPECT_TRUE(s.camera_right_T_target.has_value());
+  EXPECT_EQ(c.stereo_source, "tf");
+  ASSERT_TRUE(c.samples.left_T_right.has_value());
+  EXPECT_NEAR(c.samples.left_T_right->translation().x(), 0.005, 1e-12);
+
+  c = collectFromBag(makeBag(stereo + " --right-info-topic /right/camera_info"), settings_);
+  EXPECT_EQ(c.stereo_source, "camera_info");
+  EXPECT_NEAR(c.samples.left_T_right->translation().x(), 0.005, 1e-12);
+
+  c = collectFromBag(makeBag(stereo), settings_);
+  EXPECT_EQ(c.stereo_source, "parameter");
+  EXPECT_NEAR(c.samples.left_T_right->translation().x(), 0.007, 1e-12);
+
+  // The right camera runs 1 ms behind the left one: outside a 0.5 ms tolerance no pair matches.
+  settings_.pairing.stereo_tolerance_s = 0.0005;
+  c = collectFromBag(makeBag(stereo), settings_);
+  EXPECT_EQ(c.samples.samples.size(), 0u);
+  EXPECT_GT(c.stats.rejected[static_cast<int>(Rejection::NoRightMatch)], 10);
+}
+
+TEST_F(BagCollectionTest, WrongMessageTypesAndUnreadableBagsAreReported) {
+  const std::string bag = (dir_ / "wrong.bag").string();
+  {
+    rosbag::Bag b;
+    b.open(bag, rosbag::bagmode::Write);
+    std_msgs::String m;
+    m.data = "not a pose";
+    b.write("/target_pose", ros::Time(1.0), m);
+    b.close();
+  }
+  const BagCollection c = collectFromBag(bag, settings_);
+  EXPECT_EQ(c.wrong_type, 1);
+  EXPECT_EQ(c.samples.samples.size(), 0u);
+  EXPECT_THROW(collectFromBag((dir_ / "missing.bag").string(), settings_), HandEyeError);
+}
