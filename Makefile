@@ -10,7 +10,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps build test demo bench clean
+.PHONY: all deps build test demo bench bench-node clean
 
 all: build
 
@@ -38,6 +38,11 @@ demo: build
 # Benchmarks are measurements, not tests: not part of `make test`.
 bench: build
 	$(WS)/devel/lib/handeye_ata/handeye_bench_speed
+
+# ---- ROS node (issue 4) ----
+# CPU use of the calibration node while it receives 1 kHz TF (starts and stops its own master).
+bench-node: build
+	source $(WS)/devel/setup.bash && $(ROOT)/test/ros/bench_tf_cpu.py
 
 clean:
 	rm -rf $(WS)
