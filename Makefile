@@ -25,9 +25,11 @@ build: deps $(WS)/src/handeye_ata
 	cd $(WS) && catkin_make $(CATKIN_ARGS) -j$(JOBS)
 
 # catkin_make run_tests exits 0 even when tests fail: build the tests, then gate on ctest and
-# catkin_test_results.
+# catkin_test_results. --force-cmake: the tests' environment (build/catkin_generated/env_cached.sh) is
+# a snapshot taken at configure time, and on a fresh .ws/ that was before devel/lib/python3 existed, so the
+# rostests could not import the generated Python messages.
 test: build
-	cd $(WS) && catkin_make $(CATKIN_ARGS) -j$(JOBS) tests
+	cd $(WS) && catkin_make --force-cmake $(CATKIN_ARGS) -j$(JOBS) tests
 	rm -rf $(WS)/build/test_results/handeye_ata
 	cd $(WS)/build && ctest --output-on-failure
 	cd $(WS) && catkin_test_results build/test_results

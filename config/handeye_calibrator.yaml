@@ -20,7 +20,8 @@ target_pose_topic: target_pose    # pose of the target in the left camera, PoseS
 target_pose_right_topic: ""       # the same in the right camera; empty = mono (needs camera_right_frame)
 camera_right_info_topic: ""       # sensor_msgs/CameraInfo of the rectified right camera: baseline = -P[3] / P[0]
 stereo_baseline_m: 0.0            # m; last resort for the stereo extrinsic (right camera at [b, 0, 0] in the left); 0 = unset
-                                  # (the extrinsic comes from TF camera_frame -> camera_right_frame first, then camera_info)
+                                  # (the extrinsic comes from TF camera_frame -> camera_right_frame first, then camera_info;
+                                  # TF from /tf_static, or /tf too when robot_source or target_source is tf)
 
 # ---- pairing: a sample is a camera observation and the robot pose interpolated at its stamp --------
 mode: manual                      # manual (~take_sample takes the next valid pair) | auto (take when still and far from every sample)

@@ -157,9 +157,11 @@ void CalibratorNode::processLocked() {
   last_write_error_ = write_error;
   if (taken.empty()) return;
   const auto& stats = collector_.pairer().stats();
-  for (const auto& s : taken) {
-    ROS_INFO("handeye_calibrator: sample %zu taken at %.3f (robot pose interpolated %.1f ms from the nearest)",
-             store_.samples().size() - taken.size() + (&s - &taken[0]) + 1, s.stamp, stats.last_skew_s * 1000.0);
+  for (size_t i = 0; i < taken.size(); ++i) {
+    ROS_INFO("handeye_calibrator: sample %zu taken at %.3f (robot pose interpolated %.1f ms from the nearest); %zu "
+             "samples",
+             store_.samples().size() - taken.size() + i, taken[i].stamp, stats.last_skew_s * 1000.0,
+             store_.samples().size());
   }
   taken_count_ += static_cast<int>(taken.size());
   taken_cv_.notify_all();

@@ -15,6 +15,12 @@ SampleCollector::SampleCollector(const NodeSettings& settings)
       tf_(ros::Duration(std::max(10.0, settings.pairing.history_s + 1.0))) {}
 
 void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, double now) {
+  if (now + 1.0 < last_now_) {
+    tf_.clear();
+    for (const auto& kv : statics_) tf_.setTransform(kv.second, "handeye_ata", true);
+    last_robot_stamp_ = -1.0;
+  }
+  last_now_ = now;
   const bool robot_tf = settings_.robot_source == PoseSource::Tf;
   const bool target_tf = settings_.target_source == PoseSource::Tf;
   std::vector<ros::Time> target_stamps;
@@ -31,6 +37,7 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
       continue;
     }
     tf_.setTransform(t, "handeye_ata", is_static);
+    if (is_static) statics_[t.child_frame_id] = t;
     if (is_target) target_stamps.push_back(t.header.stamp);
   }
   if (robot_tf) {

@@ -16,7 +16,7 @@ import rostest
 from geometry_msgs.msg import PoseStamped, TransformStamped
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import NodeProcess, StatusWatcher, load_yaml, package_dir, wait_for  # noqa: E402
+from handeye_test_utils import NodeProcess, StatusWatcher, find_exe, load_yaml, package_dir, run, wait_for  # noqa
 
 from handeye_ata.srv import ComputeHandEye, ComputeHandEyeRequest, FileOperation, ListSamples, RemoveSample  # noqa
 from std_srvs.srv import Trigger  # noqa: E402
@@ -232,6 +232,34 @@ class BadInput(unittest.TestCase):
         self.assertIn('no valid pair within', r.message)
         self.assertTrue(self.node.alive())
         self.assertNotIn('FATAL', self.node.output())
+
+    def test_06_the_terminal_client_reports_the_same(self):
+        client = [find_exe('handeye_client'), '--node', '/' + NODE]
+        code, out = run(client + ['--help'])
+        self.assertEqual(code, 0, out)
+        for command in ('take', 'compute', 'save', 'status', 'list', 'remove', 'reset'):
+            self.assertIn(command, out)
+        code, out = run(client + ['status'])
+        self.assertEqual(code, 0, out)
+        self.assertIn('mode auto: 3 samples', out)
+        self.assertIn('moving 1', out)
+        code, out = run(client + ['list'])
+        self.assertEqual(code, 0, out)
+        self.assertEqual(len([line for line in out.splitlines() if 'stamp' in line]), 3)
+        code, out = run(client + ['compute'])
+        self.assertEqual(code, 1, out)
+        self.assertIn('parallel', out)
+        code, out = run(client + ['remove', '99'])
+        self.assertEqual(code, 1, out)
+        code, out = run(client + ['save'])  # no result yet
+        self.assertEqual(code, 1, out)
+        self.assertIn('no calibration computed yet', out)
+        code, out = run(client + ['save-samples', os.path.join(self.dir, 'copy.yaml')])
+        self.assertEqual(code, 0, out)
+        self.assertEqual(len(load_yaml(os.path.join(self.dir, 'copy.yaml'))['samples']), 3)
+        code, out = run([find_exe('handeye_client'), '--node', '/nobody', '--timeout', '0.5', 'take'])
+        self.assertEqual(code, 2, out)
+        self.assertIn('not available', out)
 
 
 if __name__ == '__main__':

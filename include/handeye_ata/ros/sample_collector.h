@@ -13,6 +13,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <Eigen/Geometry>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,7 +28,9 @@ class SampleCollector {
  public:
   explicit SampleCollector(const NodeSettings& settings);
 
-  /// `now`: the caller's clock in seconds (ROS time live; the message's record time in a bag).
+  /// `now`: the caller's clock in seconds (ROS time live; the message's record time in a bag). When the
+  /// clock jumps back by more than a second (a bag played again), the TF buffer starts over, as
+  /// tf2_ros's listener does, keeping the static transforms.
   void onTf(const tf2_msgs::TFMessage& message, bool is_static, double now);
   void onRobotPose(const StampedPose& base_T_effector);
   void onTargetPose(const StampedPose& camera_T_target, bool right, double now);
@@ -54,6 +57,8 @@ class SampleCollector {
   SamplePairer pairer_;
   tf2::BufferCore tf_;
   double last_robot_stamp_ = -1.0;
+  double last_now_ = -1.0;
+  std::map<std::string, geometry_msgs::TransformStamped> statics_;  // by child frame, to restore after a clear
   std::optional<sensor_msgs::CameraInfo> right_info_;
   std::string tf_problem_;
   std::string stereo_source_;
