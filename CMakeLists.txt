@@ -103,6 +103,7 @@ target_sources(handeye_ata_core PRIVATE
   src/io/sample_store.cpp
   src/io/node_settings.cpp
   src/io/calibration_file.cpp
+  src/io/yaml_util.cpp
 )
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_pairing test_sample_store test_node_settings test_calibration_file)

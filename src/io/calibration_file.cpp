@@ -2,28 +2,16 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/io/yaml_util.h"
 
 namespace handeye_ata {
 
 namespace {
-
-YAML::Node load(const std::string& text, const std::string& source) {
-  try {
-    YAML::Node root = YAML::Load(text);
-    if (!root.IsMap()) throw HandEyeError(source + ": not a YAML mapping");
-    return root;
-  } catch (const YAML::Exception& e) {
-    throw HandEyeError(source + ": invalid YAML: " + e.what());
-  }
-}
 
 std::string frameName(const YAML::Node& params, const std::string& prefix, std::initializer_list<const char*> keys) {
   for (const char* key : keys) {
@@ -48,7 +36,7 @@ double number(const YAML::Node& map, const char* key, const std::string& field) 
 }  // namespace
 
 ResultFile parseEasyHandeye(const std::string& yaml_text, const std::string& source) {
-  const YAML::Node root = load(yaml_text, source);
+  const YAML::Node root = loadYamlMapping(yaml_text, source);
   try {
     // 0.4 and later keep the calibration parameters in a `parameters` mapping; before, at the top level.
     const bool nested = root["parameters"] && root["parameters"].IsMap();
@@ -89,7 +77,7 @@ ResultFile parseEasyHandeye(const std::string& yaml_text, const std::string& sou
 }
 
 ResultFile parseDeployedCalibration(const std::string& yaml_text, const std::string& source) {
-  const YAML::Node root = load(yaml_text, source);
+  const YAML::Node root = loadYamlMapping(yaml_text, source);
   if (root["format"]) return parseResult(yaml_text, source);
   if (root["transformation"]) return parseEasyHandeye(yaml_text, source);
   throw HandEyeError(source + ": neither a handeye_ata result (no 'format' key) nor an easy_handeye calibration "
@@ -97,11 +85,7 @@ ResultFile parseDeployedCalibration(const std::string& yaml_text, const std::str
 }
 
 ResultFile loadDeployedCalibration(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw HandEyeError(path + ": cannot open (" + std::strerror(errno) + ")");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseDeployedCalibration(ss.str(), path);
+  return parseDeployedCalibration(readTextFile(path), path);
 }
 
 }  // namespace handeye_ata

@@ -9,6 +9,7 @@
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/options_io.h"
 #include "handeye_ata/io/sample_store.h"
+#include "handeye_ata/io/yaml_util.h"
 
 namespace handeye_ata {
 
@@ -17,22 +18,10 @@ namespace {
 using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
 
 double number(const YAML::Node& n, const std::string& key, bool allow_zero) {
-  double v;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    throw HandEyeError(key + ": expected a number");
-  }
-  if (!std::isfinite(v) || v < 0.0 || (!allow_zero && v == 0.0)) {
-    throw HandEyeError(key + ": must be " + (allow_zero ? "non-negative" : "positive"));
-  }
-  return v;
+  return yamlNumber(n, key, allow_zero ? Sign::NonNegative : Sign::Positive);
 }
 
-std::string text(const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) throw HandEyeError(key + ": expected a string");
-  return n.as<std::string>();
-}
+std::string text(const YAML::Node& n, const std::string& key) { return yamlText(n, key); }
 
 bool boolean(const YAML::Node& n, const std::string& key) {
   try {
@@ -71,12 +60,7 @@ SampleSet NodeSettings::sessionHeader() const {
 
 NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& source, const NodeSettings& base) {
   NodeSettings o = base;
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw HandEyeError(source + ": invalid YAML: " + e.what());
-  }
+  const YAML::Node root = loadYaml(yaml_text, source);
   if (root.IsNull()) return o;
   if (!root.IsMap()) throw HandEyeError(source + ": expected a mapping of parameters");
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/io/yaml_util.h"
 
 namespace handeye_ata {
 
@@ -17,16 +18,7 @@ namespace {
 using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
 
 double number(const YAML::Node& n, const std::string& key, bool positive) {
-  double v;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    throw HandEyeError(key + ": expected a number");
-  }
-  if (!std::isfinite(v) || (positive && v <= 0.0) || v < 0.0) {
-    throw HandEyeError(key + ": must be " + (positive ? "positive" : "non-negative"));
-  }
-  return v;
+  return yamlNumber(n, key, positive ? Sign::Positive : Sign::NonNegative);
 }
 
 int count(const YAML::Node& n, const std::string& key) {
@@ -35,10 +27,7 @@ int count(const YAML::Node& n, const std::string& key) {
   return static_cast<int>(v);
 }
 
-std::string text(const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) throw HandEyeError(key + ": expected a string");
-  return n.as<std::string>();
-}
+std::string text(const YAML::Node& n, const std::string& key) { return yamlText(n, key); }
 
 void apply(const YAML::Node& node, const std::string& prefix, const std::map<std::string, Setter>& setters) {
   if (!node.IsMap()) throw HandEyeError((prefix.empty() ? std::string("document") : prefix) + ": expected a mapping");
@@ -56,12 +45,7 @@ void apply(const YAML::Node& node, const std::string& prefix, const std::map<std
 CalibrationOptions parseCalibrationOptions(const std::string& yaml_text, const std::string& source,
                                            const CalibrationOptions& base) {
   CalibrationOptions o = base;
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw HandEyeError(source + ": invalid YAML: " + e.what());
-  }
+  const YAML::Node root = loadYaml(yaml_text, source);
   if (root.IsNull()) return o;
   const std::map<std::string, Setter> ata = {
       {"tolerance", [&](const YAML::Node& n, const std::string& k) { o.solver.ata_tolerance = number(n, k, true); }},

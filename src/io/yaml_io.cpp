@@ -14,6 +14,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/io/yaml_util.h"
 
 namespace handeye_ata {
 
@@ -63,24 +64,6 @@ void emitVector(YAML::Emitter& out, const double* v, int n) {
   out << YAML::Flow << YAML::BeginSeq;
   for (int k = 0; k < n; ++k) out << v[k];
   out << YAML::EndSeq;
-}
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw HandEyeError(path + ": cannot open (" + std::strerror(errno) + ")");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-YAML::Node parseDocument(const std::string& text, const std::string& source) {
-  try {
-    YAML::Node root = YAML::Load(text);
-    if (!root.IsMap()) throw HandEyeError(source + ": not a YAML mapping");
-    return root;
-  } catch (const YAML::Exception& e) {
-    throw HandEyeError(source + ": invalid YAML: " + e.what());
-  }
 }
 
 void checkFormat(const YAML::Node& root, const char* expected) {
@@ -173,7 +156,7 @@ void writeFileAtomically(const std::string& path, const std::string& content) {
 // ---- samples ---------------------------------------------------------------------------------------
 
 SampleSet parseSamples(const std::string& yaml_text, const std::string& source) {
-  const YAML::Node root = parseDocument(yaml_text, source);
+  const YAML::Node root = loadYamlMapping(yaml_text, source);
   try {
     checkFormat(root, kSamplesFormat);
     SampleSet set;
@@ -213,7 +196,7 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
   }
 }
 
-SampleSet loadSamples(const std::string& path) { return parseSamples(readFile(path), path); }
+SampleSet loadSamples(const std::string& path) { return parseSamples(readTextFile(path), path); }
 
 std::string samplesToYaml(const SampleSet& set) {
   YAML::Emitter out;
@@ -334,7 +317,7 @@ void saveResult(const std::string& path, const CalibrationResult& result) {
 }
 
 ResultFile parseResult(const std::string& yaml_text, const std::string& source) {
-  const YAML::Node root = parseDocument(yaml_text, source);
+  const YAML::Node root = loadYamlMapping(yaml_text, source);
   try {
     checkFormat(root, kResultFormat);
     ResultFile r;
@@ -370,6 +353,6 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
   }
 }
 
-ResultFile loadResult(const std::string& path) { return parseResult(readFile(path), path); }
+ResultFile loadResult(const std::string& path) { return parseResult(readTextFile(path), path); }
 
 }  // namespace handeye_ata

@@ -1,9 +1,7 @@
 // handeye_from_bag: the calibration node's pairing and solving straight from a bag file, no ROS master.
 #include <boost/program_options.hpp>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -12,20 +10,13 @@
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/io/yaml_util.h"
 #include "handeye_ata/ros/bag_collection.h"
 
 namespace po = boost::program_options;
 using namespace handeye_ata;
 
 namespace {
-
-std::string readText(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw HandEyeError(path + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 void printStats(const BagCollection& c) {
   const PairingStats& s = c.stats;
@@ -93,7 +84,7 @@ int main(int argc, char** argv) {
 
   try {
     NodeSettings settings;
-    for (const auto& file : param_files) settings = parseNodeSettings(readText(file), file, settings);
+    for (const auto& file : param_files) settings = parseNodeSettings(readTextFile(file), file, settings);
     for (const auto& a : assignments) settings = parseNodeSettings(keyValueToYaml(a), "--set " + a, settings);
     settings.pairing.mode = CaptureMode::Auto;
 

@@ -1,11 +1,13 @@
 """Helpers shared by the rostests: start and stop the package's nodes as processes (so a test can kill
 and restart them), wait for their services and status, and read the files they write."""
+import math
 import os
 import signal
 import subprocess
 import time
 
 import roslib.packages
+import numpy as np
 import rospy
 import yaml
 
@@ -88,3 +90,20 @@ def run(cmd, timeout=120):
     """Runs a command; returns (exit code, combined output)."""
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout)
     return p.returncode, p.stdout.decode()
+
+
+def rotation(axis, deg):
+    """Rotation matrix about `axis` by `deg` degrees (Rodrigues)."""
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    a = math.radians(deg)
+    return np.eye(3) + math.sin(a) * K + (1 - math.cos(a)) * K @ K
+
+
+def quaternion(R):
+    """[x, y, z, w] of a rotation matrix."""
+    w = math.sqrt(max(0.0, 1 + R[0, 0] + R[1, 1] + R[2, 2])) / 2
+    x = math.copysign(math.sqrt(max(0.0, 1 + R[0, 0] - R[1, 1] - R[2, 2])) / 2, R[2, 1] - R[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] + R[1, 1] - R[2, 2])) / 2, R[0, 2] - R[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] - R[1, 1] + R[2, 2])) / 2, R[1, 0] - R[0, 1])
+    return [x, y, z, w]

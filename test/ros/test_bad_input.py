@@ -3,7 +3,6 @@
 its reason on ~status, too few samples and degenerate motions give success: false with the reason, corrupt
 and mismatched samples files are refused without touching the current samples, and the node keeps
 running through all of it. The robot pose comes as TransformStamped, the target pose as PoseStamped."""
-import math
 import os
 import shutil
 import sys
@@ -16,7 +15,8 @@ import rostest
 from geometry_msgs.msg import PoseStamped, TransformStamped
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import NodeProcess, StatusWatcher, find_exe, load_yaml, package_dir, run, wait_for  # noqa
+from handeye_test_utils import (NodeProcess, StatusWatcher, find_exe, load_yaml, package_dir, quaternion,  # noqa
+                               rotation, run, wait_for)
 
 from handeye_ata.srv import ComputeHandEye, ComputeHandEyeRequest, FileOperation, ListSamples, RemoveSample  # noqa
 from std_srvs.srv import Trigger  # noqa: E402
@@ -25,22 +25,13 @@ NODE = 'bad_input_calibrator'
 
 
 def rot_z(deg):
-    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    return rotation([0, 0, 1], deg)
 
 
 def make(R, t):
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = R, t
     return T
-
-
-def quaternion(R):
-    w = math.sqrt(max(0.0, 1 + R[0, 0] + R[1, 1] + R[2, 2])) / 2
-    x = math.copysign(math.sqrt(max(0.0, 1 + R[0, 0] - R[1, 1] - R[2, 2])) / 2, R[2, 1] - R[1, 2])
-    y = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] + R[1, 1] - R[2, 2])) / 2, R[0, 2] - R[2, 0])
-    z = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] - R[1, 1] + R[2, 2])) / 2, R[1, 0] - R[0, 1])
-    return [x, y, z, w]
 
 
 # A camera 10 cm in front of the effector, looking along its z; the target fixed 40 cm away in the base.

@@ -3,7 +3,6 @@
 same samples back; a new session keeps the old file as a backup; and killing the node at random moments
 while it takes samples quickly always leaves a valid samples file that resumes to the same samples."""
 import glob
-import math
 import os
 import random
 import shutil
@@ -20,27 +19,12 @@ import rostest
 from geometry_msgs.msg import PoseStamped, TransformStamped
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import NodeProcess, load_yaml, wait_for  # noqa: E402
+from handeye_test_utils import NodeProcess, load_yaml, quaternion, rotation, wait_for  # noqa: E402
 
 from handeye_ata.srv import ListSamples  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
 NODE = 'resume_calibrator'
-
-
-def rotation(axis, deg):
-    axis = np.asarray(axis, float) / np.linalg.norm(axis)
-    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    a = math.radians(deg)
-    return np.eye(3) + math.sin(a) * K + (1 - math.cos(a)) * K @ K
-
-
-def quaternion(R):
-    w = math.sqrt(max(0.0, 1 + R[0, 0] + R[1, 1] + R[2, 2])) / 2
-    x = math.copysign(math.sqrt(max(0.0, 1 + R[0, 0] - R[1, 1] - R[2, 2])) / 2, R[2, 1] - R[1, 2])
-    y = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] + R[1, 1] - R[2, 2])) / 2, R[0, 2] - R[2, 0])
-    z = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] - R[1, 1] + R[2, 2])) / 2, R[1, 0] - R[0, 1])
-    return [x, y, z, w]
 
 
 def robot_pose(k):
