@@ -12,6 +12,8 @@ camera_right_frame: ""            # right camera optical frame (stereo); empty =
 target_frame: target              # calibration target frame (labels the samples; used by target_source: tf)
 
 # ---- inputs ---------------------------------------------------------------------------------------
+# Topic names resolve like any node's (relative to its namespace; <remap> works on them); handeye_from_bag
+# reads them as global names.
 robot_source: tf                  # tf: robot_base_frame -> robot_effector_frame from /tf | topic: robot_pose_topic
 robot_pose_topic: robot_pose      # pose of the effector in the base, geometry_msgs/PoseStamped or TransformStamped
                                   # (dVRK 1.x /dvrk/ECM/position_cartesian_current, 2.x /ECM/measured_cp)

@@ -82,6 +82,19 @@ geometry_msgs::TransformStamped toTransformStamped(const ResultFile& result, con
   return toTransformStamped(result.parent_T_child, result.parent_frame, result.child_frame, stamp);
 }
 
+geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& frame_T_pose, const std::string& frame,
+                                         const ros::Time& stamp) {
+  geometry_msgs::PoseStamped p;
+  p.header.frame_id = frame;
+  p.header.stamp = stamp;
+  const geometry_msgs::Transform t = toTransformMsg(frame_T_pose);
+  p.pose.position.x = t.translation.x;
+  p.pose.position.y = t.translation.y;
+  p.pose.position.z = t.translation.z;
+  p.pose.orientation = t.rotation;
+  return p;
+}
+
 std::optional<Eigen::Isometry3d> leftTRightFromCameraInfo(const sensor_msgs::CameraInfo& right_info) {
   return rectifiedLeftTRight(right_info.P[0], right_info.P[3]);
 }

@@ -30,16 +30,8 @@ using namespace handeye_ata;
 
 namespace {
 
-geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& T, const std::string& frame, double stamp) {
-  geometry_msgs::PoseStamped p;
-  p.header.frame_id = frame;
-  p.header.stamp.fromSec(stamp);
-  const geometry_msgs::Transform t = toTransformMsg(T);
-  p.pose.position.x = t.translation.x;
-  p.pose.position.y = t.translation.y;
-  p.pose.position.z = t.translation.z;
-  p.pose.orientation = t.rotation;
-  return p;
+geometry_msgs::PoseStamped poseMsg(const Eigen::Isometry3d& T, const std::string& frame, double stamp) {
+  return toPoseStamped(T, frame, ros::Time(stamp));
 }
 
 }  // namespace
@@ -166,13 +158,13 @@ int main(int argc, char** argv) {
       m.transforms.push_back(toTransformStamped(left, camera, target, ros::Time(t)));
       bag.write("/tf", ros::Time(record), m);
     } else {
-      bag.write(camera_topic, ros::Time(record), toPoseStamped(left, camera, t));
+      bag.write(camera_topic, ros::Time(record), poseMsg(left, camera, t));
     }
     ++observations;
     if (!right_topic.empty()) {
       const double tr = t + 0.001;  // the right channel a millisecond later
       bag.write(right_topic, ros::Time(record + 0.001),
-                toPoseStamped(left_T_right.inverse() * cameraTTarget(tr) * noise(), camera_right, tr));
+                poseMsg(left_T_right.inverse() * cameraTTarget(tr) * noise(), camera_right, tr));
     }
   }
   if (!right_info_topic.empty()) {
@@ -190,23 +182,23 @@ int main(int argc, char** argv) {
   if (bad) {
     // Each during a different pause, 0.6 s in (after the pause's sample), with its own stamp.
     auto at = [&](int pause_index) { return traj.pauseStart(pause_index) + 0.6 + 0.021; };
-    geometry_msgs::PoseStamped m = toPoseStamped(cameraTTarget(at(2)), camera, at(2));
+    geometry_msgs::PoseStamped m = poseMsg(cameraTTarget(at(2)), camera, at(2));
     m.pose.position.y = std::nan("");
     bag.write(camera_topic, ros::Time(at(2) + latency), m);
     ++nan;
-    m = toPoseStamped(cameraTTarget(at(3)), camera, at(3));
+    m = poseMsg(cameraTTarget(at(3)), camera, at(3));
     m.pose.orientation.w *= 1.2;
     m.pose.orientation.x *= 1.2;
     bag.write(camera_topic, ros::Time(at(3) + latency), m);
     ++non_unit;
-    m = toPoseStamped(cameraTTarget(at(4) - 2.0), camera, at(4) - 2.0);  // 2 s old when it arrives
+    m = poseMsg(cameraTTarget(at(4) - 2.0), camera, at(4) - 2.0);  // 2 s old when it arrives
     bag.write(camera_topic, ros::Time(at(4) + latency), m);
     ++stale;
-    m = toPoseStamped(cameraTTarget(at(5)), camera, at(5) + 30.0);  // a clock 30 s ahead
+    m = poseMsg(cameraTTarget(at(5)), camera, at(5) + 30.0);  // a clock 30 s ahead
     bag.write(camera_topic, ros::Time(at(5) + latency), m);
     ++future;
     const double moving = traj.pauseStart(7) - 0.25 + 0.021;  // mid-move, 5 cm off
-    m = toPoseStamped(cameraTTarget(moving) * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.05, 0, 0)), camera,
+    m = poseMsg(cameraTTarget(moving) * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.05, 0, 0)), camera,
                       moving);
     bag.write(camera_topic, ros::Time(moving + latency), m);
     ++outlier;

@@ -51,6 +51,9 @@ geometry_msgs::Transform toTransformMsg(const Eigen::Isometry3d& pose);
 geometry_msgs::TransformStamped toTransformStamped(const Eigen::Isometry3d& parent_T_child, const std::string& parent,
                                                    const std::string& child, const ros::Time& stamp);
 geometry_msgs::TransformStamped toTransformStamped(const ResultFile& result, const ros::Time& stamp);
+/// A pose as PoseStamped in `frame` (the target pose a detector publishes).
+geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& frame_T_pose, const std::string& frame,
+                                         const ros::Time& stamp);
 
 /// Stereo extrinsic of a rectified pair from the right camera's projection matrix (rectifiedLeftTRight).
 std::optional<Eigen::Isometry3d> leftTRightFromCameraInfo(const sensor_msgs::CameraInfo& right_info);
