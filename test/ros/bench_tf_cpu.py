@@ -7,6 +7,7 @@ utime + stime from /proc/PID/stat over --seconds and the TF rate the node actual
 import argparse
 import math
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -120,6 +121,7 @@ def main():
                 p.wait(10)
             except subprocess.TimeoutExpired:
                 p.kill()
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 if __name__ == '__main__':
