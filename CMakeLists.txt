@@ -67,6 +67,39 @@ install(TARGETS handeye_calibrate handeye_synth handeye_bench_speed RUNTIME DEST
 install(DIRECTORY include/handeye_ata/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
 
+# ---- detection (issue 5) ----
+# A core library of its own (no ROS header, no catkin library): target files, camera models, detection, PnP,
+# the renderer and board drawing. It pulls in OpenCV, libapriltag and cairo, which the solver core and its
+# tools do not need, so handeye_ata_core stays as light as it was.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(apriltag REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(PNG REQUIRED)
+add_library(handeye_ata_detection
+  src/detection/yaml_fields.cpp
+  src/detection/apriltag_family.cpp
+  src/detection/target.cpp
+  src/detection/camera_model.cpp
+  src/detection/detector.cpp
+  src/detection/stereo.cpp
+  src/detection/render.cpp
+  src/detection/board_drawing.cpp
+  src/detection/detection_io.cpp
+)
+target_include_directories(handeye_ata_detection PUBLIC include ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(handeye_ata_detection PUBLIC handeye_ata_core ${OpenCV_LIBS} PRIVATE apriltag::apriltag apriltag::apriltag-utils
+  PkgConfig::CAIRO PNG::PNG)
+foreach(tool detect_target make_target render_target handeye_bench_detection)
+  add_executable(${tool} src/tools/${tool}.cpp)
+  target_link_libraries(${tool} handeye_ata_detection Boost::program_options)
+endforeach()
+install(TARGETS handeye_ata_detection
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS detect_target make_target render_target handeye_bench_detection
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
   set(HANDEYE_CORE_TESTS test_se3 test_motions test_solvers test_ata test_refine test_calibration test_yaml_io test_options_io test_synthetic)

@@ -9,6 +9,8 @@ PACKAGES=(
   ros-cmake-modules googletest libgtest-dev
   # core libraries
   libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libyaml-cpp-dev
+  # target detection (issue 5): cairo draws printable boards (make_target PNG/SVG/PDF), libpng writes the DPI
+  libcairo2-dev libpng-dev fonts-dejavu-core
   # ROS 1 (Debian's own packages, ros_comm 1.15)
   libroscpp-dev librosconsole-dev libroslib-dev librosbag-dev librostest-dev
   libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev libtf2-msgs-dev

@@ -1,0 +1,110 @@
+// Target detection and pose: corners by OpenCV (chessboard) or libapriltag (apriltag_grid), pose by PnP
+// (IPPE for the planar target, then Levenberg-Marquardt refinement of the reprojection error).
+//
+// Result frame: camera_T_target = pose of the target frame (detection/target.h) in the camera's optical
+// frame (detection/camera_model.h), metres.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "handeye_ata/detection/camera_model.h"
+#include "handeye_ata/detection/target.h"
+
+namespace YAML {
+class Node;
+}
+
+namespace handeye_ata {
+
+/// Every key of config/target_detector.yaml's `detection:` block, with the same defaults.
+struct DetectorOptions {
+  double max_rms_px = 1.0;          // reject when the reprojection RMS exceeds this (px)
+  double max_obliquity_deg = 65.0;  // reject when the target normal is further than this from the line of sight
+  // chessboard
+  bool chessboard_sb = true;        // findChessboardCornersSB (true) or findChessboardCorners + cornerSubPix
+  bool chessboard_sb_accuracy = false;  // SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
+  bool chessboard_fast_check = true;   // classic only: CALIB_CB_FAST_CHECK, quick rejection of boardless images
+  int subpix_window_px = 5;            // classic only: cornerSubPix half window, capped at 40% of a square
+  // apriltag_grid
+  int min_tags = 1;                 // fewer tags of the board seen: rejected (too few corners)
+  int max_hamming = 1;              // accept tags decoded with at most this many corrected bits (0..2)
+  double quad_decimate = 1.0;       // libapriltag quad_decimate (1 = full resolution, best corners)
+  double quad_sigma = 0.0;          // libapriltag quad_sigma: Gaussian blur before quad detection (px)
+  bool refine_edges = true;         // libapriltag refine_edges
+  double decode_sharpening = 0.25;  // libapriltag decode_sharpening
+  int threads = 1;                  // libapriltag nthreads
+  bool tag_edge_refine = true;      // re-locate each tag's black-square edges with sub-pixel profiles
+  double tag_edge_reach_px = 4.0;   // edge profile length either side (px), capped at 1/2 cell in, 1 cell out
+};
+
+/// Applies the keys of a YAML mapping on top of `base` (unknown keys and invalid values throw HandEyeError
+/// "SOURCE: KEY: reason").
+DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& source,
+                                     const DetectorOptions& base = DetectorOptions());
+/// Reads the `detection:` mapping of a file such as config/target_detector.yaml (other keys are the node's
+/// and ignored here); a file without `detection:` gives `base`.
+DetectorOptions loadDetectorOptions(const std::string& path, const DetectorOptions& base = DetectorOptions());
+
+enum class DetectionStatus { Ok, NoTarget, TooFewCorners, PnpFailed, RmsTooHigh, TooOblique };
+/// Short machine-friendly name: ok, no_target, too_few_corners, pnp_failed, rms_too_high, too_oblique.
+std::string toString(DetectionStatus status);
+
+struct Detection {
+  DetectionStatus status = DetectionStatus::NoTarget;
+  std::string reason;  // human-readable; empty when ok
+  bool ok() const { return status == DetectionStatus::Ok; }
+  /// True when a pose was computed (ok, or rejected by the RMS / obliquity checks).
+  bool has_pose = false;
+  Eigen::Isometry3d camera_T_target = Eigen::Isometry3d::Identity();
+  double rms_px = 0.0;         // reprojection RMS over the corners (px)
+  double obliquity_deg = 0.0;  // angle between the target's normal and the line of sight to its corners
+  int corners = 0;             // corners used
+  int tags = 0;                // apriltag_grid: tags used
+  /// Detected corners (px, in the input image) and their points in the target frame (metres), in the same
+  /// order; ids are corner indices (chessboard: r * cols + c; grid: 4 * tag index + k).
+  std::vector<cv::Point2d> image_points;
+  std::vector<cv::Point3d> target_points;
+  std::vector<int> point_ids;
+};
+
+/// Detects one target in 8-bit images (mono, BGR or BGRA). Not thread-safe (libapriltag's detector keeps
+/// state): use one detector per thread.
+class TargetDetector {
+ public:
+  explicit TargetDetector(const Target& target, const DetectorOptions& options = DetectorOptions());
+  ~TargetDetector();
+  TargetDetector(const TargetDetector&) = delete;
+  TargetDetector& operator=(const TargetDetector&) = delete;
+
+  /// Throws HandEyeError when the image is empty, not 8-bit, or not the camera's size; every failure to
+  /// find the target is a Detection with ok() false and a reason.
+  Detection detect(const cv::Mat& image, const PinholeCamera& camera) const;
+
+  const Target& target() const { return target_; }
+  const DetectorOptions& options() const { return options_; }
+
+ private:
+  struct AprilTag;
+  Target target_;
+  DetectorOptions options_;
+  std::unique_ptr<AprilTag> apriltag_;
+};
+
+/// Pose from 2D-3D correspondences of the planar target (IPPE, then LM) and the quality checks, shared by
+/// both target types. Fills pose, rms, obliquity, status and reason of `detection`.
+void estimatePose(Detection& detection, const PinholeCamera& camera, const DetectorOptions& options);
+
+/// Projects target-frame points into the image through the camera (distortion included).
+std::vector<cv::Point2d> projectTargetPoints(const std::vector<cv::Point3d>& target_points,
+                                             const Eigen::Isometry3d& camera_T_target, const PinholeCamera& camera);
+
+/// Draws the detected corners, the target axes (x red, y green, z blue, one square/tag long) and a status
+/// line into a BGR copy of `image`.
+cv::Mat drawDetection(const cv::Mat& image, const Detection& detection, const PinholeCamera& camera,
+                      const Target& target);
+
+}  // namespace handeye_ata

@@ -1,0 +1,81 @@
+// Calibration targets (config/targets/*.yaml): what is printed, and where each detectable point lies in the
+// target frame.
+//
+// Target frame (metres), for every type: z = 0 is the printed surface, x runs along the target's columns,
+// y along its rows, z = x cross y points INTO the board (away from a camera that sees the printed side), so
+// a camera looking at the board from the front sees x to the right and y downwards when the board is
+// upright (first row at the top), as in an image.
+//   chessboard:     origin at the inner corner in column 0, row 0. The square diagonally outside it (and
+//                   the one diagonally inside it) is black. cols + rows must be odd: otherwise the board
+//                   looks the same turned by 180 deg and its pose is ambiguous.
+//   apriltag_grid:  origin at the outer corner of the black square of tag (column 0, row 0) that lies
+//                   nearest the tag's top-left pixel (tags are printed upright: first pixel row at -y).
+//                   Tag (c, r) has id first_id + r * cols + c; its black square spans
+//                   [c * pitch, c * pitch + tag_size] x [r * pitch, r * pitch + tag_size],
+//                   pitch = tag_size + tag_spacing.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace handeye_ata {
+
+enum class TargetType { Chessboard, AprilTagGrid };
+
+std::string toString(TargetType type);
+
+/// The AprilTag families libapriltag (Debian's libapriltag-dev) draws and detects here: those with a
+/// square black border (tag36h11, tag36h10, tag25h9, tag16h5, tagStandard41h12, tagStandard52h13).
+const std::vector<std::string>& aprilTagFamilies();
+
+struct Target {
+  TargetType type = TargetType::Chessboard;
+  int cols = 0;  // chessboard: inner corners along x; apriltag_grid: tags along x
+  int rows = 0;  // chessboard: inner corners along y; apriltag_grid: tags along y
+  // chessboard
+  double square_size = 0.0;  // metres
+  // apriltag_grid
+  std::string family = "tag36h11";
+  double tag_size = 0.0;     // metres, edge of the tag's black square
+  double tag_spacing = 0.0;  // metres between neighbouring tags' black squares
+  int first_id = 0;          // id of the tag at column 0, row 0; ids increase along x, then y
+
+  /// Corner points a full view yields: cols * rows (chessboard), 4 * cols * rows (apriltag_grid).
+  int pointCount() const;
+  /// Distance between neighbouring tags' origins (apriltag_grid).
+  double tagPitch() const { return tag_size + tag_spacing; }
+  /// Id of tag (c, r) and its inverse; tagIndex returns -1 for an id not on this board.
+  int tagId(int c, int r) const { return first_id + r * cols + c; }
+  int tagIndex(int id) const;
+};
+
+/// Parses a target file's text; throws HandEyeError "SOURCE: KEY: reason" on a missing, unknown or invalid
+/// key (unknown keys are errors so that a typo never passes silently).
+Target parseTarget(const std::string& yaml_text, const std::string& source);
+Target loadTarget(const std::string& path);
+/// The YAML text of a target (the keys parseTarget reads).
+std::string targetToYaml(const Target& target);
+/// One line such as "chessboard 9 x 6 inner corners, square 23.6 mm".
+std::string describeTarget(const Target& target);
+
+/// Target-frame point of chessboard inner corner (c, r), index r * cols + c.
+Eigen::Vector3d chessboardCorner(const Target& target, int c, int r);
+/// Target-frame point of corner k (0..3) of tag (c, r)'s black square, in libapriltag's corner order
+/// (apriltag_detection_t::p): 0 = (left, bottom), 1 = (right, bottom), 2 = (right, top), 3 = (left, top),
+/// with "top" the tag's first pixel row (smaller y).
+Eigen::Vector3d tagCorner(const Target& target, int c, int r, int k);
+
+/// What is printed, in target-frame metres: black axis-aligned rectangles on white paper. `extent` is the
+/// printed pattern including the white quiet zone detectors need around it (one square for a chessboard,
+/// one tag cell beyond each tag's own white border for a grid).
+struct Rect {
+  double x0, y0, x1, y1;  // x0 < x1, y0 < y1
+};
+struct BoardLayout {
+  std::vector<Rect> black;
+  Rect extent;
+};
+BoardLayout boardLayout(const Target& target);
+
+}  // namespace handeye_ata

@@ -1,0 +1,207 @@
+#include "handeye_ata/detection/camera_model.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+#include "yaml_fields.h"
+
+namespace handeye_ata {
+
+using namespace detail;
+
+namespace {
+
+// Checks what a detector relies on; `source` leads the message.
+void validate(const CameraCalibration& c, const std::string& source) {
+  const std::string where = source + ": ";
+  if (c.image_width <= 0 || c.image_height <= 0) {
+    throw HandEyeError(where + "image_width, image_height: must be positive (got " + std::to_string(c.image_width) +
+                       " x " + std::to_string(c.image_height) + ")");
+  }
+  if (!(c.K(0, 0) > 0.0) || !(c.K(1, 1) > 0.0) || c.K(2, 0) != 0.0 || c.K(2, 1) != 0.0 || c.K(2, 2) != 1.0) {
+    throw HandEyeError(where + "camera_matrix: expected [fx, 0, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0");
+  }
+  if (c.distortion_model == "plumb_bob") {
+    if (!c.D.empty() && c.D.size() != 4 && c.D.size() != 5) {
+      throw HandEyeError(where + "distortion_coefficients: plumb_bob takes 5 coefficients (k1, k2, p1, p2, k3), got " +
+                         std::to_string(c.D.size()));
+    }
+  } else if (c.distortion_model == "rational_polynomial") {
+    if (c.D.size() != 8) {
+      throw HandEyeError(where + "distortion_coefficients: rational_polynomial takes 8 coefficients, got " +
+                         std::to_string(c.D.size()));
+    }
+  } else if (!(c.distortion_model.empty() && c.D.empty())) {
+    throw HandEyeError(where + "distortion_model: '" + c.distortion_model +
+                       "' is not supported (plumb_bob or rational_polynomial)");
+  }
+  for (double d : c.D) {
+    if (!std::isfinite(d)) throw HandEyeError(where + "distortion_coefficients: not finite");
+  }
+  if (!isRotation(c.R, 1e-5)) throw HandEyeError(where + "rectification_matrix: not a rotation matrix");
+  if (c.has_projection && (!(c.P(0, 0) > 0.0) || !(c.P(1, 1) > 0.0) || c.P(2, 2) != 1.0)) {
+    throw HandEyeError(where + "projection_matrix: expected [fx', 0, cx', Tx, 0, fy', cy', Ty, 0, 0, 1, 0]");
+  }
+}
+
+std::vector<double> matrixField(const YAML::Node& root, const std::string& key, int rows, int cols,
+                                const std::string& source) {
+  const YAML::Node node = requiredKey(root, key, source);
+  const std::string where = source + ": " + key;
+  if (!node.IsMap()) throw HandEyeError(where + ": expected {rows, cols, data}");
+  checkKeys(node, {"rows", "cols", "data"}, source, key + ".");
+  const int r = integer(requiredKey(node, "rows", source, key + "."), where + ".rows");
+  const int c = integer(requiredKey(node, "cols", source, key + "."), where + ".cols");
+  const std::vector<double> data = numbers(requiredKey(node, "data", source, key + "."), where + ".data");
+  if (static_cast<int>(data.size()) != r * c) {
+    throw HandEyeError(where + ".data: has " + std::to_string(data.size()) + " numbers, rows x cols = " +
+                       std::to_string(r * c));
+  }
+  if (rows > 0 && (r != rows || c != cols)) {
+    throw HandEyeError(where + ": expected " + std::to_string(rows) + " x " + std::to_string(cols) + ", got " +
+                       std::to_string(r) + " x " + std::to_string(c));
+  }
+  return data;
+}
+
+template <int R, int C>
+Eigen::Matrix<double, R, C> rowMajor(const std::vector<double>& v) {
+  Eigen::Matrix<double, R, C> m;
+  for (int i = 0; i < R; ++i)
+    for (int j = 0; j < C; ++j) m(i, j) = v[i * C + j];
+  return m;
+}
+
+bool allZero(const std::vector<double>& v) {
+  for (double x : v)
+    if (x != 0.0) return false;
+  return true;
+}
+
+}  // namespace
+
+CameraCalibration parseCameraCalibration(const std::string& yaml_text, const std::string& source) {
+  const YAML::Node root = loadMapping(yaml_text, source);
+  checkKeys(root,
+            {"image_width", "image_height", "camera_name", "camera_matrix", "distortion_model",
+             "distortion_coefficients", "rectification_matrix", "projection_matrix"},
+            source);
+  CameraCalibration c;
+  const std::string where = source + ": ";
+  c.image_width = integer(requiredKey(root, "image_width", source), where + "image_width");
+  c.image_height = integer(requiredKey(root, "image_height", source), where + "image_height");
+  if (root["camera_name"]) c.camera_name = text(root["camera_name"], where + "camera_name");
+  c.K = rowMajor<3, 3>(matrixField(root, "camera_matrix", 3, 3, source));
+  c.distortion_model = text(requiredKey(root, "distortion_model", source), where + "distortion_model");
+  c.D = matrixField(root, "distortion_coefficients", 0, 0, source);
+  if (root["rectification_matrix"]) {
+    c.R = rowMajor<3, 3>(matrixField(root, "rectification_matrix", 3, 3, source));
+  }
+  if (root["projection_matrix"]) {
+    const std::vector<double> p = matrixField(root, "projection_matrix", 3, 4, source);
+    c.has_projection = !allZero(p);
+    c.P = rowMajor<3, 4>(p);
+  }
+  validate(c, source);
+  return c;
+}
+
+CameraCalibration loadCameraCalibration(const std::string& path) {
+  return parseCameraCalibration(readTextFile(path), path);
+}
+
+CameraCalibration cameraFromArrays(int width, int height, const std::string& distortion_model,
+                                   const std::vector<double>& D, const std::vector<double>& K,
+                                   const std::vector<double>& R, const std::vector<double>& P,
+                                   const std::string& source) {
+  if (K.size() != 9 || R.size() != 9 || P.size() != 12) throw HandEyeError(source + ": K, R, P must have 9, 9, 12 entries");
+  CameraCalibration c;
+  c.image_width = width;
+  c.image_height = height;
+  c.distortion_model = distortion_model;
+  c.D = D;
+  c.K = rowMajor<3, 3>(K);
+  if (!allZero(R)) c.R = rowMajor<3, 3>(R);
+  c.has_projection = !allZero(P);
+  c.P = rowMajor<3, 4>(P);
+  // An uncalibrated camera publishes K = 0.
+  if (allZero(K)) throw HandEyeError(source + ": K is all zero (camera not calibrated)");
+  validate(c, source);
+  return c;
+}
+
+PinholeCamera pinholeCamera(const CameraCalibration& c, bool rectified) {
+  PinholeCamera p;
+  p.width = c.image_width;
+  p.height = c.image_height;
+  if (!rectified) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) p.K(i, j) = c.K(i, j);
+    p.D = c.D;
+    if (c.distortion_model == "plumb_bob" && p.D.size() == 4) p.D.push_back(0.0);
+    return p;
+  }
+  if (!c.has_projection) {
+    throw HandEyeError("rectified images need the projection matrix P, and this camera calibration has none");
+  }
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) p.K(i, j) = c.P(i, j);
+  p.camera_R_image = c.R.transpose();
+  return p;
+}
+
+PinholeCamera makePinholeCamera(int width, int height, double fx, double fy, double cx, double cy,
+                                const std::vector<double>& D) {
+  PinholeCamera p;
+  p.width = width;
+  p.height = height;
+  p.K = cv::Matx33d(fx, 0, cx, 0, fy, cy, 0, 0, 1);
+  p.D = D;
+  return p;
+}
+
+CameraCalibration calibrationOf(const PinholeCamera& camera, const std::string& camera_name) {
+  CameraCalibration c;
+  c.camera_name = camera_name;
+  c.image_width = camera.width;
+  c.image_height = camera.height;
+  c.distortion_model = camera.D.size() > 5 ? "rational_polynomial" : "plumb_bob";
+  c.D = camera.D;
+  if (c.distortion_model == "plumb_bob") c.D.resize(5, 0.0);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) c.K(i, j) = c.P(i, j) = camera.K(i, j);
+  c.R = camera.camera_R_image.transpose();
+  c.has_projection = true;
+  return c;
+}
+
+std::string cameraCalibrationToYaml(const CameraCalibration& c) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  const auto matrix = [&](const char* key, int rows, int cols, const double* row_major) {
+    out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "rows" << YAML::Value << rows << YAML::Key << "cols" << YAML::Value << cols;
+    out << YAML::Key << "data" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int k = 0; k < rows * cols; ++k) out << row_major[k];
+    out << YAML::EndSeq << YAML::EndMap;
+  };
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> K = c.K, R = c.R;
+  const Eigen::Matrix<double, 3, 4, Eigen::RowMajor> P = c.P;
+  out << YAML::BeginMap;
+  out << YAML::Key << "image_width" << YAML::Value << c.image_width;
+  out << YAML::Key << "image_height" << YAML::Value << c.image_height;
+  out << YAML::Key << "camera_name" << YAML::Value << (c.camera_name.empty() ? "camera" : c.camera_name);
+  matrix("camera_matrix", 3, 3, K.data());
+  out << YAML::Key << "distortion_model" << YAML::Value << c.distortion_model;
+  matrix("distortion_coefficients", 1, static_cast<int>(c.D.size()), c.D.data());
+  matrix("rectification_matrix", 3, 3, R.data());
+  if (c.has_projection) matrix("projection_matrix", 3, 4, P.data());
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace handeye_ata

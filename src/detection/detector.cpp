@@ -1,0 +1,538 @@
+#include "handeye_ata/detection/detector.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <map>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+extern "C" {
+#include <apriltag/apriltag.h>
+}
+
+#include "apriltag_family.h"
+#include "handeye_ata/core/error.h"
+#include "yaml_fields.h"
+
+namespace handeye_ata {
+
+using namespace detail;
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+cv::Mat toGray(const cv::Mat& image, const PinholeCamera& camera) {
+  if (image.empty()) throw HandEyeError("empty image");
+  if (image.depth() != CV_8U) throw HandEyeError("image is not 8-bit (convert it to mono8 or bgr8)");
+  if (image.cols != camera.width || image.rows != camera.height) {
+    throw HandEyeError("image is " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
+                       " px but the camera calibration is for " + std::to_string(camera.width) + " x " +
+                       std::to_string(camera.height) + " px");
+  }
+  cv::Mat gray;
+  switch (image.channels()) {
+    case 1: gray = image; break;
+    case 3: cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY); break;
+    case 4: cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY); break;
+    default: throw HandEyeError("image has " + std::to_string(image.channels()) + " channels (1, 3 or 4 expected)");
+  }
+  return gray;
+}
+
+// Pose of the target in the image's frame (rectified frame for rectified images) as rvec, tvec.
+void toRvecTvec(const Eigen::Isometry3d& image_T_target, cv::Mat& rvec, cv::Mat& tvec) {
+  cv::Mat R;
+  cv::eigen2cv(Eigen::Matrix3d(image_T_target.linear()), R);
+  cv::Rodrigues(R, rvec);
+  cv::eigen2cv(Eigen::Vector3d(image_T_target.translation()), tvec);
+}
+
+double meanIntensity(const cv::Mat& gray, const cv::Point2d& p) {
+  cv::Mat patch;
+  cv::getRectSubPix(gray, cv::Size(3, 3), cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)), patch, CV_32F);
+  return cv::mean(patch)[0];
+}
+
+// OpenCV returns the cols x rows grid row by row, but which corner comes first depends on how the board lies
+// in the image. Reorder to the target frame's convention (target.h): x along a row, y down the columns, seen
+// from the printed side (the x-to-y turn is clockwise in the image, whose y points down), and the square
+// diagonally inside the origin black. The handedness fixes mirror orders; the colours fix the 180 deg turn,
+// which is why cols + rows must be odd.
+std::vector<cv::Point2f> orderChessboard(const std::vector<cv::Point2f>& found, const Target& t, const cv::Mat& gray) {
+  const int C = t.cols, R = t.rows;
+  std::vector<cv::Point2f> p = found;
+  const auto at = [&](int c, int r) -> cv::Point2f& { return p[r * C + c]; };
+  const cv::Point2f ex = at(C - 1, 0) - at(0, 0), ey = at(0, R - 1) - at(0, 0);
+  if (ex.x * ey.y - ex.y * ey.x < 0) {  // mirrored: reverse each row
+    for (int r = 0; r < R; ++r) std::reverse(p.begin() + r * C, p.begin() + (r + 1) * C);
+  }
+  // Quad (i, j) between corners (i, j) and (i+1, j+1) is square (i+1, j+1): black when i + j is even.
+  double black = 0.0, white = 0.0;
+  for (int j = 0; j + 1 < R; ++j) {
+    for (int i = 0; i + 1 < C; ++i) {
+      const cv::Point2f m = (at(i, j) + at(i + 1, j) + at(i, j + 1) + at(i + 1, j + 1)) * 0.25f;
+      ((i + j) % 2 == 0 ? black : white) += meanIntensity(gray, m);
+    }
+  }
+  if (black > white) std::reverse(p.begin(), p.end());  // turned by 180 deg
+  return p;
+}
+
+// Sub-pixel refinement of one tag's black-square corners (OpenCV pixel convention, libapriltag order).
+// libapriltag's own edge refinement leaves corners 0.1-0.3 px off on small, blurred tags (measured on rendered
+// images), which biases the pose. Here each edge of the black square is located along its normal, at many
+// points, where the intensity crosses halfway between the ink inside and the paper outside, in undistorted ("ideal") pixel coordinates where
+// the edges are straight; lines fitted to the four edges intersect in the refined corners. The profile
+// reaches half a cell inwards (the middle of the black border ring, so the tag's inner bits stay out of it)
+// and one cell outwards (the white border ring), and at most `reach` px either way. Returns false (corners
+// unchanged) when an edge gives too few points or the refinement moves a corner implausibly far.
+double bilinear(const cv::Mat& gray, const cv::Point2d& q) {
+  const int x = std::min(static_cast<int>(q.x), gray.cols - 2), y = std::min(static_cast<int>(q.y), gray.rows - 2);
+  const double fx = q.x - x, fy = q.y - y;
+  const uint8_t* r0 = gray.ptr<uint8_t>(y);
+  const uint8_t* r1 = gray.ptr<uint8_t>(y + 1);
+  return (1 - fy) * ((1 - fx) * r0[x] + fx * r0[x + 1]) + fy * ((1 - fx) * r1[x] + fx * r1[x + 1]);
+}
+
+bool refineTagCorners(const cv::Mat& gray, const PinholeCamera& camera, double cell, double reach,
+                      cv::Point2d corners[4]) {
+  const cv::Mat K(camera.K), D(camera.D, true);
+  std::vector<cv::Point2d> raw(corners, corners + 4), ideal;
+  cv::undistortPoints(raw, ideal, K, D, cv::noArray(), K);
+  const cv::Point2d centre = (ideal[0] + ideal[1] + ideal[2] + ideal[3]) * 0.25;
+  const Eigen::Matrix3d Kinv = [&] {
+    Eigen::Matrix3d k;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) k(i, j) = camera.K(i, j);
+    return Eigen::Matrix3d(k.inverse());
+  }();
+  // Ideal pixel -> image pixel through the distortion model.
+  const auto distort = [&](const std::vector<cv::Point2d>& pts) {
+    std::vector<cv::Point3d> rays;
+    for (const auto& p : pts) {
+      const Eigen::Vector3d r = Kinv * Eigen::Vector3d(p.x, p.y, 1.0);
+      rays.emplace_back(r.x() / r.z(), r.y() / r.z(), 1.0);
+    }
+    std::vector<cv::Point2d> out;
+    cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, out);
+    return out;
+  };
+  // The ink level: thin black rings lose contrast to blur, so take it from the whole tag's darkest pixels.
+  double tag_ink;
+  {
+    std::vector<cv::Point> quad;
+    for (int k = 0; k < 4; ++k) quad.emplace_back(cv::Point(static_cast<int>(corners[k].x), static_cast<int>(corners[k].y)));
+    const cv::Rect box = cv::boundingRect(quad) & cv::Rect(0, 0, gray.cols, gray.rows);
+    if (box.area() < 16) return false;
+    cv::Mat mask(box.size(), CV_8U, cv::Scalar(0));
+    for (auto& q : quad) q -= box.tl();
+    cv::fillConvexPoly(mask, quad, cv::Scalar(255));
+    std::vector<uint8_t> values;
+    for (int y = 0; y < box.height; ++y)
+      for (int x = 0; x < box.width; ++x)
+        if (mask.at<uint8_t>(y, x)) values.push_back(gray.at<uint8_t>(box.y + y, box.x + x));
+    if (values.size() < 16) return false;
+    std::nth_element(values.begin(), values.begin() + values.size() / 50, values.end());
+    tag_ink = values[values.size() / 50];
+  }
+  const double step = 0.25;
+  const int inward = static_cast<int>(std::floor(std::min(reach, 0.5 * cell) / step));
+  const int outward = static_cast<int>(std::floor(std::min(reach, 1.0 * cell) / step));
+  if (inward < 3 || outward < 3) return false;
+  const int n = inward + outward + 1;
+  Eigen::Vector3d lines[4];
+  for (int e = 0; e < 4; ++e) {
+    const cv::Point2d a = ideal[e], b = ideal[(e + 1) % 4];
+    const double length = cv::norm(b - a);
+    if (length < 6.0) return false;
+    const cv::Point2d along = (b - a) / length;
+    cv::Point2d normal(-along.y, along.x);
+    if (normal.dot((a + b) * 0.5 - centre) < 0) normal = -normal;  // outwards, from ink to paper
+    // Stay clear of the corners, where the neighbouring edges' blur bends the profile.
+    const int count = std::max(4, static_cast<int>(length * 0.7));
+    std::vector<cv::Point2d> samples;
+    for (int i = 0; i < count; ++i) {
+      const cv::Point2d p = a + along * (length * (0.15 + 0.7 * (i + 0.5) / count));
+      for (int k = -inward; k <= outward; ++k) samples.push_back(p + normal * (k * step));
+    }
+    const std::vector<cv::Point2d> image_samples = distort(samples);
+    std::vector<cv::Point2d> edge;
+    std::vector<double> profile(n);
+    for (int i = 0; i < count; ++i) {
+      bool inside = true;
+      for (int k = 0; k < n && inside; ++k) {
+        const cv::Point2d& q = image_samples[i * n + k];
+        inside = q.x >= 0 && q.y >= 0 && q.x <= gray.cols - 1 && q.y <= gray.rows - 1;
+        if (inside) profile[k] = bilinear(gray, q);
+      }
+      if (!inside || profile[n - 1] - profile[0] < 10.0) continue;  // cut off, occluded or no contrast here
+      const double ink = std::min(tag_ink, *std::min_element(profile.begin(), profile.begin() + inward + 1));
+      const double paper = *std::max_element(profile.begin() + inward, profile.end());
+      const double mid = 0.5 * (ink + paper);
+      int crossings = 0;
+      double where = 0.0;
+      for (int k = 0; k + 1 < n; ++k) {
+        if ((profile[k] - mid) * (profile[k + 1] - mid) <= 0.0 && profile[k + 1] != profile[k]) {
+          ++crossings;
+          where = (k + (mid - profile[k]) / (profile[k + 1] - profile[k]) - inward) * step;
+        }
+      }
+      if (crossings != 1) continue;  // noise or a second edge in the profile: unreliable here
+      edge.push_back(samples[i * n + inward] + normal * where);
+    }
+    if (edge.size() < 4) return false;
+    cv::Vec4d line;  // (vx, vy, x0, y0)
+    cv::fitLine(edge, line, cv::DIST_L2, 0, 1e-6, 1e-6);
+    // Homogeneous line through (x0, y0) with direction (vx, vy).
+    lines[e] = Eigen::Vector3d(line[0], line[1], 0.0).cross(Eigen::Vector3d(line[2], line[3], 1.0));
+  }
+  // Corner k lies on edges k-1 (from corner k-1 to k) and k (from k to k+1).
+  std::vector<cv::Point2d> refined;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d x = lines[(k + 3) % 4].cross(lines[k]);
+    if (std::abs(x.z()) < 1e-12) return false;
+    refined.emplace_back(x.x() / x.z(), x.y() / x.z());
+    if (cv::norm(refined.back() - ideal[k]) > reach) return false;  // refinement jumped: keep libapriltag's
+  }
+  const std::vector<cv::Point2d> image_refined = distort(refined);
+  for (int k = 0; k < 4; ++k) corners[k] = image_refined[k];
+  return true;
+}
+
+}  // namespace
+
+std::string toString(DetectionStatus s) {
+  switch (s) {
+    case DetectionStatus::Ok: return "ok";
+    case DetectionStatus::NoTarget: return "no_target";
+    case DetectionStatus::TooFewCorners: return "too_few_corners";
+    case DetectionStatus::PnpFailed: return "pnp_failed";
+    case DetectionStatus::RmsTooHigh: return "rms_too_high";
+    case DetectionStatus::TooOblique: return "too_oblique";
+  }
+  return "unknown";
+}
+
+DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& source, const DetectorOptions& base) {
+  DetectorOptions o = base;
+  if (!node || node.IsNull()) return o;
+  if (!node.IsMap()) throw HandEyeError(source + ": detection: expected a mapping");
+  checkKeys(node,
+            {"max_rms_px", "max_obliquity_deg", "chessboard_sb", "chessboard_sb_accuracy", "chessboard_fast_check",
+             "subpix_window_px", "min_tags", "max_hamming", "quad_decimate", "quad_sigma", "refine_edges",
+             "decode_sharpening", "threads"},
+            source, "detection.");
+  const auto where = [&](const char* k) { return source + ": detection." + k; };
+  if (node["max_rms_px"]) o.max_rms_px = positiveNumber(node["max_rms_px"], where("max_rms_px"));
+  if (node["max_obliquity_deg"]) {
+    o.max_obliquity_deg = positiveNumber(node["max_obliquity_deg"], where("max_obliquity_deg"));
+    if (o.max_obliquity_deg > 90.0) throw HandEyeError(where("max_obliquity_deg") + ": must be at most 90");
+  }
+  if (node["chessboard_sb"]) o.chessboard_sb = boolean(node["chessboard_sb"], where("chessboard_sb"));
+  if (node["chessboard_sb_accuracy"]) {
+    o.chessboard_sb_accuracy = boolean(node["chessboard_sb_accuracy"], where("chessboard_sb_accuracy"));
+  }
+  if (node["chessboard_fast_check"]) {
+    o.chessboard_fast_check = boolean(node["chessboard_fast_check"], where("chessboard_fast_check"));
+  }
+  if (node["subpix_window_px"]) {
+    o.subpix_window_px = integer(node["subpix_window_px"], where("subpix_window_px"));
+    if (o.subpix_window_px < 0) throw HandEyeError(where("subpix_window_px") + ": must not be negative");
+  }
+  if (node["min_tags"]) {
+    o.min_tags = integer(node["min_tags"], where("min_tags"));
+    if (o.min_tags < 1) throw HandEyeError(where("min_tags") + ": must be at least 1");
+  }
+  if (node["max_hamming"]) {
+    o.max_hamming = integer(node["max_hamming"], where("max_hamming"));
+    if (o.max_hamming < 0 || o.max_hamming > 2) throw HandEyeError(where("max_hamming") + ": must be 0, 1 or 2");
+  }
+  if (node["quad_decimate"]) {
+    o.quad_decimate = number(node["quad_decimate"], where("quad_decimate"));
+    if (o.quad_decimate < 1.0) throw HandEyeError(where("quad_decimate") + ": must be at least 1");
+  }
+  if (node["quad_sigma"]) o.quad_sigma = nonNegativeNumber(node["quad_sigma"], where("quad_sigma"));
+  if (node["refine_edges"]) o.refine_edges = boolean(node["refine_edges"], where("refine_edges"));
+  if (node["decode_sharpening"]) {
+    o.decode_sharpening = nonNegativeNumber(node["decode_sharpening"], where("decode_sharpening"));
+  }
+  if (node["threads"]) {
+    o.threads = integer(node["threads"], where("threads"));
+    if (o.threads < 1) throw HandEyeError(where("threads") + ": must be at least 1");
+  }
+  return o;
+}
+
+DetectorOptions loadDetectorOptions(const std::string& path, const DetectorOptions& base) {
+  const YAML::Node root = loadMapping(readTextFile(path), path);
+  return parseDetectorOptions(root["detection"], path, base);
+}
+
+// libapriltag's detector and family, created once per TargetDetector.
+struct TargetDetector::AprilTag {
+  FamilyPtr family;
+  apriltag_detector_t* detector = nullptr;
+  ~AprilTag() {
+    if (detector) apriltag_detector_destroy(detector);
+  }
+};
+
+TargetDetector::TargetDetector(const Target& target, const DetectorOptions& options)
+    : target_(target), options_(options) {
+  if (target_.type != TargetType::AprilTagGrid) return;
+  if (options_.min_tags > target_.cols * target_.rows) {
+    throw HandEyeError("detection.min_tags is " + std::to_string(options_.min_tags) + " but the board has only " +
+                       std::to_string(target_.cols * target_.rows) + " tags");
+  }
+  apriltag_ = std::make_unique<AprilTag>();
+  apriltag_->family = createFamily(target_.family);
+  apriltag_->detector = apriltag_detector_create();
+  apriltag_detector_add_family_bits(apriltag_->detector, apriltag_->family.get(), options_.max_hamming);
+  apriltag_->detector->quad_decimate = static_cast<float>(options_.quad_decimate);
+  apriltag_->detector->quad_sigma = static_cast<float>(options_.quad_sigma);
+  apriltag_->detector->refine_edges = options_.refine_edges;
+  apriltag_->detector->decode_sharpening = options_.decode_sharpening;
+  apriltag_->detector->nthreads = options_.threads;
+}
+
+TargetDetector::~TargetDetector() = default;
+
+Detection TargetDetector::detect(const cv::Mat& image, const PinholeCamera& camera) const {
+  const cv::Mat gray = toGray(image, camera);
+  Detection d;
+  if (target_.type == TargetType::Chessboard) {
+    const cv::Size pattern(target_.cols, target_.rows);
+    std::vector<cv::Point2f> found;
+    bool ok;
+    if (options_.chessboard_sb) {
+      int flags = cv::CALIB_CB_NORMALIZE_IMAGE;
+      if (options_.chessboard_sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
+      ok = cv::findChessboardCornersSB(gray, pattern, found, flags);
+    } else {
+      int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+      if (options_.chessboard_fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
+      ok = cv::findChessboardCorners(gray, pattern, found, flags);
+    }
+    if (ok && options_.subpix_window_px > 0 && static_cast<int>(found.size()) == target_.pointCount()) {
+      // The search window must stay inside one square, or it pulls corners onto neighbouring ones.
+      double spacing = 1e9;
+      for (int r = 0; r < target_.rows; ++r) {
+        for (int c = 0; c + 1 < target_.cols; ++c) {
+          spacing = std::min(spacing, cv::norm(found[r * target_.cols + c + 1] - found[r * target_.cols + c]));
+        }
+      }
+      const int w = std::max(2, std::min(options_.subpix_window_px, static_cast<int>(0.4 * spacing)));
+      cv::cornerSubPix(gray, found, cv::Size(w, w), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+    }
+    if (!ok || static_cast<int>(found.size()) != target_.pointCount()) {
+      d.status = DetectionStatus::NoTarget;
+      d.reason = "no " + std::to_string(target_.cols) + " x " + std::to_string(target_.rows) + " chessboard found";
+      return d;
+    }
+    const std::vector<cv::Point2f> ordered = orderChessboard(found, target_, gray);
+    for (int r = 0; r < target_.rows; ++r) {
+      for (int c = 0; c < target_.cols; ++c) {
+        const Eigen::Vector3d X = chessboardCorner(target_, c, r);
+        d.image_points.emplace_back(ordered[r * target_.cols + c]);
+        d.target_points.emplace_back(X.x(), X.y(), X.z());
+        d.point_ids.push_back(r * target_.cols + c);
+      }
+    }
+  } else {
+    image_u8_t im{gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]), const_cast<uint8_t*>(gray.ptr<uint8_t>())};
+    zarray_t* found = apriltag_detector_detect(apriltag_->detector, &im);
+    std::map<int, std::vector<const apriltag_detection_t*>> by_index;
+    int foreign = 0;
+    for (int i = 0; i < zarray_size(found); ++i) {
+      apriltag_detection_t* det;
+      zarray_get(found, i, &det);
+      if (det->hamming > options_.max_hamming) continue;
+      const int index = target_.tagIndex(det->id);
+      if (index < 0) {
+        ++foreign;
+        continue;
+      }
+      by_index[index].push_back(det);
+    }
+    std::string duplicates;
+    for (const auto& [index, dets] : by_index) {
+      // A tag id seen twice means two boards (or a false decode): neither copy can be trusted.
+      if (dets.size() > 1) {
+        duplicates += (duplicates.empty() ? "" : ", ") + std::to_string(target_.first_id + index);
+        continue;
+      }
+      const int c = index % target_.cols, r = index / target_.cols;
+      // libapriltag puts pixel centres at half-integers (the image's corner is 0, 0); OpenCV, and the camera
+      // calibration, at integers. Measured on rendered images: the raw corners sit +0.5 px off.
+      cv::Point2d corners[4];
+      for (int k = 0; k < 4; ++k) corners[k] = cv::Point2d(dets[0]->p[k][0] - 0.5, dets[0]->p[k][1] - 0.5);
+      if (options_.tag_edge_refine) {
+        // One cell of the tag in pixels, from the black square's shortest side.
+        double side = 1e9;
+        for (int k = 0; k < 4; ++k) side = std::min(side, cv::norm(corners[(k + 1) % 4] - corners[k]));
+        const double cell = side / apriltag_->family->width_at_border;
+        refineTagCorners(gray, camera, cell, options_.tag_edge_reach_px, corners);
+      }
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d X = tagCorner(target_, c, r, k);
+        d.image_points.push_back(corners[k]);
+        d.target_points.emplace_back(X.x(), X.y(), X.z());
+        d.point_ids.push_back(4 * index + k);
+      }
+      ++d.tags;
+    }
+    apriltag_detections_destroy(found);
+    std::string note;
+    if (!duplicates.empty()) note += "; ignored tag ids seen twice: " + duplicates;
+    if (foreign > 0) note += "; " + std::to_string(foreign) + " tags not on this board";
+    if (d.tags == 0) {
+      d.status = DetectionStatus::NoTarget;
+      d.reason = "no tag of the board (" + target_.family + " ids " + std::to_string(target_.first_id) + ".." +
+                 std::to_string(target_.first_id + target_.cols * target_.rows - 1) + ") found" + note;
+      d.image_points.clear();
+      return d;
+    }
+    if (d.tags < options_.min_tags) {
+      d.status = DetectionStatus::TooFewCorners;
+      d.corners = static_cast<int>(d.image_points.size());
+      d.reason = std::to_string(d.tags) + " of the board's " + std::to_string(target_.cols * target_.rows) +
+                 " tags seen (" + std::to_string(d.corners) + " corners), min_tags is " +
+                 std::to_string(options_.min_tags) + note;
+      return d;
+    }
+  }
+  estimatePose(d, camera, options_);
+  return d;
+}
+
+void estimatePose(Detection& d, const PinholeCamera& camera, const DetectorOptions& options) {
+  d.corners = static_cast<int>(d.image_points.size());
+  d.has_pose = false;
+  if (d.corners < 4) {
+    d.status = DetectionStatus::TooFewCorners;
+    d.reason = std::to_string(d.corners) + " corners found, PnP needs at least 4";
+    return;
+  }
+  const cv::Mat K(camera.K), D(camera.D, true);
+  cv::Mat rvec, tvec;
+  bool solved = false;
+  try {
+    // IPPE gives the planar pose in closed form (choosing the better of its two solutions); LM then
+    // minimises the reprojection error through the full distortion model.
+    solved = cv::solvePnP(d.target_points, d.image_points, K, D, rvec, tvec, false, cv::SOLVEPNP_IPPE);
+    if (solved) {
+      cv::solvePnPRefineLM(d.target_points, d.image_points, K, D, rvec, tvec,
+                           cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-12));
+    }
+  } catch (const cv::Exception& e) {
+    solved = false;
+  }
+  if (!solved || cv::countNonZero(rvec != rvec) > 0 || cv::countNonZero(tvec != tvec) > 0) {
+    d.status = DetectionStatus::PnpFailed;
+    d.reason = "PnP found no pose for the " + std::to_string(d.corners) + " corners";
+    return;
+  }
+  cv::Mat Rcv;
+  cv::Rodrigues(rvec, Rcv);
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  cv::cv2eigen(Rcv, R);
+  cv::cv2eigen(tvec, t);
+  Eigen::Isometry3d image_T_target = Eigen::Isometry3d::Identity();
+  image_T_target.linear() = R;
+  image_T_target.translation() = t;
+  d.camera_T_target = Eigen::Isometry3d(camera.camera_R_image) * image_T_target;
+  d.has_pose = true;
+
+  std::vector<cv::Point2d> projected;
+  cv::projectPoints(d.target_points, rvec, tvec, K, D, projected);
+  double sum = 0.0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (int i = 0; i < d.corners; ++i) {
+    const cv::Point2d e = projected[i] - d.image_points[i];
+    sum += e.dot(e);
+    centroid += image_T_target * Eigen::Vector3d(d.target_points[i].x, d.target_points[i].y, d.target_points[i].z);
+  }
+  d.rms_px = std::sqrt(sum / d.corners);
+  // The target's z axis points into the board, away from a camera facing its printed side.
+  const double c = R.col(2).dot(centroid.normalized());
+  d.obliquity_deg = std::acos(std::max(-1.0, std::min(1.0, c))) * kRadToDeg;
+
+  if (d.rms_px > options.max_rms_px) {
+    d.status = DetectionStatus::RmsTooHigh;
+    d.reason = "reprojection RMS " + fixed(d.rms_px, 3) + " px exceeds max_rms_px " + fixed(options.max_rms_px, 3);
+  } else if (d.obliquity_deg > options.max_obliquity_deg) {
+    d.status = DetectionStatus::TooOblique;
+    d.reason = "target seen " + fixed(d.obliquity_deg, 1) + " deg from face-on, more than max_obliquity_deg " +
+               fixed(options.max_obliquity_deg, 1);
+  } else {
+    d.status = DetectionStatus::Ok;
+    d.reason.clear();
+  }
+}
+
+std::vector<cv::Point2d> projectTargetPoints(const std::vector<cv::Point3d>& target_points,
+                                             const Eigen::Isometry3d& camera_T_target, const PinholeCamera& camera) {
+  std::vector<cv::Point2d> projected;
+  if (target_points.empty()) return projected;
+  cv::Mat rvec, tvec;
+  toRvecTvec(Eigen::Isometry3d(camera.camera_R_image.transpose()) * camera_T_target, rvec, tvec);
+  cv::projectPoints(target_points, rvec, tvec, cv::Mat(camera.K), cv::Mat(camera.D, true), projected);
+  return projected;
+}
+
+cv::Mat drawDetection(const cv::Mat& image, const Detection& d, const PinholeCamera& camera, const Target& target) {
+  cv::Mat out;
+  if (image.channels() == 1) cv::cvtColor(image, out, cv::COLOR_GRAY2BGR);
+  else if (image.channels() == 4) cv::cvtColor(image, out, cv::COLOR_BGRA2BGR);
+  else out = image.clone();
+  const double scale = std::max(1.0, out.cols / 640.0);
+  const int thick = std::max(1, static_cast<int>(std::lround(scale)));
+  if (target.type == TargetType::Chessboard && d.corners == target.pointCount()) {
+    std::vector<cv::Point2f> corners(d.image_points.begin(), d.image_points.end());
+    cv::drawChessboardCorners(out, cv::Size(target.cols, target.rows), corners, true);
+  } else {
+    for (size_t i = 0; i + 3 < d.image_points.size(); i += 4) {
+      std::vector<cv::Point> quad;
+      for (int k = 0; k < 4; ++k) quad.emplace_back(d.image_points[i + k]);
+      cv::polylines(out, quad, true, cv::Scalar(0, 200, 255), thick, cv::LINE_AA);
+      cv::circle(out, quad[3], 2 * thick, cv::Scalar(255, 0, 255), cv::FILLED, cv::LINE_AA);
+      const int id = target.first_id + d.point_ids[i] / 4;
+      cv::putText(out, std::to_string(id), (quad[0] + quad[2]) / 2, cv::FONT_HERSHEY_SIMPLEX, 0.4 * scale,
+                  cv::Scalar(0, 200, 255), thick, cv::LINE_AA);
+    }
+  }
+  if (d.has_pose) {
+    const double len = target.type == TargetType::Chessboard ? 2.0 * target.square_size : target.tag_size;
+    const std::vector<cv::Point3d> axes = {{0, 0, 0}, {len, 0, 0}, {0, len, 0}, {0, 0, len}};
+    const std::vector<cv::Point2d> p = projectTargetPoints(axes, d.camera_T_target, camera);
+    const cv::Scalar colours[3] = {cv::Scalar(0, 0, 255), cv::Scalar(0, 255, 0), cv::Scalar(255, 0, 0)};
+    for (int k = 0; k < 3; ++k) cv::line(out, p[0], p[k + 1], colours[k], 2 * thick, cv::LINE_AA);
+  }
+  std::string line;
+  if (d.ok()) {
+    line = "ok: rms " + fixed(d.rms_px, 2) + " px, " + std::to_string(d.corners) + " corners, z " +
+           fixed(d.camera_T_target.translation().z(), 3) + " m";
+  } else {
+    line = toString(d.status) + ": " + d.reason;
+  }
+  cv::putText(out, line, cv::Point(static_cast<int>(8 * scale), static_cast<int>(20 * scale)),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale, d.ok() ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255), thick,
+              cv::LINE_AA);
+  return out;
+}
+
+}  // namespace handeye_ata

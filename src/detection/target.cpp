@@ -1,0 +1,186 @@
+#include "handeye_ata/detection/target.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "apriltag_family.h"
+#include "handeye_ata/core/error.h"
+#include "yaml_fields.h"
+
+namespace handeye_ata {
+
+using namespace detail;
+
+std::string toString(TargetType type) { return type == TargetType::Chessboard ? "chessboard" : "apriltag_grid"; }
+
+int Target::pointCount() const { return type == TargetType::Chessboard ? cols * rows : 4 * cols * rows; }
+
+int Target::tagIndex(int id) const {
+  const int k = id - first_id;
+  return (k >= 0 && k < cols * rows) ? k : -1;
+}
+
+namespace {
+
+void validate(const Target& t, const std::string& source) {
+  const std::string where = source + ": ";
+  if (t.type == TargetType::Chessboard) {
+    if (t.cols < 2 || t.rows < 2) throw HandEyeError(where + "cols, rows: a chessboard needs at least 2 x 2 inner corners");
+    if ((t.cols + t.rows) % 2 == 0) {
+      throw HandEyeError(where + "cols, rows: " + std::to_string(t.cols) + " x " + std::to_string(t.rows) +
+                         " inner corners look the same turned by 180 deg, so the pose would be ambiguous; use a "
+                         "board with cols + rows odd (e.g. 9 x 6)");
+    }
+    return;
+  }
+  if (t.cols < 1 || t.rows < 1) throw HandEyeError(where + "cols, rows: need at least 1 x 1 tags");
+  FamilyPtr family;
+  try {
+    family = createFamily(t.family);
+  } catch (const HandEyeError& e) {
+    throw HandEyeError(where + "family: " + e.what());
+  }
+  const int last = t.first_id + t.cols * t.rows - 1;
+  if (t.first_id < 0 || static_cast<uint32_t>(last) >= family->ncodes) {
+    throw HandEyeError(where + "first_id: ids " + std::to_string(t.first_id) + ".." + std::to_string(last) +
+                       " do not fit family " + t.family + " (ids 0.." + std::to_string(family->ncodes - 1) + ")");
+  }
+  // Neighbouring tags' drawings (black square plus white border / outer data ring) must not overlap.
+  const double cell = t.tag_size / family->width_at_border;
+  const double min_spacing = (family->total_width - family->width_at_border) * cell;
+  if (t.tag_spacing < min_spacing * (1.0 - 1e-9)) {
+    std::ostringstream s;
+    s << where << "tag_spacing: " << t.tag_spacing << " m is less than the " << min_spacing
+      << " m the tags' white borders need (" << family->total_width - family->width_at_border << " cells of "
+      << cell << " m for " << t.family << ")";
+    throw HandEyeError(s.str());
+  }
+}
+
+}  // namespace
+
+Target parseTarget(const std::string& yaml_text, const std::string& source) {
+  const YAML::Node root = loadMapping(yaml_text, source);
+  const std::string where = source + ": ";
+  const std::string type = text(requiredKey(root, "type", source), where + "type");
+  Target t;
+  const auto intKey = [&](const char* k) { return integer(requiredKey(root, k, source), where + k); };
+  const auto lengthKey = [&](const char* k) { return positiveNumber(requiredKey(root, k, source), where + k); };
+  if (type == "chessboard") {
+    checkKeys(root, {"type", "cols", "rows", "square_size", "name"}, source);
+    t.type = TargetType::Chessboard;
+    t.cols = intKey("cols");
+    t.rows = intKey("rows");
+    t.square_size = lengthKey("square_size");
+  } else if (type == "apriltag_grid") {
+    checkKeys(root, {"type", "family", "cols", "rows", "tag_size", "tag_spacing", "first_id", "name"}, source);
+    t.type = TargetType::AprilTagGrid;
+    t.family = text(requiredKey(root, "family", source), where + "family");
+    t.cols = intKey("cols");
+    t.rows = intKey("rows");
+    t.tag_size = lengthKey("tag_size");
+    t.tag_spacing = (t.cols == 1 && t.rows == 1 && !root["tag_spacing"])
+                        ? 0.0
+                        : nonNegativeNumber(requiredKey(root, "tag_spacing", source), where + "tag_spacing");
+    t.first_id = root["first_id"] ? integer(root["first_id"], where + "first_id") : 0;
+  } else {
+    throw HandEyeError(where + "type: unknown target type '" + type + "' (expected chessboard or apriltag_grid)");
+  }
+  validate(t, source);
+  return t;
+}
+
+Target loadTarget(const std::string& path) { return parseTarget(readTextFile(path), path); }
+
+std::string targetToYaml(const Target& t) {
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "type" << YAML::Value << toString(t.type);
+  if (t.type == TargetType::Chessboard) {
+    out << YAML::Key << "cols" << YAML::Value << t.cols << YAML::Key << "rows" << YAML::Value << t.rows;
+    out << YAML::Key << "square_size" << YAML::Value << t.square_size;
+  } else {
+    out << YAML::Key << "family" << YAML::Value << t.family;
+    out << YAML::Key << "cols" << YAML::Value << t.cols << YAML::Key << "rows" << YAML::Value << t.rows;
+    out << YAML::Key << "tag_size" << YAML::Value << t.tag_size;
+    out << YAML::Key << "tag_spacing" << YAML::Value << t.tag_spacing;
+    out << YAML::Key << "first_id" << YAML::Value << t.first_id;
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string describeTarget(const Target& t) {
+  std::ostringstream s;
+  s.precision(4);
+  if (t.type == TargetType::Chessboard) {
+    s << "chessboard " << t.cols << " x " << t.rows << " inner corners, square " << t.square_size * 1000.0 << " mm";
+  } else {
+    s << "apriltag_grid " << t.family << " " << t.cols << " x " << t.rows << " tags, ids " << t.first_id << ".."
+      << t.first_id + t.cols * t.rows - 1 << ", tag " << t.tag_size * 1000.0 << " mm, spacing "
+      << t.tag_spacing * 1000.0 << " mm";
+  }
+  return s.str();
+}
+
+Eigen::Vector3d chessboardCorner(const Target& t, int c, int r) {
+  return Eigen::Vector3d(c * t.square_size, r * t.square_size, 0.0);
+}
+
+Eigen::Vector3d tagCorner(const Target& t, int c, int r, int k) {
+  const double x0 = c * t.tagPitch(), y0 = r * t.tagPitch(), s = t.tag_size;
+  switch (k) {
+    case 0: return Eigen::Vector3d(x0, y0 + s, 0.0);
+    case 1: return Eigen::Vector3d(x0 + s, y0 + s, 0.0);
+    case 2: return Eigen::Vector3d(x0 + s, y0, 0.0);
+    default: return Eigen::Vector3d(x0, y0, 0.0);
+  }
+}
+
+BoardLayout boardLayout(const Target& t) {
+  BoardLayout layout;
+  if (t.type == TargetType::Chessboard) {
+    const double s = t.square_size;
+    // Squares (i, j), i = 0..cols, j = 0..rows, span [(i-1) s, i s] x [(j-1) s, j s]; black when i + j is even,
+    // so the squares diagonally around the origin corner are black.
+    for (int j = 0; j <= t.rows; ++j) {
+      for (int i = 0; i <= t.cols; ++i) {
+        if ((i + j) % 2 == 0) layout.black.push_back({(i - 1) * s, (j - 1) * s, i * s, j * s});
+      }
+    }
+    layout.extent = {-2 * s, -2 * s, (t.cols + 1) * s, (t.rows + 1) * s};
+    return layout;
+  }
+  const FamilyPtr family = createFamily(t.family);
+  const double cell = t.tag_size / family->width_at_border;
+  int offset = 0, size = 0;
+  for (int r = 0; r < t.rows; ++r) {
+    for (int c = 0; c < t.cols; ++c) {
+      const TagBitmap bitmap = tagBitmap(family.get(), t.tagId(c, r));
+      offset = bitmap.offset;
+      size = bitmap.size;
+      const double x0 = c * t.tagPitch() - bitmap.offset * cell, y0 = r * t.tagPitch() - bitmap.offset * cell;
+      // One rectangle per horizontal run of black cells keeps the drawing small and free of seams.
+      for (int y = 0; y < bitmap.size; ++y) {
+        for (int x = 0; x < bitmap.size;) {
+          if (!bitmap.black[y * bitmap.size + x]) {
+            ++x;
+            continue;
+          }
+          int end = x;
+          while (end < bitmap.size && bitmap.black[y * bitmap.size + end]) ++end;
+          layout.black.push_back({x0 + x * cell, y0 + y * cell, x0 + end * cell, y0 + (y + 1) * cell});
+          x = end;
+        }
+      }
+    }
+  }
+  const double outside = (offset + 1) * cell;  // the tag's own border ring plus one cell of quiet zone
+  const double inside = (size - offset) * cell + cell;
+  layout.extent = {-outside, -outside, (t.cols - 1) * t.tagPitch() + inside, (t.rows - 1) * t.tagPitch() + inside};
+  return layout;
+}
+
+}  // namespace handeye_ata
