@@ -115,4 +115,18 @@ if(CATKIN_ENABLE_TESTING)
     HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>"
     TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   add_dependencies(test_tools handeye_calibrate handeye_synth)
+
+  # ---- detection tests (issue 5) ----
+  foreach(t test_target test_camera_model test_render test_detector test_stereo test_board_drawing)
+    catkin_add_gtest(${t} test/detection/${t}.cpp)
+    target_link_libraries(${t} handeye_ata_detection GTest::gtest_main)
+    target_compile_definitions(${t} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endforeach()
+  catkin_add_gtest(test_detection_tools test/detection/test_detection_tools.cpp)
+  target_link_libraries(test_detection_tools handeye_ata_detection GTest::gtest_main)
+  target_compile_definitions(test_detection_tools PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    DETECT_TARGET_BIN="$<TARGET_FILE:detect_target>"
+    MAKE_TARGET_BIN="$<TARGET_FILE:make_target>"
+    RENDER_TARGET_BIN="$<TARGET_FILE:render_target>")
+  add_dependencies(test_detection_tools detect_target make_target render_target)
 endif()

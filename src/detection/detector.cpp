@@ -232,7 +232,7 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   checkKeys(node,
             {"max_rms_px", "max_obliquity_deg", "chessboard_sb", "chessboard_sb_accuracy", "chessboard_fast_check",
              "subpix_window_px", "min_tags", "max_hamming", "quad_decimate", "quad_sigma", "refine_edges",
-             "decode_sharpening", "threads"},
+             "decode_sharpening", "threads", "tag_edge_refine", "tag_edge_reach_px"},
             source, "detection.");
   const auto where = [&](const char* k) { return source + ": detection." + k; };
   if (node["max_rms_px"]) o.max_rms_px = positiveNumber(node["max_rms_px"], where("max_rms_px"));
@@ -271,6 +271,10 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   if (node["threads"]) {
     o.threads = integer(node["threads"], where("threads"));
     if (o.threads < 1) throw HandEyeError(where("threads") + ": must be at least 1");
+  }
+  if (node["tag_edge_refine"]) o.tag_edge_refine = boolean(node["tag_edge_refine"], where("tag_edge_refine"));
+  if (node["tag_edge_reach_px"]) {
+    o.tag_edge_reach_px = positiveNumber(node["tag_edge_reach_px"], where("tag_edge_reach_px"));
   }
   return o;
 }

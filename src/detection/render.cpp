@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -96,17 +98,31 @@ cv::Mat TargetRenderer::render(const PinholeCamera& camera, const Eigen::Isometr
   const float outside = -1e6f;
   const double bg = (options_.background - options_.black) / (options_.white - options_.black);
 
-  // The rays depend on the camera only: keep them for the next image when they fit in memory.
+  // The rays depend on the camera only: the last two cameras' (a stereo pair's) are kept, process-wide, for
+  // the next images when they fit in memory, which makes a series of views several times faster.
   const size_t samples = static_cast<size_t>(W) * H * s * s;
-  const bool cacheable = samples <= kMaxCachedRays;
-  const bool cached = cacheable && cache_.width == W && cache_.height == H && cache_.K == camera.K &&
-                      cache_.D == camera.D && !cache_.rays.empty();
-  if (cacheable && !cached) {
-    cache_.rays = rays(camera, 0, H);
-    cache_.width = W;
-    cache_.height = H;
-    cache_.K = camera.K;
-    cache_.D = camera.D;
+  std::shared_ptr<const std::vector<cv::Point2f>> cached;
+  if (samples <= kMaxCachedRays) {
+    static std::mutex mutex;
+    static std::vector<RayCache> caches;  // most recently used first
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = std::find_if(caches.begin(), caches.end(), [&](const RayCache& c) {
+      return c.width == W && c.height == H && c.supersample == s && c.K == camera.K && c.D == camera.D;
+    });
+    if (it == caches.end()) {
+      RayCache c;
+      c.width = W;
+      c.height = H;
+      c.supersample = s;
+      c.K = camera.K;
+      c.D = camera.D;
+      c.rays = std::make_shared<const std::vector<cv::Point2f>>(rays(camera, 0, H));
+      caches.insert(caches.begin(), c);
+      if (caches.size() > 2) caches.pop_back();
+    } else {
+      std::rotate(caches.begin(), it, it + 1);
+    }
+    cached = caches.front().rays;
   }
 
   cv::Mat level(H, W, CV_32F);
@@ -116,8 +132,8 @@ cv::Mat TargetRenderer::render(const PinholeCamera& camera, const Eigen::Isometr
     const int r1 = std::min(H, r0 + strip), SH = (r1 - r0) * s;
     std::vector<cv::Point2f> own;
     const cv::Point2f* ray;
-    if (cacheable) {
-      ray = cache_.rays.data() + static_cast<size_t>(r0) * s * SW;
+    if (cached) {
+      ray = cached->data() + static_cast<size_t>(r0) * s * SW;
     } else {
       own = rays(camera, r0, r1);
       ray = own.data();

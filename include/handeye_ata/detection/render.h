@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <memory>
 #include <vector>
 
 #include "handeye_ata/detection/camera_model.h"
@@ -28,7 +29,6 @@ struct RenderOptions {
   double noise_sigma = 0.0;     // Gaussian intensity noise (grey levels); 0: none
 };
 
-/// Not thread-safe: render() keeps the last camera's rays (one renderer per thread).
 class TargetRenderer {
  public:
   explicit TargetRenderer(const Target& target, const RenderOptions& options = RenderOptions());
@@ -41,16 +41,15 @@ class TargetRenderer {
   const RenderOptions& options() const { return options_; }
 
  private:
-  static constexpr size_t kMaxCachedRays = 8u << 20;  // 64 MB of cached rays at most
+  static constexpr size_t kMaxCachedRays = 8u << 20;  // 64 MB of cached rays per camera at most
   std::vector<cv::Point2f> rays(const PinholeCamera& camera, int r0, int r1) const;
 
   struct RayCache {
-    int width = 0, height = 0;
+    int width = 0, height = 0, supersample = 0;
     cv::Matx33d K;
     std::vector<double> D;
-    std::vector<cv::Point2f> rays;
+    std::shared_ptr<const std::vector<cv::Point2f>> rays;
   };
-  mutable RayCache cache_;
   Target target_;
   RenderOptions options_;
   Rect extent_;

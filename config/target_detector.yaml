@@ -1,0 +1,51 @@
+# target_detector node parameters (private namespace ~), loaded by launch/target_detector.launch.
+# Every key is optional; the value shown is the default. detect_target --config FILE reads the `detection:`
+# block of this file, so the node and the offline tool can share one file.
+#
+# Topics (mono, stereo: false):
+#   in:  image (sensor_msgs/Image, via image_transport), camera_info (sensor_msgs/CameraInfo)
+#   out: ~target_pose (geometry_msgs/PoseStamped, only for accepted detections), ~detection
+#        (handeye_ata/TargetDetection, every processed image), ~debug_image (sensor_msgs/Image bgr8, only
+#        while subscribed), ~status (handeye_ata/TargetDetectorStatus, counters of every outcome)
+# Topics (stereo: true): left/image, left/camera_info, right/image, right/camera_info in;
+#   ~left/target_pose, ~right/target_pose, ~left/detection, ~right/detection, ~left/debug_image,
+#   ~right/debug_image, ~stereo_detection (handeye_ata/StereoTargetDetection), ~status out.
+# Poses: pose of the target in the camera's optical frame (the image header's frame_id) at the image's stamp.
+
+target_file: ""            # target description (config/targets/*.yaml); required
+stereo: false              # true: synchronised left/right image pairs
+camera_file: ""            # mono: camera_calibration YAML instead of the camera_info topic ("" = use camera_info)
+left_camera_file: ""       # stereo: the same for the left camera
+right_camera_file: ""      # stereo: the same for the right camera
+rectified: false           # images are rectified: project with camera_info's P, no distortion (pose still in the camera frame)
+sync: approximate          # stereo pairing by message_filters: approximate (ApproximateTime) or exact (ExactTime)
+sync_queue_size: 10        # message_filters queue size (messages per input)
+sync_max_interval_s: 0.005 # approximate only: largest stamp difference within a pair (s); 0 = no limit
+max_rate_hz: 0.0           # detect at most this often (by image stamps; 0 = every image); skipped images are counted
+status_rate_hz: 1.0        # publish ~status at least this often (and after every bad input)
+# image_transport: raw     # (image_transport's own parameter) transport of the image topics: raw, compressed, ...
+
+detection:
+  max_rms_px: 1.0              # reject when the reprojection RMS exceeds this (px)
+  max_obliquity_deg: 65.0      # reject when the target normal is further than this from the line of sight (deg)
+  chessboard_sb: true          # chessboard corners by findChessboardCornersSB (true) or findChessboardCorners (false)
+  chessboard_sb_accuracy: false  # SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
+  chessboard_fast_check: true  # classic only: CALIB_CB_FAST_CHECK (quick rejection of images without a board)
+  subpix_window_px: 5          # cornerSubPix half window (px), capped at 40 % of a square; 0 = no cornerSubPix
+  min_tags: 1                  # apriltag_grid: fewer of the board's tags seen = rejected (too few corners)
+  max_hamming: 1               # apriltag_grid: accept tags decoded with at most this many corrected bits (0..2)
+  quad_decimate: 1.0           # libapriltag quad_decimate (>= 1; 1 = full resolution, 2 = faster)
+  quad_sigma: 0.0              # libapriltag quad_sigma: Gaussian blur before quad detection (px)
+  refine_edges: true           # libapriltag refine_edges
+  decode_sharpening: 0.25      # libapriltag decode_sharpening
+  threads: 1                   # libapriltag nthreads
+  tag_edge_refine: true        # re-locate each tag's black-square edges with sub-pixel profiles (more accurate)
+  tag_edge_reach_px: 4.0       # edge profile length either side (px), capped at 1/2 tag cell inside, 1 cell outside
+
+stereo_check:
+  enabled: false               # reject pairs whose left and right poses disagree with the stereo extrinsic
+  left_T_right:                # pose of the right camera in the left camera frame (as a samples file's `stereo`)
+    translation: [0.0, 0.0, 0.0]          # metres
+    rotation: [0.0, 0.0, 0.0, 1.0]        # [qx, qy, qz, qw]
+  max_rotation_deg: 0.5        # largest rotation between left_T_target and left_T_right * right_T_target (deg)
+  max_translation_m: 0.002     # largest translation between them (m)

@@ -1,0 +1,223 @@
+// detect_target, make_target and render_target as a user runs them: output parsed back, --help, one-line
+// errors and exit codes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "detection_test_util.h"
+#include "handeye_ata/detection/board_drawing.h"
+#include "handeye_ata/io/yaml_io.h"
+
+using namespace handeye_ata;
+using namespace handeye_ata::test;
+
+namespace {
+
+struct CommandRun {
+  int code;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+CommandRun run(const std::string& command) {
+  const std::string err_path = std::filesystem::temp_directory_path() / ("handeye_ata_err_" + std::to_string(getpid()));
+  CommandRun r{-1, "", ""};
+  FILE* p = popen((command + " 2>" + err_path).c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.err = ss.str();
+  std::filesystem::remove(err_path);
+  return r;
+}
+
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+const std::string kDetect = DETECT_TARGET_BIN;
+const std::string kMake = MAKE_TARGET_BIN;
+const std::string kRender = RENDER_TARGET_BIN;
+const std::string kCamera = packageDir() + "/test/data/camera_640x480.yaml";
+const std::string kChess = packageDir() + "/config/targets/chessboard_9x6_8mm.yaml";
+const std::string kGrid = packageDir() + "/config/targets/apriltag_grid_4x3_12mm.yaml";
+
+class ToolsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("handeye_ata_tools5_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+}  // namespace
+
+TEST_F(ToolsTest, DetectTargetPrintsOneEntryPerImageInOrder) {
+  const Target target = smallChessboard();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(target, testRenderOptions());
+  const std::vector<Eigen::Isometry3d> truth = {viewOf(target, {0, 0, 0.15}, 30, 20, 0),
+                                                viewOf(target, {0.01, -0.01, 0.22}, 45, 120, 30)};
+  cv::imwrite(path("a.png"), renderer.render(camera, truth[0]));
+  cv::imwrite(path("b b.png"), renderer.render(camera, truth[1]));  // a space in the name
+  cv::imwrite(path("empty.png"), cv::Mat(480, 640, CV_8UC1, cv::Scalar(90)));
+  const CommandRun r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " " + path("a.png") + " '" +
+                           path("b b.png") + "' " + path("empty.png"));
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(lines(r.out), 3) << r.out;  // one line per image
+  const YAML::Node list = YAML::Load(r.out);
+  ASSERT_TRUE(list.IsSequence());
+  ASSERT_EQ(list.size(), 3u);
+  for (int i = 0; i < 2; ++i) {
+    const YAML::Node e = list[i];
+    EXPECT_EQ(e["image"].as<std::string>(), path(i == 0 ? "a.png" : "b b.png"));
+    EXPECT_TRUE(e["ok"].as<bool>());
+    EXPECT_EQ(e["corners"].as<int>(), 54);
+    EXPECT_LT(e["rms_px"].as<double>(), 0.2);
+    EXPECT_EQ(e.size(), 5u);  // image, ok, pose, rms_px, corners
+    // The pose is a samples file's `camera` field: {translation, rotation [qx, qy, qz, qw]}.
+    const Eigen::Isometry3d pose = parsePose(e["pose"], "pose");
+    EXPECT_LT(poseError(pose, truth[i]).translation, 0.0005);
+    EXPECT_LT(deg(poseError(pose, truth[i]).rotation_rad), 0.1);
+  }
+  EXPECT_EQ(list[2]["image"].as<std::string>(), path("empty.png"));
+  EXPECT_FALSE(list[2]["ok"].as<bool>());
+  EXPECT_EQ(list[2]["reason"].as<std::string>(), "no 9 x 6 chessboard found");
+  EXPECT_EQ(list[2].size(), 3u);  // image, ok, reason
+}
+
+TEST_F(ToolsTest, DetectTargetErrors) {
+  CommandRun r = run(kDetect + " --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("Usage: detect_target --camera CAMERA.yaml --target TARGET.yaml"), std::string::npos);
+  // Usage errors: exit 2, one line.
+  for (const std::string& args : std::vector<std::string>{"", "--camera " + kCamera + " x.png",
+                                                         "--camera " + kCamera + " --target " + kChess, "--bogus"}) {
+    r = run(kDetect + " " + args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_TRUE(r.out.empty());
+  }
+  // Bad files: exit 1, one line naming the file, nothing on stdout.
+  std::ofstream(path("bad_target.yaml")) << "type: chessboard\ncols: 9\nrows: 6\n";
+  r = run(kDetect + " --camera " + kCamera + " --target " + path("bad_target.yaml") + " x.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(lines(r.err), 1);
+  EXPECT_NE(r.err.find("bad_target.yaml: square_size: missing"), std::string::npos) << r.err;
+  r = run(kDetect + " --camera /nonexistent/cam.yaml --target " + kChess + " x.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/nonexistent/cam.yaml: cannot open"), std::string::npos) << r.err;
+  r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " " + path("missing.png"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("missing.png: cannot read the image file"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  std::ofstream(path("config.yaml")) << "detection:\n  max_rms: 1\n";
+  r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " --config " + path("config.yaml") + " x.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("detection.max_rms: unknown key"), std::string::npos) << r.err;
+  // Images that cannot be used: an entry with the reason, in order, and exit 1.
+  std::ofstream(path("text.png")) << "not an image";
+  cv::imwrite(path("small.png"), cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)));
+  r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " " + path("text.png") + " " + path("small.png"));
+  EXPECT_EQ(r.code, 1);
+  const YAML::Node list = YAML::Load(r.out);
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0]["reason"].as<std::string>(), "cannot decode the image");
+  EXPECT_NE(list[1]["reason"].as<std::string>().find("camera calibration is for 640 x 480"), std::string::npos);
+}
+
+TEST_F(ToolsTest, DetectTargetConfigAndDebugImages) {
+  const Target target = smallGrid();
+  const PinholeCamera camera = testCamera();
+  cv::imwrite(path("g.png"), TargetRenderer(target, testRenderOptions()).render(camera, viewOf(target, {0, 0, 0.15}, 20, 0, 0)));
+  // The shipped node configuration works as a detector settings file.
+  const CommandRun r = run(kDetect + " --camera " + kCamera + " --target " + kGrid + " --config " + packageDir() +
+                           "/config/target_detector.yaml --debug-dir " + path("debug") + " " + path("g.png"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(YAML::Load(r.out)[0]["ok"].as<bool>());
+  EXPECT_EQ(YAML::Load(r.out)[0]["corners"].as<int>(), 48);
+  const cv::Mat drawn = cv::imread(path("debug/g_detection.png"));
+  EXPECT_EQ(drawn.cols, 640);
+}
+
+TEST_F(ToolsTest, MakeTargetWritesEveryFormat) {
+  for (const std::string ext : {"png", "svg", "pdf"}) {
+    const CommandRun r = run(kMake + " " + kGrid + " --out " + path("board." + ext) + " --dpi 200");
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("wrote " + path("board." + ext)), std::string::npos);
+    EXPECT_GT(std::filesystem::file_size(path("board." + ext)), 500u);
+  }
+  EXPECT_EQ(cv::imread(path("board.png")).cols, std::lround(boardPage(smallGrid()).width_m / 0.0254 * 200));
+  CommandRun r = run(kMake + " --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("Usage: make_target TARGET.yaml --out"), std::string::npos);
+  r = run(kMake + " " + kGrid);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1);
+  r = run(kMake + " " + kGrid + " --out " + path("board.jpg"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown image format 'jpg'"), std::string::npos) << r.err;
+  r = run(kMake + " /nonexistent/t.yaml --out " + path("x.png"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(lines(r.err), 1);
+}
+
+TEST_F(ToolsTest, RenderTargetImagesDetectBackToTheirPoses) {
+  const Target target = smallChessboard();
+  const Eigen::Isometry3d a = viewOf(target, {0, 0, 0.15}, 30, 20, 0), b = viewOf(target, {0.01, 0, 0.2}, 40, 200, 10);
+  // One pose on the command line.
+  const Eigen::Quaterniond q(a.linear());
+  char pose[256];
+  std::snprintf(pose, sizeof(pose), "%.9f %.9f %.9f %.12f %.12f %.12f %.12f", a.translation().x(), a.translation().y(),
+                a.translation().z(), q.x(), q.y(), q.z(), q.w());
+  CommandRun r = run(kRender + " --camera " + kCamera + " --target " + kChess + " --pose '" + pose + "' --out " +
+                     path("one.png") + " --blur 1 --noise 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // A list of poses.
+  YAML::Emitter out;
+  out << YAML::BeginSeq;
+  emitPose(out, a);
+  emitPose(out, b);
+  out << YAML::EndSeq;
+  std::ofstream(path("poses.yaml")) << out.c_str();
+  r = run(kRender + " --camera " + kCamera + " --target " + kChess + " --poses " + path("poses.yaml") + " --out-dir " +
+          path("many"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, path("many/image_0000.png") + "\n" + path("many/image_0001.png") + "\n");
+  r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " " + path("one.png") + " " +
+          path("many/image_0000.png") + " " + path("many/image_0001.png"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const YAML::Node list = YAML::Load(r.out);
+  ASSERT_EQ(list.size(), 3u);
+  const Eigen::Isometry3d truth[3] = {a, a, b};
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(list[i]["ok"].as<bool>()) << r.out;
+    EXPECT_LT(poseError(parsePose(list[i]["pose"], "pose"), truth[i]).translation, 0.0005) << i;
+  }
+  // Errors.
+  r = run(kRender + " --camera " + kCamera + " --target " + kChess + " --pose '1 2 3' --out " + path("x.png"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("expected 7 numbers"), std::string::npos);
+  r = run(kRender + " --camera " + kCamera + " --target " + kChess + " --out " + path("x.png"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1);
+  std::ofstream(path("bad_poses.yaml")) << "- {translation: [0, 0, 1], rotation: [0, 0, 0, 3]}\n";
+  r = run(kRender + " --camera " + kCamera + " --target " + kChess + " --poses " + path("bad_poses.yaml") +
+          " --out-dir " + path("bad"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("poses[0].rotation"), std::string::npos) << r.err;
+  EXPECT_EQ(run(kRender + " --help").code, 0);
+}

@@ -1,0 +1,335 @@
+// Target detection and pose (src/detection/detector.cpp) on rendered images from known poses: accuracy over
+// distances and obliquities through a distorted lens, partial AprilTag boards, board orientation, every
+// rejection reason, bad images, and the detector settings file.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "detection_test_util.h"
+#include "handeye_ata/core/error.h"
+
+using namespace handeye_ata;
+using namespace handeye_ata::test;
+
+namespace {
+
+struct Sweep {
+  double max_translation_mm = 0.0, max_rotation_deg = 0.0, sum_translation_mm = 0.0, sum_rotation_deg = 0.0;
+  int views = 0;
+  void add(const PoseError& e) {
+    max_translation_mm = std::max(max_translation_mm, e.translation * 1000.0);
+    max_rotation_deg = std::max(max_rotation_deg, deg(e.rotation_rad));
+    sum_translation_mm += e.translation * 1000.0;
+    sum_rotation_deg += deg(e.rotation_rad);
+    ++views;
+  }
+};
+
+// Error bounds, set from measurements (fixed seeds; printed by the test) with margin: measured at most
+// 0.083 mm and 0.092 deg on tilted views, 0.26 deg on face-on ones. "Face-on" views (tilt under 15 deg) of
+// these small targets at 0.3 m leave their tilt poorly determined (the image barely changes with it), so they
+// get their own rotation bound.
+struct Bounds {
+  double translation_mm, rotation_deg, face_on_rotation_deg;
+  double max_tilt_at_0_3_m_deg;  // tilts beyond which the pattern is too small to detect at 0.3 m
+};
+
+void accuracySweep(const Target& target, const Bounds& bounds) {
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(target, testRenderOptions());
+  const TargetDetector detector(target);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (double z : {0.1, 0.2, 0.3}) {
+    Sweep sweep, face_on;
+    int min_tags = target.cols * target.rows;
+    for (double tilt : {0.0, 20.0, 40.0, 55.0}) {
+      if (z > 0.25 && tilt > bounds.max_tilt_at_0_3_m_deg) continue;
+      for (int k = 0; k < 4; ++k) {
+        Eigen::Isometry3d truth;
+        do {  // random axis, roll and offset, with the whole board in view
+          const Eigen::Vector3d centre(0.15 * z * (u(rng) - 0.5), 0.15 * z * (u(rng) - 0.5), z);
+          truth = viewOf(target, centre, tilt, 360.0 * u(rng), 360.0 * u(rng));
+        } while (!patternInView(target, truth, camera));
+        const Detection d = detector.detect(renderer.render(camera, truth, 100 + k), camera);
+        ASSERT_TRUE(d.ok()) << toString(target.type) << " z " << z << " tilt " << tilt << ": " << d.reason;
+        // Every chessboard corner; most of the grid's tags (the pose uses what is seen).
+        if (target.type == TargetType::Chessboard) ASSERT_EQ(d.corners, target.pointCount());
+        else ASSERT_GE(d.tags, 8) << "z " << z << " tilt " << tilt;
+        min_tags = std::min(min_tags, d.tags);
+        // Obliquity: the true normal against the true line of sight to the corners.
+        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+        for (const auto& X : d.target_points) centroid += truth * Eigen::Vector3d(X.x, X.y, X.z) / d.corners;
+        EXPECT_NEAR(d.obliquity_deg, deg(std::acos(truth.linear().col(2).dot(centroid.normalized()))), 0.5);
+        EXPECT_LT(d.rms_px, 0.2);
+        const PoseError e = poseError(d.camera_T_target, truth);
+        (tilt < 15.0 ? face_on : sweep).add(e);
+        EXPECT_LT(e.translation * 1000.0, bounds.translation_mm) << "z " << z << " tilt " << tilt;
+        EXPECT_LT(deg(e.rotation_rad), tilt < 15.0 ? bounds.face_on_rotation_deg : bounds.rotation_deg)
+            << "z " << z << " tilt " << tilt;
+      }
+    }
+    std::printf("[ measured ] %s at %.1f m: tilted 20 deg or more: translation mean %.3f max %.3f mm, rotation mean "
+                "%.4f max %.4f deg; face-on: translation max %.3f mm, rotation max %.4f deg%s\n",
+                toString(target.type).c_str(), z, sweep.sum_translation_mm / sweep.views, sweep.max_translation_mm,
+                sweep.sum_rotation_deg / sweep.views, sweep.max_rotation_deg, face_on.max_translation_mm,
+                face_on.max_rotation_deg,
+                target.type == TargetType::Chessboard
+                    ? ""
+                    : ("; fewest tags decoded " + std::to_string(min_tags) + " of " + std::to_string(target.cols * target.rows))
+                          .c_str());
+  }
+}
+
+}  // namespace
+
+TEST(DetectorAccuracy, ChessboardThroughDistortedLens) { accuracySweep(smallChessboard(), {0.25, 0.15, 0.5, 55.0}); }
+
+// AprilTags need about 2 px per cell to decode: at 0.3 m and 55 deg this grid's cells are 1.7 px across the
+// tilt and only a few tags decode, so the sweep stops at 40 deg there.
+TEST(DetectorAccuracy, AprilTagGridThroughDistortedLens) { accuracySweep(smallGrid(), {0.25, 0.15, 0.5, 40.0}); }
+
+TEST(DetectorAccuracy, ClassicChessboardDetectorToo) {
+  DetectorOptions o;
+  o.chessboard_sb = false;
+  const Target t = smallChessboard();
+  const PinholeCamera camera = testCamera();
+  const Eigen::Isometry3d truth = viewOf(t, Eigen::Vector3d(0.01, -0.01, 0.2), 30.0, 70.0, 15.0);
+  const Detection d = TargetDetector(t, o).detect(TargetRenderer(t, testRenderOptions()).render(camera, truth), camera);
+  ASSERT_TRUE(d.ok()) << d.reason;
+  const PoseError e = poseError(d.camera_T_target, truth);
+  EXPECT_LT(e.translation, 0.0005);
+  EXPECT_LT(deg(e.rotation_rad), 0.1);
+}
+
+TEST(DetectorOrientation, ChessboardTurnedAnyWayGivesItsOwnFrame) {
+  // The board looks almost the same turned by 180 deg: the colours of the squares must decide.
+  const Target t = smallChessboard();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(t, testRenderOptions());
+  const TargetDetector detector(t);
+  for (double roll : {0.0, 90.0, 180.0, 270.0, 135.0}) {
+    const Eigen::Isometry3d truth = viewOf(t, Eigen::Vector3d(0, 0, 0.17), 25.0, 30.0, roll);
+    const Detection d = detector.detect(renderer.render(camera, truth), camera);
+    ASSERT_TRUE(d.ok()) << "roll " << roll << ": " << d.reason;
+    EXPECT_LT(deg(poseError(d.camera_T_target, truth).rotation_rad), 0.1) << "roll " << roll;
+    // Corner 0 is the origin.
+    EXPECT_EQ(d.target_points[0], cv::Point3d(0, 0, 0));
+  }
+}
+
+TEST(DetectorOrientation, AprilTagGridTurnedAnyWay) {
+  const Target t = smallGrid();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(t, testRenderOptions());
+  const TargetDetector detector(t);
+  for (double roll : {0.0, 90.0, 180.0, 270.0}) {
+    const Eigen::Isometry3d truth = viewOf(t, Eigen::Vector3d(0, 0, 0.15), 25.0, 30.0, roll);
+    const Detection d = detector.detect(renderer.render(camera, truth), camera);
+    ASSERT_TRUE(d.ok()) << "roll " << roll << ": " << d.reason;
+    EXPECT_EQ(d.tags, 12);
+    EXPECT_LT(deg(poseError(d.camera_T_target, truth).rotation_rad), 0.1) << "roll " << roll;
+  }
+}
+
+TEST(DetectorPartial, AprilTagGridPartlyOutOfViewAndOccluded) {
+  const Target t = smallGrid();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(t, testRenderOptions());
+  // Close enough that the board overflows the image on the right.
+  const Eigen::Isometry3d truth = viewOf(t, Eigen::Vector3d(0.035, 0.0, 0.1), 20.0, 90.0, 0.0);
+  ASSERT_FALSE(patternInView(t, truth, camera));
+  cv::Mat image = renderer.render(camera, truth);
+  const Detection d = TargetDetector(t).detect(image, camera);
+  ASSERT_TRUE(d.ok()) << d.reason;
+  EXPECT_GT(d.tags, 2);
+  EXPECT_LT(d.tags, 12);
+  EXPECT_EQ(d.corners, 4 * d.tags);
+  const PoseError e = poseError(d.camera_T_target, truth);
+  EXPECT_LT(e.translation, 0.0005);
+  EXPECT_LT(deg(e.rotation_rad), 0.1);
+
+  // Cover the tags of the first column: they must be missing from the result, the rest still gives the pose.
+  const std::vector<cv::Point2d> col0 = projectTargetPoints(
+      {cv::Point3d(-0.002, -0.002, 0), cv::Point3d(t.tag_size + 0.0015, t.rows * t.tagPitch(), 0)}, truth, camera);
+  cv::rectangle(image, cv::Point(col0[0]), cv::Point(col0[1]), cv::Scalar(128), cv::FILLED);
+  const Detection occluded = TargetDetector(t).detect(image, camera);
+  ASSERT_TRUE(occluded.ok()) << occluded.reason;
+  EXPECT_EQ(occluded.tags, d.tags - t.rows);
+  for (int id : occluded.point_ids) EXPECT_NE((id / 4) % t.cols, 0) << "tag index " << id / 4;
+  EXPECT_LT(poseError(occluded.camera_T_target, truth).translation, 0.0005);
+}
+
+TEST(DetectorRejects, TooFewTagsForMinTags) {
+  const Target t = smallGrid();
+  const PinholeCamera camera = testCamera();
+  const Eigen::Isometry3d truth = viewOf(t, Eigen::Vector3d(0.035, 0.0, 0.1), 20.0, 90.0, 0.0);
+  const cv::Mat image = TargetRenderer(t, testRenderOptions()).render(camera, truth);
+  const int seen = TargetDetector(t).detect(image, camera).tags;
+  DetectorOptions o;
+  o.min_tags = seen + 1;
+  const Detection d = TargetDetector(t, o).detect(image, camera);
+  EXPECT_EQ(d.status, DetectionStatus::TooFewCorners);
+  EXPECT_FALSE(d.ok());
+  EXPECT_NE(d.reason.find("min_tags is " + std::to_string(seen + 1)), std::string::npos) << d.reason;
+  o.min_tags = 13;
+  EXPECT_THROW(TargetDetector(t, o), HandEyeError);  // more than the board has
+}
+
+TEST(DetectorRejects, NoTarget) {
+  const PinholeCamera camera = testCamera();
+  cv::Mat blank(480, 640, CV_8UC1, cv::Scalar(120));
+  cv::randn(blank, 120, 10);
+  for (const Target& t : {smallChessboard(), smallGrid()}) {
+    const Detection d = TargetDetector(t).detect(blank, camera);
+    EXPECT_EQ(d.status, DetectionStatus::NoTarget);
+    EXPECT_FALSE(d.has_pose);
+    EXPECT_FALSE(d.reason.empty());
+  }
+  // The other target type in view is no target either.
+  const Eigen::Isometry3d view = viewOf(smallGrid(), Eigen::Vector3d(0, 0, 0.15), 10, 0, 0);
+  const cv::Mat tags = TargetRenderer(smallGrid()).render(camera, view);
+  EXPECT_EQ(TargetDetector(smallChessboard()).detect(tags, camera).status, DetectionStatus::NoTarget);
+  // Tags of another board (other ids) are not this board.
+  Target other = smallGrid();
+  other.first_id = 50;
+  const Detection d = TargetDetector(other).detect(tags, camera);
+  EXPECT_EQ(d.status, DetectionStatus::NoTarget);
+  EXPECT_NE(d.reason.find("12 tags not on this board"), std::string::npos) << d.reason;
+}
+
+TEST(DetectorRejects, ReprojectionRmsOverThreshold) {
+  const Target t = smallChessboard();
+  const PinholeCamera camera = testCamera();
+  const cv::Mat image = TargetRenderer(t, testRenderOptions()).render(camera, viewOf(t, {0, 0, 0.15}, 30, 0, 0));
+  DetectorOptions o;
+  o.max_rms_px = 0.001;
+  const Detection d = TargetDetector(t, o).detect(image, camera);
+  EXPECT_EQ(d.status, DetectionStatus::RmsTooHigh);
+  EXPECT_TRUE(d.has_pose);
+  EXPECT_NE(d.reason.find("exceeds max_rms_px 0.001"), std::string::npos) << d.reason;
+  // A wrong camera model shows as a high RMS with the default threshold too: corners through another lens.
+  PinholeCamera wrong = camera;
+  wrong.D = {0.3, 0.0, 0.0, 0.0, 0.0};
+  const Detection w = TargetDetector(t).detect(
+      TargetRenderer(t, testRenderOptions()).render(camera, viewOf(t, {0.02, 0.015, 0.12}, 40, 30, 0)), wrong);
+  EXPECT_EQ(w.status, DetectionStatus::RmsTooHigh) << w.reason << " rms " << w.rms_px;
+}
+
+TEST(DetectorRejects, TargetTooOblique) {
+  const Target t = smallChessboard();
+  const PinholeCamera camera = testCamera();
+  const cv::Mat image = TargetRenderer(t, testRenderOptions()).render(camera, viewOf(t, {0, 0, 0.18}, 58, 0, 0));
+  EXPECT_TRUE(TargetDetector(t).detect(image, camera).ok());  // default max_obliquity_deg 65
+  DetectorOptions o;
+  o.max_obliquity_deg = 45.0;
+  const Detection d = TargetDetector(t, o).detect(image, camera);
+  EXPECT_EQ(d.status, DetectionStatus::TooOblique);
+  EXPECT_NEAR(d.obliquity_deg, 58.0, 2.0);
+  EXPECT_NE(d.reason.find("more than max_obliquity_deg 45.0"), std::string::npos) << d.reason;
+}
+
+TEST(DetectorRejects, TooFewPointsForPnp) {
+  Detection d;
+  d.image_points = {{1, 1}, {2, 2}, {3, 1}};
+  d.target_points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  estimatePose(d, testCamera(), DetectorOptions());
+  EXPECT_EQ(d.status, DetectionStatus::TooFewCorners);
+  EXPECT_FALSE(d.has_pose);
+}
+
+TEST(DetectorInput, BadImagesThrowWithAReason) {
+  const TargetDetector detector(smallChessboard());
+  const PinholeCamera camera = testCamera();
+  const auto message = [&](const cv::Mat& image) {
+    try {
+      detector.detect(image, camera);
+    } catch (const HandEyeError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(message(cv::Mat()), "empty image");
+  EXPECT_NE(message(cv::Mat(480, 640, CV_16UC1, cv::Scalar(0))).find("not 8-bit"), std::string::npos);
+  EXPECT_NE(message(cv::Mat(240, 320, CV_8UC1, cv::Scalar(0))).find("image is 320 x 240 px but the camera"),
+            std::string::npos);
+  EXPECT_NE(message(cv::Mat(480, 640, CV_8UC2, cv::Scalar(0))).find("2 channels"), std::string::npos);
+}
+
+TEST(DetectorInput, ColourImagesGiveTheSamePose) {
+  const Target t = smallGrid();
+  const PinholeCamera camera = testCamera();
+  const cv::Mat gray = TargetRenderer(t, testRenderOptions()).render(camera, viewOf(t, {0, 0, 0.15}, 30, 10, 0));
+  cv::Mat bgr, bgra;
+  cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
+  cv::cvtColor(gray, bgra, cv::COLOR_GRAY2BGRA);
+  const TargetDetector detector(t);
+  const Detection a = detector.detect(gray, camera), b = detector.detect(bgr, camera), c = detector.detect(bgra, camera);
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  EXPECT_LT(poseError(a.camera_T_target, b.camera_T_target).translation, 1e-9);
+  EXPECT_LT(poseError(a.camera_T_target, c.camera_T_target).translation, 1e-9);
+}
+
+TEST(DetectorInput, RectifiedImagesGivePosesInTheCameraFrame) {
+  // A stereo-rectified camera: the image frame is turned by R against the camera frame.
+  CameraCalibration calibration = loadCameraCalibration(packageDir() + "/test/data/camera_640x480.yaml");
+  calibration.R = expSO3(Eigen::Vector3d(0.02, -0.03, 0.01));
+  const PinholeCamera rectified = pinholeCamera(calibration, true);
+  const Target t = smallChessboard();
+  const Eigen::Isometry3d truth = viewOf(t, {0.005, 0, 0.16}, 30, 50, 5);  // camera_T_target
+  const cv::Mat image = TargetRenderer(t, testRenderOptions()).render(rectified, truth);
+  const Detection d = TargetDetector(t).detect(image, rectified);
+  ASSERT_TRUE(d.ok()) << d.reason;
+  EXPECT_LT(poseError(d.camera_T_target, truth).translation, 0.0005);
+  EXPECT_LT(deg(poseError(d.camera_T_target, truth).rotation_rad), 0.1);
+  // The detected corners reproject through the same model.
+  const std::vector<cv::Point2d> p = projectTargetPoints(d.target_points, d.camera_T_target, rectified);
+  for (size_t i = 0; i < p.size(); ++i) EXPECT_LT(cv::norm(p[i] - d.image_points[i]), 0.5);
+}
+
+TEST(DetectorDrawing, DebugImageShowsCornersAndAxes) {
+  const Target t = smallGrid();
+  const PinholeCamera camera = testCamera();
+  const cv::Mat gray = TargetRenderer(t).render(camera, viewOf(t, {0, 0, 0.15}, 20, 10, 0));
+  const Detection d = TargetDetector(t).detect(gray, camera);
+  const cv::Mat drawn = drawDetection(gray, d, camera, t);
+  ASSERT_EQ(drawn.type(), CV_8UC3);
+  ASSERT_EQ(drawn.size(), gray.size());
+  // The x axis is drawn red from the origin.
+  const std::vector<cv::Point2d> p = projectTargetPoints({{0.5 * t.tag_size, 0, 0}}, d.camera_T_target, camera);
+  const cv::Vec3b c = drawn.at<cv::Vec3b>(cv::Point(p[0]));
+  EXPECT_GT(c[2], 200);
+  EXPECT_LT(c[1], 100);
+}
+
+TEST(DetectorOptionsFile, ShippedConfigParsesAndTyposFail) {
+  const DetectorOptions o = loadDetectorOptions(packageDir() + "/config/target_detector.yaml");
+  const DetectorOptions defaults;
+  // The documented defaults are the code's defaults.
+  EXPECT_EQ(o.max_rms_px, defaults.max_rms_px);
+  EXPECT_EQ(o.max_obliquity_deg, defaults.max_obliquity_deg);
+  EXPECT_EQ(o.chessboard_sb, defaults.chessboard_sb);
+  EXPECT_EQ(o.subpix_window_px, defaults.subpix_window_px);
+  EXPECT_EQ(o.min_tags, defaults.min_tags);
+  EXPECT_EQ(o.max_hamming, defaults.max_hamming);
+  EXPECT_EQ(o.quad_decimate, defaults.quad_decimate);
+  EXPECT_EQ(o.tag_edge_refine, defaults.tag_edge_refine);
+  EXPECT_EQ(o.tag_edge_reach_px, defaults.tag_edge_reach_px);
+  const auto error = [](const std::string& yaml) {
+    try {
+      parseDetectorOptions(YAML::Load(yaml), "d.yaml");
+    } catch (const HandEyeError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("max_rms: 1").find("d.yaml: detection.max_rms: unknown key"), std::string::npos);
+  EXPECT_NE(error("max_rms_px: -1").find("must be positive"), std::string::npos);
+  EXPECT_NE(error("max_obliquity_deg: 95").find("at most 90"), std::string::npos);
+  EXPECT_NE(error("max_hamming: 3").find("0, 1 or 2"), std::string::npos);
+  EXPECT_NE(error("chessboard_sb: maybe").find("expected true or false"), std::string::npos);
+  EXPECT_NE(error("[1]").find("expected a mapping"), std::string::npos);
+  EXPECT_EQ(parseDetectorOptions(YAML::Load("min_tags: 3\nquad_decimate: 2"), "d").min_tags, 3);
+}

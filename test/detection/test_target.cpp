@@ -1,0 +1,141 @@
+// Target files (config/targets/*.yaml) and the layout of what is printed (src/detection/target.cpp).
+#include <gtest/gtest.h>
+
+#include "detection_test_util.h"
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/detection/target.h"
+
+using namespace handeye_ata;
+using namespace handeye_ata::test;
+
+namespace {
+
+std::string errorOf(const std::string& yaml) {
+  try {
+    parseTarget(yaml, "t.yaml");
+  } catch (const HandEyeError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Is the target-frame point (x, y) inside a black rectangle of the layout?
+bool inkAt(const BoardLayout& layout, double x, double y) {
+  for (const Rect& r : layout.black)
+    if (x > r.x0 && x < r.x1 && y > r.y0 && y < r.y1) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(TargetFile, ShippedFilesParse) {
+  const Target c = loadTarget(packageDir() + "/config/targets/chessboard_9x6.yaml");
+  EXPECT_EQ(c.type, TargetType::Chessboard);
+  EXPECT_EQ(c.cols, 9);
+  EXPECT_EQ(c.rows, 6);
+  EXPECT_DOUBLE_EQ(c.square_size, 0.0236);
+  EXPECT_EQ(c.pointCount(), 54);
+  const Target g = loadTarget(packageDir() + "/config/targets/apriltag_grid_6x4.yaml");
+  EXPECT_EQ(g.type, TargetType::AprilTagGrid);
+  EXPECT_EQ(g.family, "tag36h11");
+  EXPECT_EQ(g.cols, 6);
+  EXPECT_EQ(g.rows, 4);
+  EXPECT_DOUBLE_EQ(g.tag_size, 0.030);
+  EXPECT_DOUBLE_EQ(g.tag_spacing, 0.0075);
+  EXPECT_EQ(g.first_id, 0);
+  EXPECT_EQ(g.pointCount(), 96);
+  const Target s = loadTarget(packageDir() + "/config/targets/apriltag_single.yaml");
+  EXPECT_EQ(s.cols * s.rows, 1);
+  EXPECT_EQ(smallGrid().first_id, 10);
+}
+
+TEST(TargetFile, IssueExamplesParseExactly) {
+  const Target c = parseTarget("type: chessboard\ncols: 9\nrows: 6\nsquare_size: 0.0236\n", "c");
+  EXPECT_EQ(c.cols, 9);
+  const Target g = parseTarget(
+      "type: apriltag_grid\nfamily: tag36h11\ncols: 1\nrows: 1\ntag_size: 0.048\ntag_spacing: 0.012\nfirst_id: 10\n", "g");
+  EXPECT_EQ(g.first_id, 10);
+  EXPECT_EQ(g.tagIndex(10), 0);
+  EXPECT_EQ(g.tagIndex(11), -1);
+  EXPECT_EQ(g.tagIndex(9), -1);
+}
+
+TEST(TargetFile, RoundTripThroughYaml) {
+  for (const Target& t : {smallChessboard(), smallGrid()}) {
+    const Target back = parseTarget(targetToYaml(t), "back");
+    EXPECT_EQ(back.type, t.type);
+    EXPECT_EQ(back.cols, t.cols);
+    EXPECT_EQ(back.rows, t.rows);
+    EXPECT_DOUBLE_EQ(back.square_size, t.square_size);
+    EXPECT_DOUBLE_EQ(back.tag_size, t.tag_size);
+    EXPECT_DOUBLE_EQ(back.tag_spacing, t.tag_spacing);
+    EXPECT_EQ(back.first_id, t.first_id);
+    EXPECT_EQ(back.family, t.family);
+  }
+}
+
+TEST(TargetFile, BadFilesNameTheProblem) {
+  const std::string chess = "type: chessboard\ncols: 9\nrows: 6\n";
+  EXPECT_NE(errorOf(chess).find("t.yaml: square_size: missing"), std::string::npos) << errorOf(chess);
+  EXPECT_NE(errorOf(chess + "square_size: 0.02\nsquare_sise: 1\n").find("square_sise: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf(chess + "square_size: -0.02\n").find("square_size: must be positive"), std::string::npos);
+  EXPECT_NE(errorOf(chess + "square_size: abc\n").find("square_size: expected a number"), std::string::npos);
+  EXPECT_NE(errorOf("type: chessboard\ncols: 8\nrows: 6\nsquare_size: 0.02\n").find("180 deg"), std::string::npos);
+  EXPECT_NE(errorOf("type: chessboard\ncols: 9.5\nrows: 6\nsquare_size: 0.02\n").find("cols: expected a whole number"),
+            std::string::npos);
+  EXPECT_NE(errorOf("type: circles\n").find("type: unknown target type 'circles'"), std::string::npos);
+  EXPECT_NE(errorOf("cols: 3\n").find("type: missing"), std::string::npos);
+  EXPECT_NE(errorOf("[1, 2]").find("not a YAML mapping"), std::string::npos);
+  EXPECT_NE(errorOf("type: [unclosed").find("invalid YAML"), std::string::npos);
+  const std::string grid = "type: apriltag_grid\ncols: 2\nrows: 2\ntag_size: 0.04\ntag_spacing: 0.01\n";
+  EXPECT_NE(errorOf(grid).find("family: missing"), std::string::npos);
+  EXPECT_NE(errorOf(grid + "family: tag99h99\n").find("unknown AprilTag family 'tag99h99'"), std::string::npos);
+  EXPECT_NE(errorOf(grid + "family: tag36h11\nfirst_id: 585\n").find("first_id: ids 585..588 do not fit"),
+            std::string::npos);
+  EXPECT_NE(errorOf("type: apriltag_grid\nfamily: tag36h11\ncols: 2\nrows: 2\ntag_size: 0.04\ntag_spacing: 0.005\n")
+                .find("tag_spacing: 0.005 m is less than"),
+            std::string::npos);
+  EXPECT_NE(errorOf(grid + "family: tag36h11\nsquare_size: 0.02\n").find("square_size: unknown key"), std::string::npos);
+  EXPECT_THROW(loadTarget("/nonexistent/target.yaml"), HandEyeError);
+}
+
+TEST(TargetLayout, ChessboardSquaresAroundTheOriginAreBlack) {
+  const Target t = smallChessboard();
+  const double s = t.square_size;
+  const BoardLayout layout = boardLayout(t);
+  EXPECT_EQ(layout.black.size(), 35u);  // 10 x 7 squares, half of them black
+  EXPECT_TRUE(inkAt(layout, -0.5 * s, -0.5 * s));   // diagonally outside the origin corner
+  EXPECT_TRUE(inkAt(layout, 0.5 * s, 0.5 * s));     // diagonally inside
+  EXPECT_FALSE(inkAt(layout, 0.5 * s, -0.5 * s));
+  EXPECT_FALSE(inkAt(layout, -0.5 * s, 0.5 * s));
+  EXPECT_TRUE(inkAt(layout, (t.cols - 0.5) * s, (t.rows - 0.5) * s) == ((t.cols + t.rows) % 2 == 0));
+  EXPECT_FALSE(inkAt(layout, -1.5 * s, 0.5 * s));  // quiet zone
+  EXPECT_DOUBLE_EQ(layout.extent.x0, -2 * s);
+  EXPECT_DOUBLE_EQ(layout.extent.x1, (t.cols + 1) * s);
+  EXPECT_EQ(chessboardCorner(t, 3, 2), Eigen::Vector3d(3 * s, 2 * s, 0));
+}
+
+TEST(TargetLayout, TagCornersAreTheBlackSquaresCorners) {
+  const Target t = smallGrid();
+  const BoardLayout layout = boardLayout(t);
+  const double cell = t.tag_size / 8.0, eps = 0.1 * cell;  // tag36h11: 8 cells across the black square
+  for (int r = 0; r < t.rows; ++r) {
+    for (int c = 0; c < t.cols; ++c) {
+      const Eigen::Vector3d tl = tagCorner(t, c, r, 3), br = tagCorner(t, c, r, 1);
+      EXPECT_NEAR((br - tl).x(), t.tag_size, 1e-12);
+      EXPECT_NEAR((br - tl).y(), t.tag_size, 1e-12);
+      EXPECT_NEAR(tl.x(), c * t.tagPitch(), 1e-12);
+      // Just inside each corner is ink (the black border), just outside is paper (the white border).
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d p = tagCorner(t, c, r, k);
+        const double sx = p.x() > tl.x() + 0.5 * t.tag_size ? -1 : 1, sy = p.y() > tl.y() + 0.5 * t.tag_size ? -1 : 1;
+        EXPECT_TRUE(inkAt(layout, p.x() + sx * eps, p.y() + sy * eps)) << c << r << k;
+        EXPECT_FALSE(inkAt(layout, p.x() - sx * eps, p.y() - sy * eps)) << c << r << k;
+      }
+    }
+  }
+  // libapriltag's order: 0 = (left, bottom), 1 = (right, bottom), 2 = (right, top), 3 = (left, top).
+  EXPECT_GT(tagCorner(t, 0, 0, 0).y(), tagCorner(t, 0, 0, 3).y());
+  EXPECT_GT(tagCorner(t, 0, 0, 1).x(), tagCorner(t, 0, 0, 0).x());
+  EXPECT_LT(layout.extent.x0, -cell);
+}
