@@ -14,20 +14,27 @@ find_package(catkin REQUIRED COMPONENTS
   geometry_msgs
   std_srvs
   message_generation
+  # detection (issue 5)
+  sensor_msgs
+  cv_bridge
+  image_transport
+  message_filters
+  tf2_eigen
 )
 find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
-add_message_files(FILES SampleResidual.msg)
+add_message_files(FILES SampleResidual.msg TargetDetection.msg StereoTargetDetection.msg TargetDetectorStatus.msg)
 add_service_files(FILES ComputeHandEye.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES handeye_ata_core
-  CATKIN_DEPENDS roscpp std_msgs geometry_msgs std_srvs message_runtime
+  LIBRARIES handeye_ata_core handeye_ata_detection handeye_ata_ros
+  CATKIN_DEPENDS roscpp std_msgs geometry_msgs std_srvs message_runtime sensor_msgs cv_bridge image_transport
+    message_filters tf2_eigen
   DEPENDS EIGEN3
 )
 
@@ -100,6 +107,22 @@ install(TARGETS handeye_ata_detection
 install(TARGETS detect_target make_target render_target handeye_bench_detection
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# The ROS layer of detection: message conversions and the target_detector node class (main() in src/nodes/).
+# Another branch may add its own sources to handeye_ata_ros; merge the lists.
+add_library(handeye_ata_ros
+  src/ros/conversions.cpp
+  src/ros/target_detector.cpp
+)
+target_include_directories(handeye_ata_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(handeye_ata_ros PUBLIC handeye_ata_detection ${catkin_LIBRARIES})
+add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp)
+add_executable(target_detector src/nodes/target_detector_node.cpp)
+target_link_libraries(target_detector handeye_ata_ros)
+install(TARGETS handeye_ata_ros
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS target_detector RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
   set(HANDEYE_CORE_TESTS test_se3 test_motions test_solvers test_ata test_refine test_calibration test_yaml_io test_options_io test_synthetic)
@@ -129,4 +152,10 @@ if(CATKIN_ENABLE_TESTING)
     MAKE_TARGET_BIN="$<TARGET_FILE:make_target>"
     RENDER_TARGET_BIN="$<TARGET_FILE:render_target>")
   add_dependencies(test_detection_tools detect_target make_target render_target)
+  # rostest: the target_detector node under a real master, fed rendered images.
+  find_package(rostest REQUIRED)
+  add_rostest_gtest(test_target_detector_node test/ros/target_detector.test test/ros/test_target_detector_node.cpp)
+  target_link_libraries(test_target_detector_node handeye_ata_ros GTest::gtest)
+  target_compile_definitions(test_target_detector_node PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(test_target_detector_node target_detector)
 endif()

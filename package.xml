@@ -23,6 +23,16 @@
   <depend>libceres-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>boost</depend>
+  <!-- detection (issue 5) -->
+  <depend>sensor_msgs</depend>
+  <depend>cv_bridge</depend>
+  <depend>image_transport</depend>
+  <depend>message_filters</depend>
+  <depend>tf2_eigen</depend>
+  <depend>libopencv-dev</depend>
+  <depend>apriltag</depend>
+  <depend>libcairo2-dev</depend>
+  <depend>libpng-dev</depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>

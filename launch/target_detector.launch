@@ -1,0 +1,46 @@
+<!-- target_detector: pose of a calibration target in camera images (mono, or stereo pairs).
+     Every parameter is documented in config/target_detector.yaml, which this file loads first; the args below
+     override the usual ones. Examples:
+       roslaunch handeye_ata target_detector.launch image:=/camera/image_raw camera_info:=/camera/camera_info
+       roslaunch handeye_ata target_detector.launch stereo:=true left_image:=/stereo/left/image_raw \
+           left_camera_info:=/stereo/left/camera_info right_image:=/stereo/right/image_raw \
+           right_camera_info:=/stereo/right/camera_info
+     Outputs: ~target_pose, ~detection, ~debug_image, ~status (stereo: ~left/..., ~right/..., ~stereo_detection). -->
+<launch>
+  <arg name="node_name" default="target_detector"/>
+  <arg name="config" default="$(find handeye_ata)/config/target_detector.yaml"/>   <!-- parameter file -->
+  <arg name="target_file" default="$(find handeye_ata)/config/targets/chessboard_9x6.yaml"/>
+  <arg name="stereo" default="false"/>
+  <arg name="rectified" default="false"/>        <!-- images are rectified: project with P, no distortion -->
+  <arg name="max_rate_hz" default="0.0"/>        <!-- detect at most this often; 0 = every image -->
+  <arg name="sync" default="approximate"/>       <!-- stereo pairing: approximate or exact -->
+  <!-- mono -->
+  <arg name="image" default="/camera/image_raw"/>
+  <arg name="camera_info" default="/camera/camera_info"/>
+  <arg name="camera_file" default=""/>           <!-- camera_calibration YAML instead of camera_info -->
+  <!-- stereo -->
+  <arg name="left_image" default="/stereo/left/image_raw"/>
+  <arg name="left_camera_info" default="/stereo/left/camera_info"/>
+  <arg name="left_camera_file" default=""/>
+  <arg name="right_image" default="/stereo/right/image_raw"/>
+  <arg name="right_camera_info" default="/stereo/right/camera_info"/>
+  <arg name="right_camera_file" default=""/>
+
+  <node pkg="handeye_ata" type="target_detector" name="$(arg node_name)" output="screen">
+    <rosparam command="load" file="$(arg config)"/>
+    <param name="target_file" value="$(arg target_file)"/>
+    <param name="stereo" value="$(arg stereo)"/>
+    <param name="rectified" value="$(arg rectified)"/>
+    <param name="max_rate_hz" value="$(arg max_rate_hz)"/>
+    <param name="sync" value="$(arg sync)"/>
+    <param name="camera_file" value="$(arg camera_file)"/>
+    <param name="left_camera_file" value="$(arg left_camera_file)"/>
+    <param name="right_camera_file" value="$(arg right_camera_file)"/>
+    <remap from="image" to="$(arg image)"/>
+    <remap from="camera_info" to="$(arg camera_info)"/>
+    <remap from="left/image" to="$(arg left_image)"/>
+    <remap from="left/camera_info" to="$(arg left_camera_info)"/>
+    <remap from="right/image" to="$(arg right_image)"/>
+    <remap from="right/camera_info" to="$(arg right_camera_info)"/>
+  </node>
+</launch>
