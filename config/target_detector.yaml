@@ -32,6 +32,7 @@ detection:
   chessboard_sb_accuracy: false  # SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
   chessboard_fast_check: true  # classic only: CALIB_CB_FAST_CHECK (quick rejection of images without a board)
   subpix_window_px: 5          # cornerSubPix half window (px), capped at 40 % of a square; 0 = no cornerSubPix
+  chessboard_search_width_px: 1000  # search wider images scaled down to this width, refine at full size (px; 0 = full size)
   min_tags: 1                  # apriltag_grid: fewer of the board's tags seen = rejected (too few corners)
   max_hamming: 1               # apriltag_grid: accept tags decoded with at most this many corrected bits (0..2)
   quad_decimate: 1.0           # libapriltag quad_decimate (>= 1; 1 = full resolution, 2 = faster)
@@ -40,7 +41,7 @@ detection:
   decode_sharpening: 0.25      # libapriltag decode_sharpening
   threads: 1                   # libapriltag nthreads
   tag_edge_refine: true        # re-locate each tag's black-square edges with sub-pixel profiles (more accurate)
-  tag_edge_reach_px: 4.0       # edge profile length either side (px), capped at 1/2 tag cell inside, 1 cell outside
+  tag_edge_reach_px: 12.0      # edge profile length either side (px), capped at 1/2 tag cell inside, 1 cell outside
 
 stereo_check:
   enabled: false               # reject pairs whose left and right poses disagree with the stereo extrinsic

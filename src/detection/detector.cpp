@@ -162,18 +162,22 @@ bool refineTagCorners(const cv::Mat& gray, const PinholeCamera& camera, double c
     if (normal.dot((a + b) * 0.5 - centre) < 0) normal = -normal;  // outwards, from ink to paper
     // Stay clear of the corners, where the neighbouring edges' blur bends the profile.
     const int count = std::max(4, static_cast<int>(length * 0.7));
-    std::vector<cv::Point2d> samples;
+    std::vector<cv::Point2d> centres, ends;
     for (int i = 0; i < count; ++i) {
       const cv::Point2d p = a + along * (length * (0.15 + 0.7 * (i + 0.5) / count));
-      for (int k = -inward; k <= outward; ++k) samples.push_back(p + normal * (k * step));
+      centres.push_back(p);
+      ends.push_back(p + normal);
     }
-    const std::vector<cv::Point2d> image_samples = distort(samples);
+    // Across a profile (a few pixels) the distortion is affine to far below 0.01 px: map the profile's centre
+    // and its unit step into the image once, instead of every sample.
+    const std::vector<cv::Point2d> image_centres = distort(centres), image_ends = distort(ends);
     std::vector<cv::Point2d> edge;
     std::vector<double> profile(n);
     for (int i = 0; i < count; ++i) {
       bool inside = true;
+      const cv::Point2d unit = image_ends[i] - image_centres[i];
       for (int k = 0; k < n && inside; ++k) {
-        const cv::Point2d& q = image_samples[i * n + k];
+        const cv::Point2d q = image_centres[i] + unit * ((k - inward) * step);
         inside = q.x >= 0 && q.y >= 0 && q.x <= gray.cols - 1 && q.y <= gray.rows - 1;
         if (inside) profile[k] = bilinear(gray, q);
       }
@@ -190,7 +194,7 @@ bool refineTagCorners(const cv::Mat& gray, const PinholeCamera& camera, double c
         }
       }
       if (crossings != 1) continue;  // noise or a second edge in the profile: unreliable here
-      edge.push_back(samples[i * n + inward] + normal * where);
+      edge.push_back(centres[i] + normal * where);
     }
     if (edge.size() < 4) return false;
     cv::Vec4d line;  // (vx, vy, x0, y0)
@@ -231,7 +235,7 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   if (!node.IsMap()) throw HandEyeError(source + ": detection: expected a mapping");
   checkKeys(node,
             {"max_rms_px", "max_obliquity_deg", "chessboard_sb", "chessboard_sb_accuracy", "chessboard_fast_check",
-             "subpix_window_px", "min_tags", "max_hamming", "quad_decimate", "quad_sigma", "refine_edges",
+             "subpix_window_px", "chessboard_search_width_px", "min_tags", "max_hamming", "quad_decimate", "quad_sigma", "refine_edges",
              "decode_sharpening", "threads", "tag_edge_refine", "tag_edge_reach_px"},
             source, "detection.");
   const auto where = [&](const char* k) { return source + ": detection." + k; };
@@ -250,6 +254,10 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   if (node["subpix_window_px"]) {
     o.subpix_window_px = integer(node["subpix_window_px"], where("subpix_window_px"));
     if (o.subpix_window_px < 0) throw HandEyeError(where("subpix_window_px") + ": must not be negative");
+  }
+  if (node["chessboard_search_width_px"]) {
+    o.chessboard_search_width_px = integer(node["chessboard_search_width_px"], where("chessboard_search_width_px"));
+    if (o.chessboard_search_width_px < 0) throw HandEyeError(where("chessboard_search_width_px") + ": must not be negative");
   }
   if (node["min_tags"]) {
     o.min_tags = integer(node["min_tags"], where("min_tags"));
@@ -320,14 +328,26 @@ Detection TargetDetector::detect(const cv::Mat& image, const PinholeCamera& came
     const cv::Size pattern(target_.cols, target_.rows);
     std::vector<cv::Point2f> found;
     bool ok;
+    // Large images: search a scaled-down copy (the search's cost grows with the pixel count), then refine the
+    // corners at full resolution below.
+    cv::Mat search = gray;
+    double scale = 1.0;
+    if (options_.chessboard_search_width_px > 0 && gray.cols > options_.chessboard_search_width_px) {
+      scale = static_cast<double>(gray.cols) / options_.chessboard_search_width_px;
+      cv::resize(gray, search, cv::Size(), 1.0 / scale, 1.0 / scale, cv::INTER_AREA);
+    }
     if (options_.chessboard_sb) {
       int flags = cv::CALIB_CB_NORMALIZE_IMAGE;
       if (options_.chessboard_sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
-      ok = cv::findChessboardCornersSB(gray, pattern, found, flags);
+      ok = cv::findChessboardCornersSB(search, pattern, found, flags);
     } else {
       int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
       if (options_.chessboard_fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
-      ok = cv::findChessboardCorners(gray, pattern, found, flags);
+      ok = cv::findChessboardCorners(search, pattern, found, flags);
+    }
+    if (scale != 1.0) {
+      // Pixel centres at integers in both images: x_full = (x_small + 0.5) scale - 0.5.
+      for (auto& p : found) p = (p + cv::Point2f(0.5f, 0.5f)) * static_cast<float>(scale) - cv::Point2f(0.5f, 0.5f);
     }
     if (ok && options_.subpix_window_px > 0 && static_cast<int>(found.size()) == target_.pointCount()) {
       // The search window must stay inside one square, or it pulls corners onto neighbouring ones.

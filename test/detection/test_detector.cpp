@@ -312,6 +312,7 @@ TEST(DetectorOptionsFile, ShippedConfigParsesAndTyposFail) {
   EXPECT_EQ(o.max_obliquity_deg, defaults.max_obliquity_deg);
   EXPECT_EQ(o.chessboard_sb, defaults.chessboard_sb);
   EXPECT_EQ(o.subpix_window_px, defaults.subpix_window_px);
+  EXPECT_EQ(o.chessboard_search_width_px, defaults.chessboard_search_width_px);
   EXPECT_EQ(o.min_tags, defaults.min_tags);
   EXPECT_EQ(o.max_hamming, defaults.max_hamming);
   EXPECT_EQ(o.quad_decimate, defaults.quad_decimate);
@@ -332,4 +333,24 @@ TEST(DetectorOptionsFile, ShippedConfigParsesAndTyposFail) {
   EXPECT_NE(error("chessboard_sb: maybe").find("expected true or false"), std::string::npos);
   EXPECT_NE(error("[1]").find("expected a mapping"), std::string::npos);
   EXPECT_EQ(parseDetectorOptions(YAML::Load("min_tags: 3\nquad_decimate: 2"), "d").min_tags, 3);
+}
+
+TEST(DetectorAccuracy, LargeImagesSearchedScaledDownRefinedAtFullSize) {
+  // 1280 x 960 is wider than chessboard_search_width_px (1000): the board is found in a scaled-down copy and
+  // its corners refined at full size, which must not cost accuracy.
+  const Target t = smallChessboard();
+  const PinholeCamera camera = makePinholeCamera(1280, 960, 1200, 1200, 639.5, 479.5, {-0.2, 0.05, 0, 0, 0});
+  RenderOptions ro = testRenderOptions();
+  ro.blur_sigma_px = 2.0;
+  ro.supersample = 2;
+  const Eigen::Isometry3d truth = viewOf(t, {0.01, 0.005, 0.25}, 35, 110, 20);
+  const cv::Mat image = TargetRenderer(t, ro).render(camera, truth);
+  DetectorOptions full;
+  full.chessboard_search_width_px = 0;
+  const Detection scaled = TargetDetector(t).detect(image, camera), direct = TargetDetector(t, full).detect(image, camera);
+  ASSERT_TRUE(scaled.ok()) << scaled.reason;
+  ASSERT_TRUE(direct.ok()) << direct.reason;
+  EXPECT_LT(poseError(scaled.camera_T_target, truth).translation, 0.00025);
+  EXPECT_LT(deg(poseError(scaled.camera_T_target, truth).rotation_rad), 0.15);
+  EXPECT_LT(poseError(scaled.camera_T_target, direct.camera_T_target).translation, 0.00002);
 }

@@ -28,7 +28,8 @@ struct DetectorOptions {
   bool chessboard_sb = true;        // findChessboardCornersSB (true) or findChessboardCorners + cornerSubPix
   bool chessboard_sb_accuracy = false;  // SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
   bool chessboard_fast_check = true;   // classic only: CALIB_CB_FAST_CHECK, quick rejection of boardless images
-  int subpix_window_px = 5;            // classic only: cornerSubPix half window, capped at 40% of a square
+  int subpix_window_px = 5;            // cornerSubPix half window (px), capped at 40% of a square; 0: none
+  int chessboard_search_width_px = 1000;  // search wider images scaled down to this width (0: full size)
   // apriltag_grid
   int min_tags = 1;                 // fewer tags of the board seen: rejected (too few corners)
   int max_hamming = 1;              // accept tags decoded with at most this many corrected bits (0..2)
@@ -38,7 +39,7 @@ struct DetectorOptions {
   double decode_sharpening = 0.25;  // libapriltag decode_sharpening
   int threads = 1;                  // libapriltag nthreads
   bool tag_edge_refine = true;      // re-locate each tag's black-square edges with sub-pixel profiles
-  double tag_edge_reach_px = 4.0;   // edge profile length either side (px), capped at 1/2 cell in, 1 cell out
+  double tag_edge_reach_px = 12.0;  // edge profile length either side (px), capped at 1/2 cell in, 1 cell out
 };
 
 /// Applies the keys of a YAML mapping on top of `base` (unknown keys and invalid values throw HandEyeError
