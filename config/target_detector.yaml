@@ -17,7 +17,7 @@ stereo: false              # true: synchronised left/right image pairs
 camera_file: ""            # mono: camera_calibration YAML instead of the camera_info topic ("" = use camera_info)
 left_camera_file: ""       # stereo: the same for the left camera
 right_camera_file: ""      # stereo: the same for the right camera
-rectified: false           # images are rectified: project with camera_info's P, no distortion (pose still in the camera frame)
+rectified: false           # images are rectified: project with camera_info's P, no distortion (pose: camera frame)
 sync: approximate          # stereo pairing by message_filters: approximate (ApproximateTime) or exact (ExactTime)
 sync_queue_size: 10        # message_filters queue size (messages per input)
 sync_max_interval_s: 0.005 # approximate only: largest stamp difference within a pair (s); 0 = no limit
@@ -32,7 +32,7 @@ detection:
   chessboard_sb_accuracy: false  # SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
   chessboard_fast_check: true  # classic only: CALIB_CB_FAST_CHECK (quick rejection of images without a board)
   subpix_window_px: 5          # cornerSubPix half window (px), capped at 40 % of a square; 0 = no cornerSubPix
-  chessboard_search_width_px: 1000  # search wider images scaled down to this width, refine at full size (px; 0 = full size)
+  chessboard_search_width_px: 1000  # search wider images scaled to this width, refine at full size (px; 0 = off)
   min_tags: 1                  # apriltag_grid: fewer of the board's tags seen = rejected (too few corners)
   max_hamming: 1               # apriltag_grid: accept tags decoded with at most this many corrected bits (0..2)
   quad_decimate: 1.0           # libapriltag quad_decimate (>= 1; 1 = full resolution, 2 = faster)

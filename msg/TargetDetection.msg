@@ -11,6 +11,6 @@ float64 rms_px                         # reprojection RMS over the corners (px)
 float64 obliquity_deg                  # angle between the target's normal and the line of sight to it (deg)
 uint32 corners                         # corners used for the pose
 uint32 tags                            # apriltag_grid: tags used
-geometry_msgs/Point32[] image_points   # detected corners: x = u, y = v (px, OpenCV convention: pixel centres at integers), z = 0
+geometry_msgs/Point32[] image_points   # detected corners: x = u, y = v (px; pixel centres at integers), z = 0
 geometry_msgs/Point32[] target_points  # the same corners in the target frame (metres), same order
-uint32[] point_ids                     # corner ids, same order: chessboard r * cols + c; apriltag_grid 4 * tag index + k
+uint32[] point_ids                     # corner ids, same order: chessboard r * cols + c; grid 4 * tag index + k

@@ -42,8 +42,8 @@ std::vector<std::string> annotation(const Target& target, const std::string& for
   const Rect e = boardLayout(target).extent;
   return {
       describeTarget(target),
-      "pattern with white border " + mm(e.x1 - e.x0) + " x " + mm(e.y1 - e.y0) + " mm; print at 100 % (no fit to page)" +
-          format_note,
+      "pattern with white border " + mm(e.x1 - e.x0) + " x " + mm(e.y1 - e.y0) +
+          " mm; print at 100 % (no fit to page)" + format_note,
       std::string("target frame: x right, y down, z into the board; origin: ") +
           (target.type == TargetType::Chessboard ? "top-left inner corner"
                                                  : "top-left corner of tag " + std::to_string(target.first_id)),
@@ -192,7 +192,9 @@ BoardPage boardPage(const Target& target, const BoardDrawingOptions& o) {
 }
 
 void writeBoard(const Target& target, const std::string& path, const BoardDrawingOptions& o) {
-  if (!(o.dpi > 0.0) || !(o.margin_m >= 0.0)) throw HandEyeError("make_target: dpi must be positive, margin not negative");
+  if (!(o.dpi > 0.0) || !(o.margin_m >= 0.0)) {
+    throw HandEyeError("make_target: dpi must be positive, margin not negative");
+  }
   const size_t dot = path.rfind('.');
   const std::string ext = dot == std::string::npos ? "" : lower(path.substr(dot + 1));
   const BoardPage page = boardPage(target, o);
@@ -218,7 +220,8 @@ void writeBoard(const Target& target, const std::string& path, const BoardDrawin
     double scale;
     if (ext == "svg") {
       // User unit = document unit = mm, so every length in the file is in millimetres.
-      surface = cairo_svg_surface_create_for_stream(appendToString, &bytes, page.width_m * 1000.0, page.height_m * 1000.0);
+      surface = cairo_svg_surface_create_for_stream(appendToString, &bytes, page.width_m * 1000.0,
+                                                    page.height_m * 1000.0);
       cairo_svg_surface_set_document_unit(surface, CAIRO_SVG_UNIT_MM);
       scale = 1000.0;
     } else {

@@ -118,7 +118,9 @@ CameraCalibration cameraFromArrays(int width, int height, const std::string& dis
                                    const std::vector<double>& D, const std::vector<double>& K,
                                    const std::vector<double>& R, const std::vector<double>& P,
                                    const std::string& source) {
-  if (K.size() != 9 || R.size() != 9 || P.size() != 12) throw HandEyeError(source + ": K, R, P must have 9, 9, 12 entries");
+  if (K.size() != 9 || R.size() != 9 || P.size() != 12) {
+    throw HandEyeError(source + ": K, R, P must have 9, 9, 12 entries");
+  }
   CameraCalibration c;
   c.image_width = width;
   c.image_height = height;

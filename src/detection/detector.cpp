@@ -90,14 +90,6 @@ std::vector<cv::Point2f> orderChessboard(const std::vector<cv::Point2f>& found, 
   return p;
 }
 
-// Sub-pixel refinement of one tag's black-square corners (OpenCV pixel convention, libapriltag order).
-// libapriltag's own edge refinement leaves corners 0.1-0.3 px off on small, blurred tags (measured on rendered
-// images), which biases the pose. Here each edge of the black square is located along its normal, at many
-// points, where the intensity crosses halfway between the ink inside and the paper outside, in undistorted ("ideal") pixel coordinates where
-// the edges are straight; lines fitted to the four edges intersect in the refined corners. The profile
-// reaches half a cell inwards (the middle of the black border ring, so the tag's inner bits stay out of it)
-// and one cell outwards (the white border ring), and at most `reach` px either way. Returns false (corners
-// unchanged) when an edge gives too few points or the refinement moves a corner implausibly far.
 double bilinear(const cv::Mat& gray, const cv::Point2d& q) {
   const int x = std::min(static_cast<int>(q.x), gray.cols - 2), y = std::min(static_cast<int>(q.y), gray.rows - 2);
   const double fx = q.x - x, fy = q.y - y;
@@ -106,11 +98,21 @@ double bilinear(const cv::Mat& gray, const cv::Point2d& q) {
   return (1 - fy) * ((1 - fx) * r0[x] + fx * r0[x + 1]) + fy * ((1 - fx) * r1[x] + fx * r1[x + 1]);
 }
 
+// Sub-pixel refinement of one tag's black-square corners (OpenCV pixel convention, libapriltag order).
+// libapriltag's own edge refinement leaves corners 0.1-0.3 px off on small, blurred tags (measured on rendered
+// images), which biases the pose. Here each edge of the black square is located along its normal, at many
+// points, where the intensity crosses halfway between ink and paper, in undistorted ("ideal") pixel coordinates
+// where the edges are straight; lines fitted to the four edges intersect in the refined corners. The profile
+// reaches half a cell inwards (the middle of the black border ring, so the tag's inner bits stay out of it)
+// and one cell outwards (the white border ring), and at most `reach` px either way. The ink level is the tag's
+// darkest pixels, not the ring's: blur lightens a thin ring, and a light ink level would move every edge.
+// Returns false (corners unchanged) when an edge gives too few points or a corner moves implausibly far.
 bool refineTagCorners(const cv::Mat& gray, const PinholeCamera& camera, double cell, double reach,
                       cv::Point2d corners[4]) {
   const cv::Mat K(camera.K), D(camera.D, true);
   std::vector<cv::Point2d> raw(corners, corners + 4), ideal;
-  cv::undistortPoints(raw, ideal, K, D, cv::noArray(), K);
+  cv::undistortPoints(raw, ideal, K, D, cv::noArray(), K,
+                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-10));
   const cv::Point2d centre = (ideal[0] + ideal[1] + ideal[2] + ideal[3]) * 0.25;
   const Eigen::Matrix3d Kinv = [&] {
     Eigen::Matrix3d k;
@@ -133,7 +135,9 @@ bool refineTagCorners(const cv::Mat& gray, const PinholeCamera& camera, double c
   double tag_ink;
   {
     std::vector<cv::Point> quad;
-    for (int k = 0; k < 4; ++k) quad.emplace_back(cv::Point(static_cast<int>(corners[k].x), static_cast<int>(corners[k].y)));
+    for (int k = 0; k < 4; ++k) {
+      quad.emplace_back(cv::Point(static_cast<int>(corners[k].x), static_cast<int>(corners[k].y)));
+    }
     const cv::Rect box = cv::boundingRect(quad) & cv::Rect(0, 0, gray.cols, gray.rows);
     if (box.area() < 16) return false;
     cv::Mat mask(box.size(), CV_8U, cv::Scalar(0));
@@ -235,7 +239,8 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   if (!node.IsMap()) throw HandEyeError(source + ": detection: expected a mapping");
   checkKeys(node,
             {"max_rms_px", "max_obliquity_deg", "chessboard_sb", "chessboard_sb_accuracy", "chessboard_fast_check",
-             "subpix_window_px", "chessboard_search_width_px", "min_tags", "max_hamming", "quad_decimate", "quad_sigma", "refine_edges",
+             "subpix_window_px", "chessboard_search_width_px", "min_tags", "max_hamming", "quad_decimate", "quad_sigma",
+             "refine_edges",
              "decode_sharpening", "threads", "tag_edge_refine", "tag_edge_reach_px"},
             source, "detection.");
   const auto where = [&](const char* k) { return source + ": detection." + k; };
@@ -257,7 +262,9 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   }
   if (node["chessboard_search_width_px"]) {
     o.chessboard_search_width_px = integer(node["chessboard_search_width_px"], where("chessboard_search_width_px"));
-    if (o.chessboard_search_width_px < 0) throw HandEyeError(where("chessboard_search_width_px") + ": must not be negative");
+    if (o.chessboard_search_width_px < 0) {
+      throw HandEyeError(where("chessboard_search_width_px") + ": must not be negative");
+    }
   }
   if (node["min_tags"]) {
     o.min_tags = integer(node["min_tags"], where("min_tags"));

@@ -17,8 +17,10 @@ namespace {
 // Adds the exact area a rectangle covers in every raster pixel (rectangles of a layout never overlap).
 void fillCoverage(cv::Mat& ink, const Rect& r, double x0, double y0, double ppm) {
   const double a0 = (r.x0 - x0) * ppm, a1 = (r.x1 - x0) * ppm, b0 = (r.y0 - y0) * ppm, b1 = (r.y1 - y0) * ppm;
-  const int i0 = std::max(0, static_cast<int>(std::floor(a0))), i1 = std::min(ink.cols, static_cast<int>(std::ceil(a1)));
-  const int j0 = std::max(0, static_cast<int>(std::floor(b0))), j1 = std::min(ink.rows, static_cast<int>(std::ceil(b1)));
+  const int i0 = std::max(0, static_cast<int>(std::floor(a0)));
+  const int i1 = std::min(ink.cols, static_cast<int>(std::ceil(a1)));
+  const int j0 = std::max(0, static_cast<int>(std::floor(b0)));
+  const int j1 = std::min(ink.rows, static_cast<int>(std::ceil(b1)));
   for (int j = j0; j < j1; ++j) {
     const double cy = std::min<double>(j + 1, b1) - std::max<double>(j, b0);
     float* row = ink.ptr<float>(j);

@@ -31,7 +31,9 @@ StereoCheckOptions parseStereoCheckOptions(const YAML::Node& node, const std::st
   } else if (o.enabled && !base.enabled) {
     throw HandEyeError(where("left_T_right") + ": missing (the check needs the stereo extrinsic)");
   }
-  if (node["max_rotation_deg"]) o.max_rotation_deg = positiveNumber(node["max_rotation_deg"], where("max_rotation_deg"));
+  if (node["max_rotation_deg"]) {
+    o.max_rotation_deg = positiveNumber(node["max_rotation_deg"], where("max_rotation_deg"));
+  }
   if (node["max_translation_m"]) {
     o.max_translation_m = positiveNumber(node["max_translation_m"], where("max_translation_m"));
   }
@@ -52,7 +54,8 @@ void checkStereoConsistency(StereoDetection& pair, const StereoCheckOptions& opt
   const PoseError e = poseError(pair.left.camera_T_target, options.left_T_right * pair.right.camera_T_target);
   pair.rotation_difference_deg = e.rotation_rad * 180.0 / M_PI;
   pair.translation_difference_m = e.translation;
-  if (pair.rotation_difference_deg > options.max_rotation_deg || pair.translation_difference_m > options.max_translation_m) {
+  if (pair.rotation_difference_deg > options.max_rotation_deg ||
+      pair.translation_difference_m > options.max_translation_m) {
     std::ostringstream s;
     s.setf(std::ios::fixed);
     s.precision(3);

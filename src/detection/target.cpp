@@ -28,7 +28,9 @@ namespace {
 void validate(const Target& t, const std::string& source) {
   const std::string where = source + ": ";
   if (t.type == TargetType::Chessboard) {
-    if (t.cols < 2 || t.rows < 2) throw HandEyeError(where + "cols, rows: a chessboard needs at least 2 x 2 inner corners");
+    if (t.cols < 2 || t.rows < 2) {
+      throw HandEyeError(where + "cols, rows: a chessboard needs at least 2 x 2 inner corners");
+    }
     if ((t.cols + t.rows) % 2 == 0) {
       throw HandEyeError(where + "cols, rows: " + std::to_string(t.cols) + " x " + std::to_string(t.rows) +
                          " inner corners look the same turned by 180 deg, so the pose would be ambiguous; use a "

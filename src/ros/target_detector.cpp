@@ -58,7 +58,8 @@ TargetDetectorNode::TargetDetectorNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     right_sub_ = std::make_unique<image_transport::SubscriberFilter>(it_, "right/image", queue, hints);
     const std::string sync = param<std::string>(pnh_, "sync", "approximate");
     if (sync == "exact") {
-      exact_sync_ = std::make_unique<message_filters::Synchronizer<ExactPolicy>>(ExactPolicy(queue), *left_sub_, *right_sub_);
+      exact_sync_ =
+          std::make_unique<message_filters::Synchronizer<ExactPolicy>>(ExactPolicy(queue), *left_sub_, *right_sub_);
       exact_sync_->registerCallback(&TargetDetectorNode::onPair, this);
     } else if (sync == "approximate") {
       approximate_sync_ = std::make_unique<message_filters::Synchronizer<ApproximatePolicy>>(ApproximatePolicy(queue),
@@ -70,7 +71,8 @@ TargetDetectorNode::TargetDetectorNode(ros::NodeHandle nh, ros::NodeHandle pnh)
       throw HandEyeError(pnh_.resolveName("sync") + ": '" + sync + "' (expected approximate or exact)");
     }
   }
-  status_timer_ = nh_.createTimer(ros::Duration(1.0 / status_rate), [this](const ros::TimerEvent&) { publishStatus(); });
+  status_timer_ =
+      nh_.createTimer(ros::Duration(1.0 / status_rate), [this](const ros::TimerEvent&) { publishStatus(); });
   publishStatus();
   ROS_INFO_STREAM("target_detector: " << describeTarget(target_) << (stereo_ ? ", stereo" : ", mono")
                                       << (rectified_ ? ", rectified images" : ""));
@@ -85,7 +87,8 @@ void TargetDetectorNode::setUpCamera(Camera& camera, const std::string& prefix, 
     camera.from_file = true;
   } else {
     camera.info_sub = nh_.subscribe<sensor_msgs::CameraInfo>(
-        ns + "camera_info", 1, [this, &camera](const sensor_msgs::CameraInfoConstPtr& info) { onCameraInfo(camera, info); });
+        ns + "camera_info", 1,
+        [this, &camera](const sensor_msgs::CameraInfoConstPtr& info) { onCameraInfo(camera, info); });
   }
   camera.pose_pub = pnh_.advertise<geometry_msgs::PoseStamped>(ns + "target_pose", 10);
   camera.detection_pub = pnh_.advertise<TargetDetection>(ns + "detection", 10);

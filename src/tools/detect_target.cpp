@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
     ("camera,c", po::value(&camera_path), "camera calibration in ROS camera_calibration YAML (required)")
     ("target,t", po::value(&target_path), "target description, config/targets/*.yaml (required)")
     ("rectified", po::bool_switch(), "images are rectified: use the projection matrix P and no distortion")
-    ("config", po::value(&config_path), "detector settings: the `detection:` block of a file like config/target_detector.yaml")
+    ("config", po::value(&config_path),
+     "detector settings: the `detection:` block of a file like config/target_detector.yaml")
     ("debug-dir", po::value(&debug_dir), "also write each image with corners and axes drawn to DIR/NAME_detection.png");
   // clang-format on
   po::options_description hidden;

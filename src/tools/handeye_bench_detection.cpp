@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
   desc.add_options()("help,h", "print this help and exit")(
       "images,n", po::value(&images)->default_value(images), "views per case")(
       "seed", po::value(&seed)->default_value(seed), "pose and noise seed")(
-      "config", po::value(&config), "detector settings (the `detection:` block of a file like config/target_detector.yaml)");
+      "config", po::value(&config),
+      "detector settings (the `detection:` block of a file like config/target_detector.yaml)");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, desc), vm);

@@ -60,7 +60,9 @@ inline bool patternInView(const Target& target, const Eigen::Isometry3d& camera_
     outline.emplace_back(e.x1, e.y0 + a * (e.y1 - e.y0), 0.0);
   }
   for (const auto& p : projectTargetPoints(outline, camera_T_target, camera)) {
-    if (p.x < margin || p.y < margin || p.x > camera.width - 1 - margin || p.y > camera.height - 1 - margin) return false;
+    if (p.x < margin || p.y < margin || p.x > camera.width - 1 - margin || p.y > camera.height - 1 - margin) {
+      return false;
+    }
   }
   return (camera_T_target * patternCentre(target)).z() > 0.0;
 }

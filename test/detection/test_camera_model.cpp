@@ -74,7 +74,8 @@ TEST(CameraFile, RoundTripThroughYaml) {
 }
 
 TEST(CameraFile, BadFilesNameTheProblem) {
-  EXPECT_NE(errorOf(replace(kGood, "image_width: 640\n", "")).find("cam.yaml: image_width: missing"), std::string::npos);
+  EXPECT_NE(errorOf(replace(kGood, "image_width: 640\n", "")).find("cam.yaml: image_width: missing"),
+            std::string::npos);
   EXPECT_NE(errorOf(replace(kGood, "image_width: 640", "image_width: 0")).find("must be positive"), std::string::npos);
   EXPECT_NE(errorOf(replace(kGood, "rows: 3, cols: 3, data: [600, 0, 320, 0, 610, 240, 0, 0, 1]",
                             "rows: 3, cols: 3, data: [600, 0, 320, 0, 610, 240, 0, 0]"))
@@ -88,12 +89,14 @@ TEST(CameraFile, BadFilesNameTheProblem) {
   EXPECT_NE(errorOf(replace(kGood, "cols: 5, data: [-0.1, 0.01, 0.001, 0.002, 0]", "cols: 3, data: [-0.1, 0.01, 0]"))
                 .find("plumb_bob takes 5 coefficients"),
             std::string::npos);
-  EXPECT_NE(errorOf(replace(kGood, "[600, 0, 320", "[-600, 0, 320")).find("camera_matrix: expected"), std::string::npos);
+  EXPECT_NE(errorOf(replace(kGood, "[600, 0, 320", "[-600, 0, 320")).find("camera_matrix: expected"),
+            std::string::npos);
   EXPECT_NE(errorOf(kGood + "rectification_matrix: {rows: 3, cols: 3, data: [2, 0, 0, 0, 1, 0, 0, 0, 1]}\n")
                 .find("rectification_matrix: not a rotation"),
             std::string::npos);
   EXPECT_NE(errorOf(kGood + "extra: 1\n").find("extra: unknown key"), std::string::npos);
-  EXPECT_NE(errorOf(replace(kGood, "data: [-0.1,", "data: [x,")).find("distortion_coefficients.data[0]: expected a number"),
+  EXPECT_NE(errorOf(replace(kGood, "data: [-0.1,", "data: [x,"))
+                .find("distortion_coefficients.data[0]: expected a number"),
             std::string::npos);
   EXPECT_NE(errorOf("- 1\n").find("not a YAML mapping"), std::string::npos);
   EXPECT_THROW(loadCameraCalibration("/nonexistent/camera.yaml"), HandEyeError);
@@ -112,7 +115,8 @@ TEST(CameraInfoArrays, ConvertLikeSensorMsgsCameraInfo) {
   const Eigen::Matrix3d R = expSO3(Eigen::Vector3d(0.0, 0.02, 0.0));
   std::vector<double> r(9);
   for (int i = 0; i < 9; ++i) r[i] = R(i / 3, i % 3);
-  const PinholeCamera rect = pinholeCamera(cameraFromArrays(640, 480, "plumb_bob", {0.1, 0, 0, 0, 0}, K, r, P, "info"), true);
+  const PinholeCamera rect =
+      pinholeCamera(cameraFromArrays(640, 480, "plumb_bob", {0.1, 0, 0, 0, 0}, K, r, P, "info"), true);
   EXPECT_DOUBLE_EQ(rect.K(0, 0), 490.0);
   EXPECT_DOUBLE_EQ(rect.K(0, 2), 321.0);
   EXPECT_TRUE(rect.D.empty());

@@ -142,7 +142,8 @@ TEST_F(ToolsTest, DetectTargetErrors) {
 TEST_F(ToolsTest, DetectTargetConfigAndDebugImages) {
   const Target target = smallGrid();
   const PinholeCamera camera = testCamera();
-  cv::imwrite(path("g.png"), TargetRenderer(target, testRenderOptions()).render(camera, viewOf(target, {0, 0, 0.15}, 20, 0, 0)));
+  const Eigen::Isometry3d truth = viewOf(target, {0, 0, 0.15}, 20, 0, 0);
+  cv::imwrite(path("g.png"), TargetRenderer(target, testRenderOptions()).render(camera, truth));
   // The shipped node configuration works as a detector settings file.
   const CommandRun r = run(kDetect + " --camera " + kCamera + " --target " + kGrid + " --config " + packageDir() +
                            "/config/target_detector.yaml --debug-dir " + path("debug") + " " + path("g.png"));

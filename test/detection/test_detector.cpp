@@ -78,7 +78,8 @@ void accuracySweep(const Target& target, const Bounds& bounds) {
                 face_on.max_rotation_deg,
                 target.type == TargetType::Chessboard
                     ? ""
-                    : ("; fewest tags decoded " + std::to_string(min_tags) + " of " + std::to_string(target.cols * target.rows))
+                    : ("; fewest tags decoded " + std::to_string(min_tags) + " of " +
+                       std::to_string(target.cols * target.rows))
                           .c_str());
   }
 }
@@ -266,7 +267,8 @@ TEST(DetectorInput, ColourImagesGiveTheSamePose) {
   cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
   cv::cvtColor(gray, bgra, cv::COLOR_GRAY2BGRA);
   const TargetDetector detector(t);
-  const Detection a = detector.detect(gray, camera), b = detector.detect(bgr, camera), c = detector.detect(bgra, camera);
+  const Detection a = detector.detect(gray, camera), b = detector.detect(bgr, camera);
+  const Detection c = detector.detect(bgra, camera);
   ASSERT_TRUE(a.ok() && b.ok() && c.ok());
   EXPECT_LT(poseError(a.camera_T_target, b.camera_T_target).translation, 1e-9);
   EXPECT_LT(poseError(a.camera_T_target, c.camera_T_target).translation, 1e-9);
@@ -347,7 +349,8 @@ TEST(DetectorAccuracy, LargeImagesSearchedScaledDownRefinedAtFullSize) {
   const cv::Mat image = TargetRenderer(t, ro).render(camera, truth);
   DetectorOptions full;
   full.chessboard_search_width_px = 0;
-  const Detection scaled = TargetDetector(t).detect(image, camera), direct = TargetDetector(t, full).detect(image, camera);
+  const Detection scaled = TargetDetector(t).detect(image, camera);
+  const Detection direct = TargetDetector(t, full).detect(image, camera);
   ASSERT_TRUE(scaled.ok()) << scaled.reason;
   ASSERT_TRUE(direct.ok()) << direct.reason;
   EXPECT_LT(poseError(scaled.camera_T_target, truth).translation, 0.00025);

@@ -38,7 +38,8 @@ TEST(Render, SquaresLandWhereTheDistortedCameraProjectsThem) {
   // levels of the edge's slope once a 1 px blur makes the profile smooth enough to interpolate.
   o.blur_sigma_px = 1.0;
   const cv::Mat smooth = TargetRenderer(t, o).render(camera, T);
-  for (const cv::Point3d& X : {cv::Point3d(2 * s, 2.5 * s, 0), cv::Point3d(5.5 * s, 3 * s, 0), cv::Point3d(0, 4.5 * s, 0)}) {
+  for (const cv::Point3d& X :
+       {cv::Point3d(2 * s, 2.5 * s, 0), cv::Point3d(5.5 * s, 3 * s, 0), cv::Point3d(0, 4.5 * s, 0)}) {
     const std::vector<cv::Point2d> edge = projectTargetPoints({X}, T, camera);
     cv::Mat v;
     cv::getRectSubPix(smooth, cv::Size(1, 1), cv::Point2f(edge[0]), v, CV_32F);

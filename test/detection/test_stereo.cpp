@@ -14,7 +14,8 @@ using namespace handeye_ata::test;
 namespace {
 
 // A stereo head: the right camera 60 mm to the right, turned 3 deg towards the left one.
-const Eigen::Isometry3d kLeftTRight = makePose(Eigen::Vector3d(0, -3.0 * M_PI / 180.0, 0), Eigen::Vector3d(0.06, 0, 0.002));
+const Eigen::Isometry3d kLeftTRight =
+    makePose(Eigen::Vector3d(0, -3.0 * M_PI / 180.0, 0), Eigen::Vector3d(0.06, 0, 0.002));
 
 struct StereoScene {
   Target target = smallGrid();
@@ -42,8 +43,8 @@ TEST(Stereo, ConsistentPairIsAccepted) {
   EXPECT_TRUE(pair.checked);
   EXPECT_LT(pair.rotation_difference_deg, check.max_rotation_deg);
   EXPECT_LT(pair.translation_difference_m, check.max_translation_m);
-  std::printf("[ measured ] consistent pair at 0.2 m: poses differ by %.4f deg, %.4f mm\n", pair.rotation_difference_deg,
-              pair.translation_difference_m * 1000.0);
+  std::printf("[ measured ] consistent pair at 0.2 m: poses differ by %.4f deg, %.4f mm\n",
+              pair.rotation_difference_deg, pair.translation_difference_m * 1000.0);
   EXPECT_LT(poseError(pair.right.camera_T_target, kLeftTRight.inverse() * s.left_T_target).translation, 0.0005);
 }
 

@@ -53,7 +53,8 @@ TEST(TargetFile, IssueExamplesParseExactly) {
   const Target c = parseTarget("type: chessboard\ncols: 9\nrows: 6\nsquare_size: 0.0236\n", "c");
   EXPECT_EQ(c.cols, 9);
   const Target g = parseTarget(
-      "type: apriltag_grid\nfamily: tag36h11\ncols: 1\nrows: 1\ntag_size: 0.048\ntag_spacing: 0.012\nfirst_id: 10\n", "g");
+      "type: apriltag_grid\nfamily: tag36h11\ncols: 1\nrows: 1\ntag_size: 0.048\ntag_spacing: 0.012\nfirst_id: 10\n",
+      "g");
   EXPECT_EQ(g.first_id, 10);
   EXPECT_EQ(g.tagIndex(10), 0);
   EXPECT_EQ(g.tagIndex(11), -1);
@@ -95,7 +96,8 @@ TEST(TargetFile, BadFilesNameTheProblem) {
   EXPECT_NE(errorOf("type: apriltag_grid\nfamily: tag36h11\ncols: 2\nrows: 2\ntag_size: 0.04\ntag_spacing: 0.005\n")
                 .find("tag_spacing: 0.005 m is less than"),
             std::string::npos);
-  EXPECT_NE(errorOf(grid + "family: tag36h11\nsquare_size: 0.02\n").find("square_size: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf(grid + "family: tag36h11\nsquare_size: 0.02\n").find("square_size: unknown key"),
+            std::string::npos);
   EXPECT_THROW(loadTarget("/nonexistent/target.yaml"), HandEyeError);
 }
 

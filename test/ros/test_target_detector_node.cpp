@@ -93,7 +93,8 @@ Eigen::Isometry3d view(const Target& target, const Eigen::Vector3d& centre, doub
   const Eigen::Vector3d middle(0.5 * (e.x0 + e.x1), 0.5 * (e.y0 + e.y1), 0.0);
   const double a = axis_deg * M_PI / 180.0;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(tilt_deg * M_PI / 180.0, Eigen::Vector3d(std::cos(a), std::sin(a), 0)).toRotationMatrix();
+  T.linear() =
+      Eigen::AngleAxisd(tilt_deg * M_PI / 180.0, Eigen::Vector3d(std::cos(a), std::sin(a), 0)).toRotationMatrix();
   T.translation() = centre - T.linear() * middle;
   return T;
 }
