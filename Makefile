@@ -2,6 +2,7 @@
 #   make demo   install system packages, build the private workspace .ws/, run the demo
 #   make test   install, build, run every test; exits non-zero when any test fails
 #   make bench  (see docs/benchmarks.md)
+#   make bench-detection  target detection time per image (README, "Target detection")
 SHELL := /bin/bash
 # Debian's python3 (where rospy lives) must win over any other python3 on PATH.
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
@@ -10,7 +11,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps build test demo bench clean
+.PHONY: all deps build test demo bench bench-detection clean
 
 all: build
 
@@ -38,6 +39,10 @@ demo: build
 # Benchmarks are measurements, not tests: not part of `make test`.
 bench: build
 	$(WS)/devel/lib/handeye_ata/handeye_bench_speed
+
+# Target detection time per image (README, "Target detection"); a measurement, not a test.
+bench-detection: build
+	$(WS)/devel/lib/handeye_ata/handeye_bench_detection --images 20
 
 clean:
 	rm -rf $(WS)
