@@ -5,9 +5,11 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <functional>
 #include <random>
 #include <string>
 
+#include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/detector.h"
@@ -77,6 +79,16 @@ inline RenderOptions testRenderOptions() {
 }
 
 inline double deg(double rad) { return rad * 180.0 / M_PI; }
+
+/// The message of the HandEyeError `f` throws ("" when it throws none).
+inline std::string thrownMessage(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const HandEyeError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 }  // namespace test
 }  // namespace handeye_ata

@@ -17,12 +17,7 @@ const std::string kGood =
     "distortion_coefficients: {rows: 1, cols: 5, data: [-0.1, 0.01, 0.001, 0.002, 0]}\n";
 
 std::string errorOf(const std::string& yaml) {
-  try {
-    parseCameraCalibration(yaml, "cam.yaml");
-  } catch (const HandEyeError& e) {
-    return e.what();
-  }
-  return "";
+  return thrownMessage([&] { parseCameraCalibration(yaml, "cam.yaml"); });
 }
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {

@@ -244,14 +244,7 @@ TEST(DetectorRejects, TooFewPointsForPnp) {
 TEST(DetectorInput, BadImagesThrowWithAReason) {
   const TargetDetector detector(smallChessboard());
   const PinholeCamera camera = testCamera();
-  const auto message = [&](const cv::Mat& image) {
-    try {
-      detector.detect(image, camera);
-    } catch (const HandEyeError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  const auto message = [&](const cv::Mat& image) { return thrownMessage([&] { detector.detect(image, camera); }); };
   EXPECT_EQ(message(cv::Mat()), "empty image");
   EXPECT_NE(message(cv::Mat(480, 640, CV_16UC1, cv::Scalar(0))).find("not 8-bit"), std::string::npos);
   EXPECT_NE(message(cv::Mat(240, 320, CV_8UC1, cv::Scalar(0))).find("image is 320 x 240 px but the camera"),
@@ -321,12 +314,7 @@ TEST(DetectorOptionsFile, ShippedConfigParsesAndTyposFail) {
   EXPECT_EQ(o.tag_edge_refine, defaults.tag_edge_refine);
   EXPECT_EQ(o.tag_edge_reach_px, defaults.tag_edge_reach_px);
   const auto error = [](const std::string& yaml) {
-    try {
-      parseDetectorOptions(YAML::Load(yaml), "d.yaml");
-    } catch (const HandEyeError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return thrownMessage([&] { parseDetectorOptions(YAML::Load(yaml), "d.yaml"); });
   };
   EXPECT_NE(error("max_rms: 1").find("d.yaml: detection.max_rms: unknown key"), std::string::npos);
   EXPECT_NE(error("max_rms_px: -1").find("must be positive"), std::string::npos);

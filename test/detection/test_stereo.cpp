@@ -30,14 +30,20 @@ struct StereoScene {
   }
 };
 
+// The check against the true extrinsic, with the default limits.
+StereoCheckOptions trueCheck() {
+  StereoCheckOptions check;
+  check.enabled = true;
+  check.left_T_right = kLeftTRight;
+  return check;
+}
+
 }  // namespace
 
 TEST(Stereo, ConsistentPairIsAccepted) {
   const StereoScene s;
   const TargetDetector detector(s.target);
-  StereoCheckOptions check;
-  check.enabled = true;
-  check.left_T_right = kLeftTRight;
+  const StereoCheckOptions check = trueCheck();
   const StereoDetection pair = detectStereo(detector, s.left_image, s.left, detector, s.right_image, s.right, check);
   ASSERT_TRUE(pair.ok) << pair.reason;
   EXPECT_TRUE(pair.checked);
@@ -51,8 +57,7 @@ TEST(Stereo, ConsistentPairIsAccepted) {
 TEST(Stereo, WrongExtrinsicIsRejected) {
   const StereoScene s;
   const TargetDetector detector(s.target);
-  StereoCheckOptions check;
-  check.enabled = true;
+  StereoCheckOptions check = trueCheck();
   // 5 mm off in the baseline.
   check.left_T_right = kLeftTRight * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.005, 0, 0));
   StereoDetection pair = detectStereo(detector, s.left_image, s.left, detector, s.right_image, s.right, check);
@@ -76,9 +81,7 @@ TEST(Stereo, WrongExtrinsicIsRejected) {
 TEST(Stereo, TargetMissingInOneImage) {
   const StereoScene s;
   const TargetDetector detector(s.target);
-  StereoCheckOptions check;
-  check.enabled = true;
-  check.left_T_right = kLeftTRight;
+  const StereoCheckOptions check = trueCheck();
   const cv::Mat blank(480, 640, CV_8UC1, cv::Scalar(100));
   const StereoDetection pair = detectStereo(detector, s.left_image, s.left, detector, blank, s.right, check);
   EXPECT_FALSE(pair.ok);
@@ -95,12 +98,7 @@ TEST(Stereo, CheckSettingsFromYaml) {
   EXPECT_NEAR(o.left_T_right.translation().x(), 0.06, 1e-12);
   EXPECT_EQ(o.max_rotation_deg, 0.2);
   const auto error = [](const std::string& yaml) {
-    try {
-      parseStereoCheckOptions(YAML::Load(yaml), "s.yaml");
-    } catch (const HandEyeError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return thrownMessage([&] { parseStereoCheckOptions(YAML::Load(yaml), "s.yaml"); });
   };
   EXPECT_NE(error("enabled: true").find("left_T_right: missing"), std::string::npos);
   EXPECT_NE(error("enable: true").find("stereo_check.enable: unknown key"), std::string::npos);

@@ -11,12 +11,7 @@ using namespace handeye_ata::test;
 namespace {
 
 std::string errorOf(const std::string& yaml) {
-  try {
-    parseTarget(yaml, "t.yaml");
-  } catch (const HandEyeError& e) {
-    return e.what();
-  }
-  return "";
+  return thrownMessage([&] { parseTarget(yaml, "t.yaml"); });
 }
 
 // Is the target-frame point (x, y) inside a black rectangle of the layout?
