@@ -343,14 +343,20 @@ Detection TargetDetector::detect(const cv::Mat& image, const PinholeCamera& came
       scale = static_cast<double>(gray.cols) / options_.chessboard_search_width_px;
       cv::resize(gray, search, cv::Size(), 1.0 / scale, 1.0 / scale, cv::INTER_AREA);
     }
-    if (options_.chessboard_sb) {
-      int flags = cv::CALIB_CB_NORMALIZE_IMAGE;
-      if (options_.chessboard_sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
-      ok = cv::findChessboardCornersSB(search, pattern, found, flags);
-    } else {
-      int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
-      if (options_.chessboard_fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
-      ok = cv::findChessboardCorners(search, pattern, found, flags);
+    try {
+      if (options_.chessboard_sb) {
+        int flags = cv::CALIB_CB_NORMALIZE_IMAGE;
+        if (options_.chessboard_sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
+        ok = cv::findChessboardCornersSB(search, pattern, found, flags);
+      } else {
+        int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+        if (options_.chessboard_fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
+        ok = cv::findChessboardCorners(search, pattern, found, flags);
+      }
+    } catch (const cv::Exception& e) {  // OpenCV refusing odd input must not take a node down
+      d.status = DetectionStatus::NoTarget;
+      d.reason = std::string("chessboard search failed: ") + e.what();
+      return d;
     }
     if (scale != 1.0) {
       // Pixel centres at integers in both images: x_full = (x_small + 0.5) scale - 0.5.
@@ -383,6 +389,13 @@ Detection TargetDetector::detect(const cv::Mat& image, const PinholeCamera& came
       }
     }
   } else {
+    // libapriltag crashes on images under 3 rows after decimation (measured); none that small holds a tag.
+    const int smallest = std::max(16, static_cast<int>(std::ceil(4 * options_.quad_decimate)));
+    if (std::min(gray.cols, gray.rows) < smallest) {
+      d.status = DetectionStatus::NoTarget;
+      d.reason = "image of " + std::to_string(gray.cols) + " x " + std::to_string(gray.rows) + " px is too small for a tag";
+      return d;
+    }
     image_u8_t im{gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]), const_cast<uint8_t*>(gray.ptr<uint8_t>())};
     zarray_t* found = apriltag_detector_detect(apriltag_->detector, &im);
     std::map<int, std::vector<const apriltag_detection_t*>> by_index;

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
         const std::string name = std::filesystem::path(path).stem().string() + "_detection.png";
         cv::imwrite((std::filesystem::path(debug_dir) / name).string(), drawDetection(image, d, camera, target));
       }
-    } catch (const HandEyeError& e) {
+    } catch (const std::exception& e) {  // HandEyeError (wrong size, 16-bit) or anything OpenCV refuses
       std::cout << failureEntry(path, e.what()) << std::flush;
       ++unreadable;
     }

@@ -252,6 +252,21 @@ TEST(DetectorInput, BadImagesThrowWithAReason) {
   EXPECT_NE(message(cv::Mat(480, 640, CV_8UC2, cv::Scalar(0))).find("2 channels"), std::string::npos);
 }
 
+TEST(DetectorInput, TinyImagesAreNoTargetNotACrash) {
+  // libapriltag itself crashes on images of 1 or 2 rows.
+  for (const Target& t : {smallChessboard(), smallGrid()}) {
+    for (const cv::Size size : {cv::Size(1, 1), cv::Size(2, 2), cv::Size(100, 1), cv::Size(3, 100), cv::Size(15, 15)}) {
+      const PinholeCamera camera = makePinholeCamera(size.width, size.height, 10, 10, 0, 0);
+      DetectorOptions o;
+      o.quad_decimate = 2.0;
+      for (const DetectorOptions& options : {DetectorOptions(), o}) {
+        const Detection d = TargetDetector(t, options).detect(cv::Mat(size, CV_8UC1, cv::Scalar(100)), camera);
+        EXPECT_EQ(d.status, DetectionStatus::NoTarget) << size;
+      }
+    }
+  }
+}
+
 TEST(DetectorInput, ColourImagesGiveTheSamePose) {
   const Target t = smallGrid();
   const PinholeCamera camera = testCamera();
