@@ -22,6 +22,10 @@ find_package(catkin REQUIRED COMPONENTS
   tf2_msgs
   rosbag
   topic_tools
+  # detection (issue 5)
+  cv_bridge
+  image_transport
+  message_filters
 )
 find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
@@ -29,16 +33,17 @@ find_package(yaml-cpp REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
 add_message_files(FILES Residual.msg  # was SampleResidual.msg: its C++ type clashed with the core's SampleResidual
-  Status.msg SampleInfo.msg)  # ROS node (issue 4)
+  Status.msg SampleInfo.msg  # ROS node (issue 4)
+  TargetDetection.msg StereoTargetDetection.msg TargetDetectorStatus.msg)  # detection (issue 5)
 add_service_files(FILES ComputeHandEye.srv
   RemoveSample.srv FileOperation.srv ListSamples.srv)  # ROS node (issue 4)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES handeye_ata_core handeye_ata_ros
+  LIBRARIES handeye_ata_core handeye_ata_detection handeye_ata_ros
   CATKIN_DEPENDS roscpp std_msgs geometry_msgs std_srvs message_runtime
-    sensor_msgs tf2 tf2_ros tf2_eigen tf2_msgs rosbag topic_tools
+    sensor_msgs tf2 tf2_ros tf2_eigen tf2_msgs rosbag topic_tools cv_bridge image_transport message_filters
   DEPENDS EIGEN3
 )
 
@@ -79,6 +84,44 @@ install(TARGETS handeye_calibrate handeye_synth handeye_bench_speed RUNTIME DEST
 install(DIRECTORY include/handeye_ata/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
 
+# ---- detection (issue 5) ----
+# A core library of its own (no ROS header, no catkin library): target files, camera models, detection, PnP,
+# the renderer and board drawing. It pulls in OpenCV, libapriltag and cairo, which the solver core and its
+# tools do not need, so handeye_ata_core stays as light as it was.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(apriltag REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(PNG REQUIRED)
+add_library(handeye_ata_detection
+  src/detection/yaml_fields.cpp
+  src/detection/apriltag_family.cpp
+  src/detection/target.cpp
+  src/detection/camera_model.cpp
+  src/detection/detector.cpp
+  src/detection/stereo.cpp
+  src/detection/render.cpp
+  src/detection/board_drawing.cpp
+  src/detection/detection_io.cpp
+)
+target_include_directories(handeye_ata_detection PUBLIC include ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(handeye_ata_detection PUBLIC handeye_ata_core ${OpenCV_LIBS} PRIVATE apriltag::apriltag apriltag::apriltag-utils
+  PkgConfig::CAIRO PNG::PNG)
+foreach(tool detect_target make_target render_target handeye_bench_detection)
+  add_executable(${tool} src/tools/${tool}.cpp)
+  target_link_libraries(${tool} handeye_ata_detection Boost::program_options)
+endforeach()
+install(TARGETS handeye_ata_detection
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS detect_target make_target render_target handeye_bench_detection
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# The target_detector node (its class is in handeye_ata_ros, see the ROS node block; main() in src/nodes/).
+add_executable(target_detector src/nodes/target_detector_node.cpp)
+target_link_libraries(target_detector handeye_ata_ros)
+install(TARGETS target_detector RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
   set(HANDEYE_CORE_TESTS test_se3 test_motions test_solvers test_ata test_refine test_calibration test_yaml_io test_options_io test_synthetic)
@@ -94,6 +137,26 @@ if(CATKIN_ENABLE_TESTING)
     HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>"
     TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   add_dependencies(test_tools handeye_calibrate handeye_synth)
+
+  # ---- detection tests (issue 5) ----
+  foreach(t test_target test_camera_model test_render test_detector test_stereo test_board_drawing)
+    catkin_add_gtest(${t} test/detection/${t}.cpp)
+    target_link_libraries(${t} handeye_ata_detection GTest::gtest_main)
+    target_compile_definitions(${t} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endforeach()
+  catkin_add_gtest(test_detection_tools test/detection/test_detection_tools.cpp)
+  target_link_libraries(test_detection_tools handeye_ata_detection GTest::gtest_main)
+  target_compile_definitions(test_detection_tools PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    DETECT_TARGET_BIN="$<TARGET_FILE:detect_target>"
+    MAKE_TARGET_BIN="$<TARGET_FILE:make_target>"
+    RENDER_TARGET_BIN="$<TARGET_FILE:render_target>")
+  add_dependencies(test_detection_tools detect_target make_target render_target)
+  # rostest: the target_detector node under a real master, fed rendered images.
+  find_package(rostest REQUIRED)
+  add_rostest_gtest(test_target_detector_node test/ros/target_detector.test test/ros/test_target_detector_node.cpp)
+  target_link_libraries(test_target_detector_node handeye_ata_ros GTest::gtest)
+  target_compile_definitions(test_target_detector_node PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(test_target_detector_node target_detector)
 endif()
 
 # ---- ROS node (issue 4) ----
@@ -120,9 +183,10 @@ add_library(handeye_ata_ros
   src/ros/calibrator_node.cpp
   src/ros/result_publisher.cpp
   src/ros/bag_collection.cpp
+  src/ros/target_detector.cpp  # detection (issue 5)
 )
 target_include_directories(handeye_ata_ros PUBLIC include ${CATKIN_DEVEL_PREFIX}/include ${catkin_INCLUDE_DIRS})
-target_link_libraries(handeye_ata_ros PUBLIC handeye_ata_core ${catkin_LIBRARIES})
+target_link_libraries(handeye_ata_ros PUBLIC handeye_ata_core handeye_ata_detection ${catkin_LIBRARIES})
 add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
 add_executable(handeye_calibrator src/nodes/handeye_calibrator_node.cpp)

@@ -19,28 +19,6 @@ StampedPose raw(const ros::Time& stamp, double tx, double ty, double tz, double 
   return p;
 }
 
-YAML::Node toYamlNode(const XmlRpc::XmlRpcValue& v) {
-  // XmlRpcValue's accessors are non-const; the value is not changed.
-  XmlRpc::XmlRpcValue& value = const_cast<XmlRpc::XmlRpcValue&>(v);
-  switch (value.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: return YAML::Node(static_cast<bool>(value));
-    case XmlRpc::XmlRpcValue::TypeInt: return YAML::Node(static_cast<int>(value));
-    case XmlRpc::XmlRpcValue::TypeDouble: return YAML::Node(static_cast<double>(value));
-    case XmlRpc::XmlRpcValue::TypeString: return YAML::Node(static_cast<std::string>(value));
-    case XmlRpc::XmlRpcValue::TypeArray: {
-      YAML::Node seq(YAML::NodeType::Sequence);
-      for (int i = 0; i < value.size(); ++i) seq.push_back(toYamlNode(value[i]));
-      return seq;
-    }
-    case XmlRpc::XmlRpcValue::TypeStruct: {
-      YAML::Node map(YAML::NodeType::Map);
-      for (auto it = value.begin(); it != value.end(); ++it) map[it->first] = toYamlNode(it->second);
-      return map;
-    }
-    default: return YAML::Node();
-  }
-}
-
 }  // namespace
 
 StampedPose toStampedPose(const geometry_msgs::PoseStamped& m) {
@@ -97,6 +75,28 @@ geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& frame_T_pose, 
 
 std::optional<Eigen::Isometry3d> leftTRightFromCameraInfo(const sensor_msgs::CameraInfo& right_info) {
   return rectifiedLeftTRight(right_info.P[0], right_info.P[3]);
+}
+
+YAML::Node toYamlNode(const XmlRpc::XmlRpcValue& v) {
+  // XmlRpcValue's accessors are non-const; the value is not changed.
+  XmlRpc::XmlRpcValue& value = const_cast<XmlRpc::XmlRpcValue&>(v);
+  switch (value.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean: return YAML::Node(static_cast<bool>(value));
+    case XmlRpc::XmlRpcValue::TypeInt: return YAML::Node(static_cast<int>(value));
+    case XmlRpc::XmlRpcValue::TypeDouble: return YAML::Node(static_cast<double>(value));
+    case XmlRpc::XmlRpcValue::TypeString: return YAML::Node(static_cast<std::string>(value));
+    case XmlRpc::XmlRpcValue::TypeArray: {
+      YAML::Node seq(YAML::NodeType::Sequence);
+      for (int i = 0; i < value.size(); ++i) seq.push_back(toYamlNode(value[i]));
+      return seq;
+    }
+    case XmlRpc::XmlRpcValue::TypeStruct: {
+      YAML::Node map(YAML::NodeType::Map);
+      for (auto it = value.begin(); it != value.end(); ++it) map[it->first] = toYamlNode(it->second);
+      return map;
+    }
+    default: return YAML::Node();
+  }
 }
 
 std::string toYaml(const XmlRpc::XmlRpcValue& value) {
@@ -166,6 +166,63 @@ void fillResponse(const CalibrationResult& r, int samples_taken, const ros::Time
     m.translation_mm = s.translation_mm;
     res->residuals.push_back(m);
   }
+}
+
+// ---- detection (issue 5) ----
+
+geometry_msgs::Pose toPoseMsg(const Eigen::Isometry3d& pose) { return tf2::toMsg(pose); }
+
+CameraCalibration fromCameraInfo(const sensor_msgs::CameraInfo& info, const std::string& source) {
+  if (info.binning_x > 1 || info.binning_y > 1 || info.roi.width != 0 || info.roi.height != 0) {
+    throw HandEyeError(source + ": binning and regions of interest are not supported; publish full-resolution images");
+  }
+  return cameraFromArrays(static_cast<int>(info.width), static_cast<int>(info.height), info.distortion_model, info.D,
+                          std::vector<double>(info.K.begin(), info.K.end()),
+                          std::vector<double>(info.R.begin(), info.R.end()),
+                          std::vector<double>(info.P.begin(), info.P.end()), source);
+}
+
+TargetDetection toDetectionMsg(const Detection& d, const std_msgs::Header& header) {
+  TargetDetection m;
+  m.header = header;
+  m.ok = d.ok();
+  m.status = toString(d.status);
+  m.reason = d.reason;
+  m.has_pose = d.has_pose;
+  if (d.has_pose) m.pose = toPoseMsg(d.camera_T_target);
+  else m.pose.orientation.w = 1.0;
+  m.rms_px = d.rms_px;
+  m.obliquity_deg = d.obliquity_deg;
+  m.corners = static_cast<uint32_t>(d.corners);
+  m.tags = static_cast<uint32_t>(d.tags);
+  for (size_t i = 0; i < d.image_points.size(); ++i) {
+    geometry_msgs::Point32 p, X;
+    p.x = static_cast<float>(d.image_points[i].x);
+    p.y = static_cast<float>(d.image_points[i].y);
+    m.image_points.push_back(p);
+    if (i < d.target_points.size()) {
+      X.x = static_cast<float>(d.target_points[i].x);
+      X.y = static_cast<float>(d.target_points[i].y);
+      X.z = static_cast<float>(d.target_points[i].z);
+      m.target_points.push_back(X);
+    }
+    if (i < d.point_ids.size()) m.point_ids.push_back(static_cast<uint32_t>(d.point_ids[i]));
+  }
+  return m;
+}
+
+StereoTargetDetection toStereoDetectionMsg(const StereoDetection& pair, const std_msgs::Header& left_header,
+                                           const std_msgs::Header& right_header) {
+  StereoTargetDetection m;
+  m.header = left_header;
+  m.left = toDetectionMsg(pair.left, left_header);
+  m.right = toDetectionMsg(pair.right, right_header);
+  m.ok = pair.ok;
+  m.reason = pair.reason;
+  m.checked = pair.checked;
+  m.rotation_difference_deg = pair.rotation_difference_deg;
+  m.translation_difference_m = pair.translation_difference_m;
+  return m;
 }
 
 }  // namespace handeye_ata

@@ -3,11 +3,14 @@
 #pragma once
 
 #include <XmlRpcValue.h>
+#include <geometry_msgs/Pose.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Transform.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <ros/time.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <std_msgs/Header.h>
+#include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
 #include <optional>
@@ -16,8 +19,13 @@
 #include "handeye_ata/ComputeHandEye.h"
 #include "handeye_ata/SampleInfo.h"
 #include "handeye_ata/Status.h"
+#include "handeye_ata/StereoTargetDetection.h"
+#include "handeye_ata/TargetDetection.h"
 #include "handeye_ata/core/calibration.h"
 #include "handeye_ata/core/pairing.h"
+#include "handeye_ata/detection/camera_model.h"
+#include "handeye_ata/detection/detector.h"
+#include "handeye_ata/detection/stereo.h"
 #include "handeye_ata/io/yaml_io.h"
 
 namespace handeye_ata {
@@ -58,7 +66,9 @@ geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& frame_T_pose, 
 /// Stereo extrinsic of a rectified pair from the right camera's projection matrix (rectifiedLeftTRight).
 std::optional<Eigen::Isometry3d> leftTRightFromCameraInfo(const sensor_msgs::CameraInfo& right_info);
 
-/// A parameter tree (what ros::param::get returns for a namespace) as YAML text, for the core parsers.
+/// A parameter tree (what ros::param::get returns for a namespace, as rosparam loads a YAML file) as YAML,
+/// so that the core's YAML readers parse node parameters and files the same way.
+YAML::Node toYamlNode(const XmlRpc::XmlRpcValue& value);
 std::string toYaml(const XmlRpc::XmlRpcValue& value);
 
 SampleInfo toSampleInfo(const Sample& sample, int index);
@@ -70,5 +80,19 @@ void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, S
 /// A calibration result into the /compute_handeye response (success and message left to the caller).
 void fillResponse(const CalibrationResult& result, int samples_taken, const ros::Time& stamp,
                   ComputeHandEye::Response* response);
+
+// ---- detection (issue 5) ----
+
+geometry_msgs::Pose toPoseMsg(const Eigen::Isometry3d& pose);
+
+/// sensor_msgs/CameraInfo -> camera calibration; throws HandEyeError (naming `source`, e.g. the topic) for an
+/// uncalibrated camera (K = 0), an unsupported distortion model, or binning / a region of interest, which the
+/// detector does not model.
+CameraCalibration fromCameraInfo(const sensor_msgs::CameraInfo& info, const std::string& source);
+
+/// Detection -> message, stamped with the image's header.
+TargetDetection toDetectionMsg(const Detection& detection, const std_msgs::Header& header);
+StereoTargetDetection toStereoDetectionMsg(const StereoDetection& pair, const std_msgs::Header& left_header,
+                                           const std_msgs::Header& right_header);
 
 }  // namespace handeye_ata
