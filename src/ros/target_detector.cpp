@@ -1,6 +1,5 @@
 #include "handeye_ata/ros/target_detector.h"
 
-#include <opencv2/imgproc.hpp>
 
 #include "handeye_ata/StereoTargetDetection.h"
 #include "handeye_ata/TargetDetection.h"
@@ -12,78 +11,61 @@ namespace handeye_ata {
 
 namespace {
 
-template <typename T>
-T param(const ros::NodeHandle& pnh, const std::string& name, const T& fallback) {
-  T value;
-  return pnh.getParam(name, value) ? value : fallback;
-}
-
-// A sub-tree of private parameters as YAML (absent: null), for the core's readers.
-YAML::Node yamlParam(const ros::NodeHandle& pnh, const std::string& name) {
+// The node's private parameters as YAML, for the settings parser handeye_from_bag uses on the same file.
+YAML::Node privateParams(const ros::NodeHandle& pnh) {
   XmlRpc::XmlRpcValue value;
-  if (!pnh.getParam(name, value)) return YAML::Node();
+  if (!ros::param::get(pnh.getNamespace(), value)) return YAML::Node(YAML::NodeType::Map);
   return toYamlNode(value);
 }
 
 }  // namespace
 
 TargetDetectorNode::TargetDetectorNode(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), it_(nh), pit_(pnh) {
-  const std::string source = pnh_.getNamespace() + " parameters";
-  const std::string target_file = param<std::string>(pnh_, "target_file", "");
-  if (target_file.empty()) throw HandEyeError(pnh_.resolveName("target_file") + ": required (a config/targets/*.yaml)");
-  target_ = loadTarget(target_file);
-  detector_ = std::make_unique<TargetDetector>(target_, parseDetectorOptions(yamlParam(pnh_, "detection"), source));
-  stereo_check_ = parseStereoCheckOptions(yamlParam(pnh_, "stereo_check"), source);
-  stereo_ = param(pnh_, "stereo", false);
-  rectified_ = param(pnh_, "rectified", false);
-  max_rate_hz_ = param(pnh_, "max_rate_hz", 0.0);
-  if (max_rate_hz_ < 0.0) throw HandEyeError(pnh_.resolveName("max_rate_hz") + ": must not be negative");
-  const double status_rate = param(pnh_, "status_rate_hz", 1.0);
-  if (!(status_rate > 0.0)) throw HandEyeError(pnh_.resolveName("status_rate_hz") + ": must be positive");
+    : nh_(nh),
+      pnh_(pnh),
+      it_(nh),
+      pit_(pnh),
+      settings_(parseDetectorSettings(privateParams(pnh), pnh.getNamespace() + " parameters")),
+      throttle_(settings_.max_rate_hz) {
+  detector_ = std::make_unique<TargetDetector>(settings_.target, settings_.detection);
 
   status_pub_ = pnh_.advertise<TargetDetectorStatus>("status", 10, true);
   const image_transport::TransportHints hints("raw", ros::TransportHints(), pnh_);
-  if (!stereo_) {
-    setUpCamera(mono_, "", "camera_file");
+  if (!settings_.stereo) {
+    setUpCamera(mono_, "", settings_.camera_file);
     image_sub_ = it_.subscribe("image", 5, &TargetDetectorNode::onImage, this, hints);
   } else {
-    setUpCamera(left_, "left", "left_camera_file");
-    setUpCamera(right_, "right", "right_camera_file");
+    setUpCamera(left_, "left", settings_.left_camera_file);
+    setUpCamera(right_, "right", settings_.right_camera_file);
     stereo_pub_ = pnh_.advertise<StereoTargetDetection>("stereo_detection", 10);
-    const int queue = param(pnh_, "sync_queue_size", 10);
-    if (queue < 1) throw HandEyeError(pnh_.resolveName("sync_queue_size") + ": must be at least 1");
+    const int queue = settings_.sync_queue_size;
     left_sub_ = std::make_unique<image_transport::SubscriberFilter>(it_, "left/image", queue, hints);
     right_sub_ = std::make_unique<image_transport::SubscriberFilter>(it_, "right/image", queue, hints);
-    const std::string sync = param<std::string>(pnh_, "sync", "approximate");
-    if (sync == "exact") {
+    if (settings_.sync == StereoSync::Exact) {
       exact_sync_ =
           std::make_unique<message_filters::Synchronizer<ExactPolicy>>(ExactPolicy(queue), *left_sub_, *right_sub_);
       exact_sync_->registerCallback(&TargetDetectorNode::onPair, this);
-    } else if (sync == "approximate") {
+    } else {
       approximate_sync_ = std::make_unique<message_filters::Synchronizer<ApproximatePolicy>>(ApproximatePolicy(queue),
                                                                                               *left_sub_, *right_sub_);
-      const double max_interval = param(pnh_, "sync_max_interval_s", 0.005);
-      if (max_interval > 0.0) approximate_sync_->setMaxIntervalDuration(ros::Duration(max_interval));
+      if (settings_.sync_max_interval_s > 0.0) {
+        approximate_sync_->setMaxIntervalDuration(ros::Duration(settings_.sync_max_interval_s));
+      }
       approximate_sync_->registerCallback(&TargetDetectorNode::onPair, this);
-    } else {
-      throw HandEyeError(pnh_.resolveName("sync") + ": '" + sync + "' (expected approximate or exact)");
     }
   }
-  status_timer_ =
-      nh_.createTimer(ros::Duration(1.0 / status_rate), [this](const ros::TimerEvent&) { publishStatus(); });
+  status_timer_ = nh_.createTimer(ros::Duration(1.0 / settings_.status_rate_hz),
+                                  [this](const ros::TimerEvent&) { publishStatus(); });
   publishStatus();
-  ROS_INFO_STREAM("target_detector: " << describeTarget(target_) << (stereo_ ? ", stereo" : ", mono")
-                                      << (rectified_ ? ", rectified images" : ""));
+  ROS_INFO_STREAM("target_detector: " << describeTarget(settings_.target) << (settings_.stereo ? ", stereo" : ", mono")
+                                      << (settings_.rectified ? ", rectified images" : ""));
 }
 
-void TargetDetectorNode::setUpCamera(Camera& camera, const std::string& prefix, const std::string& file_param) {
+void TargetDetectorNode::setUpCamera(Camera& camera, const std::string& prefix, const std::string& file) {
   camera.name = prefix;
   const std::string ns = prefix.empty() ? "" : prefix + "/";
-  const std::string file = param<std::string>(pnh_, file_param, "");
   if (!file.empty()) {
-    camera.model = pinholeCamera(loadCameraCalibration(file), rectified_);
-    camera.from_file = true;
+    camera.source.setFile(file, settings_.rectified);
   } else {
     camera.info_sub = nh_.subscribe<sensor_msgs::CameraInfo>(
         ns + "camera_info", 1,
@@ -95,27 +77,19 @@ void TargetDetectorNode::setUpCamera(Camera& camera, const std::string& prefix, 
 }
 
 void TargetDetectorNode::onCameraInfo(Camera& camera, const sensor_msgs::CameraInfoConstPtr& info) {
-  try {
-    camera.model = pinholeCamera(fromCameraInfo(*info, nh_.resolveName(camera.info_sub.getTopic())), rectified_);
-    camera.info_error.clear();
-  } catch (const HandEyeError& e) {
-    // Keep no model rather than a stale one: images are counted as camera_info_mismatch until a good one comes.
-    if (camera.info_error != e.what()) ROS_WARN_STREAM("target_detector: camera_info refused: " << e.what());
-    camera.model.reset();
-    camera.info_error = e.what();
+  const std::string previous = camera.source.infoError();
+  // A refused one leaves no model: images are counted as camera_info_mismatch until a good one comes.
+  if (!camera.source.onCameraInfo(*info, nh_.resolveName(camera.info_sub.getTopic()), settings_.rectified) &&
+      camera.source.infoError() != previous) {
+    ROS_WARN_STREAM("target_detector: camera_info refused: " << camera.source.infoError());
   }
 }
 
 bool TargetDetectorNode::throttled(const ros::Time& stamp) {
-  if (max_rate_hz_ <= 0.0) return false;
-  // Image stamps, not wall time, so that bag playback at any speed thins the same images; a stamp going
-  // backwards (a bag restarting) starts over.
-  if (!last_processed_.isZero() && stamp >= last_processed_ && (stamp - last_processed_).toSec() < 1.0 / max_rate_hz_) {
-    ++status_.skipped_rate;
-    return true;
-  }
-  last_processed_ = stamp;
-  return false;
+  // Image stamps, not wall time, so that bag playback at any speed thins the same images.
+  if (!throttle_.skip(stamp.toSec())) return false;
+  ++status_.skipped_rate;
+  return true;
 }
 
 void TargetDetectorNode::problem(uint64_t& counter, const std::string& what) {
@@ -128,31 +102,15 @@ void TargetDetectorNode::problem(uint64_t& counter, const std::string& what) {
 std::optional<Detection> TargetDetectorNode::detect(Camera& camera, const sensor_msgs::ImageConstPtr& image,
                                                     cv::Mat& gray) {
   const std::string who = camera.name.empty() ? "image" : camera.name + " image";
-  if (image->width == 0 || image->height == 0 ||
-      image->data.size() < static_cast<size_t>(image->step) * image->height || image->step < image->width) {
-    problem(status_.empty_image, who + ": empty or truncated (" + std::to_string(image->width) + " x " +
-                                     std::to_string(image->height) + ", " + std::to_string(image->data.size()) +
-                                     " bytes)");
-    return std::nullopt;
-  }
-  try {
-    gray = cv_bridge::toCvShare(image, "mono8")->image;
-  } catch (const std::exception& e) {  // cv_bridge::Exception, or cv::Exception from a conversion
-    problem(status_.bad_encoding, who + ": encoding '" + image->encoding + "' cannot be converted to mono8 (" +
-                                      e.what() + ")");
-    return std::nullopt;
-  }
-  if (!camera.model) {
-    if (!camera.info_error.empty()) problem(status_.camera_info_mismatch, who + ": " + camera.info_error);
-    else problem(status_.missing_camera_info, who + ": no camera_info received yet on " + camera.info_sub.getTopic());
-    return std::nullopt;
-  }
-  try {
-    return detector_->detect(gray, *camera.model);
-  } catch (const HandEyeError& e) {
-    problem(status_.camera_info_mismatch, who + ": " + e.what());
-  } catch (const std::exception& e) {  // OpenCV on pathological input: count it, stay alive
-    problem(status_.camera_info_mismatch, who + ": detection failed: " + e.what());
+  ImageDetection d = detectInImage(*detector_, image, camera.source, who, camera.info_sub.getTopic());
+  switch (d.problem) {
+    case ImageProblem::None:
+      gray = d.gray;
+      return d.detection;
+    case ImageProblem::EmptyImage: problem(status_.empty_image, d.what); break;
+    case ImageProblem::BadEncoding: problem(status_.bad_encoding, d.what); break;
+    case ImageProblem::MissingCameraInfo: problem(status_.missing_camera_info, d.what); break;
+    case ImageProblem::CameraInfoMismatch: problem(status_.camera_info_mismatch, d.what); break;
   }
   return std::nullopt;
 }
@@ -180,7 +138,7 @@ void TargetDetectorNode::publish(Camera& camera, const sensor_msgs::ImageConstPt
   }
   if (camera.debug_pub.getNumSubscribers() > 0) {
     camera.debug_pub.publish(
-        cv_bridge::CvImage(image->header, "bgr8", drawDetection(gray, d, *camera.model, target_)).toImageMsg());
+        cv_bridge::CvImage(image->header, "bgr8", drawDetection(gray, d, *camera.source.model(), settings_.target)).toImageMsg());
   }
 }
 
@@ -204,7 +162,7 @@ void TargetDetectorNode::onPair(const sensor_msgs::ImageConstPtr& left, const se
   StereoDetection pair;
   pair.left = *l;
   pair.right = *r;
-  checkStereoConsistency(pair, stereo_check_);
+  checkStereoConsistency(pair, settings_.stereo_check);
   if (pair.ok) {
     ++status_.detections_ok;
   } else if (pair.left.ok() && pair.right.ok()) {

@@ -1,7 +1,10 @@
 // handeye_from_bag: the calibration node's pairing and solving straight from a bag file, no ROS master.
+#include <yaml-cpp/yaml.h>
+
 #include <boost/program_options.hpp>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,13 +37,20 @@ void printStats(const BagCollection& c) {
   if (c.wrong_type > 0) std::printf("warning: %d pose-topic messages were neither PoseStamped nor TransformStamped\n", c.wrong_type);
   if (!c.tf_problem.empty()) std::printf("warning: last TF lookup failure: %s\n", c.tf_problem.c_str());
   if (!c.stereo_source.empty()) std::printf("stereo extrinsic from %s\n", c.stereo_source.c_str());
+  if (c.images > 0 || c.image_problems > 0) {
+    std::printf("images: %d %s, %d with the target accepted, %d without, %d unusable%s%s\n", c.images,
+                c.stereo_images ? "stereo pairs" : "images", c.detections_ok,
+                c.detections_failed, c.image_problems, c.last_image_problem.empty() ? "" : "; last problem: ",
+                c.last_image_problem.c_str());
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string bag_path, samples_out, result_out;
+  std::string bag_path, samples_out, result_out, detector_params, target_file;
   std::vector<std::string> param_files, assignments;
+  BagImages images;
   bool samples_only = false;
   po::options_description desc(
       "handeye_from_bag: take the calibration samples from a bag file exactly as the handeye_calibrator node\n"
@@ -55,7 +65,15 @@ int main(int argc, char** argv) {
     ("set,s", po::value(&assignments), "one parameter, KEY=VALUE (e.g. robot_source=topic); applied after --params")
     ("samples-out", po::value(&samples_out), "write the samples here (default: BAG with .samples.yaml)")
     ("result-out", po::value(&result_out), "write the result here (default: BAG with .result.yaml)")
-    ("samples-only", po::bool_switch(&samples_only), "take the samples, do not calibrate");
+    ("samples-only", po::bool_switch(&samples_only), "take the samples, do not calibrate")
+    ("images", po::value(&images.image_topic),
+     "detect the target in this image topic (the left one for stereo) instead of reading target poses")
+    ("right-images", po::value(&images.right_image_topic), "stereo: the right image topic")
+    ("camera-info", po::value(&images.info_topic), "camera_info of --images (default: beside it, e.g. /cam/camera_info)")
+    ("right-camera-info", po::value(&images.right_info_topic), "camera_info of --right-images (default: beside it)")
+    ("detector-params", po::value(&detector_params),
+     "target_detector parameter file (config/target_detector.yaml format: target_file, detection, stereo_check, ...)")
+    ("target", po::value(&target_file), "target file (config/targets/*.yaml); overrides target_file of --detector-params");
   // clang-format on
   po::positional_options_description positional;
   positional.add("bag", 1);
@@ -69,7 +87,10 @@ int main(int argc, char** argv) {
   }
   if (vm.count("help")) {
     std::cout << desc << "\nThe mode is always auto (a bag has no service calls). Topic names are matched as\n"
-                         "global names. Solver settings: the solver_config and solver keys of the parameters.\n";
+                         "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
+                         "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
+                         "the camera files of --detector-params), with its stereo pairing and checks, and the poses\n"
+                         "it accepts are paired as the node's ~target_pose messages would be.\n";
     return 0;
   }
   if (bag_path.empty()) {
@@ -88,7 +109,20 @@ int main(int argc, char** argv) {
     for (const auto& a : assignments) settings = parseNodeSettings(keyValueToYaml(a), "--set " + a, settings);
     settings.pairing.mode = CaptureMode::Auto;
 
-    const BagCollection collection = collectFromBag(bag_path, settings);
+    std::optional<BagImages> image_input;
+    if (!images.image_topic.empty()) {
+      YAML::Node params = detector_params.empty() ? YAML::Node(YAML::NodeType::Map)
+                                                  : loadYamlMapping(readTextFile(detector_params), detector_params);
+      if (!target_file.empty()) params["target_file"] = target_file;
+      images.detector = parseDetectorSettings(params, detector_params.empty() ? "--target" : detector_params);
+      images.detector.stereo = !images.right_image_topic.empty();
+      image_input = images;
+    } else if (!images.right_image_topic.empty() || !detector_params.empty() || !target_file.empty()) {
+      std::cerr << "handeye_from_bag: --right-images, --detector-params and --target need --images (see --help)\n";
+      return 2;
+    }
+
+    const BagCollection collection = collectFromBag(bag_path, settings, image_input);
     printStats(collection);
     saveSamples(samples_out, collection.samples);
     std::printf("%zu samples written to %s\n", collection.samples.samples.size(), samples_out.c_str());

@@ -22,7 +22,9 @@
 #include "handeye_ata/TargetDetectorStatus.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/detector.h"
+#include "handeye_ata/detection/detector_settings.h"
 #include "handeye_ata/detection/stereo.h"
+#include "handeye_ata/ros/image_detection.h"
 
 namespace handeye_ata {
 
@@ -35,9 +37,7 @@ class TargetDetectorNode {
   // One camera: its calibration (from a file or the latest camera_info) and its outputs.
   struct Camera {
     std::string name;  // "" (mono), "left", "right"
-    std::optional<PinholeCamera> model;
-    bool from_file = false;
-    std::string info_error;  // why the latest camera_info was refused
+    CameraSource source;
     ros::Subscriber info_sub;
     ros::Publisher pose_pub, detection_pub;
     image_transport::Publisher debug_pub;
@@ -45,7 +45,7 @@ class TargetDetectorNode {
   using ExactPolicy = message_filters::sync_policies::ExactTime<sensor_msgs::Image, sensor_msgs::Image>;
   using ApproximatePolicy = message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image>;
 
-  void setUpCamera(Camera& camera, const std::string& prefix, const std::string& file_param);
+  void setUpCamera(Camera& camera, const std::string& prefix, const std::string& file);
   void onCameraInfo(Camera& camera, const sensor_msgs::CameraInfoConstPtr& info);
   void onImage(const sensor_msgs::ImageConstPtr& image);
   void onPair(const sensor_msgs::ImageConstPtr& left, const sensor_msgs::ImageConstPtr& right);
@@ -61,13 +61,9 @@ class TargetDetectorNode {
 
   ros::NodeHandle nh_, pnh_;
   image_transport::ImageTransport it_, pit_;
-  Target target_;
+  DetectorSettings settings_;
   std::unique_ptr<TargetDetector> detector_;
-  StereoCheckOptions stereo_check_;
-  bool stereo_ = false;
-  bool rectified_ = false;
-  double max_rate_hz_ = 0.0;
-  ros::Time last_processed_;
+  StampThrottle throttle_;
   Camera mono_, left_, right_;
   image_transport::Subscriber image_sub_;
   std::unique_ptr<image_transport::SubscriberFilter> left_sub_, right_sub_;
