@@ -14,6 +14,7 @@
   <arg name="rectified" default="false"/>        <!-- images are rectified: project with P, no distortion -->
   <arg name="max_rate_hz" default="0.0"/>        <!-- detect at most this often; 0 = every image -->
   <arg name="sync" default="approximate"/>       <!-- stereo pairing: approximate or exact -->
+  <arg name="output" default="screen"/>          <!-- node log: screen or log -->
   <!-- mono -->
   <arg name="image" default="/camera/image_raw"/>
   <arg name="camera_info" default="/camera/camera_info"/>
@@ -26,7 +27,7 @@
   <arg name="right_camera_info" default="/stereo/right/camera_info"/>
   <arg name="right_camera_file" default=""/>
 
-  <node pkg="handeye_ata" type="target_detector" name="$(arg node_name)" output="screen">
+  <node pkg="handeye_ata" type="target_detector" name="$(arg node_name)" output="$(arg output)">
     <rosparam command="load" file="$(arg config)"/>
     <param name="target_file" value="$(arg target_file)"/>
     <param name="stereo" value="$(arg stereo)"/>
