@@ -30,6 +30,8 @@ PACKAGES=(
   python3-numpy python3-yaml python3-opencv python3-matplotlib
   # headless rviz smoke test
   xvfb
+  # end to end (issue 6): the rviz smoke test's screenshot (ImageMagick's `import -window root`)
+  imagemagick
 )
 
 missing=()

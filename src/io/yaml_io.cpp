@@ -341,6 +341,11 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
       if (rms["rotation_deg"]) r.rms_rotation_deg = toDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
       if (rms["translation_mm"]) r.rms_translation_mm = toDouble(rms["translation_mm"], "residual_rms.translation_mm");
     }
+    if (const YAML::Node target = root["target"]) {
+      if (!target.IsMap()) fail("target", "expected {frame, pose}");
+      r.anchor_frame = toStringField(required(target, "frame", "target"), "target.frame");
+      r.anchor_T_target = parsePose(required(target, "pose", "target"), "target.pose");
+    }
     if (const YAML::Node u = root["uncertainty"]) {
       if (u["sigma_rotation_deg"]) r.sigma_rotation_deg = toVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
       if (u["sigma_translation_mm"]) {

@@ -35,6 +35,12 @@ StampedPose toStampedPose(const geometry_msgs::TransformStamped& m) {
 
 Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& msg) { return tf2::transformToEigen(msg); }
 
+Eigen::Isometry3d toIsometry(const geometry_msgs::Pose& msg) {
+  Eigen::Isometry3d pose;
+  tf2::fromMsg(msg, pose);
+  return pose;
+}
+
 geometry_msgs::Transform toTransformMsg(const Eigen::Isometry3d& pose) {
   geometry_msgs::Transform t = tf2::eigenToTransform(pose).transform;
   // The canonical sign (qw >= 0) of the files, so that the message and the YAML agree number for number.

@@ -48,6 +48,10 @@ struct ResultFile {
   double rms_translation_mm = 0.0;
   std::optional<Eigen::Vector3d> sigma_rotation_deg;    // 1-sigma per parent axis, when the file has it
   std::optional<Eigen::Vector3d> sigma_translation_mm;
+  // The target pose the calibration implies (`target`), when the file has it: what handeye_overlay predicts
+  // the images from.
+  std::string anchor_frame;                       // robot_base (eye_in_hand) or robot_effector (eye_on_base)
+  std::optional<Eigen::Isometry3d> anchor_T_target;
 };
 
 std::string resultToYaml(const CalibrationResult& result);

@@ -54,6 +54,7 @@ std::optional<StampedPose> poseFromAnyMessage(const AnyMessage& message) {
 }
 
 Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& msg);
+Eigen::Isometry3d toIsometry(const geometry_msgs::Pose& msg);  // end to end (issue 6)
 geometry_msgs::Transform toTransformMsg(const Eigen::Isometry3d& pose);
 /// The TF parent -> child carrying parent_T_child.
 geometry_msgs::TransformStamped toTransformStamped(const Eigen::Isometry3d& parent_T_child, const std::string& parent,
