@@ -34,7 +34,8 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 
 add_message_files(FILES Residual.msg  # was SampleResidual.msg: its C++ type clashed with the core's SampleResidual
   Status.msg SampleInfo.msg  # ROS node (issue 4)
-  TargetDetection.msg StereoTargetDetection.msg TargetDetectorStatus.msg)  # detection (issue 5)
+  TargetDetection.msg StereoTargetDetection.msg TargetDetectorStatus.msg  # detection (issue 5)
+  ReprojectionError.msg)  # end to end (issue 6)
 add_service_files(FILES ComputeHandEye.srv
   RemoveSample.srv FileOperation.srv ListSamples.srv)  # ROS node (issue 4)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
@@ -218,4 +219,19 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t replay bad_input resume publish)
     add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)
   endforeach()
+endif()
+
+# ---- end to end (issue 6) ----
+# Detector settings and the image detection shared by the target_detector node and handeye_from_bag (images in
+# a bag), the simulator, the demo driver, the overlay node and their tests.
+target_sources(handeye_ata_detection PRIVATE src/detection/detector_settings.cpp src/detection/overlay.cpp)
+target_sources(handeye_ata_ros PRIVATE src/ros/image_detection.cpp src/ros/calibration_overlay.cpp)
+add_executable(handeye_overlay src/nodes/handeye_overlay_node.cpp)
+target_link_libraries(handeye_overlay handeye_ata_ros)
+install(TARGETS handeye_overlay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/simulate_bag scripts/handeye_demo DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
+if(CATKIN_ENABLE_TESTING)
+  add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher handeye_overlay
+    handeye_from_bag handeye_calibrate render_target)
 endif()

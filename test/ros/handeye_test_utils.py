@@ -107,3 +107,51 @@ def quaternion(R):
     y = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] + R[1, 1] - R[2, 2])) / 2, R[0, 2] - R[2, 0])
     z = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] - R[1, 1] + R[2, 2])) / 2, R[1, 0] - R[0, 1])
     return [x, y, z, w]
+
+
+class LaunchProcess(object):
+    """roslaunch of a package launch file with NAME:=VALUE arguments, on the current master (end to end, issue 6)."""
+
+    def __init__(self, launch_file, args, log_dir, name='roslaunch'):
+        self.log_path = os.path.join(log_dir, '%s.%d.log' % (name, int(time.time() * 1000)))
+        self.log = open(self.log_path, 'w')
+        cmd = ['roslaunch', os.path.join(package_dir(), 'launch', launch_file)] + \
+            ['%s:=%s' % kv for kv in args.items()]
+        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True)
+
+    def alive(self):
+        return self.proc.poll() is None
+
+    def kill(self, timeout=20.0):
+        if self.alive():
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait()
+        self.log.close()
+
+    def output(self):
+        if not self.log.closed:
+            self.log.flush()
+        with open(self.log_path) as f:
+            return f.read()
+
+
+def pose_matrix(translation, rotation_xyzw):
+    """4x4 pose from a translation and a quaternion [x, y, z, w]."""
+    x, y, z, w = rotation_xyzw
+    T = np.eye(4)
+    T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    T[:3, 3] = translation
+    return T
+
+
+def pose_error(A, B):
+    """Rotation (deg) and translation (mm) between two poses (Eqs. 27-29); atan2 is accurate near 0."""
+    R = (np.linalg.inv(B) @ A)[:3, :3]
+    s = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
+    return math.degrees(math.atan2(s, (np.trace(R) - 1) / 2)), np.linalg.norm(A[:3, 3] - B[:3, 3]) * 1000.0

@@ -1,0 +1,278 @@
+#!/usr/bin/python3
+"""End to end: a short simulated da Vinci session (scripts/simulate_bag: 6 pauses of the ECM, raw stereo images
+of the 2.5 mm chessboard, TF and /ECM/measured_cp at 200 Hz with kinematic noise, seed 2) through the whole
+pipeline: images -> target_detector (stereo) -> handeye_calibrator (pairing, auto mode) -> /compute_handeye ->
+static TF + result YAML, against the simulator's ground truth; handeye_from_bag on the same bag (images detected
+offline) must give the same samples and result; handeye_overlay's reprojection errors must be those computed
+here from the result file; rviz with rviz/handeye.rviz must run headless and show the overlays."""
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import cv2
+import numpy as np
+import rosbag
+import rospy
+import rostest
+import tf2_ros
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from handeye_test_utils import (LaunchProcess, StatusWatcher, find_exe, load_yaml, package_dir, pose_error,  # noqa
+                                pose_matrix, run, wait_for)
+
+from handeye_ata.msg import ReprojectionError, TargetDetection, TargetDetectorStatus  # noqa: E402
+from handeye_ata.srv import ComputeHandEye  # noqa: E402
+
+POSES = 6
+SEED = 2
+# How the live calibration is computed: the configured stereo mode (auto: both cameras when every sample has
+# the right one).
+STEREO = ''
+# Error of the live result against the ground truth, mono, ata + pose refinement: measured 0.311 deg, 0.259 mm on
+# this seed; the same 6-pose session with seeds 1-8 gave 0.07-0.34 deg and 0.12-0.47 mm (handeye_from_bag, which
+# gives the live result exactly). The bounds cover every seed measured.
+MAX_ROTATION_DEG = 0.5
+MAX_TRANSLATION_MM = 0.5
+
+
+def pose_of(node):
+    return pose_matrix(node['translation'], node['rotation'])
+
+
+def pose_msg(p):
+    return pose_matrix([p.position.x, p.position.y, p.position.z],
+                       [p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w])
+
+
+def play(bag, rate=1.0):
+    p = subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '1', '-r', str(rate), bag], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, timeout=180)
+    assert p.returncode == 0, p.stdout.decode()
+
+
+class EndToEnd(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node('test_end_to_end')
+        cls.dir = tempfile.mkdtemp(prefix='handeye_end_to_end_')
+        cls.bag = os.path.join(cls.dir, 'session.bag')
+        cls.truth_path = os.path.join(cls.dir, 'session.truth.yaml')
+        code, out = run([os.path.join(package_dir(), 'scripts', 'simulate_bag'), '--out', cls.bag, '--truth',
+                         cls.truth_path, '--poses', str(POSES), '--seed', str(SEED)], timeout=300)
+        assert code == 0, out
+        cls.truth = load_yaml(cls.truth_path)
+        sim = cls.truth['simulation']
+        cls.topics, cls.frames = sim['topics'], sim['frames']
+        cls.samples_file = os.path.join(cls.dir, 'node', 'samples.yaml')
+        cls.result_file = os.path.join(cls.dir, 'node', 'result.yaml')
+        cls.launch = LaunchProcess('demo.launch', {
+            'target_file': sim['target_file'], 'samples_file': cls.samples_file, 'result_file': cls.result_file,
+            'left_image': cls.topics['camera.left_image_topic'], 'right_image': cls.topics['camera.right_image_topic'],
+            'left_camera_info': cls.topics['camera.left_info_topic'],
+            'right_camera_info': cls.topics['camera.right_info_topic'], 'output': 'log'}, cls.dir, 'demo')
+        rospy.wait_for_service('/compute_handeye', timeout=60)
+        rospy.wait_for_message('/target_detector/status', TargetDetectorStatus, timeout=60)
+        cls.status = StatusWatcher('/handeye_calibrator/status')
+        cls.tf_buffer = tf2_ros.Buffer()
+        cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
+
+        play(cls.bag)
+        # The detector may still work on the last pair: wait until the calibrator's counts settle.
+        last = [None, time.time()]
+
+        def settled():
+            s = cls.status.last
+            key = s and (s.observations, s.pending, s.samples)
+            if key != last[0] or (s and s.pending):
+                last[0], last[1] = key, time.time()
+            return s is not None and time.time() - last[1] > 2.0
+        wait_for(settled, 60, 'the calibrator to settle')
+        cls.final = cls.status.last
+        cls.response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)(stereo=STEREO)
+
+        # The nodes' parameters, for the offline replay with exactly the same settings.
+        cls.calibrator_params = os.path.join(cls.dir, 'calibrator_params.yaml')
+        cls.detector_params = os.path.join(cls.dir, 'detector_params.yaml')
+        for path, ns in ((cls.calibrator_params, '/handeye_calibrator'), (cls.detector_params, '/target_detector')):
+            code, out = run(['rosparam', 'dump', path, ns])
+            assert code == 0, out
+
+        # Replay once more with the overlays, collecting what they publish and what the detector detects.
+        cls.overlay = LaunchProcess('view.launch', {
+            'calibration_file': cls.result_file, 'rviz': 'false', 'detector': 'false', 'use_sim_time': 'true',
+            'target_file': sim['target_file'], 'left_image': cls.topics['camera.left_image_topic'],
+            'right_image': cls.topics['camera.right_image_topic'],
+            'left_camera_info': cls.topics['camera.left_info_topic'],
+            'right_camera_info': cls.topics['camera.right_info_topic'], 'output': 'log'}, cls.dir, 'view')
+        cls.reprojections = {'left': {}, 'right': {}}
+        cls.detections = {'left': {}, 'right': {}}
+        subs = []
+        for side in ('left', 'right'):
+            subs.append(rospy.Subscriber('/handeye_overlay_%s/reprojection' % side, ReprojectionError,
+                                         lambda m, s=side: cls.reprojections[s].__setitem__(m.header.stamp.to_nsec(), m),
+                                         queue_size=100))
+            subs.append(rospy.Subscriber('/target_detector/%s/detection' % side, TargetDetection,
+                                         lambda m, s=side: cls.detections[s].__setitem__(m.header.stamp.to_nsec(), m),
+                                         queue_size=100))
+        wait_for(lambda: all(s.get_num_connections() > 0 for s in subs), 30, 'the overlay and detector topics')
+        play(cls.bag)
+        images = sim['images']
+        wait_for(lambda: all(len(cls.reprojections[s]) == images for s in ('left', 'right')), 30,
+                 'an overlay result per image (%d)' % images)
+        for s in subs:
+            s.unregister()
+
+    @classmethod
+    def tearDownClass(cls):
+        for p in ('overlay', 'launch'):
+            if hasattr(cls, p):
+                getattr(cls, p).kill()
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def test_01_one_sample_per_pause(self):
+        s = self.final
+        self.assertEqual(s.samples, POSES, self.launch.output())
+        self.assertEqual(s.stereo_extrinsic_source, 'tf')
+        self.assertGreater(s.rejected_moving, 0)  # the images taken while the arm moves
+        for reason in ('not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large',
+                       'no_right_match'):
+            self.assertEqual(getattr(s, 'rejected_' + reason), 0, reason)
+
+    def test_02_result_against_the_ground_truth(self):
+        r = self.response
+        self.assertTrue(r.success, r.message)
+        self.assertEqual(r.transform.header.frame_id, self.truth['parent_frame'])
+        self.assertEqual(r.transform.child_frame_id, self.truth['child_frame'])
+        t = r.transform.transform
+        live = pose_matrix([t.translation.x, t.translation.y, t.translation.z],
+                           [t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w])
+        rot, trans = pose_error(live, pose_of(self.truth['transform']))
+        print('live result vs ground truth: %.4f deg, %.4f mm (%d samples, residual RMS %.4f deg, %.4f mm)'
+              % (rot, trans, r.samples_used, r.residual_rotation_deg, r.residual_translation_mm))
+        self.assertLess(rot, MAX_ROTATION_DEG)
+        self.assertLess(trans, MAX_TRANSLATION_MM)
+        self.assertTrue(r.has_uncertainty)
+        self.assertEqual(r.samples_used, POSES)
+
+    def test_03_static_tf_and_result_file(self):
+        r = self.response
+        parent, child = r.transform.header.frame_id, r.transform.child_frame_id
+        wait_for(lambda: self.tf_buffer.can_transform(parent, child, rospy.Time(0)), 10, 'the static TF')
+        t = self.tf_buffer.lookup_transform(parent, child, rospy.Time(0)).transform
+        from_tf = pose_matrix([t.translation.x, t.translation.y, t.translation.z],
+                              [t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w])
+        result = load_yaml(self.result_file)
+        self.assertEqual(result['format'], 'handeye_ata/result-1')
+        self.assertEqual(result['parent_frame'], parent)
+        self.assertEqual(result['child_frame'], child)
+        rot, trans = pose_error(pose_of(result['transform']), from_tf)
+        self.assertLess(rot, 1e-6)
+        self.assertLess(trans, 1e-6)
+        self.assertEqual(len(load_yaml(self.samples_file)['samples']), POSES)
+
+    def test_04_handeye_from_bag_on_the_images_gives_the_live_result(self):
+        samples_out = os.path.join(self.dir, 'offline_samples.yaml')
+        result_out = os.path.join(self.dir, 'offline_result.yaml')
+        code, text = run([find_exe('handeye_from_bag'), self.bag, '--params', self.calibrator_params,
+                          '--detector-params', self.detector_params,
+                          '--images', self.topics['camera.left_image_topic'],
+                          '--right-images', self.topics['camera.right_image_topic'],
+                          '--samples-out', samples_out, '--result-out', result_out])
+        self.assertEqual(code, 0, text)
+        print(text)
+        live = load_yaml(self.samples_file)
+        offline = load_yaml(samples_out)
+        self.assertEqual([s['stamp'] for s in offline['samples']], [s['stamp'] for s in live['samples']])
+        for i, (a, b) in enumerate(zip(offline['samples'], live['samples'])):
+            for key in ('robot', 'camera', 'camera_right'):
+                rot, trans = pose_error(pose_of(a[key]), pose_of(b[key]))
+                self.assertLess(rot, 1e-9, 'sample %d %s' % (i, key))
+                self.assertLess(trans, 1e-9, 'sample %d %s' % (i, key))
+        rot, trans = pose_error(pose_of(offline['stereo']), pose_of(live['stereo']))
+        self.assertLess(max(rot, trans), 1e-9)
+        rot, trans = pose_error(pose_of(load_yaml(result_out)['transform']), pose_of(load_yaml(self.result_file)['transform']))
+        self.assertLess(rot, 1e-7)
+        self.assertLess(trans, 1e-7)
+
+    def predicted(self, sample, result, camera_T_left=np.eye(4)):
+        """Eq. 30 here, independently of the node: the target in the camera from the sample's robot pose."""
+        base_T_effector = pose_of(sample['robot'])
+        return camera_T_left @ np.linalg.inv(base_T_effector @ pose_of(result['transform'])) @ \
+            pose_of(result['target']['pose'])
+
+    def test_05_overlay_reprojection_matches_the_result(self):
+        # For every sample's image the overlay's pose error is the distance of the sample's implied target pose
+        # (base_T_effector * X * camera_T_target) from the result's target pose (which the per-sample residuals
+        # of the result file measure against), and its pixel error the RMS distance of the detected corners from
+        # the corners projected here (OpenCV, the camera_info of the bag) from the predicted pose.
+        result = load_yaml(self.result_file)
+        samples = load_yaml(self.samples_file)['samples']
+        left_T_right = pose_of(load_yaml(self.samples_file)['stereo'])
+        cams = {}
+        with rosbag.Bag(self.bag) as bag:
+            for side in ('left', 'right'):
+                for _, m, _ in bag.read_messages(topics=[self.topics['camera.%s_info_topic' % side]]):
+                    cams[side] = (np.array(m.K).reshape(3, 3), np.array(m.D))
+                    break
+        residuals = {r['index']: r for r in result['residuals']}
+        worst = 0.0
+        for i, s in enumerate(samples):
+            stamp = int(round(s['stamp'] * 1e9))
+            for side in ('left', 'right'):
+                key = min(self.reprojections[side], key=lambda k: abs(k - stamp))
+                self.assertLess(abs(key - stamp), 1000, 'no overlay result at sample %d' % i)
+                msg = self.reprojections[side][key]
+                self.assertTrue(msg.has_prediction and msg.has_detection, msg.problem)
+                det = self.detections[side][key]
+                measured = pose_of(s['camera' if side == 'left' else 'camera_right'])
+                predicted = self.predicted(s, result, np.eye(4) if side == 'left' else np.linalg.inv(left_T_right))
+                rot, trans = pose_error(measured, predicted)
+                self.assertAlmostEqual(msg.rotation_deg, rot, delta=1e-5, msg='sample %d %s' % (i, side))
+                self.assertAlmostEqual(msg.translation_mm, trans, delta=1e-5, msg='sample %d %s' % (i, side))
+                if side == 'left':
+                    # The result's residuals are measured against the same target pose.
+                    self.assertAlmostEqual(msg.rotation_deg, residuals[i]['rotation_deg'], delta=1e-5)
+                    self.assertAlmostEqual(msg.translation_mm, residuals[i]['translation_mm'], delta=1e-5)
+                K, D = cams[side]
+                points = np.array([[p.x, p.y, p.z] for p in det.target_points])
+                corners = np.array([[p.x, p.y] for p in det.image_points])
+                rvec, _ = cv2.Rodrigues(predicted[:3, :3])
+                px, _ = cv2.projectPoints(points.reshape(-1, 1, 3), rvec, predicted[:3, 3], K, D)
+                d = np.linalg.norm(px.reshape(-1, 2) - corners, axis=1)
+                self.assertEqual(msg.corners, len(d))
+                self.assertAlmostEqual(msg.rms_px, math.sqrt(np.mean(d ** 2)), delta=1e-4, msg='sample %d %s' % (i, side))
+                self.assertAlmostEqual(msg.max_px, d.max(), delta=1e-4)
+                worst = max(worst, msg.rms_px)
+        print('overlay reprojection RMS over the sample images: at most %.3f px' % worst)
+        # A correct calibration predicts the corners within a few pixels (measured: at most 1.1 px here).
+        self.assertLess(worst, 3.0)
+
+    def test_06_rviz_shows_the_frames_and_the_overlays(self):
+        shot = os.path.join(self.dir, 'rviz.png')
+        code, text = run([os.path.join(package_dir(), 'scripts', 'view_screenshot'), '--bag', self.bag,
+                          '--calibration-file', self.result_file, '--out', shot, '--settle', '4',
+                          '--log-dir', os.path.join(self.dir, 'rviz_logs')], timeout=240)
+        self.assertEqual(code, 0, text)
+        img = cv2.imread(shot)
+        self.assertEqual(img.shape[:2], (1000, 1600))
+        dock, view = img[:, :560].astype(int), img[60:950, 600:1560].astype(int)
+        b, g, r = dock[..., 0], dock[..., 1], dock[..., 2]
+        red = np.count_nonzero((r > 200) & (g < 60) & (b < 60))       # predicted corners
+        green = np.count_nonzero((g > 180) & (r < 80) & (b < 80))     # detected corners
+        yellow = np.count_nonzero((r > 200) & (g > 200) & (b < 60))   # the figures as text
+        print('rviz screenshot: overlay pixels red %d, green %d, yellow %d' % (red, green, yellow))
+        self.assertGreater(red, 500)
+        self.assertGreater(green, 500)
+        self.assertGreater(yellow, 500)
+        # The 3D view holds more than its background: the TF axes and names.
+        background = np.all(np.abs(view - view[5, 5]) < 10, axis=2) | np.all(np.abs(view - 160) < 40, axis=2)
+        self.assertGreater(np.count_nonzero(~background), 2000)
+
+
+if __name__ == '__main__':
+    rostest.rosrun('handeye_ata', 'end_to_end', EndToEnd)
