@@ -38,6 +38,10 @@ add_library(handeye_ata_core
   src/core/motions.cpp
   src/core/calibration.cpp
   src/core/synthetic.cpp
+  src/core/stereo.cpp
+  src/core/consensus.cpp
+  src/core/validation.cpp
+  src/core/projection.cpp
   src/solvers/common.cpp
   src/solvers/registry.cpp
   src/solvers/tsai.cpp
@@ -70,7 +74,8 @@ install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} 
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
-  set(HANDEYE_CORE_TESTS test_se3 test_motions test_solvers test_ata test_refine test_calibration test_yaml_io test_options_io test_synthetic)
+  set(HANDEYE_CORE_TESTS test_se3 test_motions test_solvers test_ata test_refine test_calibration test_yaml_io test_options_io test_synthetic
+    test_stereo test_consensus test_validation)
   foreach(t ${HANDEYE_CORE_TESTS})
     catkin_add_gtest(${t} test/core/${t}.cpp)
     target_link_libraries(${t} handeye_ata_core GTest::gtest_main)
@@ -83,4 +88,14 @@ if(CATKIN_ENABLE_TESTING)
     HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>"
     TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   add_dependencies(test_tools handeye_calibrate handeye_synth)
+endif()
+
+# ---- benchmark (issue 3) ----
+# OpenCV is linked here only (the benchmark's comparison and one test of the projection formula), never
+# into the solver core.
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_projection test/core/test_projection.cpp)
+  target_link_libraries(test_projection handeye_ata_core ${OpenCV_LIBS} GTest::gtest_main)
+  target_include_directories(test_projection PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()

@@ -10,6 +10,22 @@ min_rotation_deg: 1.0       # leave out motions rotating less than this (no rota
 max_rotation_deg: 170.0     # leave out motions rotating more than this (near 180 deg the log is not unique)
 min_axis_spread_deg: 2.0    # fail when the motions' rotation axes spread less than this (parallel axes)
 refine_max_iterations: 100  # Ceres iteration cap of either refinement
+robust_loss: none           # loss on each refinement residual block: none (least squares) | huber | cauchy
+robust_scale: 3.0           # where the loss stops being quadratic, per residual component: in sigmas for
+                            # `pose`, in median residuals at the start for `motion` (unitless)
+stereo_check_threshold: 5.0 # a given stereo extrinsic further than this many expected sigmas (unitless) from
+                            # the one the samples imply is reported as wrong
+
+outliers:                   # consensus step: leave out samples whose motions disagree with the rest
+  reject: true              # run it (true | false)
+  threshold: 5.0            # outlier beyond this many times the median distance of the implied target pose (unitless)
+  hypotheses: 100           # most 3-sample hypotheses tried (least median of squares; stops early when sure)
+  min_samples: 6            # with fewer samples the step is skipped
+
+validation:                 # Eq. 30: predict held-out camera poses from the robot poses (reported in every result)
+  enabled: true             # true | false
+  max_leave_one_out: 20     # leave-one-out up to this many samples...
+  folds: 10                 # ...k-fold with this many folds above it
 
 ata:                        # Adjoint Transformation Algorithm (Algorithm 1 of the paper)
   tolerance: 1.0e-4         # convergence: rotation change (rad) and relative translation change below this...
@@ -23,3 +39,5 @@ sigmas:                     # pose noise (Eq. 26 model), weights of the `pose` r
   robot_translation_m: 0.0005   # robot end-effector position accuracy, m
   camera_rotation_deg: 0.1      # target pose in the camera, orientation, deg
   camera_translation_m: 0.0005  # target pose in the camera, position, m
+  stereo_rotation_deg: 0.05     # stereo extrinsic (right camera in the left frame), orientation, deg
+  stereo_translation_m: 0.0002  # stereo extrinsic, position, m

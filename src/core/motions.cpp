@@ -61,4 +61,44 @@ MotionSet buildMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
   return set;
 }
 
+MotionSet buildStereoMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
+                             const std::vector<Eigen::Isometry3d>& camera_T_target,
+                             const std::vector<Eigen::Isometry3d>& camera_right_T_target,
+                             const Eigen::Isometry3d& left_T_right, const MotionOptions& options) {
+  const size_t n = anchor_T_parent.size();
+  if (camera_T_target.size() != n || camera_right_T_target.size() != n) {
+    throw HandEyeError("robot, left and right camera pose lists differ in length");
+  }
+  // The right camera's view of the target expressed as a pose of the target in the left camera frame.
+  std::vector<Eigen::Isometry3d> left_T_target_via_right(n), left_inverse(n), right_inverse(n);
+  for (size_t i = 0; i < n; ++i) {
+    left_T_target_via_right[i] = left_T_right * camera_right_T_target[i];
+    left_inverse[i] = camera_T_target[i].inverse();
+    right_inverse[i] = left_T_target_via_right[i].inverse();
+  }
+  MotionSet set;
+  for (const auto& [i, j] : motionPairs(static_cast<int>(n), options.pairing)) {
+    Motion m;
+    m.i = i;
+    m.j = j;
+    m.B = anchor_T_parent[j].inverse() * anchor_T_parent[i];  // Eq. 4, shared by the four
+    const struct {
+      MotionKind kind;
+      const Eigen::Isometry3d& later;
+      const Eigen::Isometry3d& earlier_inverse;
+    } kinds[] = {
+        {MotionKind::Left, camera_T_target[j], left_inverse[i]},                    // Eq. 19
+        {MotionKind::Right, left_T_target_via_right[j], right_inverse[i]},         // Eq. 22
+        {MotionKind::LeftRight, camera_T_target[j], right_inverse[i]},             // Eq. 23
+        {MotionKind::RightLeft, left_T_target_via_right[j], left_inverse[i]},      // Eq. 24
+    };
+    for (const auto& k : kinds) {
+      m.kind = k.kind;
+      m.A = k.later * k.earlier_inverse;
+      if (acceptMotion(m, options, &set.stats)) set.motions.push_back(m);
+    }
+  }
+  return set;
+}
+
 }  // namespace handeye_ata

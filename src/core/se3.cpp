@@ -1,5 +1,7 @@
 #include "handeye_ata/core/se3.h"
 
+#include <algorithm>
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <vector>
@@ -127,6 +129,38 @@ Eigen::Isometry3d meanPose(const std::vector<Eigen::Isometry3d>& poses) {
   const Eigen::Vector4d c = eig.eigenvectors().col(3);
   mean.linear() = Eigen::Quaterniond(c(3), c(0), c(1), c(2)).normalized().toRotationMatrix();
   mean.translation() = t / static_cast<double>(poses.size());
+  return mean;
+}
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+Eigen::Isometry3d robustMeanPose(const std::vector<Eigen::Isometry3d>& poses, double threshold,
+                                 std::vector<bool>* inliers) {
+  std::vector<bool> keep(poses.size(), true);
+  Eigen::Isometry3d mean = meanPose(poses);
+  for (int round = 0; round < 3 && poses.size() > 2; ++round) {
+    std::vector<double> dr(poses.size()), dt(poses.size());
+    for (size_t i = 0; i < poses.size(); ++i) {
+      const PoseError e = poseError(poses[i], mean);
+      dr[i] = e.rotation_rad;
+      dt[i] = e.translation;
+    }
+    // The floor keeps round-off from splitting noise-free data.
+    const double limit_r = threshold * std::max(median(dr), 1e-12);
+    const double limit_t = threshold * std::max(median(dt), 1e-12 * (1.0 + mean.translation().norm()));
+    std::vector<Eigen::Isometry3d> kept;
+    for (size_t i = 0; i < poses.size(); ++i) {
+      keep[i] = dr[i] <= limit_r && dt[i] <= limit_t;
+      if (keep[i]) kept.push_back(poses[i]);
+    }
+    if (kept.empty()) break;
+    mean = meanPose(kept);
+  }
+  if (inliers) *inliers = keep;
   return mean;
 }
 

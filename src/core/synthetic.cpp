@@ -1,9 +1,11 @@
 #include "handeye_ata/core/synthetic.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/se3.h"
 
 namespace handeye_ata {
@@ -83,6 +85,29 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
     }
     d.truth.push_back(truth);
     d.samples.samples.push_back(noisy);
+  }
+  if (o.corrupted > o.num_poses) throw HandEyeError("cannot corrupt more samples than there are");
+  std::vector<int> order(o.num_poses);
+  for (int i = 0; i < o.num_poses; ++i) order[i] = i;
+  for (int k = 0; k < o.corrupted; ++k) {
+    const int pick = k + static_cast<int>(rng.uniform(0.0, 1.0) * (o.num_poses - k)) % (o.num_poses - k);
+    std::swap(order[k], order[pick]);
+    const int i = order[k];
+    d.samples.samples[i].base_T_effector =
+        base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDeg), rng.normal3(o.motion_translation_m));
+    d.corrupted.push_back(i);
+  }
+  std::sort(d.corrupted.begin(), d.corrupted.end());
+  if (o.pixels) {
+    CameraModel m;
+    m.width = 640;
+    m.height = 480;
+    m.K << 800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0;
+    m.D = {-0.1, 0.05, 0.001, -0.001, 0.0};
+    d.samples.camera_info = m;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 8; ++c) d.samples.target_points.emplace_back(0.02 * (c - 3.5), 0.02 * (r - 2.5), 0.0);
+    for (auto& s : d.samples.samples) s.corners = projectTarget(m, s.camera_T_target, d.samples.target_points);
   }
   return d;
 }

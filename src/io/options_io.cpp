@@ -35,6 +35,14 @@ int count(const YAML::Node& n, const std::string& key) {
   return static_cast<int>(v);
 }
 
+bool flag(const YAML::Node& n, const std::string& key) {
+  try {
+    return n.as<bool>();
+  } catch (const YAML::Exception&) {
+    throw HandEyeError(key + ": expected true or false");
+  }
+}
+
 std::string text(const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar()) throw HandEyeError(key + ": expected a string");
   return n.as<std::string>();
@@ -84,6 +92,26 @@ CalibrationOptions parseCalibrationOptions(const std::string& yaml_text, const s
       {"camera_rotation_deg", [&](const YAML::Node& n, const std::string& k) { s.camera_rotation_deg = number(n, k, true); }},
       {"camera_translation_m",
        [&](const YAML::Node& n, const std::string& k) { s.camera_translation_m = number(n, k, true); }},
+      {"stereo_rotation_deg", [&](const YAML::Node& n, const std::string& k) { s.stereo_rotation_deg = number(n, k, true); }},
+      {"stereo_translation_m",
+       [&](const YAML::Node& n, const std::string& k) { s.stereo_translation_m = number(n, k, true); }},
+  };
+  OutlierOptions& out = o.outliers;
+  const std::map<std::string, Setter> outliers = {
+      {"reject", [&](const YAML::Node& n, const std::string& k) { out.reject = flag(n, k); }},
+      {"threshold", [&](const YAML::Node& n, const std::string& k) { out.threshold = number(n, k, true); }},
+      {"hypotheses", [&](const YAML::Node& n, const std::string& k) { out.hypotheses = count(n, k); }},
+      {"min_samples", [&](const YAML::Node& n, const std::string& k) { out.min_samples = count(n, k); }},
+  };
+  ValidationOptions& val = o.validation;
+  const std::map<std::string, Setter> validation = {
+      {"enabled", [&](const YAML::Node& n, const std::string& k) { val.enabled = flag(n, k); }},
+      {"max_leave_one_out", [&](const YAML::Node& n, const std::string& k) { val.max_leave_one_out = count(n, k); }},
+      {"folds",
+       [&](const YAML::Node& n, const std::string& k) {
+         val.folds = count(n, k);
+         if (val.folds < 2) throw HandEyeError(k + ": must be at least 2");
+       }},
   };
   const std::map<std::string, Setter> top = {
       {"method",
@@ -127,6 +155,19 @@ CalibrationOptions parseCalibrationOptions(const std::string& yaml_text, const s
        [&](const YAML::Node& n, const std::string& k) { o.refinement.max_iterations = count(n, k); }},
       {"ata", [&](const YAML::Node& n, const std::string& k) { apply(n, k, ata); }},
       {"sigmas", [&](const YAML::Node& n, const std::string& k) { apply(n, k, sigmas); }},
+      {"robust_loss",
+       [&](const YAML::Node& n, const std::string& k) {
+         try {
+           o.refinement.loss = parseRobustLoss(text(n, k));
+         } catch (const HandEyeError& e) {
+           throw HandEyeError(k + ": " + e.what());
+         }
+       }},
+      {"robust_scale", [&](const YAML::Node& n, const std::string& k) { o.refinement.loss_scale = number(n, k, true); }},
+      {"stereo_check_threshold",
+       [&](const YAML::Node& n, const std::string& k) { o.stereo_check_threshold = number(n, k, true); }},
+      {"outliers", [&](const YAML::Node& n, const std::string& k) { apply(n, k, outliers); }},
+      {"validation", [&](const YAML::Node& n, const std::string& k) { apply(n, k, validation); }},
   };
   try {
     apply(root, "", top);

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/se3.h"
 
 namespace handeye_ata {
@@ -104,6 +105,42 @@ std::string isoTimeNow() {
   return buf;
 }
 
+CameraModel parseCameraInfo(const YAML::Node& node, const std::string& field) {
+  if (!node.IsMap()) fail(field, "expected a mapping {width, height, distortion_model, K, D}");
+  CameraModel m;
+  if (node["width"]) m.width = static_cast<int>(toDouble(node["width"], field + ".width"));
+  if (node["height"]) m.height = static_cast<int>(toDouble(node["height"], field + ".height"));
+  if (node["distortion_model"]) m.distortion_model = toStringField(node["distortion_model"], field + ".distortion_model");
+  const Eigen::Matrix<double, 9, 1> K = toVector<9>(required(node, "K", field), field + ".K");
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m.K(r, c) = K(3 * r + c);
+  if (const YAML::Node D = node["D"]) {
+    if (!D.IsSequence()) fail(field + ".D", "expected a list of numbers");
+    for (size_t k = 0; k < D.size(); ++k) m.D.push_back(toDouble(D[k], field + ".D[" + std::to_string(k) + "]"));
+  }
+  try {
+    checkCameraModel(m, field);
+  } catch (const HandEyeError& e) {
+    fail(field, e.what());
+  }
+  return m;
+}
+
+void emitCameraInfo(YAML::Emitter& out, const CameraModel& m) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "width" << YAML::Value << m.width;
+  out << YAML::Key << "height" << YAML::Value << m.height;
+  out << YAML::Key << "distortion_model" << YAML::Value << m.distortion_model;
+  Eigen::Matrix<double, 9, 1> K;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) K(3 * r + c) = m.K(r, c);
+  out << YAML::Key << "K" << YAML::Value;
+  emitVector(out, K.data(), 9);
+  out << YAML::Key << "D" << YAML::Value;
+  emitVector(out, m.D.data(), static_cast<int>(m.D.size()));
+  out << YAML::EndMap;
+}
+
 }  // namespace
 
 Eigen::Isometry3d parsePose(const YAML::Node& node, const std::string& field) {
@@ -192,6 +229,15 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
     if (const YAML::Node stereo = root["stereo"]) {
       if (!stereo.IsNull()) set.left_T_right = parsePose(stereo, "stereo");
     }
+    if (const YAML::Node info = root["camera_info"]) {
+      if (!info.IsNull()) set.camera_info = parseCameraInfo(info, "camera_info");
+    }
+    if (const YAML::Node points = root["target_points"]) {
+      if (!points.IsSequence()) fail("target_points", "expected a list of [x, y, z]");
+      for (size_t k = 0; k < points.size(); ++k) {
+        set.target_points.push_back(toVector<3>(points[k], "target_points[" + std::to_string(k) + "]"));
+      }
+    }
     const YAML::Node samples = required(root, "samples", "");
     if (!samples.IsSequence()) fail("samples", "expected a list");
     for (size_t i = 0; i < samples.size(); ++i) {
@@ -204,6 +250,16 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
       sample.camera_T_target = parsePose(required(s, "camera", field), field + ".camera");
       if (s["camera_right"] && !s["camera_right"].IsNull()) {
         sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
+      }
+      if (const YAML::Node corners = s["corners"]) {
+        if (!corners.IsSequence()) fail(field + ".corners", "expected a list of [u, v]");
+        for (size_t k = 0; k < corners.size(); ++k) {
+          sample.corners.push_back(toVector<2>(corners[k], field + ".corners[" + std::to_string(k) + "]"));
+        }
+        if (sample.corners.size() != set.target_points.size()) {
+          fail(field + ".corners", std::to_string(sample.corners.size()) + " corners for " +
+                                       std::to_string(set.target_points.size()) + " target_points");
+        }
       }
       set.samples.push_back(sample);
     }
@@ -232,6 +288,15 @@ std::string samplesToYaml(const SampleSet& set) {
     out << YAML::Key << "stereo" << YAML::Value;
     emitPose(out, *set.left_T_right);
   }
+  if (set.camera_info) {
+    out << YAML::Key << "camera_info" << YAML::Value;
+    emitCameraInfo(out, *set.camera_info);
+  }
+  if (!set.target_points.empty()) {
+    out << YAML::Key << "target_points" << YAML::Value << YAML::BeginSeq;
+    for (const auto& p : set.target_points) emitVector(out, p.data(), 3);
+    out << YAML::EndSeq;
+  }
   out << YAML::Key << "samples" << YAML::Value << YAML::BeginSeq;
   for (const auto& s : set.samples) {
     out << YAML::BeginMap;
@@ -244,6 +309,11 @@ std::string samplesToYaml(const SampleSet& set) {
       out << YAML::Key << "camera_right" << YAML::Value;
       emitPose(out, *s.camera_right_T_target);
     }
+    if (!s.corners.empty()) {
+      out << YAML::Key << "corners" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (const auto& c : s.corners) emitVector(out, c.data(), 2);
+      out << YAML::EndSeq;
+    }
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
@@ -253,6 +323,43 @@ std::string samplesToYaml(const SampleSet& set) {
 void saveSamples(const std::string& path, const SampleSet& set) { writeFileAtomically(path, samplesToYaml(set)); }
 
 // ---- results ---------------------------------------------------------------------------------------
+
+namespace {
+
+void emitUncertainty(YAML::Emitter& out, const Uncertainty& u) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "sigma_rotation_deg" << YAML::Value;
+  emitVector(out, u.sigma_rotation_deg.data(), 3);
+  out << YAML::Key << "sigma_translation_mm" << YAML::Value;
+  emitVector(out, u.sigma_translation_mm.data(), 3);
+  out << YAML::Key << "reduced_chi2" << YAML::Value << u.reduced_chi2;
+  out << YAML::Key << "covariance" << YAML::Value;
+  emitVector(out, u.covariance.data(), 36);
+  out << YAML::Comment("6x6 row-major, [rotation vector (rad); translation (m)] on parent_frame axes");
+  out << YAML::EndMap;
+}
+
+void emitResiduals(YAML::Emitter& out, const std::vector<SampleResidual>& residuals) {
+  out << YAML::BeginSeq;
+  for (const auto& s : residuals) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "index" << YAML::Value << s.index;
+    out << YAML::Key << "rotation_deg" << YAML::Value << s.rotation_deg;
+    out << YAML::Key << "translation_mm" << YAML::Value << s.translation_mm;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+}
+
+void emitStats(YAML::Emitter& out, const char* key, double mean, double median, double max) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "mean" << YAML::Value << mean;
+  out << YAML::Key << "median" << YAML::Value << median;
+  out << YAML::Key << "max" << YAML::Value << max;
+  out << YAML::EndMap;
+}
+
+}  // namespace
 
 std::string resultToYaml(const CalibrationResult& r) {
   YAML::Emitter out;
@@ -265,10 +372,36 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "transform" << YAML::Value;
   emitPose(out, r.parent_T_camera);
   out << YAML::Comment("pose of child_frame in parent_frame; rotation [qx, qy, qz, qw]");
+  if (r.parent_T_camera_right) {
+    out << YAML::Key << "child_frame_right" << YAML::Value << r.child_frame_right;
+    out << YAML::Key << "transform_right" << YAML::Value;
+    emitPose(out, *r.parent_T_camera_right);
+    out << YAML::Comment("pose of child_frame_right in parent_frame = transform * stereo_extrinsic.pose");
+  }
   out << YAML::Key << "method" << YAML::Value << r.method;
   out << YAML::Key << "refine" << YAML::Value << toString(r.refine);
   out << YAML::Key << "stereo" << YAML::Value << r.stereo;
+  if (r.left_T_right) {
+    out << YAML::Key << "stereo_extrinsic" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "source" << YAML::Value << r.stereo_extrinsic_source;
+    out << YAML::Key << "pose" << YAML::Value;
+    emitPose(out, *r.left_T_right);
+    out << YAML::Comment("left_T_right: pose of the right camera in the left camera frame, as used");
+    if (r.stereo_check) {
+      const StereoCheck& c = *r.stereo_check;
+      out << YAML::Key << "check" << YAML::Value << YAML::Flow << YAML::BeginMap;
+      out << YAML::Key << "consistent" << YAML::Value << c.consistent;
+      out << YAML::Key << "rotation_deg" << YAML::Value << c.rotation_deg;
+      out << YAML::Key << "translation_mm" << YAML::Value << c.translation_mm;
+      out << YAML::Key << "expected_rotation_deg" << YAML::Value << c.expected_rotation_deg;
+      out << YAML::Key << "expected_translation_mm" << YAML::Value << c.expected_translation_mm;
+      out << YAML::Key << "threshold" << YAML::Value << c.threshold;
+      out << YAML::EndMap;
+    }
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "samples_used" << YAML::Value << r.samples_used;
+  out << YAML::Key << "samples_total" << YAML::Value << r.samples_total;
   out << YAML::Key << "motions" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "used" << YAML::Value << r.motions.used;
   out << YAML::Key << "left_out_small_rotation" << YAML::Value << r.motions.left_out_small_rotation;
@@ -278,6 +411,12 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "rotation_deg" << YAML::Value << r.rms_rotation_deg;
   out << YAML::Key << "translation_mm" << YAML::Value << r.rms_translation_mm;
   out << YAML::EndMap;
+  if (r.stereo) {
+    out << YAML::Key << "residual_rms_right" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "rotation_deg" << YAML::Value << r.rms_right_rotation_deg;
+    out << YAML::Key << "translation_mm" << YAML::Value << r.rms_right_translation_mm;
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "iterations" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "solver" << YAML::Value << r.solver_iterations;
   out << YAML::Key << "refine" << YAML::Value << r.refine_iterations;
@@ -288,42 +427,76 @@ std::string resultToYaml(const CalibrationResult& r) {
     out << YAML::Key << "robot_translation_m" << YAML::Value << r.sigmas.robot_translation_m;
     out << YAML::Key << "camera_rotation_deg" << YAML::Value << r.sigmas.camera_rotation_deg;
     out << YAML::Key << "camera_translation_m" << YAML::Value << r.sigmas.camera_translation_m;
+    if (r.stereo) {
+      out << YAML::Key << "stereo_rotation_deg" << YAML::Value << r.sigmas.stereo_rotation_deg;
+      out << YAML::Key << "stereo_translation_m" << YAML::Value << r.sigmas.stereo_translation_m;
+    }
     out << YAML::EndMap;
   }
   if (r.uncertainty) {
-    const Uncertainty& u = *r.uncertainty;
-    out << YAML::Key << "uncertainty" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "sigma_rotation_deg" << YAML::Value;
-    emitVector(out, u.sigma_rotation_deg.data(), 3);
-    out << YAML::Key << "sigma_translation_mm" << YAML::Value;
-    emitVector(out, u.sigma_translation_mm.data(), 3);
-    out << YAML::Key << "reduced_chi2" << YAML::Value << u.reduced_chi2;
-    out << YAML::Key << "covariance" << YAML::Value;
-    emitVector(out, u.covariance.data(), 36);
-    out << YAML::Comment("6x6 row-major, [rotation vector (rad); translation (m)] on parent_frame axes");
-    out << YAML::EndMap;
+    out << YAML::Key << "uncertainty" << YAML::Value;
+    emitUncertainty(out, *r.uncertainty);
+  }
+  if (r.uncertainty_right) {
+    out << YAML::Key << "uncertainty_right" << YAML::Value;
+    emitUncertainty(out, *r.uncertainty_right);
+  }
+  if (r.validation) {
+    const Validation& v = *r.validation;
+    out << YAML::Key << "validation" << YAML::Value << YAML::BeginMap;
+    out << YAML::Comment("Eq. 30: held-out camera poses predicted from the robot poses");
+    out << YAML::Key << "scheme" << YAML::Value << v.scheme;
+    out << YAML::Key << "folds" << YAML::Value << v.folds;
+    out << YAML::Key << "failed_folds" << YAML::Value << v.failed_folds;
+    emitStats(out, "rotation_deg", v.mean_rotation_deg, v.median_rotation_deg, v.max_rotation_deg);
+    emitStats(out, "translation_mm", v.mean_translation_mm, v.median_translation_mm, v.max_translation_mm);
+    if (v.mean_pixels) emitStats(out, "pixels", *v.mean_pixels, *v.median_pixels, *v.max_pixels);
+    out << YAML::Key << "samples" << YAML::Value << YAML::BeginSeq;
+    for (const auto& p : v.predictions) {
+      out << YAML::Flow << YAML::BeginMap;
+      out << YAML::Key << "index" << YAML::Value << p.index;
+      out << YAML::Key << "rotation_deg" << YAML::Value << p.rotation_deg;
+      out << YAML::Key << "translation_mm" << YAML::Value << p.translation_mm;
+      if (p.pixels) out << YAML::Key << "pixels" << YAML::Value << *p.pixels;
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq << YAML::EndMap;
   }
   out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "verdict" << YAML::Value << r.diagnostics.verdict;
   out << YAML::Key << "axis_spread_deg" << YAML::Value << r.diagnostics.axis_spread_deg;
   out << YAML::Key << "max_rotation_deg" << YAML::Value << r.diagnostics.max_rotation_deg;
+  out << YAML::Key << "median_rotation_deg" << YAML::Value << r.diagnostics.median_rotation_deg;
   out << YAML::Key << "max_translation_mm" << YAML::Value << r.diagnostics.max_translation_mm;
   out << YAML::Key << "warnings" << YAML::Value << YAML::BeginSeq;
   for (const auto& w : r.diagnostics.warnings) out << w;
   out << YAML::EndSeq << YAML::EndMap;
-  out << YAML::Key << "target" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "frame" << YAML::Value << r.anchor_frame;
-  out << YAML::Key << "pose" << YAML::Value;
-  emitPose(out, r.anchor_T_target);
+  out << YAML::Key << "robust_loss" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "loss" << YAML::Value << toString(r.robust_loss);
+  out << YAML::Key << "scale" << YAML::Value << r.robust_scale;
   out << YAML::EndMap;
-  out << YAML::Key << "residuals" << YAML::Value << YAML::BeginSeq;
-  for (const auto& s : r.residuals) {
+  out << YAML::Key << "consensus" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "note" << YAML::Value << r.consensus_note;
+  out << YAML::Key << "rejected" << YAML::Value << YAML::BeginSeq;
+  for (const auto& s : r.rejected) {
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "index" << YAML::Value << s.index;
     out << YAML::Key << "rotation_deg" << YAML::Value << s.rotation_deg;
     out << YAML::Key << "translation_mm" << YAML::Value << s.translation_mm;
     out << YAML::EndMap;
   }
-  out << YAML::EndSeq;
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "target" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "frame" << YAML::Value << r.anchor_frame;
+  out << YAML::Key << "pose" << YAML::Value;
+  emitPose(out, r.anchor_T_target);
+  out << YAML::EndMap;
+  out << YAML::Key << "residuals" << YAML::Value;
+  emitResiduals(out, r.residuals);
+  if (r.stereo) {
+    out << YAML::Key << "residuals_right" << YAML::Value;
+    emitResiduals(out, r.residuals_right);
+  }
   out << YAML::Key << "created" << YAML::Value << isoTimeNow();
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
@@ -357,6 +530,38 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
     if (const YAML::Node rms = root["residual_rms"]) {
       if (rms["rotation_deg"]) r.rms_rotation_deg = toDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
       if (rms["translation_mm"]) r.rms_translation_mm = toDouble(rms["translation_mm"], "residual_rms.translation_mm");
+    }
+    if (root["samples_total"]) r.samples_total = static_cast<int>(toDouble(root["samples_total"], "samples_total"));
+    if (root["transform_right"]) {
+      r.parent_T_child_right = parsePose(root["transform_right"], "transform_right");
+      r.child_frame_right = toStringField(required(root, "child_frame_right", ""), "child_frame_right");
+    }
+    if (const YAML::Node e = root["stereo_extrinsic"]) {
+      r.left_T_right = parsePose(required(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
+    }
+    if (const YAML::Node d = root["diagnostics"]) {
+      if (d["verdict"]) r.verdict = toStringField(d["verdict"], "diagnostics.verdict");
+      if (const YAML::Node w = d["warnings"]) {
+        if (!w.IsSequence()) fail("diagnostics.warnings", "expected a list");
+        for (size_t k = 0; k < w.size(); ++k) r.warnings.push_back(toStringField(w[k], "diagnostics.warnings"));
+      }
+    }
+    if (const YAML::Node c = root["consensus"]) {
+      if (const YAML::Node rej = c["rejected"]) {
+        if (!rej.IsSequence()) fail("consensus.rejected", "expected a list");
+        for (size_t k = 0; k < rej.size(); ++k) {
+          r.rejected.push_back(static_cast<int>(toDouble(required(rej[k], "index", "consensus.rejected"), "consensus.rejected.index")));
+        }
+      }
+    }
+    if (const YAML::Node v = root["validation"]) {
+      auto med = [&](const char* key) -> std::optional<double> {
+        if (!v[key] || !v[key]["median"]) return std::nullopt;
+        return toDouble(v[key]["median"], std::string("validation.") + key + ".median");
+      };
+      r.validation_median_rotation_deg = med("rotation_deg");
+      r.validation_median_translation_mm = med("translation_mm");
+      r.validation_median_pixels = med("pixels");
     }
     if (const YAML::Node u = root["uncertainty"]) {
       if (u["sigma_rotation_deg"]) r.sigma_rotation_deg = toVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");

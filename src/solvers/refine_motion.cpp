@@ -38,10 +38,21 @@ RefineOutput refineMotion(const std::vector<Motion>& motions, const Eigen::Isome
   requireMotions(motions, "motion refinement");
   const double scale = motionLengthScale(motions);
   ceres_pose::Block h = ceres_pose::toBlock(parent_T_camera);
+  // Eq. 18 has no noise model: the robust loss's unit is the median block residual at the start.
+  double unit = 1.0;
+  if (options.loss != RobustLoss::None) {
+    std::vector<double> norms;
+    for (const auto& m : motions) {
+      double r[12];
+      MotionCost(m.A, m.B, scale)(h.data(), r);
+      norms.push_back(Eigen::Map<Eigen::Matrix<double, 12, 1>>(r).norm() / std::sqrt(12.0));
+    }
+    unit = std::max(median(norms), 1e-12);
+  }
   ceres::Problem problem;
   for (const auto& m : motions) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionCost, 12, 7>(new MotionCost(m.A, m.B, scale)),
-                             nullptr, h.data());
+                             ceres_pose::makeLoss(options.loss, options.loss_scale * unit, 12), h.data());
   }
   problem.SetManifold(h.data(), new ceres_pose::PoseManifold);
 

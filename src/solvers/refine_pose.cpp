@@ -14,9 +14,10 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// Measured robot pose against its unknown true pose: base_T_effector(true)^-1 base_T_effector(measured).
-struct RobotCost {
-  RobotCost(const Eigen::Isometry3d& measured, double sigma_r, double sigma_t)
+// A measured pose against its unknown true value, true^-1 measured (Eq. 26): the robot poses
+// base_T_effector, and the calibrated stereo extrinsic as the prior on the unknown one.
+struct MeasuredPoseCost {
+  MeasuredPoseCost(const Eigen::Isometry3d& measured, double sigma_r, double sigma_t)
       : measured_(measured), sigma_r_(sigma_r), sigma_t_(sigma_t) {}
 
   template <typename T>
@@ -53,6 +54,28 @@ struct CameraCost {
   double sigma_r_, sigma_t_;
 };
 
+// Stereo: measured camera_right_T_target against left_T_right^-1 * (the left camera's prediction).
+struct RightCameraCost {
+  RightCameraCost(Setup setup, const Eigen::Isometry3d& measured, double sigma_r, double sigma_t)
+      : eye_in_hand_(setup == Setup::EyeInHand), measured_(measured), sigma_r_(sigma_r), sigma_t_(sigma_t) {}
+
+  template <typename T>
+  bool operator()(const T* parent_T_camera, const T* anchor_T_target, const T* base_T_effector, const T* left_T_right,
+                  T* residual) const {
+    using P = ceres_pose::Pose<T>;
+    const P E = P::fromParameters(base_T_effector);
+    const P parent_T_anchor = eye_in_hand_ ? E.inverse() : E;
+    const P predicted = (P::fromParameters(parent_T_camera) * P::fromParameters(left_T_right)).inverse() *
+                        parent_T_anchor * P::fromParameters(anchor_T_target);
+    ceres_pose::poseResidual(predicted, P::fromIsometry(measured_), T(sigma_r_), T(sigma_t_), residual);
+    return true;
+  }
+
+  bool eye_in_hand_;
+  Eigen::Isometry3d measured_;
+  double sigma_r_, sigma_t_;
+};
+
 void checkSigma(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw HandEyeError(std::string("pose refinement: sigma ") + name + " must be a positive number");
@@ -60,6 +83,22 @@ void checkSigma(double value, const char* name) {
 }
 
 }  // namespace
+
+std::string toString(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::None: return "none";
+    case RobustLoss::Huber: return "huber";
+    case RobustLoss::Cauchy: return "cauchy";
+  }
+  return "none";
+}
+
+RobustLoss parseRobustLoss(const std::string& text) {
+  if (text == "none") return RobustLoss::None;
+  if (text == "huber") return RobustLoss::Huber;
+  if (text == "cauchy") return RobustLoss::Cauchy;
+  throw HandEyeError("unknown robust loss '" + text + "' (expected none, huber or cauchy)");
+}
 
 Eigen::Isometry3d estimateAnchorTTarget(const PoseData& data, const Eigen::Isometry3d& parent_T_camera) {
   std::vector<Eigen::Isometry3d> estimates;
@@ -69,6 +108,20 @@ Eigen::Isometry3d estimateAnchorTTarget(const PoseData& data, const Eigen::Isome
                         data.camera_T_target[i]);
   }
   return meanPose(estimates);
+}
+
+Matrix6d rightHandEyeCovariance(const Eigen::Isometry3d& parent_T_camera, const Eigen::Isometry3d& left_T_right,
+                                const Matrix6d& cov_hand_eye, const Matrix6d& cov_cross, const Matrix6d& cov_extrinsic) {
+  // right = H E with each factor perturbed as R -> exp(w) R, t -> t + dt:
+  //   w_right  = w_H + R_H w_E
+  //   dt_right = dt_H - [R_H t_E]_x w_H + R_H dt_E
+  const Eigen::Matrix3d R_H = parent_T_camera.linear();
+  Matrix6d J_H = Matrix6d::Identity(), J_E = Matrix6d::Zero();
+  J_H.block<3, 3>(3, 0) = -skew(R_H * left_T_right.translation());
+  J_E.block<3, 3>(0, 0) = R_H;
+  J_E.block<3, 3>(3, 3) = R_H;
+  const Matrix6d cross = J_H * cov_cross * J_E.transpose();
+  return J_H * cov_hand_eye * J_H.transpose() + cross + cross.transpose() + J_E * cov_extrinsic * J_E.transpose();
 }
 
 RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_camera,
@@ -82,10 +135,22 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   checkSigma(s.robot_translation_m, "robot_translation_m");
   checkSigma(s.camera_rotation_deg, "camera_rotation_deg");
   checkSigma(s.camera_translation_m, "camera_translation_m");
+  const bool stereo = !data.camera_right_T_target.empty();
+  if (stereo) {
+    if (data.camera_right_T_target.size() != n || !data.left_T_right) {
+      throw HandEyeError("stereo pose refinement needs a right-camera pose per sample and the stereo extrinsic");
+    }
+    if (data.left_T_right_prior) {
+      checkSigma(s.stereo_rotation_deg, "stereo_rotation_deg");
+      checkSigma(s.stereo_translation_m, "stereo_translation_m");
+    }
+  }
 
   ceres_pose::Block h = ceres_pose::toBlock(parent_T_camera);
   ceres_pose::Block f = ceres_pose::toBlock(anchor_T_target ? *anchor_T_target : estimateAnchorTTarget(data, parent_T_camera));
   std::vector<ceres_pose::Block> robot(n);
+  ceres_pose::Block e = ceres_pose::toBlock(stereo ? *data.left_T_right : Eigen::Isometry3d::Identity());
+  auto loss = [&](int size) { return ceres_pose::makeLoss(options.loss, options.loss_scale, size); };
 
   ceres::Problem::Options po;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -94,13 +159,19 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (size_t i = 0; i < n; ++i) {
     robot[i] = ceres_pose::toBlock(data.base_T_effector[i]);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RobotCost, 6, 7>(new RobotCost(
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MeasuredPoseCost, 6, 7>(new MeasuredPoseCost(
                                  data.base_T_effector[i], s.robot_rotation_deg * kDeg, s.robot_translation_m)),
-                             nullptr, robot[i].data());
+                             loss(6), robot[i].data());
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CameraCost, 6, 7, 7, 7>(new CameraCost(
                                  data.setup, data.camera_T_target[i], s.camera_rotation_deg * kDeg,
                                  s.camera_translation_m)),
-                             nullptr, h.data(), f.data(), robot[i].data());
+                             loss(6), h.data(), f.data(), robot[i].data());
+    if (stereo) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RightCameraCost, 6, 7, 7, 7, 7>(new RightCameraCost(
+                                   data.setup, data.camera_right_T_target[i], s.camera_rotation_deg * kDeg,
+                                   s.camera_translation_m)),
+                               loss(6), h.data(), f.data(), robot[i].data(), e.data());
+    }
     problem.SetManifold(robot[i].data(), &manifold);
     ordering->AddElementToGroup(robot[i].data(), 0);  // eliminated first by the Schur complement
   }
@@ -108,6 +179,16 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   problem.SetManifold(f.data(), &manifold);
   ordering->AddElementToGroup(h.data(), 1);
   ordering->AddElementToGroup(f.data(), 1);
+  if (stereo) {
+    if (data.left_T_right_prior) {
+      // The calibrated extrinsic is a measurement of the unknown one (Eq. 26 model, right-multiplied noise).
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MeasuredPoseCost, 6, 7>(new MeasuredPoseCost(
+                                   *data.left_T_right, s.stereo_rotation_deg * kDeg, s.stereo_translation_m)),
+                               loss(6), e.data());
+    }
+    problem.SetManifold(e.data(), &manifold);
+    ordering->AddElementToGroup(e.data(), 1);
+  }
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
@@ -122,10 +203,20 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   RefineOutput out;
   const int dof = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
   out.reduced_chi2 = dof > 0 ? 2.0 * summary.final_cost / dof : 0.0;
-  if (options.compute_covariance && dof > 0) {
-    out.covariance = ceres_pose::blockCovariance(problem, h.data(), out.reduced_chi2);
-  }
   out.parent_T_camera = ceres_pose::fromBlock(h);
+  if (stereo) out.left_T_right = ceres_pose::fromBlock(e);
+  if (options.compute_covariance && dof > 0) {
+    if (stereo) {
+      const auto joint = ceres_pose::jointCovariance(problem, {h.data(), e.data()}, out.reduced_chi2);
+      if (joint) {
+        out.covariance = Matrix6d(joint->topLeftCorner<6, 6>());
+        out.covariance_right = rightHandEyeCovariance(out.parent_T_camera, *out.left_T_right, *out.covariance,
+                                                      joint->topRightCorner<6, 6>(), joint->bottomRightCorner<6, 6>());
+      }
+    } else {
+      out.covariance = ceres_pose::blockCovariance(problem, h.data(), out.reduced_chi2);
+    }
+  }
   out.anchor_T_target = ceres_pose::fromBlock(f);
   for (const auto& b : robot) out.base_T_effector.push_back(ceres_pose::fromBlock(b));
   out.initial_cost = summary.initial_cost;

@@ -27,26 +27,58 @@ std::vector<std::string> expandList(const std::string& value, const std::vector<
   return {value};
 }
 
-void printResult(const CalibrationResult& r) {
-  const Eigen::Quaterniond q = canonicalQuaternion(r.parent_T_camera.linear());
-  const Eigen::Vector3d t = r.parent_T_camera.translation();
-  std::printf("method %s, refine %s, setup %s\n", r.method.c_str(), toString(r.refine).c_str(),
-              toString(r.setup).c_str());
-  std::printf("pose of %s in %s:\n", r.child_frame.c_str(), r.parent_frame.c_str());
+void printPose(const char* what, const std::string& child, const std::string& parent, const Eigen::Isometry3d& T) {
+  const Eigen::Quaterniond q = canonicalQuaternion(T.linear());
+  const Eigen::Vector3d t = T.translation();
+  std::printf("%s%s in %s:\n", what, child.c_str(), parent.c_str());
   std::printf("  translation [x, y, z]      = [%.6f, %.6f, %.6f] m\n", t.x(), t.y(), t.z());
   std::printf("  rotation [qx, qy, qz, qw]  = [%.6f, %.6f, %.6f, %.6f]\n", q.x(), q.y(), q.z(), q.w());
-  std::printf("samples %d, motions used %d (left out: %d small rotation, %d near 180 deg)\n", r.samples_used,
-              r.motions.used, r.motions.left_out_small_rotation, r.motions.left_out_near_180);
+}
+
+void printUncertainty(const char* label, const std::string& frame, const Uncertainty& u) {
+  std::printf("1-sigma%s (axes of %s): rotation [%.4f, %.4f, %.4f] deg, translation [%.4f, %.4f, %.4f] mm\n", label,
+              frame.c_str(), u.sigma_rotation_deg.x(), u.sigma_rotation_deg.y(), u.sigma_rotation_deg.z(),
+              u.sigma_translation_mm.x(), u.sigma_translation_mm.y(), u.sigma_translation_mm.z());
+}
+
+void printResult(const CalibrationResult& r) {
+  std::printf("method %s, refine %s, setup %s, %s\n", r.method.c_str(), toString(r.refine).c_str(),
+              toString(r.setup).c_str(), r.stereo ? "stereo (Algorithm 2)" : "mono");
+  printPose("pose of ", r.child_frame, r.parent_frame, r.parent_T_camera);
+  if (r.parent_T_camera_right) {
+    printPose("pose of the right camera ", r.child_frame_right, r.parent_frame, *r.parent_T_camera_right);
+    const Eigen::Vector3d t = r.left_T_right->translation();
+    std::printf("stereo extrinsic (%s%s): baseline [%.6f, %.6f, %.6f] m\n", r.stereo_extrinsic_source.c_str(),
+                r.refine == Refinement::Pose ? ", refined" : "", t.x(), t.y(), t.z());
+    if (r.stereo_check) {
+      std::printf("stereo extrinsic vs the samples: %.3f mm, %.3f deg (%s)\n", r.stereo_check->translation_mm,
+                  r.stereo_check->rotation_deg, r.stereo_check->consistent ? "consistent" : "INCONSISTENT");
+    }
+  }
+  std::printf("samples %d of %d, motions used %d (left out: %d small rotation, %d near 180 deg)\n", r.samples_used,
+              r.samples_total, r.motions.used, r.motions.left_out_small_rotation, r.motions.left_out_near_180);
+  for (const auto& x : r.rejected) {
+    std::printf("rejected sample %d: %.4f deg, %.4f mm from the consensus\n", x.index, x.rotation_deg, x.translation_mm);
+  }
+  if (!r.consensus_note.empty() && r.consensus_note != "off") std::printf("consensus: %s\n", r.consensus_note.c_str());
   std::printf("residual RMS %.4f deg, %.4f mm; iterations: solver %d, refine %d; %.2f ms\n", r.rms_rotation_deg,
               r.rms_translation_mm, r.solver_iterations, r.refine_iterations, r.solve_time_ms);
-  if (r.uncertainty) {
-    const Uncertainty& u = *r.uncertainty;
-    std::printf("1-sigma (axes of %s): rotation [%.4f, %.4f, %.4f] deg, translation [%.4f, %.4f, %.4f] mm\n",
-                r.parent_frame.c_str(), u.sigma_rotation_deg.x(), u.sigma_rotation_deg.y(), u.sigma_rotation_deg.z(),
-                u.sigma_translation_mm.x(), u.sigma_translation_mm.y(), u.sigma_translation_mm.z());
+  if (r.stereo) {
+    std::printf("right camera residual RMS %.4f deg, %.4f mm\n", r.rms_right_rotation_deg, r.rms_right_translation_mm);
+  }
+  if (r.uncertainty) printUncertainty("", r.parent_frame, *r.uncertainty);
+  if (r.uncertainty_right) printUncertainty(" right camera", r.parent_frame, *r.uncertainty_right);
+  if (r.validation) {
+    const Validation& v = *r.validation;
+    std::printf("validation (Eq. 30, %s, %d predictions): median %.4f deg, %.4f mm; mean %.4f deg, %.4f mm", v.scheme.c_str(),
+                static_cast<int>(v.predictions.size()), v.median_rotation_deg, v.median_translation_mm,
+                v.mean_rotation_deg, v.mean_translation_mm);
+    if (v.median_pixels) std::printf("; median %.3f px", *v.median_pixels);
+    std::printf("\n");
   }
   std::printf("motion axis spread %.1f deg, largest rotation %.1f deg, largest translation %.1f mm\n",
               r.diagnostics.axis_spread_deg, r.diagnostics.max_rotation_deg, r.diagnostics.max_translation_mm);
+  std::printf("verdict: %s\n", r.diagnostics.verdict.c_str());
   for (const auto& w : r.diagnostics.warnings) std::printf("warning: %s\n", w.c_str());
 }
 
@@ -56,7 +88,8 @@ int main(int argc, char** argv) {
   // Built-in defaults; a --config file replaces them, and flags given on the command line win over both.
   const CalibrationOptions defaults;
   CalibrationOptions cli = defaults;
-  std::string samples_path, method, refine, pairs, output, truth_path, config_path, stereo;
+  std::string samples_path, method, refine, pairs, output, truth_path, config_path, stereo, robust_loss;
+  bool reject_outliers = defaults.outliers.reject, validation = defaults.validation.enabled;
   po::options_description desc(
       "handeye_calibrate: hand-eye calibration of a samples file (format handeye_ata/samples-1).\n"
       "Usage: handeye_calibrate --samples FILE [options]\n\nOptions");
@@ -95,7 +128,21 @@ int main(int argc, char** argv) {
     ("sigma-camera-rotation-deg", po::value(&cli.refinement.sigmas.camera_rotation_deg)
        ->default_value(defaults.refinement.sigmas.camera_rotation_deg), "pose refinement: camera rotation noise (deg)")
     ("sigma-camera-translation-m", po::value(&cli.refinement.sigmas.camera_translation_m)
-       ->default_value(defaults.refinement.sigmas.camera_translation_m), "pose refinement: camera translation noise (m)");
+       ->default_value(defaults.refinement.sigmas.camera_translation_m), "pose refinement: camera translation noise (m)")
+    ("sigma-stereo-rotation-deg", po::value(&cli.refinement.sigmas.stereo_rotation_deg)
+       ->default_value(defaults.refinement.sigmas.stereo_rotation_deg), "stereo extrinsic rotation accuracy (deg)")
+    ("sigma-stereo-translation-m", po::value(&cli.refinement.sigmas.stereo_translation_m)
+       ->default_value(defaults.refinement.sigmas.stereo_translation_m), "stereo extrinsic translation accuracy (m)")
+    ("robust-loss", po::value(&robust_loss)->default_value(toString(defaults.refinement.loss)),
+     "refinement loss: none|huber|cauchy")
+    ("robust-scale", po::value(&cli.refinement.loss_scale)->default_value(defaults.refinement.loss_scale),
+     "where the robust loss stops being quadratic, per residual component (sigmas for pose)")
+    ("reject-outliers", po::value(&reject_outliers)->default_value(defaults.outliers.reject),
+     "consensus step: leave out samples that disagree with the rest (true|false)")
+    ("outlier-threshold", po::value(&cli.outliers.threshold)->default_value(defaults.outliers.threshold),
+     "consensus: outlier beyond this many median distances")
+    ("validate", po::value(&validation)->default_value(defaults.validation.enabled),
+     "Eq. 30 cross-validation of held-out samples (true|false)");
   // clang-format on
 
   po::variables_map vm;
@@ -130,6 +177,13 @@ int main(int argc, char** argv) {
     if (given("sigma-robot-translation-m")) sig.robot_translation_m = cli.refinement.sigmas.robot_translation_m;
     if (given("sigma-camera-rotation-deg")) sig.camera_rotation_deg = cli.refinement.sigmas.camera_rotation_deg;
     if (given("sigma-camera-translation-m")) sig.camera_translation_m = cli.refinement.sigmas.camera_translation_m;
+    if (given("sigma-stereo-rotation-deg")) sig.stereo_rotation_deg = cli.refinement.sigmas.stereo_rotation_deg;
+    if (given("sigma-stereo-translation-m")) sig.stereo_translation_m = cli.refinement.sigmas.stereo_translation_m;
+    if (given("robust-loss")) options.refinement.loss = parseRobustLoss(robust_loss);
+    if (given("robust-scale")) options.refinement.loss_scale = cli.refinement.loss_scale;
+    if (given("reject-outliers")) options.outliers.reject = reject_outliers;
+    if (given("outlier-threshold")) options.outliers.threshold = cli.outliers.threshold;
+    if (given("validate")) options.validation.enabled = validation;
     if (given("pairs") || config_path.empty()) options.motions.pairing = parsePairing(pairs);
     if (given("stereo") || config_path.empty()) options.stereo = parseStereoMode(stereo);
     if (!given("method") && !config_path.empty()) method = options.method;
@@ -163,7 +217,7 @@ int main(int argc, char** argv) {
 
     std::printf("%-11s %-7s %12s %12s", "method", "refine", "rms_rot_deg", "rms_trans_mm");
     if (truth) std::printf(" %12s %12s", "err_rot_deg", "err_trans_mm");
-    std::printf(" %6s %9s\n", "iters", "time_ms");
+    std::printf(" %11s %10s %4s %6s %9s\n", "val_rot_deg", "val_mm", "rej", "iters", "time_ms");
     bool first = true;
     for (const auto& m : methods) {
       for (const auto& r : refines) {
@@ -177,7 +231,13 @@ int main(int argc, char** argv) {
             const PoseError e = poseError(result.parent_T_camera, truth->parent_T_child);
             std::printf(" %12.4f %12.4f", e.rotation_rad * kRadToDeg, e.translation * 1000.0);
           }
-          std::printf(" %6d %9.2f\n", result.solver_iterations + result.refine_iterations, result.solve_time_ms);
+          if (result.validation) {
+            std::printf(" %11.4f %10.4f", result.validation->median_rotation_deg, result.validation->median_translation_mm);
+          } else {
+            std::printf(" %11s %10s", "-", "-");
+          }
+          std::printf(" %4d %6d %9.2f\n", static_cast<int>(result.rejected.size()),
+                      result.solver_iterations + result.refine_iterations, result.solve_time_ms);
           if (first && !output.empty()) {
             saveResult(output, result);
             std::printf("  (result of this row written to %s)\n", output.c_str());

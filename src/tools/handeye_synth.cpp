@@ -36,6 +36,10 @@ int main(int argc, char** argv) {
     ("stereo", po::bool_switch(&o.stereo), "also write right-camera poses and the stereo extrinsic")
     ("stereo-noise-deg", po::value(&o.stereo_noise_rotation_deg)->default_value(0.0), "stereo extrinsic rotation noise (deg)")
     ("stereo-noise-mm", po::value(&stereo_noise_mm)->default_value(0.0), "stereo extrinsic translation noise (mm)")
+    ("corrupt", po::value(&o.corrupted)->default_value(0),
+     "give this many samples a wrong robot pose (outliers; their indices are printed)")
+    ("pixels", po::bool_switch(&o.pixels),
+     "also write a camera model, an 8x6 target grid (20 mm) and each sample's projected corners")
     ("seed", po::value(&o.seed)->default_value(o.seed), "random seed");
   // clang-format on
   po::variables_map vm;
@@ -67,6 +71,11 @@ int main(int argc, char** argv) {
     d.samples.frames.camera_right = "camera_right";
     saveSamples(out_path, d.samples);
     std::cout << "wrote " << d.samples.samples.size() << " samples to " << out_path << "\n";
+    if (!d.corrupted.empty()) {
+      std::cout << "samples with a wrong robot pose:";
+      for (int i : d.corrupted) std::cout << " " << i;
+      std::cout << "\n";
+    }
     if (!truth_path.empty()) {
       CalibrationResult truth;
       truth.setup = o.setup;
@@ -78,6 +87,12 @@ int main(int argc, char** argv) {
       truth.method = "ground_truth";
       truth.stereo = o.stereo;
       truth.samples_used = o.num_poses;
+      if (o.stereo) {
+        truth.child_frame_right = d.samples.frames.camera_right;
+        truth.left_T_right = d.left_T_right;
+        truth.stereo_extrinsic_source = "ground truth";
+        truth.parent_T_camera_right = d.parent_T_camera * d.left_T_right;
+      }
       saveResult(truth_path, truth);
       std::cout << "wrote the ground truth to " << truth_path << "\n";
     }

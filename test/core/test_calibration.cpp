@@ -37,11 +37,6 @@ SyntheticOptions paperProtocol(uint64_t seed, double noise_deg = 0.2, double noi
   return o;
 }
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 }  // namespace
 
 TEST(Calibration, NoiseFreeEveryMethodAndRefinementIsExact) {
@@ -218,4 +213,62 @@ TEST(Calibration, RefinedResultsCarryUncertainty) {
                   1e-12);
     }
   }
+}
+
+TEST(Verdict, ConstructedCasesGetTheRightWords) {
+  NoiseSigmas s;  // 0.2 deg / 0.5 mm robot, 0.1 deg / 0.5 mm camera
+  MotionDiagnostics d;
+  d.axis_spread_deg = 60.0;
+  d.median_rotation_deg = 30.0;
+  d.max_rotation_deg = 50.0;
+  EXPECT_EQ(motionVerdict(d, s).rfind("good: ", 0), 0u) << motionVerdict(d, s);
+
+  MotionDiagnostics one_axis = d;
+  one_axis.axis_spread_deg = 4.0;
+  const std::string v1 = motionVerdict(one_axis, s);
+  EXPECT_EQ(v1.rfind("poor: ", 0), 0u) << v1;
+  EXPECT_TRUE(contains(v1, "only one direction")) << v1;
+
+  // 4 deg motions with 0.5 mm translation noise: 1 / (2 sin 2 deg) = 14x amplification.
+  MotionDiagnostics small = d;
+  small.median_rotation_deg = 4.0;
+  const std::string v2 = motionVerdict(small, s);
+  EXPECT_EQ(v2.rfind("poor: ", 0), 0u) << v2;
+  EXPECT_TRUE(contains(v2, "rotation range 4.0 deg")) << v2;
+  EXPECT_TRUE(contains(v2, "0.71 mm translation noise")) << v2;
+  EXPECT_TRUE(contains(v2, "amplified about 14x")) << v2;
+
+  // 10 deg motions: fair (amplification 5.8x).
+  MotionDiagnostics medium = d;
+  medium.median_rotation_deg = 10.0;
+  EXPECT_EQ(motionVerdict(medium, s).rfind("fair: ", 0), 0u) << motionVerdict(medium, s);
+
+  // With noisier robot rotations the same 10 deg leave the axes uncertain: poor.
+  NoiseSigmas noisy = s;
+  noisy.robot_rotation_deg = 1.0;
+  const std::string v3 = motionVerdict(medium, noisy);
+  EXPECT_TRUE(contains(v3, "each axis is uncertain by about")) << v3;
+  EXPECT_EQ(v3.rfind("poor: ", 0), 0u) << v3;
+
+  Uncertainty u;
+  u.sigma_rotation_deg = Eigen::Vector3d(0.01, 0.02, 0.03);
+  u.sigma_translation_mm = Eigen::Vector3d(0.1, 0.5, 0.2);
+  EXPECT_TRUE(contains(motionVerdict(d, s, u), "predicted 1-sigma 0.030 deg, 0.50 mm")) << motionVerdict(d, s, u);
+}
+
+TEST(Verdict, EveryResultCarriesOneThatMatchesItsMotions) {
+  SyntheticOptions wide = paperProtocol(11);
+  wide.motion_rotation_deg = 30.0;
+  wide.motion_translation_m = 0.1;
+  const CalibrationResult good = calibrate(generateSynthetic(wide).samples, CalibrationOptions());
+  EXPECT_EQ(good.diagnostics.verdict.rfind("good: ", 0), 0u) << good.diagnostics.verdict;
+  EXPECT_TRUE(contains(good.diagnostics.verdict, "predicted 1-sigma")) << good.diagnostics.verdict;
+
+  SyntheticOptions tiny = paperProtocol(12);
+  tiny.motion_rotation_deg = 1.5;
+  CalibrationOptions o;
+  o.motions.min_rotation_deg = 0.1;
+  const CalibrationResult poor = calibrate(generateSynthetic(tiny).samples, o);
+  EXPECT_EQ(poor.diagnostics.verdict.rfind("poor: ", 0), 0u) << poor.diagnostics.verdict;
+  EXPECT_TRUE(contains(poor.diagnostics.verdict, "is small for")) << poor.diagnostics.verdict;
 }

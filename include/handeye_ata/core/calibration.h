@@ -7,8 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "handeye_ata/core/consensus.h"
 #include "handeye_ata/core/motions.h"
+#include "handeye_ata/core/stereo.h"
 #include "handeye_ata/core/types.h"
+#include "handeye_ata/core/validation.h"
 #include "handeye_ata/solvers/refine.h"
 #include "handeye_ata/solvers/solver.h"
 
@@ -33,6 +36,11 @@ struct CalibrationOptions {
   RefineOptions refinement;
   double min_axis_spread_deg = 2.0;     // below this, the rotation axes are called parallel (an error)
   double rotation_tolerance = 1e-6;     // max |R^T R - I| entry accepted as a rotation
+  OutlierOptions outliers;              // the consensus step (consensus.h)
+  ValidationOptions validation;         // Eq. 30 cross-validation (validation.h)
+  // A given stereo extrinsic further than this many expected sigmas from the one the samples imply is
+  // reported as wrong (stereo.h).
+  double stereo_check_threshold = 5.0;
 };
 
 /// How far one sample is from the calibrated model: anchor_T_target(mean)^-1 * anchor_T_parent(i) *
@@ -48,8 +56,12 @@ struct SampleResidual {
 struct MotionDiagnostics {
   double axis_spread_deg = 0.0;
   double max_rotation_deg = 0.0;
+  double median_rotation_deg = 0.0;
   double max_translation_mm = 0.0;
   std::vector<std::string> warnings;
+  // One plain-language line, "good: ...", "fair: ..." or "poor: ...", saying what limits the accuracy
+  // (motionVerdict); set by calibrate().
+  std::string verdict;
 };
 
 /// 1-sigma uncertainty of parent_T_camera from the refinement's covariance (refine.h): per axis of the
@@ -59,6 +71,13 @@ struct Uncertainty {
   Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_translation_mm = Eigen::Vector3d::Zero();
   double reduced_chi2 = 0.0;  // the factor the covariance was scaled by
+};
+
+/// A sample the consensus step left out, with its distance from the consensus model (consensus.h).
+struct RejectedSample {
+  int index = 0;  // into SampleSet::samples
+  double rotation_deg = 0.0;
+  double translation_mm = 0.0;
 };
 
 struct CalibrationResult {
@@ -71,17 +90,40 @@ struct CalibrationResult {
   std::string method;
   Refinement refine = Refinement::None;
   bool stereo = false;
-  int samples_used = 0;
+  int samples_used = 0;    // after the consensus step
+  int samples_total = 0;   // in the SampleSet
   MotionStats motions;
-  std::vector<SampleResidual> residuals;
+  std::vector<SampleResidual> residuals;  // the samples used (index into SampleSet::samples)
   double rms_rotation_deg = 0.0;
   double rms_translation_mm = 0.0;
+  // Consensus step: the samples it rejected (not used by anything after it), and a note when it did
+  // not run or found no consensus.
+  std::vector<RejectedSample> rejected;
+  std::string consensus_note;
+  double consensus_noise_units = 0.0;  // Consensus::median_noise_units (0 when the step did not run)
+  // Stereo (Algorithm 2), set when `stereo`: the right camera's hand-eye transform
+  // parent_T_camera_right = parent_T_camera * left_T_right, the extrinsic used (the pose refinement's
+  // estimate, else the given or estimated one), where it came from, and how the given one agrees with
+  // the samples. Right-camera residuals: the right camera's implied target pose against anchor_T_target.
+  std::string child_frame_right;
+  std::optional<Eigen::Isometry3d> parent_T_camera_right;
+  std::optional<Eigen::Isometry3d> left_T_right;
+  std::string stereo_extrinsic_source;  // "samples file" or "estimated from the samples"
+  std::optional<StereoCheck> stereo_check;
+  std::vector<SampleResidual> residuals_right;
+  double rms_right_rotation_deg = 0.0;
+  double rms_right_translation_mm = 0.0;
+  std::optional<Uncertainty> uncertainty_right;
+  // Eq. 30 cross-validation (validation.h); unset when disabled.
+  std::optional<Validation> validation;
   int solver_iterations = 0;
   bool solver_converged = true;
   int refine_iterations = 0;
   double refine_initial_cost = 0.0;
   double refine_final_cost = 0.0;
   NoiseSigmas sigmas;  // the ones the pose refinement used
+  RobustLoss robust_loss = RobustLoss::None;  // the refinement's loss and its scale (refine.h)
+  double robust_scale = 0.0;
   std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements
   MotionDiagnostics diagnostics;
   double solve_time_ms = 0.0;
@@ -94,11 +136,28 @@ void validateSamples(const SampleSet& set, double rotation_tolerance = 1e-6);
 /// Axis spread and ranges of a motion set (robot motions B).
 MotionDiagnostics diagnoseMotions(const std::vector<Motion>& motions);
 
+/// The plain-language verdict on the motions for the configured noise: "poor" / "fair" / "good" and why
+/// (rotation axes spread, rotation range against the rotation noise, and the amplification of
+/// translation noise by small rotations, 1 / (2 sin(theta / 2)) for a motion of angle theta), plus the
+/// predicted 1-sigma when an uncertainty is given.
+std::string motionVerdict(const MotionDiagnostics& diagnostics, const NoiseSigmas& sigmas,
+                          const std::optional<Uncertainty>& uncertainty = std::nullopt);
+
 /// Per-sample residuals and their RMS for a given transform, filling result->residuals and the RMS fields.
 void computeResiduals(const SampleSet& set, const Eigen::Isometry3d& parent_T_camera, CalibrationResult* result);
 
-/// Runs the configured method (and ATA's initialiser), then the refinement. Throws HandEyeError on
-/// degenerate or invalid input, with a message naming the problem.
+/// Residuals of the samples in `use`: distance of each implied target pose from `anchor_T_target` (their
+/// mean when unset); with `left_T_right`, those of the right camera
+/// (anchor_T_parent * parent_T_camera * left_T_right * camera_right_T_target).
+std::vector<SampleResidual> sampleResiduals(const SampleSet& set, const std::vector<int>& use,
+                                            const Eigen::Isometry3d& parent_T_camera,
+                                            const std::optional<Eigen::Isometry3d>& left_T_right = std::nullopt,
+                                            const std::optional<Eigen::Isometry3d>& anchor_T_target = std::nullopt);
+
+/// Validates, decides mono or stereo (CalibrationOptions::stereo), runs the consensus step, the configured
+/// method (and ATA's initialiser) on the motions of the samples kept, the refinement, the residuals, the
+/// Eq. 30 cross-validation and the motion verdict. Throws HandEyeError on degenerate or invalid input,
+/// with a message naming the problem.
 CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& options);
 
 }  // namespace handeye_ata

@@ -60,6 +60,21 @@ std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing);
 MotionSet buildMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
                        const std::vector<Eigen::Isometry3d>& camera_T_target, const MotionOptions& options);
 
+/// The stereo formulation (Algorithm 2): for every chosen pair, the four camera motions of Eqs. 19 and
+/// 22-24 against the same robot motion B, each rewritten as a motion of the left camera so that every
+/// solver runs on them unchanged. With Z = right_T_left = left_T_right^-1, C^L = camera_T_target and
+/// C^R = camera_right_T_target:
+///   Left       A_L          = C^L(j) C^L(i)^-1                          (Eq. 19)
+///   Right      Z^-1 A_R Z   = left_T_right C^R(j) C^R(i)^-1 right_T_left  (Eq. 22, A_R = C^R(j) C^R(i)^-1)
+///   LeftRight  A_LR Z       = C^L(j) C^R(i)^-1 right_T_left             (Eq. 23)
+///   RightLeft  Z^-1 A_RL    = left_T_right C^R(j) C^L(i)^-1             (Eq. 24)
+/// i.e. the four combinations of the left camera pose and the right one seen through the extrinsic,
+/// left_T_right C^R, at the two instants. The filters of `options` apply to each motion.
+MotionSet buildStereoMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
+                             const std::vector<Eigen::Isometry3d>& camera_T_target,
+                             const std::vector<Eigen::Isometry3d>& camera_right_T_target,
+                             const Eigen::Isometry3d& left_T_right, const MotionOptions& options);
+
 /// True when the motion passes the rotation-angle filter of `options`; otherwise counts it in `stats`.
 bool acceptMotion(const Motion& motion, const MotionOptions& options, MotionStats* stats);
 

@@ -59,6 +59,15 @@ PoseError poseError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& 
 /// the chordal L2 mean), translation by the arithmetic mean.
 Eigen::Isometry3d meanPose(const std::vector<Eigen::Isometry3d>& poses);
 
+/// Mean of rigid transforms that tolerates gross outliers: meanPose of the current inliers, then the poses
+/// whose rotation or translation distance from it exceeds `threshold` times the median distance are left
+/// out, three times over. `inliers` (optional) receives which poses the final mean used.
+Eigen::Isometry3d robustMeanPose(const std::vector<Eigen::Isometry3d>& poses, double threshold = 3.0,
+                                 std::vector<bool>* inliers = nullptr);
+
+/// Median of a list of numbers (the upper median for an even count); 0 for an empty list.
+double median(std::vector<double> values);
+
 /// Largest |R^T R - I| entry and the determinant check: true when R is a rotation within tolerance.
 bool isRotation(const Eigen::Matrix3d& R, double tolerance = 1e-6);
 

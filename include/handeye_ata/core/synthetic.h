@@ -33,6 +33,12 @@ struct SyntheticOptions {
   // Ground truth; drawn from the seed when unset (a rotation of up to 180 deg, translation ~ N(0, 0.1 m)).
   std::optional<Eigen::Isometry3d> parent_T_camera;
   double target_distance_m = 0.2;  // camera-to-target distance at the nominal pose
+  // Outliers: this many samples (chosen by the seed) get a wrong robot pose, another draw of the same
+  // motion distribution (as when a robot pose is paired with the wrong image).
+  int corrupted = 0;
+  // A camera model (640 x 480, plumb_bob) and an 8 x 6 target grid of 20 mm, with each sample's corners
+  // projected from its (noisy) camera pose: for pixel errors of the validation.
+  bool pixels = false;
   uint64_t seed = 1;
 };
 
@@ -42,6 +48,7 @@ struct SyntheticData {
   Eigen::Isometry3d parent_T_camera;    // ground truth result
   Eigen::Isometry3d anchor_T_target;    // ground truth fixed pose
   Eigen::Isometry3d left_T_right;       // ground truth stereo extrinsic
+  std::vector<int> corrupted;           // indices of the samples with a wrong robot pose
 };
 
 SyntheticData generateSynthetic(const SyntheticOptions& options);

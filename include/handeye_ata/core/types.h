@@ -34,6 +34,19 @@ struct Sample {
   Eigen::Isometry3d base_T_effector = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d camera_T_target = Eigen::Isometry3d::Identity();        // left camera
   std::optional<Eigen::Isometry3d> camera_right_T_target;                   // right camera, stereo
+  // Optional (pixel errors of the validation): the detected target corners in the left image, pixels,
+  // in the order of SampleSet::target_points. Empty when the samples file has none.
+  std::vector<Eigen::Vector2d> corners;
+};
+
+/// Pinhole intrinsics of the left camera as ROS sensor_msgs/CameraInfo holds them: K row-major, D in the
+/// order of `distortion_model` (plumb_bob: k1, k2, p1, p2[, k3]; an empty D means no distortion).
+struct CameraModel {
+  int width = 0;   // pixels; 0 when unknown
+  int height = 0;
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  std::string distortion_model = "plumb_bob";
+  std::vector<double> D;
 };
 
 /// The content of a samples file (format handeye_ata/samples-1).
@@ -42,6 +55,10 @@ struct SampleSet {
   Frames frames;
   std::optional<Eigen::Isometry3d> left_T_right;  // stereo extrinsic: right camera in the left frame
   std::vector<Sample> samples;
+  // Optional, for pixel errors of the validation (docs/file_formats.md): the left camera's intrinsics and
+  // the target's points in the target frame (metres).
+  std::optional<CameraModel> camera_info;
+  std::vector<Eigen::Vector3d> target_points;
 };
 
 /// Parent frame of the hand-eye transform: robot_effector (eye_in_hand) or robot_base (eye_on_base).

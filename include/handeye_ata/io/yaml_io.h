@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "handeye_ata/core/calibration.h"
 #include "handeye_ata/core/types.h"
@@ -48,6 +49,17 @@ struct ResultFile {
   double rms_translation_mm = 0.0;
   std::optional<Eigen::Vector3d> sigma_rotation_deg;    // 1-sigma per parent axis, when the file has it
   std::optional<Eigen::Vector3d> sigma_translation_mm;
+  // Stereo results: the right camera's transform (static TF parent_frame -> child_frame_right) and the
+  // extrinsic used.
+  std::string child_frame_right;
+  std::optional<Eigen::Isometry3d> parent_T_child_right;
+  std::optional<Eigen::Isometry3d> left_T_right;
+  int samples_total = 0;
+  std::vector<int> rejected;  // indices the consensus step left out
+  std::string verdict;
+  std::vector<std::string> warnings;
+  // Eq. 30 cross-validation medians, when the file has them.
+  std::optional<double> validation_median_rotation_deg, validation_median_translation_mm, validation_median_pixels;
 };
 
 std::string resultToYaml(const CalibrationResult& result);

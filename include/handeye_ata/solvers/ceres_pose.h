@@ -3,6 +3,7 @@
 // manifold PoseManifold = unit quaternion x R^3.
 #pragma once
 
+#include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 #include <ceres/problem.h>
 #include <ceres/product_manifold.h>
@@ -11,8 +12,10 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <vector>
 
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/solvers/refine.h"
 
 namespace handeye_ata {
 namespace ceres_pose {
@@ -89,6 +92,15 @@ void poseResidual(const Pose<T>& truth, const Pose<T>& measured, T sigma_r, T si
 /// Covariance of one pose block of a solved problem as [rotation vector (rad); translation], both on the
 /// block frame's parent axes, multiplied by `scale`; unset when Ceres finds it rank deficient.
 std::optional<Matrix6d> blockCovariance(ceres::Problem& problem, double* block, double scale);
+
+/// Joint covariance of several pose blocks (6 rows and columns per block, in the order given), same
+/// convention as blockCovariance.
+std::optional<Eigen::MatrixXd> jointCovariance(ceres::Problem& problem, const std::vector<double*>& blocks,
+                                               double scale);
+
+/// The loss of RefineOptions for a block of `size` residuals (nullptr for none): Ceres applies it to the
+/// squared norm, so the switch point is scale * sqrt(size).
+ceres::LossFunction* makeLoss(RobustLoss loss, double scale, int size);
 
 }  // namespace ceres_pose
 }  // namespace handeye_ata

@@ -8,6 +8,12 @@
 //            (measured camera pose vs predicted) / camera sigmas, each as the rotation vector and the
 //            translation of T_true^-1 T_measured, which is the noise model of Eq. 26.
 //            Prediction: camera_T_target = parent_T_camera^-1 anchor_T_parent(true)^-1 anchor_T_target.
+//            Stereo (Algorithm 2 carried into the ML): the right camera's measured pose is predicted as
+//            left_T_right^-1 * (the left prediction), with left_T_right an unknown tied to its calibrated
+//            value by a prior residual (calibrated vs unknown) / stereo sigmas, or free when the extrinsic
+//            was estimated from these same samples (no independent measurement to tie it to).
+//   Both take an optional robust loss (RefineOptions::loss) on every residual block, so that a gross
+//   outlier pulls with a bounded force.
 //
 // Frames: parent_T_camera = X^-1 (solver.h); anchor_T_target and anchor_T_parent as in types.h.
 #pragma once
@@ -30,12 +36,26 @@ struct NoiseSigmas {
   double robot_translation_m = 0.0005;
   double camera_rotation_deg = 0.1;
   double camera_translation_m = 0.0005;
+  // Accuracy of the stereo extrinsic left_T_right (a checkerboard stereo calibration), the prior's sigmas.
+  double stereo_rotation_deg = 0.05;
+  double stereo_translation_m = 0.0002;
 };
+
+/// Robust loss on each residual block: none (least squares), huber or cauchy.
+enum class RobustLoss { None, Huber, Cauchy };
+std::string toString(RobustLoss loss);
+RobustLoss parseRobustLoss(const std::string& text);
 
 struct RefineOptions {
   NoiseSigmas sigmas;
   int max_iterations = 100;
   bool compute_covariance = true;
+  // The loss is quadratic up to a block residual of `loss_scale` per component (a block of k residuals
+  // switches at norm loss_scale * sqrt(k)). Units: `pose` residuals are already in sigmas; `motion`
+  // residuals are divided by the median block residual at the starting point, which stands in for the
+  // unknown noise level of Eq. 18.
+  RobustLoss loss = RobustLoss::None;
+  double loss_scale = 3.0;
 };
 
 struct RefineOutput {
@@ -53,6 +73,10 @@ struct RefineOutput {
   // off. Unset when not requested or when the problem is rank deficient there.
   std::optional<Matrix6d> covariance;
   double reduced_chi2 = 0.0;
+  // Stereo `pose` only: the estimated extrinsic, and the covariance of the right hand-eye transform
+  // parent_T_camera * left_T_right (same convention and scaling as `covariance`).
+  std::optional<Eigen::Isometry3d> left_T_right;
+  std::optional<Matrix6d> covariance_right;
 };
 
 /// Eq. 18 over `motions`, started at parent_T_camera.
@@ -64,12 +88,22 @@ struct PoseData {
   Setup setup = Setup::EyeInHand;
   std::vector<Eigen::Isometry3d> base_T_effector;
   std::vector<Eigen::Isometry3d> camera_T_target;
+  // Stereo when not empty: one right-camera pose per sample, and the extrinsic (start value and prior).
+  std::vector<Eigen::Isometry3d> camera_right_T_target;
+  std::optional<Eigen::Isometry3d> left_T_right;
+  bool left_T_right_prior = true;  // false: the extrinsic is a free unknown (it came from these samples)
 };
 
 /// Errors-in-variables maximum likelihood, started at parent_T_camera and anchor_T_target (the mean of
 /// anchor_T_parent * parent_T_camera * camera_T_target when not given) with the measured robot poses.
 RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_camera,
                         const std::optional<Eigen::Isometry3d>& anchor_T_target, const RefineOptions& options);
+
+/// Covariance of the right hand-eye transform parent_T_camera * left_T_right from the joint covariance of
+/// the two factors (each [rotation vector; translation] on its parent frame's axes, the convention of
+/// RefineOutput::covariance): first-order propagation. Pass zero blocks for a fixed extrinsic.
+Matrix6d rightHandEyeCovariance(const Eigen::Isometry3d& parent_T_camera, const Eigen::Isometry3d& left_T_right,
+                                const Matrix6d& cov_hand_eye, const Matrix6d& cov_cross, const Matrix6d& cov_extrinsic);
 
 /// anchor_T_target estimated from every sample for a given hand-eye transform (the mean pose).
 Eigen::Isometry3d estimateAnchorTTarget(const PoseData& data, const Eigen::Isometry3d& parent_T_camera);

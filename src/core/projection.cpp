@@ -1,0 +1,49 @@
+#include "handeye_ata/core/projection.h"
+
+#include <cmath>
+#include <limits>
+
+#include "handeye_ata/core/error.h"
+
+namespace handeye_ata {
+
+void checkCameraModel(const CameraModel& model, const std::string& field) {
+  if (model.distortion_model != "plumb_bob" && model.distortion_model != "none") {
+    throw HandEyeError(field + ".distortion_model: '" + model.distortion_model +
+                       "' is not supported (expected plumb_bob or none)");
+  }
+  const size_t nd = model.D.size();
+  if (model.distortion_model == "plumb_bob" && nd != 0 && nd != 4 && nd != 5) {
+    throw HandEyeError(field + ".D: plumb_bob takes 4 or 5 coefficients [k1, k2, p1, p2, k3], got " +
+                       std::to_string(nd));
+  }
+  if (!(model.K(0, 0) > 0.0) || !(model.K(1, 1) > 0.0) || !model.K.allFinite()) {
+    throw HandEyeError(field + ".K: focal lengths must be positive and every entry finite");
+  }
+}
+
+Eigen::Vector2d projectPoint(const CameraModel& model, const Eigen::Vector3d& p) {
+  if (!(p.z() > 0.0)) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const double x = p.x() / p.z(), y = p.y() / p.z();
+  double xd = x, yd = y;
+  if (model.distortion_model == "plumb_bob" && !model.D.empty()) {
+    const auto& D = model.D;
+    const double k1 = D[0], k2 = D[1], p1 = D[2], p2 = D[3], k3 = D.size() > 4 ? D[4] : 0.0;
+    const double r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+    yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+  }
+  const Eigen::Matrix3d& K = model.K;
+  return Eigen::Vector2d(K(0, 0) * xd + K(0, 1) * yd + K(0, 2), K(1, 1) * yd + K(1, 2));
+}
+
+std::vector<Eigen::Vector2d> projectTarget(const CameraModel& model, const Eigen::Isometry3d& camera_T_target,
+                                           const std::vector<Eigen::Vector3d>& target_points) {
+  std::vector<Eigen::Vector2d> pixels;
+  pixels.reserve(target_points.size());
+  for (const auto& p : target_points) pixels.push_back(projectPoint(model, camera_T_target * p));
+  return pixels;
+}
+
+}  // namespace handeye_ata
