@@ -38,6 +38,44 @@ TEST(OptionsFile, ShippedConfigHoldsTheBuiltInDefaults) {
   EXPECT_EQ(o.refinement.sigmas.robot_translation_m, d.refinement.sigmas.robot_translation_m);
   EXPECT_EQ(o.refinement.sigmas.camera_rotation_deg, d.refinement.sigmas.camera_rotation_deg);
   EXPECT_EQ(o.refinement.sigmas.camera_translation_m, d.refinement.sigmas.camera_translation_m);
+  EXPECT_EQ(o.refinement.sigmas.stereo_rotation_deg, d.refinement.sigmas.stereo_rotation_deg);
+  EXPECT_EQ(o.refinement.sigmas.stereo_translation_m, d.refinement.sigmas.stereo_translation_m);
+  EXPECT_EQ(o.refinement.loss, d.refinement.loss);
+  EXPECT_EQ(o.refinement.loss_scale, d.refinement.loss_scale);
+  EXPECT_EQ(o.stereo_check_threshold, d.stereo_check_threshold);
+  EXPECT_EQ(o.outliers.reject, d.outliers.reject);
+  EXPECT_EQ(o.outliers.threshold, d.outliers.threshold);
+  EXPECT_EQ(o.outliers.hypotheses, d.outliers.hypotheses);
+  EXPECT_EQ(o.outliers.min_samples, d.outliers.min_samples);
+  EXPECT_EQ(o.validation.enabled, d.validation.enabled);
+  EXPECT_EQ(o.validation.max_leave_one_out, d.validation.max_leave_one_out);
+  EXPECT_EQ(o.validation.folds, d.validation.folds);
+}
+
+TEST(OptionsFile, StereoRobustnessAndValidationKeys) {
+  const CalibrationOptions o = parseCalibrationOptions(
+      "robust_loss: cauchy\nrobust_scale: 2.5\nstereo_check_threshold: 8\n"
+      "outliers: {reject: false, threshold: 6, hypotheses: 50, min_samples: 10}\n"
+      "validation: {enabled: false, max_leave_one_out: 5, folds: 4}\n"
+      "sigmas: {stereo_rotation_deg: 0.1, stereo_translation_m: 0.0003}\n",
+      "x");
+  EXPECT_EQ(o.refinement.loss, RobustLoss::Cauchy);
+  EXPECT_EQ(o.refinement.loss_scale, 2.5);
+  EXPECT_EQ(o.stereo_check_threshold, 8.0);
+  EXPECT_FALSE(o.outliers.reject);
+  EXPECT_EQ(o.outliers.threshold, 6.0);
+  EXPECT_EQ(o.outliers.hypotheses, 50);
+  EXPECT_EQ(o.outliers.min_samples, 10);
+  EXPECT_FALSE(o.validation.enabled);
+  EXPECT_EQ(o.validation.max_leave_one_out, 5);
+  EXPECT_EQ(o.validation.folds, 4);
+  EXPECT_EQ(o.refinement.sigmas.stereo_rotation_deg, 0.1);
+  EXPECT_EQ(o.refinement.sigmas.stereo_translation_m, 0.0003);
+  EXPECT_NE(errorOf("robust_loss: tukey\n").find("robust_loss: unknown robust loss 'tukey'"), std::string::npos);
+  EXPECT_NE(errorOf("outliers: {reject: maybe}\n").find("outliers.reject: expected true or false"), std::string::npos);
+  EXPECT_NE(errorOf("outliers: {thresold: 3}\n").find("outliers.thresold: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf("validation: {folds: 1}\n").find("validation.folds: must be at least 2"), std::string::npos);
+  EXPECT_NE(errorOf("sigmas: {stereo_translation_m: 0}\n").find("must be positive"), std::string::npos);
 }
 
 TEST(OptionsFile, KeysOverrideTheBase) {

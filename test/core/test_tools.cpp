@@ -110,15 +110,56 @@ TEST(HandeyeCalibrate, BadInputGivesOneLineAndNonZeroExit) {
   std::filesystem::remove(bad);
 }
 
+TEST(HandeyeCalibrate, StereoOutliersAndValidationAreReported) {
+  const std::string samples = tempPath("stereo.yaml"), truth = tempPath("stereo_truth.yaml"), out = tempPath("sr.yaml");
+  CommandRun r = run(kSynth + " --out " + samples + " --truth " + truth +
+                     " --poses 12 --stereo --robot-noise-deg 0.1 --camera-noise-mm 0.3 --corrupt 2 --pixels --seed 8");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("samples with a wrong robot pose:"), std::string::npos) << r.out;
+  r = run(kCalibrate + " --samples " + samples + " --ground-truth " + truth + " --output " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* part : {"stereo (Algorithm 2)", "pose of the right camera camera_right in effector", "rejected sample",
+                           "validation (Eq. 30, leave-one-out", " px", "verdict: ", "1-sigma right camera",
+                           "stereo extrinsic (samples file, refined)"}) {
+    EXPECT_NE(r.out.find(part), std::string::npos) << part << "\n" << r.out;
+  }
+  const ResultFile res = loadResult(out);
+  EXPECT_EQ(res.rejected.size(), 2u);
+  ASSERT_TRUE(res.parent_T_child_right.has_value());
+  const ResultFile t = loadResult(truth);
+  ASSERT_TRUE(t.parent_T_child_right.has_value());
+  EXPECT_POSE_NEAR(*res.parent_T_child_right, *t.parent_T_child_right, 0.02, 0.01);
+
+  // --stereo off, without the consensus step and the validation.
+  r = run(kCalibrate + " --samples " + samples + " --stereo off --reject-outliers false --validate false");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find(", mono"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("rejected sample"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("validation (Eq. 30"), std::string::npos) << r.out;
+
+  // --stereo on with a mono file names the missing right camera.
+  r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --stereo on");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("sample 0 has no right-camera pose"), std::string::npos) << r.out;
+  r = run(kCalibrate + " --samples " + samples + " --robust-loss tukey");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("unknown robust loss 'tukey'"), std::string::npos) << r.out;
+  for (const auto& f : {samples, truth, out}) std::filesystem::remove(f);
+}
+
 TEST(Tools, HelpDescribesEveryOption) {
   CommandRun r = run(kCalibrate + " --help");
   EXPECT_EQ(r.code, 0);
-  for (const char* flag : {"--samples", "--method", "--refine", "--pairs", "--output", "--ground-truth"}) {
+  for (const char* flag : {"--samples", "--method", "--refine", "--pairs", "--output", "--ground-truth", "--stereo",
+                           "--robust-loss", "--robust-scale", "--reject-outliers", "--outlier-threshold", "--validate",
+                           "--sigma-stereo-rotation-deg", "--sigma-stereo-translation-m"}) {
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
   }
   r = run(kSynth + " --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("--seed"), std::string::npos);
+  EXPECT_NE(r.out.find("--corrupt"), std::string::npos);
+  EXPECT_NE(r.out.find("--pixels"), std::string::npos);
 }
 
 TEST(HandeyeCalibrate, ConfigFileIsReadAndFlagsOverrideIt) {

@@ -72,6 +72,52 @@ TEST(SamplesFile, RoundTripIsExact) {
   }
 }
 
+TEST(SamplesFile, CameraModelTargetPointsAndCornersRoundTrip) {
+  SyntheticOptions o;
+  o.num_poses = 4;
+  o.pixels = true;
+  const SyntheticData d = generateSynthetic(o);
+  TempDir dir;
+  const std::string path = dir.file("pixels.yaml");
+  saveSamples(path, d.samples);
+  const SampleSet back = loadSamples(path);
+  ASSERT_TRUE(back.camera_info.has_value());
+  EXPECT_EQ(back.camera_info->width, 640);
+  EXPECT_EQ(back.camera_info->distortion_model, "plumb_bob");
+  EXPECT_TRUE(back.camera_info->K.isApprox(d.samples.camera_info->K, 1e-15));
+  EXPECT_EQ(back.camera_info->D, d.samples.camera_info->D);
+  ASSERT_EQ(back.target_points.size(), 48u);
+  EXPECT_TRUE(back.target_points[7].isApprox(d.samples.target_points[7], 1e-15));
+  ASSERT_EQ(back.samples[2].corners.size(), 48u);
+  EXPECT_LT((back.samples[2].corners[5] - d.samples.samples[2].corners[5]).norm(), 1e-9);
+}
+
+TEST(SamplesFile, PixelExtensionErrorsNameTheField) {
+  const std::string info = "camera_info: {K: [800, 0, 320, 0, 800, 240, 0, 0, 1], D: [0.1, 0.01, 0, 0, 0]}\n";
+  const std::string points = "target_points: [[0, 0, 0], [0.02, 0, 0]]\n";
+  const std::string sample =
+      "  - robot: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}\n"
+      "    camera: {translation: [0, 0, 1], rotation: [0, 0, 0, 1]}\n";
+  EXPECT_NE(errorOfSamples(std::string(kHeader) + info + points + "samples:\n" + sample + "    corners: [[1, 2]]\n")
+                .find("samples[0].corners: 1 corners for 2 target_points"),
+            std::string::npos);
+  EXPECT_NE(errorOfSamples(std::string(kHeader) + "camera_info: {K: [1, 2, 3]}\nsamples: []\n")
+                .find("camera_info.K: expected a list of 9"),
+            std::string::npos);
+  EXPECT_NE(errorOfSamples(std::string(kHeader) +
+                           "camera_info: {K: [800, 0, 320, 0, 800, 240, 0, 0, 1], D: [1, 2, 3]}\nsamples: []\n")
+                .find("plumb_bob takes 4 or 5"),
+            std::string::npos);
+  EXPECT_NE(errorOfSamples(std::string(kHeader) + "target_points: [[0, 0]]\nsamples: []\n")
+                .find("target_points[0]: expected a list of 3"),
+            std::string::npos);
+  // Files without the extension stay valid.
+  const SampleSet plain = parseSamples(std::string(kHeader) + info + "samples:\n" + sample, "plain.yaml");
+  EXPECT_TRUE(plain.camera_info.has_value());
+  EXPECT_TRUE(plain.samples[0].corners.empty());
+  EXPECT_FALSE(parseSamples(std::string(kHeader) + "samples:\n" + sample, "p.yaml").camera_info.has_value());
+}
+
 TEST(SamplesFile, QuaternionOrderIsXYZW) {
   const SampleSet s = parseSamples(std::string(kHeader) + "samples:\n" + kGoodSample, "x.yaml");
   ASSERT_EQ(s.samples.size(), 1u);
@@ -153,6 +199,40 @@ TEST(ResultFile, RoundTrip) {
   EXPECT_EQ(back.samples_used, r.samples_used);
   EXPECT_NEAR(back.rms_translation_mm, r.rms_translation_mm, 1e-9);
   EXPECT_POSE_NEAR(back.parent_T_child, r.parent_T_camera, 1e-11, 1e-11);
+}
+
+TEST(ResultFile, StereoConsensusAndValidationFieldsRoundTrip) {
+  SyntheticOptions so;
+  so.num_poses = 12;
+  so.stereo = true;
+  so.robot_noise_rotation_deg = so.camera_noise_rotation_deg = 0.1;
+  so.robot_noise_translation_m = so.camera_noise_translation_m = 0.0003;
+  so.corrupted = 2;
+  so.pixels = true;
+  const SyntheticData d = generateSynthetic(so);
+  const CalibrationResult r = calibrate(d.samples, CalibrationOptions());
+  ASSERT_TRUE(r.stereo);
+  ASSERT_EQ(r.rejected.size(), 2u);
+  TempDir dir;
+  const std::string path = dir.file("stereo_result.yaml");
+  saveResult(path, r);
+  const ResultFile back = loadResult(path);
+  EXPECT_TRUE(back.stereo);
+  EXPECT_EQ(back.child_frame_right, d.samples.frames.camera_right);
+  ASSERT_TRUE(back.parent_T_child_right.has_value());
+  EXPECT_POSE_NEAR(*back.parent_T_child_right, *r.parent_T_camera_right, 1e-11, 1e-11);
+  ASSERT_TRUE(back.left_T_right.has_value());
+  EXPECT_POSE_NEAR(*back.left_T_right, *r.left_T_right, 1e-11, 1e-11);
+  EXPECT_EQ(back.samples_total, 12);
+  EXPECT_EQ(back.samples_used, 10);
+  EXPECT_EQ(back.rejected, d.corrupted);
+  EXPECT_EQ(back.verdict, r.diagnostics.verdict);
+  EXPECT_FALSE(back.verdict.empty());
+  EXPECT_EQ(back.warnings, r.diagnostics.warnings);
+  ASSERT_TRUE(back.validation_median_translation_mm.has_value());
+  EXPECT_NEAR(*back.validation_median_translation_mm, r.validation->median_translation_mm, 1e-9);
+  ASSERT_TRUE(back.validation_median_pixels.has_value());
+  EXPECT_TRUE(back.sigma_translation_mm.has_value());
 }
 
 TEST(ResultFile, MalformedFilesAreRejected) {
