@@ -52,6 +52,7 @@ add_library(handeye_ata_core
   src/solvers/ceres_pose.cpp
   src/solvers/refine_motion.cpp
   src/solvers/refine_pose.cpp
+  src/solvers/pose_costs.cpp
   src/io/yaml_io.cpp
   src/io/options_io.cpp
 )

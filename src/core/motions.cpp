@@ -27,21 +27,29 @@ std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing) {
   return pairs;
 }
 
-bool acceptMotion(const Motion& motion, const MotionOptions& options, MotionStats* stats) {
-  constexpr double kDeg = M_PI / 180.0;
-  const double angle_a = rotationAngle(motion.A.linear());
-  const double angle_b = rotationAngle(motion.B.linear());
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+// cos(angle) of a rotation, (trace - 1) / 2: the filter compares cosines, so it needs no trigonometry.
+double cosAngle(const Eigen::Isometry3d& T) { return 0.5 * (T.linear().trace() - 1.0); }
+
+bool accept(double cos_a, double cos_b, const MotionOptions& options, MotionStats* stats) {
   ++stats->candidates;
-  if (std::max(angle_a, angle_b) > options.max_rotation_deg * kDeg) {
+  if (std::min(cos_a, cos_b) < std::cos(options.max_rotation_deg * kDeg)) {
     ++stats->left_out_near_180;
     return false;
   }
-  if (std::min(angle_a, angle_b) < options.min_rotation_deg * kDeg) {
+  if (std::max(cos_a, cos_b) > std::cos(options.min_rotation_deg * kDeg)) {
     ++stats->left_out_small_rotation;
     return false;
   }
   ++stats->used;
   return true;
+}
+}  // namespace
+
+bool acceptMotion(const Motion& motion, const MotionOptions& options, MotionStats* stats) {
+  return accept(cosAngle(motion.A), cosAngle(motion.B), options, stats);
 }
 
 MotionSet buildMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
@@ -82,6 +90,7 @@ MotionSet buildStereoMotions(const std::vector<Eigen::Isometry3d>& anchor_T_pare
     m.i = i;
     m.j = j;
     m.B = anchor_T_parent[j].inverse() * anchor_T_parent[i];  // Eq. 4, shared by the four
+    const double cos_b = cosAngle(m.B);
     const struct {
       MotionKind kind;
       const Eigen::Isometry3d& later;
@@ -95,7 +104,7 @@ MotionSet buildStereoMotions(const std::vector<Eigen::Isometry3d>& anchor_T_pare
     for (const auto& k : kinds) {
       m.kind = k.kind;
       m.A = k.later * k.earlier_inverse;
-      if (acceptMotion(m, options, &set.stats)) set.motions.push_back(m);
+      if (accept(cosAngle(m.A), cos_b, options, &set.stats)) set.motions.push_back(m);
     }
   }
   return set;

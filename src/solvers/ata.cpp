@@ -1,5 +1,6 @@
 #include "handeye_ata/solvers/ata.h"
 
+#include <array>
 #include <cmath>
 
 #include "handeye_ata/core/se3.h"
@@ -10,6 +11,45 @@ namespace handeye_ata {
 namespace {
 
 Eigen::Vector4d pure(const Eigen::Vector3d& v) { return Eigen::Vector4d(0.0, v.x(), v.y(), v.z()); }
+
+// The canonical unit quaternion [w, x, y, z] (w >= 0) of a motion's rotation and its twist [omega; v]
+// (Eqs. 33-36), from one quaternion: the log is read off it and V^-1 is applied in closed form.
+struct Terms {
+  Eigen::Vector4d q;
+  Eigen::Vector3d w, v;
+};
+
+Terms terms(const Eigen::Isometry3d& T) {
+  Terms out;
+  out.q = quaternionWXYZ(T.linear());
+  const Eigen::Vector3d u = out.q.tail<3>();
+  const double s = u.norm();
+  const double theta = 2.0 * std::atan2(s, out.q(0));
+  out.w = s < 1e-15 ? Eigen::Vector3d(2.0 * u) : Eigen::Vector3d(u * (theta / s));
+  // V^-1 = I - W/2 + c W^2,  c = (1 - theta sin(theta) / (2 (1 - cos(theta)))) / theta^2.
+  double c;
+  if (theta < 1e-4) {
+    const double t2 = theta * theta;
+    c = 1.0 / 12.0 + t2 / 720.0;
+  } else {
+    c = (1.0 - theta * std::sin(theta) / (2.0 * (1.0 - std::cos(theta)))) / (theta * theta);
+  }
+  const Eigen::Vector3d t = T.translation();
+  const Eigen::Vector3d wt = out.w.cross(t);
+  out.v = t - 0.5 * wt + c * out.w.cross(wt);
+  return out;
+}
+
+// Eq. 8's matrix is linear in its two quaternions: K(a, b) = sum_m c_m E_m over c = [a; b].
+std::array<Eigen::Matrix4d, 8> eq8Basis() {
+  std::array<Eigen::Matrix4d, 8> E;
+  for (int m = 0; m < 8; ++m) {
+    Eigen::Matrix<double, 8, 1> c = Eigen::Matrix<double, 8, 1>::Zero();
+    c(m) = 1.0;
+    E[m] = quaternionConstraint(c.head<4>(), c.tail<4>());
+  }
+  return E;
+}
 
 }  // namespace
 
@@ -24,33 +64,70 @@ SolverOutput solveAta(const std::vector<Motion>& motions, const SolverOptions& o
   //            S00 = sum G0^T G0, S0k = sum G0^T G_k, Skl = sum G_k^T G_l.
   //  - Eq. 17: sum [w_A]_x^T [w_A]_x is constant, and the right-hand side sum [w_A]_x^T (R v_B - v_A) is
   //            linear in the entries of R: sum_ij R_ij c_ij - d with c_ij = sum [w_A]_x^T e_i v_B,j.
-  Eigen::Matrix4d KtK = Eigen::Matrix4d::Zero(), S00 = Eigen::Matrix4d::Zero();
+  // Each of these matrices is linear in the motion's coefficient vectors c = [q_A; q_B] (Eq. 9) and
+  // y = [v_A; v_B; w_A] (Eqs. 16-17), so only the sums of their outer products are accumulated per motion;
+  // the matrices follow from them and fixed basis matrices once, at the end.
+  Eigen::Matrix<double, 8, 8> Cc = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 9, 9> Y = Eigen::Matrix<double, 9, 9>::Zero();
+  const Eigen::Isometry3d* previous_B = nullptr;
+  Terms tb{Eigen::Vector4d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  for (const auto& m : motions) {
+    const Terms ta = terms(m.A);
+    // The stereo motion sets repeat each robot motion four times in a row (motions.h).
+    if (!previous_B || !(previous_B->matrix() == m.B.matrix())) tb = terms(m.B);
+    previous_B = &m.B;
+    Eigen::Matrix<double, 8, 1> c;
+    c << ta.q, tb.q;
+    Eigen::Matrix<double, 9, 1> y;
+    y << ta.v, tb.v, ta.w;
+    Cc.selfadjointView<Eigen::Lower>().rankUpdate(c);
+    Y.selfadjointView<Eigen::Lower>().rankUpdate(y);
+  }
+  Cc = Cc.selfadjointView<Eigen::Lower>();
+  Y = Y.selfadjointView<Eigen::Lower>();
+
+  static const std::array<Eigen::Matrix4d, 8> E = eq8Basis();
+  Eigen::Matrix4d KtK = Eigen::Matrix4d::Zero();
+  for (int a = 0; a < 8; ++a)
+    for (int b = 0; b < 8; ++b) KtK += Cc(a, b) * E[a].transpose() * E[b];
+  // G0 = sum_m y_m F0[m] (m < 6), G_k = sum_m y_m F[k][m] (m >= 6), zero elsewhere.
+  Eigen::Matrix4d F0[9], F[3][9];
+  for (int m = 0; m < 9; ++m) {
+    const Eigen::Vector3d e = Eigen::Vector3d::Unit(m % 3);
+    F0[m] = m < 3 ? quaternionConstraint(pure(e), Eigen::Vector4d::Zero())
+                  : m < 6 ? quaternionConstraint(Eigen::Vector4d::Zero(), pure(e)) : Eigen::Matrix4d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      F[k][m] = m >= 6 ? quaternionConstraint(pure(e.cross(Eigen::Vector3d::Unit(k))), Eigen::Vector4d::Zero())
+                       : Eigen::Matrix4d::Zero();
+    }
+  }
+  Eigen::Matrix4d S00 = Eigen::Matrix4d::Zero();
   Eigen::Matrix4d S0[3], S[3][3];
   for (int k = 0; k < 3; ++k) {
     S0[k].setZero();
     for (int l = 0; l < 3; ++l) S[k][l].setZero();
   }
-  Eigen::Matrix3d N17 = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d d17 = Eigen::Vector3d::Zero();
-  Eigen::Matrix<double, 3, 9> C17 = Eigen::Matrix<double, 3, 9>::Zero();  // column 3 i + j holds c_ij
-  for (const auto& m : motions) {
-    const Eigen::Matrix4d K8 = quaternionConstraint(quaternionWXYZ(m.A.linear()), quaternionWXYZ(m.B.linear()));  // Eq. 8
-    KtK += K8.transpose() * K8;
-    const Vector6d xa = logSE3(m.A), xb = logSE3(m.B);
-    const Eigen::Vector3d w_A = xa.head<3>(), v_A = xa.tail<3>(), v_B = xb.tail<3>();
-    const Eigen::Matrix4d G0 = quaternionConstraint(pure(v_A), pure(v_B));
-    Eigen::Matrix4d G[3];
-    for (int k = 0; k < 3; ++k) G[k] = quaternionConstraint(pure(w_A.cross(Eigen::Vector3d::Unit(k))), Eigen::Vector4d::Zero());
-    S00 += G0.transpose() * G0;
-    for (int k = 0; k < 3; ++k) {
-      S0[k] += G0.transpose() * G[k];
-      for (int l = 0; l < 3; ++l) S[k][l] += G[k].transpose() * G[l];
+  for (int a = 0; a < 9; ++a) {
+    for (int b = 0; b < 9; ++b) {
+      const double yab = Y(a, b);
+      if (a < 6 && b < 6) S00 += yab * F0[a].transpose() * F0[b];
+      if (a < 6 && b >= 6)
+        for (int k = 0; k < 3; ++k) S0[k] += yab * F0[a].transpose() * F[k][b];
+      if (a >= 6 && b >= 6)
+        for (int k = 0; k < 3; ++k)
+          for (int l = 0; l < 3; ++l) S[k][l] += yab * F[k][a].transpose() * F[l][b];
     }
-    const Eigen::Matrix3d Wt = skew(w_A).transpose();
-    N17 += Wt * skew(w_A);
-    d17 += Wt * v_A;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) C17.col(3 * i + j) += Wt.col(i) * v_B(j);
+  }
+  // Eq. 17 sums: N17 = sum |w|^2 I - w w^T; d17 = sum [w]_x^T v_A = sum v_A x w; and column 3 i + j of C17
+  // is sum (e_i x w) v_B,j.
+  const Eigen::Matrix3d Yww = Y.block<3, 3>(6, 6), Yvw = Y.block<3, 3>(0, 6), Ywb = Y.block<3, 3>(6, 3);
+  const Eigen::Matrix3d N17 = Yww.trace() * Eigen::Matrix3d::Identity() - Yww;
+  Eigen::Vector3d d17;
+  d17 << Yvw(1, 2) - Yvw(2, 1), Yvw(2, 0) - Yvw(0, 2), Yvw(0, 1) - Yvw(1, 0);
+  Eigen::Matrix<double, 3, 9> C17;
+  for (int i = 0; i < 3; ++i) {
+    // (e_i x w)_p = sum_r eps(p, i, r) w_r, so the column is sum_r eps(p, i, r) Y(w_r, vB_j) = (e_i x Ywb.col(j))_p.
+    for (int j = 0; j < 3; ++j) C17.col(3 * i + j) = Eigen::Vector3d::Unit(i).cross(Ywb.col(j));
   }
   const auto N17_ldlt = N17.ldlt();
   const double scale = motionLengthScale(motions);

@@ -1,11 +1,15 @@
 // Errors-in-variables maximum-likelihood refinement over absolute poses (see refine.h).
 #include <ceres/ceres.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdlib>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/solvers/ceres_pose.h"
+#include "handeye_ata/solvers/pose_costs.h"
 #include "handeye_ata/solvers/refine.h"
 
 namespace handeye_ata {
@@ -14,67 +18,59 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// A measured pose against its unknown true value, true^-1 measured (Eq. 26): the robot poses
-// base_T_effector, and the calibrated stereo extrinsic as the prior on the unknown one.
-struct MeasuredPoseCost {
-  MeasuredPoseCost(const Eigen::Isometry3d& measured, double sigma_r, double sigma_t)
-      : measured_(measured), sigma_r_(sigma_r), sigma_t_(sigma_t) {}
-
-  template <typename T>
-  bool operator()(const T* base_T_effector, T* residual) const {
-    using P = ceres_pose::Pose<T>;
-    ceres_pose::poseResidual(P::fromParameters(base_T_effector), P::fromIsometry(measured_), T(sigma_r_),
-                             T(sigma_t_), residual);
-    return true;
+// Covariance of the `kept` blocks with the robot blocks marginalised: the inverse of the Schur complement
+// of the robot blocks in J^T J (Gauss-Newton at the solution, tangent space, robust loss applied), the
+// same matrix ceres::Covariance computes but using the block-diagonal robot part directly, which is much
+// cheaper. Converted to [rotation vector; translation] per block (ceres_pose.h) and multiplied by `scale`;
+// unset when J^T J is rank deficient there.
+std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const std::vector<double*>& robot,
+                                                  const std::vector<double*>& kept, double scale) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = robot;
+  eo.parameter_blocks.insert(eo.parameter_blocks.end(), kept.begin(), kept.end());
+  ceres::CRSMatrix J;
+  if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return std::nullopt;
+  const int nr = 6 * static_cast<int>(robot.size()), nk = 6 * static_cast<int>(kept.size());
+  if (J.num_cols != nr + nk) return std::nullopt;
+  std::vector<Matrix6d> A(robot.size(), Matrix6d::Zero());
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nr, nk), C = Eigen::MatrixXd::Zero(nk, nk);
+  Vector6d a;
+  Eigen::VectorXd k(nk);
+  for (int row = 0; row < J.num_rows; ++row) {
+    // Each residual touches at most one robot block.
+    int block = -1;
+    a.setZero();
+    k.setZero();
+    for (int e = J.rows[row]; e < J.rows[row + 1]; ++e) {
+      const int col = J.cols[e];
+      if (col < nr) {
+        block = col / 6;
+        a(col % 6) = J.values[e];
+      } else {
+        k(col - nr) = J.values[e];
+      }
+    }
+    C.selfadjointView<Eigen::Lower>().rankUpdate(k);
+    if (block >= 0) {
+      A[block] += a * a.transpose();
+      B.middleRows<6>(6 * block) += a * k.transpose();
+    }
   }
-
-  Eigen::Isometry3d measured_;
-  double sigma_r_, sigma_t_;
-};
-
-// Measured camera_T_target against the prediction parent_T_camera^-1 anchor_T_parent^-1 anchor_T_target,
-// where anchor_T_parent is the true robot pose (eye_in_hand) or its inverse (eye_on_base).
-struct CameraCost {
-  CameraCost(Setup setup, const Eigen::Isometry3d& measured, double sigma_r, double sigma_t)
-      : eye_in_hand_(setup == Setup::EyeInHand), measured_(measured), sigma_r_(sigma_r), sigma_t_(sigma_t) {}
-
-  template <typename T>
-  bool operator()(const T* parent_T_camera, const T* anchor_T_target, const T* base_T_effector, T* residual) const {
-    using P = ceres_pose::Pose<T>;
-    const P E = P::fromParameters(base_T_effector);
-    const P parent_T_anchor = eye_in_hand_ ? E.inverse() : E;
-    const P predicted =
-        P::fromParameters(parent_T_camera).inverse() * parent_T_anchor * P::fromParameters(anchor_T_target);
-    ceres_pose::poseResidual(predicted, P::fromIsometry(measured_), T(sigma_r_), T(sigma_t_), residual);
-    return true;
+  Eigen::MatrixXd S = C.selfadjointView<Eigen::Lower>();
+  for (size_t i = 0; i < robot.size(); ++i) {
+    const Eigen::LDLT<Matrix6d> ldlt(A[i]);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) return std::nullopt;
+    const auto Bi = B.middleRows<6>(6 * i);
+    S.noalias() -= Bi.transpose() * ldlt.solve(Bi);
   }
-
-  bool eye_in_hand_;
-  Eigen::Isometry3d measured_;
-  double sigma_r_, sigma_t_;
-};
-
-// Stereo: measured camera_right_T_target against left_T_right^-1 * (the left camera's prediction).
-struct RightCameraCost {
-  RightCameraCost(Setup setup, const Eigen::Isometry3d& measured, double sigma_r, double sigma_t)
-      : eye_in_hand_(setup == Setup::EyeInHand), measured_(measured), sigma_r_(sigma_r), sigma_t_(sigma_t) {}
-
-  template <typename T>
-  bool operator()(const T* parent_T_camera, const T* anchor_T_target, const T* base_T_effector, const T* left_T_right,
-                  T* residual) const {
-    using P = ceres_pose::Pose<T>;
-    const P E = P::fromParameters(base_T_effector);
-    const P parent_T_anchor = eye_in_hand_ ? E.inverse() : E;
-    const P predicted = (P::fromParameters(parent_T_camera) * P::fromParameters(left_T_right)).inverse() *
-                        parent_T_anchor * P::fromParameters(anchor_T_target);
-    ceres_pose::poseResidual(predicted, P::fromIsometry(measured_), T(sigma_r_), T(sigma_t_), residual);
-    return true;
-  }
-
-  bool eye_in_hand_;
-  Eigen::Isometry3d measured_;
-  double sigma_r_, sigma_t_;
-};
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S);
+  const Eigen::VectorXd l = eig.eigenvalues();
+  if (!(l.minCoeff() > 1e-14 * l.maxCoeff())) return std::nullopt;
+  const Eigen::MatrixXd tangent = eig.eigenvectors() * l.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  Eigen::VectorXd jacobian(nk);
+  for (int i = 0; i < nk; ++i) jacobian(i) = (i % 6) < 3 ? 2.0 : 1.0;  // see ceres_pose::jointCovariance
+  return Eigen::MatrixXd(scale * jacobian.asDiagonal() * tangent * jacobian.asDiagonal());
+}
 
 void checkSigma(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
@@ -159,17 +155,15 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (size_t i = 0; i < n; ++i) {
     robot[i] = ceres_pose::toBlock(data.base_T_effector[i]);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MeasuredPoseCost, 6, 7>(new MeasuredPoseCost(
-                                 data.base_T_effector[i], s.robot_rotation_deg * kDeg, s.robot_translation_m)),
-                             loss(6), robot[i].data());
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CameraCost, 6, 7, 7, 7>(new CameraCost(
-                                 data.setup, data.camera_T_target[i], s.camera_rotation_deg * kDeg,
-                                 s.camera_translation_m)),
+    problem.AddResidualBlock(
+        pose_costs::measuredPose(data.base_T_effector[i], s.robot_rotation_deg * kDeg, s.robot_translation_m), loss(6),
+        robot[i].data());
+    problem.AddResidualBlock(pose_costs::leftCamera(data.setup, data.camera_T_target[i], s.camera_rotation_deg * kDeg,
+                                                    s.camera_translation_m),
                              loss(6), h.data(), f.data(), robot[i].data());
     if (stereo) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RightCameraCost, 6, 7, 7, 7, 7>(new RightCameraCost(
-                                   data.setup, data.camera_right_T_target[i], s.camera_rotation_deg * kDeg,
-                                   s.camera_translation_m)),
+      problem.AddResidualBlock(pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
+                                                       s.camera_rotation_deg * kDeg, s.camera_translation_m),
                                loss(6), h.data(), f.data(), robot[i].data(), e.data());
     }
     problem.SetManifold(robot[i].data(), &manifold);
@@ -182,9 +176,9 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   if (stereo) {
     if (data.left_T_right_prior) {
       // The calibrated extrinsic is a measurement of the unknown one (Eq. 26 model, right-multiplied noise).
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MeasuredPoseCost, 6, 7>(new MeasuredPoseCost(
-                                   *data.left_T_right, s.stereo_rotation_deg * kDeg, s.stereo_translation_m)),
-                               loss(6), e.data());
+      problem.AddResidualBlock(
+          pose_costs::measuredPose(*data.left_T_right, s.stereo_rotation_deg * kDeg, s.stereo_translation_m), loss(6),
+          e.data());
     }
     problem.SetManifold(e.data(), &manifold);
     ordering->AddElementToGroup(e.data(), 1);
@@ -206,15 +200,16 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   out.parent_T_camera = ceres_pose::fromBlock(h);
   if (stereo) out.left_T_right = ceres_pose::fromBlock(e);
   if (options.compute_covariance && dof > 0) {
-    if (stereo) {
-      const auto joint = ceres_pose::jointCovariance(problem, {h.data(), e.data()}, out.reduced_chi2);
-      if (joint) {
-        out.covariance = Matrix6d(joint->topLeftCorner<6, 6>());
+    std::vector<double*> robot_blocks, kept = {h.data(), f.data()};
+    for (auto& b : robot) robot_blocks.push_back(b.data());
+    if (stereo) kept.push_back(e.data());
+    const auto joint = marginalCovariance(problem, robot_blocks, kept, out.reduced_chi2);
+    if (joint) {
+      out.covariance = Matrix6d(joint->topLeftCorner<6, 6>());
+      if (stereo) {
         out.covariance_right = rightHandEyeCovariance(out.parent_T_camera, *out.left_T_right, *out.covariance,
-                                                      joint->topRightCorner<6, 6>(), joint->bottomRightCorner<6, 6>());
+                                                      joint->block<6, 6>(0, 12), joint->block<6, 6>(12, 12));
       }
-    } else {
-      out.covariance = ceres_pose::blockCovariance(problem, h.data(), out.reduced_chi2);
     }
   }
   out.anchor_T_target = ceres_pose::fromBlock(f);
@@ -223,7 +218,7 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   out.final_cost = summary.final_cost;
   out.iterations = static_cast<int>(summary.iterations.size()) - 1;
   out.converged = summary.termination_type == ceres::CONVERGENCE;
-  out.report = summary.BriefReport();
+  out.report = std::getenv("HANDEYE_CERES_FULL_REPORT") ? summary.FullReport() : summary.BriefReport();
   return out;
 }
 

@@ -9,7 +9,11 @@
 #include "handeye_ata/core/calibration.h"
 
 #include "handeye_ata/core/error.h"
+#include <memory>
+
 #include "handeye_ata/solvers/ata.h"
+#include "handeye_ata/solvers/ceres_pose.h"
+#include "handeye_ata/solvers/pose_costs.h"
 #include "handeye_ata/solvers/tsai.h"
 #include "test_util.h"
 
@@ -171,4 +175,55 @@ TEST(RefineCovariance, PoseSigmasMatchTheObservedErrorSpread) {
   EXPECT_LT(ratio_r, 1.4);
   EXPECT_GT(ratio_t, 0.7);
   EXPECT_LT(ratio_t, 1.4);
+}
+
+TEST(PoseCosts, AnalyticJacobiansMatchFiniteDifferencesOnTheManifold) {
+  std::mt19937_64 rng(11);
+  ceres_pose::PoseManifold manifold;
+  for (auto setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      std::vector<ceres_pose::Block> blocks;
+      for (int k = 0; k < 4; ++k) blocks.push_back(ceres_pose::toBlock(test::randomPose(rng, 2.5, 0.3)));
+      const Eigen::Isometry3d measured = test::randomPose(rng, 2.5, 0.3);
+      std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+      costs.emplace_back(pose_costs::measuredPose(measured, 0.003, 0.0005));
+      costs.emplace_back(pose_costs::leftCamera(setup, measured, 0.003, 0.0005));
+      costs.emplace_back(pose_costs::rightCamera(setup, measured, 0.003, 0.0005));
+      for (const auto& cost : costs) {
+        const int nb = static_cast<int>(cost->parameter_block_sizes().size());
+        std::vector<const double*> params;
+        for (int b = 0; b < nb; ++b) params.push_back(blocks[b].data());
+        std::vector<std::array<double, 42>> jac(nb);
+        std::vector<double*> jac_ptr;
+        for (auto& j : jac) jac_ptr.push_back(j.data());
+        double r[6];
+        ASSERT_TRUE(cost->Evaluate(params.data(), r, jac_ptr.data()));
+        for (int b = 0; b < nb; ++b) {
+          double P[42];
+          manifold.PlusJacobian(blocks[b].data(), P);
+          const Eigen::Matrix<double, 6, 6> J = Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>>(jac[b].data()) *
+                                                Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>>(P);
+          for (int k = 0; k < 6; ++k) {
+            const double h = 1e-6;
+            double delta[6] = {0, 0, 0, 0, 0, 0};
+            ceres_pose::Block plus, minus;
+            delta[k] = h;
+            manifold.Plus(blocks[b].data(), delta, plus.data());
+            delta[k] = -h;
+            manifold.Plus(blocks[b].data(), delta, minus.data());
+            std::vector<const double*> pp = params, pm = params;
+            pp[b] = plus.data();
+            pm[b] = minus.data();
+            double rp[6], rm[6];
+            cost->Evaluate(pp.data(), rp, nullptr);
+            cost->Evaluate(pm.data(), rm, nullptr);
+            for (int i = 0; i < 6; ++i) {
+              const double numeric = (rp[i] - rm[i]) / (2 * h);
+              EXPECT_NEAR(J(i, k), numeric, 1e-5 * (1.0 + std::abs(numeric))) << "block " << b << " dir " << k;
+            }
+          }
+        }
+      }
+    }
+  }
 }

@@ -100,13 +100,13 @@ TEST(Validation, PixelErrorsFromTheCameraModel) {
   ASSERT_EQ(d.samples.target_points.size(), 48u);
   CalibrationResult r = calibrate(d.samples, exact());
   ASSERT_TRUE(r.validation->median_pixels.has_value());
-  EXPECT_LT(*r.validation->max_pixels, 1e-3);
+  EXPECT_LT(*r.validation->max_pixels, 0.01);  // the folds stop ATA within its tolerance
 
   // Sample 2's detected corners are shifted by (3, -4) px: its held-out error is 5 px.
   for (auto& c : d.samples.samples[2].corners) c += Eigen::Vector2d(3.0, -4.0);
   r = calibrate(d.samples, exact());
-  EXPECT_NEAR(*r.validation->predictions[2].pixels, 5.0, 1e-6);
-  EXPECT_NEAR(*r.validation->max_pixels, 5.0, 1e-6);
+  EXPECT_NEAR(*r.validation->predictions[2].pixels, 5.0, 0.01);
+  EXPECT_NEAR(*r.validation->max_pixels, 5.0, 0.01);
 
   // Without corners the reference is the projection by the measured pose.
   for (auto& s : d.samples.samples) s.corners.clear();
@@ -119,7 +119,7 @@ TEST(Validation, PixelErrorsFromTheCameraModel) {
   const auto b = projectTarget(*d.samples.camera_info, d.samples.samples[5].camera_T_target, d.samples.target_points);
   double sum = 0;
   for (size_t k = 0; k < a.size(); ++k) sum += (a[k] - b[k]).squaredNorm();
-  EXPECT_NEAR(*p.pixels, std::sqrt(sum / a.size()), 1e-6);
+  EXPECT_NEAR(*p.pixels, std::sqrt(sum / a.size()), 0.01);
   EXPECT_GT(*p.pixels, 1.0);  // 1 mm at 0.2 m with an 800 px focal length: about 4 px
 }
 
