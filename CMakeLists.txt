@@ -95,6 +95,23 @@ endif()
 # OpenCV is linked here only (the benchmark's comparison and one test of the projection formula), never
 # into the solver core.
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+add_library(handeye_ata_bench
+  src/bench/datasets.cpp
+  src/bench/opencv_handeye.cpp
+  src/bench/stats.cpp
+  src/bench/harness.cpp
+  src/bench/synthetic_bench.cpp
+  src/bench/speed_bench.cpp
+  src/bench/real_bench.cpp
+)
+target_include_directories(handeye_ata_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_core ${OpenCV_LIBS} yaml-cpp)
+add_executable(handeye_bench src/tools/handeye_bench.cpp)
+target_link_libraries(handeye_bench handeye_ata_bench Boost::program_options)
+install(TARGETS handeye_ata_bench handeye_bench
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_projection test/core/test_projection.cpp)
   target_link_libraries(test_projection handeye_ata_core ${OpenCV_LIBS} GTest::gtest_main)

@@ -450,7 +450,7 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
     result.validation = crossValidate(set, use, refit, options.validation);
   }
 
-  result.diagnostics.verdict = motionVerdict(result.diagnostics, options.refinement.sigmas, result.uncertainty);
+  result.diagnostics.verdict = motionVerdict(result.diagnostics, result.sigmas, result.uncertainty);
   if (!result.solver_converged) {
     warnings.push_back(options.method + " stopped at its iteration cap (" + std::to_string(result.solver_iterations) +
                        ") before converging");

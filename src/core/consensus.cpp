@@ -45,17 +45,17 @@ Eigen::Isometry3d impliedTarget(const Eigen::Isometry3d& P, const Eigen::Isometr
   return P * H * C;
 }
 
-// Expected translation noise of sample i's implied target pose: the translation noises plus each rotation
-// noise times its lever arm (camera to target for the camera; for the robot, effector to target: the
-// target in the parent frame for eye_in_hand, the implied target itself for eye_on_base). Samples far from
-// the target are noisier, so distances are compared in these units, not in metres.
+// Expected translation noise of sample i's implied target pose under Eq. 26 (noise right-multiplied): the
+// two translation noises, plus the robot's rotation noise times its lever arm, effector to target (the
+// target in the parent frame for eye_in_hand, the implied target itself for eye_on_base). The camera's
+// rotation noise turns the target frame about its own origin and moves no point of it there. Samples far
+// from the effector are noisier, so distances are compared in these units, not in metres.
 double translationUnit(Setup setup, const NoiseSigmas& s, const Eigen::Isometry3d& P, const Eigen::Isometry3d& H,
                        const Eigen::Isometry3d& C) {
-  const double lever_camera = C.translation().norm();
-  const double lever_robot = setup == Setup::EyeInHand ? (H * C).translation().norm() : (P * H * C).translation().norm();
-  const double r_robot = s.robot_rotation_deg * kDeg * lever_robot, r_camera = s.camera_rotation_deg * kDeg * lever_camera;
+  const double lever = setup == Setup::EyeInHand ? (H * C).translation().norm() : (P * H * C).translation().norm();
+  const double r_robot = s.robot_rotation_deg * kDeg * lever;
   return std::sqrt(s.robot_translation_m * s.robot_translation_m + s.camera_translation_m * s.camera_translation_m +
-                   r_robot * r_robot + r_camera * r_camera);
+                   r_robot * r_robot);
 }
 
 }  // namespace

@@ -153,6 +153,10 @@ SolverOutput solveAta(const std::vector<Motion>& motions, const SolverOptions& o
       const double e8 = x.dot(KtK * x), e16 = x.dot(M16 * x);
       if (e16 > 0.0 && e8 > 0.0) w2 = options.ata_twist_weight * options.ata_twist_weight * e8 / e16;
     }
+    // Eq. 16 needs a translation estimate; without a given start there is none before the first
+    // translation step (t_X = 0 makes u = v_A, wrong by the whole lever arm), so the first rotation comes
+    // from Eq. 9 alone.
+    if (it == 1 && !options.initial_camera_T_parent) w2 = 0.0;
     const Eigen::Matrix3d R = rotationFromNullVector(KtK + w2 * M16);
 
     // Translation step: Eq. 17, [w_A]_x t_X = R_X v_B - v_A, in least squares.

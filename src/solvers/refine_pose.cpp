@@ -145,7 +145,11 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   ceres_pose::Block h = ceres_pose::toBlock(parent_T_camera);
   ceres_pose::Block f = ceres_pose::toBlock(anchor_T_target ? *anchor_T_target : estimateAnchorTTarget(data, parent_T_camera));
   std::vector<ceres_pose::Block> robot(n);
-  ceres_pose::Block e = ceres_pose::toBlock(stereo ? *data.left_T_right : Eigen::Isometry3d::Identity());
+  ceres_pose::Block e = ceres_pose::toBlock(
+      stereo ? data.start_left_T_right.value_or(*data.left_T_right) : Eigen::Isometry3d::Identity());
+  if (!data.start_base_T_effector.empty() && data.start_base_T_effector.size() != n) {
+    throw HandEyeError("pose refinement: one starting robot pose per sample expected");
+  }
   auto loss = [&](int size) { return ceres_pose::makeLoss(options.loss, options.loss_scale, size); };
 
   ceres::Problem::Options po;
@@ -154,7 +158,8 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   ceres_pose::PoseManifold manifold;
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (size_t i = 0; i < n; ++i) {
-    robot[i] = ceres_pose::toBlock(data.base_T_effector[i]);
+    robot[i] = ceres_pose::toBlock(data.start_base_T_effector.empty() ? data.base_T_effector[i]
+                                                                      : data.start_base_T_effector[i]);
     problem.AddResidualBlock(
         pose_costs::measuredPose(data.base_T_effector[i], s.robot_rotation_deg * kDeg, s.robot_translation_m), loss(6),
         robot[i].data());

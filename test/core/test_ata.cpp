@@ -117,3 +117,34 @@ TEST(Ata, TwistRowsChangeTheRotation) {
   const SolverOutput b = solveAta(motions, heavy);
   EXPECT_GT(test::rotationDistance(a.camera_T_parent, b.camera_T_parent), 1e-6);
 }
+
+TEST(Ata, CameraFarFromTheParentDoesNotLeadToAWrongFixedPoint) {
+  // Eye-on-base with the camera 1.5 m from the base and noisy camera rotations (like camodocal's example):
+  // a first rotation step that used Eq. 16 at t_X = 0 landed ~175 deg off in 10 of 30 seeds (reproduced by
+  // passing the identity as an explicit start); the default start (Eq. 9 first) must not.
+  int wrong_default = 0, wrong_explicit_identity = 0;
+  for (uint64_t seed = 1; seed <= 30; ++seed) {
+    SyntheticOptions o;
+    o.setup = handeye_ata::Setup::EyeOnBase;
+    o.num_poses = 20;
+    o.motion_rotation_deg = 30.0;
+    o.motion_translation_m = 0.1;
+    o.parent_T_camera = makePose(Eigen::Vector3d(1.2, -2.0, 0.4), Eigen::Vector3d(1.5, 0.0, 0.45));
+    o.robot_noise_rotation_deg = 0.5;
+    o.camera_noise_rotation_deg = 2.0;
+    o.robot_noise_translation_m = 0.001;
+    o.camera_noise_translation_m = 0.005;
+    o.seed = seed;
+    const SyntheticData d = generateSynthetic(o);
+    const auto motions = test::motionsOf(d.samples);
+    const double e = test::rotationDistance(solveAta(motions, SolverOptions()).camera_T_parent.inverse(), d.parent_T_camera);
+    SolverOptions identity;
+    identity.initial_camera_T_parent = Eigen::Isometry3d::Identity();
+    const double e_identity =
+        test::rotationDistance(solveAta(motions, identity).camera_T_parent.inverse(), d.parent_T_camera);
+    wrong_default += e > 10.0 * M_PI / 180.0 ? 1 : 0;
+    wrong_explicit_identity += e_identity > 10.0 * M_PI / 180.0 ? 1 : 0;
+  }
+  EXPECT_EQ(wrong_default, 0);
+  EXPECT_GT(wrong_explicit_identity, 0);  // the case is a real trap, not a harmless one
+}

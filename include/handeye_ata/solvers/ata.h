@@ -15,8 +15,12 @@
 // sums of squared residuals of the two blocks at the current estimate: each block is weighted by the
 // inverse of its own residual level, an estimate of its noise, as maximum likelihood weights independent
 // rows. w has units of 1/length, so rescaling every length by k rescales w by 1/k and leaves the stacked
-// system, the rotation and the iteration count unchanged (t_X scales by k). At the identity start the
-// Eq. 16 residuals are large, so the first rotation leans on Eq. 8 and the start does not bias the result.
+// system, the rotation and the iteration count unchanged (t_X scales by k).
+// Start: without a given starting point, the first rotation step uses Eq. 9 alone. Eq. 16 evaluated at
+// t_X = 0 is wrong by the whole lever arm; when the camera is far from the parent frame (camodocal's
+// example: 1.5 m) its residual ratio is no noise estimate and the weighted first step landed 173 deg
+// from the answer, at a wrong fixed point. From Eq. 9's rotation and Eq. 17's translation the weights
+// are meaningful and the iteration reaches the fixed point it reaches from any other method's answer.
 // AtaWeighting::LengthScale is the simpler alternative w = ata_twist_weight / s with s the RMS motion
 // translation (common.h); also unit-invariant, but it over-weights Eq. 16 when translations are small
 // (paper protocol, 60 seeded trials: median 1.51 deg against 0.65 deg for the residual weighting).

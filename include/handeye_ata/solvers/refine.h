@@ -92,6 +92,10 @@ struct PoseData {
   std::vector<Eigen::Isometry3d> camera_right_T_target;
   std::optional<Eigen::Isometry3d> left_T_right;
   bool left_T_right_prior = true;  // false: the extrinsic is a free unknown (it came from these samples)
+  // Starting values of the unknown true robot poses and extrinsic; the measured ones when empty / unset
+  // (the benchmark's accuracy limit starts every unknown at the ground truth).
+  std::vector<Eigen::Isometry3d> start_base_T_effector;
+  std::optional<Eigen::Isometry3d> start_left_T_right;
 };
 
 /// Errors-in-variables maximum likelihood, started at parent_T_camera and anchor_T_target (the mean of

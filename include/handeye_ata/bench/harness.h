@@ -1,0 +1,74 @@
+// The benchmark's building blocks (make bench; docs/benchmarks.md): the configurations compared side by
+// side on the very same data (this package's methods, OpenCV's, and the accuracy limit), and the
+// sections of handeye_bench. Benchmarks are measurements, never tests.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/core/synthetic.h"
+
+namespace handeye_ata {
+namespace bench {
+
+enum class Family { Ours, Opencv, Limit };
+
+struct Config {
+  std::string name;  // as in the tables: "ata stereo pose", "opencv_park", "limit stereo", ...
+  Family family = Family::Ours;
+  std::string method;  // solver name (ours) or OpenCV method name
+  bool stereo = false;
+  Refinement refine = Refinement::None;
+  bool configured_sigmas = false;  // ours: the package's default sigmas instead of the true ones
+};
+
+Config ours(const std::string& method, bool stereo, Refinement refine, bool configured_sigmas = false);
+Config opencv(const std::string& method);
+Config limit(bool stereo);
+
+struct Outcome {
+  bool ok = false;
+  std::string error;
+  Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d anchor_T_target = Eigen::Isometry3d::Identity();
+  int rejected = 0;
+  double ms = 0.0;  // wall time of the solve
+};
+
+/// Runs one configuration on `set`. `sigmas` are the refinement's sigmas for Ours (unless
+/// configured_sigmas) and the limit's; `truth` is needed by the limit (it starts at the ground truth).
+/// `options` is the base CalibrationOptions for Ours (method, stereo and refine are overridden).
+Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigmas, const SyntheticData* truth,
+            const CalibrationOptions& options);
+
+/// The true noise sigmas of a synthetic set, with zero ones raised to 1 % of the largest of their kind so
+/// that the refinements stay defined on (nearly) noise-free data.
+NoiseSigmas trueSigmas(const SyntheticOptions& o);
+
+/// The samples listed, as a set of their own (same setup, frames, extrinsic, camera model).
+SampleSet subset(const SampleSet& set, const std::vector<int>& indices);
+
+/// Arguments shared by the sections.
+struct BenchArgs {
+  std::string out_dir = "docs/benchmarks";
+  std::string datasets_dir = "../shared/datasets";
+  int trials = 100;
+  int speed_repeats = 50;
+  int subset_draws = 100;
+  bool fast = false;
+  FILE* markdown = nullptr;  // summary.md, written section by section
+};
+
+void runSyntheticSection(const BenchArgs& args);  // Fig. 5, Fig. 6 a-e and the target scenario
+void runSpeedSection(const BenchArgs& args);
+void runRealSection(const BenchArgs& args);
+
+/// CSV helpers: a file under out_dir, opened for writing (throws HandEyeError when it cannot be).
+FILE* openOutput(const BenchArgs& args, const std::string& name);
+
+}  // namespace bench
+}  // namespace handeye_ata

@@ -1,0 +1,144 @@
+#include "handeye_ata/bench/harness.h"
+
+#include <chrono>
+#include <filesystem>
+
+#include "handeye_ata/bench/opencv_handeye.h"
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+
+namespace handeye_ata {
+namespace bench {
+
+Config ours(const std::string& method, bool stereo, Refinement refine, bool configured_sigmas) {
+  Config c;
+  c.name = method + (stereo ? " stereo " : " mono ") + toString(refine) + (configured_sigmas ? " (default sigmas)" : "");
+  c.family = Family::Ours;
+  c.method = method;
+  c.stereo = stereo;
+  c.refine = refine;
+  c.configured_sigmas = configured_sigmas;
+  return c;
+}
+
+Config opencv(const std::string& method) {
+  Config c;
+  c.name = method;
+  c.family = Family::Opencv;
+  c.method = method;
+  return c;
+}
+
+Config limit(bool stereo) {
+  Config c;
+  c.name = stereo ? "limit stereo" : "limit mono";
+  c.family = Family::Limit;
+  c.stereo = stereo;
+  c.refine = Refinement::Pose;
+  return c;
+}
+
+NoiseSigmas trueSigmas(const SyntheticOptions& o) {
+  const double r_max = std::max({o.robot_noise_rotation_deg, o.camera_noise_rotation_deg, o.stereo_noise_rotation_deg});
+  const double t_max =
+      std::max({o.robot_noise_translation_m, o.camera_noise_translation_m, o.stereo_noise_translation_m});
+  const double r_floor = r_max > 0 ? 0.01 * r_max : 1e-3, t_floor = t_max > 0 ? 0.01 * t_max : 1e-6;
+  NoiseSigmas s;
+  s.robot_rotation_deg = std::max(o.robot_noise_rotation_deg, r_floor);
+  s.robot_translation_m = std::max(o.robot_noise_translation_m, t_floor);
+  s.camera_rotation_deg = std::max(o.camera_noise_rotation_deg, r_floor);
+  s.camera_translation_m = std::max(o.camera_noise_translation_m, t_floor);
+  s.stereo_rotation_deg = std::max(o.stereo_noise_rotation_deg, r_floor);
+  s.stereo_translation_m = std::max(o.stereo_noise_translation_m, t_floor);
+  return s;
+}
+
+SampleSet subset(const SampleSet& set, const std::vector<int>& indices) {
+  SampleSet out = set;
+  out.samples.clear();
+  for (int i : indices) out.samples.push_back(set.samples[static_cast<size_t>(i)]);
+  return out;
+}
+
+Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigmas, const SyntheticData* truth,
+            const CalibrationOptions& base) {
+  Outcome out;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    switch (config.family) {
+      case Family::Ours: {
+        CalibrationOptions o = base;
+        o.method = config.method;
+        o.refine = config.refine;
+        o.stereo = config.stereo ? StereoMode::On : StereoMode::Off;
+        if (!config.configured_sigmas) o.refinement.sigmas = sigmas;
+        const CalibrationResult r = calibrate(set, o);
+        out.parent_T_camera = r.parent_T_camera;
+        out.anchor_T_target = r.anchor_T_target;
+        out.rejected = static_cast<int>(r.rejected.size());
+        out.ok = true;
+        break;
+      }
+      case Family::Opencv: {
+        const OpencvResult r = opencvHandEye(set, config.method);
+        if (r.parent_T_camera) {
+          out.parent_T_camera = *r.parent_T_camera;
+          PoseData d;
+          d.setup = set.setup;
+          for (const auto& s : set.samples) {
+            d.base_T_effector.push_back(s.base_T_effector);
+            d.camera_T_target.push_back(s.camera_T_target);
+          }
+          out.anchor_T_target = estimateAnchorTTarget(d, out.parent_T_camera);
+          out.ok = true;
+        } else {
+          out.error = r.error;
+        }
+        break;
+      }
+      case Family::Limit: {
+        if (!truth) throw HandEyeError("the limit needs the ground truth");
+        PoseData d;
+        d.setup = set.setup;
+        for (size_t i = 0; i < set.samples.size(); ++i) {
+          d.base_T_effector.push_back(set.samples[i].base_T_effector);
+          d.camera_T_target.push_back(set.samples[i].camera_T_target);
+          d.start_base_T_effector.push_back(truth->truth[i].base_T_effector);
+          if (config.stereo) d.camera_right_T_target.push_back(*set.samples[i].camera_right_T_target);
+        }
+        if (config.stereo) {
+          d.left_T_right = set.left_T_right;
+          d.start_left_T_right = truth->left_T_right;
+        }
+        RefineOptions ro;
+        ro.sigmas = sigmas;
+        ro.compute_covariance = false;
+        const RefineOutput r = refinePose(d, truth->parent_T_camera, truth->anchor_T_target, ro);
+        out.parent_T_camera = r.parent_T_camera;
+        out.anchor_T_target = r.anchor_T_target;
+        out.ok = true;
+        break;
+      }
+    }
+  } catch (const HandEyeError& e) {
+    out.ok = false;
+    out.error = e.what();
+  }
+  out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (out.ok && !isFinite(out.parent_T_camera)) {
+    out.ok = false;
+    out.error = "non-finite result";
+  }
+  return out;
+}
+
+FILE* openOutput(const BenchArgs& args, const std::string& name) {
+  std::filesystem::create_directories(args.out_dir);
+  const std::string path = args.out_dir + "/" + name;
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw HandEyeError(path + ": cannot write");
+  return f;
+}
+
+}  // namespace bench
+}  // namespace handeye_ata
