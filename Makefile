@@ -35,9 +35,18 @@ test: build
 demo: build
 	$(ROOT)/scripts/demo.sh
 
-# Benchmarks are measurements, not tests: not part of `make test`.
+# Benchmarks are measurements, not tests: not part of `make test` (docs/benchmarks.md).
+#   make bench                       the full run (100 trials per point) into docs/benchmarks/
+#   make bench BENCH_ARGS=--fast     a quick run for iterations
+#   make bench DATASETS=/path        real data sets elsewhere (skipped with a message when absent)
+DATASETS ?= $(ROOT)/../shared/datasets
+BENCH_OUT ?= $(ROOT)/docs/benchmarks
+BENCH_ARGS ?=
 bench: build
-	$(WS)/devel/lib/handeye_ata/handeye_bench_speed
+	$(WS)/devel/lib/handeye_ata/handeye_bench --out-dir $(BENCH_OUT) --datasets $(DATASETS) $(BENCH_ARGS)
+	gzip -f $(BENCH_OUT)/synthetic_trials.csv
+	if [ -f $(BENCH_OUT)/real_subsets.csv ]; then gzip -f $(BENCH_OUT)/real_subsets.csv; fi
+	/usr/bin/python3 $(ROOT)/scripts/plot_benchmarks.py $(BENCH_OUT)
 
 clean:
 	rm -rf $(WS)

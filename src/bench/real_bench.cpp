@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -63,6 +64,10 @@ void spread(const SampleSet& set, const Eigen::Isometry3d& H, double* rms_deg, d
 struct Case {
   Dataset data;
   CalibrationOptions options;  // base options for Ours on this data set
+  // Sigmas that describe this data set, where the default ones do not (the calibration warns about it):
+  // an extra `pose` row shows what setting them does.
+  std::optional<NoiseSigmas> data_sigmas;
+  std::string data_sigmas_note;
 };
 
 std::vector<Case> loadCases(const BenchArgs& args, FILE* md) {
@@ -75,8 +80,13 @@ std::vector<Case> loadCases(const BenchArgs& args, FILE* md) {
       return;
     }
     try {
-      Case c{load(dir), CalibrationOptions()};
+      Case c{load(dir), CalibrationOptions(), std::nullopt, ""};
       c.options.validation.enabled = false;
+      if (folder == "moveit_samples") {
+        // Its residuals are 0.1 deg and 4.6 mm RMS: far more translation than rotation noise for the defaults.
+        c.data_sigmas = NoiseSigmas{0.05, 0.002, 0.05, 0.003, 0.05, 0.0002};
+        c.data_sigmas_note = "robot 0.05 deg / 2 mm; camera 0.05 deg / 3 mm";
+      }
       cases.push_back(c);
       std::fprintf(md, "- `%s`: %s (%zu samples). Reference: %s.\n", folder.c_str(), c.data.description.c_str(),
                    c.data.samples.samples.size(), c.data.reference_note.c_str());
@@ -154,8 +164,17 @@ void runRealSection(const BenchArgs& args) {
     std::fprintf(md, "|---|---|---|---|---|%s---|---|---|---|\n", set.camera_info ? "---|" : "");
     std::vector<int> all(set.samples.size());
     std::iota(all.begin(), all.end(), 0);
-    for (const Config& c : fullConfigs()) {
-      const Outcome out = run(c, set, rc.options.refinement.sigmas, nullptr, rc.options);
+    std::vector<Config> table = fullConfigs();
+    if (rc.data_sigmas) {
+      Config c = ours("ata", false, Refinement::Pose);
+      c.name += " (sigmas " + rc.data_sigmas_note + ")";
+      table.push_back(c);
+    }
+    for (const Config& c : table) {
+      const NoiseSigmas sig = c.name.find("(sigmas") != std::string::npos ? *rc.data_sigmas : rc.options.refinement.sigmas;
+      CalibrationOptions copt = rc.options;
+      copt.refinement.sigmas = sig;
+      const Outcome out = run(c, set, sig, nullptr, copt);
       if (!out.ok) {
         std::fprintf(md, "| %s | failed: %s |\n", c.name.c_str(), out.error.c_str());
         std::fprintf(full, "%s,%s,0,,,,,,,%.3f,,\n", d.name.c_str(), c.name.c_str(), out.ms);
@@ -165,7 +184,7 @@ void runRealSection(const BenchArgs& args) {
       spread(set, out.parent_T_camera, &rms_deg, &rms_mm, &med_mm);
       ValidationOptions vo;
       const Validation v = crossValidate(
-          set, all, [&](const std::vector<int>& train) { return fitConfig(c, subset(set, train), rc.options); }, vo);
+          set, all, [&](const std::vector<int>& train) { return fitConfig(c, subset(set, train), copt); }, vo);
       double a = 0, b = 0;
       if (d.name == "tabb_ds1") {
         const TabbConsistency t = tabbConsistency(set, out.parent_T_camera, out.anchor_T_target);
@@ -195,7 +214,12 @@ void runRealSection(const BenchArgs& args) {
 
     // The paper's protocol: random subsets of N samples calibrate, the unused ones validate (Eq. 30).
     std::fprintf(stderr, "[real] %s: random subsets, N = 3..13, %d draws\n", d.name.c_str(), args.subset_draws);
-    const std::vector<Config> configs = subsetConfigs();
+    std::vector<Config> configs = subsetConfigs();
+    if (rc.data_sigmas) {
+      Config c = ours("ata", false, Refinement::Pose);
+      c.name += " (sigmas " + rc.data_sigmas_note + ")";
+      configs.push_back(c);
+    }
     std::map<std::string, std::vector<Summary>> rot_table, trans_table;
     std::vector<int> sizes;
     for (int N = 3; N <= 13; ++N) {
@@ -212,7 +236,9 @@ void runRealSection(const BenchArgs& args) {
         std::sort(train.begin(), train.end());
         const SampleSet train_set = subset(set, train);
         for (const Config& c : configs) {
-          const Outcome out = run(c, train_set, rc.options.refinement.sigmas, nullptr, rc.options);
+          CalibrationOptions copt = rc.options;
+          if (c.name.find("(sigmas") != std::string::npos) copt.refinement.sigmas = *rc.data_sigmas;
+          const Outcome out = run(c, train_set, copt.refinement.sigmas, nullptr, copt);
           if (!out.ok) {
             ++failed[c.name];
             std::fprintf(sub, "%s,%d,%d,%s,0,,,\n", d.name.c_str(), N, draw, c.name.c_str());

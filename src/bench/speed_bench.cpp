@@ -120,7 +120,7 @@ void runSpeedSection(const BenchArgs& args) {
     variants.push_back({"  without consensus and covariance", b});
     CalibrationOptions c = b;
     c.refine = Refinement::None;
-    variants.push_back({"  ATA alone (no refinement, consensus or covariance)", c});
+    variants.push_back({"  ATA alone: no refinement nor consensus nor covariance", c});
     CalibrationOptions v = o;
     v.validation.enabled = true;
     variants.push_back({"  with the Eq. 30 cross-validation (10-fold at 40 poses)", v});

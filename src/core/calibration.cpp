@@ -376,6 +376,15 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   const std::vector<int>& use = consensus.inliers;
   result.consensus_note = consensus.note;
   result.consensus_noise_units = consensus.median_noise_units;
+  // The pose refinement weighs rotation against translation by the sigmas: say so when the data's balance
+  // is far from theirs (the median of a 3-vector norm in its own sigmas is about 1.5 for either kind).
+  const double ur = consensus.median_rotation_units, ut = consensus.median_translation_units;
+  if (options.refine == Refinement::Pose && ur > 0.0 && ut > 0.0 && std::max(ur / ut, ut / ur) > 3.0) {
+    warnings.push_back("the residuals are " + fmt(ur, 1) + " rotation sigmas but " + fmt(ut, 1) +
+                       " translation sigmas: the configured sigmas' balance of rotation against translation does "
+                       "not fit these samples, and the pose refinement weighs them by it; set sigmas that describe "
+                       "the robot and camera (config/calibration.yaml)");
+  }
   if (consensus.median_noise_units > options.outliers.threshold) {
     warnings.push_back("the samples disagree with each other about " + fmt(consensus.median_noise_units, 0) +
                        " times more than the configured sigmas allow: check the sigmas, the pairing of robot and "

@@ -190,7 +190,9 @@ Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& P, co
       kept_t.push_back(z_t[i]);
     }
   }
-  out.median_noise_units = std::max(median(kept_r), median(kept_t));
+  out.median_rotation_units = median(kept_r);
+  out.median_translation_units = median(kept_t);
+  out.median_noise_units = std::max(out.median_rotation_units, out.median_translation_units);
   const int rejected = static_cast<int>(std::count(outlier.begin(), outlier.end(), true));
   if (2 * rejected > n || n - rejected < 3) {
     out.note = "no consensus: " + std::to_string(rejected) + " of " + std::to_string(n) +

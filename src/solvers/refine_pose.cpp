@@ -1,8 +1,6 @@
 // Errors-in-variables maximum-likelihood refinement over absolute poses (see refine.h).
 #include <ceres/ceres.h>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdlib>
 
@@ -17,60 +15,6 @@ namespace handeye_ata {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-
-// Covariance of the `kept` blocks with the robot blocks marginalised: the inverse of the Schur complement
-// of the robot blocks in J^T J (Gauss-Newton at the solution, tangent space, robust loss applied), the
-// same matrix ceres::Covariance computes but using the block-diagonal robot part directly, which is much
-// cheaper. Converted to [rotation vector; translation] per block (ceres_pose.h) and multiplied by `scale`;
-// unset when J^T J is rank deficient there.
-std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const std::vector<double*>& robot,
-                                                  const std::vector<double*>& kept, double scale) {
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = robot;
-  eo.parameter_blocks.insert(eo.parameter_blocks.end(), kept.begin(), kept.end());
-  ceres::CRSMatrix J;
-  if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return std::nullopt;
-  const int nr = 6 * static_cast<int>(robot.size()), nk = 6 * static_cast<int>(kept.size());
-  if (J.num_cols != nr + nk) return std::nullopt;
-  std::vector<Matrix6d> A(robot.size(), Matrix6d::Zero());
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nr, nk), C = Eigen::MatrixXd::Zero(nk, nk);
-  Vector6d a;
-  Eigen::VectorXd k(nk);
-  for (int row = 0; row < J.num_rows; ++row) {
-    // Each residual touches at most one robot block.
-    int block = -1;
-    a.setZero();
-    k.setZero();
-    for (int e = J.rows[row]; e < J.rows[row + 1]; ++e) {
-      const int col = J.cols[e];
-      if (col < nr) {
-        block = col / 6;
-        a(col % 6) = J.values[e];
-      } else {
-        k(col - nr) = J.values[e];
-      }
-    }
-    C.selfadjointView<Eigen::Lower>().rankUpdate(k);
-    if (block >= 0) {
-      A[block] += a * a.transpose();
-      B.middleRows<6>(6 * block) += a * k.transpose();
-    }
-  }
-  Eigen::MatrixXd S = C.selfadjointView<Eigen::Lower>();
-  for (size_t i = 0; i < robot.size(); ++i) {
-    const Eigen::LDLT<Matrix6d> ldlt(A[i]);
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) return std::nullopt;
-    const auto Bi = B.middleRows<6>(6 * i);
-    S.noalias() -= Bi.transpose() * ldlt.solve(Bi);
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S);
-  const Eigen::VectorXd l = eig.eigenvalues();
-  if (!(l.minCoeff() > 1e-14 * l.maxCoeff())) return std::nullopt;
-  const Eigen::MatrixXd tangent = eig.eigenvectors() * l.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
-  Eigen::VectorXd jacobian(nk);
-  for (int i = 0; i < nk; ++i) jacobian(i) = (i % 6) < 3 ? 2.0 : 1.0;  // see ceres_pose::jointCovariance
-  return Eigen::MatrixXd(scale * jacobian.asDiagonal() * tangent * jacobian.asDiagonal());
-}
 
 void checkSigma(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
@@ -208,7 +152,7 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
     std::vector<double*> robot_blocks, kept = {h.data(), f.data()};
     for (auto& b : robot) robot_blocks.push_back(b.data());
     if (stereo) kept.push_back(e.data());
-    const auto joint = marginalCovariance(problem, robot_blocks, kept, out.reduced_chi2);
+    const auto joint = ceres_pose::marginalCovariance(problem, robot_blocks, kept, out.reduced_chi2);
     if (joint) {
       out.covariance = Matrix6d(joint->topLeftCorner<6, 6>());
       if (stereo) {

@@ -47,6 +47,9 @@ struct Consensus {
   // to carry (the larger of rotation and translation): about 1.5 when the sigmas describe the data, far
   // more when the samples disagree beyond their noise (wrong sigmas, mispaired poses, wrong frames).
   double median_noise_units = 0.0;
+  // The same, for rotation and translation separately (the larger of the two is median_noise_units).
+  double median_rotation_units = 0.0;
+  double median_translation_units = 0.0;
 };
 
 /// anchor_T_parent and camera_T_target per sample (types.h); per_sample_extrinsics empty for mono.

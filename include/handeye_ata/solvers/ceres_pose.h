@@ -59,44 +59,14 @@ struct Pose {
   }
 };
 
-/// Rotation vector of a unit quaternion, smooth at the identity (where the derivative is 2 / w).
-template <typename T>
-Eigen::Matrix<T, 3, 1> rotationVector(const Eigen::Quaternion<T>& q) {
-  T w = q.w();
-  Eigen::Matrix<T, 3, 1> v = q.vec();
-  if (w < T(0)) {
-    w = -w;
-    v = -v;
-  }
-  using std::atan2;
-  using std::sqrt;
-  const T s2 = v.squaredNorm();
-  if (s2 > T(1e-24)) {
-    const T s = sqrt(s2);
-    return v * (T(2) * atan2(s, w) / s);
-  }
-  return v * (T(2) / w);
-}
-
-/// The 6 residuals [rotvec / sigma_r; translation / sigma_t] of T_true^-1 T_measured (Eq. 26 model).
-template <typename T>
-void poseResidual(const Pose<T>& truth, const Pose<T>& measured, T sigma_r, T sigma_t, T* residual) {
-  const Pose<T> d = truth.inverse() * measured;
-  const Eigen::Matrix<T, 3, 1> r = rotationVector(d.q);
-  for (int k = 0; k < 3; ++k) {
-    residual[k] = r[k] / sigma_r;
-    residual[3 + k] = d.t[k] / sigma_t;
-  }
-}
-
-/// Covariance of one pose block of a solved problem as [rotation vector (rad); translation], both on the
-/// block frame's parent axes, multiplied by `scale`; unset when Ceres finds it rank deficient.
-std::optional<Matrix6d> blockCovariance(ceres::Problem& problem, double* block, double scale);
-
-/// Joint covariance of several pose blocks (6 rows and columns per block, in the order given), same
-/// convention as blockCovariance.
-std::optional<Eigen::MatrixXd> jointCovariance(ceres::Problem& problem, const std::vector<double*>& blocks,
-                                               double scale);
+/// Covariance of the `kept` pose blocks of a solved problem with the `eliminated` ones (each touched by a
+/// residual together with at most one other eliminated block, like the robot poses of the pose
+/// refinement) marginalised: the inverse of the Schur complement of the eliminated blocks in J^T J
+/// (Gauss-Newton at the solution, tangent space, robust loss applied; what ceres::Covariance computes, but
+/// using the block-diagonal structure). 6 rows and columns per kept block, [rotation vector (rad);
+/// translation] on the block frame's parent axes, multiplied by `scale`; unset when rank deficient.
+std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const std::vector<double*>& eliminated,
+                                                  const std::vector<double*>& kept, double scale);
 
 /// The loss of RefineOptions for a block of `size` residuals (nullptr for none): Ceres applies it to the
 /// squared norm, so the switch point is scale * sqrt(size).
