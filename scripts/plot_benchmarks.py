@@ -34,6 +34,8 @@ def style(config):
     key = config.split(" ")[0]
     color, marker = STYLES.get(key, ("tab:gray", "."))
     dashed = config.endswith(" none") and key in ("ata", "idq", "tsai", "park", "daniilidis") and " mono " in config
+    if " mono " in config and key in ("ata", "idq", "tsai", "park", "daniilidis"):
+        color = {"ata": "tab:orange"}.get(key, color)  # mono next to stereo: ATA mono in orange
     if key == "limit":
         return dict(color="black", linestyle="--" if "stereo" in config else ":", marker=None)
     if config.endswith(" pose") or config.endswith(" motion"):
@@ -60,22 +62,20 @@ def series(rows, key_x, configs, what):
 
 
 def panel(ax, data, title, ylabel, xlabel, reference):
-    # Series far above the reference method's are drawn but left off the scale so the rest stays readable.
-    ref_top = max((m + s for m, s in zip(data[reference][1], data[reference][2])), default=1.0) if reference in data else None
-    top = 0.0
-    offscale = []
+    # The y range follows the reference configuration (twice its largest mean + std); series whose mean
+    # leaves that range are drawn clipped and marked "(off scale)" in the legend.
+    if reference in data:
+        top = 2.0 * max(m + s for m, s in zip(data[reference][1], data[reference][2]))
+    else:
+        top = max(max(m + s for m, s in zip(v[1], v[2])) for v in data.values())
     for i, (c, (xs, ms, ss)) in enumerate(data.items()):
-        peak = max(m + s for m, s in zip(ms, ss))
-        if ref_top is not None and peak > 3.0 * ref_top and not c.startswith("limit"):
-            offscale.append(c)
-        else:
-            top = max(top, peak)
+        off = max(ms) > top
         span = (max(xs) - min(xs)) if len(xs) > 1 else 1.0
         shift = (i - len(data) / 2.0) * 0.004 * span
         ax.errorbar([x + shift for x in xs], ms, yerr=ss, capsize=2, markersize=4, elinewidth=0.7,
-                    label=c + (" (off scale)" if c in offscale else ""), **style(c))
+                    label=c + (" (off scale)" if off else ""), **style(c))
     if top > 0:
-        ax.set_ylim(0.0, 1.15 * top)
+        ax.set_ylim(0.0, top)
     ax.set_title(title, fontsize=9)
     ax.set_xlabel(xlabel, fontsize=8)
     ax.set_ylabel(ylabel, fontsize=8)

@@ -132,6 +132,26 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
   return out;
 }
 
+void printMedianTable(FILE* md, const std::string& caption, const std::vector<std::string>& columns,
+                      const std::vector<Config>& configs, std::map<std::string, std::vector<MedianCell>>& rows,
+                      int decimals) {
+  std::fprintf(md, "%s\n\n| configuration |", caption.c_str());
+  for (const auto& c : columns) std::fprintf(md, " %s |", c.c_str());
+  std::fprintf(md, "\n|---|");
+  for (size_t k = 0; k < columns.size(); ++k) std::fprintf(md, "---|");
+  std::fprintf(md, "\n");
+  for (const Config& c : configs) {
+    std::fprintf(md, "| %s |", c.name.c_str());
+    for (const MedianCell& cell : rows[c.name]) {
+      std::fprintf(md, " %.*f", decimals, cell.median);
+      if (cell.failures) std::fprintf(md, " (%d)", cell.failures);
+      std::fprintf(md, " |");
+    }
+    std::fprintf(md, "\n");
+  }
+  std::fprintf(md, "\n");
+}
+
 FILE* openOutput(const BenchArgs& args, const std::string& name) {
   std::filesystem::create_directories(args.out_dir);
   const std::string path = args.out_dir + "/" + name;

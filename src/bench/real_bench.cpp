@@ -273,24 +273,18 @@ void runRealSection(const BenchArgs& args) {
       }
       std::fflush(sub);
     }
+    std::vector<std::string> columns;
+    for (int N : sizes) columns.push_back("N=" + std::to_string(N));
     for (int which = 0; which < 2; ++which) {
-      std::fprintf(md,
-                   "Random subsets of N samples (%d draws each), %s of the unused samples' predicted camera poses "
-                   "(Eq. 30): median over draws of the mean over unused samples (failures in brackets)\n\n| configuration |",
-                   args.subset_draws, which == 0 ? "rotation error (deg)" : "translation error (mm)");
-      for (int N : sizes) std::fprintf(md, " N=%d |", N);
-      std::fprintf(md, "\n|---|");
-      for (size_t k = 0; k < sizes.size(); ++k) std::fprintf(md, "---|");
-      std::fprintf(md, "\n");
-      for (const Config& c : configs) {
-        std::fprintf(md, "| %s |", c.name.c_str());
-        for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name]) {
-          std::fprintf(md, " %.*f%s |", which == 0 ? 3 : 2, s.median,
-                       s.failures ? (" (" + std::to_string(s.failures) + ")").c_str() : "");
-        }
-        std::fprintf(md, "\n");
-      }
-      std::fprintf(md, "\n");
+      std::map<std::string, std::vector<MedianCell>> rows;
+      for (const Config& c : configs)
+        for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name]) rows[c.name].push_back({s.median, s.failures});
+      printMedianTable(md,
+                       "Random subsets of N samples (" + std::to_string(args.subset_draws) + " draws each), " +
+                           (which == 0 ? "rotation error (deg)" : "translation error (mm)") +
+                           " of the unused samples' predicted camera poses (Eq. 30): median over draws of the mean "
+                           "over unused samples (failures in brackets)",
+                       columns, configs, rows, which == 0 ? 3 : 2);
     }
     std::fprintf(md, "Plot: `fig7_%s.png`.\n\n", d.name.c_str());
     std::fflush(md);

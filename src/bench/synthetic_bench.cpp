@@ -242,22 +242,16 @@ void runSyntheticSection(const BenchArgs& args) {
       std::fprintf(md, "\n(rotation in deg, translation in mm)\n\n");
       continue;
     }
+    std::vector<std::string> columns;
+    for (const Point& p : e.points) columns.push_back(fmt(p.x, p.x == std::floor(p.x) ? 0 : 1));
     for (int which = 0; which < 2; ++which) {
-      std::fprintf(md, "%s, median over trials (failures in brackets)\n\n| configuration |",
-                   which == 0 ? "Rotation error (deg)" : "Translation error (mm)");
-      for (const Point& p : e.points) std::fprintf(md, " %g |", p.x);
-      std::fprintf(md, "\n|---|");
-      for (size_t k = 0; k < e.points.size(); ++k) std::fprintf(md, "---|");
-      std::fprintf(md, "\n");
-      for (const Config& c : *e.configs) {
-        std::fprintf(md, "| %s |", c.name.c_str());
-        for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name]) {
-          std::fprintf(md, " %s%s |", fmt(s.median, which == 0 ? 3 : 2).c_str(),
-                       s.failures ? (" (" + std::to_string(s.failures) + ")").c_str() : "");
-        }
-        std::fprintf(md, "\n");
-      }
-      std::fprintf(md, "\n");
+      std::map<std::string, std::vector<MedianCell>> rows;
+      for (const Config& c : *e.configs)
+        for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name]) rows[c.name].push_back({s.median, s.failures});
+      printMedianTable(md,
+                       which == 0 ? "Rotation error (deg), median over trials (failures in brackets)"
+                                  : "Translation error (mm), median over trials (failures in brackets)",
+                       columns, *e.configs, rows, which == 0 ? 3 : 2);
     }
     std::fprintf(md, "x axis: %s. Plot: `%s.png`.\n\n", e.x_label.c_str(), e.name.c_str());
     std::fflush(md);

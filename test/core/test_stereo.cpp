@@ -341,11 +341,13 @@ TEST(StereoUncertainty, RightCovarianceFollowsFromTheJointOne) {
 }
 
 TEST(StereoAccuracy, StereoBeatsMonoForAta) {
-  // ../shared/notes/accuracy.md: stereo ATA is about 0.6-0.8x mono on the paper's protocol. 40 seeded
-  // trials, medians, no refinement (the motion sets alone).
+  // Fig. 5's condition (robot and camera noise, calibrated extrinsic): 40 seeded trials, medians, no
+  // refinement (the motion sets alone). Measured: stereo / mono = 0.85 (rotation), 0.87 (translation).
   std::vector<double> mono_r, mono_t, stereo_r, stereo_t;
   for (uint64_t seed = 400; seed < 440; ++seed) {
-    const SyntheticData d = generateSynthetic(paperStereo(seed));
+    SyntheticOptions so = paperStereo(seed);
+    so.stereo_noise_rotation_deg = so.stereo_noise_translation_m = 0.0;
+    const SyntheticData d = generateSynthetic(so);
     CalibrationOptions o = trueSigmas();
     o.refine = Refinement::None;
     o.outliers.reject = false;

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -66,6 +67,16 @@ struct BenchArgs {
 void runSyntheticSection(const BenchArgs& args);  // Fig. 5, Fig. 6 a-e and the target scenario
 void runSpeedSection(const BenchArgs& args);
 void runRealSection(const BenchArgs& args);
+
+/// A Markdown table of medians: one row per configuration, one column per swept value, the count of
+/// failed runs in brackets. `rows[name][k]` is the median and failures at column k.
+struct MedianCell {
+  double median = 0.0;
+  int failures = 0;
+};
+void printMedianTable(FILE* md, const std::string& caption, const std::vector<std::string>& columns,
+                      const std::vector<Config>& configs, std::map<std::string, std::vector<MedianCell>>& rows,
+                      int decimals);
 
 /// CSV helpers: a file under out_dir, opened for writing (throws HandEyeError when it cannot be).
 FILE* openOutput(const BenchArgs& args, const std::string& name);
