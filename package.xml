@@ -23,6 +23,8 @@
   <depend>libceres-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>boost</depend>
+  <!-- benchmark (issue 3): OpenCV's calibrateHandEye for comparisons, never linked into the core -->
+  <build_depend>libopencv-dev</build_depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
