@@ -54,6 +54,10 @@ add_library(handeye_ata_core
   src/core/motions.cpp
   src/core/calibration.cpp
   src/core/synthetic.cpp
+  src/core/stereo.cpp
+  src/core/consensus.cpp
+  src/core/validation.cpp
+  src/core/projection.cpp
   src/solvers/common.cpp
   src/solvers/registry.cpp
   src/solvers/tsai.cpp
@@ -64,6 +68,7 @@ add_library(handeye_ata_core
   src/solvers/ceres_pose.cpp
   src/solvers/refine_motion.cpp
   src/solvers/refine_pose.cpp
+  src/solvers/pose_costs.cpp
   src/io/yaml_io.cpp
   src/io/options_io.cpp
 )
@@ -124,7 +129,8 @@ install(TARGETS target_detector RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINA
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
-  set(HANDEYE_CORE_TESTS test_se3 test_motions test_solvers test_ata test_refine test_calibration test_yaml_io test_options_io test_synthetic)
+  set(HANDEYE_CORE_TESTS test_se3 test_motions test_solvers test_ata test_refine test_calibration test_yaml_io test_options_io test_synthetic
+    test_stereo test_consensus test_validation)
   foreach(t ${HANDEYE_CORE_TESTS})
     catkin_add_gtest(${t} test/core/${t}.cpp)
     target_link_libraries(${t} handeye_ata_core GTest::gtest_main)
@@ -139,10 +145,11 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_tools handeye_calibrate handeye_synth)
 
   # ---- detection tests (issue 5) ----
+  # Targets are prefixed (detection_test_stereo vs the core's test_stereo); files mirror src/detection/.
   foreach(t test_target test_camera_model test_render test_detector test_stereo test_board_drawing)
-    catkin_add_gtest(${t} test/detection/${t}.cpp)
-    target_link_libraries(${t} handeye_ata_detection GTest::gtest_main)
-    target_compile_definitions(${t} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    catkin_add_gtest(detection_${t} test/detection/${t}.cpp)
+    target_link_libraries(detection_${t} handeye_ata_detection GTest::gtest_main)
+    target_compile_definitions(detection_${t} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
   catkin_add_gtest(test_detection_tools test/detection/test_detection_tools.cpp)
   target_link_libraries(test_detection_tools handeye_ata_detection GTest::gtest_main)
@@ -218,4 +225,31 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t replay bad_input resume publish)
     add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)
   endforeach()
+endif()
+
+# ---- benchmark (issue 3) ----
+# OpenCV is linked here only (the benchmark's comparison and one test of the projection formula), never
+# into the solver core.
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+add_library(handeye_ata_bench
+  src/bench/datasets.cpp
+  src/bench/opencv_handeye.cpp
+  src/bench/stats.cpp
+  src/bench/harness.cpp
+  src/bench/synthetic_bench.cpp
+  src/bench/speed_bench.cpp
+  src/bench/real_bench.cpp
+)
+target_include_directories(handeye_ata_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_core ${OpenCV_LIBS} yaml-cpp)
+add_executable(handeye_bench src/tools/handeye_bench.cpp)
+target_link_libraries(handeye_bench handeye_ata_bench Boost::program_options)
+install(TARGETS handeye_ata_bench handeye_bench
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_projection test/core/test_projection.cpp)
+  target_link_libraries(test_projection handeye_ata_core ${OpenCV_LIBS} GTest::gtest_main)
+  target_include_directories(test_projection PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()

@@ -27,21 +27,29 @@ std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing) {
   return pairs;
 }
 
-bool acceptMotion(const Motion& motion, const MotionOptions& options, MotionStats* stats) {
-  constexpr double kDeg = M_PI / 180.0;
-  const double angle_a = rotationAngle(motion.A.linear());
-  const double angle_b = rotationAngle(motion.B.linear());
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+// cos(angle) of a rotation, (trace - 1) / 2: the filter compares cosines, so it needs no trigonometry.
+double cosAngle(const Eigen::Isometry3d& T) { return 0.5 * (T.linear().trace() - 1.0); }
+
+bool accept(double cos_a, double cos_b, const MotionOptions& options, MotionStats* stats) {
   ++stats->candidates;
-  if (std::max(angle_a, angle_b) > options.max_rotation_deg * kDeg) {
+  if (std::min(cos_a, cos_b) < std::cos(options.max_rotation_deg * kDeg)) {
     ++stats->left_out_near_180;
     return false;
   }
-  if (std::min(angle_a, angle_b) < options.min_rotation_deg * kDeg) {
+  if (std::max(cos_a, cos_b) > std::cos(options.min_rotation_deg * kDeg)) {
     ++stats->left_out_small_rotation;
     return false;
   }
   ++stats->used;
   return true;
+}
+}  // namespace
+
+bool acceptMotion(const Motion& motion, const MotionOptions& options, MotionStats* stats) {
+  return accept(cosAngle(motion.A), cosAngle(motion.B), options, stats);
 }
 
 MotionSet buildMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
@@ -57,6 +65,47 @@ MotionSet buildMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
     m.A = camera_T_target[j] * camera_T_target[i].inverse();  // Eq. 3
     m.B = anchor_T_parent[j].inverse() * anchor_T_parent[i];  // Eq. 4
     if (acceptMotion(m, options, &set.stats)) set.motions.push_back(m);
+  }
+  return set;
+}
+
+MotionSet buildStereoMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
+                             const std::vector<Eigen::Isometry3d>& camera_T_target,
+                             const std::vector<Eigen::Isometry3d>& camera_right_T_target,
+                             const Eigen::Isometry3d& left_T_right, const MotionOptions& options) {
+  const size_t n = anchor_T_parent.size();
+  if (camera_T_target.size() != n || camera_right_T_target.size() != n) {
+    throw HandEyeError("robot, left and right camera pose lists differ in length");
+  }
+  // The right camera's view of the target expressed as a pose of the target in the left camera frame.
+  std::vector<Eigen::Isometry3d> left_T_target_via_right(n), left_inverse(n), right_inverse(n);
+  for (size_t i = 0; i < n; ++i) {
+    left_T_target_via_right[i] = left_T_right * camera_right_T_target[i];
+    left_inverse[i] = camera_T_target[i].inverse();
+    right_inverse[i] = left_T_target_via_right[i].inverse();
+  }
+  MotionSet set;
+  for (const auto& [i, j] : motionPairs(static_cast<int>(n), options.pairing)) {
+    Motion m;
+    m.i = i;
+    m.j = j;
+    m.B = anchor_T_parent[j].inverse() * anchor_T_parent[i];  // Eq. 4, shared by the four
+    const double cos_b = cosAngle(m.B);
+    const struct {
+      MotionKind kind;
+      const Eigen::Isometry3d& later;
+      const Eigen::Isometry3d& earlier_inverse;
+    } kinds[] = {
+        {MotionKind::Left, camera_T_target[j], left_inverse[i]},                    // Eq. 19
+        {MotionKind::Right, left_T_target_via_right[j], right_inverse[i]},         // Eq. 22
+        {MotionKind::LeftRight, camera_T_target[j], right_inverse[i]},             // Eq. 23
+        {MotionKind::RightLeft, left_T_target_via_right[j], left_inverse[i]},      // Eq. 24
+    };
+    for (const auto& k : kinds) {
+      m.kind = k.kind;
+      m.A = k.later * k.earlier_inverse;
+      if (accept(cosAngle(m.A), cos_b, options, &set.stats)) set.motions.push_back(m);
+    }
   }
   return set;
 }

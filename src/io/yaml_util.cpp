@@ -51,4 +51,12 @@ std::string yamlText(const YAML::Node& node, const std::string& key) {
   return node.as<std::string>();
 }
 
+bool yamlFlag(const YAML::Node& node, const std::string& key) {
+  try {
+    return node.as<bool>();
+  } catch (const YAML::Exception&) {
+    throw HandEyeError(key + ": expected true or false");
+  }
+}
+
 }  // namespace handeye_ata

@@ -2,10 +2,12 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/solvers/ceres_pose.h"
+#include "handeye_ata/solvers/pose_costs.h"
 #include "handeye_ata/solvers/refine.h"
 
 namespace handeye_ata {
@@ -13,45 +15,6 @@ namespace handeye_ata {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-
-// Measured robot pose against its unknown true pose: base_T_effector(true)^-1 base_T_effector(measured).
-struct RobotCost {
-  RobotCost(const Eigen::Isometry3d& measured, double sigma_r, double sigma_t)
-      : measured_(measured), sigma_r_(sigma_r), sigma_t_(sigma_t) {}
-
-  template <typename T>
-  bool operator()(const T* base_T_effector, T* residual) const {
-    using P = ceres_pose::Pose<T>;
-    ceres_pose::poseResidual(P::fromParameters(base_T_effector), P::fromIsometry(measured_), T(sigma_r_),
-                             T(sigma_t_), residual);
-    return true;
-  }
-
-  Eigen::Isometry3d measured_;
-  double sigma_r_, sigma_t_;
-};
-
-// Measured camera_T_target against the prediction parent_T_camera^-1 anchor_T_parent^-1 anchor_T_target,
-// where anchor_T_parent is the true robot pose (eye_in_hand) or its inverse (eye_on_base).
-struct CameraCost {
-  CameraCost(Setup setup, const Eigen::Isometry3d& measured, double sigma_r, double sigma_t)
-      : eye_in_hand_(setup == Setup::EyeInHand), measured_(measured), sigma_r_(sigma_r), sigma_t_(sigma_t) {}
-
-  template <typename T>
-  bool operator()(const T* parent_T_camera, const T* anchor_T_target, const T* base_T_effector, T* residual) const {
-    using P = ceres_pose::Pose<T>;
-    const P E = P::fromParameters(base_T_effector);
-    const P parent_T_anchor = eye_in_hand_ ? E.inverse() : E;
-    const P predicted =
-        P::fromParameters(parent_T_camera).inverse() * parent_T_anchor * P::fromParameters(anchor_T_target);
-    ceres_pose::poseResidual(predicted, P::fromIsometry(measured_), T(sigma_r_), T(sigma_t_), residual);
-    return true;
-  }
-
-  bool eye_in_hand_;
-  Eigen::Isometry3d measured_;
-  double sigma_r_, sigma_t_;
-};
 
 void checkSigma(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
@@ -61,6 +24,22 @@ void checkSigma(double value, const char* name) {
 
 }  // namespace
 
+std::string toString(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::None: return "none";
+    case RobustLoss::Huber: return "huber";
+    case RobustLoss::Cauchy: return "cauchy";
+  }
+  return "none";
+}
+
+RobustLoss parseRobustLoss(const std::string& text) {
+  if (text == "none") return RobustLoss::None;
+  if (text == "huber") return RobustLoss::Huber;
+  if (text == "cauchy") return RobustLoss::Cauchy;
+  throw HandEyeError("unknown robust loss '" + text + "' (expected none, huber or cauchy)");
+}
+
 Eigen::Isometry3d estimateAnchorTTarget(const PoseData& data, const Eigen::Isometry3d& parent_T_camera) {
   std::vector<Eigen::Isometry3d> estimates;
   estimates.reserve(data.base_T_effector.size());
@@ -69,6 +48,20 @@ Eigen::Isometry3d estimateAnchorTTarget(const PoseData& data, const Eigen::Isome
                         data.camera_T_target[i]);
   }
   return meanPose(estimates);
+}
+
+Matrix6d rightHandEyeCovariance(const Eigen::Isometry3d& parent_T_camera, const Eigen::Isometry3d& left_T_right,
+                                const Matrix6d& cov_hand_eye, const Matrix6d& cov_cross, const Matrix6d& cov_extrinsic) {
+  // right = H E with each factor perturbed as R -> exp(w) R, t -> t + dt:
+  //   w_right  = w_H + R_H w_E
+  //   dt_right = dt_H - [R_H t_E]_x w_H + R_H dt_E
+  const Eigen::Matrix3d R_H = parent_T_camera.linear();
+  Matrix6d J_H = Matrix6d::Identity(), J_E = Matrix6d::Zero();
+  J_H.block<3, 3>(3, 0) = -skew(R_H * left_T_right.translation());
+  J_E.block<3, 3>(0, 0) = R_H;
+  J_E.block<3, 3>(3, 3) = R_H;
+  const Matrix6d cross = J_H * cov_cross * J_E.transpose();
+  return J_H * cov_hand_eye * J_H.transpose() + cross + cross.transpose() + J_E * cov_extrinsic * J_E.transpose();
 }
 
 RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_camera,
@@ -82,10 +75,26 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   checkSigma(s.robot_translation_m, "robot_translation_m");
   checkSigma(s.camera_rotation_deg, "camera_rotation_deg");
   checkSigma(s.camera_translation_m, "camera_translation_m");
+  const bool stereo = !data.camera_right_T_target.empty();
+  if (stereo) {
+    if (data.camera_right_T_target.size() != n || !data.left_T_right) {
+      throw HandEyeError("stereo pose refinement needs a right-camera pose per sample and the stereo extrinsic");
+    }
+    if (data.left_T_right_prior) {
+      checkSigma(s.stereo_rotation_deg, "stereo_rotation_deg");
+      checkSigma(s.stereo_translation_m, "stereo_translation_m");
+    }
+  }
 
   ceres_pose::Block h = ceres_pose::toBlock(parent_T_camera);
   ceres_pose::Block f = ceres_pose::toBlock(anchor_T_target ? *anchor_T_target : estimateAnchorTTarget(data, parent_T_camera));
   std::vector<ceres_pose::Block> robot(n);
+  ceres_pose::Block e = ceres_pose::toBlock(
+      stereo ? data.start_left_T_right.value_or(*data.left_T_right) : Eigen::Isometry3d::Identity());
+  if (!data.start_base_T_effector.empty() && data.start_base_T_effector.size() != n) {
+    throw HandEyeError("pose refinement: one starting robot pose per sample expected");
+  }
+  auto loss = [&](int size) { return ceres_pose::makeLoss(options.loss, options.loss_scale, size); };
 
   ceres::Problem::Options po;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -93,14 +102,19 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   ceres_pose::PoseManifold manifold;
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (size_t i = 0; i < n; ++i) {
-    robot[i] = ceres_pose::toBlock(data.base_T_effector[i]);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RobotCost, 6, 7>(new RobotCost(
-                                 data.base_T_effector[i], s.robot_rotation_deg * kDeg, s.robot_translation_m)),
-                             nullptr, robot[i].data());
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CameraCost, 6, 7, 7, 7>(new CameraCost(
-                                 data.setup, data.camera_T_target[i], s.camera_rotation_deg * kDeg,
-                                 s.camera_translation_m)),
-                             nullptr, h.data(), f.data(), robot[i].data());
+    robot[i] = ceres_pose::toBlock(data.start_base_T_effector.empty() ? data.base_T_effector[i]
+                                                                      : data.start_base_T_effector[i]);
+    problem.AddResidualBlock(
+        pose_costs::measuredPose(data.base_T_effector[i], s.robot_rotation_deg * kDeg, s.robot_translation_m), loss(6),
+        robot[i].data());
+    problem.AddResidualBlock(pose_costs::leftCamera(data.setup, data.camera_T_target[i], s.camera_rotation_deg * kDeg,
+                                                    s.camera_translation_m),
+                             loss(6), h.data(), f.data(), robot[i].data());
+    if (stereo) {
+      problem.AddResidualBlock(pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
+                                                       s.camera_rotation_deg * kDeg, s.camera_translation_m),
+                               loss(6), h.data(), f.data(), robot[i].data(), e.data());
+    }
     problem.SetManifold(robot[i].data(), &manifold);
     ordering->AddElementToGroup(robot[i].data(), 0);  // eliminated first by the Schur complement
   }
@@ -108,6 +122,16 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   problem.SetManifold(f.data(), &manifold);
   ordering->AddElementToGroup(h.data(), 1);
   ordering->AddElementToGroup(f.data(), 1);
+  if (stereo) {
+    if (data.left_T_right_prior) {
+      // The calibrated extrinsic is a measurement of the unknown one (Eq. 26 model, right-multiplied noise).
+      problem.AddResidualBlock(
+          pose_costs::measuredPose(*data.left_T_right, s.stereo_rotation_deg * kDeg, s.stereo_translation_m), loss(6),
+          e.data());
+    }
+    problem.SetManifold(e.data(), &manifold);
+    ordering->AddElementToGroup(e.data(), 1);
+  }
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
@@ -122,17 +146,28 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   RefineOutput out;
   const int dof = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
   out.reduced_chi2 = dof > 0 ? 2.0 * summary.final_cost / dof : 0.0;
-  if (options.compute_covariance && dof > 0) {
-    out.covariance = ceres_pose::blockCovariance(problem, h.data(), out.reduced_chi2);
-  }
   out.parent_T_camera = ceres_pose::fromBlock(h);
+  if (stereo) out.left_T_right = ceres_pose::fromBlock(e);
+  if (options.compute_covariance && dof > 0) {
+    std::vector<double*> robot_blocks, kept = {h.data(), f.data()};
+    for (auto& b : robot) robot_blocks.push_back(b.data());
+    if (stereo) kept.push_back(e.data());
+    const auto joint = ceres_pose::marginalCovariance(problem, robot_blocks, kept, out.reduced_chi2);
+    if (joint) {
+      out.covariance = Matrix6d(joint->topLeftCorner<6, 6>());
+      if (stereo) {
+        out.covariance_right = rightHandEyeCovariance(out.parent_T_camera, *out.left_T_right, *out.covariance,
+                                                      joint->block<6, 6>(0, 12), joint->block<6, 6>(12, 12));
+      }
+    }
+  }
   out.anchor_T_target = ceres_pose::fromBlock(f);
   for (const auto& b : robot) out.base_T_effector.push_back(ceres_pose::fromBlock(b));
   out.initial_cost = summary.initial_cost;
   out.final_cost = summary.final_cost;
   out.iterations = static_cast<int>(summary.iterations.size()) - 1;
   out.converged = summary.termination_type == ceres::CONVERGENCE;
-  out.report = summary.BriefReport();
+  out.report = std::getenv("HANDEYE_CERES_FULL_REPORT") ? summary.FullReport() : summary.BriefReport();
   return out;
 }
 
