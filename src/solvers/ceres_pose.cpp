@@ -1,61 +1,28 @@
 #include "handeye_ata/solvers/ceres_pose.h"
 
-#include <ceres/crs_matrix.h>
+#include <ceres/covariance.h>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 namespace handeye_ata {
 namespace ceres_pose {
 
-std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const std::vector<double*>& eliminated,
-                                                  const std::vector<double*>& kept, double scale) {
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = eliminated;
-  eo.parameter_blocks.insert(eo.parameter_blocks.end(), kept.begin(), kept.end());
-  ceres::CRSMatrix J;
-  if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return std::nullopt;
-  const int nr = 6 * static_cast<int>(eliminated.size()), nk = 6 * static_cast<int>(kept.size());
-  if (J.num_cols != nr + nk) return std::nullopt;
-  std::vector<Matrix6d> A(eliminated.size(), Matrix6d::Zero());
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nr, nk), C = Eigen::MatrixXd::Zero(nk, nk);
-  Vector6d a;
-  Eigen::VectorXd k(nk);
-  for (int row = 0; row < J.num_rows; ++row) {
-    // Each residual touches at most one eliminated block.
-    int block = -1;
-    a.setZero();
-    k.setZero();
-    for (int e = J.rows[row]; e < J.rows[row + 1]; ++e) {
-      const int col = J.cols[e];
-      if (col < nr) {
-        block = col / 6;
-        a(col % 6) = J.values[e];
-      } else {
-        k(col - nr) = J.values[e];
-      }
-    }
-    C.selfadjointView<Eigen::Lower>().rankUpdate(k);
-    if (block >= 0) {
-      A[block] += a * a.transpose();
-      B.middleRows<6>(6 * block) += a * k.transpose();
-    }
-  }
-  Eigen::MatrixXd S = C.selfadjointView<Eigen::Lower>();
-  for (size_t i = 0; i < eliminated.size(); ++i) {
-    const Eigen::LDLT<Matrix6d> ldlt(A[i]);
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) return std::nullopt;
-    const auto Bi = B.middleRows<6>(6 * i);
-    S.noalias() -= Bi.transpose() * ldlt.solve(Bi);
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S);
-  const Eigen::VectorXd l = eig.eigenvalues();
-  if (!(l.minCoeff() > 1e-14 * l.maxCoeff())) return std::nullopt;
-  const Eigen::MatrixXd tangent = eig.eigenvectors() * l.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
-  Eigen::VectorXd jacobian(nk);
+std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const std::vector<double*>& kept,
+                                                  double scale) {
+  ceres::Covariance::Options options;
+  options.algorithm_type = ceres::SPARSE_QR;  // the robot pose blocks make J large but block-sparse
+  ceres::Covariance covariance(options);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (size_t i = 0; i < kept.size(); ++i)
+    for (size_t j = i; j < kept.size(); ++j) pairs.emplace_back(kept[i], kept[j]);
+  if (!covariance.Compute(pairs, &problem)) return std::nullopt;
+  const int n = 6 * static_cast<int>(kept.size());
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> tangent(n, n);
+  const std::vector<const double*> blocks(kept.begin(), kept.end());
+  if (!covariance.GetCovarianceMatrixInTangentSpace(blocks, tangent.data())) return std::nullopt;
   // EigenQuaternionManifold's tangent d turns q by 2|d| about d on the parent axes; the translation tangent
   // is the translation itself.
-  for (int i = 0; i < nk; ++i) jacobian(i) = (i % 6) < 3 ? 2.0 : 1.0;
+  Eigen::VectorXd jacobian(n);
+  for (int i = 0; i < n; ++i) jacobian(i) = (i % 6) < 3 ? 2.0 : 1.0;
   return Eigen::MatrixXd(scale * jacobian.asDiagonal() * tangent * jacobian.asDiagonal());
 }
 

@@ -70,7 +70,7 @@ RefineOutput refineMotion(const std::vector<Motion>& motions, const Eigen::Isome
   const int dof = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
   out.reduced_chi2 = dof > 0 ? 2.0 * summary.final_cost / dof : 0.0;
   if (options.compute_covariance && dof > 0) {
-    const auto c = ceres_pose::marginalCovariance(problem, {}, {h.data()}, out.reduced_chi2);
+    const auto c = ceres_pose::marginalCovariance(problem, {h.data()}, out.reduced_chi2);
     if (c) out.covariance = Matrix6d(*c);
   }
   out.parent_T_camera = ceres_pose::fromBlock(h);

@@ -149,10 +149,9 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   out.parent_T_camera = ceres_pose::fromBlock(h);
   if (stereo) out.left_T_right = ceres_pose::fromBlock(e);
   if (options.compute_covariance && dof > 0) {
-    std::vector<double*> robot_blocks, kept = {h.data(), f.data()};
-    for (auto& b : robot) robot_blocks.push_back(b.data());
+    std::vector<double*> kept = {h.data(), f.data()};
     if (stereo) kept.push_back(e.data());
-    const auto joint = ceres_pose::marginalCovariance(problem, robot_blocks, kept, out.reduced_chi2);
+    const auto joint = ceres_pose::marginalCovariance(problem, kept, out.reduced_chi2);
     if (joint) {
       out.covariance = Matrix6d(joint->topLeftCorner<6, 6>());
       if (stereo) {

@@ -59,14 +59,12 @@ struct Pose {
   }
 };
 
-/// Covariance of the `kept` pose blocks of a solved problem with the `eliminated` ones (each touched by a
-/// residual together with at most one other eliminated block, like the robot poses of the pose
-/// refinement) marginalised: the inverse of the Schur complement of the eliminated blocks in J^T J
-/// (Gauss-Newton at the solution, tangent space, robust loss applied; what ceres::Covariance computes, but
-/// using the block-diagonal structure). 6 rows and columns per kept block, [rotation vector (rad);
-/// translation] on the block frame's parent axes, multiplied by `scale`; unset when rank deficient.
-std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const std::vector<double*>& eliminated,
-                                                  const std::vector<double*>& kept, double scale);
+/// Joint covariance of the `kept` pose blocks of a solved problem, every other block marginalised, from
+/// ceres::Covariance (Gauss-Newton at the solution, tangent space, robust loss applied). 6 rows and columns
+/// per kept block, [rotation vector (rad); translation] on the block frame's parent axes, multiplied by
+/// `scale`; unset when Ceres finds the problem rank deficient there.
+std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const std::vector<double*>& kept,
+                                                  double scale);
 
 /// The loss of RefineOptions for a block of `size` residuals (nullptr for none): Ceres applies it to the
 /// squared norm, so the switch point is scale * sqrt(size).
