@@ -230,8 +230,12 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
     return true;
   }
   const ros::Time now = ros::Time::now();
-  fillResponse(result, static_cast<int>(set.samples.size()), now, &res);
-  if (settings_.publish_tf) static_broadcaster_.sendTransform(res.transform);
+  fillResponse(result, now, &res);
+  if (settings_.publish_tf) {
+    std::vector<geometry_msgs::TransformStamped> transforms = {res.transform};
+    if (res.stereo) transforms.push_back(res.transform_right);
+    static_broadcaster_.sendTransform(transforms);
+  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     last_result_ = result;

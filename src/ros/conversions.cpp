@@ -141,7 +141,7 @@ void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, S
   s->warnings = diversity.warnings;
 }
 
-void fillResponse(const CalibrationResult& r, int samples_taken, const ros::Time& stamp,
+void fillResponse(const CalibrationResult& r, const ros::Time& stamp,
                   ComputeHandEye::Response* res) {
   res->transform = toTransformStamped(r.parent_T_camera, r.parent_frame, r.child_frame, stamp);
   res->residual_rotation_deg = r.rms_rotation_deg;
@@ -154,7 +154,7 @@ void fillResponse(const CalibrationResult& r, int samples_taken, const ros::Time
     }
   }
   res->samples_used = r.samples_used;
-  res->samples_rejected = samples_taken - r.samples_used;
+  res->samples_rejected = static_cast<int>(r.rejected.size());
   res->motions_used = r.motions.used;
   res->motions_left_out = r.motions.leftOut();
   res->warnings = r.diagnostics.warnings;
@@ -166,6 +166,19 @@ void fillResponse(const CalibrationResult& r, int samples_taken, const ros::Time
     m.translation_mm = s.translation_mm;
     res->residuals.push_back(m);
   }
+  res->rejected.clear();
+  for (const auto& s : r.rejected) {
+    handeye_ata::Residual m;
+    m.index = s.index;
+    m.rotation_deg = s.rotation_deg;
+    m.translation_mm = s.translation_mm;
+    res->rejected.push_back(m);
+  }
+  res->stereo = r.stereo && r.parent_T_camera_right.has_value();
+  if (res->stereo) {
+    res->transform_right = toTransformStamped(*r.parent_T_camera_right, r.parent_frame, r.child_frame_right, stamp);
+  }
+  res->verdict = r.diagnostics.verdict;
 }
 
 // ---- detection (issue 5) ----

@@ -17,7 +17,14 @@ ResultPublisher::ResultPublisher(ros::NodeHandle pnh) {
   std::string parent, child;
   if (pnh.getParam("parent_frame", parent) && !parent.empty()) calibration_.parent_frame = parent;
   if (pnh.getParam("child_frame", child) && !child.empty()) calibration_.child_frame = child;
-  broadcaster_.sendTransform(toTransformStamped(calibration_, ros::Time::now()));
+  const ros::Time now = ros::Time::now();
+  std::vector<geometry_msgs::TransformStamped> transforms = {toTransformStamped(calibration_, now)};
+  // A stereo result also holds the right camera's transform: publish both cameras.
+  if (calibration_.parent_T_child_right && !calibration_.child_frame_right.empty()) {
+    transforms.push_back(toTransformStamped(*calibration_.parent_T_child_right, calibration_.parent_frame,
+                                            calibration_.child_frame_right, now));
+  }
+  broadcaster_.sendTransform(transforms);
   const Eigen::Vector3d t = calibration_.parent_T_child.translation();
   ROS_INFO("handeye_publisher: %s -> %s from %s (%s): translation [%.6f, %.6f, %.6f] m",
            calibration_.parent_frame.c_str(), calibration_.child_frame.c_str(), path.c_str(),

@@ -78,6 +78,16 @@ class Publish(unittest.TestCase):
         self.publisher('pub_ours', {'calibration_file': self.write('ours.yaml', ours('tool_a', 'camera_a'))})
         self.expect_tf('tool_a', 'camera_a')
 
+    def test_a_stereo_result_publishes_both_cameras(self):
+        stereo = ours('tool_s', 'camera_s_left') + (
+            'stereo: true\nchild_frame_right: camera_s_right\n'
+            'transform_right: {translation: [0.055, -0.02, 0.1], rotation: [0, 0, %r, %r]}\n' % (S, S))
+        self.publisher('pub_stereo', {'calibration_file': self.write('stereo.yaml', stereo)})
+        self.expect_tf('tool_s', 'camera_s_left')
+        wait_for(lambda: self.buffer.can_transform('tool_s', 'camera_s_right', rospy.Time(0)), 15, 'right camera TF')
+        t = self.buffer.lookup_transform('tool_s', 'camera_s_right', rospy.Time(0)).transform
+        self.assertAlmostEqual(t.translation.x, 0.055, places=9)
+
     def test_easy_handeye_flat_layout(self):
         self.publisher('pub_flat', {'calibration_file': self.write('flat.yaml', easy_flat('tool_b', 'camera_b'))})
         self.expect_tf('tool_b', 'camera_b')

@@ -77,9 +77,9 @@ SampleInfo toSampleInfo(const Sample& sample, int index);
 /// fields are left to the caller).
 void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, Status* status);
 
-/// A calibration result into the /compute_handeye response (success and message left to the caller).
-void fillResponse(const CalibrationResult& result, int samples_taken, const ros::Time& stamp,
-                  ComputeHandEye::Response* response);
+/// A calibration result into the /compute_handeye response (success and message left to the caller); in
+/// stereo also the right camera's transform.
+void fillResponse(const CalibrationResult& result, const ros::Time& stamp, ComputeHandEye::Response* response);
 
 // ---- detection (issue 5) ----
 
