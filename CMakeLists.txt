@@ -50,6 +50,7 @@ catkin_package(
 # ---- core: no ROS header, no catkin library (see ../shared/ARCHITECTURE.md) ----
 add_library(handeye_ata_core
   src/core/se3.cpp
+  src/core/text.cpp
   src/core/types.cpp
   src/core/motions.cpp
   src/core/calibration.cpp

@@ -26,8 +26,6 @@ namespace bench {
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
-
 std::vector<Config> fullConfigs() {
   std::vector<Config> c;
   for (const auto& m : solverNames())

@@ -16,8 +16,6 @@ namespace bench {
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
-
 struct Point {
   std::string experiment, x_label;
   double x = 0.0;

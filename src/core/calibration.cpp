@@ -4,24 +4,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
 
 namespace handeye_ata {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / M_PI;
-
-std::string fmt(double v, int precision = 2) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
 
 void checkPose(const Eigen::Isometry3d& T, const std::string& what, double tolerance) {
   if (!isFinite(T)) throw HandEyeError(what + " has a NaN or infinite value");
@@ -120,11 +111,11 @@ MotionDiagnostics diagnoseMotions(const std::vector<Motion>& motions) {
     d.axis_spread_deg = std::asin(std::min(1.0, std::sqrt(std::max(0.0, l(1) / l(2))))) * kRadToDeg;
   }
   if (d.axis_spread_deg < 10.0) {
-    d.warnings.push_back("rotation axes span only one direction (spread " + fmt(d.axis_spread_deg, 1) +
+    d.warnings.push_back("rotation axes span only one direction (spread " + formatFixed(d.axis_spread_deg, 1) +
                          " deg): rotate about at least two different axes");
   }
   if (d.max_rotation_deg < 5.0) {
-    d.warnings.push_back("largest motion rotation is " + fmt(d.max_rotation_deg, 1) +
+    d.warnings.push_back("largest motion rotation is " + formatFixed(d.max_rotation_deg, 1) +
                          " deg: small rotations make the translation poorly determined");
   }
   return d;
@@ -133,33 +124,36 @@ MotionDiagnostics diagnoseMotions(const std::vector<Motion>& motions) {
 std::string motionVerdict(const MotionDiagnostics& d, const NoiseSigmas& s, const std::optional<Uncertainty>& u) {
   std::vector<std::string> poor, fair;
   if (d.axis_spread_deg < 10.0) {
-    poor.push_back("rotation axes span only one direction (spread " + fmt(d.axis_spread_deg, 1) +
+    poor.push_back("rotation axes span only one direction (spread " + formatFixed(d.axis_spread_deg, 1) +
                    " deg): rotate about at least two different axes");
   } else if (d.axis_spread_deg < 25.0) {
-    fair.push_back("rotation axes spread only " + fmt(d.axis_spread_deg, 1) +
+    fair.push_back("rotation axes spread only " + formatFixed(d.axis_spread_deg, 1) +
                    " deg: rotate about more different axes");
   }
   // A motion's rotation axis is known to about (rotation noise of a motion) / (its angle).
   const double theta = d.median_rotation_deg;
   const double motion_noise_deg = std::sqrt(2.0) * std::hypot(s.robot_rotation_deg, s.camera_rotation_deg);
   const double axis_error_deg = theta > 0.0 ? motion_noise_deg / (theta / kRadToDeg) : 180.0;
-  const std::string range = "rotation range " + fmt(theta, 1) + " deg (median motion)";
+  const std::string range = "rotation range " + formatFixed(theta, 1) + " deg (median motion)";
   if (axis_error_deg > 5.0) {
-    poor.push_back(range + " is small for " + fmt(motion_noise_deg, 2) + " deg rotation noise: each axis is uncertain by about " +
-                   fmt(std::min(axis_error_deg, 90.0), 0) + " deg; rotate more between samples");
+    poor.push_back(range + " is small for " + formatFixed(motion_noise_deg, 2) +
+                   " deg rotation noise: each axis is uncertain by about " +
+                   formatFixed(std::min(axis_error_deg, 90.0), 0) + " deg; rotate more between samples");
   } else if (axis_error_deg > 2.0) {
-    fair.push_back(range + " against " + fmt(motion_noise_deg, 2) + " deg rotation noise leaves each axis uncertain by about " +
-                   fmt(axis_error_deg, 1) + " deg");
+    fair.push_back(range + " against " + formatFixed(motion_noise_deg, 2) +
+                   " deg rotation noise leaves each axis uncertain by about " + formatFixed(axis_error_deg, 1) +
+                   " deg");
   }
   // The translation comes from (R_A - I) t_X = ..., whose smallest non-zero singular value is 2 sin(theta/2).
   const double gain = theta > 0.0 ? 1.0 / (2.0 * std::sin(0.5 * theta / kRadToDeg)) : 1e9;
   const double noise_mm = std::hypot(s.robot_translation_m, s.camera_translation_m) * 1000.0;
   if (gain > 10.0) {
-    poor.push_back(range + " is small for " + fmt(noise_mm, 2) + " mm translation noise: it is amplified about " +
-                   fmt(std::min(gain, 1e4), 0) + "x in the hand-eye translation");
-  } else if (gain > 4.0) {
-    fair.push_back(range + " amplifies the " + fmt(noise_mm, 2) + " mm translation noise about " + fmt(gain, 1) +
+    poor.push_back(range + " is small for " + formatFixed(noise_mm, 2) +
+                   " mm translation noise: it is amplified about " + formatFixed(std::min(gain, 1e4), 0) +
                    "x in the hand-eye translation");
+  } else if (gain > 4.0) {
+    fair.push_back(range + " amplifies the " + formatFixed(noise_mm, 2) + " mm translation noise about " +
+                   formatFixed(gain, 1) + "x in the hand-eye translation");
   }
   std::string v;
   if (!poor.empty()) {
@@ -170,12 +164,12 @@ std::string motionVerdict(const MotionDiagnostics& d, const NoiseSigmas& s, cons
     v = "fair: " + fair[0];
     for (size_t k = 1; k < fair.size(); ++k) v += "; " + fair[k];
   } else {
-    v = "good: motions rotate " + fmt(theta, 1) + " deg (median, largest " + fmt(d.max_rotation_deg, 1) +
-        ") about axes spread " + fmt(d.axis_spread_deg, 1) + " deg";
+    v = "good: motions rotate " + formatFixed(theta, 1) + " deg (median, largest " +
+        formatFixed(d.max_rotation_deg, 1) + ") about axes spread " + formatFixed(d.axis_spread_deg, 1) + " deg";
   }
   if (u) {
-    v += "; predicted 1-sigma " + fmt(u->sigma_rotation_deg.maxCoeff(), 3) + " deg, " +
-         fmt(u->sigma_translation_mm.maxCoeff(), 2) + " mm (largest axis)";
+    v += "; predicted 1-sigma " + formatFixed(u->sigma_rotation_deg.maxCoeff(), 3) + " deg, " +
+         formatFixed(u->sigma_translation_mm.maxCoeff(), 2) + " mm (largest axis)";
   }
   return v;
 }
@@ -268,15 +262,16 @@ Fit fitSamples(const SampleSet& set, const std::vector<int>& use, const std::opt
                              : buildMotions(anchor_T_parent, camera_T_target, options.motions);
   const auto& motions = fit.motions.motions;
   if (motions.size() < 2) {
-    throw HandEyeError("only " + std::to_string(motions.size()) + " of " + std::to_string(fit.motions.stats.candidates) +
-                       " motions are usable (" + std::to_string(fit.motions.stats.left_out_small_rotation) +
-                       " rotate less than " + fmt(options.motions.min_rotation_deg, 1) + " deg, " +
+    throw HandEyeError("only " + std::to_string(motions.size()) + " of " +
+                       std::to_string(fit.motions.stats.candidates) + " motions are usable (" +
+                       std::to_string(fit.motions.stats.left_out_small_rotation) + " rotate less than " +
+                       formatFixed(options.motions.min_rotation_deg, 1) + " deg, " +
                        std::to_string(fit.motions.stats.left_out_near_180) + " near 180 deg): need at least 2");
   }
   const MotionDiagnostics d = diagnoseMotions(motions);
   if (d.axis_spread_deg < options.min_axis_spread_deg) {
-    throw HandEyeError("all motion rotation axes are parallel (spread " + fmt(d.axis_spread_deg, 2) + " deg < " +
-                       fmt(options.min_axis_spread_deg, 2) +
+    throw HandEyeError("all motion rotation axes are parallel (spread " + formatFixed(d.axis_spread_deg, 2) +
+                       " deg < " + formatFixed(options.min_axis_spread_deg, 2) +
                        " deg): the rotation about that axis and the translation along it cannot be "
                        "determined; rotate the robot about at least two different axes");
   }
@@ -380,13 +375,13 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   // is far from theirs (the median of a 3-vector norm in its own sigmas is about 1.5 for either kind).
   const double ur = consensus.median_rotation_units, ut = consensus.median_translation_units;
   if (options.refine == Refinement::Pose && ur > 0.0 && ut > 0.0 && std::max(ur / ut, ut / ur) > 3.0) {
-    warnings.push_back("the residuals are " + fmt(ur, 1) + " rotation sigmas but " + fmt(ut, 1) +
+    warnings.push_back("the residuals are " + formatFixed(ur, 1) + " rotation sigmas but " + formatFixed(ut, 1) +
                        " translation sigmas: the configured sigmas' balance of rotation against translation does "
                        "not fit these samples, and the pose refinement weighs them by it; set sigmas that describe "
                        "the robot and camera (config/calibration.yaml)");
   }
   if (consensus.median_noise_units > options.outliers.threshold) {
-    warnings.push_back("the samples disagree with each other about " + fmt(consensus.median_noise_units, 0) +
+    warnings.push_back("the samples disagree with each other about " + formatFixed(consensus.median_noise_units, 0) +
                        " times more than the configured sigmas allow: check the sigmas, the pairing of robot and "
                        "camera poses, and the frames");
   }
@@ -410,13 +405,15 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
                                                options.stereo_check_threshold);
     if (!result.stereo_check->consistent) {
       const StereoCheck& c = *result.stereo_check;
-      warnings.push_back("stereo extrinsic disagrees with the samples: their left and right camera poses imply a "
-                         "left_T_right " + fmt(c.translation_mm, 2) + " mm / " + fmt(c.rotation_deg, 2) +
-                         " deg from the samples file's `stereo` block (expected within " +
-                         fmt(c.threshold * c.expected_translation_mm, 2) + " mm / " +
-                         fmt(c.threshold * c.expected_rotation_deg, 2) +
-                         " deg): check the stereo calibration, or remove the `stereo` block to estimate it "
-                         "from the samples");
+      warnings.push_back(
+          "stereo extrinsic disagrees with the samples: their left and right camera poses imply a "
+          "left_T_right " +
+          formatFixed(c.translation_mm, 2) + " mm / " + formatFixed(c.rotation_deg, 2) +
+          " deg from the samples file's `stereo` block (expected within " +
+          formatFixed(c.threshold * c.expected_translation_mm, 2) + " mm / " +
+          formatFixed(c.threshold * c.expected_rotation_deg, 2) +
+          " deg): check the stereo calibration, or remove the `stereo` block to estimate it "
+          "from the samples");
     }
   }
 

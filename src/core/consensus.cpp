@@ -15,7 +15,6 @@ namespace handeye_ata {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kConfidence = 0.999;  // of having tried at least one all-inlier subset
 constexpr int kMinHypotheses = 10;
 
@@ -53,7 +52,7 @@ Eigen::Isometry3d impliedTarget(const Eigen::Isometry3d& P, const Eigen::Isometr
 double translationUnit(Setup setup, const NoiseSigmas& s, const Eigen::Isometry3d& P, const Eigen::Isometry3d& H,
                        const Eigen::Isometry3d& C) {
   const double lever = setup == Setup::EyeInHand ? (H * C).translation().norm() : (P * H * C).translation().norm();
-  const double r_robot = s.robot_rotation_deg * kDeg * lever;
+  const double r_robot = s.robot_rotation_deg * kDegToRad * lever;
   return std::sqrt(s.robot_translation_m * s.robot_translation_m + s.camera_translation_m * s.camera_translation_m +
                    r_robot * r_robot);
 }
@@ -77,7 +76,7 @@ Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& P, co
     return out;
   }
   // Noise units: a pose implied by one sample carries robot and camera noise (translationUnit).
-  const double unit_r = std::hypot(sigmas.robot_rotation_deg, sigmas.camera_rotation_deg) * kDeg;
+  const double unit_r = std::hypot(sigmas.robot_rotation_deg, sigmas.camera_rotation_deg) * kDegToRad;
   const double k = options.threshold;
 
   // 1. Least median of squares over minimal subsets.
@@ -146,7 +145,7 @@ Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& P, co
   std::vector<double> z_r(n), z_t(n), maj_r, maj_t;
   for (int i = 0; i < n; ++i) {
     const PoseError e = poseError(implied[i], T);
-    out.rotation_deg[i] = e.rotation_rad / kDeg;
+    out.rotation_deg[i] = e.rotation_rad / kDegToRad;
     out.translation_mm[i] = e.translation * 1000.0;
     z_r[i] = e.rotation_rad / unit_r;
     z_t[i] = e.translation / translationUnit(setup, sigmas, P[i], *H, C[i]);
@@ -176,7 +175,7 @@ Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& P, co
       mr.push_back(dr[i]);
       mt.push_back(dt[i]);
     }
-    const double floor_r = std::sqrt(2.0) * sigmas.camera_rotation_deg * kDeg;
+    const double floor_r = std::sqrt(2.0) * sigmas.camera_rotation_deg * kDegToRad;
     const double floor_t = std::sqrt(2.0) * sigmas.camera_translation_m;
     for (int i = 0; i < n; ++i) {
       if (dr[i] > k * std::max(median(mr), floor_r) || dt[i] > k * std::max(median(mt), floor_t)) outlier[i] = true;

@@ -28,18 +28,17 @@ std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing) {
 }
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 // cos(angle) of a rotation, (trace - 1) / 2: the filter compares cosines, so it needs no trigonometry.
 double cosAngle(const Eigen::Isometry3d& T) { return 0.5 * (T.linear().trace() - 1.0); }
 
 bool accept(double cos_a, double cos_b, const MotionOptions& options, MotionStats* stats) {
   ++stats->candidates;
-  if (std::min(cos_a, cos_b) < std::cos(options.max_rotation_deg * kDeg)) {
+  if (std::min(cos_a, cos_b) < std::cos(options.max_rotation_deg * kDegToRad)) {
     ++stats->left_out_near_180;
     return false;
   }
-  if (std::max(cos_a, cos_b) > std::cos(options.min_rotation_deg * kDeg)) {
+  if (std::max(cos_a, cos_b) > std::cos(options.min_rotation_deg * kDegToRad)) {
     ++stats->left_out_small_rotation;
     return false;
   }

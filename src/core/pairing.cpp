@@ -2,25 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/motions.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
 
 namespace handeye_ata {
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
 
-std::string fmt(double v, int precision = 3) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
 
 }  // namespace
 
@@ -89,8 +81,8 @@ RobotPoseBuffer::Lookup RobotPoseBuffer::at(double stamp, double max_gap_s) cons
   }
   if (stamp < poses_.front().first || stamp > poses_.back().first) {
     r.rejection = Rejection::Extrapolation;
-    r.detail = "stamp " + fmt(stamp) + " is outside the robot poses [" + fmt(poses_.front().first) + ", " +
-               fmt(poses_.back().first) + "]";
+    r.detail = "stamp " + formatFixed(stamp, 3) + " is outside the robot poses [" +
+               formatFixed(poses_.front().first, 3) + ", " + formatFixed(poses_.back().first, 3) + "]";
     return r;
   }
   auto after = std::upper_bound(poses_.begin(), poses_.end(), stamp,
@@ -109,8 +101,8 @@ RobotPoseBuffer::Lookup RobotPoseBuffer::at(double stamp, double max_gap_s) cons
   }
   if (gap > max_gap_s) {
     r.rejection = Rejection::GapTooLarge;
-    r.detail = "robot poses around stamp " + fmt(stamp) + " are " + fmt(gap) + " s apart (max_gap_s " +
-               fmt(max_gap_s) + ")";
+    r.detail = "robot poses around stamp " + formatFixed(stamp, 3) + " are " + formatFixed(gap, 3) +
+               " s apart (max_gap_s " + formatFixed(max_gap_s, 3) + ")";
     return r;
   }
   r.pose = interpolatePose(before->second, after->second, r.before_s / gap);
@@ -142,7 +134,8 @@ RobotPoseBuffer::Motion RobotPoseBuffer::motionWithin(double t0, double t1, cons
   for (; it != poses_.end() && it->first < t1; ++it) {
     if (it->first - previous > max_gap_s) {
       m.rejection = Rejection::GapTooLarge;
-      m.detail = "stillness window: robot poses " + fmt(it->first - previous) + " s apart near " + fmt(it->first);
+      m.detail = "stillness window: robot poses " + formatFixed(it->first - previous, 3) + " s apart near " +
+                 formatFixed(it->first, 3);
       return m;
     }
     previous = it->first;
@@ -192,16 +185,17 @@ void SamplePairer::addObservation(const StampedPose& camera_T_target, double now
   Eigen::Isometry3d T;
   if (const auto bad = checkPose(camera_T_target, options_.quaternion_tolerance, &T)) {
     const Eigen::Vector4d& q = camera_T_target.rotation_xyzw;
-    reject(*bad, which + " at " + fmt(camera_T_target.stamp) +
+    reject(*bad, which + " at " + formatFixed(camera_T_target.stamp, 3) +
                      (*bad == Rejection::NotFinite ? " has a NaN or infinite value"
-                                                   : " has quaternion norm " + fmt(q.norm(), 4)));
+                                                   : " has quaternion norm " + formatFixed(q.norm(), 4)));
     return;
   }
   if (right && !options_.stereo) return;  // not asked for: ignored, not an error
   if (!robot_.empty() && robot_.newest() - camera_T_target.stamp > options_.max_age_s) {
-    reject(Rejection::Stale, which + " at " + fmt(camera_T_target.stamp) + " is " +
-                                 fmt(robot_.newest() - camera_T_target.stamp) +
-                                 " s older than the newest robot pose (max_age_s " + fmt(options_.max_age_s) + ")");
+    reject(Rejection::Stale, which + " at " + formatFixed(camera_T_target.stamp, 3) + " is " +
+                                 formatFixed(robot_.newest() - camera_T_target.stamp, 3) +
+                                 " s older than the newest robot pose (max_age_s " +
+                                 formatFixed(options_.max_age_s, 3) + ")");
     return;
   }
   std::deque<Pending>& queue = right ? right_ : pending_;
@@ -239,10 +233,11 @@ std::optional<Sample> SamplePairer::evaluate(const Pending& obs) {
     }
     const double rot_deg = motion.rotation_rad * kRadToDeg, trans_mm = motion.translation_m * 1000.0;
     if (rot_deg > options_.still_rotation_deg || trans_mm > options_.still_translation_mm) {
-      reject(Rejection::Moving, "robot moved " + fmt(rot_deg) + " deg / " + fmt(trans_mm) + " mm within " +
-                                    fmt(options_.still_window_s) + " s around " + fmt(obs.stamp) + " (limits " +
-                                    fmt(options_.still_rotation_deg) + " deg / " +
-                                    fmt(options_.still_translation_mm) + " mm)");
+      reject(Rejection::Moving, "robot moved " + formatFixed(rot_deg, 3) + " deg / " + formatFixed(trans_mm, 3) +
+                                    " mm within " + formatFixed(options_.still_window_s, 3) + " s around " +
+                                    formatFixed(obs.stamp, 3) + " (limits " +
+                                    formatFixed(options_.still_rotation_deg, 3) + " deg / " +
+                                    formatFixed(options_.still_translation_mm, 3) + " mm)");
       return std::nullopt;
     }
   }
@@ -262,8 +257,9 @@ std::optional<Sample> SamplePairer::evaluate(const Pending& obs) {
       }
     }
     if (!best) {
-      reject(Rejection::NoRightMatch, "no right camera observation within " + fmt(options_.stereo_tolerance_s) +
-                                          " s of the left one at " + fmt(obs.stamp));
+      reject(Rejection::NoRightMatch, "no right camera observation within " +
+                                          formatFixed(options_.stereo_tolerance_s, 3) + " s of the left one at " +
+                                          formatFixed(obs.stamp, 3));
       return std::nullopt;
     }
     sample.camera_right_T_target = best->pose;
@@ -285,8 +281,9 @@ std::vector<Sample> SamplePairer::update(double now, const std::vector<Sample>& 
     const bool covered = !robot_.empty() && robot_.newest() >= obs.stamp + h;
     if (!covered) {
       if (!expired) break;  // keep stamp order: later observations wait behind this one
-      reject(Rejection::Extrapolation, "no robot pose after camera stamp " + fmt(obs.stamp + h) + " within " +
-                                           fmt(options_.max_wait_s) + " s (max_wait_s): robot poses stopped or lag");
+      reject(Rejection::Extrapolation, "no robot pose after camera stamp " + formatFixed(obs.stamp + h, 3) +
+                                           " within " + formatFixed(options_.max_wait_s, 3) +
+                                           " s (max_wait_s): robot poses stopped or lag");
       pending_.pop_front();
       continue;
     }

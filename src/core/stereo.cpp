@@ -8,7 +8,6 @@
 namespace handeye_ata {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / M_PI;
 // Median of the norm of a 3-vector of independent N(0, s^2) components, in units of s: converts a
 // median distance into a per-axis standard deviation.
 constexpr double kMedianNorm3 = 1.5382;

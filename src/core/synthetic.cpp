@@ -11,7 +11,6 @@
 namespace handeye_ata {
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 class Rng {
  public:
@@ -61,14 +60,14 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
   d.samples.setup = o.setup;
   if (o.stereo) {
     d.samples.left_T_right =
-        rng.corrupt(o.left_T_right, o.stereo_noise_rotation_deg * kDeg, o.stereo_noise_translation_m);
+        rng.corrupt(o.left_T_right, o.stereo_noise_rotation_deg * kDegToRad, o.stereo_noise_translation_m);
   }
   const Eigen::Isometry3d right_T_left = o.left_T_right.inverse();
   for (int i = 0; i < o.num_poses; ++i) {
     Sample truth;
     truth.stamp = static_cast<double>(i);
-    truth.base_T_effector =
-        base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDeg), rng.normal3(o.motion_translation_m));
+    truth.base_T_effector = base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDegToRad),
+                                                        rng.normal3(o.motion_translation_m));
     // Eq. 25 (written for both setups through anchor_T_parent).
     truth.camera_T_target =
         d.parent_T_camera.inverse() * anchorTParent(o.setup, truth.base_T_effector).inverse() * d.anchor_T_target;
@@ -76,12 +75,12 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
 
     Sample noisy = truth;
     noisy.base_T_effector =
-        rng.corrupt(truth.base_T_effector, o.robot_noise_rotation_deg * kDeg, o.robot_noise_translation_m);
+        rng.corrupt(truth.base_T_effector, o.robot_noise_rotation_deg * kDegToRad, o.robot_noise_translation_m);
     noisy.camera_T_target =
-        rng.corrupt(truth.camera_T_target, o.camera_noise_rotation_deg * kDeg, o.camera_noise_translation_m);
+        rng.corrupt(truth.camera_T_target, o.camera_noise_rotation_deg * kDegToRad, o.camera_noise_translation_m);
     if (o.stereo) {
-      noisy.camera_right_T_target =
-          rng.corrupt(*truth.camera_right_T_target, o.camera_noise_rotation_deg * kDeg, o.camera_noise_translation_m);
+      noisy.camera_right_T_target = rng.corrupt(*truth.camera_right_T_target, o.camera_noise_rotation_deg * kDegToRad,
+                                                o.camera_noise_translation_m);
     }
     d.truth.push_back(truth);
     d.samples.samples.push_back(noisy);
@@ -93,8 +92,8 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
     const int pick = k + static_cast<int>(rng.uniform(0.0, 1.0) * (o.num_poses - k)) % (o.num_poses - k);
     std::swap(order[k], order[pick]);
     const int i = order[k];
-    d.samples.samples[i].base_T_effector =
-        base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDeg), rng.normal3(o.motion_translation_m));
+    d.samples.samples[i].base_T_effector = base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDegToRad),
+                                                                       rng.normal3(o.motion_translation_m));
     d.corrupted.push_back(i);
   }
   std::sort(d.corrupted.begin(), d.corrupted.end());

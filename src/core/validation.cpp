@@ -10,7 +10,6 @@
 namespace handeye_ata {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 void stats(const std::vector<double>& v, double* mean, double* med, double* max) {
   if (v.empty()) return;

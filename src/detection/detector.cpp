@@ -15,6 +15,7 @@ extern "C" {
 
 #include "apriltag_family.h"
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
 #include "yaml_fields.h"
 
 namespace handeye_ata {
@@ -22,8 +23,6 @@ namespace handeye_ata {
 using namespace detail;
 
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 std::string fixed(double v, int digits) {
   std::ostringstream s;

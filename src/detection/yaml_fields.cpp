@@ -1,34 +1,14 @@
 #include "yaml_fields.h"
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/io/yaml_util.h"
 
 namespace handeye_ata {
 namespace detail {
 
-std::string readTextFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw HandEyeError(path + ": cannot open (" + std::strerror(errno) + ")");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-YAML::Node loadMapping(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw HandEyeError(source + ": invalid YAML: " + e.what());
-  }
-  if (!root.IsMap()) throw HandEyeError(source + ": not a YAML mapping");
-  return root;
-}
+YAML::Node loadMapping(const std::string& text, const std::string& source) { return loadYamlMapping(text, source); }
 
 void checkKeys(const YAML::Node& node, const std::set<std::string>& allowed, const std::string& source,
                const std::string& prefix) {
@@ -79,17 +59,11 @@ int integer(const YAML::Node& node, const std::string& where) {
 }
 
 bool boolean(const YAML::Node& node, const std::string& where) {
-  try {
-    if (node.IsScalar()) return node.as<bool>();
-  } catch (const YAML::Exception&) {
-  }
-  throw HandEyeError(where + ": expected true or false");
+  if (!node.IsScalar()) throw HandEyeError(where + ": expected true or false");
+  return yamlFlag(node, where);
 }
 
-std::string text(const YAML::Node& node, const std::string& where) {
-  if (!node.IsScalar()) throw HandEyeError(where + ": expected a string");
-  return node.as<std::string>();
-}
+std::string text(const YAML::Node& node, const std::string& where) { return yamlText(node, where); }
 
 std::vector<double> numbers(const YAML::Node& node, const std::string& where) {
   if (!node.IsSequence()) throw HandEyeError(where + ": expected a list of numbers");

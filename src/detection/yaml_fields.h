@@ -8,11 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "handeye_ata/io/yaml_util.h"  // readTextFile
+
 namespace handeye_ata {
 namespace detail {
-
-/// Reads a whole file; throws HandEyeError "PATH: cannot open (...)".
-std::string readTextFile(const std::string& path);
 
 /// Parses YAML text that must be a mapping; throws HandEyeError "SOURCE: invalid YAML: ..." otherwise.
 YAML::Node loadMapping(const std::string& text, const std::string& source);

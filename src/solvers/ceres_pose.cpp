@@ -2,6 +2,9 @@
 
 #include <ceres/covariance.h>
 
+#include <cstdlib>
+
+#include "handeye_ata/solvers/refine.h"
 
 namespace handeye_ata {
 namespace ceres_pose {
@@ -24,6 +27,23 @@ std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const
   Eigen::VectorXd jacobian(n);
   for (int i = 0; i < n; ++i) jacobian(i) = (i % 6) < 3 ? 2.0 : 1.0;
   return Eigen::MatrixXd(scale * jacobian.asDiagonal() * tangent * jacobian.asDiagonal());
+}
+
+bool solveRefinement(ceres::Problem& problem, ceres::Solver::Options options, int max_iterations, RefineOutput* out) {
+  options.max_num_iterations = max_iterations;
+  options.function_tolerance = 1e-14;
+  options.gradient_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-14;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  out->initial_cost = summary.initial_cost;
+  out->final_cost = summary.final_cost;
+  out->iterations = static_cast<int>(summary.iterations.size()) - 1;
+  out->converged = summary.termination_type == ceres::CONVERGENCE;
+  out->report = std::getenv("HANDEYE_CERES_FULL_REPORT") ? summary.FullReport() : summary.BriefReport();
+  const int dof = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
+  out->reduced_chi2 = dof > 0 ? 2.0 * summary.final_cost / dof : 0.0;
+  return dof > 0;
 }
 
 ceres::LossFunction* makeLoss(RobustLoss loss, double scale, int size) {

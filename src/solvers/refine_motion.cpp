@@ -58,27 +58,13 @@ RefineOutput refineMotion(const std::vector<Motion>& motions, const Eigen::Isome
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = options.max_iterations;
-  so.function_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-14;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-
   RefineOutput out;
   // Eq. 18 has no noise model, so the covariance is meaningful only through the reduced chi-square.
-  const int dof = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
-  out.reduced_chi2 = dof > 0 ? 2.0 * summary.final_cost / dof : 0.0;
-  if (options.compute_covariance && dof > 0) {
+  if (ceres_pose::solveRefinement(problem, so, options.max_iterations, &out) && options.compute_covariance) {
     const auto c = ceres_pose::marginalCovariance(problem, {h.data()}, out.reduced_chi2);
     if (c) out.covariance = Matrix6d(*c);
   }
   out.parent_T_camera = ceres_pose::fromBlock(h);
-  out.initial_cost = summary.initial_cost;
-  out.final_cost = summary.final_cost;
-  out.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  out.converged = summary.termination_type == ceres::CONVERGENCE;
-  out.report = summary.BriefReport();
   return out;
 }
 

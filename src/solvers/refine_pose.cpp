@@ -2,7 +2,6 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
-#include <cstdlib>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
@@ -13,8 +12,6 @@
 namespace handeye_ata {
 
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 
 void checkSigma(double value, const char* name) {
   if (!(value > 0.0) || !std::isfinite(value)) {
@@ -105,14 +102,14 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
     robot[i] = ceres_pose::toBlock(data.start_base_T_effector.empty() ? data.base_T_effector[i]
                                                                       : data.start_base_T_effector[i]);
     problem.AddResidualBlock(
-        pose_costs::measuredPose(data.base_T_effector[i], s.robot_rotation_deg * kDeg, s.robot_translation_m), loss(6),
-        robot[i].data());
-    problem.AddResidualBlock(pose_costs::leftCamera(data.setup, data.camera_T_target[i], s.camera_rotation_deg * kDeg,
-                                                    s.camera_translation_m),
+        pose_costs::measuredPose(data.base_T_effector[i], s.robot_rotation_deg * kDegToRad, s.robot_translation_m),
+        loss(6), robot[i].data());
+    problem.AddResidualBlock(pose_costs::leftCamera(data.setup, data.camera_T_target[i],
+                                                    s.camera_rotation_deg * kDegToRad, s.camera_translation_m),
                              loss(6), h.data(), f.data(), robot[i].data());
     if (stereo) {
       problem.AddResidualBlock(pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
-                                                       s.camera_rotation_deg * kDeg, s.camera_translation_m),
+                                                       s.camera_rotation_deg * kDegToRad, s.camera_translation_m),
                                loss(6), h.data(), f.data(), robot[i].data(), e.data());
     }
     problem.SetManifold(robot[i].data(), &manifold);
@@ -126,8 +123,8 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
     if (data.left_T_right_prior) {
       // The calibrated extrinsic is a measurement of the unknown one (Eq. 26 model, right-multiplied noise).
       problem.AddResidualBlock(
-          pose_costs::measuredPose(*data.left_T_right, s.stereo_rotation_deg * kDeg, s.stereo_translation_m), loss(6),
-          e.data());
+          pose_costs::measuredPose(*data.left_T_right, s.stereo_rotation_deg * kDegToRad, s.stereo_translation_m),
+          loss(6), e.data());
     }
     problem.SetManifold(e.data(), &manifold);
     ordering->AddElementToGroup(e.data(), 1);
@@ -136,19 +133,11 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.linear_solver_ordering.reset(ordering);
-  so.max_num_iterations = options.max_iterations;
-  so.function_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-14;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-
   RefineOutput out;
-  const int dof = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
-  out.reduced_chi2 = dof > 0 ? 2.0 * summary.final_cost / dof : 0.0;
+  const bool has_dof = ceres_pose::solveRefinement(problem, so, options.max_iterations, &out);
   out.parent_T_camera = ceres_pose::fromBlock(h);
   if (stereo) out.left_T_right = ceres_pose::fromBlock(e);
-  if (options.compute_covariance && dof > 0) {
+  if (options.compute_covariance && has_dof) {
     std::vector<double*> kept = {h.data(), f.data()};
     if (stereo) kept.push_back(e.data());
     const auto joint = ceres_pose::marginalCovariance(problem, kept, out.reduced_chi2);
@@ -162,11 +151,6 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   }
   out.anchor_T_target = ceres_pose::fromBlock(f);
   for (const auto& b : robot) out.base_T_effector.push_back(ceres_pose::fromBlock(b));
-  out.initial_cost = summary.initial_cost;
-  out.final_cost = summary.final_cost;
-  out.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  out.converged = summary.termination_type == ceres::CONVERGENCE;
-  out.report = std::getenv("HANDEYE_CERES_FULL_REPORT") ? summary.FullReport() : summary.BriefReport();
   return out;
 }
 

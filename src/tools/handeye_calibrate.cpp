@@ -20,8 +20,6 @@ using namespace handeye_ata;
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
-
 std::vector<std::string> expandList(const std::string& value, const std::vector<std::string>& all) {
   if (value == "all") return all;
   return {value};

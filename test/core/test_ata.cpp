@@ -9,22 +9,7 @@
 
 using namespace handeye_ata;
 
-namespace {
-
-SyntheticData noisy(handeye_ata::Setup setup, const Eigen::Isometry3d& truth, uint64_t seed) {
-  SyntheticOptions o;
-  o.setup = setup;
-  o.num_poses = 10;
-  o.parent_T_camera = truth;
-  o.robot_noise_rotation_deg = 0.2;
-  o.robot_noise_translation_m = 0.0004;
-  o.camera_noise_rotation_deg = 0.2;
-  o.camera_noise_translation_m = 0.0004;
-  o.seed = seed;
-  return generateSynthetic(o);
-}
-
-}  // namespace
+using test::noisy;
 
 TEST(Ata, ConvergesToTheSameAnswerFromIdentityAndFromEveryOtherMethod) {
   for (bool far : {false, true}) {

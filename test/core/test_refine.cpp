@@ -21,18 +21,7 @@ using namespace handeye_ata;
 
 namespace {
 
-SyntheticData noisy(handeye_ata::Setup setup, uint64_t seed) {
-  SyntheticOptions o;
-  o.setup = setup;
-  o.num_poses = 10;
-  o.parent_T_camera = test::farFromIdentity();
-  o.robot_noise_rotation_deg = 0.2;
-  o.robot_noise_translation_m = 0.0004;
-  o.camera_noise_rotation_deg = 0.2;
-  o.camera_noise_translation_m = 0.0004;
-  o.seed = seed;
-  return generateSynthetic(o);
-}
+SyntheticData noisy(handeye_ata::Setup setup, uint64_t seed) { return test::noisy(setup, test::farFromIdentity(), seed); }
 
 PoseData poseData(const SampleSet& set) {
   PoseData p;

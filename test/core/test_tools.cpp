@@ -9,28 +9,15 @@
 #include <string>
 
 #include "handeye_ata/io/yaml_io.h"
+#include "../common/run_command.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
+using handeye_ata::test::CommandRun;
 
 namespace {
 
-struct CommandRun {
-  int code;
-  std::string out;
-};
-
-CommandRun run(const std::string& command) {
-  CommandRun r{-1, ""};
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CommandRun run(const std::string& command) { return test::runCommand(command, true); }
 
 const std::string kCalibrate = HANDEYE_CALIBRATE_BIN;
 const std::string kSynth = HANDEYE_SYNTH_BIN;

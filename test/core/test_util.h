@@ -55,6 +55,19 @@ inline SyntheticData noiseFree(handeye_ata::Setup setup, const Eigen::Isometry3d
   return generateSynthetic(o);
 }
 
+/// The noisy set several tests share: 10 poses, the default motion range, 0.2 deg / 0.4 mm on the robot
+/// and on the camera (the paper's Fig. 6 noise level).
+inline SyntheticData noisy(Setup setup, const Eigen::Isometry3d& parent_T_camera, uint64_t seed) {
+  SyntheticOptions o;
+  o.setup = setup;
+  o.num_poses = 10;
+  o.parent_T_camera = parent_T_camera;
+  o.robot_noise_rotation_deg = o.camera_noise_rotation_deg = 0.2;
+  o.robot_noise_translation_m = o.camera_noise_translation_m = 0.0004;
+  o.seed = seed;
+  return generateSynthetic(o);
+}
+
 /// Left motions of a synthetic data set (all pairs, default filters).
 inline std::vector<Motion> motionsOf(const SampleSet& set, Pairing pairing = Pairing::All) {
   std::vector<Eigen::Isometry3d> P, C;

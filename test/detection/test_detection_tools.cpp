@@ -13,35 +13,14 @@
 #include "detection_test_util.h"
 #include "handeye_ata/detection/board_drawing.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "../common/run_command.h"
 
 using namespace handeye_ata;
 using namespace handeye_ata::test;
 
 namespace {
 
-struct CommandRun {
-  int code;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-CommandRun run(const std::string& command) {
-  const std::string err_path = std::filesystem::temp_directory_path() / ("handeye_ata_err_" + std::to_string(getpid()));
-  CommandRun r{-1, "", ""};
-  FILE* p = popen((command + " 2>" + err_path).c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.err = ss.str();
-  std::filesystem::remove(err_path);
-  return r;
-}
+CommandRun run(const std::string& command) { return runCommand(command, false); }
 
 int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 

@@ -7,6 +7,7 @@
 #include <ceres/manifold.h>
 #include <ceres/problem.h>
 #include <ceres/product_manifold.h>
+#include <ceres/solver.h>
 
 #include <Eigen/Geometry>
 #include <array>
@@ -65,6 +66,19 @@ struct Pose {
 /// `scale`; unset when Ceres finds the problem rank deficient there.
 std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const std::vector<double*>& kept,
                                                   double scale);
+
+}  // namespace ceres_pose
+
+struct RefineOutput;
+
+namespace ceres_pose {
+
+/// Solves a refinement problem with the settings both refinements share (tolerances 1e-14 so that exact
+/// data stays exact, the iteration cap) on top of `options` (linear solver, ordering), and fills the
+/// summary fields of `out`: costs, iterations, convergence, report (Ceres' full report when the
+/// environment has HANDEYE_CERES_FULL_REPORT) and the reduced chi-square 2 cost / (residuals - parameters).
+/// Returns whether there are more residuals than parameters, i.e. whether a covariance is defined.
+bool solveRefinement(ceres::Problem& problem, ceres::Solver::Options options, int max_iterations, RefineOutput* out);
 
 /// The loss of RefineOptions for a block of `size` residuals (nullptr for none): Ceres applies it to the
 /// squared norm, so the switch point is scale * sqrt(size).
