@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "command_line.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/detection_io.h"
@@ -41,30 +42,14 @@ int main(int argc, char** argv) {
   // clang-format on
   po::options_description hidden;
   hidden.add_options()("image", po::value(&images));
-  po::options_description all;
-  all.add(desc).add(hidden);
   po::positional_options_description positional;
   positional.add("image", -1);
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "detect_target: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\n";
-    return 0;
-  }
-  if (camera_path.empty() || target_path.empty()) {
-    std::cerr << "detect_target: --camera and --target are required (see --help)\n";
-    return 2;
-  }
-  if (images.empty()) {
-    std::cerr << "detect_target: no IMAGE given (see --help)\n";
-    return 2;
-  }
+  if (const auto code = tools::parseCommandLine(argc, argv, "detect_target", desc, vm, &positional, &hidden))
+    return *code;
+  if (camera_path.empty() || target_path.empty())
+    return tools::usageError("detect_target", "--camera and --target are required");
+  if (images.empty()) return tools::usageError("detect_target", "no IMAGE given");
   PinholeCamera camera;
   Target target;
   DetectorOptions options;

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "command_line.h"
 #include "handeye_ata/bench/harness.h"
 #include "handeye_ata/core/error.h"
 
@@ -52,17 +53,7 @@ int main(int argc, char** argv) {
     ("fast", po::bool_switch(&args.fast), "few points, 10 trials, 10 repeats, 10 draws: for quick iterations");
   // clang-format on
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "handeye_bench: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\n";
-    return 0;
-  }
+  if (const auto code = tools::parseCommandLine(argc, argv, "handeye_bench", desc, vm)) return *code;
   if (args.fast) {
     if (vm["trials"].defaulted()) args.trials = 10;
     if (vm["speed-repeats"].defaulted()) args.speed_repeats = 10;

@@ -1,14 +1,15 @@
 // handeye_bench_detection: detection time per image (corners + PnP) for each target type at 640x480 and
 // 1920x1080, on rendered images with a fixed seed. A measurement, not a test (see README, "Target detection").
-#include <boost/program_options.hpp>
 #include <algorithm>
+#include <boost/program_options.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <string>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "command_line.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/detection/detector.h"
 #include "handeye_ata/detection/render.h"
@@ -32,17 +33,7 @@ int main(int argc, char** argv) {
       "config", po::value(&config),
       "detector settings (the `detection:` block of a file like config/target_detector.yaml)");
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "handeye_bench_detection: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\n";
-    return 0;
-  }
+  if (const auto code = tools::parseCommandLine(argc, argv, "handeye_bench_detection", desc, vm)) return *code;
   DetectorOptions options;
   try {
     if (!config.empty()) options = loadDetectorOptions(config);

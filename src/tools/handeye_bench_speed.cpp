@@ -1,7 +1,7 @@
 // handeye_bench_speed: median wall time of one calibrate() call per method and refinement, on seeded
 // synthetic data by the paper's protocol. A benchmark, not a test: run it with `make bench`.
-#include <boost/program_options.hpp>
 #include <algorithm>
+#include <boost/program_options.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "command_line.h"
 #include "handeye_ata/core/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/synthetic.h"
@@ -45,17 +46,7 @@ int main(int argc, char** argv) {
     ("seed", po::value(&seed)->default_value(seed), "first random seed");
   // clang-format on
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "handeye_bench_speed: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\n";
-    return 0;
-  }
+  if (const auto code = tools::parseCommandLine(argc, argv, "handeye_bench_speed", desc, vm)) return *code;
   try {
     std::printf("| poses | method | refine | median ms | min ms | max ms |\n|---|---|---|---|---|---|\n");
     for (const auto& np : split(poses_list)) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "command_line.h"
 #include "handeye_ata/core/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
@@ -144,21 +145,8 @@ int main(int argc, char** argv) {
   // clang-format on
 
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "handeye_calibrate: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\n";
-    return 0;
-  }
-  if (samples_path.empty()) {
-    std::cerr << "handeye_calibrate: --samples FILE is required (see --help)\n";
-    return 2;
-  }
+  if (const auto code = tools::parseCommandLine(argc, argv, "handeye_calibrate", desc, vm)) return *code;
+  if (samples_path.empty()) return tools::usageError("handeye_calibrate", "--samples FILE is required");
 
   const auto given = [&](const char* name) { return vm.count(name) && !vm[name].defaulted(); };
   try {

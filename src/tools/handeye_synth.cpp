@@ -3,6 +3,7 @@
 #include <iostream>
 #include <string>
 
+#include "command_line.h"
 #include "handeye_ata/core/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/synthetic.h"
@@ -43,21 +44,8 @@ int main(int argc, char** argv) {
     ("seed", po::value(&o.seed)->default_value(o.seed), "random seed");
   // clang-format on
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "handeye_synth: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\n";
-    return 0;
-  }
-  if (out_path.empty()) {
-    std::cerr << "handeye_synth: --out FILE is required (see --help)\n";
-    return 2;
-  }
+  if (const auto code = tools::parseCommandLine(argc, argv, "handeye_synth", desc, vm)) return *code;
+  if (out_path.empty()) return tools::usageError("handeye_synth", "--out FILE is required");
   try {
     o.setup = parseSetup(setup);
     o.motion_translation_m = motion_translation_mm / 1000.0;

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <string>
 
+#include "command_line.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/detection/board_drawing.h"
 #include "handeye_ata/detection/target.h"
@@ -30,26 +31,13 @@ int main(int argc, char** argv) {
   // clang-format on
   po::options_description hidden;
   hidden.add_options()("target", po::value(&target_path));
-  po::options_description all;
-  all.add(desc).add(hidden);
   po::positional_options_description positional;
   positional.add("target", 1);
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "make_target: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\n";
-    return 0;
-  }
-  if (target_path.empty() || out.empty()) {
-    std::cerr << "make_target: TARGET.yaml and --out FILE are required (see --help)\n";
-    return 2;
-  }
+  if (const auto code = tools::parseCommandLine(argc, argv, "make_target", desc, vm, &positional, &hidden))
+    return *code;
+  if (target_path.empty() || out.empty())
+    return tools::usageError("make_target", "TARGET.yaml and --out FILE are required");
   o.margin_m = margin_mm / 1000.0;
   o.annotate = !vm["no-annotate"].as<bool>();
   try {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "command_line.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/detection/camera_model.h"
@@ -92,23 +93,12 @@ int main(int argc, char** argv) {
     ("seed", po::value(&seed)->default_value(seed), "noise seed (image i of --poses uses seed + i)");
   // clang-format on
   po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "render_target: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\n";
-    return 0;
-  }
+  if (const auto code = tools::parseCommandLine(argc, argv, "render_target", desc, vm)) return *code;
   const bool single = !pose_text.empty() && !out.empty() && poses_path.empty() && out_dir.empty();
   const bool many = pose_text.empty() && out.empty() && !poses_path.empty() && !out_dir.empty();
   if (camera_path.empty() || target_path.empty() || (!single && !many)) {
-    std::cerr << "render_target: give --camera, --target and either --pose with --out or --poses with --out-dir "
-                 "(see --help)\n";
-    return 2;
+    return tools::usageError("render_target",
+                             "give --camera, --target and either --pose with --out or --poses with --out-dir");
   }
   try {
     const Target target = loadTarget(target_path);
