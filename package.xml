@@ -34,7 +34,7 @@
   <depend>libceres-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>boost</depend>
-  <!-- detection (issue 5) -->
+  <!-- detection (issue 5); OpenCV also serves the benchmark (issue 3: calibrateHandEye for comparisons) -->
   <depend>cv_bridge</depend>
   <depend>image_transport</depend>
   <depend>message_filters</depend>

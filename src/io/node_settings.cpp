@@ -23,13 +23,7 @@ double number(const YAML::Node& n, const std::string& key, bool allow_zero) {
 
 std::string text(const YAML::Node& n, const std::string& key) { return yamlText(n, key); }
 
-bool boolean(const YAML::Node& n, const std::string& key) {
-  try {
-    return n.as<bool>();
-  } catch (const YAML::Exception&) {
-    throw HandEyeError(key + ": expected true or false");
-  }
-}
+bool boolean(const YAML::Node& n, const std::string& key) { return yamlFlag(n, key); }
 
 PoseSource poseSource(const YAML::Node& n, const std::string& key) {
   const std::string v = text(n, key);

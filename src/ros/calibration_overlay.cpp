@@ -3,19 +3,17 @@
 #include <cv_bridge/cv_bridge.h>
 #include <tf2/exceptions.h>
 
-#include <cstdio>
 #include <system_error>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
 #include "handeye_ata/detection/overlay.h"
 #include "handeye_ata/ros/conversions.h"
 
 namespace handeye_ata {
 
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 template <typename T>
 T param(const ros::NodeHandle& pnh, const std::string& name, const T& fallback) {
@@ -27,12 +25,6 @@ double nonNegative(const ros::NodeHandle& pnh, const std::string& name, double f
   const double v = param(pnh, name, fallback);
   if (!(v >= 0.0)) throw HandEyeError(pnh.resolveName(name) + ": must not be negative");
   return v;
-}
-
-std::string fmt(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), format, v);
-  return buf;
 }
 
 std::string fileName(const std::string& path) { return std::filesystem::path(path).filename().string(); }
@@ -235,10 +227,10 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
   }
   std::vector<std::string> lines;
   if (msg.has_prediction && det.ok) {
-    lines.push_back("predicted x vs detected o: RMS " + fmt("%.2f", r.rms_px) + " px, max " + fmt("%.2f", r.max_px) +
+    lines.push_back("predicted x vs detected o: RMS " + formatFixed(r.rms_px, 2) + " px, max " + formatFixed(r.max_px, 2) +
                     " px");
-    lines.push_back(std::to_string(r.points) + " corners; target off by " + fmt("%.3f", msg.rotation_deg) + " deg, " +
-                    fmt("%.3f", msg.translation_mm) + " mm");
+    lines.push_back(std::to_string(r.points) + " corners; target off by " + formatFixed(msg.rotation_deg, 3) + " deg, " +
+                    formatFixed(msg.translation_mm, 3) + " mm");
   } else if (msg.has_prediction) {
     lines.push_back("predicted (red x); " + problem);
   } else {

@@ -38,35 +38,33 @@ RefineOutput refineMotion(const std::vector<Motion>& motions, const Eigen::Isome
   requireMotions(motions, "motion refinement");
   const double scale = motionLengthScale(motions);
   ceres_pose::Block h = ceres_pose::toBlock(parent_T_camera);
+  // Eq. 18 has no noise model: the robust loss's unit is the median block residual at the start.
+  double unit = 1.0;
+  if (options.loss != RobustLoss::None) {
+    std::vector<double> norms;
+    for (const auto& m : motions) {
+      double r[12];
+      MotionCost(m.A, m.B, scale)(h.data(), r);
+      norms.push_back(Eigen::Map<Eigen::Matrix<double, 12, 1>>(r).norm() / std::sqrt(12.0));
+    }
+    unit = std::max(median(norms), 1e-12);
+  }
   ceres::Problem problem;
   for (const auto& m : motions) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionCost, 12, 7>(new MotionCost(m.A, m.B, scale)),
-                             nullptr, h.data());
+                             ceres_pose::makeLoss(options.loss, options.loss_scale * unit, 12), h.data());
   }
   problem.SetManifold(h.data(), new ceres_pose::PoseManifold);
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = options.max_iterations;
-  so.function_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-14;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-
   RefineOutput out;
   // Eq. 18 has no noise model, so the covariance is meaningful only through the reduced chi-square.
-  const int dof = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
-  out.reduced_chi2 = dof > 0 ? 2.0 * summary.final_cost / dof : 0.0;
-  if (options.compute_covariance && dof > 0) {
-    out.covariance = ceres_pose::blockCovariance(problem, h.data(), out.reduced_chi2);
+  if (ceres_pose::solveRefinement(problem, so, options.max_iterations, &out) && options.compute_covariance) {
+    const auto c = ceres_pose::marginalCovariance(problem, {h.data()}, out.reduced_chi2);
+    if (c) out.covariance = Matrix6d(*c);
   }
   out.parent_T_camera = ceres_pose::fromBlock(h);
-  out.initial_cost = summary.initial_cost;
-  out.final_cost = summary.final_cost;
-  out.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  out.converged = summary.termination_type == ceres::CONVERGENCE;
-  out.report = summary.BriefReport();
   return out;
 }
 

@@ -24,4 +24,7 @@ double yamlNumber(const YAML::Node& node, const std::string& key, Sign sign);
 /// A scalar as text; HandEyeError "KEY: expected a string" otherwise.
 std::string yamlText(const YAML::Node& node, const std::string& key);
 
+/// A boolean; HandEyeError "KEY: expected true or false" otherwise.
+bool yamlFlag(const YAML::Node& node, const std::string& key);
+
 }  // namespace handeye_ata

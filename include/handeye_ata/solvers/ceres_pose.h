@@ -3,16 +3,20 @@
 // manifold PoseManifold = unit quaternion x R^3.
 #pragma once
 
+#include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 #include <ceres/problem.h>
 #include <ceres/product_manifold.h>
+#include <ceres/solver.h>
 
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <optional>
+#include <vector>
 
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/solvers/refine.h"
 
 namespace handeye_ata {
 namespace ceres_pose {
@@ -56,39 +60,29 @@ struct Pose {
   }
 };
 
-/// Rotation vector of a unit quaternion, smooth at the identity (where the derivative is 2 / w).
-template <typename T>
-Eigen::Matrix<T, 3, 1> rotationVector(const Eigen::Quaternion<T>& q) {
-  T w = q.w();
-  Eigen::Matrix<T, 3, 1> v = q.vec();
-  if (w < T(0)) {
-    w = -w;
-    v = -v;
-  }
-  using std::atan2;
-  using std::sqrt;
-  const T s2 = v.squaredNorm();
-  if (s2 > T(1e-24)) {
-    const T s = sqrt(s2);
-    return v * (T(2) * atan2(s, w) / s);
-  }
-  return v * (T(2) / w);
-}
+/// Joint covariance of the `kept` pose blocks of a solved problem, every other block marginalised, from
+/// ceres::Covariance (Gauss-Newton at the solution, tangent space, robust loss applied). 6 rows and columns
+/// per kept block, [rotation vector (rad); translation] on the block frame's parent axes, multiplied by
+/// `scale`; unset when Ceres finds the problem rank deficient there.
+std::optional<Eigen::MatrixXd> marginalCovariance(ceres::Problem& problem, const std::vector<double*>& kept,
+                                                  double scale);
 
-/// The 6 residuals [rotvec / sigma_r; translation / sigma_t] of T_true^-1 T_measured (Eq. 26 model).
-template <typename T>
-void poseResidual(const Pose<T>& truth, const Pose<T>& measured, T sigma_r, T sigma_t, T* residual) {
-  const Pose<T> d = truth.inverse() * measured;
-  const Eigen::Matrix<T, 3, 1> r = rotationVector(d.q);
-  for (int k = 0; k < 3; ++k) {
-    residual[k] = r[k] / sigma_r;
-    residual[3 + k] = d.t[k] / sigma_t;
-  }
-}
+}  // namespace ceres_pose
 
-/// Covariance of one pose block of a solved problem as [rotation vector (rad); translation], both on the
-/// block frame's parent axes, multiplied by `scale`; unset when Ceres finds it rank deficient.
-std::optional<Matrix6d> blockCovariance(ceres::Problem& problem, double* block, double scale);
+struct RefineOutput;
+
+namespace ceres_pose {
+
+/// Solves a refinement problem with the settings both refinements share (tolerances 1e-14 so that exact
+/// data stays exact, the iteration cap) on top of `options` (linear solver, ordering), and fills the
+/// summary fields of `out`: costs, iterations, convergence, report (Ceres' full report when the
+/// environment has HANDEYE_CERES_FULL_REPORT) and the reduced chi-square 2 cost / (residuals - parameters).
+/// Returns whether there are more residuals than parameters, i.e. whether a covariance is defined.
+bool solveRefinement(ceres::Problem& problem, ceres::Solver::Options options, int max_iterations, RefineOutput* out);
+
+/// The loss of RefineOptions for a block of `size` residuals (nullptr for none): Ceres applies it to the
+/// squared norm, so the switch point is scale * sqrt(size).
+ceres::LossFunction* makeLoss(RobustLoss loss, double scale, int size);
 
 }  // namespace ceres_pose
 }  // namespace handeye_ata
