@@ -267,6 +267,12 @@ install(TARGETS handeye_overlay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINA
 catkin_install_python(PROGRAMS scripts/simulate_bag scripts/handeye_demo DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
 if(CATKIN_ENABLE_TESTING)
+  foreach(t test_detector_settings test_overlay)
+    catkin_add_gtest(detection_${t} test/detection/${t}.cpp)
+    target_link_libraries(detection_${t} handeye_ata_detection GTest::gtest_main)
+    target_compile_definitions(detection_${t} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endforeach()
+  target_compile_definitions(test_bag_collection PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher handeye_overlay
     handeye_from_bag handeye_calibrate render_target)
 endif()

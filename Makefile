@@ -3,6 +3,7 @@
 #   make test   install, build, run every test; exits non-zero when any test fails
 #   make bench  (see docs/benchmarks.md)
 #   make bench-detection  target detection time per image (README, "Target detection")
+#   make screenshot  the rviz screenshot of the README from the demo's bag and result (after make demo)
 SHELL := /bin/bash
 # Debian's python3 (where rospy lives) must win over any other python3 on PATH.
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
@@ -11,7 +12,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps build test demo bench bench-node bench-detection clean
+.PHONY: all deps build test demo bench bench-node bench-detection screenshot clean
 
 all: build
 
@@ -59,6 +60,12 @@ bench-node: build
 # Target detection time per image (README, "Target detection"); a measurement, not a test.
 bench-detection: build
 	$(WS)/devel/lib/handeye_ata/handeye_bench_detection --images 20
+
+# ---- end to end (issue 6) ----
+# The README's rviz screenshot (docs/images/rviz_handeye.png) from the demo's bag and result (run `make demo` first).
+screenshot: build
+	source $(WS)/devel/setup.bash && $(ROOT)/scripts/view_screenshot --bag $(WS)/demo/ecm_session.bag \
+	  --calibration-file $(WS)/demo/run/result.yaml --out $(ROOT)/docs/images/rviz_handeye.png
 
 clean:
 	rm -rf $(WS)

@@ -8,13 +8,6 @@
 
 namespace handeye_ata {
 
-Eigen::Isometry3d predictedCameraTTarget(Setup setup, const Eigen::Isometry3d& base_T_effector,
-                                         const Eigen::Isometry3d& parent_T_camera,
-                                         const Eigen::Isometry3d& anchor_T_target) {
-  // Eq. 30 with the averaged reference: (anchor_T_parent * parent_T_camera)^-1 * anchor_T_target.
-  return (anchorTParent(setup, base_T_effector) * parent_T_camera).inverse() * anchor_T_target;
-}
-
 std::vector<cv::Point3d> allTargetPoints(const Target& target) {
   std::vector<cv::Point3d> points;
   for (int r = 0; r < target.rows; ++r) {
@@ -54,9 +47,12 @@ Reprojection reprojection(const std::vector<cv::Point3d>& target_points, const s
 cv::Mat drawOverlay(const cv::Mat& image, const std::vector<cv::Point2d>& detected,
                     const std::vector<cv::Point2d>& predicted, const std::vector<std::string>& lines) {
   cv::Mat out;
-  if (image.channels() == 1) cv::cvtColor(image, out, cv::COLOR_GRAY2BGR);
-  else if (image.channels() == 4) cv::cvtColor(image, out, cv::COLOR_BGRA2BGR);
-  else out = image.clone();
+  if (image.channels() == 1)
+    cv::cvtColor(image, out, cv::COLOR_GRAY2BGR);
+  else if (image.channels() == 4)
+    cv::cvtColor(image, out, cv::COLOR_BGRA2BGR);
+  else
+    out = image.clone();
   const double scale = std::max(1.0, out.cols / 640.0);
   const int thick = std::max(1, static_cast<int>(std::lround(scale)));
   const cv::Scalar green(0, 220, 0), red(0, 0, 255), yellow(0, 230, 255);

@@ -109,9 +109,8 @@ class OfflineDetector {
   void count(bool ok) { ++(ok ? out_->detections_ok : out_->detections_failed); }
 
   void feed(const Detection& d, const sensor_msgs::ImageConstPtr& image, bool right) {
-    collector_->onTargetPose(toStampedPose(toPoseStamped(d.camera_T_target, image->header.frame_id,
-                                                         image->header.stamp)),
-                             right, now_);
+    collector_->onTargetPose(
+        toStampedPose(toPoseStamped(d.camera_T_target, image->header.frame_id, image->header.stamp)), right, now_);
   }
 
   const BagImages& in_;
@@ -148,16 +147,19 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
     images->info_topic = global(images->info_topic);
     images->right_info_topic = global(images->right_info_topic);
     if (!images->right_image_topic.empty() && !settings.stereo()) {
-      throw HandEyeError("right images given but the parameters are mono: set camera_right_frame and "
-                         "target_pose_right_topic");
+      throw HandEyeError(
+          "right images given but the parameters are mono: set camera_right_frame and "
+          "target_pose_right_topic");
     }
     if (images->right_image_topic.empty() && settings.stereo()) {
-      throw HandEyeError("the parameters are stereo (camera_right_frame, target_pose_right_topic) but no right "
-                         "image topic is given");
+      throw HandEyeError(
+          "the parameters are stereo (camera_right_frame, target_pose_right_topic) but no right "
+          "image topic is given");
     }
   }
   const bool target_topics = settings.target_source == PoseSource::Topic && !images;
-  const bool tf_input = settings.robot_source == PoseSource::Tf || (settings.target_source == PoseSource::Tf && !images);
+  const bool tf_input =
+      settings.robot_source == PoseSource::Tf || (settings.target_source == PoseSource::Tf && !images);
   const std::string robot_topic = settings.robot_source == PoseSource::Topic ? global(settings.robot_pose_topic) : "";
   const std::string left_topic = target_topics ? global(settings.target_pose_topic) : "";
   const std::string right_topic = target_topics && settings.stereo() ? global(settings.target_pose_right_topic) : "";

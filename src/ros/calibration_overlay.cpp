@@ -8,6 +8,7 @@
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/text.h"
+#include "handeye_ata/core/validation.h"
 #include "handeye_ata/detection/overlay.h"
 #include "handeye_ata/ros/conversions.h"
 
@@ -65,14 +66,13 @@ CalibrationOverlayNode::CalibrationOverlayNode(ros::NodeHandle nh, ros::NodeHand
 
   overlay_pub_ = pit_.advertise("overlay", 1);
   reprojection_pub_ = pnh_.advertise<ReprojectionError>("reprojection", 20);
-  sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, TargetDetection>>(image_sub_,
-                                                                                                   detection_sub_, queue);
+  sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, TargetDetection>>(
+      image_sub_, detection_sub_, queue);
   sync_->registerCallback(&CalibrationOverlayNode::onPair, this);
   reloadCalibration();
   timer_ = nh_.createWallTimer(ros::WallDuration(0.05), &CalibrationOverlayNode::onTimer, this);
-  ROS_INFO_STREAM("handeye_overlay: calibration " << calibration_file_ << ", images "
-                                                  << nh_.resolveName("image") << ", detections "
-                                                  << nh_.resolveName("detection"));
+  ROS_INFO_STREAM("handeye_overlay: calibration " << calibration_file_ << ", images " << nh_.resolveName("image")
+                                                  << ", detections " << nh_.resolveName("detection"));
 }
 
 void CalibrationOverlayNode::onCameraInfo(const sensor_msgs::CameraInfoConstPtr& info) {
@@ -111,9 +111,9 @@ void CalibrationOverlayNode::reloadCalibration() {
     if (!r.anchor_T_target) throw HandEyeError(calibration_file_ + ": target: missing (needed for the prediction)");
     calibration_ = r;
     calibration_problem_.clear();
-    ROS_INFO_STREAM("handeye_overlay: calibration " << r.parent_frame << " -> " << r.child_frame << " ("
-                                                    << r.method << " + " << r.refine << ", " << r.samples_used
-                                                    << " samples) from " << calibration_file_);
+    ROS_INFO_STREAM("handeye_overlay: calibration " << r.parent_frame << " -> " << r.child_frame << " (" << r.method
+                                                    << " + " << r.refine << ", " << r.samples_used << " samples) from "
+                                                    << calibration_file_);
     if (!predicted_frame_.empty()) {
       static_broadcaster_.sendTransform(
           toTransformStamped(*r.anchor_T_target, r.anchor_frame, predicted_frame_, ros::Time::now()));
@@ -181,22 +181,26 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
     problem = !camera_.infoError().empty() ? camera_.infoError() : "no camera_info received yet on " + info_topic_;
   }
   if (problem.empty() && base_T_effector) {
-    // The image's own camera: the calibrated one, or another (the right camera) through TF from it.
+    // The image's own camera: the calibrated one, the right one of a stereo result, or another camera through
+    // TF from the calibrated one.
     Eigen::Isometry3d parent_T_frame = calibration_->parent_T_child;
     const std::string& frame = p.image->header.frame_id;
     std::string error;
-    if (frame != calibration_->child_frame) {
+    if (frame == calibration_->child_frame_right && calibration_->parent_T_child_right) {
+      parent_T_frame = *calibration_->parent_T_child_right;
+    } else if (frame != calibration_->child_frame) {
       if (tf_.canTransform(calibration_->child_frame, frame, ros::Time(0), &error)) {
-        parent_T_frame = parent_T_frame *
-                         toIsometry(tf_.lookupTransform(calibration_->child_frame, frame, ros::Time(0)).transform);
+        parent_T_frame =
+            parent_T_frame * toIsometry(tf_.lookupTransform(calibration_->child_frame, frame, ros::Time(0)).transform);
       } else {
         problem = "image frame " + frame + " is not the calibrated " + calibration_->child_frame +
                   " and not connected to it in TF: " + error;
       }
     }
     if (problem.empty()) {
-      predicted = predictedCameraTTarget(calibration_->setup, *base_T_effector, parent_T_frame,
-                                         *calibration_->anchor_T_target);
+      // Eq. 30 with the result's target pose.
+      predicted = predictCameraTTarget(calibration_->setup, *base_T_effector,
+                                       TrainedModel{parent_T_frame, *calibration_->anchor_T_target});
       r = reprojection(points, detected, *predicted, *camera_.model());
       msg.has_prediction = true;
       msg.predicted_pose = toPoseMsg(*predicted);
@@ -227,10 +231,10 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
   }
   std::vector<std::string> lines;
   if (msg.has_prediction && det.ok) {
-    lines.push_back("predicted x vs detected o: RMS " + formatFixed(r.rms_px, 2) + " px, max " + formatFixed(r.max_px, 2) +
-                    " px");
-    lines.push_back(std::to_string(r.points) + " corners; target off by " + formatFixed(msg.rotation_deg, 3) + " deg, " +
-                    formatFixed(msg.translation_mm, 3) + " mm");
+    lines.push_back("predicted x vs detected o: RMS " + formatFixed(r.rms_px, 2) + " px, max " +
+                    formatFixed(r.max_px, 2) + " px");
+    lines.push_back(std::to_string(r.points) + " corners; target off by " + formatFixed(msg.rotation_deg, 3) +
+                    " deg, " + formatFixed(msg.translation_mm, 3) + " mm");
   } else if (msg.has_prediction) {
     lines.push_back("predicted (red x); " + problem);
   } else {
@@ -240,9 +244,9 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
     lines.push_back(fileName(calibration_file_) + ": " + calibration_->method + " + " + calibration_->refine + ", " +
                     std::to_string(calibration_->samples_used) + " samples");
   }
-  overlay_pub_.publish(cv_bridge::CvImage(p.image->header, "bgr8",
-                                          drawOverlay(image->image, detected, r.predicted, lines))
-                           .toImageMsg());
+  overlay_pub_.publish(
+      cv_bridge::CvImage(p.image->header, "bgr8", drawOverlay(image->image, detected, r.predicted, lines))
+          .toImageMsg());
 }
 
 }  // namespace handeye_ata

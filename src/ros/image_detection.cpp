@@ -43,8 +43,8 @@ ImageDetection detectInImage(const TargetDetector& detector, const sensor_msgs::
   try {
     out.gray = cv_bridge::toCvShare(image, "mono8")->image;
   } catch (const std::exception& e) {  // cv_bridge::Exception, or cv::Exception from a conversion
-    return fail(ImageProblem::BadEncoding, who + ": encoding '" + image->encoding +
-                                               "' cannot be converted to mono8 (" + e.what() + ")");
+    return fail(ImageProblem::BadEncoding,
+                who + ": encoding '" + image->encoding + "' cannot be converted to mono8 (" + e.what() + ")");
   }
   if (!camera.model()) {
     if (!camera.infoError().empty()) return fail(ImageProblem::CameraInfoMismatch, who + ": " + camera.infoError());

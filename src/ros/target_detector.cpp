@@ -1,6 +1,5 @@
 #include "handeye_ata/ros/target_detector.h"
 
-
 #include "handeye_ata/StereoTargetDetection.h"
 #include "handeye_ata/TargetDetection.h"
 #include "handeye_ata/core/error.h"
@@ -107,10 +106,18 @@ std::optional<Detection> TargetDetectorNode::detect(Camera& camera, const sensor
     case ImageProblem::None:
       gray = d.gray;
       return d.detection;
-    case ImageProblem::EmptyImage: problem(status_.empty_image, d.what); break;
-    case ImageProblem::BadEncoding: problem(status_.bad_encoding, d.what); break;
-    case ImageProblem::MissingCameraInfo: problem(status_.missing_camera_info, d.what); break;
-    case ImageProblem::CameraInfoMismatch: problem(status_.camera_info_mismatch, d.what); break;
+    case ImageProblem::EmptyImage:
+      problem(status_.empty_image, d.what);
+      break;
+    case ImageProblem::BadEncoding:
+      problem(status_.bad_encoding, d.what);
+      break;
+    case ImageProblem::MissingCameraInfo:
+      problem(status_.missing_camera_info, d.what);
+      break;
+    case ImageProblem::CameraInfoMismatch:
+      problem(status_.camera_info_mismatch, d.what);
+      break;
   }
   return std::nullopt;
 }
@@ -138,7 +145,8 @@ void TargetDetectorNode::publish(Camera& camera, const sensor_msgs::ImageConstPt
   }
   if (camera.debug_pub.getNumSubscribers() > 0) {
     camera.debug_pub.publish(
-        cv_bridge::CvImage(image->header, "bgr8", drawDetection(gray, d, *camera.source.model(), settings_.target)).toImageMsg());
+        cv_bridge::CvImage(image->header, "bgr8", drawDetection(gray, d, *camera.source.model(), settings_.target))
+            .toImageMsg());
   }
 }
 

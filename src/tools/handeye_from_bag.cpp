@@ -39,9 +39,8 @@ void printStats(const BagCollection& c) {
   if (!c.stereo_source.empty()) std::printf("stereo extrinsic from %s\n", c.stereo_source.c_str());
   if (c.images > 0 || c.image_problems > 0) {
     std::printf("images: %d %s, %d with the target accepted, %d without, %d unusable%s%s\n", c.images,
-                c.stereo_images ? "stereo pairs" : "images", c.detections_ok,
-                c.detections_failed, c.image_problems, c.last_image_problem.empty() ? "" : "; last problem: ",
-                c.last_image_problem.c_str());
+                c.stereo_images ? "stereo pairs" : "images", c.detections_ok, c.detections_failed, c.image_problems,
+                c.last_image_problem.empty() ? "" : "; last problem: ", c.last_image_problem.c_str());
   }
 }
 
@@ -86,11 +85,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (vm.count("help")) {
-    std::cout << desc << "\nThe mode is always auto (a bag has no service calls). Topic names are matched as\n"
-                         "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
-                         "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
-                         "the camera files of --detector-params), with its stereo pairing and checks, and the poses\n"
-                         "it accepts are paired as the node's ~target_pose messages would be.\n";
+    std::cout << desc
+              << "\nThe mode is always auto (a bag has no service calls). Topic names are matched as\n"
+                 "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
+                 "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
+                 "the camera files of --detector-params), with its stereo pairing and checks, and the poses\n"
+                 "it accepts are paired as the node's ~target_pose messages would be.\n";
     return 0;
   }
   if (bag_path.empty()) {

@@ -150,6 +150,17 @@ def pose_matrix(translation, rotation_xyzw):
     return T
 
 
+def from_msg(t):
+    """4x4 pose of a geometry_msgs/Transform."""
+    return pose_matrix([t.translation.x, t.translation.y, t.translation.z],
+                       [t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w])
+
+
+def from_yaml(p):
+    """4x4 pose of a file's {translation, rotation: [qx, qy, qz, qw]}."""
+    return pose_matrix(p['translation'], p['rotation'])
+
+
 def pose_error(A, B):
     """Rotation (deg) and translation (mm) between two poses (Eqs. 27-29); atan2 is accurate near 0."""
     R = (np.linalg.inv(B) @ A)[:3, :3]

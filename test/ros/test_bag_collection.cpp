@@ -5,9 +5,11 @@
 #include <rosbag/bag.h>
 #include <std_msgs/String.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "../core/test_util.h"
@@ -121,4 +123,40 @@ TEST_F(BagCollectionTest, WrongMessageTypesAndUnreadableBagsAreReported) {
   EXPECT_EQ(c.wrong_type, 1);
   EXPECT_EQ(c.samples.samples.size(), 0u);
   EXPECT_THROW(collectFromBag((dir_ / "missing.bag").string(), settings_), HandEyeError);
+}
+
+// ---- end to end (issue 6): images in the bag (the full path is tested by test/ros/end_to_end.test) ----
+
+namespace {
+std::string thrown(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const HandEyeError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_F(BagCollectionTest, ImagesMustMatchTheMonoOrStereoParametersAndAreCounted) {
+  const std::string bag = makeBag("--poses 3");
+  BagImages images;
+  images.detector = parseDetectorSettings(
+      YAML::Load("{target_file: " + std::string(PACKAGE_DIR) + "/config/targets/chessboard_9x6_8mm.yaml}"), "test");
+  images.image_topic = "/camera/image_raw";
+  images.right_image_topic = "/camera_right/image_raw";
+  EXPECT_NE(thrown([&] { collectFromBag(bag, settings_, images); }).find("the parameters are mono"),
+            std::string::npos);
+  NodeSettings stereo = settings_;
+  stereo.frames.camera_right = "camera_right";
+  stereo.target_pose_right_topic = "/target_pose_right";
+  images.right_image_topic.clear();
+  EXPECT_NE(thrown([&] { collectFromBag(bag, stereo, images); }).find("no right image topic"),
+            std::string::npos);
+  // A bag of target poses and no images: the poses are not read, nothing is detected, no sample is taken.
+  const BagCollection c = collectFromBag(bag, settings_, images);
+  EXPECT_EQ(c.images, 0);
+  EXPECT_EQ(c.stats.observations, 0);
+  EXPECT_EQ(c.samples.samples.size(), 0u);
+  EXPECT_GT(c.stats.robot_poses, 0);
 }

@@ -22,31 +22,22 @@ import rostest
 import tf2_ros
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import (LaunchProcess, StatusWatcher, find_exe, load_yaml, package_dir, pose_error,  # noqa
-                                pose_matrix, run, wait_for)
+from handeye_test_utils import (LaunchProcess, StatusWatcher, find_exe, from_msg, from_yaml, load_yaml,  # noqa
+                                package_dir, pose_error, run, wait_for)
 
 from handeye_ata.msg import ReprojectionError, TargetDetection, TargetDetectorStatus  # noqa: E402
 from handeye_ata.srv import ComputeHandEye  # noqa: E402
 
 POSES = 6
 SEED = 2
-# How the live calibration is computed: the configured stereo mode (auto: both cameras when every sample has
-# the right one).
-STEREO = ''
-# Error of the live result against the ground truth, mono, ata + pose refinement: measured 0.311 deg, 0.259 mm on
-# this seed; the same 6-pose session with seeds 1-8 gave 0.07-0.34 deg and 0.12-0.47 mm (handeye_from_bag, which
-# gives the live result exactly). The bounds cover every seed measured.
-MAX_ROTATION_DEG = 0.5
+# The live calibration uses both cameras (Algorithm 2, ATA + pose refinement).
+STEREO = 'on'
+# Error of the live result against the ground truth, stereo, ata + pose refinement: measured 0.231 deg, 0.236 mm on
+# this seed; the same 6-pose session with seeds 1-8 gave 0.11-0.33 deg and 0.11-0.44 mm (mono: 0.07-0.34 deg,
+# 0.12-0.47 mm), measured with handeye_from_bag, which reproduces the live result exactly. The bounds cover every
+# seed measured.
+MAX_ROTATION_DEG = 0.4
 MAX_TRANSLATION_MM = 0.5
-
-
-def pose_of(node):
-    return pose_matrix(node['translation'], node['rotation'])
-
-
-def pose_msg(p):
-    return pose_matrix([p.position.x, p.position.y, p.position.z],
-                       [p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w])
 
 
 def play(bag, rate=1.0):
@@ -112,13 +103,14 @@ class EndToEnd(unittest.TestCase):
         cls.reprojections = {'left': {}, 'right': {}}
         cls.detections = {'left': {}, 'right': {}}
         subs = []
+
+        def keep(store, side):
+            return lambda m: store[side].__setitem__(m.header.stamp.to_nsec(), m)
         for side in ('left', 'right'):
             subs.append(rospy.Subscriber('/handeye_overlay_%s/reprojection' % side, ReprojectionError,
-                                         lambda m, s=side: cls.reprojections[s].__setitem__(m.header.stamp.to_nsec(), m),
-                                         queue_size=100))
+                                         keep(cls.reprojections, side), queue_size=100))
             subs.append(rospy.Subscriber('/target_detector/%s/detection' % side, TargetDetection,
-                                         lambda m, s=side: cls.detections[s].__setitem__(m.header.stamp.to_nsec(), m),
-                                         queue_size=100))
+                                         keep(cls.detections, side), queue_size=100))
         wait_for(lambda: all(s.get_num_connections() > 0 for s in subs), 30, 'the overlay and detector topics')
         play(cls.bag)
         images = sim['images']
@@ -148,10 +140,7 @@ class EndToEnd(unittest.TestCase):
         self.assertTrue(r.success, r.message)
         self.assertEqual(r.transform.header.frame_id, self.truth['parent_frame'])
         self.assertEqual(r.transform.child_frame_id, self.truth['child_frame'])
-        t = r.transform.transform
-        live = pose_matrix([t.translation.x, t.translation.y, t.translation.z],
-                           [t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w])
-        rot, trans = pose_error(live, pose_of(self.truth['transform']))
+        rot, trans = pose_error(from_msg(r.transform.transform), from_yaml(self.truth['transform']))
         print('live result vs ground truth: %.4f deg, %.4f mm (%d samples, residual RMS %.4f deg, %.4f mm)'
               % (rot, trans, r.samples_used, r.residual_rotation_deg, r.residual_translation_mm))
         self.assertLess(rot, MAX_ROTATION_DEG)
@@ -163,14 +152,12 @@ class EndToEnd(unittest.TestCase):
         r = self.response
         parent, child = r.transform.header.frame_id, r.transform.child_frame_id
         wait_for(lambda: self.tf_buffer.can_transform(parent, child, rospy.Time(0)), 10, 'the static TF')
-        t = self.tf_buffer.lookup_transform(parent, child, rospy.Time(0)).transform
-        from_tf = pose_matrix([t.translation.x, t.translation.y, t.translation.z],
-                              [t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w])
+        from_tf = from_msg(self.tf_buffer.lookup_transform(parent, child, rospy.Time(0)).transform)
         result = load_yaml(self.result_file)
         self.assertEqual(result['format'], 'handeye_ata/result-1')
         self.assertEqual(result['parent_frame'], parent)
         self.assertEqual(result['child_frame'], child)
-        rot, trans = pose_error(pose_of(result['transform']), from_tf)
+        rot, trans = pose_error(from_yaml(result['transform']), from_tf)
         self.assertLess(rot, 1e-6)
         self.assertLess(trans, 1e-6)
         self.assertEqual(len(load_yaml(self.samples_file)['samples']), POSES)
@@ -190,36 +177,41 @@ class EndToEnd(unittest.TestCase):
         self.assertEqual([s['stamp'] for s in offline['samples']], [s['stamp'] for s in live['samples']])
         for i, (a, b) in enumerate(zip(offline['samples'], live['samples'])):
             for key in ('robot', 'camera', 'camera_right'):
-                rot, trans = pose_error(pose_of(a[key]), pose_of(b[key]))
+                rot, trans = pose_error(from_yaml(a[key]), from_yaml(b[key]))
                 self.assertLess(rot, 1e-9, 'sample %d %s' % (i, key))
                 self.assertLess(trans, 1e-9, 'sample %d %s' % (i, key))
-        rot, trans = pose_error(pose_of(offline['stereo']), pose_of(live['stereo']))
+        rot, trans = pose_error(from_yaml(offline['stereo']), from_yaml(live['stereo']))
         self.assertLess(max(rot, trans), 1e-9)
-        rot, trans = pose_error(pose_of(load_yaml(result_out)['transform']), pose_of(load_yaml(self.result_file)['transform']))
+        rot, trans = pose_error(from_yaml(load_yaml(result_out)['transform']),
+                                from_yaml(load_yaml(self.result_file)['transform']))
         self.assertLess(rot, 1e-7)
         self.assertLess(trans, 1e-7)
 
-    def predicted(self, sample, result, camera_T_left=np.eye(4)):
+    @staticmethod
+    def predicted(sample, result, camera_T_left=np.eye(4)):
         """Eq. 30 here, independently of the node: the target in the camera from the sample's robot pose."""
-        base_T_effector = pose_of(sample['robot'])
-        return camera_T_left @ np.linalg.inv(base_T_effector @ pose_of(result['transform'])) @ \
-            pose_of(result['target']['pose'])
+        base_T_effector = from_yaml(sample['robot'])
+        return camera_T_left @ np.linalg.inv(base_T_effector @ from_yaml(result['transform'])) @ \
+            from_yaml(result['target']['pose'])
 
     def test_05_overlay_reprojection_matches_the_result(self):
         # For every sample's image the overlay's pose error is the distance of the sample's implied target pose
-        # (base_T_effector * X * camera_T_target) from the result's target pose (which the per-sample residuals
-        # of the result file measure against), and its pixel error the RMS distance of the detected corners from
-        # the corners projected here (OpenCV, the camera_info of the bag) from the predicted pose.
+        # (base_T_effector * X * camera_T_target, right camera: X * left_T_right of the result) from the result's
+        # target pose: for the right camera exactly the solver's per-sample residual `residuals_right` of the
+        # result file (measured against target.pose; the left `residuals` are measured against the samples' mean
+        # target pose instead, which the pose refinement's target differs from). Its pixel error is the RMS
+        # distance of the detected corners from the corners projected here (OpenCV, the bag's camera_info) from
+        # the pose predicted here by Eq. 30 from the result file.
         result = load_yaml(self.result_file)
         samples = load_yaml(self.samples_file)['samples']
-        left_T_right = pose_of(load_yaml(self.samples_file)['stereo'])
+        left_T_right = from_yaml(result['stereo_extrinsic']['pose'])
         cams = {}
         with rosbag.Bag(self.bag) as bag:
             for side in ('left', 'right'):
                 for _, m, _ in bag.read_messages(topics=[self.topics['camera.%s_info_topic' % side]]):
                     cams[side] = (np.array(m.K).reshape(3, 3), np.array(m.D))
                     break
-        residuals = {r['index']: r for r in result['residuals']}
+        residuals = {r['index']: r for r in result['residuals_right']}
         worst = 0.0
         for i, s in enumerate(samples):
             stamp = int(round(s['stamp'] * 1e9))
@@ -229,13 +221,12 @@ class EndToEnd(unittest.TestCase):
                 msg = self.reprojections[side][key]
                 self.assertTrue(msg.has_prediction and msg.has_detection, msg.problem)
                 det = self.detections[side][key]
-                measured = pose_of(s['camera' if side == 'left' else 'camera_right'])
+                measured = from_yaml(s['camera' if side == 'left' else 'camera_right'])
                 predicted = self.predicted(s, result, np.eye(4) if side == 'left' else np.linalg.inv(left_T_right))
                 rot, trans = pose_error(measured, predicted)
                 self.assertAlmostEqual(msg.rotation_deg, rot, delta=1e-5, msg='sample %d %s' % (i, side))
                 self.assertAlmostEqual(msg.translation_mm, trans, delta=1e-5, msg='sample %d %s' % (i, side))
-                if side == 'left':
-                    # The result's residuals are measured against the same target pose.
+                if side == 'right':
                     self.assertAlmostEqual(msg.rotation_deg, residuals[i]['rotation_deg'], delta=1e-5)
                     self.assertAlmostEqual(msg.translation_mm, residuals[i]['translation_mm'], delta=1e-5)
                 K, D = cams[side]
@@ -245,7 +236,8 @@ class EndToEnd(unittest.TestCase):
                 px, _ = cv2.projectPoints(points.reshape(-1, 1, 3), rvec, predicted[:3, 3], K, D)
                 d = np.linalg.norm(px.reshape(-1, 2) - corners, axis=1)
                 self.assertEqual(msg.corners, len(d))
-                self.assertAlmostEqual(msg.rms_px, math.sqrt(np.mean(d ** 2)), delta=1e-4, msg='sample %d %s' % (i, side))
+                self.assertAlmostEqual(msg.rms_px, math.sqrt(np.mean(d ** 2)), delta=1e-4,
+                                       msg='sample %d %s' % (i, side))
                 self.assertAlmostEqual(msg.max_px, d.max(), delta=1e-4)
                 worst = max(worst, msg.rms_px)
         print('overlay reprojection RMS over the sample images: at most %.3f px' % worst)
@@ -272,6 +264,24 @@ class EndToEnd(unittest.TestCase):
         # The 3D view holds more than its background: the TF axes and names.
         background = np.all(np.abs(view - view[5, 5]) < 10, axis=2) | np.all(np.abs(view - 160) < 40, axis=2)
         self.assertGreater(np.count_nonzero(~background), 2000)
+
+    def test_07_simulate_bag_names_bad_settings(self):
+        sim = os.path.join(package_dir(), 'scripts', 'simulate_bag')
+        out = os.path.join(self.dir, 'bad.bag')
+        for setting, message in (('robot.yaw_dg=3', 'unknown key robot.yaw_dg'),
+                                 ('session.poses=2', 'session.poses: at least 3 poses'),
+                                 ('robot.insertion_mm=[60, 50]', 'robot.insertion_mm: expected 0 < min <= max'),
+                                 ('camera.left_T_right={translation: [0, 0, 0], rotation: [0, 0, 0, 2]}',
+                                  'camera.left_T_right: quaternion')):
+            code, text = run([sim, '--out', out, '--set', setting])
+            self.assertEqual(code, 1, text)
+            self.assertIn(message, text)
+        # Ranges too tight for six distinct poses: says how many it found.
+        code, text = run([sim, '--out', out, '--poses', '6', '--set', 'robot.yaw_deg=0', '--set', 'robot.pitch_deg=0',
+                          '--set', 'robot.roll_deg=0', '--set', 'session.max_attempts=200'])
+        self.assertEqual(code, 1, text)
+        self.assertRegex(text, r'only [0-5] of 6 poses found in 200 draws')
+        self.assertFalse(os.path.exists(out))
 
 
 if __name__ == '__main__':

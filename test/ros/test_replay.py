@@ -4,7 +4,6 @@ pausing at 12 poses, camera poses at 20 Hz with 40 ms latency, one NaN, one non-
 one future-stamped and one outlier message, and a 0.3 s TF gap) is played with its clock into the node in
 auto mode; /compute_handeye must give the true transform, publish it as a static TF, write a result file
 that reads back the same, and agree with handeye_from_bag on the same bag."""
-import math
 import os
 import re
 import shutil
@@ -13,49 +12,18 @@ import sys
 import tempfile
 import unittest
 
-import numpy as np
 import rospy
 import rostest
 import tf2_ros
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import NodeProcess, StatusWatcher, find_exe, load_yaml, package_dir, run, wait_for  # noqa
+from handeye_test_utils import (NodeProcess, StatusWatcher, find_exe, from_msg, from_yaml, load_yaml,  # noqa
+                                package_dir, run, wait_for)
+from handeye_test_utils import pose_error as error  # noqa
 
 from handeye_ata.srv import ComputeHandEye, ListSamples  # noqa: E402
 
 REASONS = ['not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large', 'moving', 'no_right_match']
-
-
-def quaternion_matrix(q):
-    x, y, z, w = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def pose(translation, rotation_xyzw):
-    T = np.eye(4)
-    T[:3, :3] = quaternion_matrix(rotation_xyzw)
-    T[:3, 3] = translation
-    return T
-
-
-def from_msg(t):
-    return pose([t.translation.x, t.translation.y, t.translation.z],
-                [t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w])
-
-
-def from_yaml(p):
-    return pose(p['translation'], p['rotation'])
-
-
-def error(A, B):
-    """Rotation (deg) and translation (mm) between two poses (Eqs. 27-29)."""
-    R = (np.linalg.inv(B) @ A)[:3, :3]
-    # atan2 of sine and cosine: accurate near 0, where acos of the trace is not.
-    s = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
-    angle = math.degrees(math.atan2(s, (np.trace(R) - 1) / 2))
-    return angle, np.linalg.norm(A[:3, 3] - B[:3, 3]) * 1000.0
 
 
 class Replay(unittest.TestCase):

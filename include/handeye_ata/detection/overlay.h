@@ -1,10 +1,7 @@
-// What the calibration predicts an image shows: the target pose in the camera from the robot pose through the
-// hand-eye transform (Eq. 30 of the paper, with the reference averaged over the samples: the result file's
-// target pose), its corners projected through the camera model, and their distance from the detected corners.
-// handeye_overlay draws and publishes them, so that a user sees at a glance whether a calibration is right.
-//
-// Frames: camera_T_target = parent_T_camera^-1 * anchor_T_parent^-1 * anchor_T_target (core/types.h), with
-// anchor_T_parent = base_T_effector for eye_in_hand and its inverse for eye_on_base.
+// What the calibration predicts an image shows: the target corners seen from the predicted target pose (Eq. 30,
+// core/validation.h predictCameraTTarget, with the result file's target pose) through the camera model, and their
+// distance from the detected corners. handeye_overlay draws and publishes them, so that a user sees at a glance
+// whether a calibration is right.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -12,16 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "handeye_ata/core/types.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/target.h"
 
 namespace handeye_ata {
-
-/// Eq. 30: the target pose in the camera predicted from a robot pose.
-Eigen::Isometry3d predictedCameraTTarget(Setup setup, const Eigen::Isometry3d& base_T_effector,
-                                         const Eigen::Isometry3d& parent_T_camera,
-                                         const Eigen::Isometry3d& anchor_T_target);
 
 /// Every detectable point of the target in the target frame, in the detector's order and ids (chessboard
 /// r * cols + c; grid 4 * tag index + k).

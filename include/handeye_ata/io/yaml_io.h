@@ -62,7 +62,7 @@ struct ResultFile {
   std::optional<double> validation_median_rotation_deg, validation_median_translation_mm, validation_median_pixels;
   // The target pose the calibration implies (`target`), when the file has it: what handeye_overlay predicts
   // the images from.
-  std::string anchor_frame;                       // robot_base (eye_in_hand) or robot_effector (eye_on_base)
+  std::string anchor_frame;  // robot_base (eye_in_hand) or robot_effector (eye_on_base)
   std::optional<Eigen::Isometry3d> anchor_T_target;
 };
 

@@ -23,10 +23,10 @@ struct BagCollection {
   double first_time = 0.0, last_time = 0.0;  // record times of the messages read
   // Images (BagImages): what the offline detector saw, counted as the target_detector node counts them.
   bool stereo_images = false;
-  int images = 0;            // images (mono) or synchronised pairs (stereo) detected in
-  int detections_ok = 0;     // poses fed to the pairing (stereo: pairs whose both poses passed)
-  int detections_failed = 0; // images (pairs) without an accepted pose
-  int image_problems = 0;    // images that could not be detected in (encoding, size, no camera_info, ...)
+  int images = 0;             // images (mono) or synchronised pairs (stereo) detected in
+  int detections_ok = 0;      // poses fed to the pairing (stereo: pairs whose both poses passed)
+  int detections_failed = 0;  // images (pairs) without an accepted pose
+  int image_problems = 0;     // images that could not be detected in (encoding, size, no camera_info, ...)
   std::string last_image_problem;
 };
 
