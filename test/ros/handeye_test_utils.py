@@ -26,6 +26,8 @@ def package_dir():
 class NodeProcess(object):
     """A node started with its private parameters set on the parameter server first."""
 
+    group = False  # the process leads a process group of its own (killed as a whole)
+
     def __init__(self, exe, name, params, log_dir):
         self.name = name
         if rospy.has_param('/' + name):
@@ -46,7 +48,10 @@ class NodeProcess(object):
             try:
                 self.proc.wait(timeout)
             except subprocess.TimeoutExpired:
-                self.proc.kill()
+                if self.group:
+                    os.killpg(self.proc.pid, signal.SIGKILL)
+                else:
+                    self.proc.kill()
                 self.proc.wait()
         self.log.close()
 
@@ -109,34 +114,22 @@ def quaternion(R):
     return [x, y, z, w]
 
 
-class LaunchProcess(object):
-    """roslaunch of a package launch file with NAME:=VALUE arguments, on the current master (end to end, issue 6)."""
+class LaunchProcess(NodeProcess):
+    """roslaunch of a package launch file with NAME:=VALUE arguments, on the current master (end to end, issue 6);
+    kill() stops it and every node it started."""
+
+    group = True
 
     def __init__(self, launch_file, args, log_dir, name='roslaunch'):
+        self.name = name
         self.log_path = os.path.join(log_dir, '%s.%d.log' % (name, int(time.time() * 1000)))
         self.log = open(self.log_path, 'w')
         cmd = ['roslaunch', os.path.join(package_dir(), 'launch', launch_file)] + \
             ['%s:=%s' % kv for kv in args.items()]
         self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True)
 
-    def alive(self):
-        return self.proc.poll() is None
-
-    def kill(self, timeout=20.0):
-        if self.alive():
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait()
-        self.log.close()
-
-    def output(self):
-        if not self.log.closed:
-            self.log.flush()
-        with open(self.log_path) as f:
-            return f.read()
+    def kill(self, sig=signal.SIGINT, timeout=20.0):
+        NodeProcess.kill(self, sig, timeout)
 
 
 def pose_matrix(translation, rotation_xyzw):
