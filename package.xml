@@ -42,6 +42,12 @@
   <depend>apriltag</depend>
   <depend>libcairo2-dev</depend>
   <depend>libpng-dev</depend>
+  <!-- end to end (issue 6): the simulator (numpy, OpenCV's Python projection), the visual check, its smoke test -->
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>rviz</exec_depend>
+  <test_depend>xvfb</test_depend>
+  <test_depend>imagemagick</test_depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>

@@ -43,7 +43,8 @@ auto_min_translation_mm: 10.0     # mm; ...or moved at least this far from every
 samples_file: ""                  # session samples file, rewritten on every sample; empty = $ROS_HOME/handeye_ata/samples.yaml (~/.ros)
 result_file: ""                   # result written by /compute_handeye; empty = $ROS_HOME/handeye_ata/result.yaml
 resume: false                     # true: reload samples_file at start-up; false: an old samples_file is kept as a backup
-publish_tf: true                  # publish the result as a static TF parent -> camera_frame
+publish_tf: true                  # publish the result as a static TF parent -> camera_frame (stereo: and parent ->
+                                  # camera_right_frame, unless the stereo extrinsic came from TF, which holds it already)
 status_rate_hz: 2.0               # Hz; rate of the ~status topic
 take_timeout_s: 2.0               # s (wall time); how long ~take_sample waits for a valid pair
 

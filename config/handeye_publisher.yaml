@@ -4,3 +4,5 @@
 calibration_file: ""              # required: a handeye_ata result file or an easy_handeye calibration YAML (~/ expanded)
 parent_frame: ""                  # overrides the file's parent frame (robot_effector or robot_base); empty = the file's
 child_frame: ""                   # overrides the file's child (camera) frame; empty = the file's
+publish_right: true               # a stereo result: also publish parent -> its right camera; false when another node
+                                  # publishes the stereo extrinsic camera -> camera_right (a frame has one parent in TF)

@@ -14,6 +14,8 @@
   <arg name="rviz_config" default="$(find handeye_ata)/rviz/handeye.rviz"/>
   <arg name="detector" default="true" doc="run target_detector (stereo) on the images"/>
   <arg name="publish_calibration" default="true" doc="publish the calibration's static TF (handeye_publisher)"/>
+  <arg name="publish_right" default="false"
+       doc="also publish a stereo result's right camera TF (false: the stereo calibration's TF left -> right holds it)"/>
   <arg name="target_file" default="$(find handeye_ata)/config/targets/chessboard_9x6_2.5mm.yaml" doc="config/targets/*.yaml"/>
   <arg name="left_image" default="/jhu_daVinci/left/image_raw"/>
   <arg name="left_camera_info" default="/jhu_daVinci/left/camera_info"/>
@@ -39,6 +41,7 @@
         output="$(arg output)">
     <rosparam command="load" file="$(find handeye_ata)/config/handeye_publisher.yaml"/>
     <param name="calibration_file" type="str" value="$(arg calibration_file)"/>
+    <param name="publish_right" value="$(arg publish_right)"/>
   </node>
 
   <!-- One overlay per camera; the right one reaches the calibrated (left) camera through the stereo TF. -->

@@ -201,6 +201,7 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
     return true;
   }
   SampleSet set;
+  bool right_in_tf = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (settings_.stereo() && !store_.set().left_T_right) {
@@ -214,6 +215,7 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
       }
     }
     set = store_.set();  // a copy: the solver runs without the lock, samples keep coming
+    right_in_tf = collector_.stereoSource() == "tf";
   }
   CalibrationResult result;
   try {
@@ -233,7 +235,9 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
   fillResponse(result, now, &res);
   if (settings_.publish_tf) {
     std::vector<geometry_msgs::TransformStamped> transforms = {res.transform};
-    if (res.stereo) transforms.push_back(res.transform_right);
+    // The right camera's TF only when TF does not hold it already (from camera_frame, the stereo calibration's
+    // TF the extrinsic came from): a second parent would make its pose depend on which message came last.
+    if (res.stereo && !right_in_tf) transforms.push_back(res.transform_right);
     static_broadcaster_.sendTransform(transforms);
   }
   {

@@ -19,8 +19,11 @@ ResultPublisher::ResultPublisher(ros::NodeHandle pnh) {
   if (pnh.getParam("child_frame", child) && !child.empty()) calibration_.child_frame = child;
   const ros::Time now = ros::Time::now();
   std::vector<geometry_msgs::TransformStamped> transforms = {toTransformStamped(calibration_, now)};
-  // A stereo result also holds the right camera's transform: publish both cameras.
-  if (calibration_.parent_T_child_right && !calibration_.child_frame_right.empty()) {
+  // A stereo result also holds the right camera's transform: publish both cameras, unless another node publishes
+  // the stereo extrinsic (camera -> camera_right), which would make it a second parent of the right camera.
+  bool publish_right = true;
+  pnh.getParam("publish_right", publish_right);
+  if (publish_right && calibration_.parent_T_child_right && !calibration_.child_frame_right.empty()) {
     transforms.push_back(toTransformStamped(*calibration_.parent_T_child_right, calibration_.parent_frame,
                                             calibration_.child_frame_right, now));
   }

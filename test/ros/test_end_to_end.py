@@ -20,6 +20,7 @@ import rosbag
 import rospy
 import rostest
 import tf2_ros
+import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from handeye_test_utils import (LaunchProcess, StatusWatcher, find_exe, from_msg, from_yaml, load_yaml,  # noqa
@@ -161,6 +162,15 @@ class EndToEnd(unittest.TestCase):
         self.assertLess(rot, 1e-6)
         self.assertLess(trans, 1e-6)
         self.assertEqual(len(load_yaml(self.samples_file)['samples']), POSES)
+        # The right camera keeps its one parent, the stereo calibration's TF from the bag: the node does not
+        # publish parent -> right when the extrinsic came from TF.
+        self.assertTrue(self.response.stereo)
+        left, right = self.frames['left'], self.frames['right']
+        time.sleep(1.0)  # a second parent would have arrived by now
+        t = self.tf_buffer.lookup_transform(left, right, rospy.Time(0)).transform
+        rot, trans = pose_error(from_msg(t), from_yaml(self.truth['simulation']['published_left_T_right']))
+        self.assertLess(max(rot, trans), 1e-6)
+        self.assertEqual(yaml.safe_load(self.tf_buffer.all_frames_as_yaml())[right]['parent'], left)
 
     def test_04_handeye_from_bag_on_the_images_gives_the_live_result(self):
         samples_out = os.path.join(self.dir, 'offline_samples.yaml')
