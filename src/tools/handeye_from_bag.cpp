@@ -110,6 +110,10 @@ int main(int argc, char** argv) {
     settings.pairing.mode = CaptureMode::Auto;
 
     std::optional<BagImages> image_input;
+    if (!images.image_topic.empty() && detector_params.empty() && target_file.empty()) {
+      std::cerr << "handeye_from_bag: --images needs the target: --detector-params FILE or --target FILE (see --help)\n";
+      return 2;
+    }
     if (!images.image_topic.empty()) {
       YAML::Node params = detector_params.empty() ? YAML::Node(YAML::NodeType::Map)
                                                   : loadYamlMapping(readTextFile(detector_params), detector_params);
