@@ -19,11 +19,13 @@ inline int usageError(const std::string& program, const std::string& message) {
 }
 
 /// Parses the command line into `vm`. Returns the exit code to stop with (0 after printing --help, 2 on a
-/// usage error) or nullopt to go on. `hidden` options (positional arguments) are parsed but not listed.
+/// usage error) or nullopt to go on. `hidden` options (positional arguments) are parsed but not listed;
+/// `help_epilogue` is printed after the options by --help.
 inline std::optional<int> parseCommandLine(int argc, char** argv, const std::string& program,
                                            const po::options_description& visible, po::variables_map& vm,
                                            const po::positional_options_description* positional = nullptr,
-                                           const po::options_description* hidden = nullptr) {
+                                           const po::options_description* hidden = nullptr,
+                                           const std::string& help_epilogue = "") {
   po::options_description all;
   all.add(visible);
   if (hidden) all.add(*hidden);
@@ -37,7 +39,7 @@ inline std::optional<int> parseCommandLine(int argc, char** argv, const std::str
     return usageError(program, e.what());
   }
   if (vm.count("help")) {
-    std::cout << visible << "\n";
+    std::cout << visible << "\n" << help_epilogue;
     return 0;
   }
   return std::nullopt;

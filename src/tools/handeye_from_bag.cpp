@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "command_line.h"
 #include "handeye_ata/core/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
@@ -77,26 +78,17 @@ int main(int argc, char** argv) {
   po::positional_options_description positional;
   positional.add("bag", 1);
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(desc).positional(positional).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    std::cerr << "handeye_from_bag: " << e.what() << " (see --help)\n";
-    return 2;
+  const std::string epilogue =
+      "The mode is always auto (a bag has no service calls). Topic names are matched as\n"
+      "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
+      "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
+      "the camera files of --detector-params), with its stereo pairing and checks, and the poses\n"
+      "it accepts are paired as the node's ~target_pose messages would be.\n";
+  if (const auto code =
+          tools::parseCommandLine(argc, argv, "handeye_from_bag", desc, vm, &positional, nullptr, epilogue)) {
+    return *code;
   }
-  if (vm.count("help")) {
-    std::cout << desc
-              << "\nThe mode is always auto (a bag has no service calls). Topic names are matched as\n"
-                 "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
-                 "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
-                 "the camera files of --detector-params), with its stereo pairing and checks, and the poses\n"
-                 "it accepts are paired as the node's ~target_pose messages would be.\n";
-    return 0;
-  }
-  if (bag_path.empty()) {
-    std::cerr << "handeye_from_bag: a BAG file is required (see --help)\n";
-    return 2;
-  }
+  if (bag_path.empty()) return tools::usageError("handeye_from_bag", "a BAG file is required");
   const std::string stem = bag_path.size() > 4 && bag_path.substr(bag_path.size() - 4) == ".bag"
                                ? bag_path.substr(0, bag_path.size() - 4)
                                : bag_path;
@@ -111,8 +103,8 @@ int main(int argc, char** argv) {
 
     std::optional<BagImages> image_input;
     if (!images.image_topic.empty() && detector_params.empty() && target_file.empty()) {
-      std::cerr << "handeye_from_bag: --images needs the target: --detector-params FILE or --target FILE (see --help)\n";
-      return 2;
+      return tools::usageError("handeye_from_bag",
+                               "--images needs the target: --detector-params FILE or --target FILE");
     }
     if (!images.image_topic.empty()) {
       YAML::Node params = detector_params.empty() ? YAML::Node(YAML::NodeType::Map)
@@ -122,8 +114,7 @@ int main(int argc, char** argv) {
       images.detector.stereo = !images.right_image_topic.empty();
       image_input = images;
     } else if (!images.right_image_topic.empty() || !detector_params.empty() || !target_file.empty()) {
-      std::cerr << "handeye_from_bag: --right-images, --detector-params and --target need --images (see --help)\n";
-      return 2;
+      return tools::usageError("handeye_from_bag", "--right-images, --detector-params and --target need --images");
     }
 
     const BagCollection collection = collectFromBag(bag_path, settings, image_input);
