@@ -164,22 +164,20 @@ void fillResponse(const CalibrationResult& r, const ros::Time& stamp,
   res->motions_used = r.motions.used;
   res->motions_left_out = r.motions.leftOut();
   res->warnings = r.diagnostics.warnings;
-  res->residuals.clear();
-  for (const auto& s : r.residuals) {
-    handeye_ata::Residual m;
-    m.index = s.index;
-    m.rotation_deg = s.rotation_deg;
-    m.translation_mm = s.translation_mm;
-    res->residuals.push_back(m);
-  }
-  res->rejected.clear();
-  for (const auto& s : r.rejected) {
-    handeye_ata::Residual m;
-    m.index = s.index;
-    m.rotation_deg = s.rotation_deg;
-    m.translation_mm = s.translation_mm;
-    res->rejected.push_back(m);
-  }
+  // SampleResidual and RejectedSample carry the same three fields.
+  const auto toResiduals = [](const auto& samples) {
+    std::vector<handeye_ata::Residual> out;
+    for (const auto& s : samples) {
+      handeye_ata::Residual m;
+      m.index = s.index;
+      m.rotation_deg = s.rotation_deg;
+      m.translation_mm = s.translation_mm;
+      out.push_back(m);
+    }
+    return out;
+  };
+  res->residuals = toResiduals(r.residuals);
+  res->rejected = toResiduals(r.rejected);
   res->stereo = r.stereo && r.parent_T_camera_right.has_value();
   if (res->stereo) {
     res->transform_right = toTransformStamped(*r.parent_T_camera_right, r.parent_frame, r.child_frame_right, stamp);
