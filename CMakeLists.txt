@@ -78,7 +78,7 @@ target_include_directories(handeye_ata_core PUBLIC include ${EIGEN3_INCLUDE_DIR}
 target_link_libraries(handeye_ata_core PUBLIC Ceres::ceres yaml-cpp)
 
 # ---- offline tools (run without a ROS master) ----
-foreach(tool handeye_calibrate handeye_synth handeye_bench_speed)
+foreach(tool handeye_calibrate handeye_synth)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} handeye_ata_core Boost::program_options)
 endforeach()
@@ -87,7 +87,7 @@ install(TARGETS handeye_ata_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS handeye_calibrate handeye_synth handeye_bench_speed RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS handeye_calibrate handeye_synth RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/handeye_ata/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
 
