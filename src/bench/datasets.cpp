@@ -108,7 +108,7 @@ TabbConsistency tabbConsistency(const SampleSet& set, const Eigen::Isometry3d& p
   for (const auto& s : set.samples) {
     const Eigen::Isometry3d A = s.camera_T_target, B = s.base_T_effector.inverse();
     const Eigen::Matrix3d E = (Z.linear() * B.linear()).transpose() * (A.linear() * X.linear());
-    c.rotation_deg += rotationAngle(E) * 180.0 / M_PI;
+    c.rotation_deg += rotationAngle(E) * kRadToDeg;
     c.translation_mm2 += ((A * X).translation() - (Z * B).translation()).squaredNorm() * 1e6;
   }
   c.rotation_deg /= set.samples.size();

@@ -52,7 +52,7 @@ void checkStereoConsistency(StereoDetection& pair, const StereoCheckOptions& opt
   if (!options.enabled) return;
   pair.checked = true;
   const PoseError e = poseError(pair.left.camera_T_target, options.left_T_right * pair.right.camera_T_target);
-  pair.rotation_difference_deg = e.rotation_rad * 180.0 / M_PI;
+  pair.rotation_difference_deg = e.rotation_rad * kRadToDeg;
   pair.translation_difference_m = e.translation;
   if (pair.rotation_difference_deg > options.max_rotation_deg ||
       pair.translation_difference_m > options.max_translation_m) {

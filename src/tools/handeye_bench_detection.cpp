@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
       int found = 0, corners = 0;
       double max_mm = 0.0, max_deg = 0.0;
       for (int i = 0; i < images; ++i) {
-        const double z = 0.1 + 0.2 * u(rng), tilt = 50.0 * u(rng) * M_PI / 180.0, phi = 2 * M_PI * u(rng);
+        const double z = 0.1 + 0.2 * u(rng), tilt = 50.0 * u(rng) * kDegToRad, phi = 2 * M_PI * u(rng);
         Eigen::Isometry3d camera_T_target =
             makePose(Eigen::Vector3d(tilt * std::cos(phi), tilt * std::sin(phi), 0.5 * (u(rng) - 0.5)),
                      Eigen::Vector3d(0.0, 0.0, z));
@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
           corners += d.corners;
           const PoseError e = poseError(d.camera_T_target, camera_T_target);
           max_mm = std::max(max_mm, e.translation * 1000.0);
-          max_deg = std::max(max_deg, e.rotation_rad * 180.0 / M_PI);
+          max_deg = std::max(max_deg, e.rotation_rad * kRadToDeg);
         }
       }
       std::vector<double> sorted = ms;

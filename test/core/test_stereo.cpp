@@ -25,15 +25,9 @@ bool anyWarning(const CalibrationResult& r, const std::string& part) {
 Eigen::Isometry3d rig() { return makePose(Eigen::Vector3d(0.02, -0.05, 0.01), Eigen::Vector3d(0.0045, 0.0003, -0.0002)); }
 
 SyntheticData stereoNoiseFree(handeye_ata::Setup setup, const Eigen::Isometry3d& truth, uint64_t seed, int poses = 8) {
-  SyntheticOptions o;
-  o.setup = setup;
-  o.num_poses = poses;
-  o.motion_rotation_deg = 30.0;
-  o.motion_translation_m = 0.2;
-  o.parent_T_camera = truth;
+  SyntheticOptions o = test::noiseFreeOptions(setup, truth, poses, seed);
   o.stereo = true;
   o.left_T_right = rig();
-  o.seed = seed;
   return generateSynthetic(o);
 }
 

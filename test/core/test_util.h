@@ -42,9 +42,9 @@ inline ::testing::AssertionResult posesNear(const Eigen::Isometry3d& a, const Ei
 #define EXPECT_POSE_NEAR(a, b, rot_tol, trans_tol) \
   EXPECT_TRUE(::handeye_ata::test::posesNear((a), (b), (rot_tol), (trans_tol)))
 
-/// Noise-free synthetic data with a wide motion range (as in the paper's toolbox: 30 deg, 0.5 m).
-inline SyntheticData noiseFree(handeye_ata::Setup setup, const Eigen::Isometry3d& parent_T_camera, int poses = 8,
-                               uint64_t seed = 3) {
+/// Options of noise-free synthetic data with a wide motion range (30 deg, 0.2 m per axis).
+inline SyntheticOptions noiseFreeOptions(Setup setup, const Eigen::Isometry3d& parent_T_camera, int poses = 8,
+                                         uint64_t seed = 3) {
   SyntheticOptions o;
   o.setup = setup;
   o.num_poses = poses;
@@ -52,7 +52,12 @@ inline SyntheticData noiseFree(handeye_ata::Setup setup, const Eigen::Isometry3d
   o.motion_translation_m = 0.2;
   o.parent_T_camera = parent_T_camera;
   o.seed = seed;
-  return generateSynthetic(o);
+  return o;
+}
+
+inline SyntheticData noiseFree(Setup setup, const Eigen::Isometry3d& parent_T_camera, int poses = 8,
+                               uint64_t seed = 3) {
+  return generateSynthetic(noiseFreeOptions(setup, parent_T_camera, poses, seed));
 }
 
 /// The noisy set several tests share: 10 poses, the default motion range, 0.2 deg / 0.4 mm on the robot
