@@ -1,10 +1,12 @@
 #include "handeye_ata/core/motions.h"
 
 #include <algorithm>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
 
 namespace handeye_ata {
 
@@ -107,6 +109,39 @@ MotionSet buildStereoMotions(const std::vector<Eigen::Isometry3d>& anchor_T_pare
     }
   }
   return set;
+}
+
+MotionDiagnostics diagnoseMotions(const std::vector<Motion>& motions) {
+  MotionDiagnostics d;
+  // Scatter of the robot rotation axes weighted by the squared angle (large rotations have reliable
+  // axes); sign-free because n n^T = (-n)(-n)^T. The spread is the angle whose sine squared is the ratio
+  // of the second to the first principal value.
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  std::vector<double> angles;
+  for (const auto& m : motions) {
+    // Stereo motion sets repeat each robot motion four times; the robot motions are what is diagnosed.
+    if (m.kind != MotionKind::Left) continue;
+    const Eigen::Vector3d w = logSO3(m.B.linear());
+    S += w * w.transpose();
+    angles.push_back(w.norm() * kRadToDeg);
+    d.max_rotation_deg = std::max(d.max_rotation_deg, w.norm() * kRadToDeg);
+    d.max_translation_mm = std::max(d.max_translation_mm, m.B.translation().norm() * 1000.0);
+  }
+  d.median_rotation_deg = median(angles);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(S);
+  const Eigen::Vector3d l = eig.eigenvalues();  // ascending
+  if (l(2) > 0.0) {
+    d.axis_spread_deg = std::asin(std::min(1.0, std::sqrt(std::max(0.0, l(1) / l(2))))) * kRadToDeg;
+  }
+  if (d.axis_spread_deg < 10.0) {
+    d.warnings.push_back("rotation axes span only one direction (spread " + formatFixed(d.axis_spread_deg, 1) +
+                         " deg): rotate about at least two different axes");
+  }
+  if (d.max_rotation_deg < 5.0) {
+    d.warnings.push_back("largest motion rotation is " + formatFixed(d.max_rotation_deg, 1) +
+                         " deg: small rotations make the translation poorly determined");
+  }
+  return d;
 }
 
 }  // namespace handeye_ata

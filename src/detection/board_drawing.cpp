@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "handeye_ata/core/error.h"
-#include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/core/yaml_util.h"
 
 namespace handeye_ata {
 

@@ -166,21 +166,6 @@ PinholeCamera makePinholeCamera(int width, int height, double fx, double fy, dou
   return p;
 }
 
-CameraCalibration calibrationOf(const PinholeCamera& camera, const std::string& camera_name) {
-  CameraCalibration c;
-  c.camera_name = camera_name;
-  c.image_width = camera.width;
-  c.image_height = camera.height;
-  c.distortion_model = camera.D.size() > 5 ? "rational_polynomial" : "plumb_bob";
-  c.D = camera.D;
-  if (c.distortion_model == "plumb_bob") c.D.resize(5, 0.0);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) c.K(i, j) = c.P(i, j) = camera.K(i, j);
-  c.R = camera.camera_R_image.transpose();
-  c.has_projection = true;
-  return c;
-}
-
 std::string cameraCalibrationToYaml(const CameraCalibration& c) {
   YAML::Emitter out;
   out.SetDoublePrecision(12);

@@ -2,7 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/core/yaml_util.h"
 
 namespace handeye_ata {
 

@@ -44,10 +44,6 @@ DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::stri
   return s;
 }
 
-DetectorSettings loadDetectorSettings(const std::string& path) {
-  return parseDetectorSettings(loadMapping(readTextFile(path), path), path);
-}
-
 bool StampThrottle::skip(double stamp) {
   if (max_rate_hz_ <= 0.0) return false;
   if (started_ && stamp >= last_ && stamp - last_ < 1.0 / max_rate_hz_) return true;

@@ -7,7 +7,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
-#include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "yaml_fields.h"
 
 namespace handeye_ata {

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "handeye_ata/core/error.h"
-#include "handeye_ata/io/yaml_util.h"
+#include "handeye_ata/core/yaml_util.h"
 
 namespace handeye_ata {
 namespace detail {

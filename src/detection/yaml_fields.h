@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "handeye_ata/io/yaml_util.h"  // readTextFile
+#include "handeye_ata/core/yaml_util.h"  // readTextFile
 
 namespace handeye_ata {
 namespace detail {

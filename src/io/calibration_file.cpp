@@ -7,7 +7,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
-#include "handeye_ata/io/yaml_util.h"
+#include "handeye_ata/core/yaml_util.h"
 
 namespace handeye_ata {
 

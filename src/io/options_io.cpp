@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
-#include "handeye_ata/io/yaml_util.h"
+#include "handeye_ata/core/yaml_util.h"
 
 namespace handeye_ata {
 

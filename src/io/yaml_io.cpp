@@ -1,83 +1,31 @@
 #include "handeye_ata/io/yaml_io.h"
 
-#include <fcntl.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <ctime>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/se3.h"
-#include "handeye_ata/io/yaml_util.h"
+#include "handeye_ata/core/yaml_util.h"
 
 namespace handeye_ata {
 
 namespace {
 
-// Errors while reading one file carry its name; nested helpers throw FieldError, rewrapped at the top.
-struct FieldError : HandEyeError {
-  using HandEyeError::HandEyeError;
-};
-
-[[noreturn]] void fail(const std::string& field, const std::string& reason) {
-  throw FieldError(field + ": " + reason);
-}
-
-const YAML::Node required(const YAML::Node& node, const std::string& key, const std::string& field) {
-  if (!node.IsMap()) fail(field, "expected a mapping");
-  const YAML::Node child = node[key];
-  if (!child) fail(field.empty() ? key : field + "." + key, "missing");
-  return child;
-}
-
-
-double toDouble(const YAML::Node& node, const std::string& field) {
-  try {
-    const double v = node.as<double>();
-    if (!std::isfinite(v)) fail(field, "not a finite number");
-    return v;
-  } catch (const YAML::Exception&) {
-    fail(field, "expected a number");
-  }
-}
-
-std::string toStringField(const YAML::Node& node, const std::string& field) {
-  if (!node.IsScalar()) fail(field, "expected a string");
-  return node.as<std::string>();
-}
-
-template <int N>
-Eigen::Matrix<double, N, 1> toVector(const YAML::Node& node, const std::string& field) {
-  if (!node.IsSequence() || node.size() != N) fail(field, "expected a list of " + std::to_string(N) + " numbers");
-  Eigen::Matrix<double, N, 1> v;
-  for (int k = 0; k < N; ++k) v(k) = toDouble(node[k], field + "[" + std::to_string(k) + "]");
-  return v;
-}
-
-void emitVector(YAML::Emitter& out, const double* v, int n) {
-  out << YAML::Flow << YAML::BeginSeq;
-  for (int k = 0; k < n; ++k) out << v[k];
-  out << YAML::EndSeq;
-}
-
 void checkFormat(const YAML::Node& root, const char* expected) {
-  const std::string format = toStringField(required(root, "format", ""), "format");
-  if (format != expected) fail("format", "is '" + format + "', expected '" + expected + "'");
+  const std::string format = yamlText(yamlRequired(root, "format", ""), "format");
+  if (format != expected) failField("format", "is '" + format + "', expected '" + expected + "'");
 }
 
 Setup readSetup(const YAML::Node& root) {
-  const std::string text = toStringField(required(root, "setup", ""), "setup");
+  const std::string text = yamlText(yamlRequired(root, "setup", ""), "setup");
   try {
     return parseSetup(text);
   } catch (const HandEyeError& e) {
-    fail("setup", e.what());
+    failField("setup", e.what());
   }
 }
 
@@ -89,22 +37,22 @@ std::string isoTimeNow() {
 }
 
 CameraModel parseCameraInfo(const YAML::Node& node, const std::string& field) {
-  if (!node.IsMap()) fail(field, "expected a mapping {width, height, distortion_model, K, D}");
+  if (!node.IsMap()) failField(field, "expected a mapping {width, height, distortion_model, K, D}");
   CameraModel m;
-  if (node["width"]) m.width = static_cast<int>(toDouble(node["width"], field + ".width"));
-  if (node["height"]) m.height = static_cast<int>(toDouble(node["height"], field + ".height"));
-  if (node["distortion_model"]) m.distortion_model = toStringField(node["distortion_model"], field + ".distortion_model");
-  const Eigen::Matrix<double, 9, 1> K = toVector<9>(required(node, "K", field), field + ".K");
+  if (node["width"]) m.width = static_cast<int>(yamlDouble(node["width"], field + ".width"));
+  if (node["height"]) m.height = static_cast<int>(yamlDouble(node["height"], field + ".height"));
+  if (node["distortion_model"]) m.distortion_model = yamlText(node["distortion_model"], field + ".distortion_model");
+  const Eigen::Matrix<double, 9, 1> K = yamlVector<9>(yamlRequired(node, "K", field), field + ".K");
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) m.K(r, c) = K(3 * r + c);
   if (const YAML::Node D = node["D"]) {
-    if (!D.IsSequence()) fail(field + ".D", "expected a list of numbers");
-    for (size_t k = 0; k < D.size(); ++k) m.D.push_back(toDouble(D[k], field + ".D[" + std::to_string(k) + "]"));
+    if (!D.IsSequence()) failField(field + ".D", "expected a list of numbers");
+    for (size_t k = 0; k < D.size(); ++k) m.D.push_back(yamlDouble(D[k], field + ".D[" + std::to_string(k) + "]"));
   }
   try {
     checkCameraModel(m, field);
   } catch (const HandEyeError& e) {
-    fail(field, e.what());
+    failField(field, e.what());
   }
   return m;
 }
@@ -118,77 +66,13 @@ void emitCameraInfo(YAML::Emitter& out, const CameraModel& m) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) K(3 * r + c) = m.K(r, c);
   out << YAML::Key << "K" << YAML::Value;
-  emitVector(out, K.data(), 9);
+  yamlEmitVector(out, K.data(), 9);
   out << YAML::Key << "D" << YAML::Value;
-  emitVector(out, m.D.data(), static_cast<int>(m.D.size()));
+  yamlEmitVector(out, m.D.data(), static_cast<int>(m.D.size()));
   out << YAML::EndMap;
 }
 
 }  // namespace
-
-Eigen::Isometry3d parsePose(const YAML::Node& node, const std::string& field) {
-  if (!node.IsMap()) fail(field, "expected {translation: [x, y, z], rotation: [qx, qy, qz, qw]}");
-  const Eigen::Vector3d t = toVector<3>(required(node, "translation", field), field + ".translation");
-  const Eigen::Vector4d q = toVector<4>(required(node, "rotation", field), field + ".rotation");
-  const double norm = q.norm();
-  if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
-    std::ostringstream s;
-    s << "quaternion [qx, qy, qz, qw] has norm " << norm << ", not 1 (tolerance " << kQuaternionNormTolerance << ")";
-    fail(field + ".rotation", s.str());
-  }
-  return makePose(Eigen::Quaterniond(q(3), q(0), q(1), q(2)), t);
-}
-
-void emitPose(YAML::Emitter& out, const Eigen::Isometry3d& pose) {
-  const Eigen::Quaterniond q = canonicalQuaternion(pose.linear());
-  const double t[3] = {pose.translation().x(), pose.translation().y(), pose.translation().z()};
-  const double r[4] = {q.x(), q.y(), q.z(), q.w()};
-  out << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "translation" << YAML::Value;
-  emitVector(out, t, 3);
-  out << YAML::Key << "rotation" << YAML::Value;
-  emitVector(out, r, 4);
-  out << YAML::EndMap;
-}
-
-void writeFileAtomically(const std::string& path, const std::string& content) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  std::error_code ec;
-  if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw HandEyeError(path + ": cannot write (" + std::strerror(errno) + ")");
-  size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      const std::string err = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw HandEyeError(path + ": write failed (" + err + ")");
-    }
-    done += static_cast<size_t>(w);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const std::string err = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw HandEyeError(path + ": flush failed (" + err + ")");
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw HandEyeError(path + ": rename failed (" + err + ")");
-  }
-  // Make the rename itself durable.
-  const std::string dir = target.has_parent_path() ? target.parent_path().string() : ".";
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
-}
 
 // ---- samples ---------------------------------------------------------------------------------------
 
@@ -199,9 +83,9 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
     SampleSet set;
     set.setup = readSetup(root);
     if (const YAML::Node frames = root["frames"]) {
-      if (!frames.IsMap()) fail("frames", "expected a mapping");
+      if (!frames.IsMap()) failField("frames", "expected a mapping");
       auto read = [&](const char* key, std::string* value) {
-        if (frames[key]) *value = toStringField(frames[key], std::string("frames.") + key);
+        if (frames[key]) *value = yamlText(frames[key], std::string("frames.") + key);
       };
       read("robot_base", &set.frames.robot_base);
       read("robot_effector", &set.frames.robot_effector);
@@ -216,38 +100,38 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
       if (!info.IsNull()) set.camera_info = parseCameraInfo(info, "camera_info");
     }
     if (const YAML::Node points = root["target_points"]) {
-      if (!points.IsSequence()) fail("target_points", "expected a list of [x, y, z]");
+      if (!points.IsSequence()) failField("target_points", "expected a list of [x, y, z]");
       for (size_t k = 0; k < points.size(); ++k) {
-        set.target_points.push_back(toVector<3>(points[k], "target_points[" + std::to_string(k) + "]"));
+        set.target_points.push_back(yamlVector<3>(points[k], "target_points[" + std::to_string(k) + "]"));
       }
     }
-    const YAML::Node samples = required(root, "samples", "");
-    if (!samples.IsSequence()) fail("samples", "expected a list");
+    const YAML::Node samples = yamlRequired(root, "samples", "");
+    if (!samples.IsSequence()) failField("samples", "expected a list");
     for (size_t i = 0; i < samples.size(); ++i) {
       const std::string field = "samples[" + std::to_string(i) + "]";
       const YAML::Node s = samples[i];
-      if (!s.IsMap()) fail(field, "expected a mapping");
+      if (!s.IsMap()) failField(field, "expected a mapping");
       Sample sample;
-      if (s["stamp"]) sample.stamp = toDouble(s["stamp"], field + ".stamp");
-      sample.base_T_effector = parsePose(required(s, "robot", field), field + ".robot");
-      sample.camera_T_target = parsePose(required(s, "camera", field), field + ".camera");
+      if (s["stamp"]) sample.stamp = yamlDouble(s["stamp"], field + ".stamp");
+      sample.base_T_effector = parsePose(yamlRequired(s, "robot", field), field + ".robot");
+      sample.camera_T_target = parsePose(yamlRequired(s, "camera", field), field + ".camera");
       if (s["camera_right"] && !s["camera_right"].IsNull()) {
         sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
       }
       if (const YAML::Node corners = s["corners"]) {
-        if (!corners.IsSequence()) fail(field + ".corners", "expected a list of [u, v]");
+        if (!corners.IsSequence()) failField(field + ".corners", "expected a list of [u, v]");
         for (size_t k = 0; k < corners.size(); ++k) {
-          sample.corners.push_back(toVector<2>(corners[k], field + ".corners[" + std::to_string(k) + "]"));
+          sample.corners.push_back(yamlVector<2>(corners[k], field + ".corners[" + std::to_string(k) + "]"));
         }
         if (sample.corners.size() != set.target_points.size()) {
-          fail(field + ".corners", std::to_string(sample.corners.size()) + " corners for " +
+          failField(field + ".corners", std::to_string(sample.corners.size()) + " corners for " +
                                        std::to_string(set.target_points.size()) + " target_points");
         }
       }
       set.samples.push_back(sample);
     }
     return set;
-  } catch (const FieldError& e) {
+  } catch (const YamlFieldError& e) {
     throw HandEyeError(source + ": " + e.what());
   }
 }
@@ -277,7 +161,7 @@ std::string samplesToYaml(const SampleSet& set) {
   }
   if (!set.target_points.empty()) {
     out << YAML::Key << "target_points" << YAML::Value << YAML::BeginSeq;
-    for (const auto& p : set.target_points) emitVector(out, p.data(), 3);
+    for (const auto& p : set.target_points) yamlEmitVector(out, p.data(), 3);
     out << YAML::EndSeq;
   }
   out << YAML::Key << "samples" << YAML::Value << YAML::BeginSeq;
@@ -294,7 +178,7 @@ std::string samplesToYaml(const SampleSet& set) {
     }
     if (!s.corners.empty()) {
       out << YAML::Key << "corners" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-      for (const auto& c : s.corners) emitVector(out, c.data(), 2);
+      for (const auto& c : s.corners) yamlEmitVector(out, c.data(), 2);
       out << YAML::EndSeq;
     }
     out << YAML::EndMap;
@@ -312,12 +196,12 @@ namespace {
 void emitUncertainty(YAML::Emitter& out, const Uncertainty& u) {
   out << YAML::BeginMap;
   out << YAML::Key << "sigma_rotation_deg" << YAML::Value;
-  emitVector(out, u.sigma_rotation_deg.data(), 3);
+  yamlEmitVector(out, u.sigma_rotation_deg.data(), 3);
   out << YAML::Key << "sigma_translation_mm" << YAML::Value;
-  emitVector(out, u.sigma_translation_mm.data(), 3);
+  yamlEmitVector(out, u.sigma_translation_mm.data(), 3);
   out << YAML::Key << "reduced_chi2" << YAML::Value << u.reduced_chi2;
   out << YAML::Key << "covariance" << YAML::Value;
-  emitVector(out, u.covariance.data(), 36);
+  yamlEmitVector(out, u.covariance.data(), 36);
   out << YAML::Comment("6x6 row-major, [rotation vector (rad); translation (m)] on parent_frame axes");
   out << YAML::EndMap;
 }
@@ -495,70 +379,70 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
     checkFormat(root, kResultFormat);
     ResultFile r;
     r.setup = readSetup(root);
-    r.parent_frame = toStringField(required(root, "parent_frame", ""), "parent_frame");
-    r.child_frame = toStringField(required(root, "child_frame", ""), "child_frame");
-    if (r.parent_frame.empty()) fail("parent_frame", "empty");
-    if (r.child_frame.empty()) fail("child_frame", "empty");
-    r.parent_T_child = parsePose(required(root, "transform", ""), "transform");
-    if (root["method"]) r.method = toStringField(root["method"], "method");
-    if (root["refine"]) r.refine = toStringField(root["refine"], "refine");
+    r.parent_frame = yamlText(yamlRequired(root, "parent_frame", ""), "parent_frame");
+    r.child_frame = yamlText(yamlRequired(root, "child_frame", ""), "child_frame");
+    if (r.parent_frame.empty()) failField("parent_frame", "empty");
+    if (r.child_frame.empty()) failField("child_frame", "empty");
+    r.parent_T_child = parsePose(yamlRequired(root, "transform", ""), "transform");
+    if (root["method"]) r.method = yamlText(root["method"], "method");
+    if (root["refine"]) r.refine = yamlText(root["refine"], "refine");
     if (root["stereo"]) {
       try {
         r.stereo = root["stereo"].as<bool>();
       } catch (const YAML::Exception&) {
-        fail("stereo", "expected true or false");
+        failField("stereo", "expected true or false");
       }
     }
-    if (root["samples_used"]) r.samples_used = static_cast<int>(toDouble(root["samples_used"], "samples_used"));
+    if (root["samples_used"]) r.samples_used = static_cast<int>(yamlDouble(root["samples_used"], "samples_used"));
     if (const YAML::Node rms = root["residual_rms"]) {
-      if (rms["rotation_deg"]) r.rms_rotation_deg = toDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
-      if (rms["translation_mm"]) r.rms_translation_mm = toDouble(rms["translation_mm"], "residual_rms.translation_mm");
+      if (rms["rotation_deg"]) r.rms_rotation_deg = yamlDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
+      if (rms["translation_mm"]) r.rms_translation_mm = yamlDouble(rms["translation_mm"], "residual_rms.translation_mm");
     }
-    if (root["samples_total"]) r.samples_total = static_cast<int>(toDouble(root["samples_total"], "samples_total"));
+    if (root["samples_total"]) r.samples_total = static_cast<int>(yamlDouble(root["samples_total"], "samples_total"));
     if (root["transform_right"]) {
       r.parent_T_child_right = parsePose(root["transform_right"], "transform_right");
-      r.child_frame_right = toStringField(required(root, "child_frame_right", ""), "child_frame_right");
+      r.child_frame_right = yamlText(yamlRequired(root, "child_frame_right", ""), "child_frame_right");
     }
     if (const YAML::Node e = root["stereo_extrinsic"]) {
-      r.left_T_right = parsePose(required(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
+      r.left_T_right = parsePose(yamlRequired(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
     }
     if (const YAML::Node d = root["diagnostics"]) {
-      if (d["verdict"]) r.verdict = toStringField(d["verdict"], "diagnostics.verdict");
+      if (d["verdict"]) r.verdict = yamlText(d["verdict"], "diagnostics.verdict");
       if (const YAML::Node w = d["warnings"]) {
-        if (!w.IsSequence()) fail("diagnostics.warnings", "expected a list");
-        for (size_t k = 0; k < w.size(); ++k) r.warnings.push_back(toStringField(w[k], "diagnostics.warnings"));
+        if (!w.IsSequence()) failField("diagnostics.warnings", "expected a list");
+        for (size_t k = 0; k < w.size(); ++k) r.warnings.push_back(yamlText(w[k], "diagnostics.warnings"));
       }
     }
     if (const YAML::Node c = root["consensus"]) {
       if (const YAML::Node rej = c["rejected"]) {
-        if (!rej.IsSequence()) fail("consensus.rejected", "expected a list");
+        if (!rej.IsSequence()) failField("consensus.rejected", "expected a list");
         for (size_t k = 0; k < rej.size(); ++k) {
-          r.rejected.push_back(static_cast<int>(toDouble(required(rej[k], "index", "consensus.rejected"), "consensus.rejected.index")));
+          r.rejected.push_back(static_cast<int>(yamlDouble(yamlRequired(rej[k], "index", "consensus.rejected"), "consensus.rejected.index")));
         }
       }
     }
     if (const YAML::Node v = root["validation"]) {
       auto med = [&](const char* key) -> std::optional<double> {
         if (!v[key] || !v[key]["median"]) return std::nullopt;
-        return toDouble(v[key]["median"], std::string("validation.") + key + ".median");
+        return yamlDouble(v[key]["median"], std::string("validation.") + key + ".median");
       };
       r.validation_median_rotation_deg = med("rotation_deg");
       r.validation_median_translation_mm = med("translation_mm");
       r.validation_median_pixels = med("pixels");
     }
     if (const YAML::Node target = root["target"]) {
-      if (!target.IsMap()) fail("target", "expected {frame, pose}");
-      r.anchor_frame = toStringField(required(target, "frame", "target"), "target.frame");
-      r.anchor_T_target = parsePose(required(target, "pose", "target"), "target.pose");
+      if (!target.IsMap()) failField("target", "expected {frame, pose}");
+      r.anchor_frame = yamlText(yamlRequired(target, "frame", "target"), "target.frame");
+      r.anchor_T_target = parsePose(yamlRequired(target, "pose", "target"), "target.pose");
     }
     if (const YAML::Node u = root["uncertainty"]) {
-      if (u["sigma_rotation_deg"]) r.sigma_rotation_deg = toVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
+      if (u["sigma_rotation_deg"]) r.sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
       if (u["sigma_translation_mm"]) {
-        r.sigma_translation_mm = toVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
+        r.sigma_translation_mm = yamlVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
       }
     }
     return r;
-  } catch (const FieldError& e) {
+  } catch (const YamlFieldError& e) {
     throw HandEyeError(source + ": " + e.what());
   }
 }

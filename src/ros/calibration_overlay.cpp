@@ -8,7 +8,7 @@
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/text.h"
-#include "handeye_ata/core/validation.h"
+#include "handeye_ata/pipeline/validation.h"
 #include "handeye_ata/detection/overlay.h"
 #include "handeye_ata/ros/conversions.h"
 

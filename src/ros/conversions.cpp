@@ -185,7 +185,7 @@ void fillResponse(const CalibrationResult& r, const ros::Time& stamp,
   res->verdict = r.diagnostics.verdict;
 }
 
-// ---- detection (issue 5) ----
+// ---- detection ----
 
 geometry_msgs::Pose toPoseMsg(const Eigen::Isometry3d& pose) { return tf2::toMsg(pose); }
 

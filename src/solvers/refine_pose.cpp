@@ -21,22 +21,6 @@ void checkSigma(double value, const char* name) {
 
 }  // namespace
 
-std::string toString(RobustLoss loss) {
-  switch (loss) {
-    case RobustLoss::None: return "none";
-    case RobustLoss::Huber: return "huber";
-    case RobustLoss::Cauchy: return "cauchy";
-  }
-  return "none";
-}
-
-RobustLoss parseRobustLoss(const std::string& text) {
-  if (text == "none") return RobustLoss::None;
-  if (text == "huber") return RobustLoss::Huber;
-  if (text == "cauchy") return RobustLoss::Cauchy;
-  throw HandEyeError("unknown robust loss '" + text + "' (expected none, huber or cauchy)");
-}
-
 Eigen::Isometry3d estimateAnchorTTarget(const PoseData& data, const Eigen::Isometry3d& parent_T_camera) {
   std::vector<Eigen::Isometry3d> estimates;
   estimates.reserve(data.base_T_effector.size());

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "command_line.h"
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/io/options_io.h"

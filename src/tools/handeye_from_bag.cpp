@@ -9,12 +9,12 @@
 #include <vector>
 
 #include "command_line.h"
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/yaml_io.h"
-#include "handeye_ata/io/yaml_util.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/ros/bag_collection.h"
 
 namespace po = boost::program_options;

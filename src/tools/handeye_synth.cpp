@@ -4,7 +4,7 @@
 #include <string>
 
 #include "command_line.h"
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/io/yaml_io.h"

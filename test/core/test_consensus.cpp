@@ -1,12 +1,12 @@
 // The consensus step (src/core/consensus.cpp) and the robust loss: corrupted samples are found and left
 // out, clean data keeps every sample, and the answer with 20 % wrong poses stays close to the clean one.
-#include "handeye_ata/core/consensus.h"
+#include "handeye_ata/pipeline/consensus.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "test_util.h"
 

@@ -1,10 +1,10 @@
 // The stereo formulation (Algorithm 2, Eqs. 19-24): the four motion sets, every method on them, both
 // refinements with the right camera, the extrinsic estimated or checked, and the stereo mode switch.
-#include "handeye_ata/core/stereo.h"
+#include "handeye_ata/pipeline/stereo.h"
 
 #include <gtest/gtest.h>
 
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/solvers/ata.h"
 #include "test_util.h"

@@ -1,9 +1,9 @@
 // Eq. 30 cross-validation (src/core/validation.cpp) and the pixel projection it uses.
-#include "handeye_ata/core/validation.h"
+#include "handeye_ata/pipeline/validation.h"
 
 #include <gtest/gtest.h>
 
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/projection.h"
 #include "test_util.h"

@@ -19,7 +19,7 @@
 #include <random>
 
 #include "../common/trajectory.h"
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/io/yaml_io.h"

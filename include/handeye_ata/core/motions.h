@@ -78,4 +78,20 @@ MotionSet buildStereoMotions(const std::vector<Eigen::Isometry3d>& anchor_T_pare
 /// True when the motion passes the rotation-angle filter of `options`; otherwise counts it in `stats`.
 bool acceptMotion(const Motion& motion, const MotionOptions& options, MotionStats* stats);
 
+/// What the motions allow: the spread of their rotation axes (0 = all parallel, 90 = two orthogonal
+/// families equally represented), their largest rotation and translation, and plain-language warnings.
+struct MotionDiagnostics {
+  double axis_spread_deg = 0.0;
+  double max_rotation_deg = 0.0;
+  double median_rotation_deg = 0.0;
+  double max_translation_mm = 0.0;
+  std::vector<std::string> warnings;
+  // One plain-language line, "good: ...", "fair: ..." or "poor: ...", saying what limits the accuracy
+  // (motionVerdict); set by calibrate().
+  std::string verdict;
+};
+
+/// Axis spread and ranges of a motion set (robot motions B).
+MotionDiagnostics diagnoseMotions(const std::vector<Motion>& motions);
+
 }  // namespace handeye_ata

@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/core/motions.h"
 #include "handeye_ata/core/types.h"
 
 namespace handeye_ata {

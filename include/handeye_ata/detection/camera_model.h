@@ -59,8 +59,6 @@ PinholeCamera pinholeCamera(const CameraCalibration& calibration, bool rectified
 PinholeCamera makePinholeCamera(int width, int height, double fx, double fy, double cx, double cy,
                                 const std::vector<double>& D = {});
 
-/// The calibration of a raw pinhole camera (its K and D, R = I, P = [K | 0]).
-CameraCalibration calibrationOf(const PinholeCamera& camera, const std::string& camera_name = "camera");
 /// camera_calibration's YAML text of a calibration (what parseCameraCalibration reads).
 std::string cameraCalibrationToYaml(const CameraCalibration& calibration);
 

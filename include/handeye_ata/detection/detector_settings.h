@@ -36,7 +36,6 @@ struct DetectorSettings {
 /// image_transport's, are left alone; unknown keys inside detection and stereo_check are errors) and loads
 /// the target file. Throws HandEyeError "SOURCE: KEY: reason".
 DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::string& source);
-DetectorSettings loadDetectorSettings(const std::string& path);
 
 /// Thins images by their stamps to at most max_rate_hz (the node's max_rate_hz), so that a bag played at any
 /// speed, and handeye_from_bag reading it, skip the same images. A stamp going back (a bag restarting) starts

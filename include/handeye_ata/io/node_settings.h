@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/pairing.h"
 #include "handeye_ata/core/types.h"
 

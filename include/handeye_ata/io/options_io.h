@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 namespace handeye_ata {
 

@@ -10,25 +10,14 @@
 #include <string>
 #include <vector>
 
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/types.h"
-
-namespace YAML {
-class Node;
-class Emitter;
-}
+#include "handeye_ata/core/yaml_util.h"
 
 namespace handeye_ata {
 
 constexpr const char* kSamplesFormat = "handeye_ata/samples-1";
 constexpr const char* kResultFormat = "handeye_ata/result-1";
-
-/// Quaternions whose norm is further than this from 1 are rejected; closer ones are normalised.
-constexpr double kQuaternionNormTolerance = 1e-3;
-
-/// Writes `content` to a temporary file beside `path`, flushes it to disk and renames it over `path`,
-/// so that a crash at any moment leaves either the old or the new file. Creates missing directories.
-void writeFileAtomically(const std::string& path, const std::string& content);
 
 SampleSet loadSamples(const std::string& path);
 SampleSet parseSamples(const std::string& yaml_text, const std::string& source_name);
@@ -70,9 +59,5 @@ std::string resultToYaml(const CalibrationResult& result);
 void saveResult(const std::string& path, const CalibrationResult& result);
 ResultFile loadResult(const std::string& path);
 ResultFile parseResult(const std::string& yaml_text, const std::string& source_name);
-
-/// {translation: [x, y, z], rotation: [qx, qy, qz, qw]} <-> pose; `field` names the node in errors.
-Eigen::Isometry3d parsePose(const YAML::Node& node, const std::string& field);
-void emitPose(YAML::Emitter& out, const Eigen::Isometry3d& pose);
 
 }  // namespace handeye_ata

@@ -24,7 +24,7 @@
 #include "handeye_ata/FileOperation.h"
 #include "handeye_ata/ListSamples.h"
 #include "handeye_ata/RemoveSample.h"
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/sample_store.h"
 #include "handeye_ata/ros/sample_collector.h"

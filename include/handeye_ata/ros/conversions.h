@@ -1,4 +1,4 @@
-// The one place that converts between ROS messages and core types (see ../shared/ARCHITECTURE.md).
+// The one place that converts between ROS messages and core types (docs/architecture.md).
 // Poses: geometry_msgs translation in metres, quaternion [x, y, z, w]; core Eigen::Isometry3d a_T_b.
 #pragma once
 
@@ -21,7 +21,7 @@
 #include "handeye_ata/Status.h"
 #include "handeye_ata/StereoTargetDetection.h"
 #include "handeye_ata/TargetDetection.h"
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/pairing.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/detector.h"
@@ -54,7 +54,7 @@ std::optional<StampedPose> poseFromAnyMessage(const AnyMessage& message) {
 }
 
 Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& msg);
-Eigen::Isometry3d toIsometry(const geometry_msgs::Pose& msg);  // end to end (issue 6)
+Eigen::Isometry3d toIsometry(const geometry_msgs::Pose& msg);
 geometry_msgs::Transform toTransformMsg(const Eigen::Isometry3d& pose);
 /// The TF parent -> child carrying parent_T_child.
 geometry_msgs::TransformStamped toTransformStamped(const Eigen::Isometry3d& parent_T_child, const std::string& parent,
@@ -82,7 +82,7 @@ void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, S
 /// stereo also the right camera's transform.
 void fillResponse(const CalibrationResult& result, const ros::Time& stamp, ComputeHandEye::Response* response);
 
-// ---- detection (issue 5) ----
+// ---- detection ----
 
 geometry_msgs::Pose toPoseMsg(const Eigen::Isometry3d& pose);
 

@@ -2,7 +2,7 @@
 //
 //   motion:  Eq. 18 over the motions, sum || (A X)^-1 X B - I4 ||^2, with the translation column divided by
 //            the data's length scale (common.h) so that the cost does not depend on the unit.
-//   pose:    the errors-in-variables maximum likelihood over absolute poses (../shared/notes/accuracy.md):
+//   pose:    the errors-in-variables maximum likelihood over absolute poses, under the noise model of Eq. 26:
 //            unknowns are parent_T_camera, anchor_T_target and the true robot pose of every sample;
 //            residuals are (measured robot pose vs its unknown true pose) / robot sigmas and
 //            (measured camera pose vs predicted) / camera sigmas, each as the rotation vector and the
@@ -24,27 +24,11 @@
 #include <vector>
 
 #include "handeye_ata/core/motions.h"
+#include "handeye_ata/core/noise.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/types.h"
 
 namespace handeye_ata {
-
-/// Standard deviations of the pose noise (Eq. 26 model); they weight the `pose` refinement. Defaults
-/// are a typical research set-up: robot kinematics worse than a sub-pixel camera pose.
-struct NoiseSigmas {
-  double robot_rotation_deg = 0.2;
-  double robot_translation_m = 0.0005;
-  double camera_rotation_deg = 0.1;
-  double camera_translation_m = 0.0005;
-  // Accuracy of the stereo extrinsic left_T_right (a checkerboard stereo calibration), the prior's sigmas.
-  double stereo_rotation_deg = 0.05;
-  double stereo_translation_m = 0.0002;
-};
-
-/// Robust loss on each residual block: none (least squares), huber or cauchy.
-enum class RobustLoss { None, Huber, Cauchy };
-std::string toString(RobustLoss loss);
-RobustLoss parseRobustLoss(const std::string& text);
 
 struct RefineOptions {
   NoiseSigmas sigmas;

@@ -1,4 +1,4 @@
-#include "handeye_ata/core/validation.h"
+#include "handeye_ata/pipeline/validation.h"
 
 #include <algorithm>
 #include <cmath>

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "handeye_ata/core/motions.h"
-#include "handeye_ata/solvers/refine.h"
+#include "handeye_ata/core/noise.h"
 
 namespace handeye_ata {
 

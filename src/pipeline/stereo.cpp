@@ -1,4 +1,4 @@
-#include "handeye_ata/core/stereo.h"
+#include "handeye_ata/pipeline/stereo.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "handeye_ata/core/consensus.h"
+#include "handeye_ata/pipeline/consensus.h"
 
 #include <algorithm>
 #include <array>

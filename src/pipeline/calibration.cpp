@@ -1,4 +1,4 @@
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -86,39 +86,6 @@ void validateSamples(const SampleSet& set, double rotation_tolerance) {
   }
   if (set.left_T_right) checkPose(*set.left_T_right, "stereo extrinsic", rotation_tolerance);
   if (set.camera_info) checkCameraModel(*set.camera_info, "camera_info");
-}
-
-MotionDiagnostics diagnoseMotions(const std::vector<Motion>& motions) {
-  MotionDiagnostics d;
-  // Scatter of the robot rotation axes weighted by the squared angle (large rotations have reliable
-  // axes); sign-free because n n^T = (-n)(-n)^T. The spread is the angle whose sine squared is the ratio
-  // of the second to the first principal value.
-  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-  std::vector<double> angles;
-  for (const auto& m : motions) {
-    // Stereo motion sets repeat each robot motion four times; the robot motions are what is diagnosed.
-    if (m.kind != MotionKind::Left) continue;
-    const Eigen::Vector3d w = logSO3(m.B.linear());
-    S += w * w.transpose();
-    angles.push_back(w.norm() * kRadToDeg);
-    d.max_rotation_deg = std::max(d.max_rotation_deg, w.norm() * kRadToDeg);
-    d.max_translation_mm = std::max(d.max_translation_mm, m.B.translation().norm() * 1000.0);
-  }
-  d.median_rotation_deg = median(angles);
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(S);
-  const Eigen::Vector3d l = eig.eigenvalues();  // ascending
-  if (l(2) > 0.0) {
-    d.axis_spread_deg = std::asin(std::min(1.0, std::sqrt(std::max(0.0, l(1) / l(2))))) * kRadToDeg;
-  }
-  if (d.axis_spread_deg < 10.0) {
-    d.warnings.push_back("rotation axes span only one direction (spread " + formatFixed(d.axis_spread_deg, 1) +
-                         " deg): rotate about at least two different axes");
-  }
-  if (d.max_rotation_deg < 5.0) {
-    d.warnings.push_back("largest motion rotation is " + formatFixed(d.max_rotation_deg, 1) +
-                         " deg: small rotations make the translation poorly determined");
-  }
-  return d;
 }
 
 std::string motionVerdict(const MotionDiagnostics& d, const NoiseSigmas& s, const std::optional<Uncertainty>& u) {
@@ -303,11 +270,6 @@ Fit fitSamples(const SampleSet& set, const std::vector<int>& use, const std::opt
 }
 
 }  // namespace
-
-void computeResiduals(const SampleSet& set, const Eigen::Isometry3d& parent_T_camera, CalibrationResult* result) {
-  result->residuals = sampleResiduals(set, allIndices(set.samples.size()), parent_T_camera);
-  rms(result->residuals, &result->rms_rotation_deg, &result->rms_translation_mm);
-}
 
 CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();

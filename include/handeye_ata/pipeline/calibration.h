@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "handeye_ata/core/consensus.h"
+#include "handeye_ata/pipeline/consensus.h"
 #include "handeye_ata/core/motions.h"
-#include "handeye_ata/core/stereo.h"
+#include "handeye_ata/pipeline/stereo.h"
 #include "handeye_ata/core/types.h"
-#include "handeye_ata/core/validation.h"
+#include "handeye_ata/pipeline/validation.h"
 #include "handeye_ata/solvers/refine.h"
 #include "handeye_ata/solvers/solver.h"
 
@@ -49,19 +49,6 @@ struct SampleResidual {
   int index = 0;  // into SampleSet::samples
   double rotation_deg = 0.0;
   double translation_mm = 0.0;
-};
-
-/// What the motions allow: the spread of their rotation axes (0 = all parallel, 90 = two orthogonal
-/// families equally represented), their largest rotation and translation, and plain-language warnings.
-struct MotionDiagnostics {
-  double axis_spread_deg = 0.0;
-  double max_rotation_deg = 0.0;
-  double median_rotation_deg = 0.0;
-  double max_translation_mm = 0.0;
-  std::vector<std::string> warnings;
-  // One plain-language line, "good: ...", "fair: ..." or "poor: ...", saying what limits the accuracy
-  // (motionVerdict); set by calibrate().
-  std::string verdict;
 };
 
 /// 1-sigma uncertainty of parent_T_camera from the refinement's covariance (refine.h): per axis of the
@@ -133,18 +120,12 @@ struct CalibrationResult {
 /// naming the sample and the problem.
 void validateSamples(const SampleSet& set, double rotation_tolerance = 1e-6);
 
-/// Axis spread and ranges of a motion set (robot motions B).
-MotionDiagnostics diagnoseMotions(const std::vector<Motion>& motions);
-
 /// The plain-language verdict on the motions for the configured noise: "poor" / "fair" / "good" and why
 /// (rotation axes spread, rotation range against the rotation noise, and the amplification of
 /// translation noise by small rotations, 1 / (2 sin(theta / 2)) for a motion of angle theta), plus the
 /// predicted 1-sigma when an uncertainty is given.
 std::string motionVerdict(const MotionDiagnostics& diagnostics, const NoiseSigmas& sigmas,
                           const std::optional<Uncertainty>& uncertainty = std::nullopt);
-
-/// Per-sample residuals and their RMS for a given transform, filling result->residuals and the RMS fields.
-void computeResiduals(const SampleSet& set, const Eigen::Isometry3d& parent_T_camera, CalibrationResult* result);
 
 /// Residuals of the samples in `use`: distance of each implied target pose from `anchor_T_target` (their
 /// mean when unset); with `left_T_right`, those of the right camera
