@@ -12,18 +12,23 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps build test demo bench bench-node bench-detection screenshot clean
+.PHONY: all deps link-src build test demo bench bench-node bench-detection screenshot clean
 
 all: build
 
 deps:
 	@$(ROOT)/scripts/install_deps.sh
 
-$(WS)/src/handeye_ata:
-	mkdir -p $(WS)/src
-	ln -sfn ../.. $(WS)/src/handeye_ata
+# The workspace's copy of the package is a folder of links to the repository's top-level entries (all but
+# .ws and .git), not a link to the repository: that would put .ws inside its own source tree, and rospack,
+# rosrun and roslaunch would crawl the loop and see every executable several times.
+link-src:
+	@if [ -L $(WS)/src/handeye_ata ]; then rm $(WS)/src/handeye_ata; fi
+	@mkdir -p $(WS)/src/handeye_ata
+	@find $(WS)/src/handeye_ata -mindepth 1 -maxdepth 1 -type l -delete
+	@for f in $(ROOT)/*; do ln -s "$$f" $(WS)/src/handeye_ata/; done
 
-build: deps $(WS)/src/handeye_ata
+build: deps link-src
 	cd $(WS) && catkin_make $(CATKIN_ARGS) -j$(JOBS)
 
 # catkin_make run_tests exits 0 even when tests fail: build the tests, then gate on ctest and
@@ -42,17 +47,17 @@ demo: build
 # Benchmarks are measurements, not tests: not part of `make test` (docs/benchmarks.md).
 #   make bench                       the full run (100 trials per point) into docs/benchmarks/
 #   make bench BENCH_ARGS=--fast     a quick run for iterations
-#   make bench DATASETS=/path        real data sets elsewhere (skipped with a message when absent)
-DATASETS ?= $(ROOT)/../shared/datasets
+#   make bench DATASETS=/path        with the real data sets in /path (docs/benchmarks.md says where each comes
+#                                    from); without DATASETS the real-data section is skipped with a message
+DATASETS ?=
 BENCH_OUT ?= $(ROOT)/docs/benchmarks
 BENCH_ARGS ?=
 bench: build
-	$(WS)/devel/lib/handeye_ata/handeye_bench --out-dir $(BENCH_OUT) --datasets $(DATASETS) $(BENCH_ARGS)
+	$(WS)/devel/lib/handeye_ata/handeye_bench --out-dir $(BENCH_OUT) $(if $(DATASETS),--datasets $(DATASETS)) $(BENCH_ARGS)
 	gzip -f $(BENCH_OUT)/synthetic_trials.csv
 	if [ -f $(BENCH_OUT)/real_subsets.csv ]; then gzip -f $(BENCH_OUT)/real_subsets.csv; fi
 	/usr/bin/python3 $(ROOT)/scripts/plot_benchmarks.py $(BENCH_OUT)
 
-# ---- ROS node (issue 4) ----
 # CPU use of the calibration node while it receives 1 kHz TF (starts and stops its own master).
 bench-node: build
 	source $(WS)/devel/setup.bash && $(ROOT)/test/ros/bench_tf_cpu.py
@@ -61,7 +66,6 @@ bench-node: build
 bench-detection: build
 	$(WS)/devel/lib/handeye_ata/handeye_bench_detection --images 20
 
-# ---- end to end (issue 6) ----
 # The README's rviz screenshot (docs/images/rviz_handeye.png) from the demo's bag and result (run `make demo` first).
 screenshot: build
 	source $(WS)/devel/setup.bash && $(ROOT)/scripts/view_screenshot --bag $(WS)/demo/ecm_session.bag \

@@ -19,7 +19,7 @@
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
 
-  <!-- ROS node (issue 4) -->
+  <!-- ROS node -->
   <depend>sensor_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
@@ -34,7 +34,7 @@
   <depend>libceres-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>boost</depend>
-  <!-- detection (issue 5); OpenCV also serves the benchmark (issue 3: calibrateHandEye for comparisons) -->
+  <!-- detection; OpenCV also serves the benchmark (calibrateHandEye for comparisons) -->
   <depend>cv_bridge</depend>
   <depend>image_transport</depend>
   <depend>message_filters</depend>
@@ -42,7 +42,7 @@
   <depend>apriltag</depend>
   <depend>libcairo2-dev</depend>
   <depend>libpng-dev</depend>
-  <!-- end to end (issue 6): the simulator (numpy, OpenCV's Python projection), the visual check, its smoke test -->
+  <!-- end to end: the simulator (numpy, OpenCV's Python projection), the visual check, its smoke test -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>rviz</exec_depend>

@@ -9,7 +9,7 @@ PACKAGES=(
   ros-cmake-modules googletest libgtest-dev
   # core libraries
   libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libyaml-cpp-dev
-  # target detection (issue 5): cairo draws printable boards (make_target PNG/SVG/PDF), libpng writes the DPI
+  # target detection: cairo draws printable boards (make_target PNG/SVG/PDF), libpng writes the DPI
   libcairo2-dev libpng-dev fonts-dejavu-core
   # ROS 1 (Debian's own packages, ros_comm 1.15)
   libroscpp-dev librosconsole-dev libroslib-dev librosbag-dev librostest-dev
@@ -21,7 +21,7 @@ PACKAGES=(
   python3-rostopic python3-rosnode python3-tf2-ros python3-tf2-geometry-msgs python3-cv-bridge
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs
   rosbash tf2-tools rviz
-  # ROS node (issue 4): ShapeShifter accepts PoseStamped and TransformStamped on one topic
+  # ROS node: ShapeShifter accepts PoseStamped and TransformStamped on one topic
   libtopic-tools-dev
   # the rospy client (handeye_client) and the rostests call std_srvs/Trigger services
   python3-std-srvs
@@ -30,7 +30,7 @@ PACKAGES=(
   python3-numpy python3-yaml python3-opencv python3-matplotlib
   # headless rviz smoke test
   xvfb
-  # end to end (issue 6): the rviz smoke test's screenshot (ImageMagick's `import -window root`)
+  # end to end: the rviz smoke test's screenshot (ImageMagick's `import -window root`)
   imagemagick
 )
 

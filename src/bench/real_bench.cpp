@@ -1,4 +1,4 @@
-// Real-data section of handeye_bench: every method on the data sets of ../shared/datasets (skipped with a
+// Real-data section of handeye_bench: every method on the real data sets in the --datasets directory (skipped with a
 // message when absent), compared with their reference results, then the paper's protocol on real data
 // (random subsets of N samples calibrate, the unused samples validate by Eq. 30; Fig. 7).
 #include <algorithm>
@@ -19,7 +19,7 @@
 #include "handeye_ata/bench/stats.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
-#include "handeye_ata/core/validation.h"
+#include "handeye_ata/pipeline/validation.h"
 
 namespace handeye_ata {
 namespace bench {
@@ -111,6 +111,11 @@ TrainedModel fitConfig(const Config& c, const SampleSet& set, const CalibrationO
 void runRealSection(const BenchArgs& args) {
   FILE* md = args.markdown;
   std::fprintf(md, "## Real data\n\n");
+  if (args.datasets_dir.empty()) {
+    std::fprintf(md, "Skipped: no `--datasets` directory given (docs/benchmarks.md lists the public data sets).\n\n");
+    std::fprintf(stderr, "[real] skipped: no --datasets directory (docs/benchmarks.md lists the public data sets)\n");
+    return;
+  }
   std::fprintf(md,
                "Data sets from `%s` (never copied into the repository). Our methods run with the package's "
                "default settings and sigmas (`config/calibration.yaml`), mono (the data sets have one camera). "

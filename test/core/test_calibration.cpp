@@ -1,6 +1,6 @@
 // The calibrate() pipeline: degenerate and invalid input give errors naming the problem; results carry
 // their diagnostics; and noisy-data orderings that are statistically safe (fixed seeds, many trials).
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -178,7 +178,7 @@ TEST(Calibration, ErrorGrowsWithNoise) {
 }
 
 TEST(Calibration, PoseRefinementImprovesOnAtaAlone) {
-  // ../shared/notes/accuracy.md: on the paper's protocol the errors-in-variables refinement from ATA
+  // On the paper's protocol (Eqs. 25-26) the errors-in-variables refinement from ATA
   // reaches the limit, well below ATA alone (0.55 vs 0.76 deg, 6.7 vs 9.8 mm medians). 40 seeded trials.
   std::vector<double> rot_ata, rot_eiv, tr_ata, tr_eiv;
   for (uint64_t seed = 200; seed < 240; ++seed) {

@@ -6,7 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 #include "handeye_ata/core/error.h"
 #include <memory>
@@ -91,7 +91,7 @@ TEST(Refine, NoiseFreeDataIsRecoveredFromAPerturbedStart) {
 }
 
 TEST(RefinePose, FromAtaLandsWhereItLandsFromTheTruth) {
-  // The property that makes it the accuracy limit (../shared/notes/accuracy.md, point 2).
+  // What makes it the accuracy limit: started from ATA it reaches the minimum it reaches from the ground truth.
   for (handeye_ata::Setup setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
     for (uint64_t seed : {7, 8, 9}) {
       const SyntheticData d = noisy(setup, seed);

@@ -125,7 +125,7 @@ TEST_F(BagCollectionTest, WrongMessageTypesAndUnreadableBagsAreReported) {
   EXPECT_THROW(collectFromBag((dir_ / "missing.bag").string(), settings_), HandEyeError);
 }
 
-// ---- end to end (issue 6): images in the bag (the full path is tested by test/ros/end_to_end.test) ----
+// ---- images in the bag (the full path is tested by test/ros/end_to_end.test) ----
 
 namespace {
 std::string thrown(const std::function<void()>& f) {

@@ -1,6 +1,6 @@
-// Loaders for the real hand-eye data sets of ../shared/datasets (README there): each becomes a SampleSet
-// (metres, the frame conventions of core/types.h) with the reference result it is compared against.
-// Benchmark code only: the data sets are never copied into the repository.
+// Loaders for the real hand-eye data sets in the --datasets directory (docs/benchmarks.md says where each comes
+// from): each becomes a SampleSet (metres, the frame conventions of core/types.h) with the reference result it is
+// compared against. Benchmark code only: the data sets are never copied into the repository.
 #pragma once
 
 #include <Eigen/Geometry>

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "handeye_ata/core/calibration.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/synthetic.h"
 
 namespace handeye_ata {
@@ -56,7 +56,7 @@ SampleSet subset(const SampleSet& set, const std::vector<int>& indices);
 /// Arguments shared by the sections.
 struct BenchArgs {
   std::string out_dir = "docs/benchmarks";
-  std::string datasets_dir = "../shared/datasets";
+  std::string datasets_dir;  // empty: the real-data section is skipped, saying how to get the data
   int trials = 100;
   int speed_repeats = 50;
   int subset_draws = 100;
