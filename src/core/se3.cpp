@@ -1,8 +1,7 @@
 #include "handeye_ata/core/se3.h"
 
-#include <algorithm>
-
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -171,5 +170,13 @@ bool isRotation(const Eigen::Matrix3d& R, double tolerance) {
 }
 
 bool isFinite(const Eigen::Isometry3d& T) { return T.matrix().topRows<3>().allFinite(); }
+
+bool isCovariance(const Matrix6d& C) {
+  if (!C.allFinite()) return false;
+  const double scale = C.cwiseAbs().maxCoeff();
+  if (!((C - C.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale)) return false;
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(0.5 * (C + C.transpose()));
+  return eig.info() == Eigen::Success && eig.eigenvalues()(0) > 0.0;
+}
 
 }  // namespace handeye_ata

@@ -74,6 +74,44 @@ void emitCameraInfo(YAML::Emitter& out, const CameraModel& m) {
 
 }  // namespace
 
+namespace {
+
+std::vector<Eigen::Vector2d> parseCorners(const YAML::Node& node, const std::string& field, size_t expected) {
+  if (!node.IsSequence()) failField(field, "expected a list of [u, v]");
+  std::vector<Eigen::Vector2d> corners;
+  for (size_t k = 0; k < node.size(); ++k) {
+    corners.push_back(yamlVector<2>(node[k], field + "[" + std::to_string(k) + "]"));
+  }
+  if (corners.size() != expected) {
+    failField(field, std::to_string(corners.size()) + " corners for " + std::to_string(expected) + " target_points");
+  }
+  return corners;
+}
+
+// 36 numbers, row-major, symmetric positive definite.
+Matrix6d parseCovariance(const YAML::Node& node, const std::string& field) {
+  const Eigen::Matrix<double, 36, 1> v = yamlVector<36>(node, field);
+  const Matrix6d C = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(v.data());
+  if (!isCovariance(C)) failField(field, "not a symmetric positive definite 6x6 matrix (36 numbers, row-major)");
+  return C;
+}
+
+void emitCorners(YAML::Emitter& out, const char* key, const std::vector<Eigen::Vector2d>& corners) {
+  if (corners.empty()) return;
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const auto& c : corners) yamlEmitVector(out, c.data(), 2);
+  out << YAML::EndSeq;
+}
+
+void emitCovariance(YAML::Emitter& out, const char* key, const std::optional<Matrix6d>& C) {
+  if (!C) return;
+  const Eigen::Matrix<double, 6, 6, Eigen::RowMajor> R = *C;
+  out << YAML::Key << key << YAML::Value;
+  yamlEmitVector(out, R.data(), 36);
+}
+
+}  // namespace
+
 // ---- samples ---------------------------------------------------------------------------------------
 
 SampleSet parseSamples(const std::string& yaml_text, const std::string& source) {
@@ -99,6 +137,9 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
     if (const YAML::Node info = root["camera_info"]) {
       if (!info.IsNull()) set.camera_info = parseCameraInfo(info, "camera_info");
     }
+    if (const YAML::Node info = root["camera_info_right"]) {
+      if (!info.IsNull()) set.camera_info_right = parseCameraInfo(info, "camera_info_right");
+    }
     if (const YAML::Node points = root["target_points"]) {
       if (!points.IsSequence()) failField("target_points", "expected a list of [x, y, z]");
       for (size_t k = 0; k < points.size(); ++k) {
@@ -119,14 +160,18 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
         sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
       }
       if (const YAML::Node corners = s["corners"]) {
-        if (!corners.IsSequence()) failField(field + ".corners", "expected a list of [u, v]");
-        for (size_t k = 0; k < corners.size(); ++k) {
-          sample.corners.push_back(yamlVector<2>(corners[k], field + ".corners[" + std::to_string(k) + "]"));
-        }
-        if (sample.corners.size() != set.target_points.size()) {
-          failField(field + ".corners", std::to_string(sample.corners.size()) + " corners for " +
-                                       std::to_string(set.target_points.size()) + " target_points");
-        }
+        sample.corners = parseCorners(corners, field + ".corners", set.target_points.size());
+      }
+      if (const YAML::Node corners = s["corners_right"]) {
+        if (!sample.camera_right_T_target) failField(field + ".corners_right", "given without camera_right");
+        sample.corners_right = parseCorners(corners, field + ".corners_right", set.target_points.size());
+      }
+      if (const YAML::Node c = s["camera_covariance"]) {
+        sample.camera_covariance = parseCovariance(c, field + ".camera_covariance");
+      }
+      if (const YAML::Node c = s["camera_right_covariance"]) {
+        if (!sample.camera_right_T_target) failField(field + ".camera_right_covariance", "given without camera_right");
+        sample.camera_right_covariance = parseCovariance(c, field + ".camera_right_covariance");
       }
       set.samples.push_back(sample);
     }
@@ -159,6 +204,10 @@ std::string samplesToYaml(const SampleSet& set) {
     out << YAML::Key << "camera_info" << YAML::Value;
     emitCameraInfo(out, *set.camera_info);
   }
+  if (set.camera_info_right) {
+    out << YAML::Key << "camera_info_right" << YAML::Value;
+    emitCameraInfo(out, *set.camera_info_right);
+  }
   if (!set.target_points.empty()) {
     out << YAML::Key << "target_points" << YAML::Value << YAML::BeginSeq;
     for (const auto& p : set.target_points) yamlEmitVector(out, p.data(), 3);
@@ -176,11 +225,10 @@ std::string samplesToYaml(const SampleSet& set) {
       out << YAML::Key << "camera_right" << YAML::Value;
       emitPose(out, *s.camera_right_T_target);
     }
-    if (!s.corners.empty()) {
-      out << YAML::Key << "corners" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-      for (const auto& c : s.corners) yamlEmitVector(out, c.data(), 2);
-      out << YAML::EndSeq;
-    }
+    emitCorners(out, "corners", s.corners);
+    emitCorners(out, "corners_right", s.corners_right);
+    emitCovariance(out, "camera_covariance", s.camera_covariance);
+    emitCovariance(out, "camera_right_covariance", s.camera_right_covariance);
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;

@@ -79,13 +79,25 @@ void validateSamples(const SampleSet& set, double rotation_tolerance) {
     checkPose(s.base_T_effector, id + ": robot pose", rotation_tolerance);
     checkPose(s.camera_T_target, id + ": camera pose", rotation_tolerance);
     if (s.camera_right_T_target) checkPose(*s.camera_right_T_target, id + ": right camera pose", rotation_tolerance);
-    if (!s.corners.empty() && s.corners.size() != set.target_points.size()) {
-      throw HandEyeError(id + ": " + std::to_string(s.corners.size()) + " corners for " +
-                         std::to_string(set.target_points.size()) + " target points");
+    for (const auto* corners : {&s.corners, &s.corners_right}) {
+      if (!corners->empty() && corners->size() != set.target_points.size()) {
+        throw HandEyeError(id + ": " + std::to_string(corners->size()) + (corners == &s.corners ? "" : " right") +
+                           " corners for " + std::to_string(set.target_points.size()) + " target points");
+      }
+    }
+    if (!s.corners_right.empty() && !s.camera_right_T_target) {
+      throw HandEyeError(id + ": right-camera corners without a right-camera pose");
+    }
+    if (s.camera_covariance && !isCovariance(*s.camera_covariance)) {
+      throw HandEyeError(id + ": camera_covariance is not a symmetric positive definite 6x6 matrix");
+    }
+    if (s.camera_right_covariance && !isCovariance(*s.camera_right_covariance)) {
+      throw HandEyeError(id + ": camera_right_covariance is not a symmetric positive definite 6x6 matrix");
     }
   }
   if (set.left_T_right) checkPose(*set.left_T_right, "stereo extrinsic", rotation_tolerance);
   if (set.camera_info) checkCameraModel(*set.camera_info, "camera_info");
+  if (set.camera_info_right) checkCameraModel(*set.camera_info_right, "camera_info_right");
 }
 
 std::string motionVerdict(const MotionDiagnostics& d, const NoiseSigmas& s, const std::optional<Uncertainty>& u) {

@@ -128,6 +128,22 @@ TEST(Calibration, NanAndNonOrthonormalPosesNameTheSample) {
   EXPECT_TRUE(contains(e, "sample 1") && contains(e, "orthonormal")) << e;
 }
 
+TEST(Calibration, BadCovariancesAndCornerCountsNameTheSample) {
+  SyntheticData d = test::noiseFree(handeye_ata::Setup::EyeInHand, test::farFromIdentity(), 5);
+  SampleSet indefinite = d.samples;
+  indefinite.samples[4].camera_covariance = Matrix6d::Identity();
+  (*indefinite.samples[4].camera_covariance)(2, 2) = -1e-6;
+  std::string e = errorOf(indefinite);
+  EXPECT_TRUE(contains(e, "sample 4: camera_covariance is not a symmetric positive definite")) << e;
+
+  SampleSet corners = d.samples;
+  corners.target_points = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()};
+  corners.samples[2].camera_right_T_target = corners.samples[2].camera_T_target;
+  corners.samples[2].corners_right = {Eigen::Vector2d::Zero()};
+  e = errorOf(corners);
+  EXPECT_TRUE(contains(e, "sample 2: 1 right corners for 2 target points")) << e;
+}
+
 TEST(Calibration, TooFewUsableMotions) {
   // Three nearly identical poses: every motion rotates less than the minimum angle.
   SampleSet set;

@@ -90,6 +90,37 @@ TEST(SamplesFile, CameraModelTargetPointsAndCornersRoundTrip) {
   EXPECT_TRUE(back.target_points[7].isApprox(d.samples.target_points[7], 1e-15));
   ASSERT_EQ(back.samples[2].corners.size(), 48u);
   EXPECT_LT((back.samples[2].corners[5] - d.samples.samples[2].corners[5]).norm(), 1e-9);
+  EXPECT_FALSE(back.camera_info_right.has_value());
+  EXPECT_FALSE(back.samples[2].camera_covariance.has_value());
+}
+
+TEST(SamplesFile, RightCornersCameraInfoAndCovariancesRoundTrip) {
+  SyntheticOptions o;
+  o.num_poses = 4;
+  o.pixels = true;
+  o.stereo = true;
+  SyntheticData d = generateSynthetic(o);
+  d.samples.camera_info_right = d.samples.camera_info;
+  d.samples.camera_info_right->K(0, 2) += 3.5;
+  Matrix6d A = Matrix6d::Random();
+  const Matrix6d C = A * A.transpose() * 1e-6 + 1e-9 * Matrix6d::Identity();
+  for (auto& s : d.samples.samples) {
+    s.corners_right = s.corners;
+    s.corners_right[0].x() += 0.25;
+    s.camera_covariance = C;
+    s.camera_right_covariance = 2.0 * C;
+  }
+  TempDir dir;
+  const std::string path = dir.file("stereo_pixels.yaml");
+  saveSamples(path, d.samples);
+  const SampleSet back = loadSamples(path);
+  ASSERT_TRUE(back.camera_info_right.has_value());
+  EXPECT_DOUBLE_EQ(back.camera_info_right->K(0, 2), d.samples.camera_info_right->K(0, 2));
+  ASSERT_EQ(back.samples[1].corners_right.size(), d.samples.target_points.size());
+  EXPECT_LT((back.samples[1].corners_right[0] - d.samples.samples[1].corners_right[0]).norm(), 1e-12);
+  ASSERT_TRUE(back.samples[3].camera_covariance && back.samples[3].camera_right_covariance);
+  EXPECT_TRUE(back.samples[3].camera_covariance->isApprox(C, 1e-14));
+  EXPECT_TRUE(back.samples[3].camera_right_covariance->isApprox(2.0 * C, 1e-14));
 }
 
 TEST(SamplesFile, PixelExtensionErrorsNameTheField) {
@@ -110,6 +141,41 @@ TEST(SamplesFile, PixelExtensionErrorsNameTheField) {
             std::string::npos);
   EXPECT_NE(errorOfSamples(std::string(kHeader) + "target_points: [[0, 0]]\nsamples: []\n")
                 .find("target_points[0]: expected a list of 3"),
+            std::string::npos);
+  const std::string right = "    camera_right: {translation: [0.004, 0, 1], rotation: [0, 0, 0, 1]}\n";
+  EXPECT_NE(errorOfSamples(std::string(kHeader) + info + points + "samples:\n" + sample + right +
+                           "    corners_right: [[1, 2], [3, 4], [5, 6]]\n")
+                .find("samples[0].corners_right: 3 corners for 2 target_points"),
+            std::string::npos);
+  EXPECT_NE(errorOfSamples(std::string(kHeader) + info + points + "samples:\n" + sample +
+                           "    corners_right: [[1, 2], [3, 4]]\n")
+                .find("samples[0].corners_right: given without camera_right"),
+            std::string::npos);
+  EXPECT_NE(errorOfSamples(std::string(kHeader) + "camera_info_right: {K: [1, 2]}\nsamples: []\n")
+                .find("camera_info_right.K: expected a list of 9"),
+            std::string::npos);
+  // A covariance must be 36 numbers forming a symmetric positive definite matrix.
+  auto covariance = [](double d, double offdiagonal_01, double offdiagonal_10) {
+    std::string text = "[";
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) {
+        const double v = r == c ? d : (r == 0 && c == 1) ? offdiagonal_01 : (r == 1 && c == 0) ? offdiagonal_10 : 0.0;
+        text += std::to_string(v) + (r == 5 && c == 5 ? "]" : ", ");
+      }
+    return text;
+  };
+  const std::string good = "    camera_covariance: " + covariance(1e-6, 0.0, 0.0) + "\n";
+  EXPECT_TRUE(parseSamples(std::string(kHeader) + "samples:\n" + sample + good, "c.yaml")
+                  .samples[0]
+                  .camera_covariance->isApprox(1e-6 * Matrix6d::Identity()));
+  for (const std::string& bad : {covariance(1.0, 0.5, 0.0), covariance(1.0, 2.0, 2.0), covariance(-1.0, 0.0, 0.0)}) {
+    EXPECT_NE(errorOfSamples(std::string(kHeader) + "samples:\n" + sample + "    camera_covariance: " + bad + "\n")
+                  .find("samples[0].camera_covariance: not a symmetric positive definite 6x6 matrix"),
+              std::string::npos)
+        << bad;
+  }
+  EXPECT_NE(errorOfSamples(std::string(kHeader) + "samples:\n" + sample + "    camera_covariance: [1, 2, 3]\n")
+                .find("samples[0].camera_covariance: expected a list of 36 numbers"),
             std::string::npos);
   // Files without the extension stay valid.
   const SampleSet plain = parseSamples(std::string(kHeader) + info + "samples:\n" + sample, "plain.yaml");

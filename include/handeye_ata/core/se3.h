@@ -78,4 +78,7 @@ bool isRotation(const Eigen::Matrix3d& R, double tolerance = 1e-6);
 /// True when every entry of T's 3x4 block is finite.
 bool isFinite(const Eigen::Isometry3d& T);
 
+/// A usable covariance: finite, symmetric (to 1e-9 of its largest entry) and positive definite.
+bool isCovariance(const Matrix6d& C);
+
 }  // namespace handeye_ata

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "handeye_ata/core/se3.h"
+
 namespace handeye_ata {
 
 /// eye_in_hand: the camera rides on the effector, the target is fixed in the robot base;
@@ -34,9 +36,15 @@ struct Sample {
   Eigen::Isometry3d base_T_effector = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d camera_T_target = Eigen::Isometry3d::Identity();        // left camera
   std::optional<Eigen::Isometry3d> camera_right_T_target;                   // right camera, stereo
-  // Optional (pixel errors of the validation): the detected target corners in the left image, pixels,
-  // in the order of SampleSet::target_points. Empty when the samples file has none.
+  // Optional: the detected target corners in the left image (pixels, in the order of
+  // SampleSet::target_points), and in the right image; empty when the samples file has none.
   std::vector<Eigen::Vector2d> corners;
+  std::vector<Eigen::Vector2d> corners_right;
+  // Optional: the 6x6 covariance of the measured camera pose (from the detector), in the convention of the
+  // Eq. 26 noise model: the covariance of [log(R_true^T R_measured); R_true^T (t_measured - t_true)] with
+  // T = camera_T_target, i.e. noise right-multiplied onto the pose, on the target frame's axes (rad, m).
+  std::optional<Matrix6d> camera_covariance;
+  std::optional<Matrix6d> camera_right_covariance;  // the same for camera_right_T_target
 };
 
 /// Pinhole intrinsics of the left camera as ROS sensor_msgs/CameraInfo holds them: K row-major, D in the
@@ -58,6 +66,7 @@ struct SampleSet {
   // Optional, for pixel errors of the validation (docs/file_formats.md): the left camera's intrinsics and
   // the target's points in the target frame (metres).
   std::optional<CameraModel> camera_info;
+  std::optional<CameraModel> camera_info_right;  // the right camera's, for its corners
   std::vector<Eigen::Vector3d> target_points;
 };
 
