@@ -113,6 +113,13 @@ PoseError poseError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& 
   return e;
 }
 
+Vector6d rightError(const Eigen::Isometry3d& reference, const Eigen::Isometry3d& pose) {
+  Vector6d e;
+  e.head<3>() = logSO3(reference.linear().transpose() * pose.linear());
+  e.tail<3>() = reference.linear().transpose() * (pose.translation() - reference.translation());
+  return e;
+}
+
 Eigen::Isometry3d meanPose(const std::vector<Eigen::Isometry3d>& poses) {
   Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
@@ -177,6 +184,15 @@ bool isCovariance(const Matrix6d& C) {
   if (!((C - C.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale)) return false;
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(0.5 * (C + C.transpose()));
   return eig.info() == Eigen::Success && eig.eigenvalues()(0) > 0.0;
+}
+
+bool isPositiveSemidefinite(const Matrix6d& C) {
+  if (!C.allFinite()) return false;
+  const double scale = C.cwiseAbs().maxCoeff();
+  if (scale == 0.0) return true;
+  if (!((C - C.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale)) return false;
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(0.5 * (C + C.transpose()));
+  return eig.info() == Eigen::Success && eig.eigenvalues()(0) >= -1e-12 * eig.eigenvalues()(5);
 }
 
 }  // namespace handeye_ata

@@ -1,5 +1,8 @@
 #include "handeye_ata/core/types.h"
 
+#include <string>
+#include <vector>
+
 #include "handeye_ata/core/error.h"
 
 namespace handeye_ata {
@@ -10,6 +13,82 @@ Setup parseSetup(const std::string& text) {
   if (text == "eye_in_hand") return Setup::EyeInHand;
   if (text == "eye_on_base") return Setup::EyeOnBase;
   throw HandEyeError("unknown setup '" + text + "' (expected eye_in_hand or eye_on_base)");
+}
+
+std::string cornersProblem(const SampleSet& set, const Sample& sample, bool right) {
+  const std::vector<Eigen::Vector2d>& corners = right ? sample.corners_right : sample.corners;
+  const std::vector<int>& ids = right ? sample.corner_ids_right : sample.corner_ids;
+  const std::string name = right ? "corner_ids_right" : "corner_ids";
+  const size_t n = set.target_points.size();
+  if (ids.empty()) {
+    if (corners.empty() || corners.size() == n) return "";
+    return std::to_string(corners.size()) + " corners for " + std::to_string(n) + " target_points";
+  }
+  if (ids.size() != corners.size()) {
+    return std::to_string(ids.size()) + " " + name + " for " + std::to_string(corners.size()) + " corners";
+  }
+  std::vector<bool> seen(n, false);
+  for (size_t k = 0; k < ids.size(); ++k) {
+    const std::string where = name + "[" + std::to_string(k) + "]: ";
+    if (ids[k] < 0 || static_cast<size_t>(ids[k]) >= n) {
+      return where + std::to_string(ids[k]) + " is not a target point (" + std::to_string(n) + " target_points)";
+    }
+    if (seen[ids[k]]) return where + std::to_string(ids[k]) + " appears twice";
+    seen[ids[k]] = true;
+  }
+  return "";
+}
+
+std::vector<Eigen::Vector3d> cornerTargetPoints(const SampleSet& set, const Sample& sample, bool right) {
+  const std::vector<Eigen::Vector2d>& corners = right ? sample.corners_right : sample.corners;
+  const std::vector<int>& ids = right ? sample.corner_ids_right : sample.corner_ids;
+  if (corners.empty() || !cornersProblem(set, sample, right).empty()) return {};
+  if (ids.empty()) return set.target_points;
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(ids.size());
+  for (const int id : ids) points.push_back(set.target_points[id]);
+  return points;
+}
+
+namespace {
+
+int findOrAddPoint(std::vector<Eigen::Vector3d>* table, const Eigen::Vector3d& point) {
+  for (size_t k = 0; k < table->size(); ++k) {
+    if (((*table)[k] - point).norm() <= 1e-9) return static_cast<int>(k);
+  }
+  table->push_back(point);
+  return static_cast<int>(table->size()) - 1;
+}
+
+void remapCorners(SampleSet* set, const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector2d>& corners,
+                  std::vector<int>* ids) {
+  if (corners.empty()) {
+    ids->clear();
+    return;
+  }
+  std::vector<int> mapped;
+  for (size_t k = 0; k < corners.size(); ++k) {
+    const int from = ids->empty() ? static_cast<int>(k) : (*ids)[k];
+    mapped.push_back(findOrAddPoint(&set->target_points, points.at(from)));
+  }
+  *ids = mapped;
+}
+
+}  // namespace
+
+void addSampleWithCorners(SampleSet* set, Sample sample, const std::vector<Eigen::Vector3d>& points) {
+  remapCorners(set, points, sample.corners, &sample.corner_ids);
+  remapCorners(set, points, sample.corners_right, &sample.corner_ids_right);
+  // Drop ids that only say "every point, in order" (after both cameras added theirs).
+  const auto whole = [&](const std::vector<int>& ids) {
+    if (ids.size() != set->target_points.size()) return false;
+    for (size_t k = 0; k < ids.size(); ++k)
+      if (ids[k] != static_cast<int>(k)) return false;
+    return true;
+  };
+  if (whole(sample.corner_ids)) sample.corner_ids.clear();
+  if (whole(sample.corner_ids_right)) sample.corner_ids_right.clear();
+  set->samples.push_back(sample);
 }
 
 std::string parentFrame(const SampleSet& set) {

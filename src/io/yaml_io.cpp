@@ -76,16 +76,41 @@ void emitCameraInfo(YAML::Emitter& out, const CameraModel& m) {
 
 namespace {
 
-std::vector<Eigen::Vector2d> parseCorners(const YAML::Node& node, const std::string& field, size_t expected) {
+std::vector<Eigen::Vector2d> parseCorners(const YAML::Node& node, const std::string& field) {
   if (!node.IsSequence()) failField(field, "expected a list of [u, v]");
   std::vector<Eigen::Vector2d> corners;
   for (size_t k = 0; k < node.size(); ++k) {
     corners.push_back(yamlVector<2>(node[k], field + "[" + std::to_string(k) + "]"));
   }
-  if (corners.size() != expected) {
-    failField(field, std::to_string(corners.size()) + " corners for " + std::to_string(expected) + " target_points");
-  }
   return corners;
+}
+
+std::vector<int> parseIndices(const YAML::Node& node, const std::string& field) {
+  if (!node.IsSequence()) failField(field, "expected a list of target point indices");
+  std::vector<int> ids;
+  for (size_t k = 0; k < node.size(); ++k) {
+    const std::string where = field + "[" + std::to_string(k) + "]";
+    const double v = yamlDouble(node[k], where);
+    if (v != std::floor(v) || v < 0.0 || v > 1e9) failField(where, "expected a non-negative integer");
+    ids.push_back(static_cast<int>(v));
+  }
+  return ids;
+}
+
+// The corners of one camera of a sample and their target point indices, checked against the set's target points.
+void parseSampleCorners(const YAML::Node& s, const std::string& field, const SampleSet& set, bool right,
+                        Sample* sample) {
+  const std::string corners_key = right ? "corners_right" : "corners";
+  const std::string ids_key = right ? "corner_ids_right" : "corner_ids";
+  const YAML::Node corners = s[corners_key];
+  const YAML::Node ids = s[ids_key];
+  if (!corners && !ids) return;
+  if (right && !sample->camera_right_T_target) failField(field + "." + (corners ? corners_key : ids_key), "given without camera_right");
+  if (!corners) failField(field + "." + ids_key, "given without " + corners_key);
+  (right ? sample->corners_right : sample->corners) = parseCorners(corners, field + "." + corners_key);
+  if (ids) (right ? sample->corner_ids_right : sample->corner_ids) = parseIndices(ids, field + "." + ids_key);
+  const std::string problem = cornersProblem(set, *sample, right);
+  if (!problem.empty()) failField(field + "." + (ids ? ids_key : corners_key), problem);
 }
 
 // 36 numbers, row-major, symmetric positive definite.
@@ -94,6 +119,22 @@ Matrix6d parseCovariance(const YAML::Node& node, const std::string& field) {
   const Matrix6d C = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(v.data());
   if (!isCovariance(C)) failField(field, "not a symmetric positive definite 6x6 matrix (36 numbers, row-major)");
   return C;
+}
+
+Matrix6d parseScatter(const YAML::Node& node, const std::string& field) {
+  const Eigen::Matrix<double, 36, 1> v = yamlVector<36>(node, field);
+  const Matrix6d C = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(v.data());
+  if (!isPositiveSemidefinite(C)) {
+    failField(field, "not a symmetric positive semi-definite 6x6 matrix (36 numbers, row-major)");
+  }
+  return C;
+}
+
+void emitIndices(YAML::Emitter& out, const char* key, const std::vector<int>& ids) {
+  if (ids.empty()) return;
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const int id : ids) out << id;
+  out << YAML::EndSeq;
 }
 
 void emitCorners(YAML::Emitter& out, const char* key, const std::vector<Eigen::Vector2d>& corners) {
@@ -159,19 +200,24 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
       if (s["camera_right"] && !s["camera_right"].IsNull()) {
         sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
       }
-      if (const YAML::Node corners = s["corners"]) {
-        sample.corners = parseCorners(corners, field + ".corners", set.target_points.size());
-      }
-      if (const YAML::Node corners = s["corners_right"]) {
-        if (!sample.camera_right_T_target) failField(field + ".corners_right", "given without camera_right");
-        sample.corners_right = parseCorners(corners, field + ".corners_right", set.target_points.size());
-      }
+      parseSampleCorners(s, field, set, false, &sample);
+      parseSampleCorners(s, field, set, true, &sample);
       if (const YAML::Node c = s["camera_covariance"]) {
         sample.camera_covariance = parseCovariance(c, field + ".camera_covariance");
       }
       if (const YAML::Node c = s["camera_right_covariance"]) {
         if (!sample.camera_right_T_target) failField(field + ".camera_right_covariance", "given without camera_right");
         sample.camera_right_covariance = parseCovariance(c, field + ".camera_right_covariance");
+      }
+      if (const YAML::Node n = s["observations"]) {
+        const double v = yamlDouble(n, field + ".observations");
+        if (v != std::floor(v) || v < 0.0 || v > 1e9) failField(field + ".observations", "expected a non-negative integer");
+        sample.observations = static_cast<int>(v);
+      }
+      if (const YAML::Node c = s["camera_scatter"]) sample.camera_scatter = parseScatter(c, field + ".camera_scatter");
+      if (const YAML::Node c = s["camera_right_scatter"]) {
+        if (!sample.camera_right_T_target) failField(field + ".camera_right_scatter", "given without camera_right");
+        sample.camera_right_scatter = parseScatter(c, field + ".camera_right_scatter");
       }
       set.samples.push_back(sample);
     }
@@ -226,9 +272,14 @@ std::string samplesToYaml(const SampleSet& set) {
       emitPose(out, *s.camera_right_T_target);
     }
     emitCorners(out, "corners", s.corners);
+    emitIndices(out, "corner_ids", s.corner_ids);
     emitCorners(out, "corners_right", s.corners_right);
+    emitIndices(out, "corner_ids_right", s.corner_ids_right);
     emitCovariance(out, "camera_covariance", s.camera_covariance);
     emitCovariance(out, "camera_right_covariance", s.camera_right_covariance);
+    if (s.observations > 0) out << YAML::Key << "observations" << YAML::Value << s.observations;
+    emitCovariance(out, "camera_scatter", s.camera_scatter);
+    emitCovariance(out, "camera_right_scatter", s.camera_right_scatter);
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;

@@ -79,11 +79,9 @@ void validateSamples(const SampleSet& set, double rotation_tolerance) {
     checkPose(s.base_T_effector, id + ": robot pose", rotation_tolerance);
     checkPose(s.camera_T_target, id + ": camera pose", rotation_tolerance);
     if (s.camera_right_T_target) checkPose(*s.camera_right_T_target, id + ": right camera pose", rotation_tolerance);
-    for (const auto* corners : {&s.corners, &s.corners_right}) {
-      if (!corners->empty() && corners->size() != set.target_points.size()) {
-        throw HandEyeError(id + ": " + std::to_string(corners->size()) + (corners == &s.corners ? "" : " right") +
-                           " corners for " + std::to_string(set.target_points.size()) + " target points");
-      }
+    for (const bool right : {false, true}) {
+      const std::string problem = cornersProblem(set, s, right);
+      if (!problem.empty()) throw HandEyeError(id + ": " + (right ? "right camera: " : "") + problem);
     }
     if (!s.corners_right.empty() && !s.camera_right_T_target) {
       throw HandEyeError(id + ": right-camera corners without a right-camera pose");

@@ -35,10 +35,13 @@ SamplePrediction predictionError(const SampleSet& set, int index, const TrainedM
   p.rotation_deg = e.rotation_rad * kRadToDeg;
   p.translation_mm = e.translation * 1000.0;
   if (set.camera_info && !set.target_points.empty()) {
-    const auto projected = projectTarget(*set.camera_info, predicted, set.target_points);
+    // The detected corners where the sample has them (all target points, or those of its corner_ids), else the
+    // target points projected with the measured pose.
+    const std::vector<Eigen::Vector3d> corner_points = cornerTargetPoints(set, s);
+    const std::vector<Eigen::Vector3d>& points = corner_points.empty() ? set.target_points : corner_points;
+    const auto projected = projectTarget(*set.camera_info, predicted, points);
     const auto reference =
-        s.corners.size() == set.target_points.size() ? s.corners
-                                                     : projectTarget(*set.camera_info, s.camera_T_target, set.target_points);
+        corner_points.empty() ? projectTarget(*set.camera_info, s.camera_T_target, points) : s.corners;
     double sum = 0.0;
     int count = 0;
     for (size_t k = 0; k < projected.size(); ++k) {

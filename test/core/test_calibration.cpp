@@ -141,7 +141,20 @@ TEST(Calibration, BadCovariancesAndCornerCountsNameTheSample) {
   corners.samples[2].camera_right_T_target = corners.samples[2].camera_T_target;
   corners.samples[2].corners_right = {Eigen::Vector2d::Zero()};
   e = errorOf(corners);
-  EXPECT_TRUE(contains(e, "sample 2: 1 right corners for 2 target points")) << e;
+  EXPECT_TRUE(contains(e, "sample 2: right camera: 1 corners for 2 target_points")) << e;
+
+  // A partial view names its target points by index; an index outside them is refused.
+  SampleSet partial = d.samples;
+  partial.target_points = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};
+  partial.samples[1].corners = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones()};
+  partial.samples[1].corner_ids = {2, 0};
+  EXPECT_EQ(cornerTargetPoints(partial, partial.samples[1]),
+            (std::vector<Eigen::Vector3d>{Eigen::Vector3d::UnitY(), Eigen::Vector3d::Zero()}));
+  EXPECT_EQ(errorOf(partial).find("corner"), std::string::npos) << errorOf(partial);
+  partial.samples[1].corner_ids = {2, 3};
+  e = errorOf(partial);
+  EXPECT_TRUE(contains(e, "sample 1: corner_ids[1]: 3 is not a target point (3 target_points)")) << e;
+  EXPECT_TRUE(cornerTargetPoints(partial, partial.samples[1]).empty());
 }
 
 TEST(Calibration, TooFewUsableMotions) {

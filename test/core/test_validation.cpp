@@ -108,8 +108,19 @@ TEST(Validation, PixelErrorsFromTheCameraModel) {
   EXPECT_NEAR(*r.validation->predictions[2].pixels, 5.0, 0.01);
   EXPECT_NEAR(*r.validation->max_pixels, 5.0, 0.01);
 
+  // A partial view: only the corners it lists by index are compared (the two shifted ones, 5 px; the rest of the
+  // target unseen).
+  Sample& partial = d.samples.samples[3];
+  partial.corners = {partial.corners[7] + Eigen::Vector2d(3.0, -4.0), partial.corners[30] + Eigen::Vector2d(-3.0, 4.0)};
+  partial.corner_ids = {7, 30};
+  r = calibrate(d.samples, exact());
+  EXPECT_NEAR(*r.validation->predictions[3].pixels, 5.0, 0.01);
+
   // Without corners the reference is the projection by the measured pose.
-  for (auto& s : d.samples.samples) s.corners.clear();
+  for (auto& s : d.samples.samples) {
+    s.corners.clear();
+    s.corner_ids.clear();
+  }
   const Eigen::Isometry3d offset = makePose(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.001, 0, 0));
   d.samples.samples[5].camera_T_target = d.samples.samples[5].camera_T_target * offset;
   r = calibrate(d.samples, exact());

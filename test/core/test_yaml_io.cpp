@@ -184,6 +184,83 @@ TEST(SamplesFile, PixelExtensionErrorsNameTheField) {
   EXPECT_FALSE(parseSamples(std::string(kHeader) + "samples:\n" + sample, "p.yaml").camera_info.has_value());
 }
 
+TEST(SamplesFile, PartialCornersAndPauseScatterRoundTrip) {
+  SyntheticOptions o;
+  o.num_poses = 3;
+  o.pixels = true;
+  o.stereo = true;
+  SyntheticData d = generateSynthetic(o);
+  Sample& s = d.samples.samples[1];
+  s.corners = {s.corners[4], s.corners[0], s.corners[9]};
+  s.corner_ids = {4, 0, 9};
+  s.corners_right = {s.corners[1]};
+  s.corner_ids_right = {0};
+  s.observations = 12;
+  Matrix6d scatter = Matrix6d::Zero();
+  scatter(0, 0) = 4e-8;  // one observation direction only: singular, still a valid scatter
+  s.camera_scatter = scatter;
+  s.camera_right_scatter = 2.0 * scatter;
+  TempDir dir;
+  const std::string path = dir.file("partial.yaml");
+  saveSamples(path, d.samples);
+  const SampleSet back = loadSamples(path);
+  const Sample& b = back.samples[1];
+  EXPECT_EQ(b.corner_ids, (std::vector<int>{4, 0, 9}));
+  EXPECT_EQ(b.corner_ids_right, (std::vector<int>{0}));
+  ASSERT_EQ(b.corners.size(), 3u);
+  EXPECT_LT((b.corners[2] - s.corners[2]).norm(), 1e-12);
+  EXPECT_EQ(cornerTargetPoints(back, b)[0], back.target_points[4]);
+  EXPECT_EQ(b.observations, 12);
+  ASSERT_TRUE(b.camera_scatter && b.camera_right_scatter);
+  EXPECT_TRUE(b.camera_scatter->isApprox(scatter));
+  EXPECT_TRUE(b.camera_right_scatter->isApprox(2.0 * scatter));
+  // The other samples keep one corner per target point, without ids, and no pause fields.
+  EXPECT_TRUE(back.samples[0].corner_ids.empty());
+  EXPECT_EQ(back.samples[0].corners.size(), back.target_points.size());
+  EXPECT_EQ(back.samples[0].observations, 0);
+  EXPECT_FALSE(back.samples[0].camera_scatter.has_value());
+  EXPECT_EQ(samplesToYaml(back).find("corner_ids: [0"), std::string::npos);
+}
+
+TEST(SamplesFile, PartialCornerAndScatterErrorsNameTheField) {
+  const std::string points = "target_points: [[0, 0, 0], [0.02, 0, 0], [0, 0.02, 0]]\n";
+  const std::string sample =
+      "  - robot: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}\n"
+      "    camera: {translation: [0, 0, 1], rotation: [0, 0, 0, 1]}\n";
+  const auto error = [&](const std::string& fields) {
+    return errorOfSamples(std::string(kHeader) + points + "samples:\n" + sample + fields);
+  };
+  EXPECT_NE(error("    corners: [[1, 2], [3, 4]]\n    corner_ids: [0]\n")
+                .find("samples[0].corner_ids: 1 corner_ids for 2 corners"),
+            std::string::npos);
+  EXPECT_NE(error("    corners: [[1, 2]]\n    corner_ids: [3]\n")
+                .find("samples[0].corner_ids: corner_ids[0]: 3 is not a target point (3 target_points)"),
+            std::string::npos);
+  EXPECT_NE(error("    corners: [[1, 2], [3, 4]]\n    corner_ids: [1, 1]\n").find("corner_ids[1]: 1 appears twice"),
+            std::string::npos);
+  EXPECT_NE(error("    corners: [[1, 2]]\n    corner_ids: [0.5]\n")
+                .find("samples[0].corner_ids[0]: expected a non-negative integer"),
+            std::string::npos);
+  EXPECT_NE(error("    corner_ids: [0]\n").find("samples[0].corner_ids: given without corners"), std::string::npos);
+  EXPECT_NE(error("    observations: -2\n").find("samples[0].observations: expected a non-negative integer"),
+            std::string::npos);
+  std::string negative = "[";
+  for (int k = 0; k < 36; ++k) negative += std::string(k == 0 ? "-1" : "0") + (k == 35 ? "]" : ", ");
+  EXPECT_NE(error("    camera_scatter: " + negative + "\n")
+                .find("samples[0].camera_scatter: not a symmetric positive semi-definite 6x6 matrix"),
+            std::string::npos);
+  EXPECT_NE(error("    camera_right_scatter: " + negative + "\n")
+                .find("samples[0].camera_right_scatter: given without camera_right"),
+            std::string::npos);
+  // Two of three target points seen, by index.
+  EXPECT_EQ(parseSamples(std::string(kHeader) + points + "samples:\n" + sample +
+                             "    corners: [[1, 2], [3, 4]]\n    corner_ids: [2, 0]\n",
+                         "p.yaml")
+                .samples[0]
+                .corner_ids,
+            (std::vector<int>{2, 0}));
+}
+
 TEST(SamplesFile, QuaternionOrderIsXYZW) {
   const SampleSet s = parseSamples(std::string(kHeader) + "samples:\n" + kGoodSample, "x.yaml");
   ASSERT_EQ(s.samples.size(), 1u);

@@ -59,6 +59,11 @@ struct PoseError {
 };
 PoseError poseError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth);
 
+/// The error of `pose` against `reference` with the error right-multiplied and split into rotation and translation:
+/// [log(R_ref^T R); R_ref^T (t - t_ref)] (rad, same unit as the poses), so that pose ~ reference * [exp(w) | v].
+/// The convention of a sample's camera_covariance (core/types.h) and of the detector's covariance.
+Vector6d rightError(const Eigen::Isometry3d& reference, const Eigen::Isometry3d& pose);
+
 /// Mean of rigid transforms: rotation by the quaternion average (principal eigenvector of sum q q^T,
 /// the chordal L2 mean), translation by the arithmetic mean.
 Eigen::Isometry3d meanPose(const std::vector<Eigen::Isometry3d>& poses);
@@ -80,5 +85,8 @@ bool isFinite(const Eigen::Isometry3d& T);
 
 /// A usable covariance: finite, symmetric (to 1e-9 of its largest entry) and positive definite.
 bool isCovariance(const Matrix6d& C);
+/// Finite, symmetric (as isCovariance) and positive semi-definite (eigenvalues above -1e-12 of the largest): a
+/// sample covariance of few observations, which may be singular.
+bool isPositiveSemidefinite(const Matrix6d& C);
 
 }  // namespace handeye_ata

@@ -45,6 +45,18 @@ struct Sample {
   // T = camera_T_target, i.e. noise right-multiplied onto the pose, on the target frame's axes (rad, m).
   std::optional<Matrix6d> camera_covariance;
   std::optional<Matrix6d> camera_right_covariance;  // the same for camera_right_T_target
+  // Optional, for views of part of the target: which target points the corners are, as indices into
+  // SampleSet::target_points (one per corner, all different); empty: corners[k] is the pixel of target_points[k]
+  // and there is one corner per target point.
+  std::vector<int> corner_ids;
+  std::vector<int> corner_ids_right;
+  // Optional: a sample that averages several observations (the node averages the still observations of a pause
+  // of the robot): how many (0 = not recorded), and the covariance of their camera poses about the sample's pose
+  // in the convention of camera_covariance (the spread of one observation, symmetric positive semi-definite),
+  // which measures the camera's jitter.
+  int observations = 0;
+  std::optional<Matrix6d> camera_scatter;
+  std::optional<Matrix6d> camera_right_scatter;  // the same for camera_right_T_target
 };
 
 /// Pinhole intrinsics of the left camera as ROS sensor_msgs/CameraInfo holds them: K row-major, D in the
@@ -69,6 +81,19 @@ struct SampleSet {
   std::optional<CameraModel> camera_info_right;  // the right camera's, for its corners
   std::vector<Eigen::Vector3d> target_points;
 };
+
+/// The target points of a sample's corners, in the corners' order (target_points[corner_ids[k]], or target_points
+/// itself without ids), right = the right camera's. Empty when the sample has no corners or they do not fit the
+/// set's target points (cornersProblem says why).
+std::vector<Eigen::Vector3d> cornerTargetPoints(const SampleSet& set, const Sample& sample, bool right = false);
+/// Why a sample's corners (right: its right camera's) do not fit the set's target points, e.g. "12 corners for
+/// 54 target_points" or "corner_ids[3]: 60 is not a target point (54)"; "" when they fit or there are none.
+std::string cornersProblem(const SampleSet& set, const Sample& sample, bool right = false);
+
+/// Appends `sample` to `set`, its corner_ids (and corner_ids_right) naming points of another table `points`: each
+/// becomes the index of the same point (within 1e-9 m) in set->target_points, which gets the points it lacks
+/// appended. A view of every target point in their order keeps no ids. A sample without corners is appended as is.
+void addSampleWithCorners(SampleSet* set, Sample sample, const std::vector<Eigen::Vector3d>& points);
 
 /// Parent frame of the hand-eye transform: robot_effector (eye_in_hand) or robot_base (eye_on_base).
 std::string parentFrame(const SampleSet& set);
