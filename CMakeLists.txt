@@ -22,7 +22,7 @@ find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(apriltag REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
@@ -82,12 +82,13 @@ target_link_libraries(handeye_ata_pipeline PUBLIC handeye_ata_solvers)
 # ---- io ----
 add_library(handeye_ata_io
   src/io/yaml_io.cpp src/io/options_io.cpp src/io/node_settings.cpp src/io/sample_store.cpp
-  src/io/calibration_file.cpp)
+  src/io/calibration_file.cpp src/io/image_poses.cpp)
 target_link_libraries(handeye_ata_io PUBLIC handeye_ata_pipeline)
 
 # ---- detection ----
 add_library(handeye_ata_detection
-  src/detection/yaml_fields.cpp src/detection/apriltag_family.cpp src/detection/target.cpp
+  src/detection/yaml_fields.cpp src/detection/apriltag_family.cpp src/detection/aruco_dictionary.cpp
+  src/detection/target.cpp
   src/detection/camera_model.cpp src/detection/detector.cpp src/detection/stereo.cpp src/detection/render.cpp
   src/detection/board_drawing.cpp src/detection/detection_io.cpp src/detection/detector_settings.cpp
   src/detection/overlay.cpp)
@@ -108,14 +109,14 @@ add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_
 # OpenCV's calibrateHandEye is the benchmark's comparison; it is never linked into the solvers.
 add_library(handeye_ata_bench
   src/bench/datasets.cpp src/bench/opencv_handeye.cpp src/bench/stats.cpp src/bench/harness.cpp
-  src/bench/synthetic_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp)
+  src/bench/synthetic_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp src/bench/samples_bench.cpp)
 target_include_directories(handeye_ata_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 
 # ---- executables: tools and nodes (main() only) ----
 set(HANDEYE_TOOLS
   handeye_calibrate:handeye_ata_io handeye_synth:handeye_ata_io handeye_bench:handeye_ata_bench
-  detect_target:handeye_ata_detection make_target:handeye_ata_detection render_target:handeye_ata_detection
+  detect_target:handeye_ata_detection+handeye_ata_io make_target:handeye_ata_detection render_target:handeye_ata_detection
   handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros)
 set(HANDEYE_NODES handeye_calibrator handeye_publisher target_detector handeye_overlay)
 set(HANDEYE_EXECUTABLES "")
@@ -123,8 +124,9 @@ foreach(entry ${HANDEYE_TOOLS})
   string(REPLACE ":" ";" parts "${entry}")
   list(GET parts 0 tool)
   list(GET parts 1 lib)
+  string(REPLACE "+" ";" libs "${lib}")
   add_executable(${tool} src/tools/${tool}.cpp)
-  target_link_libraries(${tool} ${lib} Boost::program_options)
+  target_link_libraries(${tool} ${libs} Boost::program_options)
   list(APPEND HANDEYE_EXECUTABLES ${tool})
 endforeach()
 foreach(node ${HANDEYE_NODES})
@@ -198,7 +200,7 @@ if(CATKIN_ENABLE_TESTING)
     HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>" TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   add_dependencies(test_tools handeye_calibrate handeye_synth)
   catkin_add_gtest(test_detection_tools test/detection/test_detection_tools.cpp)
-  target_link_libraries(test_detection_tools handeye_ata_detection GTest::gtest_main)
+  target_link_libraries(test_detection_tools handeye_ata_detection handeye_ata_io GTest::gtest_main)
   target_compile_definitions(test_detection_tools PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     DETECT_TARGET_BIN="$<TARGET_FILE:detect_target>" MAKE_TARGET_BIN="$<TARGET_FILE:make_target>"
     RENDER_TARGET_BIN="$<TARGET_FILE:render_target>")

@@ -39,6 +39,8 @@
   <depend>image_transport</depend>
   <depend>message_filters</depend>
   <depend>libopencv-dev</depend>
+  <!-- ChArUco targets: OpenCV's aruco module -->
+  <depend>libopencv-contrib-dev</depend>
   <depend>apriltag</depend>
   <depend>libcairo2-dev</depend>
   <depend>libpng-dev</depend>

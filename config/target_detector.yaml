@@ -42,6 +42,7 @@ detection:
   threads: 1                   # libapriltag nthreads
   tag_edge_refine: true        # re-locate each tag's black-square edges with sub-pixel profiles (more accurate)
   tag_edge_reach_px: 12.0      # edge profile length either side (px), capped at 1/2 tag cell inside, 1 cell outside
+  charuco_min_markers: 2       # charuco: an inner corner is used when this many of its 2 neighbouring markers are seen
 
 stereo_check:
   enabled: false               # reject pairs whose left and right poses disagree with the stereo extrinsic

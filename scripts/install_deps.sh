@@ -9,6 +9,8 @@ PACKAGES=(
   ros-cmake-modules googletest libgtest-dev
   # core libraries
   libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libyaml-cpp-dev
+  # ChArUco targets: OpenCV's aruco module (opencv2/aruco/charuco.hpp) is in the contrib modules
+  libopencv-contrib-dev
   # target detection: cairo draws printable boards (make_target PNG/SVG/PDF), libpng writes the DPI
   libcairo2-dev libpng-dev fonts-dejavu-core
   # ROS 1 (Debian's own packages, ros_comm 1.15)

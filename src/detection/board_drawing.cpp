@@ -45,7 +45,8 @@ std::vector<std::string> annotation(const Target& target, const std::string& for
       "pattern with white border " + mm(e.x1 - e.x0) + " x " + mm(e.y1 - e.y0) +
           " mm; print at 100 % (no fit to page)" + format_note,
       std::string("target frame: x right, y down, z into the board; origin: ") +
-          (target.type == TargetType::Chessboard ? "top-left inner corner"
+          (target.type == TargetType::Chessboard ? std::string("top-left inner corner")
+           : target.type == TargetType::Charuco  ? std::string("top-left outer corner of the board")
                                                  : "top-left corner of tag " + std::to_string(target.first_id)),
   };
 }

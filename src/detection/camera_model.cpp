@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
@@ -189,6 +191,32 @@ std::string cameraCalibrationToYaml(const CameraCalibration& c) {
   if (c.has_projection) matrix("projection_matrix", 3, 4, P.data());
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+ModelCorners cornersInSampleModel(const PinholeCamera& camera, const std::vector<cv::Point2d>& pixels) {
+  ModelCorners out;
+  out.model.width = camera.width;
+  out.model.height = camera.height;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.model.K(r, c) = camera.K(r, c);
+  const bool raw = camera.camera_R_image.isIdentity(1e-12);
+  const size_t nd = camera.D.size();
+  const bool plumb_bob = nd == 0 || nd == 4 || nd == 5;
+  if (raw && plumb_bob) {
+    out.model.distortion_model = "plumb_bob";
+    out.model.D = camera.D;
+    for (const auto& p : pixels) out.pixels.emplace_back(p.x, p.y);
+    return out;
+  }
+  out.model.distortion_model = "none";
+  if (pixels.empty()) return out;
+  cv::Mat R;
+  cv::eigen2cv(camera.camera_R_image, R);
+  std::vector<cv::Point2d> ideal;
+  cv::undistortPoints(pixels, ideal, cv::Mat(camera.K), cv::Mat(camera.D, true), R, cv::Mat(camera.K),
+                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
+  for (const auto& p : ideal) out.pixels.emplace_back(p.x, p.y);
+  return out;
 }
 
 }  // namespace handeye_ata

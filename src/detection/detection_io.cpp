@@ -35,4 +35,17 @@ std::string detectionEntry(const std::string& image, const Detection& d) {
   return "- " + s.substr(1, s.size() - 2) + "\n";
 }
 
+Sample sampleFromDetection(const Detection& d, const PinholeCamera& camera, const Target& target, CameraModel* model) {
+  Sample sample;
+  sample.camera_T_target = d.camera_T_target;
+  sample.camera_covariance = d.covariance;
+  ModelCorners corners = cornersInSampleModel(camera, d.image_points);
+  if (model) *model = corners.model;
+  sample.corners = std::move(corners.pixels);
+  bool whole = static_cast<int>(d.point_ids.size()) == target.pointCount();
+  for (size_t k = 0; k < d.point_ids.size() && whole; ++k) whole = d.point_ids[k] == static_cast<int>(k);
+  if (!whole) sample.corner_ids = d.point_ids;
+  return sample;
+}
+
 }  // namespace handeye_ata

@@ -2,8 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <map>
+#include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +16,7 @@ extern "C" {
 }
 
 #include "apriltag_family.h"
+#include "aruco_dictionary.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "yaml_fields.h"
@@ -218,6 +221,345 @@ bool refineTagCorners(const cv::Mat& gray, const PinholeCamera& camera, double c
   return true;
 }
 
+// ---- chessboard ----
+
+// Searches the board in the image, or in a copy scaled down to chessboard_search_width_px (the search's cost grows
+// with the pixel count); the corners are returned in full-resolution pixels.
+bool searchChessboard(const cv::Mat& gray, const Target& target, const DetectorOptions& options,
+                      std::vector<cv::Point2f>& found, std::string& error) {
+  const cv::Size pattern(target.cols, target.rows);
+  cv::Mat search = gray;
+  double scale = 1.0;
+  if (options.chessboard_search_width_px > 0 && gray.cols > options.chessboard_search_width_px) {
+    scale = static_cast<double>(gray.cols) / options.chessboard_search_width_px;
+    cv::resize(gray, search, cv::Size(), 1.0 / scale, 1.0 / scale, cv::INTER_AREA);
+  }
+  bool ok = false;
+  try {
+    if (options.chessboard_sb) {
+      int flags = cv::CALIB_CB_NORMALIZE_IMAGE;
+      if (options.chessboard_sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
+      ok = cv::findChessboardCornersSB(search, pattern, found, flags);
+    } else {
+      int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+      if (options.chessboard_fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
+      ok = cv::findChessboardCorners(search, pattern, found, flags);
+    }
+  } catch (const cv::Exception& e) {  // OpenCV refusing odd input must not take a node down
+    error = std::string("chessboard search failed: ") + e.what();
+    return false;
+  }
+  if (scale != 1.0) {
+    // Pixel centres at integers in both images: x_full = (x_small + 0.5) scale - 0.5.
+    for (auto& p : found) p = (p + cv::Point2f(0.5f, 0.5f)) * static_cast<float>(scale) - cv::Point2f(0.5f, 0.5f);
+  }
+  return ok && static_cast<int>(found.size()) == target.pointCount();
+}
+
+// cornerSubPix with a window that stays inside one square (a larger one pulls corners onto neighbouring ones).
+void refineChessboardCorners(const cv::Mat& gray, const Target& target, const DetectorOptions& options,
+                             std::vector<cv::Point2f>& found) {
+  if (options.subpix_window_px <= 0) return;
+  double spacing = 1e9;
+  for (int r = 0; r < target.rows; ++r) {
+    for (int c = 0; c + 1 < target.cols; ++c) {
+      spacing = std::min(spacing, cv::norm(found[r * target.cols + c + 1] - found[r * target.cols + c]));
+    }
+  }
+  const int w = std::max(2, std::min(options.subpix_window_px, static_cast<int>(0.4 * spacing)));
+  cv::cornerSubPix(gray, found, cv::Size(w, w), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+}
+
+bool findChessboard(const cv::Mat& gray, const Target& target, const DetectorOptions& options, Detection& d) {
+  std::vector<cv::Point2f> found;
+  std::string error;
+  if (!searchChessboard(gray, target, options, found, error)) {
+    d.status = DetectionStatus::NoTarget;
+    d.reason = !error.empty()
+                   ? error
+                   : "no " + std::to_string(target.cols) + " x " + std::to_string(target.rows) + " chessboard found";
+    return false;
+  }
+  refineChessboardCorners(gray, target, options, found);
+  const std::vector<cv::Point2f> ordered = orderChessboard(found, target, gray);
+  for (int r = 0; r < target.rows; ++r) {
+    for (int c = 0; c < target.cols; ++c) {
+      const Eigen::Vector3d X = chessboardCorner(target, c, r);
+      d.image_points.emplace_back(ordered[r * target.cols + c]);
+      d.target_points.emplace_back(X.x(), X.y(), X.z());
+      d.point_ids.push_back(r * target.cols + c);
+    }
+  }
+  return true;
+}
+
+// ---- apriltag_grid ----
+
+// The board's tags libapriltag decodes, by tag index; tags of other ids and ids seen twice are left out and
+// named in `note`.
+std::map<int, const apriltag_detection_t*> boardTags(zarray_t* found, const Target& target,
+                                                     const DetectorOptions& options, std::string& note) {
+  std::map<int, std::vector<const apriltag_detection_t*>> by_index;
+  int foreign = 0;
+  for (int i = 0; i < zarray_size(found); ++i) {
+    apriltag_detection_t* det;
+    zarray_get(found, i, &det);
+    if (det->hamming > options.max_hamming) continue;
+    const int index = target.tagIndex(det->id);
+    if (index < 0) {
+      ++foreign;
+      continue;
+    }
+    by_index[index].push_back(det);
+  }
+  std::map<int, const apriltag_detection_t*> tags;
+  std::string duplicates;
+  for (const auto& [index, dets] : by_index) {
+    // A tag id seen twice means two boards (or a false decode): neither copy can be trusted.
+    if (dets.size() > 1) {
+      duplicates += (duplicates.empty() ? "" : ", ") + std::to_string(target.first_id + index);
+      continue;
+    }
+    tags[index] = dets[0];
+  }
+  if (!duplicates.empty()) note += "; ignored tag ids seen twice: " + duplicates;
+  if (foreign > 0) note += "; " + std::to_string(foreign) + " tags not on this board";
+  return tags;
+}
+
+bool findTags(const cv::Mat& gray, const PinholeCamera& camera, const Target& target, const DetectorOptions& options,
+              apriltag_detector_t* detector, int width_at_border, Detection& d) {
+  // libapriltag crashes on images under 3 rows after decimation (measured); none that small holds a tag.
+  const int smallest = std::max(16, static_cast<int>(std::ceil(4 * options.quad_decimate)));
+  if (std::min(gray.cols, gray.rows) < smallest) {
+    d.status = DetectionStatus::NoTarget;
+    d.reason =
+        "image of " + std::to_string(gray.cols) + " x " + std::to_string(gray.rows) + " px is too small for a tag";
+    return false;
+  }
+  image_u8_t im{gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]), const_cast<uint8_t*>(gray.ptr<uint8_t>())};
+  zarray_t* found = apriltag_detector_detect(detector, &im);
+  std::string note;
+  for (const auto& [index, det] : boardTags(found, target, options, note)) {
+    const int c = index % target.cols, r = index / target.cols;
+    // libapriltag puts pixel centres at half-integers (the image's corner is 0, 0); OpenCV, and the camera
+    // calibration, at integers. Measured on rendered images: the raw corners sit +0.5 px off.
+    cv::Point2d corners[4];
+    for (int k = 0; k < 4; ++k) corners[k] = cv::Point2d(det->p[k][0] - 0.5, det->p[k][1] - 0.5);
+    if (options.tag_edge_refine) {
+      // One cell of the tag in pixels, from the black square's shortest side.
+      double side = 1e9;
+      for (int k = 0; k < 4; ++k) side = std::min(side, cv::norm(corners[(k + 1) % 4] - corners[k]));
+      refineTagCorners(gray, camera, side / width_at_border, options.tag_edge_reach_px, corners);
+    }
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d X = tagCorner(target, c, r, k);
+      d.image_points.push_back(corners[k]);
+      d.target_points.emplace_back(X.x(), X.y(), X.z());
+      d.point_ids.push_back(4 * index + k);
+    }
+    ++d.tags;
+  }
+  apriltag_detections_destroy(found);
+  if (d.tags == 0) {
+    d.status = DetectionStatus::NoTarget;
+    d.reason = "no tag of the board (" + target.family + " ids " + std::to_string(target.first_id) + ".." +
+               std::to_string(target.first_id + target.cols * target.rows - 1) + ") found" + note;
+    d.image_points.clear();
+    return false;
+  }
+  if (d.tags < options.min_tags) {
+    d.status = DetectionStatus::TooFewCorners;
+    d.corners = static_cast<int>(d.image_points.size());
+    d.reason = std::to_string(d.tags) + " of the board's " + std::to_string(target.cols * target.rows) +
+               " tags seen (" + std::to_string(d.corners) + " corners), min_tags is " +
+               std::to_string(options.min_tags) + note;
+    return false;
+  }
+  return true;
+}
+
+// ---- charuco ----
+
+// The board's markers OpenCV decodes: their corners by marker index (ids of other boards and ids seen twice left
+// out).
+std::map<int, std::vector<cv::Point2f>> boardMarkers(const cv::Mat& gray, const Target& target,
+                                                     const cv::Ptr<cv::aruco::Dictionary>& dictionary,
+                                                     const cv::Ptr<cv::aruco::DetectorParameters>& parameters) {
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(gray, dictionary, corners, ids, parameters);
+  std::map<int, std::vector<cv::Point2f>> markers;
+  std::map<int, int> seen;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const int index = ids[i] - target.first_id;
+    if (index < 0 || index >= target.markerCount()) continue;
+    if (++seen[index] > 1) continue;
+    markers[index] = corners[i];
+  }
+  for (const auto& [index, count] : seen)
+    if (count > 1) markers.erase(index);
+  return markers;
+}
+
+// Inner corner (c, r)'s pixel refined from its prediction through the board pose `camera_T_target`; false when it is
+// out of the image or the refinement leaves its window (drawn onto something else). The window stays inside the
+// white margin between the corner and its markers' nearest corners (their edges would pull cornerSubPix off the
+// saddle), and within 40 % of a square.
+bool refineCharucoCorner(const cv::Mat& gray, const PinholeCamera& camera, const Target& target,
+                         const DetectorOptions& options, const Eigen::Isometry3d& camera_T_target, int c, int r,
+                         cv::Point2f* pixel) {
+  const double s = target.square_size, m = 0.5 * (target.square_size - target.marker_size);
+  const Eigen::Vector3d X = charucoCorner(target, c, r);
+  const std::vector<cv::Point3d> around = {
+      {X.x(), X.y(), 0},         {X.x() + s, X.y(), 0},     {X.x(), X.y() + s, 0},
+      {X.x() - s, X.y(), 0},     {X.x(), X.y() - s, 0},     {X.x() + m, X.y() + m, 0},
+      {X.x() - m, X.y() - m, 0}, {X.x() + m, X.y() - m, 0}, {X.x() - m, X.y() + m, 0}};
+  const std::vector<cv::Point2d> p = projectTargetPoints(around, camera_T_target, camera);
+  double spacing = 1e9, margin = 1e9;
+  for (int k = 1; k < 5; ++k) spacing = std::min(spacing, cv::norm(p[k] - p[0]));
+  for (int k = 5; k < 9; ++k) margin = std::min(margin, std::max(std::abs(p[k].x - p[0].x), std::abs(p[k].y - p[0].y)));
+  const int w = std::max(2, std::min({std::max(options.subpix_window_px, 2), static_cast<int>(0.4 * spacing),
+                                      static_cast<int>(margin - 1.0)}));
+  if (p[0].x < w + 1 || p[0].y < w + 1 || p[0].x > gray.cols - w - 2 || p[0].y > gray.rows - w - 2) return false;
+  std::vector<cv::Point2f> corner = {cv::Point2f(static_cast<float>(p[0].x), static_cast<float>(p[0].y))};
+  cv::cornerSubPix(gray, corner, cv::Size(w, w), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+  if (cv::norm(cv::Point2d(corner[0]) - p[0]) > w) return false;
+  *pixel = corner[0];
+  return true;
+}
+
+// Every inner corner with charuco_min_markers of its two neighbouring markers (in the white squares touching it
+// diagonally) seen, refined from the board pose camera_T_target.
+Detection charucoCorners(const cv::Mat& gray, const PinholeCamera& camera, const Target& target,
+                         const DetectorOptions& options, const std::map<int, std::vector<cv::Point2f>>& markers,
+                         const Eigen::Isometry3d& camera_T_target) {
+  Detection d;
+  for (int r = 0; r + 1 < target.rows; ++r) {
+    for (int c = 0; c + 1 < target.cols; ++c) {
+      int neighbours = 0;
+      for (int k = 0; k < target.markerCount(); ++k) {
+        int x, y;
+        target.markerSquare(k, &x, &y);
+        if ((x == c || x == c + 1) && (y == r || y == r + 1) && markers.count(k)) ++neighbours;
+      }
+      cv::Point2f pixel;
+      if (neighbours < options.charuco_min_markers ||
+          !refineCharucoCorner(gray, camera, target, options, camera_T_target, c, r, &pixel)) {
+        continue;
+      }
+      const Eigen::Vector3d X = charucoCorner(target, c, r);
+      d.image_points.emplace_back(pixel);
+      d.target_points.emplace_back(X.x(), X.y(), X.z());
+      d.point_ids.push_back(r * (target.cols - 1) + c);
+    }
+  }
+  return d;
+}
+
+// The board pose from 2D-3D points without the quality checks (a first guess for the corners).
+std::optional<Eigen::Isometry3d> roughPose(Detection points, const PinholeCamera& camera,
+                                           const DetectorOptions& options) {
+  DetectorOptions lenient = options;
+  lenient.max_rms_px = 1e9;
+  lenient.max_obliquity_deg = 90.0;
+  estimatePose(points, camera, lenient);
+  if (!points.has_pose) return std::nullopt;
+  return points.camera_T_target;
+}
+
+// The inner corners between the markers seen. OpenCV 4.6's interpolateCornersCharuco is not used: it misplaces
+// corners (opencv_contrib issues 3301, 3367) and returns them half a pixel off the pixel-centre convention of
+// cornerSubPix and the camera calibration (measured). Instead the board's pose from the marker corners predicts
+// each inner corner through the camera model and cornerSubPix refines it; the pose of those corners then predicts
+// them again (the markers' own corners are less accurate) for a second refinement.
+bool findCharuco(const cv::Mat& gray, const PinholeCamera& camera, const Target& target, const DetectorOptions& options,
+                 const cv::Ptr<cv::aruco::Dictionary>& dictionary,
+                 const cv::Ptr<cv::aruco::DetectorParameters>& parameters, Detection& d) {
+  std::map<int, std::vector<cv::Point2f>> markers;
+  try {
+    markers = boardMarkers(gray, target, dictionary, parameters);
+  } catch (const cv::Exception& e) {
+    d.status = DetectionStatus::NoTarget;
+    d.reason = std::string("marker search failed: ") + e.what();
+    return false;
+  }
+  d.tags = static_cast<int>(markers.size());
+  if (markers.empty()) {
+    d.status = DetectionStatus::NoTarget;
+    d.reason = "no marker of the board (" + target.dictionary + " ids " + std::to_string(target.first_id) + ".." +
+               std::to_string(target.first_id + target.markerCount() - 1) + ") found";
+    return false;
+  }
+  Detection marker_points;
+  for (const auto& [index, corners] : markers) {
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d X = charucoMarkerCorner(target, index, k);
+      marker_points.image_points.emplace_back(corners[k]);
+      marker_points.target_points.emplace_back(X.x(), X.y(), X.z());
+    }
+  }
+  const std::optional<Eigen::Isometry3d> guess = roughPose(marker_points, camera, options);
+  if (!guess) {
+    d.status = DetectionStatus::PnpFailed;
+    d.reason = "no pose for the " + std::to_string(markers.size()) + " markers seen";
+    return false;
+  }
+  Detection corners = charucoCorners(gray, camera, target, options, markers, *guess);
+  if (corners.image_points.size() >= 4) {
+    if (const auto better = roughPose(corners, camera, options)) {
+      Detection again = charucoCorners(gray, camera, target, options, markers, *better);
+      if (again.image_points.size() >= corners.image_points.size()) corners = std::move(again);
+    }
+  }
+  if (corners.image_points.empty()) {
+    d.status = DetectionStatus::TooFewCorners;
+    d.reason = std::to_string(markers.size()) + " markers seen but no inner corner between " +
+               std::to_string(options.charuco_min_markers) + " of them";
+    return false;
+  }
+  d.image_points = std::move(corners.image_points);
+  d.target_points = std::move(corners.target_points);
+  d.point_ids = std::move(corners.point_ids);
+  return true;
+}
+
+// Covariance of the pose image_T_target = (rvec, tvec) in the convention of Detection::covariance (detector.h)
+// from the corners' Jacobian: the pixels depend on the camera-frame point p = R X + t, so the Jacobian of the
+// pixels with respect to tvec is the one with respect to p, and the error [w; v] right-multiplied onto the pose
+// moves p by R (w x X + v), i.e. dp/dw = -R [X]x and dp/dv = R. The covariance is the same for camera_T_target,
+// which differs from image_T_target by a rotation on the left.
+std::optional<Matrix6d> poseCovariance(const std::vector<cv::Point3d>& target_points, const cv::Mat& rvec,
+                                       const cv::Mat& tvec, const cv::Mat& K, const cv::Mat& D, double sigma2) {
+  std::vector<cv::Point2d> projected;
+  cv::Mat jacobian;
+  cv::projectPoints(target_points, rvec, tvec, K, D, projected, jacobian);
+  cv::Mat Rcv;
+  cv::Rodrigues(rvec, Rcv);
+  Eigen::Matrix3d R;
+  cv::cv2eigen(Rcv, R);
+  Matrix6d information = Matrix6d::Zero();
+  for (size_t i = 0; i < target_points.size(); ++i) {
+    Eigen::Matrix<double, 2, 3> dpixel_dp;
+    for (int row = 0; row < 2; ++row)
+      for (int col = 0; col < 3; ++col) dpixel_dp(row, col) = jacobian.at<double>(2 * i + row, 3 + col);
+    const Eigen::Vector3d X(target_points[i].x, target_points[i].y, target_points[i].z);
+    Eigen::Matrix<double, 2, 6> J;
+    J.leftCols<3>() = -dpixel_dp * R * skew(X);
+    J.rightCols<3>() = dpixel_dp * R;
+    information += J.transpose() * J;
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(information);
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues()(0) > 1e-12 * eig.eigenvalues()(5))) return std::nullopt;
+  Matrix6d covariance =
+      sigma2 * eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  covariance = 0.5 * (covariance + covariance.transpose());
+  if (!isCovariance(covariance)) return std::nullopt;
+  return covariance;
+}
+
 }  // namespace
 
 std::string toString(DetectionStatus s) {
@@ -236,12 +578,12 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   DetectorOptions o = base;
   if (!node || node.IsNull()) return o;
   if (!node.IsMap()) throw HandEyeError(source + ": detection: expected a mapping");
-  checkKeys(node,
-            {"max_rms_px", "max_obliquity_deg", "chessboard_sb", "chessboard_sb_accuracy", "chessboard_fast_check",
-             "subpix_window_px", "chessboard_search_width_px", "min_tags", "max_hamming", "quad_decimate", "quad_sigma",
-             "refine_edges",
-             "decode_sharpening", "threads", "tag_edge_refine", "tag_edge_reach_px"},
-            source, "detection.");
+  checkKeys(
+      node,
+      {"max_rms_px", "max_obliquity_deg", "chessboard_sb", "chessboard_sb_accuracy", "chessboard_fast_check",
+       "subpix_window_px", "chessboard_search_width_px", "min_tags", "max_hamming", "quad_decimate", "quad_sigma",
+       "refine_edges", "decode_sharpening", "threads", "tag_edge_refine", "tag_edge_reach_px", "charuco_min_markers"},
+      source, "detection.");
   const auto where = [&](const char* k) { return source + ": detection." + k; };
   if (node["max_rms_px"]) o.max_rms_px = positiveNumber(node["max_rms_px"], where("max_rms_px"));
   if (node["max_obliquity_deg"]) {
@@ -290,6 +632,12 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   if (node["tag_edge_reach_px"]) {
     o.tag_edge_reach_px = positiveNumber(node["tag_edge_reach_px"], where("tag_edge_reach_px"));
   }
+  if (node["charuco_min_markers"]) {
+    o.charuco_min_markers = integer(node["charuco_min_markers"], where("charuco_min_markers"));
+    if (o.charuco_min_markers < 1 || o.charuco_min_markers > 2) {
+      throw HandEyeError(where("charuco_min_markers") + ": must be 1 or 2");
+    }
+  }
   return o;
 }
 
@@ -307,8 +655,22 @@ struct TargetDetector::AprilTag {
   }
 };
 
+// OpenCV's ArUco dictionary and marker detector settings, created once per TargetDetector (charuco).
+struct TargetDetector::Aruco {
+  cv::Ptr<cv::aruco::Dictionary> dictionary;
+  cv::Ptr<cv::aruco::DetectorParameters> parameters;
+};
+
 TargetDetector::TargetDetector(const Target& target, const DetectorOptions& options)
     : target_(target), options_(options) {
+  if (target_.type == TargetType::Charuco) {
+    aruco_ = std::make_unique<Aruco>();
+    aruco_->dictionary = arucoDictionary(target_.dictionary);
+    aruco_->parameters = cv::aruco::DetectorParameters::create();
+    // Sub-pixel marker corners give better first guesses of the chessboard corners between them.
+    aruco_->parameters->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+    return;
+  }
   if (target_.type != TargetType::AprilTagGrid) return;
   if (options_.min_tags > target_.cols * target_.rows) {
     throw HandEyeError("detection.min_tags is " + std::to_string(options_.min_tags) + " but the board has only " +
@@ -330,140 +692,27 @@ TargetDetector::~TargetDetector() = default;
 Detection TargetDetector::detect(const cv::Mat& image, const PinholeCamera& camera) const {
   const cv::Mat gray = toGray(image, camera);
   Detection d;
-  if (target_.type == TargetType::Chessboard) {
-    const cv::Size pattern(target_.cols, target_.rows);
-    std::vector<cv::Point2f> found;
-    bool ok;
-    // Large images: search a scaled-down copy (the search's cost grows with the pixel count), then refine the
-    // corners at full resolution below.
-    cv::Mat search = gray;
-    double scale = 1.0;
-    if (options_.chessboard_search_width_px > 0 && gray.cols > options_.chessboard_search_width_px) {
-      scale = static_cast<double>(gray.cols) / options_.chessboard_search_width_px;
-      cv::resize(gray, search, cv::Size(), 1.0 / scale, 1.0 / scale, cv::INTER_AREA);
-    }
-    try {
-      if (options_.chessboard_sb) {
-        int flags = cv::CALIB_CB_NORMALIZE_IMAGE;
-        if (options_.chessboard_sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
-        ok = cv::findChessboardCornersSB(search, pattern, found, flags);
-      } else {
-        int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
-        if (options_.chessboard_fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
-        ok = cv::findChessboardCorners(search, pattern, found, flags);
-      }
-    } catch (const cv::Exception& e) {  // OpenCV refusing odd input must not take a node down
-      d.status = DetectionStatus::NoTarget;
-      d.reason = std::string("chessboard search failed: ") + e.what();
-      return d;
-    }
-    if (scale != 1.0) {
-      // Pixel centres at integers in both images: x_full = (x_small + 0.5) scale - 0.5.
-      for (auto& p : found) p = (p + cv::Point2f(0.5f, 0.5f)) * static_cast<float>(scale) - cv::Point2f(0.5f, 0.5f);
-    }
-    if (ok && options_.subpix_window_px > 0 && static_cast<int>(found.size()) == target_.pointCount()) {
-      // The search window must stay inside one square, or it pulls corners onto neighbouring ones.
-      double spacing = 1e9;
-      for (int r = 0; r < target_.rows; ++r) {
-        for (int c = 0; c + 1 < target_.cols; ++c) {
-          spacing = std::min(spacing, cv::norm(found[r * target_.cols + c + 1] - found[r * target_.cols + c]));
-        }
-      }
-      const int w = std::max(2, std::min(options_.subpix_window_px, static_cast<int>(0.4 * spacing)));
-      cv::cornerSubPix(gray, found, cv::Size(w, w), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
-    }
-    if (!ok || static_cast<int>(found.size()) != target_.pointCount()) {
-      d.status = DetectionStatus::NoTarget;
-      d.reason = "no " + std::to_string(target_.cols) + " x " + std::to_string(target_.rows) + " chessboard found";
-      return d;
-    }
-    const std::vector<cv::Point2f> ordered = orderChessboard(found, target_, gray);
-    for (int r = 0; r < target_.rows; ++r) {
-      for (int c = 0; c < target_.cols; ++c) {
-        const Eigen::Vector3d X = chessboardCorner(target_, c, r);
-        d.image_points.emplace_back(ordered[r * target_.cols + c]);
-        d.target_points.emplace_back(X.x(), X.y(), X.z());
-        d.point_ids.push_back(r * target_.cols + c);
-      }
-    }
-  } else {
-    // libapriltag crashes on images under 3 rows after decimation (measured); none that small holds a tag.
-    const int smallest = std::max(16, static_cast<int>(std::ceil(4 * options_.quad_decimate)));
-    if (std::min(gray.cols, gray.rows) < smallest) {
-      d.status = DetectionStatus::NoTarget;
-      d.reason = "image of " + std::to_string(gray.cols) + " x " + std::to_string(gray.rows) + " px is too small for a tag";
-      return d;
-    }
-    image_u8_t im{gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]), const_cast<uint8_t*>(gray.ptr<uint8_t>())};
-    zarray_t* found = apriltag_detector_detect(apriltag_->detector, &im);
-    std::map<int, std::vector<const apriltag_detection_t*>> by_index;
-    int foreign = 0;
-    for (int i = 0; i < zarray_size(found); ++i) {
-      apriltag_detection_t* det;
-      zarray_get(found, i, &det);
-      if (det->hamming > options_.max_hamming) continue;
-      const int index = target_.tagIndex(det->id);
-      if (index < 0) {
-        ++foreign;
-        continue;
-      }
-      by_index[index].push_back(det);
-    }
-    std::string duplicates;
-    for (const auto& [index, dets] : by_index) {
-      // A tag id seen twice means two boards (or a false decode): neither copy can be trusted.
-      if (dets.size() > 1) {
-        duplicates += (duplicates.empty() ? "" : ", ") + std::to_string(target_.first_id + index);
-        continue;
-      }
-      const int c = index % target_.cols, r = index / target_.cols;
-      // libapriltag puts pixel centres at half-integers (the image's corner is 0, 0); OpenCV, and the camera
-      // calibration, at integers. Measured on rendered images: the raw corners sit +0.5 px off.
-      cv::Point2d corners[4];
-      for (int k = 0; k < 4; ++k) corners[k] = cv::Point2d(dets[0]->p[k][0] - 0.5, dets[0]->p[k][1] - 0.5);
-      if (options_.tag_edge_refine) {
-        // One cell of the tag in pixels, from the black square's shortest side.
-        double side = 1e9;
-        for (int k = 0; k < 4; ++k) side = std::min(side, cv::norm(corners[(k + 1) % 4] - corners[k]));
-        const double cell = side / apriltag_->family->width_at_border;
-        refineTagCorners(gray, camera, cell, options_.tag_edge_reach_px, corners);
-      }
-      for (int k = 0; k < 4; ++k) {
-        const Eigen::Vector3d X = tagCorner(target_, c, r, k);
-        d.image_points.push_back(corners[k]);
-        d.target_points.emplace_back(X.x(), X.y(), X.z());
-        d.point_ids.push_back(4 * index + k);
-      }
-      ++d.tags;
-    }
-    apriltag_detections_destroy(found);
-    std::string note;
-    if (!duplicates.empty()) note += "; ignored tag ids seen twice: " + duplicates;
-    if (foreign > 0) note += "; " + std::to_string(foreign) + " tags not on this board";
-    if (d.tags == 0) {
-      d.status = DetectionStatus::NoTarget;
-      d.reason = "no tag of the board (" + target_.family + " ids " + std::to_string(target_.first_id) + ".." +
-                 std::to_string(target_.first_id + target_.cols * target_.rows - 1) + ") found" + note;
-      d.image_points.clear();
-      return d;
-    }
-    if (d.tags < options_.min_tags) {
-      d.status = DetectionStatus::TooFewCorners;
-      d.corners = static_cast<int>(d.image_points.size());
-      d.reason = std::to_string(d.tags) + " of the board's " + std::to_string(target_.cols * target_.rows) +
-                 " tags seen (" + std::to_string(d.corners) + " corners), min_tags is " +
-                 std::to_string(options_.min_tags) + note;
-      return d;
-    }
+  bool found = false;
+  switch (target_.type) {
+    case TargetType::Chessboard:
+      found = findChessboard(gray, target_, options_, d);
+      break;
+    case TargetType::AprilTagGrid:
+      found = findTags(gray, camera, target_, options_, apriltag_->detector, apriltag_->family->width_at_border, d);
+      break;
+    case TargetType::Charuco:
+      found = findCharuco(gray, camera, target_, options_, aruco_->dictionary, aruco_->parameters, d);
+      break;
   }
-  estimatePose(d, camera, options_);
+  if (found) estimatePose(d, camera, options_);
   return d;
 }
 
 void estimatePose(Detection& d, const PinholeCamera& camera, const DetectorOptions& options) {
   d.corners = static_cast<int>(d.image_points.size());
   d.has_pose = false;
+  d.covariance.reset();
+  d.sigma_px = 0.0;
   if (d.corners < 4) {
     d.status = DetectionStatus::TooFewCorners;
     d.reason = std::to_string(d.corners) + " corners found, PnP needs at least 4";
@@ -510,6 +759,10 @@ void estimatePose(Detection& d, const PinholeCamera& camera, const DetectorOptio
     centroid += image_T_target * Eigen::Vector3d(d.target_points[i].x, d.target_points[i].y, d.target_points[i].z);
   }
   d.rms_px = std::sqrt(sum / d.corners);
+  // The pixel noise from the residuals over their redundancy (2 per corner, 6 for the pose).
+  const double sigma2 = sum / (2.0 * d.corners - 6.0);
+  d.sigma_px = std::sqrt(sigma2);
+  d.covariance = poseCovariance(d.target_points, rvec, tvec, K, D, sigma2);
   // The target's z axis points into the board, away from a camera facing its printed side.
   const double c = R.col(2).dot(centroid.normalized());
   d.obliquity_deg = std::acos(std::max(-1.0, std::min(1.0, c))) * kRadToDeg;
@@ -547,6 +800,12 @@ cv::Mat drawDetection(const cv::Mat& image, const Detection& d, const PinholeCam
   if (target.type == TargetType::Chessboard && d.corners == target.pointCount()) {
     std::vector<cv::Point2f> corners(d.image_points.begin(), d.image_points.end());
     cv::drawChessboardCorners(out, cv::Size(target.cols, target.rows), corners, true);
+  } else if (target.type == TargetType::Charuco) {
+    for (size_t i = 0; i < d.image_points.size(); ++i) {
+      cv::circle(out, d.image_points[i], 4 * thick, cv::Scalar(0, 200, 255), thick, cv::LINE_AA);
+      cv::putText(out, std::to_string(d.point_ids[i]), d.image_points[i] + cv::Point2d(5 * thick, -5 * thick),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.4 * scale, cv::Scalar(0, 200, 255), thick, cv::LINE_AA);
+    }
   } else {
     for (size_t i = 0; i + 3 < d.image_points.size(); i += 4) {
       std::vector<cv::Point> quad;
@@ -559,7 +818,7 @@ cv::Mat drawDetection(const cv::Mat& image, const Detection& d, const PinholeCam
     }
   }
   if (d.has_pose) {
-    const double len = target.type == TargetType::Chessboard ? 2.0 * target.square_size : target.tag_size;
+    const double len = target.type == TargetType::AprilTagGrid ? target.tag_size : 2.0 * target.square_size;
     const std::vector<cv::Point3d> axes = {{0, 0, 0}, {len, 0, 0}, {0, len, 0}, {0, 0, len}};
     const std::vector<cv::Point2d> p = projectTargetPoints(axes, d.camera_T_target, camera);
     const cv::Scalar colours[3] = {cv::Scalar(0, 0, 255), cv::Scalar(0, 255, 0), cv::Scalar(255, 0, 0)};

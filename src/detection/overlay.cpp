@@ -10,6 +10,15 @@ namespace handeye_ata {
 
 std::vector<cv::Point3d> allTargetPoints(const Target& target) {
   std::vector<cv::Point3d> points;
+  if (target.type == TargetType::Charuco) {
+    for (int r = 0; r + 1 < target.rows; ++r) {
+      for (int c = 0; c + 1 < target.cols; ++c) {
+        const Eigen::Vector3d p = charucoCorner(target, c, r);
+        points.emplace_back(p.x(), p.y(), p.z());
+      }
+    }
+    return points;
+  }
   for (int r = 0; r < target.rows; ++r) {
     for (int c = 0; c < target.cols; ++c) {
       if (target.type == TargetType::Chessboard) {

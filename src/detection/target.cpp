@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "apriltag_family.h"
+#include "aruco_dictionary.h"
 #include "handeye_ata/core/error.h"
 #include "yaml_fields.h"
 
@@ -14,9 +15,40 @@ namespace handeye_ata {
 
 using namespace detail;
 
-std::string toString(TargetType type) { return type == TargetType::Chessboard ? "chessboard" : "apriltag_grid"; }
+std::string toString(TargetType type) {
+  switch (type) {
+    case TargetType::Chessboard: return "chessboard";
+    case TargetType::AprilTagGrid: return "apriltag_grid";
+    case TargetType::Charuco: return "charuco";
+  }
+  return "unknown";
+}
 
-int Target::pointCount() const { return type == TargetType::Chessboard ? cols * rows : 4 * cols * rows; }
+const std::vector<std::string>& arucoDictionaries() { return arucoDictionaryNames(); }
+
+int Target::pointCount() const {
+  switch (type) {
+    case TargetType::Chessboard: return cols * rows;
+    case TargetType::AprilTagGrid: return 4 * cols * rows;
+    case TargetType::Charuco: return (cols - 1) * (rows - 1);
+  }
+  return 0;
+}
+
+void Target::markerSquare(int k, int* x, int* y) const {
+  int index = 0;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      if ((c + r) % 2 == 0) continue;  // black square
+      if (index++ == k) {
+        *x = c;
+        *y = r;
+        return;
+      }
+    }
+  }
+  *x = *y = -1;
+}
 
 int Target::tagIndex(int id) const {
   const int k = id - first_id;
@@ -35,6 +67,32 @@ void validate(const Target& t, const std::string& source) {
       throw HandEyeError(where + "cols, rows: " + std::to_string(t.cols) + " x " + std::to_string(t.rows) +
                          " inner corners look the same turned by 180 deg, so the pose would be ambiguous; use a "
                          "board with cols + rows odd (e.g. 9 x 6)");
+    }
+    return;
+  }
+  if (t.type == TargetType::Charuco) {
+    if (t.cols < 3 || t.rows < 3)
+      throw HandEyeError(where + "cols, rows: a ChArUco board needs at least 3 x 3 squares");
+    if (t.rows % 2 == 0) {
+      throw HandEyeError(where + "rows: " + std::to_string(t.rows) +
+                         " is even: OpenCV lays out ChArUco boards with an even number of rows differently before "
+                         "4.6 and after, so a printed one is ambiguous; use a board with an odd number of rows "
+                         "(turn it: cols and rows swapped)");
+    }
+    if (t.marker_size >= t.square_size) {
+      throw HandEyeError(where + "marker_size: must be smaller than square_size (the marker sits inside its square)");
+    }
+    cv::Ptr<cv::aruco::Dictionary> dictionary;
+    try {
+      dictionary = arucoDictionary(t.dictionary);
+    } catch (const HandEyeError& e) {
+      throw HandEyeError(where + "dictionary: " + e.what());
+    }
+    const int last = t.first_id + t.markerCount() - 1;
+    if (t.first_id < 0 || last >= dictionary->bytesList.rows) {
+      throw HandEyeError(where + "first_id: marker ids " + std::to_string(t.first_id) + ".." + std::to_string(last) +
+                         " do not fit dictionary " + t.dictionary + " (ids 0.." +
+                         std::to_string(dictionary->bytesList.rows - 1) + ")");
     }
     return;
   }
@@ -88,8 +146,18 @@ Target parseTarget(const std::string& yaml_text, const std::string& source) {
                         ? 0.0
                         : nonNegativeNumber(requiredKey(root, "tag_spacing", source), where + "tag_spacing");
     t.first_id = root["first_id"] ? integer(root["first_id"], where + "first_id") : 0;
+  } else if (type == "charuco") {
+    checkKeys(root, {"type", "cols", "rows", "square_size", "marker_size", "dictionary", "first_id", "name"}, source);
+    t.type = TargetType::Charuco;
+    t.cols = intKey("cols");
+    t.rows = intKey("rows");
+    t.square_size = lengthKey("square_size");
+    t.marker_size = lengthKey("marker_size");
+    t.dictionary = text(requiredKey(root, "dictionary", source), where + "dictionary");
+    t.first_id = root["first_id"] ? integer(root["first_id"], where + "first_id") : 0;
   } else {
-    throw HandEyeError(where + "type: unknown target type '" + type + "' (expected chessboard or apriltag_grid)");
+    throw HandEyeError(where + "type: unknown target type '" + type +
+                       "' (expected chessboard, apriltag_grid or charuco)");
   }
   validate(t, source);
   return t;
@@ -103,6 +171,12 @@ std::string targetToYaml(const Target& t) {
   if (t.type == TargetType::Chessboard) {
     out << YAML::Key << "cols" << YAML::Value << t.cols << YAML::Key << "rows" << YAML::Value << t.rows;
     out << YAML::Key << "square_size" << YAML::Value << t.square_size;
+  } else if (t.type == TargetType::Charuco) {
+    out << YAML::Key << "cols" << YAML::Value << t.cols << YAML::Key << "rows" << YAML::Value << t.rows;
+    out << YAML::Key << "square_size" << YAML::Value << t.square_size;
+    out << YAML::Key << "marker_size" << YAML::Value << t.marker_size;
+    out << YAML::Key << "dictionary" << YAML::Value << t.dictionary;
+    out << YAML::Key << "first_id" << YAML::Value << t.first_id;
   } else {
     out << YAML::Key << "family" << YAML::Value << t.family;
     out << YAML::Key << "cols" << YAML::Value << t.cols << YAML::Key << "rows" << YAML::Value << t.rows;
@@ -119,6 +193,10 @@ std::string describeTarget(const Target& t) {
   s.precision(4);
   if (t.type == TargetType::Chessboard) {
     s << "chessboard " << t.cols << " x " << t.rows << " inner corners, square " << t.square_size * 1000.0 << " mm";
+  } else if (t.type == TargetType::Charuco) {
+    s << "charuco " << t.cols << " x " << t.rows << " squares of " << t.square_size * 1000.0 << " mm, markers "
+      << t.marker_size * 1000.0 << " mm " << t.dictionary << " ids " << t.first_id << ".."
+      << t.first_id + t.markerCount() - 1;
   } else {
     s << "apriltag_grid " << t.family << " " << t.cols << " x " << t.rows << " tags, ids " << t.first_id << ".."
       << t.first_id + t.cols * t.rows - 1 << ", tag " << t.tag_size * 1000.0 << " mm, spacing "
@@ -129,6 +207,24 @@ std::string describeTarget(const Target& t) {
 
 Eigen::Vector3d chessboardCorner(const Target& t, int c, int r) {
   return Eigen::Vector3d(c * t.square_size, r * t.square_size, 0.0);
+}
+
+Eigen::Vector3d charucoCorner(const Target& t, int c, int r) {
+  return Eigen::Vector3d((c + 1) * t.square_size, (r + 1) * t.square_size, 0.0);
+}
+
+Eigen::Vector3d charucoMarkerCorner(const Target& t, int marker, int k) {
+  int x, y;
+  t.markerSquare(marker, &x, &y);
+  const double inset = 0.5 * (t.square_size - t.marker_size);
+  const double x0 = x * t.square_size + inset, y0 = y * t.square_size + inset, m = t.marker_size;
+  switch (k) {
+    case 0: return Eigen::Vector3d(x0, y0, 0.0);
+    case 1: return Eigen::Vector3d(x0 + m, y0, 0.0);
+    case 2: return Eigen::Vector3d(x0 + m, y0 + m, 0.0);
+    default:
+      return Eigen::Vector3d(x0, y0 + m, 0.0);
+  }
 }
 
 Eigen::Vector3d tagCorner(const Target& t, int c, int r, int k) {
@@ -153,6 +249,36 @@ BoardLayout boardLayout(const Target& t) {
       }
     }
     layout.extent = {-2 * s, -2 * s, (t.cols + 1) * s, (t.rows + 1) * s};
+    return layout;
+  }
+  if (t.type == TargetType::Charuco) {
+    const double s = t.square_size;
+    for (int y = 0; y < t.rows; ++y) {
+      for (int x = 0; x < t.cols; ++x) {
+        if ((x + y) % 2 == 0) layout.black.push_back({x * s, y * s, (x + 1) * s, (y + 1) * s});
+      }
+    }
+    const cv::Ptr<cv::aruco::Dictionary> dictionary = arucoDictionary(t.dictionary);
+    for (int k = 0; k < t.markerCount(); ++k) {
+      const MarkerBitmap bitmap = markerBitmap(*dictionary, t.first_id + k);
+      const Eigen::Vector3d origin = charucoMarkerCorner(t, k, 0);
+      const double cell = t.marker_size / bitmap.size;
+      // One rectangle per horizontal run of black cells, as for the tags.
+      for (int y = 0; y < bitmap.size; ++y) {
+        for (int x = 0; x < bitmap.size;) {
+          if (!bitmap.black[y * bitmap.size + x]) {
+            ++x;
+            continue;
+          }
+          int end = x;
+          while (end < bitmap.size && bitmap.black[y * bitmap.size + end]) ++end;
+          layout.black.push_back(
+              {origin.x() + x * cell, origin.y() + y * cell, origin.x() + end * cell, origin.y() + (y + 1) * cell});
+          x = end;
+        }
+      }
+    }
+    layout.extent = {-0.5 * s, -0.5 * s, (t.cols + 0.5) * s, (t.rows + 0.5) * s};
     return layout;
   }
   const FamilyPtr family = createFamily(t.family);

@@ -1,5 +1,6 @@
 // detect_target: the target's pose in still images, offline (no ROS master), with the same detector the
-// target_detector node runs. Prints a YAML list, one entry per image in order (detection/detection_io.h).
+// target_detector node runs. Prints a YAML list, one entry per image in order (detection/detection_io.h); with
+// --poses, also writes the samples file of the images and their robot poses (io/image_poses.h).
 #include <unistd.h>
 
 #include <boost/program_options.hpp>
@@ -14,20 +15,28 @@
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/detection_io.h"
 #include "handeye_ata/detection/detector.h"
+#include "handeye_ata/detection/overlay.h"
+#include "handeye_ata/io/image_poses.h"
+#include "handeye_ata/io/yaml_io.h"
 
 namespace po = boost::program_options;
 using namespace handeye_ata;
 
 int main(int argc, char** argv) {
-  std::string camera_path, target_path, config_path, debug_dir;
+  std::string camera_path, target_path, config_path, debug_dir, poses_path, samples_out;
   std::vector<std::string> images;
   po::options_description desc(
       "detect_target: pose of a calibration target in still images.\n"
       "Usage: detect_target --camera CAMERA.yaml --target TARGET.yaml [options] IMAGE...\n"
+      "       detect_target --camera CAMERA.yaml --target TARGET.yaml --poses POSES.yaml --samples-out SAMPLES.yaml\n"
       "Prints a YAML list with one entry per image, in order:\n"
       "  - {image: PATH, ok: true, pose: {translation: [x, y, z], rotation: [qx, qy, qz, qw]}, rms_px: R, corners: N}\n"
       "  - {image: PATH, ok: false, reason: TEXT}\n"
       "pose = pose of the target in the camera optical frame (metres), as a samples file's `camera` field.\n"
+      "With --poses (images with the robot pose of each: setup, frames, samples: [{image, robot}], image paths\n"
+      "relative to that file) the images are those of the file, and --samples-out gets the samples file for\n"
+      "handeye_calibrate: per detected image its robot pose, the target pose, its covariance and the corners,\n"
+      "with the target's points and the camera model (images without the target are left out).\n"
       "Exit status: 0 when every image was read (whether or not the target was found), 1 when a file could\n"
       "not be read or does not fit the camera, 2 on a usage error.\n\nOptions");
   // clang-format off
@@ -38,7 +47,9 @@ int main(int argc, char** argv) {
     ("rectified", po::bool_switch(), "images are rectified: use the projection matrix P and no distortion")
     ("config", po::value(&config_path),
      "detector settings: the `detection:` block of a file like config/target_detector.yaml")
-    ("debug-dir", po::value(&debug_dir), "also write each image with corners and axes drawn to DIR/NAME_detection.png");
+    ("debug-dir", po::value(&debug_dir), "also write each image with corners and axes drawn to DIR/NAME_detection.png")
+    ("poses", po::value(&poses_path), "image poses file: the images and the robot pose of each (replaces IMAGE...)")
+    ("samples-out", po::value(&samples_out), "with --poses: write the samples file here");
   // clang-format on
   po::options_description hidden;
   hidden.add_options()("image", po::value(&images));
@@ -49,11 +60,21 @@ int main(int argc, char** argv) {
     return *code;
   if (camera_path.empty() || target_path.empty())
     return tools::usageError("detect_target", "--camera and --target are required");
-  if (images.empty()) return tools::usageError("detect_target", "no IMAGE given");
+  if (poses_path.empty() != samples_out.empty()) {
+    return tools::usageError("detect_target", "--poses and --samples-out go together");
+  }
+  if (!poses_path.empty() && !images.empty()) return tools::usageError("detect_target", "--poses replaces IMAGE...");
+  if (images.empty() && poses_path.empty()) return tools::usageError("detect_target", "no IMAGE given");
   PinholeCamera camera;
   Target target;
   DetectorOptions options;
+  ImagePoses poses;
   try {
+    if (!poses_path.empty()) {
+      poses = loadImagePoses(poses_path);
+      for (const auto& p : poses.images) images.push_back(p.image);
+      if (images.empty()) throw HandEyeError(poses_path + ": samples: no image listed");
+    }
     target = loadTarget(target_path);
     camera = pinholeCamera(loadCameraCalibration(camera_path), vm["rectified"].as<bool>());
     if (!config_path.empty()) options = loadDetectorOptions(config_path);
@@ -68,7 +89,12 @@ int main(int argc, char** argv) {
 
   const TargetDetector detector(target, options);
   int unreadable = 0;
-  for (const auto& path : images) {
+  SampleSet set;
+  set.setup = poses.setup;
+  set.frames = poses.frames;
+  for (const auto& p : allTargetPoints(target)) set.target_points.emplace_back(p.x, p.y, p.z);
+  for (size_t i = 0; i < images.size(); ++i) {
+    const std::string& path = images[i];
     const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
     if (image.empty()) {
       std::cout << failureEntry(path, "cannot decode the image") << std::flush;
@@ -78,6 +104,13 @@ int main(int argc, char** argv) {
     try {
       const Detection d = detector.detect(image, camera);
       std::cout << detectionEntry(path, d) << std::flush;
+      if (!poses_path.empty() && d.ok()) {
+        CameraModel model;
+        Sample sample = sampleFromDetection(d, camera, target, &model);
+        sample.base_T_effector = poses.images[i].base_T_effector;
+        set.camera_info = model;
+        set.samples.push_back(sample);
+      }
       if (!debug_dir.empty()) {
         const std::string name = std::filesystem::path(path).stem().string() + "_detection.png";
         cv::imwrite((std::filesystem::path(debug_dir) / name).string(), drawDetection(image, d, camera, target));
@@ -85,6 +118,16 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {  // HandEyeError (wrong size, 16-bit) or anything OpenCV refuses
       std::cout << failureEntry(path, e.what()) << std::flush;
       ++unreadable;
+    }
+  }
+  if (!samples_out.empty()) {
+    try {
+      saveSamples(samples_out, set);
+      std::cerr << "detect_target: " << set.samples.size() << " samples of " << images.size() << " images written to "
+                << samples_out << "\n";
+    } catch (const HandEyeError& e) {
+      std::cerr << "detect_target: " << e.what() << "\n";
+      return 1;
     }
   }
   if (unreadable > 0) {

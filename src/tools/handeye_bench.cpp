@@ -43,7 +43,9 @@ int main(int argc, char** argv) {
   // clang-format off
   desc.add_options()
     ("help,h", "print this help and exit")
-    ("sections", po::value(&sections)->default_value(sections), "comma-separated: synthetic, speed, real")
+    ("sections", po::value(&sections)->default_value(sections), "comma-separated: synthetic, speed, real, samples")
+    ("samples", po::value(&args.samples_files),
+     "samples section: a samples file with corners and a camera model (repeatable), e.g. from detect_target --poses")
     ("out-dir", po::value(&args.out_dir)->default_value(args.out_dir), "where the CSV and Markdown files go")
     ("datasets", po::value(&args.datasets_dir)->default_value(args.datasets_dir),
      "directory of the real data sets (skipped with a message when absent)")
@@ -83,8 +85,10 @@ int main(int argc, char** argv) {
         bench::runSpeedSection(args);
       } else if (s == "real") {
         bench::runRealSection(args);
+      } else if (s == "samples") {
+        bench::runSamplesSection(args);
       } else {
-        throw HandEyeError("unknown section '" + s + "' (expected synthetic, speed or real)");
+        throw HandEyeError("unknown section '" + s + "' (expected synthetic, speed, real or samples)");
       }
     }
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;

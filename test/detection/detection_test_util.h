@@ -29,6 +29,8 @@ inline PinholeCamera testCamera() {
 /// config/targets/chessboard_9x6_8mm.yaml and apriltag_grid_4x3_12mm.yaml.
 inline Target smallChessboard() { return loadTarget(packageDir() + "/config/targets/chessboard_9x6_8mm.yaml"); }
 inline Target smallGrid() { return loadTarget(packageDir() + "/config/targets/apriltag_grid_4x3_12mm.yaml"); }
+/// config/targets/charuco_5x7_8mm.yaml.
+inline Target smallCharuco() { return loadTarget(packageDir() + "/config/targets/charuco_5x7_8mm.yaml"); }
 
 /// Centre of the printed pattern in the target frame.
 inline Eigen::Vector3d patternCentre(const Target& target) {

@@ -10,10 +10,12 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "../common/run_command.h"
 #include "detection_test_util.h"
 #include "handeye_ata/detection/board_drawing.h"
+#include "handeye_ata/detection/overlay.h"
 #include "handeye_ata/io/yaml_io.h"
-#include "../common/run_command.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 using namespace handeye_ata;
 using namespace handeye_ata::test;
@@ -76,6 +78,72 @@ TEST_F(ToolsTest, DetectTargetPrintsOneEntryPerImageInOrder) {
   EXPECT_FALSE(list[2]["ok"].as<bool>());
   EXPECT_EQ(list[2]["reason"].as<std::string>(), "no 9 x 6 chessboard found");
   EXPECT_EQ(list[2].size(), 3u);  // image, ok, reason
+}
+
+// An image set with the robot pose of each image (eye-in-hand, known hand-eye transform) becomes a samples file
+// with corners, covariances and the camera model, which calibrates back to the transform.
+TEST_F(ToolsTest, DetectTargetWritesTheSamplesFileOfAnImageSet) {
+  const Target target = smallCharuco();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(target, testRenderOptions());
+  const Eigen::Isometry3d effector_T_camera =
+      makePose(Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(0.02, 0.01, 0.05));
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d(0.0, 0.3, 0.1), Eigen::Vector3d(0.5, 0.1, 0.0));
+  std::ofstream poses(path("poses.yaml"));
+  poses << "# images of a ChArUco board\nsetup: eye_in_hand\nframes: {robot_base: b, robot_effector: e, camera: c}\n"
+           "samples:\n";
+  const double views[][5] = {{0.0, 0.0, 0.15, 25, 0},       {0.01, 0.005, 0.17, 30, 70}, {-0.01, 0.0, 0.16, 35, 150},
+                             {0.005, -0.01, 0.14, 20, 230}, {0.0, 0.01, 0.18, 40, 300},  {0.01, 0.0, 0.15, 15, 30}};
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Isometry3d camera_T_target =
+        viewOf(target, {views[i][0], views[i][1], views[i][2]}, views[i][3], views[i][4], 20.0 * i);
+    cv::imwrite(path("img" + std::to_string(i) + ".png"), renderer.render(camera, camera_T_target, 40 + i));
+    const Eigen::Isometry3d base_T_effector = base_T_target * camera_T_target.inverse() * effector_T_camera.inverse();
+    const Eigen::Quaterniond q(base_T_effector.linear());
+    const Eigen::Vector3d t = base_T_effector.translation();
+    poses << "  - image: img" << i << ".png\n    robot: {translation: [" << t.x() << ", " << t.y() << ", " << t.z()
+          << "], rotation: [" << q.x() << ", " << q.y() << ", " << q.z() << ", " << q.w() << "]}\n";
+  }
+  cv::imwrite(path("empty.png"), cv::Mat(480, 640, CV_8UC1, cv::Scalar(90)));
+  poses << "  - image: empty.png\n    robot: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}\n";
+  poses.close();
+  const std::string charuco = packageDir() + "/config/targets/charuco_5x7_8mm.yaml";
+  const CommandRun r = run(kDetect + " --camera " + kCamera + " --target " + charuco + " --poses " +
+                           path("poses.yaml") + " --samples-out " + path("samples.yaml"));
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(lines(r.out), 7) << r.out;
+  EXPECT_NE(r.err.find("6 samples of 7 images written to"), std::string::npos) << r.err;
+  const SampleSet set = loadSamples(path("samples.yaml"));
+  EXPECT_EQ(set.frames.robot_effector, "e");
+  ASSERT_EQ(set.samples.size(), 6u);
+  ASSERT_EQ(set.target_points.size(), 24u);
+  ASSERT_TRUE(set.camera_info.has_value());
+  EXPECT_EQ(set.camera_info->width, 640);
+  EXPECT_DOUBLE_EQ(set.camera_info->K(0, 0), camera.K(0, 0));
+  for (const Sample& s : set.samples) {
+    ASSERT_TRUE(s.camera_covariance.has_value());
+    EXPECT_EQ(cornersProblem(set, s), "");
+    EXPECT_GE(s.corners.size(), 8u);  // partial views too: markers of 1 mm cells at 0.18 m do not all decode
+  }
+  CalibrationOptions options;
+  options.method = "ata";
+  const CalibrationResult result = calibrate(set, options);
+  const PoseError e = poseError(result.parent_T_camera, effector_T_camera);
+  EXPECT_LT(deg(e.rotation_rad), 0.15);
+  EXPECT_LT(e.translation, 0.0005);
+  ASSERT_TRUE(result.validation && result.validation->median_pixels);
+  EXPECT_LT(*result.validation->median_pixels, 1.0);
+  // --poses and --samples-out go together; IMAGE... is not given with --poses.
+  EXPECT_EQ(run(kDetect + " --camera " + kCamera + " --target " + charuco + " --poses " + path("poses.yaml")).code, 2);
+  EXPECT_EQ(run(kDetect + " --camera " + kCamera + " --target " + charuco + " --poses " + path("poses.yaml") +
+                " --samples-out " + path("s.yaml") + " " + path("img0.png"))
+                .code,
+            2);
+  std::ofstream(path("bad.yaml")) << "setup: eye_in_hand\nsamples:\n  - image: img0.png\n";
+  const CommandRun bad = run(kDetect + " --camera " + kCamera + " --target " + charuco + " --poses " +
+                             path("bad.yaml") + " --samples-out " + path("s.yaml"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("bad.yaml: samples[0].robot: missing"), std::string::npos) << bad.err;
 }
 
 TEST_F(ToolsTest, DetectTargetErrors) {

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
@@ -34,6 +36,7 @@ struct Sweep {
 struct Bounds {
   double translation_mm, rotation_deg, face_on_rotation_deg;
   double max_tilt_at_0_3_m_deg;  // tilts beyond which the pattern is too small to detect at 0.3 m
+  double max_distance_m = 0.3;   // the farthest of the distances 0.1, 0.2, 0.3 m swept
 };
 
 void accuracySweep(const Target& target, const Bounds& bounds) {
@@ -43,6 +46,7 @@ void accuracySweep(const Target& target, const Bounds& bounds) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (double z : {0.1, 0.2, 0.3}) {
+    if (z > bounds.max_distance_m + 1e-9) continue;
     Sweep sweep, face_on;
     int min_tags = target.cols * target.rows;
     for (double tilt : {0.0, 20.0, 40.0, 55.0}) {
@@ -55,9 +59,13 @@ void accuracySweep(const Target& target, const Bounds& bounds) {
         } while (!patternInView(target, truth, camera));
         const Detection d = detector.detect(renderer.render(camera, truth, 100 + k), camera);
         ASSERT_TRUE(d.ok()) << toString(target.type) << " z " << z << " tilt " << tilt << ": " << d.reason;
-        // Every chessboard corner; most of the grid's tags (the pose uses what is seen).
+        // Every chessboard corner; most of the grid's tags and half the ChArUco corners (the pose uses what is seen;
+        // OpenCV decodes most markers of 1 mm cells at 0.2 m, 2.5-3 px per cell, not always all).
         if (target.type == TargetType::Chessboard) ASSERT_EQ(d.corners, target.pointCount());
-        else ASSERT_GE(d.tags, 8) << "z " << z << " tilt " << tilt;
+        else if (target.type == TargetType::AprilTagGrid)
+          ASSERT_GE(d.tags, 8) << "z " << z << " tilt " << tilt;
+        else
+          ASSERT_GE(d.corners, 12) << "z " << z << " tilt " << tilt;
         min_tags = std::min(min_tags, d.tags);
         // Obliquity: the true normal against the true line of sight to the corners.
         Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -71,16 +79,16 @@ void accuracySweep(const Target& target, const Bounds& bounds) {
             << "z " << z << " tilt " << tilt;
       }
     }
-    std::printf("[ measured ] %s at %.1f m: tilted 20 deg or more: translation mean %.3f max %.3f mm, rotation mean "
-                "%.4f max %.4f deg; face-on: translation max %.3f mm, rotation max %.4f deg%s\n",
-                toString(target.type).c_str(), z, sweep.sum_translation_mm / sweep.views, sweep.max_translation_mm,
-                sweep.sum_rotation_deg / sweep.views, sweep.max_rotation_deg, face_on.max_translation_mm,
-                face_on.max_rotation_deg,
-                target.type == TargetType::Chessboard
-                    ? ""
-                    : ("; fewest tags decoded " + std::to_string(min_tags) + " of " +
-                       std::to_string(target.cols * target.rows))
-                          .c_str());
+    std::printf(
+        "[ measured ] %s at %.1f m: tilted 20 deg or more: translation mean %.3f max %.3f mm, rotation mean "
+        "%.4f max %.4f deg; face-on: translation max %.3f mm, rotation max %.4f deg%s\n",
+        toString(target.type).c_str(), z, sweep.sum_translation_mm / sweep.views, sweep.max_translation_mm,
+        sweep.sum_rotation_deg / sweep.views, sweep.max_rotation_deg, face_on.max_translation_mm,
+        face_on.max_rotation_deg,
+        target.type != TargetType::AprilTagGrid
+            ? ""
+            : ("; fewest tags decoded " + std::to_string(min_tags) + " of " + std::to_string(target.cols * target.rows))
+                  .c_str());
   }
 }
 
@@ -91,6 +99,9 @@ TEST(DetectorAccuracy, ChessboardThroughDistortedLens) { accuracySweep(smallChes
 // AprilTags need about 2 px per cell to decode: at 0.3 m and 55 deg this grid's cells are 1.7 px across the
 // tilt and only a few tags decode, so the sweep stops at 40 deg there.
 TEST(DetectorAccuracy, AprilTagGridThroughDistortedLens) { accuracySweep(smallGrid(), {0.25, 0.15, 0.5, 40.0}); }
+
+// ChArUco markers of 1 mm cells (DICT_4X4_50 on 6.4 mm) decode to about 0.25 m; the sweep stops at 0.2 m.
+TEST(DetectorAccuracy, CharucoThroughDistortedLens) { accuracySweep(smallCharuco(), {0.25, 0.15, 0.5, 40.0, 0.2}); }
 
 TEST(DetectorAccuracy, ClassicChessboardDetectorToo) {
   DetectorOptions o;
@@ -163,6 +174,55 @@ TEST(DetectorPartial, AprilTagGridPartlyOutOfViewAndOccluded) {
   EXPECT_LT(poseError(occluded.camera_T_target, truth).translation, 0.0005);
 }
 
+TEST(DetectorOrientation, CharucoTurnedAnyWayGivesItsOwnFrame) {
+  const Target t = smallCharuco();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(t, testRenderOptions());
+  const TargetDetector detector(t);
+  for (double roll : {0.0, 90.0, 180.0, 270.0, 135.0}) {
+    const Eigen::Isometry3d truth = viewOf(t, Eigen::Vector3d(0, 0, 0.15), 25.0, 30.0, roll);
+    const Detection d = detector.detect(renderer.render(camera, truth), camera);
+    ASSERT_TRUE(d.ok()) << "roll " << roll << ": " << d.reason;
+    EXPECT_GE(d.tags, t.markerCount() - 2) << "roll " << roll;
+    EXPECT_GE(d.corners, 16) << "roll " << roll;
+    EXPECT_LT(deg(poseError(d.camera_T_target, truth).rotation_rad), 0.15) << "roll " << roll;
+    // Corner id k is the ChArUco corner at ((k % 4 + 1) s, (k / 4 + 1) s).
+    for (size_t i = 0; i < d.point_ids.size(); ++i) {
+      const int k = d.point_ids[i];
+      EXPECT_EQ(d.target_points[i], cv::Point3d((k % 4 + 1) * t.square_size, (k / 4 + 1) * t.square_size, 0.0));
+    }
+  }
+}
+
+TEST(DetectorPartial, CharucoPartlyCoveredGivesTheCornersBetweenTheMarkersSeen) {
+  const Target t = smallCharuco();
+  const PinholeCamera camera = testCamera();
+  const Eigen::Isometry3d truth = viewOf(t, Eigen::Vector3d(0.0, 0.0, 0.14), 20.0, 60.0, 10.0);
+  cv::Mat image = TargetRenderer(t, testRenderOptions()).render(camera, truth);
+  // Cover the board's two top rows of squares (and their markers 0..4).
+  const std::vector<cv::Point2d> top =
+      projectTargetPoints({cv::Point3d(-0.004, -0.004, 0), cv::Point3d(t.cols * t.square_size + 0.004, -0.004, 0),
+                           cv::Point3d(t.cols * t.square_size + 0.004, 2 * t.square_size - 0.0005, 0),
+                           cv::Point3d(-0.004, 2 * t.square_size - 0.0005, 0)},
+                          truth, camera);
+  std::vector<cv::Point> quad;
+  for (const auto& p : top) quad.emplace_back(p);
+  cv::fillConvexPoly(image, quad, cv::Scalar(128));
+  const Detection d = TargetDetector(t).detect(image, camera);
+  ASSERT_TRUE(d.ok()) << d.reason;
+  EXPECT_EQ(d.tags, t.markerCount() - 5);
+  // Corner row r lies between square rows r and r + 1, which hold its two neighbouring markers: rows 0 and 1 have
+  // at most one marker seen, so only corner rows 2..5 are used (16 corners, ids 8..23).
+  for (int id : d.point_ids) EXPECT_GE(id / 4, 2) << "corner " << id;
+  EXPECT_EQ(d.corners, 16);
+  const PoseError e = poseError(d.camera_T_target, truth);
+  EXPECT_LT(e.translation, 0.0005);
+  EXPECT_LT(deg(e.rotation_rad), 0.15);
+  DetectorOptions one;
+  one.charuco_min_markers = 1;
+  EXPECT_GE(TargetDetector(t, one).detect(image, camera).corners, d.corners);
+}
+
 TEST(DetectorRejects, TooFewTagsForMinTags) {
   const Target t = smallGrid();
   const PinholeCamera camera = testCamera();
@@ -183,7 +243,7 @@ TEST(DetectorRejects, NoTarget) {
   const PinholeCamera camera = testCamera();
   cv::Mat blank(480, 640, CV_8UC1, cv::Scalar(120));
   cv::randn(blank, 120, 10);
-  for (const Target& t : {smallChessboard(), smallGrid()}) {
+  for (const Target& t : {smallChessboard(), smallGrid(), smallCharuco()}) {
     const Detection d = TargetDetector(t).detect(blank, camera);
     EXPECT_EQ(d.status, DetectionStatus::NoTarget);
     EXPECT_FALSE(d.has_pose);
@@ -199,6 +259,18 @@ TEST(DetectorRejects, NoTarget) {
   const Detection d = TargetDetector(other).detect(tags, camera);
   EXPECT_EQ(d.status, DetectionStatus::NoTarget);
   EXPECT_NE(d.reason.find("12 tags not on this board"), std::string::npos) << d.reason;
+  // A ChArUco board of another dictionary, or other ids, is not this board.
+  const Target charuco = smallCharuco();
+  const cv::Mat board = TargetRenderer(charuco).render(camera, viewOf(charuco, Eigen::Vector3d(0, 0, 0.15), 10, 0, 0));
+  ASSERT_TRUE(TargetDetector(charuco).detect(board, camera).ok());
+  Target other_dictionary = charuco;
+  other_dictionary.dictionary = "DICT_5X5_50";
+  EXPECT_EQ(TargetDetector(other_dictionary).detect(board, camera).status, DetectionStatus::NoTarget);
+  Target other_ids = charuco;
+  other_ids.first_id = 20;
+  const Detection c = TargetDetector(other_ids).detect(board, camera);
+  EXPECT_EQ(c.status, DetectionStatus::NoTarget);
+  EXPECT_NE(c.reason.find("no marker of the board (DICT_4X4_50 ids 20..36)"), std::string::npos) << c.reason;
 }
 
 TEST(DetectorRejects, ReprojectionRmsOverThreshold) {
@@ -254,7 +326,7 @@ TEST(DetectorInput, BadImagesThrowWithAReason) {
 
 TEST(DetectorInput, TinyImagesAreNoTargetNotACrash) {
   // libapriltag itself crashes on images of 1 or 2 rows.
-  for (const Target& t : {smallChessboard(), smallGrid()}) {
+  for (const Target& t : {smallChessboard(), smallGrid(), smallCharuco()}) {
     for (const cv::Size size : {cv::Size(1, 1), cv::Size(2, 2), cv::Size(100, 1), cv::Size(3, 100), cv::Size(15, 15)}) {
       const PinholeCamera camera = makePinholeCamera(size.width, size.height, 10, 10, 0, 0);
       DetectorOptions o;
@@ -328,6 +400,7 @@ TEST(DetectorOptionsFile, ShippedConfigParsesAndTyposFail) {
   EXPECT_EQ(o.quad_decimate, defaults.quad_decimate);
   EXPECT_EQ(o.tag_edge_refine, defaults.tag_edge_refine);
   EXPECT_EQ(o.tag_edge_reach_px, defaults.tag_edge_reach_px);
+  EXPECT_EQ(o.charuco_min_markers, defaults.charuco_min_markers);
   const auto error = [](const std::string& yaml) {
     return thrownMessage([&] { parseDetectorOptions(YAML::Load(yaml), "d.yaml"); });
   };
@@ -337,6 +410,7 @@ TEST(DetectorOptionsFile, ShippedConfigParsesAndTyposFail) {
   EXPECT_NE(error("max_hamming: 3").find("0, 1 or 2"), std::string::npos);
   EXPECT_NE(error("chessboard_sb: maybe").find("expected true or false"), std::string::npos);
   EXPECT_NE(error("[1]").find("expected a mapping"), std::string::npos);
+  EXPECT_NE(error("charuco_min_markers: 3").find("must be 1 or 2"), std::string::npos);
   EXPECT_EQ(parseDetectorOptions(YAML::Load("min_tags: 3\nquad_decimate: 2"), "d").min_tags, 3);
 }
 
@@ -359,4 +433,130 @@ TEST(DetectorAccuracy, LargeImagesSearchedScaledDownRefinedAtFullSize) {
   EXPECT_LT(poseError(scaled.camera_T_target, truth).translation, 0.00025);
   EXPECT_LT(deg(poseError(scaled.camera_T_target, truth).rotation_rad), 0.15);
   EXPECT_LT(poseError(scaled.camera_T_target, direct.camera_T_target).translation, 0.00002);
+}
+
+namespace {
+
+// Eigenvalues of the observed covariance whitened by the predicted one: all 1 when they agree.
+Vector6d whitenedEigenvalues(const Matrix6d& observed, const Matrix6d& predicted) {
+  const Eigen::LLT<Matrix6d> llt(predicted);
+  const Matrix6d L_inv = llt.matrixL().solve(Matrix6d::Identity());
+  const Matrix6d W = L_inv * observed * L_inv.transpose();
+  return Eigen::SelfAdjointEigenSolver<Matrix6d>(0.5 * (W + W.transpose())).eigenvalues();
+}
+
+struct Scatter {
+  Matrix6d observed = Matrix6d::Zero();   // about the truth
+  Matrix6d predicted = Matrix6d::Zero();  // mean of the detector's covariances
+  double sigma_px = 0.0;                  // mean pixel noise the detector estimated
+};
+
+}  // namespace
+
+// The covariance against a Monte Carlo of the same view with Gaussian noise on the corners: the poses' scatter
+// about the truth, in the target frame, must be what the detector predicts, axis by axis and in every direction
+// (a covariance on the camera's axes, or from OpenCV's rotation-vector parametrisation unconverted, fails this on
+// the tilted, rolled, off-centre views).
+TEST(DetectorCovariance, MatchesTheScatterOfPosesFromNoisyCorners) {
+  const PinholeCamera camera = testCamera();
+  const Target t = smallChessboard();
+  std::vector<cv::Point3d> points;
+  for (int r = 0; r < t.rows; ++r)
+    for (int c = 0; c < t.cols; ++c) {
+      const Eigen::Vector3d X = chessboardCorner(t, c, r);
+      points.emplace_back(X.x(), X.y(), X.z());
+    }
+  const double noise_px = 0.3;
+  const int trials = 4000;
+  for (const auto& view : {viewOf(t, {0.02, -0.01, 0.18}, 40, 30, 70), viewOf(t, {-0.01, 0.0, 0.25}, 10, 100, 200)}) {
+    const std::vector<cv::Point2d> clean = projectTargetPoints(points, view, camera);
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> noise(0.0, noise_px);
+    Scatter s;
+    for (int k = 0; k < trials; ++k) {
+      Detection d;
+      d.target_points = points;
+      for (const auto& p : clean) d.image_points.emplace_back(p.x + noise(rng), p.y + noise(rng));
+      estimatePose(d, camera, DetectorOptions());
+      ASSERT_TRUE(d.has_pose && d.covariance);
+      const Vector6d e = rightError(view, d.camera_T_target);
+      s.observed += e * e.transpose() / trials;
+      s.predicted += *d.covariance / trials;
+      s.sigma_px += d.sigma_px / trials;
+    }
+    EXPECT_NEAR(s.sigma_px, noise_px, 0.01 * noise_px);
+    const Vector6d w = whitenedEigenvalues(s.observed, s.predicted);
+    std::printf(
+        "[ measured ] whitened scatter eigenvalues %.3f .. %.3f; sigma rotation %.4f deg, translation "
+        "[%.4f %.4f %.4f] mm\n",
+        w.minCoeff(), w.maxCoeff(), std::sqrt(s.predicted.topLeftCorner<3, 3>().trace() / 3) * kRadToDeg,
+        std::sqrt(s.predicted(3, 3)) * 1e3, std::sqrt(s.predicted(4, 4)) * 1e3, std::sqrt(s.predicted(5, 5)) * 1e3);
+    EXPECT_GT(w.minCoeff(), 0.88);
+    EXPECT_LT(w.maxCoeff(), 1.12);
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(s.observed(i, i) / s.predicted(i, i), 1.0, 0.1) << "axis " << i;
+  }
+}
+
+// The same on rendered images (blur and intensity noise, each image its own noise): the detected poses' errors
+// are as large as the covariances the detector gives them say, within what 60 images can tell. The error about
+// the truth, not the scatter about the mean: the corners' residuals the covariance comes from hold the
+// deterministic part of their errors too (for the AprilTag grid's edge-fitted corners most of it), which the
+// pose has in every image alike.
+TEST(DetectorCovariance, MatchesTheScatterOnRenderedImages) {
+  const PinholeCamera camera = testCamera();
+  for (const Target& t : {smallChessboard(), smallGrid(), smallCharuco()}) {
+    RenderOptions ro = testRenderOptions();
+    ro.noise_sigma = 6.0;  // enough that the noise, not the rendering's own small bias, moves the corners
+    const TargetRenderer renderer(t, ro);
+    const TargetDetector detector(t);
+    const Eigen::Isometry3d view = viewOf(t, {0.005, 0.004, 0.16}, 30, 40, 20);
+    const int images = 60;
+    std::vector<Vector6d> errors;
+    Matrix6d predicted = Matrix6d::Zero();
+    for (int k = 0; k < images; ++k) {
+      const Detection d = detector.detect(renderer.render(camera, view, 500 + k), camera);
+      ASSERT_TRUE(d.ok() && d.covariance) << d.reason;
+      errors.push_back(rightError(view, d.camera_T_target));
+      predicted += *d.covariance / images;
+    }
+    Vector6d mean = Vector6d::Zero();
+    for (const auto& e : errors) mean += e / images;
+    Matrix6d observed = Matrix6d::Zero(), about_truth = Matrix6d::Zero();
+    for (const auto& e : errors) {
+      observed += (e - mean) * (e - mean).transpose() / (images - 1);
+      about_truth += e * e.transpose() / images;
+    }
+    // Mean squared Mahalanobis distance of the scatter under the prediction: 6 when they agree.
+    const double mahalanobis2 = (predicted.inverse() * observed).trace();
+    const double truth2 = (predicted.inverse() * about_truth).trace();
+    const Vector6d w = whitenedEigenvalues(observed, predicted);
+    std::printf(
+        "[ measured ] %s: mean squared Mahalanobis distance (6 expected) of the errors %.2f, of their scatter "
+        "%.2f (whitened eigenvalues %.2f .. %.2f)\n",
+        toString(t.type).c_str(), truth2, mahalanobis2, w.minCoeff(), w.maxCoeff());
+    EXPECT_GT(truth2, 6.0 / 2.0);
+    EXPECT_LT(truth2, 6.0 * 2.0);
+    if (t.type != TargetType::AprilTagGrid) {  // chessboard and ChArUco corners: errors mostly random
+      EXPECT_GT(mahalanobis2, 6.0 / 2.0);
+      EXPECT_LT(mahalanobis2, 6.0 * 2.0);
+    }
+  }
+}
+
+TEST(DetectorCovariance, ViewingRayIsTheLeastCertainTranslation) {
+  // A face-on board far away: its distance is far less certain than its position across the image, and on the
+  // target frame's axes the distance is along z (the board's normal, here the viewing ray).
+  const Target t = smallChessboard();
+  const PinholeCamera camera = testCamera();
+  const Eigen::Isometry3d view = viewOf(t, {0.0, 0.0, 0.25}, 0, 0, 35);
+  const Detection d = TargetDetector(t).detect(TargetRenderer(t, testRenderOptions()).render(camera, view), camera);
+  ASSERT_TRUE(d.ok() && d.covariance) << d.reason;
+  const Matrix6d& C = *d.covariance;
+  EXPECT_GT(C(5, 5), 20.0 * C(3, 3));
+  EXPECT_GT(C(5, 5), 20.0 * C(4, 4));
+  EXPECT_GT(d.sigma_px, 0.0);
+  EXPECT_LT(d.sigma_px, 0.2);
+  // A detection without a pose has no covariance.
+  cv::Mat blank(480, 640, CV_8UC1, cv::Scalar(120));
+  EXPECT_FALSE(TargetDetector(t).detect(blank, camera).covariance.has_value());
 }

@@ -1,6 +1,8 @@
 // Target files (config/targets/*.yaml) and the layout of what is printed (src/detection/target.cpp).
 #include <gtest/gtest.h>
 
+#include <opencv2/aruco/charuco.hpp>
+
 #include "detection_test_util.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/detection/target.h"
@@ -57,7 +59,7 @@ TEST(TargetFile, IssueExamplesParseExactly) {
 }
 
 TEST(TargetFile, RoundTripThroughYaml) {
-  for (const Target& t : {smallChessboard(), smallGrid()}) {
+  for (const Target& t : {smallChessboard(), smallGrid(), smallCharuco()}) {
     const Target back = parseTarget(targetToYaml(t), "back");
     EXPECT_EQ(back.type, t.type);
     EXPECT_EQ(back.cols, t.cols);
@@ -67,6 +69,8 @@ TEST(TargetFile, RoundTripThroughYaml) {
     EXPECT_DOUBLE_EQ(back.tag_spacing, t.tag_spacing);
     EXPECT_EQ(back.first_id, t.first_id);
     EXPECT_EQ(back.family, t.family);
+    EXPECT_DOUBLE_EQ(back.marker_size, t.marker_size);
+    EXPECT_EQ(back.dictionary, t.dictionary);
   }
 }
 
@@ -94,6 +98,93 @@ TEST(TargetFile, BadFilesNameTheProblem) {
   EXPECT_NE(errorOf(grid + "family: tag36h11\nsquare_size: 0.02\n").find("square_size: unknown key"),
             std::string::npos);
   EXPECT_THROW(loadTarget("/nonexistent/target.yaml"), HandEyeError);
+  const std::string charuco = "type: charuco\ncols: 5\nsquare_size: 0.03\nmarker_size: 0.02\n";
+  EXPECT_NE(errorOf(charuco + "rows: 7\n").find("dictionary: missing"), std::string::npos);
+  EXPECT_NE(errorOf(charuco + "rows: 7\ndictionary: DICT_9X9_1\n").find("unknown ArUco dictionary 'DICT_9X9_1'"),
+            std::string::npos);
+  EXPECT_NE(errorOf(charuco + "rows: 6\ndictionary: DICT_4X4_50\n").find("rows: 6 is even"), std::string::npos);
+  EXPECT_NE(errorOf(charuco + "rows: 7\ndictionary: DICT_4X4_50\nfirst_id: 40\n")
+                .find("first_id: marker ids 40..56 do not fit dictionary DICT_4X4_50 (ids 0..49)"),
+            std::string::npos);
+  EXPECT_NE(errorOf("type: charuco\ncols: 5\nrows: 7\nsquare_size: 0.02\nmarker_size: 0.02\ndictionary: DICT_4X4_50\n")
+                .find("marker_size: must be smaller than square_size"),
+            std::string::npos);
+  EXPECT_NE(errorOf(charuco + "rows: 7\ndictionary: DICT_4X4_50\ntag_size: 1\n").find("tag_size: unknown key"),
+            std::string::npos);
+}
+
+TEST(TargetFile, ShippedCharucoFilesParse) {
+  const Target c = loadTarget(packageDir() + "/config/targets/charuco_5x7.yaml");
+  EXPECT_EQ(c.type, TargetType::Charuco);
+  EXPECT_EQ(c.pointCount(), 24);
+  EXPECT_EQ(c.markerCount(), 17);
+  EXPECT_EQ(c.dictionary, "DICT_5X5_100");
+  EXPECT_EQ(smallCharuco().pointCount(), 24);
+  EXPECT_NE(describeTarget(c).find("charuco 5 x 7 squares of 35 mm, markers 26 mm DICT_5X5_100 ids 0..16"),
+            std::string::npos)
+      << describeTarget(c);
+}
+
+// The board frame, corner ids, marker places and marker corner order are OpenCV's (CharucoBoard::create, OpenCV
+// 4.6 and later), so that boards printed by OpenCV and data recorded with it mean the same here.
+TEST(TargetLayout, CharucoIsOpenCvsBoard) {
+  for (const Target& t : {smallCharuco(), loadTarget(packageDir() + "/config/targets/charuco_5x7.yaml")}) {
+    const cv::Ptr<cv::aruco::CharucoBoard> board = cv::aruco::CharucoBoard::create(
+        t.cols, t.rows, static_cast<float>(t.square_size), static_cast<float>(t.marker_size),
+        cv::aruco::getPredefinedDictionary(t.dictionary == "DICT_4X4_50" ? cv::aruco::DICT_4X4_50
+                                                                         : cv::aruco::DICT_5X5_100));
+    ASSERT_EQ(static_cast<int>(board->chessboardCorners.size()), t.pointCount());
+    for (int id = 0; id < t.pointCount(); ++id) {
+      const cv::Point3f& p = board->chessboardCorners[id];
+      const Eigen::Vector3d q = charucoCorner(t, id % (t.cols - 1), id / (t.cols - 1));
+      EXPECT_NEAR((q - Eigen::Vector3d(p.x, p.y, p.z)).norm(), 0.0, 1e-7) << "corner " << id;
+    }
+    ASSERT_EQ(static_cast<int>(board->ids.size()), t.markerCount());
+    for (int k = 0; k < t.markerCount(); ++k) {
+      EXPECT_EQ(board->ids[k], t.first_id + k);
+      for (int j = 0; j < 4; ++j) {
+        const cv::Point3f& p = board->objPoints[k][j];
+        EXPECT_NEAR((charucoMarkerCorner(t, k, j) - Eigen::Vector3d(p.x, p.y, p.z)).norm(), 0.0, 1e-7)
+            << "marker " << k << " corner " << j;
+      }
+    }
+  }
+}
+
+TEST(TargetLayout, CharucoSquaresAndMarkersAreWhereTheBoardSaysAndDrawnAsOpenCvDraws) {
+  const Target t = smallCharuco();
+  const double s = t.square_size;
+  const BoardLayout layout = boardLayout(t);
+  EXPECT_TRUE(inkAt(layout, 0.5 * s, 0.5 * s));     // square (0, 0) is black
+  EXPECT_FALSE(inkAt(layout, -0.25 * s, 0.5 * s));  // quiet zone
+  EXPECT_TRUE(inkAt(layout, 2.5 * s, 0.5 * s));
+  // Around each marker a white margin inside its square; just inside its corners the marker's black border.
+  const double eps = 0.1 * (s - t.marker_size);
+  for (int k = 0; k < t.markerCount(); ++k) {
+    const Eigen::Vector3d tl = charucoMarkerCorner(t, k, 0), br = charucoMarkerCorner(t, k, 2);
+    EXPECT_TRUE(inkAt(layout, tl.x() + eps, tl.y() + eps)) << k;
+    EXPECT_FALSE(inkAt(layout, tl.x() - eps, tl.y() - eps)) << k;
+    EXPECT_TRUE(inkAt(layout, br.x() - eps, br.y() - eps)) << k;
+    EXPECT_FALSE(inkAt(layout, br.x() + eps, br.y() + eps)) << k;
+  }
+  // The pattern, rasterised from the layout, is OpenCV's own drawing of the board: 6 mm markers of 6 cells in 8 mm
+  // squares, drawn at 0.5 mm per pixel so that every edge falls on a pixel edge.
+  Target whole = t;
+  whole.marker_size = 0.006;
+  const BoardLayout exact = boardLayout(whole);
+  const cv::Ptr<cv::aruco::CharucoBoard> board = cv::aruco::CharucoBoard::create(
+      whole.cols, whole.rows, static_cast<float>(s), static_cast<float>(whole.marker_size),
+      cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50));
+  const double px = 0.0005;
+  cv::Mat drawn;
+  board->draw(
+      cv::Size(static_cast<int>(std::lround(whole.cols * s / px)), static_cast<int>(std::lround(whole.rows * s / px))),
+      drawn, 0, 1);
+  int differ = 0;
+  for (int y = 0; y < drawn.rows; ++y)
+    for (int x = 0; x < drawn.cols; ++x)
+      differ += (drawn.at<uint8_t>(y, x) < 128) != inkAt(exact, (x + 0.5) * px, (y + 0.5) * px);
+  EXPECT_EQ(differ, 0) << differ << " of " << drawn.total() << " pixels differ";
 }
 
 TEST(TargetLayout, ChessboardSquaresAroundTheOriginAreBlack) {

@@ -61,12 +61,14 @@ struct BenchArgs {
   int speed_repeats = 50;
   int subset_draws = 100;
   bool fast = false;
+  std::vector<std::string> samples_files;  // the samples section's inputs
   FILE* markdown = nullptr;  // summary.md, written section by section
 };
 
 void runSyntheticSection(const BenchArgs& args);  // Fig. 5, Fig. 6 a-e and the target scenario
 void runSpeedSection(const BenchArgs& args);
 void runRealSection(const BenchArgs& args);
+void runSamplesSection(const BenchArgs& args);  // held-out reprojection error on --samples files
 
 /// A Markdown table of medians: one row per configuration, one column per swept value, the count of
 /// failed runs in brackets. `rows[name][k]` is the median and failures at column k.

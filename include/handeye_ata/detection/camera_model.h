@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "handeye_ata/core/types.h"
+
 namespace handeye_ata {
 
 /// What a ROS camera calibration holds (camera_calibration_parsers' YAML / sensor_msgs/CameraInfo).
@@ -58,6 +60,17 @@ PinholeCamera pinholeCamera(const CameraCalibration& calibration, bool rectified
 /// A pinhole camera from focal lengths and principal point (px), for tests and simulations.
 PinholeCamera makePinholeCamera(int width, int height, double fx, double fy, double cx, double cy,
                                 const std::vector<double>& D = {});
+
+/// Corners in a camera model a samples file holds (core/types.h CameraModel: pinhole with plumb_bob or no
+/// distortion, in the camera's own frame) for corners detected through `camera`: the same pixels and model for raw
+/// images with no or plumb_bob distortion (4 or 5 coefficients); otherwise the pixels an undistorted pinhole camera
+/// with the same K sees in the camera frame, and that camera (rectified images: the rectification's rotation
+/// undone; other distortion models: undistorted), so that the corners and the pose still belong together.
+struct ModelCorners {
+  CameraModel model;
+  std::vector<Eigen::Vector2d> pixels;
+};
+ModelCorners cornersInSampleModel(const PinholeCamera& camera, const std::vector<cv::Point2d>& pixels);
 
 /// camera_calibration's YAML text of a calibration (what parseCameraCalibration reads).
 std::string cameraCalibrationToYaml(const CameraCalibration& calibration);

@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "handeye_ata/core/types.h"
 #include "handeye_ata/detection/detector.h"
 
 namespace handeye_ata {
@@ -15,5 +16,11 @@ namespace handeye_ata {
 std::string detectionEntry(const std::string& image, const Detection& detection);
 /// The failure form for an image that could not be processed at all.
 std::string failureEntry(const std::string& image, const std::string& reason);
+
+/// A samples-file sample of a detection with a pose (core/types.h): camera_T_target, its covariance, and the
+/// corners in the camera model of a samples file (cornersInSampleModel, which `model` receives) with their ids into
+/// overlay.h's allTargetPoints(target) (no ids for a view of every point). The robot pose is left to the caller.
+Sample sampleFromDetection(const Detection& detection, const PinholeCamera& camera, const Target& target,
+                           CameraModel* model);
 
 }  // namespace handeye_ata

@@ -1,16 +1,25 @@
-// Target detection and pose: corners by OpenCV (chessboard) or libapriltag (apriltag_grid), pose by PnP
-// (IPPE for the planar target, then Levenberg-Marquardt refinement of the reprojection error).
+// Target detection and pose: corners by OpenCV (chessboard), libapriltag (apriltag_grid) or OpenCV's ArUco markers
+// and the chessboard corners between them (charuco), pose by PnP (IPPE for the planar target, then
+// Levenberg-Marquardt refinement of the reprojection error), and the pose's covariance from the corner residuals.
 //
 // Result frame: camera_T_target = pose of the target frame (detection/target.h) in the camera's optical
 // frame (detection/camera_model.h), metres.
+//
+// Covariance (Detection::covariance), in the convention of a sample's camera_covariance (core/types.h): of the
+// 6-vector [log(R^T R_measured); R^T (t_measured - t)] for T = camera_T_target, i.e. the error right-multiplied
+// onto the pose, on the target frame's axes (rad, m). First order: sigma^2 (J^T J)^-1, J the Jacobian of the
+// corners' pixels with respect to that 6-vector and sigma^2 the corners' residual sum of squares over its
+// redundancy 2 N - 6 (the pixel noise, assumed independent and alike for every corner and axis).
 #pragma once
 
 #include <Eigen/Geometry>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "handeye_ata/core/se3.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/target.h"
 
@@ -40,6 +49,8 @@ struct DetectorOptions {
   int threads = 1;                  // libapriltag nthreads
   bool tag_edge_refine = true;      // re-locate each tag's black-square edges with sub-pixel profiles
   double tag_edge_reach_px = 12.0;  // edge profile length either side (px), capped at 1/2 cell in, 1 cell out
+  // charuco
+  int charuco_min_markers = 2;  // an inner corner is used when this many of its two neighbouring markers are seen
 };
 
 /// Applies the keys of a YAML mapping on top of `base` (unknown keys and invalid values throw HandEyeError
@@ -64,9 +75,13 @@ struct Detection {
   double rms_px = 0.0;         // reprojection RMS over the corners (px)
   double obliquity_deg = 0.0;  // angle between the target's normal and the line of sight to its corners
   int corners = 0;             // corners used
-  int tags = 0;                // apriltag_grid: tags used
+  int tags = 0;                // apriltag_grid: tags used; charuco: markers seen
+  /// With the pose: its covariance (see the file comment) and the pixel noise it was scaled by (px).
+  std::optional<Matrix6d> covariance;
+  double sigma_px = 0.0;
   /// Detected corners (px, in the input image) and their points in the target frame (metres), in the same
-  /// order; ids are corner indices (chessboard: r * cols + c; grid: 4 * tag index + k).
+  /// order; ids are corner indices (chessboard: r * cols + c; grid: 4 * tag index + k; charuco: the ChArUco
+  /// corner id r * (cols - 1) + c).
   std::vector<cv::Point2d> image_points;
   std::vector<cv::Point3d> target_points;
   std::vector<int> point_ids;
@@ -90,13 +105,15 @@ class TargetDetector {
 
  private:
   struct AprilTag;
+  struct Aruco;
   Target target_;
   DetectorOptions options_;
   std::unique_ptr<AprilTag> apriltag_;
+  std::unique_ptr<Aruco> aruco_;
 };
 
 /// Pose from 2D-3D correspondences of the planar target (IPPE, then LM) and the quality checks, shared by
-/// both target types. Fills pose, rms, obliquity, status and reason of `detection`.
+/// every target type. Fills pose, covariance, rms, obliquity, status and reason of `detection`.
 void estimatePose(Detection& detection, const PinholeCamera& camera, const DetectorOptions& options);
 
 /// Projects target-frame points into the image through the camera (distortion included).

@@ -15,7 +15,7 @@
 namespace handeye_ata {
 
 /// Every detectable point of the target in the target frame, in the detector's order and ids (chessboard
-/// r * cols + c; grid 4 * tag index + k).
+/// r * cols + c; grid 4 * tag index + k; charuco r * (cols - 1) + c).
 std::vector<cv::Point3d> allTargetPoints(const Target& target);
 
 struct Reprojection {

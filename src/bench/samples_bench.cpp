@@ -1,0 +1,95 @@
+// The "samples" section of handeye_bench: the held-out reprojection error (Eq. 30 in pixels, leave-one-out) of the
+// default calibration and of every OpenCV method on the same samples files, e.g. those detect_target --poses and
+// handeye_from_bag --images write from images (corners, camera model), so that the comparison is on the very same
+// detections.
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include "handeye_ata/bench/harness.h"
+#include "handeye_ata/bench/opencv_handeye.h"
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/validation.h"
+
+namespace handeye_ata {
+namespace bench {
+
+namespace {
+
+struct Row {
+  std::string name;
+  std::function<TrainedModel(const SampleSet&)> fit;
+};
+
+std::vector<Row> rows(const SampleSet& set) {
+  std::vector<Row> out;
+  const auto defaults = [](StereoMode stereo) {
+    return [stereo](const SampleSet& s) {
+      CalibrationOptions o;
+      o.validation.enabled = false;
+      o.stereo = stereo;
+      const CalibrationResult r = calibrate(s, o);
+      return TrainedModel{r.parent_T_camera, r.anchor_T_target};
+    };
+  };
+  const CalibrationOptions d;
+  out.push_back({"default (" + d.method + " + " + toString(d.refine) + ")", defaults(StereoMode::Auto)});
+  const bool stereo = !set.samples.empty() && set.samples[0].camera_right_T_target.has_value();
+  if (stereo) out.push_back({"default, left camera only", defaults(StereoMode::Off)});
+  for (const std::string& m : opencvMethodNames()) {
+    out.push_back({m, [m](const SampleSet& s) {
+                     const Outcome o = run(opencv(m), s, NoiseSigmas(), nullptr, CalibrationOptions());
+                     if (!o.ok) throw HandEyeError(o.error);
+                     return TrainedModel{o.parent_T_camera, o.anchor_T_target};
+                   }});
+  }
+  return out;
+}
+
+}  // namespace
+
+void runSamplesSection(const BenchArgs& args) {
+  FILE* md = args.markdown;
+  std::fprintf(md, "## Held-out reprojection error on samples files\n\n");
+  if (args.samples_files.empty()) {
+    std::fprintf(md, "Skipped: no `--samples` file given.\n\n");
+    return;
+  }
+  std::fprintf(md,
+               "Eq. 30 with leave-one-out (10-fold above 20 samples): each sample's camera pose predicted from its "
+               "robot pose by the calibration of the others, its target points projected with the samples file's "
+               "camera model and compared with its detected corners (RMS px per sample; median, mean and largest "
+               "over the samples), and the pose error (deg, mm). Every configuration sees the same samples; the "
+               "OpenCV methods use the left camera.\n\n");
+  FILE* csv = openOutput(args, "samples_heldout.csv");
+  std::fprintf(csv, "file,config,folds,failed_folds,px_median,px_mean,px_max,deg_median,mm_median\n");
+  for (const std::string& path : args.samples_files) {
+    const SampleSet set = loadSamples(path);
+    std::fprintf(md, "### %s\n\n%zu samples, %s, %s; %s.\n\n", path.c_str(), set.samples.size(),
+                 toString(set.setup).c_str(), set.samples[0].camera_right_T_target ? "stereo" : "mono",
+                 set.camera_info && !set.target_points.empty() ? "pixels against the detected corners"
+                                                               : "no camera model: no pixels");
+    std::fprintf(md, "| configuration | px median | px mean | px max | deg median | mm median | failed folds |\n");
+    std::fprintf(md, "|---|---|---|---|---|---|---|\n");
+    std::vector<int> all(set.samples.size());
+    std::iota(all.begin(), all.end(), 0);
+    for (const Row& row : rows(set)) {
+      std::fprintf(stderr, "[samples] %s: %s\n", path.c_str(), row.name.c_str());
+      const Validation v = crossValidate(
+          set, all, [&](const std::vector<int>& train) { return row.fit(subset(set, train)); }, ValidationOptions());
+      const auto px = [](const std::optional<double>& x) { return x ? *x : NAN; };
+      std::fprintf(md, "| %s | %.3f | %.3f | %.3f | %.3f | %.3f | %d of %d |\n", row.name.c_str(), px(v.median_pixels),
+                   px(v.mean_pixels), px(v.max_pixels), v.median_rotation_deg, v.median_translation_mm, v.failed_folds,
+                   v.folds);
+      std::fprintf(csv, "%s,%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g\n", path.c_str(), row.name.c_str(), v.folds,
+                   v.failed_folds, px(v.median_pixels), px(v.mean_pixels), px(v.max_pixels), v.median_rotation_deg,
+                   v.median_translation_mm);
+    }
+    std::fprintf(md, "\n");
+  }
+  std::fclose(csv);
+}
+
+}  // namespace bench
+}  // namespace handeye_ata
