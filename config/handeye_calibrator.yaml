@@ -38,6 +38,23 @@ stereo_tolerance_s: 0.005         # s; left and right stamps at most this far ap
 quaternion_tolerance: 0.001       # largest accepted | |q| - 1 | of a received quaternion
 auto_min_rotation_deg: 5.0        # deg; auto: take a pose rotated at least this much from every sample taken...
 auto_min_translation_mm: 10.0     # mm; ...or moved at least this far from every sample taken
+stereo_check_rotation_deg: 0.5    # deg; stereo: a pair whose left pose differs from extrinsic * right pose by more...
+stereo_check_translation_mm: 2.0  # mm; ...or by more than this is rejected (stereo_inconsistent); 0 and 0 = no check;
+                                  # the check runs once the stereo extrinsic is known (TF, camera_info, stereo_baseline_m)
+
+# ---- pauses: a sample is the robust average of the still observations of one pause of the robot ----
+# The observations paired with a still robot form one pause while they lie within pause_window_s of its first and the
+# robot within still_rotation_deg / still_translation_mm of its pose then. The pause ends when one does not, when the
+# robot moves, when pause_max_observations are in, or when pause_window_s has passed; its consensus (the largest group
+# agreeing with one observation within pause_max_*, a strict majority) is averaged into the sample, which keeps their
+# number (observations) and their spread (camera_scatter: the camera's jitter). An observation that disagrees with the
+# consensus is rejected (inconsistent): a single glitched message neither becomes a sample nor replaces the good ones.
+# Use pause_min_observations >= 3 when every pause has that many images: then a lone observation is never a sample.
+pause_max_observations: 30        # observations averaged into one sample at most; 1 = every valid pair on its own
+pause_window_s: 1.0               # s; the observations of one pause lie within this time of its first
+pause_min_observations: 1         # a pause with fewer agreeing observations gives no sample (short_pause)
+pause_max_rotation_deg: 0.5       # deg; observations of one pause agree within this rotation of every camera pose...
+pause_max_translation_mm: 2.0     # mm; ...and this translation (or within 5 median spreads of the pause, if larger)
 
 # ---- files and outputs ----------------------------------------------------------------------------
 samples_file: ""                  # session samples file, rewritten on every sample; empty = $ROS_HOME/handeye_ata/samples.yaml (~/.ros)

@@ -4,13 +4,18 @@
 #
 # Topics (mono, stereo: false):
 #   in:  image (sensor_msgs/Image, via image_transport), camera_info (sensor_msgs/CameraInfo)
-#   out: ~target_pose (geometry_msgs/PoseStamped, only for accepted detections), ~detection
-#        (handeye_ata/TargetDetection, every processed image), ~debug_image (sensor_msgs/Image bgr8, only
-#        while subscribed), ~status (handeye_ata/TargetDetectorStatus, counters of every outcome)
+#   out: ~target_pose (geometry_msgs/PoseStamped, only for accepted detections), ~target_pose_with_covariance
+#        (geometry_msgs/PoseWithCovarianceStamped, the same with the pose's covariance in ROS's convention),
+#        ~detection (handeye_ata/TargetDetection, every processed image: pose, covariance, corners, camera model),
+#        ~debug_image (sensor_msgs/Image bgr8, only while subscribed), ~status (handeye_ata/TargetDetectorStatus,
+#        counters of every outcome)
 # Topics (stereo: true): left/image, left/camera_info, right/image, right/camera_info in;
-#   ~left/target_pose, ~right/target_pose, ~left/detection, ~right/detection, ~left/debug_image,
-#   ~right/debug_image, ~stereo_detection (handeye_ata/StereoTargetDetection), ~status out.
+#   ~left/target_pose, ~right/target_pose, ~left/target_pose_with_covariance, ~right/target_pose_with_covariance,
+#   ~left/detection, ~right/detection, ~left/debug_image, ~right/debug_image, ~stereo_detection
+#   (handeye_ata/StereoTargetDetection), ~status out.
 # Poses: pose of the target in the camera's optical frame (the image header's frame_id) at the image's stamp.
+# Covariance: from the corners' residuals and the PnP Jacobian (README, "Target detection"); handeye_calibrator
+# takes ~detection (or ~target_pose_with_covariance) as its target topic to keep it, and the corners, in the samples.
 
 target_file: ""            # target description (config/targets/*.yaml); required
 stereo: false              # true: synchronised left/right image pairs

@@ -40,7 +40,9 @@
   </include>
 
   <!-- Raw (unrectified) images: the stereo extrinsic comes from TF left -> right (the stereo calibration), not
-       from the right camera_info's projection matrix, which only holds a rectified pair's baseline. -->
+       from the right camera_info's projection matrix, which only holds a rectified pair's baseline. The target
+       topics are the detector's handeye_ata/TargetDetection messages: their covariances, corners and camera models
+       go into the samples. -->
   <include file="$(find handeye_ata)/launch/calibrate.launch">
     <arg name="setup" value="eye_in_hand"/>
     <arg name="robot_base_frame" value="$(arg robot_base_frame)"/>
@@ -50,8 +52,8 @@
     <arg name="robot_source" value="topic"/>
     <arg name="robot_pose_topic" value="$(arg robot_pose_topic)"/>
     <arg name="target_source" value="topic"/>
-    <arg name="target_pose_topic" value="/target_detector/left/target_pose"/>
-    <arg name="target_pose_right_topic" value="/target_detector/right/target_pose"/>
+    <arg name="target_pose_topic" value="/target_detector/left/detection"/>
+    <arg name="target_pose_right_topic" value="/target_detector/right/detection"/>
     <arg name="camera_right_info_topic" value=""/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="samples_file" value="$(arg samples_file)"/>

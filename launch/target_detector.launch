@@ -5,7 +5,8 @@
        roslaunch handeye_ata target_detector.launch stereo:=true left_image:=/stereo/left/image_raw \
            left_camera_info:=/stereo/left/camera_info right_image:=/stereo/right/image_raw \
            right_camera_info:=/stereo/right/camera_info
-     Outputs: ~target_pose, ~detection, ~debug_image, ~status (stereo: ~left/..., ~right/..., ~stereo_detection). -->
+     Outputs: ~target_pose, ~target_pose_with_covariance, ~detection, ~debug_image, ~status (stereo: ~left/...,
+     ~right/..., ~stereo_detection). -->
 <launch>
   <arg name="node_name" default="target_detector"/>
   <arg name="config" default="$(find handeye_ata)/config/target_detector.yaml"/>   <!-- parameter file -->

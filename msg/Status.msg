@@ -4,6 +4,7 @@ string mode                        # manual | auto
 int32 samples                      # samples taken in this session (all on disk in samples_file)
 string samples_file
 int32 pending                      # camera observations waiting for robot poses after their stamp
+int32 pause_observations           # valid observations of the current pause so far (0 = no pause being averaged)
 bool robot_still                   # the robot moved less than the stillness thresholds over the last window
 bool sample_requested              # a ~take_sample request is waiting for a valid pair
 int32 robot_poses                  # robot poses received and buffered
@@ -18,10 +19,16 @@ int32 rejected_extrapolation       # no robot poses on both sides of the stamp
 int32 rejected_gap_too_large       # robot poses around the stamp more than max_gap_s apart
 int32 rejected_moving              # the robot moved within the stillness window
 int32 rejected_no_right_match      # stereo: no right observation within stereo_tolerance_s
+int32 rejected_stereo_inconsistent # stereo: left and right poses disagree with the extrinsic beyond stereo_check_*
+int32 rejected_inconsistent        # disagrees with the other observations of its pause (or no majority in it)
+int32 rejected_short_pause         # its pause had fewer than pause_min_observations agreeing observations
 int32 robot_poses_rejected         # robot poses with NaN/inf or a non-unit quaternion
 string last_rejection              # reason and detail of the last rejected observation
 float64 last_skew_s                # last valid pair: camera stamp to the nearest robot pose interpolated from; -1 = none
 float64 last_gap_s                 # last valid pair: spacing of the two robot poses interpolated between; -1 = none
+int32 last_pause_observations      # last sample: observations of its pause averaged into it (0 = none yet)
+float64 last_jitter_rotation_deg   # ...their scatter about the sample's camera pose: RMS rotation (deg; -1 = unknown)
+float64 last_jitter_translation_mm # ...and RMS translation (mm; -1 = unknown): the camera's jitter
 # Motion diversity of the samples taken (what the calibration will see)
 float64 axis_spread_deg            # spread of the robot motions' rotation axes: 0 = all parallel (degenerate)
 float64 max_rotation_deg           # largest rotation between two samples

@@ -10,12 +10,6 @@
 
 namespace handeye_ata {
 
-namespace {
-
-
-
-}  // namespace
-
 std::string toString(Rejection reason) {
   switch (reason) {
     case Rejection::NotFinite: return "not_finite";
@@ -25,13 +19,18 @@ std::string toString(Rejection reason) {
     case Rejection::GapTooLarge: return "gap_too_large";
     case Rejection::Moving: return "moving";
     case Rejection::NoRightMatch: return "no_right_match";
+    case Rejection::StereoInconsistent: return "stereo_inconsistent";
+    case Rejection::Inconsistent: return "inconsistent";
+    case Rejection::ShortPause: return "short_pause";
   }
   return "unknown";
 }
 
 std::array<Rejection, kRejectionCount> allRejections() {
-  return {Rejection::NotFinite,     Rejection::NonUnitQuaternion, Rejection::Stale,       Rejection::Extrapolation,
-          Rejection::GapTooLarge,   Rejection::Moving,            Rejection::NoRightMatch};
+  return {Rejection::NotFinite,     Rejection::NonUnitQuaternion,  Rejection::Stale,
+          Rejection::Extrapolation, Rejection::GapTooLarge,        Rejection::Moving,
+          Rejection::NoRightMatch,  Rejection::StereoInconsistent, Rejection::Inconsistent,
+          Rejection::ShortPause};
 }
 
 std::optional<Rejection> checkPose(const StampedPose& pose, double quaternion_tolerance, Eigen::Isometry3d* out) {
@@ -154,6 +153,14 @@ CaptureMode parseCaptureMode(const std::string& text) {
   throw HandEyeError("unknown mode '" + text + "' (expected manual or auto)");
 }
 
+PauseOptions PairingOptions::pauseOptions() const {
+  PauseOptions o;
+  o.min_observations = pause_min_observations;
+  o.max_rotation_deg = pause_max_rotation_deg;
+  o.max_translation_mm = pause_max_translation_mm;
+  return o;
+}
+
 int PairingStats::rejectedTotal() const {
   int n = 0;
   for (int v : rejected) n += v;
@@ -180,6 +187,21 @@ void SamplePairer::addRobotPose(const StampedPose& pose) {
 }
 
 void SamplePairer::addObservation(const StampedPose& camera_T_target, double now, bool right) {
+  TargetObservation observation;
+  observation.pose = camera_T_target;
+  addObservation(observation, now, right);
+}
+
+int SamplePairer::pointIndex(const Eigen::Vector3d& point) {
+  for (size_t k = 0; k < target_points_.size(); ++k) {
+    if ((target_points_[k] - point).norm() <= 1e-9) return static_cast<int>(k);
+  }
+  target_points_.push_back(point);
+  return static_cast<int>(target_points_.size()) - 1;
+}
+
+void SamplePairer::addObservation(const TargetObservation& observation, double now, bool right) {
+  const StampedPose& camera_T_target = observation.pose;
   ++(right ? stats_.right_observations : stats_.observations);
   const std::string which = right ? "right camera observation" : "camera observation";
   Eigen::Isometry3d T;
@@ -198,8 +220,15 @@ void SamplePairer::addObservation(const StampedPose& camera_T_target, double now
                                  formatFixed(options_.max_age_s, 3) + ")");
     return;
   }
+  Pending p{camera_T_target.stamp, now, Sample()};
+  p.observation.stamp = camera_T_target.stamp;
+  p.observation.camera_T_target = T;
+  p.observation.camera_covariance = observation.covariance;
+  if (observation.corners.size() == observation.corner_points.size()) {
+    p.observation.corners = observation.corners;
+    for (const auto& X : observation.corner_points) p.observation.corner_ids.push_back(pointIndex(X));
+  }
   std::deque<Pending>& queue = right ? right_ : pending_;
-  const Pending p{camera_T_target.stamp, now, T};
   // Messages of one topic arrive in order; keep the queue sorted anyway.
   auto it = std::upper_bound(queue.begin(), queue.end(), p.stamp,
                              [](double t, const Pending& q) { return t < q.stamp; });
@@ -241,34 +270,98 @@ std::optional<Sample> SamplePairer::evaluate(const Pending& obs) {
       return std::nullopt;
     }
   }
-  Sample sample;
-  sample.stamp = obs.stamp;
+  Sample sample = obs.observation;
   sample.base_T_effector = robot.pose;
-  sample.camera_T_target = obs.pose;
-  if (options_.stereo) {
-    // Right observations older than this left one can no longer match a later left one.
-    std::optional<Pending> best;
-    while (!right_.empty() && right_.front().stamp <= obs.stamp + options_.stereo_tolerance_s) {
-      const Pending r = right_.front();
-      right_.pop_front();
-      if (std::abs(r.stamp - obs.stamp) <= options_.stereo_tolerance_s &&
-          (!best || std::abs(r.stamp - obs.stamp) < std::abs(best->stamp - obs.stamp))) {
-        best = r;
-      }
-    }
-    if (!best) {
-      reject(Rejection::NoRightMatch, "no right camera observation within " +
-                                          formatFixed(options_.stereo_tolerance_s, 3) + " s of the left one at " +
-                                          formatFixed(obs.stamp, 3));
-      return std::nullopt;
-    }
-    sample.camera_right_T_target = best->pose;
-    stats_.last_stereo_skew_s = std::abs(best->stamp - obs.stamp);
-  }
-  ++stats_.valid_pairs;
+  if (options_.stereo && !matchRight(obs.stamp, &sample)) return std::nullopt;
   stats_.last_skew_s = std::min(robot.before_s, robot.after_s);
   stats_.last_gap_s = robot.before_s + robot.after_s;
   return sample;
+}
+
+bool SamplePairer::matchRight(double stamp, Sample* sample) {
+  // Right observations older than this left one can no longer match a later left one.
+  std::optional<Pending> best;
+  while (!right_.empty() && right_.front().stamp <= stamp + options_.stereo_tolerance_s) {
+    const Pending r = right_.front();
+    right_.pop_front();
+    if (std::abs(r.stamp - stamp) <= options_.stereo_tolerance_s &&
+        (!best || std::abs(r.stamp - stamp) < std::abs(best->stamp - stamp))) {
+      best = r;
+    }
+  }
+  if (!best) {
+    reject(Rejection::NoRightMatch, "no right camera observation within " +
+                                        formatFixed(options_.stereo_tolerance_s, 3) + " s of the left one at " +
+                                        formatFixed(stamp, 3));
+    return false;
+  }
+  sample->camera_right_T_target = best->observation.camera_T_target;
+  sample->camera_right_covariance = best->observation.camera_covariance;
+  sample->corners_right = best->observation.corners;
+  sample->corner_ids_right = best->observation.corner_ids;
+  stats_.last_stereo_skew_s = std::abs(best->stamp - stamp);
+  const bool check = options_.stereo_check_rotation_deg > 0.0 || options_.stereo_check_translation_mm > 0.0;
+  if (check && left_T_right_) {
+    const PoseError e = poseError(sample->camera_T_target, *left_T_right_ * *sample->camera_right_T_target);
+    const double rot_deg = e.rotation_rad * kRadToDeg, trans_mm = e.translation * 1000.0;
+    if ((options_.stereo_check_rotation_deg > 0.0 && rot_deg > options_.stereo_check_rotation_deg) ||
+        (options_.stereo_check_translation_mm > 0.0 && trans_mm > options_.stereo_check_translation_mm)) {
+      reject(Rejection::StereoInconsistent, "left and right poses at " + formatFixed(stamp, 3) +
+                                                " disagree with the stereo extrinsic by " + formatFixed(rot_deg, 3) +
+                                                " deg / " + formatFixed(trans_mm, 3) + " mm (limits " +
+                                                formatFixed(options_.stereo_check_rotation_deg, 3) + " deg / " +
+                                                formatFixed(options_.stereo_check_translation_mm, 3) + " mm)");
+      return false;
+    }
+  }
+  return true;
+}
+
+bool SamplePairer::samePause(const Sample& first, const Sample& next) const {
+  if (next.stamp - first.stamp > options_.pause_window_s) return false;
+  const Eigen::Isometry3d d = first.base_T_effector.inverse() * next.base_T_effector;
+  return rotationAngle(d.linear()) * kRadToDeg <= options_.still_rotation_deg &&
+         d.translation().norm() * 1000.0 <= options_.still_translation_mm;
+}
+
+void SamplePairer::closePause(std::vector<Sample>* out, std::vector<Sample>* all) {
+  if (pause_.empty()) return;
+  const std::vector<Sample> pause = std::move(pause_);
+  pause_.clear();
+  const PauseAverage a = averagePause(pause, options_.pauseOptions());
+  for (const int i : a.disagreeing) {
+    reject(Rejection::Inconsistent, "observation at " + formatFixed(pause[i].stamp, 3) +
+                                        " disagrees with the others of its pause" +
+                                        (a.ok ? " (" + std::to_string(a.agreeing) + " agree)" : ": " + a.reason));
+  }
+  if (!a.ok) {
+    if (a.disagreeing.empty()) {
+      for (const auto& o : pause)
+        reject(Rejection::ShortPause, "pause at " + formatFixed(o.stamp, 3) + ": " + a.reason);
+    }
+    return;
+  }
+  stats_.valid_pairs += a.agreeing;
+  stats_.last_pause_observations = a.agreeing;
+  stats_.last_jitter_rotation_deg = stats_.last_jitter_translation_mm = -1.0;
+  if (a.sample.camera_scatter) {
+    const Matrix6d& C = *a.sample.camera_scatter;
+    stats_.last_jitter_rotation_deg = std::sqrt(std::max(0.0, C.topLeftCorner<3, 3>().trace())) * kRadToDeg;
+    stats_.last_jitter_translation_mm = std::sqrt(std::max(0.0, C.bottomRightCorner<3, 3>().trace())) * 1000.0;
+  }
+  bool take = false;
+  if (request_ && pause.back().stamp >= *request_) {
+    take = true;  // a request takes the next valid pause in either mode
+    request_.reset();
+  } else if (options_.mode == CaptureMode::Auto) {
+    take = farFromAll(a.sample.base_T_effector, *all);
+    if (!take) ++stats_.skipped_close;
+  }
+  if (take) {
+    ++stats_.taken;
+    all->push_back(a.sample);
+    out->push_back(a.sample);
+  }
 }
 
 std::vector<Sample> SamplePairer::update(double now, const std::vector<Sample>& taken) {
@@ -294,25 +387,35 @@ std::vector<Sample> SamplePairer::update(double now, const std::vector<Sample>& 
     }
     const Pending current = obs;
     pending_.pop_front();
-    std::optional<Sample> sample = evaluate(current);
-    if (!sample) continue;
-    bool take = false;
-    if (request_ && current.stamp >= *request_) {
-      take = true;  // a request takes the next valid pair in either mode
-      request_.reset();
-    } else if (options_.mode == CaptureMode::Auto) {
-      take = farFromAll(sample->base_T_effector, all);
-      if (!take) ++stats_.skipped_close;
+    const int moving_before = stats_.rejected[static_cast<int>(Rejection::Moving)];
+    std::optional<Sample> pair = evaluate(current);
+    if (!pair) {
+      // The robot left the pose: the pause is over.
+      if (stats_.rejected[static_cast<int>(Rejection::Moving)] > moving_before) closePause(&out, &all);
+      continue;
     }
-    if (take) {
-      ++stats_.taken;
-      all.push_back(*sample);
-      out.push_back(*sample);
-    }
+    if (!pause_.empty() && !samePause(pause_.front(), *pair)) closePause(&out, &all);
+    pause_.push_back(*pair);
+    if (static_cast<int>(pause_.size()) >= options_.pause_max_observations) closePause(&out, &all);
+  }
+  // The robot poses have passed the pause's window by more than an observation of it may lag (later it would be
+  // stale) and no observation of it is waiting: it is over.
+  if (!pause_.empty()) {
+    const double end = pause_.front().stamp + options_.pause_window_s;
+    const bool robot_past = !robot_.empty() && robot_.newest() > end + std::max(h, options_.max_age_s);
+    const bool nothing_waiting = pending_.empty() || pending_.front().stamp > end;
+    if (robot_past && nothing_waiting) closePause(&out, &all);
   }
   // Right observations that no pending left one can match any more.
   const double oldest_left = pending_.empty() ? (robot_.empty() ? now : robot_.newest()) : pending_.front().stamp;
   while (!right_.empty() && right_.front().stamp < oldest_left - options_.max_age_s) right_.pop_front();
+  return out;
+}
+
+std::vector<Sample> SamplePairer::endPause(const std::vector<Sample>& taken) {
+  std::vector<Sample> out;
+  std::vector<Sample> all = taken;
+  closePause(&out, &all);
   return out;
 }
 

@@ -66,10 +66,16 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
   };
   auto str = [](std::string* v) { return [v](const YAML::Node& n, const std::string& k) { *v = text(n, k); }; };
   auto flag = [](bool* v) { return [v](const YAML::Node& n, const std::string& k) { *v = boolean(n, k); }; };
+  auto count = [](int* v) {
+    return [v](const YAML::Node& n, const std::string& k) {
+      const double x = number(n, k, false);
+      if (x != std::floor(x) || x > 1e6) throw HandEyeError(k + ": expected a whole number of at least 1");
+      *v = static_cast<int>(x);
+    };
+  };
   const std::map<std::string, Setter> keys = {
-      {"setup", [&](const YAML::Node& n, const std::string& k) {
-         o.setup = rethrowWithKey(k, [&] { return parseSetup(text(n, k)); });
-       }},
+      {"setup", [&](const YAML::Node& n,
+                    const std::string& k) { o.setup = rethrowWithKey(k, [&] { return parseSetup(text(n, k)); }); }},
       {"robot_base_frame", str(&o.frames.robot_base)},
       {"robot_effector_frame", str(&o.frames.robot_effector)},
       {"camera_frame", str(&o.frames.camera)},
@@ -81,7 +87,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
       {"target_pose_topic", str(&o.target_pose_topic)},
       {"target_pose_right_topic", str(&o.target_pose_right_topic)},
       {"camera_right_info_topic", str(&o.camera_right_info_topic)},
-      {"stereo_baseline_m", [&](const YAML::Node& n, const std::string& k) {
+      {"stereo_baseline_m",
+       [&](const YAML::Node& n, const std::string& k) {
          try {
            o.stereo_baseline_m = n.as<double>();
          } catch (const YAML::Exception&) {
@@ -89,9 +96,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
          }
          if (!std::isfinite(o.stereo_baseline_m)) throw HandEyeError(k + ": not a finite number");
        }},
-      {"mode", [&](const YAML::Node& n, const std::string& k) {
-         p.mode = rethrowWithKey(k, [&] { return parseCaptureMode(text(n, k)); });
-       }},
+      {"mode", [&](const YAML::Node& n,
+                   const std::string& k) { p.mode = rethrowWithKey(k, [&] { return parseCaptureMode(text(n, k)); }); }},
       {"history_s", num(&p.history_s, false)},
       {"max_gap_s", num(&p.max_gap_s, false)},
       {"max_age_s", num(&p.max_age_s, false)},
@@ -103,6 +109,13 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
       {"quaternion_tolerance", num(&p.quaternion_tolerance, false)},
       {"auto_min_rotation_deg", num(&p.auto_min_rotation_deg, true)},
       {"auto_min_translation_mm", num(&p.auto_min_translation_mm, true)},
+      {"stereo_check_rotation_deg", num(&p.stereo_check_rotation_deg, true)},
+      {"stereo_check_translation_mm", num(&p.stereo_check_translation_mm, true)},
+      {"pause_max_observations", count(&p.pause_max_observations)},
+      {"pause_min_observations", count(&p.pause_min_observations)},
+      {"pause_window_s", num(&p.pause_window_s, true)},
+      {"pause_max_rotation_deg", num(&p.pause_max_rotation_deg, false)},
+      {"pause_max_translation_mm", num(&p.pause_max_translation_mm, false)},
       {"samples_file", str(&o.samples_file)},
       {"result_file", str(&o.result_file)},
       {"resume", flag(&o.resume)},
@@ -110,7 +123,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
       {"status_rate_hz", num(&o.status_rate_hz, false)},
       {"take_timeout_s", num(&o.take_timeout_s, false)},
       {"solver_config", [&](const YAML::Node& n, const std::string& k) { solver_config = text(n, k); }},
-      {"solver", [&](const YAML::Node& n, const std::string& k) {
+      {"solver",
+       [&](const YAML::Node& n, const std::string& k) {
          if (!n.IsMap() && !n.IsNull()) throw HandEyeError(k + ": expected a mapping of solver settings");
          solver = n;
        }},
@@ -127,6 +141,10 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
     }
     if (p.history_s < 2.0 * std::max(p.max_age_s, p.still_window_s)) {
       throw HandEyeError("history_s: must be at least twice max_age_s and still_window_s");
+    }
+    if (p.pause_min_observations > p.pause_max_observations) {
+      throw HandEyeError("pause_min_observations: more than pause_max_observations (" +
+                         std::to_string(p.pause_max_observations) + ")");
     }
   } catch (const HandEyeError& e) {
     throw HandEyeError(source + ": " + e.what());

@@ -106,6 +106,11 @@ void SampleStore::add(const Sample& sample) {
   write();
 }
 
+void SampleStore::add(const Sample& sample, const std::vector<Eigen::Vector3d>& points) {
+  addSampleWithCorners(&set_, sample, points);
+  write();
+}
+
 void SampleStore::remove(int index) {
   if (index < 0 || index >= static_cast<int>(set_.samples.size())) {
     throw HandEyeError("no sample " + std::to_string(index) + " (the session has " +
@@ -146,6 +151,11 @@ void SampleStore::save(const std::string& path) const {
 
 void SampleStore::setStereoExtrinsic(const Eigen::Isometry3d& left_T_right) {
   set_.left_T_right = left_T_right;
+  write();
+}
+
+void SampleStore::setCameraInfo(const CameraModel& model, bool right) {
+  (right ? set_.camera_info_right : set_.camera_info) = model;
   write();
 }
 

@@ -26,8 +26,9 @@ namespace {
 std::string global(const std::string& name) { return name.empty() || name[0] == '/' ? name : "/" + name; }
 
 // The target_detector node's steps (src/ros/target_detector.cpp) on images read from a bag: the same checks,
-// camera models, detector, stereo pairing policy and consistency check; an accepted pose goes to the pairing
-// as the node's ~target_pose message (PoseStamped with the image's header) would.
+// camera models, detector and stereo pairing policy; every detection goes to the pairing as the node's ~detection
+// messages (handeye_ata/TargetDetection with the image's header: pose, covariance, corners) would, and the
+// pairing takes the accepted ones.
 class OfflineDetector {
  public:
   using Image = sensor_msgs::Image;
@@ -69,7 +70,7 @@ class OfflineDetector {
       const auto d = detect(left_, image, "image", in_.info_topic);
       if (!d) return;
       count(d->ok());
-      if (d->ok()) feed(*d, image, false);
+      feed(*d, *left_.model(), image, false);
       return;
     }
     const ros::MessageEvent<Image const> event(image, ros::Time(now));
@@ -92,9 +93,8 @@ class OfflineDetector {
     pair.right = *r;
     checkStereoConsistency(pair, in_.detector.stereo_check);
     count(pair.ok);
-    if (!pair.ok) return;
-    feed(pair.left, left, false);
-    feed(pair.right, right, true);
+    feed(pair.left, *left_.model(), left, false);
+    feed(pair.right, *right_.model(), right, true);
   }
 
   std::optional<Detection> detect(const CameraSource& camera, const sensor_msgs::ImageConstPtr& image,
@@ -108,9 +108,8 @@ class OfflineDetector {
 
   void count(bool ok) { ++(ok ? out_->detections_ok : out_->detections_failed); }
 
-  void feed(const Detection& d, const sensor_msgs::ImageConstPtr& image, bool right) {
-    collector_->onTargetPose(
-        toStampedPose(toPoseStamped(d.camera_T_target, image->header.frame_id, image->header.stamp)), right, now_);
+  void feed(const Detection& d, const PinholeCamera& camera, const sensor_msgs::ImageConstPtr& image, bool right) {
+    collector_->onTargetMessage(toTargetMessage(toDetectionMsg(d, image->header, camera)), right, now_);
   }
 
   const BagImages& in_;
@@ -210,23 +209,27 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
         }
       } else if (topic == info_topic) {
         if (const auto info = m.instantiate<sensor_msgs::CameraInfo>()) collector.onRightCameraInfo(*info);
-      } else {
+      } else if (topic == robot_topic) {
         const auto pose = poseFromAnyMessage(m);
         if (!pose) {
           ++out.wrong_type;
           continue;
         }
-        if (topic == robot_topic) {
-          collector.onRobotPose(*pose);
-        } else {
-          collector.onTargetPose(*pose, topic == right_topic, now);
+        collector.onRobotPose(*pose);
+      } else {
+        const TargetMessage target = targetFromAnyMessage(m);
+        if (!target.recognised) {
+          ++out.wrong_type;
+          continue;
         }
+        collector.onTargetMessage(target, topic == right_topic, now);
       }
       collector.process(now, &store);
     }
   } catch (const rosbag::BagException& e) {
     throw HandEyeError(bag_path + ": error while reading (" + e.what() + ")");
   }
+  collector.finish(&store);  // the bag ended during the last pause
   out.samples = store.set();
   out.stats = collector.pairer().stats();
   out.stereo_source = collector.stereoSource();

@@ -116,24 +116,27 @@ void CalibratorNode::onTf(const tf2_msgs::TFMessage::ConstPtr& msg, bool is_stat
   processLocked();
 }
 
-void CalibratorNode::warnWrongType(const std::string& topic, const std::string& type) {
+void CalibratorNode::warnWrongType(const std::string& topic, const std::string& type, bool target) {
   ROS_ERROR_STREAM_THROTTLE(5.0, "handeye_calibrator: " << nh_.resolveName(topic) << " has type " << type
-                                                        << "; expected geometry_msgs/PoseStamped or TransformStamped");
+                                                        << "; expected geometry_msgs/PoseStamped or TransformStamped"
+                                                        << (target ? ", PoseWithCovarianceStamped or "
+                                                                     "handeye_ata/TargetDetection"
+                                                                   : ""));
 }
 
 void CalibratorNode::onRobotPose(const topic_tools::ShapeShifter::ConstPtr& msg) {
   const auto pose = poseFromAnyMessage(*msg);
-  if (!pose) return warnWrongType(settings_.robot_pose_topic, msg->getDataType());
+  if (!pose) return warnWrongType(settings_.robot_pose_topic, msg->getDataType(), false);
   std::lock_guard<std::mutex> lock(mutex_);
   collector_.onRobotPose(*pose);
   processLocked();
 }
 
 void CalibratorNode::onTargetPose(const topic_tools::ShapeShifter::ConstPtr& msg, bool right, const std::string& topic) {
-  const auto pose = poseFromAnyMessage(*msg);
-  if (!pose) return warnWrongType(topic, msg->getDataType());
+  const TargetMessage target = targetFromAnyMessage(*msg);
+  if (!target.recognised) return warnWrongType(topic, msg->getDataType(), true);
   std::lock_guard<std::mutex> lock(mutex_);
-  collector_.onTargetPose(*pose, right, ros::Time::now().toSec());
+  collector_.onTargetMessage(target, right, ros::Time::now().toSec());
   processLocked();
 }
 
@@ -145,12 +148,25 @@ void CalibratorNode::onRightCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& 
 void CalibratorNode::onStatusTimer(const ros::WallTimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
   processLocked();  // decides observations whose wait for robot poses has run out
+  // Observations stopped coming (the camera or the bag stopped) during a pause: it is over. Wall time, because a
+  // bag's clock stops with the bag.
+  const auto& stats = collector_.pairer().stats();
+  const int observations = stats.observations + stats.right_observations;
+  const ros::WallTime now = ros::WallTime::now();
+  if (observations != observations_seen_) {
+    observations_seen_ = observations;
+    last_observation_wall_ = now;
+  } else if (collector_.pairer().pauseOpen() &&
+             (now - last_observation_wall_).toSec() > settings_.pairing.pause_window_s + settings_.pairing.max_wait_s) {
+    processLocked(true);
+  }
   publishStatusLocked();
 }
 
-void CalibratorNode::processLocked() {
+void CalibratorNode::processLocked(bool end_pause) {
   std::string write_error;
-  const auto taken = collector_.process(ros::Time::now().toSec(), &store_, &write_error);
+  const auto taken = end_pause ? collector_.finish(&store_, &write_error)
+                               : collector_.process(ros::Time::now().toSec(), &store_, &write_error);
   if (!write_error.empty() && write_error != last_write_error_) {
     ROS_ERROR_STREAM("handeye_calibrator: " << write_error << " (the samples are kept in memory; retrying on the next)");
   }
@@ -158,10 +174,11 @@ void CalibratorNode::processLocked() {
   if (taken.empty()) return;
   const auto& stats = collector_.pairer().stats();
   for (size_t i = 0; i < taken.size(); ++i) {
-    ROS_INFO("handeye_calibrator: sample %zu taken at %.3f (robot pose interpolated %.1f ms from the nearest); %zu "
-             "samples",
-             store_.samples().size() - taken.size() + i, taken[i].stamp, stats.last_skew_s * 1000.0,
-             store_.samples().size());
+    ROS_INFO(
+        "handeye_calibrator: sample %zu taken at %.3f (the average of %d observations of the pause; robot pose "
+        "interpolated %.1f ms from the nearest); %zu samples",
+        store_.samples().size() - taken.size() + i, taken[i].stamp, taken[i].observations, stats.last_skew_s * 1000.0,
+        store_.samples().size());
   }
   taken_count_ += static_cast<int>(taken.size());
   taken_cv_.notify_all();
@@ -175,10 +192,12 @@ void CalibratorNode::publishStatusLocked() {
   s.samples = static_cast<int>(store_.samples().size());
   s.samples_file = store_.path();
   s.pending = static_cast<int>(collector_.pairer().pending());
+  s.pause_observations = static_cast<int>(collector_.pairer().pauseObservations());
   s.robot_still = collector_.pairer().robotStill();
   s.sample_requested = collector_.pairer().requestPending();
   fillStatus(collector_.pairer().stats(), motionDiversity(store_.set(), settings_.solver.motions), &s);
   if (!collector_.tfProblem().empty()) s.warnings.push_back(collector_.tfProblem());
+  if (!collector_.cornersProblem().empty()) s.warnings.push_back(collector_.cornersProblem());
   s.stereo_extrinsic_source = store_.set().left_T_right ? collector_.stereoSource() : "";
   if (store_.set().left_T_right && s.stereo_extrinsic_source.empty()) s.stereo_extrinsic_source = "samples_file";
   status_pub_.publish(s);
@@ -204,6 +223,8 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
   bool right_in_tf = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    // A pause still open is over: its observations so far become its sample (if it is one to take).
+    if (collector_.pairer().pauseOpen()) processLocked(true);
     if (settings_.stereo() && !store_.set().left_T_right) {
       std::string source;
       if (const auto left_T_right = collector_.stereoExtrinsic(&source)) {

@@ -33,6 +33,99 @@ StampedPose toStampedPose(const geometry_msgs::TransformStamped& m) {
   return raw(m.header.stamp, t.x, t.y, t.z, q.x, q.y, q.z, q.w);
 }
 
+namespace {
+
+// [x y z rotX rotY rotZ] (parent frame) = M [w; v] (child frame), M = [0 R; R 0].
+Matrix6d rosFromCore(const Eigen::Isometry3d& parent_T_pose) {
+  Matrix6d M = Matrix6d::Zero();
+  M.topRightCorner<3, 3>() = parent_T_pose.linear();
+  M.bottomLeftCorner<3, 3>() = parent_T_pose.linear();
+  return M;
+}
+
+}  // namespace
+
+boost::array<double, 36> toRosCovariance(const Matrix6d& covariance, const Eigen::Isometry3d& parent_T_pose) {
+  const Matrix6d M = rosFromCore(parent_T_pose);
+  const Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C = M * covariance * M.transpose();
+  boost::array<double, 36> out;
+  for (int k = 0; k < 36; ++k) out[k] = C.data()[k];
+  return out;
+}
+
+Matrix6d fromRosCovariance(const boost::array<double, 36>& covariance, const Eigen::Isometry3d& parent_T_pose) {
+  const Matrix6d C = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(covariance.data());
+  const Matrix6d M = rosFromCore(parent_T_pose);
+  return M.transpose() * C * M;
+}
+
+geometry_msgs::PoseWithCovarianceStamped toPoseWithCovarianceStamped(const Eigen::Isometry3d& frame_T_pose,
+                                                                     const Matrix6d& covariance,
+                                                                     const std_msgs::Header& header) {
+  geometry_msgs::PoseWithCovarianceStamped m;
+  m.header = header;
+  m.pose.pose = toPoseStamped(frame_T_pose, header.frame_id, header.stamp).pose;
+  m.pose.covariance = toRosCovariance(covariance, frame_T_pose);
+  return m;
+}
+
+TargetMessage toTargetMessage(const geometry_msgs::PoseWithCovarianceStamped& msg) {
+  TargetMessage out;
+  out.recognised = true;
+  geometry_msgs::PoseStamped pose;
+  pose.header = msg.header;
+  pose.pose = msg.pose.pose;
+  out.observation = TargetObservation();
+  out.observation->pose = toStampedPose(pose);
+  bool zero = true;
+  for (const double v : msg.pose.covariance) zero = zero && v == 0.0;
+  Eigen::Isometry3d T;
+  if (!zero && !checkPose(out.observation->pose, 1e-3, &T)) {
+    out.observation->covariance = fromRosCovariance(msg.pose.covariance, T);
+  }
+  return out;
+}
+
+PinholeCamera cameraOf(const TargetDetection& msg) {
+  PinholeCamera camera;
+  camera.width = static_cast<int>(msg.image_width);
+  camera.height = static_cast<int>(msg.image_height);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      camera.K(r, c) = msg.K[3 * r + c];
+      camera.camera_R_image(r, c) = msg.camera_R_image[3 * r + c];
+    }
+  camera.D.assign(msg.D.begin(), msg.D.end());
+  return camera;
+}
+
+TargetMessage toTargetMessage(const TargetDetection& msg) {
+  TargetMessage out;
+  out.recognised = true;
+  if (!msg.ok || !msg.has_pose) return out;
+  geometry_msgs::PoseStamped pose;
+  pose.header = msg.header;
+  pose.pose = msg.pose;
+  TargetObservation obs;
+  obs.pose = toStampedPose(pose);
+  if (msg.has_covariance) {
+    Matrix6d C = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(msg.covariance.data());
+    if (isCovariance(C)) obs.covariance = C;
+  }
+  const PinholeCamera camera = cameraOf(msg);
+  if (msg.image_points.size() == msg.target_points.size() && !msg.image_points.empty() && camera.K(0, 0) > 0.0 &&
+      camera.K(1, 1) > 0.0) {
+    std::vector<cv::Point2d> pixels;
+    for (const auto& p : msg.image_points) pixels.emplace_back(p.x, p.y);
+    ModelCorners corners = cornersInSampleModel(camera, pixels);
+    obs.corners = std::move(corners.pixels);
+    for (const auto& X : msg.target_points) obs.corner_points.emplace_back(X.x, X.y, X.z);
+    out.camera = corners.model;
+  }
+  out.observation = obs;
+  return out;
+}
+
 Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& msg) { return tf2::transformToEigen(msg); }
 
 Eigen::Isometry3d toIsometry(const geometry_msgs::Pose& msg) {
@@ -136,11 +229,17 @@ void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, S
   s->rejected_gap_too_large = rejected(Rejection::GapTooLarge);
   s->rejected_moving = rejected(Rejection::Moving);
   s->rejected_no_right_match = rejected(Rejection::NoRightMatch);
+  s->rejected_stereo_inconsistent = rejected(Rejection::StereoInconsistent);
+  s->rejected_inconsistent = rejected(Rejection::Inconsistent);
+  s->rejected_short_pause = rejected(Rejection::ShortPause);
   s->robot_poses_rejected = 0;
   for (int v : stats.robot_rejected) s->robot_poses_rejected += v;
   s->last_rejection = stats.last_rejection;
   s->last_skew_s = stats.last_skew_s;
   s->last_gap_s = stats.last_gap_s;
+  s->last_pause_observations = stats.last_pause_observations;
+  s->last_jitter_rotation_deg = stats.last_jitter_rotation_deg;
+  s->last_jitter_translation_mm = stats.last_jitter_translation_mm;
   s->axis_spread_deg = diversity.axis_spread_deg;
   s->max_rotation_deg = diversity.max_rotation_deg;
   s->max_translation_mm = diversity.max_translation_mm;
@@ -199,7 +298,7 @@ CameraCalibration fromCameraInfo(const sensor_msgs::CameraInfo& info, const std:
                           std::vector<double>(info.P.begin(), info.P.end()), source);
 }
 
-TargetDetection toDetectionMsg(const Detection& d, const std_msgs::Header& header) {
+TargetDetection toDetectionMsg(const Detection& d, const std_msgs::Header& header, const PinholeCamera& camera) {
   TargetDetection m;
   m.header = header;
   m.ok = d.ok();
@@ -208,32 +307,47 @@ TargetDetection toDetectionMsg(const Detection& d, const std_msgs::Header& heade
   m.has_pose = d.has_pose;
   if (d.has_pose) m.pose = toPoseMsg(d.camera_T_target);
   else m.pose.orientation.w = 1.0;
+  m.has_covariance = d.has_pose && d.covariance.has_value();
+  if (m.has_covariance) {
+    const Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C = *d.covariance;
+    for (int k = 0; k < 36; ++k) m.covariance[k] = C.data()[k];
+  }
+  m.sigma_px = d.sigma_px;
   m.rms_px = d.rms_px;
   m.obliquity_deg = d.obliquity_deg;
   m.corners = static_cast<uint32_t>(d.corners);
   m.tags = static_cast<uint32_t>(d.tags);
   for (size_t i = 0; i < d.image_points.size(); ++i) {
-    geometry_msgs::Point32 p, X;
-    p.x = static_cast<float>(d.image_points[i].x);
-    p.y = static_cast<float>(d.image_points[i].y);
+    geometry_msgs::Point p, X;
+    p.x = d.image_points[i].x;
+    p.y = d.image_points[i].y;
     m.image_points.push_back(p);
     if (i < d.target_points.size()) {
-      X.x = static_cast<float>(d.target_points[i].x);
-      X.y = static_cast<float>(d.target_points[i].y);
-      X.z = static_cast<float>(d.target_points[i].z);
+      X.x = d.target_points[i].x;
+      X.y = d.target_points[i].y;
+      X.z = d.target_points[i].z;
       m.target_points.push_back(X);
     }
     if (i < d.point_ids.size()) m.point_ids.push_back(static_cast<uint32_t>(d.point_ids[i]));
   }
+  m.image_width = static_cast<uint32_t>(camera.width);
+  m.image_height = static_cast<uint32_t>(camera.height);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      m.K[3 * r + c] = camera.K(r, c);
+      m.camera_R_image[3 * r + c] = camera.camera_R_image(r, c);
+    }
+  m.D = camera.D;
   return m;
 }
 
 StereoTargetDetection toStereoDetectionMsg(const StereoDetection& pair, const std_msgs::Header& left_header,
-                                           const std_msgs::Header& right_header) {
+                                           const std_msgs::Header& right_header, const PinholeCamera& left_camera,
+                                           const PinholeCamera& right_camera) {
   StereoTargetDetection m;
   m.header = left_header;
-  m.left = toDetectionMsg(pair.left, left_header);
-  m.right = toDetectionMsg(pair.right, right_header);
+  m.left = toDetectionMsg(pair.left, left_header, left_camera);
+  m.right = toDetectionMsg(pair.right, right_header, right_camera);
   m.ok = pair.ok;
   m.reason = pair.reason;
   m.checked = pair.checked;

@@ -3,6 +3,7 @@
 #include <tf2/exceptions.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/ros/conversions.h"
@@ -71,6 +72,34 @@ void SampleCollector::onTargetPose(const StampedPose& camera_T_target, bool righ
   pairer_.addObservation(camera_T_target, now, right);
 }
 
+namespace {
+
+bool sameModel(const CameraModel& a, const CameraModel& b) {
+  if (a.width != b.width || a.height != b.height || a.distortion_model != b.distortion_model) return false;
+  if (!a.K.isApprox(b.K, 1e-12) || a.D.size() != b.D.size()) return false;
+  for (size_t k = 0; k < a.D.size(); ++k)
+    if (std::abs(a.D[k] - b.D[k]) > 1e-12) return false;
+  return true;
+}
+
+}  // namespace
+
+void SampleCollector::onTargetMessage(const TargetMessage& message, bool right, double now) {
+  if (!message.observation) return;  // a detection that was not accepted
+  TargetObservation observation = *message.observation;
+  if (message.camera) {
+    std::optional<CameraModel>& known = camera_model_[right ? 1 : 0];
+    if (!known) known = message.camera;
+    if (!sameModel(*known, *message.camera)) {
+      corners_problem_ = std::string(right ? "right" : "left") +
+                         " camera model changed during the session: corners after the change are not kept";
+      observation.corners.clear();
+      observation.corner_points.clear();
+    }
+  }
+  pairer_.addObservation(observation, now, right);
+}
+
 void SampleCollector::onRightCameraInfo(const sensor_msgs::CameraInfo& info) { right_info_ = info; }
 
 std::optional<Eigen::Isometry3d> SampleCollector::stereoExtrinsic(std::string* source) const {
@@ -99,7 +128,19 @@ std::optional<Eigen::Isometry3d> SampleCollector::stereoExtrinsic(std::string* s
 }
 
 std::vector<Sample> SampleCollector::process(double now, SampleStore* store, std::string* write_error) {
-  const std::vector<Sample> taken = pairer_.update(now, store->samples());
+  if (settings_.stereo()) {
+    // The pairing's stereo check compares each pair with the extrinsic the session will use.
+    pairer_.setStereoExtrinsic(store->set().left_T_right ? store->set().left_T_right : stereoExtrinsic(nullptr));
+  }
+  return this->store(pairer_.update(now, store->samples()), store, write_error);
+}
+
+std::vector<Sample> SampleCollector::finish(SampleStore* store, std::string* write_error) {
+  return this->store(pairer_.endPause(store->samples()), store, write_error);
+}
+
+std::vector<Sample> SampleCollector::store(const std::vector<Sample>& taken, SampleStore* store,
+                                           std::string* write_error) {
   if (taken.empty()) return taken;
   if (settings_.stereo() && !store->set().left_T_right) {
     std::string source;
@@ -114,9 +155,31 @@ std::vector<Sample> SampleCollector::process(double now, SampleStore* store, std
   } else if (store->set().left_T_right && stereo_source_.empty()) {
     stereo_source_ = "samples_file";
   }
-  for (const auto& sample : taken) {
+  for (Sample sample : taken) {
+    // The corners' camera models: the session's first ones are stored; corners of another model are not kept.
+    for (const bool right : {false, true}) {
+      auto& corners = right ? sample.corners_right : sample.corners;
+      auto& ids = right ? sample.corner_ids_right : sample.corner_ids;
+      if (corners.empty()) continue;
+      const std::optional<CameraModel>& model = camera_model_[right ? 1 : 0];
+      const std::optional<CameraModel>& stored = right ? store->set().camera_info_right : store->set().camera_info;
+      if (model && stored && !sameModel(*model, *stored)) {
+        corners_problem_ = std::string(right ? "right" : "left") +
+                           " camera model differs from the samples file's camera_info: corners not kept";
+        corners.clear();
+        ids.clear();
+        continue;
+      }
+      if (model && !stored) {
+        try {
+          store->setCameraInfo(*model, right);
+        } catch (const HandEyeError& e) {
+          if (write_error) *write_error = e.what();
+        }
+      }
+    }
     try {
-      store->add(sample);
+      store->add(sample, pairer_.targetPoints());
     } catch (const HandEyeError& e) {
       if (write_error) *write_error = e.what();
     }

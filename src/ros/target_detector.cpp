@@ -71,6 +71,8 @@ void TargetDetectorNode::setUpCamera(Camera& camera, const std::string& prefix, 
         [this, &camera](const sensor_msgs::CameraInfoConstPtr& info) { onCameraInfo(camera, info); });
   }
   camera.pose_pub = pnh_.advertise<geometry_msgs::PoseStamped>(ns + "target_pose", 10);
+  camera.pose_covariance_pub =
+      pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>(ns + "target_pose_with_covariance", 10);
   camera.detection_pub = pnh_.advertise<TargetDetection>(ns + "detection", 10);
   camera.debug_pub = pit_.advertise(ns + "debug_image", 1);
 }
@@ -136,12 +138,15 @@ void TargetDetectorNode::countDetection(const Detection& d) {
 
 void TargetDetectorNode::publish(Camera& camera, const sensor_msgs::ImageConstPtr& image, const Detection& d,
                                  const cv::Mat& gray, bool publish_pose) {
-  camera.detection_pub.publish(toDetectionMsg(d, image->header));
+  camera.detection_pub.publish(toDetectionMsg(d, image->header, *camera.source.model()));
   if (publish_pose) {
     geometry_msgs::PoseStamped pose;
     pose.header = image->header;  // the image's stamp and the camera's optical frame
     pose.pose = toPoseMsg(d.camera_T_target);
     camera.pose_pub.publish(pose);
+    if (d.covariance) {
+      camera.pose_covariance_pub.publish(toPoseWithCovarianceStamped(d.camera_T_target, *d.covariance, image->header));
+    }
   }
   if (camera.debug_pub.getNumSubscribers() > 0) {
     camera.debug_pub.publish(
@@ -183,7 +188,8 @@ void TargetDetectorNode::onPair(const sensor_msgs::ImageConstPtr& left, const se
   }
   publish(left_, left, pair.left, left_gray, pair.ok);
   publish(right_, right, pair.right, right_gray, pair.ok);
-  stereo_pub_.publish(toStereoDetectionMsg(pair, left->header, right->header));
+  stereo_pub_.publish(
+      toStereoDetectionMsg(pair, left->header, right->header, *left_.source.model(), *right_.source.model()));
 }
 
 void TargetDetectorNode::publishStatus() {

@@ -35,7 +35,12 @@ void printStats(const BagCollection& c) {
   int robot_rejected = 0;
   for (int v : s.robot_rejected) robot_rejected += v;
   std::printf("; robot poses rejected %d\n", robot_rejected);
-  if (c.wrong_type > 0) std::printf("warning: %d pose-topic messages were neither PoseStamped nor TransformStamped\n", c.wrong_type);
+  if (c.wrong_type > 0) {
+    std::printf(
+        "warning: %d pose-topic messages were of another type than PoseStamped, TransformStamped (robot and "
+        "target), PoseWithCovarianceStamped or handeye_ata/TargetDetection (target)\n",
+        c.wrong_type);
+  }
   if (!c.tf_problem.empty()) std::printf("warning: last TF lookup failure: %s\n", c.tf_problem.c_str());
   if (!c.stereo_source.empty()) std::printf("stereo extrinsic from %s\n", c.stereo_source.c_str());
   if (c.images > 0 || c.image_problems > 0) {
@@ -82,8 +87,8 @@ int main(int argc, char** argv) {
       "The mode is always auto (a bag has no service calls). Topic names are matched as\n"
       "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
       "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
-      "the camera files of --detector-params), with its stereo pairing and checks, and the poses\n"
-      "it accepts are paired as the node's ~target_pose messages would be.\n";
+      "the camera files of --detector-params), with its stereo pairing, and its detections are\n"
+      "paired as the node's ~detection messages would be (pose, covariance, corners, camera model).\n";
   if (const auto code =
           tools::parseCommandLine(argc, argv, "handeye_from_bag", desc, vm, &positional, nullptr, epilogue)) {
     return *code;

@@ -50,6 +50,13 @@ TEST(NodeSettings, ShippedTemplateHoldsTheDefaults) {
   EXPECT_EQ(a.quaternion_tolerance, b.quaternion_tolerance);
   EXPECT_EQ(a.auto_min_rotation_deg, b.auto_min_rotation_deg);
   EXPECT_EQ(a.auto_min_translation_mm, b.auto_min_translation_mm);
+  EXPECT_EQ(a.stereo_check_rotation_deg, b.stereo_check_rotation_deg);
+  EXPECT_EQ(a.stereo_check_translation_mm, b.stereo_check_translation_mm);
+  EXPECT_EQ(a.pause_max_observations, b.pause_max_observations);
+  EXPECT_EQ(a.pause_window_s, b.pause_window_s);
+  EXPECT_EQ(a.pause_min_observations, b.pause_min_observations);
+  EXPECT_EQ(a.pause_max_rotation_deg, b.pause_max_rotation_deg);
+  EXPECT_EQ(a.pause_max_translation_mm, b.pause_max_translation_mm);
   EXPECT_EQ(parsed.resume, defaults.resume);
   EXPECT_EQ(parsed.publish_tf, defaults.publish_tf);
   EXPECT_EQ(parsed.status_rate_hz, defaults.status_rate_hz);
@@ -60,6 +67,34 @@ TEST(NodeSettings, ShippedTemplateHoldsTheDefaults) {
   // The dVRK file is a valid overlay too.
   const NodeSettings dvrk = parseNodeSettings(readConfig("dvrk_ecm.yaml"), "dvrk_ecm.yaml", parsed);
   EXPECT_EQ(dvrk.robot_source, PoseSource::Topic);
+}
+
+TEST(NodeSettings, PauseAndStereoCheckKeys) {
+  const NodeSettings s = parseNodeSettings(
+      "pause_max_observations: 12\npause_window_s: 2.5\npause_min_observations: 3\npause_max_rotation_deg: 0.2\n"
+      "pause_max_translation_mm: 1.5\nstereo_check_rotation_deg: 0\nstereo_check_translation_mm: 3\n",
+      "p");
+  EXPECT_EQ(s.pairing.pause_max_observations, 12);
+  EXPECT_EQ(s.pairing.pause_window_s, 2.5);
+  EXPECT_EQ(s.pairing.pause_min_observations, 3);
+  EXPECT_EQ(s.pairing.pauseOptions().max_rotation_deg, 0.2);
+  EXPECT_EQ(s.pairing.pauseOptions().max_translation_mm, 1.5);
+  EXPECT_EQ(s.pairing.stereo_check_rotation_deg, 0.0);
+  EXPECT_EQ(s.pairing.stereo_check_translation_mm, 3.0);
+  const auto error = [](const std::string& yaml) {
+    try {
+      parseNodeSettings(yaml, "p");
+    } catch (const HandEyeError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("pause_max_observations: 0").find("p: pause_max_observations: must be positive"), std::string::npos)
+      << error("pause_max_observations: 0");
+  EXPECT_NE(error("pause_max_observations: 2.5").find("expected a whole number"), std::string::npos);
+  EXPECT_NE(error("pause_min_observations: 5\npause_max_observations: 4").find("more than pause_max_observations (4)"),
+            std::string::npos);
+  EXPECT_NE(error("pause_max_rotation_deg: 0").find("pause_max_rotation_deg"), std::string::npos);
 }
 
 TEST(NodeSettings, KeysReachTheirFieldsAndSolverSettingsComeFromTheSolverFile) {

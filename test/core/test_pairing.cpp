@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <random>
 
 #include "../common/trajectory.h"
@@ -42,6 +43,14 @@ void feedRobot(SamplePairer* p, const PausingTrajectory& traj, double t0, double
 }
 
 int count(const SamplePairer& p, Rejection r) { return p.stats().rejected[static_cast<int>(r)]; }
+
+// Every valid pair on its own (no averaging over the pause): what the tests of the pairing's checks use.
+PairingOptions singleObservations(CaptureMode mode = CaptureMode::Manual) {
+  PairingOptions o;
+  o.mode = mode;
+  o.pause_max_observations = 1;
+  return o;
+}
 
 }  // namespace
 
@@ -156,7 +165,7 @@ TEST(RobotPoseBuffer, InterpolationErrorOnAMovingRobotIsSmall) {
 
 TEST(SamplePairer, ManualModeTakesTheNextValidPairAfterTheRequest) {
   const PausingTrajectory traj = fourPoses();
-  SamplePairer p;  // manual, defaults
+  SamplePairer p(singleObservations());
   feedRobot(&p, traj, traj.start_s, traj.pauseStart(0) + 0.6, 200.0);
   p.addObservation(stamped(traj.pauseStart(0) + 0.3, kCameraTTarget), traj.pauseStart(0) + 0.35);
   EXPECT_TRUE(p.update(traj.pauseStart(0) + 0.6, {}).empty());  // valid, but nobody asked
@@ -178,8 +187,7 @@ TEST(SamplePairer, ManualModeTakesTheNextValidPairAfterTheRequest) {
 
 TEST(SamplePairer, EachBadObservationIsRejectedAndCountedUnderItsReason) {
   const PausingTrajectory traj = fourPoses();
-  PairingOptions o;
-  o.mode = CaptureMode::Auto;
+  const PairingOptions o = singleObservations(CaptureMode::Auto);
   SamplePairer p(o);
   const double t = traj.pauseStart(1);
   // Robot poses over pause 1, with a 0.2 s hole in the middle.
@@ -236,8 +244,7 @@ TEST(SamplePairer, EachBadObservationIsRejectedAndCountedUnderItsReason) {
 
 TEST(SamplePairer, StillnessGateRejectsObservationsWhileTheRobotMoves) {
   const PausingTrajectory traj = fourPoses();
-  PairingOptions o;
-  o.mode = CaptureMode::Auto;
+  const PairingOptions o = singleObservations(CaptureMode::Auto);
   // Camera at 20 Hz over the whole run; the stale check sees only the newest robot pose, so feed each
   // observation with the robot stream ending just after it (as a live robot would).
   SamplePairer live(o);
@@ -261,8 +268,7 @@ TEST(SamplePairer, StillnessGateRejectsObservationsWhileTheRobotMoves) {
 }
 
 TEST(SamplePairer, AutoModeNeedsRotationOrTranslationAwayFromEverySample) {
-  PairingOptions o;
-  o.mode = CaptureMode::Auto;
+  PairingOptions o = singleObservations(CaptureMode::Auto);
   o.still_window_s = 0.0;
   SamplePairer p(o);
   const Eigen::Isometry3d base = makePose(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
@@ -290,8 +296,7 @@ TEST(SamplePairer, AutoModeNeedsRotationOrTranslationAwayFromEverySample) {
 
 TEST(SamplePairer, StereoObservationsAreMatchedWithinTheTolerance) {
   const PausingTrajectory traj = fourPoses();
-  PairingOptions o;
-  o.mode = CaptureMode::Auto;
+  PairingOptions o = singleObservations(CaptureMode::Auto);
   o.stereo = true;
   SamplePairer p(o);
   const double t = traj.pauseStart(0) + 0.5;
@@ -341,6 +346,10 @@ TEST(SamplePairer, SamplesDoNotDependOnHowTopicsInterleave) {
       }
       for (const auto& s : p.update(tr, all)) all.push_back(s);
     }
+    // The input ends: the observations still on their way arrive, then the last pause is over.
+    for (; c < cam_t.size(); ++c) p.addObservation(stamped(cam_t[c], kCameraTTarget), robot_t.back());
+    for (const auto& s : p.update(robot_t.back(), all)) all.push_back(s);
+    for (const auto& s : p.endPause(all)) all.push_back(s);
     return all;
   };
   const auto a = run(0.02), b = run(0.13), c = run(0.3);
@@ -371,4 +380,236 @@ TEST(MotionDiversity, AxisSpreadSeesRotationsAboutOneAxis) {
   EXPECT_GT(motionDiversity(two_axes).axis_spread_deg, 10.0);
   EXPECT_NEAR(motionDiversity(one_axis).max_rotation_deg, 0.8 * 180.0 / M_PI, 1e-9);
   EXPECT_EQ(motionDiversity(SampleSet()).axis_spread_deg, 0.0);
+}
+
+namespace {
+
+// A camera at 20 Hz over the trajectory with a small deterministic jitter, fed as a live node receives it (each
+// observation with the robot stream up to just after it); `glitch` replaces observations by a wrong pose.
+struct Session {
+  std::vector<Sample> samples;
+  std::vector<double> stamps;  // of the observations sent
+};
+Session runSession(SamplePairer* p, const PausingTrajectory& traj, const std::function<bool(double)>& glitch,
+                   double jitter_m = 2e-5) {
+  Session out;
+  double tr = traj.start_s;
+  int k = 0;
+  for (double tc = traj.start_s + 0.05; tc < traj.end() - 0.2; tc += 0.05, ++k) {
+    for (; tr <= tc + 0.15; tr += 0.005) p->addRobotPose(stamped(tr, traj.at(tr)));
+    Eigen::Isometry3d seen =
+        kCameraTTarget * makePose(Eigen::Vector3d(0, 0, 0),
+                                  Eigen::Vector3d(jitter_m * std::sin(1.3 * k), 0, jitter_m * std::cos(2.1 * k)));
+    if (glitch(tc)) seen = seen * makePose(Eigen::Vector3d(0, 0.1, 0), Eigen::Vector3d(0, 0.01, 0));
+    p->addObservation(stamped(tc, seen), tc + 0.15);
+    out.stamps.push_back(tc);
+    for (const auto& s : p->update(tc + 0.15, out.samples)) out.samples.push_back(s);
+  }
+  for (const auto& s : p->endPause(out.samples)) out.samples.push_back(s);
+  return out;
+}
+
+}  // namespace
+
+TEST(SamplePairerPauses, OneSamplePerPauseAveragesItsStillObservations) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  SamplePairer p(o);
+  const Session s = runSession(&p, traj, [](double) { return false; });
+  ASSERT_EQ(s.samples.size(), traj.poses.size());
+  int averaged = 0;
+  for (size_t k = 0; k < s.samples.size(); ++k) {
+    const Sample& sample = s.samples[k];
+    EXPECT_POSE_NEAR(sample.base_T_effector, traj.poses[k], 1e-12, 1e-12) << k;
+    // The still observations of the pause: those whose stillness window (0.1 s either side) sees the robot move
+    // less than the limits, about 0.8 s of the 1 s pause at 20 Hz.
+    EXPECT_GE(sample.observations, 12) << k;
+    EXPECT_LE(sample.observations, 19) << k;
+    EXPECT_GT(sample.stamp, traj.pauseStart(static_cast<int>(k)) + 0.4);
+    EXPECT_LT(sample.stamp, traj.pauseStart(static_cast<int>(k)) + 0.6);
+    ASSERT_TRUE(sample.camera_scatter.has_value());
+    // The jitter (20 um on x and z) is in the scatter, and averaged out of the pose.
+    EXPECT_NEAR(std::sqrt((*sample.camera_scatter)(3, 3)), 2e-5 / std::sqrt(2.0), 0.5e-5);
+    EXPECT_LT((sample.camera_T_target.translation() - kCameraTTarget.translation()).norm(), 1e-5);
+    averaged += sample.observations;
+  }
+  EXPECT_EQ(p.stats().valid_pairs, averaged);
+  EXPECT_EQ(p.stats().taken, 4);
+  EXPECT_EQ(p.stats().skipped_close, 0);
+  EXPECT_EQ(p.stats().observations, p.stats().valid_pairs + p.stats().rejectedTotal());  // every one decided
+  EXPECT_EQ(p.stats().last_pause_observations, s.samples.back().observations);
+  EXPECT_GT(p.stats().last_jitter_translation_mm, 0.0);
+}
+
+TEST(SamplePairerPauses, AGlitchedMessageIsRejectedAndDoesNotPushTheGoodOnesOut) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  SamplePairer clean(o);
+  const Session reference = runSession(&clean, traj, [](double) { return false; });
+  // The first still observation of pause 1, and one in the middle of pause 2, are glitched.
+  const double first = traj.pauseStart(1) + 0.1, middle = traj.pauseStart(2) + 0.5;
+  const auto glitch = [&](double t) { return std::abs(t - first) < 0.026 || std::abs(t - middle) < 0.026; };
+  SamplePairer p(o);
+  const Session s = runSession(&p, traj, glitch);
+  ASSERT_EQ(s.samples.size(), traj.poses.size());
+  EXPECT_EQ(count(p, Rejection::Inconsistent), 2) << p.stats().last_rejection;
+  for (size_t k = 0; k < s.samples.size(); ++k) {
+    const int lost = (k == 1 || k == 2) ? 1 : 0;
+    EXPECT_EQ(s.samples[k].observations, reference.samples[k].observations - lost) << k;
+    EXPECT_LT(poseError(s.samples[k].camera_T_target, kCameraTTarget).translation, 1e-5) << k;
+  }
+  // The same glitch taken on its own (no averaging) would have been the sample of pause 1.
+  SamplePairer single(singleObservations(CaptureMode::Auto));
+  const Session alone = runSession(&single, traj, glitch);
+  ASSERT_EQ(alone.samples.size(), traj.poses.size());
+  EXPECT_GT(poseError(alone.samples[1].camera_T_target, kCameraTTarget).translation, 0.005);
+
+  // Manual: a request during pause 1 is answered by the good observations of the pause, after the glitch.
+  SamplePairer manual;
+  double tr = traj.start_s;
+  std::vector<Sample> taken;
+  for (double tc = traj.pauseStart(1) - 0.2; tc < traj.pauseStart(1) + 0.9; tc += 0.05) {
+    for (; tr <= tc + 0.15; tr += 0.005) manual.addRobotPose(stamped(tr, traj.at(tr)));
+    if (std::abs(tc - (traj.pauseStart(1) + 0.3)) < 0.01) manual.requestSample(tc);
+    const Eigen::Isometry3d seen =
+        glitch(tc) ? kCameraTTarget * makePose(Eigen::Vector3d(0, 0.1, 0), Eigen::Vector3d(0, 0.01, 0))
+                   : kCameraTTarget;
+    manual.addObservation(stamped(tc, seen), tc + 0.15);
+    for (const auto& x : manual.update(tc + 0.15, taken)) taken.push_back(x);
+  }
+  for (const auto& x : manual.endPause(taken)) taken.push_back(x);
+  ASSERT_EQ(taken.size(), 1u);
+  EXPECT_LT(poseError(taken[0].camera_T_target, kCameraTTarget).translation, 1e-9);
+  EXPECT_EQ(count(manual, Rejection::Inconsistent), 1);
+}
+
+TEST(SamplePairerPauses, APauseEndsWhenItsWindowHasPassedOrTheInputEnds) {
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
+  SamplePairer p(o);
+  const auto robotUntil = [&](SamplePairer* q, double from, double to) {
+    for (int k = 0; from + 0.005 * k <= to + 1e-9; ++k) q->addRobotPose(stamped(from + 0.005 * k, robot));
+  };
+  robotUntil(&p, 0.0, 0.5);
+  for (double t = 0.2; t <= 0.8 + 1e-9; t += 0.1) p.addObservation(stamped(t, kCameraTTarget), 1.0);
+  robotUntil(&p, 0.505, 1.0);
+  EXPECT_TRUE(p.update(1.0, {}).empty());
+  EXPECT_TRUE(p.pauseOpen());
+  // The robot poses pass the window (first observation 0.2 + 1.0 s) by max_age_s (0.5 s): the pause is over.
+  robotUntil(&p, 1.005, 1.65);
+  EXPECT_TRUE(p.update(1.65, {}).empty());
+  robotUntil(&p, 1.655, 1.75);
+  const auto taken = p.update(1.75, {});
+  ASSERT_EQ(taken.size(), 1u);
+  EXPECT_EQ(taken[0].observations, 7);
+  EXPECT_FALSE(p.pauseOpen());
+  // pause_max_observations ends it at once; endPause when the input stops.
+  o.pause_max_observations = 3;
+  SamplePairer q(o);
+  robotUntil(&q, 0.0, 0.5);
+  for (double t = 0.2; t <= 0.6 + 1e-9; t += 0.1) q.addObservation(stamped(t, kCameraTTarget), 1.0);
+  robotUntil(&q, 0.505, 1.0);
+  const auto first = q.update(1.0, {});
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].observations, 3);
+  EXPECT_TRUE(q.pauseOpen());  // observations 0.5 and 0.6: too close to the first sample in auto mode
+  EXPECT_TRUE(q.endPause(first).empty());
+  EXPECT_EQ(q.stats().skipped_close, 1);
+  EXPECT_FALSE(q.pauseOpen());
+}
+
+TEST(SamplePairerPauses, ShortPausesGiveNoSampleWithMinObservations) {
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  o.pause_min_observations = 3;
+  const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
+  SamplePairer p(o);
+  for (int k = 0; k <= 100; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+  p.addObservation(stamped(0.3, kCameraTTarget), 1.0);
+  p.addObservation(stamped(0.35, kCameraTTarget), 1.0);
+  for (int k = 101; k <= 200; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+  EXPECT_TRUE(p.update(1.0, {}).empty());
+  EXPECT_TRUE(p.endPause({}).empty());
+  EXPECT_EQ(count(p, Rejection::ShortPause), 2);
+  EXPECT_NE(p.stats().last_rejection.find("short_pause: pause at 0.350: 2 agreeing observations in the pause, "
+                                          "min_observations is 3"),
+            std::string::npos)
+      << p.stats().last_rejection;
+}
+
+TEST(SamplePairerPauses, StereoPairsThatDisagreeWithTheExtrinsicAreRejected) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  o.stereo = true;
+  const Eigen::Isometry3d left_T_right = makePose(Eigen::Vector3d(0, 0.01, 0), Eigen::Vector3d(0.005, 0, 0));
+  const Eigen::Isometry3d right = left_T_right.inverse() * kCameraTTarget;
+  const Eigen::Isometry3d off = right * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.003, 0, 0));
+  for (const bool known : {true, false}) {
+    SamplePairer p(o);
+    if (known) p.setStereoExtrinsic(left_T_right);
+    const double t = traj.pauseStart(0) + 0.3;
+    feedRobot(&p, traj, traj.start_s, t + 0.35, 200.0);
+    for (int k = 0; k < 4; ++k) {
+      p.addObservation(stamped(t + 0.1 * k, kCameraTTarget), t + 0.5);
+      p.addObservation(stamped(t + 0.1 * k + 0.001, k == 2 ? off : right), t + 0.5, true);
+    }
+    feedRobot(&p, traj, t + 0.355, traj.pauseStart(0) + 0.9, 200.0);
+    EXPECT_TRUE(p.update(t + 0.5, {}).empty());
+    const auto taken = p.endPause({});
+    ASSERT_EQ(taken.size(), 1u);
+    if (known) {
+      // 3 mm off: beyond the 2 mm check, so that pair is rejected before it reaches the pause.
+      EXPECT_EQ(count(p, Rejection::StereoInconsistent), 1);
+      EXPECT_EQ(count(p, Rejection::Inconsistent), 0);
+      EXPECT_NE(p.stats().last_rejection.find("disagree with the stereo extrinsic by 0.000 deg / 3.000 mm"),
+                std::string::npos)
+          << p.stats().last_rejection;
+      EXPECT_EQ(taken[0].observations, 3);
+    } else {
+      // Without the extrinsic the pause's consensus still leaves it out (3 mm from the others' right poses).
+      EXPECT_EQ(count(p, Rejection::StereoInconsistent), 0);
+      EXPECT_EQ(count(p, Rejection::Inconsistent), 1);
+      EXPECT_EQ(taken[0].observations, 3);
+    }
+    EXPECT_LT(poseError(*taken[0].camera_right_T_target, right).translation, 1e-9);
+  }
+}
+
+TEST(SamplePairerPauses, CovariancesAndCornersGoIntoTheSample) {
+  const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  SamplePairer p(o);
+  for (int k = 0; k <= 100; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+  for (int k = 0; k < 3; ++k) {
+    TargetObservation obs;
+    obs.pose = stamped(0.3 + 0.1 * k, kCameraTTarget);
+    obs.covariance = (k + 1) * 1e-8 * Matrix6d::Identity();
+    // A partial view: point B is seen in every image, point A in the first two.
+    obs.corners = {Eigen::Vector2d(100 + k, 50)};
+    obs.corner_points = {Eigen::Vector3d(0.02, 0.01, 0)};
+    if (k < 2) {
+      obs.corners.push_back(Eigen::Vector2d(10, 20 + k));
+      obs.corner_points.push_back(Eigen::Vector3d(0.0, 0.01, 0));
+    }
+    p.addObservation(obs, 1.0);
+  }
+  for (int k = 101; k <= 200; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+  p.update(1.0, {});
+  const auto taken = p.endPause({});
+  ASSERT_EQ(taken.size(), 1u);
+  const Sample& s = taken[0];
+  ASSERT_EQ(p.targetPoints().size(), 2u);
+  EXPECT_EQ(p.targetPoints()[0], Eigen::Vector3d(0.02, 0.01, 0));
+  ASSERT_TRUE(s.camera_covariance.has_value());
+  EXPECT_TRUE(s.camera_covariance->isApprox(2e-8 * Matrix6d::Identity()));
+  EXPECT_EQ(s.corner_ids, (std::vector<int>{0, 1}));
+  ASSERT_EQ(s.corners.size(), 2u);
+  EXPECT_TRUE(s.corners[0].isApprox(Eigen::Vector2d(101, 50)));
+  EXPECT_TRUE(s.corners[1].isApprox(Eigen::Vector2d(10, 20.5)));
+  EXPECT_EQ(s.observations, 3);
 }

@@ -5,8 +5,9 @@
 // robot_base -> mount and a moving mount -> robot_effector (so the node composes a chain), recorded 1 ms
 // after its stamp; the target pose in the camera (Eq. 25, plus Eq. 26 noise) comes at --camera-rate on a
 // PoseStamped topic, stamped at capture and recorded after --latency with jitter. --bad adds one of each
-// bad message (NaN, non-unit quaternion, stale stamp, future stamp, an outlier while moving) and a gap
-// in the TF stream, and writes how many of each to --expect.
+// bad message (NaN, non-unit quaternion, stale stamp, future stamp, an outlier while moving), a gap in the
+// TF stream and a glitch (the first still observation of pause 8 detected 10 mm off), and writes how many of
+// each to --expect.
 #include <rosbag/bag.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <tf2_msgs/TFMessage.h>
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
   uint64_t seed = 11;
   double tf_rate = 200.0, camera_rate = 20.0, latency = 0.04, noise_deg = 0.05, noise_mm = 0.2, pause = 1.0,
          move = 0.5, start = 100.0, baseline = 0.005;
-  bool bad = false, stereo_tf = false, target_tf = false;
+  bool bad = false, stereo_tf = false, target_tf = false, with_covariance = false;
   po::options_description desc("make_test_bag: a synthetic calibration session as a bag (for the tests)\nOptions");
   // clang-format off
   desc.add_options()
@@ -70,6 +71,8 @@ int main(int argc, char** argv) {
     ("stereo-tf", po::bool_switch(&stereo_tf), "publish the stereo extrinsic as static TF camera -> camera_right")
     ("baseline", po::value(&baseline)->default_value(baseline), "stereo baseline, m")
     ("target-tf", po::bool_switch(&target_tf), "the target pose as TF camera -> target (as aruco_ros does), not a topic")
+    ("covariance", po::bool_switch(&with_covariance),
+     "the target pose as PoseWithCovarianceStamped with the noise's covariance (ROS convention)")
     ("bad", po::bool_switch(&bad), "inject bad messages and a TF gap");
   // clang-format on
   po::variables_map vm;
@@ -147,16 +150,29 @@ int main(int argc, char** argv) {
     }
   }
 
-  int nan = 0, non_unit = 0, stale = 0, future = 0, outlier = 0, observations = 0;
+  int nan = 0, non_unit = 0, stale = 0, future = 0, outlier = 0, observations = 0, glitch = 0;
   const int cam_count = static_cast<int>(std::floor((traj.end() - start) * camera_rate));
   for (int k = 0; k <= cam_count; ++k) {
     const double t = start + 0.013 + k / camera_rate;
     const double record = t + latency + jitter(rng);
-    const Eigen::Isometry3d left = cameraTTarget(t) * noise();
+    Eigen::Isometry3d left = cameraTTarget(t) * noise();
+    if (bad && std::abs(t - (traj.pauseStart(8) + 0.113)) < 1e-6) {
+      left = left * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.01, 0.0));
+      ++glitch;
+    }
     if (target_tf) {
       tf2_msgs::TFMessage m;
       m.transforms.push_back(toTransformStamped(left, camera, target, ros::Time(t)));
       bag.write("/tf", ros::Time(record), m);
+    } else if (with_covariance) {
+      // The noise model above as a covariance in the samples' convention, published in ROS's.
+      Matrix6d C = Matrix6d::Zero();
+      C.topLeftCorner<3, 3>().diagonal().setConstant(std::pow(noise_deg * M_PI / 180.0, 2));
+      C.bottomRightCorner<3, 3>().diagonal().setConstant(std::pow(noise_mm * 1e-3, 2));
+      std_msgs::Header header;
+      header.frame_id = camera;
+      header.stamp = ros::Time(t);
+      bag.write(camera_topic, ros::Time(record), toPoseWithCovarianceStamped(left, C, header));
     } else {
       bag.write(camera_topic, ros::Time(record), poseMsg(left, camera, t));
     }
@@ -222,9 +238,8 @@ int main(int argc, char** argv) {
     std::ofstream e(expect_path);
     e << "poses: " << poses << "\nobservations: " << observations << "\nnot_finite: " << nan
       << "\nnon_unit_quaternion: " << non_unit << "\nstale: " << stale << "\nextrapolation: " << future
-      << "\noutlier_while_moving: " << outlier << "\ntf_gap_messages: " << gap_messages
-      << "\ncamera_stamp_offset_s: 0.013\npause_s: " << pause << "\nmove_s: " << move << "\nstart_s: " << start
-      << "\n";
+      << "\noutlier_while_moving: " << outlier << "\ninconsistent: " << glitch << "\ntf_gap_messages: " << gap_messages
+      << "\ncamera_stamp_offset_s: 0.013\npause_s: " << pause << "\nmove_s: " << move << "\nstart_s: " << start << "\n";
   }
   return 0;
 }

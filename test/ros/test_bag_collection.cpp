@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -69,6 +70,22 @@ TEST_F(BagCollectionTest, RobotFromATransformStampedTopicGivesTheSameSamples) {
     EXPECT_EQ(topic.samples.samples[k].stamp, tf.samples.samples[k].stamp);
     // The TF version composes a static and a moving link; the topic carries the product directly.
     EXPECT_POSE_NEAR(topic.samples.samples[k].base_T_effector, tf.samples.samples[k].base_T_effector, 1e-9, 1e-12);
+  }
+}
+
+TEST_F(BagCollectionTest, TargetPosesWithCovarianceKeepIt) {
+  // Camera noise 0.05 deg and 0.2 mm per axis, published as PoseWithCovarianceStamped in ROS's convention.
+  const BagCollection c = collectFromBag(makeBag("--poses 5 --covariance"), settings_);
+  ASSERT_EQ(c.samples.samples.size(), 5u) << c.stats.last_rejection;
+  EXPECT_EQ(c.wrong_type, 0);
+  Matrix6d C = Matrix6d::Zero();
+  C.topLeftCorner<3, 3>().diagonal().setConstant(std::pow(0.05 * M_PI / 180.0, 2));
+  C.bottomRightCorner<3, 3>().diagonal().setConstant(std::pow(0.2e-3, 2));
+  for (const Sample& s : c.samples.samples) {
+    ASSERT_TRUE(s.camera_covariance.has_value());
+    EXPECT_TRUE(s.camera_covariance->isApprox(C, 1e-9));  // back in the samples' convention
+    EXPECT_GT(s.observations, 10);
+    ASSERT_TRUE(s.camera_scatter.has_value());
   }
 }
 

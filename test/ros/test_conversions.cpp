@@ -1,9 +1,13 @@
 // ROS <-> core conversions (src/ros/conversions.cpp), without a master.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <cmath>
+#include <random>
 
 #include "../core/test_util.h"
+#include "handeye_ata/core/projection.h"
+#include "handeye_ata/core/se3.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/ros/conversions.h"
 
@@ -67,4 +71,122 @@ TEST(Conversions, ParameterTreesBecomeYamlTheSettingsParserReads) {
   EXPECT_EQ(s.frames.camera_right, "");
   EXPECT_EQ(s.solver.method, "park");
   EXPECT_EQ(s.solver.refinement.sigmas.robot_rotation_deg, 0.05);
+}
+
+namespace {
+
+using handeye_ata::Matrix6d;
+using handeye_ata::Vector6d;
+
+// A pose perturbed by a small error in the core's convention (right-multiplied, rotation first).
+Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, const Vector6d& e) {
+  Eigen::Isometry3d out = T;
+  out.linear() = T.linear() * handeye_ata::expSO3(e.head<3>());
+  out.translation() = T.translation() + T.linear() * e.tail<3>();
+  return out;
+}
+
+// ROS's PoseWithCovariance error of `measured` against `T`: [position difference; rotation about the parent's axes].
+Vector6d rosError(const Eigen::Isometry3d& T, const Eigen::Isometry3d& measured) {
+  Vector6d e;
+  e.head<3>() = measured.translation() - T.translation();
+  e.tail<3>() = handeye_ata::logSO3(measured.linear() * T.linear().transpose());
+  return e;
+}
+
+}  // namespace
+
+// The covariance in ROS's convention is that of the errors ROS defines, computed from poses perturbed in the
+// core's convention: a Monte Carlo of small errors, each pose compared as ROS compares poses.
+TEST(Conversions, PoseCovarianceInRosConventionIsThatOfTheParentFrameErrors) {
+  const Eigen::Isometry3d T = handeye_ata::makePose(Eigen::Vector3d(0.4, -1.1, 0.7), Eigen::Vector3d(0.02, -0.01, 0.3));
+  Matrix6d A;
+  A << 3, 0.5, 0, 0, 0.2, 0,  //
+      0, 2, 0.1, 0, 0, 0,     //
+      0, 0, 1, 0, 0, 0.3,     //
+      0.2, 0, 0, 1.5, 0, 0,   //
+      0, 0, 0, 0.4, 1, 0,     //
+      0, 0.1, 0, 0, 0, 4;
+  const Matrix6d C = 1e-8 * A * A.transpose();  // rad^2 and m^2 scale: small errors
+  const Eigen::LLT<Matrix6d> llt(C);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Matrix6d observed = Matrix6d::Zero();
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    Vector6d z;
+    for (int i = 0; i < 6; ++i) z(i) = g(rng);
+    const Vector6d e = rosError(T, perturbed(T, llt.matrixL() * z));
+    observed += e * e.transpose() / n;
+  }
+  const boost::array<double, 36> ros = handeye_ata::toRosCovariance(C, T);
+  const Matrix6d predicted = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(ros.data());
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_NEAR(observed(i, j), predicted(i, j), 0.05 * std::sqrt(predicted(i, i) * predicted(j, j)))
+          << i << ", " << j;
+    }
+  }
+  // And back.
+  EXPECT_TRUE(handeye_ata::fromRosCovariance(ros, T).isApprox(C, 1e-12));
+}
+
+TEST(Conversions, TargetMessagesCarryCovarianceCornersAndTheirCamera) {
+  const Eigen::Isometry3d T = handeye_ata::makePose(Eigen::Vector3d(0.2, 0.1, -0.3), Eigen::Vector3d(0.01, 0.0, 0.2));
+  Matrix6d C = 1e-8 * Matrix6d::Identity();
+  C(5, 5) = 4e-6;  // along the viewing ray
+  std_msgs::Header header;
+  header.stamp = ros::Time(12.5);
+  header.frame_id = "cam";
+  const auto pwc = handeye_ata::toPoseWithCovarianceStamped(T, C, header);
+  EXPECT_EQ(pwc.header.frame_id, "cam");
+  const handeye_ata::TargetMessage from_pwc = handeye_ata::toTargetMessage(pwc);
+  ASSERT_TRUE(from_pwc.recognised && from_pwc.observation && from_pwc.observation->covariance);
+  EXPECT_TRUE(from_pwc.observation->covariance->isApprox(C, 1e-12));
+  EXPECT_DOUBLE_EQ(from_pwc.observation->pose.stamp, 12.5);
+  EXPECT_FALSE(from_pwc.camera.has_value());
+  // An all-zero covariance (a detector that does not know) is none.
+  auto unknown = pwc;
+  unknown.pose.covariance.fill(0.0);
+  EXPECT_FALSE(handeye_ata::toTargetMessage(unknown).observation->covariance.has_value());
+
+  // A detection: covariance as it is (the core's convention), corners in the samples' camera model.
+  handeye_ata::Detection d;
+  d.status = handeye_ata::DetectionStatus::Ok;
+  d.has_pose = true;
+  d.camera_T_target = T;
+  d.covariance = C;
+  d.image_points = {{100.5, 200.25}, {300.0, 100.0}};
+  d.target_points = {{0, 0, 0}, {0.01, 0, 0}};
+  d.point_ids = {0, 1};
+  handeye_ata::PinholeCamera raw = handeye_ata::makePinholeCamera(640, 480, 600, 610, 320, 240, {-0.2, 0.05, 0, 0, 0});
+  const handeye_ata::TargetDetection msg = handeye_ata::toDetectionMsg(d, header, raw);
+  EXPECT_TRUE(msg.has_covariance);
+  EXPECT_DOUBLE_EQ(msg.covariance[35], 4e-6);
+  EXPECT_DOUBLE_EQ(msg.image_points[0].y, 200.25);  // float64: exact
+  const handeye_ata::TargetMessage m = handeye_ata::toTargetMessage(msg);
+  ASSERT_TRUE(m.observation && m.camera);
+  EXPECT_TRUE(m.observation->covariance->isApprox(C, 0.0));
+  ASSERT_EQ(m.observation->corners.size(), 2u);
+  EXPECT_EQ(m.observation->corners[0], Eigen::Vector2d(100.5, 200.25));  // plumb_bob raw: the pixels themselves
+  EXPECT_EQ(m.observation->corner_points[1], Eigen::Vector3d(0.01, 0, 0));
+  EXPECT_EQ(m.camera->distortion_model, "plumb_bob");
+  EXPECT_EQ(m.camera->D, raw.D);
+  EXPECT_DOUBLE_EQ(m.camera->K(1, 1), 610);
+  // A rectified camera: the pixels of an undistorted camera in the camera's own frame, which project the target
+  // points of the pose there.
+  handeye_ata::PinholeCamera rectified = handeye_ata::makePinholeCamera(640, 480, 600, 600, 320, 240);
+  rectified.camera_R_image = handeye_ata::expSO3(Eigen::Vector3d(0.02, -0.01, 0.03));
+  d.image_points = handeye_ata::projectTargetPoints(d.target_points, T, rectified);
+  const handeye_ata::TargetMessage r = handeye_ata::toTargetMessage(handeye_ata::toDetectionMsg(d, header, rectified));
+  ASSERT_TRUE(r.camera);
+  EXPECT_EQ(r.camera->distortion_model, "none");
+  const auto expected =
+      handeye_ata::projectTarget(*r.camera, T, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 0, 0)});
+  for (int k = 0; k < 2; ++k) EXPECT_LT((r.observation->corners[k] - expected[k]).norm(), 1e-6) << k;
+  // A detection that was not accepted is recognised but no observation.
+  d.status = handeye_ata::DetectionStatus::RmsTooHigh;
+  const handeye_ata::TargetMessage rejected = handeye_ata::toTargetMessage(handeye_ata::toDetectionMsg(d, header, raw));
+  EXPECT_TRUE(rejected.recognised);
+  EXPECT_FALSE(rejected.observation.has_value());
 }

@@ -74,13 +74,14 @@ class EndToEnd(unittest.TestCase):
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
 
         play(cls.bag)
-        # The detector may still work on the last pair: wait until the calibrator's counts settle.
+        # The detector may still work on the last pair, and the last pause ends when the observations have
+        # stopped for a while: wait until the calibrator's counts settle with no pause open.
         last = [None, time.time()]
 
         def settled():
             s = cls.status.last
-            key = s and (s.observations, s.pending, s.samples)
-            if key != last[0] or (s and s.pending):
+            key = s and (s.observations, s.pending, s.samples, s.pause_observations)
+            if key != last[0] or (s and (s.pending or s.pause_observations)):
                 last[0], last[1] = key, time.time()
             return s is not None and time.time() - last[1] > 2.0
         wait_for(settled, 60, 'the calibrator to settle')
@@ -133,8 +134,19 @@ class EndToEnd(unittest.TestCase):
         self.assertEqual(s.stereo_extrinsic_source, 'tf')
         self.assertGreater(s.rejected_moving, 0)  # the images taken while the arm moves
         for reason in ('not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large',
-                       'no_right_match'):
+                       'no_right_match', 'stereo_inconsistent', 'inconsistent', 'short_pause'):
             self.assertEqual(getattr(s, 'rejected_' + reason), 0, reason)
+        # The detector's covariances, corners and camera models are in the samples, each the average of its
+        # pause's images.
+        samples = load_yaml(self.samples_file)
+        self.assertEqual(samples['camera_info']['width'], 640)
+        self.assertIn('camera_info_right', samples)
+        self.assertEqual(len(samples['target_points']), 54)
+        for i, sample in enumerate(samples['samples']):
+            for key in ('corners', 'corners_right', 'camera_covariance', 'camera_right_covariance'):
+                self.assertIn(key, sample, 'sample %d' % i)
+            self.assertEqual(len(sample['corners']), 54)
+            self.assertGreaterEqual(sample['observations'], 1)
 
     def test_02_result_against_the_ground_truth(self):
         r = self.response
@@ -190,6 +202,14 @@ class EndToEnd(unittest.TestCase):
                 rot, trans = pose_error(from_yaml(a[key]), from_yaml(b[key]))
                 self.assertLess(rot, 1e-9, 'sample %d %s' % (i, key))
                 self.assertLess(trans, 1e-9, 'sample %d %s' % (i, key))
+            self.assertEqual(a['observations'], b['observations'], 'sample %d' % i)
+            for key in ('corners', 'corners_right', 'camera_covariance', 'camera_right_covariance'):
+                self.assertEqual(np.shape(a[key]), np.shape(b[key]), 'sample %d %s' % (i, key))
+                scale = max(1.0, float(np.max(np.abs(b[key]))))
+                self.assertLess(float(np.max(np.abs(np.array(a[key]) - np.array(b[key])))), 1e-9 * scale,
+                                'sample %d %s' % (i, key))
+        self.assertEqual(offline['target_points'], live['target_points'])
+        self.assertEqual(offline['camera_info'], live['camera_info'])
         rot, trans = pose_error(from_yaml(offline['stereo']), from_yaml(live['stereo']))
         self.assertLess(max(rot, trans), 1e-9)
         rot, trans = pose_error(from_yaml(load_yaml(result_out)['transform']),

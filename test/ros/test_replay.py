@@ -1,9 +1,11 @@
 #!/usr/bin/python3
 """The whole pipeline on a synthetic session: a bag written by make_test_bag (TF at 200 Hz with the robot
 pausing at 12 poses, camera poses at 20 Hz with 40 ms latency, one NaN, one non-unit quaternion, one stale,
-one future-stamped and one outlier message, and a 0.3 s TF gap) is played with its clock into the node in
-auto mode; /compute_handeye must give the true transform, publish it as a static TF, write a result file
-that reads back the same, and agree with handeye_from_bag on the same bag."""
+one future-stamped and one outlier message, a 0.3 s TF gap, and a glitch: the first still observation of a pause
+10 mm off) is played with its clock into the node in auto mode; each pause must give one sample, the average of
+its still observations without the glitch; /compute_handeye must give the true transform, publish it as a static
+TF, write a result file that reads back the same, and agree with handeye_from_bag on the same bag."""
+import math
 import os
 import re
 import shutil
@@ -23,7 +25,8 @@ from handeye_test_utils import pose_error as error  # noqa
 
 from handeye_ata.srv import ComputeHandEye, ListSamples  # noqa: E402
 
-REASONS = ['not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large', 'moving', 'no_right_match']
+REASONS = ['not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large', 'moving', 'no_right_match',
+           'stereo_inconsistent', 'inconsistent', 'short_pause']
 
 
 class Replay(unittest.TestCase):
@@ -54,8 +57,10 @@ class Replay(unittest.TestCase):
         play = subprocess.run(['rosbag', 'play', '--clock', '-d', '1', '--wait-for-subscribers', '-r', '2', '-q',
                                cls.bag], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=120)
         assert play.returncode == 0, play.stdout.decode()
-        cls.final = cls.status.wait(lambda s: s.observations == cls.expect['observations'] and s.pending == 0, 20,
-                                    'the node to receive every camera observation')
+        # The last pause ends when no observation has come for pause_window_s + max_wait_s (wall time).
+        cls.final = cls.status.wait(lambda s: s.observations == cls.expect['observations'] and s.pending == 0 and
+                                    s.pause_observations == 0, 20,
+                                    'the node to receive every camera observation and end the last pause')
         cls.response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)()
 
     @classmethod
@@ -73,6 +78,9 @@ class Replay(unittest.TestCase):
         self.assertGreaterEqual(s.rejected_gap_too_large, 1)  # the camera observations during the TF gap
         self.assertGreater(s.rejected_moving, 10 * self.expect['outlier_while_moving'])
         self.assertEqual(s.rejected_no_right_match, 0)
+        self.assertEqual(s.rejected_inconsistent, self.expect['inconsistent'])  # the glitch, and only it
+        self.assertEqual(s.rejected_short_pause, 0)
+        self.assertEqual(s.rejected_stereo_inconsistent, 0)
         self.assertGreater(s.axis_spread_deg, 10.0)
         self.assertGreaterEqual(s.last_skew_s, 0.0)
         self.assertLessEqual(s.last_skew_s, 0.0025 + 1e-9)  # half the 5 ms TF period
@@ -151,16 +159,27 @@ class Replay(unittest.TestCase):
         for reason in REASONS:
             self.assertEqual(int(counts[reason]), getattr(self.final, 'rejected_' + reason), reason)
 
-    def test_06_pairing_skew_and_interpolation_error(self):
-        # TF stamps lie on a 5 ms grid from start - 1 s; camera stamps are 13 ms + k * 50 ms after start.
-        start, grid = self.expect['start_s'], 0.005
-        skews = []
-        for s in load_yaml(self.params['samples_file'])['samples']:
-            k = round((s['stamp'] - (start - 1.0)) / grid)
-            skews.append(abs(s['stamp'] - (start - 1.0 + k * grid)))
-        print('pairing skew (camera stamp to the nearest robot TF stamp) over %d samples: max %.2f ms; the robot pose '
-              'is interpolated at the camera stamp itself' % (len(skews), max(skews) * 1e3))
-        self.assertLessEqual(max(skews), grid / 2 + 1e-9)
+    def test_06_each_sample_averages_its_pause(self):
+        # 20 Hz camera, 1 s pauses: about 16 still observations each; their scatter is the camera noise the bag
+        # has (0.05 deg and 0.2 mm per axis: RMS over the three axes 0.087 deg, 0.35 mm).
+        samples = load_yaml(self.params['samples_file'])['samples']
+        counts = [s['observations'] for s in samples]
+        print('observations averaged per sample: %s' % counts)
+        self.assertGreaterEqual(min(counts), 10)
+        self.assertLessEqual(max(counts), 19)
+        glitched = [i for i, s in enumerate(samples) if abs(s['stamp'] - (self.expect['start_s'] + 8 * 1.5 + 0.5)) < 0.5]
+        self.assertEqual(len(glitched), 1)
+        for i, s in enumerate(samples):
+            c = s['camera_scatter']
+            rot = math.degrees(math.sqrt(c[0] + c[7] + c[14]))
+            trans = 1000.0 * math.sqrt(c[21] + c[28] + c[35])
+            self.assertGreater(rot, 0.5 * 0.087, 'sample %d' % i)
+            self.assertLess(rot, 2.0 * 0.087, 'sample %d' % i)
+            self.assertGreater(trans, 0.5 * 0.35, 'sample %d' % i)
+            self.assertLess(trans, 2.0 * 0.35, 'sample %d: the glitch (10 mm) would show here' % i)
+        # The robot poses were interpolated at the camera stamps: the last pair's skew is at most half the TF period.
+        self.assertLessEqual(self.final.last_skew_s, 0.0025 + 1e-9)
+        self.assertEqual(self.final.last_pause_observations, counts[-1])
 
 
 if __name__ == '__main__':

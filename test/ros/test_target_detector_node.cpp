@@ -3,6 +3,7 @@
 // node keeps working after it.
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -19,6 +20,7 @@
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/render.h"
+#include "handeye_ata/ros/conversions.h"
 
 using namespace handeye_ata;
 
@@ -123,6 +125,7 @@ TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
 
   Inbox<TargetDetectorStatus> status(nh, "/mono/detector/status");
   Inbox<geometry_msgs::PoseStamped> poses(nh, "/mono/detector/target_pose");
+  Inbox<geometry_msgs::PoseWithCovarianceStamped> covariances(nh, "/mono/detector/target_pose_with_covariance");
   Inbox<TargetDetection> detections(nh, "/mono/detector/detection");
   Inbox<sensor_msgs::Image> debug(nh, "/mono/detector/debug_image");
   ros::Publisher image_pub = nh.advertise<sensor_msgs::Image>("/mono/image", 5);
@@ -169,6 +172,22 @@ TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
   EXPECT_EQ(d.image_points.size(), 54u);
   EXPECT_EQ(d.target_points.size(), 54u);
   EXPECT_LT(d.rms_px, 0.2);
+  // The covariance, in the samples' convention on ~detection and in ROS's on ~target_pose_with_covariance: the
+  // same matrix seen from the two conventions; the viewing ray (the camera's z) is the least certain position.
+  ASSERT_TRUE(d.has_covariance);
+  EXPECT_GT(d.sigma_px, 0.0);
+  EXPECT_EQ(d.image_width, 640u);
+  EXPECT_DOUBLE_EQ(d.K[0], camera.K(0, 0));
+  EXPECT_EQ(d.D, camera.D);
+  ASSERT_TRUE(waitFor([&] { return covariances.size() > 0; }));
+  const geometry_msgs::PoseWithCovarianceStamped pc = covariances.last();
+  EXPECT_EQ(pc.header.stamp, good_stamp);
+  EXPECT_EQ(pc.header.frame_id, frame);
+  EXPECT_LT(poseError(poseOf(pc.pose.pose), poseOf(pose.pose)).translation, 1e-12);
+  const Matrix6d ours = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(d.covariance.data());
+  EXPECT_TRUE(fromRosCovariance(pc.pose.covariance, poseOf(pc.pose.pose)).isApprox(ours, 1e-9));
+  EXPECT_GT(pc.pose.covariance[14], pc.pose.covariance[0]);  // z z against x x, camera frame, metres
+  EXPECT_GT(pc.pose.covariance[14], pc.pose.covariance[7]);
   EXPECT_EQ(debug.last().encoding, "bgr8");
   EXPECT_EQ(debug.last().width, 640u);
   EXPECT_EQ(debug.last().header.stamp, good_stamp);

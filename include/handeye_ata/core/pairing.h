@@ -1,9 +1,15 @@
-// Sample pairing: a camera observation of the target and the robot pose at the same instant.
+// Sample pairing: a camera observation of the target and the robot pose at the same instant, and a sample per
+// pause of the robot: the robust average of the pause's still observations (core/pause.h).
 //
 // The robot pose at a camera stamp is interpolated (slerp on the rotation, lerp on the translation)
 // between the two robot poses that bracket the stamp, so the pairing skew is set by the stamps, not by
 // when messages arrive. Every decision depends only on stamps and on the caller's clock (`now`, used for
 // waiting), so a live node and a bag replay fed the same messages take the same samples.
+//
+// The observations paired with a still robot form the current pause while they lie within pause_window_s of its
+// first and the robot within the stillness thresholds of its pose then; the pause ends when one does not, when the
+// robot moves, when pause_max_observations are in, or when the robot poses pass its window, and its average
+// becomes the candidate sample (taken on request, or in auto mode when far from every sample).
 //
 // Frames: robot poses are base_T_effector, camera observations camera_T_target (types.h).
 // Quaternions arrive as [qx, qy, qz, qw] and are checked, not silently normalised.
@@ -18,6 +24,7 @@
 #include <vector>
 
 #include "handeye_ata/core/motions.h"
+#include "handeye_ata/core/pause.h"
 #include "handeye_ata/core/types.h"
 
 namespace handeye_ata {
@@ -27,6 +34,15 @@ struct StampedPose {
   double stamp = 0.0;                                          // seconds
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();       // metres
   Eigen::Vector4d rotation_xyzw = Eigen::Vector4d(0, 0, 0, 1);  // [qx, qy, qz, qw] exactly as received
+};
+
+/// A target observation as a detector gives it: the pose and, optionally, its covariance and the corners it came
+/// from (what a samples file's camera, camera_covariance and corners hold).
+struct TargetObservation {
+  StampedPose pose;                            // camera_T_target
+  std::optional<Matrix6d> covariance;          // convention of Sample::camera_covariance
+  std::vector<Eigen::Vector2d> corners;        // detected pixels
+  std::vector<Eigen::Vector3d> corner_points;  // their points in the target frame, same order and count
 };
 
 /// Why an input was not turned into a sample. Observations count each at most once, under the first
@@ -39,9 +55,14 @@ enum class Rejection {
   GapTooLarge,        // the robot poses around the stamp (or inside the stillness window) are more than max_gap_s apart
   Moving,             // the robot moved more than the stillness thresholds within the window around the stamp
   NoRightMatch,       // stereo: no right-camera observation within stereo_tolerance_s of the left one
+  StereoInconsistent,  // stereo: left and right poses disagree with the stereo extrinsic beyond stereo_check_*
+  Inconsistent,        // disagrees with the other observations of its pause (or the pause has no majority)
+  ShortPause,          // its pause had fewer than pause_min_observations agreeing observations
 };
-constexpr int kRejectionCount = 7;
-std::string toString(Rejection reason);  // not_finite, non_unit_quaternion, stale, extrapolation, gap_too_large, ...
+constexpr int kRejectionCount = 10;
+/// not_finite, non_unit_quaternion, stale, extrapolation, gap_too_large, moving, no_right_match,
+/// stereo_inconsistent, inconsistent, short_pause.
+std::string toString(Rejection reason);
 std::array<Rejection, kRejectionCount> allRejections();
 
 /// Checks a received pose and converts it (quaternion normalised) when it passes.
@@ -110,6 +131,16 @@ struct PairingOptions {
   double auto_min_rotation_deg = 5.0;      // auto: a new sample must differ from every sample taken by this rotation...
   double auto_min_translation_mm = 10.0;   // ...or by this translation (robot poses)
   bool stereo = false;                     // expect right-camera observations and pair them with the left ones
+  double stereo_check_rotation_deg = 0.5;  // stereo: left and right poses must agree with the extrinsic within this...
+  double stereo_check_translation_mm = 2.0;  // ...and this (0 = no check; the check needs the extrinsic)
+  int pause_max_observations = 30;        // a pause's sample is made once this many observations are in (1 = every one)
+  double pause_window_s = 1.0;            // observations of one pause lie within this time of its first
+  int pause_min_observations = 1;         // a pause with fewer agreeing observations gives no sample
+  double pause_max_rotation_deg = 0.5;    // observations of a pause agree within this rotation...
+  double pause_max_translation_mm = 2.0;  // ...and this translation (or 5 median spreads of the pause, if larger)
+
+  /// The consensus settings of a pause (core/pause.h).
+  PauseOptions pauseOptions() const;
 };
 
 /// Counters and the last pairing figures, for the status topic.
@@ -119,12 +150,15 @@ struct PairingStats {
   int robot_poses = 0;            // accepted into the buffer
   int observations = 0;           // left (or only) camera observations received
   int right_observations = 0;     // right camera observations received
-  int valid_pairs = 0;            // observations that passed every check
+  int valid_pairs = 0;            // observations that passed every check (counted when their pause ends)
   int skipped_close = 0;          // auto: valid pairs too close to a sample already taken
   int taken = 0;                  // samples produced
   double last_skew_s = -1.0;      // last valid pair: camera stamp to the nearest robot pose used (-1 = none yet)
   double last_gap_s = -1.0;       // last valid pair: spacing of the two robot poses interpolated between
   double last_stereo_skew_s = -1.0;  // last stereo pair: |left stamp - right stamp|
+  int last_pause_observations = 0;   // last pause that gave a sample: observations averaged
+  double last_jitter_rotation_deg = -1.0;    // ...their scatter: RMS rotation (deg; -1 = fewer than two)
+  double last_jitter_translation_mm = -1.0;  // ...and RMS translation (mm) about their mean
   std::string last_rejection;     // the reason and detail of the last rejected observation
   int rejectedTotal() const;
 };
@@ -138,10 +172,26 @@ class SamplePairer {
   void addRobotPose(const StampedPose& pose);
   /// A target observation; `now` is the caller's clock (ROS time live, the bag's record time offline).
   void addObservation(const StampedPose& camera_T_target, double now, bool right = false);
+  /// The same with the detector's covariance and corners, which go into the sample (corner_ids index
+  /// targetPoints()).
+  void addObservation(const TargetObservation& observation, double now, bool right = false);
 
   /// Decides every pending observation that can be decided at `now` and returns the samples taken, in
   /// stamp order. `taken` are the samples of the session so far (auto mode keeps away from them).
   std::vector<Sample> update(double now, const std::vector<Sample>& taken);
+  /// Ends the current pause now (the input ended: the end of a bag, or messages stopped) and returns the sample
+  /// taken from it, if any.
+  std::vector<Sample> endPause(const std::vector<Sample>& taken);
+  bool pauseOpen() const { return !pause_.empty(); }
+  /// Valid pairs of the current pause so far.
+  size_t pauseObservations() const { return pause_.size(); }
+
+  /// Stereo: the extrinsic left_T_right (right camera in the left camera frame) the stereo check compares each
+  /// pair with; unset (the default) = no check.
+  void setStereoExtrinsic(const std::optional<Eigen::Isometry3d>& left_T_right) { left_T_right_ = left_T_right; }
+
+  /// The target points the corner_ids of the samples index (in the order they were first seen).
+  const std::vector<Eigen::Vector3d>& targetPoints() const { return target_points_; }
 
   /// Manual mode: the next valid pair with stamp >= `not_before` is taken (one per request).
   void requestSample(double not_before);
@@ -160,18 +210,28 @@ class SamplePairer {
   struct Pending {
     double stamp;
     double arrival;  // caller's clock when it arrived
-    Eigen::Isometry3d pose;
+    Sample observation;  // its pose, covariance and corners (as a left camera's; stamp = the observation's)
   };
   void reject(Rejection reason, const std::string& detail);
   // Decides one left observation that the robot poses cover; returns the sample when it is a valid pair.
   std::optional<Sample> evaluate(const Pending& observation);
+  // Matches a right observation to the left one in `sample`; false (rejected) when none matches or they disagree
+  // with the stereo extrinsic.
+  bool matchRight(double stamp, Sample* sample);
+  // Ends the current pause: its average, taken on request or in auto mode when far from every sample in `all`.
+  void closePause(std::vector<Sample>* out, std::vector<Sample>* all);
+  bool samePause(const Sample& first, const Sample& next) const;
   bool farFromAll(const Eigen::Isometry3d& base_T_effector, const std::vector<Sample>& taken) const;
+  int pointIndex(const Eigen::Vector3d& point);
 
   PairingOptions options_;
   RobotPoseBuffer robot_;
   std::deque<Pending> pending_;  // left observations, in stamp order
   std::deque<Pending> right_;    // right observations, in stamp order
+  std::vector<Sample> pause_;    // the current pause's valid pairs, in stamp order
   std::optional<double> request_;
+  std::optional<Eigen::Isometry3d> left_T_right_;
+  std::vector<Eigen::Vector3d> target_points_;
   PairingStats stats_;
 };
 

@@ -30,6 +30,9 @@ class SampleStore {
   /// Appends a sample and rewrites the file. When writing fails the sample stays in memory (the next
   /// write retries) and HandEyeError names the problem.
   void add(const Sample& sample);
+  /// The same for a sample whose corner_ids name points of `points` (another table, e.g. the pairing's): they are
+  /// renumbered into the session's target_points (addSampleWithCorners).
+  void add(const Sample& sample, const std::vector<Eigen::Vector3d>& points);
   /// Removes sample `index`; HandEyeError when out of range.
   void remove(int index);
   /// Clears the samples; the previous file is kept as a backup. Returns the backup's name ("" if none).
@@ -41,6 +44,9 @@ class SampleStore {
   void save(const std::string& path) const;
   /// Sets the stereo extrinsic (right camera in the left frame) written into the file's stereo block.
   void setStereoExtrinsic(const Eigen::Isometry3d& left_T_right);
+  /// Sets the camera model of the left (right = false) or right camera's corners (the file's camera_info or
+  /// camera_info_right).
+  void setCameraInfo(const CameraModel& model, bool right);
 
   const SampleSet& set() const { return set_; }
   const std::vector<Sample>& samples() const { return set_.samples; }

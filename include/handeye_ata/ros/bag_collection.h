@@ -19,7 +19,7 @@ struct BagCollection {
   std::string stereo_source;  // where the stereo extrinsic came from ("" = none)
   std::string tf_problem;     // the last TF lookup failure, if any
   int messages_read = 0;      // messages on the topics the settings name
-  int wrong_type = 0;         // pose-topic messages neither PoseStamped nor TransformStamped
+  int wrong_type = 0;         // pose-topic messages of a type the topic does not take
   double first_time = 0.0, last_time = 0.0;  // record times of the messages read
   // Images (BagImages): what the offline detector saw, counted as the target_detector node counts them.
   bool stereo_images = false;
@@ -32,8 +32,8 @@ struct BagCollection {
 
 /// Images in the bag instead of target poses: the target is detected offline with the target_detector node's
 /// code (ros/image_detection.h, DetectorSettings from the node's parameter file), stereo pairs are formed by the
-/// same message_filters policy, and the accepted poses feed the pairing as the node's ~target_pose messages
-/// would, at the record time of the image (of the pair's later image).
+/// same message_filters policy, and the detections feed the pairing as the node's ~detection messages would (pose,
+/// covariance and corners), at the record time of the image (of the pair's later image).
 struct BagImages {
   DetectorSettings detector;      // stereo when right_image_topic is set
   std::string image_topic;        // mono image, or the left one

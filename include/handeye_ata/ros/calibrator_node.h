@@ -47,8 +47,8 @@ class CalibratorNode {
   void onTargetPose(const topic_tools::ShapeShifter::ConstPtr& msg, bool right, const std::string& topic);
   void onRightCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg);
   void onStatusTimer(const ros::WallTimerEvent&);
-  // Runs the pairing at the current time and stores what it takes. Caller holds mutex_.
-  void processLocked();
+  // Runs the pairing at the current time (or ends the current pause) and stores what it takes. Caller holds mutex_.
+  void processLocked(bool end_pause = false);
   void publishStatusLocked();
 
   bool onCompute(ComputeHandEye::Request& req, ComputeHandEye::Response& res);
@@ -60,7 +60,7 @@ class CalibratorNode {
   bool onSaveCalibration(FileOperation::Request& req, FileOperation::Response& res);
   bool onListSamples(ListSamples::Request& req, ListSamples::Response& res);
 
-  void warnWrongType(const std::string& topic, const std::string& type);
+  void warnWrongType(const std::string& topic, const std::string& type, bool target);
 
   ros::NodeHandle nh_, pnh_;
   NodeSettings settings_;
@@ -72,6 +72,8 @@ class CalibratorNode {
   int taken_count_ = 0;  // samples taken in this run (wakes ~take_sample)
   std::optional<CalibrationResult> last_result_;
   std::string last_write_error_;
+  int observations_seen_ = 0;            // camera observations counted at the last status tick...
+  ros::WallTime last_observation_wall_;  // ...and when that count last changed
 
   std::vector<ros::Subscriber> subscribers_;
   ros::Publisher status_pub_;

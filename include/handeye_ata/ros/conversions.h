@@ -5,6 +5,7 @@
 #include <XmlRpcValue.h>
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/Transform.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <ros/time.h>
@@ -21,12 +22,12 @@
 #include "handeye_ata/Status.h"
 #include "handeye_ata/StereoTargetDetection.h"
 #include "handeye_ata/TargetDetection.h"
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/pairing.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/detector.h"
 #include "handeye_ata/detection/stereo.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 namespace handeye_ata {
 
@@ -36,6 +37,8 @@ StampedPose toStampedPose(const geometry_msgs::TransformStamped& msg);
 
 constexpr const char* kPoseStampedType = "geometry_msgs/PoseStamped";
 constexpr const char* kTransformStampedType = "geometry_msgs/TransformStamped";
+constexpr const char* kPoseWithCovarianceStampedType = "geometry_msgs/PoseWithCovarianceStamped";
+constexpr const char* kTargetDetectionType = "handeye_ata/TargetDetection";
 
 /// A PoseStamped or TransformStamped held by a type-erased message: topic_tools::ShapeShifter (live)
 /// or rosbag::MessageInstance (bag), which share getDataType() and instantiate<T>(). nullopt for any
@@ -51,6 +54,56 @@ std::optional<StampedPose> poseFromAnyMessage(const AnyMessage& message) {
     if (transform) return toStampedPose(*transform);
   }
   return std::nullopt;
+}
+
+// ---- pose covariances ----
+// The core's convention (core/types.h, Sample::camera_covariance): the covariance of [w; v] with the measured pose
+// = pose * [exp(w) | v], i.e. the error right-multiplied, on the axes of the pose's own (child) frame, rotation
+// first. ROS's PoseWithCovariance: of [x, y, z, rotX, rotY, rotZ], the error in the parent (header) frame,
+// translation first: measured position = position + [x, y, z], measured orientation = exp([rotX, rotY, rotZ]) *
+// orientation (small rotations about the parent's fixed axes). With R the pose's rotation, [x y z] = R v and
+// [rotX rotY rotZ] = R w, so C_ros = M C M^T with M = [0 R; R 0].
+
+/// Core convention -> PoseWithCovariance's row-major 36 numbers, for the pose parent_T_pose.
+boost::array<double, 36> toRosCovariance(const Matrix6d& covariance, const Eigen::Isometry3d& parent_T_pose);
+/// PoseWithCovariance's 36 numbers -> core convention.
+Matrix6d fromRosCovariance(const boost::array<double, 36>& covariance, const Eigen::Isometry3d& parent_T_pose);
+/// The pose with its covariance (core convention) as PoseWithCovarianceStamped in `header`'s frame.
+geometry_msgs::PoseWithCovarianceStamped toPoseWithCovarianceStamped(const Eigen::Isometry3d& frame_T_pose,
+                                                                     const Matrix6d& covariance,
+                                                                     const std_msgs::Header& header);
+
+// ---- target observations (what the calibrator takes as a target pose) ----
+
+/// A target message: a pose (PoseStamped, TransformStamped), a pose with covariance (PoseWithCovarianceStamped:
+/// the covariance kept, converted; an all-zero one means none) or a handeye_ata/TargetDetection (its covariance,
+/// and its corners in the camera model of a samples file, cornersInSampleModel).
+struct TargetMessage {
+  bool recognised = false;                       // one of those types
+  std::optional<TargetObservation> observation;  // unset for a detection that was not accepted (ok false)
+  std::optional<CameraModel> camera;             // TargetDetection: the model its corners are in
+};
+TargetMessage toTargetMessage(const geometry_msgs::PoseWithCovarianceStamped& msg);
+TargetMessage toTargetMessage(const TargetDetection& msg);
+
+/// A target message held by a type-erased message (ShapeShifter live, MessageInstance in a bag; see
+/// poseFromAnyMessage); recognised false for any other type.
+template <class AnyMessage>
+TargetMessage targetFromAnyMessage(const AnyMessage& message) {
+  const std::string type = message.getDataType();
+  TargetMessage out;
+  if (type == kPoseWithCovarianceStampedType) {
+    if (const auto m = message.template instantiate<geometry_msgs::PoseWithCovarianceStamped>()) {
+      return toTargetMessage(*m);
+    }
+  } else if (type == kTargetDetectionType) {
+    if (const auto m = message.template instantiate<TargetDetection>()) return toTargetMessage(*m);
+  } else if (const auto pose = poseFromAnyMessage(message)) {
+    out.recognised = true;
+    out.observation = TargetObservation();
+    out.observation->pose = *pose;
+  }
+  return out;
 }
 
 Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& msg);
@@ -91,9 +144,12 @@ geometry_msgs::Pose toPoseMsg(const Eigen::Isometry3d& pose);
 /// detector does not model.
 CameraCalibration fromCameraInfo(const sensor_msgs::CameraInfo& info, const std::string& source);
 
-/// Detection -> message, stamped with the image's header.
-TargetDetection toDetectionMsg(const Detection& detection, const std_msgs::Header& header);
+/// Detection -> message, stamped with the image's header, with the camera model its corners are in.
+TargetDetection toDetectionMsg(const Detection& detection, const std_msgs::Header& header, const PinholeCamera& camera);
 StereoTargetDetection toStereoDetectionMsg(const StereoDetection& pair, const std_msgs::Header& left_header,
-                                           const std_msgs::Header& right_header);
+                                           const std_msgs::Header& right_header, const PinholeCamera& left_camera,
+                                           const PinholeCamera& right_camera);
+/// The camera model of a TargetDetection message's corners.
+PinholeCamera cameraOf(const TargetDetection& msg);
 
 }  // namespace handeye_ata

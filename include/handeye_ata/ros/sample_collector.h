@@ -5,7 +5,10 @@
 // lookup of robot_base -> robot_effector at the latest time the chain is known, and a newer result
 // becomes a robot pose of the pairing; with target_source: tf, every transform whose child is the target
 // frame becomes a camera observation (camera -> target at its stamp). Pose topics feed the pairing
-// directly. The core SamplePairer (core/pairing.h) decides; process() stores what it takes.
+// directly: poses (PoseStamped, TransformStamped), poses with covariance (PoseWithCovarianceStamped) or the
+// detector's handeye_ata/TargetDetection, whose covariance, corners and camera model go into the samples. The core
+// SamplePairer (core/pairing.h) decides and averages each pause; process() stores what it takes, with the
+// corners renumbered into the session's target points and the camera models of the first corners stored.
 #pragma once
 
 #include <sensor_msgs/CameraInfo.h>
@@ -21,6 +24,7 @@
 #include "handeye_ata/core/pairing.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/sample_store.h"
+#include "handeye_ata/ros/conversions.h"
 
 namespace handeye_ata {
 
@@ -34,12 +38,18 @@ class SampleCollector {
   void onTf(const tf2_msgs::TFMessage& message, bool is_static, double now);
   void onRobotPose(const StampedPose& base_T_effector);
   void onTargetPose(const StampedPose& camera_T_target, bool right, double now);
+  /// A message of a target topic (conversions.h targetFromAnyMessage). Corners whose camera model differs from
+  /// the one of the session's first corners are dropped (cornersProblem says so); the pose is kept.
+  void onTargetMessage(const TargetMessage& message, bool right, double now);
   void onRightCameraInfo(const sensor_msgs::CameraInfo& info);
 
   /// Lets the pairing decide what it can at `now`, appends the samples it takes to `store` (which writes
   /// them to disk) and sets the store's stereo extrinsic once it is known. Returns the samples taken.
   /// A failed write leaves the sample in the store's memory and is reported in *write_error.
   std::vector<Sample> process(double now, SampleStore* store, std::string* write_error = nullptr);
+  /// The input ended (the end of a bag, the messages stopped, or a calibration is asked for): the current pause
+  /// is ended and its sample stored as process() does. Returns the samples taken.
+  std::vector<Sample> finish(SampleStore* store, std::string* write_error = nullptr);
 
   /// The stereo extrinsic (right camera in the left frame) from the best source available: TF between
   /// the camera frames, else the right camera_info of a rectified pair, else stereo_baseline_m.
@@ -51,6 +61,8 @@ class SampleCollector {
   const std::string& tfProblem() const { return tf_problem_; }
   /// Where the store's stereo extrinsic came from ("" until known).
   const std::string& stereoSource() const { return stereo_source_; }
+  /// Why corners were not kept (a camera model other than the session's), for the status; empty when fine.
+  const std::string& cornersProblem() const { return corners_problem_; }
 
  private:
   NodeSettings settings_;
@@ -62,6 +74,10 @@ class SampleCollector {
   std::optional<sensor_msgs::CameraInfo> right_info_;
   std::string tf_problem_;
   std::string stereo_source_;
+  std::optional<CameraModel> camera_model_[2];  // of the corners received, left and right
+  std::string corners_problem_;
+
+  std::vector<Sample> store(const std::vector<Sample>& taken, SampleStore* store, std::string* write_error);
 };
 
 }  // namespace handeye_ata

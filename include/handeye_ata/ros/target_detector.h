@@ -6,6 +6,7 @@
 
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <image_transport/image_transport.h>
 #include <image_transport/subscriber_filter.h>
 #include <message_filters/sync_policies/approximate_time.h>
@@ -39,7 +40,7 @@ class TargetDetectorNode {
     std::string name;  // "" (mono), "left", "right"
     CameraSource source;
     ros::Subscriber info_sub;
-    ros::Publisher pose_pub, detection_pub;
+    ros::Publisher pose_pub, pose_covariance_pub, detection_pub;
     image_transport::Publisher debug_pub;
   };
   using ExactPolicy = message_filters::sync_policies::ExactTime<sensor_msgs::Image, sensor_msgs::Image>;
