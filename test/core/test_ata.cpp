@@ -77,7 +77,8 @@ TEST(Ata, ResultDoesNotDependOnTheLengthUnit) {
 }
 
 TEST(Ata, ResidualWeightingBeatsLengthScaleWeightingOnSmallMotions) {
-  // The paper's protocol (10 deg / 10 mm motion range): measured medians 0.65 vs 1.51 deg over 60 trials.
+  // The paper's protocol (10 deg / 10 mm motion range): measured medians 0.65 vs 1.51 deg over 60 trials
+  // (the benchmark); here 40 seeded trials.
   std::vector<double> residual, length;
   for (uint64_t seed = 300; seed < 340; ++seed) {
     const auto motions = test::motionsOf(noisy(handeye_ata::Setup::EyeInHand, test::farFromIdentity(), seed).samples);

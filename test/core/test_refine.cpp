@@ -44,6 +44,15 @@ RefineOptions trueSigmas() {
 
 }  // namespace
 
+TEST(PoseCosts, InverseLeftJacobianInvertsTheLeftJacobian) {
+  // Both sides of the series branch (1e-4) and up to near pi.
+  for (double angle : {1e-8, 5e-5, 0.99e-4, 1.01e-4, 1e-2, 1.0, 2.5, 3.1}) {
+    const Eigen::Vector3d w = Eigen::Vector3d(0.3, -0.8, 0.5).normalized() * angle;
+    const Eigen::Matrix3d product = leftJacobianSO3(w) * pose_costs::inverseLeftJacobianSO3(w);
+    EXPECT_LT((product - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-10) << "angle " << angle;
+  }
+}
+
 TEST(RefineMotion, LowersTheCostOfEq18) {
   for (handeye_ata::Setup setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
     const SyntheticData d = noisy(setup, 5);

@@ -107,12 +107,25 @@ TEST(Se3, AdjointConjugatesTwists) {
   }
 }
 
-TEST(Se3, LeftJacobianMatchesDefinitionNearZero) {
-  // Series branch and closed form agree where they meet.
-  const Eigen::Vector3d axis = Eigen::Vector3d(1, -2, 0.5).normalized();
-  const Eigen::Matrix3d below = leftJacobianSO3(axis * 0.99e-4);
-  const Eigen::Matrix3d above = leftJacobianSO3(axis * 1.01e-4);
-  EXPECT_LT((below - above).cwiseAbs().maxCoeff(), 1e-5);
+TEST(Se3, LeftJacobianIsTheDerivativeOfExp) {
+  // Its definition: exp(w + dw) = exp(J_l(w) dw) exp(w) to first order, so column k of J_l(w) is the
+  // derivative of log(exp(w + h e_k) exp(w)^T) at h = 0 (central differences). Angles on both sides of the
+  // series branch (1e-4), large ones, and random axes.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (double angle : {1e-7, 3e-5, 0.99e-4, 1.01e-4, 1e-3, 0.3, 1.5, 2.5, 3.0}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      const Eigen::Vector3d w = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized() * angle;
+      const Eigen::Matrix3d R = expSO3(w);
+      const double h = 1e-6;
+      Eigen::Matrix3d numeric;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d e = Eigen::Vector3d::Unit(k) * h;
+        numeric.col(k) = (logSO3(expSO3(w + e) * R.transpose()) - logSO3(expSO3(w - e) * R.transpose())) / (2 * h);
+      }
+      EXPECT_LT((leftJacobianSO3(w) - numeric).cwiseAbs().maxCoeff(), 1e-8) << "angle " << angle;
+    }
+  }
 }
 
 TEST(Se3, CanonicalQuaternionHasNonNegativeScalar) {
