@@ -144,11 +144,14 @@ TEST(Consensus, NoMajorityMeansNothingIsRejected) {
   so.corrupted = 6;
   const SyntheticData d = generateSynthetic(so);
   const CalibrationResult r = calibrate(d.samples, options());
-  // Whatever it rejects is not the clean minority, and the result says the samples cannot be trusted.
-  for (int i : rejectedIndices(r)) EXPECT_NE(std::find(d.corrupted.begin(), d.corrupted.end(), i), d.corrupted.end());
+  // With most samples wrong, the least-median model's median distance is a wrong one's, so no sample stands
+  // out from it: nothing is rejected, every sample is used, and the result warns that they disagree far
+  // beyond their sigmas.
+  EXPECT_TRUE(r.rejected.empty()) << r.rejected.size() << " rejected; note: " << r.consensus_note;
+  EXPECT_EQ(r.samples_used, 10);
   bool warned = false;
   for (const auto& w : r.diagnostics.warnings) warned |= w.find("disagree with each other") != std::string::npos;
-  EXPECT_TRUE(warned || r.consensus_note.find("no consensus") != std::string::npos) << r.consensus_note;
+  EXPECT_TRUE(warned) << "the result must say that the samples disagree";
 }
 
 TEST(Consensus, TooFewSamplesSkipTheStep) {

@@ -116,8 +116,14 @@ TEST(DetectorOrientation, ChessboardTurnedAnyWayGivesItsOwnFrame) {
     const Detection d = detector.detect(renderer.render(camera, truth), camera);
     ASSERT_TRUE(d.ok()) << "roll " << roll << ": " << d.reason;
     EXPECT_LT(deg(poseError(d.camera_T_target, truth).rotation_rad), 0.1) << "roll " << roll;
-    // Corner 0 is the origin.
-    EXPECT_EQ(d.target_points[0], cv::Point3d(0, 0, 0));
+    // Every detected corner was matched to its own target point: the point, projected from the true pose,
+    // lands on the pixel the detector gave for it (a board read turned by 180 deg would put corner 0 on
+    // the opposite corner of the grid, a whole board away).
+    ASSERT_EQ(d.image_points.size(), d.target_points.size());
+    const std::vector<cv::Point2d> expected = projectTargetPoints(d.target_points, truth, camera);
+    double worst_px = 0.0;
+    for (size_t k = 0; k < expected.size(); ++k) worst_px = std::max(worst_px, cv::norm(expected[k] - d.image_points[k]));
+    EXPECT_LT(worst_px, 0.5) << "roll " << roll;
   }
 }
 
