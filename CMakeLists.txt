@@ -191,6 +191,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_projection handeye_ata_core ${OpenCV_LIBS} GTest::gtest_main)
   target_include_directories(test_projection PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+  # Every solver against OpenCV's calibrateHandEye on the same data (OpenCV through the benchmark library).
+  catkin_add_gtest(test_solvers_opencv test/core/test_solvers_opencv.cpp)
+  target_link_libraries(test_solvers_opencv handeye_ata_bench GTest::gtest_main)
+
   # The command-line tools, run as the user runs them.
   catkin_add_gtest(test_tools test/core/test_tools.cpp)
   target_link_libraries(test_tools handeye_ata_io GTest::gtest_main)
