@@ -18,7 +18,9 @@ robot_source: tf                  # tf: robot_base_frame -> robot_effector_frame
 robot_pose_topic: robot_pose      # pose of the effector in the base, geometry_msgs/PoseStamped or TransformStamped
                                   # (dVRK 1.x /dvrk/ECM/position_cartesian_current, 2.x /ECM/measured_cp)
 target_source: topic              # topic: target_pose_topic | tf: camera_frame -> target_frame from /tf (aruco_ros, apriltag_ros; mono)
-target_pose_topic: target_pose    # pose of the target in the left camera, PoseStamped or TransformStamped
+target_pose_topic: target_pose    # pose of the target in the left camera: PoseStamped, TransformStamped,
+                                  # PoseWithCovarianceStamped (its covariance kept) or handeye_ata/TargetDetection
+                                  # (target_detector's ~detection: covariance, corners and camera model kept)
 target_pose_right_topic: ""       # the same in the right camera; empty = mono (needs camera_right_frame)
 camera_right_info_topic: ""       # sensor_msgs/CameraInfo of the rectified right camera: baseline = -P[3] / P[0]
 stereo_baseline_m: 0.0            # m; last resort for the stereo extrinsic (right camera at [b, 0, 0] in the left); 0 = unset

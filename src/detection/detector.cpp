@@ -417,11 +417,12 @@ bool refineCharucoCorner(const cv::Mat& gray, const PinholeCamera& camera, const
       {X.x() - s, X.y(), 0},     {X.x(), X.y() - s, 0},     {X.x() + m, X.y() + m, 0},
       {X.x() - m, X.y() - m, 0}, {X.x() + m, X.y() - m, 0}, {X.x() - m, X.y() + m, 0}};
   const std::vector<cv::Point2d> p = projectTargetPoints(around, camera_T_target, camera);
+  // The square window of half-size w lies within w sqrt(2) of the corner, whatever the board's roll.
   double spacing = 1e9, margin = 1e9;
   for (int k = 1; k < 5; ++k) spacing = std::min(spacing, cv::norm(p[k] - p[0]));
-  for (int k = 5; k < 9; ++k) margin = std::min(margin, std::max(std::abs(p[k].x - p[0].x), std::abs(p[k].y - p[0].y)));
-  const int w = std::max(2, std::min({std::max(options.subpix_window_px, 2), static_cast<int>(0.4 * spacing),
-                                      static_cast<int>(margin - 1.0)}));
+  for (int k = 5; k < 9; ++k) margin = std::min(margin, cv::norm(p[k] - p[0]) / std::sqrt(2.0));
+  const int w = std::max(
+      2, std::min({std::max(options.subpix_window_px, 2), static_cast<int>(0.4 * spacing), static_cast<int>(margin)}));
   if (p[0].x < w + 1 || p[0].y < w + 1 || p[0].x > gray.cols - w - 2 || p[0].y > gray.rows - w - 2) return false;
   std::vector<cv::Point2f> corner = {cv::Point2f(static_cast<float>(p[0].x), static_cast<float>(p[0].y))};
   cv::cornerSubPix(gray, corner, cv::Size(w, w), cv::Size(-1, -1),

@@ -47,6 +47,28 @@ def play(bag, rate=1.0):
     assert p.returncode == 0, p.stdout.decode()
 
 
+def pose_to_matrix(pose):
+    """geometry_msgs/Pose -> 4x4."""
+    q = [pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w]
+    return from_yaml({'translation': [pose.position.x, pose.position.y, pose.position.z], 'rotation': q})
+
+
+def interpolate_pose(stamped, t):
+    """The pose at t between the two of (stamp, geometry_msgs/Pose) around it: lerp and slerp, as TF does."""
+    k = next(j for j in range(1, len(stamped)) if stamped[j][0] >= t)
+    (t0, a), (t1, b) = stamped[k - 1], stamped[k]
+    s = 0.0 if t1 == t0 else (t - t0) / (t1 - t0)
+    qa = np.array([a.orientation.x, a.orientation.y, a.orientation.z, a.orientation.w])
+    qb = np.array([b.orientation.x, b.orientation.y, b.orientation.z, b.orientation.w])
+    if qa.dot(qb) < 0:
+        qb = -qb
+    angle = math.acos(min(1.0, qa.dot(qb)))
+    q = qa if angle < 1e-12 else (math.sin((1 - s) * angle) * qa + math.sin(s * angle) * qb) / math.sin(angle)
+    pa = np.array([a.position.x, a.position.y, a.position.z])
+    pb = np.array([b.position.x, b.position.y, b.position.z])
+    return from_yaml({'translation': list((1 - s) * pa + s * pb), 'rotation': list(q / np.linalg.norm(q))})
+
+
 class EndToEnd(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -225,52 +247,53 @@ class EndToEnd(unittest.TestCase):
             from_yaml(result['target']['pose'])
 
     def test_05_overlay_reprojection_matches_the_result(self):
-        # For every sample's image the overlay's pose error is the distance of the sample's implied target pose
-        # (base_T_effector * X * camera_T_target, right camera: X * left_T_right of the result) from the result's
-        # target pose: for the right camera exactly the solver's per-sample residual `residuals_right` of the
-        # result file (measured against target.pose; the left `residuals` are measured against the samples' mean
-        # target pose instead, which the pose refinement's target differs from). Its pixel error is the RMS
+        # For every image of a sample's pause the overlay's pose error is the distance of the detected target pose
+        # from the one the result predicts (Eq. 30, computed here from the result file and the robot pose at the
+        # image's stamp, interpolated from the bag's measured_cp as TF interpolates). Its pixel error is the RMS
         # distance of the detected corners from the corners projected here (OpenCV, the bag's camera_info) from
-        # the pose predicted here by Eq. 30 from the result file.
+        # that prediction.
         result = load_yaml(self.result_file)
         samples = load_yaml(self.samples_file)['samples']
         left_T_right = from_yaml(result['stereo_extrinsic']['pose'])
-        cams = {}
+        cams, robot = {}, []
         with rosbag.Bag(self.bag) as bag:
             for side in ('left', 'right'):
                 for _, m, _ in bag.read_messages(topics=[self.topics['camera.%s_info_topic' % side]]):
                     cams[side] = (np.array(m.K).reshape(3, 3), np.array(m.D))
                     break
-        residuals = {r['index']: r for r in result['residuals_right']}
-        worst = 0.0
+            for _, m, _ in bag.read_messages(topics=[self.topics['robot.pose_topic']]):
+                robot.append((m.header.stamp.to_sec(), m.pose))
+        worst, checked = 0.0, 0
         for i, s in enumerate(samples):
-            stamp = int(round(s['stamp'] * 1e9))
             for side in ('left', 'right'):
-                key = min(self.reprojections[side], key=lambda k: abs(k - stamp))
-                self.assertLess(abs(key - stamp), 1000, 'no overlay result at sample %d' % i)
-                msg = self.reprojections[side][key]
-                self.assertTrue(msg.has_prediction and msg.has_detection, msg.problem)
-                det = self.detections[side][key]
-                measured = from_yaml(s['camera' if side == 'left' else 'camera_right'])
-                predicted = self.predicted(s, result, np.eye(4) if side == 'left' else np.linalg.inv(left_T_right))
-                rot, trans = pose_error(measured, predicted)
-                self.assertAlmostEqual(msg.rotation_deg, rot, delta=1e-5, msg='sample %d %s' % (i, side))
-                self.assertAlmostEqual(msg.translation_mm, trans, delta=1e-5, msg='sample %d %s' % (i, side))
-                if side == 'right':
-                    self.assertAlmostEqual(msg.rotation_deg, residuals[i]['rotation_deg'], delta=1e-5)
-                    self.assertAlmostEqual(msg.translation_mm, residuals[i]['translation_mm'], delta=1e-5)
-                K, D = cams[side]
-                points = np.array([[p.x, p.y, p.z] for p in det.target_points])
-                corners = np.array([[p.x, p.y] for p in det.image_points])
-                rvec, _ = cv2.Rodrigues(predicted[:3, :3])
-                px, _ = cv2.projectPoints(points.reshape(-1, 1, 3), rvec, predicted[:3, 3], K, D)
-                d = np.linalg.norm(px.reshape(-1, 2) - corners, axis=1)
-                self.assertEqual(msg.corners, len(d))
-                self.assertAlmostEqual(msg.rms_px, math.sqrt(np.mean(d ** 2)), delta=1e-4,
-                                       msg='sample %d %s' % (i, side))
-                self.assertAlmostEqual(msg.max_px, d.max(), delta=1e-4)
-                worst = max(worst, msg.rms_px)
-        print('overlay reprojection RMS over the sample images: at most %.3f px' % worst)
+                # The images of this sample's pause (its stamp is their mean; 2 images 0.1 s apart per pause).
+                keys = [k for k in self.reprojections[side] if abs(k * 1e-9 - s['stamp']) < 0.2]
+                self.assertGreaterEqual(len(keys), s['observations'], 'sample %d %s' % (i, side))
+                for key in keys:
+                    msg = self.reprojections[side][key]
+                    self.assertTrue(msg.has_prediction and msg.has_detection, msg.problem)
+                    det = self.detections[side][key]
+                    measured = pose_to_matrix(det.pose)
+                    base_T_effector = interpolate_pose(robot, key * 1e-9)
+                    predicted = (np.eye(4) if side == 'left' else np.linalg.inv(left_T_right)) @ np.linalg.inv(
+                        base_T_effector @ from_yaml(result['transform'])) @ from_yaml(result['target']['pose'])
+                    rot, trans = pose_error(measured, predicted)
+                    self.assertAlmostEqual(msg.rotation_deg, rot, delta=1e-5, msg='sample %d %s' % (i, side))
+                    self.assertAlmostEqual(msg.translation_mm, trans, delta=1e-5, msg='sample %d %s' % (i, side))
+                    K, D = cams[side]
+                    points = np.array([[p.x, p.y, p.z] for p in det.target_points])
+                    corners = np.array([[p.x, p.y] for p in det.image_points])
+                    rvec, _ = cv2.Rodrigues(predicted[:3, :3])
+                    px, _ = cv2.projectPoints(points.reshape(-1, 1, 3), rvec, predicted[:3, 3], K, D)
+                    d = np.linalg.norm(px.reshape(-1, 2) - corners, axis=1)
+                    self.assertEqual(msg.corners, len(d))
+                    self.assertAlmostEqual(msg.rms_px, math.sqrt(np.mean(d ** 2)), delta=1e-4,
+                                           msg='sample %d %s' % (i, side))
+                    self.assertAlmostEqual(msg.max_px, d.max(), delta=1e-4)
+                    worst = max(worst, msg.rms_px)
+                    checked += 1
+        self.assertGreaterEqual(checked, 2 * len(samples))
+        print('overlay reprojection RMS over the %d images of the samples: at most %.3f px' % (checked, worst))
         # A correct calibration predicts the corners within a few pixels (measured: at most 1.1 px here).
         self.assertLess(worst, 3.0)
 

@@ -165,7 +165,12 @@ class Replay(unittest.TestCase):
         samples = load_yaml(self.params['samples_file'])['samples']
         counts = [s['observations'] for s in samples]
         print('observations averaged per sample: %s' % counts)
-        self.assertGreaterEqual(min(counts), 10)
+        # Pause 6 loses the observations whose stillness window reaches into its 0.3 s TF gap.
+        start = self.expect['start_s']
+        gap_pause = [i for i, s in enumerate(samples) if round((s['stamp'] - start - 0.5) / 1.5) == 6]
+        self.assertEqual(len(gap_pause), 1)
+        for i, n in enumerate(counts):
+            self.assertGreaterEqual(n, 4 if i in gap_pause else 10, 'sample %d: %s' % (i, counts))
         self.assertLessEqual(max(counts), 19)
         glitched = [i for i, s in enumerate(samples) if abs(s['stamp'] - (self.expect['start_s'] + 8 * 1.5 + 0.5)) < 0.5]
         self.assertEqual(len(glitched), 1)
