@@ -237,6 +237,27 @@ Eigen::Vector3d tagCorner(const Target& t, int c, int r, int k) {
   }
 }
 
+namespace {
+
+// The black cells of a size x size bitmap (row-major) with its top-left at (x0, y0), `cell` m each, as one
+// rectangle per horizontal run of black cells: the drawing stays small and free of seams.
+void addCellRuns(const std::vector<bool>& black, int size, double x0, double y0, double cell, BoardLayout* layout) {
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size;) {
+      if (!black[y * size + x]) {
+        ++x;
+        continue;
+      }
+      int end = x;
+      while (end < size && black[y * size + end]) ++end;
+      layout->black.push_back({x0 + x * cell, y0 + y * cell, x0 + end * cell, y0 + (y + 1) * cell});
+      x = end;
+    }
+  }
+}
+
+}  // namespace
+
 BoardLayout boardLayout(const Target& t) {
   BoardLayout layout;
   if (t.type == TargetType::Chessboard) {
@@ -262,21 +283,7 @@ BoardLayout boardLayout(const Target& t) {
     for (int k = 0; k < t.markerCount(); ++k) {
       const MarkerBitmap bitmap = markerBitmap(*dictionary, t.first_id + k);
       const Eigen::Vector3d origin = charucoMarkerCorner(t, k, 0);
-      const double cell = t.marker_size / bitmap.size;
-      // One rectangle per horizontal run of black cells, as for the tags.
-      for (int y = 0; y < bitmap.size; ++y) {
-        for (int x = 0; x < bitmap.size;) {
-          if (!bitmap.black[y * bitmap.size + x]) {
-            ++x;
-            continue;
-          }
-          int end = x;
-          while (end < bitmap.size && bitmap.black[y * bitmap.size + end]) ++end;
-          layout.black.push_back(
-              {origin.x() + x * cell, origin.y() + y * cell, origin.x() + end * cell, origin.y() + (y + 1) * cell});
-          x = end;
-        }
-      }
+      addCellRuns(bitmap.black, bitmap.size, origin.x(), origin.y(), t.marker_size / bitmap.size, &layout);
     }
     layout.extent = {-0.5 * s, -0.5 * s, (t.cols + 0.5) * s, (t.rows + 0.5) * s};
     return layout;
@@ -290,19 +297,7 @@ BoardLayout boardLayout(const Target& t) {
       offset = bitmap.offset;
       size = bitmap.size;
       const double x0 = c * t.tagPitch() - bitmap.offset * cell, y0 = r * t.tagPitch() - bitmap.offset * cell;
-      // One rectangle per horizontal run of black cells keeps the drawing small and free of seams.
-      for (int y = 0; y < bitmap.size; ++y) {
-        for (int x = 0; x < bitmap.size;) {
-          if (!bitmap.black[y * bitmap.size + x]) {
-            ++x;
-            continue;
-          }
-          int end = x;
-          while (end < bitmap.size && bitmap.black[y * bitmap.size + end]) ++end;
-          layout.black.push_back({x0 + x * cell, y0 + y * cell, x0 + end * cell, y0 + (y + 1) * cell});
-          x = end;
-        }
-      }
+      addCellRuns(bitmap.black, bitmap.size, x0, y0, cell, &layout);
     }
   }
   const double outside = (offset + 1) * cell;  // the tag's own border ring plus one cell of quiet zone
