@@ -26,6 +26,9 @@ find_package(catkin REQUIRED COMPONENTS
   cv_bridge
   image_transport
   message_filters
+  # camera files and models (dVRK integration)
+  camera_calibration_parsers
+  image_geometry
 )
 find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
@@ -45,6 +48,7 @@ catkin_package(
   LIBRARIES handeye_ata_core handeye_ata_detection handeye_ata_ros
   CATKIN_DEPENDS roscpp std_msgs geometry_msgs std_srvs message_runtime
     sensor_msgs tf2 tf2_ros tf2_eigen tf2_msgs rosbag topic_tools cv_bridge image_transport message_filters
+    camera_calibration_parsers image_geometry
   DEPENDS EIGEN3
 )
 
@@ -114,9 +118,15 @@ add_library(handeye_ata_detection
 target_include_directories(handeye_ata_detection PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_detection PUBLIC handeye_ata_core ${OpenCV_LIBS} PRIVATE apriltag::apriltag apriltag::apriltag-utils
   PkgConfig::CAIRO PNG::PNG)
-foreach(tool detect_target make_target render_target handeye_bench_detection)
+foreach(tool make_target handeye_bench_detection)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} handeye_ata_detection Boost::program_options)
+endforeach()
+# Camera files are read by camera_calibration_parsers and turned into pinhole models by image_geometry (the ROS
+# layer's ros/camera_models.h; no master needed).
+foreach(tool detect_target render_target)
+  add_executable(${tool} src/tools/${tool}.cpp)
+  target_link_libraries(${tool} handeye_ata_ros Boost::program_options)
 endforeach()
 install(TARGETS handeye_ata_detection
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -276,4 +286,25 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_bag_collection PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher handeye_overlay
     handeye_from_bag handeye_calibrate render_target)
+endif()
+
+# ---- the dVRK as it is ----
+# The stereo extrinsic of a rectified pair (core), camera files and pinhole models through camera_calibration_parsers
+# and image_geometry (ROS layer).
+target_sources(handeye_ata_core PRIVATE src/core/rectification.cpp)
+target_sources(handeye_ata_ros PRIVATE src/ros/camera_models.cpp)
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_rectification test/core/test_rectification.cpp)
+  target_link_libraries(test_rectification handeye_ata_core ${OpenCV_LIBS} GTest::gtest_main)
+  target_include_directories(test_rectification PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_camera_models test/ros/test_camera_models.cpp)
+  target_link_libraries(test_camera_models handeye_ata_ros ${OpenCV_LIBS} GTest::gtest_main)
+  target_compile_definitions(test_camera_models PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+endif()
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_sample_collector test/ros/test_sample_collector.cpp)
+  target_link_libraries(test_sample_collector handeye_ata_ros GTest::gtest_main)
+  target_compile_definitions(test_sample_collector PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()

@@ -42,6 +42,9 @@
   <depend>apriltag</depend>
   <depend>libcairo2-dev</depend>
   <depend>libpng-dev</depend>
+  <!-- camera files (YAML and INI) and pinhole models of ROS cameras -->
+  <depend>camera_calibration_parsers</depend>
+  <depend>image_geometry</depend>
   <!-- end to end (issue 6): the simulator (numpy, OpenCV's Python projection), the visual check, its smoke test -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>

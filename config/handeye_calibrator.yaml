@@ -5,7 +5,9 @@
 
 # ---- setup and frames -----------------------------------------------------------------------------
 setup: eye_in_hand                # eye_in_hand (camera on the effector) | eye_on_base (camera fixed, target on the effector)
-robot_base_frame: base            # robot base frame (the TF parent of the result for eye_on_base)
+# Frame names may be given with a leading '/' (tf1, gscam); it is dropped, as tf2 wants.
+robot_base_frame: base            # robot base frame (the TF parent of the result for eye_on_base); robot pose messages
+                                  # should be in it (check_robot_pose_frame)
 robot_effector_frame: tool        # end-effector frame (the TF parent of the result for eye_in_hand)
 camera_frame: camera              # left (or only) camera optical frame: the TF child of the result
 camera_right_frame: ""            # right camera optical frame (stereo); empty = mono
@@ -16,14 +18,19 @@ target_frame: target              # calibration target frame (labels the samples
 # reads them as global names.
 robot_source: tf                  # tf: robot_base_frame -> robot_effector_frame from /tf | topic: robot_pose_topic
 robot_pose_topic: robot_pose      # pose of the effector in the base, geometry_msgs/PoseStamped or TransformStamped
-                                  # (dVRK 1.x /dvrk/ECM/position_cartesian_current, 2.x /ECM/measured_cp)
+                                  # (geometry_msgs/Pose has no stamp and is refused; see README, dVRK)
 target_source: topic              # topic: target_pose_topic | tf: camera_frame -> target_frame from /tf (aruco_ros, apriltag_ros; mono)
+check_robot_pose_frame: true      # warn (~status, log) while robot pose messages have another frame_id than
+                                  # robot_base_frame (a dVRK arm on setup joints: measured_cp in Cart); they are used anyway
 target_pose_topic: target_pose    # pose of the target in the left camera, PoseStamped or TransformStamped
 target_pose_right_topic: ""       # the same in the right camera; empty = mono (needs camera_right_frame)
-camera_right_info_topic: ""       # sensor_msgs/CameraInfo of the rectified right camera: baseline = -P[3] / P[0]
+transform_target_poses: false     # a target pose whose frame_id is not its camera frame: false = rejected
+                                  # (wrong_frame), true = brought into the camera frame through TF at its stamp (/tf)
+camera_info_topic: ""             # stereo: sensor_msgs/CameraInfo of the left camera (its rectification R)...
+camera_right_info_topic: ""       # ...and of the right one (R, P): the calibrated pair's extrinsic R1^T [I | b] R2
 stereo_baseline_m: 0.0            # m; last resort for the stereo extrinsic (right camera at [b, 0, 0] in the left); 0 = unset
-                                  # (the extrinsic comes from TF camera_frame -> camera_right_frame first, then camera_info;
-                                  # TF from /tf_static, or /tf too when robot_source or target_source is tf)
+                                  # (the extrinsic comes from TF camera_frame -> camera_right_frame first, then the
+                                  # two camera_infos; TF from /tf_static, or /tf too when robot or target come from TF)
 
 # ---- pairing: a sample is a camera observation and the robot pose interpolated at its stamp --------
 mode: manual                      # manual (~take_sample takes the next valid pair) | auto (take when still and far from every sample)

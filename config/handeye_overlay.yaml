@@ -11,7 +11,9 @@
 calibration_file: ""               # a handeye_ata result file (with its `target` pose); required. Reloaded when it changes
 reload_period_s: 1.0               # s (wall time); how often the file's modification time is checked
 target_file: ""                    # config/targets/*.yaml: predicted corners are also drawn when the target is not detected
-camera_file: ""                    # camera_calibration YAML instead of the camera_info topic ("" = camera_info)
+camera_file: ""                    # camera calibration file (YAML or INI) instead of the camera_info topic
+camera_frame: ""                   # the images' optical frame; "" = their frame_id (a leading '/' dropped). Set it when
+                                   # both cameras of a rig publish one frame_id (gscam's "/decklink_frame")
 rectified: false                   # images are rectified (as target_detector's rectified)
 robot_base_frame: ""               # "" = from the result file (its target frame for eye_in_hand, parent for eye_on_base)
 robot_effector_frame: ""           # "" = from the result file (its parent frame for eye_in_hand, target frame for eye_on_base)

@@ -10,13 +10,18 @@
 # Topics (stereo: true): left/image, left/camera_info, right/image, right/camera_info in;
 #   ~left/target_pose, ~right/target_pose, ~left/detection, ~right/detection, ~left/debug_image,
 #   ~right/debug_image, ~stereo_detection (handeye_ata/StereoTargetDetection), ~status out.
-# Poses: pose of the target in the camera's optical frame (the image header's frame_id) at the image's stamp.
+# Poses: pose of the target in the camera's optical frame (camera_frame / left_camera_frame / right_camera_frame, else
+# the image header's frame_id) at the image's stamp.
 
 target_file: ""            # target description (config/targets/*.yaml); required
 stereo: false              # true: synchronised left/right image pairs
-camera_file: ""            # mono: camera_calibration YAML instead of the camera_info topic ("" = use camera_info)
+camera_file: ""            # mono: camera calibration file instead of the camera_info topic ("" = use camera_info):
+                           # YAML (.yaml, .yml) or INI (.ini: cameracalibrator.py's ost.txt), camera_calibration_parsers
 left_camera_file: ""       # stereo: the same for the left camera
 right_camera_file: ""      # stereo: the same for the right camera
+camera_frame: ""           # mono: the optical frame the poses are reported in; "" = the image's frame_id (no leading '/')
+left_camera_frame: ""      # stereo: the same for the left camera; set both when the channels share one frame_id
+right_camera_frame: ""     # stereo: the same for the right camera (gscam's "/decklink_frame" or "/camera_frame" on both)
 rectified: false           # images are rectified: project with camera_info's P, no distortion (pose: camera frame)
 sync: approximate          # stereo pairing by message_filters: approximate (ApproximateTime) or exact (ExactTime)
 sync_queue_size: 10        # message_filters queue size (messages per input)

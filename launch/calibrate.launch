@@ -16,7 +16,11 @@
   <arg name="target_source" default="topic" doc="topic | tf (camera_frame -> target_frame, e.g. aruco_ros)"/>
   <arg name="target_pose_topic" default="target_pose" doc="target pose in the (left) camera"/>
   <arg name="target_pose_right_topic" default="" doc="target pose in the right camera; empty = mono"/>
-  <arg name="camera_right_info_topic" default="" doc="right rectified camera_info (stereo baseline)"/>
+  <arg name="transform_target_poses" default="false"
+       doc="a target pose in another frame than its camera's: false = rejected, true = transformed through TF"/>
+  <arg name="check_robot_pose_frame" default="true" doc="warn while robot pose messages are not in robot_base_frame"/>
+  <arg name="camera_info_topic" default="" doc="stereo: left camera_info (with the right one: the stereo extrinsic)"/>
+  <arg name="camera_right_info_topic" default="" doc="stereo: right camera_info (its R and P)"/>
   <arg name="mode" default="manual" doc="manual (~take_sample) | auto"/>
   <arg name="resume" default="false" doc="reload samples_file at start-up"/>
   <arg name="samples_file" default="" doc="session samples file; empty = ~/.ros/handeye_ata/samples.yaml"/>
@@ -38,6 +42,9 @@
     <param name="target_source" value="$(arg target_source)"/>
     <param name="target_pose_topic" value="$(arg target_pose_topic)"/>
     <param name="target_pose_right_topic" type="str" value="$(arg target_pose_right_topic)"/>
+    <param name="transform_target_poses" value="$(arg transform_target_poses)"/>
+    <param name="check_robot_pose_frame" value="$(arg check_robot_pose_frame)"/>
+    <param name="camera_info_topic" type="str" value="$(arg camera_info_topic)"/>
     <param name="camera_right_info_topic" type="str" value="$(arg camera_right_info_topic)"/>
     <param name="mode" value="$(arg mode)"/>
     <param name="resume" value="$(arg resume)"/>

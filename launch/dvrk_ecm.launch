@@ -1,30 +1,99 @@
 <?xml version="1.0"?>
-<!-- An endoscope on the dVRK ECM (eye_in_hand, stereo). Start the dVRK console and the stereo video with
-     its target detector first; then move the ECM to 10-20 poses (rotate about at least two axes), pausing
-     at each, and call /compute_handeye. The ECM pose comes from its measured Cartesian topic, whose name and
-     type depend on the dVRK version (both PoseStamped and TransformStamped are accepted):
-       dvrk_version:=1  /dvrk/ECM/position_cartesian_current (PoseStamped)
-       dvrk_version:=2  /ECM/measured_cp (TransformStamped in 2.0-2.1, PoseStamped from 2.2)
+<!-- The stereo endoscope on a dVRK ECM (eye_in_hand): this package's target_detector on the rig's raw images and
+     handeye_calibrator (auto mode), with the names, types and frames the dVRK really publishes. Start the dVRK
+     console and the stereo video (gscam) first, then
+       roslaunch handeye_ata dvrk_ecm.launch rig_name:=jhu_daVinci
+     move the ECM to 10-20 poses (rotate about at least two axes), pausing at each, and call /compute_handeye
+     (`rosrun handeye_ata handeye_client compute`). The README's dVRK section lists, per dVRK version, the topics,
+     types and frames these defaults follow and the dVRK files they were read from.
+
+     The ECM pose (robot_pose):
+       local     ECM/local/measured_cp: ECM_base -> ECM, without the setup joints (what dVRK's own camera registration
+                 uses). The default: the setup joints' potentiometers add their noise to every sample otherwise.
+       measured  ECM/measured_cp: Cart -> ECM on a patient cart with setup joints (ECM_base -> ECM without; then set
+                 robot_base_frame:=ECM_base); the samples and the result's target pose are relative to that base.
+       tf        TF robot_base_frame -> ECM (the console broadcasts measured_cp). Always used for dVRK 1.7 with
+                 compatibility:=v1_3_0, whose geometry_msgs/Pose topics carry no stamp (the calibrator refuses them).
+     The hand-eye result (ECM -> left camera) does not depend on that choice; only the base the samples are in does.
+
+     The stereo extrinsic comes from the two camera_infos (R1^T [I | b] R2 of the stereo calibration cameracalibrator.py
+     commits; a dVRK publishes no TF left -> right); stereo_extrinsic:=tf takes TF camera_frame -> camera_right_frame.
+     The detector reports its poses in camera_frame and camera_right_frame whatever frame_id the images carry (gscam
+     gives both channels one frame_id: /decklink_frame, /camera_frame).
      Overlay: config/dvrk_ecm.yaml (stillness and auto-mode thresholds for the ECM). -->
 <launch>
-  <arg name="dvrk_version" default="2" doc="1 (dVRK 1.x topic names) | 2 (2.x, CRTK names)"/>
+  <!-- ==== the dVRK ==== -->
+  <arg name="dvrk_version" default="2.2" doc="1.7 | 2.0 | 2.1 | 2.2 | 2.3 (topic names, message types, video names)"/>
+  <arg name="compatibility" default="v1_4_0"
+       doc="dVRK 1.7 only, dvrk_console_json -c: v1_4_0 (PoseStamped, the default) | v1_3_0 (Pose, no stamp: TF is used) | crtk_alpha (TransformStamped measured_cp)"/>
   <arg name="arm" default="ECM" doc="the arm holding the endoscope"/>
-  <arg name="rig_name" default="jhu_daVinci" doc="camera rig name: the namespace of the stereo video (/RIG/left, /RIG/right)"/>
-  <arg name="robot_base_frame" default="$(arg arm)_base" doc="frame of the arm's base (labels the samples)"/>
-  <arg name="robot_effector_frame" default="$(arg arm)" doc="frame of the endoscope tip: the parent of the result"/>
-  <arg name="camera_frame" default="$(arg rig_name)_left_optical" doc="left camera optical frame"/>
-  <arg name="camera_right_frame" default="$(arg rig_name)_right_optical" doc="right camera optical frame"/>
-  <arg name="target_frame" default="target"/>
-  <arg name="target_pose_topic" default="/$(arg rig_name)/left/target_pose" doc="target pose in the left camera"/>
-  <arg name="target_pose_right_topic" default="/$(arg rig_name)/right/target_pose" doc="target pose in the right camera"/>
-  <arg name="camera_right_info_topic" default="/$(arg rig_name)/right/camera_info" doc="rectified right camera_info"/>
+  <arg name="robot_pose" default="local" doc="local | measured | tf (see above)"/>
+
+  <arg name="_crtk" value="$(eval str(dvrk_version) != '1.7' or str(compatibility) == 'crtk_alpha')"/>
+  <arg name="_ns" value="$(eval '/dvrk/' + arm if str(dvrk_version) == '1.7' else '/' + arm)"/>
+  <arg name="_use_tf" value="$(eval str(robot_pose) == 'tf' or (str(dvrk_version) == '1.7' and str(compatibility) == 'v1_3_0'))"/>
+  <arg name="_local_topic" value="$(eval _ns + ('/local/measured_cp' if _crtk else '/position_cartesian_local_current'))"/>
+  <arg name="_measured_topic" value="$(eval _ns + ('/measured_cp' if _crtk else '/position_cartesian_current'))"/>
+  <arg name="robot_pose_topic" default="$(eval _measured_topic if str(robot_pose) == 'measured' else _local_topic)"
+       doc="PoseStamped or TransformStamped of the tip; the default follows dvrk_version, compatibility, robot_pose"/>
+  <arg name="robot_base_frame" default="$(eval 'Cart' if str(robot_pose) == 'measured' else arm + '_base')"
+       doc="the base the robot poses are in: ARM_base (local, tf) or Cart (measured, with setup joints)"/>
+  <arg name="robot_effector_frame" default="$(arg arm)" doc="the endoscope tip: the parent of the result"/>
+  <!-- dVRK 1.7 (cisst-ros 1.5.0) labels its PoseStamped with the arm's own name, not the base: no frame check then. -->
+  <arg name="check_robot_pose_frame" default="$(eval not (str(dvrk_version) == '1.7' and str(compatibility) == 'v1_4_0'))"
+       doc="warn while the robot pose messages are not in robot_base_frame"/>
+
+  <!-- ==== the video ==== -->
+  <arg name="rig_name" default="jhu_daVinci"
+       doc="the stereo rig's name: rig_name of dvrk-ros up to 2.2, stereo_rig_name of dvrk_video 2.3"/>
+  <arg name="video" default="$(eval 'dvrk_video' if str(dvrk_version) == '2.3' else 'decklink')"
+       doc="decklink (up to 2.2, gscam_decklink_stereo.launch: /RIG/left/decklink/RIG_left/image_raw) | usb (up to 2.2, gscam_stereo.launch: /RIG/left/image_raw) | dvrk_video (2.3, gscam_decklink_stereo.launch: /RIG/left/image_raw)"/>
+  <arg name="_camera_ns" value="$(eval '/' + rig_name + '/left/decklink/' + rig_name + '_left' if str(video) == 'decklink' else '/' + rig_name + '/left')"/>
+  <arg name="_camera_right_ns" value="$(eval '/' + rig_name + '/right/decklink/' + rig_name + '_right' if str(video) == 'decklink' else '/' + rig_name + '/right')"/>
+  <arg name="left_image" default="$(arg _camera_ns)/image_raw" doc="raw (unrectified) left images"/>
+  <arg name="left_camera_info" default="$(arg _camera_ns)/camera_info" doc="its camera_info (K, D; R, P of the stereo calibration)"/>
+  <arg name="right_image" default="$(arg _camera_right_ns)/image_raw" doc="raw right images"/>
+  <arg name="right_camera_info" default="$(arg _camera_right_ns)/camera_info"/>
+  <arg name="camera_frame" default="$(arg rig_name)_left_optical"
+       doc="the left camera's optical frame: the child of the result (the detector reports its poses in it)"/>
+  <arg name="camera_right_frame" default="$(arg rig_name)_right_optical" doc="the right camera's optical frame"/>
+  <arg name="stereo_extrinsic" default="camera_info" doc="camera_info (both camera_infos) | tf (TF camera_frame -> camera_right_frame)"/>
+
+  <!-- ==== the target and its detector ==== -->
+  <arg name="detector" default="true" doc="true: start target_detector (stereo) on the images | false: use an external detector"/>
+  <arg name="target_file" default="$(find handeye_ata)/config/targets/chessboard_9x6_2.5mm.yaml" doc="config/targets/*.yaml"/>
+  <arg name="detector_config" default="$(find handeye_ata)/config/target_detector.yaml" doc="target_detector parameter file"/>
+  <arg name="target_pose_topic" default="$(eval '/target_detector/left/target_pose' if detector else '/' + rig_name + '/left/target_pose')"
+       doc="target poses in the left camera (the external detector's when detector:=false)"/>
+  <arg name="target_pose_right_topic" default="$(eval '/target_detector/right/target_pose' if detector else '/' + rig_name + '/right/target_pose')"
+       doc="target poses in the right camera"/>
+  <arg name="transform_target_poses" default="false"
+       doc="an external detector's poses in another frame than the camera's: false = rejected, true = transformed through TF"/>
+
+  <!-- ==== the session ==== -->
   <arg name="mode" default="auto" doc="auto | manual"/>
   <arg name="resume" default="false"/>
   <arg name="samples_file" default=""/>
   <arg name="result_file" default=""/>
+  <arg name="params_file" default="$(find handeye_ata)/config/dvrk_ecm.yaml" doc="overlay of handeye_calibrator.yaml keys"/>
+  <arg name="use_sim_time" default="false" doc="true when the data come from a bag played with its clock"/>
+  <arg name="output" default="screen" doc="where the nodes' logs go: screen | log"/>
 
-  <arg if="$(eval str(dvrk_version) == '1')" name="robot_pose_topic" default="/dvrk/$(arg arm)/position_cartesian_current"/>
-  <arg unless="$(eval str(dvrk_version) == '1')" name="robot_pose_topic" default="/$(arg arm)/measured_cp"/>
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+
+  <include if="$(arg detector)" file="$(find handeye_ata)/launch/target_detector.launch">
+    <arg name="node_name" value="target_detector"/>
+    <arg name="config" value="$(arg detector_config)"/>
+    <arg name="target_file" value="$(arg target_file)"/>
+    <arg name="stereo" value="true"/>
+    <arg name="left_image" value="$(arg left_image)"/>
+    <arg name="left_camera_info" value="$(arg left_camera_info)"/>
+    <arg name="right_image" value="$(arg right_image)"/>
+    <arg name="right_camera_info" value="$(arg right_camera_info)"/>
+    <arg name="left_camera_frame" value="$(arg camera_frame)"/>
+    <arg name="right_camera_frame" value="$(arg camera_right_frame)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
 
   <include file="$(find handeye_ata)/launch/calibrate.launch">
     <arg name="setup" value="eye_in_hand"/>
@@ -32,17 +101,20 @@
     <arg name="robot_effector_frame" value="$(arg robot_effector_frame)"/>
     <arg name="camera_frame" value="$(arg camera_frame)"/>
     <arg name="camera_right_frame" value="$(arg camera_right_frame)"/>
-    <arg name="target_frame" value="$(arg target_frame)"/>
-    <arg name="robot_source" value="topic"/>
+    <arg name="robot_source" value="$(eval 'tf' if _use_tf else 'topic')"/>
     <arg name="robot_pose_topic" value="$(arg robot_pose_topic)"/>
+    <arg name="check_robot_pose_frame" value="$(arg check_robot_pose_frame)"/>
     <arg name="target_source" value="topic"/>
     <arg name="target_pose_topic" value="$(arg target_pose_topic)"/>
     <arg name="target_pose_right_topic" value="$(arg target_pose_right_topic)"/>
-    <arg name="camera_right_info_topic" value="$(arg camera_right_info_topic)"/>
+    <arg name="transform_target_poses" value="$(arg transform_target_poses)"/>
+    <arg name="camera_info_topic" value="$(eval left_camera_info if str(stereo_extrinsic) == 'camera_info' else '')"/>
+    <arg name="camera_right_info_topic" value="$(eval right_camera_info if str(stereo_extrinsic) == 'camera_info' else '')"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="resume" value="$(arg resume)"/>
     <arg name="samples_file" value="$(arg samples_file)"/>
     <arg name="result_file" value="$(arg result_file)"/>
-    <arg name="params_file" value="$(find handeye_ata)/config/dvrk_ecm.yaml"/>
+    <arg name="params_file" value="$(arg params_file)"/>
+    <arg name="output" value="$(arg output)"/>
   </include>
 </launch>

@@ -18,14 +18,17 @@
   <!-- mono -->
   <arg name="image" default="/camera/image_raw"/>
   <arg name="camera_info" default="/camera/camera_info"/>
-  <arg name="camera_file" default=""/>           <!-- camera_calibration YAML instead of camera_info -->
+  <arg name="camera_file" default=""/>           <!-- camera calibration file (YAML or INI) instead of camera_info -->
+  <arg name="camera_frame" default=""/>          <!-- frame of the poses; "" = the image's frame_id -->
   <!-- stereo -->
   <arg name="left_image" default="/stereo/left/image_raw"/>
   <arg name="left_camera_info" default="/stereo/left/camera_info"/>
   <arg name="left_camera_file" default=""/>
+  <arg name="left_camera_frame" default=""/>     <!-- set both when the channels share one frame_id (gscam) -->
   <arg name="right_image" default="/stereo/right/image_raw"/>
   <arg name="right_camera_info" default="/stereo/right/camera_info"/>
   <arg name="right_camera_file" default=""/>
+  <arg name="right_camera_frame" default=""/>
 
   <node pkg="handeye_ata" type="target_detector" name="$(arg node_name)" output="$(arg output)">
     <rosparam command="load" file="$(arg config)"/>
@@ -37,6 +40,9 @@
     <param name="camera_file" value="$(arg camera_file)"/>
     <param name="left_camera_file" value="$(arg left_camera_file)"/>
     <param name="right_camera_file" value="$(arg right_camera_file)"/>
+    <param name="camera_frame" type="str" value="$(arg camera_frame)"/>
+    <param name="left_camera_frame" type="str" value="$(arg left_camera_frame)"/>
+    <param name="right_camera_frame" type="str" value="$(arg right_camera_frame)"/>
     <remap from="image" to="$(arg image)"/>
     <remap from="camera_info" to="$(arg camera_info)"/>
     <remap from="left/image" to="$(arg left_image)"/>

@@ -5,6 +5,7 @@ int32 samples                      # samples taken in this session (all on disk 
 string samples_file
 int32 pending                      # camera observations waiting for robot poses after their stamp
 bool robot_still                   # the robot moved less than the stillness thresholds over the last window
+                                   # (false as long as no robot pose has come: see robot_poses)
 bool sample_requested              # a ~take_sample request is waiting for a valid pair
 int32 robot_poses                  # robot poses received and buffered
 int32 observations                 # left (or only) camera observations received
@@ -18,6 +19,7 @@ int32 rejected_extrapolation       # no robot poses on both sides of the stamp
 int32 rejected_gap_too_large       # robot poses around the stamp more than max_gap_s apart
 int32 rejected_moving              # the robot moved within the stillness window
 int32 rejected_no_right_match      # stereo: no right observation within stereo_tolerance_s
+int32 rejected_wrong_frame         # target pose in another frame than the camera's (not transformed, or no TF)
 int32 robot_poses_rejected         # robot poses with NaN/inf or a non-unit quaternion
 string last_rejection              # reason and detail of the last rejected observation
 float64 last_skew_s                # last valid pair: camera stamp to the nearest robot pose interpolated from; -1 = none
@@ -26,5 +28,7 @@ float64 last_gap_s                 # last valid pair: spacing of the two robot p
 float64 axis_spread_deg            # spread of the robot motions' rotation axes: 0 = all parallel (degenerate)
 float64 max_rotation_deg           # largest rotation between two samples
 float64 max_translation_mm         # largest translation between two samples
-string[] warnings                  # plain-language advice on the motions
+string[] warnings                  # plain-language advice on the motions, and input problems that last until
+                                   # solved (TF lookups, a robot pose in another frame than robot_base_frame, ...)
+string[] waiting_for               # what has not come yet: each topic (its type) or TF frames, and what it is for
 string stereo_extrinsic_source     # where the stereo extrinsic came from: tf | camera_info | parameter | samples_file; "" = unknown or mono

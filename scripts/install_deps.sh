@@ -23,6 +23,9 @@ PACKAGES=(
   rosbash tf2-tools rviz
   # ROS node (issue 4): ShapeShifter accepts PoseStamped and TransformStamped on one topic
   libtopic-tools-dev
+  # camera files (YAML and the .ini of gscam launch files) by camera_calibration_parsers, pinhole models by
+  # image_geometry
+  libcamera-calibration-parsers-dev libimage-geometry-dev
   # the rospy client (handeye_client) and the rostests call std_srvs/Trigger services
   python3-std-srvs
   # python tools (simulator, benchmark plots)

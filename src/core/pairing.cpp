@@ -25,13 +25,14 @@ std::string toString(Rejection reason) {
     case Rejection::GapTooLarge: return "gap_too_large";
     case Rejection::Moving: return "moving";
     case Rejection::NoRightMatch: return "no_right_match";
+    case Rejection::WrongFrame: return "wrong_frame";
   }
   return "unknown";
 }
 
 std::array<Rejection, kRejectionCount> allRejections() {
   return {Rejection::NotFinite,     Rejection::NonUnitQuaternion, Rejection::Stale,       Rejection::Extrapolation,
-          Rejection::GapTooLarge,   Rejection::Moving,            Rejection::NoRightMatch};
+          Rejection::GapTooLarge,   Rejection::Moving,            Rejection::NoRightMatch, Rejection::WrongFrame};
 }
 
 std::optional<Rejection> checkPose(const StampedPose& pose, double quaternion_tolerance, Eigen::Isometry3d* out) {
@@ -167,6 +168,11 @@ SamplePairer::SamplePairer(const PairingOptions& options) : options_(options), r
 void SamplePairer::reject(Rejection reason, const std::string& detail) {
   ++stats_.rejected[static_cast<int>(reason)];
   stats_.last_rejection = toString(reason) + ": " + detail;
+}
+
+void SamplePairer::rejectObservation(Rejection reason, const std::string& detail, bool right) {
+  ++(right ? stats_.right_observations : stats_.observations);
+  reject(reason, detail);
 }
 
 void SamplePairer::addRobotPose(const StampedPose& pose) {

@@ -12,6 +12,11 @@ Setup parseSetup(const std::string& text) {
   throw HandEyeError("unknown setup '" + text + "' (expected eye_in_hand or eye_on_base)");
 }
 
+std::string normalizedFrame(const std::string& frame) {
+  const size_t first = frame.find_first_not_of('/');
+  return first == std::string::npos ? std::string() : frame.substr(first);
+}
+
 std::string parentFrame(const SampleSet& set) {
   return set.setup == Setup::EyeInHand ? set.frames.robot_effector : set.frames.robot_base;
 }

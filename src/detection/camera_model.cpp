@@ -84,7 +84,7 @@ bool allZero(const std::vector<double>& v) {
 
 }  // namespace
 
-CameraCalibration parseCameraCalibration(const std::string& yaml_text, const std::string& source) {
+void checkCameraCalibrationYaml(const std::string& yaml_text, const std::string& source) {
   const YAML::Node root = loadMapping(yaml_text, source);
   checkKeys(root,
             {"image_width", "image_height", "camera_name", "camera_matrix", "distortion_model",
@@ -98,20 +98,12 @@ CameraCalibration parseCameraCalibration(const std::string& yaml_text, const std
   c.K = rowMajor<3, 3>(matrixField(root, "camera_matrix", 3, 3, source));
   c.distortion_model = text(requiredKey(root, "distortion_model", source), where + "distortion_model");
   c.D = matrixField(root, "distortion_coefficients", 0, 0, source);
-  if (root["rectification_matrix"]) {
-    c.R = rowMajor<3, 3>(matrixField(root, "rectification_matrix", 3, 3, source));
-  }
-  if (root["projection_matrix"]) {
-    const std::vector<double> p = matrixField(root, "projection_matrix", 3, 4, source);
-    c.has_projection = !allZero(p);
-    c.P = rowMajor<3, 4>(p);
-  }
+  // camera_calibration_parsers needs both (a single camera has R = I and P = [K | 0]).
+  c.R = rowMajor<3, 3>(matrixField(root, "rectification_matrix", 3, 3, source));
+  const std::vector<double> p = matrixField(root, "projection_matrix", 3, 4, source);
+  c.has_projection = !allZero(p);
+  c.P = rowMajor<3, 4>(p);
   validate(c, source);
-  return c;
-}
-
-CameraCalibration loadCameraCalibration(const std::string& path) {
-  return parseCameraCalibration(readTextFile(path), path);
 }
 
 CameraCalibration cameraFromArrays(int width, int height, const std::string& distortion_model,
@@ -134,26 +126,6 @@ CameraCalibration cameraFromArrays(int width, int height, const std::string& dis
   if (allZero(K)) throw HandEyeError(source + ": K is all zero (camera not calibrated)");
   validate(c, source);
   return c;
-}
-
-PinholeCamera pinholeCamera(const CameraCalibration& c, bool rectified) {
-  PinholeCamera p;
-  p.width = c.image_width;
-  p.height = c.image_height;
-  if (!rectified) {
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) p.K(i, j) = c.K(i, j);
-    p.D = c.D;
-    if (c.distortion_model == "plumb_bob" && p.D.size() == 4) p.D.push_back(0.0);
-    return p;
-  }
-  if (!c.has_projection) {
-    throw HandEyeError("rectified images need the projection matrix P, and this camera calibration has none");
-  }
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) p.K(i, j) = c.P(i, j);
-  p.camera_R_image = c.R.transpose();
-  return p;
 }
 
 PinholeCamera makePinholeCamera(int width, int height, double fx, double fy, double cx, double cy,

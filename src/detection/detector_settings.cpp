@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/types.h"
 #include "yaml_fields.h"
 
 namespace handeye_ata {
@@ -24,6 +25,11 @@ DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::stri
   if (p["camera_file"]) s.camera_file = text(p["camera_file"], where("camera_file"));
   if (p["left_camera_file"]) s.left_camera_file = text(p["left_camera_file"], where("left_camera_file"));
   if (p["right_camera_file"]) s.right_camera_file = text(p["right_camera_file"], where("right_camera_file"));
+  for (const auto& [key, value] : {std::pair<const char*, std::string*>{"camera_frame", &s.camera_frame},
+                                    {"left_camera_frame", &s.left_camera_frame},
+                                    {"right_camera_frame", &s.right_camera_frame}}) {
+    if (p[key]) *value = normalizedFrame(text(p[key], where(key)));
+  }
   if (p["sync"]) {
     const std::string sync = text(p["sync"], where("sync"));
     if (sync == "exact") {
@@ -46,6 +52,13 @@ DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::stri
 
 DetectorSettings loadDetectorSettings(const std::string& path) {
   return parseDetectorSettings(loadMapping(readTextFile(path), path), path);
+}
+
+std::string reportedFrame(const DetectorSettings& s, const std::string& camera, const std::string& image_frame) {
+  const std::string& configured = camera == "left" ? s.left_camera_frame
+                                  : camera == "right" ? s.right_camera_frame
+                                                      : s.camera_frame;
+  return configured.empty() ? normalizedFrame(image_frame) : configured;
 }
 
 bool StampThrottle::skip(double stamp) {

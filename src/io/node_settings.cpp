@@ -65,22 +65,28 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
     return [v, allow_zero](const YAML::Node& n, const std::string& k) { *v = number(n, k, allow_zero); };
   };
   auto str = [](std::string* v) { return [v](const YAML::Node& n, const std::string& k) { *v = text(n, k); }; };
+  auto frame = [](std::string* v) {
+    return [v](const YAML::Node& n, const std::string& k) { *v = normalizedFrame(text(n, k)); };
+  };
   auto flag = [](bool* v) { return [v](const YAML::Node& n, const std::string& k) { *v = boolean(n, k); }; };
   const std::map<std::string, Setter> keys = {
       {"setup", [&](const YAML::Node& n, const std::string& k) {
          o.setup = rethrowWithKey(k, [&] { return parseSetup(text(n, k)); });
        }},
-      {"robot_base_frame", str(&o.frames.robot_base)},
-      {"robot_effector_frame", str(&o.frames.robot_effector)},
-      {"camera_frame", str(&o.frames.camera)},
-      {"camera_right_frame", str(&o.frames.camera_right)},
-      {"target_frame", str(&o.frames.target)},
+      {"robot_base_frame", frame(&o.frames.robot_base)},
+      {"robot_effector_frame", frame(&o.frames.robot_effector)},
+      {"camera_frame", frame(&o.frames.camera)},
+      {"camera_right_frame", frame(&o.frames.camera_right)},
+      {"target_frame", frame(&o.frames.target)},
       {"robot_source", [&](const YAML::Node& n, const std::string& k) { o.robot_source = poseSource(n, k); }},
       {"robot_pose_topic", str(&o.robot_pose_topic)},
       {"target_source", [&](const YAML::Node& n, const std::string& k) { o.target_source = poseSource(n, k); }},
       {"target_pose_topic", str(&o.target_pose_topic)},
       {"target_pose_right_topic", str(&o.target_pose_right_topic)},
+      {"camera_info_topic", str(&o.camera_info_topic)},
       {"camera_right_info_topic", str(&o.camera_right_info_topic)},
+      {"check_robot_pose_frame", flag(&o.check_robot_pose_frame)},
+      {"transform_target_poses", flag(&o.transform_target_poses)},
       {"stereo_baseline_m", [&](const YAML::Node& n, const std::string& k) {
          try {
            o.stereo_baseline_m = n.as<double>();
@@ -156,13 +162,6 @@ std::string keyValueToYaml(const std::string& assignment) {
   YAML::Node map;
   map[assignment.substr(0, eq)] = value.IsNull() ? YAML::Node(std::string()) : value;
   return YAML::Dump(map);
-}
-
-std::optional<Eigen::Isometry3d> rectifiedLeftTRight(double P00, double P03) {
-  if (!(P00 > 0.0) || !std::isfinite(P03) || P03 == 0.0) return std::nullopt;
-  Eigen::Isometry3d left_T_right = Eigen::Isometry3d::Identity();
-  left_T_right.translation() = Eigen::Vector3d(-P03 / P00, 0.0, 0.0);
-  return left_T_right;
 }
 
 }  // namespace handeye_ata

@@ -201,7 +201,7 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
     if (const YAML::Node frames = root["frames"]) {
       if (!frames.IsMap()) fail("frames", "expected a mapping");
       auto read = [&](const char* key, std::string* value) {
-        if (frames[key]) *value = toStringField(frames[key], std::string("frames.") + key);
+        if (frames[key]) *value = normalizedFrame(toStringField(frames[key], std::string("frames.") + key));
       };
       read("robot_base", &set.frames.robot_base);
       read("robot_effector", &set.frames.robot_effector);

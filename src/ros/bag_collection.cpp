@@ -69,7 +69,7 @@ class OfflineDetector {
       const auto d = detect(left_, image, "image", in_.info_topic);
       if (!d) return;
       count(d->ok());
-      if (d->ok()) feed(*d, image, false);
+      if (d->ok()) feed(*d, image, "");
       return;
     }
     const ros::MessageEvent<Image const> event(image, ros::Time(now));
@@ -93,8 +93,8 @@ class OfflineDetector {
     checkStereoConsistency(pair, in_.detector.stereo_check);
     count(pair.ok);
     if (!pair.ok) return;
-    feed(pair.left, left, false);
-    feed(pair.right, right, true);
+    feed(pair.left, left, "left");
+    feed(pair.right, right, "right");
   }
 
   std::optional<Detection> detect(const CameraSource& camera, const sensor_msgs::ImageConstPtr& image,
@@ -108,9 +108,11 @@ class OfflineDetector {
 
   void count(bool ok) { ++(ok ? out_->detections_ok : out_->detections_failed); }
 
-  void feed(const Detection& d, const sensor_msgs::ImageConstPtr& image, bool right) {
-    collector_->onTargetPose(
-        toStampedPose(toPoseStamped(d.camera_T_target, image->header.frame_id, image->header.stamp)), right, now_);
+  // `camera`: "" (mono), "left" or "right", as the node names its cameras.
+  void feed(const Detection& d, const sensor_msgs::ImageConstPtr& image, const std::string& camera) {
+    const std::string frame = reportedFrame(in_.detector, camera, image->header.frame_id);
+    collector_->onTargetPose(toStampedPose(toPoseStamped(d.camera_T_target, frame, image->header.stamp)),
+                             camera == "right", now_);
   }
 
   const BagImages& in_;
@@ -163,7 +165,9 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
   const std::string robot_topic = settings.robot_source == PoseSource::Topic ? global(settings.robot_pose_topic) : "";
   const std::string left_topic = target_topics ? global(settings.target_pose_topic) : "";
   const std::string right_topic = target_topics && settings.stereo() ? global(settings.target_pose_right_topic) : "";
+  // The stereo extrinsic from the cameras' rectification: both camera_infos.
   const std::string info_topic = settings.stereo() ? global(settings.camera_right_info_topic) : "";
+  const std::string left_info_topic = settings.stereo() ? global(settings.camera_info_topic) : "";
   const std::string image_topic = images ? images->image_topic : "";
   const std::string right_image_topic = images ? images->right_image_topic : "";
   const std::string image_info_topic = images ? images->info_topic : "";
@@ -171,8 +175,8 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
 
   std::vector<std::string> topics = {"/tf_static"};
   if (tf_input) topics.push_back("/tf");
-  for (const auto& t : {robot_topic, left_topic, right_topic, info_topic, image_topic, right_image_topic,
-                        image_info_topic, right_image_info_topic}) {
+  for (const auto& t : {robot_topic, left_topic, right_topic, info_topic, left_info_topic, image_topic,
+                        right_image_topic, image_info_topic, right_image_info_topic}) {
     if (!t.empty() && std::find(topics.begin(), topics.end(), t) == topics.end()) topics.push_back(t);
   }
 
@@ -201,19 +205,22 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
         } else {
           ++out.wrong_type;
         }
-      } else if (detector && (topic == image_info_topic || topic == right_image_info_topic)) {
-        if (const auto cam = m.instantiate<sensor_msgs::CameraInfo>()) {
+      } else if ((detector && (topic == image_info_topic || topic == right_image_info_topic)) ||
+                 topic == info_topic || topic == left_info_topic) {
+        const auto cam = m.instantiate<sensor_msgs::CameraInfo>();
+        if (!cam) {
+          ++out.wrong_type;
+          continue;
+        }
+        if (detector && (topic == image_info_topic || topic == right_image_info_topic)) {
           detector->onCameraInfo(*cam, topic == right_image_info_topic, topic);
         }
-        if (topic == info_topic) {
-          if (const auto cam = m.instantiate<sensor_msgs::CameraInfo>()) collector.onRightCameraInfo(*cam);
-        }
-      } else if (topic == info_topic) {
-        if (const auto info = m.instantiate<sensor_msgs::CameraInfo>()) collector.onRightCameraInfo(*info);
+        if (topic == info_topic || topic == left_info_topic) collector.onCameraInfo(*cam, topic == info_topic);
       } else {
         const auto pose = poseFromAnyMessage(m);
         if (!pose) {
           ++out.wrong_type;
+          out.wrong_type_problem = poseTypeProblem(topic, m.getDataType());
           continue;
         }
         if (topic == robot_topic) {
@@ -231,6 +238,7 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
   out.stats = collector.pairer().stats();
   out.stereo_source = collector.stereoSource();
   out.tf_problem = collector.tfProblem();
+  out.problems = collector.problems();
   return out;
 }
 

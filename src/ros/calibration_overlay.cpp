@@ -47,10 +47,11 @@ CalibrationOverlayNode::CalibrationOverlayNode(ros::NodeHandle nh, ros::NodeHand
   }
   reload_period_s_ = nonNegative(pnh_, "reload_period_s", 1.0);
   tf_wait_s_ = nonNegative(pnh_, "tf_wait_s", 0.5);
-  base_frame_param_ = param<std::string>(pnh_, "robot_base_frame", "");
-  effector_frame_param_ = param<std::string>(pnh_, "robot_effector_frame", "");
-  predicted_frame_ = param<std::string>(pnh_, "predicted_target_frame", "target_predicted");
-  detected_frame_ = param<std::string>(pnh_, "detected_target_frame", "target_detected");
+  base_frame_param_ = normalizedFrame(param<std::string>(pnh_, "robot_base_frame", ""));
+  effector_frame_param_ = normalizedFrame(param<std::string>(pnh_, "robot_effector_frame", ""));
+  camera_frame_param_ = normalizedFrame(param<std::string>(pnh_, "camera_frame", ""));
+  predicted_frame_ = normalizedFrame(param<std::string>(pnh_, "predicted_target_frame", "target_predicted"));
+  detected_frame_ = normalizedFrame(param<std::string>(pnh_, "detected_target_frame", "target_detected"));
   rectified_ = param(pnh_, "rectified", false);
   const int queue = param(pnh_, "queue_size", 10);
   if (queue < 1) throw HandEyeError(pnh_.resolveName("queue_size") + ": must be at least 1");
@@ -73,6 +74,10 @@ CalibrationOverlayNode::CalibrationOverlayNode(ros::NodeHandle nh, ros::NodeHand
   timer_ = nh_.createWallTimer(ros::WallDuration(0.05), &CalibrationOverlayNode::onTimer, this);
   ROS_INFO_STREAM("handeye_overlay: calibration " << calibration_file_ << ", images " << nh_.resolveName("image")
                                                   << ", detections " << nh_.resolveName("detection"));
+}
+
+std::string CalibrationOverlayNode::imageFrame(const sensor_msgs::Image& image) const {
+  return camera_frame_param_.empty() ? normalizedFrame(image.header.frame_id) : camera_frame_param_;
 }
 
 void CalibrationOverlayNode::onCameraInfo(const sensor_msgs::CameraInfoConstPtr& info) {
@@ -109,6 +114,9 @@ void CalibrationOverlayNode::reloadCalibration() {
   try {
     ResultFile r = loadResult(calibration_file_);
     if (!r.anchor_T_target) throw HandEyeError(calibration_file_ + ": target: missing (needed for the prediction)");
+    for (std::string* frame : {&r.parent_frame, &r.child_frame, &r.child_frame_right, &r.anchor_frame}) {
+      *frame = normalizedFrame(*frame);
+    }
     calibration_ = r;
     calibration_problem_.clear();
     ROS_INFO_STREAM("handeye_overlay: calibration " << r.parent_frame << " -> " << r.child_frame << " (" << r.method
@@ -168,8 +176,8 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
     for (const auto& q : det.target_points) points.emplace_back(q.x, q.y, q.z);
     msg.detected_pose = det.pose;
     if (!detected_frame_.empty()) {
-      broadcaster_.sendTransform(
-          toTransformStamped(toIsometry(det.pose), p.image->header.frame_id, detected_frame_, p.image->header.stamp));
+      broadcaster_.sendTransform(toTransformStamped(toIsometry(det.pose), imageFrame(*p.image), detected_frame_,
+                                                    p.image->header.stamp));
     }
   } else if (target_) {
     points = allTargetPoints(*target_);
@@ -184,7 +192,7 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
     // The image's own camera: the calibrated one, the right one of a stereo result, or another camera through
     // TF from the calibrated one.
     Eigen::Isometry3d parent_T_frame = calibration_->parent_T_child;
-    const std::string& frame = p.image->header.frame_id;
+    const std::string frame = imageFrame(*p.image);
     std::string error;
     if (frame == calibration_->child_frame_right && calibration_->parent_T_child_right) {
       parent_T_frame = *calibration_->parent_T_child_right;

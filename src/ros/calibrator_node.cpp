@@ -1,5 +1,6 @@
 #include "handeye_ata/ros/calibrator_node.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <set>
@@ -44,7 +45,8 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   }
 
   const auto hints = ros::TransportHints().tcpNoDelay();
-  const bool need_tf = settings_.robot_source == PoseSource::Tf || settings_.target_source == PoseSource::Tf;
+  const bool need_tf = settings_.robot_source == PoseSource::Tf || settings_.target_source == PoseSource::Tf ||
+                       settings_.transform_target_poses;
   if (need_tf) {
     subscribers_.push_back(nh_.subscribe<tf2_msgs::TFMessage>(
         "/tf", 1000, [this](const tf2_msgs::TFMessage::ConstPtr& m) { onTf(m, false); }, ros::VoidConstPtr(), hints));
@@ -69,8 +71,13 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
           ros::VoidConstPtr(), hints));
     }
   }
-  if (settings_.stereo() && !settings_.camera_right_info_topic.empty()) {
-    subscribers_.push_back(nh_.subscribe(settings_.camera_right_info_topic, 1, &CalibratorNode::onRightCameraInfo, this));
+  if (settings_.stereo()) {
+    for (const bool right : {false, true}) {
+      const std::string& topic = right ? settings_.camera_right_info_topic : settings_.camera_info_topic;
+      if (topic.empty()) continue;
+      subscribers_.push_back(nh_.subscribe<sensor_msgs::CameraInfo>(
+          topic, 1, [this, right](const sensor_msgs::CameraInfo::ConstPtr& m) { onCameraInfo(m, right); }));
+    }
   }
 
   status_pub_ = pnh_.advertise<Status>("status", 10);
@@ -113,19 +120,24 @@ CalibratorNode::~CalibratorNode() {
 void CalibratorNode::onTf(const tf2_msgs::TFMessage::ConstPtr& msg, bool is_static) {
   std::lock_guard<std::mutex> lock(mutex_);
   collector_.onTf(*msg, is_static, ros::Time::now().toSec());
+  warnNewProblemsLocked();
   processLocked();
 }
 
 void CalibratorNode::warnWrongType(const std::string& topic, const std::string& type) {
-  ROS_ERROR_STREAM_THROTTLE(5.0, "handeye_calibrator: " << nh_.resolveName(topic) << " has type " << type
-                                                        << "; expected geometry_msgs/PoseStamped or TransformStamped");
+  const std::string problem = poseTypeProblem(nh_.resolveName(topic), type);
+  ROS_ERROR_STREAM_THROTTLE(5.0, "handeye_calibrator: " << problem);
+  std::lock_guard<std::mutex> lock(mutex_);
+  type_problems_[topic] = problem;
 }
 
 void CalibratorNode::onRobotPose(const topic_tools::ShapeShifter::ConstPtr& msg) {
   const auto pose = poseFromAnyMessage(*msg);
   if (!pose) return warnWrongType(settings_.robot_pose_topic, msg->getDataType());
   std::lock_guard<std::mutex> lock(mutex_);
+  type_problems_.erase(settings_.robot_pose_topic);
   collector_.onRobotPose(*pose);
+  warnNewProblemsLocked();
   processLocked();
 }
 
@@ -133,13 +145,26 @@ void CalibratorNode::onTargetPose(const topic_tools::ShapeShifter::ConstPtr& msg
   const auto pose = poseFromAnyMessage(*msg);
   if (!pose) return warnWrongType(topic, msg->getDataType());
   std::lock_guard<std::mutex> lock(mutex_);
+  type_problems_.erase(topic);
   collector_.onTargetPose(*pose, right, ros::Time::now().toSec());
+  warnNewProblemsLocked();
   processLocked();
 }
 
-void CalibratorNode::onRightCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
+void CalibratorNode::onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg, bool right) {
   std::lock_guard<std::mutex> lock(mutex_);
-  collector_.onRightCameraInfo(*msg);
+  collector_.onCameraInfo(*msg, right);
+  warnNewProblemsLocked();
+}
+
+void CalibratorNode::warnNewProblemsLocked() {
+  const std::vector<std::string> now = collector_.problems();
+  for (const std::string& p : now) {
+    if (std::find(logged_problems_.begin(), logged_problems_.end(), p) == logged_problems_.end()) {
+      ROS_WARN_STREAM("handeye_calibrator: " << p);
+    }
+  }
+  logged_problems_ = now;
 }
 
 void CalibratorNode::onStatusTimer(const ros::WallTimerEvent&) {
@@ -175,13 +200,50 @@ void CalibratorNode::publishStatusLocked() {
   s.samples = static_cast<int>(store_.samples().size());
   s.samples_file = store_.path();
   s.pending = static_cast<int>(collector_.pairer().pending());
-  s.robot_still = collector_.pairer().robotStill();
+  const PairingStats& stats = collector_.pairer().stats();
+  s.robot_still = stats.robot_poses > 0 && collector_.pairer().robotStill();  // no pose yet is not "moving"
   s.sample_requested = collector_.pairer().requestPending();
-  fillStatus(collector_.pairer().stats(), motionDiversity(store_.set(), settings_.solver.motions), &s);
-  if (!collector_.tfProblem().empty()) s.warnings.push_back(collector_.tfProblem());
+  fillStatus(stats, motionDiversity(store_.set(), settings_.solver.motions), &s);
+  for (const std::string& p : collector_.problems()) s.warnings.push_back(p);
+  for (const auto& kv : type_problems_) s.warnings.push_back(kv.second);
+  s.waiting_for = waitingForLocked();
   s.stereo_extrinsic_source = store_.set().left_T_right ? collector_.stereoSource() : "";
   if (store_.set().left_T_right && s.stereo_extrinsic_source.empty()) s.stereo_extrinsic_source = "samples_file";
   status_pub_.publish(s);
+}
+
+std::vector<std::string> CalibratorNode::waitingForLocked() const {
+  std::vector<std::string> out;
+  const PairingStats& stats = collector_.pairer().stats();
+  const Frames& f = settings_.frames;
+  const std::string pose_types = "geometry_msgs/PoseStamped or TransformStamped";
+  if (stats.robot_poses == 0) {
+    out.push_back(settings_.robot_source == PoseSource::Tf
+                      ? "robot poses from TF " + f.robot_base + " -> " + f.robot_effector
+                      : "robot poses on " + nh_.resolveName(settings_.robot_pose_topic) + " (" + pose_types +
+                            ", frame " + f.robot_base + ")");
+  }
+  if (stats.observations == 0) {
+    out.push_back(settings_.target_source == PoseSource::Tf
+                      ? "target poses from TF " + f.camera + " -> " + f.target
+                      : "target poses on " + nh_.resolveName(settings_.target_pose_topic) + " (" + pose_types +
+                            ", frame " + f.camera + ")");
+  }
+  if (settings_.stereo() && stats.right_observations == 0) {
+    out.push_back("right target poses on " + nh_.resolveName(settings_.target_pose_right_topic) + " (" + pose_types +
+                  ", frame " + f.camera_right + ")");
+  }
+  if (settings_.stereo() && !store_.set().left_T_right && !collector_.stereoExtrinsic(nullptr)) {
+    std::string what = "the stereo extrinsic: TF " + f.camera + " -> " + f.camera_right;
+    for (const bool right : {false, true}) {
+      const std::string& topic = right ? settings_.camera_right_info_topic : settings_.camera_info_topic;
+      if (!topic.empty() && !collector_.hasCameraInfo(right)) {
+        what += ", or sensor_msgs/CameraInfo on " + nh_.resolveName(topic);
+      }
+    }
+    out.push_back(what);
+  }
+  return out;
 }
 
 // ---- services ------------------------------------------------------------------------------------

@@ -5,15 +5,16 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
-#include "handeye_ata/io/node_settings.h"
 
 namespace handeye_ata {
 
 namespace {
 
-StampedPose raw(const ros::Time& stamp, double tx, double ty, double tz, double qx, double qy, double qz, double qw) {
+StampedPose raw(const std_msgs::Header& header, double tx, double ty, double tz, double qx, double qy, double qz,
+                double qw) {
   StampedPose p;
-  p.stamp = stamp.toSec();
+  p.stamp = header.stamp.toSec();
+  p.frame_id = normalizedFrame(header.frame_id);
   p.translation = Eigen::Vector3d(tx, ty, tz);
   p.rotation_xyzw = Eigen::Vector4d(qx, qy, qz, qw);
   return p;
@@ -24,13 +25,22 @@ StampedPose raw(const ros::Time& stamp, double tx, double ty, double tz, double 
 StampedPose toStampedPose(const geometry_msgs::PoseStamped& m) {
   const auto& p = m.pose.position;
   const auto& q = m.pose.orientation;
-  return raw(m.header.stamp, p.x, p.y, p.z, q.x, q.y, q.z, q.w);
+  return raw(m.header, p.x, p.y, p.z, q.x, q.y, q.z, q.w);
 }
 
 StampedPose toStampedPose(const geometry_msgs::TransformStamped& m) {
   const auto& t = m.transform.translation;
   const auto& q = m.transform.rotation;
-  return raw(m.header.stamp, t.x, t.y, t.z, q.x, q.y, q.z, q.w);
+  return raw(m.header, t.x, t.y, t.z, q.x, q.y, q.z, q.w);
+}
+
+std::string poseTypeProblem(const std::string& topic, const std::string& type) {
+  if (type == "geometry_msgs/Pose") {
+    return topic + " has type geometry_msgs/Pose, which carries no stamp: it cannot be paired with the camera by "
+                   "time and is refused; use the robot's TF (robot_source: tf) or a PoseStamped / TransformStamped "
+                   "topic (a dVRK 1.7 console without -c v1_3_0 publishes PoseStamped)";
+  }
+  return topic + " has type " + type + "; expected geometry_msgs/PoseStamped or TransformStamped";
 }
 
 Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& msg) { return tf2::transformToEigen(msg); }
@@ -79,9 +89,6 @@ geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& frame_T_pose, 
   return p;
 }
 
-std::optional<Eigen::Isometry3d> leftTRightFromCameraInfo(const sensor_msgs::CameraInfo& right_info) {
-  return rectifiedLeftTRight(right_info.P[0], right_info.P[3]);
-}
 
 YAML::Node toYamlNode(const XmlRpc::XmlRpcValue& v) {
   // XmlRpcValue's accessors are non-const; the value is not changed.
@@ -136,6 +143,7 @@ void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, S
   s->rejected_gap_too_large = rejected(Rejection::GapTooLarge);
   s->rejected_moving = rejected(Rejection::Moving);
   s->rejected_no_right_match = rejected(Rejection::NoRightMatch);
+  s->rejected_wrong_frame = rejected(Rejection::WrongFrame);
   s->robot_poses_rejected = 0;
   for (int v : stats.robot_rejected) s->robot_poses_rejected += v;
   s->last_rejection = stats.last_rejection;

@@ -3,12 +3,13 @@
 #include <cv_bridge/cv_bridge.h>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/ros/conversions.h"
 
 namespace handeye_ata {
 
 void CameraSource::setFile(const std::string& path, bool rectified) {
-  model_ = pinholeCamera(loadCameraCalibration(path), rectified);
+  model_ = loadPinholeCamera(path, rectified);
   from_file_ = true;
   info_error_.clear();
 }
@@ -16,7 +17,7 @@ void CameraSource::setFile(const std::string& path, bool rectified) {
 bool CameraSource::onCameraInfo(const sensor_msgs::CameraInfo& info, const std::string& topic, bool rectified) {
   if (from_file_) return true;
   try {
-    model_ = pinholeCamera(fromCameraInfo(info, topic), rectified);
+    model_ = pinholeCamera(info, rectified, topic);
     info_error_.clear();
     return true;
   } catch (const HandEyeError& e) {

@@ -17,6 +17,9 @@ ResultPublisher::ResultPublisher(ros::NodeHandle pnh) {
   std::string parent, child;
   if (pnh.getParam("parent_frame", parent) && !parent.empty()) calibration_.parent_frame = parent;
   if (pnh.getParam("child_frame", child) && !child.empty()) calibration_.child_frame = child;
+  for (std::string* frame : {&calibration_.parent_frame, &calibration_.child_frame, &calibration_.child_frame_right}) {
+    *frame = normalizedFrame(*frame);  // tf1-style "/name" (an easy_handeye file, an override)
+  }
   const ros::Time now = ros::Time::now();
   std::vector<geometry_msgs::TransformStamped> transforms = {toTransformStamped(calibration_, now)};
   // A stereo result also holds the right camera's transform: publish both cameras, unless another node publishes

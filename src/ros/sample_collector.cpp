@@ -5,6 +5,8 @@
 #include <algorithm>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/text.h"
+#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/ros/conversions.h"
 
 namespace handeye_ata {
@@ -26,7 +28,7 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
   std::vector<ros::Time> target_stamps;
   for (const auto& t : message.transforms) {
     const StampedPose raw = toStampedPose(t);
-    const bool is_target = target_tf && t.child_frame_id == settings_.frames.target;
+    const bool is_target = target_tf && normalizedFrame(t.child_frame_id) == settings_.frames.target;
     if (checkPose(raw, settings_.pairing.quaternion_tolerance, nullptr)) {
       // Kept out of the buffer (tf2 would refuse it too) and counted where it belongs.
       if (is_target) {
@@ -36,8 +38,8 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
       }
       continue;
     }
-    tf_.setTransform(t, "handeye_ata", is_static);
-    if (is_static) statics_[t.child_frame_id] = t;
+    tf_.setTransform(t, "handeye_ata", is_static);  // tf2 drops a leading '/' of both frames itself
+    if (is_static) statics_[normalizedFrame(t.child_frame_id)] = t;
     if (is_target) target_stamps.push_back(t.header.stamp);
   }
   if (robot_tf) {
@@ -49,29 +51,96 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
         last_robot_stamp_ = stamp;
         pairer_.addRobotPose(toStampedPose(base_T_effector));
       }
-      tf_problem_.clear();
+      robot_tf_problem_.clear();
     } catch (const tf2::TransformException& e) {
-      tf_problem_ = "robot pose " + settings_.frames.robot_base + " -> " + settings_.frames.robot_effector + ": " +
-                    e.what();
+      robot_tf_problem_ = "robot pose " + settings_.frames.robot_base + " -> " + settings_.frames.robot_effector +
+                          " from TF: " + e.what();
     }
   }
   for (const ros::Time& stamp : target_stamps) {
     try {
       pairer_.addObservation(
           toStampedPose(tf_.lookupTransform(settings_.frames.camera, settings_.frames.target, stamp)), now);
+      target_tf_problem_.clear();
     } catch (const tf2::TransformException& e) {
-      tf_problem_ = "target pose " + settings_.frames.camera + " -> " + settings_.frames.target + ": " + e.what();
+      target_tf_problem_ =
+          "target pose " + settings_.frames.camera + " -> " + settings_.frames.target + " from TF: " + e.what();
     }
   }
 }
 
-void SampleCollector::onRobotPose(const StampedPose& base_T_effector) { pairer_.addRobotPose(base_T_effector); }
-
-void SampleCollector::onTargetPose(const StampedPose& camera_T_target, bool right, double now) {
-  pairer_.addObservation(camera_T_target, now, right);
+void SampleCollector::onRobotPose(const StampedPose& base_T_effector) {
+  const std::string& frame = base_T_effector.frame_id;
+  if (settings_.check_robot_pose_frame && !frame.empty() && frame != settings_.frames.robot_base) {
+    robot_frame_problem_ = "robot poses on " + settings_.robot_pose_topic + " are in frame " + frame +
+                           ", not robot_base_frame " + settings_.frames.robot_base + ": the samples (and the result's "
+                           "target pose) are then relative to " + frame + " under the name " +
+                           settings_.frames.robot_base + "; set robot_base_frame to " + frame +
+                           " or use a topic in " + settings_.frames.robot_base;
+  } else if (frame == settings_.frames.robot_base) {
+    robot_frame_problem_.clear();
+  }
+  pairer_.addRobotPose(base_T_effector);
 }
 
-void SampleCollector::onRightCameraInfo(const sensor_msgs::CameraInfo& info) { right_info_ = info; }
+void SampleCollector::onTargetPose(const StampedPose& frame_T_target, bool right, double now) {
+  const std::string& camera = right ? settings_.frames.camera_right : settings_.frames.camera;
+  const std::string& frame = frame_T_target.frame_id;
+  if (frame.empty() || frame == camera) {
+    pairer_.addObservation(frame_T_target, now, right);
+    return;
+  }
+  const std::string which =
+      std::string(right ? "right " : "") + "target pose at " + formatFixed(frame_T_target.stamp, 3);
+  if (!settings_.transform_target_poses) {
+    pairer_.rejectObservation(Rejection::WrongFrame,
+                              which + " is in frame " + frame + ", not the camera frame " + camera +
+                                  " (set transform_target_poses to bring it into the camera frame through TF)",
+                              right);
+    return;
+  }
+  Eigen::Isometry3d F_T_target;
+  if (checkPose(frame_T_target, settings_.pairing.quaternion_tolerance, &F_T_target)) {
+    pairer_.addObservation(frame_T_target, now, right);  // rejected there, under its reason
+    return;
+  }
+  try {
+    const Eigen::Isometry3d camera_T_frame =
+        toIsometry(tf_.lookupTransform(camera, frame, ros::Time(frame_T_target.stamp)).transform);
+    const Eigen::Isometry3d camera_T_target = camera_T_frame * F_T_target;
+    StampedPose out = frame_T_target;
+    out.frame_id = camera;
+    out.translation = camera_T_target.translation();
+    const Eigen::Quaterniond q(camera_T_target.linear());
+    out.rotation_xyzw = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+    target_tf_problem_.clear();
+    pairer_.addObservation(out, now, right);
+  } catch (const tf2::TransformException& e) {
+    target_tf_problem_ = "target pose " + camera + " -> " + frame + " from TF: " + e.what();
+    pairer_.rejectObservation(Rejection::WrongFrame, which + " in frame " + frame + ": " + target_tf_problem_, right);
+  }
+}
+
+void SampleCollector::onCameraInfo(const sensor_msgs::CameraInfo& info, bool right) {
+  (right ? right_info_ : left_info_) = info;
+  if (!left_info_ || !right_info_) return;
+  std::string why;
+  info_left_T_right_ = leftTRightFromCameraInfo(*left_info_, *right_info_, &why);
+  camera_info_problem_ = info_left_T_right_ ? "" : "no stereo extrinsic from the camera_info pair: " + why;
+}
+
+std::string SampleCollector::tfProblem() const {
+  if (robot_tf_problem_.empty() || target_tf_problem_.empty()) return robot_tf_problem_ + target_tf_problem_;
+  return robot_tf_problem_ + "; " + target_tf_problem_;
+}
+
+std::vector<std::string> SampleCollector::problems() const {
+  std::vector<std::string> out;
+  for (const std::string* p : {&robot_tf_problem_, &target_tf_problem_, &robot_frame_problem_, &camera_info_problem_}) {
+    if (!p->empty()) out.push_back(*p);
+  }
+  return out;
+}
 
 std::optional<Eigen::Isometry3d> SampleCollector::stereoExtrinsic(std::string* source) const {
   if (!settings_.stereo()) return std::nullopt;
@@ -83,11 +152,9 @@ std::optional<Eigen::Isometry3d> SampleCollector::stereoExtrinsic(std::string* s
   } catch (const tf2::TransformException&) {
     // Not in TF: try the next source.
   }
-  if (right_info_) {
-    if (const auto left_T_right = leftTRightFromCameraInfo(*right_info_)) {
-      if (source) *source = "camera_info";
-      return left_T_right;
-    }
+  if (info_left_T_right_) {
+    if (source) *source = "camera_info";
+    return info_left_T_right_;
   }
   if (settings_.stereo_baseline_m != 0.0) {
     if (source) *source = "parameter";

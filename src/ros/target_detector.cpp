@@ -136,10 +136,12 @@ void TargetDetectorNode::countDetection(const Detection& d) {
 
 void TargetDetectorNode::publish(Camera& camera, const sensor_msgs::ImageConstPtr& image, const Detection& d,
                                  const cv::Mat& gray, bool publish_pose) {
-  camera.detection_pub.publish(toDetectionMsg(d, image->header));
+  std_msgs::Header header = image->header;  // the image's stamp, the camera's optical frame
+  header.frame_id = reportedFrame(settings_, camera.name, image->header.frame_id);
+  camera.detection_pub.publish(toDetectionMsg(d, header));
   if (publish_pose) {
     geometry_msgs::PoseStamped pose;
-    pose.header = image->header;  // the image's stamp and the camera's optical frame
+    pose.header = header;
     pose.pose = toPoseMsg(d.camera_T_target);
     camera.pose_pub.publish(pose);
   }
@@ -183,7 +185,10 @@ void TargetDetectorNode::onPair(const sensor_msgs::ImageConstPtr& left, const se
   }
   publish(left_, left, pair.left, left_gray, pair.ok);
   publish(right_, right, pair.right, right_gray, pair.ok);
-  stereo_pub_.publish(toStereoDetectionMsg(pair, left->header, right->header));
+  std_msgs::Header left_header = left->header, right_header = right->header;
+  left_header.frame_id = reportedFrame(settings_, "left", left->header.frame_id);
+  right_header.frame_id = reportedFrame(settings_, "right", right->header.frame_id);
+  stereo_pub_.publish(toStereoDetectionMsg(pair, left_header, right_header));
 }
 
 void TargetDetectorNode::publishStatus() {

@@ -12,6 +12,7 @@
 #include "command_line.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/detection/camera_model.h"
+#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/detection/detection_io.h"
 #include "handeye_ata/detection/detector.h"
 
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
   DetectorOptions options;
   try {
     target = loadTarget(target_path);
-    camera = pinholeCamera(loadCameraCalibration(camera_path), vm["rectified"].as<bool>());
+    camera = loadPinholeCamera(camera_path, vm["rectified"].as<bool>());
     if (!config_path.empty()) options = loadDetectorOptions(config_path);
     for (const auto& image : images) {
       if (access(image.c_str(), R_OK) != 0) throw HandEyeError(image + ": cannot read the image file");

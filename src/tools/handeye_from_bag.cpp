@@ -35,8 +35,10 @@ void printStats(const BagCollection& c) {
   int robot_rejected = 0;
   for (int v : s.robot_rejected) robot_rejected += v;
   std::printf("; robot poses rejected %d\n", robot_rejected);
-  if (c.wrong_type > 0) std::printf("warning: %d pose-topic messages were neither PoseStamped nor TransformStamped\n", c.wrong_type);
-  if (!c.tf_problem.empty()) std::printf("warning: last TF lookup failure: %s\n", c.tf_problem.c_str());
+  if (c.wrong_type > 0) {
+    std::printf("warning: %d messages of the wrong type, the last: %s\n", c.wrong_type, c.wrong_type_problem.c_str());
+  }
+  for (const std::string& p : c.problems) std::printf("warning: %s\n", p.c_str());
   if (!c.stereo_source.empty()) std::printf("stereo extrinsic from %s\n", c.stereo_source.c_str());
   if (c.images > 0 || c.image_problems > 0) {
     std::printf("images: %d %s, %d with the target accepted, %d without, %d unusable%s%s\n", c.images,

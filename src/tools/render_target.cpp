@@ -15,6 +15,7 @@
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/detection/camera_model.h"
+#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/detection/render.h"
 #include "handeye_ata/io/yaml_io.h"
 
@@ -102,7 +103,7 @@ int main(int argc, char** argv) {
   }
   try {
     const Target target = loadTarget(target_path);
-    const PinholeCamera camera = pinholeCamera(loadCameraCalibration(camera_path), vm["rectified"].as<bool>());
+    const PinholeCamera camera = loadPinholeCamera(camera_path, vm["rectified"].as<bool>());
     const std::vector<Eigen::Isometry3d> poses = single ? std::vector<Eigen::Isometry3d>{parsePoseText(pose_text)}
                                                         : loadPoses(poses_path);
     const TargetRenderer renderer(target, ro);

@@ -35,7 +35,10 @@ TEST(NodeSettings, ShippedTemplateHoldsTheDefaults) {
   EXPECT_EQ(parsed.target_source, defaults.target_source);
   EXPECT_EQ(parsed.target_pose_topic, defaults.target_pose_topic);
   EXPECT_EQ(parsed.target_pose_right_topic, defaults.target_pose_right_topic);
+  EXPECT_EQ(parsed.camera_info_topic, defaults.camera_info_topic);
   EXPECT_EQ(parsed.camera_right_info_topic, defaults.camera_right_info_topic);
+  EXPECT_EQ(parsed.check_robot_pose_frame, defaults.check_robot_pose_frame);
+  EXPECT_EQ(parsed.transform_target_poses, defaults.transform_target_poses);
   EXPECT_EQ(parsed.stereo_baseline_m, defaults.stereo_baseline_m);
   const PairingOptions &a = parsed.pairing, &b = defaults.pairing;
   EXPECT_EQ(a.mode, b.mode);
@@ -121,12 +124,24 @@ TEST(NodeSettings, TyposAndBadValuesNameTheKey) {
   EXPECT_THROW(keyValueToYaml("novalue"), HandEyeError);
 }
 
-TEST(NodeSettings, RectifiedBaselineFromTheRightProjectionMatrix) {
-  // P(0,3) = -fx' * baseline: fx' = 800 px, baseline 5 mm.
-  const auto left_T_right = rectifiedLeftTRight(800.0, -4.0);
-  ASSERT_TRUE(left_T_right.has_value());
-  EXPECT_NEAR(left_T_right->translation().x(), 0.005, 1e-15);
-  EXPECT_TRUE(left_T_right->linear().isIdentity());
-  EXPECT_FALSE(rectifiedLeftTRight(800.0, 0.0).has_value());  // the left camera
-  EXPECT_FALSE(rectifiedLeftTRight(0.0, -4.0).has_value());   // not calibrated
+TEST(NodeSettings, FramesLoseALeadingSlashAndTheFrameKeysAreRead) {
+  // gscam's frame ids and tf1-era names come with a leading '/', which tf2 refuses in lookups.
+  const NodeSettings s = parseNodeSettings(
+      "robot_base_frame: /Cart\nrobot_effector_frame: //ECM\ncamera_frame: /decklink_frame\ncamera_right_frame: right\n"
+      "target_frame: /target\ntarget_pose_right_topic: right/pose\ncamera_info_topic: /rig/left/camera_info\n"
+      "check_robot_pose_frame: false\ntransform_target_poses: true\n",
+      "test");
+  EXPECT_EQ(s.frames.robot_base, "Cart");
+  EXPECT_EQ(s.frames.robot_effector, "ECM");
+  EXPECT_EQ(s.frames.camera, "decklink_frame");
+  EXPECT_EQ(s.frames.camera_right, "right");
+  EXPECT_EQ(s.frames.target, "target");
+  EXPECT_EQ(s.camera_info_topic, "/rig/left/camera_info");  // topics keep theirs: a global name
+  EXPECT_FALSE(s.check_robot_pose_frame);
+  EXPECT_TRUE(s.transform_target_poses);
+  const NodeSettings defaults;
+  EXPECT_TRUE(defaults.check_robot_pose_frame);
+  EXPECT_FALSE(defaults.transform_target_poses);
+  EXPECT_EQ(normalizedFrame("/"), "");
+  EXPECT_EQ(normalizedFrame("a/b"), "a/b");
 }

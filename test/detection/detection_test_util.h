@@ -21,9 +21,10 @@ namespace test {
 
 inline std::string packageDir() { return PACKAGE_DIR; }
 
-/// test/data/camera_640x480.yaml: f = 600 px, barrel distortion k1 = -0.2.
+/// The camera of test/data/camera_640x480.yaml: f = 600 px, barrel distortion k1 = -0.2 (the ROS layer reads that
+/// file, test/ros/test_camera_models.cpp checks it gives this camera).
 inline PinholeCamera testCamera() {
-  return pinholeCamera(loadCameraCalibration(packageDir() + "/test/data/camera_640x480.yaml"), false);
+  return makePinholeCamera(640, 480, 600.0, 600.0, 319.5, 239.5, {-0.2, 0.05, 0.001, -0.0005, 0.0});
 }
 
 /// config/targets/chessboard_9x6_8mm.yaml and apriltag_grid_4x3_12mm.yaml.

@@ -284,9 +284,9 @@ TEST(DetectorInput, ColourImagesGiveTheSamePose) {
 
 TEST(DetectorInput, RectifiedImagesGivePosesInTheCameraFrame) {
   // A stereo-rectified camera: the image frame is turned by R against the camera frame.
-  CameraCalibration calibration = loadCameraCalibration(packageDir() + "/test/data/camera_640x480.yaml");
-  calibration.R = expSO3(Eigen::Vector3d(0.02, -0.03, 0.01));
-  const PinholeCamera rectified = pinholeCamera(calibration, true);
+  // The pinhole model of rectified images (ros/camera_models.h): P's 3 x 3, no distortion, camera_R_image = R^T.
+  PinholeCamera rectified = makePinholeCamera(640, 480, 580.0, 580.0, 319.5, 239.5);
+  rectified.camera_R_image = expSO3(Eigen::Vector3d(0.02, -0.03, 0.01)).transpose();
   const Target t = smallChessboard();
   const Eigen::Isometry3d truth = viewOf(t, {0.005, 0, 0.16}, 30, 50, 5);  // camera_T_target
   const cv::Mat image = TargetRenderer(t, testRenderOptions()).render(rectified, truth);

@@ -37,7 +37,8 @@ geometry_msgs::PoseStamped poseMsg(const Eigen::Isometry3d& T, const std::string
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out, truth_path, expect_path, setup = "eye_in_hand", robot_topic, right_topic, right_info_topic;
+  std::string out, truth_path, expect_path, setup = "eye_in_hand", robot_topic, right_topic, right_info_topic,
+      left_info_topic;
   std::string base = "base", mount = "mount", tool = "tool", camera = "camera", camera_right = "camera_right",
               target = "target", camera_topic = "/target_pose";
   int poses = 12;
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
     ("camera-topic", po::value(&camera_topic)->default_value(camera_topic), "target pose topic (PoseStamped)")
     ("right-topic", po::value(&right_topic), "also the right camera's target pose (stereo) on this topic")
     ("right-info-topic", po::value(&right_info_topic), "right camera_info of a rectified pair (baseline in P)")
+    ("left-info-topic", po::value(&left_info_topic), "left camera_info of that pair (R = I)")
     ("stereo-tf", po::bool_switch(&stereo_tf), "publish the stereo extrinsic as static TF camera -> camera_right")
     ("baseline", po::value(&baseline)->default_value(baseline), "stereo baseline, m")
     ("target-tf", po::bool_switch(&target_tf), "the target pose as TF camera -> target (as aruco_ros does), not a topic")
@@ -167,16 +169,20 @@ int main(int argc, char** argv) {
                 poseMsg(left_T_right.inverse() * cameraTTarget(tr) * noise(), camera_right, tr));
     }
   }
-  if (!right_info_topic.empty()) {
+  for (const bool right : {false, true}) {
+    const std::string& topic = right ? right_info_topic : left_info_topic;
+    if (topic.empty()) continue;
     sensor_msgs::CameraInfo info;
-    info.header.frame_id = camera_right;
+    info.header.frame_id = right ? camera_right : camera;
     info.width = 640;
     info.height = 480;
     const double fx = 800.0;
-    info.P = {fx, 0, 320, -fx * baseline, 0, fx, 240, 0, 0, 0, 1, 0};
+    info.K = {fx, 0, 320, 0, fx, 240, 0, 0, 1};
+    info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    info.P = {fx, 0, 320, right ? -fx * baseline : 0.0, 0, fx, 240, 0, 0, 0, 1, 0};
     for (double t = t0; t < t1; t += 0.5) {
       info.header.stamp.fromSec(t);
-      bag.write(right_info_topic, ros::Time(t), info);
+      bag.write(topic, ros::Time(t), info);
     }
   }
   if (bad) {

@@ -66,14 +66,14 @@ class BadInput(unittest.TestCase):
         shutil.rmtree(cls.dir, ignore_errors=True)
 
     # ---- helpers ----
-    def publish_robot(self, base_T_effector_at, t0, t1, rate=200.0):
+    def publish_robot(self, base_T_effector_at, t0, t1, rate=200.0, frame='base'):
         n = int(round((t1 - t0) * rate))
         for k in range(n + 1):
             t = t0 + k / rate
             T = base_T_effector_at(t)
             m = TransformStamped()
             m.header.stamp = rospy.Time.from_sec(t)
-            m.header.frame_id, m.child_frame_id = 'base', 'tool'
+            m.header.frame_id, m.child_frame_id = frame, 'tool'
             m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = T[:3, 3]
             (m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z,
              m.transform.rotation.w) = quaternion(T[:3, :3])
@@ -109,6 +109,20 @@ class BadInput(unittest.TestCase):
         return len(load_yaml(self.samples_file)['samples'])
 
     # ---- cases, in order ----
+    def test_00_before_any_message_the_status_names_what_it_waits_for(self):
+        s = self.status.last
+        self.assertEqual(s.robot_poses, 0)
+        self.assertFalse(s.robot_still)
+        self.assertEqual(list(s.waiting_for),
+                         ['robot poses on /bad_input/robot_pose (geometry_msgs/PoseStamped or TransformStamped, '
+                          'frame base)',
+                          'target poses on /bad_input/target_pose (geometry_msgs/PoseStamped or TransformStamped, '
+                          'frame camera)'])
+        code, out = run([find_exe('handeye_client'), '--node', '/' + NODE, 'status'])
+        self.assertEqual(code, 0, out)
+        self.assertIn('robot no pose yet', out)  # not "moving": nothing has come
+        self.assertIn('waiting for robot poses on /bad_input/robot_pose', out)
+
     def test_01_bad_messages_are_rejected_by_reason(self):
         P0 = make(np.eye(3), [0.3, 0.0, 0.2])
         tc = self.still_sample(P0)
@@ -251,6 +265,58 @@ class BadInput(unittest.TestCase):
         code, out = run([find_exe('handeye_client'), '--node', '/nobody', '--timeout', '0.5', 'take'])
         self.assertEqual(code, 2, out)
         self.assertIn('not available', out)
+
+    def test_07_frames_of_the_messages_are_checked(self):
+        self.assertEqual(list(self.status.last.waiting_for), [])
+        # Robot poses in another base (a dVRK ECM on setup joints reports measured_cp in Cart): used, with a warning
+        # that lasts as long as they come so.
+        P = make(rot_z(60), [0.3, 0.02, 0.2])
+        t = self.__class__.clock
+        self.__class__.clock += 1.0
+        self.publish_robot(lambda _: P, t - 0.4, t + 0.2, frame='Cart')
+        warned = self.status.wait(lambda s: any('in frame Cart, not robot_base_frame base' in w for w in s.warnings),
+                                  10, 'the warning on the robot frame')
+        self.assertTrue(any('set robot_base_frame to Cart' in w for w in warned.warnings), warned.warnings)
+        self.assertIn('in frame Cart, not robot_base_frame base', self.node.output())  # and in the log
+        self.publish_robot(lambda _: P, t + 0.21, t + 0.4, frame='/base')  # gscam-style name of the right frame
+        self.status.wait(lambda s: not any('frame Cart' in w for w in s.warnings), 10, 'the warning to go')
+        # A target pose in another frame than the camera's: rejected and counted (transform_target_poses: false).
+        before = self.status.last.rejected_wrong_frame
+
+        def other_frame(m):
+            m.header.frame_id = 'world'
+        self.publish_camera(P, t, other_frame)
+        self.expect_count('rejected_wrong_frame', before + 1, 'a target pose in frame world to be rejected')
+        self.assertIn('is in frame world, not the camera frame camera', self.status.last.last_rejection)
+        code, out = run([find_exe('handeye_client'), '--node', '/' + NODE, 'status'])
+        self.assertIn('wrong_frame 1', out)
+
+    def test_08_an_unstamped_pose_topic_is_refused_by_name(self):
+        from geometry_msgs.msg import Pose
+        name = 'bad_input_unstamped'
+        params = {'robot_source': 'topic', 'robot_pose_topic': '/bad_input/position_cartesian_current',
+                  'target_pose_topic': '/bad_input/unstamped_target', 'status_rate_hz': 20.0,
+                  'samples_file': os.path.join(self.dir, 'unstamped.yaml'),
+                  'result_file': os.path.join(self.dir, 'unstamped_result.yaml')}
+        node = NodeProcess('handeye_calibrator', name, params, self.dir)
+        try:
+            pub = rospy.Publisher('/bad_input/position_cartesian_current', Pose, queue_size=10)
+            status = StatusWatcher('/%s/status' % name)
+            wait_for(lambda: pub.get_num_connections() > 0, 30, 'the node to subscribe')
+            m = Pose()
+            m.orientation.w = 1.0
+
+            def refused():
+                pub.publish(m)
+                s = status.last
+                return s is not None and any('geometry_msgs/Pose, which carries no stamp' in w for w in s.warnings)
+            wait_for(refused, 20, 'the Pose topic to be refused in the status', interval=0.2)
+            self.assertEqual(status.last.robot_poses, 0)
+            self.assertIn('robot_source: tf', [w for w in status.last.warnings if 'no stamp' in w][0])
+            self.assertIn('carries no stamp', node.output())
+            self.assertTrue(node.alive())
+        finally:
+            node.kill()
 
 
 if __name__ == '__main__':

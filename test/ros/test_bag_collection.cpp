@@ -1,6 +1,6 @@
 // Samples from bags (src/ros/bag_collection.cpp and the SampleCollector it shares with the node), without
 // a master: robot pose from TF chains or from a TransformStamped topic, the target from a topic or from TF,
-// and the stereo extrinsic from TF, camera_info or the parameter, in that order of preference.
+// and the stereo extrinsic from TF, the two camera_infos or the parameter, in that order of preference.
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 #include <std_msgs/String.h>
@@ -82,6 +82,7 @@ TEST_F(BagCollectionTest, TargetFromTf) {
 TEST_F(BagCollectionTest, StereoExtrinsicFromTfThenCameraInfoThenParameter) {
   settings_.frames.camera_right = "camera_right";
   settings_.target_pose_right_topic = "/right/target_pose";
+  settings_.camera_info_topic = "/left/camera_info";
   settings_.camera_right_info_topic = "/right/camera_info";
   settings_.stereo_baseline_m = 0.007;
   settings_.pairing.stereo = true;
@@ -94,10 +95,14 @@ TEST_F(BagCollectionTest, StereoExtrinsicFromTfThenCameraInfoThenParameter) {
   ASSERT_TRUE(c.samples.left_T_right.has_value());
   EXPECT_NEAR(c.samples.left_T_right->translation().x(), 0.005, 1e-12);
 
-  c = collectFromBag(makeBag(stereo + " --right-info-topic /right/camera_info"), settings_);
+  const std::string infos = " --right-info-topic /right/camera_info --left-info-topic /left/camera_info";
+  c = collectFromBag(makeBag(stereo + infos), settings_);
   EXPECT_EQ(c.stereo_source, "camera_info");
   EXPECT_NEAR(c.samples.left_T_right->translation().x(), 0.005, 1e-12);
 
+  // The right camera_info alone does not give the extrinsic: the left rectification is unknown.
+  c = collectFromBag(makeBag(stereo + " --right-info-topic /right/camera_info"), settings_);
+  EXPECT_EQ(c.stereo_source, "parameter");
   c = collectFromBag(makeBag(stereo), settings_);
   EXPECT_EQ(c.stereo_source, "parameter");
   EXPECT_NEAR(c.samples.left_T_right->translation().x(), 0.007, 1e-12);

@@ -40,14 +40,19 @@ TEST(Conversions, TransformsRoundTripWithTheCanonicalSign) {
   }
 }
 
-TEST(Conversions, RectifiedRightCameraInfoGivesTheBaseline) {
-  sensor_msgs::CameraInfo info;
-  info.P = {700.0, 0, 320, -700.0 * 0.0042, 0, 700.0, 240, 0, 0, 0, 1, 0};
-  const auto left_T_right = leftTRightFromCameraInfo(info);
-  ASSERT_TRUE(left_T_right.has_value());
-  EXPECT_NEAR(left_T_right->translation().x(), 0.0042, 1e-15);
-  info.P[3] = 0.0;  // a left camera
-  EXPECT_FALSE(leftTRightFromCameraInfo(info).has_value());
+TEST(Conversions, PoseMessagesCarryTheirFrameWithoutALeadingSlash) {
+  geometry_msgs::PoseStamped p;
+  p.header.frame_id = "/decklink_frame";
+  p.pose.orientation.w = 1.0;
+  EXPECT_EQ(toStampedPose(p).frame_id, "decklink_frame");
+  geometry_msgs::TransformStamped t;
+  t.header.frame_id = "Cart";
+  EXPECT_EQ(toStampedPose(t).frame_id, "Cart");
+  // geometry_msgs/Pose (dVRK 1.7 with -c v1_3_0) is refused by name, with what to use instead.
+  const std::string why = poseTypeProblem("/dvrk/ECM/position_cartesian_current", "geometry_msgs/Pose");
+  EXPECT_NE(why.find("carries no stamp"), std::string::npos) << why;
+  EXPECT_NE(why.find("robot_source: tf"), std::string::npos) << why;
+  EXPECT_NE(poseTypeProblem("/x", "std_msgs/String").find("expected geometry_msgs/PoseStamped"), std::string::npos);
 }
 
 TEST(Conversions, ParameterTreesBecomeYamlTheSettingsParserReads) {

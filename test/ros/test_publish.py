@@ -131,12 +131,53 @@ class Publish(unittest.TestCase):
             self.assertEqual(code, 0, out)
             return yaml.safe_load(out)
 
-        for version, topic in (('1', '/dvrk/ECM/position_cartesian_current'), ('2', '/ECM/measured_cp')):
-            params = dump('dvrk_ecm.launch', 'dvrk_version:=' + version)
-            self.assertEqual(params['/handeye_calibrator/robot_pose_topic'], topic)
-            self.assertEqual(params['/handeye_calibrator/robot_source'], 'topic')
-            self.assertEqual(params['/handeye_calibrator/target_pose_right_topic'], '/jhu_daVinci/right/target_pose')
+        # dvrk_ecm.launch per dVRK version (the README's dVRK table): the robot pose topic, its type's source and
+        # base, the video topics, the detector's frames and the stereo extrinsic from both camera_infos.
+        decklink = '/jhu_daVinci/%s/decklink/jhu_daVinci_%s/'
+        cases = [
+            ([], {'robot_pose_topic': '/ECM/local/measured_cp', 'robot_source': 'topic',
+                  'robot_base_frame': 'ECM_base', 'check_robot_pose_frame': True,
+                  'camera_info_topic': decklink % ('left', 'left') + 'camera_info',
+                  'camera_right_info_topic': decklink % ('right', 'right') + 'camera_info',
+                  'target_pose_topic': '/target_detector/left/target_pose',
+                  'target_pose_right_topic': '/target_detector/right/target_pose'},
+             decklink % ('left', 'left') + 'image_raw'),
+            (['robot_pose:=measured'], {'robot_pose_topic': '/ECM/measured_cp', 'robot_base_frame': 'Cart'}, None),
+            (['dvrk_version:=2.0', 'robot_pose:=measured'], {'robot_pose_topic': '/ECM/measured_cp'}, None),
+            (['dvrk_version:=1.7'], {'robot_pose_topic': '/dvrk/ECM/position_cartesian_local_current',
+                                      'robot_source': 'topic', 'check_robot_pose_frame': False}, None),
+            (['dvrk_version:=1.7', 'robot_pose:=measured'],
+             {'robot_pose_topic': '/dvrk/ECM/position_cartesian_current', 'robot_base_frame': 'Cart'}, None),
+            (['dvrk_version:=1.7', 'compatibility:=v1_3_0'], {'robot_source': 'tf', 'robot_base_frame': 'ECM_base'},
+             None),
+            (['dvrk_version:=1.7', 'compatibility:=crtk_alpha'],
+             {'robot_pose_topic': '/dvrk/ECM/local/measured_cp', 'check_robot_pose_frame': True}, None),
+            (['dvrk_version:=2.3', 'rig_name:=rig'], {'camera_info_topic': '/rig/left/camera_info',
+                                                      'camera_frame': 'rig_left_optical'}, '/rig/left/image_raw'),
+            (['video:=usb'], {'camera_right_info_topic': '/jhu_daVinci/right/camera_info'},
+             '/jhu_daVinci/left/image_raw'),
+            (['detector:=false', 'stereo_extrinsic:=tf'],
+             {'target_pose_topic': '/jhu_daVinci/left/target_pose', 'camera_info_topic': ''}, None),
+        ]
+        for args, expected, left_image in cases:
+            params = dump('dvrk_ecm.launch', *args)
+            for key, value in expected.items():
+                self.assertEqual(params['/handeye_calibrator/' + key], value, '%s with %s' % (key, args))
             self.assertEqual(params['/handeye_calibrator/still_rotation_deg'], 0.05)  # from config/dvrk_ecm.yaml
+            keys = {k.split('/')[2] for k in params if k.startswith('/handeye_calibrator/')}
+            self.assertEqual(keys - known, set(), args)
+            has_detector = 'detector:=false' not in args
+            self.assertEqual('/target_detector/left_camera_frame' in params, has_detector, args)
+            if has_detector:
+                self.assertEqual(params['/target_detector/left_camera_frame'],
+                                 params['/handeye_calibrator/camera_frame'])
+                self.assertEqual(params['/target_detector/right_camera_frame'],
+                                 params['/handeye_calibrator/camera_right_frame'])
+            if left_image:
+                code, out = run(['roslaunch', '--args', '/target_detector', 'handeye_ata', 'dvrk_ecm.launch'] + args)
+                self.assertEqual(code, 0, out)
+                self.assertIn('left/image:=' + left_image, out)
+                self.assertIn('left/camera_info:=' + params['/handeye_calibrator/camera_info_topic'], out)
         for launch in (['calibrate.launch', 'mode:=auto'], ['replay.launch', 'bag:=/tmp/x.bag']):
             params = dump(*launch)
             keys = {k.split('/')[2] for k in params if k.startswith('/handeye_calibrator/')}

@@ -23,7 +23,8 @@ from handeye_test_utils import pose_error as error  # noqa
 
 from handeye_ata.srv import ComputeHandEye, ListSamples  # noqa: E402
 
-REASONS = ['not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large', 'moving', 'no_right_match']
+REASONS = ['not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large', 'moving', 'no_right_match',
+           'wrong_frame']
 
 
 class Replay(unittest.TestCase):

@@ -18,6 +18,7 @@
 #include "handeye_ata/TargetDetectorStatus.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/detection/camera_model.h"
+#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/detection/render.h"
 
 using namespace handeye_ata;
@@ -66,18 +67,10 @@ sensor_msgs::ImagePtr imageMsg(const cv::Mat& image, const std::string& encoding
   return cv_bridge::CvImage(header, encoding, image).toImageMsg();
 }
 
-sensor_msgs::CameraInfo cameraInfo(const CameraCalibration& c, const std::string& frame) {
-  sensor_msgs::CameraInfo info;
+// test/data/camera_640x480.yaml as its camera driver would publish it (camera_calibration_parsers, as gscam reads it).
+sensor_msgs::CameraInfo cameraInfo(const std::string& frame) {
+  sensor_msgs::CameraInfo info = readCameraFile(kPackage + "/test/data/camera_640x480.yaml");
   info.header.frame_id = frame;
-  info.width = c.image_width;
-  info.height = c.image_height;
-  info.distortion_model = c.distortion_model;
-  info.D = c.D;
-  for (int i = 0; i < 9; ++i) {
-    info.K[i] = c.K(i / 3, i % 3);
-    info.R[i] = c.R(i / 3, i % 3);
-  }
-  for (int i = 0; i < 12; ++i) info.P[i] = c.P(i / 4, i % 4);
   return info;
 }
 
@@ -114,8 +107,7 @@ uint64_t count(Inbox<TargetDetectorStatus>& status, uint64_t TargetDetectorStatu
 
 TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
   ros::NodeHandle nh;
-  const CameraCalibration calibration = loadCameraCalibration(kPackage + "/test/data/camera_640x480.yaml");
-  const PinholeCamera camera = pinholeCamera(calibration, false);
+  const PinholeCamera camera = loadPinholeCamera(kPackage + "/test/data/camera_640x480.yaml", false);
   const Target target = loadTarget(kPackage + "/config/targets/chessboard_9x6_8mm.yaml");
   const TargetRenderer renderer(target, renderOptions());
   const Eigen::Isometry3d truth = view(target, Eigen::Vector3d(0.005, -0.003, 0.16), 30.0, 40.0);
@@ -129,7 +121,7 @@ TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
   ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>("/mono/camera_info", 1, true);
   ASSERT_TRUE(waitFor([&] { return status.size() > 0 && image_pub.getNumSubscribers() > 0; })) << "node not up";
   ASSERT_TRUE(waitFor([&] { return debug.subscriber().getNumPublishers() > 0; }));
-  const std::string frame = "mono_camera_optical";
+  const std::string frame = "/mono_camera_optical";  // gscam's style: the poses come without the leading '/'
   double t = 100.0;
   // Publishes one image and waits for `field` of the status to grow.
   const auto expectCounted = [&](const sensor_msgs::ImagePtr& msg, uint64_t TargetDetectorStatus::*field,
@@ -147,7 +139,7 @@ TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
   EXPECT_EQ(poses.size(), 0u);
 
   // With camera_info: the pose, stamped with the image's stamp and frame.
-  info_pub.publish(cameraInfo(calibration, frame));
+  info_pub.publish(cameraInfo(frame));
   const ros::Time good_stamp(t += 1);
   ASSERT_TRUE(waitFor([&] {
     if (poses.size() > 0) return true;
@@ -157,7 +149,7 @@ TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
   })) << "no pose";
   const geometry_msgs::PoseStamped pose = poses.last();
   EXPECT_EQ(pose.header.stamp, good_stamp);
-  EXPECT_EQ(pose.header.frame_id, frame);
+  EXPECT_EQ(pose.header.frame_id, "mono_camera_optical");
   const PoseError e = poseError(poseOf(pose.pose), truth);
   EXPECT_LT(e.translation, 0.00025);
   EXPECT_LT(e.rotation_rad * 180.0 / M_PI, 0.15);
@@ -193,7 +185,7 @@ TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
   EXPECT_NE(status.last().last_problem.find("camera calibration is for 640 x 480"), std::string::npos)
       << status.last().last_problem;
   // An uncalibrated camera_info (K = 0) is refused until a good one comes.
-  sensor_msgs::CameraInfo uncalibrated = cameraInfo(calibration, frame);
+  sensor_msgs::CameraInfo uncalibrated = cameraInfo(frame);
   uncalibrated.K.fill(0.0);
   info_pub.publish(uncalibrated);
   ASSERT_TRUE(waitFor([&] {
@@ -203,7 +195,7 @@ TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
   }));
   EXPECT_NE(status.last().last_problem.find("not calibrated"), std::string::npos) << status.last().last_problem;
   // The node is alive and detects again, in colour too.
-  info_pub.publish(cameraInfo(calibration, frame));
+  info_pub.publish(cameraInfo(frame));
   const size_t before = poses.size();
   cv::Mat bgr;
   cv::cvtColor(good, bgr, cv::COLOR_GRAY2BGR);
@@ -219,9 +211,8 @@ TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
 
 TEST(TargetDetectorNode, StereoPairsAreCheckedAgainstTheExtrinsic) {
   ros::NodeHandle nh;
-  const PinholeCamera left = pinholeCamera(loadCameraCalibration(kPackage + "/test/data/camera_640x480.yaml"), false);
-  const PinholeCamera right =
-      pinholeCamera(loadCameraCalibration(kPackage + "/test/data/camera_right_640x480.yaml"), false);
+  const PinholeCamera left = loadPinholeCamera(kPackage + "/test/data/camera_640x480.yaml", false);
+  const PinholeCamera right = loadPinholeCamera(kPackage + "/test/data/camera_right_640x480.yaml", false);
   const Eigen::Isometry3d left_T_right =
       makePose(Eigen::Vector3d(0, -3.0 * M_PI / 180.0, 0), Eigen::Vector3d(0.06, 0.0, 0.002));  // as in the .test
   const Target target = loadTarget(kPackage + "/config/targets/apriltag_grid_4x3_12mm.yaml");
@@ -241,8 +232,9 @@ TEST(TargetDetectorNode, StereoPairsAreCheckedAgainstTheExtrinsic) {
   const cv::Mat left_image = renderer.render(left, truth, 1);
   const cv::Mat right_image = renderer.render(right, left_T_right.inverse() * truth, 2);
   const ros::Time stamp(200.0);
-  left_pub.publish(imageMsg(left_image, "mono8", stamp, "left_optical"));
-  right_pub.publish(imageMsg(right_image, "mono8", stamp, "right_optical"));
+  // Both channels with one frame_id, as dVRK's gscam launch files publish them; the node names each camera's frame.
+  left_pub.publish(imageMsg(left_image, "mono8", stamp, "/decklink_frame"));
+  right_pub.publish(imageMsg(right_image, "mono8", stamp, "/decklink_frame"));
   ASSERT_TRUE(waitFor([&] { return pairs.size() > 0 && left_poses.size() > 0 && right_poses.size() > 0; }));
   const StereoTargetDetection pair = pairs.last();
   EXPECT_TRUE(pair.ok) << pair.reason;
@@ -269,7 +261,7 @@ TEST(TargetDetectorNode, StereoPairsAreCheckedAgainstTheExtrinsic) {
 
 TEST(TargetDetectorNode, RateLimitByImageStamps) {
   ros::NodeHandle nh;
-  const PinholeCamera camera = pinholeCamera(loadCameraCalibration(kPackage + "/test/data/camera_640x480.yaml"), false);
+  const PinholeCamera camera = loadPinholeCamera(kPackage + "/test/data/camera_640x480.yaml", false);
   const Target target = loadTarget(kPackage + "/config/targets/chessboard_9x6_8mm.yaml");
   const cv::Mat good = TargetRenderer(target, renderOptions()).render(camera, view(target, {0, 0, 0.16}, 25.0, 0.0));
   Inbox<TargetDetectorStatus> status(nh, "/throttled/detector/status");

@@ -27,6 +27,7 @@ struct StampedPose {
   double stamp = 0.0;                                          // seconds
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();       // metres
   Eigen::Vector4d rotation_xyzw = Eigen::Vector4d(0, 0, 0, 1);  // [qx, qy, qz, qw] exactly as received
+  std::string frame_id;  // the message's frame (normalizedFrame); "" = not given (a message without a header)
 };
 
 /// Why an input was not turned into a sample. Observations count each at most once, under the first
@@ -39,8 +40,9 @@ enum class Rejection {
   GapTooLarge,        // the robot poses around the stamp (or inside the stillness window) are more than max_gap_s apart
   Moving,             // the robot moved more than the stillness thresholds within the window around the stamp
   NoRightMatch,       // stereo: no right-camera observation within stereo_tolerance_s of the left one
+  WrongFrame,         // the pose is in another frame than the camera's (and is not, or cannot be, transformed)
 };
-constexpr int kRejectionCount = 7;
+constexpr int kRejectionCount = 8;
 std::string toString(Rejection reason);  // not_finite, non_unit_quaternion, stale, extrapolation, gap_too_large, ...
 std::array<Rejection, kRejectionCount> allRejections();
 
@@ -138,6 +140,9 @@ class SamplePairer {
   void addRobotPose(const StampedPose& pose);
   /// A target observation; `now` is the caller's clock (ROS time live, the bag's record time offline).
   void addObservation(const StampedPose& camera_T_target, double now, bool right = false);
+  /// An observation the caller refuses before the pairing (a pose in another frame): counted as received and
+  /// rejected for `reason`.
+  void rejectObservation(Rejection reason, const std::string& detail, bool right = false);
 
   /// Decides every pending observation that can be decided at `now` and returns the samples taken, in
   /// stamp order. `taken` are the samples of the session so far (auto mode keeps away from them).

@@ -28,6 +28,11 @@ struct Frames {
   std::string target = "target";
 };
 
+/// A frame name as the rest of the package uses it: without the leading '/' that tf1-era tools and gscam write
+/// ("/decklink_frame"), which tf2 refuses in lookups. Every frame read from a parameter, file or message goes
+/// through this.
+std::string normalizedFrame(const std::string& frame);
+
 /// One calibration sample: the robot and the camera(s) observed at the same instant.
 struct Sample {
   double stamp = 0.0;                                        // seconds

@@ -1,5 +1,6 @@
-// Camera models for target detection: a ROS camera calibration (camera_calibration's YAML file, or the K, D,
-// R, P arrays of a sensor_msgs/CameraInfo, which the ROS layer converts) and the pinhole model PnP uses.
+// Camera models for target detection: a ROS camera calibration (the K, D, R, P of a sensor_msgs/CameraInfo or of
+// a calibration file, which the ROS layer reads with camera_calibration_parsers and turns into a PinholeCamera with
+// image_geometry: ros/camera_models.h), its checks, and the pinhole model PnP uses.
 //
 // Frames: the camera frame is the camera's optical frame (REP-103: z forward, x right, y down). For
 // rectified images the pixels belong to the rectified frame, X_rect = R X_camera (R = rectification
@@ -26,11 +27,11 @@ struct CameraCalibration {
   bool has_projection = false;                              // P given (and not all zero)
 };
 
-/// Parses camera_calibration's YAML (image_width, image_height, camera_matrix, distortion_model,
-/// distortion_coefficients, optional rectification_matrix and projection_matrix, each {rows, cols, data}).
-/// Throws HandEyeError "SOURCE: KEY: reason".
-CameraCalibration parseCameraCalibration(const std::string& yaml_text, const std::string& source);
-CameraCalibration loadCameraCalibration(const std::string& path);
+/// Checks camera_calibration's YAML (image_width, image_height, camera_matrix, distortion_model,
+/// distortion_coefficients, rectification_matrix, projection_matrix, each matrix {rows, cols, data}; camera_name
+/// optional) field by field, before camera_calibration_parsers reads it (ros/camera_models.h), which names no field
+/// and only asserts on sizes. Throws HandEyeError "SOURCE: KEY: reason".
+void checkCameraCalibrationYaml(const std::string& yaml_text, const std::string& source);
 
 /// From camera_info-like arrays (row-major K[9], R[9], P[12]; D of any supported length). An all-zero R
 /// means identity and an all-zero P means "no projection matrix", as CameraInfo leaves them when unset.
@@ -49,11 +50,6 @@ struct PinholeCamera {
   /// Rotation of the image's frame in the camera frame: identity for raw images, R^T for rectified ones.
   Eigen::Matrix3d camera_R_image = Eigen::Matrix3d::Identity();
 };
-
-/// rectified = false: raw images, K and D. rectified = true: rectified images, the left 3x3 of P (each
-/// camera's pose is reported in its own frame, so P's Tx, Ty are not used), no distortion, and R.
-/// Throws HandEyeError when rectified is asked for and there is no P.
-PinholeCamera pinholeCamera(const CameraCalibration& calibration, bool rectified);
 
 /// A pinhole camera from focal lengths and principal point (px), for tests and simulations.
 PinholeCamera makePinholeCamera(int width, int height, double fx, double fy, double cx, double cy,

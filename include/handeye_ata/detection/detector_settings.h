@@ -25,6 +25,9 @@ struct DetectorSettings {
   bool stereo = false;
   bool rectified = false;
   std::string camera_file, left_camera_file, right_camera_file;  // "" = from camera_info
+  // The optical frame the poses are reported in; "" = the image's frame_id (a leading '/' dropped). A stereo
+  // rig whose channels share one frame_id (gscam's "/decklink_frame") needs both set.
+  std::string camera_frame, left_camera_frame, right_camera_frame;
   StereoSync sync = StereoSync::Approximate;
   int sync_queue_size = 10;
   double sync_max_interval_s = 0.005;  // approximate: largest stamp difference in a pair; 0 = no limit
@@ -37,6 +40,10 @@ struct DetectorSettings {
 /// the target file. Throws HandEyeError "SOURCE: KEY: reason".
 DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::string& source);
 DetectorSettings loadDetectorSettings(const std::string& path);
+
+/// The frame a detection in an image of `camera` ("" mono, "left", "right") is reported in: the configured
+/// camera_frame / left_camera_frame / right_camera_frame, else the image's frame_id, normalised (core/types.h).
+std::string reportedFrame(const DetectorSettings& settings, const std::string& camera, const std::string& image_frame);
 
 /// Thins images by their stamps to at most max_rate_hz (the node's max_rate_hz), so that a bag played at any
 /// speed, and handeye_from_bag reading it, skip the same images. A stamp going back (a bag restarting) starts

@@ -3,7 +3,6 @@
 // ROS parameters into this mapping; handeye_from_bag reads the same files directly.
 #pragma once
 
-#include <Eigen/Geometry>
 #include <optional>
 #include <string>
 
@@ -27,8 +26,13 @@ struct NodeSettings {
   PoseSource target_source = PoseSource::Topic;  // tf: camera -> target from TF (aruco_ros, apriltag_ros)
   std::string target_pose_topic = "target_pose";
   std::string target_pose_right_topic;           // empty = mono
-  std::string camera_right_info_topic;           // rectified right camera: baseline from P
-  double stereo_baseline_m = 0.0;                // last resort: right camera at [b, 0, 0] in the left; 0 = unset
+  // The stereo extrinsic from the calibration's rectification (core/rectification.h): both cameras' camera_info.
+  std::string camera_info_topic;        // left camera_info (its R)
+  std::string camera_right_info_topic;  // right camera_info (its R and P)
+  double stereo_baseline_m = 0.0;       // last resort: right camera at [b, 0, 0] in the left; 0 = unset
+  bool check_robot_pose_frame = true;   // warn when a robot pose message's frame_id is not robot_base
+  bool transform_target_poses = false;  // a target pose in another frame than the camera's: false = rejected,
+                                        // true = brought into the camera frame through TF at its stamp
 
   PairingOptions pairing;
 
@@ -53,10 +57,5 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
 
 /// Parses "key=value" (the value as YAML) into a one-key mapping for parseNodeSettings.
 std::string keyValueToYaml(const std::string& assignment);
-
-/// The stereo extrinsic of a rectified pair from the right camera's projection matrix entries
-/// P(0,0) = fx' and P(0,3) = -fx' * baseline: the right camera at [baseline, 0, 0] in the left frame.
-/// nullopt when fx' is not positive or the baseline is zero (a left or unrectified camera).
-std::optional<Eigen::Isometry3d> rectifiedLeftTRight(double P00, double P03);
 
 }  // namespace handeye_ata

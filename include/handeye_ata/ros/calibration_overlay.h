@@ -50,6 +50,8 @@ class CalibrationOverlayNode {
   };
   void onPair(const sensor_msgs::ImageConstPtr& image, const TargetDetectionConstPtr& detection);
   void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& info);
+  // The camera frame of an image: the camera_frame parameter, else its frame_id without a leading '/'.
+  std::string imageFrame(const sensor_msgs::Image& image) const;
   void onTimer(const ros::WallTimerEvent&);
   /// Reads the calibration file when it changed; publishes the predicted target's static TF.
   void reloadCalibration();
@@ -62,6 +64,7 @@ class CalibrationOverlayNode {
   double reload_period_s_ = 1.0;
   double tf_wait_s_ = 0.5;
   std::string base_frame_param_, effector_frame_param_;
+  std::string camera_frame_param_;  // the images' optical frame; "" = their frame_id (normalised)
   std::string predicted_frame_, detected_frame_;
   bool rectified_ = false;
   std::optional<Target> target_;  // target_file: predictions also without a detection

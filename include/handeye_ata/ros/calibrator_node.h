@@ -15,6 +15,7 @@
 #include <topic_tools/shape_shifter.h>
 
 #include <condition_variable>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -45,11 +46,15 @@ class CalibratorNode {
   void onTf(const tf2_msgs::TFMessage::ConstPtr& msg, bool is_static);
   void onRobotPose(const topic_tools::ShapeShifter::ConstPtr& msg);
   void onTargetPose(const topic_tools::ShapeShifter::ConstPtr& msg, bool right, const std::string& topic);
-  void onRightCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg);
+  void onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg, bool right);
   void onStatusTimer(const ros::WallTimerEvent&);
   // Runs the pairing at the current time and stores what it takes. Caller holds mutex_.
   void processLocked();
   void publishStatusLocked();
+  // Logs the collector's input problems that are new since the last call. Caller holds mutex_.
+  void warnNewProblemsLocked();
+  // The topics and TF frames nothing has come from yet, for ~status. Caller holds mutex_.
+  std::vector<std::string> waitingForLocked() const;
 
   bool onCompute(ComputeHandEye::Request& req, ComputeHandEye::Response& res);
   bool onTakeSample(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
@@ -72,6 +77,8 @@ class CalibratorNode {
   int taken_count_ = 0;  // samples taken in this run (wakes ~take_sample)
   std::optional<CalibrationResult> last_result_;
   std::string last_write_error_;
+  std::map<std::string, std::string> type_problems_;  // pose topic -> why its messages are refused (wrong type)
+  std::vector<std::string> logged_problems_;          // the collector's problems as last logged
 
   std::vector<ros::Subscriber> subscribers_;
   ros::Publisher status_pub_;

@@ -53,6 +53,12 @@ std::optional<StampedPose> poseFromAnyMessage(const AnyMessage& message) {
   return std::nullopt;
 }
 
+/// Why a message of `type` on `topic` is not taken as a pose, for the log and the status. geometry_msgs/Pose (the
+/// dVRK 1.x compatibility mode v1_3_0) is refused by name: it has no stamp, so it cannot be paired with the camera
+/// by time (its arrival time would add the transport delay and its jitter to every sample); TF or a stamped topic
+/// of the same robot can.
+std::string poseTypeProblem(const std::string& topic, const std::string& type);
+
 Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& msg);
 Eigen::Isometry3d toIsometry(const geometry_msgs::Pose& msg);  // end to end (issue 6)
 geometry_msgs::Transform toTransformMsg(const Eigen::Isometry3d& pose);
@@ -64,8 +70,6 @@ geometry_msgs::TransformStamped toTransformStamped(const ResultFile& result, con
 geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& frame_T_pose, const std::string& frame,
                                          const ros::Time& stamp);
 
-/// Stereo extrinsic of a rectified pair from the right camera's projection matrix (rectifiedLeftTRight).
-std::optional<Eigen::Isometry3d> leftTRightFromCameraInfo(const sensor_msgs::CameraInfo& right_info);
 
 /// A parameter tree (what ros::param::get returns for a namespace, as rosparam loads a YAML file) as YAML,
 /// so that the core's YAML readers parse node parameters and files the same way.

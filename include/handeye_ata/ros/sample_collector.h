@@ -6,6 +6,11 @@
 // becomes a robot pose of the pairing; with target_source: tf, every transform whose child is the target
 // frame becomes a camera observation (camera -> target at its stamp). Pose topics feed the pairing
 // directly. The core SamplePairer (core/pairing.h) decides; process() stores what it takes.
+//
+// Frames of pose messages (leading '/' dropped, core/types.h normalizedFrame): a robot pose whose frame_id is not
+// robot_base is used, with a warning that lasts until the frames agree (check_robot_pose_frame); a target pose
+// whose frame_id is not its camera's frame is rejected as wrong_frame, or brought into the camera frame through
+// TF at its stamp (transform_target_poses). An empty frame_id is taken as the expected frame.
 #pragma once
 
 #include <sensor_msgs/CameraInfo.h>
@@ -34,7 +39,8 @@ class SampleCollector {
   void onTf(const tf2_msgs::TFMessage& message, bool is_static, double now);
   void onRobotPose(const StampedPose& base_T_effector);
   void onTargetPose(const StampedPose& camera_T_target, bool right, double now);
-  void onRightCameraInfo(const sensor_msgs::CameraInfo& info);
+  /// camera_info of the left (right = false) or right camera: the stereo extrinsic from their rectification.
+  void onCameraInfo(const sensor_msgs::CameraInfo& info, bool right);
 
   /// Lets the pairing decide what it can at `now`, appends the samples it takes to `store` (which writes
   /// them to disk) and sets the store's stereo extrinsic once it is known. Returns the samples taken.
@@ -42,13 +48,20 @@ class SampleCollector {
   std::vector<Sample> process(double now, SampleStore* store, std::string* write_error = nullptr);
 
   /// The stereo extrinsic (right camera in the left frame) from the best source available: TF between
-  /// the camera frames, else the right camera_info of a rectified pair, else stereo_baseline_m.
+  /// the camera frames, else both cameras' camera_info (their rectification, core/rectification.h), else
+  /// stereo_baseline_m.
   std::optional<Eigen::Isometry3d> stereoExtrinsic(std::string* source) const;
 
   SamplePairer& pairer() { return pairer_; }
   const SamplePairer& pairer() const { return pairer_; }
-  /// The last TF lookup failure (frames not connected yet, ...), for the status; empty when fine.
-  const std::string& tfProblem() const { return tf_problem_; }
+  /// The TF lookup failures of the robot and of the target poses (frames not connected yet, ...), each kept until
+  /// that lookup succeeds, joined for the status; empty when fine.
+  std::string tfProblem() const;
+  /// Every input problem that lasts until solved (TF lookups, a robot pose in another frame than robot_base, a
+  /// camera_info pair that holds no stereo extrinsic), for the status warnings.
+  std::vector<std::string> problems() const;
+  /// Whether a camera_info of the left / right camera has arrived.
+  bool hasCameraInfo(bool right) const { return right ? right_info_.has_value() : left_info_.has_value(); }
   /// Where the store's stereo extrinsic came from ("" until known).
   const std::string& stereoSource() const { return stereo_source_; }
 
@@ -59,8 +72,10 @@ class SampleCollector {
   double last_robot_stamp_ = -1.0;
   double last_now_ = -1.0;
   std::map<std::string, geometry_msgs::TransformStamped> statics_;  // by child frame, to restore after a clear
-  std::optional<sensor_msgs::CameraInfo> right_info_;
-  std::string tf_problem_;
+  std::optional<sensor_msgs::CameraInfo> left_info_, right_info_;
+  std::string robot_tf_problem_, target_tf_problem_, robot_frame_problem_;
+  std::optional<Eigen::Isometry3d> info_left_T_right_;  // from the two camera_infos, when they hold one
+  std::string camera_info_problem_;                     // why they do not
   std::string stereo_source_;
 };
 
