@@ -50,10 +50,6 @@ DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::stri
   return s;
 }
 
-DetectorSettings loadDetectorSettings(const std::string& path) {
-  return parseDetectorSettings(loadMapping(readTextFile(path), path), path);
-}
-
 std::string reportedFrame(const DetectorSettings& s, const std::string& camera, const std::string& image_frame) {
   const std::string& configured = camera == "left" ? s.left_camera_frame
                                   : camera == "right" ? s.right_camera_frame

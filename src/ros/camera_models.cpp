@@ -5,11 +5,10 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
-#include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/rectification.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/ros/conversions.h"
 
 namespace handeye_ata {
@@ -50,13 +49,8 @@ sensor_msgs::CameraInfo readCameraFile(const std::string& path) {
   if (ext != "yaml" && ext != "yml" && ext != "ini") {
     throw HandEyeError(path + ": not a camera calibration file by its name (expected .yaml, .yml or .ini)");
   }
-  std::ifstream in(path);
-  if (!in) throw HandEyeError(path + ": cannot read the file");
-  if (ext != "ini") {
-    std::stringstream text;
-    text << in.rdbuf();
-    checkCameraCalibrationYaml(text.str(), path);
-  }
+  const std::string text = readTextFile(path);  // "PATH: cannot open (reason)"
+  if (ext != "ini") checkCameraCalibrationYaml(text, path);
   std::string camera_name;
   sensor_msgs::CameraInfo info;
   if (!camera_calibration_parsers::readCalibration(path, camera_name, info)) {

@@ -85,7 +85,13 @@ TEST(CameraInfoArrays, ConvertLikeSensorMsgsCameraInfo) {
 }
 
 TEST(CameraFile, WrittenYamlPassesTheCheck) {
-  CameraCalibration c = calibrationOf(testCamera(), "test_camera");
+  CameraCalibration c;
+  c.image_width = 640;
+  c.image_height = 480;
+  c.K << 600, 0, 319.5, 0, 600, 239.5, 0, 0, 1;
+  c.D = {-0.2, 0.05, 0.001, -0.0005, 0.0};
   c.R = expSO3(Eigen::Vector3d(0.01, -0.02, 0.005));
+  c.P.leftCols<3>() = c.K;
+  c.has_projection = true;
   EXPECT_NO_THROW(checkCameraCalibrationYaml(cameraCalibrationToYaml(c), "written"));
 }

@@ -146,7 +146,7 @@ TEST(CameraFiles, BadFilesNameTheFileAndTheField) {
   const std::string odd = writeFile("odd.ini", four);
   EXPECT_NE(errorOf(odd).find("distortion: 4 coefficients"), std::string::npos) << errorOf(odd);
   EXPECT_NE(errorOf(writeFile("camera.txt", kIni)).find("expected .yaml, .yml or .ini"), std::string::npos);
-  EXPECT_NE(errorOf("/nonexistent/camera.yaml").find("/nonexistent/camera.yaml: cannot read"), std::string::npos);
+  EXPECT_NE(errorOf("/nonexistent/camera.yaml").find("/nonexistent/camera.yaml: cannot open"), std::string::npos);
 }
 
 TEST(StereoFromCameraInfo, PairRectifiedByOpenCvGivesTheTrueExtrinsic) {

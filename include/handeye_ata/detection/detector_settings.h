@@ -39,7 +39,6 @@ struct DetectorSettings {
 /// image_transport's, are left alone; unknown keys inside detection and stereo_check are errors) and loads
 /// the target file. Throws HandEyeError "SOURCE: KEY: reason".
 DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::string& source);
-DetectorSettings loadDetectorSettings(const std::string& path);
 
 /// The frame a detection in an image of `camera` ("" mono, "left", "right") is reported in: the configured
 /// camera_frame / left_camera_frame / right_camera_frame, else the image's frame_id, normalised (core/types.h).
