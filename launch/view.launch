@@ -21,6 +21,9 @@
   <arg name="left_camera_info" default="/jhu_daVinci/left/camera_info"/>
   <arg name="right_image" default="/jhu_daVinci/right/image_raw"/>
   <arg name="right_camera_info" default="/jhu_daVinci/right/camera_info"/>
+  <arg name="left_camera_frame" default="" doc="the left images' optical frame; empty = their frame_id (set both when
+       the channels share one frame_id, as gscam's /decklink_frame: the names of the calibration's cameras)"/>
+  <arg name="right_camera_frame" default="" doc="the right images' optical frame; empty = their frame_id"/>
   <arg name="output" default="screen" doc="node logs: screen | log"/>
   <arg name="use_sim_time" default="$(eval bag != '')" doc="follow /clock (true when bag:= is given)"/>
 
@@ -34,6 +37,8 @@
     <arg name="left_camera_info" value="$(arg left_camera_info)"/>
     <arg name="right_image" value="$(arg right_image)"/>
     <arg name="right_camera_info" value="$(arg right_camera_info)"/>
+    <arg name="left_camera_frame" value="$(arg left_camera_frame)"/>
+    <arg name="right_camera_frame" value="$(arg right_camera_frame)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
 
@@ -49,6 +54,7 @@
     <rosparam command="load" file="$(find handeye_ata)/config/handeye_overlay.yaml"/>
     <param name="calibration_file" type="str" value="$(arg calibration_file)"/>
     <param name="target_file" type="str" value="$(arg target_file)"/>
+    <param name="camera_frame" type="str" value="$(arg left_camera_frame)"/>
     <remap from="image" to="$(arg left_image)"/>
     <remap from="camera_info" to="$(arg left_camera_info)"/>
     <remap from="detection" to="/target_detector/left/detection"/>
@@ -59,6 +65,7 @@
     <param name="target_file" type="str" value="$(arg target_file)"/>
     <param name="predicted_target_frame" value=""/>
     <param name="detected_target_frame" value="target_detected_right"/>
+    <param name="camera_frame" type="str" value="$(arg right_camera_frame)"/>
     <remap from="image" to="$(arg right_image)"/>
     <remap from="camera_info" to="$(arg right_camera_info)"/>
     <remap from="detection" to="/target_detector/right/detection"/>
