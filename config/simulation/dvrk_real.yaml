@@ -18,15 +18,17 @@ robot:
   world_frame: Cart            # the setup joints' cart
   base_frame: ECM_base         # the arm's base frame; for the ecm model its origin is the RCM
   effector_frame: ECM          # the endoscope tip frame (z along the shaft, out of the tip)
-  world_T_base: {translation: [0.0, 0.35, 0.60], rotation: [1.0, 0.0, 0.0, 0.0]}  # the setup joints' pose of the base (m, [qx, qy, qz, qw])
-  world_tf: dynamic            # static: world -> base on /tf_static | dynamic: on /tf with the arm, as the setup joints' measured_cp [static]
+  world_T_base: {translation: [0.0, 0.35, 0.60], rotation: [1.0, 0.0, 0.0, 0.0]}  # the setup joints' pose of the
+                               # base (m, [qx, qy, qz, qw])
+  world_tf: dynamic            # static: world -> base on /tf_static | dynamic: on /tf with the arm, as the setup
+                               # joints' measured_cp [static]
   world_jitter: [0.005, 0.02]  # [deg, mm] 1-sigma per axis of white noise per message on the setup joints' reported
-                               # world -> base (potentiometers): it enters measured_cp and TF, not local/measured_cp [0, 0]
+                               # world -> base (potentiometers): in measured_cp and TF, not in local/measured_cp [0, 0]
   effector_tf_parent: world    # base | world: the TF parent of effector_frame (a dVRK with setup joints: Cart) [base]
   pose_topic: /ECM/measured_cp # geometry_msgs/PoseStamped of effector_frame...
-  pose_frame: world            # ...in base_frame or world_frame (a dVRK with setup joints rebases measured_cp to Cart) [base]
+  pose_frame: world            # ...in base_frame or world_frame (with setup joints the dVRK rebases it to Cart) [base]
   local_pose_topic: /ECM/local/measured_cp  # PoseStamped of effector_frame in base_frame; "" = none [""]
-  world_pose_topic: /SUJ/ECM/measured_cp    # PoseStamped of base_frame in world_frame (the setup joints); "" = none [""]
+  world_pose_topic: /SUJ/ECM/measured_cp    # PoseStamped of base_frame in world_frame (setup joints); "" = none [""]
   joint_topic: /ECM/measured_js  # sensor_msgs/JointState (outer_yaw, outer_pitch, insertion, outer_roll; rad, m); "" = none
   rate_hz: 100.0               # Hz; measured_cp, local/measured_cp, measured_js (dvrk_console_json -p 0.01)
   tf_rate_hz: 50.0             # Hz; TF, a divisor of rate_hz (dvrk_console_json -P 0.02) [rate_hz]
@@ -56,19 +58,19 @@ session:
 camera:
   left_file: config/simulation/endoscope_left.yaml    # camera_calibration YAML (intrinsics, distortion)
   right_file: config/simulation/endoscope_right.yaml  # "" = mono
-  left_frame: jhu_daVinci_left_optical                # optical frames (REP-103: z forward), the truth's names: those
-  right_frame: jhu_daVinci_right_optical               # dvrk_ecm.launch gives the detector (camera_frame, camera_right_frame)
-  image_frame_id: /decklink_frame                      # frame_id of both channels' images (gscam's); "" = left/right_frame [""]
+  left_frame: jhu_daVinci_left_optical   # optical frames (REP-103: z forward), the truth's names: those
+  right_frame: jhu_daVinci_right_optical  # dvrk_ecm.launch gives the detector (camera_frame, camera_right_frame)
+  image_frame_id: /decklink_frame         # frame_id of both channels' images (gscam's); "" = left/right_frame [""]
   left_image_topic: /jhu_daVinci/left/decklink/jhu_daVinci_left/image_raw    # dVRK 2.2 gscam_decklink_stereo.launch
   left_info_topic: /jhu_daVinci/left/decklink/jhu_daVinci_left/camera_info
   right_image_topic: /jhu_daVinci/right/decklink/jhu_daVinci_right/image_raw
   right_info_topic: /jhu_daVinci/right/decklink/jhu_daVinci_right/camera_info
   left_T_right: {translation: [0.0050, 0.0001, -0.0002], rotation: [0.0017, -0.0087, 0.0003, 0.99996]}  # stereo
                                # extrinsic: right camera in the left frame (5 mm baseline, 1 deg toe-in), ground truth
-  rectification: stereo_rectify  # none: camera_info R and P as the camera files | stereo_rectify: OpenCV's stereoRectify
-                               # of the stereo calibration (zero disparity, alpha 0), as cameracalibrator.py [none]
+  rectification: stereo_rectify  # none: camera_info R and P as the camera files | stereo_rectify: OpenCV's
+                               # stereoRectify of the stereo calibration (zero disparity, alpha 0), as cameracalibrator.py [none]
   stereo_tf: false             # a dVRK publishes no TF left -> right
-  stereo_tf_error: [0.01, 0.01]  # [deg, mm] 1-sigma per axis error of the stereo calibration (in camera_info) against the truth
+  stereo_tf_error: [0.01, 0.01]  # [deg, mm] 1-sigma per axis error of the stereo calibration (here: in camera_info)
   images_per_pause: 2          # stereo pairs recorded per pause, centred in it (a real camera streams; the bag keeps a few)
   images_per_move: 1           # pairs recorded while moving (the calibrator must reject them as moving)
   rate_hz: 10.0                # Hz; spacing of the images of one pause

@@ -159,3 +159,25 @@ def pose_error(A, B):
     R = (np.linalg.inv(B) @ A)[:3, :3]
     s = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
     return math.degrees(math.atan2(s, (np.trace(R) - 1) / 2)), np.linalg.norm(A[:3, 3] - B[:3, 3]) * 1000.0
+
+
+def play_bag(bag, rate=1.0, timeout=240):
+    """rosbag play with its clock, after a 1 s delay (subscribers connect), at `rate`; fails on an error."""
+    p = subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '1', '-r', str(rate), bag], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, timeout=timeout)
+    assert p.returncode == 0, p.stdout.decode()
+
+
+def wait_until_settled(status, timeout):
+    """Waits until the calibrator's counts (observations, pending, samples; StatusWatcher `status`) have not
+    changed for 2 s and nothing is pending (the detector may still work on the last images); returns the status."""
+    last = [None, time.time()]
+
+    def settled():
+        s = status.last
+        key = s and (s.observations, s.pending, s.samples)
+        if key != last[0] or (s and s.pending):
+            last[0], last[1] = key, time.time()
+        return s is not None and time.time() - last[1] > 2.0
+    wait_for(settled, timeout, 'the calibrator to settle')
+    return status.last

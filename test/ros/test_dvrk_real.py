@@ -9,10 +9,8 @@ bound measured over 8 seeds, and the overlays match each image to its calibrated
 carry one frame_id."""
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
-import time
 import unittest
 
 import numpy as np
@@ -22,7 +20,7 @@ import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from handeye_test_utils import (LaunchProcess, StatusWatcher, from_msg, from_yaml, load_yaml, package_dir,  # noqa
-                                pose_error, run, wait_for)
+                                play_bag, pose_error, run, wait_for, wait_until_settled)
 
 from handeye_ata.msg import ReprojectionError, TargetDetectorStatus  # noqa: E402
 from handeye_ata.srv import ComputeHandEye  # noqa: E402
@@ -41,12 +39,6 @@ MAX_TRANSLATION_MM = 0.35
 # refined one in the result at most 0.018 deg, 0.021 mm).
 MAX_STEREO_DEG = 0.05
 MAX_STEREO_MM = 0.05
-
-
-def play(bag, rate=1.0):
-    p = subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '1', '-r', str(rate), bag], stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, timeout=240)
-    assert p.returncode == 0, p.stdout.decode()
 
 
 class DvrkReal(unittest.TestCase):
@@ -77,17 +69,8 @@ class DvrkReal(unittest.TestCase):
 
         # At half speed: on a loaded machine a detection that lags max_age_s (0.5 s of bag time) behind the robot
         # poses is stale, and a pause could lose both its images.
-        play(cls.bag, 0.5)
-        last = [None, time.time()]
-
-        def settled():
-            s = cls.status.last
-            key = s and (s.observations, s.pending, s.samples)
-            if key != last[0] or (s and s.pending):
-                last[0], last[1] = key, time.time()
-            return s is not None and time.time() - last[1] > 2.0
-        wait_for(settled, 90, 'the calibrator to settle')
-        cls.final = cls.status.last
+        play_bag(cls.bag, 0.5)
+        cls.final = wait_until_settled(cls.status, 90)
         cls.detector_status = rospy.wait_for_message('/target_detector/status', TargetDetectorStatus, timeout=10)
         cls.response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)()
 
@@ -110,7 +93,7 @@ class DvrkReal(unittest.TestCase):
             subs.append(rospy.Subscriber('/handeye_overlay_%s/reprojection' % side, ReprojectionError, keep(side),
                                          queue_size=100))
         wait_for(lambda: all(s.get_num_connections() > 0 for s in subs), 30, 'the overlays')
-        play(cls.bag)
+        play_bag(cls.bag)
         wait_for(lambda: all(len(cls.reprojections[s]) == sim['images'] for s in ('left', 'right')), 60,
                  'an overlay result per image (%d)' % sim['images'])
         for s in subs:

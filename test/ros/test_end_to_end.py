@@ -8,7 +8,6 @@ here from the result file; rviz with rviz/handeye.rviz must run headless and sho
 import math
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -24,7 +23,7 @@ import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from handeye_test_utils import (LaunchProcess, StatusWatcher, find_exe, from_msg, from_yaml, load_yaml,  # noqa
-                                package_dir, pose_error, run, wait_for)
+                                package_dir, play_bag, pose_error, run, wait_for, wait_until_settled)
 
 from handeye_ata.msg import ReprojectionError, TargetDetection, TargetDetectorStatus  # noqa: E402
 from handeye_ata.srv import ComputeHandEye  # noqa: E402
@@ -39,12 +38,6 @@ STEREO = 'on'
 # seed measured.
 MAX_ROTATION_DEG = 0.4
 MAX_TRANSLATION_MM = 0.5
-
-
-def play(bag, rate=1.0):
-    p = subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '1', '-r', str(rate), bag], stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, timeout=180)
-    assert p.returncode == 0, p.stdout.decode()
 
 
 class EndToEnd(unittest.TestCase):
@@ -73,18 +66,9 @@ class EndToEnd(unittest.TestCase):
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
 
-        play(cls.bag)
+        play_bag(cls.bag)
         # The detector may still work on the last pair: wait until the calibrator's counts settle.
-        last = [None, time.time()]
-
-        def settled():
-            s = cls.status.last
-            key = s and (s.observations, s.pending, s.samples)
-            if key != last[0] or (s and s.pending):
-                last[0], last[1] = key, time.time()
-            return s is not None and time.time() - last[1] > 2.0
-        wait_for(settled, 60, 'the calibrator to settle')
-        cls.final = cls.status.last
+        cls.final = wait_until_settled(cls.status, 60)
         cls.response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)(stereo=STEREO)
 
         # The nodes' parameters, for the offline replay with exactly the same settings.
@@ -113,7 +97,7 @@ class EndToEnd(unittest.TestCase):
             subs.append(rospy.Subscriber('/target_detector/%s/detection' % side, TargetDetection,
                                          keep(cls.detections, side), queue_size=100))
         wait_for(lambda: all(s.get_num_connections() > 0 for s in subs), 30, 'the overlay and detector topics')
-        play(cls.bag)
+        play_bag(cls.bag)
         images = sim['images']
         wait_for(lambda: all(len(cls.reprojections[s]) == images for s in ('left', 'right')), 30,
                  'an overlay result per image (%d)' % images)
