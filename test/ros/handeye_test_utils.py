@@ -181,3 +181,28 @@ def wait_until_settled(status, timeout):
         return s is not None and time.time() - last[1] > 2.0
     wait_for(settled, timeout, 'the calibrator to settle')
     return status.last
+
+
+def collect_while_playing(bag, topics, expected, timeout):
+    """Plays `bag` (play_bag) while keeping the messages of `topics` ({name: (topic, type)}) by their header stamp
+    (ns); waits until each store named in `expected` ({name: count}) holds that many. Returns {name: {stamp: msg}}."""
+    stores = {name: {} for name in topics}
+    subs = [rospy.Subscriber(topic, kind, lambda m, n=name: stores[n].__setitem__(m.header.stamp.to_nsec(), m),
+                             queue_size=100) for name, (topic, kind) in topics.items()]
+    wait_for(lambda: all(s.get_num_connections() > 0 for s in subs), 30, 'publishers of %s' % sorted(topics))
+    play_bag(bag)
+    wait_for(lambda: all(len(stores[n]) == count for n, count in expected.items()), timeout,
+             'a message per image on %s (%s)' % (sorted(expected), expected))
+    for s in subs:
+        s.unregister()
+    return stores
+
+
+def simulate_session(directory, args, timeout=400):
+    """scripts/simulate_bag with `args` into DIRECTORY/session.bag; returns (bag, its truth file's content)."""
+    bag = os.path.join(directory, 'session.bag')
+    truth = os.path.join(directory, 'session.truth.yaml')
+    code, out = run([os.path.join(package_dir(), 'scripts', 'simulate_bag'), '--out', bag, '--truth', truth] +
+                    [str(a) for a in args], timeout=timeout)
+    assert code == 0, out
+    return bag, load_yaml(truth)

@@ -19,8 +19,8 @@ import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import (LaunchProcess, StatusWatcher, from_msg, from_yaml, load_yaml, package_dir,  # noqa
-                                play_bag, pose_error, run, wait_for, wait_until_settled)
+from handeye_test_utils import (LaunchProcess, StatusWatcher, collect_while_playing, from_msg, from_yaml,  # noqa
+                                load_yaml, play_bag, pose_error, simulate_session, wait_until_settled)
 
 from handeye_ata.msg import ReprojectionError, TargetDetectorStatus  # noqa: E402
 from handeye_ata.srv import ComputeHandEye  # noqa: E402
@@ -47,13 +47,7 @@ class DvrkReal(unittest.TestCase):
         rospy.init_node('test_dvrk_real')
         cls.seed = int(rospy.get_param('~seed', DEFAULT_SEED))
         cls.dir = tempfile.mkdtemp(prefix='handeye_dvrk_real_')
-        cls.bag = os.path.join(cls.dir, 'session.bag')
-        cls.truth_path = os.path.join(cls.dir, 'session.truth.yaml')
-        code, out = run([os.path.join(package_dir(), 'scripts', 'simulate_bag'), '--profile', 'dvrk_real', '--out',
-                         cls.bag, '--truth', cls.truth_path, '--poses', str(POSES), '--seed', str(cls.seed)],
-                        timeout=400)
-        assert code == 0, out
-        cls.truth = load_yaml(cls.truth_path)
+        cls.bag, cls.truth = simulate_session(cls.dir, ['--profile', 'dvrk_real', '--poses', POSES, '--seed', cls.seed])
         sim = cls.truth['simulation']
         cls.topics, cls.frames = sim['topics'], sim['frames']
         cls.samples_file = os.path.join(cls.dir, 'node', 'samples.yaml')
@@ -84,20 +78,8 @@ class DvrkReal(unittest.TestCase):
             'right_camera_info': cls.topics['camera.right_info_topic'],
             'left_camera_frame': cls.frames['left'], 'right_camera_frame': cls.frames['right'], 'output': 'log'},
             cls.dir, 'view')
-        cls.reprojections = {'left': {}, 'right': {}}
-        subs = []
-
-        def keep(side):
-            return lambda m: cls.reprojections[side].__setitem__(m.header.stamp.to_nsec(), m)
-        for side in ('left', 'right'):
-            subs.append(rospy.Subscriber('/handeye_overlay_%s/reprojection' % side, ReprojectionError, keep(side),
-                                         queue_size=100))
-        wait_for(lambda: all(s.get_num_connections() > 0 for s in subs), 30, 'the overlays')
-        play_bag(cls.bag)
-        wait_for(lambda: all(len(cls.reprojections[s]) == sim['images'] for s in ('left', 'right')), 60,
-                 'an overlay result per image (%d)' % sim['images'])
-        for s in subs:
-            s.unregister()
+        overlays = {side: ('/handeye_overlay_%s/reprojection' % side, ReprojectionError) for side in ('left', 'right')}
+        cls.reprojections = collect_while_playing(cls.bag, overlays, {'left': sim['images'], 'right': sim['images']}, 60)
 
     @classmethod
     def tearDownClass(cls):
@@ -159,7 +141,8 @@ class DvrkReal(unittest.TestCase):
         result = load_yaml(self.result_file)
         self.assertEqual(result['stereo_extrinsic']['source'], 'samples file')
         rot, trans = pose_error(from_yaml(result['stereo_extrinsic']['pose']), truth)
-        print('dvrk_real seed %d: the result\'s stereo extrinsic vs the truth %.4f deg, %.4f mm' % (self.seed, rot, trans))
+        print('dvrk_real seed %d: the result\'s stereo extrinsic vs the truth %.4f deg, %.4f mm'
+              % (self.seed, rot, trans))
         self.assertLess(rot, MAX_STEREO_DEG)
         self.assertLess(trans, MAX_STEREO_MM)
         # ...which the right P's baseline alone (the pose between the rectified frames) misses by far.

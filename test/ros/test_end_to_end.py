@@ -23,7 +23,8 @@ import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from handeye_test_utils import (LaunchProcess, StatusWatcher, find_exe, from_msg, from_yaml, load_yaml,  # noqa
-                                package_dir, play_bag, pose_error, run, wait_for, wait_until_settled)
+                                collect_while_playing, package_dir, play_bag, pose_error, run, simulate_session,
+                                wait_for, wait_until_settled)
 
 from handeye_ata.msg import ReprojectionError, TargetDetection, TargetDetectorStatus  # noqa: E402
 from handeye_ata.srv import ComputeHandEye  # noqa: E402
@@ -45,12 +46,7 @@ class EndToEnd(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('test_end_to_end')
         cls.dir = tempfile.mkdtemp(prefix='handeye_end_to_end_')
-        cls.bag = os.path.join(cls.dir, 'session.bag')
-        cls.truth_path = os.path.join(cls.dir, 'session.truth.yaml')
-        code, out = run([os.path.join(package_dir(), 'scripts', 'simulate_bag'), '--out', cls.bag, '--truth',
-                         cls.truth_path, '--poses', str(POSES), '--seed', str(SEED)], timeout=300)
-        assert code == 0, out
-        cls.truth = load_yaml(cls.truth_path)
+        cls.bag, cls.truth = simulate_session(cls.dir, ['--poses', POSES, '--seed', SEED])
         sim = cls.truth['simulation']
         cls.topics, cls.frames = sim['topics'], sim['frames']
         cls.samples_file = os.path.join(cls.dir, 'node', 'samples.yaml')
@@ -85,24 +81,14 @@ class EndToEnd(unittest.TestCase):
             'right_image': cls.topics['camera.right_image_topic'],
             'left_camera_info': cls.topics['camera.left_info_topic'],
             'right_camera_info': cls.topics['camera.right_info_topic'], 'output': 'log'}, cls.dir, 'view')
-        cls.reprojections = {'left': {}, 'right': {}}
-        cls.detections = {'left': {}, 'right': {}}
-        subs = []
-
-        def keep(store, side):
-            return lambda m: store[side].__setitem__(m.header.stamp.to_nsec(), m)
+        topics = {}
         for side in ('left', 'right'):
-            subs.append(rospy.Subscriber('/handeye_overlay_%s/reprojection' % side, ReprojectionError,
-                                         keep(cls.reprojections, side), queue_size=100))
-            subs.append(rospy.Subscriber('/target_detector/%s/detection' % side, TargetDetection,
-                                         keep(cls.detections, side), queue_size=100))
-        wait_for(lambda: all(s.get_num_connections() > 0 for s in subs), 30, 'the overlay and detector topics')
-        play_bag(cls.bag)
-        images = sim['images']
-        wait_for(lambda: all(len(cls.reprojections[s]) == images for s in ('left', 'right')), 30,
-                 'an overlay result per image (%d)' % images)
-        for s in subs:
-            s.unregister()
+            topics['overlay_' + side] = ('/handeye_overlay_%s/reprojection' % side, ReprojectionError)
+            topics['detector_' + side] = ('/target_detector/%s/detection' % side, TargetDetection)
+        stores = collect_while_playing(cls.bag, topics, {'overlay_left': sim['images'], 'overlay_right': sim['images']},
+                                       30)
+        cls.reprojections = {side: stores['overlay_' + side] for side in ('left', 'right')}
+        cls.detections = {side: stores['detector_' + side] for side in ('left', 'right')}
 
     @classmethod
     def tearDownClass(cls):
