@@ -79,7 +79,8 @@ class DvrkReal(unittest.TestCase):
             'left_camera_frame': cls.frames['left'], 'right_camera_frame': cls.frames['right'], 'output': 'log'},
             cls.dir, 'view')
         overlays = {side: ('/handeye_overlay_%s/reprojection' % side, ReprojectionError) for side in ('left', 'right')}
-        cls.reprojections = collect_while_playing(cls.bag, overlays, {'left': sim['images'], 'right': sim['images']}, 60)
+        images = {'left': sim['images'], 'right': sim['images']}
+        cls.reprojections = collect_while_playing(cls.bag, overlays, images, 60)
 
     @classmethod
     def tearDownClass(cls):
