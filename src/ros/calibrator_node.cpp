@@ -234,14 +234,15 @@ std::vector<std::string> CalibratorNode::waitingForLocked() const {
                   ", frame " + f.camera_right + ")");
   }
   if (settings_.stereo() && !store_.set().left_T_right && !collector_.stereoExtrinsic(nullptr)) {
-    std::string what = "the stereo extrinsic: TF " + f.camera + " -> " + f.camera_right;
+    std::string infos;
     for (const bool right : {false, true}) {
       const std::string& topic = right ? settings_.camera_right_info_topic : settings_.camera_info_topic;
       if (!topic.empty() && !collector_.hasCameraInfo(right)) {
-        what += ", or sensor_msgs/CameraInfo on " + nh_.resolveName(topic);
+        infos += (infos.empty() ? "" : " and ") + nh_.resolveName(topic);
       }
     }
-    out.push_back(what);
+    out.push_back("the stereo extrinsic: TF " + f.camera + " -> " + f.camera_right +
+                  (infos.empty() ? "" : ", or sensor_msgs/CameraInfo on " + infos));
   }
   return out;
 }
