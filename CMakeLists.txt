@@ -31,6 +31,9 @@ find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
+# The Python package src/handeye_ata (setup.py): pose maths, package paths, the session simulator. Before
+# generate_messages(), so that handeye_ata.msg and handeye_ata.srv join it.
+catkin_python_setup()
 
 add_message_files(FILES Residual.msg  # was SampleResidual.msg: its C++ type clashed with the core's SampleResidual
   Status.msg SampleInfo.msg  # ROS node (issue 4)
@@ -276,4 +279,12 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_bag_collection PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher handeye_overlay
     handeye_from_bag handeye_calibrate render_target)
+endif()
+
+# ---- Python package (src/handeye_ata, setup.py) ----
+# Its unit tests (test/python) with pytest, through catkin's test wrapper: the devel space's environment, a JUnit
+# file in the test results (catkin_test_results) and a ctest entry that fails when a test fails.
+if(CATKIN_ENABLE_TESTING)
+  catkin_run_tests_target(pytest python pytest-python.xml
+    COMMAND "${PYTHON_EXECUTABLE} -m pytest -p no:cacheprovider -q ${CMAKE_CURRENT_SOURCE_DIR}/test/python --junit-xml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-python.xml")
 endif()

@@ -11,6 +11,8 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <!-- catkin_python_setup() installs the Python package src/handeye_ata with setup.py -->
+  <buildtool_depend>python3-setuptools</buildtool_depend>
 
   <depend>roscpp</depend>
   <depend>std_msgs</depend>
@@ -50,6 +52,7 @@
   <test_depend>imagemagick</test_depend>
 
   <test_depend>gtest</test_depend>
+  <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rosservice</test_depend>
 

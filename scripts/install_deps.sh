@@ -5,7 +5,7 @@ set -eu
 
 PACKAGES=(
   # build tools
-  build-essential cmake catkin python3-catkin-pkg ros-message-generation ros-message-runtime
+  build-essential cmake catkin python3-catkin-pkg python3-setuptools ros-message-generation ros-message-runtime
   ros-cmake-modules googletest libgtest-dev
   # core libraries
   libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libyaml-cpp-dev
@@ -28,6 +28,8 @@ PACKAGES=(
   # python tools (simulator, benchmark plots)
   libboost-program-options-dev
   python3-numpy python3-yaml python3-opencv python3-matplotlib
+  # the Python package's unit tests (make test) and its lint (make lint-python)
+  python3-pytest flake8
   # headless rviz smoke test
   xvfb
   # end to end (issue 6): the rviz smoke test's screenshot (ImageMagick's `import -window root`)

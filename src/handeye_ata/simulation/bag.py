@@ -1,0 +1,225 @@
+"""Writing a simulated session: the images (rendered by render_target), the rosbag of what the real system
+publishes, the ground truth beside it, and the hash of everything the bag depends on."""
+import glob
+import hashlib
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+
+import numpy as np
+import yaml
+
+from handeye_ata.simulation.settings import SimulationError
+from handeye_ata.transforms import inv, matrix_quaternion, perturb, pose_to_yaml
+
+
+def render(session, stamps, workdir, render_target):
+    """Renders every image with render_target (both cameras in parallel); returns {camera: [images]}."""
+    import cv2
+    s = session.s
+    jobs = {}
+    cams = [('left', session.left, np.eye(4))]
+    if session.right is not None:
+        cams.append(('right', session.right, inv(session.left_T_right)))
+    procs = []
+    for i, (name, cam, cam_T_left) in enumerate(cams):
+        poses = [pose_to_yaml(cam_T_left @ session.camera_T_target(session.robot.pose(session.state_at(t)[0])))
+                 for t, _, _ in stamps]
+        poses_file = os.path.join(workdir, name + '_poses.yaml')
+        with open(poses_file, 'w') as f:
+            yaml.safe_dump({'poses': poses}, f, default_flow_style=None)
+        out_dir = os.path.join(workdir, name)
+        cmd = [render_target, '--camera', cam.path, '--target', session.target.path, '--poses', poses_file,
+               '--out-dir', out_dir, '--blur', str(s.non_negative('camera.blur_px')),
+               '--noise', str(s.non_negative('camera.noise')),
+               '--supersample', str(s.positive('camera.supersample', int)),
+               '--seed', str(session.seed * 100000 + i * 10000 + 1)]
+        log = open(os.path.join(workdir, name + '.log'), 'w+')
+        procs.append((name, out_dir, subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), log))
+    for name, out_dir, p, log in procs:
+        if p.wait() != 0:
+            log.seek(0)
+            raise SimulationError('render_target failed for the %s camera: %s' % (name, log.read().strip()))
+        log.close()
+        images = []
+        for i in range(len(stamps)):
+            img = cv2.imread(os.path.join(out_dir, 'image_%04d.png' % i), cv2.IMREAD_GRAYSCALE)
+            if img is None:
+                raise SimulationError('render_target wrote no readable image %d for the %s camera' % (i, name))
+            images.append(img)
+        jobs[name] = images
+    return jobs
+
+
+def write_bag(session, path, render_target):
+    """Writes the session's bag (atomically: a temporary file renamed); returns the number of images per camera
+    and the stereo extrinsic as published on /tf_static (None when none is)."""
+    import rosbag
+    import rospy
+    from geometry_msgs.msg import PoseStamped, TransformStamped
+    from sensor_msgs.msg import CameraInfo, Image, JointState
+    from tf2_msgs.msg import TFMessage
+
+    s = session.s
+    base, effector = s.get('robot.base_frame', str), s.get('robot.effector_frame', str)
+    world = s.get('robot.world_frame', str)
+    pose_topic, joint_topic = s.get('robot.pose_topic', str), s.get('robot.joint_topic', str)
+    left_frame, right_frame = s.get('camera.left_frame', str), s.get('camera.right_frame', str)
+    latency = s.non_negative('camera.latency_s')
+
+    def stamp(t):
+        return rospy.Time.from_sec(t)
+
+    def transform(T, parent, child, t):
+        m = TransformStamped()
+        m.header.stamp, m.header.frame_id, m.child_frame_id = stamp(t), parent, child
+        m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = T[:3, 3]
+        q = matrix_quaternion(T[:3, :3])
+        m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z, m.transform.rotation.w = q
+        return m
+
+    messages = []  # (record time, order, topic, message, latched)
+    first = session.t0 - session.lead
+    statics = []
+    if world:
+        statics.append(transform(s.get('robot.world_T_base', 'pose'), world, base, first))
+    published_left_T_right = None
+    if session.right is not None and s.get('camera.stereo_tf', bool):
+        err = s.get('camera.stereo_tf_error', length=2)
+        published_left_T_right = perturb(session.left_T_right, session.rng.normal(0, 1, 3) * math.radians(err[0]),
+                                         session.rng.normal(0, 1, 3) * err[1] / 1000.0)
+        statics.append(transform(published_left_T_right, left_frame, right_frame, first))
+    if statics:
+        messages.append((first, 0, '/tf_static', TFMessage(transforms=statics), True))
+
+    # Robot: TF, measured_cp, measured_js at the same stamps, recorded 1 ms after.
+    count = int(math.floor((session.end() + session.lead - first) * session.rate)) + 1
+    for i in range(count):
+        t = first + i / session.rate
+        state, error = session.state_at(t)
+        T, joints = session.robot.reported(state, error)
+        messages.append((t + 0.001, 1, '/tf', TFMessage(transforms=[transform(T, base, effector, t)]), False))
+        if pose_topic:
+            p = PoseStamped()
+            p.header.stamp, p.header.frame_id = stamp(t), base
+            p.pose.position.x, p.pose.position.y, p.pose.position.z = T[:3, 3]
+            q = matrix_quaternion(T[:3, :3])
+            p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z, p.pose.orientation.w = q
+            messages.append((t + 0.001, 2, pose_topic, p, False))
+        if joint_topic and joints is not None:
+            js = JointState()
+            js.header.stamp = stamp(t)
+            js.name = list(session.robot.joint_names)
+            js.position = [float(x) for x in joints]
+            messages.append((t + 0.001, 3, joint_topic, js, False))
+
+    stamps = session.image_stamps()
+    workdir = tempfile.mkdtemp(prefix='simulate_bag_')
+    try:
+        images = render(session, stamps, workdir, render_target)
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+    cams = [('left', session.left, left_frame)]
+    if session.right is not None:
+        cams.append(('right', session.right, right_frame))
+    for i, (t, _, _) in enumerate(stamps):
+        for order, (name, cam, frame) in enumerate(cams):
+            img = images[name][i]
+            m = Image()
+            m.header.stamp, m.header.frame_id = stamp(t), frame
+            m.height, m.width = img.shape
+            m.encoding, m.is_bigendian, m.step = 'mono8', 0, img.shape[1]
+            m.data = img.tobytes()
+            info = CameraInfo()
+            info.header = m.header
+            info.height, info.width = cam.height, cam.width
+            info.distortion_model = cam.model
+            info.D = [float(x) for x in cam.D]
+            info.K = [float(x) for x in cam.K.ravel()]
+            info.R = [float(x) for x in cam.R]
+            info.P = [float(x) for x in cam.P]
+            # camera_info 1 ms ahead of its image, so that a detector has the camera model when the first image
+            # comes (messages on different topics race in a live system).
+            messages.append((t + latency - 0.001, 10 + order, s.get('camera.%s_info_topic' % name, str), info, False))
+            messages.append((t + latency, 20 + order, s.get('camera.%s_image_topic' % name, str), m, False))
+
+    messages.sort(key=lambda m: (m[0], m[1]))
+    tmp = path + '.tmp'
+    with rosbag.Bag(tmp, 'w') as bag:
+        for t, _, topic, msg, latched in messages:
+            # Latched topics (/tf_static) are replayed latched, as rosbag record keeps them.
+            header = {'topic': topic, 'type': msg._type, 'md5sum': msg._md5sum, 'message_definition': msg._full_text,
+                      'latching': '1'} if latched else None
+            bag.write(topic, msg, stamp(t), connection_header=header)
+    os.replace(tmp, path)
+    return len(stamps), published_left_T_right
+
+
+def write_truth(session, path, bag_path, inputs_hash, images, published_left_T_right):
+    """Writes the ground truth in the result-1 format with a `simulation` block (atomically)."""
+    s = session.s
+    base, effector = s.get('robot.base_frame', str), s.get('robot.effector_frame', str)
+    left_frame, right_frame = s.get('camera.left_frame', str), s.get('camera.right_frame', str)
+    truth = {
+        'format': 'handeye_ata/result-1',
+        'setup': 'eye_in_hand',
+        'parent_frame': effector,
+        'child_frame': left_frame,
+        'transform': pose_to_yaml(session.hand_eye),
+        'method': 'ground_truth',
+        'target': {'frame': base, 'pose': pose_to_yaml(session.base_T_target)},
+    }
+    if session.right is not None:
+        truth['child_frame_right'] = right_frame
+        truth['transform_right'] = pose_to_yaml(session.hand_eye @ session.left_T_right)
+        truth['stereo_extrinsic'] = {'source': 'ground truth', 'pose': pose_to_yaml(session.left_T_right)}
+    pauses = []
+    for k in range(session.n):
+        start = session.pause_start(k)
+        entry = {'start': float('%.6f' % start), 'end': float('%.6f' % (start + session.pause)),
+                 'robot': pose_to_yaml(session.robot.pose(session.states[k]))}
+        entry.update(session.robot.pause_truth(session.states[k]))
+        pauses.append(entry)
+    sim = {
+        'note': 'ground truth of simulate_bag: never read by the calibration pipeline',
+        'bag': os.path.abspath(bag_path),
+        'inputs_sha256': inputs_hash,
+        'seed': session.seed,
+        'robot_model': session.model,
+        'target_file': session.target.path,
+        'images': images,
+        'pauses': pauses,
+    }
+    sim.update(session.robot.truth())
+    if published_left_T_right is not None:
+        sim['published_left_T_right'] = pose_to_yaml(published_left_T_right)
+    # Where the bag's data are (for tools that replay it; not ground truth).
+    sim['topics'] = {k: s.get(k, str) for k in ('robot.pose_topic', 'robot.joint_topic', 'camera.left_image_topic',
+                                                'camera.left_info_topic', 'camera.right_image_topic',
+                                                'camera.right_info_topic')}
+    sim['frames'] = {'world': s.get('robot.world_frame', str), 'base': base, 'effector': effector,
+                     'left': left_frame, 'right': right_frame if session.right is not None else ''}
+    truth['simulation'] = sim
+    tmp = path + '.tmp'
+    with open(tmp, 'w') as f:
+        f.write('# Ground truth of a simulated session (simulate_bag). handeye_calibrate --ground-truth reads it.\n')
+        yaml.safe_dump(truth, f, default_flow_style=None, sort_keys=False)
+    os.replace(tmp, path)
+
+
+def simulator_sources():
+    """The Python files the simulation is made of (this package and the pose maths it uses)."""
+    here = os.path.dirname(os.path.realpath(__file__))
+    return sorted(glob.glob(os.path.join(here, '*.py'))) + [os.path.join(os.path.dirname(here), 'transforms.py')]
+
+
+def inputs_hash(settings_data, files, render_target):
+    """What the bag depends on: the settings, the simulator's code, the target and camera files, the renderer."""
+    h = hashlib.sha256()
+    h.update(yaml.safe_dump(settings_data, sort_keys=True).encode())
+    for path in simulator_sources() + [render_target] + files:
+        with open(path, 'rb') as f:
+            h.update(hashlib.sha256(f.read()).digest())
+    return h.hexdigest()
