@@ -48,13 +48,21 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>rviz</exec_depend>
-  <test_depend>xvfb</test_depend>
-  <test_depend>imagemagick</test_depend>
+  <!-- The Python tools (handeye_demo, view_screenshot, simulate_bag) start roslaunch, rosbag play, rosparam dump and
+       rosnode, wait for the master with rosgraph, find the package's files and executables with rospkg and roslib;
+       view_screenshot runs rviz under Xvfb and saves the screen with ImageMagick's import (its rostest too). -->
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rosnode</exec_depend>
+  <exec_depend>rosparam</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>roslib</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>xvfb</exec_depend>
+  <exec_depend>imagemagick</exec_depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>rosservice</test_depend>
 
   <export>
   </export>

@@ -18,7 +18,8 @@ PACKAGES=(
   ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-std-srvs ros-tf2-msgs ros-visualization-msgs
   libcv-bridge-dev libimage-transport-dev libmessage-filters-dev
   python3-rospy python3-rosbag python3-rostest python3-roslaunch python3-rosservice
-  python3-rostopic python3-rosnode python3-tf2-ros python3-tf2-geometry-msgs python3-cv-bridge
+  python3-rostopic python3-rosnode python3-rosparam python3-rosgraph python3-roslib python3-rospkg
+  python3-tf2-ros python3-tf2-geometry-msgs python3-cv-bridge
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs
   rosbash tf2-tools rviz
   # ROS node (issue 4): ShapeShifter accepts PoseStamped and TransformStamped on one topic

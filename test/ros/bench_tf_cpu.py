@@ -8,19 +8,12 @@ import argparse
 import math
 import os
 import shutil
-import socket
 import subprocess
 import sys
 import tempfile
 import time
 
-
-def free_port():
-    s = socket.socket()
-    s.bind(('localhost', 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
+from handeye_ata.runtime import find_executable, free_port
 
 
 def cpu_seconds(pid):
@@ -81,8 +74,7 @@ def main():
         procs.append(subprocess.Popen(['rosmaster', '--core', '-p', str(port)], env=env, stdout=subprocess.DEVNULL,
                                       stderr=subprocess.DEVNULL))
         time.sleep(1.5)
-        import roslib.packages
-        node_exe = roslib.packages.find_node('handeye_ata', 'handeye_calibrator')[0]
+        node_exe = find_executable('handeye_calibrator')
         node = subprocess.Popen([node_exe, '_robot_source:=tf', '_mode:=auto', '_status_rate_hz:=2.0',
                                  '_samples_file:=' + os.path.join(tmp, 'samples.yaml'),
                                  '_result_file:=' + os.path.join(tmp, 'result.yaml')],

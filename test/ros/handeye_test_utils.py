@@ -1,26 +1,16 @@
 """Helpers shared by the rostests: start and stop the package's nodes as processes (so a test can kill
-and restart them), wait for their services and status, and read the files they write."""
-import math
+and restart them), wait for their services and status, and read the files they write. The pose maths and the
+package's paths are the package's own (handeye_ata.transforms, handeye_ata.runtime)."""
 import os
 import signal
 import subprocess
 import time
 
-import roslib.packages
-import numpy as np
 import rospy
 import yaml
 
-
-def find_exe(name):
-    found = roslib.packages.find_node('handeye_ata', name)
-    if not found:
-        raise RuntimeError('cannot find the executable %s of handeye_ata (built?)' % name)
-    return found[0]
-
-
-def package_dir():
-    return roslib.packages.get_pkg_dir('handeye_ata')
+from handeye_ata.runtime import find_executable as find_exe, package_dir  # noqa: F401 (for the tests)
+from handeye_ata.transforms import pose_error, pose_from_yaml as from_yaml, pose_matrix  # noqa: F401 (for the tests)
 
 
 class NodeProcess(object):
@@ -97,23 +87,6 @@ def run(cmd, timeout=120):
     return p.returncode, p.stdout.decode()
 
 
-def rotation(axis, deg):
-    """Rotation matrix about `axis` by `deg` degrees (Rodrigues)."""
-    axis = np.asarray(axis, float) / np.linalg.norm(axis)
-    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    a = math.radians(deg)
-    return np.eye(3) + math.sin(a) * K + (1 - math.cos(a)) * K @ K
-
-
-def quaternion(R):
-    """[x, y, z, w] of a rotation matrix."""
-    w = math.sqrt(max(0.0, 1 + R[0, 0] + R[1, 1] + R[2, 2])) / 2
-    x = math.copysign(math.sqrt(max(0.0, 1 + R[0, 0] - R[1, 1] - R[2, 2])) / 2, R[2, 1] - R[1, 2])
-    y = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] + R[1, 1] - R[2, 2])) / 2, R[0, 2] - R[2, 0])
-    z = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] - R[1, 1] + R[2, 2])) / 2, R[1, 0] - R[0, 1])
-    return [x, y, z, w]
-
-
 class LaunchProcess(NodeProcess):
     """roslaunch of a package launch file with NAME:=VALUE arguments, on the current master (end to end, issue 6);
     kill() stops it and every node it started."""
@@ -132,30 +105,7 @@ class LaunchProcess(NodeProcess):
         NodeProcess.kill(self, sig, timeout)
 
 
-def pose_matrix(translation, rotation_xyzw):
-    """4x4 pose from a translation and a quaternion [x, y, z, w]."""
-    x, y, z, w = rotation_xyzw
-    T = np.eye(4)
-    T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-    T[:3, 3] = translation
-    return T
-
-
 def from_msg(t):
     """4x4 pose of a geometry_msgs/Transform."""
     return pose_matrix([t.translation.x, t.translation.y, t.translation.z],
                        [t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w])
-
-
-def from_yaml(p):
-    """4x4 pose of a file's {translation, rotation: [qx, qy, qz, qw]}."""
-    return pose_matrix(p['translation'], p['rotation'])
-
-
-def pose_error(A, B):
-    """Rotation (deg) and translation (mm) between two poses (Eqs. 27-29); atan2 is accurate near 0."""
-    R = (np.linalg.inv(B) @ A)[:3, :3]
-    s = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
-    return math.degrees(math.atan2(s, (np.trace(R) - 1) / 2)), np.linalg.norm(A[:3, 3] - B[:3, 3]) * 1000.0

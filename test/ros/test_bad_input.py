@@ -3,6 +3,7 @@
 its reason on ~status, too few samples and degenerate motions give success: false with the reason, corrupt
 and mismatched samples files are refused without touching the current samples, and the node keeps
 running through all of it. The robot pose comes as TransformStamped, the target pose as PoseStamped."""
+import math
 import os
 import shutil
 import sys
@@ -14,9 +15,10 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TransformStamped
 
+from handeye_ata.transforms import make_T as make, matrix_quaternion, rot
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import (NodeProcess, StatusWatcher, find_exe, load_yaml, package_dir, quaternion,  # noqa
-                               rotation, run, wait_for)
+from handeye_test_utils import NodeProcess, StatusWatcher, find_exe, load_yaml, package_dir, run, wait_for  # noqa
 
 from handeye_ata.srv import ComputeHandEye, ComputeHandEyeRequest, FileOperation, ListSamples, RemoveSample  # noqa
 from std_srvs.srv import Trigger  # noqa: E402
@@ -25,13 +27,7 @@ NODE = 'bad_input_calibrator'
 
 
 def rot_z(deg):
-    return rotation([0, 0, 1], deg)
-
-
-def make(R, t):
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, t
-    return T
+    return rot([0, 0, 1], math.radians(deg))
 
 
 # A camera 10 cm in front of the effector, looking along its z; the target fixed 40 cm away in the base.
@@ -76,7 +72,7 @@ class BadInput(unittest.TestCase):
             m.header.frame_id, m.child_frame_id = 'base', 'tool'
             m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = T[:3, 3]
             (m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z,
-             m.transform.rotation.w) = quaternion(T[:3, :3])
+             m.transform.rotation.w) = matrix_quaternion(T[:3, :3])
             self.robot.publish(m)
 
     def publish_camera(self, base_T_effector, stamp, mutate=None):
@@ -86,7 +82,7 @@ class BadInput(unittest.TestCase):
         m.header.frame_id = 'camera'
         m.pose.position.x, m.pose.position.y, m.pose.position.z = C[:3, 3]
         (m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,
-         m.pose.orientation.w) = quaternion(C[:3, :3])
+         m.pose.orientation.w) = matrix_quaternion(C[:3, :3])
         if mutate:
             mutate(m)
         self.camera.publish(m)

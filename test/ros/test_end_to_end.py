@@ -24,7 +24,7 @@ import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from handeye_test_utils import (LaunchProcess, StatusWatcher, find_exe, from_msg, from_yaml, load_yaml,  # noqa
-                                package_dir, pose_error, run, wait_for)
+                                pose_error, run, wait_for)
 
 from handeye_ata.msg import ReprojectionError, TargetDetection, TargetDetectorStatus  # noqa: E402
 from handeye_ata.srv import ComputeHandEye  # noqa: E402
@@ -54,7 +54,7 @@ class EndToEnd(unittest.TestCase):
         cls.dir = tempfile.mkdtemp(prefix='handeye_end_to_end_')
         cls.bag = os.path.join(cls.dir, 'session.bag')
         cls.truth_path = os.path.join(cls.dir, 'session.truth.yaml')
-        code, out = run([os.path.join(package_dir(), 'scripts', 'simulate_bag'), '--out', cls.bag, '--truth',
+        code, out = run([find_exe('simulate_bag'), '--out', cls.bag, '--truth',
                          cls.truth_path, '--poses', str(POSES), '--seed', str(SEED)], timeout=300)
         assert code == 0, out
         cls.truth = load_yaml(cls.truth_path)
@@ -256,7 +256,7 @@ class EndToEnd(unittest.TestCase):
 
     def test_06_rviz_shows_the_frames_and_the_overlays(self):
         shot = os.path.join(self.dir, 'rviz.png')
-        code, text = run([os.path.join(package_dir(), 'scripts', 'view_screenshot'), '--bag', self.bag,
+        code, text = run([find_exe('view_screenshot'), '--bag', self.bag,
                           '--calibration-file', self.result_file, '--out', shot, '--settle', '4',
                           '--log-dir', os.path.join(self.dir, 'rviz_logs')], timeout=240)
         self.assertEqual(code, 0, text)
@@ -276,7 +276,7 @@ class EndToEnd(unittest.TestCase):
         self.assertGreater(np.count_nonzero(~background), 2000)
 
     def test_07_simulate_bag_names_bad_settings(self):
-        sim = os.path.join(package_dir(), 'scripts', 'simulate_bag')
+        sim = find_exe('simulate_bag')
         out = os.path.join(self.dir, 'bad.bag')
         for setting, message in (('robot.yaw_dg=3', 'unknown key robot.yaw_dg'),
                                  ('session.poses=2', 'session.poses: at least 3 poses'),

@@ -3,6 +3,7 @@
 same samples back; a new session keeps the old file as a backup; and killing the node at random moments
 while it takes samples quickly always leaves a valid samples file that resumes to the same samples."""
 import glob
+import math
 import os
 import random
 import shutil
@@ -18,8 +19,10 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TransformStamped
 
+from handeye_ata.transforms import matrix_quaternion, rot
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import NodeProcess, load_yaml, quaternion, rotation, wait_for  # noqa: E402
+from handeye_test_utils import NodeProcess, load_yaml, wait_for  # noqa: E402
 
 from handeye_ata.srv import ListSamples  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
@@ -29,7 +32,8 @@ NODE = 'resume_calibrator'
 
 def robot_pose(k):
     """Distinct robot poses: 12 deg steps about changing axes."""
-    return rotation([1, k % 3, (k + 1) % 2 + 0.5], 12.0 * (k + 1)), np.array([0.3 + 0.01 * k, 0.02 * (k % 4), 0.2])
+    R = rot([1, k % 3, (k + 1) % 2 + 0.5], math.radians(12.0 * (k + 1)))
+    return R, np.array([0.3 + 0.01 * k, 0.02 * (k % 4), 0.2])
 
 
 class Resume(unittest.TestCase):
@@ -68,7 +72,7 @@ class Resume(unittest.TestCase):
 
     def publish_pair(self, k, tc):
         R, t = robot_pose(k)
-        q = quaternion(R)
+        q = matrix_quaternion(R)
         for i in range(121):  # 200 Hz from tc - 0.4 to tc + 0.2
             m = TransformStamped()
             m.header.stamp = rospy.Time.from_sec(tc - 0.4 + i / 200.0)
@@ -114,7 +118,7 @@ class Resume(unittest.TestCase):
             R, t = robot_pose(k)
             self.assertAlmostEqual(info.robot.translation.x, t[0], places=12)
             self.assertAlmostEqual(info.robot.translation.y, t[1], places=12)
-            q = quaternion(R)
+            q = matrix_quaternion(R)
             sign = 1.0 if q[3] >= 0 else -1.0
             self.assertAlmostEqual(info.robot.rotation.x, sign * q[0], places=12)
             self.assertAlmostEqual(info.robot.rotation.w, sign * q[3], places=12)
