@@ -6,6 +6,7 @@ CSV files handeye_bench writes.
 Usage: plot_benchmarks.py [DIR]   (default docs/benchmarks; reads synthetic_summary.csv and
 real_subsets_summary.csv there and writes fig5.png, fig6a.png ... fig6e.png, fig7_<dataset>.png)
 """
+import argparse
 import csv
 import os
 import sys
@@ -105,13 +106,15 @@ def synthetic(out_dir):
                     ax.errorbar(s[0], s[1], yerr=s[2], capsize=2, markersize=3, color=color,
                                 marker=None if c.startswith("limit") else "o",
                                 linestyle="--" if c.startswith("limit") else "-", label=c)
-                ax.set_title("%s: %s" % (m.upper(), "rotation (deg)" if what == "rot" else "translation (mm)"), fontsize=9)
+                quantity = "rotation (deg)" if what == "rot" else "translation (mm)"
+                ax.set_title("%s: %s" % (m.upper(), quantity), fontsize=9)
                 ax.set_xlabel("noise (deg and mm, robot and camera)", fontsize=8)
                 ax.tick_params(labelsize=7)
                 ax.grid(alpha=0.3)
                 if i == 0 and j == 0:
                     ax.legend(fontsize=7)
-        fig.suptitle("Fig. 5 reproduction: mono (red) vs stereo (green), mean and std over trials (Grubbs)", fontsize=10)
+        fig.suptitle("Fig. 5 reproduction: mono (red) vs stereo (green), mean and std over trials (Grubbs)",
+                     fontsize=10)
         fig.tight_layout()
         fig.savefig(os.path.join(out_dir, "fig5.png"), dpi=110)
         plt.close(fig)
@@ -162,11 +165,19 @@ def real(out_dir):
 
 
 def main():
-    out_dir = sys.argv[1] if len(sys.argv) > 1 else "docs/benchmarks"
+    parser = argparse.ArgumentParser(prog="plot_benchmarks.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("dir", nargs="?", default="docs/benchmarks",
+                        help="the benchmark's output directory (default %(default)s)")
+    out_dir = parser.parse_args().dir
+    if not os.path.isdir(out_dir):
+        print("plot_benchmarks: %s: no such directory" % out_dir, file=sys.stderr)
+        return 1
     synthetic(out_dir)
     real(out_dir)
     print("plot_benchmarks: plots written to %s" % out_dir)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
