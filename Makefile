@@ -4,6 +4,7 @@
 #   make bench  (see docs/benchmarks.md)
 #   make bench-detection  target detection time per image (README, "Target detection")
 #   make screenshot  the rviz screenshot of the README from the demo's bag and result (after make demo)
+#   make lint-python  flake8 on the Python package, scripts and tests (settings in .flake8)
 SHELL := /bin/bash
 # Debian's python3 (where rospy lives) must win over any other python3 on PATH.
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
@@ -12,7 +13,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps build test demo bench bench-node bench-detection screenshot clean
+.PHONY: all deps build test demo bench bench-node bench-detection screenshot lint-python clean
 
 all: build
 
@@ -66,6 +67,10 @@ bench-detection: build
 screenshot: build
 	source $(WS)/devel/setup.bash && $(ROOT)/scripts/view_screenshot --bag $(WS)/demo/ecm_session.bag \
 	  --calibration-file $(WS)/demo/run/result.yaml --out $(ROOT)/docs/images/rviz_handeye.png
+
+# The Python package, every Python script in scripts/ (found by its shebang) and the tests.
+lint-python: deps
+	cd $(ROOT) && /usr/bin/python3 -m flake8 setup.py src/handeye_ata test $$(grep -l '^#!/usr/bin/python3' scripts/*)
 
 clean:
 	rm -rf $(WS)
