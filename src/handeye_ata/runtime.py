@@ -1,8 +1,10 @@
-"""Where the package's files and executables are, in a devel space, an install space or a source checkout, and a
-free TCP port for a ROS master of one's own."""
+"""Where the package's files and executables are, in a devel space, an install space or a source checkout; a
+free TCP port for a ROS master of one's own; and stopping what a tool started."""
 import functools
 import os
+import signal
 import socket
+import subprocess
 
 PACKAGE = 'handeye_ata'
 
@@ -56,3 +58,29 @@ def free_port():
     with socket.socket() as s:
         s.bind(('localhost', 0))
         return s.getsockname()[1]
+
+
+def stop_process(p, sig=signal.SIGINT, timeout=20.0, group=True):
+    """Stops a child process as a user would (SIGINT by default: roslaunch then stops its nodes and the master it
+    started); kills it when it has not exited within `timeout` s: its whole process group when `group` (it was
+    started with start_new_session=True), else itself. Nothing to do when it has exited."""
+    if p is None or p.poll() is not None:
+        return
+    p.send_signal(sig)
+    try:
+        p.wait(timeout)
+    except subprocess.TimeoutExpired:
+        if group:
+            os.killpg(p.pid, signal.SIGKILL)
+        else:
+            p.kill()
+        p.wait()
+
+
+def interrupt_on_signals():
+    """SIGINT and SIGTERM raise KeyboardInterrupt from now on, also when SIGINT was ignored (a tool started in the
+    background): the tool's clean-up then stops what it started."""
+    def interrupted(signum, frame):
+        raise KeyboardInterrupt()
+    signal.signal(signal.SIGINT, interrupted)
+    signal.signal(signal.SIGTERM, interrupted)

@@ -1,6 +1,10 @@
 """handeye_ata.runtime: the package's files and executables as ROS finds them, and free ports."""
 import os
+import signal
 import socket
+import subprocess
+import sys
+import time
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -42,3 +46,31 @@ def test_the_generated_messages_live_in_the_same_python_package():
     from handeye_ata.msg import Status
     from handeye_ata.srv import ComputeHandEye
     assert Status._type == 'handeye_ata/Status' and ComputeHandEye._type == 'handeye_ata/ComputeHandEye'
+
+
+def test_stop_process_stops_politely_then_kills():
+    polite = subprocess.Popen(['sleep', '30'], start_new_session=True)
+    started = time.time()
+    runtime.stop_process(polite, timeout=10)
+    assert polite.returncode == -signal.SIGINT and time.time() - started < 5
+    # A child that ignores SIGINT is killed, with its process group, after the timeout.
+    stubborn = subprocess.Popen([sys.executable, '-c', 'import signal, time; signal.signal(signal.SIGINT, '
+                                 'signal.SIG_IGN); print(flush=True); time.sleep(30)'], stdout=subprocess.PIPE,
+                                start_new_session=True)
+    stubborn.stdout.readline()  # its handler is in place
+    runtime.stop_process(stubborn, timeout=0.5)
+    assert stubborn.returncode == -signal.SIGKILL
+    runtime.stop_process(stubborn)  # has exited: nothing to do
+    runtime.stop_process(None)
+
+
+def test_sigterm_interrupts_after_interrupt_on_signals():
+    saved = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    try:
+        runtime.interrupt_on_signals()
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(5)
+    finally:
+        signal.signal(signal.SIGINT, saved[0])
+        signal.signal(signal.SIGTERM, saved[1])

@@ -9,7 +9,7 @@ import time
 import rospy
 import yaml
 
-from handeye_ata.runtime import find_executable as find_exe, package_dir  # noqa: F401 (for the tests)
+from handeye_ata.runtime import find_executable as find_exe, package_dir, stop_process  # noqa: F401 (for the tests)
 from handeye_ata.transforms import pose_error, pose_from_yaml as from_yaml, pose_matrix  # noqa: F401 (for the tests)
 
 
@@ -33,16 +33,7 @@ class NodeProcess(object):
         return self.proc.poll() is None
 
     def kill(self, sig=signal.SIGINT, timeout=10.0):
-        if self.alive():
-            self.proc.send_signal(sig)
-            try:
-                self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                if self.group:
-                    os.killpg(self.proc.pid, signal.SIGKILL)
-                else:
-                    self.proc.kill()
-                self.proc.wait()
+        stop_process(self.proc, sig, timeout, self.group)
         self.log.close()
 
     def output(self):
