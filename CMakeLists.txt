@@ -267,7 +267,7 @@ target_sources(handeye_ata_ros PRIVATE src/ros/image_detection.cpp src/ros/calib
 add_executable(handeye_overlay src/nodes/handeye_overlay_node.cpp)
 target_link_libraries(handeye_overlay handeye_ata_ros)
 install(TARGETS handeye_overlay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-catkin_install_python(PROGRAMS scripts/simulate_bag scripts/handeye_demo scripts/view_screenshot
+catkin_install_python(PROGRAMS scripts/simulate_bag scripts/handeye_demo scripts/view_screenshot scripts/plot_benchmarks.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
 if(CATKIN_ENABLE_TESTING)

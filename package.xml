@@ -59,6 +59,8 @@
   <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>xvfb</exec_depend>
   <exec_depend>imagemagick</exec_depend>
+  <!-- plot_benchmarks.py: the benchmark's figures -->
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>python3-pytest</test_depend>
