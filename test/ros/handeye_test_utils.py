@@ -79,7 +79,7 @@ def run(cmd, timeout=120):
 
 
 class LaunchProcess(NodeProcess):
-    """roslaunch of a package launch file with NAME:=VALUE arguments, on the current master (end to end, issue 6);
+    """roslaunch of a package launch file with NAME:=VALUE arguments, on the current master;
     kill() stops it and every node it started."""
 
     group = True
