@@ -28,6 +28,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(PNG REQUIRED)
 
+# ---- Python package (src/handeye_ata, setup.py): pose maths, package paths, the session simulator ----
+# Before generate_messages(), so that handeye_ata.msg and handeye_ata.srv join it.
+catkin_python_setup()
+
 # ---- messages and services ----
 add_message_files(FILES Residual.msg Status.msg SampleInfo.msg TargetDetection.msg StereoTargetDetection.msg
   TargetDetectorStatus.msg ReprojectionError.msg)
@@ -141,7 +145,7 @@ install(TARGETS ${HANDEYE_EXECUTABLES} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_
 install(DIRECTORY include/handeye_ata/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/handeye_client scripts/simulate_bag scripts/handeye_demo
-  scripts/view_screenshot DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  scripts/view_screenshot scripts/plot_benchmarks.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
@@ -231,4 +235,10 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher
     handeye_overlay handeye_from_bag handeye_calibrate render_target)
   add_rostest(test/ros/dvrk_real.test DEPENDENCIES target_detector handeye_calibrator handeye_overlay render_target)
+
+  # The Python package's unit tests (test/python) with pytest, through catkin's test wrapper: the devel space's
+  # environment, a JUnit file in the test results (catkin_test_results) and a ctest entry that fails when a
+  # test fails.
+  catkin_run_tests_target(pytest python pytest-python.xml
+    COMMAND "${PYTHON_EXECUTABLE} -m pytest -p no:cacheprovider -q ${CMAKE_CURRENT_SOURCE_DIR}/test/python --junit-xml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-python.xml")
 endif()

@@ -11,6 +11,8 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <!-- catkin_python_setup() installs the Python package src/handeye_ata with setup.py -->
+  <buildtool_depend>python3-setuptools</buildtool_depend>
 
   <depend>roscpp</depend>
   <depend>std_msgs</depend>
@@ -49,12 +51,23 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>rviz</exec_depend>
-  <test_depend>xvfb</test_depend>
-  <test_depend>imagemagick</test_depend>
+  <!-- The Python tools (handeye_demo, view_screenshot, simulate_bag) start roslaunch, rosbag play, rosparam dump and
+       rosnode, wait for the master with rosgraph, find the package's files and executables with rospkg and roslib;
+       view_screenshot runs rviz under Xvfb and saves the screen with ImageMagick's import (its rostest too). -->
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rosnode</exec_depend>
+  <exec_depend>rosparam</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>roslib</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>xvfb</exec_depend>
+  <exec_depend>imagemagick</exec_depend>
+  <!-- plot_benchmarks.py: the benchmark's figures -->
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>gtest</test_depend>
+  <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>rosservice</test_depend>
 
   <export>
   </export>

@@ -226,7 +226,7 @@ class EndToEnd(unittest.TestCase):
 
     def test_06_rviz_shows_the_frames_and_the_overlays(self):
         shot = os.path.join(self.dir, 'rviz.png')
-        code, text = run([os.path.join(package_dir(), 'scripts', 'view_screenshot'), '--bag', self.bag,
+        code, text = run([find_exe('view_screenshot'), '--bag', self.bag,
                           '--calibration-file', self.result_file, '--out', shot, '--settle', '4',
                           '--log-dir', os.path.join(self.dir, 'rviz_logs')], timeout=240)
         self.assertEqual(code, 0, text)
@@ -246,7 +246,7 @@ class EndToEnd(unittest.TestCase):
         self.assertGreater(np.count_nonzero(~background), 2000)
 
     def test_07_simulate_bag_names_bad_settings(self):
-        sim = os.path.join(package_dir(), 'scripts', 'simulate_bag')
+        sim = find_exe('simulate_bag')
         out = os.path.join(self.dir, 'bad.bag')
         for setting, message in (('robot.yaw_dg=3', 'unknown key robot.yaw_dg'),
                                  ('session.poses=2', 'session.poses: at least 3 poses'),
