@@ -17,7 +17,7 @@ set(CMAKE_SHARED_LINKER_FLAGS "${CMAKE_SHARED_LINKER_FLAGS} -Wl,--no-undefined")
 # ---- dependencies (one find_package each) ----
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs geometry_msgs sensor_msgs std_srvs tf2 tf2_ros tf2_eigen tf2_msgs rosbag topic_tools
-  cv_bridge image_transport message_filters message_generation)
+  cv_bridge image_transport message_filters message_generation camera_calibration_parsers image_geometry)
 find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -27,6 +27,10 @@ find_package(apriltag REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(PNG REQUIRED)
+
+# ---- Python package (src/handeye_ata, setup.py): pose maths, package paths, the session simulator ----
+# Before generate_messages(), so that handeye_ata.msg and handeye_ata.srv join it.
+catkin_python_setup()
 
 # ---- messages and services ----
 add_message_files(FILES Residual.msg Status.msg SampleInfo.msg TargetDetection.msg StereoTargetDetection.msg
@@ -42,7 +46,7 @@ catkin_package(
   LIBRARIES handeye_ata_core handeye_ata_solvers handeye_ata_pipeline handeye_ata_io handeye_ata_detection
     handeye_ata_ros
   CATKIN_DEPENDS roscpp std_msgs geometry_msgs sensor_msgs std_srvs tf2 tf2_ros tf2_eigen tf2_msgs rosbag
-    topic_tools cv_bridge image_transport message_filters message_runtime
+    topic_tools cv_bridge image_transport message_filters message_runtime camera_calibration_parsers image_geometry
   DEPENDS EIGEN3
   CFG_EXTRAS handeye_ata-extras.cmake)
 
@@ -63,7 +67,8 @@ set(HANDEYE_LIB_DESTINATIONS
 # ---- core ----
 add_library(handeye_ata_core
   src/core/se3.cpp src/core/text.cpp src/core/types.cpp src/core/noise.cpp src/core/motions.cpp
-  src/core/pairing.cpp src/core/pause.cpp src/core/projection.cpp src/core/synthetic.cpp src/core/yaml_util.cpp)
+  src/core/pairing.cpp src/core/pause.cpp src/core/projection.cpp src/core/synthetic.cpp src/core/yaml_util.cpp
+  src/core/rectification.cpp)
 target_include_directories(handeye_ata_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(handeye_ata_core PUBLIC yaml-cpp)
 
@@ -100,7 +105,7 @@ target_link_libraries(handeye_ata_detection PUBLIC handeye_ata_core ${OpenCV_LIB
 add_library(handeye_ata_ros
   src/ros/conversions.cpp src/ros/sample_collector.cpp src/ros/calibrator_node.cpp src/ros/result_publisher.cpp
   src/ros/bag_collection.cpp src/ros/target_detector.cpp src/ros/image_detection.cpp
-  src/ros/calibration_overlay.cpp)
+  src/ros/calibration_overlay.cpp src/ros/camera_models.cpp)
 target_include_directories(handeye_ata_ros PUBLIC include ${CATKIN_DEVEL_PREFIX}/include ${catkin_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_ros PUBLIC handeye_ata_io handeye_ata_detection ${catkin_LIBRARIES})
 add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
@@ -116,7 +121,7 @@ target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 # ---- executables: tools and nodes (main() only) ----
 set(HANDEYE_TOOLS
   handeye_calibrate:handeye_ata_io handeye_synth:handeye_ata_io handeye_bench:handeye_ata_bench
-  detect_target:handeye_ata_detection+handeye_ata_io make_target:handeye_ata_detection render_target:handeye_ata_detection
+  detect_target:handeye_ata_ros make_target:handeye_ata_detection render_target:handeye_ata_ros
   handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros)
 set(HANDEYE_NODES handeye_calibrator handeye_publisher target_detector handeye_overlay)
 set(HANDEYE_EXECUTABLES "")
@@ -124,9 +129,8 @@ foreach(entry ${HANDEYE_TOOLS})
   string(REPLACE ":" ";" parts "${entry}")
   list(GET parts 0 tool)
   list(GET parts 1 lib)
-  string(REPLACE "+" ";" libs "${lib}")
   add_executable(${tool} src/tools/${tool}.cpp)
-  target_link_libraries(${tool} ${libs} Boost::program_options)
+  target_link_libraries(${tool} ${lib} Boost::program_options)
   list(APPEND HANDEYE_EXECUTABLES ${tool})
 endforeach()
 foreach(node ${HANDEYE_NODES})
@@ -142,7 +146,7 @@ install(TARGETS ${HANDEYE_EXECUTABLES} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_
 install(DIRECTORY include/handeye_ata/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/handeye_client scripts/simulate_bag scripts/handeye_demo
-  scripts/view_screenshot DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  scripts/view_screenshot scripts/plot_benchmarks.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
@@ -173,7 +177,8 @@ if(CATKIN_ENABLE_TESTING)
     detection/test_render:handeye_ata_detection detection/test_detector:handeye_ata_detection
     detection/test_stereo:handeye_ata_detection detection/test_board_drawing:handeye_ata_detection
     detection/test_detector_settings:handeye_ata_detection detection/test_overlay:handeye_ata_detection
-    ros/test_conversions:handeye_ata_ros ros/test_bag_collection:handeye_ata_ros)
+    ros/test_conversions:handeye_ata_ros ros/test_bag_collection:handeye_ata_ros ros/test_camera_models:handeye_ata_ros
+    ros/test_sample_collector:handeye_ata_ros)
   foreach(entry ${HANDEYE_UNIT_TESTS})
     string(REPLACE ":" ";" parts "${entry}")
     list(GET parts 0 path)
@@ -188,10 +193,13 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${name} ${lib} GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
-  # The projection formula against OpenCV's projectPoints.
-  catkin_add_gtest(test_projection test/core/test_projection.cpp)
-  target_link_libraries(test_projection handeye_ata_core ${OpenCV_LIBS} GTest::gtest_main)
-  target_include_directories(test_projection PRIVATE ${OpenCV_INCLUDE_DIRS})
+  # The projection formula against OpenCV's projectPoints, the stereo extrinsic from a rectification against
+  # OpenCV's stereoRectify.
+  foreach(t test_projection test_rectification)
+    catkin_add_gtest(${t} test/core/${t}.cpp)
+    target_link_libraries(${t} handeye_ata_core ${OpenCV_LIBS} GTest::gtest_main)
+    target_include_directories(${t} PRIVATE ${OpenCV_INCLUDE_DIRS})
+  endforeach()
 
   # Every solver against OpenCV's calibrateHandEye on the same data (OpenCV through the benchmark library).
   catkin_add_gtest(test_solvers_opencv test/core/test_solvers_opencv.cpp)
@@ -227,4 +235,11 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher
     handeye_overlay handeye_from_bag handeye_calibrate render_target)
+  add_rostest(test/ros/dvrk_real.test DEPENDENCIES target_detector handeye_calibrator handeye_overlay render_target)
+
+  # The Python package's unit tests (test/python) with pytest, through catkin's test wrapper: the devel space's
+  # environment, a JUnit file in the test results (catkin_test_results) and a ctest entry that fails when a
+  # test fails.
+  catkin_run_tests_target(pytest python pytest-python.xml
+    COMMAND "${PYTHON_EXECUTABLE} -m pytest -p no:cacheprovider -q ${CMAKE_CURRENT_SOURCE_DIR}/test/python --junit-xml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-python.xml")
 endif()

@@ -5,7 +5,7 @@ set -eu
 
 PACKAGES=(
   # build tools
-  build-essential cmake catkin python3-catkin-pkg ros-message-generation ros-message-runtime
+  build-essential cmake catkin python3-catkin-pkg python3-setuptools ros-message-generation ros-message-runtime
   ros-cmake-modules googletest libgtest-dev
   # core libraries
   libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libyaml-cpp-dev
@@ -20,16 +20,22 @@ PACKAGES=(
   ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-std-srvs ros-tf2-msgs ros-visualization-msgs
   libcv-bridge-dev libimage-transport-dev libmessage-filters-dev
   python3-rospy python3-rosbag python3-rostest python3-roslaunch python3-rosservice
-  python3-rostopic python3-rosnode python3-tf2-ros python3-tf2-geometry-msgs python3-cv-bridge
+  python3-rostopic python3-rosnode python3-rosparam python3-rosgraph python3-roslib python3-rospkg
+  python3-tf2-ros python3-tf2-geometry-msgs python3-cv-bridge
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs
   rosbash tf2-tools rviz
   # ROS node: ShapeShifter accepts PoseStamped and TransformStamped on one topic
   libtopic-tools-dev
+  # camera files (YAML and the .ini of gscam launch files) by camera_calibration_parsers, pinhole models by
+  # image_geometry
+  libcamera-calibration-parsers-dev libimage-geometry-dev
   # the rospy client (handeye_client) and the rostests call std_srvs/Trigger services
   python3-std-srvs
   # python tools (simulator, benchmark plots)
   libboost-program-options-dev
   python3-numpy python3-yaml python3-opencv python3-matplotlib
+  # the Python package's unit tests (make test) and its lint (make lint-python)
+  python3-pytest flake8
   # headless rviz smoke test
   xvfb
   # end to end: the rviz smoke test's screenshot (ImageMagick's `import -window root`)

@@ -70,7 +70,7 @@ class OfflineDetector {
       const auto d = detect(left_, image, "image", in_.info_topic);
       if (!d) return;
       count(d->ok());
-      feed(*d, *left_.model(), image, false);
+      feed(*d, *left_.model(), image, "");
       return;
     }
     const ros::MessageEvent<Image const> event(image, ros::Time(now));
@@ -93,8 +93,8 @@ class OfflineDetector {
     pair.right = *r;
     checkStereoConsistency(pair, in_.detector.stereo_check);
     count(pair.ok);
-    feed(pair.left, *left_.model(), left, false);
-    feed(pair.right, *right_.model(), right, true);
+    feed(pair.left, *left_.model(), left, "left");
+    feed(pair.right, *right_.model(), right, "right");
   }
 
   std::optional<Detection> detect(const CameraSource& camera, const sensor_msgs::ImageConstPtr& image,
@@ -108,8 +108,13 @@ class OfflineDetector {
 
   void count(bool ok) { ++(ok ? out_->detections_ok : out_->detections_failed); }
 
-  void feed(const Detection& d, const PinholeCamera& camera, const sensor_msgs::ImageConstPtr& image, bool right) {
-    collector_->onTargetMessage(toTargetMessage(toDetectionMsg(d, image->header, camera)), right, now_);
+  // `camera`: "" (mono), "left" or "right", as the node names its cameras. The detection as the node's ~detection
+  // message (TargetDetection in the node's reported frame), which the pairing takes when it is accepted.
+  void feed(const Detection& d, const PinholeCamera& model, const sensor_msgs::ImageConstPtr& image,
+            const std::string& camera) {
+    std_msgs::Header header = image->header;
+    header.frame_id = reportedFrame(in_.detector, camera, image->header.frame_id);
+    collector_->onTargetMessage(toTargetMessage(toDetectionMsg(d, header, model)), camera == "right", now_);
   }
 
   const BagImages& in_;
@@ -162,7 +167,9 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
   const std::string robot_topic = settings.robot_source == PoseSource::Topic ? global(settings.robot_pose_topic) : "";
   const std::string left_topic = target_topics ? global(settings.target_pose_topic) : "";
   const std::string right_topic = target_topics && settings.stereo() ? global(settings.target_pose_right_topic) : "";
+  // The stereo extrinsic from the cameras' rectification: both camera_infos.
   const std::string info_topic = settings.stereo() ? global(settings.camera_right_info_topic) : "";
+  const std::string left_info_topic = settings.stereo() ? global(settings.camera_info_topic) : "";
   const std::string image_topic = images ? images->image_topic : "";
   const std::string right_image_topic = images ? images->right_image_topic : "";
   const std::string image_info_topic = images ? images->info_topic : "";
@@ -170,8 +177,8 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
 
   std::vector<std::string> topics = {"/tf_static"};
   if (tf_input) topics.push_back("/tf");
-  for (const auto& t : {robot_topic, left_topic, right_topic, info_topic, image_topic, right_image_topic,
-                        image_info_topic, right_image_info_topic}) {
+  for (const auto& t : {robot_topic, left_topic, right_topic, info_topic, left_info_topic, image_topic,
+                        right_image_topic, image_info_topic, right_image_info_topic}) {
     if (!t.empty() && std::find(topics.begin(), topics.end(), t) == topics.end()) topics.push_back(t);
   }
 
@@ -200,19 +207,22 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
         } else {
           ++out.wrong_type;
         }
-      } else if (detector && (topic == image_info_topic || topic == right_image_info_topic)) {
-        if (const auto cam = m.instantiate<sensor_msgs::CameraInfo>()) {
+      } else if ((detector && (topic == image_info_topic || topic == right_image_info_topic)) ||
+                 topic == info_topic || topic == left_info_topic) {
+        const auto cam = m.instantiate<sensor_msgs::CameraInfo>();
+        if (!cam) {
+          ++out.wrong_type;
+          continue;
+        }
+        if (detector && (topic == image_info_topic || topic == right_image_info_topic)) {
           detector->onCameraInfo(*cam, topic == right_image_info_topic, topic);
         }
-        if (topic == info_topic) {
-          if (const auto cam = m.instantiate<sensor_msgs::CameraInfo>()) collector.onRightCameraInfo(*cam);
-        }
-      } else if (topic == info_topic) {
-        if (const auto info = m.instantiate<sensor_msgs::CameraInfo>()) collector.onRightCameraInfo(*info);
+        if (topic == info_topic || topic == left_info_topic) collector.onCameraInfo(*cam, topic == info_topic);
       } else if (topic == robot_topic) {
         const auto pose = poseFromAnyMessage(m);
         if (!pose) {
           ++out.wrong_type;
+          out.wrong_type_problem = poseTypeProblem(topic, m.getDataType());
           continue;
         }
         collector.onRobotPose(*pose);
@@ -220,6 +230,7 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
         const TargetMessage target = targetFromAnyMessage(m);
         if (!target.recognised) {
           ++out.wrong_type;
+          out.wrong_type_problem = poseTypeProblem(topic, m.getDataType(), true);
           continue;
         }
         collector.onTargetMessage(target, topic == right_topic, now);
@@ -234,6 +245,7 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
   out.stats = collector.pairer().stats();
   out.stereo_source = collector.stereoSource();
   out.tf_problem = collector.tfProblem();
+  out.problems = collector.problems();
   return out;
 }
 

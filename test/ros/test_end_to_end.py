@@ -8,7 +8,6 @@ here from the result file; rviz with rviz/handeye.rviz must run headless and sho
 import math
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -24,7 +23,8 @@ import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from handeye_test_utils import (LaunchProcess, StatusWatcher, find_exe, from_msg, from_yaml, load_yaml,  # noqa
-                                package_dir, pose_error, run, wait_for)
+                                collect_while_playing, package_dir, play_bag, pose_error, run, simulate_session,
+                                wait_for, wait_until_settled)
 
 from handeye_ata.msg import ReprojectionError, TargetDetection, TargetDetectorStatus  # noqa: E402
 from handeye_ata.srv import ComputeHandEye  # noqa: E402
@@ -39,12 +39,6 @@ STEREO = 'on'
 # seed measured.
 MAX_ROTATION_DEG = 0.4
 MAX_TRANSLATION_MM = 0.5
-
-
-def play(bag, rate=1.0):
-    p = subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '1', '-r', str(rate), bag], stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, timeout=180)
-    assert p.returncode == 0, p.stdout.decode()
 
 
 def pose_to_matrix(pose):
@@ -74,12 +68,7 @@ class EndToEnd(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('test_end_to_end')
         cls.dir = tempfile.mkdtemp(prefix='handeye_end_to_end_')
-        cls.bag = os.path.join(cls.dir, 'session.bag')
-        cls.truth_path = os.path.join(cls.dir, 'session.truth.yaml')
-        code, out = run([os.path.join(package_dir(), 'scripts', 'simulate_bag'), '--out', cls.bag, '--truth',
-                         cls.truth_path, '--poses', str(POSES), '--seed', str(SEED)], timeout=300)
-        assert code == 0, out
-        cls.truth = load_yaml(cls.truth_path)
+        cls.bag, cls.truth = simulate_session(cls.dir, ['--poses', POSES, '--seed', SEED])
         sim = cls.truth['simulation']
         cls.topics, cls.frames = sim['topics'], sim['frames']
         cls.samples_file = os.path.join(cls.dir, 'node', 'samples.yaml')
@@ -95,19 +84,10 @@ class EndToEnd(unittest.TestCase):
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
 
-        play(cls.bag)
-        # The detector may still work on the last pair, and the last pause ends when the observations have
-        # stopped for a while: wait until the calibrator's counts settle with no pause open.
-        last = [None, time.time()]
-
-        def settled():
-            s = cls.status.last
-            key = s and (s.observations, s.pending, s.samples, s.pause_observations)
-            if key != last[0] or (s and (s.pending or s.pause_observations)):
-                last[0], last[1] = key, time.time()
-            return s is not None and time.time() - last[1] > 2.0
-        wait_for(settled, 60, 'the calibrator to settle')
-        cls.final = cls.status.last
+        play_bag(cls.bag)
+        # The detector may still work on the last pair, and the last pause ends once the observations have stopped
+        # for a while: wait until the calibrator's counts settle with no pause open.
+        cls.final = wait_until_settled(cls.status, 60)
         cls.response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)(stereo=STEREO)
 
         # The nodes' parameters, for the offline replay with exactly the same settings.
@@ -124,24 +104,14 @@ class EndToEnd(unittest.TestCase):
             'right_image': cls.topics['camera.right_image_topic'],
             'left_camera_info': cls.topics['camera.left_info_topic'],
             'right_camera_info': cls.topics['camera.right_info_topic'], 'output': 'log'}, cls.dir, 'view')
-        cls.reprojections = {'left': {}, 'right': {}}
-        cls.detections = {'left': {}, 'right': {}}
-        subs = []
-
-        def keep(store, side):
-            return lambda m: store[side].__setitem__(m.header.stamp.to_nsec(), m)
+        topics = {}
         for side in ('left', 'right'):
-            subs.append(rospy.Subscriber('/handeye_overlay_%s/reprojection' % side, ReprojectionError,
-                                         keep(cls.reprojections, side), queue_size=100))
-            subs.append(rospy.Subscriber('/target_detector/%s/detection' % side, TargetDetection,
-                                         keep(cls.detections, side), queue_size=100))
-        wait_for(lambda: all(s.get_num_connections() > 0 for s in subs), 30, 'the overlay and detector topics')
-        play(cls.bag)
-        images = sim['images']
-        wait_for(lambda: all(len(cls.reprojections[s]) == images for s in ('left', 'right')), 30,
-                 'an overlay result per image (%d)' % images)
-        for s in subs:
-            s.unregister()
+            topics['overlay_' + side] = ('/handeye_overlay_%s/reprojection' % side, ReprojectionError)
+            topics['detector_' + side] = ('/target_detector/%s/detection' % side, TargetDetection)
+        stores = collect_while_playing(cls.bag, topics, {'overlay_left': sim['images'], 'overlay_right': sim['images']},
+                                       30)
+        cls.reprojections = {side: stores['overlay_' + side] for side in ('left', 'right')}
+        cls.detections = {side: stores['detector_' + side] for side in ('left', 'right')}
 
     @classmethod
     def tearDownClass(cls):
@@ -299,7 +269,7 @@ class EndToEnd(unittest.TestCase):
 
     def test_06_rviz_shows_the_frames_and_the_overlays(self):
         shot = os.path.join(self.dir, 'rviz.png')
-        code, text = run([os.path.join(package_dir(), 'scripts', 'view_screenshot'), '--bag', self.bag,
+        code, text = run([find_exe('view_screenshot'), '--bag', self.bag,
                           '--calibration-file', self.result_file, '--out', shot, '--settle', '4',
                           '--log-dir', os.path.join(self.dir, 'rviz_logs')], timeout=240)
         self.assertEqual(code, 0, text)
@@ -319,7 +289,7 @@ class EndToEnd(unittest.TestCase):
         self.assertGreater(np.count_nonzero(~background), 2000)
 
     def test_07_simulate_bag_names_bad_settings(self):
-        sim = os.path.join(package_dir(), 'scripts', 'simulate_bag')
+        sim = find_exe('simulate_bag')
         out = os.path.join(self.dir, 'bad.bag')
         for setting, message in (('robot.yaw_dg=3', 'unknown key robot.yaw_dg'),
                                  ('session.poses=2', 'session.poses: at least 3 poses'),

@@ -26,7 +26,7 @@ from handeye_test_utils import pose_error as error  # noqa
 from handeye_ata.srv import ComputeHandEye, ListSamples  # noqa: E402
 
 REASONS = ['not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large', 'moving', 'no_right_match',
-           'stereo_inconsistent', 'inconsistent', 'short_pause']
+           'wrong_frame', 'stereo_inconsistent', 'inconsistent', 'short_pause']
 
 
 class Replay(unittest.TestCase):

@@ -34,6 +34,7 @@ struct StampedPose {
   double stamp = 0.0;                                          // seconds
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();       // metres
   Eigen::Vector4d rotation_xyzw = Eigen::Vector4d(0, 0, 0, 1);  // [qx, qy, qz, qw] exactly as received
+  std::string frame_id;  // the message's frame (normalizedFrame); "" = not given (a message without a header)
 };
 
 /// A target observation as a detector gives it: the pose and, optionally, its covariance and the corners it came
@@ -55,12 +56,13 @@ enum class Rejection {
   GapTooLarge,        // the robot poses around the stamp (or inside the stillness window) are more than max_gap_s apart
   Moving,             // the robot moved more than the stillness thresholds within the window around the stamp
   NoRightMatch,       // stereo: no right-camera observation within stereo_tolerance_s of the left one
+  WrongFrame,          // the pose is in another frame than the camera's (and is not, or cannot be, transformed)
   StereoInconsistent,  // stereo: left and right poses disagree with the stereo extrinsic beyond stereo_check_*
   Inconsistent,        // disagrees with the other observations of its pause (or the pause has no majority)
   ShortPause,          // its pause had fewer than pause_min_observations agreeing observations
 };
-constexpr int kRejectionCount = 10;
-/// not_finite, non_unit_quaternion, stale, extrapolation, gap_too_large, moving, no_right_match,
+constexpr int kRejectionCount = 11;
+/// not_finite, non_unit_quaternion, stale, extrapolation, gap_too_large, moving, no_right_match, wrong_frame,
 /// stereo_inconsistent, inconsistent, short_pause.
 std::string toString(Rejection reason);
 std::array<Rejection, kRejectionCount> allRejections();
@@ -175,6 +177,9 @@ class SamplePairer {
   /// The same with the detector's covariance and corners, which go into the sample (corner_ids index
   /// targetPoints()).
   void addObservation(const TargetObservation& observation, double now, bool right = false);
+  /// An observation the caller refuses before the pairing (a pose in another frame): counted as received and
+  /// rejected for `reason`.
+  void rejectObservation(Rejection reason, const std::string& detail, bool right = false);
 
   /// Decides every pending observation that can be decided at `now` and returns the samples taken, in
   /// stamp order. `taken` are the samples of the session so far (auto mode keeps away from them).
