@@ -89,6 +89,8 @@ void addSampleWithCorners(SampleSet* set, Sample sample, const std::vector<Eigen
   if (whole(sample.corner_ids)) sample.corner_ids.clear();
   if (whole(sample.corner_ids_right)) sample.corner_ids_right.clear();
   set->samples.push_back(sample);
+}
+
 std::string normalizedFrame(const std::string& frame) {
   const size_t first = frame.find_first_not_of('/');
   return first == std::string::npos ? std::string() : frame.substr(first);
