@@ -71,7 +71,8 @@ target_link_libraries(handeye_ata_core PUBLIC yaml-cpp)
 add_library(handeye_ata_solvers
   src/solvers/common.cpp src/solvers/registry.cpp src/solvers/tsai.cpp src/solvers/park.cpp
   src/solvers/daniilidis.cpp src/solvers/idq.cpp src/solvers/ata.cpp src/solvers/ceres_pose.cpp
-  src/solvers/pose_costs.cpp src/solvers/refine_motion.cpp src/solvers/refine_pose.cpp)
+  src/solvers/pose_costs.cpp src/solvers/refine_motion.cpp src/solvers/refine_pose.cpp
+  src/solvers/refine_reprojection.cpp src/solvers/eiv_problem.cpp src/solvers/variance_components.cpp)
 target_link_libraries(handeye_ata_solvers PUBLIC handeye_ata_core Ceres::ceres)
 
 # ---- pipeline ----
@@ -163,6 +164,8 @@ if(CATKIN_ENABLE_TESTING)
     core/test_se3:handeye_ata_core core/test_motions:handeye_ata_core core/test_synthetic:handeye_ata_core
     core/test_pairing:handeye_ata_core
     core/test_solvers:handeye_ata_solvers core/test_ata:handeye_ata_solvers core/test_refine:handeye_ata_pipeline
+    core/test_variance_components:handeye_ata_solvers core/test_eiv_problem:handeye_ata_solvers
+    core/test_refine_reprojection:handeye_ata_solvers
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline
     core/test_yaml_io:handeye_ata_io core/test_options_io:handeye_ata_io core/test_sample_store:handeye_ata_io

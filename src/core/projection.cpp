@@ -22,10 +22,16 @@ void checkCameraModel(const CameraModel& model, const std::string& field) {
   }
 }
 
-Eigen::Vector2d projectPoint(const CameraModel& model, const Eigen::Vector3d& p) {
-  if (!(p.z() > 0.0)) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
-  const double x = p.x() / p.z(), y = p.y() / p.z();
+Eigen::Vector2d projectPoint(const CameraModel& model, const Eigen::Vector3d& p, Eigen::Matrix<double, 2, 3>* jacobian) {
+  if (!(p.z() > 0.0)) {
+    if (jacobian) jacobian->setZero();
+    return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  const double iz = 1.0 / p.z();
+  const double x = p.x() * iz, y = p.y() * iz;
   double xd = x, yd = y;
+  // d(xd, yd) / d(x, y)
+  double a = 1.0, b = 0.0, c = 0.0, d = 1.0;
   if (model.distortion_model == "plumb_bob" && !model.D.empty()) {
     const auto& D = model.D;
     const double k1 = D[0], k2 = D[1], p1 = D[2], p2 = D[3], k3 = D.size() > 4 ? D[4] : 0.0;
@@ -33,8 +39,22 @@ Eigen::Vector2d projectPoint(const CameraModel& model, const Eigen::Vector3d& p)
     const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
     xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
     yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+    const double dr = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);  // d radial / d r2
+    a = radial + 2.0 * x * x * dr + 2.0 * p1 * y + 6.0 * p2 * x;
+    b = 2.0 * x * y * dr + 2.0 * p1 * x + 2.0 * p2 * y;
+    c = b;
+    d = radial + 2.0 * y * y * dr + 6.0 * p1 * y + 2.0 * p2 * x;
   }
   const Eigen::Matrix3d& K = model.K;
+  if (jacobian) {
+    Eigen::Matrix<double, 2, 2> dpix_dd;  // d(u, v) / d(xd, yd)
+    dpix_dd << K(0, 0), K(0, 1), 0.0, K(1, 1);
+    Eigen::Matrix<double, 2, 2> dd_dn;
+    dd_dn << a, b, c, d;
+    Eigen::Matrix<double, 2, 3> dn_dp;  // d(x, y) / d(p)
+    dn_dp << iz, 0.0, -x * iz, 0.0, iz, -y * iz;
+    *jacobian = dpix_dd * dd_dn * dn_dp;
+  }
   return Eigen::Vector2d(K(0, 0) * xd + K(0, 1) * yd + K(0, 2), K(1, 1) * yd + K(1, 2));
 }
 

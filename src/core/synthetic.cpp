@@ -20,6 +20,7 @@ class Rng {
     return sigma * Eigen::Vector3d(n(engine_), n(engine_), n(engine_));
   }
   double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
+  double normal() { return std::normal_distribution<double>(0.0, 1.0)(engine_); }
   Eigen::Matrix3d randomRotation() {  // uniform on SO(3)
     std::normal_distribution<double> n(0.0, 1.0);
     Eigen::Quaterniond q(n(engine_), n(engine_), n(engine_), n(engine_));
@@ -104,9 +105,24 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
     m.K << 800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0;
     m.D = {-0.1, 0.05, 0.001, -0.001, 0.0};
     d.samples.camera_info = m;
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 8; ++c) d.samples.target_points.emplace_back(0.02 * (c - 3.5), 0.02 * (r - 2.5), 0.0);
-    for (auto& s : d.samples.samples) s.corners = projectTarget(m, s.camera_T_target, d.samples.target_points);
+    if (o.stereo) d.samples.camera_info_right = m;
+    for (int r = 0; r < o.target_rows; ++r) {
+      for (int c = 0; c < o.target_cols; ++c) {
+        d.samples.target_points.emplace_back(o.target_square_m * (c - 0.5 * (o.target_cols - 1)),
+                                             o.target_square_m * (r - 0.5 * (o.target_rows - 1)), 0.0);
+      }
+    }
+    auto corners = [&](const Eigen::Isometry3d& measured, const Eigen::Isometry3d& truth) {
+      if (o.pixel_noise_px <= 0.0) return projectTarget(m, measured, d.samples.target_points);
+      std::vector<Eigen::Vector2d> c = projectTarget(m, truth, d.samples.target_points);
+      for (auto& p : c) p += o.pixel_noise_px * Eigen::Vector2d(rng.normal(), rng.normal());
+      return c;
+    };
+    for (size_t i = 0; i < d.samples.samples.size(); ++i) {
+      Sample& s = d.samples.samples[i];
+      s.corners = corners(s.camera_T_target, d.truth[i].camera_T_target);
+      if (o.stereo) s.corners_right = corners(*s.camera_right_T_target, *d.truth[i].camera_right_T_target);
+    }
   }
   return d;
 }

@@ -1,24 +1,16 @@
 #include "handeye_ata/solvers/pose_costs.h"
 
-#include <ceres/sized_cost_function.h>
-
+#include <Eigen/Cholesky>
 #include <cmath>
 
+#include "handeye_ata/core/projection.h"
 
 namespace handeye_ata {
 namespace pose_costs {
 
 namespace {
 
-using Matrix67 = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
-
-// Block value [qx, qy, qz, qw, tx, ty, tz] -> isometry (the quaternion is kept unit by the manifold).
-Eigen::Isometry3d pose(const double* p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(p[3], p[0], p[1], p[2]).normalized().toRotationMatrix();
-  T.translation() = Eigen::Vector3d(p[4], p[5], p[6]);
-  return T;
-}
+using RowJacobian = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor, TangentCost::kMaxRows, 6>;
 
 // d(A B) from d(A), and from d(B).
 Matrix6d leftFactor(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B) {
@@ -42,117 +34,181 @@ Matrix6d inverseFactor(const Eigen::Isometry3d& A) {
   return M;
 }
 
-// r of T_p against T_m and dr / d(T_p).
-void residual(const Eigen::Isometry3d& Tp, const Eigen::Isometry3d& Tm, double sr, double st, double* r,
-              Matrix6d* J) {
+// The whitened residual of T_p against T_m and dr / d(T_p).
+void poseResidual(const Eigen::Isometry3d& Tp, const Eigen::Isometry3d& Tm, const Whitening& w, double* r,
+                  Matrix6d* J) {
   const Eigen::Matrix3d Rpt = Tp.linear().transpose();
   const Eigen::Vector3d phi = logSO3(Rpt * Tm.linear());
   const Eigen::Vector3d dt = Tm.translation() - Tp.translation();
-  const Eigen::Vector3d td = Rpt * dt;
-  for (int k = 0; k < 3; ++k) {
-    r[k] = phi(k) / sr;
-    r[3 + k] = td(k) / st;
-  }
+  Vector6d e;
+  e << phi, Rpt * dt;
+  Vector6d scale;
+  scale << Eigen::Vector3d::Constant(*w.scale_rotation), Eigen::Vector3d::Constant(*w.scale_translation);
+  Eigen::Map<Vector6d> residual(r);
+  residual = scale.asDiagonal() * (w.sqrt_information * e);
   if (!J) return;
-  J->setZero();
-  J->block<3, 3>(0, 0) = -inverseLeftJacobianSO3(phi) * Rpt / sr;
-  J->block<3, 3>(3, 0) = Rpt * skew(dt) / st;
-  J->block<3, 3>(3, 3) = -Rpt / st;
+  Matrix6d de = Matrix6d::Zero();
+  de.block<3, 3>(0, 0) = -inverseLeftJacobianSO3(phi) * Rpt;
+  de.block<3, 3>(3, 0) = Rpt * skew(dt);
+  de.block<3, 3>(3, 3) = -Rpt;
+  *J = scale.asDiagonal() * (w.sqrt_information * de);
 }
 
-// The Jacobian Ceres wants for a block, from the one over [w; dt] (see the header). The quaternion part of
-// P is that of EigenQuaternionManifold at x = (v, w): d/dd of [d, 0] * x is [w I - [v]_x; -v^T].
-void toAmbient(const Matrix6d& J_tangent, const double* block, double* out) {
-  const Eigen::Vector3d v(block[0], block[1], block[2]);
-  Eigen::Matrix<double, 4, 3> Pq;
-  Pq.topRows<3>() = block[3] * Eigen::Matrix3d::Identity() - skew(v);
-  Pq.row(3) = -v.transpose();
-  Eigen::Map<Matrix67> J(out);
-  J.leftCols<4>() = 2.0 * J_tangent.leftCols<3>() * Pq.transpose();
-  J.rightCols<3>() = J_tangent.rightCols<3>();
+void store(const Matrix6d& J, double* out) {
+  if (!out) return;
+  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> target(out);
+  target = J;
 }
 
-class MeasuredPoseCost : public ceres::SizedCostFunction<6, 7> {
+class MeasuredPoseCost : public TangentCost {
  public:
-  MeasuredPoseCost(const Eigen::Isometry3d& m, double sr, double st) : m_(m), sr_(sr), st_(st) {}
-  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+  MeasuredPoseCost(const Eigen::Isometry3d& m, const Whitening& w) : m_(m), w_(w) {
+    set_num_residuals(6);
+    mutable_parameter_block_sizes()->push_back(7);
+  }
+  bool evaluateTangent(double const* const* p, double* r, double** jacobians) const override {
     Matrix6d J;
-    residual(pose(p[0]), m_, sr_, st_, r, jacobians ? &J : nullptr);
-    if (jacobians && jacobians[0]) toAmbient(J, p[0], jacobians[0]);
+    const bool want = jacobians && jacobians[0];
+    poseResidual(poseOfBlock(p[0]), m_, w_, r, want ? &J : nullptr);
+    if (want) store(J, jacobians[0]);
     return true;
   }
+  NoiseGroup rowGroup(int row) const override { return row < 3 ? w_.group_rotation : w_.group_translation; }
 
  private:
   Eigen::Isometry3d m_;
-  double sr_, st_;
+  Whitening w_;
 };
 
-// The left camera's prediction U V W with U = H^-1, V = parent_T_anchor, W = F, and its factors' Jacobians.
-struct LeftPrediction {
-  Eigen::Isometry3d T;
-  Matrix6d dH, dF, dE;
+class CameraPoseCost : public TangentCost {
+ public:
+  CameraPoseCost(Setup setup, const Eigen::Isometry3d& m, const Whitening& w, bool right)
+      : setup_(setup), m_(m), w_(w), right_(right) {
+    set_num_residuals(6);
+    for (int k = 0; k < (right ? 4 : 3); ++k) mutable_parameter_block_sizes()->push_back(7);
+  }
+  bool evaluateTangent(double const* const* p, double* r, double** jacobians) const override {
+    const Eigen::Isometry3d E = right_ ? poseOfBlock(p[3]) : Eigen::Isometry3d::Identity();
+    const Prediction pred =
+        predictCamera(setup_, poseOfBlock(p[0]), poseOfBlock(p[1]), poseOfBlock(p[2]), right_ ? &E : nullptr);
+    Matrix6d J;
+    poseResidual(pred.T, m_, w_, r, jacobians ? &J : nullptr);
+    if (!jacobians) return true;
+    if (jacobians[0]) store(J * pred.dH, jacobians[0]);
+    if (jacobians[1]) store(J * pred.dF, jacobians[1]);
+    if (jacobians[2]) store(J * pred.dB, jacobians[2]);
+    if (right_ && jacobians[3]) store(J * pred.dE, jacobians[3]);
+    return true;
+  }
+  NoiseGroup rowGroup(int row) const override { return row < 3 ? w_.group_rotation : w_.group_translation; }
+
+ private:
+  Setup setup_;
+  Eigen::Isometry3d m_;
+  Whitening w_;
+  bool right_;
 };
 
-LeftPrediction predictLeft(bool eye_in_hand, const Eigen::Isometry3d& H, const Eigen::Isometry3d& F,
-                           const Eigen::Isometry3d& E) {
-  LeftPrediction p;
+class CornerCost : public TangentCost {
+ public:
+  CornerCost(const CameraModel& camera, const Eigen::Vector3d& X, const Eigen::Vector2d& m, const Prediction* pred,
+             bool right, const double* scale)
+      : camera_(&camera), X_(X), m_(m), pred_(pred), right_(right), scale_(scale) {
+    set_num_residuals(2);
+    for (int k = 0; k < (right ? 4 : 3); ++k) mutable_parameter_block_sizes()->push_back(7);
+  }
+  bool evaluateTangent(double const* const*, double* r, double** jacobians) const override {
+    const Prediction& pred = *pred_;
+    const Eigen::Vector3d RX = pred.T.linear() * X_;
+    Eigen::Matrix<double, 2, 3> dpix;
+    const Eigen::Vector2d pixel = projectPoint(*camera_, RX + pred.T.translation(), &dpix);
+    if (!pixel.allFinite()) return false;  // behind the camera: Ceres rejects the step
+    const double s = *scale_;
+    r[0] = s * (pixel.x() - m_.x());
+    r[1] = s * (pixel.y() - m_.y());
+    if (!jacobians) return true;
+    Eigen::Matrix<double, 3, 6> dp;
+    dp << -skew(RX), Eigen::Matrix3d::Identity();
+    const Eigen::Matrix<double, 2, 6> J = s * dpix * dp;
+    const Matrix6d* maps[4] = {&pred.dH, &pred.dF, &pred.dB, &pred.dE};
+    for (int k = 0; k < (right_ ? 4 : 3); ++k) {
+      if (!jacobians[k]) continue;
+      Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> target(jacobians[k]);
+      target = J * *maps[k];
+    }
+    return true;
+  }
+  NoiseGroup rowGroup(int) const override { return NoiseGroup::Pixel; }
+
+ private:
+  const CameraModel* camera_;
+  Eigen::Vector3d X_;
+  Eigen::Vector2d m_;
+  const Prediction* pred_;
+  bool right_;
+  const double* scale_;
+};
+
+}  // namespace
+
+bool TangentCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const int rows = num_residuals();
+  const int blocks = static_cast<int>(parameter_block_sizes().size());
+  double tangent[4][kMaxRows * 6];
+  double* tangent_ptr[4] = {nullptr, nullptr, nullptr, nullptr};
+  if (jacobians) {
+    for (int k = 0; k < blocks; ++k) tangent_ptr[k] = jacobians[k] ? tangent[k] : nullptr;
+  }
+  if (!evaluateTangent(parameters, residuals, jacobians ? tangent_ptr : nullptr)) return false;
+  if (!jacobians) return true;
+  for (int k = 0; k < blocks; ++k) {
+    if (!jacobians[k]) continue;
+    // The quaternion part of P is that of EigenQuaternionManifold at x = (v, w): d/dd of [d, 0] * x is
+    // [w I - [v]_x; -v^T].
+    const double* b = parameters[k];
+    const Eigen::Vector3d v(b[0], b[1], b[2]);
+    Eigen::Matrix<double, 4, 3> Pq;
+    Pq.topRows<3>() = b[3] * Eigen::Matrix3d::Identity() - skew(v);
+    Pq.row(3) = -v.transpose();
+    const Eigen::Map<const RowJacobian> Jt(tangent[k], rows, 6);
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>> J(jacobians[k], rows, 7);
+    J.leftCols<4>() = 2.0 * Jt.leftCols<3>() * Pq.transpose();
+    J.rightCols<3>() = Jt.rightCols<3>();
+  }
+  return true;
+}
+
+Eigen::Isometry3d poseOfBlock(const double* p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(p[3], p[0], p[1], p[2]).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(p[4], p[5], p[6]);
+  return T;
+}
+
+Prediction predictCamera(Setup setup, const Eigen::Isometry3d& H, const Eigen::Isometry3d& F,
+                         const Eigen::Isometry3d& B, const Eigen::Isometry3d* E) {
+  // The left camera's prediction U V W with U = H^-1, V = parent_T_anchor, W = F.
+  const bool eye_in_hand = setup == Setup::EyeInHand;
+  Prediction p;
   const Eigen::Isometry3d U = H.inverse();
-  const Eigen::Isometry3d V = eye_in_hand ? E.inverse() : E;
+  const Eigen::Isometry3d V = eye_in_hand ? B.inverse() : B;
   const Eigen::Isometry3d VW = V * F, UV = U * V;
   p.T = U * VW;
   p.dH = leftFactor(U, VW) * inverseFactor(H);
   p.dF = rightFactor(UV);
-  p.dE = rightFactor(U) * leftFactor(V, F);
-  if (eye_in_hand) p.dE = p.dE * inverseFactor(E);
+  p.dB = rightFactor(U) * leftFactor(V, F);
+  if (eye_in_hand) p.dB = p.dB * inverseFactor(B);
+  if (!E) return p;
+  // The right camera: E^-1 * (the left prediction).
+  const Eigen::Isometry3d Ei = E->inverse();
+  const Matrix6d through = rightFactor(Ei);
+  p.dE = leftFactor(Ei, p.T) * inverseFactor(*E);
+  p.T = Ei * p.T;
+  p.dH = through * p.dH;
+  p.dF = through * p.dF;
+  p.dB = through * p.dB;
   return p;
 }
-
-class LeftCameraCost : public ceres::SizedCostFunction<6, 7, 7, 7> {
- public:
-  LeftCameraCost(Setup setup, const Eigen::Isometry3d& m, double sr, double st)
-      : eye_in_hand_(setup == Setup::EyeInHand), m_(m), sr_(sr), st_(st) {}
-  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
-    const LeftPrediction pred = predictLeft(eye_in_hand_, pose(p[0]), pose(p[1]), pose(p[2]));
-    Matrix6d J;
-    residual(pred.T, m_, sr_, st_, r, jacobians ? &J : nullptr);
-    if (!jacobians) return true;
-    if (jacobians[0]) toAmbient(J * pred.dH, p[0], jacobians[0]);
-    if (jacobians[1]) toAmbient(J * pred.dF, p[1], jacobians[1]);
-    if (jacobians[2]) toAmbient(J * pred.dE, p[2], jacobians[2]);
-    return true;
-  }
-
- private:
-  bool eye_in_hand_;
-  Eigen::Isometry3d m_;
-  double sr_, st_;
-};
-
-class RightCameraCost : public ceres::SizedCostFunction<6, 7, 7, 7, 7> {
- public:
-  RightCameraCost(Setup setup, const Eigen::Isometry3d& m, double sr, double st)
-      : eye_in_hand_(setup == Setup::EyeInHand), m_(m), sr_(sr), st_(st) {}
-  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
-    const LeftPrediction left = predictLeft(eye_in_hand_, pose(p[0]), pose(p[1]), pose(p[2]));
-    const Eigen::Isometry3d G = pose(p[3]), Gi = G.inverse();
-    Matrix6d J;
-    residual(Gi * left.T, m_, sr_, st_, r, jacobians ? &J : nullptr);
-    if (!jacobians) return true;
-    const Matrix6d through = J * rightFactor(Gi);
-    if (jacobians[0]) toAmbient(through * left.dH, p[0], jacobians[0]);
-    if (jacobians[1]) toAmbient(through * left.dF, p[1], jacobians[1]);
-    if (jacobians[2]) toAmbient(through * left.dE, p[2], jacobians[2]);
-    if (jacobians[3]) toAmbient(J * leftFactor(Gi, left.T) * inverseFactor(G), p[3], jacobians[3]);
-    return true;
-  }
-
- private:
-  bool eye_in_hand_;
-  Eigen::Isometry3d m_;
-  double sr_, st_;
-};
-
-}  // namespace
 
 Eigen::Matrix3d inverseLeftJacobianSO3(const Eigen::Vector3d& w) {
   // J_l^-1 = I - [w]_x / 2 + c [w]_x^2,  c = 1/theta^2 - (1 + cos theta) / (2 theta sin theta).
@@ -168,14 +224,28 @@ Eigen::Matrix3d inverseLeftJacobianSO3(const Eigen::Vector3d& w) {
   return Eigen::Matrix3d::Identity() - 0.5 * W + c * W * W;
 }
 
-ceres::CostFunction* measuredPose(const Eigen::Isometry3d& measured, double sigma_r, double sigma_t) {
-  return new MeasuredPoseCost(measured, sigma_r, sigma_t);
+Whitening covarianceWhitening(const Matrix6d& covariance, const double* scale, NoiseGroup group) {
+  // C = M M^T (Cholesky) gives C^-1 = M^-T M^-1, so L = M^-1 whitens: |L e|^2 = e^T C^-1 e.
+  Whitening w;
+  const Eigen::LLT<Matrix6d> llt(covariance);
+  w.sqrt_information = llt.matrixL().solve(Matrix6d::Identity());
+  w.scale_rotation = w.scale_translation = scale;
+  w.group_rotation = w.group_translation = group;
+  return w;
 }
-ceres::CostFunction* leftCamera(Setup setup, const Eigen::Isometry3d& measured, double sigma_r, double sigma_t) {
-  return new LeftCameraCost(setup, measured, sigma_r, sigma_t);
+
+TangentCost* measuredPose(const Eigen::Isometry3d& measured, const Whitening& whitening) {
+  return new MeasuredPoseCost(measured, whitening);
 }
-ceres::CostFunction* rightCamera(Setup setup, const Eigen::Isometry3d& measured, double sigma_r, double sigma_t) {
-  return new RightCameraCost(setup, measured, sigma_r, sigma_t);
+TangentCost* leftCamera(Setup setup, const Eigen::Isometry3d& measured, const Whitening& whitening) {
+  return new CameraPoseCost(setup, measured, whitening, false);
+}
+TangentCost* rightCamera(Setup setup, const Eigen::Isometry3d& measured, const Whitening& whitening) {
+  return new CameraPoseCost(setup, measured, whitening, true);
+}
+TangentCost* corner(const CameraModel& camera, const Eigen::Vector3d& target_point, const Eigen::Vector2d& measured,
+                    const Prediction* prediction, bool right, const double* scale) {
+  return new CornerCost(camera, target_point, measured, prediction, right, scale);
 }
 
 }  // namespace pose_costs

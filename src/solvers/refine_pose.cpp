@@ -6,20 +6,12 @@
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/solvers/ceres_pose.h"
+#include "handeye_ata/solvers/eiv_problem.h"
 #include "handeye_ata/solvers/pose_costs.h"
 #include "handeye_ata/solvers/refine.h"
 
 namespace handeye_ata {
 
-namespace {
-
-void checkSigma(double value, const char* name) {
-  if (!(value > 0.0) || !std::isfinite(value)) {
-    throw HandEyeError(std::string("pose refinement: sigma ") + name + " must be a positive number");
-  }
-}
-
-}  // namespace
 
 Eigen::Isometry3d estimateAnchorTTarget(const PoseData& data, const Eigen::Isometry3d& parent_T_camera) {
   std::vector<Eigen::Isometry3d> estimates;
@@ -45,97 +37,52 @@ Matrix6d rightHandEyeCovariance(const Eigen::Isometry3d& parent_T_camera, const 
   return J_H * cov_hand_eye * J_H.transpose() + cross + cross.transpose() + J_E * cov_extrinsic * J_E.transpose();
 }
 
+
 RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_camera,
                         const std::optional<Eigen::Isometry3d>& anchor_T_target, const RefineOptions& options) {
   const size_t n = data.base_T_effector.size();
   if (n < 3 || data.camera_T_target.size() != n) {
     throw HandEyeError("pose refinement needs at least 3 samples with robot and camera poses");
   }
-  const NoiseSigmas& s = options.sigmas;
-  checkSigma(s.robot_rotation_deg, "robot_rotation_deg");
-  checkSigma(s.robot_translation_m, "robot_translation_m");
-  checkSigma(s.camera_rotation_deg, "camera_rotation_deg");
-  checkSigma(s.camera_translation_m, "camera_translation_m");
   const bool stereo = !data.camera_right_T_target.empty();
-  if (stereo) {
-    if (data.camera_right_T_target.size() != n || !data.left_T_right) {
-      throw HandEyeError("stereo pose refinement needs a right-camera pose per sample and the stereo extrinsic");
-    }
-    if (data.left_T_right_prior) {
-      checkSigma(s.stereo_rotation_deg, "stereo_rotation_deg");
-      checkSigma(s.stereo_translation_m, "stereo_translation_m");
-    }
+  if (stereo && (data.camera_right_T_target.size() != n || !data.left_T_right)) {
+    throw HandEyeError("stereo pose refinement needs a right-camera pose per sample and the stereo extrinsic");
   }
-
-  ceres_pose::Block h = ceres_pose::toBlock(parent_T_camera);
-  ceres_pose::Block f = ceres_pose::toBlock(anchor_T_target ? *anchor_T_target : estimateAnchorTTarget(data, parent_T_camera));
-  std::vector<ceres_pose::Block> robot(n);
-  ceres_pose::Block e = ceres_pose::toBlock(
-      stereo ? data.start_left_T_right.value_or(*data.left_T_right) : Eigen::Isometry3d::Identity());
-  if (!data.start_base_T_effector.empty() && data.start_base_T_effector.size() != n) {
-    throw HandEyeError("pose refinement: one starting robot pose per sample expected");
+  for (const auto* c : {&data.camera_covariance, &data.camera_right_covariance}) {
+    if (!c->empty() && c->size() != n) throw HandEyeError("pose refinement: one camera covariance entry per sample expected");
   }
-  auto loss = [&](int size) { return ceres_pose::makeLoss(options.loss, options.loss_scale, size); };
+  eiv::checkSigmas(options.sigmas, stereo && data.left_T_right_prior);
 
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  ceres_pose::PoseManifold manifold;
-  auto* ordering = new ceres::ParameterBlockOrdering;
+  EivProblem problem(n, stereo);
+  problem.handEye() = ceres_pose::toBlock(parent_T_camera);
+  problem.fixedPose() =
+      ceres_pose::toBlock(anchor_T_target ? *anchor_T_target : estimateAnchorTTarget(data, parent_T_camera));
+  if (stereo) problem.extrinsic() = ceres_pose::toBlock(data.start_left_T_right.value_or(*data.left_T_right));
+  eiv::addRobotTerms(&problem, data.base_T_effector, data.start_base_T_effector, options);
+  auto covariance = [](const std::vector<std::optional<Matrix6d>>& list, size_t i) {
+    return list.empty() ? std::optional<Matrix6d>() : list[i];
+  };
   for (size_t i = 0; i < n; ++i) {
-    robot[i] = ceres_pose::toBlock(data.start_base_T_effector.empty() ? data.base_T_effector[i]
-                                                                      : data.start_base_T_effector[i]);
-    problem.AddResidualBlock(
-        pose_costs::measuredPose(data.base_T_effector[i], s.robot_rotation_deg * kDegToRad, s.robot_translation_m),
-        loss(6), robot[i].data());
-    problem.AddResidualBlock(pose_costs::leftCamera(data.setup, data.camera_T_target[i],
-                                                    s.camera_rotation_deg * kDegToRad, s.camera_translation_m),
-                             loss(6), h.data(), f.data(), robot[i].data());
+    double* robot = problem.robot(i).data();
+    problem.add(static_cast<int>(i),
+                pose_costs::leftCamera(data.setup, data.camera_T_target[i],
+                                       eiv::cameraWhitening(problem, covariance(data.camera_covariance, i))),
+                ceres_pose::makeLoss(options.loss, options.loss_scale, 6),
+                {problem.handEye().data(), problem.fixedPose().data(), robot});
     if (stereo) {
-      problem.AddResidualBlock(pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
-                                                       s.camera_rotation_deg * kDegToRad, s.camera_translation_m),
-                               loss(6), h.data(), f.data(), robot[i].data(), e.data());
+      problem.add(static_cast<int>(i),
+                  pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
+                                          eiv::cameraWhitening(problem, covariance(data.camera_right_covariance, i))),
+                  ceres_pose::makeLoss(options.loss, options.loss_scale, 6),
+                  {problem.handEye().data(), problem.fixedPose().data(), robot, problem.extrinsic().data()});
     }
-    problem.SetManifold(robot[i].data(), &manifold);
-    ordering->AddElementToGroup(robot[i].data(), 0);  // eliminated first by the Schur complement
   }
-  problem.SetManifold(h.data(), &manifold);
-  problem.SetManifold(f.data(), &manifold);
-  ordering->AddElementToGroup(h.data(), 1);
-  ordering->AddElementToGroup(f.data(), 1);
-  if (stereo) {
-    if (data.left_T_right_prior) {
-      // The calibrated extrinsic is a measurement of the unknown one (Eq. 26 model, right-multiplied noise).
-      problem.AddResidualBlock(
-          pose_costs::measuredPose(*data.left_T_right, s.stereo_rotation_deg * kDegToRad, s.stereo_translation_m),
-          loss(6), e.data());
-    }
-    problem.SetManifold(e.data(), &manifold);
-    ordering->AddElementToGroup(e.data(), 1);
-  }
+  if (stereo && data.left_T_right_prior) eiv::addStereoPrior(&problem, *data.left_T_right, options);
 
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
-  so.linear_solver_ordering.reset(ordering);
   RefineOutput out;
-  const bool has_dof = ceres_pose::solveRefinement(problem, so, options.max_iterations, &out);
-  out.parent_T_camera = ceres_pose::fromBlock(h);
-  if (stereo) out.left_T_right = ceres_pose::fromBlock(e);
-  if (options.compute_covariance && has_dof) {
-    std::vector<double*> kept = {h.data(), f.data()};
-    if (stereo) kept.push_back(e.data());
-    const auto joint = ceres_pose::marginalCovariance(problem, kept, out.reduced_chi2);
-    if (joint) {
-      out.covariance = Matrix6d(joint->topLeftCorner<6, 6>());
-      if (stereo) {
-        out.covariance_right = rightHandEyeCovariance(out.parent_T_camera, *out.left_T_right, *out.covariance,
-                                                      joint->block<6, 6>(0, 12), joint->block<6, 6>(12, 12));
-      }
-    }
-  }
-  out.anchor_T_target = ceres_pose::fromBlock(f);
-  for (const auto& b : robot) out.base_T_effector.push_back(ceres_pose::fromBlock(b));
-  return out;
+  problem.setSigmas(options.start_sigmas.value_or(options.sigmas));
+  problem.solveAndEstimate(options, options.sigmas, &out);
+  return eiv::collectOutput(problem, out);
 }
 
 }  // namespace handeye_ata

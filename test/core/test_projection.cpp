@@ -46,3 +46,25 @@ TEST(Projection, MatchesOpenCvProjectPoints) {
     }
   }
 }
+
+TEST(Projection, JacobianMatchesFiniteDifferences) {
+  CameraModel m;
+  m.K << 1081.59, 2.0, 317.249, 0, 1083.49, 245.791, 0, 0, 1;
+  for (const std::vector<double>& D : {std::vector<double>{-0.223875, 0.164635, 0.000135341, 0.000967829, -0.0108216},
+                                       std::vector<double>{}}) {
+    m.D = D;
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.05, -0.03, 0.4), Eigen::Vector3d(-0.2, 0.1, 0.5)}) {
+      Eigen::Matrix<double, 2, 3> J;
+      const Eigen::Vector2d u = projectPoint(m, p, &J);
+      EXPECT_NEAR((u - projectPoint(m, p)).norm(), 0.0, 1e-12);
+      for (int k = 0; k < 3; ++k) {
+        const double h = 1e-7;
+        Eigen::Vector3d d = Eigen::Vector3d::Zero();
+        d(k) = h;
+        const Eigen::Vector2d numeric = (projectPoint(m, p + d) - projectPoint(m, p - d)) / (2 * h);
+        EXPECT_NEAR(J(0, k), numeric.x(), 1e-4 * (1 + std::abs(numeric.x())));
+        EXPECT_NEAR(J(1, k), numeric.y(), 1e-4 * (1 + std::abs(numeric.y())));
+      }
+    }
+  }
+}

@@ -9,6 +9,7 @@
 #include "handeye_ata/pipeline/calibration.h"
 
 #include "handeye_ata/core/error.h"
+#include <functional>
 #include <memory>
 
 #include "handeye_ata/solvers/ata.h"
@@ -33,8 +34,10 @@ PoseData poseData(const SampleSet& set) {
   return p;
 }
 
+// The sigmas the data were drawn with, used as they are (no estimate).
 RefineOptions trueSigmas() {
   RefineOptions o;
+  o.noise.mode = SigmaMode::Fixed;
   o.sigmas.robot_rotation_deg = 0.2;
   o.sigmas.robot_translation_m = 0.0004;
   o.sigmas.camera_rotation_deg = 0.2;
@@ -166,53 +169,106 @@ TEST(RefineCovariance, PoseSigmasMatchTheObservedErrorSpread) {
   EXPECT_LT(ratio_t, 1.4);
 }
 
+namespace {
+
+// Finite differences of a cost on the manifold against its analytic Jacobian; `refresh` recomputes what the
+// cost reads besides its parameters (a corner's prediction) for the blocks given.
+void checkJacobians(const ceres::CostFunction& cost, std::vector<ceres_pose::Block> blocks,
+                    const std::function<void(const std::vector<ceres_pose::Block>&)>& refresh) {
+  ceres_pose::PoseManifold manifold;
+  const int nb = static_cast<int>(cost.parameter_block_sizes().size());
+  const int rows = cost.num_residuals();
+  blocks.resize(static_cast<size_t>(nb));
+  auto pointers = [&](const std::vector<ceres_pose::Block>& b) {
+    std::vector<const double*> p;
+    for (int k = 0; k < nb; ++k) p.push_back(b[static_cast<size_t>(k)].data());
+    return p;
+  };
+  refresh(blocks);
+  std::vector<std::array<double, 42>> jac(static_cast<size_t>(nb));
+  std::vector<double*> jac_ptr;
+  for (auto& j : jac) jac_ptr.push_back(j.data());
+  std::vector<double> r(static_cast<size_t>(rows)), rp(r), rm(r);
+  ASSERT_TRUE(cost.Evaluate(pointers(blocks).data(), r.data(), jac_ptr.data()));
+  for (int b = 0; b < nb; ++b) {
+    double P[42];
+    manifold.PlusJacobian(blocks[static_cast<size_t>(b)].data(), P);
+    const Eigen::MatrixXd J =
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>>(jac[static_cast<size_t>(b)].data(), rows, 7) *
+        Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>>(P);
+    for (int k = 0; k < 6; ++k) {
+      const double h = 1e-6;
+      double delta[6] = {0, 0, 0, 0, 0, 0};
+      std::vector<ceres_pose::Block> plus = blocks, minus = blocks;
+      delta[k] = h;
+      manifold.Plus(blocks[static_cast<size_t>(b)].data(), delta, plus[static_cast<size_t>(b)].data());
+      delta[k] = -h;
+      manifold.Plus(blocks[static_cast<size_t>(b)].data(), delta, minus[static_cast<size_t>(b)].data());
+      refresh(plus);
+      cost.Evaluate(pointers(plus).data(), rp.data(), nullptr);
+      refresh(minus);
+      cost.Evaluate(pointers(minus).data(), rm.data(), nullptr);
+      for (int i = 0; i < rows; ++i) {
+        const double numeric = (rp[static_cast<size_t>(i)] - rm[static_cast<size_t>(i)]) / (2 * h);
+        EXPECT_NEAR(J(i, k), numeric, 1e-5 * (1.0 + std::abs(numeric))) << "block " << b << " dir " << k;
+      }
+    }
+  }
+  refresh(blocks);
+}
+
+}  // namespace
+
 TEST(PoseCosts, AnalyticJacobiansMatchFiniteDifferencesOnTheManifold) {
   std::mt19937_64 rng(11);
-  ceres_pose::PoseManifold manifold;
+  const double scale_r = 1.0 / 0.003, scale_t = 1.0 / 0.0005, scale_c = 0.7;
+  pose_costs::Whitening iso;
+  iso.scale_rotation = &scale_r;
+  iso.scale_translation = &scale_t;
+  Matrix6d A = Matrix6d::Random();
+  const Matrix6d covariance = 1e-6 * (A * A.transpose() + Matrix6d::Identity());
+  const pose_costs::Whitening full = pose_costs::covarianceWhitening(covariance, &scale_c, NoiseGroup::CameraCovariance);
+  auto none = [](const std::vector<ceres_pose::Block>&) {};
   for (auto setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
     for (int trial = 0; trial < 5; ++trial) {
       std::vector<ceres_pose::Block> blocks;
       for (int k = 0; k < 4; ++k) blocks.push_back(ceres_pose::toBlock(test::randomPose(rng, 2.5, 0.3)));
       const Eigen::Isometry3d measured = test::randomPose(rng, 2.5, 0.3);
-      std::vector<std::unique_ptr<ceres::CostFunction>> costs;
-      costs.emplace_back(pose_costs::measuredPose(measured, 0.003, 0.0005));
-      costs.emplace_back(pose_costs::leftCamera(setup, measured, 0.003, 0.0005));
-      costs.emplace_back(pose_costs::rightCamera(setup, measured, 0.003, 0.0005));
-      for (const auto& cost : costs) {
-        const int nb = static_cast<int>(cost->parameter_block_sizes().size());
-        std::vector<const double*> params;
-        for (int b = 0; b < nb; ++b) params.push_back(blocks[b].data());
-        std::vector<std::array<double, 42>> jac(nb);
-        std::vector<double*> jac_ptr;
-        for (auto& j : jac) jac_ptr.push_back(j.data());
-        double r[6];
-        ASSERT_TRUE(cost->Evaluate(params.data(), r, jac_ptr.data()));
-        for (int b = 0; b < nb; ++b) {
-          double P[42];
-          manifold.PlusJacobian(blocks[b].data(), P);
-          const Eigen::Matrix<double, 6, 6> J = Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>>(jac[b].data()) *
-                                                Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>>(P);
-          for (int k = 0; k < 6; ++k) {
-            const double h = 1e-6;
-            double delta[6] = {0, 0, 0, 0, 0, 0};
-            ceres_pose::Block plus, minus;
-            delta[k] = h;
-            manifold.Plus(blocks[b].data(), delta, plus.data());
-            delta[k] = -h;
-            manifold.Plus(blocks[b].data(), delta, minus.data());
-            std::vector<const double*> pp = params, pm = params;
-            pp[b] = plus.data();
-            pm[b] = minus.data();
-            double rp[6], rm[6];
-            cost->Evaluate(pp.data(), rp, nullptr);
-            cost->Evaluate(pm.data(), rm, nullptr);
-            for (int i = 0; i < 6; ++i) {
-              const double numeric = (rp[i] - rm[i]) / (2 * h);
-              EXPECT_NEAR(J(i, k), numeric, 1e-5 * (1.0 + std::abs(numeric))) << "block " << b << " dir " << k;
-            }
-          }
-        }
+      for (const pose_costs::Whitening& w : {iso, full}) {
+        std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+        costs.emplace_back(pose_costs::measuredPose(measured, w));
+        costs.emplace_back(pose_costs::leftCamera(setup, measured, w));
+        costs.emplace_back(pose_costs::rightCamera(setup, measured, w));
+        for (const auto& cost : costs) checkJacobians(*cost, blocks, none);
       }
+    }
+  }
+}
+
+TEST(PoseCosts, CornerJacobiansMatchFiniteDifferences) {
+  std::mt19937_64 rng(12);
+  CameraModel camera;
+  camera.K << 800, 0, 320, 0, 790, 240, 0, 0, 1;
+  camera.D = {-0.2, 0.08, 0.002, -0.001, 0.01};
+  const double scale = 2.0;
+  for (auto setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    for (bool right : {false, true}) {
+      // A target 0.3 m in front of the camera: H, B random, F placed so that the prediction sees it.
+      const Eigen::Isometry3d H = test::randomPose(rng, 2.5, 0.1), B = test::randomPose(rng, 2.5, 0.3);
+      const Eigen::Isometry3d E = makePose(Eigen::Vector3d(0.01, -0.02, 0.005), Eigen::Vector3d(0.005, 0, 0));
+      const Eigen::Isometry3d camera_T_target = makePose(Eigen::Vector3d(2.9, 0.1, -0.2), Eigen::Vector3d(0.01, -0.02, 0.3));
+      const Eigen::Isometry3d F = anchorTParent(setup, B) * H * camera_T_target;
+      std::vector<ceres_pose::Block> blocks = {ceres_pose::toBlock(H), ceres_pose::toBlock(F), ceres_pose::toBlock(B),
+                                               ceres_pose::toBlock(E)};
+      pose_costs::Prediction prediction;
+      auto refresh = [&](const std::vector<ceres_pose::Block>& b) {
+        const Eigen::Isometry3d e = ceres_pose::fromBlock(b[3]);
+        prediction = pose_costs::predictCamera(setup, ceres_pose::fromBlock(b[0]), ceres_pose::fromBlock(b[1]),
+                                               ceres_pose::fromBlock(b[2]), right ? &e : nullptr);
+      };
+      std::unique_ptr<ceres::CostFunction> cost(pose_costs::corner(camera, Eigen::Vector3d(0.03, -0.02, 0.0),
+                                                                   Eigen::Vector2d(300, 250), &prediction, right, &scale));
+      checkJacobians(*cost, blocks, refresh);
     }
   }
 }

@@ -1,14 +1,19 @@
-// The noise model every layer shares: the sigmas of the Eq. 26 pose noise and the robust loss. They weight
-// the `pose` refinement (solvers), scale the consensus step's distances (pipeline) and are read from the
-// settings files (io).
+// The noise model every layer shares: the sigmas of the Eq. 26 pose noise (and of the corners' pixels), how
+// they are obtained (given, or estimated from the data by variance components), what the estimate says about
+// each of them, and the robust loss. They weight the refinements (solvers), scale the consensus step's
+// distances (pipeline) and are read from the settings files (io).
 #pragma once
 
+#include <array>
 #include <string>
+#include <vector>
 
 namespace handeye_ata {
 
-/// Standard deviations of the pose noise (Eq. 26 model); they weight the `pose` refinement. Defaults
-/// are a typical research set-up: robot kinematics worse than a sub-pixel camera pose.
+/// Standard deviations of the pose noise (Eq. 26 model) and of the detected corners; they weight the `pose`
+/// and `reprojection` refinements. Defaults are a typical research set-up: robot kinematics worse than a
+/// sub-pixel camera pose. With `sigmas: auto` they are only the starting point (and a weak prior) of the
+/// estimate from the data.
 struct NoiseSigmas {
   double robot_rotation_deg = 0.2;
   double robot_translation_m = 0.0005;
@@ -17,6 +22,86 @@ struct NoiseSigmas {
   // Accuracy of the stereo extrinsic left_T_right (a checkerboard stereo calibration), the prior's sigmas.
   double stereo_rotation_deg = 0.05;
   double stereo_translation_m = 0.0002;
+  // Factor on the detector's per-sample camera pose covariances (camera_covariance in the samples file):
+  // 1 = they are right as they are.
+  double camera_covariance_scale = 1.0;
+  // Corner detection noise per image axis (the `reprojection` refinement), pixels.
+  double pixel_px = 0.5;
+};
+
+/// Where the refinement's sigmas come from.
+///   auto:  estimated from the refinement's own residuals (variance components), started at the built-in
+///          defaults, which act as a weak prior;
+///   prior: estimated the same way, started at the given sigmas, which act as the prior;
+///   fixed: the given sigmas as they are (the covariance is then scaled by the reduced chi-square).
+enum class SigmaMode { Auto, Prior, Fixed };
+std::string toString(SigmaMode mode);
+SigmaMode parseSigmaMode(const std::string& text);
+
+struct NoiseEstimationOptions {
+  SigmaMode mode = SigmaMode::Auto;
+  // Weight of the prior sigmas (the given ones, or the defaults with auto) in the estimate of a group, in
+  // residual degrees of freedom against the group's redundancy r: roughly log sigma^2 = (r log(RSS / r) +
+  // prior_dof log sigma_prior^2) / (r + prior_dof), RSS the group's residual sum of squares. It decides the
+  // groups the data say little about and hardly moves the others.
+  double prior_dof = 1.0;
+  int max_iterations = 30;  // variance-component iterations (each one a warm-started Ceres solve)
+  double tolerance = 0.01;  // stop when no variance changes by more than this fraction
+  // A sigma whose relative 1-sigma uncertainty exceeds this is reported as not determined by the data.
+  double max_relative_uncertainty = 0.5;
+  // Two groups whose estimates correlate below -this are reported as not separable (only their combined
+  // effect is seen); their ratio is then chosen by the Eq. 30 held-out prediction error where it matters.
+  double separability_correlation = 0.9;
+};
+
+/// The groups of residuals that share one noise level.
+enum class NoiseGroup {
+  RobotRotation,
+  RobotTranslation,
+  CameraRotation,     // left and right camera poses without their own covariance
+  CameraTranslation,
+  CameraCovariance,   // camera poses whitened by the detector's covariance: one scale factor
+  StereoRotation,     // the stereo extrinsic's prior
+  StereoTranslation,
+  Pixel,              // corner residuals of the `reprojection` refinement
+};
+constexpr int kNoiseGroups = 8;
+std::string toString(NoiseGroup group);
+/// The unit the group's sigma is reported in: deg, m, "" (a factor) or px.
+std::string unitOf(NoiseGroup group);
+/// The group's sigma in NoiseSigmas (in the unit of unitOf).
+double& sigmaOf(NoiseSigmas& sigmas, NoiseGroup group);
+double sigmaOf(const NoiseSigmas& sigmas, NoiseGroup group);
+
+/// What the estimate says about one group.
+struct GroupEstimate {
+  bool present = false;      // the refinement has residuals of this group
+  int residuals = 0;         // rows of the group
+  double sigma = 0.0;        // the value used (unit of unitOf)
+  double prior = 0.0;        // its starting / prior value
+  double redundancy = 0.0;   // the group's share of the redundancy (residuals - parameters)
+  // Relative 1-sigma uncertainty of `sigma` from the variance components' information (Helmert); infinite
+  // when the data do not determine it. 0 for fixed sigmas.
+  double relative_uncertainty = 0.0;
+  bool determined = false;   // relative_uncertainty <= max_relative_uncertainty (always false for fixed)
+  std::string note;          // e.g. "not separable from camera_translation", "prior kept"
+};
+
+struct NoiseEstimate {
+  SigmaMode mode = SigmaMode::Fixed;
+  std::array<GroupEstimate, kNoiseGroups> groups;
+  int iterations = 0;     // variance-component iterations run
+  bool converged = true;  // every factor within the tolerance of 1 before the iteration cap
+  // Pairs of groups the data cannot tell apart, with the correlation of their estimates.
+  struct Pair {
+    NoiseGroup a = NoiseGroup::RobotRotation, b = NoiseGroup::CameraRotation;
+    double correlation = 0.0;
+  };
+  std::vector<Pair> inseparable;
+  std::vector<std::string> notes;  // plain-language: what was chosen where the data could not tell
+
+  const GroupEstimate& operator[](NoiseGroup g) const { return groups[static_cast<size_t>(g)]; }
+  GroupEstimate& operator[](NoiseGroup g) { return groups[static_cast<size_t>(g)]; }
 };
 
 /// Robust loss on each residual block: none (least squares), huber or cauchy.

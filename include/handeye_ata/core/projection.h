@@ -1,5 +1,6 @@
 // Pinhole projection with the plumb_bob distortion model (ROS sensor_msgs/CameraInfo, OpenCV's
-// projectPoints with five coefficients): pixel errors of the validation (core/validation.h).
+// projectPoints with five coefficients): pixel errors of the validation (pipeline/validation.h) and the
+// `reprojection` refinement (solvers/refine.h).
 //
 // A point p in the camera optical frame (z forward) projects to x = p_x / p_z, y = p_y / p_z, distorted by
 //   r2 = x^2 + y^2,  radial = 1 + k1 r2 + k2 r2^2 + k3 r2^3,
@@ -20,7 +21,9 @@ namespace handeye_ata {
 void checkCameraModel(const CameraModel& model, const std::string& field);
 
 /// Pixel of a point given in the camera optical frame; NaN when the point is not in front of the camera.
-Eigen::Vector2d projectPoint(const CameraModel& model, const Eigen::Vector3d& point_in_camera);
+/// With `jacobian`, also d(pixel) / d(point_in_camera) (the reprojection refinement's chain rule).
+Eigen::Vector2d projectPoint(const CameraModel& model, const Eigen::Vector3d& point_in_camera,
+                             Eigen::Matrix<double, 2, 3>* jacobian = nullptr);
 
 /// Pixels of the target points seen from camera_T_target.
 std::vector<Eigen::Vector2d> projectTarget(const CameraModel& model, const Eigen::Isometry3d& camera_T_target,

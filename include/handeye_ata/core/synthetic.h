@@ -36,9 +36,16 @@ struct SyntheticOptions {
   // Outliers: this many samples (chosen by the seed) get a wrong robot pose, another draw of the same
   // motion distribution (as when a robot pose is paired with the wrong image).
   int corrupted = 0;
-  // A camera model (640 x 480, plumb_bob) and an 8 x 6 target grid of 20 mm, with each sample's corners
-  // projected from its (noisy) camera pose: for pixel errors of the validation.
+  // A camera model (640 x 480, plumb_bob; the same for the right camera) and a target grid of
+  // target_cols x target_rows points `target_square_m` apart, with each sample's corners projected from its
+  // (noisy) camera poses: for pixel errors of the validation. With pixel_noise_px > 0 the corners are
+  // projected from the true camera poses instead and get Gaussian noise of that sigma per image axis (the
+  // camera poses keep their own Eq. 26 noise).
   bool pixels = false;
+  int target_cols = 8;
+  int target_rows = 6;
+  double target_square_m = 0.02;
+  double pixel_noise_px = 0.0;
   uint64_t seed = 1;
 };
 

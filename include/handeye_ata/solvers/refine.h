@@ -12,7 +12,18 @@
 //            left_T_right^-1 * (the left prediction), with left_T_right an unknown tied to its calibrated
 //            value by a prior residual (calibrated vs unknown) / stereo sigmas, or free when the extrinsic
 //            was estimated from these same samples (no independent measurement to tie it to).
-//   Both take an optional robust loss (RefineOptions::loss) on every residual block, so that a gross
+//            A camera pose with its own covariance (the detector's, samples file) is whitened by it (its
+//            square-root information) instead of the camera sigmas, with one scale factor for all of them.
+//   reprojection: the image-level likelihood (Koide and Menegatti, "General Hand-Eye Calibration Based on
+//            Reprojection Error Minimization", RA-L 2019; Tabb and Ahmad Yousef, "Solving the robot-world
+//            hand-eye(s) calibration problem with iterative methods", MVA 2017): the same unknowns, but each
+//            camera term is every detected corner against the projection of its target point through the
+//            predicted camera pose (core/projection.h), in pixels / sigma_px, with a robust loss per corner;
+//            the right camera's corners through left_T_right. A camera without corners keeps its pose term.
+//   Both absolute refinements estimate their sigmas from their own residuals unless told not to
+//   (RefineOptions::noise, core/noise.h; eiv_problem.h): variance components, the given or default sigmas
+//   as the prior.
+//   All take an optional robust loss (RefineOptions::loss) on every pose residual block, so that a gross
 //   outlier pulls with a bounded force.
 //
 // Frames: parent_T_camera = X^-1 (solver.h); anchor_T_target and anchor_T_parent as in types.h.
@@ -31,7 +42,9 @@
 namespace handeye_ata {
 
 struct RefineOptions {
-  NoiseSigmas sigmas;
+  NoiseSigmas sigmas;  // the prior of the estimate, or the sigmas used (noise.mode fixed)
+  NoiseEstimationOptions noise;
+  std::optional<NoiseSigmas> start_sigmas;  // where the estimate starts, when not at `sigmas`
   int max_iterations = 100;
   bool compute_covariance = true;
   // The loss is quadratic up to a block residual of `loss_scale` per component (a block of k residuals
@@ -40,6 +53,9 @@ struct RefineOptions {
   // unknown noise level of Eq. 18.
   RobustLoss loss = RobustLoss::None;
   double loss_scale = 3.0;
+  // `reprojection`: the loss on each corner (2 residuals, in pixel sigmas; switches at scale * sqrt(2)).
+  RobustLoss pixel_loss = RobustLoss::Huber;
+  double pixel_loss_scale = 3.0;
 };
 
 struct RefineOutput {
@@ -54,9 +70,13 @@ struct RefineOutput {
   // Covariance of parent_T_camera (ceres::Covariance) as [rotation vector (rad); translation (m)], both on
   // the parent frame's axes (a perturbation exp(d) * parent_T_camera), scaled by the reduced chi-square
   // 2 cost / (residuals - parameters) so that it follows the observed residuals even when the sigmas are
-  // off. Unset when not requested or when the problem is rank deficient there.
+  // off (fixed sigmas); with estimated sigmas, the covariance under them. Unset when not requested or when the
+  // problem is rank deficient there.
   std::optional<Matrix6d> covariance;
   double reduced_chi2 = 0.0;
+  // `pose` and `reprojection`: the sigmas used (the estimate, or the fixed ones) and what the estimate says.
+  NoiseSigmas sigmas;
+  NoiseEstimate noise;
   // Stereo `pose` only: the estimated extrinsic, and the covariance of the right hand-eye transform
   // parent_T_camera * left_T_right (same convention and scaling as `covariance`).
   std::optional<Eigen::Isometry3d> left_T_right;
@@ -80,12 +100,40 @@ struct PoseData {
   // (the benchmark's accuracy limit starts every unknown at the ground truth).
   std::vector<Eigen::Isometry3d> start_base_T_effector;
   std::optional<Eigen::Isometry3d> start_left_T_right;
+  // Per sample (empty: none at all): the detector's covariance of the camera pose (types.h convention).
+  std::vector<std::optional<Matrix6d>> camera_covariance;
+  std::vector<std::optional<Matrix6d>> camera_right_covariance;
 };
 
 /// Errors-in-variables maximum likelihood, started at parent_T_camera and anchor_T_target (the mean of
 /// anchor_T_parent * parent_T_camera * camera_T_target when not given) with the measured robot poses.
 RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_camera,
                         const std::optional<Eigen::Isometry3d>& anchor_T_target, const RefineOptions& options);
+
+/// What the `reprojection` refinement works on (only the samples to use): the robot poses, each sample's
+/// detected corners (one per target point) and the camera models; for stereo, the right camera's corners
+/// (a sample without them keeps its right camera pose term, camera_right_T_target) and the extrinsic.
+struct ReprojectionData {
+  Setup setup = Setup::EyeInHand;
+  std::vector<Eigen::Isometry3d> base_T_effector;
+  CameraModel camera;
+  std::vector<Eigen::Vector3d> target_points;
+  std::vector<std::vector<Eigen::Vector2d>> corners;  // per sample, target_points.size() each
+  // Stereo when left_T_right is set: per sample, the right corners (may be empty) or else the right pose.
+  std::optional<CameraModel> camera_right;
+  std::vector<std::vector<Eigen::Vector2d>> corners_right;
+  std::vector<Eigen::Isometry3d> camera_right_T_target;
+  std::vector<std::optional<Matrix6d>> camera_right_covariance;
+  std::optional<Eigen::Isometry3d> left_T_right;
+  bool left_T_right_prior = true;
+  // Starting values of the unknown true robot poses and extrinsic (the measured ones when empty / unset).
+  std::vector<Eigen::Isometry3d> start_base_T_effector;
+  std::optional<Eigen::Isometry3d> start_left_T_right;
+};
+
+/// The image-level maximum likelihood, started at parent_T_camera and anchor_T_target (a `pose` result).
+RefineOutput refineReprojection(const ReprojectionData& data, const Eigen::Isometry3d& parent_T_camera,
+                                const Eigen::Isometry3d& anchor_T_target, const RefineOptions& options);
 
 /// Covariance of the right hand-eye transform parent_T_camera * left_T_right from the joint covariance of
 /// the two factors (each [rotation vector; translation] on its parent frame's axes, the convention of

@@ -1,0 +1,366 @@
+#include "handeye_ata/solvers/eiv_problem.h"
+
+#include <ceres/solver.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
+
+namespace handeye_ata {
+
+namespace {
+
+constexpr int kRowsMax = pose_costs::TangentCost::kMaxRows;
+
+bool isRotationGroup(NoiseGroup g) {
+  return g == NoiseGroup::RobotRotation || g == NoiseGroup::CameraRotation || g == NoiseGroup::StereoRotation;
+}
+
+// The estimate of a group never leaves [1e-3, 1e3] times its prior: a group whose residuals vanish (exact
+// data) keeps a usable weight.
+constexpr double kSigmaRange = 1e3;
+// A scoring step changes a variance by at most a factor 10.
+const double kMaxLogStep = std::log(10.0);
+
+}  // namespace
+
+EivProblem::EivProblem(size_t samples, bool stereo, ceres::EvaluationCallback* callback)
+    : samples_(samples), stereo_(stereo), robot_(samples), terms_of_sample_(samples + 1), callback_(callback) {
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.evaluation_callback = callback;
+  problem_ = std::make_unique<ceres::Problem>(po);
+  h_ = ceres_pose::toBlock(Eigen::Isometry3d::Identity());
+  f_ = e_ = h_;
+  problem_->AddParameterBlock(h_.data(), 7, &manifold_);
+  problem_->AddParameterBlock(f_.data(), 7, &manifold_);
+  if (stereo_) problem_->AddParameterBlock(e_.data(), 7, &manifold_);
+  for (auto& r : robot_) {
+    r = h_;
+    problem_->AddParameterBlock(r.data(), 7, &manifold_);
+  }
+  setSigmas(NoiseSigmas());
+}
+
+void EivProblem::setSigmas(const NoiseSigmas& sigmas) {
+  sigmas_ = sigmas;
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    const NoiseGroup group = static_cast<NoiseGroup>(g);
+    const double s = sigmaOf(sigmas, group) * (isRotationGroup(group) ? kDegToRad : 1.0);
+    scale_[static_cast<size_t>(g)] = 1.0 / s;
+  }
+}
+
+void EivProblem::add(int sample, pose_costs::TangentCost* cost, ceres::LossFunction* loss,
+                     const std::vector<double*>& blocks) {
+  problem_->AddResidualBlock(cost, loss, blocks);
+  terms_.push_back({sample, cost, loss, blocks});
+  terms_of_sample_[sample < 0 ? samples_ : static_cast<size_t>(sample)].push_back(terms_.size() - 1);
+}
+
+bool EivProblem::solve(int max_iterations, RefineOutput* out) {
+  auto* ordering = new ceres::ParameterBlockOrdering;
+  for (auto& r : robot_) ordering->AddElementToGroup(r.data(), 0);  // eliminated first by the Schur complement
+  ordering->AddElementToGroup(h_.data(), 1);
+  ordering->AddElementToGroup(f_.data(), 1);
+  if (stereo_) ordering->AddElementToGroup(e_.data(), 1);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.linear_solver_ordering.reset(ordering);
+  RefineOutput run;
+  const bool has_dof = ceres_pose::solveRefinement(*problem_, so, max_iterations, &run);
+  if (!solved_) {
+    out->initial_cost = run.initial_cost;
+    out->iterations = 0;
+  }
+  solved_ = true;
+  out->final_cost = run.final_cost;
+  out->iterations += run.iterations;
+  out->converged = run.converged;
+  out->report = run.report;
+  out->reduced_chi2 = run.reduced_chi2;
+  return has_dof;
+}
+
+void EivProblem::blocksOf(int sample, std::vector<vce::Block>* out) const {
+  const int p = stereo_ ? 18 : 12;
+  const double* robot = sample >= 0 ? robot_[static_cast<size_t>(sample)].data() : nullptr;
+  double tangent[4][kRowsMax * 6];
+  double* jacobians[4] = {tangent[0], tangent[1], tangent[2], tangent[3]};
+  for (size_t index : terms_of_sample_[sample < 0 ? samples_ : static_cast<size_t>(sample)]) {
+    const Term& t = terms_[index];
+    const int rows = t.cost->num_residuals();
+    vce::Block b;
+    b.r.resize(rows);
+    std::vector<const double*> params(t.blocks.begin(), t.blocks.end());
+    if (!t.cost->evaluateTangent(params.data(), b.r.data(), jacobians)) continue;
+    double weight = 1.0;
+    if (t.loss) {
+      double rho[3];
+      t.loss->Evaluate(b.r.squaredNorm(), rho);
+      weight = std::sqrt(std::max(0.0, rho[1]));
+    }
+    b.r *= weight;
+    b.Jx.resize(rows, robot ? 6 : 0);
+    b.Jy = Eigen::MatrixXd::Zero(rows, p);
+    for (size_t k = 0; k < t.blocks.size(); ++k) {
+      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>> J(tangent[k], rows, 6);
+      const double* block = t.blocks[k];
+      if (block == robot) {
+        b.Jx = weight * J;
+      } else {
+        const int column = block == h_.data() ? 0 : block == f_.data() ? 6 : 12;
+        b.Jy.middleCols<6>(column) = weight * J;
+      }
+    }
+    b.group.resize(static_cast<size_t>(rows));
+    for (int a = 0; a < rows; ++a) b.group[static_cast<size_t>(a)] = static_cast<int>(t.cost->rowGroup(a));
+    out->push_back(std::move(b));
+  }
+}
+
+vce::Statistics EivProblem::statistics(bool helmert) const {
+  if (callback_) callback_->PrepareForEvaluation(true, true);
+  return vce::compute(static_cast<int>(samples_), stereo_ ? 18 : 12, kNoiseGroups,
+                      [this](int i, std::vector<vce::Block>* blocks) { blocksOf(i, blocks); }, helmert);
+}
+
+NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions& options,
+                                 const NoiseSigmas& prior) const {
+  const NoiseEstimationOptions& o = options.noise;
+  NoiseEstimate est;
+  est.mode = o.mode;
+  std::vector<int> present;
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    GroupEstimate& e = est.groups[static_cast<size_t>(g)];
+    const NoiseGroup group = static_cast<NoiseGroup>(g);
+    e.sigma = sigmaOf(sigmas_, group);
+    e.prior = sigmaOf(prior, group);
+    if (!st.rows.empty() && st.rows[static_cast<size_t>(g)] > 0) {
+      e.present = true;
+      e.residuals = st.rows[static_cast<size_t>(g)];
+      e.redundancy = st.redundancy[static_cast<size_t>(g)];
+      present.push_back(g);
+    }
+    if (o.mode == SigmaMode::Fixed) e.note = "fixed";
+  }
+  if (o.mode == SigmaMode::Fixed || st.helmert.size() == 0 || present.empty()) return est;
+
+  // 2 F^-1 is the covariance of the variance factors; the relative uncertainty of a sigma is half that of
+  // its variance. F is regularised a little so that groups the data cannot tell apart come out as huge
+  // uncertainties and strongly negative correlations instead of a failed inversion.
+  const int k = static_cast<int>(present.size());
+  Eigen::MatrixXd F(k, k);
+  for (int a = 0; a < k; ++a)
+    for (int b = 0; b < k; ++b) F(a, b) = 0.5 * (st.helmert(present[a], present[b]) + st.helmert(present[b], present[a]));
+  const double ridge = 1e-9 * std::max(1.0, F.diagonal().cwiseAbs().maxCoeff());
+  F.diagonal().array() += ridge;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(F);
+  const Eigen::VectorXd lambda = eig.eigenvalues().cwiseMax(ridge);
+  const Eigen::MatrixXd Finv = eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  for (int a = 0; a < k; ++a) {
+    GroupEstimate& e = est.groups[static_cast<size_t>(present[a])];
+    const double rel = std::sqrt(std::max(0.0, Finv(a, a)) / 2.0);
+    e.relative_uncertainty = rel > 1e3 ? std::numeric_limits<double>::infinity() : rel;
+    e.determined = e.relative_uncertainty <= o.max_relative_uncertainty;
+  }
+  for (int a = 0; a < k; ++a) {
+    for (int b = a + 1; b < k; ++b) {
+      const double rho = Finv(a, b) / std::sqrt(Finv(a, a) * Finv(b, b));
+      GroupEstimate& ea = est.groups[static_cast<size_t>(present[a])];
+      GroupEstimate& eb = est.groups[static_cast<size_t>(present[b])];
+      if (rho < -o.separability_correlation && (!ea.determined || !eb.determined)) {
+        est.inseparable.push_back({static_cast<NoiseGroup>(present[a]), static_cast<NoiseGroup>(present[b]), rho});
+        ea.note = "not separable from " + toString(static_cast<NoiseGroup>(present[b]));
+        eb.note = "not separable from " + toString(static_cast<NoiseGroup>(present[a]));
+      }
+    }
+  }
+  for (int g : present) {
+    GroupEstimate& e = est.groups[static_cast<size_t>(g)];
+    if (!e.determined && e.note.empty()) e.note = "not determined by the data: close to the prior";
+  }
+  for (const auto& pair : est.inseparable) {
+    est.notes.push_back(toString(pair.a) + " and " + toString(pair.b) +
+                        " look alike in these samples (their estimates correlate " + formatFixed(pair.correlation, 2) +
+                        "): only their combined effect is determined, their ratio stays near the prior's");
+  }
+  return est;
+}
+
+double EivProblem::scoringStep(const vce::Statistics& st, const NoiseEstimationOptions& o, const NoiseSigmas& prior) {
+  // Fisher scoring of the restricted likelihood in the log-variances l_g = log sigma_g^2 (Helmert's
+  // variance-component equations F (theta - 1) = q - r in the current units, theta the variance factors),
+  // with a normal prior on l_g of precision prior_dof / 2 at the prior sigmas:
+  //   (F + prior_dof I) dl = r log(q / r) - prior_dof (l - l_prior),
+  // r log(q / r) standing for q - r (equal to first order), which makes a group on its own exact in one step.
+  // Solving all groups jointly converges in a few steps also where two groups are hard to tell apart.
+  std::vector<int> present;
+  for (int g = 0; g < kNoiseGroups; ++g)
+    if (st.rows[static_cast<size_t>(g)] > 0) present.push_back(g);
+  const int k = static_cast<int>(present.size());
+  if (k == 0) return 0.0;
+  Eigen::MatrixXd A(k, k);
+  Eigen::VectorXd b(k);
+  for (int a = 0; a < k; ++a) {
+    const size_t g = static_cast<size_t>(present[a]);
+    const NoiseGroup group = static_cast<NoiseGroup>(present[a]);
+    for (int c = 0; c < k; ++c) A(a, c) = 0.5 * (st.helmert(present[a], present[c]) + st.helmert(present[c], present[a]));
+    A(a, a) += o.prior_dof + 1e-9 * std::max(1.0, st.helmert(present[a], present[a]));
+    const double r = std::max(st.redundancy[g], 0.0);
+    const double ratio = r > 1e-9 ? std::max(st.sum_squares[g] / r, 1e-12) : 1.0;
+    b(a) = r * std::log(ratio) - o.prior_dof * 2.0 * std::log(sigmaOf(sigmas_, group) / sigmaOf(prior, group));
+  }
+  const Eigen::VectorXd step = A.ldlt().solve(b);
+  NoiseSigmas next = sigmas_;
+  double change = 0.0;
+  for (int a = 0; a < k; ++a) {
+    const NoiseGroup group = static_cast<NoiseGroup>(present[a]);
+    double& sigma = sigmaOf(next, group);
+    const double sigma0 = sigmaOf(prior, group);
+    const double dl = std::isfinite(step(a)) ? std::clamp(step(a), -kMaxLogStep, kMaxLogStep) : 0.0;
+    const double updated = std::clamp(sigma * std::exp(0.5 * dl), sigma0 / kSigmaRange, sigma0 * kSigmaRange);
+    change = std::max(change, std::abs(2.0 * std::log(updated / sigma)));
+    sigma = updated;
+  }
+  setSigmas(next);
+  return change;
+}
+
+void EivProblem::solveAndEstimate(const RefineOptions& options, const NoiseSigmas& prior, RefineOutput* out) {
+  const NoiseEstimationOptions& o = options.noise;
+  const bool has_dof = solve(options.max_iterations, out);
+  // Residuals that vanish (exact data) carry no noise level: the prior sigmas stay.
+  const bool exact = out->reduced_chi2 < 1e-12;
+  const bool estimate = o.mode != SigmaMode::Fixed && has_dof && !exact;
+  int iterations = 0;
+  bool converged = !estimate;
+  vce::Statistics st;
+  if (estimate) {
+    for (; iterations < o.max_iterations; ++iterations) {
+      st = statistics(true);
+      if (!st.defined) break;
+      const double change = scoringStep(st, o, prior);
+      if (std::getenv("HANDEYE_VCE_TRACE")) std::fprintf(stderr, "vce %d change %.4g\n", iterations, change);
+      if (change < o.tolerance) {
+        converged = true;
+        ++iterations;
+        break;
+      }
+      solve(options.max_iterations, out);
+    }
+  }
+  const bool need_statistics = estimate || (options.compute_covariance && has_dof);
+  if (need_statistics) st = statistics(estimate);
+  out->sigmas = sigmas_;
+  out->noise = report(st, options, prior);
+  out->noise.iterations = iterations;
+  out->noise.converged = converged;
+  if (o.mode != SigmaMode::Fixed && exact) {
+    out->noise.notes.push_back("the residuals vanish (exact data): no noise level to estimate, the prior sigmas are kept");
+  }
+  if (estimate && !converged) {
+    out->noise.notes.push_back("the noise estimate stopped at its iteration cap (" + std::to_string(o.max_iterations) +
+                               ") before every factor settled within " + formatFixed(o.tolerance, 3));
+  }
+  if (options.compute_covariance && has_dof && st.defined) {
+    // With estimated sigmas the covariance is that of the noise model the residuals imply; with fixed ones
+    // it is scaled by the reduced chi-square, so that it follows the observed residuals even when they are off.
+    const double scale = o.mode == SigmaMode::Fixed ? out->reduced_chi2 : 1.0;
+    const Eigen::MatrixXd C = scale * st.covariance;
+    out->covariance = Matrix6d(C.topLeftCorner<6, 6>());
+    if (stereo_) {
+      out->covariance_right = rightHandEyeCovariance(ceres_pose::fromBlock(h_), ceres_pose::fromBlock(e_),
+                                                     *out->covariance, C.block<6, 6>(0, 12), C.block<6, 6>(12, 12));
+    }
+  }
+}
+
+namespace eiv {
+
+namespace {
+
+void checkSigma(double value, const char* name) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    throw HandEyeError(std::string("refinement: sigma ") + name + " must be a positive number");
+  }
+}
+
+}  // namespace
+
+pose_costs::Whitening groupWhitening(const EivProblem& problem, NoiseGroup rotation, NoiseGroup translation) {
+  pose_costs::Whitening w;
+  w.scale_rotation = problem.scale(rotation);
+  w.scale_translation = problem.scale(translation);
+  w.group_rotation = rotation;
+  w.group_translation = translation;
+  return w;
+}
+
+// The camera pose term of one sample: whitened by its own covariance when it has one, else by the camera sigmas.
+pose_costs::Whitening cameraWhitening(const EivProblem& problem, const std::optional<Matrix6d>& covariance) {
+  if (covariance) {
+    return pose_costs::covarianceWhitening(*covariance, problem.scale(NoiseGroup::CameraCovariance),
+                                           NoiseGroup::CameraCovariance);
+  }
+  pose_costs::Whitening w;
+  w.scale_rotation = problem.scale(NoiseGroup::CameraRotation);
+  w.scale_translation = problem.scale(NoiseGroup::CameraTranslation);
+  w.group_rotation = NoiseGroup::CameraRotation;
+  w.group_translation = NoiseGroup::CameraTranslation;
+  return w;
+}
+
+
+void checkSigmas(const NoiseSigmas& s, bool stereo_prior) {
+  checkSigma(s.robot_rotation_deg, "robot_rotation_deg");
+  checkSigma(s.robot_translation_m, "robot_translation_m");
+  checkSigma(s.camera_rotation_deg, "camera_rotation_deg");
+  checkSigma(s.camera_translation_m, "camera_translation_m");
+  checkSigma(s.camera_covariance_scale, "camera_covariance_scale");
+  checkSigma(s.pixel_px, "pixel_px");
+  if (stereo_prior) {
+    checkSigma(s.stereo_rotation_deg, "stereo_rotation_deg");
+    checkSigma(s.stereo_translation_m, "stereo_translation_m");
+  }
+}
+
+void addRobotTerms(EivProblem* problem, const std::vector<Eigen::Isometry3d>& base_T_effector,
+                   const std::vector<Eigen::Isometry3d>& start, const RefineOptions& options) {
+  if (!start.empty() && start.size() != base_T_effector.size()) {
+    throw HandEyeError("refinement: one starting robot pose per sample expected");
+  }
+  const pose_costs::Whitening w = groupWhitening(*problem, NoiseGroup::RobotRotation, NoiseGroup::RobotTranslation);
+  for (size_t i = 0; i < base_T_effector.size(); ++i) {
+    problem->robot(i) = ceres_pose::toBlock(start.empty() ? base_T_effector[i] : start[i]);
+    problem->add(static_cast<int>(i), pose_costs::measuredPose(base_T_effector[i], w),
+                 ceres_pose::makeLoss(options.loss, options.loss_scale, 6), {problem->robot(i).data()});
+  }
+}
+
+void addStereoPrior(EivProblem* problem, const Eigen::Isometry3d& left_T_right, const RefineOptions& options) {
+  // The calibrated extrinsic is a measurement of the unknown one (Eq. 26 model, right-multiplied noise).
+  problem->add(-1,
+               pose_costs::measuredPose(left_T_right, groupWhitening(*problem, NoiseGroup::StereoRotation,
+                                                                     NoiseGroup::StereoTranslation)),
+               ceres_pose::makeLoss(options.loss, options.loss_scale, 6), {problem->extrinsic().data()});
+}
+
+RefineOutput collectOutput(EivProblem& problem, RefineOutput out) {
+  out.parent_T_camera = ceres_pose::fromBlock(problem.handEye());
+  out.anchor_T_target = ceres_pose::fromBlock(problem.fixedPose());
+  if (problem.stereo()) out.left_T_right = ceres_pose::fromBlock(problem.extrinsic());
+  out.base_T_effector.clear();
+  for (size_t i = 0; i < problem.samples(); ++i) out.base_T_effector.push_back(ceres_pose::fromBlock(problem.robot(i)));
+  return out;
+}
+
+}  // namespace eiv
+}  // namespace handeye_ata

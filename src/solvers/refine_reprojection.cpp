@@ -1,0 +1,117 @@
+// The image-level maximum likelihood: every detected corner against its predicted pixel (see refine.h).
+#include <ceres/evaluation_callback.h>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+#include "handeye_ata/solvers/ceres_pose.h"
+#include "handeye_ata/solvers/eiv_problem.h"
+#include "handeye_ata/solvers/pose_costs.h"
+#include "handeye_ata/solvers/refine.h"
+
+namespace handeye_ata {
+
+namespace {
+
+// Every sample's predicted camera poses and their derivatives, computed once per evaluation point for all
+// of its corners (Ceres calls this before evaluating the costs, with the parameter blocks at that point).
+class Predictions : public ceres::EvaluationCallback {
+ public:
+  Predictions(Setup setup, size_t samples) : setup_(setup), left(samples), right(samples) {}
+  void attach(EivProblem* problem) { problem_ = problem; }
+  void PrepareForEvaluation(bool, bool) override {
+    const Eigen::Isometry3d H = ceres_pose::fromBlock(problem_->handEye());
+    const Eigen::Isometry3d F = ceres_pose::fromBlock(problem_->fixedPose());
+    const Eigen::Isometry3d E = ceres_pose::fromBlock(problem_->extrinsic());
+    for (size_t i = 0; i < left.size(); ++i) {
+      const Eigen::Isometry3d B = ceres_pose::fromBlock(problem_->robot(i));
+      left[i] = pose_costs::predictCamera(setup_, H, F, B, nullptr);
+      if (problem_->stereo()) right[i] = pose_costs::predictCamera(setup_, H, F, B, &E);
+    }
+  }
+
+ private:
+  Setup setup_;
+  EivProblem* problem_ = nullptr;
+
+ public:
+  std::vector<pose_costs::Prediction> left, right;
+};
+
+void checkData(const ReprojectionData& d) {
+  const size_t n = d.base_T_effector.size();
+  if (n < 3) throw HandEyeError("reprojection refinement needs at least 3 samples");
+  if (d.target_points.empty()) throw HandEyeError("reprojection refinement needs the target's points");
+  if (d.corners.size() != n) throw HandEyeError("reprojection refinement: one corner list per sample expected");
+  for (size_t i = 0; i < n; ++i) {
+    if (d.corners[i].size() != d.target_points.size()) {
+      throw HandEyeError("reprojection refinement: sample " + std::to_string(i) + " has " +
+                         std::to_string(d.corners[i].size()) + " corners for " + std::to_string(d.target_points.size()) +
+                         " target points");
+    }
+  }
+  if (!d.left_T_right) return;
+  if (d.corners_right.size() != n || d.camera_right_T_target.size() != n) {
+    throw HandEyeError("stereo reprojection refinement: right corners and right camera poses per sample expected");
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!d.corners_right[i].empty() && (!d.camera_right || d.corners_right[i].size() != d.target_points.size())) {
+      throw HandEyeError("stereo reprojection refinement: sample " + std::to_string(i) +
+                         "'s right corners need the right camera model and one corner per target point");
+    }
+  }
+}
+
+}  // namespace
+
+RefineOutput refineReprojection(const ReprojectionData& data, const Eigen::Isometry3d& parent_T_camera,
+                                const Eigen::Isometry3d& anchor_T_target, const RefineOptions& options) {
+  checkData(data);
+  const size_t n = data.base_T_effector.size();
+  const bool stereo = data.left_T_right.has_value();
+  eiv::checkSigmas(options.sigmas, stereo && data.left_T_right_prior);
+
+  Predictions predictions(data.setup, n);
+  EivProblem problem(n, stereo, &predictions);
+  predictions.attach(&problem);
+  problem.handEye() = ceres_pose::toBlock(parent_T_camera);
+  problem.fixedPose() = ceres_pose::toBlock(anchor_T_target);
+  if (stereo) problem.extrinsic() = ceres_pose::toBlock(data.start_left_T_right.value_or(*data.left_T_right));
+  eiv::addRobotTerms(&problem, data.base_T_effector, data.start_base_T_effector, options);
+  const double* pixel_scale = problem.scale(NoiseGroup::Pixel);
+  auto loss = [&]() { return ceres_pose::makeLoss(options.pixel_loss, options.pixel_loss_scale, 2); };
+  for (size_t i = 0; i < n; ++i) {
+    const std::vector<double*> left = {problem.handEye().data(), problem.fixedPose().data(), problem.robot(i).data()};
+    for (size_t k = 0; k < data.target_points.size(); ++k) {
+      problem.add(static_cast<int>(i),
+                  pose_costs::corner(data.camera, data.target_points[k], data.corners[i][k], &predictions.left[i],
+                                     false, pixel_scale),
+                  loss(), left);
+    }
+    if (!stereo) continue;
+    std::vector<double*> right = left;
+    right.push_back(problem.extrinsic().data());
+    if (data.corners_right[i].empty()) {
+      const auto covariance =
+          data.camera_right_covariance.empty() ? std::optional<Matrix6d>() : data.camera_right_covariance[i];
+      problem.add(static_cast<int>(i),
+                  pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
+                                          eiv::cameraWhitening(problem, covariance)),
+                  ceres_pose::makeLoss(options.loss, options.loss_scale, 6), right);
+      continue;
+    }
+    for (size_t k = 0; k < data.target_points.size(); ++k) {
+      problem.add(static_cast<int>(i),
+                  pose_costs::corner(*data.camera_right, data.target_points[k], data.corners_right[i][k],
+                                     &predictions.right[i], true, pixel_scale),
+                  loss(), right);
+    }
+  }
+  if (stereo && data.left_T_right_prior) eiv::addStereoPrior(&problem, *data.left_T_right, options);
+
+  RefineOutput out;
+  problem.setSigmas(options.start_sigmas.value_or(options.sigmas));
+  problem.solveAndEstimate(options, options.sigmas, &out);
+  return eiv::collectOutput(problem, out);
+}
+
+}  // namespace handeye_ata

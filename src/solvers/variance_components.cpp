@@ -1,0 +1,134 @@
+#include "handeye_ata/solvers/variance_components.h"
+
+#include <Eigen/Cholesky>
+
+namespace handeye_ata {
+namespace vce {
+
+namespace {
+
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+// U_i = sum Jx^T Jx and W_i = sum Jx^T Jy of one sample's blocks.
+void sampleNormals(const std::vector<Block>& blocks, int p, Matrix6* U, Eigen::MatrixXd* W) {
+  U->setZero();
+  W->setZero(6, p);
+  for (const Block& b : blocks) {
+    if (b.Jx.cols() == 0) continue;
+    U->noalias() += b.Jx.transpose() * b.Jx;
+    W->noalias() += b.Jx.transpose() * b.Jy;
+  }
+}
+
+double traceOfProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {  // tr(A B^T)
+  return (A.array() * B.array()).sum();
+}
+
+}  // namespace
+
+Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bool helmert) {
+  Statistics st;
+  st.rows.assign(groups, 0);
+  st.sum_squares.assign(groups, 0.0);
+  st.redundancy.assign(groups, 0.0);
+  std::vector<Block> blocks;
+  Matrix6 U;
+  Eigen::MatrixXd W;
+
+  // Pass 1: the Schur complement of the sample blocks.
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(p, p);
+  for (int i = -1; i < samples; ++i) {
+    blocks.clear();
+    blocks_of(i, &blocks);
+    for (const Block& b : blocks) S.noalias() += b.Jy.transpose() * b.Jy;
+    if (i < 0) continue;
+    sampleNormals(blocks, p, &U, &W);
+    const Eigen::LLT<Matrix6> llt(U);
+    if (llt.info() != Eigen::Success) return st;
+    S.noalias() -= W.transpose() * llt.solve(W);
+  }
+  const Eigen::LLT<Eigen::MatrixXd> s_llt(S);
+  if (s_llt.info() != Eigen::Success) return st;
+  st.covariance = s_llt.solve(Eigen::MatrixXd::Identity(p, p));
+  const Eigen::MatrixXd& Si = st.covariance;
+
+  // Pass 2: per group, sum_a P_aa = sum_i tr(U_i^-1 M_ig) + tr(S^-1 A_g), and the Helmert terms.
+  std::vector<Eigen::MatrixXd> A(groups, Eigen::MatrixXd::Zero(p, p));
+  std::vector<double> trace_P(groups, 0.0);
+  if (helmert) st.helmert = Eigen::MatrixXd::Zero(groups, groups);
+  std::vector<Matrix6> M(groups);
+  std::vector<Eigen::MatrixXd> C(groups);
+  std::vector<bool> touched(groups);
+  for (int i = -1; i < samples; ++i) {
+    blocks.clear();
+    blocks_of(i, &blocks);
+    Matrix6 Ui = Matrix6::Zero();
+    Eigen::MatrixXd UiW = Eigen::MatrixXd::Zero(6, p);
+    if (i >= 0) {
+      sampleNormals(blocks, p, &U, &W);
+      Ui = U.llt().solve(Matrix6::Identity());
+      UiW = Ui * W;
+    }
+    std::fill(touched.begin(), touched.end(), false);
+    for (const Block& b : blocks) {
+      const bool has_x = b.Jx.cols() > 0;
+      const Eigen::MatrixXd G = has_x ? Eigen::MatrixXd(b.Jy - b.Jx * UiW) : b.Jy;
+      for (int a = 0; a < b.r.size(); ++a) {
+        const int g = b.group[static_cast<size_t>(a)];
+        ++st.rows[g];
+        st.sum_squares[g] += b.r(a) * b.r(a);
+        A[g].noalias() += G.row(a).transpose() * G.row(a);
+        if (!has_x) continue;
+        if (!touched[g]) {
+          touched[g] = true;
+          M[g].setZero();
+          C[g].setZero(6, p);
+        }
+        M[g].noalias() += b.Jx.row(a).transpose() * b.Jx.row(a);
+        C[g].noalias() += b.Jx.row(a).transpose() * G.row(a);
+      }
+    }
+    if (i < 0) continue;
+    std::vector<Matrix6> X(groups);
+    std::vector<Eigen::MatrixXd> Y(groups), Z(groups);
+    for (int g = 0; g < groups; ++g) {
+      if (!touched[g]) continue;
+      X[g] = Ui * M[g];
+      trace_P[g] += X[g].trace();
+      if (helmert) {
+        Y[g] = Ui * C[g];
+        Z[g] = C[g] * Si;
+      }
+    }
+    if (!helmert) continue;
+    for (int g = 0; g < groups; ++g) {
+      if (!touched[g]) continue;
+      for (int h = 0; h < groups; ++h) {
+        if (!touched[h]) continue;
+        // tr(X_g X_h) = sum of X_g .* X_h^T
+        st.helmert(g, h) += (X[g].array() * X[h].transpose().array()).sum() + 2.0 * traceOfProduct(Y[h], Z[g]);
+      }
+    }
+  }
+  std::vector<Eigen::MatrixXd> SA(groups);
+  for (int g = 0; g < groups; ++g) {
+    SA[g] = Si * A[g];
+    trace_P[g] += SA[g].trace();
+    st.redundancy[g] = st.rows[g] - trace_P[g];
+  }
+  if (helmert) {
+    for (int g = 0; g < groups; ++g) {
+      if (st.rows[g] == 0) continue;
+      for (int h = 0; h < groups; ++h) {
+        if (st.rows[h] == 0) continue;
+        st.helmert(g, h) += (SA[g].array() * SA[h].transpose().array()).sum();
+      }
+      st.helmert(g, g) += st.rows[g] - 2.0 * trace_P[g];
+    }
+  }
+  st.defined = true;
+  return st;
+}
+
+}  // namespace vce
+}  // namespace handeye_ata

@@ -1,0 +1,95 @@
+// The image-level refinement (src/solvers/refine_reprojection.cpp): exact on exact corners from a perturbed
+// start (mono and stereo), and its pixel noise estimate is the noise the corners were drawn with.
+#include <gtest/gtest.h>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/synthetic.h"
+#include "handeye_ata/solvers/refine.h"
+#include "test_util.h"
+
+using namespace handeye_ata;
+
+namespace {
+
+SyntheticOptions pixelOptions(Setup setup, bool stereo, uint64_t seed) {
+  // A camera a few centimetres from the flange, so that 10 deg robot motions keep the target in view.
+  SyntheticOptions o = test::noiseFreeOptions(
+      setup, makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 12, seed);
+  // The target stays in view (eye-on-base: it rides on the effector about half a metre from the flange).
+  o.motion_rotation_deg = setup == handeye_ata::Setup::EyeInHand ? 10.0 : 3.0;
+  o.motion_translation_m = 0.01;
+  o.stereo = stereo;
+  o.pixels = true;
+  return o;
+}
+
+ReprojectionData reprojectionData(const SyntheticData& d) {
+  ReprojectionData r;
+  r.setup = d.samples.setup;
+  r.camera = *d.samples.camera_info;
+  r.target_points = d.samples.target_points;
+  for (const auto& s : d.samples.samples) {
+    r.base_T_effector.push_back(s.base_T_effector);
+    r.corners.push_back(s.corners);
+  }
+  if (d.samples.left_T_right) {
+    r.left_T_right = d.samples.left_T_right;
+    r.camera_right = d.samples.camera_info_right;
+    for (const auto& s : d.samples.samples) {
+      r.corners_right.push_back(s.corners_right);
+      r.camera_right_T_target.push_back(*s.camera_right_T_target);
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(RefineReprojection, ExactCornersAreRecoveredFromAPerturbedStart) {
+  for (handeye_ata::Setup setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    for (bool stereo : {false, true}) {
+      const SyntheticData d = generateSynthetic(pixelOptions(setup, stereo, 3));
+      ReprojectionData data = reprojectionData(d);
+      if (stereo) data.start_left_T_right = *d.samples.left_T_right * makePose(Eigen::Vector3d(0.002, 0, -0.001), Eigen::Vector3d(0.0003, 0, 0));
+      const Eigen::Isometry3d start =
+          d.parent_T_camera * makePose(Eigen::Vector3d(0.01, -0.01, 0.005), Eigen::Vector3d(0.002, 0.001, -0.002));
+      const RefineOutput out = refineReprojection(data, start, d.anchor_T_target * makePose(Eigen::Vector3d(0.003, 0, 0), Eigen::Vector3d(0, 0.001, 0)), RefineOptions());
+      EXPECT_POSE_NEAR(out.parent_T_camera, d.parent_T_camera, 1e-8, 1e-9) << toString(setup) << " stereo " << stereo;
+      EXPECT_POSE_NEAR(out.anchor_T_target, d.anchor_T_target, 1e-8, 1e-9);
+      if (stereo) {
+        ASSERT_TRUE(out.left_T_right.has_value());
+        EXPECT_POSE_NEAR(*out.left_T_right, *d.samples.left_T_right, 1e-8, 1e-9);
+      }
+    }
+  }
+}
+
+TEST(RefineReprojection, EstimatesThePixelNoiseAndTheRobotNoise) {
+  SyntheticOptions o = pixelOptions(handeye_ata::Setup::EyeInHand, false, 4);
+  o.num_poses = 40;
+  o.robot_noise_rotation_deg = 0.05;
+  o.robot_noise_translation_m = 0.0003;
+  o.pixel_noise_px = 0.3;
+  const SyntheticData d = generateSynthetic(o);
+  const ReprojectionData data = reprojectionData(d);
+  const RefineOutput out = refineReprojection(data, d.parent_T_camera, d.anchor_T_target, RefineOptions());
+  const GroupEstimate& px = out.noise[NoiseGroup::Pixel];
+  ASSERT_TRUE(px.present);
+  EXPECT_TRUE(px.determined);
+  EXPECT_NEAR(px.sigma, 0.3, 0.03);
+  const GroupEstimate& rr = out.noise[NoiseGroup::RobotRotation];
+  EXPECT_NEAR(rr.sigma / 0.05, 1.0, std::max(0.2, 3.0 * rr.relative_uncertainty));
+  ASSERT_TRUE(out.covariance.has_value());
+}
+
+TEST(RefineReprojection, RejectsCornerListsThatDoNotMatchTheTarget) {
+  const SyntheticData d = generateSynthetic(pixelOptions(handeye_ata::Setup::EyeInHand, false, 5));
+  ReprojectionData data = reprojectionData(d);
+  data.corners[2].pop_back();
+  try {
+    refineReprojection(data, d.parent_T_camera, d.anchor_T_target, RefineOptions());
+    FAIL() << "no error";
+  } catch (const HandEyeError& e) {
+    EXPECT_NE(std::string(e.what()).find("sample 2"), std::string::npos) << e.what();
+  }
+}
