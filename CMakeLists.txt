@@ -77,7 +77,8 @@ target_link_libraries(handeye_ata_solvers PUBLIC handeye_ata_core Ceres::ceres)
 
 # ---- pipeline ----
 add_library(handeye_ata_pipeline
-  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/stereo.cpp src/pipeline/validation.cpp)
+  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/fit.cpp src/pipeline/stereo.cpp
+  src/pipeline/validation.cpp)
 target_link_libraries(handeye_ata_pipeline PUBLIC handeye_ata_solvers)
 
 # ---- io ----

@@ -2,7 +2,9 @@
 # Every key is optional; the value shown is the default. Units are in the key names.
 
 method: ata                 # ata | idq | tsai | park | daniilidis
-refine: pose                # none | motion (Eq. 18 over motions) | pose (errors-in-variables ML over poses)
+refine: auto                # auto (reprojection when every sample has corners and the file has camera_info and
+                            # target_points, else pose) | none | motion (Eq. 18 over motions) | pose (errors-in-
+                            # variables ML over poses) | reprojection (the same over every corner, in pixels)
 stereo: auto                # auto (use the right camera when every sample has it) | on | off
 ata_init: identity          # ATA's starting point: identity, or the name of another method
 pairing: all                # motions from: all (every pair of samples) | consecutive (sample i with i+1)
@@ -13,6 +15,12 @@ refine_max_iterations: 100  # Ceres iteration cap of either refinement
 robust_loss: none           # loss on each refinement residual block: none (least squares) | huber | cauchy
 robust_scale: 3.0           # where the loss stops being quadratic, per residual component: in sigmas for
                             # `pose`, in median residuals at the start for `motion` (unitless)
+pixel_loss: huber           # `reprojection`: loss on each corner: none | huber | cauchy
+pixel_loss_scale: 3.0       # ...quadratic up to this many pixel sigmas per image axis (unitless)
+never_worse: true           # keep the closed-form result when the refined one predicts held-out samples (Eq. 30)
+                            # worse (needs validation.enabled; both are reported)
+never_worse_margin: 0.05    # ...by more than this fraction (unitless)...
+never_worse_sigmas: 2.0     # ...and by more than this many standard errors, sample by sample (unitless)
 stereo_check_threshold: 5.0 # a given stereo extrinsic further than this many expected sigmas (unitless) from
                             # the one the samples imply is reported as wrong
 
@@ -34,10 +42,28 @@ ata:                        # Adjoint Transformation Algorithm (Algorithm 1 of t
   weighting: residual       # Eq. 16 vs Eq. 8 row weighting: residual (by each block's residual level) | length_scale
   twist_weight: 1.0         # extra factor on that weight
 
-sigmas:                     # pose noise (Eq. 26 model), weights of the `pose` refinement; say what your hardware does
-  robot_rotation_deg: 0.2       # robot end-effector orientation accuracy, deg (1 sigma per axis)
-  robot_translation_m: 0.0005   # robot end-effector position accuracy, m
-  camera_rotation_deg: 0.1      # target pose in the camera, orientation, deg
-  camera_translation_m: 0.0005  # target pose in the camera, position, m
-  stereo_rotation_deg: 0.05     # stereo extrinsic (right camera in the left frame), orientation, deg
-  stereo_translation_m: 0.0002  # stereo extrinsic, position, m
+# Noise (Eq. 26 model), the weights of the `pose` and `reprojection` refinements. `sigmas: auto` (the default)
+# estimates every level from the refinement's own residuals (variance components) and reports each with how well
+# the data determine it; the built-in values below are then only its start and a weak prior. A mapping of sigmas
+# (any of the keys below, the others keep their defaults) starts and anchors the estimate instead (a prior of
+# noise_estimation.prior_dof), or, with fix_sigmas: true, is used as it is.
+sigmas: auto
+#  robot_rotation_deg: 0.2       # robot end-effector orientation accuracy, deg (1 sigma per axis)
+#  robot_translation_m: 0.0005   # robot end-effector position accuracy, m
+#  camera_rotation_deg: 0.1      # target pose in the camera, orientation, deg
+#  camera_translation_m: 0.0005  # target pose in the camera, position, m
+#  stereo_rotation_deg: 0.05     # stereo extrinsic (right camera in the left frame), orientation, deg
+#  stereo_translation_m: 0.0002  # stereo extrinsic, position, m
+#  camera_covariance_scale: 1.0  # factor on the samples' own camera_covariance (unitless)
+#  pixel_px: 0.5                 # corner noise per image axis (`reprojection`), px
+fix_sigmas: false           # true: use the sigmas mapping as it is (the covariance is then scaled by the reduced chi-square)
+
+noise_estimation:           # the variance-component estimate of the sigmas (sigmas auto or a mapping without fix_sigmas)
+  prior_dof: 1.0            # weight of the prior sigmas against a group's redundancy, in residual degrees of freedom
+  max_iterations: 30        # estimate-and-resolve iterations
+  tolerance: 0.01           # stop when no variance changes by more than this fraction (unitless)
+  max_relative_uncertainty: 0.5   # a sigma known worse than this (relative 1-sigma) is reported as not determined
+  separability_correlation: 0.9   # two groups whose estimates correlate below -this are reported as not separable
+  split_shares: [0.1, 0.5, 0.9]   # where robot and camera noise of one kind are not separable: robot shares of
+                                  # their combined variance compared by the Eq. 30 cross-validation...
+  split_effect_sigmas: 0.1        # ...unless the extreme shares move the result by less than this many of its sigmas

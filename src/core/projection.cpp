@@ -20,6 +20,13 @@ void checkCameraModel(const CameraModel& model, const std::string& field) {
   if (!(model.K(0, 0) > 0.0) || !(model.K(1, 1) > 0.0) || !model.K.allFinite()) {
     throw HandEyeError(field + ".K: focal lengths must be positive and every entry finite");
   }
+  if (model.width < 0 || model.height < 0) throw HandEyeError(field + ": width and height must not be negative");
+  const double cx = model.K(0, 2), cy = model.K(1, 2);
+  if (model.width > 0 && model.height > 0 && (cx < 0.0 || cy < 0.0 || cx > model.width || cy > model.height)) {
+    throw HandEyeError(field + ".K: principal point (" + std::to_string(cx) + ", " + std::to_string(cy) +
+                       ") lies outside the " + std::to_string(model.width) + " x " + std::to_string(model.height) +
+                       " image: the camera model does not fit the image size");
+  }
 }
 
 Eigen::Vector2d projectPoint(const CameraModel& model, const Eigen::Vector3d& p, Eigen::Matrix<double, 2, 3>* jacobian) {

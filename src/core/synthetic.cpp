@@ -118,10 +118,25 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
       for (auto& p : c) p += o.pixel_noise_px * Eigen::Vector2d(rng.normal(), rng.normal());
       return c;
     };
+    bool inside = true;
+    auto seen = [&](const std::vector<Eigen::Vector2d>& c) {
+      for (const auto& p : c) inside = inside && p.allFinite() && p.x() >= 0 && p.y() >= 0 && p.x() <= m.width - 1 && p.y() <= m.height - 1;
+    };
     for (size_t i = 0; i < d.samples.samples.size(); ++i) {
       Sample& s = d.samples.samples[i];
       s.corners = corners(s.camera_T_target, d.truth[i].camera_T_target);
-      if (o.stereo) s.corners_right = corners(*s.camera_right_T_target, *d.truth[i].camera_right_T_target);
+      seen(s.corners);
+      if (o.stereo) {
+        s.corners_right = corners(*s.camera_right_T_target, *d.truth[i].camera_right_T_target);
+        seen(s.corners_right);
+      }
+    }
+    if (!inside) {
+      // The motions took the target out of the 640 x 480 image (the protocol does not aim the camera):
+      // the model says its size is unknown, so that the set stays a valid samples file.
+      for (auto* info : {&d.samples.camera_info, &d.samples.camera_info_right}) {
+        if (*info) (*info)->width = (*info)->height = 0;
+      }
     }
   }
   return d;

@@ -73,6 +73,48 @@ CalibrationOptions parseCalibrationOptions(const std::string& yaml_text, const s
       {"stereo_rotation_deg", [&](const YAML::Node& n, const std::string& k) { s.stereo_rotation_deg = number(n, k, true); }},
       {"stereo_translation_m",
        [&](const YAML::Node& n, const std::string& k) { s.stereo_translation_m = number(n, k, true); }},
+      {"camera_covariance_scale",
+       [&](const YAML::Node& n, const std::string& k) { s.camera_covariance_scale = number(n, k, true); }},
+      {"pixel_px", [&](const YAML::Node& n, const std::string& k) { s.pixel_px = number(n, k, true); }},
+  };
+  NoiseEstimationOptions& ne = o.refinement.noise;
+  const std::map<std::string, Setter> noise_estimation = {
+      {"prior_dof", [&](const YAML::Node& n, const std::string& k) { ne.prior_dof = number(n, k, false); }},
+      {"max_iterations", [&](const YAML::Node& n, const std::string& k) { ne.max_iterations = count(n, k); }},
+      {"tolerance", [&](const YAML::Node& n, const std::string& k) { ne.tolerance = number(n, k, true); }},
+      {"max_relative_uncertainty",
+       [&](const YAML::Node& n, const std::string& k) { ne.max_relative_uncertainty = number(n, k, true); }},
+      {"separability_correlation",
+       [&](const YAML::Node& n, const std::string& k) {
+         ne.separability_correlation = number(n, k, true);
+         if (ne.separability_correlation >= 1.0) throw HandEyeError(k + ": must be below 1");
+       }},
+      {"split_shares",
+       [&](const YAML::Node& n, const std::string& k) {
+         if (!n.IsSequence() || n.size() == 0) throw HandEyeError(k + ": expected a list of numbers in (0, 1)");
+         o.split_shares.clear();
+         for (size_t i = 0; i < n.size(); ++i) {
+           const double v = number(n[i], k + "[" + std::to_string(i) + "]", true);
+           if (v >= 1.0) throw HandEyeError(k + "[" + std::to_string(i) + "]: must be below 1");
+           o.split_shares.push_back(v);
+         }
+       }},
+      {"split_effect_sigmas",
+       [&](const YAML::Node& n, const std::string& k) { o.split_effect_sigmas = number(n, k, false); }},
+  };
+  // `sigmas: auto` (estimate, the defaults as the prior) or a mapping (estimate with it as the prior, or use it
+  // as it is with fix_sigmas: true).
+  bool sigmas_auto = false, fix_true = false;
+  const Setter sigmas_setter = [&](const YAML::Node& n, const std::string& k) {
+    if (n.IsScalar()) {
+      if (text(n, k) != "auto") throw HandEyeError(k + ": expected auto or a mapping of sigmas");
+      s = NoiseSigmas();
+      if (!fix_true) o.refinement.noise.mode = SigmaMode::Auto;
+      sigmas_auto = true;
+      return;
+    }
+    apply(n, k, sigmas);
+    if (o.refinement.noise.mode != SigmaMode::Fixed) o.refinement.noise.mode = SigmaMode::Prior;
   };
   OutlierOptions& out = o.outliers;
   const std::map<std::string, Setter> outliers = {
@@ -132,7 +174,28 @@ CalibrationOptions parseCalibrationOptions(const std::string& yaml_text, const s
       {"refine_max_iterations",
        [&](const YAML::Node& n, const std::string& k) { o.refinement.max_iterations = count(n, k); }},
       {"ata", [&](const YAML::Node& n, const std::string& k) { apply(n, k, ata); }},
-      {"sigmas", [&](const YAML::Node& n, const std::string& k) { apply(n, k, sigmas); }},
+      {"sigmas", sigmas_setter},
+      {"fix_sigmas",
+       [&](const YAML::Node& n, const std::string& k) {
+         fix_true = flag(n, k);
+         SigmaMode& mode = o.refinement.noise.mode;
+         if (fix_true) mode = SigmaMode::Fixed;
+         else if (mode == SigmaMode::Fixed) mode = SigmaMode::Prior;
+       }},
+      {"noise_estimation", [&](const YAML::Node& n, const std::string& k) { apply(n, k, noise_estimation); }},
+      {"never_worse", [&](const YAML::Node& n, const std::string& k) { o.never_worse = flag(n, k); }},
+      {"never_worse_margin", [&](const YAML::Node& n, const std::string& k) { o.never_worse_margin = number(n, k, false); }},
+      {"never_worse_sigmas", [&](const YAML::Node& n, const std::string& k) { o.never_worse_sigmas = number(n, k, false); }},
+      {"pixel_loss",
+       [&](const YAML::Node& n, const std::string& k) {
+         try {
+           o.refinement.pixel_loss = parseRobustLoss(text(n, k));
+         } catch (const HandEyeError& e) {
+           throw HandEyeError(k + ": " + e.what());
+         }
+       }},
+      {"pixel_loss_scale",
+       [&](const YAML::Node& n, const std::string& k) { o.refinement.pixel_loss_scale = number(n, k, true); }},
       {"robust_loss",
        [&](const YAML::Node& n, const std::string& k) {
          try {
@@ -151,6 +214,9 @@ CalibrationOptions parseCalibrationOptions(const std::string& yaml_text, const s
     apply(root, "", top);
   } catch (const HandEyeError& e) {
     throw HandEyeError(source + ": " + e.what());
+  }
+  if (sigmas_auto && fix_true) {
+    throw HandEyeError(source + ": fix_sigmas: true needs the sigmas mapping, not sigmas: auto");
   }
   if (o.motions.max_rotation_deg <= o.motions.min_rotation_deg) {
     throw HandEyeError(source + ": max_rotation_deg must be above min_rotation_deg");

@@ -254,6 +254,71 @@ void emitUncertainty(YAML::Emitter& out, const Uncertainty& u) {
   out << YAML::EndMap;
 }
 
+// The sigmas the refinement used and what their estimate says about each group.
+void emitNoise(YAML::Emitter& out, const CalibrationResult& r) {
+  const NoiseEstimate& n = r.noise;
+  auto present = [&](NoiseGroup g) { return n.mode == SigmaMode::Fixed || n[g].present; };
+  out << YAML::Key << "sigmas" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "mode" << YAML::Value << toString(n.mode);
+  out << YAML::Key << "robot_rotation_deg" << YAML::Value << r.sigmas.robot_rotation_deg;
+  out << YAML::Key << "robot_translation_m" << YAML::Value << r.sigmas.robot_translation_m;
+  out << YAML::Key << "camera_rotation_deg" << YAML::Value << r.sigmas.camera_rotation_deg;
+  out << YAML::Key << "camera_translation_m" << YAML::Value << r.sigmas.camera_translation_m;
+  if (r.stereo) {
+    out << YAML::Key << "stereo_rotation_deg" << YAML::Value << r.sigmas.stereo_rotation_deg;
+    out << YAML::Key << "stereo_translation_m" << YAML::Value << r.sigmas.stereo_translation_m;
+  }
+  if (n[NoiseGroup::CameraCovariance].present) {
+    out << YAML::Key << "camera_covariance_scale" << YAML::Value << r.sigmas.camera_covariance_scale;
+  }
+  if (r.refine == Refinement::Reprojection) out << YAML::Key << "pixel_px" << YAML::Value << r.sigmas.pixel_px;
+  out << YAML::EndMap;
+  if (n.mode == SigmaMode::Fixed) return;
+  out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
+  out << YAML::Comment("the sigmas estimated from the residuals (variance components), group by group");
+  out << YAML::Key << "iterations" << YAML::Value << n.iterations;
+  out << YAML::Key << "converged" << YAML::Value << n.converged;
+  out << YAML::Key << "groups" << YAML::Value << YAML::BeginMap;
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    const NoiseGroup group = static_cast<NoiseGroup>(g);
+    const GroupEstimate& e = n[group];
+    if (!present(group) || !e.present) continue;
+    out << YAML::Key << toString(group) << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "sigma" << YAML::Value << e.sigma;
+    out << YAML::Key << "unit" << YAML::Value << unitOf(group);
+    out << YAML::Key << "prior" << YAML::Value << e.prior;
+    out << YAML::Key << "relative_uncertainty" << YAML::Value;
+    if (std::isfinite(e.relative_uncertainty)) out << e.relative_uncertainty;
+    else out << ".inf";
+    out << YAML::Key << "determined" << YAML::Value << e.determined;
+    out << YAML::Key << "residuals" << YAML::Value << e.residuals;
+    out << YAML::Key << "redundancy" << YAML::Value << e.redundancy;
+    if (!e.note.empty()) out << YAML::Key << "note" << YAML::Value << e.note;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "inseparable" << YAML::Value << YAML::BeginSeq;
+  for (const auto& p : n.inseparable) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "groups" << YAML::Value << YAML::Flow << YAML::BeginSeq << toString(p.a) << toString(p.b)
+        << YAML::EndSeq;
+    out << YAML::Key << "correlation" << YAML::Value << p.correlation;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "notes" << YAML::Value << YAML::BeginSeq;
+  for (const auto& note : n.notes) out << note;
+  out << YAML::EndSeq << YAML::EndMap;
+}
+
+void emitMedians(YAML::Emitter& out, const char* key, const Validation& v) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "rotation_deg" << YAML::Value << v.median_rotation_deg;
+  out << YAML::Key << "translation_mm" << YAML::Value << v.median_translation_mm;
+  if (v.median_pixels) out << YAML::Key << "pixels" << YAML::Value << *v.median_pixels;
+  out << YAML::EndMap;
+}
+
 void emitResiduals(YAML::Emitter& out, const std::vector<SampleResidual>& residuals) {
   out << YAML::BeginSeq;
   for (const auto& s : residuals) {
@@ -336,18 +401,7 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "solver" << YAML::Value << r.solver_iterations;
   out << YAML::Key << "refine" << YAML::Value << r.refine_iterations;
   out << YAML::EndMap;
-  if (r.refine == Refinement::Pose) {
-    out << YAML::Key << "sigmas" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "robot_rotation_deg" << YAML::Value << r.sigmas.robot_rotation_deg;
-    out << YAML::Key << "robot_translation_m" << YAML::Value << r.sigmas.robot_translation_m;
-    out << YAML::Key << "camera_rotation_deg" << YAML::Value << r.sigmas.camera_rotation_deg;
-    out << YAML::Key << "camera_translation_m" << YAML::Value << r.sigmas.camera_translation_m;
-    if (r.stereo) {
-      out << YAML::Key << "stereo_rotation_deg" << YAML::Value << r.sigmas.stereo_rotation_deg;
-      out << YAML::Key << "stereo_translation_m" << YAML::Value << r.sigmas.stereo_translation_m;
-    }
-    out << YAML::EndMap;
-  }
+  if (r.refine == Refinement::Pose || r.refine == Refinement::Reprojection) emitNoise(out, r);
   if (r.uncertainty) {
     out << YAML::Key << "uncertainty" << YAML::Value;
     emitUncertainty(out, *r.uncertainty);
@@ -376,6 +430,18 @@ std::string resultToYaml(const CalibrationResult& r) {
       out << YAML::EndMap;
     }
     out << YAML::EndSeq << YAML::EndMap;
+  }
+  if (r.start_check) {
+    const StartComparison& c = *r.start_check;
+    out << YAML::Key << "start_check" << YAML::Value << YAML::BeginMap;
+    out << YAML::Comment("the refined result against the closed-form one it started from, by Eq. 30 (medians)");
+    out << YAML::Key << "kept" << YAML::Value << (c.kept_refined ? "refined" : "closed_form");
+    out << YAML::Key << "score" << YAML::Value << c.score;
+    out << YAML::Key << "difference_sigmas" << YAML::Value << c.difference_sigmas;
+    out << YAML::Key << "reason" << YAML::Value << c.reason;
+    emitMedians(out, "refined", c.refined);
+    emitMedians(out, "closed_form", c.closed_form);
+    out << YAML::EndMap;
   }
   out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "verdict" << YAML::Value << r.diagnostics.verdict;

@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/text.h"
+#include "handeye_ata/pipeline/fit.h"
 
 namespace handeye_ata {
 
@@ -23,6 +25,23 @@ void checkPose(const Eigen::Isometry3d& T, const std::string& what, double toler
                        ", det = " + std::to_string(R.determinant()) + ")");
   }
 }
+// Every corner finite and, when the camera model knows its image size, inside that image.
+void checkCorners(const std::vector<Eigen::Vector2d>& corners, const std::optional<CameraModel>& camera,
+                  const std::string& what, const char* model) {
+  for (size_t k = 0; k < corners.size(); ++k) {
+    const Eigen::Vector2d& c = corners[k];
+    const std::string pixel = "(" + formatFixed(c.x(), 1) + ", " + formatFixed(c.y(), 1) + ")";
+    if (!c.allFinite()) throw HandEyeError(what + "[" + std::to_string(k) + "] is not finite");
+    if (!camera || camera->width <= 0 || camera->height <= 0) continue;
+    // Pixel centres run from 0 to size - 1; a detected corner lies within half a pixel of them.
+    if (c.x() < -0.5 || c.y() < -0.5 || c.x() > camera->width - 0.5 || c.y() > camera->height - 0.5) {
+      throw HandEyeError(what + "[" + std::to_string(k) + "] = " + pixel + " lies outside the " +
+                         std::to_string(camera->width) + " x " + std::to_string(camera->height) + " image of " + model +
+                         ": the camera model does not fit these images");
+    }
+  }
+}
+
 Uncertainty makeUncertainty(const Matrix6d& covariance, double reduced_chi2) {
   Uncertainty u;
   u.covariance = covariance;
@@ -41,6 +60,8 @@ std::string toString(Refinement refinement) {
     case Refinement::None: return "none";
     case Refinement::Motion: return "motion";
     case Refinement::Pose: return "pose";
+    case Refinement::Reprojection: return "reprojection";
+    case Refinement::Auto: return "auto";
   }
   return "none";
 }
@@ -49,7 +70,9 @@ Refinement parseRefinement(const std::string& text) {
   if (text == "none") return Refinement::None;
   if (text == "motion") return Refinement::Motion;
   if (text == "pose") return Refinement::Pose;
-  throw HandEyeError("unknown refinement '" + text + "' (expected none, motion or pose)");
+  if (text == "reprojection") return Refinement::Reprojection;
+  if (text == "auto") return Refinement::Auto;
+  throw HandEyeError("unknown refinement '" + text + "' (expected auto, none, motion, pose or reprojection)");
 }
 
 std::string toString(StereoMode mode) {
@@ -88,6 +111,8 @@ void validateSamples(const SampleSet& set, double rotation_tolerance) {
     if (!s.corners_right.empty() && !s.camera_right_T_target) {
       throw HandEyeError(id + ": right-camera corners without a right-camera pose");
     }
+    checkCorners(s.corners, set.camera_info, id + ": corners", "camera_info");
+    checkCorners(s.corners_right, set.camera_info_right, id + ": corners_right", "camera_info_right");
     if (s.camera_covariance && !isCovariance(*s.camera_covariance)) {
       throw HandEyeError(id + ": camera_covariance is not a symmetric positive definite 6x6 matrix");
     }
@@ -196,98 +221,18 @@ std::vector<int> allIndices(size_t n) {
   return v;
 }
 
-// The stereo extrinsic a calibration runs with.
-struct StereoModel {
-  Eigen::Isometry3d left_T_right = Eigen::Isometry3d::Identity();
-  bool from_file = false;  // else estimated from the samples, and re-estimated from any subset
-};
-
-// One calibration of the samples in `use`: motions, solver, refinement.
-struct Fit {
-  MotionSet motions;
-  SolverOutput solved;
-  std::optional<RefineOutput> refined;
-  Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d anchor_T_target = Eigen::Isometry3d::Identity();
-  std::optional<Eigen::Isometry3d> left_T_right;  // stereo: the one used, or the refinement's estimate
-};
-
-Fit fitSamples(const SampleSet& set, const std::vector<int>& use, const std::optional<StereoModel>& stereo_model,
-               const CalibrationOptions& options, bool covariance, MotionDiagnostics* diagnostics) {
-  std::vector<Eigen::Isometry3d> anchor_T_parent, camera_T_target, camera_right_T_target;
-  PoseData data;
-  data.setup = set.setup;
-  for (int i : use) {
-    const Sample& s = set.samples[static_cast<size_t>(i)];
-    anchor_T_parent.push_back(anchorTParent(set.setup, s.base_T_effector));
-    camera_T_target.push_back(s.camera_T_target);
-    data.base_T_effector.push_back(s.base_T_effector);
-    if (stereo_model) camera_right_T_target.push_back(*s.camera_right_T_target);
-  }
-  data.camera_T_target = camera_T_target;
-
-  std::optional<Eigen::Isometry3d> left_T_right;
-  if (stereo_model) {
-    left_T_right = stereo_model->from_file ? stereo_model->left_T_right
-                                           : estimateStereoExtrinsic(perSampleExtrinsics(set, use)).left_T_right;
-    data.camera_right_T_target = camera_right_T_target;
-    data.left_T_right = left_T_right;
-    data.left_T_right_prior = stereo_model->from_file;
-  }
-
+// What the steps of calibrate() share.
+struct Job {
+  const SampleSet& set;
+  const CalibrationOptions& options;
+  CalibrationResult result;
+  std::vector<std::string> warnings;
+  std::optional<StereoModel> stereo;
+  Consensus consensus;
   Fit fit;
-  fit.motions = stereo_model ? buildStereoMotions(anchor_T_parent, camera_T_target, camera_right_T_target,
-                                                  *left_T_right, options.motions)
-                             : buildMotions(anchor_T_parent, camera_T_target, options.motions);
-  const auto& motions = fit.motions.motions;
-  if (motions.size() < 2) {
-    throw HandEyeError("only " + std::to_string(motions.size()) + " of " +
-                       std::to_string(fit.motions.stats.candidates) + " motions are usable (" +
-                       std::to_string(fit.motions.stats.left_out_small_rotation) + " rotate less than " +
-                       formatFixed(options.motions.min_rotation_deg, 1) + " deg, " +
-                       std::to_string(fit.motions.stats.left_out_near_180) + " near 180 deg): need at least 2");
-  }
-  const MotionDiagnostics d = diagnoseMotions(motions);
-  if (d.axis_spread_deg < options.min_axis_spread_deg) {
-    throw HandEyeError("all motion rotation axes are parallel (spread " + formatFixed(d.axis_spread_deg, 2) +
-                       " deg < " + formatFixed(options.min_axis_spread_deg, 2) +
-                       " deg): the rotation about that axis and the translation along it cannot be "
-                       "determined; rotate the robot about at least two different axes");
-  }
-  if (diagnostics) *diagnostics = d;
+};
 
-  SolverOptions solver_options = options.solver;
-  if (options.method == "ata" && options.ata_init != "identity") {
-    if (options.ata_init == "ata") throw HandEyeError("ata_init must be identity or another method than ata");
-    solver_options.initial_camera_T_parent = findSolver(options.ata_init)(motions, solver_options).camera_T_parent;
-  }
-  fit.solved = findSolver(options.method)(motions, solver_options);
-  if (!isFinite(fit.solved.camera_T_parent)) {
-    throw HandEyeError(options.method + " produced a non-finite transform (degenerate motions?)");
-  }
-  fit.parent_T_camera = fit.solved.camera_T_parent.inverse();
-  fit.left_T_right = left_T_right;
-
-  if (options.refine != Refinement::None) {
-    RefineOptions ro = options.refinement;
-    ro.compute_covariance = ro.compute_covariance && covariance;
-    fit.refined = options.refine == Refinement::Motion ? refineMotion(motions, fit.parent_T_camera, ro)
-                                                       : refinePose(data, fit.parent_T_camera, std::nullopt, ro);
-    fit.parent_T_camera = fit.refined->parent_T_camera;
-    if (fit.refined->left_T_right) fit.left_T_right = fit.refined->left_T_right;
-  }
-  fit.anchor_T_target = options.refine == Refinement::Pose ? fit.refined->anchor_T_target
-                                                           : estimateAnchorTTarget(data, fit.parent_T_camera);
-  return fit;
-}
-
-}  // namespace
-
-CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  validateSamples(set, options.rotation_tolerance);
-  findSolver(options.method);  // an unknown method fails before any work
-
+CalibrationResult resultHeader(const SampleSet& set, const CalibrationOptions& options) {
   CalibrationResult result;
   result.setup = set.setup;
   result.parent_frame = parentFrame(set);
@@ -299,9 +244,12 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   result.robust_loss = options.refinement.loss;
   result.robust_scale = options.refinement.loss_scale;
   result.samples_total = static_cast<int>(set.samples.size());
-  std::vector<std::string> warnings;
+  return result;
+}
 
-  // Mono or stereo (Algorithm 2).
+// Mono or stereo (Algorithm 2), and where the extrinsic comes from.
+void chooseCameras(Job* job) {
+  const SampleSet& set = job->set;
   int with_right = 0, first_without = -1;
   for (size_t i = 0; i < set.samples.size(); ++i) {
     if (set.samples[i].camera_right_T_target) {
@@ -311,133 +259,343 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
     }
   }
   const bool all_right = with_right == static_cast<int>(set.samples.size());
-  if (options.stereo == StereoMode::On && !all_right) {
+  const StereoMode mode = job->options.stereo;
+  if (mode == StereoMode::On && !all_right) {
     throw HandEyeError("stereo on: sample " + std::to_string(first_without) +
                        " has no right-camera pose (camera_right); every sample needs one");
   }
-  if (options.stereo == StereoMode::Auto && with_right > 0 && !all_right) {
-    warnings.push_back("stereo auto: " + std::to_string(set.samples.size() - with_right) + " of " +
-                       std::to_string(set.samples.size()) + " samples have no right-camera pose, so only the left "
-                       "camera is used");
+  if (mode == StereoMode::Auto && with_right > 0 && !all_right) {
+    job->warnings.push_back("stereo auto: " + std::to_string(set.samples.size() - with_right) + " of " +
+                            std::to_string(set.samples.size()) +
+                            " samples have no right-camera pose, so only the left camera is used");
   }
-  const bool stereo = options.stereo != StereoMode::Off && all_right;
-  result.stereo = stereo;
-  std::optional<StereoModel> stereo_model;
-  if (stereo) {
-    StereoModel m;
-    m.from_file = set.left_T_right.has_value();
-    result.stereo_extrinsic_source = m.from_file ? "samples file" : "estimated from the samples";
-    if (m.from_file) m.left_T_right = *set.left_T_right;
-    stereo_model = m;
-    result.child_frame_right = set.frames.camera_right;
-  }
+  job->result.stereo = mode != StereoMode::Off && all_right;
+  if (!job->result.stereo) return;
+  StereoModel m;
+  m.from_file = set.left_T_right.has_value();
+  if (m.from_file) m.left_T_right = *set.left_T_right;
+  job->stereo = m;
+  job->result.stereo_extrinsic_source = m.from_file ? "samples file" : "estimated from the samples";
+  job->result.child_frame_right = set.frames.camera_right;
+}
 
-  // Consensus step.
+// The consensus step: the samples whose motions disagree with the rest are left out.
+void runConsensus(Job* job) {
+  const SampleSet& set = job->set;
+  const CalibrationOptions& options = job->options;
   std::vector<Eigen::Isometry3d> anchor_T_parent, camera_T_target;
   for (const auto& s : set.samples) {
     anchor_T_parent.push_back(anchorTParent(set.setup, s.base_T_effector));
     camera_T_target.push_back(s.camera_T_target);
   }
   const std::vector<Eigen::Isometry3d> extrinsics =
-      stereo ? perSampleExtrinsics(set, allIndices(set.samples.size())) : std::vector<Eigen::Isometry3d>();
-  const Consensus consensus = findConsensus(set.setup, anchor_T_parent, camera_T_target, extrinsics, options.refinement.sigmas,
-                                            options.outliers, options.motions);
-  const std::vector<int>& use = consensus.inliers;
-  result.consensus_note = consensus.note;
-  result.consensus_noise_units = consensus.median_noise_units;
-  // The pose refinement weighs rotation against translation by the sigmas: say so when the data's balance
-  // is far from theirs (the median of a 3-vector norm in its own sigmas is about 1.5 for either kind).
-  const double ur = consensus.median_rotation_units, ut = consensus.median_translation_units;
-  if (options.refine == Refinement::Pose && ur > 0.0 && ut > 0.0 && std::max(ur / ut, ut / ur) > 3.0) {
-    warnings.push_back("the residuals are " + formatFixed(ur, 1) + " rotation sigmas but " + formatFixed(ut, 1) +
-                       " translation sigmas: the configured sigmas' balance of rotation against translation does "
-                       "not fit these samples, and the pose refinement weighs them by it; set sigmas that describe "
-                       "the robot and camera (config/calibration.yaml)");
+      job->stereo ? perSampleExtrinsics(set, allIndices(set.samples.size())) : std::vector<Eigen::Isometry3d>();
+  job->consensus = findConsensus(set.setup, anchor_T_parent, camera_T_target, extrinsics, options.refinement.sigmas,
+                                 options.outliers, options.motions);
+  const Consensus& c = job->consensus;
+  job->result.consensus_note = c.note;
+  job->result.consensus_noise_units = c.median_noise_units;
+  for (int i : c.outliers) {
+    job->result.rejected.push_back({i, c.rotation_deg[static_cast<size_t>(i)], c.translation_mm[static_cast<size_t>(i)]});
   }
-  if (consensus.median_noise_units > options.outliers.threshold) {
-    warnings.push_back("the samples disagree with each other about " + formatFixed(consensus.median_noise_units, 0) +
-                       " times more than the configured sigmas allow: check the sigmas, the pairing of robot and "
-                       "camera poses, and the frames");
-  }
-  for (int i : consensus.outliers) {
-    result.rejected.push_back({i, consensus.rotation_deg[static_cast<size_t>(i)],
-                               consensus.translation_mm[static_cast<size_t>(i)]});
-  }
-  if (!result.rejected.empty()) {
+  if (!job->result.rejected.empty()) {
     std::string list;
-    for (const auto& r : result.rejected) list += (list.empty() ? "" : ", ") + std::to_string(r.index);
-    warnings.push_back(std::to_string(result.rejected.size()) + " of " + std::to_string(set.samples.size()) +
-                       " samples disagree with the others and were left out (samples " + list + ")");
+    for (const auto& r : job->result.rejected) list += (list.empty() ? "" : ", ") + std::to_string(r.index);
+    job->warnings.push_back(std::to_string(job->result.rejected.size()) + " of " + std::to_string(set.samples.size()) +
+                            " samples disagree with the others and were left out (samples " + list + ")");
   }
-  result.samples_used = static_cast<int>(use.size());
+  job->result.samples_used = static_cast<int>(c.inliers.size());
+}
 
-  // The given extrinsic against the samples (a wrong one must not pass silently).
-  if (stereo && stereo_model->from_file) {
-    const StereoExtrinsicEstimate implied = estimateStereoExtrinsic(perSampleExtrinsics(set, use));
-    result.stereo_check = checkStereoExtrinsic(stereo_model->left_T_right, implied, options.refinement.sigmas.stereo_rotation_deg,
-                                               options.refinement.sigmas.stereo_translation_m,
-                                               options.stereo_check_threshold);
-    if (!result.stereo_check->consistent) {
-      const StereoCheck& c = *result.stereo_check;
-      warnings.push_back(
-          "stereo extrinsic disagrees with the samples: their left and right camera poses imply a "
-          "left_T_right " +
-          formatFixed(c.translation_mm, 2) + " mm / " + formatFixed(c.rotation_deg, 2) +
-          " deg from the samples file's `stereo` block (expected within " +
-          formatFixed(c.threshold * c.expected_translation_mm, 2) + " mm / " +
-          formatFixed(c.threshold * c.expected_rotation_deg, 2) +
-          " deg): check the stereo calibration, or remove the `stereo` block to estimate it "
-          "from the samples");
+// The given extrinsic against the samples (a wrong one must not pass silently).
+void checkGivenExtrinsic(Job* job) {
+  if (!job->stereo || !job->stereo->from_file) return;
+  const NoiseSigmas& s = job->options.refinement.sigmas;
+  const StereoExtrinsicEstimate implied = estimateStereoExtrinsic(perSampleExtrinsics(job->set, job->consensus.inliers));
+  job->result.stereo_check = checkStereoExtrinsic(job->stereo->left_T_right, implied, s.stereo_rotation_deg,
+                                                  s.stereo_translation_m, job->options.stereo_check_threshold);
+  const StereoCheck& c = *job->result.stereo_check;
+  if (c.consistent) return;
+  job->warnings.push_back(
+      "stereo extrinsic disagrees with the samples: their left and right camera poses imply a left_T_right " +
+      formatFixed(c.translation_mm, 2) + " mm / " + formatFixed(c.rotation_deg, 2) +
+      " deg from the samples file's `stereo` block (expected within " +
+      formatFixed(c.threshold * c.expected_translation_mm, 2) + " mm / " +
+      formatFixed(c.threshold * c.expected_rotation_deg, 2) +
+      " deg): check the stereo calibration, or remove the `stereo` block to estimate it from the samples");
+}
+
+// The settings of the calibration on every sample kept: the refinement with Auto resolved.
+FitSettings mainFitSettings(Job* job) {
+  FitSettings settings;
+  settings.refine = resolveRefinement(job->set, job->consensus.inliers, job->options.refine);
+  const SampleSet& set = job->set;
+  if (job->options.refine == Refinement::Auto && settings.refine == Refinement::Pose) {
+    bool some_corners = false;
+    for (const auto& s : set.samples) some_corners |= !s.corners.empty();
+    if (some_corners && (!set.camera_info || set.target_points.empty())) {
+      job->warnings.push_back("the samples have corners but the samples file has no camera_info or target_points: "
+                              "the reprojection refinement needs both, so the pose refinement was used");
     }
   }
+  return settings;
+}
 
-  const Fit fit = fitSamples(set, use, stereo_model, options, true, &result.diagnostics);
+bool isSplitPair(const NoiseEstimate::Pair& p) {
+  auto same = [&](NoiseGroup a, NoiseGroup b) { return (p.a == a && p.b == b) || (p.a == b && p.b == a); };
+  return same(NoiseGroup::RobotRotation, NoiseGroup::CameraRotation) ||
+         same(NoiseGroup::RobotTranslation, NoiseGroup::CameraTranslation);
+}
+
+double mahalanobis(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const Matrix6d& covariance) {
+  Vector6d d;
+  d << logSO3(a.linear() * b.linear().transpose()), a.translation() - b.translation();
+  const Eigen::LDLT<Matrix6d> ldlt(covariance);
+  return std::sqrt(std::max(0.0, d.dot(ldlt.solve(d))));
+}
+
+// Where the noise estimate cannot tell robot from camera noise of one kind, the split of their combined
+// variance is chosen by the Eq. 30 held-out prediction error, unless it does not change the result.
+void chooseInseparableSplits(Job* job) {
+  if (!job->fit.refined || job->fit.refined->noise.mode == SigmaMode::Fixed) return;
+  const CalibrationOptions& options = job->options;
+  const std::vector<int>& use = job->consensus.inliers;
+  for (const NoiseEstimate::Pair& pair : job->fit.refined->noise.inseparable) {
+    if (!isSplitPair(pair) || options.split_shares.empty() || !job->fit.refined->covariance) continue;
+    const NoiseGroup robot = pair.a == NoiseGroup::RobotRotation || pair.a == NoiseGroup::RobotTranslation ? pair.a : pair.b;
+    const NoiseGroup camera = robot == pair.a ? pair.b : pair.a;
+    const NoiseSigmas estimated = job->fit.refined->sigmas;
+    const double total = std::pow(sigmaOf(estimated, robot), 2) + std::pow(sigmaOf(estimated, camera), 2);
+    auto split = [&](double share) {
+      NoiseSigmas s = estimated;
+      sigmaOf(s, robot) = std::sqrt(share * total);
+      sigmaOf(s, camera) = std::sqrt((1.0 - share) * total);
+      return s;
+    };
+    const auto [lo, hi] = std::minmax_element(options.split_shares.begin(), options.split_shares.end());
+    const Fit fit_lo = refitWithSigmas(job->set, use, job->stereo, options, job->fit, split(*lo), false);
+    const Fit fit_hi = refitWithSigmas(job->set, use, job->stereo, options, job->fit, split(*hi), false);
+    const double effect = mahalanobis(fit_lo.parent_T_camera, fit_hi.parent_T_camera, *job->fit.refined->covariance);
+    const std::string names = toString(robot) + " / " + toString(camera);
+    if (effect < options.split_effect_sigmas || !options.validation.enabled) {
+      job->result.noise.notes.push_back(
+          names + ": their split moves the hand-eye transform by " + formatFixed(effect, 2) + " of its sigmas between " +
+          formatFixed(100 * *lo, 0) + " % and " + formatFixed(100 * *hi, 0) + " % robot; " +
+          (options.validation.enabled ? "it does not matter, kept as estimated" : "kept as estimated (validation off)"));
+      continue;
+    }
+    double best_score = std::numeric_limits<double>::infinity(), best_share = -1.0;
+    std::optional<Validation> reference;
+    for (double share : options.split_shares) {
+      const NoiseSigmas candidate = split(share);
+      const SubsetCalibration refit = [&](const std::vector<int>& train) {
+        FitSettings settings;
+        settings.refine = job->fit.refine;
+        settings.fixed_sigmas = candidate;
+        settings.covariance = false;
+        const Fit f = fitSamples(job->set, train, job->stereo, options, settings, nullptr);
+        return TrainedModel{f.parent_T_camera, f.anchor_T_target};
+      };
+      const Validation v = crossValidate(job->set, use, refit, options.validation);
+      if (!reference) reference = v;
+      const double score = predictionScore(v, *reference);
+      if (score < best_score) {
+        best_score = score;
+        best_share = share;
+      }
+    }
+    job->fit = refitWithSigmas(job->set, use, job->stereo, options, job->fit, split(best_share), true);
+    job->result.noise.notes.push_back(names + ": split chosen by the Eq. 30 cross-validation among robot shares of " +
+                                      formatList(options.split_shares, 2) + ": " + formatFixed(best_share, 2) +
+                                      " (it moves the hand-eye transform by " + formatFixed(effect, 2) + " sigmas)");
+  }
+}
+
+// The fit's answer, its uncertainty and its noise model into the result.
+void takeFit(Job* job) {
+  const Fit& fit = job->fit;
+  CalibrationResult& result = job->result;
+  result.refine = fit.refine;
   result.motions = fit.motions.stats;
   result.solver_iterations = fit.solved.iterations;
   result.solver_converged = fit.solved.converged;
   result.parent_T_camera = fit.parent_T_camera;
   result.anchor_T_target = fit.anchor_T_target;
-  if (fit.refined) {
-    const RefineOutput& r = *fit.refined;
-    if (r.covariance) result.uncertainty = makeUncertainty(*r.covariance, r.reduced_chi2);
-    if (stereo && r.covariance) {
-      // The motion refinement keeps the extrinsic fixed; the pose refinement estimates it jointly.
-      const Matrix6d right = r.covariance_right ? *r.covariance_right
-                                                : rightHandEyeCovariance(r.parent_T_camera, *fit.left_T_right,
-                                                                         *r.covariance, Matrix6d::Zero(), Matrix6d::Zero());
-      result.uncertainty_right = makeUncertainty(right, r.reduced_chi2);
-    }
-    result.refine_iterations = r.iterations;
-    result.refine_initial_cost = r.initial_cost;
-    result.refine_final_cost = r.final_cost;
+  if (!fit.refined) return;
+  const RefineOutput& r = *fit.refined;
+  if (r.covariance) result.uncertainty = makeUncertainty(*r.covariance, r.reduced_chi2);
+  if (job->stereo && r.covariance) {
+    // The motion refinement keeps the extrinsic fixed; the pose refinement estimates it jointly.
+    const Matrix6d right = r.covariance_right ? *r.covariance_right
+                                              : rightHandEyeCovariance(r.parent_T_camera, *fit.left_T_right,
+                                                                       *r.covariance, Matrix6d::Zero(), Matrix6d::Zero());
+    result.uncertainty_right = makeUncertainty(right, r.reduced_chi2);
   }
-  result.residuals = sampleResiduals(set, use, result.parent_T_camera);
-  rms(result.residuals, &result.rms_rotation_deg, &result.rms_translation_mm);
-  if (stereo) {
-    result.left_T_right = fit.left_T_right;
-    result.parent_T_camera_right = result.parent_T_camera * *fit.left_T_right;
-    // Against the calibrated target pose, so that an extrinsic error shows even where it shifts every
-    // sample alike.
-    result.residuals_right = sampleResiduals(set, use, result.parent_T_camera, fit.left_T_right, result.anchor_T_target);
-    rms(result.residuals_right, &result.rms_right_rotation_deg, &result.rms_right_translation_mm);
+  result.refine_iterations = r.iterations;
+  result.refine_initial_cost = r.initial_cost;
+  result.refine_final_cost = r.final_cost;
+  if (fit.refine == Refinement::Pose || fit.refine == Refinement::Reprojection) {
+    std::vector<std::string> notes = std::move(result.noise.notes);
+    result.sigmas = r.sigmas;
+    result.noise = r.noise;
+    result.noise.notes.insert(result.noise.notes.end(), notes.begin(), notes.end());
   }
+}
 
-  if (options.validation.enabled) {
-    const SubsetCalibration refit = [&](const std::vector<int>& train) {
-      const Fit f = fitSamples(set, train, stereo_model, options, false, nullptr);
+void fillResiduals(Job* job) {
+  CalibrationResult& result = job->result;
+  const std::vector<int>& use = job->consensus.inliers;
+  result.residuals = sampleResiduals(job->set, use, result.parent_T_camera);
+  rms(result.residuals, &result.rms_rotation_deg, &result.rms_translation_mm);
+  if (!job->stereo) return;
+  result.left_T_right = job->fit.left_T_right;
+  result.parent_T_camera_right = result.parent_T_camera * *job->fit.left_T_right;
+  // Against the calibrated target pose, so that an extrinsic error shows even where it shifts every sample alike.
+  result.residuals_right = sampleResiduals(job->set, use, result.parent_T_camera, job->fit.left_T_right, result.anchor_T_target);
+  rms(result.residuals_right, &result.rms_right_rotation_deg, &result.rms_right_translation_mm);
+}
+
+// Eq. 30 cross-validation of the result, the folds refitting with the sigmas estimated on every sample; then
+// the refined result against the closed-form one it started from (never worse than the start).
+void crossValidateResult(Job* job) {
+  const CalibrationOptions& options = job->options;
+  if (!options.validation.enabled) return;
+  const std::vector<int>& use = job->consensus.inliers;
+  const Fit& fit = job->fit;
+  auto refitter = [&](Refinement refine) -> SubsetCalibration {
+    return [&, refine](const std::vector<int>& train) {
+      FitSettings settings;
+      settings.refine = refine;
+      settings.covariance = false;
+      if (refine == Refinement::Pose || refine == Refinement::Reprojection) settings.fixed_sigmas = fit.refined->sigmas;
+      const Fit f = fitSamples(job->set, train, job->stereo, options, settings, nullptr);
       return TrainedModel{f.parent_T_camera, f.anchor_T_target};
     };
-    result.validation = crossValidate(set, use, refit, options.validation);
-  }
+  };
+  job->result.validation = crossValidate(job->set, use, refitter(fit.refine), options.validation);
+  if (!options.never_worse || fit.refine == Refinement::None) return;
 
+  StartComparison c;
+  c.refined = *job->result.validation;
+  c.closed_form = crossValidate(job->set, use, refitter(Refinement::None), options.validation);
+  c.score = predictionScore(c.refined, c.closed_form);
+  c.difference_sigmas = predictionDifference(c.refined, c.closed_form);
+  c.kept_refined = !(c.score > 1.0 + options.never_worse_margin && c.difference_sigmas > options.never_worse_sigmas);
+  const std::string refined = toString(fit.refine) + " refinement";
+  const std::string ratio = formatFixed(c.score, 3) + " of the closed form's (" + predictionSummary(c.refined) +
+                            " against " + predictionSummary(c.closed_form) + ")";
+  if (c.kept_refined) {
+    c.reason = "kept the " + refined + ": it predicts held-out samples at " + ratio;
+  } else {
+    c.reason = "kept " + options.method + " alone: the " + refined + " predicts held-out samples at " + ratio +
+               ", worse by more than " + formatFixed(100 * options.never_worse_margin, 0) + " % and " +
+               formatFixed(c.difference_sigmas, 1) + " standard errors";
+    CalibrationResult& result = job->result;
+    result.parent_T_camera = fit.closed_form;
+    PoseData data;
+    data.setup = job->set.setup;
+    for (int i : use) {
+      data.base_T_effector.push_back(job->set.samples[static_cast<size_t>(i)].base_T_effector);
+      data.camera_T_target.push_back(job->set.samples[static_cast<size_t>(i)].camera_T_target);
+    }
+    result.anchor_T_target = estimateAnchorTTarget(data, result.parent_T_camera);
+    // Its uncertainty: the refinement's, widened by how far the two answers are apart (the refined one is within
+    // its own covariance of the truth, the closed form within that plus their distance).
+    auto widened = [](const std::optional<Uncertainty>& u, const Eigen::Isometry3d& kept, const Eigen::Isometry3d& refined) {
+      if (!u) return u;
+      Vector6d d;
+      d << logSO3(kept.linear() * refined.linear().transpose()), kept.translation() - refined.translation();
+      return std::optional<Uncertainty>(makeUncertainty(u->covariance + d * d.transpose(), u->reduced_chi2));
+    };
+    result.uncertainty = widened(result.uncertainty, fit.closed_form, fit.parent_T_camera);
+    if (job->stereo) {
+      result.uncertainty_right = widened(result.uncertainty_right, fit.closed_form * *fit.left_T_right,
+                                         fit.parent_T_camera * *fit.left_T_right);
+    }
+    fillResiduals(job);
+    result.validation = c.closed_form;
+    job->warnings.push_back(c.reason + "; its uncertainty is the refinement's widened by the distance between the two");
+  }
+  job->result.start_check = c;
+}
+
+// Warnings that compare the samples with the noise model: the configured one (fixed sigmas), or what the
+// estimate says (auto / prior).
+void noiseWarnings(Job* job) {
+  const CalibrationOptions& options = job->options;
+  const Consensus& c = job->consensus;
+  const NoiseEstimate& noise = job->result.noise;
+  if (noise.mode == SigmaMode::Fixed || job->result.refine == Refinement::None || job->result.refine == Refinement::Motion) {
+    // The pose refinement weighs rotation against translation by the sigmas: say so when the data's balance
+    // is far from theirs (the median of a 3-vector norm in its own sigmas is about 1.5 for either kind).
+    const double ur = c.median_rotation_units, ut = c.median_translation_units;
+    if (job->result.refine == Refinement::Pose && ur > 0.0 && ut > 0.0 && std::max(ur / ut, ut / ur) > 3.0) {
+      job->warnings.push_back("the residuals are " + formatFixed(ur, 1) + " rotation sigmas but " + formatFixed(ut, 1) +
+                              " translation sigmas: the configured sigmas' balance of rotation against translation does "
+                              "not fit these samples, and the pose refinement weighs them by it; set sigmas that "
+                              "describe the robot and camera, or `sigmas: auto` (config/calibration.yaml)");
+    }
+    if (c.median_noise_units > options.outliers.threshold) {
+      job->warnings.push_back("the samples disagree with each other about " + formatFixed(c.median_noise_units, 0) +
+                              " times more than the configured sigmas allow: check the sigmas, the pairing of robot "
+                              "and camera poses, and the frames");
+    }
+    return;
+  }
+  // With estimated sigmas: the samples against the prior noise model (the defaults with auto, the given sigmas),
+  // naming what the data imply instead; and, for given sigmas, each group the data put far from them.
+  const bool given = noise.mode == SigmaMode::Prior;
+  const double units = medianNoiseUnits(job->set, job->consensus.inliers, job->result.parent_T_camera,
+                                        job->result.anchor_T_target, options.refinement.sigmas);
+  if (units > options.outliers.threshold) {
+    const NoiseSigmas& e = job->result.sigmas;
+    job->warnings.push_back("the samples disagree with each other about " + formatFixed(units, 0) + " times more than " +
+                            (given ? "the given" : "the default") + " sigmas allow; the noise they imply is robot " +
+                            formatSignificant(e.robot_rotation_deg, 2) + " deg / " +
+                            formatSignificant(1000 * e.robot_translation_m, 2) + " mm, camera " +
+                            formatSignificant(e.camera_rotation_deg, 2) + " deg / " +
+                            formatSignificant(1000 * e.camera_translation_m, 2) +
+                            " mm: if the hardware is better than that, check the pairing of robot and camera poses, "
+                            "and the frames");
+  }
+  if (!given) return;
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    const GroupEstimate& e = noise.groups[static_cast<size_t>(g)];
+    if (!e.present || !e.determined || !(e.prior > 0.0)) continue;
+    const double ratio = e.sigma / e.prior;
+    if (ratio > 3.0 || ratio < 1.0 / 3.0) {
+      job->warnings.push_back("the residuals put " + toString(static_cast<NoiseGroup>(g)) + " at " +
+                              formatSignificant(e.sigma, 3) + " " + unitOf(static_cast<NoiseGroup>(g)) + ", " +
+                              formatFixed(ratio, 1) + " times the given " + formatSignificant(e.prior, 3) +
+                              ": the given sigmas do not describe these samples");
+    }
+  }
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  validateSamples(set, options.rotation_tolerance);
+  findSolver(options.method);  // an unknown method fails before any work
+  Job job{set, options, resultHeader(set, options), {}, std::nullopt, Consensus(), Fit()};
+  chooseCameras(&job);
+  runConsensus(&job);
+  checkGivenExtrinsic(&job);
+  job.fit = fitSamples(set, job.consensus.inliers, job.stereo, options, mainFitSettings(&job), &job.result.diagnostics);
+  chooseInseparableSplits(&job);
+  takeFit(&job);
+  fillResiduals(&job);
+  crossValidateResult(&job);
+  noiseWarnings(&job);
+  CalibrationResult& result = job.result;
   result.diagnostics.verdict = motionVerdict(result.diagnostics, result.sigmas, result.uncertainty);
   if (!result.solver_converged) {
-    warnings.push_back(options.method + " stopped at its iteration cap (" + std::to_string(result.solver_iterations) +
-                       ") before converging");
+    job.warnings.push_back(options.method + " stopped at its iteration cap (" + std::to_string(result.solver_iterations) +
+                           ") before converging");
   }
-  result.diagnostics.warnings.insert(result.diagnostics.warnings.end(), warnings.begin(), warnings.end());
-  result.solve_time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  result.diagnostics.warnings.insert(result.diagnostics.warnings.end(), job.warnings.begin(), job.warnings.end());
+  result.solve_time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 

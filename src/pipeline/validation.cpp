@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
 
 namespace handeye_ata {
 
@@ -69,6 +71,42 @@ void summarise(Validation* v) {
     v->median_pixels = med;
     v->max_pixels = max;
   }
+}
+
+double predictionScore(const Validation& v, const Validation& reference) {
+  auto ratio = [](double a, double b) { return b > 0.0 ? a / b : (a > 0.0 ? std::numeric_limits<double>::infinity() : 1.0); };
+  if (v.median_pixels && reference.median_pixels) return ratio(*v.median_pixels, *reference.median_pixels);
+  return 0.5 * (ratio(v.median_rotation_deg, reference.median_rotation_deg) +
+                ratio(v.median_translation_mm, reference.median_translation_mm));
+}
+
+double predictionDifference(const Validation& v, const Validation& reference) {
+  const bool pixels = v.median_pixels && reference.median_pixels && *reference.median_pixels > 0.0;
+  auto combined = [&](const SamplePrediction& p) {
+    if (pixels) return p.pixels.value_or(0.0) / *reference.median_pixels;
+    const double r = reference.median_rotation_deg > 0.0 ? p.rotation_deg / reference.median_rotation_deg : 0.0;
+    const double t = reference.median_translation_mm > 0.0 ? p.translation_mm / reference.median_translation_mm : 0.0;
+    return 0.5 * (r + t);
+  };
+  std::vector<double> d;
+  for (const SamplePrediction& a : v.predictions) {
+    for (const SamplePrediction& b : reference.predictions) {
+      if (a.index == b.index) d.push_back(combined(a) - combined(b));
+    }
+  }
+  if (d.size() < 2) return 0.0;
+  double mean = 0.0, var = 0.0;
+  for (double x : d) mean += x;
+  mean /= d.size();
+  for (double x : d) var += (x - mean) * (x - mean);
+  const double se = std::sqrt(var / (d.size() - 1) / d.size());
+  return se > 0.0 ? mean / se : (mean > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+}
+
+std::string predictionSummary(const Validation& v) {
+  std::string s = formatFixed(v.median_rotation_deg, 3) + " deg, " + formatFixed(v.median_translation_mm, 2) + " mm";
+  if (v.median_pixels) s += ", " + formatFixed(*v.median_pixels, 2) + " px";
+  return s;
 }
 
 Validation crossValidate(const SampleSet& set, const std::vector<int>& use, const SubsetCalibration& calibrate,

@@ -4,8 +4,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 
@@ -26,7 +24,7 @@ bool isRotationGroup(NoiseGroup g) {
 // The estimate of a group never leaves [1e-3, 1e3] times its prior: a group whose residuals vanish (exact
 // data) keeps a usable weight.
 constexpr double kSigmaRange = 1e3;
-// A scoring step changes a variance by at most a factor 10.
+// A step changes a variance by at most a factor 10.
 const double kMaxLogStep = std::log(10.0);
 
 }  // namespace
@@ -126,10 +124,25 @@ void EivProblem::blocksOf(int sample, std::vector<vce::Block>* out) const {
   }
 }
 
-vce::Statistics EivProblem::statistics(bool helmert) const {
+vce::Statistics EivProblem::statistics(bool helmert, vce::Step* step) const {
   if (callback_) callback_->PrepareForEvaluation(true, true);
   return vce::compute(static_cast<int>(samples_), stereo_ ? 18 : 12, kNoiseGroups,
-                      [this](int i, std::vector<vce::Block>* blocks) { blocksOf(i, blocks); }, helmert);
+                      [this](int i, std::vector<vce::Block>* blocks) { blocksOf(i, blocks); }, helmert, step);
+}
+
+void EivProblem::applyStep(const vce::Step& step) {
+  if (!step.dy.allFinite()) return;
+  auto plus = [](ceres_pose::Block& b, const Vector6d& d) {
+    if (!d.allFinite()) return;
+    Eigen::Isometry3d T = ceres_pose::fromBlock(b);
+    T.linear() = expSO3(d.head<3>()) * T.linear();
+    T.translation() += d.tail<3>();
+    b = ceres_pose::toBlock(T);
+  };
+  plus(h_, step.dy.segment<6>(0));
+  plus(f_, step.dy.segment<6>(6));
+  if (stereo_) plus(e_, step.dy.segment<6>(12));
+  for (size_t i = 0; i < samples_; ++i) plus(robot_[i], step.dx[i]);
 }
 
 NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions& options,
@@ -196,37 +209,24 @@ NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions&
 }
 
 double EivProblem::scoringStep(const vce::Statistics& st, const NoiseEstimationOptions& o, const NoiseSigmas& prior) {
-  // Fisher scoring of the restricted likelihood in the log-variances l_g = log sigma_g^2 (Helmert's
-  // variance-component equations F (theta - 1) = q - r in the current units, theta the variance factors),
-  // with a normal prior on l_g of precision prior_dof / 2 at the prior sigmas:
-  //   (F + prior_dof I) dl = r log(q / r) - prior_dof (l - l_prior),
-  // r log(q / r) standing for q - r (equal to first order), which makes a group on its own exact in one step.
-  // Solving all groups jointly converges in a few steps also where two groups are hard to tell apart.
-  std::vector<int> present;
-  for (int g = 0; g < kNoiseGroups; ++g)
-    if (st.rows[static_cast<size_t>(g)] > 0) present.push_back(g);
-  const int k = static_cast<int>(present.size());
-  if (k == 0) return 0.0;
-  Eigen::MatrixXd A(k, k);
-  Eigen::VectorXd b(k);
-  for (int a = 0; a < k; ++a) {
-    const size_t g = static_cast<size_t>(present[a]);
-    const NoiseGroup group = static_cast<NoiseGroup>(present[a]);
-    for (int c = 0; c < k; ++c) A(a, c) = 0.5 * (st.helmert(present[a], present[c]) + st.helmert(present[c], present[a]));
-    A(a, a) += o.prior_dof + 1e-9 * std::max(1.0, st.helmert(present[a], present[a]));
-    const double r = std::max(st.redundancy[g], 0.0);
-    const double ratio = r > 1e-9 ? std::max(st.sum_squares[g] / r, 1e-12) : 1.0;
-    b(a) = r * std::log(ratio) - o.prior_dof * 2.0 * std::log(sigmaOf(sigmas_, group) / sigmaOf(prior, group));
-  }
-  const Eigen::VectorXd step = A.ldlt().solve(b);
-  NoiseSigmas next = sigmas_;
+  // Foerstner's update of each group's variance by its residual sum of squares q over its redundancy r (both
+  // at the current sigmas), in the log-variance l = log sigma^2 with a normal prior of precision prior_dof / 2
+  // at the prior sigmas:  (r + prior_dof) dl = r log(q / r) - prior_dof (l - l_prior).
+  // Group by group it is stable where two groups are hard to tell apart (a joint Fisher scoring step with the
+  // Helmert matrix overshoots there), at the price of more, cheap, iterations.
   double change = 0.0;
-  for (int a = 0; a < k; ++a) {
-    const NoiseGroup group = static_cast<NoiseGroup>(present[a]);
+  NoiseSigmas next = sigmas_;
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    const size_t k = static_cast<size_t>(g);
+    if (st.rows[k] == 0) continue;
+    const NoiseGroup group = static_cast<NoiseGroup>(g);
     double& sigma = sigmaOf(next, group);
     const double sigma0 = sigmaOf(prior, group);
-    const double dl = std::isfinite(step(a)) ? std::clamp(step(a), -kMaxLogStep, kMaxLogStep) : 0.0;
-    const double updated = std::clamp(sigma * std::exp(0.5 * dl), sigma0 / kSigmaRange, sigma0 * kSigmaRange);
+    const double r = std::max(st.redundancy[k], 0.0);
+    const double ratio = r > 1e-9 ? std::max(st.sum_squares[k] / r, 1e-12) : 1.0;
+    const double dl = (r * std::log(ratio) - o.prior_dof * 2.0 * std::log(sigma / sigma0)) / (r + o.prior_dof + 1e-12);
+    const double updated = std::clamp(sigma * std::exp(0.5 * std::clamp(dl, -kMaxLogStep, kMaxLogStep)),
+                                      sigma0 / kSigmaRange, sigma0 * kSigmaRange);
     change = std::max(change, std::abs(2.0 * std::log(updated / sigma)));
     sigma = updated;
   }
@@ -244,18 +244,39 @@ void EivProblem::solveAndEstimate(const RefineOptions& options, const NoiseSigma
   bool converged = !estimate;
   vce::Statistics st;
   if (estimate) {
+    // Each iteration: the statistics at the current point, one Gauss-Newton step for the current weights (a
+    // solver run each time would cost more than everything else), new weights; a last solver run at the end.
+    std::array<double, kNoiseGroups> last{}, previous{};
     for (; iterations < o.max_iterations; ++iterations) {
-      st = statistics(true);
+      vce::Step step;
+      st = statistics(false, &step);
       if (!st.defined) break;
+      // The residuals where the step lands: the minimum for the current weights, as the update wants them.
+      st.sum_squares = step.sum_squares;
+      const NoiseSigmas before = sigmas_;
       const double change = scoringStep(st, o, prior);
-      if (std::getenv("HANDEYE_VCE_TRACE")) std::fprintf(stderr, "vce %d change %.4g\n", iterations, change);
+      // The group-by-group update converges linearly where groups are coupled: where a group's last two
+      // changes shrink by a steady ratio, jump to the limit of that geometric series (Aitken).
+      NoiseSigmas extrapolated = sigmas_;
+      for (int g = 0; g < kNoiseGroups; ++g) {
+        const NoiseGroup group = static_cast<NoiseGroup>(g);
+        previous[static_cast<size_t>(g)] = last[static_cast<size_t>(g)];
+        last[static_cast<size_t>(g)] = std::log(sigmaOf(sigmas_, group) / sigmaOf(before, group));
+        const double ratio = last[static_cast<size_t>(g)] / previous[static_cast<size_t>(g)];
+        if (iterations % 3 == 2 && std::isfinite(ratio) && ratio > 0.0 && ratio < 0.95) {
+          sigmaOf(extrapolated, group) *= std::exp(last[static_cast<size_t>(g)] * ratio / (1.0 - ratio));
+          last[static_cast<size_t>(g)] = 0.0;
+        }
+      }
+      setSigmas(extrapolated);
+      applyStep(step);
       if (change < o.tolerance) {
         converged = true;
         ++iterations;
         break;
       }
-      solve(options.max_iterations, out);
     }
+    solve(options.max_iterations, out);
   }
   const bool need_statistics = estimate || (options.compute_covariance && has_dof);
   if (need_statistics) st = statistics(estimate);

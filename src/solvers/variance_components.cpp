@@ -9,14 +9,18 @@ namespace {
 
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
-// U_i = sum Jx^T Jx and W_i = sum Jx^T Jy of one sample's blocks.
-void sampleNormals(const std::vector<Block>& blocks, int p, Matrix6* U, Eigen::MatrixXd* W) {
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+// U_i = sum Jx^T Jx, W_i = sum Jx^T Jy and g_xi = sum Jx^T r of one sample's blocks.
+void sampleNormals(const std::vector<Block>& blocks, int p, Matrix6* U, Eigen::MatrixXd* W, Vector6* gx) {
   U->setZero();
   W->setZero(6, p);
+  gx->setZero();
   for (const Block& b : blocks) {
     if (b.Jx.cols() == 0) continue;
     U->noalias() += b.Jx.transpose() * b.Jx;
     W->noalias() += b.Jx.transpose() * b.Jy;
+    gx->noalias() += b.Jx.transpose() * b.r;
   }
 }
 
@@ -26,7 +30,7 @@ double traceOfProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {  // 
 
 }  // namespace
 
-Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bool helmert) {
+Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bool helmert, Step* step) {
   Statistics st;
   st.rows.assign(groups, 0);
   st.sum_squares.assign(groups, 0.0);
@@ -34,23 +38,34 @@ Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bo
   std::vector<Block> blocks;
   Matrix6 U;
   Eigen::MatrixXd W;
+  Vector6 gx;
 
-  // Pass 1: the Schur complement of the sample blocks.
+  // Pass 1: the Schur complement of the sample blocks, and the reduced gradient.
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(p, p);
+  Eigen::VectorXd g_reduced = Eigen::VectorXd::Zero(p);
   for (int i = -1; i < samples; ++i) {
     blocks.clear();
     blocks_of(i, &blocks);
-    for (const Block& b : blocks) S.noalias() += b.Jy.transpose() * b.Jy;
+    for (const Block& b : blocks) {
+      S.noalias() += b.Jy.transpose() * b.Jy;
+      g_reduced.noalias() += b.Jy.transpose() * b.r;
+    }
     if (i < 0) continue;
-    sampleNormals(blocks, p, &U, &W);
+    sampleNormals(blocks, p, &U, &W, &gx);
     const Eigen::LLT<Matrix6> llt(U);
     if (llt.info() != Eigen::Success) return st;
     S.noalias() -= W.transpose() * llt.solve(W);
+    g_reduced.noalias() -= W.transpose() * llt.solve(gx);
   }
   const Eigen::LLT<Eigen::MatrixXd> s_llt(S);
   if (s_llt.info() != Eigen::Success) return st;
   st.covariance = s_llt.solve(Eigen::MatrixXd::Identity(p, p));
   const Eigen::MatrixXd& Si = st.covariance;
+  if (step) {
+    step->dy = -(Si * g_reduced);
+    step->dx.assign(static_cast<size_t>(samples), Vector6::Zero());
+    step->sum_squares.assign(static_cast<size_t>(groups), 0.0);
+  }
 
   // Pass 2: per group, sum_a P_aa = sum_i tr(U_i^-1 M_ig) + tr(S^-1 A_g), and the Helmert terms.
   std::vector<Eigen::MatrixXd> A(groups, Eigen::MatrixXd::Zero(p, p));
@@ -65,14 +80,20 @@ Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bo
     Matrix6 Ui = Matrix6::Zero();
     Eigen::MatrixXd UiW = Eigen::MatrixXd::Zero(6, p);
     if (i >= 0) {
-      sampleNormals(blocks, p, &U, &W);
+      sampleNormals(blocks, p, &U, &W, &gx);
       Ui = U.llt().solve(Matrix6::Identity());
       UiW = Ui * W;
+      if (step) step->dx[static_cast<size_t>(i)] = -(Ui * (gx + W * step->dy));
     }
     std::fill(touched.begin(), touched.end(), false);
     for (const Block& b : blocks) {
       const bool has_x = b.Jx.cols() > 0;
       const Eigen::MatrixXd G = has_x ? Eigen::MatrixXd(b.Jy - b.Jx * UiW) : b.Jy;
+      if (step) {
+        Eigen::VectorXd after = b.r + b.Jy * step->dy;
+        if (has_x) after += b.Jx * step->dx[static_cast<size_t>(i)];
+        for (int a = 0; a < after.size(); ++a) step->sum_squares[static_cast<size_t>(b.group[static_cast<size_t>(a)])] += after(a) * after(a);
+      }
       for (int a = 0; a < b.r.size(); ++a) {
         const int g = b.group[static_cast<size_t>(a)];
         ++st.rows[g];

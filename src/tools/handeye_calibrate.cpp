@@ -40,6 +40,29 @@ void printUncertainty(const char* label, const std::string& frame, const Uncerta
               u.sigma_translation_mm.x(), u.sigma_translation_mm.y(), u.sigma_translation_mm.z());
 }
 
+void printNoise(const CalibrationResult& r) {
+  const NoiseEstimate& n = r.noise;
+  std::printf("noise (sigmas %s%s):\n", toString(n.mode).c_str(),
+              n.mode == SigmaMode::Fixed ? ""
+                                         : (", " + std::to_string(n.iterations) + " iterations" +
+                                            (n.converged ? "" : ", not converged")).c_str());
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    const NoiseGroup group = static_cast<NoiseGroup>(g);
+    const GroupEstimate& e = n[group];
+    if (!e.present) continue;
+    const bool length = unitOf(group) == "m";
+    const double value = length ? e.sigma * 1000.0 : e.sigma;
+    const std::string unit = length ? "mm" : unitOf(group);
+    std::string how = n.mode == SigmaMode::Fixed ? "fixed"
+                      : std::isfinite(e.relative_uncertainty)
+                          ? "+-" + std::to_string(static_cast<int>(std::lround(100.0 * e.relative_uncertainty))) + " %"
+                          : "not determined";
+    if (!e.note.empty() && e.note != "fixed") how += ", " + e.note;
+    std::printf("  %-24s %10.4f %-3s (%s)\n", toString(group).c_str(), value, unit.c_str(), how.c_str());
+  }
+  for (const auto& note : n.notes) std::printf("  note: %s\n", note.c_str());
+}
+
 void printResult(const CalibrationResult& r) {
   std::printf("method %s, refine %s, setup %s, %s\n", r.method.c_str(), toString(r.refine).c_str(),
               toString(r.setup).c_str(), r.stereo ? "stereo (Algorithm 2)" : "mono");
@@ -48,7 +71,8 @@ void printResult(const CalibrationResult& r) {
     printPose("pose of the right camera ", r.child_frame_right, r.parent_frame, *r.parent_T_camera_right);
     const Eigen::Vector3d t = r.left_T_right->translation();
     std::printf("stereo extrinsic (%s%s): baseline [%.6f, %.6f, %.6f] m\n", r.stereo_extrinsic_source.c_str(),
-                r.refine == Refinement::Pose ? ", refined" : "", t.x(), t.y(), t.z());
+                r.refine == Refinement::Pose || r.refine == Refinement::Reprojection ? ", refined" : "", t.x(), t.y(),
+                t.z());
     if (r.stereo_check) {
       std::printf("stereo extrinsic vs the samples: %.3f mm, %.3f deg (%s)\n", r.stereo_check->translation_mm,
                   r.stereo_check->rotation_deg, r.stereo_check->consistent ? "consistent" : "INCONSISTENT");
@@ -65,6 +89,7 @@ void printResult(const CalibrationResult& r) {
   if (r.stereo) {
     std::printf("right camera residual RMS %.4f deg, %.4f mm\n", r.rms_right_rotation_deg, r.rms_right_translation_mm);
   }
+  if (r.refine == Refinement::Pose || r.refine == Refinement::Reprojection) printNoise(r);
   if (r.uncertainty) printUncertainty("", r.parent_frame, *r.uncertainty);
   if (r.uncertainty_right) printUncertainty(" right camera", r.parent_frame, *r.uncertainty_right);
   if (r.validation) {
@@ -75,6 +100,7 @@ void printResult(const CalibrationResult& r) {
     if (v.median_pixels) std::printf("; median %.3f px", *v.median_pixels);
     std::printf("\n");
   }
+  if (r.start_check) std::printf("never worse than the start: %s\n", r.start_check->reason.c_str());
   std::printf("motion axis spread %.1f deg, largest rotation %.1f deg, largest translation %.1f mm\n",
               r.diagnostics.axis_spread_deg, r.diagnostics.max_rotation_deg, r.diagnostics.max_translation_mm);
   std::printf("verdict: %s\n", r.diagnostics.verdict.c_str());
@@ -87,8 +113,9 @@ int main(int argc, char** argv) {
   // Built-in defaults; a --config file replaces them, and flags given on the command line win over both.
   const CalibrationOptions defaults;
   CalibrationOptions cli = defaults;
-  std::string samples_path, method, refine, pairs, output, truth_path, config_path, stereo, robust_loss;
+  std::string samples_path, method, refine, pairs, output, truth_path, config_path, stereo, robust_loss, sigma_mode;
   bool reject_outliers = defaults.outliers.reject, validation = defaults.validation.enabled;
+  bool never_worse = defaults.never_worse;
   po::options_description desc(
       "handeye_calibrate: hand-eye calibration of a samples file (format handeye_ata/samples-1).\n"
       "Usage: handeye_calibrate --samples FILE [options]\n\nOptions");
@@ -99,7 +126,9 @@ int main(int argc, char** argv) {
     ("config,c", po::value(&config_path), "solver settings file (see config/calibration.yaml); flags override it")
     ("method,m", po::value(&method)->default_value(defaults.method), "ata|idq|tsai|park|daniilidis|all")
     ("refine,r", po::value(&refine)->default_value(toString(defaults.refine)),
-     "none|motion|pose|all: motion = Eq. 18 over motions, pose = errors-in-variables maximum likelihood")
+     "auto|none|motion|pose|reprojection|all: motion = Eq. 18 over motions, pose = errors-in-variables maximum "
+     "likelihood over the poses, reprojection = the same over every corner (needs corners, camera_info and "
+     "target_points), auto = reprojection when the samples allow it, else pose")
     ("stereo", po::value(&stereo)->default_value(toString(defaults.stereo)),
      "auto|on|off: use the right camera (auto = when every sample has a right-camera pose)")
     ("pairs,p", po::value(&pairs)->default_value(toString(defaults.motions.pairing)), "motion pairing: consecutive|all")
@@ -120,6 +149,9 @@ int main(int argc, char** argv) {
      "leave out motions rotating more than this (near 180 deg)")
     ("min-axis-spread-deg", po::value(&cli.min_axis_spread_deg)->default_value(defaults.min_axis_spread_deg),
      "fail when the motions' rotation axes spread less than this")
+    ("sigmas", po::value(&sigma_mode)->default_value(toString(defaults.refinement.noise.mode)),
+     "auto|prior|fixed: estimate the noise from the residuals starting at the defaults (auto) or at the --sigma-* "
+     "values (prior), or use the --sigma-* values as they are (fixed); a --sigma-* flag alone means prior")
     ("sigma-robot-rotation-deg", po::value(&cli.refinement.sigmas.robot_rotation_deg)
        ->default_value(defaults.refinement.sigmas.robot_rotation_deg), "pose refinement: robot rotation noise (deg)")
     ("sigma-robot-translation-m", po::value(&cli.refinement.sigmas.robot_translation_m)
@@ -132,6 +164,11 @@ int main(int argc, char** argv) {
        ->default_value(defaults.refinement.sigmas.stereo_rotation_deg), "stereo extrinsic rotation accuracy (deg)")
     ("sigma-stereo-translation-m", po::value(&cli.refinement.sigmas.stereo_translation_m)
        ->default_value(defaults.refinement.sigmas.stereo_translation_m), "stereo extrinsic translation accuracy (m)")
+    ("sigma-camera-covariance-scale", po::value(&cli.refinement.sigmas.camera_covariance_scale)
+       ->default_value(defaults.refinement.sigmas.camera_covariance_scale),
+     "factor on the samples' camera_covariance (unitless)")
+    ("sigma-pixel-px", po::value(&cli.refinement.sigmas.pixel_px)->default_value(defaults.refinement.sigmas.pixel_px),
+     "reprojection refinement: corner noise per image axis (px)")
     ("robust-loss", po::value(&robust_loss)->default_value(toString(defaults.refinement.loss)),
      "refinement loss: none|huber|cauchy")
     ("robust-scale", po::value(&cli.refinement.loss_scale)->default_value(defaults.refinement.loss_scale),
@@ -141,7 +178,9 @@ int main(int argc, char** argv) {
     ("outlier-threshold", po::value(&cli.outliers.threshold)->default_value(defaults.outliers.threshold),
      "consensus: outlier beyond this many median distances")
     ("validate", po::value(&validation)->default_value(defaults.validation.enabled),
-     "Eq. 30 cross-validation of held-out samples (true|false)");
+     "Eq. 30 cross-validation of held-out samples (true|false)")
+    ("never-worse", po::value(&never_worse)->default_value(defaults.never_worse),
+     "keep the closed-form result when the refined one predicts held-out samples worse (true|false)");
   // clang-format on
 
   po::variables_map vm;
@@ -165,6 +204,22 @@ int main(int argc, char** argv) {
     if (given("sigma-camera-translation-m")) sig.camera_translation_m = cli.refinement.sigmas.camera_translation_m;
     if (given("sigma-stereo-rotation-deg")) sig.stereo_rotation_deg = cli.refinement.sigmas.stereo_rotation_deg;
     if (given("sigma-stereo-translation-m")) sig.stereo_translation_m = cli.refinement.sigmas.stereo_translation_m;
+    if (given("sigma-camera-covariance-scale")) {
+      sig.camera_covariance_scale = cli.refinement.sigmas.camera_covariance_scale;
+    }
+    if (given("sigma-pixel-px")) sig.pixel_px = cli.refinement.sigmas.pixel_px;
+    bool any_sigma = false;
+    for (const char* f : {"sigma-robot-rotation-deg", "sigma-robot-translation-m", "sigma-camera-rotation-deg",
+                          "sigma-camera-translation-m", "sigma-stereo-rotation-deg", "sigma-stereo-translation-m",
+                          "sigma-camera-covariance-scale", "sigma-pixel-px"}) {
+      any_sigma |= given(f);
+    }
+    if (given("sigmas")) {
+      options.refinement.noise.mode = parseSigmaMode(sigma_mode);
+    } else if (any_sigma && options.refinement.noise.mode == SigmaMode::Auto) {
+      options.refinement.noise.mode = SigmaMode::Prior;
+    }
+    if (given("never-worse")) options.never_worse = never_worse;
     if (given("robust-loss")) options.refinement.loss = parseRobustLoss(robust_loss);
     if (given("robust-scale")) options.refinement.loss_scale = cli.refinement.loss_scale;
     if (given("reject-outliers")) options.outliers.reject = reject_outliers;
@@ -180,7 +235,11 @@ int main(int argc, char** argv) {
     if (!truth_path.empty()) truth = loadResult(truth_path);
 
     const std::vector<std::string> methods = expandList(method, solverNames());
-    const std::vector<std::string> refines = expandList(refine, {"none", "motion", "pose"});
+    bool corners = set.camera_info && !set.target_points.empty();
+    for (const auto& s : set.samples) corners = corners && !s.corners.empty();
+    std::vector<std::string> all_refinements = {"none", "motion", "pose"};
+    if (corners) all_refinements.push_back("reprojection");
+    const std::vector<std::string> refines = expandList(refine, all_refinements);
     for (const auto& m : methods) findSolver(m);
     for (const auto& r : refines) parseRefinement(r);
 

@@ -204,6 +204,7 @@ TEST(Calibration, PoseRefinementImprovesOnAtaAlone) {
     const CalibrationResult a = calibrate(d.samples, o);
     o.refine = Refinement::Pose;
     o.refinement.sigmas = {0.2, 0.0004, 0.2, 0.0004};
+    o.refinement.noise.mode = SigmaMode::Fixed;  // the sigmas the data were drawn with, as they are
     const CalibrationResult p = calibrate(d.samples, o);
     rot_ata.push_back(test::rotationDistance(a.parent_T_camera, d.parent_T_camera));
     rot_eiv.push_back(test::rotationDistance(p.parent_T_camera, d.parent_T_camera));
@@ -287,4 +288,111 @@ TEST(Verdict, EveryResultCarriesOneThatMatchesItsMotions) {
   const CalibrationResult poor = calibrate(generateSynthetic(tiny).samples, o);
   EXPECT_EQ(poor.diagnostics.verdict.rfind("poor: ", 0), 0u) << poor.diagnostics.verdict;
   EXPECT_TRUE(contains(poor.diagnostics.verdict, "is small for")) << poor.diagnostics.verdict;
+}
+
+TEST(Calibration, CornersOutsideTheImageAndAPrincipalPointOffItNameTheField) {
+  SyntheticOptions so = test::noiseFreeOptions(handeye_ata::Setup::EyeInHand,
+                                               makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 6);
+  so.motion_rotation_deg = 2.0;
+  so.motion_translation_m = 0.005;
+  so.target_distance_m = 0.4;
+  so.pixels = true;
+  const SyntheticData d = generateSynthetic(so);
+  ASSERT_EQ(d.samples.camera_info->width, 640);  // every corner in view
+  SampleSet off = d.samples;
+  off.samples[3].corners[5] = Eigen::Vector2d(700.2, 20.1);
+  std::string e = errorOf(off);
+  EXPECT_TRUE(contains(e, "sample 3: corners[5] = (700.2, 20.1) lies outside the 640 x 480 image of camera_info")) << e;
+  SampleSet nan = d.samples;
+  nan.samples[1].corners[0] = Eigen::Vector2d(NAN, 1.0);
+  e = errorOf(nan);
+  EXPECT_TRUE(contains(e, "sample 1: corners[0] is not finite")) << e;
+  SampleSet model = d.samples;
+  model.camera_info->K(0, 2) = 900.0;
+  e = errorOf(model);
+  EXPECT_TRUE(contains(e, "camera_info.K: principal point (900")) << e;
+  EXPECT_TRUE(contains(e, "does not fit the image size")) << e;
+}
+
+TEST(Calibration, AutoRefinementUsesTheCornersWhenEverySampleHasThem) {
+  SyntheticOptions so = test::noiseFreeOptions(handeye_ata::Setup::EyeInHand,
+                                               makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 8);
+  so.motion_rotation_deg = 5.0;
+  so.motion_translation_m = 0.005;
+  so.robot_noise_rotation_deg = 0.05;
+  so.robot_noise_translation_m = 0.0002;
+  so.camera_noise_rotation_deg = 0.1;
+  so.camera_noise_translation_m = 0.0005;
+  so.target_distance_m = 0.4;
+  so.pixels = true;
+  so.pixel_noise_px = 0.3;
+  const SyntheticData d = generateSynthetic(so);
+  CalibrationOptions o;
+  o.validation.enabled = false;
+  CalibrationResult r = calibrate(d.samples, o);
+  EXPECT_EQ(r.refine, Refinement::Reprojection);
+  EXPECT_TRUE(r.noise[NoiseGroup::Pixel].present);
+  EXPECT_EQ(r.noise.mode, SigmaMode::Auto);
+  ASSERT_TRUE(r.uncertainty.has_value());
+
+  SampleSet partial = d.samples;
+  partial.samples[4].corners.clear();
+  EXPECT_EQ(calibrate(partial, o).refine, Refinement::Pose);
+  SampleSet no_model = d.samples;
+  no_model.camera_info.reset();
+  r = calibrate(no_model, o);
+  EXPECT_EQ(r.refine, Refinement::Pose);
+  bool warned = false;
+  for (const auto& w : r.diagnostics.warnings) warned |= contains(w, "the samples have corners but");
+  EXPECT_TRUE(warned);
+  o.refine = Refinement::Reprojection;
+  EXPECT_TRUE(contains(errorOf(no_model, o), "refine reprojection needs the samples file's camera_info"));
+}
+
+TEST(Calibration, EstimatedSigmasAreReportedAndUsedByTheVerdict) {
+  SyntheticOptions so = paperProtocol(31);
+  so.num_poses = 20;
+  so.robot_noise_rotation_deg = 0.05;
+  so.camera_noise_translation_m = 0.002;
+  const SyntheticData d = generateSynthetic(so);
+  CalibrationOptions o;
+  o.validation.enabled = false;
+  const CalibrationResult r = calibrate(d.samples, o);
+  EXPECT_EQ(r.refine, Refinement::Pose);
+  EXPECT_EQ(r.noise.mode, SigmaMode::Auto);
+  EXPECT_GT(r.noise.iterations, 0);
+  EXPECT_NE(r.sigmas.camera_rotation_deg, NoiseSigmas().camera_rotation_deg);
+  EXPECT_EQ(r.diagnostics.verdict, motionVerdict(r.diagnostics, r.sigmas, r.uncertainty));
+  // Mono: robot and camera translation noise look alike, and the result says so.
+  EXPECT_FALSE(r.noise.inseparable.empty());
+  bool split_note = false;
+  for (const auto& n : r.noise.notes) split_note |= contains(n, "robot_translation / camera_translation: their split");
+  EXPECT_TRUE(split_note);
+}
+
+TEST(Calibration, ARefinementThatPredictsWorseGivesWayToTheClosedForm) {
+  // The Eq. 18 motion refinement on this set predicts the held-out camera poses worse than ATA alone, beyond
+  // the folds' chance: the closed form is kept, both are reported, and its uncertainty is the refinement's
+  // widened by their distance.
+  SyntheticOptions so = paperProtocol(2);
+  so.num_poses = 20;
+  so.robot_noise_rotation_deg = 0.3;
+  so.camera_noise_rotation_deg = 0.05;
+  const SyntheticData d = generateSynthetic(so);
+  CalibrationOptions o;
+  o.refine = Refinement::None;
+  const CalibrationResult ata = calibrate(d.samples, o);
+  o.refine = Refinement::Motion;
+  o.never_worse_sigmas = 1.0;
+  const CalibrationResult r = calibrate(d.samples, o);
+  ASSERT_TRUE(r.start_check.has_value());
+  EXPECT_FALSE(r.start_check->kept_refined) << r.start_check->reason;
+  EXPECT_GT(r.start_check->score, 1.05);
+  EXPECT_POSE_NEAR(r.parent_T_camera, ata.parent_T_camera, 1e-12, 1e-12);
+  EXPECT_TRUE(contains(r.start_check->reason, "kept ata alone"));
+  ASSERT_TRUE(r.uncertainty.has_value());
+  o.never_worse = false;
+  const CalibrationResult refined = calibrate(d.samples, o);
+  EXPECT_GE(r.uncertainty->covariance.trace(), refined.uncertainty->covariance.trace());
+  EXPECT_FALSE(refined.start_check.has_value());
 }

@@ -191,3 +191,50 @@ TEST(EivProblem, DetectorCovariancesAreScaledByOneEstimatedFactor) {
   EXPECT_FALSE(out.noise[NoiseGroup::CameraRotation].present);
   EXPECT_NEAR(g.sigma, 2.0, 3.0 * g.relative_uncertainty * 2.0);
 }
+
+TEST(EivProblem, GaussNewtonStepOfTheStatisticsMatchesTheSolver) {
+  // At the solver's minimum the step vanishes; after a change of weights, one step goes most of the way to
+  // where the solver lands (the problem is nearly linear there: what is left is second order).
+  const SyntheticData d = generateSynthetic(wide(true, 12, 4));
+  const PoseData data = poseData(d.samples, true);
+  RefineOptions o;
+  o.noise.mode = SigmaMode::Fixed;
+  EivProblem problem(data.base_T_effector.size(), true);
+  problem.setSigmas(o.sigmas);
+  problem.handEye() = ceres_pose::toBlock(d.parent_T_camera);
+  problem.fixedPose() = ceres_pose::toBlock(d.anchor_T_target);
+  problem.extrinsic() = ceres_pose::toBlock(*data.left_T_right);
+  eiv::addRobotTerms(&problem, data.base_T_effector, {}, o);
+  for (size_t i = 0; i < data.base_T_effector.size(); ++i) {
+    const std::vector<double*> left = {problem.handEye().data(), problem.fixedPose().data(), problem.robot(i).data()};
+    problem.add(static_cast<int>(i),
+                pose_costs::leftCamera(data.setup, data.camera_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
+                nullptr, left);
+    std::vector<double*> right = left;
+    right.push_back(problem.extrinsic().data());
+    problem.add(static_cast<int>(i),
+                pose_costs::rightCamera(data.setup, data.camera_right_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
+                nullptr, right);
+  }
+  eiv::addStereoPrior(&problem, *data.left_T_right, o);
+  RefineOutput out;
+  problem.solve(100, &out);
+  vce::Step step;
+  problem.statistics(false, &step);
+  EXPECT_LT(step.dy.norm(), 1e-9);
+  NoiseSigmas other = o.sigmas;
+  other.robot_rotation_deg *= 3.0;
+  other.camera_translation_m /= 2.0;
+  problem.setSigmas(other);
+  problem.statistics(false, &step);
+  EXPECT_GT(step.dy.norm(), 1e-6);
+  const Eigen::Isometry3d before = ceres_pose::fromBlock(problem.handEye());
+  problem.applyStep(step);
+  const Eigen::Isometry3d after_step = ceres_pose::fromBlock(problem.handEye());
+  problem.solve(100, &out);
+  const Eigen::Isometry3d solved = ceres_pose::fromBlock(problem.handEye());
+  const PoseError move = poseError(before, solved), left = poseError(after_step, solved);
+  EXPECT_GT(move.rotation_rad, 1e-5);
+  EXPECT_LT(left.rotation_rad, 0.05 * move.rotation_rad);
+  EXPECT_LT(left.translation, 0.05 * move.translation);
+}

@@ -106,3 +106,47 @@ TEST(OptionsFile, TyposAndBadValuesAreErrors) {
   EXPECT_NE(errorOf("min_rotation_deg: 50\nmax_rotation_deg: 40\n").find("above min_rotation_deg"), std::string::npos);
   EXPECT_NE(errorOf("[1, 2]\n").find("expected a mapping"), std::string::npos);
 }
+
+TEST(OptionsFile, SigmasAutoAMappingAsThePriorOrFixed) {
+  EXPECT_EQ(CalibrationOptions().refinement.noise.mode, SigmaMode::Auto);
+  EXPECT_EQ(CalibrationOptions().refine, Refinement::Auto);
+  CalibrationOptions o = parseCalibrationOptions("sigmas: auto\n", "x");
+  EXPECT_EQ(o.refinement.noise.mode, SigmaMode::Auto);
+  o = parseCalibrationOptions("sigmas: {robot_rotation_deg: 0.05, pixel_px: 0.3}\n", "x");
+  EXPECT_EQ(o.refinement.noise.mode, SigmaMode::Prior);
+  EXPECT_EQ(o.refinement.sigmas.robot_rotation_deg, 0.05);
+  EXPECT_EQ(o.refinement.sigmas.pixel_px, 0.3);
+  o = parseCalibrationOptions("fix_sigmas: true\nsigmas: {camera_covariance_scale: 2}\n", "x");
+  EXPECT_EQ(o.refinement.noise.mode, SigmaMode::Fixed);
+  EXPECT_EQ(o.refinement.sigmas.camera_covariance_scale, 2.0);
+  // A later `sigmas: auto` (a node's solver mapping over its solver_config file) returns to the defaults.
+  o = parseCalibrationOptions("sigmas: auto\n", "y", parseCalibrationOptions("sigmas: {robot_rotation_deg: 1}\n", "x"));
+  EXPECT_EQ(o.refinement.noise.mode, SigmaMode::Auto);
+  EXPECT_EQ(o.refinement.sigmas.robot_rotation_deg, NoiseSigmas().robot_rotation_deg);
+  o = parseCalibrationOptions(
+      "noise_estimation: {prior_dof: 4, max_iterations: 12, tolerance: 0.02, max_relative_uncertainty: 0.3,\n"
+      "  separability_correlation: 0.8, split_shares: [0.2, 0.8], split_effect_sigmas: 0.5}\n"
+      "refine: reprojection\npixel_loss: cauchy\npixel_loss_scale: 2\nnever_worse: false\nnever_worse_margin: 0.1\n"
+      "never_worse_sigmas: 3\n",
+      "x");
+  EXPECT_EQ(o.refinement.noise.prior_dof, 4.0);
+  EXPECT_EQ(o.refinement.noise.max_iterations, 12);
+  EXPECT_EQ(o.refinement.noise.tolerance, 0.02);
+  EXPECT_EQ(o.refinement.noise.max_relative_uncertainty, 0.3);
+  EXPECT_EQ(o.refinement.noise.separability_correlation, 0.8);
+  EXPECT_EQ(o.split_shares, (std::vector<double>{0.2, 0.8}));
+  EXPECT_EQ(o.split_effect_sigmas, 0.5);
+  EXPECT_EQ(o.refine, Refinement::Reprojection);
+  EXPECT_EQ(o.refinement.pixel_loss, RobustLoss::Cauchy);
+  EXPECT_EQ(o.refinement.pixel_loss_scale, 2.0);
+  EXPECT_FALSE(o.never_worse);
+  EXPECT_EQ(o.never_worse_margin, 0.1);
+  EXPECT_EQ(o.never_worse_sigmas, 3.0);
+  EXPECT_NE(errorOf("sigmas: manual\n").find("sigmas: expected auto or a mapping"), std::string::npos);
+  EXPECT_NE(errorOf("sigmas: auto\nfix_sigmas: true\n").find("fix_sigmas: true needs the sigmas mapping"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sigmas: {pixel: 1}\n").find("sigmas.pixel: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf("noise_estimation: {split_shares: [0.5, 1.5]}\n").find("split_shares[1]: must be below 1"),
+            std::string::npos);
+  EXPECT_NE(errorOf("pixel_loss: l1\n").find("pixel_loss: unknown robust loss"), std::string::npos);
+}

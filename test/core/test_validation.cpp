@@ -15,6 +15,9 @@ namespace {
 CalibrationOptions exact() {
   CalibrationOptions o;
   o.solver.ata_tolerance = 1e-10;
+  // The pose refinement also where the samples carry corners: the synthetic protocol does not keep the target
+  // in view, so its corners are for the pixel errors only.
+  o.refine = Refinement::Pose;
   o.outliers.reject = false;
   return o;
 }

@@ -82,7 +82,8 @@ TEST(SamplesFile, CameraModelTargetPointsAndCornersRoundTrip) {
   saveSamples(path, d.samples);
   const SampleSet back = loadSamples(path);
   ASSERT_TRUE(back.camera_info.has_value());
-  EXPECT_EQ(back.camera_info->width, 640);
+  EXPECT_EQ(back.camera_info->width, d.samples.camera_info->width);
+  EXPECT_EQ(back.camera_info->height, d.samples.camera_info->height);
   EXPECT_EQ(back.camera_info->distortion_model, "plumb_bob");
   EXPECT_TRUE(back.camera_info->K.isApprox(d.samples.camera_info->K, 1e-15));
   EXPECT_EQ(back.camera_info->D, d.samples.camera_info->D);

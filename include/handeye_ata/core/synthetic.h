@@ -40,7 +40,8 @@ struct SyntheticOptions {
   // target_cols x target_rows points `target_square_m` apart, with each sample's corners projected from its
   // (noisy) camera poses: for pixel errors of the validation. With pixel_noise_px > 0 the corners are
   // projected from the true camera poses instead and get Gaussian noise of that sigma per image axis (the
-  // camera poses keep their own Eq. 26 noise).
+  // camera poses keep their own Eq. 26 noise). When some corner falls outside the image (the protocol does not
+  // aim the camera at the target), the model's width and height are 0: size unknown.
   bool pixels = false;
   int target_cols = 8;
   int target_rows = 6;

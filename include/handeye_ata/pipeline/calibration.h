@@ -17,7 +17,9 @@
 
 namespace handeye_ata {
 
-enum class Refinement { None, Motion, Pose };
+/// The refinement after the method (solvers/refine.h). auto: `reprojection` when every sample used has
+/// corners (with the camera model and the target's points), else `pose`.
+enum class Refinement { None, Motion, Pose, Reprojection, Auto };
 std::string toString(Refinement refinement);
 Refinement parseRefinement(const std::string& text);
 
@@ -28,7 +30,7 @@ StereoMode parseStereoMode(const std::string& text);
 
 struct CalibrationOptions {
   std::string method = "ata";           // a name of solverNames()
-  Refinement refine = Refinement::Pose;
+  Refinement refine = Refinement::Auto;
   StereoMode stereo = StereoMode::Auto;
   std::string ata_init = "identity";    // ATA's starting point: identity or another method's name
   MotionOptions motions;
@@ -41,6 +43,18 @@ struct CalibrationOptions {
   // A given stereo extrinsic further than this many expected sigmas from the one the samples imply is
   // reported as wrong (stereo.h).
   double stereo_check_threshold = 5.0;
+  // Where the noise estimate cannot separate robot from camera noise of one kind (rotation or translation),
+  // these shares of their combined variance for the robot are compared by the Eq. 30 cross-validation ...
+  std::vector<double> split_shares = {0.1, 0.5, 0.9};
+  // ... unless the two extreme shares move the hand-eye transform by less than this many of its own sigmas
+  // (Mahalanobis), in which case the split does not matter and stays as estimated.
+  double split_effect_sigmas = 0.1;
+  // Never worse than the start: the refined result is replaced by the closed-form one it started from when
+  // it predicts held-out samples (Eq. 30) more than never_worse_margin worse (a fraction) and that difference
+  // is beyond never_worse_sigmas standard errors of the sample-by-sample comparison (needs the validation).
+  bool never_worse = true;
+  double never_worse_margin = 0.05;
+  double never_worse_sigmas = 2.0;
 };
 
 /// How far one sample is from the calibrated model: anchor_T_target(mean)^-1 * anchor_T_parent(i) *
@@ -58,6 +72,19 @@ struct Uncertainty {
   Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_translation_mm = Eigen::Vector3d::Zero();
   double reduced_chi2 = 0.0;  // the factor the covariance was scaled by
+};
+
+/// The refined result against the closed-form one it started from, by the Eq. 30 cross-validation of both
+/// on the same folds: score = refined / closed-form prediction error (predictionScore), difference = the
+/// sample-by-sample comparison in standard errors (predictionDifference); the closed form is kept when the
+/// score exceeds 1 + never_worse_margin and the difference exceeds never_worse_sigmas.
+struct StartComparison {
+  Validation closed_form;
+  Validation refined;
+  double score = 1.0;
+  double difference_sigmas = 0.0;
+  bool kept_refined = true;
+  std::string reason;
 };
 
 /// A sample the consensus step left out, with its distance from the consensus model (consensus.h).
@@ -108,7 +135,9 @@ struct CalibrationResult {
   int refine_iterations = 0;
   double refine_initial_cost = 0.0;
   double refine_final_cost = 0.0;
-  NoiseSigmas sigmas;  // the ones the pose refinement used
+  NoiseSigmas sigmas;   // the ones the refinement used: estimated (sigmas auto / prior) or as given (fixed)
+  NoiseEstimate noise;  // what the estimate says about each group (pose and reprojection refinements)
+  std::optional<StartComparison> start_check;  // set when the refined result was checked against its start
   RobustLoss robust_loss = RobustLoss::None;  // the refinement's loss and its scale (refine.h)
   double robust_scale = 0.0;
   std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements

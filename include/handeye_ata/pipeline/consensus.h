@@ -24,6 +24,7 @@
 
 #include "handeye_ata/core/motions.h"
 #include "handeye_ata/core/noise.h"
+#include "handeye_ata/core/types.h"
 
 namespace handeye_ata {
 
@@ -59,5 +60,11 @@ Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& ancho
                         const std::vector<Eigen::Isometry3d>& camera_T_target,
                         const std::vector<Eigen::Isometry3d>& per_sample_extrinsics, const NoiseSigmas& sigmas,
                         const OutlierOptions& options, const MotionOptions& motion_options);
+
+/// Median distance of the implied target poses of the samples in `use` from anchor_T_target, in units of
+/// the noise `sigmas` predict for each (as findConsensus measures it; the larger of rotation and
+/// translation): about 1.5 when the sigmas explain the samples.
+double medianNoiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& parent_T_camera,
+                        const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas);
 
 }  // namespace handeye_ata

@@ -63,6 +63,19 @@ SamplePrediction predictionError(const SampleSet& set, int index, const TrainedM
 /// Summary statistics of a list of predictions (fills every field but scheme and the fold counts).
 void summarise(Validation* validation);
 
+/// How well `v` predicts against `reference` on the same samples: the ratio of the median pixel errors when
+/// both have them, else the mean of the ratios of the median rotation and translation errors (1 = as well,
+/// below 1 = better).
+double predictionScore(const Validation& v, const Validation& reference);
+
+/// The same comparison sample by sample: the mean over the samples both predicted of the difference of their
+/// errors (pixels, else rotation and translation each over the reference's median, averaged), in standard
+/// errors of that mean; above 2, `v` predicts worse than the reference beyond the chance of the folds.
+double predictionDifference(const Validation& v, const Validation& reference);
+
+/// "0.31 deg, 1.80 mm" (and ", 2.1 px"): the medians, for messages.
+std::string predictionSummary(const Validation& v);
+
 /// Cross-validation over the samples in `use`; folds of fewer than 3 training samples are not run.
 Validation crossValidate(const SampleSet& set, const std::vector<int>& use, const SubsetCalibration& calibrate,
                          const ValidationOptions& options);

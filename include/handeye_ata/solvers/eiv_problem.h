@@ -52,7 +52,9 @@ class EivProblem {
 
   /// The statistics of the whitened problem at the current values (variance_components.h); shared
   /// parameters in the order H, F, E (6 columns each).
-  vce::Statistics statistics(bool helmert) const;
+  vce::Statistics statistics(bool helmert, vce::Step* step = nullptr) const;
+  /// Moves every unknown by a step on its tangent (R -> exp(w) R, t -> t + dt).
+  void applyStep(const vce::Step& step);
 
   /// Solves, then (unless options.noise.mode is fixed) estimates the sigmas of every group present by
   /// variance components with `prior` as the prior, re-solving after each update; finally the covariance of
