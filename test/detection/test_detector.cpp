@@ -116,8 +116,14 @@ TEST(DetectorOrientation, ChessboardTurnedAnyWayGivesItsOwnFrame) {
     const Detection d = detector.detect(renderer.render(camera, truth), camera);
     ASSERT_TRUE(d.ok()) << "roll " << roll << ": " << d.reason;
     EXPECT_LT(deg(poseError(d.camera_T_target, truth).rotation_rad), 0.1) << "roll " << roll;
-    // Corner 0 is the origin.
-    EXPECT_EQ(d.target_points[0], cv::Point3d(0, 0, 0));
+    // Every detected corner was matched to its own target point: the point, projected from the true pose,
+    // lands on the pixel the detector gave for it (a board read turned by 180 deg would put corner 0 on
+    // the opposite corner of the grid, a whole board away).
+    ASSERT_EQ(d.image_points.size(), d.target_points.size());
+    const std::vector<cv::Point2d> expected = projectTargetPoints(d.target_points, truth, camera);
+    double worst_px = 0.0;
+    for (size_t k = 0; k < expected.size(); ++k) worst_px = std::max(worst_px, cv::norm(expected[k] - d.image_points[k]));
+    EXPECT_LT(worst_px, 0.5) << "roll " << roll;
   }
 }
 
@@ -284,9 +290,9 @@ TEST(DetectorInput, ColourImagesGiveTheSamePose) {
 
 TEST(DetectorInput, RectifiedImagesGivePosesInTheCameraFrame) {
   // A stereo-rectified camera: the image frame is turned by R against the camera frame.
-  CameraCalibration calibration = loadCameraCalibration(packageDir() + "/test/data/camera_640x480.yaml");
-  calibration.R = expSO3(Eigen::Vector3d(0.02, -0.03, 0.01));
-  const PinholeCamera rectified = pinholeCamera(calibration, true);
+  // The pinhole model of rectified images (ros/camera_models.h): P's 3 x 3, no distortion, camera_R_image = R^T.
+  PinholeCamera rectified = makePinholeCamera(640, 480, 580.0, 580.0, 319.5, 239.5);
+  rectified.camera_R_image = expSO3(Eigen::Vector3d(0.02, -0.03, 0.01)).transpose();
   const Target t = smallChessboard();
   const Eigen::Isometry3d truth = viewOf(t, {0.005, 0, 0.16}, 30, 50, 5);  // camera_T_target
   const cv::Mat image = TargetRenderer(t, testRenderOptions()).render(rectified, truth);

@@ -159,3 +159,50 @@ def pose_error(A, B):
     R = (np.linalg.inv(B) @ A)[:3, :3]
     s = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
     return math.degrees(math.atan2(s, (np.trace(R) - 1) / 2)), np.linalg.norm(A[:3, 3] - B[:3, 3]) * 1000.0
+
+
+def play_bag(bag, rate=1.0, timeout=240):
+    """rosbag play with its clock, after a 1 s delay (subscribers connect), at `rate`; fails on an error."""
+    p = subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '1', '-r', str(rate), bag], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, timeout=timeout)
+    assert p.returncode == 0, p.stdout.decode()
+
+
+def wait_until_settled(status, timeout):
+    """Waits until the calibrator's counts (observations, pending, samples; StatusWatcher `status`) have not
+    changed for 2 s and nothing is pending (the detector may still work on the last images); returns the status."""
+    last = [None, time.time()]
+
+    def settled():
+        s = status.last
+        key = s and (s.observations, s.pending, s.samples)
+        if key != last[0] or (s and s.pending):
+            last[0], last[1] = key, time.time()
+        return s is not None and time.time() - last[1] > 2.0
+    wait_for(settled, timeout, 'the calibrator to settle')
+    return status.last
+
+
+def collect_while_playing(bag, topics, expected, timeout):
+    """Plays `bag` (play_bag) while keeping the messages of `topics` ({name: (topic, type)}) by their header stamp
+    (ns); waits until each store named in `expected` ({name: count}) holds that many. Returns {name: {stamp: msg}}."""
+    stores = {name: {} for name in topics}
+    subs = [rospy.Subscriber(topic, kind, lambda m, n=name: stores[n].__setitem__(m.header.stamp.to_nsec(), m),
+                             queue_size=100) for name, (topic, kind) in topics.items()]
+    wait_for(lambda: all(s.get_num_connections() > 0 for s in subs), 30, 'publishers of %s' % sorted(topics))
+    play_bag(bag)
+    wait_for(lambda: all(len(stores[n]) == count for n, count in expected.items()), timeout,
+             'a message per image on %s (%s)' % (sorted(expected), expected))
+    for s in subs:
+        s.unregister()
+    return stores
+
+
+def simulate_session(directory, args, timeout=400):
+    """scripts/simulate_bag with `args` into DIRECTORY/session.bag; returns (bag, its truth file's content)."""
+    bag = os.path.join(directory, 'session.bag')
+    truth = os.path.join(directory, 'session.truth.yaml')
+    code, out = run([os.path.join(package_dir(), 'scripts', 'simulate_bag'), '--out', bag, '--truth', truth] +
+                    [str(a) for a in args], timeout=timeout)
+    assert code == 0, out
+    return bag, load_yaml(truth)
