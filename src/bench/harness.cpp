@@ -10,14 +10,15 @@
 namespace handeye_ata {
 namespace bench {
 
-Config ours(const std::string& method, bool stereo, Refinement refine, bool configured_sigmas) {
+Config ours(const std::string& method, bool stereo, Refinement refine, Sigmas sigmas) {
   Config c;
-  c.name = method + (stereo ? " stereo " : " mono ") + toString(refine) + (configured_sigmas ? " (default sigmas)" : "");
+  const char* suffix = sigmas == Sigmas::Auto ? " (auto sigmas)" : sigmas == Sigmas::DefaultsFixed ? " (default sigmas fixed)" : "";
+  c.name = method + (stereo ? " stereo " : " mono ") + toString(refine) + suffix;
   c.family = Family::Ours;
   c.method = method;
   c.stereo = stereo;
   c.refine = refine;
-  c.configured_sigmas = configured_sigmas;
+  c.sigmas = sigmas;
   return c;
 }
 
@@ -71,11 +72,28 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
         o.method = config.method;
         o.refine = config.refine;
         o.stereo = config.stereo ? StereoMode::On : StereoMode::Off;
-        if (!config.configured_sigmas) o.refinement.sigmas = sigmas;
+        switch (config.sigmas) {
+          case Sigmas::Given:
+            o.refinement.sigmas = sigmas;
+            o.refinement.noise.mode = SigmaMode::Fixed;
+            break;
+          case Sigmas::Auto:
+            o.refinement.sigmas = NoiseSigmas();
+            o.refinement.noise.mode = SigmaMode::Auto;
+            break;
+          case Sigmas::DefaultsFixed:
+            o.refinement.sigmas = NoiseSigmas();
+            o.refinement.noise.mode = SigmaMode::Fixed;
+            break;
+        }
         const CalibrationResult r = calibrate(set, o);
         out.parent_T_camera = r.parent_T_camera;
         out.anchor_T_target = r.anchor_T_target;
         out.rejected = static_cast<int>(r.rejected.size());
+        if (r.uncertainty) out.covariance = r.uncertainty->covariance;
+        out.sigmas = r.sigmas;
+        out.noise = r.noise;
+        out.kept_closed_form = r.start_check && !r.start_check->kept_refined;
         out.ok = true;
         break;
       }
@@ -112,6 +130,7 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
         }
         RefineOptions ro;
         ro.sigmas = sigmas;
+        ro.noise.mode = SigmaMode::Fixed;
         ro.compute_covariance = false;
         const RefineOutput r = refinePose(d, truth->parent_T_camera, truth->anchor_T_target, ro);
         out.parent_T_camera = r.parent_T_camera;

@@ -26,18 +26,26 @@ namespace bench {
 
 namespace {
 
+// Every method with every refinement, the pose refinement with the default noise model (sigmas auto); the
+// built-in sigmas as they are for comparison; OpenCV's methods.
 std::vector<Config> fullConfigs() {
   std::vector<Config> c;
-  for (const auto& m : solverNames())
-    for (Refinement r : {Refinement::None, Refinement::Motion, Refinement::Pose}) c.push_back(ours(m, false, r));
+  for (const auto& m : solverNames()) {
+    c.push_back(ours(m, false, Refinement::None));
+    c.push_back(ours(m, false, Refinement::Motion));
+    c.push_back(ours(m, false, Refinement::Pose, Sigmas::Auto));
+  }
+  c.push_back(ours("ata", false, Refinement::Pose, Sigmas::DefaultsFixed));
   for (const auto& m : opencvMethodNames()) c.push_back(opencv(m));
   return c;
 }
 
 std::vector<Config> subsetConfigs() {
   std::vector<Config> c;
-  for (const auto& m : solverNames())
-    for (Refinement r : {Refinement::None, Refinement::Pose}) c.push_back(ours(m, false, r));
+  for (const auto& m : solverNames()) {
+    c.push_back(ours(m, false, Refinement::None));
+    c.push_back(ours(m, false, Refinement::Pose, Sigmas::Auto));
+  }
   for (const auto& m : opencvMethodNames()) c.push_back(opencv(m));
   return c;
 }
@@ -78,8 +86,7 @@ std::vector<Case> loadCases(const BenchArgs& args, FILE* md) {
       return;
     }
     try {
-      Case c{load(dir), CalibrationOptions(), std::nullopt, ""};
-      c.options.validation.enabled = false;
+      Case c{load(dir), CalibrationOptions(), std::nullopt, ""};  // the defaults
       if (folder == "moveit_samples") {
         // Its residuals are 0.1 deg and 4.6 mm RMS: far more translation than rotation noise for the defaults.
         c.data_sigmas = NoiseSigmas{0.05, 0.002, 0.05, 0.003, 0.05, 0.0002};
@@ -100,10 +107,232 @@ std::vector<Case> loadCases(const BenchArgs& args, FILE* md) {
   return cases;
 }
 
-TrainedModel fitConfig(const Config& c, const SampleSet& set, const CalibrationOptions& options) {
-  const Outcome out = run(c, set, options.refinement.sigmas, nullptr, options);
+TrainedModel fitConfig(const Config& c, const SampleSet& set, const NoiseSigmas& sigmas,
+                       const CalibrationOptions& options) {
+  const Outcome out = run(c, set, sigmas, nullptr, options);
   if (!out.ok) throw HandEyeError(out.error);
   return {out.parent_T_camera, out.anchor_T_target};
+}
+
+// The data set's own comparison columns: Tabb's consistency, MoveIt's and camodocal's reference, ETH's spread.
+struct Metrics {
+  std::string name1, name2;
+};
+
+Metrics metricsOf(const Dataset& d, FILE* md) {
+  if (d.name == "tabb_ds1") {
+    const TabbConsistency ref = tabbConsistency(d.samples, *d.reference_parent_T_camera, *d.reference_anchor_T_target);
+    std::fprintf(md, "Reference (transformations.txt) recomputed here: %.6f deg, %.3f mm^2 (file: 0.387775, 342.789).\n\n",
+                 ref.rotation_deg, ref.translation_mm2);
+    return {"consistency rot (deg)", "consistency trans (mm^2)"};
+  }
+  if (d.name == "moveit_samples") return {"vs reference (mm)", "vs reference (deg)"};
+  if (d.name == "camodocal_example") return {"marker on ee vs reference (mm)", "(deg)"};
+  return {"median spread (mm)", ""};
+}
+
+void metricValues(const Dataset& d, const Outcome& out, double median_mm, double* a, double* b) {
+  *a = *b = 0.0;
+  if (d.name == "tabb_ds1") {
+    const TabbConsistency t = tabbConsistency(d.samples, out.parent_T_camera, out.anchor_T_target);
+    *a = t.rotation_deg;
+    *b = t.translation_mm2;
+  } else if (d.name == "moveit_samples") {
+    const PoseError e = poseError(out.parent_T_camera, *d.reference_parent_T_camera);
+    *a = e.translation * 1000.0;
+    *b = e.rotation_rad * kRadToDeg;
+  } else if (d.name == "camodocal_example") {
+    const PoseError e = poseError(out.anchor_T_target, *d.reference_anchor_T_target);
+    *a = e.translation * 1000.0;
+    *b = e.rotation_rad * kRadToDeg;
+  } else {
+    *a = median_mm;
+  }
+}
+
+// The configurations of a table with the sigmas each runs with (the data set's own sigmas for its extra row).
+std::vector<std::pair<Config, NoiseSigmas>> withSigmas(const Case& rc, const std::vector<Config>& configs) {
+  std::vector<std::pair<Config, NoiseSigmas>> table;
+  for (const Config& c : configs) table.push_back({c, NoiseSigmas()});
+  if (rc.data_sigmas) {
+    Config c = ours("ata", false, Refinement::Pose);
+    c.name += " (sigmas " + rc.data_sigmas_note + ")";
+    table.push_back({c, *rc.data_sigmas});
+  }
+  return table;
+}
+
+// Every configuration on every sample of the data set: the target-in-base spread, the Eq. 30 validation,
+// the data set's own metrics; the default configuration's noise estimate for the next table.
+NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
+  const Dataset& d = rc.data;
+  const SampleSet& set = d.samples;
+  const Metrics m = metricsOf(d, md);
+  std::fprintf(md, "| configuration | residual RMS deg | residual RMS mm | validation deg | validation mm |%s rejected | ms | %s | %s |\n",
+               set.camera_info ? " validation px |" : "", m.name1.c_str(), m.name2.c_str());
+  std::fprintf(md, "|---|---|---|---|---|%s---|---|---|---|\n", set.camera_info ? "---|" : "");
+  std::vector<int> all(set.samples.size());
+  std::iota(all.begin(), all.end(), 0);
+  const std::string default_name = ours("ata", false, Refinement::Pose, Sigmas::Auto).name;
+  CalibrationOptions fold = rc.options;
+  fold.validation.enabled = false;  // a fold's calibration needs no cross-validation of its own
+  NoiseEstimate noise;
+  for (const auto& [c, sig] : withSigmas(rc, fullConfigs())) {
+    const Outcome out = run(c, set, sig, nullptr, rc.options);
+    if (!out.ok) {
+      std::fprintf(md, "| %s | failed: %s |\n", c.name.c_str(), out.error.c_str());
+      std::fprintf(full, "%s,%s,0,,,,,,,%.3f,,\n", d.name.c_str(), c.name.c_str(), out.ms);
+      continue;
+    }
+    if (c.name == default_name) noise = out.noise;
+    double rms_deg, rms_mm, med_mm;
+    spread(set, out.parent_T_camera, &rms_deg, &rms_mm, &med_mm);
+    const NoiseSigmas fold_sigmas = sig;
+    const Validation v = crossValidate(
+        set, all, [&](const std::vector<int>& train) { return fitConfig(c, subset(set, train), fold_sigmas, fold); },
+        ValidationOptions());
+    double a = 0, b = 0;
+    metricValues(d, out, med_mm, &a, &b);
+    std::fprintf(md, "| %s | %.3f | %.2f | %.3f | %.2f |", c.name.c_str(), rms_deg, rms_mm, v.median_rotation_deg,
+                 v.median_translation_mm);
+    if (set.camera_info) std::fprintf(md, " %.2f |", v.median_pixels.value_or(NAN));
+    std::fprintf(md, " %d | %.1f | %.4g | %s |\n", out.rejected, out.ms, a, m.name2.empty() ? "" : std::to_string(b).c_str());
+    std::fprintf(full, "%s,%s,1,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.4g,%.6g,%.6g\n", d.name.c_str(), c.name.c_str(), rms_deg,
+                 rms_mm, v.median_rotation_deg, v.median_translation_mm, v.median_pixels.value_or(NAN), out.rejected,
+                 out.ms, a, b);
+    std::fflush(full);
+  }
+  std::fprintf(md, "\n");
+  return noise;
+}
+
+// The noise model the default configuration estimated on the whole data set.
+void printNoiseModel(const NoiseEstimate& noise, FILE* md) {
+  std::fprintf(md, "Noise estimated by the default configuration (sigmas auto, %d iterations%s):\n\n", noise.iterations,
+               noise.converged ? "" : ", not converged");
+  std::fprintf(md, "| group | sigma | relative 1-sigma | redundancy | note |\n|---|---|---|---|---|\n");
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    const NoiseGroup group = static_cast<NoiseGroup>(g);
+    const GroupEstimate& e = noise[group];
+    if (!e.present) continue;
+    const bool length = unitOf(group) == "m";
+    char uncertainty[32];
+    std::snprintf(uncertainty, sizeof(uncertainty), std::isfinite(e.relative_uncertainty) ? "%.2f" : "inf",
+                  e.relative_uncertainty);
+    std::fprintf(md, "| %s | %.4g %s | %s | %.1f | %s |\n", toString(group).c_str(), length ? 1000 * e.sigma : e.sigma,
+                 length ? "mm" : unitOf(group).c_str(), uncertainty, e.redundancy, e.note.c_str());
+  }
+  for (const auto& n : noise.notes) std::fprintf(md, "\n- %s", n.c_str());
+  std::fprintf(md, "\n\n");
+}
+
+// One random subset's calibration by every configuration, predicting the unused samples.
+void runDraw(const Case& rc, const std::vector<std::pair<Config, NoiseSigmas>>& configs, const CalibrationOptions& options,
+             int N, int draw, const std::vector<int>& train, const std::vector<int>& test, FILE* sub,
+             std::map<std::string, std::vector<double>>* r, std::map<std::string, std::vector<double>>* t,
+             std::map<std::string, int>* failed) {
+  const Dataset& d = rc.data;
+  const SampleSet train_set = subset(d.samples, train);
+  for (const auto& [c, sig] : configs) {
+    const Outcome out = run(c, train_set, sig, nullptr, options);
+    if (!out.ok) {
+      ++(*failed)[c.name];
+      std::fprintf(sub, "%s,%d,%d,%s,0,,,\n", d.name.c_str(), N, draw, c.name.c_str());
+      continue;
+    }
+    const TrainedModel model{out.parent_T_camera, out.anchor_T_target};
+    double sr = 0, st = 0, sp = 0;
+    int np = 0;
+    for (int j : test) {
+      const SamplePrediction p = predictionError(d.samples, j, model);
+      sr += p.rotation_deg;
+      st += p.translation_mm;
+      if (p.pixels) {
+        sp += *p.pixels;
+        ++np;
+      }
+    }
+    const double mr = sr / test.size(), mt = st / test.size();
+    (*r)[c.name].push_back(mr);
+    (*t)[c.name].push_back(mt);
+    std::fprintf(sub, "%s,%d,%d,%s,1,%.6g,%.6g,%s\n", d.name.c_str(), N, draw, c.name.c_str(), mr, mt,
+                 np ? std::to_string(sp / np).c_str() : "");
+  }
+}
+
+// The paper's protocol: random subsets of N samples calibrate, the unused ones validate (Eq. 30).
+void runSubsets(const Case& rc, const BenchArgs& args, FILE* md, FILE* sub, FILE* subsum) {
+  const Dataset& d = rc.data;
+  std::fprintf(stderr, "[real] %s: random subsets, N = 3..13, %d draws\n", d.name.c_str(), args.subset_draws);
+  const std::vector<std::pair<Config, NoiseSigmas>> configs = withSigmas(rc, subsetConfigs());
+  CalibrationOptions options = rc.options;
+  options.validation.enabled = false;  // the unused samples are the validation here
+  std::vector<int> all(d.samples.samples.size());
+  std::iota(all.begin(), all.end(), 0);
+  std::map<std::string, std::vector<Summary>> rot_table, trans_table;
+  std::vector<int> sizes;
+  for (int N = 3; N <= 13; ++N) {
+    if (args.fast && N % 3 != 0) continue;
+    if (N >= static_cast<int>(all.size())) break;
+    sizes.push_back(N);
+    std::map<std::string, std::vector<double>> r, t;
+    std::map<std::string, int> failed;
+    std::mt19937_64 rng(7000 + N);
+    for (int draw = 0; draw < args.subset_draws; ++draw) {
+      std::vector<int> order = all;
+      std::shuffle(order.begin(), order.end(), rng);
+      std::vector<int> train(order.begin(), order.begin() + N), test(order.begin() + N, order.end());
+      std::sort(train.begin(), train.end());
+      runDraw(rc, configs, options, N, draw, train, test, sub, &r, &t, &failed);
+    }
+    for (const auto& entry : configs) {
+      const std::string& name = entry.first.name;
+      const Summary sr = summarise(r[name], failed[name]), st = summarise(t[name], failed[name]);
+      rot_table[name].push_back(sr);
+      trans_table[name].push_back(st);
+      std::fprintf(subsum, "%s,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", d.name.c_str(), N,
+                   name.c_str(), sr.count, sr.failures, sr.mean, sr.median, sr.std, sr.mean_grubbs, sr.std_grubbs,
+                   st.mean, st.median, st.std, st.mean_grubbs, st.std_grubbs);
+    }
+    std::fflush(sub);
+  }
+  std::vector<std::string> columns;
+  for (int N : sizes) columns.push_back("N=" + std::to_string(N));
+  std::vector<Config> names;
+  for (const auto& entry : configs) names.push_back(entry.first);
+  for (int which = 0; which < 2; ++which) {
+    std::map<std::string, std::vector<MedianCell>> rows;
+    for (const Config& c : names)
+      for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name]) rows[c.name].push_back({s.median, s.failures});
+    printMedianTable(md,
+                     "Random subsets of N samples (" + std::to_string(args.subset_draws) + " draws each), " +
+                         (which == 0 ? "rotation error (deg)" : "translation error (mm)") +
+                         " of the unused samples' predicted camera poses (Eq. 30): median over draws of the mean "
+                         "over unused samples (failures in brackets)",
+                     columns, names, rows, which == 0 ? 3 : 2);
+  }
+  std::fprintf(md, "Plot: `fig7_%s.png`.\n\n", d.name.c_str());
+}
+
+void writeIntro(const BenchArgs& args, FILE* md) {
+  std::fprintf(md,
+               "Data sets from `%s` (never copied into the repository). Our methods run with the package's "
+               "default settings (`config/calibration.yaml`: sigmas auto, the Eq. 30 cross-validation and the "
+               "never-worse check on), mono (the data sets have one camera); `(default sigmas fixed)` is the pose "
+               "refinement with the built-in sigmas as they are (the default before sigmas auto). "
+               "Residual = distance of each sample's implied target pose from their mean, over every sample (the "
+               "target-in-base spread for eye-in-hand); validation = Eq. 30 prediction error of held-out camera poses "
+               "(leave-one-out up to 20 samples, 10-fold above), medians over samples; pixels project the "
+               "target's points with the data set's intrinsics (Tabb only; against the measured pose, no "
+               "corners come with the data). The random subsets run without the cross-validation inside the "
+               "calibration: their unused samples are the validation.\n\n",
+               args.datasets_dir.c_str());
+}
+
+FILE* openCsv(const BenchArgs& args, const char* name, const char* header) {
+  FILE* f = openOutput(args, name);
+  std::fprintf(f, "%s\n", header);
+  return f;
 }
 
 }  // namespace
@@ -116,180 +345,23 @@ void runRealSection(const BenchArgs& args) {
     std::fprintf(stderr, "[real] skipped: no --datasets directory (docs/benchmarks.md lists the public data sets)\n");
     return;
   }
-  std::fprintf(md,
-               "Data sets from `%s` (never copied into the repository). Our methods run with the package's "
-               "default settings and sigmas (`config/calibration.yaml`), mono (the data sets have one camera). "
-               "Residual = distance of each sample's implied target pose from their mean (the target-in-base "
-               "spread for eye-in-hand); validation = Eq. 30 prediction error of held-out camera poses "
-               "(leave-one-out up to 20 samples, 10-fold above), medians over samples; pixels project the "
-               "target's points with the data set's intrinsics (Tabb only; against the measured pose, no "
-               "corners come with the data).\n\n",
-               args.datasets_dir.c_str());
+  writeIntro(args, md);
   const std::vector<Case> cases = loadCases(args, md);
   if (cases.empty()) {
     std::fprintf(md, "No data set found: real-data section skipped.\n\n");
     return;
   }
-  FILE* full = openOutput(args, "real_full.csv");
-  std::fprintf(full,
-               "dataset,config,ok,rms_rot_deg,rms_trans_mm,val_rot_deg,val_trans_mm,val_px,rejected,ms,metric1,metric2\n");
-  FILE* sub = openOutput(args, "real_subsets.csv");
-  std::fprintf(sub, "dataset,N,draw,config,ok,rot_deg,trans_mm,px\n");
-  FILE* subsum = openOutput(args, "real_subsets_summary.csv");
-  std::fprintf(subsum,
-               "dataset,N,config,count,failures,rot_mean,rot_median,rot_std,rot_mean_grubbs,rot_std_grubbs,trans_mean,"
-               "trans_median,trans_std,trans_mean_grubbs,trans_std_grubbs\n");
-
+  FILE* full = openCsv(args, "real_full.csv",
+                       "dataset,config,ok,rms_rot_deg,rms_trans_mm,val_rot_deg,val_trans_mm,val_px,rejected,ms,metric1,metric2");
+  FILE* sub = openCsv(args, "real_subsets.csv", "dataset,N,draw,config,ok,rot_deg,trans_mm,px");
+  FILE* subsum = openCsv(args, "real_subsets_summary.csv",
+                         "dataset,N,config,count,failures,rot_mean,rot_median,rot_std,rot_mean_grubbs,rot_std_grubbs,"
+                         "trans_mean,trans_median,trans_std,trans_mean_grubbs,trans_std_grubbs");
   for (const Case& rc : cases) {
-    const Dataset& d = rc.data;
-    const SampleSet& set = d.samples;
-    std::fprintf(stderr, "[real] %s: every method on all %zu samples\n", d.name.c_str(), set.samples.size());
-    std::fprintf(md, "### %s\n\n", d.name.c_str());
-    std::string m1, m2;
-    if (d.name == "tabb_ds1") {
-      const TabbConsistency ref = tabbConsistency(set, *d.reference_parent_T_camera, *d.reference_anchor_T_target);
-      std::fprintf(md, "Reference (transformations.txt) recomputed here: %.6f deg, %.3f mm^2 (file: 0.387775, 342.789).\n\n",
-                   ref.rotation_deg, ref.translation_mm2);
-      m1 = "consistency rot (deg)";
-      m2 = "consistency trans (mm^2)";
-    } else if (d.name == "moveit_samples") {
-      m1 = "vs reference (mm)";
-      m2 = "vs reference (deg)";
-    } else if (d.name == "camodocal_example") {
-      m1 = "marker on ee vs reference (mm)";
-      m2 = "(deg)";
-    } else {
-      m1 = "median spread (mm)";
-      m2 = "";
-    }
-    std::fprintf(md, "| configuration | residual RMS deg | residual RMS mm | validation deg | validation mm |%s rejected | ms | %s | %s |\n",
-                 set.camera_info ? " validation px |" : "", m1.c_str(), m2.c_str());
-    std::fprintf(md, "|---|---|---|---|---|%s---|---|---|---|\n", set.camera_info ? "---|" : "");
-    std::vector<int> all(set.samples.size());
-    std::iota(all.begin(), all.end(), 0);
-    std::vector<Config> table = fullConfigs();
-    if (rc.data_sigmas) {
-      Config c = ours("ata", false, Refinement::Pose);
-      c.name += " (sigmas " + rc.data_sigmas_note + ")";
-      table.push_back(c);
-    }
-    for (const Config& c : table) {
-      const NoiseSigmas sig = c.name.find("(sigmas") != std::string::npos ? *rc.data_sigmas : rc.options.refinement.sigmas;
-      CalibrationOptions copt = rc.options;
-      copt.refinement.sigmas = sig;
-      const Outcome out = run(c, set, sig, nullptr, copt);
-      if (!out.ok) {
-        std::fprintf(md, "| %s | failed: %s |\n", c.name.c_str(), out.error.c_str());
-        std::fprintf(full, "%s,%s,0,,,,,,,%.3f,,\n", d.name.c_str(), c.name.c_str(), out.ms);
-        continue;
-      }
-      double rms_deg, rms_mm, med_mm;
-      spread(set, out.parent_T_camera, &rms_deg, &rms_mm, &med_mm);
-      ValidationOptions vo;
-      const Validation v = crossValidate(
-          set, all, [&](const std::vector<int>& train) { return fitConfig(c, subset(set, train), copt); }, vo);
-      double a = 0, b = 0;
-      if (d.name == "tabb_ds1") {
-        const TabbConsistency t = tabbConsistency(set, out.parent_T_camera, out.anchor_T_target);
-        a = t.rotation_deg;
-        b = t.translation_mm2;
-      } else if (d.name == "moveit_samples") {
-        const PoseError e = poseError(out.parent_T_camera, *d.reference_parent_T_camera);
-        a = e.translation * 1000.0;
-        b = e.rotation_rad * kRadToDeg;
-      } else if (d.name == "camodocal_example") {
-        const PoseError e = poseError(out.anchor_T_target, *d.reference_anchor_T_target);
-        a = e.translation * 1000.0;
-        b = e.rotation_rad * kRadToDeg;
-      } else {
-        a = med_mm;
-      }
-      std::fprintf(md, "| %s | %.3f | %.2f | %.3f | %.2f |", c.name.c_str(), rms_deg, rms_mm, v.median_rotation_deg,
-                   v.median_translation_mm);
-      if (set.camera_info) std::fprintf(md, " %.2f |", v.median_pixels.value_or(NAN));
-      std::fprintf(md, " %d | %.1f | %.4g | %s |\n", out.rejected, out.ms, a, m2.empty() ? "" : std::to_string(b).c_str());
-      std::fprintf(full, "%s,%s,1,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.4g,%.6g,%.6g\n", d.name.c_str(), c.name.c_str(), rms_deg,
-                   rms_mm, v.median_rotation_deg, v.median_translation_mm, v.median_pixels.value_or(NAN), out.rejected,
-                   out.ms, a, b);
-      std::fflush(full);
-    }
-    std::fprintf(md, "\n");
-
-    // The paper's protocol: random subsets of N samples calibrate, the unused ones validate (Eq. 30).
-    std::fprintf(stderr, "[real] %s: random subsets, N = 3..13, %d draws\n", d.name.c_str(), args.subset_draws);
-    std::vector<Config> configs = subsetConfigs();
-    if (rc.data_sigmas) {
-      Config c = ours("ata", false, Refinement::Pose);
-      c.name += " (sigmas " + rc.data_sigmas_note + ")";
-      configs.push_back(c);
-    }
-    std::map<std::string, std::vector<Summary>> rot_table, trans_table;
-    std::vector<int> sizes;
-    for (int N = 3; N <= 13; ++N) {
-      if (args.fast && N % 3 != 0) continue;
-      if (N >= static_cast<int>(set.samples.size())) break;
-      sizes.push_back(N);
-      std::map<std::string, std::vector<double>> r, t;
-      std::map<std::string, int> failed;
-      std::mt19937_64 rng(7000 + N);
-      for (int draw = 0; draw < args.subset_draws; ++draw) {
-        std::vector<int> order = all;
-        std::shuffle(order.begin(), order.end(), rng);
-        std::vector<int> train(order.begin(), order.begin() + N), test(order.begin() + N, order.end());
-        std::sort(train.begin(), train.end());
-        const SampleSet train_set = subset(set, train);
-        for (const Config& c : configs) {
-          CalibrationOptions copt = rc.options;
-          if (c.name.find("(sigmas") != std::string::npos) copt.refinement.sigmas = *rc.data_sigmas;
-          const Outcome out = run(c, train_set, copt.refinement.sigmas, nullptr, copt);
-          if (!out.ok) {
-            ++failed[c.name];
-            std::fprintf(sub, "%s,%d,%d,%s,0,,,\n", d.name.c_str(), N, draw, c.name.c_str());
-            continue;
-          }
-          const TrainedModel model{out.parent_T_camera, out.anchor_T_target};
-          double sr = 0, st = 0, sp = 0;
-          int np = 0;
-          for (int j : test) {
-            const SamplePrediction p = predictionError(set, j, model);
-            sr += p.rotation_deg;
-            st += p.translation_mm;
-            if (p.pixels) {
-              sp += *p.pixels;
-              ++np;
-            }
-          }
-          const double mr = sr / test.size(), mt = st / test.size();
-          r[c.name].push_back(mr);
-          t[c.name].push_back(mt);
-          std::fprintf(sub, "%s,%d,%d,%s,1,%.6g,%.6g,%s\n", d.name.c_str(), N, draw, c.name.c_str(), mr, mt,
-                       np ? std::to_string(sp / np).c_str() : "");
-        }
-      }
-      for (const Config& c : configs) {
-        const Summary sr = summarise(r[c.name], failed[c.name]), st = summarise(t[c.name], failed[c.name]);
-        rot_table[c.name].push_back(sr);
-        trans_table[c.name].push_back(st);
-        std::fprintf(subsum, "%s,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", d.name.c_str(), N,
-                     c.name.c_str(), sr.count, sr.failures, sr.mean, sr.median, sr.std, sr.mean_grubbs, sr.std_grubbs,
-                     st.mean, st.median, st.std, st.mean_grubbs, st.std_grubbs);
-      }
-      std::fflush(sub);
-    }
-    std::vector<std::string> columns;
-    for (int N : sizes) columns.push_back("N=" + std::to_string(N));
-    for (int which = 0; which < 2; ++which) {
-      std::map<std::string, std::vector<MedianCell>> rows;
-      for (const Config& c : configs)
-        for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name]) rows[c.name].push_back({s.median, s.failures});
-      printMedianTable(md,
-                       "Random subsets of N samples (" + std::to_string(args.subset_draws) + " draws each), " +
-                           (which == 0 ? "rotation error (deg)" : "translation error (mm)") +
-                           " of the unused samples' predicted camera poses (Eq. 30): median over draws of the mean "
-                           "over unused samples (failures in brackets)",
-                       columns, configs, rows, which == 0 ? 3 : 2);
-    }
-    std::fprintf(md, "Plot: `fig7_%s.png`.\n\n", d.name.c_str());
+    std::fprintf(stderr, "[real] %s: every method on all %zu samples\n", rc.data.name.c_str(), rc.data.samples.samples.size());
+    std::fprintf(md, "### %s\n\n", rc.data.name.c_str());
+    printNoiseModel(runFullTable(rc, md, full), md);
+    runSubsets(rc, args, md, sub, subsum);
     std::fflush(md);
   }
   std::fclose(full);

@@ -45,6 +45,58 @@ struct Variant {
   CalibrationOptions options;
 };
 
+// The image-level refinement on 40 stereo samples of a 9 x 6 chessboard (54 corners per image), the target in
+// view of both cameras, 0.3 px corner noise.
+SyntheticOptions reprojectionData(uint64_t seed) {
+  SyntheticOptions o;
+  o.num_poses = 40;
+  o.motion_rotation_deg = 3.0;
+  o.motion_translation_m = 0.01;
+  o.parent_T_camera = makePose(Eigen::Vector3d(0.3, -0.2, 0.1), Eigen::Vector3d(0.03, -0.02, 0.05));
+  o.target_distance_m = 0.5;
+  o.target_cols = 9;
+  o.target_rows = 6;
+  o.pixels = true;
+  o.pixel_noise_px = 0.3;
+  o.robot_noise_rotation_deg = 0.05;
+  o.robot_noise_translation_m = 0.0002;
+  o.camera_noise_rotation_deg = o.stereo_noise_rotation_deg = 0.05;
+  o.camera_noise_translation_m = o.stereo_noise_translation_m = 0.0003;
+  o.stereo = true;
+  o.seed = seed;
+  return o;
+}
+
+void runReprojectionSpeed(const BenchArgs& args, FILE* csv) {
+  FILE* md = args.markdown;
+  const std::vector<Config> configs = {ours("ata", true, Refinement::Reprojection, Sigmas::Auto),
+                                       ours("ata", true, Refinement::Pose, Sigmas::Auto), opencv("opencv_park")};
+  CalibrationOptions base;
+  base.validation.enabled = false;
+  std::map<std::string, std::vector<double>> ms;
+  int in_view = 0;
+  for (int k = 0; k < args.speed_repeats; ++k) {
+    const SyntheticOptions o = reprojectionData(2500 + k);
+    const SyntheticData d = generateSynthetic(o);
+    in_view += d.samples.camera_info->width > 0;
+    for (const Config& c : configs) {
+      const Outcome out = run(c, d.samples, trueSigmas(o), &d, base);
+      if (out.ok) ms[c.name].push_back(out.ms);
+    }
+  }
+  std::fprintf(md,
+               "The `reprojection` refinement (sigmas auto, pixel noise estimated) on 40 stereo samples of a 9 x 6 "
+               "chessboard, 54 corners per image, both images (4320 corner residuals; %d of %d repeats had every "
+               "corner inside the 640 x 480 images), median ms:\n\n| configuration | 40 stereo samples |\n|---|---|\n",
+               in_view, args.speed_repeats);
+  for (const Config& c : configs) {
+    std::fprintf(md, "| %s | %.3f |\n", c.name.c_str(), median(ms[c.name]));
+    std::fprintf(csv, "40,reprojection: %s,%zu,%.4f,,\n", c.name.c_str(), ms[c.name].size(), median(ms[c.name]));
+  }
+  std::fprintf(md, "\nRatio reprojection / opencv_park: %.2f.\n\n",
+               median(ms[configs[0].name]) / median(ms["opencv_park"]));
+}
+
 }  // namespace
 
 void runSpeedSection(const BenchArgs& args) {
@@ -54,10 +106,11 @@ void runSpeedSection(const BenchArgs& args) {
   const std::string load_before = load();
   std::fprintf(stderr, "[speed] load average before: %s\n", load_before.c_str());
 
-  std::vector<Config> configs;
+  std::vector<Config> configs = {ours("ata", true, Refinement::Pose, Sigmas::Auto)};
   for (const auto& m : solverNames())
     for (Refinement r : {Refinement::None, Refinement::Motion, Refinement::Pose}) configs.push_back(ours(m, true, r));
   configs.push_back(ours("ata", false, Refinement::None));
+  configs.push_back(ours("ata", false, Refinement::Pose, Sigmas::Auto));
   configs.push_back(ours("ata", false, Refinement::Pose));
   for (const auto& m : opencvMethodNames()) configs.push_back(opencv(m));
   CalibrationOptions base;
@@ -70,7 +123,8 @@ void runSpeedSection(const BenchArgs& args) {
                "Median wall time of one solve (ms), %d repeats per cell, each repeat on new seeded stereo data "
                "(paper protocol, 0.2 deg / 0.4 mm noise); within a repeat every configuration runs on the same "
                "data, in turn. Ours: `calibrate()` end to end with the defaults (consensus step, covariance) "
-               "but without the cross-validation; `stereo` = Algorithm 2 with all pairs (4 motions per pair). "
+               "but without the cross-validation; `(auto sigmas)` estimates the sigmas (the default), the other "
+               "rows use the true ones as they are; `stereo` = Algorithm 2 with all pairs (4 motions per pair). "
                "OpenCV: `cv::calibrateHandEye` on the left camera (mono), all pairs. Single thread.\n\n",
                args.speed_repeats);
   for (int n : poses) {
@@ -100,18 +154,22 @@ void runSpeedSection(const BenchArgs& args) {
     for (int n : poses) std::fprintf(md, " %.3f |", med[n][c.name]);
     std::fprintf(md, "\n");
   }
-  std::fprintf(md, "\nRatio ata stereo pose / opencv_park (mono, all pairs):");
-  for (int n : poses) {
-    std::fprintf(md, " %d poses %.2f;", n, med[n]["ata stereo pose"] / med[n]["opencv_park"]);
+  for (const char* name : {"ata stereo pose (auto sigmas)", "ata stereo pose"}) {
+    std::fprintf(md, "\nRatio %s / opencv_park (mono, all pairs):", name);
+    for (int n : poses) std::fprintf(md, " %d poses %.2f;", n, med[n][name] / med[n]["opencv_park"]);
   }
   std::fprintf(md, "\n\n");
+  runReprojectionSpeed(args, csv);
 
   // Where the time of the default configuration goes, at 40 stereo poses.
   {
     std::vector<Variant> variants;
     CalibrationOptions o = base;
     o.stereo = StereoMode::On;
-    variants.push_back({"ata stereo pose (default pipeline)", o});
+    variants.push_back({"ata stereo pose, sigmas auto (default pipeline)", o});
+    CalibrationOptions f = o;
+    f.refinement.noise.mode = SigmaMode::Fixed;
+    variants.push_back({"  with the sigmas fixed (true ones)", f});
     CalibrationOptions a = o;
     a.outliers.reject = false;
     variants.push_back({"  without the consensus step", a});
@@ -129,7 +187,8 @@ void runSpeedSection(const BenchArgs& args) {
       const SyntheticOptions so = speedData(40, 900 + k);
       const SyntheticData d = generateSynthetic(so);
       for (auto& var : variants) {
-        var.options.refinement.sigmas = trueSigmas(so);
+        var.options.refinement.sigmas =
+            var.options.refinement.noise.mode == SigmaMode::Fixed ? trueSigmas(so) : NoiseSigmas();
         const auto t0 = std::chrono::steady_clock::now();
         calibrate(d.samples, var.options);
         ms[var.name].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
@@ -146,7 +205,7 @@ void runSpeedSection(const BenchArgs& args) {
   // Growth with the number of poses.
   {
     const std::vector<int> grid = {5, 10, 20, 40, 70, 100, 150};
-    const std::vector<Config> grow = {ours("ata", true, Refinement::Pose), ours("ata", true, Refinement::None),
+    const std::vector<Config> grow = {ours("ata", true, Refinement::Pose, Sigmas::Auto), ours("ata", true, Refinement::None),
                                       opencv("opencv_park"), opencv("opencv_tsai")};
     std::fprintf(md, "Growth of the cost with the number of poses (median ms; stereo data, OpenCV on the left camera):\n\n"
                      "| poses | motions (stereo) |");

@@ -78,7 +78,8 @@ std::vector<Config> targetConfigs() {
   for (const auto& m : solverNames())
     for (bool stereo : {false, true})
       for (Refinement r : {Refinement::None, Refinement::Motion, Refinement::Pose}) c.push_back(ours(m, stereo, r));
-  c.push_back(ours("ata", true, Refinement::Pose, true));
+  c.push_back(ours("ata", true, Refinement::Pose, Sigmas::Auto));
+  c.push_back(ours("ata", true, Refinement::Pose, Sigmas::DefaultsFixed));
   for (const auto& m : opencvMethodNames()) c.push_back(opencv(m));
   c.push_back(limit(false));
   c.push_back(limit(true));
@@ -168,7 +169,8 @@ void runSyntheticSection(const BenchArgs& args) {
                "parent_T_camera against the ground truth: rotation (Eqs. 28-29) in degrees, translation (Eq. 27) in "
                "millimetres; medians in the tables. `mono` uses the left camera only, `stereo` the four motion sets "
                "of Algorithm 2; `none`/`motion`/`pose` are the refinements; our refinements get the true noise "
-               "sigmas except the `(default sigmas)` row; OpenCV's methods are mono (left camera, all pairs); "
+               "sigmas except the `(auto sigmas)` row (the package's default: the sigmas estimated from the data) and the "
+               "`(default sigmas fixed)` row (the built-in sigmas as they are); OpenCV's methods are mono (left camera, all pairs); "
                "the limit is the errors-in-variables maximum likelihood started at the ground truth with the true "
                "sigmas. Ratios are to the limit with the same cameras (mono limit for mono and OpenCV rows).\n\n",
                args.trials);

@@ -92,13 +92,14 @@ void EivProblem::blocksOf(int sample, std::vector<vce::Block>* out) const {
   const double* robot = sample >= 0 ? robot_[static_cast<size_t>(sample)].data() : nullptr;
   double tangent[4][kRowsMax * 6];
   double* jacobians[4] = {tangent[0], tangent[1], tangent[2], tangent[3]};
+  const double* params[4];
   for (size_t index : terms_of_sample_[sample < 0 ? samples_ : static_cast<size_t>(sample)]) {
     const Term& t = terms_[index];
     const int rows = t.cost->num_residuals();
     vce::Block b;
     b.r.resize(rows);
-    std::vector<const double*> params(t.blocks.begin(), t.blocks.end());
-    if (!t.cost->evaluateTangent(params.data(), b.r.data(), jacobians)) continue;
+    for (size_t k = 0; k < t.blocks.size(); ++k) params[k] = t.blocks[k];
+    if (!t.cost->evaluateTangent(params, b.r.data(), jacobians)) continue;
     double weight = 1.0;
     if (t.loss) {
       double rho[3];
@@ -107,7 +108,7 @@ void EivProblem::blocksOf(int sample, std::vector<vce::Block>* out) const {
     }
     b.r *= weight;
     b.Jx.resize(rows, robot ? 6 : 0);
-    b.Jy = Eigen::MatrixXd::Zero(rows, p);
+    b.Jy.setZero(rows, p);
     for (size_t k = 0; k < t.blocks.size(); ++k) {
       const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>> J(tangent[k], rows, 6);
       const double* block = t.blocks[k];
@@ -118,8 +119,23 @@ void EivProblem::blocksOf(int sample, std::vector<vce::Block>* out) const {
         b.Jy.middleCols<6>(column) = weight * J;
       }
     }
-    b.group.resize(static_cast<size_t>(rows));
-    for (int a = 0; a < rows; ++a) b.group[static_cast<size_t>(a)] = static_cast<int>(t.cost->rowGroup(a));
+    b.group.resize(rows);
+    for (int a = 0; a < rows; ++a) b.group(a) = static_cast<int>(t.cost->rowGroup(a));
+    // Small blocks of one sample (a corner's 2 rows) go together into one, up to the block size: the
+    // statistics cost per block, not per row.
+    if (!out->empty() && out->back().Jx.cols() == b.Jx.cols() && out->back().r.size() + rows <= vce::kMaxBlockRows) {
+      vce::Block& last = out->back();
+      const int at = static_cast<int>(last.r.size());
+      last.r.conservativeResize(at + rows);
+      last.r.tail(rows) = b.r;
+      last.Jx.conservativeResize(at + rows, b.Jx.cols());
+      last.Jx.bottomRows(rows) = b.Jx;
+      last.Jy.conservativeResize(at + rows, p);
+      last.Jy.bottomRows(rows) = b.Jy;
+      last.group.conservativeResize(at + rows);
+      last.group.tail(rows) = b.group;
+      continue;
+    }
     out->push_back(std::move(b));
   }
 }
@@ -181,7 +197,7 @@ NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions&
   for (int a = 0; a < k; ++a) {
     GroupEstimate& e = est.groups[static_cast<size_t>(present[a])];
     const double rel = std::sqrt(std::max(0.0, Finv(a, a)) / 2.0);
-    e.relative_uncertainty = rel > 1e3 ? std::numeric_limits<double>::infinity() : rel;
+    e.relative_uncertainty = rel > 100.0 ? std::numeric_limits<double>::infinity() : rel;
     e.determined = e.relative_uncertainty <= o.max_relative_uncertainty;
   }
   for (int a = 0; a < k; ++a) {
@@ -245,7 +261,7 @@ void EivProblem::solveAndEstimate(const RefineOptions& options, const NoiseSigma
   vce::Statistics st;
   if (estimate) {
     // Each iteration: the statistics at the current point, one Gauss-Newton step for the current weights (a
-    // solver run each time would cost more than everything else), new weights; a last solver run at the end.
+    // solver run each time would cost more than everything else), new weights.
     std::array<double, kNoiseGroups> last{}, previous{};
     for (; iterations < o.max_iterations; ++iterations) {
       vce::Step step;
@@ -276,10 +292,25 @@ void EivProblem::solveAndEstimate(const RefineOptions& options, const NoiseSigma
         break;
       }
     }
-    solve(options.max_iterations, out);
   }
   const bool need_statistics = estimate || (options.compute_covariance && has_dof);
-  if (need_statistics) st = statistics(estimate);
+  if (estimate && !converged) {
+    solve(options.max_iterations, out);
+    st = statistics(true);
+  } else if (estimate) {
+    // Converged: the weights moved by less than the tolerance in the last step, so one more Gauss-Newton step
+    // of the final statistics finishes the solution (a solver run would only repeat it).
+    vce::Step step;
+    st = statistics(true, &step);
+    if (st.defined) {
+      applyStep(step);
+      double cost = 0.0;
+      for (double q : step.sum_squares) cost += 0.5 * q;
+      out->final_cost = cost;
+    }
+  } else if (need_statistics) {
+    st = statistics(false);
+  }
   out->sigmas = sigmas_;
   out->noise = report(st, options, prior);
   out->noise.iterations = iterations;

@@ -8,11 +8,14 @@ namespace vce {
 namespace {
 
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
+using Matrix6P = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxShared>;
+using MatrixPP = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxShared, kMaxShared>;
+using RowsP = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, kMaxBlockRows, kMaxShared>;
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
 // U_i = sum Jx^T Jx, W_i = sum Jx^T Jy and g_xi = sum Jx^T r of one sample's blocks.
-void sampleNormals(const std::vector<Block>& blocks, int p, Matrix6* U, Eigen::MatrixXd* W, Vector6* gx) {
+void sampleNormals(const std::vector<Block>& blocks, int p, Matrix6* U, Matrix6P* W, Vector6* gx) {
   U->setZero();
   W->setZero(6, p);
   gx->setZero();
@@ -24,7 +27,7 @@ void sampleNormals(const std::vector<Block>& blocks, int p, Matrix6* U, Eigen::M
   }
 }
 
-double traceOfProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {  // tr(A B^T)
+double traceOfProduct(const Matrix6P& A, const Matrix6P& B) {  // tr(A B^T)
   return (A.array() * B.array()).sum();
 }
 
@@ -35,9 +38,10 @@ Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bo
   st.rows.assign(groups, 0);
   st.sum_squares.assign(groups, 0.0);
   st.redundancy.assign(groups, 0.0);
+  if (p > kMaxShared) return st;
   std::vector<Block> blocks;
   Matrix6 U;
-  Eigen::MatrixXd W;
+  Matrix6P W;
   Vector6 gx;
 
   // Pass 1: the Schur complement of the sample blocks, and the reduced gradient.
@@ -68,17 +72,19 @@ Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bo
   }
 
   // Pass 2: per group, sum_a P_aa = sum_i tr(U_i^-1 M_ig) + tr(S^-1 A_g), and the Helmert terms.
-  std::vector<Eigen::MatrixXd> A(groups, Eigen::MatrixXd::Zero(p, p));
+  const MatrixPP Sf = Si;
+  std::vector<MatrixPP> A(groups, MatrixPP::Zero(p, p));
   std::vector<double> trace_P(groups, 0.0);
   if (helmert) st.helmert = Eigen::MatrixXd::Zero(groups, groups);
-  std::vector<Matrix6> M(groups);
-  std::vector<Eigen::MatrixXd> C(groups);
+  std::vector<Matrix6> M(groups), X(groups);
+  std::vector<Matrix6P> C(groups), Y(groups), Z(groups);
   std::vector<bool> touched(groups);
+  RowsP G;
   for (int i = -1; i < samples; ++i) {
     blocks.clear();
     blocks_of(i, &blocks);
     Matrix6 Ui = Matrix6::Zero();
-    Eigen::MatrixXd UiW = Eigen::MatrixXd::Zero(6, p);
+    Matrix6P UiW = Matrix6P::Zero(6, p);
     if (i >= 0) {
       sampleNormals(blocks, p, &U, &W, &gx);
       Ui = U.llt().solve(Matrix6::Identity());
@@ -88,14 +94,18 @@ Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bo
     std::fill(touched.begin(), touched.end(), false);
     for (const Block& b : blocks) {
       const bool has_x = b.Jx.cols() > 0;
-      const Eigen::MatrixXd G = has_x ? Eigen::MatrixXd(b.Jy - b.Jx * UiW) : b.Jy;
+      if (has_x) {
+        G.noalias() = b.Jy - b.Jx * UiW;
+      } else {
+        G = b.Jy;
+      }
       if (step) {
-        Eigen::VectorXd after = b.r + b.Jy * step->dy;
-        if (has_x) after += b.Jx * step->dx[static_cast<size_t>(i)];
-        for (int a = 0; a < after.size(); ++a) step->sum_squares[static_cast<size_t>(b.group[static_cast<size_t>(a)])] += after(a) * after(a);
+        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBlockRows, 1> after = b.r + b.Jy * step->dy;
+        if (has_x) after.noalias() += b.Jx * step->dx[static_cast<size_t>(i)];
+        for (int a = 0; a < after.size(); ++a) step->sum_squares[static_cast<size_t>(b.group(a))] += after(a) * after(a);
       }
       for (int a = 0; a < b.r.size(); ++a) {
-        const int g = b.group[static_cast<size_t>(a)];
+        const int g = b.group(a);
         ++st.rows[g];
         st.sum_squares[g] += b.r(a) * b.r(a);
         A[g].noalias() += G.row(a).transpose() * G.row(a);
@@ -110,15 +120,13 @@ Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bo
       }
     }
     if (i < 0) continue;
-    std::vector<Matrix6> X(groups);
-    std::vector<Eigen::MatrixXd> Y(groups), Z(groups);
     for (int g = 0; g < groups; ++g) {
       if (!touched[g]) continue;
       X[g] = Ui * M[g];
       trace_P[g] += X[g].trace();
       if (helmert) {
-        Y[g] = Ui * C[g];
-        Z[g] = C[g] * Si;
+        Y[g].noalias() = Ui * C[g];
+        Z[g].noalias() = C[g] * Sf;
       }
     }
     if (!helmert) continue;
@@ -131,9 +139,9 @@ Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bo
       }
     }
   }
-  std::vector<Eigen::MatrixXd> SA(groups);
+  std::vector<MatrixPP> SA(groups);
   for (int g = 0; g < groups; ++g) {
-    SA[g] = Si * A[g];
+    SA[g].noalias() = Sf * A[g];
     trace_P[g] += SA[g].trace();
     st.redundancy[g] = st.rows[g] - trace_P[g];
   }

@@ -35,15 +35,15 @@ std::string cpuModel() {
 
 int main(int argc, char** argv) {
   bench::BenchArgs args;
-  std::string sections = "synthetic,speed,real";
+  std::string sections = "synthetic,unknown_noise,speed,real";
   po::options_description desc(
       "handeye_bench: accuracy and speed of every method against OpenCV's cv::calibrateHandEye, on the paper's\n"
-      "synthetic protocol (Fig. 5, Fig. 6 a-e, the target scenario) and on real data sets.\n"
+      "synthetic protocol (Fig. 5, Fig. 6 a-e, the target scenario), on noise nobody wrote down, and on real data sets.\n"
       "Usage: handeye_bench [options]\n\nOptions");
   // clang-format off
   desc.add_options()
     ("help,h", "print this help and exit")
-    ("sections", po::value(&sections)->default_value(sections), "comma-separated: synthetic, speed, real")
+    ("sections", po::value(&sections)->default_value(sections), "comma-separated: synthetic, unknown_noise, speed, real")
     ("out-dir", po::value(&args.out_dir)->default_value(args.out_dir), "where the CSV and Markdown files go")
     ("datasets", po::value(&args.datasets_dir)->default_value(args.datasets_dir),
      "directory of the real data sets (skipped with a message when absent)")
@@ -79,12 +79,14 @@ int main(int argc, char** argv) {
     while (std::getline(ss, s, ',')) {
       if (s == "synthetic") {
         bench::runSyntheticSection(args);
+      } else if (s == "unknown_noise") {
+        bench::runUnknownNoiseSection(args);
       } else if (s == "speed") {
         bench::runSpeedSection(args);
       } else if (s == "real") {
         bench::runRealSection(args);
       } else {
-        throw HandEyeError("unknown section '" + s + "' (expected synthetic, speed or real)");
+        throw HandEyeError("unknown section '" + s + "' (expected synthetic, unknown_noise, speed or real)");
       }
     }
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;

@@ -17,14 +17,14 @@ struct RandomProblem {
   std::vector<vce::Block> shared;
 };
 
-vce::Block randomBlock(std::mt19937_64& rng, int rows, bool has_x, bool has_y, int p, std::vector<int> groups) {
+vce::Block randomBlock(std::mt19937_64& rng, int rows, bool has_x, bool has_y, int p, const std::vector<int>& groups) {
   std::normal_distribution<double> n(0.0, 1.0);
   vce::Block b;
   b.r = Eigen::VectorXd::NullaryExpr(rows, [&]() { return n(rng); });
   b.Jx = has_x ? Eigen::MatrixXd(Eigen::MatrixXd::NullaryExpr(rows, 6, [&]() { return n(rng); })) : Eigen::MatrixXd(rows, 0);
   b.Jy = has_y ? Eigen::MatrixXd(Eigen::MatrixXd::NullaryExpr(rows, p, [&]() { return n(rng); }))
                : Eigen::MatrixXd(Eigen::MatrixXd::Zero(rows, p));
-  b.group = std::move(groups);
+  b.group = Eigen::Map<const Eigen::VectorXi>(groups.data(), static_cast<int>(groups.size()));
   return b;
 }
 
@@ -56,7 +56,7 @@ TEST(VarianceComponents, BlockStatisticsEqualTheDenseOnes) {
         if (sample >= 0) row.segment(6 * sample, 6) = b.Jx.row(a);
         row.tail(rp.p) = b.Jy.row(a);
         rows.push_back(row);
-        group.push_back(b.group[static_cast<size_t>(a)]);
+        group.push_back(b.group(a));
         r.push_back(b.r(a));
       }
     };

@@ -18,16 +18,22 @@ namespace bench {
 
 enum class Family { Ours, Opencv, Limit };
 
+/// Where our refinement's sigmas come from: the sigmas given to run() as they are (the data's true ones on
+/// synthetic data), the default pipeline's estimate from the data (`sigmas: auto`, the package's default),
+/// or the package's built-in default sigmas as they are (`fix_sigmas: true`, the default before `auto`).
+enum class Sigmas { Given, Auto, DefaultsFixed };
+
 struct Config {
   std::string name;  // as in the tables: "ata stereo pose", "opencv_park", "limit stereo", ...
   Family family = Family::Ours;
   std::string method;  // solver name (ours) or OpenCV method name
   bool stereo = false;
   Refinement refine = Refinement::None;
-  bool configured_sigmas = false;  // ours: the package's default sigmas instead of the true ones
+  Sigmas sigmas = Sigmas::Given;
 };
 
-Config ours(const std::string& method, bool stereo, Refinement refine, bool configured_sigmas = false);
+/// Named "ata stereo pose", "ata stereo pose (auto sigmas)", "ata stereo pose (default sigmas fixed)".
+Config ours(const std::string& method, bool stereo, Refinement refine, Sigmas sigmas = Sigmas::Given);
 Config opencv(const std::string& method);
 Config limit(bool stereo);
 
@@ -38,10 +44,15 @@ struct Outcome {
   Eigen::Isometry3d anchor_T_target = Eigen::Isometry3d::Identity();
   int rejected = 0;
   double ms = 0.0;  // wall time of the solve
+  // Ours: what the calibration claims (unset for the others).
+  std::optional<Matrix6d> covariance;
+  NoiseSigmas sigmas;
+  NoiseEstimate noise;
+  bool kept_closed_form = false;
 };
 
-/// Runs one configuration on `set`. `sigmas` are the refinement's sigmas for Ours (unless
-/// configured_sigmas) and the limit's; `truth` is needed by the limit (it starts at the ground truth).
+/// Runs one configuration on `set`. `sigmas` are the refinement's sigmas for Ours with Sigmas::Given and the
+/// limit's; `truth` is needed by the limit (it starts at the ground truth).
 /// `options` is the base CalibrationOptions for Ours (method, stereo and refine are overridden).
 Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigmas, const SyntheticData* truth,
             const CalibrationOptions& options);
@@ -65,6 +76,7 @@ struct BenchArgs {
 };
 
 void runSyntheticSection(const BenchArgs& args);  // Fig. 5, Fig. 6 a-e and the target scenario
+void runUnknownNoiseSection(const BenchArgs& args);  // noise levels nobody wrote down, defaults only
 void runSpeedSection(const BenchArgs& args);
 void runRealSection(const BenchArgs& args);
 

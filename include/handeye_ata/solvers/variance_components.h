@@ -27,14 +27,19 @@
 namespace handeye_ata {
 namespace vce {
 
+/// The most rows of one block and the most shared parameters (hand-eye, target, extrinsic): fixed upper
+/// bounds keep every block and product off the heap.
+constexpr int kMaxBlockRows = 6;
+constexpr int kMaxShared = 18;
+
 /// One residual block at the solution, whitened (and multiplied by the square root of the robust loss'
 /// weight): residuals, Jacobian on the sample's own 6-dof block (no columns for a shared-only block) and
 /// on the p shared parameters, and each row's group.
 struct Block {
-  Eigen::VectorXd r;
-  Eigen::MatrixXd Jx;  // rows x 6, or rows x 0
-  Eigen::MatrixXd Jy;  // rows x p
-  std::vector<int> group;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBlockRows, 1> r;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, kMaxBlockRows, 6> Jx;  // rows x 6 or x 0
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, kMaxBlockRows, kMaxShared> Jy;  // rows x p
+  Eigen::Matrix<int, Eigen::Dynamic, 1, 0, kMaxBlockRows, 1> group;
 };
 
 /// Fills the blocks of sample i (0 <= i < samples), or the shared-only blocks for i == -1. Called twice per

@@ -1,0 +1,237 @@
+// "Unknown noise" section of handeye_bench: noise levels drawn over a decade and told to nobody, the package's
+// defaults only (sigmas auto, the Eq. 30 checks on), against the accuracy limit with the true sigmas and
+// OpenCV's methods on the very same seeded data; whether the claimed 1-sigma matches the observed error; and
+// the estimated sigmas against the true ones.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "handeye_ata/bench/harness.h"
+#include "handeye_ata/bench/opencv_handeye.h"
+#include "handeye_ata/bench/stats.h"
+#include "handeye_ata/core/se3.h"
+
+namespace handeye_ata {
+namespace bench {
+
+namespace {
+
+struct Scenario {
+  std::string name, title;
+  SyntheticOptions base;
+};
+
+// The ranges of the draw (log-uniform, per trial and per kind), degrees and metres.
+struct Range {
+  double lo, hi;
+};
+const Range kRobotRotation{0.02, 0.5}, kRobotTranslation{0.00005, 0.002};
+const Range kCameraRotation{0.05, 0.5}, kCameraTranslation{0.0001, 0.003};
+const Range kStereoRotation{0.01, 0.1}, kStereoTranslation{0.00002, 0.0002};
+
+std::vector<Scenario> scenarios() {
+  std::vector<Scenario> out;
+  {
+    Scenario s{"wide", "KUKA-like wide motions, eye-in-hand, mono, 10 poses (25 deg / 0.1 m per axis)", {}};
+    s.base.num_poses = 10;
+    s.base.motion_rotation_deg = 25.0;
+    s.base.motion_translation_m = 0.1;
+    s.base.target_distance_m = 0.4;
+    out.push_back(s);
+  }
+  {
+    Scenario s{"ecm", "da Vinci ECM-like: small motions near the camera, stereo (4.5 mm baseline), 10 poses (8 deg / 10 mm)",
+               {}};
+    s.base.num_poses = 10;
+    s.base.motion_rotation_deg = 8.0;
+    s.base.motion_translation_m = 0.01;
+    s.base.target_distance_m = 0.08;
+    s.base.stereo = true;
+    s.base.left_T_right = Eigen::Isometry3d(Eigen::Translation3d(0.0045, 0.0, 0.0));
+    s.base.parent_T_camera = makePose(Eigen::Vector3d(0.0, 0.0, 0.3), Eigen::Vector3d(0.0, 0.002, 0.01));
+    out.push_back(s);
+  }
+  {
+    Scenario s{"eob", "eye-on-base, mono, 10 poses (25 deg / 0.1 m per axis)", {}};
+    s.base.setup = Setup::EyeOnBase;
+    s.base.num_poses = 10;
+    s.base.motion_rotation_deg = 25.0;
+    s.base.motion_translation_m = 0.1;
+    s.base.target_distance_m = 0.5;
+    out.push_back(s);
+  }
+  return out;
+}
+
+double logUniform(std::mt19937_64& rng, const Range& r) {
+  return std::exp(std::uniform_real_distribution<double>(std::log(r.lo), std::log(r.hi))(rng));
+}
+
+std::vector<Config> configsOf(bool stereo) {
+  std::vector<Config> c = {ours("ata", stereo, Refinement::Pose, Sigmas::Auto), ours("ata", stereo, Refinement::None),
+                           ours("ata", stereo, Refinement::Pose, Sigmas::DefaultsFixed)};
+  for (const auto& m : opencvMethodNames()) c.push_back(opencv(m));
+  c.push_back(limit(stereo));
+  return c;
+}
+
+struct Column {
+  std::vector<double> rot, trans;
+  int failures = 0;
+};
+
+// Observed error against the claimed 1-sigma, axis by axis on the parent frame: RMS of error / sigma.
+struct Coverage {
+  double sum_r = 0.0, sum_t = 0.0;
+  int count = 0;
+  void add(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const Matrix6d& covariance) {
+    Vector6d d;
+    d << logSO3(estimate.linear() * truth.linear().transpose()), estimate.translation() - truth.translation();
+    for (int k = 0; k < 3; ++k) {
+      sum_r += d(k) * d(k) / covariance(k, k);
+      sum_t += d(3 + k) * d(3 + k) / covariance(3 + k, 3 + k);
+    }
+    ++count;
+  }
+  double rotation() const { return count ? std::sqrt(sum_r / (3.0 * count)) : NAN; }
+  double translation() const { return count ? std::sqrt(sum_t / (3.0 * count)) : NAN; }
+};
+
+std::string sigmaCell(double truth, double estimate, const GroupEstimate& g, double scale) {
+  char b[96];
+  std::snprintf(b, sizeof(b), "%.3g / %.3g%s", truth * scale, estimate * scale,
+                g.determined ? "" : (g.note.find("separable") != std::string::npos ? " (ns)" : " (nd)"));
+  return b;
+}
+
+}  // namespace
+
+void runUnknownNoiseSection(const BenchArgs& args) {
+  FILE* md = args.markdown;
+  FILE* csv = openOutput(args, "unknown_noise_trials.csv");
+  std::fprintf(csv,
+               "scenario,trial,seed,config,ok,rot_deg,trans_mm,true_robot_rot_deg,true_robot_trans_mm,true_camera_rot_deg,"
+               "true_camera_trans_mm,est_robot_rot_deg,est_robot_trans_mm,est_camera_rot_deg,est_camera_trans_mm,"
+               "kept_closed_form\n");
+  std::fprintf(md, "## Unknown noise (the package's defaults only)\n\n");
+  std::fprintf(md,
+               "%d seeded trials per scenario. Each trial draws its noise levels log-uniform and independently: robot "
+               "rotation %.2f-%.1f deg, robot translation %.2f-%.0f mm, camera rotation %.2f-%.1f deg, camera translation "
+               "%.1f-%.0f mm (left and right camera alike), stereo extrinsic %.2f-%.1f deg and %.2f-%.1f mm; nobody tells "
+               "the tool. `ata ... pose (auto sigmas)` is `calibrate()` with the default CalibrationOptions (sigmas auto, "
+               "consensus, Eq. 30 cross-validation with never-worse-than-the-start); `(default sigmas fixed)` the "
+               "built-in sigmas as they are (the default before sigmas auto); the limit is the errors-in-variables "
+               "maximum likelihood with the true sigmas started at the truth; OpenCV's methods run on the left camera. "
+               "Errors of parent_T_camera, medians (rotation deg / translation mm), ratios to the limit. Coverage: RMS "
+               "over trials and axes of (error / claimed 1-sigma) per parent-frame axis, from the result's "
+               "uncertainty (1 = the claimed sigma is right).\n\n",
+               args.trials, kRobotRotation.lo, kRobotRotation.hi, 1000 * kRobotTranslation.lo, 1000 * kRobotTranslation.hi,
+               kCameraRotation.lo, kCameraRotation.hi, 1000 * kCameraTranslation.lo, 1000 * kCameraTranslation.hi,
+               kStereoRotation.lo, kStereoRotation.hi, 1000 * kStereoTranslation.lo, 1000 * kStereoTranslation.hi);
+  int scenario_index = 0;
+  for (const Scenario& sc : scenarios()) {
+    ++scenario_index;
+    const bool stereo = sc.base.stereo;
+    const std::vector<Config> configs = configsOf(stereo);
+    std::fprintf(stderr, "[unknown noise] %s (%d trials x %zu configurations)\n", sc.name.c_str(), args.trials, configs.size());
+    std::map<std::string, Column> cols;
+    Coverage coverage;
+    int kept_closed_form = 0;
+    std::vector<std::string> sigma_rows;
+    std::mt19937_64 draw(9000 + scenario_index);
+    for (int t = 0; t < args.trials; ++t) {
+      SyntheticOptions o = sc.base;
+      o.seed = 5000000ull * scenario_index + t + 1;
+      o.robot_noise_rotation_deg = logUniform(draw, kRobotRotation);
+      o.robot_noise_translation_m = logUniform(draw, kRobotTranslation);
+      o.camera_noise_rotation_deg = logUniform(draw, kCameraRotation);
+      o.camera_noise_translation_m = logUniform(draw, kCameraTranslation);
+      if (stereo) {
+        o.stereo_noise_rotation_deg = logUniform(draw, kStereoRotation);
+        o.stereo_noise_translation_m = logUniform(draw, kStereoTranslation);
+      }
+      const SyntheticData d = generateSynthetic(o);
+      const NoiseSigmas truth = trueSigmas(o);
+      for (const Config& c : configs) {
+        const Outcome out = run(c, d.samples, truth, &d, CalibrationOptions());
+        Column& col = cols[c.name];
+        if (!out.ok) {
+          ++col.failures;
+          std::fprintf(csv, "%s,%d,%llu,%s,0,,,,,,,,,,,\n", sc.name.c_str(), t, static_cast<unsigned long long>(o.seed),
+                       c.name.c_str());
+          continue;
+        }
+        const PoseError e = poseError(out.parent_T_camera, d.parent_T_camera);
+        col.rot.push_back(e.rotation_rad * kRadToDeg);
+        col.trans.push_back(e.translation * 1000.0);
+        const bool is_auto = c.family == Family::Ours && c.sigmas == Sigmas::Auto;
+        std::fprintf(csv, "%s,%d,%llu,%s,1,%.6g,%.6g,%.4g,%.4g,%.4g,%.4g,", sc.name.c_str(), t,
+                     static_cast<unsigned long long>(o.seed), c.name.c_str(), e.rotation_rad * kRadToDeg,
+                     e.translation * 1000.0, o.robot_noise_rotation_deg, 1000 * o.robot_noise_translation_m,
+                     o.camera_noise_rotation_deg, 1000 * o.camera_noise_translation_m);
+        if (is_auto) {
+          std::fprintf(csv, "%.4g,%.4g,%.4g,%.4g,%d\n", out.sigmas.robot_rotation_deg, 1000 * out.sigmas.robot_translation_m,
+                       out.sigmas.camera_rotation_deg, 1000 * out.sigmas.camera_translation_m, out.kept_closed_form ? 1 : 0);
+          if (out.covariance) coverage.add(out.parent_T_camera, d.parent_T_camera, *out.covariance);
+          kept_closed_form += out.kept_closed_form;
+          if (t < 5) {
+            const NoiseEstimate& n = out.noise;
+            sigma_rows.push_back(
+                "| " + sc.name + " | " + std::to_string(o.seed) + " | " +
+                sigmaCell(o.robot_noise_rotation_deg, out.sigmas.robot_rotation_deg, n[NoiseGroup::RobotRotation], 1) + " | " +
+                sigmaCell(o.robot_noise_translation_m, out.sigmas.robot_translation_m, n[NoiseGroup::RobotTranslation], 1000) +
+                " | " + sigmaCell(o.camera_noise_rotation_deg, out.sigmas.camera_rotation_deg, n[NoiseGroup::CameraRotation], 1) +
+                " | " +
+                sigmaCell(o.camera_noise_translation_m, out.sigmas.camera_translation_m, n[NoiseGroup::CameraTranslation], 1000) +
+                " |");
+          }
+        } else {
+          std::fprintf(csv, ",,,,\n");
+        }
+      }
+      std::fflush(csv);
+    }
+
+    const std::string lim = stereo ? "limit stereo" : "limit mono";
+    const double lr = median(cols[lim].rot), lt = median(cols[lim].trans);
+    double best_r = INFINITY, best_t = INFINITY;
+    std::string best_r_name, best_t_name;
+    for (const Config& c : configs) {
+      if (c.family != Family::Opencv) continue;
+      const double r = median(cols[c.name].rot), tr = median(cols[c.name].trans);
+      if (r < best_r) best_r = r, best_r_name = c.name;
+      if (tr < best_t) best_t = tr, best_t_name = c.name;
+    }
+    std::fprintf(md, "### %s\n\n", sc.title.c_str());
+    std::fprintf(md, "| configuration | rot median | trans median | rot / limit | trans / limit | failures |\n|---|---|---|---|---|---|\n");
+    for (const Config& c : configs) {
+      const Column& col = cols[c.name];
+      const double r = median(col.rot), tr = median(col.trans);
+      std::fprintf(md, "| %s | %.3f | %.3f | %.2f | %.2f | %d |\n", c.name.c_str(), r, tr, r / lr, tr / lt, col.failures);
+    }
+    const Column& a = cols[configs[0].name];
+    std::fprintf(md,
+                 "\nDefaults (%s): %.2fx / %.2fx the limit (rotation / translation); against the best OpenCV method "
+                 "(%s %.3f deg, %s %.3f mm) %.2fx / %.2fx. Coverage (observed / claimed): rotation %.2f, translation "
+                 "%.2f over %d trials with an uncertainty. The closed form was kept (never worse than the start) in "
+                 "%d of %d trials.\n\n",
+                 configs[0].name.c_str(), median(a.rot) / lr, median(a.trans) / lt, best_r_name.c_str(), best_r,
+                 best_t_name.c_str(), best_t, median(a.rot) / best_r, median(a.trans) / best_t, coverage.rotation(),
+                 coverage.translation(), coverage.count, kept_closed_form, static_cast<int>(a.rot.size()));
+    std::fprintf(md,
+                 "Estimated against true sigmas, first five trials (true / estimated; (ns): reported not separable from "
+                 "its robot/camera counterpart, only their combination is determined; (nd): reported not determined):\n\n"
+                 "| scenario | seed | robot rot (deg) | robot trans (mm) | camera rot (deg) | camera trans (mm) |\n"
+                 "|---|---|---|---|---|---|\n");
+    for (const auto& row : sigma_rows) std::fprintf(md, "%s\n", row.c_str());
+    std::fprintf(md, "\n");
+    std::fflush(md);
+  }
+  std::fclose(csv);
+}
+
+}  // namespace bench
+}  // namespace handeye_ata
