@@ -11,6 +11,14 @@ namespace {
 
 const Sample& sampleAt(const SampleSet& set, int i) { return set.samples[static_cast<size_t>(i)]; }
 
+// The target points of a sample's corners (right: its right camera's), in the corners' order; empty without
+// corners that fit the set's points.
+std::vector<Eigen::Vector3d> cornerPoints(const SampleSet& set, const Sample& s, bool right = false) {
+  const std::vector<Eigen::Vector2d>& corners = right ? s.corners_right : s.corners;
+  if (corners.empty() || corners.size() != set.target_points.size()) return {};
+  return set.target_points;
+}
+
 std::optional<Eigen::Isometry3d> extrinsicOf(const SampleSet& set, const std::vector<int>& use,
                                              const std::optional<StereoModel>& stereo) {
   if (!stereo) return std::nullopt;
@@ -45,8 +53,10 @@ ReprojectionData reprojectionDataOf(const SampleSet& set, const std::vector<int>
   data.setup = set.setup;
   data.base_T_effector = pose.base_T_effector;
   data.camera = *set.camera_info;
-  data.target_points = set.target_points;
-  for (int i : use) data.corners.push_back(sampleAt(set, i).corners);
+  for (int i : use) {
+    data.corners.push_back(sampleAt(set, i).corners);
+    data.points.push_back(cornerPoints(set, sampleAt(set, i)));
+  }
   if (pose.left_T_right) {
     data.left_T_right = pose.left_T_right;
     data.left_T_right_prior = pose.left_T_right_prior;
@@ -55,8 +65,10 @@ ReprojectionData reprojectionDataOf(const SampleSet& set, const std::vector<int>
     data.camera_right_covariance = pose.camera_right_covariance;
     for (int i : use) {
       // Right corners only with the right camera's model; else that camera keeps its pose term.
-      data.corners_right.push_back(set.camera_info_right ? sampleAt(set, i).corners_right
-                                                         : std::vector<Eigen::Vector2d>());
+      const bool right = set.camera_info_right && !sampleAt(set, i).corners_right.empty();
+      data.corners_right.push_back(right ? sampleAt(set, i).corners_right : std::vector<Eigen::Vector2d>());
+      data.points_right.push_back(right ? cornerPoints(set, sampleAt(set, i), true)
+                                        : std::vector<Eigen::Vector3d>());
     }
   }
   return data;
@@ -98,7 +110,7 @@ Refinement resolveRefinement(const SampleSet& set, const std::vector<int>& use, 
   if (requested != Refinement::Auto) return requested;
   if (!set.camera_info || set.target_points.empty()) return Refinement::Pose;
   for (int i : use) {
-    if (sampleAt(set, i).corners.size() != set.target_points.size()) return Refinement::Pose;
+    if (cornerPoints(set, sampleAt(set, i)).empty()) return Refinement::Pose;
   }
   return Refinement::Reprojection;
 }
@@ -168,6 +180,11 @@ Fit fitSamples(const SampleSet& set, const std::vector<int>& use, const std::opt
     case Refinement::Reprojection: {
       if (!set.camera_info || set.target_points.empty()) {
         throw HandEyeError("refine reprojection needs the samples file's camera_info, target_points and corners");
+      }
+      for (int i : use) {
+        if (cornerPoints(set, sampleAt(set, i)).empty()) {
+          throw HandEyeError("refine reprojection: sample " + std::to_string(i) + " has no corners (every sample needs them)");
+        }
       }
       RefineOptions pose_options = ro;
       pose_options.compute_covariance = false;

@@ -40,23 +40,25 @@ class Predictions : public ceres::EvaluationCallback {
 void checkData(const ReprojectionData& d) {
   const size_t n = d.base_T_effector.size();
   if (n < 3) throw HandEyeError("reprojection refinement needs at least 3 samples");
-  if (d.target_points.empty()) throw HandEyeError("reprojection refinement needs the target's points");
-  if (d.corners.size() != n) throw HandEyeError("reprojection refinement: one corner list per sample expected");
+  if (d.corners.size() != n || d.points.size() != n) {
+    throw HandEyeError("reprojection refinement: one corner list and its target points per sample expected");
+  }
   for (size_t i = 0; i < n; ++i) {
-    if (d.corners[i].size() != d.target_points.size()) {
+    if (d.corners[i].empty() || d.corners[i].size() != d.points[i].size()) {
       throw HandEyeError("reprojection refinement: sample " + std::to_string(i) + " has " +
-                         std::to_string(d.corners[i].size()) + " corners for " + std::to_string(d.target_points.size()) +
+                         std::to_string(d.corners[i].size()) + " corners for " + std::to_string(d.points[i].size()) +
                          " target points");
     }
   }
   if (!d.left_T_right) return;
-  if (d.corners_right.size() != n || d.camera_right_T_target.size() != n) {
-    throw HandEyeError("stereo reprojection refinement: right corners and right camera poses per sample expected");
+  if (d.corners_right.size() != n || d.points_right.size() != n || d.camera_right_T_target.size() != n) {
+    throw HandEyeError("stereo reprojection refinement: right corners, their points and right camera poses per sample "
+                       "expected");
   }
   for (size_t i = 0; i < n; ++i) {
-    if (!d.corners_right[i].empty() && (!d.camera_right || d.corners_right[i].size() != d.target_points.size())) {
+    if (!d.corners_right[i].empty() && (!d.camera_right || d.corners_right[i].size() != d.points_right[i].size())) {
       throw HandEyeError("stereo reprojection refinement: sample " + std::to_string(i) +
-                         "'s right corners need the right camera model and one corner per target point");
+                         "'s right corners need the right camera model and one target point each");
     }
   }
 }
@@ -81,10 +83,10 @@ RefineOutput refineReprojection(const ReprojectionData& data, const Eigen::Isome
   auto loss = [&]() { return ceres_pose::makeLoss(options.pixel_loss, options.pixel_loss_scale, 2); };
   for (size_t i = 0; i < n; ++i) {
     const std::vector<double*> left = {problem.handEye().data(), problem.fixedPose().data(), problem.robot(i).data()};
-    for (size_t k = 0; k < data.target_points.size(); ++k) {
+    for (size_t k = 0; k < data.corners[i].size(); ++k) {
       problem.add(static_cast<int>(i),
-                  pose_costs::corner(data.camera, data.target_points[k], data.corners[i][k], &predictions.left[i],
-                                     false, pixel_scale),
+                  pose_costs::corner(data.camera, data.points[i][k], data.corners[i][k], &predictions.left[i], false,
+                                     pixel_scale),
                   loss(), left);
     }
     if (!stereo) continue;
@@ -99,9 +101,9 @@ RefineOutput refineReprojection(const ReprojectionData& data, const Eigen::Isome
                   ceres_pose::makeLoss(options.loss, options.loss_scale, 6), right);
       continue;
     }
-    for (size_t k = 0; k < data.target_points.size(); ++k) {
+    for (size_t k = 0; k < data.corners_right[i].size(); ++k) {
       problem.add(static_cast<int>(i),
-                  pose_costs::corner(*data.camera_right, data.target_points[k], data.corners_right[i][k],
+                  pose_costs::corner(*data.camera_right, data.points_right[i][k], data.corners_right[i][k],
                                      &predictions.right[i], true, pixel_scale),
                   loss(), right);
     }

@@ -27,16 +27,17 @@ ReprojectionData reprojectionData(const SyntheticData& d) {
   ReprojectionData r;
   r.setup = d.samples.setup;
   r.camera = *d.samples.camera_info;
-  r.target_points = d.samples.target_points;
   for (const auto& s : d.samples.samples) {
     r.base_T_effector.push_back(s.base_T_effector);
     r.corners.push_back(s.corners);
+    r.points.push_back(d.samples.target_points);
   }
   if (d.samples.left_T_right) {
     r.left_T_right = d.samples.left_T_right;
     r.camera_right = d.samples.camera_info_right;
     for (const auto& s : d.samples.samples) {
       r.corners_right.push_back(s.corners_right);
+      r.points_right.push_back(d.samples.target_points);
       r.camera_right_T_target.push_back(*s.camera_right_T_target);
     }
   }

@@ -111,17 +111,20 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
                         const std::optional<Eigen::Isometry3d>& anchor_T_target, const RefineOptions& options);
 
 /// What the `reprojection` refinement works on (only the samples to use): the robot poses, each sample's
-/// detected corners (one per target point) and the camera models; for stereo, the right camera's corners
-/// (a sample without them keeps its right camera pose term, camera_right_T_target) and the extrinsic.
+/// detected corners with the target points they are (a view may show part of the target) and the camera
+/// models; for stereo, the right camera's corners (a sample without them keeps its right camera pose term,
+/// camera_right_T_target) and the extrinsic.
 struct ReprojectionData {
   Setup setup = Setup::EyeInHand;
   std::vector<Eigen::Isometry3d> base_T_effector;
   CameraModel camera;
-  std::vector<Eigen::Vector3d> target_points;
-  std::vector<std::vector<Eigen::Vector2d>> corners;  // per sample, target_points.size() each
-  // Stereo when left_T_right is set: per sample, the right corners (may be empty) or else the right pose.
+  std::vector<std::vector<Eigen::Vector2d>> corners;  // per sample
+  std::vector<std::vector<Eigen::Vector3d>> points;   // per sample, the target point of each corner (target frame)
+  // Stereo when left_T_right is set: per sample, the right corners and their points (may be empty: then the
+  // right pose term).
   std::optional<CameraModel> camera_right;
   std::vector<std::vector<Eigen::Vector2d>> corners_right;
+  std::vector<std::vector<Eigen::Vector3d>> points_right;
   std::vector<Eigen::Isometry3d> camera_right_T_target;
   std::vector<std::optional<Matrix6d>> camera_right_covariance;
   std::optional<Eigen::Isometry3d> left_T_right;
