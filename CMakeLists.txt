@@ -161,7 +161,7 @@ if(CATKIN_ENABLE_TESTING)
   # Unit tests (gtest, no master); they mirror the sources and link the layer they test.
   set(HANDEYE_UNIT_TESTS
     core/test_se3:handeye_ata_core core/test_motions:handeye_ata_core core/test_synthetic:handeye_ata_core
-    core/test_pairing:handeye_ata_core
+    core/test_pairing:handeye_ata_core core/test_yaml_util:handeye_ata_core
     core/test_solvers:handeye_ata_solvers core/test_ata:handeye_ata_solvers core/test_refine:handeye_ata_pipeline
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline
@@ -203,6 +203,10 @@ if(CATKIN_ENABLE_TESTING)
     DETECT_TARGET_BIN="$<TARGET_FILE:detect_target>" MAKE_TARGET_BIN="$<TARGET_FILE:make_target>"
     RENDER_TARGET_BIN="$<TARGET_FILE:render_target>")
   add_dependencies(test_detection_tools detect_target make_target render_target)
+  # The offline tools under hostile input: mutated samples, settings, command lines, cameras, targets and images,
+  # fixed seeds, a few hundred cases of each kind (`make fuzz` runs a longer campaign).
+  add_test(NAME fuzz_tools COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz/fuzz_tools.py
+    --bin-dir $<TARGET_FILE_DIR:handeye_calibrate> --package-dir ${CMAKE_CURRENT_SOURCE_DIR} --cases 200)
 
   # Writes the synthetic test bags (never committed: each test generates its own).
   add_executable(make_test_bag test/ros/make_test_bag.cpp)
@@ -216,7 +220,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_target_detector_node handeye_ata_ros GTest::gtest)
   target_compile_definitions(test_target_detector_node PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_target_detector_node target_detector)
-  foreach(t replay bad_input resume publish)
+  foreach(t replay bad_input resume publish hardening)
     add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)
   endforeach()
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher

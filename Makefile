@@ -4,6 +4,7 @@
 #   make bench  (see docs/benchmarks.md)
 #   make bench-detection  target detection time per image (README, "Target detection")
 #   make screenshot  the rviz screenshot of the README from the demo's bag and result (after make demo)
+#   make bench-scale time and memory against the number of samples; make fuzz  a long fuzzing campaign
 SHELL := /bin/bash
 # Debian's python3 (where rospy lives) must win over any other python3 on PATH.
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
@@ -12,7 +13,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps link-src build test demo bench bench-node bench-detection screenshot clean
+.PHONY: all deps link-src build test demo bench bench-node bench-detection bench-scale fuzz screenshot clean
 
 all: build
 
@@ -61,6 +62,18 @@ bench: build
 # CPU use of the calibration node while it receives 1 kHz TF (starts and stops its own master).
 bench-node: build
 	source $(WS)/devel/setup.bash && $(ROOT)/test/ros/bench_tf_cpu.py
+
+# Time and peak memory of handeye_calibrate against the number of samples (README, "Long recordings").
+SCALE_SIZES ?= 1000,3000,10000,100000
+bench-scale: build
+	/usr/bin/python3 $(ROOT)/test/bench_scale.py --bin-dir $(WS)/devel/lib/handeye_ata --sizes $(SCALE_SIZES)
+
+# A longer fuzzing campaign than the one in `make test` (test/fuzz/fuzz_tools.py): FUZZ_CASES per kind.
+FUZZ_CASES ?= 2000
+FUZZ_SEED ?= 2
+fuzz: build
+	/usr/bin/python3 $(ROOT)/test/fuzz/fuzz_tools.py --bin-dir $(WS)/devel/lib/handeye_ata --package-dir $(ROOT) \
+	  --cases $(FUZZ_CASES) --seed $(FUZZ_SEED) --keep-dir $(WS)/fuzz_failures
 
 # Target detection time per image (README, "Target detection"); a measurement, not a test.
 bench-detection: build

@@ -30,6 +30,9 @@ mode: manual                      # manual (~take_sample takes the next valid pa
 max_gap_s: 0.05                   # s; the robot poses interpolated between may be at most this far apart
 max_age_s: 0.5                    # s; an observation this much older than the newest robot pose is stale
 max_wait_s: 0.5                   # s; how long an observation waits for robot poses after its stamp (else extrapolation)
+max_future_s: 10.0                # s; a robot pose, TF transform or observation stamped further ahead of the clock is refused
+                                  # (counted as future: one would hide every later TF as old data); a clock jumping back
+                                  # by more than 1 s (a bag played again) clears the buffers
 history_s: 10.0                   # s; robot poses kept for pairing (at least 2 x max_age_s)
 still_window_s: 0.2               # s; stillness window centred on the camera stamp; 0 = no stillness gate
 still_rotation_deg: 0.1           # deg; the robot may rotate at most this much within the window...

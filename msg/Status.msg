@@ -1,7 +1,9 @@
 # Progress of a calibration session, published on ~status at status_rate_hz and whenever a sample is taken.
 Header header
 string mode                        # manual | auto
-int32 samples                      # samples taken in this session (all on disk in samples_file)
+int32 samples                      # samples of this session in samples_file (on disk)
+int32 samples_in_memory            # samples of this session; more than `samples` while writing fails (write_error)
+string write_error                 # why the samples file is behind memory (a full disk...); "" when it is up to date
 string samples_file
 int32 pending                      # camera observations waiting for robot poses after their stamp
 bool robot_still                   # the robot moved less than the stillness thresholds over the last window
@@ -18,7 +20,9 @@ int32 rejected_extrapolation       # no robot poses on both sides of the stamp
 int32 rejected_gap_too_large       # robot poses around the stamp more than max_gap_s apart
 int32 rejected_moving              # the robot moved within the stillness window
 int32 rejected_no_right_match      # stereo: no right observation within stereo_tolerance_s
-int32 robot_poses_rejected         # robot poses with NaN/inf or a non-unit quaternion
+int32 robot_poses_rejected         # robot poses with NaN/inf, a non-unit quaternion, or from the future
+int32 robot_poses_future           # robot poses (or TF transforms) stamped more than max_future_s ahead of the clock
+int32 rejected_future              # observations stamped more than max_future_s ahead of the clock
 string last_rejection              # reason and detail of the last rejected observation
 float64 last_skew_s                # last valid pair: camera stamp to the nearest robot pose interpolated from; -1 = none
 float64 last_gap_s                 # last valid pair: spacing of the two robot poses interpolated between; -1 = none

@@ -18,18 +18,48 @@ Pairing parsePairing(const std::string& text) {
   throw HandEyeError("unknown motion pairing '" + text + "' (expected consecutive or all)");
 }
 
-std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing) {
+std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing, int max_pairs, int* partners) {
   std::vector<std::pair<int, int>> pairs;
+  if (partners) *partners = 0;
   if (pairing == Pairing::Consecutive) {
     for (int i = 0; i + 1 < n; ++i) pairs.emplace_back(i, i + 1);
-  } else {
+    return pairs;
+  }
+  const long long all = static_cast<long long>(n) * (n - 1) / 2;
+  if (all <= max_pairs) {
+    pairs.reserve(static_cast<size_t>(all));
     for (int i = 0; i < n; ++i)
       for (int j = i + 1; j < n; ++j) pairs.emplace_back(i, j);
+    return pairs;
+  }
+  // Offsets below n / 2: then (i, i + s mod n) never repeats a pair, and every sample is in 2 k of them.
+  const int half = (n - 1) / 2;  // >= 1: all > max_pairs >= 1 means n >= 3
+  const int k = std::max(1, std::min(half, max_pairs / n));
+  if (partners) *partners = k;
+  pairs.reserve(static_cast<size_t>(k) * n);
+  for (int m = 1; m <= k; ++m) {
+    const int s = static_cast<int>(std::lround(static_cast<double>(m) * half / k));  // distinct, in [1, half]
+    for (int i = 0; i < n; ++i) {
+      const int j = (i + s) % n;
+      pairs.emplace_back(std::min(i, j), std::max(i, j));
+    }
   }
   return pairs;
 }
 
+std::string describeSubsampling(const MotionStats& stats, int max_pairs) {
+  if (stats.partners == 0) return "";
+  return "motions from " + std::to_string(stats.pairs_formed) + " of the " + std::to_string(stats.pairs_possible) +
+         " sample pairs (more than max_pairs " + std::to_string(max_pairs) + "): each sample paired with " +
+         std::to_string(stats.partners) + " others at offsets spread evenly over the recording";
+}
+
 namespace {
+
+long long possiblePairs(int n, Pairing pairing) {
+  if (n < 2) return 0;
+  return pairing == Pairing::All ? static_cast<long long>(n) * (n - 1) / 2 : n - 1;
+}
 
 // cos(angle) of a rotation, (trace - 1) / 2: the filter compares cosines, so it needs no trigonometry.
 double cosAngle(const Eigen::Isometry3d& T) { return 0.5 * (T.linear().trace() - 1.0); }
@@ -59,7 +89,11 @@ MotionSet buildMotions(const std::vector<Eigen::Isometry3d>& anchor_T_parent,
     throw HandEyeError("robot and camera pose lists differ in length");
   }
   MotionSet set;
-  for (const auto& [i, j] : motionPairs(static_cast<int>(anchor_T_parent.size()), options.pairing)) {
+  const int n = static_cast<int>(anchor_T_parent.size());
+  const auto pairs = motionPairs(n, options.pairing, options.max_pairs, &set.stats.partners);
+  set.stats.pairs_possible = possiblePairs(n, options.pairing);
+  set.stats.pairs_formed = static_cast<long long>(pairs.size());
+  for (const auto& [i, j] : pairs) {
     Motion m;
     m.i = i;
     m.j = j;
@@ -86,7 +120,10 @@ MotionSet buildStereoMotions(const std::vector<Eigen::Isometry3d>& anchor_T_pare
     right_inverse[i] = left_T_target_via_right[i].inverse();
   }
   MotionSet set;
-  for (const auto& [i, j] : motionPairs(static_cast<int>(n), options.pairing)) {
+  const auto pairs = motionPairs(static_cast<int>(n), options.pairing, options.max_pairs, &set.stats.partners);
+  set.stats.pairs_possible = possiblePairs(static_cast<int>(n), options.pairing);
+  set.stats.pairs_formed = static_cast<long long>(pairs.size());
+  for (const auto& [i, j] : pairs) {
     Motion m;
     m.i = i;
     m.j = j;

@@ -10,12 +10,6 @@
 
 namespace handeye_ata {
 
-namespace {
-
-
-
-}  // namespace
-
 std::string toString(Rejection reason) {
   switch (reason) {
     case Rejection::NotFinite: return "not_finite";
@@ -25,17 +19,22 @@ std::string toString(Rejection reason) {
     case Rejection::GapTooLarge: return "gap_too_large";
     case Rejection::Moving: return "moving";
     case Rejection::NoRightMatch: return "no_right_match";
+    case Rejection::Future:
+      return "future";
   }
   return "unknown";
 }
 
 std::array<Rejection, kRejectionCount> allRejections() {
-  return {Rejection::NotFinite,     Rejection::NonUnitQuaternion, Rejection::Stale,       Rejection::Extrapolation,
-          Rejection::GapTooLarge,   Rejection::Moving,            Rejection::NoRightMatch};
+  return {Rejection::NotFinite,    Rejection::NonUnitQuaternion,
+          Rejection::Stale,        Rejection::Extrapolation,
+          Rejection::GapTooLarge,  Rejection::Moving,
+          Rejection::NoRightMatch, Rejection::Future};
 }
 
 std::optional<Rejection> checkPose(const StampedPose& pose, double quaternion_tolerance, Eigen::Isometry3d* out) {
-  if (!std::isfinite(pose.stamp) || !pose.translation.allFinite() || !pose.rotation_xyzw.allFinite()) {
+  if (!std::isfinite(pose.stamp) || !pose.translation.allFinite() || !pose.rotation_xyzw.allFinite() ||
+      pose.translation.norm() > kMaxTranslationM) {
     return Rejection::NotFinite;
   }
   const double norm = pose.rotation_xyzw.norm();
@@ -169,25 +168,59 @@ void SamplePairer::reject(Rejection reason, const std::string& detail) {
   stats_.last_rejection = toString(reason) + ": " + detail;
 }
 
-void SamplePairer::addRobotPose(const StampedPose& pose) {
+bool SamplePairer::fromTheFuture(double stamp, double now) const {
+  return now > 0.0 && stamp > now + options_.max_future_s;
+}
+
+bool SamplePairer::noteClock(double now) {
+  const bool jumped = last_now_ && now < *last_now_ - kClockJumpBackS;
+  last_now_ = now;
+  if (!jumped) return false;
+  clearBuffers();
+  ++stats_.clock_jumps_back;
+  return true;
+}
+
+void SamplePairer::clearBuffers() {
+  robot_.clear();
+  pending_.clear();
+  right_.clear();
+}
+
+void SamplePairer::addRobotPose(const StampedPose& pose, std::optional<double> now) {
   Eigen::Isometry3d T;
   if (const auto bad = checkPose(pose, options_.quaternion_tolerance, &T)) {
     ++stats_.robot_rejected[static_cast<int>(*bad)];
     return;
+  }
+  if (now) {
+    noteClock(*now);
+    if (fromTheFuture(pose.stamp, *now)) {
+      ++stats_.robot_rejected[static_cast<int>(Rejection::Future)];
+      return;
+    }
   }
   robot_.insert(pose.stamp, T);
   ++stats_.robot_poses;
 }
 
 void SamplePairer::addObservation(const StampedPose& camera_T_target, double now, bool right) {
+  noteClock(now);
   ++(right ? stats_.right_observations : stats_.observations);
   const std::string which = right ? "right camera observation" : "camera observation";
   Eigen::Isometry3d T;
   if (const auto bad = checkPose(camera_T_target, options_.quaternion_tolerance, &T)) {
     const Eigen::Vector4d& q = camera_T_target.rotation_xyzw;
     reject(*bad, which + " at " + formatFixed(camera_T_target.stamp, 3) +
-                     (*bad == Rejection::NotFinite ? " has a NaN or infinite value"
+                     (*bad == Rejection::NotFinite ? " has a NaN or infinite value, or a translation beyond " +
+                                                         formatFixed(kMaxTranslationM, 0) + " m"
                                                    : " has quaternion norm " + formatFixed(q.norm(), 4)));
+    return;
+  }
+  if (fromTheFuture(camera_T_target.stamp, now)) {
+    reject(Rejection::Future, which + " at " + formatFixed(camera_T_target.stamp, 3) + " is " +
+                                  formatFixed(camera_T_target.stamp - now, 3) + " s ahead of the clock (max_future_s " +
+                                  formatFixed(options_.max_future_s, 3) + ")");
     return;
   }
   if (right && !options_.stereo) return;  // not asked for: ignored, not an error
@@ -272,6 +305,7 @@ std::optional<Sample> SamplePairer::evaluate(const Pending& obs) {
 }
 
 std::vector<Sample> SamplePairer::update(double now, const std::vector<Sample>& taken) {
+  noteClock(now);
   std::vector<Sample> out;
   std::vector<Sample> all = taken;
   const double h = options_.still_window_s > 0.0 ? 0.5 * options_.still_window_s : 0.0;

@@ -15,12 +15,14 @@ using namespace detail;
 
 namespace {
 
+constexpr int kMaxImageSide = 100000;  // pixels
+
 // Checks what a detector relies on; `source` leads the message.
 void validate(const CameraCalibration& c, const std::string& source) {
   const std::string where = source + ": ";
-  if (c.image_width <= 0 || c.image_height <= 0) {
-    throw HandEyeError(where + "image_width, image_height: must be positive (got " + std::to_string(c.image_width) +
-                       " x " + std::to_string(c.image_height) + ")");
+  if (c.image_width <= 0 || c.image_height <= 0 || c.image_width > kMaxImageSide || c.image_height > kMaxImageSide) {
+    throw HandEyeError(where + "image_width, image_height: must be from 1 to " + std::to_string(kMaxImageSide) +
+                       " (got " + std::to_string(c.image_width) + " x " + std::to_string(c.image_height) + ")");
   }
   if (!(c.K(0, 0) > 0.0) || !(c.K(1, 1) > 0.0) || c.K(2, 0) != 0.0 || c.K(2, 1) != 0.0 || c.K(2, 2) != 1.0) {
     throw HandEyeError(where + "camera_matrix: expected [fx, 0, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0");
@@ -84,8 +86,9 @@ bool allZero(const std::vector<double>& v) {
 
 }  // namespace
 
-CameraCalibration parseCameraCalibration(const std::string& yaml_text, const std::string& source) {
-  const YAML::Node root = loadMapping(yaml_text, source);
+namespace {
+
+CameraCalibration parseCameraNode(const YAML::Node& root, const std::string& source) {
   checkKeys(root,
             {"image_width", "image_height", "camera_name", "camera_matrix", "distortion_model",
              "distortion_coefficients", "rectification_matrix", "projection_matrix"},
@@ -110,8 +113,18 @@ CameraCalibration parseCameraCalibration(const std::string& yaml_text, const std
   return c;
 }
 
+}  // namespace
+
+CameraCalibration parseCameraCalibration(const std::string& yaml_text, const std::string& source) {
+  try {
+    return parseCameraNode(loadMapping(yaml_text, source), source);
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
+  }
+}
+
 CameraCalibration loadCameraCalibration(const std::string& path) {
-  return parseCameraCalibration(readTextFile(path), path);
+  return parseCameraCalibration(readTextFile(path, kMaxSettingsFileBytes), path);
 }
 
 CameraCalibration cameraFromArrays(int width, int height, const std::string& distortion_model,

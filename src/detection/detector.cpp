@@ -243,7 +243,13 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
              "decode_sharpening", "threads", "tag_edge_refine", "tag_edge_reach_px"},
             source, "detection.");
   const auto where = [&](const char* k) { return source + ": detection." + k; };
-  if (node["max_rms_px"]) o.max_rms_px = positiveNumber(node["max_rms_px"], where("max_rms_px"));
+  // Upper bounds: beyond them a setting no longer describes an image (or asks for absurd resources).
+  const auto atMost = [&](double v, double max, const char* k) {
+    if (v > max) throw HandEyeError(where(k) + ": must be at most " + std::to_string(static_cast<long>(max)));
+    return v;
+  };
+  if (node["max_rms_px"])
+    o.max_rms_px = atMost(positiveNumber(node["max_rms_px"], where("max_rms_px")), 1e4, "max_rms_px");
   if (node["max_obliquity_deg"]) {
     o.max_obliquity_deg = positiveNumber(node["max_obliquity_deg"], where("max_obliquity_deg"));
     if (o.max_obliquity_deg > 90.0) throw HandEyeError(where("max_obliquity_deg") + ": must be at most 90");
@@ -258,16 +264,19 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   if (node["subpix_window_px"]) {
     o.subpix_window_px = integer(node["subpix_window_px"], where("subpix_window_px"));
     if (o.subpix_window_px < 0) throw HandEyeError(where("subpix_window_px") + ": must not be negative");
+    atMost(o.subpix_window_px, 100, "subpix_window_px");
   }
   if (node["chessboard_search_width_px"]) {
     o.chessboard_search_width_px = integer(node["chessboard_search_width_px"], where("chessboard_search_width_px"));
     if (o.chessboard_search_width_px < 0) {
       throw HandEyeError(where("chessboard_search_width_px") + ": must not be negative");
     }
+    atMost(o.chessboard_search_width_px, 100000, "chessboard_search_width_px");
   }
   if (node["min_tags"]) {
     o.min_tags = integer(node["min_tags"], where("min_tags"));
     if (o.min_tags < 1) throw HandEyeError(where("min_tags") + ": must be at least 1");
+    atMost(o.min_tags, 1000000, "min_tags");
   }
   if (node["max_hamming"]) {
     o.max_hamming = integer(node["max_hamming"], where("max_hamming"));
@@ -276,26 +285,35 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   if (node["quad_decimate"]) {
     o.quad_decimate = number(node["quad_decimate"], where("quad_decimate"));
     if (o.quad_decimate < 1.0) throw HandEyeError(where("quad_decimate") + ": must be at least 1");
+    atMost(o.quad_decimate, 100, "quad_decimate");
   }
-  if (node["quad_sigma"]) o.quad_sigma = nonNegativeNumber(node["quad_sigma"], where("quad_sigma"));
+  if (node["quad_sigma"])
+    o.quad_sigma = atMost(nonNegativeNumber(node["quad_sigma"], where("quad_sigma")), 100, "quad_sigma");
   if (node["refine_edges"]) o.refine_edges = boolean(node["refine_edges"], where("refine_edges"));
   if (node["decode_sharpening"]) {
-    o.decode_sharpening = nonNegativeNumber(node["decode_sharpening"], where("decode_sharpening"));
+    o.decode_sharpening =
+        atMost(nonNegativeNumber(node["decode_sharpening"], where("decode_sharpening")), 100, "decode_sharpening");
   }
   if (node["threads"]) {
     o.threads = integer(node["threads"], where("threads"));
     if (o.threads < 1) throw HandEyeError(where("threads") + ": must be at least 1");
+    atMost(o.threads, 64, "threads");
   }
   if (node["tag_edge_refine"]) o.tag_edge_refine = boolean(node["tag_edge_refine"], where("tag_edge_refine"));
   if (node["tag_edge_reach_px"]) {
-    o.tag_edge_reach_px = positiveNumber(node["tag_edge_reach_px"], where("tag_edge_reach_px"));
+    o.tag_edge_reach_px =
+        atMost(positiveNumber(node["tag_edge_reach_px"], where("tag_edge_reach_px")), 1000, "tag_edge_reach_px");
   }
   return o;
 }
 
 DetectorOptions loadDetectorOptions(const std::string& path, const DetectorOptions& base) {
-  const YAML::Node root = loadMapping(readTextFile(path), path);
-  return parseDetectorOptions(root["detection"], path, base);
+  const YAML::Node root = loadMapping(readTextFile(path, kMaxSettingsFileBytes), path);
+  try {
+    return parseDetectorOptions(root["detection"], path, base);
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(path + ": unexpected structure (" + e.what() + ")");
+  }
 }
 
 // libapriltag's detector and family, created once per TargetDetector.

@@ -34,13 +34,16 @@ DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::stri
   }
   if (p["sync_queue_size"]) {
     s.sync_queue_size = integer(p["sync_queue_size"], where("sync_queue_size"));
-    if (s.sync_queue_size < 1) throw HandEyeError(where("sync_queue_size") + ": must be at least 1");
+    if (s.sync_queue_size < 1 || s.sync_queue_size > 10000) {
+      throw HandEyeError(where("sync_queue_size") + ": must be from 1 to 10000");
+    }
   }
   if (p["sync_max_interval_s"]) {
     s.sync_max_interval_s = nonNegativeNumber(p["sync_max_interval_s"], where("sync_max_interval_s"));
   }
   if (p["max_rate_hz"]) s.max_rate_hz = nonNegativeNumber(p["max_rate_hz"], where("max_rate_hz"));
   if (p["status_rate_hz"]) s.status_rate_hz = positiveNumber(p["status_rate_hz"], where("status_rate_hz"));
+  if (s.status_rate_hz > 1000.0) throw HandEyeError(where("status_rate_hz") + ": must be at most 1000");
   return s;
 }
 

@@ -25,12 +25,26 @@ int Target::tagIndex(int id) const {
 
 namespace {
 
+constexpr int kMaxCorners = 100;      // inner corners along a chessboard side
+constexpr double kMaxLengthM = 10.0;  // no printed target is larger
+
+void checkLength(double v, const std::string& where) {
+  if (v > kMaxLengthM) {
+    throw HandEyeError(where + ": " + std::to_string(v) + " m is larger than any printed target (at most " +
+                       std::to_string(static_cast<int>(kMaxLengthM)) + " m)");
+  }
+}
+
 void validate(const Target& t, const std::string& source) {
   const std::string where = source + ": ";
   if (t.type == TargetType::Chessboard) {
-    if (t.cols < 2 || t.rows < 2) {
-      throw HandEyeError(where + "cols, rows: a chessboard needs at least 2 x 2 inner corners");
+    // OpenCV's chessboard detectors need at least 3 inner corners along each side.
+    if (t.cols < 3 || t.rows < 3 || t.cols > kMaxCorners || t.rows > kMaxCorners) {
+      throw HandEyeError(where + "cols, rows: a chessboard needs 3 to " + std::to_string(kMaxCorners) +
+                         " inner corners along each side (got " + std::to_string(t.cols) + " x " +
+                         std::to_string(t.rows) + ")");
     }
+    checkLength(t.square_size, where + "square_size");
     if ((t.cols + t.rows) % 2 == 0) {
       throw HandEyeError(where + "cols, rows: " + std::to_string(t.cols) + " x " + std::to_string(t.rows) +
                          " inner corners look the same turned by 180 deg, so the pose would be ambiguous; use a "
@@ -38,7 +52,11 @@ void validate(const Target& t, const std::string& source) {
     }
     return;
   }
-  if (t.cols < 1 || t.rows < 1) throw HandEyeError(where + "cols, rows: need at least 1 x 1 tags");
+  if (t.cols < 1 || t.rows < 1 || t.cols > 1000 || t.rows > 1000) {
+    throw HandEyeError(where + "cols, rows: need 1 to 1000 tags along each side");
+  }
+  checkLength(t.tag_size, where + "tag_size");
+  if (t.tag_spacing > kMaxLengthM) checkLength(t.tag_spacing, where + "tag_spacing");
   FamilyPtr family;
   try {
     family = createFamily(t.family);
@@ -62,10 +80,7 @@ void validate(const Target& t, const std::string& source) {
   }
 }
 
-}  // namespace
-
-Target parseTarget(const std::string& yaml_text, const std::string& source) {
-  const YAML::Node root = loadMapping(yaml_text, source);
+Target parseTargetNode(const YAML::Node& root, const std::string& source) {
   const std::string where = source + ": ";
   const std::string type = text(requiredKey(root, "type", source), where + "type");
   Target t;
@@ -95,7 +110,17 @@ Target parseTarget(const std::string& yaml_text, const std::string& source) {
   return t;
 }
 
-Target loadTarget(const std::string& path) { return parseTarget(readTextFile(path), path); }
+}  // namespace
+
+Target parseTarget(const std::string& yaml_text, const std::string& source) {
+  try {
+    return parseTargetNode(loadMapping(yaml_text, source), source);
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
+  }
+}
+
+Target loadTarget(const std::string& path) { return parseTarget(readTextFile(path, kMaxSettingsFileBytes), path); }
 
 std::string targetToYaml(const Target& t) {
   YAML::Emitter out;

@@ -62,6 +62,12 @@ ResultFile parseEasyHandeye(const std::string& yaml_text, const std::string& sou
                             number(tr, "z", "transformation"));
     const Eigen::Vector4d q(number(tr, "qx", "transformation"), number(tr, "qy", "transformation"),
                             number(tr, "qz", "transformation"), number(tr, "qw", "transformation"));
+    if (t.stableNorm() > kMaxTranslationM) {
+      std::ostringstream s;
+      s << "transformation: translation of " << t.stableNorm() << " m is beyond the " << kMaxTranslationM
+        << " m a pose may have";
+      throw HandEyeError(s.str());
+    }
     if (std::abs(q.norm() - 1.0) > kQuaternionNormTolerance) {
       std::ostringstream s;
       s << "transformation: quaternion [qx, qy, qz, qw] has norm " << q.norm() << ", not 1 (tolerance "
@@ -73,6 +79,8 @@ ResultFile parseEasyHandeye(const std::string& yaml_text, const std::string& sou
     return r;
   } catch (const HandEyeError& e) {
     throw HandEyeError(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
   }
 }
 
@@ -85,7 +93,7 @@ ResultFile parseDeployedCalibration(const std::string& yaml_text, const std::str
 }
 
 ResultFile loadDeployedCalibration(const std::string& path) {
-  return parseDeployedCalibration(readTextFile(path), path);
+  return parseDeployedCalibration(readTextFile(path, kMaxDataFileBytes), path);
 }
 
 }  // namespace handeye_ata

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/options_io.h"
@@ -17,8 +18,17 @@ namespace {
 
 using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
 
-double number(const YAML::Node& n, const std::string& key, bool allow_zero) {
-  return yamlNumber(n, key, allow_zero ? Sign::NonNegative : Sign::Positive);
+constexpr double kHour = 3600.0;  // s; the longest a time setting may be
+
+// A finite number, positive (or non-negative) and at most `max`.
+double number(const YAML::Node& n, const std::string& key, bool allow_zero, double max) {
+  const double v = yamlNumber(n, key, allow_zero ? Sign::NonNegative : Sign::Positive);
+  if (v > max) {
+    std::ostringstream s;
+    s << "must be at most " << max << ", got " << v;
+    throw HandEyeError(key + ": " + s.str());
+  }
+  return v;
 }
 
 std::string text(const YAML::Node& n, const std::string& key) { return yamlText(n, key); }
@@ -61,8 +71,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
   PairingOptions& p = o.pairing;
   std::optional<std::string> solver_config;
   std::optional<YAML::Node> solver;
-  auto num = [](double* v, bool allow_zero) {
-    return [v, allow_zero](const YAML::Node& n, const std::string& k) { *v = number(n, k, allow_zero); };
+  auto num = [](double* v, bool allow_zero, double max) {
+    return [v, allow_zero, max](const YAML::Node& n, const std::string& k) { *v = number(n, k, allow_zero, max); };
   };
   auto str = [](std::string* v) { return [v](const YAML::Node& n, const std::string& k) { *v = text(n, k); }; };
   auto flag = [](bool* v) { return [v](const YAML::Node& n, const std::string& k) { *v = boolean(n, k); }; };
@@ -88,27 +98,29 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
            throw HandEyeError(k + ": expected a number");
          }
          if (!std::isfinite(o.stereo_baseline_m)) throw HandEyeError(k + ": not a finite number");
+         if (std::abs(o.stereo_baseline_m) > 10.0) throw HandEyeError(k + ": must be within 10 m");
        }},
       {"mode", [&](const YAML::Node& n, const std::string& k) {
          p.mode = rethrowWithKey(k, [&] { return parseCaptureMode(text(n, k)); });
        }},
-      {"history_s", num(&p.history_s, false)},
-      {"max_gap_s", num(&p.max_gap_s, false)},
-      {"max_age_s", num(&p.max_age_s, false)},
-      {"max_wait_s", num(&p.max_wait_s, false)},
-      {"still_window_s", num(&p.still_window_s, true)},
-      {"still_rotation_deg", num(&p.still_rotation_deg, true)},
-      {"still_translation_mm", num(&p.still_translation_mm, true)},
-      {"stereo_tolerance_s", num(&p.stereo_tolerance_s, true)},
-      {"quaternion_tolerance", num(&p.quaternion_tolerance, false)},
-      {"auto_min_rotation_deg", num(&p.auto_min_rotation_deg, true)},
-      {"auto_min_translation_mm", num(&p.auto_min_translation_mm, true)},
+      {"history_s", num(&p.history_s, false, kHour)},
+      {"max_gap_s", num(&p.max_gap_s, false, 60.0)},
+      {"max_age_s", num(&p.max_age_s, false, kHour)},
+      {"max_wait_s", num(&p.max_wait_s, false, kHour)},
+      {"max_future_s", num(&p.max_future_s, false, kHour)},
+      {"still_window_s", num(&p.still_window_s, true, 60.0)},
+      {"still_rotation_deg", num(&p.still_rotation_deg, true, 180.0)},
+      {"still_translation_mm", num(&p.still_translation_mm, true, 1e6)},
+      {"stereo_tolerance_s", num(&p.stereo_tolerance_s, true, 10.0)},
+      {"quaternion_tolerance", num(&p.quaternion_tolerance, false, 1.0)},
+      {"auto_min_rotation_deg", num(&p.auto_min_rotation_deg, true, 180.0)},
+      {"auto_min_translation_mm", num(&p.auto_min_translation_mm, true, 1e6)},
       {"samples_file", str(&o.samples_file)},
       {"result_file", str(&o.result_file)},
       {"resume", flag(&o.resume)},
       {"publish_tf", flag(&o.publish_tf)},
-      {"status_rate_hz", num(&o.status_rate_hz, false)},
-      {"take_timeout_s", num(&o.take_timeout_s, false)},
+      {"status_rate_hz", num(&o.status_rate_hz, false, 1000.0)},
+      {"take_timeout_s", num(&o.take_timeout_s, false, kHour)},
       {"solver_config", [&](const YAML::Node& n, const std::string& k) { solver_config = text(n, k); }},
       {"solver", [&](const YAML::Node& n, const std::string& k) {
          if (!n.IsMap() && !n.IsNull()) throw HandEyeError(k + ": expected a mapping of solver settings");
@@ -130,6 +142,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
     }
   } catch (const HandEyeError& e) {
     throw HandEyeError(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
   }
   // The solver file first, the inline settings on top, whatever their order in the mapping.
   if (solver_config && !solver_config->empty()) {
@@ -147,12 +161,7 @@ std::string keyValueToYaml(const std::string& assignment) {
   if (eq == std::string::npos || eq == 0) {
     throw HandEyeError("'" + assignment + "': expected KEY=VALUE");
   }
-  YAML::Node value;
-  try {
-    value = YAML::Load(assignment.substr(eq + 1));
-  } catch (const YAML::Exception& e) {
-    throw HandEyeError("'" + assignment + "': invalid value: " + e.what());
-  }
+  const YAML::Node value = loadYaml(assignment.substr(eq + 1), "'" + assignment + "'");
   YAML::Node map;
   map[assignment.substr(0, eq)] = value.IsNull() ? YAML::Node(std::string()) : value;
   return YAML::Dump(map);

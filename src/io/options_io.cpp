@@ -3,9 +3,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <fstream>
-#include <functional>
-#include <map>
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
@@ -15,155 +12,285 @@ namespace handeye_ata {
 
 namespace {
 
-using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
-
-double number(const YAML::Node& n, const std::string& key, bool positive) {
-  return yamlNumber(n, key, positive ? Sign::Positive : Sign::NonNegative);
+[[noreturn]] void fail(const std::string& where, const std::string& reason) {
+  throw HandEyeError(where + ": " + reason);
 }
 
-int count(const YAML::Node& n, const std::string& key) {
-  const double v = number(n, key, true);
-  if (v != std::floor(v)) throw HandEyeError(key + ": expected a whole number");
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string raw(const YAML::Node& n) {
+  return n.IsScalar() ? n.Scalar() : std::string("a ") + (n.IsMap() ? "mapping" : n.IsSequence() ? "list" : "null");
+}
+
+// A closed range, or open at its lower end.
+struct Range {
+  double min, max;
+  bool above_min;  // (min, max] rather than [min, max]
+  std::string text() const { return (above_min ? "(" : "[") + number(min) + ", " + number(max) + "]"; }
+  bool holds(double v) const { return (above_min ? v > min : v >= min) && v <= max; }
+};
+
+double readNumber(const YAML::Node& n, const std::string& where, const Range& range) {
+  double v = 0.0;
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(YAML::Mark::null_mark(), "");
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(where, "expected a number, got " + raw(n));
+  }
+  if (!std::isfinite(v)) fail(where, "not a finite number (" + raw(n) + ")");
+  if (!range.holds(v)) fail(where, "must be in " + range.text() + ", got " + raw(n));
+  return v;
+}
+
+int readCount(const YAML::Node& n, const std::string& where, const Range& range) {
+  const double v = readNumber(n, where, range);
+  if (v != std::floor(v)) fail(where, "expected a whole number, got " + raw(n));
   return static_cast<int>(v);
 }
 
-std::string text(const YAML::Node& n, const std::string& key) { return yamlText(n, key); }
+bool readFlag(const YAML::Node& n, const std::string& where) {
+  try {
+    if (n.IsScalar()) return n.as<bool>();
+  } catch (const YAML::Exception&) {
+  }
+  fail(where, "expected true or false, got " + raw(n));
+}
 
-bool flag(const YAML::Node& n, const std::string& key) { return yamlFlag(n, key); }
+std::string readText(const YAML::Node& n, const std::string& where) {
+  if (!n.IsScalar()) fail(where, "expected a word, got " + raw(n));
+  return n.Scalar();
+}
 
-void apply(const YAML::Node& node, const std::string& prefix, const std::map<std::string, Setter>& setters) {
-  if (!node.IsMap()) throw HandEyeError((prefix.empty() ? std::string("document") : prefix) + ": expected a mapping");
+using DoubleRef = double& (*)(CalibrationOptions&);
+using IntRef = int& (*)(CalibrationOptions&);
+using BoolRef = bool& (*)(CalibrationOptions&);
+
+OptionSpec real(const char* key, const char* flag, const char* help, DoubleRef ref, Range range) {
+  return {key, flag, help + (" " + range.text()),
+          [ref, range](const YAML::Node& n, const std::string& w, CalibrationOptions* o) {
+            ref(*o) = readNumber(n, w, range);
+          },
+          [ref](const CalibrationOptions& o) { return number(ref(const_cast<CalibrationOptions&>(o))); }};
+}
+
+OptionSpec count(const char* key, const char* flag, const char* help, IntRef ref, Range range) {
+  return {key, flag, help + (" " + range.text()),
+          [ref, range](const YAML::Node& n, const std::string& w, CalibrationOptions* o) {
+            ref(*o) = readCount(n, w, range);
+          },
+          [ref](const CalibrationOptions& o) { return std::to_string(ref(const_cast<CalibrationOptions&>(o))); }};
+}
+
+OptionSpec flag(const char* key, const char* flag, const char* help, BoolRef ref) {
+  return {key, flag, help + std::string(" (true | false)"),
+          [ref](const YAML::Node& n, const std::string& w, CalibrationOptions* o) { ref(*o) = readFlag(n, w); },
+          [ref](const CalibrationOptions& o) {
+            return std::string(ref(const_cast<CalibrationOptions&>(o)) ? "true" : "false");
+          }};
+}
+
+// A word turned into a value by `apply`, which throws HandEyeError with the reason for a word it does not know.
+OptionSpec word(const char* key, const char* flag, const char* help,
+                std::function<void(const std::string&, CalibrationOptions*)> apply,
+                std::function<std::string(const CalibrationOptions&)> show) {
+  return {key, flag, help,
+          [apply](const YAML::Node& n, const std::string& w, CalibrationOptions* o) {
+            const std::string text = readText(n, w);
+            try {
+              apply(text, o);
+            } catch (const HandEyeError& e) {
+              fail(w, e.what());
+            }
+          },
+          show};
+}
+
+// Physical bounds: no sensor is that bad, and beyond them the weights lose their meaning.
+// Below the lower bounds the weights 1 / sigma overflow the solver's arithmetic (1e-320 m is a denormal number).
+constexpr Range kRotationSigma{1e-6, 90.0, false};     // deg
+constexpr Range kTranslationSigma{1e-9, 10.0, false};  // m
+constexpr Range kIterations{1.0, 1e7, false};
+
+std::vector<OptionSpec> makeTable() {
+  using O = CalibrationOptions;
+  return {
+      word(
+          "method", "method", "ata|idq|tsai|park|daniilidis",
+          [](const std::string& v, O* o) {
+            findSolver(v);
+            o->method = v;
+          },
+          [](const O& o) { return o.method; }),
+      word(
+          "refine", "refine", "none|motion|pose: motion = Eq. 18 over motions, pose = errors-in-variables ML",
+          [](const std::string& v, O* o) { o->refine = parseRefinement(v); },
+          [](const O& o) { return toString(o.refine); }),
+      word(
+          "stereo", "stereo", "auto|on|off: use the right camera (auto = when every sample has a right pose)",
+          [](const std::string& v, O* o) { o->stereo = parseStereoMode(v); },
+          [](const O& o) { return toString(o.stereo); }),
+      word(
+          "ata_init", "ata-init", "ATA's start: identity or another method's name",
+          [](const std::string& v, O* o) {
+            if (v == "ata") throw HandEyeError("must be identity or another method than ata");
+            if (v != "identity") findSolver(v);
+            o->ata_init = v;
+          },
+          [](const O& o) { return o.ata_init; }),
+      word(
+          "pairing", "pairs", "motions from: all (every pair of samples, up to max_pairs) | consecutive",
+          [](const std::string& v, O* o) { o->motions.pairing = parsePairing(v); },
+          [](const O& o) { return toString(o.motions.pairing); }),
+      count("max_pairs", "max-pairs",
+            "most sample pairs formed into motions; above it each sample is paired with max_pairs / samples others "
+            "at offsets spread evenly over the recording",
+            [](O& o) -> int& { return o.motions.max_pairs; }, {1.0, 1e8, false}),
+      real("min_rotation_deg", "min-rotation-deg", "leave out motions rotating less than this, deg",
+           [](O& o) -> double& { return o.motions.min_rotation_deg; }, {0.0, 90.0, false}),
+      real("max_rotation_deg", "max-rotation-deg", "leave out motions rotating more than this (near 180 deg), deg",
+           [](O& o) -> double& { return o.motions.max_rotation_deg; }, {0.0, 180.0, true}),
+      real("min_axis_spread_deg", "min-axis-spread-deg", "fail when the rotation axes spread less than this, deg",
+           [](O& o) -> double& { return o.min_axis_spread_deg; }, {0.0, 90.0, false}),
+      count("refine_max_iterations", "refine-max-iterations", "Ceres iteration cap of either refinement",
+            [](O& o) -> int& { return o.refinement.max_iterations; }, {1.0, 1e6, false}),
+      word(
+          "robust_loss", "robust-loss", "refinement loss: none|huber|cauchy",
+          [](const std::string& v, O* o) { o->refinement.loss = parseRobustLoss(v); },
+          [](const O& o) { return toString(o.refinement.loss); }),
+      real("robust_scale", "robust-scale",
+           "where the robust loss stops being quadratic, per residual component (sigmas for pose)",
+           [](O& o) -> double& { return o.refinement.loss_scale; }, {0.0, 1e6, true}),
+      real("stereo_check_threshold", "stereo-check-threshold",
+           "a given stereo extrinsic further than this many expected sigmas from the samples' is reported",
+           [](O& o) -> double& { return o.stereo_check_threshold; }, {0.0, 1e6, true}),
+      flag("outliers.reject", "reject-outliers", "consensus step: leave out samples that disagree with the rest",
+           [](O& o) -> bool& { return o.outliers.reject; }),
+      real("outliers.threshold", "outlier-threshold", "consensus: outlier beyond this many median distances",
+           [](O& o) -> double& { return o.outliers.threshold; }, {1.0, 1e6, false}),
+      count("outliers.hypotheses", "outlier-hypotheses", "consensus: most 3-sample hypotheses tried",
+            [](O& o) -> int& { return o.outliers.hypotheses; }, {1.0, 1e7, false}),
+      count("outliers.min_samples", "outlier-min-samples", "consensus: skipped with fewer samples",
+            [](O& o) -> int& { return o.outliers.min_samples; }, {1.0, 1e9, false}),
+      flag("validation.enabled", "validate", "Eq. 30 cross-validation of held-out samples",
+           [](O& o) -> bool& { return o.validation.enabled; }),
+      count("validation.max_leave_one_out", "validation-max-leave-one-out", "leave-one-out up to this many samples",
+            [](O& o) -> int& { return o.validation.max_leave_one_out; }, {1.0, 1e7, false}),
+      count("validation.folds", "validation-folds", "k of the k-fold validation above it",
+            [](O& o) -> int& { return o.validation.folds; }, {2.0, 1000.0, false}),
+      real("ata.tolerance", "ata-tolerance", "ATA convergence tolerance (rad, and relative translation change)",
+           [](O& o) -> double& { return o.solver.ata_tolerance; }, {0.0, 1.0, true}),
+      count(
+          "ata.stable_iterations", "ata-stable-iterations", "ATA: consecutive iterations below it to stop",
+          [](O& o) -> int& { return o.solver.ata_stable_iterations; }, kIterations),
+      count(
+          "ata.max_iterations", "ata-max-iterations", "ATA iteration cap",
+          [](O& o) -> int& { return o.solver.ata_max_iterations; }, kIterations),
+      word(
+          "ata.weighting", "ata-weighting", "ATA's Eq. 16 row weighting: residual|length_scale",
+          [](const std::string& v, O* o) {
+            if (v == "residual") {
+              o->solver.ata_weighting = AtaWeighting::Residual;
+            } else if (v == "length_scale") {
+              o->solver.ata_weighting = AtaWeighting::LengthScale;
+            } else {
+              throw HandEyeError("unknown weighting '" + v + "' (expected residual or length_scale)");
+            }
+          },
+          [](const O& o) {
+            return std::string(o.solver.ata_weighting == AtaWeighting::Residual ? "residual" : "length_scale");
+          }),
+      real("ata.twist_weight", "ata-twist-weight", "ATA: extra factor on the Eq. 16 weight",
+           [](O& o) -> double& { return o.solver.ata_twist_weight; }, {0.0, 1e6, true}),
+      real(
+          "sigmas.robot_rotation_deg", "sigma-robot-rotation-deg", "pose refinement: robot rotation noise, deg",
+          [](O& o) -> double& { return o.refinement.sigmas.robot_rotation_deg; }, kRotationSigma),
+      real(
+          "sigmas.robot_translation_m", "sigma-robot-translation-m", "pose refinement: robot translation noise, m",
+          [](O& o) -> double& { return o.refinement.sigmas.robot_translation_m; }, kTranslationSigma),
+      real(
+          "sigmas.camera_rotation_deg", "sigma-camera-rotation-deg", "pose refinement: camera rotation noise, deg",
+          [](O& o) -> double& { return o.refinement.sigmas.camera_rotation_deg; }, kRotationSigma),
+      real(
+          "sigmas.camera_translation_m", "sigma-camera-translation-m", "pose refinement: camera translation noise, m",
+          [](O& o) -> double& { return o.refinement.sigmas.camera_translation_m; }, kTranslationSigma),
+      real(
+          "sigmas.stereo_rotation_deg", "sigma-stereo-rotation-deg", "stereo extrinsic rotation accuracy, deg",
+          [](O& o) -> double& { return o.refinement.sigmas.stereo_rotation_deg; }, kRotationSigma),
+      real(
+          "sigmas.stereo_translation_m", "sigma-stereo-translation-m", "stereo extrinsic translation accuracy, m",
+          [](O& o) -> double& { return o.refinement.sigmas.stereo_translation_m; }, kTranslationSigma),
+  };
+}
+
+const OptionSpec* findSpec(const std::string& key) {
+  for (const auto& s : calibrationOptionTable())
+    if (s.key == key) return &s;
+  return nullptr;
+}
+
+bool isSection(const std::string& key) {
+  for (const auto& s : calibrationOptionTable())
+    if (s.key.rfind(key + ".", 0) == 0) return true;
+  return false;
+}
+
+void applyMapping(const YAML::Node& node, const std::string& prefix, CalibrationOptions* o) {
+  if (!node.IsMap()) fail(prefix.empty() ? std::string("the document") : prefix, "expected a mapping");
   for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = readText(kv.first, prefix.empty() ? std::string("a key") : prefix);
     const std::string full = prefix.empty() ? key : prefix + "." + key;
-    const auto it = setters.find(key);
-    if (it == setters.end()) throw HandEyeError(full + ": unknown key");
-    it->second(kv.second, full);
+    if (const OptionSpec* spec = findSpec(full)) {
+      spec->set(kv.second, full, o);
+    } else if (isSection(full)) {
+      applyMapping(kv.second, full, o);
+    } else {
+      fail(full, "unknown key (config/calibration.yaml lists them all)");
+    }
   }
 }
 
 }  // namespace
+
+const std::vector<OptionSpec>& calibrationOptionTable() {
+  static const std::vector<OptionSpec> table = makeTable();
+  return table;
+}
+
+void applyOptionText(const OptionSpec& spec, const std::string& text, const std::string& where,
+                     CalibrationOptions* options) {
+  spec.set(YAML::Node(text), where, options);
+}
+
+void checkOptionRelations(const CalibrationOptions& o) {
+  if (o.motions.max_rotation_deg <= o.motions.min_rotation_deg) {
+    fail("max_rotation_deg", "must be above min_rotation_deg (" + number(o.motions.max_rotation_deg) +
+                                 " <= " + number(o.motions.min_rotation_deg) + ")");
+  }
+}
 
 CalibrationOptions parseCalibrationOptions(const std::string& yaml_text, const std::string& source,
                                            const CalibrationOptions& base) {
   CalibrationOptions o = base;
   const YAML::Node root = loadYaml(yaml_text, source);
   if (root.IsNull()) return o;
-  const std::map<std::string, Setter> ata = {
-      {"tolerance", [&](const YAML::Node& n, const std::string& k) { o.solver.ata_tolerance = number(n, k, true); }},
-      {"stable_iterations",
-       [&](const YAML::Node& n, const std::string& k) { o.solver.ata_stable_iterations = count(n, k); }},
-      {"max_iterations", [&](const YAML::Node& n, const std::string& k) { o.solver.ata_max_iterations = count(n, k); }},
-      {"twist_weight", [&](const YAML::Node& n, const std::string& k) { o.solver.ata_twist_weight = number(n, k, true); }},
-      {"weighting",
-       [&](const YAML::Node& n, const std::string& k) {
-         const std::string v = text(n, k);
-         if (v == "residual") o.solver.ata_weighting = AtaWeighting::Residual;
-         else if (v == "length_scale") o.solver.ata_weighting = AtaWeighting::LengthScale;
-         else throw HandEyeError(k + ": unknown weighting '" + v + "' (expected residual or length_scale)");
-       }},
-  };
-  NoiseSigmas& s = o.refinement.sigmas;
-  const std::map<std::string, Setter> sigmas = {
-      {"robot_rotation_deg", [&](const YAML::Node& n, const std::string& k) { s.robot_rotation_deg = number(n, k, true); }},
-      {"robot_translation_m", [&](const YAML::Node& n, const std::string& k) { s.robot_translation_m = number(n, k, true); }},
-      {"camera_rotation_deg", [&](const YAML::Node& n, const std::string& k) { s.camera_rotation_deg = number(n, k, true); }},
-      {"camera_translation_m",
-       [&](const YAML::Node& n, const std::string& k) { s.camera_translation_m = number(n, k, true); }},
-      {"stereo_rotation_deg", [&](const YAML::Node& n, const std::string& k) { s.stereo_rotation_deg = number(n, k, true); }},
-      {"stereo_translation_m",
-       [&](const YAML::Node& n, const std::string& k) { s.stereo_translation_m = number(n, k, true); }},
-  };
-  OutlierOptions& out = o.outliers;
-  const std::map<std::string, Setter> outliers = {
-      {"reject", [&](const YAML::Node& n, const std::string& k) { out.reject = flag(n, k); }},
-      {"threshold", [&](const YAML::Node& n, const std::string& k) { out.threshold = number(n, k, true); }},
-      {"hypotheses", [&](const YAML::Node& n, const std::string& k) { out.hypotheses = count(n, k); }},
-      {"min_samples", [&](const YAML::Node& n, const std::string& k) { out.min_samples = count(n, k); }},
-  };
-  ValidationOptions& val = o.validation;
-  const std::map<std::string, Setter> validation = {
-      {"enabled", [&](const YAML::Node& n, const std::string& k) { val.enabled = flag(n, k); }},
-      {"max_leave_one_out", [&](const YAML::Node& n, const std::string& k) { val.max_leave_one_out = count(n, k); }},
-      {"folds",
-       [&](const YAML::Node& n, const std::string& k) {
-         val.folds = count(n, k);
-         if (val.folds < 2) throw HandEyeError(k + ": must be at least 2");
-       }},
-  };
-  const std::map<std::string, Setter> top = {
-      {"method",
-       [&](const YAML::Node& n, const std::string& k) {
-         o.method = text(n, k);
-         try {
-           findSolver(o.method);
-         } catch (const HandEyeError& e) {
-           throw HandEyeError(k + ": " + e.what());
-         }
-       }},
-      {"refine",
-       [&](const YAML::Node& n, const std::string& k) {
-         try {
-           o.refine = parseRefinement(text(n, k));
-         } catch (const HandEyeError& e) {
-           throw HandEyeError(k + ": " + e.what());
-         }
-       }},
-      {"stereo",
-       [&](const YAML::Node& n, const std::string& k) {
-         try {
-           o.stereo = parseStereoMode(text(n, k));
-         } catch (const HandEyeError& e) {
-           throw HandEyeError(k + ": " + e.what());
-         }
-       }},
-      {"ata_init", [&](const YAML::Node& n, const std::string& k) { o.ata_init = text(n, k); }},
-      {"pairing",
-       [&](const YAML::Node& n, const std::string& k) {
-         try {
-           o.motions.pairing = parsePairing(text(n, k));
-         } catch (const HandEyeError& e) {
-           throw HandEyeError(k + ": " + e.what());
-         }
-       }},
-      {"min_rotation_deg", [&](const YAML::Node& n, const std::string& k) { o.motions.min_rotation_deg = number(n, k, false); }},
-      {"max_rotation_deg", [&](const YAML::Node& n, const std::string& k) { o.motions.max_rotation_deg = number(n, k, true); }},
-      {"min_axis_spread_deg", [&](const YAML::Node& n, const std::string& k) { o.min_axis_spread_deg = number(n, k, false); }},
-      {"refine_max_iterations",
-       [&](const YAML::Node& n, const std::string& k) { o.refinement.max_iterations = count(n, k); }},
-      {"ata", [&](const YAML::Node& n, const std::string& k) { apply(n, k, ata); }},
-      {"sigmas", [&](const YAML::Node& n, const std::string& k) { apply(n, k, sigmas); }},
-      {"robust_loss",
-       [&](const YAML::Node& n, const std::string& k) {
-         try {
-           o.refinement.loss = parseRobustLoss(text(n, k));
-         } catch (const HandEyeError& e) {
-           throw HandEyeError(k + ": " + e.what());
-         }
-       }},
-      {"robust_scale", [&](const YAML::Node& n, const std::string& k) { o.refinement.loss_scale = number(n, k, true); }},
-      {"stereo_check_threshold",
-       [&](const YAML::Node& n, const std::string& k) { o.stereo_check_threshold = number(n, k, true); }},
-      {"outliers", [&](const YAML::Node& n, const std::string& k) { apply(n, k, outliers); }},
-      {"validation", [&](const YAML::Node& n, const std::string& k) { apply(n, k, validation); }},
-  };
   try {
-    apply(root, "", top);
+    applyMapping(root, "", &o);
+    checkOptionRelations(o);
   } catch (const HandEyeError& e) {
     throw HandEyeError(source + ": " + e.what());
-  }
-  if (o.motions.max_rotation_deg <= o.motions.min_rotation_deg) {
-    throw HandEyeError(source + ": max_rotation_deg must be above min_rotation_deg");
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
   }
   return o;
 }
 
 CalibrationOptions loadCalibrationOptions(const std::string& path, const CalibrationOptions& base) {
-  std::ifstream in(path);
-  if (!in) throw HandEyeError(path + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseCalibrationOptions(ss.str(), path, base);
+  return parseCalibrationOptions(readTextFile(path, kMaxSettingsFileBytes), path, base);
 }
 
 }  // namespace handeye_ata

@@ -20,7 +20,8 @@ std::string moveAside(const std::string& path, const std::string& why) {
   std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
   const std::string base = path + "." + why + "-" + stamp;
   std::string candidate = base;
-  for (int n = 1; fs::exists(candidate); ++n) candidate = base + "-" + std::to_string(n);
+  std::error_code ec;
+  for (int n = 1; fs::exists(candidate, ec); ++n) candidate = base + "-" + std::to_string(n);
   if (std::rename(path.c_str(), candidate.c_str()) != 0) {
     throw HandEyeError(path + ": cannot move aside to " + candidate + " (" + std::strerror(errno) + ")");
   }
@@ -62,18 +63,40 @@ std::optional<std::string> SampleStore::mismatch(const SampleSet& other) const {
 }
 
 void SampleStore::write() {
-  if (!path_.empty()) saveSamples(path_, set_);
+  if (path_.empty()) return;
+  try {
+    saveSamples(path_, set_);
+  } catch (const HandEyeError& e) {
+    write_error_ = e.what();
+    throw;
+  }
+  stored_ = set_.samples.size();
+  write_error_.clear();
+}
+
+bool SampleStore::retry() {
+  if (!behind()) return true;
+  try {
+    write();
+  } catch (const HandEyeError&) {
+    return false;
+  }
+  return true;
 }
 
 std::string SampleStore::backup(const std::string& why) const {
-  if (path_.empty() || !fs::exists(path_)) return "";
+  std::error_code ec;
+  if (path_.empty() || !fs::exists(path_, ec)) return "";
   return moveAside(path_, why);
 }
 
 std::string SampleStore::open(bool resume) {
   if (path_.empty()) return "samples kept in memory only";
   std::string account;
-  if (fs::exists(path_)) {
+  std::error_code ec;
+  const bool exists = fs::exists(path_, ec);
+  if (ec) throw HandEyeError(path_ + ": cannot check the samples file (" + ec.message() + ")");
+  if (exists) {
     std::optional<SampleSet> existing;
     std::string problem;
     try {
@@ -84,6 +107,7 @@ std::string SampleStore::open(bool resume) {
     }
     if (resume && problem.empty()) {
       set_.samples = existing->samples;
+      stored_ = set_.samples.size();
       if (existing->left_T_right) set_.left_T_right = existing->left_T_right;
       return "resumed " + std::to_string(set_.samples.size()) + " samples from " + path_;
     }
@@ -126,12 +150,16 @@ std::string SampleStore::reset() {
 std::string SampleStore::load(const std::string& path) {
   const std::string source = path.empty() ? path_ : path;
   if (source.empty()) throw HandEyeError("no samples file given");
-  const SampleSet loaded = loadSamples(source);  // throws on a corrupt file; nothing changed yet
+  return replace(loadSamples(source), source);  // throws on a corrupt file; nothing changed yet
+}
+
+std::string SampleStore::replace(const SampleSet& loaded, const std::string& source) {
   if (const auto why = mismatch(loaded)) {
     throw HandEyeError(source + ": " + *why + "; the current samples are kept");
   }
   std::string moved;
-  if (!set_.samples.empty() && fs::absolute(source) != fs::absolute(path_)) moved = backup("before-load");
+  std::error_code ec;
+  if (!set_.samples.empty() && fs::absolute(source, ec) != fs::absolute(path_, ec)) moved = backup("before-load");
   set_.samples = loaded.samples;
   if (loaded.left_T_right) set_.left_T_right = loaded.left_T_right;
   write();

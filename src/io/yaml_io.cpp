@@ -15,6 +15,8 @@ namespace handeye_ata {
 
 namespace {
 
+constexpr int kMaxImageSide = 100000;  // pixels; a camera_info larger than this is not a camera
+
 void checkFormat(const YAML::Node& root, const char* expected) {
   const std::string format = yamlText(yamlRequired(root, "format", ""), "format");
   if (format != expected) failField("format", "is '" + format + "', expected '" + expected + "'");
@@ -39,8 +41,8 @@ std::string isoTimeNow() {
 CameraModel parseCameraInfo(const YAML::Node& node, const std::string& field) {
   if (!node.IsMap()) failField(field, "expected a mapping {width, height, distortion_model, K, D}");
   CameraModel m;
-  if (node["width"]) m.width = static_cast<int>(yamlDouble(node["width"], field + ".width"));
-  if (node["height"]) m.height = static_cast<int>(yamlDouble(node["height"], field + ".height"));
+  if (node["width"]) m.width = yamlCount(node["width"], field + ".width", kMaxImageSide);
+  if (node["height"]) m.height = yamlCount(node["height"], field + ".height", kMaxImageSide);
   if (node["distortion_model"]) m.distortion_model = yamlText(node["distortion_model"], field + ".distortion_model");
   const Eigen::Matrix<double, 9, 1> K = yamlVector<9>(yamlRequired(node, "K", field), field + ".K");
   for (int r = 0; r < 3; ++r)
@@ -178,10 +180,12 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
     return set;
   } catch (const YamlFieldError& e) {
     throw HandEyeError(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
   }
 }
 
-SampleSet loadSamples(const std::string& path) { return parseSamples(readTextFile(path), path); }
+SampleSet loadSamples(const std::string& path) { return parseSamples(readTextFile(path, kMaxDataFileBytes), path); }
 
 std::string samplesToYaml(const SampleSet& set) {
   YAML::Emitter out;
@@ -322,6 +326,11 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "left_out_small_rotation" << YAML::Value << r.motions.left_out_small_rotation;
   out << YAML::Key << "left_out_near_180" << YAML::Value << r.motions.left_out_near_180;
   out << YAML::EndMap;
+  if (!r.subsampled.empty()) {
+    out << YAML::Key << "subsampled" << YAML::Value << YAML::BeginSeq;
+    for (const auto& line : r.subsampled) out << line;
+    out << YAML::EndSeq;
+  }
   out << YAML::Key << "residual_rms" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "rotation_deg" << YAML::Value << r.rms_rotation_deg;
   out << YAML::Key << "translation_mm" << YAML::Value << r.rms_translation_mm;
@@ -421,6 +430,17 @@ void saveResult(const std::string& path, const CalibrationResult& result) {
   writeFileAtomically(path, resultToYaml(result));
 }
 
+namespace {
+
+// root[key] when present (it must then be a mapping); an undefined node otherwise.
+YAML::Node optionalMap(const YAML::Node& root, const char* key) {
+  const YAML::Node n = root[key];
+  if (n && !n.IsMap()) failField(key, "expected a mapping");
+  return n;
+}
+
+}  // namespace
+
 ResultFile parseResult(const std::string& yaml_text, const std::string& source) {
   const YAML::Node root = loadYamlMapping(yaml_text, source);
   try {
@@ -441,37 +461,40 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
         failField("stereo", "expected true or false");
       }
     }
-    if (root["samples_used"]) r.samples_used = static_cast<int>(yamlDouble(root["samples_used"], "samples_used"));
-    if (const YAML::Node rms = root["residual_rms"]) {
+    if (root["samples_used"]) r.samples_used = yamlCount(root["samples_used"], "samples_used");
+    if (const YAML::Node rms = optionalMap(root, "residual_rms")) {
       if (rms["rotation_deg"]) r.rms_rotation_deg = yamlDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
       if (rms["translation_mm"]) r.rms_translation_mm = yamlDouble(rms["translation_mm"], "residual_rms.translation_mm");
     }
-    if (root["samples_total"]) r.samples_total = static_cast<int>(yamlDouble(root["samples_total"], "samples_total"));
+    if (root["samples_total"]) r.samples_total = yamlCount(root["samples_total"], "samples_total");
     if (root["transform_right"]) {
       r.parent_T_child_right = parsePose(root["transform_right"], "transform_right");
       r.child_frame_right = yamlText(yamlRequired(root, "child_frame_right", ""), "child_frame_right");
     }
-    if (const YAML::Node e = root["stereo_extrinsic"]) {
+    if (const YAML::Node e = optionalMap(root, "stereo_extrinsic")) {
       r.left_T_right = parsePose(yamlRequired(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
     }
-    if (const YAML::Node d = root["diagnostics"]) {
+    if (const YAML::Node d = optionalMap(root, "diagnostics")) {
       if (d["verdict"]) r.verdict = yamlText(d["verdict"], "diagnostics.verdict");
       if (const YAML::Node w = d["warnings"]) {
         if (!w.IsSequence()) failField("diagnostics.warnings", "expected a list");
         for (size_t k = 0; k < w.size(); ++k) r.warnings.push_back(yamlText(w[k], "diagnostics.warnings"));
       }
     }
-    if (const YAML::Node c = root["consensus"]) {
+    if (const YAML::Node c = optionalMap(root, "consensus")) {
       if (const YAML::Node rej = c["rejected"]) {
         if (!rej.IsSequence()) failField("consensus.rejected", "expected a list");
         for (size_t k = 0; k < rej.size(); ++k) {
-          r.rejected.push_back(static_cast<int>(yamlDouble(yamlRequired(rej[k], "index", "consensus.rejected"), "consensus.rejected.index")));
+          r.rejected.push_back(
+              yamlCount(yamlRequired(rej[k], "index", "consensus.rejected"), "consensus.rejected.index"));
         }
       }
     }
-    if (const YAML::Node v = root["validation"]) {
+    if (const YAML::Node v = optionalMap(root, "validation")) {
       auto med = [&](const char* key) -> std::optional<double> {
-        if (!v[key] || !v[key]["median"]) return std::nullopt;
+        if (!v[key]) return std::nullopt;
+        if (!v[key].IsMap()) failField(std::string("validation.") + key, "expected {mean, median, max}");
+        if (!v[key]["median"]) return std::nullopt;
         return yamlDouble(v[key]["median"], std::string("validation.") + key + ".median");
       };
       r.validation_median_rotation_deg = med("rotation_deg");
@@ -483,7 +506,7 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
       r.anchor_frame = yamlText(yamlRequired(target, "frame", "target"), "target.frame");
       r.anchor_T_target = parsePose(yamlRequired(target, "pose", "target"), "target.pose");
     }
-    if (const YAML::Node u = root["uncertainty"]) {
+    if (const YAML::Node u = optionalMap(root, "uncertainty")) {
       if (u["sigma_rotation_deg"]) r.sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
       if (u["sigma_translation_mm"]) {
         r.sigma_translation_mm = yamlVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
@@ -492,9 +515,11 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
     return r;
   } catch (const YamlFieldError& e) {
     throw HandEyeError(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
   }
 }
 
-ResultFile loadResult(const std::string& path) { return parseResult(readTextFile(path), path); }
+ResultFile loadResult(const std::string& path) { return parseResult(readTextFile(path, kMaxDataFileBytes), path); }
 
 }  // namespace handeye_ata

@@ -1,18 +1,11 @@
 // handeye_publisher: publishes a calibration file as a static TF (ResultPublisher).
-#include <ros/ros.h>
-
-#include "handeye_ata/core/error.h"
 #include "handeye_ata/ros/result_publisher.h"
+#include "node_main.h"
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "handeye_publisher");
-  ros::NodeHandle pnh("~");
-  try {
-    handeye_ata::ResultPublisher publisher(pnh);
-    ros::spin();
-  } catch (const handeye_ata::HandEyeError& e) {
-    ROS_FATAL_STREAM("handeye_publisher: " << e.what());
-    return 1;
-  }
-  return 0;
+  return handeye_ata::nodes::runNode(
+      argc, argv, "handeye_publisher",
+      "handeye_publisher: publishes a calibration file (handeye_ata result or easy_handeye) as a static TF.\n"
+      "Parameters: config/handeye_publisher.yaml (calibration_file, parent_frame, child_frame, publish_right).",
+      [](ros::NodeHandle&, ros::NodeHandle& pnh) { return std::make_unique<handeye_ata::ResultPublisher>(pnh); });
 }

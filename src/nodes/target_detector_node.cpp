@@ -1,19 +1,15 @@
 // target_detector: target pose from camera images (see include/handeye_ata/ros/target_detector.h and
 // config/target_detector.yaml).
-#include <ros/ros.h>
-
 #include "handeye_ata/ros/target_detector.h"
+#include "node_main.h"
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "target_detector");
-  ros::NodeHandle nh, pnh("~");
-  try {
-    handeye_ata::TargetDetectorNode node(nh, pnh);
-    ros::spin();
-  } catch (const std::exception& e) {
-    // Only unusable parameters get here (bad input at run time is counted, never thrown).
-    ROS_FATAL_STREAM("target_detector: " << e.what());
-    return 1;
-  }
-  return 0;
+  return handeye_ata::nodes::runNode(
+      argc, argv, "target_detector",
+      "target_detector: the calibration target's pose in camera images (chessboard or AprilTag grid, mono or\n"
+      "stereo), published as ~target_pose for handeye_calibrator.\n"
+      "Parameters: config/target_detector.yaml (target_file, camera files or camera_info, detection settings).",
+      [](ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+        return std::make_unique<handeye_ata::TargetDetectorNode>(nh, pnh);
+      });
 }

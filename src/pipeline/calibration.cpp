@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/projection.h"
@@ -16,6 +17,12 @@ namespace {
 
 void checkPose(const Eigen::Isometry3d& T, const std::string& what, double tolerance) {
   if (!isFinite(T)) throw HandEyeError(what + " has a NaN or infinite value");
+  if (T.translation().stableNorm() > kMaxTranslationM) {
+    std::ostringstream s;
+    s << what << " translation of " << T.translation().stableNorm() << " m is beyond the " << kMaxTranslationM
+      << " m a pose may have";
+    throw HandEyeError(s.str());
+  }
   const Eigen::Matrix3d R = T.linear();
   if (!isRotation(R, tolerance)) {
     const double orth = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
@@ -80,6 +87,12 @@ void validateSamples(const SampleSet& set, double rotation_tolerance) {
     checkPose(s.camera_T_target, id + ": camera pose", rotation_tolerance);
     if (s.camera_right_T_target) checkPose(*s.camera_right_T_target, id + ": right camera pose", rotation_tolerance);
     for (const auto* corners : {&s.corners, &s.corners_right}) {
+      for (size_t k = 0; k < corners->size(); ++k) {
+        if (!(*corners)[k].allFinite()) {
+          throw HandEyeError(id + ": " + (corners == &s.corners ? "corners" : "corners_right") + "[" +
+                             std::to_string(k) + "] is not finite (a target point behind the camera?)");
+        }
+      }
       if (!corners->empty() && corners->size() != set.target_points.size()) {
         throw HandEyeError(id + ": " + std::to_string(corners->size()) + (corners == &s.corners ? "" : " right") +
                            " corners for " + std::to_string(set.target_points.size()) + " target points");
@@ -93,6 +106,12 @@ void validateSamples(const SampleSet& set, double rotation_tolerance) {
     }
     if (s.camera_right_covariance && !isCovariance(*s.camera_right_covariance)) {
       throw HandEyeError(id + ": camera_right_covariance is not a symmetric positive definite 6x6 matrix");
+    }
+  }
+  for (size_t k = 0; k < set.target_points.size(); ++k) {
+    if (!set.target_points[k].allFinite() || set.target_points[k].norm() > kMaxTranslationM) {
+      throw HandEyeError("target point " + std::to_string(k) + " is not finite or beyond " +
+                         formatFixed(kMaxTranslationM, 0) + " m");
     }
   }
   if (set.left_T_right) checkPose(*set.left_T_right, "stereo extrinsic", rotation_tolerance);
@@ -190,6 +209,39 @@ void rms(const std::vector<SampleResidual>& residuals, double* rotation_deg, dou
   *translation_mm = std::sqrt(st / n);
 }
 
+// A result with a NaN or infinite figure is refused rather than reported or written.
+void checkFiniteResult(const CalibrationResult& r) {
+  const auto fail = [&](const std::string& what) {
+    throw HandEyeError(r.method + " + " + toString(r.refine) + " gave a non-finite " + what +
+                       " (samples of extreme magnitudes?); no result");
+  };
+  const auto residuals = [&](const std::vector<SampleResidual>& v, const char* what) {
+    for (const auto& x : v)
+      if (!std::isfinite(x.rotation_deg) || !std::isfinite(x.translation_mm)) fail(what);
+  };
+  const auto uncertainty = [&](const std::optional<Uncertainty>& u, const char* what) {
+    if (u && (!u->covariance.allFinite() || !std::isfinite(u->reduced_chi2))) fail(what);
+  };
+  if (!isFinite(r.parent_T_camera)) fail("hand-eye transform");
+  if (!isFinite(r.anchor_T_target)) fail("target pose");
+  if (r.parent_T_camera_right && !isFinite(*r.parent_T_camera_right)) fail("right camera transform");
+  if (r.left_T_right && !isFinite(*r.left_T_right)) fail("stereo extrinsic");
+  residuals(r.residuals, "residual");
+  residuals(r.residuals_right, "right camera residual");
+  for (double v : {r.rms_rotation_deg, r.rms_translation_mm, r.rms_right_rotation_deg, r.rms_right_translation_mm})
+    if (!std::isfinite(v)) fail("residual RMS");
+  uncertainty(r.uncertainty, "uncertainty");
+  uncertainty(r.uncertainty_right, "right camera uncertainty");
+  if (r.validation) {
+    const Validation& v = *r.validation;
+    for (double x : {v.mean_rotation_deg, v.median_rotation_deg, v.max_rotation_deg, v.mean_translation_mm,
+                     v.median_translation_mm, v.max_translation_mm})
+      if (!std::isfinite(x)) fail("validation error");
+  }
+  for (const auto& x : r.rejected)
+    if (!std::isfinite(x.rotation_deg) || !std::isfinite(x.translation_mm)) fail("consensus distance");
+}
+
 std::vector<int> allIndices(size_t n) {
   std::vector<int> v(n);
   for (size_t i = 0; i < n; ++i) v[i] = static_cast<int>(i);
@@ -273,6 +325,11 @@ Fit fitSamples(const SampleSet& set, const std::vector<int>& use, const std::opt
     ro.compute_covariance = ro.compute_covariance && covariance;
     fit.refined = options.refine == Refinement::Motion ? refineMotion(motions, fit.parent_T_camera, ro)
                                                        : refinePose(data, fit.parent_T_camera, std::nullopt, ro);
+    // Ceres reports an unusable start (a cost that is not finite) as -1 iterations.
+    if (fit.refined->iterations < 0 || !std::isfinite(fit.refined->final_cost)) {
+      throw HandEyeError("the " + toString(options.refine) + " refinement could not run (" + fit.refined->report +
+                         "): check the sigmas and the samples' magnitudes");
+    }
     fit.parent_T_camera = fit.refined->parent_T_camera;
     if (fit.refined->left_T_right) fit.left_T_right = fit.refined->left_T_right;
   }
@@ -430,12 +487,21 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
     result.validation = crossValidate(set, use, refit, options.validation);
   }
 
+  if (const std::string s = describeSubsampling(result.motions, options.motions.max_pairs); !s.empty()) {
+    result.subsampled.push_back(s);
+  }
+  if (consensus.hypotheses_tried > 0 && consensus.subsets_possible > consensus.hypotheses_tried) {
+    result.subsampled.push_back("consensus from " + std::to_string(consensus.hypotheses_tried) + " of the " +
+                                std::to_string(consensus.subsets_possible) +
+                                " 3-sample hypotheses (drawn with a fixed seed until a clean one is almost certain)");
+  }
   result.diagnostics.verdict = motionVerdict(result.diagnostics, result.sigmas, result.uncertainty);
   if (!result.solver_converged) {
     warnings.push_back(options.method + " stopped at its iteration cap (" + std::to_string(result.solver_iterations) +
                        ") before converging");
   }
   result.diagnostics.warnings.insert(result.diagnostics.warnings.end(), warnings.begin(), warnings.end());
+  checkFiniteResult(result);
   result.solve_time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;

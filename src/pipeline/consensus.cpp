@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <optional>
-#include <cmath>
 #include <random>
 
 #include "handeye_ata/core/error.h"
@@ -17,17 +17,30 @@ namespace {
 
 constexpr double kConfidence = 0.999;  // of having tried at least one all-inlier subset
 constexpr int kMinHypotheses = 10;
+constexpr int kMinSamples = 4;
 
-// Park-Martin on all pairs of `use`, or nothing when the motions are degenerate.
-std::optional<Eigen::Isometry3d> solveSubset(const std::vector<Eigen::Isometry3d>& P,
-                                             const std::vector<Eigen::Isometry3d>& C, const std::vector<int>& use,
-                                             const MotionOptions& motion_options) {
+// The inputs every step reads.
+struct Problem {
+  Setup setup;
+  const std::vector<Eigen::Isometry3d>& P;  // anchor_T_parent
+  const std::vector<Eigen::Isometry3d>& C;  // camera_T_target
+  const std::vector<Eigen::Isometry3d>& E;  // per-sample stereo extrinsics (empty for mono)
+  const NoiseSigmas& sigmas;
+  const OutlierOptions& options;
+  const MotionOptions& motion_options;
+  int n() const { return static_cast<int>(P.size()); }
+};
+
+// Park-Martin on all pairs of `use` (at most max_pairs of them), or nothing when the motions are degenerate.
+std::optional<Eigen::Isometry3d> solveSubset(const Problem& pb, const std::vector<int>& use) {
   std::vector<Eigen::Isometry3d> p, c;
+  p.reserve(use.size());
+  c.reserve(use.size());
   for (int i : use) {
-    p.push_back(P[i]);
-    c.push_back(C[i]);
+    p.push_back(pb.P[i]);
+    c.push_back(pb.C[i]);
   }
-  MotionOptions mo = motion_options;
+  MotionOptions mo = pb.motion_options;
   mo.pairing = Pairing::All;
   const MotionSet motions = buildMotions(p, c, mo);
   if (motions.motions.size() < 2) return std::nullopt;
@@ -57,12 +70,140 @@ double translationUnit(Setup setup, const NoiseSigmas& s, const Eigen::Isometry3
                    r_robot * r_robot);
 }
 
+// Rotation noise of an implied target pose, rad.
+double rotationUnit(const NoiseSigmas& s) {
+  return std::hypot(s.robot_rotation_deg, s.camera_rotation_deg) * kDegToRad;
+}
+
+// The minimal subsets to try: all of them when there are few, else `hypotheses` drawn with a fixed seed.
+std::vector<std::array<int, 3>> drawSubsets(int n, int hypotheses, long long* possible) {
+  std::vector<std::array<int, 3>> subsets;
+  *possible = static_cast<long long>(n) * (n - 1) * (n - 2) / 6;
+  if (*possible <= hypotheses) {
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b)
+        for (int c = b + 1; c < n; ++c) subsets.push_back({a, b, c});
+    return subsets;
+  }
+  std::mt19937_64 rng(1);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  while (static_cast<int>(subsets.size()) < hypotheses) {
+    const std::array<int, 3> s{pick(rng), pick(rng), pick(rng)};
+    if (s[0] != s[1] && s[1] != s[2] && s[0] != s[2]) subsets.push_back(s);
+  }
+  return subsets;
+}
+
+// Squared distance of every sample's implied target pose from the subset's mean, in noise units.
+std::vector<double> scoreHypothesis(const Problem& pb, const std::array<int, 3>& s, const Eigen::Isometry3d& H) {
+  const Eigen::Isometry3d T =
+      meanPose({impliedTarget(pb.P[s[0]], H, pb.C[s[0]]), impliedTarget(pb.P[s[1]], H, pb.C[s[1]]),
+                impliedTarget(pb.P[s[2]], H, pb.C[s[2]])});
+  const double unit_r = rotationUnit(pb.sigmas);
+  std::vector<double> r(pb.n());
+  for (int i = 0; i < pb.n(); ++i) {
+    const PoseError e = poseError(impliedTarget(pb.P[i], H, pb.C[i]), T);
+    r[i] = std::pow(e.rotation_rad / unit_r, 2) +
+           std::pow(e.translation / translationUnit(pb.setup, pb.sigmas, pb.P[i], H, pb.C[i]), 2);
+  }
+  return r;
+}
+
+struct Best {
+  double score = std::numeric_limits<double>::infinity();  // median squared distance
+  std::vector<double> residuals;                           // empty when no subset gave a transform
+};
+
+// Step 1, least median of squares; stops once a clean subset has almost surely been drawn, given the best
+// hypothesis' inlier fraction.
+Best leastMedianOfSquares(const Problem& pb, const std::vector<std::array<int, 3>>& subsets, int* tried) {
+  Best best;
+  const double k = pb.options.threshold;
+  for (const auto& s : subsets) {
+    const auto H = solveSubset(pb, {s[0], s[1], s[2]});
+    ++*tried;
+    if (!H) continue;
+    std::vector<double> r = scoreHypothesis(pb, s, *H);
+    const double score = median(r);
+    if (score < best.score) {
+      best.score = score;
+      best.residuals = std::move(r);
+    }
+    if (best.residuals.empty() || *tried < kMinHypotheses) continue;
+    const double limit = k * k * std::max(best.score, 1.0);
+    const double w = std::count_if(best.residuals.begin(), best.residuals.end(), [&](double v) { return v <= limit; }) /
+                     double(pb.n());
+    const double needed = w >= 1.0 ? 0.0 : std::log(1.0 - kConfidence) / std::log(1.0 - w * w * w);
+    if (*tried >= needed) break;
+  }
+  return best;
+}
+
+std::vector<double> pick(const std::vector<double>& v, const std::vector<int>& indices) {
+  std::vector<double> out;
+  out.reserve(indices.size());
+  for (int i : indices) out.push_back(v[static_cast<size_t>(i)]);
+  return out;
+}
+
+// Step 2: distances of every sample from the majority's refit, in metres and degrees (into `out`) and in
+// noise units; a sample is an outlier beyond `threshold` times the majority's median in either.
+std::vector<bool> markOutliers(const Problem& pb, const std::vector<int>& majority, const Eigen::Isometry3d& H,
+                               Consensus* out, std::vector<double>* z_r, std::vector<double>* z_t) {
+  const int n = pb.n();
+  std::vector<Eigen::Isometry3d> implied(n), implied_majority;
+  for (int i = 0; i < n; ++i) implied[i] = impliedTarget(pb.P[i], H, pb.C[i]);
+  for (int i : majority) implied_majority.push_back(implied[i]);
+  const Eigen::Isometry3d T = robustMeanPose(implied_majority);
+  const double unit_r = rotationUnit(pb.sigmas);
+  out->rotation_deg.resize(n);
+  out->translation_mm.resize(n);
+  z_r->resize(n);
+  z_t->resize(n);
+  for (int i = 0; i < n; ++i) {
+    const PoseError e = poseError(implied[i], T);
+    out->rotation_deg[i] = e.rotation_rad / kDegToRad;
+    out->translation_mm[i] = e.translation * 1000.0;
+    (*z_r)[i] = e.rotation_rad / unit_r;
+    (*z_t)[i] = e.translation / translationUnit(pb.setup, pb.sigmas, pb.P[i], H, pb.C[i]);
+  }
+  // In noise units; the floor of 1 keeps data far cleaner than the sigmas from being split by round-off.
+  const double k = pb.options.threshold;
+  const double limit_r = k * std::max(median(pick(*z_r, majority)), 1.0);
+  const double limit_t = k * std::max(median(pick(*z_t, majority)), 1.0);
+  std::vector<bool> outlier(n, false);
+  for (int i = 0; i < n; ++i) outlier[i] = (*z_r)[i] > limit_r || (*z_t)[i] > limit_t;
+  return outlier;
+}
+
+// A stereo sample whose two cameras disagree about the rig (a wrong right-camera pose) is an outlier too.
+void markStereoOutliers(const Problem& pb, const std::vector<int>& majority, std::vector<bool>* outlier) {
+  std::vector<Eigen::Isometry3d> e_majority;
+  for (int i : majority) e_majority.push_back(pb.E[i]);
+  const Eigen::Isometry3d E_mean = robustMeanPose(e_majority);
+  std::vector<double> dr(pb.n()), dt(pb.n());
+  for (int i = 0; i < pb.n(); ++i) {
+    const PoseError e = poseError(pb.E[i], E_mean);
+    dr[i] = e.rotation_rad;
+    dt[i] = e.translation;
+  }
+  const double k = pb.options.threshold;
+  const double floor_r = std::sqrt(2.0) * pb.sigmas.camera_rotation_deg * kDegToRad;
+  const double floor_t = std::sqrt(2.0) * pb.sigmas.camera_translation_m;
+  const double limit_r = k * std::max(median(pick(dr, majority)), floor_r);
+  const double limit_t = k * std::max(median(pick(dt, majority)), floor_t);
+  for (int i = 0; i < pb.n(); ++i) {
+    if (dr[i] > limit_r || dt[i] > limit_t) (*outlier)[i] = true;
+  }
+}
+
 }  // namespace
 
 Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& P, const std::vector<Eigen::Isometry3d>& C,
                         const std::vector<Eigen::Isometry3d>& E, const NoiseSigmas& sigmas,
                         const OutlierOptions& options, const MotionOptions& motion_options) {
-  const int n = static_cast<int>(P.size());
+  const Problem pb{setup, P, C, E, sigmas, options, motion_options};
+  const int n = pb.n();
   Consensus out;
   out.inliers.resize(n);
   for (int i = 0; i < n; ++i) out.inliers[i] = i;
@@ -70,137 +211,53 @@ Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& P, co
     out.note = "off";
     return out;
   }
-  if (n < std::max(options.min_samples, 4)) {
+  const int min_samples = std::max(options.min_samples, kMinSamples);
+  if (n < min_samples) {
     out.note = "skipped: " + std::to_string(n) + " samples are too few to tell which disagree (minimum " +
-               std::to_string(std::max(options.min_samples, 4)) + ")";
+               std::to_string(min_samples) + ")";
     return out;
   }
-  // Noise units: a pose implied by one sample carries robot and camera noise (translationUnit).
-  const double unit_r = std::hypot(sigmas.robot_rotation_deg, sigmas.camera_rotation_deg) * kDegToRad;
-  const double k = options.threshold;
 
   // 1. Least median of squares over minimal subsets.
-  std::vector<std::array<int, 3>> subsets;
-  const long long total = static_cast<long long>(n) * (n - 1) * (n - 2) / 6;
-  if (total <= options.hypotheses) {
-    for (int a = 0; a < n; ++a)
-      for (int b = a + 1; b < n; ++b)
-        for (int c = b + 1; c < n; ++c) subsets.push_back({a, b, c});
-  } else {
-    std::mt19937_64 rng(1);
-    std::uniform_int_distribution<int> pick(0, n - 1);
-    while (static_cast<int>(subsets.size()) < options.hypotheses) {
-      std::array<int, 3> s{pick(rng), pick(rng), pick(rng)};
-      if (s[0] == s[1] || s[1] == s[2] || s[0] == s[2]) continue;
-      subsets.push_back(s);
-    }
-  }
-  double best_score = std::numeric_limits<double>::infinity();
-  std::vector<double> best_r;
-  std::vector<double> r(n);
-  for (const auto& s : subsets) {
-    const auto H = solveSubset(P, C, {s[0], s[1], s[2]}, motion_options);
-    ++out.hypotheses_tried;
-    if (!H) continue;
-    const Eigen::Isometry3d T =
-        meanPose({impliedTarget(P[s[0]], *H, C[s[0]]), impliedTarget(P[s[1]], *H, C[s[1]]),
-                  impliedTarget(P[s[2]], *H, C[s[2]])});
-    for (int i = 0; i < n; ++i) {
-      const PoseError e = poseError(impliedTarget(P[i], *H, C[i]), T);
-      r[i] = std::pow(e.rotation_rad / unit_r, 2) + std::pow(e.translation / translationUnit(setup, sigmas, P[i], *H, C[i]), 2);
-    }
-    const double score = median(r);
-    if (score < best_score) {
-      best_score = score;
-      best_r = r;
-    }
-    // Stop once a clean subset has almost surely been drawn, given the best hypothesis' inlier fraction.
-    if (best_r.empty() || out.hypotheses_tried < kMinHypotheses) continue;
-    const double limit = k * k * std::max(best_score, 1.0);
-    const double w = std::count_if(best_r.begin(), best_r.end(), [&](double v) { return v <= limit; }) / double(n);
-    const double needed = w >= 1.0 ? 0.0 : std::log(1.0 - kConfidence) / std::log(1.0 - w * w * w);
-    if (out.hypotheses_tried >= needed) break;
-  }
-  if (best_r.empty()) {
+  const std::vector<std::array<int, 3>> subsets = drawSubsets(n, options.hypotheses, &out.subsets_possible);
+  const Best best = leastMedianOfSquares(pb, subsets, &out.hypotheses_tried);
+  if (best.residuals.empty()) {
     out.note = "skipped: no subset of 3 samples gave a hand-eye transform (degenerate motions)";
     return out;
   }
 
   // 2. Refit on the majority, then test every sample against the refit.
   std::vector<int> majority;
-  const double limit = k * k * std::max(best_score, 1.0);
+  const double limit = options.threshold * options.threshold * std::max(best.score, 1.0);
   for (int i = 0; i < n; ++i)
-    if (best_r[i] <= limit) majority.push_back(i);
-  const auto H = solveSubset(P, C, majority, motion_options);
+    if (best.residuals[i] <= limit) majority.push_back(i);
+  const auto H = solveSubset(pb, majority);
   if (!H) {
     out.note = "skipped: the majority's motions are degenerate";
     return out;
   }
-  std::vector<Eigen::Isometry3d> implied(n), implied_majority;
-  for (int i = 0; i < n; ++i) implied[i] = impliedTarget(P[i], *H, C[i]);
-  for (int i : majority) implied_majority.push_back(implied[i]);
-  const Eigen::Isometry3d T = robustMeanPose(implied_majority);
-  out.rotation_deg.resize(n);
-  out.translation_mm.resize(n);
-  std::vector<double> z_r(n), z_t(n), maj_r, maj_t;
-  for (int i = 0; i < n; ++i) {
-    const PoseError e = poseError(implied[i], T);
-    out.rotation_deg[i] = e.rotation_rad / kDegToRad;
-    out.translation_mm[i] = e.translation * 1000.0;
-    z_r[i] = e.rotation_rad / unit_r;
-    z_t[i] = e.translation / translationUnit(setup, sigmas, P[i], *H, C[i]);
-  }
-  for (int i : majority) {
-    maj_r.push_back(z_r[i]);
-    maj_t.push_back(z_t[i]);
-  }
-  // In noise units; the floor of 1 keeps data far cleaner than the sigmas from being split by round-off.
-  const double limit_r = k * std::max(median(maj_r), 1.0);
-  const double limit_t = k * std::max(median(maj_t), 1.0);
-  std::vector<bool> outlier(n, false);
-  for (int i = 0; i < n; ++i) outlier[i] = z_r[i] > limit_r || z_t[i] > limit_t;
+  std::vector<double> z_r, z_t;
+  std::vector<bool> outlier = markOutliers(pb, majority, *H, &out, &z_r, &z_t);
+  if (!E.empty()) markStereoOutliers(pb, majority, &outlier);
 
-  if (!E.empty()) {
-    // A sample whose two cameras disagree about the rig: a wrong right-camera pose.
-    std::vector<Eigen::Isometry3d> e_majority;
-    for (int i : majority) e_majority.push_back(E[i]);
-    const Eigen::Isometry3d E_mean = robustMeanPose(e_majority);
-    std::vector<double> dr(n), dt(n), mr, mt;
-    for (int i = 0; i < n; ++i) {
-      const PoseError e = poseError(E[i], E_mean);
-      dr[i] = e.rotation_rad;
-      dt[i] = e.translation;
-    }
-    for (int i : majority) {
-      mr.push_back(dr[i]);
-      mt.push_back(dt[i]);
-    }
-    const double floor_r = std::sqrt(2.0) * sigmas.camera_rotation_deg * kDegToRad;
-    const double floor_t = std::sqrt(2.0) * sigmas.camera_translation_m;
-    for (int i = 0; i < n; ++i) {
-      if (dr[i] > k * std::max(median(mr), floor_r) || dt[i] > k * std::max(median(mt), floor_t)) outlier[i] = true;
-    }
-  }
-
-  std::vector<double> kept_r, kept_t;
-  for (int i = 0; i < n; ++i) {
-    if (!outlier[i]) {
-      kept_r.push_back(z_r[i]);
-      kept_t.push_back(z_t[i]);
-    }
-  }
-  out.median_rotation_units = median(kept_r);
-  out.median_translation_units = median(kept_t);
+  std::vector<int> kept;
+  for (int i = 0; i < n; ++i)
+    if (!outlier[i]) kept.push_back(i);
+  out.median_rotation_units = median(pick(z_r, kept));
+  out.median_translation_units = median(pick(z_t, kept));
   out.median_noise_units = std::max(out.median_rotation_units, out.median_translation_units);
-  const int rejected = static_cast<int>(std::count(outlier.begin(), outlier.end(), true));
+
+  // 3. Nothing is rejected when more than half would be.
+  const int rejected = n - static_cast<int>(kept.size());
   if (2 * rejected > n || n - rejected < 3) {
     out.note = "no consensus: " + std::to_string(rejected) + " of " + std::to_string(n) +
                " samples disagree with the best model, so none were rejected";
     return out;
   }
   out.applied = true;
-  out.inliers.clear();
-  for (int i = 0; i < n; ++i) (outlier[i] ? out.outliers : out.inliers).push_back(i);
+  out.inliers = kept;
+  for (int i = 0; i < n; ++i)
+    if (outlier[i]) out.outliers.push_back(i);
   return out;
 }
 

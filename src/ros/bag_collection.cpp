@@ -217,7 +217,7 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
           continue;
         }
         if (topic == robot_topic) {
-          collector.onRobotPose(*pose);
+          collector.onRobotPose(*pose, now);
         } else {
           collector.onTargetPose(*pose, topic == right_topic, now);
         }

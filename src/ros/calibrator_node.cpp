@@ -18,6 +18,13 @@ std::string fmt(const char* format, double v) {
   return buf;
 }
 
+// A service's answer to what went wrong: the message of a HandEyeError (bad input), in words otherwise.
+std::string errorText(const std::exception& e) {
+  if (dynamic_cast<const HandEyeError*>(&e)) return e.what();
+  if (dynamic_cast<const std::bad_alloc*>(&e)) return "out of memory";
+  return std::string("internal error: ") + e.what();
+}
+
 }  // namespace
 
 NodeSettings readNodeSettings(const ros::NodeHandle& private_nh) {
@@ -89,7 +96,7 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   services_.push_back(spnh.advertiseService("load_samples", &CalibratorNode::onLoadSamples, this));
   services_.push_back(spnh.advertiseService("save_calibration", &CalibratorNode::onSaveCalibration, this));
   services_.push_back(spnh.advertiseService("list_samples", &CalibratorNode::onListSamples, this));
-  service_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &service_queue_);
+  service_spinner_ = std::make_unique<ros::AsyncSpinner>(kServiceThreads, &service_queue_);
   service_spinner_->start();
 
   ROS_INFO_STREAM("handeye_calibrator: " << toString(settings_.setup) << ", mode " << toString(settings_.pairing.mode)
@@ -125,7 +132,7 @@ void CalibratorNode::onRobotPose(const topic_tools::ShapeShifter::ConstPtr& msg)
   const auto pose = poseFromAnyMessage(*msg);
   if (!pose) return warnWrongType(settings_.robot_pose_topic, msg->getDataType());
   std::lock_guard<std::mutex> lock(mutex_);
-  collector_.onRobotPose(*pose);
+  collector_.onRobotPose(*pose, ros::Time::now().toSec());
   processLocked();
 }
 
@@ -144,6 +151,11 @@ void CalibratorNode::onRightCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& 
 
 void CalibratorNode::onStatusTimer(const ros::WallTimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
+  if (store_.behind() && store_.retry()) {
+    ROS_INFO_STREAM("handeye_calibrator: the samples file is written again: " << store_.stored() << " samples in "
+                                                                              << store_.path());
+    last_write_error_.clear();
+  }
   processLocked();  // decides observations whose wait for robot poses has run out
   publishStatusLocked();
 }
@@ -151,17 +163,27 @@ void CalibratorNode::onStatusTimer(const ros::WallTimerEvent&) {
 void CalibratorNode::processLocked() {
   std::string write_error;
   const auto taken = collector_.process(ros::Time::now().toSec(), &store_, &write_error);
-  if (!write_error.empty() && write_error != last_write_error_) {
-    ROS_ERROR_STREAM("handeye_calibrator: " << write_error << " (the samples are kept in memory; retrying on the next)");
+  const int jumps = collector_.pairer().stats().clock_jumps_back;
+  if (jumps != clock_jumps_reported_) {
+    clock_jumps_reported_ = jumps;
+    ROS_WARN(
+        "handeye_calibrator: the clock jumped back (a bag played again, a simulation restarted): the robot "
+        "poses, pending observations and TF buffer were cleared");
   }
-  last_write_error_ = write_error;
+  if (!write_error.empty() && write_error != last_write_error_) {
+    ROS_ERROR_STREAM("handeye_calibrator: " << write_error
+                                            << " (the samples are kept in memory; the write is retried at every "
+                                               "status period)");
+  }
+  if (!write_error.empty()) last_write_error_ = write_error;
   if (taken.empty()) return;
   const auto& stats = collector_.pairer().stats();
   for (size_t i = 0; i < taken.size(); ++i) {
-    ROS_INFO("handeye_calibrator: sample %zu taken at %.3f (robot pose interpolated %.1f ms from the nearest); %zu "
-             "samples",
-             store_.samples().size() - taken.size() + i, taken[i].stamp, stats.last_skew_s * 1000.0,
-             store_.samples().size());
+    ROS_INFO(
+        "handeye_calibrator: sample %zu taken at %.3f (robot pose interpolated %.1f ms from the nearest); %zu "
+        "samples, %zu on disk",
+        store_.samples().size() - taken.size() + i, taken[i].stamp, stats.last_skew_s * 1000.0, store_.samples().size(),
+        store_.stored());
   }
   taken_count_ += static_cast<int>(taken.size());
   taken_cv_.notify_all();
@@ -172,13 +194,20 @@ void CalibratorNode::publishStatusLocked() {
   Status s;
   s.header.stamp = ros::Time::now();
   s.mode = toString(settings_.pairing.mode);
-  s.samples = static_cast<int>(store_.samples().size());
+  s.samples = static_cast<int>(store_.stored());
+  s.samples_in_memory = static_cast<int>(store_.samples().size());
+  s.write_error = store_.writeError();
   s.samples_file = store_.path();
   s.pending = static_cast<int>(collector_.pairer().pending());
   s.robot_still = collector_.pairer().robotStill();
   s.sample_requested = collector_.pairer().requestPending();
   fillStatus(collector_.pairer().stats(), motionDiversity(store_.set(), settings_.solver.motions), &s);
   if (!collector_.tfProblem().empty()) s.warnings.push_back(collector_.tfProblem());
+  if (store_.behind()) {
+    s.warnings.push_back(std::to_string(store_.samples().size()) + " samples in memory, " +
+                         std::to_string(store_.stored()) + " in " + store_.path() + ": the rest are not written (" +
+                         store_.writeError() + "); the write is retried at every status period");
+  }
   s.stereo_extrinsic_source = store_.set().left_T_right ? collector_.stereoSource() : "";
   if (store_.set().left_T_right && s.stereo_extrinsic_source.empty()) s.stereo_extrinsic_source = "samples_file";
   status_pub_.publish(s);
@@ -227,7 +256,7 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
     return true;
   } catch (const std::exception& e) {
     res.success = false;
-    res.message = std::string("internal error: ") + e.what();
+    res.message = errorText(e);
     ROS_ERROR_STREAM("handeye_calibrator: /compute_handeye: " << res.message);
     return true;
   }
@@ -238,6 +267,7 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
     // The right camera's TF only when TF does not hold it already (from camera_frame, the stereo calibration's
     // TF the extrinsic came from): a second parent would make its pose depend on which message came last.
     if (res.stereo && !right_in_tf) transforms.push_back(res.transform_right);
+    std::lock_guard<std::mutex> tf_lock(tf_mutex_);
     static_broadcaster_.sendTransform(transforms);
   }
   {
@@ -266,6 +296,7 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
 }
 
 bool CalibratorNode::onTakeSample(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::lock_guard<std::mutex> one_at_a_time(take_mutex_);
   std::unique_lock<std::mutex> lock(mutex_);
   const int before = taken_count_;
   collector_.pairer().requestSample(ros::Time::now().toSec());
@@ -273,9 +304,19 @@ bool CalibratorNode::onTakeSample(std_srvs::Trigger::Request&, std_srvs::Trigger
   const bool taken = taken_cv_.wait_until(lock, deadline, [&] { return taken_count_ > before || !ros::ok(); });
   if (taken && taken_count_ > before) {
     const Sample& s = store_.samples().back();
+    const std::string which =
+        "sample " + std::to_string(store_.samples().size() - 1) + " taken at " + fmt("%.3f", s.stamp);
+    if (store_.behind()) {
+      // Not on disk: the user must know before moving on.
+      res.success = false;
+      res.message = which + " but not written to " + store_.path() + " (" + store_.writeError() +
+                    "): it is kept in memory and the write is retried at every status period; " +
+                    std::to_string(store_.stored()) + " of " + std::to_string(store_.samples().size()) +
+                    " samples are on disk";
+      return true;
+    }
     res.success = true;
-    res.message = "sample " + std::to_string(store_.samples().size() - 1) + " taken at " + fmt("%.3f", s.stamp) +
-                  " (robot pose interpolated " + fmt("%.1f", collector_.pairer().stats().last_skew_s * 1000.0) +
+    res.message = which + " (robot pose interpolated " + fmt("%.1f", collector_.pairer().stats().last_skew_s * 1000.0) +
                   " ms from the nearest); " + std::to_string(store_.samples().size()) + " samples";
     return true;
   }
@@ -301,9 +342,9 @@ bool CalibratorNode::onRemoveSample(RemoveSample::Request& req, RemoveSample::Re
     store_.remove(req.index);
     res.success = true;
     res.message = "removed sample " + std::to_string(req.index);
-  } catch (const HandEyeError& e) {
+  } catch (const std::exception& e) {
     res.success = false;
-    res.message = e.what();
+    res.message = errorText(e);
   }
   res.samples = static_cast<int>(store_.samples().size());
   publishStatusLocked();
@@ -314,12 +355,13 @@ bool CalibratorNode::onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Res
   std::lock_guard<std::mutex> lock(mutex_);
   try {
     const std::string backup = store_.reset();
+    collector_.clearBuffers();  // a fresh start for the pairing too (the counters stay)
     res.success = true;
     res.message = backup.empty() ? "no samples to clear" : "samples cleared; the previous ones are kept in " + backup;
     ROS_INFO_STREAM("handeye_calibrator: " << res.message);
-  } catch (const HandEyeError& e) {
+  } catch (const std::exception& e) {
     res.success = false;
-    res.message = e.what();
+    res.message = errorText(e);
   }
   publishStatusLocked();
   return true;
@@ -332,28 +374,33 @@ bool CalibratorNode::onSaveSamples(FileOperation::Request& req, FileOperation::R
     store_.save(res.path);
     res.success = true;
     res.message = std::to_string(store_.samples().size()) + " samples written to " + res.path;
-  } catch (const HandEyeError& e) {
+  } catch (const std::exception& e) {
     res.success = false;
-    res.message = e.what();
+    res.message = errorText(e);
   }
   return true;
 }
 
 bool CalibratorNode::onLoadSamples(FileOperation::Request& req, FileOperation::Response& res) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  res.path = req.path.empty() ? store_.path() : sessionPath(req.path, "");
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    res.path = req.path.empty() ? store_.path() : sessionPath(req.path, "");
+  }
   try {
-    const std::string backup = store_.load(res.path);
+    // Read and checked without the lock: messages and the other services go on meanwhile.
+    const SampleSet loaded = loadSamples(res.path);
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string backup = store_.replace(loaded, res.path);
     res.success = true;
     res.message = "loaded " + std::to_string(store_.samples().size()) + " samples from " + res.path +
                   (backup.empty() ? "" : "; the previous ones are kept in " + backup);
     ROS_INFO_STREAM("handeye_calibrator: " << res.message);
-  } catch (const HandEyeError& e) {
+    publishStatusLocked();
+  } catch (const std::exception& e) {
     res.success = false;
-    res.message = e.what();
-    ROS_WARN_STREAM("handeye_calibrator: ~load_samples: " << e.what());
+    res.message = errorText(e);
+    ROS_WARN_STREAM("handeye_calibrator: ~load_samples: " << res.message);
   }
-  publishStatusLocked();
   return true;
 }
 
@@ -369,9 +416,9 @@ bool CalibratorNode::onSaveCalibration(FileOperation::Request& req, FileOperatio
     saveResult(res.path, *last_result_);
     res.success = true;
     res.message = "result written to " + res.path;
-  } catch (const HandEyeError& e) {
+  } catch (const std::exception& e) {
     res.success = false;
-    res.message = e.what();
+    res.message = errorText(e);
   }
   return true;
 }

@@ -138,6 +138,8 @@ void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, S
   s->rejected_no_right_match = rejected(Rejection::NoRightMatch);
   s->robot_poses_rejected = 0;
   for (int v : stats.robot_rejected) s->robot_poses_rejected += v;
+  s->robot_poses_future = stats.robot_rejected[static_cast<int>(Rejection::Future)];
+  s->rejected_future = rejected(Rejection::Future);
   s->last_rejection = stats.last_rejection;
   s->last_skew_s = stats.last_skew_s;
   s->last_gap_s = stats.last_gap_s;

@@ -14,13 +14,26 @@ SampleCollector::SampleCollector(const NodeSettings& settings)
       pairer_(settings.pairing),
       tf_(ros::Duration(std::max(10.0, settings.pairing.history_s + 1.0))) {}
 
+void SampleCollector::restartTf() {
+  tf_.clear();
+  for (const auto& kv : statics_) tf_.setTransform(kv.second, "handeye_ata", true);
+  last_robot_stamp_ = -1.0;
+}
+
+void SampleCollector::followClockJumps() {
+  if (pairer_.stats().clock_jumps_back == clock_jumps_seen_) return;
+  clock_jumps_seen_ = pairer_.stats().clock_jumps_back;
+  restartTf();
+}
+
+void SampleCollector::clearBuffers() {
+  pairer_.clearBuffers();
+  restartTf();
+}
+
 void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, double now) {
-  if (now + 1.0 < last_now_) {
-    tf_.clear();
-    for (const auto& kv : statics_) tf_.setTransform(kv.second, "handeye_ata", true);
-    last_robot_stamp_ = -1.0;
-  }
-  last_now_ = now;
+  pairer_.noteClock(now);
+  followClockJumps();
   const bool robot_tf = settings_.robot_source == PoseSource::Tf;
   const bool target_tf = settings_.target_source == PoseSource::Tf;
   std::vector<ros::Time> target_stamps;
@@ -36,6 +49,15 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
       }
       continue;
     }
+    if (!is_static && pairer_.fromTheFuture(raw.stamp, now)) {
+      // Refused and counted under its kind (a target observation, else a robot pose).
+      if (is_target) {
+        pairer_.addObservation(raw, now);
+      } else if (robot_tf) {
+        pairer_.addRobotPose(raw, now);
+      }
+      continue;
+    }
     tf_.setTransform(t, "handeye_ata", is_static);
     if (is_static) statics_[t.child_frame_id] = t;
     if (is_target) target_stamps.push_back(t.header.stamp);
@@ -45,9 +67,11 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
       const auto base_T_effector =
           tf_.lookupTransform(settings_.frames.robot_base, settings_.frames.robot_effector, ros::Time(0));
       const double stamp = base_T_effector.header.stamp.toSec();
-      if (stamp > last_robot_stamp_ || stamp < last_robot_stamp_ - settings_.pairing.history_s) {
+      if (pairer_.fromTheFuture(stamp, now)) {
+        restartTf();  // it came in before the clock had started; it would hide every later transform
+      } else if (stamp > last_robot_stamp_ || stamp < last_robot_stamp_ - settings_.pairing.history_s) {
         last_robot_stamp_ = stamp;
-        pairer_.addRobotPose(toStampedPose(base_T_effector));
+        pairer_.addRobotPose(toStampedPose(base_T_effector), now);
       }
       tf_problem_.clear();
     } catch (const tf2::TransformException& e) {
@@ -65,10 +89,14 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
   }
 }
 
-void SampleCollector::onRobotPose(const StampedPose& base_T_effector) { pairer_.addRobotPose(base_T_effector); }
+void SampleCollector::onRobotPose(const StampedPose& base_T_effector, double now) {
+  pairer_.addRobotPose(base_T_effector, now);
+  followClockJumps();
+}
 
 void SampleCollector::onTargetPose(const StampedPose& camera_T_target, bool right, double now) {
   pairer_.addObservation(camera_T_target, now, right);
+  followClockJumps();
 }
 
 void SampleCollector::onRightCameraInfo(const sensor_msgs::CameraInfo& info) { right_info_ = info; }
@@ -100,6 +128,7 @@ std::optional<Eigen::Isometry3d> SampleCollector::stereoExtrinsic(std::string* s
 
 std::vector<Sample> SampleCollector::process(double now, SampleStore* store, std::string* write_error) {
   const std::vector<Sample> taken = pairer_.update(now, store->samples());
+  followClockJumps();
   if (taken.empty()) return taken;
   if (settings_.stereo() && !store->set().left_T_right) {
     std::string source;

@@ -5,12 +5,14 @@
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "command_line.h"
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/detection_io.h"
 #include "handeye_ata/detection/detector.h"
@@ -18,8 +20,9 @@
 namespace po = boost::program_options;
 using namespace handeye_ata;
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string camera_path, target_path, config_path, debug_dir;
+  bool verbose = false;
   std::vector<std::string> images;
   po::options_description desc(
       "detect_target: pose of a calibration target in still images.\n"
@@ -38,7 +41,8 @@ int main(int argc, char** argv) {
     ("rectified", po::bool_switch(), "images are rectified: use the projection matrix P and no distortion")
     ("config", po::value(&config_path),
      "detector settings: the `detection:` block of a file like config/target_detector.yaml")
-    ("debug-dir", po::value(&debug_dir), "also write each image with corners and axes drawn to DIR/NAME_detection.png");
+    ("debug-dir", po::value(&debug_dir), "also write each image with corners and axes drawn to DIR/NAME_detection.png")
+    ("verbose", po::bool_switch(&verbose), "let the image libraries (OpenCV, libpng) print their warnings");
   // clang-format on
   po::options_description hidden;
   hidden.add_options()("image", po::value(&images));
@@ -57,25 +61,30 @@ int main(int argc, char** argv) {
     target = loadTarget(target_path);
     camera = pinholeCamera(loadCameraCalibration(camera_path), vm["rectified"].as<bool>());
     if (!config_path.empty()) options = loadDetectorOptions(config_path);
-    for (const auto& image : images) {
-      if (access(image.c_str(), R_OK) != 0) throw HandEyeError(image + ": cannot read the image file");
-    }
     if (!debug_dir.empty()) std::filesystem::create_directories(debug_dir);
   } catch (const std::exception& e) {
-    std::cerr << "detect_target: " << e.what() << "\n";
+    std::cerr << "detect_target: " << tools::oneLine(e.what()) << "\n";
     return 1;
   }
 
   const TargetDetector detector(target, options);
+  if (!verbose) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   int unreadable = 0;
+  // Every image gets its entry, whatever happens to it.
   for (const auto& path : images) {
-    const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-    if (image.empty()) {
-      std::cout << failureEntry(path, "cannot decode the image") << std::flush;
-      ++unreadable;
-      continue;
-    }
     try {
+      checkInputFile(path, kMaxImageFileBytes);  // never blocks on a named pipe, never reads a device
+      cv::Mat image;
+      {
+        // libpng and libjpeg print their warnings on stderr themselves; the entry says what matters.
+        const tools::QuietStderr quiet(!verbose);
+        image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+      }
+      if (image.empty()) {
+        std::cout << failureEntry(path, "cannot decode the image") << std::flush;
+        ++unreadable;
+        continue;
+      }
       const Detection d = detector.detect(image, camera);
       std::cout << detectionEntry(path, d) << std::flush;
       if (!debug_dir.empty()) {
@@ -83,7 +92,7 @@ int main(int argc, char** argv) {
         cv::imwrite((std::filesystem::path(debug_dir) / name).string(), drawDetection(image, d, camera, target));
       }
     } catch (const std::exception& e) {  // HandEyeError (wrong size, 16-bit) or anything OpenCV refuses
-      std::cout << failureEntry(path, e.what()) << std::flush;
+      std::cout << failureEntry(path, tools::oneLine(e.what())) << std::flush;
       ++unreadable;
     }
   }
@@ -93,4 +102,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return tools::runMain("detect_target", [&] { return run(argc, argv); });
 }

@@ -33,7 +33,7 @@ std::string cpuModel() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   bench::BenchArgs args;
   std::string sections = "synthetic,speed,real";
   po::options_description desc(
@@ -96,4 +96,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return tools::runMain("handeye_bench", [&] { return run(argc, argv); });
 }

@@ -17,7 +17,7 @@
 namespace po = boost::program_options;
 using namespace handeye_ata;
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   int images = 10;
   uint64_t seed = 7;
   std::string config;
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   try {
     if (!config.empty()) options = loadDetectorOptions(config);
   } catch (const std::exception& e) {
-    std::cerr << "handeye_bench_detection: " << e.what() << "\n";
+    std::cerr << "handeye_bench_detection: " << tools::oneLine(e.what()) << "\n";
     return 1;
   }
   Target chessboard;
@@ -102,4 +102,8 @@ int main(int argc, char** argv) {
     }
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return tools::runMain("handeye_bench_detection", [&] { return run(argc, argv); });
 }

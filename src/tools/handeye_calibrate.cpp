@@ -1,25 +1,28 @@
 // handeye_calibrate: solve a samples file offline, no ROS master needed.
 #include <boost/program_options.hpp>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "command_line.h"
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/io/options_io.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/calibration.h"
+#include "quiet_logging.h"
 
 namespace po = boost::program_options;
 using namespace handeye_ata;
 
 namespace {
+
+constexpr const char* kProgram = "handeye_calibrate";
 
 std::vector<std::string> expandList(const std::string& value, const std::vector<std::string>& all) {
   if (value == "all") return all;
@@ -56,6 +59,7 @@ void printResult(const CalibrationResult& r) {
   }
   std::printf("samples %d of %d, motions used %d (left out: %d small rotation, %d near 180 deg)\n", r.samples_used,
               r.samples_total, r.motions.used, r.motions.left_out_small_rotation, r.motions.left_out_near_180);
+  for (const auto& s : r.subsampled) std::printf("subsampled: %s\n", s.c_str());
   for (const auto& x : r.rejected) {
     std::printf("rejected sample %d: %.4f deg, %.4f mm from the consensus\n", x.index, x.rotation_deg, x.translation_mm);
   }
@@ -69,9 +73,9 @@ void printResult(const CalibrationResult& r) {
   if (r.uncertainty_right) printUncertainty(" right camera", r.parent_frame, *r.uncertainty_right);
   if (r.validation) {
     const Validation& v = *r.validation;
-    std::printf("validation (Eq. 30, %s, %d predictions): median %.4f deg, %.4f mm; mean %.4f deg, %.4f mm", v.scheme.c_str(),
-                static_cast<int>(v.predictions.size()), v.median_rotation_deg, v.median_translation_mm,
-                v.mean_rotation_deg, v.mean_translation_mm);
+    std::printf("validation (Eq. 30, %s, %d predictions): median %.4f deg, %.4f mm; mean %.4f deg, %.4f mm",
+                v.scheme.c_str(), static_cast<int>(v.predictions.size()), v.median_rotation_deg,
+                v.median_translation_mm, v.mean_rotation_deg, v.mean_translation_mm);
     if (v.median_pixels) std::printf("; median %.3f px", *v.median_pixels);
     std::printf("\n");
   }
@@ -81,14 +85,64 @@ void printResult(const CalibrationResult& r) {
   for (const auto& w : r.diagnostics.warnings) std::printf("warning: %s\n", w.c_str());
 }
 
-}  // namespace
+// Short names of the most used settings' flags.
+const std::map<std::string, std::string> kShortFlags = {{"method", "m"}, {"refine", "r"}, {"pairs", "p"}};
 
-int main(int argc, char** argv) {
+// --method and --refine also take `all`: every method (refinement), one row each.
+std::string flagHelp(const OptionSpec& spec, const CalibrationOptions& defaults) {
+  std::string help = spec.help;
+  if (spec.key == "method") help += "|all (one row per method)";
+  if (spec.key == "refine") help += "; all: one row per refinement";
+  return help + " (default " + spec.show(defaults) + ")";
+}
+
+// The calibration of every method x refinement row; the first row that succeeds is written to `output`. Returns
+// the exit code: 1 when every row failed.
+int runTable(const SampleSet& set, CalibrationOptions options, const std::vector<std::string>& methods,
+             const std::vector<std::string>& refines, const std::optional<ResultFile>& truth,
+             const std::string& output) {
+  std::printf("%-11s %-7s %12s %12s", "method", "refine", "rms_rot_deg", "rms_trans_mm");
+  if (truth) std::printf(" %12s %12s", "err_rot_deg", "err_trans_mm");
+  std::printf(" %11s %10s %4s %6s %9s\n", "val_rot_deg", "val_mm", "rej", "iters", "time_ms");
+  int succeeded = 0;
+  for (const auto& m : methods) {
+    for (const auto& r : refines) {
+      options.method = m;
+      options.refine = parseRefinement(r);
+      std::printf("%-11s %-7s", m.c_str(), r.c_str());
+      try {
+        const CalibrationResult result = calibrate(set, options);
+        std::printf(" %12.4f %12.4f", result.rms_rotation_deg, result.rms_translation_mm);
+        if (truth) {
+          const PoseError e = poseError(result.parent_T_camera, truth->parent_T_child);
+          std::printf(" %12.4f %12.4f", e.rotation_rad * kRadToDeg, e.translation * 1000.0);
+        }
+        if (result.validation) {
+          std::printf(" %11.4f %10.4f", result.validation->median_rotation_deg,
+                      result.validation->median_translation_mm);
+        } else {
+          std::printf(" %11s %10s", "-", "-");
+        }
+        std::printf(" %4d %6d %9.2f\n", static_cast<int>(result.rejected.size()),
+                    result.solver_iterations + result.refine_iterations, result.solve_time_ms);
+        if (succeeded++ == 0 && !output.empty()) {
+          saveResult(output, result);
+          std::printf("  (result of this row written to %s)\n", output.c_str());
+        }
+      } catch (const HandEyeError& e) {
+        std::printf("  failed: %s\n", tools::oneLine(e.what()).c_str());
+      }
+    }
+  }
+  if (succeeded == 0) throw HandEyeError("every row failed (reasons above); nothing written");
+  return 0;
+}
+
+int run(int argc, char** argv) {
   // Built-in defaults; a --config file replaces them, and flags given on the command line win over both.
   const CalibrationOptions defaults;
-  CalibrationOptions cli = defaults;
-  std::string samples_path, method, refine, pairs, output, truth_path, config_path, stereo, robust_loss;
-  bool reject_outliers = defaults.outliers.reject, validation = defaults.validation.enabled;
+  std::string samples_path, output, truth_path, config_path;
+  bool verbose = false;
   po::options_description desc(
       "handeye_calibrate: hand-eye calibration of a samples file (format handeye_ata/samples-1).\n"
       "Usage: handeye_calibrate --samples FILE [options]\n\nOptions");
@@ -97,146 +151,79 @@ int main(int argc, char** argv) {
     ("help,h", "print this help and exit")
     ("samples,s", po::value(&samples_path), "samples file (required)")
     ("config,c", po::value(&config_path), "solver settings file (see config/calibration.yaml); flags override it")
-    ("method,m", po::value(&method)->default_value(defaults.method), "ata|idq|tsai|park|daniilidis|all")
-    ("refine,r", po::value(&refine)->default_value(toString(defaults.refine)),
-     "none|motion|pose|all: motion = Eq. 18 over motions, pose = errors-in-variables maximum likelihood")
-    ("stereo", po::value(&stereo)->default_value(toString(defaults.stereo)),
-     "auto|on|off: use the right camera (auto = when every sample has a right-camera pose)")
-    ("pairs,p", po::value(&pairs)->default_value(toString(defaults.motions.pairing)), "motion pairing: consecutive|all")
-    ("output,o", po::value(&output),
-     "write the result file here (with --method/--refine all: the first row's result)")
-    ("ground-truth", po::value(&truth_path),
-     "a result file holding the true transform: adds error columns (Eqs. 27-29)")
-    ("ata-init", po::value(&cli.ata_init)->default_value(defaults.ata_init), "ATA start: identity or a method name")
-    ("ata-tolerance", po::value(&cli.solver.ata_tolerance)->default_value(defaults.solver.ata_tolerance),
-     "ATA convergence tolerance")
-    ("ata-stable-iterations", po::value(&cli.solver.ata_stable_iterations)->default_value(defaults.solver.ata_stable_iterations),
-     "ATA: consecutive iterations below the tolerance to stop")
-    ("ata-max-iterations", po::value(&cli.solver.ata_max_iterations)->default_value(defaults.solver.ata_max_iterations),
-     "ATA iteration cap")
-    ("min-rotation-deg", po::value(&cli.motions.min_rotation_deg)->default_value(defaults.motions.min_rotation_deg),
-     "leave out motions rotating less than this")
-    ("max-rotation-deg", po::value(&cli.motions.max_rotation_deg)->default_value(defaults.motions.max_rotation_deg),
-     "leave out motions rotating more than this (near 180 deg)")
-    ("min-axis-spread-deg", po::value(&cli.min_axis_spread_deg)->default_value(defaults.min_axis_spread_deg),
-     "fail when the motions' rotation axes spread less than this")
-    ("sigma-robot-rotation-deg", po::value(&cli.refinement.sigmas.robot_rotation_deg)
-       ->default_value(defaults.refinement.sigmas.robot_rotation_deg), "pose refinement: robot rotation noise (deg)")
-    ("sigma-robot-translation-m", po::value(&cli.refinement.sigmas.robot_translation_m)
-       ->default_value(defaults.refinement.sigmas.robot_translation_m), "pose refinement: robot translation noise (m)")
-    ("sigma-camera-rotation-deg", po::value(&cli.refinement.sigmas.camera_rotation_deg)
-       ->default_value(defaults.refinement.sigmas.camera_rotation_deg), "pose refinement: camera rotation noise (deg)")
-    ("sigma-camera-translation-m", po::value(&cli.refinement.sigmas.camera_translation_m)
-       ->default_value(defaults.refinement.sigmas.camera_translation_m), "pose refinement: camera translation noise (m)")
-    ("sigma-stereo-rotation-deg", po::value(&cli.refinement.sigmas.stereo_rotation_deg)
-       ->default_value(defaults.refinement.sigmas.stereo_rotation_deg), "stereo extrinsic rotation accuracy (deg)")
-    ("sigma-stereo-translation-m", po::value(&cli.refinement.sigmas.stereo_translation_m)
-       ->default_value(defaults.refinement.sigmas.stereo_translation_m), "stereo extrinsic translation accuracy (m)")
-    ("robust-loss", po::value(&robust_loss)->default_value(toString(defaults.refinement.loss)),
-     "refinement loss: none|huber|cauchy")
-    ("robust-scale", po::value(&cli.refinement.loss_scale)->default_value(defaults.refinement.loss_scale),
-     "where the robust loss stops being quadratic, per residual component (sigmas for pose)")
-    ("reject-outliers", po::value(&reject_outliers)->default_value(defaults.outliers.reject),
-     "consensus step: leave out samples that disagree with the rest (true|false)")
-    ("outlier-threshold", po::value(&cli.outliers.threshold)->default_value(defaults.outliers.threshold),
-     "consensus: outlier beyond this many median distances")
-    ("validate", po::value(&validation)->default_value(defaults.validation.enabled),
-     "Eq. 30 cross-validation of held-out samples (true|false)");
+    ("output,o", po::value(&output), "write the result file here (with --method/--refine all: the first row that succeeds)")
+    ("ground-truth", po::value(&truth_path), "a result file holding the true transform: adds error columns (Eqs. 27-29)")
+    ("verbose", po::bool_switch(&verbose), "let the libraries (Ceres, glog) print their messages");
   // clang-format on
+  // Every solver setting of config/calibration.yaml, from the one table (io/options_io.h).
+  for (const OptionSpec& spec : calibrationOptionTable()) {
+    const auto s = kShortFlags.find(spec.flag);
+    const std::string name = spec.flag + (s == kShortFlags.end() ? "" : "," + s->second);
+    desc.add_options()(name.c_str(), po::value<std::string>(), flagHelp(spec, defaults).c_str());
+  }
 
   po::variables_map vm;
-  if (const auto code = tools::parseCommandLine(argc, argv, "handeye_calibrate", desc, vm)) return *code;
-  if (samples_path.empty()) return tools::usageError("handeye_calibrate", "--samples FILE is required");
+  if (const auto code = tools::parseCommandLine(argc, argv, kProgram, desc, vm)) return *code;
+  if (samples_path.empty()) return tools::usageError(kProgram, "--samples FILE is required");
+  tools::quietLibraryLogging(argv[0], verbose);
 
-  const auto given = [&](const char* name) { return vm.count(name) && !vm[name].defaulted(); };
-  try {
-    CalibrationOptions options = config_path.empty() ? defaults : loadCalibrationOptions(config_path);
-    if (given("ata-init")) options.ata_init = cli.ata_init;
-    if (given("ata-tolerance")) options.solver.ata_tolerance = cli.solver.ata_tolerance;
-    if (given("ata-stable-iterations")) options.solver.ata_stable_iterations = cli.solver.ata_stable_iterations;
-    if (given("ata-max-iterations")) options.solver.ata_max_iterations = cli.solver.ata_max_iterations;
-    if (given("min-rotation-deg")) options.motions.min_rotation_deg = cli.motions.min_rotation_deg;
-    if (given("max-rotation-deg")) options.motions.max_rotation_deg = cli.motions.max_rotation_deg;
-    if (given("min-axis-spread-deg")) options.min_axis_spread_deg = cli.min_axis_spread_deg;
-    NoiseSigmas& sig = options.refinement.sigmas;
-    if (given("sigma-robot-rotation-deg")) sig.robot_rotation_deg = cli.refinement.sigmas.robot_rotation_deg;
-    if (given("sigma-robot-translation-m")) sig.robot_translation_m = cli.refinement.sigmas.robot_translation_m;
-    if (given("sigma-camera-rotation-deg")) sig.camera_rotation_deg = cli.refinement.sigmas.camera_rotation_deg;
-    if (given("sigma-camera-translation-m")) sig.camera_translation_m = cli.refinement.sigmas.camera_translation_m;
-    if (given("sigma-stereo-rotation-deg")) sig.stereo_rotation_deg = cli.refinement.sigmas.stereo_rotation_deg;
-    if (given("sigma-stereo-translation-m")) sig.stereo_translation_m = cli.refinement.sigmas.stereo_translation_m;
-    if (given("robust-loss")) options.refinement.loss = parseRobustLoss(robust_loss);
-    if (given("robust-scale")) options.refinement.loss_scale = cli.refinement.loss_scale;
-    if (given("reject-outliers")) options.outliers.reject = reject_outliers;
-    if (given("outlier-threshold")) options.outliers.threshold = cli.outliers.threshold;
-    if (given("validate")) options.validation.enabled = validation;
-    if (given("pairs") || config_path.empty()) options.motions.pairing = parsePairing(pairs);
-    if (given("stereo") || config_path.empty()) options.stereo = parseStereoMode(stereo);
-    if (!given("method") && !config_path.empty()) method = options.method;
-    if (!given("refine") && !config_path.empty()) refine = toString(options.refine);
-
-    const SampleSet set = loadSamples(samples_path);
-    std::optional<ResultFile> truth;
-    if (!truth_path.empty()) truth = loadResult(truth_path);
-
-    const std::vector<std::string> methods = expandList(method, solverNames());
-    const std::vector<std::string> refines = expandList(refine, {"none", "motion", "pose"});
-    for (const auto& m : methods) findSolver(m);
-    for (const auto& r : refines) parseRefinement(r);
-
-    if (methods.size() == 1 && refines.size() == 1) {
-      options.method = methods[0];
-      options.refine = parseRefinement(refines[0]);
-      const CalibrationResult result = calibrate(set, options);
-      printResult(result);
-      if (truth) {
-        const PoseError e = poseError(result.parent_T_camera, truth->parent_T_child);
-        std::printf("error against ground truth: %.4f deg, %.4f mm\n", e.rotation_rad * kRadToDeg,
-                    e.translation * 1000.0);
-      }
-      if (!output.empty()) {
-        saveResult(output, result);
-        std::printf("result written to %s\n", output.c_str());
-      }
-      return 0;
+  CalibrationOptions options = config_path.empty() ? defaults : loadCalibrationOptions(config_path);
+  std::string method = options.method, refine = toString(options.refine);
+  for (const OptionSpec& spec : calibrationOptionTable()) {
+    if (!vm.count(spec.flag)) continue;
+    const std::string text = vm[spec.flag].as<std::string>();
+    if ((spec.key == "method" || spec.key == "refine") && text == "all") {
+      (spec.key == "method" ? method : refine) = text;
+      continue;
     }
-
-    std::printf("%-11s %-7s %12s %12s", "method", "refine", "rms_rot_deg", "rms_trans_mm");
-    if (truth) std::printf(" %12s %12s", "err_rot_deg", "err_trans_mm");
-    std::printf(" %11s %10s %4s %6s %9s\n", "val_rot_deg", "val_mm", "rej", "iters", "time_ms");
-    bool first = true;
-    for (const auto& m : methods) {
-      for (const auto& r : refines) {
-        options.method = m;
-        options.refine = parseRefinement(r);
-        std::printf("%-11s %-7s", m.c_str(), r.c_str());
-        try {
-          const CalibrationResult result = calibrate(set, options);
-          std::printf(" %12.4f %12.4f", result.rms_rotation_deg, result.rms_translation_mm);
-          if (truth) {
-            const PoseError e = poseError(result.parent_T_camera, truth->parent_T_child);
-            std::printf(" %12.4f %12.4f", e.rotation_rad * kRadToDeg, e.translation * 1000.0);
-          }
-          if (result.validation) {
-            std::printf(" %11.4f %10.4f", result.validation->median_rotation_deg, result.validation->median_translation_mm);
-          } else {
-            std::printf(" %11s %10s", "-", "-");
-          }
-          std::printf(" %4d %6d %9.2f\n", static_cast<int>(result.rejected.size()),
-                      result.solver_iterations + result.refine_iterations, result.solve_time_ms);
-          if (first && !output.empty()) {
-            saveResult(output, result);
-            std::printf("  (result of this row written to %s)\n", output.c_str());
-          }
-        } catch (const HandEyeError& e) {
-          std::printf("  failed: %s\n", e.what());
-        }
-        first = false;
-      }
+    try {
+      applyOptionText(spec, text, "--" + spec.flag, &options);
+    } catch (const HandEyeError& e) {
+      return tools::usageError(kProgram, e.what());
     }
-    return 0;
-  } catch (const HandEyeError& e) {
-    std::cerr << "handeye_calibrate: error: " << e.what() << "\n";
-    return 1;
+    if (spec.key == "method") method = options.method;
+    if (spec.key == "refine") refine = toString(options.refine);
   }
+  if (options.motions.max_rotation_deg <= options.motions.min_rotation_deg) {
+    std::ostringstream s;
+    s << "--max-rotation-deg: " << options.motions.max_rotation_deg << " must be above --min-rotation-deg ("
+      << options.motions.min_rotation_deg << ")";
+    return tools::usageError(kProgram, s.str());
+  }
+
+  const SampleSet set = loadSamples(samples_path);
+  std::optional<ResultFile> truth;
+  if (!truth_path.empty()) truth = loadResult(truth_path);
+  const std::vector<std::string> methods = expandList(method, solverNames());
+  const std::vector<std::string> refines = expandList(refine, {"none", "motion", "pose"});
+  // What goes wrong from here on is about the samples: the error names their file.
+  try {
+    if (methods.size() > 1 || refines.size() > 1) return runTable(set, options, methods, refines, truth, output);
+  } catch (const HandEyeError& e) {
+    throw HandEyeError(samples_path + ": " + e.what());
+  }
+  options.method = methods[0];
+  options.refine = parseRefinement(refines[0]);
+  CalibrationResult result;
+  try {
+    result = calibrate(set, options);
+  } catch (const HandEyeError& e) {
+    throw HandEyeError(samples_path + ": " + e.what());
+  }
+  printResult(result);
+  if (truth) {
+    const PoseError e = poseError(result.parent_T_camera, truth->parent_T_child);
+    std::printf("error against ground truth: %.4f deg, %.4f mm\n", e.rotation_rad * kRadToDeg, e.translation * 1000.0);
+  }
+  if (!output.empty()) {
+    saveResult(output, result);
+    std::printf("result written to %s\n", output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return tools::runMain(kProgram, [&] { return run(argc, argv); });
 }

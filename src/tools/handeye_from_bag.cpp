@@ -9,13 +9,14 @@
 #include <vector>
 
 #include "command_line.h"
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/yaml_io.h"
-#include "handeye_ata/core/yaml_util.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/ros/bag_collection.h"
+#include "quiet_logging.h"
 
 namespace po = boost::program_options;
 using namespace handeye_ata;
@@ -47,11 +48,11 @@ void printStats(const BagCollection& c) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string bag_path, samples_out, result_out, detector_params, target_file;
   std::vector<std::string> param_files, assignments;
   BagImages images;
-  bool samples_only = false;
+  bool samples_only = false, verbose = false;
   po::options_description desc(
       "handeye_from_bag: take the calibration samples from a bag file exactly as the handeye_calibrator node\n"
       "would if the bag were played to it in auto mode, and calibrate them. No ROS master needed.\n"
@@ -73,7 +74,8 @@ int main(int argc, char** argv) {
     ("right-camera-info", po::value(&images.right_info_topic), "camera_info of --right-images (default: beside it)")
     ("detector-params", po::value(&detector_params),
      "target_detector parameter file (config/target_detector.yaml format: target_file, detection, stereo_check, ...)")
-    ("target", po::value(&target_file), "target file (config/targets/*.yaml); overrides target_file of --detector-params");
+    ("target", po::value(&target_file), "target file (config/targets/*.yaml); overrides target_file of --detector-params")
+    ("verbose", po::bool_switch(&verbose), "let the libraries (Ceres, glog) print their messages");
   // clang-format on
   po::positional_options_description positional;
   positional.add("bag", 1);
@@ -95,9 +97,12 @@ int main(int argc, char** argv) {
   if (samples_out.empty()) samples_out = stem + ".samples.yaml";
   if (result_out.empty()) result_out = stem + ".result.yaml";
 
-  try {
+  tools::quietLibraryLogging(argv[0], verbose);
+  {
     NodeSettings settings;
-    for (const auto& file : param_files) settings = parseNodeSettings(readTextFile(file), file, settings);
+    for (const auto& file : param_files) {
+      settings = parseNodeSettings(readTextFile(file, kMaxSettingsFileBytes), file, settings);
+    }
     for (const auto& a : assignments) settings = parseNodeSettings(keyValueToYaml(a), "--set " + a, settings);
     settings.pairing.mode = CaptureMode::Auto;
 
@@ -134,9 +139,10 @@ int main(int argc, char** argv) {
                 result.method.c_str(), toString(result.refine).c_str(), result.samples_used, result.rms_rotation_deg,
                 result.rms_translation_mm, result_out.c_str());
     for (const auto& w : result.diagnostics.warnings) std::printf("warning: %s\n", w.c_str());
-  } catch (const HandEyeError& e) {
-    std::cerr << "handeye_from_bag: " << e.what() << "\n";
-    return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return tools::runMain("handeye_from_bag", [&] { return run(argc, argv); });
 }

@@ -1,18 +1,32 @@
 // handeye_synth: write a synthetic samples file by the paper's protocol (Eqs. 25-26) and its ground truth.
 #include <boost/program_options.hpp>
+#include <cmath>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 #include "command_line.h"
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 namespace po = boost::program_options;
 using namespace handeye_ata;
 
-int main(int argc, char** argv) {
+namespace {
+
+constexpr const char* kProgram = "handeye_synth";
+
+// A flag's value within [lo, hi] (finite); "--FLAG: must be in [lo, hi], got V" otherwise.
+void checkRange(const char* flag, double value, double lo, double hi) {
+  if (std::isfinite(value) && value >= lo && value <= hi) return;
+  std::ostringstream s;
+  s << "--" << flag << ": must be in [" << lo << ", " << hi << "], got " << value;
+  throw HandEyeError(s.str());
+}
+
+int run(int argc, char** argv) {
   SyntheticOptions o;
   std::string out_path, truth_path, setup = "eye_in_hand";
   double motion_translation_mm = 10.0, robot_noise_mm = 0.0, camera_noise_mm = 0.0, stereo_noise_mm = 0.0;
@@ -44,49 +58,70 @@ int main(int argc, char** argv) {
     ("seed", po::value(&o.seed)->default_value(o.seed), "random seed");
   // clang-format on
   po::variables_map vm;
-  if (const auto code = tools::parseCommandLine(argc, argv, "handeye_synth", desc, vm)) return *code;
-  if (out_path.empty()) return tools::usageError("handeye_synth", "--out FILE is required");
+  if (const auto code = tools::parseCommandLine(argc, argv, kProgram, desc, vm)) return *code;
+  if (out_path.empty()) return tools::usageError(kProgram, "--out FILE is required");
   try {
-    o.setup = parseSetup(setup);
-    o.motion_translation_m = motion_translation_mm / 1000.0;
-    o.robot_noise_translation_m = robot_noise_mm / 1000.0;
-    o.camera_noise_translation_m = camera_noise_mm / 1000.0;
-    o.stereo_noise_translation_m = stereo_noise_mm / 1000.0;
-    SyntheticData d = generateSynthetic(o);
-    d.samples.frames.robot_base = "base";
-    d.samples.frames.robot_effector = "effector";
-    d.samples.frames.camera = "camera_left";
-    d.samples.frames.camera_right = "camera_right";
-    saveSamples(out_path, d.samples);
-    std::cout << "wrote " << d.samples.samples.size() << " samples to " << out_path << "\n";
-    if (!d.corrupted.empty()) {
-      std::cout << "samples with a wrong robot pose:";
-      for (int i : d.corrupted) std::cout << " " << i;
-      std::cout << "\n";
+    // Noise beyond these is no longer a pose error of a robot or camera; spreads beyond them leave the workspace.
+    checkRange("poses", o.num_poses, 3, 1e6);
+    checkRange("motion-rotation-deg", o.motion_rotation_deg, 0, 180);
+    checkRange("motion-translation-mm", motion_translation_mm, 0, 1e5);
+    checkRange("robot-noise-deg", o.robot_noise_rotation_deg, 0, 90);
+    checkRange("robot-noise-mm", robot_noise_mm, 0, 1e4);
+    checkRange("camera-noise-deg", o.camera_noise_rotation_deg, 0, 90);
+    checkRange("camera-noise-mm", camera_noise_mm, 0, 1e4);
+    checkRange("stereo-noise-deg", o.stereo_noise_rotation_deg, 0, 90);
+    checkRange("stereo-noise-mm", stereo_noise_mm, 0, 1e4);
+    checkRange("corrupt", o.corrupted, 0, o.num_poses);
+    try {
+      o.setup = parseSetup(setup);
+    } catch (const HandEyeError& e) {
+      throw HandEyeError(std::string("--setup: ") + e.what());
     }
-    if (!truth_path.empty()) {
-      CalibrationResult truth;
-      truth.setup = o.setup;
-      truth.parent_frame = parentFrame(d.samples);
-      truth.child_frame = d.samples.frames.camera;
-      truth.anchor_frame = o.setup == Setup::EyeInHand ? d.samples.frames.robot_base : d.samples.frames.robot_effector;
-      truth.parent_T_camera = d.parent_T_camera;
-      truth.anchor_T_target = d.anchor_T_target;
-      truth.method = "ground_truth";
-      truth.stereo = o.stereo;
-      truth.samples_used = o.num_poses;
-      if (o.stereo) {
-        truth.child_frame_right = d.samples.frames.camera_right;
-        truth.left_T_right = d.left_T_right;
-        truth.stereo_extrinsic_source = "ground truth";
-        truth.parent_T_camera_right = d.parent_T_camera * d.left_T_right;
-      }
-      saveResult(truth_path, truth);
-      std::cout << "wrote the ground truth to " << truth_path << "\n";
-    }
-    return 0;
   } catch (const HandEyeError& e) {
-    std::cerr << "handeye_synth: error: " << e.what() << "\n";
-    return 1;
+    return tools::usageError(kProgram, e.what());
   }
+  o.motion_translation_m = motion_translation_mm / 1000.0;
+  o.robot_noise_translation_m = robot_noise_mm / 1000.0;
+  o.camera_noise_translation_m = camera_noise_mm / 1000.0;
+  o.stereo_noise_translation_m = stereo_noise_mm / 1000.0;
+  SyntheticData d = generateSynthetic(o);
+  validateSamples(d.samples);  // what is written must read back
+  d.samples.frames.robot_base = "base";
+  d.samples.frames.robot_effector = "effector";
+  d.samples.frames.camera = "camera_left";
+  d.samples.frames.camera_right = "camera_right";
+  saveSamples(out_path, d.samples);
+  std::cout << "wrote " << d.samples.samples.size() << " samples to " << out_path << "\n";
+  if (!d.corrupted.empty()) {
+    std::cout << "samples with a wrong robot pose:";
+    for (int i : d.corrupted) std::cout << " " << i;
+    std::cout << "\n";
+  }
+  if (!truth_path.empty()) {
+    CalibrationResult truth;
+    truth.setup = o.setup;
+    truth.parent_frame = parentFrame(d.samples);
+    truth.child_frame = d.samples.frames.camera;
+    truth.anchor_frame = o.setup == Setup::EyeInHand ? d.samples.frames.robot_base : d.samples.frames.robot_effector;
+    truth.parent_T_camera = d.parent_T_camera;
+    truth.anchor_T_target = d.anchor_T_target;
+    truth.method = "ground_truth";
+    truth.stereo = o.stereo;
+    truth.samples_used = o.num_poses;
+    if (o.stereo) {
+      truth.child_frame_right = d.samples.frames.camera_right;
+      truth.left_T_right = d.left_T_right;
+      truth.stereo_extrinsic_source = "ground truth";
+      truth.parent_T_camera_right = d.parent_T_camera * d.left_T_right;
+    }
+    saveResult(truth_path, truth);
+    std::cout << "wrote the ground truth to " << truth_path << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return tools::runMain(kProgram, [&] { return run(argc, argv); });
 }

@@ -12,7 +12,7 @@
 namespace po = boost::program_options;
 using namespace handeye_ata;
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string target_path, out;
   BoardDrawingOptions o;
   double margin_mm = o.margin_m * 1000.0;
@@ -49,8 +49,12 @@ int main(int argc, char** argv) {
                 out.c_str(), describeTarget(target).c_str(), page.width_m * 1000.0, page.height_m * 1000.0,
                 page.origin_x_m * 1000.0, page.origin_y_m * 1000.0);
   } catch (const std::exception& e) {
-    std::cerr << "make_target: " << e.what() << "\n";
+    std::cerr << "make_target: " << tools::oneLine(e.what()) << "\n";
     return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return tools::runMain("make_target", [&] { return run(argc, argv); });
 }

@@ -14,6 +14,7 @@
 #include "command_line.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/render.h"
 #include "handeye_ata/io/yaml_io.h"
@@ -39,14 +40,7 @@ Eigen::Isometry3d parsePoseText(const std::string& text) {
 }
 
 std::vector<Eigen::Isometry3d> loadPoses(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw HandEyeError(path + ": cannot open");
-  } catch (const YAML::Exception& e) {
-    throw HandEyeError(path + ": invalid YAML: " + e.what());
-  }
+  YAML::Node root = loadYaml(readTextFile(path, kMaxDataFileBytes), path);
   if (root.IsMap() && root["poses"]) root = root["poses"];
   if (!root.IsSequence()) throw HandEyeError(path + ": expected a list of {translation, rotation} (or poses: [...])");
   std::vector<Eigen::Isometry3d> poses;
@@ -62,7 +56,7 @@ std::vector<Eigen::Isometry3d> loadPoses(const std::string& path) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string camera_path, target_path, pose_text, poses_path, out, out_dir;
   RenderOptions ro;
   uint64_t seed = 1;
@@ -119,8 +113,12 @@ int main(int argc, char** argv) {
       std::printf("%s\n", path.c_str());
     }
   } catch (const std::exception& e) {
-    std::cerr << "render_target: " << e.what() << "\n";
+    std::cerr << "render_target: " << tools::oneLine(e.what()) << "\n";
     return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return tools::runMain("render_target", [&] { return run(argc, argv); });
 }

@@ -1,8 +1,10 @@
-#include "handeye_ata/core/motions.h"
-
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <set>
+
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/motions.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -58,4 +60,59 @@ TEST(Motions, ParsePairing) {
 TEST(Motions, MismatchedListsAreAnError) {
   std::vector<Eigen::Isometry3d> P(3, Eigen::Isometry3d::Identity()), C(2, Eigen::Isometry3d::Identity());
   EXPECT_THROW(buildMotions(P, C, MotionOptions()), HandEyeError);
+}
+
+TEST(Motions, AllPairsAboveTheCapAreSpreadOverTheRecording) {
+  // 1000 samples: 499500 pairs; a cap of 10000 gives each sample 10 partners at offsets up to n/2 - 1.
+  const int n = 1000, cap = 10000;
+  int partners = -1;
+  const auto pairs = motionPairs(n, Pairing::All, cap, &partners);
+  EXPECT_EQ(partners, 10);
+  EXPECT_EQ(pairs.size(), 10000u);
+  std::set<std::pair<int, int>> unique(pairs.begin(), pairs.end());
+  EXPECT_EQ(unique.size(), pairs.size());
+  std::vector<int> count(n, 0);
+  std::set<int> offsets;
+  for (const auto& [i, j] : pairs) {
+    ASSERT_LT(i, j);
+    ASSERT_GE(i, 0);
+    ASSERT_LT(j, n);
+    ++count[i];
+    ++count[j];
+    offsets.insert(std::min(j - i, n - (j - i)));
+  }
+  for (int c : count) EXPECT_EQ(c, 20);  // every sample in 2 k motions
+  EXPECT_EQ(offsets.size(), 10u);
+  EXPECT_EQ(*offsets.rbegin(), n / 2 - 1);  // the far end of the recording
+  EXPECT_EQ(*offsets.begin(), 50);
+  // Below the cap: every pair, and no partners.
+  EXPECT_EQ(motionPairs(100, Pairing::All, cap, &partners).size(), 4950u);
+  EXPECT_EQ(partners, 0);
+  // Odd n, and a cap below n: one partner each at the farthest offset.
+  EXPECT_EQ(motionPairs(1001, Pairing::All, 500, &partners).size(), 1001u);
+  EXPECT_EQ(partners, 1);
+  // Few samples, a tiny cap: still one partner each.
+  EXPECT_EQ(motionPairs(10, Pairing::All, 10, &partners).size(), 10u);
+  EXPECT_EQ(partners, 1);
+}
+
+TEST(Motions, TheMotionSetSaysHowItWasSubsampled) {
+  std::vector<Eigen::Isometry3d> P, C;
+  for (int k = 0; k < 300; ++k) {
+    P.push_back(
+        makePose(Eigen::Vector3d(0.3 * std::sin(k), 0.2 * std::cos(1.3 * k), 0.1 * k), Eigen::Vector3d::Zero()));
+    C.push_back(P.back().inverse());
+  }
+  MotionOptions o;
+  o.max_pairs = 3000;
+  const MotionSet set = buildMotions(P, C, o);
+  EXPECT_EQ(set.stats.pairs_possible, 44850);
+  EXPECT_EQ(set.stats.pairs_formed, 3000);
+  EXPECT_EQ(set.stats.partners, 10);
+  EXPECT_EQ(set.stats.candidates, 3000);
+  EXPECT_EQ(describeSubsampling(set.stats, o.max_pairs),
+            "motions from 3000 of the 44850 sample pairs (more than max_pairs 3000): each sample paired with 10 "
+            "others at offsets spread evenly over the recording");
+  o.max_pairs = 100000;
+  EXPECT_EQ(describeSubsampling(buildMotions(P, C, o).stats, o.max_pairs), "");
 }

@@ -1,8 +1,9 @@
-#include "handeye_ata/io/options_io.h"
-
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/io/options_io.h"
 
 using namespace handeye_ata;
 
@@ -74,8 +75,9 @@ TEST(OptionsFile, StereoRobustnessAndValidationKeys) {
   EXPECT_NE(errorOf("robust_loss: tukey\n").find("robust_loss: unknown robust loss 'tukey'"), std::string::npos);
   EXPECT_NE(errorOf("outliers: {reject: maybe}\n").find("outliers.reject: expected true or false"), std::string::npos);
   EXPECT_NE(errorOf("outliers: {thresold: 3}\n").find("outliers.thresold: unknown key"), std::string::npos);
-  EXPECT_NE(errorOf("validation: {folds: 1}\n").find("validation.folds: must be at least 2"), std::string::npos);
-  EXPECT_NE(errorOf("sigmas: {stereo_translation_m: 0}\n").find("must be positive"), std::string::npos);
+  EXPECT_NE(errorOf("validation: {folds: 1}\n").find("validation.folds: must be in [2, 1000], got 1"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sigmas: {stereo_translation_m: 0}\n").find("must be in [1e-09, 10], got 0"), std::string::npos);
 }
 
 TEST(OptionsFile, KeysOverrideTheBase) {
@@ -99,10 +101,72 @@ TEST(OptionsFile, TyposAndBadValuesAreErrors) {
   EXPECT_NE(errorOf("method: magic\n").find("method: unknown method 'magic'"), std::string::npos);
   EXPECT_NE(errorOf("refine: lm\n").find("refine: unknown refinement"), std::string::npos);
   EXPECT_NE(errorOf("stereo: maybe\n").find("stereo: unknown stereo mode 'maybe'"), std::string::npos);
-  EXPECT_NE(errorOf("sigmas: {robot_rotation_deg: -1}\n").find("sigmas.robot_rotation_deg: must be positive"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("sigmas: {robot_rotation_deg: -1}\n").find("sigmas.robot_rotation_deg: must be in [1e-06, 90], got -1"),
+      std::string::npos);
   EXPECT_NE(errorOf("ata: {stable_iterations: 2.5}\n").find("whole number"), std::string::npos);
   EXPECT_NE(errorOf("min_rotation_deg: ten\n").find("expected a number"), std::string::npos);
   EXPECT_NE(errorOf("min_rotation_deg: 50\nmax_rotation_deg: 40\n").find("above min_rotation_deg"), std::string::npos);
   EXPECT_NE(errorOf("[1, 2]\n").find("expected a mapping"), std::string::npos);
+}
+
+TEST(OptionsFile, EveryNumberHasARangeAndMustBeFinite) {
+  // The values an adversarial run found accepted: a negative iteration cap, NaN thresholds and tolerances.
+  EXPECT_EQ(errorOf("ata: {max_iterations: -5}\n"), "opts.yaml: ata.max_iterations: must be in [1, 1e+07], got -5");
+  EXPECT_EQ(errorOf("min_rotation_deg: .nan\n"), "opts.yaml: min_rotation_deg: not a finite number (.nan)");
+  EXPECT_EQ(errorOf("outliers: {threshold: .nan}\n"), "opts.yaml: outliers.threshold: not a finite number (.nan)");
+  EXPECT_EQ(errorOf("ata: {tolerance: .inf}\n"), "opts.yaml: ata.tolerance: not a finite number (.inf)");
+  EXPECT_EQ(errorOf("robust_scale: -.inf\n"), "opts.yaml: robust_scale: not a finite number (-.inf)");
+  EXPECT_EQ(errorOf("max_rotation_deg: 181\n"), "opts.yaml: max_rotation_deg: must be in (0, 180], got 181");
+  EXPECT_EQ(errorOf("max_pairs: 0\n"), "opts.yaml: max_pairs: must be in [1, 1e+08], got 0");
+  EXPECT_EQ(errorOf("ata: {tolerance: [1]}\n"), "opts.yaml: ata.tolerance: expected a number, got a list");
+  EXPECT_EQ(errorOf("ata: 3\n"), "opts.yaml: ata: expected a mapping");
+  EXPECT_EQ(errorOf("ata_init: ata\n"), "opts.yaml: ata_init: must be identity or another method than ata");
+  // What yaml-cpp would take silently: a key twice (the first would win), a key that is not text.
+  EXPECT_EQ(errorOf("setup: 1\nmethod: tsai\nmethod: ata\n").find("opts.yaml: line 3: duplicate key 'method'"), 0u);
+  EXPECT_EQ(errorOf("? [a]\n: 1\n"), "opts.yaml: line 1: a key must be plain text, not a list");
+}
+
+TEST(OptionTable, CoversEveryKeyOfTheShippedFileOnceWithAFlag) {
+  // Every key of config/calibration.yaml is in the table (the file loads), and the table has no key twice and
+  // no flag twice.
+  std::set<std::string> keys, flags;
+  for (const OptionSpec& spec : calibrationOptionTable()) {
+    EXPECT_TRUE(keys.insert(spec.key).second) << spec.key;
+    EXPECT_TRUE(flags.insert(spec.flag).second) << spec.flag;
+    EXPECT_FALSE(spec.help.empty()) << spec.key;
+    // The default shown by --help reads back to the default.
+    CalibrationOptions o;
+    applyOptionText(spec, spec.show(CalibrationOptions()), "--" + spec.flag, &o);
+    EXPECT_EQ(spec.show(o), spec.show(CalibrationOptions())) << spec.key;
+  }
+  EXPECT_NO_THROW(loadCalibrationOptions(std::string(PACKAGE_DIR) + "/config/calibration.yaml"));
+}
+
+TEST(OptionTable, CommandLineTextIsCheckedLikeTheFile) {
+  const auto flagError = [](const std::string& flag, const std::string& text) -> std::string {
+    for (const OptionSpec& spec : calibrationOptionTable()) {
+      if (spec.flag != flag) continue;
+      CalibrationOptions o;
+      try {
+        applyOptionText(spec, text, "--" + flag, &o);
+      } catch (const HandEyeError& e) {
+        return e.what();
+      }
+      return "";
+    }
+    return "no such flag";
+  };
+  EXPECT_EQ(flagError("ata-max-iterations", "-5"), "--ata-max-iterations: must be in [1, 1e+07], got -5");
+  EXPECT_EQ(flagError("min-rotation-deg", "nan"), "--min-rotation-deg: expected a number, got nan");
+  EXPECT_EQ(flagError("outlier-threshold", "1e400"), "--outlier-threshold: expected a number, got 1e400");
+  EXPECT_EQ(flagError("ata-tolerance", ".nan"), "--ata-tolerance: not a finite number (.nan)");
+  EXPECT_EQ(flagError("robust-scale", "2.5"), "");
+  EXPECT_EQ(flagError("method", "magic").rfind("--method: unknown method 'magic'", 0), 0u);
+  EXPECT_EQ(flagError("reject-outliers", "maybe"), "--reject-outliers: expected true or false, got maybe");
+  CalibrationOptions o;
+  for (const OptionSpec& spec : calibrationOptionTable()) {
+    if (spec.flag == "ata-max-iterations") applyOptionText(spec, "50", "--ata-max-iterations", &o);
+  }
+  EXPECT_EQ(o.solver.ata_max_iterations, 50);
 }

@@ -372,3 +372,76 @@ TEST(MotionDiversity, AxisSpreadSeesRotationsAboutOneAxis) {
   EXPECT_NEAR(motionDiversity(one_axis).max_rotation_deg, 0.8 * 180.0 / M_PI, 1e-9);
   EXPECT_EQ(motionDiversity(SampleSet()).axis_spread_deg, 0.0);
 }
+
+TEST(SamplePairer, ARobotPoseFromTheFutureIsRefusedAndThePairingGoesOn) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  SamplePairer p(o);
+  std::vector<Sample> taken;
+  for (int k = 0; k < 4; ++k) {
+    const double t = traj.pauseStart(k);
+    for (int i = 0; i <= 180; ++i) {
+      const double stamp = t + i / 200.0;
+      p.addRobotPose(stamped(stamp, traj.at(stamp)), stamp);
+    }
+    // One pose stamped a day ahead of the clock (a bad publisher): refused, counted.
+    p.addRobotPose(stamped(t + 86400.0, traj.at(t)), t + 0.9);
+    p.addObservation(stamped(t + 0.5, kCameraTTarget), t + 0.9);
+    for (const auto& s : p.update(t + 0.9, taken)) taken.push_back(s);
+  }
+  EXPECT_EQ(taken.size(), 4u);
+  EXPECT_EQ(count(p, Rejection::Stale), 0) << p.stats().last_rejection;
+  EXPECT_EQ(p.stats().robot_rejected[static_cast<int>(Rejection::Future)], 4);
+  // Within max_future_s ahead is fine (a clock slightly behind), beyond it refused.
+  p.addRobotPose(stamped(traj.pauseStart(3) + 10.5, traj.at(traj.pauseStart(3))), traj.pauseStart(3) + 1.0);
+  EXPECT_EQ(p.stats().robot_rejected[static_cast<int>(Rejection::Future)], 4);
+  EXPECT_EQ(p.stats().robot_poses, 4 * 181 + 1);
+}
+
+TEST(SamplePairer, AnObservationFromTheFutureIsRefused) {
+  SamplePairer p;
+  p.addObservation(stamped(1000.0, kCameraTTarget), 10.0);
+  EXPECT_EQ(count(p, Rejection::Future), 1);
+  EXPECT_NE(p.stats().last_rejection.find("990.000 s ahead of the clock"), std::string::npos)
+      << p.stats().last_rejection;
+  EXPECT_EQ(p.pending(), 0u);
+  // A clock that has not started (simulated time before its first message) judges nothing.
+  p.addObservation(stamped(1000.0, kCameraTTarget), 0.0);
+  EXPECT_EQ(count(p, Rejection::Future), 1);
+}
+
+TEST(SamplePairer, AClockJumpingBackClearsTheBuffers) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  SamplePairer p(o);
+  std::vector<Sample> taken;
+  // The session, then the same bag played again from its start: the stamps and the clock go back 6 s.
+  for (double offset : {0.0, -6.0}) {
+    for (int k = 0; k < 2; ++k) {
+      const double t = traj.pauseStart(2 * (offset == 0.0 ? 0 : 1) + k) + (offset == 0.0 ? 0.0 : offset);
+      const int pose = 2 * (offset == 0.0 ? 0 : 1) + k;
+      for (int i = 0; i <= 180; ++i) {
+        const double stamp = t + i / 200.0;
+        p.addRobotPose(stamped(stamp, traj.at(traj.pauseStart(pose) + i / 200.0)), stamp);
+      }
+      p.addObservation(stamped(t + 0.5, kCameraTTarget), t + 0.9);
+      for (const auto& s : p.update(t + 0.9, taken)) taken.push_back(s);
+    }
+  }
+  EXPECT_EQ(taken.size(), 4u) << p.stats().last_rejection;
+  EXPECT_EQ(p.stats().clock_jumps_back, 1);
+  EXPECT_EQ(count(p, Rejection::Stale), 0);
+  // The robot poses before the jump are gone: only those since it remain.
+  EXPECT_LT(p.robotPoses().newest(), traj.pauseStart(3));
+  EXPECT_EQ(p.robotPoses().size(), 2u * 181u);
+}
+
+TEST(CheckPose, TranslationsBeyondTheBoundAreNotFinite) {
+  StampedPose p;
+  p.translation = Eigen::Vector3d(1.8e300, 0, 0);
+  EXPECT_EQ(checkPose(p, 1e-3, nullptr), Rejection::NotFinite);
+  p.translation = Eigen::Vector3d(999, 0, 0);
+  EXPECT_FALSE(checkPose(p, 1e-3, nullptr).has_value());
+}

@@ -211,3 +211,47 @@ TEST(SessionPath, DefaultsUnderRosHomeAndExpandsTilde) {
   unsetenv("ROS_HOME");
   setenv("HOME", home.c_str(), 1);
 }
+
+TEST_F(SampleStoreTest, AFailedWriteKeepsTheSamplesInMemoryAndCountsOnlyWhatIsStored) {
+  SampleStore store(header_, path_);
+  store.open(false);
+  store.add(sample(0));
+  store.add(sample(1));
+  ASSERT_EQ(store.stored(), 2u);
+  ASSERT_FALSE(store.behind());
+  // The session's folder goes away and a file takes its name: every write fails (ENOTDIR), as on a full disk.
+  const fs::path session = fs::path(path_).parent_path(), moved = dir_ / "moved";
+  fs::rename(session, moved);
+  writeText(session.string(), "not a folder");
+  EXPECT_THROW(store.add(sample(2)), HandEyeError);
+  EXPECT_THROW(store.add(sample(3)), HandEyeError);
+  EXPECT_EQ(store.samples().size(), 4u);  // nothing lost
+  EXPECT_EQ(store.stored(), 2u);          // and nothing counted that is not on disk
+  EXPECT_TRUE(store.behind());
+  EXPECT_NE(store.writeError().find("Not a directory"), std::string::npos) << store.writeError();
+  EXPECT_FALSE(store.retry());
+  EXPECT_EQ(loadSamples((moved / "samples.yaml").string()).samples.size(), 2u);  // the old file is intact
+  // The folder is back: the retry writes everything.
+  fs::remove(session);
+  fs::rename(moved, session);
+  EXPECT_TRUE(store.retry());
+  EXPECT_FALSE(store.behind());
+  EXPECT_EQ(store.writeError(), "");
+  EXPECT_EQ(store.stored(), 4u);
+  EXPECT_EQ(loadSamples(path_).samples.size(), 4u);
+}
+
+TEST_F(SampleStoreTest, ReplaceChecksLikeLoad) {
+  SampleStore store(header_, path_);
+  store.open(false);
+  store.add(sample(0));
+  SampleSet other = header_;
+  other.frames.camera = "another_camera";
+  other.samples = {sample(5), sample(6)};
+  EXPECT_THROW(store.replace(other, "other.yaml"), HandEyeError);
+  EXPECT_EQ(store.samples().size(), 1u);
+  other.frames.camera = header_.frames.camera;
+  store.replace(other, "other.yaml");
+  EXPECT_EQ(store.samples().size(), 2u);
+  EXPECT_EQ(store.stored(), 2u);
+}

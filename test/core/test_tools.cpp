@@ -8,8 +8,9 @@
 #include <filesystem>
 #include <string>
 
-#include "handeye_ata/io/yaml_io.h"
 #include "../common/run_command.h"
+#include "handeye_ata/core/yaml_util.h"
+#include "handeye_ata/io/yaml_io.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -82,8 +83,8 @@ TEST(HandeyeCalibrate, BadInputGivesOneLineAndNonZeroExit) {
   EXPECT_NE(r.out.find("samples[0].robot.rotation"), std::string::npos) << r.out;
 
   r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --method magic");
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.out.find("unknown method 'magic'"), std::string::npos) << r.out;
+  EXPECT_EQ(r.code, 2);  // a flag's value: a usage error
+  EXPECT_NE(r.out.find("--method: unknown method 'magic'"), std::string::npos) << r.out;
 
   r = run(kCalibrate + " --samples /nonexistent.yaml");
   EXPECT_EQ(r.code, 1);
@@ -129,8 +130,8 @@ TEST(HandeyeCalibrate, StereoOutliersAndValidationAreReported) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("sample 0 has no right-camera pose"), std::string::npos) << r.out;
   r = run(kCalibrate + " --samples " + samples + " --robust-loss tukey");
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.out.find("unknown robust loss 'tukey'"), std::string::npos) << r.out;
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--robust-loss: unknown robust loss 'tukey'"), std::string::npos) << r.out;
   for (const auto& f : {samples, truth, out}) std::filesystem::remove(f);
 }
 
@@ -167,4 +168,73 @@ TEST(HandeyeCalibrate, ConfigFileIsReadAndFlagsOverrideIt) {
   EXPECT_NE(r.out.find("methd: unknown key"), std::string::npos) << r.out;
   std::filesystem::remove(config);
   std::filesystem::remove(out);
+}
+
+TEST(HandeyeCalibrate, WhatAnAdversarialRunFoundGivesOneLineAndNoResult) {
+  const std::string samples = kData + "/handwritten_eye_in_hand.yaml", out = tempPath("hostile_result.yaml");
+  const std::string config = tempPath("hostile_config.yaml"), dup = tempPath("dup.yaml"), far = tempPath("far.yaml");
+  const auto oneLine = [](const CommandRun& r) { return std::count(r.out.begin(), r.out.end(), '\n') == 1; };
+  // A numeric flag out of range or not finite: exit 2, the flag named, nothing written.
+  for (const std::string flags : {"--ata-max-iterations -5", "--min-rotation-deg nan", "--outlier-threshold .nan",
+                                  "--ata-tolerance inf", "--robust-scale -1", "--max-rotation-deg 0.5"}) {
+    const CommandRun r = run(kCalibrate + " --samples " + samples + " --output " + out + " " + flags);
+    EXPECT_EQ(r.code, 2) << flags << ": " << r.out;
+    EXPECT_TRUE(oneLine(r)) << r.out;
+    EXPECT_NE(r.out.find(flags.substr(0, flags.find(' '))), std::string::npos) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(out)) << flags;
+  }
+  // A settings file with a key that is not text (yaml-cpp's conversion used to abort the tool).
+  writeFileAtomically(config, "? [a]\n: 1\n");
+  CommandRun r = run(kCalibrate + " --samples " + samples + " --config " + config);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_EQ(r.out, "handeye_calibrate: error: " + config + ": line 1: a key must be plain text, not a list\n");
+  // A key given twice: refused, not the first one taken.
+  std::string text = readTextFile(samples);
+  text.replace(text.find("setup: eye_in_hand"), 18, "setup: eye_on_base\nsetup: eye_in_hand");
+  writeFileAtomically(dup, text);
+  r = run(kCalibrate + " --samples " + dup);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find(dup + ": line 7: duplicate key 'setup' (first on line 6"), std::string::npos) << r.out;
+  // A translation of 1.8e308: refused at load, with the bound.
+  text = readTextFile(samples);
+  const size_t at = text.find("translation: [", text.find("samples:")) + 14;
+  text.replace(at, text.find(',', at) - at, "1.7e308");
+  writeFileAtomically(far, text);
+  r = run(kCalibrate + " --samples " + far + " --method daniilidis --refine none --output " + out);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_TRUE(oneLine(r)) << r.out;
+  EXPECT_NE(r.out.find("is beyond the 1000 m a pose may have"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // Not a regular file: refused at once.
+  r = run(kCalibrate + " --samples /dev/zero");
+  EXPECT_EQ(r.out, "handeye_calibrate: error: /dev/zero: not a regular file (a character device)\n");
+  for (const auto& f : {config, dup, far}) std::filesystem::remove(f);
+}
+
+TEST(HandeyeCalibrate, MethodAllFailsWhenEveryRowFailsAndWritesTheFirstThatSucceeds) {
+  const std::string out = tempPath("all_result.yaml");
+  // No motion set spreads its axes by 90 deg: every row fails.
+  CommandRun r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --method all --refine none " +
+                     "--min-axis-spread-deg 90 --output " + out);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("handeye_calibrate: error: " + kData + "/handwritten_eye_in_hand.yaml: every row failed"),
+            std::string::npos)
+      << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --method all --output " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(loadResult(out).method, solverNames()[0]);
+  std::filesystem::remove(out);
+}
+
+TEST(HandeyeSynth, NoiseAndSpreadsMustBeFiniteAndInRange) {
+  const std::string out = tempPath("synth_hostile.yaml");
+  for (const std::string flags : {"--robot-noise-deg inf", "--camera-noise-mm nan", "--poses 2", "--corrupt 50",
+                                  "--motion-rotation-deg -1", "--setup sideways"}) {
+    const CommandRun r = run(kSynth + " --out " + out + " " + flags);
+    EXPECT_EQ(r.code, 2) << flags << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    EXPECT_NE(r.out.find(flags.substr(0, flags.find(' '))), std::string::npos) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(out)) << flags;
+  }
 }

@@ -71,7 +71,8 @@ TEST(CameraFile, RoundTripThroughYaml) {
 TEST(CameraFile, BadFilesNameTheProblem) {
   EXPECT_NE(errorOf(replace(kGood, "image_width: 640\n", "")).find("cam.yaml: image_width: missing"),
             std::string::npos);
-  EXPECT_NE(errorOf(replace(kGood, "image_width: 640", "image_width: 0")).find("must be positive"), std::string::npos);
+  EXPECT_NE(errorOf(replace(kGood, "image_width: 640", "image_width: 0")).find("must be from 1 to 100000"),
+            std::string::npos);
   EXPECT_NE(errorOf(replace(kGood, "rows: 3, cols: 3, data: [600, 0, 320, 0, 610, 240, 0, 0, 1]",
                             "rows: 3, cols: 3, data: [600, 0, 320, 0, 610, 240, 0, 0]"))
                 .find("camera_matrix.data: has 8 numbers, rows x cols = 9"),

@@ -1,6 +1,7 @@
 // detect_target, make_target and render_target as a user runs them: output parsed back, --help, one-line
 // errors and exit codes.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
@@ -9,11 +10,12 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <vector>
 
+#include "../common/run_command.h"
 #include "detection_test_util.h"
 #include "handeye_ata/detection/board_drawing.h"
 #include "handeye_ata/io/yaml_io.h"
-#include "../common/run_command.h"
 
 using namespace handeye_ata;
 using namespace handeye_ata::test;
@@ -99,10 +101,36 @@ TEST_F(ToolsTest, DetectTargetErrors) {
   r = run(kDetect + " --camera /nonexistent/cam.yaml --target " + kChess + " x.png");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent/cam.yaml: cannot open"), std::string::npos) << r.err;
-  r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " " + path("missing.png"));
+  // An image that cannot be read gets its entry like one that cannot be decoded, and the images after it theirs:
+  // a missing file, a named pipe (never waited on), a device, a PNG whose header claims 100000 x 100000 pixels.
+  const std::string fifo = path("pipe.png");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  std::string png;
+  {
+    cv::Mat small(4, 4, CV_8UC1, cv::Scalar(128));
+    std::vector<uchar> bytes;
+    cv::imencode(".png", small, bytes);
+    png.assign(bytes.begin(), bytes.end());
+    // IHDR width and height, big-endian at bytes 16-23 (the CRC is left wrong: OpenCV checks the size first).
+    for (int k : {16, 20}) png.replace(k, 4, std::string("\x00\x01\x86\xa0", 4));
+    std::ofstream(path("huge.png"), std::ios::binary) << png;
+  }
+  const Target target = smallChessboard();
+  cv::imwrite(
+      path("good.png"),
+      TargetRenderer(target, testRenderOptions()).render(testCamera(), viewOf(target, {0, 0, 0.15}, 30, 20, 0)));
+  r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " " + path("missing.png") + " " + fifo +
+          " /dev/zero " + path("huge.png") + " " + path("good.png"));
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("missing.png: cannot read the image file"), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("4 of 5 images could not be used"), std::string::npos) << r.err;
+  const YAML::Node entries = YAML::Load(r.out);
+  ASSERT_EQ(entries.size(), 5u) << r.out;
+  EXPECT_NE(entries[0]["reason"].as<std::string>().find("missing.png: cannot open"), std::string::npos);
+  EXPECT_NE(entries[1]["reason"].as<std::string>().find("not a regular file (a named pipe)"), std::string::npos);
+  EXPECT_NE(entries[2]["reason"].as<std::string>().find("not a regular file (a character device)"), std::string::npos);
+  EXPECT_FALSE(entries[3]["ok"].as<bool>());
+  EXPECT_TRUE(entries[4]["ok"].as<bool>()) << r.out;
   std::ofstream(path("config.yaml")) << "detection:\n  max_rms: 1\n";
   r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " --config " + path("config.yaml") + " x.png");
   EXPECT_EQ(r.code, 1);

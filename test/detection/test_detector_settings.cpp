@@ -60,7 +60,7 @@ TEST(DetectorSettings, BadValuesAreNamed) {
             std::string::npos);
   EXPECT_NE(thrownMessage([&] { parse(t + "max_rate_hz: -1}"); }).find("params: max_rate_hz: must not be negative"),
             std::string::npos);
-  EXPECT_NE(thrownMessage([&] { parse(t + "sync_queue_size: 0}"); }).find("sync_queue_size: must be at least 1"),
+  EXPECT_NE(thrownMessage([&] { parse(t + "sync_queue_size: 0}"); }).find("sync_queue_size: must be from 1 to 10000"),
             std::string::npos);
   EXPECT_NE(thrownMessage([&] { parse(t + "stereo: maybe}"); }).find("params: stereo: expected true or false"),
             std::string::npos);

@@ -94,6 +94,19 @@ TEST(TargetFile, BadFilesNameTheProblem) {
   EXPECT_NE(errorOf(grid + "family: tag36h11\nsquare_size: 0.02\n").find("square_size: unknown key"),
             std::string::npos);
   EXPECT_THROW(loadTarget("/nonexistent/target.yaml"), HandEyeError);
+  // Geometry OpenCV's detectors cannot take is refused at load, not at every image.
+  EXPECT_EQ(errorOf("type: chessboard\ncols: 2\nrows: 3\nsquare_size: 0.02\n"),
+            "t.yaml: cols, rows: a chessboard needs 3 to 100 inner corners along each side (got 2 x 3)");
+  EXPECT_NE(errorOf("type: chessboard\ncols: 1000001\nrows: 6\nsquare_size: 0.02\n").find("3 to 100 inner corners"),
+            std::string::npos);
+  EXPECT_NE(errorOf("type: chessboard\ncols: 9\nrows: 6\nsquare_size: 1e6\n").find("larger than any printed target"),
+            std::string::npos);
+  EXPECT_NE(errorOf("type: apriltag_grid\nfamily: tag36h11\ncols: 5000\nrows: 2\ntag_size: 0.04\n"
+                    "tag_spacing: 0.01\n")
+                .find("need 1 to 1000 tags"),
+            std::string::npos);
+  EXPECT_NE(errorOf("type: chessboard\ncols: 9\ncols: 7\nrows: 6\nsquare_size: 0.02\n").find("duplicate key 'cols'"),
+            std::string::npos);
 }
 
 TEST(TargetLayout, ChessboardSquaresAroundTheOriginAreBlack) {

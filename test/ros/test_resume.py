@@ -56,7 +56,8 @@ class Resume(unittest.TestCase):
         params = {'robot_source': 'topic', 'robot_pose_topic': '/resume/robot_pose',
                   'target_pose_topic': '/resume/target_pose', 'mode': mode, 'resume': resume,
                   'samples_file': samples_file, 'result_file': os.path.join(self.dir, 'result.yaml'),
-                  'take_timeout_s': 5.0, 'status_rate_hz': 20.0}
+                  'take_timeout_s': 5.0, 'status_rate_hz': 20.0,
+                  'max_future_s': 1000.0}  # the pairs are published faster than real time, stamps ahead of the clock
         for old in self.nodes:
             old.kill()
         node = NodeProcess('handeye_calibrator', NODE, params, self.dir)

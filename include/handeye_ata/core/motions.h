@@ -34,6 +34,9 @@ Pairing parsePairing(const std::string& text);
 
 struct MotionOptions {
   Pairing pairing = Pairing::All;
+  // All pairs grow with the square of the samples: above this many, each sample is paired with
+  // max_pairs / samples others at offsets spread evenly over the recording (motionPairs).
+  int max_pairs = 100000;
   double min_rotation_deg = 1.0;    // motions rotating less carry no rotation-axis information
   double max_rotation_deg = 170.0;  // near 180 deg the log (Eq. 11) is not unique
 };
@@ -45,6 +48,11 @@ struct MotionStats {
   int left_out_small_rotation = 0;
   int left_out_near_180 = 0;
   int leftOut() const { return left_out_small_rotation + left_out_near_180; }
+  // The sample pairs formed, of how many the pairing asks for; partners > 0 when all pairs were too many and
+  // each sample was paired with `partners` others (motionPairs).
+  long long pairs_possible = 0;
+  long long pairs_formed = 0;
+  int partners = 0;
 };
 
 struct MotionSet {
@@ -52,8 +60,15 @@ struct MotionSet {
   MotionStats stats;
 };
 
-/// The sample index pairs (i, j), i < j, of the chosen pairing over n samples.
-std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing);
+/// The sample index pairs (i, j), i < j, of the chosen pairing over n samples. All pairs, when there are at
+/// most max_pairs of them; otherwise every sample i is paired with the samples (i + s) mod n for
+/// k = max(1, max_pairs / n) offsets s spread evenly over [1, (n - 1) / 2], so that every sample takes part in
+/// 2k motions, no pair repeats, and the motions span the whole recording. `partners` (when given) is set to k, or 0 for
+/// all pairs.
+std::vector<std::pair<int, int>> motionPairs(int n, Pairing pairing, int max_pairs = 100000, int* partners = nullptr);
+
+/// One line saying how the motions were subsampled ("" when every pair of the pairing was formed).
+std::string describeSubsampling(const MotionStats& stats, int max_pairs);
 
 /// Forms the Left motions of the chosen pairs, leaving out (and counting) the ones whose rotation is
 /// below min_rotation_deg (camera and robot both) or above max_rotation_deg (camera or robot).

@@ -39,13 +39,19 @@ enum class Rejection {
   GapTooLarge,        // the robot poses around the stamp (or inside the stillness window) are more than max_gap_s apart
   Moving,             // the robot moved more than the stillness thresholds within the window around the stamp
   NoRightMatch,       // stereo: no right-camera observation within stereo_tolerance_s of the left one
+  Future,             // stamp more than max_future_s ahead of the caller's clock (a clock jump, a bad publisher)
 };
-constexpr int kRejectionCount = 7;
+constexpr int kRejectionCount = 8;
 std::string toString(Rejection reason);  // not_finite, non_unit_quaternion, stale, extrapolation, gap_too_large, ...
 std::array<Rejection, kRejectionCount> allRejections();
 
-/// Checks a received pose and converts it (quaternion normalised) when it passes.
+/// Checks a received pose and converts it (quaternion normalised) when it passes. A translation longer than
+/// kMaxTranslationM (se3.h) counts as NotFinite: no robot or camera pose is that far.
 std::optional<Rejection> checkPose(const StampedPose& pose, double quaternion_tolerance, Eigen::Isometry3d* out);
+
+/// A backwards jump of the caller's clock by more than this (s) means a bag played again or a simulation
+/// restarted: the pairing drops its robot poses and pending observations, as tf2_ros clears its buffer.
+constexpr double kClockJumpBackS = 1.0;
 
 /// Time-ordered robot poses with interpolation, trimmed to the last `history_s` seconds.
 class RobotPoseBuffer {
@@ -107,6 +113,7 @@ struct PairingOptions {
   double still_translation_mm = 0.5;       // ...and move at most this far
   double stereo_tolerance_s = 0.005;       // left and right stamps closer than this form one stereo observation
   double quaternion_tolerance = 1e-3;      // largest accepted | |q| - 1 |
+  double max_future_s = 10.0;              // a stamp further ahead of the clock is refused (Rejection::Future)
   double auto_min_rotation_deg = 5.0;      // auto: a new sample must differ from every sample taken by this rotation...
   double auto_min_translation_mm = 10.0;   // ...or by this translation (robot poses)
   bool stereo = false;                     // expect right-camera observations and pair them with the left ones
@@ -115,7 +122,7 @@ struct PairingOptions {
 /// Counters and the last pairing figures, for the status topic.
 struct PairingStats {
   std::array<int, kRejectionCount> rejected{};        // camera observations, by reason
-  std::array<int, kRejectionCount> robot_rejected{};  // robot poses (NotFinite / NonUnitQuaternion only)
+  std::array<int, kRejectionCount> robot_rejected{};  // robot poses (NotFinite / NonUnitQuaternion / Future only)
   int robot_poses = 0;            // accepted into the buffer
   int observations = 0;           // left (or only) camera observations received
   int right_observations = 0;     // right camera observations received
@@ -126,6 +133,7 @@ struct PairingStats {
   double last_gap_s = -1.0;       // last valid pair: spacing of the two robot poses interpolated between
   double last_stereo_skew_s = -1.0;  // last stereo pair: |left stamp - right stamp|
   std::string last_rejection;     // the reason and detail of the last rejected observation
+  int clock_jumps_back = 0;       // times the clock jumped back (kClockJumpBackS) and the buffers were dropped
   int rejectedTotal() const;
 };
 
@@ -135,9 +143,20 @@ class SamplePairer {
  public:
   explicit SamplePairer(const PairingOptions& options = PairingOptions());
 
-  void addRobotPose(const StampedPose& pose);
+  /// A robot pose; with the caller's clock `now`, one stamped more than max_future_s ahead is refused (a
+  /// clock of 0 or less is taken as not started: simulated time before its first message).
+  void addRobotPose(const StampedPose& pose, std::optional<double> now = std::nullopt);
   /// A target observation; `now` is the caller's clock (ROS time live, the bag's record time offline).
   void addObservation(const StampedPose& camera_T_target, double now, bool right = false);
+
+  /// The caller's clock: a jump back by more than kClockJumpBackS drops the robot poses and the pending
+  /// observations (counted in stats().clock_jumps_back). Returns true on such a jump. addObservation, update
+  /// and addRobotPose with a clock call it.
+  bool noteClock(double now);
+  /// Whether `stamp` is further ahead of `now` than max_future_s (never while the clock has not started).
+  bool fromTheFuture(double stamp, double now) const;
+  /// Drops the robot poses and the pending observations (the counters stay).
+  void clearBuffers();
 
   /// Decides every pending observation that can be decided at `now` and returns the samples taken, in
   /// stamp order. `taken` are the samples of the session so far (auto mode keeps away from them).
@@ -173,6 +192,7 @@ class SamplePairer {
   std::deque<Pending> right_;    // right observations, in stamp order
   std::optional<double> request_;
   PairingStats stats_;
+  std::optional<double> last_now_;
 };
 
 /// Motion diversity of a sample set: the diagnostics calibrate() reports (axis spread of the robot

@@ -78,6 +78,10 @@ bool isRotation(const Eigen::Matrix3d& R, double tolerance = 1e-6);
 /// True when every entry of T's 3x4 block is finite.
 bool isFinite(const Eigen::Isometry3d& T);
 
+/// Largest translation of a pose the package accepts (files, messages, samples), in metres: a robot cell, a
+/// camera and a target are far smaller, and beyond it the solvers' sums lose every digit (docs/file_formats.md).
+constexpr double kMaxTranslationM = 1000.0;
+
 /// A usable covariance: finite, symmetric (to 1e-9 of its largest entry) and positive definite.
 bool isCovariance(const Matrix6d& C);
 

@@ -21,10 +21,22 @@ struct YamlFieldError : HandEyeError {
 /// Throws YamlFieldError "FIELD: REASON".
 [[noreturn]] void failField(const std::string& field, const std::string& reason);
 
-/// The whole file; HandEyeError "PATH: cannot open (reason)".
-std::string readTextFile(const std::string& path);
+/// Largest files the readers accept (README, docs/file_formats.md). Samples and result files may hold a long
+/// recording; settings, camera, target and detector files are small; images are decoded by OpenCV.
+constexpr size_t kMaxDataFileBytes = size_t(256) << 20;
+constexpr size_t kMaxSettingsFileBytes = size_t(1) << 20;
+constexpr size_t kMaxImageFileBytes = size_t(256) << 20;
 
-/// Parses a YAML document (an empty one gives a null node); HandEyeError "SOURCE: invalid YAML: ...".
+/// Checks that `path` is a regular file of at most `max_bytes` (never blocks: a named pipe or a device is
+/// refused before anything is read); returns its size. HandEyeError "PATH: ..." otherwise.
+size_t checkInputFile(const std::string& path, size_t max_bytes);
+
+/// The whole file, which must be a regular file of at most `max_bytes`; HandEyeError "PATH: ..." otherwise.
+std::string readTextFile(const std::string& path, size_t max_bytes = kMaxSettingsFileBytes);
+
+/// Parses a YAML document (an empty one gives a null node); HandEyeError "SOURCE: invalid YAML: ...". Also
+/// refuses what yaml-cpp accepts silently: a key given twice in one mapping (yaml-cpp keeps the first), a key
+/// that is not plain text (a list, a mapping, an alias or null), and more than one document.
 YAML::Node loadYaml(const std::string& text, const std::string& source);
 
 /// Parses a YAML document that must be a mapping; HandEyeError naming `source` otherwise.
@@ -46,6 +58,9 @@ YAML::Node yamlRequired(const YAML::Node& node, const std::string& key, const st
 /// Any finite number; YamlFieldError naming `field` otherwise.
 double yamlDouble(const YAML::Node& node, const std::string& field);
 
+/// A whole number in [0, max]; YamlFieldError naming `field` otherwise.
+int yamlCount(const YAML::Node& node, const std::string& field, int max = 1000000000);
+
 /// A list of exactly N finite numbers.
 template <int N>
 Eigen::Matrix<double, N, 1> yamlVector(const YAML::Node& node, const std::string& field) {
@@ -61,7 +76,8 @@ void yamlEmitVector(YAML::Emitter& out, const double* v, int n);
 /// Quaternions whose norm is further than this from 1 are rejected; closer ones are normalised.
 constexpr double kQuaternionNormTolerance = 1e-3;
 
-/// {translation: [x, y, z], rotation: [qx, qy, qz, qw]} <-> pose; `field` names the node in errors.
+/// {translation: [x, y, z], rotation: [qx, qy, qz, qw]} <-> pose; `field` names the node in errors. The
+/// translation may be at most kMaxTranslationM (se3.h) long.
 Eigen::Isometry3d parsePose(const YAML::Node& node, const std::string& field);
 void emitPose(YAML::Emitter& out, const Eigen::Isometry3d& pose);
 

@@ -113,11 +113,14 @@ struct CalibrationResult {
   double robust_scale = 0.0;
   std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements
   MotionDiagnostics diagnostics;
+  // What was subsampled so that time and memory stay linear in the samples (the motion pairs above
+  // max_pairs, the consensus step's hypotheses), one line each; empty when nothing was.
+  std::vector<std::string> subsampled;
   double solve_time_ms = 0.0;
 };
 
-/// Checks every sample (finite poses, orthonormal rotations, at least 3 samples); throws HandEyeError
-/// naming the sample and the problem.
+/// Checks every sample (finite poses within kMaxTranslationM, orthonormal rotations, at least 3 samples);
+/// throws HandEyeError naming the sample and the problem.
 void validateSamples(const SampleSet& set, double rotation_tolerance = 1e-6);
 
 /// The plain-language verdict on the motions for the configured noise: "poor" / "fair" / "good" and why
@@ -138,7 +141,8 @@ std::vector<SampleResidual> sampleResiduals(const SampleSet& set, const std::vec
 /// Validates, decides mono or stereo (CalibrationOptions::stereo), runs the consensus step, the configured
 /// method (and ATA's initialiser) on the motions of the samples kept, the refinement, the residuals, the
 /// Eq. 30 cross-validation and the motion verdict. Throws HandEyeError on degenerate or invalid input,
-/// with a message naming the problem.
+/// with a message naming the problem, and when any figure of the result is not finite (a result is never
+/// returned with NaN or infinite residuals).
 CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& options);
 
 }  // namespace handeye_ata

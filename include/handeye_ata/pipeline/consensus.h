@@ -43,6 +43,7 @@ struct Consensus {
   std::vector<double> rotation_deg;
   std::vector<double> translation_mm;
   int hypotheses_tried = 0;
+  long long subsets_possible = 0;  // 3-sample subsets there are (all tried when at most `hypotheses`)
   // Median distance of the kept samples from the consensus model in units of the noise they are expected
   // to carry (the larger of rotation and translation): about 1.5 when the sigmas describe the data, far
   // more when the samples disagree beyond their noise (wrong sigmas, mispaired poses, wrong frames).

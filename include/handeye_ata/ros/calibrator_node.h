@@ -3,8 +3,13 @@
 // calibrate(). Parameters: config/handeye_calibrator.yaml.
 //
 // Threads: messages and the status timer run on the global callback queue (one thread, ros::spin in
-// main); services run on their own queue and thread, so that ~take_sample can wait for the next valid
-// pair while messages keep arriving, and a long /compute_handeye does not stall the subscriptions.
+// main); services run on their own queue and kServiceThreads threads, so that ~take_sample can wait for the
+// next valid pair while messages keep arriving and other services are answered, and a long /compute_handeye
+// stalls neither the subscriptions nor the other services. Files are read and the solver runs without the
+// lock on the session.
+//
+// Samples the disk refuses (full, gone) stay in memory: ~status counts only what the file holds, says why
+// the rest is not written, and the write is retried at every status period.
 #pragma once
 
 #include <ros/callback_queue.h>
@@ -65,11 +70,16 @@ class CalibratorNode {
   ros::NodeHandle nh_, pnh_;
   NodeSettings settings_;
 
+  static constexpr int kServiceThreads = 4;
+
+  std::mutex take_mutex_;  // one ~take_sample at a time (each waits for its own next pair)
+  std::mutex tf_mutex_;    // the static broadcaster, shared by concurrent /compute_handeye calls
   std::mutex mutex_;  // guards everything below except the ROS handles
   std::condition_variable taken_cv_;
   SampleCollector collector_;
   SampleStore store_;
   int taken_count_ = 0;  // samples taken in this run (wakes ~take_sample)
+  int clock_jumps_reported_ = 0;
   std::optional<CalibrationResult> last_result_;
   std::string last_write_error_;
 

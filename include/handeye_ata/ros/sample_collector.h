@@ -30,9 +30,11 @@ class SampleCollector {
 
   /// `now`: the caller's clock in seconds (ROS time live; the message's record time in a bag). When the
   /// clock jumps back by more than a second (a bag played again), the TF buffer starts over, as
-  /// tf2_ros's listener does, keeping the static transforms.
+  /// tf2_ros's listener does, keeping the static transforms, and so do the pairing's buffers. A transform
+  /// stamped more than max_future_s ahead of the clock never enters the TF buffer (where it would hide every
+  /// later one as old data): it is counted as a robot pose from the future.
   void onTf(const tf2_msgs::TFMessage& message, bool is_static, double now);
-  void onRobotPose(const StampedPose& base_T_effector);
+  void onRobotPose(const StampedPose& base_T_effector, double now);
   void onTargetPose(const StampedPose& camera_T_target, bool right, double now);
   void onRightCameraInfo(const sensor_msgs::CameraInfo& info);
 
@@ -40,6 +42,9 @@ class SampleCollector {
   /// them to disk) and sets the store's stereo extrinsic once it is known. Returns the samples taken.
   /// A failed write leaves the sample in the store's memory and is reported in *write_error.
   std::vector<Sample> process(double now, SampleStore* store, std::string* write_error = nullptr);
+
+  /// Drops the robot poses, the pending observations and the TF buffer (static transforms kept).
+  void clearBuffers();
 
   /// The stereo extrinsic (right camera in the left frame) from the best source available: TF between
   /// the camera frames, else the right camera_info of a rectified pair, else stereo_baseline_m.
@@ -57,11 +62,14 @@ class SampleCollector {
   SamplePairer pairer_;
   tf2::BufferCore tf_;
   double last_robot_stamp_ = -1.0;
-  double last_now_ = -1.0;
+  int clock_jumps_seen_ = 0;  // the pairing's clock_jumps_back the TF buffer has followed
   std::map<std::string, geometry_msgs::TransformStamped> statics_;  // by child frame, to restore after a clear
   std::optional<sensor_msgs::CameraInfo> right_info_;
   std::string tf_problem_;
   std::string stereo_source_;
+
+  void restartTf();         // clears the TF buffer, keeping the static transforms
+  void followClockJumps();  // restartTf() when the pairing saw the clock jump back
 };
 
 }  // namespace handeye_ata
