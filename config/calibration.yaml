@@ -1,11 +1,16 @@
 # Solver settings of handeye_ata, read by `handeye_calibrate --config FILE` and by the calibration node.
-# Every key is optional; the value shown is the default. Units are in the key names.
+# Every key is optional; the value shown is the default. Units are in the key names. Every key is also a flag of
+# handeye_calibrate (ata.tolerance is --ata-tolerance; --help lists them with their ranges); a value outside its
+# range, not finite, or a key given twice is an error naming the key.
 
 method: ata                 # ata | idq | tsai | park | daniilidis
 refine: pose                # none | motion (Eq. 18 over motions) | pose (errors-in-variables ML over poses)
 stereo: auto                # auto (use the right camera when every sample has it) | on | off
 ata_init: identity          # ATA's starting point: identity, or the name of another method
 pairing: all                # motions from: all (every pair of samples) | consecutive (sample i with i+1)
+max_pairs: 100000           # all pairs grow with the square of the samples: above this many, each sample is paired
+                            # with max_pairs / samples others at offsets spread evenly over the recording (the result
+                            # says so under `subsampled`)
 min_rotation_deg: 1.0       # leave out motions rotating less than this (no rotation-axis information)
 max_rotation_deg: 170.0     # leave out motions rotating more than this (near 180 deg the log is not unique)
 min_axis_spread_deg: 2.0    # fail when the motions' rotation axes spread less than this (parallel axes)

@@ -19,17 +19,14 @@ std::string toString(Rejection reason) {
     case Rejection::GapTooLarge: return "gap_too_large";
     case Rejection::Moving: return "moving";
     case Rejection::NoRightMatch: return "no_right_match";
-    case Rejection::Future:
-      return "future";
+    case Rejection::Future: return "future";
   }
   return "unknown";
 }
 
 std::array<Rejection, kRejectionCount> allRejections() {
-  return {Rejection::NotFinite,    Rejection::NonUnitQuaternion,
-          Rejection::Stale,        Rejection::Extrapolation,
-          Rejection::GapTooLarge,  Rejection::Moving,
-          Rejection::NoRightMatch, Rejection::Future};
+  return {Rejection::NotFinite,   Rejection::NonUnitQuaternion, Rejection::Stale,        Rejection::Extrapolation,
+          Rejection::GapTooLarge, Rejection::Moving,            Rejection::NoRightMatch, Rejection::Future};
 }
 
 std::optional<Rejection> checkPose(const StampedPose& pose, double quaternion_tolerance, Eigen::Isometry3d* out) {

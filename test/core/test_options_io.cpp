@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include <set>
 
 #include "handeye_ata/core/error.h"
@@ -26,6 +28,7 @@ TEST(OptionsFile, ShippedConfigHoldsTheBuiltInDefaults) {
   EXPECT_EQ(o.stereo, d.stereo);
   EXPECT_EQ(o.ata_init, d.ata_init);
   EXPECT_EQ(o.motions.pairing, d.motions.pairing);
+  EXPECT_EQ(o.motions.max_pairs, d.motions.max_pairs);
   EXPECT_EQ(o.motions.min_rotation_deg, d.motions.min_rotation_deg);
   EXPECT_EQ(o.motions.max_rotation_deg, d.motions.max_rotation_deg);
   EXPECT_EQ(o.min_axis_spread_deg, d.min_axis_spread_deg);
@@ -140,7 +143,18 @@ TEST(OptionTable, CoversEveryKeyOfTheShippedFileOnceWithAFlag) {
     applyOptionText(spec, spec.show(CalibrationOptions()), "--" + spec.flag, &o);
     EXPECT_EQ(spec.show(o), spec.show(CalibrationOptions())) << spec.key;
   }
-  EXPECT_NO_THROW(loadCalibrationOptions(std::string(PACKAGE_DIR) + "/config/calibration.yaml"));
+  // ... and the shipped file documents every key of the table.
+  const YAML::Node file = YAML::LoadFile(std::string(PACKAGE_DIR) + "/config/calibration.yaml");
+  std::set<std::string> documented;
+  for (const auto& kv : file) {
+    const std::string key = kv.first.Scalar();
+    if (kv.second.IsMap()) {
+      for (const auto& sub : kv.second) documented.insert(key + "." + sub.first.Scalar());
+    } else {
+      documented.insert(key);
+    }
+  }
+  EXPECT_EQ(documented, keys);
 }
 
 TEST(OptionTable, CommandLineTextIsCheckedLikeTheFile) {
