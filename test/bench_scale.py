@@ -11,6 +11,7 @@ with bad_alloc instead of taking the machine.
   test/bench_scale.py --bin-dir .ws/devel/lib/handeye_ata --sizes 1000,3000,10000,100000
   test/bench_scale.py --bin-dir OTHER_BUILD/devel/lib/handeye_ata -- --pairs consecutive --validate false"""
 import argparse
+import json
 import os
 import re
 import resource
@@ -46,14 +47,26 @@ def measure(cmd, mem_limit_bytes, timeout):
         os.close(r)
         code, wall, out, err = run_limited(cmd, mem_limit_bytes, timeout)
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
-        with os.fdopen(w, 'w') as f:
-            yaml.safe_dump({'code': code, 'wall': wall, 'peak': peak, 'out': out, 'err': err}, f)
+        with os.fdopen(w, 'w') as f:  # the last lines of the output are enough
+            json.dump({'code': code, 'wall': wall, 'peak': peak, 'out': out[-20000:], 'err': err[-20000:]}, f)
         os._exit(0)
     os.close(w)
     with os.fdopen(r) as f:
-        data = yaml.safe_load(f.read())
+        data = json.load(f)
     os.waitpid(pid, 0)
     return data
+
+
+def subsampled_lines(result_path):
+    """The result file's `subsampled` list, read on its own (the file holds every residual: slow to parse)."""
+    block = []
+    with open(result_path) as f:
+        for line in f:
+            if block and not line.startswith('  - '):
+                break
+            if block or line.startswith('subsampled:'):
+                block.append(line)
+    return (yaml.safe_load(''.join(block)) or {}).get('subsampled', []) if block else []
 
 
 def main():
@@ -92,8 +105,7 @@ def main():
         solve = re.search(r'; ([0-9.]+) ms\n', m['out'])
         notes = []
         if m['code'] == 0 and os.path.exists(result):
-            r = yaml.safe_load(open(result))
-            notes = list(r.get('subsampled', []) or [])
+            notes = subsampled_lines(result)
         else:
             notes = [(m['err'].strip().split('\n') or [''])[-1][:120]]
         print('| %d | %s | %.1f | %.0f | %s | %s |' % (

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/types.h"
 #include "yaml_fields.h"
 
 namespace handeye_ata {
@@ -24,6 +25,11 @@ DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::stri
   if (p["camera_file"]) s.camera_file = text(p["camera_file"], where("camera_file"));
   if (p["left_camera_file"]) s.left_camera_file = text(p["left_camera_file"], where("left_camera_file"));
   if (p["right_camera_file"]) s.right_camera_file = text(p["right_camera_file"], where("right_camera_file"));
+  for (const auto& [key, value] : {std::pair<const char*, std::string*>{"camera_frame", &s.camera_frame},
+                                    {"left_camera_frame", &s.left_camera_frame},
+                                    {"right_camera_frame", &s.right_camera_frame}}) {
+    if (p[key]) *value = normalizedFrame(text(p[key], where(key)));
+  }
   if (p["sync"]) {
     const std::string sync = text(p["sync"], where("sync"));
     if (sync == "exact") {
@@ -45,6 +51,13 @@ DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::stri
   if (p["status_rate_hz"]) s.status_rate_hz = positiveNumber(p["status_rate_hz"], where("status_rate_hz"));
   if (s.status_rate_hz > 1000.0) throw HandEyeError(where("status_rate_hz") + ": must be at most 1000");
   return s;
+}
+
+std::string reportedFrame(const DetectorSettings& s, const std::string& camera, const std::string& image_frame) {
+  const std::string& configured = camera == "left" ? s.left_camera_frame
+                                  : camera == "right" ? s.right_camera_frame
+                                                      : s.camera_frame;
+  return configured.empty() ? normalizedFrame(image_frame) : configured;
 }
 
 bool StampThrottle::skip(double stamp) {

@@ -14,6 +14,7 @@
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/detection/camera_model.h"
+#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/detection/detection_io.h"
 #include "handeye_ata/detection/detector.h"
 
@@ -59,7 +60,7 @@ int run(int argc, char** argv) {
   DetectorOptions options;
   try {
     target = loadTarget(target_path);
-    camera = pinholeCamera(loadCameraCalibration(camera_path), vm["rectified"].as<bool>());
+    camera = loadPinholeCamera(camera_path, vm["rectified"].as<bool>());
     if (!config_path.empty()) options = loadDetectorOptions(config_path);
     if (!debug_dir.empty()) std::filesystem::create_directories(debug_dir);
   } catch (const std::exception& e) {

@@ -16,6 +16,7 @@
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/detection/camera_model.h"
+#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/detection/render.h"
 #include "handeye_ata/io/yaml_io.h"
 
@@ -96,7 +97,7 @@ int run(int argc, char** argv) {
   }
   try {
     const Target target = loadTarget(target_path);
-    const PinholeCamera camera = pinholeCamera(loadCameraCalibration(camera_path), vm["rectified"].as<bool>());
+    const PinholeCamera camera = loadPinholeCamera(camera_path, vm["rectified"].as<bool>());
     const std::vector<Eigen::Isometry3d> poses = single ? std::vector<Eigen::Isometry3d>{parsePoseText(pose_text)}
                                                         : loadPoses(poses_path);
     const TargetRenderer renderer(target, ro);
