@@ -1,7 +1,9 @@
 # Progress of a calibration session, published on ~status at status_rate_hz and whenever a sample is taken.
 Header header
 string mode                        # manual | auto
-int32 samples                      # samples taken in this session (all on disk in samples_file)
+int32 samples                      # samples of this session in samples_file (on disk)
+int32 samples_in_memory            # samples of this session; more than `samples` while writing fails (write_error)
+string write_error                 # why the samples file is behind memory (a full disk...); "" when it is up to date
 string samples_file
 int32 pending                      # camera observations waiting for robot poses after their stamp
 int32 pause_observations           # valid observations of the current pause so far (0 = no pause being averaged)
@@ -24,7 +26,9 @@ int32 rejected_wrong_frame         # target pose in another frame than the camer
 int32 rejected_stereo_inconsistent # stereo: left and right poses disagree with the extrinsic beyond stereo_check_*
 int32 rejected_inconsistent        # disagrees with the other observations of its pause (or no majority in it)
 int32 rejected_short_pause         # its pause had fewer than pause_min_observations agreeing observations
-int32 robot_poses_rejected         # robot poses with NaN/inf or a non-unit quaternion
+int32 rejected_future              # observations stamped more than max_future_s ahead of the clock
+int32 robot_poses_rejected         # robot poses with NaN/inf, a non-unit quaternion, or from the future
+int32 robot_poses_future           # robot poses (or TF transforms) stamped more than max_future_s ahead of the clock
 string last_rejection              # reason and detail of the last rejected observation
 float64 last_skew_s                # last valid pair: camera stamp to the nearest robot pose interpolated from; -1 = none
 float64 last_gap_s                 # last valid pair: spacing of the two robot poses interpolated between; -1 = none

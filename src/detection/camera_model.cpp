@@ -17,12 +17,14 @@ using namespace detail;
 
 namespace {
 
+constexpr int kMaxImageSide = 100000;  // pixels
+
 // Checks what a detector relies on; `source` leads the message.
 void validate(const CameraCalibration& c, const std::string& source) {
   const std::string where = source + ": ";
-  if (c.image_width <= 0 || c.image_height <= 0) {
-    throw HandEyeError(where + "image_width, image_height: must be positive (got " + std::to_string(c.image_width) +
-                       " x " + std::to_string(c.image_height) + ")");
+  if (c.image_width <= 0 || c.image_height <= 0 || c.image_width > kMaxImageSide || c.image_height > kMaxImageSide) {
+    throw HandEyeError(where + "image_width, image_height: must be from 1 to " + std::to_string(kMaxImageSide) +
+                       " (got " + std::to_string(c.image_width) + " x " + std::to_string(c.image_height) + ")");
   }
   if (!(c.K(0, 0) > 0.0) || !(c.K(1, 1) > 0.0) || c.K(2, 0) != 0.0 || c.K(2, 1) != 0.0 || c.K(2, 2) != 1.0) {
     throw HandEyeError(where + "camera_matrix: expected [fx, 0, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0");
@@ -84,10 +86,7 @@ bool allZero(const std::vector<double>& v) {
   return true;
 }
 
-}  // namespace
-
-void checkCameraCalibrationYaml(const std::string& yaml_text, const std::string& source) {
-  const YAML::Node root = loadMapping(yaml_text, source);
+void checkCameraNode(const YAML::Node& root, const std::string& source) {
   checkKeys(root,
             {"image_width", "image_height", "camera_name", "camera_matrix", "distortion_model",
              "distortion_coefficients", "rectification_matrix", "projection_matrix"},
@@ -106,6 +105,16 @@ void checkCameraCalibrationYaml(const std::string& yaml_text, const std::string&
   c.has_projection = !allZero(p);
   c.P = rowMajor<3, 4>(p);
   validate(c, source);
+}
+
+}  // namespace
+
+void checkCameraCalibrationYaml(const std::string& yaml_text, const std::string& source) {
+  try {
+    checkCameraNode(loadMapping(yaml_text, source), source);
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
+  }
 }
 
 CameraCalibration cameraFromArrays(int width, int height, const std::string& distortion_model,

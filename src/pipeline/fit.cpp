@@ -1,5 +1,7 @@
 #include "handeye_ata/pipeline/fit.h"
 
+#include <cmath>
+
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/text.h"
@@ -10,6 +12,15 @@ namespace handeye_ata {
 namespace {
 
 const Sample& sampleAt(const SampleSet& set, int i) { return set.samples[static_cast<size_t>(i)]; }
+
+// Ceres reports an unusable start (a cost that is not finite) as -1 iterations.
+const RefineOutput& checkRan(const RefineOutput& out, Refinement refine) {
+  if (out.iterations < 0 || !std::isfinite(out.final_cost)) {
+    throw HandEyeError("the " + toString(refine) + " refinement could not run (" + out.report +
+                       "): check the sigmas and the samples' magnitudes");
+  }
+  return out;
+}
 
 std::optional<Eigen::Isometry3d> extrinsicOf(const SampleSet& set, const std::vector<int>& use,
                                              const std::optional<StereoModel>& stereo) {
@@ -162,11 +173,13 @@ Fit fitSamples(const SampleSet& set, const std::vector<int>& use, const std::opt
       return fit;
     case Refinement::Motion:
       fit.refined = refineMotion(motions, fit.parent_T_camera, ro);
+      checkRan(*fit.refined, Refinement::Motion);
       fit.parent_T_camera = fit.refined->parent_T_camera;
       fit.anchor_T_target = estimateAnchorTTarget(data, fit.parent_T_camera);
       return fit;
     case Refinement::Pose:
       fit.refined = refinePose(data, fit.parent_T_camera, std::nullopt, ro);
+      checkRan(*fit.refined, Refinement::Pose);
       takeRefined(*fit.refined, &fit);
       return fit;
     case Refinement::Reprojection: {
@@ -183,7 +196,9 @@ Fit fitSamples(const SampleSet& set, const std::vector<int>& use, const std::opt
       RefineOptions pose_options = ro;
       pose_options.compute_covariance = false;
       fit.pose_stage = refinePose(data, fit.parent_T_camera, std::nullopt, pose_options);
+      checkRan(*fit.pose_stage, Refinement::Pose);
       fit.refined = reprojectFrom(reprojectionDataOf(set, use, data), *fit.pose_stage, ro);
+      checkRan(*fit.refined, Refinement::Reprojection);
       takeRefined(*fit.refined, &fit);
       return fit;
     }
@@ -204,6 +219,7 @@ Fit refitWithSigmas(const SampleSet& set, const std::vector<int>& use, const std
     data.start_left_T_right = last.left_T_right;
     out.refined = refinePose(data, last.parent_T_camera, last.anchor_T_target, ro);
   }
+  checkRan(*out.refined, fit.refine);
   takeRefined(*out.refined, &out);
   return out;
 }

@@ -225,7 +225,7 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
           out.wrong_type_problem = poseTypeProblem(topic, m.getDataType());
           continue;
         }
-        collector.onRobotPose(*pose);
+        collector.onRobotPose(*pose, now);
       } else {
         const TargetMessage target = targetFromAnyMessage(m);
         if (!target.recognised) {

@@ -17,13 +17,26 @@ SampleCollector::SampleCollector(const NodeSettings& settings)
       pairer_(settings.pairing),
       tf_(ros::Duration(std::max(10.0, settings.pairing.history_s + 1.0))) {}
 
+void SampleCollector::restartTf() {
+  tf_.clear();
+  for (const auto& kv : statics_) tf_.setTransform(kv.second, "handeye_ata", true);
+  last_robot_stamp_ = -1.0;
+}
+
+void SampleCollector::followClockJumps() {
+  if (pairer_.stats().clock_jumps_back == clock_jumps_seen_) return;
+  clock_jumps_seen_ = pairer_.stats().clock_jumps_back;
+  restartTf();
+}
+
+void SampleCollector::clearBuffers() {
+  pairer_.clearBuffers();
+  restartTf();
+}
+
 void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, double now) {
-  if (now + 1.0 < last_now_) {
-    tf_.clear();
-    for (const auto& kv : statics_) tf_.setTransform(kv.second, "handeye_ata", true);
-    last_robot_stamp_ = -1.0;
-  }
-  last_now_ = now;
+  pairer_.noteClock(now);
+  followClockJumps();
   const bool robot_tf = settings_.robot_source == PoseSource::Tf;
   const bool target_tf = settings_.target_source == PoseSource::Tf;
   std::vector<ros::Time> target_stamps;
@@ -39,6 +52,15 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
       }
       continue;
     }
+    if (!is_static && pairer_.fromTheFuture(raw.stamp, now)) {
+      // Refused and counted under its kind (a target observation, else a robot pose).
+      if (is_target) {
+        pairer_.addObservation(raw, now);
+      } else if (robot_tf) {
+        pairer_.addRobotPose(raw, now);
+      }
+      continue;
+    }
     tf_.setTransform(t, "handeye_ata", is_static);  // tf2 drops a leading '/' of both frames itself
     if (is_static) statics_[normalizedFrame(t.child_frame_id)] = t;
     if (is_target) target_stamps.push_back(t.header.stamp);
@@ -48,9 +70,11 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
       const auto base_T_effector =
           tf_.lookupTransform(settings_.frames.robot_base, settings_.frames.robot_effector, ros::Time(0));
       const double stamp = base_T_effector.header.stamp.toSec();
-      if (stamp > last_robot_stamp_ || stamp < last_robot_stamp_ - settings_.pairing.history_s) {
+      if (pairer_.fromTheFuture(stamp, now)) {
+        restartTf();  // it came in before the clock had started; it would hide every later transform
+      } else if (stamp > last_robot_stamp_ || stamp < last_robot_stamp_ - settings_.pairing.history_s) {
         last_robot_stamp_ = stamp;
-        pairer_.addRobotPose(toStampedPose(base_T_effector));
+        pairer_.addRobotPose(toStampedPose(base_T_effector), now);
       }
       robot_tf_problem_.clear();
     } catch (const tf2::TransformException& e) {
@@ -70,7 +94,9 @@ void SampleCollector::onTf(const tf2_msgs::TFMessage& message, bool is_static, d
   }
 }
 
-void SampleCollector::onRobotPose(const StampedPose& base_T_effector) {
+void SampleCollector::onRobotPose(const StampedPose& base_T_effector, double now) {
+  pairer_.noteClock(now);
+  followClockJumps();
   const std::string& frame = base_T_effector.frame_id;
   if (settings_.check_robot_pose_frame && !frame.empty() && frame != settings_.frames.robot_base) {
     robot_frame_problem_ = "robot poses on " + settings_.robot_pose_topic + " are in frame " + frame +
@@ -81,7 +107,7 @@ void SampleCollector::onRobotPose(const StampedPose& base_T_effector) {
   } else if (frame == settings_.frames.robot_base) {
     robot_frame_problem_.clear();
   }
-  pairer_.addRobotPose(base_T_effector);
+  pairer_.addRobotPose(base_T_effector, now);
 }
 
 namespace {
@@ -105,6 +131,8 @@ void SampleCollector::onTargetPose(const StampedPose& frame_T_target, bool right
 }
 
 void SampleCollector::onTargetMessage(const TargetMessage& message, bool right, double now) {
+  pairer_.noteClock(now);
+  followClockJumps();
   if (!message.observation) return;  // a detection that was not accepted
   TargetObservation observation = *message.observation;
   const StampedPose& frame_T_target = observation.pose;
@@ -207,7 +235,9 @@ std::vector<Sample> SampleCollector::process(double now, SampleStore* store, std
     // The pairing's stereo check compares each pair with the extrinsic the session will use.
     pairer_.setStereoExtrinsic(store->set().left_T_right ? store->set().left_T_right : stereoExtrinsic(nullptr));
   }
-  return this->store(pairer_.update(now, store->samples()), store, write_error);
+  const std::vector<Sample> taken = pairer_.update(now, store->samples());
+  followClockJumps();
+  return this->store(taken, store, write_error);
 }
 
 std::vector<Sample> SampleCollector::finish(SampleStore* store, std::string* write_error) {

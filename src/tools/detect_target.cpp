@@ -6,12 +6,14 @@
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "command_line.h"
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/detection/detection_io.h"
@@ -23,8 +25,9 @@
 namespace po = boost::program_options;
 using namespace handeye_ata;
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string camera_path, target_path, config_path, debug_dir, poses_path, samples_out;
+  bool verbose = false;
   std::vector<std::string> images;
   po::options_description desc(
       "detect_target: pose of a calibration target in still images.\n"
@@ -50,7 +53,8 @@ int main(int argc, char** argv) {
      "detector settings: the `detection:` block of a file like config/target_detector.yaml")
     ("debug-dir", po::value(&debug_dir), "also write each image with corners and axes drawn to DIR/NAME_detection.png")
     ("poses", po::value(&poses_path), "image poses file: the images and the robot pose of each (replaces IMAGE...)")
-    ("samples-out", po::value(&samples_out), "with --poses: write the samples file here");
+    ("samples-out", po::value(&samples_out), "with --poses: write the samples file here")
+    ("verbose", po::bool_switch(&verbose), "let the image libraries (OpenCV, libpng) print their warnings");
   // clang-format on
   po::options_description hidden;
   hidden.add_options()("image", po::value(&images));
@@ -79,30 +83,35 @@ int main(int argc, char** argv) {
     target = loadTarget(target_path);
     camera = loadPinholeCamera(camera_path, vm["rectified"].as<bool>());
     if (!config_path.empty()) options = loadDetectorOptions(config_path);
-    for (const auto& image : images) {
-      if (access(image.c_str(), R_OK) != 0) throw HandEyeError(image + ": cannot read the image file");
-    }
     if (!debug_dir.empty()) std::filesystem::create_directories(debug_dir);
   } catch (const std::exception& e) {
-    std::cerr << "detect_target: " << e.what() << "\n";
+    std::cerr << "detect_target: " << tools::oneLine(e.what()) << "\n";
     return 1;
   }
 
   const TargetDetector detector(target, options);
+  if (!verbose) cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   int unreadable = 0;
   SampleSet set;
   set.setup = poses.setup;
   set.frames = poses.frames;
   for (const auto& p : allTargetPoints(target)) set.target_points.emplace_back(p.x, p.y, p.z);
+  // Every image gets its entry, whatever happens to it.
   for (size_t i = 0; i < images.size(); ++i) {
     const std::string& path = images[i];
-    const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-    if (image.empty()) {
-      std::cout << failureEntry(path, "cannot decode the image") << std::flush;
-      ++unreadable;
-      continue;
-    }
     try {
+      checkInputFile(path, kMaxImageFileBytes);  // never blocks on a named pipe, never reads a device
+      cv::Mat image;
+      {
+        // libpng and libjpeg print their warnings on stderr themselves; the entry says what matters.
+        const tools::QuietStderr quiet(!verbose);
+        image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+      }
+      if (image.empty()) {
+        std::cout << failureEntry(path, "cannot decode the image") << std::flush;
+        ++unreadable;
+        continue;
+      }
       const Detection d = detector.detect(image, camera);
       std::cout << detectionEntry(path, d) << std::flush;
       if (!poses_path.empty() && d.ok()) {
@@ -117,7 +126,7 @@ int main(int argc, char** argv) {
         cv::imwrite((std::filesystem::path(debug_dir) / name).string(), drawDetection(image, d, camera, target));
       }
     } catch (const std::exception& e) {  // HandEyeError (wrong size, 16-bit) or anything OpenCV refuses
-      std::cout << failureEntry(path, e.what()) << std::flush;
+      std::cout << failureEntry(path, tools::oneLine(e.what())) << std::flush;
       ++unreadable;
     }
   }
@@ -137,4 +146,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return tools::runMain("detect_target", [&] { return run(argc, argv); });
 }

@@ -50,7 +50,7 @@ const Eigen::Isometry3d kCameraTTarget = makePose(Eigen::Vector3d(0.1, -0.2, 0.0
 std::vector<Sample> feedPair(SampleCollector& c, SampleStore& store, double t, const std::string& robot_frame,
                              const StampedPose& target) {
   const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0, 0, t * M_PI / 180.0), Eigen::Vector3d::Zero());
-  for (int k = -10; k <= 10; ++k) c.onRobotPose(pose(robot, t + 0.01 * k, robot_frame));
+  for (int k = -10; k <= 10; ++k) c.onRobotPose(pose(robot, t + 0.01 * k, robot_frame), t + 0.01 * k);
   c.onTargetPose(target, false, t + 0.1);
   return c.process(t + 0.1, &store);
 }
@@ -67,15 +67,15 @@ TEST(SampleCollectorFrames, RobotPoseInAnotherBaseIsUsedWithALastingWarning) {
       mentions(c.problems(), "robot poses on /ECM/measured_cp are in frame Cart, not robot_base_frame ECM_base"))
       << (c.problems().empty() ? "no problem" : c.problems()[0]);
   // Still there after more poses in Cart; gone when they come in the base (local/measured_cp), leading '/' or not.
-  c.onRobotPose(pose(Eigen::Isometry3d::Identity(), 10.5, "Cart"));
+  c.onRobotPose(pose(Eigen::Isometry3d::Identity(), 10.5, "Cart"), 10.5);
   EXPECT_TRUE(mentions(c.problems(), "frame Cart"));
-  c.onRobotPose(pose(Eigen::Isometry3d::Identity(), 10.6, "/ECM_base"));
+  c.onRobotPose(pose(Eigen::Isometry3d::Identity(), 10.6, "/ECM_base"), 10.6);
   EXPECT_TRUE(c.problems().empty()) << c.problems()[0];
   // Switched off (dVRK 1.7's PoseStamped carry the arm's own name).
   NodeSettings off = settings();
   off.check_robot_pose_frame = false;
   SampleCollector quiet(off);
-  quiet.onRobotPose(pose(Eigen::Isometry3d::Identity(), 1.0, "ECM"));
+  quiet.onRobotPose(pose(Eigen::Isometry3d::Identity(), 1.0, "ECM"), 1.0);
   EXPECT_TRUE(quiet.problems().empty());
 }
 

@@ -60,15 +60,21 @@ enum class Rejection {
   StereoInconsistent,  // stereo: left and right poses disagree with the stereo extrinsic beyond stereo_check_*
   Inconsistent,        // disagrees with the other observations of its pause (or the pause has no majority)
   ShortPause,          // its pause had fewer than pause_min_observations agreeing observations
+  Future,              // stamp more than max_future_s ahead of the caller's clock (a clock jump, a bad publisher)
 };
-constexpr int kRejectionCount = 11;
+constexpr int kRejectionCount = 12;
 /// not_finite, non_unit_quaternion, stale, extrapolation, gap_too_large, moving, no_right_match, wrong_frame,
-/// stereo_inconsistent, inconsistent, short_pause.
+/// stereo_inconsistent, inconsistent, short_pause, future.
 std::string toString(Rejection reason);
 std::array<Rejection, kRejectionCount> allRejections();
 
-/// Checks a received pose and converts it (quaternion normalised) when it passes.
+/// Checks a received pose and converts it (quaternion normalised) when it passes. A translation longer than
+/// kMaxTranslationM (se3.h) counts as NotFinite: no robot or camera pose is that far.
 std::optional<Rejection> checkPose(const StampedPose& pose, double quaternion_tolerance, Eigen::Isometry3d* out);
+
+/// A backwards jump of the caller's clock by more than this (s) means a bag played again or a simulation
+/// restarted: the pairing drops its robot poses and pending observations, as tf2_ros clears its buffer.
+constexpr double kClockJumpBackS = 1.0;
 
 /// Time-ordered robot poses with interpolation, trimmed to the last `history_s` seconds.
 class RobotPoseBuffer {
@@ -130,6 +136,7 @@ struct PairingOptions {
   double still_translation_mm = 0.5;       // ...and move at most this far
   double stereo_tolerance_s = 0.005;       // left and right stamps closer than this form one stereo observation
   double quaternion_tolerance = 1e-3;      // largest accepted | |q| - 1 |
+  double max_future_s = 10.0;              // a stamp further ahead of the clock is refused (Rejection::Future)
   double auto_min_rotation_deg = 5.0;      // auto: a new sample must differ from every sample taken by this rotation...
   double auto_min_translation_mm = 10.0;   // ...or by this translation (robot poses)
   bool stereo = false;                     // expect right-camera observations and pair them with the left ones
@@ -148,7 +155,7 @@ struct PairingOptions {
 /// Counters and the last pairing figures, for the status topic.
 struct PairingStats {
   std::array<int, kRejectionCount> rejected{};        // camera observations, by reason
-  std::array<int, kRejectionCount> robot_rejected{};  // robot poses (NotFinite / NonUnitQuaternion only)
+  std::array<int, kRejectionCount> robot_rejected{};  // robot poses (NotFinite / NonUnitQuaternion / Future only)
   int robot_poses = 0;            // accepted into the buffer
   int observations = 0;           // left (or only) camera observations received
   int right_observations = 0;     // right camera observations received
@@ -162,6 +169,7 @@ struct PairingStats {
   double last_jitter_rotation_deg = -1.0;    // ...their scatter: RMS rotation (deg; -1 = fewer than two)
   double last_jitter_translation_mm = -1.0;  // ...and RMS translation (mm) about their mean
   std::string last_rejection;     // the reason and detail of the last rejected observation
+  int clock_jumps_back = 0;       // times the clock jumped back (kClockJumpBackS) and the buffers were dropped
   int rejectedTotal() const;
 };
 
@@ -171,7 +179,9 @@ class SamplePairer {
  public:
   explicit SamplePairer(const PairingOptions& options = PairingOptions());
 
-  void addRobotPose(const StampedPose& pose);
+  /// A robot pose; with the caller's clock `now`, one stamped more than max_future_s ahead is refused (a
+  /// clock of 0 or less is taken as not started: simulated time before its first message).
+  void addRobotPose(const StampedPose& pose, std::optional<double> now = std::nullopt);
   /// A target observation; `now` is the caller's clock (ROS time live, the bag's record time offline).
   void addObservation(const StampedPose& camera_T_target, double now, bool right = false);
   /// The same with the detector's covariance and corners, which go into the sample (corner_ids index
@@ -180,6 +190,15 @@ class SamplePairer {
   /// An observation the caller refuses before the pairing (a pose in another frame): counted as received and
   /// rejected for `reason`.
   void rejectObservation(Rejection reason, const std::string& detail, bool right = false);
+
+  /// The caller's clock: a jump back by more than kClockJumpBackS drops the robot poses and the pending
+  /// observations (counted in stats().clock_jumps_back). Returns true on such a jump. addObservation, update
+  /// and addRobotPose with a clock call it.
+  bool noteClock(double now);
+  /// Whether `stamp` is further ahead of `now` than max_future_s (never while the clock has not started).
+  bool fromTheFuture(double stamp, double now) const;
+  /// Drops the robot poses and the pending observations (the counters stay).
+  void clearBuffers();
 
   /// Decides every pending observation that can be decided at `now` and returns the samples taken, in
   /// stamp order. `taken` are the samples of the session so far (auto mode keeps away from them).
@@ -238,6 +257,7 @@ class SamplePairer {
   std::optional<Eigen::Isometry3d> left_T_right_;
   std::vector<Eigen::Vector3d> target_points_;
   PairingStats stats_;
+  std::optional<double> last_now_;
 };
 
 /// Motion diversity of a sample set: the diagnostics calibrate() reports (axis spread of the robot

@@ -40,9 +40,11 @@ class SampleCollector {
 
   /// `now`: the caller's clock in seconds (ROS time live; the message's record time in a bag). When the
   /// clock jumps back by more than a second (a bag played again), the TF buffer starts over, as
-  /// tf2_ros's listener does, keeping the static transforms.
+  /// tf2_ros's listener does, keeping the static transforms, and so do the pairing's buffers. A transform
+  /// stamped more than max_future_s ahead of the clock never enters the TF buffer (where it would hide every
+  /// later one as old data): it is counted as a robot pose from the future.
   void onTf(const tf2_msgs::TFMessage& message, bool is_static, double now);
-  void onRobotPose(const StampedPose& base_T_effector);
+  void onRobotPose(const StampedPose& base_T_effector, double now);
   void onTargetPose(const StampedPose& camera_T_target, bool right, double now);
   /// A message of a target topic (conversions.h targetFromAnyMessage), with the frame checks of onTargetPose.
   /// Corners whose camera model differs from the one of the session's first corners are dropped (cornersProblem
@@ -58,6 +60,9 @@ class SampleCollector {
   /// The input ended (the end of a bag, the messages stopped, or a calibration is asked for): the current pause
   /// is ended and its sample stored as process() does. Returns the samples taken.
   std::vector<Sample> finish(SampleStore* store, std::string* write_error = nullptr);
+
+  /// Drops the robot poses, the pending observations and the TF buffer (static transforms kept).
+  void clearBuffers();
 
   /// The stereo extrinsic (right camera in the left frame) from the best source available: TF between
   /// the camera frames, else both cameras' camera_info (their rectification, core/rectification.h), else
@@ -84,7 +89,7 @@ class SampleCollector {
   SamplePairer pairer_;
   tf2::BufferCore tf_;
   double last_robot_stamp_ = -1.0;
-  double last_now_ = -1.0;
+  int clock_jumps_seen_ = 0;  // the pairing's clock_jumps_back the TF buffer has followed
   std::map<std::string, geometry_msgs::TransformStamped> statics_;  // by child frame, to restore after a clear
   std::optional<sensor_msgs::CameraInfo> left_info_, right_info_;
   std::string robot_tf_problem_, target_tf_problem_, robot_frame_problem_;
@@ -95,6 +100,9 @@ class SampleCollector {
   std::string corners_problem_;
 
   std::vector<Sample> store(const std::vector<Sample>& taken, SampleStore* store, std::string* write_error);
+
+  void restartTf();         // clears the TF buffer, keeping the static transforms
+  void followClockJumps();  // restartTf() when the pairing saw the clock jump back
 };
 
 }  // namespace handeye_ata
