@@ -157,6 +157,8 @@ TEST(OptionsFile, SigmasAutoAMappingAsThePriorOrFixed) {
   EXPECT_NE(errorOf("noise_estimation: {split_shares: [0.5, 1.5]}\n").find("split_shares[1]: must be in (0, 0.9999]"),
             std::string::npos);
   EXPECT_NE(errorOf("pixel_loss: l1\n").find("pixel_loss: unknown robust loss"), std::string::npos);
+}
+
 TEST(OptionsFile, EveryNumberHasARangeAndMustBeFinite) {
   // The values an adversarial run found accepted: a negative iteration cap, NaN thresholds and tolerances.
   EXPECT_EQ(errorOf("ata: {max_iterations: -5}\n"), "opts.yaml: ata.max_iterations: must be in [1, 1e+07], got -5");
