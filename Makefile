@@ -5,7 +5,8 @@
 #   make bench-detection  target detection time per image (README, "Target detection")
 #   make screenshot  the rviz screenshot of the README from the demo's bag and result (after make demo)
 #   make bench-scale time and memory against the number of samples; make fuzz  a long fuzzing campaign
-#   make lint-python  flake8 on the Python package, scripts and tests (settings in .flake8)
+#   make lint   flake8 on the Python (settings in .flake8) and clang-format on the C++ (.clang-format);
+#               make lint-python and make lint-cpp are its halves; make format rewrites the C++ in place
 SHELL := /bin/bash
 # Debian's python3 (where rospy lives) must win over any other python3 on PATH.
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
@@ -14,7 +15,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps link-src build test demo bench bench-node bench-detection bench-scale fuzz screenshot lint-python clean
+.PHONY: all deps link-src build test demo bench bench-node bench-detection bench-scale fuzz screenshot lint lint-python lint-cpp format clean
 
 all: build
 
@@ -88,6 +89,16 @@ screenshot: build
 # The Python package, every Python script in scripts/ (found by its shebang) and the tests.
 lint-python: deps
 	cd $(ROOT) && /usr/bin/python3 -m flake8 setup.py src/handeye_ata test $$(grep -l '^#!/usr/bin/python3' scripts/*)
+
+# Every C++ file of the repository (git ls-files: not the workspace, not generated code).
+CPP_FILES = $(shell cd $(ROOT) && git ls-files '*.cpp' '*.h')
+lint-cpp: deps
+	cd $(ROOT) && clang-format --dry-run -Werror $(CPP_FILES)
+
+format: deps
+	cd $(ROOT) && clang-format -i $(CPP_FILES)
+
+lint: lint-python lint-cpp
 
 clean:
 	rm -rf $(WS)

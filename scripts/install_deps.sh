@@ -34,8 +34,8 @@ PACKAGES=(
   # python tools (simulator, benchmark plots)
   libboost-program-options-dev
   python3-numpy python3-yaml python3-opencv python3-matplotlib
-  # the Python package's unit tests (make test) and its lint (make lint-python)
-  python3-pytest flake8
+  # the Python package's unit tests (make test) and the lint of the Python and C++ (make lint)
+  python3-pytest flake8 clang-format
   # headless rviz smoke test
   xvfb
   # end to end: the rviz smoke test's screenshot (ImageMagick's `import -window root`)

@@ -1,0 +1,8 @@
+cmake_minimum_required(VERSION 3.10)
+project(handeye_ata_downstream_check)
+set(CMAKE_CXX_STANDARD 17)
+find_package(catkin REQUIRED COMPONENTS handeye_ata)
+catkin_package()
+include_directories(${catkin_INCLUDE_DIRS})
+add_executable(downstream_check src/downstream_check.cpp)
+target_link_libraries(downstream_check ${catkin_LIBRARIES})
