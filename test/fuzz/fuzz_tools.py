@@ -18,7 +18,6 @@ import os
 import random
 import re
 import shutil
-import stat
 import subprocess
 import sys
 import tempfile
@@ -160,7 +159,7 @@ def judge(run, on_success, names):
         return 'ok'
     if run.code not in (1, 2):
         raise Failure('exit code %d; stderr: %s' % (run.code, run.err[-500:]))
-    lines = [l for l in run.err.split('\n') if l.strip()]
+    lines = [ln for ln in run.err.split('\n') if ln.strip()]
     if len(lines) != 1:
         raise Failure('exit %d with %d lines on stderr (one expected): %r' % (run.code, len(lines), run.err[:600]))
     line = lines[0]
@@ -169,8 +168,9 @@ def judge(run, on_success, names):
     # "NAME: field: reason": something must follow the name.
     if names:
         named = [n for n in names if n in line][0]
-        if not re.search(re.escape(named) + r'[^:]*:\s*\S', line) and not re.search(r'\S+:\s*\S.*' + re.escape(named),
-                                                                                   line):
+        after = re.search(re.escape(named) + r'[^:]*:\s*\S', line)
+        before = re.search(r'\S+:\s*\S.*' + re.escape(named), line)
+        if not after and not before:
             raise Failure('the error line says nothing after %r: %r' % (named, line))
     return 'error'
 
@@ -272,8 +272,8 @@ def m_replace_value(text, rng):
         return text
     i = rng.choice(cands)
     head = lines[i].split(': ')[0]
-    lines[i] = head + ': ' + rng.choice(HOSTILE_VALUES + ['[[[[[[1]]]]]]', '{a: {b: {c: 1}}}', '[1, 2, 3, 4]',
-                                                           '{translation: [0, 0, 0]}'])
+    nested = ['[[[[[[1]]]]]]', '{a: {b: {c: 1}}}', '[1, 2, 3, 4]', '{translation: [0, 0, 0]}']
+    lines[i] = head + ': ' + rng.choice(HOSTILE_VALUES + nested)
     return '\n'.join(lines)
 
 
@@ -572,7 +572,7 @@ class Fuzzer(object):
         target or settings file is one line on stderr and no entry."""
         if run.code == 1 and run.out.strip():
             check_detections(run.out, images)
-            lines = [l for l in run.err.split('\n') if l.strip()]
+            lines = [ln for ln in run.err.split('\n') if ln.strip()]
             if len(lines) != 1:
                 raise Failure('exit 1 with %d lines on stderr: %r' % (len(lines), run.err[:600]))
             return 'error'

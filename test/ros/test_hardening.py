@@ -239,7 +239,7 @@ class Hardening(unittest.TestCase):
             self.assertEqual(st.samples, stored)
             subprocess.check_call(['mount', '-o', 'remount,size=1048576', disk])
             st = s.wait(lambda st: st.samples == stored + 3 and not st.write_error, 15,
-                               'the retry to write every sample')
+                        'the retry to write every sample')
             self.assertEqual(len(load_yaml(samples_file)['samples']), stored + 3)
             s.node.kill(signal.SIGKILL)
             s.kill()

@@ -172,7 +172,8 @@ class Replay(unittest.TestCase):
         for i, n in enumerate(counts):
             self.assertGreaterEqual(n, 4 if i in gap_pause else 10, 'sample %d: %s' % (i, counts))
         self.assertLessEqual(max(counts), 19)
-        glitched = [i for i, s in enumerate(samples) if abs(s['stamp'] - (self.expect['start_s'] + 8 * 1.5 + 0.5)) < 0.5]
+        glitch_s = self.expect['start_s'] + 8 * 1.5 + 0.5
+        glitched = [i for i, s in enumerate(samples) if abs(s['stamp'] - glitch_s) < 0.5]
         self.assertEqual(len(glitched), 1)
         for i, s in enumerate(samples):
             c = s['camera_scatter']
