@@ -342,9 +342,13 @@ void emitNoise(YAML::Emitter& out, const CalibrationResult& r) {
     out << YAML::Key << "sigma" << YAML::Value << e.sigma;
     out << YAML::Key << "unit" << YAML::Value << unitOf(group);
     out << YAML::Key << "prior" << YAML::Value << e.prior;
+    // null when the data do not determine the sigma (no finite uncertainty): a result holds no infinite figure.
     out << YAML::Key << "relative_uncertainty" << YAML::Value;
-    if (std::isfinite(e.relative_uncertainty)) out << e.relative_uncertainty;
-    else out << ".inf";
+    if (std::isfinite(e.relative_uncertainty)) {
+      out << e.relative_uncertainty;
+    } else {
+      out << YAML::Null;
+    }
     out << YAML::Key << "determined" << YAML::Value << e.determined;
     out << YAML::Key << "residuals" << YAML::Value << e.residuals;
     out << YAML::Key << "redundancy" << YAML::Value << e.redundancy;

@@ -33,10 +33,11 @@ int runNode(int argc, char** argv, const char* name, const std::string& usage, S
     const auto node = start(nh, pnh);
     ros::spin();
   } catch (const std::bad_alloc&) {
-    ROS_FATAL_STREAM(name << ": out of memory");
+    // On stderr itself: the node handles are gone here, and with them ROS's logging (ros::shutdown).
+    std::cerr << name << ": out of memory" << std::endl;
     return 1;
   } catch (const std::exception& e) {
-    ROS_FATAL_STREAM(name << ": " << e.what());
+    std::cerr << name << ": " << e.what() << std::endl;
     return 1;
   }
   return 0;

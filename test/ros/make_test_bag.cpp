@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
   if (!expect_path.empty()) {
     std::ofstream e(expect_path);
     e << "poses: " << poses << "\nobservations: " << observations << "\nnot_finite: " << nan
-      << "\nnon_unit_quaternion: " << non_unit << "\nstale: " << stale << "\nextrapolation: " << future
+      << "\nnon_unit_quaternion: " << non_unit << "\nstale: " << stale << "\nfuture: " << future
       << "\noutlier_while_moving: " << outlier << "\ninconsistent: " << glitch << "\ntf_gap_messages: " << gap_messages
       << "\ncamera_stamp_offset_s: 0.013\npause_s: " << pause << "\nmove_s: " << move << "\nstart_s: " << start << "\n";
   }

@@ -8,6 +8,7 @@
      (after SIGKILL and resume they are all there);
   3. ~load_samples on a named pipe, /dev/zero, a directory or a huge file answers at once, in words, and other
      services are answered while a ~take_sample waits."""
+import math
 import os
 import shutil
 import signal
@@ -26,15 +27,17 @@ from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import NodeProcess, StatusWatcher, load_yaml, quaternion, rotation, wait_for  # noqa: E402
+from handeye_test_utils import NodeProcess, StatusWatcher, load_yaml, wait_for  # noqa: E402
 
 from handeye_ata.srv import FileOperation, ListSamples  # noqa: E402
+from handeye_ata.transforms import matrix_quaternion as quaternion, rot  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
 
 def robot_pose(k):
     """Distinct robot poses: 12 deg steps about changing axes."""
-    return rotation([1, k % 3, (k + 1) % 2 + 0.5], 12.0 * (k + 1)), np.array([0.3 + 0.01 * k, 0.02 * (k % 4), 0.2])
+    R = rot([1, k % 3, (k + 1) % 2 + 0.5], math.radians(12.0 * (k + 1)))
+    return R, np.array([0.3 + 0.01 * k, 0.02 * (k % 4), 0.2])
 
 
 def transform(stamp, R, t, parent='base', child='tool'):

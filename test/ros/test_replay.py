@@ -26,7 +26,7 @@ from handeye_test_utils import pose_error as error  # noqa
 from handeye_ata.srv import ComputeHandEye, ListSamples  # noqa: E402
 
 REASONS = ['not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large', 'moving', 'no_right_match',
-           'wrong_frame', 'stereo_inconsistent', 'inconsistent', 'short_pause']
+           'wrong_frame', 'future', 'stereo_inconsistent', 'inconsistent', 'short_pause']
 
 
 class Replay(unittest.TestCase):
@@ -74,7 +74,8 @@ class Replay(unittest.TestCase):
         self.assertEqual(s.rejected_not_finite, self.expect['not_finite'])
         self.assertEqual(s.rejected_non_unit_quaternion, self.expect['non_unit_quaternion'])
         self.assertEqual(s.rejected_stale, self.expect['stale'])
-        self.assertEqual(s.rejected_extrapolation, self.expect['extrapolation'])
+        self.assertEqual(s.rejected_future, self.expect['future'])  # 30 s ahead of the bag's clock
+        self.assertEqual(s.rejected_extrapolation, 0)
         self.assertGreaterEqual(s.rejected_gap_too_large, 1)  # the camera observations during the TF gap
         self.assertGreater(s.rejected_moving, 10 * self.expect['outlier_while_moving'])
         self.assertEqual(s.rejected_no_right_match, 0)

@@ -28,6 +28,7 @@ NodeSettings settings() {
   s.robot_pose_topic = "/ECM/measured_cp";
   s.pairing.mode = CaptureMode::Auto;
   s.pairing.still_window_s = 0.0;
+  s.pairing.pause_max_observations = 1;  // a sample per observation: these tests are about frames, not pauses
   return s;
 }
 

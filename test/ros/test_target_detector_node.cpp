@@ -174,7 +174,7 @@ TEST(TargetDetectorNode, MonoPosesAndEveryBadInput) {
   ASSERT_TRUE(waitFor([&] { return covariances.size() > 0; }));
   const geometry_msgs::PoseWithCovarianceStamped pc = covariances.last();
   EXPECT_EQ(pc.header.stamp, good_stamp);
-  EXPECT_EQ(pc.header.frame_id, frame);
+  EXPECT_EQ(pc.header.frame_id, "mono_camera_optical");
   EXPECT_LT(poseError(poseOf(pc.pose.pose), poseOf(pose.pose)).translation, 1e-12);
   const Matrix6d ours = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(d.covariance.data());
   EXPECT_TRUE(fromRosCovariance(pc.pose.covariance, poseOf(pc.pose.pose)).isApprox(ours, 1e-9));
