@@ -405,6 +405,15 @@ void addStereoPrior(EivProblem* problem, const Eigen::Isometry3d& left_T_right, 
                ceres_pose::makeLoss(options.loss, options.loss_scale, 6), {problem->extrinsic().data()});
 }
 
+RefineOutput solveWithNoise(EivProblem* problem, const std::optional<Eigen::Isometry3d>& prior_left_T_right,
+                            const RefineOptions& options) {
+  if (prior_left_T_right) addStereoPrior(problem, *prior_left_T_right, options);
+  RefineOutput out;
+  problem->setSigmas(options.start_sigmas.value_or(options.sigmas));
+  problem->solveAndEstimate(options, options.sigmas, &out);
+  return collectOutput(*problem, out);
+}
+
 RefineOutput collectOutput(EivProblem& problem, RefineOutput out) {
   out.parent_T_camera = ceres_pose::fromBlock(problem.handEye());
   out.anchor_T_target = ceres_pose::fromBlock(problem.fixedPose());

@@ -77,12 +77,7 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
                   {problem.handEye().data(), problem.fixedPose().data(), robot, problem.extrinsic().data()});
     }
   }
-  if (stereo && data.left_T_right_prior) eiv::addStereoPrior(&problem, *data.left_T_right, options);
-
-  RefineOutput out;
-  problem.setSigmas(options.start_sigmas.value_or(options.sigmas));
-  problem.solveAndEstimate(options, options.sigmas, &out);
-  return eiv::collectOutput(problem, out);
+  return eiv::solveWithNoise(&problem, stereo && data.left_T_right_prior ? data.left_T_right : std::nullopt, options);
 }
 
 }  // namespace handeye_ata

@@ -108,12 +108,7 @@ RefineOutput refineReprojection(const ReprojectionData& data, const Eigen::Isome
                   loss(), right);
     }
   }
-  if (stereo && data.left_T_right_prior) eiv::addStereoPrior(&problem, *data.left_T_right, options);
-
-  RefineOutput out;
-  problem.setSigmas(options.start_sigmas.value_or(options.sigmas));
-  problem.solveAndEstimate(options, options.sigmas, &out);
-  return eiv::collectOutput(problem, out);
+  return eiv::solveWithNoise(&problem, stereo && data.left_T_right_prior ? data.left_T_right : std::nullopt, options);
 }
 
 }  // namespace handeye_ata

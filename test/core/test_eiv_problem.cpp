@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include <cmath>
 
 #include "handeye_ata/core/synthetic.h"
@@ -49,14 +51,12 @@ Eigen::Isometry3d ataStart(const SampleSet& set) {
   return solveAta(test::motionsOf(set), SolverOptions()).camera_T_parent.inverse();
 }
 
-}  // namespace
-
-TEST(EivProblem, CovarianceEqualsCeresCovariance) {
-  const SyntheticData d = generateSynthetic(wide(true, 8, 3));
-  const PoseData data = poseData(d.samples, true);
-  RefineOptions o;
-  o.noise.mode = SigmaMode::Fixed;
-  EivProblem problem(data.base_T_effector.size(), true);
+// The stereo errors-in-variables problem of `data` (drawn as `d`) with the fixed sigmas `o`, started at the
+// truth, solved by Ceres.
+std::unique_ptr<EivProblem> solvedStereoProblem(const SyntheticData& d, const PoseData& data, const RefineOptions& o,
+                                                RefineOutput* out) {
+  auto owned = std::make_unique<EivProblem>(data.base_T_effector.size(), true);
+  EivProblem& problem = *owned;
   problem.setSigmas(o.sigmas);
   problem.handEye() = ceres_pose::toBlock(d.parent_T_camera);
   problem.fixedPose() = ceres_pose::toBlock(d.anchor_T_target);
@@ -74,8 +74,20 @@ TEST(EivProblem, CovarianceEqualsCeresCovariance) {
                 nullptr, right);
   }
   eiv::addStereoPrior(&problem, *data.left_T_right, o);
+  problem.solve(100, out);
+  return owned;
+}
+
+}  // namespace
+
+TEST(EivProblem, CovarianceEqualsCeresCovariance) {
+  const SyntheticData d = generateSynthetic(wide(true, 8, 3));
+  const PoseData data = poseData(d.samples, true);
+  RefineOptions o;
+  o.noise.mode = SigmaMode::Fixed;
   RefineOutput out;
-  problem.solve(100, &out);
+  const std::unique_ptr<EivProblem> owned = solvedStereoProblem(d, data, o, &out);
+  EivProblem& problem = *owned;
   const vce::Statistics st = problem.statistics(false);
   ASSERT_TRUE(st.defined);
   const auto ceres_cov = ceres_pose::marginalCovariance(
@@ -199,26 +211,9 @@ TEST(EivProblem, GaussNewtonStepOfTheStatisticsMatchesTheSolver) {
   const PoseData data = poseData(d.samples, true);
   RefineOptions o;
   o.noise.mode = SigmaMode::Fixed;
-  EivProblem problem(data.base_T_effector.size(), true);
-  problem.setSigmas(o.sigmas);
-  problem.handEye() = ceres_pose::toBlock(d.parent_T_camera);
-  problem.fixedPose() = ceres_pose::toBlock(d.anchor_T_target);
-  problem.extrinsic() = ceres_pose::toBlock(*data.left_T_right);
-  eiv::addRobotTerms(&problem, data.base_T_effector, {}, o);
-  for (size_t i = 0; i < data.base_T_effector.size(); ++i) {
-    const std::vector<double*> left = {problem.handEye().data(), problem.fixedPose().data(), problem.robot(i).data()};
-    problem.add(static_cast<int>(i),
-                pose_costs::leftCamera(data.setup, data.camera_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
-                nullptr, left);
-    std::vector<double*> right = left;
-    right.push_back(problem.extrinsic().data());
-    problem.add(static_cast<int>(i),
-                pose_costs::rightCamera(data.setup, data.camera_right_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
-                nullptr, right);
-  }
-  eiv::addStereoPrior(&problem, *data.left_T_right, o);
   RefineOutput out;
-  problem.solve(100, &out);
+  const std::unique_ptr<EivProblem> owned = solvedStereoProblem(d, data, o, &out);
+  EivProblem& problem = *owned;
   vce::Step step;
   problem.statistics(false, &step);
   EXPECT_LT(step.dy.norm(), 1e-9);

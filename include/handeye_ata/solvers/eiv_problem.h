@@ -104,6 +104,10 @@ void addRobotTerms(EivProblem* problem, const std::vector<Eigen::Isometry3d>& ba
 void addStereoPrior(EivProblem* problem, const Eigen::Isometry3d& left_T_right, const RefineOptions& options);
 /// The solved unknowns into `out`.
 RefineOutput collectOutput(EivProblem& problem, RefineOutput out);
+/// What both refinements end with once their terms are in: the stereo extrinsic's prior (when `prior_left_T_right`
+/// is set), the solve with the noise estimate from the start sigmas, and the solved unknowns.
+RefineOutput solveWithNoise(EivProblem* problem, const std::optional<Eigen::Isometry3d>& prior_left_T_right,
+                            const RefineOptions& options);
 
 }  // namespace eiv
 }  // namespace handeye_ata
