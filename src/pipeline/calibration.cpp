@@ -248,6 +248,15 @@ void checkFiniteResult(const CalibrationResult& r) {
   };
   if (!isFinite(r.parent_T_camera)) fail("hand-eye transform");
   if (!isFinite(r.anchor_T_target)) fail("target pose");
+  // Poses are refused beyond kMaxTranslationM at load; a result beyond it is no calibration either.
+  for (const auto& [T, what] : {std::pair{&r.parent_T_camera, "hand-eye transform"},
+                                std::pair{&r.anchor_T_target, "target pose"}}) {
+    if (T->translation().norm() > kMaxTranslationM) {
+      throw HandEyeError(r.method + " + " + toString(r.refine) + " gave a " + what + " " +
+                         formatFixed(T->translation().norm(), 0) + " m away, beyond the " +
+                         formatFixed(kMaxTranslationM, 0) + " m a pose may have (degenerate samples?); no result");
+    }
+  }
   if (r.parent_T_camera_right && !isFinite(*r.parent_T_camera_right)) fail("right camera transform");
   if (r.left_T_right && !isFinite(*r.left_T_right)) fail("stereo extrinsic");
   residuals(r.residuals, "residual");

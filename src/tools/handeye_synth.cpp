@@ -85,7 +85,13 @@ int run(int argc, char** argv) {
   o.camera_noise_translation_m = camera_noise_mm / 1000.0;
   o.stereo_noise_translation_m = stereo_noise_mm / 1000.0;
   SyntheticData d = generateSynthetic(o);
-  validateSamples(d.samples);  // what is written must read back
+  try {
+    validateSamples(d.samples);  // what is written must read back
+  } catch (const HandEyeError& e) {
+    // The settings, not a file, made these samples: say which ones can.
+    throw HandEyeError(std::string(e.what()) + ": the motion and noise settings (--motion-rotation-deg, "
+                       "--motion-translation-mm, --*-noise-*) move the target out of view of the --pixels camera");
+  }
   d.samples.frames.robot_base = "base";
   d.samples.frames.robot_effector = "effector";
   d.samples.frames.camera = "camera_left";
