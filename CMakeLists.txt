@@ -16,7 +16,7 @@ set(CMAKE_SHARED_LINKER_FLAGS "${CMAKE_SHARED_LINKER_FLAGS} -Wl,--no-undefined")
 
 # ---- dependencies (one find_package each) ----
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs geometry_msgs sensor_msgs std_srvs tf2 tf2_ros tf2_eigen tf2_msgs rosbag topic_tools
+  roscpp std_msgs geometry_msgs sensor_msgs std_srvs tf2 tf2_ros tf2_eigen tf2_msgs rosbag topic_tools visualization_msgs
   cv_bridge image_transport message_filters message_generation camera_calibration_parsers image_geometry)
 find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
@@ -34,8 +34,8 @@ catkin_python_setup()
 
 # ---- messages and services ----
 add_message_files(FILES Residual.msg Status.msg SampleInfo.msg TargetDetection.msg StereoTargetDetection.msg
-  TargetDetectorStatus.msg ReprojectionError.msg)
-add_service_files(FILES ComputeHandEye.srv RemoveSample.srv FileOperation.srv ListSamples.srv)
+  TargetDetectorStatus.msg ReprojectionError.msg OperatingState.msg)
+add_service_files(FILES ComputeHandEye.srv RemoveSample.srv FileOperation.srv ListSamples.srv SuggestNextPose.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 # ---- what a downstream package gets ----
@@ -68,7 +68,7 @@ set(HANDEYE_LIB_DESTINATIONS
 add_library(handeye_ata_core
   src/core/se3.cpp src/core/text.cpp src/core/types.cpp src/core/noise.cpp src/core/motions.cpp
   src/core/pairing.cpp src/core/projection.cpp src/core/synthetic.cpp src/core/yaml_util.cpp
-  src/core/rectification.cpp)
+  src/core/rectification.cpp src/core/rcm_chain.cpp src/core/workspace.cpp src/core/visibility.cpp)
 target_include_directories(handeye_ata_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(handeye_ata_core PUBLIC yaml-cpp)
 
@@ -81,13 +81,14 @@ target_link_libraries(handeye_ata_solvers PUBLIC handeye_ata_core Ceres::ceres)
 
 # ---- pipeline ----
 add_library(handeye_ata_pipeline
-  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/stereo.cpp src/pipeline/validation.cpp)
+  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/stereo.cpp src/pipeline/validation.cpp
+  src/pipeline/next_pose.cpp)
 target_link_libraries(handeye_ata_pipeline PUBLIC handeye_ata_solvers)
 
 # ---- io ----
 add_library(handeye_ata_io
   src/io/yaml_io.cpp src/io/options_io.cpp src/io/node_settings.cpp src/io/sample_store.cpp
-  src/io/calibration_file.cpp)
+  src/io/calibration_file.cpp src/io/next_pose_settings.cpp)
 target_link_libraries(handeye_ata_io PUBLIC handeye_ata_pipeline)
 
 # ---- detection ----
@@ -95,7 +96,7 @@ add_library(handeye_ata_detection
   src/detection/yaml_fields.cpp src/detection/apriltag_family.cpp src/detection/target.cpp
   src/detection/camera_model.cpp src/detection/detector.cpp src/detection/stereo.cpp src/detection/render.cpp
   src/detection/board_drawing.cpp src/detection/detection_io.cpp src/detection/detector_settings.cpp
-  src/detection/overlay.cpp)
+  src/detection/overlay.cpp src/detection/view_model.cpp)
 target_include_directories(handeye_ata_detection PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_detection PUBLIC handeye_ata_core ${OpenCV_LIBS}
   PRIVATE apriltag::apriltag apriltag::apriltag-utils PkgConfig::CAIRO PNG::PNG)
@@ -104,7 +105,8 @@ target_link_libraries(handeye_ata_detection PUBLIC handeye_ata_core ${OpenCV_LIB
 add_library(handeye_ata_ros
   src/ros/conversions.cpp src/ros/sample_collector.cpp src/ros/calibrator_node.cpp src/ros/result_publisher.cpp
   src/ros/bag_collection.cpp src/ros/target_detector.cpp src/ros/image_detection.cpp
-  src/ros/calibration_overlay.cpp src/ros/camera_models.cpp)
+  src/ros/calibration_overlay.cpp src/ros/camera_models.cpp src/ros/next_pose_advisor.cpp
+  src/ros/auto_collector.cpp)
 target_include_directories(handeye_ata_ros PUBLIC include ${CATKIN_DEVEL_PREFIX}/include ${catkin_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_ros PUBLIC handeye_ata_io handeye_ata_detection ${catkin_LIBRARIES})
 add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
@@ -122,7 +124,7 @@ set(HANDEYE_TOOLS
   handeye_calibrate:handeye_ata_io handeye_synth:handeye_ata_io handeye_bench:handeye_ata_bench
   detect_target:handeye_ata_ros make_target:handeye_ata_detection render_target:handeye_ata_ros
   handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros)
-set(HANDEYE_NODES handeye_calibrator handeye_publisher target_detector handeye_overlay)
+set(HANDEYE_NODES handeye_calibrator handeye_publisher target_detector handeye_overlay auto_collect)
 set(HANDEYE_EXECUTABLES "")
 foreach(entry ${HANDEYE_TOOLS})
   string(REPLACE ":" ";" parts "${entry}")
@@ -166,7 +168,7 @@ if(CATKIN_ENABLE_TESTING)
   # Unit tests (gtest, no master); they mirror the sources and link the layer they test.
   set(HANDEYE_UNIT_TESTS
     core/test_se3:handeye_ata_core core/test_motions:handeye_ata_core core/test_synthetic:handeye_ata_core
-    core/test_pairing:handeye_ata_core
+    core/test_pairing:handeye_ata_core core/test_workspace:handeye_ata_core core/test_next_pose:handeye_ata_pipeline
     core/test_solvers:handeye_ata_solvers core/test_ata:handeye_ata_solvers core/test_refine:handeye_ata_pipeline
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline

@@ -29,6 +29,7 @@
   <depend>tf2_msgs</depend>
   <depend>rosbag</depend>
   <depend>topic_tools</depend>
+  <depend>visualization_msgs</depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 

@@ -32,3 +32,9 @@ string[] warnings                  # plain-language advice on the motions, and i
                                    # solved (TF lookups, a robot pose in another frame than robot_base_frame, ...)
 string[] waiting_for               # what has not come yet: each topic (its type) or TF frames, and what it is for
 string stereo_extrinsic_source     # where the stereo extrinsic came from: tf | camera_info | parameter | samples_file; "" = unknown or mono
+# The next-best pose (config/handeye_calibrator.yaml, next_pose); empty / 0 when there is none
+string next_pose_hint              # the move to it from the current pose, for a person ("roll +30.0 deg, pitch -8.0 deg"),
+                                   # or why there is no suggestion
+float64[3] predicted_sigma_rotation_deg     # predicted 1-sigma per axis after a sample there (deg)
+float64[3] predicted_sigma_translation_mm   # (mm)
+float64 next_pose_gain             # relative drop of the equivalent 1-sigma it brings (0..1)

@@ -29,6 +29,8 @@ PACKAGES=(
   libcamera-calibration-parsers-dev libimage-geometry-dev
   # the rospy client (handeye_client) and the rostests call std_srvs/Trigger services
   python3-std-srvs
+  # the next-pose suggestion's rviz marker (a ghost camera frustum)
+  libvisualization-msgs-dev python3-visualization-msgs
   # python tools (simulator, benchmark plots)
   libboost-program-options-dev
   python3-numpy python3-yaml python3-opencv python3-matplotlib

@@ -115,6 +115,7 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
       {"publish_tf", flag(&o.publish_tf)},
       {"status_rate_hz", num(&o.status_rate_hz, false)},
       {"take_timeout_s", num(&o.take_timeout_s, false)},
+      {"next_pose", [&](const YAML::Node& n, const std::string& k) { o.next_pose = parseNextPoseSettings(n, k, o.next_pose); }},
       {"solver_config", [&](const YAML::Node& n, const std::string& k) { solver_config = text(n, k); }},
       {"solver", [&](const YAML::Node& n, const std::string& k) {
          if (!n.IsMap() && !n.IsNull()) throw HandEyeError(k + ": expected a mapping of solver settings");

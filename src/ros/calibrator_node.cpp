@@ -98,6 +98,11 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   services_.push_back(spnh.advertiseService("list_samples", &CalibratorNode::onListSamples, this));
   service_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &service_queue_);
   service_spinner_->start();
+  advisor_ = std::make_unique<NextPoseAdvisor>(nh_, pnh_, settings_, [this] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return currentPoseLocked();
+  });
+  advisor_->update(store_.set());
 
   ROS_INFO_STREAM("handeye_calibrator: " << toString(settings_.setup) << ", mode " << toString(settings_.pairing.mode)
                   << ", robot " << settings_.frames.robot_base << " -> " << settings_.frames.robot_effector << " from "
@@ -190,6 +195,7 @@ void CalibratorNode::processLocked() {
   }
   taken_count_ += static_cast<int>(taken.size());
   taken_cv_.notify_all();
+  if (advisor_) advisor_->update(store_.set());
   publishStatusLocked();
 }
 
@@ -209,7 +215,16 @@ void CalibratorNode::publishStatusLocked() {
   s.waiting_for = waitingForLocked();
   s.stereo_extrinsic_source = store_.set().left_T_right ? collector_.stereoSource() : "";
   if (store_.set().left_T_right && s.stereo_extrinsic_source.empty()) s.stereo_extrinsic_source = "samples_file";
+  if (advisor_) advisor_->fillStatus(currentPoseLocked(), &s);
   status_pub_.publish(s);
+}
+
+std::optional<Eigen::Isometry3d> CalibratorNode::currentPoseLocked() const {
+  const RobotPoseBuffer& poses = collector_.pairer().robotPoses();
+  if (poses.empty()) return std::nullopt;
+  const auto at = poses.at(poses.newest(), settings_.pairing.max_gap_s);
+  if (at.rejection) return std::nullopt;
+  return at.pose;
 }
 
 std::vector<std::string> CalibratorNode::waitingForLocked() const {
@@ -307,6 +322,7 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
     std::lock_guard<std::mutex> lock(mutex_);
     last_result_ = result;
   }
+  advisor_->fillCompute(set, result, &res);
   char summary[256];
   std::snprintf(summary, sizeof(summary), "%s -> %s from %d samples (%s + %s refinement): residual RMS %.3f deg, %.3f mm",
                 result.parent_frame.c_str(), result.child_frame.c_str(), result.samples_used, result.method.c_str(),
@@ -379,6 +395,7 @@ bool CalibratorNode::onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Res
     const std::string backup = store_.reset();
     res.success = true;
     res.message = backup.empty() ? "no samples to clear" : "samples cleared; the previous ones are kept in " + backup;
+    advisor_->update(store_.set());
     ROS_INFO_STREAM("handeye_calibrator: " << res.message);
   } catch (const HandEyeError& e) {
     res.success = false;

@@ -8,6 +8,7 @@
 
 #include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/pairing.h"
+#include "handeye_ata/io/next_pose_settings.h"
 #include "handeye_ata/core/types.h"
 
 namespace handeye_ata {
@@ -44,6 +45,7 @@ struct NodeSettings {
   double take_timeout_s = 2.0;
 
   CalibrationOptions solver;  // solver_config file, then the `solver` mapping on top
+  NextPoseSettings next_pose;  // the next-best-pose suggestion (io/next_pose_settings.h)
 
   bool stereo() const { return !target_pose_right_topic.empty() && !frames.camera_right.empty(); }
   /// The setup and frames a session's samples file carries.

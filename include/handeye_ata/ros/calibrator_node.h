@@ -28,6 +28,7 @@
 #include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/sample_store.h"
+#include "handeye_ata/ros/next_pose_advisor.h"
 #include "handeye_ata/ros/sample_collector.h"
 
 namespace handeye_ata {
@@ -55,6 +56,8 @@ class CalibratorNode {
   void warnNewProblemsLocked();
   // The topics and TF frames nothing has come from yet, for ~status. Caller holds mutex_.
   std::vector<std::string> waitingForLocked() const;
+  // The robot's latest pose, if any. Caller holds mutex_.
+  std::optional<Eigen::Isometry3d> currentPoseLocked() const;
 
   bool onCompute(ComputeHandEye::Request& req, ComputeHandEye::Response& res);
   bool onTakeSample(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
@@ -88,6 +91,7 @@ class CalibratorNode {
   ros::CallbackQueue service_queue_;
   std::unique_ptr<ros::AsyncSpinner> service_spinner_;
   std::vector<ros::ServiceServer> services_;
+  std::unique_ptr<NextPoseAdvisor> advisor_;  // the next-best pose (its own thread and lock)
 };
 
 }  // namespace handeye_ata

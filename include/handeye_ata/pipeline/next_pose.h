@@ -1,0 +1,143 @@
+// The next-best pose: where one more sample would shrink the hand-eye covariance most.
+//
+// The information of the samples is that of the pose refinement's errors-in-variables model (refine.h, its cost
+// functions pose_costs.h) linearised at the current estimate: per sample, the robot pose term and the camera term(s)
+// give Jacobians on the shared unknowns s = (parent_T_camera H, anchor_T_target F[, left_T_right E]) and on the
+// sample's own true robot pose b; eliminating b (Schur complement) leaves the sample's information on s,
+//   L_i = J_s^T J_s - J_s^T J_b (J_b^T J_b)^-1 J_b^T J_s,
+// and the samples' sum (plus the stereo extrinsic's prior) is the information the refinement's covariance inverts.
+// A candidate robot pose adds the L of a sample taken there, its camera poses predicted from the estimate
+// (camera_T_target = H^-1 anchor_T_parent^-1 F). The hand-eye covariance after it is the H block of
+// scale * (L + L_candidate)^-1, with `scale` the result's reduced chi-square, as the refinement scales its own.
+// Before a calibration the estimate is a guess and a prior on H (prior_*) stands in for the missing samples.
+//
+// Criteria on that 6x6 covariance C, in the units of the goal W = diag(1/goal_rotation x3, 1/goal_translation x3):
+//   a_optimal: trace(W C W) (the summed variances, rotation against translation weighted by the goal);
+//   d_optimal: log det C (the volume of the uncertainty; independent of the weighting).
+// Either is reported as an equivalent 1-sigma in goal units (sqrt(trace / 6), or det^(1/12)), and the gain of a
+// pose is the relative drop of that figure.
+//
+// Frames: covariances are [rotation vector (rad); translation (m)] on the parent frame's axes (refine.h).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "handeye_ata/core/noise.h"
+#include "handeye_ata/core/types.h"
+#include "handeye_ata/core/visibility.h"
+#include "handeye_ata/core/workspace.h"
+#include "handeye_ata/pipeline/calibration.h"
+
+namespace handeye_ata {
+
+enum class DesignCriterion { AOptimal, DOptimal };
+std::string toString(DesignCriterion criterion);
+/// Parses "a_optimal" / "d_optimal"; throws HandEyeError naming the value otherwise.
+DesignCriterion parseDesignCriterion(const std::string& text);
+
+struct NextPoseOptions {
+  DesignCriterion criterion = DesignCriterion::AOptimal;
+  double goal_rotation_deg = 0.05;   // the 1-sigma per axis to reach; also the weights of a_optimal
+  double goal_translation_mm = 0.1;
+  double prior_rotation_deg = 10.0;  // before a calibration: 1-sigma of the guessed hand-eye transform
+  double prior_translation_mm = 20.0;
+  double min_gain = 0.02;            // a best pose that lowers the equivalent 1-sigma less than this: enough samples
+  ViewLimits view;
+};
+
+/// Where the information is linearised, and what it is the information of.
+struct DesignState {
+  Setup setup = Setup::EyeInHand;
+  Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d anchor_T_target = Eigen::Isometry3d::Identity();
+  std::optional<Eigen::Isometry3d> left_T_right;  // stereo when set
+  bool extrinsic_prior = true;                    // the extrinsic is a calibrated measurement (else free)
+  NoiseSigmas sigmas;
+  double scale = 1.0;        // the covariance's factor (the result's reduced chi-square)
+  bool from_result = false;  // false: a guess, with the prior on H
+  std::vector<Sample> samples;  // the samples whose information is counted
+};
+
+/// The state of a calibration result: its estimate, sigmas and scale, the samples it used plus those taken after it
+/// (indices from result.samples_total on).
+DesignState designStateFromResult(const SampleSet& set, const CalibrationResult& result);
+
+/// The state before a calibration: every sample, the guessed hand-eye transform, the target placed by the samples'
+/// mean implied pose. Throws HandEyeError when there is no sample yet (nothing tells where the target is).
+DesignState designStateFromGuess(const SampleSet& set, const Eigen::Isometry3d& parent_T_camera_guess,
+                                 const NoiseSigmas& sigmas, bool stereo);
+
+class InformationModel {
+ public:
+  InformationModel(DesignState state, const NextPoseOptions& options);
+
+  const DesignState& state() const { return state_; }
+  const NextPoseOptions& options() const { return options_; }
+  /// The information of the samples (and priors) on the shared unknowns (H, F[, E]), 6 columns each.
+  const Eigen::MatrixXd& information() const { return information_; }
+  /// What one more sample at base_T_effector would add, its camera poses predicted from the estimate.
+  Eigen::MatrixXd sampleInformation(const Eigen::Isometry3d& base_T_effector) const;
+  /// The hand-eye covariance (scaled) of an information matrix of the shared unknowns.
+  Matrix6d handEyeCovariance(const Eigen::MatrixXd& information) const;
+  /// The criterion's equivalent 1-sigma in goal units (see the header).
+  double equivalentSigma(const Matrix6d& covariance) const;
+  /// The camera (right = the right camera) pose of the target predicted at a robot pose.
+  Eigen::Isometry3d predictedCameraTTarget(const Eigen::Isometry3d& base_T_effector, bool right) const;
+
+ private:
+  Eigen::MatrixXd information(const Sample& sample) const;
+
+  DesignState state_;
+  NextPoseOptions options_;
+  int shared_ = 12;
+  Eigen::MatrixXd information_;
+};
+
+/// The cameras a candidate must keep the target in view of (the right one when stereo), and the target.
+struct ViewModel {
+  CameraModel left;
+  std::optional<CameraModel> right;
+  TargetOutline target;
+};
+
+struct Suggestion {
+  int index = -1;  // into the candidates
+  Candidate candidate;
+  int candidates = 0;  // scored
+  int in_view = 0;     // of them, those with the target in view (all when no view model is given)
+  Matrix6d covariance_now = Matrix6d::Zero(), covariance_after = Matrix6d::Zero();
+  Eigen::Vector3d sigma_rotation_deg_now = Eigen::Vector3d::Zero(), sigma_rotation_deg_after = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_translation_mm_now = Eigen::Vector3d::Zero(),
+                  sigma_translation_mm_after = Eigen::Vector3d::Zero();
+  double equivalent_sigma_now = 0.0, equivalent_sigma_after = 0.0;  // in goal units
+  double gain = 0.0;            // 1 - after / now
+  bool goal_reached = false;    // now: every axis within the goal
+  bool more_samples_help = false;  // goal not reached and gain >= min_gain
+  bool from_result = false;        // the estimate is a calibration's (else the guess)
+};
+
+/// Scores every candidate (those with the target out of view of a camera are skipped) and returns the best.
+/// Throws HandEyeError when there is no candidate, or none keeps the target in view (saying how many were tried).
+Suggestion suggestNextPose(const InformationModel& model, const std::vector<Candidate>& candidates,
+                           const std::optional<ViewModel>& view);
+
+/// Candidates for an eye-in-hand camera in a taught box: effector positions uniform in the box, the camera's optical
+/// axis towards the target centre within `max_tilt_deg`, turned about it uniformly within +-max_roll_deg.
+std::vector<Candidate> sampleLookAtCandidates(const InformationModel& model, const Eigen::AlignedBox3d& box,
+                                              const Eigen::Vector3d& target_centre, int count, double max_tilt_deg,
+                                              double max_roll_deg, std::mt19937_64& rng);
+
+/// A move a person can follow: with joints, the change of each joint that moves ("roll +30.0 deg, pitch -8.0 deg",
+/// names from `joint_names`, angles in deg, lengths in mm; prismatic joints are those named in `prismatic`); without,
+/// the effector's translation and rotation in its own frame ("x +12.0 mm, z -3.0 mm; about y +5.0 deg").
+/// Changes below 0.1 deg / 0.1 mm are left out; "stay" when nothing moves.
+std::string describeMove(const Eigen::Isometry3d& base_T_from, const Eigen::Isometry3d& base_T_to,
+                         const std::vector<double>& joints_from, const std::vector<double>& joints_to,
+                         const std::vector<std::string>& joint_names, const std::vector<bool>& prismatic);
+
+}  // namespace handeye_ata

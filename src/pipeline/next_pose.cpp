@@ -1,0 +1,357 @@
+#include "handeye_ata/pipeline/next_pose.h"
+
+#include <ceres/cost_function.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <cmath>
+#include <memory>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
+#include "handeye_ata/solvers/ceres_pose.h"
+#include "handeye_ata/solvers/pose_costs.h"
+#include "handeye_ata/solvers/refine.h"
+
+namespace handeye_ata {
+
+std::string toString(DesignCriterion criterion) {
+  return criterion == DesignCriterion::AOptimal ? "a_optimal" : "d_optimal";
+}
+
+DesignCriterion parseDesignCriterion(const std::string& text) {
+  if (text == "a_optimal") return DesignCriterion::AOptimal;
+  if (text == "d_optimal") return DesignCriterion::DOptimal;
+  throw HandEyeError("unknown design criterion '" + text + "' (expected a_optimal or d_optimal)");
+}
+
+namespace {
+
+using RowMatrix67 = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
+using RowMatrix76 = Eigen::Matrix<double, 7, 6, Eigen::RowMajor>;
+
+// Residuals and the Jacobians on the tangents [w; dt] of the blocks of one of the refinement's cost functions
+// (pose_costs.h): Ceres' Jacobian over the 7 stored numbers times the manifold's PlusJacobian is the one on Ceres'
+// tangent, whose rotation part turns the pose by twice its length.
+void tangentJacobians(const ceres::CostFunction& cost, const std::vector<ceres_pose::Block>& blocks,
+                      std::vector<Matrix6d>* jacobians) {
+  const size_t n = blocks.size();
+  std::vector<const double*> parameters(n);
+  std::vector<RowMatrix67> ambient(n);
+  std::vector<double*> pointers(n);
+  for (size_t k = 0; k < n; ++k) {
+    parameters[k] = blocks[k].data();
+    pointers[k] = ambient[k].data();
+  }
+  double residuals[6];
+  cost.Evaluate(parameters.data(), residuals, pointers.data());
+  static const ceres_pose::PoseManifold manifold;
+  Eigen::Matrix<double, 6, 1> half;
+  half << 0.5, 0.5, 0.5, 1.0, 1.0, 1.0;
+  jacobians->resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    RowMatrix76 plus;
+    manifold.PlusJacobian(parameters[k], plus.data());
+    (*jacobians)[k] = ambient[k] * plus * half.asDiagonal();
+  }
+}
+
+Matrix6d poseInformation(double sigma_rotation_rad, double sigma_translation_m) {
+  Eigen::Matrix<double, 6, 1> d;
+  d << Eigen::Vector3d::Constant(1.0 / (sigma_rotation_rad * sigma_rotation_rad)),
+      Eigen::Vector3d::Constant(1.0 / (sigma_translation_m * sigma_translation_m));
+  return d.asDiagonal();
+}
+
+void checkPositive(double value, const std::string& name) {
+  if (!(value > 0.0) || !std::isfinite(value)) throw HandEyeError("next pose: " + name + " must be a positive number");
+}
+
+}  // namespace
+
+DesignState designStateFromResult(const SampleSet& set, const CalibrationResult& result) {
+  DesignState s;
+  s.setup = set.setup;
+  s.parent_T_camera = result.parent_T_camera;
+  s.anchor_T_target = result.anchor_T_target;
+  if (result.stereo && result.left_T_right) {
+    s.left_T_right = *result.left_T_right;
+    s.extrinsic_prior = result.stereo_extrinsic_source == "samples file";
+  }
+  s.sigmas = result.sigmas;
+  s.scale = result.uncertainty && result.uncertainty->reduced_chi2 > 0.0 ? result.uncertainty->reduced_chi2 : 1.0;
+  s.from_result = true;
+  for (const SampleResidual& r : result.residuals) {
+    if (r.index >= 0 && r.index < static_cast<int>(set.samples.size())) s.samples.push_back(set.samples[r.index]);
+  }
+  for (size_t i = static_cast<size_t>(std::max(0, result.samples_total)); i < set.samples.size(); ++i) {
+    s.samples.push_back(set.samples[i]);
+  }
+  if (s.left_T_right) {
+    for (const Sample& sample : s.samples) {
+      if (!sample.camera_right_T_target) {
+        throw HandEyeError("next pose: a stereo result, but a sample taken since has no right-camera pose");
+      }
+    }
+  }
+  return s;
+}
+
+DesignState designStateFromGuess(const SampleSet& set, const Eigen::Isometry3d& parent_T_camera_guess,
+                                 const NoiseSigmas& sigmas, bool stereo) {
+  if (set.samples.empty()) {
+    throw HandEyeError("next pose: no sample yet; take one first (the target's place is known only from a sample)");
+  }
+  DesignState s;
+  s.setup = set.setup;
+  s.parent_T_camera = parent_T_camera_guess;
+  std::vector<Eigen::Isometry3d> implied;
+  for (const Sample& sample : set.samples) {
+    implied.push_back(anchorTParent(set.setup, sample.base_T_effector) * parent_T_camera_guess *
+                      sample.camera_T_target);
+  }
+  s.anchor_T_target = meanPose(implied);
+  s.sigmas = sigmas;
+  s.samples = set.samples;
+  if (stereo) {
+    std::vector<Eigen::Isometry3d> extrinsics;
+    for (const Sample& sample : set.samples) {
+      if (!sample.camera_right_T_target) throw HandEyeError("next pose: stereo, but a sample has no right-camera pose");
+      extrinsics.push_back(sample.camera_T_target * sample.camera_right_T_target->inverse());
+    }
+    s.left_T_right = set.left_T_right ? *set.left_T_right : meanPose(extrinsics);
+    s.extrinsic_prior = set.left_T_right.has_value();
+  }
+  return s;
+}
+
+InformationModel::InformationModel(DesignState state, const NextPoseOptions& options)
+    : state_(std::move(state)), options_(options) {
+  const NoiseSigmas& s = state_.sigmas;
+  checkPositive(s.robot_rotation_deg, "sigma robot_rotation_deg");
+  checkPositive(s.robot_translation_m, "sigma robot_translation_m");
+  checkPositive(s.camera_rotation_deg, "sigma camera_rotation_deg");
+  checkPositive(s.camera_translation_m, "sigma camera_translation_m");
+  checkPositive(options_.goal_rotation_deg, "goal_rotation_deg");
+  checkPositive(options_.goal_translation_mm, "goal_translation_mm");
+  checkPositive(options_.prior_rotation_deg, "prior_rotation_deg");
+  checkPositive(options_.prior_translation_mm, "prior_translation_mm");
+  checkPositive(state_.scale, "the covariance scale");
+  shared_ = state_.left_T_right ? 18 : 12;
+  information_ = Eigen::MatrixXd::Zero(shared_, shared_);
+  for (const Sample& sample : state_.samples) information_ += information(sample);
+  if (!state_.from_result) {
+    information_.topLeftCorner<6, 6>() +=
+        poseInformation(options_.prior_rotation_deg * kDegToRad, options_.prior_translation_mm * 1e-3);
+  }
+  if (state_.left_T_right && state_.extrinsic_prior) {
+    checkPositive(s.stereo_rotation_deg, "sigma stereo_rotation_deg");
+    checkPositive(s.stereo_translation_m, "sigma stereo_translation_m");
+    const std::unique_ptr<ceres::CostFunction> prior(
+        pose_costs::measuredPose(*state_.left_T_right, s.stereo_rotation_deg * kDegToRad, s.stereo_translation_m));
+    std::vector<Matrix6d> J;
+    tangentJacobians(*prior, {ceres_pose::toBlock(*state_.left_T_right)}, &J);
+    information_.block<6, 6>(12, 12) += J[0].transpose() * J[0];
+  }
+  // What nothing constrains yet stays invertible: 10 rad and 10 m on every shared unknown, far beyond any sample.
+  information_.diagonal().array() += 1e-2;
+}
+
+Eigen::Isometry3d InformationModel::predictedCameraTTarget(const Eigen::Isometry3d& base_T_effector,
+                                                           bool right) const {
+  const Eigen::Isometry3d left = state_.parent_T_camera.inverse() *
+                                 anchorTParent(state_.setup, base_T_effector).inverse() * state_.anchor_T_target;
+  if (!right) return left;
+  return state_.left_T_right ? Eigen::Isometry3d(state_.left_T_right->inverse() * left) : left;
+}
+
+Eigen::MatrixXd InformationModel::information(const Sample& sample) const {
+  const NoiseSigmas& s = state_.sigmas;
+  const bool stereo = state_.left_T_right.has_value();
+  const ceres_pose::Block h = ceres_pose::toBlock(state_.parent_T_camera);
+  const ceres_pose::Block f = ceres_pose::toBlock(state_.anchor_T_target);
+  const ceres_pose::Block b = ceres_pose::toBlock(sample.base_T_effector);
+  const int rows = stereo ? 18 : 12;
+  Eigen::MatrixXd Js = Eigen::MatrixXd::Zero(rows, shared_);
+  Eigen::MatrixXd Jb = Eigen::MatrixXd::Zero(rows, 6);
+  std::vector<Matrix6d> J;
+  const std::unique_ptr<ceres::CostFunction> robot(
+      pose_costs::measuredPose(sample.base_T_effector, s.robot_rotation_deg * kDegToRad, s.robot_translation_m));
+  tangentJacobians(*robot, {b}, &J);
+  Jb.block<6, 6>(0, 0) = J[0];
+  const std::unique_ptr<ceres::CostFunction> left(pose_costs::leftCamera(
+      state_.setup, sample.camera_T_target, s.camera_rotation_deg * kDegToRad, s.camera_translation_m));
+  tangentJacobians(*left, {h, f, b}, &J);
+  Js.block<6, 6>(6, 0) = J[0];
+  Js.block<6, 6>(6, 6) = J[1];
+  Jb.block<6, 6>(6, 0) = J[2];
+  if (stereo) {
+    const Eigen::Isometry3d right_measured =
+        sample.camera_right_T_target ? *sample.camera_right_T_target
+                                     : Eigen::Isometry3d(state_.left_T_right->inverse() * sample.camera_T_target);
+    const std::unique_ptr<ceres::CostFunction> right(pose_costs::rightCamera(
+        state_.setup, right_measured, s.camera_rotation_deg * kDegToRad, s.camera_translation_m));
+    tangentJacobians(*right, {h, f, b, ceres_pose::toBlock(*state_.left_T_right)}, &J);
+    Js.block<6, 6>(12, 0) = J[0];
+    Js.block<6, 6>(12, 6) = J[1];
+    Jb.block<6, 6>(12, 0) = J[2];
+    Js.block<6, 6>(12, 12) = J[3];
+  }
+  // The sample's own true robot pose eliminated (Schur complement).
+  const Matrix6d Abb = Jb.transpose() * Jb;
+  const Eigen::MatrixXd Asb = Js.transpose() * Jb;
+  return Js.transpose() * Js - Asb * Abb.ldlt().solve(Asb.transpose());
+}
+
+Eigen::MatrixXd InformationModel::sampleInformation(const Eigen::Isometry3d& base_T_effector) const {
+  Sample sample;
+  sample.base_T_effector = base_T_effector;
+  sample.camera_T_target = predictedCameraTTarget(base_T_effector, false);
+  if (state_.left_T_right) sample.camera_right_T_target = predictedCameraTTarget(base_T_effector, true);
+  return information(sample);
+}
+
+Matrix6d InformationModel::handEyeCovariance(const Eigen::MatrixXd& information) const {
+  const Eigen::MatrixXd inverse = information.ldlt().solve(Eigen::MatrixXd::Identity(shared_, shared_));
+  return state_.scale * Matrix6d(inverse.topLeftCorner<6, 6>());
+}
+
+double InformationModel::equivalentSigma(const Matrix6d& covariance) const {
+  Eigen::Matrix<double, 6, 1> w;
+  w << Eigen::Vector3d::Constant(1.0 / (options_.goal_rotation_deg * kDegToRad)),
+      Eigen::Vector3d::Constant(1.0 / (options_.goal_translation_mm * 1e-3));
+  const Matrix6d weighted = w.asDiagonal() * covariance * w.asDiagonal();
+  if (options_.criterion == DesignCriterion::AOptimal) return std::sqrt(std::max(0.0, weighted.trace() / 6.0));
+  const double det = weighted.determinant();
+  return det > 0.0 ? std::pow(det, 1.0 / 12.0) : 0.0;
+}
+
+namespace {
+
+void sigmas(const Matrix6d& C, Eigen::Vector3d* rotation_deg, Eigen::Vector3d* translation_mm) {
+  for (int k = 0; k < 3; ++k) {
+    (*rotation_deg)(k) = std::sqrt(std::max(0.0, C(k, k))) / kDegToRad;
+    (*translation_mm)(k) = std::sqrt(std::max(0.0, C(3 + k, 3 + k))) * 1000.0;
+  }
+}
+
+bool inView(const InformationModel& model, const Eigen::Isometry3d& base_T_effector, const ViewModel& view) {
+  const ViewLimits& limits = model.options().view;
+  if (!targetInView(view.left, model.predictedCameraTTarget(base_T_effector, false), view.target, limits)) return false;
+  return !view.right || !model.state().left_T_right ||
+         targetInView(*view.right, model.predictedCameraTTarget(base_T_effector, true), view.target, limits);
+}
+
+}  // namespace
+
+Suggestion suggestNextPose(const InformationModel& model, const std::vector<Candidate>& candidates,
+                           const std::optional<ViewModel>& view) {
+  if (candidates.empty()) throw HandEyeError("next pose: no candidate pose in the workspace");
+  Suggestion best;
+  best.covariance_now = model.handEyeCovariance(model.information());
+  best.equivalent_sigma_now = model.equivalentSigma(best.covariance_now);
+  sigmas(best.covariance_now, &best.sigma_rotation_deg_now, &best.sigma_translation_mm_now);
+  const NextPoseOptions& o = model.options();
+  best.goal_reached =
+      best.sigma_rotation_deg_now.maxCoeff() <= o.goal_rotation_deg &&
+      best.sigma_translation_mm_now.maxCoeff() <= o.goal_translation_mm && model.state().from_result;
+  double best_sigma = 0.0;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    ++best.candidates;
+    if (view && !inView(model, candidates[i].base_T_effector, *view)) continue;
+    ++best.in_view;
+    const Matrix6d C = model.handEyeCovariance(model.information() + model.sampleInformation(candidates[i].base_T_effector));
+    const double sigma = model.equivalentSigma(C);
+    if (best.index < 0 || sigma < best_sigma) {
+      best.index = static_cast<int>(i);
+      best_sigma = sigma;
+      best.covariance_after = C;
+    }
+  }
+  if (best.index < 0) {
+    throw HandEyeError("next pose: none of the " + std::to_string(candidates.size()) +
+                       " candidate poses keeps the target in view" + (view && view->right ? " of both cameras" : "") +
+                       " (margin " + formatFixed(o.view.margin_px, 0) + " px, obliquity at most " +
+                       formatFixed(o.view.max_obliquity_deg, 0) + " deg): widen the workspace or check the target");
+  }
+  best.candidate = candidates[static_cast<size_t>(best.index)];
+  best.equivalent_sigma_after = best_sigma;
+  sigmas(best.covariance_after, &best.sigma_rotation_deg_after, &best.sigma_translation_mm_after);
+  best.gain = best.equivalent_sigma_now > 0.0 ? 1.0 - best_sigma / best.equivalent_sigma_now : 0.0;
+  best.more_samples_help = !best.goal_reached && best.gain >= o.min_gain;
+  best.from_result = model.state().from_result;
+  return best;
+}
+
+std::vector<Candidate> sampleLookAtCandidates(const InformationModel& model, const Eigen::AlignedBox3d& box,
+                                              const Eigen::Vector3d& target_centre, int count, double max_tilt_deg,
+                                              double max_roll_deg, std::mt19937_64& rng) {
+  if (model.state().setup != Setup::EyeInHand) {
+    throw HandEyeError("next pose: look-at candidates in a taught box are for eye_in_hand; give eye_on_base a file of "
+                       "reachable poses");
+  }
+  const Eigen::Vector3d centre = model.state().anchor_T_target * target_centre;  // in the base
+  const Eigen::Isometry3d camera_T_parent = model.state().parent_T_camera.inverse();
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Candidate> out;
+  const double cos_tilt = std::cos(max_tilt_deg * kDegToRad);
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector3d position = box.min() + box.sizes().cwiseProduct(
+                                                     Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
+    const Eigen::Vector3d sight = centre - position;
+    if (sight.norm() < 1e-6) continue;
+    const Eigen::Vector3d z0 = sight.normalized();
+    // A direction within the cone about the line of sight (uniform over its cap), then a roll about it.
+    const Eigen::Vector3d helper = std::abs(z0.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d u = z0.cross(helper).normalized();
+    const double tilt = std::acos(1.0 - unit(rng) * (1.0 - cos_tilt));
+    const double around = (2.0 * unit(rng) - 1.0) * M_PI;
+    const Eigen::Vector3d z = Eigen::AngleAxisd(around, z0) * (Eigen::AngleAxisd(tilt, u) * z0);
+    const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).norm() > 1e-6 ? z.cross(Eigen::Vector3d::UnitZ()).normalized()
+                                                                               : Eigen::Vector3d::UnitX();
+    Eigen::Matrix3d R;
+    R.col(0) = x;
+    R.col(1) = z.cross(x);
+    R.col(2) = z;
+    R = Eigen::AngleAxisd((2.0 * unit(rng) - 1.0) * max_roll_deg * kDegToRad, z).toRotationMatrix() * R;
+    Eigen::Isometry3d base_T_camera = Eigen::Isometry3d::Identity();
+    base_T_camera.linear() = R;
+    base_T_camera.translation() = position;
+    Candidate c;
+    c.base_T_effector = base_T_camera * camera_T_parent;
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::string describeMove(const Eigen::Isometry3d& base_T_from, const Eigen::Isometry3d& base_T_to,
+                         const std::vector<double>& joints_from, const std::vector<double>& joints_to,
+                         const std::vector<std::string>& joint_names, const std::vector<bool>& prismatic) {
+  auto signedValue = [](double v, const char* unit) {
+    return std::string(v >= 0.0 ? "+" : "") + formatFixed(v, 1) + " " + unit;
+  };
+  std::string out;
+  if (!joints_from.empty() && joints_from.size() == joints_to.size() && joint_names.size() == joints_to.size()) {
+    for (size_t k = 0; k < joints_to.size(); ++k) {
+      const bool linear = k < prismatic.size() && prismatic[k];
+      const double change = (joints_to[k] - joints_from[k]) * (linear ? 1000.0 : 1.0 / kDegToRad);
+      if (std::abs(change) < 0.1) continue;
+      out += (out.empty() ? "" : ", ") + joint_names[k] + " " + signedValue(change, linear ? "mm" : "deg");
+    }
+    return out.empty() ? "stay" : out;
+  }
+  const Eigen::Isometry3d delta = base_T_from.inverse() * base_T_to;  // in the effector's own frame
+  const Eigen::Vector3d t = delta.translation() * 1000.0;
+  const Eigen::Vector3d w = logSO3(delta.linear()) / kDegToRad;
+  std::string moves, turns;
+  for (int k = 0; k < 3; ++k) {
+    const std::string axis(1, "xyz"[k]);
+    if (std::abs(t(k)) >= 0.1) moves += (moves.empty() ? "" : ", ") + axis + " " + signedValue(t(k), "mm");
+    if (std::abs(w(k)) >= 0.1) turns += (turns.empty() ? "about " : ", about ") + axis + " " + signedValue(w(k), "deg");
+  }
+  if (moves.empty() && turns.empty()) return "stay";
+  return moves + (moves.empty() || turns.empty() ? "" : "; ") + turns;
+}
+
+}  // namespace handeye_ata

@@ -1,0 +1,197 @@
+// The next-best pose (pipeline/next_pose.h): its information against the pose refinement's covariance, the
+// prediction of one more sample against calibrating with it, the choice of a pose that adds a missing rotation
+// axis, and the clear answers to bad requests.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/synthetic.h"
+#include "handeye_ata/pipeline/calibration.h"
+#include "handeye_ata/pipeline/next_pose.h"
+#include "test_util.h"
+
+namespace handeye_ata {
+namespace {
+
+SyntheticOptions noisy(bool stereo, int poses, uint64_t seed) {
+  SyntheticOptions o;
+  o.num_poses = poses;
+  o.motion_rotation_deg = 15.0;
+  o.motion_translation_m = 0.05;
+  o.robot_noise_rotation_deg = 0.2;
+  o.robot_noise_translation_m = 0.0005;
+  o.camera_noise_rotation_deg = 0.1;
+  o.camera_noise_translation_m = 0.0005;
+  o.stereo = stereo;
+  o.stereo_noise_rotation_deg = 0.05;
+  o.stereo_noise_translation_m = 0.0002;
+  o.seed = seed;
+  return o;
+}
+
+CalibrationOptions poseRefinement() {
+  CalibrationOptions o;
+  o.validation.enabled = false;
+  o.outliers.reject = false;
+  return o;
+}
+
+void expectSigmasNear(const Matrix6d& a, const Matrix6d& b, double relative) {
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_NEAR(std::sqrt(a(k, k)), std::sqrt(b(k, k)), relative * std::sqrt(b(k, k))) << "axis " << k;
+  }
+}
+
+TEST(NextPose, InformationOfTheSamplesIsTheRefinementsCovariance) {
+  for (const bool stereo : {false, true}) {
+    const SyntheticData d = generateSynthetic(noisy(stereo, 12, 4));
+    const CalibrationResult r = calibrate(d.samples, poseRefinement());
+    ASSERT_EQ(r.stereo, stereo);
+    ASSERT_TRUE(r.uncertainty);
+    const InformationModel model(designStateFromResult(d.samples, r), NextPoseOptions());
+    // Linearised at the measured robot poses rather than the refined ones: equal to a fraction of the noise.
+    expectSigmasNear(model.handEyeCovariance(model.information()), r.uncertainty->covariance, 0.03);
+  }
+}
+
+TEST(NextPose, OneMoreSampleIsPredictedAsCalibratingWithItGives) {
+  for (const bool stereo : {false, true}) {
+    const SyntheticData d = generateSynthetic(noisy(stereo, 13, 7));
+    SampleSet first = d.samples;
+    first.samples.pop_back();
+    const CalibrationResult before = calibrate(first, poseRefinement());
+    DesignState state = designStateFromResult(first, before);
+    state.scale = 1.0;  // compare the information alone, not the chi-square of either run
+    const InformationModel model(state, NextPoseOptions());
+    const Matrix6d predicted = model.handEyeCovariance(
+        model.information() + model.sampleInformation(d.samples.samples.back().base_T_effector));
+    const CalibrationResult after = calibrate(d.samples, poseRefinement());
+    ASSERT_TRUE(after.uncertainty);
+    expectSigmasNear(predicted, after.uncertainty->covariance / after.uncertainty->reduced_chi2, 0.05);
+    // And it is smaller than before on every axis.
+    const Matrix6d now = model.handEyeCovariance(model.information());
+    for (int k = 0; k < 6; ++k) EXPECT_LT(predicted(k, k), now(k, k));
+  }
+}
+
+// Noise-free samples rotating about the effector's z only, from a guess (no calibration is possible yet).
+SampleSet aboutOneAxis(const Eigen::Isometry3d& parent_T_camera, const Eigen::Isometry3d& base_T_target) {
+  SampleSet set;
+  for (double angle : {-20.0, 0.0, 20.0}) {
+    Sample s;
+    s.base_T_effector = makePose(Eigen::Vector3d(0, 0, angle * kDegToRad), Eigen::Vector3d(0.0, 0.0, 0.0));
+    s.camera_T_target = parent_T_camera.inverse() * s.base_T_effector.inverse() * base_T_target;
+    set.samples.push_back(s);
+  }
+  return set;
+}
+
+TEST(NextPose, PrefersTheRotationAxisTheSamplesLack) {
+  const Eigen::Isometry3d H = makePose(Eigen::Vector3d(0.0, 0.0, 1.5), Eigen::Vector3d(0.002, -0.001, 0.004));
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d(0.1, 0.0, 0.3), Eigen::Vector3d(0.0, 0.0, 0.15));
+  const SampleSet set = aboutOneAxis(H, base_T_target);
+  const InformationModel model(designStateFromGuess(set, H, NoiseSigmas(), false), NextPoseOptions());
+  std::vector<Candidate> candidates(3);
+  candidates[0].base_T_effector = makePose(Eigen::Vector3d(0, 0, 0.7), Eigen::Vector3d::Zero());  // z again
+  candidates[1].base_T_effector = makePose(Eigen::Vector3d(0.35, 0, 0), Eigen::Vector3d::Zero());  // about x
+  candidates[2].base_T_effector = set.samples[1].base_T_effector;                                 // a repeat
+  const Suggestion s = suggestNextPose(model, candidates, std::nullopt);
+  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.candidates, 3);
+  EXPECT_GT(s.gain, 0.3);
+  EXPECT_LT(s.equivalent_sigma_after, s.equivalent_sigma_now);
+  EXPECT_FALSE(s.goal_reached);  // a guess never reaches the goal
+  EXPECT_TRUE(s.more_samples_help);
+  // The prior bounds what the samples leave open: the rotation about x and y is the prior's 10 deg at most.
+  EXPECT_LE(s.sigma_rotation_deg_now.maxCoeff(), 10.0 + 1e-9);
+}
+
+TEST(NextPose, TheGoalReachedMeansNoMoreSamplesHelp) {
+  const SyntheticData d = generateSynthetic(noisy(false, 15, 9));
+  const CalibrationResult r = calibrate(d.samples, poseRefinement());
+  NextPoseOptions o;
+  o.goal_rotation_deg = 5.0;
+  o.goal_translation_mm = 50.0;
+  const InformationModel model(designStateFromResult(d.samples, r), o);
+  std::vector<Candidate> candidates(1);
+  candidates[0].base_T_effector = d.samples.samples[3].base_T_effector * makePose(Eigen::Vector3d(0.2, 0.1, 0.0),
+                                                                                  Eigen::Vector3d::Zero());
+  const Suggestion s = suggestNextPose(model, candidates, std::nullopt);
+  EXPECT_TRUE(s.goal_reached);
+  EXPECT_FALSE(s.more_samples_help);
+  EXPECT_GT(s.gain, 0.0);
+}
+
+TEST(NextPose, BadRequestsAreClearErrors) {
+  const Eigen::Isometry3d H = Eigen::Isometry3d::Identity();
+  try {
+    designStateFromGuess(SampleSet(), H, NoiseSigmas(), false);
+    FAIL() << "a suggestion without samples";
+  } catch (const HandEyeError& e) {
+    EXPECT_NE(std::string(e.what()).find("no sample yet"), std::string::npos) << e.what();
+  }
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 0.15));
+  const InformationModel model(designStateFromGuess(aboutOneAxis(H, base_T_target), H, NoiseSigmas(), false),
+                               NextPoseOptions());
+  EXPECT_THROW(suggestNextPose(model, {}, std::nullopt), HandEyeError);
+  // A camera that looks away from the target: no candidate is in view.
+  ViewModel view;
+  view.left.width = 640;
+  view.left.height = 480;
+  view.left.K << 500, 0, 320, 0, 500, 240, 0, 0, 1;
+  view.target = outlineOf({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d(0, 0.01, 0)});
+  std::vector<Candidate> away(2);
+  away[0].base_T_effector = makePose(Eigen::Vector3d(M_PI, 0, 0), Eigen::Vector3d::Zero());
+  away[1].base_T_effector = makePose(Eigen::Vector3d(0, M_PI, 0), Eigen::Vector3d::Zero());
+  try {
+    suggestNextPose(model, away, view);
+    FAIL() << "candidates out of view were accepted";
+  } catch (const HandEyeError& e) {
+    EXPECT_NE(std::string(e.what()).find("none of the 2 candidate poses keeps the target in view"), std::string::npos)
+        << e.what();
+  }
+  // The same camera facing the target sees it.
+  std::vector<Candidate> facing(1);
+  const Suggestion s = suggestNextPose(model, facing, view);
+  EXPECT_EQ(s.in_view, 1);
+  NextPoseOptions bad;
+  bad.goal_rotation_deg = 0.0;
+  EXPECT_THROW(InformationModel(designStateFromGuess(aboutOneAxis(H, base_T_target), H, NoiseSigmas(), false), bad),
+               HandEyeError);
+  EXPECT_THROW(parseDesignCriterion("e_optimal"), HandEyeError);
+}
+
+TEST(NextPose, LookAtCandidatesPointTheCameraAtTheTarget) {
+  const Eigen::Isometry3d H = makePose(Eigen::Vector3d(0.0, 0.0, 1.5), Eigen::Vector3d(0.002, -0.001, 0.004));
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 0.5));
+  const InformationModel model(designStateFromGuess(aboutOneAxis(H, base_T_target), H, NoiseSigmas(), false),
+                               NextPoseOptions());
+  const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.1, -0.1, 0.0), Eigen::Vector3d(0.1, 0.1, 0.2));
+  std::mt19937_64 rng(3);
+  const auto candidates = sampleLookAtCandidates(model, box, Eigen::Vector3d::Zero(), 50, 5.0, 30.0, rng);
+  ASSERT_EQ(candidates.size(), 50u);
+  for (const Candidate& c : candidates) {
+    const Eigen::Isometry3d base_T_camera = c.base_T_effector * H;
+    EXPECT_TRUE(box.contains(base_T_camera.translation()));
+    const Eigen::Vector3d sight = (base_T_target.translation() - base_T_camera.translation()).normalized();
+    EXPECT_LT(std::acos(std::min(1.0, sight.dot(base_T_camera.linear().col(2)))), 5.0 * kDegToRad + 1e-9);
+  }
+}
+
+TEST(NextPose, DescribesAMoveAPersonCanFollow) {
+  const std::vector<std::string> names = {"yaw", "pitch", "insertion", "roll"};
+  const std::vector<bool> prismatic = {false, false, true, false};
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  EXPECT_EQ(describeMove(I, I, {0.0, 0.0, 0.05, 0.0}, {0.0, -8.0 * kDegToRad, 0.055, 30.0 * kDegToRad}, names,
+                         prismatic),
+            "pitch -8.0 deg, insertion +5.0 mm, roll +30.0 deg");
+  EXPECT_EQ(describeMove(I, I, {0.0, 0.0, 0.05, 0.0}, {0.0, 0.0, 0.05, 0.0}, names, prismatic), "stay");
+  const Eigen::Isometry3d from = makePose(Eigen::Vector3d(0, 0, M_PI / 2), Eigen::Vector3d(0.1, 0, 0));
+  const Eigen::Isometry3d to = from * makePose(Eigen::Vector3d(0, 5.0 * kDegToRad, 0), Eigen::Vector3d(0.012, 0, 0));
+  EXPECT_EQ(describeMove(from, to, {}, {}, {}, {}), "x +12.0 mm; about y +5.0 deg");
+}
+
+}  // namespace
+}  // namespace handeye_ata
