@@ -115,7 +115,7 @@ add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_
 # OpenCV's calibrateHandEye is the benchmark's comparison; it is never linked into the solvers.
 add_library(handeye_ata_bench
   src/bench/datasets.cpp src/bench/opencv_handeye.cpp src/bench/stats.cpp src/bench/harness.cpp
-  src/bench/synthetic_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp)
+  src/bench/synthetic_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp src/bench/guided_bench.cpp)
 target_include_directories(handeye_ata_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 
@@ -123,7 +123,7 @@ target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 set(HANDEYE_TOOLS
   handeye_calibrate:handeye_ata_io handeye_synth:handeye_ata_io handeye_bench:handeye_ata_bench
   detect_target:handeye_ata_ros make_target:handeye_ata_detection render_target:handeye_ata_ros
-  handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros)
+  handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros handeye_bench_guided:handeye_ata_bench)
 set(HANDEYE_NODES handeye_calibrator handeye_publisher target_detector handeye_overlay auto_collect)
 set(HANDEYE_EXECUTABLES "")
 foreach(entry ${HANDEYE_TOOLS})
@@ -134,6 +134,7 @@ foreach(entry ${HANDEYE_TOOLS})
   target_link_libraries(${tool} ${lib} Boost::program_options)
   list(APPEND HANDEYE_EXECUTABLES ${tool})
 endforeach()
+target_link_libraries(handeye_bench_guided handeye_ata_ros)  # camera files and the target, as the nodes read them
 foreach(node ${HANDEYE_NODES})
   add_executable(${node} src/nodes/${node}_node.cpp)
   target_link_libraries(${node} handeye_ata_ros)
@@ -146,8 +147,9 @@ install(TARGETS handeye_ata_core handeye_ata_solvers handeye_ata_pipeline handey
 install(TARGETS ${HANDEYE_EXECUTABLES} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/handeye_ata/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-catkin_install_python(PROGRAMS scripts/handeye_client scripts/simulate_bag scripts/handeye_demo
-  scripts/view_screenshot scripts/plot_benchmarks.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/handeye_client scripts/simulate_bag scripts/handeye_demo scripts/crtk_arm_sim
+  scripts/handeye_demo_auto
+  scripts/view_screenshot scripts/plot_benchmarks.py scripts/plot_guided.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)

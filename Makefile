@@ -1,7 +1,8 @@
 # handeye_ata: the two commands of the README, and their parts.
 #   make demo   install system packages, build the private workspace .ws/, run the demo
 #   make test   install, build, run every test; exits non-zero when any test fails
-#   make bench  (see docs/benchmarks.md)
+#   make demo-auto  the simulated ECM driven through the next-best poses by auto_collect
+#   make bench  (see docs/benchmarks.md); make bench-guided: guided vs random vs easy_handeye's poses
 #   make bench-detection  target detection time per image (README, "Target detection")
 #   make screenshot  the rviz screenshot of the README from the demo's bag and result (after make demo)
 #   make lint-python  flake8 on the Python package, scripts and tests (settings in .flake8)
@@ -13,7 +14,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps link-src build test demo bench bench-node bench-detection screenshot lint-python clean
+.PHONY: all deps link-src build test demo demo-auto bench-guided bench bench-node bench-detection screenshot lint-python clean
 
 all: build
 
@@ -44,6 +45,17 @@ test: build
 
 demo: build
 	$(ROOT)/scripts/demo.sh
+
+# Guided, automatic collection on the simulated ECM: auto_collect drives the arm through the next-best poses.
+demo-auto: build
+	source $(WS)/devel/setup.bash && $(ROOT)/scripts/handeye_demo_auto --out-dir $(WS)/demo_auto
+
+# Guided against random poses and easy_handeye's pattern on the simulated ECM (docs/benchmarks.md, a measurement).
+GUIDED_ARGS ?=
+bench-guided: build
+	source $(WS)/devel/setup.bash && $(WS)/devel/lib/handeye_ata/handeye_bench_guided --profile $(ROOT)/config/simulation/ecm.yaml \
+	  --out-dir $(BENCH_OUT) $(GUIDED_ARGS)
+	/usr/bin/python3 $(ROOT)/scripts/plot_guided.py $(BENCH_OUT)
 
 # Benchmarks are measurements, not tests: not part of `make test` (docs/benchmarks.md).
 #   make bench                       the full run (100 trials per point) into docs/benchmarks/

@@ -59,3 +59,41 @@ take_timeout_s: 2.0               # s (wall time); how long ~take_sample waits f
 solver_config: ""                 # a solver settings file (format of config/calibration.yaml); empty = built-in defaults
 # solver: {method: ata}           # solver settings (keys of config/calibration.yaml) on top of solver_config;
                                   # the launch files load config/calibration.yaml here
+
+# ---- next-best pose ------------------------------------------------------------------------------
+# Where one more sample would shrink the hand-eye covariance most, published on ~next_pose (PoseStamped of the
+# effector in robot_base_frame), ~next_pose_marker (a ghost camera frustum) and in ~status; ~suggest_next_pose
+# computes it on request (auto_collect drives an arm through it), ~teach_corner adds the robot's position to the box.
+next_pose:
+  workspace: none                 # none (off) | rcm (an RCM chain such as the dVRK ECM, in joint limits and the box if
+                                  # given) | box (eye_in_hand: poses looking at the target from inside the box) | file
+  candidates: 1000                # candidate poses scored per suggestion
+  seed: 1                         # random seed of the candidates (plus the number of samples)
+  criterion: a_optimal            # a_optimal (summed variances in goal units) | d_optimal (log det of the covariance)
+  goal_rotation_deg: 0.05         # deg; the 1-sigma per axis to reach (and the a_optimal weight of rotation)
+  goal_translation_mm: 0.1        # mm; likewise for translation
+  min_gain: 0.02                  # a best pose lowering the equivalent 1-sigma by less than this (fraction): enough
+  prior_hand_eye: {translation: [0.0, 0.0, 0.0], rotation: [0.0, 0.0, 0.0, 1.0]}  # before a calibration: the guessed
+                                  # pose of camera_frame in the parent frame (m, [qx, qy, qz, qw]), e.g. from the CAD
+  prior_rotation_deg: 10.0        # deg; 1-sigma of that guess (a prior until the first calibration)
+  prior_translation_mm: 20.0      # mm
+  margin_px: 12.0                 # px; every target point this far inside the image(s) at a candidate pose
+  max_obliquity_deg: 55.0         # deg; the target seen at most this obliquely
+  target_file: ""                 # the target (config/targets/*.yaml) whose view is checked; "" = the view is not checked
+  camera_file: ""                 # camera model files (camera_calibration YAML or INI); "" = from camera_info_topic
+  camera_right_file: ""           # and camera_right_info_topic
+  # rcm:                          # workspace rcm: the chain and its joint limits
+  #   convention: simple          # simple (Rx(yaw) Ry(pitch) Tz(insertion) Rz(roll), the simulator) | dvrk_ecm (the
+  #                               # dVRK ECM's DH chain, measured_cp in ECM_base)
+  #   lower: [-10.0, -10.0, 50.0, -45.0]   # [yaw deg, pitch deg, insertion mm, roll deg]
+  #   upper: [10.0, 10.0, 75.0, 45.0]
+  #   joint_names: [outer_yaw, outer_pitch, insertion, outer_roll]  # as measured_js names them (dVRK 2.3: yaw, ...)
+  #   base_T_rcm: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}      # the RCM in robot_base_frame
+  #   tip_T_effector: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}  # robot_effector_frame in the chain's tip
+  # box:                          # the effector's positions allowed (m, robot_base_frame): min and max, or corners
+  #   min: [-0.02, -0.02, 0.04]
+  #   max: [0.02, 0.02, 0.08]
+  #   taught_points: []           # [x, y, z] corners (at least 4); ~teach_corner adds the current one
+  # poses_file: ""                # workspace file: reachable poses (poses: [{translation, rotation[, joints]}])
+  # look_at_max_tilt_deg: 10.0    # workspace box: the optical axis within this of the line of sight to the target
+  # look_at_max_roll_deg: 180.0   # workspace box: turned about it within +-this

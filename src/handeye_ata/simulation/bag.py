@@ -17,6 +17,13 @@ from handeye_ata.transforms import inv, matrix_quaternion, perturb, pose_to_yaml
 
 def render(session, stamps, workdir, render_target):
     """Renders every image with render_target (both cameras in parallel); returns {camera: [images]}."""
+    return render_poses(session, [session.robot.pose(session.state_at(t)[0]) for t, _, _ in stamps], workdir,
+                        render_target)
+
+
+def render_poses(session, base_T_effectors, workdir, render_target, seed_offset=0):
+    """The images of both cameras at the true robot poses given (render_target, the cameras in parallel); returns
+    {camera: [images]}."""
     import cv2
     s = session.s
     jobs = {}
@@ -25,8 +32,7 @@ def render(session, stamps, workdir, render_target):
         cams.append(('right', session.right, inv(session.left_T_right)))
     procs = []
     for i, (name, cam, cam_T_left) in enumerate(cams):
-        poses = [pose_to_yaml(cam_T_left @ session.camera_T_target(session.robot.pose(session.state_at(t)[0])))
-                 for t, _, _ in stamps]
+        poses = [pose_to_yaml(cam_T_left @ session.camera_T_target(T)) for T in base_T_effectors]
         poses_file = os.path.join(workdir, name + '_poses.yaml')
         with open(poses_file, 'w') as f:
             yaml.safe_dump({'poses': poses}, f, default_flow_style=None)
@@ -35,7 +41,7 @@ def render(session, stamps, workdir, render_target):
                '--out-dir', out_dir, '--blur', str(s.non_negative('camera.blur_px')),
                '--noise', str(s.non_negative('camera.noise')),
                '--supersample', str(s.positive('camera.supersample', int)),
-               '--seed', str(session.seed * 100000 + i * 10000 + 1)]
+               '--seed', str(session.seed * 100000 + i * 10000 + 1 + seed_offset)]
         log = open(os.path.join(workdir, name + '.log'), 'w+')
         procs.append((name, out_dir, subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), log))
     for name, out_dir, p, log in procs:
@@ -44,7 +50,7 @@ def render(session, stamps, workdir, render_target):
             raise SimulationError('render_target failed for the %s camera: %s' % (name, log.read().strip()))
         log.close()
         images = []
-        for i in range(len(stamps)):
+        for i in range(len(base_T_effectors)):
             img = cv2.imread(os.path.join(out_dir, 'image_%04d.png' % i), cv2.IMREAD_GRAYSCALE)
             if img is None:
                 raise SimulationError('render_target wrote no readable image %d for the %s camera' % (i, name))
@@ -65,13 +71,55 @@ def stereo_rectify(left, right, left_T_right):
             'right': ([float(x) for x in R2.ravel()], [float(x) for x in P2.ravel()])}
 
 
+def transform_msg(T, parent, child, t):
+    """geometry_msgs/TransformStamped of T (parent_T_child) at time t (s)."""
+    import rospy
+    from geometry_msgs.msg import TransformStamped
+    m = TransformStamped()
+    m.header.stamp, m.header.frame_id, m.child_frame_id = rospy.Time.from_sec(t), parent, child
+    m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = T[:3, 3]
+    m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z, m.transform.rotation.w = \
+        matrix_quaternion(T[:3, :3])
+    return m
+
+
+def pose_msg(T, frame, t):
+    """geometry_msgs/PoseStamped of T (the pose in `frame`) at time t (s)."""
+    import rospy
+    from geometry_msgs.msg import PoseStamped
+    p = PoseStamped()
+    p.header.stamp, p.header.frame_id = rospy.Time.from_sec(t), frame
+    p.pose.position.x, p.pose.position.y, p.pose.position.z = T[:3, 3]
+    p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z, p.pose.orientation.w = \
+        matrix_quaternion(T[:3, :3])
+    return p
+
+
+def image_msgs(img, cam, info_arrays, frame, t):
+    """sensor_msgs/Image (mono8) and CameraInfo (its R and P from info_arrays) of one image at time t (s)."""
+    import rospy
+    from sensor_msgs.msg import CameraInfo, Image
+    m = Image()
+    m.header.stamp, m.header.frame_id = rospy.Time.from_sec(t), frame
+    m.height, m.width = img.shape
+    m.encoding, m.is_bigendian, m.step = 'mono8', 0, img.shape[1]
+    m.data = img.tobytes()
+    info = CameraInfo()
+    info.header = m.header
+    info.height, info.width = cam.height, cam.width
+    info.distortion_model = cam.model
+    info.D = [float(x) for x in cam.D]
+    info.K = [float(x) for x in cam.K.ravel()]
+    info.R, info.P = info_arrays
+    return m, info
+
+
 def write_bag(session, path, render_target):
     """Writes the session's bag (atomically: a temporary file renamed); returns the number of images per camera
     and the stereo extrinsic as published on /tf_static (None when none is)."""
     import rosbag
     import rospy
-    from geometry_msgs.msg import PoseStamped, TransformStamped
-    from sensor_msgs.msg import CameraInfo, Image, JointState
+    from sensor_msgs.msg import JointState
     from tf2_msgs.msg import TFMessage
 
     s = session.s
@@ -101,24 +149,8 @@ def write_bag(session, path, render_target):
     rectification = s.choice('camera.rectification', 'none', ('none', 'stereo_rectify'))
     world_T_base = s.get('robot.world_T_base', 'pose') if world else np.eye(4)
 
-    def stamp(t):
-        return rospy.Time.from_sec(t)
-
-    def transform(T, parent, child, t):
-        m = TransformStamped()
-        m.header.stamp, m.header.frame_id, m.child_frame_id = stamp(t), parent, child
-        m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = T[:3, 3]
-        q = matrix_quaternion(T[:3, :3])
-        m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z, m.transform.rotation.w = q
-        return m
-
-    def pose_stamped(T, frame, t):
-        p = PoseStamped()
-        p.header.stamp, p.header.frame_id = stamp(t), frame
-        p.pose.position.x, p.pose.position.y, p.pose.position.z = T[:3, 3]
-        q = matrix_quaternion(T[:3, :3])
-        p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z, p.pose.orientation.w = q
-        return p
+    stamp = rospy.Time.from_sec
+    transform, pose_stamped = transform_msg, pose_msg
 
     messages = []  # (record time, order, topic, message, latched)
     first = session.t0 - session.lead
@@ -182,19 +214,7 @@ def write_bag(session, path, render_target):
         cams.append(('right', session.right, image_frame or right_frame))
     for i, (t, _, _) in enumerate(stamps):
         for order, (name, cam, frame) in enumerate(cams):
-            img = images[name][i]
-            m = Image()
-            m.header.stamp, m.header.frame_id = stamp(t), frame
-            m.height, m.width = img.shape
-            m.encoding, m.is_bigendian, m.step = 'mono8', 0, img.shape[1]
-            m.data = img.tobytes()
-            info = CameraInfo()
-            info.header = m.header
-            info.height, info.width = cam.height, cam.width
-            info.distortion_model = cam.model
-            info.D = [float(x) for x in cam.D]
-            info.K = [float(x) for x in cam.K.ravel()]
-            info.R, info.P = infos[name]
+            m, info = image_msgs(images[name][i], cam, infos[name], frame, t)
             # camera_info 1 ms ahead of its image, so that a detector has the camera model when the first image
             # comes (messages on different topics race in a live system).
             messages.append((t + latency - 0.001, 10 + order, s.get('camera.%s_info_topic' % name, str), info, False))

@@ -1,0 +1,24 @@
+# Overlay of config/handeye_calibrator.yaml for guided collection on the simulated ECM (launch/demo_auto.launch,
+# `make demo-auto`): samples are taken on request (auto_collect calls ~take_sample at each pose) and the next-best
+# pose is searched in the simulated arm's joint ranges (config/simulation/ecm.yaml).
+setup: eye_in_hand
+robot_source: topic
+mode: manual                      # auto_collect asks for each sample
+take_timeout_s: 4.0               # s; images come at 5 Hz once the arm has settled and the view is rendered
+still_window_s: 0.3               # s
+stereo_tolerance_s: 0.01          # s
+next_pose:
+  workspace: rcm
+  candidates: 1000
+  criterion: a_optimal
+  goal_rotation_deg: 0.05         # deg
+  goal_translation_mm: 0.1        # mm
+  prior_hand_eye: {translation: [0.0, 0.0, 0.0], rotation: [0.0, 0.0, 0.7071068, 0.7071068]}  # the camera turned
+                                  # 90 deg about the shaft, as mounted (the nominal mount, not the truth)
+  margin_px: 12.0                 # px; as the simulator's camera.margin_px
+  max_obliquity_deg: 55.0         # deg; as camera.max_obliquity_deg
+  rcm:
+    convention: simple            # the simulator's chain
+    lower: [-10.0, -10.0, 50.0, -45.0]   # [yaw deg, pitch deg, insertion mm, roll deg]: robot.*_deg, insertion_mm
+    upper: [10.0, 10.0, 75.0, 45.0]
+    joint_names: [outer_yaw, outer_pitch, insertion, outer_roll]

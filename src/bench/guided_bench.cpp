@@ -1,0 +1,344 @@
+#include "handeye_ata/bench/guided_bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
+#include "handeye_ata/core/workspace.h"
+
+namespace handeye_ata {
+
+namespace {
+
+const double kInf = std::numeric_limits<double>::infinity();
+
+struct Row {
+  int poses = 0;    // visited
+  int samples = 0;  // with the target in view
+  bool calibrated = false;
+  Eigen::Vector3d predicted_rotation_deg = Eigen::Vector3d::Constant(kInf);
+  Eigen::Vector3d predicted_translation_mm = Eigen::Vector3d::Constant(kInf);
+  Eigen::Vector3d error_rotation_deg = Eigen::Vector3d::Constant(kInf);
+  Eigen::Vector3d error_translation_mm = Eigen::Vector3d::Constant(kInf);
+};
+
+// The k-th pose's noise stream, the same for every strategy of a seed.
+std::mt19937_64 noiseStream(int seed, int k) { return std::mt19937_64(1000003ULL * seed + 7919ULL * k + 17); }
+
+Eigen::Vector3d normal3(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  return Eigen::Vector3d(n(rng), n(rng), n(rng));
+}
+
+Eigen::Isometry3d withNoise(const Eigen::Isometry3d& T, double sigma_rotation_rad, double sigma_translation_m,
+                            std::mt19937_64& rng) {
+  return T * makePose(Eigen::Vector3d(sigma_rotation_rad * normal3(rng)),
+                      Eigen::Vector3d(sigma_translation_m * normal3(rng)));
+}
+
+class Session {
+ public:
+  Session(const GuidedScene& scene, const GuidedBenchOptions& options, int seed)
+      : scene_(scene), options_(options), seed_(seed) {
+    set_.setup = Setup::EyeInHand;
+    set_.left_T_right = scene.left_T_right;  // the stereo calibration's (exact here)
+  }
+
+  bool visible(const Vector4d& q) const {
+    const Eigen::Isometry3d left = scene_.parent_T_camera.inverse() * scene_.chain.forward(q).inverse() * scene_.base_T_target;
+    ViewLimits view = options_.next.view;
+    return targetInView(scene_.left, left, scene_.target, view) &&
+           targetInView(scene_.right, scene_.left_T_right.inverse() * left, scene_.target, view);
+  }
+
+  // Visits the pose: a sample when the target is in view, then a calibration from the third sample on.
+  Row visit(const Vector4d& q) {
+    ++poses_;
+    std::mt19937_64 rng = noiseStream(seed_, poses_);
+    std::normal_distribution<double> n(0.0, 1.0);
+    Vector4d reported = q;
+    for (int k = 0; k < 4; ++k) reported(k) += scene_.joint_error(k) * n(rng);
+    const Eigen::Isometry3d base_T_effector = scene_.chain.forward(q);
+    const double sr = scene_.camera_noise_rotation_deg * kDegToRad, st = scene_.camera_noise_translation_m;
+    const Eigen::Isometry3d left_true = scene_.parent_T_camera.inverse() * base_T_effector.inverse() * scene_.base_T_target;
+    const Eigen::Isometry3d left = withNoise(left_true, sr, st, rng);
+    const Eigen::Isometry3d right = withNoise(scene_.left_T_right.inverse() * left_true, sr, st, rng);
+    if (visible(q)) {
+      Sample s;
+      s.stamp = poses_;
+      s.base_T_effector = scene_.chain.forward(reported);
+      s.camera_T_target = left;
+      s.camera_right_T_target = right;
+      set_.samples.push_back(s);
+    }
+    Row row;
+    row.poses = poses_;
+    row.samples = static_cast<int>(set_.samples.size());
+    result_.reset();
+    if (set_.samples.size() >= 3) {
+      try {
+        result_ = calibrate(set_, options_.calibration);
+      } catch (const HandEyeError&) {
+      }
+    }
+    if (result_ && result_->uncertainty) {
+      row.calibrated = true;
+      row.predicted_rotation_deg = result_->uncertainty->sigma_rotation_deg;
+      row.predicted_translation_mm = result_->uncertainty->sigma_translation_mm;
+      row.error_rotation_deg = logSO3(result_->parent_T_camera.linear() * scene_.parent_T_camera.linear().transpose()) / kDegToRad;
+      row.error_translation_mm = (result_->parent_T_camera.translation() - scene_.parent_T_camera.translation()) * 1000.0;
+    }
+    return row;
+  }
+
+  const SampleSet& set() const { return set_; }
+  const std::optional<CalibrationResult>& result() const { return result_; }
+
+ private:
+  const GuidedScene& scene_;
+  const GuidedBenchOptions& options_;
+  int seed_;
+  int poses_ = 0;
+  SampleSet set_;
+  std::optional<CalibrationResult> result_;
+};
+
+Vector4d toJoints(const std::vector<double>& v) { return Vector4d(v[0], v[1], v[2], v[3]); }
+
+std::vector<Row> runGuided(const GuidedScene& scene, const GuidedBenchOptions& o, int seed,
+                           std::vector<double>* suggest_ms) {
+  Session session(scene, o, seed);
+  std::vector<Row> rows = {session.visit(scene.start)};
+  std::mt19937_64 rng(seed * 31ULL + 5);
+  ViewModel view{scene.left, scene.right, scene.target};
+  while (static_cast<int>(rows.size()) < o.max_poses) {
+    Vector4d next = scene.start;
+    if (!session.set().samples.empty()) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const DesignState state = session.result() ? designStateFromResult(session.set(), *session.result())
+                                                 : designStateFromGuess(session.set(), scene.prior_guess, o.calibration.refinement.sigmas, true);
+      const InformationModel model(state, o.next);
+      const std::vector<Candidate> candidates = sampleRcmCandidates(scene.chain, scene.limits, std::nullopt, o.candidates, rng);
+      try {
+        next = toJoints(suggestNextPose(model, candidates, view).candidate.joints);
+      } catch (const HandEyeError&) {
+        next = toJoints(candidates.front().joints);
+      }
+      suggest_ms->push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    rows.push_back(session.visit(next));
+  }
+  return rows;
+}
+
+std::vector<Row> runRandom(const GuidedScene& scene, const GuidedBenchOptions& o, int seed) {
+  Session session(scene, o, seed);
+  std::vector<Row> rows = {session.visit(scene.start)};
+  std::mt19937_64 rng(seed * 131ULL + 3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  while (static_cast<int>(rows.size()) < o.max_poses) {
+    Vector4d q;
+    for (int attempt = 0; attempt < 10000; ++attempt) {
+      for (int k = 0; k < 4; ++k) q(k) = scene.limits.lower(k) + u(rng) * (scene.limits.upper(k) - scene.limits.lower(k));
+      if (session.visible(q)) break;
+    }
+    rows.push_back(session.visit(q));
+  }
+  return rows;
+}
+
+// easy_handeye's pattern around the start (see the header), in joints.
+std::vector<Vector4d> easyHandeyePattern(const GuidedScene& scene, const GuidedBenchOptions& o) {
+  const double a = o.easy_handeye_angle_deg * kDegToRad, t = o.easy_handeye_translation_m;
+  const Vector4d s = scene.start;
+  std::vector<Vector4d> out;
+  auto add = [&](int joint, double delta) {
+    Vector4d q = s;
+    q(joint) += delta;
+    out.push_back(scene.limits.clamp(q));
+  };
+  for (double f : {1.0, 0.5}) {
+    // Rotations about the tip's x (a pivot: yaw), y (pitch), z (roll), each + then -.
+    for (int joint : {0, 1, 3}) {
+      add(joint, f * a);
+      add(joint, -f * a);
+    }
+  }
+  const double insertion = s(2);
+  add(1, std::atan2(t / 2, insertion));   // x + t/2: the pivot that moves the tip as far
+  add(1, -std::atan2(t / 2, insertion));
+  add(0, -std::atan2(t, insertion));      // y + t (yaw about x moves the tip along -y)
+  add(0, std::atan2(t, insertion));
+  add(2, t / 3);                          // z + t/3: the insertion
+  return out;
+}
+
+std::vector<Row> runEasyHandeye(const GuidedScene& scene, const GuidedBenchOptions& o, int seed) {
+  Session session(scene, o, seed);
+  std::vector<Row> rows = {session.visit(scene.start)};
+  for (const Vector4d& q : easyHandeyePattern(scene, o)) rows.push_back(session.visit(q));
+  return rows;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return kInf;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Curve {  // per pose count: median predicted and RMS observed, largest axis
+  std::vector<double> predicted_rotation, predicted_translation, observed_rotation, observed_translation;
+  std::vector<double> calibrated;  // fraction of seeds with a calibration
+};
+
+Curve summarise(const std::vector<std::vector<Row>>& runs) {
+  Curve c;
+  size_t n = 0;
+  for (const auto& r : runs) n = std::max(n, r.size());
+  for (size_t k = 0; k < n; ++k) {
+    std::vector<double> pr, pt;
+    Eigen::Vector3d sr = Eigen::Vector3d::Zero(), st = Eigen::Vector3d::Zero();
+    int calibrated = 0, count = 0;
+    bool all = true;
+    for (const auto& r : runs) {
+      if (k >= r.size()) continue;
+      ++count;
+      pr.push_back(r[k].predicted_rotation_deg.maxCoeff());
+      pt.push_back(r[k].predicted_translation_mm.maxCoeff());
+      if (!r[k].calibrated) {
+        all = false;
+        continue;
+      }
+      ++calibrated;
+      sr += r[k].error_rotation_deg.cwiseAbs2();
+      st += r[k].error_translation_mm.cwiseAbs2();
+    }
+    c.predicted_rotation.push_back(median(pr));
+    c.predicted_translation.push_back(median(pt));
+    // The observed 1-sigma needs every seed calibrated (a seed without a calibration has no error to count).
+    c.observed_rotation.push_back(all && calibrated ? std::sqrt((sr / calibrated).maxCoeff()) : kInf);
+    c.observed_translation.push_back(all && calibrated ? std::sqrt((st / calibrated).maxCoeff()) : kInf);
+    c.calibrated.push_back(count ? static_cast<double>(calibrated) / count : 0.0);
+  }
+  return c;
+}
+
+// The first pose count (1-based) whose value is at most `level`; 0 = never.
+int posesTo(const std::vector<double>& curve, double level) {
+  for (size_t k = 0; k < curve.size(); ++k) {
+    if (curve[k] <= level) return static_cast<int>(k) + 1;
+  }
+  return 0;
+}
+
+std::string count(int n) { return n ? std::to_string(n) : "never"; }
+
+std::string fewer(int guided, int other) {
+  if (!guided || !other) return "-";
+  return formatFixed(100.0 * (1.0 - static_cast<double>(guided) / other), 0) + " %";
+}
+
+}  // namespace
+
+void runGuidedBench(const GuidedScene& scene, const GuidedBenchOptions& o, const std::string& out_dir) {
+  const std::vector<std::string> names = {"guided", "random", "easy_handeye"};
+  std::map<std::string, std::vector<std::vector<Row>>> runs;
+  std::vector<double> suggest_ms;
+  std::ofstream csv(out_dir + "/guided_trials.csv");
+  if (!csv) throw HandEyeError(out_dir + "/guided_trials.csv: cannot write");
+  csv << "strategy,seed,poses,samples,calibrated,predicted_rot_deg_x,predicted_rot_deg_y,predicted_rot_deg_z,"
+         "predicted_trans_mm_x,predicted_trans_mm_y,predicted_trans_mm_z,error_rot_deg_x,error_rot_deg_y,"
+         "error_rot_deg_z,error_trans_mm_x,error_trans_mm_y,error_trans_mm_z\n";
+  for (int seed = 1; seed <= o.seeds; ++seed) {
+    runs["guided"].push_back(runGuided(scene, o, seed, &suggest_ms));
+    runs["random"].push_back(runRandom(scene, o, seed));
+    runs["easy_handeye"].push_back(runEasyHandeye(scene, o, seed));
+    for (const auto& name : names) {
+      for (const Row& r : runs[name].back()) {
+        csv << name << "," << seed << "," << r.poses << "," << r.samples << "," << r.calibrated;
+        for (const auto* v : {&r.predicted_rotation_deg, &r.predicted_translation_mm, &r.error_rotation_deg,
+                              &r.error_translation_mm}) {
+          for (int k = 0; k < 3; ++k) csv << "," << (std::isfinite((*v)(k)) ? formatFixed((*v)(k), 6) : "nan");
+        }
+        csv << "\n";
+      }
+    }
+    std::cerr << "seed " << seed << "/" << o.seeds << " done\r" << std::flush;
+  }
+  std::cerr << "\n";
+  std::map<std::string, Curve> curves;
+  for (const auto& name : names) curves[name] = summarise(runs[name]);
+
+  std::ostringstream md;
+  md << "Simulated ECM, " << o.seeds << " seeds, " << o.candidates << " candidates per suggestion, criterion "
+     << toString(o.next.criterion) << ". Largest axis: predicted = median over seeds of the calibration's 1-sigma; "
+     << "observed = RMS error against the truth over seeds.\n\n";
+  md << "| poses | guided predicted | guided observed | random predicted | random observed | easy_handeye predicted | "
+        "easy_handeye observed |\n|---|---|---|---|---|---|---|\n";
+  const size_t n = curves["guided"].predicted_rotation.size();
+  auto fig = [](double r, double t) {
+    return std::isfinite(r) && std::isfinite(t) ? formatFixed(r, 3) + " deg, " + formatFixed(t, 3) + " mm" : "-";
+  };
+  for (size_t k = 2; k < n; ++k) {
+    md << "| " << k + 1;
+    for (const auto& name : names) {
+      const Curve& c = curves[name];
+      if (k < c.predicted_rotation.size()) {
+        md << " | " << fig(c.predicted_rotation[k], c.predicted_translation[k]) << " | "
+           << fig(c.observed_rotation[k], c.observed_translation[k]);
+      } else {
+        md << " | - | -";
+      }
+    }
+    md << " |\n";
+  }
+  // Poses to reach the levels random reaches at 10, 15 and 20 poses, and the goal.
+  md << "\nPoses needed to reach a 1-sigma level (largest axis), and how many fewer the guided poses need:\n\n"
+     << "| level | kind | guided | random | easy_handeye | fewer than random | fewer than easy_handeye |\n"
+     << "|---|---|---|---|---|---|---|\n";
+  struct Level {
+    std::string name;
+    double rotation, translation;
+  };
+  std::vector<Level> levels;
+  for (int at : {10, 15, 20}) {
+    if (at <= static_cast<int>(curves["random"].predicted_rotation.size())) {
+      levels.push_back({"random's at " + std::to_string(at) + " poses", curves["random"].predicted_rotation[at - 1],
+                        curves["random"].predicted_translation[at - 1]});
+    }
+  }
+  levels.push_back({"goal", o.next.goal_rotation_deg, o.next.goal_translation_mm});
+  for (const Level& l : levels) {
+    for (const bool observed : {false, true}) {
+      for (const bool rotation : {true, false}) {
+        const double v = rotation ? l.rotation : l.translation;
+        if (!std::isfinite(v)) continue;
+        auto curve = [&](const std::string& name) -> const std::vector<double>& {
+          const Curve& c = curves[name];
+          return observed ? (rotation ? c.observed_rotation : c.observed_translation)
+                          : (rotation ? c.predicted_rotation : c.predicted_translation);
+        };
+        const int g = posesTo(curve("guided"), v), r = posesTo(curve("random"), v), e = posesTo(curve("easy_handeye"), v);
+        md << "| " << l.name << ": " << formatFixed(v, 3) << (rotation ? " deg" : " mm") << " | "
+           << (observed ? "observed" : "predicted") << " | " << count(g) << " | " << count(r) << " | " << count(e)
+           << " | " << fewer(g, r) << " | " << fewer(g, e) << " |\n";
+      }
+    }
+  }
+  md << "\nSuggestion time (" << o.candidates << " candidates, the view check of both cameras included): median "
+     << formatFixed(median(suggest_ms), 1) << " ms over " << suggest_ms.size() << " suggestions.\n";
+  std::ofstream(out_dir + "/guided_summary.md") << md.str();
+  std::cout << md.str();
+}
+
+}  // namespace handeye_ata

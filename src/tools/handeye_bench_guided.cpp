@@ -1,0 +1,121 @@
+// handeye_bench_guided: guided collection (the next-best pose) against random poses and easy_handeye's pattern on the
+// simulated ECM of a simulator profile (bench/guided_bench.h); a measurement for docs/benchmarks.md, not a test.
+#include <yaml-cpp/yaml.h>
+
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <iostream>
+
+#include "handeye_ata/bench/guided_bench.h"
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/yaml_util.h"
+#include "handeye_ata/detection/view_model.h"
+#include "handeye_ata/ros/camera_models.h"
+#include "handeye_ata/ros/conversions.h"
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+using namespace handeye_ata;
+
+namespace {
+
+YAML::Node key(const YAML::Node& node, const std::string& path, const std::string& source) {
+  YAML::Node n = YAML::Clone(node);
+  std::string rest = path;
+  while (!rest.empty()) {
+    const size_t dot = rest.find('.');
+    const std::string k = rest.substr(0, dot);
+    if (!n.IsMap() || !n[k]) throw HandEyeError(source + ": " + path + ": missing");
+    n = n[k];
+    rest = dot == std::string::npos ? "" : rest.substr(dot + 1);
+  }
+  return n;
+}
+
+double number(const YAML::Node& root, const std::string& path, const std::string& source) {
+  return yamlDouble(key(root, path, source), source + ": " + path);
+}
+
+CameraModel camera(const std::string& path) { return coreCameraModel(fromCameraInfo(readCameraFile(path), path)); }
+
+// The simulator's target pose (handeye_ata.simulation.session.Session.target_pose): z turned onto the normal, then the
+// tilt about base x and the yaw about the normal; the printed pattern's centre at position_mm.
+Eigen::Isometry3d targetPose(const YAML::Node& root, const std::string& source, const Eigen::Vector3d& centre) {
+  const Eigen::Vector3d normal = yamlVector<3>(key(root, "target.normal", source), source + ": target.normal").normalized();
+  const Eigen::Matrix3d R0 = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), normal).toRotationMatrix();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(number(root, "target.tilt_deg", source) * kDegToRad, Eigen::Vector3d::UnitX()) *
+                            R0 * Eigen::AngleAxisd(number(root, "target.yaw_deg", source) * kDegToRad, Eigen::Vector3d::UnitZ());
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = yamlVector<3>(key(root, "target.position_mm", source), source) / 1000.0 - R * centre;
+  return T;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out_dir = ".", profile, criterion = "a_optimal";
+  GuidedBenchOptions o;
+  po::options_description desc(
+      "handeye_bench_guided: guided poses (the next-best pose) against random poses and easy_handeye's 17-pose\n"
+      "pattern adapted to the RCM, on the simulated ECM of a simulator profile; writes guided_trials.csv and\n"
+      "guided_summary.md into --out-dir (docs/benchmarks.md)");
+  desc.add_options()("help,h", "this help")
+      ("profile", po::value(&profile)->required(), "simulator profile with robot.model ecm (config/simulation/ecm.yaml)")
+      ("out-dir", po::value(&out_dir)->default_value(out_dir), "output directory")
+      ("seeds", po::value(&o.seeds)->default_value(o.seeds), "seeds (trials per strategy)")
+      ("max-poses", po::value(&o.max_poses)->default_value(o.max_poses), "poses per trial (guided and random)")
+      ("candidates", po::value(&o.candidates)->default_value(o.candidates), "candidates per suggestion")
+      ("criterion", po::value(&criterion)->default_value(criterion), "a_optimal | d_optimal");
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    if (vm.count("help")) {
+      std::cout << desc << "\n";
+      return 0;
+    }
+    po::notify(vm);
+  } catch (const po::error& e) {
+    std::cerr << "handeye_bench_guided: " << e.what() << " (--help lists the options)\n";
+    return 2;
+  }
+  try {
+    o.next.criterion = parseDesignCriterion(criterion);
+    if (o.seeds < 1 || o.max_poses < 3 || o.candidates < 1) throw HandEyeError("--seeds, --max-poses (>= 3), --candidates: too small");
+    const YAML::Node root = loadYamlMapping(readTextFile(profile), profile);
+    const fs::path package = fs::absolute(profile).parent_path().parent_path().parent_path();
+    auto file = [&](const std::string& path) {
+      const std::string p = key(root, path, profile).as<std::string>();
+      return fs::path(p).is_absolute() ? p : (package / p).string();
+    };
+    if (key(root, "robot.model", profile).as<std::string>() != "ecm") throw HandEyeError(profile + ": robot.model: ecm expected");
+    GuidedScene scene;
+    const double yaw = number(root, "robot.yaw_deg", profile) * kDegToRad;
+    const double pitch = number(root, "robot.pitch_deg", profile) * kDegToRad;
+    const Eigen::Vector2d insertion = yamlVector<2>(key(root, "robot.insertion_mm", profile), profile) / 1000.0;
+    const double roll = number(root, "robot.roll_deg", profile) * kDegToRad;
+    scene.limits.lower = Vector4d(-yaw, -pitch, insertion(0), -roll);
+    scene.limits.upper = Vector4d(yaw, pitch, insertion(1), roll);
+    scene.start = 0.5 * (scene.limits.lower + scene.limits.upper);
+    const Vector4d e = yamlVector<4>(key(root, "robot.joint_error", profile), profile);
+    scene.joint_error = Vector4d(e(0) * kDegToRad, e(1) * kDegToRad, e(2) / 1000.0, e(3) * kDegToRad);
+    scene.parent_T_camera = parsePose(key(root, "hand_eye", profile), profile + ": hand_eye");
+    scene.left_T_right = parsePose(key(root, "camera.left_T_right", profile), profile + ": camera.left_T_right");
+    scene.left = camera(file("camera.left_file"));
+    scene.right = camera(file("camera.right_file"));
+    scene.target = targetOutline(loadTarget(file("target.file")));
+    scene.base_T_target = targetPose(root, profile, scene.target.centre);
+    o.next.view.margin_px = number(root, "camera.margin_px", profile);
+    o.next.view.max_obliquity_deg = number(root, "camera.max_obliquity_deg", profile);
+    // The nominal mount: the camera turned 90 deg about the shaft (config/demo_auto.yaml's prior_hand_eye).
+    scene.prior_guess = makePose(Eigen::Vector3d(0.0, 0.0, M_PI / 2), Eigen::Vector3d::Zero());
+    o.calibration.validation.enabled = false;
+    fs::create_directories(out_dir);
+    runGuidedBench(scene, o, out_dir);
+  } catch (const std::exception& e) {
+    std::cerr << "handeye_bench_guided: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
