@@ -238,6 +238,7 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher
     handeye_overlay handeye_from_bag handeye_calibrate render_target)
+  add_rostest(test/ros/auto_collect.test DEPENDENCIES target_detector handeye_calibrator auto_collect render_target)
   add_rostest(test/ros/dvrk_real.test DEPENDENCIES target_detector handeye_calibrator handeye_overlay render_target)
 
   # The Python package's unit tests (test/python) with pytest, through catkin's test wrapper: the devel space's

@@ -7,7 +7,7 @@
 <launch>
   <arg name="profile" default="ecm" doc="simulation profile (config/simulation/*.yaml with robot.model ecm)"/>
   <arg name="seed" default="1" doc="random seed of the simulated arm's errors and images"/>
-  <arg name="sim_args" default="" doc="more crtk_arm_sim arguments (--set KEY=VALUE, --stall-after-moves N)"/>
+  <arg name="sim_args" default="" doc="more crtk_arm_sim arguments (--set KEY=VALUE, --stall-moves N ...)"/>
   <arg name="pose_budget" default="20" doc="most samples auto_collect takes"/>
   <arg name="move_timeout_s" default="20.0" doc="s; a move_jp not complete by then stops the collection"/>
   <arg name="params_file" default="$(find handeye_ata)/config/demo_auto.yaml" doc="calibrator overlay"/>

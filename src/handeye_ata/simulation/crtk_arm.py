@@ -49,7 +49,7 @@ class Motion(object):
 class SimulatedArm(object):
     """The arm's state without ROS: joints, motion, kinematic error, what it reports."""
 
-    def __init__(self, settings, seed, start=None, speeds=(0.35, 0.35, 0.02, 0.7), stall_after_moves=-1):
+    def __init__(self, settings, seed, start=None, speeds=(0.35, 0.35, 0.02, 0.7), stall_moves=()):
         self.session = Session(settings, seed)
         if self.session.model != 'ecm':
             raise ArmError('%s: robot.model: the simulated CRTK arm is an ECM (model ecm)' % settings.source)
@@ -62,7 +62,7 @@ class SimulatedArm(object):
         self.error = self.robot.draw_error()
         self.motion = None
         self.moves = 0
-        self.stall_after_moves = stall_after_moves
+        self.stall_moves = set(stall_moves)  # moves (counted from 1) that never complete (tests)
         self.lock = threading.Lock()
 
     def command(self, goal, now):
@@ -82,8 +82,7 @@ class SimulatedArm(object):
     def state(self, now):
         """The true joints now (finishing a move that is over: a new kinematic error for the new pose)."""
         if self.motion is not None:
-            stalled = 0 <= self.stall_after_moves < self.moves
-            if stalled:
+            if self.moves in self.stall_moves:
                 return self.motion.at(min(now, self.motion.start + 0.3 * self.motion.duration))
             if self.motion.done(now):
                 self.q = self.motion.b
@@ -104,7 +103,7 @@ class SimulatedArm(object):
         return self.robot.pose(q), T, joints
 
 
-def run(settings, seed, render_target, start=None, stall_after_moves=-1, camera_rate_hz=5.0):
+def run(settings, seed, render_target, start=None, stall_moves=(), camera_rate_hz=5.0):
     """The ROS node: runs until shutdown."""
     import rospy
     import tf2_ros
@@ -116,7 +115,7 @@ def run(settings, seed, render_target, start=None, stall_after_moves=-1, camera_
         _type = 'crtk_msgs/OperatingState'
 
     s = settings
-    arm = SimulatedArm(s, seed, start=start, stall_after_moves=stall_after_moves)
+    arm = SimulatedArm(s, seed, start=start, stall_moves=stall_moves)
     session = arm.session
     base, effector = s.get('robot.base_frame', str), s.get('robot.effector_frame', str)
     pose_topic, joint_topic = s.get('robot.pose_topic', str), s.get('robot.joint_topic', str)
