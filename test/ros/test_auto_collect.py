@@ -2,9 +2,9 @@
 """Guided collection end to end, short: launch/demo_auto.launch (crtk_arm_sim: the ecm profile's arm with CRTK
 topics and rendered stereo images; target_detector; handeye_calibrator with the next-best pose; auto_collect) with
 an arm whose 5th and 7th moves never complete. The arm must not move before ~start; ~suggest_next_pose before any
-sample says so; auto_collect takes a sample at the start pose and at 4 suggested poses, calibrating from the third, then times out on
-the stalled move_jp with a clear message and the arm holds; a second run is halted by ~stop; a taught workspace of
-fewer than 4 corners is a clear error; every node keeps running."""
+sample says so; auto_collect takes a sample at the start pose and at 4 suggested poses, calibrating from the third,
+then times out on the stalled move_jp with a clear message and the arm holds; a second run is halted by ~stop; a
+taught workspace of fewer than 4 corners is a clear error; every node keeps running."""
 import os
 import shutil
 import sys
