@@ -189,7 +189,7 @@ std::vector<Row> runEasyHandeye(const GuidedScene& scene, const GuidedBenchOptio
   return rows;
 }
 
-double median(std::vector<double> v) {
+double medianOf(std::vector<double> v) {
   if (v.empty()) return kInf;
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
@@ -223,8 +223,8 @@ Curve summarise(const std::vector<std::vector<Row>>& runs) {
       sr += r[k].error_rotation_deg.cwiseAbs2();
       st += r[k].error_translation_mm.cwiseAbs2();
     }
-    c.predicted_rotation.push_back(median(pr));
-    c.predicted_translation.push_back(median(pt));
+    c.predicted_rotation.push_back(medianOf(pr));
+    c.predicted_translation.push_back(medianOf(pt));
     // The observed 1-sigma needs every seed calibrated (a seed without a calibration has no error to count).
     c.observed_rotation.push_back(all && calibrated ? std::sqrt((sr / calibrated).maxCoeff()) : kInf);
     c.observed_translation.push_back(all && calibrated ? std::sqrt((st / calibrated).maxCoeff()) : kInf);
@@ -336,7 +336,7 @@ void runGuidedBench(const GuidedScene& scene, const GuidedBenchOptions& o, const
     }
   }
   md << "\nSuggestion time (" << o.candidates << " candidates, the view check of both cameras included): median "
-     << formatFixed(median(suggest_ms), 1) << " ms over " << suggest_ms.size() << " suggestions.\n";
+     << formatFixed(medianOf(suggest_ms), 1) << " ms over " << suggest_ms.size() << " suggestions.\n";
   std::ofstream(out_dir + "/guided_summary.md") << md.str();
   std::cout << md.str();
 }
