@@ -90,11 +90,12 @@ std::vector<std::vector<double>> splitMove(const std::vector<double>& from, cons
     steps = std::max(steps, static_cast<int>(std::ceil(std::abs(to[k] - from[k]) / max_step[k] - 1e-9)));
   }
   std::vector<std::vector<double>> out;
-  for (int i = 1; i <= steps; ++i) {
+  for (int i = 1; i < steps; ++i) {
     std::vector<double> q(to.size());
     for (size_t k = 0; k < to.size(); ++k) q[k] = from[k] + (to[k] - from[k]) * i / steps;
     out.push_back(q);
   }
+  out.push_back(to);  // exactly the goal, not its rounding
   return out;
 }
 
