@@ -4,7 +4,8 @@
 setup: eye_in_hand
 robot_source: topic
 mode: manual                      # auto_collect asks for each sample
-take_timeout_s: 4.0               # s; images come at 5 Hz once the arm has settled and the view is rendered
+take_timeout_s: 8.0               # s; images come at 5 Hz once the arm has settled and the view is rendered
+max_age_s: 3.0                    # s; the arm is still at every sample, so a detector slowed by a busy machine may lag
 still_window_s: 0.3               # s
 stereo_tolerance_s: 0.01          # s
 next_pose:

@@ -13,12 +13,17 @@ import os
 import shutil
 import tempfile
 import threading
+import time
 
 import numpy as np
 
 from handeye_ata.simulation.bag import image_msgs, pose_msg, render_poses, transform_msg
 from handeye_ata.simulation.session import Session, smooth
+from handeye_ata.simulation.settings import SimulationError
 from handeye_ata.transforms import perturb
+
+
+RENDER_AFTER_S = 0.3  # s; still this long at a pose before its images are rendered
 
 
 class ArmError(Exception):
@@ -157,7 +162,36 @@ def run(settings, seed, render_target, start=None, stall_moves=(), camera_rate_h
 
     rospy.Subscriber(namespace + '/move_jp', JointState, on_move, queue_size=1)
     workdir = tempfile.mkdtemp(prefix='crtk_arm_sim_')
-    images, image_q, renders = None, None, 0
+    # The images are rendered on a thread of their own, so that the arm's topics keep their rate meanwhile (as a
+    # real arm's do), once the arm has been still at a pose for RENDER_AFTER_S (not at the waypoints of a move).
+    rendered = {'q': None, 'images': None, 'error': None}
+    render_lock = threading.Lock()
+
+    def render_loop():
+        renders, still_q, still_since = 0, None, 0.0
+        while not rospy.is_shutdown():
+            time.sleep(0.05)
+            now = rospy.get_time()
+            with arm.lock:
+                q = None if arm.busy() else arm.q.copy()
+            if q is None or still_q is None or not np.array_equal(q, still_q):
+                still_q, still_since = q, now
+                continue
+            with render_lock:
+                done = rendered['q'] is not None and np.array_equal(rendered['q'], q)
+            if done or now - still_since < RENDER_AFTER_S:
+                continue
+            renders += 1
+            try:
+                images = render_poses(session, [arm.robot.pose(q)], workdir, render_target, seed_offset=renders)
+            except SimulationError as e:
+                rospy.logerr_throttle(10.0, 'crtk_arm_sim: %s' % e)
+                continue
+            with render_lock:
+                rendered.update(q=q, images=images)
+
+    renderer = threading.Thread(target=render_loop, name='render', daemon=True)
+    renderer.start()
     rate = rospy.Rate(s.positive('robot.rate_hz'))
     last_state, last_state_time, last_image = None, 0.0, 0.0
     publish_state(False)
@@ -176,18 +210,15 @@ def run(settings, seed, render_target, start=None, stall_moves=(), camera_rate_h
             if busy != last_state or now - last_state_time > 1.0:
                 publish_state(busy)
                 last_state, last_state_time = busy, now
-            if not busy:
-                if images is None or image_q is None or np.any(image_q != arm.q):
-                    renders += 1
-                    images = render_poses(session, [true_T], workdir, render_target, seed_offset=renders)
-                    image_q = arm.q.copy()
-                if now - last_image >= 1.0 / camera_rate_hz:
-                    last_image = now
-                    stamp = rospy.get_time()
-                    for name, cam, frame in cams:
-                        image, info = image_msgs(images[name][0], cam, infos[name], frame, stamp)
-                        image_pubs[name][1].publish(info)
-                        image_pubs[name][0].publish(image)
+            with render_lock:
+                images = rendered['images'] if not busy and np.array_equal(rendered['q'], arm.q) else None
+            if images is not None and now - last_image >= 1.0 / camera_rate_hz:
+                last_image = now
+                stamp = rospy.get_time()
+                for name, cam, frame in cams:
+                    image, info = image_msgs(images[name][0], cam, infos[name], frame, stamp)
+                    image_pubs[name][1].publish(info)
+                    image_pubs[name][0].publish(image)
             rate.sleep()
     except rospy.ROSInterruptException:
         pass
