@@ -11,6 +11,7 @@ require_operating_state: true     # move only an ENABLED, homed arm, and wait fo
 move_timeout_s: 20.0              # s; a move_jp not complete by then stops the collection (the arm holds)
 settle_s: 0.5                     # s; wait this long at each pose before the sample
 pose_budget: 20                   # most samples (those already taken count); also ends at the calibrator's goal
-take_attempts: 3                  # ~take_sample calls per pose before it is skipped
+take_attempts: 3                  # ~take_sample calls per pose before it is skipped (the next pose avoids it)
+max_missed_poses: 3               # poses in a row without a sample: the collection stops with a message
 # box_min: [-0.02, -0.02, 0.04]   # m; optional: refuse a goal whose effector position is outside this box
 # box_max: [0.02, 0.02, 0.08]

@@ -16,6 +16,8 @@ next_pose:
   goal_translation_mm: 0.1        # mm
   prior_hand_eye: {translation: [0.0, 0.0, 0.0], rotation: [0.0, 0.0, 0.7071068, 0.7071068]}  # the camera turned
                                   # 90 deg about the shaft, as mounted (the nominal mount, not the truth)
+  prior_rotation_deg: 2.0         # deg; how far the nominal mount may be off (the simulated one is 1.4 deg, 5 mm off)
+  prior_translation_mm: 5.0       # mm
   margin_px: 12.0                 # px; as the simulator's camera.margin_px
   max_obliquity_deg: 55.0         # deg; as camera.max_obliquity_deg
   rcm:

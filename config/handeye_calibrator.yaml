@@ -75,10 +75,13 @@ next_pose:
   min_gain: 0.02                  # a best pose lowering the equivalent 1-sigma by less than this (fraction): enough
   prior_hand_eye: {translation: [0.0, 0.0, 0.0], rotation: [0.0, 0.0, 0.0, 1.0]}  # before a calibration: the guessed
                                   # pose of camera_frame in the parent frame (m, [qx, qy, qz, qw]), e.g. from the CAD
-  prior_rotation_deg: 10.0        # deg; 1-sigma of that guess (a prior until the first calibration)
+  prior_rotation_deg: 10.0        # deg; 1-sigma of that guess (a prior until the first calibration; the target must
+                                  # also stay in view with the guess off by this along any axis)
   prior_translation_mm: 20.0      # mm
   margin_px: 12.0                 # px; every target point this far inside the image(s) at a candidate pose
   max_obliquity_deg: 55.0         # deg; the target seen at most this obliquely
+  avoid_rotation_deg: 3.0         # deg; where ~take_sample found no valid pair, no pose within this rotation
+  avoid_translation_mm: 3.0       # mm; and this translation of the effector is suggested again (until ~reset)
   target_file: ""                 # the target (config/targets/*.yaml) whose view is checked; "" = the view is not checked
   camera_file: ""                 # camera model files (camera_calibration YAML or INI); "" = from camera_info_topic
   camera_right_file: ""           # and camera_right_info_topic

@@ -120,6 +120,7 @@ std::vector<Row> runGuided(const GuidedScene& scene, const GuidedBenchOptions& o
   std::vector<Row> rows = {session.visit(scene.start)};
   std::mt19937_64 rng(seed * 31ULL + 5);
   ViewModel view{scene.left, scene.right, scene.target};
+  std::vector<Eigen::Isometry3d> avoid;  // poses that gave no sample (the node's ~take_sample failures)
   while (static_cast<int>(rows.size()) < o.max_poses) {
     Vector4d next = scene.start;
     if (!session.set().samples.empty()) {
@@ -129,13 +130,15 @@ std::vector<Row> runGuided(const GuidedScene& scene, const GuidedBenchOptions& o
       const InformationModel model(state, o.next);
       const std::vector<Candidate> candidates = sampleRcmCandidates(scene.chain, scene.limits, std::nullopt, o.candidates, rng);
       try {
-        next = toJoints(suggestNextPose(model, candidates, view).candidate.joints);
+        next = toJoints(suggestNextPose(model, candidates, view, avoid).candidate.joints);
       } catch (const HandEyeError&) {
         next = toJoints(candidates.front().joints);
       }
       suggest_ms->push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
+    const int before = rows.back().samples;
     rows.push_back(session.visit(next));
+    if (rows.back().samples == before) avoid.push_back(scene.chain.forward(next));
   }
   return rows;
 }
@@ -161,10 +164,15 @@ std::vector<Vector4d> easyHandeyePattern(const GuidedScene& scene, const GuidedB
   const double a = o.easy_handeye_angle_deg * kDegToRad, t = o.easy_handeye_translation_m;
   const Vector4d s = scene.start;
   std::vector<Vector4d> out;
+  // Each pose clipped to the joint limits, then moved back towards the start until the target is in view, as a
+  // person adapting the pattern to the camera would (easy_handeye checks no view).
+  Session view_check(scene, o, 0);
   auto add = [&](int joint, double delta) {
     Vector4d q = s;
     q(joint) += delta;
-    out.push_back(scene.limits.clamp(q));
+    q = scene.limits.clamp(q);
+    for (int shrink = 0; shrink < 10 && !view_check.visible(q); ++shrink) q = s + 0.7 * (q - s);
+    out.push_back(q);
   };
   for (double f : {1.0, 0.5}) {
     // Rotations about the tip's x (a pivot: yaw), y (pitch), z (roll), each + then -.
@@ -308,26 +316,28 @@ void runGuidedBench(const GuidedScene& scene, const GuidedBenchOptions& o, const
      << "|---|---|---|---|---|---|---|\n";
   struct Level {
     std::string name;
-    double rotation, translation;
+    int at;  // random's pose count whose 1-sigma is the level; 0: the goal
   };
+  // A level of the predicted rows is random's predicted 1-sigma at that many poses, one of the observed rows its
+  // observed 1-sigma.
   std::vector<Level> levels;
   for (int at : {10, 15, 20}) {
     if (at <= static_cast<int>(curves["random"].predicted_rotation.size())) {
-      levels.push_back({"random's at " + std::to_string(at) + " poses", curves["random"].predicted_rotation[at - 1],
-                        curves["random"].predicted_translation[at - 1]});
+      levels.push_back({"random's at " + std::to_string(at) + " poses", at});
     }
   }
-  levels.push_back({"goal", o.next.goal_rotation_deg, o.next.goal_translation_mm});
+  levels.push_back({"goal", 0});
   for (const Level& l : levels) {
     for (const bool observed : {false, true}) {
       for (const bool rotation : {true, false}) {
-        const double v = rotation ? l.rotation : l.translation;
-        if (!std::isfinite(v)) continue;
         auto curve = [&](const std::string& name) -> const std::vector<double>& {
           const Curve& c = curves[name];
           return observed ? (rotation ? c.observed_rotation : c.observed_translation)
                           : (rotation ? c.predicted_rotation : c.predicted_translation);
         };
+        const double v = l.at == 0 ? (rotation ? o.next.goal_rotation_deg : o.next.goal_translation_mm)
+                                   : curve("random")[static_cast<size_t>(l.at) - 1];
+        if (!std::isfinite(v)) continue;
         const int g = posesTo(curve("guided"), v), r = posesTo(curve("random"), v), e = posesTo(curve("easy_handeye"), v);
         md << "| " << l.name << ": " << formatFixed(v, 3) << (rotation ? " deg" : " mm") << " | "
            << (observed ? "observed" : "predicted") << " | " << count(g) << " | " << count(r) << " | " << count(e)

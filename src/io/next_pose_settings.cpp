@@ -123,6 +123,8 @@ NextPoseSettings parseNextPoseSettings(const YAML::Node& node, const std::string
       {"prior_hand_eye", [&](const YAML::Node& n, const std::string& f) { s.prior_hand_eye = parsePose(n, f); }},
       {"margin_px", nonNegative(&o.view.margin_px)},
       {"max_obliquity_deg", positive(&o.view.max_obliquity_deg)},
+      {"avoid_rotation_deg", nonNegative(&o.avoid_rotation_deg)},
+      {"avoid_translation_mm", nonNegative(&o.avoid_translation_mm)},
       {"rcm", [&](const YAML::Node& n, const std::string& f) { applyKeys(n, f, rcm_keys); }},
       {"box", [&](const YAML::Node& n, const std::string& f) { applyKeys(n, f, box_keys); }},
       {"poses_file", text(&s.poses_file)},

@@ -236,17 +236,63 @@ void sigmas(const Matrix6d& C, Eigen::Vector3d* rotation_deg, Eigen::Vector3d* t
   }
 }
 
-bool inView(const InformationModel& model, const Eigen::Isometry3d& base_T_effector, const ViewModel& view) {
+bool nearAny(const Eigen::Isometry3d& T, const std::vector<Eigen::Isometry3d>& poses, const NextPoseOptions& o) {
+  for (const Eigen::Isometry3d& P : poses) {
+    if ((T.translation() - P.translation()).norm() * 1000.0 <= o.avoid_translation_mm &&
+        logSO3(P.linear().transpose() * T.linear()).norm() <= o.avoid_rotation_deg * kDegToRad) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// A hand-eye transform and the target pose the samples imply with it: the estimate's, and before a calibration also
+// the guess moved by its prior 1-sigma along each of its 6 axes (12 more), so that a candidate is kept only when the
+// target stays in view whichever way the guess is off.
+struct Hypothesis {
+  Eigen::Isometry3d parent_T_camera, anchor_T_target;
+};
+
+std::vector<Hypothesis> viewHypotheses(const InformationModel& model) {
+  const DesignState& st = model.state();
+  std::vector<Hypothesis> out = {{st.parent_T_camera, st.anchor_T_target}};
+  if (st.from_result || st.samples.empty()) return out;
+  const NextPoseOptions& o = model.options();
+  for (int axis = 0; axis < 6; ++axis) {
+    for (const double sign : {-1.0, 1.0}) {
+      Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+      d(axis) = sign * (axis < 3 ? o.prior_rotation_deg * kDegToRad : o.prior_translation_mm * 1e-3);
+      const Eigen::Isometry3d H = makePose(Eigen::Vector3d(d.head<3>()), Eigen::Vector3d(d.tail<3>())) * st.parent_T_camera;
+      std::vector<Eigen::Isometry3d> implied;
+      for (const Sample& sample : st.samples) {
+        implied.push_back(anchorTParent(st.setup, sample.base_T_effector) * H * sample.camera_T_target);
+      }
+      out.push_back({H, meanPose(implied)});
+    }
+  }
+  return out;
+}
+
+bool inView(const InformationModel& model, const std::vector<Hypothesis>& hypotheses,
+            const Eigen::Isometry3d& base_T_effector, const ViewModel& view) {
   const ViewLimits& limits = model.options().view;
-  if (!targetInView(view.left, model.predictedCameraTTarget(base_T_effector, false), view.target, limits)) return false;
-  return !view.right || !model.state().left_T_right ||
-         targetInView(*view.right, model.predictedCameraTTarget(base_T_effector, true), view.target, limits);
+  const DesignState& st = model.state();
+  const Eigen::Isometry3d parent_T_anchor = anchorTParent(st.setup, base_T_effector).inverse();
+  for (const Hypothesis& h : hypotheses) {
+    const Eigen::Isometry3d left = h.parent_T_camera.inverse() * parent_T_anchor * h.anchor_T_target;
+    if (!targetInView(view.left, left, view.target, limits)) return false;
+    if (view.right && st.left_T_right &&
+        !targetInView(*view.right, st.left_T_right->inverse() * left, view.target, limits)) {
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace
 
 Suggestion suggestNextPose(const InformationModel& model, const std::vector<Candidate>& candidates,
-                           const std::optional<ViewModel>& view) {
+                           const std::optional<ViewModel>& view, const std::vector<Eigen::Isometry3d>& avoid) {
   if (candidates.empty()) throw HandEyeError("next pose: no candidate pose in the workspace");
   Suggestion best;
   best.covariance_now = model.handEyeCovariance(model.information());
@@ -257,9 +303,14 @@ Suggestion suggestNextPose(const InformationModel& model, const std::vector<Cand
       best.sigma_rotation_deg_now.maxCoeff() <= o.goal_rotation_deg &&
       best.sigma_translation_mm_now.maxCoeff() <= o.goal_translation_mm && model.state().from_result;
   double best_sigma = 0.0;
+  const std::vector<Hypothesis> hypotheses = view ? viewHypotheses(model) : std::vector<Hypothesis>();
   for (size_t i = 0; i < candidates.size(); ++i) {
     ++best.candidates;
-    if (view && !inView(model, candidates[i].base_T_effector, *view)) continue;
+    if (!avoid.empty() && nearAny(candidates[i].base_T_effector, avoid, o)) {
+      ++best.avoided;
+      continue;
+    }
+    if (view && !inView(model, hypotheses, candidates[i].base_T_effector, *view)) continue;
     ++best.in_view;
     const Matrix6d C = model.handEyeCovariance(model.information() + model.sampleInformation(candidates[i].base_T_effector));
     const double sigma = model.equivalentSigma(C);
@@ -270,10 +321,17 @@ Suggestion suggestNextPose(const InformationModel& model, const std::vector<Cand
     }
   }
   if (best.index < 0) {
+    const std::string avoided =
+        best.avoided ? " (" + std::to_string(best.avoided) + " left out near the " + std::to_string(avoid.size()) +
+                           (avoid.size() == 1 ? " pose" : " poses") + " where no sample could be taken)"
+                     : "";
     throw HandEyeError("next pose: none of the " + std::to_string(candidates.size()) +
                        " candidate poses keeps the target in view" + (view && view->right ? " of both cameras" : "") +
                        " (margin " + formatFixed(o.view.margin_px, 0) + " px, obliquity at most " +
-                       formatFixed(o.view.max_obliquity_deg, 0) + " deg): widen the workspace or check the target");
+                       formatFixed(o.view.max_obliquity_deg, 0) + " deg" +
+                       (hypotheses.size() > 1 ? ", whichever way the guess is off by its prior 1-sigma" : "") + ")" +
+                       avoided + ": widen the workspace or check the target" +
+                       (hypotheses.size() > 1 ? " and the prior" : ""));
   }
   best.candidate = candidates[static_cast<size_t>(best.index)];
   best.equivalent_sigma_after = best_sigma;

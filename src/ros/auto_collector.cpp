@@ -46,6 +46,7 @@ AutoCollectSettings readAutoCollectSettings(const ros::NodeHandle& pnh) {
   pnh.param("settle_s", s.settle_s, s.settle_s);
   pnh.param("pose_budget", s.pose_budget, s.pose_budget);
   pnh.param("take_attempts", s.take_attempts, s.take_attempts);
+  pnh.param("max_missed_poses", s.max_missed_poses, s.max_missed_poses);
   s.joint_lower = listParam(pnh, "joint_lower", true);
   s.joint_upper = listParam(pnh, "joint_upper", true);
   s.max_step = listParam(pnh, "max_step", true);
@@ -69,6 +70,7 @@ AutoCollectSettings readAutoCollectSettings(const ros::NodeHandle& pnh) {
   if (!(s.settle_s >= 0.0)) throw HandEyeError("~settle_s: must not be negative");
   if (s.pose_budget < 3) throw HandEyeError("~pose_budget: at least 3 (a calibration needs 3 samples)");
   if (s.take_attempts < 1) throw HandEyeError("~take_attempts: at least 1");
+  if (s.max_missed_poses < 1) throw HandEyeError("~max_missed_poses: at least 1");
   return s;
 }
 
@@ -251,7 +253,7 @@ void AutoCollector::run() {
   };
   ListSamples list;
   int samples = ros::service::call(settings_.calibrator + "/list_samples", list) ? static_cast<int>(list.response.samples.size()) : 0;
-  int moves = 0;
+  int moves = 0, missed = 0;
   while (!stop_ && ros::ok()) {
     pause(settings_.settle_s);
     if (stop_) break;
@@ -269,11 +271,18 @@ void AutoCollector::run() {
     if (stop_) break;
     if (taken) {
       ++samples;
+      missed = 0;
       say("pose " + std::to_string(moves) + ": " + why);
     } else {
-      say("pose " + std::to_string(moves) + ": no sample (" + why + ")", true);
+      say("pose " + std::to_string(moves) + ": no sample (" + why + "); the next pose avoids it", true);
       if (moves == 0) {
         end = "no sample at the start pose: " + why;
+        failed = true;
+        break;
+      }
+      if (++missed >= settings_.max_missed_poses) {
+        end = "no sample at " + std::to_string(missed) + " poses in a row (last: " + why +
+              "): check the target's view and the detector";
         failed = true;
         break;
       }

@@ -371,6 +371,9 @@ bool CalibratorNode::onTakeSample(std_srvs::Trigger::Request&, std_srvs::Trigger
   } else {
     res.message += "no camera observation arrived after the request";
   }
+  // The next-pose search leaves this pose out from now on (the target was not seen where the estimate put it).
+  const std::optional<Eigen::Isometry3d> here = currentPoseLocked();
+  if (advisor_ && here && stats.observations > 0) advisor_->noSampleAt(*here);
   return true;
 }
 
@@ -395,7 +398,7 @@ bool CalibratorNode::onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Res
     const std::string backup = store_.reset();
     res.success = true;
     res.message = backup.empty() ? "no samples to clear" : "samples cleared; the previous ones are kept in " + backup;
-    advisor_->update(store_.set());
+    advisor_->reset(store_.set());
     ROS_INFO_STREAM("handeye_calibrator: " << res.message);
   } catch (const HandEyeError& e) {
     res.success = false;

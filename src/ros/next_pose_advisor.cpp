@@ -82,6 +82,21 @@ void NextPoseAdvisor::update(const SampleSet& set) {
   stale_ = true;
 }
 
+void NextPoseAdvisor::reset(const SampleSet& set) {
+  if (!enabled()) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_.set = set;
+  state_.avoid.clear();
+  stale_ = true;
+}
+
+void NextPoseAdvisor::noSampleAt(const Eigen::Isometry3d& base_T_effector) {
+  if (!enabled()) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_.avoid.push_back(base_T_effector);
+  stale_ = true;
+}
+
 namespace {
 
 // Whether the samples a result was computed from are still where it saw them (not removed, reset or reloaded).
@@ -139,7 +154,7 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
       }
       view = ViewModel{*st.left, st.right, *outline_};
     }
-    return suggestNextPose(model, candidates, view);
+    return suggestNextPose(model, candidates, view, st.avoid);
   } catch (const HandEyeError& e) {
     *error = e.what();
     return std::nullopt;
@@ -326,6 +341,7 @@ bool NextPoseAdvisor::onSuggest(SuggestNextPose::Request&, SuggestNextPose::Resp
   res.from_result = s->from_result;
   res.candidates = s->candidates;
   res.in_view = s->in_view;
+  res.avoided = s->avoided;
   res.message = (s->goal_reached ? "goal reached; " : "") + res.hint;
   return true;
 }

@@ -110,6 +110,8 @@ int main(int argc, char** argv) {
     o.next.view.max_obliquity_deg = number(root, "camera.max_obliquity_deg", profile);
     // The nominal mount: the camera turned 90 deg about the shaft (config/demo_auto.yaml's prior_hand_eye).
     scene.prior_guess = makePose(Eigen::Vector3d(0.0, 0.0, M_PI / 2), Eigen::Vector3d::Zero());
+    o.next.prior_rotation_deg = 2.0;  // and how far it may be off (config/demo_auto.yaml)
+    o.next.prior_translation_mm = 5.0;
     o.calibration.validation.enabled = false;
     fs::create_directories(out_dir);
     runGuidedBench(scene, o, out_dir);

@@ -10,8 +10,11 @@
 //   random:      joints uniform within the limits, redrawn until the target is in view (a person moving the arm);
 //   easy_handeye: its 17 poses around the start (rotations of +-a and +-a/2 about the tip's x, y, z, then
 //                translations +-t/2 along x, +-t along y, +t/3 along z) adapted to the RCM: a rotation about the tip's x
-//                or y becomes a pivot (yaw, pitch) clipped to the joint limits, one about z the roll, a sideways
-//                translation the pivot that moves the tip as far, along z the insertion.
+//                or y becomes a pivot (yaw, pitch), one about z the roll, a sideways translation the pivot that moves
+//                the tip as far, along z the insertion; each pose clipped to the joint limits, then moved back towards
+//                the start (by 0.7 at a time) until the target is in view, as a person adapting it would.
+// A guided pose that yields no sample is avoided by the later suggestions, as the node does after a failed
+// ~take_sample.
 // After each pose from the third sample on, the package's calibrate() (ata + pose refinement) gives the predicted
 // 1-sigma (its covariance) and the error against the truth.
 #pragma once

@@ -48,6 +48,10 @@ struct NextPoseOptions {
   double prior_translation_mm = 20.0;
   double min_gain = 0.02;            // a best pose that lowers the equivalent 1-sigma less than this: enough samples
   ViewLimits view;
+  // A pose where no sample could be taken (the target was not seen where the estimate put it) is not suggested again,
+  // nor any candidate this close to it (both the rotation and the translation of the effector within).
+  double avoid_rotation_deg = 3.0;
+  double avoid_translation_mm = 3.0;
 };
 
 /// Where the information is linearised, and what it is the information of.
@@ -110,6 +114,7 @@ struct Suggestion {
   Candidate candidate;
   int candidates = 0;  // scored
   int in_view = 0;     // of them, those with the target in view (all when no view model is given)
+  int avoided = 0;     // of them, those left out near a pose where no sample could be taken
   Matrix6d covariance_now = Matrix6d::Zero(), covariance_after = Matrix6d::Zero();
   Eigen::Vector3d sigma_rotation_deg_now = Eigen::Vector3d::Zero(), sigma_rotation_deg_after = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_translation_mm_now = Eigen::Vector3d::Zero(),
@@ -121,10 +126,13 @@ struct Suggestion {
   bool from_result = false;        // the estimate is a calibration's (else the guess)
 };
 
-/// Scores every candidate (those with the target out of view of a camera are skipped) and returns the best.
-/// Throws HandEyeError when there is no candidate, or none keeps the target in view (saying how many were tried).
+/// Scores every candidate (those with the target out of view of a camera, and those near a pose of `avoid`, where no
+/// sample could be taken, are skipped) and returns the best. Before a calibration the target must stay in view with
+/// the guess moved by its prior 1-sigma (prior_*) along each of its 6 axes, the guess being only a guess. Throws HandEyeError when there is no candidate, or none
+/// is left (saying how many were tried and why they were left out).
 Suggestion suggestNextPose(const InformationModel& model, const std::vector<Candidate>& candidates,
-                           const std::optional<ViewModel>& view);
+                           const std::optional<ViewModel>& view,
+                           const std::vector<Eigen::Isometry3d>& avoid = std::vector<Eigen::Isometry3d>());
 
 /// Candidates for an eye-in-hand camera in a taught box: effector positions uniform in the box, the camera's optical
 /// axis towards the target centre within `max_tilt_deg`, turned about it uniformly within +-max_roll_deg.

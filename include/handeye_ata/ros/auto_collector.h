@@ -41,6 +41,7 @@ struct AutoCollectSettings {
   double settle_s = 0.5;                            // still at the goal this long before a sample
   int pose_budget = 20;                             // most samples to take (those already taken count)
   int take_attempts = 3;                            // ~take_sample calls per pose before giving up on it
+  int max_missed_poses = 3;                         // poses in a row without a sample: the collection stops
   std::vector<double> box_min, box_max;             // optional: the effector's goal position within (m, base frame)
 };
 

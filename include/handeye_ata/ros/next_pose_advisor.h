@@ -39,6 +39,10 @@ class NextPoseAdvisor {
   /// New samples: the suggestion is recomputed on the advisor's thread (with the last result given to fillCompute
   /// while the samples it used are still there, else from the guess).
   void update(const SampleSet& set);
+  /// ~reset: the samples cleared, and the poses where no sample could be taken forgotten.
+  void reset(const SampleSet& set);
+  /// ~take_sample found no valid pair at this robot pose: no pose near it is suggested again (next_pose.avoid_*).
+  void noSampleAt(const Eigen::Isometry3d& base_T_effector);
   /// Computes the suggestion now (for /compute_handeye's answer) and fills its fields.
   void fillCompute(const SampleSet& set, const CalibrationResult& result, ComputeHandEye::Response* res);
   /// The last suggestion's line, relative to the robot's current pose.
@@ -50,6 +54,7 @@ class NextPoseAdvisor {
     std::optional<CalibrationResult> result;
     std::vector<double> result_stamps;  // the stamps of the samples the result saw, by index
     std::vector<Eigen::Vector3d> taught;
+    std::vector<Eigen::Isometry3d> avoid;  // poses where no sample could be taken
     std::optional<CameraModel> left, right;
   };
   // The suggestion for a state, or the reason there is none (in `error`).
