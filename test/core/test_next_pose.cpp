@@ -163,6 +163,74 @@ TEST(NextPose, BadRequestsAreClearErrors) {
   EXPECT_THROW(parseDesignCriterion("e_optimal"), HandEyeError);
 }
 
+TEST(NextPose, PosesWithoutASampleAreAvoided) {
+  const Eigen::Isometry3d H = makePose(Eigen::Vector3d(0.0, 0.0, 1.5), Eigen::Vector3d(0.002, -0.001, 0.004));
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d(0.1, 0.0, 0.3), Eigen::Vector3d(0.0, 0.0, 0.15));
+  const InformationModel model(designStateFromGuess(aboutOneAxis(H, base_T_target), H, NoiseSigmas(), false),
+                               NextPoseOptions());
+  std::vector<Candidate> candidates(2);
+  candidates[0].base_T_effector = makePose(Eigen::Vector3d(0.35, 0, 0), Eigen::Vector3d::Zero());  // the best
+  candidates[1].base_T_effector = makePose(Eigen::Vector3d(0, 0.3, 0), Eigen::Vector3d::Zero());
+  ASSERT_EQ(suggestNextPose(model, candidates, std::nullopt).index, 0);
+  // No sample could be taken close to the best one (within 3 deg and 3 mm): the other is suggested.
+  const std::vector<Eigen::Isometry3d> avoid = {candidates[0].base_T_effector *
+                                                makePose(Eigen::Vector3d(0.02, 0, 0), Eigen::Vector3d(0.001, 0, 0))};
+  const Suggestion s = suggestNextPose(model, candidates, std::nullopt, avoid);
+  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.avoided, 1);
+  // Farther than that from it: not avoided.
+  const std::vector<Eigen::Isometry3d> far = {candidates[0].base_T_effector *
+                                              makePose(Eigen::Vector3d(0.07, 0, 0), Eigen::Vector3d::Zero())};
+  EXPECT_EQ(suggestNextPose(model, candidates, std::nullopt, far).index, 0);
+  try {
+    suggestNextPose(model, {candidates[0]}, std::nullopt, avoid);
+    FAIL() << "an avoided pose was suggested";
+  } catch (const HandEyeError& e) {
+    EXPECT_NE(std::string(e.what()).find("1 left out near the 1 pose where no sample could be taken"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(NextPose, BeforeACalibrationTheViewMustHoldWhicheverWayTheGuessIsOff) {
+  // A ring of target points face-on 0.2 m ahead, centred, 30 px from the image's top and bottom edges. Turning the
+  // effector 60 deg about the optical axis keeps the ring where it is if the guess (camera = effector) is right; with
+  // the camera 20 mm off the axis (the default prior's 1-sigma) it moves the ring by about 50 px, out of view.
+  CameraModel camera;
+  camera.width = 640;
+  camera.height = 480;
+  camera.K << 500, 0, 320, 0, 500, 240, 0, 0, 1;
+  ViewModel view;
+  view.left = camera;
+  std::vector<Eigen::Vector3d> ring;
+  const double radius = (240.0 - 30.0) * 0.2 / 500.0;
+  for (int k = 0; k < 16; ++k) ring.emplace_back(radius * std::cos(k * M_PI / 8), radius * std::sin(k * M_PI / 8), 0);
+  view.target = outlineOf(ring);
+  SampleSet set;
+  Sample sample;
+  sample.camera_T_target = Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, 0.2));
+  set.samples.push_back(sample);
+  std::vector<Candidate> turned(1);
+  turned[0].base_T_effector = makePose(Eigen::Vector3d(0, 0, M_PI / 3), Eigen::Vector3d::Zero());
+  const Eigen::Isometry3d H = Eigen::Isometry3d::Identity();
+  const InformationModel loose(designStateFromGuess(set, H, NoiseSigmas(), false), NextPoseOptions());
+  try {
+    suggestNextPose(loose, turned, view);
+    FAIL() << "a view that only the guess itself keeps was accepted";
+  } catch (const HandEyeError& e) {
+    EXPECT_NE(std::string(e.what()).find("whichever way the guess is off"), std::string::npos) << e.what();
+  }
+  NextPoseOptions tight;  // a guess known to 1 deg and 2 mm
+  tight.prior_rotation_deg = 1.0;
+  tight.prior_translation_mm = 2.0;
+  const InformationModel better(designStateFromGuess(set, H, NoiseSigmas(), false), tight);
+  EXPECT_EQ(suggestNextPose(better, turned, view).in_view, 1);
+  // After a calibration the estimate alone decides.
+  DesignState calibrated = designStateFromGuess(set, H, NoiseSigmas(), false);
+  calibrated.from_result = true;
+  EXPECT_EQ(suggestNextPose(InformationModel(calibrated, NextPoseOptions()), turned, view).in_view, 1);
+}
+
 TEST(NextPose, LookAtCandidatesPointTheCameraAtTheTarget) {
   const Eigen::Isometry3d H = makePose(Eigen::Vector3d(0.0, 0.0, 1.5), Eigen::Vector3d(0.002, -0.001, 0.004));
   const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 0.5));

@@ -145,3 +145,40 @@ TEST(NodeSettings, FramesLoseALeadingSlashAndTheFrameKeysAreRead) {
   EXPECT_EQ(normalizedFrame("/"), "");
   EXPECT_EQ(normalizedFrame("a/b"), "a/b");
 }
+
+TEST(NodeSettings, NextPoseKeysReachTheirFieldsAndBadOnesNameTheKey) {
+  const NodeSettings off = parseNodeSettings(readConfig("handeye_calibrator.yaml"), "handeye_calibrator.yaml");
+  EXPECT_EQ(off.next_pose.workspace, WorkspaceKind::None);
+  // The guided demo's overlay: an RCM workspace in the simulated arm's joint ranges (deg, mm on disk; rad, m here).
+  const NodeSettings s = parseNodeSettings(readConfig("demo_auto.yaml"), "demo_auto.yaml", off);
+  const NextPoseSettings& n = s.next_pose;
+  EXPECT_EQ(n.workspace, WorkspaceKind::Rcm);
+  EXPECT_EQ(n.chain.convention, RcmConvention::Simple);
+  EXPECT_NEAR(n.limits.lower(0), -10.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(n.limits.upper(2), 0.075, 1e-12);
+  EXPECT_EQ(n.joint_names, (std::vector<std::string>{"outer_yaw", "outer_pitch", "insertion", "outer_roll"}));
+  EXPECT_DOUBLE_EQ(n.options.prior_rotation_deg, 2.0);
+  EXPECT_NEAR(Eigen::AngleAxisd(n.prior_hand_eye.linear()).angle(), M_PI / 2, 1e-6);
+  const NodeSettings t = parseNodeSettings(
+      "next_pose: {workspace: box, criterion: d_optimal, avoid_rotation_deg: 1.5, box: {min: [0, 0, 0], max: [0.1, 0.1, "
+      "0.1]}}",
+      "p.yaml");
+  EXPECT_EQ(t.next_pose.options.criterion, DesignCriterion::DOptimal);
+  EXPECT_DOUBLE_EQ(t.next_pose.options.avoid_rotation_deg, 1.5);
+  ASSERT_TRUE(t.next_pose.box);
+  EXPECT_DOUBLE_EQ(t.next_pose.box->max().z(), 0.1);
+  auto error = [](const std::string& yaml) {
+    try {
+      parseNodeSettings(yaml, "p.yaml");
+    } catch (const HandEyeError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("next_pose: {candidatez: 10}").find("next_pose.candidatez: unknown parameter"), std::string::npos);
+  EXPECT_NE(error("next_pose: {workspace: rcm}").find("lower and upper joint limits are required"), std::string::npos);
+  EXPECT_NE(error("next_pose: {workspace: file}").find("next_pose.poses_file: required"), std::string::npos);
+  EXPECT_NE(error("next_pose: {criterion: e_optimal}").find("next_pose.criterion"), std::string::npos);
+  EXPECT_NE(error("next_pose: {box: {min: [0, 0, 0]}}").find("give both min and max"), std::string::npos);
+  EXPECT_NE(error("next_pose: {candidates: 2.5}").find("whole number"), std::string::npos);
+}
