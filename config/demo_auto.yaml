@@ -12,8 +12,8 @@ next_pose:
   workspace: rcm
   candidates: 1000
   criterion: a_optimal
-  goal_rotation_deg: 0.05         # deg
-  goal_translation_mm: 0.1        # mm
+  goal_rotation_deg: 0.06         # deg; reached by this simulated arm in about 15-20 poses (0.05 deg and 0.1 mm
+  goal_translation_mm: 0.2        # mm; take about 50: the translation along the shaft is the slowest to shrink)
   prior_hand_eye: {translation: [0.0, 0.0, 0.0], rotation: [0.0, 0.0, 0.7071068, 0.7071068]}  # the camera turned
                                   # 90 deg about the shaft, as mounted (the nominal mount, not the truth)
   prior_rotation_deg: 2.0         # deg; how far the nominal mount may be off (the simulated one is 1.4 deg, 5 mm off)
