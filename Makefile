@@ -55,6 +55,7 @@ GUIDED_ARGS ?=
 bench-guided: build
 	source $(WS)/devel/setup.bash && $(WS)/devel/lib/handeye_ata/handeye_bench_guided --profile $(ROOT)/config/simulation/ecm.yaml \
 	  --out-dir $(BENCH_OUT) $(GUIDED_ARGS)
+	gzip -f $(BENCH_OUT)/guided_trials.csv
 	/usr/bin/python3 $(ROOT)/scripts/plot_guided.py $(BENCH_OUT)
 
 # Benchmarks are measurements, not tests: not part of `make test` (docs/benchmarks.md).

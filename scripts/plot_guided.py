@@ -1,9 +1,10 @@
 #!/usr/bin/python3
-"""plot_guided.py DIR: the guided-collection benchmark's plot (DIR/guided.png) from DIR/guided_trials.csv
-(handeye_bench_guided): the predicted 1-sigma (median over seeds) and the observed one (RMS error against the truth
+"""plot_guided.py DIR: the guided-collection benchmark's plot (DIR/guided.png) from DIR/guided_trials.csv or
+DIR/guided_trials.csv.gz (handeye_bench_guided): the predicted 1-sigma (median over seeds) and the observed one (RMS error against the truth
 over seeds), largest axis, against the number of poses, for the guided, random and easy_handeye poses."""
 import argparse
 import csv
+import gzip
 import math
 import os
 import sys
@@ -34,13 +35,15 @@ def main():
     p.add_argument('dir', help='directory holding guided_trials.csv')
     args = p.parse_args()
     path = os.path.join(args.dir, 'guided_trials.csv')
+    if not os.path.exists(path) and os.path.exists(path + '.gz'):
+        path += '.gz'
     if not os.path.exists(path):
         print('plot_guided.py: %s: no such file (run handeye_bench_guided first)' % path, file=sys.stderr)
         return 1
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    with open(path) as f:
+    with (gzip.open(path, 'rt') if path.endswith('.gz') else open(path)) as f:
         rows = list(csv.DictReader(f))
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for strategy, colour in (('guided', 'C0'), ('random', 'C1'), ('easy_handeye', 'C2')):
