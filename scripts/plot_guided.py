@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """plot_guided.py DIR: the guided-collection benchmark's plot (DIR/guided.png) from DIR/guided_trials.csv or
-DIR/guided_trials.csv.gz (handeye_bench_guided): the predicted 1-sigma (median over seeds) and the observed one (RMS error against the truth
-over seeds), largest axis, against the number of poses, for the guided, random and easy_handeye poses."""
+DIR/guided_trials.csv.gz (handeye_bench_guided): the predicted 1-sigma (median over seeds) and the observed one
+(RMS error against the truth over seeds), largest axis, against the number of poses, for the guided, random and
+easy_handeye poses."""
 import argparse
 import csv
 import gzip

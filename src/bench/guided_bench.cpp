@@ -54,7 +54,8 @@ class Session {
   }
 
   bool visible(const Vector4d& q) const {
-    const Eigen::Isometry3d left = scene_.parent_T_camera.inverse() * scene_.chain.forward(q).inverse() * scene_.base_T_target;
+    const Eigen::Isometry3d left =
+        scene_.parent_T_camera.inverse() * scene_.chain.forward(q).inverse() * scene_.base_T_target;
     ViewLimits view = options_.next.view;
     return targetInView(scene_.left, left, scene_.target, view) &&
            targetInView(scene_.right, scene_.left_T_right.inverse() * left, scene_.target, view);
@@ -69,7 +70,8 @@ class Session {
     for (int k = 0; k < 4; ++k) reported(k) += scene_.joint_error(k) * n(rng);
     const Eigen::Isometry3d base_T_effector = scene_.chain.forward(q);
     const double sr = scene_.camera_noise_rotation_deg * kDegToRad, st = scene_.camera_noise_translation_m;
-    const Eigen::Isometry3d left_true = scene_.parent_T_camera.inverse() * base_T_effector.inverse() * scene_.base_T_target;
+    const Eigen::Isometry3d left_true =
+        scene_.parent_T_camera.inverse() * base_T_effector.inverse() * scene_.base_T_target;
     const Eigen::Isometry3d left = withNoise(left_true, sr, st, rng);
     const Eigen::Isometry3d right = withNoise(scene_.left_T_right.inverse() * left_true, sr, st, rng);
     if (visible(q)) {
@@ -94,8 +96,10 @@ class Session {
       row.calibrated = true;
       row.predicted_rotation_deg = result_->uncertainty->sigma_rotation_deg;
       row.predicted_translation_mm = result_->uncertainty->sigma_translation_mm;
-      row.error_rotation_deg = logSO3(result_->parent_T_camera.linear() * scene_.parent_T_camera.linear().transpose()) / kDegToRad;
-      row.error_translation_mm = (result_->parent_T_camera.translation() - scene_.parent_T_camera.translation()) * 1000.0;
+      row.error_rotation_deg =
+          logSO3(result_->parent_T_camera.linear() * scene_.parent_T_camera.linear().transpose()) / kDegToRad;
+      row.error_translation_mm =
+          (result_->parent_T_camera.translation() - scene_.parent_T_camera.translation()) * 1000.0;
     }
     return row;
   }
@@ -126,9 +130,11 @@ std::vector<Row> runGuided(const GuidedScene& scene, const GuidedBenchOptions& o
     if (!session.set().samples.empty()) {
       const auto t0 = std::chrono::steady_clock::now();
       const DesignState state = session.result() ? designStateFromResult(session.set(), *session.result())
-                                                 : designStateFromGuess(session.set(), scene.prior_guess, o.calibration.refinement.sigmas, true);
+                                                 : designStateFromGuess(session.set(), scene.prior_guess,
+                                                                        o.calibration.refinement.sigmas, true);
       const InformationModel model(state, o.next);
-      const std::vector<Candidate> candidates = sampleRcmCandidates(scene.chain, scene.limits, std::nullopt, o.candidates, rng);
+      const std::vector<Candidate> candidates =
+          sampleRcmCandidates(scene.chain, scene.limits, std::nullopt, o.candidates, rng);
       try {
         next = toJoints(suggestNextPose(model, candidates, view, avoid).candidate.joints);
       } catch (const HandEyeError&) {
@@ -151,7 +157,8 @@ std::vector<Row> runRandom(const GuidedScene& scene, const GuidedBenchOptions& o
   while (static_cast<int>(rows.size()) < o.max_poses) {
     Vector4d q;
     for (int attempt = 0; attempt < 10000; ++attempt) {
-      for (int k = 0; k < 4; ++k) q(k) = scene.limits.lower(k) + u(rng) * (scene.limits.upper(k) - scene.limits.lower(k));
+      for (int k = 0; k < 4; ++k)
+        q(k) = scene.limits.lower(k) + u(rng) * (scene.limits.upper(k) - scene.limits.lower(k));
       if (session.visible(q)) break;
     }
     rows.push_back(session.visit(q));
@@ -182,11 +189,11 @@ std::vector<Vector4d> easyHandeyePattern(const GuidedScene& scene, const GuidedB
     }
   }
   const double insertion = s(2);
-  add(1, std::atan2(t / 2, insertion));   // x + t/2: the pivot that moves the tip as far
+  add(1, std::atan2(t / 2, insertion));  // x + t/2: the pivot that moves the tip as far
   add(1, -std::atan2(t / 2, insertion));
-  add(0, -std::atan2(t, insertion));      // y + t (yaw about x moves the tip along -y)
+  add(0, -std::atan2(t, insertion));  // y + t (yaw about x moves the tip along -y)
   add(0, std::atan2(t, insertion));
-  add(2, t / 3);                          // z + t/3: the insertion
+  add(2, t / 3);  // z + t/3: the insertion
   return out;
 }
 
@@ -274,8 +281,8 @@ void runGuidedBench(const GuidedScene& scene, const GuidedBenchOptions& o, const
     for (const auto& name : names) {
       for (const Row& r : runs[name].back()) {
         csv << name << "," << seed << "," << r.poses << "," << r.samples << "," << r.calibrated;
-        for (const auto* v : {&r.predicted_rotation_deg, &r.predicted_translation_mm, &r.error_rotation_deg,
-                              &r.error_translation_mm}) {
+        for (const auto* v :
+             {&r.predicted_rotation_deg, &r.predicted_translation_mm, &r.error_rotation_deg, &r.error_translation_mm}) {
           for (int k = 0; k < 3; ++k) csv << "," << (std::isfinite((*v)(k)) ? formatFixed((*v)(k), 6) : "nan");
         }
         csv << "\n";
@@ -338,7 +345,8 @@ void runGuidedBench(const GuidedScene& scene, const GuidedBenchOptions& o, const
         const double v = l.at == 0 ? (rotation ? o.next.goal_rotation_deg : o.next.goal_translation_mm)
                                    : curve("random")[static_cast<size_t>(l.at) - 1];
         if (!std::isfinite(v)) continue;
-        const int g = posesTo(curve("guided"), v), r = posesTo(curve("random"), v), e = posesTo(curve("easy_handeye"), v);
+        const int g = posesTo(curve("guided"), v), r = posesTo(curve("random"), v),
+                  e = posesTo(curve("easy_handeye"), v);
         md << "| " << l.name << ": " << formatFixed(v, 3) << (rotation ? " deg" : " mm") << " | "
            << (observed ? "observed" : "predicted") << " | " << count(g) << " | " << count(r) << " | " << count(e)
            << " | " << fewer(g, r) << " | " << fewer(g, e) << " |\n";

@@ -11,9 +11,7 @@ namespace handeye_ata {
 const char* const kEcmJointNames[4] = {"outer_yaw", "outer_pitch", "insertion", "outer_roll"};
 const char* const kEcmJointNames23[4] = {"yaw", "pitch", "insertion", "roll"};
 
-std::string toString(RcmConvention convention) {
-  return convention == RcmConvention::Simple ? "simple" : "dvrk_ecm";
-}
+std::string toString(RcmConvention convention) { return convention == RcmConvention::Simple ? "simple" : "dvrk_ecm"; }
 
 RcmConvention parseRcmConvention(const std::string& text) {
   if (text == "simple") return RcmConvention::Simple;
@@ -81,8 +79,8 @@ Vector4d RcmChain::inverse(const Eigen::Isometry3d& base_T_effector, const Vecto
       q(2) = insertion;
       q(1) = std::asin(std::max(-1.0, std::min(1.0, p.x() / insertion)));
       q(0) = std::atan2(-p.y(), p.z());
-      const Eigen::Matrix3d roll = chainForward(convention, Vector4d(q(0), q(1), 0.0, 0.0)).linear().transpose() *
-                                   goal.linear();
+      const Eigen::Matrix3d roll =
+          chainForward(convention, Vector4d(q(0), q(1), 0.0, 0.0)).linear().transpose() * goal.linear();
       q(3) = std::atan2(roll(1, 0), roll(0, 0));
     }
   }

@@ -13,7 +13,8 @@ namespace handeye_ata {
 
 Eigen::AlignedBox3d taughtBox(const std::vector<Eigen::Vector3d>& points, double min_extent_m) {
   if (points.size() < 4) {
-    throw HandEyeError("taught workspace: " + std::to_string(points.size()) + (points.size() == 1 ? " point" : " points") +
+    throw HandEyeError("taught workspace: " + std::to_string(points.size()) +
+                       (points.size() == 1 ? " point" : " points") +
                        "; at least 4 are needed (move the arm to the corners of the volume it may use)");
   }
   Eigen::AlignedBox3d box;
@@ -79,11 +80,13 @@ std::vector<std::vector<double>> splitMove(const std::vector<double>& from, cons
                                            const std::vector<double>& max_step) {
   if (from.size() != to.size() || max_step.size() != to.size()) {
     throw HandEyeError("move: " + std::to_string(from.size()) + " current joints, " + std::to_string(to.size()) +
-                       " goal joints and " + std::to_string(max_step.size()) + " step limits (expected the same number)");
+                       " goal joints and " + std::to_string(max_step.size()) +
+                       " step limits (expected the same number)");
   }
   int steps = 1;
   for (size_t k = 0; k < to.size(); ++k) {
-    if (!(max_step[k] > 0.0)) throw HandEyeError("move: the step limit of joint " + std::to_string(k) + " is not positive");
+    if (!(max_step[k] > 0.0))
+      throw HandEyeError("move: the step limit of joint " + std::to_string(k) + " is not positive");
     if (!std::isfinite(from[k]) || !std::isfinite(to[k])) {
       throw HandEyeError("move: joint " + std::to_string(k) + " is not a finite number");
     }

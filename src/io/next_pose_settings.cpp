@@ -12,10 +12,14 @@ namespace handeye_ata {
 
 std::string toString(WorkspaceKind kind) {
   switch (kind) {
-    case WorkspaceKind::None: return "none";
-    case WorkspaceKind::Rcm: return "rcm";
-    case WorkspaceKind::Box: return "box";
-    case WorkspaceKind::File: return "file";
+    case WorkspaceKind::None:
+      return "none";
+    case WorkspaceKind::Rcm:
+      return "rcm";
+    case WorkspaceKind::Box:
+      return "box";
+    case WorkspaceKind::File:
+      return "file";
   }
   return "none";
 }
@@ -74,7 +78,8 @@ NextPoseSettings parseNextPoseSettings(const YAML::Node& node, const std::string
   NextPoseOptions& o = s.options;
   std::optional<Eigen::Vector3d> box_min, box_max;
   const std::map<std::string, Handler> rcm_keys = {
-      {"convention", [&](const YAML::Node& n, const std::string& f) {
+      {"convention",
+       [&](const YAML::Node& n, const std::string& f) {
          try {
            s.chain.convention = parseRcmConvention(yamlText(n, f));
          } catch (const HandEyeError& e) {
@@ -83,7 +88,8 @@ NextPoseSettings parseNextPoseSettings(const YAML::Node& node, const std::string
        }},
       {"lower", [&](const YAML::Node& n, const std::string& f) { s.limits.lower = jointsFromDegMm(n, f); }},
       {"upper", [&](const YAML::Node& n, const std::string& f) { s.limits.upper = jointsFromDegMm(n, f); }},
-      {"joint_names", [&](const YAML::Node& n, const std::string& f) {
+      {"joint_names",
+       [&](const YAML::Node& n, const std::string& f) {
          if (!n.IsSequence() || n.size() != 4) failField(f, "expected 4 names (yaw, pitch, insertion, roll)");
          s.joint_names.clear();
          for (size_t k = 0; k < 4; ++k) s.joint_names.push_back(yamlText(n[k], f + "[" + std::to_string(k) + "]"));
@@ -94,27 +100,33 @@ NextPoseSettings parseNextPoseSettings(const YAML::Node& node, const std::string
   const std::map<std::string, Handler> box_keys = {
       {"min", [&](const YAML::Node& n, const std::string& f) { box_min = yamlVector<3>(n, f); }},
       {"max", [&](const YAML::Node& n, const std::string& f) { box_max = yamlVector<3>(n, f); }},
-      {"taught_points", [&](const YAML::Node& n, const std::string& f) {
+      {"taught_points",
+       [&](const YAML::Node& n, const std::string& f) {
          if (!n.IsSequence()) failField(f, "expected a list of [x, y, z] points (m)");
          s.taught_points.clear();
-         for (size_t k = 0; k < n.size(); ++k) s.taught_points.push_back(yamlVector<3>(n[k], f + "[" + std::to_string(k) + "]"));
+         for (size_t k = 0; k < n.size(); ++k)
+           s.taught_points.push_back(yamlVector<3>(n[k], f + "[" + std::to_string(k) + "]"));
        }},
   };
   const std::map<std::string, Handler> keys = {
-      {"workspace", [&](const YAML::Node& n, const std::string& f) { s.workspace = parseWorkspaceKind(yamlText(n, f), f); }},
-      {"criterion", [&](const YAML::Node& n, const std::string& f) {
+      {"workspace",
+       [&](const YAML::Node& n, const std::string& f) { s.workspace = parseWorkspaceKind(yamlText(n, f), f); }},
+      {"criterion",
+       [&](const YAML::Node& n, const std::string& f) {
          try {
            o.criterion = parseDesignCriterion(yamlText(n, f));
          } catch (const HandEyeError& e) {
            failField(f, e.what());
          }
        }},
-      {"candidates", [&](const YAML::Node& n, const std::string& f) {
+      {"candidates",
+       [&](const YAML::Node& n, const std::string& f) {
          const double v = yamlNumber(n, f, Sign::Positive);
          if (v != static_cast<int>(v) || v > 1e6) failField(f, "expected a whole number from 1 to 1000000");
          s.candidates = static_cast<int>(v);
        }},
-      {"seed", [&](const YAML::Node& n, const std::string& f) { s.seed = static_cast<int>(yamlNumber(n, f, Sign::NonNegative)); }},
+      {"seed", [&](const YAML::Node& n,
+                   const std::string& f) { s.seed = static_cast<int>(yamlNumber(n, f, Sign::NonNegative)); }},
       {"goal_rotation_deg", positive(&o.goal_rotation_deg)},
       {"goal_translation_mm", positive(&o.goal_translation_mm)},
       {"min_gain", nonNegative(&o.min_gain)},
@@ -137,7 +149,8 @@ NextPoseSettings parseNextPoseSettings(const YAML::Node& node, const std::string
   applyKeys(node, field, keys);
   if (box_min || box_max) {
     if (!box_min || !box_max) failField(field + ".box", "give both min and max (m), or taught_points");
-    if (!((*box_min).array() < (*box_max).array()).all()) failField(field + ".box", "min must be below max on every axis");
+    if (!((*box_min).array() < (*box_max).array()).all())
+      failField(field + ".box", "min must be below max on every axis");
     s.box = Eigen::AlignedBox3d(*box_min, *box_max);
   }
   for (int k = 0; k < 4; ++k) {
@@ -148,7 +161,8 @@ NextPoseSettings parseNextPoseSettings(const YAML::Node& node, const std::string
   if (s.workspace == WorkspaceKind::Rcm && s.limits.lower == s.limits.upper) {
     failField(field + ".rcm", "lower and upper joint limits are required by workspace: rcm");
   }
-  if (s.workspace == WorkspaceKind::File && s.poses_file.empty()) failField(field + ".poses_file", "required by workspace: file");
+  if (s.workspace == WorkspaceKind::File && s.poses_file.empty())
+    failField(field + ".poses_file", "required by workspace: file");
   return s;
 }
 

@@ -11,10 +11,11 @@
 int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::cout << "auto_collect: moves a CRTK arm (move_jp, measured_js, operating_state) through the next-best poses\n"
-                   "of handeye_calibrator (~suggest_next_pose), taking a sample and calibrating at each, until the\n"
-                   "predicted 1-sigma reaches the goal or the pose budget is spent. It moves only after ~start;\n"
-                   "~stop halts at once. Parameters: config/auto_collect.yaml (launch/demo_auto.launch uses it).\n";
+      std::cout
+          << "auto_collect: moves a CRTK arm (move_jp, measured_js, operating_state) through the next-best poses\n"
+             "of handeye_calibrator (~suggest_next_pose), taking a sample and calibrating at each, until the\n"
+             "predicted 1-sigma reaches the goal or the pose budget is spent. It moves only after ~start;\n"
+             "~stop halts at once. Parameters: config/auto_collect.yaml (launch/demo_auto.launch uses it).\n";
       return 0;
     }
   }

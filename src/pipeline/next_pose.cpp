@@ -158,8 +158,7 @@ InformationModel::InformationModel(DesignState state, const NextPoseOptions& opt
   information_.diagonal().array() += 1e-2;
 }
 
-Eigen::Isometry3d InformationModel::predictedCameraTTarget(const Eigen::Isometry3d& base_T_effector,
-                                                           bool right) const {
+Eigen::Isometry3d InformationModel::predictedCameraTTarget(const Eigen::Isometry3d& base_T_effector, bool right) const {
   const Eigen::Isometry3d left = state_.parent_T_camera.inverse() *
                                  anchorTParent(state_.setup, base_T_effector).inverse() * state_.anchor_T_target;
   if (!right) return left;
@@ -262,7 +261,8 @@ std::vector<Hypothesis> viewHypotheses(const InformationModel& model) {
     for (const double sign : {-1.0, 1.0}) {
       Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
       d(axis) = sign * (axis < 3 ? o.prior_rotation_deg * kDegToRad : o.prior_translation_mm * 1e-3);
-      const Eigen::Isometry3d H = makePose(Eigen::Vector3d(d.head<3>()), Eigen::Vector3d(d.tail<3>())) * st.parent_T_camera;
+      const Eigen::Isometry3d H =
+          makePose(Eigen::Vector3d(d.head<3>()), Eigen::Vector3d(d.tail<3>())) * st.parent_T_camera;
       std::vector<Eigen::Isometry3d> implied;
       for (const Sample& sample : st.samples) {
         implied.push_back(anchorTParent(st.setup, sample.base_T_effector) * H * sample.camera_T_target);
@@ -299,9 +299,8 @@ Suggestion suggestNextPose(const InformationModel& model, const std::vector<Cand
   best.equivalent_sigma_now = model.equivalentSigma(best.covariance_now);
   sigmas(best.covariance_now, &best.sigma_rotation_deg_now, &best.sigma_translation_mm_now);
   const NextPoseOptions& o = model.options();
-  best.goal_reached =
-      best.sigma_rotation_deg_now.maxCoeff() <= o.goal_rotation_deg &&
-      best.sigma_translation_mm_now.maxCoeff() <= o.goal_translation_mm && model.state().from_result;
+  best.goal_reached = best.sigma_rotation_deg_now.maxCoeff() <= o.goal_rotation_deg &&
+                      best.sigma_translation_mm_now.maxCoeff() <= o.goal_translation_mm && model.state().from_result;
   double best_sigma = 0.0;
   const std::vector<Hypothesis> hypotheses = view ? viewHypotheses(model) : std::vector<Hypothesis>();
   for (size_t i = 0; i < candidates.size(); ++i) {
@@ -312,7 +311,8 @@ Suggestion suggestNextPose(const InformationModel& model, const std::vector<Cand
     }
     if (view && !inView(model, hypotheses, candidates[i].base_T_effector, *view)) continue;
     ++best.in_view;
-    const Matrix6d C = model.handEyeCovariance(model.information() + model.sampleInformation(candidates[i].base_T_effector));
+    const Matrix6d C =
+        model.handEyeCovariance(model.information() + model.sampleInformation(candidates[i].base_T_effector));
     const double sigma = model.equivalentSigma(C);
     if (best.index < 0 || sigma < best_sigma) {
       best.index = static_cast<int>(i);
@@ -325,13 +325,12 @@ Suggestion suggestNextPose(const InformationModel& model, const std::vector<Cand
         best.avoided ? " (" + std::to_string(best.avoided) + " left out near the " + std::to_string(avoid.size()) +
                            (avoid.size() == 1 ? " pose" : " poses") + " where no sample could be taken)"
                      : "";
-    throw HandEyeError("next pose: none of the " + std::to_string(candidates.size()) +
-                       " candidate poses keeps the target in view" + (view && view->right ? " of both cameras" : "") +
-                       " (margin " + formatFixed(o.view.margin_px, 0) + " px, obliquity at most " +
-                       formatFixed(o.view.max_obliquity_deg, 0) + " deg" +
-                       (hypotheses.size() > 1 ? ", whichever way the guess is off by its prior 1-sigma" : "") + ")" +
-                       avoided + ": widen the workspace or check the target" +
-                       (hypotheses.size() > 1 ? " and the prior" : ""));
+    throw HandEyeError(
+        "next pose: none of the " + std::to_string(candidates.size()) + " candidate poses keeps the target in view" +
+        (view && view->right ? " of both cameras" : "") + " (margin " + formatFixed(o.view.margin_px, 0) +
+        " px, obliquity at most " + formatFixed(o.view.max_obliquity_deg, 0) + " deg" +
+        (hypotheses.size() > 1 ? ", whichever way the guess is off by its prior 1-sigma" : "") + ")" + avoided +
+        ": widen the workspace or check the target" + (hypotheses.size() > 1 ? " and the prior" : ""));
   }
   best.candidate = candidates[static_cast<size_t>(best.index)];
   best.equivalent_sigma_after = best_sigma;
@@ -346,8 +345,9 @@ std::vector<Candidate> sampleLookAtCandidates(const InformationModel& model, con
                                               const Eigen::Vector3d& target_centre, int count, double max_tilt_deg,
                                               double max_roll_deg, std::mt19937_64& rng) {
   if (model.state().setup != Setup::EyeInHand) {
-    throw HandEyeError("next pose: look-at candidates in a taught box are for eye_in_hand; give eye_on_base a file of "
-                       "reachable poses");
+    throw HandEyeError(
+        "next pose: look-at candidates in a taught box are for eye_in_hand; give eye_on_base a file of "
+        "reachable poses");
   }
   const Eigen::Vector3d centre = model.state().anchor_T_target * target_centre;  // in the base
   const Eigen::Isometry3d camera_T_parent = model.state().parent_T_camera.inverse();
@@ -355,8 +355,8 @@ std::vector<Candidate> sampleLookAtCandidates(const InformationModel& model, con
   std::vector<Candidate> out;
   const double cos_tilt = std::cos(max_tilt_deg * kDegToRad);
   for (int i = 0; i < count; ++i) {
-    const Eigen::Vector3d position = box.min() + box.sizes().cwiseProduct(
-                                                     Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
+    const Eigen::Vector3d position =
+        box.min() + box.sizes().cwiseProduct(Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
     const Eigen::Vector3d sight = centre - position;
     if (sight.norm() < 1e-6) continue;
     const Eigen::Vector3d z0 = sight.normalized();
@@ -366,8 +366,9 @@ std::vector<Candidate> sampleLookAtCandidates(const InformationModel& model, con
     const double tilt = std::acos(1.0 - unit(rng) * (1.0 - cos_tilt));
     const double around = (2.0 * unit(rng) - 1.0) * M_PI;
     const Eigen::Vector3d z = Eigen::AngleAxisd(around, z0) * (Eigen::AngleAxisd(tilt, u) * z0);
-    const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).norm() > 1e-6 ? z.cross(Eigen::Vector3d::UnitZ()).normalized()
-                                                                               : Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).norm() > 1e-6
+                                  ? z.cross(Eigen::Vector3d::UnitZ()).normalized()
+                                  : Eigen::Vector3d::UnitX();
     Eigen::Matrix3d R;
     R.col(0) = x;
     R.col(1) = z.cross(x);

@@ -59,12 +59,14 @@ AutoCollectSettings readAutoCollectSettings(const ros::NodeHandle& pnh) {
     throw HandEyeError("~joint_lower, ~joint_upper, ~max_step and ~tolerance: expected one value per joint each");
   }
   for (size_t k = 0; k < n; ++k) {
-    if (!(s.joint_lower[k] <= s.joint_upper[k])) throw HandEyeError("~joint_lower: above ~joint_upper for joint " + std::to_string(k));
+    if (!(s.joint_lower[k] <= s.joint_upper[k]))
+      throw HandEyeError("~joint_lower: above ~joint_upper for joint " + std::to_string(k));
     if (!(s.max_step[k] > 0.0)) throw HandEyeError("~max_step: not positive for joint " + std::to_string(k));
     if (!(s.tolerance[k] > 0.0)) throw HandEyeError("~tolerance: not positive for joint " + std::to_string(k));
   }
   if (!s.box_min.empty() || !s.box_max.empty()) {
-    if (s.box_min.size() != 3 || s.box_max.size() != 3) throw HandEyeError("~box_min, ~box_max: expected [x, y, z] each (m)");
+    if (s.box_min.size() != 3 || s.box_max.size() != 3)
+      throw HandEyeError("~box_min, ~box_max: expected [x, y, z] each (m)");
   }
   if (!(s.move_timeout_s > 0.0)) throw HandEyeError("~move_timeout_s: must be positive");
   if (!(s.settle_s >= 0.0)) throw HandEyeError("~settle_s: must not be negative");
@@ -116,8 +118,8 @@ void AutoCollector::onOperatingState(const topic_tools::ShapeShifter::ConstPtr& 
   const std::string expected = ros::message_traits::MD5Sum<OperatingState>::value();
   std::lock_guard<std::mutex> lock(mutex_);
   if (msg->getMD5Sum() != expected) {
-    state_problem_ = nh_.resolveName(settings_.arm + "/operating_state") + ": type " + msg->getDataType() + " (md5sum " +
-                     msg->getMD5Sum() + ") is not crtk_msgs/OperatingState (md5sum " + expected + ")";
+    state_problem_ = nh_.resolveName(settings_.arm + "/operating_state") + ": type " + msg->getDataType() +
+                     " (md5sum " + msg->getMD5Sum() + ") is not crtk_msgs/OperatingState (md5sum " + expected + ")";
     ROS_ERROR_STREAM_THROTTLE(10.0, "auto_collect: " << state_problem_);
     return;
   }
@@ -133,9 +135,7 @@ void AutoCollector::onOperatingState(const topic_tools::ShapeShifter::ConstPtr& 
   changed_.notify_all();
 }
 
-std::vector<double> AutoCollector::measured() const {
-  return positions_;
-}
+std::vector<double> AutoCollector::measured() const { return positions_; }
 
 std::string AutoCollector::readyProblem() const {
   if (positions_.empty()) return "no joint positions on " + nh_.resolveName(settings_.arm + "/measured_js") + " yet";
@@ -234,9 +234,9 @@ bool AutoCollector::moveTo(const std::vector<double>& goal, std::string* error) 
     const bool busy = settings_.require_operating_state && state_ && state_->is_busy;
     if (there && !busy) return true;
     if (changed_.wait_until(lock, deadline) == std::cv_status::timeout) {
-      *error = "move_jp to " + jointsText(goal) + " did not complete within " + formatFixed(settings_.move_timeout_s, 1) +
-               " s (" + (busy ? "is_busy still true; " : "") + "joint " + std::to_string(worst) + " " +
-               formatFixed(off, 1) + " tolerances from its goal)";
+      *error = "move_jp to " + jointsText(goal) + " did not complete within " +
+               formatFixed(settings_.move_timeout_s, 1) + " s (" + (busy ? "is_busy still true; " : "") + "joint " +
+               std::to_string(worst) + " " + formatFixed(off, 1) + " tolerances from its goal)";
       return false;
     }
   }
@@ -252,7 +252,9 @@ void AutoCollector::run() {
     changed_.wait_for(lock, std::chrono::duration<double>(seconds), [&] { return stop_.load(); });
   };
   ListSamples list;
-  int samples = ros::service::call(settings_.calibrator + "/list_samples", list) ? static_cast<int>(list.response.samples.size()) : 0;
+  int samples = ros::service::call(settings_.calibrator + "/list_samples", list)
+                    ? static_cast<int>(list.response.samples.size())
+                    : 0;
   int moves = 0, missed = 0;
   while (!stop_ && ros::ok()) {
     pause(settings_.settle_s);
@@ -310,7 +312,7 @@ void AutoCollector::run() {
       break;
     }
     if (r.goal_reached) {
-      end = "goal reached: " + r.message;
+      end = r.message;  // "goal reached (1-sigma ...)"
       break;
     }
     if (r.from_result && !r.more_samples_help) {

@@ -15,19 +15,8 @@ namespace handeye_ata {
 
 namespace {
 
-CameraModel cameraFromFile(const std::string& path) { return coreCameraModel(fromCameraInfo(readCameraFile(path), path)); }
-
-geometry_msgs::Pose poseMsg(const Eigen::Isometry3d& T) {
-  geometry_msgs::Pose p;
-  const Eigen::Quaterniond q(T.linear());
-  p.position.x = T.translation().x();
-  p.position.y = T.translation().y();
-  p.position.z = T.translation().z();
-  p.orientation.x = q.x();
-  p.orientation.y = q.y();
-  p.orientation.z = q.z();
-  p.orientation.w = q.w();
-  return p;
+CameraModel cameraFromFile(const std::string& path) {
+  return coreCameraModel(fromCameraInfo(readCameraFile(path), path));
 }
 
 std::string sigmaText(const Eigen::Vector3d& rotation_deg, const Eigen::Vector3d& translation_mm) {
@@ -51,7 +40,8 @@ NextPoseAdvisor::NextPoseAdvisor(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   qpnh.setCallbackQueue(&queue_);
   if (outline_ && !state_.left && !settings_.camera_info_topic.empty()) {
     subscribers_.push_back(qnh.subscribe<sensor_msgs::CameraInfo>(
-        settings_.camera_info_topic, 1, [this](const sensor_msgs::CameraInfo::ConstPtr& m) { onCameraInfo(m, false); }));
+        settings_.camera_info_topic, 1,
+        [this](const sensor_msgs::CameraInfo::ConstPtr& m) { onCameraInfo(m, false); }));
   }
   if (outline_ && !state_.right && !settings_.camera_right_info_topic.empty()) {
     subscribers_.push_back(qnh.subscribe<sensor_msgs::CameraInfo>(
@@ -65,9 +55,9 @@ NextPoseAdvisor::NextPoseAdvisor(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   timer_ = qnh.createWallTimer(ros::WallDuration(0.2), &NextPoseAdvisor::onTimer, this);
   spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
   spinner_->start();
-  ROS_INFO_STREAM("handeye_calibrator: next pose from workspace " << toString(n.workspace) << ", "
-                  << n.candidates << " candidates, " << toString(n.options.criterion) << ", goal "
-                  << n.options.goal_rotation_deg << " deg / " << n.options.goal_translation_mm << " mm"
+  ROS_INFO_STREAM("handeye_calibrator: next pose from workspace "
+                  << toString(n.workspace) << ", " << n.candidates << " candidates, " << toString(n.options.criterion)
+                  << ", goal " << n.options.goal_rotation_deg << " deg / " << n.options.goal_translation_mm << " mm"
                   << (outline_ ? "" : "; no target_file: the view is not checked"));
 }
 
@@ -112,8 +102,8 @@ bool resultStillApplies(const SampleSet& set, const std::vector<double>& stamps)
 
 void NextPoseAdvisor::onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg, bool right) {
   try {
-    const CameraModel m = coreCameraModel(fromCameraInfo(*msg, right ? settings_.camera_right_info_topic
-                                                                       : settings_.camera_info_topic));
+    const CameraModel m =
+        coreCameraModel(fromCameraInfo(*msg, right ? settings_.camera_right_info_topic : settings_.camera_info_topic));
     std::lock_guard<std::mutex> lock(mutex_);
     (right ? state_.right : state_.left) = m;
   } catch (const HandEyeError& e) {
@@ -138,19 +128,26 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
     std::mt19937_64 rng(static_cast<uint64_t>(n.seed) + st.set.samples.size());
     std::vector<Candidate> candidates;
     switch (n.workspace) {
-      case WorkspaceKind::Rcm: candidates = sampleRcmCandidates(n.chain, n.limits, box, n.candidates, rng); break;
+      case WorkspaceKind::Rcm:
+        candidates = sampleRcmCandidates(n.chain, n.limits, box, n.candidates, rng);
+        break;
       case WorkspaceKind::Box:
         candidates = sampleLookAtCandidates(model, *box, outline_ ? outline_->centre : Eigen::Vector3d::Zero(),
                                             n.candidates, n.look_at_max_tilt_deg, n.look_at_max_roll_deg, rng);
         break;
-      case WorkspaceKind::File: candidates = loadCandidatesFile(n.poses_file); break;
-      case WorkspaceKind::None: return std::nullopt;
+      case WorkspaceKind::File:
+        candidates = loadCandidatesFile(n.poses_file);
+        break;
+      case WorkspaceKind::None:
+        return std::nullopt;
     }
     std::optional<ViewModel> view;
     if (outline_) {
-      if (!st.left) throw HandEyeError("next pose: waiting for the camera model (camera_info or next_pose.camera_file)");
+      if (!st.left)
+        throw HandEyeError("next pose: waiting for the camera model (camera_info or next_pose.camera_file)");
       if (stereo && design->left_T_right && !st.right) {
-        throw HandEyeError("next pose: waiting for the right camera model (camera_info or next_pose.camera_right_file)");
+        throw HandEyeError(
+            "next pose: waiting for the right camera model (camera_info or next_pose.camera_right_file)");
       }
       view = ViewModel{*st.left, st.right, *outline_};
     }
@@ -163,9 +160,11 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
 
 std::string NextPoseAdvisor::hint(const Suggestion& s, const std::optional<Eigen::Isometry3d>& current) const {
   const NextPoseSettings& n = settings_.next_pose;
-  const std::string after = "; predicted 1-sigma " + sigmaText(s.sigma_rotation_deg_after, s.sigma_translation_mm_after) +
-                            " (now " + sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")";
-  if (s.goal_reached) return "goal reached (1-sigma " + sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")";
+  const std::string after = "; predicted 1-sigma " +
+                            sigmaText(s.sigma_rotation_deg_after, s.sigma_translation_mm_after) + " (now " +
+                            sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")";
+  if (s.goal_reached)
+    return "goal reached (1-sigma " + sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")";
   if (!current) return "go to the suggested pose (~next_pose; the robot's pose is not known yet)" + after;
   std::vector<double> from;
   std::vector<std::string> names = {"yaw", "pitch", "insertion", "roll"};
@@ -175,15 +174,13 @@ std::string NextPoseAdvisor::hint(const Suggestion& s, const std::optional<Eigen
     from.assign(q.data(), q.data() + 4);
   }
   return describeMove(*current, s.candidate.base_T_effector, from, s.candidate.joints, names,
-                      {false, false, true, false}) + after;
+                      {false, false, true, false}) +
+         after;
 }
 
 void NextPoseAdvisor::publish(const Suggestion& s) {
   const ros::Time now = ros::Time::now();
-  geometry_msgs::PoseStamped pose;
-  pose.header.stamp = now;
-  pose.header.frame_id = settings_.frames.robot_base;
-  pose.pose = poseMsg(s.candidate.base_T_effector);
+  const geometry_msgs::PoseStamped pose = toPoseStamped(s.candidate.base_T_effector, settings_.frames.robot_base, now);
   pose_pub_.publish(pose);
   // A ghost frustum of the camera at the suggested pose, 2 cm deep, in the base frame.
   std::optional<CalibrationResult> result;
@@ -191,7 +188,8 @@ void NextPoseAdvisor::publish(const Suggestion& s) {
     std::lock_guard<std::mutex> lock(mutex_);
     result = state_.result;
   }
-  const Eigen::Isometry3d parent_T_camera = s.from_result && result ? result->parent_T_camera : settings_.next_pose.prior_hand_eye;
+  const Eigen::Isometry3d parent_T_camera =
+      s.from_result && result ? result->parent_T_camera : settings_.next_pose.prior_hand_eye;
   const Eigen::Isometry3d base_T_camera = s.candidate.base_T_effector * parent_T_camera;
   visualization_msgs::Marker m;
   m.header = pose.header;
@@ -208,8 +206,8 @@ void NextPoseAdvisor::publish(const Suggestion& s) {
   const double d = 0.02, w = 0.4 * d, h = 0.3 * d;
   const Eigen::Vector3d apex = base_T_camera.translation();
   std::vector<Eigen::Vector3d> c;
-  for (const auto& corner : {Eigen::Vector3d(-w, -h, d), Eigen::Vector3d(w, -h, d), Eigen::Vector3d(w, h, d),
-                             Eigen::Vector3d(-w, h, d)}) {
+  for (const auto& corner :
+       {Eigen::Vector3d(-w, -h, d), Eigen::Vector3d(w, -h, d), Eigen::Vector3d(w, h, d), Eigen::Vector3d(-w, h, d)}) {
     c.push_back(base_T_camera * corner);
   }
   auto point = [](const Eigen::Vector3d& v) {
@@ -228,6 +226,14 @@ void NextPoseAdvisor::publish(const Suggestion& s) {
   marker_pub_.publish(m);
 }
 
+std::optional<Suggestion> NextPoseAdvisor::computeAndKeep(const State& state, std::string* error) {
+  std::optional<Suggestion> s = compute(state, error);
+  std::lock_guard<std::mutex> lock(mutex_);
+  last_ = s;
+  last_error_ = *error;
+  return s;
+}
+
 void NextPoseAdvisor::onTimer(const ros::WallTimerEvent&) {
   State st;
   {
@@ -237,12 +243,7 @@ void NextPoseAdvisor::onTimer(const ros::WallTimerEvent&) {
     st = state_;
   }
   std::string error;
-  const std::optional<Suggestion> s = compute(st, &error);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    last_ = s;
-    last_error_ = error;
-  }
+  const std::optional<Suggestion> s = computeAndKeep(st, &error);
   if (s) publish(*s);
 }
 
@@ -257,15 +258,10 @@ void NextPoseAdvisor::fillCompute(const SampleSet& set, const CalibrationResult&
     state_.result_stamps.clear();
     for (const Sample& sample : set.samples) state_.result_stamps.push_back(sample.stamp);
     st = state_;
+    stale_ = false;  // computed here
   }
   std::string error;
-  const std::optional<Suggestion> s = compute(st, &error);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    last_ = s;
-    last_error_ = error;
-    stale_ = false;
-  }
+  const std::optional<Suggestion> s = computeAndKeep(st, &error);
   if (!s) {
     res->next_pose_hint = "no next pose: " + error;
     return;
@@ -304,12 +300,7 @@ bool NextPoseAdvisor::onSuggest(SuggestNextPose::Request&, SuggestNextPose::Resp
     st = state_;
   }
   std::string error;
-  const std::optional<Suggestion> s = compute(st, &error);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    last_ = s;
-    last_error_ = error;
-  }
+  const std::optional<Suggestion> s = computeAndKeep(st, &error);
   if (!s) {
     res.success = false;
     res.message = error;
@@ -317,9 +308,7 @@ bool NextPoseAdvisor::onSuggest(SuggestNextPose::Request&, SuggestNextPose::Resp
   }
   publish(*s);
   res.success = true;
-  res.pose.header.stamp = ros::Time::now();
-  res.pose.header.frame_id = settings_.frames.robot_base;
-  res.pose.pose = poseMsg(s->candidate.base_T_effector);
+  res.pose = toPoseStamped(s->candidate.base_T_effector, settings_.frames.robot_base, ros::Time::now());
   res.joint_positions = s->candidate.joints;
   if (!s->candidate.joints.empty()) {
     res.joint_names = settings_.next_pose.joint_names;
@@ -342,7 +331,7 @@ bool NextPoseAdvisor::onSuggest(SuggestNextPose::Request&, SuggestNextPose::Resp
   res.candidates = s->candidates;
   res.in_view = s->in_view;
   res.avoided = s->avoided;
-  res.message = (s->goal_reached ? "goal reached; " : "") + res.hint;
+  res.message = res.hint;  // "goal reached (1-sigma ...)" when it is
   return true;
 }
 

@@ -42,10 +42,12 @@ CameraModel camera(const std::string& path) { return coreCameraModel(fromCameraI
 // The simulator's target pose (handeye_ata.simulation.session.Session.target_pose): z turned onto the normal, then the
 // tilt about base x and the yaw about the normal; the printed pattern's centre at position_mm.
 Eigen::Isometry3d targetPose(const YAML::Node& root, const std::string& source, const Eigen::Vector3d& centre) {
-  const Eigen::Vector3d normal = yamlVector<3>(key(root, "target.normal", source), source + ": target.normal").normalized();
+  const Eigen::Vector3d normal =
+      yamlVector<3>(key(root, "target.normal", source), source + ": target.normal").normalized();
   const Eigen::Matrix3d R0 = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), normal).toRotationMatrix();
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(number(root, "target.tilt_deg", source) * kDegToRad, Eigen::Vector3d::UnitX()) *
-                            R0 * Eigen::AngleAxisd(number(root, "target.yaw_deg", source) * kDegToRad, Eigen::Vector3d::UnitZ());
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(number(root, "target.tilt_deg", source) * kDegToRad, Eigen::Vector3d::UnitX()) * R0 *
+      Eigen::AngleAxisd(number(root, "target.yaw_deg", source) * kDegToRad, Eigen::Vector3d::UnitZ());
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = R;
   T.translation() = yamlVector<3>(key(root, "target.position_mm", source), source) / 1000.0 - R * centre;
@@ -61,13 +63,13 @@ int main(int argc, char** argv) {
       "handeye_bench_guided: guided poses (the next-best pose) against random poses and easy_handeye's 17-pose\n"
       "pattern adapted to the RCM, on the simulated ECM of a simulator profile; writes guided_trials.csv and\n"
       "guided_summary.md into --out-dir (docs/benchmarks.md)");
-  desc.add_options()("help,h", "this help")
-      ("profile", po::value(&profile)->required(), "simulator profile with robot.model ecm (config/simulation/ecm.yaml)")
-      ("out-dir", po::value(&out_dir)->default_value(out_dir), "output directory")
-      ("seeds", po::value(&o.seeds)->default_value(o.seeds), "seeds (trials per strategy)")
-      ("max-poses", po::value(&o.max_poses)->default_value(o.max_poses), "poses per trial (guided and random)")
-      ("candidates", po::value(&o.candidates)->default_value(o.candidates), "candidates per suggestion")
-      ("criterion", po::value(&criterion)->default_value(criterion), "a_optimal | d_optimal");
+  desc.add_options()("help,h", "this help")("profile", po::value(&profile)->required(),
+                                            "simulator profile with robot.model ecm (config/simulation/ecm.yaml)")(
+      "out-dir", po::value(&out_dir)->default_value(out_dir), "output directory")(
+      "seeds", po::value(&o.seeds)->default_value(o.seeds), "seeds (trials per strategy)")(
+      "max-poses", po::value(&o.max_poses)->default_value(o.max_poses), "poses per trial (guided and random)")(
+      "candidates", po::value(&o.candidates)->default_value(o.candidates), "candidates per suggestion")(
+      "criterion", po::value(&criterion)->default_value(criterion), "a_optimal | d_optimal");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, desc), vm);
@@ -82,14 +84,16 @@ int main(int argc, char** argv) {
   }
   try {
     o.next.criterion = parseDesignCriterion(criterion);
-    if (o.seeds < 1 || o.max_poses < 3 || o.candidates < 1) throw HandEyeError("--seeds, --max-poses (>= 3), --candidates: too small");
+    if (o.seeds < 1 || o.max_poses < 3 || o.candidates < 1)
+      throw HandEyeError("--seeds, --max-poses (>= 3), --candidates: too small");
     const YAML::Node root = loadYamlMapping(readTextFile(profile), profile);
     const fs::path package = fs::absolute(profile).parent_path().parent_path().parent_path();
     auto file = [&](const std::string& path) {
       const std::string p = key(root, path, profile).as<std::string>();
       return fs::path(p).is_absolute() ? p : (package / p).string();
     };
-    if (key(root, "robot.model", profile).as<std::string>() != "ecm") throw HandEyeError(profile + ": robot.model: ecm expected");
+    if (key(root, "robot.model", profile).as<std::string>() != "ecm")
+      throw HandEyeError(profile + ": robot.model: ecm expected");
     GuidedScene scene;
     const double yaw = number(root, "robot.yaw_deg", profile) * kDegToRad;
     const double pitch = number(root, "robot.pitch_deg", profile) * kDegToRad;

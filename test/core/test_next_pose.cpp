@@ -94,9 +94,9 @@ TEST(NextPose, PrefersTheRotationAxisTheSamplesLack) {
   const SampleSet set = aboutOneAxis(H, base_T_target);
   const InformationModel model(designStateFromGuess(set, H, NoiseSigmas(), false), NextPoseOptions());
   std::vector<Candidate> candidates(3);
-  candidates[0].base_T_effector = makePose(Eigen::Vector3d(0, 0, 0.7), Eigen::Vector3d::Zero());  // z again
+  candidates[0].base_T_effector = makePose(Eigen::Vector3d(0, 0, 0.7), Eigen::Vector3d::Zero());   // z again
   candidates[1].base_T_effector = makePose(Eigen::Vector3d(0.35, 0, 0), Eigen::Vector3d::Zero());  // about x
-  candidates[2].base_T_effector = set.samples[1].base_T_effector;                                 // a repeat
+  candidates[2].base_T_effector = set.samples[1].base_T_effector;                                  // a repeat
   const Suggestion s = suggestNextPose(model, candidates, std::nullopt);
   EXPECT_EQ(s.index, 1);
   EXPECT_EQ(s.candidates, 3);
@@ -116,8 +116,8 @@ TEST(NextPose, TheGoalReachedMeansNoMoreSamplesHelp) {
   o.goal_translation_mm = 50.0;
   const InformationModel model(designStateFromResult(d.samples, r), o);
   std::vector<Candidate> candidates(1);
-  candidates[0].base_T_effector = d.samples.samples[3].base_T_effector * makePose(Eigen::Vector3d(0.2, 0.1, 0.0),
-                                                                                  Eigen::Vector3d::Zero());
+  candidates[0].base_T_effector =
+      d.samples.samples[3].base_T_effector * makePose(Eigen::Vector3d(0.2, 0.1, 0.0), Eigen::Vector3d::Zero());
   const Suggestion s = suggestNextPose(model, candidates, std::nullopt);
   EXPECT_TRUE(s.goal_reached);
   EXPECT_FALSE(s.more_samples_help);
@@ -252,9 +252,9 @@ TEST(NextPose, DescribesAMoveAPersonCanFollow) {
   const std::vector<std::string> names = {"yaw", "pitch", "insertion", "roll"};
   const std::vector<bool> prismatic = {false, false, true, false};
   const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
-  EXPECT_EQ(describeMove(I, I, {0.0, 0.0, 0.05, 0.0}, {0.0, -8.0 * kDegToRad, 0.055, 30.0 * kDegToRad}, names,
-                         prismatic),
-            "pitch -8.0 deg, insertion +5.0 mm, roll +30.0 deg");
+  EXPECT_EQ(
+      describeMove(I, I, {0.0, 0.0, 0.05, 0.0}, {0.0, -8.0 * kDegToRad, 0.055, 30.0 * kDegToRad}, names, prismatic),
+      "pitch -8.0 deg, insertion +5.0 mm, roll +30.0 deg");
   EXPECT_EQ(describeMove(I, I, {0.0, 0.0, 0.05, 0.0}, {0.0, 0.0, 0.05, 0.0}, names, prismatic), "stay");
   const Eigen::Isometry3d from = makePose(Eigen::Vector3d(0, 0, M_PI / 2), Eigen::Vector3d(0.1, 0, 0));
   const Eigen::Isometry3d to = from * makePose(Eigen::Vector3d(0, 5.0 * kDegToRad, 0), Eigen::Vector3d(0.012, 0, 0));

@@ -21,14 +21,14 @@ TEST(RcmChain, SimpleConventionIsRxRyTzRz) {
   const Vector4d q(0.1, -0.2, 0.06, 0.7);
   const Eigen::Isometry3d T = chain.forward(q);
   // The tip at insertion * Rx(yaw) Ry(pitch) z, its z along the shaft, x turned by the roll.
-  const Eigen::Vector3d tip = 0.06 * Eigen::Vector3d(std::sin(-0.2), -std::sin(0.1) * std::cos(-0.2),
-                                                     std::cos(0.1) * std::cos(-0.2));
+  const Eigen::Vector3d tip =
+      0.06 * Eigen::Vector3d(std::sin(-0.2), -std::sin(0.1) * std::cos(-0.2), std::cos(0.1) * std::cos(-0.2));
   EXPECT_LT((T.translation() - tip).norm(), 1e-12);
   EXPECT_LT((T.linear().col(2) - tip.normalized()).norm(), 1e-12);
-  const Eigen::Matrix3d expected = (Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()) *
-                                    Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitY()) *
-                                    Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()))
-                                       .toRotationMatrix();
+  const Eigen::Matrix3d expected =
+      (Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()))
+          .toRotationMatrix();
   EXPECT_LT((T.linear() - expected).norm(), 1e-12);
 }
 
@@ -148,7 +148,8 @@ TEST(Visibility, MarginAndObliquity) {
   const TargetOutline outline = outlineOf(points);
   ViewLimits limits;
   // Face-on, centred, 0.2 m away: 0.04 m spans 100 px.
-  Eigen::Isometry3d camera_T_target = Eigen::Isometry3d(Eigen::Translation3d(-outline.centre + Eigen::Vector3d(0, 0, 0.2)));
+  Eigen::Isometry3d camera_T_target =
+      Eigen::Isometry3d(Eigen::Translation3d(-outline.centre + Eigen::Vector3d(0, 0, 0.2)));
   EXPECT_TRUE(targetInView(cam, camera_T_target, outline, limits));
   EXPECT_NEAR(viewObliquity(camera_T_target, outline.centre), 0.0, 1e-12);
   // Shifted until the right edge is 5 px from the image border: outside the 12 px margin.

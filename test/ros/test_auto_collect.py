@@ -132,6 +132,10 @@ class AutoCollect(unittest.TestCase):
         code, out = run([find_exe('handeye_client'), '--node', '/handeye_calibrator', 'status'])
         self.assertEqual(code, 0, out)
         self.assertRegex(out, r'next pose: .*(yaw|pitch|insertion|roll) [+-][0-9.]+ (deg|mm).*predicted 1-sigma')
+        code, out = run([find_exe('handeye_client'), '--node', '/handeye_calibrator', 'next'])
+        self.assertEqual(code, 0, out)
+        self.assertRegex(out, r'joints: outer_yaw -?[0-9.]+, outer_pitch -?[0-9.]+, insertion [0-9.]+, outer_roll')
+        self.assertIn('in ECM_base', out)
         # /compute_handeye says whether more samples would help (the best next pose's gain).
         c = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)()
         self.assertTrue(c.success, c.message)

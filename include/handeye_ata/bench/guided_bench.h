@@ -9,8 +9,8 @@
 //                prior until a calibration exists, then from the last calibration;
 //   random:      joints uniform within the limits, redrawn until the target is in view (a person moving the arm);
 //   easy_handeye: its 17 poses around the start (rotations of +-a and +-a/2 about the tip's x, y, z, then
-//                translations +-t/2 along x, +-t along y, +t/3 along z) adapted to the RCM: a rotation about the tip's x
-//                or y becomes a pivot (yaw, pitch), one about z the roll, a sideways translation the pivot that moves
+//                translations +-t/2 along x, +-t along y, +t/3 along z) adapted to the RCM: a rotation about the tip's
+//                x or y becomes a pivot (yaw, pitch), one about z the roll, a sideways translation the pivot that moves
 //                the tip as far, along z the insertion; each pose clipped to the joint limits, then moved back towards
 //                the start (by 0.7 at a time) until the target is in view, as a person adapting it would.
 // A guided pose that yields no sample is avoided by the later suggestions, as the node does after a failed
@@ -34,7 +34,7 @@ struct GuidedScene {
   RcmChain chain;
   JointLimits limits;
   Vector4d start = Vector4d::Zero();
-  Vector4d joint_error = Vector4d::Zero();  // 1-sigma per pose: rad, rad, m, rad
+  Vector4d joint_error = Vector4d::Zero();                            // 1-sigma per pose: rad, rad, m, rad
   Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();  // the truth
   Eigen::Isometry3d base_T_target = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d left_T_right = Eigen::Isometry3d::Identity();

@@ -26,15 +26,15 @@ struct NextPoseSettings {
   int seed = 1;
   Eigen::Isometry3d prior_hand_eye = Eigen::Isometry3d::Identity();  // parent_T_camera before a calibration
   RcmChain chain;
-  JointLimits limits;                           // rad, rad, m, rad
-  std::vector<std::string> joint_names;          // as measured_js names them
-  std::optional<Eigen::AlignedBox3d> box;        // effector positions in the base frame (m)
-  std::vector<Eigen::Vector3d> taught_points;    // corners taught in the parameters (the box is made from them)
-  std::string poses_file;                        // workspace file
+  JointLimits limits;                          // rad, rad, m, rad
+  std::vector<std::string> joint_names;        // as measured_js names them
+  std::optional<Eigen::AlignedBox3d> box;      // effector positions in the base frame (m)
+  std::vector<Eigen::Vector3d> taught_points;  // corners taught in the parameters (the box is made from them)
+  std::string poses_file;                      // workspace file
   double look_at_max_tilt_deg = 10.0;
   double look_at_max_roll_deg = 180.0;
-  std::string target_file;       // the target whose view is checked ("" = no view check)
-  std::string camera_file;       // camera models: files, or (empty) the camera_info topics
+  std::string target_file;  // the target whose view is checked ("" = no view check)
+  std::string camera_file;  // camera models: files, or (empty) the camera_info topics
   std::string camera_right_file;
 };
 

@@ -42,11 +42,11 @@ DesignCriterion parseDesignCriterion(const std::string& text);
 
 struct NextPoseOptions {
   DesignCriterion criterion = DesignCriterion::AOptimal;
-  double goal_rotation_deg = 0.05;   // the 1-sigma per axis to reach; also the weights of a_optimal
+  double goal_rotation_deg = 0.05;  // the 1-sigma per axis to reach; also the weights of a_optimal
   double goal_translation_mm = 0.1;
   double prior_rotation_deg = 10.0;  // before a calibration: 1-sigma of the guessed hand-eye transform
   double prior_translation_mm = 20.0;
-  double min_gain = 0.02;            // a best pose that lowers the equivalent 1-sigma less than this: enough samples
+  double min_gain = 0.02;  // a best pose that lowers the equivalent 1-sigma less than this: enough samples
   ViewLimits view;
   // A pose where no sample could be taken (the target was not seen where the estimate put it) is not suggested again,
   // nor any candidate this close to it (both the rotation and the translation of the effector within).
@@ -62,8 +62,8 @@ struct DesignState {
   std::optional<Eigen::Isometry3d> left_T_right;  // stereo when set
   bool extrinsic_prior = true;                    // the extrinsic is a calibrated measurement (else free)
   NoiseSigmas sigmas;
-  double scale = 1.0;        // the covariance's factor (the result's reduced chi-square)
-  bool from_result = false;  // false: a guess, with the prior on H
+  double scale = 1.0;           // the covariance's factor (the result's reduced chi-square)
+  bool from_result = false;     // false: a guess, with the prior on H
   std::vector<Sample> samples;  // the samples whose information is counted
 };
 
@@ -120,16 +120,16 @@ struct Suggestion {
   Eigen::Vector3d sigma_translation_mm_now = Eigen::Vector3d::Zero(),
                   sigma_translation_mm_after = Eigen::Vector3d::Zero();
   double equivalent_sigma_now = 0.0, equivalent_sigma_after = 0.0;  // in goal units
-  double gain = 0.0;            // 1 - after / now
-  bool goal_reached = false;    // now: every axis within the goal
-  bool more_samples_help = false;  // goal not reached and gain >= min_gain
-  bool from_result = false;        // the estimate is a calibration's (else the guess)
+  double gain = 0.0;                                                // 1 - after / now
+  bool goal_reached = false;                                        // now: every axis within the goal
+  bool more_samples_help = false;                                   // goal not reached and gain >= min_gain
+  bool from_result = false;                                         // the estimate is a calibration's (else the guess)
 };
 
 /// Scores every candidate (those with the target out of view of a camera, and those near a pose of `avoid`, where no
 /// sample could be taken, are skipped) and returns the best. Before a calibration the target must stay in view with
-/// the guess moved by its prior 1-sigma (prior_*) along each of its 6 axes, the guess being only a guess. Throws HandEyeError when there is no candidate, or none
-/// is left (saying how many were tried and why they were left out).
+/// the guess moved by its prior 1-sigma (prior_*) along each of its 6 axes, the guess being only a guess. Throws
+/// HandEyeError when there is no candidate, or none is left (saying how many were tried and why they were left out).
 Suggestion suggestNextPose(const InformationModel& model, const std::vector<Candidate>& candidates,
                            const std::optional<ViewModel>& view,
                            const std::vector<Eigen::Isometry3d>& avoid = std::vector<Eigen::Isometry3d>());

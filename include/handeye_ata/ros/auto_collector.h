@@ -30,19 +30,19 @@
 namespace handeye_ata {
 
 struct AutoCollectSettings {
-  std::string arm = "/ECM";                         // namespace of move_jp, measured_js, operating_state
-  std::string calibrator = "/handeye_calibrator";   // the calibrator node's name (its ~ services)
+  std::string arm = "/ECM";                        // namespace of move_jp, measured_js, operating_state
+  std::string calibrator = "/handeye_calibrator";  // the calibrator node's name (its ~ services)
   std::string compute_service = "/compute_handeye";
-  std::vector<double> joint_lower, joint_upper;     // rad, m, in measured_js order (required)
-  std::vector<double> max_step;                     // per joint, rad or m, per move_jp
-  std::vector<double> tolerance;                    // per joint: settled when measured_js is this close to the goal
-  bool require_operating_state = true;              // refuse to move without ENABLED, homed operating_state
-  double move_timeout_s = 20.0;                     // per move_jp: not complete by then = stop, error
-  double settle_s = 0.5;                            // still at the goal this long before a sample
-  int pose_budget = 20;                             // most samples to take (those already taken count)
-  int take_attempts = 3;                            // ~take_sample calls per pose before giving up on it
-  int max_missed_poses = 3;                         // poses in a row without a sample: the collection stops
-  std::vector<double> box_min, box_max;             // optional: the effector's goal position within (m, base frame)
+  std::vector<double> joint_lower, joint_upper;  // rad, m, in measured_js order (required)
+  std::vector<double> max_step;                  // per joint, rad or m, per move_jp
+  std::vector<double> tolerance;                 // per joint: settled when measured_js is this close to the goal
+  bool require_operating_state = true;           // refuse to move without ENABLED, homed operating_state
+  double move_timeout_s = 20.0;                  // per move_jp: not complete by then = stop, error
+  double settle_s = 0.5;                         // still at the goal this long before a sample
+  int pose_budget = 20;                          // most samples to take (those already taken count)
+  int take_attempts = 3;                         // ~take_sample calls per pose before giving up on it
+  int max_missed_poses = 3;                      // poses in a row without a sample: the collection stops
+  std::vector<double> box_min, box_max;          // optional: the effector's goal position within (m, base frame)
 };
 
 /// Reads the private parameters; throws HandEyeError naming the parameter.

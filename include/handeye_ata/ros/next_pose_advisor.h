@@ -59,6 +59,8 @@ class NextPoseAdvisor {
   };
   // The suggestion for a state, or the reason there is none (in `error`).
   std::optional<Suggestion> compute(const State& state, std::string* error) const;
+  // compute(), kept as the last suggestion (or the reason there is none) for ~status.
+  std::optional<Suggestion> computeAndKeep(const State& state, std::string* error);
   void publish(const Suggestion& s);
   std::string hint(const Suggestion& s, const std::optional<Eigen::Isometry3d>& current) const;
   void onTimer(const ros::WallTimerEvent&);
