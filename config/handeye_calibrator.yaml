@@ -93,6 +93,7 @@ next_pose:
   #   joint_names: [outer_yaw, outer_pitch, insertion, outer_roll]  # as measured_js names them (dVRK 2.3: yaw, ...)
   #   base_T_rcm: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}      # the RCM in robot_base_frame
   #   tip_T_effector: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}  # robot_effector_frame in the chain's tip
+  #                               # (dvrk_ecm: a 30 deg up endoscope Rx(-30 deg) [-0.2588190, 0, 0, 0.9659258])
   # box:                          # the effector's positions allowed (m, robot_base_frame): min and max, or corners
   #   min: [-0.02, -0.02, 0.04]
   #   max: [0.02, 0.02, 0.08]

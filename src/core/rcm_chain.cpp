@@ -52,7 +52,7 @@ Eigen::Isometry3d chainForward(RcmConvention convention, const Vector4d& q) {
   }
   const double h = 0.5 * M_PI;
   return modifiedDh(h, q(0) + h, 0.0) * modifiedDh(-h, q(1) - h, 0.0) * modifiedDh(h, 0.0, q(2) - 0.3822) *
-         modifiedDh(0.0, q(3), 0.3829);
+         modifiedDh(0.0, q(3), 0.3829) * rotation(Eigen::Vector3d::UnitZ(), -h);
 }
 
 Eigen::Matrix<double, 6, 1> tipError(const Eigen::Isometry3d& T, const Eigen::Isometry3d& goal) {
