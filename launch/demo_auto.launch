@@ -32,9 +32,9 @@
     <param name="camera_right_file" value="$(find handeye_ata)/config/simulation/endoscope_right.yaml"/>
   </group>
 
-  <node name="auto_collect" pkg="handeye_ata" type="auto_collect" output="$(arg output)">
-    <rosparam command="load" file="$(find handeye_ata)/config/auto_collect.yaml"/>
-    <param name="pose_budget" value="$(arg pose_budget)"/>
-    <param name="move_timeout_s" value="$(arg move_timeout_s)"/>
-  </node>
+  <include file="$(find handeye_ata)/launch/auto_collect.launch">
+    <arg name="pose_budget" value="$(arg pose_budget)"/>
+    <arg name="move_timeout_s" value="$(arg move_timeout_s)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
 </launch>
