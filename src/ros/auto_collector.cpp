@@ -199,16 +199,19 @@ bool AutoCollector::onStop(std_srvs::Trigger::Request&, std_srvs::Trigger::Respo
 }
 
 bool AutoCollector::moveTo(const std::vector<double>& goal, std::string* error) {
-  sensor_msgs::JointState m;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    m.name = names_;
+  std::unique_lock<std::mutex> lock(mutex_);
+  // Published under the lock, after a last look at stop_: ~stop's hold (under the same lock) then either follows this
+  // command and replaces it, or comes first and this one is never sent.
+  if (stop_) {
+    *error = "stopped";
+    return false;
   }
+  sensor_msgs::JointState m;
+  m.name = names_;
   m.header.stamp = ros::Time::now();
   m.position = goal;
   move_pub_.publish(m);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.move_timeout_s);
-  std::unique_lock<std::mutex> lock(mutex_);
   double off = 0.0;
   int worst = -1;
   while (true) {
