@@ -63,9 +63,9 @@
   <arg name="detector" default="true" doc="true: start target_detector (stereo) on the images | false: use an external detector"/>
   <arg name="target_file" default="$(find handeye_ata)/config/targets/chessboard_9x6_2.5mm.yaml" doc="config/targets/*.yaml"/>
   <arg name="detector_config" default="$(find handeye_ata)/config/target_detector.yaml" doc="target_detector parameter file"/>
-  <arg name="target_pose_topic" default="$(eval '/target_detector/left/target_pose' if detector else '/' + rig_name + '/left/target_pose')"
-       doc="target poses in the left camera (the external detector's when detector:=false)"/>
-  <arg name="target_pose_right_topic" default="$(eval '/target_detector/right/target_pose' if detector else '/' + rig_name + '/right/target_pose')"
+  <arg name="target_pose_topic" default="$(eval '/target_detector/left/detection' if detector else '/' + rig_name + '/left/target_pose')"
+       doc="target poses in the left camera: the detector's detections (pose, covariance, corners), or the external detector's poses when detector:=false"/>
+  <arg name="target_pose_right_topic" default="$(eval '/target_detector/right/detection' if detector else '/' + rig_name + '/right/target_pose')"
        doc="target poses in the right camera"/>
   <arg name="transform_target_poses" default="false"
        doc="an external detector's poses in another frame than the camera's: false = rejected, true = transformed through TF"/>

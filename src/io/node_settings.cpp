@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/options_io.h"
@@ -17,8 +18,17 @@ namespace {
 
 using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
 
-double number(const YAML::Node& n, const std::string& key, bool allow_zero) {
-  return yamlNumber(n, key, allow_zero ? Sign::NonNegative : Sign::Positive);
+constexpr double kHour = 3600.0;  // s; the longest a time setting may be
+
+// A finite number, positive (or non-negative) and at most `max`.
+double number(const YAML::Node& n, const std::string& key, bool allow_zero, double max) {
+  const double v = yamlNumber(n, key, allow_zero ? Sign::NonNegative : Sign::Positive);
+  if (v > max) {
+    std::ostringstream s;
+    s << "must be at most " << max << ", got " << v;
+    throw HandEyeError(key + ": " + s.str());
+  }
+  return v;
 }
 
 std::string text(const YAML::Node& n, const std::string& key) { return yamlText(n, key); }
@@ -61,14 +71,21 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
   PairingOptions& p = o.pairing;
   std::optional<std::string> solver_config;
   std::optional<YAML::Node> solver;
-  auto num = [](double* v, bool allow_zero) {
-    return [v, allow_zero](const YAML::Node& n, const std::string& k) { *v = number(n, k, allow_zero); };
+  auto num = [](double* v, bool allow_zero, double max) {
+    return [v, allow_zero, max](const YAML::Node& n, const std::string& k) { *v = number(n, k, allow_zero, max); };
   };
   auto str = [](std::string* v) { return [v](const YAML::Node& n, const std::string& k) { *v = text(n, k); }; };
   auto frame = [](std::string* v) {
     return [v](const YAML::Node& n, const std::string& k) { *v = normalizedFrame(text(n, k)); };
   };
   auto flag = [](bool* v) { return [v](const YAML::Node& n, const std::string& k) { *v = boolean(n, k); }; };
+  auto count = [](int* v) {
+    return [v](const YAML::Node& n, const std::string& k) {
+      const double x = number(n, k, false, 1e6);
+      if (x != std::floor(x)) throw HandEyeError(k + ": expected a whole number from 1 to 1000000");
+      *v = static_cast<int>(x);
+    };
+  };
   const std::map<std::string, Setter> keys = {
       {"setup", [&](const YAML::Node& n, const std::string& k) {
          o.setup = rethrowWithKey(k, [&] { return parseSetup(text(n, k)); });
@@ -94,30 +111,41 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
            throw HandEyeError(k + ": expected a number");
          }
          if (!std::isfinite(o.stereo_baseline_m)) throw HandEyeError(k + ": not a finite number");
+         if (std::abs(o.stereo_baseline_m) > 10.0) throw HandEyeError(k + ": must be within 10 m");
        }},
       {"mode", [&](const YAML::Node& n, const std::string& k) {
          p.mode = rethrowWithKey(k, [&] { return parseCaptureMode(text(n, k)); });
        }},
-      {"history_s", num(&p.history_s, false)},
-      {"max_gap_s", num(&p.max_gap_s, false)},
-      {"max_age_s", num(&p.max_age_s, false)},
-      {"max_wait_s", num(&p.max_wait_s, false)},
-      {"still_window_s", num(&p.still_window_s, true)},
-      {"still_rotation_deg", num(&p.still_rotation_deg, true)},
-      {"still_translation_mm", num(&p.still_translation_mm, true)},
-      {"stereo_tolerance_s", num(&p.stereo_tolerance_s, true)},
-      {"quaternion_tolerance", num(&p.quaternion_tolerance, false)},
-      {"auto_min_rotation_deg", num(&p.auto_min_rotation_deg, true)},
-      {"auto_min_translation_mm", num(&p.auto_min_translation_mm, true)},
+      {"history_s", num(&p.history_s, false, kHour)},
+      {"max_gap_s", num(&p.max_gap_s, false, 60.0)},
+      {"max_age_s", num(&p.max_age_s, false, kHour)},
+      {"max_wait_s", num(&p.max_wait_s, false, kHour)},
+      {"max_future_s", num(&p.max_future_s, false, kHour)},
+      {"still_window_s", num(&p.still_window_s, true, 60.0)},
+      {"still_rotation_deg", num(&p.still_rotation_deg, true, 180.0)},
+      {"still_translation_mm", num(&p.still_translation_mm, true, 1e6)},
+      {"stereo_tolerance_s", num(&p.stereo_tolerance_s, true, 10.0)},
+      {"quaternion_tolerance", num(&p.quaternion_tolerance, false, 1.0)},
+      {"auto_min_rotation_deg", num(&p.auto_min_rotation_deg, true, 180.0)},
+      {"auto_min_translation_mm", num(&p.auto_min_translation_mm, true, 1e6)},
+      {"stereo_check_rotation_deg", num(&p.stereo_check_rotation_deg, true, 180.0)},
+      {"stereo_check_translation_mm", num(&p.stereo_check_translation_mm, true, 1e6)},
+      {"pause_max_observations", count(&p.pause_max_observations)},
+      {"pause_min_observations", count(&p.pause_min_observations)},
+      {"pause_window_s", num(&p.pause_window_s, true, kHour)},
+      {"pause_max_rotation_deg", num(&p.pause_max_rotation_deg, false, 180.0)},
+      {"pause_max_translation_mm", num(&p.pause_max_translation_mm, false, 1e6)},
       {"samples_file", str(&o.samples_file)},
       {"result_file", str(&o.result_file)},
       {"resume", flag(&o.resume)},
       {"publish_tf", flag(&o.publish_tf)},
-      {"status_rate_hz", num(&o.status_rate_hz, false)},
-      {"take_timeout_s", num(&o.take_timeout_s, false)},
-      {"next_pose", [&](const YAML::Node& n, const std::string& k) { o.next_pose = parseNextPoseSettings(n, k, o.next_pose); }},
+      {"status_rate_hz", num(&o.status_rate_hz, false, 1000.0)},
+      {"take_timeout_s", num(&o.take_timeout_s, false, kHour)},
+      {"next_pose",
+       [&](const YAML::Node& n, const std::string& k) { o.next_pose = parseNextPoseSettings(n, k, o.next_pose); }},
       {"solver_config", [&](const YAML::Node& n, const std::string& k) { solver_config = text(n, k); }},
-      {"solver", [&](const YAML::Node& n, const std::string& k) {
+      {"solver",
+       [&](const YAML::Node& n, const std::string& k) {
          if (!n.IsMap() && !n.IsNull()) throw HandEyeError(k + ": expected a mapping of solver settings");
          solver = n;
        }},
@@ -135,8 +163,14 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
     if (p.history_s < 2.0 * std::max(p.max_age_s, p.still_window_s)) {
       throw HandEyeError("history_s: must be at least twice max_age_s and still_window_s");
     }
+    if (p.pause_min_observations > p.pause_max_observations) {
+      throw HandEyeError("pause_min_observations: more than pause_max_observations (" +
+                         std::to_string(p.pause_max_observations) + ")");
+    }
   } catch (const HandEyeError& e) {
     throw HandEyeError(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
   }
   // The solver file first, the inline settings on top, whatever their order in the mapping.
   if (solver_config && !solver_config->empty()) {
@@ -154,12 +188,7 @@ std::string keyValueToYaml(const std::string& assignment) {
   if (eq == std::string::npos || eq == 0) {
     throw HandEyeError("'" + assignment + "': expected KEY=VALUE");
   }
-  YAML::Node value;
-  try {
-    value = YAML::Load(assignment.substr(eq + 1));
-  } catch (const YAML::Exception& e) {
-    throw HandEyeError("'" + assignment + "': invalid value: " + e.what());
-  }
+  const YAML::Node value = loadYaml(assignment.substr(eq + 1), "'" + assignment + "'");
   YAML::Node map;
   map[assignment.substr(0, eq)] = value.IsNull() ? YAML::Node(std::string()) : value;
   return YAML::Dump(map);

@@ -71,6 +71,8 @@ void TargetDetectorNode::setUpCamera(Camera& camera, const std::string& prefix, 
         [this, &camera](const sensor_msgs::CameraInfoConstPtr& info) { onCameraInfo(camera, info); });
   }
   camera.pose_pub = pnh_.advertise<geometry_msgs::PoseStamped>(ns + "target_pose", 10);
+  camera.pose_covariance_pub =
+      pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>(ns + "target_pose_with_covariance", 10);
   camera.detection_pub = pnh_.advertise<TargetDetection>(ns + "detection", 10);
   camera.debug_pub = pit_.advertise(ns + "debug_image", 1);
 }
@@ -138,12 +140,15 @@ void TargetDetectorNode::publish(Camera& camera, const sensor_msgs::ImageConstPt
                                  const cv::Mat& gray, bool publish_pose) {
   std_msgs::Header header = image->header;  // the image's stamp, the camera's optical frame
   header.frame_id = reportedFrame(settings_, camera.name, image->header.frame_id);
-  camera.detection_pub.publish(toDetectionMsg(d, header));
+  camera.detection_pub.publish(toDetectionMsg(d, header, *camera.source.model()));
   if (publish_pose) {
     geometry_msgs::PoseStamped pose;
     pose.header = header;
     pose.pose = toPoseMsg(d.camera_T_target);
     camera.pose_pub.publish(pose);
+    if (d.covariance) {
+      camera.pose_covariance_pub.publish(toPoseWithCovarianceStamped(d.camera_T_target, *d.covariance, header));
+    }
   }
   if (camera.debug_pub.getNumSubscribers() > 0) {
     camera.debug_pub.publish(
@@ -188,7 +193,8 @@ void TargetDetectorNode::onPair(const sensor_msgs::ImageConstPtr& left, const se
   std_msgs::Header left_header = left->header, right_header = right->header;
   left_header.frame_id = reportedFrame(settings_, "left", left->header.frame_id);
   right_header.frame_id = reportedFrame(settings_, "right", right->header.frame_id);
-  stereo_pub_.publish(toStereoDetectionMsg(pair, left_header, right_header));
+  stereo_pub_.publish(toStereoDetectionMsg(pair, left_header, right_header, *left_.source.model(),
+                                           *right_.source.model()));
 }
 
 void TargetDetectorNode::publishStatus() {

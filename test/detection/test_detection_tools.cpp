@@ -1,6 +1,7 @@
 // detect_target, make_target and render_target as a user runs them: output parsed back, --help, one-line
 // errors and exit codes.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
@@ -9,11 +10,14 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <vector>
 
+#include "../common/run_command.h"
 #include "detection_test_util.h"
 #include "handeye_ata/detection/board_drawing.h"
+#include "handeye_ata/detection/overlay.h"
 #include "handeye_ata/io/yaml_io.h"
-#include "../common/run_command.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 using namespace handeye_ata;
 using namespace handeye_ata::test;
@@ -78,6 +82,72 @@ TEST_F(ToolsTest, DetectTargetPrintsOneEntryPerImageInOrder) {
   EXPECT_EQ(list[2].size(), 3u);  // image, ok, reason
 }
 
+// An image set with the robot pose of each image (eye-in-hand, known hand-eye transform) becomes a samples file
+// with corners, covariances and the camera model, which calibrates back to the transform.
+TEST_F(ToolsTest, DetectTargetWritesTheSamplesFileOfAnImageSet) {
+  const Target target = smallCharuco();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(target, testRenderOptions());
+  const Eigen::Isometry3d effector_T_camera =
+      makePose(Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(0.02, 0.01, 0.05));
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d(0.0, 0.3, 0.1), Eigen::Vector3d(0.5, 0.1, 0.0));
+  std::ofstream poses(path("poses.yaml"));
+  poses << "# images of a ChArUco board\nsetup: eye_in_hand\nframes: {robot_base: b, robot_effector: e, camera: c}\n"
+           "samples:\n";
+  const double views[][5] = {{0.0, 0.0, 0.15, 25, 0},       {0.01, 0.005, 0.17, 30, 70}, {-0.01, 0.0, 0.16, 35, 150},
+                             {0.005, -0.01, 0.14, 20, 230}, {0.0, 0.01, 0.18, 40, 300},  {0.01, 0.0, 0.15, 15, 30}};
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Isometry3d camera_T_target =
+        viewOf(target, {views[i][0], views[i][1], views[i][2]}, views[i][3], views[i][4], 20.0 * i);
+    cv::imwrite(path("img" + std::to_string(i) + ".png"), renderer.render(camera, camera_T_target, 40 + i));
+    const Eigen::Isometry3d base_T_effector = base_T_target * camera_T_target.inverse() * effector_T_camera.inverse();
+    const Eigen::Quaterniond q(base_T_effector.linear());
+    const Eigen::Vector3d t = base_T_effector.translation();
+    poses << "  - image: img" << i << ".png\n    robot: {translation: [" << t.x() << ", " << t.y() << ", " << t.z()
+          << "], rotation: [" << q.x() << ", " << q.y() << ", " << q.z() << ", " << q.w() << "]}\n";
+  }
+  cv::imwrite(path("empty.png"), cv::Mat(480, 640, CV_8UC1, cv::Scalar(90)));
+  poses << "  - image: empty.png\n    robot: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}\n";
+  poses.close();
+  const std::string charuco = packageDir() + "/config/targets/charuco_5x7_8mm.yaml";
+  const CommandRun r = run(kDetect + " --camera " + kCamera + " --target " + charuco + " --poses " +
+                           path("poses.yaml") + " --samples-out " + path("samples.yaml"));
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(lines(r.out), 7) << r.out;
+  EXPECT_NE(r.err.find("6 samples of 7 images written to"), std::string::npos) << r.err;
+  const SampleSet set = loadSamples(path("samples.yaml"));
+  EXPECT_EQ(set.frames.robot_effector, "e");
+  ASSERT_EQ(set.samples.size(), 6u);
+  ASSERT_EQ(set.target_points.size(), 24u);
+  ASSERT_TRUE(set.camera_info.has_value());
+  EXPECT_EQ(set.camera_info->width, 640);
+  EXPECT_DOUBLE_EQ(set.camera_info->K(0, 0), camera.K(0, 0));
+  for (const Sample& s : set.samples) {
+    ASSERT_TRUE(s.camera_covariance.has_value());
+    EXPECT_EQ(cornersProblem(set, s), "");
+    EXPECT_GE(s.corners.size(), 8u);  // partial views too: markers of 1 mm cells at 0.18 m do not all decode
+  }
+  CalibrationOptions options;
+  options.method = "ata";
+  const CalibrationResult result = calibrate(set, options);
+  const PoseError e = poseError(result.parent_T_camera, effector_T_camera);
+  EXPECT_LT(deg(e.rotation_rad), 0.15);
+  EXPECT_LT(e.translation, 0.0005);
+  ASSERT_TRUE(result.validation && result.validation->median_pixels);
+  EXPECT_LT(*result.validation->median_pixels, 1.0);
+  // --poses and --samples-out go together; IMAGE... is not given with --poses.
+  EXPECT_EQ(run(kDetect + " --camera " + kCamera + " --target " + charuco + " --poses " + path("poses.yaml")).code, 2);
+  EXPECT_EQ(run(kDetect + " --camera " + kCamera + " --target " + charuco + " --poses " + path("poses.yaml") +
+                " --samples-out " + path("s.yaml") + " " + path("img0.png"))
+                .code,
+            2);
+  std::ofstream(path("bad.yaml")) << "setup: eye_in_hand\nsamples:\n  - image: img0.png\n";
+  const CommandRun bad = run(kDetect + " --camera " + kCamera + " --target " + charuco + " --poses " +
+                             path("bad.yaml") + " --samples-out " + path("s.yaml"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("bad.yaml: samples[0].robot: missing"), std::string::npos) << bad.err;
+}
+
 TEST_F(ToolsTest, DetectTargetErrors) {
   CommandRun r = run(kDetect + " --help");
   EXPECT_EQ(r.code, 0);
@@ -99,10 +169,36 @@ TEST_F(ToolsTest, DetectTargetErrors) {
   r = run(kDetect + " --camera /nonexistent/cam.yaml --target " + kChess + " x.png");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent/cam.yaml: cannot open"), std::string::npos) << r.err;
-  r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " " + path("missing.png"));
+  // An image that cannot be read gets its entry like one that cannot be decoded, and the images after it theirs:
+  // a missing file, a named pipe (never waited on), a device, a PNG whose header claims 100000 x 100000 pixels.
+  const std::string fifo = path("pipe.png");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  std::string png;
+  {
+    cv::Mat small(4, 4, CV_8UC1, cv::Scalar(128));
+    std::vector<uchar> bytes;
+    cv::imencode(".png", small, bytes);
+    png.assign(bytes.begin(), bytes.end());
+    // IHDR width and height, big-endian at bytes 16-23 (the CRC is left wrong: OpenCV checks the size first).
+    for (int k : {16, 20}) png.replace(k, 4, std::string("\x00\x01\x86\xa0", 4));
+    std::ofstream(path("huge.png"), std::ios::binary) << png;
+  }
+  const Target target = smallChessboard();
+  cv::imwrite(
+      path("good.png"),
+      TargetRenderer(target, testRenderOptions()).render(testCamera(), viewOf(target, {0, 0, 0.15}, 30, 20, 0)));
+  r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " " + path("missing.png") + " " + fifo +
+          " /dev/zero " + path("huge.png") + " " + path("good.png"));
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("missing.png: cannot read the image file"), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("4 of 5 images could not be used"), std::string::npos) << r.err;
+  const YAML::Node entries = YAML::Load(r.out);
+  ASSERT_EQ(entries.size(), 5u) << r.out;
+  EXPECT_NE(entries[0]["reason"].as<std::string>().find("missing.png: cannot open"), std::string::npos);
+  EXPECT_NE(entries[1]["reason"].as<std::string>().find("not a regular file (a named pipe)"), std::string::npos);
+  EXPECT_NE(entries[2]["reason"].as<std::string>().find("not a regular file (a character device)"), std::string::npos);
+  EXPECT_FALSE(entries[3]["ok"].as<bool>());
+  EXPECT_TRUE(entries[4]["ok"].as<bool>()) << r.out;
   std::ofstream(path("config.yaml")) << "detection:\n  max_rms: 1\n";
   r = run(kDetect + " --camera " + kCamera + " --target " + kChess + " --config " + path("config.yaml") + " x.png");
   EXPECT_EQ(r.code, 1);

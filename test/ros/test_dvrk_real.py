@@ -93,8 +93,9 @@ class DvrkReal(unittest.TestCase):
         waiting = list(self.before.waiting_for)
         self.assertIn('robot poses on /ECM/local/measured_cp (geometry_msgs/PoseStamped or TransformStamped, frame '
                       'ECM_base)', waiting)
-        self.assertIn('target poses on /target_detector/left/target_pose (geometry_msgs/PoseStamped or '
-                      'TransformStamped, frame jhu_daVinci_left_optical)', waiting)
+        self.assertIn('target poses on /target_detector/left/detection (geometry_msgs/PoseStamped, '
+                      'TransformStamped, PoseWithCovarianceStamped or handeye_ata/TargetDetection, frame '
+                      'jhu_daVinci_left_optical)', waiting)
         self.assertTrue(any(w.startswith('the stereo extrinsic: TF jhu_daVinci_left_optical -> jhu_daVinci_right_'
                                          'optical, or sensor_msgs/CameraInfo on /jhu_daVinci/left/decklink/'
                                          'jhu_daVinci_left/camera_info') for w in waiting), waiting)
