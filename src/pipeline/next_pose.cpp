@@ -1,7 +1,5 @@
 #include "handeye_ata/pipeline/next_pose.h"
 
-#include <ceres/cost_function.h>
-
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
@@ -28,33 +26,27 @@ DesignCriterion parseDesignCriterion(const std::string& text) {
 
 namespace {
 
-using RowMatrix67 = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
-using RowMatrix76 = Eigen::Matrix<double, 7, 6, Eigen::RowMajor>;
+using RowMatrix6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
 
-// Residuals and the Jacobians on the tangents [w; dt] of the blocks of one of the refinement's cost functions
-// (pose_costs.h): Ceres' Jacobian over the 7 stored numbers times the manifold's PlusJacobian is the one on Ceres'
-// tangent, whose rotation part turns the pose by twice its length.
-void tangentJacobians(const ceres::CostFunction& cost, const std::vector<ceres_pose::Block>& blocks,
+// The Jacobians of one of the refinement's pose terms (pose_costs.h) on the tangents [w; dt] of its blocks.
+void tangentJacobians(const pose_costs::TangentCost& cost, const std::vector<ceres_pose::Block>& blocks,
                       std::vector<Matrix6d>* jacobians) {
   const size_t n = blocks.size();
   std::vector<const double*> parameters(n);
-  std::vector<RowMatrix67> ambient(n);
+  std::vector<RowMatrix6> tangent(n);
   std::vector<double*> pointers(n);
   for (size_t k = 0; k < n; ++k) {
     parameters[k] = blocks[k].data();
-    pointers[k] = ambient[k].data();
+    pointers[k] = tangent[k].data();
   }
-  double residuals[6];
-  cost.Evaluate(parameters.data(), residuals, pointers.data());
-  static const ceres_pose::PoseManifold manifold;
-  Eigen::Matrix<double, 6, 1> half;
-  half << 0.5, 0.5, 0.5, 1.0, 1.0, 1.0;
+  double residuals[pose_costs::TangentCost::kMaxRows];
+  cost.evaluateTangent(parameters.data(), residuals, pointers.data());
   jacobians->resize(n);
-  for (size_t k = 0; k < n; ++k) {
-    RowMatrix76 plus;
-    manifold.PlusJacobian(parameters[k], plus.data());
-    (*jacobians)[k] = ambient[k] * plus * half.asDiagonal();
-  }
+  for (size_t k = 0; k < n; ++k) (*jacobians)[k] = tangent[k];
+}
+
+bool isRotation(NoiseGroup g) {
+  return g == NoiseGroup::RobotRotation || g == NoiseGroup::CameraRotation || g == NoiseGroup::StereoRotation;
 }
 
 Matrix6d poseInformation(double sigma_rotation_rad, double sigma_translation_m) {
@@ -80,7 +72,11 @@ DesignState designStateFromResult(const SampleSet& set, const CalibrationResult&
     s.extrinsic_prior = result.stereo_extrinsic_source == "samples file";
   }
   s.sigmas = result.sigmas;
-  s.scale = result.uncertainty && result.uncertainty->reduced_chi2 > 0.0 ? result.uncertainty->reduced_chi2 : 1.0;
+  // As the refinement scales its covariance: by the reduced chi-square with fixed sigmas; estimated sigmas are used
+  // as they are.
+  s.scale = result.noise.mode == SigmaMode::Fixed && result.uncertainty && result.uncertainty->reduced_chi2 > 0.0
+                ? result.uncertainty->reduced_chi2
+                : 1.0;
   s.from_result = true;
   for (const SampleResidual& r : result.residuals) {
     if (r.index >= 0 && r.index < static_cast<int>(set.samples.size())) s.samples.push_back(set.samples[r.index]);
@@ -138,6 +134,21 @@ InformationModel::InformationModel(DesignState state, const NextPoseOptions& opt
   checkPositive(options_.prior_rotation_deg, "prior_rotation_deg");
   checkPositive(options_.prior_translation_mm, "prior_translation_mm");
   checkPositive(state_.scale, "the covariance scale");
+  checkPositive(s.camera_covariance_scale, "sigma camera_covariance_scale");
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    const NoiseGroup group = static_cast<NoiseGroup>(g);
+    if (group == NoiseGroup::Pixel) continue;  // no corner terms here
+    scale_[static_cast<size_t>(g)] = 1.0 / (sigmaOf(s, group) * (isRotation(group) ? kDegToRad : 1.0));
+  }
+  // A sample at a candidate pose has no detector covariance yet: it is taken as the mean of the samples' own.
+  int left = 0, right = 0;
+  Matrix6d left_sum = Matrix6d::Zero(), right_sum = Matrix6d::Zero();
+  for (const Sample& sample : state_.samples) {
+    if (sample.camera_covariance) left_sum += *sample.camera_covariance, ++left;
+    if (sample.camera_right_covariance) right_sum += *sample.camera_right_covariance, ++right;
+  }
+  if (left) mean_camera_covariance_ = Matrix6d(left_sum / left);
+  if (right) mean_camera_right_covariance_ = Matrix6d(right_sum / right);
   shared_ = state_.left_T_right ? 18 : 12;
   information_ = Eigen::MatrixXd::Zero(shared_, shared_);
   for (const Sample& sample : state_.samples) information_ += information(sample);
@@ -148,8 +159,8 @@ InformationModel::InformationModel(DesignState state, const NextPoseOptions& opt
   if (state_.left_T_right && state_.extrinsic_prior) {
     checkPositive(s.stereo_rotation_deg, "sigma stereo_rotation_deg");
     checkPositive(s.stereo_translation_m, "sigma stereo_translation_m");
-    const std::unique_ptr<ceres::CostFunction> prior(
-        pose_costs::measuredPose(*state_.left_T_right, s.stereo_rotation_deg * kDegToRad, s.stereo_translation_m));
+    const std::unique_ptr<pose_costs::TangentCost> prior(pose_costs::measuredPose(
+        *state_.left_T_right, whitening(NoiseGroup::StereoRotation, NoiseGroup::StereoTranslation)));
     std::vector<Matrix6d> J;
     tangentJacobians(*prior, {ceres_pose::toBlock(*state_.left_T_right)}, &J);
     information_.block<6, 6>(12, 12) += J[0].transpose() * J[0];
@@ -165,8 +176,25 @@ Eigen::Isometry3d InformationModel::predictedCameraTTarget(const Eigen::Isometry
   return state_.left_T_right ? Eigen::Isometry3d(state_.left_T_right->inverse() * left) : left;
 }
 
+pose_costs::Whitening InformationModel::whitening(NoiseGroup rotation, NoiseGroup translation) const {
+  pose_costs::Whitening w;
+  w.scale_rotation = &scale_[static_cast<size_t>(rotation)];
+  w.scale_translation = &scale_[static_cast<size_t>(translation)];
+  w.group_rotation = rotation;
+  w.group_translation = translation;
+  return w;
+}
+
+// As the refinement whitens a camera pose term (eiv::cameraWhitening): by its own covariance, else by the sigmas.
+pose_costs::Whitening InformationModel::cameraWhitening(const std::optional<Matrix6d>& covariance) const {
+  if (covariance) {
+    return pose_costs::covarianceWhitening(*covariance, &scale_[static_cast<size_t>(NoiseGroup::CameraCovariance)],
+                                           NoiseGroup::CameraCovariance);
+  }
+  return whitening(NoiseGroup::CameraRotation, NoiseGroup::CameraTranslation);
+}
+
 Eigen::MatrixXd InformationModel::information(const Sample& sample) const {
-  const NoiseSigmas& s = state_.sigmas;
   const bool stereo = state_.left_T_right.has_value();
   const ceres_pose::Block h = ceres_pose::toBlock(state_.parent_T_camera);
   const ceres_pose::Block f = ceres_pose::toBlock(state_.anchor_T_target);
@@ -175,12 +203,12 @@ Eigen::MatrixXd InformationModel::information(const Sample& sample) const {
   Eigen::MatrixXd Js = Eigen::MatrixXd::Zero(rows, shared_);
   Eigen::MatrixXd Jb = Eigen::MatrixXd::Zero(rows, 6);
   std::vector<Matrix6d> J;
-  const std::unique_ptr<ceres::CostFunction> robot(
-      pose_costs::measuredPose(sample.base_T_effector, s.robot_rotation_deg * kDegToRad, s.robot_translation_m));
+  const std::unique_ptr<pose_costs::TangentCost> robot(pose_costs::measuredPose(
+      sample.base_T_effector, whitening(NoiseGroup::RobotRotation, NoiseGroup::RobotTranslation)));
   tangentJacobians(*robot, {b}, &J);
   Jb.block<6, 6>(0, 0) = J[0];
-  const std::unique_ptr<ceres::CostFunction> left(pose_costs::leftCamera(
-      state_.setup, sample.camera_T_target, s.camera_rotation_deg * kDegToRad, s.camera_translation_m));
+  const std::unique_ptr<pose_costs::TangentCost> left(
+      pose_costs::leftCamera(state_.setup, sample.camera_T_target, cameraWhitening(sample.camera_covariance)));
   tangentJacobians(*left, {h, f, b}, &J);
   Js.block<6, 6>(6, 0) = J[0];
   Js.block<6, 6>(6, 6) = J[1];
@@ -189,8 +217,8 @@ Eigen::MatrixXd InformationModel::information(const Sample& sample) const {
     const Eigen::Isometry3d right_measured =
         sample.camera_right_T_target ? *sample.camera_right_T_target
                                      : Eigen::Isometry3d(state_.left_T_right->inverse() * sample.camera_T_target);
-    const std::unique_ptr<ceres::CostFunction> right(pose_costs::rightCamera(
-        state_.setup, right_measured, s.camera_rotation_deg * kDegToRad, s.camera_translation_m));
+    const std::unique_ptr<pose_costs::TangentCost> right(
+        pose_costs::rightCamera(state_.setup, right_measured, cameraWhitening(sample.camera_right_covariance)));
     tangentJacobians(*right, {h, f, b, ceres_pose::toBlock(*state_.left_T_right)}, &J);
     Js.block<6, 6>(12, 0) = J[0];
     Js.block<6, 6>(12, 6) = J[1];
@@ -207,7 +235,11 @@ Eigen::MatrixXd InformationModel::sampleInformation(const Eigen::Isometry3d& bas
   Sample sample;
   sample.base_T_effector = base_T_effector;
   sample.camera_T_target = predictedCameraTTarget(base_T_effector, false);
-  if (state_.left_T_right) sample.camera_right_T_target = predictedCameraTTarget(base_T_effector, true);
+  sample.camera_covariance = mean_camera_covariance_;
+  if (state_.left_T_right) {
+    sample.camera_right_T_target = predictedCameraTTarget(base_T_effector, true);
+    sample.camera_right_covariance = mean_camera_right_covariance_;
+  }
   return information(sample);
 }
 

@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <optional>
 #include <random>
 #include <string>
@@ -32,6 +33,7 @@
 #include "handeye_ata/core/visibility.h"
 #include "handeye_ata/core/workspace.h"
 #include "handeye_ata/pipeline/calibration.h"
+#include "handeye_ata/solvers/pose_costs.h"
 
 namespace handeye_ata {
 
@@ -95,10 +97,14 @@ class InformationModel {
 
  private:
   Eigen::MatrixXd information(const Sample& sample) const;
+  pose_costs::Whitening whitening(NoiseGroup rotation, NoiseGroup translation) const;
+  pose_costs::Whitening cameraWhitening(const std::optional<Matrix6d>& covariance) const;
 
   DesignState state_;
   NextPoseOptions options_;
   int shared_ = 12;
+  std::array<double, kNoiseGroups> scale_{};  // 1 / sigma per group (rad, m, a factor), as the refinement's
+  std::optional<Matrix6d> mean_camera_covariance_, mean_camera_right_covariance_;
   Eigen::MatrixXd information_;
 };
 
