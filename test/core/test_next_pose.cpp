@@ -45,9 +45,13 @@ void expectSigmasNear(const Matrix6d& a, const Matrix6d& b, double relative) {
 }
 
 TEST(NextPose, InformationOfTheSamplesIsTheRefinementsCovariance) {
-  for (const bool stereo : {false, true}) {
+  // Estimated sigmas (the covariance under them) and fixed ones (the covariance scaled by the reduced chi-square).
+  for (const auto& [stereo, mode] : {std::pair{false, SigmaMode::Auto}, std::pair{true, SigmaMode::Auto},
+                                     std::pair{false, SigmaMode::Fixed}, std::pair{true, SigmaMode::Fixed}}) {
     const SyntheticData d = generateSynthetic(noisy(stereo, 12, 4));
-    const CalibrationResult r = calibrate(d.samples, poseRefinement());
+    CalibrationOptions o = poseRefinement();
+    o.refinement.noise.mode = mode;
+    const CalibrationResult r = calibrate(d.samples, o);
     ASSERT_EQ(r.stereo, stereo);
     ASSERT_TRUE(r.uncertainty);
     const InformationModel model(designStateFromResult(d.samples, r), NextPoseOptions());
@@ -61,13 +65,17 @@ TEST(NextPose, OneMoreSampleIsPredictedAsCalibratingWithItGives) {
     const SyntheticData d = generateSynthetic(noisy(stereo, 13, 7));
     SampleSet first = d.samples;
     first.samples.pop_back();
-    const CalibrationResult before = calibrate(first, poseRefinement());
+    // Fixed sigmas in both runs, so that both informations are under the same noise (estimated sigmas differ from
+    // one run to the next).
+    CalibrationOptions fixed = poseRefinement();
+    fixed.refinement.noise.mode = SigmaMode::Fixed;
+    const CalibrationResult before = calibrate(first, fixed);
     DesignState state = designStateFromResult(first, before);
     state.scale = 1.0;  // compare the information alone, not the chi-square of either run
     const InformationModel model(state, NextPoseOptions());
     const Matrix6d predicted = model.handEyeCovariance(
         model.information() + model.sampleInformation(d.samples.samples.back().base_T_effector));
-    const CalibrationResult after = calibrate(d.samples, poseRefinement());
+    const CalibrationResult after = calibrate(d.samples, fixed);
     ASSERT_TRUE(after.uncertainty);
     expectSigmasNear(predicted, after.uncertainty->covariance / after.uncertainty->reduced_chi2, 0.05);
     // And it is smaller than before on every axis.
