@@ -68,7 +68,7 @@ set(HANDEYE_LIB_DESTINATIONS
 add_library(handeye_ata_core
   src/core/se3.cpp src/core/text.cpp src/core/types.cpp src/core/noise.cpp src/core/motions.cpp
   src/core/pairing.cpp src/core/projection.cpp src/core/synthetic.cpp src/core/yaml_util.cpp
-  src/core/rectification.cpp)
+  src/core/rectification.cpp src/core/pose_stream.cpp src/core/time_offset.cpp)
 target_include_directories(handeye_ata_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(handeye_ata_core PUBLIC yaml-cpp)
 
@@ -166,7 +166,7 @@ if(CATKIN_ENABLE_TESTING)
   # Unit tests (gtest, no master); they mirror the sources and link the layer they test.
   set(HANDEYE_UNIT_TESTS
     core/test_se3:handeye_ata_core core/test_motions:handeye_ata_core core/test_synthetic:handeye_ata_core
-    core/test_pairing:handeye_ata_core
+    core/test_pairing:handeye_ata_core core/test_time_offset:handeye_ata_core
     core/test_solvers:handeye_ata_solvers core/test_ata:handeye_ata_solvers core/test_refine:handeye_ata_pipeline
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline

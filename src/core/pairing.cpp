@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/motions.h"
@@ -44,6 +45,31 @@ std::optional<Rejection> checkPose(const StampedPose& pose, double quaternion_to
   const Eigen::Vector4d& q = pose.rotation_xyzw;
   if (out) *out = makePose(Eigen::Quaterniond(q(3), q(0), q(1), q(2)), pose.translation);
   return std::nullopt;
+}
+
+RobotPoseBuffer streamBuffer(const PoseStream& stream) {
+  RobotPoseBuffer buffer(std::numeric_limits<double>::infinity());
+  for (const StampedTransform& p : stream) buffer.insert(p.stamp, p.pose);
+  return buffer;
+}
+
+std::vector<Sample> pairStreams(const PoseStream& robot, const PoseStream& camera, double time_offset_s,
+                                double max_gap_s, std::vector<int>* camera_index) {
+  const RobotPoseBuffer buffer = streamBuffer(robot);
+  std::vector<Sample> out;
+  if (camera_index) camera_index->clear();
+  for (size_t i = 0; i < camera.size(); ++i) {
+    const double t = camera[i].stamp - time_offset_s;
+    const RobotPoseBuffer::Lookup lookup = buffer.at(t, max_gap_s);
+    if (lookup.rejection) continue;
+    Sample s;
+    s.stamp = t;
+    s.base_T_effector = lookup.pose;
+    s.camera_T_target = camera[i].pose;
+    out.push_back(s);
+    if (camera_index) camera_index->push_back(static_cast<int>(i));
+  }
+  return out;
 }
 
 Eigen::Isometry3d interpolatePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
@@ -163,7 +189,9 @@ int PairingStats::rejectedTotal() const {
 
 // ---- SamplePairer --------------------------------------------------------------------------------
 
-SamplePairer::SamplePairer(const PairingOptions& options) : options_(options), robot_(options.history_s) {}
+SamplePairer::SamplePairer(const PairingOptions& options) : options_(options), robot_(options.history_s) {
+  if (options.record_streams_s > 0.0) recorder_.emplace(options.record_streams_s);
+}
 
 void SamplePairer::reject(Rejection reason, const std::string& detail) {
   ++stats_.rejected[static_cast<int>(reason)];
@@ -182,6 +210,7 @@ void SamplePairer::addRobotPose(const StampedPose& pose) {
     return;
   }
   robot_.insert(pose.stamp, T);
+  if (recorder_) recorder_->addRobot(pose.stamp, T);
   ++stats_.robot_poses;
 }
 
@@ -197,15 +226,17 @@ void SamplePairer::addObservation(const StampedPose& camera_T_target, double now
     return;
   }
   if (right && !options_.stereo) return;  // not asked for: ignored, not an error
-  if (!robot_.empty() && robot_.newest() - camera_T_target.stamp > options_.max_age_s) {
+  if (recorder_ && !right) recorder_->addCamera(camera_T_target.stamp, T);
+  const double stamp = camera_T_target.stamp - options_.time_offset_s;  // on the robot's clock
+  if (!robot_.empty() && robot_.newest() - stamp > options_.max_age_s) {
     reject(Rejection::Stale, which + " at " + formatFixed(camera_T_target.stamp, 3) + " is " +
-                                 formatFixed(robot_.newest() - camera_T_target.stamp, 3) +
+                                 formatFixed(robot_.newest() - stamp, 3) +
                                  " s older than the newest robot pose (max_age_s " +
                                  formatFixed(options_.max_age_s, 3) + ")");
     return;
   }
   std::deque<Pending>& queue = right ? right_ : pending_;
-  const Pending p{camera_T_target.stamp, now, T};
+  const Pending p{stamp, now, T};
   // Messages of one topic arrive in order; keep the queue sorted anyway.
   auto it = std::upper_bound(queue.begin(), queue.end(), p.stamp,
                              [](double t, const Pending& q) { return t < q.stamp; });

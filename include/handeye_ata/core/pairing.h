@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "handeye_ata/core/motions.h"
+#include "handeye_ata/core/pose_stream.h"
 #include "handeye_ata/core/types.h"
 
 namespace handeye_ata {
@@ -90,6 +91,16 @@ class RobotPoseBuffer {
   std::deque<std::pair<double, Eigen::Isometry3d>> poses_;
 };
 
+/// A buffer holding the whole of `stream` (no history limit), for interpolating it anywhere.
+RobotPoseBuffer streamBuffer(const PoseStream& stream);
+
+/// Pairs two complete streams: every camera pose with the robot pose interpolated at its stamp minus
+/// `time_offset_s` (RobotPoseBuffer::at, between robot poses at most max_gap_s apart); camera poses where that is
+/// not possible are left out. Sample stamps are on the robot's clock (camera stamp minus time_offset_s);
+/// `camera_index`, when given, receives each sample's index into `camera`.
+std::vector<Sample> pairStreams(const PoseStream& robot, const PoseStream& camera, double time_offset_s,
+                                double max_gap_s, std::vector<int>* camera_index = nullptr);
+
 /// Interpolates between two poses: slerp on the rotation, lerp on the translation, s in [0, 1].
 Eigen::Isometry3d interpolatePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s);
 
@@ -112,6 +123,10 @@ struct PairingOptions {
   double auto_min_rotation_deg = 5.0;      // auto: a new sample must differ from every sample taken by this rotation...
   double auto_min_translation_mm = 10.0;   // ...or by this translation (robot poses)
   bool stereo = false;                     // expect right-camera observations and pair them with the left ones
+  // Camera stamp minus robot stamp of the same instant (core/time_offset.h): an observation stamped t is paired
+  // with the robot pose at t - time_offset_s, and the sample's stamp is that robot-clock instant.
+  double time_offset_s = 0.0;
+  double record_streams_s = 0.0;  // keep both pose streams of the last this many seconds (recorder()); 0 = none
 };
 
 /// Counters and the last pairing figures, for the status topic.
@@ -153,6 +168,12 @@ class SamplePairer {
   void cancelRequest() { request_.reset(); }
   bool requestPending() const { return request_.has_value(); }
 
+  /// The time offset applied to observations that arrive from now on (PairingOptions::time_offset_s).
+  void setTimeOffset(double time_offset_s) { options_.time_offset_s = time_offset_s; }
+  /// The robot poses and left camera observations accepted so far (raw stamps, each on its own clock), when
+  /// record_streams_s > 0; nullptr otherwise.
+  const StreamRecorder* recorder() const { return recorder_ ? &*recorder_ : nullptr; }
+
   /// Whether the robot has been still over the last still_window_s of its poses (for the status topic).
   bool robotStill() const;
 
@@ -178,6 +199,7 @@ class SamplePairer {
   std::deque<Pending> right_;    // right observations, in stamp order
   std::optional<double> request_;
   PairingStats stats_;
+  std::optional<StreamRecorder> recorder_;
 };
 
 /// Motion diversity of a sample set: the diagnostics calibrate() reports (axis spread of the robot
