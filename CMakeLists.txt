@@ -81,13 +81,14 @@ target_link_libraries(handeye_ata_solvers PUBLIC handeye_ata_core Ceres::ceres)
 
 # ---- pipeline ----
 add_library(handeye_ata_pipeline
-  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/stereo.cpp src/pipeline/validation.cpp)
+  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/stereo.cpp src/pipeline/validation.cpp
+  src/pipeline/time_offset.cpp)
 target_link_libraries(handeye_ata_pipeline PUBLIC handeye_ata_solvers)
 
 # ---- io ----
 add_library(handeye_ata_io
   src/io/yaml_io.cpp src/io/options_io.cpp src/io/node_settings.cpp src/io/sample_store.cpp
-  src/io/calibration_file.cpp)
+  src/io/calibration_file.cpp src/io/pose_csv.cpp)
 target_link_libraries(handeye_ata_io PUBLIC handeye_ata_pipeline)
 
 # ---- detection ----
@@ -113,7 +114,7 @@ add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_
 # OpenCV's calibrateHandEye is the benchmark's comparison; it is never linked into the solvers.
 add_library(handeye_ata_bench
   src/bench/datasets.cpp src/bench/opencv_handeye.cpp src/bench/stats.cpp src/bench/harness.cpp
-  src/bench/synthetic_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp)
+  src/bench/synthetic_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp src/bench/time_offset_bench.cpp)
 target_include_directories(handeye_ata_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 
@@ -121,7 +122,8 @@ target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 set(HANDEYE_TOOLS
   handeye_calibrate:handeye_ata_io handeye_synth:handeye_ata_io handeye_bench:handeye_ata_bench
   detect_target:handeye_ata_ros make_target:handeye_ata_detection render_target:handeye_ata_ros
-  handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros)
+  handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros
+  handeye_time_offset:handeye_ata_io)
 set(HANDEYE_NODES handeye_calibrator handeye_publisher target_detector handeye_overlay)
 set(HANDEYE_EXECUTABLES "")
 foreach(entry ${HANDEYE_TOOLS})
@@ -167,6 +169,7 @@ if(CATKIN_ENABLE_TESTING)
   set(HANDEYE_UNIT_TESTS
     core/test_se3:handeye_ata_core core/test_motions:handeye_ata_core core/test_synthetic:handeye_ata_core
     core/test_pairing:handeye_ata_core core/test_time_offset:handeye_ata_core
+    core/test_time_offset_refinement:handeye_ata_pipeline
     core/test_solvers:handeye_ata_solvers core/test_ata:handeye_ata_solvers core/test_refine:handeye_ata_pipeline
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline

@@ -46,6 +46,20 @@ quaternion_tolerance: 0.001       # largest accepted | |q| - 1 | of a received q
 auto_min_rotation_deg: 5.0        # deg; auto: take a pose rotated at least this much from every sample taken...
 auto_min_translation_mm: 10.0     # mm; ...or moved at least this far from every sample taken
 
+# ---- time offset between camera and robot stamps (docs/file_formats.md, result file time_offset) -----------
+# The offset d = camera stamp minus robot stamp of the same instant (a camera driver that stamps on arrival: its
+# latency). An observation stamped t is paired with the robot pose at t - d. With the right offset, samples may be
+# taken while the robot moves (continuous collection: mode auto and still_window_s 0).
+time_offset_s: 0.0                # s, or auto: the last estimate (time_offset_file at start-up, then every estimate
+                                  # the node makes applies to the observations after it)
+time_offset_file: ""              # where auto reads the last estimate (a result file's time_offset.estimate, e.g.
+                                  # written by handeye_time_offset --output); empty = result_file
+estimate_time_offset: false       # true: /compute_handeye also estimates the offset from the robot and camera streams
+                                  # of the last time_offset_history_s (needs moves in view of the camera) and reports it
+                                  # in the result; handeye_from_bag uses the whole bag, and with auto pairs it again
+time_offset_history_s: 60.0       # s; how much of both streams the node keeps for the estimate
+time_offset_max_s: 0.5            # s; the estimate searches offsets within +- this
+
 # ---- files and outputs ----------------------------------------------------------------------------
 samples_file: ""                  # session samples file, rewritten on every sample; empty = $ROS_HOME/handeye_ata/samples.yaml (~/.ros)
 result_file: ""                   # result written by /compute_handeye; empty = $ROS_HOME/handeye_ata/result.yaml

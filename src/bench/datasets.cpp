@@ -10,7 +10,9 @@
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/pairing.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/io/pose_csv.h"
 
 namespace handeye_ata {
 namespace bench {
@@ -191,45 +193,18 @@ Dataset loadEthRobotArm(const std::string& dir, int stride, double time_offset_s
   d.description = "ETH ASL robot arm with SR300 IR camera: eye-in-hand, hand poses interpolated at camera stamps";
   d.samples.setup = Setup::EyeInHand;
   d.samples.frames = {"base_link", "sr300_hinge", "ir", "ir_right", "target"};
-  struct Stamped {
-    double t;
-    Eigen::Isometry3d T;
-  };
-  auto readCsv = [](const std::string& path) {
-    std::ifstream in = open(path);
-    std::vector<Stamped> out;
-    std::string line;
-    while (std::getline(in, line)) {
-      std::replace(line.begin(), line.end(), ',', ' ');
-      std::istringstream ss(line);
-      double t, x, y, z, qx, qy, qz, qw;
-      if (!(ss >> t >> x >> y >> z >> qx >> qy >> qz >> qw)) continue;
-      out.push_back({t, makePose(Eigen::Quaterniond(qw, qx, qy, qz), Eigen::Vector3d(x, y, z))});
-    }
-    return out;
-  };
-  const auto hand = readCsv(dir + "/robot_arm_complete_bag_color_and_ir_base_link_sr300_hinge.csv");
-  const auto cam = readCsv(dir + "/robot_arm_complete_bag_color_and_ir_target_ir.csv");
-  if (hand.size() < 2 || cam.empty()) throw HandEyeError(dir + ": empty pose streams");
-  std::vector<Sample> all;
-  for (const auto& c : cam) {
-    const double t = c.t + time_offset_s;
-    const auto it = std::lower_bound(hand.begin(), hand.end(), t, [](const Stamped& s, double v) { return s.t < v; });
-    if (it == hand.begin() || it == hand.end()) continue;
-    const Stamped& b = *it;
-    const Stamped& a = *(it - 1);
-    if (b.t - a.t > max_gap_s) continue;
-    const double u = (t - a.t) / (b.t - a.t);
-    const Eigen::Quaterniond qa(a.T.linear()), qb(b.T.linear());
-    Sample s;
-    s.stamp = c.t;
-    s.base_T_effector = makePose(qa.slerp(u, qb), (1.0 - u) * a.T.translation() + u * b.T.translation());
-    s.camera_T_target = c.T.inverse();  // the file holds the camera in the target frame
-    all.push_back(s);
-  }
+  const EthStreams streams = loadEthStreams(dir);
+  const std::vector<Sample> all = pairStreams(streams.hand, streams.camera, time_offset_s, max_gap_s);
   for (size_t i = 0; i < all.size(); i += static_cast<size_t>(std::max(1, stride))) d.samples.samples.push_back(all[i]);
   d.reference_note = "no ground truth: judged by the spread of the target pose in the base frame";
   return d;
+}
+
+EthStreams loadEthStreams(const std::string& dir) {
+  EthStreams s;
+  s.hand = loadPoseCsv(dir + "/robot_arm_complete_bag_color_and_ir_base_link_sr300_hinge.csv");
+  s.camera = loadPoseCsv(dir + "/robot_arm_complete_bag_color_and_ir_target_ir.csv", true);  // camera in target
+  return s;
 }
 
 }  // namespace bench

@@ -3,13 +3,16 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <map>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/options_io.h"
 #include "handeye_ata/io/sample_store.h"
+#include "handeye_ata/core/text.h"
 #include "handeye_ata/core/yaml_util.h"
+#include "handeye_ata/io/yaml_io.h"
 
 namespace handeye_ata {
 
@@ -109,6 +112,20 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
       {"quaternion_tolerance", num(&p.quaternion_tolerance, false)},
       {"auto_min_rotation_deg", num(&p.auto_min_rotation_deg, true)},
       {"auto_min_translation_mm", num(&p.auto_min_translation_mm, true)},
+      {"time_offset_s", [&](const YAML::Node& n, const std::string& k) {
+         o.time_offset_auto = n.IsScalar() && n.Scalar() == "auto";
+         if (o.time_offset_auto) return;
+         try {
+           p.time_offset_s = n.as<double>();
+         } catch (const YAML::Exception&) {
+           throw HandEyeError(k + ": expected a number (s) or auto");
+         }
+         if (!std::isfinite(p.time_offset_s)) throw HandEyeError(k + ": not a finite number");
+       }},
+      {"time_offset_file", str(&o.time_offset_file)},
+      {"estimate_time_offset", flag(&o.estimate_time_offset)},
+      {"time_offset_history_s", num(&o.time_offset_history_s, false)},
+      {"time_offset_max_s", num(&o.time_offset.max_offset_s, false)},
       {"samples_file", str(&o.samples_file)},
       {"result_file", str(&o.result_file)},
       {"resume", flag(&o.resume)},
@@ -144,8 +161,28 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
   if (solver && solver->IsMap()) o.solver = parseCalibrationOptions(YAML::Dump(*solver), source + ": solver", o.solver);
   o.samples_file = sessionPath(o.samples_file, "samples.yaml");
   o.result_file = sessionPath(o.result_file, "result.yaml");
+  o.time_offset_file = o.time_offset_file.empty() ? o.result_file : sessionPath(o.time_offset_file, "");
   o.pairing.stereo = o.stereo();
+  o.pairing.record_streams_s = o.estimate_time_offset ? o.time_offset_history_s : 0.0;
   return o;
+}
+
+std::string resolveTimeOffset(NodeSettings* settings) {
+  if (!settings->time_offset_auto) return "";
+  const std::string& file = settings->time_offset_file;
+  settings->pairing.time_offset_s = 0.0;
+  const std::string zero = "; time offset 0 until an estimate is made";
+  if (!std::filesystem::exists(file)) return "time_offset_s auto: no estimate yet (" + file + " does not exist)" + zero;
+  try {
+    const ResultFile r = loadResult(file);
+    if (!r.time_offset_s) return "time_offset_s auto: " + file + " holds no time offset estimate" + zero;
+    settings->pairing.time_offset_s = *r.time_offset_s;
+    return "time_offset_s auto: " + formatFixed(*r.time_offset_s * 1000.0, 2) + " ms" +
+           (r.time_offset_sigma_s ? " +- " + formatFixed(*r.time_offset_sigma_s * 1000.0, 2) + " ms" : "") +
+           ", the estimate in " + file;
+  } catch (const HandEyeError& e) {
+    return std::string("time_offset_s auto: ") + e.what() + zero;
+  }
 }
 
 std::string keyValueToYaml(const std::string& assignment) {

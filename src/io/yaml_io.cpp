@@ -274,6 +274,39 @@ void emitStats(YAML::Emitter& out, const char* key, double mean, double median, 
   out << YAML::EndMap;
 }
 
+void emitTimeOffset(YAML::Emitter& out, const TimeOffsetReport& report) {
+  out << YAML::Key << "time_offset" << YAML::Value << YAML::BeginMap;
+  out << YAML::Comment("camera stamp minus robot stamp of the same instant");
+  out << YAML::Key << "applied_ms" << YAML::Value << report.applied_s * 1000.0;
+  out << YAML::Comment("the samples were paired with the robot pose at camera stamp - this");
+  if (report.estimate) {
+    const TimeOffsetEstimate& e = *report.estimate;
+    out << YAML::Key << "estimate" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "offset_ms" << YAML::Value << e.offset_s * 1000.0;
+    if (e.sigma_s) out << YAML::Key << "sigma_ms" << YAML::Value << *e.sigma_s * 1000.0;
+    out << YAML::Key << "method" << YAML::Value << e.method;
+    out << YAML::Key << "correlation" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "offset_ms" << YAML::Value << e.correlation.offset_s * 1000.0;
+    out << YAML::Key << "peak" << YAML::Value << e.correlation.peak;
+    out << YAML::Key << "overlap_s" << YAML::Value << e.correlation.overlap_s;
+    out << YAML::Key << "moving_s" << YAML::Value << e.correlation.moving_s;
+    out << YAML::Key << "max_speed_deg_s" << YAML::Value << e.correlation.max_speed_deg_s;
+    out << YAML::Key << "robot_poses" << YAML::Value << e.correlation.robot_poses;
+    out << YAML::Key << "camera_poses" << YAML::Value << e.correlation.camera_poses;
+    out << YAML::EndMap;
+    if (e.sigma_s) {
+      out << YAML::Key << "refinement" << YAML::Value << YAML::Flow << YAML::BeginMap;
+      out << YAML::Key << "samples" << YAML::Value << e.refine_samples;
+      out << YAML::Key << "reduced_chi2" << YAML::Value << e.reduced_chi2;
+      out << YAML::EndMap;
+    }
+    out << YAML::Key << "warnings" << YAML::Value << YAML::BeginSeq;
+    for (const auto& w : e.warnings) out << w;
+    out << YAML::EndSeq << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+}
+
 }  // namespace
 
 std::string resultToYaml(const CalibrationResult& r) {
@@ -412,6 +445,7 @@ std::string resultToYaml(const CalibrationResult& r) {
     out << YAML::Key << "residuals_right" << YAML::Value;
     emitResiduals(out, r.residuals_right);
   }
+  if (r.time_offset) emitTimeOffset(out, *r.time_offset);
   out << YAML::Key << "created" << YAML::Value << isoTimeNow();
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
@@ -482,6 +516,15 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
       if (!target.IsMap()) failField("target", "expected {frame, pose}");
       r.anchor_frame = yamlText(yamlRequired(target, "frame", "target"), "target.frame");
       r.anchor_T_target = parsePose(yamlRequired(target, "pose", "target"), "target.pose");
+    }
+    if (const YAML::Node o = root["time_offset"]) {
+      if (!o.IsMap()) failField("time_offset", "expected a mapping {applied_ms, estimate}");
+      if (o["applied_ms"]) r.time_offset_applied_s = yamlDouble(o["applied_ms"], "time_offset.applied_ms") / 1000.0;
+      if (const YAML::Node e = o["estimate"]) {
+        r.time_offset_s = yamlDouble(yamlRequired(e, "offset_ms", "time_offset.estimate"),
+                                     "time_offset.estimate.offset_ms") / 1000.0;
+        if (e["sigma_ms"]) r.time_offset_sigma_s = yamlDouble(e["sigma_ms"], "time_offset.estimate.sigma_ms") / 1000.0;
+      }
     }
     if (const YAML::Node u = root["uncertainty"]) {
       if (u["sigma_rotation_deg"]) r.sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");

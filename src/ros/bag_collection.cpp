@@ -239,6 +239,10 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
   out.stereo_source = collector.stereoSource();
   out.tf_problem = collector.tfProblem();
   out.problems = collector.problems();
+  if (const StreamRecorder* recorder = collector.pairer().recorder()) {
+    out.robot_stream = recorder->robot();
+    out.camera_stream = recorder->camera();
+  }
   return out;
 }
 

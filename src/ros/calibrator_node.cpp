@@ -7,6 +7,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/time_offset.h"
 #include "handeye_ata/ros/conversions.h"
 
 namespace handeye_ata {
@@ -38,6 +39,11 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   } catch (const HandEyeError& e) {
     ROS_ERROR_STREAM("handeye_calibrator: cannot write the samples file: " << e.what()
                                                                            << " (samples are kept in memory)");
+  }
+  const std::string offset_note = resolveTimeOffset(&settings_);
+  if (!offset_note.empty()) {
+    collector_.pairer().setTimeOffset(settings_.pairing.time_offset_s);
+    ROS_INFO_STREAM("handeye_calibrator: " << offset_note);
   }
   if (store_.set().left_T_right) {
     // A resumed session keeps its stereo extrinsic.
@@ -265,8 +271,15 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
   }
   SampleSet set;
   bool right_in_tf = false;
+  PoseStream robot_stream, camera_stream;  // for the time offset estimate
+  double applied_offset_s = 0.0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    applied_offset_s = collector_.pairer().options().time_offset_s;
+    if (const StreamRecorder* recorder = collector_.pairer().recorder()) {
+      robot_stream = recorder->robot();
+      camera_stream = recorder->camera();
+    }
     if (settings_.stereo() && !store_.set().left_T_right) {
       std::string source;
       if (const auto left_T_right = collector_.stereoExtrinsic(&source)) {
@@ -294,6 +307,26 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
     ROS_ERROR_STREAM("handeye_calibrator: /compute_handeye: " << res.message);
     return true;
   }
+  std::string offset_summary;
+  if (settings_.estimate_time_offset || settings_.time_offset_auto || applied_offset_s != 0.0) {
+    result.time_offset = TimeOffsetReport{applied_offset_s, std::nullopt};
+  }
+  if (settings_.estimate_time_offset) {
+    try {
+      const TimeOffsetEstimate e =
+          estimateTimeOffset(robot_stream, camera_stream, settings_.setup, options, settings_.time_offset);
+      result.time_offset->estimate = e;
+      offset_summary = "; time offset " + describe(e);
+      for (const auto& w : e.warnings) result.diagnostics.warnings.push_back("time offset: " + w);
+      if (settings_.time_offset_auto) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        collector_.pairer().setTimeOffset(e.offset_s);
+        offset_summary += ", applied from now on";
+      }
+    } catch (const HandEyeError& e) {
+      result.diagnostics.warnings.push_back(std::string("time offset not estimated: ") + e.what());
+    }
+  }
   const ros::Time now = ros::Time::now();
   fillResponse(result, now, &res);
   if (settings_.publish_tf) {
@@ -315,7 +348,7 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
     saveResult(settings_.result_file, result);
     res.result_file = settings_.result_file;
     res.success = true;
-    res.message = std::string(summary) + "; written to " + settings_.result_file +
+    res.message = std::string(summary) + offset_summary + "; written to " + settings_.result_file +
                   (settings_.publish_tf ? "; static TF published" : "");
     ROS_INFO_STREAM("handeye_calibrator: " << res.message);
   } catch (const HandEyeError& e) {

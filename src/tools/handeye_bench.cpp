@@ -35,7 +35,7 @@ std::string cpuModel() {
 
 int main(int argc, char** argv) {
   bench::BenchArgs args;
-  std::string sections = "synthetic,speed,real";
+  std::string sections = "synthetic,speed,real,time_offset";
   po::options_description desc(
       "handeye_bench: accuracy and speed of every method against OpenCV's cv::calibrateHandEye, on the paper's\n"
       "synthetic protocol (Fig. 5, Fig. 6 a-e, the target scenario) and on real data sets.\n"
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   // clang-format off
   desc.add_options()
     ("help,h", "print this help and exit")
-    ("sections", po::value(&sections)->default_value(sections), "comma-separated: synthetic, speed, real")
+    ("sections", po::value(&sections)->default_value(sections), "comma-separated: synthetic, speed, real, time_offset")
     ("out-dir", po::value(&args.out_dir)->default_value(args.out_dir), "where the CSV and Markdown files go")
     ("datasets", po::value(&args.datasets_dir)->default_value(args.datasets_dir),
      "directory of the real data sets (skipped with a message when absent)")
@@ -83,8 +83,10 @@ int main(int argc, char** argv) {
         bench::runSpeedSection(args);
       } else if (s == "real") {
         bench::runRealSection(args);
+      } else if (s == "time_offset") {
+        bench::runTimeOffsetSection(args);
       } else {
-        throw HandEyeError("unknown section '" + s + "' (expected synthetic, speed or real)");
+        throw HandEyeError("unknown section '" + s + "' (expected synthetic, speed, real or time_offset)");
       }
     }
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;

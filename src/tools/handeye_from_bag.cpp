@@ -4,6 +4,7 @@
 #include <boost/program_options.hpp>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/time_offset.h"
 #include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/ros/bag_collection.h"
 
@@ -83,6 +85,9 @@ int main(int argc, char** argv) {
   const std::string epilogue =
       "The mode is always auto (a bag has no service calls). Topic names are matched as\n"
       "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
+      "Time offset: time_offset_s (a number, or auto: the estimate in time_offset_file) shifts the camera\n"
+      "stamps; estimate_time_offset=true estimates it from the whole bag's streams and reports it in the\n"
+      "result, and with time_offset_s=auto pairs the bag again at the estimate.\n"
       "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
       "the camera files of --detector-params), with its stereo pairing and checks, and the poses\n"
       "it accepts are paired as the node's ~target_pose messages would be.\n";
@@ -102,6 +107,10 @@ int main(int argc, char** argv) {
     for (const auto& file : param_files) settings = parseNodeSettings(readTextFile(file), file, settings);
     for (const auto& a : assignments) settings = parseNodeSettings(keyValueToYaml(a), "--set " + a, settings);
     settings.pairing.mode = CaptureMode::Auto;
+    const std::string auto_offset = resolveTimeOffset(&settings);
+    if (!auto_offset.empty()) std::printf("%s\n", auto_offset.c_str());
+    // The estimate reads the whole bag's streams.
+    if (settings.estimate_time_offset) settings.pairing.record_streams_s = std::numeric_limits<double>::infinity();
 
     std::optional<BagImages> image_input;
     if (!images.image_topic.empty() && detector_params.empty() && target_file.empty()) {
@@ -119,13 +128,37 @@ int main(int argc, char** argv) {
       return tools::usageError("handeye_from_bag", "--right-images, --detector-params and --target need --images");
     }
 
-    const BagCollection collection = collectFromBag(bag_path, settings, image_input);
+    BagCollection collection = collectFromBag(bag_path, settings, image_input);
     printStats(collection);
+    std::optional<TimeOffsetReport> time_offset;
+    if (settings.estimate_time_offset || settings.time_offset_auto || settings.pairing.time_offset_s != 0.0) {
+      time_offset = TimeOffsetReport{settings.pairing.time_offset_s, std::nullopt};
+    }
+    if (settings.estimate_time_offset) {
+      try {
+        const TimeOffsetEstimate e = estimateTimeOffset(collection.robot_stream, collection.camera_stream,
+                                                        settings.setup, settings.solver, settings.time_offset);
+        std::printf("time offset (camera stamp minus robot stamp): %s\n", describe(e).c_str());
+        for (const auto& w : e.warnings) std::printf("warning: time offset: %s\n", w.c_str());
+        time_offset->estimate = e;
+        if (settings.time_offset_auto) {
+          settings.pairing.time_offset_s = e.offset_s;
+          settings.pairing.record_streams_s = 0.0;
+          collection = collectFromBag(bag_path, settings, image_input);
+          std::printf("paired again at the estimated offset:\n");
+          printStats(collection);
+          time_offset->applied_s = e.offset_s;
+        }
+      } catch (const HandEyeError& e) {
+        std::printf("warning: time offset not estimated: %s\n", e.what());
+      }
+    }
     saveSamples(samples_out, collection.samples);
     std::printf("%zu samples written to %s\n", collection.samples.samples.size(), samples_out.c_str());
     if (samples_only) return 0;
 
-    const CalibrationResult result = calibrate(collection.samples, settings.solver);
+    CalibrationResult result = calibrate(collection.samples, settings.solver);
+    result.time_offset = time_offset;
     saveResult(result_out, result);
     const Eigen::Vector3d t = result.parent_T_camera.translation();
     const Eigen::Quaterniond q = canonicalQuaternion(result.parent_T_camera.linear());

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "handeye_ata/core/pose_stream.h"
 #include "handeye_ata/core/types.h"
 
 namespace handeye_ata {
@@ -46,9 +47,17 @@ Dataset loadMoveitSamples(const std::string& dir);
 Dataset loadCamodocal(const std::string& dir);
 
 /// ETH ASL robot_arm_w_color_camera_real (eye_in_hand, unsynchronised): hand poses interpolated at the
-/// camera stamps (linear translation, slerp rotation) shifted by `time_offset_s`, camera stamps outside
-/// the hand stream or further than `max_gap_s` from a hand sample dropped, then every `stride`-th kept.
+/// camera stamps minus `time_offset_s` (core/pairing.h pairStreams: camera stamp minus hand stamp of the same
+/// instant), camera poses outside the hand stream or between hand poses more than `max_gap_s` apart dropped,
+/// then every `stride`-th kept.
 Dataset loadEthRobotArm(const std::string& dir, int stride, double time_offset_s = 0.0, double max_gap_s = 0.05);
+
+/// The two streams of that data set: the hand in the robot base (base_T_effector) and the camera's target pose
+/// (camera_T_target: the file holds the camera in the target frame).
+struct EthStreams {
+  PoseStream hand, camera;
+};
+EthStreams loadEthStreams(const std::string& dir);
 
 }  // namespace bench
 }  // namespace handeye_ata

@@ -67,6 +67,7 @@ struct BenchArgs {
 void runSyntheticSection(const BenchArgs& args);  // Fig. 5, Fig. 6 a-e and the target scenario
 void runSpeedSection(const BenchArgs& args);
 void runRealSection(const BenchArgs& args);
+void runTimeOffsetSection(const BenchArgs& args);  // the ETH streams' time offset, consistency before and after
 
 /// A Markdown table of medians: one row per configuration, one column per swept value, the count of
 /// failed runs in brackets. `rows[name][k]` is the median and failures at column k.

@@ -8,6 +8,7 @@
 
 #include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/pairing.h"
+#include "handeye_ata/core/time_offset.h"
 #include "handeye_ata/core/types.h"
 
 namespace handeye_ata {
@@ -35,6 +36,13 @@ struct NodeSettings {
                                         // true = brought into the camera frame through TF at its stamp
 
   PairingOptions pairing;
+  // The camera-robot time offset (core/time_offset.h): pairing.time_offset_s, or `auto`, the last estimate, from
+  // time_offset_file (resolveTimeOffset) and then from every estimate the node makes.
+  bool time_offset_auto = false;
+  std::string time_offset_file;         // resolved; empty in the file = result_file
+  bool estimate_time_offset = false;    // estimate it from the streams (node: on /compute_handeye; bag: the bag)
+  double time_offset_history_s = 60.0;  // the node keeps this many seconds of both streams for it
+  TimeOffsetOptions time_offset;        // max_offset_s = the time_offset_max_s key
 
   std::string samples_file;  // resolved (sessionPath)
   std::string result_file;   // resolved
@@ -54,6 +62,10 @@ struct NodeSettings {
 /// HandEyeError "SOURCE: KEY: reason". File paths are resolved with sessionPath().
 NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& source,
                                const NodeSettings& base = NodeSettings());
+
+/// time_offset_s: auto: sets settings->pairing.time_offset_s to the estimate in time_offset_file (0 when it has none
+/// or cannot be read) and returns a line saying where the offset came from; "" when the offset is not auto.
+std::string resolveTimeOffset(NodeSettings* settings);
 
 /// Parses "key=value" (the value as YAML) into a one-key mapping for parseNodeSettings.
 std::string keyValueToYaml(const std::string& assignment);

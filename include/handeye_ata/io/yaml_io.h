@@ -53,6 +53,11 @@ struct ResultFile {
   // the images from.
   std::string anchor_frame;  // robot_base (eye_in_hand) or robot_effector (eye_on_base)
   std::optional<Eigen::Isometry3d> anchor_T_target;
+  // The `time_offset` block, when the file has one (camera stamp minus robot stamp of the same instant, s): the
+  // offset the samples were paired with, and the estimate with its 1-sigma when one was made.
+  std::optional<double> time_offset_applied_s;
+  std::optional<double> time_offset_s;
+  std::optional<double> time_offset_sigma_s;
 };
 
 std::string resultToYaml(const CalibrationResult& result);

@@ -9,6 +9,7 @@
 
 #include "handeye_ata/pipeline/consensus.h"
 #include "handeye_ata/core/motions.h"
+#include "handeye_ata/core/time_offset.h"
 #include "handeye_ata/pipeline/stereo.h"
 #include "handeye_ata/core/types.h"
 #include "handeye_ata/pipeline/validation.h"
@@ -114,6 +115,9 @@ struct CalibrationResult {
   std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements
   MotionDiagnostics diagnostics;
   double solve_time_ms = 0.0;
+  // The camera-robot time offset the samples were paired with and its estimate (core/time_offset.h); set by the
+  // callers that pair streams (the node, handeye_from_bag, handeye_time_offset), never by calibrate().
+  std::optional<TimeOffsetReport> time_offset;
 };
 
 /// Checks every sample (finite poses, orthonormal rotations, at least 3 samples); throws HandEyeError

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "handeye_ata/core/pairing.h"
+#include "handeye_ata/core/pose_stream.h"
 #include "handeye_ata/core/types.h"
 #include "handeye_ata/detection/detector_settings.h"
 #include "handeye_ata/io/node_settings.h"
@@ -30,6 +31,9 @@ struct BagCollection {
   int detections_failed = 0;  // images (pairs) without an accepted pose
   int image_problems = 0;     // images that could not be detected in (encoding, size, no camera_info, ...)
   std::string last_image_problem;
+  // Both pose streams as the pairing received them, when the settings record them (pairing.record_streams_s): the
+  // robot's poses and the left camera's observations, raw stamps (core/pose_stream.h).
+  PoseStream robot_stream, camera_stream;
 };
 
 /// Images in the bag instead of target poses: the target is detected offline with the target_detector node's

@@ -1,0 +1,95 @@
+// Time offset section of handeye_bench: the camera-robot time offset of the ETH streams (pipeline/time_offset.h)
+// and the consistency before and after compensating it, every method side by side with OpenCV's
+// calibrateHandEye on the very same pairs.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "handeye_ata/bench/datasets.h"
+#include "handeye_ata/bench/harness.h"
+#include "handeye_ata/bench/opencv_handeye.h"
+#include "handeye_ata/core/pairing.h"
+#include "handeye_ata/pipeline/time_offset.h"
+
+namespace handeye_ata {
+namespace bench {
+
+namespace {
+
+constexpr int kStride = 10;           // the pairs that calibrate: every 10th (as the real-data section)
+constexpr double kPairGapS = 0.05;    // largest spacing of the hand poses a pair is interpolated between
+
+}  // namespace
+
+void runTimeOffsetSection(const BenchArgs& args) {
+  FILE* md = args.markdown;
+  std::fprintf(md, "## Time offset between camera and robot (real data)\n\n");
+  const std::string dir = args.datasets_dir + "/eth_robot_arm";
+  if (args.datasets_dir.empty() || !std::filesystem::is_directory(dir)) {
+    std::fprintf(md, "Skipped: no `eth_robot_arm` under the `--datasets` directory (docs/benchmarks.md).\n\n");
+    std::fprintf(stderr, "[time_offset] skipped: no eth_robot_arm data set\n");
+    return;
+  }
+  std::fprintf(stderr, "[time_offset] eth_robot_arm: estimating the offset\n");
+  const EthStreams streams = loadEthStreams(dir);
+  const CalibrationOptions options;  // the package's defaults (config/calibration.yaml)
+  const TimeOffsetEstimate e = estimateTimeOffset(streams.hand, streams.camera, Setup::EyeInHand, options);
+  std::fprintf(md,
+               "ETH `eth_robot_arm` streams: %zu hand poses, %zu camera poses (unsynchronised). Offset = camera stamp "
+               "minus hand stamp of the same instant, by `estimateTimeOffset` with its defaults (correlation of the "
+               "angular speeds, then the pose refinement's profile, package default sigmas): **%.2f ms +- %.2f ms** "
+               "(correlation %.2f ms, peak %.3f over %.1f s, the robot moving %.1f s; %d camera poses refined, reduced "
+               "chi-square %.2f).%s\n\n",
+               streams.hand.size(), streams.camera.size(), e.offset_s * 1000.0, e.sigma_s.value_or(NAN) * 1000.0,
+               e.correlation.offset_s * 1000.0, e.correlation.peak, e.correlation.overlap_s, e.correlation.moving_s,
+               e.refine_samples, e.reduced_chi2, e.warnings.empty() ? "" : (" Warnings: " + e.warnings.front()).c_str());
+
+  FILE* csv = openOutput(args, "time_offset_eth.csv");
+  std::fprintf(csv, "config,offset_ms,pairs,calibrating,ok,spread_rot_deg,spread_trans_mm\n");
+  std::vector<Config> configs;
+  for (const auto& m : solverNames())
+    for (Refinement r : {Refinement::None, Refinement::Pose}) configs.push_back(ours(m, false, r));
+  for (const auto& m : opencvMethodNames()) configs.push_back(opencv(m));
+  const std::vector<double> offsets = {0.0, e.offset_s};
+  std::vector<SampleSet> all, calibrating;
+  for (double d : offsets) {
+    SampleSet s = pairedSet(streams.hand, streams.camera, Setup::EyeInHand, d, kPairGapS);
+    SampleSet c = s;
+    c.samples.clear();
+    for (size_t i = 0; i < s.samples.size(); i += kStride) c.samples.push_back(s.samples[i]);
+    all.push_back(s);
+    calibrating.push_back(c);
+  }
+  std::fprintf(md,
+               "Consistency: the target pose each pair implies (B_i X C_i, hand poses interpolated at the camera "
+               "stamps minus the offset), RMS about their mean over all %zu pairs; every %dth pair (%zu) calibrates. "
+               "Same pairs for every method.\n\n",
+               all[1].samples.size(), kStride, calibrating[1].samples.size());
+  std::fprintf(md, "| configuration | at 0 ms: deg | mm | at %.2f ms: deg | mm |\n|---|---|---|---|---|\n",
+               e.offset_s * 1000.0);
+  for (const Config& c : configs) {
+    std::fprintf(md, "| %s |", c.name.c_str());
+    for (size_t k = 0; k < offsets.size(); ++k) {
+      const Outcome out = run(c, calibrating[k], options.refinement.sigmas, nullptr, options);
+      if (!out.ok) {
+        std::fprintf(md, " failed | |");
+        std::fprintf(csv, "%s,%.6f,%zu,%zu,0,,\n", c.name.c_str(), offsets[k] * 1000.0, all[k].samples.size(),
+                     calibrating[k].samples.size());
+        continue;
+      }
+      const TargetSpread s = targetSpread(all[k], out.parent_T_camera);
+      std::fprintf(md, " %.4f | %.3f |", s.rotation_deg, s.translation_mm);
+      std::fprintf(csv, "%s,%.6f,%zu,%zu,1,%.6g,%.6g\n", c.name.c_str(), offsets[k] * 1000.0, all[k].samples.size(),
+                   calibrating[k].samples.size(), s.rotation_deg, s.translation_mm);
+    }
+    std::fprintf(md, "\n");
+  }
+  std::fprintf(md, "\n");
+  std::fclose(csv);
+  std::fflush(md);
+}
+
+}  // namespace bench
+}  // namespace handeye_ata
