@@ -56,6 +56,9 @@ camera:
   images_per_move: 1           # pairs recorded while moving (the calibrator must reject them as moving)
   rate_hz: 10.0                # Hz; spacing of the images of one pause
   latency_s: 0.03              # s; record time minus image stamp (capture to message)
+  stamp_offset_s: 0.0          # s; image stamp minus capture instant: a camera whose stamps are late by this (a
+                               # driver stamping on arrival), the time offset the calibration has to estimate; the
+                               # image is recorded at capture + max(latency_s, stamp_offset_s)
   blur_px: 0.8                 # Gaussian blur sigma of the rendered images (px)
   noise: 2.0                   # Gaussian intensity noise sigma (grey levels of 255)
   supersample: 3               # render_target rays per pixel along each axis

@@ -50,6 +50,7 @@ camera:
   images_per_move: 1
   rate_hz: 10.0
   latency_s: 0.03
+  stamp_offset_s: 0.0
   blur_px: 0.8
   noise: 2.0
   supersample: 3

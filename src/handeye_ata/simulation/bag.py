@@ -80,6 +80,10 @@ def write_bag(session, path, render_target):
     pose_topic, joint_topic = s.get('robot.pose_topic', str), s.get('robot.joint_topic', str)
     left_frame, right_frame = s.get('camera.left_frame', str), s.get('camera.right_frame', str)
     latency = s.non_negative('camera.latency_s')
+    # A camera whose stamps are off by a constant (a driver stamping on arrival): the image of instant t is stamped
+    # t + stamp_offset and cannot be recorded before it is stamped.
+    stamp_offset = s.optional('camera.stamp_offset_s', 0.0)
+    record_delay = max(latency, stamp_offset)
     # A real dVRK with setup joints (dvrk_real.yaml): the setup joints' pose of the base in the world (Cart) on /tf
     # with the arm, the arm's TF and measured_cp in the world, local/measured_cp in the base.
     world_tf = s.choice('robot.world_tf', 'static', ('static', 'dynamic'))
@@ -184,7 +188,7 @@ def write_bag(session, path, render_target):
         for order, (name, cam, frame) in enumerate(cams):
             img = images[name][i]
             m = Image()
-            m.header.stamp, m.header.frame_id = stamp(t), frame
+            m.header.stamp, m.header.frame_id = stamp(t + stamp_offset), frame
             m.height, m.width = img.shape
             m.encoding, m.is_bigendian, m.step = 'mono8', 0, img.shape[1]
             m.data = img.tobytes()
@@ -197,8 +201,9 @@ def write_bag(session, path, render_target):
             info.R, info.P = infos[name]
             # camera_info 1 ms ahead of its image, so that a detector has the camera model when the first image
             # comes (messages on different topics race in a live system).
-            messages.append((t + latency - 0.001, 10 + order, s.get('camera.%s_info_topic' % name, str), info, False))
-            messages.append((t + latency, 20 + order, s.get('camera.%s_image_topic' % name, str), m, False))
+            messages.append((t + record_delay - 0.001, 10 + order, s.get('camera.%s_info_topic' % name, str), info,
+                             False))
+            messages.append((t + record_delay, 20 + order, s.get('camera.%s_image_topic' % name, str), m, False))
 
     messages.sort(key=lambda m: (m[0], m[1]))
     tmp = path + '.tmp'
@@ -245,6 +250,7 @@ def write_truth(session, path, bag_path, inputs_hash, images, published_left_T_r
         'robot_model': session.model,
         'target_file': session.target.path,
         'images': images,
+        'camera_stamp_offset_s': s.optional('camera.stamp_offset_s', 0.0),
         'pauses': pauses,
     }
     sim.update(session.robot.truth())
