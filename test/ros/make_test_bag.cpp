@@ -12,6 +12,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <boost/make_shared.hpp>
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <fstream>
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
   int poses = 12;
   uint64_t seed = 11;
   double tf_rate = 200.0, camera_rate = 20.0, latency = 0.04, noise_deg = 0.05, noise_mm = 0.2, pause = 1.0,
-         move = 0.5, start = 100.0, baseline = 0.005;
+         move = 0.5, start = 100.0, baseline = 0.005, stamp_offset = 0.0;
   bool bad = false, stereo_tf = false, target_tf = false;
   po::options_description desc("make_test_bag: a synthetic calibration session as a bag (for the tests)\nOptions");
   // clang-format off
@@ -59,6 +60,8 @@ int main(int argc, char** argv) {
     ("tf-rate", po::value(&tf_rate)->default_value(tf_rate), "robot TF rate, Hz")
     ("camera-rate", po::value(&camera_rate)->default_value(camera_rate), "camera rate, Hz")
     ("latency", po::value(&latency)->default_value(latency), "camera message latency, s")
+    ("stamp-offset", po::value(&stamp_offset)->default_value(stamp_offset),
+     "camera stamps late by this, s (the time offset to estimate); recorded after max(latency, this)")
     ("noise-deg", po::value(&noise_deg)->default_value(noise_deg), "camera rotation noise, deg")
     ("noise-mm", po::value(&noise_mm)->default_value(noise_mm), "camera translation noise, mm")
     ("pause", po::value(&pause)->default_value(pause), "time still at each pose, s")
@@ -152,21 +155,22 @@ int main(int argc, char** argv) {
   int nan = 0, non_unit = 0, stale = 0, future = 0, outlier = 0, observations = 0;
   const int cam_count = static_cast<int>(std::floor((traj.end() - start) * camera_rate));
   for (int k = 0; k <= cam_count; ++k) {
-    const double t = start + 0.013 + k / camera_rate;
-    const double record = t + latency + jitter(rng);
+    const double t = start + 0.013 + k / camera_rate;  // capture, on the robot's clock
+    const double record = t + std::max(latency, stamp_offset) + jitter(rng);
+    const double stamp = t + stamp_offset;
     const Eigen::Isometry3d left = cameraTTarget(t) * noise();
     if (target_tf) {
       tf2_msgs::TFMessage m;
-      m.transforms.push_back(toTransformStamped(left, camera, target, ros::Time(t)));
+      m.transforms.push_back(toTransformStamped(left, camera, target, ros::Time(stamp)));
       bag.write("/tf", ros::Time(record), m);
     } else {
-      bag.write(camera_topic, ros::Time(record), poseMsg(left, camera, t));
+      bag.write(camera_topic, ros::Time(record), poseMsg(left, camera, stamp));
     }
     ++observations;
     if (!right_topic.empty()) {
       const double tr = t + 0.001;  // the right channel a millisecond later
       bag.write(right_topic, ros::Time(record + 0.001),
-                poseMsg(left_T_right.inverse() * cameraTTarget(tr) * noise(), camera_right, tr));
+                poseMsg(left_T_right.inverse() * cameraTTarget(tr) * noise(), camera_right, tr + stamp_offset));
     }
   }
   for (const bool right : {false, true}) {
@@ -229,7 +233,7 @@ int main(int argc, char** argv) {
     e << "poses: " << poses << "\nobservations: " << observations << "\nnot_finite: " << nan
       << "\nnon_unit_quaternion: " << non_unit << "\nstale: " << stale << "\nextrapolation: " << future
       << "\noutlier_while_moving: " << outlier << "\ntf_gap_messages: " << gap_messages
-      << "\ncamera_stamp_offset_s: 0.013\npause_s: " << pause << "\nmove_s: " << move << "\nstart_s: " << start
+      << "\ncamera_stamp_offset_s: 0.013\ntime_offset_s: " << stamp_offset << "\npause_s: " << pause << "\nmove_s: " << move << "\nstart_s: " << start
       << "\n";
   }
   return 0;

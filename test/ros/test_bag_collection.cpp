@@ -15,6 +15,7 @@
 #include "../core/test_util.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/time_offset.h"
 #include "handeye_ata/ros/bag_collection.h"
 
 using namespace handeye_ata;
@@ -164,4 +165,41 @@ TEST_F(BagCollectionTest, ImagesMustMatchTheMonoOrStereoParametersAndAreCounted)
   EXPECT_EQ(c.stats.observations, 0);
   EXPECT_EQ(c.samples.samples.size(), 0u);
   EXPECT_GT(c.stats.robot_poses, 0);
+}
+
+// A session that barely pauses, its camera stamps 60 ms late: the bag's streams, recorded by the pairing, give the
+// offset; samples taken while moving (continuous collection) need it.
+TEST_F(BagCollectionTest, RecordsBothStreamsAndTheyGiveTheTimeOffsetWhichContinuousCollectionNeeds) {
+  const std::string bag = makeBag("--poses 10 --pause 0.1 --move 1.2 --camera-rate 30 --stamp-offset 0.06 --seed 4");
+  settings_.pairing.record_streams_s = 1e9;
+  const BagCollection c = collectFromBag(bag, settings_);
+  ASSERT_GT(c.camera_stream.size(), 300u);
+  ASSERT_GT(c.robot_stream.size(), 2000u);
+  EXPECT_DOUBLE_EQ(c.camera_stream.front().stamp, 100.013 + 0.06);  // raw stamps, on the camera's clock
+  CalibrationOptions options;
+  options.refinement.sigmas.camera_rotation_deg = 0.05;
+  options.refinement.sigmas.camera_translation_m = 0.0002;
+  const TimeOffsetEstimate e = estimateTimeOffset(c.robot_stream, c.camera_stream, Setup::EyeInHand, options);
+  EXPECT_NEAR(e.correlation.offset_s, 0.06, 0.005);
+  ASSERT_TRUE(e.sigma_s.has_value()) << (e.warnings.empty() ? "" : e.warnings.front());
+  EXPECT_NEAR(e.offset_s, 0.06, 0.001);
+  EXPECT_LT(*e.sigma_s, 0.001);
+
+  // Continuous collection: samples while moving, paired at the estimate or without it.
+  const Eigen::Isometry3d true_X = loadResult(truth()).parent_T_child;
+  settings_.pairing.record_streams_s = 0.0;
+  settings_.pairing.still_window_s = 0.0;
+  auto error_mm = [&](double offset_s, size_t* samples) {
+    settings_.pairing.time_offset_s = offset_s;
+    const BagCollection moving = collectFromBag(bag, settings_);
+    *samples = moving.samples.samples.size();
+    const CalibrationResult r = calibrate(moving.samples, options);
+    return poseError(r.parent_T_camera, true_X).translation * 1000.0;
+  };
+  size_t with = 0, without = 0;
+  const double compensated = error_mm(e.offset_s, &with), uncompensated = error_mm(0.0, &without);
+  EXPECT_GT(with, 20u);
+  EXPECT_GT(without, 20u);
+  EXPECT_LT(compensated, 1.0);
+  EXPECT_GT(uncompensated, 3.0 * compensated) << "compensated " << compensated << " mm";
 }
