@@ -174,7 +174,7 @@ if(CATKIN_ENABLE_TESTING)
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline
     core/test_yaml_io:handeye_ata_io core/test_options_io:handeye_ata_io core/test_sample_store:handeye_ata_io
-    core/test_node_settings:handeye_ata_io core/test_calibration_file:handeye_ata_io
+    core/test_node_settings:handeye_ata_io core/test_calibration_file:handeye_ata_io core/test_pose_csv:handeye_ata_io
     detection/test_target:handeye_ata_detection detection/test_camera_model:handeye_ata_detection
     detection/test_render:handeye_ata_detection detection/test_detector:handeye_ata_detection
     detection/test_stereo:handeye_ata_detection detection/test_board_drawing:handeye_ata_detection

@@ -1,12 +1,18 @@
 // Node settings (src/io/node_settings.cpp): the shipped config files parse, every key reaches its field,
 // typos and bad values are errors naming the key, and the solver settings come from config/calibration.yaml.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/synthetic.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/io/node_settings.h"
+#include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 using namespace handeye_ata;
 
@@ -144,4 +150,65 @@ TEST(NodeSettings, FramesLoseALeadingSlashAndTheFrameKeysAreRead) {
   EXPECT_FALSE(defaults.transform_target_poses);
   EXPECT_EQ(normalizedFrame("/"), "");
   EXPECT_EQ(normalizedFrame("a/b"), "a/b");
+}
+
+TEST(NodeSettings, TimeOffsetIsANumberOrAutoAndAutoReadsTheLastEstimate) {
+  const NodeSettings defaults = parseNodeSettings("{}", "p.yaml");
+  EXPECT_EQ(defaults.pairing.time_offset_s, 0.0);
+  EXPECT_FALSE(defaults.time_offset_auto);
+  EXPECT_FALSE(defaults.estimate_time_offset);
+  EXPECT_EQ(defaults.pairing.record_streams_s, 0.0);  // nothing recorded unless an estimate is wanted
+  EXPECT_EQ(defaults.time_offset_file, defaults.result_file);
+  NodeSettings copy = defaults;
+  EXPECT_EQ(resolveTimeOffset(&copy), "");  // not auto: nothing to resolve
+
+  const NodeSettings fixed = parseNodeSettings(
+      "time_offset_s: 0.045\nestimate_time_offset: true\ntime_offset_history_s: 30\ntime_offset_max_s: 0.2",
+      "p.yaml");
+  EXPECT_DOUBLE_EQ(fixed.pairing.time_offset_s, 0.045);
+  EXPECT_TRUE(fixed.estimate_time_offset);
+  EXPECT_DOUBLE_EQ(fixed.pairing.record_streams_s, 30.0);
+  EXPECT_DOUBLE_EQ(fixed.time_offset.max_offset_s, 0.2);
+  EXPECT_DOUBLE_EQ(parseNodeSettings("time_offset_s: -0.01", "p.yaml").pairing.time_offset_s, -0.01);
+
+  auto error = [](const std::string& yaml) {
+    try {
+      parseNodeSettings(yaml, "p.yaml");
+    } catch (const HandEyeError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("time_offset_s: later").find("time_offset_s: expected a number (s) or auto"), std::string::npos);
+  EXPECT_NE(error("time_offset_s: .nan").find("time_offset_s: not a finite number"), std::string::npos);
+  EXPECT_NE(error("time_offset_max_s: 0").find("time_offset_max_s: must be positive"), std::string::npos);
+  EXPECT_NE(error("estimate_time_offset: sometimes").find("estimate_time_offset: expected true or false"),
+            std::string::npos);
+
+  // auto: 0 until a file holds an estimate, then that estimate.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("handeye_node_settings_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "result.yaml").string();
+  NodeSettings s = parseNodeSettings("time_offset_s: auto\ntime_offset_file: " + file, "p.yaml");
+  EXPECT_TRUE(s.time_offset_auto);
+  s.pairing.time_offset_s = 1.0;
+  EXPECT_NE(resolveTimeOffset(&s).find("no estimate yet"), std::string::npos);
+  EXPECT_EQ(s.pairing.time_offset_s, 0.0);
+  CalibrationResult r = calibrate(generateSynthetic(SyntheticOptions()).samples, CalibrationOptions());
+  saveResult(file, r);
+  EXPECT_NE(resolveTimeOffset(&s).find("holds no time offset estimate"), std::string::npos);
+  EXPECT_EQ(s.pairing.time_offset_s, 0.0);
+  TimeOffsetEstimate e;
+  e.offset_s = 0.0612;
+  e.sigma_s = 0.0003;
+  r.time_offset = TimeOffsetReport{0.0, e};
+  saveResult(file, r);
+  const std::string note = resolveTimeOffset(&s);
+  EXPECT_NEAR(s.pairing.time_offset_s, 0.0612, 1e-12);
+  EXPECT_NE(note.find("61.20 ms +- 0.30 ms"), std::string::npos) << note;
+  writeFileAtomically(file, "not: [a result");
+  EXPECT_NE(resolveTimeOffset(&s).find("time offset 0 until an estimate is made"), std::string::npos);
+  EXPECT_EQ(s.pairing.time_offset_s, 0.0);
+  std::filesystem::remove_all(dir);
 }

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -299,6 +300,57 @@ TEST(ResultFile, StereoConsensusAndValidationFieldsRoundTrip) {
   EXPECT_NEAR(*back.validation_median_translation_mm, r.validation->median_translation_mm, 1e-9);
   ASSERT_TRUE(back.validation_median_pixels.has_value());
   EXPECT_TRUE(back.sigma_translation_mm.has_value());
+}
+
+TEST(ResultFile, TimeOffsetBlockRoundTrips) {
+  const SyntheticData d = generateSynthetic(SyntheticOptions());
+  CalibrationResult r = calibrate(d.samples, CalibrationOptions());
+  TempDir dir;
+  const std::string plain = dir.file("plain.yaml");
+  saveResult(plain, r);
+  const ResultFile none = loadResult(plain);  // no block: nothing read
+  EXPECT_FALSE(none.time_offset_applied_s.has_value());
+  EXPECT_FALSE(none.time_offset_s.has_value());
+
+  TimeOffsetEstimate e;
+  e.offset_s = 0.05231;
+  e.sigma_s = 0.00027;
+  e.method = "correlation + pose refinement profile";
+  e.correlation.offset_s = 0.0519;
+  e.correlation.peak = 0.97;
+  e.refine_samples = 300;
+  e.reduced_chi2 = 1.1;
+  e.warnings = {"a warning"};
+  r.time_offset = TimeOffsetReport{0.04, e};
+  const std::string path = dir.file("offset.yaml");
+  saveResult(path, r);
+  const ResultFile back = loadResult(path);
+  ASSERT_TRUE(back.time_offset_applied_s.has_value());
+  EXPECT_NEAR(*back.time_offset_applied_s, 0.04, 1e-12);
+  ASSERT_TRUE(back.time_offset_s.has_value());
+  EXPECT_NEAR(*back.time_offset_s, 0.05231, 1e-12);
+  ASSERT_TRUE(back.time_offset_sigma_s.has_value());
+  EXPECT_NEAR(*back.time_offset_sigma_s, 0.00027, 1e-12);
+  const YAML::Node block = YAML::LoadFile(path)["time_offset"];
+  EXPECT_EQ(block["estimate"]["method"].as<std::string>(), e.method);
+  EXPECT_EQ(block["estimate"]["refinement"]["samples"].as<int>(), 300);
+  EXPECT_NEAR(block["estimate"]["correlation"]["offset_ms"].as<double>(), 51.9, 1e-9);
+  EXPECT_EQ(block["estimate"]["warnings"][0].as<std::string>(), "a warning");
+
+  // The correlation alone: no sigma, no refinement entry.
+  e.sigma_s.reset();
+  r.time_offset = TimeOffsetReport{0.0, e};
+  saveResult(path, r);
+  EXPECT_FALSE(loadResult(path).time_offset_sigma_s.has_value());
+  EXPECT_FALSE(YAML::LoadFile(path)["time_offset"]["estimate"]["refinement"]);
+  // A malformed block names the field.
+  const std::string text = readTextFile(plain) + "time_offset:\n  estimate: {offset_ms: soon}\n";
+  try {
+    parseResult(text, "r.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const HandEyeError& err) {
+    EXPECT_NE(std::string(err.what()).find("time_offset.estimate.offset_ms"), std::string::npos) << err.what();
+  }
 }
 
 TEST(ResultFile, MalformedFilesAreRejected) {
