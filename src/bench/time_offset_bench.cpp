@@ -1,6 +1,7 @@
 // Time offset section of handeye_bench: the camera-robot time offset of the ETH streams (pipeline/time_offset.h)
 // and the consistency before and after compensating it, every method side by side with OpenCV's
 // calibrateHandEye on the very same pairs.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -83,6 +84,38 @@ void runTimeOffsetSection(const BenchArgs& args) {
       std::fprintf(md, " %.4f | %.3f |", s.rotation_deg, s.translation_mm);
       std::fprintf(csv, "%s,%.6f,%zu,%zu,1,%.6g,%.6g\n", c.name.c_str(), offsets[k] * 1000.0, all[k].samples.size(),
                    calibrating[k].samples.size(), s.rotation_deg, s.translation_mm);
+    }
+    std::fprintf(md, "\n");
+  }
+  std::fprintf(md, "\n");
+
+  // An independent check of the estimate: the consistency itself against the offset (its minimum should be near).
+  std::vector<double> scan;
+  for (double ms = -20.0; ms <= 60.0 + 1e-9; ms += 5.0) scan.push_back(ms / 1000.0);
+  scan.push_back(e.offset_s);
+  std::sort(scan.begin(), scan.end());
+  std::fprintf(md, "Consistency against the offset (translation spread, mm, over all pairs; every %dth pair "
+               "calibrates; the estimate in bold):\n\n| configuration |", kStride);
+  for (double d : scan) std::fprintf(md, d == e.offset_s ? " **%.1f** |" : " %.1f |", d * 1000.0);
+  std::fprintf(md, "\n|---|");
+  for (size_t k = 0; k < scan.size(); ++k) std::fprintf(md, "---|");
+  std::fprintf(md, "\n");
+  for (const Config& config : {ours("ata", false, Refinement::None), opencv("opencv_park")}) {
+    std::fprintf(md, "| %s |", config.name.c_str());
+    for (double d : scan) {
+      const SampleSet s = pairedSet(streams.hand, streams.camera, Setup::EyeInHand, d, kPairGapS);
+      SampleSet c = s;
+      c.samples.clear();
+      for (size_t i = 0; i < s.samples.size(); i += kStride) c.samples.push_back(s.samples[i]);
+      const Outcome out = run(config, c, options.refinement.sigmas, nullptr, options);
+      if (!out.ok) {
+        std::fprintf(md, " failed |");
+        continue;
+      }
+      const TargetSpread spread = targetSpread(s, out.parent_T_camera);
+      std::fprintf(md, " %.3f |", spread.translation_mm);
+      std::fprintf(csv, "scan %s,%.6f,%zu,%zu,1,%.6g,%.6g\n", config.name.c_str(), d * 1000.0, s.samples.size(),
+                   c.samples.size(), spread.rotation_deg, spread.translation_mm);
     }
     std::fprintf(md, "\n");
   }
