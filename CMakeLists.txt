@@ -211,8 +211,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_tools test/core/test_tools.cpp)
   target_link_libraries(test_tools handeye_ata_io GTest::gtest_main)
   target_compile_definitions(test_tools PRIVATE HANDEYE_CALIBRATE_BIN="$<TARGET_FILE:handeye_calibrate>"
-    HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>" TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  add_dependencies(test_tools handeye_calibrate handeye_synth)
+    HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>" HANDEYE_TIME_OFFSET_BIN="$<TARGET_FILE:handeye_time_offset>"
+    TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  add_dependencies(test_tools handeye_calibrate handeye_synth handeye_time_offset)
   catkin_add_gtest(test_detection_tools test/detection/test_detection_tools.cpp)
   target_link_libraries(test_detection_tools handeye_ata_detection GTest::gtest_main)
   target_compile_definitions(test_detection_tools PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

@@ -3,6 +3,7 @@
 #   make test   install, build, run every test; exits non-zero when any test fails
 #   make bench  (see docs/benchmarks.md)
 #   make bench-detection  target detection time per image (README, "Target detection")
+#   make bench-time-offset  the camera-robot time offset on simulated bags (docs/benchmarks.md)
 #   make screenshot  the rviz screenshot of the README from the demo's bag and result (after make demo)
 #   make lint-python  flake8 on the Python package, scripts and tests (settings in .flake8)
 SHELL := /bin/bash
@@ -13,7 +14,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps link-src build test demo bench bench-node bench-detection screenshot lint-python clean
+.PHONY: all deps link-src build test demo bench bench-node bench-detection bench-time-offset screenshot lint-python clean
 
 all: build
 
@@ -66,6 +67,12 @@ bench-node: build
 # Target detection time per image (README, "Target detection"); a measurement, not a test.
 bench-detection: build
 	$(WS)/devel/lib/handeye_ata/handeye_bench_detection --images 20
+
+# The camera-robot time offset on simulated bags against their truth (docs/benchmarks.md, "Time offset"); a
+# measurement, not a test. BENCH_TIME_OFFSET_ARGS: e.g. --seeds 1 --offsets-ms 50 for a quick run.
+BENCH_TIME_OFFSET_ARGS ?=
+bench-time-offset: build
+	source $(WS)/devel/setup.bash && /usr/bin/python3 $(ROOT)/scripts/bench_time_offset --compensate $(BENCH_TIME_OFFSET_ARGS)
 
 # The README's rviz screenshot (docs/images/rviz_handeye.png) from the demo's bag and result (run `make demo` first).
 screenshot: build

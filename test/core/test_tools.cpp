@@ -10,6 +10,8 @@
 
 #include "handeye_ata/io/yaml_io.h"
 #include "../common/run_command.h"
+#include "../common/wobble.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -21,6 +23,7 @@ CommandRun run(const std::string& command) { return test::runCommand(command, tr
 
 const std::string kCalibrate = HANDEYE_CALIBRATE_BIN;
 const std::string kSynth = HANDEYE_SYNTH_BIN;
+const std::string kTimeOffset = HANDEYE_TIME_OFFSET_BIN;
 const std::string kData = std::string(TEST_DATA_DIR);
 
 std::string tempPath(const std::string& name) {
@@ -167,4 +170,58 @@ TEST(HandeyeCalibrate, ConfigFileIsReadAndFlagsOverrideIt) {
   EXPECT_NE(r.out.find("methd: unknown key"), std::string::npos) << r.out;
   std::filesystem::remove(config);
   std::filesystem::remove(out);
+}
+
+namespace {
+
+// A pose stream as handeye_time_offset reads it (t, x, y, z, qx, qy, qz, qw), optionally each pose inverted.
+void writeCsv(const std::string& path, const PoseStream& stream, bool invert) {
+  std::string text = "# t, x, y, z, qx, qy, qz, qw\n";
+  char line[256];
+  for (const StampedTransform& p : stream) {
+    const Eigen::Isometry3d T = invert ? p.pose.inverse() : p.pose;
+    const Eigen::Quaterniond q(T.linear());
+    const Eigen::Vector3d t = T.translation();
+    std::snprintf(line, sizeof(line), "%.6f,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f\n", p.stamp, t.x(), t.y(), t.z(),
+                  q.x(), q.y(), q.z(), q.w());
+    text += line;
+  }
+  writeFileAtomically(path, text);
+}
+
+}  // namespace
+
+TEST(HandeyeTimeOffset, EstimatesTheOffsetOfTwoCsvStreamsAndWritesTheResult) {
+  const auto r = test::record(test::Wobble(), Setup::EyeInHand, 0.042, 100.0, 20.0, 200.0, 30.0, 0.05, 0.15, 9);
+  const std::string robot = tempPath("robot.csv"), camera = tempPath("camera.csv"), out = tempPath("offset.yaml");
+  writeCsv(robot, r.robot, false);
+  writeCsv(camera, r.camera, true);  // the camera in the target frame, as the ETH files hold it
+  CommandRun run_ = run(kTimeOffset + " --robot-csv " + robot + " --camera-csv " + camera + " --output " + out);
+  ASSERT_EQ(run_.code, 0) << run_.out;
+  EXPECT_NE(run_.out.find("time offset (camera stamp minus robot stamp): "), std::string::npos) << run_.out;
+  EXPECT_NE(run_.out.find("consistency"), std::string::npos);
+  const ResultFile res = loadResult(out);
+  ASSERT_TRUE(res.time_offset_s.has_value());
+  EXPECT_NEAR(*res.time_offset_s, 0.042, 0.001);
+  ASSERT_TRUE(res.time_offset_applied_s.has_value());
+  EXPECT_DOUBLE_EQ(*res.time_offset_applied_s, *res.time_offset_s);
+  EXPECT_POSE_NEAR(res.parent_T_child, r.parent_T_camera, 0.05 * M_PI / 180.0, 0.0005);
+
+  // A bad line, a missing option and --help are answered plainly.
+  writeFileAtomically(camera, readTextFile(camera) + "99.0, 0, 0, 0, 0, 0, 0, 1\n");
+  run_ = run(kTimeOffset + " --robot-csv " + robot + " --camera-csv " + camera);
+  EXPECT_EQ(run_.code, 1);
+  EXPECT_NE(run_.out.find(camera + ":" + std::to_string(r.camera.size() + 2) + ": stamp 99.000000 is not after"),
+            std::string::npos)
+      << run_.out;
+  run_ = run(kTimeOffset + " --robot-csv " + robot);
+  EXPECT_EQ(run_.code, 2);
+  EXPECT_NE(run_.out.find("--robot-csv and --camera-csv are required"), std::string::npos) << run_.out;
+  run_ = run(kTimeOffset + " --help");
+  EXPECT_EQ(run_.code, 0);
+  for (const char* flag : {"--robot-csv", "--camera-csv", "--camera-pose", "--max-offset", "--no-refine", "--output",
+                           "--profile-out"}) {
+    EXPECT_NE(run_.out.find(flag), std::string::npos) << flag;
+  }
+  for (const auto& f : {robot, camera, out}) std::filesystem::remove(f);
 }
