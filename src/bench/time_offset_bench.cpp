@@ -19,8 +19,8 @@ namespace bench {
 
 namespace {
 
-constexpr int kStride = 10;           // the pairs that calibrate: every 10th (as the real-data section)
-constexpr double kPairGapS = 0.05;    // largest spacing of the hand poses a pair is interpolated between
+constexpr int kStride = 10;         // the pairs that calibrate: every 10th (as the real-data section)
+constexpr double kPairGapS = 0.05;  // largest spacing of the hand poses a pair is interpolated between
 
 }  // namespace
 
@@ -45,7 +45,8 @@ void runTimeOffsetSection(const BenchArgs& args) {
                "chi-square %.2f).%s\n\n",
                streams.hand.size(), streams.camera.size(), e.offset_s * 1000.0, e.sigma_s.value_or(NAN) * 1000.0,
                e.correlation.offset_s * 1000.0, e.correlation.peak, e.correlation.overlap_s, e.correlation.moving_s,
-               e.refine_samples, e.reduced_chi2, e.warnings.empty() ? "" : (" Warnings: " + e.warnings.front()).c_str());
+               e.refine_samples, e.reduced_chi2,
+               e.warnings.empty() ? "" : (" Warnings: " + e.warnings.front()).c_str());
 
   FILE* csv = openOutput(args, "time_offset_eth.csv");
   std::fprintf(csv, "config,offset_ms,pairs,calibrating,ok,spread_rot_deg,spread_trans_mm\n");
@@ -94,8 +95,10 @@ void runTimeOffsetSection(const BenchArgs& args) {
   for (double ms = -20.0; ms <= 60.0 + 1e-9; ms += 5.0) scan.push_back(ms / 1000.0);
   scan.push_back(e.offset_s);
   std::sort(scan.begin(), scan.end());
-  std::fprintf(md, "Consistency against the offset (translation spread, mm, over all pairs; every %dth pair "
-               "calibrates; the estimate in bold):\n\n| configuration |", kStride);
+  std::fprintf(md,
+               "Consistency against the offset (translation spread, mm, over all pairs; every %dth pair "
+               "calibrates; the estimate in bold):\n\n| configuration |",
+               kStride);
   for (double d : scan) std::fprintf(md, d == e.offset_s ? " **%.1f** |" : " %.1f |", d * 1000.0);
   std::fprintf(md, "\n|---|");
   for (size_t k = 0; k < scan.size(); ++k) std::fprintf(md, "---|");

@@ -74,8 +74,7 @@ std::vector<double> angularSpeed(const RobotPoseBuffer& stream, double t0, doubl
   return speed;
 }
 
-SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStream& camera,
-                                        const TimeOffsetOptions& o) {
+SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStream& camera, const TimeOffsetOptions& o) {
   checkOptions(o);
   checkStream(robot, "robot stream");
   checkStream(camera, "camera stream");
@@ -90,9 +89,8 @@ SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStrea
   const double r0 = robot.front().stamp, r1 = robot.back().stamp;
   const double best_overlap = std::min(c1, r1 + max) - std::max(c0, r0 - max);
   if (best_overlap < o.speed_window_s) {
-    throw HandEyeError("time offset: the streams do not overlap: robot poses span " + span(robot) +
-                       ", camera poses " + span(camera) + ", offsets searched within +-" + formatFixed(max, 3) +
-                       " s (max_offset_s)");
+    throw HandEyeError("time offset: the streams do not overlap: robot poses span " + span(robot) + ", camera poses " +
+                       span(camera) + ", offsets searched within +-" + formatFixed(max, 3) + " s (max_offset_s)");
   }
   const int robot_in = posesWithin(robot, c0 - max, c1 + max), camera_in = posesWithin(camera, r0 - max, r1 + max);
   if (robot_in < need || camera_in < need) {
@@ -112,8 +110,8 @@ SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStrea
   }
   const std::vector<double> cs =
       angularSpeed(streamBuffer(camera), c0, res, static_cast<int>(count_c), o.speed_window_s, o.max_gap_s);
-  const std::vector<double> rs = angularSpeed(streamBuffer(robot), c0 - M * res, res,
-                                              static_cast<int>(count_c + 2 * M), o.speed_window_s, o.max_gap_s);
+  const std::vector<double> rs = angularSpeed(streamBuffer(robot), c0 - M * res, res, static_cast<int>(count_c + 2 * M),
+                                              o.speed_window_s, o.max_gap_s);
   const double min_speed = o.min_speed_deg_s / kRadToDeg;
 
   auto lag = [&](long m) {
@@ -185,8 +183,9 @@ SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStrea
     }
   }
   if (best_value < -1.5) {
-    throw HandEyeError("time offset: no moving segment: the angular speeds do not vary where the streams overlap "
-                       "(the robot still, or turning at one constant speed)");
+    throw HandEyeError(
+        "time offset: no moving segment: the angular speeds do not vary where the streams overlap "
+        "(the robot still, or turning at one constant speed)");
   }
   Lag best_lag;
   for (long m = std::max(-M, best - stride); m <= std::min(M, best + stride); ++m) {

@@ -40,8 +40,7 @@ PoseStream parsePoseCsv(const std::string& text, const std::string& source, bool
       if (!std::isfinite(x)) throw HandEyeError(where + "a NaN or infinite value");
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > kQuaternionNormTolerance) {
-      throw HandEyeError(where + "the quaternion [qx, qy, qz, qw] has norm " + formatFixed(q.norm(), 6) +
-                         ", not 1");
+      throw HandEyeError(where + "the quaternion [qx, qy, qz, qw] has norm " + formatFixed(q.norm(), 6) + ", not 1");
     }
     if (!out.empty() && !(v[0] > out.back().stamp)) {
       throw HandEyeError(where + "stamp " + formatFixed(v[0], 6) + " is not after the previous one (" +

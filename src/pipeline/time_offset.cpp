@@ -96,9 +96,10 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
   if (!o.refine) return est;
   if (!(o.refine_step_s > 0.0) || !(o.refine_window_s >= o.refine_step_s) || o.refine_max_widen < 0 ||
       o.refine_max_samples < kMinRefineSamples) {
-    throw HandEyeError("time offset refinement: refine_step_s must be positive, refine_window_s at least that, "
-                       "refine_max_widen not negative and refine_max_samples at least " +
-                       std::to_string(kMinRefineSamples));
+    throw HandEyeError(
+        "time offset refinement: refine_step_s must be positive, refine_window_s at least that, "
+        "refine_max_widen not negative and refine_max_samples at least " +
+        std::to_string(kMinRefineSamples));
   }
 
   // Camera poses with robot poses around them for every offset the search may try.
@@ -201,7 +202,8 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
       if (!costs.count(j)) costs[j] = cost(d0 + j * step);
   };
   auto lowest = [&]() {
-    return std::min_element(costs.begin(), costs.end(), [](const auto& a, const auto& b) { return a.second < b.second; })
+    return std::min_element(costs.begin(), costs.end(),
+                            [](const auto& a, const auto& b) { return a.second < b.second; })
         ->first;
   };
   evaluate(-J, J);
@@ -235,8 +237,9 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
   }
   const Eigen::Vector3d abc = A.colPivHouseholderQr().solve(y);
   if (!(abc(0) > 0.0)) {
-    est.warnings.push_back("the refined cost does not curve about its minimum: the offset is not observable from "
-                           "these poses (the robot still at every camera pose?); the correlation's offset is kept");
+    est.warnings.push_back(
+        "the refined cost does not curve about its minimum: the offset is not observable from "
+        "these poses (the robot still at every camera pose?); the correlation's offset is kept");
     return est;
   }
   const double x = std::clamp(-abc(1) / (2.0 * abc(0)), -1.0, 1.0);

@@ -42,8 +42,8 @@ void writeProfile(const std::string& path, const TimeOffsetEstimate& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string robot_csv, camera_csv, camera_pose = "camera_in_target", setup_text = "eye_in_hand", config_path,
-                                      output, profile_out;
+  std::string robot_csv, camera_csv, camera_pose = "camera_in_target", setup_text = "eye_in_hand", config_path, output,
+                                     profile_out;
   TimeOffsetOptions o;
   bool no_refine = false;
   int calibration_samples = 200;
@@ -98,7 +98,8 @@ int main(int argc, char** argv) {
       "Consistency: the target pose each pair implies (B_i X C_i for eye_in_hand), RMS about their mean.\n"
       "Exit status: 0 on success, 1 on bad input (files, too few poses, no moving segment, streams that do not\n"
       "overlap), 2 on a usage error.\n";
-  if (const auto code = tools::parseCommandLine(argc, argv, "handeye_time_offset", desc, vm, nullptr, nullptr, epilogue)) {
+  if (const auto code =
+          tools::parseCommandLine(argc, argv, "handeye_time_offset", desc, vm, nullptr, nullptr, epilogue)) {
     return *code;
   }
   if (robot_csv.empty() || camera_csv.empty()) {
@@ -119,9 +120,10 @@ int main(int argc, char** argv) {
 
     const TimeOffsetEstimate e = estimateTimeOffset(robot, camera, setup, options, o);
     const SpeedCorrelation& c = e.correlation;
-    std::printf("correlation: offset %.2f ms, peak %.3f (overlap %.1f s, robot moving %.1f s, largest angular speed "
-                "%.1f deg/s)\n",
-                c.offset_s * 1000.0, c.peak, c.overlap_s, c.moving_s, c.max_speed_deg_s);
+    std::printf(
+        "correlation: offset %.2f ms, peak %.3f (overlap %.1f s, robot moving %.1f s, largest angular speed "
+        "%.1f deg/s)\n",
+        c.offset_s * 1000.0, c.peak, c.overlap_s, c.moving_s, c.max_speed_deg_s);
     if (e.sigma_s) {
       std::printf("refined: offset %.2f ms +- %.2f ms (1-sigma; %d camera poses, reduced chi-square %.2f)\n",
                   e.offset_s * 1000.0, *e.sigma_s * 1000.0, e.refine_samples, e.reduced_chi2);
@@ -130,9 +132,10 @@ int main(int argc, char** argv) {
     std::printf("time offset (camera stamp minus robot stamp): %s\n", describe(e).c_str());
     if (!profile_out.empty()) writeProfile(profile_out, e);
 
-    std::printf("consistency: the target pose each pair implies, RMS about their mean (%s + %s refinement, at most "
-                "%d pairs calibrate)\n",
-                options.method.c_str(), toString(options.refine).c_str(), calibration_samples);
+    std::printf(
+        "consistency: the target pose each pair implies, RMS about their mean (%s + %s refinement, at most "
+        "%d pairs calibrate)\n",
+        options.method.c_str(), toString(options.refine).c_str(), calibration_samples);
     std::printf("  offset ms   pairs   rotation deg   translation mm\n");
     OffsetCalibration at_estimate;
     for (const double d : {0.0, e.offset_s}) {

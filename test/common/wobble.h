@@ -35,13 +35,14 @@ struct RecordedStreams {
 };
 
 template <class Trajectory>
-RecordedStreams record(const Trajectory& traj, Setup setup, double offset_s, double t0 = 100.0, double duration_s = 20.0,
-                       double robot_hz = 200.0, double camera_hz = 30.0, double noise_deg = 0.0,
-                       double noise_mm = 0.0, uint64_t seed = 5) {
+RecordedStreams record(const Trajectory& traj, Setup setup, double offset_s, double t0 = 100.0,
+                       double duration_s = 20.0, double robot_hz = 200.0, double camera_hz = 30.0,
+                       double noise_deg = 0.0, double noise_mm = 0.0, uint64_t seed = 5) {
   RecordedStreams r;
   r.parent_T_camera = makePose(Eigen::Vector3d(0.1, -0.2, 1.5), Eigen::Vector3d(0.02, -0.01, 0.05));
-  r.anchor_T_target = setup == Setup::EyeInHand ? makePose(Eigen::Vector3d(3.0, 0.1, 0.0), Eigen::Vector3d(0.5, 0, -0.2))
-                                                : makePose(Eigen::Vector3d(0.2, 0.0, 0.3), Eigen::Vector3d(0, 0, 0.1));
+  r.anchor_T_target = setup == Setup::EyeInHand
+                          ? makePose(Eigen::Vector3d(3.0, 0.1, 0.0), Eigen::Vector3d(0.5, 0, -0.2))
+                          : makePose(Eigen::Vector3d(0.2, 0.0, 0.3), Eigen::Vector3d(0, 0, 0.1));
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   for (int k = 0; k / robot_hz <= duration_s; ++k) {

@@ -31,7 +31,8 @@ TEST(PoseCsv, ReadsStampsPosesCommentsAndBlanksWithCommasOrSpaces) {
       "# t, x, y, z, qx, qy, qz, qw\n"
       "10.0, 0.1, 0.2, 0.3, 0, 0, 0, 1\n"
       "\n"
-      "10.5 1 2 3 0 0 " + std::to_string(h) + " " + std::to_string(h) + "\r\n";
+      "10.5 1 2 3 0 0 " +
+      std::to_string(h) + " " + std::to_string(h) + "\r\n";
   const PoseStream s = parsePoseCsv(text, "poses.csv");
   ASSERT_EQ(s.size(), 2u);
   EXPECT_DOUBLE_EQ(s[0].stamp, 10.0);
@@ -50,8 +51,9 @@ TEST(PoseCsv, BadLinesNameTheFileTheLineAndTheProblem) {
   EXPECT_NE(errorOf("1, nan, 0, 0, 0, 0, 0, 1\n").find("poses.csv:1: a NaN or infinite value"), std::string::npos);
   EXPECT_NE(errorOf("1, 0, 0, 0, 0, 0, 0, 2\n").find("poses.csv:1: the quaternion [qx, qy, qz, qw] has norm 2"),
             std::string::npos);
-  EXPECT_NE(errorOf("2, 0, 0, 0, 0, 0, 0, 1\n1, 0, 0, 0, 0, 0, 0, 1\n").find("poses.csv:2: stamp 1.000000 is not after"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("2, 0, 0, 0, 0, 0, 0, 1\n1, 0, 0, 0, 0, 0, 0, 1\n").find("poses.csv:2: stamp 1.000000 is not after"),
+      std::string::npos);
   EXPECT_NE(errorOf("# only a comment\n").find("poses.csv: no pose"), std::string::npos);
   EXPECT_THROW(loadPoseCsv("/nonexistent/poses.csv"), HandEyeError);
 }

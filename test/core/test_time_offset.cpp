@@ -67,8 +67,8 @@ std::vector<Sample> feed(SamplePairer* pairer, const PoseStream& robot, const Po
 TEST(AngularSpeed, IsTheRateOfAConstantTurnAndUndefinedOutsideTheStream) {
   PoseStream s;
   const Eigen::Vector3d axis = Eigen::Vector3d(1, 2, -1).normalized();
-  for (int k = 0; k <= 100; ++k) s.push_back({10.0 + 0.01 * k, makePose(Eigen::Vector3d(0.5 * 0.01 * k * axis),
-                                                                       Eigen::Vector3d(0, 0, 0))});
+  for (int k = 0; k <= 100; ++k)
+    s.push_back({10.0 + 0.01 * k, makePose(Eigen::Vector3d(0.5 * 0.01 * k * axis), Eigen::Vector3d(0, 0, 0))});
   const std::vector<double> v = angularSpeed(streamBuffer(s), 9.9, 0.01, 141, 0.1, 0.05);
   int defined = 0;
   for (size_t k = 0; k < v.size(); ++k) {
@@ -150,7 +150,8 @@ TEST(CorrelateAngularSpeeds, NamesBadInput) {
   expectError([&] { correlateAngularSpeeds(still, still_camera); }, "no moving segment");
   // Turning at one constant speed: moving, but nothing to align.
   PoseStream steady;
-  for (const auto& p : r.robot) steady.push_back({p.stamp, makePose(Eigen::Vector3d(0, 0, 0.5 * p.stamp), Eigen::Vector3d(0, 0, 0))});
+  for (const auto& p : r.robot)
+    steady.push_back({p.stamp, makePose(Eigen::Vector3d(0, 0, 0.5 * p.stamp), Eigen::Vector3d(0, 0, 0))});
   expectError([&] { correlateAngularSpeeds(steady, steady); }, "do not vary");
   // Stamps out of order, a NaN.
   PoseStream unordered = r.camera;
@@ -248,8 +249,8 @@ TEST(SamplePairer, PairsWithTheRobotPoseAtTheStampMinusTheOffsetAndRecordsRawSta
   EXPECT_GT(wrong_taken.size(), 80u);
   double worst = 0.0;
   for (const Sample& s : wrong_taken) {
-    worst = std::max(worst, poseError(s.base_T_effector * r.parent_T_camera * s.camera_T_target, r.anchor_T_target)
-                                .translation);
+    worst = std::max(
+        worst, poseError(s.base_T_effector * r.parent_T_camera * s.camera_T_target, r.anchor_T_target).translation);
   }
   EXPECT_GT(worst, 2e-3);
 }

@@ -233,7 +233,8 @@ int main(int argc, char** argv) {
     e << "poses: " << poses << "\nobservations: " << observations << "\nnot_finite: " << nan
       << "\nnon_unit_quaternion: " << non_unit << "\nstale: " << stale << "\nextrapolation: " << future
       << "\noutlier_while_moving: " << outlier << "\ntf_gap_messages: " << gap_messages
-      << "\ncamera_stamp_offset_s: 0.013\ntime_offset_s: " << stamp_offset << "\npause_s: " << pause << "\nmove_s: " << move << "\nstart_s: " << start
+      << "\ncamera_stamp_offset_s: 0.013\ntime_offset_s: " << stamp_offset << "\npause_s: " << pause
+      << "\nmove_s: " << move << "\nstart_s: " << start
       << "\n";
   }
   return 0;

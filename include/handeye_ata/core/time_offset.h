@@ -34,21 +34,21 @@ struct TimeOffsetOptions {
   double min_moving_s = 1.0;     // ...and both have to move this long together (the camera seeing the target)
   int min_poses = 10;            // poses each stream needs where the other covers it
   // Step 2 (pipeline/time_offset.h).
-  bool refine = true;              // false: the correlation's estimate alone (no uncertainty)
-  double refine_window_s = 0.01;   // the 1-D search spans the correlation peak +- this...
-  double refine_step_s = 0.001;    // ...on this grid, moved on while the minimum is at its edge
-  int refine_max_widen = 10;       // at most this many moves
-  int refine_max_samples = 300;    // camera poses the refinement uses, evenly spread over the stream
+  bool refine = true;             // false: the correlation's estimate alone (no uncertainty)
+  double refine_window_s = 0.01;  // the 1-D search spans the correlation peak +- this...
+  double refine_step_s = 0.001;   // ...on this grid, moved on while the minimum is at its edge
+  int refine_max_widen = 10;      // at most this many moves
+  int refine_max_samples = 300;   // camera poses the refinement uses, evenly spread over the stream
 };
 
 /// Step 1's result.
 struct SpeedCorrelation {
-  double offset_s = 0.0;        // camera stamp minus robot stamp of the same instant
-  double peak = 0.0;            // normalised correlation at the peak (1 = the same speed profile)
-  double overlap_s = 0.0;       // time both speeds are defined at the peak's lag
-  double moving_s = 0.0;        // of which both turn faster than min_speed_deg_s
+  double offset_s = 0.0;         // camera stamp minus robot stamp of the same instant
+  double peak = 0.0;             // normalised correlation at the peak (1 = the same speed profile)
+  double overlap_s = 0.0;        // time both speeds are defined at the peak's lag
+  double moving_s = 0.0;         // of which both turn faster than min_speed_deg_s
   double max_speed_deg_s = 0.0;  // the robot's largest angular speed there
-  int robot_poses = 0;          // in the streams
+  int robot_poses = 0;           // in the streams
   int camera_poses = 0;
   std::vector<std::pair<double, double>> curve;  // (offset s, correlation) at the coarse lags searched
 };
@@ -70,8 +70,8 @@ struct TimeOffsetEstimate {
   std::optional<double> sigma_s;  // 1-sigma; set by the refinement (step 2) only
   std::string method;             // "correlation" or "correlation + pose refinement profile"
   SpeedCorrelation correlation;
-  int refine_samples = 0;        // camera poses the refinement used
-  double reduced_chi2 = 0.0;     // of the refinement at the estimate (the factor sigma_s includes)
+  int refine_samples = 0;                          // camera poses the refinement used
+  double reduced_chi2 = 0.0;                       // of the refinement at the estimate (the factor sigma_s includes)
   std::vector<std::pair<double, double>> profile;  // (offset s, refined cost) of the 1-D search
   std::vector<std::string> warnings;
 };

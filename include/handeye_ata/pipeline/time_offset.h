@@ -39,9 +39,9 @@ SampleSet pairedSet(const PoseStream& robot, const PoseStream& camera, Setup set
 /// A calibration of two streams paired at one offset, judged by the target spread over every pair.
 struct OffsetCalibration {
   double offset_s = 0.0;
-  int pairs = 0;              // camera poses paired
-  CalibrationResult result;   // from at most max_samples of the pairs, evenly spread
-  TargetSpread spread;        // over every pair, with the result's hand-eye transform
+  int pairs = 0;             // camera poses paired
+  CalibrationResult result;  // from at most max_samples of the pairs, evenly spread
+  TargetSpread spread;       // over every pair, with the result's hand-eye transform
 };
 OffsetCalibration calibrateAtOffset(const PoseStream& robot, const PoseStream& camera, Setup setup,
                                     double time_offset_s, const CalibrationOptions& options, double max_gap_s,
