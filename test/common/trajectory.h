@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "handeye_ata/core/pairing.h"
 #include "handeye_ata/core/se3.h"
 
 namespace handeye_ata {
@@ -42,6 +43,16 @@ struct PausingTrajectory {
     return out;
   }
 };
+
+/// A pose as the pairing receives it from a message (quaternion [qx, qy, qz, qw]).
+inline StampedPose stamped(double t, const Eigen::Isometry3d& T) {
+  StampedPose p;
+  p.stamp = t;
+  p.translation = T.translation();
+  const Eigen::Quaterniond q(T.linear());
+  p.rotation_xyzw = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+  return p;
+}
 
 }  // namespace test
 }  // namespace handeye_ata

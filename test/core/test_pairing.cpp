@@ -13,17 +13,9 @@
 
 using namespace handeye_ata;
 using handeye_ata::test::PausingTrajectory;
+using handeye_ata::test::stamped;
 
 namespace {
-
-StampedPose stamped(double t, const Eigen::Isometry3d& T) {
-  StampedPose p;
-  p.stamp = t;
-  p.translation = T.translation();
-  const Eigen::Quaterniond q(T.linear());
-  p.rotation_xyzw = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
-  return p;
-}
 
 // Four poses rotated about different axes, far enough apart for the auto mode defaults.
 PausingTrajectory fourPoses() {

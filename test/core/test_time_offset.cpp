@@ -14,6 +14,7 @@
 
 using namespace handeye_ata;
 using handeye_ata::test::record;
+using handeye_ata::test::stamped;
 using handeye_ata::test::Wobble;
 
 namespace {
@@ -33,15 +34,6 @@ PoseStream invert(const PoseStream& s) {
   PoseStream out = s;
   for (auto& p : out) p.pose = p.pose.inverse();
   return out;
-}
-
-StampedPose stamped(double t, const Eigen::Isometry3d& T) {
-  StampedPose p;
-  p.stamp = t;
-  p.translation = T.translation();
-  const Eigen::Quaterniond q(T.linear());
-  p.rotation_xyzw = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
-  return p;
 }
 
 // Feeds both streams to `pairer` in stamp order, as they arrive live (each camera pose once the robot poses up to its
