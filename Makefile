@@ -69,10 +69,10 @@ bench-detection: build
 	$(WS)/devel/lib/handeye_ata/handeye_bench_detection --images 20
 
 # The camera-robot time offset on simulated bags against their truth (docs/benchmarks.md, "Time offset"); a
-# measurement, not a test. BENCH_TIME_OFFSET_ARGS: e.g. --seeds 1 --offsets-ms 50 for a quick run.
+# measurement, not a test (about 15 min per bag on 2 shared cores). BENCH_TIME_OFFSET_ARGS: e.g. --runs 1:50.
 BENCH_TIME_OFFSET_ARGS ?=
 bench-time-offset: build
-	source $(WS)/devel/setup.bash && /usr/bin/python3 $(ROOT)/scripts/bench_time_offset --compensate $(BENCH_TIME_OFFSET_ARGS)
+	source $(WS)/devel/setup.bash && /usr/bin/python3 $(ROOT)/scripts/bench_time_offset --compensate --reuse $(BENCH_TIME_OFFSET_ARGS)
 
 # The README's rviz screenshot (docs/images/rviz_handeye.png) from the demo's bag and result (run `make demo` first).
 screenshot: build
