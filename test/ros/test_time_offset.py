@@ -104,9 +104,9 @@ class TimeOffset(unittest.TestCase):
         truth = from_yaml(load_yaml(self.truth)['transform'])
         _, without = error(from_msg(self.first.transform.transform), truth)
         _, with_offset = error(from_msg(self.second.transform.transform), truth)
+        used = (self.first.samples_used, self.second.samples_used)
         print('continuous collection, translation error against the truth: %.3f mm paired at 0, %.3f mm at the '
-              'estimate (%d and %d samples)' % (without, with_offset, self.first.samples_used,
-                                                 self.second.samples_used))
+              'estimate (%d and %d samples)' % ((without, with_offset) + used))
         self.assertGreater(self.second.samples_used, 20)
         self.assertLess(with_offset, 1.0)
         self.assertGreater(without, 2.0 * with_offset)
