@@ -298,6 +298,7 @@ void emitTimeOffset(YAML::Emitter& out, const TimeOffsetReport& report) {
       out << YAML::Key << "refinement" << YAML::Value << YAML::Flow << YAML::BeginMap;
       out << YAML::Key << "samples" << YAML::Value << e.refine_samples;
       out << YAML::Key << "reduced_chi2" << YAML::Value << e.reduced_chi2;
+      out << YAML::Key << "correlation_time" << YAML::Value << e.correlation_time;
       out << YAML::EndMap;
     }
     out << YAML::Key << "warnings" << YAML::Value << YAML::BeginSeq;

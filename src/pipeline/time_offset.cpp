@@ -18,6 +18,36 @@ namespace {
 constexpr int kInitialSamples = 60;  // the closed-form start: enough motions for every method, fast with all pairs
 constexpr int kMinRefineSamples = 10;
 
+// Integrated autocorrelation time of a sequence of residual vectors in stamp order, 1 + 2 sum of the lag-k
+// autocorrelations (averaged over the components) up to the first that is not positive: the factor by which
+// correlated errors shrink the number of independent samples (1 = independent).
+double correlationTime(const std::vector<Vector6d>& r) {
+  const size_t n = r.size();
+  if (n < 8) return 1.0;
+  Vector6d mean = Vector6d::Zero();
+  for (const auto& v : r) mean += v;
+  mean /= static_cast<double>(n);
+  Vector6d var = Vector6d::Zero();
+  for (const auto& v : r) var += (v - mean).cwiseAbs2();
+  double tau = 1.0;
+  for (size_t k = 1; k <= n / 4; ++k) {
+    double rho = 0.0;
+    int components = 0;
+    for (int c = 0; c < 6; ++c) {
+      if (!(var(c) > 0.0)) continue;
+      double sum = 0.0;
+      for (size_t i = 0; i + k < n; ++i) sum += (r[i](c) - mean(c)) * (r[i + k](c) - mean(c));
+      rho += sum / var(c);
+      ++components;
+    }
+    if (components == 0) break;
+    rho /= components;
+    if (!(rho > 0.0)) break;
+    tau += 2.0 * rho;
+  }
+  return tau;
+}
+
 // `n` indices of `from`, evenly spread.
 std::vector<int> spreadOut(const std::vector<int>& from, int n) {
   if (static_cast<int>(from.size()) <= n) return from;
@@ -181,6 +211,7 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
   ropt.compute_covariance = false;
   Eigen::Isometry3d H = initial.parent_T_camera, F = initial.anchor_T_target;
   double last_chi2 = 0.0;
+  std::vector<Vector6d> last_residuals;  // of the camera poses, in stamp order
   auto cost = [&](double d) {
     PoseData data;
     data.setup = setup;
@@ -192,6 +223,14 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
     H = out.parent_T_camera;
     F = out.anchor_T_target;
     last_chi2 = out.reduced_chi2;
+    last_residuals.clear();
+    for (size_t k = 0; k < out.base_T_effector.size(); ++k) {
+      const Eigen::Isometry3d predicted = H.inverse() * anchorTParent(setup, out.base_T_effector[k]).inverse() * F;
+      const Eigen::Isometry3d e = predicted.inverse() * data.camera_T_target[k];
+      Vector6d v;
+      v << logSO3(e.linear()), e.translation();
+      last_residuals.push_back(v);
+    }
     return out.final_cost;
   };
   const double step = o.refine_step_s;
@@ -244,10 +283,11 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
   }
   const double x = std::clamp(-abc(1) / (2.0 * abc(0)), -1.0, 1.0);
   est.offset_s = d0 + (best + x) * step;
-  cost(est.offset_s);  // the solution there, for its reduced chi-square
+  cost(est.offset_s);  // the solution there, for its reduced chi-square and residuals
   est.reduced_chi2 = last_chi2;
+  est.correlation_time = correlationTime(last_residuals);
   const double curvature = 2.0 * abc(0) / (step * step);  // cost''(d), 1/s^2
-  est.sigma_s = std::sqrt(std::max(last_chi2, 1e-12) / curvature);
+  est.sigma_s = std::sqrt(std::max(last_chi2, 1e-12) * est.correlation_time / curvature);
   est.method = "correlation + pose refinement profile";
   return est;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "../common/wobble.h"
 #include "handeye_ata/core/error.h"
@@ -41,6 +42,7 @@ TEST(EstimateTimeOffset, RefinesTheCorrelationToWithinItsUncertainty) {
       EXPECT_GT(e.refine_samples, 250);
       EXPECT_GT(e.profile.size(), 10u);
       EXPECT_NEAR(e.reduced_chi2, 1.0, 0.3);  // the sigmas are the data's
+      EXPECT_LT(e.correlation_time, 1.5);     // independent noise
       EXPECT_TRUE(e.warnings.empty()) << e.warnings.front();
     }
   }
@@ -111,4 +113,26 @@ TEST(TargetSpread, ShrinksWhenTheOffsetIsCompensated) {
   EXPECT_LT(a.rotation_deg, 0.1);
   EXPECT_GT(b.translation_mm, 5.0 * a.translation_mm);
   EXPECT_GT(b.rotation_deg, 5.0 * a.rotation_deg);
+}
+
+TEST(EstimateTimeOffset, CorrelatedCameraErrorsWidenTheUncertainty) {
+  // The same session with each camera pose error held for 16 frames (a detector's bias for a view): the reduced
+  // chi-square stays, but the poses are no longer independent.
+  const auto white = record(Wobble(), Setup::EyeInHand, 0.05, 100.0, 20.0, 200.0, 30.0, 0.1, 0.3, 6);
+  auto held = record(Wobble(), Setup::EyeInHand, 0.05, 100.0, 20.0, 200.0, 30.0, 0.0, 0.0, 6);
+  const PoseStream exact = held.camera;
+  for (size_t k = 0; k < held.camera.size(); ++k) {
+    const size_t from = k - k % 16;  // the error of frame `from`, as white has it there
+    held.camera[k].pose = exact[k].pose * exact[from].pose.inverse() * white.camera[from].pose;
+  }
+  const TimeOffsetEstimate a = estimateTimeOffset(white.robot, white.camera, Setup::EyeInHand, noisyOptions());
+  const TimeOffsetEstimate b = estimateTimeOffset(held.robot, held.camera, Setup::EyeInHand, noisyOptions());
+  ASSERT_TRUE(a.sigma_s && b.sigma_s);
+  std::printf("independent: %.3f +- %.3f ms (correlation time %.2f); held: %.3f +- %.3f ms (correlation time %.2f)\n",
+              a.offset_s * 1e3, *a.sigma_s * 1e3, a.correlation_time, b.offset_s * 1e3, *b.sigma_s * 1e3,
+              b.correlation_time);
+  EXPECT_LT(a.correlation_time, 1.5);
+  EXPECT_GT(b.correlation_time, 4.0);
+  EXPECT_GT(*b.sigma_s, 1.8 * *a.sigma_s);
+  EXPECT_LT(std::abs(b.offset_s - 0.05), 4.0 * *b.sigma_s) << "sigma " << *b.sigma_s;
 }

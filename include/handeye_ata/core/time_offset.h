@@ -70,8 +70,9 @@ struct TimeOffsetEstimate {
   std::optional<double> sigma_s;  // 1-sigma; set by the refinement (step 2) only
   std::string method;             // "correlation" or "correlation + pose refinement profile"
   SpeedCorrelation correlation;
-  int refine_samples = 0;                          // camera poses the refinement used
-  double reduced_chi2 = 0.0;                       // of the refinement at the estimate (the factor sigma_s includes)
+  int refine_samples = 0;         // camera poses the refinement used
+  double reduced_chi2 = 0.0;      // of the refinement at the estimate (the factor sigma_s includes)
+  double correlation_time = 1.0;  // of the camera residuals in stamp order (the other factor sigma_s includes)
   std::vector<std::pair<double, double>> profile;  // (offset s, refined cost) of the 1-D search
   std::vector<std::string> warnings;
 };

@@ -10,8 +10,10 @@
 // smooth with kinks at every robot stamp (its derivative jumps there); the search needs no derivative, leaves the
 // refinement unchanged, and its parabola's curvature is the profile likelihood's: for Gaussian noise the
 // inverse of cost''(d) is the marginal variance of d (every other unknown at its best for each d), scaled here by
-// the reduced chi-square at the minimum as the refinement's own covariance is. It treats the camera poses as
-// independent: noise correlated over time makes the true uncertainty larger.
+// the reduced chi-square at the minimum as the refinement's own covariance is, and by the integrated
+// autocorrelation time of the camera residuals in stamp order: poses taken a few milliseconds apart share much of
+// their error (a detector's bias for one view, a robot's kinematic error along one move), so they count as fewer
+// independent ones (a variance inflation, as for the mean of a correlated series).
 #pragma once
 
 #include <Eigen/Geometry>
