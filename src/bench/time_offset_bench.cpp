@@ -42,10 +42,10 @@ void runTimeOffsetSection(const BenchArgs& args) {
                "minus hand stamp of the same instant, by `estimateTimeOffset` with its defaults (correlation of the "
                "angular speeds, then the pose refinement's profile, package default sigmas): **%.2f ms +- %.2f ms** "
                "(correlation %.2f ms, peak %.3f over %.1f s, the robot moving %.1f s; %d camera poses refined, reduced "
-               "chi-square %.2f).%s\n\n",
+               "chi-square %.2f, residual correlation time %.2f).%s\n\n",
                streams.hand.size(), streams.camera.size(), e.offset_s * 1000.0, e.sigma_s.value_or(NAN) * 1000.0,
                e.correlation.offset_s * 1000.0, e.correlation.peak, e.correlation.overlap_s, e.correlation.moving_s,
-               e.refine_samples, e.reduced_chi2,
+               e.refine_samples, e.reduced_chi2, e.correlation_time,
                e.warnings.empty() ? "" : (" Warnings: " + e.warnings.front()).c_str());
 
   FILE* csv = openOutput(args, "time_offset_eth.csv");

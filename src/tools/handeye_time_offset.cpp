@@ -125,8 +125,10 @@ int main(int argc, char** argv) {
         "%.1f deg/s)\n",
         c.offset_s * 1000.0, c.peak, c.overlap_s, c.moving_s, c.max_speed_deg_s);
     if (e.sigma_s) {
-      std::printf("refined: offset %.2f ms +- %.2f ms (1-sigma; %d camera poses, reduced chi-square %.2f)\n",
-                  e.offset_s * 1000.0, *e.sigma_s * 1000.0, e.refine_samples, e.reduced_chi2);
+      std::printf(
+          "refined: offset %.2f ms +- %.2f ms (1-sigma; %d camera poses, reduced chi-square %.2f, residual "
+          "correlation time %.2f)\n",
+          e.offset_s * 1000.0, *e.sigma_s * 1000.0, e.refine_samples, e.reduced_chi2, e.correlation_time);
     }
     for (const auto& w : e.warnings) std::printf("warning: %s\n", w.c_str());
     std::printf("time offset (camera stamp minus robot stamp): %s\n", describe(e).c_str());
