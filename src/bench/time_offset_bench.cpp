@@ -92,7 +92,12 @@ void runTimeOffsetSection(const BenchArgs& args) {
 
   // An independent check of the estimate: the consistency itself against the offset (its minimum should be near).
   std::vector<double> scan;
-  for (double ms = -20.0; ms <= 60.0 + 1e-9; ms += 5.0) scan.push_back(ms / 1000.0);
+  for (double ms = -20.0; ms <= 60.0 + 1e-9; ms += 10.0) scan.push_back(ms / 1000.0);
+  // 1 ms steps around both steps' answers.
+  const double lo = std::floor(std::min(e.offset_s, e.correlation.offset_s) * 1000.0) - 4.0;
+  const double hi = std::ceil(std::max(e.offset_s, e.correlation.offset_s) * 1000.0) + 4.0;
+  for (double ms = lo; ms <= hi + 1e-9; ms += 1.0)
+    if (std::fmod(ms, 10.0) != 0.0) scan.push_back(ms / 1000.0);
   scan.push_back(e.offset_s);
   std::sort(scan.begin(), scan.end());
   std::fprintf(md,
