@@ -22,7 +22,9 @@ robot_pose_topic: robot_pose      # pose of the effector in the base, geometry_m
 target_source: topic              # topic: target_pose_topic | tf: camera_frame -> target_frame from /tf (aruco_ros, apriltag_ros; mono)
 check_robot_pose_frame: true      # warn (~status, log) while robot pose messages have another frame_id than
                                   # robot_base_frame (a dVRK arm on setup joints: measured_cp in Cart); they are used anyway
-target_pose_topic: target_pose    # pose of the target in the left camera, PoseStamped or TransformStamped
+target_pose_topic: target_pose    # pose of the target in the left camera: PoseStamped, TransformStamped,
+                                  # PoseWithCovarianceStamped (its covariance kept) or handeye_ata/TargetDetection
+                                  # (target_detector's ~detection: covariance, corners and camera model kept)
 target_pose_right_topic: ""       # the same in the right camera; empty = mono (needs camera_right_frame)
 transform_target_poses: false     # a target pose whose frame_id is not its camera frame: false = rejected
                                   # (wrong_frame), true = brought into the camera frame through TF at its stamp (/tf)
@@ -37,6 +39,9 @@ mode: manual                      # manual (~take_sample takes the next valid pa
 max_gap_s: 0.05                   # s; the robot poses interpolated between may be at most this far apart
 max_age_s: 0.5                    # s; an observation this much older than the newest robot pose is stale
 max_wait_s: 0.5                   # s; how long an observation waits for robot poses after its stamp (else extrapolation)
+max_future_s: 10.0                # s; a robot pose, TF transform or observation stamped further ahead of the clock is refused
+                                  # (counted as future: one would hide every later TF as old data); a clock jumping back
+                                  # by more than 1 s (a bag played again) clears the buffers
 history_s: 10.0                   # s; robot poses kept for pairing (at least 2 x max_age_s)
 still_window_s: 0.2               # s; stillness window centred on the camera stamp; 0 = no stillness gate
 still_rotation_deg: 0.1           # deg; the robot may rotate at most this much within the window...
@@ -45,6 +50,23 @@ stereo_tolerance_s: 0.005         # s; left and right stamps at most this far ap
 quaternion_tolerance: 0.001       # largest accepted | |q| - 1 | of a received quaternion
 auto_min_rotation_deg: 5.0        # deg; auto: take a pose rotated at least this much from every sample taken...
 auto_min_translation_mm: 10.0     # mm; ...or moved at least this far from every sample taken
+stereo_check_rotation_deg: 0.5    # deg; stereo: a pair whose left pose differs from extrinsic * right pose by more...
+stereo_check_translation_mm: 2.0  # mm; ...or by more than this is rejected (stereo_inconsistent); 0 and 0 = no check;
+                                  # the check runs once the stereo extrinsic is known (TF, camera_info, stereo_baseline_m)
+
+# ---- pauses: a sample is the robust average of the still observations of one pause of the robot ----
+# The observations paired with a still robot form one pause while they lie within pause_window_s of its first and the
+# robot within still_rotation_deg / still_translation_mm of its pose then. The pause ends when one does not, when the
+# robot moves, when pause_max_observations are in, or when pause_window_s has passed; its consensus (the largest group
+# agreeing with one observation within pause_max_*, a strict majority) is averaged into the sample, which keeps their
+# number (observations) and their spread (camera_scatter: the camera's jitter). An observation that disagrees with the
+# consensus is rejected (inconsistent): a single glitched message neither becomes a sample nor replaces the good ones.
+# Use pause_min_observations >= 3 when every pause has that many images: then a lone observation is never a sample.
+pause_max_observations: 30        # observations averaged into one sample at most; 1 = every valid pair on its own
+pause_window_s: 1.0               # s; the observations of one pause lie within this time of its first
+pause_min_observations: 1         # a pause with fewer agreeing observations gives no sample (short_pause)
+pause_max_rotation_deg: 0.5       # deg; observations of one pause agree within this rotation of every camera pose...
+pause_max_translation_mm: 2.0     # mm; ...and this translation (or within 5 median spreads of the pause, if larger)
 
 # ---- time offset between camera and robot stamps (docs/file_formats.md, result file time_offset) -----------
 # The offset d = camera stamp minus robot stamp of the same instant (a camera driver that stamps on arrival: its

@@ -15,6 +15,8 @@ namespace handeye_ata {
 
 namespace {
 
+constexpr int kMaxImageSide = 100000;  // pixels; a camera_info larger than this is not a camera
+
 void checkFormat(const YAML::Node& root, const char* expected) {
   const std::string format = yamlText(yamlRequired(root, "format", ""), "format");
   if (format != expected) failField("format", "is '" + format + "', expected '" + expected + "'");
@@ -39,8 +41,8 @@ std::string isoTimeNow() {
 CameraModel parseCameraInfo(const YAML::Node& node, const std::string& field) {
   if (!node.IsMap()) failField(field, "expected a mapping {width, height, distortion_model, K, D}");
   CameraModel m;
-  if (node["width"]) m.width = static_cast<int>(yamlDouble(node["width"], field + ".width"));
-  if (node["height"]) m.height = static_cast<int>(yamlDouble(node["height"], field + ".height"));
+  if (node["width"]) m.width = yamlCount(node["width"], field + ".width", kMaxImageSide);
+  if (node["height"]) m.height = yamlCount(node["height"], field + ".height", kMaxImageSide);
   if (node["distortion_model"]) m.distortion_model = yamlText(node["distortion_model"], field + ".distortion_model");
   const Eigen::Matrix<double, 9, 1> K = yamlVector<9>(yamlRequired(node, "K", field), field + ".K");
   for (int r = 0; r < 3; ++r)
@@ -76,16 +78,41 @@ void emitCameraInfo(YAML::Emitter& out, const CameraModel& m) {
 
 namespace {
 
-std::vector<Eigen::Vector2d> parseCorners(const YAML::Node& node, const std::string& field, size_t expected) {
+std::vector<Eigen::Vector2d> parseCorners(const YAML::Node& node, const std::string& field) {
   if (!node.IsSequence()) failField(field, "expected a list of [u, v]");
   std::vector<Eigen::Vector2d> corners;
   for (size_t k = 0; k < node.size(); ++k) {
     corners.push_back(yamlVector<2>(node[k], field + "[" + std::to_string(k) + "]"));
   }
-  if (corners.size() != expected) {
-    failField(field, std::to_string(corners.size()) + " corners for " + std::to_string(expected) + " target_points");
-  }
   return corners;
+}
+
+std::vector<int> parseIndices(const YAML::Node& node, const std::string& field) {
+  if (!node.IsSequence()) failField(field, "expected a list of target point indices");
+  std::vector<int> ids;
+  for (size_t k = 0; k < node.size(); ++k) {
+    const std::string where = field + "[" + std::to_string(k) + "]";
+    const double v = yamlDouble(node[k], where);
+    if (v != std::floor(v) || v < 0.0 || v > 1e9) failField(where, "expected a non-negative integer");
+    ids.push_back(static_cast<int>(v));
+  }
+  return ids;
+}
+
+// The corners of one camera of a sample and their target point indices, checked against the set's target points.
+void parseSampleCorners(const YAML::Node& s, const std::string& field, const SampleSet& set, bool right,
+                        Sample* sample) {
+  const std::string corners_key = right ? "corners_right" : "corners";
+  const std::string ids_key = right ? "corner_ids_right" : "corner_ids";
+  const YAML::Node corners = s[corners_key];
+  const YAML::Node ids = s[ids_key];
+  if (!corners && !ids) return;
+  if (right && !sample->camera_right_T_target) failField(field + "." + (corners ? corners_key : ids_key), "given without camera_right");
+  if (!corners) failField(field + "." + ids_key, "given without " + corners_key);
+  (right ? sample->corners_right : sample->corners) = parseCorners(corners, field + "." + corners_key);
+  if (ids) (right ? sample->corner_ids_right : sample->corner_ids) = parseIndices(ids, field + "." + ids_key);
+  const std::string problem = cornersProblem(set, *sample, right);
+  if (!problem.empty()) failField(field + "." + (ids ? ids_key : corners_key), problem);
 }
 
 // 36 numbers, row-major, symmetric positive definite.
@@ -94,6 +121,22 @@ Matrix6d parseCovariance(const YAML::Node& node, const std::string& field) {
   const Matrix6d C = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(v.data());
   if (!isCovariance(C)) failField(field, "not a symmetric positive definite 6x6 matrix (36 numbers, row-major)");
   return C;
+}
+
+Matrix6d parseScatter(const YAML::Node& node, const std::string& field) {
+  const Eigen::Matrix<double, 36, 1> v = yamlVector<36>(node, field);
+  const Matrix6d C = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(v.data());
+  if (!isPositiveSemidefinite(C)) {
+    failField(field, "not a symmetric positive semi-definite 6x6 matrix (36 numbers, row-major)");
+  }
+  return C;
+}
+
+void emitIndices(YAML::Emitter& out, const char* key, const std::vector<int>& ids) {
+  if (ids.empty()) return;
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const int id : ids) out << id;
+  out << YAML::EndSeq;
 }
 
 void emitCorners(YAML::Emitter& out, const char* key, const std::vector<Eigen::Vector2d>& corners) {
@@ -159,13 +202,8 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
       if (s["camera_right"] && !s["camera_right"].IsNull()) {
         sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
       }
-      if (const YAML::Node corners = s["corners"]) {
-        sample.corners = parseCorners(corners, field + ".corners", set.target_points.size());
-      }
-      if (const YAML::Node corners = s["corners_right"]) {
-        if (!sample.camera_right_T_target) failField(field + ".corners_right", "given without camera_right");
-        sample.corners_right = parseCorners(corners, field + ".corners_right", set.target_points.size());
-      }
+      parseSampleCorners(s, field, set, false, &sample);
+      parseSampleCorners(s, field, set, true, &sample);
       if (const YAML::Node c = s["camera_covariance"]) {
         sample.camera_covariance = parseCovariance(c, field + ".camera_covariance");
       }
@@ -173,15 +211,27 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
         if (!sample.camera_right_T_target) failField(field + ".camera_right_covariance", "given without camera_right");
         sample.camera_right_covariance = parseCovariance(c, field + ".camera_right_covariance");
       }
+      if (const YAML::Node n = s["observations"]) {
+        const double v = yamlDouble(n, field + ".observations");
+        if (v != std::floor(v) || v < 0.0 || v > 1e9) failField(field + ".observations", "expected a non-negative integer");
+        sample.observations = static_cast<int>(v);
+      }
+      if (const YAML::Node c = s["camera_scatter"]) sample.camera_scatter = parseScatter(c, field + ".camera_scatter");
+      if (const YAML::Node c = s["camera_right_scatter"]) {
+        if (!sample.camera_right_T_target) failField(field + ".camera_right_scatter", "given without camera_right");
+        sample.camera_right_scatter = parseScatter(c, field + ".camera_right_scatter");
+      }
       set.samples.push_back(sample);
     }
     return set;
   } catch (const YamlFieldError& e) {
     throw HandEyeError(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
   }
 }
 
-SampleSet loadSamples(const std::string& path) { return parseSamples(readTextFile(path), path); }
+SampleSet loadSamples(const std::string& path) { return parseSamples(readTextFile(path, kMaxDataFileBytes), path); }
 
 std::string samplesToYaml(const SampleSet& set) {
   YAML::Emitter out;
@@ -226,9 +276,14 @@ std::string samplesToYaml(const SampleSet& set) {
       emitPose(out, *s.camera_right_T_target);
     }
     emitCorners(out, "corners", s.corners);
+    emitIndices(out, "corner_ids", s.corner_ids);
     emitCorners(out, "corners_right", s.corners_right);
+    emitIndices(out, "corner_ids_right", s.corner_ids_right);
     emitCovariance(out, "camera_covariance", s.camera_covariance);
     emitCovariance(out, "camera_right_covariance", s.camera_right_covariance);
+    if (s.observations > 0) out << YAML::Key << "observations" << YAML::Value << s.observations;
+    emitCovariance(out, "camera_scatter", s.camera_scatter);
+    emitCovariance(out, "camera_right_scatter", s.camera_right_scatter);
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
@@ -251,6 +306,75 @@ void emitUncertainty(YAML::Emitter& out, const Uncertainty& u) {
   out << YAML::Key << "covariance" << YAML::Value;
   yamlEmitVector(out, u.covariance.data(), 36);
   out << YAML::Comment("6x6 row-major, [rotation vector (rad); translation (m)] on parent_frame axes");
+  out << YAML::EndMap;
+}
+
+// The sigmas the refinement used and what their estimate says about each group.
+void emitNoise(YAML::Emitter& out, const CalibrationResult& r) {
+  const NoiseEstimate& n = r.noise;
+  auto present = [&](NoiseGroup g) { return n.mode == SigmaMode::Fixed || n[g].present; };
+  out << YAML::Key << "sigmas" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "mode" << YAML::Value << toString(n.mode);
+  out << YAML::Key << "robot_rotation_deg" << YAML::Value << r.sigmas.robot_rotation_deg;
+  out << YAML::Key << "robot_translation_m" << YAML::Value << r.sigmas.robot_translation_m;
+  out << YAML::Key << "camera_rotation_deg" << YAML::Value << r.sigmas.camera_rotation_deg;
+  out << YAML::Key << "camera_translation_m" << YAML::Value << r.sigmas.camera_translation_m;
+  if (r.stereo) {
+    out << YAML::Key << "stereo_rotation_deg" << YAML::Value << r.sigmas.stereo_rotation_deg;
+    out << YAML::Key << "stereo_translation_m" << YAML::Value << r.sigmas.stereo_translation_m;
+  }
+  if (n[NoiseGroup::CameraCovariance].present) {
+    out << YAML::Key << "camera_covariance_scale" << YAML::Value << r.sigmas.camera_covariance_scale;
+  }
+  if (r.refine == Refinement::Reprojection) out << YAML::Key << "pixel_px" << YAML::Value << r.sigmas.pixel_px;
+  out << YAML::EndMap;
+  if (n.mode == SigmaMode::Fixed) return;
+  out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
+  out << YAML::Comment("the sigmas estimated from the residuals (variance components), group by group");
+  out << YAML::Key << "iterations" << YAML::Value << n.iterations;
+  out << YAML::Key << "converged" << YAML::Value << n.converged;
+  out << YAML::Key << "groups" << YAML::Value << YAML::BeginMap;
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    const NoiseGroup group = static_cast<NoiseGroup>(g);
+    const GroupEstimate& e = n[group];
+    if (!present(group) || !e.present) continue;
+    out << YAML::Key << toString(group) << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "sigma" << YAML::Value << e.sigma;
+    out << YAML::Key << "unit" << YAML::Value << unitOf(group);
+    out << YAML::Key << "prior" << YAML::Value << e.prior;
+    // null when the data do not determine the sigma (no finite uncertainty): a result holds no infinite figure.
+    out << YAML::Key << "relative_uncertainty" << YAML::Value;
+    if (std::isfinite(e.relative_uncertainty)) {
+      out << e.relative_uncertainty;
+    } else {
+      out << YAML::Null;
+    }
+    out << YAML::Key << "determined" << YAML::Value << e.determined;
+    out << YAML::Key << "residuals" << YAML::Value << e.residuals;
+    out << YAML::Key << "redundancy" << YAML::Value << e.redundancy;
+    if (!e.note.empty()) out << YAML::Key << "note" << YAML::Value << e.note;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "inseparable" << YAML::Value << YAML::BeginSeq;
+  for (const auto& p : n.inseparable) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "groups" << YAML::Value << YAML::Flow << YAML::BeginSeq << toString(p.a) << toString(p.b)
+        << YAML::EndSeq;
+    out << YAML::Key << "correlation" << YAML::Value << p.correlation;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "notes" << YAML::Value << YAML::BeginSeq;
+  for (const auto& note : n.notes) out << note;
+  out << YAML::EndSeq << YAML::EndMap;
+}
+
+void emitMedians(YAML::Emitter& out, const char* key, const Validation& v) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "rotation_deg" << YAML::Value << v.median_rotation_deg;
+  out << YAML::Key << "translation_mm" << YAML::Value << v.median_translation_mm;
+  if (v.median_pixels) out << YAML::Key << "pixels" << YAML::Value << *v.median_pixels;
   out << YAML::EndMap;
 }
 
@@ -356,6 +480,11 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "left_out_small_rotation" << YAML::Value << r.motions.left_out_small_rotation;
   out << YAML::Key << "left_out_near_180" << YAML::Value << r.motions.left_out_near_180;
   out << YAML::EndMap;
+  if (!r.subsampled.empty()) {
+    out << YAML::Key << "subsampled" << YAML::Value << YAML::BeginSeq;
+    for (const auto& line : r.subsampled) out << line;
+    out << YAML::EndSeq;
+  }
   out << YAML::Key << "residual_rms" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "rotation_deg" << YAML::Value << r.rms_rotation_deg;
   out << YAML::Key << "translation_mm" << YAML::Value << r.rms_translation_mm;
@@ -370,18 +499,7 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "solver" << YAML::Value << r.solver_iterations;
   out << YAML::Key << "refine" << YAML::Value << r.refine_iterations;
   out << YAML::EndMap;
-  if (r.refine == Refinement::Pose) {
-    out << YAML::Key << "sigmas" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "robot_rotation_deg" << YAML::Value << r.sigmas.robot_rotation_deg;
-    out << YAML::Key << "robot_translation_m" << YAML::Value << r.sigmas.robot_translation_m;
-    out << YAML::Key << "camera_rotation_deg" << YAML::Value << r.sigmas.camera_rotation_deg;
-    out << YAML::Key << "camera_translation_m" << YAML::Value << r.sigmas.camera_translation_m;
-    if (r.stereo) {
-      out << YAML::Key << "stereo_rotation_deg" << YAML::Value << r.sigmas.stereo_rotation_deg;
-      out << YAML::Key << "stereo_translation_m" << YAML::Value << r.sigmas.stereo_translation_m;
-    }
-    out << YAML::EndMap;
-  }
+  if (r.refine == Refinement::Pose || r.refine == Refinement::Reprojection) emitNoise(out, r);
   if (r.uncertainty) {
     out << YAML::Key << "uncertainty" << YAML::Value;
     emitUncertainty(out, *r.uncertainty);
@@ -410,6 +528,18 @@ std::string resultToYaml(const CalibrationResult& r) {
       out << YAML::EndMap;
     }
     out << YAML::EndSeq << YAML::EndMap;
+  }
+  if (r.start_check) {
+    const StartComparison& c = *r.start_check;
+    out << YAML::Key << "start_check" << YAML::Value << YAML::BeginMap;
+    out << YAML::Comment("the refined result against the closed-form one it started from, by Eq. 30 (medians)");
+    out << YAML::Key << "kept" << YAML::Value << (c.kept_refined ? "refined" : "closed_form");
+    out << YAML::Key << "score" << YAML::Value << c.score;
+    out << YAML::Key << "difference_sigmas" << YAML::Value << c.difference_sigmas;
+    out << YAML::Key << "reason" << YAML::Value << c.reason;
+    emitMedians(out, "refined", c.refined);
+    emitMedians(out, "closed_form", c.closed_form);
+    out << YAML::EndMap;
   }
   out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "verdict" << YAML::Value << r.diagnostics.verdict;
@@ -456,6 +586,17 @@ void saveResult(const std::string& path, const CalibrationResult& result) {
   writeFileAtomically(path, resultToYaml(result));
 }
 
+namespace {
+
+// root[key] when present (it must then be a mapping); an undefined node otherwise.
+YAML::Node optionalMap(const YAML::Node& root, const char* key) {
+  const YAML::Node n = root[key];
+  if (n && !n.IsMap()) failField(key, "expected a mapping");
+  return n;
+}
+
+}  // namespace
+
 ResultFile parseResult(const std::string& yaml_text, const std::string& source) {
   const YAML::Node root = loadYamlMapping(yaml_text, source);
   try {
@@ -476,37 +617,40 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
         failField("stereo", "expected true or false");
       }
     }
-    if (root["samples_used"]) r.samples_used = static_cast<int>(yamlDouble(root["samples_used"], "samples_used"));
-    if (const YAML::Node rms = root["residual_rms"]) {
+    if (root["samples_used"]) r.samples_used = yamlCount(root["samples_used"], "samples_used");
+    if (const YAML::Node rms = optionalMap(root, "residual_rms")) {
       if (rms["rotation_deg"]) r.rms_rotation_deg = yamlDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
       if (rms["translation_mm"]) r.rms_translation_mm = yamlDouble(rms["translation_mm"], "residual_rms.translation_mm");
     }
-    if (root["samples_total"]) r.samples_total = static_cast<int>(yamlDouble(root["samples_total"], "samples_total"));
+    if (root["samples_total"]) r.samples_total = yamlCount(root["samples_total"], "samples_total");
     if (root["transform_right"]) {
       r.parent_T_child_right = parsePose(root["transform_right"], "transform_right");
       r.child_frame_right = yamlText(yamlRequired(root, "child_frame_right", ""), "child_frame_right");
     }
-    if (const YAML::Node e = root["stereo_extrinsic"]) {
+    if (const YAML::Node e = optionalMap(root, "stereo_extrinsic")) {
       r.left_T_right = parsePose(yamlRequired(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
     }
-    if (const YAML::Node d = root["diagnostics"]) {
+    if (const YAML::Node d = optionalMap(root, "diagnostics")) {
       if (d["verdict"]) r.verdict = yamlText(d["verdict"], "diagnostics.verdict");
       if (const YAML::Node w = d["warnings"]) {
         if (!w.IsSequence()) failField("diagnostics.warnings", "expected a list");
         for (size_t k = 0; k < w.size(); ++k) r.warnings.push_back(yamlText(w[k], "diagnostics.warnings"));
       }
     }
-    if (const YAML::Node c = root["consensus"]) {
+    if (const YAML::Node c = optionalMap(root, "consensus")) {
       if (const YAML::Node rej = c["rejected"]) {
         if (!rej.IsSequence()) failField("consensus.rejected", "expected a list");
         for (size_t k = 0; k < rej.size(); ++k) {
-          r.rejected.push_back(static_cast<int>(yamlDouble(yamlRequired(rej[k], "index", "consensus.rejected"), "consensus.rejected.index")));
+          r.rejected.push_back(
+              yamlCount(yamlRequired(rej[k], "index", "consensus.rejected"), "consensus.rejected.index"));
         }
       }
     }
-    if (const YAML::Node v = root["validation"]) {
+    if (const YAML::Node v = optionalMap(root, "validation")) {
       auto med = [&](const char* key) -> std::optional<double> {
-        if (!v[key] || !v[key]["median"]) return std::nullopt;
+        if (!v[key]) return std::nullopt;
+        if (!v[key].IsMap()) failField(std::string("validation.") + key, "expected {mean, median, max}");
+        if (!v[key]["median"]) return std::nullopt;
         return yamlDouble(v[key]["median"], std::string("validation.") + key + ".median");
       };
       r.validation_median_rotation_deg = med("rotation_deg");
@@ -518,8 +662,7 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
       r.anchor_frame = yamlText(yamlRequired(target, "frame", "target"), "target.frame");
       r.anchor_T_target = parsePose(yamlRequired(target, "pose", "target"), "target.pose");
     }
-    if (const YAML::Node o = root["time_offset"]) {
-      if (!o.IsMap()) failField("time_offset", "expected a mapping {applied_ms, estimate}");
+    if (const YAML::Node o = optionalMap(root, "time_offset")) {
       if (o["applied_ms"]) r.time_offset_applied_s = yamlDouble(o["applied_ms"], "time_offset.applied_ms") / 1000.0;
       if (const YAML::Node e = o["estimate"]) {
         r.time_offset_s = yamlDouble(yamlRequired(e, "offset_ms", "time_offset.estimate"),
@@ -527,7 +670,7 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
         if (e["sigma_ms"]) r.time_offset_sigma_s = yamlDouble(e["sigma_ms"], "time_offset.estimate.sigma_ms") / 1000.0;
       }
     }
-    if (const YAML::Node u = root["uncertainty"]) {
+    if (const YAML::Node u = optionalMap(root, "uncertainty")) {
       if (u["sigma_rotation_deg"]) r.sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
       if (u["sigma_translation_mm"]) {
         r.sigma_translation_mm = yamlVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
@@ -536,9 +679,11 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
     return r;
   } catch (const YamlFieldError& e) {
     throw HandEyeError(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
   }
 }
 
-ResultFile loadResult(const std::string& path) { return parseResult(readTextFile(path), path); }
+ResultFile loadResult(const std::string& path) { return parseResult(readTextFile(path, kMaxDataFileBytes), path); }
 
 }  // namespace handeye_ata
