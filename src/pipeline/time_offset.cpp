@@ -207,8 +207,13 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
   est.refine_samples = static_cast<int>(kept.size());
 
   // The profile: the refinement's cost at offset d, each solve started from the last one's answer.
+  // Fixed sigmas along the profile (those the start used: estimated there, or as configured): re-estimating them
+  // at every offset would let the noise absorb the misfit and flatten the profile.
   RefineOptions ropt = copt.refinement;
   ropt.compute_covariance = false;
+  ropt.noise.mode = SigmaMode::Fixed;
+  ropt.sigmas = initial.sigmas;
+  ropt.start_sigmas.reset();
   Eigen::Isometry3d H = initial.parent_T_camera, F = initial.anchor_T_target;
   double last_chi2 = 0.0;
   std::vector<Vector6d> last_residuals;  // of the camera poses, in stamp order

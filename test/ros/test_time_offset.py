@@ -93,9 +93,12 @@ class TimeOffset(unittest.TestCase):
         self.assertAlmostEqual(load_yaml(self.second_params['result_file'])['time_offset']['applied_ms'],
                                estimate_ms, places=6)
         # The samples' stamps are on the robot's clock: the camera stamps (13 ms + k / 30 s after the start, plus the
-        # offset) minus the estimate.
+        # offset) minus the estimate; a sample of one observation has its stamp (one of several, their mean).
         start, rate = self.expect['start_s'], 30.0
-        for s in load_yaml(self.second_params['samples_file'])['samples']:
+        samples = load_yaml(self.second_params['samples_file'])['samples']
+        singles = [s for s in samples if s.get('observations', 1) == 1]
+        self.assertGreater(len(singles), 10)
+        for s in singles:
             camera_stamp = s['stamp'] + estimate_ms / 1e3
             k = round((camera_stamp - OFFSET_S - start - 0.013) * rate)
             self.assertAlmostEqual(camera_stamp, start + 0.013 + k / rate + OFFSET_S, delta=1e-6)
