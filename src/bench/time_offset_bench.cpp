@@ -40,7 +40,8 @@ void runTimeOffsetSection(const BenchArgs& args) {
   std::fprintf(md,
                "ETH `eth_robot_arm` streams: %zu hand poses, %zu camera poses (unsynchronised). Offset = camera stamp "
                "minus hand stamp of the same instant, by `estimateTimeOffset` with its defaults (correlation of the "
-               "angular speeds, then the pose refinement's profile, package default sigmas): **%.2f ms +- %.2f ms** "
+               "angular speeds, then the pose refinement's profile with the package's default noise model): **%.2f ms "
+               "+- %.2f ms** "
                "(correlation %.2f ms, peak %.3f over %.1f s, the robot moving %.1f s; %d camera poses refined, reduced "
                "chi-square %.2f, residual correlation time %.2f).%s\n\n",
                streams.hand.size(), streams.camera.size(), e.offset_s * 1000.0, e.sigma_s.value_or(NAN) * 1000.0,
