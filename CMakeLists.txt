@@ -68,7 +68,8 @@ set(HANDEYE_LIB_DESTINATIONS
 add_library(handeye_ata_core
   src/core/se3.cpp src/core/text.cpp src/core/types.cpp src/core/noise.cpp src/core/motions.cpp
   src/core/pairing.cpp src/core/pause.cpp src/core/projection.cpp src/core/synthetic.cpp src/core/yaml_util.cpp
-  src/core/rectification.cpp src/core/rcm_chain.cpp src/core/workspace.cpp src/core/visibility.cpp)
+  src/core/rectification.cpp src/core/rcm_chain.cpp src/core/workspace.cpp src/core/visibility.cpp
+  src/core/pose_stream.cpp src/core/time_offset.cpp)
 target_include_directories(handeye_ata_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(handeye_ata_core PUBLIC yaml-cpp)
 
@@ -83,13 +84,13 @@ target_link_libraries(handeye_ata_solvers PUBLIC handeye_ata_core Ceres::ceres)
 # ---- pipeline ----
 add_library(handeye_ata_pipeline
   src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/fit.cpp src/pipeline/stereo.cpp
-  src/pipeline/validation.cpp src/pipeline/next_pose.cpp)
+  src/pipeline/validation.cpp src/pipeline/next_pose.cpp src/pipeline/time_offset.cpp)
 target_link_libraries(handeye_ata_pipeline PUBLIC handeye_ata_solvers)
 
 # ---- io ----
 add_library(handeye_ata_io
   src/io/yaml_io.cpp src/io/options_io.cpp src/io/node_settings.cpp src/io/sample_store.cpp
-  src/io/calibration_file.cpp src/io/image_poses.cpp src/io/next_pose_settings.cpp)
+  src/io/calibration_file.cpp src/io/image_poses.cpp src/io/next_pose_settings.cpp src/io/pose_csv.cpp)
 target_link_libraries(handeye_ata_io PUBLIC handeye_ata_pipeline)
 
 # ---- detection ----
@@ -118,7 +119,7 @@ add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_
 add_library(handeye_ata_bench
   src/bench/datasets.cpp src/bench/opencv_handeye.cpp src/bench/stats.cpp src/bench/harness.cpp
   src/bench/synthetic_bench.cpp src/bench/unknown_noise_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp
-  src/bench/samples_bench.cpp src/bench/guided_bench.cpp)
+  src/bench/samples_bench.cpp src/bench/guided_bench.cpp src/bench/time_offset_bench.cpp)
 target_include_directories(handeye_ata_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 
@@ -126,7 +127,8 @@ target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 set(HANDEYE_TOOLS
   handeye_calibrate:handeye_ata_io handeye_synth:handeye_ata_io handeye_bench:handeye_ata_bench
   detect_target:handeye_ata_ros make_target:handeye_ata_detection render_target:handeye_ata_ros
-  handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros handeye_bench_guided:handeye_ata_bench)
+  handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros handeye_bench_guided:handeye_ata_bench
+  handeye_time_offset:handeye_ata_io)
 set(HANDEYE_NODES handeye_calibrator handeye_publisher target_detector handeye_overlay auto_collect)
 set(HANDEYE_EXECUTABLES "")
 foreach(entry ${HANDEYE_TOOLS})
@@ -175,13 +177,14 @@ if(CATKIN_ENABLE_TESTING)
     core/test_se3:handeye_ata_core core/test_motions:handeye_ata_core core/test_synthetic:handeye_ata_core
     core/test_pairing:handeye_ata_core core/test_pause:handeye_ata_core core/test_yaml_util:handeye_ata_core
     core/test_workspace:handeye_ata_core core/test_next_pose:handeye_ata_pipeline
+    core/test_time_offset:handeye_ata_core core/test_time_offset_refinement:handeye_ata_pipeline
     core/test_solvers:handeye_ata_solvers core/test_ata:handeye_ata_solvers core/test_refine:handeye_ata_pipeline
     core/test_variance_components:handeye_ata_solvers core/test_eiv_problem:handeye_ata_solvers
     core/test_refine_reprojection:handeye_ata_solvers
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline
     core/test_yaml_io:handeye_ata_io core/test_options_io:handeye_ata_io core/test_sample_store:handeye_ata_io
-    core/test_node_settings:handeye_ata_io core/test_calibration_file:handeye_ata_io
+    core/test_node_settings:handeye_ata_io core/test_calibration_file:handeye_ata_io core/test_pose_csv:handeye_ata_io
     detection/test_target:handeye_ata_detection detection/test_camera_model:handeye_ata_detection
     detection/test_render:handeye_ata_detection detection/test_detector:handeye_ata_detection
     detection/test_stereo:handeye_ata_detection detection/test_board_drawing:handeye_ata_detection
@@ -218,8 +221,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_tools test/core/test_tools.cpp)
   target_link_libraries(test_tools handeye_ata_io GTest::gtest_main)
   target_compile_definitions(test_tools PRIVATE HANDEYE_CALIBRATE_BIN="$<TARGET_FILE:handeye_calibrate>"
-    HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>" TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  add_dependencies(test_tools handeye_calibrate handeye_synth)
+    HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>" HANDEYE_TIME_OFFSET_BIN="$<TARGET_FILE:handeye_time_offset>"
+    TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  add_dependencies(test_tools handeye_calibrate handeye_synth handeye_time_offset)
   catkin_add_gtest(test_detection_tools test/detection/test_detection_tools.cpp)
   target_link_libraries(test_detection_tools handeye_ata_detection handeye_ata_io GTest::gtest_main)
   target_compile_definitions(test_detection_tools PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
@@ -243,7 +247,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_target_detector_node handeye_ata_ros GTest::gtest)
   target_compile_definitions(test_target_detector_node PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_target_detector_node target_detector)
-  foreach(t replay bad_input resume publish hardening)
+  foreach(t replay bad_input resume publish hardening time_offset)
     add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)
   endforeach()
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher

@@ -4,6 +4,7 @@
 #   make demo-auto  the simulated ECM driven through the next-best poses by auto_collect
 #   make bench  (see docs/benchmarks.md); make bench-guided: guided vs random vs easy_handeye's poses
 #   make bench-detection  target detection time per image (README, "Target detection")
+#   make bench-time-offset  the camera-robot time offset on simulated bags (docs/benchmarks.md)
 #   make screenshot  the rviz screenshot of the README from the demo's bag and result (after make demo)
 #   make bench-scale time and memory against the number of samples; make fuzz  a long fuzzing campaign
 #   make lint   flake8 on the Python (settings in .flake8) and clang-format on the C++ (.clang-format);
@@ -16,8 +17,8 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps link-src build test demo demo-auto bench-guided bench bench-node bench-detection bench-scale fuzz screenshot lint \
-  lint-python lint-cpp format clean
+.PHONY: all deps link-src build test demo demo-auto bench-guided bench bench-node bench-detection bench-scale \
+  bench-time-offset fuzz screenshot lint lint-python lint-cpp format clean
 
 all: build
 
@@ -94,6 +95,12 @@ fuzz: build
 # Target detection time per image (README, "Target detection"); a measurement, not a test.
 bench-detection: build
 	$(WS)/devel/lib/handeye_ata/handeye_bench_detection --images 20
+
+# The camera-robot time offset on simulated bags against their truth (docs/benchmarks.md, "Time offset"); a
+# measurement, not a test (about 15 min per bag on 2 shared cores). BENCH_TIME_OFFSET_ARGS: e.g. --runs 1:50.
+BENCH_TIME_OFFSET_ARGS ?=
+bench-time-offset: build
+	source $(WS)/devel/setup.bash && /usr/bin/python3 $(ROOT)/scripts/bench_time_offset --compensate --reuse $(BENCH_TIME_OFFSET_ARGS)
 
 # The README's rviz screenshot (docs/images/rviz_handeye.png) from the demo's bag and result (run `make demo` first).
 screenshot: build

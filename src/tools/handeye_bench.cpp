@@ -35,7 +35,7 @@ std::string cpuModel() {
 
 int run(int argc, char** argv) {
   bench::BenchArgs args;
-  std::string sections = "synthetic,unknown_noise,speed,real";
+  std::string sections = "synthetic,unknown_noise,speed,real,time_offset";
   po::options_description desc(
       "handeye_bench: accuracy and speed of every method against OpenCV's cv::calibrateHandEye, on the paper's\n"
       "synthetic protocol (Fig. 5, Fig. 6 a-e, the target scenario), on noise nobody wrote down, and on real data sets.\n"
@@ -44,7 +44,7 @@ int run(int argc, char** argv) {
   desc.add_options()
     ("help,h", "print this help and exit")
     ("sections", po::value(&sections)->default_value(sections),
-     "comma-separated: synthetic, unknown_noise, speed, real, samples")
+     "comma-separated: synthetic, unknown_noise, speed, real, samples, time_offset")
     ("samples", po::value(&args.samples_files),
      "samples section: a samples file with corners and a camera model (repeatable), e.g. from detect_target --poses")
     ("out-dir", po::value(&args.out_dir)->default_value(args.out_dir), "where the CSV and Markdown files go")
@@ -90,8 +90,11 @@ int run(int argc, char** argv) {
         bench::runRealSection(args);
       } else if (s == "samples") {
         bench::runSamplesSection(args);
+      } else if (s == "time_offset") {
+        bench::runTimeOffsetSection(args);
       } else {
-        throw HandEyeError("unknown section '" + s + "' (expected synthetic, unknown_noise, speed, real or samples)");
+        throw HandEyeError("unknown section '" + s +
+                           "' (expected synthetic, unknown_noise, speed, real, samples or time_offset)");
       }
     }
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;

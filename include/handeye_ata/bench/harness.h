@@ -81,6 +81,7 @@ void runUnknownNoiseSection(const BenchArgs& args);  // noise levels nobody wrot
 void runSpeedSection(const BenchArgs& args);
 void runRealSection(const BenchArgs& args);
 void runSamplesSection(const BenchArgs& args);  // held-out reprojection error on --samples files
+void runTimeOffsetSection(const BenchArgs& args);  // the ETH streams' time offset, consistency before and after
 
 /// A Markdown table of medians: one row per configuration, one column per swept value, the count of
 /// failed runs in brackets. `rows[name][k]` is the median and failures at column k.

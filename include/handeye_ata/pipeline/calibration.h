@@ -9,6 +9,7 @@
 
 #include "handeye_ata/pipeline/consensus.h"
 #include "handeye_ata/core/motions.h"
+#include "handeye_ata/core/time_offset.h"
 #include "handeye_ata/pipeline/stereo.h"
 #include "handeye_ata/core/types.h"
 #include "handeye_ata/pipeline/validation.h"
@@ -146,6 +147,9 @@ struct CalibrationResult {
   // max_pairs, the consensus step's hypotheses), one line each; empty when nothing was.
   std::vector<std::string> subsampled;
   double solve_time_ms = 0.0;
+  // The camera-robot time offset the samples were paired with and its estimate (core/time_offset.h); set by the
+  // callers that pair streams (the node, handeye_from_bag, handeye_time_offset), never by calibrate().
+  std::optional<TimeOffsetReport> time_offset;
 };
 
 /// Checks every sample (finite poses within kMaxTranslationM, orthonormal rotations, at least 3 samples);
