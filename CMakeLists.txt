@@ -34,7 +34,7 @@ catkin_python_setup()
 
 # ---- messages and services ----
 add_message_files(FILES Residual.msg Status.msg SampleInfo.msg TargetDetection.msg StereoTargetDetection.msg
-  TargetDetectorStatus.msg ReprojectionError.msg)
+  TargetDetectorStatus.msg ReprojectionError.msg CrossValidation.msg)
 add_service_files(FILES ComputeHandEye.srv RemoveSample.srv FileOperation.srv ListSamples.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 

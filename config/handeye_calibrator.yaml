@@ -54,6 +54,7 @@ publish_tf: true                  # publish the result as a static TF parent -> 
                                   # camera_right_frame, unless the stereo extrinsic came from TF, which holds it already)
 status_rate_hz: 2.0               # Hz; rate of the ~status topic
 take_timeout_s: 2.0               # s (wall time); how long ~take_sample waits for a valid pair
+compute_service: /compute_handeye # the compute service: absolute, relative, or ~compute_handeye (under the node)
 
 # ---- solver ---------------------------------------------------------------------------------------
 solver_config: ""                 # a solver settings file (format of config/calibration.yaml); empty = built-in defaults

@@ -32,3 +32,10 @@ string[] warnings                  # plain-language advice on the motions, and i
                                    # solved (TF lookups, a robot pose in another frame than robot_base_frame, ...)
 string[] waiting_for               # what has not come yet: each topic (its type) or TF frames, and what it is for
 string stereo_extrinsic_source     # where the stereo extrinsic came from: tf | camera_info | parameter | samples_file; "" = unknown or mono
+# The session's settings, so that a client (rqt_handeye) needs nothing else to call the node
+string setup                       # eye_in_hand | eye_on_base
+string compute_service             # the compute service's resolved name (parameter compute_service)
+string method                      # the defaults of a compute request with empty fields: method,
+string refine                      # refinement (none | motion | pose)
+string stereo                      # and stereo mode (auto | on | off)
+string[] methods                   # the methods a compute request can name

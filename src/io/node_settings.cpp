@@ -115,6 +115,12 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
       {"publish_tf", flag(&o.publish_tf)},
       {"status_rate_hz", num(&o.status_rate_hz, false)},
       {"take_timeout_s", num(&o.take_timeout_s, false)},
+      {"compute_service", [&](const YAML::Node& n, const std::string& k) {
+         o.compute_service = text(n, k);
+         if (o.compute_service.empty() || o.compute_service == "~" || o.compute_service == "~/") {
+           throw HandEyeError(k + ": empty (expected a service name, e.g. /compute_handeye or ~compute_handeye)");
+         }
+       }},
       {"solver_config", [&](const YAML::Node& n, const std::string& k) { solver_config = text(n, k); }},
       {"solver", [&](const YAML::Node& n, const std::string& k) {
          if (!n.IsMap() && !n.IsNull()) throw HandEyeError(k + ": expected a mapping of solver settings");

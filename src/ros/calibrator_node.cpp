@@ -88,7 +88,16 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   ros::NodeHandle snh(nh_), spnh(pnh_);
   snh.setCallbackQueue(&service_queue_);
   spnh.setCallbackQueue(&service_queue_);
-  services_.push_back(snh.advertiseService("/compute_handeye", &CalibratorNode::onCompute, this));
+  // A NodeHandle takes no ~names: a private compute service goes on the private handle.
+  const std::string& compute = settings_.compute_service;
+  if (compute[0] == '~') {
+    const std::string name = compute.substr(compute.size() > 1 && compute[1] == '/' ? 2 : 1);
+    compute_service_ = pnh_.resolveName(name);
+    services_.push_back(spnh.advertiseService(name, &CalibratorNode::onCompute, this));
+  } else {
+    compute_service_ = nh_.resolveName(compute);
+    services_.push_back(snh.advertiseService(compute, &CalibratorNode::onCompute, this));
+  }
   services_.push_back(spnh.advertiseService("take_sample", &CalibratorNode::onTakeSample, this));
   services_.push_back(spnh.advertiseService("remove_sample", &CalibratorNode::onRemoveSample, this));
   services_.push_back(spnh.advertiseService("reset", &CalibratorNode::onReset, this));
@@ -209,6 +218,12 @@ void CalibratorNode::publishStatusLocked() {
   s.waiting_for = waitingForLocked();
   s.stereo_extrinsic_source = store_.set().left_T_right ? collector_.stereoSource() : "";
   if (store_.set().left_T_right && s.stereo_extrinsic_source.empty()) s.stereo_extrinsic_source = "samples_file";
+  s.setup = toString(settings_.setup);
+  s.compute_service = compute_service_;
+  s.method = settings_.solver.method;
+  s.refine = toString(settings_.solver.refine);
+  s.stereo = toString(settings_.solver.stereo);
+  s.methods = solverNames();
   status_pub_.publish(s);
 }
 
@@ -286,12 +301,12 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
   } catch (const HandEyeError& e) {
     res.success = false;
     res.message = e.what();
-    ROS_WARN_STREAM("handeye_calibrator: /compute_handeye: " << e.what());
+    ROS_WARN_STREAM("handeye_calibrator: " << compute_service_ << ": " << e.what());
     return true;
   } catch (const std::exception& e) {
     res.success = false;
     res.message = std::string("internal error: ") + e.what();
-    ROS_ERROR_STREAM("handeye_calibrator: /compute_handeye: " << res.message);
+    ROS_ERROR_STREAM("handeye_calibrator: " << compute_service_ << ": " << res.message);
     return true;
   }
   const ros::Time now = ros::Time::now();
@@ -425,7 +440,7 @@ bool CalibratorNode::onSaveCalibration(FileOperation::Request& req, FileOperatio
   res.path = req.path.empty() ? settings_.result_file : sessionPath(req.path, "");
   if (!last_result_) {
     res.success = false;
-    res.message = "no calibration computed yet (call /compute_handeye)";
+    res.message = "no calibration computed yet (call " + compute_service_ + ")";
     return true;
   }
   try {

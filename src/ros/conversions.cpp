@@ -191,6 +191,21 @@ void fillResponse(const CalibrationResult& r, const ros::Time& stamp,
     res->transform_right = toTransformStamped(*r.parent_T_camera_right, r.parent_frame, r.child_frame_right, stamp);
   }
   res->verdict = r.diagnostics.verdict;
+  if (r.validation) {
+    const Validation& v = *r.validation;
+    handeye_ata::CrossValidation& m = res->validation;
+    m.scheme = v.scheme;
+    m.folds = v.folds;
+    m.failed_folds = v.failed_folds;
+    m.median_rotation_deg = v.median_rotation_deg;
+    m.median_translation_mm = v.median_translation_mm;
+    m.max_rotation_deg = v.max_rotation_deg;
+    m.max_translation_mm = v.max_translation_mm;
+    m.has_pixels = v.median_pixels.has_value();
+    m.median_pixels = v.median_pixels.value_or(0.0);
+    m.max_pixels = v.max_pixels.value_or(0.0);
+    m.predictions = toResiduals(v.predictions);
+  }
 }
 
 // ---- detection ----

@@ -42,6 +42,8 @@ struct NodeSettings {
   bool publish_tf = true;
   double status_rate_hz = 2.0;
   double take_timeout_s = 2.0;
+  // The compute service: absolute, relative (to the node's namespace) or ~private (easy_handeye's layout).
+  std::string compute_service = "/compute_handeye";
 
   CalibrationOptions solver;  // solver_config file, then the `solver` mapping on top
 

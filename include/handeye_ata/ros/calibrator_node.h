@@ -88,6 +88,7 @@ class CalibratorNode {
   ros::CallbackQueue service_queue_;
   std::unique_ptr<ros::AsyncSpinner> service_spinner_;
   std::vector<ros::ServiceServer> services_;
+  std::string compute_service_;  // the compute service's resolved name
 };
 
 }  // namespace handeye_ata
