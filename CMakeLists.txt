@@ -144,8 +144,10 @@ install(TARGETS handeye_ata_core handeye_ata_solvers handeye_ata_pipeline handey
 install(TARGETS ${HANDEYE_EXECUTABLES} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/handeye_ata/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES plugin.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/handeye_client scripts/simulate_bag scripts/handeye_demo
-  scripts/view_screenshot scripts/plot_benchmarks.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  scripts/view_screenshot scripts/plot_benchmarks.py scripts/rqt_handeye scripts/rqt_screenshot
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
@@ -235,6 +237,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher
     handeye_overlay handeye_from_bag handeye_calibrate render_target)
   add_rostest(test/ros/dvrk_real.test DEPENDENCIES target_detector handeye_calibrator handeye_overlay render_target)
+  # rqt_handeye's widget under Xvfb on a live calibrator.
+  add_rostest(test/ros/rqt_handeye.test DEPENDENCIES handeye_calibrator make_test_bag)
 
   # The Python package's unit tests (test/python) with pytest, through catkin's test wrapper: the devel space's
   # environment, a JUnit file in the test results (catkin_test_results) and a ctest entry that fails when a

@@ -3,7 +3,7 @@
 #   make test   install, build, run every test; exits non-zero when any test fails
 #   make bench  (see docs/benchmarks.md)
 #   make bench-detection  target detection time per image (README, "Target detection")
-#   make screenshot  the rviz screenshot of the README from the demo's bag and result (after make demo)
+#   make screenshot  the README's rviz and rqt_handeye screenshots from the demo's bag and result (after make demo)
 #   make lint-python  flake8 on the Python package, scripts and tests (settings in .flake8)
 SHELL := /bin/bash
 # Debian's python3 (where rospy lives) must win over any other python3 on PATH.
@@ -67,10 +67,13 @@ bench-node: build
 bench-detection: build
 	$(WS)/devel/lib/handeye_ata/handeye_bench_detection --images 20
 
-# The README's rviz screenshot (docs/images/rviz_handeye.png) from the demo's bag and result (run `make demo` first).
+# The README's screenshots from the demo's bag (run `make demo` first): rviz on its result
+# (docs/images/rviz_handeye.png) and rqt_handeye on a live session of it (docs/images/rqt_handeye.png).
 screenshot: build
 	source $(WS)/devel/setup.bash && $(ROOT)/scripts/view_screenshot --bag $(WS)/demo/ecm_session.bag \
 	  --calibration-file $(WS)/demo/run/result.yaml --out $(ROOT)/docs/images/rviz_handeye.png
+	source $(WS)/devel/setup.bash && $(ROOT)/scripts/rqt_screenshot --bag $(WS)/demo/ecm_session.bag \
+	  --out $(ROOT)/docs/images/rqt_handeye.png
 
 # The Python package, every Python script in scripts/ (found by its shebang) and the tests.
 lint-python: deps

@@ -64,11 +64,17 @@
   <exec_depend>imagemagick</exec_depend>
   <!-- plot_benchmarks.py: the benchmark's figures -->
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- rqt_handeye (src/handeye_ata/rqt_handeye): Qt through python_qt_binding; an rqt plugin (plugin.xml) where rqt_gui
+       and rqt_gui_py are installed (Debian packages neither: there rqt_handeye runs as a program of its own) -->
+  <exec_depend>python_qt_binding</exec_depend>
+  <exec_depend>rqt_gui</exec_depend>
+  <exec_depend>rqt_gui_py</exec_depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
 
   <export>
+    <rqt_gui plugin="${prefix}/plugin.xml"/>
   </export>
 </package>

@@ -3,4 +3,5 @@
 from catkin_pkg.python_setup import generate_distutils_setup
 from setuptools import setup
 
-setup(**generate_distutils_setup(packages=['handeye_ata', 'handeye_ata.simulation'], package_dir={'': 'src'}))
+setup(**generate_distutils_setup(packages=['handeye_ata', 'handeye_ata.simulation', 'handeye_ata.rqt_handeye'],
+                                 package_dir={'': 'src'}))

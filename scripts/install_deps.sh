@@ -38,6 +38,9 @@ PACKAGES=(
   xvfb
   # end to end: the rviz smoke test's screenshot (ImageMagick's `import -window root`)
   imagemagick
+  # rqt_handeye, the calibration session's GUI (an rqt plugin where rqt is installed, standalone here): Qt 5 through
+  # python_qt_binding
+  python3-python-qt-binding
 )
 
 missing=()

@@ -1,10 +1,12 @@
 """Where the package's files and executables are, in a devel space, an install space or a source checkout; a
-free TCP port for a ROS master of one's own; and stopping what a tool started."""
+free TCP port for a ROS master of one's own; a virtual X server for a headless GUI; and stopping what a tool
+started."""
 import functools
 import os
 import signal
 import socket
 import subprocess
+import time
 
 PACKAGE = 'handeye_ata'
 
@@ -84,3 +86,28 @@ def interrupt_on_signals():
         raise KeyboardInterrupt()
     signal.signal(signal.SIGINT, interrupted)
     signal.signal(signal.SIGTERM, interrupted)
+
+
+def free_display():
+    """A display number no X server uses now (no lock file, no socket), for an Xvfb of one's own."""
+    for n in range(90, 200):
+        if not os.path.exists('/tmp/.X%d-lock' % n) and not os.path.exists('/tmp/.X11-unix/X%d' % n):
+            return n
+    raise RuntimeError('no free X display number in :90-:199')
+
+
+def start_xvfb(size, log_path, timeout=10.0):
+    """Starts a virtual X server (Xvfb, Debian package xvfb) with one screen of `size` ('WIDTHxHEIGHT', 24 bits) on a
+    free display; returns (process, DISPLAY value) once it accepts clients. Stop it with stop_process, after
+    the programs that draw on it. Raises RuntimeError when it does not start."""
+    display = free_display()
+    with open(log_path, 'w') as log:
+        xvfb = subprocess.Popen(['Xvfb', ':%d' % display, '-screen', '0', size + 'x24', '-nolisten', 'tcp'],
+                                stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    deadline = time.time() + timeout
+    while not os.path.exists('/tmp/.X11-unix/X%d' % display):
+        if xvfb.poll() is not None or time.time() > deadline:
+            stop_process(xvfb, timeout=5)
+            raise RuntimeError('Xvfb did not start (see %s)' % log_path)
+        time.sleep(0.1)
+    return xvfb, ':%d' % display
