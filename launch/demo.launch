@@ -11,9 +11,9 @@
   <arg name="target_file" default="$(find handeye_ata)/config/targets/chessboard_9x6_2.5mm.yaml" doc="config/targets/*.yaml"/>
   <arg name="detector_config" default="$(find handeye_ata)/config/target_detector.yaml" doc="target_detector parameter file"/>
   <arg name="left_image" default="/jhu_daVinci/left/image_raw" doc="raw left images (camera_info beside them)"/>
-  <arg name="left_camera_info" default="/jhu_daVinci/left/camera_info"/>
+  <arg name="left_camera_info" default="/jhu_daVinci/left/camera_info" doc="the left camera_info"/>
   <arg name="right_image" default="/jhu_daVinci/right/image_raw" doc="raw right images"/>
-  <arg name="right_camera_info" default="/jhu_daVinci/right/camera_info"/>
+  <arg name="right_camera_info" default="/jhu_daVinci/right/camera_info" doc="the right camera_info"/>
   <arg name="robot_base_frame" default="ECM_base" doc="the arm's base frame (labels the samples)"/>
   <arg name="robot_effector_frame" default="ECM" doc="the endoscope tip frame: the parent of the result"/>
   <arg name="robot_pose_topic" default="/ECM/measured_cp" doc="PoseStamped or TransformStamped of the tip in the base"/>

@@ -53,7 +53,8 @@
   <arg name="left_image" default="$(arg _camera_ns)/image_raw" doc="raw (unrectified) left images"/>
   <arg name="left_camera_info" default="$(arg _camera_ns)/camera_info" doc="its camera_info (K, D; R, P of the stereo calibration)"/>
   <arg name="right_image" default="$(arg _camera_right_ns)/image_raw" doc="raw right images"/>
-  <arg name="right_camera_info" default="$(arg _camera_right_ns)/camera_info"/>
+  <arg name="right_camera_info" default="$(arg _camera_right_ns)/camera_info"
+       doc="the right camera_info (raw K, D and the stereo calibration's R, P)"/>
   <arg name="camera_frame" default="$(arg rig_name)_left_optical"
        doc="the left camera's optical frame: the child of the result (the detector reports its poses in it)"/>
   <arg name="camera_right_frame" default="$(arg rig_name)_right_optical" doc="the right camera's optical frame"/>
@@ -72,9 +73,9 @@
 
   <!-- ==== the session ==== -->
   <arg name="mode" default="auto" doc="auto | manual"/>
-  <arg name="resume" default="false"/>
-  <arg name="samples_file" default=""/>
-  <arg name="result_file" default=""/>
+  <arg name="resume" default="false" doc="reload samples_file at start-up"/>
+  <arg name="samples_file" default="" doc="session samples file; empty = ~/.ros/handeye_ata/samples.yaml"/>
+  <arg name="result_file" default="" doc="result file; empty = ~/.ros/handeye_ata/result.yaml"/>
   <arg name="params_file" default="$(find handeye_ata)/config/dvrk_ecm.yaml" doc="overlay of handeye_calibrator.yaml keys"/>
   <arg name="use_sim_time" default="false" doc="true when the data come from a bag played with its clock"/>
   <arg name="output" default="screen" doc="where the nodes' logs go: screen | log"/>

@@ -7,10 +7,10 @@
   <arg name="bag" doc="the bag file"/>
   <arg name="rate" default="1.0" doc="playback rate"/>
   <arg name="delay" default="2.0" doc="seconds to wait after advertising before playing (lets the node subscribe)"/>
-  <arg name="mode" default="auto"/>
+  <arg name="mode" default="auto" doc="auto (a sample at each pause) | manual (~take_sample)"/>
   <arg name="params_file" default="" doc="an overlay of config/handeye_calibrator.yaml keys (frames, topics, ...)"/>
-  <arg name="samples_file" default=""/>
-  <arg name="result_file" default=""/>
+  <arg name="samples_file" default="" doc="session samples file; empty = ~/.ros/handeye_ata/samples.yaml"/>
+  <arg name="result_file" default="" doc="result file; empty = ~/.ros/handeye_ata/result.yaml"/>
 
   <param name="/use_sim_time" value="true"/>
   <include file="$(find handeye_ata)/launch/calibrate.launch">

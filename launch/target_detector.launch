@@ -7,28 +7,36 @@
            right_camera_info:=/stereo/right/camera_info
      Outputs: ~target_pose, ~detection, ~debug_image, ~status (stereo: ~left/..., ~right/..., ~stereo_detection). -->
 <launch>
-  <arg name="node_name" default="target_detector"/>
-  <arg name="config" default="$(find handeye_ata)/config/target_detector.yaml"/>   <!-- parameter file -->
-  <arg name="target_file" default="$(find handeye_ata)/config/targets/chessboard_9x6.yaml"/>
-  <arg name="stereo" default="false"/>
-  <arg name="rectified" default="false"/>        <!-- images are rectified: project with P, no distortion -->
-  <arg name="max_rate_hz" default="0.0"/>        <!-- detect at most this often; 0 = every image -->
-  <arg name="sync" default="approximate"/>       <!-- stereo pairing: approximate or exact -->
-  <arg name="output" default="screen"/>          <!-- node log: screen or log -->
+  <arg name="node_name" default="target_detector" doc="node name (its topics are ~target_pose, ~detection, ...)"/>
+  <arg name="config" default="$(find handeye_ata)/config/target_detector.yaml"
+       doc="parameter file (every key documented in config/target_detector.yaml)"/>
+  <arg name="target_file" default="$(find handeye_ata)/config/targets/chessboard_9x6.yaml"
+       doc="the target (config/targets/*.yaml)"/>
+  <arg name="stereo" default="false" doc="true: stereo pairs (left/image, right/image) | false: one camera (image)"/>
+  <arg name="rectified" default="false" doc="images are rectified: project with P, no distortion"/>
+  <arg name="max_rate_hz" default="0.0" doc="detect at most this often (Hz, by the image stamps); 0 = every image"/>
+  <arg name="sync" default="approximate" doc="stereo pairing: approximate | exact (message_filters)"/>
+  <arg name="output" default="screen" doc="node log: screen | log"/>
   <!-- mono -->
-  <arg name="image" default="/camera/image_raw"/>
-  <arg name="camera_info" default="/camera/camera_info"/>
-  <arg name="camera_file" default=""/>           <!-- camera calibration file (YAML or INI) instead of camera_info -->
-  <arg name="camera_frame" default=""/>          <!-- frame of the poses; "" = the image's frame_id -->
+  <arg name="image" default="/camera/image_raw" doc="mono: the images (image_transport)"/>
+  <arg name="camera_info" default="/camera/camera_info" doc="mono: their camera_info (unless camera_file)"/>
+  <arg name="camera_file" default=""
+       doc="mono: a camera calibration file (YAML or INI) instead of camera_info; empty = camera_info"/>
+  <arg name="camera_frame" default="" doc="mono: frame of the poses; empty = the image's frame_id"/>
   <!-- stereo -->
-  <arg name="left_image" default="/stereo/left/image_raw"/>
-  <arg name="left_camera_info" default="/stereo/left/camera_info"/>
-  <arg name="left_camera_file" default=""/>
-  <arg name="left_camera_frame" default=""/>     <!-- set both when the channels share one frame_id (gscam) -->
-  <arg name="right_image" default="/stereo/right/image_raw"/>
-  <arg name="right_camera_info" default="/stereo/right/camera_info"/>
-  <arg name="right_camera_file" default=""/>
-  <arg name="right_camera_frame" default=""/>
+  <arg name="left_image" default="/stereo/left/image_raw" doc="stereo: the left images"/>
+  <arg name="left_camera_info" default="/stereo/left/camera_info"
+       doc="stereo: the left camera_info (unless left_camera_file)"/>
+  <arg name="left_camera_file" default=""
+       doc="stereo: a left camera calibration file instead of camera_info; empty = camera_info"/>
+  <arg name="left_camera_frame" default=""
+       doc="stereo: frame of the left poses; empty = the image's frame_id (set both when the channels share one, as gscam's)"/>
+  <arg name="right_image" default="/stereo/right/image_raw" doc="stereo: the right images"/>
+  <arg name="right_camera_info" default="/stereo/right/camera_info"
+       doc="stereo: the right camera_info (unless right_camera_file)"/>
+  <arg name="right_camera_file" default=""
+       doc="stereo: a right camera calibration file instead of camera_info; empty = camera_info"/>
+  <arg name="right_camera_frame" default="" doc="stereo: frame of the right poses; empty = the image's frame_id"/>
 
   <node pkg="handeye_ata" type="target_detector" name="$(arg node_name)" output="$(arg output)">
     <rosparam command="load" file="$(arg config)"/>

@@ -11,16 +11,16 @@
   <arg name="bag" default="" doc="a session to play (in a loop, with its clock); empty = live data"/>
   <arg name="bag_rate" default="1.0" doc="playback rate"/>
   <arg name="rviz" default="true" doc="start rviz"/>
-  <arg name="rviz_config" default="$(find handeye_ata)/rviz/handeye.rviz"/>
+  <arg name="rviz_config" default="$(find handeye_ata)/rviz/handeye.rviz" doc="the rviz configuration"/>
   <arg name="detector" default="true" doc="run target_detector (stereo) on the images"/>
   <arg name="publish_calibration" default="true" doc="publish the calibration's static TF (handeye_publisher)"/>
   <arg name="publish_right" default="false"
        doc="also publish a stereo result's right camera TF (false: the stereo calibration's TF left -> right holds it)"/>
   <arg name="target_file" default="$(find handeye_ata)/config/targets/chessboard_9x6_2.5mm.yaml" doc="config/targets/*.yaml"/>
-  <arg name="left_image" default="/jhu_daVinci/left/image_raw"/>
-  <arg name="left_camera_info" default="/jhu_daVinci/left/camera_info"/>
-  <arg name="right_image" default="/jhu_daVinci/right/image_raw"/>
-  <arg name="right_camera_info" default="/jhu_daVinci/right/camera_info"/>
+  <arg name="left_image" default="/jhu_daVinci/left/image_raw" doc="the left images"/>
+  <arg name="left_camera_info" default="/jhu_daVinci/left/camera_info" doc="the left camera_info"/>
+  <arg name="right_image" default="/jhu_daVinci/right/image_raw" doc="the right images"/>
+  <arg name="right_camera_info" default="/jhu_daVinci/right/camera_info" doc="the right camera_info"/>
   <arg name="left_camera_frame" default="" doc="the left images' optical frame; empty = their frame_id (set both when
        the channels share one frame_id, as gscam's /decklink_frame: the names of the calibration's cameras)"/>
   <arg name="right_camera_frame" default="" doc="the right images' optical frame; empty = their frame_id"/>
