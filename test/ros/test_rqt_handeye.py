@@ -16,7 +16,8 @@ import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import NodeProcess, find_exe, from_msg, from_yaml, load_yaml, run, stop_process  # noqa
+from handeye_test_utils import LaunchProcess, NodeProcess, find_exe, from_msg, from_yaml, load_yaml, run  # noqa
+from handeye_test_utils import stop_process, wait_for  # noqa
 from handeye_test_utils import pose_error as error  # noqa
 
 from handeye_ata.runtime import start_xvfb  # noqa: E402
@@ -304,6 +305,27 @@ class RqtHandeye(unittest.TestCase):
         self.assertTrue(w.take())
         self.until(lambda: not w.busy(), 20, 'the take to fail')
         self.assertIn('take failed: no valid pair within', w.last_message)
+
+    def test_11_calibrate_launch_gui_true_starts_the_program_on_its_node(self):
+        """calibrate.launch gui:=true: a second calibrator (easy_handeye's names) and rqt_handeye, the program, on
+        it: the program's node subscribes to that calibrator's status and next pose."""
+        import rosgraph
+        launch = LaunchProcess('calibrate.launch', {'gui': 'true', 'namespace_prefix': 'gui_check',
+                                                    'eye_on_hand': 'true', 'output': 'log'}, self.dir, 'gui_launch')
+        master = rosgraph.Master('/test_rqt_handeye')
+
+        def subscribers(topic):
+            _, subs, _ = master.getSystemState()
+            return [n for t, nodes in subs if t == topic for n in nodes]
+        try:
+            wait_for(lambda: any(n.startswith('/rqt_handeye') for n in subscribers('/gui_check_eye_on_hand/status')),
+                     60, 'rqt_handeye to follow /gui_check_eye_on_hand')
+            gui = [n for n in subscribers('/gui_check_eye_on_hand/status') if n.startswith('/rqt_handeye')]
+            self.assertEqual(len(gui), 1)
+            self.assertIn(gui[0], subscribers('/gui_check_eye_on_hand/next_pose'))
+            self.assertIsNone(launch.proc.poll())
+        finally:
+            launch.kill()
 
 
 if __name__ == '__main__':

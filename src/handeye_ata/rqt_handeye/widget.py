@@ -16,8 +16,14 @@ from python_qt_binding.QtWidgets import (QAbstractItemView, QComboBox, QFileDial
 from handeye_ata.rqt_handeye import session
 from handeye_ata.rqt_handeye.plots import AxesPlot, ResidualBars
 
-COLUMNS = ('#', 'stamp (s)', 'rotation from previous (deg)', 'translation from previous (mm)', 'residual (deg)',
-           'residual (mm)', 'consensus')
+# The samples table: short headers, their meaning in the header's tooltip.
+COLUMNS = (('#', "the sample's index in the node's list"),
+           ('stamp (s)', 'the camera stamp (stereo: both cameras saw the target)'),
+           ('motion (deg)', 'rotation of the robot effector from the previous sample'),
+           ('motion (mm)', 'translation of the robot effector from the previous sample'),
+           ('residual (deg)', 'rotation residual after the last compute'),
+           ('residual (mm)', 'translation residual after the last compute'),
+           ('consensus', 'used by the last compute, or left out by its consensus step (red)'))
 DEFAULT_METHODS = ('ata', 'idq', 'tsai', 'park', 'daniilidis')
 DEFAULT_REFINEMENTS = ('none', 'motion', 'pose')
 STEREO_MODES = ('auto', 'on', 'off')
@@ -74,12 +80,14 @@ class SessionWidget(QWidget):
         self.connection_label = QLabel('')
         top.addWidget(self.connection_label, 2)
 
-        splitter = QSplitter(Qt.Horizontal)
+        self.splitter = splitter = QSplitter(Qt.Horizontal)
         splitter.addWidget(self._build_session())
         splitter.addWidget(self._build_samples())
         splitter.addWidget(self._build_compute())
-        splitter.setStretchFactor(1, 2)
-        splitter.setStretchFactor(2, 2)
+        splitter.setStretchFactor(0, 2)
+        splitter.setStretchFactor(1, 3)
+        splitter.setStretchFactor(2, 3)
+        self._sized = False
 
         self.guidance_label = QLabel('')
         self.guidance_label.setWordWrap(True)
@@ -120,7 +128,9 @@ class SessionWidget(QWidget):
     def _build_samples(self):
         box = QGroupBox('Samples')
         self.table = QTableWidget(0, len(COLUMNS))
-        self.table.setHorizontalHeaderLabels(COLUMNS)
+        self.table.setHorizontalHeaderLabels([name for name, _ in COLUMNS])
+        for c, (_, tip) in enumerate(COLUMNS):
+            self.table.horizontalHeaderItem(c).setToolTip(tip)
         self.table.setSelectionBehavior(QAbstractItemView.SelectRows)
         self.table.setSelectionMode(QAbstractItemView.SingleSelection)
         self.table.setEditTriggers(QAbstractItemView.NoEditTriggers)
@@ -163,15 +173,18 @@ class SessionWidget(QWidget):
         self.stereo_combo = QComboBox()
         for k, (label, combo) in enumerate((('method', self.method_combo), ('refinement', self.refine_combo),
                                             ('stereo', self.stereo_combo))):
-            combo.setEditable(True)  # the node decides what it accepts (and says so when it does not)
-            grid.addWidget(QLabel(label + ':'), 0, 2 * k)
-            grid.addWidget(combo, 0, 2 * k + 1)
+            combo.setMinimumContentsLength(len('node default (daniilidis)'))
+            combo.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)
+            grid.addWidget(QLabel(label + ':'), k, 0)
+            grid.addWidget(combo, k, 1)
         self._fill_choices(None)
         compute = QPushButton('Compute')
         compute.setToolTip("calibrate from the node's samples (its compute service)")
         compute.clicked.connect(lambda: self.compute())
         self.buttons['compute'] = compute
-        grid.addWidget(compute, 0, 6)
+        compute.setMinimumHeight(48)
+        grid.addWidget(compute, 0, 2, 3, 1)
+        grid.setColumnStretch(1, 1)
         self.result_text = QPlainTextEdit()
         self.result_text.setReadOnly(True)
         self.result_text.setLineWrapMode(QPlainTextEdit.WidgetWidth)
@@ -189,7 +202,7 @@ class SessionWidget(QWidget):
             save.addWidget(b)
         layout = QVBoxLayout(box)
         layout.addLayout(grid)
-        layout.addWidget(self.result_text, 2)
+        layout.addWidget(self.result_text, 1)
         layout.addWidget(QLabel('residual per sample:'))
         layout.addWidget(self.bars, 1)
         layout.addLayout(save)
@@ -210,6 +223,14 @@ class SessionWidget(QWidget):
             combo.clear()
             combo.addItems(choices)
             combo.setCurrentIndex(max(0, min(current, len(choices) - 1)))
+
+    def showEvent(self, event):
+        # The panels' first widths, once the window has its size: session 22 %, samples 42 %, compute the rest.
+        super(SessionWidget, self).showEvent(event)
+        if not self._sized:
+            self._sized = True
+            w = self.splitter.width()
+            self.splitter.setSizes([int(w * 0.22), int(w * 0.42), w - int(w * 0.22) - int(w * 0.42)])
 
     # ---- nodes ----------------------------------------------------------------------------------------
 
@@ -442,7 +463,7 @@ class SessionWidget(QWidget):
                 consensus = 'left out (%.3f deg, %.3f mm from the consensus)' % left_out
             else:
                 consensus = 'not in the last compute'
-            cells = (str(index), '%.3f' % stamp + (' (stereo)' if has_right else ''), _fmt(rot, 2), _fmt(trans, 2),
+            cells = (str(index), '%.3f' % stamp, _fmt(rot, 2), _fmt(trans, 2),
                      _fmt(residual and residual[0], 4), _fmt(residual and residual[1], 4), consensus)
             for c, text in enumerate(cells):
                 item = QTableWidgetItem(text)
@@ -450,6 +471,8 @@ class SessionWidget(QWidget):
                     item.setTextAlignment(Qt.AlignRight | Qt.AlignVCenter)
                 if left_out is not None:
                     item.setForeground(Qt.red)
+                if c == 1:
+                    item.setToolTip('stereo: both cameras' if has_right else 'one camera')
                 self.table.setItem(r, c, item)
         setup = self.status.setup if self.status is not None else ''
         self.axes_plot.set_axes(session.motion_axes(self.samples, setup or 'eye_in_hand'))
