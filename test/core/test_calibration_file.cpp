@@ -1,5 +1,5 @@
-// Reading results for deployment (src/io/calibration_file.cpp): our result file and easy_handeye's two
-// layouts give the same parent, child and transform.
+// Reading results for deployment (src/io/calibration_file.cpp): our result file, easy_handeye's two
+// layouts and easy_handeye2's .calib give the same parent, child and transform.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,6 +40,30 @@ const char* kNestedEyeOnBase =
     "  x: 0.05\n"
     "  y: -0.02\n"
     "  z: 0.1\n";
+
+// easy_handeye2's .calib: an easy_handeye2_msgs/HandeyeCalibration as YAML, fields in message order.
+std::string calib2(const std::string& type) {
+  return "parameters:\n"
+         "  name: my_calib\n"
+         "  calibration_type: " + type + "\n"
+         "  robot_base_frame: base_link\n"
+         "  robot_effector_frame: tool0\n"
+         "  tracking_base_frame: camera_link\n"
+         "  tracking_marker_frame: marker\n"
+         "  freehand_robot_movement: true\n"
+         "  move_group_namespace: /\n"
+         "  move_group: manipulator\n"
+         "transform:\n"
+         "  translation:\n"
+         "    x: 0.05\n"
+         "    y: -0.02\n"
+         "    z: 0.1\n"
+         "  rotation:\n"
+         "    x: 0.0\n"
+         "    y: 0.0\n"
+         "    z: 0.7071067811865476\n"
+         "    w: 0.7071067811865476\n";
+}
 }  // namespace
 
 TEST(CalibrationFile, ReadsEasyHandeyeFlatLayout) {
@@ -57,6 +81,19 @@ TEST(CalibrationFile, ReadsEasyHandeyeParametersLayout) {
   EXPECT_EQ(r.parent_frame, "base_link");  // eye-on-base: the robot base is the parent
   EXPECT_EQ(r.child_frame, "camera_link");
   EXPECT_POSE_NEAR(r.parent_T_child, kTruth, 1e-12, 1e-12);
+}
+
+TEST(CalibrationFile, ReadsEasyHandeye2CalibFiles) {
+  const ResultFile in_hand = parseDeployedCalibration(calib2("eye_in_hand"), "my_calib.calib");
+  EXPECT_EQ(in_hand.setup, handeye_ata::Setup::EyeInHand);
+  EXPECT_EQ(in_hand.parent_frame, "tool0");
+  EXPECT_EQ(in_hand.child_frame, "camera_link");
+  EXPECT_EQ(in_hand.method, "easy_handeye2");
+  EXPECT_POSE_NEAR(in_hand.parent_T_child, kTruth, 1e-12, 1e-12);
+  const ResultFile on_base = parseDeployedCalibration(calib2("eye_on_base"), "my_calib.calib");
+  EXPECT_EQ(on_base.setup, handeye_ata::Setup::EyeOnBase);
+  EXPECT_EQ(on_base.parent_frame, "base_link");
+  EXPECT_POSE_NEAR(on_base.parent_T_child, kTruth, 1e-12, 1e-12);
 }
 
 TEST(CalibrationFile, ReadsOurResultFile) {
@@ -95,6 +132,21 @@ TEST(CalibrationFile, BadFilesNameTheProblem) {
                 .find("transformation.z: missing"),
             std::string::npos);
   EXPECT_NE(error("format: handeye_ata/samples-1\nsetup: eye_in_hand").find("expected 'handeye_ata/result-1'"),
+            std::string::npos);
+  // easy_handeye2: the field named, with what was expected.
+  std::string bad = calib2("eye_to_hand");
+  EXPECT_NE(error(bad).find("c.yaml: parameters.calibration_type: 'eye_to_hand' (expected eye_in_hand or eye_on_base)"),
+            std::string::npos);
+  bad = calib2("eye_in_hand");
+  bad.replace(bad.find("  robot_effector_frame: tool0\n"), std::string("  robot_effector_frame: tool0\n").size(), "");
+  EXPECT_NE(error(bad).find("parameters.robot_effector_frame: missing"), std::string::npos);
+  bad = calib2("eye_in_hand");
+  bad.replace(bad.find("    w: 0.7071067811865476"), std::string("    w: 0.7071067811865476").size(), "    w: 0.5");
+  EXPECT_NE(error(bad).find("transform.rotation: quaternion [x, y, z, w] has norm"), std::string::npos);
+  bad = calib2("eye_in_hand");
+  bad.replace(bad.find("    y: -0.02\n"), std::string("    y: -0.02\n").size(), "    y: abc\n");
+  EXPECT_NE(error(bad).find("transform.translation.y: expected a number"), std::string::npos);
+  EXPECT_NE(error("parameters: {name: x}\ntransform: {}").find("parameters.calibration_type: missing"),
             std::string::npos);
   EXPECT_THROW(loadDeployedCalibration("/nonexistent/calibration.yaml"), HandEyeError);
 }

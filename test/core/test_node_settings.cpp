@@ -57,6 +57,8 @@ TEST(NodeSettings, ShippedTemplateHoldsTheDefaults) {
   EXPECT_EQ(parsed.publish_tf, defaults.publish_tf);
   EXPECT_EQ(parsed.status_rate_hz, defaults.status_rate_hz);
   EXPECT_EQ(parsed.take_timeout_s, defaults.take_timeout_s);
+  EXPECT_EQ(parsed.compute_service, defaults.compute_service);
+  EXPECT_EQ(parsed.compute_service, "/compute_handeye");
   EXPECT_NE(parsed.samples_file.find("/handeye_ata/samples.yaml"), std::string::npos);
   EXPECT_NE(parsed.result_file.find("/handeye_ata/result.yaml"), std::string::npos);
   EXPECT_FALSE(parsed.stereo());
@@ -99,6 +101,8 @@ TEST(NodeSettings, KeysReachTheirFieldsAndSolverSettingsComeFromTheSolverFile) {
   EXPECT_EQ(t.pairing.mode, CaptureMode::Manual);
   EXPECT_EQ(t.frames.robot_base, "psm_base");
   EXPECT_EQ(parseNodeSettings(keyValueToYaml("camera_right_info_topic="), "--set", s).camera_right_info_topic, "");
+  EXPECT_EQ(parseNodeSettings(keyValueToYaml("compute_service=~compute_handeye"), "--set", s).compute_service,
+            "~compute_handeye");
 }
 
 TEST(NodeSettings, TyposAndBadValuesNameTheKey) {
@@ -117,6 +121,8 @@ TEST(NodeSettings, TyposAndBadValuesNameTheKey) {
   EXPECT_NE(error("max_gap_s: fast").find("max_gap_s: expected a number"), std::string::npos);
   EXPECT_NE(error("robot_source: joints").find("robot_source: unknown source 'joints'"), std::string::npos);
   EXPECT_NE(error("resume: maybe").find("resume: expected true or false"), std::string::npos);
+  EXPECT_NE(error("compute_service: ''").find("compute_service: empty"), std::string::npos);
+  EXPECT_NE(error("compute_service: '~'").find("compute_service: empty"), std::string::npos);
   EXPECT_NE(error("target_pose_right_topic: right/pose").find("camera_right_frame: required"), std::string::npos);
   EXPECT_NE(error("solver: {methd: ata}").find("methd: unknown key"), std::string::npos);
   EXPECT_NE(error("solver_config: /nonexistent/calibration.yaml").find("cannot open"), std::string::npos);

@@ -341,7 +341,7 @@ class Publish(unittest.TestCase):
             (['robot_pose:=measured'], {'robot_pose_topic': '/ECM/measured_cp', 'robot_base_frame': 'Cart'}, None),
             (['dvrk_version:=2.0', 'robot_pose:=measured'], {'robot_pose_topic': '/ECM/measured_cp'}, None),
             (['dvrk_version:=1.7'], {'robot_pose_topic': '/dvrk/ECM/position_cartesian_local_current',
-                                      'robot_source': 'topic', 'check_robot_pose_frame': False}, None),
+                                     'robot_source': 'topic', 'check_robot_pose_frame': False}, None),
             (['dvrk_version:=1.7', 'robot_pose:=measured'],
              {'robot_pose_topic': '/dvrk/ECM/position_cartesian_current', 'robot_base_frame': 'Cart'}, None),
             (['dvrk_version:=1.7', 'compatibility:=v1_3_0'], {'robot_source': 'tf', 'robot_base_frame': 'ECM_base'},

@@ -1,5 +1,6 @@
-// The deployment node: loads a calibration (our result file or easy_handeye's YAML) at start-up and
-// publishes it as a static TF parent -> child, what users run every day after calibrating.
+// The deployment node: loads a calibration (our result file, easy_handeye's YAML or easy_handeye2's .calib) at
+// start-up and publishes it as a static TF parent -> child (or its inverse), what users run every day after
+// calibrating.
 // Parameters: config/handeye_publisher.yaml.
 #pragma once
 
@@ -12,7 +13,7 @@ namespace handeye_ata {
 
 class ResultPublisher {
  public:
-  /// Throws HandEyeError when ~calibration_file is missing or cannot be read.
+  /// Throws HandEyeError when ~calibration_file is missing, cannot be read, or is not of ~expected_setup.
   explicit ResultPublisher(ros::NodeHandle private_nh);
   const ResultFile& calibration() const { return calibration_; }
 
