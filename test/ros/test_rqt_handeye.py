@@ -324,6 +324,15 @@ class RqtHandeye(unittest.TestCase):
             self.assertEqual(len(gui), 1)
             self.assertIn(gui[0], subscribers('/gui_check_eye_on_hand/next_pose'))
             self.assertIsNone(launch.proc.poll())
+            # The node selector lists both calibrators and stays on the one it follows.
+            w = self.widget
+            status = ['/gui_check_eye_on_hand/status', 'handeye_ata/Status']
+            wait_for(lambda: status in rospy.get_published_topics(), 30, 'the second calibrator to publish its status')
+            w.refresh_nodes()
+            self.until(lambda: w.node_combo.findText('/gui_check_eye_on_hand') >= 0, 20, 'the selector to list both')
+            self.assertGreaterEqual(w.node_combo.findText(NODE), 0)
+            self.assertEqual(w.node_combo.currentText(), NODE)
+            self.assertEqual(w.calibrator.node, NODE)
         finally:
             launch.kill()
 
