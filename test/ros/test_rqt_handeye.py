@@ -333,6 +333,19 @@ class RqtHandeye(unittest.TestCase):
             self.assertGreaterEqual(w.node_combo.findText(NODE), 0)
             self.assertEqual(w.node_combo.currentText(), NODE)
             self.assertEqual(w.calibrator.node, NODE)
+            # A widget on the second calibrator says when that node goes silent, and keeps what it showed.
+            from handeye_ata.rqt_handeye.widget import SessionWidget
+            other = SessionWidget(node='/gui_check_eye_on_hand')
+            try:
+                self.until(lambda: other.connection_label.text() == '/gui_check_eye_on_hand: live', 20,
+                           'the second widget to be live')
+                launch.kill()
+                self.until(lambda: 'no status for' in other.connection_label.text(), 20, 'the silence to show')
+                self.assertIsNotNone(other.status)
+                self.assertEqual(other.status_labels['samples'].text(), '0')
+            finally:
+                other.shutdown()
+                other.close()
         finally:
             launch.kill()
 

@@ -6,8 +6,9 @@ extrinsic source, warnings), ~list_samples, ~take_sample, ~remove_sample, ~reset
 valid pair, a compute can take seconds), their answers come back to the GUI thread as Qt signals.
 """
 import threading
+import time
 
-from python_qt_binding.QtCore import Qt, Signal
+from python_qt_binding.QtCore import Qt, QTimer, Signal
 from python_qt_binding.QtWidgets import (QAbstractItemView, QComboBox, QFileDialog, QFormLayout, QGridLayout,
                                          QGroupBox, QHBoxLayout, QHeaderView, QLabel, QLineEdit, QMessageBox,
                                          QPlainTextEdit, QPushButton, QSplitter, QTableWidget, QTableWidgetItem,
@@ -24,6 +25,9 @@ COLUMNS = (('#', "the sample's index in the node's list"),
            ('residual (deg)', 'rotation residual after the last compute'),
            ('residual (mm)', 'translation residual after the last compute'),
            ('consensus', 'used by the last compute, or left out by its consensus step (red)'))
+# Seconds without a ~status (wall time) before the node is said to be silent: the node publishes at
+# status_rate_hz (2 Hz by default) and whenever a sample is taken.
+SILENT_AFTER_S = 3.0
 DEFAULT_METHODS = ('ata', 'idq', 'tsai', 'park', 'daniilidis')
 DEFAULT_REFINEMENTS = ('none', 'motion', 'pose')
 STEREO_MODES = ('auto', 'on', 'off')
@@ -51,6 +55,7 @@ class SessionWidget(QWidget):
         self.result = None          # the last compute answer (session.Result), shown until the next
         self.next_pose = None       # the node's last ~next_pose (geometry_msgs/PoseStamped), when it publishes one
         self.last_message = ''
+        self._status_time = None    # wall time of the last ~status
         self._subscriber = None
         self._next_pose_subscriber = None
         self._pending = set()       # actions in flight
@@ -60,6 +65,9 @@ class SessionWidget(QWidget):
         self.next_pose_received.connect(self._on_next_pose)
         self.call_done.connect(self._on_call_done)
         self.nodes_found.connect(self._on_nodes_found)
+        self._watchdog = QTimer(self)
+        self._watchdog.timeout.connect(self._check_alive)
+        self._watchdog.start(500)
         self.refresh_nodes(select=node)
 
     # ---- layout ------------------------------------------------------------------------------------------
@@ -271,9 +279,10 @@ class SessionWidget(QWidget):
             return
         if not node.startswith('/'):
             node = '/' + node
-        self.shutdown()
+        self._unsubscribe()
         self.calibrator = session.Calibrator(node, self.timeout)
         self.status, self.samples, self.result, self.next_pose = None, [], None, None
+        self._status_time = None
         self._subscriber = rospy.Subscriber(self.calibrator.node + '/status', Status, self.status_received.emit,
                                             queue_size=1)
         # The next-best pose, when the node suggests one (latched: the last one comes at once).
@@ -285,6 +294,11 @@ class SessionWidget(QWidget):
         self.list_samples()
 
     def shutdown(self):
+        """Stops following the node (the plugin's shutdown, the window closed)."""
+        self._watchdog.stop()
+        self._unsubscribe()
+
+    def _unsubscribe(self):
         for subscriber in (self._subscriber, self._next_pose_subscriber):
             if subscriber is not None:
                 subscriber.unregister()
@@ -413,6 +427,7 @@ class SessionWidget(QWidget):
         changed = self.status is None or (s.samples, getattr(s, 'samples_in_memory', s.samples)) != \
             (self.status.samples, getattr(self.status, 'samples_in_memory', self.status.samples))
         self.status = s
+        self._status_time = time.time()
         self.connection_label.setText('%s: live' % self.calibrator.node if self.calibrator else '')
         L = self.status_labels
         L['mode'].setText(s.mode + (' (a take is waiting for a valid pair)' if s.sample_requested else ''))
@@ -440,6 +455,14 @@ class SessionWidget(QWidget):
         self._show_guidance()
         if changed:
             self.list_samples()
+
+    def _check_alive(self):
+        """Says so when the node has gone silent (stopped, crashed, or its master is gone); what is shown stays."""
+        if self.calibrator is None or self._status_time is None:
+            return
+        silent = time.time() - self._status_time
+        if silent > SILENT_AFTER_S:
+            self.connection_label.setText('%s: no status for %.0f s (is it running?)' % (self.calibrator.node, silent))
 
     def _on_next_pose(self, msg):
         self.next_pose = msg
