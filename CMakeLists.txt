@@ -22,7 +22,7 @@ find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(apriltag REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
@@ -67,7 +67,7 @@ set(HANDEYE_LIB_DESTINATIONS
 # ---- core ----
 add_library(handeye_ata_core
   src/core/se3.cpp src/core/text.cpp src/core/types.cpp src/core/noise.cpp src/core/motions.cpp
-  src/core/pairing.cpp src/core/projection.cpp src/core/synthetic.cpp src/core/yaml_util.cpp
+  src/core/pairing.cpp src/core/pause.cpp src/core/projection.cpp src/core/synthetic.cpp src/core/yaml_util.cpp
   src/core/rectification.cpp)
 target_include_directories(handeye_ata_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(handeye_ata_core PUBLIC yaml-cpp)
@@ -76,23 +76,26 @@ target_link_libraries(handeye_ata_core PUBLIC yaml-cpp)
 add_library(handeye_ata_solvers
   src/solvers/common.cpp src/solvers/registry.cpp src/solvers/tsai.cpp src/solvers/park.cpp
   src/solvers/daniilidis.cpp src/solvers/idq.cpp src/solvers/ata.cpp src/solvers/ceres_pose.cpp
-  src/solvers/pose_costs.cpp src/solvers/refine_motion.cpp src/solvers/refine_pose.cpp)
+  src/solvers/pose_costs.cpp src/solvers/refine_motion.cpp src/solvers/refine_pose.cpp
+  src/solvers/refine_reprojection.cpp src/solvers/eiv_problem.cpp src/solvers/variance_components.cpp)
 target_link_libraries(handeye_ata_solvers PUBLIC handeye_ata_core Ceres::ceres)
 
 # ---- pipeline ----
 add_library(handeye_ata_pipeline
-  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/stereo.cpp src/pipeline/validation.cpp)
+  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/fit.cpp src/pipeline/stereo.cpp
+  src/pipeline/validation.cpp)
 target_link_libraries(handeye_ata_pipeline PUBLIC handeye_ata_solvers)
 
 # ---- io ----
 add_library(handeye_ata_io
   src/io/yaml_io.cpp src/io/options_io.cpp src/io/node_settings.cpp src/io/sample_store.cpp
-  src/io/calibration_file.cpp)
+  src/io/calibration_file.cpp src/io/image_poses.cpp)
 target_link_libraries(handeye_ata_io PUBLIC handeye_ata_pipeline)
 
 # ---- detection ----
 add_library(handeye_ata_detection
-  src/detection/yaml_fields.cpp src/detection/apriltag_family.cpp src/detection/target.cpp
+  src/detection/yaml_fields.cpp src/detection/apriltag_family.cpp src/detection/aruco_dictionary.cpp
+  src/detection/target.cpp
   src/detection/camera_model.cpp src/detection/detector.cpp src/detection/stereo.cpp src/detection/render.cpp
   src/detection/board_drawing.cpp src/detection/detection_io.cpp src/detection/detector_settings.cpp
   src/detection/overlay.cpp)
@@ -113,7 +116,8 @@ add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_
 # OpenCV's calibrateHandEye is the benchmark's comparison; it is never linked into the solvers.
 add_library(handeye_ata_bench
   src/bench/datasets.cpp src/bench/opencv_handeye.cpp src/bench/stats.cpp src/bench/harness.cpp
-  src/bench/synthetic_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp)
+  src/bench/synthetic_bench.cpp src/bench/unknown_noise_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp
+  src/bench/samples_bench.cpp)
 target_include_directories(handeye_ata_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 
@@ -168,8 +172,10 @@ if(CATKIN_ENABLE_TESTING)
   # Unit tests (gtest, no master); they mirror the sources and link the layer they test.
   set(HANDEYE_UNIT_TESTS
     core/test_se3:handeye_ata_core core/test_motions:handeye_ata_core core/test_synthetic:handeye_ata_core
-    core/test_pairing:handeye_ata_core
+    core/test_pairing:handeye_ata_core core/test_pause:handeye_ata_core core/test_yaml_util:handeye_ata_core
     core/test_solvers:handeye_ata_solvers core/test_ata:handeye_ata_solvers core/test_refine:handeye_ata_pipeline
+    core/test_variance_components:handeye_ata_solvers core/test_eiv_problem:handeye_ata_solvers
+    core/test_refine_reprojection:handeye_ata_solvers
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline
     core/test_yaml_io:handeye_ata_io core/test_options_io:handeye_ata_io core/test_sample_store:handeye_ata_io
@@ -213,11 +219,15 @@ if(CATKIN_ENABLE_TESTING)
     HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>" TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   add_dependencies(test_tools handeye_calibrate handeye_synth)
   catkin_add_gtest(test_detection_tools test/detection/test_detection_tools.cpp)
-  target_link_libraries(test_detection_tools handeye_ata_detection GTest::gtest_main)
+  target_link_libraries(test_detection_tools handeye_ata_detection handeye_ata_io GTest::gtest_main)
   target_compile_definitions(test_detection_tools PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     DETECT_TARGET_BIN="$<TARGET_FILE:detect_target>" MAKE_TARGET_BIN="$<TARGET_FILE:make_target>"
     RENDER_TARGET_BIN="$<TARGET_FILE:render_target>")
   add_dependencies(test_detection_tools detect_target make_target render_target)
+  # The offline tools under hostile input: mutated samples, settings, command lines, cameras, targets and images,
+  # fixed seeds, a few hundred cases of each kind (`make fuzz` runs a longer campaign).
+  add_test(NAME fuzz_tools COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz/fuzz_tools.py
+    --bin-dir $<TARGET_FILE_DIR:handeye_calibrate> --package-dir ${CMAKE_CURRENT_SOURCE_DIR} --cases 200)
 
   # Writes the synthetic test bags (never committed: each test generates its own).
   add_executable(make_test_bag test/ros/make_test_bag.cpp)
@@ -231,7 +241,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_target_detector_node handeye_ata_ros GTest::gtest)
   target_compile_definitions(test_target_detector_node PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_target_detector_node target_detector)
-  foreach(t replay bad_input resume publish)
+  foreach(t replay bad_input resume publish hardening)
     add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)
   endforeach()
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher

@@ -9,6 +9,8 @@ PACKAGES=(
   ros-cmake-modules googletest libgtest-dev
   # core libraries
   libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libyaml-cpp-dev
+  # ChArUco targets: OpenCV's aruco module (opencv2/aruco/charuco.hpp) is in the contrib modules
+  libopencv-contrib-dev
   # target detection: cairo draws printable boards (make_target PNG/SVG/PDF), libpng writes the DPI
   libcairo2-dev libpng-dev fonts-dejavu-core
   # ROS 1 (Debian's own packages, ros_comm 1.15)
@@ -32,8 +34,8 @@ PACKAGES=(
   # python tools (simulator, benchmark plots)
   libboost-program-options-dev
   python3-numpy python3-yaml python3-opencv python3-matplotlib
-  # the Python package's unit tests (make test) and its lint (make lint-python)
-  python3-pytest flake8
+  # the Python package's unit tests (make test) and the lint of the Python and C++ (make lint)
+  python3-pytest flake8 clang-format
   # headless rviz smoke test
   xvfb
   # end to end: the rviz smoke test's screenshot (ImageMagick's `import -window root`)

@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
@@ -15,12 +17,14 @@ using namespace detail;
 
 namespace {
 
+constexpr int kMaxImageSide = 100000;  // pixels
+
 // Checks what a detector relies on; `source` leads the message.
 void validate(const CameraCalibration& c, const std::string& source) {
   const std::string where = source + ": ";
-  if (c.image_width <= 0 || c.image_height <= 0) {
-    throw HandEyeError(where + "image_width, image_height: must be positive (got " + std::to_string(c.image_width) +
-                       " x " + std::to_string(c.image_height) + ")");
+  if (c.image_width <= 0 || c.image_height <= 0 || c.image_width > kMaxImageSide || c.image_height > kMaxImageSide) {
+    throw HandEyeError(where + "image_width, image_height: must be from 1 to " + std::to_string(kMaxImageSide) +
+                       " (got " + std::to_string(c.image_width) + " x " + std::to_string(c.image_height) + ")");
   }
   if (!(c.K(0, 0) > 0.0) || !(c.K(1, 1) > 0.0) || c.K(2, 0) != 0.0 || c.K(2, 1) != 0.0 || c.K(2, 2) != 1.0) {
     throw HandEyeError(where + "camera_matrix: expected [fx, 0, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0");
@@ -82,10 +86,7 @@ bool allZero(const std::vector<double>& v) {
   return true;
 }
 
-}  // namespace
-
-void checkCameraCalibrationYaml(const std::string& yaml_text, const std::string& source) {
-  const YAML::Node root = loadMapping(yaml_text, source);
+void checkCameraNode(const YAML::Node& root, const std::string& source) {
   checkKeys(root,
             {"image_width", "image_height", "camera_name", "camera_matrix", "distortion_model",
              "distortion_coefficients", "rectification_matrix", "projection_matrix"},
@@ -104,6 +105,16 @@ void checkCameraCalibrationYaml(const std::string& yaml_text, const std::string&
   c.has_projection = !allZero(p);
   c.P = rowMajor<3, 4>(p);
   validate(c, source);
+}
+
+}  // namespace
+
+void checkCameraCalibrationYaml(const std::string& yaml_text, const std::string& source) {
+  try {
+    checkCameraNode(loadMapping(yaml_text, source), source);
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
+  }
 }
 
 CameraCalibration cameraFromArrays(int width, int height, const std::string& distortion_model,
@@ -161,6 +172,32 @@ std::string cameraCalibrationToYaml(const CameraCalibration& c) {
   if (c.has_projection) matrix("projection_matrix", 3, 4, P.data());
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+ModelCorners cornersInSampleModel(const PinholeCamera& camera, const std::vector<cv::Point2d>& pixels) {
+  ModelCorners out;
+  out.model.width = camera.width;
+  out.model.height = camera.height;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.model.K(r, c) = camera.K(r, c);
+  const bool raw = camera.camera_R_image.isIdentity(1e-12);
+  const size_t nd = camera.D.size();
+  const bool plumb_bob = nd == 0 || nd == 4 || nd == 5;
+  if (raw && plumb_bob) {
+    out.model.distortion_model = "plumb_bob";
+    out.model.D = camera.D;
+    for (const auto& p : pixels) out.pixels.emplace_back(p.x, p.y);
+    return out;
+  }
+  out.model.distortion_model = "none";
+  if (pixels.empty()) return out;
+  cv::Mat R;
+  cv::eigen2cv(camera.camera_R_image, R);
+  std::vector<cv::Point2d> ideal;
+  cv::undistortPoints(pixels, ideal, cv::Mat(camera.K), cv::Mat(camera.D, true), R, cv::Mat(camera.K),
+                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
+  for (const auto& p : ideal) out.pixels.emplace_back(p.x, p.y);
+  return out;
 }
 
 }  // namespace handeye_ata

@@ -62,6 +62,12 @@ ResultFile parseEasyHandeye(const std::string& yaml_text, const std::string& sou
                             number(tr, "z", "transformation"));
     const Eigen::Vector4d q(number(tr, "qx", "transformation"), number(tr, "qy", "transformation"),
                             number(tr, "qz", "transformation"), number(tr, "qw", "transformation"));
+    if (t.stableNorm() > kMaxTranslationM) {
+      std::ostringstream s;
+      s << "transformation: translation of " << t.stableNorm() << " m is beyond the " << kMaxTranslationM
+        << " m a pose may have";
+      throw HandEyeError(s.str());
+    }
     if (std::abs(q.norm() - 1.0) > kQuaternionNormTolerance) {
       std::ostringstream s;
       s << "transformation: quaternion [qx, qy, qz, qw] has norm " << q.norm() << ", not 1 (tolerance "
@@ -73,6 +79,8 @@ ResultFile parseEasyHandeye(const std::string& yaml_text, const std::string& sou
     return r;
   } catch (const HandEyeError& e) {
     throw HandEyeError(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw HandEyeError(source + ": unexpected structure (" + e.what() + ")");
   }
 }
 
@@ -90,8 +98,8 @@ ResultFile parseEasyHandeye2(const std::string& yaml_text, const std::string& so
     }
     ResultFile r;
     r.setup = type == "eye_in_hand" ? Setup::EyeInHand : Setup::EyeOnBase;
-    r.parent_frame = frameName(params, "parameters.", {r.setup == Setup::EyeInHand ? "robot_effector_frame"
-                                                                                    : "robot_base_frame"});
+    r.parent_frame =
+        frameName(params, "parameters.", {r.setup == Setup::EyeInHand ? "robot_effector_frame" : "robot_base_frame"});
     r.child_frame = frameName(params, "parameters.", {"tracking_base_frame"});
     const YAML::Node tf = root["transform"];
     if (!tf || !tf.IsMap()) throw HandEyeError("transform: missing (expected {translation, rotation})");
@@ -121,12 +129,13 @@ ResultFile parseDeployedCalibration(const std::string& yaml_text, const std::str
   if (root["format"]) return parseResult(yaml_text, source);
   if (root["transformation"]) return parseEasyHandeye(yaml_text, source);
   if (root["transform"] && root["parameters"]) return parseEasyHandeye2(yaml_text, source);
-  throw HandEyeError(source + ": neither a handeye_ata result (no 'format' key), an easy_handeye calibration "
+  throw HandEyeError(source +
+                     ": neither a handeye_ata result (no 'format' key), an easy_handeye calibration "
                      "(no 'transformation' key) nor an easy_handeye2 .calib file (no 'transform' and 'parameters')");
 }
 
 ResultFile loadDeployedCalibration(const std::string& path) {
-  return parseDeployedCalibration(readTextFile(path), path);
+  return parseDeployedCalibration(readTextFile(path, kMaxDataFileBytes), path);
 }
 
 }  // namespace handeye_ata

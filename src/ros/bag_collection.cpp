@@ -26,8 +26,9 @@ namespace {
 std::string global(const std::string& name) { return name.empty() || name[0] == '/' ? name : "/" + name; }
 
 // The target_detector node's steps (src/ros/target_detector.cpp) on images read from a bag: the same checks,
-// camera models, detector, stereo pairing policy and consistency check; an accepted pose goes to the pairing
-// as the node's ~target_pose message (PoseStamped with the image's header) would.
+// camera models, detector and stereo pairing policy; every detection goes to the pairing as the node's ~detection
+// messages (handeye_ata/TargetDetection with the image's header: pose, covariance, corners) would, and the
+// pairing takes the accepted ones.
 class OfflineDetector {
  public:
   using Image = sensor_msgs::Image;
@@ -69,7 +70,7 @@ class OfflineDetector {
       const auto d = detect(left_, image, "image", in_.info_topic);
       if (!d) return;
       count(d->ok());
-      if (d->ok()) feed(*d, image, "");
+      feed(*d, *left_.model(), image, "");
       return;
     }
     const ros::MessageEvent<Image const> event(image, ros::Time(now));
@@ -92,9 +93,8 @@ class OfflineDetector {
     pair.right = *r;
     checkStereoConsistency(pair, in_.detector.stereo_check);
     count(pair.ok);
-    if (!pair.ok) return;
-    feed(pair.left, left, "left");
-    feed(pair.right, right, "right");
+    feed(pair.left, *left_.model(), left, "left");
+    feed(pair.right, *right_.model(), right, "right");
   }
 
   std::optional<Detection> detect(const CameraSource& camera, const sensor_msgs::ImageConstPtr& image,
@@ -108,11 +108,13 @@ class OfflineDetector {
 
   void count(bool ok) { ++(ok ? out_->detections_ok : out_->detections_failed); }
 
-  // `camera`: "" (mono), "left" or "right", as the node names its cameras.
-  void feed(const Detection& d, const sensor_msgs::ImageConstPtr& image, const std::string& camera) {
-    const std::string frame = reportedFrame(in_.detector, camera, image->header.frame_id);
-    collector_->onTargetPose(toStampedPose(toPoseStamped(d.camera_T_target, frame, image->header.stamp)),
-                             camera == "right", now_);
+  // `camera`: "" (mono), "left" or "right", as the node names its cameras. The detection as the node's ~detection
+  // message (TargetDetection in the node's reported frame), which the pairing takes when it is accepted.
+  void feed(const Detection& d, const PinholeCamera& model, const sensor_msgs::ImageConstPtr& image,
+            const std::string& camera) {
+    std_msgs::Header header = image->header;
+    header.frame_id = reportedFrame(in_.detector, camera, image->header.frame_id);
+    collector_->onTargetMessage(toTargetMessage(toDetectionMsg(d, header, model)), camera == "right", now_);
   }
 
   const BagImages& in_;
@@ -216,24 +218,29 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
           detector->onCameraInfo(*cam, topic == right_image_info_topic, topic);
         }
         if (topic == info_topic || topic == left_info_topic) collector.onCameraInfo(*cam, topic == info_topic);
-      } else {
+      } else if (topic == robot_topic) {
         const auto pose = poseFromAnyMessage(m);
         if (!pose) {
           ++out.wrong_type;
           out.wrong_type_problem = poseTypeProblem(topic, m.getDataType());
           continue;
         }
-        if (topic == robot_topic) {
-          collector.onRobotPose(*pose);
-        } else {
-          collector.onTargetPose(*pose, topic == right_topic, now);
+        collector.onRobotPose(*pose, now);
+      } else {
+        const TargetMessage target = targetFromAnyMessage(m);
+        if (!target.recognised) {
+          ++out.wrong_type;
+          out.wrong_type_problem = poseTypeProblem(topic, m.getDataType(), true);
+          continue;
         }
+        collector.onTargetMessage(target, topic == right_topic, now);
       }
       collector.process(now, &store);
     }
   } catch (const rosbag::BagException& e) {
     throw HandEyeError(bag_path + ": error while reading (" + e.what() + ")");
   }
+  collector.finish(&store);  // the bag ended during the last pause
   out.samples = store.set();
   out.stats = collector.pairer().stats();
   out.stereo_source = collector.stereoSource();

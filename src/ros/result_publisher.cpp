@@ -10,9 +10,10 @@ namespace handeye_ata {
 ResultPublisher::ResultPublisher(ros::NodeHandle pnh) {
   std::string path;
   if (!pnh.getParam("calibration_file", path) || path.empty()) {
-    throw HandEyeError("parameter ~calibration_file is required (a handeye_ata result, an easy_handeye YAML or an "
-                       "easy_handeye2 .calib; with publish.launch, calibration_file:= or eye_on_hand:= for "
-                       "easy_handeye's default file)");
+    throw HandEyeError(
+        "parameter ~calibration_file is required (a handeye_ata result, an easy_handeye YAML or an "
+        "easy_handeye2 .calib; with publish.launch, calibration_file:= or eye_on_hand:= for "
+        "easy_handeye's default file)");
   }
   calibration_ = loadDeployedCalibration(sessionPath(path, ""));
   // The kind of calibration the caller expects (publish.launch's eye_on_hand, or the robot frame it overrides):
@@ -27,9 +28,9 @@ ResultPublisher::ResultPublisher(ros::NodeHandle pnh) {
     }
     if (want != calibration_.setup) {
       const auto kind = [](Setup s) { return s == Setup::EyeInHand ? "eye-on-hand" : "eye-on-base"; };
-      throw HandEyeError(path + ": an " + std::string(kind(calibration_.setup)) + " calibration, but an " +
-                         kind(want) + " one was asked for (eye_on_hand:=" +
-                         (want == Setup::EyeInHand ? "true" : "false") + ", or the robot frame override)");
+      throw HandEyeError(path + ": an " + std::string(kind(calibration_.setup)) + " calibration, but an " + kind(want) +
+                         " one was asked for (eye_on_hand:=" + (want == Setup::EyeInHand ? "true" : "false") +
+                         ", or the robot frame override)");
     }
   }
   // Like easy_handeye's publisher: the frames of the file unless overridden (name clashes in a new setup).
@@ -53,8 +54,10 @@ ResultPublisher::ResultPublisher(ros::NodeHandle pnh) {
   pnh.getParam("publish_right", publish_right);
   const bool has_right = calibration_.parent_T_child_right && !calibration_.child_frame_right.empty();
   if (inverse && publish_right && has_right) {
-    ROS_WARN("handeye_publisher: inverse: the right camera %s is not published (the parent %s has the left camera "
-             "as its parent now)", calibration_.child_frame_right.c_str(), calibration_.parent_frame.c_str());
+    ROS_WARN(
+        "handeye_publisher: inverse: the right camera %s is not published (the parent %s has the left camera "
+        "as its parent now)",
+        calibration_.child_frame_right.c_str(), calibration_.parent_frame.c_str());
   }
   if (!inverse && publish_right && has_right) {
     transforms.push_back(toTransformStamped(*calibration_.parent_T_child_right, calibration_.parent_frame,
@@ -64,8 +67,8 @@ ResultPublisher::ResultPublisher(ros::NodeHandle pnh) {
   const Eigen::Vector3d t = calibration_.parent_T_child.translation();
   ROS_INFO("handeye_publisher: %s -> %s%s from %s (%s): translation [%.6f, %.6f, %.6f] m",
            calibration_.parent_frame.c_str(), calibration_.child_frame.c_str(), inverse ? " (published inverse)" : "",
-           path.c_str(),
-           calibration_.method.empty() ? "handeye_ata" : calibration_.method.c_str(), t.x(), t.y(), t.z());
+           path.c_str(), calibration_.method.empty() ? "handeye_ata" : calibration_.method.c_str(), t.x(), t.y(),
+           t.z());
 }
 
 }  // namespace handeye_ata

@@ -45,7 +45,9 @@ const char* kNestedEyeOnBase =
 std::string calib2(const std::string& type) {
   return "parameters:\n"
          "  name: my_calib\n"
-         "  calibration_type: " + type + "\n"
+         "  calibration_type: " +
+         type +
+         "\n"
          "  robot_base_frame: base_link\n"
          "  robot_effector_frame: tool0\n"
          "  tracking_base_frame: camera_link\n"
@@ -118,8 +120,9 @@ TEST(CalibrationFile, BadFilesNameTheProblem) {
     return std::string("no error");
   };
   EXPECT_NE(error("a: 1").find("neither a handeye_ata result"), std::string::npos);
-  EXPECT_NE(error("eye_on_hand: true\ntracking_base_frame: c\ntransformation: {x: 0}").find("robot_effector_frame: missing"),
-            std::string::npos);
+  EXPECT_NE(
+      error("eye_on_hand: true\ntracking_base_frame: c\ntransformation: {x: 0}").find("robot_effector_frame: missing"),
+      std::string::npos);
   EXPECT_NE(error("parameters: {eye_on_hand: false, tracking_base_frame: c}\ntransformation: {x: 0}")
                 .find("parameters.robot_base_frame: missing"),
             std::string::npos);

@@ -1,8 +1,13 @@
-#include "handeye_ata/io/options_io.h"
-
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <regex>
+#include <set>
+
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/io/options_io.h"
 
 using namespace handeye_ata;
 
@@ -25,6 +30,7 @@ TEST(OptionsFile, ShippedConfigHoldsTheBuiltInDefaults) {
   EXPECT_EQ(o.stereo, d.stereo);
   EXPECT_EQ(o.ata_init, d.ata_init);
   EXPECT_EQ(o.motions.pairing, d.motions.pairing);
+  EXPECT_EQ(o.motions.max_pairs, d.motions.max_pairs);
   EXPECT_EQ(o.motions.min_rotation_deg, d.motions.min_rotation_deg);
   EXPECT_EQ(o.motions.max_rotation_deg, d.motions.max_rotation_deg);
   EXPECT_EQ(o.min_axis_spread_deg, d.min_axis_spread_deg);
@@ -74,8 +80,9 @@ TEST(OptionsFile, StereoRobustnessAndValidationKeys) {
   EXPECT_NE(errorOf("robust_loss: tukey\n").find("robust_loss: unknown robust loss 'tukey'"), std::string::npos);
   EXPECT_NE(errorOf("outliers: {reject: maybe}\n").find("outliers.reject: expected true or false"), std::string::npos);
   EXPECT_NE(errorOf("outliers: {thresold: 3}\n").find("outliers.thresold: unknown key"), std::string::npos);
-  EXPECT_NE(errorOf("validation: {folds: 1}\n").find("validation.folds: must be at least 2"), std::string::npos);
-  EXPECT_NE(errorOf("sigmas: {stereo_translation_m: 0}\n").find("must be positive"), std::string::npos);
+  EXPECT_NE(errorOf("validation: {folds: 1}\n").find("validation.folds: must be in [2, 1000], got 1"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sigmas: {stereo_translation_m: 0}\n").find("must be in [1e-09, 10], got 0"), std::string::npos);
 }
 
 TEST(OptionsFile, KeysOverrideTheBase) {
@@ -99,10 +106,140 @@ TEST(OptionsFile, TyposAndBadValuesAreErrors) {
   EXPECT_NE(errorOf("method: magic\n").find("method: unknown method 'magic'"), std::string::npos);
   EXPECT_NE(errorOf("refine: lm\n").find("refine: unknown refinement"), std::string::npos);
   EXPECT_NE(errorOf("stereo: maybe\n").find("stereo: unknown stereo mode 'maybe'"), std::string::npos);
-  EXPECT_NE(errorOf("sigmas: {robot_rotation_deg: -1}\n").find("sigmas.robot_rotation_deg: must be positive"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("sigmas: {robot_rotation_deg: -1}\n").find("sigmas.robot_rotation_deg: must be in [1e-06, 90], got -1"),
+      std::string::npos);
   EXPECT_NE(errorOf("ata: {stable_iterations: 2.5}\n").find("whole number"), std::string::npos);
   EXPECT_NE(errorOf("min_rotation_deg: ten\n").find("expected a number"), std::string::npos);
   EXPECT_NE(errorOf("min_rotation_deg: 50\nmax_rotation_deg: 40\n").find("above min_rotation_deg"), std::string::npos);
   EXPECT_NE(errorOf("[1, 2]\n").find("expected a mapping"), std::string::npos);
+}
+
+TEST(OptionsFile, SigmasAutoAMappingAsThePriorOrFixed) {
+  EXPECT_EQ(CalibrationOptions().refinement.noise.mode, SigmaMode::Auto);
+  EXPECT_EQ(CalibrationOptions().refine, Refinement::Auto);
+  CalibrationOptions o = parseCalibrationOptions("sigmas: auto\n", "x");
+  EXPECT_EQ(o.refinement.noise.mode, SigmaMode::Auto);
+  o = parseCalibrationOptions("sigmas: {robot_rotation_deg: 0.05, pixel_px: 0.3}\n", "x");
+  EXPECT_EQ(o.refinement.noise.mode, SigmaMode::Prior);
+  EXPECT_EQ(o.refinement.sigmas.robot_rotation_deg, 0.05);
+  EXPECT_EQ(o.refinement.sigmas.pixel_px, 0.3);
+  o = parseCalibrationOptions("fix_sigmas: true\nsigmas: {camera_covariance_scale: 2}\n", "x");
+  EXPECT_EQ(o.refinement.noise.mode, SigmaMode::Fixed);
+  EXPECT_EQ(o.refinement.sigmas.camera_covariance_scale, 2.0);
+  // A later `sigmas: auto` (a node's solver mapping over its solver_config file) returns to the defaults.
+  o = parseCalibrationOptions("sigmas: auto\n", "y", parseCalibrationOptions("sigmas: {robot_rotation_deg: 1}\n", "x"));
+  EXPECT_EQ(o.refinement.noise.mode, SigmaMode::Auto);
+  EXPECT_EQ(o.refinement.sigmas.robot_rotation_deg, NoiseSigmas().robot_rotation_deg);
+  o = parseCalibrationOptions(
+      "noise_estimation: {prior_dof: 4, max_iterations: 12, tolerance: 0.02, max_relative_uncertainty: 0.3,\n"
+      "  separability_correlation: 0.8, split_shares: [0.2, 0.8], split_effect_sigmas: 0.5}\n"
+      "refine: reprojection\npixel_loss: cauchy\npixel_loss_scale: 2\nnever_worse: false\nnever_worse_margin: 0.1\n"
+      "never_worse_sigmas: 3\n",
+      "x");
+  EXPECT_EQ(o.refinement.noise.prior_dof, 4.0);
+  EXPECT_EQ(o.refinement.noise.max_iterations, 12);
+  EXPECT_EQ(o.refinement.noise.tolerance, 0.02);
+  EXPECT_EQ(o.refinement.noise.max_relative_uncertainty, 0.3);
+  EXPECT_EQ(o.refinement.noise.separability_correlation, 0.8);
+  EXPECT_EQ(o.split_shares, (std::vector<double>{0.2, 0.8}));
+  EXPECT_EQ(o.split_effect_sigmas, 0.5);
+  EXPECT_EQ(o.refine, Refinement::Reprojection);
+  EXPECT_EQ(o.refinement.pixel_loss, RobustLoss::Cauchy);
+  EXPECT_EQ(o.refinement.pixel_loss_scale, 2.0);
+  EXPECT_FALSE(o.never_worse);
+  EXPECT_EQ(o.never_worse_margin, 0.1);
+  EXPECT_EQ(o.never_worse_sigmas, 3.0);
+  EXPECT_NE(errorOf("sigmas: manual\n").find("sigmas: expected auto, prior, fixed or a mapping"), std::string::npos);
+  EXPECT_NE(errorOf("sigmas: auto\nfix_sigmas: true\n").find("fix_sigmas: true needs the sigmas mapping"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sigmas: {pixel: 1}\n").find("sigmas.pixel: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf("noise_estimation: {split_shares: [0.5, 1.5]}\n").find("split_shares[1]: must be in (0, 0.9999]"),
+            std::string::npos);
+  EXPECT_NE(errorOf("pixel_loss: l1\n").find("pixel_loss: unknown robust loss"), std::string::npos);
+}
+
+TEST(OptionsFile, EveryNumberHasARangeAndMustBeFinite) {
+  // The values an adversarial run found accepted: a negative iteration cap, NaN thresholds and tolerances.
+  EXPECT_EQ(errorOf("ata: {max_iterations: -5}\n"), "opts.yaml: ata.max_iterations: must be in [1, 1e+07], got -5");
+  EXPECT_EQ(errorOf("min_rotation_deg: .nan\n"), "opts.yaml: min_rotation_deg: not a finite number (.nan)");
+  EXPECT_EQ(errorOf("outliers: {threshold: .nan}\n"), "opts.yaml: outliers.threshold: not a finite number (.nan)");
+  EXPECT_EQ(errorOf("ata: {tolerance: .inf}\n"), "opts.yaml: ata.tolerance: not a finite number (.inf)");
+  EXPECT_EQ(errorOf("robust_scale: -.inf\n"), "opts.yaml: robust_scale: not a finite number (-.inf)");
+  EXPECT_EQ(errorOf("max_rotation_deg: 181\n"), "opts.yaml: max_rotation_deg: must be in (0, 180], got 181");
+  EXPECT_EQ(errorOf("max_pairs: 0\n"), "opts.yaml: max_pairs: must be in [1, 1e+08], got 0");
+  EXPECT_EQ(errorOf("ata: {tolerance: [1]}\n"), "opts.yaml: ata.tolerance: expected a number, got a list");
+  EXPECT_EQ(errorOf("ata: 3\n"), "opts.yaml: ata: expected a mapping");
+  EXPECT_EQ(errorOf("ata_init: ata\n"), "opts.yaml: ata_init: must be identity or another method than ata");
+  // What yaml-cpp would take silently: a key twice (the first would win), a key that is not text.
+  EXPECT_EQ(errorOf("setup: 1\nmethod: tsai\nmethod: ata\n").find("opts.yaml: line 3: duplicate key 'method'"), 0u);
+  EXPECT_EQ(errorOf("? [a]\n: 1\n"), "opts.yaml: line 1: a key must be plain text, not a list");
+}
+
+TEST(OptionTable, CoversEveryKeyOfTheShippedFileOnceWithAFlag) {
+  // Every key of config/calibration.yaml is in the table (the file loads), and the table has no key twice and
+  // no flag twice.
+  std::set<std::string> keys, flags;
+  for (const OptionSpec& spec : calibrationOptionTable()) {
+    EXPECT_TRUE(keys.insert(spec.key).second) << spec.key;
+    EXPECT_TRUE(flags.insert(spec.flag).second) << spec.flag;
+    EXPECT_FALSE(spec.help.empty()) << spec.key;
+    // The default shown by --help reads back to the default.
+    CalibrationOptions o;
+    applyOptionText(spec, spec.show(CalibrationOptions()), "--" + spec.flag, &o);
+    EXPECT_EQ(spec.show(o), spec.show(CalibrationOptions())) << spec.key;
+  }
+  // ... and the shipped file documents every key of the table: the keys it sets, and under `sigmas: auto` the
+  // mapping's keys, shown commented out ("#  robot_rotation_deg: 0.2").
+  const std::string path = std::string(PACKAGE_DIR) + "/config/calibration.yaml";
+  const YAML::Node file = YAML::LoadFile(path);
+  std::set<std::string> documented;
+  for (const auto& kv : file) {
+    const std::string key = kv.first.Scalar();
+    if (kv.second.IsMap()) {
+      for (const auto& sub : kv.second) documented.insert(key + "." + sub.first.Scalar());
+    } else {
+      documented.insert(key);
+    }
+  }
+  std::ifstream text(path);
+  std::string line, section;
+  while (std::getline(text, line)) {
+    if (!line.empty() && line[0] != '#' && line[0] != ' ') section = line.substr(0, line.find(':'));
+    const std::smatch m = [&] {
+      std::smatch r;
+      std::regex_search(line, r, std::regex("^#  ([a-z_]+): "));
+      return r;
+    }();
+    if (section == "sigmas" && !m.empty()) documented.insert("sigmas." + m[1].str());
+  }
+  EXPECT_EQ(documented, keys);
+}
+
+TEST(OptionTable, CommandLineTextIsCheckedLikeTheFile) {
+  const auto flagError = [](const std::string& flag, const std::string& text) -> std::string {
+    for (const OptionSpec& spec : calibrationOptionTable()) {
+      if (spec.flag != flag) continue;
+      CalibrationOptions o;
+      try {
+        applyOptionText(spec, text, "--" + flag, &o);
+      } catch (const HandEyeError& e) {
+        return e.what();
+      }
+      return "";
+    }
+    return "no such flag";
+  };
+  EXPECT_EQ(flagError("ata-max-iterations", "-5"), "--ata-max-iterations: must be in [1, 1e+07], got -5");
+  EXPECT_EQ(flagError("min-rotation-deg", "nan"), "--min-rotation-deg: expected a number, got nan");
+  EXPECT_EQ(flagError("outlier-threshold", "1e400"), "--outlier-threshold: expected a number, got 1e400");
+  EXPECT_EQ(flagError("ata-tolerance", ".nan"), "--ata-tolerance: not a finite number (.nan)");
+  EXPECT_EQ(flagError("robust-scale", "2.5"), "");
+  EXPECT_EQ(flagError("method", "magic").rfind("--method: unknown method 'magic'", 0), 0u);
+  EXPECT_EQ(flagError("reject-outliers", "maybe"), "--reject-outliers: expected true or false, got maybe");
+  CalibrationOptions o;
+  for (const OptionSpec& spec : calibrationOptionTable()) {
+    if (spec.flag == "ata-max-iterations") applyOptionText(spec, "50", "--ata-max-iterations", &o);
+  }
+  EXPECT_EQ(o.solver.ata_max_iterations, 50);
 }

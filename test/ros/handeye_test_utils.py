@@ -110,14 +110,16 @@ def play_bag(bag, rate=1.0, timeout=240):
 
 
 def wait_until_settled(status, timeout):
-    """Waits until the calibrator's counts (observations, pending, samples; StatusWatcher `status`) have not
-    changed for 2 s and nothing is pending (the detector may still work on the last images); returns the status."""
+    """Waits until the calibrator's counts (observations, pending, samples, the current pause's observations;
+    StatusWatcher `status`) have not changed for 2 s, nothing is pending and no pause is open (the detector may still
+    work on the last images, and the last pause ends once the observations have stopped for a while); returns the
+    status."""
     last = [None, time.time()]
 
     def settled():
         s = status.last
-        key = s and (s.observations, s.pending, s.samples)
-        if key != last[0] or (s and s.pending):
+        key = s and (s.observations, s.pending, s.samples, s.pause_observations)
+        if key != last[0] or (s and (s.pending or s.pause_observations)):
             last[0], last[1] = key, time.time()
         return s is not None and time.time() - last[1] > 2.0
     wait_for(settled, timeout, 'the calibrator to settle')

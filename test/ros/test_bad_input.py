@@ -112,8 +112,8 @@ class BadInput(unittest.TestCase):
         self.assertEqual(list(s.waiting_for),
                          ['robot poses on /bad_input/robot_pose (geometry_msgs/PoseStamped or TransformStamped, '
                           'frame base)',
-                          'target poses on /bad_input/target_pose (geometry_msgs/PoseStamped or TransformStamped, '
-                          'frame camera)'])
+                          'target poses on /bad_input/target_pose (geometry_msgs/PoseStamped, TransformStamped, '
+                          'PoseWithCovarianceStamped or handeye_ata/TargetDetection, frame camera)'])
         code, out = run([find_exe('handeye_client'), '--node', '/' + NODE, 'status'])
         self.assertEqual(code, 0, out)
         self.assertIn('robot no pose yet', out)  # not "moving": nothing has come

@@ -24,6 +24,9 @@ REJECTIONS = (
     ('moving', 'robot moving'),
     ('no_right_match', 'no right-camera match'),
     ('wrong_frame', 'target pose in another frame'),
+    ('stereo_inconsistent', 'left and right disagree'),
+    ('inconsistent', 'disagrees with its pause'),
+    ('short_pause', 'pause too short'),
     ('future', 'stamped in the future'),
 )
 
@@ -39,7 +42,7 @@ def rejections(status):
     """[(plain name, count)] of the status's rejection counters that are not zero (the ones this message has)."""
     out = []
     for key, label in REJECTIONS:
-        count = getattr(status, 'rejected_' + key, 0)
+        count = getattr(status, 'rejected_' + key)
         if count:
             out.append((label, count))
     return out
@@ -145,8 +148,8 @@ def format_result(res):
     lines.append('residual RMS %.3f deg, %.3f mm; %d samples used, %d left out by the consensus; %d motions '
                  '(%d left out)' % (res.residual_rotation_deg, res.residual_translation_mm, res.samples_used,
                                     res.samples_rejected, res.motions_used, res.motions_left_out))
-    v = getattr(res, 'validation', None)
-    if v is not None and v.scheme:
+    v = res.validation
+    if v.scheme:
         line = 'cross-validation (Eq. 30, %s): held-out camera poses predicted within %.3f deg, %.3f mm (median), ' \
             '%.3f deg, %.3f mm (max)' % (v.scheme, v.median_rotation_deg, v.median_translation_mm, v.max_rotation_deg,
                                          v.max_translation_mm)

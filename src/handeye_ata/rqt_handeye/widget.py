@@ -118,7 +118,8 @@ class SessionWidget(QWidget):
         form = QFormLayout()
         self.status_labels = {}
         for key, label in (('mode', 'mode'), ('samples', 'samples'), ('file', 'samples file'), ('robot', 'robot'),
-                           ('inputs', 'received'), ('skew', 'pairing skew'), ('diversity', 'motion diversity'),
+                           ('inputs', 'received'), ('pause', 'last sample'), ('skew', 'pairing skew'),
+                           ('diversity', 'motion diversity'),
                            ('stereo', 'stereo extrinsic'), ('rejected', 'rejected'),
                            ('last_rejection', 'last rejection'), ('waiting', 'waiting for'), ('warnings', 'warnings')):
             value = QLabel('')
@@ -424,20 +425,27 @@ class SessionWidget(QWidget):
         self.message_label.setText(text)
 
     def _on_status(self, s):
-        changed = self.status is None or (s.samples, getattr(s, 'samples_in_memory', s.samples)) != \
-            (self.status.samples, getattr(self.status, 'samples_in_memory', self.status.samples))
+        changed = self.status is None or (s.samples, s.samples_in_memory) != \
+            (self.status.samples, self.status.samples_in_memory)
         self.status = s
         self._status_time = time.time()
         self.connection_label.setText('%s: live' % self.calibrator.node if self.calibrator else '')
         L = self.status_labels
         L['mode'].setText(s.mode + (' (a take is waiting for a valid pair)' if s.sample_requested else ''))
-        in_memory = getattr(s, 'samples_in_memory', s.samples)
-        L['samples'].setText('%d' % s.samples + ('' if in_memory == s.samples else ' on disk, %d in memory (%s)'
-                                                 % (in_memory, getattr(s, 'write_error', ''))))
+        L['samples'].setText('%d' % s.samples + ('' if s.samples_in_memory == s.samples else
+                                                 ' on disk, %d in memory (%s)' % (s.samples_in_memory, s.write_error)))
         L['file'].setText(s.samples_file)
         L['robot'].setText(session.robot_state(s))
         L['inputs'].setText('%d robot poses, %d observations, %d valid pairs, %d too close, %d pending'
                             % (s.robot_poses, s.observations, s.valid_pairs, s.skipped_close, s.pending))
+        if s.last_pause_observations > 0:
+            jitter = ''
+            if s.last_jitter_rotation_deg >= 0:
+                jitter = '; camera jitter %.4f deg, %.4f mm RMS' % (s.last_jitter_rotation_deg,
+                                                                    s.last_jitter_translation_mm)
+            L['pause'].setText('%d observations averaged%s' % (s.last_pause_observations, jitter))
+        else:
+            L['pause'].setText('-')
         L['skew'].setText('-' if s.last_skew_s < 0 else '%.2f ms from the nearest robot pose (poses %.2f ms apart)'
                           % (s.last_skew_s * 1e3, s.last_gap_s * 1e3))
         L['diversity'].setText('axis spread %.1f deg, largest rotation %.1f deg, largest translation %.1f mm'
@@ -446,7 +454,8 @@ class SessionWidget(QWidget):
         rejected = session.rejections(s)
         text = ', '.join('%s %d' % r for r in rejected) or 'none'
         if s.robot_poses_rejected:
-            text += '; robot poses %d' % s.robot_poses_rejected
+            text += '; robot poses %d' % s.robot_poses_rejected + (' (%d from the future)' % s.robot_poses_future
+                                                                   if s.robot_poses_future else '')
         L['rejected'].setText(text)
         L['last_rejection'].setText(s.last_rejection or '-')
         L['waiting'].setText('\n'.join(s.waiting_for) or '-')
