@@ -29,7 +29,7 @@ COLUMNS = (('#', "the sample's index in the node's list"),
 # status_rate_hz (2 Hz by default) and whenever a sample is taken.
 SILENT_AFTER_S = 3.0
 DEFAULT_METHODS = ('ata', 'idq', 'tsai', 'park', 'daniilidis')
-DEFAULT_REFINEMENTS = ('none', 'motion', 'pose')
+DEFAULT_REFINEMENTS = ('auto', 'none', 'motion', 'pose', 'reprojection')
 STEREO_MODES = ('auto', 'on', 'off')
 
 
