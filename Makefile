@@ -5,7 +5,7 @@
 #   make bench  (see docs/benchmarks.md); make bench-guided: guided vs random vs easy_handeye's poses
 #   make bench-detection  target detection time per image (README, "Target detection")
 #   make bench-time-offset  the camera-robot time offset on simulated bags (docs/benchmarks.md)
-#   make screenshot  the rviz screenshot of the README from the demo's bag and result (after make demo)
+#   make screenshot  the README's rviz and rqt_handeye screenshots from the demo's bag and result (after make demo)
 #   make bench-scale time and memory against the number of samples; make fuzz  a long fuzzing campaign
 #   make lint   flake8 on the Python (settings in .flake8) and clang-format on the C++ (.clang-format);
 #               make lint-python and make lint-cpp are its halves; make format rewrites the C++ in place
@@ -102,10 +102,13 @@ BENCH_TIME_OFFSET_ARGS ?=
 bench-time-offset: build
 	source $(WS)/devel/setup.bash && /usr/bin/python3 $(ROOT)/scripts/bench_time_offset --compensate --reuse $(BENCH_TIME_OFFSET_ARGS)
 
-# The README's rviz screenshot (docs/images/rviz_handeye.png) from the demo's bag and result (run `make demo` first).
+# The README's screenshots from the demo's bag (run `make demo` first): rviz on its result
+# (docs/images/rviz_handeye.png) and rqt_handeye on a live session of it (docs/images/rqt_handeye.png).
 screenshot: build
 	source $(WS)/devel/setup.bash && $(ROOT)/scripts/view_screenshot --bag $(WS)/demo/ecm_session.bag \
 	  --calibration-file $(WS)/demo/run/result.yaml --out $(ROOT)/docs/images/rviz_handeye.png
+	source $(WS)/devel/setup.bash && $(ROOT)/scripts/rqt_screenshot --bag $(WS)/demo/ecm_session.bag \
+	  --out $(ROOT)/docs/images/rqt_handeye.png
 
 # The Python package, every Python script in scripts/ (found by its shebang) and the tests.
 lint-python: deps

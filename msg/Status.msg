@@ -49,3 +49,10 @@ string next_pose_hint              # the move to it from the current pose, for a
 float64[3] predicted_sigma_rotation_deg     # predicted 1-sigma per axis after a sample there (deg)
 float64[3] predicted_sigma_translation_mm   # (mm)
 float64 next_pose_gain             # relative drop of the equivalent 1-sigma it brings (0..1)
+# The session's settings, so that a client (rqt_handeye) needs nothing else to call the node
+string setup                       # eye_in_hand | eye_on_base
+string compute_service             # the compute service's resolved name (parameter compute_service)
+string method                      # the defaults of a compute request with empty fields: method,
+string refine                      # refinement (auto | none | motion | pose | reprojection)
+string stereo                      # and stereo mode (auto | on | off)
+string[] methods                   # the methods a compute request can name

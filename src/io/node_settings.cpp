@@ -162,6 +162,13 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
       {"take_timeout_s", num(&o.take_timeout_s, false, kHour)},
       {"next_pose",
        [&](const YAML::Node& n, const std::string& k) { o.next_pose = parseNextPoseSettings(n, k, o.next_pose); }},
+      {"compute_service",
+       [&](const YAML::Node& n, const std::string& k) {
+         o.compute_service = text(n, k);
+         if (o.compute_service.empty() || o.compute_service == "~" || o.compute_service == "~/") {
+           throw HandEyeError(k + ": empty (expected a service name, e.g. /compute_handeye or ~compute_handeye)");
+         }
+       }},
       {"solver_config", [&](const YAML::Node& n, const std::string& k) { solver_config = text(n, k); }},
       {"solver",
        [&](const YAML::Node& n, const std::string& k) {

@@ -104,6 +104,7 @@ class CalibratorNode {
   std::unique_ptr<ros::AsyncSpinner> service_spinner_;
   std::vector<ros::ServiceServer> services_;
   std::unique_ptr<NextPoseAdvisor> advisor_;  // the next-best pose (its own thread and lock)
+  std::string compute_service_;  // the compute service's resolved name
 };
 
 }  // namespace handeye_ata

@@ -218,23 +218,7 @@ def write_bag(session, path, render_target):
         cams.append(('right', session.right, image_frame or right_frame))
     for i, (t, _, _) in enumerate(stamps):
         for order, (name, cam, frame) in enumerate(cams):
-<<<<<<< HEAD
-            m, info = image_msgs(images[name][i], cam, infos[name], frame, t)
-=======
-            img = images[name][i]
-            m = Image()
-            m.header.stamp, m.header.frame_id = stamp(t + stamp_offset), frame
-            m.height, m.width = img.shape
-            m.encoding, m.is_bigendian, m.step = 'mono8', 0, img.shape[1]
-            m.data = img.tobytes()
-            info = CameraInfo()
-            info.header = m.header
-            info.height, info.width = cam.height, cam.width
-            info.distortion_model = cam.model
-            info.D = [float(x) for x in cam.D]
-            info.K = [float(x) for x in cam.K.ravel()]
-            info.R, info.P = infos[name]
->>>>>>> timeoffset
+            m, info = image_msgs(images[name][i], cam, infos[name], frame, t + stamp_offset)
             # camera_info 1 ms ahead of its image, so that a detector has the camera model when the first image
             # comes (messages on different topics race in a live system).
             messages.append((t + record_delay - 0.001, 10 + order, s.get('camera.%s_info_topic' % name, str), info,
