@@ -2,11 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <opencv2/core/persistence.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <opencv2/core/persistence.hpp>
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
@@ -145,12 +144,14 @@ Dataset loadMoveitSamples(const std::string& dir) {
   }
   // MoveIt's test: t = (0.659, -0.249, 0.830), Eigen eulerAngles(0, 1, 2) = (0.230, -2.540, 1.950).
   Eigen::Isometry3d ref = Eigen::Isometry3d::Identity();
-  ref.linear() = (Eigen::AngleAxisd(0.230, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(-2.540, Eigen::Vector3d::UnitY()) *
-                  Eigen::AngleAxisd(1.950, Eigen::Vector3d::UnitZ()))
-                     .toRotationMatrix();
+  ref.linear() =
+      (Eigen::AngleAxisd(0.230, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(-2.540, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(1.950, Eigen::Vector3d::UnitZ()))
+          .toRotationMatrix();
   ref.translation() = Eigen::Vector3d(0.659, -0.249, 0.830);
   d.reference_parent_T_camera = ref;
-  d.reference_note = "MoveIt's test: camera in base t = (0.659, -0.249, 0.830) m, XYZ Euler (0.230, -2.540, 1.950) rad, 1 %";
+  d.reference_note =
+      "MoveIt's test: camera in base t = (0.659, -0.249, 0.830) m, XYZ Euler (0.230, -2.540, 1.950) rad, 1 %";
   return d;
 }
 

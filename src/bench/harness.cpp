@@ -12,7 +12,9 @@ namespace bench {
 
 Config ours(const std::string& method, bool stereo, Refinement refine, Sigmas sigmas) {
   Config c;
-  const char* suffix = sigmas == Sigmas::Auto ? " (auto sigmas)" : sigmas == Sigmas::DefaultsFixed ? " (default sigmas fixed)" : "";
+  const char* suffix = sigmas == Sigmas::Auto            ? " (auto sigmas)"
+                       : sigmas == Sigmas::DefaultsFixed ? " (default sigmas fixed)"
+                                                         : "";
   c.name = method + (stereo ? " stereo " : " mono ") + toString(refine) + suffix;
   c.family = Family::Ours;
   c.method = method;

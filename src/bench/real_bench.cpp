@@ -122,7 +122,8 @@ struct Metrics {
 Metrics metricsOf(const Dataset& d, FILE* md) {
   if (d.name == "tabb_ds1") {
     const TabbConsistency ref = tabbConsistency(d.samples, *d.reference_parent_T_camera, *d.reference_anchor_T_target);
-    std::fprintf(md, "Reference (transformations.txt) recomputed here: %.6f deg, %.3f mm^2 (file: 0.387775, 342.789).\n\n",
+    std::fprintf(md,
+                 "Reference (transformations.txt) recomputed here: %.6f deg, %.3f mm^2 (file: 0.387775, 342.789).\n\n",
                  ref.rotation_deg, ref.translation_mm2);
     return {"consistency rot (deg)", "consistency trans (mm^2)"};
   }
@@ -168,7 +169,9 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
   const Dataset& d = rc.data;
   const SampleSet& set = d.samples;
   const Metrics m = metricsOf(d, md);
-  std::fprintf(md, "| configuration | residual RMS deg | residual RMS mm | validation deg | validation mm |%s rejected | ms | %s | %s |\n",
+  std::fprintf(md,
+               "| configuration | residual RMS deg | residual RMS mm | validation deg | validation mm |%s rejected | "
+               "ms | %s | %s |\n",
                set.camera_info ? " validation px |" : "", m.name1.c_str(), m.name2.c_str());
   std::fprintf(md, "|---|---|---|---|---|%s---|---|---|---|\n", set.camera_info ? "---|" : "");
   std::vector<int> all(set.samples.size());
@@ -196,7 +199,8 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
     std::fprintf(md, "| %s | %.3f | %.2f | %.3f | %.2f |", c.name.c_str(), rms_deg, rms_mm, v.median_rotation_deg,
                  v.median_translation_mm);
     if (set.camera_info) std::fprintf(md, " %.2f |", v.median_pixels.value_or(NAN));
-    std::fprintf(md, " %d | %.1f | %.4g | %s |\n", out.rejected, out.ms, a, m.name2.empty() ? "" : std::to_string(b).c_str());
+    std::fprintf(md, " %d | %.1f | %.4g | %s |\n", out.rejected, out.ms, a,
+                 m.name2.empty() ? "" : std::to_string(b).c_str());
     std::fprintf(full, "%s,%s,1,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.4g,%.6g,%.6g\n", d.name.c_str(), c.name.c_str(), rms_deg,
                  rms_mm, v.median_rotation_deg, v.median_translation_mm, v.median_pixels.value_or(NAN), out.rejected,
                  out.ms, a, b);
@@ -227,10 +231,10 @@ void printNoiseModel(const NoiseEstimate& noise, FILE* md) {
 }
 
 // One random subset's calibration by every configuration, predicting the unused samples.
-void runDraw(const Case& rc, const std::vector<std::pair<Config, NoiseSigmas>>& configs, const CalibrationOptions& options,
-             int N, int draw, const std::vector<int>& train, const std::vector<int>& test, FILE* sub,
-             std::map<std::string, std::vector<double>>* r, std::map<std::string, std::vector<double>>* t,
-             std::map<std::string, int>* failed) {
+void runDraw(const Case& rc, const std::vector<std::pair<Config, NoiseSigmas>>& configs,
+             const CalibrationOptions& options, int N, int draw, const std::vector<int>& train,
+             const std::vector<int>& test, FILE* sub, std::map<std::string, std::vector<double>>* r,
+             std::map<std::string, std::vector<double>>* t, std::map<std::string, int>* failed) {
   const Dataset& d = rc.data;
   const SampleSet train_set = subset(d.samples, train);
   for (const auto& [c, sig] : configs) {
@@ -303,7 +307,8 @@ void runSubsets(const Case& rc, const BenchArgs& args, FILE* md, FILE* sub, FILE
   for (int which = 0; which < 2; ++which) {
     std::map<std::string, std::vector<MedianCell>> rows;
     for (const Config& c : names)
-      for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name]) rows[c.name].push_back({s.median, s.failures});
+      for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name])
+        rows[c.name].push_back({s.median, s.failures});
     printMedianTable(md,
                      "Random subsets of N samples (" + std::to_string(args.subset_draws) + " draws each), " +
                          (which == 0 ? "rotation error (deg)" : "translation error (mm)") +
@@ -351,14 +356,16 @@ void runRealSection(const BenchArgs& args) {
     std::fprintf(md, "No data set found: real-data section skipped.\n\n");
     return;
   }
-  FILE* full = openCsv(args, "real_full.csv",
-                       "dataset,config,ok,rms_rot_deg,rms_trans_mm,val_rot_deg,val_trans_mm,val_px,rejected,ms,metric1,metric2");
+  FILE* full =
+      openCsv(args, "real_full.csv",
+              "dataset,config,ok,rms_rot_deg,rms_trans_mm,val_rot_deg,val_trans_mm,val_px,rejected,ms,metric1,metric2");
   FILE* sub = openCsv(args, "real_subsets.csv", "dataset,N,draw,config,ok,rot_deg,trans_mm,px");
   FILE* subsum = openCsv(args, "real_subsets_summary.csv",
                          "dataset,N,config,count,failures,rot_mean,rot_median,rot_std,rot_mean_grubbs,rot_std_grubbs,"
                          "trans_mean,trans_median,trans_std,trans_mean_grubbs,trans_std_grubbs");
   for (const Case& rc : cases) {
-    std::fprintf(stderr, "[real] %s: every method on all %zu samples\n", rc.data.name.c_str(), rc.data.samples.samples.size());
+    std::fprintf(stderr, "[real] %s: every method on all %zu samples\n", rc.data.name.c_str(),
+                 rc.data.samples.samples.size());
     std::fprintf(md, "### %s\n\n", rc.data.name.c_str());
     printNoiseModel(runFullTable(rc, md, full), md);
     runSubsets(rc, args, md, sub, subsum);

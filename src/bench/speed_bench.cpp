@@ -191,7 +191,8 @@ void runSpeedSection(const BenchArgs& args) {
             var.options.refinement.noise.mode == SigmaMode::Fixed ? trueSigmas(so) : NoiseSigmas();
         const auto t0 = std::chrono::steady_clock::now();
         calibrate(d.samples, var.options);
-        ms[var.name].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        ms[var.name].push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       }
     }
     std::fprintf(md, "Cost breakdown at 40 stereo poses (median ms):\n\n| variant | median ms |\n|---|---|\n");
@@ -205,10 +206,12 @@ void runSpeedSection(const BenchArgs& args) {
   // Growth with the number of poses.
   {
     const std::vector<int> grid = {5, 10, 20, 40, 70, 100, 150};
-    const std::vector<Config> grow = {ours("ata", true, Refinement::Pose, Sigmas::Auto), ours("ata", true, Refinement::None),
-                                      opencv("opencv_park"), opencv("opencv_tsai")};
-    std::fprintf(md, "Growth of the cost with the number of poses (median ms; stereo data, OpenCV on the left camera):\n\n"
-                     "| poses | motions (stereo) |");
+    const std::vector<Config> grow = {ours("ata", true, Refinement::Pose, Sigmas::Auto),
+                                      ours("ata", true, Refinement::None), opencv("opencv_park"),
+                                      opencv("opencv_tsai")};
+    std::fprintf(md,
+                 "Growth of the cost with the number of poses (median ms; stereo data, OpenCV on the left camera):\n\n"
+                 "| poses | motions (stereo) |");
     for (const auto& c : grow) std::fprintf(md, " %s |", c.name.c_str());
     std::fprintf(md, "\n|---|---|");
     for (size_t k = 0; k < grow.size(); ++k) std::fprintf(md, "---|");

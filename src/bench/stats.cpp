@@ -25,9 +25,8 @@ std::vector<double> grubbsFilter(std::vector<double> v, double alpha) {
     double mean = 0, std = 0;
     meanStd(v, &mean, &std);
     if (!(std > 0.0)) break;
-    const auto worst = std::max_element(v.begin(), v.end(), [&](double a, double b) {
-      return std::abs(a - mean) < std::abs(b - mean);
-    });
+    const auto worst = std::max_element(v.begin(), v.end(),
+                                        [&](double a, double b) { return std::abs(a - mean) < std::abs(b - mean); });
     const double n = static_cast<double>(v.size());
     const double G = std::abs(*worst - mean) / std;
     const boost::math::students_t t_dist(n - 2.0);

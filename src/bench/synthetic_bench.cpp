@@ -103,7 +103,11 @@ std::vector<Experiment> experiments(bool fast) {
   out.push_back(noiseSweep("fig5", "Fig. 5: mono vs stereo, noise on robot and camera (7 poses, 10 deg / 10 mm)", true,
                            true, false, &c5));
   {
-    Experiment e{"fig6a", "Fig. 6a: motion range (7 poses, 1 deg / 0.5 mm on robot and camera)", "motion range (deg and mm)", {}, &c6};
+    Experiment e{"fig6a",
+                 "Fig. 6a: motion range (7 poses, 1 deg / 0.5 mm on robot and camera)",
+                 "motion range (deg and mm)",
+                 {},
+                 &c6};
     for (int k = 1; k <= 10; ++k) {
       if (fast && k % 3 != 1) continue;
       SyntheticOptions o = paperBase();
@@ -115,8 +119,11 @@ std::vector<Experiment> experiments(bool fast) {
     out.push_back(e);
   }
   {
-    Experiment e{"fig6b", "Fig. 6b: number of motions (poses - 1; 10 deg / 10 mm, 1 deg / 0.5 mm on robot and camera)",
-                 "motions", {}, &c6};
+    Experiment e{"fig6b",
+                 "Fig. 6b: number of motions (poses - 1; 10 deg / 10 mm, 1 deg / 0.5 mm on robot and camera)",
+                 "motions",
+                 {},
+                 &c6};
     for (int m = 3; m <= 12; ++m) {
       if (fast && m % 3 != 0) continue;
       SyntheticOptions o = paperBase();
@@ -128,10 +135,14 @@ std::vector<Experiment> experiments(bool fast) {
   }
   out.push_back(noiseSweep("fig6c", "Fig. 6c: noise on the robot only (7 poses)", true, false, false, &c6));
   out.push_back(noiseSweep("fig6d", "Fig. 6d: noise on robot and camera (7 poses)", true, true, false, &c6));
-  out.push_back(noiseSweep("fig6e", "Fig. 6e: noise on robot, camera and stereo extrinsic (7 poses)", true, true, true, &c6));
+  out.push_back(
+      noiseSweep("fig6e", "Fig. 6e: noise on robot, camera and stereo extrinsic (7 poses)", true, true, true, &c6));
   {
-    Experiment e{"target", "Target scenario: 0.2 deg / 0.4 mm on robot, camera and stereo extrinsic, 10 poses, 10 deg / 10 mm",
-                 "noise (deg and mm)", {}, &ct};
+    Experiment e{"target",
+                 "Target scenario: 0.2 deg / 0.4 mm on robot, camera and stereo extrinsic, 10 poses, 10 deg / 10 mm",
+                 "noise (deg and mm)",
+                 {},
+                 &ct};
     SyntheticOptions o = paperBase();
     o.num_poses = 10;
     setNoise(&o, 0.2, 0.4, true, true, true);
@@ -164,16 +175,18 @@ void runSyntheticSection(const BenchArgs& args) {
                "trans_ratio_to_limit,ms_median\n");
   FILE* md = args.markdown;
   std::fprintf(md, "## Synthetic experiments (Eqs. 25-29)\n\n");
-  std::fprintf(md,
-               "%d seeded trials per point; every configuration runs on the same data sets. Errors of "
-               "parent_T_camera against the ground truth: rotation (Eqs. 28-29) in degrees, translation (Eq. 27) in "
-               "millimetres; medians in the tables. `mono` uses the left camera only, `stereo` the four motion sets "
-               "of Algorithm 2; `none`/`motion`/`pose` are the refinements; our refinements get the true noise "
-               "sigmas except the `(auto sigmas)` row (the package's default: the sigmas estimated from the data) and the "
-               "`(default sigmas fixed)` row (the built-in sigmas as they are); OpenCV's methods are mono (left camera, all pairs); "
-               "the limit is the errors-in-variables maximum likelihood started at the ground truth with the true "
-               "sigmas. Ratios are to the limit with the same cameras (mono limit for mono and OpenCV rows).\n\n",
-               args.trials);
+  std::fprintf(
+      md,
+      "%d seeded trials per point; every configuration runs on the same data sets. Errors of "
+      "parent_T_camera against the ground truth: rotation (Eqs. 28-29) in degrees, translation (Eq. 27) in "
+      "millimetres; medians in the tables. `mono` uses the left camera only, `stereo` the four motion sets "
+      "of Algorithm 2; `none`/`motion`/`pose` are the refinements; our refinements get the true noise "
+      "sigmas except the `(auto sigmas)` row (the package's default: the sigmas estimated from the data) and the "
+      "`(default sigmas fixed)` row (the built-in sigmas as they are); OpenCV's methods are mono (left camera, all "
+      "pairs); "
+      "the limit is the errors-in-variables maximum likelihood started at the ground truth with the true "
+      "sigmas. Ratios are to the limit with the same cameras (mono limit for mono and OpenCV rows).\n\n",
+      args.trials);
   CalibrationOptions base;
   base.validation.enabled = false;
   int experiment_index = 0;
@@ -227,9 +240,10 @@ void runSyntheticSection(const BenchArgs& args) {
 
     std::fprintf(md, "### %s\n\n", e.title.c_str());
     if (e.name == "target") {
-      std::fprintf(md,
-                   "| configuration | rot median | rot mean | rot std | trans median | trans mean | trans std | "
-                   "rot / limit | trans / limit | failures | median ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+      std::fprintf(
+          md,
+          "| configuration | rot median | rot mean | rot std | trans median | trans mean | trans std | "
+          "rot / limit | trans / limit | failures | median ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
       const auto& cell_map = cells[0];
       for (const Config& c : *e.configs) {
         const Summary& r = rot_table[c.name][0];
@@ -247,7 +261,8 @@ void runSyntheticSection(const BenchArgs& args) {
     for (int which = 0; which < 2; ++which) {
       std::map<std::string, std::vector<MedianCell>> rows;
       for (const Config& c : *e.configs)
-        for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name]) rows[c.name].push_back({s.median, s.failures});
+        for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name])
+          rows[c.name].push_back({s.median, s.failures});
       printMedianTable(md,
                        which == 0 ? "Rotation error (deg), median over trials (failures in brackets)"
                                   : "Translation error (mm), median over trials (failures in brackets)",

@@ -43,7 +43,8 @@ std::vector<Scenario> scenarios() {
     out.push_back(s);
   }
   {
-    Scenario s{"ecm", "da Vinci ECM-like: small motions near the camera, stereo (4.5 mm baseline), 10 poses (8 deg / 10 mm)",
+    Scenario s{"ecm",
+               "da Vinci ECM-like: small motions near the camera, stereo (4.5 mm baseline), 10 poses (8 deg / 10 mm)",
                {}};
     s.base.num_poses = 10;
     s.base.motion_rotation_deg = 8.0;
@@ -112,31 +113,34 @@ std::string sigmaCell(double truth, double estimate, const GroupEstimate& g, dou
 void runUnknownNoiseSection(const BenchArgs& args) {
   FILE* md = args.markdown;
   FILE* csv = openOutput(args, "unknown_noise_trials.csv");
-  std::fprintf(csv,
-               "scenario,trial,seed,config,ok,rot_deg,trans_mm,true_robot_rot_deg,true_robot_trans_mm,true_camera_rot_deg,"
-               "true_camera_trans_mm,est_robot_rot_deg,est_robot_trans_mm,est_camera_rot_deg,est_camera_trans_mm,"
-               "kept_closed_form\n");
+  std::fprintf(
+      csv,
+      "scenario,trial,seed,config,ok,rot_deg,trans_mm,true_robot_rot_deg,true_robot_trans_mm,true_camera_rot_deg,"
+      "true_camera_trans_mm,est_robot_rot_deg,est_robot_trans_mm,est_camera_rot_deg,est_camera_trans_mm,"
+      "kept_closed_form\n");
   std::fprintf(md, "## Unknown noise (the package's defaults only)\n\n");
-  std::fprintf(md,
-               "%d seeded trials per scenario. Each trial draws its noise levels log-uniform and independently: robot "
-               "rotation %.2f-%.1f deg, robot translation %.2f-%.0f mm, camera rotation %.2f-%.1f deg, camera translation "
-               "%.1f-%.0f mm (left and right camera alike), stereo extrinsic %.2f-%.1f deg and %.2f-%.1f mm; nobody tells "
-               "the tool. `ata ... pose (auto sigmas)` is `calibrate()` with the default CalibrationOptions (sigmas auto, "
-               "consensus, Eq. 30 cross-validation with never-worse-than-the-start); `(default sigmas fixed)` the "
-               "built-in sigmas as they are (the default before sigmas auto); the limit is the errors-in-variables "
-               "maximum likelihood with the true sigmas started at the truth; OpenCV's methods run on the left camera. "
-               "Errors of parent_T_camera, medians (rotation deg / translation mm), ratios to the limit. Coverage: RMS "
-               "over trials and axes of (error / claimed 1-sigma) per parent-frame axis, from the result's "
-               "uncertainty (1 = the claimed sigma is right).\n\n",
-               args.trials, kRobotRotation.lo, kRobotRotation.hi, 1000 * kRobotTranslation.lo, 1000 * kRobotTranslation.hi,
-               kCameraRotation.lo, kCameraRotation.hi, 1000 * kCameraTranslation.lo, 1000 * kCameraTranslation.hi,
-               kStereoRotation.lo, kStereoRotation.hi, 1000 * kStereoTranslation.lo, 1000 * kStereoTranslation.hi);
+  std::fprintf(
+      md,
+      "%d seeded trials per scenario. Each trial draws its noise levels log-uniform and independently: robot "
+      "rotation %.2f-%.1f deg, robot translation %.2f-%.0f mm, camera rotation %.2f-%.1f deg, camera translation "
+      "%.1f-%.0f mm (left and right camera alike), stereo extrinsic %.2f-%.1f deg and %.2f-%.1f mm; nobody tells "
+      "the tool. `ata ... pose (auto sigmas)` is `calibrate()` with the default CalibrationOptions (sigmas auto, "
+      "consensus, Eq. 30 cross-validation with never-worse-than-the-start); `(default sigmas fixed)` the "
+      "built-in sigmas as they are (the default before sigmas auto); the limit is the errors-in-variables "
+      "maximum likelihood with the true sigmas started at the truth; OpenCV's methods run on the left camera. "
+      "Errors of parent_T_camera, medians (rotation deg / translation mm), ratios to the limit. Coverage: RMS "
+      "over trials and axes of (error / claimed 1-sigma) per parent-frame axis, from the result's "
+      "uncertainty (1 = the claimed sigma is right).\n\n",
+      args.trials, kRobotRotation.lo, kRobotRotation.hi, 1000 * kRobotTranslation.lo, 1000 * kRobotTranslation.hi,
+      kCameraRotation.lo, kCameraRotation.hi, 1000 * kCameraTranslation.lo, 1000 * kCameraTranslation.hi,
+      kStereoRotation.lo, kStereoRotation.hi, 1000 * kStereoTranslation.lo, 1000 * kStereoTranslation.hi);
   int scenario_index = 0;
   for (const Scenario& sc : scenarios()) {
     ++scenario_index;
     const bool stereo = sc.base.stereo;
     const std::vector<Config> configs = configsOf(stereo);
-    std::fprintf(stderr, "[unknown noise] %s (%d trials x %zu configurations)\n", sc.name.c_str(), args.trials, configs.size());
+    std::fprintf(stderr, "[unknown noise] %s (%d trials x %zu configurations)\n", sc.name.c_str(), args.trials,
+                 configs.size());
     std::map<std::string, Column> cols;
     Coverage coverage;
     int kept_closed_form = 0;
@@ -173,19 +177,25 @@ void runUnknownNoiseSection(const BenchArgs& args) {
                      e.translation * 1000.0, o.robot_noise_rotation_deg, 1000 * o.robot_noise_translation_m,
                      o.camera_noise_rotation_deg, 1000 * o.camera_noise_translation_m);
         if (is_auto) {
-          std::fprintf(csv, "%.4g,%.4g,%.4g,%.4g,%d\n", out.sigmas.robot_rotation_deg, 1000 * out.sigmas.robot_translation_m,
-                       out.sigmas.camera_rotation_deg, 1000 * out.sigmas.camera_translation_m, out.kept_closed_form ? 1 : 0);
+          std::fprintf(csv, "%.4g,%.4g,%.4g,%.4g,%d\n", out.sigmas.robot_rotation_deg,
+                       1000 * out.sigmas.robot_translation_m, out.sigmas.camera_rotation_deg,
+                       1000 * out.sigmas.camera_translation_m, out.kept_closed_form ? 1 : 0);
           if (out.covariance) coverage.add(out.parent_T_camera, d.parent_T_camera, *out.covariance);
           kept_closed_form += out.kept_closed_form;
           if (t < 5) {
             const NoiseEstimate& n = out.noise;
             sigma_rows.push_back(
                 "| " + sc.name + " | " + std::to_string(o.seed) + " | " +
-                sigmaCell(o.robot_noise_rotation_deg, out.sigmas.robot_rotation_deg, n[NoiseGroup::RobotRotation], 1) + " | " +
-                sigmaCell(o.robot_noise_translation_m, out.sigmas.robot_translation_m, n[NoiseGroup::RobotTranslation], 1000) +
-                " | " + sigmaCell(o.camera_noise_rotation_deg, out.sigmas.camera_rotation_deg, n[NoiseGroup::CameraRotation], 1) +
+                sigmaCell(o.robot_noise_rotation_deg, out.sigmas.robot_rotation_deg, n[NoiseGroup::RobotRotation], 1) +
                 " | " +
-                sigmaCell(o.camera_noise_translation_m, out.sigmas.camera_translation_m, n[NoiseGroup::CameraTranslation], 1000) +
+                sigmaCell(o.robot_noise_translation_m, out.sigmas.robot_translation_m, n[NoiseGroup::RobotTranslation],
+                          1000) +
+                " | " +
+                sigmaCell(o.camera_noise_rotation_deg, out.sigmas.camera_rotation_deg, n[NoiseGroup::CameraRotation],
+                          1) +
+                " | " +
+                sigmaCell(o.camera_noise_translation_m, out.sigmas.camera_translation_m,
+                          n[NoiseGroup::CameraTranslation], 1000) +
                 " |");
           }
         } else {
@@ -206,11 +216,14 @@ void runUnknownNoiseSection(const BenchArgs& args) {
       if (tr < best_t) best_t = tr, best_t_name = c.name;
     }
     std::fprintf(md, "### %s\n\n", sc.title.c_str());
-    std::fprintf(md, "| configuration | rot median | trans median | rot / limit | trans / limit | failures |\n|---|---|---|---|---|---|\n");
+    std::fprintf(md,
+                 "| configuration | rot median | trans median | rot / limit | trans / limit | failures "
+                 "|\n|---|---|---|---|---|---|\n");
     for (const Config& c : configs) {
       const Column& col = cols[c.name];
       const double r = median(col.rot), tr = median(col.trans);
-      std::fprintf(md, "| %s | %.3f | %.3f | %.2f | %.2f | %d |\n", c.name.c_str(), r, tr, r / lr, tr / lt, col.failures);
+      std::fprintf(md, "| %s | %.3f | %.3f | %.2f | %.2f | %d |\n", c.name.c_str(), r, tr, r / lr, tr / lt,
+                   col.failures);
     }
     const Column& a = cols[configs[0].name];
     std::fprintf(md,
@@ -221,11 +234,12 @@ void runUnknownNoiseSection(const BenchArgs& args) {
                  configs[0].name.c_str(), median(a.rot) / lr, median(a.trans) / lt, best_r_name.c_str(), best_r,
                  best_t_name.c_str(), best_t, median(a.rot) / best_r, median(a.trans) / best_t, coverage.rotation(),
                  coverage.translation(), coverage.count, kept_closed_form, static_cast<int>(a.rot.size()));
-    std::fprintf(md,
-                 "Estimated against true sigmas, first five trials (true / estimated; (ns): reported not separable from "
-                 "its robot/camera counterpart, only their combination is determined; (nd): reported not determined):\n\n"
-                 "| scenario | seed | robot rot (deg) | robot trans (mm) | camera rot (deg) | camera trans (mm) |\n"
-                 "|---|---|---|---|---|---|\n");
+    std::fprintf(
+        md,
+        "Estimated against true sigmas, first five trials (true / estimated; (ns): reported not separable from "
+        "its robot/camera counterpart, only their combination is determined; (nd): reported not determined):\n\n"
+        "| scenario | seed | robot rot (deg) | robot trans (mm) | camera rot (deg) | camera trans (mm) |\n"
+        "|---|---|---|---|---|---|\n");
     for (const auto& row : sigma_rows) std::fprintf(md, "%s\n", row.c_str());
     std::fprintf(md, "\n");
     std::fflush(md);

@@ -1,7 +1,7 @@
 #include "handeye_ata/core/motions.h"
 
-#include <algorithm>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "handeye_ata/core/error.h"
@@ -134,10 +134,10 @@ MotionSet buildStereoMotions(const std::vector<Eigen::Isometry3d>& anchor_T_pare
       const Eigen::Isometry3d& later;
       const Eigen::Isometry3d& earlier_inverse;
     } kinds[] = {
-        {MotionKind::Left, camera_T_target[j], left_inverse[i]},                    // Eq. 19
-        {MotionKind::Right, left_T_target_via_right[j], right_inverse[i]},         // Eq. 22
-        {MotionKind::LeftRight, camera_T_target[j], right_inverse[i]},             // Eq. 23
-        {MotionKind::RightLeft, left_T_target_via_right[j], left_inverse[i]},      // Eq. 24
+        {MotionKind::Left, camera_T_target[j], left_inverse[i]},               // Eq. 19
+        {MotionKind::Right, left_T_target_via_right[j], right_inverse[i]},     // Eq. 22
+        {MotionKind::LeftRight, camera_T_target[j], right_inverse[i]},         // Eq. 23
+        {MotionKind::RightLeft, left_T_target_via_right[j], left_inverse[i]},  // Eq. 24
     };
     for (const auto& k : kinds) {
       m.kind = k.kind;

@@ -6,9 +6,12 @@ namespace handeye_ata {
 
 std::string toString(RobustLoss loss) {
   switch (loss) {
-    case RobustLoss::None: return "none";
-    case RobustLoss::Huber: return "huber";
-    case RobustLoss::Cauchy: return "cauchy";
+    case RobustLoss::None:
+      return "none";
+    case RobustLoss::Huber:
+      return "huber";
+    case RobustLoss::Cauchy:
+      return "cauchy";
   }
   return "none";
 }
@@ -22,9 +25,12 @@ RobustLoss parseRobustLoss(const std::string& text) {
 
 std::string toString(SigmaMode mode) {
   switch (mode) {
-    case SigmaMode::Auto: return "auto";
-    case SigmaMode::Prior: return "prior";
-    case SigmaMode::Fixed: return "fixed";
+    case SigmaMode::Auto:
+      return "auto";
+    case SigmaMode::Prior:
+      return "prior";
+    case SigmaMode::Fixed:
+      return "fixed";
   }
   return "auto";
 }
@@ -38,14 +44,22 @@ SigmaMode parseSigmaMode(const std::string& text) {
 
 std::string toString(NoiseGroup group) {
   switch (group) {
-    case NoiseGroup::RobotRotation: return "robot_rotation";
-    case NoiseGroup::RobotTranslation: return "robot_translation";
-    case NoiseGroup::CameraRotation: return "camera_rotation";
-    case NoiseGroup::CameraTranslation: return "camera_translation";
-    case NoiseGroup::CameraCovariance: return "camera_covariance_scale";
-    case NoiseGroup::StereoRotation: return "stereo_rotation";
-    case NoiseGroup::StereoTranslation: return "stereo_translation";
-    case NoiseGroup::Pixel: return "pixel";
+    case NoiseGroup::RobotRotation:
+      return "robot_rotation";
+    case NoiseGroup::RobotTranslation:
+      return "robot_translation";
+    case NoiseGroup::CameraRotation:
+      return "camera_rotation";
+    case NoiseGroup::CameraTranslation:
+      return "camera_translation";
+    case NoiseGroup::CameraCovariance:
+      return "camera_covariance_scale";
+    case NoiseGroup::StereoRotation:
+      return "stereo_rotation";
+    case NoiseGroup::StereoTranslation:
+      return "stereo_translation";
+    case NoiseGroup::Pixel:
+      return "pixel";
   }
   return "?";
 }
@@ -54,26 +68,38 @@ std::string unitOf(NoiseGroup group) {
   switch (group) {
     case NoiseGroup::RobotRotation:
     case NoiseGroup::CameraRotation:
-    case NoiseGroup::StereoRotation: return "deg";
+    case NoiseGroup::StereoRotation:
+      return "deg";
     case NoiseGroup::RobotTranslation:
     case NoiseGroup::CameraTranslation:
-    case NoiseGroup::StereoTranslation: return "m";
-    case NoiseGroup::CameraCovariance: return "";
-    case NoiseGroup::Pixel: return "px";
+    case NoiseGroup::StereoTranslation:
+      return "m";
+    case NoiseGroup::CameraCovariance:
+      return "";
+    case NoiseGroup::Pixel:
+      return "px";
   }
   return "";
 }
 
 double& sigmaOf(NoiseSigmas& s, NoiseGroup group) {
   switch (group) {
-    case NoiseGroup::RobotRotation: return s.robot_rotation_deg;
-    case NoiseGroup::RobotTranslation: return s.robot_translation_m;
-    case NoiseGroup::CameraRotation: return s.camera_rotation_deg;
-    case NoiseGroup::CameraTranslation: return s.camera_translation_m;
-    case NoiseGroup::CameraCovariance: return s.camera_covariance_scale;
-    case NoiseGroup::StereoRotation: return s.stereo_rotation_deg;
-    case NoiseGroup::StereoTranslation: return s.stereo_translation_m;
-    case NoiseGroup::Pixel: return s.pixel_px;
+    case NoiseGroup::RobotRotation:
+      return s.robot_rotation_deg;
+    case NoiseGroup::RobotTranslation:
+      return s.robot_translation_m;
+    case NoiseGroup::CameraRotation:
+      return s.camera_rotation_deg;
+    case NoiseGroup::CameraTranslation:
+      return s.camera_translation_m;
+    case NoiseGroup::CameraCovariance:
+      return s.camera_covariance_scale;
+    case NoiseGroup::StereoRotation:
+      return s.stereo_rotation_deg;
+    case NoiseGroup::StereoTranslation:
+      return s.stereo_translation_m;
+    case NoiseGroup::Pixel:
+      return s.pixel_px;
   }
   return s.pixel_px;
 }

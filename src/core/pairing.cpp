@@ -13,18 +13,30 @@ namespace handeye_ata {
 
 std::string toString(Rejection reason) {
   switch (reason) {
-    case Rejection::NotFinite: return "not_finite";
-    case Rejection::NonUnitQuaternion: return "non_unit_quaternion";
-    case Rejection::Stale: return "stale";
-    case Rejection::Extrapolation: return "extrapolation";
-    case Rejection::GapTooLarge: return "gap_too_large";
-    case Rejection::Moving: return "moving";
-    case Rejection::NoRightMatch: return "no_right_match";
-    case Rejection::WrongFrame: return "wrong_frame";
-    case Rejection::StereoInconsistent: return "stereo_inconsistent";
-    case Rejection::Inconsistent: return "inconsistent";
-    case Rejection::ShortPause: return "short_pause";
-    case Rejection::Future: return "future";
+    case Rejection::NotFinite:
+      return "not_finite";
+    case Rejection::NonUnitQuaternion:
+      return "non_unit_quaternion";
+    case Rejection::Stale:
+      return "stale";
+    case Rejection::Extrapolation:
+      return "extrapolation";
+    case Rejection::GapTooLarge:
+      return "gap_too_large";
+    case Rejection::Moving:
+      return "moving";
+    case Rejection::NoRightMatch:
+      return "no_right_match";
+    case Rejection::WrongFrame:
+      return "wrong_frame";
+    case Rejection::StereoInconsistent:
+      return "stereo_inconsistent";
+    case Rejection::Inconsistent:
+      return "inconsistent";
+    case Rejection::ShortPause:
+      return "short_pause";
+    case Rejection::Future:
+      return "future";
   }
   return "unknown";
 }
@@ -288,10 +300,9 @@ void SamplePairer::addObservation(const TargetObservation& observation, double n
   if (recorder_ && !right) recorder_->addCamera(camera_T_target.stamp, T);
   const double stamp = camera_T_target.stamp - options_.time_offset_s;  // on the robot's clock
   if (!robot_.empty() && robot_.newest() - stamp > options_.max_age_s) {
-    reject(Rejection::Stale, which + " at " + formatFixed(camera_T_target.stamp, 3) + " is " +
-                                 formatFixed(robot_.newest() - stamp, 3) +
-                                 " s older than the newest robot pose (max_age_s " +
-                                 formatFixed(options_.max_age_s, 3) + ")");
+    reject(Rejection::Stale,
+           which + " at " + formatFixed(camera_T_target.stamp, 3) + " is " + formatFixed(robot_.newest() - stamp, 3) +
+               " s older than the newest robot pose (max_age_s " + formatFixed(options_.max_age_s, 3) + ")");
     return;
   }
   Pending p{stamp, now, Sample()};
@@ -304,8 +315,8 @@ void SamplePairer::addObservation(const TargetObservation& observation, double n
   }
   std::deque<Pending>& queue = right ? right_ : pending_;
   // Messages of one topic arrive in order; keep the queue sorted anyway.
-  auto it = std::upper_bound(queue.begin(), queue.end(), p.stamp,
-                             [](double t, const Pending& q) { return t < q.stamp; });
+  auto it =
+      std::upper_bound(queue.begin(), queue.end(), p.stamp, [](double t, const Pending& q) { return t < q.stamp; });
   queue.insert(it, p);
 }
 

@@ -29,7 +29,8 @@ void checkCameraModel(const CameraModel& model, const std::string& field) {
   }
 }
 
-Eigen::Vector2d projectPoint(const CameraModel& model, const Eigen::Vector3d& p, Eigen::Matrix<double, 2, 3>* jacobian) {
+Eigen::Vector2d projectPoint(const CameraModel& model, const Eigen::Vector3d& p,
+                             Eigen::Matrix<double, 2, 3>* jacobian) {
   if (!(p.z() > 0.0)) {
     if (jacobian) jacobian->setZero();
     return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());

@@ -5,8 +5,7 @@
 namespace handeye_ata {
 
 std::optional<Eigen::Isometry3d> leftTRightFromRectification(const Eigen::Matrix3d& R1, const Eigen::Matrix3d& R2,
-                                                             const Eigen::Matrix<double, 3, 4>& P2,
-                                                             std::string* why) {
+                                                             const Eigen::Matrix<double, 3, 4>& P2, std::string* why) {
   const auto fail = [&](const std::string& reason) -> std::optional<Eigen::Isometry3d> {
     if (why) *why = reason;
     return std::nullopt;

@@ -108,8 +108,8 @@ Eigen::Quaterniond canonicalQuaternion(const Eigen::Matrix3d& R) {
 
 PoseError poseError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
   PoseError e;
-  e.translation = (estimate.translation() - truth.translation()).norm();                // Eq. 27
-  e.rotation_rad = logSO3(estimate.linear() * truth.linear().transpose()).norm();      // Eqs. 28-29
+  e.translation = (estimate.translation() - truth.translation()).norm();           // Eq. 27
+  e.rotation_rad = logSO3(estimate.linear() * truth.linear().transpose()).norm();  // Eqs. 28-29
   return e;
 }
 

@@ -120,7 +120,8 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
     };
     bool inside = true;
     auto seen = [&](const std::vector<Eigen::Vector2d>& c) {
-      for (const auto& p : c) inside = inside && p.allFinite() && p.x() >= 0 && p.y() >= 0 && p.x() <= m.width - 1 && p.y() <= m.height - 1;
+      for (const auto& p : c)
+        inside = inside && p.allFinite() && p.x() >= 0 && p.y() >= 0 && p.x() <= m.width - 1 && p.y() <= m.height - 1;
     };
     for (size_t i = 0; i < d.samples.samples.size(); ++i) {
       Sample& s = d.samples.samples[i];

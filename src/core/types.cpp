@@ -60,8 +60,8 @@ int findOrAddPoint(std::vector<Eigen::Vector3d>* table, const Eigen::Vector3d& p
   return static_cast<int>(table->size()) - 1;
 }
 
-void remapCorners(SampleSet* set, const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector2d>& corners,
-                  std::vector<int>* ids) {
+void remapCorners(SampleSet* set, const std::vector<Eigen::Vector3d>& points,
+                  const std::vector<Eigen::Vector2d>& corners, std::vector<int>* ids) {
   if (corners.empty()) {
     ids->clear();
     return;

@@ -19,8 +19,8 @@ extern "C" {
 namespace handeye_ata {
 
 const std::vector<std::string>& aprilTagFamilies() {
-  static const std::vector<std::string> names = {"tag36h11", "tag36h10", "tag25h9", "tag16h5", "tagStandard41h12",
-                                                 "tagStandard52h13"};
+  static const std::vector<std::string> names = {"tag36h11", "tag36h10",         "tag25h9",
+                                                 "tag16h5",  "tagStandard41h12", "tagStandard52h13"};
   return names;
 }
 

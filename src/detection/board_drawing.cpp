@@ -204,8 +204,9 @@ void writeBoard(const Target& target, const std::string& path, const BoardDrawin
     const double px_per_m = o.dpi / 0.0254;
     const int w = static_cast<int>(std::lround(page.width_m * px_per_m));
     const int h = static_cast<int>(std::lround(page.height_m * px_per_m));
-    if (w > 30000 || h > 30000) throw HandEyeError(path + ": " + std::to_string(w) + " x " + std::to_string(h) +
-                                                  " px is too large; lower --dpi or use SVG/PDF");
+    if (w > 30000 || h > 30000)
+      throw HandEyeError(path + ": " + std::to_string(w) + " x " + std::to_string(h) +
+                         " px is too large; lower --dpi or use SVG/PDF");
     cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
     cairo_t* cr = cairo_create(surface);
     cairo_scale(cr, px_per_m, px_per_m);
@@ -221,8 +222,8 @@ void writeBoard(const Target& target, const std::string& path, const BoardDrawin
     double scale;
     if (ext == "svg") {
       // User unit = document unit = mm, so every length in the file is in millimetres.
-      surface = cairo_svg_surface_create_for_stream(appendToString, &bytes, page.width_m * 1000.0,
-                                                    page.height_m * 1000.0);
+      surface =
+          cairo_svg_surface_create_for_stream(appendToString, &bytes, page.width_m * 1000.0, page.height_m * 1000.0);
       cairo_svg_surface_set_document_unit(surface, CAIRO_SVG_UNIT_MM);
       scale = 1000.0;
     } else {

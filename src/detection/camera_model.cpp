@@ -62,8 +62,8 @@ std::vector<double> matrixField(const YAML::Node& root, const std::string& key, 
   const int c = integer(requiredKey(node, "cols", source, key + "."), where + ".cols");
   const std::vector<double> data = numbers(requiredKey(node, "data", source, key + "."), where + ".data");
   if (static_cast<int>(data.size()) != r * c) {
-    throw HandEyeError(where + ".data: has " + std::to_string(data.size()) + " numbers, rows x cols = " +
-                       std::to_string(r * c));
+    throw HandEyeError(where + ".data: has " + std::to_string(data.size()) +
+                       " numbers, rows x cols = " + std::to_string(r * c));
   }
   if (rows > 0 && (r != rows || c != cols)) {
     throw HandEyeError(where + ": expected " + std::to_string(rows) + " x " + std::to_string(cols) + ", got " +

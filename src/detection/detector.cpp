@@ -45,10 +45,17 @@ cv::Mat toGray(const cv::Mat& image, const PinholeCamera& camera) {
   }
   cv::Mat gray;
   switch (image.channels()) {
-    case 1: gray = image; break;
-    case 3: cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY); break;
-    case 4: cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY); break;
-    default: throw HandEyeError("image has " + std::to_string(image.channels()) + " channels (1, 3 or 4 expected)");
+    case 1:
+      gray = image;
+      break;
+    case 3:
+      cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+      break;
+    case 4:
+      cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+      break;
+    default:
+      throw HandEyeError("image has " + std::to_string(image.channels()) + " channels (1, 3 or 4 expected)");
   }
   return gray;
 }
@@ -565,12 +572,18 @@ std::optional<Matrix6d> poseCovariance(const std::vector<cv::Point3d>& target_po
 
 std::string toString(DetectionStatus s) {
   switch (s) {
-    case DetectionStatus::Ok: return "ok";
-    case DetectionStatus::NoTarget: return "no_target";
-    case DetectionStatus::TooFewCorners: return "too_few_corners";
-    case DetectionStatus::PnpFailed: return "pnp_failed";
-    case DetectionStatus::RmsTooHigh: return "rms_too_high";
-    case DetectionStatus::TooOblique: return "too_oblique";
+    case DetectionStatus::Ok:
+      return "ok";
+    case DetectionStatus::NoTarget:
+      return "no_target";
+    case DetectionStatus::TooFewCorners:
+      return "too_few_corners";
+    case DetectionStatus::PnpFailed:
+      return "pnp_failed";
+    case DetectionStatus::RmsTooHigh:
+      return "rms_too_high";
+    case DetectionStatus::TooOblique:
+      return "too_oblique";
   }
   return "unknown";
 }
@@ -811,9 +824,12 @@ std::vector<cv::Point2d> projectTargetPoints(const std::vector<cv::Point3d>& tar
 
 cv::Mat drawDetection(const cv::Mat& image, const Detection& d, const PinholeCamera& camera, const Target& target) {
   cv::Mat out;
-  if (image.channels() == 1) cv::cvtColor(image, out, cv::COLOR_GRAY2BGR);
-  else if (image.channels() == 4) cv::cvtColor(image, out, cv::COLOR_BGRA2BGR);
-  else out = image.clone();
+  if (image.channels() == 1)
+    cv::cvtColor(image, out, cv::COLOR_GRAY2BGR);
+  else if (image.channels() == 4)
+    cv::cvtColor(image, out, cv::COLOR_BGRA2BGR);
+  else
+    out = image.clone();
   const double scale = std::max(1.0, out.cols / 640.0);
   const int thick = std::max(1, static_cast<int>(std::lround(scale)));
   if (target.type == TargetType::Chessboard && d.corners == target.pointCount()) {
@@ -850,9 +866,8 @@ cv::Mat drawDetection(const cv::Mat& image, const Detection& d, const PinholeCam
   } else {
     line = toString(d.status) + ": " + d.reason;
   }
-  cv::putText(out, line, cv::Point(static_cast<int>(8 * scale), static_cast<int>(20 * scale)),
-              cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale, d.ok() ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255), thick,
-              cv::LINE_AA);
+  cv::putText(out, line, cv::Point(static_cast<int>(8 * scale), static_cast<int>(20 * scale)), cv::FONT_HERSHEY_SIMPLEX,
+              0.5 * scale, d.ok() ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255), thick, cv::LINE_AA);
   return out;
 }
 

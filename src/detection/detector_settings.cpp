@@ -26,8 +26,8 @@ DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::stri
   if (p["left_camera_file"]) s.left_camera_file = text(p["left_camera_file"], where("left_camera_file"));
   if (p["right_camera_file"]) s.right_camera_file = text(p["right_camera_file"], where("right_camera_file"));
   for (const auto& [key, value] : {std::pair<const char*, std::string*>{"camera_frame", &s.camera_frame},
-                                    {"left_camera_frame", &s.left_camera_frame},
-                                    {"right_camera_frame", &s.right_camera_frame}}) {
+                                   {"left_camera_frame", &s.left_camera_frame},
+                                   {"right_camera_frame", &s.right_camera_frame}}) {
     if (p[key]) *value = normalizedFrame(text(p[key], where(key)));
   }
   if (p["sync"]) {
@@ -54,7 +54,7 @@ DetectorSettings parseDetectorSettings(const YAML::Node& params, const std::stri
 }
 
 std::string reportedFrame(const DetectorSettings& s, const std::string& camera, const std::string& image_frame) {
-  const std::string& configured = camera == "left" ? s.left_camera_frame
+  const std::string& configured = camera == "left"    ? s.left_camera_frame
                                   : camera == "right" ? s.right_camera_frame
                                                       : s.camera_frame;
   return configured.empty() ? normalizedFrame(image_frame) : configured;

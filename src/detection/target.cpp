@@ -17,9 +17,12 @@ using namespace detail;
 
 std::string toString(TargetType type) {
   switch (type) {
-    case TargetType::Chessboard: return "chessboard";
-    case TargetType::AprilTagGrid: return "apriltag_grid";
-    case TargetType::Charuco: return "charuco";
+    case TargetType::Chessboard:
+      return "chessboard";
+    case TargetType::AprilTagGrid:
+      return "apriltag_grid";
+    case TargetType::Charuco:
+      return "charuco";
   }
   return "unknown";
 }
@@ -28,9 +31,12 @@ const std::vector<std::string>& arucoDictionaries() { return arucoDictionaryName
 
 int Target::pointCount() const {
   switch (type) {
-    case TargetType::Chessboard: return cols * rows;
-    case TargetType::AprilTagGrid: return 4 * cols * rows;
-    case TargetType::Charuco: return (cols - 1) * (rows - 1);
+    case TargetType::Chessboard:
+      return cols * rows;
+    case TargetType::AprilTagGrid:
+      return 4 * cols * rows;
+    case TargetType::Charuco:
+      return (cols - 1) * (rows - 1);
   }
   return 0;
 }
@@ -135,8 +141,8 @@ void validate(const Target& t, const std::string& source) {
   if (t.tag_spacing < min_spacing * (1.0 - 1e-9)) {
     std::ostringstream s;
     s << where << "tag_spacing: " << t.tag_spacing << " m is less than the " << min_spacing
-      << " m the tags' white borders need (" << family->total_width - family->width_at_border << " cells of "
-      << cell << " m for " << t.family << ")";
+      << " m the tags' white borders need (" << family->total_width - family->width_at_border << " cells of " << cell
+      << " m for " << t.family << ")";
     throw HandEyeError(s.str());
   }
 }
@@ -247,9 +253,12 @@ Eigen::Vector3d charucoMarkerCorner(const Target& t, int marker, int k) {
   const double inset = 0.5 * (t.square_size - t.marker_size);
   const double x0 = x * t.square_size + inset, y0 = y * t.square_size + inset, m = t.marker_size;
   switch (k) {
-    case 0: return Eigen::Vector3d(x0, y0, 0.0);
-    case 1: return Eigen::Vector3d(x0 + m, y0, 0.0);
-    case 2: return Eigen::Vector3d(x0 + m, y0 + m, 0.0);
+    case 0:
+      return Eigen::Vector3d(x0, y0, 0.0);
+    case 1:
+      return Eigen::Vector3d(x0 + m, y0, 0.0);
+    case 2:
+      return Eigen::Vector3d(x0 + m, y0 + m, 0.0);
     default:
       return Eigen::Vector3d(x0, y0 + m, 0.0);
   }
@@ -258,10 +267,14 @@ Eigen::Vector3d charucoMarkerCorner(const Target& t, int marker, int k) {
 Eigen::Vector3d tagCorner(const Target& t, int c, int r, int k) {
   const double x0 = c * t.tagPitch(), y0 = r * t.tagPitch(), s = t.tag_size;
   switch (k) {
-    case 0: return Eigen::Vector3d(x0, y0 + s, 0.0);
-    case 1: return Eigen::Vector3d(x0 + s, y0 + s, 0.0);
-    case 2: return Eigen::Vector3d(x0 + s, y0, 0.0);
-    default: return Eigen::Vector3d(x0, y0, 0.0);
+    case 0:
+      return Eigen::Vector3d(x0, y0 + s, 0.0);
+    case 1:
+      return Eigen::Vector3d(x0 + s, y0 + s, 0.0);
+    case 2:
+      return Eigen::Vector3d(x0 + s, y0, 0.0);
+    default:
+      return Eigen::Vector3d(x0, y0, 0.0);
   }
 }
 

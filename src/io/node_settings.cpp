@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
-#include "handeye_ata/io/options_io.h"
-#include "handeye_ata/io/sample_store.h"
 #include "handeye_ata/core/text.h"
 #include "handeye_ata/core/yaml_util.h"
+#include "handeye_ata/io/options_io.h"
+#include "handeye_ata/io/sample_store.h"
 #include "handeye_ata/io/yaml_io.h"
 
 namespace handeye_ata {
@@ -90,9 +90,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
     };
   };
   const std::map<std::string, Setter> keys = {
-      {"setup", [&](const YAML::Node& n, const std::string& k) {
-         o.setup = rethrowWithKey(k, [&] { return parseSetup(text(n, k)); });
-       }},
+      {"setup", [&](const YAML::Node& n,
+                    const std::string& k) { o.setup = rethrowWithKey(k, [&] { return parseSetup(text(n, k)); }); }},
       {"robot_base_frame", frame(&o.frames.robot_base)},
       {"robot_effector_frame", frame(&o.frames.robot_effector)},
       {"camera_frame", frame(&o.frames.camera)},
@@ -107,7 +106,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
       {"camera_right_info_topic", str(&o.camera_right_info_topic)},
       {"check_robot_pose_frame", flag(&o.check_robot_pose_frame)},
       {"transform_target_poses", flag(&o.transform_target_poses)},
-      {"stereo_baseline_m", [&](const YAML::Node& n, const std::string& k) {
+      {"stereo_baseline_m",
+       [&](const YAML::Node& n, const std::string& k) {
          try {
            o.stereo_baseline_m = n.as<double>();
          } catch (const YAML::Exception&) {
@@ -116,9 +116,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
          if (!std::isfinite(o.stereo_baseline_m)) throw HandEyeError(k + ": not a finite number");
          if (std::abs(o.stereo_baseline_m) > 10.0) throw HandEyeError(k + ": must be within 10 m");
        }},
-      {"mode", [&](const YAML::Node& n, const std::string& k) {
-         p.mode = rethrowWithKey(k, [&] { return parseCaptureMode(text(n, k)); });
-       }},
+      {"mode", [&](const YAML::Node& n,
+                   const std::string& k) { p.mode = rethrowWithKey(k, [&] { return parseCaptureMode(text(n, k)); }); }},
       {"history_s", num(&p.history_s, false, kHour)},
       {"max_gap_s", num(&p.max_gap_s, false, 60.0)},
       {"max_age_s", num(&p.max_age_s, false, kHour)},
@@ -138,7 +137,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
       {"pause_window_s", num(&p.pause_window_s, true, kHour)},
       {"pause_max_rotation_deg", num(&p.pause_max_rotation_deg, false, 180.0)},
       {"pause_max_translation_mm", num(&p.pause_max_translation_mm, false, 1e6)},
-      {"time_offset_s", [&](const YAML::Node& n, const std::string& k) {
+      {"time_offset_s",
+       [&](const YAML::Node& n, const std::string& k) {
          o.time_offset_auto = n.IsScalar() && n.Scalar() == "auto";
          if (o.time_offset_auto) return;
          double v = 0.0;
@@ -147,7 +147,8 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
          } catch (const YAML::Exception&) {
            throw HandEyeError(k + ": expected a number (s) or auto");
          }
-         if (!std::isfinite(v) || std::abs(v) > kHour) throw HandEyeError(k + ": expected a finite number within +-3600 s");
+         if (!std::isfinite(v) || std::abs(v) > kHour)
+           throw HandEyeError(k + ": expected a finite number within +-3600 s");
          p.time_offset_s = v;
        }},
       {"time_offset_file", str(&o.time_offset_file)},

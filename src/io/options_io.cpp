@@ -288,9 +288,8 @@ std::vector<OptionSpec> makeTable() {
           "sigmas.stereo_translation_m", "sigma-stereo-translation-m", "stereo extrinsic translation accuracy, m",
           [](O& o) -> double& { return o.refinement.sigmas.stereo_translation_m; }, kTranslationSigma),
       sigma("sigmas.camera_covariance_scale", "sigma-camera-covariance-scale",
-            "factor on the samples' own camera_covariance", [](O& o) -> double& {
-              return o.refinement.sigmas.camera_covariance_scale;
-            }, {1e-6, 1e6, false}),
+            "factor on the samples' own camera_covariance",
+            [](O& o) -> double& { return o.refinement.sigmas.camera_covariance_scale; }, {1e-6, 1e6, false}),
       sigma("sigmas.pixel_px", "sigma-pixel-px", "reprojection refinement: corner noise per image axis, px",
             [](O& o) -> double& { return o.refinement.sigmas.pixel_px; }, {1e-6, 1e4, false}),
       {"fix_sigmas", "fix-sigmas", "use the given sigmas as they are, as sigmas fixed does (true | false)",
@@ -308,8 +307,7 @@ std::vector<OptionSpec> makeTable() {
            [](O& o) -> double& { return o.refinement.noise.prior_dof; }, {0.0, 1e9, true}),
       count("noise_estimation.max_iterations", "noise-max-iterations", "variance-component iterations",
             [](O& o) -> int& { return o.refinement.noise.max_iterations; }, {1.0, 1e4, false}),
-      real("noise_estimation.tolerance", "noise-tolerance",
-           "stop when no variance changes by more than this fraction",
+      real("noise_estimation.tolerance", "noise-tolerance", "stop when no variance changes by more than this fraction",
            [](O& o) -> double& { return o.refinement.noise.tolerance; }, {0.0, 1.0, true}),
       real("noise_estimation.max_relative_uncertainty", "noise-max-relative-uncertainty",
            "a sigma known worse than this (relative 1-sigma) is reported as not determined",
@@ -320,7 +318,9 @@ std::vector<OptionSpec> makeTable() {
       {"noise_estimation.split_shares", "noise-split-shares",
        "inseparable robot and camera noise: robot shares of their variance compared by Eq. 30 (comma-separated) "
        "(0, 0.9999]",
-       [](const YAML::Node& n, const std::string& w, O* o) { o->split_shares = readNumbers(n, w, {0.0, 0.9999, true}); },
+       [](const YAML::Node& n, const std::string& w, O* o) {
+         o->split_shares = readNumbers(n, w, {0.0, 0.9999, true});
+       },
        [](const O& o) { return joined(o.split_shares); }},
       real("noise_estimation.split_effect_sigmas", "noise-split-effect-sigmas",
            "...unless the extreme shares move the result by less than this many of its sigmas",

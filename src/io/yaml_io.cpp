@@ -107,7 +107,8 @@ void parseSampleCorners(const YAML::Node& s, const std::string& field, const Sam
   const YAML::Node corners = s[corners_key];
   const YAML::Node ids = s[ids_key];
   if (!corners && !ids) return;
-  if (right && !sample->camera_right_T_target) failField(field + "." + (corners ? corners_key : ids_key), "given without camera_right");
+  if (right && !sample->camera_right_T_target)
+    failField(field + "." + (corners ? corners_key : ids_key), "given without camera_right");
   if (!corners) failField(field + "." + ids_key, "given without " + corners_key);
   (right ? sample->corners_right : sample->corners) = parseCorners(corners, field + "." + corners_key);
   if (ids) (right ? sample->corner_ids_right : sample->corner_ids) = parseIndices(ids, field + "." + ids_key);
@@ -213,7 +214,8 @@ SampleSet parseSamples(const std::string& yaml_text, const std::string& source) 
       }
       if (const YAML::Node n = s["observations"]) {
         const double v = yamlDouble(n, field + ".observations");
-        if (v != std::floor(v) || v < 0.0 || v > 1e9) failField(field + ".observations", "expected a non-negative integer");
+        if (v != std::floor(v) || v < 0.0 || v > 1e9)
+          failField(field + ".observations", "expected a non-negative integer");
         sample.observations = static_cast<int>(v);
       }
       if (const YAML::Node c = s["camera_scatter"]) sample.camera_scatter = parseScatter(c, field + ".camera_scatter");
@@ -620,7 +622,8 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
     if (root["samples_used"]) r.samples_used = yamlCount(root["samples_used"], "samples_used");
     if (const YAML::Node rms = optionalMap(root, "residual_rms")) {
       if (rms["rotation_deg"]) r.rms_rotation_deg = yamlDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
-      if (rms["translation_mm"]) r.rms_translation_mm = yamlDouble(rms["translation_mm"], "residual_rms.translation_mm");
+      if (rms["translation_mm"])
+        r.rms_translation_mm = yamlDouble(rms["translation_mm"], "residual_rms.translation_mm");
     }
     if (root["samples_total"]) r.samples_total = yamlCount(root["samples_total"], "samples_total");
     if (root["transform_right"]) {
@@ -665,13 +668,14 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
     if (const YAML::Node o = optionalMap(root, "time_offset")) {
       if (o["applied_ms"]) r.time_offset_applied_s = yamlDouble(o["applied_ms"], "time_offset.applied_ms") / 1000.0;
       if (const YAML::Node e = o["estimate"]) {
-        r.time_offset_s = yamlDouble(yamlRequired(e, "offset_ms", "time_offset.estimate"),
-                                     "time_offset.estimate.offset_ms") / 1000.0;
+        r.time_offset_s =
+            yamlDouble(yamlRequired(e, "offset_ms", "time_offset.estimate"), "time_offset.estimate.offset_ms") / 1000.0;
         if (e["sigma_ms"]) r.time_offset_sigma_s = yamlDouble(e["sigma_ms"], "time_offset.estimate.sigma_ms") / 1000.0;
       }
     }
     if (const YAML::Node u = optionalMap(root, "uncertainty")) {
-      if (u["sigma_rotation_deg"]) r.sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
+      if (u["sigma_rotation_deg"])
+        r.sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
       if (u["sigma_translation_mm"]) {
         r.sigma_translation_mm = yamlVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
       }

@@ -64,11 +64,16 @@ Uncertainty makeUncertainty(const Matrix6d& covariance, double reduced_chi2) {
 
 std::string toString(Refinement refinement) {
   switch (refinement) {
-    case Refinement::None: return "none";
-    case Refinement::Motion: return "motion";
-    case Refinement::Pose: return "pose";
-    case Refinement::Reprojection: return "reprojection";
-    case Refinement::Auto: return "auto";
+    case Refinement::None:
+      return "none";
+    case Refinement::Motion:
+      return "motion";
+    case Refinement::Pose:
+      return "pose";
+    case Refinement::Reprojection:
+      return "reprojection";
+    case Refinement::Auto:
+      return "auto";
   }
   return "none";
 }
@@ -84,9 +89,12 @@ Refinement parseRefinement(const std::string& text) {
 
 std::string toString(StereoMode mode) {
   switch (mode) {
-    case StereoMode::Auto: return "auto";
-    case StereoMode::On: return "on";
-    case StereoMode::Off: return "off";
+    case StereoMode::Auto:
+      return "auto";
+    case StereoMode::On:
+      return "on";
+    case StereoMode::Off:
+      return "off";
   }
   return "auto";
 }
@@ -249,8 +257,8 @@ void checkFiniteResult(const CalibrationResult& r) {
   if (!isFinite(r.parent_T_camera)) fail("hand-eye transform");
   if (!isFinite(r.anchor_T_target)) fail("target pose");
   // Poses are refused beyond kMaxTranslationM at load; a result beyond it is no calibration either.
-  for (const auto& [T, what] : {std::pair{&r.parent_T_camera, "hand-eye transform"},
-                                std::pair{&r.anchor_T_target, "target pose"}}) {
+  for (const auto& [T, what] :
+       {std::pair{&r.parent_T_camera, "hand-eye transform"}, std::pair{&r.anchor_T_target, "target pose"}}) {
     if (T->translation().norm() > kMaxTranslationM) {
       throw HandEyeError(r.method + " + " + toString(r.refine) + " gave a " + what + " " +
                          formatFixed(T->translation().norm(), 0) + " m away, beyond the " +
@@ -356,7 +364,8 @@ void runConsensus(Job* job) {
   job->result.consensus_note = c.note;
   job->result.consensus_noise_units = c.median_noise_units;
   for (int i : c.outliers) {
-    job->result.rejected.push_back({i, c.rotation_deg[static_cast<size_t>(i)], c.translation_mm[static_cast<size_t>(i)]});
+    job->result.rejected.push_back(
+        {i, c.rotation_deg[static_cast<size_t>(i)], c.translation_mm[static_cast<size_t>(i)]});
   }
   if (!job->result.rejected.empty()) {
     std::string list;
@@ -371,7 +380,8 @@ void runConsensus(Job* job) {
 void checkGivenExtrinsic(Job* job) {
   if (!job->stereo || !job->stereo->from_file) return;
   const NoiseSigmas& s = job->options.refinement.sigmas;
-  const StereoExtrinsicEstimate implied = estimateStereoExtrinsic(perSampleExtrinsics(job->set, job->consensus.inliers));
+  const StereoExtrinsicEstimate implied =
+      estimateStereoExtrinsic(perSampleExtrinsics(job->set, job->consensus.inliers));
   job->result.stereo_check = checkStereoExtrinsic(job->stereo->left_T_right, implied, s.stereo_rotation_deg,
                                                   s.stereo_translation_m, job->options.stereo_check_threshold);
   const StereoCheck& c = *job->result.stereo_check;
@@ -394,8 +404,9 @@ FitSettings mainFitSettings(Job* job) {
     bool some_corners = false;
     for (const auto& s : set.samples) some_corners |= !s.corners.empty();
     if (some_corners && (!set.camera_info || set.target_points.empty())) {
-      job->warnings.push_back("the samples have corners but the samples file has no camera_info or target_points: "
-                              "the reprojection refinement needs both, so the pose refinement was used");
+      job->warnings.push_back(
+          "the samples have corners but the samples file has no camera_info or target_points: "
+          "the reprojection refinement needs both, so the pose refinement was used");
     }
   }
   return settings;
@@ -422,7 +433,8 @@ void chooseInseparableSplits(Job* job) {
   const std::vector<int>& use = job->consensus.inliers;
   for (const NoiseEstimate::Pair& pair : job->fit.refined->noise.inseparable) {
     if (!isSplitPair(pair) || options.split_shares.empty() || !job->fit.refined->covariance) continue;
-    const NoiseGroup robot = pair.a == NoiseGroup::RobotRotation || pair.a == NoiseGroup::RobotTranslation ? pair.a : pair.b;
+    const NoiseGroup robot =
+        pair.a == NoiseGroup::RobotRotation || pair.a == NoiseGroup::RobotTranslation ? pair.a : pair.b;
     const NoiseGroup camera = robot == pair.a ? pair.b : pair.a;
     const NoiseSigmas estimated = job->fit.refined->sigmas;
     const double total = std::pow(sigmaOf(estimated, robot), 2) + std::pow(sigmaOf(estimated, camera), 2);
@@ -438,10 +450,11 @@ void chooseInseparableSplits(Job* job) {
     const double effect = mahalanobis(fit_lo.parent_T_camera, fit_hi.parent_T_camera, *job->fit.refined->covariance);
     const std::string names = toString(robot) + " / " + toString(camera);
     if (effect < options.split_effect_sigmas || !options.validation.enabled) {
-      job->result.noise.notes.push_back(
-          names + ": their split moves the hand-eye transform by " + formatFixed(effect, 2) + " of its sigmas between " +
-          formatFixed(100 * *lo, 0) + " % and " + formatFixed(100 * *hi, 0) + " % robot; " +
-          (options.validation.enabled ? "it does not matter, kept as estimated" : "kept as estimated (validation off)"));
+      job->result.noise.notes.push_back(names + ": their split moves the hand-eye transform by " +
+                                        formatFixed(effect, 2) + " of its sigmas between " + formatFixed(100 * *lo, 0) +
+                                        " % and " + formatFixed(100 * *hi, 0) + " % robot; " +
+                                        (options.validation.enabled ? "it does not matter, kept as estimated"
+                                                                    : "kept as estimated (validation off)"));
       continue;
     }
     double best_score = std::numeric_limits<double>::infinity(), best_share = -1.0;
@@ -486,9 +499,10 @@ void takeFit(Job* job) {
   if (r.covariance) result.uncertainty = makeUncertainty(*r.covariance, r.reduced_chi2);
   if (job->stereo && r.covariance) {
     // The motion refinement keeps the extrinsic fixed; the pose refinement estimates it jointly.
-    const Matrix6d right = r.covariance_right ? *r.covariance_right
-                                              : rightHandEyeCovariance(r.parent_T_camera, *fit.left_T_right,
-                                                                       *r.covariance, Matrix6d::Zero(), Matrix6d::Zero());
+    const Matrix6d right = r.covariance_right
+                               ? *r.covariance_right
+                               : rightHandEyeCovariance(r.parent_T_camera, *fit.left_T_right, *r.covariance,
+                                                        Matrix6d::Zero(), Matrix6d::Zero());
     result.uncertainty_right = makeUncertainty(right, r.reduced_chi2);
   }
   result.refine_iterations = r.iterations;
@@ -511,7 +525,8 @@ void fillResiduals(Job* job) {
   result.left_T_right = job->fit.left_T_right;
   result.parent_T_camera_right = result.parent_T_camera * *job->fit.left_T_right;
   // Against the calibrated target pose, so that an extrinsic error shows even where it shifts every sample alike.
-  result.residuals_right = sampleResiduals(job->set, use, result.parent_T_camera, job->fit.left_T_right, result.anchor_T_target);
+  result.residuals_right =
+      sampleResiduals(job->set, use, result.parent_T_camera, job->fit.left_T_right, result.anchor_T_target);
   rms(result.residuals_right, &result.rms_right_rotation_deg, &result.rms_right_translation_mm);
 }
 
@@ -561,7 +576,8 @@ void crossValidateResult(Job* job) {
     result.anchor_T_target = estimateAnchorTTarget(data, result.parent_T_camera);
     // Its uncertainty: the refinement's, widened by how far the two answers are apart (the refined one is within
     // its own covariance of the truth, the closed form within that plus their distance).
-    auto widened = [](const std::optional<Uncertainty>& u, const Eigen::Isometry3d& kept, const Eigen::Isometry3d& refined) {
+    auto widened = [](const std::optional<Uncertainty>& u, const Eigen::Isometry3d& kept,
+                      const Eigen::Isometry3d& refined) {
       if (!u) return u;
       Vector6d d;
       d << logSO3(kept.linear() * refined.linear().transpose()), kept.translation() - refined.translation();
@@ -585,15 +601,17 @@ void noiseWarnings(Job* job) {
   const CalibrationOptions& options = job->options;
   const Consensus& c = job->consensus;
   const NoiseEstimate& noise = job->result.noise;
-  if (noise.mode == SigmaMode::Fixed || job->result.refine == Refinement::None || job->result.refine == Refinement::Motion) {
+  if (noise.mode == SigmaMode::Fixed || job->result.refine == Refinement::None ||
+      job->result.refine == Refinement::Motion) {
     // The pose refinement weighs rotation against translation by the sigmas: say so when the data's balance
     // is far from theirs (the median of a 3-vector norm in its own sigmas is about 1.5 for either kind).
     const double ur = c.median_rotation_units, ut = c.median_translation_units;
     if (job->result.refine == Refinement::Pose && ur > 0.0 && ut > 0.0 && std::max(ur / ut, ut / ur) > 3.0) {
-      job->warnings.push_back("the residuals are " + formatFixed(ur, 1) + " rotation sigmas but " + formatFixed(ut, 1) +
-                              " translation sigmas: the configured sigmas' balance of rotation against translation does "
-                              "not fit these samples, and the pose refinement weighs them by it; set sigmas that "
-                              "describe the robot and camera, or `sigmas: auto` (config/calibration.yaml)");
+      job->warnings.push_back(
+          "the residuals are " + formatFixed(ur, 1) + " rotation sigmas but " + formatFixed(ut, 1) +
+          " translation sigmas: the configured sigmas' balance of rotation against translation does "
+          "not fit these samples, and the pose refinement weighs them by it; set sigmas that "
+          "describe the robot and camera, or `sigmas: auto` (config/calibration.yaml)");
     }
     if (c.median_noise_units > options.outliers.threshold) {
       job->warnings.push_back("the samples disagree with each other about " + formatFixed(c.median_noise_units, 0) +
@@ -609,14 +627,14 @@ void noiseWarnings(Job* job) {
                                         job->result.anchor_T_target, options.refinement.sigmas);
   if (units > options.outliers.threshold) {
     const NoiseSigmas& e = job->result.sigmas;
-    job->warnings.push_back("the samples disagree with each other about " + formatFixed(units, 0) + " times more than " +
-                            (given ? "the given" : "the default") + " sigmas allow; the noise they imply is robot " +
-                            formatSignificant(e.robot_rotation_deg, 2) + " deg / " +
-                            formatSignificant(1000 * e.robot_translation_m, 2) + " mm, camera " +
-                            formatSignificant(e.camera_rotation_deg, 2) + " deg / " +
-                            formatSignificant(1000 * e.camera_translation_m, 2) +
-                            " mm: if the hardware is better than that, check the pairing of robot and camera poses, "
-                            "and the frames");
+    job->warnings.push_back(
+        "the samples disagree with each other about " + formatFixed(units, 0) + " times more than " +
+        (given ? "the given" : "the default") + " sigmas allow; the noise they imply is robot " +
+        formatSignificant(e.robot_rotation_deg, 2) + " deg / " + formatSignificant(1000 * e.robot_translation_m, 2) +
+        " mm, camera " + formatSignificant(e.camera_rotation_deg, 2) + " deg / " +
+        formatSignificant(1000 * e.camera_translation_m, 2) +
+        " mm: if the hardware is better than that, check the pairing of robot and camera poses, "
+        "and the frames");
   }
   if (!given) return;
   for (int g = 0; g < kNoiseGroups; ++g) {
@@ -660,8 +678,8 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   }
   result.diagnostics.verdict = motionVerdict(result.diagnostics, result.sigmas, result.uncertainty);
   if (!result.solver_converged) {
-    job.warnings.push_back(options.method + " stopped at its iteration cap (" + std::to_string(result.solver_iterations) +
-                           ") before converging");
+    job.warnings.push_back(options.method + " stopped at its iteration cap (" +
+                           std::to_string(result.solver_iterations) + ") before converging");
   }
   result.diagnostics.warnings.insert(result.diagnostics.warnings.end(), job.warnings.begin(), job.warnings.end());
   checkFiniteResult(result);

@@ -77,7 +77,8 @@ ReprojectionData reprojectionDataOf(const SampleSet& set, const std::vector<int>
   return data;
 }
 
-RefineOptions refineOptions(const CalibrationOptions& options, const std::optional<NoiseSigmas>& fixed, bool covariance) {
+RefineOptions refineOptions(const CalibrationOptions& options, const std::optional<NoiseSigmas>& fixed,
+                            bool covariance) {
   RefineOptions ro = options.refinement;
   ro.compute_covariance = ro.compute_covariance && covariance;
   if (fixed) {

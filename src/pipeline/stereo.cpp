@@ -54,7 +54,8 @@ StereoCheck checkStereoExtrinsic(const Eigen::Isometry3d& given, const StereoExt
   c.rotation_deg = d.rotation_rad * kRadToDeg;
   c.translation_mm = d.translation * 1000.0;
   const double n = std::max(1, estimate.samples);
-  const double spread_r = estimate.spread_rotation_deg / kMedianNorm3, spread_t = estimate.spread_translation_mm / kMedianNorm3;
+  const double spread_r = estimate.spread_rotation_deg / kMedianNorm3,
+               spread_t = estimate.spread_translation_mm / kMedianNorm3;
   c.expected_rotation_deg = std::sqrt(sigma_rotation_deg * sigma_rotation_deg + spread_r * spread_r / n);
   const double sigma_t_mm = sigma_translation_m * 1000.0;
   c.expected_translation_mm = std::sqrt(sigma_t_mm * sigma_t_mm + spread_t * spread_t / n);

@@ -77,7 +77,9 @@ void summarise(Validation* v) {
 }
 
 double predictionScore(const Validation& v, const Validation& reference) {
-  auto ratio = [](double a, double b) { return b > 0.0 ? a / b : (a > 0.0 ? std::numeric_limits<double>::infinity() : 1.0); };
+  auto ratio = [](double a, double b) {
+    return b > 0.0 ? a / b : (a > 0.0 ? std::numeric_limits<double>::infinity() : 1.0);
+  };
   if (v.median_pixels && reference.median_pixels) return ratio(*v.median_pixels, *reference.median_pixels);
   return 0.5 * (ratio(v.median_rotation_deg, reference.median_rotation_deg) +
                 ratio(v.median_translation_mm, reference.median_translation_mm));

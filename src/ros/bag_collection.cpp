@@ -207,8 +207,8 @@ BagCollection collectFromBag(const std::string& bag_path, const NodeSettings& se
         } else {
           ++out.wrong_type;
         }
-      } else if ((detector && (topic == image_info_topic || topic == right_image_info_topic)) ||
-                 topic == info_topic || topic == left_info_topic) {
+      } else if ((detector && (topic == image_info_topic || topic == right_image_info_topic)) || topic == info_topic ||
+                 topic == left_info_topic) {
         const auto cam = m.instantiate<sensor_msgs::CameraInfo>();
         if (!cam) {
           ++out.wrong_type;

@@ -8,8 +8,8 @@
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/text.h"
-#include "handeye_ata/pipeline/validation.h"
 #include "handeye_ata/detection/overlay.h"
+#include "handeye_ata/pipeline/validation.h"
 #include "handeye_ata/ros/conversions.h"
 
 namespace handeye_ata {
@@ -176,8 +176,8 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
     for (const auto& q : det.target_points) points.emplace_back(q.x, q.y, q.z);
     msg.detected_pose = det.pose;
     if (!detected_frame_.empty()) {
-      broadcaster_.sendTransform(toTransformStamped(toIsometry(det.pose), imageFrame(*p.image), detected_frame_,
-                                                    p.image->header.stamp));
+      broadcaster_.sendTransform(
+          toTransformStamped(toIsometry(det.pose), imageFrame(*p.image), detected_frame_, p.image->header.stamp));
     }
   } else if (target_) {
     points = allTargetPoints(*target_);

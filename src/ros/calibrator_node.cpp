@@ -126,16 +126,18 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   });
   advisor_->update(store_.set());
 
-  ROS_INFO_STREAM("handeye_calibrator: " << toString(settings_.setup) << ", mode " << toString(settings_.pairing.mode)
-                  << ", robot " << settings_.frames.robot_base << " -> " << settings_.frames.robot_effector << " from "
-                  << (settings_.robot_source == PoseSource::Tf ? std::string("tf")
-                                                              : "topic " + nh_.resolveName(settings_.robot_pose_topic))
-                  << ", target from "
-                  << (settings_.target_source == PoseSource::Tf
-                          ? "tf " + settings_.frames.camera + " -> " + settings_.frames.target
-                          : "topic " + nh_.resolveName(settings_.target_pose_topic))
-                  << (settings_.stereo() ? " and " + nh_.resolveName(settings_.target_pose_right_topic) : "")
-                  << "; " << store_.samples().size() << " samples");
+  ROS_INFO_STREAM(
+      "handeye_calibrator: " << toString(settings_.setup) << ", mode " << toString(settings_.pairing.mode) << ", robot "
+                             << settings_.frames.robot_base << " -> " << settings_.frames.robot_effector << " from "
+                             << (settings_.robot_source == PoseSource::Tf
+                                     ? std::string("tf")
+                                     : "topic " + nh_.resolveName(settings_.robot_pose_topic))
+                             << ", target from "
+                             << (settings_.target_source == PoseSource::Tf
+                                     ? "tf " + settings_.frames.camera + " -> " + settings_.frames.target
+                                     : "topic " + nh_.resolveName(settings_.target_pose_topic))
+                             << (settings_.stereo() ? " and " + nh_.resolveName(settings_.target_pose_right_topic) : "")
+                             << "; " << store_.samples().size() << " samples");
 }
 
 CalibratorNode::~CalibratorNode() {
@@ -168,7 +170,8 @@ void CalibratorNode::onRobotPose(const topic_tools::ShapeShifter::ConstPtr& msg)
   processLocked();
 }
 
-void CalibratorNode::onTargetPose(const topic_tools::ShapeShifter::ConstPtr& msg, bool right, const std::string& topic) {
+void CalibratorNode::onTargetPose(const topic_tools::ShapeShifter::ConstPtr& msg, bool right,
+                                  const std::string& topic) {
   const TargetMessage target = targetFromAnyMessage(*msg);
   if (!target.recognised) return warnWrongType(topic, msg->getDataType(), true);
   std::lock_guard<std::mutex> lock(mutex_);
@@ -311,8 +314,8 @@ std::vector<std::string> CalibratorNode::waitingForLocked() const {
                             ", frame " + f.camera + ")");
   }
   if (settings_.stereo() && stats.right_observations == 0) {
-    out.push_back("right target poses on " + nh_.resolveName(settings_.target_pose_right_topic) + " (" +
-                  target_types + ", frame " + f.camera_right + ")");
+    out.push_back("right target poses on " + nh_.resolveName(settings_.target_pose_right_topic) + " (" + target_types +
+                  ", frame " + f.camera_right + ")");
   }
   if (settings_.stereo() && !store_.set().left_T_right && !collector_.stereoExtrinsic(nullptr)) {
     std::string infos;
@@ -420,7 +423,8 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
   }
   advisor_->fillCompute(set, result, &res);
   char summary[256];
-  std::snprintf(summary, sizeof(summary), "%s -> %s from %d samples (%s + %s refinement): residual RMS %.3f deg, %.3f mm",
+  std::snprintf(summary, sizeof(summary),
+                "%s -> %s from %d samples (%s + %s refinement): residual RMS %.3f deg, %.3f mm",
                 result.parent_frame.c_str(), result.child_frame.c_str(), result.samples_used, result.method.c_str(),
                 toString(result.refine).c_str(), result.rms_rotation_deg, result.rms_translation_mm);
   try {
@@ -472,7 +476,8 @@ bool CalibratorNode::onTakeSample(std_srvs::Trigger::Request&, std_srvs::Trigger
   if (stats.observations == 0) {
     res.message += "no camera observation received yet";
   } else if (stats.robot_poses == 0) {
-    res.message += "no robot pose received yet" + (collector_.tfProblem().empty() ? "" : " (" + collector_.tfProblem() + ")");
+    res.message +=
+        "no robot pose received yet" + (collector_.tfProblem().empty() ? "" : " (" + collector_.tfProblem() + ")");
   } else if (!stats.last_rejection.empty()) {
     res.message += "last rejection: " + stats.last_rejection;
   } else {

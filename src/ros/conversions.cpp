@@ -36,9 +36,10 @@ StampedPose toStampedPose(const geometry_msgs::TransformStamped& m) {
 
 std::string poseTypeProblem(const std::string& topic, const std::string& type, bool target) {
   if (type == "geometry_msgs/Pose") {
-    return topic + " has type geometry_msgs/Pose, which carries no stamp: it cannot be paired with the camera by "
-                   "time and is refused; use the robot's TF (robot_source: tf) or a PoseStamped / TransformStamped "
-                   "topic (a dVRK 1.7 console without -c v1_3_0 publishes PoseStamped)";
+    return topic +
+           " has type geometry_msgs/Pose, which carries no stamp: it cannot be paired with the camera by "
+           "time and is refused; use the robot's TF (robot_source: tf) or a PoseStamped / TransformStamped "
+           "topic (a dVRK 1.7 console without -c v1_3_0 publishes PoseStamped)";
   }
   return topic + " has type " + type + "; expected geometry_msgs/PoseStamped or TransformStamped" +
          (target ? ", PoseWithCovarianceStamped or handeye_ata/TargetDetection" : "");
@@ -183,15 +184,18 @@ geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& frame_T_pose, 
   return p;
 }
 
-
 YAML::Node toYamlNode(const XmlRpc::XmlRpcValue& v) {
   // XmlRpcValue's accessors are non-const; the value is not changed.
   XmlRpc::XmlRpcValue& value = const_cast<XmlRpc::XmlRpcValue&>(v);
   switch (value.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: return YAML::Node(static_cast<bool>(value));
-    case XmlRpc::XmlRpcValue::TypeInt: return YAML::Node(static_cast<int>(value));
-    case XmlRpc::XmlRpcValue::TypeDouble: return YAML::Node(static_cast<double>(value));
-    case XmlRpc::XmlRpcValue::TypeString: return YAML::Node(static_cast<std::string>(value));
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return YAML::Node(static_cast<bool>(value));
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return YAML::Node(static_cast<int>(value));
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return YAML::Node(static_cast<double>(value));
+    case XmlRpc::XmlRpcValue::TypeString:
+      return YAML::Node(static_cast<std::string>(value));
     case XmlRpc::XmlRpcValue::TypeArray: {
       YAML::Node seq(YAML::NodeType::Sequence);
       for (int i = 0; i < value.size(); ++i) seq.push_back(toYamlNode(value[i]));
@@ -202,7 +206,8 @@ YAML::Node toYamlNode(const XmlRpc::XmlRpcValue& v) {
       for (auto it = value.begin(); it != value.end(); ++it) map[it->first] = toYamlNode(it->second);
       return map;
     }
-    default: return YAML::Node();
+    default:
+      return YAML::Node();
   }
 }
 
@@ -257,8 +262,7 @@ void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, S
   s->warnings = diversity.warnings;
 }
 
-void fillResponse(const CalibrationResult& r, const ros::Time& stamp,
-                  ComputeHandEye::Response* res) {
+void fillResponse(const CalibrationResult& r, const ros::Time& stamp, ComputeHandEye::Response* res) {
   res->transform = toTransformStamped(r.parent_T_camera, r.parent_frame, r.child_frame, stamp);
   res->residual_rotation_deg = r.rms_rotation_deg;
   res->residual_translation_mm = r.rms_translation_mm;
@@ -331,8 +335,10 @@ TargetDetection toDetectionMsg(const Detection& d, const std_msgs::Header& heade
   m.status = toString(d.status);
   m.reason = d.reason;
   m.has_pose = d.has_pose;
-  if (d.has_pose) m.pose = toPoseMsg(d.camera_T_target);
-  else m.pose.orientation.w = 1.0;
+  if (d.has_pose)
+    m.pose = toPoseMsg(d.camera_T_target);
+  else
+    m.pose.orientation.w = 1.0;
   m.has_covariance = d.has_pose && d.covariance.has_value();
   if (m.has_covariance) {
     const Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C = *d.covariance;

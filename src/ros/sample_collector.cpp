@@ -100,10 +100,11 @@ void SampleCollector::onRobotPose(const StampedPose& base_T_effector, double now
   const std::string& frame = base_T_effector.frame_id;
   if (settings_.check_robot_pose_frame && !frame.empty() && frame != settings_.frames.robot_base) {
     robot_frame_problem_ = "robot poses on " + settings_.robot_pose_topic + " are in frame " + frame +
-                           ", not robot_base_frame " + settings_.frames.robot_base + ": the samples (and the result's "
-                           "target pose) are then relative to " + frame + " under the name " +
-                           settings_.frames.robot_base + "; set robot_base_frame to " + frame +
-                           " or use a topic in " + settings_.frames.robot_base;
+                           ", not robot_base_frame " + settings_.frames.robot_base +
+                           ": the samples (and the result's "
+                           "target pose) are then relative to " +
+                           frame + " under the name " + settings_.frames.robot_base + "; set robot_base_frame to " +
+                           frame + " or use a topic in " + settings_.frames.robot_base;
   } else if (frame == settings_.frames.robot_base) {
     robot_frame_problem_.clear();
   }
@@ -164,8 +165,7 @@ void SampleCollector::onTargetMessage(const TargetMessage& message, bool right, 
       target_tf_problem_.clear();
     } catch (const tf2::TransformException& e) {
       target_tf_problem_ = "target pose " + camera + " -> " + frame + " from TF: " + e.what();
-      pairer_.rejectObservation(Rejection::WrongFrame, which + " in frame " + frame + ": " + target_tf_problem_,
-                                right);
+      pairer_.rejectObservation(Rejection::WrongFrame, which + " in frame " + frame + ": " + target_tf_problem_, right);
       return;
     }
     // The covariance (the error right-multiplied) does not change with the frame the pose is given in; the corners
@@ -210,8 +210,7 @@ std::vector<std::string> SampleCollector::problems() const {
 std::optional<Eigen::Isometry3d> SampleCollector::stereoExtrinsic(std::string* source) const {
   if (!settings_.stereo()) return std::nullopt;
   try {
-    const auto left_T_right =
-        tf_.lookupTransform(settings_.frames.camera, settings_.frames.camera_right, ros::Time(0));
+    const auto left_T_right = tf_.lookupTransform(settings_.frames.camera, settings_.frames.camera_right, ros::Time(0));
     if (source) *source = "tf";
     return toIsometry(left_T_right.transform);
   } catch (const tf2::TransformException&) {

@@ -7,7 +7,6 @@
 
 namespace handeye_ata {
 
-
 namespace {
 
 // The node's private parameters as YAML, for the settings parser handeye_from_bag uses on the same file.
@@ -46,7 +45,7 @@ TargetDetectorNode::TargetDetectorNode(ros::NodeHandle nh, ros::NodeHandle pnh)
       exact_sync_->registerCallback(&TargetDetectorNode::onPair, this);
     } else {
       approximate_sync_ = std::make_unique<message_filters::Synchronizer<ApproximatePolicy>>(ApproximatePolicy(queue),
-                                                                                              *left_sub_, *right_sub_);
+                                                                                             *left_sub_, *right_sub_);
       if (settings_.sync_max_interval_s > 0.0) {
         approximate_sync_->setMaxIntervalDuration(ros::Duration(settings_.sync_max_interval_s));
       }
@@ -126,12 +125,24 @@ std::optional<Detection> TargetDetectorNode::detect(Camera& camera, const sensor
 
 void TargetDetectorNode::countDetection(const Detection& d) {
   switch (d.status) {
-    case DetectionStatus::Ok: ++status_.detections_ok; return;
-    case DetectionStatus::NoTarget: ++status_.target_not_found; break;
-    case DetectionStatus::TooFewCorners: ++status_.too_few_corners; break;
-    case DetectionStatus::RmsTooHigh: ++status_.rms_too_high; break;
-    case DetectionStatus::TooOblique: ++status_.too_oblique; break;
-    case DetectionStatus::PnpFailed: ++status_.pnp_failed; break;
+    case DetectionStatus::Ok:
+      ++status_.detections_ok;
+      return;
+    case DetectionStatus::NoTarget:
+      ++status_.target_not_found;
+      break;
+    case DetectionStatus::TooFewCorners:
+      ++status_.too_few_corners;
+      break;
+    case DetectionStatus::RmsTooHigh:
+      ++status_.rms_too_high;
+      break;
+    case DetectionStatus::TooOblique:
+      ++status_.too_oblique;
+      break;
+    case DetectionStatus::PnpFailed:
+      ++status_.pnp_failed;
+      break;
   }
   status_.last_problem = toString(d.status) + ": " + d.reason;
 }
@@ -193,8 +204,8 @@ void TargetDetectorNode::onPair(const sensor_msgs::ImageConstPtr& left, const se
   std_msgs::Header left_header = left->header, right_header = right->header;
   left_header.frame_id = reportedFrame(settings_, "left", left->header.frame_id);
   right_header.frame_id = reportedFrame(settings_, "right", right->header.frame_id);
-  stereo_pub_.publish(toStereoDetectionMsg(pair, left_header, right_header, *left_.source.model(),
-                                           *right_.source.model()));
+  stereo_pub_.publish(
+      toStereoDetectionMsg(pair, left_header, right_header, *left_.source.model(), *right_.source.model()));
 }
 
 void TargetDetectorNode::publishStatus() {

@@ -94,8 +94,9 @@ SolverOutput solveAta(const std::vector<Motion>& motions, const SolverOptions& o
   Eigen::Matrix4d F0[9], F[3][9];
   for (int m = 0; m < 9; ++m) {
     const Eigen::Vector3d e = Eigen::Vector3d::Unit(m % 3);
-    F0[m] = m < 3 ? quaternionConstraint(pure(e), Eigen::Vector4d::Zero())
-                  : m < 6 ? quaternionConstraint(Eigen::Vector4d::Zero(), pure(e)) : Eigen::Matrix4d::Zero();
+    F0[m] = m < 3   ? quaternionConstraint(pure(e), Eigen::Vector4d::Zero())
+            : m < 6 ? quaternionConstraint(Eigen::Vector4d::Zero(), pure(e))
+                    : Eigen::Matrix4d::Zero();
     for (int k = 0; k < 3; ++k) {
       F[k][m] = m >= 6 ? quaternionConstraint(pure(e.cross(Eigen::Vector3d::Unit(k))), Eigen::Vector4d::Zero())
                        : Eigen::Matrix4d::Zero();
@@ -160,8 +161,8 @@ SolverOutput solveAta(const std::vector<Motion>& motions, const SolverOptions& o
     const Eigen::Matrix3d R = rotationFromNullVector(KtK + w2 * M16);
 
     // Translation step: Eq. 17, [w_A]_x t_X = R_X v_B - v_A, in least squares.
-    const Eigen::Matrix<double, 9, 1> r = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(
-        Eigen::Matrix3d(R.transpose()).data());  // R_ij at index 3 i + j
+    const Eigen::Matrix<double, 9, 1> r =
+        Eigen::Map<const Eigen::Matrix<double, 9, 1>>(Eigen::Matrix3d(R.transpose()).data());  // R_ij at index 3 i + j
     const Eigen::Vector3d tX = N17_ldlt.solve(C17 * r - d17);
 
     const double d_rot = rotationAngle(R * X.linear().transpose());

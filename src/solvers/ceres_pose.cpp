@@ -49,9 +49,12 @@ bool solveRefinement(ceres::Problem& problem, ceres::Solver::Options options, in
 ceres::LossFunction* makeLoss(RobustLoss loss, double scale, int size) {
   const double a = scale * std::sqrt(static_cast<double>(size));
   switch (loss) {
-    case RobustLoss::None: return nullptr;
-    case RobustLoss::Huber: return new ceres::HuberLoss(a);
-    case RobustLoss::Cauchy: return new ceres::CauchyLoss(a);
+    case RobustLoss::None:
+      return nullptr;
+    case RobustLoss::Huber:
+      return new ceres::HuberLoss(a);
+    case RobustLoss::Cauchy:
+      return new ceres::CauchyLoss(a);
   }
   return nullptr;
 }

@@ -142,8 +142,9 @@ void EivProblem::blocksOf(int sample, std::vector<vce::Block>* out) const {
 
 vce::Statistics EivProblem::statistics(bool helmert, vce::Step* step) const {
   if (callback_) callback_->PrepareForEvaluation(true, true);
-  return vce::compute(static_cast<int>(samples_), stereo_ ? 18 : 12, kNoiseGroups,
-                      [this](int i, std::vector<vce::Block>* blocks) { blocksOf(i, blocks); }, helmert, step);
+  return vce::compute(
+      static_cast<int>(samples_), stereo_ ? 18 : 12, kNoiseGroups,
+      [this](int i, std::vector<vce::Block>* blocks) { blocksOf(i, blocks); }, helmert, step);
 }
 
 void EivProblem::applyStep(const vce::Step& step) {
@@ -188,7 +189,8 @@ NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions&
   const int k = static_cast<int>(present.size());
   Eigen::MatrixXd F(k, k);
   for (int a = 0; a < k; ++a)
-    for (int b = 0; b < k; ++b) F(a, b) = 0.5 * (st.helmert(present[a], present[b]) + st.helmert(present[b], present[a]));
+    for (int b = 0; b < k; ++b)
+      F(a, b) = 0.5 * (st.helmert(present[a], present[b]) + st.helmert(present[b], present[a]));
   const double ridge = 1e-9 * std::max(1.0, F.diagonal().cwiseAbs().maxCoeff());
   F.diagonal().array() += ridge;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(F);
@@ -316,7 +318,8 @@ void EivProblem::solveAndEstimate(const RefineOptions& options, const NoiseSigma
   out->noise.iterations = iterations;
   out->noise.converged = converged;
   if (o.mode != SigmaMode::Fixed && exact) {
-    out->noise.notes.push_back("the residuals vanish (exact data): no noise level to estimate, the prior sigmas are kept");
+    out->noise.notes.push_back(
+        "the residuals vanish (exact data): no noise level to estimate, the prior sigmas are kept");
   }
   if (estimate && !converged) {
     out->noise.notes.push_back("the noise estimate stopped at its iteration cap (" + std::to_string(o.max_iterations) +
@@ -370,7 +373,6 @@ pose_costs::Whitening cameraWhitening(const EivProblem& problem, const std::opti
   return w;
 }
 
-
 void checkSigmas(const NoiseSigmas& s, bool stereo_prior) {
   checkSigma(s.robot_rotation_deg, "robot_rotation_deg");
   checkSigma(s.robot_translation_m, "robot_translation_m");
@@ -400,8 +402,8 @@ void addRobotTerms(EivProblem* problem, const std::vector<Eigen::Isometry3d>& ba
 void addStereoPrior(EivProblem* problem, const Eigen::Isometry3d& left_T_right, const RefineOptions& options) {
   // The calibrated extrinsic is a measurement of the unknown one (Eq. 26 model, right-multiplied noise).
   problem->add(-1,
-               pose_costs::measuredPose(left_T_right, groupWhitening(*problem, NoiseGroup::StereoRotation,
-                                                                     NoiseGroup::StereoTranslation)),
+               pose_costs::measuredPose(
+                   left_T_right, groupWhitening(*problem, NoiseGroup::StereoRotation, NoiseGroup::StereoTranslation)),
                ceres_pose::makeLoss(options.loss, options.loss_scale, 6), {problem->extrinsic().data()});
 }
 

@@ -14,7 +14,7 @@ SolverOutput solveIdq(const std::vector<Motion>& motions, const SolverOptions& /
   for (const auto& m : motions) {
     const Eigen::Vector4d a = quaternionWXYZ(m.A.linear());
     const Eigen::Vector4d b = quaternionWXYZ(m.B.linear());
-    const Eigen::Matrix4d L = quaternionConstraint(a, b);                                  // Eq. 8
+    const Eigen::Matrix4d L = quaternionConstraint(a, b);                                 // Eq. 8
     const Eigen::Matrix4d Ld = quaternionConstraint(dualPart(m.A, a), dualPart(m.B, b));  // Eq. 8, dual parts
     LtL += L.transpose() * L;
     LtLd += L.transpose() * Ld;

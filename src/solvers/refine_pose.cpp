@@ -12,19 +12,18 @@
 
 namespace handeye_ata {
 
-
 Eigen::Isometry3d estimateAnchorTTarget(const PoseData& data, const Eigen::Isometry3d& parent_T_camera) {
   std::vector<Eigen::Isometry3d> estimates;
   estimates.reserve(data.base_T_effector.size());
   for (size_t i = 0; i < data.base_T_effector.size(); ++i) {
-    estimates.push_back(anchorTParent(data.setup, data.base_T_effector[i]) * parent_T_camera *
-                        data.camera_T_target[i]);
+    estimates.push_back(anchorTParent(data.setup, data.base_T_effector[i]) * parent_T_camera * data.camera_T_target[i]);
   }
   return meanPose(estimates);
 }
 
 Matrix6d rightHandEyeCovariance(const Eigen::Isometry3d& parent_T_camera, const Eigen::Isometry3d& left_T_right,
-                                const Matrix6d& cov_hand_eye, const Matrix6d& cov_cross, const Matrix6d& cov_extrinsic) {
+                                const Matrix6d& cov_hand_eye, const Matrix6d& cov_cross,
+                                const Matrix6d& cov_extrinsic) {
   // right = H E with each factor perturbed as R -> exp(w) R, t -> t + dt:
   //   w_right  = w_H + R_H w_E
   //   dt_right = dt_H - [R_H t_E]_x w_H + R_H dt_E
@@ -37,7 +36,6 @@ Matrix6d rightHandEyeCovariance(const Eigen::Isometry3d& parent_T_camera, const 
   return J_H * cov_hand_eye * J_H.transpose() + cross + cross.transpose() + J_E * cov_extrinsic * J_E.transpose();
 }
 
-
 RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_camera,
                         const std::optional<Eigen::Isometry3d>& anchor_T_target, const RefineOptions& options) {
   const size_t n = data.base_T_effector.size();
@@ -49,7 +47,8 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
     throw HandEyeError("stereo pose refinement needs a right-camera pose per sample and the stereo extrinsic");
   }
   for (const auto* c : {&data.camera_covariance, &data.camera_right_covariance}) {
-    if (!c->empty() && c->size() != n) throw HandEyeError("pose refinement: one camera covariance entry per sample expected");
+    if (!c->empty() && c->size() != n)
+      throw HandEyeError("pose refinement: one camera covariance entry per sample expected");
   }
   eiv::checkSigmas(options.sigmas, stereo && data.left_T_right_prior);
 

@@ -52,8 +52,9 @@ void checkData(const ReprojectionData& d) {
   }
   if (!d.left_T_right) return;
   if (d.corners_right.size() != n || d.points_right.size() != n || d.camera_right_T_target.size() != n) {
-    throw HandEyeError("stereo reprojection refinement: right corners, their points and right camera poses per sample "
-                       "expected");
+    throw HandEyeError(
+        "stereo reprojection refinement: right corners, their points and right camera poses per sample "
+        "expected");
   }
   for (size_t i = 0; i < n; ++i) {
     if (!d.corners_right[i].empty() && (!d.camera_right || d.corners_right[i].size() != d.points_right[i].size())) {
@@ -95,10 +96,10 @@ RefineOutput refineReprojection(const ReprojectionData& data, const Eigen::Isome
     if (data.corners_right[i].empty()) {
       const auto covariance =
           data.camera_right_covariance.empty() ? std::optional<Matrix6d>() : data.camera_right_covariance[i];
-      problem.add(static_cast<int>(i),
-                  pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
-                                          eiv::cameraWhitening(problem, covariance)),
-                  ceres_pose::makeLoss(options.loss, options.loss_scale, 6), right);
+      problem.add(
+          static_cast<int>(i),
+          pose_costs::rightCamera(data.setup, data.camera_right_T_target[i], eiv::cameraWhitening(problem, covariance)),
+          ceres_pose::makeLoss(options.loss, options.loss_scale, 6), right);
       continue;
     }
     for (size_t k = 0; k < data.corners_right[i].size(); ++k) {

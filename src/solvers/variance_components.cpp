@@ -102,7 +102,8 @@ Statistics compute(int samples, int p, int groups, const BlocksOf& blocks_of, bo
       if (step) {
         Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBlockRows, 1> after = b.r + b.Jy * step->dy;
         if (has_x) after.noalias() += b.Jx * step->dx[static_cast<size_t>(i)];
-        for (int a = 0; a < after.size(); ++a) step->sum_squares[static_cast<size_t>(b.group(a))] += after(a) * after(a);
+        for (int a = 0; a < after.size(); ++a)
+          step->sum_squares[static_cast<size_t>(b.group(a))] += after(a) * after(a);
       }
       for (int a = 0; a < b.r.size(); ++a) {
         const int g = b.group(a);

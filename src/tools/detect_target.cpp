@@ -15,12 +15,12 @@
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/detection/camera_model.h"
-#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/detection/detection_io.h"
 #include "handeye_ata/detection/detector.h"
 #include "handeye_ata/detection/overlay.h"
 #include "handeye_ata/io/image_poses.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/ros/camera_models.h"
 
 namespace po = boost::program_options;
 using namespace handeye_ata;

@@ -38,7 +38,8 @@ int run(int argc, char** argv) {
   std::string sections = "synthetic,unknown_noise,speed,real,time_offset";
   po::options_description desc(
       "handeye_bench: accuracy and speed of every method against OpenCV's cv::calibrateHandEye, on the paper's\n"
-      "synthetic protocol (Fig. 5, Fig. 6 a-e, the target scenario), on noise nobody wrote down, and on real data sets.\n"
+      "synthetic protocol (Fig. 5, Fig. 6 a-e, the target scenario), on noise nobody wrote down, and on real data "
+      "sets.\n"
       "Usage: handeye_bench [options]\n\nOptions");
   // clang-format off
   desc.add_options()
@@ -75,7 +76,8 @@ int run(int argc, char** argv) {
     std::fprintf(args.markdown, "Written by `handeye_bench");
     for (int i = 1; i < argc; ++i) std::fprintf(args.markdown, " %s", argv[i]);
     std::fprintf(args.markdown, "` on %s: %s, %ld cores, %s %s; %s.%s\n\n", date, cpuModel().c_str(),
-                 sysconf(_SC_NPROCESSORS_ONLN), u.sysname, u.release, host, args.fast ? " FAST MODE (few trials)." : "");
+                 sysconf(_SC_NPROCESSORS_ONLN), u.sysname, u.release, host,
+                 args.fast ? " FAST MODE (few trials)." : "");
     const auto t0 = std::chrono::steady_clock::now();
     std::stringstream ss(sections);
     std::string s;

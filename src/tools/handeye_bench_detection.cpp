@@ -27,8 +27,8 @@ int run(int argc, char** argv) {
       "times TargetDetector::detect on each (rendering is not timed); also reports the largest pose error.\n"
       "Targets: config/targets/chessboard_9x6_8mm.yaml and apriltag_grid_4x3_12mm.yaml.\n\n"
       "Options");
-  desc.add_options()("help,h", "print this help and exit")(
-      "images,n", po::value(&images)->default_value(images), "views per case")(
+  desc.add_options()("help,h", "print this help and exit")("images,n", po::value(&images)->default_value(images),
+                                                           "views per case")(
       "seed", po::value(&seed)->default_value(seed), "pose and noise seed")(
       "config", po::value(&config),
       "detector settings (the `detection:` block of a file like config/target_detector.yaml)");

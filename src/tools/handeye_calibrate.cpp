@@ -45,10 +45,11 @@ void printUncertainty(const char* label, const std::string& frame, const Uncerta
 
 void printNoise(const CalibrationResult& r) {
   const NoiseEstimate& n = r.noise;
-  std::printf("noise (sigmas %s%s):\n", toString(n.mode).c_str(),
-              n.mode == SigmaMode::Fixed ? ""
-                                         : (", " + std::to_string(n.iterations) + " iterations" +
-                                            (n.converged ? "" : ", not converged")).c_str());
+  std::printf(
+      "noise (sigmas %s%s):\n", toString(n.mode).c_str(),
+      n.mode == SigmaMode::Fixed
+          ? ""
+          : (", " + std::to_string(n.iterations) + " iterations" + (n.converged ? "" : ", not converged")).c_str());
   for (int g = 0; g < kNoiseGroups; ++g) {
     const NoiseGroup group = static_cast<NoiseGroup>(g);
     const GroupEstimate& e = n[group];
@@ -85,7 +86,8 @@ void printResult(const CalibrationResult& r) {
               r.samples_total, r.motions.used, r.motions.left_out_small_rotation, r.motions.left_out_near_180);
   for (const auto& s : r.subsampled) std::printf("subsampled: %s\n", s.c_str());
   for (const auto& x : r.rejected) {
-    std::printf("rejected sample %d: %.4f deg, %.4f mm from the consensus\n", x.index, x.rotation_deg, x.translation_mm);
+    std::printf("rejected sample %d: %.4f deg, %.4f mm from the consensus\n", x.index, x.rotation_deg,
+                x.translation_mm);
   }
   if (!r.consensus_note.empty() && r.consensus_note != "off") std::printf("consensus: %s\n", r.consensus_note.c_str());
   std::printf("residual RMS %.4f deg, %.4f mm; iterations: solver %d, refine %d; %.2f ms\n", r.rms_rotation_deg,

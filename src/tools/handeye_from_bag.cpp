@@ -15,7 +15,6 @@
 #include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/yaml_io.h"
-#include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/pipeline/time_offset.h"
 #include "handeye_ata/ros/bag_collection.h"
@@ -168,9 +167,9 @@ int run(int argc, char** argv) {
     saveResult(result_out, result);
     const Eigen::Vector3d t = result.parent_T_camera.translation();
     const Eigen::Quaterniond q = canonicalQuaternion(result.parent_T_camera.linear());
-    std::printf("pose of %s in %s: translation [%.6f, %.6f, %.6f] m, rotation [qx, qy, qz, qw] [%.6f, %.6f, %.6f, %.6f]\n",
-                result.child_frame.c_str(), result.parent_frame.c_str(), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(),
-                q.w());
+    std::printf(
+        "pose of %s in %s: translation [%.6f, %.6f, %.6f] m, rotation [qx, qy, qz, qw] [%.6f, %.6f, %.6f, %.6f]\n",
+        result.child_frame.c_str(), result.parent_frame.c_str(), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
     std::printf("%s + %s refinement, %d samples, residual RMS %.3f deg, %.3f mm; result written to %s\n",
                 result.method.c_str(), toString(result.refine).c_str(), result.samples_used, result.rms_rotation_deg,
                 result.rms_translation_mm, result_out.c_str());

@@ -89,7 +89,8 @@ int run(int argc, char** argv) {
     validateSamples(d.samples);  // what is written must read back
   } catch (const HandEyeError& e) {
     // The settings, not a file, made these samples: say which ones can.
-    throw HandEyeError(std::string(e.what()) + ": the motion and noise settings (--motion-rotation-deg, "
+    throw HandEyeError(std::string(e.what()) +
+                       ": the motion and noise settings (--motion-rotation-deg, "
                        "--motion-translation-mm, --*-noise-*) move the target out of view of the --pixels camera");
   }
   d.samples.frames.robot_base = "base";

@@ -44,10 +44,11 @@ int run(int argc, char** argv) {
     const Target target = loadTarget(target_path);
     writeBoard(target, out, o);
     const BoardPage page = boardPage(target, o);
-    std::printf("wrote %s: %s; page %.1f x %.1f mm, target origin %.2f mm right of and %.2f mm below the page's "
-                "top-left corner\n",
-                out.c_str(), describeTarget(target).c_str(), page.width_m * 1000.0, page.height_m * 1000.0,
-                page.origin_x_m * 1000.0, page.origin_y_m * 1000.0);
+    std::printf(
+        "wrote %s: %s; page %.1f x %.1f mm, target origin %.2f mm right of and %.2f mm below the page's "
+        "top-left corner\n",
+        out.c_str(), describeTarget(target).c_str(), page.width_m * 1000.0, page.height_m * 1000.0,
+        page.origin_x_m * 1000.0, page.origin_y_m * 1000.0);
   } catch (const std::exception& e) {
     std::cerr << "make_target: " << tools::oneLine(e.what()) << "\n";
     return 1;

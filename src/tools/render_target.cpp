@@ -16,9 +16,9 @@
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/detection/camera_model.h"
-#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/detection/render.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/ros/camera_models.h"
 
 namespace po = boost::program_options;
 using namespace handeye_ata;
@@ -98,8 +98,8 @@ int run(int argc, char** argv) {
   try {
     const Target target = loadTarget(target_path);
     const PinholeCamera camera = loadPinholeCamera(camera_path, vm["rectified"].as<bool>());
-    const std::vector<Eigen::Isometry3d> poses = single ? std::vector<Eigen::Isometry3d>{parsePoseText(pose_text)}
-                                                        : loadPoses(poses_path);
+    const std::vector<Eigen::Isometry3d> poses =
+        single ? std::vector<Eigen::Isometry3d>{parsePoseText(pose_text)} : loadPoses(poses_path);
     const TargetRenderer renderer(target, ro);
     if (many) std::filesystem::create_directories(out_dir);
     for (size_t i = 0; i < poses.size(); ++i) {

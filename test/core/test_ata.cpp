@@ -1,10 +1,9 @@
 // ATA (Algorithm 1): convergence from any start, the convergence controls, and unit invariance.
-#include "handeye_ata/solvers/ata.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 
+#include "handeye_ata/solvers/ata.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -14,7 +13,8 @@ using test::noisy;
 TEST(Ata, ConvergesToTheSameAnswerFromIdentityAndFromEveryOtherMethod) {
   for (bool far : {false, true}) {
     for (uint64_t seed : {11, 12, 13}) {
-      const SyntheticData d = noisy(handeye_ata::Setup::EyeInHand, far ? test::farFromIdentity() : test::nearIdentity(), seed);
+      const SyntheticData d =
+          noisy(handeye_ata::Setup::EyeInHand, far ? test::farFromIdentity() : test::nearIdentity(), seed);
       const auto motions = test::motionsOf(d.samples);
       SolverOptions options;
       options.ata_tolerance = 1e-10;  // tight, so that "the same answer" can be checked tightly
@@ -123,7 +123,8 @@ TEST(Ata, CameraFarFromTheParentDoesNotLeadToAWrongFixedPoint) {
     o.seed = seed;
     const SyntheticData d = generateSynthetic(o);
     const auto motions = test::motionsOf(d.samples);
-    const double e = test::rotationDistance(solveAta(motions, SolverOptions()).camera_T_parent.inverse(), d.parent_T_camera);
+    const double e =
+        test::rotationDistance(solveAta(motions, SolverOptions()).camera_T_parent.inverse(), d.parent_T_camera);
     SolverOptions identity;
     identity.initial_camera_T_parent = Eigen::Isometry3d::Identity();
     const double e_identity =

@@ -1,12 +1,11 @@
 // The calibrate() pipeline: degenerate and invalid input give errors naming the problem; results carry
 // their diagnostics; and noisy-data orderings that are statistically safe (fixed seeds, many trials).
-#include "handeye_ata/pipeline/calibration.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -239,8 +238,8 @@ TEST(Calibration, RefinedResultsCarryUncertainty) {
     ASSERT_TRUE(res.uncertainty.has_value());
     for (int k = 0; k < 3; ++k) {
       EXPECT_GT(res.uncertainty->sigma_rotation_deg(k), 0.0);
-      EXPECT_NEAR(res.uncertainty->sigma_translation_mm(k), 1000.0 * std::sqrt(res.uncertainty->covariance(3 + k, 3 + k)),
-                  1e-12);
+      EXPECT_NEAR(res.uncertainty->sigma_translation_mm(k),
+                  1000.0 * std::sqrt(res.uncertainty->covariance(3 + k, 3 + k)), 1e-12);
     }
   }
 }
@@ -304,8 +303,8 @@ TEST(Verdict, EveryResultCarriesOneThatMatchesItsMotions) {
 }
 
 TEST(Calibration, CornersOutsideTheImageAndAPrincipalPointOffItNameTheField) {
-  SyntheticOptions so = test::noiseFreeOptions(handeye_ata::Setup::EyeInHand,
-                                               makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 6);
+  SyntheticOptions so = test::noiseFreeOptions(
+      handeye_ata::Setup::EyeInHand, makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 6);
   so.motion_rotation_deg = 2.0;
   so.motion_translation_m = 0.005;
   so.target_distance_m = 0.4;
@@ -328,8 +327,8 @@ TEST(Calibration, CornersOutsideTheImageAndAPrincipalPointOffItNameTheField) {
 }
 
 TEST(Calibration, AutoRefinementUsesTheCornersWhenEverySampleHasThem) {
-  SyntheticOptions so = test::noiseFreeOptions(handeye_ata::Setup::EyeInHand,
-                                               makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 8);
+  SyntheticOptions so = test::noiseFreeOptions(
+      handeye_ata::Setup::EyeInHand, makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 8);
   so.motion_rotation_deg = 5.0;
   so.motion_translation_m = 0.005;
   so.robot_noise_rotation_deg = 0.05;

@@ -1,13 +1,12 @@
 // The consensus step (src/core/consensus.cpp) and the robust loss: corrupted samples are found and left
 // out, clean data keeps every sample, and the answer with 20 % wrong poses stays close to the clean one.
-#include "handeye_ata/pipeline/consensus.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/pipeline/calibration.h"
+#include "handeye_ata/pipeline/consensus.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -105,7 +104,8 @@ TEST(Consensus, CleanDataKeepsEverySample) {
           P.push_back(anchorTParent(setup, s.base_T_effector));
           C.push_back(s.camera_T_target);
         }
-        const Consensus c = findConsensus(setup, P, C, {}, options().refinement.sigmas, OutlierOptions(), MotionOptions());
+        const Consensus c =
+            findConsensus(setup, P, C, {}, options().refinement.sigmas, OutlierOptions(), MotionOptions());
         EXPECT_TRUE(c.applied);
         rejected += static_cast<int>(c.outliers.size());
         ++runs;

@@ -1,16 +1,14 @@
 // The errors-in-variables problem's own statistics (src/solvers/eiv_problem.cpp): its covariance is Ceres'
 // covariance, and its variance components recover the sigmas the data were drawn with where the data can
 // tell them apart, and say where they cannot.
-#include "handeye_ata/solvers/eiv_problem.h"
-
 #include <gtest/gtest.h>
 
-#include <memory>
-
 #include <cmath>
+#include <memory>
 
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/solvers/ata.h"
+#include "handeye_ata/solvers/eiv_problem.h"
 #include "handeye_ata/solvers/refine.h"
 #include "test_util.h"
 
@@ -64,14 +62,16 @@ std::unique_ptr<EivProblem> solvedStereoProblem(const SyntheticData& d, const Po
   eiv::addRobotTerms(&problem, data.base_T_effector, {}, o);
   for (size_t i = 0; i < data.base_T_effector.size(); ++i) {
     const std::vector<double*> left = {problem.handEye().data(), problem.fixedPose().data(), problem.robot(i).data()};
-    problem.add(static_cast<int>(i),
-                pose_costs::leftCamera(data.setup, data.camera_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
-                nullptr, left);
+    problem.add(
+        static_cast<int>(i),
+        pose_costs::leftCamera(data.setup, data.camera_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
+        nullptr, left);
     std::vector<double*> right = left;
     right.push_back(problem.extrinsic().data());
-    problem.add(static_cast<int>(i),
-                pose_costs::rightCamera(data.setup, data.camera_right_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
-                nullptr, right);
+    problem.add(
+        static_cast<int>(i),
+        pose_costs::rightCamera(data.setup, data.camera_right_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
+        nullptr, right);
   }
   eiv::addStereoPrior(&problem, *data.left_T_right, o);
   problem.solve(100, out);
@@ -194,7 +194,8 @@ TEST(EivProblem, DetectorCovariancesAreScaledByOneEstimatedFactor) {
     const Matrix6d C = sd.array().square().matrix().asDiagonal();
     Vector6d noise;
     for (int k = 0; k < 6; ++k) noise(k) = sd(k) * n(rng);
-    data.camera_T_target[i] = data.camera_T_target[i] * makePose(Eigen::Vector3d(noise.head<3>()), Eigen::Vector3d(noise.tail<3>()));
+    data.camera_T_target[i] =
+        data.camera_T_target[i] * makePose(Eigen::Vector3d(noise.head<3>()), Eigen::Vector3d(noise.tail<3>()));
     data.camera_covariance.push_back(Matrix6d(C / 4.0));
   }
   const RefineOutput out = refinePose(data, ataStart(d.samples), std::nullopt, RefineOptions());

@@ -115,7 +115,9 @@ TEST(NodeSettings, KeysReachTheirFieldsAndSolverSettingsComeFromTheSolverFile) {
       "target_source: topic\ntarget_pose_topic: left/pose\ntarget_pose_right_topic: right/pose\n"
       "camera_right_info_topic: right/camera_info\nstereo_baseline_m: 0.0042\nmode: auto\nmax_gap_s: 0.02\n"
       "still_window_s: 0.3\nauto_min_rotation_deg: 7\nsamples_file: /tmp/s.yaml\nresume: true\n"
-      "solver_config: " + std::string(PACKAGE_DIR) + "/config/calibration.yaml\n"
+      "solver_config: " +
+      std::string(PACKAGE_DIR) +
+      "/config/calibration.yaml\n"
       "solver: {method: park, refine: motion, sigmas: {robot_rotation_deg: 0.05}}\n";
   const NodeSettings s = parseNodeSettings(yaml, "test");
   EXPECT_EQ(s.setup, handeye_ata::Setup::EyeOnBase);
@@ -204,8 +206,7 @@ TEST(NodeSettings, TimeOffsetIsANumberOrAutoAndAutoReadsTheLastEstimate) {
   EXPECT_EQ(resolveTimeOffset(&copy), "");  // not auto: nothing to resolve
 
   const NodeSettings fixed = parseNodeSettings(
-      "time_offset_s: 0.045\nestimate_time_offset: true\ntime_offset_history_s: 30\ntime_offset_max_s: 0.2",
-      "p.yaml");
+      "time_offset_s: 0.045\nestimate_time_offset: true\ntime_offset_history_s: 30\ntime_offset_max_s: 0.2", "p.yaml");
   EXPECT_DOUBLE_EQ(fixed.pairing.time_offset_s, 0.045);
   EXPECT_TRUE(fixed.estimate_time_offset);
   EXPECT_DOUBLE_EQ(fixed.pairing.record_streams_s, 30.0);
@@ -269,7 +270,8 @@ TEST(NodeSettings, NextPoseKeysReachTheirFieldsAndBadOnesNameTheKey) {
   EXPECT_DOUBLE_EQ(n.options.prior_rotation_deg, 2.0);
   EXPECT_NEAR(Eigen::AngleAxisd(n.prior_hand_eye.linear()).angle(), M_PI / 2, 1e-6);
   const NodeSettings t = parseNodeSettings(
-      "next_pose: {workspace: box, criterion: d_optimal, avoid_rotation_deg: 1.5, box: {min: [0, 0, 0], max: [0.1, 0.1, "
+      "next_pose: {workspace: box, criterion: d_optimal, avoid_rotation_deg: 1.5, box: {min: [0, 0, 0], max: [0.1, "
+      "0.1, "
       "0.1]}}",
       "p.yaml");
   EXPECT_EQ(t.next_pose.options.criterion, DesignCriterion::DOptimal);

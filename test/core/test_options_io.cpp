@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>

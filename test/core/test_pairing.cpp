@@ -31,7 +31,8 @@ PausingTrajectory fourPoses() {
 const Eigen::Isometry3d kCameraTTarget = makePose(Eigen::Vector3d(0.1, 0.2, -0.1), Eigen::Vector3d(0.01, 0.02, 0.3));
 
 void feedRobot(SamplePairer* p, const PausingTrajectory& traj, double t0, double t1, double rate_hz) {
-  for (int k = 0; t0 + k / rate_hz <= t1 + 1e-9; ++k) p->addRobotPose(stamped(t0 + k / rate_hz, traj.at(t0 + k / rate_hz)));
+  for (int k = 0; t0 + k / rate_hz <= t1 + 1e-9; ++k)
+    p->addRobotPose(stamped(t0 + k / rate_hz, traj.at(t0 + k / rate_hz)));
 }
 
 int count(const SamplePairer& p, Rejection r) { return p.stats().rejected[static_cast<int>(r)]; }
@@ -124,7 +125,8 @@ TEST(RobotPoseBuffer, InterpolationErrorOnAMovingRobotIsSmall) {
   const PausingTrajectory traj = fourPoses();
   RobotPoseBuffer buf;
   const double rate = 200.0, h = 1.0 / rate;
-  for (int k = 0; traj.start_s + k * h <= traj.end(); ++k) buf.insert(traj.start_s + k * h, traj.at(traj.start_s + k * h));
+  for (int k = 0; traj.start_s + k * h <= traj.end(); ++k)
+    buf.insert(traj.start_s + k * h, traj.at(traj.start_s + k * h));
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(traj.start_s, traj.end() - 0.01);
   double max_rot = 0, max_trans = 0;
@@ -146,10 +148,11 @@ TEST(RobotPoseBuffer, InterpolationErrorOnAMovingRobotIsSmall) {
     d_trans = std::max(d_trans, d.translation);
   }
   const double bound = 6.0 / (traj.move_s * traj.move_s) * h * h / 8.0;
-  std::printf("interpolation error at 200 Hz while moving (peak %.0f deg/s, %.0f mm/s): max %.2e deg, %.2e mm "
-              "(bounds %.2e deg, %.2e mm)\n",
-              1.5 * d_rot / traj.move_s * 180 / M_PI, 1.5 * d_trans / traj.move_s * 1000, max_rot * 180 / M_PI,
-              max_trans * 1000, bound * d_rot * 180 / M_PI, bound * d_trans * 1000);
+  std::printf(
+      "interpolation error at 200 Hz while moving (peak %.0f deg/s, %.0f mm/s): max %.2e deg, %.2e mm "
+      "(bounds %.2e deg, %.2e mm)\n",
+      1.5 * d_rot / traj.move_s * 180 / M_PI, 1.5 * d_trans / traj.move_s * 1000, max_rot * 180 / M_PI,
+      max_trans * 1000, bound * d_rot * 180 / M_PI, bound * d_trans * 1000);
   EXPECT_LE(max_rot, bound * d_rot * 1.01);
   EXPECT_LE(max_trans, bound * d_trans * 1.01);
   EXPECT_GT(max_rot, 0.0);  // the measurement saw motion
@@ -200,10 +203,10 @@ TEST(SamplePairer, EachBadObservationIsRejectedAndCountedUnderItsReason) {
   p.addObservation(stamped(t + 0.2, kCameraTTarget), t + 1.0);  // 0.75 s behind the newest robot pose
   EXPECT_EQ(count(p, Rejection::Stale), 1);
 
-  p.addObservation(stamped(t + 0.5, kCameraTTarget), t + 1.0);  // inside the hole
+  p.addObservation(stamped(t + 0.5, kCameraTTarget), t + 1.0);   // inside the hole
   p.addObservation(stamped(t + 0.68, kCameraTTarget), t + 1.0);  // its stillness window reaches into the hole
   p.addObservation(stamped(t + 0.84, kCameraTTarget), t + 1.0);  // valid
-  p.addObservation(stamped(t + 0.9, kCameraTTarget), t + 1.0);  // window not covered yet: waits
+  p.addObservation(stamped(t + 0.9, kCameraTTarget), t + 1.0);   // window not covered yet: waits
   auto taken = p.update(t + 1.0, {});
   EXPECT_EQ(count(p, Rejection::GapTooLarge), 2) << p.stats().last_rejection;
   ASSERT_EQ(taken.size(), 1u);

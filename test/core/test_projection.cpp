@@ -1,12 +1,11 @@
 // The plumb_bob projection of src/core/projection.cpp against OpenCV's projectPoints (OpenCV is linked
 // into this test only, to check our formula against the reference implementation).
-#include "handeye_ata/core/projection.h"
-
 #include <gtest/gtest.h>
 
 #include <opencv2/calib3d.hpp>
 #include <random>
 
+#include "handeye_ata/core/projection.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -20,8 +19,9 @@ TEST(Projection, MatchesOpenCvProjectPoints) {
                                        std::vector<double>{0.05, -0.01, 0.002, -0.003}, std::vector<double>{}}) {
     m.D = D;
     for (int trial = 0; trial < 20; ++trial) {
-      const Eigen::Isometry3d camera_T_target = makePose(Eigen::Vector3d(0.3 * n(rng), 0.3 * n(rng), 0.3 * n(rng)),
-                                                         Eigen::Vector3d(0.05 * n(rng), 0.05 * n(rng), 0.6 + 0.1 * n(rng)));
+      const Eigen::Isometry3d camera_T_target =
+          makePose(Eigen::Vector3d(0.3 * n(rng), 0.3 * n(rng), 0.3 * n(rng)),
+                   Eigen::Vector3d(0.05 * n(rng), 0.05 * n(rng), 0.6 + 0.1 * n(rng)));
       std::vector<Eigen::Vector3d> points;
       std::vector<cv::Point3d> cv_points;
       for (int k = 0; k < 12; ++k) {
@@ -50,8 +50,8 @@ TEST(Projection, MatchesOpenCvProjectPoints) {
 TEST(Projection, JacobianMatchesFiniteDifferences) {
   CameraModel m;
   m.K << 1081.59, 2.0, 317.249, 0, 1083.49, 245.791, 0, 0, 1;
-  for (const std::vector<double>& D : {std::vector<double>{-0.223875, 0.164635, 0.000135341, 0.000967829, -0.0108216},
-                                       std::vector<double>{}}) {
+  for (const std::vector<double>& D :
+       {std::vector<double>{-0.223875, 0.164635, 0.000135341, 0.000967829, -0.0108216}, std::vector<double>{}}) {
     m.D = D;
     for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.05, -0.03, 0.4), Eigen::Vector3d(-0.2, 0.1, 0.5)}) {
       Eigen::Matrix<double, 2, 3> J;

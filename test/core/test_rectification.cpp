@@ -1,14 +1,13 @@
 // The stereo extrinsic from a pair's rectification (src/core/rectification.cpp) against OpenCV's stereoRectify,
 // the computation camera_calibration's cameracalibrator.py runs to write R and P into camera_info (OpenCV is
 // linked into this test only).
-#include "handeye_ata/core/rectification.h"
-
 #include <gtest/gtest.h>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <random>
 
+#include "handeye_ata/core/rectification.h"
 #include "handeye_ata/core/se3.h"
 #include "test_util.h"
 

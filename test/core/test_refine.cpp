@@ -1,20 +1,17 @@
 // The two Ceres refinements: they lower their cost, keep an exact answer, and the errors-in-variables
 // refinement lands on the same minimum from ATA as from the truth.
-#include "handeye_ata/solvers/refine.h"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-
-#include "handeye_ata/pipeline/calibration.h"
-
-#include "handeye_ata/core/error.h"
 #include <functional>
 #include <memory>
 
+#include "handeye_ata/core/error.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/solvers/ata.h"
 #include "handeye_ata/solvers/ceres_pose.h"
 #include "handeye_ata/solvers/pose_costs.h"
+#include "handeye_ata/solvers/refine.h"
 #include "handeye_ata/solvers/tsai.h"
 #include "test_util.h"
 
@@ -22,7 +19,9 @@ using namespace handeye_ata;
 
 namespace {
 
-SyntheticData noisy(handeye_ata::Setup setup, uint64_t seed) { return test::noisy(setup, test::farFromIdentity(), seed); }
+SyntheticData noisy(handeye_ata::Setup setup, uint64_t seed) {
+  return test::noisy(setup, test::farFromIdentity(), seed);
+}
 
 PoseData poseData(const SampleSet& set) {
   PoseData p;
@@ -202,9 +201,9 @@ void checkJacobians(const ceres::CostFunction& cost, std::vector<ceres_pose::Blo
   for (int b = 0; b < nb; ++b) {
     double P[42];
     manifold.PlusJacobian(blocks[static_cast<size_t>(b)].data(), P);
-    const Eigen::MatrixXd J =
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>>(jac[static_cast<size_t>(b)].data(), rows, 7) *
-        Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>>(P);
+    const Eigen::MatrixXd J = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>>(
+                                  jac[static_cast<size_t>(b)].data(), rows, 7) *
+                              Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>>(P);
     for (int k = 0; k < 6; ++k) {
       const double h = 1e-6;
       double delta[6] = {0, 0, 0, 0, 0, 0};
@@ -236,7 +235,8 @@ TEST(PoseCosts, AnalyticJacobiansMatchFiniteDifferencesOnTheManifold) {
   iso.scale_translation = &scale_t;
   Matrix6d A = Matrix6d::Random();
   const Matrix6d covariance = 1e-6 * (A * A.transpose() + Matrix6d::Identity());
-  const pose_costs::Whitening full = pose_costs::covarianceWhitening(covariance, &scale_c, NoiseGroup::CameraCovariance);
+  const pose_costs::Whitening full =
+      pose_costs::covarianceWhitening(covariance, &scale_c, NoiseGroup::CameraCovariance);
   auto none = [](const std::vector<ceres_pose::Block>&) {};
   for (auto setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
     for (int trial = 0; trial < 5; ++trial) {
@@ -265,7 +265,8 @@ TEST(PoseCosts, CornerJacobiansMatchFiniteDifferences) {
       // A target 0.3 m in front of the camera: H, B random, F placed so that the prediction sees it.
       const Eigen::Isometry3d H = test::randomPose(rng, 2.5, 0.1), B = test::randomPose(rng, 2.5, 0.3);
       const Eigen::Isometry3d E = makePose(Eigen::Vector3d(0.01, -0.02, 0.005), Eigen::Vector3d(0.005, 0, 0));
-      const Eigen::Isometry3d camera_T_target = makePose(Eigen::Vector3d(2.9, 0.1, -0.2), Eigen::Vector3d(0.01, -0.02, 0.3));
+      const Eigen::Isometry3d camera_T_target =
+          makePose(Eigen::Vector3d(2.9, 0.1, -0.2), Eigen::Vector3d(0.01, -0.02, 0.3));
       const Eigen::Isometry3d F = anchorTParent(setup, B) * H * camera_T_target;
       std::vector<ceres_pose::Block> blocks = {ceres_pose::toBlock(H), ceres_pose::toBlock(F), ceres_pose::toBlock(B),
                                                ceres_pose::toBlock(E)};
@@ -275,8 +276,8 @@ TEST(PoseCosts, CornerJacobiansMatchFiniteDifferences) {
         prediction = pose_costs::predictCamera(setup, ceres_pose::fromBlock(b[0]), ceres_pose::fromBlock(b[1]),
                                                ceres_pose::fromBlock(b[2]), right ? &e : nullptr);
       };
-      std::unique_ptr<ceres::CostFunction> cost(pose_costs::corner(camera, Eigen::Vector3d(0.03, -0.02, 0.0),
-                                                                   Eigen::Vector2d(300, 250), &prediction, right, &scale));
+      std::unique_ptr<ceres::CostFunction> cost(pose_costs::corner(
+          camera, Eigen::Vector3d(0.03, -0.02, 0.0), Eigen::Vector2d(300, 250), &prediction, right, &scale));
       checkJacobians(*cost, blocks, refresh);
     }
   }

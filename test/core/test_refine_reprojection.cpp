@@ -51,10 +51,14 @@ TEST(RefineReprojection, ExactCornersAreRecoveredFromAPerturbedStart) {
     for (bool stereo : {false, true}) {
       const SyntheticData d = generateSynthetic(pixelOptions(setup, stereo, 3));
       ReprojectionData data = reprojectionData(d);
-      if (stereo) data.start_left_T_right = *d.samples.left_T_right * makePose(Eigen::Vector3d(0.002, 0, -0.001), Eigen::Vector3d(0.0003, 0, 0));
+      if (stereo)
+        data.start_left_T_right =
+            *d.samples.left_T_right * makePose(Eigen::Vector3d(0.002, 0, -0.001), Eigen::Vector3d(0.0003, 0, 0));
       const Eigen::Isometry3d start =
           d.parent_T_camera * makePose(Eigen::Vector3d(0.01, -0.01, 0.005), Eigen::Vector3d(0.002, 0.001, -0.002));
-      const RefineOutput out = refineReprojection(data, start, d.anchor_T_target * makePose(Eigen::Vector3d(0.003, 0, 0), Eigen::Vector3d(0, 0.001, 0)), RefineOptions());
+      const RefineOutput out = refineReprojection(
+          data, start, d.anchor_T_target * makePose(Eigen::Vector3d(0.003, 0, 0), Eigen::Vector3d(0, 0.001, 0)),
+          RefineOptions());
       EXPECT_POSE_NEAR(out.parent_T_camera, d.parent_T_camera, 1e-8, 1e-9) << toString(setup) << " stereo " << stereo;
       EXPECT_POSE_NEAR(out.anchor_T_target, d.anchor_T_target, 1e-8, 1e-9);
       if (stereo) {

@@ -1,10 +1,9 @@
 // Identities of the SE(3) utilities on random samples, including rotations near 0 and near pi.
-#include "handeye_ata/core/se3.h"
-
 #include <gtest/gtest.h>
 
 #include <random>
 
+#include "handeye_ata/core/se3.h"
 #include "test_util.h"
 
 using namespace handeye_ata;

@@ -91,8 +91,10 @@ TEST(SolversAgainstOpenCv, AtaAndIdqAsAccurateAsOpenCv) {
     for (uint64_t seed = 10; seed < 25; ++seed) {
       const SyntheticData d = wellConditioned(setup, seed);
       const std::map<std::string, Eigen::Isometry3d> results = {
-          {"ata", ours(d.samples, "ata")}, {"idq", ours(d.samples, "idq")},
-          {"opencv_park", opencv(d.samples, "opencv_park")}, {"opencv_andreff", opencv(d.samples, "opencv_andreff")}};
+          {"ata", ours(d.samples, "ata")},
+          {"idq", ours(d.samples, "idq")},
+          {"opencv_park", opencv(d.samples, "opencv_park")},
+          {"opencv_andreff", opencv(d.samples, "opencv_andreff")}};
       for (const auto& [name, T] : results) {
         rot[name].push_back(test::rotationDistance(T, d.parent_T_camera) * kRadToDeg);
         trans[name].push_back(test::translationDistance(T, d.parent_T_camera) * 1000.0);

@@ -1,11 +1,10 @@
 // The stereo formulation (Algorithm 2, Eqs. 19-24): the four motion sets, every method on them, both
 // refinements with the right camera, the extrinsic estimated or checked, and the stereo mode switch.
-#include "handeye_ata/pipeline/stereo.h"
-
 #include <gtest/gtest.h>
 
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/pipeline/calibration.h"
+#include "handeye_ata/pipeline/stereo.h"
 #include "handeye_ata/solvers/ata.h"
 #include "test_util.h"
 
@@ -22,7 +21,9 @@ bool anyWarning(const CalibrationResult& r, const std::string& part) {
 }
 
 // A rig with a rotated right camera, so that an error in the extrinsic's rotation would show.
-Eigen::Isometry3d rig() { return makePose(Eigen::Vector3d(0.02, -0.05, 0.01), Eigen::Vector3d(0.0045, 0.0003, -0.0002)); }
+Eigen::Isometry3d rig() {
+  return makePose(Eigen::Vector3d(0.02, -0.05, 0.01), Eigen::Vector3d(0.0045, 0.0003, -0.0002));
+}
 
 SyntheticData stereoNoiseFree(handeye_ata::Setup setup, const Eigen::Isometry3d& truth, uint64_t seed, int poses = 8) {
   SyntheticOptions o = test::noiseFreeOptions(setup, truth, poses, seed);
@@ -102,10 +103,18 @@ TEST(StereoMotions, EachKindIsTheRightProductOfCameraPoses) {
     const Eigen::Isometry3d A_RL = p.R[m.j] * p.L[m.i].inverse();
     Eigen::Isometry3d expected;
     switch (m.kind) {
-      case MotionKind::Left: expected = A_L; break;                 // Eq. 19
-      case MotionKind::Right: expected = Zinv * A_R * Z; break;     // Eq. 22
-      case MotionKind::LeftRight: expected = A_LR * Z; break;       // Eq. 23
-      case MotionKind::RightLeft: expected = Zinv * A_RL; break;    // Eq. 24
+      case MotionKind::Left:
+        expected = A_L;
+        break;  // Eq. 19
+      case MotionKind::Right:
+        expected = Zinv * A_R * Z;
+        break;  // Eq. 22
+      case MotionKind::LeftRight:
+        expected = A_LR * Z;
+        break;  // Eq. 23
+      case MotionKind::RightLeft:
+        expected = Zinv * A_RL;
+        break;  // Eq. 24
     }
     EXPECT_POSE_NEAR(m.A, expected, 1e-12, 1e-12);
     EXPECT_POSE_NEAR(m.B, p.P[m.j].inverse() * p.P[m.i], 1e-12, 1e-12);
@@ -204,7 +213,8 @@ TEST(StereoExtrinsic, EstimatedFromTheSamplesWhenTheFileHasNone) {
   EXPECT_POSE_NEAR(*r.left_T_right, rig(), 0.5 * M_PI / 180.0, 0.002);
   // The robust average ignores a sample whose right camera is wildly off.
   std::vector<Eigen::Isometry3d> per_sample;
-  for (int k = 0; k < 9; ++k) per_sample.push_back(rig() * makePose(Eigen::Vector3d(1e-4 * k, 0, 0), Eigen::Vector3d(0, 1e-5 * k, 0)));
+  for (int k = 0; k < 9; ++k)
+    per_sample.push_back(rig() * makePose(Eigen::Vector3d(1e-4 * k, 0, 0), Eigen::Vector3d(0, 1e-5 * k, 0)));
   per_sample.push_back(makePose(Eigen::Vector3d(0.5, 0, 0), Eigen::Vector3d(0.3, 0, 0)));
   const StereoExtrinsicEstimate e = estimateStereoExtrinsic(per_sample);
   EXPECT_EQ(e.left_out, 1);
@@ -223,7 +233,8 @@ TEST(StereoExtrinsic, AWrongExtrinsicIsDetected) {
     EXPECT_FALSE(anyWarning(good, "stereo extrinsic"));
 
     // A baseline recorded 5 mm too long and 2 deg off.
-    d.samples.left_T_right = *d.samples.left_T_right * makePose(Eigen::Vector3d(0, 0.035, 0), Eigen::Vector3d(0.005, 0, 0));
+    d.samples.left_T_right =
+        *d.samples.left_T_right * makePose(Eigen::Vector3d(0, 0.035, 0), Eigen::Vector3d(0.005, 0, 0));
     for (Refinement r : {Refinement::None, Refinement::Pose}) {
       o.refine = r;
       const CalibrationResult bad = calibrate(d.samples, o);
@@ -329,8 +340,8 @@ TEST(StereoUncertainty, RightCovarianceFollowsFromTheJointOne) {
   C.bottomLeftCorner<6, 6>() = 0.3 * Matrix6d::Identity();
   C.bottomRightCorner<6, 6>() *= 0.5;
   const Matrix6d expected = J * C * J.transpose();
-  const Matrix6d got = rightHandEyeCovariance(H, E, C.topLeftCorner<6, 6>(), C.topRightCorner<6, 6>(),
-                                              C.bottomRightCorner<6, 6>());
+  const Matrix6d got =
+      rightHandEyeCovariance(H, E, C.topLeftCorner<6, 6>(), C.topRightCorner<6, 6>(), C.bottomRightCorner<6, 6>());
   EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), 1e-5);
 }
 

@@ -1,7 +1,6 @@
-#include "handeye_ata/core/synthetic.h"
-
 #include <gtest/gtest.h>
 
+#include "handeye_ata/core/synthetic.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -29,7 +28,8 @@ TEST(Synthetic, NoiseFreeSamplesFollowEq25) {
     o.stereo = true;
     const SyntheticData d = generateSynthetic(o);
     for (const auto& s : d.samples.samples) {
-      const Eigen::Isometry3d predicted = anchorTParent(setup, s.base_T_effector) * d.parent_T_camera * s.camera_T_target;
+      const Eigen::Isometry3d predicted =
+          anchorTParent(setup, s.base_T_effector) * d.parent_T_camera * s.camera_T_target;
       EXPECT_POSE_NEAR(predicted, d.anchor_T_target, 1e-12, 1e-12);
       ASSERT_TRUE(s.camera_right_T_target.has_value());
       EXPECT_POSE_NEAR(d.left_T_right * *s.camera_right_T_target, s.camera_T_target, 1e-12, 1e-12);

@@ -38,15 +38,15 @@ TEST(HandeyeCalibrate, HandWrittenFileGivesTheRightTransform) {
   for (const std::string method : {"ata", "idq", "tsai", "park", "daniilidis"}) {
     for (const std::string refine : {"none", "motion", "pose"}) {
       const CommandRun r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --method " + method +
-                        " --refine " + refine + " --output " + out);
+                               " --refine " + refine + " --output " + out);
       ASSERT_EQ(r.code, 0) << r.out;
       const ResultFile res = loadResult(out);
       EXPECT_EQ(res.parent_frame, "tool");
       EXPECT_EQ(res.child_frame, "camera_optical");
       EXPECT_EQ(res.method, method);
       // The file's numbers are rounded to 1e-9, so the answer is exact to about that.
-      const Eigen::Isometry3d truth = makePose(Eigen::Quaterniond(std::sqrt(0.5), 0, 0, std::sqrt(0.5)),
-                                               Eigen::Vector3d(0.05, -0.02, 0.1));
+      const Eigen::Isometry3d truth =
+          makePose(Eigen::Quaterniond(std::sqrt(0.5), 0, 0, std::sqrt(0.5)), Eigen::Vector3d(0.05, -0.02, 0.1));
       EXPECT_POSE_NEAR(res.parent_T_child, truth, 1e-7, 1e-7) << method << " " << refine;
     }
   }
@@ -54,7 +54,8 @@ TEST(HandeyeCalibrate, HandWrittenFileGivesTheRightTransform) {
 }
 
 TEST(HandeyeCalibrate, MethodAllPrintsOneRowPerMethod) {
-  const CommandRun r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --method all --refine none");
+  const CommandRun r =
+      run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --method all --refine none");
   ASSERT_EQ(r.code, 0) << r.out;
   for (const auto& m : solverNames()) EXPECT_NE(r.out.find("\n" + m + " "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("rms_rot_deg"), std::string::npos);
@@ -108,9 +109,9 @@ TEST(HandeyeCalibrate, StereoOutliersAndValidationAreReported) {
   EXPECT_NE(r.out.find("samples with a wrong robot pose:"), std::string::npos) << r.out;
   r = run(kCalibrate + " --samples " + samples + " --ground-truth " + truth + " --output " + out);
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* part : {"stereo (Algorithm 2)", "pose of the right camera camera_right in effector", "rejected sample",
-                           "validation (Eq. 30, leave-one-out", " px", "verdict: ", "1-sigma right camera",
-                           "stereo extrinsic (samples file, refined)"}) {
+  for (const char* part : {"stereo (Algorithm 2)", "pose of the right camera camera_right in effector",
+                           "rejected sample", "validation (Eq. 30, leave-one-out", " px",
+                           "verdict: ", "1-sigma right camera", "stereo extrinsic (samples file, refined)"}) {
     EXPECT_NE(r.out.find(part), std::string::npos) << part << "\n" << r.out;
   }
   const ResultFile res = loadResult(out);
@@ -155,8 +156,8 @@ TEST(Tools, HelpDescribesEveryOption) {
 TEST(HandeyeCalibrate, ConfigFileIsReadAndFlagsOverrideIt) {
   const std::string config = tempPath("config.yaml"), out = tempPath("r.yaml");
   writeFileAtomically(config, "method: park\nrefine: none\n");
-  CommandRun r = run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --config " + config +
-                     " --output " + out);
+  CommandRun r =
+      run(kCalibrate + " --samples " + kData + "/handwritten_eye_in_hand.yaml --config " + config + " --output " + out);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(loadResult(out).method, "park");
   EXPECT_EQ(loadResult(out).refine, "none");
@@ -288,8 +289,8 @@ TEST(HandeyeTimeOffset, EstimatesTheOffsetOfTwoCsvStreamsAndWritesTheResult) {
   EXPECT_NE(run_.out.find("--robot-csv and --camera-csv are required"), std::string::npos) << run_.out;
   run_ = run(kTimeOffset + " --help");
   EXPECT_EQ(run_.code, 0);
-  for (const char* flag : {"--robot-csv", "--camera-csv", "--camera-pose", "--max-offset", "--no-refine", "--output",
-                           "--profile-out"}) {
+  for (const char* flag :
+       {"--robot-csv", "--camera-csv", "--camera-pose", "--max-offset", "--no-refine", "--output", "--profile-out"}) {
     EXPECT_NE(run_.out.find(flag), std::string::npos) << flag;
   }
   for (const auto& f : {robot, camera, out}) std::filesystem::remove(f);

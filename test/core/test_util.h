@@ -31,7 +31,7 @@ inline double translationDistance(const Eigen::Isometry3d& a, const Eigen::Isome
 }
 
 inline ::testing::AssertionResult posesNear(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double rot_tol,
-                                           double trans_tol) {
+                                            double trans_tol) {
   const double r = rotationDistance(a, b), t = translationDistance(a, b);
   if (r < rot_tol && t < trans_tol) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << "poses differ by " << r << " rad (tolerance " << rot_tol << ") and " << t

@@ -1,11 +1,10 @@
 // Eq. 30 cross-validation (src/core/validation.cpp) and the pixel projection it uses.
-#include "handeye_ata/pipeline/validation.h"
-
 #include <gtest/gtest.h>
 
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/projection.h"
+#include "handeye_ata/pipeline/calibration.h"
+#include "handeye_ata/pipeline/validation.h"
 #include "test_util.h"
 
 using namespace handeye_ata;
@@ -32,7 +31,7 @@ TEST(Validation, Eq30WithAnyReferenceSampleIsTheAveragedPrediction) {
   for (size_t j = 0; j < s.size(); ++j) {
     const Eigen::Isometry3d predicted = predictCameraTTarget(d.samples.setup, s[j].base_T_effector, model);
     for (size_t i = 0; i < s.size(); ++i) {
-      const Eigen::Isometry3d B = s[j].base_T_effector.inverse() * s[i].base_T_effector;  // Eq. 4
+      const Eigen::Isometry3d B = s[j].base_T_effector.inverse() * s[i].base_T_effector;        // Eq. 4
       EXPECT_POSE_NEAR((X * B * X.inverse()) * s[i].camera_T_target, predicted, 1e-12, 1e-12);  // Eq. 30
     }
   }

@@ -1,11 +1,11 @@
 // The block-structured statistics of src/solvers/variance_components.cpp against the same quantities formed
 // densely (J N^-1 J^T) on a small random problem.
-#include "handeye_ata/solvers/variance_components.h"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <random>
+
+#include "handeye_ata/solvers/variance_components.h"
 
 using namespace handeye_ata;
 
@@ -21,7 +21,8 @@ vce::Block randomBlock(std::mt19937_64& rng, int rows, bool has_x, bool has_y, i
   std::normal_distribution<double> n(0.0, 1.0);
   vce::Block b;
   b.r = Eigen::VectorXd::NullaryExpr(rows, [&]() { return n(rng); });
-  b.Jx = has_x ? Eigen::MatrixXd(Eigen::MatrixXd::NullaryExpr(rows, 6, [&]() { return n(rng); })) : Eigen::MatrixXd(rows, 0);
+  b.Jx = has_x ? Eigen::MatrixXd(Eigen::MatrixXd::NullaryExpr(rows, 6, [&]() { return n(rng); }))
+               : Eigen::MatrixXd(rows, 0);
   b.Jy = has_y ? Eigen::MatrixXd(Eigen::MatrixXd::NullaryExpr(rows, p, [&]() { return n(rng); }))
                : Eigen::MatrixXd(Eigen::MatrixXd::Zero(rows, p));
   b.group = Eigen::Map<const Eigen::VectorXi>(groups.data(), static_cast<int>(groups.size()));
@@ -94,7 +95,8 @@ TEST(VarianceComponents, BlockStatisticsEqualTheDenseOnes) {
         double f = 0.0;
         for (size_t a = 0; a < group.size(); ++a)
           for (size_t b = 0; b < group.size(); ++b)
-            if (group[a] == g && group[b] == h) f += R(static_cast<int>(a), static_cast<int>(b)) * R(static_cast<int>(a), static_cast<int>(b));
+            if (group[a] == g && group[b] == h)
+              f += R(static_cast<int>(a), static_cast<int>(b)) * R(static_cast<int>(a), static_cast<int>(b));
         EXPECT_NEAR(st.helmert(g, h), f, 1e-8) << g << " " << h;
       }
     }

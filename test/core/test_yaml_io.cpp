@@ -1,7 +1,5 @@
 // The samples and result file contracts: round trips, and malformed files rejected with the file name,
 // the field and the reason.
-#include "handeye_ata/io/yaml_io.h"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,6 +8,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/yaml_util.h"
+#include "handeye_ata/io/yaml_io.h"
 #include "test_util.h"
 
 using namespace handeye_ata;

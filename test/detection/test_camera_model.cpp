@@ -63,9 +63,9 @@ TEST(CameraFile, BadFilesNameTheProblem) {
   EXPECT_NE(errorOf(replace(kGood, "rows: 3, cols: 4", "rows: 4, cols: 3")).find("projection_matrix: expected 3 x 4"),
             std::string::npos);
   EXPECT_NE(errorOf(kGood + "extra: 1\n").find("extra: unknown key"), std::string::npos);
-  EXPECT_NE(errorOf(replace(kGood, "data: [-0.1,", "data: [x,"))
-                .find("distortion_coefficients.data[0]: expected a number"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf(replace(kGood, "data: [-0.1,", "data: [x,")).find("distortion_coefficients.data[0]: expected a number"),
+      std::string::npos);
   EXPECT_NE(errorOf("- 1\n").find("not a YAML mapping"), std::string::npos);
 }
 
@@ -77,8 +77,9 @@ TEST(CameraInfoArrays, ConvertLikeSensorMsgsCameraInfo) {
   EXPECT_TRUE(a.R.isIdentity());
   EXPECT_FALSE(a.has_projection);
   // An uncalibrated camera (K = 0, no distortion model) is refused, naming the source.
-  EXPECT_NE(thrownMessage([&] { cameraFromArrays(640, 480, "", {}, zero9, zero9, zero12, "/cam/camera_info"); })
-                .find("/cam/camera_info: K is all zero"),
+  EXPECT_NE(thrownMessage([&] {
+              cameraFromArrays(640, 480, "", {}, zero9, zero9, zero12, "/cam/camera_info");
+            }).find("/cam/camera_info: K is all zero"),
             std::string::npos);
   EXPECT_THROW(cameraFromArrays(640, 480, "plumb_bob", {}, {1, 2, 3}, zero9, zero12, "info"), HandEyeError);
   // An empty distortion model with no coefficients is a distortion-free camera.

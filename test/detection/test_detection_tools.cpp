@@ -154,7 +154,7 @@ TEST_F(ToolsTest, DetectTargetErrors) {
   EXPECT_NE(r.out.find("Usage: detect_target --camera CAMERA.yaml --target TARGET.yaml"), std::string::npos);
   // Usage errors: exit 2, one line.
   for (const std::string& args : std::vector<std::string>{"", "--camera " + kCamera + " x.png",
-                                                         "--camera " + kCamera + " --target " + kChess, "--bogus"}) {
+                                                          "--camera " + kCamera + " --target " + kChess, "--bogus"}) {
     r = run(kDetect + " " + args);
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_EQ(lines(r.err), 1) << args << ": " << r.err;

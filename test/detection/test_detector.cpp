@@ -140,7 +140,8 @@ TEST(DetectorOrientation, ChessboardTurnedAnyWayGivesItsOwnFrame) {
     ASSERT_EQ(d.image_points.size(), d.target_points.size());
     const std::vector<cv::Point2d> expected = projectTargetPoints(d.target_points, truth, camera);
     double worst_px = 0.0;
-    for (size_t k = 0; k < expected.size(); ++k) worst_px = std::max(worst_px, cv::norm(expected[k] - d.image_points[k]));
+    for (size_t k = 0; k < expected.size(); ++k)
+      worst_px = std::max(worst_px, cv::norm(expected[k] - d.image_points[k]));
     EXPECT_LT(worst_px, 0.5) << "roll " << roll;
   }
 }

@@ -56,8 +56,9 @@ TEST(DetectorSettings, KeysAreReadAndOtherTopLevelKeysLeftAlone) {
 TEST(DetectorSettings, BadValuesAreNamed) {
   EXPECT_NE(thrownMessage([] { parse("{stereo: true}"); }).find("params: target_file: required"), std::string::npos);
   const std::string t = "{target_file: " + target() + ", ";
-  EXPECT_NE(thrownMessage([&] { parse(t + "sync: fast}"); }).find("params: sync: 'fast' (expected approximate or exact)"),
-            std::string::npos);
+  EXPECT_NE(
+      thrownMessage([&] { parse(t + "sync: fast}"); }).find("params: sync: 'fast' (expected approximate or exact)"),
+      std::string::npos);
   EXPECT_NE(thrownMessage([&] { parse(t + "max_rate_hz: -1}"); }).find("params: max_rate_hz: must not be negative"),
             std::string::npos);
   EXPECT_NE(thrownMessage([&] { parse(t + "sync_queue_size: 0}"); }).find("sync_queue_size: must be from 1 to 10000"),

@@ -39,7 +39,7 @@ TEST(Overlay, DistancesPairPredictedAndDetectedCornersByIndex) {
   const Eigen::Isometry3d T = viewOf(target, Eigen::Vector3d(0.01, 0.0, 0.25), 20.0, 0.0, 0.0);
   const std::vector<cv::Point3d> points = allTargetPoints(target);
   std::vector<cv::Point2d> detected = projectTargetPoints(points, T, camera);
-  for (auto& p : detected) p += cv::Point2d(3.0, -4.0);  // every corner 5 px from its prediction...
+  for (auto& p : detected) p += cv::Point2d(3.0, -4.0);            // every corner 5 px from its prediction...
   detected[7] += cv::Point2d(-3.0, 4.0) + cv::Point2d(0.0, 12.0);  // ...but one, 12 px
   const Reprojection r = reprojection(points, detected, T, camera);
   const double n = static_cast<double>(points.size());

@@ -28,8 +28,10 @@ TEST(Render, SquaresLandWhereTheDistortedCameraProjectsThem) {
       // Centre of square (i, j); black when i + j is even (target.h).
       const std::vector<cv::Point2d> p = projectTargetPoints({cv::Point3d((i - 0.5) * s, (j - 0.5) * s, 0)}, T, camera);
       const int v = image.at<uint8_t>(static_cast<int>(std::lround(p[0].y)), static_cast<int>(std::lround(p[0].x)));
-      if ((i + j) % 2 == 0) EXPECT_NEAR(v, o.black, 3) << i << "," << j;
-      else EXPECT_NEAR(v, o.white, 3) << i << "," << j;
+      if ((i + j) % 2 == 0)
+        EXPECT_NEAR(v, o.black, 3) << i << "," << j;
+      else
+        EXPECT_NEAR(v, o.white, 3) << i << "," << j;
       ++checked;
     }
   }

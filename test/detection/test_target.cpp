@@ -204,9 +204,9 @@ TEST(TargetLayout, ChessboardSquaresAroundTheOriginAreBlack) {
   const Target t = smallChessboard();
   const double s = t.square_size;
   const BoardLayout layout = boardLayout(t);
-  EXPECT_EQ(layout.black.size(), 35u);  // 10 x 7 squares, half of them black
-  EXPECT_TRUE(inkAt(layout, -0.5 * s, -0.5 * s));   // diagonally outside the origin corner
-  EXPECT_TRUE(inkAt(layout, 0.5 * s, 0.5 * s));     // diagonally inside
+  EXPECT_EQ(layout.black.size(), 35u);             // 10 x 7 squares, half of them black
+  EXPECT_TRUE(inkAt(layout, -0.5 * s, -0.5 * s));  // diagonally outside the origin corner
+  EXPECT_TRUE(inkAt(layout, 0.5 * s, 0.5 * s));    // diagonally inside
   EXPECT_FALSE(inkAt(layout, 0.5 * s, -0.5 * s));
   EXPECT_FALSE(inkAt(layout, -0.5 * s, 0.5 * s));
   EXPECT_TRUE(inkAt(layout, (t.cols - 0.5) * s, (t.rows - 0.5) * s) == ((t.cols + t.rows) % 2 == 0));

@@ -12,8 +12,8 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <tf2_msgs/TFMessage.h>
 
-#include <boost/make_shared.hpp>
 #include <algorithm>
+#include <boost/make_shared.hpp>
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <fstream>
@@ -21,10 +21,10 @@
 #include <random>
 
 #include "../common/trajectory.h"
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/ros/conversions.h"
 
 namespace po = boost::program_options;
@@ -40,13 +40,13 @@ geometry_msgs::PoseStamped poseMsg(const Eigen::Isometry3d& T, const std::string
 
 int main(int argc, char** argv) {
   std::string out, truth_path, expect_path, setup = "eye_in_hand", robot_topic, right_topic, right_info_topic,
-      left_info_topic;
+                                            left_info_topic;
   std::string base = "base", mount = "mount", tool = "tool", camera = "camera", camera_right = "camera_right",
               target = "target", camera_topic = "/target_pose";
   int poses = 12;
   uint64_t seed = 11;
-  double tf_rate = 200.0, camera_rate = 20.0, latency = 0.04, noise_deg = 0.05, noise_mm = 0.2, pause = 1.0,
-         move = 0.5, start = 100.0, baseline = 0.005, stamp_offset = 0.0;
+  double tf_rate = 200.0, camera_rate = 20.0, latency = 0.04, noise_deg = 0.05, noise_mm = 0.2, pause = 1.0, move = 0.5,
+         start = 100.0, baseline = 0.005, stamp_offset = 0.0;
   bool bad = false, stereo_tf = false, target_tf = false, with_covariance = false;
   po::options_description desc("make_test_bag: a synthetic calibration session as a bag (for the tests)\nOptions");
   // clang-format off
@@ -224,8 +224,7 @@ int main(int argc, char** argv) {
     bag.write(camera_topic, ros::Time(at(5) + latency), m);
     ++future;
     const double moving = traj.pauseStart(7) - 0.25 + 0.021;  // mid-move, 5 cm off
-    m = poseMsg(cameraTTarget(moving) * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.05, 0, 0)), camera,
-                      moving);
+    m = poseMsg(cameraTTarget(moving) * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.05, 0, 0)), camera, moving);
     bag.write(camera_topic, ros::Time(moving + latency), m);
     ++outlier;
     observations += nan + non_unit + stale + future + outlier;

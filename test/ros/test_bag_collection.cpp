@@ -168,14 +168,12 @@ TEST_F(BagCollectionTest, ImagesMustMatchTheMonoOrStereoParametersAndAreCounted)
       YAML::Load("{target_file: " + std::string(PACKAGE_DIR) + "/config/targets/chessboard_9x6_8mm.yaml}"), "test");
   images.image_topic = "/camera/image_raw";
   images.right_image_topic = "/camera_right/image_raw";
-  EXPECT_NE(thrown([&] { collectFromBag(bag, settings_, images); }).find("the parameters are mono"),
-            std::string::npos);
+  EXPECT_NE(thrown([&] { collectFromBag(bag, settings_, images); }).find("the parameters are mono"), std::string::npos);
   NodeSettings stereo = settings_;
   stereo.frames.camera_right = "camera_right";
   stereo.target_pose_right_topic = "/target_pose_right";
   images.right_image_topic.clear();
-  EXPECT_NE(thrown([&] { collectFromBag(bag, stereo, images); }).find("no right image topic"),
-            std::string::npos);
+  EXPECT_NE(thrown([&] { collectFromBag(bag, stereo, images); }).find("no right image topic"), std::string::npos);
   // A bag of target poses and no images: the poses are not read, nothing is detected, no sample is taken.
   const BagCollection c = collectFromBag(bag, settings_, images);
   EXPECT_EQ(c.images, 0);

@@ -2,8 +2,6 @@
 // (YAML, and INI as cameracalibrator.py writes it and dVRK's gscam launch files load it), pinhole models built by
 // image_geometry, and the stereo extrinsic from the two camera_infos of a pair rectified by OpenCV's stereoRectify
 // (what cameracalibrator.py writes).
-#include "handeye_ata/ros/camera_models.h"
-
 #include <camera_calibration_parsers/parse.h>
 #include <gtest/gtest.h>
 
@@ -16,6 +14,7 @@
 #include "../core/test_util.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/ros/camera_models.h"
 
 using namespace handeye_ata;
 

@@ -3,13 +3,12 @@
 // another frame is rejected (wrong_frame) or brought into the camera frame through TF, gscam's leading '/' is
 // dropped, a TF lookup problem lasts until that lookup succeeds, and the stereo extrinsic comes from the two
 // camera_infos of a rectified pair. No master: messages are fed directly.
-#include "handeye_ata/ros/sample_collector.h"
-
 #include <gtest/gtest.h>
 
 #include "../core/test_util.h"
 #include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/ros/conversions.h"
+#include "handeye_ata/ros/sample_collector.h"
 
 using namespace handeye_ata;
 

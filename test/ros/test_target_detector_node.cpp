@@ -19,8 +19,8 @@
 #include "handeye_ata/TargetDetectorStatus.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/detection/camera_model.h"
-#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/detection/render.h"
+#include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/ros/conversions.h"
 
 using namespace handeye_ata;
@@ -268,8 +268,8 @@ TEST(TargetDetectorNode, StereoPairsAreCheckedAgainstTheExtrinsic) {
   const Eigen::Isometry3d wrong = makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.006, 0, 0));
   const ros::Time stamp2(201.0);
   left_pub.publish(imageMsg(left_image, "mono8", stamp2, "left_optical"));
-  right_pub.publish(imageMsg(renderer.render(right, (left_T_right * wrong).inverse() * truth, 3), "mono8", stamp2,
-                             "right_optical"));
+  right_pub.publish(
+      imageMsg(renderer.render(right, (left_T_right * wrong).inverse() * truth, 3), "mono8", stamp2, "right_optical"));
   ASSERT_TRUE(waitFor([&] { return count(status, &TargetDetectorStatus::stereo_inconsistent) >= 1; }));
   ASSERT_TRUE(waitFor([&] { return pairs.size() >= 2; }));
   EXPECT_FALSE(pairs.last().ok);

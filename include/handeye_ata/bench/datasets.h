@@ -15,7 +15,7 @@ namespace handeye_ata {
 namespace bench {
 
 struct Dataset {
-  std::string name;         // tabb_ds1, moveit_samples, camodocal_example, eth_robot_arm
+  std::string name;  // tabb_ds1, moveit_samples, camodocal_example, eth_robot_arm
   std::string description;
   SampleSet samples;
   // Reference result, when the data set has one: the hand-eye transform (MoveIt: camera in base) and/or

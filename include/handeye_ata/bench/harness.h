@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/synthetic.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 namespace handeye_ata {
 namespace bench {
@@ -73,14 +73,14 @@ struct BenchArgs {
   int subset_draws = 100;
   bool fast = false;
   std::vector<std::string> samples_files;  // the samples section's inputs
-  FILE* markdown = nullptr;  // summary.md, written section by section
+  FILE* markdown = nullptr;                // summary.md, written section by section
 };
 
-void runSyntheticSection(const BenchArgs& args);  // Fig. 5, Fig. 6 a-e and the target scenario
+void runSyntheticSection(const BenchArgs& args);     // Fig. 5, Fig. 6 a-e and the target scenario
 void runUnknownNoiseSection(const BenchArgs& args);  // noise levels nobody wrote down, defaults only
 void runSpeedSection(const BenchArgs& args);
 void runRealSection(const BenchArgs& args);
-void runSamplesSection(const BenchArgs& args);  // held-out reprojection error on --samples files
+void runSamplesSection(const BenchArgs& args);     // held-out reprojection error on --samples files
 void runTimeOffsetSection(const BenchArgs& args);  // the ETH streams' time offset, consistency before and after
 
 /// A Markdown table of medians: one row per configuration, one column per swept value, the count of

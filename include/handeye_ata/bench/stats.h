@@ -9,8 +9,8 @@ namespace handeye_ata {
 namespace bench {
 
 struct Summary {
-  int count = 0;      // values summarised
-  int failures = 0;   // runs that gave no answer (not in the values)
+  int count = 0;     // values summarised
+  int failures = 0;  // runs that gave no answer (not in the values)
   double mean = 0.0, median = 0.0, std = 0.0;
   double mean_grubbs = 0.0, std_grubbs = 0.0;  // after Grubbs' test
   int grubbs_removed = 0;

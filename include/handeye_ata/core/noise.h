@@ -58,12 +58,12 @@ struct NoiseEstimationOptions {
 enum class NoiseGroup {
   RobotRotation,
   RobotTranslation,
-  CameraRotation,     // left and right camera poses without their own covariance
+  CameraRotation,  // left and right camera poses without their own covariance
   CameraTranslation,
-  CameraCovariance,   // camera poses whitened by the detector's covariance: one scale factor
-  StereoRotation,     // the stereo extrinsic's prior
+  CameraCovariance,  // camera poses whitened by the detector's covariance: one scale factor
+  StereoRotation,    // the stereo extrinsic's prior
   StereoTranslation,
-  Pixel,              // corner residuals of the `reprojection` refinement
+  Pixel,  // corner residuals of the `reprojection` refinement
 };
 constexpr int kNoiseGroups = 8;
 std::string toString(NoiseGroup group);
@@ -75,16 +75,16 @@ double sigmaOf(const NoiseSigmas& sigmas, NoiseGroup group);
 
 /// What the estimate says about one group.
 struct GroupEstimate {
-  bool present = false;      // the refinement has residuals of this group
-  int residuals = 0;         // rows of the group
-  double sigma = 0.0;        // the value used (unit of unitOf)
-  double prior = 0.0;        // its starting / prior value
-  double redundancy = 0.0;   // the group's share of the redundancy (residuals - parameters)
+  bool present = false;     // the refinement has residuals of this group
+  int residuals = 0;        // rows of the group
+  double sigma = 0.0;       // the value used (unit of unitOf)
+  double prior = 0.0;       // its starting / prior value
+  double redundancy = 0.0;  // the group's share of the redundancy (residuals - parameters)
   // Relative 1-sigma uncertainty of `sigma` from the variance components' information (Helmert); infinite
   // when the data do not determine it. 0 for fixed sigmas.
   double relative_uncertainty = 0.0;
-  bool determined = false;   // relative_uncertainty <= max_relative_uncertainty (always false for fixed)
-  std::string note;          // e.g. "not separable from camera_translation", "prior kept"
+  bool determined = false;  // relative_uncertainty <= max_relative_uncertainty (always false for fixed)
+  std::string note;         // e.g. "not separable from camera_translation", "prior kept"
 };
 
 struct NoiseEstimate {

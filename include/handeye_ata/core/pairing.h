@@ -32,8 +32,8 @@ namespace handeye_ata {
 
 /// A pose as received from a message, before any check.
 struct StampedPose {
-  double stamp = 0.0;                                          // seconds
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();       // metres
+  double stamp = 0.0;                                           // seconds
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();        // metres
   Eigen::Vector4d rotation_xyzw = Eigen::Vector4d(0, 0, 0, 1);  // [qx, qy, qz, qw] exactly as received
   std::string frame_id;  // the message's frame (normalizedFrame); "" = not given (a message without a header)
 };
@@ -57,7 +57,7 @@ enum class Rejection {
   GapTooLarge,        // the robot poses around the stamp (or inside the stillness window) are more than max_gap_s apart
   Moving,             // the robot moved more than the stillness thresholds within the window around the stamp
   NoRightMatch,       // stereo: no right-camera observation within stereo_tolerance_s of the left one
-  WrongFrame,          // the pose is in another frame than the camera's (and is not, or cannot be, transformed)
+  WrongFrame,         // the pose is in another frame than the camera's (and is not, or cannot be, transformed)
   StereoInconsistent,  // stereo: left and right poses disagree with the stereo extrinsic beyond stereo_check_*
   Inconsistent,        // disagrees with the other observations of its pause (or the pause has no majority)
   ShortPause,          // its pause had fewer than pause_min_observations agreeing observations
@@ -171,20 +171,20 @@ struct PairingOptions {
 struct PairingStats {
   std::array<int, kRejectionCount> rejected{};        // camera observations, by reason
   std::array<int, kRejectionCount> robot_rejected{};  // robot poses (NotFinite / NonUnitQuaternion / Future only)
-  int robot_poses = 0;            // accepted into the buffer
-  int observations = 0;           // left (or only) camera observations received
-  int right_observations = 0;     // right camera observations received
-  int valid_pairs = 0;            // observations that passed every check (counted when their pause ends)
-  int skipped_close = 0;          // auto: valid pairs too close to a sample already taken
-  int taken = 0;                  // samples produced
-  double last_skew_s = -1.0;      // last valid pair: camera stamp to the nearest robot pose used (-1 = none yet)
-  double last_gap_s = -1.0;       // last valid pair: spacing of the two robot poses interpolated between
+  int robot_poses = 0;                                // accepted into the buffer
+  int observations = 0;                               // left (or only) camera observations received
+  int right_observations = 0;                         // right camera observations received
+  int valid_pairs = 0;               // observations that passed every check (counted when their pause ends)
+  int skipped_close = 0;             // auto: valid pairs too close to a sample already taken
+  int taken = 0;                     // samples produced
+  double last_skew_s = -1.0;         // last valid pair: camera stamp to the nearest robot pose used (-1 = none yet)
+  double last_gap_s = -1.0;          // last valid pair: spacing of the two robot poses interpolated between
   double last_stereo_skew_s = -1.0;  // last stereo pair: |left stamp - right stamp|
   int last_pause_observations = 0;   // last pause that gave a sample: observations averaged
   double last_jitter_rotation_deg = -1.0;    // ...their scatter: RMS rotation (deg; -1 = fewer than two)
   double last_jitter_translation_mm = -1.0;  // ...and RMS translation (mm) about their mean
-  std::string last_rejection;     // the reason and detail of the last rejected observation
-  int clock_jumps_back = 0;       // times the clock jumped back (kClockJumpBackS) and the buffers were dropped
+  std::string last_rejection;                // the reason and detail of the last rejected observation
+  int clock_jumps_back = 0;  // times the clock jumped back (kClockJumpBackS) and the buffers were dropped
   int rejectedTotal() const;
 };
 
@@ -254,7 +254,7 @@ class SamplePairer {
  private:
   struct Pending {
     double stamp;
-    double arrival;  // caller's clock when it arrived
+    double arrival;      // caller's clock when it arrived
     Sample observation;  // its pose, covariance and corners (as a left camera's; stamp = the observation's)
   };
   void reject(Rejection reason, const std::string& detail);

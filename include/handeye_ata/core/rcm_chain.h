@@ -6,9 +6,9 @@
 //             and pitch (the package's simulator, handeye_ata.simulation.robots.EcmModel).
 //   dvrk_ecm: the dVRK ECM's modified Denavit-Hartenberg chain (sawIntuitiveResearchKit share/kinematic/ecm.json:
 //             alpha = [pi/2, -pi/2, pi/2, 0], theta offsets [pi/2, -pi/2, 0, 0], d = [0, 0, q3 - 0.3822, 0.3829],
-//             a = 0, the same from dVRK 1.7 to 2.3), then the ECM's tool offset Rz(-90 deg) (mtsIntuitiveResearchKitECM,
-//             EndoscopeUpdate), as measured_cp reports it in ECM_base for a straight endoscope; an endoscope angled
-//             30 deg up adds Rx(-30 deg), down Rx(+30 deg): give that as tip_T_effector.
+//             a = 0, the same from dVRK 1.7 to 2.3), then the ECM's tool offset Rz(-90 deg)
+//             (mtsIntuitiveResearchKitECM, EndoscopeUpdate), as measured_cp reports it in ECM_base for a straight
+//             endoscope; an endoscope angled 30 deg up adds Rx(-30 deg), down Rx(+30 deg): give that as tip_T_effector.
 // Either is followed by base_T_rcm on the left (where the RCM is in the frame the robot poses are given in)
 // and tip_T_effector on the right (the reported effector frame in the chain's tip frame).
 #pragma once

@@ -20,8 +20,8 @@ namespace handeye_ata {
 struct SyntheticOptions {
   Setup setup = Setup::EyeInHand;
   int num_poses = 10;
-  double motion_rotation_deg = 10.0;    // std of each rotation-vector component of the robot poses
-  double motion_translation_m = 0.01;   // std of each translation component of the robot poses
+  double motion_rotation_deg = 10.0;   // std of each rotation-vector component of the robot poses
+  double motion_translation_m = 0.01;  // std of each translation component of the robot poses
   double robot_noise_rotation_deg = 0.0;
   double robot_noise_translation_m = 0.0;
   double camera_noise_rotation_deg = 0.0;
@@ -51,12 +51,12 @@ struct SyntheticOptions {
 };
 
 struct SyntheticData {
-  SampleSet samples;                    // noisy, as a calibration sees them
-  std::vector<Sample> truth;            // the same samples without noise
-  Eigen::Isometry3d parent_T_camera;    // ground truth result
-  Eigen::Isometry3d anchor_T_target;    // ground truth fixed pose
-  Eigen::Isometry3d left_T_right;       // ground truth stereo extrinsic
-  std::vector<int> corrupted;           // indices of the samples with a wrong robot pose
+  SampleSet samples;                  // noisy, as a calibration sees them
+  std::vector<Sample> truth;          // the same samples without noise
+  Eigen::Isometry3d parent_T_camera;  // ground truth result
+  Eigen::Isometry3d anchor_T_target;  // ground truth fixed pose
+  Eigen::Isometry3d left_T_right;     // ground truth stereo extrinsic
+  std::vector<int> corrupted;         // indices of the samples with a wrong robot pose
 };
 
 SyntheticData generateSynthetic(const SyntheticOptions& options);

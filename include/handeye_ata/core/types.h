@@ -37,10 +37,10 @@ std::string normalizedFrame(const std::string& frame);
 
 /// One calibration sample: the robot and the camera(s) observed at the same instant.
 struct Sample {
-  double stamp = 0.0;                                        // seconds
+  double stamp = 0.0;  // seconds
   Eigen::Isometry3d base_T_effector = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d camera_T_target = Eigen::Isometry3d::Identity();        // left camera
-  std::optional<Eigen::Isometry3d> camera_right_T_target;                   // right camera, stereo
+  Eigen::Isometry3d camera_T_target = Eigen::Isometry3d::Identity();  // left camera
+  std::optional<Eigen::Isometry3d> camera_right_T_target;             // right camera, stereo
   // Optional: the detected target corners in the left image (pixels, in the order of
   // SampleSet::target_points), and in the right image; empty when the samples file has none.
   std::vector<Eigen::Vector2d> corners;
@@ -67,7 +67,7 @@ struct Sample {
 /// Pinhole intrinsics of the left camera as ROS sensor_msgs/CameraInfo holds them: K row-major, D in the
 /// order of `distortion_model` (plumb_bob: k1, k2, p1, p2[, k3]; an empty D means no distortion).
 struct CameraModel {
-  int width = 0;   // pixels; 0 when unknown
+  int width = 0;  // pixels; 0 when unknown
   int height = 0;
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   std::string distortion_model = "plumb_bob";

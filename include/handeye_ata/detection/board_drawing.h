@@ -14,9 +14,9 @@
 namespace handeye_ata {
 
 struct BoardDrawingOptions {
-  double dpi = 300.0;       // PNG resolution (dots per inch)
-  double margin_m = 0.01;   // white page margin around the pattern's quiet zone (m)
-  bool annotate = true;     // write the dimensions, axes and scale bar below the pattern
+  double dpi = 300.0;      // PNG resolution (dots per inch)
+  double margin_m = 0.01;  // white page margin around the pattern's quiet zone (m)
+  bool annotate = true;    // write the dimensions, axes and scale bar below the pattern
 };
 
 /// Page geometry (metres): page size, and where the target frame's origin lies from the page's top-left.

@@ -23,10 +23,10 @@ struct CameraCalibration {
   int image_height = 0;
   std::string distortion_model = "plumb_bob";  // plumb_bob (5 coefficients) or rational_polynomial (8)
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  std::vector<double> D;                                    // empty: no distortion
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();          // rectification matrix
+  std::vector<double> D;                            // empty: no distortion
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // rectification matrix
   Eigen::Matrix<double, 3, 4> P = Eigen::Matrix<double, 3, 4>::Zero();
-  bool has_projection = false;                              // P given (and not all zero)
+  bool has_projection = false;  // P given (and not all zero)
 };
 
 /// Checks camera_calibration's YAML (image_width, image_height, camera_matrix, distortion_model,

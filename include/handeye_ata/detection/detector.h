@@ -34,10 +34,10 @@ struct DetectorOptions {
   double max_rms_px = 1.0;          // reject when the reprojection RMS exceeds this (px)
   double max_obliquity_deg = 65.0;  // reject when the target normal is further than this from the line of sight
   // chessboard
-  bool chessboard_sb = true;        // findChessboardCornersSB (true) or findChessboardCorners + cornerSubPix
-  bool chessboard_sb_accuracy = false;  // SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
-  bool chessboard_fast_check = true;   // classic only: CALIB_CB_FAST_CHECK, quick rejection of boardless images
-  int subpix_window_px = 5;            // cornerSubPix half window (px), capped at 40% of a square; 0: none
+  bool chessboard_sb = true;              // findChessboardCornersSB (true) or findChessboardCorners + cornerSubPix
+  bool chessboard_sb_accuracy = false;    // SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
+  bool chessboard_fast_check = true;      // classic only: CALIB_CB_FAST_CHECK, quick rejection of boardless images
+  int subpix_window_px = 5;               // cornerSubPix half window (px), capped at 40% of a square; 0: none
   int chessboard_search_width_px = 1000;  // search wider images scaled down to this width (0: full size)
   // apriltag_grid
   int min_tags = 1;                 // fewer tags of the board seen: rejected (too few corners)

@@ -9,8 +9,8 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
-#include <opencv2/core.hpp>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "handeye_ata/detection/camera_model.h"

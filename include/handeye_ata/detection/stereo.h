@@ -19,10 +19,10 @@ namespace handeye_ata {
 
 /// Every key of config/target_detector.yaml's `stereo_check:` block, with the same defaults.
 struct StereoCheckOptions {
-  bool enabled = false;                  // check the pair against left_T_right
+  bool enabled = false;  // check the pair against left_T_right
   Eigen::Isometry3d left_T_right = Eigen::Isometry3d::Identity();
-  double max_rotation_deg = 0.5;         // reject pairs whose poses disagree by more than this (deg)
-  double max_translation_m = 0.002;      // ... or by more than this (m)
+  double max_rotation_deg = 0.5;     // reject pairs whose poses disagree by more than this (deg)
+  double max_translation_m = 0.002;  // ... or by more than this (m)
 };
 
 /// Reads a `stereo_check:` mapping {enabled, left_T_right: {translation, rotation: [qx, qy, qz, qw]},
@@ -32,9 +32,9 @@ StereoCheckOptions parseStereoCheckOptions(const YAML::Node& node, const std::st
 
 struct StereoDetection {
   Detection left, right;
-  bool ok = false;      // both detections ok and, when checked, consistent
-  std::string reason;   // why not ok
-  bool checked = false; // the consistency check ran (both poses found and the check enabled)
+  bool ok = false;       // both detections ok and, when checked, consistent
+  std::string reason;    // why not ok
+  bool checked = false;  // the consistency check ran (both poses found and the check enabled)
   double rotation_difference_deg = 0.0;
   double translation_difference_m = 0.0;
 };

@@ -6,11 +6,11 @@
 #include <optional>
 #include <string>
 
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/pairing.h"
 #include "handeye_ata/core/time_offset.h"
-#include "handeye_ata/io/next_pose_settings.h"
 #include "handeye_ata/core/types.h"
+#include "handeye_ata/io/next_pose_settings.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 namespace handeye_ata {
 
@@ -27,7 +27,7 @@ struct NodeSettings {
   std::string robot_pose_topic = "robot_pose";   // when robot_source is topic
   PoseSource target_source = PoseSource::Topic;  // tf: camera -> target from TF (aruco_ros, apriltag_ros)
   std::string target_pose_topic = "target_pose";
-  std::string target_pose_right_topic;           // empty = mono
+  std::string target_pose_right_topic;  // empty = mono
   // The stereo extrinsic from the calibration's rectification (core/rectification.h): both cameras' camera_info.
   std::string camera_info_topic;        // left camera_info (its R)
   std::string camera_right_info_topic;  // right camera_info (its R and P)
@@ -54,7 +54,7 @@ struct NodeSettings {
   // The compute service: absolute, relative (to the node's namespace) or ~private (easy_handeye's layout).
   std::string compute_service = "/compute_handeye";
 
-  CalibrationOptions solver;  // solver_config file, then the `solver` mapping on top
+  CalibrationOptions solver;   // solver_config file, then the `solver` mapping on top
   NextPoseSettings next_pose;  // the next-best-pose suggestion (io/next_pose_settings.h)
 
   bool stereo() const { return !target_pose_right_topic.empty() && !frames.camera_right.empty(); }

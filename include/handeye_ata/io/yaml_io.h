@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/types.h"
 #include "handeye_ata/core/yaml_util.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 namespace handeye_ata {
 
@@ -36,7 +36,7 @@ struct ResultFile {
   int samples_used = 0;
   double rms_rotation_deg = 0.0;
   double rms_translation_mm = 0.0;
-  std::optional<Eigen::Vector3d> sigma_rotation_deg;    // 1-sigma per parent axis, when the file has it
+  std::optional<Eigen::Vector3d> sigma_rotation_deg;  // 1-sigma per parent axis, when the file has it
   std::optional<Eigen::Vector3d> sigma_translation_mm;
   // Stereo results: the right camera's transform (static TF parent_frame -> child_frame_right) and the
   // extrinsic used.

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "handeye_ata/pipeline/consensus.h"
 #include "handeye_ata/core/motions.h"
 #include "handeye_ata/core/time_offset.h"
-#include "handeye_ata/pipeline/stereo.h"
 #include "handeye_ata/core/types.h"
+#include "handeye_ata/pipeline/consensus.h"
+#include "handeye_ata/pipeline/stereo.h"
 #include "handeye_ata/pipeline/validation.h"
 #include "handeye_ata/solvers/refine.h"
 #include "handeye_ata/solvers/solver.h"
@@ -30,17 +30,17 @@ std::string toString(StereoMode mode);
 StereoMode parseStereoMode(const std::string& text);
 
 struct CalibrationOptions {
-  std::string method = "ata";           // a name of solverNames()
+  std::string method = "ata";  // a name of solverNames()
   Refinement refine = Refinement::Auto;
   StereoMode stereo = StereoMode::Auto;
-  std::string ata_init = "identity";    // ATA's starting point: identity or another method's name
+  std::string ata_init = "identity";  // ATA's starting point: identity or another method's name
   MotionOptions motions;
   SolverOptions solver;
   RefineOptions refinement;
-  double min_axis_spread_deg = 2.0;     // below this, the rotation axes are called parallel (an error)
-  double rotation_tolerance = 1e-6;     // max |R^T R - I| entry accepted as a rotation
-  OutlierOptions outliers;              // the consensus step (consensus.h)
-  ValidationOptions validation;         // Eq. 30 cross-validation (validation.h)
+  double min_axis_spread_deg = 2.0;  // below this, the rotation axes are called parallel (an error)
+  double rotation_tolerance = 1e-6;  // max |R^T R - I| entry accepted as a rotation
+  OutlierOptions outliers;           // the consensus step (consensus.h)
+  ValidationOptions validation;      // Eq. 30 cross-validation (validation.h)
   // A given stereo extrinsic further than this many expected sigmas from the one the samples imply is
   // reported as wrong (stereo.h).
   double stereo_check_threshold = 5.0;
@@ -105,8 +105,8 @@ struct CalibrationResult {
   std::string method;
   Refinement refine = Refinement::None;
   bool stereo = false;
-  int samples_used = 0;    // after the consensus step
-  int samples_total = 0;   // in the SampleSet
+  int samples_used = 0;   // after the consensus step
+  int samples_total = 0;  // in the SampleSet
   MotionStats motions;
   std::vector<SampleResidual> residuals;  // the samples used (index into SampleSet::samples)
   double rms_rotation_deg = 0.0;
@@ -139,7 +139,7 @@ struct CalibrationResult {
   NoiseSigmas sigmas;   // the ones the refinement used: estimated (sigmas auto / prior) or as given (fixed)
   NoiseEstimate noise;  // what the estimate says about each group (pose and reprojection refinements)
   std::optional<StartComparison> start_check;  // set when the refined result was checked against its start
-  RobustLoss robust_loss = RobustLoss::None;  // the refinement's loss and its scale (refine.h)
+  RobustLoss robust_loss = RobustLoss::None;   // the refinement's loss and its scale (refine.h)
   double robust_scale = 0.0;
   std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements
   MotionDiagnostics diagnostics;

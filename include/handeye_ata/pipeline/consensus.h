@@ -29,16 +29,16 @@
 namespace handeye_ata {
 
 struct OutlierOptions {
-  bool reject = true;       // run the consensus step
-  double threshold = 5.0;   // outlier beyond this many times the median distance (rotation or translation)
-  int hypotheses = 100;     // most minimal-subset hypotheses tried
-  int min_samples = 6;      // fewer samples: skipped (too few to tell who disagrees)
+  bool reject = true;      // run the consensus step
+  double threshold = 5.0;  // outlier beyond this many times the median distance (rotation or translation)
+  int hypotheses = 100;    // most minimal-subset hypotheses tried
+  int min_samples = 6;     // fewer samples: skipped (too few to tell who disagrees)
 };
 
 struct Consensus {
-  bool applied = false;     // false when skipped (see note)
-  std::string note;         // why it was skipped or found no consensus; empty otherwise
-  std::vector<int> inliers;   // indices into the input lists
+  bool applied = false;      // false when skipped (see note)
+  std::string note;          // why it was skipped or found no consensus; empty otherwise
+  std::vector<int> inliers;  // indices into the input lists
   std::vector<int> outliers;
   // Per input sample: distance of its implied target pose from the consensus model's.
   std::vector<double> rotation_deg;

@@ -24,9 +24,9 @@ struct StereoModel {
 struct Fit {
   MotionSet motions;
   SolverOutput solved;
-  Refinement refine = Refinement::None;  // the one that ran
-  std::optional<RefineOutput> pose_stage;  // reprojection: the pose refinement it started from
-  std::optional<RefineOutput> refined;     // the last refinement
+  Refinement refine = Refinement::None;                           // the one that ran
+  std::optional<RefineOutput> pose_stage;                         // reprojection: the pose refinement it started from
+  std::optional<RefineOutput> refined;                            // the last refinement
   Eigen::Isometry3d closed_form = Eigen::Isometry3d::Identity();  // parent_T_camera of the method alone
   Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d anchor_T_target = Eigen::Isometry3d::Identity();

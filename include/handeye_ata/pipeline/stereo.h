@@ -30,14 +30,14 @@ StereoExtrinsicEstimate estimateStereoExtrinsic(const std::vector<Eigen::Isometr
 
 /// The given extrinsic against the one the samples imply.
 struct StereoCheck {
-  double rotation_deg = 0.0;      // distance of the given extrinsic from the samples' estimate
+  double rotation_deg = 0.0;  // distance of the given extrinsic from the samples' estimate
   double translation_mm = 0.0;
   // 1-sigma per axis expected for that distance: the extrinsic's own noise (stereo sigmas) and the
   // estimate's, from the spread of the E_i over sqrt(samples).
   double expected_rotation_deg = 0.0;
   double expected_translation_mm = 0.0;
-  double threshold = 0.0;         // in those sigmas
-  bool consistent = true;         // both distances within threshold * expected
+  double threshold = 0.0;  // in those sigmas
+  bool consistent = true;  // both distances within threshold * expected
 };
 
 /// `sigma_rotation_deg` / `sigma_translation_m`: the stereo calibration's accuracy (NoiseSigmas).

@@ -36,9 +36,9 @@ struct SamplePrediction {
 };
 
 struct Validation {
-  std::string scheme;        // "leave-one-out" or "10-fold"
+  std::string scheme;  // "leave-one-out" or "10-fold"
   int folds = 0;
-  int failed_folds = 0;      // folds whose calibration failed (too few motions without them)
+  int failed_folds = 0;  // folds whose calibration failed (too few motions without them)
   std::vector<SamplePrediction> predictions;
   double mean_rotation_deg = 0.0, median_rotation_deg = 0.0, max_rotation_deg = 0.0;
   double mean_translation_mm = 0.0, median_translation_mm = 0.0, max_translation_mm = 0.0;

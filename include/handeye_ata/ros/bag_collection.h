@@ -17,12 +17,12 @@ namespace handeye_ata {
 struct BagCollection {
   SampleSet samples;
   PairingStats stats;
-  std::string stereo_source;  // where the stereo extrinsic came from ("" = none)
-  std::string tf_problem;     // the TF lookup failures left at the end (robot, target), if any
-  std::vector<std::string> problems;  // every input problem left at the end (SampleCollector::problems)
-  int messages_read = 0;      // messages on the topics the settings name
-  int wrong_type = 0;         // pose-topic messages of a type the topic does not take
-  std::string wrong_type_problem;  // why the last of them was refused
+  std::string stereo_source;                 // where the stereo extrinsic came from ("" = none)
+  std::string tf_problem;                    // the TF lookup failures left at the end (robot, target), if any
+  std::vector<std::string> problems;         // every input problem left at the end (SampleCollector::problems)
+  int messages_read = 0;                     // messages on the topics the settings name
+  int wrong_type = 0;                        // pose-topic messages of a type the topic does not take
+  std::string wrong_type_problem;            // why the last of them was refused
   double first_time = 0.0, last_time = 0.0;  // record times of the messages read
   // Images (BagImages): what the offline detector saw, counted as the target_detector node counts them.
   bool stereo_images = false;

@@ -30,9 +30,9 @@
 #include "handeye_ata/FileOperation.h"
 #include "handeye_ata/ListSamples.h"
 #include "handeye_ata/RemoveSample.h"
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/sample_store.h"
+#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/ros/next_pose_advisor.h"
 #include "handeye_ata/ros/sample_collector.h"
 
@@ -82,7 +82,7 @@ class CalibratorNode {
 
   std::mutex take_mutex_;  // one ~take_sample at a time (each waits for its own next pair)
   std::mutex tf_mutex_;    // the static broadcaster, shared by concurrent /compute_handeye calls
-  std::mutex mutex_;  // guards everything below except the ROS handles
+  std::mutex mutex_;       // guards everything below except the ROS handles
   std::condition_variable taken_cv_;
   SampleCollector collector_;
   SampleStore store_;
@@ -90,8 +90,8 @@ class CalibratorNode {
   int clock_jumps_reported_ = 0;
   std::optional<CalibrationResult> last_result_;
   std::string last_write_error_;
-  int observations_seen_ = 0;            // camera observations counted at the last status tick...
-  ros::WallTime last_observation_wall_;  // ...and when that count last changed
+  int observations_seen_ = 0;                         // camera observations counted at the last status tick...
+  ros::WallTime last_observation_wall_;               // ...and when that count last changed
   std::map<std::string, std::string> type_problems_;  // pose topic -> why its messages are refused (wrong type)
   std::vector<std::string> logged_problems_;          // the collector's problems as last logged
 
@@ -104,7 +104,7 @@ class CalibratorNode {
   std::unique_ptr<ros::AsyncSpinner> service_spinner_;
   std::vector<ros::ServiceServer> services_;
   std::unique_ptr<NextPoseAdvisor> advisor_;  // the next-best pose (its own thread and lock)
-  std::string compute_service_;  // the compute service's resolved name
+  std::string compute_service_;               // the compute service's resolved name
 };
 
 }  // namespace handeye_ata

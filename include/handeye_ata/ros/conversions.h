@@ -22,12 +22,12 @@
 #include "handeye_ata/Status.h"
 #include "handeye_ata/StereoTargetDetection.h"
 #include "handeye_ata/TargetDetection.h"
-#include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/core/pairing.h"
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/detector.h"
 #include "handeye_ata/detection/stereo.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/calibration.h"
 
 namespace handeye_ata {
 
@@ -122,7 +122,6 @@ geometry_msgs::TransformStamped toTransformStamped(const ResultFile& result, con
 /// A pose as PoseStamped in `frame` (the target pose a detector publishes).
 geometry_msgs::PoseStamped toPoseStamped(const Eigen::Isometry3d& frame_T_pose, const std::string& frame,
                                          const ros::Time& stamp);
-
 
 /// A parameter tree (what ros::param::get returns for a namespace, as rosparam loads a YAML file) as YAML,
 /// so that the core's YAML readers parse node parameters and files the same way.

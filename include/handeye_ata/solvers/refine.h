@@ -61,7 +61,7 @@ struct RefineOptions {
 struct RefineOutput {
   Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d anchor_T_target = Eigen::Isometry3d::Identity();  // `pose` only
-  std::vector<Eigen::Isometry3d> base_T_effector;                    // `pose` only: estimated true poses
+  std::vector<Eigen::Isometry3d> base_T_effector;                     // `pose` only: estimated true poses
   double initial_cost = 0.0;
   double final_cost = 0.0;
   int iterations = 0;

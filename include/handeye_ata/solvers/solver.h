@@ -34,7 +34,7 @@ struct SolverOptions {
 
 struct SolverOutput {
   Eigen::Isometry3d camera_T_parent = Eigen::Isometry3d::Identity();  // X of Eq. 2
-  int iterations = 0;  // 0 for closed-form methods
+  int iterations = 0;                                                 // 0 for closed-form methods
   bool converged = true;
 };
 

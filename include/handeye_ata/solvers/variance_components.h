@@ -52,16 +52,16 @@ struct Statistics {
   std::vector<int> rows;       // per group
   std::vector<double> sum_squares;
   std::vector<double> redundancy;
-  Eigen::MatrixXd helmert;     // groups x groups, when asked for
+  Eigen::MatrixXd helmert;  // groups x groups, when asked for
 };
 
 /// The Gauss-Newton step of the same whitened problem, -(J^T J)^-1 J^T r, by the same Schur complement:
 /// S dy = -g_y + sum_i W_i^T U_i^-1 g_xi, dx_i = U_i^-1 (-g_xi - W_i dy) (g = J^T r). It lets the variance
 /// components move the solution with each new set of weights without another solver run.
 struct Step {
-  Eigen::VectorXd dy;                  // p
+  Eigen::VectorXd dy;                           // p
   std::vector<Eigen::Matrix<double, 6, 1>> dx;  // per sample
-  std::vector<double> sum_squares;     // per group, of the residuals after the step (r + J d, linearised)
+  std::vector<double> sum_squares;              // per group, of the residuals after the step (r + J d, linearised)
 };
 
 /// `step` (optional) receives the Gauss-Newton step.
