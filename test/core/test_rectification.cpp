@@ -3,6 +3,7 @@
 // linked into this test only).
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <random>

@@ -5,6 +5,7 @@
 #include <camera_calibration_parsers/parse.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <cstdio>
 #include <fstream>
 #include <opencv2/calib3d.hpp>
