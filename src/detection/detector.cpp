@@ -479,7 +479,7 @@ std::optional<Eigen::Isometry3d> roughPose(Detection points, const PinholeCamera
 }
 
 // The inner corners between the markers seen. OpenCV 4.6's interpolateCornersCharuco is not used: it misplaces
-// corners (opencv_contrib issues 3301, 3367) and returns them half a pixel off the pixel-centre convention of
+// corners (opencv_contrib#3301 and #3367) and returns them half a pixel off the pixel-centre convention of
 // cornerSubPix and the camera calibration (measured). Instead the board's pose from the marker corners predicts
 // each inner corner through the camera model and cornerSubPix refines it; the pose of those corners then predicts
 // them again (the markers' own corners are less accurate) for a second refinement.
