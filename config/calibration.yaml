@@ -26,6 +26,12 @@ never_worse: true           # keep the closed-form result when the refined one p
                             # worse (needs validation.enabled; both are reported)
 never_worse_margin: 0.05    # ...by more than this fraction (unitless)...
 never_worse_sigmas: 2.0     # ...and by more than this many standard errors, sample by sample (unitless)
+reprojection_check: true    # refine auto with corners: also run the pose refinement, and use it when the
+                            # reprojection one predicts held-out samples worse by never_worse_margin and
+                            # never_worse_sigmas (lens distortion the camera model lacks, a board that is not
+                            # flat: errors the corners' noise does not explain; needs validation.enabled)
+never_worse_min_samples: 6  # both checks are skipped with fewer samples (their folds could not tell two
+                            # results apart)
 stereo_check_threshold: 5.0 # a given stereo extrinsic further than this many expected sigmas (unitless) from
                             # the one the samples imply is reported as wrong
 

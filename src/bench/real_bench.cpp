@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -19,6 +20,7 @@
 #include "handeye_ata/bench/stats.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
 #include "handeye_ata/pipeline/validation.h"
 
 namespace handeye_ata {
@@ -163,6 +165,29 @@ std::vector<std::pair<Config, NoiseSigmas>> withSigmas(const Case& rc, const std
   return table;
 }
 
+// The paper's test of a difference (its ANOVA), sample by sample: mean over the samples both predicted of a's
+// held-out error minus b's, in standard errors of that mean (positive: a predicts worse); rotation, translation.
+std::pair<double, double> pairedDifference(const Validation& a, const Validation& b) {
+  std::vector<double> dr, dt;
+  for (const SamplePrediction& p : a.predictions) {
+    for (const SamplePrediction& q : b.predictions) {
+      if (p.index != q.index) continue;
+      dr.push_back(p.rotation_deg - q.rotation_deg);
+      dt.push_back(p.translation_mm - q.translation_mm);
+    }
+  }
+  auto inStandardErrors = [](const std::vector<double>& d) {
+    if (d.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+    double mean = 0.0, var = 0.0;
+    for (double x : d) mean += x;
+    mean /= d.size();
+    for (double x : d) var += (x - mean) * (x - mean);
+    const double se = std::sqrt(var / (d.size() - 1) / d.size());
+    return se > 0.0 ? mean / se : 0.0;
+  };
+  return {inStandardErrors(dr), inStandardErrors(dt)};
+}
+
 // Every configuration on every sample of the data set: the target-in-base spread, the Eq. 30 validation,
 // the data set's own metrics; the default configuration's noise estimate for the next table.
 NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
@@ -171,15 +196,22 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
   const Metrics m = metricsOf(d, md);
   std::fprintf(md,
                "| configuration | residual RMS deg | residual RMS mm | validation deg | validation mm |%s rejected | "
-               "ms | %s | %s |\n",
+               "ms | %s | %s | default minus this, SE (deg, mm) |\n",
                set.camera_info ? " validation px |" : "", m.name1.c_str(), m.name2.c_str());
-  std::fprintf(md, "|---|---|---|---|---|%s---|---|---|---|\n", set.camera_info ? "---|" : "");
+  std::fprintf(md, "|---|---|---|---|---|%s---|---|---|---|---|\n", set.camera_info ? "---|" : "");
   std::vector<int> all(set.samples.size());
   std::iota(all.begin(), all.end(), 0);
   const std::string default_name = ours("ata", false, Refinement::Pose, Sigmas::Auto).name;
   CalibrationOptions fold = rc.options;
   fold.validation.enabled = false;  // a fold's calibration needs no cross-validation of its own
   NoiseEstimate noise;
+  auto validate = [&](const Config& c, const NoiseSigmas& sig) {
+    return crossValidate(
+        set, all, [&](const std::vector<int>& train) { return fitConfig(c, subset(set, train), sig, fold); },
+        ValidationOptions());
+  };
+  const std::optional<Validation> reference =  // the default configuration's
+      validate(ours("ata", false, Refinement::Pose, Sigmas::Auto), NoiseSigmas());
   for (const auto& [c, sig] : withSigmas(rc, fullConfigs())) {
     const Outcome out = run(c, set, sig, nullptr, rc.options);
     if (!out.ok) {
@@ -190,17 +222,19 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
     if (c.name == default_name) noise = out.noise;
     double rms_deg, rms_mm, med_mm;
     spread(set, out.parent_T_camera, &rms_deg, &rms_mm, &med_mm);
-    const NoiseSigmas fold_sigmas = sig;
-    const Validation v = crossValidate(
-        set, all, [&](const std::vector<int>& train) { return fitConfig(c, subset(set, train), fold_sigmas, fold); },
-        ValidationOptions());
+    const Validation v = c.name == default_name && reference ? *reference : validate(c, sig);
     double a = 0, b = 0;
     metricValues(d, out, med_mm, &a, &b);
     std::fprintf(md, "| %s | %.3f | %.2f | %.3f | %.2f |", c.name.c_str(), rms_deg, rms_mm, v.median_rotation_deg,
                  v.median_translation_mm);
     if (set.camera_info) std::fprintf(md, " %.2f |", v.median_pixels.value_or(NAN));
-    std::fprintf(md, " %d | %.1f | %.4g | %s |\n", out.rejected, out.ms, a,
-                 m.name2.empty() ? "" : std::to_string(b).c_str());
+    std::string paired;
+    if (reference && c.name != default_name) {
+      const auto [r, t] = pairedDifference(*reference, v);
+      paired = formatFixed(r, 2) + ", " + formatFixed(t, 2);
+    }
+    std::fprintf(md, " %d | %.1f | %.4g | %s | %s |\n", out.rejected, out.ms, a,
+                 m.name2.empty() ? "" : std::to_string(b).c_str(), paired.c_str());
     std::fprintf(full, "%s,%s,1,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.4g,%.6g,%.6g\n", d.name.c_str(), c.name.c_str(), rms_deg,
                  rms_mm, v.median_rotation_deg, v.median_translation_mm, v.median_pixels.value_or(NAN), out.rejected,
                  out.ms, a, b);
@@ -329,7 +363,10 @@ void writeIntro(const BenchArgs& args, FILE* md) {
                "target-in-base spread for eye-in-hand); validation = Eq. 30 prediction error of held-out camera poses "
                "(leave-one-out up to 20 samples, 10-fold above), medians over samples; pixels project the "
                "target's points with the data set's intrinsics (Tabb only; against the measured pose, no "
-               "corners come with the data). The random subsets run without the cross-validation inside the "
+               "corners come with the data); the last column is the default's held-out error minus that row's, "
+               "sample by sample, averaged, in standard errors of that mean (rotation, translation): above 2 the "
+               "default predicts worse beyond the chance of the samples, below -2 better. The random subsets run "
+               "without the cross-validation inside the "
                "calibration: their unused samples are the validation.\n\n",
                args.datasets_dir.c_str());
 }

@@ -543,6 +543,18 @@ std::string resultToYaml(const CalibrationResult& r) {
     emitMedians(out, "closed_form", c.closed_form);
     out << YAML::EndMap;
   }
+  if (r.refinement_check) {
+    const RefinementCheck& c = *r.refinement_check;
+    out << YAML::Key << "refinement_check" << YAML::Value << YAML::BeginMap;
+    out << YAML::Comment("refine auto: the reprojection refinement against the pose refinement, by Eq. 30 (medians)");
+    out << YAML::Key << "kept" << YAML::Value << (c.kept_reprojection ? "reprojection" : "pose");
+    out << YAML::Key << "score" << YAML::Value << c.score;
+    out << YAML::Key << "difference_sigmas" << YAML::Value << c.difference_sigmas;
+    out << YAML::Key << "reason" << YAML::Value << c.reason;
+    emitMedians(out, "reprojection", c.reprojection);
+    emitMedians(out, "pose", c.pose);
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "verdict" << YAML::Value << r.diagnostics.verdict;
   out << YAML::Key << "axis_spread_deg" << YAML::Value << r.diagnostics.axis_spread_deg;

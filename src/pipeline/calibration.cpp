@@ -298,6 +298,7 @@ struct Job {
   std::optional<StereoModel> stereo;
   Consensus consensus;
   Fit fit;
+  std::optional<Validation> validated;  // the Eq. 30 cross-validation of `fit` as it is, when already run
 };
 
 CalibrationResult resultHeader(const SampleSet& set, const CalibrationOptions& options) {
@@ -478,6 +479,7 @@ void chooseInseparableSplits(Job* job) {
       }
     }
     job->fit = refitWithSigmas(job->set, use, job->stereo, options, job->fit, split(best_share), true);
+    job->validated.reset();
     job->result.noise.notes.push_back(names + ": split chosen by the Eq. 30 cross-validation among robot shares of " +
                                       formatList(options.split_shares, 2) + ": " + formatFixed(best_share, 2) +
                                       " (it moves the hand-eye transform by " + formatFixed(effect, 2) + " sigmas)");
@@ -530,6 +532,59 @@ void fillResiduals(Job* job) {
   rms(result.residuals_right, &result.rms_right_rotation_deg, &result.rms_right_translation_mm);
 }
 
+// The calibration of a fold for the Eq. 30 cross-validation: `refine`, with the sigmas `fit` estimated on every
+// sample (the pose and reprojection refinements) as they are.
+SubsetCalibration refitter(const Job* job, Refinement refine, const Fit& fit) {
+  std::optional<NoiseSigmas> sigmas;
+  if ((refine == Refinement::Pose || refine == Refinement::Reprojection) && fit.refined) sigmas = fit.refined->sigmas;
+  return [job, refine, sigmas](const std::vector<int>& train) {
+    FitSettings settings;
+    settings.refine = refine;
+    settings.covariance = false;
+    settings.fixed_sigmas = sigmas;
+    const Fit f = fitSamples(job->set, train, job->stereo, job->options, settings, nullptr);
+    return TrainedModel{f.parent_T_camera, f.anchor_T_target};
+  };
+}
+
+// refine auto with corners: the pose refinement instead of the reprojection one when the latter predicts
+// held-out samples worse beyond the folds' chance (RefinementCheck).
+void checkReprojectionAgainstPose(Job* job) {
+  const CalibrationOptions& options = job->options;
+  const std::vector<int>& use = job->consensus.inliers;
+  if (!options.reprojection_check || !options.validation.enabled || options.refine != Refinement::Auto ||
+      job->fit.refine != Refinement::Reprojection || !job->fit.refined ||
+      static_cast<int>(use.size()) < options.never_worse_min_samples) {
+    return;
+  }
+  FitSettings settings;
+  settings.refine = Refinement::Pose;
+  Fit pose = fitSamples(job->set, use, job->stereo, options, settings, nullptr);
+  RefinementCheck c;
+  c.reprojection = crossValidate(job->set, use, refitter(job, Refinement::Reprojection, job->fit), options.validation);
+  c.pose = crossValidate(job->set, use, refitter(job, Refinement::Pose, pose), options.validation);
+  c.score = predictionScore(c.reprojection, c.pose);
+  c.difference_sigmas = predictionDifference(c.reprojection, c.pose);
+  c.kept_reprojection =
+      !(c.score > 1.0 + options.never_worse_margin && c.difference_sigmas > options.never_worse_sigmas);
+  const std::string ratio = formatFixed(c.score, 3) + " of the pose refinement's (" +
+                            predictionSummary(c.reprojection) + " against " + predictionSummary(c.pose) + ")";
+  if (c.kept_reprojection) {
+    c.reason = "kept the reprojection refinement: it predicts held-out samples at " + ratio;
+    job->validated = c.reprojection;
+  } else {
+    c.reason = "used the pose refinement: the reprojection refinement predicts held-out samples at " + ratio +
+               ", worse by more than " + formatFixed(100 * options.never_worse_margin, 0) + " % and " +
+               formatFixed(c.difference_sigmas, 1) + " standard errors";
+    job->warnings.push_back(c.reason +
+                            ": something besides the corners' noise moves the target's pose in the images (lens "
+                            "distortion the camera model lacks, a board that is not flat, blur)");
+    job->fit = std::move(pose);
+    job->validated = c.pose;
+  }
+  job->result.refinement_check = std::move(c);
+}
+
 // Eq. 30 cross-validation of the result, the folds refitting with the sigmas estimated on every sample; then
 // the refined result against the closed-form one it started from (never worse than the start).
 void crossValidateResult(Job* job) {
@@ -537,22 +592,17 @@ void crossValidateResult(Job* job) {
   if (!options.validation.enabled) return;
   const std::vector<int>& use = job->consensus.inliers;
   const Fit& fit = job->fit;
-  auto refitter = [&](Refinement refine) -> SubsetCalibration {
-    return [&, refine](const std::vector<int>& train) {
-      FitSettings settings;
-      settings.refine = refine;
-      settings.covariance = false;
-      if (refine == Refinement::Pose || refine == Refinement::Reprojection) settings.fixed_sigmas = fit.refined->sigmas;
-      const Fit f = fitSamples(job->set, train, job->stereo, options, settings, nullptr);
-      return TrainedModel{f.parent_T_camera, f.anchor_T_target};
-    };
-  };
-  job->result.validation = crossValidate(job->set, use, refitter(fit.refine), options.validation);
-  if (!options.never_worse || fit.refine == Refinement::None) return;
+  job->result.validation = job->validated
+                               ? *job->validated
+                               : crossValidate(job->set, use, refitter(job, fit.refine, fit), options.validation);
+  if (!options.never_worse || fit.refine == Refinement::None ||
+      static_cast<int>(use.size()) < options.never_worse_min_samples) {
+    return;
+  }
 
   StartComparison c;
   c.refined = *job->result.validation;
-  c.closed_form = crossValidate(job->set, use, refitter(Refinement::None), options.validation);
+  c.closed_form = crossValidate(job->set, use, refitter(job, Refinement::None, fit), options.validation);
   c.score = predictionScore(c.refined, c.closed_form);
   c.difference_sigmas = predictionDifference(c.refined, c.closed_form);
   c.kept_refined = !(c.score > 1.0 + options.never_worse_margin && c.difference_sigmas > options.never_worse_sigmas);
@@ -656,11 +706,12 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   const auto t0 = std::chrono::steady_clock::now();
   validateSamples(set, options.rotation_tolerance);
   findSolver(options.method);  // an unknown method fails before any work
-  Job job{set, options, resultHeader(set, options), {}, std::nullopt, Consensus(), Fit()};
+  Job job{set, options, resultHeader(set, options), {}, std::nullopt, Consensus(), Fit(), std::nullopt};
   chooseCameras(&job);
   runConsensus(&job);
   checkGivenExtrinsic(&job);
   job.fit = fitSamples(set, job.consensus.inliers, job.stereo, options, mainFitSettings(&job), &job.result.diagnostics);
+  checkReprojectionAgainstPose(&job);
   chooseInseparableSplits(&job);
   takeFit(&job);
   fillResiduals(&job);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/pipeline/calibration.h"
@@ -359,6 +360,96 @@ TEST(Calibration, AutoRefinementUsesTheCornersWhenEverySampleHasThem) {
   EXPECT_TRUE(warned);
   o.refine = Refinement::Reprojection;
   EXPECT_TRUE(contains(errorOf(no_model, o), "refine reprojection needs the samples file's camera_info"));
+}
+
+// The corners of a sample as a camera sees them when its pose is off by more than their own noise explains
+// (as with lens distortion the camera model lacks): projected from the noisy camera pose, plus `pixel_px`.
+SyntheticData posesNoisierThanTheirCorners(int poses, double pixel_px, uint64_t seed) {
+  SyntheticOptions so = test::noiseFreeOptions(
+      handeye_ata::Setup::EyeInHand, makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)),
+      poses, seed);
+  so.motion_rotation_deg = 5.0;
+  so.motion_translation_m = 0.005;
+  so.robot_noise_rotation_deg = 0.02;
+  so.robot_noise_translation_m = 0.0001;
+  so.camera_noise_rotation_deg = 0.5;
+  so.camera_noise_translation_m = 0.0005;
+  so.target_distance_m = 0.6;
+  so.pixels = true;  // pixel_noise_px 0: the corners follow the noisy camera poses exactly
+  SyntheticData d = generateSynthetic(so);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, pixel_px);
+  for (Sample& s : d.samples.samples) {
+    for (Eigen::Vector2d& c : s.corners) c += Eigen::Vector2d(noise(rng), noise(rng));
+  }
+  return d;
+}
+
+TEST(Calibration, AutoRefinementTakesThePoseRefinementWhenTheCornersDoNotExplainThePoses) {
+  const SyntheticData d = posesNoisierThanTheirCorners(12, 0.1, 5);
+  const CalibrationResult r = calibrate(d.samples, CalibrationOptions());
+  ASSERT_TRUE(r.refinement_check.has_value());
+  const RefinementCheck& c = *r.refinement_check;
+  EXPECT_FALSE(c.kept_reprojection) << c.reason;
+  EXPECT_EQ(r.refine, Refinement::Pose);
+  EXPECT_GT(c.score, 1.05);
+  EXPECT_GT(c.difference_sigmas, 2.0);
+  EXPECT_TRUE(contains(c.reason, "used the pose refinement")) << c.reason;
+  bool warned = false;
+  for (const auto& w : r.diagnostics.warnings) warned |= contains(w, "besides the corners' noise");
+  EXPECT_TRUE(warned);
+  // The result is the pose refinement's, with its noise model and its cross-validation.
+  CalibrationOptions pose;
+  pose.refine = Refinement::Pose;
+  const CalibrationResult p = calibrate(d.samples, pose);
+  EXPECT_POSE_NEAR(r.parent_T_camera, p.parent_T_camera, 1e-9, 1e-9);
+  EXPECT_FALSE(r.noise[NoiseGroup::Pixel].present);
+  ASSERT_TRUE(r.validation.has_value());
+  EXPECT_DOUBLE_EQ(*r.validation->median_pixels, *c.pose.median_pixels);
+  // Asked for by name, or with the check off, the reprojection refinement is what runs.
+  CalibrationOptions off;
+  off.reprojection_check = false;
+  EXPECT_EQ(calibrate(d.samples, off).refine, Refinement::Reprojection);
+  CalibrationOptions named;
+  named.refine = Refinement::Reprojection;
+  const CalibrationResult n = calibrate(d.samples, named);
+  EXPECT_EQ(n.refine, Refinement::Reprojection);
+  EXPECT_FALSE(n.refinement_check.has_value());
+  // The likelihood that describes these samples is also the one nearer the truth (here several times nearer).
+  auto rotation_error = [&](const CalibrationResult& x) {
+    return logSO3(x.parent_T_camera.linear() * d.parent_T_camera.linear().transpose()).norm();
+  };
+  auto translation_error = [&](const CalibrationResult& x) {
+    return (x.parent_T_camera.translation() - d.parent_T_camera.translation()).norm();
+  };
+  EXPECT_LT(2.0 * rotation_error(r), rotation_error(n));
+  EXPECT_LT(2.0 * translation_error(r), translation_error(n));
+}
+
+TEST(Calibration, AutoRefinementKeepsThePixelsWhenTheyExplainThePoses) {
+  // Corners with noise of their own only: the pixel likelihood is the right one, and it is kept.
+  SyntheticOptions so = test::noiseFreeOptions(
+      handeye_ata::Setup::EyeInHand, makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 16);
+  so.motion_rotation_deg = 5.0;
+  so.motion_translation_m = 0.005;
+  so.robot_noise_rotation_deg = 0.05;
+  so.robot_noise_translation_m = 0.0002;
+  so.target_distance_m = 0.4;
+  so.pixels = true;
+  so.pixel_noise_px = 0.3;
+  const SyntheticData d = generateSynthetic(so);
+  const CalibrationResult r = calibrate(d.samples, CalibrationOptions());
+  ASSERT_TRUE(r.refinement_check.has_value());
+  EXPECT_TRUE(r.refinement_check->kept_reprojection) << r.refinement_check->reason;
+  EXPECT_EQ(r.refine, Refinement::Reprojection);
+  EXPECT_TRUE(contains(r.refinement_check->reason, "kept the reprojection refinement"));
+  // With fewer samples than never_worse_min_samples neither check runs.
+  SampleSet five = d.samples;
+  five.samples.resize(5);
+  const CalibrationResult few = calibrate(five, CalibrationOptions());
+  EXPECT_FALSE(few.refinement_check.has_value());
+  EXPECT_FALSE(few.start_check.has_value());
+  EXPECT_TRUE(few.validation.has_value());
 }
 
 TEST(Calibration, EstimatedSigmasAreReportedAndUsedByTheVerdict) {

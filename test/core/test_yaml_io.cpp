@@ -2,6 +2,7 @@
 // the field and the reason.
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
@@ -377,6 +378,34 @@ TEST(ResultFile, StereoConsensusAndValidationFieldsRoundTrip) {
   EXPECT_NEAR(*back.validation_median_translation_mm, r.validation->median_translation_mm, 1e-9);
   ASSERT_TRUE(back.validation_median_pixels.has_value());
   EXPECT_TRUE(back.sigma_translation_mm.has_value());
+}
+
+TEST(ResultFile, TheRefinementChecksAreWrittenWithWhatWasKept) {
+  const SyntheticData d = generateSynthetic(SyntheticOptions());
+  CalibrationResult r = calibrate(d.samples, CalibrationOptions());
+  ASSERT_TRUE(r.validation.has_value());
+  RefinementCheck c;
+  c.reprojection = c.pose = *r.validation;
+  c.score = 1.25;
+  c.difference_sigmas = 3.5;
+  c.kept_reprojection = false;
+  c.reason = "used the pose refinement: a test";
+  r.refinement_check = c;
+  TempDir dir;
+  const std::string path = dir.file("checked.yaml");
+  saveResult(path, r);
+  const YAML::Node file = YAML::LoadFile(path);
+  const YAML::Node block = file["refinement_check"];
+  ASSERT_TRUE(block.IsMap());
+  EXPECT_EQ(block["kept"].as<std::string>(), "pose");
+  EXPECT_DOUBLE_EQ(block["score"].as<double>(), 1.25);
+  EXPECT_DOUBLE_EQ(block["difference_sigmas"].as<double>(), 3.5);
+  EXPECT_EQ(block["reason"].as<std::string>(), c.reason);
+  EXPECT_NEAR(block["pose"]["translation_mm"].as<double>(), r.validation->median_translation_mm, 1e-9);
+  EXPECT_TRUE(file["start_check"].IsMap());  // the default pose refinement was checked against its start
+  r.refinement_check.reset();
+  saveResult(path, r);
+  EXPECT_FALSE(YAML::LoadFile(path)["refinement_check"].IsDefined());
 }
 
 TEST(ResultFile, TimeOffsetBlockRoundTrips) {

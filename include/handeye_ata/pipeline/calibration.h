@@ -56,6 +56,13 @@ struct CalibrationOptions {
   bool never_worse = true;
   double never_worse_margin = 0.05;
   double never_worse_sigmas = 2.0;
+  // refine auto with corners: the pose refinement also runs, and is used instead of the reprojection one when
+  // the reprojection refinement predicts held-out samples (Eq. 30) worse by never_worse_margin and
+  // never_worse_sigmas (needs the validation).
+  bool reprojection_check = true;
+  // Both checks are skipped with fewer samples than this: their folds would be too small to tell two results
+  // apart, and a choice by chance costs more than it gains.
+  int never_worse_min_samples = 6;
 };
 
 /// How far one sample is from the calibrated model: anchor_T_target(mean)^-1 * anchor_T_parent(i) *
@@ -85,6 +92,23 @@ struct StartComparison {
   double score = 1.0;
   double difference_sigmas = 0.0;
   bool kept_refined = true;
+  std::string reason;
+};
+
+/// refine auto with corners: the reprojection refinement against the pose refinement on the same samples, by
+/// the Eq. 30 cross-validation of both on the same folds. The pixel likelihood takes each image's pose error to
+/// come from its corners' noise alone; where something else moves the target's pose in an image (lens
+/// distortion the camera model lacks, a board that is not flat, blur), the pose refinement, which estimates the
+/// camera poses' own noise, describes the samples better and predicts held-out ones better. score =
+/// reprojection / pose prediction error (predictionScore), difference = the sample-by-sample comparison in
+/// standard errors (predictionDifference); the pose refinement is used when the score exceeds
+/// 1 + never_worse_margin and the difference exceeds never_worse_sigmas.
+struct RefinementCheck {
+  Validation reprojection;
+  Validation pose;
+  double score = 1.0;
+  double difference_sigmas = 0.0;
+  bool kept_reprojection = true;
   std::string reason;
 };
 
@@ -138,8 +162,9 @@ struct CalibrationResult {
   double refine_final_cost = 0.0;
   NoiseSigmas sigmas;   // the ones the refinement used: estimated (sigmas auto / prior) or as given (fixed)
   NoiseEstimate noise;  // what the estimate says about each group (pose and reprojection refinements)
-  std::optional<StartComparison> start_check;  // set when the refined result was checked against its start
-  RobustLoss robust_loss = RobustLoss::None;   // the refinement's loss and its scale (refine.h)
+  std::optional<StartComparison> start_check;       // set when the refined result was checked against its start
+  std::optional<RefinementCheck> refinement_check;  // set when reprojection was checked against pose (above)
+  RobustLoss robust_loss = RobustLoss::None;        // the refinement's loss and its scale (refine.h)
   double robust_scale = 0.0;
   std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements
   MotionDiagnostics diagnostics;
