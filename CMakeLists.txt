@@ -155,7 +155,7 @@ install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINAT
 install(FILES plugin.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 catkin_install_python(PROGRAMS scripts/handeye_client scripts/simulate_bag scripts/handeye_demo scripts/crtk_arm_sim
   scripts/handeye_demo_auto scripts/view_screenshot scripts/plot_benchmarks.py scripts/plot_guided.py
-  scripts/rqt_handeye scripts/rqt_screenshot
+  scripts/rqt_handeye scripts/rqt_screenshot scripts/handeye_import_visp
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- tests ----
