@@ -111,8 +111,8 @@ def find_samples(folder):
         raise VispFileError('%s: no ViSP robot pose files (*pose_rPe_N.yaml) in it' % folder)
     prefixes = sorted({f[3] for f in found})
     if len(prefixes) > 1:
-        raise VispFileError('%s: pose files of several recordings (prefixes %s): keep one per folder' %
-                           (folder, ', '.join(repr(p) for p in prefixes)))
+        names = ', '.join(repr(p) for p in prefixes)
+        raise VispFileError('%s: pose files of several recordings (prefixes %s): keep one per folder' % (folder, names))
     found.sort()
     return [(i, p, im) for i, p, im, _ in found], prefixes[0]
 
@@ -159,8 +159,7 @@ def import_folder(folder, setup, out_dir):
     if not os.path.isfile(camera_file):
         xmls = sorted(glob.glob(os.path.join(folder, '*.xml')))
         if len(xmls) != 1:
-            raise VispFileError('%s: no %scamera.xml (vpXmlParserCamera intrinsics) beside the poses' %
-                               (folder, prefix))
+            raise VispFileError('%s: no %scamera.xml (vpXmlParserCamera intrinsics) with the poses' % (folder, prefix))
         camera_file = xmls[0]
     camera = camera_yaml(*read_camera(camera_file))
     poses = poses_yaml(samples, setup, os.path.abspath(folder))
