@@ -95,7 +95,7 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
         if (r.uncertainty) out.covariance = r.uncertainty->covariance;
         out.sigmas = r.sigmas;
         out.noise = r.noise;
-        out.kept_closed_form = r.start_check && !r.start_check->kept_refined;
+        out.kept_closed_form = r.start_check && !r.start_check->kept;
         out.ok = true;
         break;
       }

@@ -26,6 +26,8 @@ import xml.etree.ElementTree as ET
 
 import yaml
 
+from handeye_ata.transforms import matrix_quaternion, rotvec_matrix
+
 IMAGE_EXTENSIONS = ('.png', '.jpg', '.jpeg', '.pgm', '.ppm', '.bmp')
 SETUPS = ('eye_in_hand', 'eye_on_base')
 
@@ -35,12 +37,9 @@ class VispFileError(Exception):
 
 
 def theta_u_to_quaternion(theta_u):
-    """[qx, qy, qz, qw] of the rotation by |theta_u| about theta_u's direction."""
-    angle = math.sqrt(sum(v * v for v in theta_u))
-    if angle < 1e-12:
-        return [0.5 * v for v in theta_u] + [1.0]
-    s = math.sin(0.5 * angle) / angle
-    return [v * s for v in theta_u] + [math.cos(0.5 * angle)]
+    """[qx, qy, qz, qw] of the rotation by |theta_u| about theta_u's direction (ViSP's theta-u is a rotation
+    vector)."""
+    return [float(v) for v in matrix_quaternion(rotvec_matrix(theta_u))]
 
 
 def read_pose(path):

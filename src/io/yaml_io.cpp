@@ -380,6 +380,18 @@ void emitMedians(YAML::Emitter& out, const char* key, const Validation& v) {
   out << YAML::EndMap;
 }
 
+void emitCheck(YAML::Emitter& out, const char* key, const char* comment, const PredictionCheck& c) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  out << YAML::Comment(comment);
+  out << YAML::Key << "kept" << YAML::Value << (c.kept ? c.name : c.alternative_name);
+  out << YAML::Key << "score" << YAML::Value << c.score;
+  out << YAML::Key << "difference_sigmas" << YAML::Value << c.difference_sigmas;
+  out << YAML::Key << "reason" << YAML::Value << c.reason;
+  emitMedians(out, c.name.c_str(), c.validation);
+  emitMedians(out, c.alternative_name.c_str(), c.alternative);
+  out << YAML::EndMap;
+}
+
 void emitResiduals(YAML::Emitter& out, const std::vector<SampleResidual>& residuals) {
   out << YAML::BeginSeq;
   for (const auto& s : residuals) {
@@ -532,28 +544,13 @@ std::string resultToYaml(const CalibrationResult& r) {
     out << YAML::EndSeq << YAML::EndMap;
   }
   if (r.start_check) {
-    const StartComparison& c = *r.start_check;
-    out << YAML::Key << "start_check" << YAML::Value << YAML::BeginMap;
-    out << YAML::Comment("the refined result against the closed-form one it started from, by Eq. 30 (medians)");
-    out << YAML::Key << "kept" << YAML::Value << (c.kept_refined ? "refined" : "closed_form");
-    out << YAML::Key << "score" << YAML::Value << c.score;
-    out << YAML::Key << "difference_sigmas" << YAML::Value << c.difference_sigmas;
-    out << YAML::Key << "reason" << YAML::Value << c.reason;
-    emitMedians(out, "refined", c.refined);
-    emitMedians(out, "closed_form", c.closed_form);
-    out << YAML::EndMap;
+    emitCheck(out, "start_check", "the refined result against the closed-form one it started from, by Eq. 30 (medians)",
+              *r.start_check);
   }
   if (r.refinement_check) {
-    const RefinementCheck& c = *r.refinement_check;
-    out << YAML::Key << "refinement_check" << YAML::Value << YAML::BeginMap;
-    out << YAML::Comment("refine auto: the reprojection refinement against the pose refinement, by Eq. 30 (medians)");
-    out << YAML::Key << "kept" << YAML::Value << (c.kept_reprojection ? "reprojection" : "pose");
-    out << YAML::Key << "score" << YAML::Value << c.score;
-    out << YAML::Key << "difference_sigmas" << YAML::Value << c.difference_sigmas;
-    out << YAML::Key << "reason" << YAML::Value << c.reason;
-    emitMedians(out, "reprojection", c.reprojection);
-    emitMedians(out, "pose", c.pose);
-    out << YAML::EndMap;
+    emitCheck(out, "refinement_check",
+              "refine auto: the reprojection refinement against the pose refinement, by Eq. 30 (medians)",
+              *r.refinement_check);
   }
   out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "verdict" << YAML::Value << r.diagnostics.verdict;

@@ -547,8 +547,22 @@ SubsetCalibration refitter(const Job* job, Refinement refine, const Fit& fit) {
   };
 }
 
+// The comparison of a PredictionCheck from the two cross-validations.
+PredictionCheck judge(const std::string& name, Validation validation, const std::string& alternative_name,
+                      Validation alternative, const CalibrationOptions& options) {
+  PredictionCheck c;
+  c.name = name;
+  c.alternative_name = alternative_name;
+  c.score = predictionScore(validation, alternative);
+  c.difference_sigmas = predictionDifference(validation, alternative);
+  c.kept = !(c.score > 1.0 + options.never_worse_margin && c.difference_sigmas > options.never_worse_sigmas);
+  c.validation = std::move(validation);
+  c.alternative = std::move(alternative);
+  return c;
+}
+
 // refine auto with corners: the pose refinement instead of the reprojection one when the latter predicts
-// held-out samples worse beyond the folds' chance (RefinementCheck).
+// held-out samples worse beyond the folds' chance (PredictionCheck).
 void checkReprojectionAgainstPose(Job* job) {
   const CalibrationOptions& options = job->options;
   const std::vector<int>& use = job->consensus.inliers;
@@ -560,18 +574,15 @@ void checkReprojectionAgainstPose(Job* job) {
   FitSettings settings;
   settings.refine = Refinement::Pose;
   Fit pose = fitSamples(job->set, use, job->stereo, options, settings, nullptr);
-  RefinementCheck c;
-  c.reprojection = crossValidate(job->set, use, refitter(job, Refinement::Reprojection, job->fit), options.validation);
-  c.pose = crossValidate(job->set, use, refitter(job, Refinement::Pose, pose), options.validation);
-  c.score = predictionScore(c.reprojection, c.pose);
-  c.difference_sigmas = predictionDifference(c.reprojection, c.pose);
-  c.kept_reprojection =
-      !(c.score > 1.0 + options.never_worse_margin && c.difference_sigmas > options.never_worse_sigmas);
-  const std::string ratio = formatFixed(c.score, 3) + " of the pose refinement's (" +
-                            predictionSummary(c.reprojection) + " against " + predictionSummary(c.pose) + ")";
-  if (c.kept_reprojection) {
+  PredictionCheck c =
+      judge("reprojection",
+            crossValidate(job->set, use, refitter(job, Refinement::Reprojection, job->fit), options.validation), "pose",
+            crossValidate(job->set, use, refitter(job, Refinement::Pose, pose), options.validation), options);
+  const std::string ratio = formatFixed(c.score, 3) + " of the pose refinement's (" + predictionSummary(c.validation) +
+                            " against " + predictionSummary(c.alternative) + ")";
+  if (c.kept) {
     c.reason = "kept the reprojection refinement: it predicts held-out samples at " + ratio;
-    job->validated = c.reprojection;
+    job->validated = c.validation;
   } else {
     c.reason = "used the pose refinement: the reprojection refinement predicts held-out samples at " + ratio +
                ", worse by more than " + formatFixed(100 * options.never_worse_margin, 0) + " % and " +
@@ -580,7 +591,7 @@ void checkReprojectionAgainstPose(Job* job) {
                             ": something besides the corners' noise moves the target's pose in the images (lens "
                             "distortion the camera model lacks, a board that is not flat, blur)");
     job->fit = std::move(pose);
-    job->validated = c.pose;
+    job->validated = c.alternative;
   }
   job->result.refinement_check = std::move(c);
 }
@@ -600,16 +611,13 @@ void crossValidateResult(Job* job) {
     return;
   }
 
-  StartComparison c;
-  c.refined = *job->result.validation;
-  c.closed_form = crossValidate(job->set, use, refitter(job, Refinement::None, fit), options.validation);
-  c.score = predictionScore(c.refined, c.closed_form);
-  c.difference_sigmas = predictionDifference(c.refined, c.closed_form);
-  c.kept_refined = !(c.score > 1.0 + options.never_worse_margin && c.difference_sigmas > options.never_worse_sigmas);
+  PredictionCheck c =
+      judge("refined", *job->result.validation, "closed_form",
+            crossValidate(job->set, use, refitter(job, Refinement::None, fit), options.validation), options);
   const std::string refined = toString(fit.refine) + " refinement";
-  const std::string ratio = formatFixed(c.score, 3) + " of the closed form's (" + predictionSummary(c.refined) +
-                            " against " + predictionSummary(c.closed_form) + ")";
-  if (c.kept_refined) {
+  const std::string ratio = formatFixed(c.score, 3) + " of the closed form's (" + predictionSummary(c.validation) +
+                            " against " + predictionSummary(c.alternative) + ")";
+  if (c.kept) {
     c.reason = "kept the " + refined + ": it predicts held-out samples at " + ratio;
   } else {
     c.reason = "kept " + options.method + " alone: the " + refined + " predicts held-out samples at " + ratio +
@@ -639,7 +647,7 @@ void crossValidateResult(Job* job) {
                                          fit.parent_T_camera * *fit.left_T_right);
     }
     fillResiduals(job);
-    result.validation = c.closed_form;
+    result.validation = c.alternative;
     job->warnings.push_back(c.reason + "; its uncertainty is the refinement's widened by the distance between the two");
   }
   job->result.start_check = c;

@@ -327,19 +327,26 @@ TEST(Calibration, CornersOutsideTheImageAndAPrincipalPointOffItNameTheField) {
   EXPECT_TRUE(contains(e, "does not fit the image size")) << e;
 }
 
-TEST(Calibration, AutoRefinementUsesTheCornersWhenEverySampleHasThem) {
+// Small eye-in-hand motions seen with corners: camera-pose noise of `camera_deg` / `camera_m`, the corners projected
+// from the true poses with 0.3 px of their own.
+SyntheticOptions cornerSession(int poses, double camera_deg, double camera_m, uint64_t seed = 3) {
   SyntheticOptions so = test::noiseFreeOptions(
-      handeye_ata::Setup::EyeInHand, makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 8);
+      handeye_ata::Setup::EyeInHand, makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)),
+      poses, seed);
   so.motion_rotation_deg = 5.0;
   so.motion_translation_m = 0.005;
   so.robot_noise_rotation_deg = 0.05;
   so.robot_noise_translation_m = 0.0002;
-  so.camera_noise_rotation_deg = 0.1;
-  so.camera_noise_translation_m = 0.0005;
+  so.camera_noise_rotation_deg = camera_deg;
+  so.camera_noise_translation_m = camera_m;
   so.target_distance_m = 0.4;
   so.pixels = true;
   so.pixel_noise_px = 0.3;
-  const SyntheticData d = generateSynthetic(so);
+  return so;
+}
+
+TEST(Calibration, AutoRefinementUsesTheCornersWhenEverySampleHasThem) {
+  const SyntheticData d = generateSynthetic(cornerSession(8, 0.1, 0.0005));
   CalibrationOptions o;
   o.validation.enabled = false;
   CalibrationResult r = calibrate(d.samples, o);
@@ -365,17 +372,11 @@ TEST(Calibration, AutoRefinementUsesTheCornersWhenEverySampleHasThem) {
 // The corners of a sample as a camera sees them when its pose is off by more than their own noise explains
 // (as with lens distortion the camera model lacks): projected from the noisy camera pose, plus `pixel_px`.
 SyntheticData posesNoisierThanTheirCorners(int poses, double pixel_px, uint64_t seed) {
-  SyntheticOptions so = test::noiseFreeOptions(
-      handeye_ata::Setup::EyeInHand, makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)),
-      poses, seed);
-  so.motion_rotation_deg = 5.0;
-  so.motion_translation_m = 0.005;
+  SyntheticOptions so = cornerSession(poses, 0.5, 0.0005, seed);
   so.robot_noise_rotation_deg = 0.02;
   so.robot_noise_translation_m = 0.0001;
-  so.camera_noise_rotation_deg = 0.5;
-  so.camera_noise_translation_m = 0.0005;
   so.target_distance_m = 0.6;
-  so.pixels = true;  // pixel_noise_px 0: the corners follow the noisy camera poses exactly
+  so.pixel_noise_px = 0.0;  // the corners follow the noisy camera poses exactly
   SyntheticData d = generateSynthetic(so);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, pixel_px);
@@ -389,8 +390,8 @@ TEST(Calibration, AutoRefinementTakesThePoseRefinementWhenTheCornersDoNotExplain
   const SyntheticData d = posesNoisierThanTheirCorners(12, 0.1, 5);
   const CalibrationResult r = calibrate(d.samples, CalibrationOptions());
   ASSERT_TRUE(r.refinement_check.has_value());
-  const RefinementCheck& c = *r.refinement_check;
-  EXPECT_FALSE(c.kept_reprojection) << c.reason;
+  const PredictionCheck& c = *r.refinement_check;
+  EXPECT_FALSE(c.kept) << c.reason;
   EXPECT_EQ(r.refine, Refinement::Pose);
   EXPECT_GT(c.score, 1.05);
   EXPECT_GT(c.difference_sigmas, 2.0);
@@ -405,7 +406,7 @@ TEST(Calibration, AutoRefinementTakesThePoseRefinementWhenTheCornersDoNotExplain
   EXPECT_POSE_NEAR(r.parent_T_camera, p.parent_T_camera, 1e-9, 1e-9);
   EXPECT_FALSE(r.noise[NoiseGroup::Pixel].present);
   ASSERT_TRUE(r.validation.has_value());
-  EXPECT_DOUBLE_EQ(*r.validation->median_pixels, *c.pose.median_pixels);
+  EXPECT_DOUBLE_EQ(*r.validation->median_pixels, *c.alternative.median_pixels);
   // Asked for by name, or with the check off, the reprojection refinement is what runs.
   CalibrationOptions off;
   off.reprojection_check = false;
@@ -428,19 +429,10 @@ TEST(Calibration, AutoRefinementTakesThePoseRefinementWhenTheCornersDoNotExplain
 
 TEST(Calibration, AutoRefinementKeepsThePixelsWhenTheyExplainThePoses) {
   // Corners with noise of their own only: the pixel likelihood is the right one, and it is kept.
-  SyntheticOptions so = test::noiseFreeOptions(
-      handeye_ata::Setup::EyeInHand, makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05)), 16);
-  so.motion_rotation_deg = 5.0;
-  so.motion_translation_m = 0.005;
-  so.robot_noise_rotation_deg = 0.05;
-  so.robot_noise_translation_m = 0.0002;
-  so.target_distance_m = 0.4;
-  so.pixels = true;
-  so.pixel_noise_px = 0.3;
-  const SyntheticData d = generateSynthetic(so);
+  const SyntheticData d = generateSynthetic(cornerSession(16, 0.0, 0.0));
   const CalibrationResult r = calibrate(d.samples, CalibrationOptions());
   ASSERT_TRUE(r.refinement_check.has_value());
-  EXPECT_TRUE(r.refinement_check->kept_reprojection) << r.refinement_check->reason;
+  EXPECT_TRUE(r.refinement_check->kept) << r.refinement_check->reason;
   EXPECT_EQ(r.refine, Refinement::Reprojection);
   EXPECT_TRUE(contains(r.refinement_check->reason, "kept the reprojection refinement"));
   // With fewer samples than never_worse_min_samples neither check runs.
@@ -489,7 +481,7 @@ TEST(Calibration, ARefinementThatPredictsWorseGivesWayToTheClosedForm) {
   o.never_worse_sigmas = 1.0;
   const CalibrationResult r = calibrate(d.samples, o);
   ASSERT_TRUE(r.start_check.has_value());
-  EXPECT_FALSE(r.start_check->kept_refined) << r.start_check->reason;
+  EXPECT_FALSE(r.start_check->kept) << r.start_check->reason;
   EXPECT_GT(r.start_check->score, 1.05);
   EXPECT_POSE_NEAR(r.parent_T_camera, ata.parent_T_camera, 1e-12, 1e-12);
   EXPECT_TRUE(contains(r.start_check->reason, "kept ata alone"));

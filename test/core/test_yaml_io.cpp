@@ -384,11 +384,13 @@ TEST(ResultFile, TheRefinementChecksAreWrittenWithWhatWasKept) {
   const SyntheticData d = generateSynthetic(SyntheticOptions());
   CalibrationResult r = calibrate(d.samples, CalibrationOptions());
   ASSERT_TRUE(r.validation.has_value());
-  RefinementCheck c;
-  c.reprojection = c.pose = *r.validation;
+  PredictionCheck c;
+  c.name = "reprojection";
+  c.alternative_name = "pose";
+  c.validation = c.alternative = *r.validation;
   c.score = 1.25;
   c.difference_sigmas = 3.5;
-  c.kept_reprojection = false;
+  c.kept = false;
   c.reason = "used the pose refinement: a test";
   r.refinement_check = c;
   TempDir dir;
@@ -402,7 +404,12 @@ TEST(ResultFile, TheRefinementChecksAreWrittenWithWhatWasKept) {
   EXPECT_DOUBLE_EQ(block["difference_sigmas"].as<double>(), 3.5);
   EXPECT_EQ(block["reason"].as<std::string>(), c.reason);
   EXPECT_NEAR(block["pose"]["translation_mm"].as<double>(), r.validation->median_translation_mm, 1e-9);
-  EXPECT_TRUE(file["start_check"].IsMap());  // the default pose refinement was checked against its start
+  // The default pose refinement was checked against its start, in the same layout.
+  const YAML::Node start = file["start_check"];
+  ASSERT_TRUE(start.IsMap());
+  EXPECT_EQ(start["kept"].as<std::string>(), r.start_check->kept ? "refined" : "closed_form");
+  EXPECT_TRUE(start["refined"]["rotation_deg"].IsScalar());
+  EXPECT_TRUE(start["closed_form"]["rotation_deg"].IsScalar());
   r.refinement_check.reset();
   saveResult(path, r);
   EXPECT_FALSE(YAML::LoadFile(path)["refinement_check"].IsDefined());

@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from handeye_ata import visp_import
+from handeye_ata.transforms import quaternion_matrix, rotvec_matrix
 
 CAMERA_XML = """<?xml version="1.0"?>
 <root>
@@ -27,20 +28,6 @@ CAMERA_XML = """<?xml version="1.0"?>
   </camera>
 </root>
 """
-
-
-def rotation_of(q):
-    x, y, z, w = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def rodrigues(theta_u):
-    angle = np.linalg.norm(theta_u)
-    k = np.asarray(theta_u) / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
 
 
 def write_visp_folder(folder, poses, prefix='franka_'):
@@ -74,9 +61,7 @@ def test_poses_and_intrinsics_carry_over(tmp_path):
         assert s['robot']['translation'] == pytest.approx(POSES[n][:3], abs=1e-15)
         q = s['robot']['rotation']
         assert np.linalg.norm(q) == pytest.approx(1.0, abs=1e-12)
-        theta_u = POSES[n][3:]
-        expected = rodrigues(theta_u) if np.linalg.norm(theta_u) > 0 else np.eye(3)
-        assert np.abs(rotation_of(q) - expected).max() < 1e-12
+        assert np.abs(quaternion_matrix(q) - rotvec_matrix(POSES[n][3:])).max() < 1e-12
     with open(os.path.join(out, 'camera.yaml')) as f:
         camera = yaml.safe_load(f)
     # The model with distortion, its kud as plumb_bob's k1.
@@ -84,6 +69,13 @@ def test_poses_and_intrinsics_carry_over(tmp_path):
     assert camera['camera_matrix']['data'] == [607.5, 0.0, 323.5, 0.0, 607.25, 243.25, 0.0, 0.0, 1.0]
     assert camera['distortion_coefficients']['data'] == [-0.125, 0.0, 0.0, 0.0, 0.0]
     assert camera['projection_matrix']['data'][:3] == [607.5, 0.0, 323.5]
+
+
+def test_theta_u_is_a_rotation_vector():
+    # A quarter turn about z, and no turn.
+    h = math.sqrt(0.5)
+    assert visp_import.theta_u_to_quaternion([0.0, 0.0, math.pi / 2]) == pytest.approx([0.0, 0.0, h, h], abs=1e-15)
+    assert visp_import.theta_u_to_quaternion([0.0, 0.0, 0.0]) == pytest.approx([0.0, 0.0, 0.0, 1.0], abs=1e-15)
 
 
 def test_folders_that_are_not_visp_data_name_the_problem(tmp_path, capsys):

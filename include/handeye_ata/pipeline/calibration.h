@@ -82,33 +82,23 @@ struct Uncertainty {
   double reduced_chi2 = 0.0;  // the factor the covariance was scaled by
 };
 
-/// The refined result against the closed-form one it started from, by the Eq. 30 cross-validation of both
-/// on the same folds: score = refined / closed-form prediction error (predictionScore), difference = the
-/// sample-by-sample comparison in standard errors (predictionDifference); the closed form is kept when the
-/// score exceeds 1 + never_worse_margin and the difference exceeds never_worse_sigmas.
-struct StartComparison {
-  Validation closed_form;
-  Validation refined;
+/// One result against an alternative on the same samples, by the Eq. 30 cross-validation of both on the same
+/// folds: score = its prediction error over the alternative's (predictionScore), difference = the same sample by
+/// sample in standard errors (predictionDifference). It gives way to the alternative when the score exceeds
+/// 1 + never_worse_margin and the difference exceeds never_worse_sigmas. Two checks use it:
+///  - never worse than the start (start_check): the refined result against the closed-form one it started from;
+///  - pixels against poses (refinement_check, refine auto with corners): the reprojection refinement against
+///    the pose refinement. The pixel likelihood takes each image's pose error to come from its corners' noise
+///    alone; where something else moves the target's pose in an image (lens distortion the camera model lacks,
+///    a board that is not flat, blur), the pose refinement, which estimates the camera poses' own noise,
+///    describes the samples better and predicts held-out ones better.
+struct PredictionCheck {
+  std::string name, alternative_name;  // as the result file writes them: refined / closed_form, reprojection / pose
+  Validation validation;               // the result's
+  Validation alternative;              // the alternative's
   double score = 1.0;
   double difference_sigmas = 0.0;
-  bool kept_refined = true;
-  std::string reason;
-};
-
-/// refine auto with corners: the reprojection refinement against the pose refinement on the same samples, by
-/// the Eq. 30 cross-validation of both on the same folds. The pixel likelihood takes each image's pose error to
-/// come from its corners' noise alone; where something else moves the target's pose in an image (lens
-/// distortion the camera model lacks, a board that is not flat, blur), the pose refinement, which estimates the
-/// camera poses' own noise, describes the samples better and predicts held-out ones better. score =
-/// reprojection / pose prediction error (predictionScore), difference = the sample-by-sample comparison in
-/// standard errors (predictionDifference); the pose refinement is used when the score exceeds
-/// 1 + never_worse_margin and the difference exceeds never_worse_sigmas.
-struct RefinementCheck {
-  Validation reprojection;
-  Validation pose;
-  double score = 1.0;
-  double difference_sigmas = 0.0;
-  bool kept_reprojection = true;
+  bool kept = true;  // false: the alternative was used
   std::string reason;
 };
 
@@ -162,8 +152,8 @@ struct CalibrationResult {
   double refine_final_cost = 0.0;
   NoiseSigmas sigmas;   // the ones the refinement used: estimated (sigmas auto / prior) or as given (fixed)
   NoiseEstimate noise;  // what the estimate says about each group (pose and reprojection refinements)
-  std::optional<StartComparison> start_check;       // set when the refined result was checked against its start
-  std::optional<RefinementCheck> refinement_check;  // set when reprojection was checked against pose (above)
+  std::optional<PredictionCheck> start_check;       // set when the refined result was checked against its start
+  std::optional<PredictionCheck> refinement_check;  // set when reprojection was checked against pose
   RobustLoss robust_loss = RobustLoss::None;        // the refinement's loss and its scale (refine.h)
   double robust_scale = 0.0;
   std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements
