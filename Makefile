@@ -17,7 +17,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps link-src build test demo demo-auto bench-guided bench bench-node bench-detection bench-scale \
+.PHONY: all deps link-src build test demo demo-auto bench-guided bench bench-node bench-images bench-detection bench-scale \
   bench-time-offset fuzz screenshot lint lint-python lint-cpp format clean
 
 all: build
@@ -75,6 +75,15 @@ bench: build
 	gzip -f $(BENCH_OUT)/synthetic_trials.csv
 	if [ -f $(BENCH_OUT)/real_subsets.csv ]; then gzip -f $(BENCH_OUT)/real_subsets.csv; fi
 	/usr/bin/python3 $(ROOT)/scripts/plot_benchmarks.py $(BENCH_OUT)
+
+# The held-out reprojection error on real images with robot poses, the default against every OpenCV method on
+# the same detections (docs/benchmarks.md, "Images"): DATASETS=DIR for DIR/rct_charuco, VISP=DIR for ViSP's
+# apps/calibration/hand-eye folder (lagadic/visp), BENCH_IMAGES_ARGS for more (--samples FILE).
+VISP ?=
+BENCH_IMAGES_ARGS ?=
+bench-images: build
+	source $(WS)/devel/setup.bash && /usr/bin/python3 $(ROOT)/scripts/bench_images $(if $(DATASETS),--datasets $(DATASETS)) \
+	  $(if $(VISP),--visp $(VISP)) --out-dir $(BENCH_OUT)/images $(BENCH_IMAGES_ARGS)
 
 # CPU use of the calibration node while it receives 1 kHz TF (starts and stops its own master).
 bench-node: build
