@@ -417,14 +417,12 @@ TEST(Calibration, AutoRefinementTakesThePoseRefinementWhenTheCornersDoNotExplain
   EXPECT_EQ(n.refine, Refinement::Reprojection);
   EXPECT_FALSE(n.refinement_check.has_value());
   // The likelihood that describes these samples is also the one nearer the truth (here several times nearer).
-  auto rotation_error = [&](const CalibrationResult& x) {
-    return logSO3(x.parent_T_camera.linear() * d.parent_T_camera.linear().transpose()).norm();
-  };
-  auto translation_error = [&](const CalibrationResult& x) {
-    return (x.parent_T_camera.translation() - d.parent_T_camera.translation()).norm();
-  };
-  EXPECT_LT(2.0 * rotation_error(r), rotation_error(n));
-  EXPECT_LT(2.0 * translation_error(r), translation_error(n));
+  using test::rotationDistance;
+  using test::translationDistance;
+  EXPECT_LT(2.0 * rotationDistance(r.parent_T_camera, d.parent_T_camera),
+            rotationDistance(n.parent_T_camera, d.parent_T_camera));
+  EXPECT_LT(2.0 * translationDistance(r.parent_T_camera, d.parent_T_camera),
+            translationDistance(n.parent_T_camera, d.parent_T_camera));
 }
 
 TEST(Calibration, AutoRefinementKeepsThePixelsWhenTheyExplainThePoses) {
