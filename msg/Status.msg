@@ -43,6 +43,11 @@ string[] warnings                  # plain-language advice on the motions, and i
                                    # solved (TF lookups, a robot pose in another frame than robot_base_frame, ...)
 string[] waiting_for               # what has not come yet: each topic (its type) or TF frames, and what it is for
 string stereo_extrinsic_source     # where the stereo extrinsic came from: tf | camera_info | parameter | samples_file; "" = unknown or mono
+float64 time_offset_s              # the camera-robot time offset the pairing applies now (s): a camera stamp t is
+                                   # paired with the robot pose at t - time_offset_s
+string time_offset_source          # where it came from: "parameter time_offset_s", the time_offset_s auto note
+                                   # (the estimate in time_offset_file, or none yet), "estimated by /compute_handeye
+                                   # ..." after an estimate; "" when the offset is 0 and nothing sets it
 # The next-best pose (config/handeye_calibrator.yaml, next_pose); empty / 0 when there is none
 string next_pose_hint              # the move to it from the current pose, for a person ("roll +30.0 deg, pitch -8.0 deg"),
                                    # or why there is no suggestion

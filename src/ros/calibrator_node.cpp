@@ -51,6 +51,9 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   if (!offset_note.empty()) {
     collector_.pairer().setTimeOffset(settings_.pairing.time_offset_s);
     ROS_INFO_STREAM("handeye_calibrator: " << offset_note);
+    time_offset_source_ = offset_note;
+  } else if (settings_.pairing.time_offset_s != 0.0) {
+    time_offset_source_ = "parameter time_offset_s";
   }
   if (store_.set().left_T_right) {
     // A resumed session keeps its stereo extrinsic.
@@ -274,6 +277,8 @@ void CalibratorNode::publishStatusLocked() {
                          std::to_string(store_.stored()) + " in " + store_.path() + ": the rest are not written (" +
                          store_.writeError() + "); the write is retried at every status period");
   }
+  s.time_offset_s = collector_.pairer().options().time_offset_s;
+  s.time_offset_source = time_offset_source_;
   s.stereo_extrinsic_source = store_.set().left_T_right ? collector_.stereoSource() : "";
   if (store_.set().left_T_right && s.stereo_extrinsic_source.empty()) s.stereo_extrinsic_source = "samples_file";
   if (advisor_) advisor_->fillStatus(currentPoseLocked(), &s);
@@ -401,7 +406,9 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
       if (settings_.time_offset_auto) {
         std::lock_guard<std::mutex> lock(mutex_);
         collector_.pairer().setTimeOffset(e.offset_s);
+        time_offset_source_ = "estimated by " + compute_service_ + ": " + describe(e);
         offset_summary += ", applied from now on";
+        publishStatusLocked();
       }
     } catch (const HandEyeError& e) {
       result.diagnostics.warnings.push_back(std::string("time offset not estimated: ") + e.what());

@@ -43,16 +43,18 @@ class TimeOffset(unittest.TestCase):
                        'samples_file': os.path.join(cls.dir, 'first', 'samples.yaml'),
                        'result_file': os.path.join(cls.dir, 'first', 'result.yaml')})
         cls.params = params
-        cls.first, cls.first_log = cls.session(params)
+        cls.first, cls.first_log, cls.first_status = cls.session(params, estimated=True)
         second = dict(params, estimate_time_offset=False, time_offset_file=params['result_file'],
                       samples_file=os.path.join(cls.dir, 'second', 'samples.yaml'),
                       result_file=os.path.join(cls.dir, 'second', 'result.yaml'))
         cls.second_params = second
-        cls.second, cls.second_log = cls.session(second)
+        cls.second, cls.second_log, cls.second_status = cls.session(second)
 
     @classmethod
-    def session(cls, params):
-        """Starts the node, plays the bag into it, calls /compute_handeye; returns the answer and the node's log."""
+    def session(cls, params, estimated=False):
+        """Starts the node, plays the bag into it, calls /compute_handeye; returns the answer, the node's log and its
+        ~status before the call and after it (after: once it names an estimate, when `estimated`), with what
+        `handeye_client status` printed then."""
         node = NodeProcess('handeye_calibrator', 'handeye_calibrator', params, cls.dir)
         try:
             rospy.wait_for_service('/compute_handeye', timeout=30)
@@ -60,10 +62,15 @@ class TimeOffset(unittest.TestCase):
             play = subprocess.run(['rosbag', 'play', '--clock', '-d', '1', '--wait-for-subscribers', '-r', '2', '-q',
                                    cls.bag], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=120)
             assert play.returncode == 0, play.stdout.decode()
-            status.wait(lambda s: s.observations == cls.expect['observations'] and s.pending == 0, 20,
-                        'the node to receive every camera observation')
+            before = status.wait(lambda s: s.observations == cls.expect['observations'] and s.pending == 0, 20,
+                                 'the node to receive every camera observation')
+            answer = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)()
+            after = status.wait(lambda s: s.time_offset_source.startswith('estimated') or not estimated, 20,
+                                'the status to name the estimate')
             status.sub.unregister()
-            return rospy.ServiceProxy('/compute_handeye', ComputeHandEye)(), node.output()
+            code, client = run([find_exe('handeye_client'), '--node', '/handeye_calibrator', 'status'])
+            assert code == 0, client
+            return answer, node.output(), (before, after, client)
         finally:
             node.kill()
 
@@ -84,10 +91,20 @@ class TimeOffset(unittest.TestCase):
         self.assertAlmostEqual(e['offset_ms'], OFFSET_S * 1e3, delta=2.0)
         self.assertLess(e['sigma_ms'], 1.0)
         self.assertEqual(e['method'], 'correlation + pose refinement profile')
+        # ~status: 0 from the auto note before the estimate, the estimate applied after it.
+        before, after, client = self.first_status
+        self.assertEqual(before.time_offset_s, 0.0)
+        self.assertIn('no estimate yet', before.time_offset_source)
+        self.assertAlmostEqual(after.time_offset_s * 1e3, e['offset_ms'], places=6)
+        self.assertIn('estimated by /compute_handeye: %.2f ms' % e['offset_ms'], after.time_offset_source)
+        self.assertIn('time offset %.2f ms (estimated by /compute_handeye' % e['offset_ms'], client)
 
     def test_02_a_node_started_with_auto_pairs_at_the_estimate(self):
         estimate_ms = load_yaml(self.params['result_file'])['time_offset']['estimate']['offset_ms']
         self.assertIn('time_offset_s auto: %.2f ms' % estimate_ms, self.second_log)
+        before, _, _ = self.second_status
+        self.assertAlmostEqual(before.time_offset_s * 1e3, estimate_ms, places=6)
+        self.assertIn('the estimate in ' + self.params['result_file'], before.time_offset_source)
         r = self.second
         self.assertTrue(r.success, r.message + self.second_log)
         self.assertAlmostEqual(load_yaml(self.second_params['result_file'])['time_offset']['applied_ms'],

@@ -105,6 +105,7 @@ class CalibratorNode {
   std::vector<ros::ServiceServer> services_;
   std::unique_ptr<NextPoseAdvisor> advisor_;  // the next-best pose (its own thread and lock)
   std::string compute_service_;               // the compute service's resolved name
+  std::string time_offset_source_;            // ~status: where the pairing's time offset came from (Status.msg)
 };
 
 }  // namespace handeye_ata
