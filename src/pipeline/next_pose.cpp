@@ -9,6 +9,7 @@
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/text.h"
 #include "handeye_ata/solvers/ceres_pose.h"
+#include "handeye_ata/solvers/eiv_problem.h"
 #include "handeye_ata/solvers/pose_costs.h"
 #include "handeye_ata/solvers/refine.h"
 
@@ -125,16 +126,12 @@ DesignState designStateFromGuess(const SampleSet& set, const Eigen::Isometry3d& 
 InformationModel::InformationModel(DesignState state, const NextPoseOptions& options)
     : state_(std::move(state)), options_(options) {
   const NoiseSigmas& s = state_.sigmas;
-  checkPositive(s.robot_rotation_deg, "sigma robot_rotation_deg");
-  checkPositive(s.robot_translation_m, "sigma robot_translation_m");
-  checkPositive(s.camera_rotation_deg, "sigma camera_rotation_deg");
-  checkPositive(s.camera_translation_m, "sigma camera_translation_m");
+  eiv::checkSigmas(s, state_.left_T_right && state_.extrinsic_prior, "next pose");
   checkPositive(options_.goal_rotation_deg, "goal_rotation_deg");
   checkPositive(options_.goal_translation_mm, "goal_translation_mm");
   checkPositive(options_.prior_rotation_deg, "prior_rotation_deg");
   checkPositive(options_.prior_translation_mm, "prior_translation_mm");
   checkPositive(state_.scale, "the covariance scale");
-  checkPositive(s.camera_covariance_scale, "sigma camera_covariance_scale");
   for (int g = 0; g < kNoiseGroups; ++g) {
     const NoiseGroup group = static_cast<NoiseGroup>(g);
     if (group == NoiseGroup::Pixel) continue;  // no corner terms here
@@ -157,8 +154,6 @@ InformationModel::InformationModel(DesignState state, const NextPoseOptions& opt
         poseInformation(options_.prior_rotation_deg * kDegToRad, options_.prior_translation_mm * 1e-3);
   }
   if (state_.left_T_right && state_.extrinsic_prior) {
-    checkPositive(s.stereo_rotation_deg, "sigma stereo_rotation_deg");
-    checkPositive(s.stereo_translation_m, "sigma stereo_translation_m");
     const std::unique_ptr<pose_costs::TangentCost> prior(pose_costs::measuredPose(
         *state_.left_T_right, whitening(NoiseGroup::StereoRotation, NoiseGroup::StereoTranslation)));
     std::vector<Matrix6d> J;

@@ -342,9 +342,9 @@ namespace eiv {
 
 namespace {
 
-void checkSigma(double value, const char* name) {
+void checkSigma(double value, const char* name, const std::string& context) {
   if (!(value > 0.0) || !std::isfinite(value)) {
-    throw HandEyeError(std::string("refinement: sigma ") + name + " must be a positive number");
+    throw HandEyeError(context + ": sigma " + name + " must be a positive number");
   }
 }
 
@@ -373,16 +373,16 @@ pose_costs::Whitening cameraWhitening(const EivProblem& problem, const std::opti
   return w;
 }
 
-void checkSigmas(const NoiseSigmas& s, bool stereo_prior) {
-  checkSigma(s.robot_rotation_deg, "robot_rotation_deg");
-  checkSigma(s.robot_translation_m, "robot_translation_m");
-  checkSigma(s.camera_rotation_deg, "camera_rotation_deg");
-  checkSigma(s.camera_translation_m, "camera_translation_m");
-  checkSigma(s.camera_covariance_scale, "camera_covariance_scale");
-  checkSigma(s.pixel_px, "pixel_px");
+void checkSigmas(const NoiseSigmas& s, bool stereo_prior, const std::string& context) {
+  checkSigma(s.robot_rotation_deg, "robot_rotation_deg", context);
+  checkSigma(s.robot_translation_m, "robot_translation_m", context);
+  checkSigma(s.camera_rotation_deg, "camera_rotation_deg", context);
+  checkSigma(s.camera_translation_m, "camera_translation_m", context);
+  checkSigma(s.camera_covariance_scale, "camera_covariance_scale", context);
+  checkSigma(s.pixel_px, "pixel_px", context);
   if (stereo_prior) {
-    checkSigma(s.stereo_rotation_deg, "stereo_rotation_deg");
-    checkSigma(s.stereo_translation_m, "stereo_translation_m");
+    checkSigma(s.stereo_rotation_deg, "stereo_rotation_deg", context);
+    checkSigma(s.stereo_translation_m, "stereo_translation_m", context);
   }
 }
 

@@ -168,6 +168,14 @@ TEST(NextPose, BadRequestsAreClearErrors) {
   bad.goal_rotation_deg = 0.0;
   EXPECT_THROW(InformationModel(designStateFromGuess(aboutOneAxis(H, base_T_target), H, NoiseSigmas(), false), bad),
                HandEyeError);
+  NoiseSigmas no_robot;
+  no_robot.robot_rotation_deg = 0.0;
+  try {
+    InformationModel(designStateFromGuess(aboutOneAxis(H, base_T_target), H, no_robot, false), NextPoseOptions());
+    FAIL() << "a zero robot sigma was accepted";
+  } catch (const HandEyeError& e) {
+    EXPECT_STREQ(e.what(), "next pose: sigma robot_rotation_deg must be a positive number");
+  }
   EXPECT_THROW(parseDesignCriterion("e_optimal"), HandEyeError);
 }
 

@@ -14,6 +14,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "handeye_ata/core/noise.h"
@@ -95,8 +96,8 @@ namespace eiv {
 pose_costs::Whitening groupWhitening(const EivProblem& problem, NoiseGroup rotation, NoiseGroup translation);
 /// Whitening of a camera pose term: by its own covariance when it has one, else by the camera sigmas.
 pose_costs::Whitening cameraWhitening(const EivProblem& problem, const std::optional<Matrix6d>& covariance);
-/// Throws HandEyeError naming the first sigma that is not a positive number.
-void checkSigmas(const NoiseSigmas& sigmas, bool stereo_prior);
+/// Throws HandEyeError naming the first sigma that is not a positive number ("CONTEXT: sigma NAME must be ...").
+void checkSigmas(const NoiseSigmas& sigmas, bool stereo_prior, const std::string& context = "refinement");
 /// One measured-robot-pose term per sample, each robot block started at `start` (the measured poses when empty).
 void addRobotTerms(EivProblem* problem, const std::vector<Eigen::Isometry3d>& base_T_effector,
                    const std::vector<Eigen::Isometry3d>& start, const RefineOptions& options);
