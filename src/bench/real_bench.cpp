@@ -176,16 +176,8 @@ std::pair<double, double> pairedDifference(const Validation& a, const Validation
       dt.push_back(p.translation_mm - q.translation_mm);
     }
   }
-  auto inStandardErrors = [](const std::vector<double>& d) {
-    if (d.size() < 2) return std::numeric_limits<double>::quiet_NaN();
-    double mean = 0.0, var = 0.0;
-    for (double x : d) mean += x;
-    mean /= d.size();
-    for (double x : d) var += (x - mean) * (x - mean);
-    const double se = std::sqrt(var / (d.size() - 1) / d.size());
-    return se > 0.0 ? mean / se : 0.0;
-  };
-  return {inStandardErrors(dr), inStandardErrors(dt)};
+  if (dr.size() < 2) return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  return {meanInStandardErrors(dr), meanInStandardErrors(dt)};
 }
 
 // Every configuration on every sample of the data set: the target-in-base spread, the Eq. 30 validation,

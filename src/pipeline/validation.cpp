@@ -99,6 +99,10 @@ double predictionDifference(const Validation& v, const Validation& reference) {
       if (a.index == b.index) d.push_back(combined(a) - combined(b));
     }
   }
+  return meanInStandardErrors(d);
+}
+
+double meanInStandardErrors(const std::vector<double>& d) {
   if (d.size() < 2) return 0.0;
   double mean = 0.0, var = 0.0;
   for (double x : d) mean += x;

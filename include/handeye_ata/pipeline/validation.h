@@ -73,6 +73,10 @@ double predictionScore(const Validation& v, const Validation& reference);
 /// errors of that mean; above 2, `v` predicts worse than the reference beyond the chance of the folds.
 double predictionDifference(const Validation& v, const Validation& reference);
 
+/// The mean of paired differences in standard errors of that mean (0 with fewer than 2; infinite when they are
+/// all the same positive number): the test predictionDifference applies.
+double meanInStandardErrors(const std::vector<double>& differences);
+
 /// "0.31 deg, 1.80 mm" (and ", 2.1 px"): the medians, for messages.
 std::string predictionSummary(const Validation& v);
 
