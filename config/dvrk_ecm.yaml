@@ -9,6 +9,3 @@ still_translation_mm: 0.2         # mm
 auto_min_rotation_deg: 4.0        # deg; the ECM's workspace about the remote centre of motion is small
 auto_min_translation_mm: 5.0      # mm
 stereo_tolerance_s: 0.01          # s; the two channels of a dVRK video rig are not hardware-synchronised
-max_age_s: 2.0                    # s; the stereo detector's poses come up to a second or more after their images on a
-                                  # busy computer, and every image of a pause is averaged into its sample, so the later
-                                  # ones must not go stale

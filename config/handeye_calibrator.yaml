@@ -35,10 +35,21 @@ stereo_baseline_m: 0.0            # m; last resort for the stereo extrinsic (rig
                                   # two camera_infos; TF from /tf_static, or /tf too when robot or target come from TF)
 
 # ---- pairing: a sample is a camera observation and the robot pose interpolated at its stamp --------
-mode: manual                      # manual (~take_sample takes the next valid pair) | auto (take when still and far from every sample)
+# Every decision follows the stamps of the messages, not when they arrive or the node's clock, so that the live node
+# takes the samples handeye_from_bag takes from the same bag: an observation is decided once the robot poses have
+# passed its stillness window (and, stereo, a right observation at or after it has come); until then it waits, so
+# that messages arriving late or interleaved otherwise are sorted in. This holds while the robot poses and the right
+# camera reach the node less than max_wait_s behind the (left) camera and every observation less than max_age_s
+# behind the robot poses of its stamp (the detector's latency).
+mode: manual                      # manual (~take_sample takes the next pause) | auto (take when still and far from every sample)
 max_gap_s: 0.05                   # s; the robot poses interpolated between may be at most this far apart
-max_age_s: 0.5                    # s; an observation this much older than the newest robot pose is stale
-max_wait_s: 0.5                   # s; how long an observation waits for robot poses after its stamp (else extrapolation)
+max_age_s: 2.0                    # s; how late (behind the robot poses of its stamp) an observation may arrive and still
+                                  # join its pause: more than the detector's latency and the camera's period; a pause the
+                                  # camera stopped in ends when the robot poses are this far past its last observation's
+                                  # stillness window, and an observation stamped before that which comes later is stale
+max_wait_s: 0.5                   # s; a waiting observation is decided anyway once the newest camera stamp (left or
+                                  # right) is this far past it: extrapolation without robot poses after it,
+                                  # no_right_match without a right observation (a stream that stopped or lags)
 max_future_s: 10.0                # s; a robot pose, TF transform or observation stamped further ahead of the clock is refused
                                   # (counted as future: one would hide every later TF as old data); a clock jumping back
                                   # by more than 1 s (a bag played again) clears the buffers
@@ -52,26 +63,40 @@ auto_min_rotation_deg: 5.0        # deg; auto: take a pose rotated at least this
 auto_min_translation_mm: 10.0     # mm; ...or moved at least this far from every sample taken
 stereo_check_rotation_deg: 0.5    # deg; stereo: a pair whose left pose differs from extrinsic * right pose by more...
 stereo_check_translation_mm: 2.0  # mm; ...or by more than this is rejected (stereo_inconsistent); 0 and 0 = no check;
-                                  # the check runs once the stereo extrinsic is known (TF, camera_info, stereo_baseline_m)
+                                  # a pause waits for the stereo extrinsic (TF, camera_info, stereo_baseline_m) to be
+                                  # checked; only at /compute_handeye (a bag's end) without one is it taken unchecked,
+                                  # with a warning in ~status
 
 # ---- pauses: a sample is the robust average of the still observations of one pause of the robot ----
-# The observations paired with a still robot form one pause while they lie within pause_window_s of its first and the
-# robot within still_rotation_deg / still_translation_mm of its pose then. The pause ends when one does not, when the
-# robot moves, when pause_max_observations are in, or when pause_window_s has passed; its consensus (the largest group
-# agreeing with one observation within pause_max_*, a strict majority) is averaged into the sample, which keeps their
-# number (observations) and their spread (camera_scatter: the camera's jitter). An observation that disagrees with the
-# consensus is rejected (inconsistent): a single glitched message neither becomes a sample nor replaces the good ones.
-# Use pause_min_observations >= 3 when every pause has that many images: then a lone observation is never a sample.
-pause_max_observations: 30        # observations averaged into one sample at most; 1 = every valid pair on its own
-pause_window_s: 1.0               # s; the observations of one pause lie within this time of its first
-pause_min_observations: 1         # a pause with fewer agreeing observations gives no sample (short_pause)
-pause_max_rotation_deg: 0.5       # deg; observations of one pause agree within this rotation of every camera pose...
-pause_max_translation_mm: 2.0     # mm; ...and this translation (or within 5 median spreads of the pause, if larger)
+# The valid observations (still robot, stereo pair matched) form one pause while they lie within pause_window_s of its
+# first and their robot poses within pause_max_rotation_deg / pause_max_translation_mm of its first's. The pause ends
+# when one does not; when the robot has left its pose (an observation the stillness gate rejects with the robot away;
+# an encoder's jitter that trips the gate where the robot stands only loses that observation); when
+# pause_max_observations are in; in manual mode, once it holds pause_min_observations with one taken at or after the
+# ~take_sample request; when the camera stopped (max_age_s); and at /compute_handeye (handeye_from_bag: the bag's
+# end). Then, for stereo, each pair whose left and right poses disagree through the stereo extrinsic by more than
+# stereo_check_* is left out (stereo_inconsistent; a pause waits for the extrinsic rather than skip this check), and
+# the consensus of the rest (the largest group agreeing with one observation within pause_max_*, a strict majority)
+# is averaged into the sample, which keeps their number (observations) and their spread (camera_scatter: the camera's
+# jitter). An observation that disagrees with the consensus is rejected (inconsistent): a glitched message neither
+# becomes a sample nor moves it. A pause with fewer than pause_min_observations agreeing gives none (short_pause,
+# counted in pauses_refused): a single observation is never a sample unless pause_min_observations is 1.
+pause_max_observations: 150       # observations averaged into one sample at most; 1 = every valid pair on its own
+                                  # (with pause_min_observations 1)
+pause_window_s: 5.0               # s; the observations of one pause lie within this time of its first (a longer stay
+                                  # gives more pauses: in auto mode the later ones are too close to be taken)
+pause_min_observations: 2         # a pause with fewer agreeing observations gives no sample (short_pause); 1 = a single
+                                  # observation may be one (continuous collection while moving: still_window_s 0 and
+                                  # pause_max_observations 1)
+pause_max_rotation_deg: 0.5       # deg; the observations of one pause agree within this rotation (robot pose and every
+                                  # camera pose)...
+pause_max_translation_mm: 2.0     # mm; ...and this translation (cameras: or within 5 median spreads of the pause)
 
 # ---- time offset between camera and robot stamps (docs/file_formats.md, result file time_offset) -----------
 # The offset d = camera stamp minus robot stamp of the same instant (a camera driver that stamps on arrival: its
 # latency). An observation stamped t is paired with the robot pose at t - d. With the right offset, samples may be
-# taken while the robot moves (continuous collection: mode auto and still_window_s 0).
+# taken while the robot moves (continuous collection: mode auto, still_window_s 0, pause_max_observations 1 and
+# pause_min_observations 1: each observation a sample of its own).
 time_offset_s: 0.0                # s, or auto: the last estimate (time_offset_file at start-up, then every estimate
                                   # the node makes applies to the observations after it)
 time_offset_file: ""              # where auto reads the last estimate (a result file's time_offset.estimate, e.g.
@@ -89,7 +114,7 @@ resume: false                     # true: reload samples_file at start-up; false
 publish_tf: true                  # publish the result as a static TF parent -> camera_frame (stereo: and parent ->
                                   # camera_right_frame, unless the stereo extrinsic came from TF, which holds it already)
 status_rate_hz: 2.0               # Hz; rate of the ~status topic
-take_timeout_s: 2.0               # s (wall time); how long ~take_sample waits for a valid pair
+take_timeout_s: 2.0               # s (wall time); how long ~take_sample waits for a pause to hold pause_min_observations
 compute_service: /compute_handeye # the compute service: absolute, relative, or ~compute_handeye (under the node)
 
 # ---- solver ---------------------------------------------------------------------------------------

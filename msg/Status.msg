@@ -5,7 +5,8 @@ int32 samples                      # samples of this session in samples_file (on
 int32 samples_in_memory            # samples of this session; more than `samples` while writing fails (write_error)
 string write_error                 # why the samples file is behind memory (a full disk...); "" when it is up to date
 string samples_file
-int32 pending                      # camera observations waiting for robot poses after their stamp
+int32 pending                      # camera observations waiting for the robot poses (and the right camera) to pass
+                                   # their stamp
 int32 pause_observations           # valid observations of the current pause so far (0 = no pause being averaged)
 bool robot_still                   # the robot moved less than the stillness thresholds over the last window
                                    # (false as long as no robot pose has come: see robot_poses)
@@ -13,12 +14,13 @@ bool sample_requested              # a ~take_sample request is waiting for a val
 int32 robot_poses                  # robot poses received and buffered
 int32 observations                 # left (or only) camera observations received
 int32 valid_pairs                  # observations that passed every check
-int32 skipped_close                # auto mode: valid pairs too close to a sample already taken
+int32 skipped_close                # auto mode: pauses whose sample was too close to a sample already taken
 # Camera observations rejected, by reason (config/handeye_calibrator.yaml explains the thresholds)
 int32 rejected_not_finite          # NaN or infinite value
 int32 rejected_non_unit_quaternion # quaternion norm off by more than quaternion_tolerance
-int32 rejected_stale               # older than max_age_s behind the newest robot pose
-int32 rejected_extrapolation       # no robot poses on both sides of the stamp
+int32 rejected_stale               # arrived after the pairing had decided past its stamp (out of order, or
+                                   # more than max_age_s behind the robot poses)
+int32 rejected_extrapolation       # no robot poses on both sides of the stamp (its stillness window)
 int32 rejected_gap_too_large       # robot poses around the stamp more than max_gap_s apart
 int32 rejected_moving              # the robot moved within the stillness window
 int32 rejected_no_right_match      # stereo: no right observation within stereo_tolerance_s
@@ -26,13 +28,16 @@ int32 rejected_wrong_frame         # target pose in another frame than the camer
 int32 rejected_stereo_inconsistent # stereo: left and right poses disagree with the extrinsic beyond stereo_check_*
 int32 rejected_inconsistent        # disagrees with the other observations of its pause (or no majority in it)
 int32 rejected_short_pause         # its pause had fewer than pause_min_observations agreeing observations
+int32 pauses_refused               # pauses that gave no sample: fewer than pause_min_observations agreeing
+                                   # observations (or no majority agreeing)
 int32 rejected_future              # observations stamped more than max_future_s ahead of the clock
 int32 robot_poses_rejected         # robot poses with NaN/inf, a non-unit quaternion, or from the future
 int32 robot_poses_future           # robot poses (or TF transforms) stamped more than max_future_s ahead of the clock
 string last_rejection              # reason and detail of the last rejected observation
 float64 last_skew_s                # last valid pair: camera stamp to the nearest robot pose interpolated from; -1 = none
 float64 last_gap_s                 # last valid pair: spacing of the two robot poses interpolated between; -1 = none
-int32 last_pause_observations      # last sample: observations of its pause averaged into it (0 = none yet)
+int32 last_pause_observations      # the last sample taken: observations of its pause averaged into it (0 = none
+                                   # yet; a pause skipped as too close or refused does not count)
 float64 last_jitter_rotation_deg   # ...their scatter about the sample's camera pose: RMS rotation (deg; -1 = unknown)
 float64 last_jitter_translation_mm # ...and RMS translation (mm; -1 = unknown): the camera's jitter
 # Motion diversity of the samples taken (what the calibration will see)

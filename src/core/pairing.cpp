@@ -210,7 +210,12 @@ int PairingStats::rejectedTotal() const {
 
 // ---- SamplePairer --------------------------------------------------------------------------------
 
-SamplePairer::SamplePairer(const PairingOptions& options) : options_(options), robot_(options.history_s) {
+namespace {
+constexpr double kNever = -std::numeric_limits<double>::infinity();
+}  // namespace
+
+SamplePairer::SamplePairer(const PairingOptions& options)
+    : options_(options), robot_(options.history_s), left_seen_(kNever), right_seen_(kNever), decided_(kNever) {
   if (options.record_streams_s > 0.0) recorder_.emplace(options.record_streams_s);
 }
 
@@ -232,16 +237,34 @@ bool SamplePairer::noteClock(double now) {
   const bool jumped = last_now_ && now < *last_now_ - kClockJumpBackS;
   last_now_ = now;
   if (!jumped) return false;
-  clearBuffers();
+  restartStreams();
   ++stats_.clock_jumps_back;
   return true;
 }
 
-void SamplePairer::clearBuffers() {
+void SamplePairer::restartStreams() {
+  // The input before the jump ended: its pause is over (averaged at the next update); what waited cannot be paired
+  // with the robot poses after the jump.
+  closePause();
   robot_.clear();
   pending_.clear();
   right_.clear();
+  left_seen_ = right_seen_ = decided_ = kNever;
   if (recorder_) recorder_->clear();
+}
+
+void SamplePairer::clearBuffers() {
+  restartStreams();
+  pause_.clear();
+  closed_.clear();
+}
+
+void SamplePairer::setTimeOffset(double time_offset_s) {
+  // The marks are on the robot's clock: the observations to come, shifted by the new offset, compare with them as
+  // the ones before did.
+  const double shift = options_.time_offset_s - time_offset_s;
+  for (double* mark : {&left_seen_, &right_seen_, &decided_}) *mark += shift;
+  options_.time_offset_s = time_offset_s;
 }
 
 void SamplePairer::addRobotPose(const StampedPose& pose, std::optional<double> now) {
@@ -257,6 +280,8 @@ void SamplePairer::addRobotPose(const StampedPose& pose, std::optional<double> n
       return;
     }
   }
+  // The robot's time jumped back (its publisher restarted) without the caller's clock: start over as for a clock jump.
+  if (!robot_.empty() && pose.stamp < robot_.newest() - options_.history_s) restartStreams();
   robot_.insert(pose.stamp, T);
   if (recorder_) recorder_->addRobot(pose.stamp, T);
   ++stats_.robot_poses;
@@ -299,13 +324,16 @@ void SamplePairer::addObservation(const TargetObservation& observation, double n
   if (right && !options_.stereo) return;  // not asked for: ignored, not an error
   if (recorder_ && !right) recorder_->addCamera(camera_T_target.stamp, T);
   const double stamp = camera_T_target.stamp - options_.time_offset_s;  // on the robot's clock
-  if (!robot_.empty() && robot_.newest() - stamp > options_.max_age_s) {
-    reject(Rejection::Stale,
-           which + " at " + formatFixed(camera_T_target.stamp, 3) + " is " + formatFixed(robot_.newest() - stamp, 3) +
-               " s older than the newest robot pose (max_age_s " + formatFixed(options_.max_age_s, 3) + ")");
+  // A left observation the pairing has decided past, or a right one that no left one still waiting can match.
+  const double too_late = right ? decided_ - options_.stereo_tolerance_s : decided_;
+  if (stamp <= too_late) {
+    reject(Rejection::Stale, which + " at " + formatFixed(camera_T_target.stamp, 3) +
+                                 " arrived after the pairing had decided up to " + formatFixed(decided_, 3) +
+                                 ": out of order, or more than max_age_s (" + formatFixed(options_.max_age_s, 3) +
+                                 " s) behind the robot poses");
     return;
   }
-  Pending p{stamp, now, Sample()};
+  Pending p{stamp, Sample()};
   p.observation.stamp = stamp;
   p.observation.camera_T_target = T;
   p.observation.camera_covariance = observation.covariance;
@@ -313,8 +341,9 @@ void SamplePairer::addObservation(const TargetObservation& observation, double n
     p.observation.corners = observation.corners;
     for (const auto& X : observation.corner_points) p.observation.corner_ids.push_back(pointIndex(X));
   }
+  (right ? right_seen_ : left_seen_) = std::max(right ? right_seen_ : left_seen_, stamp);
   std::deque<Pending>& queue = right ? right_ : pending_;
-  // Messages of one topic arrive in order; keep the queue sorted anyway.
+  // In stamp order: an observation that arrives late is sorted in among those still waiting.
   auto it =
       std::upper_bound(queue.begin(), queue.end(), p.stamp, [](double t, const Pending& q) { return t < q.stamp; });
   queue.insert(it, p);
@@ -332,18 +361,40 @@ bool SamplePairer::farFromAll(const Eigen::Isometry3d& base_T_effector, const st
   return true;
 }
 
-std::optional<Sample> SamplePairer::evaluate(const Pending& obs) {
+double SamplePairer::halfWindow() const { return options_.still_window_s > 0.0 ? 0.5 * options_.still_window_s : 0.0; }
+
+double SamplePairer::newestCameraStamp() const { return std::max(left_seen_, right_seen_); }
+
+bool SamplePairer::ready(double stamp) const {
+  const double h = halfWindow();
+  if (robot_.empty() || robot_.newest() < stamp + h) return false;
+  // A right observation at or after the stamp has come: any later one is further from it.
+  return !options_.stereo || right_seen_ >= stamp;
+}
+
+SamplePairer::Decision SamplePairer::evaluate(const Pending& obs, bool input_ended) {
+  Decision d;
+  const double h = halfWindow();
+  if (!robot_.empty() && robot_.newest() < obs.stamp + h && obs.stamp >= robot_.oldest()) {
+    const std::string when = input_ended ? " before the input ended"
+                                         : " within max_wait_s (" + formatFixed(options_.max_wait_s, 3) +
+                                               " s) of the newest camera stamps: robot poses stopped or lag";
+    reject(Rejection::Extrapolation, "no robot pose after " + formatFixed(obs.stamp + h, 3) + " (camera stamp " +
+                                         formatFixed(obs.stamp, 3) + (h > 0.0 ? " and its stillness window" : "") +
+                                         ")" + when);
+    return d;
+  }
   const RobotPoseBuffer::Lookup robot = robot_.at(obs.stamp, options_.max_gap_s);
   if (robot.rejection) {
     reject(*robot.rejection, robot.detail);
-    return std::nullopt;
+    return d;
   }
-  if (options_.still_window_s > 0.0) {
-    const double h = 0.5 * options_.still_window_s;
+  d.robot = robot.pose;
+  if (h > 0.0) {
     const auto motion = robot_.motionWithin(obs.stamp - h, obs.stamp + h, robot.pose, options_.max_gap_s);
     if (motion.rejection) {
       reject(*motion.rejection, motion.detail);
-      return std::nullopt;
+      return d;
     }
     const double rot_deg = motion.rotation_rad * kRadToDeg, trans_mm = motion.translation_m * 1000.0;
     if (rot_deg > options_.still_rotation_deg || trans_mm > options_.still_translation_mm) {
@@ -352,19 +403,21 @@ std::optional<Sample> SamplePairer::evaluate(const Pending& obs) {
                                     formatFixed(obs.stamp, 3) + " (limits " +
                                     formatFixed(options_.still_rotation_deg, 3) + " deg / " +
                                     formatFixed(options_.still_translation_mm, 3) + " mm)");
-      return std::nullopt;
+      d.moving = true;
+      return d;
     }
   }
   Sample sample = obs.observation;
   sample.base_T_effector = robot.pose;
-  if (options_.stereo && !matchRight(obs.stamp, &sample)) return std::nullopt;
+  if (options_.stereo && !matchRight(obs.stamp, &sample)) return d;
   stats_.last_skew_s = std::min(robot.before_s, robot.after_s);
   stats_.last_gap_s = robot.before_s + robot.after_s;
-  return sample;
+  d.pair = sample;
+  return d;
 }
 
 bool SamplePairer::matchRight(double stamp, Sample* sample) {
-  // Right observations older than this left one can no longer match a later left one.
+  // Right observations up to this left one's stamp (and its tolerance) can match no later left one.
   std::optional<Pending> best;
   while (!right_.empty() && right_.front().stamp <= stamp + options_.stereo_tolerance_s) {
     const Pending r = right_.front();
@@ -385,48 +438,124 @@ bool SamplePairer::matchRight(double stamp, Sample* sample) {
   sample->corners_right = best->observation.corners;
   sample->corner_ids_right = best->observation.corner_ids;
   stats_.last_stereo_skew_s = std::abs(best->stamp - stamp);
-  const bool check = options_.stereo_check_rotation_deg > 0.0 || options_.stereo_check_translation_mm > 0.0;
-  if (check && left_T_right_) {
-    const PoseError e = poseError(sample->camera_T_target, *left_T_right_ * *sample->camera_right_T_target);
+  return true;
+}
+
+bool SamplePairer::samePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const {
+  // The pause's limits, not the stillness gate's: an encoder's jitter moves single robot poses by a good part of the
+  // gate's limits, while poses the auto mode tells apart differ by far more.
+  const Eigen::Isometry3d d = a.inverse() * b;
+  return rotationAngle(d.linear()) * kRadToDeg <= options_.pause_max_rotation_deg &&
+         d.translation().norm() * 1000.0 <= options_.pause_max_translation_mm;
+}
+
+bool SamplePairer::samePause(const Sample& first, const Sample& next) const {
+  return next.stamp - first.stamp <= options_.pause_window_s && samePose(first.base_T_effector, next.base_T_effector);
+}
+
+void SamplePairer::closePause() {
+  if (pause_.empty()) return;
+  closed_.push_back(std::move(pause_));
+  pause_.clear();
+}
+
+void SamplePairer::account(const Decision& d) {
+  if (!d.pair) {
+    // The robot left the pause's pose (not a jitter that tripped the stillness gate where it stands).
+    if (d.moving && d.robot && !pause_.empty() && !samePose(pause_.front().base_T_effector, *d.robot)) closePause();
+    return;
+  }
+  if (!pause_.empty() && !samePause(pause_.front(), *d.pair)) closePause();
+  pause_.push_back(*d.pair);
+  const int n = static_cast<int>(pause_.size());
+  const bool requested = request_ && n >= options_.pause_min_observations && d.pair->stamp >= *request_;
+  if (n >= options_.pause_max_observations || requested) closePause();
+}
+
+void SamplePairer::decide(bool input_ended) {
+  while (!pending_.empty()) {
+    const double t = pending_.front().stamp;
+    // Not the robot's stamps: they run ahead of every camera observation by the detector's latency.
+    if (!ready(t) && !input_ended && newestCameraStamp() - t <= options_.max_wait_s) break;  // later ones wait too
+    const Pending current = pending_.front();
+    pending_.pop_front();
+    decided_ = std::max(decided_, t);
+    account(evaluate(current, input_ended));
+  }
+  // Right observations that no left one still to come can match (or that only one beyond the robot poses' history
+  // could).
+  const double oldest = std::max(robot_.empty() ? kNever : robot_.oldest(), right_seen_ - options_.history_s);
+  while (!right_.empty() &&
+         (right_.front().stamp < decided_ - options_.stereo_tolerance_s || right_.front().stamp < oldest)) {
+    right_.pop_front();
+  }
+}
+
+void SamplePairer::closeByStamps() {
+  if (pause_.empty() || robot_.empty()) return;
+  const double h = halfWindow();
+  const double frontier = robot_.newest() - h - options_.max_age_s;
+  if (frontier <= pause_.back().stamp) return;
+  if (!pending_.empty() && pending_.front().stamp <= frontier) return;  // decided first (in stamp order)
+  closePause();
+  decided_ = std::max(decided_, frontier);  // an observation stamped before it now arrives too late
+}
+
+bool SamplePairer::stereoCheckOn() const {
+  return options_.stereo && (options_.stereo_check_rotation_deg > 0.0 || options_.stereo_check_translation_mm > 0.0);
+}
+
+std::vector<Sample> SamplePairer::stereoChecked(const std::vector<Sample>& pause) {
+  if (!stereoCheckOn() || !left_T_right_) return pause;
+  std::vector<Sample> kept;
+  for (const Sample& s : pause) {
+    if (!s.camera_right_T_target) continue;  // not a stereo pair (cannot happen: matchRight made it)
+    const PoseError e = poseError(s.camera_T_target, *left_T_right_ * *s.camera_right_T_target);
     const double rot_deg = e.rotation_rad * kRadToDeg, trans_mm = e.translation * 1000.0;
     if ((options_.stereo_check_rotation_deg > 0.0 && rot_deg > options_.stereo_check_rotation_deg) ||
         (options_.stereo_check_translation_mm > 0.0 && trans_mm > options_.stereo_check_translation_mm)) {
-      reject(Rejection::StereoInconsistent, "left and right poses at " + formatFixed(stamp, 3) +
+      reject(Rejection::StereoInconsistent, "left and right poses at " + formatFixed(s.stamp, 3) +
                                                 " disagree with the stereo extrinsic by " + formatFixed(rot_deg, 3) +
                                                 " deg / " + formatFixed(trans_mm, 3) + " mm (limits " +
                                                 formatFixed(options_.stereo_check_rotation_deg, 3) + " deg / " +
                                                 formatFixed(options_.stereo_check_translation_mm, 3) + " mm)");
-      return false;
+      continue;
     }
+    kept.push_back(s);
   }
-  return true;
+  return kept;
 }
 
-bool SamplePairer::samePause(const Sample& first, const Sample& next) const {
-  if (next.stamp - first.stamp > options_.pause_window_s) return false;
-  const Eigen::Isometry3d d = first.base_T_effector.inverse() * next.base_T_effector;
-  return rotationAngle(d.linear()) * kRadToDeg <= options_.still_rotation_deg &&
-         d.translation().norm() * 1000.0 <= options_.still_translation_mm;
-}
-
-void SamplePairer::closePause(std::vector<Sample>* out, std::vector<Sample>* all) {
-  if (pause_.empty()) return;
-  const std::vector<Sample> pause = std::move(pause_);
-  pause_.clear();
-  const PauseAverage a = averagePause(pause, options_.pauseOptions());
+void SamplePairer::averageOne(std::vector<Sample> pause, bool unchecked, std::vector<Sample>* out,
+                              std::vector<Sample>* all) {
+  const std::vector<Sample> checked = stereoChecked(pause);
+  const PauseAverage a = averagePause(checked, options_.pauseOptions());
   for (const int i : a.disagreeing) {
-    reject(Rejection::Inconsistent, "observation at " + formatFixed(pause[i].stamp, 3) +
+    reject(Rejection::Inconsistent, "observation at " + formatFixed(checked[i].stamp, 3) +
                                         " disagrees with the others of its pause" +
                                         (a.ok ? " (" + std::to_string(a.agreeing) + " agree)" : ": " + a.reason));
   }
   if (!a.ok) {
+    ++stats_.pauses_refused;
     if (a.disagreeing.empty()) {
-      for (const auto& o : pause)
+      for (const auto& o : checked)
         reject(Rejection::ShortPause, "pause at " + formatFixed(o.stamp, 3) + ": " + a.reason);
     }
     return;
   }
   stats_.valid_pairs += a.agreeing;
+  if (unchecked) ++stats_.stereo_unchecked;
+  bool take = false;
+  if (request_ && checked.back().stamp >= *request_) {
+    take = true;  // a request takes the next valid pause in either mode
+    request_.reset();
+  } else if (options_.mode == CaptureMode::Auto) {
+    take = farFromAll(a.sample.base_T_effector, *all);
+    if (!take) ++stats_.skipped_close;
+  }
+  if (!take) return;
+  ++stats_.taken;
+  // What the sample taken averaged (not a pause skipped as too close).
   stats_.last_pause_observations = a.agreeing;
   stats_.last_jitter_rotation_deg = stats_.last_jitter_translation_mm = -1.0;
   if (a.sample.camera_scatter) {
@@ -434,18 +563,18 @@ void SamplePairer::closePause(std::vector<Sample>* out, std::vector<Sample>* all
     stats_.last_jitter_rotation_deg = std::sqrt(std::max(0.0, C.topLeftCorner<3, 3>().trace())) * kRadToDeg;
     stats_.last_jitter_translation_mm = std::sqrt(std::max(0.0, C.bottomRightCorner<3, 3>().trace())) * 1000.0;
   }
-  bool take = false;
-  if (request_ && pause.back().stamp >= *request_) {
-    take = true;  // a request takes the next valid pause in either mode
-    request_.reset();
-  } else if (options_.mode == CaptureMode::Auto) {
-    take = farFromAll(a.sample.base_T_effector, *all);
-    if (!take) ++stats_.skipped_close;
-  }
-  if (take) {
-    ++stats_.taken;
-    all->push_back(a.sample);
-    out->push_back(a.sample);
+  all->push_back(a.sample);
+  out->push_back(a.sample);
+}
+
+void SamplePairer::averageClosed(bool input_ended, std::vector<Sample>* out, std::vector<Sample>* all) {
+  while (!closed_.empty()) {
+    // The stereo check must not be skipped because the extrinsic has not come yet: wait for it while input comes.
+    const bool unchecked = stereoCheckOn() && !left_T_right_;
+    if (unchecked && !input_ended) return;
+    std::vector<Sample> pause = std::move(closed_.front());
+    closed_.pop_front();
+    averageOne(std::move(pause), unchecked, out, all);
   }
 }
 
@@ -453,55 +582,18 @@ std::vector<Sample> SamplePairer::update(double now, const std::vector<Sample>& 
   noteClock(now);
   std::vector<Sample> out;
   std::vector<Sample> all = taken;
-  const double h = options_.still_window_s > 0.0 ? 0.5 * options_.still_window_s : 0.0;
-  while (!pending_.empty()) {
-    const Pending& obs = pending_.front();
-    const bool expired = std::abs(now - obs.arrival) > options_.max_wait_s;  // also when the clock jumped back
-    const bool covered = !robot_.empty() && robot_.newest() >= obs.stamp + h;
-    if (!covered) {
-      if (!expired) break;  // keep stamp order: later observations wait behind this one
-      reject(Rejection::Extrapolation, "no robot pose after camera stamp " + formatFixed(obs.stamp + h, 3) +
-                                           " within " + formatFixed(options_.max_wait_s, 3) +
-                                           " s (max_wait_s): robot poses stopped or lag");
-      pending_.pop_front();
-      continue;
-    }
-    if (options_.stereo && !expired) {
-      // Wait until a right observation at or after this stamp (within tolerance) has arrived.
-      const bool right_decided = !right_.empty() && right_.back().stamp >= obs.stamp - options_.stereo_tolerance_s;
-      if (!right_decided) break;
-    }
-    const Pending current = obs;
-    pending_.pop_front();
-    const int moving_before = stats_.rejected[static_cast<int>(Rejection::Moving)];
-    std::optional<Sample> pair = evaluate(current);
-    if (!pair) {
-      // The robot left the pose: the pause is over.
-      if (stats_.rejected[static_cast<int>(Rejection::Moving)] > moving_before) closePause(&out, &all);
-      continue;
-    }
-    if (!pause_.empty() && !samePause(pause_.front(), *pair)) closePause(&out, &all);
-    pause_.push_back(*pair);
-    if (static_cast<int>(pause_.size()) >= options_.pause_max_observations) closePause(&out, &all);
-  }
-  // The robot poses have passed the pause's window by more than an observation of it may lag (later it would be
-  // stale) and no observation of it is waiting: it is over.
-  if (!pause_.empty()) {
-    const double end = pause_.front().stamp + options_.pause_window_s;
-    const bool robot_past = !robot_.empty() && robot_.newest() > end + std::max(h, options_.max_age_s);
-    const bool nothing_waiting = pending_.empty() || pending_.front().stamp > end;
-    if (robot_past && nothing_waiting) closePause(&out, &all);
-  }
-  // Right observations that no pending left one can match any more.
-  const double oldest_left = pending_.empty() ? (robot_.empty() ? now : robot_.newest()) : pending_.front().stamp;
-  while (!right_.empty() && right_.front().stamp < oldest_left - options_.max_age_s) right_.pop_front();
+  decide(false);
+  closeByStamps();
+  averageClosed(false, &out, &all);
   return out;
 }
 
-std::vector<Sample> SamplePairer::endPause(const std::vector<Sample>& taken) {
+std::vector<Sample> SamplePairer::finish(const std::vector<Sample>& taken) {
   std::vector<Sample> out;
   std::vector<Sample> all = taken;
-  closePause(&out, &all);
+  decide(true);
+  closePause();
+  averageClosed(true, &out, &all);
   return out;
 }
 

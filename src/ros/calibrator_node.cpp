@@ -207,19 +207,10 @@ void CalibratorNode::onStatusTimer(const ros::WallTimerEvent&) {
                                                                               << store_.path());
     last_write_error_.clear();
   }
-  processLocked();  // decides observations whose wait for robot poses has run out
-  // Observations stopped coming (the camera or the bag stopped) during a pause: it is over. Wall time, because a
-  // bag's clock stops with the bag.
-  const auto& stats = collector_.pairer().stats();
-  const int observations = stats.observations + stats.right_observations;
-  const ros::WallTime now = ros::WallTime::now();
-  if (observations != observations_seen_) {
-    observations_seen_ = observations;
-    last_observation_wall_ = now;
-  } else if (collector_.pairer().pauseOpen() &&
-             (now - last_observation_wall_).toSec() > settings_.pairing.pause_window_s + settings_.pairing.max_wait_s) {
-    processLocked(true);
-  }
+  // No pause ends here: the pairing decides by the stamps of the messages (core/pairing.h), so that the node takes
+  // what handeye_from_bag takes from the same messages; a pause still open when they stop ends with
+  // /compute_handeye. This only notices a clock that jumped back while no message came.
+  processLocked();
   publishStatusLocked();
 }
 
@@ -358,8 +349,9 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
   double applied_offset_s = 0.0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    // A pause still open is over: its observations so far become its sample (if it is one to take).
-    if (collector_.pairer().pauseOpen()) processLocked(true);
+    // The input so far is all there is: the waiting observations are decided and a pause still open is over, as at
+    // the end of a bag in handeye_from_bag (its observations so far become its sample, if it is one to take).
+    processLocked(true);
     applied_offset_s = collector_.pairer().options().time_offset_s;
     if (const StreamRecorder* recorder = collector_.pairer().recorder()) {
       robot_stream = recorder->robot();
@@ -485,6 +477,8 @@ bool CalibratorNode::onTakeSample(std_srvs::Trigger::Request&, std_srvs::Trigger
   } else if (stats.robot_poses == 0) {
     res.message +=
         "no robot pose received yet" + (collector_.tfProblem().empty() ? "" : " (" + collector_.tfProblem() + ")");
+  } else if (collector_.pairer().pausesWaiting() > 0) {
+    res.message += "the pause waits for the stereo extrinsic to check its left and right poses";
   } else if (!stats.last_rejection.empty()) {
     res.message += "last rejection: " + stats.last_rejection;
   } else {

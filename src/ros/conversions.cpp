@@ -246,6 +246,7 @@ void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, S
   s->rejected_stereo_inconsistent = rejected(Rejection::StereoInconsistent);
   s->rejected_inconsistent = rejected(Rejection::Inconsistent);
   s->rejected_short_pause = rejected(Rejection::ShortPause);
+  s->pauses_refused = stats.pauses_refused;
   s->robot_poses_rejected = 0;
   for (int v : stats.robot_rejected) s->robot_poses_rejected += v;
   s->robot_poses_future = stats.robot_rejected[static_cast<int>(Rejection::Future)];

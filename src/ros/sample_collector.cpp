@@ -204,6 +204,18 @@ std::vector<std::string> SampleCollector::problems() const {
        {&robot_tf_problem_, &target_tf_problem_, &robot_frame_problem_, &camera_info_problem_, &corners_problem_}) {
     if (!p->empty()) out.push_back(*p);
   }
+  const std::string sources = "TF " + settings_.frames.camera + " -> " + settings_.frames.camera_right +
+                              ", the camera_info pair or stereo_baseline_m";
+  if (pairer_.pausesWaiting() > 0) {
+    // No count in the text: the log repeats a problem whenever its text changes.
+    out.push_back("the pauses ended so far wait for the stereo extrinsic (" + sources +
+                  ") to check their left and right poses before they become samples");
+  }
+  if (const int n = pairer_.stats().stereo_unchecked) {
+    out.push_back(std::to_string(n) + (n == 1 ? " sample was" : " samples were") +
+                  " averaged without the stereo check: the input ended before the stereo extrinsic came (" + sources +
+                  ")");
+  }
   return out;
 }
 
@@ -229,18 +241,23 @@ std::optional<Eigen::Isometry3d> SampleCollector::stereoExtrinsic(std::string* s
   return std::nullopt;
 }
 
-std::vector<Sample> SampleCollector::process(double now, SampleStore* store, std::string* write_error) {
+void SampleCollector::syncStereoExtrinsic(const SampleStore& store) {
+  // The pairing's stereo check compares each pair with the extrinsic the session will use.
   if (settings_.stereo()) {
-    // The pairing's stereo check compares each pair with the extrinsic the session will use.
-    pairer_.setStereoExtrinsic(store->set().left_T_right ? store->set().left_T_right : stereoExtrinsic(nullptr));
+    pairer_.setStereoExtrinsic(store.set().left_T_right ? store.set().left_T_right : stereoExtrinsic(nullptr));
   }
+}
+
+std::vector<Sample> SampleCollector::process(double now, SampleStore* store, std::string* write_error) {
+  syncStereoExtrinsic(*store);
   const std::vector<Sample> taken = pairer_.update(now, store->samples());
   followClockJumps();
   return this->store(taken, store, write_error);
 }
 
 std::vector<Sample> SampleCollector::finish(SampleStore* store, std::string* write_error) {
-  return this->store(pairer_.endPause(store->samples()), store, write_error);
+  syncStereoExtrinsic(*store);
+  return this->store(pairer_.finish(store->samples()), store, write_error);
 }
 
 std::vector<Sample> SampleCollector::store(const std::vector<Sample>& taken, SampleStore* store,

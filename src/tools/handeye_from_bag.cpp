@@ -31,8 +31,8 @@ void printStats(const BagCollection& c) {
               c.last_time - c.first_time, s.robot_poses, s.observations);
   if (s.right_observations > 0) std::printf(" (+%d right)", s.right_observations);
   std::printf("\n");
-  std::printf("pairs: %d valid, %d taken, %d skipped as too close to a sample\n", s.valid_pairs, s.taken,
-              s.skipped_close);
+  std::printf("pairs: %d valid, %d taken, %d pauses skipped as too close to a sample, %d pauses refused\n",
+              s.valid_pairs, s.taken, s.skipped_close, s.pauses_refused);
   std::printf("rejected:");
   for (const Rejection r : allRejections()) std::printf(" %s %d", toString(r).c_str(), s.rejected[static_cast<int>(r)]);
   int robot_rejected = 0;

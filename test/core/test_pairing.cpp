@@ -37,11 +37,13 @@ void feedRobot(SamplePairer* p, const PausingTrajectory& traj, double t0, double
 
 int count(const SamplePairer& p, Rejection r) { return p.stats().rejected[static_cast<int>(r)]; }
 
-// Every valid pair on its own (no averaging over the pause): what the tests of the pairing's checks use.
+// Every valid pair on its own (no averaging over the pause, a single observation may be a sample): what the tests of
+// the pairing's checks use.
 PairingOptions singleObservations(CaptureMode mode = CaptureMode::Manual) {
   PairingOptions o;
   o.mode = mode;
   o.pause_max_observations = 1;
+  o.pause_min_observations = 1;
   return o;
 }
 
@@ -200,9 +202,6 @@ TEST(SamplePairer, EachBadObservationIsRejectedAndCountedUnderItsReason) {
   EXPECT_EQ(count(p, Rejection::NonUnitQuaternion), 1);
   EXPECT_NE(p.stats().last_rejection.find("norm 1.1000"), std::string::npos) << p.stats().last_rejection;
 
-  p.addObservation(stamped(t + 0.2, kCameraTTarget), t + 1.0);  // 0.75 s behind the newest robot pose
-  EXPECT_EQ(count(p, Rejection::Stale), 1);
-
   p.addObservation(stamped(t + 0.5, kCameraTTarget), t + 1.0);   // inside the hole
   p.addObservation(stamped(t + 0.68, kCameraTTarget), t + 1.0);  // its stillness window reaches into the hole
   p.addObservation(stamped(t + 0.84, kCameraTTarget), t + 1.0);  // valid
@@ -212,12 +211,28 @@ TEST(SamplePairer, EachBadObservationIsRejectedAndCountedUnderItsReason) {
   ASSERT_EQ(taken.size(), 1u);
   EXPECT_DOUBLE_EQ(taken[0].stamp, t + 0.84);
   EXPECT_EQ(p.pending(), 1u);
-  // No more robot poses: after max_wait_s of the caller's clock the waiting one is extrapolation.
-  EXPECT_TRUE(p.update(t + 1.3, taken).empty());
+  // One arriving after the pairing has decided past its stamp cannot be sorted in any more.
+  p.addObservation(stamped(t + 0.8, kCameraTTarget), t + 1.0);
+  EXPECT_EQ(count(p, Rejection::Stale), 1);
+  EXPECT_NE(p.stats().last_rejection.find("arrived after the pairing had decided up to"), std::string::npos)
+      << p.stats().last_rejection;
+  // No more robot poses: the waiting one is decided (extrapolation) once the newest stamp seen, here the camera's,
+  // is max_wait_s past it, whatever the caller's clock says.
+  EXPECT_TRUE(p.update(t + 5.0, taken).empty());
   EXPECT_EQ(p.pending(), 1u);
-  EXPECT_TRUE(p.update(t + 1.6, taken).empty());
-  EXPECT_EQ(p.pending(), 0u);
+  p.addObservation(stamped(t + 1.35, kCameraTTarget), t + 5.0);
+  EXPECT_TRUE(p.update(t + 5.0, taken).empty());
+  EXPECT_EQ(p.pending(), 2u);  // t + 0.9 is 0.45 s behind the newest stamp: it waits
+  p.addObservation(stamped(t + 1.45, kCameraTTarget), t + 5.0);
+  EXPECT_TRUE(p.update(t + 5.0, taken).empty());
+  EXPECT_EQ(p.pending(), 2u);  // t + 0.9 decided; t + 1.35 and t + 1.45 wait
   EXPECT_EQ(count(p, Rejection::Extrapolation), 1);
+  EXPECT_NE(p.stats().last_rejection.find("robot poses stopped or lag"), std::string::npos) << p.stats().last_rejection;
+  // The input ends: every waiting observation is decided with what has come.
+  EXPECT_TRUE(p.finish(taken).empty());
+  EXPECT_EQ(p.pending(), 0u);
+  EXPECT_EQ(count(p, Rejection::Extrapolation), 3);
+  EXPECT_NE(p.stats().last_rejection.find("before the input ended"), std::string::npos) << p.stats().last_rejection;
 
   // Before the oldest robot pose.
   SamplePairer q(o);
@@ -297,6 +312,7 @@ TEST(SamplePairer, StereoObservationsAreMatchedWithinTheTolerance) {
   const double t = traj.pauseStart(0) + 0.5;
   feedRobot(&p, traj, traj.start_s, t + 0.3, 200.0);
   const Eigen::Isometry3d right = makePose(Eigen::Vector3d(0.1, 0.2, -0.1), Eigen::Vector3d(0.006, 0.02, 0.3));
+  p.setStereoExtrinsic(kCameraTTarget * right.inverse());  // the right camera 4 mm along the left one's x
   p.addObservation(stamped(t, kCameraTTarget), t + 0.3);
   EXPECT_TRUE(p.update(t + 0.3, {}).empty());  // waits for the right camera
   EXPECT_EQ(p.pending(), 1u);
@@ -344,7 +360,7 @@ TEST(SamplePairer, SamplesDoNotDependOnHowTopicsInterleave) {
     // The input ends: the observations still on their way arrive, then the last pause is over.
     for (; c < cam_t.size(); ++c) p.addObservation(stamped(cam_t[c], kCameraTTarget), robot_t.back());
     for (const auto& s : p.update(robot_t.back(), all)) all.push_back(s);
-    for (const auto& s : p.endPause(all)) all.push_back(s);
+    for (const auto& s : p.finish(all)) all.push_back(s);
     return all;
   };
   const auto a = run(0.02), b = run(0.13), c = run(0.3);
@@ -400,7 +416,7 @@ Session runSession(SamplePairer* p, const PausingTrajectory& traj, const std::fu
     out.stamps.push_back(tc);
     for (const auto& s : p->update(tc + 0.15, out.samples)) out.samples.push_back(s);
   }
-  for (const auto& s : p->endPause(out.samples)) out.samples.push_back(s);
+  for (const auto& s : p->finish(out.samples)) out.samples.push_back(s);
   return out;
 }
 
@@ -474,34 +490,56 @@ TEST(SamplePairerPauses, AGlitchedMessageIsRejectedAndDoesNotPushTheGoodOnesOut)
     manual.addObservation(stamped(tc, seen), tc + 0.15);
     for (const auto& x : manual.update(tc + 0.15, taken)) taken.push_back(x);
   }
-  for (const auto& x : manual.endPause(taken)) taken.push_back(x);
+  for (const auto& x : manual.finish(taken)) taken.push_back(x);
   ASSERT_EQ(taken.size(), 1u);
   EXPECT_LT(poseError(taken[0].camera_T_target, kCameraTTarget).translation, 1e-9);
   EXPECT_EQ(count(manual, Rejection::Inconsistent), 1);
 }
 
-TEST(SamplePairerPauses, APauseEndsWhenItsWindowHasPassedOrTheInputEnds) {
+TEST(SamplePairerPauses, APauseEndsByTheStampsSeenOrWhenTheInputEnds) {
   PairingOptions o;
   o.mode = CaptureMode::Auto;
+  o.max_age_s = 0.5;
   const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
-  SamplePairer p(o);
   const auto robotUntil = [&](SamplePairer* q, double from, double to) {
     for (int k = 0; from + 0.005 * k <= to + 1e-9; ++k) q->addRobotPose(stamped(from + 0.005 * k, robot));
   };
+  SamplePairer p(o);
   robotUntil(&p, 0.0, 0.5);
   for (double t = 0.2; t <= 0.8 + 1e-9; t += 0.1) p.addObservation(stamped(t, kCameraTTarget), 1.0);
   robotUntil(&p, 0.505, 1.0);
   EXPECT_TRUE(p.update(1.0, {}).empty());
+  EXPECT_EQ(p.pauseObservations(), 7u);
+  // The camera stopped and the robot stays: the pause ends once the robot poses are max_age_s (0.5 s) past its last
+  // observation's stillness window (0.8 + 0.1 s), by their stamps, whatever the caller's clock.
+  robotUntil(&p, 1.005, 1.395);
+  EXPECT_TRUE(p.update(100.0, {}).empty());
   EXPECT_TRUE(p.pauseOpen());
-  // The robot poses pass the window (first observation 0.2 + 1.0 s) by max_age_s (0.5 s): the pause is over.
-  robotUntil(&p, 1.005, 1.65);
-  EXPECT_TRUE(p.update(1.65, {}).empty());
-  robotUntil(&p, 1.655, 1.75);
-  const auto taken = p.update(1.75, {});
+  robotUntil(&p, 1.4, 1.45);
+  const auto taken = p.update(100.0, {});
   ASSERT_EQ(taken.size(), 1u);
   EXPECT_EQ(taken[0].observations, 7);
   EXPECT_FALSE(p.pauseOpen());
-  // pause_max_observations ends it at once; endPause when the input stops.
+  // Now an observation stamped before that arrives too late: it would have belonged to the pause just ended.
+  p.addObservation(stamped(0.84, kCameraTTarget), 100.0);
+  EXPECT_EQ(count(p, Rejection::Stale), 1);
+  p.addObservation(stamped(0.86, kCameraTTarget), 100.0);
+  EXPECT_EQ(p.pending(), 1u);
+
+  // pause_window_s: the observations of one pause lie within it of its first.
+  o.pause_window_s = 0.35;
+  SamplePairer w(o);
+  robotUntil(&w, 0.0, 1.0);
+  for (double t = 0.2; t <= 0.8 + 1e-9; t += 0.1) w.addObservation(stamped(t, kCameraTTarget), 1.0);
+  const auto first_window = w.update(1.0, {});
+  ASSERT_EQ(first_window.size(), 1u);
+  EXPECT_EQ(first_window[0].observations, 4);  // 0.2 to 0.5
+  EXPECT_EQ(w.pauseObservations(), 3u);
+  EXPECT_TRUE(w.finish(first_window).empty());  // 0.6 to 0.8: the same pose
+  EXPECT_EQ(w.stats().skipped_close, 1);
+
+  // pause_max_observations ends it at once; finish() when the input ends.
+  o.pause_window_s = 5.0;
   o.pause_max_observations = 3;
   SamplePairer q(o);
   robotUntil(&q, 0.0, 0.5);
@@ -511,7 +549,7 @@ TEST(SamplePairerPauses, APauseEndsWhenItsWindowHasPassedOrTheInputEnds) {
   ASSERT_EQ(first.size(), 1u);
   EXPECT_EQ(first[0].observations, 3);
   EXPECT_TRUE(q.pauseOpen());  // observations 0.5 and 0.6: too close to the first sample in auto mode
-  EXPECT_TRUE(q.endPause(first).empty());
+  EXPECT_TRUE(q.finish(first).empty());
   EXPECT_EQ(q.stats().skipped_close, 1);
   EXPECT_FALSE(q.pauseOpen());
 }
@@ -527,49 +565,72 @@ TEST(SamplePairerPauses, ShortPausesGiveNoSampleWithMinObservations) {
   p.addObservation(stamped(0.35, kCameraTTarget), 1.0);
   for (int k = 101; k <= 200; ++k) p.addRobotPose(stamped(0.005 * k, robot));
   EXPECT_TRUE(p.update(1.0, {}).empty());
-  EXPECT_TRUE(p.endPause({}).empty());
+  EXPECT_TRUE(p.finish({}).empty());
   EXPECT_EQ(count(p, Rejection::ShortPause), 2);
+  EXPECT_EQ(p.stats().pauses_refused, 1);
   EXPECT_NE(p.stats().last_rejection.find("short_pause: pause at 0.350: 2 agreeing observations in the pause, "
                                           "min_observations is 3"),
             std::string::npos)
       << p.stats().last_rejection;
 }
 
-TEST(SamplePairerPauses, StereoPairsThatDisagreeWithTheExtrinsicAreRejected) {
+// The stereo check is never skipped because the extrinsic has not come yet (a /tf_static the node subscribed to after
+// it was sent, camera_infos that come later): the pause waits for it, and only an input that ends without one gives
+// an unchecked sample, counted.
+TEST(SamplePairerPauses, StereoPairsThatDisagreeThroughTheExtrinsicAreRejectedEvenWhenItComesLate) {
   const PausingTrajectory traj = fourPoses();
   PairingOptions o;
   o.mode = CaptureMode::Auto;
   o.stereo = true;
+  o.max_age_s = 0.5;
   const Eigen::Isometry3d left_T_right = makePose(Eigen::Vector3d(0, 0.01, 0), Eigen::Vector3d(0.005, 0, 0));
   const Eigen::Isometry3d right = left_T_right.inverse() * kCameraTTarget;
   const Eigen::Isometry3d off = right * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.003, 0, 0));
-  for (const bool known : {true, false}) {
+  enum class Extrinsic { Known, Later, Never };
+  for (const Extrinsic when : {Extrinsic::Known, Extrinsic::Later, Extrinsic::Never}) {
+    SCOPED_TRACE(static_cast<int>(when));
     SamplePairer p(o);
-    if (known) p.setStereoExtrinsic(left_T_right);
+    if (when == Extrinsic::Known) p.setStereoExtrinsic(left_T_right);
     const double t = traj.pauseStart(0) + 0.3;
     feedRobot(&p, traj, traj.start_s, t + 0.35, 200.0);
     for (int k = 0; k < 4; ++k) {
       p.addObservation(stamped(t + 0.1 * k, kCameraTTarget), t + 0.5);
       p.addObservation(stamped(t + 0.1 * k + 0.001, k == 2 ? off : right), t + 0.5, true);
     }
-    feedRobot(&p, traj, t + 0.355, traj.pauseStart(0) + 0.9, 200.0);
-    EXPECT_TRUE(p.update(t + 0.5, {}).empty());
-    const auto taken = p.endPause({});
-    ASSERT_EQ(taken.size(), 1u);
-    if (known) {
-      // 3 mm off: beyond the 2 mm check, so that pair is rejected before it reaches the pause.
+    // The robot poses pass the pause by max_age_s: it is over.
+    feedRobot(&p, traj, t + 0.355, traj.pauseStart(0) + 1.4, 200.0);
+    std::vector<Sample> taken = p.update(t + 1.1, {});
+    EXPECT_FALSE(p.pauseOpen());
+    if (when == Extrinsic::Known) {
+      ASSERT_EQ(taken.size(), 1u);
+    } else {
+      EXPECT_TRUE(taken.empty());
+      EXPECT_EQ(p.pausesWaiting(), 1u);
+      if (when == Extrinsic::Later) {
+        p.setStereoExtrinsic(left_T_right);
+        taken = p.update(t + 1.2, {});
+      } else {
+        taken = p.finish({});
+      }
+      ASSERT_EQ(taken.size(), 1u);
+      EXPECT_EQ(p.pausesWaiting(), 0u);
+    }
+    if (when != Extrinsic::Never) {
+      // 3 mm off: beyond the 2 mm check, so that pair is left out before the pause is averaged.
       EXPECT_EQ(count(p, Rejection::StereoInconsistent), 1);
       EXPECT_EQ(count(p, Rejection::Inconsistent), 0);
       EXPECT_NE(p.stats().last_rejection.find("disagree with the stereo extrinsic by 0.000 deg / 3.000 mm"),
                 std::string::npos)
           << p.stats().last_rejection;
-      EXPECT_EQ(taken[0].observations, 3);
+      EXPECT_EQ(p.stats().stereo_unchecked, 0);
     } else {
-      // Without the extrinsic the pause's consensus still leaves it out (3 mm from the others' right poses).
+      // The input ended without the extrinsic: averaged unchecked, and counted; the pause's consensus still leaves
+      // the pair out (3 mm from the others' right poses).
       EXPECT_EQ(count(p, Rejection::StereoInconsistent), 0);
       EXPECT_EQ(count(p, Rejection::Inconsistent), 1);
-      EXPECT_EQ(taken[0].observations, 3);
+      EXPECT_EQ(p.stats().stereo_unchecked, 1);
     }
+    EXPECT_EQ(taken[0].observations, 3);
     EXPECT_LT(poseError(*taken[0].camera_right_T_target, right).translation, 1e-9);
   }
 }
@@ -595,7 +656,7 @@ TEST(SamplePairerPauses, CovariancesAndCornersGoIntoTheSample) {
   }
   for (int k = 101; k <= 200; ++k) p.addRobotPose(stamped(0.005 * k, robot));
   p.update(1.0, {});
-  const auto taken = p.endPause({});
+  const auto taken = p.finish({});
   ASSERT_EQ(taken.size(), 1u);
   const Sample& s = taken[0];
   ASSERT_EQ(p.targetPoints().size(), 2u);
@@ -676,4 +737,281 @@ TEST(CheckPose, TranslationsBeyondTheBoundAreNotFinite) {
   EXPECT_EQ(checkPose(p, 1e-3, nullptr), Rejection::NotFinite);
   p.translation = Eigen::Vector3d(999, 0, 0);
   EXPECT_FALSE(checkPose(p, 1e-3, nullptr).has_value());
+}
+
+namespace {
+
+// A stereo session as a rig streams it: robot poses at 400 Hz with encoder jitter (0.02 deg and 0.02 mm, which trips
+// the stillness gate now and then), both cameras at 20 Hz (the right one stamped 2 ms after the left), 2 % NaN
+// messages, 2 % left poses 0.5 m off (the right one fine) and a wild left pose as the first still observation of
+// pause 1. Each message is given with its stream (0 robot, 1 left, 2 right) and its stamp; `Arrival` says when it
+// comes.
+struct Message {
+  int stream;
+  StampedPose pose;
+  double arrival = 0.0;
+};
+struct RigSession {
+  PausingTrajectory traj;
+  Eigen::Isometry3d effector_T_left, left_T_right, base_T_target;
+  std::vector<Message> messages;  // in stamp order per stream
+  std::vector<double> glitch_stamps;
+
+  Eigen::Isometry3d leftTTarget(const Eigen::Isometry3d& base_T_effector) const {
+    return effector_T_left.inverse() * base_T_effector.inverse() * base_T_target;
+  }
+};
+
+RigSession rigSession(unsigned seed) {
+  RigSession r;
+  r.traj = fourPoses();
+  r.traj.pause_s = 2.0;
+  r.traj.move_s = 0.8;
+  r.effector_T_left = makePose(Eigen::Vector3d(-0.5, 0.02, 0.01), Eigen::Vector3d(0.002, -0.003, 0.01));
+  r.left_T_right = makePose(Eigen::Vector3d(0.003, -0.005, 0.002), Eigen::Vector3d(0.0052, 0.0001, -0.0002));
+  r.base_T_target = makePose(Eigen::Vector3d(M_PI, 0.1, 0), Eigen::Vector3d(0.45, 0.0, 0.5));
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const auto noise = [&](double rad, double m) {
+    return makePose(Eigen::Vector3d(rad * n01(rng), rad * n01(rng), rad * n01(rng)),
+                    Eigen::Vector3d(m * n01(rng), m * n01(rng), m * n01(rng)));
+  };
+  for (double t = r.traj.start_s - 0.3; t <= r.traj.end() + 0.3; t += 0.0025) {
+    r.messages.push_back({0, stamped(t, r.traj.at(t) * noise(0.02 * M_PI / 180.0, 2e-5))});
+  }
+  const double first_still = r.traj.pauseStart(1) + 0.15;
+  for (double t = r.traj.start_s + 0.007; t <= r.traj.end() + 0.2; t += 0.05) {
+    Eigen::Isometry3d left = r.leftTTarget(r.traj.at(t)) * noise(3e-4, 5e-5);
+    const Eigen::Isometry3d right = r.left_T_right.inverse() * r.leftTTarget(r.traj.at(t)) * noise(3e-4, 5e-5);
+    const bool wild = std::abs(t - first_still) < 0.025 || u01(rng) < 0.02;
+    if (wild) {
+      left.translation().z() += 0.5;
+      r.glitch_stamps.push_back(t);
+    }
+    Message l{1, stamped(t, left)}, rm{2, stamped(t + 0.002, right)};
+    for (Message* m : {&l, &rm}) {
+      if (u01(rng) < 0.02) m->pose.translation.x() = std::nan("");
+    }
+    r.messages.push_back(l);
+    r.messages.push_back(rm);
+  }
+  return r;
+}
+
+// Arrival times: each stream late by its latency plus a jitter up to `jitter_s`, in order within the stream (one
+// publisher per topic), interleaved across streams by arrival.
+std::vector<Message> arrive(std::vector<Message> messages, const std::array<double, 3>& latency_s, double jitter_s,
+                            unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, jitter_s);
+  std::array<double, 3> last{-1e9, -1e9, -1e9};
+  for (Message& m : messages) {
+    m.arrival = std::max(last[m.stream], m.pose.stamp + latency_s[m.stream] + u(rng));
+    last[m.stream] = m.arrival;
+  }
+  std::stable_sort(messages.begin(), messages.end(),
+                   [](const Message& a, const Message& b) { return a.arrival < b.arrival; });
+  return messages;
+}
+
+struct RigRun {
+  std::vector<Sample> samples;
+  PairingStats stats;
+};
+
+// Feeds the messages in arrival order, letting the pairing decide after a random share of them (a timer's phase, a
+// loaded CPU that serves several messages at once), then ends the input.
+RigRun feedRig(const PairingOptions& options, const RigSession& rig, const std::vector<Message>& arrivals,
+               double update_share, unsigned seed) {
+  SamplePairer p(options);
+  p.setStereoExtrinsic(rig.left_T_right);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  RigRun out;
+  for (const Message& m : arrivals) {
+    if (m.stream == 0) {
+      p.addRobotPose(m.pose, m.arrival);
+    } else {
+      p.addObservation(m.pose, m.arrival, m.stream == 2);
+    }
+    if (u01(rng) < update_share) {
+      for (const Sample& s : p.update(m.arrival, out.samples)) out.samples.push_back(s);
+    }
+  }
+  for (const Sample& s : p.finish(out.samples)) out.samples.push_back(s);
+  out.stats = p.stats();
+  return out;
+}
+
+}  // namespace
+
+// The live node and handeye_from_bag receive the same messages, the node with other latencies, another interleaving
+// of the topics and its own timer; the samples (and every counter) must be the same, bit for bit, as long as the robot
+// poses and the right camera lag the left one by less than max_wait_s and every observation the robot poses by less
+// than max_age_s.
+TEST(SamplePairerPauses, ShuffledArrivalsGiveTheSameSamples) {
+  const RigSession rig = rigSession(21);
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  o.stereo = true;
+  struct Schedule {
+    std::array<double, 3> latency;
+    double jitter, update_share;
+  };
+  const std::vector<Schedule> schedules = {
+      {{0.0005, 0.030, 0.031}, 0.004, 1.0},  // as a bag records them, decided after every message
+      {{0.0005, 0.030, 0.031}, 0.004, 0.1},  // the same, decided now and then
+      {{0.30, 0.030, 0.031}, 0.05, 1.0},     // the robot poses lag the cameras by 0.3 s
+      {{0.0005, 0.35, 0.10}, 0.10, 0.5},     // the left camera lags by up to 0.45 s, the right one less
+      {{0.10, 0.20, 0.40}, 0.30, 0.3},       // every stream late and jittery
+      {{0.0005, 0.0005, 0.0005}, 0.40, 1.0}  // all at once, each stream up to 0.4 s late
+  };
+  std::vector<RigRun> runs;
+  for (size_t k = 0; k < schedules.size(); ++k) {
+    const Schedule& s = schedules[k];
+    runs.push_back(feedRig(o, rig, arrive(rig.messages, s.latency, s.jitter, 100 + k), s.update_share, 200 + k));
+  }
+  const RigRun& ref = runs.front();
+  ASSERT_EQ(ref.samples.size(), rig.traj.poses.size());
+  for (size_t k = 0; k < ref.samples.size(); ++k) {
+    const Sample& s = ref.samples[k];
+    EXPECT_POSE_NEAR(s.base_T_effector, rig.traj.poses[k], 2e-4, 2e-5) << k;
+    // No glitch in it: both cameras agree with the truth at the sample's robot pose.
+    EXPECT_LT(poseError(s.camera_T_target, rig.leftTTarget(s.base_T_effector)).translation, 1e-4) << k;
+    EXPECT_LT(poseError(*s.camera_right_T_target, rig.left_T_right.inverse() * rig.leftTTarget(s.base_T_effector))
+                  .translation,
+              1e-4)
+        << k;
+    // The still part of a 2 s pause at 20 Hz, less the NaN, wild and jitter-tripped ones.
+    EXPECT_GE(s.observations, 20) << k;
+  }
+  EXPECT_GT(ref.stats.rejected[static_cast<int>(Rejection::StereoInconsistent)], 0);
+  EXPECT_EQ(ref.stats.rejected[static_cast<int>(Rejection::Stale)], 0);
+  for (size_t r = 1; r < runs.size(); ++r) {
+    SCOPED_TRACE("schedule " + std::to_string(r));
+    ASSERT_EQ(runs[r].samples.size(), ref.samples.size());
+    for (size_t k = 0; k < ref.samples.size(); ++k) {
+      const Sample &a = ref.samples[k], &b = runs[r].samples[k];
+      EXPECT_EQ(a.stamp, b.stamp) << k;
+      EXPECT_EQ(a.observations, b.observations) << k;
+      EXPECT_TRUE(a.base_T_effector.isApprox(b.base_T_effector, 0.0)) << k;
+      EXPECT_TRUE(a.camera_T_target.isApprox(b.camera_T_target, 0.0)) << k;
+      EXPECT_TRUE(a.camera_right_T_target->isApprox(*b.camera_right_T_target, 0.0)) << k;
+    }
+    EXPECT_EQ(runs[r].stats.rejected, ref.stats.rejected);
+    EXPECT_EQ(runs[r].stats.valid_pairs, ref.stats.valid_pairs);
+    EXPECT_EQ(runs[r].stats.pauses_refused, ref.stats.pauses_refused);
+    EXPECT_EQ(runs[r].stats.skipped_close, ref.stats.skipped_close);
+  }
+}
+
+// An encoder's jitter that trips the stillness gate at the pause's pose loses that observation, not the pause: the
+// sample is the average of the still part, not of what came before the first trip.
+TEST(SamplePairerPauses, JitterThatTripsTheStillnessGateDoesNotEndThePause) {
+  const RigSession rig = rigSession(5);
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  o.stereo = true;
+  const RigRun run = feedRig(o, rig, arrive(rig.messages, {0.0005, 0.03, 0.031}, 0.004, 1), 1.0, 2);
+  ASSERT_EQ(run.samples.size(), rig.traj.poses.size());
+  EXPECT_GT(run.stats.rejected[static_cast<int>(Rejection::Moving)], 4 * 12);  // the moves, and some jitter
+  EXPECT_EQ(run.stats.skipped_close, 0);                                       // no pause split into parts
+  for (const Sample& s : run.samples) EXPECT_GE(s.observations, 20);
+}
+
+// A single observation never becomes a sample by default; one that is wild (in the left camera) at the start of a
+// pause is never its sample, with the extrinsic known or not.
+TEST(SamplePairerPauses, ASingleOrWildObservationIsNeverASample) {
+  const PausingTrajectory traj = fourPoses();
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  SamplePairer p(o);
+  feedRobot(&p, traj, traj.start_s, traj.pauseStart(0) + 1.6, 200.0);
+  p.addObservation(stamped(traj.pauseStart(0) + 0.5, kCameraTTarget), traj.pauseStart(0) + 1.6);
+  EXPECT_TRUE(p.update(traj.pauseStart(0) + 1.6, {}).empty());
+  EXPECT_TRUE(p.finish({}).empty());
+  EXPECT_EQ(p.stats().pauses_refused, 1);
+  EXPECT_EQ(count(p, Rejection::ShortPause), 1);
+
+  o.stereo = true;
+  const Eigen::Isometry3d left_T_right = makePose(Eigen::Vector3d(0, 0.01, 0), Eigen::Vector3d(0.005, 0, 0));
+  const Eigen::Isometry3d right = left_T_right.inverse() * kCameraTTarget;
+  Eigen::Isometry3d wild = kCameraTTarget;
+  wild.translation().z() += 0.5;
+  for (const bool known : {true, false}) {
+    for (const int good : {0, 1, 3}) {
+      SCOPED_TRACE(std::string(known ? "extrinsic known, " : "no extrinsic, ") + std::to_string(good) + " good");
+      SamplePairer q(o);
+      if (known) q.setStereoExtrinsic(left_T_right);
+      const double t = traj.pauseStart(0) + 0.2;
+      feedRobot(&q, traj, traj.start_s, traj.pauseStart(0) + 1.6, 200.0);
+      for (int k = 0; k <= good; ++k) {
+        q.addObservation(stamped(t + 0.05 * k, k == 0 ? wild : kCameraTTarget), t + 1.0);
+        q.addObservation(stamped(t + 0.05 * k, right), t + 1.0, true);
+      }
+      std::vector<Sample> taken = q.update(t + 1.4, {});
+      for (const Sample& s : q.finish(taken)) taken.push_back(s);
+      if (known) {
+        EXPECT_EQ(count(q, Rejection::StereoInconsistent), 1);  // left out before the pause is averaged
+      } else {
+        // The pause's consensus leaves it out; with one good observation there is no majority (both left out).
+        EXPECT_EQ(count(q, Rejection::Inconsistent), good == 0 ? 0 : good == 1 ? 2 : 1);
+      }
+      if (good < 2) {
+        EXPECT_TRUE(taken.empty());
+        EXPECT_EQ(q.stats().pauses_refused, 1);
+      } else {
+        ASSERT_EQ(taken.size(), 1u);
+        EXPECT_EQ(taken[0].observations, good);
+        EXPECT_LT(poseError(taken[0].camera_T_target, kCameraTTarget).translation, 1e-12);
+      }
+    }
+  }
+}
+
+// ~status's "last sample: the average of N observations" is what the sample taken averaged: a later pause skipped as
+// too close to it (or refused) does not change it.
+TEST(SamplePairerPauses, TheLastSampleFiguresAreThoseOfTheSampleTaken) {
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  o.pause_window_s = 0.35;  // splits one stay into pauses of 4 and 3 observations
+  const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
+  SamplePairer p(o);
+  for (int k = 0; k <= 200; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+  for (double t = 0.2; t <= 0.8 + 1e-9; t += 0.1) {
+    const double jitter = 1e-5 * std::sin(40.0 * t);
+    p.addObservation(stamped(t, kCameraTTarget * makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(jitter, 0, 0))),
+                     1.0);
+  }
+  const auto taken = p.update(1.0, {});
+  ASSERT_EQ(taken.size(), 1u);
+  EXPECT_EQ(taken[0].observations, 4);
+  const double jitter_mm = p.stats().last_jitter_translation_mm;
+  EXPECT_GT(jitter_mm, 0.0);
+  EXPECT_TRUE(p.finish(taken).empty());
+  EXPECT_EQ(p.stats().skipped_close, 1);
+  EXPECT_EQ(p.stats().last_pause_observations, 4);
+  EXPECT_EQ(p.stats().last_jitter_translation_mm, jitter_mm);
+}
+
+// Manual mode: a request is answered by the next pause as soon as it holds pause_min_observations, one of them
+// stamped at or after the request; the pause's earlier observations are in the average.
+TEST(SamplePairerPauses, ARequestIsAnsweredOnceThePauseHoldsMinObservations) {
+  PairingOptions o;
+  o.pause_min_observations = 3;
+  const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
+  SamplePairer p(o);
+  std::vector<Sample> taken;
+  int k = 0;
+  for (double t = 0.1; t <= 1.5 + 1e-9; t += 0.1) {
+    for (; 0.005 * k <= t + 0.1 + 1e-9; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+    if (std::abs(t - 0.8) < 1e-9) p.requestSample(0.75);
+    p.addObservation(stamped(t, kCameraTTarget), t + 0.1);
+    for (const Sample& s : p.update(t + 0.1, taken)) taken.push_back(s);
+  }
+  ASSERT_EQ(taken.size(), 1u);
+  EXPECT_EQ(taken[0].observations, 8);  // 0.1 to 0.8: the observation at 0.8 answered it
+  EXPECT_FALSE(p.requestPending());
+  EXPECT_TRUE(p.finish(taken).empty());  // the rest of the stay: no request
 }

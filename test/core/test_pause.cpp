@@ -93,10 +93,16 @@ TEST(Pause, NoMajorityNoSample) {
   EXPECT_FALSE(a.ok);
   EXPECT_EQ(a.disagreeing, (std::vector<int>{0, 1}));
   EXPECT_NE(a.reason.find("largest agreeing group 1 of 2"), std::string::npos) << a.reason;
-  // Two that agree are a sample; so is a single observation (min_observations 1).
+  // Two that agree are a sample; a single observation is one only when asked for (min_observations 1).
   EXPECT_TRUE(averagePause(pause(2, jitter(1e-5, 1e-6), false)).ok);
-  EXPECT_TRUE(averagePause(pause(1, jitter(1e-5, 1e-6), false)).ok);
-  EXPECT_FALSE(averagePause(pause(1, jitter(1e-5, 1e-6), false)).sample.camera_scatter.has_value());
+  const PauseAverage single = averagePause(pause(1, jitter(1e-5, 1e-6), false));
+  EXPECT_FALSE(single.ok);
+  EXPECT_NE(single.reason.find("1 agreeing observations in the pause, min_observations is 2"), std::string::npos)
+      << single.reason;
+  PauseOptions one;
+  one.min_observations = 1;
+  EXPECT_TRUE(averagePause(pause(1, jitter(1e-5, 1e-6), false), one).ok);
+  EXPECT_FALSE(averagePause(pause(1, jitter(1e-5, 1e-6), false), one).sample.camera_scatter.has_value());
   PauseOptions three;
   three.min_observations = 3;
   const PauseAverage short_pause = averagePause(pause(2, jitter(1e-5, 1e-6), false), three);
@@ -104,6 +110,36 @@ TEST(Pause, NoMajorityNoSample) {
   EXPECT_TRUE(short_pause.disagreeing.empty());
   EXPECT_NE(short_pause.reason.find("2 agreeing observations in the pause, min_observations is 3"), std::string::npos);
   EXPECT_FALSE(averagePause({}).ok);
+}
+
+// What a detector gives when the board comes to rest half-seen: the first still observation of a pause wild in the
+// left camera (0.5 m along its z), the right one fine. It is never the sample, and never part of it.
+TEST(Pause, AWildFirstObservationIsNeverTheSample) {
+  const std::vector<Sample> good = pause(4, jitter(1e-4, 2e-5), true);
+  Sample wild = good[0];
+  wild.stamp = good[0].stamp - 0.05;
+  wild.camera_T_target.translation().z() += 0.5;
+  for (int n = 1; n <= 4; ++n) {
+    std::vector<Sample> obs = {wild};
+    obs.insert(obs.end(), good.begin(), good.begin() + n);
+    const PauseAverage a = averagePause(obs);
+    if (n == 1) {
+      // Two that disagree: no majority, no sample.
+      EXPECT_FALSE(a.ok);
+      EXPECT_EQ(a.disagreeing, (std::vector<int>{0, 1}));
+      continue;
+    }
+    ASSERT_TRUE(a.ok) << n << ": " << a.reason;
+    EXPECT_EQ(a.disagreeing, std::vector<int>{0}) << n;
+    EXPECT_EQ(a.sample.observations, n);
+    EXPECT_LT(poseError(a.sample.camera_T_target, kCamera).translation, 1e-3) << n;
+  }
+  // With more agreeing observations asked for than the good ones give, the pause gives nothing.
+  PauseOptions three;
+  three.min_observations = 3;
+  const PauseAverage a = averagePause({wild, good[0], good[1]}, three);
+  EXPECT_FALSE(a.ok);
+  EXPECT_EQ(a.agreeing, 2);
 }
 
 TEST(Pause, StereoObservationsAgreeInBothCameras) {

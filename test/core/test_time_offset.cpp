@@ -215,7 +215,9 @@ TEST(SamplePairer, PairsWithTheRobotPoseAtTheStampMinusTheOffsetAndRecordsRawSta
   const auto r = record(Wobble(), Setup::EyeInHand, 0.06, 100.0, 3.0);
   PairingOptions o;
   o.mode = CaptureMode::Auto;
-  o.still_window_s = 0.0;  // continuous collection: samples while moving
+  o.still_window_s = 0.0;  // continuous collection: samples while moving, each observation alone
+  o.pause_max_observations = 1;
+  o.pause_min_observations = 1;
   o.auto_min_rotation_deg = 0.0;
   o.auto_min_translation_mm = 0.0;
   o.time_offset_s = 0.06;

@@ -148,7 +148,7 @@ def test_guidance_shows_the_next_pose_first_when_the_node_publishes_one():
 
 def test_rejections_are_named_and_only_the_nonzero_ones_listed():
     s = Status(rejected_moving=7, rejected_stale=2)
-    assert session.rejections(s) == [('stale (older than max_age_s)', 2), ('robot moving', 7)]
+    assert session.rejections(s) == [('stale (arrived after its stamp was decided)', 2), ('robot moving', 7)]
 
 
 def test_plugin_xml_is_exported_and_names_the_plugin_class():

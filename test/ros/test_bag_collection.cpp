@@ -204,6 +204,8 @@ TEST_F(BagCollectionTest, RecordsBothStreamsAndTheyGiveTheTimeOffsetWhichContinu
   const Eigen::Isometry3d true_X = loadResult(truth()).parent_T_child;
   settings_.pairing.record_streams_s = 0.0;
   settings_.pairing.still_window_s = 0.0;
+  settings_.pairing.pause_max_observations = 1;  // continuous collection: each observation of the moving arm alone
+  settings_.pairing.pause_min_observations = 1;
   auto error_mm = [&](double offset_s, size_t* samples) {
     settings_.pairing.time_offset_s = offset_s;
     const BagCollection moving = collectFromBag(bag, settings_);

@@ -28,6 +28,7 @@ NodeSettings settings() {
   s.pairing.mode = CaptureMode::Auto;
   s.pairing.still_window_s = 0.0;
   s.pairing.pause_max_observations = 1;  // a sample per observation: these tests are about frames, not pauses
+  s.pairing.pause_min_observations = 1;
   return s;
 }
 
@@ -177,4 +178,47 @@ TEST(SampleCollectorFrames, StereoExtrinsicFromBothCameraInfos) {
   c.onCameraInfo(left, true);
   EXPECT_FALSE(c.stereoExtrinsic(&source).has_value());
   EXPECT_TRUE(mentions(c.problems(), "no stereo extrinsic from the camera_info pair")) << c.problems().size();
+}
+
+// The stereo extrinsic coming after the observations (a /tf_static the node subscribed to after it was sent, camera
+// infos that come later): the pause waits for it, with a warning, and its wild pair is left out once it comes, as
+// handeye_from_bag leaves it out with the extrinsic read first.
+TEST(SampleCollectorFrames, APauseWaitsForTheStereoExtrinsicToCheckItsPairs) {
+  NodeSettings s = settings();
+  s.frames.camera_right = "right";
+  s.target_pose_right_topic = "right/pose";
+  s.pairing.stereo = true;
+  s.pairing.pause_max_observations = 150;
+  s.pairing.pause_min_observations = 2;
+  s.pairing.max_age_s = 0.5;
+  SampleCollector c(s);
+  SampleStore store(s.sessionHeader(), "");
+  store.open(false);
+  const Eigen::Isometry3d left_T_right = makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.005, 0, 0));
+  const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0, 0, 0.3), Eigen::Vector3d(0.1, 0, 0.2));
+  Eigen::Isometry3d wild = kCameraTTarget;
+  wild.translation().z() += 0.5;  // the left camera's pose, the right one fine
+  std::vector<Sample> taken;
+  int k = 0;
+  for (double t = 10.0; t <= 10.3 + 1e-9; t += 0.1) {
+    for (; 9.9 + 0.01 * k <= t + 0.05; ++k) c.onRobotPose(pose(robot, 9.9 + 0.01 * k, "ECM_base"), t);
+    c.onTargetPose(pose(t < 10.05 ? wild : kCameraTTarget, t, "left"), false, t);
+    c.onTargetPose(pose(left_T_right.inverse() * kCameraTTarget, t, "right"), true, t);
+    for (const Sample& x : c.process(t, &store)) taken.push_back(x);
+  }
+  // The robot poses pass the pause by max_age_s: it is over, and waits.
+  for (; 9.9 + 0.01 * k <= 11.0; ++k) c.onRobotPose(pose(robot, 9.9 + 0.01 * k, "ECM_base"), 11.0);
+  for (const Sample& x : c.process(11.0, &store)) taken.push_back(x);
+  EXPECT_TRUE(taken.empty());
+  EXPECT_EQ(c.pairer().pausesWaiting(), 1u);
+  EXPECT_TRUE(mentions(c.problems(), "the pauses ended so far wait for the stereo extrinsic (TF left -> right"))
+      << c.problems().size();
+  c.onTf(tfOf(left_T_right, "left", "right", 9.0), true, 11.0);
+  for (const Sample& x : c.process(11.0, &store)) taken.push_back(x);
+  ASSERT_EQ(taken.size(), 1u);
+  EXPECT_EQ(taken[0].observations, 3);
+  EXPECT_LT(poseError(taken[0].camera_T_target, kCameraTTarget).translation, 1e-9);
+  EXPECT_EQ(c.pairer().stats().rejected[static_cast<int>(Rejection::StereoInconsistent)], 1);
+  EXPECT_EQ(c.stereoSource(), "tf");
+  EXPECT_FALSE(mentions(c.problems(), "waits for the stereo extrinsic"));
 }

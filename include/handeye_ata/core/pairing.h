@@ -3,13 +3,44 @@
 //
 // The robot pose at a camera stamp is interpolated (slerp on the rotation, lerp on the translation)
 // between the two robot poses that bracket the stamp, so the pairing skew is set by the stamps, not by
-// when messages arrive. Every decision depends only on stamps and on the caller's clock (`now`, used for
-// waiting), so a live node and a bag replay fed the same messages take the same samples.
+// when messages arrive.
 //
-// The observations paired with a still robot form the current pause while they lie within pause_window_s of its
-// first and the robot within the stillness thresholds of its pose then; the pause ends when one does not, when the
-// robot moves, when pause_max_observations are in, or when the robot poses pass its window, and its average
-// becomes the candidate sample (taken on request, or in auto mode when far from every sample).
+// Decisions by stamps (event time). Each input is a stream in stamp order: the robot poses, the left (or only)
+// camera's observations and, for stereo, the right camera's. An observation stamped t is decided once the streams
+// it needs have passed it: the robot poses reach t + still_window_s / 2 (its stillness window) and, for stereo, a
+// right observation stamped t or later has come (no later one can match t better). Until then it waits, in stamp
+// order, so that observations arriving late or interleaved differently with the other streams are sorted in. A
+// stream that stops does not hold everything up: once the newest camera stamp seen (left or right; not the robot's,
+// which run ahead of every observation by the detector's latency) is max_wait_s past an observation, it is decided
+// with what has come (extrapolation without robot poses after it, no_right_match without a right observation). The
+// caller's clock (`now`) serves only to refuse stamps from the future and to notice a clock that jumps back (a bag
+// played again); it decides nothing else.
+//
+// Pauses. The decided valid observations form the current pause while they lie within pause_window_s of its first
+// and their robot poses within pause_max_rotation_deg / pause_max_translation_mm of its first's. It ends when one
+// does not; when an observation the stillness gate rejects was taken with the robot away from the pause's pose (the
+// robot left; an encoder's jitter that trips the gate at the pause's pose does not end it); when
+// pause_max_observations are in; with a ~take_sample request, once it holds pause_min_observations and one stamped
+// at or after the request; when the robot poses are max_age_s past its last observation's stillness window with no
+// observation waiting before that (the camera stopped: max_age_s is how late an observation may arrive and still be
+// sorted into its pause; one arriving after the pairing has decided past its stamp is stale); and when the input
+// ends (finish(): the end of a bag, a compute request). Its sample is then the robust average of its observations
+// that agree with it (core/pause.h; for stereo, after leaving out each pair whose left and right poses disagree
+// through the stereo extrinsic by more than stereo_check_*), refused (short_pause, counted in pauses_refused) with
+// fewer than pause_min_observations agreeing, taken on request or in auto mode when far from every sample. With the
+// stereo check on, a pause waits for the extrinsic before it is averaged, and only when the input ends without one
+// is it averaged unchecked (counted in stereo_unchecked).
+//
+// So a live node and a bag replay fed the same messages take the same samples, whatever the interleaving of the
+// streams and however often update() runs. What still depends on arrival, exactly: the robot poses or the right
+// camera reaching the pairing more than max_wait_s (of stamps) behind the cameras (observations are decided without
+// them); an observation arriving when the robot poses are already still_window_s / 2 + max_age_s past the previous
+// observation of its pause (a detector's latency, a gap in the camera's stream: the pause may have ended, and it is
+// stale or starts one of its own); one topic's messages out of stamp order (several publishers on one topic) by more
+// than the pairing waits; which stereo extrinsic a pause is checked with when TF and the camera_infos give it at
+// different times; the messages before and after a clock jump back; when the input ends (finish()) and when
+// ~take_sample requests come; and observations stamped within a few milliseconds of max_future_s ahead of the
+// caller's clock.
 //
 // Frames: robot poses are base_T_effector, camera observations camera_T_target (types.h).
 // Quaternions arrive as [qx, qy, qz, qw] and are checked, not silently normalised.
@@ -52,13 +83,14 @@ struct TargetObservation {
 enum class Rejection {
   NotFinite,          // NaN or infinite value in the pose or stamp
   NonUnitQuaternion,  // |q| differs from 1 by more than quaternion_tolerance
-  Stale,              // stamp older than max_age_s behind the newest robot pose when it arrived
-  Extrapolation,      // no robot poses on both sides of the stamp (before the buffer, or none after it in max_wait_s)
+  Stale,              // arrived after the pairing had decided past its stamp (out of order, or later than max_age_s)
+  Extrapolation,      // no robot poses on both sides of the stamp (before the buffer, none after it within max_wait_s
+                      // of the newest stamps, or none after it when the input ended)
   GapTooLarge,        // the robot poses around the stamp (or inside the stillness window) are more than max_gap_s apart
   Moving,             // the robot moved more than the stillness thresholds within the window around the stamp
   NoRightMatch,       // stereo: no right-camera observation within stereo_tolerance_s of the left one
   WrongFrame,         // the pose is in another frame than the camera's (and is not, or cannot be, transformed)
-  StereoInconsistent,  // stereo: left and right poses disagree with the stereo extrinsic beyond stereo_check_*
+  StereoInconsistent,  // stereo: left and right poses disagree through the stereo extrinsic beyond stereo_check_*
   Inconsistent,        // disagrees with the other observations of its pause (or the pause has no majority)
   ShortPause,          // its pause had fewer than pause_min_observations agreeing observations
   Future,              // stamp more than max_future_s ahead of the caller's clock (a clock jump, a bad publisher)
@@ -137,11 +169,11 @@ CaptureMode parseCaptureMode(const std::string& text);
 
 /// Every threshold of the pairing; config/handeye_calibrator.yaml documents them with the same names.
 struct PairingOptions {
-  CaptureMode mode = CaptureMode::Manual;  // manual: a request takes the next valid pair; auto: see auto_min_*
+  CaptureMode mode = CaptureMode::Manual;  // manual: a request takes the next pause; auto: see auto_min_*
   double history_s = 10.0;                 // robot poses kept
   double max_gap_s = 0.05;                 // largest spacing of the robot poses used for one pair
-  double max_age_s = 0.5;                  // an observation older than this behind the newest robot pose is stale
-  double max_wait_s = 0.5;                 // clock time an observation waits for robot poses after its stamp
+  double max_age_s = 2.0;                  // how late an observation may arrive and still join its pause
+  double max_wait_s = 0.5;                 // the newest camera stamp may pass a waiting observation by this
   double still_window_s = 0.2;             // stillness window, centred on the stamp (0 = no stillness gate)
   double still_rotation_deg = 0.1;         // the robot may rotate at most this much within the window...
   double still_translation_mm = 0.5;       // ...and move at most this far
@@ -157,11 +189,11 @@ struct PairingOptions {
   double record_streams_s = 0.0;  // keep both pose streams of the last this many seconds (recorder()); 0 = none
   double stereo_check_rotation_deg = 0.5;  // stereo: left and right poses must agree with the extrinsic within this...
   double stereo_check_translation_mm = 2.0;  // ...and this (0 = no check; the check needs the extrinsic)
-  int pause_max_observations = 30;        // a pause's sample is made once this many observations are in (1 = every one)
-  double pause_window_s = 1.0;            // observations of one pause lie within this time of its first
-  int pause_min_observations = 1;         // a pause with fewer agreeing observations gives no sample
-  double pause_max_rotation_deg = 0.5;    // observations of a pause agree within this rotation...
-  double pause_max_translation_mm = 2.0;  // ...and this translation (or 5 median spreads of the pause, if larger)
+  int pause_max_observations = 150;  // a pause's sample is made once this many observations are in (1 = every one)
+  double pause_window_s = 5.0;       // observations of one pause lie within this time of its first
+  int pause_min_observations = 2;    // a pause with fewer agreeing observations gives no sample (1: a single one may)
+  double pause_max_rotation_deg = 0.5;    // observations of a pause agree within this rotation (robot and cameras)...
+  double pause_max_translation_mm = 2.0;  // ...and this translation (cameras: or 5 median spreads of the pause)
 
   /// The consensus settings of a pause (core/pause.h).
   PauseOptions pauseOptions() const;
@@ -174,13 +206,15 @@ struct PairingStats {
   int robot_poses = 0;                                // accepted into the buffer
   int observations = 0;                               // left (or only) camera observations received
   int right_observations = 0;                         // right camera observations received
-  int valid_pairs = 0;               // observations that passed every check (counted when their pause ends)
-  int skipped_close = 0;             // auto: valid pairs too close to a sample already taken
+  int valid_pairs = 0;               // observations that passed every check (counted when their pause is averaged)
+  int skipped_close = 0;             // auto: pauses whose sample was too close to a sample already taken
   int taken = 0;                     // samples produced
+  int pauses_refused = 0;            // pauses that gave no sample: too few agreeing observations (or no majority)
+  int stereo_unchecked = 0;          // samples averaged without the stereo check: the input ended with no extrinsic
   double last_skew_s = -1.0;         // last valid pair: camera stamp to the nearest robot pose used (-1 = none yet)
   double last_gap_s = -1.0;          // last valid pair: spacing of the two robot poses interpolated between
   double last_stereo_skew_s = -1.0;  // last stereo pair: |left stamp - right stamp|
-  int last_pause_observations = 0;   // last pause that gave a sample: observations averaged
+  int last_pause_observations = 0;   // the last sample taken: observations of its pause averaged into it
   double last_jitter_rotation_deg = -1.0;    // ...their scatter: RMS rotation (deg; -1 = fewer than two)
   double last_jitter_translation_mm = -1.0;  // ...and RMS translation (mm) about their mean
   std::string last_rejection;                // the reason and detail of the last rejected observation
@@ -189,13 +223,14 @@ struct PairingStats {
 };
 
 /// Pairs camera observations with robot poses (see the file comment). Feed it robot poses and camera
-/// observations in any interleaving; update() decides the observations the robot poses now cover.
+/// observations in any interleaving; update() decides what the stamps seen so far allow.
 class SamplePairer {
  public:
   explicit SamplePairer(const PairingOptions& options = PairingOptions());
 
   /// A robot pose; with the caller's clock `now`, one stamped more than max_future_s ahead is refused (a
-  /// clock of 0 or less is taken as not started: simulated time before its first message).
+  /// clock of 0 or less is taken as not started: simulated time before its first message). One stamped more than
+  /// history_s before the newest means the robot's time jumped back: the pairing starts over (see noteClock).
   void addRobotPose(const StampedPose& pose, std::optional<double> now = std::nullopt);
   /// A target observation; `now` is the caller's clock (ROS time live, the bag's record time offline).
   void addObservation(const StampedPose& camera_T_target, double now, bool right = false);
@@ -206,39 +241,46 @@ class SamplePairer {
   /// rejected for `reason`.
   void rejectObservation(Rejection reason, const std::string& detail, bool right = false);
 
-  /// The caller's clock: a jump back by more than kClockJumpBackS drops the robot poses and the pending
-  /// observations (counted in stats().clock_jumps_back). Returns true on such a jump. addObservation, update
-  /// and addRobotPose with a clock call it.
+  /// The caller's clock: a jump back by more than kClockJumpBackS (a bag played again) ends the current pause (its
+  /// sample comes with the next update) and drops the robot poses and the waiting observations (counted in
+  /// stats().clock_jumps_back). Returns true on such a jump. addObservation, update and addRobotPose with a clock
+  /// call it.
   bool noteClock(double now);
   /// Whether `stamp` is further ahead of `now` than max_future_s (never while the clock has not started).
   bool fromTheFuture(double stamp, double now) const;
-  /// Drops the robot poses and the pending observations (the counters stay).
+  /// Drops the robot poses, the waiting observations and the pauses not averaged yet (the counters stay): a fresh
+  /// start.
   void clearBuffers();
 
-  /// Decides every pending observation that can be decided at `now` and returns the samples taken, in
-  /// stamp order. `taken` are the samples of the session so far (auto mode keeps away from them).
+  /// Decides what the stamps seen so far allow (see the file comment) and returns the samples taken, in stamp
+  /// order. `now` is the caller's clock (noteClock); `taken` are the samples of the session so far (auto mode
+  /// keeps away from them).
   std::vector<Sample> update(double now, const std::vector<Sample>& taken);
-  /// Ends the current pause now (the input ended: the end of a bag, or messages stopped) and returns the sample
-  /// taken from it, if any.
-  std::vector<Sample> endPause(const std::vector<Sample>& taken);
+  /// The input ended (the end of a bag, a compute request): every waiting observation is decided with what has
+  /// come, the current pause ends, and every pause is averaged (unchecked, and counted, when the stereo check still
+  /// has no extrinsic). Returns the samples taken.
+  std::vector<Sample> finish(const std::vector<Sample>& taken);
   bool pauseOpen() const { return !pause_.empty(); }
   /// Valid pairs of the current pause so far.
   size_t pauseObservations() const { return pause_.size(); }
+  /// Ended pauses waiting for the stereo extrinsic (the stereo check needs it) before they are averaged.
+  size_t pausesWaiting() const { return closed_.size(); }
 
   /// Stereo: the extrinsic left_T_right (right camera in the left camera frame) the stereo check compares each
-  /// pair with; unset (the default) = no check.
+  /// pair with; while unset (the default), pauses wait for it when the check is on (stereo_check_* not both 0).
   void setStereoExtrinsic(const std::optional<Eigen::Isometry3d>& left_T_right) { left_T_right_ = left_T_right; }
 
   /// The target points the corner_ids of the samples index (in the order they were first seen).
   const std::vector<Eigen::Vector3d>& targetPoints() const { return target_points_; }
 
-  /// Manual mode: the next valid pair with stamp >= `not_before` is taken (one per request).
+  /// Manual mode: the next pause with an observation stamped at or after `not_before` is taken (one per request),
+  /// as soon as it holds pause_min_observations.
   void requestSample(double not_before);
   void cancelRequest() { request_.reset(); }
   bool requestPending() const { return request_.has_value(); }
 
   /// The time offset applied to observations that arrive from now on (PairingOptions::time_offset_s).
-  void setTimeOffset(double time_offset_s) { options_.time_offset_s = time_offset_s; }
+  void setTimeOffset(double time_offset_s);
   /// The robot poses and left camera observations accepted so far (raw stamps, each on its own clock), when
   /// record_streams_s > 0; nullptr otherwise.
   const StreamRecorder* recorder() const { return recorder_ ? &*recorder_ : nullptr; }
@@ -249,31 +291,62 @@ class SamplePairer {
   const PairingOptions& options() const { return options_; }
   const PairingStats& stats() const { return stats_; }
   const RobotPoseBuffer& robotPoses() const { return robot_; }
+  /// Left (or only) camera observations waiting to be decided.
   size_t pending() const { return pending_.size(); }
 
  private:
   struct Pending {
-    double stamp;
-    double arrival;      // caller's clock when it arrived
+    double stamp;        // on the robot's clock
     Sample observation;  // its pose, covariance and corners (as a left camera's; stamp = the observation's)
   };
+  // What deciding one left observation gave: a valid pair, or a rejection (already counted) with, when the robot
+  // pose at its stamp was known, that pose.
+  struct Decision {
+    std::optional<Sample> pair;
+    bool moving = false;
+    std::optional<Eigen::Isometry3d> robot;
+  };
   void reject(Rejection reason, const std::string& detail);
-  // Decides one left observation that the robot poses cover; returns the sample when it is a valid pair.
-  std::optional<Sample> evaluate(const Pending& observation);
-  // Matches a right observation to the left one in `sample`; false (rejected) when none matches or they disagree
-  // with the stereo extrinsic.
+  // The newest stamp seen from either camera (robot's clock).
+  double newestCameraStamp() const;
+  double halfWindow() const;  // half the stillness window (0 without a stillness gate)
+  // Whether the streams have passed the observation at `stamp` (robot poses over its stillness window, stereo: a
+  // right observation at or after it).
+  bool ready(double stamp) const;
+  // Decides the waiting observations in stamp order: those the streams have passed, and those the newest stamps are
+  // max_wait_s past (every one when `input_ended`).
+  void decide(bool input_ended);
+  Decision evaluate(const Pending& observation, bool input_ended);
+  // The right observation that matches the left one at `stamp` best; false (rejected) when none is within
+  // stereo_tolerance_s.
   bool matchRight(double stamp, Sample* sample);
-  // Ends the current pause: its average, taken on request or in auto mode when far from every sample in `all`.
-  void closePause(std::vector<Sample>* out, std::vector<Sample>* all);
+  // Adds a decided observation to the current pause, ending it first or after as the file comment says.
+  void account(const Decision& decision);
+  // Ends the current pause when the robot poses are max_age_s past it and no observation waits before that.
+  void closeByStamps();
+  void closePause();  // the current pause goes to closed_ (to be averaged)
+  // Averages the ended pauses (in order; they wait for the stereo extrinsic unless `input_ended`) into `out`, taking
+  // each on request or in auto mode when far from every sample in `all`.
+  void averageClosed(bool input_ended, std::vector<Sample>* out, std::vector<Sample>* all);
+  void averageOne(std::vector<Sample> pause, bool unchecked, std::vector<Sample>* out, std::vector<Sample>* all);
+  // The pairs of `pause` whose left and right poses agree through the extrinsic (the others are rejected).
+  std::vector<Sample> stereoChecked(const std::vector<Sample>& pause);
+  bool stereoCheckOn() const;
+  bool samePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const;
   bool samePause(const Sample& first, const Sample& next) const;
   bool farFromAll(const Eigen::Isometry3d& base_T_effector, const std::vector<Sample>& taken) const;
   int pointIndex(const Eigen::Vector3d& point);
+  void restartStreams();  // a jump back in time: ends the pause, drops the streams' buffers and marks
 
   PairingOptions options_;
   RobotPoseBuffer robot_;
-  std::deque<Pending> pending_;  // left observations, in stamp order
-  std::deque<Pending> right_;    // right observations, in stamp order
-  std::vector<Sample> pause_;    // the current pause's valid pairs, in stamp order
+  std::deque<Pending> pending_;             // left observations waiting to be decided, in stamp order
+  std::deque<Pending> right_;               // right observations not matched yet, in stamp order
+  std::vector<Sample> pause_;               // the current pause's valid pairs, in stamp order
+  std::deque<std::vector<Sample>> closed_;  // ended pauses not averaged yet, in order
+  // The streams' marks, on the robot's clock: the newest left and right stamps seen, and the stamp the pairing has
+  // decided up to (an observation stamped at or before it arrives too late).
+  double left_seen_, right_seen_, decided_;
   std::optional<double> request_;
   std::optional<Eigen::Isometry3d> left_T_right_;
   std::vector<Eigen::Vector3d> target_points_;

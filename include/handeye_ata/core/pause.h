@@ -22,7 +22,7 @@
 namespace handeye_ata {
 
 struct PauseOptions {
-  int min_observations = 1;         // fewer agreeing observations: no sample
+  int min_observations = 2;         // fewer agreeing observations: no sample (1: a single observation may be one)
   double max_rotation_deg = 0.5;    // observations of one pose agree within this rotation...
   double max_translation_mm = 2.0;  // ...and this translation (every camera pose)
   double spread_factor = 5.0;       // ...or within this many median distances of the consensus from its mean

@@ -90,8 +90,6 @@ class CalibratorNode {
   int clock_jumps_reported_ = 0;
   std::optional<CalibrationResult> last_result_;
   std::string last_write_error_;
-  int observations_seen_ = 0;                         // camera observations counted at the last status tick...
-  ros::WallTime last_observation_wall_;               // ...and when that count last changed
   std::map<std::string, std::string> type_problems_;  // pose topic -> why its messages are refused (wrong type)
   std::vector<std::string> logged_problems_;          // the collector's problems as last logged
 

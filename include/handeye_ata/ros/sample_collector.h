@@ -53,12 +53,13 @@ class SampleCollector {
   /// camera_info of the left (right = false) or right camera: the stereo extrinsic from their rectification.
   void onCameraInfo(const sensor_msgs::CameraInfo& info, bool right);
 
-  /// Lets the pairing decide what it can at `now`, appends the samples it takes to `store` (which writes
-  /// them to disk) and sets the store's stereo extrinsic once it is known. Returns the samples taken.
-  /// A failed write leaves the sample in the store's memory and is reported in *write_error.
+  /// Lets the pairing decide what the stamps seen so far allow (core/pairing.h), appends the samples it takes to
+  /// `store` (which writes them to disk) and sets the store's stereo extrinsic once it is known. Returns the samples
+  /// taken. A failed write leaves the sample in the store's memory and is reported in *write_error.
   std::vector<Sample> process(double now, SampleStore* store, std::string* write_error = nullptr);
-  /// The input ended (the end of a bag, the messages stopped, or a calibration is asked for): the current pause
-  /// is ended and its sample stored as process() does. Returns the samples taken.
+  /// The input ended (the end of a bag, or a calibration is asked for): the waiting observations are decided, the
+  /// current pause is ended and its sample stored as process() does (SamplePairer::finish). Returns the samples
+  /// taken.
   std::vector<Sample> finish(SampleStore* store, std::string* write_error = nullptr);
 
   /// Drops the robot poses, the pending observations and the TF buffer (static transforms kept).
@@ -75,7 +76,8 @@ class SampleCollector {
   /// that lookup succeeds, joined for the status; empty when fine.
   std::string tfProblem() const;
   /// Every input problem that lasts until solved (TF lookups, a robot pose in another frame than robot_base, a
-  /// camera_info pair that holds no stereo extrinsic, corners of another camera model), for the status warnings.
+  /// camera_info pair that holds no stereo extrinsic, corners of another camera model, pauses waiting for the stereo
+  /// extrinsic, samples averaged without the stereo check), for the status warnings.
   std::vector<std::string> problems() const;
   /// Whether a camera_info of the left / right camera has arrived.
   bool hasCameraInfo(bool right) const { return right ? right_info_.has_value() : left_info_.has_value(); }
@@ -100,6 +102,8 @@ class SampleCollector {
   std::string corners_problem_;
 
   std::vector<Sample> store(const std::vector<Sample>& taken, SampleStore* store, std::string* write_error);
+  // Gives the pairing the stereo extrinsic the session uses (the samples file's, else stereoExtrinsic()), if any.
+  void syncStereoExtrinsic(const SampleStore& store);
 
   void restartTf();         // clears the TF buffer, keeping the static transforms
   void followClockJumps();  // restartTf() when the pairing saw the clock jump back

@@ -18,7 +18,7 @@ DEFAULT_COMPUTE_SERVICE = '/compute_handeye'
 REJECTIONS = (
     ('not_finite', 'NaN or infinite value'),
     ('non_unit_quaternion', 'non-unit quaternion'),
-    ('stale', 'stale (older than max_age_s)'),
+    ('stale', 'stale (arrived after its stamp was decided)'),
     ('extrapolation', 'no robot pose after the stamp'),
     ('gap_too_large', 'robot poses too far apart'),
     ('moving', 'robot moving'),

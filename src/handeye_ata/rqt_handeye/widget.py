@@ -436,8 +436,9 @@ class SessionWidget(QWidget):
                                                  ' on disk, %d in memory (%s)' % (s.samples_in_memory, s.write_error)))
         L['file'].setText(s.samples_file)
         L['robot'].setText(session.robot_state(s))
-        L['inputs'].setText('%d robot poses, %d observations, %d valid pairs, %d too close, %d pending'
-                            % (s.robot_poses, s.observations, s.valid_pairs, s.skipped_close, s.pending))
+        L['inputs'].setText('%d robot poses, %d observations, %d valid pairs, %d pending; pauses: %d too close, '
+                            '%d refused' % (s.robot_poses, s.observations, s.valid_pairs, s.pending, s.skipped_close,
+                                            s.pauses_refused))
         if s.last_pause_observations > 0:
             jitter = ''
             if s.last_jitter_rotation_deg >= 0:
