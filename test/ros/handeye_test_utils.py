@@ -58,10 +58,12 @@ class StatusWatcher(object):
     def __init__(self, topic):
         from handeye_ata.msg import Status
         self.last = None
+        self.received = 0
         self.sub = rospy.Subscriber(topic, Status, self._cb, queue_size=10)
 
     def _cb(self, msg):
         self.last = msg
+        self.received += 1
 
     def wait(self, predicate, timeout, what):
         return wait_for(lambda: self.last is not None and predicate(self.last) and self.last, timeout, what)
@@ -111,19 +113,29 @@ def play_bag(bag, rate=1.0, timeout=240):
 
 def wait_until_settled(status, timeout):
     """Waits until the calibrator's counts (observations, pending, samples, the current pause's observations;
-    StatusWatcher `status`) have not changed for 2 s, nothing is pending and no pause is open (the detector may still
-    work on the last images, and the last pause ends once the observations have stopped for a while); returns the
-    status."""
+    StatusWatcher `status`) have not changed for 2 s and nothing is pending (the detector may still work on the last
+    images); returns the status. The last pause may still be open: a compute request ends it (compute_and_status)."""
     last = [None, time.time()]
 
     def settled():
         s = status.last
         key = s and (s.observations, s.pending, s.samples, s.pause_observations)
-        if key != last[0] or (s and (s.pending or s.pause_observations)):
+        if key != last[0] or (s and s.pending):
             last[0], last[1] = key, time.time()
         return s is not None and time.time() - last[1] > 2.0
     wait_for(settled, timeout, 'the calibrator to settle')
     return status.last
+
+
+def compute_and_status(status, timeout=30, **request):
+    """Calls /compute_handeye (which ends a pause still open, as a bag's end does in handeye_from_bag) and returns its
+    answer with the calibrator's first status after it (StatusWatcher `status`)."""
+    from handeye_ata.srv import ComputeHandEye
+    response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)(**request)
+    # Two messages received after the answer: the second was published after it (the first may have been on its way).
+    done = status.received
+    after = status.wait(lambda s: status.received >= done + 2, timeout, 'a status after the compute')
+    return response, after
 
 
 def collect_while_playing(bag, topics, expected, timeout):

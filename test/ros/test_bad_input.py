@@ -8,6 +8,7 @@ import os
 import shutil
 import sys
 import tempfile
+import time
 import unittest
 
 import numpy as np
@@ -46,7 +47,9 @@ class BadInput(unittest.TestCase):
                   'robot_pose_topic': '/bad_input/robot_pose', 'target_pose_topic': '/bad_input/target_pose',
                   'mode': 'auto', 'status_rate_hz': 20.0, 'take_timeout_s': 0.5, 'samples_file': cls.samples_file,
                   'result_file': os.path.join(cls.dir, 'result.yaml'),
-                  'solver_config': os.path.join(package_dir(), 'config', 'calibration.yaml')}
+                  'solver_config': os.path.join(package_dir(), 'config', 'calibration.yaml'),
+                  # A sample per observation (its pause ends with it): this test is about bad input, not pauses.
+                  'pause_max_observations': 1, 'pause_min_observations': 1}
         cls.node = NodeProcess('handeye_calibrator', NODE, params, cls.dir)
         cls.robot = rospy.Publisher('/bad_input/robot_pose', TransformStamped, queue_size=5000)
         cls.camera = rospy.Publisher('/bad_input/target_pose', PoseStamped, queue_size=100)
@@ -146,11 +149,6 @@ class BadInput(unittest.TestCase):
         self.publish_robot(bad_robot, tc + 0.3, tc + 0.3)
         self.expect_count('robot_poses_rejected', 1, 'a NaN robot pose to be rejected')
 
-        # No robot pose after the stamp: extrapolation once max_wait_s (0.5 s) has passed.
-        self.publish_camera(P0, tc + 0.5)
-        self.expect_count('rejected_extrapolation', 1, 'an observation with no robot pose after it')
-        self.assertIn('extrapolation', self.status.last.last_rejection)
-
         # A 0.3 s hole in the robot poses around the stamp.
         t = self.__class__.clock
         self.__class__.clock += 1.0
@@ -165,6 +163,19 @@ class BadInput(unittest.TestCase):
         self.publish_robot(lambda s: make(rot_z(30.0 * (s - t)), [0.3, 0.0, 0.2]), t - 0.4, t + 0.4)
         self.publish_camera(make(np.eye(3), [0.3, 0.0, 0.2]), t)
         self.expect_count('rejected_moving', 1, 'an observation while the robot moves')
+
+        # No robot pose after the stamp: the observation waits for them, whatever the clock; once the camera's stamps
+        # are max_wait_s (0.5 s) past it with still none, it is decided: extrapolation. (The later one waits in turn;
+        # the next test's robot poses decide it.)
+        t = self.__class__.clock
+        self.__class__.clock += 2.0
+        self.publish_camera(P0, t)
+        time.sleep(1.0)
+        self.assertEqual(self.status.last.rejected_extrapolation, 0)
+        self.assertEqual(self.status.last.pending, 1)
+        self.publish_camera(P0, t + 0.55)
+        self.expect_count('rejected_extrapolation', 1, 'an observation with no robot pose after it')
+        self.assertIn('extrapolation', self.status.last.last_rejection)
         self.assertEqual(self.status.last.samples, 1)
         self.assertTrue(self.node.alive())
 

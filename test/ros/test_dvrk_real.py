@@ -20,10 +20,10 @@ import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from handeye_test_utils import (LaunchProcess, StatusWatcher, collect_while_playing, from_msg, from_yaml,  # noqa
-                                load_yaml, play_bag, pose_error, simulate_session, wait_until_settled)
+                                load_yaml, play_bag, pose_error, simulate_session, wait_until_settled,
+                                compute_and_status)
 
 from handeye_ata.msg import ReprojectionError, TargetDetectorStatus  # noqa: E402
-from handeye_ata.srv import ComputeHandEye  # noqa: E402
 
 POSES = 8
 # The seed of the session: the test's ~seed (dvrk_real.test's `seed` argument, default 3), so that
@@ -61,12 +61,13 @@ class DvrkReal(unittest.TestCase):
         cls.status = StatusWatcher('/handeye_calibrator/status')
         cls.before = cls.status.wait(lambda s: True, 20, 'a status message')
 
-        # At half speed: on a loaded machine a detection that lags max_age_s (0.5 s of bag time) behind the robot
-        # poses is stale, and a pause could lose both its images.
+        # At half speed: on a loaded machine a detection that lags max_age_s (2 s of bag time) behind the robot poses
+        # could miss its pause, which has only two images.
         play_bag(cls.bag, 0.5)
-        cls.final = wait_until_settled(cls.status, 90)
+        wait_until_settled(cls.status, 90)
         cls.detector_status = rospy.wait_for_message('/target_detector/status', TargetDetectorStatus, timeout=10)
-        cls.response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)()
+        # The last pause ends with the compute request (as the bag's end ends it offline).
+        cls.response, cls.final = compute_and_status(cls.status)
 
         # The overlays on the same images (view.launch, the dVRK's topics), each told its camera's frame: both
         # channels' images carry /decklink_frame.

@@ -24,10 +24,9 @@ import yaml
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from handeye_test_utils import (LaunchProcess, StatusWatcher, find_exe, from_msg, from_yaml, load_yaml,  # noqa
                                 collect_while_playing, package_dir, play_bag, pose_error, run, simulate_session,
-                                wait_for, wait_until_settled)
+                                wait_for, wait_until_settled, compute_and_status)
 
 from handeye_ata.msg import ReprojectionError, TargetDetection, TargetDetectorStatus  # noqa: E402
-from handeye_ata.srv import ComputeHandEye  # noqa: E402
 
 POSES = 6
 SEED = 2
@@ -85,10 +84,10 @@ class EndToEnd(unittest.TestCase):
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
 
         play_bag(cls.bag)
-        # The detector may still work on the last pair, and the last pause ends once the observations have stopped
-        # for a while: wait until the calibrator's counts settle with no pause open.
-        cls.final = wait_until_settled(cls.status, 60)
-        cls.response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)(stereo=STEREO)
+        # The detector may still work on the last pair: wait until the calibrator's counts settle. The last pause
+        # ends with the compute request (as the bag's end ends it offline); the status after it has every sample.
+        wait_until_settled(cls.status, 60)
+        cls.response, cls.final = compute_and_status(cls.status, stereo=STEREO)
 
         # The nodes' parameters, for the offline replay with exactly the same settings.
         cls.calibrator_params = os.path.join(cls.dir, 'calibrator_params.yaml')

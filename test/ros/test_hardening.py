@@ -68,7 +68,9 @@ class Session(object):
         prefix = '/' + name
         base = {'robot_source': 'tf' if tf else 'topic', 'robot_pose_topic': prefix + '/robot_pose',
                 'target_pose_topic': prefix + '/target_pose', 'mode': 'auto', 'status_rate_hz': 20.0,
-                'take_timeout_s': 3.0, 'result_file': os.path.join(test.dir, name + '_result.yaml')}
+                'take_timeout_s': 3.0, 'result_file': os.path.join(test.dir, name + '_result.yaml'),
+                # A sample per observation (its pause ends with it): these tests are about clocks and disks, not pauses.
+                'pause_max_observations': 1, 'pause_min_observations': 1}
         base.update(params)
         self.robot = rospy.Publisher('/tf', TFMessage, queue_size=20000) if tf else \
             rospy.Publisher(prefix + '/robot_pose', TransformStamped, queue_size=20000)

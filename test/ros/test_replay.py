@@ -19,11 +19,11 @@ import rostest
 import tf2_ros
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import (NodeProcess, StatusWatcher, find_exe, from_msg, from_yaml, load_yaml,  # noqa
-                                package_dir, run, wait_for)
+from handeye_test_utils import (NodeProcess, StatusWatcher, compute_and_status, find_exe, from_msg,  # noqa
+                                from_yaml, load_yaml, package_dir, run, wait_for)
 from handeye_test_utils import pose_error as error  # noqa
 
-from handeye_ata.srv import ComputeHandEye, ListSamples  # noqa: E402
+from handeye_ata.srv import ListSamples  # noqa: E402
 
 REASONS = ['not_finite', 'non_unit_quaternion', 'stale', 'extrapolation', 'gap_too_large', 'moving', 'no_right_match',
            'wrong_frame', 'future', 'stereo_inconsistent', 'inconsistent', 'short_pause']
@@ -57,11 +57,10 @@ class Replay(unittest.TestCase):
         play = subprocess.run(['rosbag', 'play', '--clock', '-d', '1', '--wait-for-subscribers', '-r', '2', '-q',
                                cls.bag], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=120)
         assert play.returncode == 0, play.stdout.decode()
-        # The last pause ends when no observation has come for pause_window_s + max_wait_s (wall time).
-        cls.final = cls.status.wait(lambda s: s.observations == cls.expect['observations'] and s.pending == 0 and
-                                    s.pause_observations == 0, 20,
-                                    'the node to receive every camera observation and end the last pause')
-        cls.response = rospy.ServiceProxy('/compute_handeye', ComputeHandEye)()
+        cls.before = cls.status.wait(lambda s: s.observations == cls.expect['observations'] and s.pending == 0, 20,
+                                     'the node to receive and decide every camera observation')
+        # The last pause ends with the compute request, as the bag's end ends it in handeye_from_bag.
+        cls.response, cls.final = compute_and_status(cls.status)
 
     @classmethod
     def tearDownClass(cls):
@@ -69,8 +68,12 @@ class Replay(unittest.TestCase):
         shutil.rmtree(cls.dir, ignore_errors=True)
 
     def test_01_samples_one_per_pause_and_rejections_counted(self):
+        # Every pause but the last one ended by the stamps during the bag, the last one with the compute request.
+        self.assertEqual(self.before.samples, self.expect['poses'] - 1, self.node.output())
+        self.assertEqual(self.before.pause_observations, self.final.last_pause_observations)
         s = self.final
         self.assertEqual(s.samples, self.expect['poses'], self.node.output())
+        self.assertEqual(s.pauses_refused, 0)
         self.assertEqual(s.rejected_not_finite, self.expect['not_finite'])
         self.assertEqual(s.rejected_non_unit_quaternion, self.expect['non_unit_quaternion'])
         self.assertEqual(s.rejected_stale, self.expect['stale'])

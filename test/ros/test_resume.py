@@ -61,6 +61,8 @@ class Resume(unittest.TestCase):
                   'target_pose_topic': '/resume/target_pose', 'mode': mode, 'resume': resume,
                   'samples_file': samples_file, 'result_file': os.path.join(self.dir, 'result.yaml'),
                   'take_timeout_s': 5.0, 'status_rate_hz': 20.0,
+                  # A sample per observation (its pause ends with it): this test is about the file, not pauses.
+                  'pause_max_observations': 1, 'pause_min_observations': 1,
                   'max_future_s': 1000.0}  # the pairs are published faster than real time, stamps ahead of the clock
         for old in self.nodes:
             old.kill()

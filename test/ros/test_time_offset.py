@@ -39,7 +39,9 @@ class TimeOffset(unittest.TestCase):
         cls.expect = load_yaml(cls.expect_path)
         params = load_yaml(os.path.join(package_dir(), 'test', 'ros', 'replay_params.yaml'))
         params.update({'solver_config': os.path.join(package_dir(), 'config', 'calibration.yaml'),
-                       'still_window_s': 0.0, 'time_offset_s': 'auto', 'estimate_time_offset': True,
+                       'still_window_s': 0.0, 'pause_max_observations': 1, 'pause_min_observations': 1,
+                       'time_offset_s': 'auto',
+                       'estimate_time_offset': True,
                        'samples_file': os.path.join(cls.dir, 'first', 'samples.yaml'),
                        'result_file': os.path.join(cls.dir, 'first', 'result.yaml')})
         cls.params = params
