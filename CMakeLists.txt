@@ -249,7 +249,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_target_detector_node handeye_ata_ros GTest::gtest)
   target_compile_definitions(test_target_detector_node PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_target_detector_node target_detector)
-  foreach(t replay bad_input resume publish hardening time_offset)
+  foreach(t replay bad_input resume publish hardening time_offset live_vs_bag)
     add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)
   endforeach()
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher
