@@ -36,7 +36,13 @@ class Rng {
 };
 }  // namespace
 
-SyntheticData generateSynthetic(const SyntheticOptions& o) {
+SyntheticData generateSynthetic(const SyntheticOptions& options) {
+  SyntheticOptions o = options;
+  const bool given_poses = !o.base_T_effector.empty();
+  if (given_poses) {
+    if (!o.anchor_T_target) throw HandEyeError("synthetic data with given robot poses needs anchor_T_target");
+    o.num_poses = static_cast<int>(o.base_T_effector.size());
+  }
   if (o.num_poses < 1) throw HandEyeError("synthetic data needs at least 1 pose");
   Rng rng(o.seed);
   SyntheticData d;
@@ -56,7 +62,8 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
   Eigen::Isometry3d camera_T_target0 = Eigen::Isometry3d::Identity();
   camera_T_target0.linear() = expSO3(Eigen::Vector3d(M_PI, 0.0, 0.0) + rng.normal3(0.1));
   camera_T_target0.translation() = Eigen::Vector3d(0.0, 0.0, o.target_distance_m) + rng.normal3(0.01);
-  d.anchor_T_target = anchorTParent(o.setup, base_T_effector0) * d.parent_T_camera * camera_T_target0;
+  d.anchor_T_target = given_poses ? *o.anchor_T_target
+                                  : anchorTParent(o.setup, base_T_effector0) * d.parent_T_camera * camera_T_target0;
 
   d.samples.setup = o.setup;
   if (o.stereo) {
@@ -67,8 +74,9 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
   for (int i = 0; i < o.num_poses; ++i) {
     Sample truth;
     truth.stamp = static_cast<double>(i);
-    truth.base_T_effector = base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDegToRad),
-                                                        rng.normal3(o.motion_translation_m));
+    truth.base_T_effector = given_poses ? o.base_T_effector[static_cast<size_t>(i)]
+                                        : base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDegToRad),
+                                                                      rng.normal3(o.motion_translation_m));
     // Eq. 25 (written for both setups through anchor_T_parent).
     truth.camera_T_target =
         d.parent_T_camera.inverse() * anchorTParent(o.setup, truth.base_T_effector).inverse() * d.anchor_T_target;

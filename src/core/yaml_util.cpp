@@ -19,6 +19,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
 
 namespace handeye_ata {
 
@@ -256,7 +257,8 @@ Eigen::Isometry3d parsePose(const YAML::Node& node, const std::string& field) {
   const Eigen::Vector3d t = yamlVector<3>(yamlRequired(node, "translation", field), field + ".translation");
   if (t.stableNorm() > kMaxTranslationM) {  // stableNorm: the norm of [1e308, 0, 0] is 1e308, not inf
     std::ostringstream s;
-    s << "translation of " << t.stableNorm() << " m is beyond the " << kMaxTranslationM << " m a pose may have";
+    s << "translation of " << t.stableNorm() << " m is beyond the " << kMaxTranslationM << " m a pose may have"
+      << unitsHint(t.stableNorm());
     failField(field + ".translation", s.str());
   }
   const Eigen::Vector4d q = yamlVector<4>(yamlRequired(node, "rotation", field), field + ".rotation");

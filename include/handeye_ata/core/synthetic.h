@@ -33,6 +33,10 @@ struct SyntheticOptions {
   // Ground truth; drawn from the seed when unset (a rotation of up to 180 deg, translation ~ N(0, 0.1 m)).
   std::optional<Eigen::Isometry3d> parent_T_camera;
   double target_distance_m = 0.2;  // camera-to-target distance at the nominal pose
+  // The true robot poses of a particular arm (an RCM chain, rcm_chain.h) instead of the random ones above, with the
+  // target's pose anchor_T_target: when given, num_poses, the motion ranges and target_distance_m are not used.
+  std::vector<Eigen::Isometry3d> base_T_effector;
+  std::optional<Eigen::Isometry3d> anchor_T_target;
   // Outliers: this many samples (chosen by the seed) get a wrong robot pose, another draw of the same
   // motion distribution (as when a robot pose is paired with the wrong image).
   int corrupted = 0;
