@@ -83,8 +83,8 @@ target_link_libraries(handeye_ata_solvers PUBLIC handeye_ata_core Ceres::ceres)
 
 # ---- pipeline ----
 add_library(handeye_ata_pipeline
-  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/fit.cpp src/pipeline/stereo.cpp
-  src/pipeline/validation.cpp src/pipeline/next_pose.cpp src/pipeline/time_offset.cpp)
+  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/diagnosis.cpp src/pipeline/fit.cpp
+  src/pipeline/stereo.cpp src/pipeline/validation.cpp src/pipeline/next_pose.cpp src/pipeline/time_offset.cpp)
 target_link_libraries(handeye_ata_pipeline PUBLIC handeye_ata_solvers)
 
 # ---- io ----
@@ -185,6 +185,7 @@ if(CATKIN_ENABLE_TESTING)
     core/test_refine_reprojection:handeye_ata_solvers
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline
+    core/test_diagnosis:handeye_ata_pipeline
     core/test_yaml_io:handeye_ata_io core/test_options_io:handeye_ata_io core/test_sample_store:handeye_ata_io
     core/test_node_settings:handeye_ata_io core/test_calibration_file:handeye_ata_io core/test_pose_csv:handeye_ata_io
     detection/test_target:handeye_ata_detection detection/test_camera_model:handeye_ata_detection

@@ -35,6 +35,29 @@ never_worse_min_samples: 6  # both checks are skipped with fewer samples (their 
 stereo_check_threshold: 5.0 # a given stereo extrinsic further than this many expected sigmas (unitless) from
                             # the one the samples imply is reported as wrong
 
+accuracy_goal:              # what the verdict calls good: the predicted 1-sigma (largest axis) of the hand-eye transform
+  rotation_deg: 0.5         # deg; good at or below it, fair up to three times it, poor beyond (the motions say why)
+  translation_mm: 2.0       # mm; the same for the translation
+
+diagnosis:                  # setup mistakes: the samples re-read under each (wrong target size, millimetres as metres,
+                            # robot or camera poses inverted, setup swapped, pairing off, stereo cameras swapped)
+  enabled: true             # true | false; a mistake found is reported (handeye_calibrate exits 3, the node refuses)
+  trigger_noise_units: 3.0  # search the re-readings when the samples disagree beyond this many prior sigmas (unitless)
+  screen_ratio: 2.0         # refine a re-reading whose closed-form residual is this many times smaller (unitless)
+  margin: 2.0               # report it when it predicts held-out samples (Eq. 30) this many times better (unitless)...
+  sigmas: 3.0               # ...and by more than this many standard errors, sample by sample (unitless)
+  scale_margin: 1.25        # target_scale (one factor more than the samples as given, tested by scale_sigmas first):
+  scale_held_out_sigmas: 2.0  # held-out this many times better, by this many standard errors (unitless)
+  plausible_rotation_deg: 3.0     # deg; and only when its held-out errors (medians) are within this noise of a rig...
+  plausible_translation_mm: 25.0  # mm; ...and this
+  min_scale_error: 0.02     # target_scale: a factor further from 1 than this fraction (unitless)...
+  scale_sigmas: 5.0         # ...and than this many of its own 1-sigma (unitless)
+  units_tolerance: 0.03     # translation_units: a factor within this fraction (or 2 sigma) of a power of ten, or more
+                            # than sqrt(10) times away from 1 (unitless)
+  max_shift: 2              # pairing_shift: camera poses paired 1 .. this many samples off, both ways
+  screen_max_pairs: 2000    # motions of each closed-form re-reading (a subsample above it)
+  min_time_offset_s: 0.01   # s; pairing_shift of a moving stream (stamps at most 0.1 s apart): offsets beyond this
+
 outliers:                   # consensus step: leave out samples whose motions disagree with the rest
   reject: true              # run it (true | false)
   threshold: 5.0            # outlier beyond this many times the median distance of the implied target pose (unitless)

@@ -22,7 +22,7 @@ void checkPose(const Eigen::Isometry3d& T, const std::string& what, double toler
   if (T.translation().stableNorm() > kMaxTranslationM) {
     std::ostringstream s;
     s << what << " translation of " << T.translation().stableNorm() << " m is beyond the " << kMaxTranslationM
-      << " m a pose may have";
+      << " m a pose may have" << unitsHint(T.translation().stableNorm());
     throw HandEyeError(s.str());
   }
   const Eigen::Matrix3d R = T.linear();
@@ -151,14 +151,22 @@ void validateSamples(const SampleSet& set, double rotation_tolerance) {
   if (set.camera_info_right) checkCameraModel(*set.camera_info_right, "camera_info_right");
 }
 
-std::string motionVerdict(const MotionDiagnostics& d, const NoiseSigmas& s, const std::optional<Uncertainty>& u) {
+namespace {
+
+// What the motions say about the accuracy, for the configured noise: reasons a result would be poor or fair (rotation
+// axes spread, rotation range against the rotation noise, amplification of the translation noise).
+struct MotionReasons {
   std::vector<std::string> poor, fair;
+};
+
+MotionReasons motionReasons(const MotionDiagnostics& d, const NoiseSigmas& s) {
+  MotionReasons m;
   if (d.axis_spread_deg < 10.0) {
-    poor.push_back("rotation axes span only one direction (spread " + formatFixed(d.axis_spread_deg, 1) +
-                   " deg): rotate about at least two different axes");
+    m.poor.push_back("rotation axes span only one direction (spread " + formatFixed(d.axis_spread_deg, 1) +
+                     " deg): rotate about at least two different axes");
   } else if (d.axis_spread_deg < 25.0) {
-    fair.push_back("rotation axes spread only " + formatFixed(d.axis_spread_deg, 1) +
-                   " deg: rotate about more different axes");
+    m.fair.push_back("rotation axes spread only " + formatFixed(d.axis_spread_deg, 1) +
+                     " deg: rotate about more different axes");
   }
   // A motion's rotation axis is known to about (rotation noise of a motion) / (its angle).
   const double theta = d.median_rotation_deg;
@@ -166,42 +174,68 @@ std::string motionVerdict(const MotionDiagnostics& d, const NoiseSigmas& s, cons
   const double axis_error_deg = theta > 0.0 ? motion_noise_deg / (theta / kRadToDeg) : 180.0;
   const std::string range = "rotation range " + formatFixed(theta, 1) + " deg (median motion)";
   if (axis_error_deg > 5.0) {
-    poor.push_back(range + " is small for " + formatFixed(motion_noise_deg, 2) +
-                   " deg rotation noise: each axis is uncertain by about " +
-                   formatFixed(std::min(axis_error_deg, 90.0), 0) + " deg; rotate more between samples");
+    m.poor.push_back(range + " is small for " + formatFixed(motion_noise_deg, 2) +
+                     " deg rotation noise: each axis is uncertain by about " +
+                     formatFixed(std::min(axis_error_deg, 90.0), 0) + " deg; rotate more between samples");
   } else if (axis_error_deg > 2.0) {
-    fair.push_back(range + " against " + formatFixed(motion_noise_deg, 2) +
-                   " deg rotation noise leaves each axis uncertain by about " + formatFixed(axis_error_deg, 1) +
-                   " deg");
+    m.fair.push_back(range + " against " + formatFixed(motion_noise_deg, 2) +
+                     " deg rotation noise leaves each axis uncertain by about " + formatFixed(axis_error_deg, 1) +
+                     " deg");
   }
   // The translation comes from (R_A - I) t_X = ..., whose smallest non-zero singular value is 2 sin(theta/2).
   const double gain = theta > 0.0 ? 1.0 / (2.0 * std::sin(0.5 * theta / kRadToDeg)) : 1e9;
   const double noise_mm = std::hypot(s.robot_translation_m, s.camera_translation_m) * 1000.0;
   if (gain > 10.0) {
-    poor.push_back(range + " is small for " + formatFixed(noise_mm, 2) +
-                   " mm translation noise: it is amplified about " + formatFixed(std::min(gain, 1e4), 0) +
-                   "x in the hand-eye translation");
+    m.poor.push_back(range + " is small for " + formatFixed(noise_mm, 2) +
+                     " mm translation noise: it is amplified about " + formatFixed(std::min(gain, 1e4), 0) +
+                     "x in the hand-eye translation");
   } else if (gain > 4.0) {
-    fair.push_back(range + " amplifies the " + formatFixed(noise_mm, 2) + " mm translation noise about " +
-                   formatFixed(gain, 1) + "x in the hand-eye translation");
+    m.fair.push_back(range + " amplifies the " + formatFixed(noise_mm, 2) + " mm translation noise about " +
+                     formatFixed(gain, 1) + "x in the hand-eye translation");
   }
-  std::string v;
-  if (!poor.empty()) {
-    v = "poor: " + poor[0];
-    for (size_t k = 1; k < poor.size(); ++k) v += "; " + poor[k];
-    for (const auto& f : fair) v += "; " + f;
-  } else if (!fair.empty()) {
-    v = "fair: " + fair[0];
-    for (size_t k = 1; k < fair.size(); ++k) v += "; " + fair[k];
-  } else {
-    v = "good: motions rotate " + formatFixed(theta, 1) + " deg (median, largest " +
-        formatFixed(d.max_rotation_deg, 1) + ") about axes spread " + formatFixed(d.axis_spread_deg, 1) + " deg";
+  return m;
+}
+
+std::string joined(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : "; ") + p;
+  return out;
+}
+
+std::string motionsSummary(const MotionDiagnostics& d) {
+  return "motions rotate " + formatFixed(d.median_rotation_deg, 1) + " deg (median, largest " +
+         formatFixed(d.max_rotation_deg, 1) + ") about axes spread " + formatFixed(d.axis_spread_deg, 1) + " deg";
+}
+
+}  // namespace
+
+std::string motionVerdict(const MotionDiagnostics& d, const NoiseSigmas& s, const std::optional<Uncertainty>& u,
+                          const AccuracyGoal& goal) {
+  const MotionReasons m = motionReasons(d, s);
+  if (!u) {  // no prediction: the motions alone
+    if (!m.poor.empty()) return "poor: " + joined(m.poor) + (m.fair.empty() ? "" : "; " + joined(m.fair));
+    if (!m.fair.empty()) return "fair: " + joined(m.fair);
+    return "good: " + motionsSummary(d);
   }
-  if (u) {
-    v += "; predicted 1-sigma " + formatFixed(u->sigma_rotation_deg.maxCoeff(), 3) + " deg, " +
-         formatFixed(u->sigma_translation_mm.maxCoeff(), 2) + " mm (largest axis)";
-  }
-  return v;
+  // The predicted 1-sigma against the goal decides; the motions explain a prediction that misses it.
+  const double r = u->sigma_rotation_deg.maxCoeff(), t = u->sigma_translation_mm.maxCoeff();
+  const double miss = std::max(r / goal.rotation_deg, t / goal.translation_mm);
+  const std::string predicted =
+      "predicted 1-sigma " + formatFixed(r, 3) + " deg, " + formatFixed(t, 2) + " mm (largest axis)";
+  const std::string against = " the goal of " + formatSignificant(goal.rotation_deg, 3) + " deg / " +
+                              formatSignificant(goal.translation_mm, 3) + " mm";
+  if (miss <= 1.0) return "good: " + predicted + " meets" + against + "; " + motionsSummary(d);
+  std::vector<std::string> why = m.poor;
+  why.insert(why.end(), m.fair.begin(), m.fair.end());
+  const std::string because = why.empty() ? "the samples' noise limits it (robot " +
+                                                formatSignificant(s.robot_rotation_deg, 2) + " deg / " +
+                                                formatSignificant(1000.0 * s.robot_translation_m, 2) + " mm, camera " +
+                                                formatSignificant(s.camera_rotation_deg, 2) + " deg / " +
+                                                formatSignificant(1000.0 * s.camera_translation_m, 2) +
+                                                " mm): take more samples, or improve the detection"
+                                          : joined(why);
+  return std::string(miss <= 3.0 ? "fair: " : "poor: ") + predicted + " misses" + against + " (" +
+         formatFixed(miss, 1) + "x); " + because;
 }
 
 std::vector<SampleResidual> sampleResiduals(const SampleSet& set, const std::vector<int>& use,
@@ -708,6 +742,18 @@ void noiseWarnings(Job* job) {
   }
 }
 
+// Setup mistakes (diagnosis.h): reported, with the verdict and the first warning saying so; the result stays the
+// reading as given.
+void diagnose(Job* job) {
+  CalibrationResult& result = job->result;
+  result.diagnosis = diagnoseSetup(job->set, job->options, result);
+  if (!result.contradicted()) return;
+  const std::string what = describeDiagnosis(result.diagnosis);
+  result.diagnostics.verdict = "wrong setup: " + what;
+  result.diagnostics.warnings.insert(result.diagnostics.warnings.begin(),
+                                     "the samples contradict the setup as given, do not use this result: " + what);
+}
+
 }  // namespace
 
 CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& options) {
@@ -735,13 +781,14 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
                                 std::to_string(consensus.subsets_possible) +
                                 " 3-sample hypotheses (drawn with a fixed seed until a clean one is almost certain)");
   }
-  result.diagnostics.verdict = motionVerdict(result.diagnostics, result.sigmas, result.uncertainty);
+  result.diagnostics.verdict = motionVerdict(result.diagnostics, result.sigmas, result.uncertainty, options.goal);
   if (!result.solver_converged) {
     job.warnings.push_back(options.method + " stopped at its iteration cap (" +
                            std::to_string(result.solver_iterations) + ") before converging");
   }
   result.diagnostics.warnings.insert(result.diagnostics.warnings.end(), job.warnings.begin(), job.warnings.end());
   checkFiniteResult(result);
+  diagnose(&job);
   result.solve_time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -261,8 +261,8 @@ Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& P, co
   return out;
 }
 
-double medianNoiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& H,
-                        const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas) {
+NoiseUnits noiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& H,
+                      const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas) {
   const double unit_r = std::hypot(sigmas.robot_rotation_deg, sigmas.camera_rotation_deg) * kDegToRad;
   std::vector<double> z_r, z_t;
   for (int i : use) {
@@ -272,7 +272,12 @@ double medianNoiseUnits(const SampleSet& set, const std::vector<int>& use, const
     z_r.push_back(e.rotation_rad / unit_r);
     z_t.push_back(e.translation / translationUnit(set.setup, sigmas, P, H, s.camera_T_target));
   }
-  return std::max(median(z_r), median(z_t));
+  return {median(z_r), median(z_t)};
+}
+
+double medianNoiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& H,
+                        const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas) {
+  return noiseUnits(set, use, H, anchor_T_target, sigmas).larger();
 }
 
 }  // namespace handeye_ata

@@ -55,6 +55,23 @@ TEST(OptionsFile, ShippedConfigHoldsTheBuiltInDefaults) {
   EXPECT_EQ(o.validation.enabled, d.validation.enabled);
   EXPECT_EQ(o.validation.max_leave_one_out, d.validation.max_leave_one_out);
   EXPECT_EQ(o.validation.folds, d.validation.folds);
+  EXPECT_EQ(o.goal.rotation_deg, d.goal.rotation_deg);
+  EXPECT_EQ(o.goal.translation_mm, d.goal.translation_mm);
+  EXPECT_EQ(o.diagnosis.enabled, d.diagnosis.enabled);
+  EXPECT_EQ(o.diagnosis.trigger_noise_units, d.diagnosis.trigger_noise_units);
+  EXPECT_EQ(o.diagnosis.screen_ratio, d.diagnosis.screen_ratio);
+  EXPECT_EQ(o.diagnosis.margin, d.diagnosis.margin);
+  EXPECT_EQ(o.diagnosis.sigmas, d.diagnosis.sigmas);
+  EXPECT_EQ(o.diagnosis.scale_margin, d.diagnosis.scale_margin);
+  EXPECT_EQ(o.diagnosis.scale_held_out_sigmas, d.diagnosis.scale_held_out_sigmas);
+  EXPECT_EQ(o.diagnosis.plausible_rotation_deg, d.diagnosis.plausible_rotation_deg);
+  EXPECT_EQ(o.diagnosis.plausible_translation_mm, d.diagnosis.plausible_translation_mm);
+  EXPECT_EQ(o.diagnosis.min_scale_error, d.diagnosis.min_scale_error);
+  EXPECT_EQ(o.diagnosis.scale_sigmas, d.diagnosis.scale_sigmas);
+  EXPECT_EQ(o.diagnosis.units_tolerance, d.diagnosis.units_tolerance);
+  EXPECT_EQ(o.diagnosis.max_shift, d.diagnosis.max_shift);
+  EXPECT_EQ(o.diagnosis.screen_max_pairs, d.diagnosis.screen_max_pairs);
+  EXPECT_EQ(o.diagnosis.min_time_offset_s, d.diagnosis.min_time_offset_s);
 }
 
 TEST(OptionsFile, StereoRobustnessAndValidationKeys) {

@@ -11,6 +11,7 @@
 #include "handeye_ata/core/time_offset.h"
 #include "handeye_ata/core/types.h"
 #include "handeye_ata/pipeline/consensus.h"
+#include "handeye_ata/pipeline/diagnosis.h"
 #include "handeye_ata/pipeline/stereo.h"
 #include "handeye_ata/pipeline/validation.h"
 #include "handeye_ata/solvers/refine.h"
@@ -28,6 +29,13 @@ Refinement parseRefinement(const std::string& text);
 enum class StereoMode { Auto, On, Off };
 std::string toString(StereoMode mode);
 StereoMode parseStereoMode(const std::string& text);
+
+/// The accuracy a calibration is judged against (the verdict, motionVerdict): the predicted 1-sigma of the
+/// hand-eye transform on its worst axis.
+struct AccuracyGoal {
+  double rotation_deg = 0.5;
+  double translation_mm = 2.0;
+};
 
 struct CalibrationOptions {
   std::string method = "ata";  // a name of solverNames()
@@ -63,6 +71,8 @@ struct CalibrationOptions {
   // Both checks are skipped with fewer samples than this: their folds would be too small to tell two results
   // apart, and a choice by chance costs more than it gains.
   int never_worse_min_samples = 6;
+  AccuracyGoal goal;           // what the verdict calls good
+  DiagnosisOptions diagnosis;  // setup mistakes (diagnosis.h)
 };
 
 /// How far one sample is from the calibrated model: anchor_T_target(mean)^-1 * anchor_T_parent(i) *
@@ -165,18 +175,24 @@ struct CalibrationResult {
   // The camera-robot time offset the samples were paired with and its estimate (core/time_offset.h); set by the
   // callers that pair streams (the node, handeye_from_bag, handeye_time_offset), never by calibrate().
   std::optional<TimeOffsetReport> time_offset;
+  // Setup mistakes the samples show (diagnosis.h); the transform above is the reading as given, not to be used
+  // when diagnosis.causes is not empty.
+  Diagnosis diagnosis;
+  bool contradicted() const { return !diagnosis.causes.empty(); }
 };
 
 /// Checks every sample (finite poses within kMaxTranslationM, orthonormal rotations, at least 3 samples);
 /// throws HandEyeError naming the sample and the problem.
 void validateSamples(const SampleSet& set, double rotation_tolerance = 1e-6);
 
-/// The plain-language verdict on the motions for the configured noise: "poor" / "fair" / "good" and why
-/// (rotation axes spread, rotation range against the rotation noise, and the amplification of
-/// translation noise by small rotations, 1 / (2 sin(theta / 2)) for a motion of angle theta), plus the
-/// predicted 1-sigma when an uncertainty is given.
+/// The plain-language verdict, "good" / "fair" / "poor" and why. With an uncertainty, its predicted 1-sigma (largest
+/// axis) against `goal` decides: good when it meets the goal, fair within three times it, poor beyond; the motions then
+/// explain a miss (rotation axes spread, rotation range against the rotation noise, and the amplification of
+/// translation noise by small rotations, 1 / (2 sin(theta / 2)) for a motion of angle theta), or else the noise.
+/// Without one, those motion heuristics alone, for the configured noise.
 std::string motionVerdict(const MotionDiagnostics& diagnostics, const NoiseSigmas& sigmas,
-                          const std::optional<Uncertainty>& uncertainty = std::nullopt);
+                          const std::optional<Uncertainty>& uncertainty = std::nullopt,
+                          const AccuracyGoal& goal = AccuracyGoal());
 
 /// Residuals of the samples in `use`: distance of each implied target pose from `anchor_T_target` (their
 /// mean when unset); with `left_T_right`, those of the right camera

@@ -63,8 +63,16 @@ Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& ancho
                         const OutlierOptions& options, const MotionOptions& motion_options);
 
 /// Median distance of the implied target poses of the samples in `use` from anchor_T_target, in units of
-/// the noise `sigmas` predict for each (as findConsensus measures it; the larger of rotation and
-/// translation): about 1.5 when the sigmas explain the samples.
+/// the noise `sigmas` predict for each (as findConsensus measures it), rotation and translation apart.
+struct NoiseUnits {
+  double rotation = 0.0;
+  double translation = 0.0;
+  double larger() const { return rotation > translation ? rotation : translation; }
+};
+NoiseUnits noiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& parent_T_camera,
+                      const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas);
+
+/// The larger of the two: about 1.5 when the sigmas explain the samples.
 double medianNoiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& parent_T_camera,
                         const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas);
 
