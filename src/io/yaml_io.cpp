@@ -446,6 +446,51 @@ void emitTimeOffset(YAML::Emitter& out, const TimeOffsetReport& report) {
   out << YAML::EndMap;
 }
 
+void emitFigures(YAML::Emitter& out, const char* key, const std::vector<Figure>& figures) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap;
+  for (const Figure& f : figures) out << YAML::Key << f.first << YAML::Value << f.second;
+  out << YAML::EndMap;
+}
+
+// The setup mistakes the samples show (pipeline/diagnosis.h): the result above them is the reading as given.
+void emitDiagnosis(YAML::Emitter& out, const Diagnosis& d) {
+  out << YAML::Key << "diagnosis" << YAML::Value << YAML::BeginSeq;
+  for (const DiagnosedCause& c : d.causes) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "cause" << YAML::Value << c.cause;
+    if (!c.same_as.empty()) {
+      out << YAML::Key << "same_as" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (const auto& a : c.same_as) out << a;
+      out << YAML::EndSeq;
+    }
+    out << YAML::Key << "summary" << YAML::Value << c.summary;
+    if (c.factor) out << YAML::Key << "factor" << YAML::Value << *c.factor;
+    if (c.factor_sigma) out << YAML::Key << "factor_sigma" << YAML::Value << *c.factor_sigma;
+    if (c.estimated_factor) out << YAML::Key << "estimated_factor" << YAML::Value << *c.estimated_factor;
+    if (c.shift) out << YAML::Key << "shift" << YAML::Value << *c.shift;
+    if (c.time_offset_s) out << YAML::Key << "time_offset_ms" << YAML::Value << *c.time_offset_s * 1000.0;
+    if (!c.samples.empty()) {
+      out << YAML::Key << "samples" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (int i : c.samples) out << i;
+      out << YAML::EndSeq;
+    }
+    out << YAML::Key << "evidence" << YAML::Value << YAML::BeginMap;
+    emitFigures(out, "given", c.given);
+    emitFigures(out, "reread", c.reread);
+    out << YAML::Key << "difference_sigmas" << YAML::Value << c.difference_sigmas;
+    out << YAML::EndMap;
+    out << YAML::Key << "fix" << YAML::Value << YAML::BeginSeq;
+    for (const auto& f : c.fix) out << f;
+    out << YAML::EndSeq;
+    if (c.parent_T_camera) {
+      out << YAML::Key << "transform_if_fixed" << YAML::Value;
+      emitPose(out, *c.parent_T_camera);
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+}
+
 }  // namespace
 
 std::string resultToYaml(const CalibrationResult& r) {
@@ -459,6 +504,11 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "transform" << YAML::Value;
   emitPose(out, r.parent_T_camera);
   out << YAML::Comment("pose of child_frame in parent_frame; rotation [qx, qy, qz, qw]");
+  if (r.contradicted()) {
+    emitDiagnosis(out, r.diagnosis);
+    out << YAML::Comment(
+        "the samples contradict the setup: do not use this transform (fix the mistake, calibrate again)");
+  }
   if (r.parent_T_camera_right) {
     out << YAML::Key << "child_frame_right" << YAML::Value << r.child_frame_right;
     out << YAML::Key << "transform_right" << YAML::Value;
@@ -641,6 +691,14 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
     }
     if (const YAML::Node e = optionalMap(root, "stereo_extrinsic")) {
       r.left_T_right = parsePose(yamlRequired(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
+    }
+    if (const YAML::Node d = root["diagnosis"]) {
+      if (!d.IsSequence()) failField("diagnosis", "expected a list");
+      for (size_t k = 0; k < d.size(); ++k) {
+        const std::string where = "diagnosis[" + std::to_string(k) + "]";
+        if (!d[k].IsMap()) failField(where, "expected a mapping {cause, summary, ...}");
+        r.diagnosis.push_back(yamlText(yamlRequired(d[k], "cause", where), where + ".cause"));
+      }
     }
     if (const YAML::Node d = optionalMap(root, "diagnostics")) {
       if (d["verdict"]) r.verdict = yamlText(d["verdict"], "diagnostics.verdict");

@@ -12,6 +12,7 @@
 #include "command_line.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/text.h"
 #include "handeye_ata/io/options_io.h"
 #include "handeye_ata/io/yaml_io.h"
 #include "handeye_ata/pipeline/calibration.h"
@@ -67,6 +68,30 @@ void printNoise(const CalibrationResult& r) {
   for (const auto& note : n.notes) std::printf("  note: %s\n", note.c_str());
 }
 
+// The setup mistakes the samples show, with the evidence and the fix.
+void printDiagnosis(const Diagnosis& d) {
+  for (const DiagnosedCause& c : d.causes) {
+    std::string also;
+    for (const auto& a : c.same_as) also += " or " + a;
+    std::printf("DIAGNOSIS: %s%s: %s\n", c.cause.c_str(), also.c_str(), c.summary.c_str());
+    const auto figures = [](const std::vector<Figure>& f) {
+      std::string out;
+      for (const Figure& x : f) out += (out.empty() ? "" : ", ") + x.first + " " + formatSignificant(x.second, 4);
+      return out;
+    };
+    std::printf("  as given:  %s\n  re-read:   %s\n", figures(c.given).c_str(), figures(c.reread).c_str());
+    for (const auto& f : c.fix) std::printf("  fix: %s\n", f.c_str());
+  }
+}
+
+// Exit code 3 and one line on stderr when the samples contradict the setup (the result, when written, says so).
+int contradictionExit(const CalibrationResult& r, const std::string& output) {
+  if (!r.contradicted()) return 0;
+  std::cerr << kProgram << ": the samples contradict the setup: " << tools::oneLine(describeDiagnosis(r.diagnosis))
+            << (output.empty() ? "" : " (the result written to " + output + " is marked so: do not use it)") << "\n";
+  return 3;
+}
+
 void printResult(const CalibrationResult& r) {
   std::printf("method %s, refine %s, setup %s, %s\n", r.method.c_str(), toString(r.refine).c_str(),
               toString(r.setup).c_str(), r.stereo ? "stereo (Algorithm 2)" : "mono");
@@ -112,6 +137,7 @@ void printResult(const CalibrationResult& r) {
               r.diagnostics.axis_spread_deg, r.diagnostics.max_rotation_deg, r.diagnostics.max_translation_mm);
   std::printf("verdict: %s\n", r.diagnostics.verdict.c_str());
   for (const auto& w : r.diagnostics.warnings) std::printf("warning: %s\n", w.c_str());
+  printDiagnosis(r.diagnosis);
 }
 
 // Short names of the most used settings' flags.
@@ -126,14 +152,14 @@ std::string flagHelp(const OptionSpec& spec, const CalibrationOptions& defaults)
 }
 
 // The calibration of every method x refinement row; the first row that succeeds is written to `output`. Returns
-// the exit code: 1 when every row failed.
+// the exit code: 3 when the samples contradict the setup of that row (an error, 1, when every row failed).
 int runTable(const SampleSet& set, CalibrationOptions options, const std::vector<std::string>& methods,
              const std::vector<std::string>& refines, const std::optional<ResultFile>& truth,
              const std::string& output) {
   std::printf("%-11s %-7s %12s %12s", "method", "refine", "rms_rot_deg", "rms_trans_mm");
   if (truth) std::printf(" %12s %12s", "err_rot_deg", "err_trans_mm");
   std::printf(" %11s %10s %4s %6s %9s\n", "val_rot_deg", "val_mm", "rej", "iters", "time_ms");
-  int succeeded = 0;
+  int succeeded = 0, first_exit = 0;
   for (const auto& m : methods) {
     for (const auto& r : refines) {
       options.method = m;
@@ -154,9 +180,13 @@ int runTable(const SampleSet& set, CalibrationOptions options, const std::vector
         }
         std::printf(" %4d %6d %9.2f\n", static_cast<int>(result.rejected.size()),
                     result.solver_iterations + result.refine_iterations, result.solve_time_ms);
-        if (succeeded++ == 0 && !output.empty()) {
-          saveResult(output, result);
-          std::printf("  (result of this row written to %s)\n", output.c_str());
+        if (succeeded++ == 0) {
+          if (!output.empty()) {
+            saveResult(output, result);
+            std::printf("  (result of this row written to %s)\n", output.c_str());
+          }
+          printDiagnosis(result.diagnosis);
+          first_exit = contradictionExit(result, output);
         }
       } catch (const HandEyeError& e) {
         std::printf("  failed: %s\n", tools::oneLine(e.what()).c_str());
@@ -164,7 +194,7 @@ int runTable(const SampleSet& set, CalibrationOptions options, const std::vector
     }
   }
   if (succeeded == 0) throw HandEyeError("every row failed (reasons above); nothing written");
-  return 0;
+  return first_exit;
 }
 
 int run(int argc, char** argv) {
@@ -174,7 +204,10 @@ int run(int argc, char** argv) {
   bool verbose = false;
   po::options_description desc(
       "handeye_calibrate: hand-eye calibration of a samples file (format handeye_ata/samples-1).\n"
-      "Usage: handeye_calibrate --samples FILE [options]\n\nOptions");
+      "Usage: handeye_calibrate --samples FILE [options]\n"
+      "Exit status: 0 calibrated; 1 bad input; 2 bad command line; 3 the samples contradict the setup (a wrong\n"
+      "target size, inverted poses, the setup swapped, a shifted pairing, swapped cameras: printed with its fix;\n"
+      "--output is still written, its `diagnosis` list saying so)\n\nOptions");
   // clang-format off
   desc.add_options()
     ("help,h", "print this help and exit")
@@ -260,9 +293,9 @@ int run(int argc, char** argv) {
   }
   if (!output.empty()) {
     saveResult(output, result);
-    std::printf("result written to %s\n", output.c_str());
+    std::printf("result written to %s%s\n", output.c_str(), result.contradicted() ? " (marked: diagnosis)" : "");
   }
-  return 0;
+  return contradictionExit(result, output);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "../common/run_command.h"
 #include "../common/wobble.h"
+#include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/io/yaml_io.h"
 #include "test_util.h"
@@ -136,6 +138,47 @@ TEST(HandeyeCalibrate, StereoOutliersAndValidationAreReported) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("--robust-loss: unknown robust loss 'tukey'"), std::string::npos) << r.out;
   for (const auto& f : {samples, truth, out}) std::filesystem::remove(f);
+}
+
+TEST(HandeyeCalibrate, ASetupMistakeIsPrintedWithItsFixExitsThreeAndMarksTheFile) {
+  SyntheticOptions so;
+  so.num_poses = 12;
+  so.motion_rotation_deg = 25.0;
+  so.motion_translation_m = 0.1;
+  so.target_distance_m = 0.4;
+  so.robot_noise_rotation_deg = so.camera_noise_rotation_deg = 0.1;
+  so.robot_noise_translation_m = so.camera_noise_translation_m = 0.0005;
+  SampleSet set = generateSynthetic(so).samples;
+  const std::string right = tempPath("right.yaml"), wrong = tempPath("inverted.yaml"), out = tempPath("out.yaml");
+  saveSamples(right, set);
+  CommandRun r = test::runCommand(kCalibrate + " --samples " + right + " --output " + out, false);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out.find("DIAGNOSIS"), std::string::npos) << r.out;
+  EXPECT_TRUE(loadResult(out).diagnosis.empty());
+
+  for (Sample& s : set.samples) s.base_T_effector = s.base_T_effector.inverse();  // effector_T_base given
+  saveSamples(wrong, set);
+  r = test::runCommand(kCalibrate + " --samples " + wrong + " --output " + out, false);
+  EXPECT_EQ(r.code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("DIAGNOSIS: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("setup_swapped"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  fix: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("verdict: wrong setup: "), std::string::npos) << r.out;
+  // One line on stderr, naming the mistake and the marked file.
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("handeye_calibrate: the samples contradict the setup: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(out + " is marked so"), std::string::npos) << r.err;
+  // The file is still written, with the diagnosis.
+  const ResultFile res = loadResult(out);
+  ASSERT_FALSE(res.diagnosis.empty());
+  EXPECT_TRUE(res.diagnosis[0] == "robot_pose_inverted" || res.diagnosis[0] == "setup_swapped") << res.diagnosis[0];
+  // The method table exits 3 too; --diagnose false calibrates as before, exit 0.
+  r = test::runCommand(kCalibrate + " --samples " + wrong + " --method all --refine none", false);
+  EXPECT_EQ(r.code, 3) << r.out << r.err;
+  r = test::runCommand(kCalibrate + " --samples " + wrong + " --diagnose false", false);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out.find("DIAGNOSIS"), std::string::npos) << r.out;
+  for (const auto& f : {right, wrong, out}) std::filesystem::remove(f);
 }
 
 TEST(Tools, HelpDescribesEveryOption) {

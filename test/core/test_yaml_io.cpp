@@ -466,6 +466,51 @@ TEST(ResultFile, TimeOffsetBlockRoundTrips) {
   }
 }
 
+TEST(ResultFile, ASetupMistakeIsWrittenAsTheDiagnosisListAndReadBack) {
+  SyntheticOptions so;
+  so.num_poses = 12;
+  so.motion_rotation_deg = 25.0;
+  so.motion_translation_m = 0.1;
+  so.robot_noise_rotation_deg = so.camera_noise_rotation_deg = 0.1;
+  so.robot_noise_translation_m = so.camera_noise_translation_m = 0.0005;
+  SyntheticData d = generateSynthetic(so);
+  TempDir dir;
+  const std::string plain = dir.file("plain.yaml");
+  const CalibrationResult right = calibrate(d.samples, CalibrationOptions());
+  saveResult(plain, right);
+  EXPECT_FALSE(YAML::LoadFile(plain)["diagnosis"].IsDefined());  // no mistake, no list
+  EXPECT_TRUE(loadResult(plain).diagnosis.empty());
+
+  for (Sample& s : d.samples.samples) s.camera_T_target.translation() *= 1.25;  // a target 25 % too large
+  const CalibrationResult r = calibrate(d.samples, CalibrationOptions());
+  ASSERT_TRUE(r.contradicted());
+  const std::string path = dir.file("contradicted.yaml");
+  saveResult(path, r);
+  const ResultFile back = loadResult(path);
+  ASSERT_EQ(back.diagnosis.size(), 1u);
+  EXPECT_EQ(back.diagnosis[0], "target_scale");
+  const YAML::Node entry = YAML::LoadFile(path)["diagnosis"][0];
+  EXPECT_EQ(entry["cause"].as<std::string>(), "target_scale");
+  EXPECT_NEAR(entry["factor"].as<double>(), 0.8, 0.024);
+  EXPECT_GT(entry["factor_sigma"].as<double>(), 0.0);
+  EXPECT_FALSE(entry["summary"].as<std::string>().empty());
+  ASSERT_TRUE(entry["fix"].IsSequence());
+  EXPECT_NE(entry["fix"][0].as<std::string>().find("square_size"), std::string::npos);
+  const YAML::Node evidence = entry["evidence"];
+  EXPECT_GT(evidence["given"]["validation_translation_mm"].as<double>(),
+            evidence["reread"]["validation_translation_mm"].as<double>());
+  EXPECT_LT(evidence["difference_sigmas"].as<double>(), 0.0);
+  EXPECT_EQ(evidence["given"]["samples"].as<int>(), 12);
+  EXPECT_TRUE(entry["transform_if_fixed"]["translation"].IsSequence());
+  // A malformed list names the field.
+  try {
+    parseResult(readTextFile(plain) + "diagnosis: [{summary: no cause}]\n", "r.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const HandEyeError& e) {
+    EXPECT_NE(std::string(e.what()).find("diagnosis[0].cause: missing"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ResultFile, MalformedFilesAreRejected) {
   auto err = [](const std::string& text) {
     try {

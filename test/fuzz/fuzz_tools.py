@@ -8,6 +8,9 @@ What every case must show:
   - exit 0 only with a finite, plausible result: a result file whose transform, residuals and figures are finite
     numbers (translations within 1 km, unit quaternions), a samples file that reads back the same way, one
     detection entry per image; and nothing on stderr (no library chatter);
+  - handeye_calibrate's exit 3 (the samples contradict the setup: a wrong target size, inverted poses, ...) with
+    such a result file all the same, whose `diagnosis` list names the mistake, and exactly one line on stderr
+    saying so;
   - otherwise exit 1 (bad input) or 2 (usage), and exactly one line on stderr that names the file (or the flag)
     and what is wrong with it.
 
@@ -80,10 +83,16 @@ def load_yaml_file(path):
         return yaml.safe_load(f)
 
 
-def check_result_file(path):
+def check_result_file(path, code=0):
+    """The result file of a run that exited `code`: 0 without a diagnosis, 3 with one."""
     if not os.path.isfile(path):
-        raise Failure('exit 0 but no result file %s' % path)
+        raise Failure('exit %d but no result file %s' % (code, path))
     r = load_yaml_file(path)
+    diagnosis = r.get('diagnosis')
+    if code == 3 and not (isinstance(diagnosis, list) and diagnosis and all(d.get('cause') for d in diagnosis)):
+        raise Failure('exit 3 but no diagnosis in the result file: %r' % diagnosis)
+    if code == 0 and diagnosis:
+        raise Failure('exit 0 with a diagnosis in the result file: %r' % diagnosis)
     check_numbers(r, 'result')
     check_pose(r.get('transform'), 'result.transform')
     if 'transform_right' in r:
@@ -157,6 +166,12 @@ def judge(run, on_success, names):
             raise Failure('exit 0 with library output on stdout: %r' % STRAY.search(run.out).group(0))
         on_success(run)
         return 'ok'
+    if run.code == 3 and os.path.basename(run.cmd[0]) == 'handeye_calibrate':
+        lines = [ln for ln in run.err.split('\n') if ln.strip()]
+        if len(lines) != 1 or 'the samples contradict the setup' not in lines[0]:
+            raise Failure('exit 3 without the one line naming the setup mistake: %r' % run.err[:600])
+        on_success(run)
+        return 'contradicted'
     if run.code not in (1, 2):
         raise Failure('exit code %d; stderr: %s' % (run.code, run.err[-500:]))
     lines = [ln for ln in run.err.split('\n') if ln.strip()]
@@ -469,7 +484,7 @@ class Fuzzer(object):
         extra = rng.choice([[], [], ['--validate', 'false'], ['--method', 'all', '--refine', 'none'],
                             ['--refine', 'motion'], ['--method', 'daniilidis', '--refine', 'none']])
         return ([self.tool('handeye_calibrate'), '--samples', samples, '--output', out] + extra,
-                lambda r: check_result_file(out), [samples])
+                lambda r: check_result_file(out, r.code), [samples])
 
     def case_config(self, rng, case_dir):
         config = self.input_file(case_dir, 'calibration.yaml', self.config, rng)
@@ -477,7 +492,8 @@ class Fuzzer(object):
         out = os.path.join(case_dir, 'result.yaml')
         # The error names the settings file, or the samples that its settings cannot calibrate.
         return ([self.tool('handeye_calibrate'), '--samples', samples, '--config', config, '--output', out,
-                 '--validate', rng.choice(['true', 'false'])], lambda r: check_result_file(out), [config, samples])
+                 '--validate', rng.choice(['true', 'false'])], lambda r: check_result_file(out, r.code),
+                [config, samples])
 
     def case_cli(self, rng, case_dir):
         out = os.path.join(case_dir, 'result.yaml')
@@ -495,7 +511,7 @@ class Fuzzer(object):
         # calibrate).
         files = [cmd[k + 1] for k in range(5, len(cmd) - 1) if cmd[k] in ('--config', '--ground-truth')]
         names = flags + files + [samples, '--unknown-flag', 'stray_positional', '--samples']
-        return cmd, lambda r: check_result_file(out), names
+        return cmd, lambda r: check_result_file(out, r.code), names
 
     def case_synth(self, rng, case_dir):
         out = os.path.join(case_dir, 'samples.yaml')
@@ -581,7 +597,7 @@ class Fuzzer(object):
     def run_kind(self, kind, cases):
         seed = self.args.seed * 7919 + sum(ord(c) for c in kind)
         t0 = time.time()
-        outcome = {'ok': 0, 'error': 0, 'fail': 0}
+        outcome = {'ok': 0, 'contradicted': 0, 'error': 0, 'fail': 0}
         for i in range(cases):
             rng = random.Random('%d/%s/%d' % (seed, kind, i))
             case_dir = os.path.join(self.work, '%s_%d' % (kind, i))
@@ -633,8 +649,9 @@ def main():
         fuzzer.cleanup()
     total = sum(sum(c.values()) for c in fuzzer.counts.values())
     for kind, c in fuzzer.counts.items():
-        print('%-8s %5d cases: %5d exit 0 with a valid result, %5d one-line errors, %d failures; %.1f s' %
-              (kind, sum(c.values()), c['ok'], c['error'], c['fail'], fuzzer.seconds[kind]))
+        print('%-8s %5d cases: %5d exit 0 with a valid result, %5d exit 3 with a diagnosed one, %5d one-line errors, '
+              '%d failures; %.1f s' % (kind, sum(c.values()), c['ok'], c['contradicted'], c['error'], c['fail'],
+                                       fuzzer.seconds[kind]))
     print('%d cases, %d failures, seed %d, %.1f s' % (total, len(fuzzer.failures), args.seed, time.time() - t0))
     for f in fuzzer.failures:
         print('FAIL ' + f)

@@ -47,6 +47,8 @@ struct ResultFile {
   std::vector<int> rejected;  // indices the consensus step left out
   std::string verdict;
   std::vector<std::string> warnings;
+  // The causes of the `diagnosis` list: setup mistakes the samples showed; the transform is then not to be used.
+  std::vector<std::string> diagnosis;
   // Eq. 30 cross-validation medians, when the file has them.
   std::optional<double> validation_median_rotation_deg, validation_median_translation_mm, validation_median_pixels;
   // The target pose the calibration implies (`target`), when the file has it: what handeye_overlay predicts
