@@ -34,7 +34,7 @@ catkin_python_setup()
 
 # ---- messages and services ----
 add_message_files(FILES Residual.msg Status.msg SampleInfo.msg TargetDetection.msg StereoTargetDetection.msg
-  TargetDetectorStatus.msg ReprojectionError.msg OperatingState.msg CrossValidation.msg)
+  TargetDetectorStatus.msg ReprojectionError.msg OperatingState.msg CrossValidation.msg SetupMistake.msg)
 add_service_files(FILES ComputeHandEye.srv RemoveSample.srv FileOperation.srv ListSamples.srv SuggestNextPose.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
@@ -253,6 +253,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t replay bad_input resume publish hardening time_offset)
     add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)
   endforeach()
+  add_rostest(test/ros/diagnosis.test DEPENDENCIES handeye_calibrator handeye_synth)
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher
     handeye_overlay handeye_from_bag handeye_calibrate render_target)
   add_rostest(test/ros/auto_collect.test DEPENDENCIES target_detector handeye_calibrator auto_collect render_target)

@@ -61,3 +61,5 @@ string method                      # the defaults of a compute request with empt
 string refine                      # refinement (auto | none | motion | pose | reprojection)
 string stereo                      # and stereo mode (auto | on | off)
 string[] methods                   # the methods a compute request can name
+# The last /compute_handeye's setup mistakes (msg/SetupMistake.msg), one line each ("cause: summary"); empty = none
+string[] diagnosis

@@ -288,6 +288,7 @@ void CalibratorNode::publishStatusLocked() {
   s.refine = toString(settings_.solver.refine);
   s.stereo = toString(settings_.solver.stereo);
   s.methods = solverNames();
+  s.diagnosis = diagnosis_;
   status_pub_.publish(s);
 }
 
@@ -416,6 +417,13 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
   }
   const ros::Time now = ros::Time::now();
   fillResponse(result, now, &res);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    diagnosis_ = diagnosisLines(result.diagnosis);
+    last_result_ = result;
+    publishStatusLocked();
+  }
+  if (result.contradicted() && !req.force) return refuseContradicted(result, &res);
   if (settings_.publish_tf) {
     std::vector<geometry_msgs::TransformStamped> transforms = {res.transform};
     // The right camera's TF only when TF does not hold it already (from camera_frame, the stereo calibration's
@@ -424,21 +432,21 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
     std::lock_guard<std::mutex> tf_lock(tf_mutex_);
     static_broadcaster_.sendTransform(transforms);
   }
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    last_result_ = result;
-  }
   advisor_->fillCompute(set, result, &res);
   char summary[256];
   std::snprintf(summary, sizeof(summary),
                 "%s -> %s from %d samples (%s + %s refinement): residual RMS %.3f deg, %.3f mm",
                 result.parent_frame.c_str(), result.child_frame.c_str(), result.samples_used, result.method.c_str(),
                 toString(result.refine).c_str(), result.rms_rotation_deg, result.rms_translation_mm);
+  const std::string forced = result.contradicted()
+                                 ? "published as forced, although the samples contradict the setup (" +
+                                       describeDiagnosis(result.diagnosis) + "): "
+                                 : "";
   try {
     saveResult(settings_.result_file, result);
     res.result_file = settings_.result_file;
     res.success = true;
-    res.message = std::string(summary) + offset_summary + "; written to " + settings_.result_file +
+    res.message = forced + summary + offset_summary + "; written to " + settings_.result_file +
                   (settings_.publish_tf ? "; static TF published" : "");
     ROS_INFO_STREAM("handeye_calibrator: " << res.message);
   } catch (const HandEyeError& e) {
@@ -448,6 +456,21 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
     ROS_ERROR_STREAM("handeye_calibrator: " << res.message);
   }
   for (const auto& w : result.diagnostics.warnings) ROS_WARN_STREAM("handeye_calibrator: " << w);
+  return true;
+}
+
+// A result the samples contradict (a setup mistake, pipeline/diagnosis.h): no static TF, no result file; the
+// mistake and its fix in the answer, the log and ~status. ~save_calibration still writes it when asked (marked).
+bool CalibratorNode::refuseContradicted(const CalibrationResult& result, ComputeHandEye::Response* res) {
+  res->success = false;
+  res->result_file.clear();
+  std::string fixes;
+  for (const DiagnosedCause& c : result.diagnosis.causes)
+    for (const std::string& f : c.fix) fixes += (fixes.empty() ? "" : "; ") + f;
+  res->message = "the samples contradict the setup, so nothing was published nor written to " + settings_.result_file +
+                 ": " + describeDiagnosis(result.diagnosis) + ". Fix: " + fixes +
+                 " (force: true publishes and writes the result anyway)";
+  ROS_ERROR_STREAM("handeye_calibrator: " << compute_service_ << ": " << res->message);
   return true;
 }
 

@@ -3,6 +3,9 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <limits>
+
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 
@@ -262,6 +265,39 @@ void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, S
   s->warnings = diversity.warnings;
 }
 
+handeye_ata::SetupMistake toDiagnosisMsg(const DiagnosedCause& c) {
+  handeye_ata::SetupMistake m;
+  m.cause = c.cause;
+  m.same_as = c.same_as;
+  m.summary = c.summary;
+  m.fix = c.fix;
+  m.has_factor = c.factor.has_value();
+  m.factor = c.factor.value_or(0.0);
+  m.factor_sigma = c.factor_sigma.value_or(0.0);
+  m.has_shift = c.shift.has_value();
+  m.shift = c.shift.value_or(0);
+  m.has_time_offset = c.time_offset_s.has_value();
+  m.time_offset_s = c.time_offset_s.value_or(0.0);
+  m.samples = c.samples;
+  // One list of names for both readings, NaN where one has none.
+  for (const auto* figures : {&c.given, &c.reread}) {
+    for (const Figure& f : *figures) {
+      if (std::find(m.figures.begin(), m.figures.end(), f.first) == m.figures.end()) m.figures.push_back(f.first);
+    }
+  }
+  const auto valueOf = [](const std::vector<Figure>& figures, const std::string& name) {
+    for (const Figure& f : figures)
+      if (f.first == name) return f.second;
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  for (const std::string& name : m.figures) {
+    m.given.push_back(valueOf(c.given, name));
+    m.reread.push_back(valueOf(c.reread, name));
+  }
+  m.difference_sigmas = c.difference_sigmas;
+  return m;
+}
+
 void fillResponse(const CalibrationResult& r, const ros::Time& stamp, ComputeHandEye::Response* res) {
   res->transform = toTransformStamped(r.parent_T_camera, r.parent_frame, r.child_frame, stamp);
   res->residual_rotation_deg = r.rms_rotation_deg;
@@ -297,6 +333,7 @@ void fillResponse(const CalibrationResult& r, const ros::Time& stamp, ComputeHan
     res->transform_right = toTransformStamped(*r.parent_T_camera_right, r.parent_frame, r.child_frame_right, stamp);
   }
   res->verdict = r.diagnostics.verdict;
+  for (const DiagnosedCause& c : r.diagnosis.causes) res->diagnosis.push_back(toDiagnosisMsg(c));
   if (r.validation) {
     const Validation& v = *r.validation;
     handeye_ata::CrossValidation& m = res->validation;

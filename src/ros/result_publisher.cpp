@@ -16,6 +16,13 @@ ResultPublisher::ResultPublisher(ros::NodeHandle pnh) {
         "easy_handeye's default file)");
   }
   calibration_ = loadDeployedCalibration(sessionPath(path, ""));
+  if (!calibration_.diagnosis.empty()) {
+    std::string causes;
+    for (const auto& c : calibration_.diagnosis) causes += (causes.empty() ? "" : ", ") + c;
+    throw HandEyeError(path + ": diagnosis: the samples of this calibration contradict its setup (" + causes +
+                       "): its transform is not published; fix the mistake (the file's diagnosis.fix) and calibrate "
+                       "again");
+  }
   // The kind of calibration the caller expects (publish.launch's eye_on_hand, or the robot frame it overrides):
   // a file of the other kind would put the camera on the wrong frame.
   std::string expected;

@@ -65,6 +65,7 @@ class CalibratorNode {
   std::optional<Eigen::Isometry3d> currentPoseLocked() const;
 
   bool onCompute(ComputeHandEye::Request& req, ComputeHandEye::Response& res);
+  bool refuseContradicted(const CalibrationResult& result, ComputeHandEye::Response* res);
   bool onTakeSample(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool onRemoveSample(RemoveSample::Request& req, RemoveSample::Response& res);
   bool onReset(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
@@ -106,6 +107,7 @@ class CalibratorNode {
   std::unique_ptr<NextPoseAdvisor> advisor_;  // the next-best pose (its own thread and lock)
   std::string compute_service_;               // the compute service's resolved name
   std::string time_offset_source_;            // ~status: where the pairing's time offset came from (Status.msg)
+  std::vector<std::string> diagnosis_;        // ~status: the last compute's setup mistakes, one line each
 };
 
 }  // namespace handeye_ata

@@ -19,6 +19,7 @@
 
 #include "handeye_ata/ComputeHandEye.h"
 #include "handeye_ata/SampleInfo.h"
+#include "handeye_ata/SetupMistake.h"
 #include "handeye_ata/Status.h"
 #include "handeye_ata/StereoTargetDetection.h"
 #include "handeye_ata/TargetDetection.h"
@@ -134,8 +135,11 @@ SampleInfo toSampleInfo(const Sample& sample, int index);
 /// fields are left to the caller).
 void fillStatus(const PairingStats& stats, const MotionDiagnostics& diversity, Status* status);
 
+/// A setup mistake (pipeline/diagnosis.h) as msg/SetupMistake.msg.
+handeye_ata::SetupMistake toDiagnosisMsg(const DiagnosedCause& cause);
+
 /// A calibration result into the /compute_handeye response (success and message left to the caller); in
-/// stereo also the right camera's transform.
+/// stereo also the right camera's transform, and the setup mistakes found.
 void fillResponse(const CalibrationResult& result, const ros::Time& stamp, ComputeHandEye::Response* response);
 
 // ---- detection ----

@@ -128,9 +128,22 @@ class Result(object):
         return self.rejected_by_stamp.get(stamp)
 
 
+def diagnosis_lines(mistakes):
+    """The lines for the setup mistakes of a /compute_handeye answer (msg/SetupMistake.msg): each cause (and those the
+    samples cannot tell from it), what shows it, and the fixes."""
+    lines = []
+    for m in mistakes:
+        lines.append('SETUP MISTAKE: %s: %s' % (' or '.join([m.cause] + list(m.same_as)), m.summary))
+        figures = ', '.join('%s %.4g -> %.4g' % (f, g, r) for f, g, r in zip(m.figures, m.given, m.reread))
+        if figures:
+            lines.append('  as given -> re-read: ' + figures)
+        lines.extend('  fix: ' + f for f in m.fix)
+    return lines
+
+
 def format_result(res):
     """The lines of text the GUI shows for a /compute_handeye answer (success or not)."""
-    lines = [res.message]
+    lines = [res.message] + diagnosis_lines(getattr(res, 'diagnosis', []))
     if not res.success and not res.result_file:
         return lines
     t = res.transform
@@ -186,6 +199,7 @@ def guidance(status, result, next_pose=None):
                             + (100.0 * gain,))
         out.append(line)
     if status is not None:
+        out.extend('the last compute found a setup mistake: ' + d for d in getattr(status, 'diagnosis', []))
         out.extend(w for w in status.waiting_for)
         if status.samples < 3:
             out.append('take at least %d more sample%s, rotating about two different axes'
@@ -245,7 +259,7 @@ class Calibrator(object):
         ok, message, res = self._call(self.node + '/list_samples', ListSamples)
         return ok, message or ('%d samples' % len(res.samples) if res else ''), res
 
-    def compute(self, service, method='', refine='', stereo=''):
+    def compute(self, service, method='', refine='', stereo='', force=False):
         from handeye_ata.srv import ComputeHandEye, ComputeHandEyeRequest
         return self._call(service or DEFAULT_COMPUTE_SERVICE, ComputeHandEye,
-                          ComputeHandEyeRequest(method=method, refine=refine, stereo=stereo))
+                          ComputeHandEyeRequest(method=method, refine=refine, stereo=stereo, force=force))

@@ -9,10 +9,10 @@ import threading
 import time
 
 from python_qt_binding.QtCore import Qt, QTimer, Signal
-from python_qt_binding.QtWidgets import (QAbstractItemView, QComboBox, QFileDialog, QFormLayout, QGridLayout,
-                                         QGroupBox, QHBoxLayout, QHeaderView, QLabel, QLineEdit, QMessageBox,
-                                         QPlainTextEdit, QPushButton, QSplitter, QTableWidget, QTableWidgetItem,
-                                         QVBoxLayout, QWidget)
+from python_qt_binding.QtWidgets import (QAbstractItemView, QCheckBox, QComboBox, QFileDialog, QFormLayout,
+                                         QGridLayout, QGroupBox, QHBoxLayout, QHeaderView, QLabel, QLineEdit,
+                                         QMessageBox, QPlainTextEdit, QPushButton, QSplitter, QTableWidget,
+                                         QTableWidgetItem, QVBoxLayout, QWidget)
 
 from handeye_ata.rqt_handeye import session
 from handeye_ata.rqt_handeye.plots import AxesPlot, ResidualBars
@@ -193,6 +193,10 @@ class SessionWidget(QWidget):
         self.buttons['compute'] = compute
         compute.setMinimumHeight(48)
         grid.addWidget(compute, 0, 2, 3, 1)
+        self.force_check = QCheckBox('publish even when the samples show a setup mistake')
+        self.force_check.setToolTip('the node refuses a result its samples contradict (a wrong target size, inverted '
+                                    'poses, the setup swapped, ...): this publishes and writes it anyway')
+        grid.addWidget(self.force_check, 3, 0, 1, 3)
         grid.setColumnStretch(1, 1)
         self.result_text = QPlainTextEdit()
         self.result_text.setReadOnly(True)
@@ -342,15 +346,15 @@ class SessionWidget(QWidget):
             return False
         return self._run('list', lambda: self.calibrator.list_samples())
 
-    def compute(self, method=None, refine=None, stereo=None):
-        """Calls the node's compute service; None takes the combo boxes' choice (the first entry: the node's
-        default, an empty field)."""
+    def compute(self, method=None, refine=None, stereo=None, force=None):
+        """Calls the node's compute service; None takes the combo boxes' (and the force box's) choice (the first
+        entry: the node's default, an empty field)."""
         def choice(combo, given):
             if given is not None:
                 return given
             return '' if combo.currentIndex() == 0 else combo.currentText().strip()
         request = (choice(self.method_combo, method), choice(self.refine_combo, refine),
-                   choice(self.stereo_combo, stereo))
+                   choice(self.stereo_combo, stereo), self.force_check.isChecked() if force is None else bool(force))
         service = self.status.compute_service if self.status is not None else ''
 
         def run():
