@@ -1,6 +1,8 @@
 #include "handeye_ata/bench/harness.h"
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "handeye_ata/bench/opencv_handeye.h"
@@ -56,6 +58,45 @@ NoiseSigmas trueSigmas(const SyntheticOptions& o) {
   return s;
 }
 
+namespace {
+
+// The ranges of the unknown-noise draw (log-uniform, per trial and per kind), degrees and metres.
+struct Range {
+  double lo, hi;
+};
+const Range kRobotRotation{0.02, 0.5}, kRobotTranslation{0.00005, 0.002};
+const Range kCameraRotation{0.05, 0.5}, kCameraTranslation{0.0001, 0.003};
+const Range kStereoRotation{0.01, 0.1}, kStereoTranslation{0.00002, 0.0002};
+
+double logUniform(std::mt19937_64& rng, const Range& r) {
+  return std::exp(std::uniform_real_distribution<double>(std::log(r.lo), std::log(r.hi))(rng));
+}
+
+}  // namespace
+
+void drawUnknownNoise(std::mt19937_64& rng, SyntheticOptions* o) {
+  o->robot_noise_rotation_deg = logUniform(rng, kRobotRotation);
+  o->robot_noise_translation_m = logUniform(rng, kRobotTranslation);
+  o->camera_noise_rotation_deg = logUniform(rng, kCameraRotation);
+  o->camera_noise_translation_m = logUniform(rng, kCameraTranslation);
+  if (o->stereo) {
+    o->stereo_noise_rotation_deg = logUniform(rng, kStereoRotation);
+    o->stereo_noise_translation_m = logUniform(rng, kStereoTranslation);
+  }
+}
+
+std::string unknownNoiseRanges() {
+  char b[512];
+  std::snprintf(b, sizeof(b),
+                "robot rotation %.2f-%.1f deg, robot translation %.2f-%.0f mm, camera rotation %.2f-%.1f deg, camera "
+                "translation %.1f-%.0f mm (left and right camera alike), stereo extrinsic %.2f-%.1f deg and %.2f-%.1f "
+                "mm",
+                kRobotRotation.lo, kRobotRotation.hi, 1000 * kRobotTranslation.lo, 1000 * kRobotTranslation.hi,
+                kCameraRotation.lo, kCameraRotation.hi, 1000 * kCameraTranslation.lo, 1000 * kCameraTranslation.hi,
+                kStereoRotation.lo, kStereoRotation.hi, 1000 * kStereoTranslation.lo, 1000 * kStereoTranslation.hi);
+  return b;
+}
+
 SampleSet subset(const SampleSet& set, const std::vector<int>& indices) {
   SampleSet out = set;
   out.samples.clear();
@@ -96,6 +137,8 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
         out.sigmas = r.sigmas;
         out.noise = r.noise;
         out.kept_closed_form = r.start_check && !r.start_check->kept;
+        out.diagnosis = describeDiagnosis(r.diagnosis);
+        out.diagnosis_note = r.diagnosis.note;
         out.ok = true;
         break;
       }

@@ -197,6 +197,8 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
   CalibrationOptions fold = rc.options;
   fold.validation.enabled = false;  // a fold's calibration needs no cross-validation of its own
   NoiseEstimate noise;
+  std::vector<std::string> diagnosed;  // the setup mistakes any of our configurations named
+  std::string default_diagnosis;
   auto validate = [&](const Config& c, const NoiseSigmas& sig) {
     return crossValidate(
         set, all, [&](const std::vector<int>& train) { return fitConfig(c, subset(set, train), sig, fold); },
@@ -211,7 +213,11 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
       std::fprintf(full, "%s,%s,0,,,,,,,%.3f,,\n", d.name.c_str(), c.name.c_str(), out.ms);
       continue;
     }
-    if (c.name == default_name) noise = out.noise;
+    if (c.name == default_name) {
+      noise = out.noise;
+      default_diagnosis = out.diagnosis.empty() ? "none (" + out.diagnosis_note + ")" : out.diagnosis;
+    }
+    if (!out.diagnosis.empty()) diagnosed.push_back(c.name + ": " + out.diagnosis);
     double rms_deg, rms_mm, med_mm;
     spread(set, out.parent_T_camera, &rms_deg, &rms_mm, &med_mm);
     const Validation v = c.name == default_name && reference ? *reference : validate(c, sig);
@@ -232,7 +238,14 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
                  out.ms, a, b);
     std::fflush(full);
   }
-  std::fprintf(md, "\n");
+  std::fprintf(md, "\nSetup diagnosis (README, \"When the result is wrong\") of the default configuration: %s.",
+               default_diagnosis.c_str());
+  std::fprintf(md, " Configurations that named a setup mistake: %s.\n\n",
+               diagnosed.empty() ? "none" : [&] {
+                 std::string all;
+                 for (const auto& x : diagnosed) all += (all.empty() ? "" : "; ") + x;
+                 return all;
+               }().c_str());
   return noise;
 }
 
@@ -260,7 +273,8 @@ void printNoiseModel(const NoiseEstimate& noise, FILE* md) {
 void runDraw(const Case& rc, const std::vector<std::pair<Config, NoiseSigmas>>& configs,
              const CalibrationOptions& options, int N, int draw, const std::vector<int>& train,
              const std::vector<int>& test, FILE* sub, std::map<std::string, std::vector<double>>* r,
-             std::map<std::string, std::vector<double>>* t, std::map<std::string, int>* failed) {
+             std::map<std::string, std::vector<double>>* t, std::map<std::string, int>* failed,
+             std::map<std::string, int>* diagnosed) {
   const Dataset& d = rc.data;
   const SampleSet train_set = subset(d.samples, train);
   for (const auto& [c, sig] : configs) {
@@ -270,6 +284,7 @@ void runDraw(const Case& rc, const std::vector<std::pair<Config, NoiseSigmas>>& 
       std::fprintf(sub, "%s,%d,%d,%s,0,,,\n", d.name.c_str(), N, draw, c.name.c_str());
       continue;
     }
+    if (!out.diagnosis.empty()) ++(*diagnosed)[c.name];
     const TrainedModel model{out.parent_T_camera, out.anchor_T_target};
     double sr = 0, st = 0, sp = 0;
     int np = 0;
@@ -300,6 +315,8 @@ void runSubsets(const Case& rc, const BenchArgs& args, FILE* md, FILE* sub, FILE
   std::vector<int> all(d.samples.samples.size());
   std::iota(all.begin(), all.end(), 0);
   std::map<std::string, std::vector<Summary>> rot_table, trans_table;
+  std::map<std::string, int> diagnosed;  // subsets on which a configuration named a setup mistake
+  int subsets = 0;
   std::vector<int> sizes;
   for (int N = 3; N <= 13; ++N) {
     if (args.fast && N % 3 != 0) continue;
@@ -313,7 +330,8 @@ void runSubsets(const Case& rc, const BenchArgs& args, FILE* md, FILE* sub, FILE
       std::shuffle(order.begin(), order.end(), rng);
       std::vector<int> train(order.begin(), order.begin() + N), test(order.begin() + N, order.end());
       std::sort(train.begin(), train.end());
-      runDraw(rc, configs, options, N, draw, train, test, sub, &r, &t, &failed);
+      runDraw(rc, configs, options, N, draw, train, test, sub, &r, &t, &failed, &diagnosed);
+      ++subsets;
     }
     for (const auto& entry : configs) {
       const std::string& name = entry.first.name;
@@ -342,6 +360,11 @@ void runSubsets(const Case& rc, const BenchArgs& args, FILE* md, FILE* sub, FILE
                          "over unused samples (failures in brackets)",
                      columns, names, rows, which == 0 ? 3 : 2);
   }
+  std::string flagged;
+  for (const auto& [name, count] : diagnosed)
+    flagged += (flagged.empty() ? "" : ", ") + name + " " + std::to_string(count);
+  std::fprintf(md, "Setup diagnosis on these %d random subsets: %s.\n\n", subsets,
+               flagged.empty() ? "no configuration named a mistake on any" : ("named on some, by " + flagged).c_str());
   std::fprintf(md, "Plot: `fig7_%s.png`.\n\n", d.name.c_str());
 }
 

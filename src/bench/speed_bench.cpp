@@ -119,14 +119,15 @@ void runSpeedSection(const BenchArgs& args) {
   const std::vector<int> poses = {10, 40, 100};
   std::map<int, std::map<std::string, double>> med;
   std::fprintf(md, "## Speed\n\n");
-  std::fprintf(md,
-               "Median wall time of one solve (ms), %d repeats per cell, each repeat on new seeded stereo data "
-               "(paper protocol, 0.2 deg / 0.4 mm noise); within a repeat every configuration runs on the same "
-               "data, in turn. Ours: `calibrate()` end to end with the defaults (consensus step, covariance) "
-               "but without the cross-validation; `(auto sigmas)` estimates the sigmas (the default), the other "
-               "rows use the true ones as they are; `stereo` = Algorithm 2 with all pairs (4 motions per pair). "
-               "OpenCV: `cv::calibrateHandEye` on the left camera (mono), all pairs. Single thread.\n\n",
-               args.speed_repeats);
+  std::fprintf(
+      md,
+      "Median wall time of one solve (ms), %d repeats per cell, each repeat on new seeded stereo data "
+      "(paper protocol, 0.2 deg / 0.4 mm noise); within a repeat every configuration runs on the same "
+      "data, in turn. Ours: `calibrate()` end to end with the defaults (consensus step, covariance, setup diagnosis) "
+      "but without the cross-validation; `(auto sigmas)` estimates the sigmas (the default), the other "
+      "rows use the true ones as they are; `stereo` = Algorithm 2 with all pairs (4 motions per pair). "
+      "OpenCV: `cv::calibrateHandEye` on the left camera (mono), all pairs. Single thread.\n\n",
+      args.speed_repeats);
   for (int n : poses) {
     std::fprintf(stderr, "[speed] %d poses\n", n);
     std::map<std::string, std::vector<double>> ms;
@@ -167,6 +168,9 @@ void runSpeedSection(const BenchArgs& args) {
     CalibrationOptions o = base;
     o.stereo = StereoMode::On;
     variants.push_back({"ata stereo pose, sigmas auto (default pipeline)", o});
+    CalibrationOptions n = o;
+    n.diagnosis.enabled = false;
+    variants.push_back({"  without the setup diagnosis", n});
     CalibrationOptions f = o;
     f.refinement.noise.mode = SigmaMode::Fixed;
     variants.push_back({"  with the sigmas fixed (true ones)", f});
@@ -182,6 +186,9 @@ void runSpeedSection(const BenchArgs& args) {
     CalibrationOptions v = o;
     v.validation.enabled = true;
     variants.push_back({"  with the Eq. 30 cross-validation (10-fold at 40 poses)", v});
+    CalibrationOptions vn = v;
+    vn.diagnosis.enabled = false;
+    variants.push_back({"  with the cross-validation, without the setup diagnosis", vn});
     std::map<std::string, std::vector<double>> ms;
     for (int k = 0; k < args.speed_repeats; ++k) {
       const SyntheticOptions so = speedData(40, 900 + k);

@@ -24,14 +24,6 @@ struct Scenario {
   SyntheticOptions base;
 };
 
-// The ranges of the draw (log-uniform, per trial and per kind), degrees and metres.
-struct Range {
-  double lo, hi;
-};
-const Range kRobotRotation{0.02, 0.5}, kRobotTranslation{0.00005, 0.002};
-const Range kCameraRotation{0.05, 0.5}, kCameraTranslation{0.0001, 0.003};
-const Range kStereoRotation{0.01, 0.1}, kStereoTranslation{0.00002, 0.0002};
-
 std::vector<Scenario> scenarios() {
   std::vector<Scenario> out;
   {
@@ -65,10 +57,6 @@ std::vector<Scenario> scenarios() {
     out.push_back(s);
   }
   return out;
-}
-
-double logUniform(std::mt19937_64& rng, const Range& r) {
-  return std::exp(std::uniform_real_distribution<double>(std::log(r.lo), std::log(r.hi))(rng));
 }
 
 std::vector<Config> configsOf(bool stereo) {
@@ -121,19 +109,15 @@ void runUnknownNoiseSection(const BenchArgs& args) {
   std::fprintf(md, "## Unknown noise (the package's defaults only)\n\n");
   std::fprintf(
       md,
-      "%d seeded trials per scenario. Each trial draws its noise levels log-uniform and independently: robot "
-      "rotation %.2f-%.1f deg, robot translation %.2f-%.0f mm, camera rotation %.2f-%.1f deg, camera translation "
-      "%.1f-%.0f mm (left and right camera alike), stereo extrinsic %.2f-%.1f deg and %.2f-%.1f mm; nobody tells "
-      "the tool. `ata ... pose (auto sigmas)` is `calibrate()` with the default CalibrationOptions (sigmas auto, "
+      "%d seeded trials per scenario. Each trial draws its noise levels log-uniform and independently: %s; nobody "
+      "tells the tool. `ata ... pose (auto sigmas)` is `calibrate()` with the default CalibrationOptions (sigmas auto, "
       "consensus, Eq. 30 cross-validation with never-worse-than-the-start); `(default sigmas fixed)` the "
       "built-in sigmas as they are (the default before sigmas auto); the limit is the errors-in-variables "
       "maximum likelihood with the true sigmas started at the truth; OpenCV's methods run on the left camera. "
       "Errors of parent_T_camera, medians (rotation deg / translation mm), ratios to the limit. Coverage: RMS "
       "over trials and axes of (error / claimed 1-sigma) per parent-frame axis, from the result's "
       "uncertainty (1 = the claimed sigma is right).\n\n",
-      args.trials, kRobotRotation.lo, kRobotRotation.hi, 1000 * kRobotTranslation.lo, 1000 * kRobotTranslation.hi,
-      kCameraRotation.lo, kCameraRotation.hi, 1000 * kCameraTranslation.lo, 1000 * kCameraTranslation.hi,
-      kStereoRotation.lo, kStereoRotation.hi, 1000 * kStereoTranslation.lo, 1000 * kStereoTranslation.hi);
+      args.trials, unknownNoiseRanges().c_str());
   int scenario_index = 0;
   for (const Scenario& sc : scenarios()) {
     ++scenario_index;
@@ -149,14 +133,7 @@ void runUnknownNoiseSection(const BenchArgs& args) {
     for (int t = 0; t < args.trials; ++t) {
       SyntheticOptions o = sc.base;
       o.seed = 5000000ull * scenario_index + t + 1;
-      o.robot_noise_rotation_deg = logUniform(draw, kRobotRotation);
-      o.robot_noise_translation_m = logUniform(draw, kRobotTranslation);
-      o.camera_noise_rotation_deg = logUniform(draw, kCameraRotation);
-      o.camera_noise_translation_m = logUniform(draw, kCameraTranslation);
-      if (stereo) {
-        o.stereo_noise_rotation_deg = logUniform(draw, kStereoRotation);
-        o.stereo_noise_translation_m = logUniform(draw, kStereoTranslation);
-      }
+      drawUnknownNoise(draw, &o);
       const SyntheticData d = generateSynthetic(o);
       const NoiseSigmas truth = trueSigmas(o);
       for (const Config& c : configs) {

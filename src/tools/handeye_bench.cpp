@@ -35,7 +35,7 @@ std::string cpuModel() {
 
 int run(int argc, char** argv) {
   bench::BenchArgs args;
-  std::string sections = "synthetic,unknown_noise,speed,real,time_offset";
+  std::string sections = "synthetic,unknown_noise,speed,real,time_offset,mistakes";
   po::options_description desc(
       "handeye_bench: accuracy and speed of every method against OpenCV's cv::calibrateHandEye, on the paper's\n"
       "synthetic protocol (Fig. 5, Fig. 6 a-e, the target scenario), on noise nobody wrote down, and on real data "
@@ -45,7 +45,7 @@ int run(int argc, char** argv) {
   desc.add_options()
     ("help,h", "print this help and exit")
     ("sections", po::value(&sections)->default_value(sections),
-     "comma-separated: synthetic, unknown_noise, speed, real, samples, time_offset")
+     "comma-separated: synthetic, unknown_noise, speed, real, samples, time_offset, mistakes")
     ("samples", po::value(&args.samples_files),
      "samples section: a samples file with corners and a camera model (repeatable), e.g. from detect_target --poses")
     ("out-dir", po::value(&args.out_dir)->default_value(args.out_dir), "where the CSV and Markdown files go")
@@ -54,6 +54,8 @@ int run(int argc, char** argv) {
     ("trials", po::value(&args.trials)->default_value(args.trials), "Monte Carlo trials per point")
     ("speed-repeats", po::value(&args.speed_repeats)->default_value(args.speed_repeats), "timed solves per cell")
     ("draws", po::value(&args.subset_draws)->default_value(args.subset_draws), "random subsets per N on real data")
+    ("seed-offset", po::value(&args.seed_offset)->default_value(args.seed_offset),
+     "mistakes section: shift every seed by this (the same trials on other data)")
     ("fast", po::bool_switch(&args.fast), "few points, 10 trials, 10 repeats, 10 draws: for quick iterations");
   // clang-format on
   po::variables_map vm;
@@ -94,9 +96,11 @@ int run(int argc, char** argv) {
         bench::runSamplesSection(args);
       } else if (s == "time_offset") {
         bench::runTimeOffsetSection(args);
+      } else if (s == "mistakes") {
+        bench::runMistakesSection(args);
       } else {
         throw HandEyeError("unknown section '" + s +
-                           "' (expected synthetic, unknown_noise, speed, real, samples or time_offset)");
+                           "' (expected synthetic, unknown_noise, speed, real, samples, time_offset or mistakes)");
       }
     }
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,8 @@ struct Outcome {
   NoiseSigmas sigmas;
   NoiseEstimate noise;
   bool kept_closed_form = false;
+  std::string diagnosis;       // the setup mistakes named (describeDiagnosis), "" when none
+  std::string diagnosis_note;  // what the diagnosis did (Diagnosis::note)
 };
 
 /// Runs one configuration on `set`. `sigmas` are the refinement's sigmas for Ours with Sigmas::Given and the
@@ -61,6 +64,11 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
 /// that the refinements stay defined on (nearly) noise-free data.
 NoiseSigmas trueSigmas(const SyntheticOptions& o);
 
+/// The unknown-noise section's draw: every noise level of `o` log-uniform and independent (robot and camera rotation
+/// and translation, and the stereo extrinsic's when o->stereo), in the ranges unknownNoiseRanges() describes.
+void drawUnknownNoise(std::mt19937_64& rng, SyntheticOptions* o);
+std::string unknownNoiseRanges();  // "robot rotation 0.02-0.5 deg, ..."
+
 /// The samples listed, as a set of their own (same setup, frames, extrinsic, camera model).
 SampleSet subset(const SampleSet& set, const std::vector<int>& indices);
 
@@ -72,6 +80,7 @@ struct BenchArgs {
   int speed_repeats = 50;
   int subset_draws = 100;
   bool fast = false;
+  int seed_offset = 0;  // the mistakes section's seeds shifted by this (a check on seeds nobody tuned on)
   std::vector<std::string> samples_files;  // the samples section's inputs
   FILE* markdown = nullptr;                // summary.md, written section by section
 };
@@ -82,6 +91,7 @@ void runSpeedSection(const BenchArgs& args);
 void runRealSection(const BenchArgs& args);
 void runSamplesSection(const BenchArgs& args);     // held-out reprojection error on --samples files
 void runTimeOffsetSection(const BenchArgs& args);  // the ETH streams' time offset, consistency before and after
+void runMistakesSection(const BenchArgs& args);    // setup mistakes: named or refused (pipeline/diagnosis.h)
 
 /// A Markdown table of medians: one row per configuration, one column per swept value, the count of
 /// failed runs in brackets. `rows[name][k]` is the median and failures at column k.
