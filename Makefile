@@ -2,7 +2,8 @@
 #   make demo   install system packages, build the private workspace .ws/, run the demo
 #   make test   install, build, run every test; exits non-zero when any test fails
 #   make demo-auto  the simulated ECM driven through the next-best poses by auto_collect
-#   make bench  (see docs/benchmarks.md); make bench-guided: guided vs random vs easy_handeye's poses
+#   make bench  (see docs/benchmarks.md); make bench-guided: guided vs random vs easy_handeye's poses;
+#               make bench-mistakes: setup mistakes named or refused
 #   make bench-detection  target detection time per image (README, "Target detection")
 #   make bench-time-offset  the camera-robot time offset on simulated bags (docs/benchmarks.md)
 #   make screenshot  the README's rviz and rqt_handeye screenshots from the demo's bag and result (after make demo)
@@ -17,7 +18,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps link-src build test demo demo-auto bench-guided bench bench-node bench-images bench-detection bench-scale \
+.PHONY: all deps link-src build test demo demo-auto bench-guided bench bench-mistakes bench-node bench-images bench-detection bench-scale \
   bench-time-offset fuzz screenshot lint lint-python lint-cpp format clean
 
 all: build
@@ -75,6 +76,15 @@ bench: build
 	gzip -f $(BENCH_OUT)/synthetic_trials.csv
 	if [ -f $(BENCH_OUT)/real_subsets.csv ]; then gzip -f $(BENCH_OUT)/real_subsets.csv; fi
 	/usr/bin/python3 $(ROOT)/scripts/plot_benchmarks.py $(BENCH_OUT)
+
+# Setup mistakes named or refused (README, "When the result is wrong"; docs/benchmarks.md): every mistake on seeded
+# sessions of three scenarios, the confusion table; MISTAKES_ARGS for more (--trials N, --seed-offset K).
+MISTAKES_ARGS ?=
+bench-mistakes: build
+	rm -rf $(WS)/bench_mistakes
+	$(WS)/devel/lib/handeye_ata/handeye_bench --sections mistakes --out-dir $(WS)/bench_mistakes $(MISTAKES_ARGS)
+	cp $(WS)/bench_mistakes/summary.md $(BENCH_OUT)/mistakes_summary.md
+	gzip -c $(WS)/bench_mistakes/mistakes_trials.csv > $(BENCH_OUT)/mistakes_trials.csv.gz
 
 # The held-out reprojection error on real images with robot poses, the default against every OpenCV method on
 # the same detections (docs/benchmarks.md, "Images"): DATASETS=DIR for DIR/rct_charuco, VISP=DIR for ViSP's

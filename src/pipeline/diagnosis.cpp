@@ -395,9 +395,9 @@ void describe(DiagnosedCause* c, const Reading& r, const SampleSet& set, const D
     c->summary = "the samples agree once the camera poses are paired with the robot poses " +
                  formatFixed(*r.time_offset_s * 1000.0, 1) + " ms earlier: the camera's stamps are " +
                  (*r.time_offset_s > 0 ? "late" : "early") + " against the robot's";
-    c->fix = {"set time_offset_s: " + formatFixed(*r.time_offset_s, 4) +
-              " (the calibrator node's parameter; handeye_from_bag --time-offset), or estimate_time_offset: true, "
-              "and take the samples again"};
+    c->fix = {"add " + formatFixed(*r.time_offset_s, 4) +
+              " s to time_offset_s (the parameter of the calibrator node and of handeye_from_bag, the offset the "
+              "samples were paired with), or set estimate_time_offset: true, and pair the samples again"};
   }
 }
 

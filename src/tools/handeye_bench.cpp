@@ -35,7 +35,7 @@ std::string cpuModel() {
 
 int run(int argc, char** argv) {
   bench::BenchArgs args;
-  std::string sections = "synthetic,unknown_noise,speed,real,time_offset,mistakes";
+  std::string sections = "synthetic,unknown_noise,speed,real,time_offset";
   po::options_description desc(
       "handeye_bench: accuracy and speed of every method against OpenCV's cv::calibrateHandEye, on the paper's\n"
       "synthetic protocol (Fig. 5, Fig. 6 a-e, the target scenario), on noise nobody wrote down, and on real data "
@@ -45,7 +45,8 @@ int run(int argc, char** argv) {
   desc.add_options()
     ("help,h", "print this help and exit")
     ("sections", po::value(&sections)->default_value(sections),
-     "comma-separated: synthetic, unknown_noise, speed, real, samples, time_offset, mistakes")
+     "comma-separated: synthetic, unknown_noise, speed, real, samples, time_offset, mistakes (setup mistakes, "
+     "make bench-mistakes)")
     ("samples", po::value(&args.samples_files),
      "samples section: a samples file with corners and a camera model (repeatable), e.g. from detect_target --poses")
     ("out-dir", po::value(&args.out_dir)->default_value(args.out_dir), "where the CSV and Markdown files go")

@@ -68,8 +68,9 @@ void printNoise(const CalibrationResult& r) {
   for (const auto& note : n.notes) std::printf("  note: %s\n", note.c_str());
 }
 
-// The setup mistakes the samples show, with the evidence and the fix.
+// The setup mistakes the samples show, with the evidence and the fix (or what the search did).
 void printDiagnosis(const Diagnosis& d) {
+  if (d.causes.empty() && !d.note.empty()) std::printf("setup diagnosis: no mistake found; %s\n", d.note.c_str());
   for (const DiagnosedCause& c : d.causes) {
     std::string also;
     for (const auto& a : c.same_as) also += " or " + a;

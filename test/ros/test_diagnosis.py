@@ -48,11 +48,12 @@ class Diagnosis(unittest.TestCase):
                          '--robot-noise-mm', '0.5', '--camera-noise-deg', '0.1', '--camera-noise-mm', '0.5',
                          '--seed', '4'])
         assert code == 0, out
-        cls.samples = os.path.join(cls.dir, 'samples.yaml')
+        cls.samples = os.path.join(cls.dir, 'samples.yaml')  # handeye_synth's frames: base, effector, camera_left
         invert_robot_poses(cls.right, cls.samples)
         cls.result_file = os.path.join(cls.dir, 'result.yaml')
         cls.node = NodeProcess('handeye_calibrator', NODE, {
             'samples_file': cls.samples, 'resume': True, 'result_file': cls.result_file,
+            'robot_base_frame': 'base', 'robot_effector_frame': 'effector', 'camera_frame': 'camera_left',
             'compute_service': '~compute_handeye', 'status_rate_hz': 10.0}, cls.dir)
         cls.compute = '/%s/compute_handeye' % NODE
         rospy.wait_for_service(cls.compute, timeout=60)
@@ -67,7 +68,7 @@ class Diagnosis(unittest.TestCase):
 
     def published(self, timeout):
         try:
-            return self.tf_buffer.lookup_transform('tool', 'camera', rospy.Time(0), rospy.Duration(timeout))
+            return self.tf_buffer.lookup_transform('effector', 'camera_left', rospy.Time(0), rospy.Duration(timeout))
         except tf2_ros.TransformException:
             return None
 
