@@ -34,7 +34,7 @@ catkin_python_setup()
 
 # ---- messages and services ----
 add_message_files(FILES Residual.msg Status.msg SampleInfo.msg TargetDetection.msg StereoTargetDetection.msg
-  TargetDetectorStatus.msg ReprojectionError.msg OperatingState.msg CrossValidation.msg)
+  TargetDetectorStatus.msg ReprojectionError.msg OperatingState.msg CrossValidation.msg SetupMistake.msg)
 add_service_files(FILES ComputeHandEye.srv RemoveSample.srv FileOperation.srv ListSamples.srv SuggestNextPose.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
@@ -83,8 +83,8 @@ target_link_libraries(handeye_ata_solvers PUBLIC handeye_ata_core Ceres::ceres)
 
 # ---- pipeline ----
 add_library(handeye_ata_pipeline
-  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/fit.cpp src/pipeline/stereo.cpp
-  src/pipeline/validation.cpp src/pipeline/next_pose.cpp src/pipeline/time_offset.cpp)
+  src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/diagnosis.cpp src/pipeline/fit.cpp
+  src/pipeline/stereo.cpp src/pipeline/validation.cpp src/pipeline/next_pose.cpp src/pipeline/time_offset.cpp)
 target_link_libraries(handeye_ata_pipeline PUBLIC handeye_ata_solvers)
 
 # ---- io ----
@@ -119,7 +119,7 @@ add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_
 add_library(handeye_ata_bench
   src/bench/datasets.cpp src/bench/opencv_handeye.cpp src/bench/stats.cpp src/bench/harness.cpp
   src/bench/synthetic_bench.cpp src/bench/unknown_noise_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp
-  src/bench/samples_bench.cpp src/bench/guided_bench.cpp src/bench/time_offset_bench.cpp)
+  src/bench/samples_bench.cpp src/bench/guided_bench.cpp src/bench/time_offset_bench.cpp src/bench/mistakes_bench.cpp)
 target_include_directories(handeye_ata_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 
@@ -185,6 +185,7 @@ if(CATKIN_ENABLE_TESTING)
     core/test_refine_reprojection:handeye_ata_solvers
     core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
     core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline
+    core/test_diagnosis:handeye_ata_pipeline
     core/test_yaml_io:handeye_ata_io core/test_options_io:handeye_ata_io core/test_sample_store:handeye_ata_io
     core/test_node_settings:handeye_ata_io core/test_calibration_file:handeye_ata_io core/test_pose_csv:handeye_ata_io
     detection/test_target:handeye_ata_detection detection/test_camera_model:handeye_ata_detection
@@ -252,6 +253,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t replay bad_input resume publish hardening time_offset live_vs_bag)
     add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)
   endforeach()
+  add_rostest(test/ros/diagnosis.test DEPENDENCIES handeye_calibrator handeye_synth)
   add_rostest(test/ros/end_to_end.test DEPENDENCIES target_detector handeye_calibrator handeye_publisher
     handeye_overlay handeye_from_bag handeye_calibrate render_target)
   add_rostest(test/ros/auto_collect.test DEPENDENCIES target_detector handeye_calibrator auto_collect render_target)
