@@ -38,14 +38,21 @@ status_rate_hz: 1.0        # publish ~status at least this often (and after ever
 detection:
   max_rms_px: 1.0              # reject when the reprojection RMS exceeds this (px)
   max_obliquity_deg: 65.0      # reject when the target normal is further than this from the line of sight (deg)
+  track: true                  # chessboard, apriltag_grid: search first where the board was in the camera's previous
+                               # image, scaled to its size there; the whole image when it is not found there
+  chessboard_quick: true       # first findChessboardCorners with its global thresholds and CALIB_CB_FAST_CHECK (a few
+                               # ms); the finder below only when that finds nothing
   chessboard_sb: true          # chessboard corners by findChessboardCornersSB (true) or findChessboardCorners (false)
   chessboard_sb_accuracy: false  # SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
   chessboard_fast_check: true  # classic only: CALIB_CB_FAST_CHECK (quick rejection of images without a board)
-  subpix_window_px: 5          # cornerSubPix half window (px), capped at 40 % of a square; 0 = no cornerSubPix
+  subpix_window_px: 5          # cornerSubPix half window (px) at 640 px image width, scaled with the width, capped at
+                               # 40 % of a square; 0 = no cornerSubPix
   chessboard_search_width_px: 1000  # search wider images scaled to this width, refine at full size (px; 0 = off)
   min_tags: 1                  # apriltag_grid: fewer of the board's tags seen = rejected (too few corners)
   max_hamming: 1               # apriltag_grid: accept tags decoded with at most this many corrected bits (0..2)
-  quad_decimate: 1.0           # libapriltag quad_decimate (>= 1; 1 = full resolution, 2 = faster)
+  quad_decimate: 0.0           # libapriltag quad_decimate (>= 1; 1 = full resolution) for the tag search, corners
+                               # refined at full resolution; 0 = automatic: one step per 640 px of image width, and
+                               # in a tracked board's region as its smallest tag cell allows (3 px or more, at most 4)
   quad_sigma: 0.0              # libapriltag quad_sigma: Gaussian blur before quad detection (px)
   refine_edges: true           # libapriltag refine_edges
   decode_sharpening: 0.25      # libapriltag decode_sharpening

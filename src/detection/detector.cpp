@@ -228,38 +228,114 @@ bool refineTagCorners(const cv::Mat& gray, const PinholeCamera& camera, double c
   return true;
 }
 
+// ---- where to search ----
+
+// A region of the image and the factor it is reduced by for the search (chessboard: scaled down; apriltag_grid:
+// libapriltag's quad_decimate). The corners are always refined in the full-resolution image.
+struct SearchArea {
+  cv::Rect roi;
+  double reduction = 1.0;
+};
+
+// The region of a tracked board: its box grown by `quiet` px (the margin a finder needs around the pattern) and
+// by a quarter of its size (the board's motion until the next image), within the image.
+cv::Rect trackedRegion(const TargetTrack& track, double quiet, const cv::Size& size) {
+  const double grow = quiet + 0.25 * std::max(track.box.width, track.box.height);
+  const cv::Point tl(static_cast<int>(std::floor(track.box.x - grow)),
+                     static_cast<int>(std::floor(track.box.y - grow)));
+  const cv::Point br(static_cast<int>(std::ceil(track.box.br().x + grow)),
+                     static_cast<int>(std::ceil(track.box.br().y + grow)));
+  return cv::Rect(tl, br) & cv::Rect(cv::Point(0, 0), size);
+}
+
+// Shortest and longest distance between neighbouring points of a cols x rows grid stored row by row.
+std::pair<double, double> gridSpacing(const std::vector<cv::Point2d>& p, int cols, int rows) {
+  double shortest = 1e9, longest = 0.0;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      for (const auto& [dc, dr] : {std::pair<int, int>{1, 0}, std::pair<int, int>{0, 1}}) {
+        if (c + dc >= cols || r + dr >= rows) continue;
+        const double d = cv::norm(p[(r + dr) * cols + c + dc] - p[r * cols + c]);
+        shortest = std::min(shortest, d);
+        longest = std::max(longest, d);
+      }
+    }
+  }
+  return {shortest, longest};
+}
+
+// cornerSubPix's half window for an image `width` px wide: subpix_window_px at 640 px, scaled with the width, since
+// the same optics blur a corner over proportionally more pixels of a finer sensor. A window of 5 px on the 3 px
+// blur of a 1920 px wide image leaves the corners 0.15-0.3 px off and dependent on where the refinement starts;
+// 15 px, 0.03-0.06 px (measured on the detection benchmark's rendered views).
+int subpixWindow(const DetectorOptions& options, int width) {
+  return std::max(2, static_cast<int>(options.subpix_window_px * std::max(1.0, width / 640.0)));
+}
+
 // ---- chessboard ----
 
-// Searches the board in the image, or in a copy scaled down to chessboard_search_width_px (the search's cost grows
-// with the pixel count); the corners are returned in full-resolution pixels.
-bool searchChessboard(const cv::Mat& gray, const Target& target, const DetectorOptions& options,
-                      std::vector<cv::Point2f>& found, std::string& error) {
-  const cv::Size pattern(target.cols, target.rows);
-  cv::Mat search = gray;
-  double scale = 1.0;
+// The tracked search scales the region so that the board's shortest square spacing stays this wide (px): the quick
+// finder finds the detection benchmark's 9 x 6 boards in every view with squares of 12 px or more and misses some
+// below, findChessboardCornersSB down to 8 px (measured on its rendered views, searched scaled down).
+constexpr double kTrackedSquarePx = 16.0;
+
+// The whole image, scaled down to chessboard_search_width_px when it is wider (the search's cost grows with the
+// pixel count).
+SearchArea chessboardWholeImage(const cv::Mat& gray, const DetectorOptions& options) {
+  SearchArea a;
+  a.roi = cv::Rect(0, 0, gray.cols, gray.rows);
   if (options.chessboard_search_width_px > 0 && gray.cols > options.chessboard_search_width_px) {
-    scale = static_cast<double>(gray.cols) / options.chessboard_search_width_px;
-    cv::resize(gray, search, cv::Size(), 1.0 / scale, 1.0 / scale, cv::INTER_AREA);
+    a.reduction = static_cast<double>(gray.cols) / options.chessboard_search_width_px;
   }
+  return a;
+}
+
+// The board's region in the previous image, with two squares of quiet zone, scaled for kTrackedSquarePx.
+SearchArea chessboardTrackedArea(const TargetTrack& track, const cv::Size& size) {
+  SearchArea a;
+  a.roi = trackedRegion(track, 2.0 * track.spacing_px, size);
+  a.reduction = std::max(1.0, track.feature_px / kTrackedSquarePx);
+  return a;
+}
+
+// OpenCV's finders on the search image. The quick one first: findChessboardCorners with its histogram and mean
+// thresholds and CALIB_CB_FAST_CHECK, without the adaptive threshold, whose many trials on a noisy background cost
+// up to seconds (measured: 2-8 ms per 640 x 480 image, and as accurate after cornerSubPix). Then, when it finds
+// nothing, the finder chosen by chessboard_sb (findChessboardCornersSB is the more robust one).
+bool runChessboardFinders(const cv::Mat& search, const cv::Size& pattern, const DetectorOptions& options,
+                          std::vector<cv::Point2f>& found) {
+  if (options.chessboard_quick &&
+      cv::findChessboardCorners(search, pattern, found, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK)) {
+    return true;
+  }
+  found.clear();
+  if (options.chessboard_sb) {
+    int flags = cv::CALIB_CB_NORMALIZE_IMAGE;
+    if (options.chessboard_sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
+    return cv::findChessboardCornersSB(search, pattern, found, flags);
+  }
+  int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+  if (options.chessboard_fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
+  return cv::findChessboardCorners(search, pattern, found, flags);
+}
+
+// Searches the board in `area`; the corners are returned in full-resolution pixels of the whole image.
+bool searchChessboard(const cv::Mat& gray, const Target& target, const DetectorOptions& options, const SearchArea& area,
+                      std::vector<cv::Point2f>& found, std::string& error) {
+  cv::Mat search = gray(area.roi);
+  if (area.reduction > 1.0)
+    cv::resize(search, search, cv::Size(), 1.0 / area.reduction, 1.0 / area.reduction, cv::INTER_AREA);
   bool ok = false;
   try {
-    if (options.chessboard_sb) {
-      int flags = cv::CALIB_CB_NORMALIZE_IMAGE;
-      if (options.chessboard_sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
-      ok = cv::findChessboardCornersSB(search, pattern, found, flags);
-    } else {
-      int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
-      if (options.chessboard_fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
-      ok = cv::findChessboardCorners(search, pattern, found, flags);
-    }
+    ok = runChessboardFinders(search, cv::Size(target.cols, target.rows), options, found);
   } catch (const cv::Exception& e) {  // OpenCV refusing odd input must not take a node down
     error = std::string("chessboard search failed: ") + e.what();
     return false;
   }
-  if (scale != 1.0) {
-    // Pixel centres at integers in both images: x_full = (x_small + 0.5) scale - 0.5.
-    for (auto& p : found) p = (p + cv::Point2f(0.5f, 0.5f)) * static_cast<float>(scale) - cv::Point2f(0.5f, 0.5f);
-  }
+  // Pixel centres at integers in both images: x_full = (x_small + 0.5) reduction - 0.5 + the region's corner.
+  const auto scale = static_cast<float>(area.reduction);
+  const cv::Point2f shift = cv::Point2f(0.5f, 0.5f) * scale - cv::Point2f(0.5f, 0.5f) + cv::Point2f(area.roi.tl());
+  for (auto& p : found) p = p * scale + shift;
   return ok && static_cast<int>(found.size()) == target.pointCount();
 }
 
@@ -267,21 +343,29 @@ bool searchChessboard(const cv::Mat& gray, const Target& target, const DetectorO
 void refineChessboardCorners(const cv::Mat& gray, const Target& target, const DetectorOptions& options,
                              std::vector<cv::Point2f>& found) {
   if (options.subpix_window_px <= 0) return;
-  double spacing = 1e9;
-  for (int r = 0; r < target.rows; ++r) {
-    for (int c = 0; c + 1 < target.cols; ++c) {
-      spacing = std::min(spacing, cv::norm(found[r * target.cols + c + 1] - found[r * target.cols + c]));
-    }
-  }
-  const int w = std::max(2, std::min(options.subpix_window_px, static_cast<int>(0.4 * spacing)));
+  const std::vector<cv::Point2d> points(found.begin(), found.end());
+  const double spacing = gridSpacing(points, target.cols, target.rows).first;
+  const int w = std::max(2, std::min(subpixWindow(options, gray.cols), static_cast<int>(0.4 * spacing)));
   cv::cornerSubPix(gray, found, cv::Size(w, w), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
 }
 
-bool findChessboard(const cv::Mat& gray, const Target& target, const DetectorOptions& options, Detection& d) {
+// The board in the tracked region first (when `track` is given), else in the whole image.
+bool findChessboard(const cv::Mat& gray, const Target& target, const DetectorOptions& options, const TargetTrack* track,
+                    Detection& d) {
   std::vector<cv::Point2f> found;
   std::string error;
-  if (!searchChessboard(gray, target, options, found, error)) {
+  bool ok = false;
+  if (track) {
+    ok = searchChessboard(gray, target, options, chessboardTrackedArea(*track, gray.size()), found, error);
+    d.tracked = ok;
+  }
+  if (!ok) {
+    found.clear();
+    error.clear();
+    ok = searchChessboard(gray, target, options, chessboardWholeImage(gray, options), found, error);
+  }
+  if (!ok) {
     d.status = DetectionStatus::NoTarget;
     d.reason = !error.empty()
                    ? error
@@ -335,25 +419,57 @@ std::map<int, const apriltag_detection_t*> boardTags(zarray_t* found, const Targ
   return tags;
 }
 
-bool findTags(const cv::Mat& gray, const PinholeCamera& camera, const Target& target, const DetectorOptions& options,
-              apriltag_detector_t* detector, int width_at_border, Detection& d) {
-  // libapriltag crashes on images under 3 rows after decimation (measured); none that small holds a tag.
-  const int smallest = std::max(16, static_cast<int>(std::ceil(4 * options.quad_decimate)));
-  if (std::min(gray.cols, gray.rows) < smallest) {
-    d.status = DetectionStatus::NoTarget;
-    d.reason =
-        "image of " + std::to_string(gray.cols) + " x " + std::to_string(gray.rows) + " px is too small for a tag";
-    return false;
-  }
-  image_u8_t im{gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]), const_cast<uint8_t*>(gray.ptr<uint8_t>())};
+// Decimation of the whole image's search when quad_decimate is 0: one step per 640 px of width (1920 x 1080: 3),
+// which keeps the cells of the detection benchmark's smallest tags (0.3 m away) at 3 px or more.
+constexpr int kTagSearchWidthPx = 640;
+// Decimation of a tracked board's region when quad_decimate is 0: its smallest tag cell stays this wide (px);
+// libapriltag finds every tag of the detection benchmark's views with cells of 1.5 px or more after decimation and
+// misses some below (measured), and the corners are refined at full resolution whatever the decimation. At most
+// kMaxTagDecimation.
+constexpr double kTrackedTagCellPx = 3.0;
+constexpr int kMaxTagDecimation = 4;
+
+SearchArea tagWholeImage(const cv::Mat& gray, const DetectorOptions& options) {
+  SearchArea a;
+  a.roi = cv::Rect(0, 0, gray.cols, gray.rows);
+  a.reduction = options.quad_decimate >= 1.0 ? options.quad_decimate : std::max(1, gray.cols / kTagSearchWidthPx);
+  return a;
+}
+
+// The board's region in the previous image with one tag side of quiet zone (each tag's white border).
+SearchArea tagTrackedArea(const TargetTrack& track, const cv::Size& size, const DetectorOptions& options) {
+  SearchArea a;
+  a.roi = trackedRegion(track, track.spacing_px, size);
+  a.reduction = options.quad_decimate >= 1.0
+                    ? options.quad_decimate
+                    : std::clamp(std::floor(track.feature_px / kTrackedTagCellPx), 1.0, double(kMaxTagDecimation));
+  return a;
+}
+
+// The board's tags libapriltag finds in `area` (decimated by its reduction), their corners refined at full
+// resolution, added to `d`; tags of other boards and ids seen twice are named in `note`.
+// libapriltag crashes on images under 3 rows after decimation (measured); none that small holds a tag.
+bool tooSmallForTags(const SearchArea& area) {
+  return std::min(area.roi.width, area.roi.height) < std::max(16, static_cast<int>(std::ceil(4 * area.reduction)));
+}
+
+void searchTags(const cv::Mat& gray, const PinholeCamera& camera, const Target& target, const DetectorOptions& options,
+                apriltag_detector_t* detector, int width_at_border, const SearchArea& area, Detection& d,
+                std::string& note) {
+  if (tooSmallForTags(area)) return;
+  const cv::Mat region = gray(area.roi);  // no copy: libapriltag reads the region through the image's stride
+  image_u8_t im{region.cols, region.rows, static_cast<int32_t>(region.step[0]),
+                const_cast<uint8_t*>(region.ptr<uint8_t>())};
+  detector->quad_decimate = static_cast<float>(area.reduction);
   zarray_t* found = apriltag_detector_detect(detector, &im);
-  std::string note;
   for (const auto& [index, det] : boardTags(found, target, options, note)) {
     const int c = index % target.cols, r = index / target.cols;
     // libapriltag puts pixel centres at half-integers (the image's corner is 0, 0); OpenCV, and the camera
     // calibration, at integers. Measured on rendered images: the raw corners sit +0.5 px off.
     cv::Point2d corners[4];
-    for (int k = 0; k < 4; ++k) corners[k] = cv::Point2d(det->p[k][0] - 0.5, det->p[k][1] - 0.5);
+    for (int k = 0; k < 4; ++k) {
+      corners[k] = cv::Point2d(det->p[k][0] - 0.5 + area.roi.x, det->p[k][1] - 0.5 + area.roi.y);
+    }
     if (options.tag_edge_refine) {
       // One cell of the tag in pixels, from the black square's shortest side.
       double side = 1e9;
@@ -369,11 +485,34 @@ bool findTags(const cv::Mat& gray, const PinholeCamera& camera, const Target& ta
     ++d.tags;
   }
   apriltag_detections_destroy(found);
+}
+
+// The tags in the tracked region first (when `track` is given; kept when it holds as many of the board's tags as
+// the previous image did), else in the whole image.
+bool findTags(const cv::Mat& gray, const PinholeCamera& camera, const Target& target, const DetectorOptions& options,
+              apriltag_detector_t* detector, int width_at_border, const TargetTrack* track, Detection& d) {
+  const SearchArea whole = tagWholeImage(gray, options);
+  if (tooSmallForTags(whole)) {
+    d.status = DetectionStatus::NoTarget;
+    d.reason =
+        "image of " + std::to_string(gray.cols) + " x " + std::to_string(gray.rows) + " px is too small for a tag";
+    return false;
+  }
+  std::string note;
+  if (track) {
+    searchTags(gray, camera, target, options, detector, width_at_border, tagTrackedArea(*track, gray.size(), options),
+               d, note);
+    d.tracked = d.tags > 0 && d.tags >= track->tags;
+  }
+  if (!d.tracked) {
+    d = Detection();
+    note.clear();
+    searchTags(gray, camera, target, options, detector, width_at_border, whole, d, note);
+  }
   if (d.tags == 0) {
     d.status = DetectionStatus::NoTarget;
     d.reason = "no tag of the board (" + target.family + " ids " + std::to_string(target.first_id) + ".." +
                std::to_string(target.first_id + target.cols * target.rows - 1) + ") found" + note;
-    d.image_points.clear();
     return false;
   }
   if (d.tags < options.min_tags) {
@@ -429,7 +568,7 @@ bool refineCharucoCorner(const cv::Mat& gray, const PinholeCamera& camera, const
   for (int k = 1; k < 5; ++k) spacing = std::min(spacing, cv::norm(p[k] - p[0]));
   for (int k = 5; k < 9; ++k) margin = std::min(margin, cv::norm(p[k] - p[0]) / std::sqrt(2.0));
   const int w = std::max(
-      2, std::min({std::max(options.subpix_window_px, 2), static_cast<int>(0.4 * spacing), static_cast<int>(margin)}));
+      2, std::min({subpixWindow(options, gray.cols), static_cast<int>(0.4 * spacing), static_cast<int>(margin)}));
   if (p[0].x < w + 1 || p[0].y < w + 1 || p[0].x > gray.cols - w - 2 || p[0].y > gray.rows - w - 2) return false;
   std::vector<cv::Point2f> corner = {cv::Point2f(static_cast<float>(p[0].x), static_cast<float>(p[0].y))};
   cv::cornerSubPix(gray, corner, cv::Size(w, w), cv::Size(-1, -1),
@@ -568,6 +707,31 @@ std::optional<Matrix6d> poseCovariance(const std::vector<cv::Point3d>& target_po
   return covariance;
 }
 
+// Where `d` found the board, for the next image's search (an invalid track when it found no board).
+TargetTrack trackOf(const Detection& d, const Target& target, int width_at_border) {
+  TargetTrack t;
+  if (d.image_points.empty() || target.type == TargetType::Charuco) return t;
+  std::vector<cv::Point2f> points(d.image_points.begin(), d.image_points.end());
+  t.box = cv::boundingRect(points);
+  if (target.type == TargetType::Chessboard) {
+    std::tie(t.feature_px, t.spacing_px) = gridSpacing(d.image_points, target.cols, target.rows);
+  } else {
+    double shortest = 1e9, longest = 0.0;
+    for (size_t i = 0; i + 3 < d.image_points.size(); i += 4) {
+      for (int k = 0; k < 4; ++k) {
+        const double side = cv::norm(d.image_points[i + (k + 1) % 4] - d.image_points[i + k]);
+        shortest = std::min(shortest, side);
+        longest = std::max(longest, side);
+      }
+    }
+    t.feature_px = shortest / width_at_border;
+    t.spacing_px = longest;
+    t.tags = d.tags;
+  }
+  t.valid = t.feature_px > 0.0 && t.box.area() > 0.0;
+  return t;
+}
+
 }  // namespace
 
 std::string toString(DetectionStatus s) {
@@ -588,28 +752,16 @@ std::string toString(DetectionStatus s) {
   return "unknown";
 }
 
-DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& source, const DetectorOptions& base) {
-  DetectorOptions o = base;
-  if (!node || node.IsNull()) return o;
-  if (!node.IsMap()) throw HandEyeError(source + ": detection: expected a mapping");
-  checkKeys(
-      node,
-      {"max_rms_px", "max_obliquity_deg", "chessboard_sb", "chessboard_sb_accuracy", "chessboard_fast_check",
-       "subpix_window_px", "chessboard_search_width_px", "min_tags", "max_hamming", "quad_decimate", "quad_sigma",
-       "refine_edges", "decode_sharpening", "threads", "tag_edge_refine", "tag_edge_reach_px", "charuco_min_markers"},
-      source, "detection.");
+namespace {
+
+// Upper bounds: beyond them a setting no longer describes an image (or asks for absurd resources).
+double atMost(double v, double max, const std::string& where) {
+  if (v > max) throw HandEyeError(where + ": must be at most " + std::to_string(static_cast<long>(max)));
+  return v;
+}
+
+void parseChessboardOptions(const YAML::Node& node, const std::string& source, DetectorOptions& o) {
   const auto where = [&](const char* k) { return source + ": detection." + k; };
-  // Upper bounds: beyond them a setting no longer describes an image (or asks for absurd resources).
-  const auto atMost = [&](double v, double max, const char* k) {
-    if (v > max) throw HandEyeError(where(k) + ": must be at most " + std::to_string(static_cast<long>(max)));
-    return v;
-  };
-  if (node["max_rms_px"])
-    o.max_rms_px = atMost(positiveNumber(node["max_rms_px"], where("max_rms_px")), 1e4, "max_rms_px");
-  if (node["max_obliquity_deg"]) {
-    o.max_obliquity_deg = positiveNumber(node["max_obliquity_deg"], where("max_obliquity_deg"));
-    if (o.max_obliquity_deg > 90.0) throw HandEyeError(where("max_obliquity_deg") + ": must be at most 90");
-  }
   if (node["chessboard_sb"]) o.chessboard_sb = boolean(node["chessboard_sb"], where("chessboard_sb"));
   if (node["chessboard_sb_accuracy"]) {
     o.chessboard_sb_accuracy = boolean(node["chessboard_sb_accuracy"], where("chessboard_sb_accuracy"));
@@ -617,22 +769,27 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   if (node["chessboard_fast_check"]) {
     o.chessboard_fast_check = boolean(node["chessboard_fast_check"], where("chessboard_fast_check"));
   }
+  if (node["chessboard_quick"]) o.chessboard_quick = boolean(node["chessboard_quick"], where("chessboard_quick"));
   if (node["subpix_window_px"]) {
     o.subpix_window_px = integer(node["subpix_window_px"], where("subpix_window_px"));
     if (o.subpix_window_px < 0) throw HandEyeError(where("subpix_window_px") + ": must not be negative");
-    atMost(o.subpix_window_px, 100, "subpix_window_px");
+    atMost(o.subpix_window_px, 100, where("subpix_window_px"));
   }
   if (node["chessboard_search_width_px"]) {
     o.chessboard_search_width_px = integer(node["chessboard_search_width_px"], where("chessboard_search_width_px"));
     if (o.chessboard_search_width_px < 0) {
       throw HandEyeError(where("chessboard_search_width_px") + ": must not be negative");
     }
-    atMost(o.chessboard_search_width_px, 100000, "chessboard_search_width_px");
+    atMost(o.chessboard_search_width_px, 100000, where("chessboard_search_width_px"));
   }
+}
+
+void parseAprilTagOptions(const YAML::Node& node, const std::string& source, DetectorOptions& o) {
+  const auto where = [&](const char* k) { return source + ": detection." + k; };
   if (node["min_tags"]) {
     o.min_tags = integer(node["min_tags"], where("min_tags"));
     if (o.min_tags < 1) throw HandEyeError(where("min_tags") + ": must be at least 1");
-    atMost(o.min_tags, 1000000, "min_tags");
+    atMost(o.min_tags, 1000000, where("min_tags"));
   }
   if (node["max_hamming"]) {
     o.max_hamming = integer(node["max_hamming"], where("max_hamming"));
@@ -640,32 +797,60 @@ DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& 
   }
   if (node["quad_decimate"]) {
     o.quad_decimate = number(node["quad_decimate"], where("quad_decimate"));
-    if (o.quad_decimate < 1.0) throw HandEyeError(where("quad_decimate") + ": must be at least 1");
-    atMost(o.quad_decimate, 100, "quad_decimate");
+    if (o.quad_decimate != 0.0 && o.quad_decimate < 1.0) {
+      throw HandEyeError(where("quad_decimate") + ": must be 0 (automatic) or at least 1");
+    }
+    atMost(o.quad_decimate, 100, where("quad_decimate"));
   }
-  if (node["quad_sigma"])
-    o.quad_sigma = atMost(nonNegativeNumber(node["quad_sigma"], where("quad_sigma")), 100, "quad_sigma");
+  if (node["quad_sigma"]) {
+    o.quad_sigma = atMost(nonNegativeNumber(node["quad_sigma"], where("quad_sigma")), 100, where("quad_sigma"));
+  }
   if (node["refine_edges"]) o.refine_edges = boolean(node["refine_edges"], where("refine_edges"));
   if (node["decode_sharpening"]) {
-    o.decode_sharpening =
-        atMost(nonNegativeNumber(node["decode_sharpening"], where("decode_sharpening")), 100, "decode_sharpening");
+    o.decode_sharpening = atMost(nonNegativeNumber(node["decode_sharpening"], where("decode_sharpening")), 100,
+                                 where("decode_sharpening"));
   }
   if (node["threads"]) {
     o.threads = integer(node["threads"], where("threads"));
     if (o.threads < 1) throw HandEyeError(where("threads") + ": must be at least 1");
-    atMost(o.threads, 64, "threads");
+    atMost(o.threads, 64, where("threads"));
   }
   if (node["tag_edge_refine"]) o.tag_edge_refine = boolean(node["tag_edge_refine"], where("tag_edge_refine"));
   if (node["tag_edge_reach_px"]) {
     o.tag_edge_reach_px =
-        atMost(positiveNumber(node["tag_edge_reach_px"], where("tag_edge_reach_px")), 1000, "tag_edge_reach_px");
+        atMost(positiveNumber(node["tag_edge_reach_px"], where("tag_edge_reach_px")), 1000, where("tag_edge_reach_px"));
   }
+}
+
+}  // namespace
+
+DetectorOptions parseDetectorOptions(const YAML::Node& node, const std::string& source, const DetectorOptions& base) {
+  DetectorOptions o = base;
+  if (!node || node.IsNull()) return o;
+  if (!node.IsMap()) throw HandEyeError(source + ": detection: expected a mapping");
+  checkKeys(node,
+            {"max_rms_px", "max_obliquity_deg", "chessboard_sb", "chessboard_sb_accuracy", "chessboard_fast_check",
+             "chessboard_quick", "subpix_window_px", "chessboard_search_width_px", "min_tags", "max_hamming",
+             "quad_decimate", "quad_sigma", "refine_edges", "decode_sharpening", "threads", "tag_edge_refine",
+             "tag_edge_reach_px", "charuco_min_markers", "track"},
+            source, "detection.");
+  const auto where = [&](const char* k) { return source + ": detection." + k; };
+  if (node["max_rms_px"]) {
+    o.max_rms_px = atMost(positiveNumber(node["max_rms_px"], where("max_rms_px")), 1e4, where("max_rms_px"));
+  }
+  if (node["max_obliquity_deg"]) {
+    o.max_obliquity_deg = positiveNumber(node["max_obliquity_deg"], where("max_obliquity_deg"));
+    if (o.max_obliquity_deg > 90.0) throw HandEyeError(where("max_obliquity_deg") + ": must be at most 90");
+  }
+  parseChessboardOptions(node, source, o);
+  parseAprilTagOptions(node, source, o);
   if (node["charuco_min_markers"]) {
     o.charuco_min_markers = integer(node["charuco_min_markers"], where("charuco_min_markers"));
     if (o.charuco_min_markers < 1 || o.charuco_min_markers > 2) {
       throw HandEyeError(where("charuco_min_markers") + ": must be 1 or 2");
     }
   }
+  if (node["track"]) o.track = boolean(node["track"], where("track"));
   return o;
 }
 
@@ -712,7 +897,7 @@ TargetDetector::TargetDetector(const Target& target, const DetectorOptions& opti
   apriltag_->family = createFamily(target_.family);
   apriltag_->detector = apriltag_detector_create();
   apriltag_detector_add_family_bits(apriltag_->detector, apriltag_->family.get(), options_.max_hamming);
-  apriltag_->detector->quad_decimate = static_cast<float>(options_.quad_decimate);
+  apriltag_->detector->quad_decimate = 1.0f;  // set for each search (tagWholeImage, tagTrackedArea)
   apriltag_->detector->quad_sigma = static_cast<float>(options_.quad_sigma);
   apriltag_->detector->refine_edges = options_.refine_edges;
   apriltag_->detector->decode_sharpening = options_.decode_sharpening;
@@ -722,15 +907,27 @@ TargetDetector::TargetDetector(const Target& target, const DetectorOptions& opti
 TargetDetector::~TargetDetector() = default;
 
 Detection TargetDetector::detect(const cv::Mat& image, const PinholeCamera& camera) const {
+  return search(image, camera, nullptr);
+}
+
+Detection TargetDetector::detect(const cv::Mat& image, const PinholeCamera& camera, TargetTrack& track) const {
+  const bool use = options_.track && track.valid && target_.type != TargetType::Charuco;
+  Detection d = search(image, camera, use ? &track : nullptr);
+  track = trackOf(d, target_, apriltag_ ? apriltag_->family->width_at_border : 0);
+  return d;
+}
+
+Detection TargetDetector::search(const cv::Mat& image, const PinholeCamera& camera, const TargetTrack* track) const {
   const cv::Mat gray = toGray(image, camera);
   Detection d;
   bool found = false;
   switch (target_.type) {
     case TargetType::Chessboard:
-      found = findChessboard(gray, target_, options_, d);
+      found = findChessboard(gray, target_, options_, track, d);
       break;
     case TargetType::AprilTagGrid:
-      found = findTags(gray, camera, target_, options_, apriltag_->detector, apriltag_->family->width_at_border, d);
+      found =
+          findTags(gray, camera, target_, options_, apriltag_->detector, apriltag_->family->width_at_border, track, d);
       break;
     case TargetType::Charuco:
       found = findCharuco(gray, camera, target_, options_, aruco_->dictionary, aruco_->parameters, d);

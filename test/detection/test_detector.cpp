@@ -407,6 +407,10 @@ TEST(DetectorOptionsFile, ShippedConfigParsesAndTyposFail) {
   EXPECT_EQ(o.max_rms_px, defaults.max_rms_px);
   EXPECT_EQ(o.max_obliquity_deg, defaults.max_obliquity_deg);
   EXPECT_EQ(o.chessboard_sb, defaults.chessboard_sb);
+  EXPECT_EQ(o.chessboard_sb_accuracy, defaults.chessboard_sb_accuracy);
+  EXPECT_EQ(o.chessboard_fast_check, defaults.chessboard_fast_check);
+  EXPECT_EQ(o.chessboard_quick, defaults.chessboard_quick);
+  EXPECT_EQ(o.track, defaults.track);
   EXPECT_EQ(o.subpix_window_px, defaults.subpix_window_px);
   EXPECT_EQ(o.chessboard_search_width_px, defaults.chessboard_search_width_px);
   EXPECT_EQ(o.min_tags, defaults.min_tags);
@@ -425,7 +429,12 @@ TEST(DetectorOptionsFile, ShippedConfigParsesAndTyposFail) {
   EXPECT_NE(error("chessboard_sb: maybe").find("expected true or false"), std::string::npos);
   EXPECT_NE(error("[1]").find("expected a mapping"), std::string::npos);
   EXPECT_NE(error("charuco_min_markers: 3").find("must be 1 or 2"), std::string::npos);
+  EXPECT_NE(error("quad_decimate: 0.5").find("must be 0 (automatic) or at least 1"), std::string::npos);
+  EXPECT_NE(error("track: sometimes").find("d.yaml: detection.track: expected true or false"), std::string::npos);
   EXPECT_EQ(parseDetectorOptions(YAML::Load("min_tags: 3\nquad_decimate: 2"), "d").min_tags, 3);
+  const DetectorOptions set = parseDetectorOptions(YAML::Load("track: false\nchessboard_quick: false"), "d");
+  EXPECT_FALSE(set.track);
+  EXPECT_FALSE(set.chessboard_quick);
 }
 
 TEST(DetectorAccuracy, LargeImagesSearchedScaledDownRefinedAtFullSize) {
@@ -447,6 +456,151 @@ TEST(DetectorAccuracy, LargeImagesSearchedScaledDownRefinedAtFullSize) {
   EXPECT_LT(poseError(scaled.camera_T_target, truth).translation, 0.00025);
   EXPECT_LT(deg(poseError(scaled.camera_T_target, truth).rotation_rad), 0.15);
   EXPECT_LT(poseError(scaled.camera_T_target, direct.camera_T_target).translation, 0.00002);
+}
+
+namespace {
+
+double worstCornerDifference(const Detection& a, const Detection& b) {
+  EXPECT_EQ(a.point_ids, b.point_ids);
+  double worst = 0.0;
+  for (size_t i = 0; i < a.image_points.size() && i < b.image_points.size(); ++i) {
+    worst = std::max(worst, cv::norm(a.image_points[i] - b.image_points[i]));
+  }
+  return worst;
+}
+
+// Mean distance of the detected corners from their true projections (px).
+double meanCornerError(const Detection& d, const Eigen::Isometry3d& truth, const PinholeCamera& camera) {
+  const std::vector<cv::Point2d> expected = projectTargetPoints(d.target_points, truth, camera);
+  double sum = 0.0;
+  for (size_t k = 0; k < expected.size(); ++k) sum += cv::norm(expected[k] - d.image_points[k]);
+  return sum / std::max<size_t>(1, expected.size());
+}
+
+}  // namespace
+
+TEST(DetectorChessboardFinders, EachFinderGivesTheSameRefinedCorners) {
+  // The quick finder (global thresholds), findChessboardCornersSB and the classic finder with its adaptive threshold
+  // start cornerSubPix from different corners; refined, they agree far below the corners' noise.
+  const Target t = smallChessboard();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(t, testRenderOptions());
+  DetectorOptions sb, classic;
+  sb.chessboard_quick = false;
+  classic.chessboard_quick = false;
+  classic.chessboard_sb = false;
+  for (const Eigen::Isometry3d& truth :
+       {viewOf(t, {0.01, -0.01, 0.2}, 30.0, 70.0, 15.0), viewOf(t, {-0.01, 0.005, 0.12}, 45.0, 200.0, 100.0)}) {
+    const cv::Mat image = renderer.render(camera, truth);
+    const Detection quick = TargetDetector(t).detect(image, camera);
+    ASSERT_TRUE(quick.ok()) << quick.reason;
+    for (const DetectorOptions& o : {sb, classic}) {
+      const Detection d = TargetDetector(t, o).detect(image, camera);
+      ASSERT_TRUE(d.ok()) << d.reason;
+      EXPECT_LT(worstCornerDifference(quick, d), 0.005);
+    }
+    EXPECT_LT(poseError(quick.camera_T_target, truth).translation, 0.0005);
+  }
+}
+
+TEST(DetectorTracking, ChessboardFoundInTheTrackedRegionAsTheWholeSearchFindsIt) {
+  const Target t = smallChessboard();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(t, testRenderOptions());
+  const TargetDetector detector(t);
+  // Far (small in the image) and off to one side, so that the other side is out of its tracked region.
+  const Eigen::Isometry3d here = viewOf(t, {0.06, 0.04, 0.3}, 30.0, 40.0, 10.0);
+  ASSERT_TRUE(patternInView(t, here, camera));
+  TargetTrack track;
+  const Detection first = detector.detect(renderer.render(camera, here, 1), camera, track);
+  ASSERT_TRUE(first.ok()) << first.reason;
+  EXPECT_FALSE(first.tracked);  // nothing to track yet: the whole image
+  ASSERT_TRUE(track.valid);
+  EXPECT_GT(track.feature_px, 10.0);
+  // The next image, the board moved a little: found in the tracked region, with the whole search's corners.
+  const Eigen::Isometry3d moved = viewOf(t, {0.062, 0.041, 0.3}, 31.0, 40.0, 11.0);
+  const cv::Mat next = renderer.render(camera, moved, 2);
+  const Detection tracked = detector.detect(next, camera, track);
+  ASSERT_TRUE(tracked.ok()) << tracked.reason;
+  EXPECT_TRUE(tracked.tracked);
+  EXPECT_LT(worstCornerDifference(tracked, detector.detect(next, camera)), 0.005);
+  EXPECT_LT(poseError(tracked.camera_T_target, moved).translation, 0.001);
+  // The board jumped elsewhere: not in the region, found by the whole search.
+  const Eigen::Isometry3d elsewhere = viewOf(t, {-0.06, -0.04, 0.3}, 20.0, 120.0, 60.0);
+  ASSERT_TRUE(patternInView(t, elsewhere, camera));
+  const Detection jumped = detector.detect(renderer.render(camera, elsewhere, 3), camera, track);
+  ASSERT_TRUE(jumped.ok()) << jumped.reason;
+  EXPECT_FALSE(jumped.tracked);
+  EXPECT_LT(poseError(jumped.camera_T_target, elsewhere).translation, 0.001);
+  // No board: the track is dropped, the next image searched whole.
+  const Detection none = detector.detect(cv::Mat(480, 640, CV_8UC1, cv::Scalar(120)), camera, track);
+  EXPECT_EQ(none.status, DetectionStatus::NoTarget);
+  EXPECT_FALSE(track.valid);
+  // track: false searches the whole image every time.
+  DetectorOptions off;
+  off.track = false;
+  TargetTrack unused;
+  const TargetDetector untracked(t, off);
+  untracked.detect(next, camera, unused);
+  EXPECT_FALSE(untracked.detect(next, camera, unused).tracked);
+}
+
+TEST(DetectorTracking, AprilTagGridFoundInTheTrackedRegionWithAllItsTags) {
+  const Target t = smallGrid();
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(t, testRenderOptions());
+  const TargetDetector detector(t);
+  const Eigen::Isometry3d truth = viewOf(t, {0.005, 0.0, 0.12}, 25.0, 60.0, 5.0);
+  TargetTrack track;
+  const Detection first = detector.detect(renderer.render(camera, truth, 1), camera, track);
+  ASSERT_TRUE(first.ok()) << first.reason;
+  ASSERT_TRUE(track.valid);
+  EXPECT_EQ(track.tags, 12);
+  cv::Mat next = renderer.render(camera, truth, 2);
+  const Detection tracked = detector.detect(next, camera, track);
+  const Detection whole = detector.detect(next, camera);
+  ASSERT_TRUE(tracked.ok()) << tracked.reason;
+  EXPECT_TRUE(tracked.tracked);
+  EXPECT_EQ(tracked.tags, 12);
+  // The region is searched decimated as its tags' cells allow, the whole image at full resolution (640 px wide);
+  // the corners are refined at full resolution either way and agree within a small part of their noise.
+  EXPECT_LT(worstCornerDifference(tracked, whole), 0.05);
+  EXPECT_LT(poseError(tracked.camera_T_target, truth).translation, 0.0005);
+  // A tag covered: the region holds fewer tags than the previous image, so the whole image is searched (which finds
+  // no more here, but the answer is the whole search's).
+  const std::vector<cv::Point2d> tag0 = projectTargetPoints(
+      {cv::Point3d(-0.002, -0.002, 0), cv::Point3d(t.tag_size + 0.0015, t.tag_size + 0.0015, 0)}, truth, camera);
+  cv::rectangle(next, cv::Point(tag0[0]), cv::Point(tag0[1]), cv::Scalar(128), cv::FILLED);
+  const Detection covered = detector.detect(next, camera, track);
+  ASSERT_TRUE(covered.ok()) << covered.reason;
+  EXPECT_EQ(covered.tags, 11);
+  EXPECT_FALSE(covered.tracked);
+  EXPECT_EQ(track.tags, 11);
+}
+
+TEST(DetectorAccuracy, HighDefinitionCornersRefinedWithAWindowScaledToTheImage) {
+  // 1920 x 1080 with the blur of the same optics (3 px): the refinement's window grows with the width; a 5 px window
+  // left these corners 0.15-0.3 px off their true projections (measured), the scaled one 0.03-0.06 px.
+  const Target t = smallChessboard();
+  const PinholeCamera camera = makePinholeCamera(1920, 1080, 1800, 1800, 959.5, 539.5, {-0.2, 0.05, 0, 0, 0});
+  RenderOptions ro = testRenderOptions();
+  ro.blur_sigma_px = 3.0;
+  ro.supersample = 2;
+  const TargetRenderer renderer(t, ro);
+  DetectorOptions fixed;
+  fixed.subpix_window_px = 2;  // 2 px at 640 wide: 6 px here, about what 5 px was without the scaling
+  for (const Eigen::Isometry3d& truth :
+       {viewOf(t, {0.005, 0.0, 0.25}, 30.0, 20.0, 10.0), viewOf(t, {-0.005, 0.003, 0.3}, 40.0, 250.0, 80.0)}) {
+    ASSERT_TRUE(patternInView(t, truth, camera));
+    const cv::Mat image = renderer.render(camera, truth);
+    const Detection d = TargetDetector(t).detect(image, camera);
+    ASSERT_TRUE(d.ok()) << d.reason;
+    const double scaled = meanCornerError(d, truth, camera);
+    const double small = meanCornerError(TargetDetector(t, fixed).detect(image, camera), truth, camera);
+    std::printf("[ measured ] 1920 x 1080 mean corner error %.3f px (6 px window: %.3f px)\n", scaled, small);
+    EXPECT_LT(scaled, 0.08);
+    EXPECT_LT(scaled, 0.6 * small);
+  }
 }
 
 namespace {

@@ -10,6 +10,12 @@
 // onto the pose, on the target frame's axes (rad, m). First order: sigma^2 (J^T J)^-1, J the Jacobian of the
 // corners' pixels with respect to that 6-vector and sigma^2 the corners' residual sum of squares over its
 // redundancy 2 N - 6 (the pixel noise, assumed independent and alike for every corner and axis).
+//
+// Speed: the board is searched in a reduced image (chessboard: scaled down to chessboard_search_width_px;
+// apriltag_grid: libapriltag's quad_decimate) and its corners refined at full resolution (cornerSubPix; the
+// tags' edges), so the search's cost falls with the pixel count while the corners keep their accuracy. A
+// TargetTrack carries where the board was in the camera's previous image: the next search looks in that region
+// first, at the scale its size there allows, and searches the whole image when the board is not there.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -37,12 +43,13 @@ struct DetectorOptions {
   bool chessboard_sb = true;              // findChessboardCornersSB (true) or findChessboardCorners + cornerSubPix
   bool chessboard_sb_accuracy = false;    // SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
   bool chessboard_fast_check = true;      // classic only: CALIB_CB_FAST_CHECK, quick rejection of boardless images
+  bool chessboard_quick = true;           // first findChessboardCorners with global thresholds (a few ms)
   int subpix_window_px = 5;               // cornerSubPix half window (px), capped at 40% of a square; 0: none
   int chessboard_search_width_px = 1000;  // search wider images scaled down to this width (0: full size)
   // apriltag_grid
   int min_tags = 1;                 // fewer tags of the board seen: rejected (too few corners)
   int max_hamming = 1;              // accept tags decoded with at most this many corrected bits (0..2)
-  double quad_decimate = 1.0;       // libapriltag quad_decimate (1 = full resolution, best corners)
+  double quad_decimate = 0.0;       // libapriltag quad_decimate (>= 1); 0 = chosen from the image or tag size
   double quad_sigma = 0.0;          // libapriltag quad_sigma: Gaussian blur before quad detection (px)
   bool refine_edges = true;         // libapriltag refine_edges
   double decode_sharpening = 0.25;  // libapriltag decode_sharpening
@@ -51,6 +58,8 @@ struct DetectorOptions {
   double tag_edge_reach_px = 12.0;  // edge profile length either side (px), capped at 1/2 cell in, 1 cell out
   // charuco
   int charuco_min_markers = 2;  // an inner corner is used when this many of its two neighbouring markers are seen
+  // chessboard, apriltag_grid
+  bool track = true;  // search first where the board was in the previous image (TargetTrack)
 };
 
 /// Applies the keys of a YAML mapping on top of `base` (unknown keys and invalid values throw HandEyeError
@@ -85,6 +94,18 @@ struct Detection {
   std::vector<cv::Point2d> image_points;
   std::vector<cv::Point3d> target_points;
   std::vector<int> point_ids;
+  /// Found in the region of a TargetTrack (false: by the search of the whole image).
+  bool tracked = false;
+};
+
+/// Where the board was found in one camera's previous image (chessboard, apriltag_grid), for the search in the
+/// next one. Each camera keeps its own; TargetDetector::detect updates it.
+struct TargetTrack {
+  bool valid = false;
+  cv::Rect2d box;           // bounding box of the points found (px)
+  double feature_px = 0.0;  // chessboard: the shortest corner spacing; apriltag_grid: the smallest tag cell (px)
+  double spacing_px = 0.0;  // chessboard: the longest corner spacing; apriltag_grid: the longest tag side (px)
+  int tags = 0;             // apriltag_grid: tags found
 };
 
 /// Detects one target in 8-bit images (mono, BGR or BGRA). Not thread-safe (libapriltag's detector keeps
@@ -97,8 +118,12 @@ class TargetDetector {
   TargetDetector& operator=(const TargetDetector&) = delete;
 
   /// Throws HandEyeError when the image is empty, not 8-bit, or not the camera's size; every failure to
-  /// find the target is a Detection with ok() false and a reason.
+  /// find the target is a Detection with ok() false and a reason. Searches the whole image.
   Detection detect(const cv::Mat& image, const PinholeCamera& camera) const;
+  /// The same, searching first in the region of `track` (when options().track and the track is valid), and
+  /// updating `track` from what is found (invalid when nothing is). A board found there is refined as one found
+  /// by the whole search; its corners differ from that search's by the refinement's convergence tolerance only.
+  Detection detect(const cv::Mat& image, const PinholeCamera& camera, TargetTrack& track) const;
 
   const Target& target() const { return target_; }
   const DetectorOptions& options() const { return options_; }
@@ -106,6 +131,7 @@ class TargetDetector {
  private:
   struct AprilTag;
   struct Aruco;
+  Detection search(const cv::Mat& image, const PinholeCamera& camera, const TargetTrack* track) const;
   Target target_;
   DetectorOptions options_;
   std::unique_ptr<AprilTag> apriltag_;
