@@ -109,7 +109,7 @@ add_library(handeye_ata_ros
   src/ros/conversions.cpp src/ros/sample_collector.cpp src/ros/calibrator_node.cpp src/ros/result_publisher.cpp
   src/ros/bag_collection.cpp src/ros/target_detector.cpp src/ros/image_detection.cpp
   src/ros/calibration_overlay.cpp src/ros/camera_models.cpp src/ros/next_pose_advisor.cpp
-  src/ros/auto_collector.cpp)
+  src/ros/auto_collector.cpp src/ros/stereo_pairing.cpp)
 target_include_directories(handeye_ata_ros PUBLIC include ${CATKIN_DEVEL_PREFIX}/include ${catkin_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_ros PUBLIC handeye_ata_io handeye_ata_detection ${catkin_LIBRARIES})
 add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
@@ -127,7 +127,7 @@ target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})
 set(HANDEYE_TOOLS
   handeye_calibrate:handeye_ata_io handeye_synth:handeye_ata_io handeye_bench:handeye_ata_bench
   detect_target:handeye_ata_ros make_target:handeye_ata_detection render_target:handeye_ata_ros
-  handeye_bench_detection:handeye_ata_detection handeye_from_bag:handeye_ata_ros handeye_bench_guided:handeye_ata_bench
+  handeye_bench_detection:handeye_ata_ros handeye_from_bag:handeye_ata_ros handeye_bench_guided:handeye_ata_bench
   handeye_time_offset:handeye_ata_io)
 set(HANDEYE_NODES handeye_calibrator handeye_publisher target_detector handeye_overlay auto_collect)
 set(HANDEYE_EXECUTABLES "")
@@ -192,7 +192,7 @@ if(CATKIN_ENABLE_TESTING)
     detection/test_stereo:handeye_ata_detection detection/test_board_drawing:handeye_ata_detection
     detection/test_detector_settings:handeye_ata_detection detection/test_overlay:handeye_ata_detection
     ros/test_conversions:handeye_ata_ros ros/test_bag_collection:handeye_ata_ros ros/test_camera_models:handeye_ata_ros
-    ros/test_sample_collector:handeye_ata_ros)
+    ros/test_sample_collector:handeye_ata_ros ros/test_stereo_pairing:handeye_ata_ros)
   foreach(entry ${HANDEYE_UNIT_TESTS})
     string(REPLACE ":" ";" parts "${entry}")
     list(GET parts 0 path)

@@ -1,9 +1,6 @@
 #include "handeye_ata/ros/bag_collection.h"
 
 #include <image_transport/camera_common.h>
-#include <message_filters/sync_policies/approximate_time.h>
-#include <message_filters/sync_policies/exact_time.h>
-#include <message_filters/synchronizer.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -18,6 +15,7 @@
 #include "handeye_ata/ros/conversions.h"
 #include "handeye_ata/ros/image_detection.h"
 #include "handeye_ata/ros/sample_collector.h"
+#include "handeye_ata/ros/stereo_pairing.h"
 
 namespace handeye_ata {
 
@@ -26,40 +24,31 @@ namespace {
 std::string global(const std::string& name) { return name.empty() || name[0] == '/' ? name : "/" + name; }
 
 // The target_detector node's steps (src/ros/target_detector.cpp) on images read from a bag: the same checks,
-// camera models, detector and stereo pairing policy; every detection goes to the pairing as the node's ~detection
-// messages (handeye_ata/TargetDetection with the image's header: pose, covariance, corners) would, and the
-// pairing takes the accepted ones.
+// camera models, detectors (each camera tracking its board) and stereo pairing; every detection goes to the pairing
+// as the node's ~detection messages (handeye_ata/TargetDetection with the image's header: pose, covariance,
+// corners) would, and the pairing takes the accepted ones. Every image is detected in, in the bag's order: what
+// the node does when it keeps up with the stream (when it does not, it drops the older images, ~status dropped).
 class OfflineDetector {
  public:
-  using Image = sensor_msgs::Image;
-  using ExactPolicy = message_filters::sync_policies::ExactTime<Image, Image>;
-  using ApproximatePolicy = message_filters::sync_policies::ApproximateTime<Image, Image>;
-
   OfflineDetector(const BagImages& images, SampleCollector* collector, BagCollection* out)
       : in_(images),
-        detector_(images.detector.target, images.detector.detection),
+        left_(images.detector, images.right_image_topic.empty() ? "image" : "left image"),
+        right_(images.detector, "right image"),
         throttle_(images.detector.max_rate_hz),
         collector_(collector),
         out_(out) {
     const DetectorSettings& d = in_.detector;
     const bool stereo = !in_.right_image_topic.empty();
     const std::string& left_file = stereo ? d.left_camera_file : d.camera_file;
-    if (!left_file.empty()) left_.setFile(left_file, d.rectified);
-    if (stereo && !d.right_camera_file.empty()) right_.setFile(d.right_camera_file, d.rectified);
+    if (!left_file.empty()) left_.source().setFile(left_file, d.rectified);
+    if (stereo && !d.right_camera_file.empty()) right_.source().setFile(d.right_camera_file, d.rectified);
     if (!stereo) return;
-    if (d.sync == StereoSync::Exact) {
-      exact_ = std::make_unique<message_filters::Synchronizer<ExactPolicy>>(ExactPolicy(d.sync_queue_size));
-      exact_->registerCallback(&OfflineDetector::onPair, this);
-    } else {
-      approximate_ =
-          std::make_unique<message_filters::Synchronizer<ApproximatePolicy>>(ApproximatePolicy(d.sync_queue_size));
-      if (d.sync_max_interval_s > 0.0) approximate_->setMaxIntervalDuration(ros::Duration(d.sync_max_interval_s));
-      approximate_->registerCallback(&OfflineDetector::onPair, this);
-    }
+    pairer_ = std::make_unique<StereoPairer>(
+        d, [this](const sensor_msgs::ImageConstPtr& l, const sensor_msgs::ImageConstPtr& r) { onPair(l, r); });
   }
 
   void onCameraInfo(const sensor_msgs::CameraInfo& info, bool right, const std::string& topic) {
-    (right ? right_ : left_).onCameraInfo(info, topic, in_.detector.rectified);
+    (right ? right_ : left_).source().onCameraInfo(info, topic, in_.detector.rectified);
   }
 
   void onImage(const sensor_msgs::ImageConstPtr& image, bool right, double now) {
@@ -67,39 +56,30 @@ class OfflineDetector {
     if (in_.right_image_topic.empty()) {
       ++out_->images;
       if (throttle_.skip(image->header.stamp.toSec())) return;
-      const auto d = detect(left_, image, "image", in_.info_topic);
+      const auto d = usable(left_.detect(image, in_.info_topic));
       if (!d) return;
       count(d->ok());
-      feed(*d, *left_.model(), image, "");
+      feed(*d, *left_.source().model(), image, "");
       return;
     }
-    const ros::MessageEvent<Image const> event(image, ros::Time(now));
-    if (exact_) {
-      right ? exact_->add<1>(event) : exact_->add<0>(event);
-    } else {
-      right ? approximate_->add<1>(event) : approximate_->add<0>(event);
-    }
+    pairer_->add(image, right, ros::Time(now));
   }
 
  private:
   void onPair(const sensor_msgs::ImageConstPtr& left, const sensor_msgs::ImageConstPtr& right) {
     ++out_->images;
     if (throttle_.skip(left->header.stamp.toSec())) return;
-    const auto l = detect(left_, left, "left image", in_.info_topic);
-    const auto r = detect(right_, right, "right image", in_.right_info_topic);
-    if (!l || !r) return;
-    StereoDetection pair;
-    pair.left = *l;
-    pair.right = *r;
-    checkStereoConsistency(pair, in_.detector.stereo_check);
-    count(pair.ok);
-    feed(pair.left, *left_.model(), left, "left");
-    feed(pair.right, *right_.model(), right, "right");
+    const StereoImageDetection d =
+        detectStereoImages(left_, left, in_.info_topic, right_, right, in_.right_info_topic, in_.detector.stereo_check);
+    for (const ImageDetection* image : {&d.left, &d.right}) usable(*image);
+    if (!d.detected) return;
+    count(d.pair.ok);
+    feed(d.pair.left, *left_.source().model(), left, "left");
+    feed(d.pair.right, *right_.source().model(), right, "right");
   }
 
-  std::optional<Detection> detect(const CameraSource& camera, const sensor_msgs::ImageConstPtr& image,
-                                  const std::string& who, const std::string& info_topic) {
-    ImageDetection d = detectInImage(detector_, image, camera, who, info_topic);
+  // The image's detection, or nullopt (counted) when the image could not be detected in.
+  std::optional<Detection> usable(const ImageDetection& d) {
     if (d.problem == ImageProblem::None) return d.detection;
     ++out_->image_problems;
     out_->last_image_problem = d.what;
@@ -118,14 +98,12 @@ class OfflineDetector {
   }
 
   const BagImages& in_;
-  TargetDetector detector_;
-  CameraSource left_, right_;
+  CameraDetector left_, right_;
   StampThrottle throttle_;
   SampleCollector* collector_;
   BagCollection* out_;
   double now_ = 0.0;
-  std::unique_ptr<message_filters::Synchronizer<ExactPolicy>> exact_;
-  std::unique_ptr<message_filters::Synchronizer<ApproximatePolicy>> approximate_;
+  std::unique_ptr<StereoPairer> pairer_;
 };
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <cv_bridge/cv_bridge.h>
 
+#include <future>
+
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/ros/conversions.h"
@@ -28,7 +30,8 @@ bool CameraSource::onCameraInfo(const sensor_msgs::CameraInfo& info, const std::
 }
 
 ImageDetection detectInImage(const TargetDetector& detector, const sensor_msgs::ImageConstPtr& image,
-                             const CameraSource& camera, const std::string& who, const std::string& info_topic) {
+                             const CameraSource& camera, const std::string& who, const std::string& info_topic,
+                             TargetTrack* track) {
   ImageDetection out;
   const auto fail = [&](ImageProblem problem, const std::string& what) {
     out.problem = problem;
@@ -52,12 +55,41 @@ ImageDetection detectInImage(const TargetDetector& detector, const sensor_msgs::
     return fail(ImageProblem::MissingCameraInfo, who + ": no camera_info received yet on " + info_topic);
   }
   try {
-    out.detection = detector.detect(out.gray, *camera.model());
+    out.detection =
+        track ? detector.detect(out.gray, *camera.model(), *track) : detector.detect(out.gray, *camera.model());
   } catch (const HandEyeError& e) {
     return fail(ImageProblem::CameraInfoMismatch, who + ": " + e.what());
   } catch (const std::exception& e) {  // OpenCV on pathological input: report it, stay alive
     return fail(ImageProblem::CameraInfoMismatch, who + ": detection failed: " + e.what());
   }
+  return out;
+}
+
+CameraDetector::CameraDetector(const DetectorSettings& settings, const std::string& who)
+    : who_(who), detector_(settings.target, settings.detection) {}
+
+ImageDetection CameraDetector::detect(const sensor_msgs::ImageConstPtr& image, const std::string& info_topic) {
+  ImageDetection d = detectInImage(detector_, image, source_, who_, info_topic, &track_);
+  // An image that could not be detected in says nothing of where the board is: search the next one whole.
+  if (d.problem != ImageProblem::None) track_ = TargetTrack();
+  return d;
+}
+
+StereoImageDetection detectStereoImages(CameraDetector& left, const sensor_msgs::ImageConstPtr& left_image,
+                                        const std::string& left_info_topic, CameraDetector& right,
+                                        const sensor_msgs::ImageConstPtr& right_image,
+                                        const std::string& right_info_topic, const StereoCheckOptions& check) {
+  StereoImageDetection out;
+  // detectInImage catches what the detector throws, so the second thread ends with its result.
+  std::future<ImageDetection> right_detection =
+      std::async(std::launch::async, [&] { return right.detect(right_image, right_info_topic); });
+  out.left = left.detect(left_image, left_info_topic);
+  out.right = right_detection.get();
+  if (out.left.problem != ImageProblem::None || out.right.problem != ImageProblem::None) return out;
+  out.detected = true;
+  out.pair.left = out.left.detection;
+  out.pair.right = out.right.detection;
+  checkStereoConsistency(out.pair, check);
   return out;
 }
 

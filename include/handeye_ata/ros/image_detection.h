@@ -1,6 +1,7 @@
 // Target detection in sensor_msgs/Image messages: the image checks, the mono8 conversion, the camera model from
-// a camera file or camera_info, and the detector. Shared by the target_detector node and handeye_from_bag (images
-// in a bag), so that live and offline detect the same poses in the same images.
+// a camera file or camera_info, and the detector, for one image or a stereo pair (left and right on two threads).
+// Shared by the target_detector node, handeye_from_bag (images in a bag) and handeye_bench_detection, so that live
+// and offline detect the same poses in the same images, and the benchmark times the node's code.
 #pragma once
 
 #include <sensor_msgs/CameraInfo.h>
@@ -12,6 +13,8 @@
 
 #include "handeye_ata/detection/camera_model.h"
 #include "handeye_ata/detection/detector.h"
+#include "handeye_ata/detection/detector_settings.h"
+#include "handeye_ata/detection/stereo.h"
 
 namespace handeye_ata {
 
@@ -45,8 +48,44 @@ struct ImageDetection {
 };
 
 /// Checks the image, converts it to mono8 and runs the detector with the camera's model. `who` names the image
-/// in problems ("left image"), `info_topic` the camera_info awaited when there is no model yet.
+/// in problems ("left image"), `info_topic` the camera_info awaited when there is no model yet. With `track`, the
+/// search starts where the board was in the camera's previous image (TargetDetector::detect) and updates it.
 ImageDetection detectInImage(const TargetDetector& detector, const sensor_msgs::ImageConstPtr& image,
-                             const CameraSource& camera, const std::string& who, const std::string& info_topic);
+                             const CameraSource& camera, const std::string& who, const std::string& info_topic,
+                             TargetTrack* track = nullptr);
+
+/// One camera's detection: its model, its own detector (libapriltag's keeps state: one per thread) and where its
+/// board was in the previous image it was given. The images must come in their order in time.
+class CameraDetector {
+ public:
+  /// `who` names the camera's images in problems ("image", "left image").
+  CameraDetector(const DetectorSettings& settings, const std::string& who);
+
+  CameraSource& source() { return source_; }
+  const CameraSource& source() const { return source_; }
+  /// detectInImage with the camera's track; `info_topic` names the camera_info awaited.
+  ImageDetection detect(const sensor_msgs::ImageConstPtr& image, const std::string& info_topic);
+
+ private:
+  std::string who_;
+  TargetDetector detector_;
+  TargetTrack track_;
+  CameraSource source_;
+};
+
+/// A stereo pair's detections: each image's, and when both images could be detected in (no ImageProblem), the
+/// pair checked against the stereo extrinsic (checkStereoConsistency).
+struct StereoImageDetection {
+  ImageDetection left, right;
+  bool detected = false;  // neither image had a problem: `pair` holds both detections and the check
+  StereoDetection pair;
+};
+
+/// Detects the left image on the calling thread and the right one on a second thread at the same time, then checks
+/// the pair. `left_info_topic` / `right_info_topic` name the camera_infos awaited.
+StereoImageDetection detectStereoImages(CameraDetector& left, const sensor_msgs::ImageConstPtr& left_image,
+                                        const std::string& left_info_topic, CameraDetector& right,
+                                        const sensor_msgs::ImageConstPtr& right_image,
+                                        const std::string& right_info_topic, const StereoCheckOptions& check);
 
 }  // namespace handeye_ata
