@@ -30,8 +30,12 @@ right_camera_frame: ""     # stereo: the same for the right camera (gscam's "/de
 rectified: false           # images are rectified: project with camera_info's P, no distortion (pose: camera frame)
 sync: approximate          # stereo pairing by message_filters: approximate (ApproximateTime) or exact (ExactTime)
 sync_queue_size: 10        # message_filters queue size (messages per input)
-sync_max_interval_s: 0.005 # approximate only: largest stamp difference within a pair (s); 0 = no limit
-max_rate_hz: 0.0           # detect at most this often (by image stamps; 0 = every image); skipped images are counted
+sync_max_interval_s: 0.005 # approximate only: largest stamp difference within a pair (s); under half the frame
+                           # interval. A pair is detected as soon as its second image comes; 0 = no limit (a pair
+                           # then waits for the next image, ApproximateTime's own rule)
+max_rate_hz: 0.0           # detect at most this often (by image stamps; 0 = every image); skipped images are counted.
+                           # Whatever the rate, the detector takes the newest image (stereo: pair) when it is free
+                           # and drops older ones it has not started on (counted on ~status as dropped)
 status_rate_hz: 1.0        # publish ~status at least this often (and after every bad input)
 # image_transport: raw     # (image_transport's own parameter) transport of the image topics: raw, compressed, ...
 

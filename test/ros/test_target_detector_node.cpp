@@ -12,6 +12,7 @@
 
 #include <functional>
 #include <mutex>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "handeye_ata/StereoTargetDetection.h"
@@ -297,6 +298,101 @@ TEST(TargetDetectorNode, RateLimitByImageStamps) {
   EXPECT_EQ(count(status, &TargetDetectorStatus::skipped_rate), 4u);
   EXPECT_EQ(poses.size(), 2u);
   EXPECT_EQ(poses.all()[1].header.stamp, ros::Time(300.5));
+}
+
+namespace {
+
+// An image without the board whose whole search costs the detector tens of milliseconds: far slower than images
+// arrive in a burst.
+cv::Mat boardlessImage() {
+  cv::Mat noise(480, 640, CV_8UC1);
+  cv::RNG(5).fill(noise, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.5);
+  return noise;
+}
+
+}  // namespace
+
+TEST(TargetDetectorNode, ABurstFasterThanTheDetectorDropsTheOlderImagesNeverTheNewest) {
+  ros::NodeHandle nh;
+  const PinholeCamera camera = loadPinholeCamera(kPackage + "/test/data/camera_640x480.yaml", false);
+  const Target target = loadTarget(kPackage + "/config/targets/chessboard_9x6_8mm.yaml");
+  const Eigen::Isometry3d truth = view(target, {0.0, 0.0, 0.16}, 25.0, 30.0);
+  const cv::Mat good = TargetRenderer(target, renderOptions()).render(camera, truth);
+  const cv::Mat boardless = boardlessImage();
+  Inbox<TargetDetectorStatus> status(nh, "/newest/detector/status");
+  Inbox<TargetDetection> detections(nh, "/newest/detector/detection");
+  ros::Publisher pub = nh.advertise<sensor_msgs::Image>("/newest/image", 20);
+  ASSERT_TRUE(waitFor([&] { return status.size() > 0 && pub.getNumSubscribers() > 0; }));
+  ASSERT_TRUE(waitFor([&] { return detections.subscriber().getNumPublishers() > 0; }));
+  // Eight images back to back (fewer than the subscription's queue), the board only in the last one.
+  const int n = 8;
+  for (int k = 0; k < n; ++k) {
+    pub.publish(imageMsg(k + 1 < n ? boardless : good, "mono8", ros::Time(500.0 + 0.01 * k), "cam"));
+  }
+  // Every image is either detected in (a ~detection message) or dropped for a newer one, and none is left waiting.
+  ASSERT_TRUE(waitFor([&] {
+    return count(status, &TargetDetectorStatus::images_received) == n &&
+           detections.size() + count(status, &TargetDetectorStatus::dropped) == n;
+  })) << detections.size()
+      << " detections, " << count(status, &TargetDetectorStatus::dropped) << " dropped";
+  EXPECT_GT(count(status, &TargetDetectorStatus::dropped), 0u);
+  // The newest image was detected in, and the images were taken in their order.
+  const std::vector<TargetDetection> all = detections.all();
+  EXPECT_EQ(all.back().header.stamp, ros::Time(500.0 + 0.01 * (n - 1)));
+  EXPECT_TRUE(all.back().ok) << all.back().reason;
+  for (size_t i = 1; i < all.size(); ++i) EXPECT_GT(all[i].header.stamp, all[i - 1].header.stamp);
+  ASSERT_TRUE(waitFor([&] { return status.last().max_latency_s > 0.0; }));
+  EXPECT_LT(status.last().last_latency_s, status.last().max_latency_s + 1e-9);
+}
+
+TEST(TargetDetectorNode, StereoImagesArePairedByStampAsSoonAsBothHaveCome) {
+  ros::NodeHandle nh;
+  const PinholeCamera left = loadPinholeCamera(kPackage + "/test/data/camera_640x480.yaml", false);
+  const PinholeCamera right = loadPinholeCamera(kPackage + "/test/data/camera_right_640x480.yaml", false);
+  const Target target = loadTarget(kPackage + "/config/targets/chessboard_9x6_8mm.yaml");
+  const TargetRenderer renderer(target, renderOptions());
+  const Eigen::Isometry3d truth = view(target, {0.0, 0.0, 0.2}, 20.0, 30.0);
+  const Eigen::Isometry3d left_T_right =
+      makePose(Eigen::Vector3d(0, -3.0 * M_PI / 180.0, 0), Eigen::Vector3d(0.06, 0.0, 0.002));
+  const cv::Mat left_image = renderer.render(left, truth, 1);
+  const cv::Mat right_image = renderer.render(right, left_T_right.inverse() * truth, 2);
+  Inbox<TargetDetectorStatus> status(nh, "/pairs/detector/status");
+  Inbox<StereoTargetDetection> pairs(nh, "/pairs/detector/stereo_detection");
+  ros::Publisher left_pub = nh.advertise<sensor_msgs::Image>("/pairs/left/image", 20);
+  ros::Publisher right_pub = nh.advertise<sensor_msgs::Image>("/pairs/right/image", 20);
+  ASSERT_TRUE(waitFor([&] {
+    return status.size() > 0 && left_pub.getNumSubscribers() > 0 && right_pub.getNumSubscribers() > 0 &&
+           pairs.subscriber().getNumPublishers() > 0;
+  }));
+  // The right image 2 ms after the left one (channels not synchronised in hardware): detected as a pair with no
+  // image after them (ApproximateTime by itself would wait for the next left image).
+  left_pub.publish(imageMsg(left_image, "mono8", ros::Time(600.0), "left"));
+  right_pub.publish(imageMsg(right_image, "mono8", ros::Time(600.002), "right"));
+  ASSERT_TRUE(waitFor([&] { return pairs.size() == 1; }, 10.0));
+  EXPECT_TRUE(pairs.last().ok) << pairs.last().reason;
+  EXPECT_EQ(pairs.last().left.header.stamp, ros::Time(600.0));
+  EXPECT_EQ(pairs.last().right.header.stamp, ros::Time(600.002));
+  // A left image whose right one never comes is counted as unpaired.
+  left_pub.publish(imageMsg(left_image, "mono8", ros::Time(601.0), "left"));
+  EXPECT_TRUE(waitFor([&] { return count(status, &TargetDetectorStatus::unpaired) == 1; }));
+  // A burst of pairs faster than the detector: the older ones are dropped, the newest is detected.
+  const cv::Mat boardless = boardlessImage();
+  const int n = 6;
+  for (int k = 0; k < n; ++k) {
+    const double t = 602.0 + 0.05 * k;
+    left_pub.publish(imageMsg(k + 1 < n ? boardless : left_image, "mono8", ros::Time(t), "left"));
+    right_pub.publish(imageMsg(k + 1 < n ? boardless : right_image, "mono8", ros::Time(t + 0.001), "right"));
+  }
+  ASSERT_TRUE(waitFor([&] {
+    return count(status, &TargetDetectorStatus::images_received) == n + 1 &&
+           pairs.size() - 1 + count(status, &TargetDetectorStatus::dropped) == n;
+  })) << pairs.size()
+      << " pairs detected, " << count(status, &TargetDetectorStatus::dropped) << " dropped";
+  EXPECT_GT(count(status, &TargetDetectorStatus::dropped), 0u);
+  EXPECT_EQ(pairs.last().left.header.stamp, ros::Time(602.0 + 0.05 * (n - 1)));
+  EXPECT_TRUE(pairs.last().ok) << pairs.last().reason;
+  EXPECT_EQ(count(status, &TargetDetectorStatus::unpaired), 1u);  // the lone left image, dropped by the pairing
 }
 
 int main(int argc, char** argv) {
