@@ -1,6 +1,7 @@
-# target_detector node parameters (private namespace ~), loaded by launch/target_detector.launch.
-# Every key is optional; the value shown is the default. detect_target --config FILE reads the `detection:`
-# block of this file, so the node and the offline tool can share one file.
+# target_detector node parameters (private namespace ~), loaded by launch/target_detector.launch, whose arguments of
+# the same names (detection.KEY: KEY; stereo_check.KEY: stereo_check_KEY) override them when given (dvrk_ecm.launch
+# passes them on). Every key but target_file is optional; the value shown is the default. detect_target --config FILE
+# reads the `detection:` block of this file, so the node and the offline tool can share one file.
 #
 # Topics (mono, stereo: false):
 #   in:  image (sensor_msgs/Image, via image_transport), camera_info (sensor_msgs/CameraInfo)
@@ -18,7 +19,8 @@
 # Covariance: from the corners' residuals and the PnP Jacobian (README, "Target detection"); handeye_calibrator
 # takes ~detection (or ~target_pose_with_covariance) as its target topic to keep it, and the corners, in the samples.
 
-target_file: ""            # target description (config/targets/*.yaml); required
+# target_file: the target description (config/targets/*.yaml); required. Not set here, so that a file of the user's
+#   names it, or the launch file's target_file argument, or its default_target_file when neither does.
 stereo: false              # true: synchronised left/right image pairs
 camera_file: ""            # mono: camera calibration file instead of the camera_info topic ("" = use camera_info):
                            # YAML (.yaml, .yml) or INI (.ini: cameracalibrator.py's ost.txt), camera_calibration_parsers

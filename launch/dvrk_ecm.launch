@@ -62,8 +62,44 @@
 
   <!-- ==== the target and its detector ==== -->
   <arg name="detector" default="true" doc="true: start target_detector (stereo) on the images | false: use an external detector"/>
-  <arg name="target_file" default="$(find handeye_ata)/config/targets/chessboard_9x6_2.5mm.yaml" doc="config/targets/*.yaml"/>
+  <arg name="target_file" default=""
+       doc="config/targets/*.yaml; empty = detector_config's target_file, else config/targets/chessboard_9x6_2.5mm.yaml"/>
   <arg name="detector_config" default="$(find handeye_ata)/config/target_detector.yaml" doc="target_detector parameter file"/>
+  <!-- target_detector's settings (config/target_detector.yaml; target_detector.launch's arguments of the same names):
+       empty = detector_config's value. stereo, left_camera_frame and right_camera_frame follow this file's arguments. -->
+  <arg name="rectified" default="" doc="images are rectified: project with P, no distortion (true | false)"/>
+  <arg name="left_camera_file" default="" doc="stereo: a left camera calibration file instead of camera_info"/>
+  <arg name="right_camera_file" default="" doc="stereo: a right camera calibration file instead of camera_info"/>
+  <arg name="sync" default="" doc="stereo pairing: approximate | exact (message_filters)"/>
+  <arg name="sync_queue_size" default="" doc="stereo pairing: images kept per camera"/>
+  <arg name="sync_max_interval_s" default="" doc="approximate pairing: largest stamp difference in a pair (s)"/>
+  <arg name="max_rate_hz" default="" doc="detect at most this often (Hz, by the image stamps); 0 = every image"/>
+  <arg name="status_rate_hz" default="" doc="publish ~status at least this often (Hz)"/>
+  <arg name="image_transport" default="" doc="transport of the image topics: raw, compressed, ... (image_transport)"/>
+  <arg name="max_rms_px" default="" doc="detection: largest reprojection RMS (px)"/>
+  <arg name="max_obliquity_deg" default="" doc="detection: largest angle of the target from face-on (deg)"/>
+  <arg name="track" default="" doc="detection: search first where the board was in the previous image (true | false)"/>
+  <arg name="chessboard_quick" default="" doc="detection: the quick chessboard finder first (true | false)"/>
+  <arg name="chessboard_sb" default="" doc="detection: findChessboardCornersSB (true) or findChessboardCorners (false)"/>
+  <arg name="chessboard_sb_accuracy" default="" doc="detection: SB's CALIB_CB_ACCURACY (true | false)"/>
+  <arg name="chessboard_fast_check" default="" doc="detection: the classic finder's CALIB_CB_FAST_CHECK (true | false)"/>
+  <arg name="subpix_window_px" default="" doc="detection: cornerSubPix half window at 640 px width (px); 0 = none"/>
+  <arg name="chessboard_search_width_px" default="" doc="detection: search wider images scaled to this width (px)"/>
+  <arg name="min_tags" default="" doc="detection: apriltag_grid: fewest tags for a pose"/>
+  <arg name="max_hamming" default="" doc="detection: apriltag_grid: most corrected bits of a tag (0..2)"/>
+  <arg name="quad_decimate" default="" doc="detection: libapriltag quad_decimate (>= 1); 0 = automatic"/>
+  <arg name="quad_sigma" default="" doc="detection: libapriltag quad_sigma (px)"/>
+  <arg name="refine_edges" default="" doc="detection: libapriltag refine_edges (true | false)"/>
+  <arg name="decode_sharpening" default="" doc="detection: libapriltag decode_sharpening"/>
+  <arg name="threads" default="" doc="detection: libapriltag nthreads"/>
+  <arg name="tag_edge_refine" default="" doc="detection: sub-pixel re-location of the tags' edges (true | false)"/>
+  <arg name="tag_edge_reach_px" default="" doc="detection: the tag edges' profile length either side (px)"/>
+  <arg name="charuco_min_markers" default="" doc="detection: charuco: markers next to an inner corner (1 | 2)"/>
+  <arg name="stereo_check_enabled" default="" doc="stereo_check: check pairs against left_T_right (true | false)"/>
+  <arg name="stereo_check_left_T_right" default=""
+       doc="stereo_check: the right camera in the left frame, '{translation: [x, y, z], rotation: [qx, qy, qz, qw]}'"/>
+  <arg name="stereo_check_max_rotation_deg" default="" doc="stereo_check: largest rotation between the poses (deg)"/>
+  <arg name="stereo_check_max_translation_m" default="" doc="stereo_check: largest translation between them (m)"/>
   <arg name="target_pose_topic" default="$(eval '/target_detector/left/detection' if detector else '/' + rig_name + '/left/target_pose')"
        doc="target poses in the left camera: the detector's detections (pose, covariance, corners), or the external detector's poses when detector:=false"/>
   <arg name="target_pose_right_topic" default="$(eval '/target_detector/right/detection' if detector else '/' + rig_name + '/right/target_pose')"
@@ -86,7 +122,40 @@
     <arg name="node_name" value="target_detector"/>
     <arg name="config" value="$(arg detector_config)"/>
     <arg name="target_file" value="$(arg target_file)"/>
+    <arg name="default_target_file" value="$(find handeye_ata)/config/targets/chessboard_9x6_2.5mm.yaml"/>
     <arg name="stereo" value="true"/>
+    <arg name="rectified" value="$(arg rectified)"/>
+    <arg name="left_camera_file" value="$(arg left_camera_file)"/>
+    <arg name="right_camera_file" value="$(arg right_camera_file)"/>
+    <arg name="sync" value="$(arg sync)"/>
+    <arg name="sync_queue_size" value="$(arg sync_queue_size)"/>
+    <arg name="sync_max_interval_s" value="$(arg sync_max_interval_s)"/>
+    <arg name="max_rate_hz" value="$(arg max_rate_hz)"/>
+    <arg name="status_rate_hz" value="$(arg status_rate_hz)"/>
+    <arg name="image_transport" value="$(arg image_transport)"/>
+    <arg name="max_rms_px" value="$(arg max_rms_px)"/>
+    <arg name="max_obliquity_deg" value="$(arg max_obliquity_deg)"/>
+    <arg name="track" value="$(arg track)"/>
+    <arg name="chessboard_quick" value="$(arg chessboard_quick)"/>
+    <arg name="chessboard_sb" value="$(arg chessboard_sb)"/>
+    <arg name="chessboard_sb_accuracy" value="$(arg chessboard_sb_accuracy)"/>
+    <arg name="chessboard_fast_check" value="$(arg chessboard_fast_check)"/>
+    <arg name="subpix_window_px" value="$(arg subpix_window_px)"/>
+    <arg name="chessboard_search_width_px" value="$(arg chessboard_search_width_px)"/>
+    <arg name="min_tags" value="$(arg min_tags)"/>
+    <arg name="max_hamming" value="$(arg max_hamming)"/>
+    <arg name="quad_decimate" value="$(arg quad_decimate)"/>
+    <arg name="quad_sigma" value="$(arg quad_sigma)"/>
+    <arg name="refine_edges" value="$(arg refine_edges)"/>
+    <arg name="decode_sharpening" value="$(arg decode_sharpening)"/>
+    <arg name="threads" value="$(arg threads)"/>
+    <arg name="tag_edge_refine" value="$(arg tag_edge_refine)"/>
+    <arg name="tag_edge_reach_px" value="$(arg tag_edge_reach_px)"/>
+    <arg name="charuco_min_markers" value="$(arg charuco_min_markers)"/>
+    <arg name="stereo_check_enabled" value="$(arg stereo_check_enabled)"/>
+    <arg name="stereo_check_left_T_right" value="$(arg stereo_check_left_T_right)"/>
+    <arg name="stereo_check_max_rotation_deg" value="$(arg stereo_check_max_rotation_deg)"/>
+    <arg name="stereo_check_max_translation_m" value="$(arg stereo_check_max_translation_m)"/>
     <arg name="left_image" value="$(arg left_image)"/>
     <arg name="left_camera_info" value="$(arg left_camera_info)"/>
     <arg name="right_image" value="$(arg right_image)"/>
