@@ -3,7 +3,7 @@
 #   make test   install, build, run every test; exits non-zero when any test fails
 #   make demo-auto  the simulated ECM driven through the next-best poses by auto_collect
 #   make bench  (see docs/benchmarks.md); make bench-guided: guided vs random vs easy_handeye's poses
-#   make bench-detection  target detection time per image (README, "Target detection")
+#   make bench-detection  the detector node's time per stereo pair and its pose errors (docs/benchmarks.md)
 #   make bench-time-offset  the camera-robot time offset on simulated bags (docs/benchmarks.md)
 #   make screenshot  the README's rviz and rqt_handeye screenshots from the demo's bag and result (after make demo)
 #   make bench-scale time and memory against the number of samples; make fuzz  a long fuzzing campaign
@@ -103,7 +103,7 @@ fuzz: build
 
 # Target detection time per image (README, "Target detection"); a measurement, not a test.
 bench-detection: build
-	$(WS)/devel/lib/handeye_ata/handeye_bench_detection --images 20
+	$(WS)/devel/lib/handeye_ata/handeye_bench_detection
 
 # The camera-robot time offset on simulated bags against their truth (docs/benchmarks.md, "Time offset"); a
 # measurement, not a test (about 15 min per bag on 2 shared cores). BENCH_TIME_OFFSET_ARGS: e.g. --runs 1:50.
