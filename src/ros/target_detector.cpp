@@ -47,8 +47,9 @@ TargetDetectorNode::TargetDetectorNode(ros::NodeHandle nh, ros::NodeHandle pnh)
         "right/image", queue, [this](const sensor_msgs::ImageConstPtr& image) { onStereoImage(image, true); },
         ros::VoidPtr(), hints);
   }
-  status_timer_ = nh_.createTimer(ros::Duration(1.0 / settings_.status_rate_hz),
-                                  [this](const ros::TimerEvent&) { publishStatus(); });
+  // Wall time: the counts keep coming when a bag's clock stops (paused, or at its end after the last detections).
+  status_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / settings_.status_rate_hz),
+                                      [this](const ros::WallTimerEvent&) { publishStatus(); });
   publishStatus();
   worker_ = std::thread([this] { work(); });
   ROS_INFO_STREAM("target_detector: " << describeTarget(settings_.target) << (settings_.stereo ? ", stereo" : ", mono")

@@ -127,7 +127,7 @@ class TargetDetectorNode {
   image_transport::Subscriber image_sub_, left_sub_, right_sub_;
   std::unique_ptr<StereoPairer> pairer_;
   ros::Publisher stereo_pub_, status_pub_;
-  ros::Timer status_timer_;
+  ros::WallTimer status_timer_;
   // status_ and the counts of stereo images are shared by the subscriptions' thread and the worker.
   std::mutex status_mutex_;
   TargetDetectorStatus status_;
