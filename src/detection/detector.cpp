@@ -238,11 +238,12 @@ struct SearchArea {
 };
 
 // The region of a tracked board: its box grown by `quiet` px (the margin a finder needs around the pattern) and
-// by a quarter of its size (the board's motion until the next image), within the image.
-cv::Rect trackedRegion(const TargetTrack& track, double quiet, const cv::Size& size) {
+// by a quarter of its size (the board's motion until the next image), within the image, its top left corner at a
+// multiple of `align` px.
+cv::Rect trackedRegion(const TargetTrack& track, double quiet, const cv::Size& size, int align) {
   const double grow = quiet + 0.25 * std::max(track.box.width, track.box.height);
-  const cv::Point tl(static_cast<int>(std::floor(track.box.x - grow)),
-                     static_cast<int>(std::floor(track.box.y - grow)));
+  const auto down = [align](double v) { return std::max(0, static_cast<int>(std::floor(v / align)) * align); };
+  const cv::Point tl(down(track.box.x - grow), down(track.box.y - grow));
   const cv::Point br(static_cast<int>(std::ceil(track.box.br().x + grow)),
                      static_cast<int>(std::ceil(track.box.br().y + grow)));
   return cv::Rect(tl, br) & cv::Rect(cv::Point(0, 0), size);
@@ -274,11 +275,6 @@ int subpixWindow(const DetectorOptions& options, int width) {
 
 // ---- chessboard ----
 
-// The tracked search scales the region so that the board's shortest square spacing stays this wide (px): the quick
-// finder finds the detection benchmark's 9 x 6 boards in every view with squares of 12 px or more and misses some
-// below, findChessboardCornersSB down to 8 px (measured on its rendered views, searched scaled down).
-constexpr double kTrackedSquarePx = 16.0;
-
 // The whole image, scaled down to chessboard_search_width_px when it is wider (the search's cost grows with the
 // pixel count).
 SearchArea chessboardWholeImage(const cv::Mat& gray, const DetectorOptions& options) {
@@ -290,11 +286,11 @@ SearchArea chessboardWholeImage(const cv::Mat& gray, const DetectorOptions& opti
   return a;
 }
 
-// The board's region in the previous image, with two squares of quiet zone, scaled for kTrackedSquarePx.
-SearchArea chessboardTrackedArea(const TargetTrack& track, const cv::Size& size) {
-  SearchArea a;
-  a.roi = trackedRegion(track, 2.0 * track.spacing_px, size);
-  a.reduction = std::max(1.0, track.feature_px / kTrackedSquarePx);
+// The board's region in the previous image, with two squares of quiet zone, at the whole search's scale (so that
+// the finders see the board as they would in the whole image).
+SearchArea chessboardTrackedArea(const TargetTrack& track, const cv::Mat& gray, const DetectorOptions& options) {
+  SearchArea a = chessboardWholeImage(gray, options);
+  a.roi = trackedRegion(track, 2.0 * track.spacing_px, gray.size(), 1);
   return a;
 }
 
@@ -357,7 +353,7 @@ bool findChessboard(const cv::Mat& gray, const Target& target, const DetectorOpt
   std::string error;
   bool ok = false;
   if (track) {
-    ok = searchChessboard(gray, target, options, chessboardTrackedArea(*track, gray.size()), found, error);
+    ok = searchChessboard(gray, target, options, chessboardTrackedArea(*track, gray, options), found, error);
     d.tracked = ok;
   }
   if (!ok) {
@@ -419,15 +415,11 @@ std::map<int, const apriltag_detection_t*> boardTags(zarray_t* found, const Targ
   return tags;
 }
 
-// Decimation of the whole image's search when quad_decimate is 0: one step per 640 px of width (1920 x 1080: 3),
-// which keeps the cells of the detection benchmark's smallest tags (0.3 m away) at 3 px or more.
+// Decimation of the search when quad_decimate is 0: one step per 640 px of width (1920 x 1080: 3), which keeps the
+// cells of the detection benchmark's smallest tags (0.3 m away) at 3 px or more; libapriltag finds every tag of its
+// views with cells of 1.5 px or more after decimation and misses some below (measured). The corners are refined at
+// full resolution whatever the decimation.
 constexpr int kTagSearchWidthPx = 640;
-// Decimation of a tracked board's region when quad_decimate is 0: its smallest tag cell stays this wide (px);
-// libapriltag finds every tag of the detection benchmark's views with cells of 1.5 px or more after decimation and
-// misses some below (measured), and the corners are refined at full resolution whatever the decimation. At most
-// kMaxTagDecimation.
-constexpr double kTrackedTagCellPx = 3.0;
-constexpr int kMaxTagDecimation = 4;
 
 SearchArea tagWholeImage(const cv::Mat& gray, const DetectorOptions& options) {
   SearchArea a;
@@ -436,13 +428,13 @@ SearchArea tagWholeImage(const cv::Mat& gray, const DetectorOptions& options) {
   return a;
 }
 
-// The board's region in the previous image with one tag side of quiet zone (each tag's white border).
-SearchArea tagTrackedArea(const TargetTrack& track, const cv::Size& size, const DetectorOptions& options) {
-  SearchArea a;
-  a.roi = trackedRegion(track, track.spacing_px, size);
-  a.reduction = options.quad_decimate >= 1.0
-                    ? options.quad_decimate
-                    : std::clamp(std::floor(track.feature_px / kTrackedTagCellPx), 1.0, double(kMaxTagDecimation));
+// The board's region in the previous image with one tag side of quiet zone (each tag's white border), at the whole
+// search's decimation, its corner on the grid of libapriltag's decimation and 4 x 4 threshold tiles (12 px per
+// decimation step covers 1.5 too): the region's decimated pixels and tiles are the whole image's, so the tags found
+// in it are those the whole search finds, with the same corners (tiles differ only along the region's border).
+SearchArea tagTrackedArea(const TargetTrack& track, const cv::Mat& gray, const DetectorOptions& options) {
+  SearchArea a = tagWholeImage(gray, options);
+  a.roi = trackedRegion(track, track.spacing_px, gray.size(), 12 * static_cast<int>(std::ceil(a.reduction)));
   return a;
 }
 
@@ -500,8 +492,8 @@ bool findTags(const cv::Mat& gray, const PinholeCamera& camera, const Target& ta
   }
   std::string note;
   if (track) {
-    searchTags(gray, camera, target, options, detector, width_at_border, tagTrackedArea(*track, gray.size(), options),
-               d, note);
+    searchTags(gray, camera, target, options, detector, width_at_border, tagTrackedArea(*track, gray, options), d,
+               note);
     d.tracked = d.tags > 0 && d.tags >= track->tags;
   }
   if (!d.tracked) {
@@ -708,27 +700,22 @@ std::optional<Matrix6d> poseCovariance(const std::vector<cv::Point3d>& target_po
 }
 
 // Where `d` found the board, for the next image's search (an invalid track when it found no board).
-TargetTrack trackOf(const Detection& d, const Target& target, int width_at_border) {
+TargetTrack trackOf(const Detection& d, const Target& target) {
   TargetTrack t;
   if (d.image_points.empty() || target.type == TargetType::Charuco) return t;
   std::vector<cv::Point2f> points(d.image_points.begin(), d.image_points.end());
   t.box = cv::boundingRect(points);
   if (target.type == TargetType::Chessboard) {
-    std::tie(t.feature_px, t.spacing_px) = gridSpacing(d.image_points, target.cols, target.rows);
+    t.spacing_px = gridSpacing(d.image_points, target.cols, target.rows).second;
   } else {
-    double shortest = 1e9, longest = 0.0;
     for (size_t i = 0; i + 3 < d.image_points.size(); i += 4) {
       for (int k = 0; k < 4; ++k) {
-        const double side = cv::norm(d.image_points[i + (k + 1) % 4] - d.image_points[i + k]);
-        shortest = std::min(shortest, side);
-        longest = std::max(longest, side);
+        t.spacing_px = std::max(t.spacing_px, cv::norm(d.image_points[i + (k + 1) % 4] - d.image_points[i + k]));
       }
     }
-    t.feature_px = shortest / width_at_border;
-    t.spacing_px = longest;
     t.tags = d.tags;
   }
-  t.valid = t.feature_px > 0.0 && t.box.area() > 0.0;
+  t.valid = t.spacing_px > 0.0 && t.box.area() > 0.0;
   return t;
 }
 
@@ -913,7 +900,7 @@ Detection TargetDetector::detect(const cv::Mat& image, const PinholeCamera& came
 Detection TargetDetector::detect(const cv::Mat& image, const PinholeCamera& camera, TargetTrack& track) const {
   const bool use = options_.track && track.valid && target_.type != TargetType::Charuco;
   Detection d = search(image, camera, use ? &track : nullptr);
-  track = trackOf(d, target_, apriltag_ ? apriltag_->family->width_at_border : 0);
+  track = trackOf(d, target_);
   return d;
 }
 

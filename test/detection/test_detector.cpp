@@ -516,7 +516,7 @@ TEST(DetectorTracking, ChessboardFoundInTheTrackedRegionAsTheWholeSearchFindsIt)
   ASSERT_TRUE(first.ok()) << first.reason;
   EXPECT_FALSE(first.tracked);  // nothing to track yet: the whole image
   ASSERT_TRUE(track.valid);
-  EXPECT_GT(track.feature_px, 10.0);
+  EXPECT_GT(track.spacing_px, 10.0);
   // The next image, the board moved a little: found in the tracked region, with the whole search's corners.
   const Eigen::Isometry3d moved = viewOf(t, {0.062, 0.041, 0.3}, 31.0, 40.0, 11.0);
   const cv::Mat next = renderer.render(camera, moved, 2);

@@ -15,7 +15,7 @@
 // apriltag_grid: libapriltag's quad_decimate) and its corners refined at full resolution (cornerSubPix; the
 // tags' edges), so the search's cost falls with the pixel count while the corners keep their accuracy. A
 // TargetTrack carries where the board was in the camera's previous image: the next search looks in that region
-// first, at the scale its size there allows, and searches the whole image when the board is not there.
+// first, at the whole search's scale, and searches the whole image when the board is not there.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -103,7 +103,6 @@ struct Detection {
 struct TargetTrack {
   bool valid = false;
   cv::Rect2d box;           // bounding box of the points found (px)
-  double feature_px = 0.0;  // chessboard: the shortest corner spacing; apriltag_grid: the smallest tag cell (px)
   double spacing_px = 0.0;  // chessboard: the longest corner spacing; apriltag_grid: the longest tag side (px)
   int tags = 0;             // apriltag_grid: tags found
 };
@@ -121,8 +120,10 @@ class TargetDetector {
   /// find the target is a Detection with ok() false and a reason. Searches the whole image.
   Detection detect(const cv::Mat& image, const PinholeCamera& camera) const;
   /// The same, searching first in the region of `track` (when options().track and the track is valid), and
-  /// updating `track` from what is found (invalid when nothing is). A board found there is refined as one found
-  /// by the whole search; its corners differ from that search's by the refinement's convergence tolerance only.
+  /// updating `track` from what is found (invalid when nothing is). The region is searched as the whole image is
+  /// (same scale; apriltag_grid: the same decimated pixels and threshold tiles), so tracking only saves time: the
+  /// tags found there have the whole search's corners, a chessboard's differ from them by cornerSubPix's
+  /// convergence tolerance (from other first guesses).
   Detection detect(const cv::Mat& image, const PinholeCamera& camera, TargetTrack& track) const;
 
   const Target& target() const { return target_; }
