@@ -1,6 +1,7 @@
-# target_detector node parameters (private namespace ~), loaded by launch/target_detector.launch.
-# Every key is optional; the value shown is the default. detect_target --config FILE reads the `detection:`
-# block of this file, so the node and the offline tool can share one file.
+# target_detector node parameters (private namespace ~), loaded by launch/target_detector.launch, whose arguments of
+# the same names (detection.KEY: KEY; stereo_check.KEY: stereo_check_KEY) override them when given (dvrk_ecm.launch
+# passes them on). Every key but target_file is optional; the value shown is the default. detect_target --config FILE
+# reads the `detection:` block of this file, so the node and the offline tool can share one file.
 #
 # Topics (mono, stereo: false):
 #   in:  image (sensor_msgs/Image, via image_transport), camera_info (sensor_msgs/CameraInfo)
@@ -18,7 +19,8 @@
 # Covariance: from the corners' residuals and the PnP Jacobian (README, "Target detection"); handeye_calibrator
 # takes ~detection (or ~target_pose_with_covariance) as its target topic to keep it, and the corners, in the samples.
 
-target_file: ""            # target description (config/targets/*.yaml); required
+# target_file: the target description (config/targets/*.yaml); required. Not set here, so that a file of the user's
+#   names it, or the launch file's target_file argument, or its default_target_file when neither does.
 stereo: false              # true: synchronised left/right image pairs
 camera_file: ""            # mono: camera calibration file instead of the camera_info topic ("" = use camera_info):
                            # YAML (.yaml, .yml) or INI (.ini: cameracalibrator.py's ost.txt), camera_calibration_parsers
@@ -30,22 +32,33 @@ right_camera_frame: ""     # stereo: the same for the right camera (gscam's "/de
 rectified: false           # images are rectified: project with camera_info's P, no distortion (pose: camera frame)
 sync: approximate          # stereo pairing by message_filters: approximate (ApproximateTime) or exact (ExactTime)
 sync_queue_size: 10        # message_filters queue size (messages per input)
-sync_max_interval_s: 0.005 # approximate only: largest stamp difference within a pair (s); 0 = no limit
-max_rate_hz: 0.0           # detect at most this often (by image stamps; 0 = every image); skipped images are counted
+sync_max_interval_s: 0.005 # approximate only: largest stamp difference within a pair (s); under half the frame
+                           # interval. A pair is detected as soon as its second image comes; 0 = no limit (a pair
+                           # then waits for the next image, ApproximateTime's own rule)
+max_rate_hz: 0.0           # detect at most this often (by image stamps; 0 = every image); skipped images are counted.
+                           # Whatever the rate, the detector takes the newest image (stereo: pair) when it is free
+                           # and drops older ones it has not started on (counted on ~status as dropped)
 status_rate_hz: 1.0        # publish ~status at least this often (and after every bad input)
 # image_transport: raw     # (image_transport's own parameter) transport of the image topics: raw, compressed, ...
 
 detection:
   max_rms_px: 1.0              # reject when the reprojection RMS exceeds this (px)
   max_obliquity_deg: 65.0      # reject when the target normal is further than this from the line of sight (deg)
+  track: true                  # chessboard, apriltag_grid: search first where the board was in the camera's previous
+                               # image, scaled to its size there; the whole image when it is not found there
+  chessboard_quick: true       # first findChessboardCorners with its global thresholds and CALIB_CB_FAST_CHECK (a few
+                               # ms); the finder below only when that finds nothing
   chessboard_sb: true          # chessboard corners by findChessboardCornersSB (true) or findChessboardCorners (false)
   chessboard_sb_accuracy: false  # SB only: CALIB_CB_ACCURACY (slower; cornerSubPix refines anyway)
   chessboard_fast_check: true  # classic only: CALIB_CB_FAST_CHECK (quick rejection of images without a board)
-  subpix_window_px: 5          # cornerSubPix half window (px), capped at 40 % of a square; 0 = no cornerSubPix
+  subpix_window_px: 5          # cornerSubPix half window (px) at 640 px image width, scaled with the width, capped at
+                               # 40 % of a square; 0 = no cornerSubPix
   chessboard_search_width_px: 1000  # search wider images scaled to this width, refine at full size (px; 0 = off)
   min_tags: 1                  # apriltag_grid: fewer of the board's tags seen = rejected (too few corners)
   max_hamming: 1               # apriltag_grid: accept tags decoded with at most this many corrected bits (0..2)
-  quad_decimate: 1.0           # libapriltag quad_decimate (>= 1; 1 = full resolution, 2 = faster)
+  quad_decimate: 0.0           # libapriltag quad_decimate (>= 1; 1 = full resolution) for the tag search, corners
+                               # refined at full resolution; 0 = automatic: one step per 640 px of image width, and
+                               # in a tracked board's region as its smallest tag cell allows (3 px or more, at most 4)
   quad_sigma: 0.0              # libapriltag quad_sigma: Gaussian blur before quad detection (px)
   refine_edges: true           # libapriltag refine_edges
   decode_sharpening: 0.25      # libapriltag decode_sharpening
