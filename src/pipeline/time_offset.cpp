@@ -108,8 +108,10 @@ std::string describe(const TimeOffsetEstimate& e) {
   return s + ")";
 }
 
-TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream& camera, Setup setup,
-                                      const CalibrationOptions& calibration, const TimeOffsetOptions& o) {
+namespace {
+
+// The correlation's offset and its warnings (the first estimate, and the last when no refinement is asked for).
+TimeOffsetEstimate correlationEstimate(const PoseStream& robot, const PoseStream& camera, const TimeOffsetOptions& o) {
   TimeOffsetEstimate est;
   est.correlation = correlateAngularSpeeds(robot, camera, o);
   const double d0 = est.correlation.offset_s;
@@ -123,7 +125,10 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
     est.warnings.push_back("the angular speeds correlate weakly (" + formatFixed(est.correlation.peak, 2) +
                            " at the peak): check that both streams see the same motion");
   }
-  if (!o.refine) return est;
+  return est;
+}
+
+void checkRefineOptions(const TimeOffsetOptions& o) {
   if (!(o.refine_step_s > 0.0) || !(o.refine_window_s >= o.refine_step_s) || o.refine_max_widen < 0 ||
       o.refine_max_samples < kMinRefineSamples) {
     throw HandEyeError(
@@ -131,119 +136,158 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
         "refine_max_widen not negative and refine_max_samples at least " +
         std::to_string(kMinRefineSamples));
   }
+}
 
-  // Camera poses with robot poses around them for every offset the search may try.
-  const RobotPoseBuffer buffer = streamBuffer(robot);
-  const double reach = o.refine_window_s * (o.refine_max_widen + 1) + o.refine_step_s * 2.0;
-  std::vector<int> usable;
-  for (size_t i = 0; i < camera.size(); ++i) {
-    const double t = camera[i].stamp - d0;
-    if (!buffer.motionWithin(t - reach, t + reach, Eigen::Isometry3d::Identity(), o.max_gap_s).rejection) {
-      usable.push_back(static_cast<int>(i));
-    }
+// The refinement's cost as a function of the offset: the pose refinement (fixed sigmas) of the camera poses that
+// agree with a calibration at the correlation's offset, each solve started from the last one's answer.
+class OffsetProfile {
+ public:
+  OffsetProfile(const PoseStream& robot, const PoseStream& camera, Setup setup, const CalibrationOptions& calibration,
+                const TimeOffsetOptions& o, double d0)
+      : camera_(camera), setup_(setup), o_(o), buffer_(streamBuffer(robot)) {
+    const std::vector<int> chosen = chooseCameraPoses(d0);
+    const CalibrationResult initial = calibrateAt(chosen, d0, calibration);
+    keepAgreeing(chosen, d0, initial, calibration.outliers);
+    // Fixed sigmas along the profile (those the start used: estimated there, or as configured): re-estimating them
+    // at every offset would let the noise absorb the misfit and flatten the profile.
+    ropt_ = copt_.refinement;
+    ropt_.compute_covariance = false;
+    ropt_.noise.mode = SigmaMode::Fixed;
+    ropt_.sigmas = initial.sigmas;
+    ropt_.start_sigmas.reset();
+    H_ = initial.parent_T_camera;
+    F_ = initial.anchor_T_target;
   }
-  const std::vector<int> chosen = spreadOut(usable, o.refine_max_samples);
-  if (static_cast<int>(chosen.size()) < kMinRefineSamples) {
-    throw HandEyeError("time offset refinement: only " + std::to_string(chosen.size()) +
-                       " camera poses have robot poses around them within +-" + formatFixed(reach, 3) +
-                       " s of the correlation's offset (at least " + std::to_string(kMinRefineSamples) + ")");
-  }
-  auto robotAt = [&](int camera_index, double d) {
-    return buffer.at(camera[camera_index].stamp - d, o.max_gap_s).pose;  // covered: checked above
-  };
 
-  // The start: the configured method (and pose refinement) on a few of them at the correlation's offset.
-  CalibrationOptions copt = calibration;
-  copt.validation.enabled = false;
-  copt.stereo = StereoMode::Off;
-  copt.refine = Refinement::Pose;
-  SampleSet start;
-  start.setup = setup;
-  for (int i : spreadOut(chosen, kInitialSamples)) {
-    Sample s;
-    s.stamp = camera[i].stamp - d0;
-    s.base_T_effector = robotAt(i, d0);
-    s.camera_T_target = camera[i].pose;
-    start.samples.push_back(s);
-  }
-  CalibrationResult initial;
-  try {
-    initial = calibrate(start, copt);
-  } catch (const HandEyeError& e) {
-    throw HandEyeError(std::string("time offset refinement: the calibration at the correlation's offset failed: ") +
-                       e.what());
-  }
-  // Leave out the camera poses far from that model, as the consensus step would (outliers.threshold times the
-  // median distance of the implied target pose).
-  SampleSet all_chosen;
-  all_chosen.setup = setup;
-  for (int i : chosen) {
-    Sample s;
-    s.base_T_effector = robotAt(i, d0);
-    s.camera_T_target = camera[i].pose;
-    all_chosen.samples.push_back(s);
-  }
-  std::vector<int> positions(chosen.size());
-  std::iota(positions.begin(), positions.end(), 0);
-  const std::vector<SampleResidual> residuals =
-      sampleResiduals(all_chosen, positions, initial.parent_T_camera, std::nullopt, initial.anchor_T_target);
-  std::vector<double> rot, trans;
-  for (const auto& r : residuals) {
-    rot.push_back(r.rotation_deg);
-    trans.push_back(r.translation_mm);
-  }
-  const double mr = std::max(median(rot), 1e-9), mt = std::max(median(trans), 1e-9);
-  std::vector<int> kept;
-  for (size_t k = 0; k < residuals.size(); ++k) {
-    if (!calibration.outliers.reject ||
-        std::max(residuals[k].rotation_deg / mr, residuals[k].translation_mm / mt) <= calibration.outliers.threshold) {
-      kept.push_back(chosen[k]);
-    }
-  }
-  if (static_cast<int>(kept.size()) < kMinRefineSamples) {
-    throw HandEyeError("time offset refinement: only " + std::to_string(kept.size()) +
-                       " camera poses agree with the calibration at the correlation's offset");
-  }
-  est.refine_samples = static_cast<int>(kept.size());
+  int samples() const { return static_cast<int>(kept_.size()); }
+  double lastReducedChi2() const { return last_chi2_; }
+  const std::vector<Vector6d>& lastResiduals() const { return last_residuals_; }
 
-  // The profile: the refinement's cost at offset d, each solve started from the last one's answer.
-  // Fixed sigmas along the profile (those the start used: estimated there, or as configured): re-estimating them
-  // at every offset would let the noise absorb the misfit and flatten the profile.
-  RefineOptions ropt = copt.refinement;
-  ropt.compute_covariance = false;
-  ropt.noise.mode = SigmaMode::Fixed;
-  ropt.sigmas = initial.sigmas;
-  ropt.start_sigmas.reset();
-  Eigen::Isometry3d H = initial.parent_T_camera, F = initial.anchor_T_target;
-  double last_chi2 = 0.0;
-  std::vector<Vector6d> last_residuals;  // of the camera poses, in stamp order
-  auto cost = [&](double d) {
+  // The refinement's final cost at offset d; its residuals (of the camera poses, in stamp order) are kept.
+  double cost(double d) {
     PoseData data;
-    data.setup = setup;
-    for (int i : kept) {
+    data.setup = setup_;
+    for (int i : kept_) {
       data.base_T_effector.push_back(robotAt(i, d));
-      data.camera_T_target.push_back(camera[i].pose);
+      data.camera_T_target.push_back(camera_[i].pose);
     }
-    const RefineOutput out = refinePose(data, H, F, ropt);
-    H = out.parent_T_camera;
-    F = out.anchor_T_target;
-    last_chi2 = out.reduced_chi2;
-    last_residuals.clear();
+    const RefineOutput out = refinePose(data, H_, F_, ropt_);
+    H_ = out.parent_T_camera;
+    F_ = out.anchor_T_target;
+    last_chi2_ = out.reduced_chi2;
+    last_residuals_.clear();
     for (size_t k = 0; k < out.base_T_effector.size(); ++k) {
-      const Eigen::Isometry3d predicted = H.inverse() * anchorTParent(setup, out.base_T_effector[k]).inverse() * F;
+      const Eigen::Isometry3d predicted = H_.inverse() * anchorTParent(setup_, out.base_T_effector[k]).inverse() * F_;
       const Eigen::Isometry3d e = predicted.inverse() * data.camera_T_target[k];
       Vector6d v;
       v << logSO3(e.linear()), e.translation();
-      last_residuals.push_back(v);
+      last_residuals_.push_back(v);
     }
     return out.final_cost;
-  };
+  }
+
+ private:
+  Eigen::Isometry3d robotAt(int camera_index, double d) const {
+    return buffer_.at(camera_[camera_index].stamp - d, o_.max_gap_s).pose;  // covered: checked when chosen
+  }
+
+  // Camera poses with robot poses around them for every offset the search may try, evenly spread.
+  std::vector<int> chooseCameraPoses(double d0) const {
+    const double reach = o_.refine_window_s * (o_.refine_max_widen + 1) + o_.refine_step_s * 2.0;
+    std::vector<int> usable;
+    for (size_t i = 0; i < camera_.size(); ++i) {
+      const double t = camera_[i].stamp - d0;
+      if (!buffer_.motionWithin(t - reach, t + reach, Eigen::Isometry3d::Identity(), o_.max_gap_s).rejection) {
+        usable.push_back(static_cast<int>(i));
+      }
+    }
+    const std::vector<int> chosen = spreadOut(usable, o_.refine_max_samples);
+    if (static_cast<int>(chosen.size()) < kMinRefineSamples) {
+      throw HandEyeError("time offset refinement: only " + std::to_string(chosen.size()) +
+                         " camera poses have robot poses around them within +-" + formatFixed(reach, 3) +
+                         " s of the correlation's offset (at least " + std::to_string(kMinRefineSamples) + ")");
+    }
+    return chosen;
+  }
+
+  // The start: the configured method (and pose refinement) on a few of them at the correlation's offset.
+  CalibrationResult calibrateAt(const std::vector<int>& chosen, double d0, const CalibrationOptions& calibration) {
+    copt_ = calibration;
+    copt_.validation.enabled = false;
+    copt_.stereo = StereoMode::Off;
+    copt_.refine = Refinement::Pose;
+    SampleSet start;
+    start.setup = setup_;
+    for (int i : spreadOut(chosen, kInitialSamples)) {
+      Sample s;
+      s.stamp = camera_[i].stamp - d0;
+      s.base_T_effector = robotAt(i, d0);
+      s.camera_T_target = camera_[i].pose;
+      start.samples.push_back(s);
+    }
+    try {
+      return calibrate(start, copt_);
+    } catch (const HandEyeError& e) {
+      throw HandEyeError(std::string("time offset refinement: the calibration at the correlation's offset failed: ") +
+                         e.what());
+    }
+  }
+
+  // Leaves out the camera poses far from the start's model, as the consensus step would (outliers.threshold
+  // times the median distance of the implied target pose).
+  void keepAgreeing(const std::vector<int>& chosen, double d0, const CalibrationResult& initial,
+                    const OutlierOptions& outliers) {
+    SampleSet all_chosen;
+    all_chosen.setup = setup_;
+    for (int i : chosen) {
+      Sample s;
+      s.base_T_effector = robotAt(i, d0);
+      s.camera_T_target = camera_[i].pose;
+      all_chosen.samples.push_back(s);
+    }
+    std::vector<int> positions(chosen.size());
+    std::iota(positions.begin(), positions.end(), 0);
+    const std::vector<SampleResidual> residuals =
+        sampleResiduals(all_chosen, positions, initial.parent_T_camera, std::nullopt, initial.anchor_T_target);
+    std::vector<double> rot, trans;
+    for (const auto& r : residuals) {
+      rot.push_back(r.rotation_deg);
+      trans.push_back(r.translation_mm);
+    }
+    const double mr = std::max(median(rot), 1e-9), mt = std::max(median(trans), 1e-9);
+    for (size_t k = 0; k < residuals.size(); ++k) {
+      if (!outliers.reject ||
+          std::max(residuals[k].rotation_deg / mr, residuals[k].translation_mm / mt) <= outliers.threshold) {
+        kept_.push_back(chosen[k]);
+      }
+    }
+    if (static_cast<int>(kept_.size()) < kMinRefineSamples) {
+      throw HandEyeError("time offset refinement: only " + std::to_string(kept_.size()) +
+                         " camera poses agree with the calibration at the correlation's offset");
+    }
+  }
+
+  const PoseStream& camera_;
+  Setup setup_;
+  const TimeOffsetOptions& o_;
+  const RobotPoseBuffer buffer_;
+  CalibrationOptions copt_;
+  RefineOptions ropt_;
+  std::vector<int> kept_;
+  Eigen::Isometry3d H_ = Eigen::Isometry3d::Identity(), F_ = Eigen::Isometry3d::Identity();
+  double last_chi2_ = 0.0;
+  std::vector<Vector6d> last_residuals_;
+};
+
+// The profile's costs on the grid d0 + j step, j in [-J, J], widened towards a minimum at its edge up to
+// refine_max_widen times; returns the costs by grid index and the lowest one's index.
+std::pair<std::map<long, double>, long> searchProfile(OffsetProfile* profile, double d0, const TimeOffsetOptions& o) {
   const double step = o.refine_step_s;
   const long J = std::max(1L, std::lround(o.refine_window_s / step));
-  std::map<long, double> costs;  // by grid index j: offset d0 + j step
+  std::map<long, double> costs;
   auto evaluate = [&](long from, long to) {
     for (long j = from; j <= to; ++j)
-      if (!costs.count(j)) costs[j] = cost(d0 + j * step);
+      if (!costs.count(j)) costs[j] = profile->cost(d0 + j * step);
   };
   auto lowest = [&]() {
     return std::min_element(costs.begin(), costs.end(),
@@ -262,6 +306,37 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
     }
     best = lowest();
   }
+  return {costs, best};
+}
+
+// The parabola a x^2 + b x + c through the lowest point and up to two neighbours on each side (x in steps from
+// it).
+Eigen::Vector3d parabolaAt(const std::map<long, double>& costs, long best) {
+  std::vector<std::pair<double, double>> points;
+  for (long j = best - 2; j <= best + 2; ++j)
+    if (costs.count(j)) points.emplace_back(static_cast<double>(j - best), costs.at(j));
+  Eigen::MatrixXd A(points.size(), 3);
+  Eigen::VectorXd y(points.size());
+  for (size_t k = 0; k < points.size(); ++k) {
+    A.row(k) << points[k].first * points[k].first, points[k].first, 1.0;
+    y(k) = points[k].second;
+  }
+  return A.colPivHouseholderQr().solve(y);
+}
+
+}  // namespace
+
+TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream& camera, Setup setup,
+                                      const CalibrationOptions& calibration, const TimeOffsetOptions& o) {
+  TimeOffsetEstimate est = correlationEstimate(robot, camera, o);
+  if (!o.refine) return est;
+  checkRefineOptions(o);
+  const double d0 = est.correlation.offset_s;
+  OffsetProfile profile(robot, camera, setup, calibration, o, d0);
+  est.refine_samples = profile.samples();
+
+  const double step = o.refine_step_s;
+  const auto [costs, best] = searchProfile(&profile, d0, o);
   for (const auto& [j, c] : costs) est.profile.emplace_back(d0 + j * step, c);
   if (best == costs.begin()->first || best == costs.rbegin()->first) {
     est.warnings.push_back("the refined cost still falls at the edge of the offsets searched (" +
@@ -269,17 +344,7 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
                            " ms): the refinement's offset is left at the correlation's");
     return est;
   }
-  // The parabola through the lowest point and up to two neighbours on each side (x in steps from it).
-  std::vector<std::pair<double, double>> points;
-  for (long j = best - 2; j <= best + 2; ++j)
-    if (costs.count(j)) points.emplace_back(static_cast<double>(j - best), costs[j]);
-  Eigen::MatrixXd A(points.size(), 3);
-  Eigen::VectorXd y(points.size());
-  for (size_t k = 0; k < points.size(); ++k) {
-    A.row(k) << points[k].first * points[k].first, points[k].first, 1.0;
-    y(k) = points[k].second;
-  }
-  const Eigen::Vector3d abc = A.colPivHouseholderQr().solve(y);
+  const Eigen::Vector3d abc = parabolaAt(costs, best);
   if (!(abc(0) > 0.0)) {
     est.warnings.push_back(
         "the refined cost does not curve about its minimum: the offset is not observable from "
@@ -288,11 +353,11 @@ TimeOffsetEstimate estimateTimeOffset(const PoseStream& robot, const PoseStream&
   }
   const double x = std::clamp(-abc(1) / (2.0 * abc(0)), -1.0, 1.0);
   est.offset_s = d0 + (best + x) * step;
-  cost(est.offset_s);  // the solution there, for its reduced chi-square and residuals
-  est.reduced_chi2 = last_chi2;
-  est.correlation_time = correlationTime(last_residuals);
+  profile.cost(est.offset_s);  // the solution there, for its reduced chi-square and residuals
+  est.reduced_chi2 = profile.lastReducedChi2();
+  est.correlation_time = correlationTime(profile.lastResiduals());
   const double curvature = 2.0 * abc(0) / (step * step);  // cost''(d), 1/s^2
-  est.sigma_s = std::sqrt(std::max(last_chi2, 1e-12) * est.correlation_time / curvature);
+  est.sigma_s = std::sqrt(std::max(profile.lastReducedChi2(), 1e-12) * est.correlation_time / curvature);
   est.method = "correlation + pose refinement profile";
   return est;
 }
