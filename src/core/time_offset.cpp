@@ -74,8 +74,10 @@ std::vector<double> angularSpeed(const RobotPoseBuffer& stream, double t0, doubl
   return speed;
 }
 
-SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStream& camera, const TimeOffsetOptions& o) {
-  checkOptions(o);
+namespace {
+
+// The streams must hold enough poses and overlap for some offset within +-max_offset_s.
+void checkStreams(const PoseStream& robot, const PoseStream& camera, const TimeOffsetOptions& o) {
   checkStream(robot, "robot stream");
   checkStream(camera, "camera stream");
   const int need = o.min_poses;
@@ -98,23 +100,31 @@ SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStrea
                        " robot poses within the camera's span and " + std::to_string(camera_in) +
                        " camera poses within the robot's (at least " + std::to_string(need) + " each)");
   }
+}
 
-  // Camera grid point k: c0 + k res. Robot grid point j: c0 + (j - M) res. Lag m (offset m res) pairs camera
-  // point k with robot point k - m + M, always within the robot grid for |m| <= M.
-  const double res = o.resolution_s;
-  const long M = std::lround(max / res);
-  const long count_c = static_cast<long>(std::floor((c1 - c0) / res)) + 1;
-  if (count_c + 2 * M > kMaxGridPoints) {
-    throw HandEyeError("time offset: the camera stream spans " + formatFixed(c1 - c0, 1) + " s: too long for a " +
-                       formatFixed(res * 1000.0, 3) + " ms grid (resolution_s)");
+// Both angular speeds on one grid. Camera grid point k: c0 + k res. Robot grid point j: c0 + (j - M) res. Lag m
+// (offset m res) pairs camera point k with robot point k - m + M, always within the robot grid for |m| <= M.
+struct SpeedGrid {
+  double res = 0.0, min_speed = 0.0;
+  long M = 0, count_c = 0;
+  std::vector<double> cs, rs;
+
+  SpeedGrid(const PoseStream& robot, const PoseStream& camera, const TimeOffsetOptions& o)
+      : res(o.resolution_s), min_speed(o.min_speed_deg_s / kRadToDeg) {
+    const double c0 = camera.front().stamp, c1 = camera.back().stamp;
+    M = std::lround(o.max_offset_s / res);
+    count_c = static_cast<long>(std::floor((c1 - c0) / res)) + 1;
+    if (count_c + 2 * M > kMaxGridPoints) {
+      throw HandEyeError("time offset: the camera stream spans " + formatFixed(c1 - c0, 1) + " s: too long for a " +
+                         formatFixed(res * 1000.0, 3) + " ms grid (resolution_s)");
+    }
+    cs = angularSpeed(streamBuffer(camera), c0, res, static_cast<int>(count_c), o.speed_window_s, o.max_gap_s);
+    rs = angularSpeed(streamBuffer(robot), c0 - M * res, res, static_cast<int>(count_c + 2 * M), o.speed_window_s,
+                      o.max_gap_s);
   }
-  const std::vector<double> cs =
-      angularSpeed(streamBuffer(camera), c0, res, static_cast<int>(count_c), o.speed_window_s, o.max_gap_s);
-  const std::vector<double> rs = angularSpeed(streamBuffer(robot), c0 - M * res, res, static_cast<int>(count_c + 2 * M),
-                                              o.speed_window_s, o.max_gap_s);
-  const double min_speed = o.min_speed_deg_s / kRadToDeg;
 
-  auto lag = [&](long m) {
+  // The normalised cross-correlation at lag m.
+  Lag lag(long m) const {
     Lag l;
     double sc = 0, sr = 0, scc = 0, srr = 0, scr = 0;
     for (long k = 0; k < count_c; ++k) {
@@ -135,41 +145,59 @@ SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStrea
     l.defined = true;
     l.value = (n * scr - sc * sr) / std::sqrt(vc * vr);
     return l;
-  };
+  }
+
+  double robotMaxSpeed() const {
+    double max_speed = 0.0;
+    for (double r : rs)
+      if (!std::isnan(r)) max_speed = std::max(max_speed, r);
+    return max_speed;
+  }
+};
+
+// The camera must see the target while it turns: pauses alone leave nothing to align (and a still camera's pose
+// noise alone must not make a peak); and the robot must turn at the same time for some lag.
+void checkMoving(const SpeedGrid& g, long most_moving, const TimeOffsetOptions& o) {
+  long camera_moving = 0;
+  double camera_max = 0.0;
+  for (double c : g.cs) {
+    if (std::isnan(c)) continue;
+    camera_moving += c > g.min_speed;
+    camera_max = std::max(camera_max, c);
+  }
+  if (camera_moving * g.res < o.min_moving_s) {
+    throw HandEyeError("time offset: no moving segment: the camera's target pose turns faster than " +
+                       formatFixed(o.min_speed_deg_s, 1) + " deg/s for " + formatFixed(camera_moving * g.res, 2) +
+                       " s (at least " + formatFixed(o.min_moving_s, 2) + " s needed; its largest angular speed is " +
+                       formatFixed(camera_max * kRadToDeg, 2) + " deg/s): record the moves in view of the camera");
+  }
+  if (most_moving * g.res < o.min_moving_s) {
+    throw HandEyeError("time offset: no moving segment: the robot and the camera's target pose both turn faster than " +
+                       formatFixed(o.min_speed_deg_s, 1) + " deg/s for " + formatFixed(most_moving * g.res, 2) +
+                       " s (at least " + formatFixed(o.min_moving_s, 2) + " s needed; its largest angular speed is " +
+                       formatFixed(g.robotMaxSpeed() * kRadToDeg, 2) + " deg/s)");
+  }
+}
+
+}  // namespace
+
+SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStream& camera, const TimeOffsetOptions& o) {
+  checkOptions(o);
+  checkStreams(robot, camera, o);
+  const SpeedGrid g(robot, camera, o);
+  const long M = g.M;
+  const double res = g.res;
 
   // Coarse lags first (the peak is about as wide as the speed window), then every lag around the best one.
   const long stride = std::max(1L, std::lround(o.speed_window_s / (10.0 * res)));
   std::vector<std::pair<long, Lag>> coarse;
   long most_pairs = 0, most_moving = 0;
   for (long m = -M; m <= M; m += stride) {
-    coarse.emplace_back(m, lag(m));
+    coarse.emplace_back(m, g.lag(m));
     most_pairs = std::max(most_pairs, coarse.back().second.pairs);
     most_moving = std::max(most_moving, coarse.back().second.moving);
   }
-  double max_speed = 0.0;
-  for (double r : rs)
-    if (!std::isnan(r)) max_speed = std::max(max_speed, r);
-  long camera_moving = 0;
-  double camera_max = 0.0;
-  for (double c : cs) {
-    if (std::isnan(c)) continue;
-    camera_moving += c > min_speed;
-    camera_max = std::max(camera_max, c);
-  }
-  // The camera must see the target while it turns: pauses alone leave nothing to align (and a still camera's pose
-  // noise alone must not make a peak).
-  if (camera_moving * res < o.min_moving_s) {
-    throw HandEyeError("time offset: no moving segment: the camera's target pose turns faster than " +
-                       formatFixed(o.min_speed_deg_s, 1) + " deg/s for " + formatFixed(camera_moving * res, 2) +
-                       " s (at least " + formatFixed(o.min_moving_s, 2) + " s needed; its largest angular speed is " +
-                       formatFixed(camera_max * kRadToDeg, 2) + " deg/s): record the moves in view of the camera");
-  }
-  if (most_moving * res < o.min_moving_s) {
-    throw HandEyeError("time offset: no moving segment: the robot and the camera's target pose both turn faster than " +
-                       formatFixed(o.min_speed_deg_s, 1) + " deg/s for " + formatFixed(most_moving * res, 2) +
-                       " s (at least " + formatFixed(o.min_moving_s, 2) + " s needed; its largest angular speed is " +
-                       formatFixed(max_speed * kRadToDeg, 2) + " deg/s)");
-  }
+  checkMoving(g, most_moving, o);
   // A lag counts only where the signals overlap for at least half the best overlap (no peak from a sliver).
   auto usable = [&](const Lag& l) { return l.defined && 2 * l.pairs >= most_pairs; };
   SpeedCorrelation out;
@@ -189,7 +217,7 @@ SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStrea
   }
   Lag best_lag;
   for (long m = std::max(-M, best - stride); m <= std::min(M, best + stride); ++m) {
-    const Lag l = lag(m);
+    const Lag l = g.lag(m);
     if (usable(l) && (!best_lag.defined || l.value > best_lag.value)) {
       best_lag = l;
       best = m;
@@ -197,7 +225,7 @@ SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStrea
   }
   double shift = 0.0;  // sub-sample peak: the parabola through the best lag and its neighbours
   if (best > -M && best < M) {
-    const Lag before = lag(best - 1), after = lag(best + 1);
+    const Lag before = g.lag(best - 1), after = g.lag(best + 1);
     if (usable(before) && usable(after)) {
       const double curvature = before.value - 2.0 * best_lag.value + after.value;
       if (curvature < 0.0) shift = std::clamp(0.5 * (before.value - after.value) / curvature, -0.5, 0.5);
@@ -207,7 +235,7 @@ SpeedCorrelation correlateAngularSpeeds(const PoseStream& robot, const PoseStrea
   out.peak = best_lag.value;
   out.overlap_s = best_lag.pairs * res;
   out.moving_s = best_lag.moving * res;
-  out.max_speed_deg_s = max_speed * kRadToDeg;
+  out.max_speed_deg_s = g.robotMaxSpeed() * kRadToDeg;
   out.robot_poses = static_cast<int>(robot.size());
   out.camera_poses = static_cast<int>(camera.size());
   return out;
