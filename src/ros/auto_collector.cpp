@@ -245,11 +245,119 @@ bool AutoCollector::moveTo(const std::vector<double>& goal, std::string* error) 
   }
 }
 
-void AutoCollector::run() {
+bool AutoCollector::takeSample(std::string* why) {
   const std::string take_name = settings_.calibrator + "/take_sample";
+  bool taken = false;
+  for (int attempt = 0; attempt < settings_.take_attempts && !taken && !stop_; ++attempt) {
+    std_srvs::Trigger take;
+    if (!ros::service::call(take_name, take)) {
+      *why = "service " + take_name + " is not available";
+      break;
+    }
+    taken = take.response.success;
+    *why = take.response.message;
+  }
+  return taken;
+}
+
+std::string AutoCollector::goalProblem(const SuggestNextPose::Response& r, const std::vector<std::string>& names,
+                                       std::vector<double>* goal) const {
+  // The suggested joints in the order measured_js names them.
+  for (const std::string& name : names) {
+    size_t k = 0;
+    while (k < r.joint_names.size() && r.joint_names[k] != name) ++k;
+    if (k == r.joint_names.size() || k >= r.joint_positions.size()) {
+      return "the suggestion has no joint '" + name + "' (it names " + std::to_string(r.joint_names.size()) +
+             " joints; set next_pose.rcm.joint_names as measured_js names them)";
+    }
+    goal->push_back(r.joint_positions[k]);
+  }
+  for (size_t k = 0; k < goal->size(); ++k) {
+    const double g = (*goal)[k];
+    if (g < settings_.joint_lower[k] || g > settings_.joint_upper[k]) {
+      return "the suggested " + names[k] + " " + formatFixed(g, 4) + " is outside the joint limits [" +
+             formatFixed(settings_.joint_lower[k], 4) + ", " + formatFixed(settings_.joint_upper[k], 4) + "]";
+    }
+  }
+  std::string problem;
+  if (settings_.box_min.size() == 3) {
+    const auto& p = r.pose.pose.position;
+    const double v[3] = {p.x, p.y, p.z};
+    for (int k = 0; k < 3; ++k) {
+      if (v[k] < settings_.box_min[k] || v[k] > settings_.box_max[k]) {
+        problem = "the suggested pose is outside the taught box along " + std::string(1, "xyz"[k]);
+      }
+    }
+  }
+  return problem;
+}
+
+std::optional<std::string> AutoCollector::collectAt(int moves, int* samples, int* missed) {
+  std::string why;
+  const bool taken = takeSample(&why);
+  if (stop_) return std::string("stopped");
+  if (taken) {
+    ++*samples;
+    *missed = 0;
+    say("pose " + std::to_string(moves) + ": " + why);
+  } else {
+    say("pose " + std::to_string(moves) + ": no sample (" + why + "); the next pose avoids it", true);
+    if (moves == 0) return "no sample at the start pose: " + why;
+    if (++*missed >= settings_.max_missed_poses) {
+      return "no sample at " + std::to_string(*missed) + " poses in a row (last: " + why +
+             "): check the target's view and the detector";
+    }
+  }
+  if (*samples >= 3) {
+    ComputeHandEye compute;
+    if (ros::service::call(settings_.compute_service, compute)) {
+      say(std::string(compute.response.success ? "calibrated: " : "calibration failed: ") + compute.response.message);
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<AutoCollector::Ending> AutoCollector::moveToSuggestion(int* moves) {
   const std::string suggest_name = settings_.calibrator + "/suggest_next_pose";
-  std::string end = "finished";
-  bool failed = false;
+  SuggestNextPose suggest;
+  if (!ros::service::call(suggest_name, suggest)) return Ending{"service " + suggest_name + " is not available", true};
+  const auto& r = suggest.response;
+  if (!r.success) return Ending{"no next pose: " + r.message, true};
+  if (r.goal_reached) return Ending{r.message, false};  // "goal reached (1-sigma ...)"
+  if (r.from_result && !r.more_samples_help) {
+    return Ending{"more samples would not help (predicted gain " + formatFixed(100.0 * r.gain, 1) + " %)", false};
+  }
+  std::vector<double> goal, now;
+  std::vector<std::string> names;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    names = names_;
+    now = positions_;
+  }
+  const std::string problem = goalProblem(r, names, &goal);
+  if (!problem.empty()) return Ending{"refused to move: " + problem, true};
+  std::vector<std::vector<double>> waypoints;
+  try {
+    waypoints = splitMove(now, goal, settings_.max_step);
+  } catch (const HandEyeError& e) {
+    return Ending{std::string("refused to move: ") + e.what(), true};
+  }
+  ++*moves;
+  say("moving to pose " + std::to_string(*moves) + " (" + std::to_string(waypoints.size()) + " step" +
+      (waypoints.size() == 1 ? "" : "s") + "): " + r.hint);
+  std::string error;
+  for (const auto& w : waypoints) {
+    if (!moveTo(w, &error)) {
+      hold();
+      if (error == "stopped") return Ending{"stopped", false};
+      return Ending{error + ": stopped, the arm holds where it is", true};
+    }
+  }
+  return std::nullopt;
+}
+
+void AutoCollector::run() {
+  Ending end{"finished", false};
   auto pause = [&](double seconds) {
     std::unique_lock<std::mutex> lock(mutex_);
     changed_.wait_for(lock, std::chrono::duration<double>(seconds), [&] { return stop_.load(); });
@@ -262,134 +370,22 @@ void AutoCollector::run() {
   while (!stop_ && ros::ok()) {
     pause(settings_.settle_s);
     if (stop_) break;
-    bool taken = false;
-    std::string why;
-    for (int attempt = 0; attempt < settings_.take_attempts && !taken && !stop_; ++attempt) {
-      std_srvs::Trigger take;
-      if (!ros::service::call(take_name, take)) {
-        why = "service " + take_name + " is not available";
-        break;
-      }
-      taken = take.response.success;
-      why = take.response.message;
-    }
-    if (stop_) break;
-    if (taken) {
-      ++samples;
-      missed = 0;
-      say("pose " + std::to_string(moves) + ": " + why);
-    } else {
-      say("pose " + std::to_string(moves) + ": no sample (" + why + "); the next pose avoids it", true);
-      if (moves == 0) {
-        end = "no sample at the start pose: " + why;
-        failed = true;
-        break;
-      }
-      if (++missed >= settings_.max_missed_poses) {
-        end = "no sample at " + std::to_string(missed) + " poses in a row (last: " + why +
-              "): check the target's view and the detector";
-        failed = true;
-        break;
-      }
-    }
-    if (samples >= 3) {
-      ComputeHandEye compute;
-      if (ros::service::call(settings_.compute_service, compute)) {
-        say(std::string(compute.response.success ? "calibrated: " : "calibration failed: ") + compute.response.message);
-      }
+    if (const auto failure = collectAt(moves, &samples, &missed)) {
+      if (*failure != "stopped") end = Ending{*failure, true};
+      break;
     }
     if (samples >= settings_.pose_budget) {
-      end = "pose budget reached (" + std::to_string(samples) + " samples)";
+      end = Ending{"pose budget reached (" + std::to_string(samples) + " samples)", false};
       break;
     }
-    SuggestNextPose suggest;
-    if (!ros::service::call(suggest_name, suggest)) {
-      end = "service " + suggest_name + " is not available";
-      failed = true;
-      break;
-    }
-    const auto& r = suggest.response;
-    if (!r.success) {
-      end = "no next pose: " + r.message;
-      failed = true;
-      break;
-    }
-    if (r.goal_reached) {
-      end = r.message;  // "goal reached (1-sigma ...)"
-      break;
-    }
-    if (r.from_result && !r.more_samples_help) {
-      end = "more samples would not help (predicted gain " + formatFixed(100.0 * r.gain, 1) + " %)";
-      break;
-    }
-    // The suggested joints in the order measured_js names them.
-    std::vector<double> goal, now;
-    std::vector<std::string> names;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      names = names_;
-      now = positions_;
-    }
-    std::string problem;
-    for (const std::string& name : names) {
-      size_t k = 0;
-      while (k < r.joint_names.size() && r.joint_names[k] != name) ++k;
-      if (k == r.joint_names.size() || k >= r.joint_positions.size()) {
-        problem = "the suggestion has no joint '" + name + "' (it names " + std::to_string(r.joint_names.size()) +
-                  " joints; set next_pose.rcm.joint_names as measured_js names them)";
-        break;
-      }
-      goal.push_back(r.joint_positions[k]);
-    }
-    for (size_t k = 0; problem.empty() && k < goal.size(); ++k) {
-      if (goal[k] < settings_.joint_lower[k] || goal[k] > settings_.joint_upper[k]) {
-        problem = "the suggested " + names[k] + " " + formatFixed(goal[k], 4) + " is outside the joint limits [" +
-                  formatFixed(settings_.joint_lower[k], 4) + ", " + formatFixed(settings_.joint_upper[k], 4) + "]";
-      }
-    }
-    if (problem.empty() && settings_.box_min.size() == 3) {
-      const auto& p = r.pose.pose.position;
-      const double v[3] = {p.x, p.y, p.z};
-      for (int k = 0; k < 3; ++k) {
-        if (v[k] < settings_.box_min[k] || v[k] > settings_.box_max[k]) {
-          problem = "the suggested pose is outside the taught box along " + std::string(1, "xyz"[k]);
-        }
-      }
-    }
-    if (!problem.empty()) {
-      end = "refused to move: " + problem;
-      failed = true;
-      break;
-    }
-    std::vector<std::vector<double>> waypoints;
-    try {
-      waypoints = splitMove(now, goal, settings_.max_step);
-    } catch (const HandEyeError& e) {
-      end = std::string("refused to move: ") + e.what();
-      failed = true;
-      break;
-    }
-    ++moves;
-    say("moving to pose " + std::to_string(moves) + " (" + std::to_string(waypoints.size()) + " step" +
-        (waypoints.size() == 1 ? "" : "s") + "): " + r.hint);
-    std::string error;
-    bool ok = true;
-    for (const auto& w : waypoints) {
-      if (!moveTo(w, &error)) {
-        ok = false;
-        break;
-      }
-    }
-    if (!ok) {
-      hold();
-      end = error == "stopped" ? "stopped" : error + ": stopped, the arm holds where it is";
-      failed = error != "stopped";
+    if (const auto ending = moveToSuggestion(&moves)) {
+      end = *ending;
       break;
     }
   }
-  if (stop_ && end == "finished") end = "stopped";
+  if (stop_ && end.what == "finished") end.what = "stopped";
   running_ = false;
-  say("done: " + end + "; " + std::to_string(samples) + " samples", failed);
+  say("done: " + end.what + "; " + std::to_string(samples) + " samples", end.failed);
 }
 
 }  // namespace handeye_ata

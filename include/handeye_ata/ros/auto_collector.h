@@ -59,6 +59,21 @@ class AutoCollector {
   bool onStart(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool onStop(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void run();
+  // How a collection ended: why, and whether that is a failure (logged as an error).
+  struct Ending {
+    std::string what;
+    bool failed = false;
+  };
+  // ~take_sample at the current pose (up to take_attempts calls); false with `why` when none was taken.
+  bool takeSample(std::string* why);
+  // Takes a sample where the arm is and calibrates once there are 3; returns why the collection must end (a
+  // failure; "stopped" on ~stop), or nothing.
+  std::optional<std::string> collectAt(int moves, int* samples, int* missed);
+  // Asks for the next pose and moves there; returns how the collection ends instead, or nothing.
+  std::optional<Ending> moveToSuggestion(int* moves);
+  // The suggestion's joints in the order of `names` into `goal`; why they must not be commanded ("" when fine).
+  std::string goalProblem(const SuggestNextPose::Response& r, const std::vector<std::string>& names,
+                          std::vector<double>* goal) const;
   // One move_jp to `goal` and the wait for it; false (with `error`) on a stop, a timeout or a fault.
   bool moveTo(const std::vector<double>& goal, std::string* error);
   // Joints in the order of the measured_js names (empty when none yet).
