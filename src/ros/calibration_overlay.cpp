@@ -189,26 +189,11 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
     problem = !camera_.infoError().empty() ? camera_.infoError() : "no camera_info received yet on " + info_topic_;
   }
   if (problem.empty() && base_T_effector) {
-    // The image's own camera: the calibrated one, the right one of a stereo result, or another camera through
-    // TF from the calibrated one.
-    Eigen::Isometry3d parent_T_frame = calibration_->parent_T_child;
-    const std::string frame = imageFrame(*p.image);
-    std::string error;
-    if (frame == calibration_->child_frame_right && calibration_->parent_T_child_right) {
-      parent_T_frame = *calibration_->parent_T_child_right;
-    } else if (frame != calibration_->child_frame) {
-      if (tf_.canTransform(calibration_->child_frame, frame, ros::Time(0), &error)) {
-        parent_T_frame =
-            parent_T_frame * toIsometry(tf_.lookupTransform(calibration_->child_frame, frame, ros::Time(0)).transform);
-      } else {
-        problem = "image frame " + frame + " is not the calibrated " + calibration_->child_frame +
-                  " and not connected to it in TF: " + error;
-      }
-    }
-    if (problem.empty()) {
+    const std::optional<Eigen::Isometry3d> parent_T_frame = parentTFrame(imageFrame(*p.image), &problem);
+    if (parent_T_frame) {
       // Eq. 30 with the result's target pose.
       predicted = predictCameraTTarget(calibration_->setup, *base_T_effector,
-                                       TrainedModel{parent_T_frame, *calibration_->anchor_T_target});
+                                       TrainedModel{*parent_T_frame, *calibration_->anchor_T_target});
       r = reprojection(points, detected, *predicted, *camera_.model());
       msg.has_prediction = true;
       msg.predicted_pose = toPoseMsg(*predicted);
@@ -229,7 +214,30 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
   msg.problem = problem;
   reprojection_pub_.publish(msg);
 
+  publishOverlay(p, msg, r, detected);
+}
+
+std::optional<Eigen::Isometry3d> CalibrationOverlayNode::parentTFrame(const std::string& frame, std::string* problem) {
+  // The image's own camera: the calibrated one, the right one of a stereo result, or another camera through TF
+  // from the calibrated one.
+  if (frame == calibration_->child_frame_right && calibration_->parent_T_child_right) {
+    return *calibration_->parent_T_child_right;
+  }
+  if (frame == calibration_->child_frame) return calibration_->parent_T_child;
+  std::string error;
+  if (tf_.canTransform(calibration_->child_frame, frame, ros::Time(0), &error)) {
+    return calibration_->parent_T_child *
+           toIsometry(tf_.lookupTransform(calibration_->child_frame, frame, ros::Time(0)).transform);
+  }
+  *problem = "image frame " + frame + " is not the calibrated " + calibration_->child_frame +
+             " and not connected to it in TF: " + error;
+  return std::nullopt;
+}
+
+void CalibrationOverlayNode::publishOverlay(const Pending& p, const ReprojectionError& msg, const Reprojection& r,
+                                            const std::vector<cv::Point2d>& detected) {
   if (overlay_pub_.getNumSubscribers() == 0) return;
+  const bool detected_ok = p.detection->ok;
   cv_bridge::CvImageConstPtr image;
   try {
     image = cv_bridge::toCvShare(p.image, "bgr8");
@@ -238,15 +246,15 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
     return;
   }
   std::vector<std::string> lines;
-  if (msg.has_prediction && det.ok) {
+  if (msg.has_prediction && detected_ok) {
     lines.push_back("predicted x vs detected o: RMS " + formatFixed(r.rms_px, 2) + " px, max " +
                     formatFixed(r.max_px, 2) + " px");
     lines.push_back(std::to_string(r.points) + " corners; target off by " + formatFixed(msg.rotation_deg, 3) +
                     " deg, " + formatFixed(msg.translation_mm, 3) + " mm");
   } else if (msg.has_prediction) {
-    lines.push_back("predicted (red x); " + problem);
+    lines.push_back("predicted (red x); " + msg.problem);
   } else {
-    lines.push_back(problem);
+    lines.push_back(msg.problem);
   }
   if (calibration_) {
     lines.push_back(fileName(calibration_file_) + ": " + calibration_->method + " + " + calibration_->refine + ", " +

@@ -30,6 +30,7 @@
 
 #include "handeye_ata/ReprojectionError.h"
 #include "handeye_ata/TargetDetection.h"
+#include "handeye_ata/detection/overlay.h"
 #include "handeye_ata/detection/target.h"
 #include "handeye_ata/io/yaml_io.h"
 #include "handeye_ata/ros/image_detection.h"
@@ -58,6 +59,12 @@ class CalibrationOverlayNode {
   /// Processes the pending images whose robot pose is in TF (or whose wait is over), in order.
   void processPending();
   void process(const Pending& p, const std::optional<Eigen::Isometry3d>& base_T_effector, std::string problem);
+  // The pose of the camera whose image it is (`frame`) in the result's parent frame; nothing, with `problem`, when
+  // the frame is neither calibrated camera and not connected to the calibrated one in TF.
+  std::optional<Eigen::Isometry3d> parentTFrame(const std::string& frame, std::string* problem);
+  // The image with the detected and predicted corners and the figures of `msg`, when anyone subscribes.
+  void publishOverlay(const Pending& p, const ReprojectionError& msg, const Reprojection& r,
+                      const std::vector<cv::Point2d>& detected);
 
   ros::NodeHandle nh_, pnh_;
   std::string calibration_file_;
