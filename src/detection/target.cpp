@@ -73,52 +73,51 @@ void checkLength(double v, const std::string& where) {
   }
 }
 
-void validate(const Target& t, const std::string& source) {
-  const std::string where = source + ": ";
-  if (t.type == TargetType::Chessboard) {
-    // OpenCV's chessboard detectors need at least 3 inner corners along each side.
-    if (t.cols < 3 || t.rows < 3 || t.cols > kMaxCorners || t.rows > kMaxCorners) {
-      throw HandEyeError(where + "cols, rows: a chessboard needs 3 to " + std::to_string(kMaxCorners) +
-                         " inner corners along each side (got " + std::to_string(t.cols) + " x " +
-                         std::to_string(t.rows) + ")");
-    }
-    checkLength(t.square_size, where + "square_size");
-    if ((t.cols + t.rows) % 2 == 0) {
-      throw HandEyeError(where + "cols, rows: " + std::to_string(t.cols) + " x " + std::to_string(t.rows) +
-                         " inner corners look the same turned by 180 deg, so the pose would be ambiguous; use a "
-                         "board with cols + rows odd (e.g. 9 x 6)");
-    }
-    return;
+void validateChessboard(const Target& t, const std::string& where) {
+  // OpenCV's chessboard detectors need at least 3 inner corners along each side.
+  if (t.cols < 3 || t.rows < 3 || t.cols > kMaxCorners || t.rows > kMaxCorners) {
+    throw HandEyeError(where + "cols, rows: a chessboard needs 3 to " + std::to_string(kMaxCorners) +
+                       " inner corners along each side (got " + std::to_string(t.cols) + " x " +
+                       std::to_string(t.rows) + ")");
   }
-  if (t.type == TargetType::Charuco) {
-    if (t.cols < 3 || t.rows < 3 || t.cols > kMaxCorners || t.rows > kMaxCorners) {
-      throw HandEyeError(where + "cols, rows: a ChArUco board needs 3 to " + std::to_string(kMaxCorners) +
-                         " squares along each side");
-    }
-    checkLength(t.square_size, where + "square_size");
-    if (t.rows % 2 == 0) {
-      throw HandEyeError(where + "rows: " + std::to_string(t.rows) +
-                         " is even: OpenCV lays out ChArUco boards with an even number of rows differently before "
-                         "4.6 and after, so a printed one is ambiguous; use a board with an odd number of rows "
-                         "(turn it: cols and rows swapped)");
-    }
-    if (t.marker_size >= t.square_size) {
-      throw HandEyeError(where + "marker_size: must be smaller than square_size (the marker sits inside its square)");
-    }
-    cv::Ptr<cv::aruco::Dictionary> dictionary;
-    try {
-      dictionary = arucoDictionary(t.dictionary);
-    } catch (const HandEyeError& e) {
-      throw HandEyeError(where + "dictionary: " + e.what());
-    }
-    const int last = t.first_id + t.markerCount() - 1;
-    if (t.first_id < 0 || last >= dictionary->bytesList.rows) {
-      throw HandEyeError(where + "first_id: marker ids " + std::to_string(t.first_id) + ".." + std::to_string(last) +
-                         " do not fit dictionary " + t.dictionary + " (ids 0.." +
-                         std::to_string(dictionary->bytesList.rows - 1) + ")");
-    }
-    return;
+  checkLength(t.square_size, where + "square_size");
+  if ((t.cols + t.rows) % 2 == 0) {
+    throw HandEyeError(where + "cols, rows: " + std::to_string(t.cols) + " x " + std::to_string(t.rows) +
+                       " inner corners look the same turned by 180 deg, so the pose would be ambiguous; use a "
+                       "board with cols + rows odd (e.g. 9 x 6)");
   }
+}
+
+void validateCharuco(const Target& t, const std::string& where) {
+  if (t.cols < 3 || t.rows < 3 || t.cols > kMaxCorners || t.rows > kMaxCorners) {
+    throw HandEyeError(where + "cols, rows: a ChArUco board needs 3 to " + std::to_string(kMaxCorners) +
+                       " squares along each side");
+  }
+  checkLength(t.square_size, where + "square_size");
+  if (t.rows % 2 == 0) {
+    throw HandEyeError(where + "rows: " + std::to_string(t.rows) +
+                       " is even: OpenCV lays out ChArUco boards with an even number of rows differently before "
+                       "4.6 and after, so a printed one is ambiguous; use a board with an odd number of rows "
+                       "(turn it: cols and rows swapped)");
+  }
+  if (t.marker_size >= t.square_size) {
+    throw HandEyeError(where + "marker_size: must be smaller than square_size (the marker sits inside its square)");
+  }
+  cv::Ptr<cv::aruco::Dictionary> dictionary;
+  try {
+    dictionary = arucoDictionary(t.dictionary);
+  } catch (const HandEyeError& e) {
+    throw HandEyeError(where + "dictionary: " + e.what());
+  }
+  const int last = t.first_id + t.markerCount() - 1;
+  if (t.first_id < 0 || last >= dictionary->bytesList.rows) {
+    throw HandEyeError(where + "first_id: marker ids " + std::to_string(t.first_id) + ".." + std::to_string(last) +
+                       " do not fit dictionary " + t.dictionary + " (ids 0.." +
+                       std::to_string(dictionary->bytesList.rows - 1) + ")");
+  }
+}
+
+void validateAprilGrid(const Target& t, const std::string& where) {
   if (t.cols < 1 || t.rows < 1 || t.cols > 1000 || t.rows > 1000) {
     throw HandEyeError(where + "cols, rows: need 1 to 1000 tags along each side");
   }
@@ -144,6 +143,17 @@ void validate(const Target& t, const std::string& source) {
       << " m the tags' white borders need (" << family->total_width - family->width_at_border << " cells of " << cell
       << " m for " << t.family << ")";
     throw HandEyeError(s.str());
+  }
+}
+
+void validate(const Target& t, const std::string& source) {
+  const std::string where = source + ": ";
+  if (t.type == TargetType::Chessboard) {
+    validateChessboard(t, where);
+  } else if (t.type == TargetType::Charuco) {
+    validateCharuco(t, where);
+  } else {
+    validateAprilGrid(t, where);
   }
 }
 
