@@ -108,66 +108,75 @@ class SimulatedArm(object):
         return self.robot.pose(q), T, joints
 
 
-def run(settings, seed, render_target, start=None, stall_moves=(), camera_rate_hz=5.0):
-    """The ROS node: runs until shutdown."""
-    import rospy
-    import tf2_ros
-    from sensor_msgs.msg import CameraInfo, Image, JointState
-    from handeye_ata.msg import OperatingState
+class _ArmNode:
+    """The simulated arm's topics, services and image renderer (ROS imports at construction)."""
 
-    class CrtkOperatingState(OperatingState):
-        """The same message under crtk_msgs' name, as a dVRK 2.2 publishes it (same fields, same md5sum)."""
-        _type = 'crtk_msgs/OperatingState'
+    def __init__(self, settings, seed, render_target, start, stall_moves, camera_rate_hz):
+        import rospy
+        import tf2_ros
+        from sensor_msgs.msg import CameraInfo, Image, JointState
+        from handeye_ata.msg import OperatingState
 
-    s = settings
-    arm = SimulatedArm(s, seed, start=start, stall_moves=stall_moves)
-    session = arm.session
-    base, effector = s.get('robot.base_frame', str), s.get('robot.effector_frame', str)
-    pose_topic, joint_topic = s.get('robot.pose_topic', str), s.get('robot.joint_topic', str)
-    namespace = joint_topic.rsplit('/', 1)[0] if joint_topic else '/ECM'
-    left_frame, right_frame = s.get('camera.left_frame', str), s.get('camera.right_frame', str)
+        class CrtkOperatingState(OperatingState):
+            """The same message under crtk_msgs' name, as a dVRK 2.2 publishes it (same fields, same md5sum)."""
+            _type = 'crtk_msgs/OperatingState'
 
-    js_pub = rospy.Publisher(joint_topic, JointState, queue_size=10)
-    cp_pub = rospy.Publisher(pose_topic, type(pose_msg(np.eye(4), base, 0.0)), queue_size=10)
-    state_pub = rospy.Publisher(namespace + '/operating_state', CrtkOperatingState, queue_size=10, latch=True)
-    cams = [('left', session.left, left_frame)] + ([('right', session.right, right_frame)] if session.right else [])
-    image_pubs = {name: (rospy.Publisher(s.get('camera.%s_image_topic' % name, str), Image, queue_size=2),
-                         rospy.Publisher(s.get('camera.%s_info_topic' % name, str), CameraInfo, queue_size=2))
-                  for name, _, _ in cams}
-    tf = tf2_ros.TransformBroadcaster()
-    static_tf = tf2_ros.StaticTransformBroadcaster()
-    if session.right is not None and s.get('camera.stereo_tf', bool):
-        err = s.get('camera.stereo_tf_error', length=2)
-        published = perturb(session.left_T_right, session.rng.normal(0, 1, 3) * math.radians(err[0]),
-                            session.rng.normal(0, 1, 3) * err[1] / 1000.0)
-        static_tf.sendTransform([transform_msg(published, left_frame, right_frame, rospy.get_time())])
-    infos = {'left': session.left.info_arrays(), 'right': session.right.info_arrays() if session.right else None}
+        self.rospy, self.JointState, self.state_type = rospy, JointState, CrtkOperatingState
+        s = settings
+        self.s, self.render_target, self.camera_rate_hz = s, render_target, camera_rate_hz
+        self.arm = SimulatedArm(s, seed, start=start, stall_moves=stall_moves)
+        session = self.arm.session
+        self.base, self.effector = s.get('robot.base_frame', str), s.get('robot.effector_frame', str)
+        pose_topic, joint_topic = s.get('robot.pose_topic', str), s.get('robot.joint_topic', str)
+        self.namespace = joint_topic.rsplit('/', 1)[0] if joint_topic else '/ECM'
+        left_frame, right_frame = s.get('camera.left_frame', str), s.get('camera.right_frame', str)
 
-    def publish_state(busy):
-        m = CrtkOperatingState()
-        m.header.stamp = rospy.Time.now()
+        self.js_pub = rospy.Publisher(joint_topic, JointState, queue_size=10)
+        self.cp_pub = rospy.Publisher(pose_topic, type(pose_msg(np.eye(4), self.base, 0.0)), queue_size=10)
+        self.state_pub = rospy.Publisher(self.namespace + '/operating_state', CrtkOperatingState, queue_size=10,
+                                         latch=True)
+        self.cams = [('left', session.left, left_frame)] + (
+            [('right', session.right, right_frame)] if session.right else [])
+        self.image_pubs = {name: (rospy.Publisher(s.get('camera.%s_image_topic' % name, str), Image, queue_size=2),
+                                  rospy.Publisher(s.get('camera.%s_info_topic' % name, str), CameraInfo,
+                                                  queue_size=2))
+                           for name, _, _ in self.cams}
+        self.tf = tf2_ros.TransformBroadcaster()
+        self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        if session.right is not None and s.get('camera.stereo_tf', bool):
+            err = s.get('camera.stereo_tf_error', length=2)
+            published = perturb(session.left_T_right, session.rng.normal(0, 1, 3) * math.radians(err[0]),
+                                session.rng.normal(0, 1, 3) * err[1] / 1000.0)
+            self.static_tf.sendTransform([transform_msg(published, left_frame, right_frame, rospy.get_time())])
+        self.infos = {'left': session.left.info_arrays(),
+                      'right': session.right.info_arrays() if session.right else None}
+        rospy.Subscriber(self.namespace + '/move_jp', JointState, self.on_move, queue_size=1)
+        self.workdir = tempfile.mkdtemp(prefix='crtk_arm_sim_')
+        self.rendered = {'q': None, 'images': None, 'error': None}
+        self.render_lock = threading.Lock()
+
+    def publish_state(self, busy):
+        m = self.state_type()
+        m.header.stamp = self.rospy.Time.now()
         m.state, m.is_homed, m.is_busy = 'ENABLED', True, busy
-        state_pub.publish(m)
+        self.state_pub.publish(m)
 
-    def on_move(msg):
-        names = list(arm.robot.joint_names)
+    def on_move(self, msg):
+        names = list(self.arm.robot.joint_names)
         if msg.name and list(msg.name) != names:
-            rospy.logerr('crtk_arm_sim: move_jp names %s, expected %s' % (list(msg.name), names))
+            self.rospy.logerr('crtk_arm_sim: move_jp names %s, expected %s' % (list(msg.name), names))
             return
-        error = arm.command(list(msg.position), rospy.get_time())
+        error = self.arm.command(list(msg.position), self.rospy.get_time())
         if error:
-            rospy.logerr('crtk_arm_sim: ' + error)
+            self.rospy.logerr('crtk_arm_sim: ' + error)
         else:
-            publish_state(True)
+            self.publish_state(True)
 
-    rospy.Subscriber(namespace + '/move_jp', JointState, on_move, queue_size=1)
-    workdir = tempfile.mkdtemp(prefix='crtk_arm_sim_')
-    # The images are rendered on a thread of their own, so that the arm's topics keep their rate meanwhile (as a
-    # real arm's do), once the arm has been still at a pose for RENDER_AFTER_S (not at the waypoints of a move).
-    rendered = {'q': None, 'images': None, 'error': None}
-    render_lock = threading.Lock()
-
-    def render_loop():
+    def render_loop(self):
+        """Renders the images of a pose once the arm has been still there for RENDER_AFTER_S (not at the
+        waypoints of a move), on a thread of its own, so that the arm's topics keep their rate meanwhile (as a real
+        arm's do)."""
+        arm, rospy = self.arm, self.rospy
         renders, still_q, still_since = 0, None, 0.0
         while not rospy.is_shutdown():
             time.sleep(0.05)
@@ -177,52 +186,68 @@ def run(settings, seed, render_target, start=None, stall_moves=(), camera_rate_h
             if q is None or still_q is None or not np.array_equal(q, still_q):
                 still_q, still_since = q, now
                 continue
-            with render_lock:
-                done = rendered['q'] is not None and np.array_equal(rendered['q'], q)
+            with self.render_lock:
+                done = self.rendered['q'] is not None and np.array_equal(self.rendered['q'], q)
             if done or now - still_since < RENDER_AFTER_S:
                 continue
             renders += 1
             try:
-                images = render_poses(session, [arm.robot.pose(q)], workdir, render_target, seed_offset=renders)
+                images = render_poses(arm.session, [arm.robot.pose(q)], self.workdir, self.render_target,
+                                      seed_offset=renders)
             except SimulationError as e:
                 rospy.logerr_throttle(10.0, 'crtk_arm_sim: %s' % e)
                 continue
-            with render_lock:
-                rendered.update(q=q, images=images)
+            with self.render_lock:
+                self.rendered.update(q=q, images=images)
 
-    renderer = threading.Thread(target=render_loop, name='render', daemon=True)
-    renderer.start()
-    rate = rospy.Rate(s.positive('robot.rate_hz'))
-    last_state, last_state_time, last_image = None, 0.0, 0.0
-    publish_state(False)
-    try:
-        while not rospy.is_shutdown():
-            now = rospy.get_time()
-            true_T, T, joints = arm.reported(now)
-            js = JointState()
-            js.header.stamp = rospy.Time.from_sec(now)
-            js.name = list(arm.robot.joint_names)
-            js.position = [float(x) for x in joints]
-            js_pub.publish(js)
-            cp_pub.publish(pose_msg(T, base, now))
-            tf.sendTransform(transform_msg(T, base, effector, now))
-            busy = arm.busy()
-            if busy != last_state or now - last_state_time > 1.0:
-                publish_state(busy)
-                last_state, last_state_time = busy, now
-            with render_lock:
-                images = rendered['images'] if not busy and np.array_equal(rendered['q'], arm.q) else None
-            if images is not None and now - last_image >= 1.0 / camera_rate_hz:
-                last_image = now
-                stamp = rospy.get_time()
-                for name, cam, frame in cams:
-                    image, info = image_msgs(images[name][0], cam, infos[name], frame, stamp)
-                    image_pubs[name][1].publish(info)
-                    image_pubs[name][0].publish(image)
-            rate.sleep()
-    except rospy.ROSInterruptException:
-        pass
-    finally:
-        shutil.rmtree(workdir, ignore_errors=True)
-        if os.path.isdir(workdir):
-            rospy.logwarn('crtk_arm_sim: could not remove ' + workdir)
+    def publish_arm(self, now):
+        """The arm's joints, pose (topic and TF) at `now`."""
+        _, T, joints = self.arm.reported(now)
+        js = self.JointState()
+        js.header.stamp = self.rospy.Time.from_sec(now)
+        js.name = list(self.arm.robot.joint_names)
+        js.position = [float(x) for x in joints]
+        self.js_pub.publish(js)
+        self.cp_pub.publish(pose_msg(T, self.base, now))
+        self.tf.sendTransform(transform_msg(T, self.base, self.effector, now))
+
+    def publish_images(self, images):
+        stamp = self.rospy.get_time()
+        for name, cam, frame in self.cams:
+            image, info = image_msgs(images[name][0], cam, self.infos[name], frame, stamp)
+            self.image_pubs[name][1].publish(info)
+            self.image_pubs[name][0].publish(image)
+
+    def spin(self):
+        rospy, arm = self.rospy, self.arm
+        renderer = threading.Thread(target=self.render_loop, name='render', daemon=True)
+        renderer.start()
+        rate = rospy.Rate(self.s.positive('robot.rate_hz'))
+        last_state, last_state_time, last_image = None, 0.0, 0.0
+        self.publish_state(False)
+        try:
+            while not rospy.is_shutdown():
+                now = rospy.get_time()
+                self.publish_arm(now)
+                busy = arm.busy()
+                if busy != last_state or now - last_state_time > 1.0:
+                    self.publish_state(busy)
+                    last_state, last_state_time = busy, now
+                with self.render_lock:
+                    images = self.rendered['images'] if not busy and np.array_equal(self.rendered['q'], arm.q) \
+                        else None
+                if images is not None and now - last_image >= 1.0 / self.camera_rate_hz:
+                    last_image = now
+                    self.publish_images(images)
+                rate.sleep()
+        except rospy.ROSInterruptException:
+            pass
+        finally:
+            shutil.rmtree(self.workdir, ignore_errors=True)
+            if os.path.isdir(self.workdir):
+                rospy.logwarn('crtk_arm_sim: could not remove ' + self.workdir)
+
+
+def run(settings, seed, render_target, start=None, stall_moves=(), camera_rate_hz=5.0):
+    """The ROS node: runs until shutdown."""
+    _ArmNode(settings, seed, render_target, start, stall_moves, camera_rate_hz).spin()
