@@ -174,64 +174,49 @@ if(CATKIN_ENABLE_TESTING)
   set_tests_properties(layer_order_catches_violations PROPERTIES PASS_REGULAR_EXPRESSION
     "2 include\\(s\\) against the layer order:.*include/handeye_ata/core/bad.h \\(core\\) includes a higher.*src/detection/bad.cpp \\(detection\\) is ROS-free")
 
-  # Unit tests (gtest, no master); they mirror the sources and link the layer they test.
-  set(HANDEYE_UNIT_TESTS
-    core/test_se3:handeye_ata_core core/test_motions:handeye_ata_core core/test_synthetic:handeye_ata_core
-    core/test_pairing:handeye_ata_core core/test_pause:handeye_ata_core core/test_yaml_util:handeye_ata_core
-    core/test_workspace:handeye_ata_core core/test_next_pose:handeye_ata_pipeline
-    core/test_time_offset:handeye_ata_core core/test_time_offset_refinement:handeye_ata_pipeline
-    core/test_solvers:handeye_ata_solvers core/test_ata:handeye_ata_solvers core/test_refine:handeye_ata_pipeline
-    core/test_variance_components:handeye_ata_solvers core/test_eiv_problem:handeye_ata_solvers
-    core/test_refine_reprojection:handeye_ata_solvers
-    core/test_calibration:handeye_ata_pipeline core/test_stereo:handeye_ata_pipeline
-    core/test_consensus:handeye_ata_pipeline core/test_validation:handeye_ata_pipeline
-    core/test_yaml_io:handeye_ata_io core/test_options_io:handeye_ata_io core/test_sample_store:handeye_ata_io
-    core/test_node_settings:handeye_ata_io core/test_calibration_file:handeye_ata_io core/test_pose_csv:handeye_ata_io
-    detection/test_target:handeye_ata_detection detection/test_camera_model:handeye_ata_detection
-    detection/test_render:handeye_ata_detection detection/test_detector:handeye_ata_detection
-    detection/test_stereo:handeye_ata_detection detection/test_board_drawing:handeye_ata_detection
-    detection/test_detector_settings:handeye_ata_detection detection/test_overlay:handeye_ata_detection
-    ros/test_conversions:handeye_ata_ros ros/test_bag_collection:handeye_ata_ros ros/test_camera_models:handeye_ata_ros
-    ros/test_sample_collector:handeye_ata_ros)
-  foreach(entry ${HANDEYE_UNIT_TESTS})
-    string(REPLACE ":" ";" parts "${entry}")
-    list(GET parts 0 path)
-    list(GET parts 1 lib)
-    get_filename_component(dir ${path} DIRECTORY)
-    get_filename_component(name ${path} NAME)
-    # Detection tests are prefixed (detection_test_stereo beside the pipeline's test_stereo).
-    if(dir STREQUAL "detection")
-      set(name detection_${name})
+  # Unit tests (gtest, no master): one binary per layer, linking that layer; its files mirror the layer's sources
+  # (test/core holds the ROS-free layers' tests, test/detection and test/ros their layers'). One binary per layer
+  # instead of one per file: the layer's tests build and link once, and `make test-fast` runs them in a minute.
+  set(HANDEYE_UNIT_core se3 motions synthetic pairing pause yaml_util workspace time_offset projection rectification)
+  set(HANDEYE_UNIT_solvers solvers ata variance_components eiv_problem refine_reprojection)
+  set(HANDEYE_UNIT_pipeline next_pose time_offset_refinement refine calibration stereo consensus validation)
+  set(HANDEYE_UNIT_io yaml_io options_io sample_store node_settings calibration_file pose_csv)
+  set(HANDEYE_UNIT_detection target camera_model render detector stereo board_drawing detector_settings overlay)
+  set(HANDEYE_UNIT_ros conversions bag_collection camera_models sample_collector)
+  set(HANDEYE_UNIT_LAYERS core solvers pipeline io detection ros)
+  foreach(layer ${HANDEYE_UNIT_LAYERS})
+    set(dir core)
+    if(layer STREQUAL "detection" OR layer STREQUAL "ros")
+      set(dir ${layer})
     endif()
-    catkin_add_gtest(${name} test/${path}.cpp)
-    target_link_libraries(${name} ${lib} GTest::gtest_main)
-    target_compile_definitions(${name} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    set(files "")
+    foreach(name ${HANDEYE_UNIT_${layer}})
+      list(APPEND files test/${dir}/test_${name}.cpp)
+    endforeach()
+    catkin_add_gtest(unit_${layer} ${files})
+    target_link_libraries(unit_${layer} handeye_ata_${layer} GTest::gtest_main)
+    target_compile_definitions(unit_${layer} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
   # The projection formula against OpenCV's projectPoints, the stereo extrinsic from a rectification against
   # OpenCV's stereoRectify.
-  foreach(t test_projection test_rectification)
-    catkin_add_gtest(${t} test/core/${t}.cpp)
-    target_link_libraries(${t} handeye_ata_core ${OpenCV_LIBS} GTest::gtest_main)
-    target_include_directories(${t} PRIVATE ${OpenCV_INCLUDE_DIRS})
-  endforeach()
+  target_link_libraries(unit_core ${OpenCV_LIBS})
+  target_include_directories(unit_core PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(unit_ros PRIVATE MAKE_TEST_BAG_BIN="$<TARGET_FILE:make_test_bag>")
 
   # Every solver against OpenCV's calibrateHandEye on the same data (OpenCV through the benchmark library).
-  catkin_add_gtest(test_solvers_opencv test/core/test_solvers_opencv.cpp)
-  target_link_libraries(test_solvers_opencv handeye_ata_bench GTest::gtest_main)
+  catkin_add_gtest(unit_bench test/core/test_solvers_opencv.cpp)
+  target_link_libraries(unit_bench handeye_ata_bench GTest::gtest_main)
 
   # The command-line tools, run as the user runs them.
-  catkin_add_gtest(test_tools test/core/test_tools.cpp)
-  target_link_libraries(test_tools handeye_ata_io GTest::gtest_main)
-  target_compile_definitions(test_tools PRIVATE HANDEYE_CALIBRATE_BIN="$<TARGET_FILE:handeye_calibrate>"
-    HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>" HANDEYE_TIME_OFFSET_BIN="$<TARGET_FILE:handeye_time_offset>"
-    TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  add_dependencies(test_tools handeye_calibrate handeye_synth handeye_time_offset)
-  catkin_add_gtest(test_detection_tools test/detection/test_detection_tools.cpp)
-  target_link_libraries(test_detection_tools handeye_ata_detection handeye_ata_io GTest::gtest_main)
-  target_compile_definitions(test_detection_tools PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  catkin_add_gtest(tools_test test/core/test_tools.cpp test/detection/test_detection_tools.cpp)
+  target_link_libraries(tools_test handeye_ata_detection handeye_ata_io GTest::gtest_main)
+  target_compile_definitions(tools_test PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    HANDEYE_CALIBRATE_BIN="$<TARGET_FILE:handeye_calibrate>" HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>"
+    HANDEYE_TIME_OFFSET_BIN="$<TARGET_FILE:handeye_time_offset>" TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
     DETECT_TARGET_BIN="$<TARGET_FILE:detect_target>" MAKE_TARGET_BIN="$<TARGET_FILE:make_target>"
     RENDER_TARGET_BIN="$<TARGET_FILE:render_target>")
-  add_dependencies(test_detection_tools detect_target make_target render_target)
+  add_dependencies(tools_test handeye_calibrate handeye_synth handeye_time_offset detect_target make_target
+    render_target)
   # The offline tools under hostile input: mutated samples, settings, command lines, cameras, targets and images,
   # fixed seeds, a few hundred cases of each kind (`make fuzz` runs a longer campaign).
   add_test(NAME fuzz_tools COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz/fuzz_tools.py
@@ -241,8 +226,7 @@ if(CATKIN_ENABLE_TESTING)
   add_executable(make_test_bag test/ros/make_test_bag.cpp)
   target_link_libraries(make_test_bag handeye_ata_ros Boost::program_options)
   add_dependencies(tests make_test_bag)
-  target_compile_definitions(test_bag_collection PRIVATE MAKE_TEST_BAG_BIN="$<TARGET_FILE:make_test_bag>")
-  add_dependencies(test_bag_collection make_test_bag)
+  add_dependencies(unit_ros make_test_bag)
 
   # rostests: the nodes under a real master.
   add_rostest_gtest(test_target_detector_node test/ros/target_detector.test test/ros/test_target_detector_node.cpp)

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 
 #include "handeye_ata/core/error.h"
@@ -199,8 +200,11 @@ TEST_F(SampleStoreTest, ResumingACorruptOrMismatchedFileStartsEmptyAndKeepsTheFi
 }
 
 TEST(SessionPath, DefaultsUnderRosHomeAndExpandsTilde) {
+  // Restored at the end: the other tests of this binary run in the same environment.
   const char* old_home = std::getenv("HOME");
   const std::string home = old_home ? old_home : "";
+  const char* old_ros_home = std::getenv("ROS_HOME");
+  const std::optional<std::string> ros_home = old_ros_home ? std::optional<std::string>(old_ros_home) : std::nullopt;
   setenv("HOME", "/home/someone", 1);
   unsetenv("ROS_HOME");
   EXPECT_EQ(sessionPath("", "samples.yaml"), "/home/someone/.ros/handeye_ata/samples.yaml");
@@ -209,6 +213,7 @@ TEST(SessionPath, DefaultsUnderRosHomeAndExpandsTilde) {
   setenv("ROS_HOME", "/data/ros", 1);
   EXPECT_EQ(sessionPath("", "result.yaml"), "/data/ros/handeye_ata/result.yaml");
   unsetenv("ROS_HOME");
+  if (ros_home) setenv("ROS_HOME", ros_home->c_str(), 1);
   setenv("HOME", home.c_str(), 1);
 }
 
