@@ -13,6 +13,7 @@ What every case must show:
 
 Run by ctest (a few hundred cases of each kind); `make fuzz` runs thousands (FUZZ_CASES, FUZZ_SEED)."""
 import argparse
+import concurrent.futures
 import math
 import os
 import random
@@ -374,10 +375,10 @@ def semantic_samples(text, rng):
     return yaml.safe_dump(doc, default_flow_style=None, width=10 ** 6)
 
 
-def special_file(work, rng):
+def special_file(folder, rng):
     """A path that is not a small regular file: a named pipe, a device, a directory, a missing file, a huge file."""
     kind = rng.choice(['fifo', 'zero', 'dir', 'missing', 'empty', 'big', 'binary'])
-    path = os.path.join(work, 'special_' + kind)
+    path = os.path.join(folder, 'special_' + kind)
     if kind == 'fifo':
         if not os.path.exists(path):
             os.mkfifo(path)
@@ -452,7 +453,7 @@ class Fuzzer(object):
     def input_file(self, case_dir, name, base, rng):
         """A mutated copy of `base`, or now and then a special file."""
         if rng.random() < 0.08:
-            return special_file(self.work, rng)
+            return special_file(case_dir, rng)  # in the case's own folder: cases run at once
         with open(base) as f:
             text = f.read()
         return self.write(case_dir, name, mutate_text(text, rng))
@@ -543,7 +544,7 @@ class Fuzzer(object):
 
     def mutated_image(self, case_dir, image, rng):
         if rng.random() < 0.15:
-            return special_file(self.work, rng)
+            return special_file(case_dir, rng)  # in the case's own folder: cases run at once
         with open(image, 'rb') as f:
             data = bytearray(f.read())
         kind = rng.choice(['dims', 'dims', 'truncate', 'flip', 'junk'])
@@ -578,31 +579,40 @@ class Fuzzer(object):
             return 'error'
         return judge(run, on_success, names)
 
+    def run_case(self, kind, seed, i):
+        """One case: its outcome ('ok', 'error') or a Failure's report."""
+        rng = random.Random('%d/%s/%d' % (seed, kind, i))
+        case_dir = os.path.join(self.work, '%s_%d' % (kind, i))
+        os.makedirs(case_dir)
+        made = getattr(self, 'case_' + kind)(rng, case_dir)
+        run = Run(made[0], self.args.timeout)
+        try:
+            if kind == 'detect':
+                result = self.judge_detect(run, made[1], made[2], made[3])
+            else:
+                result = judge(run, made[1], made[2])
+            shutil.rmtree(case_dir, ignore_errors=True)
+            return result, None
+        except Failure as e:
+            kept = os.path.join(self.args.keep_dir, '%s_%d' % (kind, i)) if self.args.keep_dir else case_dir
+            if self.args.keep_dir:
+                shutil.rmtree(kept, ignore_errors=True)
+                shutil.copytree(case_dir, kept)
+            return 'fail', ('%s case %d: %s\n    command: %s\n    stderr: %s\n    inputs kept in %s' %
+                            (kind, i, e, ' '.join(run.cmd), run.err.strip()[:400], kept))
+
     def run_kind(self, kind, cases):
+        # Each case draws from its own seed, so running them on several workers changes nothing but the time; the
+        # failures are reported in case order.
         seed = self.args.seed * 7919 + sum(ord(c) for c in kind)
         t0 = time.time()
         outcome = {'ok': 0, 'error': 0, 'fail': 0}
-        for i in range(cases):
-            rng = random.Random('%d/%s/%d' % (seed, kind, i))
-            case_dir = os.path.join(self.work, '%s_%d' % (kind, i))
-            os.makedirs(case_dir)
-            made = getattr(self, 'case_' + kind)(rng, case_dir)
-            run = Run(made[0], self.args.timeout)
-            try:
-                if kind == 'detect':
-                    result = self.judge_detect(run, made[1], made[2], made[3])
-                else:
-                    result = judge(run, made[1], made[2])
-                outcome[result] += 1
-                shutil.rmtree(case_dir, ignore_errors=True)
-            except Failure as e:
-                outcome['fail'] += 1
-                kept = os.path.join(self.args.keep_dir, '%s_%d' % (kind, i)) if self.args.keep_dir else case_dir
-                if self.args.keep_dir:
-                    shutil.rmtree(kept, ignore_errors=True)
-                    shutil.copytree(case_dir, kept)
-                self.failures.append('%s case %d: %s\n    command: %s\n    stderr: %s\n    inputs kept in %s' %
-                                     (kind, i, e, ' '.join(run.cmd), run.err.strip()[:400], kept))
+        with concurrent.futures.ThreadPoolExecutor(max_workers=self.args.jobs) as pool:
+            results = list(pool.map(lambda i: self.run_case(kind, seed, i), range(cases)))
+        for result, failure in results:
+            outcome[result] += 1
+            if failure:
+                self.failures.append(failure)
         self.counts[kind] = outcome
         self.seconds[kind] = time.time() - t0
 
@@ -620,7 +630,11 @@ def main():
     ap.add_argument('--kinds', default='samples,config,cli,synth,detect', help='comma-separated kinds')
     ap.add_argument('--timeout', type=float, default=60.0, help='time limit of one run, s (default 60)')
     ap.add_argument('--keep-dir', help='copy the inputs of failing cases here')
+    ap.add_argument('--jobs', type=int, default=os.cpu_count() or 1,
+                    help='cases run at once (default: the number of processors); the results do not depend on it')
     args = ap.parse_args()
+    if args.jobs < 1:
+        ap.error('--jobs must be at least 1')
     for d in (args.bin_dir, args.package_dir):
         if not os.path.isdir(d):
             ap.error('%s: not a directory' % d)
