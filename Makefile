@@ -1,14 +1,17 @@
 # handeye_ata: the two commands of the README, and their parts.
 #   make demo   install system packages, build the private workspace .ws/, run the demo
 #   make test   install, build, run every test; exits non-zero when any test fails
+#   make test-fast  the unit tests only, one gtest binary per layer (LAYER=core|solvers|pipeline|io|detection|ros|bench
+#               for one), without the tools, the fuzzing, the rostests and the Python tests
 #   make demo-auto  the simulated ECM driven through the next-best poses by auto_collect
 #   make bench  (see docs/benchmarks.md); make bench-guided: guided vs random vs easy_handeye's poses
 #   make bench-detection  target detection time per image (README, "Target detection")
 #   make bench-time-offset  the camera-robot time offset on simulated bags (docs/benchmarks.md)
 #   make screenshot  the README's rviz and rqt_handeye screenshots from the demo's bag and result (after make demo)
 #   make bench-scale time and memory against the number of samples; make fuzz  a long fuzzing campaign
-#   make lint   flake8 on the Python (settings in .flake8) and clang-format on the C++ (.clang-format);
-#               make lint-python and make lint-cpp are its halves; make format rewrites the C++ in place
+#   make lint   flake8 on the Python (settings in .flake8), clang-format on the C++ (.clang-format) and the functions'
+#               length and cyclomatic complexity (scripts/check_complexity, allow list .complexity-allow);
+#               make lint-python, make lint-cpp and make lint-complexity are its parts; make format rewrites the C++
 SHELL := /bin/bash
 # Debian's python3 (where rospy lives) must win over any other python3 on PATH.
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
@@ -17,7 +20,7 @@ WS := $(ROOT)/.ws
 JOBS ?= 2
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps link-src build test demo demo-auto bench-guided bench bench-node bench-images bench-detection bench-scale \
+.PHONY: all deps link-src build test test-fast lint-complexity demo demo-auto bench-guided bench bench-node bench-images bench-detection bench-scale \
   bench-time-offset fuzz screenshot lint lint-python lint-cpp format clean
 
 all: build
@@ -44,8 +47,19 @@ build: deps link-src
 test: build
 	cd $(WS) && catkin_make --force-cmake $(CATKIN_ARGS) -j$(JOBS) tests
 	rm -rf $(WS)/build/test_results/handeye_ata
-	cd $(WS)/build && ctest --output-on-failure
+	cd $(WS)/build && ctest -j$(JOBS) --output-on-failure
 	cd $(WS) && catkin_test_results build/test_results
+
+# The unit tests of one layer (LAYER=...) or of every layer: builds only their binaries (and the libraries they
+# link), then runs them.
+UNIT_LAYERS := core solvers pipeline io detection ros bench
+LAYER ?=
+test-fast: deps link-src
+	@if [ -n "$(LAYER)" ] && ! echo " $(UNIT_LAYERS) " | grep -q " $(LAYER) "; then \
+	  echo "make test-fast: LAYER must be one of: $(UNIT_LAYERS)"; exit 2; fi
+	cd $(WS) && catkin_make $(CATKIN_ARGS) -j$(JOBS) $(addprefix unit_,$(or $(LAYER),$(UNIT_LAYERS)))
+	@status=0; for layer in $(or $(LAYER),$(UNIT_LAYERS)); do \
+	  echo "== unit_$$layer"; $(WS)/devel/lib/handeye_ata/unit_$$layer --gtest_brief=1 || status=1; done; exit $$status
 
 demo: build
 	$(ROOT)/scripts/demo.sh
@@ -131,7 +145,22 @@ lint-cpp: deps
 format: deps
 	cd $(ROOT) && clang-format -i $(CPP_FILES)
 
-lint: lint-python lint-cpp
+# lizard (PyPI; Debian does not package it) measures the functions; it lives in a virtual environment of the
+# workspace, installed once.
+LINT_VENV := $(WS)/lint-venv
+LIZARD_VERSION := 1.26.2
+$(LINT_VENV)/lizard-$(LIZARD_VERSION):
+	rm -rf $(LINT_VENV)
+	/usr/bin/python3 -m venv $(LINT_VENV)
+	$(LINT_VENV)/bin/pip install --quiet --disable-pip-version-check lizard==$(LIZARD_VERSION)
+	touch $@
+
+# No function over about 100 lines or cyclomatic complexity 25 in src/ and scripts/, except the tables of the allow
+# list (one row per setting).
+lint-complexity: deps $(LINT_VENV)/lizard-$(LIZARD_VERSION)
+	cd $(ROOT) && $(LINT_VENV)/bin/python scripts/check_complexity
+
+lint: lint-python lint-cpp lint-complexity
 
 clean:
 	rm -rf $(WS)

@@ -38,6 +38,8 @@ PACKAGES=(
   python3-numpy python3-yaml python3-opencv python3-matplotlib
   # the Python package's unit tests (make test) and the lint of the Python and C++ (make lint)
   python3-pytest flake8 clang-format
+  # make lint's complexity check installs lizard from PyPI into a virtual environment of the workspace
+  python3-venv
   # headless rviz smoke test
   xvfb
   # end to end: the rviz smoke test's screenshot (ImageMagick's `import -window root`)
