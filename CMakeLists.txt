@@ -161,6 +161,9 @@ catkin_install_python(PROGRAMS scripts/handeye_client scripts/simulate_bag scrip
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
+  # Test code is compiled at -O1: it calls the libraries (built as configured) and runs little arithmetic of its
+  # own, and -O3's inlining of its Eigen and gtest templates costs a fifth of the test build for nothing.
+  set(HANDEYE_TEST_COMPILE_OPTIONS -O1)
 
   # The layer order itself, and that its check catches a violation (a fixture tree with core including the
   # pipeline, written at configure time).
@@ -194,6 +197,7 @@ if(CATKIN_ENABLE_TESTING)
       list(APPEND files test/${dir}/test_${name}.cpp)
     endforeach()
     catkin_add_gtest(unit_${layer} ${files})
+    target_compile_options(unit_${layer} PRIVATE ${HANDEYE_TEST_COMPILE_OPTIONS})
     target_link_libraries(unit_${layer} handeye_ata_${layer} GTest::gtest_main)
     target_compile_definitions(unit_${layer} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
@@ -205,10 +209,12 @@ if(CATKIN_ENABLE_TESTING)
 
   # Every solver against OpenCV's calibrateHandEye on the same data (OpenCV through the benchmark library).
   catkin_add_gtest(unit_bench test/core/test_solvers_opencv.cpp)
+  target_compile_options(unit_bench PRIVATE ${HANDEYE_TEST_COMPILE_OPTIONS})
   target_link_libraries(unit_bench handeye_ata_bench GTest::gtest_main)
 
   # The command-line tools, run as the user runs them.
   catkin_add_gtest(tools_test test/core/test_tools.cpp test/detection/test_detection_tools.cpp)
+  target_compile_options(tools_test PRIVATE ${HANDEYE_TEST_COMPILE_OPTIONS})
   target_link_libraries(tools_test handeye_ata_detection handeye_ata_io GTest::gtest_main)
   target_compile_definitions(tools_test PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     HANDEYE_CALIBRATE_BIN="$<TARGET_FILE:handeye_calibrate>" HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>"
@@ -224,12 +230,14 @@ if(CATKIN_ENABLE_TESTING)
 
   # Writes the synthetic test bags (never committed: each test generates its own).
   add_executable(make_test_bag test/ros/make_test_bag.cpp)
+  target_compile_options(make_test_bag PRIVATE ${HANDEYE_TEST_COMPILE_OPTIONS})
   target_link_libraries(make_test_bag handeye_ata_ros Boost::program_options)
   add_dependencies(tests make_test_bag)
   add_dependencies(unit_ros make_test_bag)
 
   # rostests: the nodes under a real master.
   add_rostest_gtest(test_target_detector_node test/ros/target_detector.test test/ros/test_target_detector_node.cpp)
+  target_compile_options(test_target_detector_node PRIVATE ${HANDEYE_TEST_COMPILE_OPTIONS})
   target_link_libraries(test_target_detector_node handeye_ata_ros GTest::gtest)
   target_compile_definitions(test_target_detector_node PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_target_detector_node target_detector)

@@ -36,16 +36,18 @@ link-src:
 	@mkdir -p $(WS)/src/handeye_ata
 	@find $(WS)/src/handeye_ata -mindepth 1 -maxdepth 1 -type l -delete
 	@for f in $(ROOT)/*; do ln -s "$$f" $(WS)/src/handeye_ata/; done
+	@# catkin snapshots the tests' environment (build/catkin_generated/setup_cached.sh) when it configures, with
+	@# only the devel folders that exist then: the generated Python messages' folder must exist before the first
+	@# configure, or the rostests cannot import them.
+	@mkdir -p $(WS)/devel/lib/python3/dist-packages
 
 build: deps link-src
 	cd $(WS) && catkin_make $(CATKIN_ARGS) -j$(JOBS)
 
-# catkin_make run_tests exits 0 even when tests fail: build the tests, then gate on ctest and
-# catkin_test_results. --force-cmake: the tests' environment (build/catkin_generated/env_cached.sh) is
-# a snapshot taken at configure time, and on a fresh .ws/ that was before devel/lib/python3 existed, so the
-# rostests could not import the generated Python messages.
-test: build
-	cd $(WS) && catkin_make --force-cmake $(CATKIN_ARGS) -j$(JOBS) tests
+# catkin_make run_tests exits 0 even when tests fail: build everything and the tests in one catkin_make (one
+# configure, one make schedule), then gate on ctest (JOBS tests at once) and catkin_test_results.
+test: deps link-src
+	cd $(WS) && catkin_make $(CATKIN_ARGS) -j$(JOBS) all tests
 	rm -rf $(WS)/build/test_results/handeye_ata
 	cd $(WS)/build && ctest -j$(JOBS) --output-on-failure
 	cd $(WS) && catkin_test_results build/test_results
