@@ -6,6 +6,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/projection.h"
+#include "handeye_ata/core/rcm_chain.h"
 #include "handeye_ata/core/se3.h"
 
 namespace handeye_ata {
@@ -30,6 +31,18 @@ class Rng {
   Eigen::Isometry3d corrupt(const Eigen::Isometry3d& T, double sigma_r_rad, double sigma_t) {
     return T * makePose(normal3(sigma_r_rad), normal3(sigma_t));
   }
+  // A camera pose's noise in PnP's terms: rotation about the target's axes (sigma_normal about its z), right-
+  // multiplied; translation on the camera's axes (sigma_axial along z), added.
+  Eigen::Isometry3d corruptCamera(const Eigen::Isometry3d& T, double sigma_tilt_rad, double sigma_normal_rad,
+                                  double sigma_lateral, double sigma_axial) {
+    const Eigen::Vector3d w =
+        normal3(1.0).cwiseProduct(Eigen::Vector3d(sigma_tilt_rad, sigma_tilt_rad, sigma_normal_rad));
+    const Eigen::Vector3d t = normal3(1.0).cwiseProduct(Eigen::Vector3d(sigma_lateral, sigma_lateral, sigma_axial));
+    Eigen::Isometry3d out = T;
+    out.linear() = T.linear() * expSO3(w);
+    out.translation() += t;
+    return out;
+  }
 
  private:
   std::mt19937_64 engine_;
@@ -53,6 +66,21 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
   Eigen::Isometry3d base_T_effector0 = Eigen::Isometry3d::Identity();
   base_T_effector0.linear() = rng.randomRotation();
   base_T_effector0.translation() = Eigen::Vector3d(0.4, 0.0, 0.3) + rng.normal3(0.05);
+  RcmChain rcm;
+  if (o.remote_centre) {
+    rcm.base_T_rcm = base_T_effector0;
+    base_T_effector0 = rcm.forward(Vector4d(0.0, 0.0, o.rcm_insertion_m, 0.0));
+  }
+  // A robot pose of the motion distribution.
+  auto drawRobotPose = [&]() {
+    if (!o.remote_centre) {
+      return Eigen::Isometry3d(base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDegToRad),
+                                                           rng.normal3(o.motion_translation_m)));
+    }
+    const Eigen::Vector3d angles = rng.normal3(o.motion_rotation_deg * kDegToRad);
+    const double insertion = o.rcm_insertion_m + o.motion_translation_m * rng.normal();
+    return rcm.forward(Vector4d(angles(0), angles(1), insertion, angles(2)));
+  };
   Eigen::Isometry3d camera_T_target0 = Eigen::Isometry3d::Identity();
   camera_T_target0.linear() = expSO3(Eigen::Vector3d(M_PI, 0.0, 0.0) + rng.normal3(0.1));
   camera_T_target0.translation() = Eigen::Vector3d(0.0, 0.0, o.target_distance_m) + rng.normal3(0.01);
@@ -64,11 +92,17 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
         rng.corrupt(o.left_T_right, o.stereo_noise_rotation_deg * kDegToRad, o.stereo_noise_translation_m);
   }
   const Eigen::Isometry3d right_T_left = o.left_T_right.inverse();
+  const bool pnp_noise = o.camera_noise_axial_m || o.camera_noise_normal_deg;
+  auto noisyCamera = [&](const Eigen::Isometry3d& T) {
+    const double tilt = o.camera_noise_rotation_deg * kDegToRad, lateral = o.camera_noise_translation_m;
+    if (!pnp_noise) return rng.corrupt(T, tilt, lateral);
+    return rng.corruptCamera(T, tilt, o.camera_noise_normal_deg.value_or(o.camera_noise_rotation_deg) * kDegToRad,
+                             lateral, o.camera_noise_axial_m.value_or(lateral));
+  };
   for (int i = 0; i < o.num_poses; ++i) {
     Sample truth;
     truth.stamp = static_cast<double>(i);
-    truth.base_T_effector = base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDegToRad),
-                                                        rng.normal3(o.motion_translation_m));
+    truth.base_T_effector = drawRobotPose();
     // Eq. 25 (written for both setups through anchor_T_parent).
     truth.camera_T_target =
         d.parent_T_camera.inverse() * anchorTParent(o.setup, truth.base_T_effector).inverse() * d.anchor_T_target;
@@ -77,12 +111,8 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
     Sample noisy = truth;
     noisy.base_T_effector =
         rng.corrupt(truth.base_T_effector, o.robot_noise_rotation_deg * kDegToRad, o.robot_noise_translation_m);
-    noisy.camera_T_target =
-        rng.corrupt(truth.camera_T_target, o.camera_noise_rotation_deg * kDegToRad, o.camera_noise_translation_m);
-    if (o.stereo) {
-      noisy.camera_right_T_target = rng.corrupt(*truth.camera_right_T_target, o.camera_noise_rotation_deg * kDegToRad,
-                                                o.camera_noise_translation_m);
-    }
+    noisy.camera_T_target = noisyCamera(truth.camera_T_target);
+    if (o.stereo) noisy.camera_right_T_target = noisyCamera(*truth.camera_right_T_target);
     d.truth.push_back(truth);
     d.samples.samples.push_back(noisy);
   }
@@ -93,8 +123,7 @@ SyntheticData generateSynthetic(const SyntheticOptions& o) {
     const int pick = k + static_cast<int>(rng.uniform(0.0, 1.0) * (o.num_poses - k)) % (o.num_poses - k);
     std::swap(order[k], order[pick]);
     const int i = order[k];
-    d.samples.samples[i].base_T_effector = base_T_effector0 * makePose(rng.normal3(o.motion_rotation_deg * kDegToRad),
-                                                                       rng.normal3(o.motion_translation_m));
+    d.samples.samples[i].base_T_effector = drawRobotPose();
     d.corrupted.push_back(i);
   }
   std::sort(d.corrupted.begin(), d.corrupted.end());

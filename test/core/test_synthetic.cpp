@@ -75,3 +75,63 @@ TEST(Synthetic, MotionRangeControlsThePoseSpread) {
   const double per_axis = std::sqrt(sum / (3.0 * poses.size())) * 180.0 / M_PI;
   EXPECT_NEAR(per_axis, 3.0, 0.2);
 }
+
+TEST(Synthetic, PnpCameraNoiseHasItsSpreadOnTheCameraAndTargetAxes) {
+  // Translation noise on the camera's axes, 4 times along the optical axis; rotation noise about the target's
+  // axes, a third about its normal.
+  SyntheticOptions o;
+  o.num_poses = 4000;
+  o.camera_noise_rotation_deg = 0.3;
+  o.camera_noise_normal_deg = 0.1;
+  o.camera_noise_translation_m = 0.0002;
+  o.camera_noise_axial_m = 0.0008;
+  const SyntheticData d = generateSynthetic(o);
+  Eigen::Vector3d w2 = Eigen::Vector3d::Zero(), t2 = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < d.truth.size(); ++i) {
+    const Eigen::Isometry3d& truth = d.truth[i].camera_T_target;
+    const Eigen::Isometry3d& noisy = d.samples.samples[i].camera_T_target;
+    w2 += logSO3(truth.linear().transpose() * noisy.linear()).cwiseAbs2();
+    t2 += (noisy.translation() - truth.translation()).cwiseAbs2();
+  }
+  const double n = static_cast<double>(d.truth.size());
+  const Eigen::Vector3d w = (w2 / n).cwiseSqrt() / kDegToRad, t = (t2 / n).cwiseSqrt();
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(w(k), 0.3, 0.05 * 0.3);
+    EXPECT_NEAR(t(k), 0.0002, 0.05 * 0.0002);
+  }
+  EXPECT_NEAR(w(2), 0.1, 0.05 * 0.1);
+  EXPECT_NEAR(t(2), 0.0008, 0.05 * 0.0008);
+}
+
+TEST(Synthetic, RemoteCentrePosesPivotAboutOnePoint) {
+  // Every shaft (the effector's z axis through its origin) passes through the remote centre, insertion behind
+  // the effector; a wrong sample's robot pose is another draw of the same motions.
+  SyntheticOptions o;
+  o.num_poses = 20;
+  o.remote_centre = true;
+  o.rcm_insertion_m = 0.12;
+  o.motion_rotation_deg = 15.0;
+  o.motion_translation_m = 0.02;
+  o.corrupted = 3;
+  const SyntheticData d = generateSynthetic(o);
+  // The centre from the first two shafts: the point of the first at the distance where they meet.
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& s : d.truth) poses.push_back(s.base_T_effector);
+  for (int i : d.corrupted) poses.push_back(d.samples.samples[static_cast<size_t>(i)].base_T_effector);
+  const auto axis = [](const Eigen::Isometry3d& T) { return Eigen::Vector3d(T.linear().col(2)); };
+  const Eigen::Vector3d p0 = poses[0].translation(), p1 = poses[1].translation(), u = axis(poses[0]),
+                        v = axis(poses[1]);
+  // Closest points of the two lines p0 + a u and p1 + b v.
+  const Eigen::Vector3d w0 = p0 - p1;
+  const double b = u.dot(v), den = 1.0 - b * b;
+  const double a = (b * v.dot(w0) - u.dot(w0)) / den;
+  const Eigen::Vector3d centre = p0 + a * u;
+  double spread = 0.0, insertion = 0.0;
+  for (const auto& T : poses) {
+    const Eigen::Vector3d to_centre = centre - T.translation();
+    spread = std::max(spread, (to_centre - to_centre.dot(axis(T)) * axis(T)).norm());
+    insertion += -to_centre.dot(axis(T)) / poses.size();
+  }
+  EXPECT_LT(spread, 1e-9);
+  EXPECT_NEAR(insertion, 0.12, 3.0 * 0.02 / std::sqrt(static_cast<double>(poses.size())));
+}

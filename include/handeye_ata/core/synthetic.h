@@ -6,6 +6,10 @@
 // Eq. 25, camera_T_target = parent_T_camera^-1 anchor_T_parent^-1 anchor_T_target. Noise is then
 // right-multiplied by Eq. 26, T * [rodrigues(sigma_r v_r), sigma_t v_t], independently on the robot
 // poses, the camera poses, the right camera poses and the stereo extrinsic.
+//
+// Two options model set-ups the protocol does not: robot poses pivoting about a remote centre of motion (an
+// endoscope holder, rcm_chain.h's simple convention), and camera noise as a PnP pose has it, unequal along the
+// optical axis and across it, about the target's normal and about its in-plane axes.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -26,6 +30,12 @@ struct SyntheticOptions {
   double robot_noise_translation_m = 0.0;
   double camera_noise_rotation_deg = 0.0;
   double camera_noise_translation_m = 0.0;
+  // Camera noise in PnP's terms, when either is set: the translation noise is drawn on the camera's axes, with
+  // this sigma along the optical axis (z) and camera_noise_translation_m across it; the rotation noise about the
+  // target's normal (its z axis) has this sigma and camera_noise_rotation_deg about the two in-plane axes (still
+  // right-multiplied, on the target's axes). Unset: Eq. 26 as it is, isotropic.
+  std::optional<double> camera_noise_axial_m;
+  std::optional<double> camera_noise_normal_deg;
   bool stereo = false;
   Eigen::Isometry3d left_T_right = Eigen::Isometry3d(Eigen::Translation3d(0.005, 0.0, 0.0));  // 5 mm baseline
   double stereo_noise_rotation_deg = 0.0;
@@ -33,6 +43,11 @@ struct SyntheticOptions {
   // Ground truth; drawn from the seed when unset (a rotation of up to 180 deg, translation ~ N(0, 0.1 m)).
   std::optional<Eigen::Isometry3d> parent_T_camera;
   double target_distance_m = 0.2;  // camera-to-target distance at the nominal pose
+  // Robot poses pivoting about a remote centre (an endoscope holder): base_T_effector = base_T_rcm Rx(yaw)
+  // Ry(pitch) Tz(insertion) Rz(roll), yaw, pitch and roll ~ N(0, motion_rotation_deg), insertion ~
+  // rcm_insertion_m + N(0, motion_translation_m); base_T_rcm is drawn from the seed. Else the free motions above.
+  bool remote_centre = false;
+  double rcm_insertion_m = 0.1;
   // Outliers: this many samples (chosen by the seed) get a wrong robot pose, another draw of the same
   // motion distribution (as when a robot pose is paired with the wrong image).
   int corrupted = 0;
