@@ -118,7 +118,7 @@ add_dependencies(handeye_ata_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_
 # OpenCV's calibrateHandEye is the benchmark's comparison; it is never linked into the solvers.
 add_library(handeye_ata_bench
   src/bench/datasets.cpp src/bench/opencv_handeye.cpp src/bench/stats.cpp src/bench/harness.cpp
-  src/bench/synthetic_bench.cpp src/bench/unknown_noise_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp
+  src/bench/synthetic_bench.cpp src/bench/unknown_noise_bench.cpp src/bench/noise_model_bench.cpp src/bench/speed_bench.cpp src/bench/real_bench.cpp
   src/bench/samples_bench.cpp src/bench/guided_bench.cpp src/bench/time_offset_bench.cpp)
 target_include_directories(handeye_ata_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(handeye_ata_bench PUBLIC handeye_ata_io ${OpenCV_LIBS})

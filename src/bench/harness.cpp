@@ -1,6 +1,7 @@
 #include "handeye_ata/bench/harness.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 
 #include "handeye_ata/bench/opencv_handeye.h"
@@ -152,6 +153,21 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
   }
   return out;
 }
+
+double LogRange::draw(std::mt19937_64& rng) const {
+  return std::exp(std::uniform_real_distribution<double>(std::log(lo), std::log(hi))(rng));
+}
+
+void Coverage::add(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const Matrix6d& covariance) {
+  Vector6d d;
+  d << logSO3(estimate.linear() * truth.linear().transpose()), estimate.translation() - truth.translation();
+  for (int k = 0; k < 6; ++k) sum[static_cast<size_t>(k)] += d(k) * d(k) / covariance(k, k);
+  ++count;
+}
+
+double Coverage::axis(int k) const { return count ? std::sqrt(sum[static_cast<size_t>(k)] / count) : NAN; }
+double Coverage::rotation() const { return count ? std::sqrt((sum[0] + sum[1] + sum[2]) / (3.0 * count)) : NAN; }
+double Coverage::translation() const { return count ? std::sqrt((sum[3] + sum[4] + sum[5]) / (3.0 * count)) : NAN; }
 
 void printMedianTable(FILE* md, const std::string& caption, const std::vector<std::string>& columns,
                       const std::vector<Config>& configs, std::map<std::string, std::vector<MedianCell>>& rows,

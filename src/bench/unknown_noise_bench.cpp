@@ -25,12 +25,9 @@ struct Scenario {
 };
 
 // The ranges of the draw (log-uniform, per trial and per kind), degrees and metres.
-struct Range {
-  double lo, hi;
-};
-const Range kRobotRotation{0.02, 0.5}, kRobotTranslation{0.00005, 0.002};
-const Range kCameraRotation{0.05, 0.5}, kCameraTranslation{0.0001, 0.003};
-const Range kStereoRotation{0.01, 0.1}, kStereoTranslation{0.00002, 0.0002};
+const LogRange kRobotRotation{0.02, 0.5}, kRobotTranslation{0.00005, 0.002};
+const LogRange kCameraRotation{0.05, 0.5}, kCameraTranslation{0.0001, 0.003};
+const LogRange kStereoRotation{0.01, 0.1}, kStereoTranslation{0.00002, 0.0002};
 
 std::vector<Scenario> scenarios() {
   std::vector<Scenario> out;
@@ -67,10 +64,6 @@ std::vector<Scenario> scenarios() {
   return out;
 }
 
-double logUniform(std::mt19937_64& rng, const Range& r) {
-  return std::exp(std::uniform_real_distribution<double>(std::log(r.lo), std::log(r.hi))(rng));
-}
-
 std::vector<Config> configsOf(bool stereo) {
   std::vector<Config> c = {ours("ata", stereo, Refinement::Pose, Sigmas::Auto), ours("ata", stereo, Refinement::None),
                            ours("ata", stereo, Refinement::Pose, Sigmas::DefaultsFixed)};
@@ -82,23 +75,6 @@ std::vector<Config> configsOf(bool stereo) {
 struct Column {
   std::vector<double> rot, trans;
   int failures = 0;
-};
-
-// Observed error against the claimed 1-sigma, axis by axis on the parent frame: RMS of error / sigma.
-struct Coverage {
-  double sum_r = 0.0, sum_t = 0.0;
-  int count = 0;
-  void add(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const Matrix6d& covariance) {
-    Vector6d d;
-    d << logSO3(estimate.linear() * truth.linear().transpose()), estimate.translation() - truth.translation();
-    for (int k = 0; k < 3; ++k) {
-      sum_r += d(k) * d(k) / covariance(k, k);
-      sum_t += d(3 + k) * d(3 + k) / covariance(3 + k, 3 + k);
-    }
-    ++count;
-  }
-  double rotation() const { return count ? std::sqrt(sum_r / (3.0 * count)) : NAN; }
-  double translation() const { return count ? std::sqrt(sum_t / (3.0 * count)) : NAN; }
 };
 
 std::string sigmaCell(double truth, double estimate, const GroupEstimate& g, double scale) {
@@ -149,13 +125,13 @@ void runUnknownNoiseSection(const BenchArgs& args) {
     for (int t = 0; t < args.trials; ++t) {
       SyntheticOptions o = sc.base;
       o.seed = 5000000ull * scenario_index + t + 1;
-      o.robot_noise_rotation_deg = logUniform(draw, kRobotRotation);
-      o.robot_noise_translation_m = logUniform(draw, kRobotTranslation);
-      o.camera_noise_rotation_deg = logUniform(draw, kCameraRotation);
-      o.camera_noise_translation_m = logUniform(draw, kCameraTranslation);
+      o.robot_noise_rotation_deg = kRobotRotation.draw(draw);
+      o.robot_noise_translation_m = kRobotTranslation.draw(draw);
+      o.camera_noise_rotation_deg = kCameraRotation.draw(draw);
+      o.camera_noise_translation_m = kCameraTranslation.draw(draw);
       if (stereo) {
-        o.stereo_noise_rotation_deg = logUniform(draw, kStereoRotation);
-        o.stereo_noise_translation_m = logUniform(draw, kStereoTranslation);
+        o.stereo_noise_rotation_deg = kStereoRotation.draw(draw);
+        o.stereo_noise_translation_m = kStereoTranslation.draw(draw);
       }
       const SyntheticData d = generateSynthetic(o);
       const NoiseSigmas truth = trueSigmas(o);

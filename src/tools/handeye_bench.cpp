@@ -45,7 +45,7 @@ int run(int argc, char** argv) {
   desc.add_options()
     ("help,h", "print this help and exit")
     ("sections", po::value(&sections)->default_value(sections),
-     "comma-separated: synthetic, unknown_noise, speed, real, samples, time_offset")
+     "comma-separated: synthetic, unknown_noise, known_noise, pnp_noise, speed, real, samples, time_offset")
     ("samples", po::value(&args.samples_files),
      "samples section: a samples file with corners and a camera model (repeatable), e.g. from detect_target --poses")
     ("out-dir", po::value(&args.out_dir)->default_value(args.out_dir), "where the CSV and Markdown files go")
@@ -86,6 +86,10 @@ int run(int argc, char** argv) {
         bench::runSyntheticSection(args);
       } else if (s == "unknown_noise") {
         bench::runUnknownNoiseSection(args);
+      } else if (s == "known_noise") {
+        bench::runKnownNoiseSection(args);
+      } else if (s == "pnp_noise") {
+        bench::runPnpNoiseSection(args);
       } else if (s == "speed") {
         bench::runSpeedSection(args);
       } else if (s == "real") {
@@ -95,8 +99,9 @@ int run(int argc, char** argv) {
       } else if (s == "time_offset") {
         bench::runTimeOffsetSection(args);
       } else {
-        throw HandEyeError("unknown section '" + s +
-                           "' (expected synthetic, unknown_noise, speed, real, samples or time_offset)");
+        throw HandEyeError(
+            "unknown section '" + s +
+            "' (expected synthetic, unknown_noise, known_noise, pnp_noise, speed, real, samples or time_offset)");
       }
     }
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -64,6 +66,23 @@ NoiseSigmas trueSigmas(const SyntheticOptions& o);
 /// The samples listed, as a set of their own (same setup, frames, extrinsic, camera model).
 SampleSet subset(const SampleSet& set, const std::vector<int>& indices);
 
+/// A noise level nobody tells the tool: drawn log-uniform in [lo, hi] per trial.
+struct LogRange {
+  double lo = 0.0, hi = 0.0;
+  double draw(std::mt19937_64& rng) const;
+};
+
+/// Observed error against the claimed 1-sigma, axis by axis on the parent frame: per axis the RMS over trials of
+/// error / sigma (1 = the claimed sigma is right).
+struct Coverage {
+  std::array<double, 6> sum{};
+  int count = 0;
+  void add(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const Matrix6d& covariance);
+  double axis(int k) const;  // 0-2 rotation about x, y, z; 3-5 translation along x, y, z
+  double rotation() const;   // over the three rotation axes
+  double translation() const;
+};
+
 /// Arguments shared by the sections.
 struct BenchArgs {
   std::string out_dir = "docs/benchmarks";
@@ -78,6 +97,8 @@ struct BenchArgs {
 
 void runSyntheticSection(const BenchArgs& args);     // Fig. 5, Fig. 6 a-e and the target scenario
 void runUnknownNoiseSection(const BenchArgs& args);  // noise levels nobody wrote down, defaults only
+void runKnownNoiseSection(const BenchArgs& args);    // the defaults' estimated sigmas against the true ones given
+void runPnpNoiseSection(const BenchArgs& args);      // camera noise as a PnP pose has it, levels nobody wrote down
 void runSpeedSection(const BenchArgs& args);
 void runRealSection(const BenchArgs& args);
 void runSamplesSection(const BenchArgs& args);     // held-out reprojection error on --samples files
