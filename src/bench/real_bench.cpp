@@ -91,7 +91,7 @@ std::vector<Case> loadCases(const BenchArgs& args, FILE* md) {
       Case c{load(dir), CalibrationOptions(), std::nullopt, ""};  // the defaults
       if (folder == "moveit_samples") {
         // Its residuals are 0.1 deg and 4.6 mm RMS: far more translation than rotation noise for the defaults.
-        c.data_sigmas = NoiseSigmas{0.05, 0.002, 0.05, 0.003, 0.05, 0.0002};
+        c.data_sigmas = NoiseSigmas{0.05, 0.002, 0.05, 0.003, 0.05, 0.0002}.isotropicCamera();
         c.data_sigmas_note = "robot 0.05 deg / 2 mm; camera 0.05 deg / 3 mm";
       }
       cases.push_back(c);

@@ -46,10 +46,6 @@ void tangentJacobians(const pose_costs::TangentCost& cost, const std::vector<cer
   for (size_t k = 0; k < n; ++k) (*jacobians)[k] = tangent[k];
 }
 
-bool isRotation(NoiseGroup g) {
-  return g == NoiseGroup::RobotRotation || g == NoiseGroup::CameraRotation || g == NoiseGroup::StereoRotation;
-}
-
 Matrix6d poseInformation(double sigma_rotation_rad, double sigma_translation_m) {
   Eigen::Matrix<double, 6, 1> d;
   d << Eigen::Vector3d::Constant(1.0 / (sigma_rotation_rad * sigma_rotation_rad)),
@@ -135,7 +131,7 @@ InformationModel::InformationModel(DesignState state, const NextPoseOptions& opt
   for (int g = 0; g < kNoiseGroups; ++g) {
     const NoiseGroup group = static_cast<NoiseGroup>(g);
     if (group == NoiseGroup::Pixel) continue;  // no corner terms here
-    scale_[static_cast<size_t>(g)] = 1.0 / (sigmaOf(s, group) * (isRotation(group) ? kDegToRad : 1.0));
+    scale_[static_cast<size_t>(g)] = 1.0 / solverSigma(s, group);
   }
   // A sample at a candidate pose has no detector covariance yet: it is taken as the mean of the samples' own.
   int left = 0, right = 0;
@@ -172,21 +168,19 @@ Eigen::Isometry3d InformationModel::predictedCameraTTarget(const Eigen::Isometry
 }
 
 pose_costs::Whitening InformationModel::whitening(NoiseGroup rotation, NoiseGroup translation) const {
-  pose_costs::Whitening w;
-  w.scale_rotation = &scale_[static_cast<size_t>(rotation)];
-  w.scale_translation = &scale_[static_cast<size_t>(translation)];
-  w.group_rotation = rotation;
-  w.group_translation = translation;
-  return w;
+  return pose_costs::uniformWhitening(&scale_[static_cast<size_t>(rotation)], rotation,
+                                      &scale_[static_cast<size_t>(translation)], translation);
 }
 
-// As the refinement whitens a camera pose term (eiv::cameraWhitening): by its own covariance, else by the sigmas.
-pose_costs::Whitening InformationModel::cameraWhitening(const std::optional<Matrix6d>& covariance) const {
+// As the refinement whitens a camera pose term (eiv::cameraWhitening): by its own covariance, else by the sigmas in
+// PnP's terms on the axes of the (measured or predicted) pose.
+pose_costs::Whitening InformationModel::cameraWhitening(const Eigen::Isometry3d& measured,
+                                                        const std::optional<Matrix6d>& covariance) const {
   if (covariance) {
     return pose_costs::covarianceWhitening(*covariance, &scale_[static_cast<size_t>(NoiseGroup::CameraCovariance)],
                                            NoiseGroup::CameraCovariance);
   }
-  return whitening(NoiseGroup::CameraRotation, NoiseGroup::CameraTranslation);
+  return pose_costs::pnpWhitening(measured, scale_.data());
 }
 
 Eigen::MatrixXd InformationModel::information(const Sample& sample) const {
@@ -202,8 +196,8 @@ Eigen::MatrixXd InformationModel::information(const Sample& sample) const {
       sample.base_T_effector, whitening(NoiseGroup::RobotRotation, NoiseGroup::RobotTranslation)));
   tangentJacobians(*robot, {b}, &J);
   Jb.block<6, 6>(0, 0) = J[0];
-  const std::unique_ptr<pose_costs::TangentCost> left(
-      pose_costs::leftCamera(state_.setup, sample.camera_T_target, cameraWhitening(sample.camera_covariance)));
+  const std::unique_ptr<pose_costs::TangentCost> left(pose_costs::leftCamera(
+      state_.setup, sample.camera_T_target, cameraWhitening(sample.camera_T_target, sample.camera_covariance)));
   tangentJacobians(*left, {h, f, b}, &J);
   Js.block<6, 6>(6, 0) = J[0];
   Js.block<6, 6>(6, 6) = J[1];
@@ -212,8 +206,8 @@ Eigen::MatrixXd InformationModel::information(const Sample& sample) const {
     const Eigen::Isometry3d right_measured =
         sample.camera_right_T_target ? *sample.camera_right_T_target
                                      : Eigen::Isometry3d(state_.left_T_right->inverse() * sample.camera_T_target);
-    const std::unique_ptr<pose_costs::TangentCost> right(
-        pose_costs::rightCamera(state_.setup, right_measured, cameraWhitening(sample.camera_right_covariance)));
+    const std::unique_ptr<pose_costs::TangentCost> right(pose_costs::rightCamera(
+        state_.setup, right_measured, cameraWhitening(right_measured, sample.camera_right_covariance)));
     tangentJacobians(*right, {h, f, b, ceres_pose::toBlock(*state_.left_T_right)}, &J);
     Js.block<6, 6>(12, 0) = J[0];
     Js.block<6, 6>(12, 6) = J[1];

@@ -17,10 +17,6 @@ namespace {
 
 constexpr int kRowsMax = pose_costs::TangentCost::kMaxRows;
 
-bool isRotationGroup(NoiseGroup g) {
-  return g == NoiseGroup::RobotRotation || g == NoiseGroup::CameraRotation || g == NoiseGroup::StereoRotation;
-}
-
 // The estimate of a group never leaves [1e-3, 1e3] times its prior: a group whose residuals vanish (exact
 // data) keeps a usable weight.
 constexpr double kSigmaRange = 1e3;
@@ -45,14 +41,14 @@ EivProblem::EivProblem(size_t samples, bool stereo, ceres::EvaluationCallback* c
     problem_->AddParameterBlock(r.data(), 7, &manifold_);
   }
   setSigmas(NoiseSigmas());
+  for (int g = 0; g < kNoiseGroups; ++g) component_[static_cast<size_t>(g)] = g;
 }
 
 void EivProblem::setSigmas(const NoiseSigmas& sigmas) {
   sigmas_ = sigmas;
   for (int g = 0; g < kNoiseGroups; ++g) {
     const NoiseGroup group = static_cast<NoiseGroup>(g);
-    const double s = sigmaOf(sigmas, group) * (isRotationGroup(group) ? kDegToRad : 1.0);
-    scale_[static_cast<size_t>(g)] = 1.0 / s;
+    scale_[static_cast<size_t>(g)] = 1.0 / solverSigma(sigmas, group);
   }
 }
 
@@ -162,12 +158,43 @@ void EivProblem::applyStep(const vce::Step& step) {
   for (size_t i = 0; i < samples_; ++i) plus(robot_[i], step.dx[i]);
 }
 
+EivProblem::ComponentInformation EivProblem::componentInformation(const vce::Statistics& st) const {
+  // 2 F^-1 is the covariance of the variance factors; F of a component is the sum of its groups' blocks. F is
+  // regularised a little so that components the data cannot tell apart come out as huge uncertainties and
+  // strongly negative correlations instead of a failed inversion.
+  ComponentInformation info;
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    if (st.rows.empty() || st.rows[static_cast<size_t>(g)] == 0) continue;
+    const int c = component_[static_cast<size_t>(g)];
+    if (std::find(info.leaders.begin(), info.leaders.end(), c) == info.leaders.end()) info.leaders.push_back(c);
+  }
+  const int k = static_cast<int>(info.leaders.size());
+  if (st.helmert.size() == 0 || k == 0) return info;
+  auto index = [&](int g) {
+    const int c = component_[static_cast<size_t>(g)];
+    return static_cast<int>(std::find(info.leaders.begin(), info.leaders.end(), c) - info.leaders.begin());
+  };
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(k, k);
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    if (st.rows[static_cast<size_t>(g)] == 0) continue;
+    for (int h = 0; h < kNoiseGroups; ++h) {
+      if (st.rows[static_cast<size_t>(h)] == 0) continue;
+      F(index(g), index(h)) += 0.5 * (st.helmert(g, h) + st.helmert(h, g));
+    }
+  }
+  const double ridge = 1e-9 * std::max(1.0, F.diagonal().cwiseAbs().maxCoeff());
+  F.diagonal().array() += ridge;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(F);
+  const Eigen::VectorXd lambda = eig.eigenvalues().cwiseMax(ridge);
+  info.covariance = 2.0 * eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  return info;
+}
+
 NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions& options,
                                  const NoiseSigmas& prior) const {
   const NoiseEstimationOptions& o = options.noise;
   NoiseEstimate est;
   est.mode = o.mode;
-  std::vector<int> present;
   for (int g = 0; g < kNoiseGroups; ++g) {
     GroupEstimate& e = est.groups[static_cast<size_t>(g)];
     const NoiseGroup group = static_cast<NoiseGroup>(g);
@@ -177,46 +204,49 @@ NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions&
       e.present = true;
       e.residuals = st.rows[static_cast<size_t>(g)];
       e.redundancy = st.redundancy[static_cast<size_t>(g)];
-      present.push_back(g);
     }
     if (o.mode == SigmaMode::Fixed) e.note = "fixed";
   }
-  if (o.mode == SigmaMode::Fixed || st.helmert.size() == 0 || present.empty()) return est;
-
-  // 2 F^-1 is the covariance of the variance factors; the relative uncertainty of a sigma is half that of
-  // its variance. F is regularised a little so that groups the data cannot tell apart come out as huge
-  // uncertainties and strongly negative correlations instead of a failed inversion.
-  const int k = static_cast<int>(present.size());
-  Eigen::MatrixXd F(k, k);
-  for (int a = 0; a < k; ++a)
-    for (int b = 0; b < k; ++b)
-      F(a, b) = 0.5 * (st.helmert(present[a], present[b]) + st.helmert(present[b], present[a]));
-  const double ridge = 1e-9 * std::max(1.0, F.diagonal().cwiseAbs().maxCoeff());
-  F.diagonal().array() += ridge;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(F);
-  const Eigen::VectorXd lambda = eig.eigenvalues().cwiseMax(ridge);
-  const Eigen::MatrixXd Finv = eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  if (o.mode == SigmaMode::Fixed) return est;
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    const int c = component_[static_cast<size_t>(g)];
+    GroupEstimate& e = est.groups[static_cast<size_t>(g)];
+    if (c != g && e.present) e.merged_into = static_cast<NoiseGroup>(c);
+    if (e.present && !merge_note_[static_cast<size_t>(g)].empty()) e.note = merge_note_[static_cast<size_t>(g)];
+  }
+  est.notes = merge_notes_;
+  const ComponentInformation info = componentInformation(st);
+  const int k = static_cast<int>(info.leaders.size());
+  if (info.covariance.size() == 0) return est;
+  // The relative uncertainty of a sigma is half that of its variance; a merged group has its component's.
+  std::array<double, kNoiseGroups> relative{};
   for (int a = 0; a < k; ++a) {
-    GroupEstimate& e = est.groups[static_cast<size_t>(present[a])];
-    const double rel = std::sqrt(std::max(0.0, Finv(a, a)) / 2.0);
-    e.relative_uncertainty = rel > 100.0 ? std::numeric_limits<double>::infinity() : rel;
+    const double rel = std::sqrt(std::max(0.0, info.covariance(a, a))) / 2.0;
+    relative[static_cast<size_t>(info.leaders[a])] = rel > 100.0 ? std::numeric_limits<double>::infinity() : rel;
+  }
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    GroupEstimate& e = est.groups[static_cast<size_t>(g)];
+    if (!e.present) continue;
+    e.relative_uncertainty = relative[static_cast<size_t>(component_[static_cast<size_t>(g)])];
     e.determined = e.relative_uncertainty <= o.max_relative_uncertainty;
   }
   for (int a = 0; a < k; ++a) {
     for (int b = a + 1; b < k; ++b) {
-      const double rho = Finv(a, b) / std::sqrt(Finv(a, a) * Finv(b, b));
-      GroupEstimate& ea = est.groups[static_cast<size_t>(present[a])];
-      GroupEstimate& eb = est.groups[static_cast<size_t>(present[b])];
+      const Eigen::MatrixXd& C = info.covariance;
+      const double rho = C(a, b) / std::sqrt(C(a, a) * C(b, b));
+      GroupEstimate& ea = est.groups[static_cast<size_t>(info.leaders[a])];
+      GroupEstimate& eb = est.groups[static_cast<size_t>(info.leaders[b])];
       if (rho < -o.separability_correlation && (!ea.determined || !eb.determined)) {
-        est.inseparable.push_back({static_cast<NoiseGroup>(present[a]), static_cast<NoiseGroup>(present[b]), rho});
-        ea.note = "not separable from " + toString(static_cast<NoiseGroup>(present[b]));
-        eb.note = "not separable from " + toString(static_cast<NoiseGroup>(present[a]));
+        const NoiseGroup ga = static_cast<NoiseGroup>(info.leaders[a]), gb = static_cast<NoiseGroup>(info.leaders[b]);
+        est.inseparable.push_back({ga, gb, rho});
+        ea.note = "not separable from " + toString(gb);
+        eb.note = "not separable from " + toString(ga);
       }
     }
   }
-  for (int g : present) {
+  for (int g = 0; g < kNoiseGroups; ++g) {
     GroupEstimate& e = est.groups[static_cast<size_t>(g)];
-    if (!e.determined && e.note.empty()) e.note = "not determined by the data: close to the prior";
+    if (e.present && !e.determined && e.note.empty()) e.note = "not determined by the data: close to the prior";
   }
   for (const auto& pair : est.inseparable) {
     est.notes.push_back(toString(pair.a) + " and " + toString(pair.b) +
@@ -227,29 +257,149 @@ NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions&
 }
 
 double EivProblem::scoringStep(const vce::Statistics& st, const NoiseEstimationOptions& o, const NoiseSigmas& prior) {
-  // Foerstner's update of each group's variance by its residual sum of squares q over its redundancy r (both
-  // at the current sigmas), in the log-variance l = log sigma^2 with a normal prior of precision prior_dof / 2
-  // at the prior sigmas:  (r + prior_dof) dl = r log(q / r) - prior_dof (l - l_prior).
-  // Group by group it is stable where two groups are hard to tell apart (a joint Fisher scoring step with the
+  // Foerstner's update of each component's variance factor by its residual sum of squares q over its redundancy
+  // r (both at the current sigmas, summed over its groups), in the log-variance l = log sigma^2 with a normal
+  // prior of precision prior_dof / 2 at the prior sigmas:  (r + prior_dof) dl = r log(q / r) - prior_dof (l -
+  // l_prior), l - l_prior the mean over the component's rows. Every group of a component moves by the same factor.
+  // Component by component it is stable where two are hard to tell apart (a joint Fisher scoring step with the
   // Helmert matrix overshoots there), at the price of more, cheap, iterations.
   double change = 0.0;
   NoiseSigmas next = sigmas_;
-  for (int g = 0; g < kNoiseGroups; ++g) {
-    const size_t k = static_cast<size_t>(g);
-    if (st.rows[k] == 0) continue;
-    const NoiseGroup group = static_cast<NoiseGroup>(g);
-    double& sigma = sigmaOf(next, group);
-    const double sigma0 = sigmaOf(prior, group);
-    const double r = std::max(st.redundancy[k], 0.0);
-    const double ratio = r > 1e-9 ? std::max(st.sum_squares[k] / r, 1e-12) : 1.0;
-    const double dl = (r * std::log(ratio) - o.prior_dof * 2.0 * std::log(sigma / sigma0)) / (r + o.prior_dof + 1e-12);
-    const double updated = std::clamp(sigma * std::exp(0.5 * std::clamp(dl, -kMaxLogStep, kMaxLogStep)),
-                                      sigma0 / kSigmaRange, sigma0 * kSigmaRange);
-    change = std::max(change, std::abs(2.0 * std::log(updated / sigma)));
-    sigma = updated;
+  for (int c = 0; c < kNoiseGroups; ++c) {
+    double r = 0.0, q = 0.0, rows = 0.0, relative = 0.0;
+    for (int g = 0; g < kNoiseGroups; ++g) {
+      const size_t k = static_cast<size_t>(g);
+      if (component_[k] != c || st.rows[k] == 0) continue;
+      const NoiseGroup group = static_cast<NoiseGroup>(g);
+      r += std::max(st.redundancy[k], 0.0);
+      q += st.sum_squares[k];
+      rows += st.rows[k];
+      relative += st.rows[k] * std::log(sigmaOf(sigmas_, group) / sigmaOf(prior, group));
+    }
+    if (rows == 0.0) continue;
+    relative /= rows;
+    const double ratio = r > 1e-9 ? std::max(q / r, 1e-12) : 1.0;
+    const double dl = (r * std::log(ratio) - o.prior_dof * 2.0 * relative) / (r + o.prior_dof + 1e-12);
+    const double factor = std::exp(0.5 * std::clamp(dl, -kMaxLogStep, kMaxLogStep));
+    for (int g = 0; g < kNoiseGroups; ++g) {
+      if (component_[static_cast<size_t>(g)] != c || st.rows[static_cast<size_t>(g)] == 0) continue;
+      const NoiseGroup group = static_cast<NoiseGroup>(g);
+      double& sigma = sigmaOf(next, group);
+      const double sigma0 = sigmaOf(prior, group);
+      const double updated = std::clamp(sigma * factor, sigma0 / kSigmaRange, sigma0 * kSigmaRange);
+      change = std::max(change, std::abs(2.0 * std::log(updated / sigma)));
+      sigma = updated;
+    }
   }
   setSigmas(next);
   return change;
+}
+
+int EivProblem::iterateEstimate(const NoiseEstimationOptions& o, const NoiseSigmas& prior, int max_iterations,
+                                bool* converged) {
+  // Each iteration: the statistics at the current point, one Gauss-Newton step for the current weights (a
+  // solver run each time would cost more than everything else), new weights.
+  *converged = false;
+  std::array<double, kNoiseGroups> last{}, previous{};
+  int iterations = 0;
+  for (; iterations < max_iterations; ++iterations) {
+    vce::Step step;
+    vce::Statistics st = statistics(false, &step);
+    if (!st.defined) break;
+    // The residuals where the step lands: the minimum for the current weights, as the update wants them.
+    st.sum_squares = step.sum_squares;
+    const NoiseSigmas before = sigmas_;
+    const double change = scoringStep(st, o, prior);
+    // The update converges linearly where components are coupled: where a group's last two changes shrink by a
+    // steady ratio, jump to the limit of that geometric series (Aitken; the groups of a component move alike).
+    NoiseSigmas extrapolated = sigmas_;
+    for (int g = 0; g < kNoiseGroups; ++g) {
+      const NoiseGroup group = static_cast<NoiseGroup>(g);
+      previous[static_cast<size_t>(g)] = last[static_cast<size_t>(g)];
+      last[static_cast<size_t>(g)] = std::log(sigmaOf(sigmas_, group) / sigmaOf(before, group));
+      const double ratio = last[static_cast<size_t>(g)] / previous[static_cast<size_t>(g)];
+      if (iterations % 3 == 2 && std::isfinite(ratio) && ratio > 0.0 && ratio < 0.95) {
+        sigmaOf(extrapolated, group) *= std::exp(last[static_cast<size_t>(g)] * ratio / (1.0 - ratio));
+        last[static_cast<size_t>(g)] = 0.0;
+      }
+    }
+    setSigmas(extrapolated);
+    applyStep(step);
+    if (change < o.tolerance) {
+      *converged = true;
+      return iterations + 1;
+    }
+  }
+  return iterations;
+}
+
+void EivProblem::mergeComponent(NoiseGroup group, NoiseGroup into, const NoiseSigmas& prior,
+                                const vce::Statistics& st) {
+  // One variance factor from here on, at the mean (over their rows) of the two groups' factors on their priors.
+  const size_t a = static_cast<size_t>(into), b = static_cast<size_t>(group);
+  const double rows = st.rows[a] + st.rows[b];
+  const double relative = (st.rows[a] * std::log(sigmaOf(sigmas_, into) / sigmaOf(prior, into)) +
+                           st.rows[b] * std::log(sigmaOf(sigmas_, group) / sigmaOf(prior, group))) /
+                          rows;
+  NoiseSigmas next = sigmas_;
+  sigmaOf(next, into) = sigmaOf(prior, into) * std::exp(relative);
+  sigmaOf(next, group) = sigmaOf(prior, group) * std::exp(relative);
+  component_[b] = static_cast<int>(into);
+  setSigmas(next);
+}
+
+bool EivProblem::mergeInseparableCameraGroups(const RefineOptions& options, const NoiseSigmas& prior) {
+  const NoiseEstimationOptions& o = options.noise;
+  const vce::Statistics st = statistics(true);
+  if (!st.defined) return false;
+  const ComponentInformation info = componentInformation(st);
+  auto at = [&](NoiseGroup g) {
+    return static_cast<int>(std::find(info.leaders.begin(), info.leaders.end(), static_cast<int>(g)) -
+                            info.leaders.begin());
+  };
+  const std::pair<NoiseGroup, NoiseGroup> pairs[] = {
+      {NoiseGroup::CameraRotation, NoiseGroup::CameraRotationNormal},
+      {NoiseGroup::CameraTranslation, NoiseGroup::CameraTranslationAxial}};
+  bool merged = false;
+  for (const auto& [main, part] : pairs) {
+    const int a = at(main), b = at(part), k = static_cast<int>(info.leaders.size());
+    if (a >= k || b >= k || component_[static_cast<size_t>(part)] != static_cast<int>(part)) continue;
+    // Equal on their priors means v_part / p_part = v_main / p_main (v, p the variances). The difference of
+    // the two is tested, in variance and not in log-ratio: where the main group trades with another (a mono
+    // eye-in-hand camera's lateral translation with the robot's: both reach the predicted pose alike), only
+    // that difference is in the data, and it is what the limit uses. The factors are on the current sigmas,
+    // 1 at the estimate, with covariance 2 F^-1.
+    const double u_main = std::pow(sigmaOf(sigmas_, main) / sigmaOf(prior, main), 2);
+    const double u_part = std::pow(sigmaOf(sigmas_, part) / sigmaOf(prior, part), 2);
+    const Eigen::MatrixXd& C = info.covariance;
+    const double difference = u_part - u_main;
+    const double se = std::sqrt(
+        std::max(0.0, u_part * u_part * C(b, b) + u_main * u_main * C(a, a) - 2.0 * u_part * u_main * C(a, b)));
+    const double ratio = std::sqrt(u_part / u_main), z = se > 0.0 ? difference / se : 0.0;
+    // Merged only where the difference is within anisotropy_sigmas standard errors: a pair merged that is not
+    // equal biases the weights of its rows (by up to the ratio of the two), a pair kept apart that is equal only
+    // adds the noise of one more estimate.
+    if (std::abs(z) >= o.anisotropy_sigmas) {
+      merge_note_[static_cast<size_t>(part)] = "estimated apart from " + toString(main) + ": ratio " +
+                                               formatFixed(ratio, 2) + " of the prior's, " +
+                                               formatFixed(std::abs(z), 1) + " standard errors from equal";
+      continue;
+    }
+    const double known = se / (0.5 * (u_main + u_part));
+    const std::string why = known > 0.5 ? "not determined apart (the difference of their variances known to +- " +
+                                              formatFixed(100.0 * known, 0) + " %)"
+                                        : "the same within " + formatFixed(o.anisotropy_sigmas, 1) +
+                                              " standard errors (ratio " + formatFixed(ratio, 2) + " of the prior's)";
+    mergeComponent(part, main, prior, st);
+    merged = true;
+    const std::string what = main == NoiseGroup::CameraRotation
+                                 ? "camera rotation about the target's normal and about its in-plane axes"
+                                 : "camera translation along the optical axis and across it";
+    merge_note_[static_cast<size_t>(main)] = "one factor with " + toString(part) + ": " + why;
+    merge_note_[static_cast<size_t>(part)] = "merged into " + toString(main) + ": " + why;
+    merge_notes_.push_back(what + ": " + why + ", so one sigma for both (their prior ratio kept)");
+  }
+  return merged;
 }
 
 void EivProblem::solveAndEstimate(const RefineOptions& options, const NoiseSigmas& prior, RefineOutput* out) {
@@ -262,37 +412,19 @@ void EivProblem::solveAndEstimate(const RefineOptions& options, const NoiseSigma
   bool converged = !estimate;
   vce::Statistics st;
   if (estimate) {
-    // Each iteration: the statistics at the current point, one Gauss-Newton step for the current weights (a
-    // solver run each time would cost more than everything else), new weights.
-    std::array<double, kNoiseGroups> last{}, previous{};
-    for (; iterations < o.max_iterations; ++iterations) {
-      vce::Step step;
-      st = statistics(false, &step);
-      if (!st.defined) break;
-      // The residuals where the step lands: the minimum for the current weights, as the update wants them.
-      st.sum_squares = step.sum_squares;
-      const NoiseSigmas before = sigmas_;
-      const double change = scoringStep(st, o, prior);
-      // The group-by-group update converges linearly where groups are coupled: where a group's last two
-      // changes shrink by a steady ratio, jump to the limit of that geometric series (Aitken).
-      NoiseSigmas extrapolated = sigmas_;
-      for (int g = 0; g < kNoiseGroups; ++g) {
-        const NoiseGroup group = static_cast<NoiseGroup>(g);
-        previous[static_cast<size_t>(g)] = last[static_cast<size_t>(g)];
-        last[static_cast<size_t>(g)] = std::log(sigmaOf(sigmas_, group) / sigmaOf(before, group));
-        const double ratio = last[static_cast<size_t>(g)] / previous[static_cast<size_t>(g)];
-        if (iterations % 3 == 2 && std::isfinite(ratio) && ratio > 0.0 && ratio < 0.95) {
-          sigmaOf(extrapolated, group) *= std::exp(last[static_cast<size_t>(g)] * ratio / (1.0 - ratio));
-          last[static_cast<size_t>(g)] = 0.0;
-        }
-      }
-      setSigmas(extrapolated);
-      applyStep(step);
-      if (change < o.tolerance) {
-        converged = true;
-        ++iterations;
-        break;
-      }
+    // Plain camera poses start in PnP's terms, each pair merged back where the data cannot tell its halves apart;
+    // then the estimate goes on with the components left.
+    for (int g = 0; g < kNoiseGroups; ++g) component_[static_cast<size_t>(g)] = g;
+    merge_note_ = {};
+    merge_notes_.clear();
+    if (o.camera_model == CameraNoiseModel::Isotropic) {
+      component_[static_cast<size_t>(NoiseGroup::CameraRotationNormal)] = static_cast<int>(NoiseGroup::CameraRotation);
+      component_[static_cast<size_t>(NoiseGroup::CameraTranslationAxial)] =
+          static_cast<int>(NoiseGroup::CameraTranslation);
+    }
+    iterations = iterateEstimate(o, prior, o.max_iterations, &converged);
+    if (o.camera_model == CameraNoiseModel::Pnp && mergeInseparableCameraGroups(options, prior)) {
+      iterations += iterateEstimate(o, prior, std::max(1, o.max_iterations - iterations), &converged);
     }
   }
   const bool need_statistics = estimate || (options.compute_covariance && has_dof);
@@ -351,26 +483,17 @@ void checkSigma(double value, const char* name, const std::string& context) {
 }  // namespace
 
 pose_costs::Whitening groupWhitening(const EivProblem& problem, NoiseGroup rotation, NoiseGroup translation) {
-  pose_costs::Whitening w;
-  w.scale_rotation = problem.scale(rotation);
-  w.scale_translation = problem.scale(translation);
-  w.group_rotation = rotation;
-  w.group_translation = translation;
-  return w;
+  return pose_costs::uniformWhitening(problem.scale(rotation), rotation, problem.scale(translation), translation);
 }
 
 // The camera pose term of one sample: whitened by its own covariance when it has one, else by the camera sigmas.
-pose_costs::Whitening cameraWhitening(const EivProblem& problem, const std::optional<Matrix6d>& covariance) {
+pose_costs::Whitening cameraWhitening(const EivProblem& problem, const Eigen::Isometry3d& measured,
+                                      const std::optional<Matrix6d>& covariance) {
   if (covariance) {
     return pose_costs::covarianceWhitening(*covariance, problem.scale(NoiseGroup::CameraCovariance),
                                            NoiseGroup::CameraCovariance);
   }
-  pose_costs::Whitening w;
-  w.scale_rotation = problem.scale(NoiseGroup::CameraRotation);
-  w.scale_translation = problem.scale(NoiseGroup::CameraTranslation);
-  w.group_rotation = NoiseGroup::CameraRotation;
-  w.group_translation = NoiseGroup::CameraTranslation;
-  return w;
+  return pose_costs::pnpWhitening(measured, problem.scales());
 }
 
 void checkSigmas(const NoiseSigmas& s, bool stereo_prior, const std::string& context) {
@@ -378,6 +501,8 @@ void checkSigmas(const NoiseSigmas& s, bool stereo_prior, const std::string& con
   checkSigma(s.robot_translation_m, "robot_translation_m", context);
   checkSigma(s.camera_rotation_deg, "camera_rotation_deg", context);
   checkSigma(s.camera_translation_m, "camera_translation_m", context);
+  checkSigma(s.camera_rotation_normal_deg, "camera_rotation_normal_deg", context);
+  checkSigma(s.camera_translation_axial_m, "camera_translation_axial_m", context);
   checkSigma(s.camera_covariance_scale, "camera_covariance_scale", context);
   checkSigma(s.pixel_px, "pixel_px", context);
   if (stereo_prior) {

@@ -43,7 +43,7 @@ void poseResidual(const Eigen::Isometry3d& Tp, const Eigen::Isometry3d& Tm, cons
   Vector6d e;
   e << phi, Rpt * dt;
   Vector6d scale;
-  scale << Eigen::Vector3d::Constant(*w.scale_rotation), Eigen::Vector3d::Constant(*w.scale_translation);
+  for (int k = 0; k < 6; ++k) scale(k) = *w.scale[static_cast<size_t>(k)];
   Eigen::Map<Vector6d> residual(r);
   residual = scale.asDiagonal() * (w.sqrt_information * e);
   if (!J) return;
@@ -73,7 +73,7 @@ class MeasuredPoseCost : public TangentCost {
     if (want) store(J, jacobians[0]);
     return true;
   }
-  NoiseGroup rowGroup(int row) const override { return row < 3 ? w_.group_rotation : w_.group_translation; }
+  NoiseGroup rowGroup(int row) const override { return w_.group[static_cast<size_t>(row)]; }
 
  private:
   Eigen::Isometry3d m_;
@@ -100,7 +100,7 @@ class CameraPoseCost : public TangentCost {
     if (right_ && jacobians[3]) store(J * pred.dE, jacobians[3]);
     return true;
   }
-  NoiseGroup rowGroup(int row) const override { return row < 3 ? w_.group_rotation : w_.group_translation; }
+  NoiseGroup rowGroup(int row) const override { return w_.group[static_cast<size_t>(row)]; }
 
  private:
   Setup setup_;
@@ -224,13 +224,36 @@ Eigen::Matrix3d inverseLeftJacobianSO3(const Eigen::Vector3d& w) {
   return Eigen::Matrix3d::Identity() - 0.5 * W + c * W * W;
 }
 
+Whitening uniformWhitening(const double* scale_rotation, NoiseGroup rotation, const double* scale_translation,
+                           NoiseGroup translation) {
+  Whitening w;
+  for (size_t k = 0; k < 6; ++k) {
+    w.scale[k] = k < 3 ? scale_rotation : scale_translation;
+    w.group[k] = k < 3 ? rotation : translation;
+  }
+  return w;
+}
+
 Whitening covarianceWhitening(const Matrix6d& covariance, const double* scale, NoiseGroup group) {
   // C = M M^T (Cholesky) gives C^-1 = M^-T M^-1, so L = M^-1 whitens: |L e|^2 = e^T C^-1 e.
-  Whitening w;
+  Whitening w = uniformWhitening(scale, group, scale, group);
   const Eigen::LLT<Matrix6d> llt(covariance);
   w.sqrt_information = llt.matrixL().solve(Matrix6d::Identity());
-  w.scale_rotation = w.scale_translation = scale;
-  w.group_rotation = w.group_translation = group;
+  return w;
+}
+
+Whitening pnpWhitening(const Eigen::Isometry3d& measured, const double* scale_of_group) {
+  // The rotation part of e is already on the target's axes (log(R_p^T R_m)); the translation part R_p^T dt is
+  // turned onto the camera's by R_m.
+  const NoiseGroup rows[6] = {NoiseGroup::CameraRotation,       NoiseGroup::CameraRotation,
+                              NoiseGroup::CameraRotationNormal, NoiseGroup::CameraTranslation,
+                              NoiseGroup::CameraTranslation,    NoiseGroup::CameraTranslationAxial};
+  Whitening w;
+  for (size_t k = 0; k < 6; ++k) {
+    w.group[k] = rows[k];
+    w.scale[k] = scale_of_group + static_cast<int>(rows[k]);
+  }
+  w.sqrt_information.bottomRightCorner<3, 3>() = measured.linear();
   return w;
 }
 

@@ -64,14 +64,16 @@ RefineOutput refinePose(const PoseData& data, const Eigen::Isometry3d& parent_T_
   for (size_t i = 0; i < n; ++i) {
     double* robot = problem.robot(i).data();
     problem.add(static_cast<int>(i),
-                pose_costs::leftCamera(data.setup, data.camera_T_target[i],
-                                       eiv::cameraWhitening(problem, covariance(data.camera_covariance, i))),
+                pose_costs::leftCamera(
+                    data.setup, data.camera_T_target[i],
+                    eiv::cameraWhitening(problem, data.camera_T_target[i], covariance(data.camera_covariance, i))),
                 ceres_pose::makeLoss(options.loss, options.loss_scale, 6),
                 {problem.handEye().data(), problem.fixedPose().data(), robot});
     if (stereo) {
       problem.add(static_cast<int>(i),
                   pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
-                                          eiv::cameraWhitening(problem, covariance(data.camera_right_covariance, i))),
+                                          eiv::cameraWhitening(problem, data.camera_right_T_target[i],
+                                                               covariance(data.camera_right_covariance, i))),
                   ceres_pose::makeLoss(options.loss, options.loss_scale, 6),
                   {problem.handEye().data(), problem.fixedPose().data(), robot, problem.extrinsic().data()});
     }

@@ -96,10 +96,10 @@ RefineOutput refineReprojection(const ReprojectionData& data, const Eigen::Isome
     if (data.corners_right[i].empty()) {
       const auto covariance =
           data.camera_right_covariance.empty() ? std::optional<Matrix6d>() : data.camera_right_covariance[i];
-      problem.add(
-          static_cast<int>(i),
-          pose_costs::rightCamera(data.setup, data.camera_right_T_target[i], eiv::cameraWhitening(problem, covariance)),
-          ceres_pose::makeLoss(options.loss, options.loss_scale, 6), right);
+      problem.add(static_cast<int>(i),
+                  pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
+                                          eiv::cameraWhitening(problem, data.camera_right_T_target[i], covariance)),
+                  ceres_pose::makeLoss(options.loss, options.loss_scale, 6), right);
       continue;
     }
     for (size_t k = 0; k < data.corners_right[i].size(); ++k) {

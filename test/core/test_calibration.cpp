@@ -216,7 +216,7 @@ TEST(Calibration, PoseRefinementImprovesOnAtaAlone) {
     o.refine = Refinement::None;
     const CalibrationResult a = calibrate(d.samples, o);
     o.refine = Refinement::Pose;
-    o.refinement.sigmas = {0.2, 0.0004, 0.2, 0.0004};
+    o.refinement.sigmas = NoiseSigmas{0.2, 0.0004, 0.2, 0.0004}.isotropicCamera();
     o.refinement.noise.mode = SigmaMode::Fixed;  // the sigmas the data were drawn with, as they are
     const CalibrationResult p = calibrate(d.samples, o);
     rot_ata.push_back(test::rotationDistance(a.parent_T_camera, d.parent_T_camera));

@@ -3,6 +3,7 @@
 // tell them apart, and say where they cannot.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -62,16 +63,16 @@ std::unique_ptr<EivProblem> solvedStereoProblem(const SyntheticData& d, const Po
   eiv::addRobotTerms(&problem, data.base_T_effector, {}, o);
   for (size_t i = 0; i < data.base_T_effector.size(); ++i) {
     const std::vector<double*> left = {problem.handEye().data(), problem.fixedPose().data(), problem.robot(i).data()};
-    problem.add(
-        static_cast<int>(i),
-        pose_costs::leftCamera(data.setup, data.camera_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
-        nullptr, left);
+    problem.add(static_cast<int>(i),
+                pose_costs::leftCamera(data.setup, data.camera_T_target[i],
+                                       eiv::cameraWhitening(problem, data.camera_T_target[i], std::nullopt)),
+                nullptr, left);
     std::vector<double*> right = left;
     right.push_back(problem.extrinsic().data());
-    problem.add(
-        static_cast<int>(i),
-        pose_costs::rightCamera(data.setup, data.camera_right_T_target[i], eiv::cameraWhitening(problem, std::nullopt)),
-        nullptr, right);
+    problem.add(static_cast<int>(i),
+                pose_costs::rightCamera(data.setup, data.camera_right_T_target[i],
+                                        eiv::cameraWhitening(problem, data.camera_right_T_target[i], std::nullopt)),
+                nullptr, right);
   }
   eiv::addStereoPrior(&problem, *data.left_T_right, o);
   problem.solve(100, out);
@@ -233,4 +234,126 @@ TEST(EivProblem, GaussNewtonStepOfTheStatisticsMatchesTheSolver) {
   EXPECT_GT(move.rotation_rad, 1e-5);
   EXPECT_LT(left.rotation_rad, 0.05 * move.rotation_rad);
   EXPECT_LT(left.translation, 0.05 * move.translation);
+}
+
+namespace {
+
+// Stereo wide motions with camera noise in PnP's terms (4 times along the optical axis, a third about the target's
+// normal) or isotropic, the robot's well below it: the left and right cameras' disagreement is camera noise only.
+SyntheticOptions pnpNoise(bool anisotropic, int poses, uint64_t seed) {
+  SyntheticOptions o = wide(true, poses, seed);
+  o.robot_noise_rotation_deg = 0.03;
+  o.robot_noise_translation_m = 0.0001;
+  o.camera_noise_rotation_deg = 0.3;
+  o.camera_noise_translation_m = 0.0004;
+  if (anisotropic) {
+    o.camera_noise_normal_deg = 0.1;
+    o.camera_noise_axial_m = 0.0016;
+  }
+  return o;
+}
+
+const NoiseGroup kCameraGroups[] = {NoiseGroup::CameraRotation, NoiseGroup::CameraRotationNormal,
+                                    NoiseGroup::CameraTranslation, NoiseGroup::CameraTranslationAxial};
+
+double trueCameraSigma(const SyntheticOptions& o, NoiseGroup g) {
+  switch (g) {
+    case NoiseGroup::CameraRotation:
+      return o.camera_noise_rotation_deg;
+    case NoiseGroup::CameraRotationNormal:
+      return o.camera_noise_normal_deg.value_or(o.camera_noise_rotation_deg);
+    case NoiseGroup::CameraTranslation:
+      return o.camera_noise_translation_m;
+    default:
+      return o.camera_noise_axial_m.value_or(o.camera_noise_translation_m);
+  }
+}
+
+}  // namespace
+
+TEST(EivProblem, PnpGroupsRecoverAnisotropicSigmasWithinTheirStatedUncertainty) {
+  // Over 10 data sets, every camera group is kept apart and determined, and its error in units of its own stated
+  // relative 1-sigma has an RMS of about 1 (the stated uncertainty is the actual spread) and no value beyond 3.5.
+  double sum = 0.0, worst = 0.0;
+  int count = 0;
+  for (uint64_t seed = 40; seed < 50; ++seed) {
+    const SyntheticOptions so = pnpNoise(true, 40, seed);
+    const SyntheticData d = generateSynthetic(so);
+    const RefineOutput out = refinePose(poseData(d.samples, true), ataStart(d.samples), std::nullopt, RefineOptions());
+    ASSERT_TRUE(out.noise.converged);
+    for (NoiseGroup g : kCameraGroups) {
+      const GroupEstimate& e = out.noise[g];
+      ASSERT_TRUE(e.present) << toString(g);
+      EXPECT_FALSE(e.merged_into.has_value()) << toString(g) << " seed " << seed << ": " << e.note;
+      ASSERT_TRUE(e.determined) << toString(g) << " seed " << seed;
+      const double z = (e.sigma / trueCameraSigma(so, g) - 1.0) / e.relative_uncertainty;
+      sum += z * z;
+      worst = std::max(worst, std::abs(z));
+      ++count;
+    }
+  }
+  const double rms = std::sqrt(sum / count);
+  EXPECT_GT(rms, 0.6);
+  EXPECT_LT(rms, 1.5);
+  EXPECT_LT(worst, 3.5);
+}
+
+TEST(EivProblem, PnpGroupsCollapseToOneSigmaPerKindOnIsotropicData) {
+  // Isotropic camera noise: a pair is merged where its two variances differ by less than one standard error, the
+  // most of the pairs; each merged pair has one sigma for both (their prior ratio, 1), reports its component and
+  // why, and recovers the true sigma. The same data sets with PnP's noise keep every pair apart.
+  int merged = 0, pairs = 0;
+  for (uint64_t seed = 60; seed < 70; ++seed) {
+    const int merged_before = merged;
+    const SyntheticOptions so = pnpNoise(false, 40, seed);
+    const SyntheticData d = generateSynthetic(so);
+    const RefineOutput out = refinePose(poseData(d.samples, true), ataStart(d.samples), std::nullopt, RefineOptions());
+    for (const auto& [main, part] : {std::pair{NoiseGroup::CameraRotation, NoiseGroup::CameraRotationNormal},
+                                     std::pair{NoiseGroup::CameraTranslation, NoiseGroup::CameraTranslationAxial}}) {
+      ++pairs;
+      const GroupEstimate& m = out.noise[main];
+      const GroupEstimate& p = out.noise[part];
+      if (!p.merged_into) {
+        // Kept apart: equal within their uncertainty all the same.
+        EXPECT_NEAR(p.sigma / m.sigma, 1.0, 3.0 * std::hypot(p.relative_uncertainty, m.relative_uncertainty));
+        continue;
+      }
+      ++merged;
+      EXPECT_EQ(*p.merged_into, main);
+      EXPECT_FALSE(m.merged_into.has_value());
+      EXPECT_DOUBLE_EQ(p.sigma, m.sigma);
+      EXPECT_DOUBLE_EQ(p.relative_uncertainty, m.relative_uncertainty);
+      EXPECT_NE(p.note.find("merged into " + toString(main)), std::string::npos) << p.note;
+      EXPECT_NEAR(m.sigma / trueCameraSigma(so, main), 1.0, 3.0 * m.relative_uncertainty);
+    }
+    if (merged > merged_before) EXPECT_FALSE(out.noise.notes.empty());
+    const SyntheticData a = generateSynthetic(pnpNoise(true, 40, seed));
+    const RefineOutput pnp = refinePose(poseData(a.samples, true), ataStart(a.samples), std::nullopt, RefineOptions());
+    for (NoiseGroup g : kCameraGroups) EXPECT_FALSE(pnp.noise[g].merged_into.has_value()) << toString(g);
+  }
+  EXPECT_GE(merged, pairs / 2) << merged << " of " << pairs << " pairs merged";
+}
+
+TEST(EivProblem, TheIsotropicCameraModelEstimatesOneSigmaPerKind) {
+  const SyntheticData d = generateSynthetic(pnpNoise(true, 30, 71));
+  RefineOptions o;
+  o.noise.camera_model = CameraNoiseModel::Isotropic;
+  const RefineOutput out = refinePose(poseData(d.samples, true), ataStart(d.samples), std::nullopt, o);
+  EXPECT_EQ(out.noise[NoiseGroup::CameraRotationNormal].merged_into, NoiseGroup::CameraRotation);
+  EXPECT_EQ(out.noise[NoiseGroup::CameraTranslationAxial].merged_into, NoiseGroup::CameraTranslation);
+  EXPECT_DOUBLE_EQ(out.sigmas.camera_rotation_normal_deg, out.sigmas.camera_rotation_deg);
+  EXPECT_DOUBLE_EQ(out.sigmas.camera_translation_axial_m, out.sigmas.camera_translation_m);
+}
+
+TEST(EivProblem, DetectorCovariancesTakePrecedenceOverThePnpGroups) {
+  // Camera poses with their own covariance are whitened by it: no PnP group has rows.
+  SyntheticData d = generateSynthetic(pnpNoise(true, 20, 72));
+  PoseData data = poseData(d.samples, true);
+  Matrix6d C = Matrix6d::Identity();
+  C.diagonal() << 3e-5, 3e-5, 3e-6, 2e-7, 2e-7, 3e-6;
+  data.camera_covariance.assign(data.camera_T_target.size(), C);
+  data.camera_right_covariance.assign(data.camera_T_target.size(), C);
+  const RefineOutput out = refinePose(data, ataStart(d.samples), std::nullopt, RefineOptions());
+  EXPECT_TRUE(out.noise[NoiseGroup::CameraCovariance].present);
+  for (NoiseGroup g : kCameraGroups) EXPECT_FALSE(out.noise[g].present) << toString(g);
 }

@@ -3,6 +3,7 @@
 // axis, and the clear answers to bad requests.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "handeye_ata/core/error.h"
@@ -58,6 +59,37 @@ TEST(NextPose, InformationOfTheSamplesIsTheRefinementsCovariance) {
     // Linearised at the measured robot poses rather than the refined ones: equal to a fraction of the noise.
     expectSigmasNear(model.handEyeCovariance(model.information()), r.uncertainty->covariance, 0.03);
   }
+}
+
+TEST(NextPose, TheInformationWeighsPlainCameraPosesInPnpTerms) {
+  // Camera noise 5 times along the optical axis and a third about the target's normal, given as it is: the model's
+  // covariance is the refinement's, and the same sigmas taken isotropic (their RMS over the axes) would predict
+  // another one.
+  SyntheticOptions so = noisy(false, 12, 6);
+  so.camera_noise_axial_m = 5.0 * so.camera_noise_translation_m;
+  so.camera_noise_normal_deg = so.camera_noise_rotation_deg / 3.0;
+  const SyntheticData d = generateSynthetic(so);
+  CalibrationOptions o = poseRefinement();
+  o.refinement.noise.mode = SigmaMode::Fixed;
+  NoiseSigmas& s = o.refinement.sigmas;
+  s.robot_rotation_deg = so.robot_noise_rotation_deg;
+  s.robot_translation_m = so.robot_noise_translation_m;
+  s.camera_rotation_deg = so.camera_noise_rotation_deg;
+  s.camera_rotation_normal_deg = *so.camera_noise_normal_deg;
+  s.camera_translation_m = so.camera_noise_translation_m;
+  s.camera_translation_axial_m = *so.camera_noise_axial_m;
+  const CalibrationResult r = calibrate(d.samples, o);
+  ASSERT_TRUE(r.uncertainty);
+  DesignState state = designStateFromResult(d.samples, r);
+  const InformationModel model(state, NextPoseOptions());
+  expectSigmasNear(model.handEyeCovariance(model.information()), r.uncertainty->covariance, 0.03);
+  state.sigmas.camera_rotation_deg = state.sigmas.camera_rotation_normal_deg = cameraRotationRmsDeg(s);
+  state.sigmas.camera_translation_m = state.sigmas.camera_translation_axial_m = cameraTranslationRmsM(s);
+  const InformationModel isotropic(state, NextPoseOptions());
+  const Matrix6d a = isotropic.handEyeCovariance(isotropic.information()), b = r.uncertainty->covariance;
+  double largest = 0.0;
+  for (int k = 0; k < 6; ++k) largest = std::max(largest, std::abs(std::sqrt(a(k, k) / b(k, k)) - 1.0));
+  EXPECT_GT(largest, 0.1);
 }
 
 TEST(NextPose, OneMoreSampleIsPredictedAsCalibratingWithItGives) {

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <functional>
 #include <memory>
+#include <random>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/pipeline/calibration.h"
@@ -41,6 +43,7 @@ RefineOptions trueSigmas() {
   o.sigmas.robot_translation_m = 0.0004;
   o.sigmas.camera_rotation_deg = 0.2;
   o.sigmas.camera_translation_m = 0.0004;
+  o.sigmas.isotropicCamera();
   return o;
 }
 
@@ -230,20 +233,22 @@ void checkJacobians(const ceres::CostFunction& cost, std::vector<ceres_pose::Blo
 TEST(PoseCosts, AnalyticJacobiansMatchFiniteDifferencesOnTheManifold) {
   std::mt19937_64 rng(11);
   const double scale_r = 1.0 / 0.003, scale_t = 1.0 / 0.0005, scale_c = 0.7;
-  pose_costs::Whitening iso;
-  iso.scale_rotation = &scale_r;
-  iso.scale_translation = &scale_t;
+  const pose_costs::Whitening iso =
+      pose_costs::uniformWhitening(&scale_r, NoiseGroup::RobotRotation, &scale_t, NoiseGroup::RobotTranslation);
   Matrix6d A = Matrix6d::Random();
   const Matrix6d covariance = 1e-6 * (A * A.transpose() + Matrix6d::Identity());
   const pose_costs::Whitening full =
       pose_costs::covarianceWhitening(covariance, &scale_c, NoiseGroup::CameraCovariance);
+  std::array<double, kNoiseGroups> pnp_scales{};
+  for (int g = 0; g < kNoiseGroups; ++g) pnp_scales[static_cast<size_t>(g)] = 100.0 + 50.0 * g;
   auto none = [](const std::vector<ceres_pose::Block>&) {};
   for (auto setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
     for (int trial = 0; trial < 5; ++trial) {
       std::vector<ceres_pose::Block> blocks;
       for (int k = 0; k < 4; ++k) blocks.push_back(ceres_pose::toBlock(test::randomPose(rng, 2.5, 0.3)));
       const Eigen::Isometry3d measured = test::randomPose(rng, 2.5, 0.3);
-      for (const pose_costs::Whitening& w : {iso, full}) {
+      const pose_costs::Whitening pnp = pose_costs::pnpWhitening(measured, pnp_scales.data());
+      for (const pose_costs::Whitening& w : {iso, full, pnp}) {
         std::vector<std::unique_ptr<ceres::CostFunction>> costs;
         costs.emplace_back(pose_costs::measuredPose(measured, w));
         costs.emplace_back(pose_costs::leftCamera(setup, measured, w));
@@ -252,6 +257,37 @@ TEST(PoseCosts, AnalyticJacobiansMatchFiniteDifferencesOnTheManifold) {
       }
     }
   }
+}
+
+TEST(PoseCosts, PnpWhiteningPutsEachRowOnItsAxis) {
+  // A measured pose off its prediction by a rotation about the target's axes (right) and a translation on the
+  // camera's axes: each row is that component over its group's sigma, in the group of that axis.
+  std::array<double, kNoiseGroups> scales{};
+  scales.fill(1.0);
+  scales[static_cast<size_t>(NoiseGroup::CameraRotation)] = 1.0 / 0.004;
+  scales[static_cast<size_t>(NoiseGroup::CameraRotationNormal)] = 1.0 / 0.001;
+  scales[static_cast<size_t>(NoiseGroup::CameraTranslation)] = 1.0 / 0.0003;
+  scales[static_cast<size_t>(NoiseGroup::CameraTranslationAxial)] = 1.0 / 0.002;
+  std::mt19937_64 rng(13);
+  const Eigen::Isometry3d predicted = test::randomPose(rng, 2.5, 0.3);
+  const Eigen::Vector3d w(2e-4, -1e-4, 3e-5), t(-2e-5, 1e-5, 4e-4);  // target axes; camera axes
+  Eigen::Isometry3d measured = predicted;
+  measured.linear() = predicted.linear() * expSO3(w);
+  measured.translation() += t;
+  const std::unique_ptr<pose_costs::TangentCost> cost(
+      pose_costs::measuredPose(measured, pose_costs::pnpWhitening(measured, scales.data())));
+  const ceres_pose::Block block = ceres_pose::toBlock(predicted);
+  const double* parameters[] = {block.data()};
+  Vector6d r;
+  cost->Evaluate(parameters, r.data(), nullptr);
+  Vector6d expected;
+  expected << w(0) / 0.004, w(1) / 0.004, w(2) / 0.001, t(0) / 0.0003, t(1) / 0.0003, t(2) / 0.002;
+  // To first order: what is left is the product of the rotation and the translation (1e-7 m here).
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(r(k), expected(k), 5e-3 * expected.cwiseAbs().maxCoeff()) << "row " << k;
+  const NoiseGroup groups[] = {NoiseGroup::CameraRotation,       NoiseGroup::CameraRotation,
+                               NoiseGroup::CameraRotationNormal, NoiseGroup::CameraTranslation,
+                               NoiseGroup::CameraTranslation,    NoiseGroup::CameraTranslationAxial};
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(cost->rowGroup(k), groups[k]) << "row " << k;
 }
 
 TEST(PoseCosts, CornerJacobiansMatchFiniteDifferences) {

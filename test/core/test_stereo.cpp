@@ -46,7 +46,9 @@ SyntheticOptions paperStereo(uint64_t seed, double noise_deg = 0.2, double noise
 
 CalibrationOptions trueSigmas(double noise_deg = 0.2, double noise_mm = 0.4) {
   CalibrationOptions o;
-  o.refinement.sigmas = {noise_deg, noise_mm / 1000.0, noise_deg, noise_mm / 1000.0, noise_deg, noise_mm / 1000.0};
+  o.refinement.sigmas =
+      NoiseSigmas{noise_deg, noise_mm / 1000.0, noise_deg, noise_mm / 1000.0, noise_deg, noise_mm / 1000.0}
+          .isotropicCamera();
   o.validation.enabled = false;
   return o;
 }

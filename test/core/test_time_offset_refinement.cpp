@@ -21,6 +21,7 @@ CalibrationOptions noisyOptions() {
   CalibrationOptions o;
   o.refinement.sigmas.camera_rotation_deg = 0.1;
   o.refinement.sigmas.camera_translation_m = 0.0003;
+  o.refinement.sigmas.isotropicCamera();
   o.refinement.sigmas.robot_rotation_deg = 0.01;
   o.refinement.sigmas.robot_translation_m = 0.00005;
   return o;

@@ -194,6 +194,7 @@ TEST_F(BagCollectionTest, RecordsBothStreamsAndTheyGiveTheTimeOffsetWhichContinu
   CalibrationOptions options;
   options.refinement.sigmas.camera_rotation_deg = 0.05;
   options.refinement.sigmas.camera_translation_m = 0.0002;
+  options.refinement.sigmas.isotropicCamera();
   const TimeOffsetEstimate e = estimateTimeOffset(c.robot_stream, c.camera_stream, Setup::EyeInHand, options);
   EXPECT_NEAR(e.correlation.offset_s, 0.06, 0.005);
   ASSERT_TRUE(e.sigma_s.has_value()) << (e.warnings.empty() ? "" : e.warnings.front());

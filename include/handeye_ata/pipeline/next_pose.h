@@ -98,7 +98,8 @@ class InformationModel {
  private:
   Eigen::MatrixXd information(const Sample& sample) const;
   pose_costs::Whitening whitening(NoiseGroup rotation, NoiseGroup translation) const;
-  pose_costs::Whitening cameraWhitening(const std::optional<Matrix6d>& covariance) const;
+  pose_costs::Whitening cameraWhitening(const Eigen::Isometry3d& measured,
+                                        const std::optional<Matrix6d>& covariance) const;
 
   DesignState state_;
   NextPoseOptions options_;

@@ -40,6 +40,8 @@ class EivProblem {
 
   /// 1 / sigma of a group in the solver's units (rad, m, a factor, px): the costs keep this pointer.
   const double* scale(NoiseGroup group) const { return &scale_[static_cast<size_t>(group)]; }
+  /// The same for every group, indexed by NoiseGroup (pose_costs::pnpWhitening).
+  const double* scales() const { return scale_.data(); }
   void setSigmas(const NoiseSigmas& sigmas);
   const NoiseSigmas& sigmas() const { return sigmas_; }
 
@@ -60,7 +62,9 @@ class EivProblem {
   /// Solves, then (unless options.noise.mode is fixed) estimates the sigmas of every group present by
   /// variance components with `prior` as the prior, re-solving after each update; finally the covariance of
   /// H (and of the right hand-eye transform) into `out`, with out->sigmas and out->noise. The problem's
-  /// sigmas (setSigmas) are the starting point.
+  /// sigmas (setSigmas) are the starting point. Plain camera poses are estimated in PnP's terms, each pair of
+  /// groups (about the normal and in-plane, along the optical axis and across it) merged into one component where
+  /// the data do not tell its halves apart (NoiseEstimationOptions::camera_model).
   void solveAndEstimate(const RefineOptions& options, const NoiseSigmas& prior, RefineOutput* out);
 
  private:
@@ -73,6 +77,18 @@ class EivProblem {
   void blocksOf(int sample, std::vector<vce::Block>* out) const;
   // One variance-component update of the sigmas; returns the largest change of a log-variance.
   double scoringStep(const vce::Statistics& st, const NoiseEstimationOptions& options, const NoiseSigmas& prior);
+  // Variance-component iterations until the factors settle or the cap; returns the iterations run.
+  int iterateEstimate(const NoiseEstimationOptions& options, const NoiseSigmas& prior, int max_iterations,
+                      bool* converged);
+  // The components present (their leading groups) and the covariance of their variance factors, 2 F^-1.
+  struct ComponentInformation {
+    std::vector<int> leaders;
+    Eigen::MatrixXd covariance;
+  };
+  ComponentInformation componentInformation(const vce::Statistics& st) const;
+  // Merges each pair of plain camera groups the data do not tell apart; returns whether any was merged.
+  bool mergeInseparableCameraGroups(const RefineOptions& options, const NoiseSigmas& prior);
+  void mergeComponent(NoiseGroup group, NoiseGroup into, const NoiseSigmas& prior, const vce::Statistics& st);
   NoiseEstimate report(const vce::Statistics& st, const RefineOptions& options, const NoiseSigmas& prior) const;
 
   size_t samples_;
@@ -81,6 +97,10 @@ class EivProblem {
   std::vector<ceres_pose::Block> robot_;
   std::array<double, kNoiseGroups> scale_{};
   NoiseSigmas sigmas_;
+  // Each group's component: the group whose variance factor it shares (itself when it is estimated alone).
+  std::array<int, kNoiseGroups> component_{};
+  std::array<std::string, kNoiseGroups> merge_note_;  // why a group was merged, per group
+  std::vector<std::string> merge_notes_;              // the same in plain language, for NoiseEstimate::notes
   ceres_pose::PoseManifold manifold_;
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<Term> terms_;
@@ -94,8 +114,10 @@ namespace eiv {
 
 /// Whitening of a pose term by the sigmas of two groups.
 pose_costs::Whitening groupWhitening(const EivProblem& problem, NoiseGroup rotation, NoiseGroup translation);
-/// Whitening of a camera pose term: by its own covariance when it has one, else by the camera sigmas.
-pose_costs::Whitening cameraWhitening(const EivProblem& problem, const std::optional<Matrix6d>& covariance);
+/// Whitening of a camera pose term: by its own covariance when it has one, else by the camera sigmas in PnP's
+/// terms on the axes of the `measured` pose (pose_costs::pnpWhitening).
+pose_costs::Whitening cameraWhitening(const EivProblem& problem, const Eigen::Isometry3d& measured,
+                                      const std::optional<Matrix6d>& covariance);
 /// Throws HandEyeError naming the first sigma that is not a positive number ("CONTEXT: sigma NAME must be ...").
 void checkSigmas(const NoiseSigmas& sigmas, bool stereo_prior, const std::string& context = "refinement");
 /// One measured-robot-pose term per sample, each robot block started at `start` (the measured poses when empty).

@@ -5,10 +5,12 @@
 //   D = T_p^-1 T_m,  e = [log(R_D); t_D],  r = diag(s_r, s_r, s_r, s_t, s_t, s_t) L e
 // with L the square-root information of the pose's own covariance (L^T L = C^-1; the identity without one)
 // and s_r, s_t the current 1 / sigma of its noise groups (read through pointers, so that the variance
-// components can change them between solves). A corner residual is r = s_px (project(T_p X) - u_measured).
-// Pose blocks are 7 doubles [qx, qy, qz, qw, tx, ty, tz] on ceres_pose::PoseManifold. Derivatives are taken
-// for a perturbation of each block R -> exp(w) R, t -> t + dt (w on the parent axes), then chained through
-// the products that form T_p:
+// components can change them between solves). In general r = diag(s_1 ... s_6) L e with a scale and a noise
+// group per row: a plain camera pose's rows are in PnP's terms (pnpWhitening), L = diag(I, R_m) turning the
+// translation part onto the camera's axes, with its own group for the target's normal and the optical axis. A corner
+// residual is r = s_px (project(T_p X) - u_measured). Pose blocks are 7 doubles [qx, qy, qz, qw, tx, ty, tz] on
+// ceres_pose::PoseManifold. Derivatives are taken for a perturbation of each block R -> exp(w) R, t -> t + dt (w on the
+// parent axes), then chained through the products that form T_p:
 //   T = A B:  d(T) = [I 0; -[R_A t_B]_x I] d(A)   and   d(T) = [R_A 0; 0 R_A] d(B)
 //   T = A^-1: d(T) = [-R_A^T 0; -R_A^T [t_A]_x -R_A^T] d(A)
 //   e:        de/dw_p = [-J_l^-1(log R_D) R_p^T; R_p^T [t_m - t_p]_x],  de/dt_p = [0; -R_p^T]
@@ -21,6 +23,7 @@
 #include <ceres/cost_function.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <vector>
 
 #include "handeye_ata/core/noise.h"
@@ -41,17 +44,26 @@ class TangentCost : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const final;
 };
 
-/// How a pose residual is whitened: r = diag(s_r x3, s_t x3) * sqrt_information * e.
+/// How a pose residual is whitened: r = diag(scale[0] ... scale[5]) * sqrt_information * e, row k in group[k].
 struct Whitening {
   Matrix6d sqrt_information = Matrix6d::Identity();
-  const double* scale_rotation = nullptr;     // 1 / sigma, rad^-1 (or the covariance's factor)
-  const double* scale_translation = nullptr;  // 1 / sigma, m^-1
-  NoiseGroup group_rotation = NoiseGroup::RobotRotation;
-  NoiseGroup group_translation = NoiseGroup::RobotTranslation;
+  std::array<const double*, 6> scale{};  // 1 / sigma per row: rad^-1, m^-1 (or the covariance's factor)
+  std::array<NoiseGroup, 6> group{};
 };
+
+/// Rows 0-2 scaled by *scale_rotation in `rotation`, rows 3-5 by *scale_translation in `translation`.
+Whitening uniformWhitening(const double* scale_rotation, NoiseGroup rotation, const double* scale_translation,
+                           NoiseGroup translation);
 
 /// The whitening of a pose by its own covariance C, all six rows in one group with one scale factor.
 Whitening covarianceWhitening(const Matrix6d& covariance, const double* scale, NoiseGroup group);
+
+/// A plain camera pose in PnP's terms, for its measured camera_T_target: rows 0-1 the rotation about the target's
+/// in-plane axes (CameraRotation), row 2 about its normal (CameraRotationNormal), rows 3-4 the translation across
+/// the camera's optical axis (CameraTranslation), row 5 along it (CameraTranslationAxial). The translation part
+/// is turned onto the camera's axes by the measured rotation (R_m R_p^T dt = dt to first order in the noise).
+/// `scale_of_group` points to 1 / sigma of every group, indexed by NoiseGroup.
+Whitening pnpWhitening(const Eigen::Isometry3d& measured, const double* scale_of_group);
 
 /// A measured pose against one unknown pose block (robot poses; the stereo extrinsic's prior).
 TangentCost* measuredPose(const Eigen::Isometry3d& measured, const Whitening& whitening);
