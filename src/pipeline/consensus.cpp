@@ -57,22 +57,38 @@ Eigen::Isometry3d impliedTarget(const Eigen::Isometry3d& P, const Eigen::Isometr
   return P * H * C;
 }
 
-// Expected translation noise of sample i's implied target pose under Eq. 26 (noise right-multiplied): the
-// two translation noises, plus the robot's rotation noise times its lever arm, effector to target (the
-// target in the parent frame for eye_in_hand, the implied target itself for eye_on_base). The camera's
-// rotation noise turns the target frame about its own origin and moves no point of it there. Samples far
-// from the effector are noisier, so distances are compared in these units, not in metres.
-double translationUnit(Setup setup, const NoiseSigmas& s, const Eigen::Isometry3d& P, const Eigen::Isometry3d& H,
-                       const Eigen::Isometry3d& C) {
-  const double lever = setup == Setup::EyeInHand ? (H * C).translation().norm() : (P * H * C).translation().norm();
-  const double r_robot = s.robot_rotation_deg * kDegToRad * lever;
-  return std::sqrt(s.robot_translation_m * s.robot_translation_m + s.camera_translation_m * s.camera_translation_m +
-                   r_robot * r_robot);
-}
+// Distance of sample i's implied target pose P H C from a model's, rotation and translation each in units of the
+// noise the sample is expected to carry under Eq. 26 (right-multiplied noise), as a Mahalanobis length:
+//  - rotation: the robot's rotation noise (isotropic, on the anchor's axes too) plus the camera's about the
+//    target's axes (PnP's terms: in-plane and about the normal), turned onto the anchor's axes by the implied pose;
+//  - translation: the two translation noises, the camera's on its own axes (across and along the optical axis)
+//    turned onto the anchor's, plus the robot's rotation noise times its lever arm, effector to target (the target
+//    in the parent frame for eye_in_hand, the implied target itself for eye_on_base), taken isotropic. The
+//    camera's rotation noise turns the target frame about its own origin and moves no point of it there.
+// With isotropic camera sigmas these are the plain lengths over the per-axis sigma. Samples far from the effector
+// are noisier, so distances are compared in these units, not in metres.
+struct NoiseDistance {
+  double rotation = 0.0, translation = 0.0;
+};
 
-// Rotation noise of an implied target pose, rad.
-double rotationUnit(const NoiseSigmas& s) {
-  return std::hypot(s.robot_rotation_deg, s.camera_rotation_deg) * kDegToRad;
+NoiseDistance noiseDistance(Setup setup, const NoiseSigmas& s, const Eigen::Isometry3d& P, const Eigen::Isometry3d& H,
+                            const Eigen::Isometry3d& C, const Eigen::Isometry3d& model) {
+  const Eigen::Isometry3d implied = P * H * C;
+  const Matrix6d camera = cameraPoseCovariance(s, C.linear());  // on the target's axes
+  const Eigen::Matrix3d R = implied.linear();                   // target axes -> anchor axes
+  const double robot_r = s.robot_rotation_deg * kDegToRad;
+  const Eigen::Matrix3d rotation =
+      robot_r * robot_r * Eigen::Matrix3d::Identity() + R * camera.topLeftCorner<3, 3>() * R.transpose();
+  const double lever = setup == Setup::EyeInHand ? (H * C).translation().norm() : implied.translation().norm();
+  const double isotropic = s.robot_translation_m * s.robot_translation_m + std::pow(robot_r * lever, 2);
+  const Eigen::Matrix3d translation =
+      isotropic * Eigen::Matrix3d::Identity() + R * camera.bottomRightCorner<3, 3>() * R.transpose();
+  const Eigen::Vector3d e_r = logSO3(implied.linear() * model.linear().transpose());
+  const Eigen::Vector3d e_t = implied.translation() - model.translation();
+  NoiseDistance d;
+  d.rotation = std::sqrt(std::max(0.0, e_r.dot(rotation.ldlt().solve(e_r))));
+  d.translation = std::sqrt(std::max(0.0, e_t.dot(translation.ldlt().solve(e_t))));
+  return d;
 }
 
 // The minimal subsets to try: all of them when there are few, else `hypotheses` drawn with a fixed seed.
@@ -99,12 +115,10 @@ std::vector<double> scoreHypothesis(const Problem& pb, const std::array<int, 3>&
   const Eigen::Isometry3d T =
       meanPose({impliedTarget(pb.P[s[0]], H, pb.C[s[0]]), impliedTarget(pb.P[s[1]], H, pb.C[s[1]]),
                 impliedTarget(pb.P[s[2]], H, pb.C[s[2]])});
-  const double unit_r = rotationUnit(pb.sigmas);
   std::vector<double> r(pb.n());
   for (int i = 0; i < pb.n(); ++i) {
-    const PoseError e = poseError(impliedTarget(pb.P[i], H, pb.C[i]), T);
-    r[i] = std::pow(e.rotation_rad / unit_r, 2) +
-           std::pow(e.translation / translationUnit(pb.setup, pb.sigmas, pb.P[i], H, pb.C[i]), 2);
+    const NoiseDistance d = noiseDistance(pb.setup, pb.sigmas, pb.P[i], H, pb.C[i], T);
+    r[i] = d.rotation * d.rotation + d.translation * d.translation;
   }
   return r;
 }
@@ -155,7 +169,6 @@ std::vector<bool> markOutliers(const Problem& pb, const std::vector<int>& majori
   for (int i = 0; i < n; ++i) implied[i] = impliedTarget(pb.P[i], H, pb.C[i]);
   for (int i : majority) implied_majority.push_back(implied[i]);
   const Eigen::Isometry3d T = robustMeanPose(implied_majority);
-  const double unit_r = rotationUnit(pb.sigmas);
   out->rotation_deg.resize(n);
   out->translation_mm.resize(n);
   z_r->resize(n);
@@ -164,8 +177,9 @@ std::vector<bool> markOutliers(const Problem& pb, const std::vector<int>& majori
     const PoseError e = poseError(implied[i], T);
     out->rotation_deg[i] = e.rotation_rad / kDegToRad;
     out->translation_mm[i] = e.translation * 1000.0;
-    (*z_r)[i] = e.rotation_rad / unit_r;
-    (*z_t)[i] = e.translation / translationUnit(pb.setup, pb.sigmas, pb.P[i], H, pb.C[i]);
+    const NoiseDistance d = noiseDistance(pb.setup, pb.sigmas, pb.P[i], H, pb.C[i], T);
+    (*z_r)[i] = d.rotation;
+    (*z_t)[i] = d.translation;
   }
   // In noise units; the floor of 1 keeps data far cleaner than the sigmas from being split by round-off.
   const double k = pb.options.threshold;
@@ -188,8 +202,9 @@ void markStereoOutliers(const Problem& pb, const std::vector<int>& majority, std
     dt[i] = e.translation;
   }
   const double k = pb.options.threshold;
-  const double floor_r = std::sqrt(2.0) * pb.sigmas.camera_rotation_deg * kDegToRad;
-  const double floor_t = std::sqrt(2.0) * pb.sigmas.camera_translation_m;
+  // Two camera poses' noise, each of the size of its per-axis RMS (PnP's terms as one length).
+  const double floor_r = std::sqrt(2.0) * cameraRotationRmsDeg(pb.sigmas) * kDegToRad;
+  const double floor_t = std::sqrt(2.0) * cameraTranslationRmsM(pb.sigmas);
   const double limit_r = k * std::max(median(pick(dr, majority)), floor_r);
   const double limit_t = k * std::max(median(pick(dt, majority)), floor_t);
   for (int i = 0; i < pb.n(); ++i) {
@@ -263,14 +278,13 @@ Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& P, co
 
 double medianNoiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& H,
                         const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas) {
-  const double unit_r = std::hypot(sigmas.robot_rotation_deg, sigmas.camera_rotation_deg) * kDegToRad;
   std::vector<double> z_r, z_t;
   for (int i : use) {
     const Sample& s = set.samples[static_cast<size_t>(i)];
     const Eigen::Isometry3d P = anchorTParent(set.setup, s.base_T_effector);
-    const PoseError e = poseError(impliedTarget(P, H, s.camera_T_target), anchor_T_target);
-    z_r.push_back(e.rotation_rad / unit_r);
-    z_t.push_back(e.translation / translationUnit(set.setup, sigmas, P, H, s.camera_T_target));
+    const NoiseDistance d = noiseDistance(set.setup, sigmas, P, H, s.camera_T_target, anchor_T_target);
+    z_r.push_back(d.rotation);
+    z_t.push_back(d.translation);
   }
   return std::max(median(z_r), median(z_t));
 }

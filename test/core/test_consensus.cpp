@@ -27,7 +27,7 @@ SyntheticOptions protocol(uint64_t seed, int poses, double motion_deg, double mo
 
 CalibrationOptions options() {
   CalibrationOptions o;
-  o.refinement.sigmas = {0.2, 0.0004, 0.2, 0.0004, 0.2, 0.0004};
+  o.refinement.sigmas = NoiseSigmas{0.2, 0.0004, 0.2, 0.0004, 0.2, 0.0004}.isotropicCamera();
   o.validation.enabled = false;
   return o;
 }
@@ -123,6 +123,45 @@ TEST(Consensus, CleanDataWithTheRightSigmasRaisesNoDisagreementWarning) {
   }
 }
 
+TEST(Consensus, NoiseUnitsFollowTheCameraNoiseInPnpTerms) {
+  // Camera noise 8 times along the optical axis: in units of the true sigmas (PnP's terms) the implied target poses
+  // sit about 1.5 units from the truth, as an isotropic noise of the sigmas that describe it would (the median of a
+  // 3-vector's norm in its own sigmas); in units of the sideways sigma alone they would look several times too far.
+  for (auto setup : {handeye_ata::Setup::EyeInHand, handeye_ata::Setup::EyeOnBase}) {
+    SyntheticOptions so = protocol(7, 40, 20.0, 0.1);
+    so.setup = setup;
+    so.robot_noise_rotation_deg = 0.01;
+    so.robot_noise_translation_m = 0.00005;
+    so.camera_noise_rotation_deg = 0.2;
+    so.camera_noise_normal_deg = 0.05;
+    so.camera_noise_translation_m = 0.0002;
+    so.camera_noise_axial_m = 0.0016;
+    const SyntheticData d = generateSynthetic(so);
+    NoiseSigmas truth;
+    truth.robot_rotation_deg = so.robot_noise_rotation_deg;
+    truth.robot_translation_m = so.robot_noise_translation_m;
+    truth.camera_rotation_deg = so.camera_noise_rotation_deg;
+    truth.camera_rotation_normal_deg = *so.camera_noise_normal_deg;
+    truth.camera_translation_m = so.camera_noise_translation_m;
+    truth.camera_translation_axial_m = *so.camera_noise_axial_m;
+    std::vector<int> all(40);
+    for (int i = 0; i < 40; ++i) all[static_cast<size_t>(i)] = i;
+    const double units = medianNoiseUnits(d.samples, all, d.parent_T_camera, d.anchor_T_target, truth);
+    EXPECT_GT(units, 1.1);
+    EXPECT_LT(units, 2.2);
+    NoiseSigmas sideways = truth;
+    sideways.isotropicCamera();
+    EXPECT_GT(medianNoiseUnits(d.samples, all, d.parent_T_camera, d.anchor_T_target, sideways), 3.0);
+    // Clean samples of that noise keep every sample with the true sigmas.
+    std::vector<Eigen::Isometry3d> P, C;
+    for (const auto& s : d.samples.samples) {
+      P.push_back(anchorTParent(setup, s.base_T_effector));
+      C.push_back(s.camera_T_target);
+    }
+    EXPECT_TRUE(findConsensus(setup, P, C, {}, truth, OutlierOptions(), MotionOptions()).outliers.empty());
+  }
+}
+
 TEST(Consensus, NoiseFreeDataIsNeverSplit) {
   const SyntheticData d = test::noiseFree(handeye_ata::Setup::EyeInHand, test::farFromIdentity(), 12);
   const CalibrationResult r = calibrate(d.samples, CalibrationOptions());
@@ -171,6 +210,9 @@ TEST(RobustLoss, BoundsThePullOfAnOutlierWithoutTheConsensusStep) {
     const SyntheticData d = generateSynthetic(so);
     CalibrationOptions o = options();
     o.outliers.reject = false;
+    // The loss is under test, not the camera's noise model: one sigma per kind, as the data were drawn (the PnP
+    // groups give a wrong sample's pull other rows to go into, and least squares lands 20 % closer with them).
+    o.refinement.noise.camera_model = CameraNoiseModel::Isotropic;
     o.refinement.loss = RobustLoss::None;
     none_t.push_back(test::translationDistance(calibrate(d.samples, o).parent_T_camera, d.parent_T_camera));
     o.refinement.loss = RobustLoss::Huber;

@@ -56,7 +56,9 @@ struct Consensus {
 
 /// anchor_T_parent and camera_T_target per sample (types.h); per_sample_extrinsics empty for mono.
 /// Distances are compared in units of the noise each sample is expected to carry (rotation sigmas, and
-/// translation sigmas plus the robot's rotation sigma times the sample's effector-to-target lever arm).
+/// translation sigmas plus the robot's rotation sigma times the sample's effector-to-target lever arm), the camera's
+/// in PnP's terms (NoiseSigmas: about the target's normal and in-plane axes, along and across the optical axis) as
+/// a Mahalanobis length on the axes they have at that sample.
 Consensus findConsensus(Setup setup, const std::vector<Eigen::Isometry3d>& anchor_T_parent,
                         const std::vector<Eigen::Isometry3d>& camera_T_target,
                         const std::vector<Eigen::Isometry3d>& per_sample_extrinsics, const NoiseSigmas& sigmas,
