@@ -321,6 +321,8 @@ void emitNoise(YAML::Emitter& out, const CalibrationResult& r) {
   out << YAML::Key << "robot_translation_m" << YAML::Value << r.sigmas.robot_translation_m;
   out << YAML::Key << "camera_rotation_deg" << YAML::Value << r.sigmas.camera_rotation_deg;
   out << YAML::Key << "camera_translation_m" << YAML::Value << r.sigmas.camera_translation_m;
+  out << YAML::Key << "camera_rotation_normal_deg" << YAML::Value << r.sigmas.camera_rotation_normal_deg;
+  out << YAML::Key << "camera_translation_axial_m" << YAML::Value << r.sigmas.camera_translation_axial_m;
   if (r.stereo) {
     out << YAML::Key << "stereo_rotation_deg" << YAML::Value << r.sigmas.stereo_rotation_deg;
     out << YAML::Key << "stereo_translation_m" << YAML::Value << r.sigmas.stereo_translation_m;
@@ -344,6 +346,7 @@ void emitNoise(YAML::Emitter& out, const CalibrationResult& r) {
     out << YAML::Key << "sigma" << YAML::Value << e.sigma;
     out << YAML::Key << "unit" << YAML::Value << unitOf(group);
     out << YAML::Key << "prior" << YAML::Value << e.prior;
+    if (e.merged_into) out << YAML::Key << "merged_into" << YAML::Value << toString(*e.merged_into);
     // null when the data do not determine the sigma (no finite uncertainty): a result holds no infinite figure.
     out << YAML::Key << "relative_uncertainty" << YAML::Value;
     if (std::isfinite(e.relative_uncertainty)) {
@@ -551,6 +554,10 @@ std::string resultToYaml(const CalibrationResult& r) {
     emitCheck(out, "refinement_check",
               "refine auto: the reprojection refinement against the pose refinement, by Eq. 30 (medians)",
               *r.refinement_check);
+  }
+  if (r.camera_noise_check) {
+    emitCheck(out, "camera_noise_check",
+              "the camera noise in PnP's terms against one sigma per kind, by Eq. 30 (medians)", *r.camera_noise_check);
   }
   out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "verdict" << YAML::Value << r.diagnostics.verdict;

@@ -416,7 +416,9 @@ FitSettings mainFitSettings(Job* job) {
 bool isSplitPair(const NoiseEstimate::Pair& p) {
   auto same = [&](NoiseGroup a, NoiseGroup b) { return (p.a == a && p.b == b) || (p.a == b && p.b == a); };
   return same(NoiseGroup::RobotRotation, NoiseGroup::CameraRotation) ||
-         same(NoiseGroup::RobotTranslation, NoiseGroup::CameraTranslation);
+         same(NoiseGroup::RobotRotation, NoiseGroup::CameraRotationNormal) ||
+         same(NoiseGroup::RobotTranslation, NoiseGroup::CameraTranslation) ||
+         same(NoiseGroup::RobotTranslation, NoiseGroup::CameraTranslationAxial);
 }
 
 double mahalanobis(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const Matrix6d& covariance) {
@@ -432,19 +434,29 @@ void chooseInseparableSplits(Job* job) {
   if (!job->fit.refined || job->fit.refined->noise.mode == SigmaMode::Fixed) return;
   const CalibrationOptions& options = job->options;
   const std::vector<int>& use = job->consensus.inliers;
-  for (const NoiseEstimate::Pair& pair : job->fit.refined->noise.inseparable) {
+  // A copy: a refit replaces the fit the list is in. One split per robot group (a plain camera's two halves of
+  // one kind may both look like it).
+  const std::vector<NoiseEstimate::Pair> pairs = job->fit.refined->noise.inseparable;
+  std::vector<NoiseGroup> done;
+  for (const NoiseEstimate::Pair& pair : pairs) {
     if (!isSplitPair(pair) || options.split_shares.empty() || !job->fit.refined->covariance) continue;
     const NoiseGroup robot =
         pair.a == NoiseGroup::RobotRotation || pair.a == NoiseGroup::RobotTranslation ? pair.a : pair.b;
     const NoiseGroup camera = robot == pair.a ? pair.b : pair.a;
+    if (std::find(done.begin(), done.end(), robot) != done.end()) continue;
+    done.push_back(robot);
+    // The held-out choice is among splits of one robot and one camera sigma: where the camera's noise of this
+    // kind is estimated as two (PnP's terms), its shape comes from the data and the split stays as estimated.
+    const NoiseEstimate& noise = job->fit.refined->noise;
+    const auto partner = pnpPartner(camera);
+    if (partner && noise[*partner].present && noise[*partner].merged_into != camera) {
+      job->result.noise.notes.push_back(toString(robot) + " / " + toString(camera) +
+                                        ": the camera's noise of this kind is estimated in two parts (PnP's terms); "
+                                        "their split with the robot's is kept as estimated");
+      continue;
+    }
     const NoiseSigmas estimated = job->fit.refined->sigmas;
-    const double total = std::pow(sigmaOf(estimated, robot), 2) + std::pow(sigmaOf(estimated, camera), 2);
-    auto split = [&](double share) {
-      NoiseSigmas s = estimated;
-      sigmaOf(s, robot) = std::sqrt(share * total);
-      sigmaOf(s, camera) = std::sqrt((1.0 - share) * total);
-      return s;
-    };
+    auto split = [&](double share) { return splitVariance(estimated, robot, camera, share); };
     const auto [lo, hi] = std::minmax_element(options.split_shares.begin(), options.split_shares.end());
     const Fit fit_lo = refitWithSigmas(job->set, use, job->stereo, options, job->fit, split(*lo), false);
     const Fit fit_hi = refitWithSigmas(job->set, use, job->stereo, options, job->fit, split(*hi), false);
@@ -596,6 +608,52 @@ void checkReprojectionAgainstPose(Job* job) {
   job->result.refinement_check = std::move(c);
 }
 
+// Plain camera poses with noise kept in PnP's terms: the model with one camera sigma per kind instead when the PnP
+// groups predict held-out samples worse beyond the folds' chance (PredictionCheck).
+void checkCameraNoiseModel(Job* job) {
+  const CalibrationOptions& options = job->options;
+  const std::vector<int>& use = job->consensus.inliers;
+  if (!options.camera_noise_check || !options.validation.enabled || !job->fit.refined ||
+      job->fit.refined->noise.mode == SigmaMode::Fixed ||
+      options.refinement.noise.camera_model != CameraNoiseModel::Pnp ||
+      static_cast<int>(use.size()) < options.never_worse_min_samples) {
+    return;
+  }
+  const NoiseEstimate& noise = job->fit.refined->noise;
+  bool apart = false;
+  for (const NoiseGroup g : {NoiseGroup::CameraRotationNormal, NoiseGroup::CameraTranslationAxial})
+    apart |= noise[g].present && !noise[g].merged_into;
+  if (!apart) return;  // every pair merged: the isotropic model already
+  CalibrationOptions isotropic = options;
+  isotropic.refinement.noise.camera_model = CameraNoiseModel::Isotropic;
+  FitSettings settings;
+  settings.refine = job->fit.refine;
+  Fit alternative = fitSamples(job->set, use, job->stereo, isotropic, settings, nullptr);
+  PredictionCheck c =
+      judge("pnp",
+            job->validated ? *job->validated
+                           : crossValidate(job->set, use, refitter(job, job->fit.refine, job->fit), options.validation),
+            "isotropic",
+            crossValidate(job->set, use, refitter(job, alternative.refine, alternative), options.validation), options);
+  // The PnP groups are extra freedom of the noise model: they give way as soon as they predict worse by more than
+  // camera_noise_check_sigmas standard errors, whatever the margin (where the data have PnP's noise their gain
+  // is in the accuracy more than in the held-out error, which the held-out pose's own noise dominates).
+  c.kept = !(c.score > 1.0 && c.difference_sigmas > options.camera_noise_check_sigmas);
+  const std::string ratio = formatFixed(c.score, 3) + " of one sigma per kind's (" + predictionSummary(c.validation) +
+                            " against " + predictionSummary(c.alternative) + ")";
+  if (c.kept) {
+    c.reason = "kept the camera noise in PnP's terms: it predicts held-out samples at " + ratio;
+    job->validated = c.validation;
+  } else {
+    c.reason = "used one camera sigma per kind: the camera noise in PnP's terms predicts held-out samples at " + ratio +
+               ", worse by " + formatFixed(c.difference_sigmas, 1) + " standard errors (more than " +
+               formatFixed(options.camera_noise_check_sigmas, 1) + ")";
+    job->fit = std::move(alternative);
+    job->validated = c.alternative;
+  }
+  job->result.camera_noise_check = std::move(c);
+}
+
 // Eq. 30 cross-validation of the result, the folds refitting with the sigmas estimated on every sample; then
 // the refined result against the closed-form one it started from (never worse than the start).
 void crossValidateResult(Job* job) {
@@ -720,6 +778,7 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   checkGivenExtrinsic(&job);
   job.fit = fitSamples(set, job.consensus.inliers, job.stereo, options, mainFitSettings(&job), &job.result.diagnostics);
   checkReprojectionAgainstPose(&job);
+  checkCameraNoiseModel(&job);
   chooseInseparableSplits(&job);
   takeFit(&job);
   fillResiduals(&job);

@@ -108,6 +108,7 @@ void printResult(const CalibrationResult& r) {
   }
   if (r.refinement_check) std::printf("pixels against poses: %s\n", r.refinement_check->reason.c_str());
   if (r.start_check) std::printf("never worse than the start: %s\n", r.start_check->reason.c_str());
+  if (r.camera_noise_check) std::printf("camera noise model: %s\n", r.camera_noise_check->reason.c_str());
   std::printf("motion axis spread %.1f deg, largest rotation %.1f deg, largest translation %.1f mm\n",
               r.diagnostics.axis_spread_deg, r.diagnostics.max_rotation_deg, r.diagnostics.max_translation_mm);
   std::printf("verdict: %s\n", r.diagnostics.verdict.c_str());

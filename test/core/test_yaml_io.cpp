@@ -415,6 +415,31 @@ TEST(ResultFile, TheRefinementChecksAreWrittenWithWhatWasKept) {
   EXPECT_FALSE(YAML::LoadFile(path)["refinement_check"].IsDefined());
 }
 
+TEST(ResultFile, TheNoiseBlockHasThePnpSigmasAndTheMergedGroups) {
+  const SyntheticData d = generateSynthetic(SyntheticOptions());
+  CalibrationResult r = calibrate(d.samples, CalibrationOptions());
+  r.sigmas.camera_rotation_normal_deg = 0.03;
+  r.sigmas.camera_translation_axial_m = 0.002;
+  r.noise.mode = SigmaMode::Auto;
+  GroupEstimate& normal = r.noise.groups[static_cast<size_t>(NoiseGroup::CameraRotationNormal)];
+  normal.present = true;
+  normal.sigma = 0.03;
+  normal.merged_into = NoiseGroup::CameraRotation;
+  normal.note = "merged into camera_rotation: a test";
+  r.noise.groups[static_cast<size_t>(NoiseGroup::CameraRotation)].present = true;
+  TempDir dir;
+  const std::string path = dir.file("noise.yaml");
+  saveResult(path, r);
+  const YAML::Node file = YAML::LoadFile(path);
+  EXPECT_DOUBLE_EQ(file["sigmas"]["camera_rotation_normal_deg"].as<double>(), 0.03);
+  EXPECT_DOUBLE_EQ(file["sigmas"]["camera_translation_axial_m"].as<double>(), 0.002);
+  const YAML::Node group = file["noise"]["groups"]["camera_rotation_normal"];
+  ASSERT_TRUE(group.IsMap());
+  EXPECT_EQ(group["merged_into"].as<std::string>(), "camera_rotation");
+  EXPECT_EQ(group["note"].as<std::string>(), normal.note);
+  EXPECT_FALSE(file["noise"]["groups"]["camera_rotation"]["merged_into"].IsDefined());
+}
+
 TEST(ResultFile, TimeOffsetBlockRoundTrips) {
   const SyntheticData d = generateSynthetic(SyntheticOptions());
   CalibrationResult r = calibrate(d.samples, CalibrationOptions());

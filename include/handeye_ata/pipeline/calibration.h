@@ -60,6 +60,13 @@ struct CalibrationOptions {
   // the reprojection refinement predicts held-out samples (Eq. 30) worse by never_worse_margin and
   // never_worse_sigmas (needs the validation).
   bool reprojection_check = true;
+  // Plain camera poses whose noise the estimate kept in PnP's terms (two sigmas of one kind): the same refinement
+  // with one camera sigma per kind also runs, and is used instead when the PnP groups predict held-out samples
+  // (Eq. 30) worse by more than camera_noise_check_sigmas standard errors (any margin: they are extra freedom of
+  // the model; needs the validation). Measured: on simulated PnP noise they rarely predict worse (they are kept
+  // in over 90 % of the sets), on real sets whose detector errors are not independent on PnP's axes they do.
+  bool camera_noise_check = true;
+  double camera_noise_check_sigmas = 1.0;
   // Both checks are skipped with fewer samples than this: their folds would be too small to tell two results
   // apart, and a choice by chance costs more than it gains.
   int never_worse_min_samples = 6;
@@ -85,13 +92,17 @@ struct Uncertainty {
 /// One result against an alternative on the same samples, by the Eq. 30 cross-validation of both on the same
 /// folds: score = its prediction error over the alternative's (predictionScore), difference = the same sample by
 /// sample in standard errors (predictionDifference). It gives way to the alternative when the score exceeds
-/// 1 + never_worse_margin and the difference exceeds never_worse_sigmas. Two checks use it:
+/// 1 + never_worse_margin and the difference exceeds never_worse_sigmas. Three checks use it:
 ///  - never worse than the start (start_check): the refined result against the closed-form one it started from;
 ///  - pixels against poses (refinement_check, refine auto with corners): the reprojection refinement against
 ///    the pose refinement. The pixel likelihood takes each image's pose error to come from its corners' noise
 ///    alone; where something else moves the target's pose in an image (lens distortion the camera model lacks,
 ///    a board that is not flat, blur), the pose refinement, which estimates the camera poses' own noise,
 ///    describes the samples better and predicts held-out ones better.
+///  - PnP's terms against one sigma per kind (camera_noise_check): the camera poses' noise estimated about the
+///    target's normal and along the optical axis apart, against the isotropic model. Where a detector's errors
+///    are not independent on those axes (a pose given at a board corner, whose tilt then moves it sideways), the
+///    extra freedom fits the noise of these samples rather than the camera's, and held-out samples show it.
 struct PredictionCheck {
   std::string name, alternative_name;  // as the result file writes them: refined / closed_form, reprojection / pose
   Validation validation;               // the result's
@@ -152,9 +163,10 @@ struct CalibrationResult {
   double refine_final_cost = 0.0;
   NoiseSigmas sigmas;   // the ones the refinement used: estimated (sigmas auto / prior) or as given (fixed)
   NoiseEstimate noise;  // what the estimate says about each group (pose and reprojection refinements)
-  std::optional<PredictionCheck> start_check;       // set when the refined result was checked against its start
-  std::optional<PredictionCheck> refinement_check;  // set when reprojection was checked against pose
-  RobustLoss robust_loss = RobustLoss::None;        // the refinement's loss and its scale (refine.h)
+  std::optional<PredictionCheck> start_check;         // set when the refined result was checked against its start
+  std::optional<PredictionCheck> refinement_check;    // set when reprojection was checked against pose
+  std::optional<PredictionCheck> camera_noise_check;  // set when PnP's terms were checked against one sigma per kind
+  RobustLoss robust_loss = RobustLoss::None;          // the refinement's loss and its scale (refine.h)
   double robust_scale = 0.0;
   std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements
   MotionDiagnostics diagnostics;
