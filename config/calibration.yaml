@@ -30,7 +30,11 @@ reprojection_check: true    # refine auto with corners: also run the pose refine
                             # reprojection one predicts held-out samples worse by never_worse_margin and
                             # never_worse_sigmas (lens distortion the camera model lacks, a board that is not
                             # flat: errors the corners' noise does not explain; needs validation.enabled)
-never_worse_min_samples: 6  # both checks are skipped with fewer samples (their folds could not tell two
+camera_noise_check: true    # camera poses whose noise was estimated in PnP's terms (see noise_estimation): also
+                            # run the refinement with one camera sigma per kind, and use it when PnP's terms
+                            # predict held-out samples worse (needs validation.enabled)...
+camera_noise_check_sigmas: 1.0  # ...by more than this many standard errors, sample by sample (unitless)
+never_worse_min_samples: 6  # these checks are skipped with fewer samples (their folds could not tell two
                             # results apart)
 stereo_check_threshold: 5.0 # a given stereo extrinsic further than this many expected sigmas (unitless) from
                             # the one the samples imply is reported as wrong
@@ -61,8 +65,12 @@ ata:                        # Adjoint Transformation Algorithm (Algorithm 1 of t
 sigmas: auto
 #  robot_rotation_deg: 0.2       # robot end-effector orientation accuracy, deg (1 sigma per axis)
 #  robot_translation_m: 0.0005   # robot end-effector position accuracy, m
-#  camera_rotation_deg: 0.1      # target pose in the camera, orientation, deg
-#  camera_translation_m: 0.0005  # target pose in the camera, position, m
+#  camera_rotation_deg: 0.1      # target pose in the camera, orientation, deg (about every axis; about the
+#                                # target's in-plane axes when camera_rotation_normal_deg is given)
+#  camera_translation_m: 0.0005  # target pose in the camera, position, m (along every axis; across the optical
+#                                # axis when camera_translation_axial_m is given)
+#  camera_rotation_normal_deg: 0.1      # ...orientation about the target's normal, deg (default: camera_rotation_deg)
+#  camera_translation_axial_m: 0.0005   # ...position along the optical axis, m (default: camera_translation_m)
 #  stereo_rotation_deg: 0.05     # stereo extrinsic (right camera in the left frame), orientation, deg
 #  stereo_translation_m: 0.0002  # stereo extrinsic, position, m
 #  camera_covariance_scale: 1.0  # factor on the samples' own camera_covariance (unitless)
@@ -78,3 +86,9 @@ noise_estimation:           # the variance-component estimate of the sigmas (sig
   split_shares: [0.1, 0.5, 0.9]   # where robot and camera noise of one kind are not separable: robot shares of
                                   # their combined variance compared by the Eq. 30 cross-validation...
   split_effect_sigmas: 0.1        # ...unless the extreme shares move the result by less than this many of its sigmas
+  camera_model: pnp               # camera poses without their own covariance: pnp estimates their noise in PnP's
+                                  # terms (about the target's normal apart from its tilt, along the optical axis
+                                  # apart from across it) and merges a pair into one sigma where the data cannot
+                                  # tell its two apart | isotropic: one sigma for rotation, one for translation
+  anisotropy_sigmas: 1.0          # pnp: a pair is merged when its two variances (on their priors) differ by less
+                                  # than this many standard errors of that difference (unitless)

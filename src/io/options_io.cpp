@@ -128,6 +128,24 @@ OptionSpec sigma(const char* key, const char* flag, const char* help, DoubleRef 
   return spec;
 }
 
+// A camera sigma of all three axes: it sets its PnP partner too (about the target's normal, along the optical
+// axis), which its own key, applied after it, may then set apart.
+OptionSpec sigmaOfEveryAxis(const char* key, const char* flag, const char* help, DoubleRef ref, DoubleRef partner,
+                            Range range) {
+  OptionSpec spec = sigma(key, flag, help, ref, range);
+  const auto set = spec.set;
+  spec.set = [set, ref, partner](const YAML::Node& n, const std::string& w, CalibrationOptions* o) {
+    set(n, w, o);
+    partner(*o) = ref(*o);
+  };
+  return spec;
+}
+
+OptionSpec afterSiblings(OptionSpec spec) {
+  spec.after_siblings = true;
+  return spec;
+}
+
 // A word turned into a value by `apply`, which throws HandEyeError with the reason for a word it does not know.
 OptionSpec word(const char* key, const char* flag, const char* help,
                 std::function<void(const std::string&, CalibrationOptions*)> apply,
@@ -217,8 +235,14 @@ std::vector<OptionSpec> makeTable() {
       flag("reprojection_check", "reprojection-check",
            "refine auto with corners: use the pose refinement when it predicts held-out samples better",
            [](O& o) -> bool& { return o.reprojection_check; }),
+      flag("camera_noise_check", "camera-noise-check",
+           "camera noise in PnP's terms: use one sigma per kind when it predicts held-out samples better",
+           [](O& o) -> bool& { return o.camera_noise_check; }),
+      real("camera_noise_check_sigmas", "camera-noise-check-sigmas",
+           "...when PnP's terms predict worse by more than this many standard errors",
+           [](O& o) -> double& { return o.camera_noise_check_sigmas; }, {0.0, 1e6, false}),
       count("never_worse_min_samples", "never-worse-min-samples",
-            "never_worse and reprojection_check: skipped with fewer samples",
+            "never_worse, reprojection_check and camera_noise_check: skipped with fewer samples",
             [](O& o) -> int& { return o.never_worse_min_samples; }, {3.0, 1e9, false}),
       real("stereo_check_threshold", "stereo-check-threshold",
            "a given stereo extrinsic further than this many expected sigmas from the samples' is reported",
@@ -281,12 +305,26 @@ std::vector<OptionSpec> makeTable() {
       sigma(
           "sigmas.robot_translation_m", "sigma-robot-translation-m", "pose refinement: robot translation noise, m",
           [](O& o) -> double& { return o.refinement.sigmas.robot_translation_m; }, kTranslationSigma),
-      sigma(
-          "sigmas.camera_rotation_deg", "sigma-camera-rotation-deg", "pose refinement: camera rotation noise, deg",
-          [](O& o) -> double& { return o.refinement.sigmas.camera_rotation_deg; }, kRotationSigma),
-      sigma(
-          "sigmas.camera_translation_m", "sigma-camera-translation-m", "pose refinement: camera translation noise, m",
-          [](O& o) -> double& { return o.refinement.sigmas.camera_translation_m; }, kTranslationSigma),
+      sigmaOfEveryAxis(
+          "sigmas.camera_rotation_deg", "sigma-camera-rotation-deg",
+          "pose refinement: camera rotation noise, deg (about every axis; about the target's in-plane axes when "
+          "camera_rotation_normal_deg is given)",
+          [](O& o) -> double& { return o.refinement.sigmas.camera_rotation_deg; },
+          [](O& o) -> double& { return o.refinement.sigmas.camera_rotation_normal_deg; }, kRotationSigma),
+      sigmaOfEveryAxis(
+          "sigmas.camera_translation_m", "sigma-camera-translation-m",
+          "pose refinement: camera translation noise, m (along every axis; across the optical axis when "
+          "camera_translation_axial_m is given)",
+          [](O& o) -> double& { return o.refinement.sigmas.camera_translation_m; },
+          [](O& o) -> double& { return o.refinement.sigmas.camera_translation_axial_m; }, kTranslationSigma),
+      afterSiblings(sigma(
+          "sigmas.camera_rotation_normal_deg", "sigma-camera-rotation-normal-deg",
+          "pose refinement: camera rotation noise about the target's normal, deg",
+          [](O& o) -> double& { return o.refinement.sigmas.camera_rotation_normal_deg; }, kRotationSigma)),
+      afterSiblings(sigma(
+          "sigmas.camera_translation_axial_m", "sigma-camera-translation-axial-m",
+          "pose refinement: camera translation noise along the optical axis, m",
+          [](O& o) -> double& { return o.refinement.sigmas.camera_translation_axial_m; }, kTranslationSigma)),
       sigma(
           "sigmas.stereo_rotation_deg", "sigma-stereo-rotation-deg", "stereo extrinsic rotation accuracy, deg",
           [](O& o) -> double& { return o.refinement.sigmas.stereo_rotation_deg; }, kRotationSigma),
@@ -321,6 +359,17 @@ std::vector<OptionSpec> makeTable() {
       real("noise_estimation.separability_correlation", "noise-separability-correlation",
            "two groups whose estimates correlate below -this are not separable",
            [](O& o) -> double& { return o.refinement.noise.separability_correlation; }, {0.0, 0.9999, true}),
+      word(
+          "noise_estimation.camera_model", "noise-camera-model",
+          "pnp|isotropic: plain camera poses' noise estimated in PnP's terms (about the target's normal apart from "
+          "its tilt, along the optical axis apart from across it, merged where the data cannot tell them apart), or "
+          "one sigma per kind",
+          [](const std::string& v, O* o) { o->refinement.noise.camera_model = parseCameraNoiseModel(v); },
+          [](const O& o) { return toString(o.refinement.noise.camera_model); }),
+      real("noise_estimation.anisotropy_sigmas", "noise-anisotropy-sigmas",
+           "pnp: a pair is merged when its two sigmas are equal (on their priors' ratio) within this many standard "
+           "errors",
+           [](O& o) -> double& { return o.refinement.noise.anisotropy_sigmas; }, {0.0, 1e6, false}),
       {"noise_estimation.split_shares", "noise-split-shares",
        "inseparable robot and camera noise: robot shares of their variance compared by Eq. 30 (comma-separated) "
        "(0, 0.9999]",
@@ -348,16 +397,19 @@ bool isSection(const std::string& key) {
 
 void applyMapping(const YAML::Node& node, const std::string& prefix, CalibrationOptions* o) {
   if (!node.IsMap()) fail(prefix.empty() ? std::string("the document") : prefix, "expected a mapping");
-  for (const auto& kv : node) {
-    const std::string key = readText(kv.first, prefix.empty() ? std::string("a key") : prefix);
-    const std::string full = prefix.empty() ? key : prefix + "." + key;
-    const OptionSpec* spec = findSpec(full);
-    if (spec && !(kv.second.IsMap() && isSection(full))) {  // `sigmas` is a word or a mapping of sigmas
-      spec->set(kv.second, full, o);
-    } else if (isSection(full)) {
-      applyMapping(kv.second, full, o);
-    } else {
-      fail(full, "unknown key (config/calibration.yaml lists them all)");
+  // Two passes: the keys that refine a sibling (OptionSpec::after_siblings) after the others, whatever their order.
+  for (const bool second : {false, true}) {
+    for (const auto& kv : node) {
+      const std::string key = readText(kv.first, prefix.empty() ? std::string("a key") : prefix);
+      const std::string full = prefix.empty() ? key : prefix + "." + key;
+      const OptionSpec* spec = findSpec(full);
+      if (spec && !(kv.second.IsMap() && isSection(full))) {  // `sigmas` is a word or a mapping of sigmas
+        if (spec->after_siblings == second) spec->set(kv.second, full, o);
+      } else if (isSection(full)) {
+        if (!second) applyMapping(kv.second, full, o);
+      } else {
+        fail(full, "unknown key (config/calibration.yaml lists them all)");
+      }
     }
   }
 }

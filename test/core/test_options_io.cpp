@@ -242,3 +242,31 @@ TEST(OptionTable, CommandLineTextIsCheckedLikeTheFile) {
   }
   EXPECT_EQ(o.solver.ata_max_iterations, 50);
 }
+
+TEST(OptionsFile, CameraSigmasOfEveryAxisAndInPnpTerms) {
+  // camera_rotation_deg alone is the sigma about every axis; camera_rotation_normal_deg refines it whatever their
+  // order in the file; the same for the translation along the optical axis.
+  CalibrationOptions o = parseCalibrationOptions("sigmas:\n  camera_rotation_deg: 0.3\n", "a.yaml");
+  EXPECT_DOUBLE_EQ(o.refinement.sigmas.camera_rotation_deg, 0.3);
+  EXPECT_DOUBLE_EQ(o.refinement.sigmas.camera_rotation_normal_deg, 0.3);
+  EXPECT_EQ(o.refinement.noise.mode, SigmaMode::Prior);
+  o = parseCalibrationOptions(
+      "sigmas:\n  camera_translation_axial_m: 0.002\n  camera_translation_m: 0.0005\n"
+      "  camera_rotation_normal_deg: 0.02\n  camera_rotation_deg: 0.1\n",
+      "b.yaml");
+  EXPECT_DOUBLE_EQ(o.refinement.sigmas.camera_translation_m, 0.0005);
+  EXPECT_DOUBLE_EQ(o.refinement.sigmas.camera_translation_axial_m, 0.002);
+  EXPECT_DOUBLE_EQ(o.refinement.sigmas.camera_rotation_deg, 0.1);
+  EXPECT_DOUBLE_EQ(o.refinement.sigmas.camera_rotation_normal_deg, 0.02);
+  o = parseCalibrationOptions("noise_estimation:\n  camera_model: isotropic\n  anisotropy_sigmas: 2\n", "c.yaml");
+  EXPECT_EQ(o.refinement.noise.camera_model, CameraNoiseModel::Isotropic);
+  EXPECT_DOUBLE_EQ(o.refinement.noise.anisotropy_sigmas, 2.0);
+  try {
+    parseCalibrationOptions("noise_estimation:\n  camera_model: ellipsoid\n", "d.yaml");
+    FAIL() << "an unknown camera noise model was accepted";
+  } catch (const HandEyeError& e) {
+    EXPECT_EQ(
+        std::string(e.what()),
+        "d.yaml: noise_estimation.camera_model: unknown camera noise model 'ellipsoid' (expected pnp or isotropic)");
+  }
+}

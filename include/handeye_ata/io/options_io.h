@@ -24,6 +24,9 @@ struct OptionSpec {
   std::function<void(const YAML::Node& node, const std::string& where, CalibrationOptions* options)> set;
   /// The value as text (the default shown by --help).
   std::function<std::string(const CalibrationOptions&)> show;
+  /// Applied after the other keys of its mapping (it refines what one of them sets), in a file as on the command
+  /// line (where the table's order holds).
+  bool after_siblings = false;
 };
 
 /// Every solver setting, in the order of config/calibration.yaml.
