@@ -25,6 +25,13 @@ Config ours(const std::string& method, bool stereo, Refinement refine, Sigmas si
   return c;
 }
 
+Config oursIsotropicCamera(const std::string& method, bool stereo) {
+  Config c = ours(method, stereo, Refinement::Pose, Sigmas::Auto);
+  c.name = method + (stereo ? " stereo " : " mono ") + "pose (auto sigmas, isotropic camera)";
+  c.camera_model = CameraNoiseModel::Isotropic;
+  return c;
+}
+
 Config opencv(const std::string& method) {
   Config c;
   c.name = method;
@@ -43,15 +50,20 @@ Config limit(bool stereo) {
 }
 
 NoiseSigmas trueSigmas(const SyntheticOptions& o) {
-  const double r_max = std::max({o.robot_noise_rotation_deg, o.camera_noise_rotation_deg, o.stereo_noise_rotation_deg});
+  const double normal = o.camera_noise_normal_deg.value_or(o.camera_noise_rotation_deg);
+  const double axial = o.camera_noise_axial_m.value_or(o.camera_noise_translation_m);
+  const double r_max =
+      std::max({o.robot_noise_rotation_deg, o.camera_noise_rotation_deg, normal, o.stereo_noise_rotation_deg});
   const double t_max =
-      std::max({o.robot_noise_translation_m, o.camera_noise_translation_m, o.stereo_noise_translation_m});
+      std::max({o.robot_noise_translation_m, o.camera_noise_translation_m, axial, o.stereo_noise_translation_m});
   const double r_floor = r_max > 0 ? 0.01 * r_max : 1e-3, t_floor = t_max > 0 ? 0.01 * t_max : 1e-6;
   NoiseSigmas s;
   s.robot_rotation_deg = std::max(o.robot_noise_rotation_deg, r_floor);
   s.robot_translation_m = std::max(o.robot_noise_translation_m, t_floor);
   s.camera_rotation_deg = std::max(o.camera_noise_rotation_deg, r_floor);
   s.camera_translation_m = std::max(o.camera_noise_translation_m, t_floor);
+  s.camera_rotation_normal_deg = std::max(normal, r_floor);
+  s.camera_translation_axial_m = std::max(axial, t_floor);
   s.stereo_rotation_deg = std::max(o.stereo_noise_rotation_deg, r_floor);
   s.stereo_translation_m = std::max(o.stereo_noise_translation_m, t_floor);
   return s;
@@ -83,6 +95,7 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
           case Sigmas::Auto:
             o.refinement.sigmas = NoiseSigmas();
             o.refinement.noise.mode = SigmaMode::Auto;
+            o.refinement.noise.camera_model = config.camera_model;
             break;
           case Sigmas::DefaultsFixed:
             o.refinement.sigmas = NoiseSigmas();

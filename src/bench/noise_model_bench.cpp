@@ -98,9 +98,10 @@ SyntheticData cleanPart(const SyntheticData& d) {
   return clean;
 }
 
-const NoiseGroup kReportedGroups[] = {NoiseGroup::RobotRotation,  NoiseGroup::RobotTranslation,
-                                      NoiseGroup::CameraRotation, NoiseGroup::CameraTranslation,
-                                      NoiseGroup::StereoRotation, NoiseGroup::StereoTranslation};
+const NoiseGroup kReportedGroups[] = {NoiseGroup::RobotRotation,     NoiseGroup::RobotTranslation,
+                                      NoiseGroup::CameraRotation,    NoiseGroup::CameraRotationNormal,
+                                      NoiseGroup::CameraTranslation, NoiseGroup::CameraTranslationAxial,
+                                      NoiseGroup::StereoRotation,    NoiseGroup::StereoTranslation};
 
 // Runs every configuration on `trials` data sets drawn by `draw` (trial index -> options); the first
 // configuration is the defaults. One CSV row per trial and configuration.
@@ -298,7 +299,9 @@ void runPnpNoiseSection(const BenchArgs& args) {
       "(r, r, r / 3) about the target's axes (a third about its normal); per trial, log-uniform and told to nobody, "
       "s %.2f-%.1f mm, r %.2f-%.1f deg, robot %.2f-%.1f deg and %.2f-%.0f mm. With outliers, %d of the %d samples "
       "get a wrong robot pose (another draw of the motions). `(auto sigmas)` is `calibrate()` with the default "
-      "CalibrationOptions; the row without it is the same calibration given the true sigmas of every axis; the "
+      "CalibrationOptions; `(auto sigmas, isotropic camera)` the same with one camera sigma per kind (rotation, "
+      "translation; the model before the PnP groups); the row without either is the same calibration given the true "
+      "sigmas of every axis; the "
       "limit is the errors-in-variables maximum likelihood with the true sigmas of every axis, started at the "
       "truth, on the samples that are not wrong; OpenCV's methods use every sample.\n\n",
       args.trials, kPoses, 1000 * camera_lateral.lo, 1000 * camera_lateral.hi, camera_tilt.lo, camera_tilt.hi,
@@ -308,7 +311,7 @@ void runPnpNoiseSection(const BenchArgs& args) {
       {"wide", "KUKA-like wide motions, eye-in-hand (25 deg / 0.1 m)", wideMotions(kPoses, false)},
       {"rcm", "endoscope pivoting about a remote centre, eye-in-hand (12 deg / 15 mm)", remoteCentre(kPoses, false)},
       {"eob", "eye-on-base (25 deg / 0.1 m)", eyeOnBase(kPoses)}};
-  std::vector<Config> configs = {ours("ata", false, Refinement::Pose, Sigmas::Auto),
+  std::vector<Config> configs = {ours("ata", false, Refinement::Pose, Sigmas::Auto), oursIsotropicCamera("ata", false),
                                  ours("ata", false, Refinement::Pose), ours("ata", false, Refinement::None)};
   for (const auto& m : opencvMethodNames()) configs.push_back(opencv(m));
   configs.push_back(limit(false));

@@ -32,10 +32,15 @@ struct Config {
   bool stereo = false;
   Refinement refine = Refinement::None;
   Sigmas sigmas = Sigmas::Given;
+  // Ours with Sigmas::Auto: how plain camera poses' noise is estimated (the default, or one sigma per kind as
+  // before the PnP groups).
+  CameraNoiseModel camera_model = CameraNoiseModel::Pnp;
 };
 
 /// Named "ata stereo pose", "ata stereo pose (auto sigmas)", "ata stereo pose (default sigmas fixed)".
 Config ours(const std::string& method, bool stereo, Refinement refine, Sigmas sigmas = Sigmas::Given);
+/// The defaults with the camera's noise estimated as one sigma per kind: "... (auto sigmas, isotropic camera)".
+Config oursIsotropicCamera(const std::string& method, bool stereo);
 Config opencv(const std::string& method);
 Config limit(bool stereo);
 
