@@ -24,11 +24,6 @@ namespace bench {
 
 namespace {
 
-struct Scenario {
-  std::string name, title;
-  SyntheticOptions base;
-};
-
 SyntheticOptions wideMotions(int poses, bool stereo) {
   SyntheticOptions o;
   o.num_poses = poses;

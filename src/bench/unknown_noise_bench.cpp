@@ -19,11 +19,6 @@ namespace bench {
 
 namespace {
 
-struct Scenario {
-  std::string name, title;
-  SyntheticOptions base;
-};
-
 // The ranges of the draw (log-uniform, per trial and per kind), degrees and metres.
 const LogRange kRobotRotation{0.02, 0.5}, kRobotTranslation{0.00005, 0.002};
 const LogRange kCameraRotation{0.05, 0.5}, kCameraTranslation{0.0001, 0.003};

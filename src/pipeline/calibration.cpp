@@ -573,6 +573,16 @@ PredictionCheck judge(const std::string& name, Validation validation, const std:
   return c;
 }
 
+// A check's outcome: the fit kept with its own held-out validation, or the alternative with the alternative's.
+void settle(Job* job, const PredictionCheck& c, Fit* alternative) {
+  if (c.kept) {
+    job->validated = c.validation;
+    return;
+  }
+  job->fit = std::move(*alternative);
+  job->validated = c.alternative;
+}
+
 // refine auto with corners: the pose refinement instead of the reprojection one when the latter predicts
 // held-out samples worse beyond the folds' chance (PredictionCheck).
 void checkReprojectionAgainstPose(Job* job) {
@@ -594,7 +604,6 @@ void checkReprojectionAgainstPose(Job* job) {
                             " against " + predictionSummary(c.alternative) + ")";
   if (c.kept) {
     c.reason = "kept the reprojection refinement: it predicts held-out samples at " + ratio;
-    job->validated = c.validation;
   } else {
     c.reason = "used the pose refinement: the reprojection refinement predicts held-out samples at " + ratio +
                ", worse by more than " + formatFixed(100 * options.never_worse_margin, 0) + " % and " +
@@ -602,9 +611,8 @@ void checkReprojectionAgainstPose(Job* job) {
     job->warnings.push_back(c.reason +
                             ": something besides the corners' noise moves the target's pose in the images (lens "
                             "distortion the camera model lacks, a board that is not flat, blur)");
-    job->fit = std::move(pose);
-    job->validated = c.alternative;
   }
+  settle(job, c, &pose);
   job->result.refinement_check = std::move(c);
 }
 
@@ -641,16 +649,11 @@ void checkCameraNoiseModel(Job* job) {
   c.kept = !(c.score > 1.0 && c.difference_sigmas > options.camera_noise_check_sigmas);
   const std::string ratio = formatFixed(c.score, 3) + " of one sigma per kind's (" + predictionSummary(c.validation) +
                             " against " + predictionSummary(c.alternative) + ")";
-  if (c.kept) {
-    c.reason = "kept the camera noise in PnP's terms: it predicts held-out samples at " + ratio;
-    job->validated = c.validation;
-  } else {
-    c.reason = "used one camera sigma per kind: the camera noise in PnP's terms predicts held-out samples at " + ratio +
-               ", worse by " + formatFixed(c.difference_sigmas, 1) + " standard errors (more than " +
-               formatFixed(options.camera_noise_check_sigmas, 1) + ")";
-    job->fit = std::move(alternative);
-    job->validated = c.alternative;
-  }
+  c.reason = c.kept ? "kept the camera noise in PnP's terms: it predicts held-out samples at " + ratio
+                    : "used one camera sigma per kind: the camera noise in PnP's terms predicts held-out samples at " +
+                          ratio + ", worse by " + formatFixed(c.difference_sigmas, 1) + " standard errors (more than " +
+                          formatFixed(options.camera_noise_check_sigmas, 1) + ")";
+  settle(job, c, &alternative);
   job->result.camera_noise_check = std::move(c);
 }
 

@@ -71,6 +71,12 @@ NoiseSigmas trueSigmas(const SyntheticOptions& o);
 /// The samples listed, as a set of their own (same setup, frames, extrinsic, camera model).
 SampleSet subset(const SampleSet& set, const std::vector<int>& indices);
 
+/// A synthetic scenario of a section: its name in the tables and files, its title, the data's options.
+struct Scenario {
+  std::string name, title;
+  SyntheticOptions base;
+};
+
 /// A noise level nobody tells the tool: drawn log-uniform in [lo, hi] per trial.
 struct LogRange {
   double lo = 0.0, hi = 0.0;
