@@ -26,6 +26,13 @@ Config ours(const std::string& method, bool stereo, Refinement refine, Sigmas si
   return c;
 }
 
+Config oursIsotropicCamera(const std::string& method, bool stereo) {
+  Config c = ours(method, stereo, Refinement::Pose, Sigmas::Auto);
+  c.name = method + (stereo ? " stereo " : " mono ") + "pose (auto sigmas, isotropic camera)";
+  c.camera_model = CameraNoiseModel::Isotropic;
+  return c;
+}
+
 Config opencv(const std::string& method) {
   Config c;
   c.name = method;
@@ -44,15 +51,20 @@ Config limit(bool stereo) {
 }
 
 NoiseSigmas trueSigmas(const SyntheticOptions& o) {
-  const double r_max = std::max({o.robot_noise_rotation_deg, o.camera_noise_rotation_deg, o.stereo_noise_rotation_deg});
+  const double normal = o.camera_noise_normal_deg.value_or(o.camera_noise_rotation_deg);
+  const double axial = o.camera_noise_axial_m.value_or(o.camera_noise_translation_m);
+  const double r_max =
+      std::max({o.robot_noise_rotation_deg, o.camera_noise_rotation_deg, normal, o.stereo_noise_rotation_deg});
   const double t_max =
-      std::max({o.robot_noise_translation_m, o.camera_noise_translation_m, o.stereo_noise_translation_m});
+      std::max({o.robot_noise_translation_m, o.camera_noise_translation_m, axial, o.stereo_noise_translation_m});
   const double r_floor = r_max > 0 ? 0.01 * r_max : 1e-3, t_floor = t_max > 0 ? 0.01 * t_max : 1e-6;
   NoiseSigmas s;
   s.robot_rotation_deg = std::max(o.robot_noise_rotation_deg, r_floor);
   s.robot_translation_m = std::max(o.robot_noise_translation_m, t_floor);
   s.camera_rotation_deg = std::max(o.camera_noise_rotation_deg, r_floor);
   s.camera_translation_m = std::max(o.camera_noise_translation_m, t_floor);
+  s.camera_rotation_normal_deg = std::max(normal, r_floor);
+  s.camera_translation_axial_m = std::max(axial, t_floor);
   s.stereo_rotation_deg = std::max(o.stereo_noise_rotation_deg, r_floor);
   s.stereo_translation_m = std::max(o.stereo_noise_translation_m, t_floor);
   return s;
@@ -61,27 +73,20 @@ NoiseSigmas trueSigmas(const SyntheticOptions& o) {
 namespace {
 
 // The ranges of the unknown-noise draw (log-uniform, per trial and per kind), degrees and metres.
-struct Range {
-  double lo, hi;
-};
-const Range kRobotRotation{0.02, 0.5}, kRobotTranslation{0.00005, 0.002};
-const Range kCameraRotation{0.05, 0.5}, kCameraTranslation{0.0001, 0.003};
-const Range kStereoRotation{0.01, 0.1}, kStereoTranslation{0.00002, 0.0002};
-
-double logUniform(std::mt19937_64& rng, const Range& r) {
-  return std::exp(std::uniform_real_distribution<double>(std::log(r.lo), std::log(r.hi))(rng));
-}
+const LogRange kRobotRotation{0.02, 0.5}, kRobotTranslation{0.00005, 0.002};
+const LogRange kCameraRotation{0.05, 0.5}, kCameraTranslation{0.0001, 0.003};
+const LogRange kStereoRotation{0.01, 0.1}, kStereoTranslation{0.00002, 0.0002};
 
 }  // namespace
 
 void drawUnknownNoise(std::mt19937_64& rng, SyntheticOptions* o) {
-  o->robot_noise_rotation_deg = logUniform(rng, kRobotRotation);
-  o->robot_noise_translation_m = logUniform(rng, kRobotTranslation);
-  o->camera_noise_rotation_deg = logUniform(rng, kCameraRotation);
-  o->camera_noise_translation_m = logUniform(rng, kCameraTranslation);
+  o->robot_noise_rotation_deg = kRobotRotation.draw(rng);
+  o->robot_noise_translation_m = kRobotTranslation.draw(rng);
+  o->camera_noise_rotation_deg = kCameraRotation.draw(rng);
+  o->camera_noise_translation_m = kCameraTranslation.draw(rng);
   if (o->stereo) {
-    o->stereo_noise_rotation_deg = logUniform(rng, kStereoRotation);
-    o->stereo_noise_translation_m = logUniform(rng, kStereoTranslation);
+    o->stereo_noise_rotation_deg = kStereoRotation.draw(rng);
+    o->stereo_noise_translation_m = kStereoTranslation.draw(rng);
   }
 }
 
@@ -123,6 +128,7 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
           case Sigmas::Auto:
             o.refinement.sigmas = NoiseSigmas();
             o.refinement.noise.mode = SigmaMode::Auto;
+            o.refinement.noise.camera_model = config.camera_model;
             break;
           case Sigmas::DefaultsFixed:
             o.refinement.sigmas = NoiseSigmas();
@@ -195,6 +201,21 @@ Outcome run(const Config& config, const SampleSet& set, const NoiseSigmas& sigma
   }
   return out;
 }
+
+double LogRange::draw(std::mt19937_64& rng) const {
+  return std::exp(std::uniform_real_distribution<double>(std::log(lo), std::log(hi))(rng));
+}
+
+void Coverage::add(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const Matrix6d& covariance) {
+  Vector6d d;
+  d << logSO3(estimate.linear() * truth.linear().transpose()), estimate.translation() - truth.translation();
+  for (int k = 0; k < 6; ++k) sum[static_cast<size_t>(k)] += d(k) * d(k) / covariance(k, k);
+  ++count;
+}
+
+double Coverage::axis(int k) const { return count ? std::sqrt(sum[static_cast<size_t>(k)] / count) : NAN; }
+double Coverage::rotation() const { return count ? std::sqrt((sum[0] + sum[1] + sum[2]) / (3.0 * count)) : NAN; }
+double Coverage::translation() const { return count ? std::sqrt((sum[3] + sum[4] + sum[5]) / (3.0 * count)) : NAN; }
 
 void printMedianTable(FILE* md, const std::string& caption, const std::vector<std::string>& columns,
                       const std::vector<Config>& configs, std::map<std::string, std::vector<MedianCell>>& rows,

@@ -19,11 +19,6 @@ namespace bench {
 
 namespace {
 
-struct Scenario {
-  std::string name, title;
-  SyntheticOptions base;
-};
-
 std::vector<Scenario> scenarios() {
   std::vector<Scenario> out;
   {
@@ -70,23 +65,6 @@ std::vector<Config> configsOf(bool stereo) {
 struct Column {
   std::vector<double> rot, trans;
   int failures = 0;
-};
-
-// Observed error against the claimed 1-sigma, axis by axis on the parent frame: RMS of error / sigma.
-struct Coverage {
-  double sum_r = 0.0, sum_t = 0.0;
-  int count = 0;
-  void add(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const Matrix6d& covariance) {
-    Vector6d d;
-    d << logSO3(estimate.linear() * truth.linear().transpose()), estimate.translation() - truth.translation();
-    for (int k = 0; k < 3; ++k) {
-      sum_r += d(k) * d(k) / covariance(k, k);
-      sum_t += d(3 + k) * d(3 + k) / covariance(3 + k, 3 + k);
-    }
-    ++count;
-  }
-  double rotation() const { return count ? std::sqrt(sum_r / (3.0 * count)) : NAN; }
-  double translation() const { return count ? std::sqrt(sum_t / (3.0 * count)) : NAN; }
 };
 
 std::string sigmaCell(double truth, double estimate, const GroupEstimate& g, double scale) {

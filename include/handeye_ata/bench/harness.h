@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdio>
 #include <map>
 #include <optional>
@@ -31,10 +32,15 @@ struct Config {
   bool stereo = false;
   Refinement refine = Refinement::None;
   Sigmas sigmas = Sigmas::Given;
+  // Ours with Sigmas::Auto: how plain camera poses' noise is estimated (the default, or one sigma per kind as
+  // before the PnP groups).
+  CameraNoiseModel camera_model = CameraNoiseModel::Pnp;
 };
 
 /// Named "ata stereo pose", "ata stereo pose (auto sigmas)", "ata stereo pose (default sigmas fixed)".
 Config ours(const std::string& method, bool stereo, Refinement refine, Sigmas sigmas = Sigmas::Given);
+/// The defaults with the camera's noise estimated as one sigma per kind: "... (auto sigmas, isotropic camera)".
+Config oursIsotropicCamera(const std::string& method, bool stereo);
 Config opencv(const std::string& method);
 Config limit(bool stereo);
 
@@ -72,6 +78,29 @@ std::string unknownNoiseRanges();  // "robot rotation 0.02-0.5 deg, ..."
 /// The samples listed, as a set of their own (same setup, frames, extrinsic, camera model).
 SampleSet subset(const SampleSet& set, const std::vector<int>& indices);
 
+/// A synthetic scenario of a section: its name in the tables and files, its title, the data's options.
+struct Scenario {
+  std::string name, title;
+  SyntheticOptions base;
+};
+
+/// A noise level nobody tells the tool: drawn log-uniform in [lo, hi] per trial.
+struct LogRange {
+  double lo = 0.0, hi = 0.0;
+  double draw(std::mt19937_64& rng) const;
+};
+
+/// Observed error against the claimed 1-sigma, axis by axis on the parent frame: per axis the RMS over trials of
+/// error / sigma (1 = the claimed sigma is right).
+struct Coverage {
+  std::array<double, 6> sum{};
+  int count = 0;
+  void add(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const Matrix6d& covariance);
+  double axis(int k) const;  // 0-2 rotation about x, y, z; 3-5 translation along x, y, z
+  double rotation() const;   // over the three rotation axes
+  double translation() const;
+};
+
 /// Arguments shared by the sections.
 struct BenchArgs {
   std::string out_dir = "docs/benchmarks";
@@ -87,6 +116,8 @@ struct BenchArgs {
 
 void runSyntheticSection(const BenchArgs& args);     // Fig. 5, Fig. 6 a-e and the target scenario
 void runUnknownNoiseSection(const BenchArgs& args);  // noise levels nobody wrote down, defaults only
+void runKnownNoiseSection(const BenchArgs& args);    // the defaults' estimated sigmas against the true ones given
+void runPnpNoiseSection(const BenchArgs& args);      // camera noise as a PnP pose has it, levels nobody wrote down
 void runSpeedSection(const BenchArgs& args);
 void runRealSection(const BenchArgs& args);
 void runSamplesSection(const BenchArgs& args);     // held-out reprojection error on --samples files
