@@ -24,7 +24,7 @@ namespace {
 
 enum class Poses { Random, Rcm, EyeOnBase };
 
-struct Scenario {
+struct MistakeScenario {
   std::string name, title;
   SyntheticOptions base;
   Poses poses = Poses::Random;  // the generator's random ones, or drawn per trial for an RCM arm / a fixed camera
@@ -91,10 +91,10 @@ std::vector<Eigen::Isometry3d> eyeOnBasePoses(int n, std::mt19937_64& rng) {
   return out;
 }
 
-std::vector<Scenario> scenarios() {
-  std::vector<Scenario> out;
+std::vector<MistakeScenario> scenarios() {
+  std::vector<MistakeScenario> out;
   {
-    Scenario s{"wide", "KUKA-like wide motions, eye-in-hand, mono, 15 poses (25 deg / 0.1 m per axis)", {}};
+    MistakeScenario s{"wide", "KUKA-like wide motions, eye-in-hand, mono, 15 poses (25 deg / 0.1 m per axis)", {}};
     s.base.num_poses = 15;
     s.base.motion_rotation_deg = 25.0;
     s.base.motion_translation_m = 0.1;
@@ -102,7 +102,7 @@ std::vector<Scenario> scenarios() {
     out.push_back(s);
   }
   {
-    Scenario s{"rcm",
+    MistakeScenario s{"rcm",
                "RCM endoscope holder (the simulator's ECM), stereo, 15 poses: yaw and pitch +-10 deg, roll +-45 deg "
                "about the optical axis, target 50-75 mm away",
                {},
@@ -114,7 +114,7 @@ std::vector<Scenario> scenarios() {
     out.push_back(s);
   }
   {
-    Scenario s{"eob",
+    MistakeScenario s{"eob",
                "eye-on-base, mono, 15 poses: a camera fixed 1.35 m from the base, the board on the effector held in "
                "front of it (25 deg / 0.1 m per axis)",
                {},
@@ -250,7 +250,7 @@ struct VerdictTally {
 
 std::string verdictKind(const std::string& v) { return v.substr(0, v.find(':')); }
 
-SyntheticData generate(const Scenario& sc, uint64_t seed, std::mt19937_64& draw, SyntheticOptions* o) {
+SyntheticData generate(const MistakeScenario& sc, uint64_t seed, std::mt19937_64& draw, SyntheticOptions* o) {
   *o = sc.base;
   o->seed = seed;
   drawUnknownNoise(draw, o);
@@ -291,7 +291,7 @@ Errors tallyVerdict(const CalibrationResult& r, const SyntheticData& d, const Sy
   return out;
 }
 
-void printScenario(FILE* md, const Scenario& sc, std::map<std::string, Tally>& tallies, const VerdictTally& v) {
+void printScenario(FILE* md, const MistakeScenario& sc, std::map<std::string, Tally>& tallies, const VerdictTally& v) {
   std::fprintf(md, "### %s\n\n| mistake | trials | named | named first |", sc.title.c_str());
   for (const auto& c : kColumns) std::fprintf(md, " %s |", c.c_str());
   std::fprintf(md, " median ms |\n|---|---|---|---|");
@@ -403,7 +403,7 @@ void runMistakesSection(const BenchArgs& args) {
                args.trials, unknownNoiseRanges().c_str(), goal.rotation_deg, goal.translation_mm);
   std::map<std::string, Tally> overall;
   int index = 0;
-  for (const Scenario& sc : scenarios()) {
+  for (const MistakeScenario& sc : scenarios()) {
     ++index;
     std::fprintf(stderr, "[mistakes] %s (%d trials)\n", sc.name.c_str(), args.trials);
     std::map<std::string, Tally> tallies;
@@ -427,7 +427,7 @@ void runMistakesSection(const BenchArgs& args) {
     printScenario(md, sc, tallies, verdicts);
     std::fflush(md);
   }
-  printScenario(md, Scenario{"all", "Every scenario", {}}, overall, VerdictTally());
+  printScenario(md, MistakeScenario{"all", "Every scenario", {}}, overall, VerdictTally());
   std::fclose(csv);
 }
 
