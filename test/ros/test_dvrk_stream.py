@@ -4,7 +4,7 @@ dvrk_real) with its stereo images streamed at 30 Hz throughout (every pause and 
 at 1x through launch/dvrk_ecm.launch with its defaults while one busy-loop process per core runs. The detector must keep
 up by detecting the newest pair whenever it is free and dropping the older ones (target_detector's ~status dropped):
 every pause gives its sample, no observation reaches the calibrator late enough to be rejected as stale (max_age_s of
-config/dvrk_ecm.yaml), and the detections' latency stays far below it."""
+the calibrator's parameter files), and the detections' latency stays far below it."""
 import os
 import shutil
 import subprocess
@@ -14,11 +14,10 @@ import unittest
 
 import rospy
 import rostest
-import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from handeye_test_utils import (LaunchProcess, StatusWatcher, package_dir, play_bag, simulate_session,  # noqa: E402
-                                wait_until_settled)
+from handeye_test_utils import (LaunchProcess, StatusWatcher, compute_and_status, play_bag,  # noqa: E402
+                                simulate_session, wait_until_settled)
 
 from handeye_ata.msg import TargetDetectorStatus  # noqa: E402
 
@@ -32,8 +31,8 @@ DEFAULT_SEED = 3
 
 
 def max_age_s():
-    with open(os.path.join(package_dir(), 'config', 'dvrk_ecm.yaml')) as f:
-        return float(yaml.safe_load(f)['max_age_s'])
+    """The calibrator's lateness bound as dvrk_ecm.launch set it (its parameter files' max_age_s)."""
+    return float(rospy.get_param('/handeye_calibrator/max_age_s'))
 
 
 class DvrkStream(unittest.TestCase):
@@ -55,11 +54,13 @@ class DvrkStream(unittest.TestCase):
         cls.busy = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(os.cpu_count() or 1)]
         try:
             play_bag(cls.bag, 1.0)
-            cls.final = wait_until_settled(cls.status, 120)
+            wait_until_settled(cls.status, 120)
         finally:
             for p in cls.busy:
                 p.kill()
                 p.wait()
+        # The last pause ends with the compute request (as the bag's end ends it offline).
+        cls.response, cls.final = compute_and_status(cls.status)
         cls.detector = rospy.wait_for_message('/target_detector/status', TargetDetectorStatus, timeout=10)
         print('dvrk_stream seed %d: %d pairs received, %d detected, %d dropped, %d unpaired; latency at most %.3f s; '
               'calibrator: %d observations, %d samples, %d stale, %d moving'
