@@ -102,11 +102,12 @@ std::vector<MistakeScenario> scenarios() {
     out.push_back(s);
   }
   {
-    MistakeScenario s{"rcm",
-               "RCM endoscope holder (the simulator's ECM), stereo, 15 poses: yaw and pitch +-10 deg, roll +-45 deg "
-               "about the optical axis, target 50-75 mm away",
-               {},
-               Poses::Rcm};
+    MistakeScenario s{
+        "rcm",
+        "RCM endoscope holder (the simulator's ECM), stereo, 15 poses: yaw and pitch +-10 deg, roll +-45 deg "
+        "about the optical axis, target 50-75 mm away",
+        {},
+        Poses::Rcm};
     s.base.stereo = true;
     s.base.left_T_right = kEcmLeftTRight;
     s.base.parent_T_camera = kEcmHandEye;
@@ -114,11 +115,12 @@ std::vector<MistakeScenario> scenarios() {
     out.push_back(s);
   }
   {
-    MistakeScenario s{"eob",
-               "eye-on-base, mono, 15 poses: a camera fixed 1.35 m from the base, the board on the effector held in "
-               "front of it (25 deg / 0.1 m per axis)",
-               {},
-               Poses::EyeOnBase};
+    MistakeScenario s{
+        "eob",
+        "eye-on-base, mono, 15 poses: a camera fixed 1.35 m from the base, the board on the effector held in "
+        "front of it (25 deg / 0.1 m per axis)",
+        {},
+        Poses::EyeOnBase};
     s.base.setup = Setup::EyeOnBase;
     s.base.parent_T_camera = fixedCamera();
     s.base.anchor_T_target = kEffectorTTarget;
