@@ -6,9 +6,9 @@
 #   make demo-auto  the simulated ECM driven through the next-best poses by auto_collect
 #   make bench  (see docs/benchmarks.md); make bench-guided: guided vs random vs easy_handeye's poses;
 #               make bench-mistakes: setup mistakes named or refused
-#   make bench-detection  the detector node's time per stereo pair and its pose errors (docs/benchmarks.md)
+#   make bench-detection  the detector node's time per stereo pair and its pose errors (docs/detection.md)
 #   make bench-time-offset  the camera-robot time offset on simulated bags (docs/benchmarks.md)
-#   make screenshot  the README's rviz and rqt_handeye screenshots from the demo's bag and result (after make demo)
+#   make screenshot  the rviz (docs/simulation.md) and rqt_handeye (README) screenshots from the demo (after make demo)
 #   make bench-scale time and memory against the number of samples; make fuzz  a long fuzzing campaign
 #   make lint   flake8 on the Python (settings in .flake8), clang-format on the C++ (.clang-format) and the functions'
 #               length and cyclomatic complexity (scripts/check_complexity, allow list .complexity-allow);
@@ -115,7 +115,7 @@ bench-images: build
 bench-node: build
 	source $(WS)/devel/setup.bash && $(ROOT)/test/ros/bench_tf_cpu.py
 
-# Time and peak memory of handeye_calibrate against the number of samples (README, "Long recordings").
+# Time and peak memory of handeye_calibrate against the number of samples (docs/tools.md, "Long recordings").
 SCALE_SIZES ?= 1000,3000,10000,100000
 bench-scale: build
 	/usr/bin/python3 $(ROOT)/test/bench_scale.py --bin-dir $(WS)/devel/lib/handeye_ata --sizes $(SCALE_SIZES)
@@ -127,7 +127,7 @@ fuzz: build
 	/usr/bin/python3 $(ROOT)/test/fuzz/fuzz_tools.py --bin-dir $(WS)/devel/lib/handeye_ata --package-dir $(ROOT) \
 	  --cases $(FUZZ_CASES) --seed $(FUZZ_SEED) --keep-dir $(WS)/fuzz_failures
 
-# Target detection time per image (README, "Target detection"); a measurement, not a test.
+# Target detection time per image (docs/detection.md, "Measured accuracy and speed"); a measurement, not a test.
 bench-detection: build
 	$(WS)/devel/lib/handeye_ata/handeye_bench_detection
 
@@ -137,7 +137,7 @@ BENCH_TIME_OFFSET_ARGS ?=
 bench-time-offset: build
 	source $(WS)/devel/setup.bash && /usr/bin/python3 $(ROOT)/scripts/bench_time_offset --compensate --reuse $(BENCH_TIME_OFFSET_ARGS)
 
-# The README's screenshots from the demo's bag (run `make demo` first): rviz on its result
+# The screenshots of docs/simulation.md and the README from the demo's bag (run `make demo` first): rviz on its result
 # (docs/images/rviz_handeye.png) and rqt_handeye on a live session of it (docs/images/rqt_handeye.png).
 screenshot: build
 	source $(WS)/devel/setup.bash && $(ROOT)/scripts/view_screenshot --bag $(WS)/demo/ecm_session.bag \

@@ -18,7 +18,7 @@ target_frame: target              # calibration target frame (labels the samples
 # reads them as global names.
 robot_source: tf                  # tf: robot_base_frame -> robot_effector_frame from /tf | topic: robot_pose_topic
 robot_pose_topic: robot_pose      # pose of the effector in the base, geometry_msgs/PoseStamped or TransformStamped
-                                  # (geometry_msgs/Pose has no stamp and is refused; see README, dVRK)
+                                  # (geometry_msgs/Pose has no stamp and is refused; see docs/nodes.md, "Inputs")
 target_source: topic              # topic: target_pose_topic | tf: camera_frame -> target_frame from /tf (aruco_ros, apriltag_ros; mono)
 check_robot_pose_frame: true      # warn (~status, log) while robot pose messages have another frame_id than
                                   # robot_base_frame (a dVRK arm on setup joints: measured_cp in Cart); they are used anyway

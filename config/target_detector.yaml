@@ -16,8 +16,9 @@
 #   (handeye_ata/StereoTargetDetection), ~status out.
 # Poses: pose of the target in the camera's optical frame (camera_frame / left_camera_frame / right_camera_frame, else
 # the image header's frame_id) at the image's stamp.
-# Covariance: from the corners' residuals and the PnP Jacobian (README, "Target detection"); handeye_calibrator
-# takes ~detection (or ~target_pose_with_covariance) as its target topic to keep it, and the corners, in the samples.
+# Covariance: from the corners' residuals and the PnP Jacobian (docs/detection.md, "The pose and its covariance");
+# handeye_calibrator takes ~detection (or ~target_pose_with_covariance) as its target topic to keep it, and the
+# corners, in the samples.
 
 # target_file: the target description (config/targets/*.yaml); required. Not set here, so that a file of the user's
 #   names it, or the launch file's target_file argument, or its default_target_file when neither does.

@@ -4,7 +4,7 @@
      console and the stereo video (gscam) first, then
        roslaunch handeye_ata dvrk_ecm.launch rig_name:=jhu_daVinci
      move the ECM to 10-20 poses (rotate about at least two axes), pausing at each, and call /compute_handeye
-     (`rosrun handeye_ata handeye_client compute`). The README's dVRK section lists, per dVRK version, the topics,
+     (`rosrun handeye_ata handeye_client compute`). docs/nodes.md ("On a dVRK") lists, per dVRK version, the topics,
      types and frames these defaults follow and the dVRK files they were read from.
 
      The ECM pose (robot_pose):

@@ -1,6 +1,6 @@
 #!/bin/bash
 # The demo of `make demo`: the whole calibration job on a simulated da Vinci stereo endoscope session
-# (scripts/handeye_demo --help says what it does; README "What the demo prints" what the numbers mean).
+# (scripts/handeye_demo --help says what it does; docs/simulation.md, "What the demo prints", what the numbers mean).
 # Usage: scripts/demo.sh [HANDEYE_DEMO_OPTIONS]   (handeye_demo with its files in .ws/demo)
 set -eo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"

@@ -8,8 +8,9 @@
 #                            /decklink_frame on both channels, camera_info with the raw K, D and the R, P of OpenCV's
 #                            stereoRectify of the calibrated pair (what cameracalibrator.py commits; R is not I)
 #   no TF left -> right, nothing on /tf_static.
-# Sources of these names: README, "On a dVRK". The keys below that ecm.yaml does not have are documented here;
-# left out of another profile's file, they keep that profile's behaviour (the default shown in brackets).
+# Sources of these names: docs/nodes.md, "Where these names come from". The keys below that ecm.yaml does not have
+# are documented here; left out of another profile's file, they keep that profile's behaviour (the default shown in
+# brackets).
 
 seed: 1                        # random seed of poses, noise and images (the same seed gives the same bag)
 

@@ -1,7 +1,7 @@
 // handeye_bench_detection: the target_detector node's time per stereo pair, end to end in its code (image messages
 // in, detection messages out; ros/image_detection.h), and the pose errors, for the chessboard and the AprilTag grid
 // at 640x480, 720x486 (SD) and 1920x1080 (HD), on rendered images with fixed seeds. A measurement, not a test (see
-// docs/benchmarks.md, "Target detection").
+// docs/detection.md, "Measured accuracy and speed").
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 

@@ -1,5 +1,5 @@
 # A 640 x 480 camera in ROS camera_calibration's format (as camera_calibration / camera_calibration_parsers
-# write it), with moderate barrel distortion; used by the detection tests and the README examples.
+# write it), with moderate barrel distortion; used by the detection tests and the examples of docs/.
 image_width: 640
 image_height: 480
 camera_name: test_camera

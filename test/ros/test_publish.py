@@ -327,7 +327,7 @@ class Publish(unittest.TestCase):
             self.assertEqual(code, 0, out)
             return yaml.safe_load(out)
 
-        # dvrk_ecm.launch per dVRK version (the README's dVRK table): the robot pose topic, its type's source and
+        # dvrk_ecm.launch per dVRK version (docs/nodes.md's dVRK table): the robot pose topic, its type's source and
         # base, the video topics, the detector's frames and the stereo extrinsic from both camera_infos.
         decklink = '/jhu_daVinci/%s/decklink/jhu_daVinci_%s/'
         cases = [
