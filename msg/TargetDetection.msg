@@ -1,5 +1,5 @@
 # One detection of the calibration target in one camera image (target_detector node).
-# pose = camera_T_target: the pose of the target frame (README, "Target detection") in the camera optical frame
+# pose = camera_T_target: the pose of the target frame (docs/detection.md, "Target frame") in the camera optical frame
 # header.frame_id, metres; orientation quaternion (x, y, z, w).
 std_msgs/Header header                 # the image's stamp and frame_id
 bool ok                                # the pose passed every check (and was published on target_pose)

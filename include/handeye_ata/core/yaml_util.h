@@ -21,8 +21,8 @@ struct YamlFieldError : HandEyeError {
 /// Throws YamlFieldError "FIELD: REASON".
 [[noreturn]] void failField(const std::string& field, const std::string& reason);
 
-/// Largest files the readers accept (README, docs/file_formats.md). Samples and result files may hold a long
-/// recording; settings, camera, target and detector files are small; images are decoded by OpenCV.
+/// Largest files the readers accept (docs/file_formats.md, "What every reader refuses"). Samples and result files
+/// may hold a long recording; settings, camera, target and detector files are small; images are decoded by OpenCV.
 constexpr size_t kMaxDataFileBytes = size_t(256) << 20;
 constexpr size_t kMaxSettingsFileBytes = size_t(1) << 20;
 constexpr size_t kMaxImageFileBytes = size_t(256) << 20;
