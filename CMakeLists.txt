@@ -229,6 +229,11 @@ if(CATKIN_ENABLE_TESTING)
   # fixed seeds, a few hundred cases of each kind (`make fuzz` runs a longer campaign).
   add_test(NAME fuzz_tools COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz/fuzz_tools.py
     --bin-dir $<TARGET_FILE_DIR:handeye_calibrate> --package-dir ${CMAKE_CURRENT_SOURCE_DIR} --cases 200)
+  # The documentation: every Markdown link and #anchor of README.md and docs/ resolves, and the README stays short;
+  # and that the checker itself finds broken links (a tree of its own). No build needed.
+  add_test(NAME docs_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/docs/check_links.py
+    ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME docs_links_checker COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/docs/test_check_links.py)
 
   # Writes the synthetic test bags (never committed: each test generates its own).
   add_executable(make_test_bag test/ros/make_test_bag.cpp)
