@@ -263,82 +263,101 @@ std::string fewer(int guided, int other) {
   return formatFixed(100.0 * (1.0 - static_cast<double>(guided) / other), 0) + " %";
 }
 
-}  // namespace
+const std::vector<std::string> kStrategies = {"guided", "random", "easy_handeye"};
 
-void runGuidedBench(const GuidedScene& scene, const GuidedBenchOptions& o, const std::string& out_dir) {
-  const std::vector<std::string> names = {"guided", "random", "easy_handeye"};
-  std::map<std::string, std::vector<std::vector<Row>>> runs;
-  std::vector<double> suggest_ms;
+using Runs = std::map<std::string, std::vector<std::vector<Row>>>;  // strategy -> per seed, per pose
+
+// guided_trials.csv, opened and with its header.
+std::ofstream openTrialsCsv(const std::string& out_dir) {
   std::ofstream csv(out_dir + "/guided_trials.csv");
   if (!csv) throw HandEyeError(out_dir + "/guided_trials.csv: cannot write");
   csv << "strategy,seed,poses,samples,calibrated,predicted_rot_deg_x,predicted_rot_deg_y,predicted_rot_deg_z,"
          "predicted_trans_mm_x,predicted_trans_mm_y,predicted_trans_mm_z,error_rot_deg_x,error_rot_deg_y,"
          "error_rot_deg_z,error_trans_mm_x,error_trans_mm_y,error_trans_mm_z\n";
+  return csv;
+}
+
+// One trial's rows of guided_trials.csv (nan for what was not computed).
+void writeTrialRows(std::ostream& csv, const std::string& name, int seed, const std::vector<Row>& rows) {
+  for (const Row& r : rows) {
+    csv << name << "," << seed << "," << r.poses << "," << r.samples << "," << r.calibrated;
+    for (const auto* v :
+         {&r.predicted_rotation_deg, &r.predicted_translation_mm, &r.error_rotation_deg, &r.error_translation_mm}) {
+      for (int k = 0; k < 3; ++k) csv << "," << (std::isfinite((*v)(k)) ? formatFixed((*v)(k), 6) : "nan");
+    }
+    csv << "\n";
+  }
+}
+
+// Every seed's trial of the three strategies, each written to the CSV as the seed finishes.
+Runs runAllSeeds(const GuidedScene& scene, const GuidedBenchOptions& o, std::ostream& csv,
+                 std::vector<double>* suggest_ms) {
+  Runs runs;
   for (int seed = 1; seed <= o.seeds; ++seed) {
-    runs["guided"].push_back(runGuided(scene, o, seed, &suggest_ms));
+    runs["guided"].push_back(runGuided(scene, o, seed, suggest_ms));
     runs["random"].push_back(runRandom(scene, o, seed));
     runs["easy_handeye"].push_back(runEasyHandeye(scene, o, seed));
-    for (const auto& name : names) {
-      for (const Row& r : runs[name].back()) {
-        csv << name << "," << seed << "," << r.poses << "," << r.samples << "," << r.calibrated;
-        for (const auto* v :
-             {&r.predicted_rotation_deg, &r.predicted_translation_mm, &r.error_rotation_deg, &r.error_translation_mm}) {
-          for (int k = 0; k < 3; ++k) csv << "," << (std::isfinite((*v)(k)) ? formatFixed((*v)(k), 6) : "nan");
-        }
-        csv << "\n";
-      }
-    }
+    for (const auto& name : kStrategies) writeTrialRows(csv, name, seed, runs[name].back());
     std::cerr << "seed " << seed << "/" << o.seeds << " done\r" << std::flush;
   }
   std::cerr << "\n";
-  std::map<std::string, Curve> curves;
-  for (const auto& name : names) curves[name] = summarise(runs[name]);
+  return runs;
+}
 
-  std::ostringstream md;
-  md << "Simulated ECM, " << o.seeds << " seeds, " << o.candidates << " candidates per suggestion, criterion "
-     << toString(o.next.criterion) << ". Largest axis: predicted = median over seeds of the calibration's 1-sigma; "
-     << "observed = RMS error against the truth over seeds.\n\n";
+// "0.123 deg, 0.456 mm", or "-" when either is not known.
+std::string figure(double r, double t) {
+  return std::isfinite(r) && std::isfinite(t) ? formatFixed(r, 3) + " deg, " + formatFixed(t, 3) + " mm" : "-";
+}
+
+// The 1-sigma per pose count from the third pose on, predicted and observed, one column pair per strategy.
+void writeCurveTable(std::ostream& md, const std::map<std::string, Curve>& curves) {
   md << "| poses | guided predicted | guided observed | random predicted | random observed | easy_handeye predicted | "
         "easy_handeye observed |\n|---|---|---|---|---|---|---|\n";
-  const size_t n = curves["guided"].predicted_rotation.size();
-  auto fig = [](double r, double t) {
-    return std::isfinite(r) && std::isfinite(t) ? formatFixed(r, 3) + " deg, " + formatFixed(t, 3) + " mm" : "-";
-  };
+  const size_t n = curves.at("guided").predicted_rotation.size();
   for (size_t k = 2; k < n; ++k) {
     md << "| " << k + 1;
-    for (const auto& name : names) {
-      const Curve& c = curves[name];
+    for (const auto& name : kStrategies) {
+      const Curve& c = curves.at(name);
       if (k < c.predicted_rotation.size()) {
-        md << " | " << fig(c.predicted_rotation[k], c.predicted_translation[k]) << " | "
-           << fig(c.observed_rotation[k], c.observed_translation[k]);
+        md << " | " << figure(c.predicted_rotation[k], c.predicted_translation[k]) << " | "
+           << figure(c.observed_rotation[k], c.observed_translation[k]);
       } else {
         md << " | - | -";
       }
     }
     md << " |\n";
   }
-  // Poses to reach the levels random reaches at 10, 15 and 20 poses, and the goal.
-  md << "\nPoses needed to reach a 1-sigma level (largest axis), and how many fewer the guided poses need:\n\n"
-     << "| level | kind | guided | random | easy_handeye | fewer than random | fewer than easy_handeye |\n"
-     << "|---|---|---|---|---|---|---|\n";
-  struct Level {
-    std::string name;
-    int at;  // random's pose count whose 1-sigma is the level; 0: the goal
-  };
-  // A level of the predicted rows is random's predicted 1-sigma at that many poses, one of the observed rows its
-  // observed 1-sigma.
+}
+
+struct Level {
+  std::string name;
+  int at;  // random's pose count whose 1-sigma is the level; 0: the goal
+};
+
+// The levels random reaches at 10, 15 and 20 poses (those it has), and the goal.
+std::vector<Level> levelsToReach(const Curve& random) {
   std::vector<Level> levels;
   for (int at : {10, 15, 20}) {
-    if (at <= static_cast<int>(curves["random"].predicted_rotation.size())) {
+    if (at <= static_cast<int>(random.predicted_rotation.size())) {
       levels.push_back({"random's at " + std::to_string(at) + " poses", at});
     }
   }
   levels.push_back({"goal", 0});
-  for (const Level& l : levels) {
+  return levels;
+}
+
+// Poses each strategy needs to reach each level, predicted and observed, rotation and translation.
+void writeLevelsTable(std::ostream& md, const std::map<std::string, Curve>& curves, const GuidedBenchOptions& o) {
+  md << "\nPoses needed to reach a 1-sigma level (largest axis), and how many fewer the guided poses need:\n\n"
+     << "| level | kind | guided | random | easy_handeye | fewer than random | fewer than easy_handeye |\n"
+     << "|---|---|---|---|---|---|---|\n";
+  // A level of the predicted rows is random's predicted 1-sigma at that many poses, one of the observed rows its
+  // observed 1-sigma.
+  for (const Level& l : levelsToReach(curves.at("random"))) {
     for (const bool observed : {false, true}) {
       for (const bool rotation : {true, false}) {
         auto curve = [&](const std::string& name) -> const std::vector<double>& {
-          const Curve& c = curves[name];
+          const Curve& c = curves.at(name);
           return observed ? (rotation ? c.observed_rotation : c.observed_translation)
                           : (rotation ? c.predicted_rotation : c.predicted_translation);
         };
@@ -353,10 +372,33 @@ void runGuidedBench(const GuidedScene& scene, const GuidedBenchOptions& o, const
       }
     }
   }
+}
+
+// guided_summary.md: the setting, the curves, the poses to each level and the suggestion time.
+std::string summaryMarkdown(const std::map<std::string, Curve>& curves, const GuidedBenchOptions& o,
+                            const std::vector<double>& suggest_ms) {
+  std::ostringstream md;
+  md << "Simulated ECM, " << o.seeds << " seeds, " << o.candidates << " candidates per suggestion, criterion "
+     << toString(o.next.criterion) << ". Largest axis: predicted = median over seeds of the calibration's 1-sigma; "
+     << "observed = RMS error against the truth over seeds.\n\n";
+  writeCurveTable(md, curves);
+  writeLevelsTable(md, curves, o);
   md << "\nSuggestion time (" << o.candidates << " candidates, the view check of both cameras included): median "
      << formatFixed(medianOf(suggest_ms), 1) << " ms over " << suggest_ms.size() << " suggestions.\n";
-  std::ofstream(out_dir + "/guided_summary.md") << md.str();
-  std::cout << md.str();
+  return md.str();
+}
+
+}  // namespace
+
+void runGuidedBench(const GuidedScene& scene, const GuidedBenchOptions& o, const std::string& out_dir) {
+  std::ofstream csv = openTrialsCsv(out_dir);
+  std::vector<double> suggest_ms;
+  const Runs runs = runAllSeeds(scene, o, csv, &suggest_ms);
+  std::map<std::string, Curve> curves;
+  for (const auto& name : kStrategies) curves[name] = summarise(runs.at(name));
+  const std::string md = summaryMarkdown(curves, o, suggest_ms);
+  std::ofstream(out_dir + "/guided_summary.md") << md;
+  std::cout << md;
 }
 
 }  // namespace handeye_ata
