@@ -163,17 +163,23 @@ std::string fmt(double v, int p) {
   return b;
 }
 
-}  // namespace
+using Cells = std::map<std::string, Cell>;                   // configuration -> its trials at one point
+using Tables = std::map<std::string, std::vector<Summary>>;  // configuration -> its summary per point
 
-void runSyntheticSection(const BenchArgs& args) {
-  FILE* trials = openOutput(args, "synthetic_trials.csv");
-  FILE* summary = openOutput(args, "synthetic_summary.csv");
+struct ExperimentResult {
+  std::vector<Cells> cells;  // per point
+  Tables rot, trans;
+};
+
+void writeCsvHeaders(FILE* trials, FILE* summary) {
   std::fprintf(trials, "experiment,x,trial,seed,config,ok,rot_deg,trans_mm,ms\n");
   std::fprintf(summary,
                "experiment,x_label,x,config,count,failures,rot_mean,rot_median,rot_std,rot_mean_grubbs,rot_std_grubbs,"
                "trans_mean,trans_median,trans_std,trans_mean_grubbs,trans_std_grubbs,rot_ratio_to_limit,"
                "trans_ratio_to_limit,ms_median\n");
-  FILE* md = args.markdown;
+}
+
+void printSyntheticIntro(FILE* md, int trials) {
   std::fprintf(md, "## Synthetic experiments (Eqs. 25-29)\n\n");
   std::fprintf(
       md,
@@ -186,90 +192,129 @@ void runSyntheticSection(const BenchArgs& args) {
       "pairs); "
       "the limit is the errors-in-variables maximum likelihood started at the ground truth with the true "
       "sigmas. Ratios are to the limit with the same cameras (mono limit for mono and OpenCV rows).\n\n",
-      args.trials);
+      trials);
+}
+
+// The seeded trials of one point, every configuration on each trial's data; one trials CSV row per run.
+Cells runPointTrials(const Experiment& e, int experiment_index, size_t p, const BenchArgs& args,
+                     const CalibrationOptions& base, FILE* trials) {
+  Cells cells;
+  const Point& point = e.points[p];
+  const NoiseSigmas sigmas = trueSigmas(point.options);
+  for (int t = 0; t < args.trials; ++t) {
+    SyntheticOptions o = point.options;
+    o.seed = 1000000ull * experiment_index + 1000ull * p + t + 1;
+    const SyntheticData d = generateSynthetic(o);
+    for (const Config& c : *point.configs) {
+      const Outcome out = run(c, d.samples, sigmas, &d, base);
+      Cell& cell = cells[c.name];
+      if (out.ok) {
+        const PoseError err = poseError(out.parent_T_camera, d.parent_T_camera);
+        cell.rot.push_back(err.rotation_rad * kRadToDeg);
+        cell.trans.push_back(err.translation * 1000.0);
+        cell.ms.push_back(out.ms);
+        std::fprintf(trials, "%s,%g,%d,%llu,%s,1,%.6g,%.6g,%.4g\n", e.name.c_str(), point.x, t,
+                     static_cast<unsigned long long>(o.seed), c.name.c_str(), err.rotation_rad * kRadToDeg,
+                     err.translation * 1000.0, out.ms);
+      } else {
+        ++cell.failures;
+        std::fprintf(trials, "%s,%g,%d,%llu,%s,0,,,%.4g\n", e.name.c_str(), point.x, t,
+                     static_cast<unsigned long long>(o.seed), c.name.c_str(), out.ms);
+      }
+    }
+  }
+  return cells;
+}
+
+// One point's summary per configuration (with its ratios to the limit of the same cameras): into the tables and
+// the summary CSV.
+void summarisePoint(const Experiment& e, const Point& point, Cells& cells, ExperimentResult* res, FILE* summary) {
+  for (const Config& c : *point.configs) {
+    const Cell& cell = cells[c.name];
+    const Summary r = summarise(cell.rot, cell.failures), tr = summarise(cell.trans, cell.failures);
+    res->rot[c.name].push_back(r);
+    res->trans[c.name].push_back(tr);
+    const std::string lim = c.stereo ? "limit stereo" : "limit mono";
+    const Cell& lc = cells[lim];
+    const double lr = median(lc.rot), lt = median(lc.trans);
+    const double rr = lr > 1e-9 ? r.median / lr : NAN, rt = lt > 1e-9 ? tr.median / lt : NAN;
+    std::fprintf(summary, "%s,%s,%g,%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g,%.4g\n",
+                 e.name.c_str(), e.x_label.c_str(), point.x, c.name.c_str(), r.count, r.failures, r.mean, r.median,
+                 r.std, r.mean_grubbs, r.std_grubbs, tr.mean, tr.median, tr.std, tr.mean_grubbs, tr.std_grubbs, rr, rt,
+                 median(cell.ms));
+  }
+}
+
+// Every point of an experiment: its trials, then its summary.
+ExperimentResult runExperiment(const Experiment& e, int experiment_index, const BenchArgs& args,
+                               const CalibrationOptions& base, FILE* trials, FILE* summary) {
+  std::fprintf(stderr, "[synthetic] %s (%zu points x %d trials x %zu configurations)\n", e.name.c_str(),
+               e.points.size(), args.trials, e.configs->size());
+  ExperimentResult res;
+  res.cells.resize(e.points.size());
+  for (size_t p = 0; p < e.points.size(); ++p) {
+    res.cells[p] = runPointTrials(e, experiment_index, p, args, base, trials);
+    summarisePoint(e, e.points[p], res.cells[p], &res, summary);
+    std::fflush(trials);
+  }
+  return res;
+}
+
+// The target scenario's one point: a row of medians, means, spreads and ratios per configuration.
+void printTargetTable(FILE* md, const Experiment& e, ExperimentResult& res) {
+  std::fprintf(md,
+               "| configuration | rot median | rot mean | rot std | trans median | trans mean | trans std | "
+               "rot / limit | trans / limit | failures | median ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  const auto& cell_map = res.cells[0];
+  for (const Config& c : *e.configs) {
+    const Summary& r = res.rot[c.name][0];
+    const Summary& tr = res.trans[c.name][0];
+    const auto& lc = cell_map.at(c.stereo ? "limit stereo" : "limit mono");
+    std::fprintf(md, "| %s | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %d | %.2f |\n", c.name.c_str(),
+                 r.median, r.mean, r.std, tr.median, tr.mean, tr.std, r.median / median(lc.rot),
+                 tr.median / median(lc.trans), r.failures, median(cell_map.at(c.name).ms));
+  }
+  std::fprintf(md, "\n(rotation in deg, translation in mm)\n\n");
+}
+
+// A sweep's two tables of medians (rotation, translation), one column per swept value.
+void printSweepTables(FILE* md, const Experiment& e, ExperimentResult& res) {
+  std::vector<std::string> columns;
+  for (const Point& p : e.points) columns.push_back(fmt(p.x, p.x == std::floor(p.x) ? 0 : 1));
+  for (int which = 0; which < 2; ++which) {
+    std::map<std::string, std::vector<MedianCell>> rows;
+    for (const Config& c : *e.configs)
+      for (const Summary& s : (which == 0 ? res.rot : res.trans)[c.name])
+        rows[c.name].push_back({s.median, s.failures});
+    printMedianTable(md,
+                     which == 0 ? "Rotation error (deg), median over trials (failures in brackets)"
+                                : "Translation error (mm), median over trials (failures in brackets)",
+                     columns, *e.configs, rows, which == 0 ? 3 : 2);
+  }
+  std::fprintf(md, "x axis: %s. Plot: `%s.png`.\n\n", e.x_label.c_str(), e.name.c_str());
+  std::fflush(md);
+}
+
+}  // namespace
+
+void runSyntheticSection(const BenchArgs& args) {
+  FILE* trials = openOutput(args, "synthetic_trials.csv");
+  FILE* summary = openOutput(args, "synthetic_summary.csv");
+  writeCsvHeaders(trials, summary);
+  FILE* md = args.markdown;
+  printSyntheticIntro(md, args.trials);
   CalibrationOptions base;
   base.validation.enabled = false;
   int experiment_index = 0;
   for (const Experiment& e : experiments(args.fast)) {
     ++experiment_index;
-    std::fprintf(stderr, "[synthetic] %s (%zu points x %d trials x %zu configurations)\n", e.name.c_str(),
-                 e.points.size(), args.trials, e.configs->size());
-    std::map<std::string, std::vector<Summary>> rot_table, trans_table;  // config -> per point
-    std::vector<std::map<std::string, Cell>> cells(e.points.size());
-    for (size_t p = 0; p < e.points.size(); ++p) {
-      const Point& point = e.points[p];
-      const NoiseSigmas sigmas = trueSigmas(point.options);
-      for (int t = 0; t < args.trials; ++t) {
-        SyntheticOptions o = point.options;
-        o.seed = 1000000ull * experiment_index + 1000ull * p + t + 1;
-        const SyntheticData d = generateSynthetic(o);
-        for (const Config& c : *point.configs) {
-          const Outcome out = run(c, d.samples, sigmas, &d, base);
-          Cell& cell = cells[p][c.name];
-          if (out.ok) {
-            const PoseError err = poseError(out.parent_T_camera, d.parent_T_camera);
-            cell.rot.push_back(err.rotation_rad * kRadToDeg);
-            cell.trans.push_back(err.translation * 1000.0);
-            cell.ms.push_back(out.ms);
-            std::fprintf(trials, "%s,%g,%d,%llu,%s,1,%.6g,%.6g,%.4g\n", e.name.c_str(), point.x, t,
-                         static_cast<unsigned long long>(o.seed), c.name.c_str(), err.rotation_rad * kRadToDeg,
-                         err.translation * 1000.0, out.ms);
-          } else {
-            ++cell.failures;
-            std::fprintf(trials, "%s,%g,%d,%llu,%s,0,,,%.4g\n", e.name.c_str(), point.x, t,
-                         static_cast<unsigned long long>(o.seed), c.name.c_str(), out.ms);
-          }
-        }
-      }
-      for (const Config& c : *point.configs) {
-        const Cell& cell = cells[p][c.name];
-        const Summary r = summarise(cell.rot, cell.failures), tr = summarise(cell.trans, cell.failures);
-        rot_table[c.name].push_back(r);
-        trans_table[c.name].push_back(tr);
-        const std::string lim = c.stereo ? "limit stereo" : "limit mono";
-        const Cell& lc = cells[p][lim];
-        const double lr = median(lc.rot), lt = median(lc.trans);
-        const double rr = lr > 1e-9 ? r.median / lr : NAN, rt = lt > 1e-9 ? tr.median / lt : NAN;
-        std::fprintf(summary, "%s,%s,%g,%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g,%.4g\n",
-                     e.name.c_str(), e.x_label.c_str(), point.x, c.name.c_str(), r.count, r.failures, r.mean, r.median,
-                     r.std, r.mean_grubbs, r.std_grubbs, tr.mean, tr.median, tr.std, tr.mean_grubbs, tr.std_grubbs, rr,
-                     rt, median(cell.ms));
-      }
-      std::fflush(trials);
-    }
-
+    ExperimentResult res = runExperiment(e, experiment_index, args, base, trials, summary);
     std::fprintf(md, "### %s\n\n", e.title.c_str());
     if (e.name == "target") {
-      std::fprintf(
-          md,
-          "| configuration | rot median | rot mean | rot std | trans median | trans mean | trans std | "
-          "rot / limit | trans / limit | failures | median ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
-      const auto& cell_map = cells[0];
-      for (const Config& c : *e.configs) {
-        const Summary& r = rot_table[c.name][0];
-        const Summary& tr = trans_table[c.name][0];
-        const auto& lc = cell_map.at(c.stereo ? "limit stereo" : "limit mono");
-        std::fprintf(md, "| %s | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %d | %.2f |\n", c.name.c_str(),
-                     r.median, r.mean, r.std, tr.median, tr.mean, tr.std, r.median / median(lc.rot),
-                     tr.median / median(lc.trans), r.failures, median(cell_map.at(c.name).ms));
-      }
-      std::fprintf(md, "\n(rotation in deg, translation in mm)\n\n");
-      continue;
+      printTargetTable(md, e, res);
+    } else {
+      printSweepTables(md, e, res);
     }
-    std::vector<std::string> columns;
-    for (const Point& p : e.points) columns.push_back(fmt(p.x, p.x == std::floor(p.x) ? 0 : 1));
-    for (int which = 0; which < 2; ++which) {
-      std::map<std::string, std::vector<MedianCell>> rows;
-      for (const Config& c : *e.configs)
-        for (const Summary& s : (which == 0 ? rot_table : trans_table)[c.name])
-          rows[c.name].push_back({s.median, s.failures});
-      printMedianTable(md,
-                       which == 0 ? "Rotation error (deg), median over trials (failures in brackets)"
-                                  : "Translation error (mm), median over trials (failures in brackets)",
-                       columns, *e.configs, rows, which == 0 ? 3 : 2);
-    }
-    std::fprintf(md, "x axis: %s. Plot: `%s.png`.\n\n", e.x_label.c_str(), e.name.c_str());
-    std::fflush(md);
   }
   std::fclose(trials);
   std::fclose(summary);
