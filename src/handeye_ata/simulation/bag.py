@@ -7,6 +7,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import types
 
 import numpy as np
 import yaml
@@ -114,116 +115,157 @@ def image_msgs(img, cam, info_arrays, frame, t):
     return m, info
 
 
-def write_bag(session, path, render_target):
-    """Writes the session's bag (atomically: a temporary file renamed); returns the number of images per camera
-    and the stereo extrinsic as published on /tf_static (None when none is)."""
-    import rosbag
-    import rospy
-    from sensor_msgs.msg import JointState
-    from tf2_msgs.msg import TFMessage
-
+def bag_settings(session):
+    """The settings write_bag uses, checked (each error names its key); a namespace of them."""
     s = session.s
-    base, effector = s.get('robot.base_frame', str), s.get('robot.effector_frame', str)
-    world = s.get('robot.world_frame', str)
-    pose_topic, joint_topic = s.get('robot.pose_topic', str), s.get('robot.joint_topic', str)
-    left_frame, right_frame = s.get('camera.left_frame', str), s.get('camera.right_frame', str)
+    o = types.SimpleNamespace()
+    o.base, o.effector = s.get('robot.base_frame', str), s.get('robot.effector_frame', str)
+    o.world = s.get('robot.world_frame', str)
+    o.pose_topic, o.joint_topic = s.get('robot.pose_topic', str), s.get('robot.joint_topic', str)
+    o.left_frame, o.right_frame = s.get('camera.left_frame', str), s.get('camera.right_frame', str)
     latency = s.non_negative('camera.latency_s')
     # A camera whose stamps are off by a constant (a driver stamping on arrival): the image of instant t is stamped
     # t + stamp_offset and cannot be recorded before it is stamped.
-    stamp_offset = s.optional('camera.stamp_offset_s', 0.0)
-    record_delay = max(latency, stamp_offset)
+    o.stamp_offset = s.optional('camera.stamp_offset_s', 0.0)
+    o.record_delay = max(latency, o.stamp_offset)
     # A real dVRK with setup joints (dvrk_real.yaml): the setup joints' pose of the base in the world (Cart) on /tf
     # with the arm, the arm's TF and measured_cp in the world, local/measured_cp in the base.
-    world_tf = s.choice('robot.world_tf', 'static', ('static', 'dynamic'))
-    tf_parent = s.choice('robot.effector_tf_parent', 'base', ('base', 'world'))
-    pose_frame = s.choice('robot.pose_frame', 'base', ('base', 'world'))
-    local_topic = s.optional('robot.local_pose_topic', '', str)
-    world_topic = s.optional('robot.world_pose_topic', '', str)
-    world_jitter = s.optional('robot.world_jitter', np.zeros(2), length=2)
-    if np.any(world_jitter < 0):
+    o.world_tf = s.choice('robot.world_tf', 'static', ('static', 'dynamic'))
+    o.tf_parent = s.choice('robot.effector_tf_parent', 'base', ('base', 'world'))
+    o.pose_frame = s.choice('robot.pose_frame', 'base', ('base', 'world'))
+    o.local_topic = s.optional('robot.local_pose_topic', '', str)
+    o.world_topic = s.optional('robot.world_pose_topic', '', str)
+    o.world_jitter = s.optional('robot.world_jitter', np.zeros(2), length=2)
+    if np.any(o.world_jitter < 0):
         raise SimulationError('%s: robot.world_jitter: must not be negative' % s.source)
-    if not world and (world_tf == 'dynamic' or tf_parent == 'world' or pose_frame == 'world' or world_topic):
+    if not o.world and (o.world_tf == 'dynamic' or o.tf_parent == 'world' or o.pose_frame == 'world' or
+                        o.world_topic):
         raise SimulationError('%s: robot.world_frame: needed by robot.world_tf, effector_tf_parent, pose_frame and '
                               'world_pose_topic' % s.source)
     tf_every = s.optional('robot.tf_rate_hz', session.rate)
     if not tf_every > 0 or abs(session.rate / tf_every - round(session.rate / tf_every)) > 1e-9:
         raise SimulationError('%s: robot.tf_rate_hz: must divide robot.rate_hz (%g Hz)' % (s.source, session.rate))
-    tf_every = int(round(session.rate / tf_every))
-    image_frame = s.optional('camera.image_frame_id', '', str)
-    rectification = s.choice('camera.rectification', 'none', ('none', 'stereo_rectify'))
-    world_T_base = s.get('robot.world_T_base', 'pose') if world else np.eye(4)
+    o.tf_every = int(round(session.rate / tf_every))
+    o.image_frame = s.optional('camera.image_frame_id', '', str)
+    o.rectification = s.choice('camera.rectification', 'none', ('none', 'stereo_rectify'))
+    o.world_T_base = s.get('robot.world_T_base', 'pose') if o.world else np.eye(4)
+    return o
 
-    stamp = rospy.Time.from_sec
-    transform, pose_stamped = transform_msg, pose_msg
 
-    messages = []  # (record time, order, topic, message, latched)
-    first = session.t0 - session.lead
+def static_messages(session, o, first):
+    """The /tf_static message (world -> base when static, the stereo calibration when published), and the stereo
+    calibration: the true extrinsic with its error (None without a right camera, or when neither the TF nor the
+    rectification needs it); returns (messages, published_left_T_right)."""
+    from tf2_msgs.msg import TFMessage
+    s = session.s
     statics = []
-    if world and world_tf == 'static':
-        statics.append(transform(world_T_base, world, base, first))
+    if o.world and o.world_tf == 'static':
+        statics.append(transform_msg(o.world_T_base, o.world, o.base, first))
     published_left_T_right = None  # the stereo calibration: the true extrinsic with its error
     stereo_tf = session.right is not None and s.get('camera.stereo_tf', bool)
-    if session.right is not None and (stereo_tf or rectification == 'stereo_rectify'):
+    if session.right is not None and (stereo_tf or o.rectification == 'stereo_rectify'):
         err = s.get('camera.stereo_tf_error', length=2)
         published_left_T_right = perturb(session.left_T_right, session.rng.normal(0, 1, 3) * math.radians(err[0]),
                                          session.rng.normal(0, 1, 3) * err[1] / 1000.0)
     if stereo_tf:
-        statics.append(transform(published_left_T_right, left_frame, right_frame, first))
+        statics.append(transform_msg(published_left_T_right, o.left_frame, o.right_frame, first))
+    messages = []  # (record time, order, topic, message, latched)
     if statics:
         messages.append((first, 0, '/tf_static', TFMessage(transforms=statics), True))
-    infos = {'left': session.left.info_arrays(), 'right': session.right.info_arrays() if session.right else None}
-    if rectification == 'stereo_rectify':
-        if session.right is None:
-            raise SimulationError('%s: camera.rectification: stereo_rectify needs camera.right_file' % s.source)
-        infos = stereo_rectify(session.left, session.right, published_left_T_right)
+    return messages, published_left_T_right
 
-    # Robot: TF (every tf_every-th stamp), measured_cp, measured_js at the same stamps, recorded 1 ms after.
+
+def camera_infos(session, o, published_left_T_right):
+    """Each camera's camera_info R and P: as its camera file has them, or OpenCV's stereoRectify of the published
+    stereo calibration."""
+    infos = {'left': session.left.info_arrays(), 'right': session.right.info_arrays() if session.right else None}
+    if o.rectification == 'stereo_rectify':
+        if session.right is None:
+            raise SimulationError('%s: camera.rectification: stereo_rectify needs camera.right_file' % session.s.source)
+        infos = stereo_rectify(session.left, session.right, published_left_T_right)
+    return infos
+
+
+def robot_messages(session, o, first):
+    """Robot: TF (every tf_every-th stamp), measured_cp, measured_js at the same stamps, recorded 1 ms after."""
+    import rospy
+    from sensor_msgs.msg import JointState
+    from tf2_msgs.msg import TFMessage
+    messages = []
     count = int(math.floor((session.end() + session.lead - first) * session.rate)) + 1
     for i in range(count):
         t = first + i / session.rate
         state, error = session.state_at(t)
         T, joints = session.robot.reported(state, error)
         # The base in the world as the setup joints report it (their potentiometers' noise), and the arm through it.
-        W = world_T_base
-        if np.any(world_jitter > 0):
-            W = perturb(world_T_base, session.rng.normal(0, 1, 3) * math.radians(world_jitter[0]),
-                        session.rng.normal(0, 1, 3) * world_jitter[1] / 1000.0)
-        if i % tf_every == 0:
-            tfs = [transform(W @ T, world, effector, t) if tf_parent == 'world' else transform(T, base, effector, t)]
-            if world_tf == 'dynamic':
-                tfs.append(transform(W, world, base, t))
+        W = o.world_T_base
+        if np.any(o.world_jitter > 0):
+            W = perturb(o.world_T_base, session.rng.normal(0, 1, 3) * math.radians(o.world_jitter[0]),
+                        session.rng.normal(0, 1, 3) * o.world_jitter[1] / 1000.0)
+        if i % o.tf_every == 0:
+            tfs = [transform_msg(W @ T, o.world, o.effector, t) if o.tf_parent == 'world'
+                   else transform_msg(T, o.base, o.effector, t)]
+            if o.world_tf == 'dynamic':
+                tfs.append(transform_msg(W, o.world, o.base, t))
             messages.append((t + 0.001, 1, '/tf', TFMessage(transforms=tfs), False))
-        if pose_topic:
-            p = pose_stamped(W @ T, world, t) if pose_frame == 'world' else pose_stamped(T, base, t)
-            messages.append((t + 0.001, 2, pose_topic, p, False))
-        if local_topic:
-            messages.append((t + 0.001, 2, local_topic, pose_stamped(T, base, t), False))
-        if world_topic:
-            messages.append((t + 0.001, 2, world_topic, pose_stamped(W, world, t), False))
-        if joint_topic and joints is not None:
+        if o.pose_topic:
+            p = pose_msg(W @ T, o.world, t) if o.pose_frame == 'world' else pose_msg(T, o.base, t)
+            messages.append((t + 0.001, 2, o.pose_topic, p, False))
+        if o.local_topic:
+            messages.append((t + 0.001, 2, o.local_topic, pose_msg(T, o.base, t), False))
+        if o.world_topic:
+            messages.append((t + 0.001, 2, o.world_topic, pose_msg(W, o.world, t), False))
+        if o.joint_topic and joints is not None:
             js = JointState()
-            js.header.stamp = stamp(t)
+            js.header.stamp = rospy.Time.from_sec(t)
             js.name = list(session.robot.joint_names)
             js.position = [float(x) for x in joints]
-            messages.append((t + 0.001, 3, joint_topic, js, False))
+            messages.append((t + 0.001, 3, o.joint_topic, js, False))
+    return messages
 
-    stamps = session.image_stamps()
+
+def render_images(session, stamps, render_target):
+    """The images at the image stamps, rendered in a temporary directory removed afterwards; {camera: [images]}."""
     workdir = tempfile.mkdtemp(prefix='simulate_bag_')
     try:
-        images = render(session, stamps, workdir, render_target)
+        return render(session, stamps, workdir, render_target)
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
-    cams = [('left', session.left, image_frame or left_frame)]
+
+
+def camera_messages(session, o, stamps, images, infos):
+    """The images and their camera_info, each camera on its topics, stamped late by the stamp offset and recorded
+    after the record delay."""
+    s = session.s
+    messages = []
+    cams = [('left', session.left, o.image_frame or o.left_frame)]
     if session.right is not None:
-        cams.append(('right', session.right, image_frame or right_frame))
+        cams.append(('right', session.right, o.image_frame or o.right_frame))
     for i, (t, _, _) in enumerate(stamps):
         for order, (name, cam, frame) in enumerate(cams):
-            m, info = image_msgs(images[name][i], cam, infos[name], frame, t + stamp_offset)
+            m, info = image_msgs(images[name][i], cam, infos[name], frame, t + o.stamp_offset)
             # camera_info 1 ms ahead of its image, so that a detector has the camera model when the first image
             # comes (messages on different topics race in a live system).
-            messages.append((t + record_delay - 0.001, 10 + order, s.get('camera.%s_info_topic' % name, str), info,
+            messages.append((t + o.record_delay - 0.001, 10 + order, s.get('camera.%s_info_topic' % name, str), info,
                              False))
-            messages.append((t + record_delay, 20 + order, s.get('camera.%s_image_topic' % name, str), m, False))
+            messages.append((t + o.record_delay, 20 + order, s.get('camera.%s_image_topic' % name, str), m, False))
+    return messages
+
+
+def write_bag(session, path, render_target):
+    """Writes the session's bag (atomically: a temporary file renamed); returns the number of images per camera
+    and the stereo extrinsic as published on /tf_static (None when none is)."""
+    import rosbag
+    import rospy
+
+    o = bag_settings(session)
+    first = session.t0 - session.lead
+    messages, published_left_T_right = static_messages(session, o, first)
+    infos = camera_infos(session, o, published_left_T_right)
+    messages += robot_messages(session, o, first)
+    stamps = session.image_stamps()
+    images = render_images(session, stamps, render_target)
+    messages += camera_messages(session, o, stamps, images, infos)
 
     messages.sort(key=lambda m: (m[0], m[1]))
     tmp = path + '.tmp'
@@ -232,7 +274,7 @@ def write_bag(session, path, render_target):
             # Latched topics (/tf_static) are replayed latched, as rosbag record keeps them.
             header = {'topic': topic, 'type': msg._type, 'md5sum': msg._md5sum, 'message_definition': msg._full_text,
                       'latching': '1'} if latched else None
-            bag.write(topic, msg, stamp(t), connection_header=header)
+            bag.write(topic, msg, rospy.Time.from_sec(t), connection_header=header)
     os.replace(tmp, path)
     return len(stamps), published_left_T_right
 
