@@ -190,23 +190,87 @@ EivProblem::ComponentInformation EivProblem::componentInformation(const vce::Sta
   return info;
 }
 
-NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions& options,
-                                 const NoiseSigmas& prior) const {
-  const NoiseEstimationOptions& o = options.noise;
+namespace {
+
+// Every group's sigma and prior, and of the groups present (with residuals) their rows and redundancy.
+NoiseEstimate groupFigures(const vce::Statistics& st, SigmaMode mode, const NoiseSigmas& sigmas,
+                           const NoiseSigmas& prior) {
   NoiseEstimate est;
-  est.mode = o.mode;
+  est.mode = mode;
   for (int g = 0; g < kNoiseGroups; ++g) {
     GroupEstimate& e = est.groups[static_cast<size_t>(g)];
     const NoiseGroup group = static_cast<NoiseGroup>(g);
-    e.sigma = sigmaOf(sigmas_, group);
+    e.sigma = sigmaOf(sigmas, group);
     e.prior = sigmaOf(prior, group);
     if (!st.rows.empty() && st.rows[static_cast<size_t>(g)] > 0) {
       e.present = true;
       e.residuals = st.rows[static_cast<size_t>(g)];
       e.redundancy = st.redundancy[static_cast<size_t>(g)];
     }
-    if (o.mode == SigmaMode::Fixed) e.note = "fixed";
+    if (mode == SigmaMode::Fixed) e.note = "fixed";
   }
+  return est;
+}
+
+// The relative uncertainty of each present group's sigma, from the covariance of the components' variance factors
+// (one row per leading group in `leaders`), and whether it is determined.
+void setUncertainties(const std::vector<int>& leaders, const Eigen::MatrixXd& covariance,
+                      const std::array<int, kNoiseGroups>& component, double max_relative_uncertainty,
+                      NoiseEstimate* est) {
+  // The relative uncertainty of a sigma is half that of its variance; a merged group has its component's.
+  const int k = static_cast<int>(leaders.size());
+  std::array<double, kNoiseGroups> relative{};
+  for (int a = 0; a < k; ++a) {
+    const double rel = std::sqrt(std::max(0.0, covariance(a, a))) / 2.0;
+    relative[static_cast<size_t>(leaders[a])] = rel > 100.0 ? std::numeric_limits<double>::infinity() : rel;
+  }
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    GroupEstimate& e = est->groups[static_cast<size_t>(g)];
+    if (!e.present) continue;
+    e.relative_uncertainty = relative[static_cast<size_t>(component[static_cast<size_t>(g)])];
+    e.determined = e.relative_uncertainty <= max_relative_uncertainty;
+  }
+}
+
+// The pairs of components whose estimates correlate below -separability_correlation, one of them not determined:
+// the data cannot tell them apart. Each gets a note naming the other.
+void findInseparable(const std::vector<int>& leaders, const Eigen::MatrixXd& C, double separability_correlation,
+                     NoiseEstimate* est) {
+  const int k = static_cast<int>(leaders.size());
+  for (int a = 0; a < k; ++a) {
+    for (int b = a + 1; b < k; ++b) {
+      const double rho = C(a, b) / std::sqrt(C(a, a) * C(b, b));
+      GroupEstimate& ea = est->groups[static_cast<size_t>(leaders[a])];
+      GroupEstimate& eb = est->groups[static_cast<size_t>(leaders[b])];
+      if (rho < -separability_correlation && (!ea.determined || !eb.determined)) {
+        const NoiseGroup ga = static_cast<NoiseGroup>(leaders[a]), gb = static_cast<NoiseGroup>(leaders[b]);
+        est->inseparable.push_back({ga, gb, rho});
+        ea.note = "not separable from " + toString(gb);
+        eb.note = "not separable from " + toString(ga);
+      }
+    }
+  }
+}
+
+// The notes of the groups not determined (that have no other) and of the inseparable pairs.
+void noteUndeterminedAndInseparable(NoiseEstimate* est) {
+  for (int g = 0; g < kNoiseGroups; ++g) {
+    GroupEstimate& e = est->groups[static_cast<size_t>(g)];
+    if (e.present && !e.determined && e.note.empty()) e.note = "not determined by the data: close to the prior";
+  }
+  for (const auto& pair : est->inseparable) {
+    est->notes.push_back(toString(pair.a) + " and " + toString(pair.b) +
+                         " look alike in these samples (their estimates correlate " + formatFixed(pair.correlation, 2) +
+                         "): only their combined effect is determined, their ratio stays near the prior's");
+  }
+}
+
+}  // namespace
+
+NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions& options,
+                                 const NoiseSigmas& prior) const {
+  const NoiseEstimationOptions& o = options.noise;
+  NoiseEstimate est = groupFigures(st, o.mode, sigmas_, prior);
   if (o.mode == SigmaMode::Fixed) return est;
   for (int g = 0; g < kNoiseGroups; ++g) {
     const int c = component_[static_cast<size_t>(g)];
@@ -216,43 +280,10 @@ NoiseEstimate EivProblem::report(const vce::Statistics& st, const RefineOptions&
   }
   est.notes = merge_notes_;
   const ComponentInformation info = componentInformation(st);
-  const int k = static_cast<int>(info.leaders.size());
   if (info.covariance.size() == 0) return est;
-  // The relative uncertainty of a sigma is half that of its variance; a merged group has its component's.
-  std::array<double, kNoiseGroups> relative{};
-  for (int a = 0; a < k; ++a) {
-    const double rel = std::sqrt(std::max(0.0, info.covariance(a, a))) / 2.0;
-    relative[static_cast<size_t>(info.leaders[a])] = rel > 100.0 ? std::numeric_limits<double>::infinity() : rel;
-  }
-  for (int g = 0; g < kNoiseGroups; ++g) {
-    GroupEstimate& e = est.groups[static_cast<size_t>(g)];
-    if (!e.present) continue;
-    e.relative_uncertainty = relative[static_cast<size_t>(component_[static_cast<size_t>(g)])];
-    e.determined = e.relative_uncertainty <= o.max_relative_uncertainty;
-  }
-  for (int a = 0; a < k; ++a) {
-    for (int b = a + 1; b < k; ++b) {
-      const Eigen::MatrixXd& C = info.covariance;
-      const double rho = C(a, b) / std::sqrt(C(a, a) * C(b, b));
-      GroupEstimate& ea = est.groups[static_cast<size_t>(info.leaders[a])];
-      GroupEstimate& eb = est.groups[static_cast<size_t>(info.leaders[b])];
-      if (rho < -o.separability_correlation && (!ea.determined || !eb.determined)) {
-        const NoiseGroup ga = static_cast<NoiseGroup>(info.leaders[a]), gb = static_cast<NoiseGroup>(info.leaders[b]);
-        est.inseparable.push_back({ga, gb, rho});
-        ea.note = "not separable from " + toString(gb);
-        eb.note = "not separable from " + toString(ga);
-      }
-    }
-  }
-  for (int g = 0; g < kNoiseGroups; ++g) {
-    GroupEstimate& e = est.groups[static_cast<size_t>(g)];
-    if (e.present && !e.determined && e.note.empty()) e.note = "not determined by the data: close to the prior";
-  }
-  for (const auto& pair : est.inseparable) {
-    est.notes.push_back(toString(pair.a) + " and " + toString(pair.b) +
-                        " look alike in these samples (their estimates correlate " + formatFixed(pair.correlation, 2) +
-                        "): only their combined effect is determined, their ratio stays near the prior's");
-  }
+  setUncertainties(info.leaders, info.covariance, component_, o.max_relative_uncertainty, &est);
+  findInseparable(info.leaders, info.covariance, o.separability_correlation, &est);
+  noteUndeterminedAndInseparable(&est);
   return est;
 }
 
