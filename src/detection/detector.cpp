@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 
 extern "C" {
@@ -107,6 +108,138 @@ double bilinear(const cv::Mat& gray, const cv::Point2d& q) {
   return (1 - fy) * ((1 - fx) * r0[x] + fx * r0[x + 1]) + fy * ((1 - fx) * r1[x] + fx * r1[x + 1]);
 }
 
+// A camera's ideal (undistorted) pixels, where a tag's edges are straight, and its image pixels.
+class IdealPixels {
+ public:
+  explicit IdealPixels(const PinholeCamera& camera) : K_(camera.K), D_(camera.D, true) {
+    Eigen::Matrix3d k;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) k(i, j) = camera.K(i, j);
+    Kinv_ = k.inverse();
+  }
+  // Image pixel -> ideal pixel.
+  std::vector<cv::Point2d> undistort(const std::vector<cv::Point2d>& raw) const {
+    std::vector<cv::Point2d> ideal;
+    cv::undistortPoints(raw, ideal, K_, D_, cv::noArray(), K_,
+                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-10));
+    return ideal;
+  }
+  // Ideal pixel -> image pixel through the distortion model.
+  std::vector<cv::Point2d> distort(const std::vector<cv::Point2d>& pts) const {
+    std::vector<cv::Point3d> rays;
+    for (const auto& p : pts) {
+      const Eigen::Vector3d r = Kinv_ * Eigen::Vector3d(p.x, p.y, 1.0);
+      rays.emplace_back(r.x() / r.z(), r.y() / r.z(), 1.0);
+    }
+    std::vector<cv::Point2d> out;
+    cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K_, D_, out);
+    return out;
+  }
+
+ private:
+  const cv::Mat K_, D_;
+  Eigen::Matrix3d Kinv_;
+};
+
+// The ink level: thin black rings lose contrast to blur, so take it from the whole tag's darkest pixels (the 2 %
+// quantile inside its quad). None when the quad covers too few pixels.
+std::optional<double> tagInkLevel(const cv::Mat& gray, const cv::Point2d corners[4]) {
+  std::vector<cv::Point> quad;
+  for (int k = 0; k < 4; ++k) {
+    quad.emplace_back(cv::Point(static_cast<int>(corners[k].x), static_cast<int>(corners[k].y)));
+  }
+  const cv::Rect box = cv::boundingRect(quad) & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (box.area() < 16) return std::nullopt;
+  cv::Mat mask(box.size(), CV_8U, cv::Scalar(0));
+  for (auto& q : quad) q -= box.tl();
+  cv::fillConvexPoly(mask, quad, cv::Scalar(255));
+  std::vector<uint8_t> values;
+  for (int y = 0; y < box.height; ++y)
+    for (int x = 0; x < box.width; ++x)
+      if (mask.at<uint8_t>(y, x)) values.push_back(gray.at<uint8_t>(box.y + y, box.x + x));
+  if (values.size() < 16) return std::nullopt;
+  std::nth_element(values.begin(), values.begin() + values.size() / 50, values.end());
+  return values[values.size() / 50];
+}
+
+// The samples of an edge profile: `inward` steps of `step` px into the ink, the centre, `outward` steps onto the
+// paper.
+struct ProfileShape {
+  int inward;
+  int outward;
+  double step;
+  int size() const { return inward + outward + 1; }
+};
+
+// The profile across an edge at `centre` (image pixels), `unit` the image step of one ideal pixel outwards; false
+// when it leaves the image.
+bool sampleProfile(const cv::Mat& gray, const cv::Point2d& centre, const cv::Point2d& unit, const ProfileShape& shape,
+                   std::vector<double>* profile) {
+  bool inside = true;
+  for (int k = 0; k < shape.size() && inside; ++k) {
+    const cv::Point2d q = centre + unit * ((k - shape.inward) * shape.step);
+    inside = q.x >= 0 && q.y >= 0 && q.x <= gray.cols - 1 && q.y <= gray.rows - 1;
+    if (inside) (*profile)[k] = bilinear(gray, q);
+  }
+  return inside;
+}
+
+// Where (ideal px from the profile's centre, outwards) the profile crosses halfway between ink and paper; none when
+// it crosses more than once (noise or a second edge in the profile: unreliable here) or never.
+std::optional<double> halfwayCrossing(const std::vector<double>& profile, const ProfileShape& shape, double tag_ink) {
+  const int n = shape.size(), inward = shape.inward;
+  const double ink = std::min(tag_ink, *std::min_element(profile.begin(), profile.begin() + inward + 1));
+  const double paper = *std::max_element(profile.begin() + inward, profile.end());
+  const double mid = 0.5 * (ink + paper);
+  int crossings = 0;
+  double where = 0.0;
+  for (int k = 0; k + 1 < n; ++k) {
+    if ((profile[k] - mid) * (profile[k + 1] - mid) <= 0.0 && profile[k + 1] != profile[k]) {
+      ++crossings;
+      where = (k + (mid - profile[k]) / (profile[k + 1] - profile[k]) - inward) * shape.step;
+    }
+  }
+  if (crossings != 1) return std::nullopt;
+  return where;
+}
+
+// The homogeneous line (ideal pixels) of the black square's edge from corner a to corner b, fitted to where its
+// profiles cross halfway; none when the edge is too short or gives too few points.
+std::optional<Eigen::Vector3d> edgeLine(const cv::Mat& gray, const IdealPixels& pixels, const cv::Point2d& a,
+                                        const cv::Point2d& b, const cv::Point2d& centre, const ProfileShape& shape,
+                                        double tag_ink) {
+  const double length = cv::norm(b - a);
+  if (length < 6.0) return std::nullopt;
+  const cv::Point2d along = (b - a) / length;
+  cv::Point2d normal(-along.y, along.x);
+  if (normal.dot((a + b) * 0.5 - centre) < 0) normal = -normal;  // outwards, from ink to paper
+  // Stay clear of the corners, where the neighbouring edges' blur bends the profile.
+  const int count = std::max(4, static_cast<int>(length * 0.7));
+  std::vector<cv::Point2d> centres, ends;
+  for (int i = 0; i < count; ++i) {
+    const cv::Point2d p = a + along * (length * (0.15 + 0.7 * (i + 0.5) / count));
+    centres.push_back(p);
+    ends.push_back(p + normal);
+  }
+  // Across a profile (a few pixels) the distortion is affine to far below 0.01 px: map the profile's centre
+  // and its unit step into the image once, instead of every sample.
+  const std::vector<cv::Point2d> image_centres = pixels.distort(centres), image_ends = pixels.distort(ends);
+  std::vector<cv::Point2d> edge;
+  std::vector<double> profile(shape.size());
+  for (int i = 0; i < count; ++i) {
+    const bool inside = sampleProfile(gray, image_centres[i], image_ends[i] - image_centres[i], shape, &profile);
+    if (!inside || profile[shape.size() - 1] - profile[0] < 10.0) continue;  // cut off, occluded or no contrast here
+    const std::optional<double> where = halfwayCrossing(profile, shape, tag_ink);
+    if (!where) continue;
+    edge.push_back(centres[i] + normal * *where);
+  }
+  if (edge.size() < 4) return std::nullopt;
+  cv::Vec4d line;  // (vx, vy, x0, y0)
+  cv::fitLine(edge, line, cv::DIST_L2, 0, 1e-6, 1e-6);
+  // Homogeneous line through (x0, y0) with direction (vx, vy).
+  return Eigen::Vector3d(line[0], line[1], 0.0).cross(Eigen::Vector3d(line[2], line[3], 1.0));
+}
+
 // Sub-pixel refinement of one tag's black-square corners (OpenCV pixel convention, libapriltag order).
 // libapriltag's own edge refinement leaves corners 0.1-0.3 px off on small, blurred tags (measured on rendered
 // images), which biases the pose. Here each edge of the black square is located along its normal, at many
@@ -118,102 +251,22 @@ double bilinear(const cv::Mat& gray, const cv::Point2d& q) {
 // Returns false (corners unchanged) when an edge gives too few points or a corner moves implausibly far.
 bool refineTagCorners(const cv::Mat& gray, const PinholeCamera& camera, double cell, double reach,
                       cv::Point2d corners[4]) {
-  const cv::Mat K(camera.K), D(camera.D, true);
-  std::vector<cv::Point2d> raw(corners, corners + 4), ideal;
-  cv::undistortPoints(raw, ideal, K, D, cv::noArray(), K,
-                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-10));
+  const IdealPixels pixels(camera);
+  const std::vector<cv::Point2d> ideal = pixels.undistort(std::vector<cv::Point2d>(corners, corners + 4));
   const cv::Point2d centre = (ideal[0] + ideal[1] + ideal[2] + ideal[3]) * 0.25;
-  const Eigen::Matrix3d Kinv = [&] {
-    Eigen::Matrix3d k;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) k(i, j) = camera.K(i, j);
-    return Eigen::Matrix3d(k.inverse());
-  }();
-  // Ideal pixel -> image pixel through the distortion model.
-  const auto distort = [&](const std::vector<cv::Point2d>& pts) {
-    std::vector<cv::Point3d> rays;
-    for (const auto& p : pts) {
-      const Eigen::Vector3d r = Kinv * Eigen::Vector3d(p.x, p.y, 1.0);
-      rays.emplace_back(r.x() / r.z(), r.y() / r.z(), 1.0);
-    }
-    std::vector<cv::Point2d> out;
-    cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, out);
-    return out;
-  };
-  // The ink level: thin black rings lose contrast to blur, so take it from the whole tag's darkest pixels.
-  double tag_ink;
-  {
-    std::vector<cv::Point> quad;
-    for (int k = 0; k < 4; ++k) {
-      quad.emplace_back(cv::Point(static_cast<int>(corners[k].x), static_cast<int>(corners[k].y)));
-    }
-    const cv::Rect box = cv::boundingRect(quad) & cv::Rect(0, 0, gray.cols, gray.rows);
-    if (box.area() < 16) return false;
-    cv::Mat mask(box.size(), CV_8U, cv::Scalar(0));
-    for (auto& q : quad) q -= box.tl();
-    cv::fillConvexPoly(mask, quad, cv::Scalar(255));
-    std::vector<uint8_t> values;
-    for (int y = 0; y < box.height; ++y)
-      for (int x = 0; x < box.width; ++x)
-        if (mask.at<uint8_t>(y, x)) values.push_back(gray.at<uint8_t>(box.y + y, box.x + x));
-    if (values.size() < 16) return false;
-    std::nth_element(values.begin(), values.begin() + values.size() / 50, values.end());
-    tag_ink = values[values.size() / 50];
-  }
+  const std::optional<double> tag_ink = tagInkLevel(gray, corners);
+  if (!tag_ink) return false;
   const double step = 0.25;
   const int inward = static_cast<int>(std::floor(std::min(reach, 0.5 * cell) / step));
   const int outward = static_cast<int>(std::floor(std::min(reach, 1.0 * cell) / step));
   if (inward < 3 || outward < 3) return false;
-  const int n = inward + outward + 1;
+  const ProfileShape shape{inward, outward, step};
   Eigen::Vector3d lines[4];
   for (int e = 0; e < 4; ++e) {
-    const cv::Point2d a = ideal[e], b = ideal[(e + 1) % 4];
-    const double length = cv::norm(b - a);
-    if (length < 6.0) return false;
-    const cv::Point2d along = (b - a) / length;
-    cv::Point2d normal(-along.y, along.x);
-    if (normal.dot((a + b) * 0.5 - centre) < 0) normal = -normal;  // outwards, from ink to paper
-    // Stay clear of the corners, where the neighbouring edges' blur bends the profile.
-    const int count = std::max(4, static_cast<int>(length * 0.7));
-    std::vector<cv::Point2d> centres, ends;
-    for (int i = 0; i < count; ++i) {
-      const cv::Point2d p = a + along * (length * (0.15 + 0.7 * (i + 0.5) / count));
-      centres.push_back(p);
-      ends.push_back(p + normal);
-    }
-    // Across a profile (a few pixels) the distortion is affine to far below 0.01 px: map the profile's centre
-    // and its unit step into the image once, instead of every sample.
-    const std::vector<cv::Point2d> image_centres = distort(centres), image_ends = distort(ends);
-    std::vector<cv::Point2d> edge;
-    std::vector<double> profile(n);
-    for (int i = 0; i < count; ++i) {
-      bool inside = true;
-      const cv::Point2d unit = image_ends[i] - image_centres[i];
-      for (int k = 0; k < n && inside; ++k) {
-        const cv::Point2d q = image_centres[i] + unit * ((k - inward) * step);
-        inside = q.x >= 0 && q.y >= 0 && q.x <= gray.cols - 1 && q.y <= gray.rows - 1;
-        if (inside) profile[k] = bilinear(gray, q);
-      }
-      if (!inside || profile[n - 1] - profile[0] < 10.0) continue;  // cut off, occluded or no contrast here
-      const double ink = std::min(tag_ink, *std::min_element(profile.begin(), profile.begin() + inward + 1));
-      const double paper = *std::max_element(profile.begin() + inward, profile.end());
-      const double mid = 0.5 * (ink + paper);
-      int crossings = 0;
-      double where = 0.0;
-      for (int k = 0; k + 1 < n; ++k) {
-        if ((profile[k] - mid) * (profile[k + 1] - mid) <= 0.0 && profile[k + 1] != profile[k]) {
-          ++crossings;
-          where = (k + (mid - profile[k]) / (profile[k + 1] - profile[k]) - inward) * step;
-        }
-      }
-      if (crossings != 1) continue;  // noise or a second edge in the profile: unreliable here
-      edge.push_back(centres[i] + normal * where);
-    }
-    if (edge.size() < 4) return false;
-    cv::Vec4d line;  // (vx, vy, x0, y0)
-    cv::fitLine(edge, line, cv::DIST_L2, 0, 1e-6, 1e-6);
-    // Homogeneous line through (x0, y0) with direction (vx, vy).
-    lines[e] = Eigen::Vector3d(line[0], line[1], 0.0).cross(Eigen::Vector3d(line[2], line[3], 1.0));
+    const std::optional<Eigen::Vector3d> line =
+        edgeLine(gray, pixels, ideal[e], ideal[(e + 1) % 4], centre, shape, *tag_ink);
+    if (!line) return false;
+    lines[e] = *line;
   }
   // Corner k lies on edges k-1 (from corner k-1 to k) and k (from k to k+1).
   std::vector<cv::Point2d> refined;
@@ -223,7 +276,7 @@ bool refineTagCorners(const cv::Mat& gray, const PinholeCamera& camera, double c
     refined.emplace_back(x.x() / x.z(), x.y() / x.z());
     if (cv::norm(refined.back() - ideal[k]) > reach) return false;  // refinement jumped: keep libapriltag's
   }
-  const std::vector<cv::Point2d> image_refined = distort(refined);
+  const std::vector<cv::Point2d> image_refined = pixels.distort(refined);
   for (int k = 0; k < 4; ++k) corners[k] = image_refined[k];
   return true;
 }
