@@ -158,72 +158,93 @@ void emitCovariance(YAML::Emitter& out, const char* key, const std::optional<Mat
 
 // ---- samples ---------------------------------------------------------------------------------------
 
+namespace {
+
+// The `frames` mapping: the frame names it gives (normalised); the others keep their defaults.
+void parseFrames(const YAML::Node& frames, Frames* out) {
+  if (!frames.IsMap()) failField("frames", "expected a mapping");
+  auto read = [&](const char* key, std::string* value) {
+    if (frames[key]) *value = normalizedFrame(yamlText(frames[key], std::string("frames.") + key));
+  };
+  read("robot_base", &out->robot_base);
+  read("robot_effector", &out->robot_effector);
+  read("camera", &out->camera);
+  read("camera_right", &out->camera_right);
+  read("target", &out->target);
+}
+
+// What a samples file holds beside its samples: setup, frames, stereo extrinsic, camera models, target points.
+SampleSet parseSessionHeader(const YAML::Node& root) {
+  SampleSet set;
+  set.setup = readSetup(root);
+  if (const YAML::Node frames = root["frames"]) parseFrames(frames, &set.frames);
+  if (const YAML::Node stereo = root["stereo"]) {
+    if (!stereo.IsNull()) set.left_T_right = parsePose(stereo, "stereo");
+  }
+  if (const YAML::Node info = root["camera_info"]) {
+    if (!info.IsNull()) set.camera_info = parseCameraInfo(info, "camera_info");
+  }
+  if (const YAML::Node info = root["camera_info_right"]) {
+    if (!info.IsNull()) set.camera_info_right = parseCameraInfo(info, "camera_info_right");
+  }
+  if (const YAML::Node points = root["target_points"]) {
+    if (!points.IsSequence()) failField("target_points", "expected a list of [x, y, z]");
+    for (size_t k = 0; k < points.size(); ++k) {
+      set.target_points.push_back(yamlVector<3>(points[k], "target_points[" + std::to_string(k) + "]"));
+    }
+  }
+  return set;
+}
+
+// A sample's covariances, its pause's observation count and its cameras' scatter, when given.
+void parseSampleSpread(const YAML::Node& s, const std::string& field, Sample* sample) {
+  if (const YAML::Node c = s["camera_covariance"]) {
+    sample->camera_covariance = parseCovariance(c, field + ".camera_covariance");
+  }
+  if (const YAML::Node c = s["camera_right_covariance"]) {
+    if (!sample->camera_right_T_target) failField(field + ".camera_right_covariance", "given without camera_right");
+    sample->camera_right_covariance = parseCovariance(c, field + ".camera_right_covariance");
+  }
+  if (const YAML::Node n = s["observations"]) {
+    const double v = yamlDouble(n, field + ".observations");
+    if (v != std::floor(v) || v < 0.0 || v > 1e9) failField(field + ".observations", "expected a non-negative integer");
+    sample->observations = static_cast<int>(v);
+  }
+  if (const YAML::Node c = s["camera_scatter"]) sample->camera_scatter = parseScatter(c, field + ".camera_scatter");
+  if (const YAML::Node c = s["camera_right_scatter"]) {
+    if (!sample->camera_right_T_target) failField(field + ".camera_right_scatter", "given without camera_right");
+    sample->camera_right_scatter = parseScatter(c, field + ".camera_right_scatter");
+  }
+}
+
+// One entry of `samples` (`field` names it): stamp, poses, corners (checked against the set's target points) and
+// their spread.
+Sample parseSample(const YAML::Node& s, const std::string& field, const SampleSet& set) {
+  if (!s.IsMap()) failField(field, "expected a mapping");
+  Sample sample;
+  if (s["stamp"]) sample.stamp = yamlDouble(s["stamp"], field + ".stamp");
+  sample.base_T_effector = parsePose(yamlRequired(s, "robot", field), field + ".robot");
+  sample.camera_T_target = parsePose(yamlRequired(s, "camera", field), field + ".camera");
+  if (s["camera_right"] && !s["camera_right"].IsNull()) {
+    sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
+  }
+  parseSampleCorners(s, field, set, false, &sample);
+  parseSampleCorners(s, field, set, true, &sample);
+  parseSampleSpread(s, field, &sample);
+  return sample;
+}
+
+}  // namespace
+
 SampleSet parseSamples(const std::string& yaml_text, const std::string& source) {
   const YAML::Node root = loadYamlMapping(yaml_text, source);
   try {
     checkFormat(root, kSamplesFormat);
-    SampleSet set;
-    set.setup = readSetup(root);
-    if (const YAML::Node frames = root["frames"]) {
-      if (!frames.IsMap()) failField("frames", "expected a mapping");
-      auto read = [&](const char* key, std::string* value) {
-        if (frames[key]) *value = normalizedFrame(yamlText(frames[key], std::string("frames.") + key));
-      };
-      read("robot_base", &set.frames.robot_base);
-      read("robot_effector", &set.frames.robot_effector);
-      read("camera", &set.frames.camera);
-      read("camera_right", &set.frames.camera_right);
-      read("target", &set.frames.target);
-    }
-    if (const YAML::Node stereo = root["stereo"]) {
-      if (!stereo.IsNull()) set.left_T_right = parsePose(stereo, "stereo");
-    }
-    if (const YAML::Node info = root["camera_info"]) {
-      if (!info.IsNull()) set.camera_info = parseCameraInfo(info, "camera_info");
-    }
-    if (const YAML::Node info = root["camera_info_right"]) {
-      if (!info.IsNull()) set.camera_info_right = parseCameraInfo(info, "camera_info_right");
-    }
-    if (const YAML::Node points = root["target_points"]) {
-      if (!points.IsSequence()) failField("target_points", "expected a list of [x, y, z]");
-      for (size_t k = 0; k < points.size(); ++k) {
-        set.target_points.push_back(yamlVector<3>(points[k], "target_points[" + std::to_string(k) + "]"));
-      }
-    }
+    SampleSet set = parseSessionHeader(root);
     const YAML::Node samples = yamlRequired(root, "samples", "");
     if (!samples.IsSequence()) failField("samples", "expected a list");
     for (size_t i = 0; i < samples.size(); ++i) {
-      const std::string field = "samples[" + std::to_string(i) + "]";
-      const YAML::Node s = samples[i];
-      if (!s.IsMap()) failField(field, "expected a mapping");
-      Sample sample;
-      if (s["stamp"]) sample.stamp = yamlDouble(s["stamp"], field + ".stamp");
-      sample.base_T_effector = parsePose(yamlRequired(s, "robot", field), field + ".robot");
-      sample.camera_T_target = parsePose(yamlRequired(s, "camera", field), field + ".camera");
-      if (s["camera_right"] && !s["camera_right"].IsNull()) {
-        sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
-      }
-      parseSampleCorners(s, field, set, false, &sample);
-      parseSampleCorners(s, field, set, true, &sample);
-      if (const YAML::Node c = s["camera_covariance"]) {
-        sample.camera_covariance = parseCovariance(c, field + ".camera_covariance");
-      }
-      if (const YAML::Node c = s["camera_right_covariance"]) {
-        if (!sample.camera_right_T_target) failField(field + ".camera_right_covariance", "given without camera_right");
-        sample.camera_right_covariance = parseCovariance(c, field + ".camera_right_covariance");
-      }
-      if (const YAML::Node n = s["observations"]) {
-        const double v = yamlDouble(n, field + ".observations");
-        if (v != std::floor(v) || v < 0.0 || v > 1e9)
-          failField(field + ".observations", "expected a non-negative integer");
-        sample.observations = static_cast<int>(v);
-      }
-      if (const YAML::Node c = s["camera_scatter"]) sample.camera_scatter = parseScatter(c, field + ".camera_scatter");
-      if (const YAML::Node c = s["camera_right_scatter"]) {
-        if (!sample.camera_right_T_target) failField(field + ".camera_right_scatter", "given without camera_right");
-        sample.camera_right_scatter = parseScatter(c, field + ".camera_right_scatter");
-      }
-      set.samples.push_back(sample);
+      set.samples.push_back(parseSample(samples[i], "samples[" + std::to_string(i) + "]", set));
     }
     return set;
   } catch (const YamlFieldError& e) {
