@@ -515,52 +515,37 @@ void emitDiagnosis(YAML::Emitter& out, const Diagnosis& d) {
   out << YAML::EndSeq;
 }
 
-}  // namespace
+// A stereo result's right camera: its frame and transform.
+void emitRightCamera(YAML::Emitter& out, const CalibrationResult& r) {
+  out << YAML::Key << "child_frame_right" << YAML::Value << r.child_frame_right;
+  out << YAML::Key << "transform_right" << YAML::Value;
+  emitPose(out, *r.parent_T_camera_right);
+  out << YAML::Comment("pose of child_frame_right in parent_frame = transform * stereo_extrinsic.pose");
+}
 
-std::string resultToYaml(const CalibrationResult& r) {
-  YAML::Emitter out;
-  out.SetDoublePrecision(12);
-  out << YAML::BeginMap;
-  out << YAML::Key << "format" << YAML::Value << kResultFormat;
-  out << YAML::Key << "setup" << YAML::Value << toString(r.setup);
-  out << YAML::Key << "parent_frame" << YAML::Value << r.parent_frame;
-  out << YAML::Key << "child_frame" << YAML::Value << r.child_frame;
-  out << YAML::Key << "transform" << YAML::Value;
-  emitPose(out, r.parent_T_camera);
-  out << YAML::Comment("pose of child_frame in parent_frame; rotation [qx, qy, qz, qw]");
-  if (r.contradicted()) {
-    emitDiagnosis(out, r.diagnosis);
-    out << YAML::Comment(
-        "the samples contradict the setup: do not use this transform (fix the mistake, calibrate again)");
-  }
-  if (r.parent_T_camera_right) {
-    out << YAML::Key << "child_frame_right" << YAML::Value << r.child_frame_right;
-    out << YAML::Key << "transform_right" << YAML::Value;
-    emitPose(out, *r.parent_T_camera_right);
-    out << YAML::Comment("pose of child_frame_right in parent_frame = transform * stereo_extrinsic.pose");
-  }
-  out << YAML::Key << "method" << YAML::Value << r.method;
-  out << YAML::Key << "refine" << YAML::Value << toString(r.refine);
-  out << YAML::Key << "stereo" << YAML::Value << r.stereo;
-  if (r.left_T_right) {
-    out << YAML::Key << "stereo_extrinsic" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "source" << YAML::Value << r.stereo_extrinsic_source;
-    out << YAML::Key << "pose" << YAML::Value;
-    emitPose(out, *r.left_T_right);
-    out << YAML::Comment("left_T_right: pose of the right camera in the left camera frame, as used");
-    if (r.stereo_check) {
-      const StereoCheck& c = *r.stereo_check;
-      out << YAML::Key << "check" << YAML::Value << YAML::Flow << YAML::BeginMap;
-      out << YAML::Key << "consistent" << YAML::Value << c.consistent;
-      out << YAML::Key << "rotation_deg" << YAML::Value << c.rotation_deg;
-      out << YAML::Key << "translation_mm" << YAML::Value << c.translation_mm;
-      out << YAML::Key << "expected_rotation_deg" << YAML::Value << c.expected_rotation_deg;
-      out << YAML::Key << "expected_translation_mm" << YAML::Value << c.expected_translation_mm;
-      out << YAML::Key << "threshold" << YAML::Value << c.threshold;
-      out << YAML::EndMap;
-    }
+// The stereo extrinsic used, where it came from, and its check against the samples.
+void emitStereoExtrinsic(YAML::Emitter& out, const CalibrationResult& r) {
+  out << YAML::Key << "stereo_extrinsic" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "source" << YAML::Value << r.stereo_extrinsic_source;
+  out << YAML::Key << "pose" << YAML::Value;
+  emitPose(out, *r.left_T_right);
+  out << YAML::Comment("left_T_right: pose of the right camera in the left camera frame, as used");
+  if (r.stereo_check) {
+    const StereoCheck& c = *r.stereo_check;
+    out << YAML::Key << "check" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "consistent" << YAML::Value << c.consistent;
+    out << YAML::Key << "rotation_deg" << YAML::Value << c.rotation_deg;
+    out << YAML::Key << "translation_mm" << YAML::Value << c.translation_mm;
+    out << YAML::Key << "expected_rotation_deg" << YAML::Value << c.expected_rotation_deg;
+    out << YAML::Key << "expected_translation_mm" << YAML::Value << c.expected_translation_mm;
+    out << YAML::Key << "threshold" << YAML::Value << c.threshold;
     out << YAML::EndMap;
   }
+  out << YAML::EndMap;
+}
+
+// The samples and motions used, the residuals' RMS (per camera) and the iterations.
+void emitFit(YAML::Emitter& out, const CalibrationResult& r) {
   out << YAML::Key << "samples_used" << YAML::Value << r.samples_used;
   out << YAML::Key << "samples_total" << YAML::Value << r.samples_total;
   out << YAML::Key << "motions" << YAML::Value << YAML::Flow << YAML::BeginMap;
@@ -587,36 +572,32 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "solver" << YAML::Value << r.solver_iterations;
   out << YAML::Key << "refine" << YAML::Value << r.refine_iterations;
   out << YAML::EndMap;
-  if (r.refine == Refinement::Pose || r.refine == Refinement::Reprojection) emitNoise(out, r);
-  if (r.uncertainty) {
-    out << YAML::Key << "uncertainty" << YAML::Value;
-    emitUncertainty(out, *r.uncertainty);
+}
+
+// Eq. 30's cross-validation: its scheme, the statistics of the held-out errors and each prediction.
+void emitValidation(YAML::Emitter& out, const Validation& v) {
+  out << YAML::Key << "validation" << YAML::Value << YAML::BeginMap;
+  out << YAML::Comment("Eq. 30: held-out camera poses predicted from the robot poses");
+  out << YAML::Key << "scheme" << YAML::Value << v.scheme;
+  out << YAML::Key << "folds" << YAML::Value << v.folds;
+  out << YAML::Key << "failed_folds" << YAML::Value << v.failed_folds;
+  emitStats(out, "rotation_deg", v.mean_rotation_deg, v.median_rotation_deg, v.max_rotation_deg);
+  emitStats(out, "translation_mm", v.mean_translation_mm, v.median_translation_mm, v.max_translation_mm);
+  if (v.mean_pixels) emitStats(out, "pixels", *v.mean_pixels, *v.median_pixels, *v.max_pixels);
+  out << YAML::Key << "samples" << YAML::Value << YAML::BeginSeq;
+  for (const auto& p : v.predictions) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "index" << YAML::Value << p.index;
+    out << YAML::Key << "rotation_deg" << YAML::Value << p.rotation_deg;
+    out << YAML::Key << "translation_mm" << YAML::Value << p.translation_mm;
+    if (p.pixels) out << YAML::Key << "pixels" << YAML::Value << *p.pixels;
+    out << YAML::EndMap;
   }
-  if (r.uncertainty_right) {
-    out << YAML::Key << "uncertainty_right" << YAML::Value;
-    emitUncertainty(out, *r.uncertainty_right);
-  }
-  if (r.validation) {
-    const Validation& v = *r.validation;
-    out << YAML::Key << "validation" << YAML::Value << YAML::BeginMap;
-    out << YAML::Comment("Eq. 30: held-out camera poses predicted from the robot poses");
-    out << YAML::Key << "scheme" << YAML::Value << v.scheme;
-    out << YAML::Key << "folds" << YAML::Value << v.folds;
-    out << YAML::Key << "failed_folds" << YAML::Value << v.failed_folds;
-    emitStats(out, "rotation_deg", v.mean_rotation_deg, v.median_rotation_deg, v.max_rotation_deg);
-    emitStats(out, "translation_mm", v.mean_translation_mm, v.median_translation_mm, v.max_translation_mm);
-    if (v.mean_pixels) emitStats(out, "pixels", *v.mean_pixels, *v.median_pixels, *v.max_pixels);
-    out << YAML::Key << "samples" << YAML::Value << YAML::BeginSeq;
-    for (const auto& p : v.predictions) {
-      out << YAML::Flow << YAML::BeginMap;
-      out << YAML::Key << "index" << YAML::Value << p.index;
-      out << YAML::Key << "rotation_deg" << YAML::Value << p.rotation_deg;
-      out << YAML::Key << "translation_mm" << YAML::Value << p.translation_mm;
-      if (p.pixels) out << YAML::Key << "pixels" << YAML::Value << *p.pixels;
-      out << YAML::EndMap;
-    }
-    out << YAML::EndSeq << YAML::EndMap;
-  }
+  out << YAML::EndSeq << YAML::EndMap;
+}
+
+// The checks between two results by Eq. 30, those that were made.
+void emitPredictionChecks(YAML::Emitter& out, const CalibrationResult& r) {
   if (r.start_check) {
     emitCheck(out, "start_check", "the refined result against the closed-form one it started from, by Eq. 30 (medians)",
               *r.start_check);
@@ -630,6 +611,10 @@ std::string resultToYaml(const CalibrationResult& r) {
     emitCheck(out, "camera_noise_check",
               "the camera noise in PnP's terms against one sigma per kind, by Eq. 30 (medians)", *r.camera_noise_check);
   }
+}
+
+// The motions' diagnostics with the verdict and warnings, the robust loss, and what the consensus step left out.
+void emitDiagnosticsAndConsensus(YAML::Emitter& out, const CalibrationResult& r) {
   out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "verdict" << YAML::Value << r.diagnostics.verdict;
   out << YAML::Key << "axis_spread_deg" << YAML::Value << r.diagnostics.axis_spread_deg;
@@ -654,6 +639,10 @@ std::string resultToYaml(const CalibrationResult& r) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
+}
+
+// The target pose the result implies, and every sample's residual (per camera).
+void emitTargetAndResiduals(YAML::Emitter& out, const CalibrationResult& r) {
   out << YAML::Key << "target" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "frame" << YAML::Value << r.anchor_frame;
   out << YAML::Key << "pose" << YAML::Value;
@@ -665,6 +654,45 @@ std::string resultToYaml(const CalibrationResult& r) {
     out << YAML::Key << "residuals_right" << YAML::Value;
     emitResiduals(out, r.residuals_right);
   }
+}
+
+}  // namespace
+
+std::string resultToYaml(const CalibrationResult& r) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << kResultFormat;
+  out << YAML::Key << "setup" << YAML::Value << toString(r.setup);
+  out << YAML::Key << "parent_frame" << YAML::Value << r.parent_frame;
+  out << YAML::Key << "child_frame" << YAML::Value << r.child_frame;
+  out << YAML::Key << "transform" << YAML::Value;
+  emitPose(out, r.parent_T_camera);
+  out << YAML::Comment("pose of child_frame in parent_frame; rotation [qx, qy, qz, qw]");
+  if (r.contradicted()) {
+    emitDiagnosis(out, r.diagnosis);
+    out << YAML::Comment(
+        "the samples contradict the setup: do not use this transform (fix the mistake, calibrate again)");
+  }
+  if (r.parent_T_camera_right) emitRightCamera(out, r);
+  out << YAML::Key << "method" << YAML::Value << r.method;
+  out << YAML::Key << "refine" << YAML::Value << toString(r.refine);
+  out << YAML::Key << "stereo" << YAML::Value << r.stereo;
+  if (r.left_T_right) emitStereoExtrinsic(out, r);
+  emitFit(out, r);
+  if (r.refine == Refinement::Pose || r.refine == Refinement::Reprojection) emitNoise(out, r);
+  if (r.uncertainty) {
+    out << YAML::Key << "uncertainty" << YAML::Value;
+    emitUncertainty(out, *r.uncertainty);
+  }
+  if (r.uncertainty_right) {
+    out << YAML::Key << "uncertainty_right" << YAML::Value;
+    emitUncertainty(out, *r.uncertainty_right);
+  }
+  if (r.validation) emitValidation(out, *r.validation);
+  emitPredictionChecks(out, r);
+  emitDiagnosticsAndConsensus(out, r);
+  emitTargetAndResiduals(out, r);
   if (r.time_offset) emitTimeOffset(out, *r.time_offset);
   out << YAML::Key << "created" << YAML::Value << isoTimeNow();
   out << YAML::EndMap;
