@@ -712,6 +712,116 @@ YAML::Node optionalMap(const YAML::Node& root, const char* key) {
   return n;
 }
 
+// The setup, the frames and the transform between them.
+void parseTransform(const YAML::Node& root, ResultFile* r) {
+  r->setup = readSetup(root);
+  r->parent_frame = yamlText(yamlRequired(root, "parent_frame", ""), "parent_frame");
+  r->child_frame = yamlText(yamlRequired(root, "child_frame", ""), "child_frame");
+  if (r->parent_frame.empty()) failField("parent_frame", "empty");
+  if (r->child_frame.empty()) failField("child_frame", "empty");
+  r->parent_T_child = parsePose(yamlRequired(root, "transform", ""), "transform");
+}
+
+// How the result was computed and how well it fits: method, refinement, stereo, samples, residual RMS.
+void parseFit(const YAML::Node& root, ResultFile* r) {
+  if (root["method"]) r->method = yamlText(root["method"], "method");
+  if (root["refine"]) r->refine = yamlText(root["refine"], "refine");
+  if (root["stereo"]) {
+    try {
+      r->stereo = root["stereo"].as<bool>();
+    } catch (const YAML::Exception&) {
+      failField("stereo", "expected true or false");
+    }
+  }
+  if (root["samples_used"]) r->samples_used = yamlCount(root["samples_used"], "samples_used");
+  if (const YAML::Node rms = optionalMap(root, "residual_rms")) {
+    if (rms["rotation_deg"]) r->rms_rotation_deg = yamlDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
+    if (rms["translation_mm"]) {
+      r->rms_translation_mm = yamlDouble(rms["translation_mm"], "residual_rms.translation_mm");
+    }
+  }
+  if (root["samples_total"]) r->samples_total = yamlCount(root["samples_total"], "samples_total");
+}
+
+// A stereo result's right camera transform and frame, and the stereo extrinsic used.
+void parseRightCamera(const YAML::Node& root, ResultFile* r) {
+  if (root["transform_right"]) {
+    r->parent_T_child_right = parsePose(root["transform_right"], "transform_right");
+    r->child_frame_right = yamlText(yamlRequired(root, "child_frame_right", ""), "child_frame_right");
+  }
+  if (const YAML::Node e = optionalMap(root, "stereo_extrinsic")) {
+    r->left_T_right = parsePose(yamlRequired(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
+  }
+}
+
+// The causes of the `diagnosis` list, the verdict and warnings of `diagnostics`, and the samples the consensus
+// step rejected.
+void parseFindings(const YAML::Node& root, ResultFile* r) {
+  if (const YAML::Node d = root["diagnosis"]) {
+    if (!d.IsSequence()) failField("diagnosis", "expected a list");
+    for (size_t k = 0; k < d.size(); ++k) {
+      const std::string where = "diagnosis[" + std::to_string(k) + "]";
+      if (!d[k].IsMap()) failField(where, "expected a mapping {cause, summary, ...}");
+      r->diagnosis.push_back(yamlText(yamlRequired(d[k], "cause", where), where + ".cause"));
+    }
+  }
+  if (const YAML::Node d = optionalMap(root, "diagnostics")) {
+    if (d["verdict"]) r->verdict = yamlText(d["verdict"], "diagnostics.verdict");
+    if (const YAML::Node w = d["warnings"]) {
+      if (!w.IsSequence()) failField("diagnostics.warnings", "expected a list");
+      for (size_t k = 0; k < w.size(); ++k) r->warnings.push_back(yamlText(w[k], "diagnostics.warnings"));
+    }
+  }
+  if (const YAML::Node c = optionalMap(root, "consensus")) {
+    if (const YAML::Node rej = c["rejected"]) {
+      if (!rej.IsSequence()) failField("consensus.rejected", "expected a list");
+      for (size_t k = 0; k < rej.size(); ++k) {
+        r->rejected.push_back(
+            yamlCount(yamlRequired(rej[k], "index", "consensus.rejected"), "consensus.rejected.index"));
+      }
+    }
+  }
+}
+
+// The medians of Eq. 30's cross-validation, those given.
+void parseValidationMedians(const YAML::Node& root, ResultFile* r) {
+  const YAML::Node v = optionalMap(root, "validation");
+  if (!v) return;
+  auto med = [&](const char* key) -> std::optional<double> {
+    if (!v[key]) return std::nullopt;
+    if (!v[key].IsMap()) failField(std::string("validation.") + key, "expected {mean, median, max}");
+    if (!v[key]["median"]) return std::nullopt;
+    return yamlDouble(v[key]["median"], std::string("validation.") + key + ".median");
+  };
+  r->validation_median_rotation_deg = med("rotation_deg");
+  r->validation_median_translation_mm = med("translation_mm");
+  r->validation_median_pixels = med("pixels");
+}
+
+// The target pose the result implies, the time offset applied and estimated, and the transform's 1-sigma.
+void parseTargetOffsetUncertainty(const YAML::Node& root, ResultFile* r) {
+  if (const YAML::Node target = root["target"]) {
+    if (!target.IsMap()) failField("target", "expected {frame, pose}");
+    r->anchor_frame = yamlText(yamlRequired(target, "frame", "target"), "target.frame");
+    r->anchor_T_target = parsePose(yamlRequired(target, "pose", "target"), "target.pose");
+  }
+  if (const YAML::Node o = optionalMap(root, "time_offset")) {
+    if (o["applied_ms"]) r->time_offset_applied_s = yamlDouble(o["applied_ms"], "time_offset.applied_ms") / 1000.0;
+    if (const YAML::Node e = o["estimate"]) {
+      r->time_offset_s =
+          yamlDouble(yamlRequired(e, "offset_ms", "time_offset.estimate"), "time_offset.estimate.offset_ms") / 1000.0;
+      if (e["sigma_ms"]) r->time_offset_sigma_s = yamlDouble(e["sigma_ms"], "time_offset.estimate.sigma_ms") / 1000.0;
+    }
+  }
+  if (const YAML::Node u = optionalMap(root, "uncertainty")) {
+    if (u["sigma_rotation_deg"])
+      r->sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
+    if (u["sigma_translation_mm"]) {
+      r->sigma_translation_mm = yamlVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
+    }
+  }
+}
+
 }  // namespace
 
 ResultFile parseResult(const std::string& yaml_text, const std::string& source) {
@@ -719,90 +829,12 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
   try {
     checkFormat(root, kResultFormat);
     ResultFile r;
-    r.setup = readSetup(root);
-    r.parent_frame = yamlText(yamlRequired(root, "parent_frame", ""), "parent_frame");
-    r.child_frame = yamlText(yamlRequired(root, "child_frame", ""), "child_frame");
-    if (r.parent_frame.empty()) failField("parent_frame", "empty");
-    if (r.child_frame.empty()) failField("child_frame", "empty");
-    r.parent_T_child = parsePose(yamlRequired(root, "transform", ""), "transform");
-    if (root["method"]) r.method = yamlText(root["method"], "method");
-    if (root["refine"]) r.refine = yamlText(root["refine"], "refine");
-    if (root["stereo"]) {
-      try {
-        r.stereo = root["stereo"].as<bool>();
-      } catch (const YAML::Exception&) {
-        failField("stereo", "expected true or false");
-      }
-    }
-    if (root["samples_used"]) r.samples_used = yamlCount(root["samples_used"], "samples_used");
-    if (const YAML::Node rms = optionalMap(root, "residual_rms")) {
-      if (rms["rotation_deg"]) r.rms_rotation_deg = yamlDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
-      if (rms["translation_mm"])
-        r.rms_translation_mm = yamlDouble(rms["translation_mm"], "residual_rms.translation_mm");
-    }
-    if (root["samples_total"]) r.samples_total = yamlCount(root["samples_total"], "samples_total");
-    if (root["transform_right"]) {
-      r.parent_T_child_right = parsePose(root["transform_right"], "transform_right");
-      r.child_frame_right = yamlText(yamlRequired(root, "child_frame_right", ""), "child_frame_right");
-    }
-    if (const YAML::Node e = optionalMap(root, "stereo_extrinsic")) {
-      r.left_T_right = parsePose(yamlRequired(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
-    }
-    if (const YAML::Node d = root["diagnosis"]) {
-      if (!d.IsSequence()) failField("diagnosis", "expected a list");
-      for (size_t k = 0; k < d.size(); ++k) {
-        const std::string where = "diagnosis[" + std::to_string(k) + "]";
-        if (!d[k].IsMap()) failField(where, "expected a mapping {cause, summary, ...}");
-        r.diagnosis.push_back(yamlText(yamlRequired(d[k], "cause", where), where + ".cause"));
-      }
-    }
-    if (const YAML::Node d = optionalMap(root, "diagnostics")) {
-      if (d["verdict"]) r.verdict = yamlText(d["verdict"], "diagnostics.verdict");
-      if (const YAML::Node w = d["warnings"]) {
-        if (!w.IsSequence()) failField("diagnostics.warnings", "expected a list");
-        for (size_t k = 0; k < w.size(); ++k) r.warnings.push_back(yamlText(w[k], "diagnostics.warnings"));
-      }
-    }
-    if (const YAML::Node c = optionalMap(root, "consensus")) {
-      if (const YAML::Node rej = c["rejected"]) {
-        if (!rej.IsSequence()) failField("consensus.rejected", "expected a list");
-        for (size_t k = 0; k < rej.size(); ++k) {
-          r.rejected.push_back(
-              yamlCount(yamlRequired(rej[k], "index", "consensus.rejected"), "consensus.rejected.index"));
-        }
-      }
-    }
-    if (const YAML::Node v = optionalMap(root, "validation")) {
-      auto med = [&](const char* key) -> std::optional<double> {
-        if (!v[key]) return std::nullopt;
-        if (!v[key].IsMap()) failField(std::string("validation.") + key, "expected {mean, median, max}");
-        if (!v[key]["median"]) return std::nullopt;
-        return yamlDouble(v[key]["median"], std::string("validation.") + key + ".median");
-      };
-      r.validation_median_rotation_deg = med("rotation_deg");
-      r.validation_median_translation_mm = med("translation_mm");
-      r.validation_median_pixels = med("pixels");
-    }
-    if (const YAML::Node target = root["target"]) {
-      if (!target.IsMap()) failField("target", "expected {frame, pose}");
-      r.anchor_frame = yamlText(yamlRequired(target, "frame", "target"), "target.frame");
-      r.anchor_T_target = parsePose(yamlRequired(target, "pose", "target"), "target.pose");
-    }
-    if (const YAML::Node o = optionalMap(root, "time_offset")) {
-      if (o["applied_ms"]) r.time_offset_applied_s = yamlDouble(o["applied_ms"], "time_offset.applied_ms") / 1000.0;
-      if (const YAML::Node e = o["estimate"]) {
-        r.time_offset_s =
-            yamlDouble(yamlRequired(e, "offset_ms", "time_offset.estimate"), "time_offset.estimate.offset_ms") / 1000.0;
-        if (e["sigma_ms"]) r.time_offset_sigma_s = yamlDouble(e["sigma_ms"], "time_offset.estimate.sigma_ms") / 1000.0;
-      }
-    }
-    if (const YAML::Node u = optionalMap(root, "uncertainty")) {
-      if (u["sigma_rotation_deg"])
-        r.sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
-      if (u["sigma_translation_mm"]) {
-        r.sigma_translation_mm = yamlVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
-      }
-    }
+    parseTransform(root, &r);
+    parseFit(root, &r);
+    parseRightCamera(root, &r);
+    parseFindings(root, &r);
+    parseValidationMedians(root, &r);
+    parseTargetOffsetUncertainty(root, &r);
     return r;
   } catch (const YamlFieldError& e) {
     throw HandEyeError(source + ": " + e.what());
