@@ -199,40 +199,41 @@ int runTable(const SampleSet& set, CalibrationOptions options, const std::vector
   return first_exit;
 }
 
-int run(int argc, char** argv) {
-  // Built-in defaults; a --config file replaces them, and flags given on the command line win over both.
-  const CalibrationOptions defaults;
+constexpr const char* kUsage =
+    "handeye_calibrate: hand-eye calibration of a samples file (format handeye_ata/samples-1).\n"
+    "Usage: handeye_calibrate --samples FILE [options]\n"
+    "Exit status: 0 calibrated; 1 bad input; 2 bad command line; 3 the samples contradict the setup (a wrong\n"
+    "target size, inverted poses, the setup swapped, a shifted pairing, swapped cameras: printed with its fix;\n"
+    "--output is still written, its `diagnosis` list saying so)\n\nOptions";
+
+// The command line's own options (the solver settings are in the variables map).
+struct Arguments {
   std::string samples_path, output, truth_path, config_path;
   bool verbose = false;
-  po::options_description desc(
-      "handeye_calibrate: hand-eye calibration of a samples file (format handeye_ata/samples-1).\n"
-      "Usage: handeye_calibrate --samples FILE [options]\n"
-      "Exit status: 0 calibrated; 1 bad input; 2 bad command line; 3 the samples contradict the setup (a wrong\n"
-      "target size, inverted poses, the setup swapped, a shifted pairing, swapped cameras: printed with its fix;\n"
-      "--output is still written, its `diagnosis` list saying so)\n\nOptions");
+};
+
+void addOptions(const CalibrationOptions& defaults, po::options_description* desc, Arguments* a) {
   // clang-format off
-  desc.add_options()
+  desc->add_options()
     ("help,h", "print this help and exit")
-    ("samples,s", po::value(&samples_path), "samples file (required)")
-    ("config,c", po::value(&config_path), "solver settings file (see config/calibration.yaml); flags override it")
-    ("output,o", po::value(&output), "write the result file here (with --method/--refine all: the first row that succeeds)")
-    ("ground-truth", po::value(&truth_path), "a result file holding the true transform: adds error columns (Eqs. 27-29)")
-    ("verbose", po::bool_switch(&verbose), "let the libraries (Ceres, glog) print their messages");
+    ("samples,s", po::value(&a->samples_path), "samples file (required)")
+    ("config,c", po::value(&a->config_path), "solver settings file (see config/calibration.yaml); flags override it")
+    ("output,o", po::value(&a->output), "write the result file here (with --method/--refine all: the first row that succeeds)")
+    ("ground-truth", po::value(&a->truth_path), "a result file holding the true transform: adds error columns (Eqs. 27-29)")
+    ("verbose", po::bool_switch(&a->verbose), "let the libraries (Ceres, glog) print their messages");
   // clang-format on
   // Every solver setting of config/calibration.yaml, from the one table (io/options_io.h).
   for (const OptionSpec& spec : calibrationOptionTable()) {
     const auto s = kShortFlags.find(spec.flag);
     const std::string name = spec.flag + (s == kShortFlags.end() ? "" : "," + s->second);
-    desc.add_options()(name.c_str(), po::value<std::string>(), flagHelp(spec, defaults).c_str());
+    desc->add_options()(name.c_str(), po::value<std::string>(), flagHelp(spec, defaults).c_str());
   }
+}
 
-  po::variables_map vm;
-  if (const auto code = tools::parseCommandLine(argc, argv, kProgram, desc, vm)) return *code;
-  if (samples_path.empty()) return tools::usageError(kProgram, "--samples FILE is required");
-  tools::quietLibraryLogging(argv[0], verbose);
-
-  CalibrationOptions options = config_path.empty() ? defaults : loadCalibrationOptions(config_path);
-  std::string method = options.method, refine = toString(options.refine);
+// The solver settings' flags given, on top of `options`; --method and --refine `all` go to `method` and `refine`
+// as they are. The usage error's exit code, or nullopt.
+std::optional<int> applyFlags(const po::variables_map& vm, CalibrationOptions* options, std::string* method,
+                              std::string* refine) {
   // The flags in the table's order, --sigmas last: a --sigma-* value alone makes the noise estimate start at the
   // given sigmas (prior), and --sigmas, when given, says what to do with them whatever its place on the line.
   std::vector<const OptionSpec*> given;
@@ -246,42 +247,40 @@ int run(int argc, char** argv) {
     const OptionSpec& spec = *flag;
     const std::string text = vm[spec.flag].as<std::string>();
     if ((spec.key == "method" || spec.key == "refine") && text == "all") {
-      (spec.key == "method" ? method : refine) = text;
+      (spec.key == "method" ? *method : *refine) = text;
       continue;
     }
     try {
-      applyOptionText(spec, text, "--" + spec.flag, &options);
+      applyOptionText(spec, text, "--" + spec.flag, options);
     } catch (const HandEyeError& e) {
       return tools::usageError(kProgram, e.what());
     }
-    if (spec.key == "method") method = options.method;
-    if (spec.key == "refine") refine = toString(options.refine);
+    if (spec.key == "method") *method = options->method;
+    if (spec.key == "refine") *refine = toString(options->refine);
   }
-  if (options.motions.max_rotation_deg <= options.motions.min_rotation_deg) {
+  if (options->motions.max_rotation_deg <= options->motions.min_rotation_deg) {
     std::ostringstream s;
-    s << "--max-rotation-deg: " << options.motions.max_rotation_deg << " must be above --min-rotation-deg ("
-      << options.motions.min_rotation_deg << ")";
+    s << "--max-rotation-deg: " << options->motions.max_rotation_deg << " must be above --min-rotation-deg ("
+      << options->motions.min_rotation_deg << ")";
     return tools::usageError(kProgram, s.str());
   }
+  return std::nullopt;
+}
 
-  const SampleSet set = loadSamples(samples_path);
-  std::optional<ResultFile> truth;
-  if (!truth_path.empty()) truth = loadResult(truth_path);
-  const std::vector<std::string> methods = expandList(method, solverNames());
-  // `--refine all` adds the reprojection refinement when every sample has corners for it.
+// What `--refine all` means for these samples: it adds the reprojection refinement when every sample has corners
+// for it.
+std::vector<std::string> allRefinements(const SampleSet& set) {
   bool corners = set.camera_info && !set.target_points.empty();
   for (const auto& s : set.samples) corners = corners && !s.corners.empty();
   std::vector<std::string> all_refinements = {"none", "motion", "pose"};
   if (corners) all_refinements.push_back("reprojection");
-  const std::vector<std::string> refines = expandList(refine, all_refinements);
-  // What goes wrong from here on is about the samples: the error names their file.
-  try {
-    if (methods.size() > 1 || refines.size() > 1) return runTable(set, options, methods, refines, truth, output);
-  } catch (const HandEyeError& e) {
-    throw HandEyeError(samples_path + ": " + e.what());
-  }
-  options.method = methods[0];
-  options.refine = parseRefinement(refines[0]);
+  return all_refinements;
+}
+
+// One calibration, printed (with its error against the ground truth) and written to `output`; returns the exit
+// code (3 when the samples contradict the setup).
+int runOne(const SampleSet& set, const CalibrationOptions& options, const std::optional<ResultFile>& truth,
+           const std::string& samples_path, const std::string& output) {
   CalibrationResult result;
   try {
     result = calibrate(set, options);
@@ -298,6 +297,37 @@ int run(int argc, char** argv) {
     std::printf("result written to %s%s\n", output.c_str(), result.contradicted() ? " (marked: diagnosis)" : "");
   }
   return contradictionExit(result, output);
+}
+
+int run(int argc, char** argv) {
+  // Built-in defaults; a --config file replaces them, and flags given on the command line win over both.
+  const CalibrationOptions defaults;
+  Arguments a;
+  po::options_description desc(kUsage);
+  addOptions(defaults, &desc, &a);
+  po::variables_map vm;
+  if (const auto code = tools::parseCommandLine(argc, argv, kProgram, desc, vm)) return *code;
+  if (a.samples_path.empty()) return tools::usageError(kProgram, "--samples FILE is required");
+  tools::quietLibraryLogging(argv[0], a.verbose);
+
+  CalibrationOptions options = a.config_path.empty() ? defaults : loadCalibrationOptions(a.config_path);
+  std::string method = options.method, refine = toString(options.refine);
+  if (const auto code = applyFlags(vm, &options, &method, &refine)) return *code;
+
+  const SampleSet set = loadSamples(a.samples_path);
+  std::optional<ResultFile> truth;
+  if (!a.truth_path.empty()) truth = loadResult(a.truth_path);
+  const std::vector<std::string> methods = expandList(method, solverNames());
+  const std::vector<std::string> refines = expandList(refine, allRefinements(set));
+  // What goes wrong from here on is about the samples: the error names their file.
+  try {
+    if (methods.size() > 1 || refines.size() > 1) return runTable(set, options, methods, refines, truth, a.output);
+  } catch (const HandEyeError& e) {
+    throw HandEyeError(a.samples_path + ": " + e.what());
+  }
+  options.method = methods[0];
+  options.refine = parseRefinement(refines[0]);
+  return runOne(set, options, truth, a.samples_path, a.output);
 }
 
 }  // namespace
