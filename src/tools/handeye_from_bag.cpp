@@ -50,131 +50,166 @@ void printStats(const BagCollection& c) {
   }
 }
 
-}  // namespace
+constexpr const char* kUsage =
+    "handeye_from_bag: take the calibration samples from a bag file exactly as the handeye_calibrator node\n"
+    "would if the bag were played to it in auto mode, and calibrate them. No ROS master needed.\n"
+    "Usage: handeye_from_bag BAG [--params FILE]... [--set KEY=VALUE]... [options]\n\nOptions";
 
-int run(int argc, char** argv) {
+constexpr const char* kEpilogue =
+    "The mode is always auto (a bag has no service calls). Topic names are matched as\n"
+    "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
+    "Time offset: time_offset_s (a number, or auto: the estimate in time_offset_file) shifts the camera\n"
+    "stamps; estimate_time_offset=true estimates it from the whole bag's streams and reports it in the\n"
+    "result, and with time_offset_s=auto pairs the bag again at the estimate.\n"
+    "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
+    "the camera files of --detector-params), with its stereo pairing, and its detections are\n"
+    "paired as the node's ~detection messages would be (pose, covariance, corners, camera model).\n";
+
+// The command line.
+struct Arguments {
   std::string bag_path, samples_out, result_out, detector_params, target_file;
   std::vector<std::string> param_files, assignments;
   BagImages images;
   bool samples_only = false, verbose = false;
-  po::options_description desc(
-      "handeye_from_bag: take the calibration samples from a bag file exactly as the handeye_calibrator node\n"
-      "would if the bag were played to it in auto mode, and calibrate them. No ROS master needed.\n"
-      "Usage: handeye_from_bag BAG [--params FILE]... [--set KEY=VALUE]... [options]\n\nOptions");
+};
+
+void addOptions(po::options_description* desc, Arguments* a) {
   // clang-format off
-  desc.add_options()
+  desc->add_options()
     ("help,h", "print this help and exit")
-    ("bag", po::value(&bag_path), "the bag file (also the first positional argument)")
-    ("params,p", po::value(&param_files),
+    ("bag", po::value(&a->bag_path), "the bag file (also the first positional argument)")
+    ("params,p", po::value(&a->param_files),
      "node parameter file (config/handeye_calibrator.yaml format); repeatable, later files win")
-    ("set,s", po::value(&assignments), "one parameter, KEY=VALUE (e.g. robot_source=topic); applied after --params")
-    ("samples-out", po::value(&samples_out), "write the samples here (default: BAG with .samples.yaml)")
-    ("result-out", po::value(&result_out), "write the result here (default: BAG with .result.yaml)")
-    ("samples-only", po::bool_switch(&samples_only), "take the samples, do not calibrate")
-    ("images", po::value(&images.image_topic),
+    ("set,s", po::value(&a->assignments), "one parameter, KEY=VALUE (e.g. robot_source=topic); applied after --params")
+    ("samples-out", po::value(&a->samples_out), "write the samples here (default: BAG with .samples.yaml)")
+    ("result-out", po::value(&a->result_out), "write the result here (default: BAG with .result.yaml)")
+    ("samples-only", po::bool_switch(&a->samples_only), "take the samples, do not calibrate")
+    ("images", po::value(&a->images.image_topic),
      "detect the target in this image topic (the left one for stereo) instead of reading target poses")
-    ("right-images", po::value(&images.right_image_topic), "stereo: the right image topic")
-    ("camera-info", po::value(&images.info_topic), "camera_info of --images (default: beside it, e.g. /cam/camera_info)")
-    ("right-camera-info", po::value(&images.right_info_topic), "camera_info of --right-images (default: beside it)")
-    ("detector-params", po::value(&detector_params),
+    ("right-images", po::value(&a->images.right_image_topic), "stereo: the right image topic")
+    ("camera-info", po::value(&a->images.info_topic), "camera_info of --images (default: beside it, e.g. /cam/camera_info)")
+    ("right-camera-info", po::value(&a->images.right_info_topic), "camera_info of --right-images (default: beside it)")
+    ("detector-params", po::value(&a->detector_params),
      "target_detector parameter file (config/target_detector.yaml format: target_file, detection, stereo_check, ...)")
-    ("target", po::value(&target_file), "target file (config/targets/*.yaml); overrides target_file of --detector-params")
-    ("verbose", po::bool_switch(&verbose), "let the libraries (Ceres, glog) print their messages");
+    ("target", po::value(&a->target_file), "target file (config/targets/*.yaml); overrides target_file of --detector-params")
+    ("verbose", po::bool_switch(&a->verbose), "let the libraries (Ceres, glog) print their messages");
   // clang-format on
+}
+
+// The node's settings from --params and --set, in auto mode, the time offset resolved (its source printed) and the
+// whole bag's streams kept when the offset is to be estimated.
+NodeSettings readSettings(const Arguments& a) {
+  NodeSettings settings;
+  for (const auto& file : a.param_files) {
+    settings = parseNodeSettings(readTextFile(file, kMaxSettingsFileBytes), file, settings);
+  }
+  for (const auto& s : a.assignments) settings = parseNodeSettings(keyValueToYaml(s), "--set " + s, settings);
+  settings.pairing.mode = CaptureMode::Auto;
+  const std::string auto_offset = resolveTimeOffset(&settings);
+  if (!auto_offset.empty()) std::printf("%s\n", auto_offset.c_str());
+  // The estimate reads the whole bag's streams.
+  if (settings.estimate_time_offset) settings.pairing.record_streams_s = std::numeric_limits<double>::infinity();
+  return settings;
+}
+
+// --images: the topics and the detector's settings into `input`. The usage error's exit code, or nullopt.
+std::optional<int> readImageInput(Arguments* a, std::optional<BagImages>* input) {
+  BagImages& images = a->images;
+  if (!images.image_topic.empty() && a->detector_params.empty() && a->target_file.empty()) {
+    return tools::usageError("handeye_from_bag", "--images needs the target: --detector-params FILE or --target FILE");
+  }
+  if (!images.image_topic.empty()) {
+    YAML::Node params = a->detector_params.empty()
+                            ? YAML::Node(YAML::NodeType::Map)
+                            : loadYamlMapping(readTextFile(a->detector_params), a->detector_params);
+    if (!a->target_file.empty()) params["target_file"] = a->target_file;
+    images.detector = parseDetectorSettings(params, a->detector_params.empty() ? "--target" : a->detector_params);
+    images.detector.stereo = !images.right_image_topic.empty();
+    *input = images;
+  } else if (!images.right_image_topic.empty() || !a->detector_params.empty() || !a->target_file.empty()) {
+    return tools::usageError("handeye_from_bag", "--right-images, --detector-params and --target need --images");
+  }
+  return std::nullopt;
+}
+
+// estimate_time_offset: the offset from the whole bag's streams, printed and into `time_offset`; with time_offset_s
+// auto, the bag paired again at the estimate (into `collection`).
+void estimateBagTimeOffset(const std::string& bag_path, const std::optional<BagImages>& image_input,
+                           NodeSettings* settings, BagCollection* collection,
+                           std::optional<TimeOffsetReport>* time_offset) {
+  try {
+    const TimeOffsetEstimate e = estimateTimeOffset(collection->robot_stream, collection->camera_stream,
+                                                    settings->setup, settings->solver, settings->time_offset);
+    std::printf("time offset (camera stamp minus robot stamp): %s\n", describe(e).c_str());
+    for (const auto& w : e.warnings) std::printf("warning: time offset: %s\n", w.c_str());
+    (*time_offset)->estimate = e;
+    if (settings->time_offset_auto) {
+      settings->pairing.time_offset_s = e.offset_s;
+      settings->pairing.record_streams_s = 0.0;
+      *collection = collectFromBag(bag_path, *settings, image_input);
+      std::printf("paired again at the estimated offset:\n");
+      printStats(*collection);
+      (*time_offset)->applied_s = e.offset_s;
+    }
+  } catch (const HandEyeError& e) {
+    std::printf("warning: time offset not estimated: %s\n", e.what());
+  }
+}
+
+// The calibration of the samples, with the time offset report, written to `result_out` and summed up.
+void calibrateAndWrite(const BagCollection& collection, const NodeSettings& settings,
+                       const std::optional<TimeOffsetReport>& time_offset, const std::string& result_out) {
+  CalibrationResult result = calibrate(collection.samples, settings.solver);
+  result.time_offset = time_offset;
+  saveResult(result_out, result);
+  const Eigen::Vector3d t = result.parent_T_camera.translation();
+  const Eigen::Quaterniond q = canonicalQuaternion(result.parent_T_camera.linear());
+  std::printf(
+      "pose of %s in %s: translation [%.6f, %.6f, %.6f] m, rotation [qx, qy, qz, qw] [%.6f, %.6f, %.6f, %.6f]\n",
+      result.child_frame.c_str(), result.parent_frame.c_str(), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+  std::printf("%s + %s refinement, %d samples, residual RMS %.3f deg, %.3f mm; result written to %s\n",
+              result.method.c_str(), toString(result.refine).c_str(), result.samples_used, result.rms_rotation_deg,
+              result.rms_translation_mm, result_out.c_str());
+  for (const auto& w : result.diagnostics.warnings) std::printf("warning: %s\n", w.c_str());
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  Arguments a;
+  po::options_description desc(kUsage);
+  addOptions(&desc, &a);
   po::positional_options_description positional;
   positional.add("bag", 1);
   po::variables_map vm;
-  const std::string epilogue =
-      "The mode is always auto (a bag has no service calls). Topic names are matched as\n"
-      "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
-      "Time offset: time_offset_s (a number, or auto: the estimate in time_offset_file) shifts the camera\n"
-      "stamps; estimate_time_offset=true estimates it from the whole bag's streams and reports it in the\n"
-      "result, and with time_offset_s=auto pairs the bag again at the estimate.\n"
-      "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
-      "the camera files of --detector-params), with its stereo pairing, and its detections are\n"
-      "paired as the node's ~detection messages would be (pose, covariance, corners, camera model).\n";
   if (const auto code =
-          tools::parseCommandLine(argc, argv, "handeye_from_bag", desc, vm, &positional, nullptr, epilogue)) {
+          tools::parseCommandLine(argc, argv, "handeye_from_bag", desc, vm, &positional, nullptr, kEpilogue)) {
     return *code;
   }
-  if (bag_path.empty()) return tools::usageError("handeye_from_bag", "a BAG file is required");
-  const std::string stem = bag_path.size() > 4 && bag_path.substr(bag_path.size() - 4) == ".bag"
-                               ? bag_path.substr(0, bag_path.size() - 4)
-                               : bag_path;
-  if (samples_out.empty()) samples_out = stem + ".samples.yaml";
-  if (result_out.empty()) result_out = stem + ".result.yaml";
+  if (a.bag_path.empty()) return tools::usageError("handeye_from_bag", "a BAG file is required");
+  const std::string stem = a.bag_path.size() > 4 && a.bag_path.substr(a.bag_path.size() - 4) == ".bag"
+                               ? a.bag_path.substr(0, a.bag_path.size() - 4)
+                               : a.bag_path;
+  if (a.samples_out.empty()) a.samples_out = stem + ".samples.yaml";
+  if (a.result_out.empty()) a.result_out = stem + ".result.yaml";
 
-  tools::quietLibraryLogging(argv[0], verbose);
-  {
-    NodeSettings settings;
-    for (const auto& file : param_files) {
-      settings = parseNodeSettings(readTextFile(file, kMaxSettingsFileBytes), file, settings);
-    }
-    for (const auto& a : assignments) settings = parseNodeSettings(keyValueToYaml(a), "--set " + a, settings);
-    settings.pairing.mode = CaptureMode::Auto;
-    const std::string auto_offset = resolveTimeOffset(&settings);
-    if (!auto_offset.empty()) std::printf("%s\n", auto_offset.c_str());
-    // The estimate reads the whole bag's streams.
-    if (settings.estimate_time_offset) settings.pairing.record_streams_s = std::numeric_limits<double>::infinity();
+  tools::quietLibraryLogging(argv[0], a.verbose);
+  NodeSettings settings = readSettings(a);
+  std::optional<BagImages> image_input;
+  if (const auto code = readImageInput(&a, &image_input)) return *code;
 
-    std::optional<BagImages> image_input;
-    if (!images.image_topic.empty() && detector_params.empty() && target_file.empty()) {
-      return tools::usageError("handeye_from_bag",
-                               "--images needs the target: --detector-params FILE or --target FILE");
-    }
-    if (!images.image_topic.empty()) {
-      YAML::Node params = detector_params.empty() ? YAML::Node(YAML::NodeType::Map)
-                                                  : loadYamlMapping(readTextFile(detector_params), detector_params);
-      if (!target_file.empty()) params["target_file"] = target_file;
-      images.detector = parseDetectorSettings(params, detector_params.empty() ? "--target" : detector_params);
-      images.detector.stereo = !images.right_image_topic.empty();
-      image_input = images;
-    } else if (!images.right_image_topic.empty() || !detector_params.empty() || !target_file.empty()) {
-      return tools::usageError("handeye_from_bag", "--right-images, --detector-params and --target need --images");
-    }
-
-    BagCollection collection = collectFromBag(bag_path, settings, image_input);
-    printStats(collection);
-    std::optional<TimeOffsetReport> time_offset;
-    if (settings.estimate_time_offset || settings.time_offset_auto || settings.pairing.time_offset_s != 0.0) {
-      time_offset = TimeOffsetReport{settings.pairing.time_offset_s, std::nullopt};
-    }
-    if (settings.estimate_time_offset) {
-      try {
-        const TimeOffsetEstimate e = estimateTimeOffset(collection.robot_stream, collection.camera_stream,
-                                                        settings.setup, settings.solver, settings.time_offset);
-        std::printf("time offset (camera stamp minus robot stamp): %s\n", describe(e).c_str());
-        for (const auto& w : e.warnings) std::printf("warning: time offset: %s\n", w.c_str());
-        time_offset->estimate = e;
-        if (settings.time_offset_auto) {
-          settings.pairing.time_offset_s = e.offset_s;
-          settings.pairing.record_streams_s = 0.0;
-          collection = collectFromBag(bag_path, settings, image_input);
-          std::printf("paired again at the estimated offset:\n");
-          printStats(collection);
-          time_offset->applied_s = e.offset_s;
-        }
-      } catch (const HandEyeError& e) {
-        std::printf("warning: time offset not estimated: %s\n", e.what());
-      }
-    }
-    saveSamples(samples_out, collection.samples);
-    std::printf("%zu samples written to %s\n", collection.samples.samples.size(), samples_out.c_str());
-    if (samples_only) return 0;
-
-    CalibrationResult result = calibrate(collection.samples, settings.solver);
-    result.time_offset = time_offset;
-    saveResult(result_out, result);
-    const Eigen::Vector3d t = result.parent_T_camera.translation();
-    const Eigen::Quaterniond q = canonicalQuaternion(result.parent_T_camera.linear());
-    std::printf(
-        "pose of %s in %s: translation [%.6f, %.6f, %.6f] m, rotation [qx, qy, qz, qw] [%.6f, %.6f, %.6f, %.6f]\n",
-        result.child_frame.c_str(), result.parent_frame.c_str(), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
-    std::printf("%s + %s refinement, %d samples, residual RMS %.3f deg, %.3f mm; result written to %s\n",
-                result.method.c_str(), toString(result.refine).c_str(), result.samples_used, result.rms_rotation_deg,
-                result.rms_translation_mm, result_out.c_str());
-    for (const auto& w : result.diagnostics.warnings) std::printf("warning: %s\n", w.c_str());
+  BagCollection collection = collectFromBag(a.bag_path, settings, image_input);
+  printStats(collection);
+  std::optional<TimeOffsetReport> time_offset;
+  if (settings.estimate_time_offset || settings.time_offset_auto || settings.pairing.time_offset_s != 0.0) {
+    time_offset = TimeOffsetReport{settings.pairing.time_offset_s, std::nullopt};
   }
+  if (settings.estimate_time_offset)
+    estimateBagTimeOffset(a.bag_path, image_input, &settings, &collection, &time_offset);
+  saveSamples(a.samples_out, collection.samples);
+  std::printf("%zu samples written to %s\n", collection.samples.samples.size(), a.samples_out.c_str());
+  if (a.samples_only) return 0;
+  calibrateAndWrite(collection, settings, time_offset, a.result_out);
   return 0;
 }
 
