@@ -260,9 +260,7 @@ std::vector<Sample> SampleCollector::finish(SampleStore* store, std::string* wri
   return this->store(pairer_.finish(store->samples()), store, write_error);
 }
 
-std::vector<Sample> SampleCollector::store(const std::vector<Sample>& taken, SampleStore* store,
-                                           std::string* write_error) {
-  if (taken.empty()) return taken;
+void SampleCollector::storeStereoExtrinsic(SampleStore* store, std::string* write_error) {
   if (settings_.stereo() && !store->set().left_T_right) {
     std::string source;
     if (const auto left_T_right = stereoExtrinsic(&source)) {
@@ -276,29 +274,38 @@ std::vector<Sample> SampleCollector::store(const std::vector<Sample>& taken, Sam
   } else if (store->set().left_T_right && stereo_source_.empty()) {
     stereo_source_ = "samples_file";
   }
+}
+
+void SampleCollector::keepCornersOfSessionModel(bool right, Sample* sample, SampleStore* store,
+                                                std::string* write_error) {
+  auto& corners = right ? sample->corners_right : sample->corners;
+  auto& ids = right ? sample->corner_ids_right : sample->corner_ids;
+  if (corners.empty()) return;
+  const std::optional<CameraModel>& model = camera_model_[right ? 1 : 0];
+  const std::optional<CameraModel>& stored = right ? store->set().camera_info_right : store->set().camera_info;
+  if (model && stored && !sameModel(*model, *stored)) {
+    corners_problem_ = std::string(right ? "right" : "left") +
+                       " camera model differs from the samples file's camera_info: corners not kept";
+    corners.clear();
+    ids.clear();
+    return;
+  }
+  if (model && !stored) {
+    try {
+      store->setCameraInfo(*model, right);
+    } catch (const HandEyeError& e) {
+      if (write_error) *write_error = e.what();
+    }
+  }
+}
+
+std::vector<Sample> SampleCollector::store(const std::vector<Sample>& taken, SampleStore* store,
+                                           std::string* write_error) {
+  if (taken.empty()) return taken;
+  storeStereoExtrinsic(store, write_error);
   for (Sample sample : taken) {
     // The corners' camera models: the session's first ones are stored; corners of another model are not kept.
-    for (const bool right : {false, true}) {
-      auto& corners = right ? sample.corners_right : sample.corners;
-      auto& ids = right ? sample.corner_ids_right : sample.corner_ids;
-      if (corners.empty()) continue;
-      const std::optional<CameraModel>& model = camera_model_[right ? 1 : 0];
-      const std::optional<CameraModel>& stored = right ? store->set().camera_info_right : store->set().camera_info;
-      if (model && stored && !sameModel(*model, *stored)) {
-        corners_problem_ = std::string(right ? "right" : "left") +
-                           " camera model differs from the samples file's camera_info: corners not kept";
-        corners.clear();
-        ids.clear();
-        continue;
-      }
-      if (model && !stored) {
-        try {
-          store->setCameraInfo(*model, right);
-        } catch (const HandEyeError& e) {
-          if (write_error) *write_error = e.what();
-        }
-      }
-    }
+    for (const bool right : {false, true}) keepCornersOfSessionModel(right, &sample, store, write_error);
     try {
       store->add(sample, pairer_.targetPoints());
     } catch (const HandEyeError& e) {

@@ -102,6 +102,11 @@ class SampleCollector {
   std::string corners_problem_;
 
   std::vector<Sample> store(const std::vector<Sample>& taken, SampleStore* store, std::string* write_error);
+  // The session's stereo extrinsic into the store when it has none yet (from stereoExtrinsic()), and its source.
+  void storeStereoExtrinsic(SampleStore* store, std::string* write_error);
+  // A sample's corners of one camera: its model becomes the session's when the store has none; corners of another
+  // model than the session's are not kept (cornersProblem() says so).
+  void keepCornersOfSessionModel(bool right, Sample* sample, SampleStore* store, std::string* write_error);
   // Gives the pairing the stereo extrinsic the session uses (the samples file's, else stereoExtrinsic()), if any.
   void syncStereoExtrinsic(const SampleStore& store);
 
