@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <set>
+#include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/yaml_io.h"
@@ -27,6 +28,19 @@ std::string errorText(const std::exception& e) {
   return std::string("internal error: ") + e.what();
 }
 
+// The start-up log's account of the inputs: setup, mode, where the robot and target poses come from.
+std::string inputsSummary(const NodeSettings& s, const ros::NodeHandle& nh) {
+  std::ostringstream out;
+  out << toString(s.setup) << ", mode " << toString(s.pairing.mode) << ", robot " << s.frames.robot_base << " -> "
+      << s.frames.robot_effector << " from "
+      << (s.robot_source == PoseSource::Tf ? std::string("tf") : "topic " + nh.resolveName(s.robot_pose_topic))
+      << ", target from "
+      << (s.target_source == PoseSource::Tf ? "tf " + s.frames.camera + " -> " + s.frames.target
+                                            : "topic " + nh.resolveName(s.target_pose_topic))
+      << (s.stereo() ? " and " + nh.resolveName(s.target_pose_right_topic) : "");
+  return out.str();
+}
+
 }  // namespace
 
 NodeSettings readNodeSettings(const ros::NodeHandle& private_nh) {
@@ -41,12 +55,36 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
       settings_(readNodeSettings(private_nh)),
       collector_(settings_),
       store_(settings_.sessionHeader(), settings_.samples_file) {
+  openSamplesFile();
+  applyTimeOffset();
+  if (store_.set().left_T_right) {
+    // A resumed session keeps its stereo extrinsic.
+    ROS_INFO("handeye_calibrator: stereo extrinsic from the resumed samples file");
+  }
+  subscribe();
+  status_pub_ = pnh_.advertise<Status>("status", 10);
+  status_timer_ =
+      nh_.createWallTimer(ros::WallDuration(1.0 / settings_.status_rate_hz), &CalibratorNode::onStatusTimer, this);
+  advertiseServices();
+  advisor_ = std::make_unique<NextPoseAdvisor>(nh_, pnh_, settings_, [this] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return currentPoseLocked();
+  });
+  advisor_->update(store_.set());
+  ROS_INFO_STREAM("handeye_calibrator: " << inputsSummary(settings_, nh_) << "; " << store_.samples().size()
+                                         << " samples");
+}
+
+void CalibratorNode::openSamplesFile() {
   try {
     ROS_INFO_STREAM("handeye_calibrator: " << store_.open(settings_.resume));
   } catch (const HandEyeError& e) {
     ROS_ERROR_STREAM("handeye_calibrator: cannot write the samples file: " << e.what()
                                                                            << " (samples are kept in memory)");
   }
+}
+
+void CalibratorNode::applyTimeOffset() {
   const std::string offset_note = resolveTimeOffset(&settings_);
   if (!offset_note.empty()) {
     collector_.pairer().setTimeOffset(settings_.pairing.time_offset_s);
@@ -55,11 +93,9 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   } else if (settings_.pairing.time_offset_s != 0.0) {
     time_offset_source_ = "parameter time_offset_s";
   }
-  if (store_.set().left_T_right) {
-    // A resumed session keeps its stereo extrinsic.
-    ROS_INFO("handeye_calibrator: stereo extrinsic from the resumed samples file");
-  }
+}
 
+void CalibratorNode::subscribe() {
   const auto hints = ros::TransportHints().tcpNoDelay();
   const bool need_tf = settings_.robot_source == PoseSource::Tf || settings_.target_source == PoseSource::Tf ||
                        settings_.transform_target_poses;
@@ -95,11 +131,9 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
           topic, 1, [this, right](const sensor_msgs::CameraInfo::ConstPtr& m) { onCameraInfo(m, right); }));
     }
   }
+}
 
-  status_pub_ = pnh_.advertise<Status>("status", 10);
-  status_timer_ =
-      nh_.createWallTimer(ros::WallDuration(1.0 / settings_.status_rate_hz), &CalibratorNode::onStatusTimer, this);
-
+void CalibratorNode::advertiseServices() {
   // Services on their own queue and thread (see the header).
   ros::NodeHandle snh(nh_), spnh(pnh_);
   snh.setCallbackQueue(&service_queue_);
@@ -123,24 +157,6 @@ CalibratorNode::CalibratorNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   services_.push_back(spnh.advertiseService("list_samples", &CalibratorNode::onListSamples, this));
   service_spinner_ = std::make_unique<ros::AsyncSpinner>(kServiceThreads, &service_queue_);
   service_spinner_->start();
-  advisor_ = std::make_unique<NextPoseAdvisor>(nh_, pnh_, settings_, [this] {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return currentPoseLocked();
-  });
-  advisor_->update(store_.set());
-
-  ROS_INFO_STREAM(
-      "handeye_calibrator: " << toString(settings_.setup) << ", mode " << toString(settings_.pairing.mode) << ", robot "
-                             << settings_.frames.robot_base << " -> " << settings_.frames.robot_effector << " from "
-                             << (settings_.robot_source == PoseSource::Tf
-                                     ? std::string("tf")
-                                     : "topic " + nh_.resolveName(settings_.robot_pose_topic))
-                             << ", target from "
-                             << (settings_.target_source == PoseSource::Tf
-                                     ? "tf " + settings_.frames.camera + " -> " + settings_.frames.target
-                                     : "topic " + nh_.resolveName(settings_.target_pose_topic))
-                             << (settings_.stereo() ? " and " + nh_.resolveName(settings_.target_pose_right_topic) : "")
-                             << "; " << store_.samples().size() << " samples");
 }
 
 CalibratorNode::~CalibratorNode() {

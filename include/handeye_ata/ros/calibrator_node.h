@@ -49,6 +49,12 @@ class CalibratorNode {
   ~CalibratorNode();
 
  private:
+  // The constructor's steps.
+  void openSamplesFile();    // opens the samples file (resumed when asked), or says why the samples stay in memory
+  void applyTimeOffset();    // the time offset setting into the pairing, and where it came from for ~status
+  void subscribe();          // TF, the pose topics and the camera_infos the settings read
+  void advertiseServices();  // the compute service and the private ones, on their own queue and threads
+
   void onTf(const tf2_msgs::TFMessage::ConstPtr& msg, bool is_static);
   void onRobotPose(const topic_tools::ShapeShifter::ConstPtr& msg);
   void onTargetPose(const topic_tools::ShapeShifter::ConstPtr& msg, bool right, const std::string& topic);
