@@ -41,6 +41,41 @@ std::string inputsSummary(const NodeSettings& s, const ros::NodeHandle& nh) {
   return out.str();
 }
 
+// The request's method, refinement and stereo mode on top of the node's solver settings; false, with the answer
+// saying why, when one is not known.
+bool requestOptions(const ComputeHandEye::Request& req, CalibrationOptions* options, ComputeHandEye::Response* res) {
+  try {
+    if (!req.method.empty()) {
+      findSolver(req.method);
+      options->method = req.method;
+    }
+    if (!req.refine.empty()) options->refine = parseRefinement(req.refine);
+    if (!req.stereo.empty()) options->stereo = parseStereoMode(req.stereo);
+  } catch (const HandEyeError& e) {
+    res->success = false;
+    res->message = std::string("bad request: ") + e.what();
+    return false;
+  }
+  return true;
+}
+
+// The calibration of `set`; none, with the answer and the log saying why, when it fails.
+std::optional<CalibrationResult> calibrateOrAnswer(const SampleSet& set, const CalibrationOptions& options,
+                                                   const std::string& service, ComputeHandEye::Response* res) {
+  try {
+    return calibrate(set, options);
+  } catch (const HandEyeError& e) {
+    res->success = false;
+    res->message = e.what();
+    ROS_WARN_STREAM("handeye_calibrator: " << service << ": " << e.what());
+  } catch (const std::exception& e) {
+    res->success = false;
+    res->message = errorText(e);
+    ROS_ERROR_STREAM("handeye_calibrator: " << service << ": " << res->message);
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 NodeSettings readNodeSettings(const ros::NodeHandle& private_nh) {
@@ -346,101 +381,69 @@ std::vector<std::string> CalibratorNode::waitingForLocked() const {
 
 // ---- services ------------------------------------------------------------------------------------
 
-bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Response& res) {
-  CalibrationOptions options = settings_.solver;
-  try {
-    if (!req.method.empty()) {
-      findSolver(req.method);
-      options.method = req.method;
-    }
-    if (!req.refine.empty()) options.refine = parseRefinement(req.refine);
-    if (!req.stereo.empty()) options.stereo = parseStereoMode(req.stereo);
-  } catch (const HandEyeError& e) {
-    res.success = false;
-    res.message = std::string("bad request: ") + e.what();
-    return true;
+CalibratorNode::ComputeInput CalibratorNode::computeInput() {
+  ComputeInput in;
+  std::lock_guard<std::mutex> lock(mutex_);
+  // The input so far is all there is: the waiting observations are decided and a pause still open is over, as at
+  // the end of a bag in handeye_from_bag (its observations so far become its sample, if it is one to take).
+  processLocked(true);
+  in.applied_offset_s = collector_.pairer().options().time_offset_s;
+  if (const StreamRecorder* recorder = collector_.pairer().recorder()) {
+    in.robot_stream = recorder->robot();
+    in.camera_stream = recorder->camera();
   }
-  SampleSet set;
-  bool right_in_tf = false;
-  PoseStream robot_stream, camera_stream;  // for the time offset estimate
-  double applied_offset_s = 0.0;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    // The input so far is all there is: the waiting observations are decided and a pause still open is over, as at
-    // the end of a bag in handeye_from_bag (its observations so far become its sample, if it is one to take).
-    processLocked(true);
-    applied_offset_s = collector_.pairer().options().time_offset_s;
-    if (const StreamRecorder* recorder = collector_.pairer().recorder()) {
-      robot_stream = recorder->robot();
-      camera_stream = recorder->camera();
-    }
-    if (settings_.stereo() && !store_.set().left_T_right) {
-      std::string source;
-      if (const auto left_T_right = collector_.stereoExtrinsic(&source)) {
-        try {
-          store_.setStereoExtrinsic(*left_T_right);
-        } catch (const HandEyeError& e) {
-          ROS_ERROR_STREAM("handeye_calibrator: " << e.what());
-        }
+  if (settings_.stereo() && !store_.set().left_T_right) {
+    std::string source;
+    if (const auto left_T_right = collector_.stereoExtrinsic(&source)) {
+      try {
+        store_.setStereoExtrinsic(*left_T_right);
+      } catch (const HandEyeError& e) {
+        ROS_ERROR_STREAM("handeye_calibrator: " << e.what());
       }
     }
-    set = store_.set();  // a copy: the solver runs without the lock, samples keep coming
-    right_in_tf = collector_.stereoSource() == "tf";
   }
-  CalibrationResult result;
-  try {
-    result = calibrate(set, options);
-  } catch (const HandEyeError& e) {
-    res.success = false;
-    res.message = e.what();
-    ROS_WARN_STREAM("handeye_calibrator: " << compute_service_ << ": " << e.what());
-    return true;
-  } catch (const std::exception& e) {
-    res.success = false;
-    res.message = errorText(e);
-    ROS_ERROR_STREAM("handeye_calibrator: " << compute_service_ << ": " << res.message);
-    return true;
-  }
+  in.set = store_.set();  // a copy: the solver runs without the lock, samples keep coming
+  in.right_in_tf = collector_.stereoSource() == "tf";
+  return in;
+}
+
+std::string CalibratorNode::estimateTimeOffsetForCompute(const ComputeInput& in, const CalibrationOptions& options,
+                                                         CalibrationResult* result) {
   std::string offset_summary;
-  if (settings_.estimate_time_offset || settings_.time_offset_auto || applied_offset_s != 0.0) {
-    result.time_offset = TimeOffsetReport{applied_offset_s, std::nullopt};
+  if (settings_.estimate_time_offset || settings_.time_offset_auto || in.applied_offset_s != 0.0) {
+    result->time_offset = TimeOffsetReport{in.applied_offset_s, std::nullopt};
   }
-  if (settings_.estimate_time_offset) {
-    try {
-      const TimeOffsetEstimate e =
-          estimateTimeOffset(robot_stream, camera_stream, settings_.setup, options, settings_.time_offset);
-      result.time_offset->estimate = e;
-      offset_summary = "; time offset " + describe(e);
-      for (const auto& w : e.warnings) result.diagnostics.warnings.push_back("time offset: " + w);
-      if (settings_.time_offset_auto) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        collector_.pairer().setTimeOffset(e.offset_s);
-        time_offset_source_ = "estimated by " + compute_service_ + ": " + describe(e);
-        offset_summary += ", applied from now on";
-        publishStatusLocked();
-      }
-    } catch (const HandEyeError& e) {
-      result.diagnostics.warnings.push_back(std::string("time offset not estimated: ") + e.what());
+  if (!settings_.estimate_time_offset) return offset_summary;
+  try {
+    const TimeOffsetEstimate e =
+        estimateTimeOffset(in.robot_stream, in.camera_stream, settings_.setup, options, settings_.time_offset);
+    result->time_offset->estimate = e;
+    offset_summary = "; time offset " + describe(e);
+    for (const auto& w : e.warnings) result->diagnostics.warnings.push_back("time offset: " + w);
+    if (settings_.time_offset_auto) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      collector_.pairer().setTimeOffset(e.offset_s);
+      time_offset_source_ = "estimated by " + compute_service_ + ": " + describe(e);
+      offset_summary += ", applied from now on";
+      publishStatusLocked();
     }
+  } catch (const HandEyeError& e) {
+    result->diagnostics.warnings.push_back(std::string("time offset not estimated: ") + e.what());
   }
-  const ros::Time now = ros::Time::now();
-  fillResponse(result, now, &res);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    diagnosis_ = diagnosisLines(result.diagnosis);
-    last_result_ = result;
-    publishStatusLocked();
-  }
-  if (result.contradicted() && !req.force) return refuseContradicted(result, &res);
-  if (settings_.publish_tf) {
-    std::vector<geometry_msgs::TransformStamped> transforms = {res.transform};
-    // The right camera's TF only when TF does not hold it already (from camera_frame, the stereo calibration's
-    // TF the extrinsic came from): a second parent would make its pose depend on which message came last.
-    if (res.stereo && !right_in_tf) transforms.push_back(res.transform_right);
-    std::lock_guard<std::mutex> tf_lock(tf_mutex_);
-    static_broadcaster_.sendTransform(transforms);
-  }
-  advisor_->fillCompute(set, result, &res);
+  return offset_summary;
+}
+
+void CalibratorNode::publishStaticTf(const ComputeHandEye::Response& res, bool right_in_tf) {
+  std::vector<geometry_msgs::TransformStamped> transforms = {res.transform};
+  // The right camera's TF only when TF does not hold it already (from camera_frame, the stereo calibration's
+  // TF the extrinsic came from): a second parent would make its pose depend on which message came last.
+  if (res.stereo && !right_in_tf) transforms.push_back(res.transform_right);
+  std::lock_guard<std::mutex> tf_lock(tf_mutex_);
+  static_broadcaster_.sendTransform(transforms);
+}
+
+void CalibratorNode::writeComputeResult(const CalibrationResult& result, const std::string& offset_summary,
+                                        ComputeHandEye::Response* res) {
   char summary[256];
   std::snprintf(summary, sizeof(summary),
                 "%s -> %s from %d samples (%s + %s refinement): residual RMS %.3f deg, %.3f mm",
@@ -452,17 +455,39 @@ bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Res
                                  : "";
   try {
     saveResult(settings_.result_file, result);
-    res.result_file = settings_.result_file;
-    res.success = true;
-    res.message = forced + summary + offset_summary + "; written to " + settings_.result_file +
-                  (settings_.publish_tf ? "; static TF published" : "");
-    ROS_INFO_STREAM("handeye_calibrator: " << res.message);
+    res->result_file = settings_.result_file;
+    res->success = true;
+    res->message = forced + summary + offset_summary + "; written to " + settings_.result_file +
+                   (settings_.publish_tf ? "; static TF published" : "");
+    ROS_INFO_STREAM("handeye_calibrator: " << res->message);
   } catch (const HandEyeError& e) {
-    res.success = false;
-    res.message = std::string(summary) + ", but the result file could not be written: " + e.what() +
-                  " (call ~save_calibration with another path)";
-    ROS_ERROR_STREAM("handeye_calibrator: " << res.message);
+    res->success = false;
+    res->message = std::string(summary) + ", but the result file could not be written: " + e.what() +
+                   " (call ~save_calibration with another path)";
+    ROS_ERROR_STREAM("handeye_calibrator: " << res->message);
   }
+}
+
+bool CalibratorNode::onCompute(ComputeHandEye::Request& req, ComputeHandEye::Response& res) {
+  CalibrationOptions options = settings_.solver;
+  if (!requestOptions(req, &options, &res)) return true;
+  const ComputeInput in = computeInput();
+  std::optional<CalibrationResult> solved = calibrateOrAnswer(in.set, options, compute_service_, &res);
+  if (!solved) return true;
+  CalibrationResult& result = *solved;
+  const std::string offset_summary = estimateTimeOffsetForCompute(in, options, &result);
+  const ros::Time now = ros::Time::now();
+  fillResponse(result, now, &res);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    diagnosis_ = diagnosisLines(result.diagnosis);
+    last_result_ = result;
+    publishStatusLocked();
+  }
+  if (result.contradicted() && !req.force) return refuseContradicted(result, &res);
+  if (settings_.publish_tf) publishStaticTf(res, in.right_in_tf);
+  advisor_->fillCompute(in.set, result, &res);
+  writeComputeResult(result, offset_summary, &res);
   for (const auto& w : result.diagnostics.warnings) ROS_WARN_STREAM("handeye_calibrator: " << w);
   return true;
 }

@@ -30,6 +30,7 @@
 #include "handeye_ata/FileOperation.h"
 #include "handeye_ata/ListSamples.h"
 #include "handeye_ata/RemoveSample.h"
+#include "handeye_ata/core/pose_stream.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/sample_store.h"
 #include "handeye_ata/pipeline/calibration.h"
@@ -71,6 +72,24 @@ class CalibratorNode {
   std::optional<Eigen::Isometry3d> currentPoseLocked() const;
 
   bool onCompute(ComputeHandEye::Request& req, ComputeHandEye::Response& res);
+  // What /compute_handeye takes from the session under the lock, after ending the pause (processLocked(true)): a
+  // copy of the samples (the stereo extrinsic stored when known by now), and what the time offset estimate needs.
+  struct ComputeInput {
+    SampleSet set;
+    bool right_in_tf = false;  // TF holds the right camera's pose (the stereo extrinsic came from it)
+    PoseStream robot_stream, camera_stream;
+    double applied_offset_s = 0.0;
+  };
+  ComputeInput computeInput();
+  // The time offset report into `result` (with estimate_time_offset, the estimate, applied from then on with
+  // time_offset_s auto); returns what the answer says of it.
+  std::string estimateTimeOffsetForCompute(const ComputeInput& in, const CalibrationOptions& options,
+                                           CalibrationResult* result);
+  // The result's static TF (the right camera's too, unless TF holds it).
+  void publishStaticTf(const ComputeHandEye::Response& res, bool right_in_tf);
+  // The result file written and the answer's summary (or why the file could not be written).
+  void writeComputeResult(const CalibrationResult& result, const std::string& offset_summary,
+                          ComputeHandEye::Response* res);
   bool refuseContradicted(const CalibrationResult& result, ComputeHandEye::Response* res);
   bool onTakeSample(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool onRemoveSample(RemoveSample::Request& req, RemoveSample::Response& res);
