@@ -158,72 +158,93 @@ void emitCovariance(YAML::Emitter& out, const char* key, const std::optional<Mat
 
 // ---- samples ---------------------------------------------------------------------------------------
 
+namespace {
+
+// The `frames` mapping: the frame names it gives (normalised); the others keep their defaults.
+void parseFrames(const YAML::Node& frames, Frames* out) {
+  if (!frames.IsMap()) failField("frames", "expected a mapping");
+  auto read = [&](const char* key, std::string* value) {
+    if (frames[key]) *value = normalizedFrame(yamlText(frames[key], std::string("frames.") + key));
+  };
+  read("robot_base", &out->robot_base);
+  read("robot_effector", &out->robot_effector);
+  read("camera", &out->camera);
+  read("camera_right", &out->camera_right);
+  read("target", &out->target);
+}
+
+// What a samples file holds beside its samples: setup, frames, stereo extrinsic, camera models, target points.
+SampleSet parseSessionHeader(const YAML::Node& root) {
+  SampleSet set;
+  set.setup = readSetup(root);
+  if (const YAML::Node frames = root["frames"]) parseFrames(frames, &set.frames);
+  if (const YAML::Node stereo = root["stereo"]) {
+    if (!stereo.IsNull()) set.left_T_right = parsePose(stereo, "stereo");
+  }
+  if (const YAML::Node info = root["camera_info"]) {
+    if (!info.IsNull()) set.camera_info = parseCameraInfo(info, "camera_info");
+  }
+  if (const YAML::Node info = root["camera_info_right"]) {
+    if (!info.IsNull()) set.camera_info_right = parseCameraInfo(info, "camera_info_right");
+  }
+  if (const YAML::Node points = root["target_points"]) {
+    if (!points.IsSequence()) failField("target_points", "expected a list of [x, y, z]");
+    for (size_t k = 0; k < points.size(); ++k) {
+      set.target_points.push_back(yamlVector<3>(points[k], "target_points[" + std::to_string(k) + "]"));
+    }
+  }
+  return set;
+}
+
+// A sample's covariances, its pause's observation count and its cameras' scatter, when given.
+void parseSampleSpread(const YAML::Node& s, const std::string& field, Sample* sample) {
+  if (const YAML::Node c = s["camera_covariance"]) {
+    sample->camera_covariance = parseCovariance(c, field + ".camera_covariance");
+  }
+  if (const YAML::Node c = s["camera_right_covariance"]) {
+    if (!sample->camera_right_T_target) failField(field + ".camera_right_covariance", "given without camera_right");
+    sample->camera_right_covariance = parseCovariance(c, field + ".camera_right_covariance");
+  }
+  if (const YAML::Node n = s["observations"]) {
+    const double v = yamlDouble(n, field + ".observations");
+    if (v != std::floor(v) || v < 0.0 || v > 1e9) failField(field + ".observations", "expected a non-negative integer");
+    sample->observations = static_cast<int>(v);
+  }
+  if (const YAML::Node c = s["camera_scatter"]) sample->camera_scatter = parseScatter(c, field + ".camera_scatter");
+  if (const YAML::Node c = s["camera_right_scatter"]) {
+    if (!sample->camera_right_T_target) failField(field + ".camera_right_scatter", "given without camera_right");
+    sample->camera_right_scatter = parseScatter(c, field + ".camera_right_scatter");
+  }
+}
+
+// One entry of `samples` (`field` names it): stamp, poses, corners (checked against the set's target points) and
+// their spread.
+Sample parseSample(const YAML::Node& s, const std::string& field, const SampleSet& set) {
+  if (!s.IsMap()) failField(field, "expected a mapping");
+  Sample sample;
+  if (s["stamp"]) sample.stamp = yamlDouble(s["stamp"], field + ".stamp");
+  sample.base_T_effector = parsePose(yamlRequired(s, "robot", field), field + ".robot");
+  sample.camera_T_target = parsePose(yamlRequired(s, "camera", field), field + ".camera");
+  if (s["camera_right"] && !s["camera_right"].IsNull()) {
+    sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
+  }
+  parseSampleCorners(s, field, set, false, &sample);
+  parseSampleCorners(s, field, set, true, &sample);
+  parseSampleSpread(s, field, &sample);
+  return sample;
+}
+
+}  // namespace
+
 SampleSet parseSamples(const std::string& yaml_text, const std::string& source) {
   const YAML::Node root = loadYamlMapping(yaml_text, source);
   try {
     checkFormat(root, kSamplesFormat);
-    SampleSet set;
-    set.setup = readSetup(root);
-    if (const YAML::Node frames = root["frames"]) {
-      if (!frames.IsMap()) failField("frames", "expected a mapping");
-      auto read = [&](const char* key, std::string* value) {
-        if (frames[key]) *value = normalizedFrame(yamlText(frames[key], std::string("frames.") + key));
-      };
-      read("robot_base", &set.frames.robot_base);
-      read("robot_effector", &set.frames.robot_effector);
-      read("camera", &set.frames.camera);
-      read("camera_right", &set.frames.camera_right);
-      read("target", &set.frames.target);
-    }
-    if (const YAML::Node stereo = root["stereo"]) {
-      if (!stereo.IsNull()) set.left_T_right = parsePose(stereo, "stereo");
-    }
-    if (const YAML::Node info = root["camera_info"]) {
-      if (!info.IsNull()) set.camera_info = parseCameraInfo(info, "camera_info");
-    }
-    if (const YAML::Node info = root["camera_info_right"]) {
-      if (!info.IsNull()) set.camera_info_right = parseCameraInfo(info, "camera_info_right");
-    }
-    if (const YAML::Node points = root["target_points"]) {
-      if (!points.IsSequence()) failField("target_points", "expected a list of [x, y, z]");
-      for (size_t k = 0; k < points.size(); ++k) {
-        set.target_points.push_back(yamlVector<3>(points[k], "target_points[" + std::to_string(k) + "]"));
-      }
-    }
+    SampleSet set = parseSessionHeader(root);
     const YAML::Node samples = yamlRequired(root, "samples", "");
     if (!samples.IsSequence()) failField("samples", "expected a list");
     for (size_t i = 0; i < samples.size(); ++i) {
-      const std::string field = "samples[" + std::to_string(i) + "]";
-      const YAML::Node s = samples[i];
-      if (!s.IsMap()) failField(field, "expected a mapping");
-      Sample sample;
-      if (s["stamp"]) sample.stamp = yamlDouble(s["stamp"], field + ".stamp");
-      sample.base_T_effector = parsePose(yamlRequired(s, "robot", field), field + ".robot");
-      sample.camera_T_target = parsePose(yamlRequired(s, "camera", field), field + ".camera");
-      if (s["camera_right"] && !s["camera_right"].IsNull()) {
-        sample.camera_right_T_target = parsePose(s["camera_right"], field + ".camera_right");
-      }
-      parseSampleCorners(s, field, set, false, &sample);
-      parseSampleCorners(s, field, set, true, &sample);
-      if (const YAML::Node c = s["camera_covariance"]) {
-        sample.camera_covariance = parseCovariance(c, field + ".camera_covariance");
-      }
-      if (const YAML::Node c = s["camera_right_covariance"]) {
-        if (!sample.camera_right_T_target) failField(field + ".camera_right_covariance", "given without camera_right");
-        sample.camera_right_covariance = parseCovariance(c, field + ".camera_right_covariance");
-      }
-      if (const YAML::Node n = s["observations"]) {
-        const double v = yamlDouble(n, field + ".observations");
-        if (v != std::floor(v) || v < 0.0 || v > 1e9)
-          failField(field + ".observations", "expected a non-negative integer");
-        sample.observations = static_cast<int>(v);
-      }
-      if (const YAML::Node c = s["camera_scatter"]) sample.camera_scatter = parseScatter(c, field + ".camera_scatter");
-      if (const YAML::Node c = s["camera_right_scatter"]) {
-        if (!sample.camera_right_T_target) failField(field + ".camera_right_scatter", "given without camera_right");
-        sample.camera_right_scatter = parseScatter(c, field + ".camera_right_scatter");
-      }
-      set.samples.push_back(sample);
+      set.samples.push_back(parseSample(samples[i], "samples[" + std::to_string(i) + "]", set));
     }
     return set;
   } catch (const YamlFieldError& e) {
@@ -494,52 +515,37 @@ void emitDiagnosis(YAML::Emitter& out, const Diagnosis& d) {
   out << YAML::EndSeq;
 }
 
-}  // namespace
+// A stereo result's right camera: its frame and transform.
+void emitRightCamera(YAML::Emitter& out, const CalibrationResult& r) {
+  out << YAML::Key << "child_frame_right" << YAML::Value << r.child_frame_right;
+  out << YAML::Key << "transform_right" << YAML::Value;
+  emitPose(out, *r.parent_T_camera_right);
+  out << YAML::Comment("pose of child_frame_right in parent_frame = transform * stereo_extrinsic.pose");
+}
 
-std::string resultToYaml(const CalibrationResult& r) {
-  YAML::Emitter out;
-  out.SetDoublePrecision(12);
-  out << YAML::BeginMap;
-  out << YAML::Key << "format" << YAML::Value << kResultFormat;
-  out << YAML::Key << "setup" << YAML::Value << toString(r.setup);
-  out << YAML::Key << "parent_frame" << YAML::Value << r.parent_frame;
-  out << YAML::Key << "child_frame" << YAML::Value << r.child_frame;
-  out << YAML::Key << "transform" << YAML::Value;
-  emitPose(out, r.parent_T_camera);
-  out << YAML::Comment("pose of child_frame in parent_frame; rotation [qx, qy, qz, qw]");
-  if (r.contradicted()) {
-    emitDiagnosis(out, r.diagnosis);
-    out << YAML::Comment(
-        "the samples contradict the setup: do not use this transform (fix the mistake, calibrate again)");
-  }
-  if (r.parent_T_camera_right) {
-    out << YAML::Key << "child_frame_right" << YAML::Value << r.child_frame_right;
-    out << YAML::Key << "transform_right" << YAML::Value;
-    emitPose(out, *r.parent_T_camera_right);
-    out << YAML::Comment("pose of child_frame_right in parent_frame = transform * stereo_extrinsic.pose");
-  }
-  out << YAML::Key << "method" << YAML::Value << r.method;
-  out << YAML::Key << "refine" << YAML::Value << toString(r.refine);
-  out << YAML::Key << "stereo" << YAML::Value << r.stereo;
-  if (r.left_T_right) {
-    out << YAML::Key << "stereo_extrinsic" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "source" << YAML::Value << r.stereo_extrinsic_source;
-    out << YAML::Key << "pose" << YAML::Value;
-    emitPose(out, *r.left_T_right);
-    out << YAML::Comment("left_T_right: pose of the right camera in the left camera frame, as used");
-    if (r.stereo_check) {
-      const StereoCheck& c = *r.stereo_check;
-      out << YAML::Key << "check" << YAML::Value << YAML::Flow << YAML::BeginMap;
-      out << YAML::Key << "consistent" << YAML::Value << c.consistent;
-      out << YAML::Key << "rotation_deg" << YAML::Value << c.rotation_deg;
-      out << YAML::Key << "translation_mm" << YAML::Value << c.translation_mm;
-      out << YAML::Key << "expected_rotation_deg" << YAML::Value << c.expected_rotation_deg;
-      out << YAML::Key << "expected_translation_mm" << YAML::Value << c.expected_translation_mm;
-      out << YAML::Key << "threshold" << YAML::Value << c.threshold;
-      out << YAML::EndMap;
-    }
+// The stereo extrinsic used, where it came from, and its check against the samples.
+void emitStereoExtrinsic(YAML::Emitter& out, const CalibrationResult& r) {
+  out << YAML::Key << "stereo_extrinsic" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "source" << YAML::Value << r.stereo_extrinsic_source;
+  out << YAML::Key << "pose" << YAML::Value;
+  emitPose(out, *r.left_T_right);
+  out << YAML::Comment("left_T_right: pose of the right camera in the left camera frame, as used");
+  if (r.stereo_check) {
+    const StereoCheck& c = *r.stereo_check;
+    out << YAML::Key << "check" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "consistent" << YAML::Value << c.consistent;
+    out << YAML::Key << "rotation_deg" << YAML::Value << c.rotation_deg;
+    out << YAML::Key << "translation_mm" << YAML::Value << c.translation_mm;
+    out << YAML::Key << "expected_rotation_deg" << YAML::Value << c.expected_rotation_deg;
+    out << YAML::Key << "expected_translation_mm" << YAML::Value << c.expected_translation_mm;
+    out << YAML::Key << "threshold" << YAML::Value << c.threshold;
     out << YAML::EndMap;
   }
+  out << YAML::EndMap;
+}
+
+// The samples and motions used, the residuals' RMS (per camera) and the iterations.
+void emitFit(YAML::Emitter& out, const CalibrationResult& r) {
   out << YAML::Key << "samples_used" << YAML::Value << r.samples_used;
   out << YAML::Key << "samples_total" << YAML::Value << r.samples_total;
   out << YAML::Key << "motions" << YAML::Value << YAML::Flow << YAML::BeginMap;
@@ -566,36 +572,32 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "solver" << YAML::Value << r.solver_iterations;
   out << YAML::Key << "refine" << YAML::Value << r.refine_iterations;
   out << YAML::EndMap;
-  if (r.refine == Refinement::Pose || r.refine == Refinement::Reprojection) emitNoise(out, r);
-  if (r.uncertainty) {
-    out << YAML::Key << "uncertainty" << YAML::Value;
-    emitUncertainty(out, *r.uncertainty);
+}
+
+// Eq. 30's cross-validation: its scheme, the statistics of the held-out errors and each prediction.
+void emitValidation(YAML::Emitter& out, const Validation& v) {
+  out << YAML::Key << "validation" << YAML::Value << YAML::BeginMap;
+  out << YAML::Comment("Eq. 30: held-out camera poses predicted from the robot poses");
+  out << YAML::Key << "scheme" << YAML::Value << v.scheme;
+  out << YAML::Key << "folds" << YAML::Value << v.folds;
+  out << YAML::Key << "failed_folds" << YAML::Value << v.failed_folds;
+  emitStats(out, "rotation_deg", v.mean_rotation_deg, v.median_rotation_deg, v.max_rotation_deg);
+  emitStats(out, "translation_mm", v.mean_translation_mm, v.median_translation_mm, v.max_translation_mm);
+  if (v.mean_pixels) emitStats(out, "pixels", *v.mean_pixels, *v.median_pixels, *v.max_pixels);
+  out << YAML::Key << "samples" << YAML::Value << YAML::BeginSeq;
+  for (const auto& p : v.predictions) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "index" << YAML::Value << p.index;
+    out << YAML::Key << "rotation_deg" << YAML::Value << p.rotation_deg;
+    out << YAML::Key << "translation_mm" << YAML::Value << p.translation_mm;
+    if (p.pixels) out << YAML::Key << "pixels" << YAML::Value << *p.pixels;
+    out << YAML::EndMap;
   }
-  if (r.uncertainty_right) {
-    out << YAML::Key << "uncertainty_right" << YAML::Value;
-    emitUncertainty(out, *r.uncertainty_right);
-  }
-  if (r.validation) {
-    const Validation& v = *r.validation;
-    out << YAML::Key << "validation" << YAML::Value << YAML::BeginMap;
-    out << YAML::Comment("Eq. 30: held-out camera poses predicted from the robot poses");
-    out << YAML::Key << "scheme" << YAML::Value << v.scheme;
-    out << YAML::Key << "folds" << YAML::Value << v.folds;
-    out << YAML::Key << "failed_folds" << YAML::Value << v.failed_folds;
-    emitStats(out, "rotation_deg", v.mean_rotation_deg, v.median_rotation_deg, v.max_rotation_deg);
-    emitStats(out, "translation_mm", v.mean_translation_mm, v.median_translation_mm, v.max_translation_mm);
-    if (v.mean_pixels) emitStats(out, "pixels", *v.mean_pixels, *v.median_pixels, *v.max_pixels);
-    out << YAML::Key << "samples" << YAML::Value << YAML::BeginSeq;
-    for (const auto& p : v.predictions) {
-      out << YAML::Flow << YAML::BeginMap;
-      out << YAML::Key << "index" << YAML::Value << p.index;
-      out << YAML::Key << "rotation_deg" << YAML::Value << p.rotation_deg;
-      out << YAML::Key << "translation_mm" << YAML::Value << p.translation_mm;
-      if (p.pixels) out << YAML::Key << "pixels" << YAML::Value << *p.pixels;
-      out << YAML::EndMap;
-    }
-    out << YAML::EndSeq << YAML::EndMap;
-  }
+  out << YAML::EndSeq << YAML::EndMap;
+}
+
+// The checks between two results by Eq. 30, those that were made.
+void emitPredictionChecks(YAML::Emitter& out, const CalibrationResult& r) {
   if (r.start_check) {
     emitCheck(out, "start_check", "the refined result against the closed-form one it started from, by Eq. 30 (medians)",
               *r.start_check);
@@ -609,6 +611,10 @@ std::string resultToYaml(const CalibrationResult& r) {
     emitCheck(out, "camera_noise_check",
               "the camera noise in PnP's terms against one sigma per kind, by Eq. 30 (medians)", *r.camera_noise_check);
   }
+}
+
+// The motions' diagnostics with the verdict and warnings, the robust loss, and what the consensus step left out.
+void emitDiagnosticsAndConsensus(YAML::Emitter& out, const CalibrationResult& r) {
   out << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "verdict" << YAML::Value << r.diagnostics.verdict;
   out << YAML::Key << "axis_spread_deg" << YAML::Value << r.diagnostics.axis_spread_deg;
@@ -633,6 +639,10 @@ std::string resultToYaml(const CalibrationResult& r) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
+}
+
+// The target pose the result implies, and every sample's residual (per camera).
+void emitTargetAndResiduals(YAML::Emitter& out, const CalibrationResult& r) {
   out << YAML::Key << "target" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "frame" << YAML::Value << r.anchor_frame;
   out << YAML::Key << "pose" << YAML::Value;
@@ -644,6 +654,45 @@ std::string resultToYaml(const CalibrationResult& r) {
     out << YAML::Key << "residuals_right" << YAML::Value;
     emitResiduals(out, r.residuals_right);
   }
+}
+
+}  // namespace
+
+std::string resultToYaml(const CalibrationResult& r) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << kResultFormat;
+  out << YAML::Key << "setup" << YAML::Value << toString(r.setup);
+  out << YAML::Key << "parent_frame" << YAML::Value << r.parent_frame;
+  out << YAML::Key << "child_frame" << YAML::Value << r.child_frame;
+  out << YAML::Key << "transform" << YAML::Value;
+  emitPose(out, r.parent_T_camera);
+  out << YAML::Comment("pose of child_frame in parent_frame; rotation [qx, qy, qz, qw]");
+  if (r.contradicted()) {
+    emitDiagnosis(out, r.diagnosis);
+    out << YAML::Comment(
+        "the samples contradict the setup: do not use this transform (fix the mistake, calibrate again)");
+  }
+  if (r.parent_T_camera_right) emitRightCamera(out, r);
+  out << YAML::Key << "method" << YAML::Value << r.method;
+  out << YAML::Key << "refine" << YAML::Value << toString(r.refine);
+  out << YAML::Key << "stereo" << YAML::Value << r.stereo;
+  if (r.left_T_right) emitStereoExtrinsic(out, r);
+  emitFit(out, r);
+  if (r.refine == Refinement::Pose || r.refine == Refinement::Reprojection) emitNoise(out, r);
+  if (r.uncertainty) {
+    out << YAML::Key << "uncertainty" << YAML::Value;
+    emitUncertainty(out, *r.uncertainty);
+  }
+  if (r.uncertainty_right) {
+    out << YAML::Key << "uncertainty_right" << YAML::Value;
+    emitUncertainty(out, *r.uncertainty_right);
+  }
+  if (r.validation) emitValidation(out, *r.validation);
+  emitPredictionChecks(out, r);
+  emitDiagnosticsAndConsensus(out, r);
+  emitTargetAndResiduals(out, r);
   if (r.time_offset) emitTimeOffset(out, *r.time_offset);
   out << YAML::Key << "created" << YAML::Value << isoTimeNow();
   out << YAML::EndMap;
@@ -663,6 +712,116 @@ YAML::Node optionalMap(const YAML::Node& root, const char* key) {
   return n;
 }
 
+// The setup, the frames and the transform between them.
+void parseTransform(const YAML::Node& root, ResultFile* r) {
+  r->setup = readSetup(root);
+  r->parent_frame = yamlText(yamlRequired(root, "parent_frame", ""), "parent_frame");
+  r->child_frame = yamlText(yamlRequired(root, "child_frame", ""), "child_frame");
+  if (r->parent_frame.empty()) failField("parent_frame", "empty");
+  if (r->child_frame.empty()) failField("child_frame", "empty");
+  r->parent_T_child = parsePose(yamlRequired(root, "transform", ""), "transform");
+}
+
+// How the result was computed and how well it fits: method, refinement, stereo, samples, residual RMS.
+void parseFit(const YAML::Node& root, ResultFile* r) {
+  if (root["method"]) r->method = yamlText(root["method"], "method");
+  if (root["refine"]) r->refine = yamlText(root["refine"], "refine");
+  if (root["stereo"]) {
+    try {
+      r->stereo = root["stereo"].as<bool>();
+    } catch (const YAML::Exception&) {
+      failField("stereo", "expected true or false");
+    }
+  }
+  if (root["samples_used"]) r->samples_used = yamlCount(root["samples_used"], "samples_used");
+  if (const YAML::Node rms = optionalMap(root, "residual_rms")) {
+    if (rms["rotation_deg"]) r->rms_rotation_deg = yamlDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
+    if (rms["translation_mm"]) {
+      r->rms_translation_mm = yamlDouble(rms["translation_mm"], "residual_rms.translation_mm");
+    }
+  }
+  if (root["samples_total"]) r->samples_total = yamlCount(root["samples_total"], "samples_total");
+}
+
+// A stereo result's right camera transform and frame, and the stereo extrinsic used.
+void parseRightCamera(const YAML::Node& root, ResultFile* r) {
+  if (root["transform_right"]) {
+    r->parent_T_child_right = parsePose(root["transform_right"], "transform_right");
+    r->child_frame_right = yamlText(yamlRequired(root, "child_frame_right", ""), "child_frame_right");
+  }
+  if (const YAML::Node e = optionalMap(root, "stereo_extrinsic")) {
+    r->left_T_right = parsePose(yamlRequired(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
+  }
+}
+
+// The causes of the `diagnosis` list, the verdict and warnings of `diagnostics`, and the samples the consensus
+// step rejected.
+void parseFindings(const YAML::Node& root, ResultFile* r) {
+  if (const YAML::Node d = root["diagnosis"]) {
+    if (!d.IsSequence()) failField("diagnosis", "expected a list");
+    for (size_t k = 0; k < d.size(); ++k) {
+      const std::string where = "diagnosis[" + std::to_string(k) + "]";
+      if (!d[k].IsMap()) failField(where, "expected a mapping {cause, summary, ...}");
+      r->diagnosis.push_back(yamlText(yamlRequired(d[k], "cause", where), where + ".cause"));
+    }
+  }
+  if (const YAML::Node d = optionalMap(root, "diagnostics")) {
+    if (d["verdict"]) r->verdict = yamlText(d["verdict"], "diagnostics.verdict");
+    if (const YAML::Node w = d["warnings"]) {
+      if (!w.IsSequence()) failField("diagnostics.warnings", "expected a list");
+      for (size_t k = 0; k < w.size(); ++k) r->warnings.push_back(yamlText(w[k], "diagnostics.warnings"));
+    }
+  }
+  if (const YAML::Node c = optionalMap(root, "consensus")) {
+    if (const YAML::Node rej = c["rejected"]) {
+      if (!rej.IsSequence()) failField("consensus.rejected", "expected a list");
+      for (size_t k = 0; k < rej.size(); ++k) {
+        r->rejected.push_back(
+            yamlCount(yamlRequired(rej[k], "index", "consensus.rejected"), "consensus.rejected.index"));
+      }
+    }
+  }
+}
+
+// The medians of Eq. 30's cross-validation, those given.
+void parseValidationMedians(const YAML::Node& root, ResultFile* r) {
+  const YAML::Node v = optionalMap(root, "validation");
+  if (!v) return;
+  auto med = [&](const char* key) -> std::optional<double> {
+    if (!v[key]) return std::nullopt;
+    if (!v[key].IsMap()) failField(std::string("validation.") + key, "expected {mean, median, max}");
+    if (!v[key]["median"]) return std::nullopt;
+    return yamlDouble(v[key]["median"], std::string("validation.") + key + ".median");
+  };
+  r->validation_median_rotation_deg = med("rotation_deg");
+  r->validation_median_translation_mm = med("translation_mm");
+  r->validation_median_pixels = med("pixels");
+}
+
+// The target pose the result implies, the time offset applied and estimated, and the transform's 1-sigma.
+void parseTargetOffsetUncertainty(const YAML::Node& root, ResultFile* r) {
+  if (const YAML::Node target = root["target"]) {
+    if (!target.IsMap()) failField("target", "expected {frame, pose}");
+    r->anchor_frame = yamlText(yamlRequired(target, "frame", "target"), "target.frame");
+    r->anchor_T_target = parsePose(yamlRequired(target, "pose", "target"), "target.pose");
+  }
+  if (const YAML::Node o = optionalMap(root, "time_offset")) {
+    if (o["applied_ms"]) r->time_offset_applied_s = yamlDouble(o["applied_ms"], "time_offset.applied_ms") / 1000.0;
+    if (const YAML::Node e = o["estimate"]) {
+      r->time_offset_s =
+          yamlDouble(yamlRequired(e, "offset_ms", "time_offset.estimate"), "time_offset.estimate.offset_ms") / 1000.0;
+      if (e["sigma_ms"]) r->time_offset_sigma_s = yamlDouble(e["sigma_ms"], "time_offset.estimate.sigma_ms") / 1000.0;
+    }
+  }
+  if (const YAML::Node u = optionalMap(root, "uncertainty")) {
+    if (u["sigma_rotation_deg"])
+      r->sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
+    if (u["sigma_translation_mm"]) {
+      r->sigma_translation_mm = yamlVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
+    }
+  }
+}
+
 }  // namespace
 
 ResultFile parseResult(const std::string& yaml_text, const std::string& source) {
@@ -670,90 +829,12 @@ ResultFile parseResult(const std::string& yaml_text, const std::string& source) 
   try {
     checkFormat(root, kResultFormat);
     ResultFile r;
-    r.setup = readSetup(root);
-    r.parent_frame = yamlText(yamlRequired(root, "parent_frame", ""), "parent_frame");
-    r.child_frame = yamlText(yamlRequired(root, "child_frame", ""), "child_frame");
-    if (r.parent_frame.empty()) failField("parent_frame", "empty");
-    if (r.child_frame.empty()) failField("child_frame", "empty");
-    r.parent_T_child = parsePose(yamlRequired(root, "transform", ""), "transform");
-    if (root["method"]) r.method = yamlText(root["method"], "method");
-    if (root["refine"]) r.refine = yamlText(root["refine"], "refine");
-    if (root["stereo"]) {
-      try {
-        r.stereo = root["stereo"].as<bool>();
-      } catch (const YAML::Exception&) {
-        failField("stereo", "expected true or false");
-      }
-    }
-    if (root["samples_used"]) r.samples_used = yamlCount(root["samples_used"], "samples_used");
-    if (const YAML::Node rms = optionalMap(root, "residual_rms")) {
-      if (rms["rotation_deg"]) r.rms_rotation_deg = yamlDouble(rms["rotation_deg"], "residual_rms.rotation_deg");
-      if (rms["translation_mm"])
-        r.rms_translation_mm = yamlDouble(rms["translation_mm"], "residual_rms.translation_mm");
-    }
-    if (root["samples_total"]) r.samples_total = yamlCount(root["samples_total"], "samples_total");
-    if (root["transform_right"]) {
-      r.parent_T_child_right = parsePose(root["transform_right"], "transform_right");
-      r.child_frame_right = yamlText(yamlRequired(root, "child_frame_right", ""), "child_frame_right");
-    }
-    if (const YAML::Node e = optionalMap(root, "stereo_extrinsic")) {
-      r.left_T_right = parsePose(yamlRequired(e, "pose", "stereo_extrinsic"), "stereo_extrinsic.pose");
-    }
-    if (const YAML::Node d = root["diagnosis"]) {
-      if (!d.IsSequence()) failField("diagnosis", "expected a list");
-      for (size_t k = 0; k < d.size(); ++k) {
-        const std::string where = "diagnosis[" + std::to_string(k) + "]";
-        if (!d[k].IsMap()) failField(where, "expected a mapping {cause, summary, ...}");
-        r.diagnosis.push_back(yamlText(yamlRequired(d[k], "cause", where), where + ".cause"));
-      }
-    }
-    if (const YAML::Node d = optionalMap(root, "diagnostics")) {
-      if (d["verdict"]) r.verdict = yamlText(d["verdict"], "diagnostics.verdict");
-      if (const YAML::Node w = d["warnings"]) {
-        if (!w.IsSequence()) failField("diagnostics.warnings", "expected a list");
-        for (size_t k = 0; k < w.size(); ++k) r.warnings.push_back(yamlText(w[k], "diagnostics.warnings"));
-      }
-    }
-    if (const YAML::Node c = optionalMap(root, "consensus")) {
-      if (const YAML::Node rej = c["rejected"]) {
-        if (!rej.IsSequence()) failField("consensus.rejected", "expected a list");
-        for (size_t k = 0; k < rej.size(); ++k) {
-          r.rejected.push_back(
-              yamlCount(yamlRequired(rej[k], "index", "consensus.rejected"), "consensus.rejected.index"));
-        }
-      }
-    }
-    if (const YAML::Node v = optionalMap(root, "validation")) {
-      auto med = [&](const char* key) -> std::optional<double> {
-        if (!v[key]) return std::nullopt;
-        if (!v[key].IsMap()) failField(std::string("validation.") + key, "expected {mean, median, max}");
-        if (!v[key]["median"]) return std::nullopt;
-        return yamlDouble(v[key]["median"], std::string("validation.") + key + ".median");
-      };
-      r.validation_median_rotation_deg = med("rotation_deg");
-      r.validation_median_translation_mm = med("translation_mm");
-      r.validation_median_pixels = med("pixels");
-    }
-    if (const YAML::Node target = root["target"]) {
-      if (!target.IsMap()) failField("target", "expected {frame, pose}");
-      r.anchor_frame = yamlText(yamlRequired(target, "frame", "target"), "target.frame");
-      r.anchor_T_target = parsePose(yamlRequired(target, "pose", "target"), "target.pose");
-    }
-    if (const YAML::Node o = optionalMap(root, "time_offset")) {
-      if (o["applied_ms"]) r.time_offset_applied_s = yamlDouble(o["applied_ms"], "time_offset.applied_ms") / 1000.0;
-      if (const YAML::Node e = o["estimate"]) {
-        r.time_offset_s =
-            yamlDouble(yamlRequired(e, "offset_ms", "time_offset.estimate"), "time_offset.estimate.offset_ms") / 1000.0;
-        if (e["sigma_ms"]) r.time_offset_sigma_s = yamlDouble(e["sigma_ms"], "time_offset.estimate.sigma_ms") / 1000.0;
-      }
-    }
-    if (const YAML::Node u = optionalMap(root, "uncertainty")) {
-      if (u["sigma_rotation_deg"])
-        r.sigma_rotation_deg = yamlVector<3>(u["sigma_rotation_deg"], "uncertainty.sigma_rotation_deg");
-      if (u["sigma_translation_mm"]) {
-        r.sigma_translation_mm = yamlVector<3>(u["sigma_translation_mm"], "uncertainty.sigma_translation_mm");
-      }
-    }
+    parseTransform(root, &r);
+    parseFit(root, &r);
+    parseRightCamera(root, &r);
+    parseFindings(root, &r);
+    parseValidationMedians(root, &r);
+    parseTargetOffsetUncertainty(root, &r);
     return r;
   } catch (const YamlFieldError& e) {
     throw HandEyeError(source + ": " + e.what());
