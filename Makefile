@@ -172,7 +172,7 @@ $(LINT_VENV)/lizard-$(LIZARD_VERSION):
 lint-complexity: deps $(LINT_VENV)/lizard-$(LIZARD_VERSION)
 	cd $(ROOT) && $(LINT_VENV)/bin/python scripts/check_complexity
 
-lint: lint-python lint-cpp
+lint: lint-python lint-cpp lint-complexity
 
 clean:
 	rm -rf $(WS)
