@@ -349,6 +349,39 @@ class RqtHandeye(unittest.TestCase):
         finally:
             launch.kill()
 
+    def test_12_residuals_of_a_sample_the_compute_adds_are_shown_on_it(self):
+        """A compute in auto mode closes the pause still open and calibrates with its sample too: the table must show
+        the samples of the answer, each with its residual. Here the sample set changes while the compute runs (the
+        saved samples, one more than the node holds, loaded just before the calibration)."""
+        w = self.widget
+        samples_path = os.path.join(self.dir, 'saved', 'samples.yaml')
+        self.assertTrue(w.load_samples(samples_path))
+        self.until(lambda: not w.busy() and len(w.samples) == len(self.taken), 20, 'the loaded samples')
+        self.assertTrue(w.remove(len(self.taken) - 1))
+        self.until(lambda: not w.busy() and len(w.samples) == len(self.taken) - 1, 20, 'the removal')
+        calibrator = w.calibrator
+        compute = calibrator.compute
+
+        def compute_with_one_more(*args, **kwargs):
+            calibrator.load_samples(samples_path)
+            return compute(*args, **kwargs)
+        calibrator.compute = compute_with_one_more
+        try:
+            w.method_combo.setCurrentIndex(0)
+            w.refine_combo.setCurrentIndex(0)
+            previous = w.result
+            w.buttons['compute'].click()
+            self.until(lambda: w.result is not previous and not w.busy(), 120, 'the compute answer')
+        finally:
+            calibrator.compute = compute
+        res = w.result.response
+        self.assertTrue(res.success, res.message)
+        self.assertEqual(res.samples_used + len(res.rejected), len(self.taken))
+        self.until(lambda: w.table.rowCount() == len(self.taken), 20, 'the table to list the computed samples')
+        shown = [w.table.item(r, 6).text() for r in range(w.table.rowCount())]
+        self.assertNotIn('not in the last compute', shown)
+        self.assertEqual(len(w.bars.bars), len(self.taken))
+
 
 if __name__ == '__main__':
     rostest.rosrun('handeye_ata', 'rqt_handeye', RqtHandeye)

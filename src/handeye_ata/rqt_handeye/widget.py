@@ -358,9 +358,10 @@ class SessionWidget(QWidget):
         service = self.status.compute_service if self.status is not None else ''
 
         def run():
-            # The samples as computed: the residuals follow their samples by stamp afterwards.
-            listed = self.calibrator.list_samples()
+            # The samples as computed, listed after the compute: the request closes a pause still open, whose sample
+            # the residuals include. The residuals follow their samples by stamp afterwards.
             answer = self.calibrator.compute(service, *request)
+            listed = self.calibrator.list_samples()
             return answer + (listed[2],)
         return self._run('compute', run)
 
@@ -408,7 +409,9 @@ class SessionWidget(QWidget):
         if action == 'compute':
             listed = answer[3]
             if res is not None:
-                self.result = session.Result(res, listed.samples if listed is not None else self.samples)
+                if listed is not None:
+                    self.samples = list(listed.samples)
+                self.result = session.Result(res, self.samples)
                 self.result_text.setPlainText('\n'.join(session.format_result(res)))
                 self._show_samples()
             self._show_message(('' if ok else 'compute failed: ') + message)
