@@ -166,6 +166,12 @@ if(CATKIN_ENABLE_TESTING)
   # own, and -O3's inlining of its Eigen and gtest templates costs a fifth of the test build for nothing.
   set(HANDEYE_TEST_COMPILE_OPTIONS -O1)
 
+  # The paths of this checkout (the package's folder, the built tools) are compiled into test_paths.cpp only: every
+  # other test source then compiles the same in any clone, and ccache (which the Makefile uses) shares its objects.
+  add_library(handeye_ata_test_paths STATIC test/common/test_paths.cpp)
+  target_compile_definitions(handeye_ata_test_paths PRIVATE HANDEYE_TEST_PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    HANDEYE_TEST_TOOLS_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+
   # The layer order itself, and that its check catches a violation (a fixture tree with core including the
   # pipeline, written at configure time).
   add_test(NAME layer_order COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}
@@ -200,14 +206,12 @@ if(CATKIN_ENABLE_TESTING)
     endforeach()
     catkin_add_gtest(unit_${layer} ${files})
     target_compile_options(unit_${layer} PRIVATE ${HANDEYE_TEST_COMPILE_OPTIONS})
-    target_link_libraries(unit_${layer} handeye_ata_${layer} GTest::gtest_main)
-    target_compile_definitions(unit_${layer} PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    target_link_libraries(unit_${layer} handeye_ata_${layer} handeye_ata_test_paths GTest::gtest_main)
   endforeach()
   # The projection formula against OpenCV's projectPoints, the stereo extrinsic from a rectification against
   # OpenCV's stereoRectify.
   target_link_libraries(unit_core ${OpenCV_LIBS})
   target_include_directories(unit_core PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_compile_definitions(unit_ros PRIVATE MAKE_TEST_BAG_BIN="$<TARGET_FILE:make_test_bag>")
 
   # Every solver against OpenCV's calibrateHandEye on the same data (OpenCV through the benchmark library).
   catkin_add_gtest(unit_bench test/core/test_solvers_opencv.cpp)
@@ -217,12 +221,7 @@ if(CATKIN_ENABLE_TESTING)
   # The command-line tools, run as the user runs them.
   catkin_add_gtest(tools_test test/core/test_tools.cpp test/detection/test_detection_tools.cpp)
   target_compile_options(tools_test PRIVATE ${HANDEYE_TEST_COMPILE_OPTIONS})
-  target_link_libraries(tools_test handeye_ata_detection handeye_ata_io GTest::gtest_main)
-  target_compile_definitions(tools_test PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    HANDEYE_CALIBRATE_BIN="$<TARGET_FILE:handeye_calibrate>" HANDEYE_SYNTH_BIN="$<TARGET_FILE:handeye_synth>"
-    HANDEYE_TIME_OFFSET_BIN="$<TARGET_FILE:handeye_time_offset>" TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
-    DETECT_TARGET_BIN="$<TARGET_FILE:detect_target>" MAKE_TARGET_BIN="$<TARGET_FILE:make_target>"
-    RENDER_TARGET_BIN="$<TARGET_FILE:render_target>")
+  target_link_libraries(tools_test handeye_ata_detection handeye_ata_io handeye_ata_test_paths GTest::gtest_main)
   add_dependencies(tools_test handeye_calibrate handeye_synth handeye_time_offset detect_target make_target
     render_target)
   # The offline tools under hostile input: mutated samples, settings, command lines, cameras, targets and images,
@@ -245,8 +244,7 @@ if(CATKIN_ENABLE_TESTING)
   # rostests: the nodes under a real master.
   add_rostest_gtest(test_target_detector_node test/ros/target_detector.test test/ros/test_target_detector_node.cpp)
   target_compile_options(test_target_detector_node PRIVATE ${HANDEYE_TEST_COMPILE_OPTIONS})
-  target_link_libraries(test_target_detector_node handeye_ata_ros GTest::gtest)
-  target_compile_definitions(test_target_detector_node PRIVATE PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_link_libraries(test_target_detector_node handeye_ata_ros handeye_ata_test_paths GTest::gtest)
   add_dependencies(test_target_detector_node target_detector)
   foreach(t replay bad_input resume publish hardening time_offset live_vs_bag)
     add_rostest(test/ros/${t}.test DEPENDENCIES handeye_calibrator handeye_publisher handeye_from_bag make_test_bag)

@@ -19,6 +19,15 @@ export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
 ROOT := $(abspath .)
 WS := $(ROOT)/.ws
 JOBS ?= 2
+# ccache (scripts/install_deps.sh installs it) keeps every object compiled: a clean clone, or a change of one file,
+# recompiles only what changed. CCACHE_BASEDIR makes the paths of this checkout relative, so the objects of one clone
+# serve another. CCACHE=0 builds without it. Read when a workspace is first configured (.ws/build is new).
+CCACHE ?= 1
+ifeq ($(CCACHE),1)
+export CMAKE_CXX_COMPILER_LAUNCHER := ccache
+export CMAKE_C_COMPILER_LAUNCHER := ccache
+export CCACHE_BASEDIR := $(ROOT)
+endif
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
 .PHONY: all deps link-src build test test-fast lint-complexity demo demo-auto bench-guided bench bench-mistakes bench-node bench-images bench-detection bench-scale \

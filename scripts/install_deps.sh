@@ -5,7 +5,7 @@ set -eu
 
 PACKAGES=(
   # build tools
-  build-essential cmake catkin python3-catkin-pkg python3-setuptools ros-message-generation ros-message-runtime
+  build-essential ccache cmake catkin python3-catkin-pkg python3-setuptools ros-message-generation ros-message-runtime
   ros-cmake-modules googletest libgtest-dev
   # core libraries
   libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libyaml-cpp-dev

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../common/test_paths.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/core/yaml_util.h"
@@ -18,7 +19,7 @@ using namespace handeye_ata;
 
 namespace {
 std::string readConfig(const std::string& name) {
-  std::ifstream in(std::string(PACKAGE_DIR) + "/config/" + name);
+  std::ifstream in(handeye_ata::test::packageDir() + "/config/" + name);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -116,7 +117,7 @@ TEST(NodeSettings, KeysReachTheirFieldsAndSolverSettingsComeFromTheSolverFile) {
       "camera_right_info_topic: right/camera_info\nstereo_baseline_m: 0.0042\nmode: auto\nmax_gap_s: 0.02\n"
       "still_window_s: 0.3\nauto_min_rotation_deg: 7\nsamples_file: /tmp/s.yaml\nresume: true\n"
       "solver_config: " +
-      std::string(PACKAGE_DIR) +
+      handeye_ata::test::packageDir() +
       "/config/calibration.yaml\n"
       "solver: {method: park, refine: motion, sigmas: {robot_rotation_deg: 0.05}}\n";
   const NodeSettings s = parseNodeSettings(yaml, "test");

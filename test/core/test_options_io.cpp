@@ -5,6 +5,7 @@
 #include <regex>
 #include <set>
 
+#include "../common/test_paths.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/options_io.h"
 
@@ -23,7 +24,7 @@ std::string errorOf(const std::string& text) {
 
 TEST(OptionsFile, ShippedConfigHoldsTheBuiltInDefaults) {
   const CalibrationOptions d;
-  const CalibrationOptions o = loadCalibrationOptions(std::string(PACKAGE_DIR) + "/config/calibration.yaml");
+  const CalibrationOptions o = loadCalibrationOptions(handeye_ata::test::packageDir() + "/config/calibration.yaml");
   EXPECT_EQ(o.method, d.method);
   EXPECT_EQ(o.refine, d.refine);
   EXPECT_EQ(o.stereo, d.stereo);
@@ -207,7 +208,7 @@ TEST(OptionTable, CoversEveryKeyOfTheShippedFileOnceWithAFlag) {
   }
   // ... and the shipped file documents every key of the table: the keys it sets, and under `sigmas: auto` the
   // mapping's keys, shown commented out ("#  robot_rotation_deg: 0.2").
-  const std::string path = std::string(PACKAGE_DIR) + "/config/calibration.yaml";
+  const std::string path = handeye_ata::test::packageDir() + "/config/calibration.yaml";
   const YAML::Node file = YAML::LoadFile(path);
   std::set<std::string> documented;
   for (const auto& kv : file) {

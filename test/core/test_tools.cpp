@@ -10,6 +10,7 @@
 #include <string>
 
 #include "../common/run_command.h"
+#include "../common/test_paths.h"
 #include "../common/wobble.h"
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/core/yaml_util.h"
@@ -23,10 +24,10 @@ namespace {
 
 CommandRun run(const std::string& command) { return test::runCommand(command, true); }
 
-const std::string kCalibrate = HANDEYE_CALIBRATE_BIN;
-const std::string kSynth = HANDEYE_SYNTH_BIN;
-const std::string kTimeOffset = HANDEYE_TIME_OFFSET_BIN;
-const std::string kData = std::string(TEST_DATA_DIR);
+const std::string kCalibrate = handeye_ata::test::toolPath("handeye_calibrate");
+const std::string kSynth = handeye_ata::test::toolPath("handeye_synth");
+const std::string kTimeOffset = handeye_ata::test::toolPath("handeye_time_offset");
+const std::string kData = handeye_ata::test::packageDir() + "/test/data";
 
 std::string tempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("handeye_ata_tools_" + std::to_string(getpid()) + "_" + name))

@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "../common/test_paths.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/detection/camera_model.h"
@@ -18,8 +19,6 @@
 
 namespace handeye_ata {
 namespace test {
-
-inline std::string packageDir() { return PACKAGE_DIR; }
 
 /// The camera of test/data/camera_640x480.yaml: f = 600 px, barrel distortion k1 = -0.2 (the ROS layer reads that
 /// file, test/ros/test_camera_models.cpp checks it gives this camera).

@@ -28,9 +28,9 @@ CommandRun run(const std::string& command) { return runCommand(command, false); 
 
 int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
-const std::string kDetect = DETECT_TARGET_BIN;
-const std::string kMake = MAKE_TARGET_BIN;
-const std::string kRender = RENDER_TARGET_BIN;
+const std::string kDetect = handeye_ata::test::toolPath("detect_target");
+const std::string kMake = handeye_ata::test::toolPath("make_target");
+const std::string kRender = handeye_ata::test::toolPath("render_target");
 const std::string kCamera = packageDir() + "/test/data/camera_640x480.yaml";
 const std::string kChess = packageDir() + "/config/targets/chessboard_9x6_8mm.yaml";
 const std::string kGrid = packageDir() + "/config/targets/apriltag_grid_4x3_12mm.yaml";

@@ -13,6 +13,7 @@
 #include <functional>
 #include <string>
 
+#include "../common/test_paths.h"
 #include "../core/test_util.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/yaml_io.h"
@@ -37,7 +38,8 @@ class BagCollectionTest : public ::testing::Test {
   // Runs make_test_bag with `args`; returns the bag path.
   std::string makeBag(const std::string& args) {
     const std::string bag = (dir_ / "s.bag").string();
-    const std::string cmd = std::string(MAKE_TEST_BAG_BIN) + " --out " + bag + " --truth " + truth() + " " + args;
+    const std::string cmd =
+        handeye_ata::test::toolPath("make_test_bag") + " --out " + bag + " --truth " + truth() + " " + args;
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     return bag;
   }
@@ -165,7 +167,8 @@ TEST_F(BagCollectionTest, ImagesMustMatchTheMonoOrStereoParametersAndAreCounted)
   const std::string bag = makeBag("--poses 3");
   BagImages images;
   images.detector = parseDetectorSettings(
-      YAML::Load("{target_file: " + std::string(PACKAGE_DIR) + "/config/targets/chessboard_9x6_8mm.yaml}"), "test");
+      YAML::Load("{target_file: " + handeye_ata::test::packageDir() + "/config/targets/chessboard_9x6_8mm.yaml}"),
+      "test");
   images.image_topic = "/camera/image_raw";
   images.right_image_topic = "/camera_right/image_raw";
   EXPECT_NE(thrown([&] { collectFromBag(bag, settings_, images); }).find("the parameters are mono"), std::string::npos);

@@ -12,6 +12,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <random>
 
+#include "../common/test_paths.h"
 #include "../core/test_util.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
@@ -21,7 +22,7 @@ using namespace handeye_ata;
 
 namespace {
 
-const std::string kPackage = PACKAGE_DIR;
+const std::string kPackage = handeye_ata::test::packageDir();
 constexpr double kDeg = M_PI / 180.0;
 
 std::string writeFile(const std::string& name, const std::string& text) {

@@ -5,6 +5,7 @@
 // camera_infos of a rectified pair. No master: messages are fed directly.
 #include <gtest/gtest.h>
 
+#include "../common/test_paths.h"
 #include "../core/test_util.h"
 #include "handeye_ata/ros/camera_models.h"
 #include "handeye_ata/ros/conversions.h"
@@ -154,7 +155,7 @@ TEST(SampleCollectorFrames, StereoExtrinsicFromBothCameraInfos) {
   // A rectified pair with a non-identity R: right camera 5 mm to the right, turned 1 deg about y.
   const Eigen::Matrix3d R1 = expSO3(Eigen::Vector3d(0.0, -0.5 * M_PI / 180.0, 0.0));
   const Eigen::Matrix3d R2 = expSO3(Eigen::Vector3d(0.0, 0.5 * M_PI / 180.0, 0.0));
-  sensor_msgs::CameraInfo left = readCameraFile(std::string(PACKAGE_DIR) + "/test/data/camera_640x480.yaml");
+  sensor_msgs::CameraInfo left = readCameraFile(handeye_ata::test::packageDir() + "/test/data/camera_640x480.yaml");
   sensor_msgs::CameraInfo right = left;
   for (int i = 0; i < 9; ++i) {
     left.R[i] = R1(i / 3, i % 3);

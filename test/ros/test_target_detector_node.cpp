@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "../common/test_paths.h"
 #include "handeye_ata/StereoTargetDetection.h"
 #include "handeye_ata/TargetDetection.h"
 #include "handeye_ata/TargetDetectorStatus.h"
@@ -28,7 +29,7 @@ using namespace handeye_ata;
 
 namespace {
 
-const std::string kPackage = PACKAGE_DIR;
+const std::string kPackage = handeye_ata::test::packageDir();
 
 // Every message received on a topic.
 template <typename M>
