@@ -99,8 +99,9 @@ pause_max_translation_mm: 2.0     # mm; ...and this translation (cameras: or wit
 # pause_min_observations 1: each observation a sample of its own).
 time_offset_s: 0.0                # s, or auto: the last estimate (time_offset_file at start-up, then every estimate
                                   # the node makes applies to the observations after it)
-time_offset_file: ""              # where auto reads the last estimate (a result file's time_offset.estimate, e.g.
-                                  # written by handeye_time_offset --output); empty = result_file
+time_offset_file: ""              # where auto reads the estimate at start-up (a result file's time_offset.estimate,
+                                  # e.g. written by handeye_time_offset --output); empty = none: 0 until the node's
+                                  # own estimate, or with resume: true the estimate in this session's result_file
 estimate_time_offset: false       # true: /compute_handeye also estimates the offset from the robot and camera streams
                                   # of the last time_offset_history_s (needs moves in view of the camera) and reports it
                                   # in the result; handeye_from_bag uses the whole bag, and with auto pairs it again

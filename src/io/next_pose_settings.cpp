@@ -1,7 +1,9 @@
 #include "handeye_ata/io/next_pose_settings.h"
 
+#include <algorithm>
 #include <functional>
 #include <map>
+#include <sstream>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
@@ -164,6 +166,18 @@ NextPoseSettings parseNextPoseSettings(const YAML::Node& node, const std::string
   if (s.workspace == WorkspaceKind::File && s.poses_file.empty())
     failField(field + ".poses_file", "required by workspace: file");
   return s;
+}
+
+std::string nextPoseSummary(const NextPoseSettings& settings, size_t file_poses, bool view_checked) {
+  const NextPoseOptions& o = settings.options;
+  const size_t scored =
+      settings.workspace == WorkspaceKind::File ? file_poses : static_cast<size_t>(std::max(0, settings.candidates));
+  std::ostringstream out;
+  out << "next pose from workspace " << toString(settings.workspace) << ", " << scored
+      << (settings.workspace == WorkspaceKind::File ? " candidates read from " + settings.poses_file : " candidates")
+      << ", " << toString(o.criterion) << ", goal " << o.goal_rotation_deg << " deg / " << o.goal_translation_mm
+      << " mm" << (view_checked ? "" : "; no target_file: the view is not checked");
+  return out.str();
 }
 
 }  // namespace handeye_ata

@@ -234,7 +234,7 @@ void applySolverSettings(const std::optional<std::string>& solver_config, const 
 void resolveFilesAndPairing(NodeSettings* o) {
   o->samples_file = sessionPath(o->samples_file, "samples.yaml");
   o->result_file = sessionPath(o->result_file, "result.yaml");
-  o->time_offset_file = o->time_offset_file.empty() ? o->result_file : sessionPath(o->time_offset_file, "");
+  if (!o->time_offset_file.empty()) o->time_offset_file = sessionPath(o->time_offset_file, "");
   o->pairing.stereo = o->stereo();
   o->pairing.record_streams_s = o->estimate_time_offset ? o->time_offset_history_s : 0.0;
 }
@@ -263,19 +263,26 @@ NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& 
   return o;
 }
 
-std::string resolveTimeOffset(NodeSettings* settings) {
+std::string resolveTimeOffset(NodeSettings* settings, bool own_session) {
   if (!settings->time_offset_auto) return "";
-  const std::string& file = settings->time_offset_file;
   settings->pairing.time_offset_s = 0.0;
   const std::string zero = "; time offset 0 until an estimate is made";
-  if (!std::filesystem::exists(file)) return "time_offset_s auto: no estimate yet (" + file + " does not exist)" + zero;
+  const bool named = !settings->time_offset_file.empty();
+  if (!named && !own_session) {
+    return "time_offset_s auto: no estimate yet (no time_offset_file named; a result file of another session is not "
+           "read)" +
+           zero;
+  }
+  const std::string& file = named ? settings->time_offset_file : settings->result_file;
+  const std::string which = file + (named ? " (time_offset_file)" : " (this session's result_file: resume)");
+  if (!std::filesystem::exists(file)) return "time_offset_s auto: no estimate yet (" + which + " does not exist)" + zero;
   try {
     const ResultFile r = loadResult(file);
-    if (!r.time_offset_s) return "time_offset_s auto: " + file + " holds no time offset estimate" + zero;
+    if (!r.time_offset_s) return "time_offset_s auto: " + which + " holds no time offset estimate" + zero;
     settings->pairing.time_offset_s = *r.time_offset_s;
     return "time_offset_s auto: " + formatFixed(*r.time_offset_s * 1000.0, 2) + " ms" +
            (r.time_offset_sigma_s ? " +- " + formatFixed(*r.time_offset_sigma_s * 1000.0, 2) + " ms" : "") +
-           ", the estimate in " + file;
+           ", the estimate in " + which;
   } catch (const HandEyeError& e) {
     return std::string("time_offset_s auto: ") + e.what() + zero;
   }

@@ -120,7 +120,7 @@ void CalibratorNode::openSamplesFile() {
 }
 
 void CalibratorNode::applyTimeOffset() {
-  const std::string offset_note = resolveTimeOffset(&settings_);
+  const std::string offset_note = resolveTimeOffset(&settings_, settings_.resume);
   if (!offset_note.empty()) {
     collector_.pairer().setTimeOffset(settings_.pairing.time_offset_s);
     ROS_INFO_STREAM("handeye_calibrator: " << offset_note);

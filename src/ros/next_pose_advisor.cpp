@@ -34,6 +34,13 @@ NextPoseAdvisor::NextPoseAdvisor(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   if (!n.camera_file.empty()) state_.left = cameraFromFile(n.camera_file);
   if (!n.camera_right_file.empty()) state_.right = cameraFromFile(n.camera_right_file);
   state_.taught = n.taught_points;
+  if (n.workspace == WorkspaceKind::File) {
+    try {
+      file_candidates_ = loadCandidatesFile(n.poses_file);
+    } catch (const HandEyeError& e) {
+      ROS_ERROR_STREAM("handeye_calibrator: next pose: " << e.what());
+    }
+  }
 
   ros::NodeHandle qnh(nh_), qpnh(pnh_);
   qnh.setCallbackQueue(&queue_);
@@ -55,10 +62,8 @@ NextPoseAdvisor::NextPoseAdvisor(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   timer_ = qnh.createWallTimer(ros::WallDuration(0.2), &NextPoseAdvisor::onTimer, this);
   spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
   spinner_->start();
-  ROS_INFO_STREAM("handeye_calibrator: next pose from workspace "
-                  << toString(n.workspace) << ", " << n.candidates << " candidates, " << toString(n.options.criterion)
-                  << ", goal " << n.options.goal_rotation_deg << " deg / " << n.options.goal_translation_mm << " mm"
-                  << (outline_ ? "" : "; no target_file: the view is not checked"));
+  ROS_INFO_STREAM("handeye_calibrator: " << nextPoseSummary(n, file_candidates_ ? file_candidates_->size() : 0,
+                                                            outline_.has_value()));
 }
 
 NextPoseAdvisor::~NextPoseAdvisor() {
@@ -136,7 +141,7 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
                                             n.candidates, n.look_at_max_tilt_deg, n.look_at_max_roll_deg, rng);
         break;
       case WorkspaceKind::File:
-        candidates = loadCandidatesFile(n.poses_file);
+        candidates = file_candidates_ ? *file_candidates_ : loadCandidatesFile(n.poses_file);
         break;
       case WorkspaceKind::None:
         return std::nullopt;

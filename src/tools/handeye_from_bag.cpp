@@ -58,9 +58,10 @@ constexpr const char* kUsage =
 constexpr const char* kEpilogue =
     "The mode is always auto (a bag has no service calls). Topic names are matched as\n"
     "global names. Solver settings: the solver_config and solver keys of the parameters.\n"
-    "Time offset: time_offset_s (a number, or auto: the estimate in time_offset_file) shifts the camera\n"
-    "stamps; estimate_time_offset=true estimates it from the whole bag's streams and reports it in the\n"
-    "result, and with time_offset_s=auto pairs the bag again at the estimate.\n"
+    "Time offset: time_offset_s (a number, or auto) shifts the camera stamps; auto starts from the\n"
+    "estimate in time_offset_file when one is named (else from 0; no other result file is read), and\n"
+    "estimate_time_offset=true estimates it from the whole bag's streams, reports it in the result and,\n"
+    "with auto, pairs the bag again at that estimate. The output says where the offset came from.\n"
     "With --images the target_detector node's code runs on the bag's images (and camera_info, or\n"
     "the camera files of --detector-params), with its stereo pairing, and its detections are\n"
     "paired as the node's ~detection messages would be (pose, covariance, corners, camera model).\n";
@@ -105,7 +106,7 @@ NodeSettings readSettings(const Arguments& a) {
   }
   for (const auto& s : a.assignments) settings = parseNodeSettings(keyValueToYaml(s), "--set " + s, settings);
   settings.pairing.mode = CaptureMode::Auto;
-  const std::string auto_offset = resolveTimeOffset(&settings);
+  const std::string auto_offset = resolveTimeOffset(&settings, false);
   if (!auto_offset.empty()) std::printf("%s\n", auto_offset.c_str());
   // The estimate reads the whole bag's streams.
   if (settings.estimate_time_offset) settings.pairing.record_streams_s = std::numeric_limits<double>::infinity();

@@ -9,6 +9,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/synthetic.h"
+#include "handeye_ata/core/workspace.h"
 #include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/io/node_settings.h"
 #include "handeye_ata/io/yaml_io.h"
@@ -201,9 +202,9 @@ TEST(NodeSettings, TimeOffsetIsANumberOrAutoAndAutoReadsTheLastEstimate) {
   EXPECT_FALSE(defaults.time_offset_auto);
   EXPECT_FALSE(defaults.estimate_time_offset);
   EXPECT_EQ(defaults.pairing.record_streams_s, 0.0);  // nothing recorded unless an estimate is wanted
-  EXPECT_EQ(defaults.time_offset_file, defaults.result_file);
+  EXPECT_EQ(defaults.time_offset_file, "");  // none named
   NodeSettings copy = defaults;
-  EXPECT_EQ(resolveTimeOffset(&copy), "");  // not auto: nothing to resolve
+  EXPECT_EQ(resolveTimeOffset(&copy, false), "");  // not auto: nothing to resolve
 
   const NodeSettings fixed = parseNodeSettings(
       "time_offset_s: 0.045\nestimate_time_offset: true\ntime_offset_history_s: 30\ntime_offset_max_s: 0.2", "p.yaml");
@@ -236,23 +237,95 @@ TEST(NodeSettings, TimeOffsetIsANumberOrAutoAndAutoReadsTheLastEstimate) {
   NodeSettings s = parseNodeSettings("time_offset_s: auto\ntime_offset_file: " + file, "p.yaml");
   EXPECT_TRUE(s.time_offset_auto);
   s.pairing.time_offset_s = 1.0;
-  EXPECT_NE(resolveTimeOffset(&s).find("no estimate yet"), std::string::npos);
+  EXPECT_NE(resolveTimeOffset(&s, false).find("no estimate yet"), std::string::npos);
   EXPECT_EQ(s.pairing.time_offset_s, 0.0);
   CalibrationResult r = calibrate(generateSynthetic(SyntheticOptions()).samples, CalibrationOptions());
   saveResult(file, r);
-  EXPECT_NE(resolveTimeOffset(&s).find("holds no time offset estimate"), std::string::npos);
+  EXPECT_NE(resolveTimeOffset(&s, false).find("holds no time offset estimate"), std::string::npos);
   EXPECT_EQ(s.pairing.time_offset_s, 0.0);
   TimeOffsetEstimate e;
   e.offset_s = 0.0612;
   e.sigma_s = 0.0003;
   r.time_offset = TimeOffsetReport{0.0, e};
   saveResult(file, r);
-  const std::string note = resolveTimeOffset(&s);
+  const std::string note = resolveTimeOffset(&s, false);
   EXPECT_NEAR(s.pairing.time_offset_s, 0.0612, 1e-12);
   EXPECT_NE(note.find("61.20 ms +- 0.30 ms"), std::string::npos) << note;
+  EXPECT_NE(note.find("the estimate in " + file + " (time_offset_file)"), std::string::npos) << note;
   writeFileAtomically(file, "not: [a result");
-  EXPECT_NE(resolveTimeOffset(&s).find("time offset 0 until an estimate is made"), std::string::npos);
+  EXPECT_NE(resolveTimeOffset(&s, false).find("time offset 0 until an estimate is made"), std::string::npos);
   EXPECT_EQ(s.pairing.time_offset_s, 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(NodeSettings, AutoTimeOffsetNeverComesFromAnotherSessionsLeftoverResult) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("handeye_offset_source_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  // A result with an estimate where the default result_file of an unrelated, earlier session would be.
+  const std::string leftover = (dir / "result.yaml").string();
+  CalibrationResult r = calibrate(generateSynthetic(SyntheticOptions()).samples, CalibrationOptions());
+  TimeOffsetEstimate e;
+  e.offset_s = 0.0441;
+  e.sigma_s = 0.0002;
+  r.time_offset = TimeOffsetReport{0.0, e};
+  saveResult(leftover, r);
+  const NodeSettings s = parseNodeSettings("time_offset_s: auto\nresult_file: " + leftover, "p.yaml");
+
+  // handeye_from_bag, or a node starting a new session: the leftover result is not read.
+  NodeSettings fresh = s;
+  fresh.pairing.time_offset_s = 1.0;
+  const std::string note = resolveTimeOffset(&fresh, false);
+  EXPECT_EQ(fresh.pairing.time_offset_s, 0.0) << note;
+  EXPECT_NE(note.find("no time_offset_file named"), std::string::npos) << note;
+  EXPECT_EQ(note.find(leftover), std::string::npos) << note;
+  // The node resuming its own session: its own result_file, and the line says so.
+  NodeSettings resumed = s;
+  const std::string own = resolveTimeOffset(&resumed, true);
+  EXPECT_NEAR(resumed.pairing.time_offset_s, 0.0441, 1e-12);
+  EXPECT_NE(own.find("the estimate in " + leftover + " (this session's result_file: resume)"), std::string::npos)
+      << own;
+  // A file the user names: that one, whatever result_file holds.
+  e.offset_s = -0.0123;
+  r.time_offset = TimeOffsetReport{0.0, e};
+  const std::string named_file = (dir / "named.yaml").string();
+  saveResult(named_file, r);
+  NodeSettings named = parseNodeSettings("time_offset_file: " + named_file, "p.yaml", s);
+  const std::string from_named = resolveTimeOffset(&named, false);
+  EXPECT_NEAR(named.pairing.time_offset_s, -0.0123, 1e-12);
+  EXPECT_NE(from_named.find(named_file + " (time_offset_file)"), std::string::npos) << from_named;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(NodeSettings, TheNextPoseLogCountsThePosesReadFromTheWorkspaceFile) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("handeye_workspace_count_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "poses.yaml").string();
+  {
+    std::ofstream f(path);
+    f << "poses:\n";
+    for (int i = 0; i < 500; ++i) {
+      f << "  - {translation: [" << 0.001 * i << ", 0, 0.1], rotation: [0, 0, 0, 1]}\n";
+    }
+  }
+  // The candidates key (1000 by default) is what the rcm and box workspaces draw; a file has what it holds.
+  const NodeSettings s = parseNodeSettings("next_pose: {workspace: file, poses_file: " + path + "}", "p.yaml");
+  ASSERT_EQ(s.next_pose.candidates, 1000);
+  const size_t read = loadCandidatesFile(s.next_pose.poses_file).size();
+  ASSERT_EQ(read, 500u);
+  const std::string line = nextPoseSummary(s.next_pose, read, true);
+  EXPECT_NE(line.find("workspace file, 500 candidates read from " + path), std::string::npos) << line;
+  EXPECT_EQ(line.find("1000"), std::string::npos) << line;
+  EXPECT_EQ(line.find("view is not checked"), std::string::npos) << line;
+  const NodeSettings rcm = parseNodeSettings(
+      readConfig("demo_auto.yaml"), "demo_auto.yaml",
+      parseNodeSettings(readConfig("handeye_calibrator.yaml"), "handeye_calibrator.yaml"));
+  const std::string drawn = nextPoseSummary(rcm.next_pose, 0, false);
+  EXPECT_NE(drawn.find("workspace rcm, " + std::to_string(rcm.next_pose.candidates) + " candidates,"),
+            std::string::npos)
+      << drawn;
+  EXPECT_NE(drawn.find("view is not checked"), std::string::npos) << drawn;
   std::filesystem::remove_all(dir);
 }
 

@@ -127,6 +127,39 @@ TEST(Workspace, CandidatesFileNamesTheBadEntry) {
   std::remove(path.c_str());
 }
 
+// The example of docs/file_formats.md is a file the reader takes, with the values it shows.
+TEST(Workspace, TheDocumentedFileFormatIsWhatTheReaderReads) {
+  std::ifstream doc(std::string(PACKAGE_DIR) + "/docs/file_formats.md");
+  ASSERT_TRUE(doc.good());
+  std::string line, example;
+  bool in_section = false, in_block = false;
+  while (std::getline(doc, line)) {
+    if (line.rfind("## ", 0) == 0) in_section = line.find("Workspace file") != std::string::npos;
+    if (!in_section) continue;
+    if (line.rfind("```", 0) == 0) {
+      if (in_block) break;
+      in_block = line == "```yaml";
+      continue;
+    }
+    if (in_block) example += line + "\n";
+  }
+  ASSERT_FALSE(example.empty()) << "no yaml example under the Workspace file heading";
+  const std::string path = ::testing::TempDir() + "/documented_workspace.yaml";
+  {
+    std::ofstream f(path);
+    f << example;
+  }
+  const auto c = loadCandidatesFile(path);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_NEAR(c[0].base_T_effector.translation().x(), 0.412, 1e-12);
+  // [qx, qy, qz, qw]: 90 deg about y.
+  EXPECT_NEAR(Eigen::AngleAxisd(c[0].base_T_effector.linear()).angle(), M_PI / 2, 1e-6);
+  EXPECT_NEAR((c[0].base_T_effector.linear() * Eigen::Vector3d::UnitZ()).x(), 1.0, 1e-6);
+  EXPECT_EQ(c[0].joints, (std::vector<double>{0.10, -0.05, 0.080, 0.30}));
+  EXPECT_TRUE(c[1].joints.empty());
+  std::remove(path.c_str());
+}
+
 TEST(Workspace, MovesAreSplitIntoStepsWithinTheLimit) {
   const auto w = splitMove({0.0, 0.0, 0.05}, {0.25, -0.05, 0.05}, {0.1, 0.1, 0.001});
   ASSERT_EQ(w.size(), 3u);  // 0.25 in steps of at most 0.1

@@ -43,4 +43,9 @@ struct NextPoseSettings {
 NextPoseSettings parseNextPoseSettings(const YAML::Node& node, const std::string& field,
                                        const NextPoseSettings& base = NextPoseSettings());
 
+/// The line the calibrator logs when next_pose is on: the workspace, the candidates a suggestion scores (for a file,
+/// `file_poses`, the poses read from it, not the `candidates` key, which only the rcm and box workspaces draw), the
+/// criterion and the goal; `view_checked` false adds that the target's view is not checked.
+std::string nextPoseSummary(const NextPoseSettings& settings, size_t file_poses, bool view_checked);
+
 }  // namespace handeye_ata

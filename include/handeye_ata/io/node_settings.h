@@ -37,10 +37,11 @@ struct NodeSettings {
                                         // true = brought into the camera frame through TF at its stamp
 
   PairingOptions pairing;
-  // The camera-robot time offset (core/time_offset.h): pairing.time_offset_s, or `auto`, the last estimate, from
-  // time_offset_file (resolveTimeOffset) and then from every estimate the node makes.
+  // The camera-robot time offset (core/time_offset.h): pairing.time_offset_s, or `auto`, the last estimate: at
+  // start-up the one in the file the user names (time_offset_file) or, resuming its own session, the node's own
+  // result_file (resolveTimeOffset); then every estimate the node (or handeye_from_bag, of its bag) makes.
   bool time_offset_auto = false;
-  std::string time_offset_file;         // resolved; empty in the file = result_file
+  std::string time_offset_file;         // resolved; empty = none named
   bool estimate_time_offset = false;    // estimate it from the streams (node: on /compute_handeye; bag: the bag)
   double time_offset_history_s = 60.0;  // the node keeps this many seconds of both streams for it
   TimeOffsetOptions time_offset;        // max_offset_s = the time_offset_max_s key
@@ -67,9 +68,11 @@ struct NodeSettings {
 NodeSettings parseNodeSettings(const std::string& yaml_text, const std::string& source,
                                const NodeSettings& base = NodeSettings());
 
-/// time_offset_s: auto: sets settings->pairing.time_offset_s to the estimate in time_offset_file (0 when it has none
-/// or cannot be read) and returns a line saying where the offset came from; "" when the offset is not auto.
-std::string resolveTimeOffset(NodeSettings* settings);
+/// time_offset_s: auto at start-up: sets settings->pairing.time_offset_s to the estimate in time_offset_file when the
+/// user named one; else, when `own_session` (the node resuming its own session, resume: true), to the estimate in its
+/// result_file; else to 0: a result file another session left behind is never read. 0 too when the file has no
+/// estimate or cannot be read. Returns a line saying where the offset came from; "" when the offset is not auto.
+std::string resolveTimeOffset(NodeSettings* settings, bool own_session);
 
 /// Parses "key=value" (the value as YAML) into a one-key mapping for parseNodeSettings.
 std::string keyValueToYaml(const std::string& assignment);

@@ -72,6 +72,8 @@ class NextPoseAdvisor {
   NodeSettings settings_;
   PoseSource current_pose_;
   std::optional<TargetOutline> outline_;
+  // workspace file: its poses, read once at start-up (read again on each suggestion while that failed).
+  std::optional<std::vector<Candidate>> file_candidates_;
 
   mutable std::mutex mutex_;  // guards the members below
   State state_;
