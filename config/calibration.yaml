@@ -39,6 +39,13 @@ never_worse_min_samples: 6  # these checks are skipped with fewer samples (their
 stereo_check_threshold: 5.0 # a given stereo extrinsic further than this many expected sigmas (unitless) from
                             # the one the samples imply is reported as wrong
 
+revisits:                   # samples taken again at one pose (within the robot's repeatability) repeat much of its error
+  correlation: 0.8          # 0..1; the share of a sample's error variance a revisit repeats (the arm's kinematic error
+                            # there, the camera's view-dependent bias); the pose refinement's covariance is widened to
+                            # what its equal weighting gives under it (0 = visits independent, the covariance as is)
+  repeat_rotation_deg: 0.5  # deg; samples closer than this rotation and this translation are one pose
+  repeat_translation_mm: 0.5  # mm
+
 accuracy_goal:              # what the verdict calls good: the predicted 1-sigma (largest axis) of the hand-eye transform
   rotation_deg: 0.5         # deg; good at or below it, fair up to three times it, poor beyond (the motions say why)
   translation_mm: 2.0       # mm; the same for the translation

@@ -12,6 +12,7 @@
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/text.h"
 #include "handeye_ata/pipeline/fit.h"
+#include "handeye_ata/pipeline/next_pose.h"
 
 namespace handeye_ata {
 
@@ -803,6 +804,31 @@ void noiseWarnings(Job* job) {
   }
 }
 
+// Poses visited more than once (RevisitOptions): the pose refinement's covariance widened by what the revisit model
+// adds to it, the sandwich of the independent weighting (both linearised at the result, so that the refinement's own
+// covariance, which agrees with the model's to a few per cent, keeps its exact value when no pose is revisited).
+void revisitUncertainty(Job* job) {
+  CalibrationResult& result = job->result;
+  const RevisitOptions& o = job->options.revisits;
+  if (!result.uncertainty || result.refine != Refinement::Pose || !(o.correlation > 0.0)) return;
+  try {
+    NextPoseOptions model_options;
+    model_options.revisit_correlation = o.correlation;
+    model_options.repeat_rotation_deg = o.repeat_rotation_deg;
+    model_options.repeat_translation_mm = o.repeat_translation_mm;
+    const InformationModel model(designStateFromResult(job->set, result), model_options);
+    const int used = static_cast<int>(model.state().samples.size());
+    if (model.distinctPoses() == used) return;
+    const Matrix6d widening = model.equalWeightCovariance() - model.independentCovariance();
+    result.uncertainty = makeUncertainty(result.uncertainty->covariance + widening, result.uncertainty->reduced_chi2);
+    result.noise.notes.push_back(std::to_string(used) + " samples at " + std::to_string(model.distinctPoses()) +
+                                 " distinct poses: the covariance counts a revisit as repeating " +
+                                 formatFixed(100.0 * o.correlation, 0) + " % of its pose's error (revisits)");
+  } catch (const HandEyeError& e) {
+    job->warnings.push_back(std::string("revisits: the covariance is the refinement's as it is: ") + e.what());
+  }
+}
+
 // Setup mistakes (diagnosis.h): reported, with the verdict and the first warning saying so; the result stays the
 // reading as given.
 void diagnose(Job* job) {
@@ -831,6 +857,7 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   chooseInseparableSplits(&job);
   takeFit(&job);
   fillResiduals(&job);
+  revisitUncertainty(&job);
   crossValidateResult(&job);
   noiseWarnings(&job);
   CalibrationResult& result = job.result;

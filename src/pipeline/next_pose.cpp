@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "handeye_ata/core/error.h"
@@ -57,7 +58,48 @@ void checkPositive(double value, const std::string& name) {
   if (!(value > 0.0) || !std::isfinite(value)) throw HandEyeError("next pose: " + name + " must be a positive number");
 }
 
+// The squared distance of two poses in units of the repeatability (rotation and translation summed).
+double repeatDistance2(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double rotation_deg,
+                       double translation_mm) {
+  const double r = logSO3(a.linear().transpose() * b.linear()).norm() / (rotation_deg * kDegToRad);
+  const double t = (a.translation() - b.translation()).norm() * 1000.0 / translation_mm;
+  return r * r + t * t;
+}
+
+bool withinRepeatability(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double rotation_deg,
+                         double translation_mm) {
+  return logSO3(a.linear().transpose() * b.linear()).norm() <= rotation_deg * kDegToRad &&
+         (a.translation() - b.translation()).norm() * 1000.0 <= translation_mm;
+}
+
+// What the m visits of one pose are worth in units of one visit: 1 / (rho + (1 - rho) / m); 0 for m = 0.
+double visitsWorth(int m, double rho) { return m > 0 ? 1.0 / (rho + (1.0 - rho) / m) : 0.0; }
+
 }  // namespace
+
+std::vector<std::vector<int>> groupRevisits(const std::vector<Eigen::Isometry3d>& base_T_effector,
+                                            double repeat_rotation_deg, double repeat_translation_mm) {
+  std::vector<std::vector<int>> groups;
+  for (size_t i = 0; i < base_T_effector.size(); ++i) {
+    bool joined = false;
+    for (auto& g : groups) {
+      if (withinRepeatability(base_T_effector[static_cast<size_t>(g.front())], base_T_effector[i], repeat_rotation_deg,
+                              repeat_translation_mm)) {
+        g.push_back(static_cast<int>(i));
+        joined = true;
+        break;
+      }
+    }
+    if (!joined) groups.push_back({static_cast<int>(i)});
+  }
+  return groups;
+}
+
+int distinctPoses(const std::vector<Sample>& samples, double repeat_rotation_deg, double repeat_translation_mm) {
+  std::vector<Eigen::Isometry3d> poses;
+  for (const Sample& s : samples) poses.push_back(s.base_T_effector);
+  return static_cast<int>(groupRevisits(poses, repeat_rotation_deg, repeat_translation_mm).size());
+}
 
 DesignState designStateFromResult(const SampleSet& set, const CalibrationResult& result) {
   DesignState s;
@@ -128,6 +170,11 @@ InformationModel::InformationModel(DesignState state, const NextPoseOptions& opt
   checkPositive(options_.prior_rotation_deg, "prior_rotation_deg");
   checkPositive(options_.prior_translation_mm, "prior_translation_mm");
   checkPositive(state_.scale, "the covariance scale");
+  checkPositive(options_.repeat_rotation_deg, "repeat_rotation_deg");
+  checkPositive(options_.repeat_translation_mm, "repeat_translation_mm");
+  if (!(options_.revisit_correlation >= 0.0 && options_.revisit_correlation <= 1.0)) {
+    throw HandEyeError("next pose: revisit_correlation must be within 0..1");
+  }
   for (int g = 0; g < kNoiseGroups; ++g) {
     const NoiseGroup group = static_cast<NoiseGroup>(g);
     if (group == NoiseGroup::Pixel) continue;  // no corner terms here
@@ -143,10 +190,9 @@ InformationModel::InformationModel(DesignState state, const NextPoseOptions& opt
   if (left) mean_camera_covariance_ = Matrix6d(left_sum / left);
   if (right) mean_camera_right_covariance_ = Matrix6d(right_sum / right);
   shared_ = state_.left_T_right ? 18 : 12;
-  information_ = Eigen::MatrixXd::Zero(shared_, shared_);
-  for (const Sample& sample : state_.samples) information_ += information(sample);
+  priors_ = Eigen::MatrixXd::Zero(shared_, shared_);
   if (!state_.from_result) {
-    information_.topLeftCorner<6, 6>() +=
+    priors_.topLeftCorner<6, 6>() +=
         poseInformation(options_.prior_rotation_deg * kDegToRad, options_.prior_translation_mm * 1e-3);
   }
   if (state_.left_T_right && state_.extrinsic_prior) {
@@ -154,10 +200,38 @@ InformationModel::InformationModel(DesignState state, const NextPoseOptions& opt
         *state_.left_T_right, whitening(NoiseGroup::StereoRotation, NoiseGroup::StereoTranslation)));
     std::vector<Matrix6d> J;
     tangentJacobians(*prior, {ceres_pose::toBlock(*state_.left_T_right)}, &J);
-    information_.block<6, 6>(12, 12) += J[0].transpose() * J[0];
+    priors_.block<6, 6>(12, 12) += J[0].transpose() * J[0];
   }
   // What nothing constrains yet stays invertible: 10 rad and 10 m on every shared unknown, far beyond any sample.
-  information_.diagonal().array() += 1e-2;
+  priors_.diagonal().array() += 1e-2;
+  std::vector<Eigen::Isometry3d> poses;
+  for (const Sample& sample : state_.samples) poses.push_back(sample.base_T_effector);
+  groups_ = groupRevisits(poses, options_.repeat_rotation_deg, options_.repeat_translation_mm);
+  information_ = priors_;
+  for (const std::vector<int>& g : groups_) {
+    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(shared_, shared_);
+    for (const int i : g) sum += information(state_.samples[static_cast<size_t>(i)]);
+    const int m = static_cast<int>(g.size());
+    information_ += sum * (visitsWorth(m, options_.revisit_correlation) / m);
+    group_information_.push_back(std::move(sum));
+  }
+}
+
+Matrix6d InformationModel::independentCovariance() const {
+  Eigen::MatrixXd A = priors_;
+  for (const Eigen::MatrixXd& g : group_information_) A += g;
+  return handEyeCovariance(A);
+}
+
+Matrix6d InformationModel::equalWeightCovariance() const {
+  Eigen::MatrixXd A = priors_, B = priors_;
+  for (size_t k = 0; k < groups_.size(); ++k) {
+    const double m = static_cast<double>(groups_[k].size());
+    A += group_information_[k];
+    B += group_information_[k] * (1.0 + options_.revisit_correlation * (m - 1.0));
+  }
+  const Eigen::MatrixXd A_inverse = A.ldlt().solve(Eigen::MatrixXd::Identity(shared_, shared_));
+  return state_.scale * Matrix6d((A_inverse * B * A_inverse).topLeftCorner<6, 6>());
 }
 
 Eigen::Isometry3d InformationModel::predictedCameraTTarget(const Eigen::Isometry3d& base_T_effector, bool right) const {
@@ -230,6 +304,27 @@ Eigen::MatrixXd InformationModel::sampleInformation(const Eigen::Isometry3d& bas
     sample.camera_right_covariance = mean_camera_right_covariance_;
   }
   return information(sample);
+}
+
+double InformationModel::revisitWeight(const Eigen::Isometry3d& base_T_effector) const {
+  const NextPoseOptions& o = options_;
+  // The nearest taken pose (its first sample), in units of the repeatability.
+  int nearest = -1;
+  double d2 = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < groups_.size(); ++k) {
+    const Eigen::Isometry3d& pose = state_.samples[static_cast<size_t>(groups_[k].front())].base_T_effector;
+    const double d = repeatDistance2(pose, base_T_effector, o.repeat_rotation_deg, o.repeat_translation_mm);
+    if (d < d2) d2 = d, nearest = static_cast<int>(k);
+  }
+  if (nearest < 0) return 1.0;
+  const int m = static_cast<int>(groups_[static_cast<size_t>(nearest)].size());
+  const double revisit = visitsWorth(m + 1, o.revisit_correlation) - visitsWorth(m, o.revisit_correlation);
+  const double s = std::exp(-0.5 * d2);
+  return s * revisit + (1.0 - s);
+}
+
+Eigen::MatrixXd InformationModel::candidateInformation(const Eigen::Isometry3d& base_T_effector) const {
+  return sampleInformation(base_T_effector) * revisitWeight(base_T_effector);
 }
 
 Matrix6d InformationModel::handEyeCovariance(const Eigen::MatrixXd& information) const {
@@ -333,7 +428,7 @@ Suggestion suggestNextPose(const InformationModel& model, const std::vector<Cand
     if (view && !inView(model, hypotheses, candidates[i].base_T_effector, *view)) continue;
     ++best.in_view;
     const Matrix6d C =
-        model.handEyeCovariance(model.information() + model.sampleInformation(candidates[i].base_T_effector));
+        model.handEyeCovariance(model.information() + model.candidateInformation(candidates[i].base_T_effector));
     const double sigma = model.equivalentSigma(C);
     if (best.index < 0 || sigma < best_sigma) {
       best.index = static_cast<int>(i);
@@ -354,6 +449,12 @@ Suggestion suggestNextPose(const InformationModel& model, const std::vector<Cand
         ": widen the workspace or check the target" + (hypotheses.size() > 1 ? " and the prior" : ""));
   }
   best.candidate = candidates[static_cast<size_t>(best.index)];
+  best.distinct_poses = model.distinctPoses();
+  best.revisit_weight = model.revisitWeight(best.candidate.base_T_effector);
+  for (const Sample& sample : model.state().samples) {
+    best.revisit = best.revisit || withinRepeatability(sample.base_T_effector, best.candidate.base_T_effector,
+                                                       o.repeat_rotation_deg, o.repeat_translation_mm);
+  }
   best.equivalent_sigma_after = best_sigma;
   sigmas(best.covariance_after, &best.sigma_rotation_deg_after, &best.sigma_translation_mm_after);
   best.gain = best.equivalent_sigma_now > 0.0 ? 1.0 - best_sigma / best.equivalent_sigma_now : 0.0;

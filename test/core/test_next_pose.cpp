@@ -148,6 +148,100 @@ TEST(NextPose, PrefersTheRotationAxisTheSamplesLack) {
   EXPECT_LE(s.sigma_rotation_deg_now.maxCoeff(), 10.0 + 1e-9);
 }
 
+// A revisit of a sampled pose repeats the share revisit_correlation of its error: the information of a set with a pose
+// taken twice, the gain the advisor gives a revisit against a new pose, and the count of distinct poses.
+TEST(NextPose, ARevisitIsWorthWhatTheRevisitModelSays) {
+  const SyntheticData d = generateSynthetic(noisy(true, 8, 11));
+  CalibrationOptions fixed = poseRefinement();
+  fixed.refinement.noise.mode = SigmaMode::Fixed;
+  const CalibrationResult r = calibrate(d.samples, fixed);
+  DesignState state = designStateFromResult(d.samples, r);
+  state.scale = 1.0;
+  const Eigen::Isometry3d taken = d.samples.samples[2].base_T_effector;
+  // A pose rotated well beyond the repeatability from every sample.
+  const Eigen::Isometry3d fresh = d.samples.samples[5].base_T_effector *
+                                  makePose(Eigen::Vector3d(0.15, -0.1, 0.05), Eigen::Vector3d(0.004, 0.0, -0.003));
+  // The same set with sample 2 taken again (a second visit of its pose).
+  DesignState twice = state;
+  twice.samples.push_back(state.samples[2]);
+  EXPECT_EQ(distinctPoses(twice.samples, 0.5, 0.5), 8);
+  EXPECT_EQ(static_cast<int>(twice.samples.size()), 9);
+  auto trace = [](const Matrix6d& C) { return C.trace(); };
+  for (const double rho : {0.0, 0.8, 1.0}) {
+    NextPoseOptions o;
+    o.revisit_correlation = rho;
+    const InformationModel model(state, o), with_revisit(twice, o);
+    EXPECT_EQ(with_revisit.distinctPoses(), 8);
+    // What the model predicts for the revisit is what the set with the revisit has.
+    const Matrix6d predicted = model.handEyeCovariance(model.information() + model.candidateInformation(taken));
+    // (the camera poses of the candidate are predicted from the estimate, those of the revisit measured)
+    expectSigmasNear(predicted, with_revisit.handEyeCovariance(with_revisit.information()), 0.02);
+    // 1 / (rho + (1 - rho) / 2) - 1: 1 independent, 0.11 at 0.8, 0 when a revisit repeats the error.
+    EXPECT_NEAR(model.revisitWeight(taken), 1.0 / (rho + (1.0 - rho) / 2.0) - 1.0, 1e-9);
+    EXPECT_NEAR(model.revisitWeight(fresh), 1.0, 1e-6);
+    const double now = trace(model.handEyeCovariance(model.information()));
+    const double gain_revisit = 1.0 - predicted.trace() / now;
+    const double gain_fresh =
+        1.0 - trace(model.handEyeCovariance(model.information() + model.candidateInformation(fresh))) / now;
+    if (rho == 1.0) EXPECT_NEAR(gain_revisit, 0.0, 1e-9);
+    if (rho > 0.0) EXPECT_LT(gain_revisit, 0.5 * gain_fresh) << "rho " << rho;
+    // A candidate near a taken pose (half the repeatability away) is worth between a revisit and a new pose.
+    const Eigen::Isometry3d near = taken * makePose(Eigen::Vector3d(0.25 * kDegToRad, 0, 0), Eigen::Vector3d::Zero());
+    if (rho > 0.0) {
+      EXPECT_GT(model.revisitWeight(near), model.revisitWeight(taken));
+      EXPECT_LT(model.revisitWeight(near), 1.0);
+    }
+  }
+  // The advisor picks the new pose over the revisit, and says when its best is a revisit.
+  const InformationModel model(state, NextPoseOptions());
+  std::vector<Candidate> candidates(2);
+  candidates[0].base_T_effector = taken;
+  candidates[1].base_T_effector = fresh;
+  const Suggestion best = suggestNextPose(model, candidates, std::nullopt);
+  EXPECT_EQ(best.index, 1);
+  EXPECT_FALSE(best.revisit);
+  EXPECT_EQ(best.distinct_poses, 8);
+  candidates.pop_back();
+  const Suggestion only = suggestNextPose(model, candidates, std::nullopt);
+  EXPECT_TRUE(only.revisit);
+  EXPECT_LT(only.revisit_weight, 0.2);
+  EXPECT_LT(only.gain, best.gain);
+  NextPoseOptions bad;
+  bad.revisit_correlation = 1.5;
+  EXPECT_THROW(InformationModel(state, bad), HandEyeError);
+}
+
+// The reported covariance under the same model: every pose visited twice with the same errors (a revisit that repeats
+// it all) is no more certain than one visit each; with independent visits (correlation 0) it is sqrt(2) more.
+TEST(NextPose, TheReportedCovarianceCountsARevisitAsTheModelDoes) {
+  const SyntheticData d = generateSynthetic(noisy(false, 8, 13));
+  SampleSet twice = d.samples;
+  for (const Sample& sample : d.samples.samples) {
+    Sample again = sample;
+    again.stamp += 1000.0;
+    twice.samples.push_back(again);
+  }
+  CalibrationOptions o = poseRefinement();
+  o.refine = Refinement::Pose;
+  o.refinement.noise.mode = SigmaMode::Fixed;
+  const CalibrationResult once = calibrate(d.samples, o);
+  ASSERT_TRUE(once.uncertainty);
+  for (const double rho : {0.0, 1.0}) {
+    o.revisits.correlation = rho;
+    const CalibrationResult r = calibrate(twice, o);
+    ASSERT_TRUE(r.uncertainty);
+    ASSERT_EQ(r.samples_used, 16);
+    for (int k = 0; k < 3; ++k) {
+      // The duplicates leave the residuals as they are; the reduced chi-square changes only by the degrees of freedom.
+      const double rotation = r.uncertainty->sigma_rotation_deg(k) / once.uncertainty->sigma_rotation_deg(k);
+      const double translation = r.uncertainty->sigma_translation_mm(k) / once.uncertainty->sigma_translation_mm(k);
+      const double expected = rho == 1.0 ? 1.0 : std::sqrt(0.5);
+      EXPECT_NEAR(rotation, expected, 0.15 * expected) << "rho " << rho << " axis " << k;
+      EXPECT_NEAR(translation, expected, 0.15 * expected) << "rho " << rho << " axis " << k;
+    }
+  }
+}
+
 TEST(NextPose, TheGoalReachedMeansNoMoreSamplesHelp) {
   const SyntheticData d = generateSynthetic(noisy(false, 15, 9));
   const CalibrationResult r = calibrate(d.samples, poseRefinement());

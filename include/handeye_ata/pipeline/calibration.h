@@ -37,6 +37,16 @@ struct AccuracyGoal {
   double translation_mm = 2.0;
 };
 
+// Revisits (next_pose.h): samples within repeat_rotation_deg and repeat_translation_mm of one pose share the fraction
+// `correlation` of their error variance (a real arm repeats its kinematic error at a pose, the camera its
+// view-dependent bias). The pose refinement weighs every sample as independent; the covariance it reports is widened
+// to that estimator's covariance under this model (InformationModel::equalWeightCovariance). 0 = visits independent.
+struct RevisitOptions {
+  double correlation = 0.8;
+  double repeat_rotation_deg = 0.5;
+  double repeat_translation_mm = 0.5;
+};
+
 struct CalibrationOptions {
   std::string method = "ata";  // a name of solverNames()
   Refinement refine = Refinement::Auto;
@@ -79,6 +89,7 @@ struct CalibrationOptions {
   // apart, and a choice by chance costs more than it gains.
   int never_worse_min_samples = 6;
   AccuracyGoal goal;           // what the verdict calls good
+  RevisitOptions revisits;     // the reported covariance when poses are visited more than once
   DiagnosisOptions diagnosis;  // setup mistakes (diagnosis.h)
 };
 

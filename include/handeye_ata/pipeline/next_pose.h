@@ -11,6 +11,17 @@
 // scale * (L + L_candidate)^-1, with `scale` the result's reduced chi-square, as the refinement scales its own.
 // Before a calibration the estimate is a guess and a prior on H (prior_*) stands in for the missing samples.
 //
+// Revisits. A pose's error is not independent of its last visit: a real arm repeats its kinematic error at a pose
+// (within its repeatability) and the camera its view-dependent bias. A fraction rho (revisit_correlation) of each
+// sample's error variance is taken as shared by every visit of one pose, so that the mean of m visits has the variance
+// of one visit times (rho + (1 - rho) / m), and the m samples of one pose carry
+//   L_pose = mean(L_i) / (rho + (1 - rho) / m)
+// (m L_i for independent visits, rho = 0; one visit's L however many, rho = 1). Samples are one pose when both their
+// rotation and translation are within repeat_rotation_deg / repeat_translation_mm of the pose's first sample. A
+// candidate adds what that model says: a new pose its full L, a revisit the increase of the factor
+// 1 / (rho + (1 - rho) / (m + 1)) - 1 / (rho + (1 - rho) / m) (small), and a candidate near a taken pose a blend of the
+// two weighted by exp(-d^2 / 2), d its distance to that pose in units of the repeatability.
+//
 // Criteria on that 6x6 covariance C, in the units of the goal W = diag(1/goal_rotation x3, 1/goal_translation x3):
 //   a_optimal: trace(W C W) (the summed variances, rotation against translation weighted by the goal);
 //   d_optimal: log det C (the volume of the uncertainty; independent of the weighting).
@@ -54,7 +65,20 @@ struct NextPoseOptions {
   // nor any candidate this close to it (both the rotation and the translation of the effector within).
   double avoid_rotation_deg = 3.0;
   double avoid_translation_mm = 3.0;
+  // The fraction of a sample's error variance that a revisit of its pose repeats (0..1; see the header), and the
+  // robot's repeatability: poses closer than both are one pose (the node takes them from the solver's revisits).
+  double revisit_correlation = 0.8;
+  double repeat_rotation_deg = 0.5;
+  double repeat_translation_mm = 0.5;
 };
+
+/// The poses the samples were taken at, counted as the information model counts them: a sample within
+/// repeat_rotation_deg and repeat_translation_mm of an earlier pose's first sample is a revisit of it.
+/// Returns, per distinct pose, the indices of its samples (in `base_T_effector` order).
+std::vector<std::vector<int>> groupRevisits(const std::vector<Eigen::Isometry3d>& base_T_effector,
+                                            double repeat_rotation_deg, double repeat_translation_mm);
+/// The number of distinct poses of a sample set (groupRevisits).
+int distinctPoses(const std::vector<Sample>& samples, double repeat_rotation_deg, double repeat_translation_mm);
 
 /// Where the information is linearised, and what it is the information of.
 struct DesignState {
@@ -86,8 +110,24 @@ class InformationModel {
   const NextPoseOptions& options() const { return options_; }
   /// The information of the samples (and priors) on the shared unknowns (H, F[, E]), 6 columns each.
   const Eigen::MatrixXd& information() const { return information_; }
-  /// What one more sample at base_T_effector would add, its camera poses predicted from the estimate.
+  /// What one more sample at base_T_effector would add, its camera poses predicted from the estimate, as a visit of a
+  /// new pose (independent of every sample).
   Eigen::MatrixXd sampleInformation(const Eigen::Isometry3d& base_T_effector) const;
+  /// The factor of sampleInformation() a sample there is worth under the revisit model (see the header): 1 far from
+  /// every taken pose, small at a revisit.
+  double revisitWeight(const Eigen::Isometry3d& base_T_effector) const;
+  /// sampleInformation() times revisitWeight(): what the candidate is scored by.
+  Eigen::MatrixXd candidateInformation(const Eigen::Isometry3d& base_T_effector) const;
+  /// The distinct poses of the samples counted (groupRevisits).
+  int distinctPoses() const { return static_cast<int>(groups_.size()); }
+  /// The hand-eye covariance (scaled) of the refinement, which weighs every sample as independent, under the revisit
+  /// model: the sandwich A^-1 B A^-1 (H block) with A the samples' information as independent (sum of L_i, plus the
+  /// priors) and B the covariance of the score under the model, sum over poses of (1 + rho (m - 1)) sum_i L_i plus the
+  /// priors (the m visits of one pose taken with the same Jacobians). Equal to the refinement's own covariance when
+  /// no pose is visited twice or rho = 0.
+  Matrix6d equalWeightCovariance() const;
+  /// handEyeCovariance() of the samples' information as independent (every visit a new pose), plus the priors.
+  Matrix6d independentCovariance() const;
   /// The hand-eye covariance (scaled) of an information matrix of the shared unknowns.
   Matrix6d handEyeCovariance(const Eigen::MatrixXd& information) const;
   /// The criterion's equivalent 1-sigma in goal units (see the header).
@@ -107,6 +147,9 @@ class InformationModel {
   std::array<double, kNoiseGroups> scale_{};  // 1 / sigma per group (rad, m, a factor), as the refinement's
   std::optional<Matrix6d> mean_camera_covariance_, mean_camera_right_covariance_;
   Eigen::MatrixXd information_;
+  Eigen::MatrixXd priors_;                       // the part of information_ that is not the samples'
+  std::vector<std::vector<int>> groups_;         // the samples of each distinct pose
+  std::vector<Eigen::MatrixXd> group_information_;  // per distinct pose, the sum of its samples' L_i
 };
 
 /// The cameras a candidate must keep the target in view of (the right one when stereo), and the target.
@@ -122,6 +165,9 @@ struct Suggestion {
   int candidates = 0;  // scored
   int in_view = 0;     // of them, those with the target in view (all when no view model is given)
   int avoided = 0;     // of them, those left out near a pose where no sample could be taken
+  int distinct_poses = 0;     // of the samples counted (groupRevisits)
+  bool revisit = false;       // the suggested pose is within the repeatability of a taken one
+  double revisit_weight = 1;  // the information of a sample there against a new pose's (revisitWeight)
   Matrix6d covariance_now = Matrix6d::Zero(), covariance_after = Matrix6d::Zero();
   Eigen::Vector3d sigma_rotation_deg_now = Eigen::Vector3d::Zero(), sigma_rotation_deg_after = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_translation_mm_now = Eigen::Vector3d::Zero(),
