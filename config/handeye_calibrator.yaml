@@ -133,6 +133,7 @@ next_pose:
   candidates: 1000                # candidate poses scored per suggestion
   seed: 1                         # random seed of the candidates (plus the number of samples)
   criterion: a_optimal            # a_optimal (summed variances in goal units) | d_optimal (log det of the covariance)
+                                  # | balanced (the relative drops of rotation and of translation averaged)
   goal_rotation_deg: 0.05         # deg; the 1-sigma per axis to reach (and the a_optimal weight of rotation)
   goal_translation_mm: 0.1        # mm; likewise for translation
   min_gain: 0.02                  # a best pose lowering the equivalent 1-sigma by less than this (fraction): enough
@@ -145,6 +146,9 @@ next_pose:
   max_obliquity_deg: 55.0         # deg; the target seen at most this obliquely
   avoid_rotation_deg: 3.0         # deg; where ~take_sample found no valid pair, no pose within this rotation
   avoid_translation_mm: 3.0       # mm; and this translation of the effector is suggested again (until ~reset)
+  # A revisit of a sampled pose (within the robot's repeatability) is scored by the solver's `revisits` model
+  # (config/calibration.yaml: correlation, repeat_rotation_deg, repeat_translation_mm), the one the reported
+  # covariance uses; ~status counts the distinct poses by it.
   target_file: ""                 # the target (config/targets/*.yaml) whose view is checked; "" = the view is not checked
   camera_file: ""                 # camera model files (camera_calibration YAML or INI); "" = from camera_info_topic
   camera_right_file: ""           # and camera_right_info_topic

@@ -17,13 +17,22 @@
 namespace handeye_ata {
 
 std::string toString(DesignCriterion criterion) {
-  return criterion == DesignCriterion::AOptimal ? "a_optimal" : "d_optimal";
+  switch (criterion) {
+    case DesignCriterion::AOptimal:
+      return "a_optimal";
+    case DesignCriterion::DOptimal:
+      return "d_optimal";
+    case DesignCriterion::Balanced:
+      return "balanced";
+  }
+  return "a_optimal";
 }
 
 DesignCriterion parseDesignCriterion(const std::string& text) {
   if (text == "a_optimal") return DesignCriterion::AOptimal;
   if (text == "d_optimal") return DesignCriterion::DOptimal;
-  throw HandEyeError("unknown design criterion '" + text + "' (expected a_optimal or d_optimal)");
+  if (text == "balanced") return DesignCriterion::Balanced;
+  throw HandEyeError("unknown design criterion '" + text + "' (expected a_optimal, d_optimal or balanced)");
 }
 
 namespace {
@@ -337,9 +346,17 @@ double InformationModel::equivalentSigma(const Matrix6d& covariance) const {
   w << Eigen::Vector3d::Constant(1.0 / (options_.goal_rotation_deg * kDegToRad)),
       Eigen::Vector3d::Constant(1.0 / (options_.goal_translation_mm * 1e-3));
   const Matrix6d weighted = w.asDiagonal() * covariance * w.asDiagonal();
-  if (options_.criterion == DesignCriterion::AOptimal) return std::sqrt(std::max(0.0, weighted.trace() / 6.0));
+  if (options_.criterion != DesignCriterion::DOptimal) return std::sqrt(std::max(0.0, weighted.trace() / 6.0));
   const double det = weighted.determinant();
   return det > 0.0 ? std::pow(det, 1.0 / 12.0) : 0.0;
+}
+
+double InformationModel::choiceScore(const Matrix6d& covariance, const Matrix6d& now) const {
+  if (options_.criterion != DesignCriterion::Balanced) return equivalentSigma(covariance);
+  const double rotation_now = now.topLeftCorner<3, 3>().trace(), translation_now = now.bottomRightCorner<3, 3>().trace();
+  if (!(rotation_now > 0.0) || !(translation_now > 0.0)) return equivalentSigma(covariance);
+  return 0.5 * (std::sqrt(std::max(0.0, covariance.topLeftCorner<3, 3>().trace()) / rotation_now) +
+                std::sqrt(std::max(0.0, covariance.bottomRightCorner<3, 3>().trace()) / translation_now));
 }
 
 namespace {
@@ -417,7 +434,7 @@ Suggestion suggestNextPose(const InformationModel& model, const std::vector<Cand
   const NextPoseOptions& o = model.options();
   best.goal_reached = best.sigma_rotation_deg_now.maxCoeff() <= o.goal_rotation_deg &&
                       best.sigma_translation_mm_now.maxCoeff() <= o.goal_translation_mm && model.state().from_result;
-  double best_sigma = 0.0;
+  double best_sigma = 0.0, best_score = 0.0;
   const std::vector<Hypothesis> hypotheses = view ? viewHypotheses(model) : std::vector<Hypothesis>();
   for (size_t i = 0; i < candidates.size(); ++i) {
     ++best.candidates;
@@ -429,10 +446,11 @@ Suggestion suggestNextPose(const InformationModel& model, const std::vector<Cand
     ++best.in_view;
     const Matrix6d C =
         model.handEyeCovariance(model.information() + model.candidateInformation(candidates[i].base_T_effector));
-    const double sigma = model.equivalentSigma(C);
-    if (best.index < 0 || sigma < best_sigma) {
+    const double score = model.choiceScore(C, best.covariance_now);
+    if (best.index < 0 || score < best_score) {
       best.index = static_cast<int>(i);
-      best_sigma = sigma;
+      best_score = score;
+      best_sigma = model.equivalentSigma(C);
       best.covariance_after = C;
     }
   }

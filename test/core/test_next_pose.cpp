@@ -242,6 +242,30 @@ TEST(NextPose, TheReportedCovarianceCountsARevisitAsTheModelDoes) {
   }
 }
 
+// balanced: a pose that halves the translation variance beats one that takes 30 % off the rotation variance, whatever
+// the goal's units; a_optimal, whose weights are the goal's, prefers the rotation when rotation is far from its goal.
+TEST(NextPose, TheBalancedCriterionWeighsTranslationAsMuchAsRotation) {
+  const SyntheticData d = generateSynthetic(noisy(false, 8, 17));
+  const CalibrationResult r = calibrate(d.samples, poseRefinement());
+  Eigen::Matrix<double, 6, 1> v;
+  v << Eigen::Vector3d::Constant(std::pow(0.5 * kDegToRad, 2)), Eigen::Vector3d::Constant(std::pow(0.1e-3, 2));
+  const Matrix6d now = v.asDiagonal();
+  Matrix6d rotation_better = now, translation_better = now;
+  rotation_better.topLeftCorner<3, 3>() *= 0.7;
+  translation_better.bottomRightCorner<3, 3>() *= 0.5;
+  NextPoseOptions o;  // goal 0.05 deg / 0.1 mm: rotation 10 goals off, translation at its goal
+  o.criterion = DesignCriterion::Balanced;
+  const InformationModel balanced(designStateFromResult(d.samples, r), o);
+  EXPECT_NEAR(balanced.choiceScore(now, now), 1.0, 1e-12);
+  EXPECT_NEAR(balanced.choiceScore(translation_better, now), 0.5 * (1.0 + std::sqrt(0.5)), 1e-12);
+  EXPECT_LT(balanced.choiceScore(translation_better, now), balanced.choiceScore(rotation_better, now));
+  o.criterion = DesignCriterion::AOptimal;
+  const InformationModel a_optimal(designStateFromResult(d.samples, r), o);
+  EXPECT_GT(a_optimal.choiceScore(translation_better, now), a_optimal.choiceScore(rotation_better, now));
+  EXPECT_EQ(parseDesignCriterion("balanced"), DesignCriterion::Balanced);
+  EXPECT_EQ(toString(DesignCriterion::Balanced), "balanced");
+}
+
 TEST(NextPose, TheGoalReachedMeansNoMoreSamplesHelp) {
   const SyntheticData d = generateSynthetic(noisy(false, 15, 9));
   const CalibrationResult r = calibrate(d.samples, poseRefinement());

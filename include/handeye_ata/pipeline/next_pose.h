@@ -25,8 +25,11 @@
 // Criteria on that 6x6 covariance C, in the units of the goal W = diag(1/goal_rotation x3, 1/goal_translation x3):
 //   a_optimal: trace(W C W) (the summed variances, rotation against translation weighted by the goal);
 //   d_optimal: log det C (the volume of the uncertainty; independent of the weighting).
-// Either is reported as an equivalent 1-sigma in goal units (sqrt(trace / 6), or det^(1/12)), and the gain of a
-// pose is the relative drop of that figure.
+//   balanced: the relative drops of the rotation part and of the translation part averaged,
+//     (sqrt(trace C_rot / trace C_rot_now) + sqrt(trace C_trans / trace C_trans_now)) / 2, so that translation drives
+//     the choice as much as rotation whatever their units and however far either is from its goal.
+// Each is reported as an equivalent 1-sigma in goal units (sqrt(trace / 6), or det^(1/12); balanced as a_optimal),
+// and the gain of a pose is the relative drop of that figure.
 //
 // Frames: covariances are [rotation vector (rad); translation (m)] on the parent frame's axes (refine.h).
 #pragma once
@@ -48,9 +51,9 @@
 
 namespace handeye_ata {
 
-enum class DesignCriterion { AOptimal, DOptimal };
+enum class DesignCriterion { AOptimal, DOptimal, Balanced };
 std::string toString(DesignCriterion criterion);
-/// Parses "a_optimal" / "d_optimal"; throws HandEyeError naming the value otherwise.
+/// Parses "a_optimal" / "d_optimal" / "balanced"; throws HandEyeError naming the value otherwise.
 DesignCriterion parseDesignCriterion(const std::string& text);
 
 struct NextPoseOptions {
@@ -132,6 +135,9 @@ class InformationModel {
   Matrix6d handEyeCovariance(const Eigen::MatrixXd& information) const;
   /// The criterion's equivalent 1-sigma in goal units (see the header).
   double equivalentSigma(const Matrix6d& covariance) const;
+  /// What the candidates are ranked by (lower is better): equivalentSigma(), or for balanced the mean relative
+  /// 1-sigma of the rotation and translation parts against `now`.
+  double choiceScore(const Matrix6d& covariance, const Matrix6d& now) const;
   /// The camera (right = the right camera) pose of the target predicted at a robot pose.
   Eigen::Isometry3d predictedCameraTTarget(const Eigen::Isometry3d& base_T_effector, bool right) const;
 
