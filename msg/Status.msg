@@ -59,6 +59,9 @@ string next_pose_hint              # the move to it from the current pose, for a
 float64[3] predicted_sigma_rotation_deg     # predicted 1-sigma per axis after a sample there (deg)
 float64[3] predicted_sigma_translation_mm   # (mm)
 float64 next_pose_gain             # relative drop of the equivalent 1-sigma it brings (0..1)
+int32 distinct_poses               # the samples' distinct poses: those within the solver's
+                                   # revisits.repeat_rotation_deg and repeat_translation_mm of an earlier one are
+                                   # revisits (config/calibration.yaml; counted whether or not next_pose is on)
 # The session's settings, so that a client (rqt_handeye) needs nothing else to call the node
 string setup                       # eye_in_hand | eye_on_base
 string compute_service             # the compute service's resolved name (parameter compute_service)

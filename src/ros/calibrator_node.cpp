@@ -8,6 +8,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/io/yaml_io.h"
+#include "handeye_ata/pipeline/next_pose.h"
 #include "handeye_ata/pipeline/time_offset.h"
 #include "handeye_ata/ros/conversions.h"
 
@@ -303,6 +304,8 @@ void CalibratorNode::publishStatusLocked() {
   s.mode = toString(settings_.pairing.mode);
   s.samples = static_cast<int>(store_.stored());
   s.samples_in_memory = static_cast<int>(store_.samples().size());
+  s.distinct_poses = distinctPoses(store_.samples(), settings_.solver.revisits.repeat_rotation_deg,
+                                   settings_.solver.revisits.repeat_translation_mm);
   s.write_error = store_.writeError();
   s.samples_file = store_.path();
   s.pending = static_cast<int>(collector_.pairer().pending());

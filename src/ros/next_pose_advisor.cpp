@@ -127,7 +127,11 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
       design = designStateFromGuess(st.set, n.prior_hand_eye, settings_.solver.refinement.sigmas,
                                     stereo && !st.set.samples.empty() && st.set.samples[0].camera_right_T_target);
     }
-    const InformationModel model(*design, n.options);
+    NextPoseOptions options = n.options;  // revisits scored by the model the calibration's covariance uses
+    options.revisit_correlation = settings_.solver.revisits.correlation;
+    options.repeat_rotation_deg = settings_.solver.revisits.repeat_rotation_deg;
+    options.repeat_translation_mm = settings_.solver.revisits.repeat_translation_mm;
+    const InformationModel model(*design, options);
     std::optional<Eigen::AlignedBox3d> box = n.box;
     if (!st.taught.empty() || (n.workspace == WorkspaceKind::Box && !box)) box = taughtBox(st.taught);
     std::mt19937_64 rng(static_cast<uint64_t>(n.seed) + st.set.samples.size());
@@ -165,9 +169,12 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
 
 std::string NextPoseAdvisor::hint(const Suggestion& s, const std::optional<Eigen::Isometry3d>& current) const {
   const NextPoseSettings& n = settings_.next_pose;
-  const std::string after = "; predicted 1-sigma " +
-                            sigmaText(s.sigma_rotation_deg_after, s.sigma_translation_mm_after) + " (now " +
-                            sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")";
+  const std::string after =
+      "; predicted 1-sigma " + sigmaText(s.sigma_rotation_deg_after, s.sigma_translation_mm_after) + " (now " +
+      sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")" +
+      (s.revisit
+           ? "; a revisit of a sampled pose, worth " + formatFixed(100.0 * s.revisit_weight, 0) + " % of a new one"
+           : "");
   if (s.goal_reached)
     return "goal reached (1-sigma " + sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")";
   if (!current) return "go to the suggested pose (~next_pose; the robot's pose is not known yet)" + after;
@@ -336,6 +343,9 @@ bool NextPoseAdvisor::onSuggest(SuggestNextPose::Request&, SuggestNextPose::Resp
   res.candidates = s->candidates;
   res.in_view = s->in_view;
   res.avoided = s->avoided;
+  res.distinct_poses = s->distinct_poses;
+  res.revisit = s->revisit;
+  res.revisit_weight = s->revisit_weight;
   res.message = res.hint;  // "goal reached (1-sigma ...)" when it is
   return true;
 }

@@ -146,6 +146,21 @@ def test_guidance_shows_the_next_pose_first_when_the_node_publishes_one():
             '[0.100, 0.200, 0.300] mm: 25 % lower)')
 
 
+def test_the_samples_line_counts_the_distinct_poses():
+    s = Status(samples=5, samples_in_memory=5)
+    if 'distinct_poses' not in Status.__slots__:
+        return  # built against an older message
+    s.distinct_poses = 3
+    assert session.sample_count(s) == '5 (3 distinct poses)'
+    s.samples_in_memory = 6
+    s.write_error = 'disk full'
+    assert session.sample_count(s) == '5 (3 distinct poses) on disk, 6 in memory (disk full)'
+    s.samples = s.samples_in_memory = 1
+    s.distinct_poses = 1
+    assert session.sample_count(s) == '1 (1 distinct pose)'
+    assert session.sample_count(Status()) == '0'
+
+
 def test_rejections_are_named_and_only_the_nonzero_ones_listed():
     s = Status(rejected_moving=7, rejected_stale=2)
     assert session.rejections(s) == [('stale (arrived after its stamp was decided)', 2), ('robot moving', 7)]

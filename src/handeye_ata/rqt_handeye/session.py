@@ -175,6 +175,18 @@ def format_result(res):
     return lines
 
 
+def sample_count(status):
+    """The samples line of the status: how many, how many distinct poses they were taken at (revisits of a pose
+    repeat its error: they add little), and the disk's lag behind memory when writing fails."""
+    text = '%d' % status.samples
+    distinct = getattr(status, 'distinct_poses', None)
+    if distinct is not None and status.samples_in_memory > 0:
+        text += ' (%d distinct pose%s)' % (distinct, '' if distinct == 1 else 's')
+    if status.samples_in_memory != status.samples:
+        text += ' on disk, %d in memory (%s)' % (status.samples_in_memory, status.write_error)
+    return text
+
+
 def format_next_pose(msg):
     """One line for a geometry_msgs/PoseStamped the node publishes on ~next_pose (the effector's pose to go to)."""
     p, q = msg.pose.position, msg.pose.orientation

@@ -436,8 +436,7 @@ class SessionWidget(QWidget):
         self.connection_label.setText('%s: live' % self.calibrator.node if self.calibrator else '')
         L = self.status_labels
         L['mode'].setText(s.mode + (' (a take is waiting for a valid pair)' if s.sample_requested else ''))
-        L['samples'].setText('%d' % s.samples + ('' if s.samples_in_memory == s.samples else
-                                                 ' on disk, %d in memory (%s)' % (s.samples_in_memory, s.write_error)))
+        L['samples'].setText(session.sample_count(s))
         L['file'].setText(s.samples_file)
         L['robot'].setText(session.robot_state(s))
         L['inputs'].setText('%d robot poses, %d observations, %d valid pairs, %d pending; pauses: %d too close, '
