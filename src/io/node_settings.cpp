@@ -275,7 +275,8 @@ std::string resolveTimeOffset(NodeSettings* settings, bool own_session) {
   }
   const std::string& file = named ? settings->time_offset_file : settings->result_file;
   const std::string which = file + (named ? " (time_offset_file)" : " (this session's result_file: resume)");
-  if (!std::filesystem::exists(file)) return "time_offset_s auto: no estimate yet (" + which + " does not exist)" + zero;
+  if (!std::filesystem::exists(file))
+    return "time_offset_s auto: no estimate yet (" + which + " does not exist)" + zero;
   try {
     const ResultFile r = loadResult(file);
     if (!r.time_offset_s) return "time_offset_s auto: " + which + " holds no time offset estimate" + zero;

@@ -353,7 +353,8 @@ double InformationModel::equivalentSigma(const Matrix6d& covariance) const {
 
 double InformationModel::choiceScore(const Matrix6d& covariance, const Matrix6d& now) const {
   if (options_.criterion != DesignCriterion::Balanced) return equivalentSigma(covariance);
-  const double rotation_now = now.topLeftCorner<3, 3>().trace(), translation_now = now.bottomRightCorner<3, 3>().trace();
+  const double rotation_now = now.topLeftCorner<3, 3>().trace(),
+               translation_now = now.bottomRightCorner<3, 3>().trace();
   if (!(rotation_now > 0.0) || !(translation_now > 0.0)) return equivalentSigma(covariance);
   return 0.5 * (std::sqrt(std::max(0.0, covariance.topLeftCorner<3, 3>().trace()) / rotation_now) +
                 std::sqrt(std::max(0.0, covariance.bottomRightCorner<3, 3>().trace()) / translation_now));

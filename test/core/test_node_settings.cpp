@@ -202,7 +202,7 @@ TEST(NodeSettings, TimeOffsetIsANumberOrAutoAndAutoReadsTheLastEstimate) {
   EXPECT_FALSE(defaults.time_offset_auto);
   EXPECT_FALSE(defaults.estimate_time_offset);
   EXPECT_EQ(defaults.pairing.record_streams_s, 0.0);  // nothing recorded unless an estimate is wanted
-  EXPECT_EQ(defaults.time_offset_file, "");  // none named
+  EXPECT_EQ(defaults.time_offset_file, "");           // none named
   NodeSettings copy = defaults;
   EXPECT_EQ(resolveTimeOffset(&copy, false), "");  // not auto: nothing to resolve
 
@@ -318,9 +318,9 @@ TEST(NodeSettings, TheNextPoseLogCountsThePosesReadFromTheWorkspaceFile) {
   EXPECT_NE(line.find("workspace file, 500 candidates read from " + path), std::string::npos) << line;
   EXPECT_EQ(line.find("1000"), std::string::npos) << line;
   EXPECT_EQ(line.find("view is not checked"), std::string::npos) << line;
-  const NodeSettings rcm = parseNodeSettings(
-      readConfig("demo_auto.yaml"), "demo_auto.yaml",
-      parseNodeSettings(readConfig("handeye_calibrator.yaml"), "handeye_calibrator.yaml"));
+  const NodeSettings rcm =
+      parseNodeSettings(readConfig("demo_auto.yaml"), "demo_auto.yaml",
+                        parseNodeSettings(readConfig("handeye_calibrator.yaml"), "handeye_calibrator.yaml"));
   const std::string drawn = nextPoseSummary(rcm.next_pose, 0, false);
   EXPECT_NE(drawn.find("workspace rcm, " + std::to_string(rcm.next_pose.candidates) + " candidates,"),
             std::string::npos)

@@ -153,8 +153,8 @@ class InformationModel {
   std::array<double, kNoiseGroups> scale_{};  // 1 / sigma per group (rad, m, a factor), as the refinement's
   std::optional<Matrix6d> mean_camera_covariance_, mean_camera_right_covariance_;
   Eigen::MatrixXd information_;
-  Eigen::MatrixXd priors_;                       // the part of information_ that is not the samples'
-  std::vector<std::vector<int>> groups_;         // the samples of each distinct pose
+  Eigen::MatrixXd priors_;                          // the part of information_ that is not the samples'
+  std::vector<std::vector<int>> groups_;            // the samples of each distinct pose
   std::vector<Eigen::MatrixXd> group_information_;  // per distinct pose, the sum of its samples' L_i
 };
 
@@ -168,9 +168,9 @@ struct ViewModel {
 struct Suggestion {
   int index = -1;  // into the candidates
   Candidate candidate;
-  int candidates = 0;  // scored
-  int in_view = 0;     // of them, those with the target in view (all when no view model is given)
-  int avoided = 0;     // of them, those left out near a pose where no sample could be taken
+  int candidates = 0;         // scored
+  int in_view = 0;            // of them, those with the target in view (all when no view model is given)
+  int avoided = 0;            // of them, those left out near a pose where no sample could be taken
   int distinct_poses = 0;     // of the samples counted (groupRevisits)
   bool revisit = false;       // the suggested pose is within the repeatability of a taken one
   double revisit_weight = 1;  // the information of a sample there against a new pose's (revisitWeight)
