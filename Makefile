@@ -73,11 +73,20 @@ demo-auto: build
 
 # Guided against random poses and easy_handeye's pattern on the simulated ECM (docs/benchmarks.md, a measurement).
 GUIDED_ARGS ?=
+# GUIDED_ERRORS=systematic: a fixed workspace of 500 poses, each visit of a pose repeating its first visit's errors
+# (50 seeds, 20 poses); iid (the default): fresh candidates and fresh errors at every pose.
+GUIDED_ERRORS ?= iid
+GUIDED_PROFILE_ARGS_iid :=
+GUIDED_PROFILE_ARGS_systematic := --workspace-poses 500 --systematic --seeds 50 --max-poses 20
+GUIDED_OUT_iid = $(BENCH_OUT)
+GUIDED_OUT_systematic = $(BENCH_OUT)/guided_systematic
 bench-guided: build
+	@if [ -z "$(filter $(GUIDED_ERRORS),iid systematic)" ]; then \
+	  echo "make bench-guided: GUIDED_ERRORS must be iid or systematic"; exit 2; fi
 	source $(WS)/devel/setup.bash && $(WS)/devel/lib/handeye_ata/handeye_bench_guided --profile $(ROOT)/config/simulation/ecm.yaml \
-	  --out-dir $(BENCH_OUT) $(GUIDED_ARGS)
-	gzip -f $(BENCH_OUT)/guided_trials.csv
-	/usr/bin/python3 $(ROOT)/scripts/plot_guided.py $(BENCH_OUT)
+	  --out-dir $(GUIDED_OUT_$(GUIDED_ERRORS)) $(GUIDED_PROFILE_ARGS_$(GUIDED_ERRORS)) $(GUIDED_ARGS)
+	gzip -f $(GUIDED_OUT_$(GUIDED_ERRORS))/guided_trials.csv
+	/usr/bin/python3 $(ROOT)/scripts/plot_guided.py $(GUIDED_OUT_$(GUIDED_ERRORS))
 
 # Benchmarks are measurements, not tests: not part of `make test` (docs/benchmarks.md).
 #   make bench                       the full run (100 trials per point) into docs/benchmarks/

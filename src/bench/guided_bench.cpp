@@ -22,8 +22,9 @@ namespace {
 const double kInf = std::numeric_limits<double>::infinity();
 
 struct Row {
-  int poses = 0;    // visited
-  int samples = 0;  // with the target in view
+  int poses = 0;     // visited
+  int samples = 0;   // with the target in view
+  int distinct = 0;  // of them, at distinct poses
   bool calibrated = false;
   Eigen::Vector3d predicted_rotation_deg = Eigen::Vector3d::Constant(kInf);
   Eigen::Vector3d predicted_translation_mm = Eigen::Vector3d::Constant(kInf);
@@ -61,10 +62,12 @@ class Session {
            targetInView(scene_.right, scene_.left_T_right.inverse() * left, scene_.target, view);
   }
 
-  // Visits the pose: a sample when the target is in view, then a calibration from the third sample on.
-  Row visit(const Vector4d& q) {
+  // Visits the pose: a sample when the target is in view, then a calibration from the third sample on. `key` >= 0
+  // names a workspace pose: with options.systematic, every visit of it draws the same errors.
+  Row visit(const Vector4d& q, int key = -1) {
     ++poses_;
-    std::mt19937_64 rng = noiseStream(seed_, poses_);
+    std::mt19937_64 rng =
+        options_.systematic && key >= 0 ? noiseStream(seed_, 1000000 + key) : noiseStream(seed_, poses_);
     std::normal_distribution<double> n(0.0, 1.0);
     Vector4d reported = q;
     for (int k = 0; k < 4; ++k) reported(k) += scene_.joint_error(k) * n(rng);
@@ -81,10 +84,13 @@ class Session {
       s.camera_T_target = left;
       s.camera_right_T_target = right;
       set_.samples.push_back(s);
+      if (key < 0 || std::find(keys_.begin(), keys_.end(), key) == keys_.end()) ++distinct_;
+      if (key >= 0) keys_.push_back(key);
     }
     Row row;
     row.poses = poses_;
     row.samples = static_cast<int>(set_.samples.size());
+    row.distinct = distinct_;
     result_.reset();
     if (set_.samples.size() >= 3) {
       try {
@@ -112,21 +118,44 @@ class Session {
   const GuidedBenchOptions& options_;
   int seed_;
   int poses_ = 0;
+  int distinct_ = 0;       // samples at a pose not sampled before (every pose outside a workspace is new)
+  std::vector<int> keys_;  // the workspace poses sampled
   SampleSet set_;
   std::optional<CalibrationResult> result_;
 };
 
 Vector4d toJoints(const std::vector<double>& v) { return Vector4d(v[0], v[1], v[2], v[3]); }
 
+// The seed's fixed workspace: workspace_poses RCM poses with the target in view of both cameras (the truth decides),
+// the same for every strategy; empty without one.
+std::vector<Candidate> seedWorkspace(const GuidedScene& scene, const GuidedBenchOptions& o, int seed) {
+  std::vector<Candidate> out;
+  if (o.workspace_poses <= 0) return out;
+  Session view_check(scene, o, seed);
+  std::mt19937_64 rng(seed * 7331ULL + 11);
+  for (int round = 0; round < 1000 && static_cast<int>(out.size()) < o.workspace_poses; ++round) {
+    for (const Candidate& c : sampleRcmCandidates(scene.chain, scene.limits, std::nullopt, o.workspace_poses, rng)) {
+      if (static_cast<int>(out.size()) < o.workspace_poses && view_check.visible(toJoints(c.joints))) out.push_back(c);
+    }
+  }
+  if (static_cast<int>(out.size()) < o.workspace_poses) throw HandEyeError("workspace: too few poses in view");
+  return out;
+}
+
+// The start pose's key: a workspace pose of its own (visited first by every strategy).
+int startKey(const GuidedBenchOptions& o) { return o.workspace_poses > 0 ? o.workspace_poses : -1; }
+
 std::vector<Row> runGuided(const GuidedScene& scene, const GuidedBenchOptions& o, int seed,
                            std::vector<double>* suggest_ms) {
   Session session(scene, o, seed);
-  std::vector<Row> rows = {session.visit(scene.start)};
+  std::vector<Row> rows = {session.visit(scene.start, startKey(o))};
   std::mt19937_64 rng(seed * 31ULL + 5);
+  const std::vector<Candidate> workspace = seedWorkspace(scene, o, seed);
   ViewModel view{scene.left, scene.right, scene.target};
   std::vector<Eigen::Isometry3d> avoid;  // poses that gave no sample (the node's ~take_sample failures)
   while (static_cast<int>(rows.size()) < o.max_poses) {
     Vector4d next = scene.start;
+    int key = startKey(o);
     if (!session.set().samples.empty()) {
       const auto t0 = std::chrono::steady_clock::now();
       const DesignState state = session.result() ? designStateFromResult(session.set(), *session.result())
@@ -134,16 +163,19 @@ std::vector<Row> runGuided(const GuidedScene& scene, const GuidedBenchOptions& o
                                                                         o.calibration.refinement.sigmas, true);
       const InformationModel model(state, o.next);
       const std::vector<Candidate> candidates =
-          sampleRcmCandidates(scene.chain, scene.limits, std::nullopt, o.candidates, rng);
+          workspace.empty() ? sampleRcmCandidates(scene.chain, scene.limits, std::nullopt, o.candidates, rng)
+                            : workspace;
+      int index = 0;
       try {
-        next = toJoints(suggestNextPose(model, candidates, view, avoid).candidate.joints);
+        index = suggestNextPose(model, candidates, view, avoid).index;
       } catch (const HandEyeError&) {
-        next = toJoints(candidates.front().joints);
       }
+      next = toJoints(candidates[static_cast<size_t>(index)].joints);
+      key = workspace.empty() ? -1 : index;
       suggest_ms->push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
     const int before = rows.back().samples;
-    rows.push_back(session.visit(next));
+    rows.push_back(session.visit(next, key));
     if (rows.back().samples == before) avoid.push_back(scene.chain.forward(next));
   }
   return rows;
@@ -151,9 +183,15 @@ std::vector<Row> runGuided(const GuidedScene& scene, const GuidedBenchOptions& o
 
 std::vector<Row> runRandom(const GuidedScene& scene, const GuidedBenchOptions& o, int seed) {
   Session session(scene, o, seed);
-  std::vector<Row> rows = {session.visit(scene.start)};
+  std::vector<Row> rows = {session.visit(scene.start, startKey(o))};
   std::mt19937_64 rng(seed * 131ULL + 3);
   std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::vector<Candidate> workspace = seedWorkspace(scene, o, seed);
+  while (!workspace.empty() && static_cast<int>(rows.size()) < o.max_poses) {
+    std::uniform_int_distribution<size_t> pick(0, workspace.size() - 1);
+    const size_t index = pick(rng);
+    rows.push_back(session.visit(toJoints(workspace[index].joints), static_cast<int>(index)));
+  }
   while (static_cast<int>(rows.size()) < o.max_poses) {
     Vector4d q;
     for (int attempt = 0; attempt < 10000; ++attempt) {
@@ -199,7 +237,7 @@ std::vector<Vector4d> easyHandeyePattern(const GuidedScene& scene, const GuidedB
 
 std::vector<Row> runEasyHandeye(const GuidedScene& scene, const GuidedBenchOptions& o, int seed) {
   Session session(scene, o, seed);
-  std::vector<Row> rows = {session.visit(scene.start)};
+  std::vector<Row> rows = {session.visit(scene.start, startKey(o))};
   for (const Vector4d& q : easyHandeyePattern(scene, o)) rows.push_back(session.visit(q));
   return rows;
 }
@@ -214,6 +252,10 @@ double medianOf(std::vector<double> v) {
 struct Curve {  // per pose count: median predicted and RMS observed, largest axis
   std::vector<double> predicted_rotation, predicted_translation, observed_rotation, observed_translation;
   std::vector<double> calibrated;  // fraction of seeds with a calibration
+  std::vector<double> distinct;    // mean distinct poses sampled
+  // RMS over the calibrated seeds of error / claimed 1-sigma per axis (rotation x y z, translation x y z): 1 when the
+  // claimed 1-sigma is honest.
+  std::vector<Eigen::Matrix<double, 6, 1>> coverage;
 };
 
 Curve summarise(const std::vector<std::vector<Row>>& runs) {
@@ -223,11 +265,14 @@ Curve summarise(const std::vector<std::vector<Row>>& runs) {
   for (size_t k = 0; k < n; ++k) {
     std::vector<double> pr, pt;
     Eigen::Vector3d sr = Eigen::Vector3d::Zero(), st = Eigen::Vector3d::Zero();
+    Eigen::Matrix<double, 6, 1> z2 = Eigen::Matrix<double, 6, 1>::Zero();
     int calibrated = 0, count = 0;
+    double distinct = 0.0;
     bool all = true;
     for (const auto& r : runs) {
       if (k >= r.size()) continue;
       ++count;
+      distinct += r[k].distinct;
       pr.push_back(r[k].predicted_rotation_deg.maxCoeff());
       pt.push_back(r[k].predicted_translation_mm.maxCoeff());
       if (!r[k].calibrated) {
@@ -237,7 +282,12 @@ Curve summarise(const std::vector<std::vector<Row>>& runs) {
       ++calibrated;
       sr += r[k].error_rotation_deg.cwiseAbs2();
       st += r[k].error_translation_mm.cwiseAbs2();
+      z2.head<3>() += r[k].error_rotation_deg.cwiseQuotient(r[k].predicted_rotation_deg).cwiseAbs2();
+      z2.tail<3>() += r[k].error_translation_mm.cwiseQuotient(r[k].predicted_translation_mm).cwiseAbs2();
     }
+    c.distinct.push_back(count ? distinct / count : 0.0);
+    c.coverage.push_back(calibrated ? Eigen::Matrix<double, 6, 1>((z2 / calibrated).cwiseSqrt())
+                                    : Eigen::Matrix<double, 6, 1>::Constant(kInf));
     c.predicted_rotation.push_back(medianOf(pr));
     c.predicted_translation.push_back(medianOf(pt));
     // The observed 1-sigma needs every seed calibrated (a seed without a calibration has no error to count).
@@ -293,12 +343,12 @@ void writeTrialRows(std::ostream& csv, const std::string& name, int seed, const 
 Runs runAllSeeds(const GuidedScene& scene, const GuidedBenchOptions& o, std::ostream& csv,
                  std::vector<double>* suggest_ms) {
   Runs runs;
-  for (int seed = 1; seed <= o.seeds; ++seed) {
+  for (int seed = o.first_seed; seed < o.first_seed + o.seeds; ++seed) {
     runs["guided"].push_back(runGuided(scene, o, seed, suggest_ms));
     runs["random"].push_back(runRandom(scene, o, seed));
     runs["easy_handeye"].push_back(runEasyHandeye(scene, o, seed));
     for (const auto& name : kStrategies) writeTrialRows(csv, name, seed, runs[name].back());
-    std::cerr << "seed " << seed << "/" << o.seeds << " done\r" << std::flush;
+    std::cerr << "seed " << seed - o.first_seed + 1 << "/" << o.seeds << " done\r" << std::flush;
   }
   std::cerr << "\n";
   return runs;
@@ -334,10 +384,10 @@ struct Level {
   int at;  // random's pose count whose 1-sigma is the level; 0: the goal
 };
 
-// The levels random reaches at 10, 15 and 20 poses (those it has), and the goal.
+// The levels random reaches at 10, 12, 15 and 20 poses (those it has), and the goal.
 std::vector<Level> levelsToReach(const Curve& random) {
   std::vector<Level> levels;
-  for (int at : {10, 15, 20}) {
+  for (int at : {10, 12, 15, 20}) {
     if (at <= static_cast<int>(random.predicted_rotation.size())) {
       levels.push_back({"random's at " + std::to_string(at) + " poses", at});
     }
@@ -374,17 +424,47 @@ void writeLevelsTable(std::ostream& md, const std::map<std::string, Curve>& curv
   }
 }
 
+// Distinct poses and coverage (RMS of error / claimed 1-sigma per axis) at 12 poses and at the last pose count.
+void writeCoverageTable(std::ostream& md, const std::map<std::string, Curve>& curves) {
+  md << "\nDistinct poses sampled (mean over seeds) and coverage, the RMS over seeds of error / claimed 1-sigma per "
+        "axis (1 = honest; above 1 the claimed 1-sigma is optimistic):\n\n"
+     << "| strategy | poses | distinct poses | rotation x | y | z | translation x | y | z |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& name : kStrategies) {
+    const Curve& c = curves.at(name);
+    std::vector<size_t> at;
+    if (c.coverage.size() > 12) at.push_back(11);
+    if (!c.coverage.empty()) at.push_back(c.coverage.size() - 1);
+    for (const size_t k : at) {
+      md << "| " << name << " | " << k + 1 << " | " << formatFixed(c.distinct[k], 1);
+      for (int a = 0; a < 6; ++a) {
+        md << " | " << (std::isfinite(c.coverage[k](a)) ? formatFixed(c.coverage[k](a), 2) : "-");
+      }
+      md << " |\n";
+    }
+  }
+}
+
 // guided_summary.md: the setting, the curves, the poses to each level and the suggestion time.
 std::string summaryMarkdown(const std::map<std::string, Curve>& curves, const GuidedBenchOptions& o,
                             const std::vector<double>& suggest_ms) {
   std::ostringstream md;
-  md << "Simulated ECM, " << o.seeds << " seeds, " << o.candidates << " candidates per suggestion, criterion "
-     << toString(o.next.criterion) << ". Largest axis: predicted = median over seeds of the calibration's 1-sigma; "
+  md << "Simulated ECM, " << o.seeds << " seeds (" << o.first_seed << " to " << o.first_seed + o.seeds - 1 << "), "
+     << (o.workspace_poses > 0 ? "a fixed workspace of " + std::to_string(o.workspace_poses) +
+                                     " poses per seed (guided scores them all, random picks among them), "
+                               : std::to_string(o.candidates) + " candidates per suggestion, ")
+     << (o.systematic ? "each visit of a pose repeating its first visit's errors"
+                      : "errors drawn afresh at every visit")
+     << ", criterion " << toString(o.next.criterion) << ", revisit_correlation "
+     << formatFixed(o.next.revisit_correlation, 2)
+     << ". Largest axis: predicted = median over seeds of the calibration's 1-sigma; "
      << "observed = RMS error against the truth over seeds.\n\n";
   writeCurveTable(md, curves);
   writeLevelsTable(md, curves, o);
-  md << "\nSuggestion time (" << o.candidates << " candidates, the view check of both cameras included): median "
-     << formatFixed(medianOf(suggest_ms), 1) << " ms over " << suggest_ms.size() << " suggestions.\n";
+  writeCoverageTable(md, curves);
+  md << "\nSuggestion time (" << (o.workspace_poses > 0 ? o.workspace_poses : o.candidates)
+     << " candidates, the view check of both cameras included): median " << formatFixed(medianOf(suggest_ms), 1)
+     << " ms over " << suggest_ms.size() << " suggestions.\n";
   return md.str();
 }
 

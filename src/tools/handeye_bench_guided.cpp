@@ -67,9 +67,16 @@ int main(int argc, char** argv) {
                                             "simulator profile with robot.model ecm (config/simulation/ecm.yaml)")(
       "out-dir", po::value(&out_dir)->default_value(out_dir), "output directory")(
       "seeds", po::value(&o.seeds)->default_value(o.seeds), "seeds (trials per strategy)")(
+      "first-seed", po::value(&o.first_seed)->default_value(o.first_seed), "the first seed")(
       "max-poses", po::value(&o.max_poses)->default_value(o.max_poses), "poses per trial (guided and random)")(
       "candidates", po::value(&o.candidates)->default_value(o.candidates), "candidates per suggestion")(
-      "criterion", po::value(&criterion)->default_value(criterion), "a_optimal | d_optimal");
+      "criterion", po::value(&criterion)->default_value(criterion), "a_optimal | d_optimal | balanced")(
+      "workspace-poses", po::value(&o.workspace_poses)->default_value(o.workspace_poses),
+      "> 0: a fixed workspace of this many poses in view per seed, for guided and random")(
+      "systematic", po::bool_switch(&o.systematic),
+      "each visit of a workspace pose repeats its first visit's errors (needs --workspace-poses)")(
+      "revisit-correlation", po::value(&o.next.revisit_correlation)->default_value(o.next.revisit_correlation),
+      "the advisor's next_pose.revisit_correlation (0..1)");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, desc), vm);
@@ -86,6 +93,7 @@ int main(int argc, char** argv) {
     o.next.criterion = parseDesignCriterion(criterion);
     if (o.seeds < 1 || o.max_poses < 3 || o.candidates < 1)
       throw HandEyeError("--seeds, --max-poses (>= 3), --candidates: too small");
+    if (o.systematic && o.workspace_poses <= 0) throw HandEyeError("--systematic needs --workspace-poses");
     const YAML::Node root = loadYamlMapping(readTextFile(profile), profile);
     const fs::path package = fs::absolute(profile).parent_path().parent_path().parent_path();
     auto file = [&](const std::string& path) {
@@ -117,6 +125,10 @@ int main(int argc, char** argv) {
     o.next.prior_rotation_deg = 2.0;  // and how far it may be off (config/demo_auto.yaml)
     o.next.prior_translation_mm = 5.0;
     o.calibration.validation.enabled = false;
+    // The same revisit model in the calibration's covariance as in the advisor's scoring.
+    o.calibration.revisits.correlation = o.next.revisit_correlation;
+    o.calibration.revisits.repeat_rotation_deg = o.next.repeat_rotation_deg;
+    o.calibration.revisits.repeat_translation_mm = o.next.repeat_translation_mm;
     fs::create_directories(out_dir);
     runGuidedBench(scene, o, out_dir);
   } catch (const std::exception& e) {

@@ -15,6 +15,11 @@
 //                the start (by 0.7 at a time) until the target is in view, as a person adapting it would.
 // A guided pose that yields no sample is avoided by the later suggestions, as the node does after a failed
 // ~take_sample.
+// With a workspace (workspace_poses > 0) the arm may go only to a fixed set of that many RCM poses with the target in
+// view, drawn once per seed (a file of reachable poses, next_pose workspace file): guided scores all of them, random
+// picks one of them uniformly (with replacement) at each pose. With `systematic` every visit of a workspace pose
+// repeats the joint and camera errors of its first visit (as a real arm repeats its kinematic error at a pose and the
+// camera its view-dependent bias); otherwise each visit draws its own.
 // After each pose from the third sample on, the package's calibrate() (ata + pose refinement) gives the predicted
 // 1-sigma (its covariance) and the error against the truth.
 #pragma once
@@ -47,10 +52,13 @@ struct GuidedScene {
 
 struct GuidedBenchOptions {
   int seeds = 50;
+  int first_seed = 1;  // seeds first_seed .. first_seed + seeds - 1
   int max_poses = 24;
   int candidates = 1000;
   double easy_handeye_angle_deg = 25.0;  // easy_handeye's defaults
   double easy_handeye_translation_m = 0.1;
+  int workspace_poses = 0;  // > 0: the fixed workspace (see the header)
+  bool systematic = false;  // each visit of a workspace pose repeats its first visit's errors
   NextPoseOptions next;
   CalibrationOptions calibration;
 };
