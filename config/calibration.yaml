@@ -42,7 +42,9 @@ stereo_check_threshold: 5.0 # a given stereo extrinsic further than this many ex
 revisits:                   # samples taken again at one pose (within the robot's repeatability) repeat much of its error
   correlation: 0.8          # 0..1; the share of a sample's error variance a revisit repeats (the arm's kinematic error
                             # there, the camera's view-dependent bias); the pose refinement's covariance is widened to
-                            # what its equal weighting gives under it (0 = visits independent, the covariance as is)
+                            # what its equal weighting gives under it (0 = visits independent, the covariance as is);
+                            # with 3 revisits or more the correlation they show is used instead (the result's notes
+                            # say which)
   repeat_rotation_deg: 0.5  # deg; samples closer than this rotation and this translation are one pose
   repeat_translation_mm: 0.5  # mm
 

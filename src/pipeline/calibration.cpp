@@ -812,18 +812,25 @@ void revisitUncertainty(Job* job) {
   const RevisitOptions& o = job->options.revisits;
   if (!result.uncertainty || result.refine != Refinement::Pose || !(o.correlation > 0.0)) return;
   try {
+    DesignState state = designStateFromResult(job->set, result);
+    // The correlation the revisits show, where there are enough of them; else the given one.
+    const std::optional<double> estimated =
+        estimateRevisitCorrelation(state.setup, state.samples, state.parent_T_camera, state.anchor_T_target,
+                                   o.repeat_rotation_deg, o.repeat_translation_mm);
     NextPoseOptions model_options;
-    model_options.revisit_correlation = o.correlation;
+    model_options.revisit_correlation = estimated ? *estimated : o.correlation;
     model_options.repeat_rotation_deg = o.repeat_rotation_deg;
     model_options.repeat_translation_mm = o.repeat_translation_mm;
-    const InformationModel model(designStateFromResult(job->set, result), model_options);
+    const InformationModel model(std::move(state), model_options);
     const int used = static_cast<int>(model.state().samples.size());
     if (model.distinctPoses() == used) return;
     const Matrix6d widening = model.equalWeightCovariance() - model.independentCovariance();
     result.uncertainty = makeUncertainty(result.uncertainty->covariance + widening, result.uncertainty->reduced_chi2);
-    result.noise.notes.push_back(std::to_string(used) + " samples at " + std::to_string(model.distinctPoses()) +
-                                 " distinct poses: the covariance counts a revisit as repeating " +
-                                 formatFixed(100.0 * o.correlation, 0) + " % of its pose's error (revisits)");
+    result.noise.notes.push_back(
+        std::to_string(used) + " samples at " + std::to_string(model.distinctPoses()) +
+        " distinct poses: the covariance counts a revisit as repeating " +
+        formatFixed(100.0 * model_options.revisit_correlation, 0) + " % of its pose's error (revisits: " +
+        (estimated ? "estimated from the revisits" : "revisits.correlation, too few revisits to estimate it") + ")");
   } catch (const HandEyeError& e) {
     job->warnings.push_back(std::string("revisits: the covariance is the refinement's as it is: ") + e.what());
   }

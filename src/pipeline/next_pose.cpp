@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -102,6 +103,44 @@ std::vector<std::vector<int>> groupRevisits(const std::vector<Eigen::Isometry3d>
     if (!joined) groups.push_back({static_cast<int>(i)});
   }
   return groups;
+}
+
+std::optional<double> estimateRevisitCorrelation(Setup setup, const std::vector<Sample>& samples,
+                                                 const Eigen::Isometry3d& parent_T_camera,
+                                                 const Eigen::Isometry3d& anchor_T_target, double repeat_rotation_deg,
+                                                 double repeat_translation_mm, int min_revisits) {
+  if (samples.size() < 6) return std::nullopt;
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<Vector6d> e;
+  Vector6d mean = Vector6d::Zero();
+  for (const Sample& s : samples) {
+    poses.push_back(s.base_T_effector);
+    e.push_back(
+        rightError(anchor_T_target, anchorTParent(setup, s.base_T_effector) * parent_T_camera * s.camera_T_target));
+    mean += e.back();
+  }
+  mean /= static_cast<double>(e.size());
+  const auto groups = groupRevisits(poses, repeat_rotation_deg, repeat_translation_mm);
+  const int revisits = static_cast<int>(samples.size() - groups.size());
+  if (revisits < min_revisits) return std::nullopt;
+  Eigen::Vector2d within = Eigen::Vector2d::Zero(), total = Eigen::Vector2d::Zero();
+  for (const auto& g : groups) {
+    Vector6d g_mean = Vector6d::Zero();
+    for (const int i : g) g_mean += e[static_cast<size_t>(i)];
+    g_mean /= static_cast<double>(g.size());
+    for (const int i : g) {
+      const Vector6d d = e[static_cast<size_t>(i)] - g_mean;
+      within += Eigen::Vector2d(d.head<3>().squaredNorm(), d.tail<3>().squaredNorm());
+    }
+  }
+  for (const Vector6d& v : e) {
+    total += Eigen::Vector2d((v - mean).head<3>().squaredNorm(), (v - mean).tail<3>().squaredNorm());
+  }
+  within /= static_cast<double>(revisits);
+  total /= static_cast<double>(e.size() - 1);
+  double rho = 0.0;
+  for (int k = 0; k < 2; ++k) rho += 0.5 * std::clamp(total(k) > 0.0 ? 1.0 - within(k) / total(k) : 0.0, 0.0, 1.0);
+  return rho;
 }
 
 int distinctPoses(const std::vector<Sample>& samples, double repeat_rotation_deg, double repeat_translation_mm) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
@@ -264,6 +265,38 @@ TEST(NextPose, TheBalancedCriterionWeighsTranslationAsMuchAsRotation) {
   EXPECT_GT(a_optimal.choiceScore(translation_better, now), a_optimal.choiceScore(rotation_better, now));
   EXPECT_EQ(parseDesignCriterion("balanced"), DesignCriterion::Balanced);
   EXPECT_EQ(toString(DesignCriterion::Balanced), "balanced");
+}
+
+// The correlation of revisits from the data: 1 when every visit of a pose repeats its errors, near 0 when each visit
+// draws its own, none with too few revisits.
+TEST(NextPose, TheRevisitCorrelationIsEstimatedFromRepeatedVisits) {
+  const SyntheticData d = generateSynthetic(noisy(false, 10, 19));
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  auto noise = [&](double rotation_deg, double translation_m) {
+    return makePose(Eigen::Vector3d(n(rng), n(rng), n(rng)) * rotation_deg * kDegToRad,
+                    Eigen::Vector3d(n(rng), n(rng), n(rng)) * translation_m);
+  };
+  std::vector<Sample> repeated, fresh;
+  for (size_t i = 0; i < d.truth.size(); ++i) {
+    for (int visit = 0; visit < 2; ++visit) {
+      repeated.push_back(d.samples.samples[i]);
+      Sample s = d.truth[i];
+      s.base_T_effector = s.base_T_effector * noise(0.05, 0.0001);
+      s.camera_T_target = s.camera_T_target * noise(0.1, 0.0003);
+      fresh.push_back(s);
+    }
+  }
+  auto estimate = [&](const std::vector<Sample>& samples, int min_revisits) {
+    return estimateRevisitCorrelation(Setup::EyeInHand, samples, d.parent_T_camera, d.anchor_T_target, 2.0, 3.0,
+                                      min_revisits);
+  };
+  ASSERT_TRUE(estimate(repeated, 3));
+  EXPECT_NEAR(*estimate(repeated, 3), 1.0, 1e-9);
+  ASSERT_TRUE(estimate(fresh, 3));
+  EXPECT_LT(*estimate(fresh, 3), 0.4);
+  EXPECT_FALSE(estimate(fresh, 11));  // 10 revisits only
+  EXPECT_FALSE(estimate(std::vector<Sample>(d.samples.samples.begin(), d.samples.samples.end()), 1));  // none
 }
 
 TEST(NextPose, TheGoalReachedMeansNoMoreSamplesHelp) {

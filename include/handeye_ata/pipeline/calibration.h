@@ -41,6 +41,7 @@ struct AccuracyGoal {
 // `correlation` of their error variance (a real arm repeats its kinematic error at a pose, the camera its
 // view-dependent bias). The pose refinement weighs every sample as independent; the covariance it reports is widened
 // to that estimator's covariance under this model (InformationModel::equalWeightCovariance). 0 = visits independent.
+// With 3 revisits or more, the correlation the samples show (estimateRevisitCorrelation) is used instead.
 struct RevisitOptions {
   double correlation = 0.8;
   double repeat_rotation_deg = 0.5;

@@ -20,7 +20,8 @@
 // rotation and translation are within repeat_rotation_deg / repeat_translation_mm of the pose's first sample. A
 // candidate adds what that model says: a new pose its full L, a revisit the increase of the factor
 // 1 / (rho + (1 - rho) / (m + 1)) - 1 / (rho + (1 - rho) / m) (small), and a candidate near a taken pose a blend of the
-// two weighted by exp(-d^2 / 2), d its distance to that pose in units of the repeatability.
+// two weighted by exp(-d^2 / 2), d its distance to that pose in units of the repeatability. The calibration estimates
+// rho from the revisits where there are enough (estimateRevisitCorrelation); the advisor uses the configured one.
 //
 // Criteria on that 6x6 covariance C, in the units of the goal W = diag(1/goal_rotation x3, 1/goal_translation x3):
 //   a_optimal: trace(W C W) (the summed variances, rotation against translation weighted by the goal);
@@ -82,6 +83,16 @@ std::vector<std::vector<int>> groupRevisits(const std::vector<Eigen::Isometry3d>
                                             double repeat_rotation_deg, double repeat_translation_mm);
 /// The number of distinct poses of a sample set (groupRevisits).
 int distinctPoses(const std::vector<Sample>& samples, double repeat_rotation_deg, double repeat_translation_mm);
+
+/// The revisit correlation the samples show, where they allow it: each sample's target pose implied by the estimate,
+/// e_i = rightError(anchor_T_target, anchor_T_parent_i H camera_T_target_i), scatters about its pose's mean by the
+/// independent part of the error only, so rho = 1 - (pooled within-pose variance) / (variance over all samples), for
+/// the rotation and the translation part apart and averaged, clipped to 0..1. nullopt with fewer than
+/// `min_revisits` revisits (samples beyond the first of their pose) or fewer than 6 samples.
+std::optional<double> estimateRevisitCorrelation(Setup setup, const std::vector<Sample>& samples,
+                                                 const Eigen::Isometry3d& parent_T_camera,
+                                                 const Eigen::Isometry3d& anchor_T_target, double repeat_rotation_deg,
+                                                 double repeat_translation_mm, int min_revisits = 3);
 
 /// Where the information is linearised, and what it is the information of.
 struct DesignState {
