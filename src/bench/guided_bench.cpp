@@ -84,8 +84,10 @@ class Session {
       s.camera_T_target = left;
       s.camera_right_T_target = right;
       set_.samples.push_back(s);
-      if (key < 0 || std::find(keys_.begin(), keys_.end(), key) == keys_.end()) ++distinct_;
-      if (key >= 0) keys_.push_back(key);
+      // A pose is the same when its true joints are (a workspace pose, or a pattern pose clipped to the same place).
+      if (std::none_of(sampled_.begin(), sampled_.end(), [&](const Vector4d& p) { return (p - q).norm() < 1e-12; }))
+        ++distinct_;
+      sampled_.push_back(q);
     }
     Row row;
     row.poses = poses_;
@@ -118,8 +120,8 @@ class Session {
   const GuidedBenchOptions& options_;
   int seed_;
   int poses_ = 0;
-  int distinct_ = 0;       // samples at a pose not sampled before (every pose outside a workspace is new)
-  std::vector<int> keys_;  // the workspace poses sampled
+  int distinct_ = 0;               // samples at a pose not sampled before
+  std::vector<Vector4d> sampled_;  // the true joints of the samples
   SampleSet set_;
   std::optional<CalibrationResult> result_;
 };
