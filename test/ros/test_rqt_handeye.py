@@ -116,7 +116,10 @@ class RqtHandeye(unittest.TestCase):
     def test_02_the_session_panel_shows_the_nodes_status(self):
         w = self.widget
         s = self.until(lambda: w.status.samples == len(self.taken) and w.status, 5, 'the status')
-        self.until(lambda: w.status_labels['samples'].text() == str(s.samples), 5, 'the samples label')
+        # Every pause of the bag is at another pose: as many distinct poses as samples, the label says both.
+        self.assertEqual(s.distinct_poses, s.samples)
+        self.until(lambda: w.status_labels['samples'].text() == '%d (%d distinct poses)' % (s.samples, s.samples), 5,
+                   'the samples label')
         self.assertEqual(w.status_labels['mode'].text(), 'manual')
         self.assertIn('%d robot poses' % w.status.robot_poses, w.status_labels['inputs'].text())
         self.assertIn('%d valid pairs' % w.status.valid_pairs, w.status_labels['inputs'].text())
