@@ -99,8 +99,9 @@ pause_max_translation_mm: 2.0     # mm; ...and this translation (cameras: or wit
 # pause_min_observations 1: each observation a sample of its own).
 time_offset_s: 0.0                # s, or auto: the last estimate (time_offset_file at start-up, then every estimate
                                   # the node makes applies to the observations after it)
-time_offset_file: ""              # where auto reads the last estimate (a result file's time_offset.estimate, e.g.
-                                  # written by handeye_time_offset --output); empty = result_file
+time_offset_file: ""              # where auto reads the estimate at start-up (a result file's time_offset.estimate,
+                                  # e.g. written by handeye_time_offset --output); empty = none: 0 until the node's
+                                  # own estimate, or with resume: true the estimate in this session's result_file
 estimate_time_offset: false       # true: /compute_handeye also estimates the offset from the robot and camera streams
                                   # of the last time_offset_history_s (needs moves in view of the camera) and reports it
                                   # in the result; handeye_from_bag uses the whole bag, and with auto pairs it again
@@ -132,6 +133,7 @@ next_pose:
   candidates: 1000                # candidate poses scored per suggestion
   seed: 1                         # random seed of the candidates (plus the number of samples)
   criterion: a_optimal            # a_optimal (summed variances in goal units) | d_optimal (log det of the covariance)
+                                  # | balanced (the relative drops of rotation and of translation averaged)
   goal_rotation_deg: 0.05         # deg; the 1-sigma per axis to reach (and the a_optimal weight of rotation)
   goal_translation_mm: 0.1        # mm; likewise for translation
   min_gain: 0.02                  # a best pose lowering the equivalent 1-sigma by less than this (fraction): enough
@@ -144,6 +146,9 @@ next_pose:
   max_obliquity_deg: 55.0         # deg; the target seen at most this obliquely
   avoid_rotation_deg: 3.0         # deg; where ~take_sample found no valid pair, no pose within this rotation
   avoid_translation_mm: 3.0       # mm; and this translation of the effector is suggested again (until ~reset)
+  # A revisit of a sampled pose (within the robot's repeatability) is scored by the solver's `revisits` model
+  # (config/calibration.yaml: correlation, repeat_rotation_deg, repeat_translation_mm), the one the reported
+  # covariance uses; ~status counts the distinct poses by it.
   target_file: ""                 # the target (config/targets/*.yaml) whose view is checked; "" = the view is not checked
   camera_file: ""                 # camera model files (camera_calibration YAML or INI); "" = from camera_info_topic
   camera_right_file: ""           # and camera_right_info_topic

@@ -34,6 +34,13 @@ NextPoseAdvisor::NextPoseAdvisor(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   if (!n.camera_file.empty()) state_.left = cameraFromFile(n.camera_file);
   if (!n.camera_right_file.empty()) state_.right = cameraFromFile(n.camera_right_file);
   state_.taught = n.taught_points;
+  if (n.workspace == WorkspaceKind::File) {
+    try {
+      file_candidates_ = loadCandidatesFile(n.poses_file);
+    } catch (const HandEyeError& e) {
+      ROS_ERROR_STREAM("handeye_calibrator: next pose: " << e.what());
+    }
+  }
 
   ros::NodeHandle qnh(nh_), qpnh(pnh_);
   qnh.setCallbackQueue(&queue_);
@@ -55,10 +62,8 @@ NextPoseAdvisor::NextPoseAdvisor(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   timer_ = qnh.createWallTimer(ros::WallDuration(0.2), &NextPoseAdvisor::onTimer, this);
   spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
   spinner_->start();
-  ROS_INFO_STREAM("handeye_calibrator: next pose from workspace "
-                  << toString(n.workspace) << ", " << n.candidates << " candidates, " << toString(n.options.criterion)
-                  << ", goal " << n.options.goal_rotation_deg << " deg / " << n.options.goal_translation_mm << " mm"
-                  << (outline_ ? "" : "; no target_file: the view is not checked"));
+  ROS_INFO_STREAM("handeye_calibrator: " << nextPoseSummary(n, file_candidates_ ? file_candidates_->size() : 0,
+                                                            outline_.has_value()));
 }
 
 NextPoseAdvisor::~NextPoseAdvisor() {
@@ -122,7 +127,11 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
       design = designStateFromGuess(st.set, n.prior_hand_eye, settings_.solver.refinement.sigmas,
                                     stereo && !st.set.samples.empty() && st.set.samples[0].camera_right_T_target);
     }
-    const InformationModel model(*design, n.options);
+    NextPoseOptions options = n.options;  // revisits scored by the model the calibration's covariance uses
+    options.revisit_correlation = settings_.solver.revisits.correlation;
+    options.repeat_rotation_deg = settings_.solver.revisits.repeat_rotation_deg;
+    options.repeat_translation_mm = settings_.solver.revisits.repeat_translation_mm;
+    const InformationModel model(*design, options);
     std::optional<Eigen::AlignedBox3d> box = n.box;
     if (!st.taught.empty() || (n.workspace == WorkspaceKind::Box && !box)) box = taughtBox(st.taught);
     std::mt19937_64 rng(static_cast<uint64_t>(n.seed) + st.set.samples.size());
@@ -136,7 +145,7 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
                                             n.candidates, n.look_at_max_tilt_deg, n.look_at_max_roll_deg, rng);
         break;
       case WorkspaceKind::File:
-        candidates = loadCandidatesFile(n.poses_file);
+        candidates = file_candidates_ ? *file_candidates_ : loadCandidatesFile(n.poses_file);
         break;
       case WorkspaceKind::None:
         return std::nullopt;
@@ -160,9 +169,12 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
 
 std::string NextPoseAdvisor::hint(const Suggestion& s, const std::optional<Eigen::Isometry3d>& current) const {
   const NextPoseSettings& n = settings_.next_pose;
-  const std::string after = "; predicted 1-sigma " +
-                            sigmaText(s.sigma_rotation_deg_after, s.sigma_translation_mm_after) + " (now " +
-                            sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")";
+  const std::string after =
+      "; predicted 1-sigma " + sigmaText(s.sigma_rotation_deg_after, s.sigma_translation_mm_after) + " (now " +
+      sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")" +
+      (s.revisit
+           ? "; a revisit of a sampled pose, worth " + formatFixed(100.0 * s.revisit_weight, 0) + " % of a new one"
+           : "");
   if (s.goal_reached)
     return "goal reached (1-sigma " + sigmaText(s.sigma_rotation_deg_now, s.sigma_translation_mm_now) + ")";
   if (!current) return "go to the suggested pose (~next_pose; the robot's pose is not known yet)" + after;
@@ -331,6 +343,9 @@ bool NextPoseAdvisor::onSuggest(SuggestNextPose::Request&, SuggestNextPose::Resp
   res.candidates = s->candidates;
   res.in_view = s->in_view;
   res.avoided = s->avoided;
+  res.distinct_poses = s->distinct_poses;
+  res.revisit = s->revisit;
+  res.revisit_weight = s->revisit_weight;
   res.message = res.hint;  // "goal reached (1-sigma ...)" when it is
   return true;
 }
