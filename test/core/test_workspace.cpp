@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "../common/test_paths.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/rcm_chain.h"
 #include "handeye_ata/core/se3.h"
@@ -129,7 +130,7 @@ TEST(Workspace, CandidatesFileNamesTheBadEntry) {
 
 // The example of docs/file_formats.md is a file the reader takes, with the values it shows.
 TEST(Workspace, TheDocumentedFileFormatIsWhatTheReaderReads) {
-  std::ifstream doc(std::string(PACKAGE_DIR) + "/docs/file_formats.md");
+  std::ifstream doc(handeye_ata::test::packageDir() + "/docs/file_formats.md");
   ASSERT_TRUE(doc.good());
   std::string line, example;
   bool in_section = false, in_block = false;
