@@ -84,7 +84,8 @@ target_link_libraries(handeye_ata_solvers PUBLIC handeye_ata_core Ceres::ceres)
 # ---- pipeline ----
 add_library(handeye_ata_pipeline
   src/pipeline/calibration.cpp src/pipeline/consensus.cpp src/pipeline/diagnosis.cpp src/pipeline/fit.cpp
-  src/pipeline/stereo.cpp src/pipeline/validation.cpp src/pipeline/next_pose.cpp src/pipeline/time_offset.cpp)
+  src/pipeline/stereo.cpp src/pipeline/validation.cpp src/pipeline/next_pose.cpp src/pipeline/time_offset.cpp
+  src/pipeline/symmetry.cpp)
 target_link_libraries(handeye_ata_pipeline PUBLIC handeye_ata_solvers)
 
 # ---- io ----
@@ -184,7 +185,7 @@ if(CATKIN_ENABLE_TESTING)
   set(HANDEYE_UNIT_core se3 motions synthetic pairing pause yaml_util workspace time_offset projection rectification)
   set(HANDEYE_UNIT_solvers solvers ata variance_components eiv_problem refine_reprojection)
   set(HANDEYE_UNIT_pipeline next_pose time_offset_refinement refine calibration stereo consensus validation
-    diagnosis)
+    diagnosis symmetry)
   set(HANDEYE_UNIT_io yaml_io options_io sample_store node_settings calibration_file pose_csv)
   set(HANDEYE_UNIT_detection target camera_model render detector stereo board_drawing detector_settings overlay)
   set(HANDEYE_UNIT_ros conversions bag_collection camera_models sample_collector stereo_pairing)

@@ -91,6 +91,69 @@ void addSampleWithCorners(SampleSet* set, Sample sample, const std::vector<Eigen
   set->samples.push_back(sample);
 }
 
+namespace {
+
+// A right-multiplied pose error e (types.h) of camera_T_target, seen on the axes of camera_T_target * M: the
+// turned pose carries exp(e) M = M exp(Ad(M^-1) e), rotation R_M^T w, translation R_M^T (v + w x t_M).
+Matrix6d turnedCovariance(const Matrix6d& covariance, const Eigen::Isometry3d& M) {
+  const Eigen::Matrix3d Rt = M.linear().transpose();
+  const Eigen::Vector3d t = M.translation();
+  Eigen::Matrix3d t_cross;
+  t_cross << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  Matrix6d J = Matrix6d::Zero();
+  J.topLeftCorner<3, 3>() = Rt;
+  J.bottomLeftCorner<3, 3>() = -Rt * t_cross;
+  J.bottomRightCorner<3, 3>() = Rt;
+  return J * covariance * J.transpose();
+}
+
+// The corners' ids in the turned frame: the index of each corner's point, turned, in the set's table.
+std::vector<int> turnedCornerIds(const SampleSet& set, int index, const Sample& sample, bool right,
+                                 const Eigen::Isometry3d& turned_T_target) {
+  const std::vector<Eigen::Vector2d>& corners = right ? sample.corners_right : sample.corners;
+  const std::vector<int>& ids = right ? sample.corner_ids_right : sample.corner_ids;
+  if (corners.empty()) return ids;
+  const std::string problem = cornersProblem(set, sample, right);
+  if (!problem.empty()) throw HandEyeError("sample " + std::to_string(index) + ": " + problem);
+  std::vector<int> turned;
+  turned.reserve(corners.size());
+  for (size_t k = 0; k < corners.size(); ++k) {
+    const int from = ids.empty() ? static_cast<int>(k) : ids[k];
+    const Eigen::Vector3d point = turned_T_target * set.target_points[static_cast<size_t>(from)];
+    int to = -1;
+    for (size_t j = 0; j < set.target_points.size() && to < 0; ++j) {
+      if ((set.target_points[j] - point).norm() <= 1e-7) to = static_cast<int>(j);
+    }
+    if (to < 0) {
+      throw HandEyeError("sample " + std::to_string(index) + ": target point " + std::to_string(from) +
+                         " turned by target_T_turned is not a target point, so the target is not symmetric by that "
+                         "turn");
+    }
+    turned.push_back(to);
+  }
+  return turned;
+}
+
+}  // namespace
+
+void turnReading(const SampleSet& set, int index, bool right, Sample* sample) {
+  if (!sample->target_T_turned) {
+    throw HandEyeError("sample " + std::to_string(index) + ": not marked symmetric, it has one reading");
+  }
+  const Eigen::Isometry3d M = *sample->target_T_turned;
+  if (right && !sample->camera_right_T_target) {
+    throw HandEyeError("sample " + std::to_string(index) + ": no right camera pose to turn");
+  }
+  std::vector<int> ids = turnedCornerIds(set, index, *sample, right, M.inverse());
+  Eigen::Isometry3d& pose = right ? *sample->camera_right_T_target : sample->camera_T_target;
+  pose = pose * M;
+  std::optional<Matrix6d>& covariance = right ? sample->camera_right_covariance : sample->camera_covariance;
+  if (covariance) covariance = turnedCovariance(*covariance, M);
+  std::optional<Matrix6d>& scatter = right ? sample->camera_right_scatter : sample->camera_scatter;
+  if (scatter) scatter = turnedCovariance(*scatter, M);
+  (right ? sample->corner_ids_right : sample->corner_ids) = std::move(ids);
+}
+
 std::string normalizedFrame(const std::string& frame) {
   const size_t first = frame.find_first_not_of('/');
   return first == std::string::npos ? std::string() : frame.substr(first);

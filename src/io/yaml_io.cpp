@@ -231,6 +231,9 @@ Sample parseSample(const YAML::Node& s, const std::string& field, const SampleSe
   parseSampleCorners(s, field, set, false, &sample);
   parseSampleCorners(s, field, set, true, &sample);
   parseSampleSpread(s, field, &sample);
+  if (const YAML::Node turn = s["symmetric"]) {
+    if (!turn.IsNull()) sample.target_T_turned = parsePose(turn, field + ".symmetric");
+  }
   return sample;
 }
 
@@ -307,6 +310,10 @@ std::string samplesToYaml(const SampleSet& set) {
     if (s.observations > 0) out << YAML::Key << "observations" << YAML::Value << s.observations;
     emitCovariance(out, "camera_scatter", s.camera_scatter);
     emitCovariance(out, "camera_right_scatter", s.camera_right_scatter);
+    if (s.target_T_turned) {
+      out << YAML::Key << "symmetric" << YAML::Value;
+      emitPose(out, *s.target_T_turned);
+    }
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
@@ -639,6 +646,22 @@ void emitDiagnosticsAndConsensus(YAML::Emitter& out, const CalibrationResult& r)
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
+  const SymmetryResolution& sym = r.symmetry;
+  if (sym.marked > 0) {
+    const auto list = [&](const char* key, const std::vector<int>& v) {
+      out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (int i : v) out << i;
+      out << YAML::EndSeq;
+    };
+    out << YAML::Key << "symmetric" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "note" << YAML::Value << sym.note;
+    out << YAML::Key << "samples" << YAML::Value << sym.marked;
+    list("turned", sym.turned);
+    list("turned_right", sym.turned_right);
+    list("fits_neither", sym.fits_neither);
+    out << YAML::Key << "margin_units" << YAML::Value << sym.margin_units;
+    out << YAML::EndMap;
+  }
 }
 
 // The target pose the result implies, and every sample's residual (per camera).

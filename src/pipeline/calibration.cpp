@@ -821,11 +821,23 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   const auto t0 = std::chrono::steady_clock::now();
   validateSamples(set, options.rotation_tolerance);
   findSolver(options.method);  // an unknown method fails before any work
-  Job job{set, options, resultHeader(set, options), {}, std::nullopt, Consensus(), Fit(), std::nullopt};
+  // A symmetric target's samples in the readings the motions agree with; every step after this sees those.
+  SampleSet resolved;
+  SymmetryResolution symmetry;
+  const bool any_marked = std::any_of(set.samples.begin(), set.samples.end(),
+                                      [](const Sample& s) { return s.target_T_turned.has_value(); });
+  if (any_marked) {
+    resolved = set;
+    symmetry = resolveSymmetricReadings(&resolved, options.refinement.sigmas, options.outliers, options.motions);
+  }
+  const SampleSet& samples = any_marked ? resolved : set;
+  Job job{samples, options, resultHeader(samples, options), {}, std::nullopt, Consensus(), Fit(), std::nullopt};
+  job.result.symmetry = symmetry;
   chooseCameras(&job);
   runConsensus(&job);
   checkGivenExtrinsic(&job);
-  job.fit = fitSamples(set, job.consensus.inliers, job.stereo, options, mainFitSettings(&job), &job.result.diagnostics);
+  job.fit =
+      fitSamples(samples, job.consensus.inliers, job.stereo, options, mainFitSettings(&job), &job.result.diagnostics);
   checkReprojectionAgainstPose(&job);
   checkCameraNoiseModel(&job);
   chooseInseparableSplits(&job);

@@ -289,6 +289,14 @@ NoiseUnits noiseUnits(const SampleSet& set, const std::vector<int>& use, const E
   return {median(z_r), median(z_t)};
 }
 
+NoiseUnits impliedTargetUnits(Setup setup, const NoiseSigmas& sigmas, const Eigen::Isometry3d& anchor_T_parent,
+                              const Eigen::Isometry3d& parent_T_camera, const Eigen::Isometry3d& camera_T_target,
+                              const Eigen::Isometry3d& anchor_T_target) {
+  const NoiseDistance d =
+      noiseDistance(setup, sigmas, anchor_T_parent, parent_T_camera, camera_T_target, anchor_T_target);
+  return {d.rotation, d.translation};
+}
+
 double medianNoiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& H,
                         const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas) {
   return noiseUnits(set, use, H, anchor_T_target, sigmas).larger();

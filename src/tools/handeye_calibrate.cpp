@@ -116,6 +116,7 @@ void printResult(const CalibrationResult& r) {
                 x.translation_mm);
   }
   if (!r.consensus_note.empty() && r.consensus_note != "off") std::printf("consensus: %s\n", r.consensus_note.c_str());
+  if (!r.symmetry.note.empty()) std::printf("symmetric target: %s\n", r.symmetry.note.c_str());
   std::printf("residual RMS %.4f deg, %.4f mm; iterations: solver %d, refine %d; %.2f ms\n", r.rms_rotation_deg,
               r.rms_translation_mm, r.solver_iterations, r.refine_iterations, r.solve_time_ms);
   if (r.stereo) {

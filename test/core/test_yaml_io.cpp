@@ -224,6 +224,28 @@ TEST(SamplesFile, PartialCornersAndPauseScatterRoundTrip) {
   EXPECT_EQ(samplesToYaml(back).find("corner_ids: [0"), std::string::npos);
 }
 
+TEST(SamplesFile, TheSymmetricMarkRoundTrips) {
+  // A symmetric target's sample carries the turn to its other reading (target_T_turned); the others carry none.
+  SyntheticOptions o;
+  o.num_poses = 3;
+  SyntheticData d = generateSynthetic(o);
+  Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+  turn.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  turn.translation() = Eigen::Vector3d(0.14, 0.1, 0.0);
+  d.samples.samples[1].target_T_turned = turn;
+  TempDir dir;
+  const std::string path = dir.file("symmetric.yaml");
+  saveSamples(path, d.samples);
+  const SampleSet back = loadSamples(path);
+  ASSERT_TRUE(back.samples[1].target_T_turned.has_value());
+  EXPECT_LT(((*back.samples[1].target_T_turned).matrix() - turn.matrix()).norm(), 1e-12);
+  EXPECT_FALSE(back.samples[0].target_T_turned.has_value());
+  EXPECT_FALSE(back.samples[2].target_T_turned.has_value());
+  EXPECT_NE(errorOfSamples(std::string(kHeader) + "samples:\n" + kGoodSample + "    symmetric: {translation: [0, 0]}\n")
+                .find("samples[0].symmetric"),
+            std::string::npos);
+}
+
 TEST(SamplesFile, PartialCornerAndScatterErrorsNameTheField) {
   const std::string points = "target_points: [[0, 0, 0], [0.02, 0, 0], [0, 0.02, 0]]\n";
   const std::string sample =

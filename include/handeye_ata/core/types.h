@@ -62,6 +62,11 @@ struct Sample {
   int observations = 0;
   std::optional<Matrix6d> camera_scatter;
   std::optional<Matrix6d> camera_right_scatter;  // the same for camera_right_T_target
+  // Optional: the target is symmetric (a chessboard with cols + rows even) and each image has a second reading,
+  // the target frame turned by target_T_turned (a half turn about the board's centre normal): camera_T_target *
+  // target_T_turned for the left camera, camera_right_T_target * target_T_turned for the right. The calibration
+  // picks the reading the motions agree with (pipeline/symmetry.h); unset: the reading as given is the only one.
+  std::optional<Eigen::Isometry3d> target_T_turned;
 };
 
 /// Pinhole intrinsics of the left camera as ROS sensor_msgs/CameraInfo holds them: K row-major, D in the
@@ -99,6 +104,12 @@ std::string cornersProblem(const SampleSet& set, const Sample& sample, bool righ
 /// becomes the index of the same point (within 1e-9 m) in set->target_points, which gets the points it lacks
 /// appended. A view of every target point in their order keeps no ids. A sample without corners is appended as is.
 void addSampleWithCorners(SampleSet* set, Sample sample, const std::vector<Eigen::Vector3d>& points);
+
+/// Replaces a symmetric sample's reading of one camera (right: the right camera's) by the other one: the pose
+/// camera_T_target * target_T_turned, its covariance and scatter onto the turned frame's axes, and each corner's id
+/// the index in set.target_points of the same point in the turned frame (target_T_turned^-1 * its point). Throws
+/// HandEyeError naming the sample when it is not marked, or a turned corner is not one of the target points.
+void turnReading(const SampleSet& set, int index, bool right, Sample* sample);
 
 /// Parent frame of the hand-eye transform: robot_effector (eye_in_hand) or robot_base (eye_on_base).
 std::string parentFrame(const SampleSet& set);

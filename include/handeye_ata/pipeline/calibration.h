@@ -13,6 +13,7 @@
 #include "handeye_ata/pipeline/consensus.h"
 #include "handeye_ata/pipeline/diagnosis.h"
 #include "handeye_ata/pipeline/stereo.h"
+#include "handeye_ata/pipeline/symmetry.h"
 #include "handeye_ata/pipeline/validation.h"
 #include "handeye_ata/solvers/refine.h"
 #include "handeye_ata/solvers/solver.h"
@@ -151,6 +152,9 @@ struct CalibrationResult {
   std::vector<RejectedSample> rejected;
   std::string consensus_note;
   double consensus_noise_units = 0.0;  // Consensus::median_noise_units (0 when the step did not run)
+  // Symmetric target (symmetry.h): how many samples were marked, which of them the motions read turned by 180 deg
+  // (every later step, the residuals and the samples' indices included, uses them as turned), and a one-line note.
+  SymmetryResolution symmetry;
   // Stereo (Algorithm 2), set when `stereo`: the right camera's hand-eye transform
   // parent_T_camera_right = parent_T_camera * left_T_right, the extrinsic used (the pose refinement's
   // estimate, else the given or estimated one), where it came from, and how the given one agrees with
@@ -214,7 +218,8 @@ std::vector<SampleResidual> sampleResiduals(const SampleSet& set, const std::vec
                                             const std::optional<Eigen::Isometry3d>& left_T_right = std::nullopt,
                                             const std::optional<Eigen::Isometry3d>& anchor_T_target = std::nullopt);
 
-/// Validates, decides mono or stereo (CalibrationOptions::stereo), runs the consensus step, the configured
+/// Validates, resolves the readings of samples of a symmetric target (symmetry.h; throws when the motions cannot
+/// decide them), decides mono or stereo (CalibrationOptions::stereo), runs the consensus step, the configured
 /// method (and ATA's initialiser) on the motions of the samples kept, the refinement, the residuals, the
 /// Eq. 30 cross-validation and the motion verdict. Throws HandEyeError on degenerate or invalid input,
 /// with a message naming the problem, and when any figure of the result is not finite (a result is never

@@ -74,6 +74,12 @@ struct NoiseUnits {
 NoiseUnits noiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& parent_T_camera,
                       const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas);
 
+/// Distance of one implied target pose anchor_T_parent * parent_T_camera * camera_T_target from anchor_T_target, in
+/// units of the noise `sigmas` predict for that sample (as findConsensus measures it).
+NoiseUnits impliedTargetUnits(Setup setup, const NoiseSigmas& sigmas, const Eigen::Isometry3d& anchor_T_parent,
+                              const Eigen::Isometry3d& parent_T_camera, const Eigen::Isometry3d& camera_T_target,
+                              const Eigen::Isometry3d& anchor_T_target);
+
 /// The larger of the two: about 1.5 when the sigmas explain the samples.
 double medianNoiseUnits(const SampleSet& set, const std::vector<int>& use, const Eigen::Isometry3d& parent_T_camera,
                         const Eigen::Isometry3d& anchor_T_target, const NoiseSigmas& sigmas);
