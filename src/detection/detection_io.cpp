@@ -30,6 +30,11 @@ std::string detectionEntry(const std::string& image, const Detection& d) {
   out.SetDoublePrecision(4);
   out << YAML::Key << "rms_px" << YAML::Value << d.rms_px;
   out << YAML::Key << "corners" << YAML::Value << d.corners;
+  if (d.target_T_turned) {
+    out.SetDoublePrecision(10);
+    out << YAML::Key << "symmetric" << YAML::Value;
+    emitPose(out, *d.target_T_turned);
+  }
   out << YAML::EndMap << YAML::EndSeq;
   const std::string s = out.c_str();
   return "- " + s.substr(1, s.size() - 2) + "\n";
@@ -39,6 +44,7 @@ Sample sampleFromDetection(const Detection& d, const PinholeCamera& camera, cons
   Sample sample;
   sample.camera_T_target = d.camera_T_target;
   sample.camera_covariance = d.covariance;
+  sample.target_T_turned = d.target_T_turned;
   ModelCorners corners = cornersInSampleModel(camera, d.image_points);
   if (model) *model = corners.model;
   sample.corners = std::move(corners.pixels);

@@ -78,8 +78,9 @@ double meanIntensity(const cv::Mat& gray, const cv::Point2d& p) {
 // OpenCV returns the cols x rows grid row by row, but which corner comes first depends on how the board lies
 // in the image. Reorder to the target frame's convention (target.h): x along a row, y down the columns, seen
 // from the printed side (the x-to-y turn is clockwise in the image, whose y points down), and the square
-// diagonally inside the origin black. The handedness fixes mirror orders; the colours fix the 180 deg turn,
-// which is why cols + rows must be odd.
+// diagonally inside the origin black. The handedness fixes mirror orders; the colours fix the 180 deg turn when
+// cols + rows is odd. When it is even, both orders pass the colour test (the board is symmetric): the one
+// OpenCV gave is kept and the detection says it has a second reading.
 std::vector<cv::Point2f> orderChessboard(const std::vector<cv::Point2f>& found, const Target& t, const cv::Mat& gray) {
   const int C = t.cols, R = t.rows;
   std::vector<cv::Point2f> p = found;
@@ -431,6 +432,7 @@ bool findChessboard(const cv::Mat& gray, const Target& target, const DetectorOpt
       d.point_ids.push_back(r * target.cols + c);
     }
   }
+  if (isSymmetric(target)) d.target_T_turned = targetTurn(target);
   return true;
 }
 

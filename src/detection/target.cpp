@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -81,10 +82,12 @@ void validateChessboard(const Target& t, const std::string& where) {
                        std::to_string(t.rows) + ")");
   }
   checkLength(t.square_size, where + "square_size");
-  if ((t.cols + t.rows) % 2 == 0) {
+  // cols + rows even is accepted (symmetric: two readings the motions decide between); a square board would have
+  // four, which nothing here resolves.
+  if (t.cols == t.rows) {
     throw HandEyeError(where + "cols, rows: " + std::to_string(t.cols) + " x " + std::to_string(t.rows) +
-                       " inner corners look the same turned by 180 deg, so the pose would be ambiguous; use a "
-                       "board with cols + rows odd (e.g. 9 x 6)");
+                       " inner corners look the same turned by 90 deg, so the pose would be ambiguous; use a "
+                       "board with cols != rows (e.g. 9 x 6 or 8 x 6)");
   }
 }
 
@@ -247,6 +250,16 @@ std::string describeTarget(const Target& t) {
       << t.tag_spacing * 1000.0 << " mm";
   }
   return s.str();
+}
+
+bool isSymmetric(const Target& t) { return t.type == TargetType::Chessboard && (t.cols + t.rows) % 2 == 0; }
+
+Eigen::Isometry3d targetTurn(const Target& t) {
+  // x -> (cols - 1) s - x, y -> (rows - 1) s - y, z -> z: corner (c, r) onto (cols-1-c, rows-1-r).
+  Eigen::Isometry3d target_T_turned = Eigen::Isometry3d::Identity();
+  target_T_turned.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  target_T_turned.translation() = Eigen::Vector3d((t.cols - 1) * t.square_size, (t.rows - 1) * t.square_size, 0.0);
+  return target_T_turned;
 }
 
 Eigen::Vector3d chessboardCorner(const Target& t, int c, int r) {

@@ -146,6 +146,43 @@ TEST(DetectorOrientation, ChessboardTurnedAnyWayGivesItsOwnFrame) {
   }
 }
 
+TEST(DetectorOrientation, SymmetricChessboardGivesOneOfItsTwoReadingsAndTheTurn) {
+  // 8 x 6 inner corners look the same turned by 180 deg: the detector reports one reading, with its corners on
+  // their own points, and the turn to the other; the true pose is one of the two.
+  const Target t = parseTarget("type: chessboard\ncols: 8\nrows: 6\nsquare_size: 0.008\n", "8x6");
+  const Eigen::Isometry3d turn = targetTurn(t);
+  const PinholeCamera camera = testCamera();
+  const TargetRenderer renderer(t, testRenderOptions());
+  const TargetDetector detector(t);
+  int as_true = 0, as_turned = 0;
+  for (double roll : {0.0, 90.0, 180.0, 270.0, 135.0, 315.0}) {
+    const Eigen::Isometry3d truth = viewOf(t, Eigen::Vector3d(0, 0, 0.17), 25.0, 30.0, roll);
+    const Detection d = detector.detect(renderer.render(camera, truth), camera);
+    ASSERT_TRUE(d.ok()) << "roll " << roll << ": " << d.reason;
+    ASSERT_TRUE(d.target_T_turned.has_value()) << "roll " << roll;
+    EXPECT_LT(((*d.target_T_turned).matrix() - turn.matrix()).norm(), 1e-12);
+    const double e_true = deg(poseError(d.camera_T_target, truth).rotation_rad);
+    const double e_turned = deg(poseError(d.camera_T_target * turn, truth).rotation_rad);
+    EXPECT_LT(std::min(e_true, e_turned), 0.1) << "roll " << roll;
+    (e_true < e_turned ? as_true : as_turned) += 1;
+    // The corners are the reported reading's points: projected from the pose the detector gave, each lands on
+    // its pixel.
+    const std::vector<cv::Point2d> expected = projectTargetPoints(d.target_points, d.camera_T_target, camera);
+    double worst_px = 0.0;
+    for (size_t k = 0; k < expected.size(); ++k)
+      worst_px = std::max(worst_px, cv::norm(expected[k] - d.image_points[k]));
+    EXPECT_LT(worst_px, 0.5) << "roll " << roll;
+  }
+  EXPECT_EQ(as_true + as_turned, 6);
+  // A board with one reading is not marked.
+  const Target odd = smallChessboard();
+  const Eigen::Isometry3d truth = viewOf(odd, Eigen::Vector3d(0, 0, 0.17), 25.0, 30.0, 0.0);
+  const Detection d =
+      TargetDetector(odd).detect(TargetRenderer(odd, testRenderOptions()).render(camera, truth), camera);
+  ASSERT_TRUE(d.ok()) << d.reason;
+  EXPECT_FALSE(d.target_T_turned.has_value());
+}
+
 TEST(DetectorOrientation, AprilTagGridTurnedAnyWay) {
   const Target t = smallGrid();
   const PinholeCamera camera = testCamera();

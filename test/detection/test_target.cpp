@@ -80,7 +80,8 @@ TEST(TargetFile, BadFilesNameTheProblem) {
   EXPECT_NE(errorOf(chess + "square_size: 0.02\nsquare_sise: 1\n").find("square_sise: unknown key"), std::string::npos);
   EXPECT_NE(errorOf(chess + "square_size: -0.02\n").find("square_size: must be positive"), std::string::npos);
   EXPECT_NE(errorOf(chess + "square_size: abc\n").find("square_size: expected a number"), std::string::npos);
-  EXPECT_NE(errorOf("type: chessboard\ncols: 8\nrows: 6\nsquare_size: 0.02\n").find("180 deg"), std::string::npos);
+  EXPECT_NE(errorOf("type: chessboard\ncols: 7\nrows: 7\nsquare_size: 0.02\n").find("turned by 90 deg"),
+            std::string::npos);
   EXPECT_NE(errorOf("type: chessboard\ncols: 9.5\nrows: 6\nsquare_size: 0.02\n").find("cols: expected a whole number"),
             std::string::npos);
   EXPECT_NE(errorOf("type: circles\n").find("type: unknown target type 'circles'"), std::string::npos);
@@ -239,4 +240,29 @@ TEST(TargetLayout, TagCornersAreTheBlackSquaresCorners) {
   EXPECT_GT(tagCorner(t, 0, 0, 0).y(), tagCorner(t, 0, 0, 3).y());
   EXPECT_GT(tagCorner(t, 0, 0, 1).x(), tagCorner(t, 0, 0, 0).x());
   EXPECT_LT(layout.extent.x0, -cell);
+}
+
+TEST(TargetSymmetry, ChessboardsWithColsPlusRowsEvenHaveTwoReadings) {
+  const Target even = parseTarget("type: chessboard\ncols: 8\nrows: 6\nsquare_size: 0.02\n", "t.yaml");
+  const Target odd = parseTarget("type: chessboard\ncols: 9\nrows: 6\nsquare_size: 0.02\n", "t.yaml");
+  EXPECT_TRUE(isSymmetric(even));
+  EXPECT_FALSE(isSymmetric(odd));
+  // The turn maps every corner (c, r) onto (cols-1-c, rows-1-r), and is its own inverse.
+  const Eigen::Isometry3d turn = targetTurn(even);
+  for (int r = 0; r < even.rows; ++r) {
+    for (int c = 0; c < even.cols; ++c) {
+      const Eigen::Vector3d there = turn * chessboardCorner(even, c, r);
+      EXPECT_LT((there - chessboardCorner(even, even.cols - 1 - c, even.rows - 1 - r)).norm(), 1e-12);
+    }
+  }
+  EXPECT_LT(((turn * turn).matrix() - Eigen::Matrix4d::Identity()).norm(), 1e-12);
+  // The printed squares map onto squares of the same colour: the board does look the same turned.
+  const BoardLayout layout = boardLayout(even);
+  for (const Rect& b : layout.black) {
+    const Eigen::Vector3d centre = turn * Eigen::Vector3d(0.5 * (b.x0 + b.x1), 0.5 * (b.y0 + b.y1), 0.0);
+    bool found = false;
+    for (const Rect& o : layout.black)
+      found |= std::abs(0.5 * (o.x0 + o.x1) - centre.x()) < 1e-9 && std::abs(0.5 * (o.y0 + o.y1) - centre.y()) < 1e-9;
+    EXPECT_TRUE(found);
+  }
 }

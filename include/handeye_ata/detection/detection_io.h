@@ -2,7 +2,9 @@
 //   - {image: PATH, ok: true, pose: {translation: [x, y, z], rotation: [qx, qy, qz, qw]}, rms_px: R, corners: N}
 //   - {image: PATH, ok: false, reason: TEXT}
 // pose = camera_T_target (pose of the target in the camera frame, metres), the same form as a samples file's
-// `camera` field, so entries can be pasted into a samples file.
+// `camera` field, so entries can be pasted into a samples file. A symmetric target's entry adds
+// `symmetric: {translation, rotation}`, the turn to the image's other reading (Detection::target_T_turned), as a
+// samples file's `symmetric` field.
 #pragma once
 
 #include <string>

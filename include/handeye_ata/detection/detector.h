@@ -96,6 +96,10 @@ struct Detection {
   std::vector<int> point_ids;
   /// Found in the region of a TargetTrack (false: by the search of the whole image).
   bool tracked = false;
+  /// Symmetric target (isSymmetric, target.h): the image reads as well with the target turned, and this is the
+  /// turn (targetTurn): the other reading is camera_T_target * target_T_turned, whose corner k is the target
+  /// point target_T_turned^-1 * target_points[k]. Unset for targets with one reading.
+  std::optional<Eigen::Isometry3d> target_T_turned;
 };
 
 /// Where the board was found in one camera's previous image (chessboard, apriltag_grid), for the search in the

@@ -6,8 +6,11 @@
 // a camera looking at the board from the front sees x to the right and y downwards when the board is
 // upright (first row at the top), as in an image.
 //   chessboard:     origin at the inner corner in column 0, row 0. The square diagonally outside it (and
-//                   the one diagonally inside it) is black. cols + rows must be odd: otherwise the board
-//                   looks the same turned by 180 deg and its pose is ambiguous.
+//                   the one diagonally inside it) is black. A board with cols + rows even (8 x 6, 11 x 9)
+//                   looks the same turned by 180 deg about its centre normal: it is symmetric (isSymmetric),
+//                   each image has two readings, the detector reports one and the turn to the other
+//                   (targetTurn), and the calibration picks the reading the robot motion agrees with. Square
+//                   boards (cols == rows) are refused: they also look the same turned by 90 deg.
 //   apriltag_grid:  origin at the outer corner of the black square of tag (column 0, row 0) that lies
 //                   nearest the tag's top-left pixel (tags are printed upright: first pixel row at -y).
 //                   Tag (c, r) has id first_id + r * cols + c; its black square spans
@@ -24,6 +27,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -77,6 +81,14 @@ Target loadTarget(const std::string& path);
 std::string targetToYaml(const Target& target);
 /// One line such as "chessboard 9 x 6 inner corners, square 23.6 mm".
 std::string describeTarget(const Target& target);
+
+/// True for a target that looks the same turned by 180 deg about its centre normal (a chessboard with cols + rows
+/// even): an image of it has two readings.
+bool isSymmetric(const Target& target);
+/// For a symmetric target: the pose of the other reading's target frame in this reading's (target_T_turned), the
+/// half turn about the z axis through the board's centre, which maps corner (c, r) onto (cols-1-c, rows-1-r). A
+/// camera that reads camera_T_target reads camera_T_target * target_T_turned the other way.
+Eigen::Isometry3d targetTurn(const Target& target);
 
 /// Target-frame point of chessboard inner corner (c, r), index r * cols + c.
 Eigen::Vector3d chessboardCorner(const Target& target, int c, int r);
