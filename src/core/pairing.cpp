@@ -337,6 +337,7 @@ void SamplePairer::addObservation(const TargetObservation& observation, double n
   p.observation.stamp = stamp;
   p.observation.camera_T_target = T;
   p.observation.camera_covariance = observation.covariance;
+  p.observation.target_T_turned = observation.target_T_turned;
   if (observation.corners.size() == observation.corner_points.size()) {
     p.observation.corners = observation.corners;
     for (const auto& X : observation.corner_points) p.observation.corner_ids.push_back(pointIndex(X));
@@ -435,6 +436,7 @@ bool SamplePairer::matchRight(double stamp, Sample* sample) {
   }
   sample->camera_right_T_target = best->observation.camera_T_target;
   sample->camera_right_covariance = best->observation.camera_covariance;
+  if (!sample->target_T_turned) sample->target_T_turned = best->observation.target_T_turned;
   sample->corners_right = best->observation.corners;
   sample->corner_ids_right = best->observation.corner_ids;
   stats_.last_stereo_skew_s = std::abs(best->stamp - stamp);

@@ -179,6 +179,9 @@ PauseAverage averagePause(const std::vector<Sample>& observations, const PauseOp
     averageCorners(agreeing, true, &s);
   }
   s.observations = out.agreeing;
+  // A symmetric target's observations read the other way are a half turn from the rest and do not agree with them,
+  // so those averaged share one reading, and the sample carries the turn to the other.
+  s.target_T_turned = agreeing.front()->target_T_turned;
   out.ok = true;
   return out;
 }

@@ -670,6 +670,32 @@ TEST(SamplePairerPauses, CovariancesAndCornersGoIntoTheSample) {
   EXPECT_EQ(s.observations, 3);
 }
 
+TEST(SamplePairerPauses, ASymmetricTargetsMarkGoesIntoTheSample) {
+  // A symmetric target's observations carry the turn to their other reading; one of the pause read the other way
+  // is a half turn from the rest and is left out, and the sample is marked.
+  const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
+  const Eigen::Isometry3d turn = makePose(Eigen::Vector3d(0, 0, M_PI), Eigen::Vector3d(0.14, 0.1, 0));
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  SamplePairer p(o);
+  for (int k = 0; k <= 100; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+  for (int k = 0; k < 4; ++k) {
+    TargetObservation obs;
+    obs.pose = stamped(0.3 + 0.1 * k, k == 2 ? Eigen::Isometry3d(kCameraTTarget * turn) : kCameraTTarget);
+    obs.target_T_turned = turn;
+    p.addObservation(obs, 1.0);
+  }
+  for (int k = 101; k <= 200; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+  p.update(1.0, {});
+  const auto taken = p.finish({});
+  ASSERT_EQ(taken.size(), 1u);
+  const Sample& s = taken[0];
+  ASSERT_TRUE(s.target_T_turned.has_value());
+  EXPECT_TRUE(s.target_T_turned->isApprox(turn, 1e-12));
+  EXPECT_EQ(s.observations, 3);
+  EXPECT_TRUE(s.camera_T_target.isApprox(kCameraTTarget, 1e-9));
+}
+
 TEST(SamplePairer, ARobotPoseFromTheFutureIsRefusedAndThePairingGoesOn) {
   const PausingTrajectory traj = fourPoses();
   SamplePairer p(singleObservations(CaptureMode::Auto));  // a sample per observation: no pause to close

@@ -76,6 +76,8 @@ struct TargetObservation {
   std::optional<Matrix6d> covariance;          // convention of Sample::camera_covariance
   std::vector<Eigen::Vector2d> corners;        // detected pixels
   std::vector<Eigen::Vector3d> corner_points;  // their points in the target frame, same order and count
+  // A symmetric target: the turn to the image's other reading, which the sample carries (Sample::target_T_turned).
+  std::optional<Eigen::Isometry3d> target_T_turned;
 };
 
 /// Why an input was not turned into a sample. Observations count each at most once, under the first
