@@ -21,6 +21,9 @@ geometry_msgs/Point[] image_points     # detected corners: x = u, y = v (px; pix
 geometry_msgs/Point[] target_points    # the same corners in the target frame (metres), same order
 uint32[] point_ids                     # corner ids, same order: chessboard r * cols + c; grid 4 * tag index + k;
                                        # charuco r * (cols - 1) + c
+bool symmetric                         # the target looks the same turned (a chessboard with cols + rows even): the
+                                       # image has a second reading, pose * target_T_turned
+geometry_msgs/Pose target_T_turned     # with symmetric: the turn to the other reading, in the target frame
 # The camera model the image points are in (the one the pose was computed with)
 uint32 image_width                     # px
 uint32 image_height                    # px

@@ -8,6 +8,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/yaml_util.h"
 
 namespace handeye_ata {
 
@@ -126,6 +127,16 @@ TargetMessage toTargetMessage(const TargetDetection& msg) {
   if (msg.has_covariance) {
     Matrix6d C = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(msg.covariance.data());
     if (isCovariance(C)) obs.covariance = C;
+  }
+  if (msg.symmetric) {
+    geometry_msgs::PoseStamped turn;
+    turn.pose = msg.target_T_turned;
+    Eigen::Isometry3d target_T_turned;
+    // A turn that is no rigid transform leaves the observation with its one reading (the calibration then has
+    // nothing to choose between).
+    if (!checkPose(toStampedPose(turn), kQuaternionNormTolerance, &target_T_turned)) {
+      obs.target_T_turned = target_T_turned;
+    }
   }
   const PinholeCamera camera = cameraOf(msg);
   if (msg.image_points.size() == msg.target_points.size() && !msg.image_points.empty() && camera.K(0, 0) > 0.0 &&
@@ -382,6 +393,11 @@ TargetDetection toDetectionMsg(const Detection& d, const std_msgs::Header& heade
     const Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C = *d.covariance;
     for (int k = 0; k < 36; ++k) m.covariance[k] = C.data()[k];
   }
+  m.symmetric = d.target_T_turned.has_value();
+  if (m.symmetric)
+    m.target_T_turned = toPoseMsg(*d.target_T_turned);
+  else
+    m.target_T_turned.orientation.w = 1.0;
   m.sigma_px = d.sigma_px;
   m.rms_px = d.rms_px;
   m.obliquity_deg = d.obliquity_deg;

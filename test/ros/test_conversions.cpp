@@ -178,6 +178,17 @@ TEST(Conversions, TargetMessagesCarryCovarianceCornersAndTheirCamera) {
   EXPECT_EQ(m.camera->distortion_model, "plumb_bob");
   EXPECT_EQ(m.camera->D, raw.D);
   EXPECT_DOUBLE_EQ(m.camera->K(1, 1), 610);
+  EXPECT_FALSE(msg.symmetric);
+  EXPECT_FALSE(m.observation->target_T_turned.has_value());
+  // A symmetric target's detection: the turn to the other reading goes through the message into the observation.
+  handeye_ata::Detection symmetric = d;
+  const Eigen::Isometry3d turn = handeye_ata::makePose(Eigen::Vector3d(0, 0, M_PI), Eigen::Vector3d(0.07, 0.05, 0));
+  symmetric.target_T_turned = turn;
+  const handeye_ata::TargetDetection sym_msg = handeye_ata::toDetectionMsg(symmetric, header, raw);
+  EXPECT_TRUE(sym_msg.symmetric);
+  const handeye_ata::TargetMessage sym = handeye_ata::toTargetMessage(sym_msg);
+  ASSERT_TRUE(sym.observation && sym.observation->target_T_turned);
+  EXPECT_TRUE(sym.observation->target_T_turned->isApprox(turn, 1e-9));
   // A rectified camera: the pixels of an undistorted camera in the camera's own frame, which project the target
   // points of the pose there.
   handeye_ata::PinholeCamera rectified = handeye_ata::makePinholeCamera(640, 480, 600, 600, 320, 240);
