@@ -457,7 +457,8 @@ void CalibratorNode::writeComputeResult(const CalibrationResult& result, const s
     saveResult(settings_.result_file, result);
     res->result_file = settings_.result_file;
     res->success = true;
-    res->message = forced + summary + offset_summary + "; written to " + settings_.result_file +
+    const std::string symmetric = result.symmetry.note.empty() ? "" : "; symmetric target: " + result.symmetry.note;
+    res->message = forced + summary + symmetric + offset_summary + "; written to " + settings_.result_file +
                    (settings_.publish_tf ? "; static TF published" : "");
     ROS_INFO_STREAM("handeye_calibrator: " << res->message);
   } catch (const HandEyeError& e) {

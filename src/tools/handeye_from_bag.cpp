@@ -170,6 +170,7 @@ void calibrateAndWrite(const BagCollection& collection, const NodeSettings& sett
   std::printf("%s + %s refinement, %d samples, residual RMS %.3f deg, %.3f mm; result written to %s\n",
               result.method.c_str(), toString(result.refine).c_str(), result.samples_used, result.rms_rotation_deg,
               result.rms_translation_mm, result_out.c_str());
+  if (!result.symmetry.note.empty()) std::printf("symmetric target: %s\n", result.symmetry.note.c_str());
   for (const auto& w : result.diagnostics.warnings) std::printf("warning: %s\n", w.c_str());
 }
 
