@@ -71,15 +71,16 @@ void checkPositive(double value, const std::string& name) {
 // The squared distance of two poses in units of the repeatability (rotation and translation summed).
 double repeatDistance2(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double rotation_deg,
                        double translation_mm) {
-  const double r = logSO3(a.linear().transpose() * b.linear()).norm() / (rotation_deg * kDegToRad);
-  const double t = (a.translation() - b.translation()).norm() * 1000.0 / translation_mm;
+  const PoseError e = poseError(a, b);
+  const double r = e.rotation_rad / (rotation_deg * kDegToRad);
+  const double t = e.translation * 1000.0 / translation_mm;
   return r * r + t * t;
 }
 
 bool withinRepeatability(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double rotation_deg,
                          double translation_mm) {
-  return logSO3(a.linear().transpose() * b.linear()).norm() <= rotation_deg * kDegToRad &&
-         (a.translation() - b.translation()).norm() * 1000.0 <= translation_mm;
+  const PoseError e = poseError(a, b);
+  return e.rotation_rad <= rotation_deg * kDegToRad && e.translation * 1000.0 <= translation_mm;
 }
 
 // What the m visits of one pose are worth in units of one visit: 1 / (rho + (1 - rho) / m); 0 for m = 0.
