@@ -65,6 +65,8 @@ diagnosis:                  # setup mistakes: the samples re-read under each (wr
   plausible_translation_mm: 25.0  # mm; ...and this
   min_scale_error: 0.02     # target_scale: a factor further from 1 than this fraction (unitless)...
   scale_sigmas: 5.0         # ...and than this many of its own 1-sigma (unitless)
+  baseline_sigmas: 4.0      # target_scale on a stereo rig with a given extrinsic: the baseline its stereo pairs measure
+                            # off the given one by min_scale_error and this many of its 1-sigma (unitless)
   units_tolerance: 0.03     # translation_units: a factor within this fraction (or 2 sigma) of a power of ten, or more
                             # than sqrt(10) times away from 1 (unitless)
   max_shift: 2              # pairing_shift: camera poses paired 1 .. this many samples off, both ways

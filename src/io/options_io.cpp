@@ -292,6 +292,10 @@ std::vector<OptionSpec> makeTable() {
            [](O& o) -> double& { return o.diagnosis.min_scale_error; }, {0.0, 1e6, false}),
       real("diagnosis.scale_sigmas", "diagnosis-scale-sigmas", "...and than this many of its own 1-sigma",
            [](O& o) -> double& { return o.diagnosis.scale_sigmas; }, {0.0, 1e6, false}),
+      real("diagnosis.baseline_sigmas", "diagnosis-baseline-sigmas",
+           "target_scale on a stereo rig with a given extrinsic: the baseline its stereo pairs measure off the given "
+           "one by min_scale_error and this many of its 1-sigma",
+           [](O& o) -> double& { return o.diagnosis.baseline_sigmas; }, {0.0, 1e6, false}),
       real("diagnosis.units_tolerance", "diagnosis-units-tolerance",
            "translation_units: a factor within this fraction (or 2 of its 1-sigma) of a power of ten",
            [](O& o) -> double& { return o.diagnosis.units_tolerance; }, {0.0, 0.5, false}),

@@ -285,12 +285,17 @@ Comparison compare(const Judged& given, const Judged& reread, const Reading& r) 
   return c;
 }
 
+// Worse in one kind beyond chance: its median by more than 1 / margin, sample by sample by more than `sigmas`.
+bool worse(double ratio, double paired, double margin, double sigmas) {
+  return ratio > 1.0 + 1.0 / margin && paired > sigmas;
+}
+
 // Better in one kind by the margin beyond chance, and not worse in the other beyond chance.
 bool beats(const Comparison& c, double margin, double sigmas, double* difference) {
   const bool rotation = c.ratio_rotation <= 1.0 / margin && c.paired_rotation < -sigmas;
   const bool translation = c.ratio_translation <= 1.0 / margin && c.paired_translation < -sigmas;
-  const bool rotation_worse = c.ratio_rotation > 1.0 + 1.0 / margin && c.paired_rotation > sigmas;
-  const bool translation_worse = c.ratio_translation > 1.0 + 1.0 / margin && c.paired_translation > sigmas;
+  const bool rotation_worse = worse(c.ratio_rotation, c.paired_rotation, margin, sigmas);
+  const bool translation_worse = worse(c.ratio_translation, c.paired_translation, margin, sigmas);
   *difference = std::min(c.paired_rotation, c.paired_translation);
   return (rotation && !translation_worse) || (translation && !rotation_worse);
 }
@@ -470,13 +475,20 @@ void refineScale(Reading* r, const Judged& j, const Reading& given) {
   if (!r->factor || !j.ok) return;
   const auto f = fitScale(given.set, j.fit.parent_T_camera.linear());
   if (!f) return;
-  // The attenuation by the camera translations' noise, as the refinement of the re-reading estimated it (in the
-  // units of the samples as given): corrected, its uncertainty (the split of translation noise between robot and
-  // camera is often not determined) added to the factor's.
+  // The attenuation by the regressor's noise, as the refinement of the re-reading estimated it (in the units of the
+  // samples as given): the camera translations' own, and the robot's rotation turning them (a rotation error dtheta
+  // moves R t by dtheta x R t, 2/3 of sigma_theta^2 |t|^2 per axis; on an RCM arm's long lever this dominates).
+  // Corrected, its uncertainty (the split of the noise between robot and camera is often not determined) added to
+  // the factor's.
   double attenuation = 0.0;
   if (j.fit.refined && f->information > 0.0) {
     const double sigma_c = j.fit.refined->sigmas.camera_translation_m / *r->factor;
-    attenuation = std::min(0.5, sigma_c * sigma_c * f->noise_dof / f->information);
+    const double sigma_theta = j.fit.refined->sigmas.robot_rotation_deg * kDegToRad;
+    double length2 = 0.0;
+    for (const Sample& s : given.set.samples) length2 += s.camera_T_target.translation().squaredNorm();
+    length2 /= std::max<size_t>(1, given.set.samples.size());
+    const double regressor2 = sigma_c * sigma_c + 2.0 / 3.0 * sigma_theta * sigma_theta * length2;
+    attenuation = std::min(0.5, regressor2 * f->noise_dof / f->information);
   }
   r->factor = f->factor / (1.0 - attenuation);
   r->factor_sigma = std::hypot(f->sigma / (1.0 - attenuation), *r->factor - f->factor);
@@ -548,14 +560,151 @@ void nameInversions(DiagnosedCause* c, const Judged& best, bool other_explains, 
   }
 }
 
+// ---- the scale the stereo baseline measures ----------------------------------------------------------------------
+
+// With the stereo extrinsic given from outside the samples (TF, the camera_info pair, stereo_baseline_m), each stereo
+// sample measures the scale of its camera translations: right_T_target = right_T_left left_T_target, so with
+// right_T_left = (R, b) and the translations read 1 / factor times their true length, u(i) = (t_right(i) - R
+// t_left(i)) . b / |b|^2 = 1 / factor. No regressor carries noise (unlike the robot fit, which errors in variables
+// attenuate), and it does not depend on how much the robot moved: an RCM endoscope's narrow motions hardly constrain
+// a scale, its stereo pairs do. Its 1-sigma adds the given extrinsic's own uncertainty along the baseline (the prior's
+// stereo sigmas: a baseline off by a fraction reads as a factor off by it), common to every sample.
+struct BaselineScale {
+  double u = 1.0, u_sigma = kInf;  // 1 / factor, what the samples measure, and its 1-sigma
+  double factor = 1.0, sigma = kInf;
+  double given_mm = 0.0, measured_mm = 0.0;
+  int samples = 0;
+};
+
+std::optional<BaselineScale> baselineScale(const SampleSet& set, const NoiseSigmas& sigmas) {
+  if (!set.left_T_right) return std::nullopt;
+  const Eigen::Isometry3d right_T_left = set.left_T_right->inverse();
+  const Eigen::Vector3d b = right_T_left.translation();
+  const double b2 = b.squaredNorm();
+  if (!(b2 > 0.0) || !std::isfinite(b2)) return std::nullopt;
+  std::vector<double> u, distance;
+  for (const Sample& s : set.samples) {
+    if (!s.camera_right_T_target) continue;
+    const Eigen::Vector3d& t_left = s.camera_T_target.translation();
+    u.push_back((s.camera_right_T_target->translation() - right_T_left.linear() * t_left).dot(b) / b2);
+    distance.push_back(t_left.norm());
+  }
+  if (u.size() < 4) return std::nullopt;
+  // The mean of the u(i) within 4 robust sigmas of their median, its standard error from their scatter.
+  const double middle = median(u);
+  std::vector<double> deviation;
+  for (double v : u) deviation.push_back(std::abs(v - middle));
+  const double mad = 1.4826 * median(deviation);
+  double sum = 0.0, sum2 = 0.0;
+  int n = 0;
+  for (double v : u) {
+    if (std::abs(v - middle) > 4.0 * mad && mad > 0.0) continue;
+    sum += v;
+    sum2 += v * v;
+    ++n;
+  }
+  if (n < 4) return std::nullopt;
+  const double location = sum / n;
+  const double scatter = std::sqrt(std::max(0.0, sum2 / n - location * location) * n / (n - 1.0) / n);
+  const double rotation = sigmas.stereo_rotation_deg * kDegToRad * median(distance);
+  const double extrinsic = std::hypot(sigmas.stereo_translation_m, rotation) / std::sqrt(b2);
+  if (!(location > 0.0) || !std::isfinite(location)) return std::nullopt;
+  BaselineScale out;
+  out.u = location;
+  out.u_sigma = std::hypot(scatter, extrinsic);
+  out.factor = 1.0 / location;
+  out.sigma = out.u_sigma / (location * location);
+  out.given_mm = 1000.0 * std::sqrt(b2);
+  out.measured_mm = out.given_mm * location;
+  out.samples = n;
+  return out;
+}
+
+// The inverse-variance mean of two estimates of the factor.
+std::pair<double, double> combined(double a, double sigma_a, double b, double sigma_b) {
+  const double wa = 1.0 / (sigma_a * sigma_a), wb = 1.0 / (sigma_b * sigma_b);
+  return {(wa * a + wb * b) / (wa + wb), 1.0 / std::sqrt(wa + wb)};
+}
+
+// target_scale from the stereo baseline, when its factor is significant (scale_sigmas, min_scale_error), the robot
+// motions do not contradict it (the robot fit, errors in variables corrected, within `sigmas` of it), and the
+// samples rescaled by it predict held-out samples no worse beyond chance and within a rig's plausible noise. The
+// factor reported is the two estimates' inverse-variance mean. When the motions hardly constrain a scale, a wrong
+// baseline in the given extrinsic reads the same: the summary and the fixes say so.
+std::optional<DiagnosedCause> baselineCause(const BaselineScale& bs, const Reading& given, const Screen& given_screen,
+                                            const SampleSet& set, const CalibrationOptions& options, std::string* why) {
+  const DiagnosisOptions& o = options.diagnosis;
+  ScaleFit fit;
+  fit.factor = bs.factor;
+  fit.sigma = bs.sigma;
+  Reading r = scaled(given, fit);
+  const Judged judged_given = judge(given, options), judged = judge(r, options);
+  if (!judged.ok) {
+    *why = "the rescaled samples could not be calibrated: " + judged.error;
+    return std::nullopt;
+  }
+  Reading robot = r;
+  refineScale(&robot, judged, given);
+  const double robot_factor = robot.factor.value_or(1.0), robot_sigma = robot.factor_sigma.value_or(kInf);
+  if (std::abs(robot_factor - bs.factor) > o.sigmas * std::hypot(robot_sigma, bs.sigma)) {
+    *why = "the robot's motions contradict it (factor " + formatSignificant(robot_factor, 4) + " +- " +
+           formatSignificant(robot_sigma, 2) + "): the given extrinsic, not the target, may be wrong";
+    return std::nullopt;
+  }
+  if (judged_given.ok) {
+    const Comparison c = compare(judged_given, judged, r);
+    if (worse(c.ratio_rotation, c.paired_rotation, o.scale_margin, o.scale_held_out_sigmas) ||
+        worse(c.ratio_translation, c.paired_translation, o.scale_margin, o.scale_held_out_sigmas)) {
+      *why = "the rescaled samples predict held-out samples worse";
+      return std::nullopt;
+    }
+  }
+  if (!(judged.validation.median_rotation_deg <= o.plausible_rotation_deg &&
+        judged.validation.median_translation_mm <= o.plausible_translation_mm)) {
+    *why = "the rescaled samples predict held-out samples beyond the plausible noise of a rig";
+    return std::nullopt;
+  }
+  const bool robot_confirms = std::isfinite(robot_sigma) && significantScale({robot_factor, robot_sigma}, o);
+  const auto [factor, sigma] = std::isfinite(robot_sigma) ? combined(bs.factor, bs.sigma, robot_factor, robot_sigma)
+                                                          : std::pair<double, double>(bs.factor, bs.sigma);
+  r.factor = factor;
+  r.factor_sigma = sigma;
+  DiagnosedCause c = causeOf(r, judged_given, judged, given_screen, screen(r, options), set, o);
+  c.given.insert(c.given.end(), {{"stereo_baseline_given_mm", bs.given_mm},
+                                 {"stereo_baseline_measured_mm", bs.measured_mm},
+                                 {"factor_from_baseline", bs.factor},
+                                 {"factor_from_baseline_sigma", bs.sigma},
+                                 {"factor_from_robot", robot_factor},
+                                 {"factor_from_robot_sigma", robot_sigma}});
+  c.reread.push_back({"stereo_baseline_measured_mm", bs.measured_mm * factor});
+  c.summary += "; the stereo pairs measure the baseline at " + formatFixed(bs.measured_mm, 3) +
+               " mm against the given extrinsic's " + formatFixed(bs.given_mm, 3) + " mm";
+  if (!robot_confirms) {
+    c.summary += ", and the robot's motions hardly constrain a scale (factor " + formatSignificant(robot_factor, 3) +
+                 " +- " + formatSignificant(robot_sigma, 2) + "): the given baseline may be the one wrong instead";
+    c.fix.push_back("or, if the target's size is right, the stereo extrinsic's baseline is wrong: " +
+                    formatFixed(bs.measured_mm, 3) + " mm where " + formatFixed(bs.given_mm, 3) +
+                    " mm is given (stereo_baseline_m, the right camera_info's P (Tx = -fx baseline), or the TF from "
+                    "camera_frame to camera_right_frame)");
+  }
+  return c;
+}
+
+// The baseline's scale, as the diagnosis' note says it.
+std::string baselineNote(const BaselineScale& bs) {
+  return "the stereo pairs measure the baseline at " + formatFixed(bs.measured_mm, 3) + " mm against the given " +
+         formatFixed(bs.given_mm, 3) + " mm (factor " + formatSignificant(bs.factor, 4) + " +- " +
+         formatSignificant(bs.sigma, 2) + ")";
+}
+
 // ---- the search --------------------------------------------------------------------------------------------------
 
 // The re-readings worth a closed-form look: the scale factor when it differs from 1 beyond chance and the time
 // offset of a moving stream always; the others when the samples disagree beyond the trigger.
-std::vector<Reading> readings(const Reading& given, const Screen& given_screen, bool search,
+std::vector<Reading> readings(const Reading& given, const Screen& given_screen, bool search, bool scale,
                               const DiagnosisOptions& o) {
   std::vector<Reading> out;
-  if (given_screen.ok) {
+  if (given_screen.ok && scale) {
     if (const auto f = fitScale(given.set, given_screen.parent_T_camera.linear()); f && significantScale(*f, o)) {
       out.push_back(scaled(given, *f));
     }
@@ -577,11 +726,11 @@ struct Screened {
 };
 
 // The re-readings whose closed form is clearly better than the reading as given, best first.
-std::vector<Screened> screenReadings(const Reading& given, const Screen& given_screen, bool search,
+std::vector<Screened> screenReadings(const Reading& given, const Screen& given_screen, bool search, bool scale,
                                      const CalibrationOptions& options) {
   std::vector<Screened> out;
   const double ratio = options.diagnosis.screen_ratio;
-  for (Reading& r : readings(given, given_screen, search, options.diagnosis)) {
+  for (Reading& r : readings(given, given_screen, search, scale, options.diagnosis)) {
     const Screen s = screen(r, options);
     // A scale factor changes the translations alone: it is screened by them, with the scale margin.
     const bool better = r.factor
@@ -631,12 +780,31 @@ Diagnosis diagnoseSetup(const SampleSet& set, const CalibrationOptions& options,
   const Screen given_screen = screen(given, options);
   d.noise_units = given_screen.noise_units;
   d.searched = !(given_screen.noise_units <= o.trigger_noise_units);
-  std::vector<Screened> screened = screenReadings(given, given_screen, d.searched, options);
+  std::string baseline;
+  bool scale_named = false;
+  if (d.causes.empty() && given_screen.ok) {
+    if (const auto bs = baselineScale(set, options.refinement.sigmas)) {
+      baseline = "; " + baselineNote(*bs);
+      std::string why;
+      // Tested where the measurement is linear (u, not its inverse): a factor of 1.25 and one of 0.8 alike.
+      const double u_error = std::abs(bs->u - 1.0);
+      if (u_error > o.min_scale_error && u_error > o.baseline_sigmas * bs->u_sigma) {
+        if (auto c = baselineCause(*bs, given, given_screen, set, options, &why)) {
+          d.causes.push_back(std::move(*c));
+          scale_named = true;
+        } else {
+          baseline += ", not named: " + why;
+        }
+      }
+    }
+  }
+  std::vector<Screened> screened = screenReadings(given, given_screen, d.searched, !scale_named, options);
   const std::string searched =
-      d.searched ? "searched (the samples disagree by " + formatFixed(d.noise_units, 1) + " prior sigmas)"
-                 : "not searched (the samples agree within " + formatFixed(d.noise_units, 1) + " prior sigmas)";
+      (d.searched ? "searched (the samples disagree by " + formatFixed(d.noise_units, 1) + " prior sigmas)"
+                  : "not searched (the samples agree within " + formatFixed(d.noise_units, 1) + " prior sigmas)");
   if (screened.empty()) {
-    d.note = searched + ": no re-reading explains the samples better in closed form";
+    d.note = searched + ": no " + (scale_named ? "other " : "") +
+             "re-reading explains the samples better in closed form" + baseline;
     return d;
   }
   // Only the best is refined, beside the reading as given, both on every sample; the robot- and camera-inverted
@@ -663,14 +831,15 @@ Diagnosis diagnoseSetup(const SampleSet& set, const CalibrationOptions& options,
   double difference = 0.0;
   const std::string refused = refusal(best, judged_given, judged_best, o, &difference);
   if (!refused.empty()) {
-    d.note = searched + ": the best re-reading (" + best.cause + ") " + refused;
+    d.note = searched + ": the best " + (scale_named ? "other " : "") + "re-reading (" + best.cause + ") " + refused +
+             baseline;
     return d;
   }
   DiagnosedCause c = causeOf(best, judged_given, judged_best, given_screen, screened[chosen].screen, set, o);
   c.difference_sigmas = difference;
   if (inverted) nameInversions(&c, judged_best, twin != screened.end(), set, o);
   d.causes.push_back(std::move(c));
-  d.note = searched;
+  d.note = searched + baseline;
   return d;
 }
 

@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <random>
 #include <string>
 
 #include "../common/wobble.h"
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/pairing.h"
+#include "handeye_ata/core/rcm_chain.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/pipeline/calibration.h"
@@ -22,7 +25,8 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 
 // A KUKA-like eye-in-hand session: 15 poses, 25 deg / 0.1 m per axis, target 0.4 m away, noise about the default
 // sigmas. The target frame turned so that its z points away from the camera (OpenCV's convention).
-SyntheticData session(uint64_t seed, handeye_ata::Setup setup = Setup::EyeInHand, bool stereo = false) {
+SyntheticData session(uint64_t seed, handeye_ata::Setup setup = Setup::EyeInHand, bool stereo = false,
+                      double baseline_m = 0.005) {
   SyntheticOptions o;
   o.setup = setup;
   o.num_poses = 15;
@@ -34,6 +38,7 @@ SyntheticData session(uint64_t seed, handeye_ata::Setup setup = Setup::EyeInHand
   o.camera_noise_rotation_deg = 0.1;
   o.camera_noise_translation_m = 0.0005;
   o.stereo = stereo;
+  o.left_T_right = makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(baseline_m, 0.0, 0.0));
   o.stereo_noise_rotation_deg = 0.02;
   o.stereo_noise_translation_m = 0.00005;
   o.seed = seed;
@@ -250,6 +255,98 @@ TEST(Diagnosis, SearchesOnlyWhenTheSamplesDisagree) {
   const CalibrationResult wrong = calibrate(set, fast());
   EXPECT_TRUE(wrong.diagnosis.searched);
   EXPECT_GT(wrong.diagnosis.noise_units, 10.0);
+}
+
+namespace {
+
+// An RCM endoscope's stereo session, as the mistakes benchmark's ECM: yaw and pitch within +-10 deg about the remote
+// centre, insertion 50-75 mm, roll +-45 deg about the shaft; the stereo camera at the tip (5 mm baseline, given), the
+// target 125 mm beyond the centre. Such narrow motions, with an arm's kinematic error (0.5 deg, 2 mm), hardly
+// constrain a scale of the camera translations; PnP's sideways error (0.1 mm) hardly blurs the 5 mm baseline.
+SyntheticData rcmSession(uint64_t seed, double robot_noise = 1.0) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), insertion(0.05, 0.075);
+  const RcmChain chain;
+  SyntheticOptions o;
+  for (int i = 0; i < 15; ++i) {
+    o.base_T_effector.push_back(chain.forward(
+        Vector4d(10.0 * kDegToRad * u(rng), 10.0 * kDegToRad * u(rng), insertion(rng), 45.0 * kDegToRad * u(rng))));
+  }
+  o.num_poses = 15;
+  o.parent_T_camera = makePose(Eigen::Vector3d(0.0, 0.0, M_PI / 2.0), Eigen::Vector3d(0.0025, -0.0015, 0.004));
+  Eigen::Isometry3d target = makePose(Eigen::Vector3d(15.0 * kDegToRad, 0.0, 0.0), Eigen::Vector3d(0.0, 0.0, 0.125));
+  o.anchor_T_target = target;
+  o.stereo = true;
+  o.left_T_right = makePose(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.005, 0.0, 0.0));
+  o.robot_noise_rotation_deg = 0.5 * robot_noise;
+  o.robot_noise_translation_m = 0.002 * robot_noise;
+  o.camera_noise_rotation_deg = 0.1;
+  o.camera_noise_translation_m = 0.0001;
+  o.stereo_noise_rotation_deg = 0.02;
+  o.stereo_noise_translation_m = 0.00005;
+  o.seed = seed;
+  return generateSynthetic(o);
+}
+
+// The calibration options with the rig's stereo extrinsic as accurate as the user says it is.
+CalibrationOptions stereoPrior() {
+  CalibrationOptions o = fast();
+  o.refinement.sigmas.stereo_rotation_deg = 0.02;
+  o.refinement.sigmas.stereo_translation_m = 0.00005;
+  return o;
+}
+
+double figure(const std::vector<Figure>& v, const std::string& name) {
+  for (const auto& x : v)
+    if (x.first == name) return x.second;
+  return std::nan("");
+}
+
+}  // namespace
+
+TEST(Diagnosis, NamesAWrongTargetSizeOnAnRcmStereoRigByItsBaseline) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    EXPECT_FALSE(calibrate(rcmSession(seed).samples, stereoPrior()).contradicted()) << seed;
+    for (const double f : {0.8, 1.25}) {
+      SampleSet set = rcmSession(seed).samples;
+      scaleCamera(&set, 1.0 / f);
+      const CalibrationResult r = calibrate(set, stereoPrior());
+      const DiagnosedCause& c = only(r);
+      EXPECT_EQ(c.cause, "target_scale") << seed << " " << f << ": " << r.diagnosis.note;
+      ASSERT_TRUE(c.factor.has_value());
+      EXPECT_NEAR(*c.factor / f, 1.0, 0.03) << *c.factor;
+      // The evidence: the baseline the stereo pairs measure, against the given one.
+      EXPECT_NEAR(f * figure(c.given, "stereo_baseline_measured_mm") / figure(c.given, "stereo_baseline_given_mm"), 1.0,
+                  0.03);
+      EXPECT_NEAR(figure(c.given, "factor_from_baseline"), f, 0.03 * f);
+      EXPECT_TRUE(contains(fixes(c), "square_size")) << fixes(c);
+      // Without the given extrinsic the motions alone cannot tell (what the baseline adds).
+      set.left_T_right.reset();
+      const CalibrationResult alone = calibrate(set, stereoPrior());
+      EXPECT_FALSE(alone.contradicted()) << describeDiagnosis(alone.diagnosis);
+    }
+  }
+}
+
+TEST(Diagnosis, AGivenBaselineTheMotionsContradictIsNotATargetSize) {
+  // Wide motions fix the scale: a given extrinsic whose baseline is 25 % too long is not a target 20 % too small.
+  SampleSet set = session(11, Setup::EyeInHand, true, 0.06).samples;
+  set.left_T_right->translation() *= 1.25;
+  const CalibrationResult r = calibrate(set, stereoPrior());
+  for (const DiagnosedCause& c : r.diagnosis.causes) EXPECT_NE(c.cause, "target_scale") << c.summary;
+  EXPECT_TRUE(contains(r.diagnosis.note, "the robot's motions contradict it")) << r.diagnosis.note;
+}
+
+TEST(Diagnosis, AWrongBaselineOnAnRcmRigIsNamedWithBothReadings) {
+  // An RCM's motions with three times the kinematic error cannot tell a wrong baseline from a wrong target size: both
+  // readings and both fixes.
+  SampleSet set = rcmSession(4, 3.0).samples;
+  set.left_T_right->translation() *= 1.25;
+  const CalibrationResult r = calibrate(set, stereoPrior());
+  const DiagnosedCause& c = only(r);
+  EXPECT_EQ(c.cause, "target_scale") << r.diagnosis.note;
+  EXPECT_TRUE(contains(c.summary, "the given baseline may be the one wrong")) << c.summary;
+  EXPECT_TRUE(contains(fixes(c), "stereo_baseline_m")) << fixes(c);
 }
 
 TEST(Verdict, FollowsThePredictedSigmaAgainstTheGoal) {

@@ -6,7 +6,14 @@
 //   target_scale         the camera translations times one factor (a target size entered wrong, a board the printer
 //                        rescaled; a wrong focal length does the same along the optical axis). The factor is
 //                        estimated in closed form: with the rotation known, anchor_T_target = anchor_T_parent(i) X
-//                        [R_c(i), s t_c(i)] is linear in (s, t_X, t_target).
+//                        [R_c(i), s t_c(i)] is linear in (s, t_X, t_target). On a stereo rig whose extrinsic is
+//                        given from outside the samples (TF, the camera_info pair, stereo_baseline_m), the stereo
+//                        pairs measure it too, whatever the robot did: with right_T_left = (R, b), every sample gives
+//                        (t_right - R t_left) . b / |b|^2 = 1 / s. That names the scale where the motions cannot (an
+//                        RCM endoscope holder pivots about a point near the target, so a scaled distance hides in the
+//                        hand-eye translation along the shaft), when the robot's own estimate does not contradict it;
+//                        if the motions cannot tell, a wrong baseline in the given extrinsic reads the same, and both
+//                        fixes are given.
 //   translation_units    the same with a factor within `units_tolerance` of a power of ten (millimetres given
 //                        where metres are expected, centimetres as metres).
 //   robot_pose_inverted  effector_T_base given for base_T_effector. This is the algebra of the other setup (the
@@ -76,6 +83,10 @@ struct DiagnosisOptions {
   // target_scale: a factor further from 1 than both this fraction and scale_sigmas of its own 1-sigma...
   double min_scale_error = 0.02;
   double scale_sigmas = 5.0;
+  // target_scale from a stereo rig's given extrinsic: the baseline the stereo pairs measure further from the given
+  // one than min_scale_error and this many of its 1-sigma (the scatter over the samples and the prior's stereo
+  // sigmas, the given extrinsic's own uncertainty).
+  double baseline_sigmas = 4.0;
   // ...is translation_units when it is within this fraction (or two of its 1-sigma) of a power of ten other than 1,
   // or more than sqrt(10) times away from 1 (then `factor` is the nearest power of ten, the estimate beside it).
   double units_tolerance = 0.03;
