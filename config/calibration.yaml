@@ -32,7 +32,8 @@ reprojection_check: true    # refine auto with corners: also run the pose refine
                             # flat: errors the corners' noise does not explain; needs validation.enabled)
 camera_noise_check: true    # camera poses whose noise was estimated in PnP's terms (see noise_estimation): also
                             # run the refinement with one camera sigma per kind, and use it when PnP's terms
-                            # predict held-out samples worse (needs validation.enabled)...
+                            # predict held-out samples worse in rotation and translation (never judged in
+                            # pixels: they hardly see the optical axis; needs validation.enabled)...
 camera_noise_check_sigmas: 1.0  # ...by more than this many standard errors, sample by sample (unitless)
 never_worse_min_samples: 6  # these checks are skipped with fewer samples (their folds could not tell two
                             # results apart)
@@ -122,5 +123,7 @@ noise_estimation:           # the variance-component estimate of the sigmas (sig
                                   # terms (about the target's normal apart from its tilt, along the optical axis
                                   # apart from across it) and merges a pair into one sigma where the data cannot
                                   # tell its two apart | isotropic: one sigma for rotation, one for translation
-  anisotropy_sigmas: 1.0          # pnp: a pair is merged when its two variances (on their priors) differ by less
-                                  # than this many standard errors of that difference (unitless)
+  anisotropy_sigmas: 1.0          # pnp: a pair is kept apart only when its two variances (on their priors) differ
+                                  # in PnP's direction (more along the optical axis than across it, less about the
+                                  # normal than the tilt) by this many standard errors of that difference or more;
+                                  # else, and always the other way round, merged (unitless)

@@ -318,12 +318,12 @@ void runPnpNoiseSection(const BenchArgs& args) {
       std::fprintf(stderr, "[pnp noise] %s, %d wrong (%d trials x %zu configurations)\n", sc.name.c_str(), corrupted,
                    args.trials, configs.size());
       // The same noise with and without the wrong samples (they are drawn after it).
-      std::mt19937_64 levels(9100 + index);
+      std::mt19937_64 levels(9100 + index + 1000ull * args.seed_offset);
       ScenarioResult res = runScenario(
           sc, args.trials, configs,
           [&](int t) {
             SyntheticOptions o = sc.base;
-            o.seed = 8000000ull * index + t + 1;
+            o.seed = 8000000ull * index + t + 1 + 100000ull * args.seed_offset;
             o.corrupted = corrupted;
             o.camera_noise_translation_m = camera_lateral.draw(levels);
             o.camera_noise_axial_m = 4.0 * o.camera_noise_translation_m;

@@ -28,8 +28,9 @@ namespace bench {
 
 namespace {
 
-// Every method with every refinement, the pose refinement with the default noise model (sigmas auto); the
-// built-in sigmas as they are for comparison; OpenCV's methods.
+// Every method with every refinement, the pose refinement with the default noise model (sigmas auto); the same
+// with one camera sigma per kind (no PnP groups) and the built-in sigmas as they are for comparison; OpenCV's
+// methods.
 std::vector<Config> fullConfigs() {
   std::vector<Config> c;
   for (const auto& m : solverNames()) {
@@ -37,6 +38,7 @@ std::vector<Config> fullConfigs() {
     c.push_back(ours(m, false, Refinement::Motion));
     c.push_back(ours(m, false, Refinement::Pose, Sigmas::Auto));
   }
+  c.push_back(oursIsotropicCamera("ata", false));
   c.push_back(ours("ata", false, Refinement::Pose, Sigmas::DefaultsFixed));
   for (const auto& m : opencvMethodNames()) c.push_back(opencv(m));
   return c;
@@ -48,8 +50,14 @@ std::vector<Config> subsetConfigs() {
     c.push_back(ours(m, false, Refinement::None));
     c.push_back(ours(m, false, Refinement::Pose, Sigmas::Auto));
   }
+  c.push_back(oursIsotropicCamera("ata", false));
   for (const auto& m : opencvMethodNames()) c.push_back(opencv(m));
   return c;
+}
+
+// A configuration's name as a CSV field: quoted where it has a comma ("... (auto sigmas, isotropic camera)").
+std::string csvField(const std::string& name) {
+  return name.find(',') == std::string::npos ? name : "\"" + name + "\"";
 }
 
 // Distance of each sample's implied target pose from their mean (the "target-in-base spread").
@@ -194,8 +202,11 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
   std::vector<int> all(set.samples.size());
   std::iota(all.begin(), all.end(), 0);
   const std::string default_name = ours("ata", false, Refinement::Pose, Sigmas::Auto).name;
-  CalibrationOptions fold = rc.options;
-  fold.validation.enabled = false;  // a fold's calibration needs no cross-validation of its own
+  // A fold's calibration runs as a user runs it, its own cross-validation included: the never-worse, reprojection
+  // and camera noise model checks choose its estimate by their held-out errors, so the held-out error of the
+  // defaults is that of the procedure, choices and all (a fold without them would judge a model the calibration on
+  // every sample may not use).
+  const CalibrationOptions& fold = rc.options;
   NoiseEstimate noise;
   std::vector<std::string> diagnosed;  // the setup mistakes any of our configurations named
   std::string default_diagnosis;
@@ -210,7 +221,7 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
     const Outcome out = run(c, set, sig, nullptr, rc.options);
     if (!out.ok) {
       std::fprintf(md, "| %s | failed: %s |\n", c.name.c_str(), out.error.c_str());
-      std::fprintf(full, "%s,%s,0,,,,,,,%.3f,,\n", d.name.c_str(), c.name.c_str(), out.ms);
+      std::fprintf(full, "%s,%s,0,,,,,,,%.3f,,\n", d.name.c_str(), csvField(c.name).c_str(), out.ms);
       continue;
     }
     if (c.name == default_name) {
@@ -233,9 +244,9 @@ NoiseEstimate runFullTable(const Case& rc, FILE* md, FILE* full) {
     }
     std::fprintf(md, " %d | %.1f | %.4g | %s | %s |\n", out.rejected, out.ms, a,
                  m.name2.empty() ? "" : std::to_string(b).c_str(), paired.c_str());
-    std::fprintf(full, "%s,%s,1,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.4g,%.6g,%.6g\n", d.name.c_str(), c.name.c_str(), rms_deg,
-                 rms_mm, v.median_rotation_deg, v.median_translation_mm, v.median_pixels.value_or(NAN), out.rejected,
-                 out.ms, a, b);
+    std::fprintf(full, "%s,%s,1,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.4g,%.6g,%.6g\n", d.name.c_str(), csvField(c.name).c_str(),
+                 rms_deg, rms_mm, v.median_rotation_deg, v.median_translation_mm, v.median_pixels.value_or(NAN),
+                 out.rejected, out.ms, a, b);
     std::fflush(full);
   }
   std::fprintf(md, "\nSetup diagnosis (README, \"When the result is wrong\") of the default configuration: %s.",
@@ -281,7 +292,7 @@ void runDraw(const Case& rc, const std::vector<std::pair<Config, NoiseSigmas>>& 
     const Outcome out = run(c, train_set, sig, nullptr, options);
     if (!out.ok) {
       ++(*failed)[c.name];
-      std::fprintf(sub, "%s,%d,%d,%s,0,,,\n", d.name.c_str(), N, draw, c.name.c_str());
+      std::fprintf(sub, "%s,%d,%d,%s,0,,,\n", d.name.c_str(), N, draw, csvField(c.name).c_str());
       continue;
     }
     if (!out.diagnosis.empty()) ++(*diagnosed)[c.name];
@@ -300,7 +311,7 @@ void runDraw(const Case& rc, const std::vector<std::pair<Config, NoiseSigmas>>& 
     const double mr = sr / test.size(), mt = st / test.size();
     (*r)[c.name].push_back(mr);
     (*t)[c.name].push_back(mt);
-    std::fprintf(sub, "%s,%d,%d,%s,1,%.6g,%.6g,%s\n", d.name.c_str(), N, draw, c.name.c_str(), mr, mt,
+    std::fprintf(sub, "%s,%d,%d,%s,1,%.6g,%.6g,%s\n", d.name.c_str(), N, draw, csvField(c.name).c_str(), mr, mt,
                  np ? std::to_string(sp / np).c_str() : "");
   }
 }
@@ -339,8 +350,8 @@ void runSubsets(const Case& rc, const BenchArgs& args, FILE* md, FILE* sub, FILE
       rot_table[name].push_back(sr);
       trans_table[name].push_back(st);
       std::fprintf(subsum, "%s,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", d.name.c_str(), N,
-                   name.c_str(), sr.count, sr.failures, sr.mean, sr.median, sr.std, sr.mean_grubbs, sr.std_grubbs,
-                   st.mean, st.median, st.std, st.mean_grubbs, st.std_grubbs);
+                   csvField(name).c_str(), sr.count, sr.failures, sr.mean, sr.median, sr.std, sr.mean_grubbs,
+                   sr.std_grubbs, st.mean, st.median, st.std, st.mean_grubbs, st.std_grubbs);
     }
     std::fflush(sub);
   }
@@ -369,21 +380,24 @@ void runSubsets(const Case& rc, const BenchArgs& args, FILE* md, FILE* sub, FILE
 }
 
 void writeIntro(const BenchArgs& args, FILE* md) {
-  std::fprintf(md,
-               "Data sets from `%s` (never copied into the repository). Our methods run with the package's "
-               "default settings (`config/calibration.yaml`: sigmas auto, the Eq. 30 cross-validation and the "
-               "never-worse check on), mono (the data sets have one camera); `(default sigmas fixed)` is the pose "
-               "refinement with the built-in sigmas as they are (the default before sigmas auto). "
-               "Residual = distance of each sample's implied target pose from their mean, over every sample (the "
-               "target-in-base spread for eye-in-hand); validation = Eq. 30 prediction error of held-out camera poses "
-               "(leave-one-out up to 20 samples, 10-fold above), medians over samples; pixels project the "
-               "target's points with the data set's intrinsics (Tabb only; against the measured pose, no "
-               "corners come with the data); the last column is the default's held-out error minus that row's, "
-               "sample by sample, averaged, in standard errors of that mean (rotation, translation): above 2 the "
-               "default predicts worse beyond the chance of the samples, below -2 better. The random subsets run "
-               "without the cross-validation inside the "
-               "calibration: their unused samples are the validation.\n\n",
-               args.datasets_dir.c_str());
+  std::fprintf(
+      md,
+      "Data sets from `%s` (never copied into the repository). Our methods run with the package's "
+      "default settings (`config/calibration.yaml`: sigmas auto, the Eq. 30 cross-validation and the "
+      "never-worse check on), mono (the data sets have one camera); `(default sigmas fixed)` is the pose "
+      "refinement with the built-in sigmas as they are (the default before sigmas auto). "
+      "Residual = distance of each sample's implied target pose from their mean, over every sample (the "
+      "target-in-base spread for eye-in-hand); validation = Eq. 30 prediction error of held-out camera poses "
+      "(leave-one-out up to 20 samples, 10-fold above; each fold calibrated as a user runs it, its own held-out "
+      "checks included), medians over samples; `(auto sigmas, isotropic camera)` is the default with one "
+      "camera sigma per kind (no PnP groups); pixels project the "
+      "target's points with the data set's intrinsics (Tabb only; against the measured pose, no "
+      "corners come with the data); the last column is the default's held-out error minus that row's, "
+      "sample by sample, averaged, in standard errors of that mean (rotation, translation): above 2 the "
+      "default predicts worse beyond the chance of the samples, below -2 better. The random subsets run "
+      "without the cross-validation inside the "
+      "calibration: their unused samples are the validation.\n\n",
+      args.datasets_dir.c_str());
 }
 
 FILE* openCsv(const BenchArgs& args, const char* name, const char* header) {

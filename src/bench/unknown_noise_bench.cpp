@@ -154,10 +154,10 @@ void recordRun(const Scenario& sc, int t, const SyntheticOptions& o, const Synth
 ScenarioResult runTrials(const Scenario& sc, int scenario_index, const std::vector<Config>& configs,
                          const BenchArgs& args, FILE* csv) {
   ScenarioResult res;
-  std::mt19937_64 draw(9000 + scenario_index);
+  std::mt19937_64 draw(9000 + scenario_index + 1000ull * args.seed_offset);
   for (int t = 0; t < args.trials; ++t) {
     SyntheticOptions o = sc.base;
-    o.seed = 5000000ull * scenario_index + t + 1;
+    o.seed = 5000000ull * scenario_index + t + 1 + 100000ull * args.seed_offset;
     drawUnknownNoise(draw, &o);
     const SyntheticData d = generateSynthetic(o);
     const NoiseSigmas truth = trueSigmas(o);

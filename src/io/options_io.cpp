@@ -422,8 +422,8 @@ std::vector<OptionSpec> makeTable() {
           [](const std::string& v, O* o) { o->refinement.noise.camera_model = parseCameraNoiseModel(v); },
           [](const O& o) { return toString(o.refinement.noise.camera_model); }),
       real("noise_estimation.anisotropy_sigmas", "noise-anisotropy-sigmas",
-           "pnp: a pair is merged when its two sigmas are equal (on their priors' ratio) within this many standard "
-           "errors",
+           "pnp: a pair is kept apart only when it departs from equal (on their priors' ratio) in PnP's direction "
+           "(more along the optical axis, less about the normal) by this many standard errors or more",
            [](O& o) -> double& { return o.refinement.noise.anisotropy_sigmas; }, {0.0, 1e6, false}),
       {"noise_estimation.split_shares", "noise-split-shares",
        "inseparable robot and camera noise: robot shares of their variance compared by Eq. 30 (comma-separated) "

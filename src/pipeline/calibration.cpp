@@ -594,14 +594,30 @@ SubsetCalibration refitter(const Job* job, Refinement refine, const Fit& fit) {
   };
 }
 
-// The comparison of a PredictionCheck from the two cross-validations.
+// A validation judged on its geometric errors only (rotation and translation, Eq. 30), its pixels left out.
+Validation withoutPixels(Validation v) {
+  for (SamplePrediction& p : v.predictions) p.pixels.reset();
+  v.mean_pixels.reset();
+  v.median_pixels.reset();
+  v.max_pixels.reset();
+  return v;
+}
+
+// The comparison of a PredictionCheck from the two cross-validations: in pixels where both have them, else (or
+// with `geometric`) in rotation and translation.
 PredictionCheck judge(const std::string& name, Validation validation, const std::string& alternative_name,
-                      Validation alternative, const CalibrationOptions& options) {
+                      Validation alternative, const CalibrationOptions& options, bool geometric = false) {
   PredictionCheck c;
   c.name = name;
   c.alternative_name = alternative_name;
-  c.score = predictionScore(validation, alternative);
-  c.difference_sigmas = predictionDifference(validation, alternative);
+  if (geometric) {
+    const Validation a = withoutPixels(validation), b = withoutPixels(alternative);
+    c.score = predictionScore(a, b);
+    c.difference_sigmas = predictionDifference(a, b);
+  } else {
+    c.score = predictionScore(validation, alternative);
+    c.difference_sigmas = predictionDifference(validation, alternative);
+  }
   c.kept = !(c.score > 1.0 + options.never_worse_margin && c.difference_sigmas > options.never_worse_sigmas);
   c.validation = std::move(validation);
   c.alternative = std::move(alternative);
@@ -672,18 +688,21 @@ void checkCameraNoiseModel(Job* job) {
   FitSettings settings;
   settings.refine = job->fit.refine;
   Fit alternative = fitSamples(job->set, use, job->stereo, isotropic, settings, nullptr);
-  PredictionCheck c =
-      judge("pnp",
-            job->validated ? *job->validated
-                           : crossValidate(job->set, use, refitter(job, job->fit.refine, job->fit), options.validation),
-            "isotropic",
-            crossValidate(job->set, use, refitter(job, alternative.refine, alternative), options.validation), options);
+  PredictionCheck c = judge(
+      "pnp",
+      job->validated ? *job->validated
+                     : crossValidate(job->set, use, refitter(job, job->fit.refine, job->fit), options.validation),
+      "isotropic", crossValidate(job->set, use, refitter(job, alternative.refine, alternative), options.validation),
+      options, true);
+  // Judged in rotation and translation, never in pixels: the two models differ in how they weigh the target's
+  // distance along the optical axis, which moves its image hardly at all, so the pixels cannot see what the PnP
+  // groups give up there, while the hand-eye transform's translation (Eq. 27) counts it like any other direction.
   // The PnP groups are extra freedom of the noise model: they give way as soon as they predict worse by more than
   // camera_noise_check_sigmas standard errors, whatever the margin (where the data have PnP's noise their gain
   // is in the accuracy more than in the held-out error, which the held-out pose's own noise dominates).
   c.kept = !(c.score > 1.0 && c.difference_sigmas > options.camera_noise_check_sigmas);
-  const std::string ratio = formatFixed(c.score, 3) + " of one sigma per kind's (" + predictionSummary(c.validation) +
-                            " against " + predictionSummary(c.alternative) + ")";
+  const std::string ratio = formatFixed(c.score, 3) + " of one sigma per kind's in rotation and translation (" +
+                            predictionSummary(c.validation) + " against " + predictionSummary(c.alternative) + ")";
   c.reason = c.kept ? "kept the camera noise in PnP's terms: it predicts held-out samples at " + ratio
                     : "used one camera sigma per kind: the camera noise in PnP's terms predicts held-out samples at " +
                           ratio + ", worse by " + formatFixed(c.difference_sigmas, 1) + " standard errors (more than " +

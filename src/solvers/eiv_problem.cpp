@@ -407,20 +407,28 @@ bool EivProblem::mergeInseparableCameraGroups(const RefineOptions& options, cons
     const double se = std::sqrt(
         std::max(0.0, u_part * u_part * C(b, b) + u_main * u_main * C(a, a) - 2.0 * u_part * u_main * C(a, b)));
     const double ratio = std::sqrt(u_part / u_main), z = se > 0.0 ? difference / se : 0.0;
-    // Merged only where the difference is within anisotropy_sigmas standard errors: a pair merged that is not
-    // equal biases the weights of its rows (by up to the ratio of the two), a pair kept apart that is equal only
-    // adds the noise of one more estimate.
-    if (std::abs(z) >= o.anisotropy_sigmas) {
+    // PnP's direction: the distance along the optical axis less certain than the position across it (the part
+    // above the main group), the turn about the target's normal better determined than its tilt (below). The
+    // pair is split only where the data depart from equal in that direction, by anisotropy_sigmas standard
+    // errors or more (a one-sided test): a pair merged that is not equal biases the weights of its rows (by up
+    // to the ratio of the two), a pair kept apart that is equal only adds the noise of one more estimate. An
+    // estimate the other way round is not PnP's noise (the robot's, or errors that are not independent on these
+    // axes, which the camera's groups would only absorb): the pair stays one sigma.
+    const double pnp_z = main == NoiseGroup::CameraTranslation ? z : -z;
+    if (pnp_z >= o.anisotropy_sigmas) {
       merge_note_[static_cast<size_t>(part)] = "estimated apart from " + toString(main) + ": ratio " +
-                                               formatFixed(ratio, 2) + " of the prior's, " +
-                                               formatFixed(std::abs(z), 1) + " standard errors from equal";
+                                               formatFixed(ratio, 2) + " of the prior's, " + formatFixed(pnp_z, 1) +
+                                               " standard errors from equal";
       continue;
     }
     const double known = se / (0.5 * (u_main + u_part));
     const std::string why = known > 0.5 ? "not determined apart (the difference of their variances known to +- " +
                                               formatFixed(100.0 * known, 0) + " %)"
-                                        : "the same within " + formatFixed(o.anisotropy_sigmas, 1) +
-                                              " standard errors (ratio " + formatFixed(ratio, 2) + " of the prior's)";
+                            : pnp_z < 0.0 ? "the other way round from PnP's (ratio " + formatFixed(ratio, 2) +
+                                                " of the prior's, " + formatFixed(-pnp_z, 1) +
+                                                " standard errors), not a PnP pose's noise"
+                                          : "the same within " + formatFixed(o.anisotropy_sigmas, 1) +
+                                                " standard errors (ratio " + formatFixed(ratio, 2) + " of the prior's)";
     mergeComponent(part, main, prior, st);
     merged = true;
     const std::string what = main == NoiseGroup::CameraRotation

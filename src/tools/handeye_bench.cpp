@@ -56,7 +56,7 @@ int run(int argc, char** argv) {
     ("speed-repeats", po::value(&args.speed_repeats)->default_value(args.speed_repeats), "timed solves per cell")
     ("draws", po::value(&args.subset_draws)->default_value(args.subset_draws), "random subsets per N on real data")
     ("seed-offset", po::value(&args.seed_offset)->default_value(args.seed_offset),
-     "mistakes section: shift every seed by this (the same trials on other data)")
+     "mistakes, unknown_noise and pnp_noise sections: shift every seed by this (the same trials on other data)")
     ("fast", po::bool_switch(&args.fast), "few points, 10 trials, 10 repeats, 10 draws: for quick iterations");
   // clang-format on
   po::variables_map vm;

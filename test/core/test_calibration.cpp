@@ -489,3 +489,33 @@ TEST(Calibration, ARefinementThatPredictsWorseGivesWayToTheClosedForm) {
   EXPECT_GE(r.uncertainty->covariance.trace(), refined.uncertainty->covariance.trace());
   EXPECT_FALSE(refined.start_check.has_value());
 }
+
+TEST(Calibration, TheCameraNoiseCheckIsJudgedInRotationAndTranslationNotInPixels) {
+  // Plain camera poses with PnP's noise and a camera model with target points (no corners: the pose refinement):
+  // the PnP groups against one camera sigma per kind are judged on the held-out rotation and translation errors,
+  // which the pixels, blind to the optical axis, would not be; the pixels are still reported.
+  SyntheticOptions o = paperProtocol(91, 0.05, 0.1);
+  o.num_poses = 30;
+  o.robot_noise_rotation_deg = 0.02;
+  o.robot_noise_translation_m = 0.00005;
+  o.camera_noise_rotation_deg = 0.3;
+  o.camera_noise_normal_deg = 0.1;
+  o.camera_noise_translation_m = 0.0002;
+  o.camera_noise_axial_m = 0.0008;
+  SampleSet set = generateSynthetic(o).samples;
+  CameraModel camera;
+  camera.width = 640;
+  camera.height = 480;
+  camera.K << 600, 0, 320, 0, 600, 240, 0, 0, 1;
+  set.camera_info = camera;
+  for (int i = 0; i < 4; ++i) set.target_points.emplace_back(0.02 * (i % 2), 0.02 * (i / 2), 0.0);
+  const CalibrationResult r = calibrate(set, CalibrationOptions());
+  ASSERT_EQ(r.refine, Refinement::Pose);
+  ASSERT_TRUE(r.camera_noise_check.has_value());
+  const PredictionCheck& c = *r.camera_noise_check;
+  ASSERT_TRUE(c.validation.median_pixels.has_value());
+  const double geometric = 0.5 * (c.validation.median_rotation_deg / c.alternative.median_rotation_deg +
+                                  c.validation.median_translation_mm / c.alternative.median_translation_mm);
+  EXPECT_NEAR(c.score, geometric, 1e-12);
+  EXPECT_NE(c.reason.find("in rotation and translation"), std::string::npos) << c.reason;
+}

@@ -299,9 +299,9 @@ TEST(EivProblem, PnpGroupsRecoverAnisotropicSigmasWithinTheirStatedUncertainty) 
 }
 
 TEST(EivProblem, PnpGroupsCollapseToOneSigmaPerKindOnIsotropicData) {
-  // Isotropic camera noise: a pair is merged where its two variances differ by less than one standard error, the
-  // most of the pairs; each merged pair has one sigma for both (their prior ratio, 1), reports its component and
-  // why, and recovers the true sigma. The same data sets with PnP's noise keep every pair apart.
+  // Isotropic camera noise: a pair is merged unless its two variances differ in PnP's direction by one standard
+  // error or more, the most of the pairs; each merged pair has one sigma for both (their prior ratio, 1), reports its
+  // component and why, and recovers the true sigma. The same data sets with PnP's noise keep every pair apart.
   int merged = 0, pairs = 0;
   for (uint64_t seed = 60; seed < 70; ++seed) {
     const int merged_before = merged;
@@ -332,6 +332,25 @@ TEST(EivProblem, PnpGroupsCollapseToOneSigmaPerKindOnIsotropicData) {
     for (NoiseGroup g : kCameraGroups) EXPECT_FALSE(pnp.noise[g].merged_into.has_value()) << toString(g);
   }
   EXPECT_GE(merged, pairs / 2) << merged << " of " << pairs << " pairs merged";
+}
+
+TEST(EivProblem, PnpGroupsEstimatedTheOtherWayRoundArePutBackTogether) {
+  // Anisotropy against PnP's geometry (less noise along the optical axis than across it, more about the target's
+  // normal than its tilt), clear in the data: not a PnP pose's noise, so each pair is one sigma, and it says why.
+  for (uint64_t seed = 80; seed < 83; ++seed) {
+    SyntheticOptions so = pnpNoise(false, 40, seed);
+    so.camera_noise_normal_deg = 0.9;
+    so.camera_noise_axial_m = 0.0001;
+    const SyntheticData d = generateSynthetic(so);
+    const RefineOutput out = refinePose(poseData(d.samples, true), ataStart(d.samples), std::nullopt, RefineOptions());
+    for (NoiseGroup part : {NoiseGroup::CameraRotationNormal, NoiseGroup::CameraTranslationAxial}) {
+      const GroupEstimate& p = out.noise[part];
+      ASSERT_TRUE(p.merged_into.has_value()) << toString(part) << " seed " << seed << ": " << p.note;
+      EXPECT_NE(p.note.find("the other way round from PnP's"), std::string::npos) << p.note;
+    }
+    EXPECT_DOUBLE_EQ(out.sigmas.camera_rotation_normal_deg, out.sigmas.camera_rotation_deg);
+    EXPECT_DOUBLE_EQ(out.sigmas.camera_translation_axial_m, out.sigmas.camera_translation_m);
+  }
 }
 
 TEST(EivProblem, TheIsotropicCameraModelEstimatesOneSigmaPerKind) {

@@ -109,7 +109,7 @@ struct BenchArgs {
   int speed_repeats = 50;
   int subset_draws = 100;
   bool fast = false;
-  int seed_offset = 0;  // the mistakes section's seeds shifted by this (a check on seeds nobody tuned on)
+  int seed_offset = 0;  // mistakes, unknown_noise, pnp_noise: every seed shifted by this (seeds nobody tuned on)
   std::vector<std::string> samples_files;  // the samples section's inputs
   FILE* markdown = nullptr;                // summary.md, written section by section
 };

@@ -83,11 +83,14 @@ struct NoiseEstimationOptions {
   double separability_correlation = 0.9;
   // Plain camera poses: pnp estimates the camera's rotation about the target's normal apart from its tilt, and its
   // translation along the optical axis apart from across it, and merges each pair back into one sigma (their
-  // prior ratio kept) where the data cannot tell the two apart: where their variances (on their priors) differ by
-  // less than `anisotropy_sigmas` standard errors of that difference (which is large where the data do not
-  // determine them or cannot separate them). isotropic: one sigma per kind from the start. A merge that is wrong
-  // biases the weights, a split that is not needed only adds the noise of one estimate: measured on simulated PnP
-  // and isotropic noise, 1 standard error loses least.
+  // prior ratio kept) unless the data depart from equal in PnP's direction (more along the optical axis than
+  // across it, less about the normal than the tilt): by `anisotropy_sigmas` standard errors of the difference of
+  // their variances (on their priors) or more (a one-sided test; that standard error is large where the data do
+  // not determine them or cannot separate them). A pair estimated the other way round is merged: that is not a
+  // PnP pose's noise but errors the camera's groups would only absorb (the robot's, or ones that are not
+  // independent on these axes). isotropic: one sigma per kind from the start. A merge that is wrong biases the
+  // weights, a split that is not needed only adds the noise of one estimate: measured on simulated PnP and
+  // isotropic noise, 1 standard error loses least.
   CameraNoiseModel camera_model = CameraNoiseModel::Pnp;
   double anisotropy_sigmas = 1.0;
 };

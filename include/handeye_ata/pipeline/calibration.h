@@ -83,8 +83,10 @@ struct CalibrationOptions {
   // Plain camera poses whose noise the estimate kept in PnP's terms (two sigmas of one kind): the same refinement
   // with one camera sigma per kind also runs, and is used instead when the PnP groups predict held-out samples
   // (Eq. 30) worse by more than camera_noise_check_sigmas standard errors (any margin: they are extra freedom of
-  // the model; needs the validation). Measured: on simulated PnP noise they rarely predict worse (they are kept
-  // in over 90 % of the sets), on real sets whose detector errors are not independent on PnP's axes they do.
+  // the model; needs the validation), in rotation and translation (never in pixels: the two models differ in how
+  // they weigh the optical axis, which the pixels hardly see). Measured: on simulated PnP noise they rarely predict
+  // worse (they are kept in over 90 % of the sets), on real sets whose detector errors are not independent on PnP's
+  // axes they do.
   bool camera_noise_check = true;
   double camera_noise_check_sigmas = 1.0;
   // Both checks are skipped with fewer samples than this: their folds would be too small to tell two results
