@@ -424,11 +424,12 @@ bool EivProblem::mergeInseparableCameraGroups(const RefineOptions& options, cons
     const double known = se / (0.5 * (u_main + u_part));
     const std::string why = known > 0.5 ? "not determined apart (the difference of their variances known to +- " +
                                               formatFixed(100.0 * known, 0) + " %)"
-                            : pnp_z < 0.0 ? "the other way round from PnP's (ratio " + formatFixed(ratio, 2) +
-                                                " of the prior's, " + formatFixed(-pnp_z, 1) +
-                                                " standard errors), not a PnP pose's noise"
-                                          : "the same within " + formatFixed(o.anisotropy_sigmas, 1) +
-                                                " standard errors (ratio " + formatFixed(ratio, 2) + " of the prior's)";
+                            : pnp_z <= -o.anisotropy_sigmas
+                                ? "the other way round from PnP's (ratio " + formatFixed(ratio, 2) +
+                                      " of the prior's, " + formatFixed(-pnp_z, 1) +
+                                      " standard errors), not a PnP pose's noise"
+                                : "the same within " + formatFixed(o.anisotropy_sigmas, 1) +
+                                      " standard errors (ratio " + formatFixed(ratio, 2) + " of the prior's)";
     mergeComponent(part, main, prior, st);
     merged = true;
     const std::string what = main == NoiseGroup::CameraRotation
