@@ -256,6 +256,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/auto_collect.test DEPENDENCIES target_detector handeye_calibrator auto_collect render_target)
   add_rostest(test/ros/dvrk_real.test DEPENDENCIES target_detector handeye_calibrator handeye_overlay render_target)
   add_rostest(test/ros/dvrk_stream.test DEPENDENCIES target_detector handeye_calibrator render_target)
+  add_rostest(test/ros/symmetric.test DEPENDENCIES target_detector handeye_calibrator render_target)
   # rqt_handeye's widget under Xvfb on a live calibrator.
   add_rostest(test/ros/rqt_handeye.test DEPENDENCIES handeye_calibrator make_test_bag)
 

@@ -5,3 +5,5 @@ geometry_msgs/Transform robot      # pose of robot_effector_frame in robot_base_
 geometry_msgs/Transform camera     # pose of target_frame in camera_frame
 bool has_right                     # stereo: camera_right is set
 geometry_msgs/Transform camera_right  # pose of target_frame in camera_right_frame
+bool symmetric                     # the target looks the same turned (a symmetric chessboard): the sample has
+                                   # a second reading, which /compute_handeye picks between (its `turned`)

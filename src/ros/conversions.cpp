@@ -239,6 +239,7 @@ SampleInfo toSampleInfo(const Sample& sample, int index) {
   info.robot = toTransformMsg(sample.base_T_effector);
   info.camera = toTransformMsg(sample.camera_T_target);
   info.has_right = sample.camera_right_T_target.has_value();
+  info.symmetric = sample.target_T_turned.has_value();
   info.camera_right = toTransformMsg(sample.camera_right_T_target.value_or(Eigen::Isometry3d::Identity()));
   return info;
 }
@@ -345,6 +346,10 @@ void fillResponse(const CalibrationResult& r, const ros::Time& stamp, ComputeHan
     res->transform_right = toTransformStamped(*r.parent_T_camera_right, r.parent_frame, r.child_frame_right, stamp);
   }
   res->verdict = r.diagnostics.verdict;
+  res->symmetric_samples = r.symmetry.marked;
+  res->turned = r.symmetry.turned;
+  res->turned_right = r.symmetry.turned_right;
+  res->fits_neither = r.symmetry.fits_neither;
   for (const DiagnosedCause& c : r.diagnosis.causes) res->diagnosis.push_back(toDiagnosisMsg(c));
   if (r.validation) {
     const Validation& v = *r.validation;

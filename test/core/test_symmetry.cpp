@@ -199,3 +199,33 @@ TEST(Symmetry, MotionsThatCannotDecideAreRefusedNamingTheSamples) {
     EXPECT_NE(m.find("samples 2, 3, 4, 5"), std::string::npos) << m;
   }
 }
+
+TEST(Symmetry, BothReadingsWithinTheNoiseAreRefusedNamingTheSamples) {
+  // Enough unmarked samples to fix the target frame and the model, but noise declared so loose about the target's
+  // normal (the axis of the half turn: 60 deg) that each marked sample's two readings both agree with the model
+  // within the consensus threshold. The motions cannot tell them apart: refused after the re-check, naming exactly
+  // the marked samples (not the seed's "no 3 samples agree").
+  SyntheticOptions o = protocol(4, Setup::EyeInHand, false, false);
+  o.num_poses = 12;
+  const SyntheticData d = generateSynthetic(o);
+  SampleSet set = d.samples;
+  const std::vector<int> marked = {4, 7, 9};
+  for (int i : marked) set.samples[static_cast<size_t>(i)].target_T_turned = halfTurn();
+  turnReading(set, 7, false, &set.samples[7]);  // one read the other way: neither reading is the nearer by much
+  CalibrationOptions opt = options();
+  opt.refinement.sigmas.camera_rotation_normal_deg = 60.0;
+  try {
+    calibrate(set, opt);
+    FAIL() << "readings within the noise of each other were accepted";
+  } catch (const HandEyeError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("cannot decide the reading of samples 4, 7, 9: both readings"), std::string::npos) << m;
+    EXPECT_NE(m.find("agree with the other samples within"), std::string::npos) << m;
+    EXPECT_EQ(m.find("no 3 samples agree"), std::string::npos) << m;
+  }
+  // The same samples with the noise as it is: every reading decided, sample 7 turned back.
+  const CalibrationResult r = calibrate(set, options());
+  EXPECT_EQ(r.symmetry.marked, 3);
+  EXPECT_EQ(r.symmetry.turned, std::vector<int>{7});
+  EXPECT_LT(test::rotationDistance(r.parent_T_camera, d.parent_T_camera), 0.5);
+}
