@@ -1,9 +1,13 @@
 #include "handeye_ata/core/types.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/text.h"
 
 namespace handeye_ata {
 
@@ -93,6 +97,9 @@ void addSampleWithCorners(SampleSet* set, Sample sample, const std::vector<Eigen
 
 namespace {
 
+constexpr double kPointMatchM = 1e-7;          // a turned target point is this close to the point it is
+constexpr double kHalfTurnToleranceDeg = 0.01;  // a half turn's angle is this close to 180 deg
+
 // A right-multiplied pose error e (types.h) of camera_T_target, seen on the axes of camera_T_target * M: the
 // turned pose carries exp(e) M = M exp(Ad(M^-1) e), rotation R_M^T w, translation R_M^T (v + w x t_M).
 Matrix6d turnedCovariance(const Matrix6d& covariance, const Eigen::Isometry3d& M) {
@@ -122,7 +129,7 @@ std::vector<int> turnedCornerIds(const SampleSet& set, int index, const Sample& 
     const Eigen::Vector3d point = turned_T_target * set.target_points[static_cast<size_t>(from)];
     int to = -1;
     for (size_t j = 0; j < set.target_points.size() && to < 0; ++j) {
-      if ((set.target_points[j] - point).norm() <= 1e-7) to = static_cast<int>(j);
+      if ((set.target_points[j] - point).norm() <= kPointMatchM) to = static_cast<int>(j);
     }
     if (to < 0) {
       throw HandEyeError("sample " + std::to_string(index) + ": target point " + std::to_string(from) +
@@ -152,6 +159,32 @@ void turnReading(const SampleSet& set, int index, bool right, Sample* sample) {
   std::optional<Matrix6d>& scatter = right ? sample->camera_right_scatter : sample->camera_scatter;
   if (scatter) scatter = turnedCovariance(*scatter, M);
   (right ? sample->corner_ids_right : sample->corner_ids) = std::move(ids);
+}
+
+std::string symmetricTurnProblem(const SampleSet& set, const Eigen::Isometry3d& M) {
+  if (!M.matrix().allFinite()) return "not a finite pose";
+  const Eigen::AngleAxisd turn(M.linear());
+  const double angle_deg = turn.angle() * 180.0 / M_PI;
+  if (std::abs(angle_deg - 180.0) > kHalfTurnToleranceDeg) {
+    return "a rotation by " + formatFixed(angle_deg, 3) +
+           " deg, not a half turn (180 deg about an axis): a symmetric target's two readings are a half turn apart";
+  }
+  // A half turn about an axis through c has translation (I - R) c, across the axis: turned twice, the original.
+  const double along_axis_m = std::abs(turn.axis().dot(M.translation()));
+  if (along_axis_m > kPointMatchM * 10.0) {
+    return "the half turn also moves " + formatFixed(along_axis_m * 1000.0, 3) +
+           " mm along its axis, so turning twice is not the original reading";
+  }
+  for (size_t k = 0; k < set.target_points.size(); ++k) {
+    const Eigen::Vector3d point = M.inverse() * set.target_points[k];
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& p : set.target_points) nearest = std::min(nearest, (p - point).norm());
+    if (nearest > kPointMatchM) {
+      return "target_points[" + std::to_string(k) + "] turned is " + formatFixed(nearest * 1000.0, 3) +
+             " mm from every target point, so the target is not symmetric by this turn";
+    }
+  }
+  return "";
 }
 
 std::string normalizedFrame(const std::string& frame) {

@@ -232,7 +232,11 @@ Sample parseSample(const YAML::Node& s, const std::string& field, const SampleSe
   parseSampleCorners(s, field, set, true, &sample);
   parseSampleSpread(s, field, &sample);
   if (const YAML::Node turn = s["symmetric"]) {
-    if (!turn.IsNull()) sample.target_T_turned = parsePose(turn, field + ".symmetric");
+    if (!turn.IsNull()) {
+      sample.target_T_turned = parsePose(turn, field + ".symmetric");
+      const std::string problem = symmetricTurnProblem(set, *sample.target_T_turned);
+      if (!problem.empty()) failField(field + ".symmetric", problem);
+    }
   }
   return sample;
 }

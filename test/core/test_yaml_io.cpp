@@ -246,6 +246,46 @@ TEST(SamplesFile, TheSymmetricMarkRoundTrips) {
             std::string::npos);
 }
 
+TEST(SamplesFile, ASymmetricMarkMustBeAHalfTurnTheTargetIsSymmetricBy) {
+  // The turn between a symmetric target's two readings is a half turn (180 deg about an axis, nothing along it: turned
+  // twice, the original reading), and with the target points in the file it maps every one onto a target point.
+  // Anything else is refused as FILE: samples[i].symmetric: reason.
+  const auto sample = [](const std::string& turn) {
+    return std::string("samples:\n") + kGoodSample + kGoodSample + "    symmetric: " + turn + "\n";
+  };
+  const std::string about_z = "rotation: [0, 0, 1, 0]}";
+  const std::string quarter = "{translation: [0, 0, 0], rotation: [0, 0, 0.7071067811865476, 0.7071067811865476]}";
+  EXPECT_EQ(errorOfSamples(kHeader + sample(quarter)).rfind("bad.yaml: samples[1].symmetric: a rotation by 90.000 deg, "
+                                                            "not a half turn (180 deg about an axis)",
+                                                            0),
+            0u)
+      << errorOfSamples(kHeader + sample(quarter));
+  EXPECT_NE(errorOfSamples(kHeader + sample("{translation: [0, 0, 0], rotation: [0, 0, 0, 1]}"))
+                .find("samples[1].symmetric: a rotation by 0.000 deg, not a half turn"),
+            std::string::npos);
+  // A screw: the half turn about z with 10 mm along z.
+  EXPECT_NE(errorOfSamples(kHeader + sample("{translation: [0.02, 0.01, 0.01], " + about_z))
+                .find("samples[1].symmetric: the half turn also moves 10.000 mm along its axis"),
+            std::string::npos);
+  EXPECT_NE(errorOfSamples(kHeader + sample("{translation: [0, .nan, 0], " + about_z)).find("samples[1].symmetric"),
+            std::string::npos);
+  // Without target points any half turn is taken (about any axis, through any point across it).
+  EXPECT_EQ(errorOfSamples(kHeader + sample("{translation: [0.02, 0.01, 0], " + about_z)), "");
+  EXPECT_EQ(errorOfSamples(kHeader + sample("{translation: [0, 0.3, 0.1], rotation: [1, 0, 0, 0]}")), "");
+  // A 2 x 2 grid (20 x 10 mm) is symmetric by the half turn about its centre's normal, not about another point...
+  const std::string grid = "target_points: [[0, 0, 0], [0.02, 0, 0], [0, 0.01, 0], [0.02, 0.01, 0]]\n";
+  EXPECT_EQ(errorOfSamples(kHeader + grid + sample("{translation: [0.02, 0.01, 0], " + about_z)), "");
+  EXPECT_NE(errorOfSamples(kHeader + grid + sample("{translation: [0.02, 0.02, 0], " + about_z))
+                .find("bad.yaml: samples[1].symmetric: target_points[0] turned is 10.000 mm from every target point, "
+                      "so the target is not symmetric by this turn"),
+            std::string::npos);
+  // ...and three points in an L are symmetric by no half turn.
+  const std::string corner = "target_points: [[0, 0, 0], [0.02, 0, 0], [0, 0.02, 0]]\n";
+  EXPECT_NE(errorOfSamples(kHeader + corner + sample("{translation: [0.02, 0.02, 0], " + about_z))
+                .find("samples[1].symmetric: target_points[0] turned is 20.000 mm"),
+            std::string::npos);
+}
+
 TEST(SamplesFile, PartialCornerAndScatterErrorsNameTheField) {
   const std::string points = "target_points: [[0, 0, 0], [0.02, 0, 0], [0, 0.02, 0]]\n";
   const std::string sample =

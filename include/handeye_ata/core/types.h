@@ -110,6 +110,10 @@ void addSampleWithCorners(SampleSet* set, Sample sample, const std::vector<Eigen
 /// the index in set.target_points of the same point in the turned frame (target_T_turned^-1 * its point). Throws
 /// HandEyeError naming the sample when it is not marked, or a turned corner is not one of the target points.
 void turnReading(const SampleSet& set, int index, bool right, Sample* sample);
+/// Why `target_T_turned` cannot be the turn between a symmetric target's two readings ("" when it can): not a
+/// finite pose, not a half turn (a rotation by 180 deg about an axis, so that turning twice is the original
+/// reading), or, when the set has target points, one of them turned that is not a target point.
+std::string symmetricTurnProblem(const SampleSet& set, const Eigen::Isometry3d& target_T_turned);
 
 /// Parent frame of the hand-eye transform: robot_effector (eye_in_hand) or robot_base (eye_on_base).
 std::string parentFrame(const SampleSet& set);
