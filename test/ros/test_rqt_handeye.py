@@ -22,7 +22,7 @@ from handeye_test_utils import pose_error as error  # noqa
 
 from handeye_ata.runtime import start_xvfb  # noqa: E402
 from handeye_ata.srv import ComputeHandEye, ListSamples  # noqa: E402
-from handeye_ata.transforms import rotation_angle  # noqa: E402
+from handeye_ata.transforms import matrix_quaternion, rotation_angle  # noqa: E402
 
 NODE = '/handeye_calibrator'
 POSES = 8
@@ -176,7 +176,8 @@ class RqtHandeye(unittest.TestCase):
             if index in by_index:
                 self.assertEqual(w.table.item(row, 4).text(), '%.4f' % by_index[index].rotation_deg)
                 self.assertEqual(w.table.item(row, 5).text(), '%.4f' % by_index[index].translation_mm)
-                self.assertEqual(w.table.item(row, 6).text(), 'used')
+                self.assertEqual(w.table.item(row, 7).text(), 'used')
+            self.assertEqual(w.table.item(row, 6).text(), '')  # one reading: the bag's target is not symmetric
         self.assertEqual(len(w.bars.bars), len(res.residuals) + len(res.rejected))
         self.assertEqual(sorted((b[0], round(b[1], 9)) for b in w.bars.bars if not b[3]),
                          sorted((r.index, round(r.rotation_deg, 9)) for r in res.residuals))
@@ -381,9 +382,47 @@ class RqtHandeye(unittest.TestCase):
         self.assertTrue(res.success, res.message)
         self.assertEqual(res.samples_used + len(res.rejected), len(self.taken))
         self.until(lambda: w.table.rowCount() == len(self.taken), 20, 'the table to list the computed samples')
-        shown = [w.table.item(r, 6).text() for r in range(w.table.rowCount())]
+        shown = [w.table.item(r, 7).text() for r in range(w.table.rowCount())]
         self.assertNotIn('not in the last compute', shown)
         self.assertEqual(len(w.bars.bars), len(self.taken))
+
+    def test_13_the_reading_of_each_symmetric_sample_is_shown_after_a_compute(self):
+        """The session's samples as a symmetric target would give them: each marked with the half turn about the
+        target's normal (`symmetric` in the samples file), samples 1 and 3 read the other way (camera * turn). Loaded,
+        the table marks every sample symmetric; computed, it shows the two turned back and the others as detected,
+        as the answer's `turned` says, and the result is the one of the true readings."""
+        import yaml
+        w = self.widget
+        samples = load_yaml(os.path.join(self.dir, 'saved', 'samples.yaml'))
+        turn = {'translation': [0.0, 0.0, 0.0], 'rotation': [0.0, 0.0, 1.0, 0.0]}
+        for i, s in enumerate(samples['samples']):
+            s['symmetric'] = turn
+            if i in (1, 3):
+                C = from_yaml(s['camera']) @ from_yaml(turn)
+                s['camera'] = {'translation': [float(v) for v in C[:3, 3]],
+                               'rotation': [float(v) for v in matrix_quaternion(C[:3, :3])]}
+        path = os.path.join(self.dir, 'saved', 'symmetric.yaml')
+        with open(path, 'w') as f:
+            yaml.safe_dump(samples, f)
+        n = len(samples['samples'])
+        self.assertTrue(w.load_samples(path))
+        self.until(lambda: not w.busy() and len(w.samples) == n and all(s.symmetric for s in w.samples), 20,
+                   'the symmetric samples')
+        self.assertEqual(w.table.horizontalHeaderItem(6).text(), 'reading')
+        self.assertEqual([w.table.item(r, 6).text() for r in range(n)], ['symmetric'] * n)
+        previous = w.result
+        w.buttons['compute'].click()
+        self.until(lambda: w.result is not previous and not w.busy(), 120, 'the compute answer')
+        res = w.result.response
+        self.assertTrue(res.success, res.message)
+        self.assertEqual(res.symmetric_samples, n)
+        self.assertEqual(list(res.turned), [1, 3])
+        self.assertEqual([w.table.item(r, 6).text() for r in range(n)],
+                         ['turned' if r in (1, 3) else 'as detected' for r in range(n)])
+        self.assertIn('symmetric target: %d of %d samples' % (n, n), w.result_text.toPlainText())
+        rot, trans = error(from_msg(res.transform.transform), from_yaml(load_yaml(self.truth)['transform']))
+        self.assertLess(rot, 0.2)
+        self.assertLess(trans, 1.5)
 
 
 if __name__ == '__main__':

@@ -120,12 +120,36 @@ class Result(object):
                                   for r in response.residuals if r.index in stamps}
         self.rejected_by_stamp = {stamps[r.index]: (r.rotation_deg, r.translation_mm)
                                   for r in response.rejected if r.index in stamps}
+        # A symmetric target: the reading the compute used for each sample marked symmetric (SampleInfo.symmetric).
+        turned = set(getattr(response, 'turned', []))
+        turned_right = set(getattr(response, 'turned_right', []))
+        self.reading_by_stamp = {}
+        for s in samples:
+            if getattr(s, 'symmetric', False):
+                text = 'turned' if s.index in turned else 'as detected'
+                if s.index in turned_right:
+                    text += ', right turned to match'
+                self.reading_by_stamp[s.stamp] = text
 
     def residual(self, stamp):
         return self.residual_by_stamp.get(stamp)
 
     def rejected(self, stamp):
         return self.rejected_by_stamp.get(stamp)
+
+    def reading(self, stamp):
+        """'turned' (the compute used the image's other reading, the target turned by 180 deg), 'as detected', or
+        None when the sample was not marked symmetric in that compute."""
+        return self.reading_by_stamp.get(stamp)
+
+
+def reading_cell(sample, result):
+    """The samples table's reading column: '' for a target with one reading; for a symmetric target's sample, the
+    reading the last compute used (Result.reading), or 'symmetric' before a compute has chosen one."""
+    if not getattr(sample, 'symmetric', False):
+        return ''
+    chosen = result.reading(sample.stamp) if result is not None else None
+    return chosen or 'symmetric'
 
 
 def diagnosis_lines(mistakes):

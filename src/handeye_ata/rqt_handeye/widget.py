@@ -24,6 +24,8 @@ COLUMNS = (('#', "the sample's index in the node's list"),
            ('motion (mm)', 'translation of the robot effector from the previous sample'),
            ('residual (deg)', 'rotation residual after the last compute'),
            ('residual (mm)', 'translation residual after the last compute'),
+           ('reading', 'symmetric target (looks the same turned by 180 deg): the reading of the image the last compute '
+            'used, as detected or turned; "symmetric" until a compute chooses; empty for a target with one reading'),
            ('consensus', 'used by the last compute, or left out by its consensus step (red)'))
 # Seconds without a ~status (wall time) before the node is said to be silent: the node publishes at
 # status_rate_hz (2 Hz by default) and whenever a sample is taken.
@@ -503,7 +505,8 @@ class SessionWidget(QWidget):
             else:
                 consensus = 'not in the last compute'
             cells = (str(index), '%.3f' % stamp, _fmt(rot, 2), _fmt(trans, 2),
-                     _fmt(residual and residual[0], 4), _fmt(residual and residual[1], 4), consensus)
+                     _fmt(residual and residual[0], 4), _fmt(residual and residual[1], 4),
+                     session.reading_cell(self.samples[r], self.result), consensus)
             for c, text in enumerate(cells):
                 item = QTableWidgetItem(text)
                 if c < 6:
