@@ -97,7 +97,7 @@ void addSampleWithCorners(SampleSet* set, Sample sample, const std::vector<Eigen
 
 namespace {
 
-constexpr double kPointMatchM = 1e-7;          // a turned target point is this close to the point it is
+constexpr double kPointMatchM = 1e-7;           // a turned target point is this close to the point it is
 constexpr double kHalfTurnToleranceDeg = 0.01;  // a half turn's angle is this close to 180 deg
 
 // A right-multiplied pose error e (types.h) of camera_T_target, seen on the axes of camera_T_target * M: the

@@ -255,11 +255,13 @@ TEST(SamplesFile, ASymmetricMarkMustBeAHalfTurnTheTargetIsSymmetricBy) {
   };
   const std::string about_z = "rotation: [0, 0, 1, 0]}";
   const std::string quarter = "{translation: [0, 0, 0], rotation: [0, 0, 0.7071067811865476, 0.7071067811865476]}";
-  EXPECT_EQ(errorOfSamples(kHeader + sample(quarter)).rfind("bad.yaml: samples[1].symmetric: a rotation by 90.000 deg, "
-                                                            "not a half turn (180 deg about an axis)",
-                                                            0),
+  // The file, the field, the reason.
+  const std::string quarter_error = errorOfSamples(kHeader + sample(quarter));
+  EXPECT_EQ(quarter_error.rfind("bad.yaml: samples[1].symmetric: a rotation by 90.000 deg, not a half turn (180 deg "
+                                "about an axis)",
+                                0),
             0u)
-      << errorOfSamples(kHeader + sample(quarter));
+      << quarter_error;
   EXPECT_NE(errorOfSamples(kHeader + sample("{translation: [0, 0, 0], rotation: [0, 0, 0, 1]}"))
                 .find("samples[1].symmetric: a rotation by 0.000 deg, not a half turn"),
             std::string::npos);

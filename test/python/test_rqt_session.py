@@ -94,14 +94,14 @@ def test_the_reading_of_a_symmetric_sample_is_the_one_the_compute_used_by_stamp(
     assert [session.reading_cell(s, None) for s in samples] == ['', 'symmetric', 'symmetric', 'symmetric']
     res = ComputeHandEyeResponse(success=True, symmetric_samples=3, turned=[2], turned_right=[3])
     result = session.Result(res, samples)
-    assert [session.reading_cell(s, result) for s in samples] == ['', 'as detected', 'turned',
-                                                                 'as detected, right turned to match']
+    assert [session.reading_cell(s, result) for s in samples] == [
+        '', 'as detected', 'turned', 'as detected, right turned to match']
     # Sample 0 removed afterwards: the readings follow their stamps; a sample the compute did not see is unchosen.
     later = [sample(i - 1, 10.0 + i, np.eye(4)) for i in range(1, 4)] + [sample(3, 20.0, np.eye(4))]
     for s in later:
         s.symmetric = True
-    assert [session.reading_cell(s, result) for s in later] == ['as detected', 'turned',
-                                                               'as detected, right turned to match', 'symmetric']
+    assert [session.reading_cell(s, result) for s in later] == [
+        'as detected', 'turned', 'as detected, right turned to match', 'symmetric']
 
 
 def session_residual(index, rot_deg, trans_mm):

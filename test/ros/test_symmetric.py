@@ -7,7 +7,6 @@ Every detection is marked symmetric with the turn to its other reading; the samp
 the calibration turns exactly the samples read the other way from the rest (the truth says which: the detected
 target pose is a half turn from the true one), every sample ends in one target frame, and the result is as accurate
 as the asymmetric board's in test_end_to_end."""
-import math
 import os
 import shutil
 import sys
@@ -60,7 +59,8 @@ class Symmetric(unittest.TestCase):
         board = os.path.join(cls.dir, 'chessboard_8x6_2.5mm.yaml')
         with open(board, 'w') as f:
             f.write(BOARD)
-        cls.bag, cls.truth = simulate_session(cls.dir, ['--poses', POSES, '--seed', cls.seed, '--target', board] + SESSION)
+        cls.bag, cls.truth = simulate_session(cls.dir,
+                                              ['--poses', POSES, '--seed', cls.seed, '--target', board] + SESSION)
         sim = cls.truth['simulation']
         topics = sim['topics']
         cls.samples_file = os.path.join(cls.dir, 'node', 'samples.yaml')
@@ -68,8 +68,8 @@ class Symmetric(unittest.TestCase):
         cls.launch = LaunchProcess('demo.launch', {
             'target_file': board, 'samples_file': cls.samples_file, 'result_file': cls.result_file,
             'left_image': topics['camera.left_image_topic'], 'right_image': topics['camera.right_image_topic'],
-            'left_camera_info': topics['camera.left_info_topic'], 'right_camera_info': topics['camera.right_info_topic'],
-            'output': 'log'}, cls.dir, 'demo')
+            'left_camera_info': topics['camera.left_info_topic'],
+            'right_camera_info': topics['camera.right_info_topic'], 'output': 'log'}, cls.dir, 'demo')
         rospy.wait_for_service('/compute_handeye', timeout=60)
         rospy.wait_for_message('/target_detector/status', TargetDetectorStatus, timeout=60)
         cls.status = StatusWatcher('/handeye_calibrator/status')
@@ -119,8 +119,9 @@ class Symmetric(unittest.TestCase):
     def test_02_both_readings_come_from_the_detector(self):
         # The roll over the whole turn gives both readings, else the test tests nothing.
         other = self.other_readings()
-        print('symmetric seed %d: the detector read samples %s of %d the other way (left camera); the calibrator turned %s '
-              '(right: %s)' % (self.seed, other, POSES, list(self.response.turned), list(self.response.turned_right)))
+        print('symmetric seed %d: the detector read samples %s of %d the other way (left camera); the calibrator '
+              'turned %s (right: %s)'
+              % (self.seed, other, POSES, list(self.response.turned), list(self.response.turned_right)))
         self.assertGreater(len(other), 0)
         self.assertLess(len(other), POSES)
 
