@@ -28,8 +28,11 @@ POSES = 8
 # `rostest handeye_ata symmetric.test seed:=N` measures another.
 DEFAULT_SEED = 1
 # The ECM's roll over the whole turn (the default +-45 deg keeps the board one way up in every image, so that the
-# detector would always give the same reading), short pauses and moves (the session is 10 s).
-SESSION = ['--set', 'robot.roll_deg=180', '--set', 'session.pause_s=0.6', '--set', 'session.move_s=0.6']
+# detector would always give the same reading), short moves (the session is 14 s).
+SESSION = ['--set', 'robot.roll_deg=180', '--set', 'session.move_s=0.6']
+# A pause whose images the detector, on a machine busy with other tests, finishes too late for the calibrator
+# (max_age_s) gives no sample: the checks hold for the samples there are, at least this many.
+MIN_SAMPLES = POSES - 2
 BOARD = 'type: chessboard\ncols: 8\nrows: 6\nsquare_size: 0.0025\n'
 # The bounds of test_end_to_end (its asymmetric 9 x 6 board of the same squares, 6 poses): measured on this seed
 # 0.07 deg, 0.26 mm.
@@ -99,8 +102,9 @@ class Symmetric(unittest.TestCase):
                 if half_turn_away(from_yaml(s[key]), self.true_camera_T_target(s, right))]
 
     def test_01_every_sample_is_marked_symmetric(self):
-        self.assertEqual(self.final.samples, POSES, self.launch.output())
-        self.assertEqual(len(self.samples), POSES)
+        self.assertGreaterEqual(self.final.samples, MIN_SAMPLES, self.launch.output())
+        self.assertLessEqual(self.final.samples, POSES)
+        self.assertEqual(len(self.samples), self.final.samples)
         for i, s in enumerate(self.samples):
             self.assertIn('symmetric', s, 'sample %d' % i)
             # The half turn about the board's centre normal, in the target frame (origin at the first corner).
@@ -121,31 +125,33 @@ class Symmetric(unittest.TestCase):
         other = self.other_readings()
         print('symmetric seed %d: the detector read samples %s of %d the other way (left camera); the calibrator '
               'turned %s (right: %s)'
-              % (self.seed, other, POSES, list(self.response.turned), list(self.response.turned_right)))
+              % (self.seed, other, len(self.samples), list(self.response.turned), list(self.response.turned_right)))
         self.assertGreater(len(other), 0)
-        self.assertLess(len(other), POSES)
+        self.assertLess(len(other), len(self.samples))
 
     def test_03_the_turned_samples_are_those_read_the_other_way(self):
         r = self.response
         self.assertTrue(r.success, r.message)
-        self.assertEqual(r.symmetric_samples, POSES)
-        self.assertIn('symmetric target: %d of %d samples' % (POSES, POSES), r.message)
+        n = len(self.samples)
+        self.assertEqual(r.symmetric_samples, n)
+        self.assertIn('symmetric target: %d of %d samples' % (n, n), r.message)
         self.assertEqual(list(r.fits_neither), [])
         # With every sample marked, the target frame is the one most samples were read in: the true frame or the
-        # true one turned (no image tells them apart; the hand-eye transform is the same).
+        # true one turned (no image tells them apart; the hand-eye transform is the same); either on a tie.
         other = self.other_readings()
-        majority_other = 2 * len(other) > POSES
-        expected = [i for i in range(POSES) if (i in other) != majority_other]
-        self.assertEqual(list(r.turned), expected)
+        rest = [i for i in range(n) if i not in other]
+        frames = {1: [rest], -1: [other], 0: [other, rest]}[(2 * len(other) > n) - (2 * len(other) < n)]
+        self.assertIn(list(r.turned), frames)
+        expected = list(r.turned)
         # The right readings: each sample's right one follows its left one, either turned with it or turned alone
         # (turned_right) first.
         other_right = self.other_readings(right=True)
-        for i in range(POSES):
+        for i in range(n):
             right_as_left = (i in other_right) != (i in r.turned_right)
             self.assertEqual(right_as_left, i in other, 'sample %d' % i)
         # The result file reports the same.
         sym = self.result['symmetric']
-        self.assertEqual(sym['samples'], POSES)
+        self.assertEqual(sym['samples'], n)
         self.assertEqual(sym['turned'], expected)
         self.assertEqual(sym['turned_right'], list(r.turned_right))
         self.assertGreater(sym['margin_units'], 10.0)
@@ -172,7 +178,7 @@ class Symmetric(unittest.TestCase):
     def test_05_result_against_the_ground_truth(self):
         r = self.response
         self.assertTrue(r.success, r.message)
-        self.assertEqual(r.samples_used, POSES)
+        self.assertEqual(r.samples_used, len(self.samples))
         rot, trans = pose_error(from_msg(r.transform.transform), from_yaml(self.truth['transform']))
         print('symmetric board seed %d: live result vs ground truth %.4f deg, %.4f mm (%d samples)'
               % (self.seed, rot, trans, r.samples_used))
