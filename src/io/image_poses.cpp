@@ -36,8 +36,17 @@ ImagePoses loadImagePoses(const std::string& path) {
       const std::string field = "samples[" + std::to_string(i) + "]";
       if (!samples[i].IsMap()) failField(field, "expected a mapping {image, robot}");
       ImagePose entry;
-      const std::filesystem::path image = yamlText(yamlRequired(samples[i], "image", field), field + ".image");
-      entry.image = (image.is_absolute() || folder.empty() ? image : folder / image).string();
+      const auto resolve = [&](const std::filesystem::path& image) {
+        return (image.is_absolute() || folder.empty() ? image : folder / image).string();
+      };
+      entry.image = resolve(yamlText(yamlRequired(samples[i], "image", field), field + ".image"));
+      if (samples[i]["image_right"])
+        entry.image_right = resolve(yamlText(samples[i]["image_right"], field + ".image_right"));
+      if (i > 0 && entry.image_right.empty() != out.images.front().image_right.empty()) {
+        failField(field + ".image_right", entry.image_right.empty()
+                                              ? "missing (samples[0] has one: every entry or none)"
+                                              : "given, but samples[0] has none (every entry or none)");
+      }
       entry.base_T_effector = parsePose(yamlRequired(samples[i], "robot", field), field + ".robot");
       out.images.push_back(entry);
     }

@@ -40,14 +40,16 @@ constexpr const char* kUsage =
     "relative to that file) the images are those of the file, and --samples-out gets the samples file for\n"
     "handeye_calibrate: per detected image its robot pose, the target pose, its covariance and the corners,\n"
     "with the target's points and the camera model (images without the target are left out).\n"
+    "Stereo: with --right-camera every entry of --poses also names its right image (image_right); each pair\n"
+    "prints two entries (left, right) and gives a stereo sample when the target is found in both images.\n"
     "Exit status: 0 when every image was read (whether or not the target was found), 1 when a file could\n"
     "not be read or does not fit the camera, 2 on a usage error.\n\nOptions";
 
 // The command line.
 struct Arguments {
-  std::string camera_path, target_path, config_path, debug_dir, poses_path, samples_out;
+  std::string camera_path, right_camera_path, target_path, config_path, debug_dir, poses_path, samples_out;
   bool verbose = false;
-  std::vector<std::string> images;
+  std::vector<std::string> images, right_images;  // right_images: stereo, one per image
 };
 
 void addOptions(po::options_description* desc, Arguments* a) {
@@ -55,6 +57,8 @@ void addOptions(po::options_description* desc, Arguments* a) {
   desc->add_options()
     ("help,h", "print this help and exit")
     ("camera,c", po::value(&a->camera_path), "camera calibration in ROS camera_calibration YAML (required)")
+    ("right-camera", po::value(&a->right_camera_path),
+     "with --poses: the right camera of a stereo pair (its entries' image_right), the same format")
     ("target,t", po::value(&a->target_path), "target description, config/targets/*.yaml (required)")
     ("rectified", po::bool_switch(), "images are rectified: use the projection matrix P and no distortion")
     ("config", po::value(&a->config_path),
@@ -73,6 +77,9 @@ std::optional<int> usageProblem(const Arguments& a) {
   if (a.poses_path.empty() != a.samples_out.empty()) {
     return tools::usageError("detect_target", "--poses and --samples-out go together");
   }
+  if (!a.right_camera_path.empty() && a.poses_path.empty()) {
+    return tools::usageError("detect_target", "--right-camera needs --poses (its entries name the right images)");
+  }
   if (!a.poses_path.empty() && !a.images.empty())
     return tools::usageError("detect_target", "--poses replaces IMAGE...");
   if (a.images.empty() && a.poses_path.empty()) return tools::usageError("detect_target", "no IMAGE given");
@@ -82,6 +89,7 @@ std::optional<int> usageProblem(const Arguments& a) {
 // The files the detection needs.
 struct Inputs {
   PinholeCamera camera;
+  std::optional<PinholeCamera> right_camera;  // stereo
   Target target;
   DetectorOptions options;
   ImagePoses poses;
@@ -95,7 +103,15 @@ bool readInputs(bool rectified, Arguments* a, Inputs* in) {
       in->poses = loadImagePoses(a->poses_path);
       for (const auto& p : in->poses.images) a->images.push_back(p.image);
       if (a->images.empty()) throw HandEyeError(a->poses_path + ": samples: no image listed");
+      const bool pairs = !in->poses.images.front().image_right.empty();
+      if (pairs != !a->right_camera_path.empty()) {
+        throw HandEyeError(a->poses_path + (pairs ? ": samples[0].image_right: given, but no --right-camera"
+                                                  : ": samples[0].image_right: missing (--right-camera given)"));
+      }
+      for (const auto& p : in->poses.images)
+        if (pairs) a->right_images.push_back(p.image_right);
     }
+    if (!a->right_camera_path.empty()) in->right_camera = loadPinholeCamera(a->right_camera_path, rectified);
     in->target = loadTarget(a->target_path);
     in->camera = loadPinholeCamera(a->camera_path, rectified);
     if (!a->config_path.empty()) in->options = loadDetectorOptions(a->config_path);
@@ -107,10 +123,10 @@ bool readInputs(bool rectified, Arguments* a, Inputs* in) {
   return true;
 }
 
-// Detects the target in image i and prints its entry; with --poses a detected image's sample goes into `set`, with
-// --debug-dir its drawing into that folder. False (its entry a failure) when the image could not be used.
-bool detectImage(size_t i, const Arguments& a, const Inputs& in, const TargetDetector& detector, SampleSet* set) {
-  const std::string& path = a.images[i];
+// Detects the target in the image at `path` and prints its entry; with --debug-dir its drawing goes into that folder.
+// nullopt (its entry a failure) when the image could not be used.
+std::optional<Detection> detectFile(const std::string& path, const Arguments& a, const PinholeCamera& camera,
+                                    const Target& target, const TargetDetector& detector) {
   try {
     checkInputFile(path, kMaxImageFileBytes);  // never blocks on a named pipe, never reads a device
     cv::Mat image;
@@ -121,23 +137,50 @@ bool detectImage(size_t i, const Arguments& a, const Inputs& in, const TargetDet
     }
     if (image.empty()) {
       std::cout << failureEntry(path, "cannot decode the image") << std::flush;
-      return false;
+      return std::nullopt;
     }
-    const Detection d = detector.detect(image, in.camera);
+    const Detection d = detector.detect(image, camera);
     std::cout << detectionEntry(path, d) << std::flush;
-    if (!a.poses_path.empty() && d.ok()) {
-      CameraModel model;
-      Sample sample = sampleFromDetection(d, in.camera, in.target, &model);
-      sample.base_T_effector = in.poses.images[i].base_T_effector;
-      set->camera_info = model;
-      set->samples.push_back(sample);
-    }
     if (!a.debug_dir.empty()) {
       const std::string name = std::filesystem::path(path).stem().string() + "_detection.png";
-      cv::imwrite((std::filesystem::path(a.debug_dir) / name).string(), drawDetection(image, d, in.camera, in.target));
+      cv::imwrite((std::filesystem::path(a.debug_dir) / name).string(), drawDetection(image, d, camera, target));
     }
+    return d;
   } catch (const std::exception& e) {  // HandEyeError (wrong size, 16-bit) or anything OpenCV refuses
     std::cout << failureEntry(path, tools::oneLine(e.what())) << std::flush;
+    return std::nullopt;
+  }
+}
+
+// A stereo sample's right camera: its pose, covariance and corners (in the right camera's samples-file model).
+void addRightCamera(const Detection& right, const Inputs& in, Sample* sample, SampleSet* set) {
+  CameraModel model;
+  Sample r = sampleFromDetection(right, *in.right_camera, in.target, &model);
+  sample->camera_right_T_target = r.camera_T_target;
+  sample->camera_right_covariance = r.camera_covariance;
+  sample->corners_right = std::move(r.corners);
+  sample->corner_ids_right = std::move(r.corner_ids);
+  set->camera_info_right = model;
+}
+
+// Detects the target in image i (and, stereo, its right image) and prints their entries; with --poses a detected
+// image's (pair's) sample goes into `set`. False when an image could not be used.
+bool detectImage(size_t i, const Arguments& a, const Inputs& in, const TargetDetector& detector, SampleSet* set) {
+  const std::optional<Detection> left = detectFile(a.images[i], a, in.camera, in.target, detector);
+  std::optional<Detection> right;
+  const bool stereo = !a.right_images.empty();
+  if (stereo) right = detectFile(a.right_images[i], a, *in.right_camera, in.target, detector);
+  if (!left || (stereo && !right)) return false;
+  if (a.poses_path.empty() || !left->ok() || (stereo && !right->ok())) return true;
+  try {
+    CameraModel model;
+    Sample sample = sampleFromDetection(*left, in.camera, in.target, &model);
+    sample.base_T_effector = in.poses.images[i].base_T_effector;
+    if (stereo) addRightCamera(*right, in, &sample, set);
+    set->camera_info = model;
+    set->samples.push_back(sample);
+  } catch (const std::exception& e) {
+    std::cerr << "detect_target: " << a.images[i] << ": " << tools::oneLine(e.what()) << "\n";
     return false;
   }
   return true;
@@ -147,8 +190,8 @@ bool detectImage(size_t i, const Arguments& a, const Inputs& in, const TargetDet
 bool writeSamples(const Arguments& a, const SampleSet& set) {
   try {
     saveSamples(a.samples_out, set);
-    std::cerr << "detect_target: " << set.samples.size() << " samples of " << a.images.size() << " images written to "
-              << a.samples_out << "\n";
+    std::cerr << "detect_target: " << set.samples.size() << " samples of " << a.images.size()
+              << (a.right_images.empty() ? " images" : " stereo pairs") << " written to " << a.samples_out << "\n";
   } catch (const HandEyeError& e) {
     std::cerr << "detect_target: " << e.what() << "\n";
     return false;
@@ -187,7 +230,7 @@ int run(int argc, char** argv) {
   if (!a.samples_out.empty() && !writeSamples(a, set)) return 1;
   if (unreadable > 0) {
     std::cerr << "detect_target: " << unreadable << " of " << a.images.size()
-              << " images could not be used (see their reason)\n";
+              << (a.right_images.empty() ? " images" : " stereo pairs") << " could not be used (see their reason)\n";
     return 1;
   }
   return 0;

@@ -148,6 +148,128 @@ TEST_F(ToolsTest, DetectTargetWritesTheSamplesFileOfAnImageSet) {
   EXPECT_NE(bad.err.find("bad.yaml: samples[0].robot: missing"), std::string::npos) << bad.err;
 }
 
+// Stereo pairs of a symmetric chessboard (8 x 6 inner corners, cols + rows even) seen at every roll: the samples file
+// has both cameras' poses, corners and models and every sample marked symmetric; some images are read the other way
+// (left, right or both), and the calibration turns them so that every sample is in one target frame, for both
+// cameras' hand-eye transforms.
+TEST_F(ToolsTest, DetectTargetWritesStereoSamplesOfASymmetricBoard) {
+  std::ofstream(path("board.yaml")) << "type: chessboard\ncols: 8\nrows: 6\nsquare_size: 0.008\n";
+  const Target target = loadTarget(path("board.yaml"));
+  const std::string right_file = packageDir() + "/test/data/camera_right_640x480.yaml";
+  const PinholeCamera left = testCamera();
+  const PinholeCamera right = makePinholeCamera(640, 480, 605.0, 603.0, 322.0, 238.0, {-0.18, 0.04, 0.0, 0.0, 0.0});
+  // The test stereo head (test/ros/target_detector.test): the right camera 60 mm to the right, turned -3 deg about y.
+  const Eigen::Isometry3d left_T_right =
+      makePose(Eigen::Vector3d(0.0, -3.0 * M_PI / 180.0, 0.0), Eigen::Vector3d(0.06, 0.0, 0.002));
+  const Eigen::Isometry3d effector_T_left =
+      makePose(Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(0.02, 0.01, 0.05));
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d(0.0, 0.3, 0.1), Eigen::Vector3d(0.5, 0.1, 0.0));
+  const TargetRenderer renderer(target, testRenderOptions());
+  std::ofstream poses(path("poses.yaml"));
+  poses << "setup: eye_in_hand\nframes: {robot_base: b, robot_effector: e, camera: l, camera_right: r}\nsamples:\n";
+  const int n = 8;
+  for (int i = 0; i < n; ++i) {
+    // The board 0.25 m ahead between the cameras, tilted about axes all round, at rolls over the whole turn.
+    const Eigen::Isometry3d left_T_target = viewOf(target, {0.03, 0.0, 0.25}, 15.0 + 3.0 * i, 45.0 * i, 47.0 * i);
+    const Eigen::Isometry3d right_T_target = left_T_right.inverse() * left_T_target;
+    ASSERT_TRUE(patternInView(target, left_T_target, left) && patternInView(target, right_T_target, right)) << i;
+    const std::string name = "pair" + std::to_string(i);
+    cv::imwrite(path(name + "_left.png"), renderer.render(left, left_T_target, 60 + i));
+    cv::imwrite(path(name + "_right.png"), renderer.render(right, right_T_target, 80 + i));
+    const Eigen::Isometry3d base_T_effector = base_T_target * left_T_target.inverse() * effector_T_left.inverse();
+    const Eigen::Quaterniond q(base_T_effector.linear());
+    const Eigen::Vector3d t = base_T_effector.translation();
+    poses << "  - image: " << name << "_left.png\n    image_right: " << name << "_right.png\n    robot: {translation: ["
+          << t.x() << ", " << t.y() << ", " << t.z() << "], rotation: [" << q.x() << ", " << q.y() << ", " << q.z()
+          << ", " << q.w() << "]}\n";
+  }
+  poses.close();
+  const std::string base = kDetect + " --camera " + kCamera + " --target " + path("board.yaml") + " --poses " +
+                           path("poses.yaml") + " --samples-out " + path("samples.yaml");
+  const CommandRun r = run(base + " --right-camera " + right_file);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(lines(r.out), 2 * n) << r.out;  // an entry per image, left then right
+  EXPECT_NE(r.err.find("8 samples of 8 stereo pairs written to"), std::string::npos) << r.err;
+  const YAML::Node list = YAML::Load(r.out);
+  EXPECT_EQ(list[1]["image"].as<std::string>(), path("pair0_right.png"));
+  EXPECT_TRUE(list[1]["symmetric"].IsMap());
+  const SampleSet set = loadSamples(path("samples.yaml"));
+  EXPECT_EQ(set.frames.camera_right, "r");
+  ASSERT_EQ(set.samples.size(), static_cast<size_t>(n));
+  ASSERT_TRUE(set.camera_info_right.has_value());
+  EXPECT_DOUBLE_EQ(set.camera_info_right->K(0, 0), 605.0);
+  int turned_left = 0, turned_right = 0;
+  std::vector<int> other_left, rest_left;
+  std::vector<bool> other_right;
+  for (int i = 0; i < n; ++i) {
+    const Sample& s = set.samples[static_cast<size_t>(i)];
+    ASSERT_TRUE(s.target_T_turned && s.camera_right_T_target && s.camera_right_covariance) << i;
+    EXPECT_EQ(cornersProblem(set, s, true), "") << i;
+    EXPECT_EQ(s.corners_right.size(), 48u) << i;
+    // Each camera's reading is the true pose or the true pose turned.
+    const Eigen::Isometry3d left_T_target = viewOf(target, {0.03, 0.0, 0.25}, 15.0 + 3.0 * i, 45.0 * i, 47.0 * i);
+    const Eigen::Isometry3d right_T_target = left_T_right.inverse() * left_T_target;
+    const auto other = [&](const Eigen::Isometry3d& read, const Eigen::Isometry3d& truth) {
+      const bool turned = deg(poseError(read, truth).rotation_rad) > 90.0;
+      EXPECT_LT(deg(poseError(turned ? read * *s.target_T_turned : read, truth).rotation_rad), 0.5) << i;
+      return turned;
+    };
+    const bool left_other = other(s.camera_T_target, left_T_target);
+    (left_other ? other_left : rest_left).push_back(i);
+    other_right.push_back(other(*s.camera_right_T_target, right_T_target));
+    turned_left += left_other;
+    turned_right += other_right.back();
+  }
+  EXPECT_GT(turned_left, 0);  // both readings occur, else the test tests nothing
+  EXPECT_LT(turned_left, n);
+  CalibrationOptions options;
+  options.method = "ata";
+  const CalibrationResult result = calibrate(set, options);
+  EXPECT_EQ(result.symmetry.marked, n);
+  // The samples turned are those read the other way from the rest (either frame on a tie); each right reading is
+  // first set to agree with its left one.
+  const std::vector<int>& turned = result.symmetry.turned;
+  if (2 * turned_left <= n) EXPECT_TRUE(turned == other_left || 2 * turned_left == n) << result.symmetry.note;
+  if (2 * turned_left >= n) EXPECT_TRUE(turned == rest_left || 2 * turned_left == n) << result.symmetry.note;
+  EXPECT_TRUE(turned == other_left || turned == rest_left) << result.symmetry.note;
+  const std::vector<int>& right_first = result.symmetry.turned_right;
+  for (int i = 0; i < n; ++i) {
+    const bool right_as_left = other_right[static_cast<size_t>(i)] !=
+                               (std::find(right_first.begin(), right_first.end(), i) != right_first.end());
+    EXPECT_EQ(right_as_left, std::find(other_left.begin(), other_left.end(), i) != other_left.end()) << i;
+  }
+  ASSERT_TRUE(result.stereo && result.parent_T_camera_right);
+  const PoseError e = poseError(result.parent_T_camera, effector_T_left);
+  EXPECT_LT(deg(e.rotation_rad), 0.2);
+  EXPECT_LT(e.translation, 0.001);
+  const PoseError e_right = poseError(*result.parent_T_camera_right, effector_T_left * left_T_right);
+  EXPECT_LT(deg(e_right.rotation_rad), 0.2);
+  EXPECT_LT(e_right.translation, 0.001);
+  std::cout << "symmetric stereo pairs: " << turned_left << " left and " << turned_right << " right readings of " << n
+            << " turned; " << result.symmetry.note << "; error " << deg(e.rotation_rad) << " deg, "
+            << e.translation * 1000 << " mm\n";
+  // --right-camera and image_right go together; --right-camera needs --poses.
+  const CommandRun mono = run(base);
+  EXPECT_EQ(mono.code, 1);
+  EXPECT_NE(mono.err.find("poses.yaml: samples[0].image_right: given, but no --right-camera"), std::string::npos)
+      << mono.err;
+  EXPECT_EQ(run(kDetect + " --camera " + kCamera + " --target " + path("board.yaml") + " --right-camera " + right_file +
+                " " + path("pair0_left.png"))
+                .code,
+            2);
+  std::ofstream(path("mixed.yaml"))
+      << "setup: eye_in_hand\nsamples:\n"
+         "  - {image: pair0_left.png, image_right: pair0_right.png, robot: "
+         "{translation: [0, 0, 0], rotation: [0, 0, 0, 1]}}\n"
+         "  - {image: pair1_left.png, robot: {translation: [0, 0, 0], rotation: [0, 0, 0, 1]}}\n";
+  const CommandRun mixed =
+      run(kDetect + " --camera " + kCamera + " --target " + path("board.yaml") + " --poses " + path("mixed.yaml") +
+          " --samples-out " + path("s.yaml") + " --right-camera " + right_file);
+  EXPECT_EQ(mixed.code, 1);
+  EXPECT_NE(mixed.err.find("mixed.yaml: samples[1].image_right: missing (samples[0] has one"), std::string::npos)
+      << mixed.err;
+}
+
 TEST_F(ToolsTest, DetectTargetErrors) {
   CommandRun r = run(kDetect + " --help");
   EXPECT_EQ(r.code, 0);

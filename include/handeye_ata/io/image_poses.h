@@ -5,6 +5,7 @@
 //   frames: {robot_base: base, robot_effector: wrist, camera: camera, target: target}   # optional
 //   samples:
 //     - image: images/0.png                  # relative to the file's folder, or absolute
+//       image_right: images/0_right.png      # optional: a stereo pair's right image (every entry or none)
 //       robot: {translation: [x, y, z], rotation: [qx, qy, qz, qw]}   # pose of robot_effector in robot_base
 //
 // Unknown keys are ignored (other tools may add fields), as in a samples file.
@@ -19,7 +20,8 @@
 namespace handeye_ata {
 
 struct ImagePose {
-  std::string image;  // resolved: absolute, or relative to the working directory
+  std::string image;        // resolved: absolute, or relative to the working directory
+  std::string image_right;  // a stereo pair's right image, resolved the same way; empty = mono
   Eigen::Isometry3d base_T_effector = Eigen::Isometry3d::Identity();
 };
 
@@ -29,7 +31,8 @@ struct ImagePoses {
   std::vector<ImagePose> images;
 };
 
-/// Throws HandEyeError "PATH: FIELD: reason" for a malformed file.
+/// Throws HandEyeError "PATH: FIELD: reason" for a malformed file (image_right given for some entries only among
+/// them).
 ImagePoses loadImagePoses(const std::string& path);
 
 }  // namespace handeye_ata
