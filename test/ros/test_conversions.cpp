@@ -206,3 +206,27 @@ TEST(Conversions, TargetMessagesCarryCovarianceCornersAndTheirCamera) {
   EXPECT_TRUE(rejected.recognised);
   EXPECT_FALSE(rejected.observation.has_value());
 }
+
+TEST(Conversions, TheComputeAnswerAndTheSampleListCarryTheSymmetricReadings) {
+  // A symmetric target's result: the samples marked and those used turned go into the /compute_handeye answer; the
+  // sample list says which samples are marked.
+  handeye_ata::CalibrationResult r;
+  r.symmetry.marked = 4;
+  r.symmetry.turned = {1, 3};
+  r.symmetry.turned_right = {2};
+  r.symmetry.fits_neither = {0};
+  handeye_ata::ComputeHandEye::Response res;
+  handeye_ata::fillResponse(r, ros::Time(1.0), &res);
+  EXPECT_EQ(res.symmetric_samples, 4);
+  EXPECT_EQ(res.turned, (std::vector<int>{1, 3}));
+  EXPECT_EQ(res.turned_right, (std::vector<int>{2}));
+  EXPECT_EQ(res.fits_neither, (std::vector<int>{0}));
+  handeye_ata::fillResponse(handeye_ata::CalibrationResult(), ros::Time(1.0), &res);
+  EXPECT_EQ(res.symmetric_samples, 0);
+  EXPECT_TRUE(res.turned.empty());
+  handeye_ata::Sample s;
+  EXPECT_FALSE(handeye_ata::toSampleInfo(s, 0).symmetric);
+  s.target_T_turned = Eigen::Isometry3d::Identity();
+  EXPECT_TRUE(handeye_ata::toSampleInfo(s, 5).symmetric);
+  EXPECT_EQ(handeye_ata::toSampleInfo(s, 5).index, 5);
+}
