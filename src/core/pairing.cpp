@@ -507,30 +507,80 @@ bool SamplePairer::stereoCheckOn() const {
   return options_.stereo && (options_.stereo_check_rotation_deg > 0.0 || options_.stereo_check_translation_mm > 0.0);
 }
 
+PoseError SamplePairer::stereoDisagreement(const Sample& s) const {
+  return poseError(s.camera_T_target, *left_T_right_ * *s.camera_right_T_target);
+}
+
+bool SamplePairer::stereoAgrees(const PoseError& e) const {
+  return !(options_.stereo_check_rotation_deg > 0.0 &&
+           e.rotation_rad * kRadToDeg > options_.stereo_check_rotation_deg) &&
+         !(options_.stereo_check_translation_mm > 0.0 && e.translation * 1000.0 > options_.stereo_check_translation_mm);
+}
+
+std::optional<Sample> SamplePairer::rightTurnedToAgree(const Sample& s) const {
+  if (!s.target_T_turned) return std::nullopt;
+  SampleSet points;
+  points.target_points = target_points_;
+  Sample turned = s;
+  try {
+    turnReading(points, 0, true, &turned);
+  } catch (const HandEyeError&) {
+    return std::nullopt;  // a corner turned onto a point not seen yet: left as read, and judged so
+  }
+  if (!stereoAgrees(stereoDisagreement(turned))) return std::nullopt;
+  return turned;
+}
+
+std::vector<Sample> SamplePairer::inOneReading(std::vector<Sample> pause) const {
+  if (pause.empty()) return pause;
+  SampleSet points;
+  points.target_points = target_points_;
+  const Eigen::Isometry3d reference = pause.front().camera_T_target;
+  for (size_t i = 1; i < pause.size(); ++i) {
+    Sample& s = pause[i];
+    if (!s.target_T_turned) continue;
+    const double as_read = poseError(s.camera_T_target, reference).rotation_rad;
+    if (poseError(s.camera_T_target * *s.target_T_turned, reference).rotation_rad >= as_read) continue;
+    Sample turned = s;
+    try {
+      turnReading(points, static_cast<int>(i), false, &turned);
+      if (turned.camera_right_T_target) turnReading(points, static_cast<int>(i), true, &turned);
+    } catch (const HandEyeError&) {
+      continue;  // a corner turned onto a point not seen yet: left as read (the pause's consensus judges it)
+    }
+    s = std::move(turned);
+  }
+  return pause;
+}
+
 std::vector<Sample> SamplePairer::stereoChecked(const std::vector<Sample>& pause) {
   if (!stereoCheckOn() || !left_T_right_) return pause;
   std::vector<Sample> kept;
   for (const Sample& s : pause) {
     if (!s.camera_right_T_target) continue;  // not a stereo pair (cannot happen: matchRight made it)
-    const PoseError e = poseError(s.camera_T_target, *left_T_right_ * *s.camera_right_T_target);
-    const double rot_deg = e.rotation_rad * kRadToDeg, trans_mm = e.translation * 1000.0;
-    if ((options_.stereo_check_rotation_deg > 0.0 && rot_deg > options_.stereo_check_rotation_deg) ||
-        (options_.stereo_check_translation_mm > 0.0 && trans_mm > options_.stereo_check_translation_mm)) {
-      reject(Rejection::StereoInconsistent, "left and right poses at " + formatFixed(s.stamp, 3) +
-                                                " disagree with the stereo extrinsic by " + formatFixed(rot_deg, 3) +
-                                                " deg / " + formatFixed(trans_mm, 3) + " mm (limits " +
-                                                formatFixed(options_.stereo_check_rotation_deg, 3) + " deg / " +
-                                                formatFixed(options_.stereo_check_translation_mm, 3) + " mm)");
+    const PoseError e = stereoDisagreement(s);
+    if (stereoAgrees(e)) {
+      kept.push_back(s);
       continue;
     }
-    kept.push_back(s);
+    // A symmetric target's right image read the other way from the left one: the same pair, once turned.
+    if (std::optional<Sample> turned = rightTurnedToAgree(s)) {
+      kept.push_back(std::move(*turned));
+      continue;
+    }
+    const double rot_deg = e.rotation_rad * kRadToDeg, trans_mm = e.translation * 1000.0;
+    reject(Rejection::StereoInconsistent, "left and right poses at " + formatFixed(s.stamp, 3) +
+                                              " disagree with the stereo extrinsic by " + formatFixed(rot_deg, 3) +
+                                              " deg / " + formatFixed(trans_mm, 3) + " mm (limits " +
+                                              formatFixed(options_.stereo_check_rotation_deg, 3) + " deg / " +
+                                              formatFixed(options_.stereo_check_translation_mm, 3) + " mm)");
   }
   return kept;
 }
 
 void SamplePairer::averageOne(std::vector<Sample> pause, bool unchecked, std::vector<Sample>* out,
                               std::vector<Sample>* all) {
-  const std::vector<Sample> checked = stereoChecked(pause);
+  const std::vector<Sample> checked = inOneReading(stereoChecked(pause));
   const PauseAverage a = averagePause(checked, options_.pauseOptions());
   for (const int i : a.disagreeing) {
     reject(Rejection::Inconsistent, "observation at " + formatFixed(checked[i].stamp, 3) +

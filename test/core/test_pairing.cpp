@@ -672,7 +672,8 @@ TEST(SamplePairerPauses, CovariancesAndCornersGoIntoTheSample) {
 
 TEST(SamplePairerPauses, ASymmetricTargetsMarkGoesIntoTheSample) {
   // A symmetric target's observations carry the turn to their other reading; one of the pause read the other way
-  // is a half turn from the rest and is left out, and the sample is marked.
+  // is a half turn from the rest: turned to the pause's reading, it is averaged with them, and the sample is
+  // marked.
   const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
   const Eigen::Isometry3d turn = makePose(Eigen::Vector3d(0, 0, M_PI), Eigen::Vector3d(0.14, 0.1, 0));
   PairingOptions o;
@@ -692,8 +693,72 @@ TEST(SamplePairerPauses, ASymmetricTargetsMarkGoesIntoTheSample) {
   const Sample& s = taken[0];
   ASSERT_TRUE(s.target_T_turned.has_value());
   EXPECT_TRUE(s.target_T_turned->isApprox(turn, 1e-12));
-  EXPECT_EQ(s.observations, 3);
+  EXPECT_EQ(s.observations, 4);
+  EXPECT_EQ(count(p, Rejection::Inconsistent), 0);
   EXPECT_TRUE(s.camera_T_target.isApprox(kCameraTTarget, 1e-9));
+}
+
+TEST(SamplePairerPauses, ASymmetricTargetsRightImageReadTheOtherWayIsTurnedToAgreeWithItsLeftOne) {
+  // A 2 x 2 grid (20 x 10 mm), symmetric by the half turn about its centre's normal. In one pair of the pause the
+  // right image is read the other way (its pose a half turn off, its corners named by the turned points): through
+  // the extrinsic it disagrees with its left one as read, but not once turned. The pair is kept, its right reading
+  // turned (pose and corner names), and the pause averages all four pairs in one reading.
+  const Eigen::Isometry3d robot = makePose(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.4, 0, 0.3));
+  const Eigen::Isometry3d turn = makePose(Eigen::Vector3d(0, 0, M_PI), Eigen::Vector3d(0.02, 0.01, 0));
+  const Eigen::Isometry3d left_T_right = makePose(Eigen::Vector3d(0, 0.01, 0), Eigen::Vector3d(0.005, 0, 0));
+  const Eigen::Isometry3d right = left_T_right.inverse() * kCameraTTarget;
+  const std::vector<Eigen::Vector3d> points = {{0, 0, 0}, {0.02, 0, 0}, {0, 0.01, 0}, {0.02, 0.01, 0}};
+  const std::vector<Eigen::Vector2d> pixels = {{100, 100}, {200, 100}, {100, 150}, {200, 150}};
+  PairingOptions o;
+  o.mode = CaptureMode::Auto;
+  o.stereo = true;
+  SamplePairer p(o);
+  p.setStereoExtrinsic(left_T_right);
+  for (int k = 0; k <= 100; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+  for (int k = 0; k < 4; ++k) {
+    TargetObservation left, r;
+    left.pose = stamped(0.3 + 0.1 * k, kCameraTTarget);
+    left.target_T_turned = r.target_T_turned = turn;
+    left.corners = r.corners = pixels;
+    left.corner_points = r.corner_points = points;
+    r.pose = stamped(0.3 + 0.1 * k + 0.001, right);
+    if (k == 1) {
+      r.pose = stamped(0.3 + 0.1 * k + 0.001, right * turn);
+      for (auto& X : r.corner_points) X = turn.inverse() * X;  // the same pixels, named in the turned frame
+    }
+    p.addObservation(left, 1.0);
+    p.addObservation(r, 1.0, true);
+  }
+  for (int k = 101; k <= 200; ++k) p.addRobotPose(stamped(0.005 * k, robot));
+  p.update(1.0, {});
+  const auto taken = p.finish({});
+  ASSERT_EQ(taken.size(), 1u);
+  EXPECT_EQ(count(p, Rejection::StereoInconsistent), 0);
+  EXPECT_EQ(count(p, Rejection::Inconsistent), 0);
+  const Sample& s = taken[0];
+  EXPECT_EQ(s.observations, 4);
+  ASSERT_TRUE(s.camera_right_T_target.has_value());
+  EXPECT_LT(poseError(*s.camera_right_T_target, right).rotation_rad, 1e-9);
+  EXPECT_LT(poseError(*s.camera_right_T_target, right).translation, 1e-9);
+  // Every corner keeps its pixel under the name of its point as read by the other pairs.
+  ASSERT_EQ(s.corners_right.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    const int id = s.corner_ids_right.empty() ? static_cast<int>(k) : s.corner_ids_right[k];
+    EXPECT_LT((p.targetPoints()[static_cast<size_t>(id)] - points[k]).norm(), 1e-12) << k;
+    EXPECT_LT((s.corners_right[k] - pixels[k]).norm(), 1e-9) << k;
+  }
+  // The same pair of a target with one reading stays inconsistent.
+  SamplePairer q(o);
+  q.setStereoExtrinsic(left_T_right);
+  for (int k = 0; k <= 100; ++k) q.addRobotPose(stamped(0.005 * k, robot));
+  for (int k = 0; k < 4; ++k) {
+    q.addObservation(stamped(0.3 + 0.1 * k, kCameraTTarget), 1.0);
+    q.addObservation(stamped(0.3 + 0.1 * k + 0.001, k == 1 ? Eigen::Isometry3d(right * turn) : right), 1.0, true);
+  }
+  for (int k = 101; k <= 200; ++k) q.addRobotPose(stamped(0.005 * k, robot));
+  q.update(1.0, {});
+  EXPECT_EQ(q.finish({}).size(), 1u);
+  EXPECT_EQ(count(q, Rejection::StereoInconsistent), 1);
 }
 
 TEST(SamplePairer, ARobotPoseFromTheFutureIsRefusedAndThePairingGoesOn) {

@@ -57,6 +57,7 @@
 #include "handeye_ata/core/motions.h"
 #include "handeye_ata/core/pause.h"
 #include "handeye_ata/core/pose_stream.h"
+#include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/types.h"
 
 namespace handeye_ata {
@@ -333,6 +334,15 @@ class SamplePairer {
   void averageOne(std::vector<Sample> pause, bool unchecked, std::vector<Sample>* out, std::vector<Sample>* all);
   // The pairs of `pause` whose left and right poses agree through the extrinsic (the others are rejected).
   std::vector<Sample> stereoChecked(const std::vector<Sample>& pause);
+  /// A symmetric target's pair whose right reading disagrees with the left one through the extrinsic: the right
+  /// reading turned (types.h turnReading, the corners renamed by the target points seen), or nullopt when that one
+  /// disagrees too.
+  std::optional<Sample> rightTurnedToAgree(const Sample& s) const;
+  /// A symmetric target's pause in one reading: each observation read the other way from the pause's first one
+  /// (nearer to it turned) turned, both cameras, so that the pause average sees one pose, not two.
+  std::vector<Sample> inOneReading(std::vector<Sample> pause) const;
+  PoseError stereoDisagreement(const Sample& s) const;
+  bool stereoAgrees(const PoseError& e) const;
   bool stereoCheckOn() const;
   bool samePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const;
   bool samePause(const Sample& first, const Sample& next) const;
