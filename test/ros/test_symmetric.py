@@ -34,8 +34,9 @@ SESSION = ['--set', 'robot.roll_deg=180', '--set', 'session.move_s=0.6']
 # (max_age_s) gives no sample: the checks hold for the samples there are, at least this many.
 MIN_SAMPLES = POSES - 2
 BOARD = 'type: chessboard\ncols: 8\nrows: 6\nsquare_size: 0.0025\n'
-# The bounds of test_end_to_end (its asymmetric 9 x 6 board of the same squares, 6 poses): measured on this seed
-# 0.07 deg, 0.26 mm.
+# The bounds of test_end_to_end (its asymmetric 9 x 6 board of the same squares, 6 poses). Measured on seed 1: 0.21
+# deg, 0.14 mm; seeds 1-6: 0.03-0.22 deg, 0.02-0.54 mm (a 9 x 6 board in the same sessions: 0.05-0.23 deg,
+# 0.03-0.27 mm; handeye_from_bag --images on the bags gives the same results).
 MAX_ROTATION_DEG = 0.4
 MAX_TRANSLATION_MM = 0.5
 
