@@ -5,6 +5,7 @@
 #               for one), without the tools, the fuzzing, the rostests and the Python tests
 #   make demo-auto  the simulated ECM driven through the next-best poses by auto_collect
 #   make bench  (see docs/benchmarks.md); make bench-guided: guided vs random vs easy_handeye's poses;
+#               make bench-guided-node: the same through the live node, on an arm simulated only there;
 #               make bench-mistakes: setup mistakes named or refused
 #   make bench-detection  the detector node's time per stereo pair and its pose errors (docs/detection.md)
 #   make bench-time-offset  the camera-robot time offset on simulated bags (docs/benchmarks.md)
@@ -30,7 +31,7 @@ export CCACHE_BASEDIR := $(ROOT)
 endif
 CATKIN_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: all deps link-src build test test-fast lint-complexity demo demo-auto bench-guided bench bench-mistakes bench-node bench-images bench-detection bench-scale \
+.PHONY: all deps link-src build test test-fast lint-complexity demo demo-auto bench-guided bench-guided-node bench bench-mistakes bench-node bench-images bench-detection bench-scale \
   bench-time-offset fuzz screenshot lint lint-python lint-cpp format clean
 
 all: build
@@ -130,6 +131,11 @@ bench-images: build
 	  $(if $(VISP),--visp $(VISP)) --out-dir $(BENCH_OUT)/images $(BENCH_IMAGES_ARGS)
 
 # CPU use of the calibration node while it receives 1 kHz TF (starts and stops its own master).
+# Guided collection through the live node on an arm simulated only there (docs/benchmarks.md, "Guided collection").
+GUIDED_NODE_ARGS ?= --seeds 10 --max-poses 20
+bench-guided-node: build
+	source $(WS)/devel/setup.bash && $(ROOT)/scripts/bench_guided_node $(GUIDED_NODE_ARGS) --out $(WS)/guided_node.csv
+
 bench-node: build
 	source $(WS)/devel/setup.bash && $(ROOT)/test/ros/bench_tf_cpu.py
 
