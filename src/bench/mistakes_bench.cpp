@@ -218,13 +218,6 @@ bool named(const Mistake& m, const Expected& e, const Diagnosis& d, bool first =
   return false;
 }
 
-std::string diagnosedAs(const Diagnosis& d) {
-  if (d.causes.empty()) return "none";
-  std::string s;
-  for (const DiagnosedCause& c : d.causes) s += (s.empty() ? "" : "+") + c.cause;
-  return s;
-}
-
 const std::vector<std::string> kColumns = {"none",
                                            "target_scale",
                                            "translation_units",

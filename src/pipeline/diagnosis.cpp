@@ -631,14 +631,15 @@ std::pair<double, double> combined(double a, double sigma_a, double b, double si
 // samples rescaled by it predict held-out samples no worse beyond chance and within a rig's plausible noise. The
 // factor reported is the two estimates' inverse-variance mean. When the motions hardly constrain a scale, a wrong
 // baseline in the given extrinsic reads the same: the summary and the fixes say so.
-std::optional<DiagnosedCause> baselineCause(const BaselineScale& bs, const Reading& given, const Screen& given_screen,
-                                            const SampleSet& set, const CalibrationOptions& options, std::string* why) {
+std::optional<DiagnosedCause> baselineCause(const BaselineScale& bs, const Reading& given, const Judged& judged_given,
+                                            const Screen& given_screen, const SampleSet& set,
+                                            const CalibrationOptions& options, std::string* why) {
   const DiagnosisOptions& o = options.diagnosis;
   ScaleFit fit;
   fit.factor = bs.factor;
   fit.sigma = bs.sigma;
   Reading r = scaled(given, fit);
-  const Judged judged_given = judge(given, options), judged = judge(r, options);
+  const Judged judged = judge(r, options);
   if (!judged.ok) {
     *why = "the rescaled samples could not be calibrated: " + judged.error;
     return std::nullopt;
@@ -780,6 +781,12 @@ Diagnosis diagnoseSetup(const SampleSet& set, const CalibrationOptions& options,
   const Screen given_screen = screen(given, options);
   d.noise_units = given_screen.noise_units;
   d.searched = !(given_screen.noise_units <= o.trigger_noise_units);
+  // The reading as given refined and cross-validated, once, when a re-reading needs it beside.
+  std::optional<Judged> given_judged;
+  const auto judgedGiven = [&]() -> const Judged& {
+    if (!given_judged) given_judged = judge(given, options);
+    return *given_judged;
+  };
   std::string baseline;
   bool scale_named = false;
   if (d.causes.empty() && given_screen.ok) {
@@ -789,7 +796,7 @@ Diagnosis diagnoseSetup(const SampleSet& set, const CalibrationOptions& options,
       // Tested where the measurement is linear (u, not its inverse): a factor of 1.25 and one of 0.8 alike.
       const double u_error = std::abs(bs->u - 1.0);
       if (u_error > o.min_scale_error && u_error > o.baseline_sigmas * bs->u_sigma) {
-        if (auto c = baselineCause(*bs, given, given_screen, set, options, &why)) {
+        if (auto c = baselineCause(*bs, given, judgedGiven(), given_screen, set, options, &why)) {
           d.causes.push_back(std::move(*c));
           scale_named = true;
         } else {
@@ -826,7 +833,7 @@ Diagnosis diagnoseSetup(const SampleSet& set, const CalibrationOptions& options,
     }
   }
   Reading& best = screened[chosen].reading;
-  const Judged judged_given = judge(given, options);
+  const Judged& judged_given = judgedGiven();
   refineScale(&best, judged_best, given);
   double difference = 0.0;
   const std::string refused = refusal(best, judged_given, judged_best, o, &difference);

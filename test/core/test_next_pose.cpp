@@ -184,8 +184,12 @@ TEST(NextPose, ARevisitIsWorthWhatTheRevisitModelSays) {
     const double gain_revisit = 1.0 - predicted.trace() / now;
     const double gain_fresh =
         1.0 - trace(model.handEyeCovariance(model.information() + model.candidateInformation(fresh))) / now;
-    if (rho == 1.0) EXPECT_NEAR(gain_revisit, 0.0, 1e-9);
-    if (rho > 0.0) EXPECT_LT(gain_revisit, 0.5 * gain_fresh) << "rho " << rho;
+    if (rho == 1.0) {
+      EXPECT_NEAR(gain_revisit, 0.0, 1e-9);
+    }
+    if (rho > 0.0) {
+      EXPECT_LT(gain_revisit, 0.5 * gain_fresh) << "rho " << rho;
+    }
     // A candidate near a taken pose (half the repeatability away) is worth between a revisit and a new pose.
     const Eigen::Isometry3d near = taken * makePose(Eigen::Vector3d(0.25 * kDegToRad, 0, 0), Eigen::Vector3d::Zero());
     if (rho > 0.0) {
