@@ -300,6 +300,12 @@ bool beats(const Comparison& c, double margin, double sigmas, double* difference
   return (rotation && !translation_worse) || (translation && !rotation_worse);
 }
 
+// A re-reading's held-out prediction errors (medians) within the noise a rig may have.
+bool plausible(const Judged& j, const DiagnosisOptions& o) {
+  return j.validation.median_rotation_deg <= o.plausible_rotation_deg &&
+         j.validation.median_translation_mm <= o.plausible_translation_mm;
+}
+
 std::vector<Figure> figures(const Judged& j, const Screen& s, int samples) {
   std::vector<Figure> f = {{"samples", samples},
                            {"closed_form_noise_units", s.noise_units},
@@ -660,8 +666,7 @@ std::optional<DiagnosedCause> baselineCause(const BaselineScale& bs, const Readi
       return std::nullopt;
     }
   }
-  if (!(judged.validation.median_rotation_deg <= o.plausible_rotation_deg &&
-        judged.validation.median_translation_mm <= o.plausible_translation_mm)) {
+  if (!plausible(judged, o)) {
     *why = "the rescaled samples predict held-out samples beyond the plausible noise of a rig";
     return std::nullopt;
   }
@@ -757,8 +762,7 @@ std::string refusal(const Reading& best, const Judged& given, const Judged& judg
   if (given.ok && !beats(compare(given, judged, best), margin, sigmas, difference)) {
     return "does not predict held-out samples clearly better";
   }
-  if (!(judged.validation.median_rotation_deg <= o.plausible_rotation_deg &&
-        judged.validation.median_translation_mm <= o.plausible_translation_mm)) {
+  if (!plausible(judged, o)) {
     return "predicts held-out samples beyond the plausible noise of a rig";
   }
   if (best.factor && !significantScale({*best.factor, best.factor_sigma.value_or(kInf)}, o)) {

@@ -23,6 +23,13 @@ namespace {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
+// One figure of a cause's evidence by name (NaN when it has none).
+double figure(const std::vector<Figure>& v, const std::string& name) {
+  for (const auto& x : v)
+    if (x.first == name) return x.second;
+  return std::nan("");
+}
+
 // A KUKA-like eye-in-hand session: 15 poses, 25 deg / 0.1 m per axis, target 0.4 m away, noise about the default
 // sigmas. The target frame turned so that its z points away from the camera (OpenCV's convention).
 SyntheticData session(uint64_t seed, handeye_ata::Setup setup = Setup::EyeInHand, bool stereo = false,
@@ -121,11 +128,6 @@ TEST(Diagnosis, NamesAWrongTargetSizeWithItsFactor) {
     EXPECT_LT(*c.factor_sigma, 0.05 * f);
     EXPECT_TRUE(contains(fixes(c), "square_size")) << fixes(c);
     // The evidence: held-out translation as given and as re-read.
-    const auto figure = [](const std::vector<Figure>& v, const std::string& name) {
-      for (const auto& x : v)
-        if (x.first == name) return x.second;
-      return -1.0;
-    };
     EXPECT_GT(figure(c.given, "validation_translation_mm"), 2.0 * figure(c.reread, "validation_translation_mm"));
     EXPECT_LT(c.difference_sigmas, -3.0);
   }
@@ -294,12 +296,6 @@ CalibrationOptions stereoPrior() {
   o.refinement.sigmas.stereo_rotation_deg = 0.02;
   o.refinement.sigmas.stereo_translation_m = 0.00005;
   return o;
-}
-
-double figure(const std::vector<Figure>& v, const std::string& name) {
-  for (const auto& x : v)
-    if (x.first == name) return x.second;
-  return std::nan("");
 }
 
 }  // namespace
