@@ -610,14 +610,10 @@ PredictionCheck judge(const std::string& name, Validation validation, const std:
   PredictionCheck c;
   c.name = name;
   c.alternative_name = alternative_name;
-  if (geometric) {
-    const Validation a = withoutPixels(validation), b = withoutPixels(alternative);
-    c.score = predictionScore(a, b);
-    c.difference_sigmas = predictionDifference(a, b);
-  } else {
-    c.score = predictionScore(validation, alternative);
-    c.difference_sigmas = predictionDifference(validation, alternative);
-  }
+  const auto compared = [geometric](const Validation& v) { return geometric ? withoutPixels(v) : v; };
+  const Validation a = compared(validation), b = compared(alternative);
+  c.score = predictionScore(a, b);
+  c.difference_sigmas = predictionDifference(a, b);
   c.kept = !(c.score > 1.0 + options.never_worse_margin && c.difference_sigmas > options.never_worse_sigmas);
   c.validation = std::move(validation);
   c.alternative = std::move(alternative);

@@ -108,8 +108,8 @@ bool readInputs(bool rectified, Arguments* a, Inputs* in) {
         throw HandEyeError(a->poses_path + (pairs ? ": samples[0].image_right: given, but no --right-camera"
                                                   : ": samples[0].image_right: missing (--right-camera given)"));
       }
-      for (const auto& p : in->poses.images)
-        if (pairs) a->right_images.push_back(p.image_right);
+      if (pairs)
+        for (const auto& p : in->poses.images) a->right_images.push_back(p.image_right);
     }
     if (!a->right_camera_path.empty()) in->right_camera = loadPinholeCamera(a->right_camera_path, rectified);
     in->target = loadTarget(a->target_path);

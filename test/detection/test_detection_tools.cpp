@@ -229,8 +229,12 @@ TEST_F(ToolsTest, DetectTargetWritesStereoSamplesOfASymmetricBoard) {
   // The samples turned are those read the other way from the rest (either frame on a tie); each right reading is
   // first set to agree with its left one.
   const std::vector<int>& turned = result.symmetry.turned;
-  if (2 * turned_left <= n) EXPECT_TRUE(turned == other_left || 2 * turned_left == n) << result.symmetry.note;
-  if (2 * turned_left >= n) EXPECT_TRUE(turned == rest_left || 2 * turned_left == n) << result.symmetry.note;
+  if (2 * turned_left <= n) {
+    EXPECT_TRUE(turned == other_left || 2 * turned_left == n) << result.symmetry.note;
+  }
+  if (2 * turned_left >= n) {
+    EXPECT_TRUE(turned == rest_left || 2 * turned_left == n) << result.symmetry.note;
+  }
   EXPECT_TRUE(turned == other_left || turned == rest_left) << result.symmetry.note;
   const std::vector<int>& right_first = result.symmetry.turned_right;
   for (int i = 0; i < n; ++i) {
