@@ -40,8 +40,46 @@ EivProblem::EivProblem(size_t samples, bool stereo, ceres::EvaluationCallback* c
     r = h_;
     problem_->AddParameterBlock(r.data(), 7, &manifold_);
   }
+  model_column_.fill(-1);
+  shared_ = stereo_ ? 18 : 12;
   setSigmas(NoiseSigmas());
   for (int g = 0; g < kNoiseGroups; ++g) component_[static_cast<size_t>(g)] = g;
+}
+
+double* EivProblem::addModelBlock(bool right, pose_costs::ModelBlock block, const Eigen::Vector2d& value) {
+  const size_t slot = static_cast<size_t>((right ? pose_costs::kModelBlocks : 0) + block);
+  if (model_column_[slot] < 0) {
+    model_column_[slot] = shared_;
+    shared_ += 2;
+    problem_->AddParameterBlock(model_[slot].data(), 2);
+  }
+  model_[slot] = {value.x(), value.y()};
+  return model_[slot].data();
+}
+
+const double* EivProblem::modelBlock(bool right, pose_costs::ModelBlock block) const {
+  const size_t slot = static_cast<size_t>((right ? pose_costs::kModelBlocks : 0) + block);
+  return model_column_[slot] < 0 ? nullptr : model_[slot].data();
+}
+
+int EivProblem::modelColumn(bool right, pose_costs::ModelBlock block) const {
+  return model_column_[static_cast<size_t>((right ? pose_costs::kModelBlocks : 0) + block)];
+}
+
+int EivProblem::sharedParameters() const { return shared_; }
+
+int EivProblem::columnOf(const double* block, int* width) const {
+  *width = 6;
+  if (block == h_.data()) return 0;
+  if (block == f_.data()) return 6;
+  if (block == e_.data()) return 12;
+  for (size_t k = 0; k < model_.size(); ++k) {
+    if (block == model_[k].data()) {
+      *width = 2;
+      return model_column_[k];
+    }
+  }
+  return -1;
 }
 
 void EivProblem::setSigmas(const NoiseSigmas& sigmas) {
@@ -65,6 +103,8 @@ bool EivProblem::solve(int max_iterations, RefineOutput* out) {
   ordering->AddElementToGroup(h_.data(), 1);
   ordering->AddElementToGroup(f_.data(), 1);
   if (stereo_) ordering->AddElementToGroup(e_.data(), 1);
+  for (size_t k = 0; k < model_.size(); ++k)
+    if (model_column_[k] >= 0) ordering->AddElementToGroup(model_[k].data(), 1);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.linear_solver_ordering.reset(ordering);
@@ -84,11 +124,13 @@ bool EivProblem::solve(int max_iterations, RefineOutput* out) {
 }
 
 void EivProblem::blocksOf(int sample, std::vector<vce::Block>* out) const {
-  const int p = stereo_ ? 18 : 12;
+  const int p = shared_;
   const double* robot = sample >= 0 ? robot_[static_cast<size_t>(sample)].data() : nullptr;
-  double tangent[4][kRowsMax * 6];
-  double* jacobians[4] = {tangent[0], tangent[1], tangent[2], tangent[3]};
-  const double* params[4];
+  constexpr int kBlocks = pose_costs::TangentCost::kMaxBlocks;
+  double tangent[kBlocks][kRowsMax * 6];
+  double* jacobians[kBlocks];
+  for (int k = 0; k < kBlocks; ++k) jacobians[k] = tangent[k];
+  const double* params[kBlocks];
   for (size_t index : terms_of_sample_[sample < 0 ? samples_ : static_cast<size_t>(sample)]) {
     const Term& t = terms_[index];
     const int rows = t.cost->num_residuals();
@@ -106,13 +148,15 @@ void EivProblem::blocksOf(int sample, std::vector<vce::Block>* out) const {
     b.Jx.resize(rows, robot ? 6 : 0);
     b.Jy.setZero(rows, p);
     for (size_t k = 0; k < t.blocks.size(); ++k) {
-      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>> J(tangent[k], rows, 6);
       const double* block = t.blocks[k];
+      int width = 6;
+      const int column = block == robot ? -1 : columnOf(block, &width);
+      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(tangent[k], rows,
+                                                                                                       width);
       if (block == robot) {
         b.Jx = weight * J;
       } else {
-        const int column = block == h_.data() ? 0 : block == f_.data() ? 6 : 12;
-        b.Jy.middleCols<6>(column) = weight * J;
+        b.Jy.middleCols(column, width) = weight * J;
       }
     }
     b.group.resize(rows);
@@ -139,7 +183,7 @@ void EivProblem::blocksOf(int sample, std::vector<vce::Block>* out) const {
 vce::Statistics EivProblem::statistics(bool helmert, vce::Step* step) const {
   if (callback_) callback_->PrepareForEvaluation(true, true);
   return vce::compute(
-      static_cast<int>(samples_), stereo_ ? 18 : 12, kNoiseGroups,
+      static_cast<int>(samples_), shared_, kNoiseGroups,
       [this](int i, std::vector<vce::Block>* blocks) { blocksOf(i, blocks); }, helmert, step);
 }
 
@@ -155,6 +199,11 @@ void EivProblem::applyStep(const vce::Step& step) {
   plus(h_, step.dy.segment<6>(0));
   plus(f_, step.dy.segment<6>(6));
   if (stereo_) plus(e_, step.dy.segment<6>(12));
+  for (size_t k = 0; k < model_.size(); ++k) {
+    if (model_column_[k] < 0) continue;
+    model_[k][0] += step.dy(model_column_[k]);
+    model_[k][1] += step.dy(model_column_[k] + 1);
+  }
   for (size_t i = 0; i < samples_; ++i) plus(robot_[i], step.dx[i]);
 }
 
@@ -503,6 +552,7 @@ void EivProblem::solveAndEstimate(const RefineOptions& options, const NoiseSigma
     const double scale = o.mode == SigmaMode::Fixed ? out->reduced_chi2 : 1.0;
     const Eigen::MatrixXd C = scale * st.covariance;
     out->covariance = Matrix6d(C.topLeftCorner<6, 6>());
+    out->shared_covariance = C;
     if (stereo_) {
       out->covariance_right = rightHandEyeCovariance(ceres_pose::fromBlock(h_), ceres_pose::fromBlock(e_),
                                                      *out->covariance, C.block<6, 6>(0, 12), C.block<6, 6>(12, 12));

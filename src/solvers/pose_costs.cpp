@@ -1,6 +1,7 @@
 #include "handeye_ata/solvers/pose_costs.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 
 #include "handeye_ata/core/projection.h"
@@ -111,17 +112,28 @@ class CameraPoseCost : public TangentCost {
 
 class CornerCost : public TangentCost {
  public:
-  CornerCost(const CameraModel& camera, const Eigen::Vector3d& X, const Eigen::Vector2d& m, const Prediction* pred,
+  CornerCost(const CornerModel& model, const Eigen::Vector3d& X, const Eigen::Vector2d& m, const Prediction* pred,
              bool right, const double* scale)
-      : camera_(&camera), X_(X), m_(m), pred_(pred), right_(right), scale_(scale) {
+      : model_(model), X_(X), m_(m), pred_(pred), right_(right), scale_(scale) {
     set_num_residuals(2);
-    for (int k = 0; k < (right ? 4 : 3); ++k) mutable_parameter_block_sizes()->push_back(7);
+    for (int k = 0; k < poseBlocks(); ++k) mutable_parameter_block_sizes()->push_back(7);
+    for (bool estimated : model.estimated)
+      if (estimated) mutable_parameter_block_sizes()->push_back(2);
   }
-  bool evaluateTangent(double const* const*, double* r, double** jacobians) const override {
+  bool evaluateTangent(double const* const* p, double* r, double** jacobians) const override {
     const Prediction& pred = *pred_;
+    Intrinsics in = model_.fixed;
+    bool any = false;
+    for (int b = 0, k = poseBlocks(); b < kModelBlocks; ++b) {
+      if (!model_.estimated[static_cast<size_t>(b)]) continue;
+      setModelBlock(static_cast<ModelBlock>(b), p[k++], &in);
+      any = true;
+    }
     const Eigen::Vector3d RX = pred.T.linear() * X_;
     Eigen::Matrix<double, 2, 3> dpix;
-    const Eigen::Vector2d pixel = projectPoint(*camera_, RX + pred.T.translation(), &dpix);
+    Eigen::Matrix<double, 2, 6> dmodel;
+    const Eigen::Vector2d pixel =
+        projectPoint(in, RX + pred.T.translation(), &dpix, any && jacobians ? &dmodel : nullptr);
     if (!pixel.allFinite()) return false;  // behind the camera: Ceres rejects the step
     const double s = *scale_;
     r[0] = s * (pixel.x() - m_.x());
@@ -131,17 +143,26 @@ class CornerCost : public TangentCost {
     dp << -skew(RX), Eigen::Matrix3d::Identity();
     const Eigen::Matrix<double, 2, 6> J = s * dpix * dp;
     const Matrix6d* maps[4] = {&pred.dH, &pred.dF, &pred.dB, &pred.dE};
-    for (int k = 0; k < (right_ ? 4 : 3); ++k) {
+    for (int k = 0; k < poseBlocks(); ++k) {
       if (!jacobians[k]) continue;
       Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> target(jacobians[k]);
       target = J * *maps[k];
+    }
+    for (int b = 0, k = poseBlocks(); b < kModelBlocks; ++b) {
+      if (!model_.estimated[static_cast<size_t>(b)]) continue;
+      if (jacobians[k]) {
+        Eigen::Map<Eigen::Matrix<double, 2, 2, Eigen::RowMajor>> target(jacobians[k]);
+        target = s * dmodel.middleCols<2>(2 * b);
+      }
+      ++k;
     }
     return true;
   }
   NoiseGroup rowGroup(int) const override { return NoiseGroup::Pixel; }
 
  private:
-  const CameraModel* camera_;
+  int poseBlocks() const { return right_ ? 4 : 3; }
+  CornerModel model_;
   Eigen::Vector3d X_;
   Eigen::Vector2d m_;
   const Prediction* pred_;
@@ -149,13 +170,33 @@ class CornerCost : public TangentCost {
   const double* scale_;
 };
 
+class BlockPriorCost : public TangentCost {
+ public:
+  BlockPriorCost(const Eigen::Vector2d& prior, const Eigen::Vector2d& sigma) : prior_(prior), sigma_(sigma) {
+    set_num_residuals(2);
+    mutable_parameter_block_sizes()->push_back(2);
+  }
+  bool evaluateTangent(double const* const* p, double* r, double** jacobians) const override {
+    for (int a = 0; a < 2; ++a) r[a] = (p[0][a] - prior_(a)) / sigma_(a);
+    if (jacobians && jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, 2, 2, Eigen::RowMajor>> J(jacobians[0]);
+      J = sigma_.cwiseInverse().asDiagonal();
+    }
+    return true;
+  }
+  NoiseGroup rowGroup(int) const override { return kFixedPrior; }
+
+ private:
+  Eigen::Vector2d prior_, sigma_;
+};
+
 }  // namespace
 
 bool TangentCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   const int rows = num_residuals();
   const int blocks = static_cast<int>(parameter_block_sizes().size());
-  double tangent[4][kMaxRows * 6];
-  double* tangent_ptr[4] = {nullptr, nullptr, nullptr, nullptr};
+  double tangent[kMaxBlocks][kMaxRows * 6];
+  double* tangent_ptr[kMaxBlocks] = {};
   if (jacobians) {
     for (int k = 0; k < blocks; ++k) tangent_ptr[k] = jacobians[k] ? tangent[k] : nullptr;
   }
@@ -163,6 +204,11 @@ bool TangentCost::Evaluate(double const* const* parameters, double* residuals, d
   if (!jacobians) return true;
   for (int k = 0; k < blocks; ++k) {
     if (!jacobians[k]) continue;
+    const int size = parameter_block_sizes()[static_cast<size_t>(k)];
+    if (size != 7) {  // Euclidean: the tangent is the block itself
+      std::copy(tangent[k], tangent[k] + rows * size, jacobians[k]);
+      continue;
+    }
     // The quaternion part of P is that of EigenQuaternionManifold at x = (v, w): d/dd of [d, 0] * x is
     // [w I - [v]_x; -v^T].
     const double* b = parameters[k];
@@ -268,7 +314,43 @@ TangentCost* rightCamera(Setup setup, const Eigen::Isometry3d& measured, const W
 }
 TangentCost* corner(const CameraModel& camera, const Eigen::Vector3d& target_point, const Eigen::Vector2d& measured,
                     const Prediction* prediction, bool right, const double* scale) {
-  return new CornerCost(camera, target_point, measured, prediction, right, scale);
+  return new CornerCost(CornerModel{intrinsicsOf(camera)}, target_point, measured, prediction, right, scale);
+}
+TangentCost* corner(const CornerModel& model, const Eigen::Vector3d& target_point, const Eigen::Vector2d& measured,
+                    const Prediction* prediction, bool right, const double* scale) {
+  return new CornerCost(model, target_point, measured, prediction, right, scale);
+}
+TangentCost* blockPrior(const Eigen::Vector2d& prior, const Eigen::Vector2d& sigma) {
+  return new BlockPriorCost(prior, sigma);
+}
+
+Eigen::Vector2d modelBlockOf(const Intrinsics& in, ModelBlock block) {
+  switch (block) {
+    case kFocal:
+      return {in.fx, in.fy};
+    case kPrincipalPoint:
+      return {in.cx, in.cy};
+    case kRadial:
+      return {in.k1, in.k2};
+  }
+  return Eigen::Vector2d::Zero();
+}
+
+void setModelBlock(ModelBlock block, const double* v, Intrinsics* in) {
+  switch (block) {
+    case kFocal:
+      in->fx = v[0];
+      in->fy = v[1];
+      return;
+    case kPrincipalPoint:
+      in->cx = v[0];
+      in->cy = v[1];
+      return;
+    case kRadial:
+      in->k1 = v[0];
+      in->k2 = v[1];
+      return;
+  }
 }
 
 }  // namespace pose_costs

@@ -91,10 +91,12 @@ void addBlock(const Block& b, int i, int p, const Matrix6P& UiW, Step* step, Gro
   if (step) {
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBlockRows, 1> after = b.r + b.Jy * step->dy;
     if (has_x) after.noalias() += b.Jx * step->dx[static_cast<size_t>(i)];
-    for (int a = 0; a < after.size(); ++a) step->sum_squares[static_cast<size_t>(b.group(a))] += after(a) * after(a);
+    for (int a = 0; a < after.size(); ++a)
+      if (b.group(a) >= 0) step->sum_squares[static_cast<size_t>(b.group(a))] += after(a) * after(a);
   }
   for (int a = 0; a < b.r.size(); ++a) {
     const int g = b.group(a);
+    if (g < 0) continue;  // a prior of fixed weight: in the normals (pass 1), in no group
     ++st->rows[g];
     st->sum_squares[g] += b.r(a) * b.r(a);
     sums->A[g].noalias() += G.row(a).transpose() * G.row(a);

@@ -68,3 +68,53 @@ TEST(Projection, JacobianMatchesFiniteDifferences) {
     }
   }
 }
+
+TEST(Projection, ModelJacobianMatchesFiniteDifferences) {
+  CameraModel m;
+  m.K << 1081.59, 2.0, 317.249, 0, 1083.49, 245.791, 0, 0, 1;
+  m.D = {-0.223875, 0.164635, 0.000135341, 0.000967829, -0.0108216};
+  const Eigen::Vector3d p(0.05, -0.03, 0.4);
+  Eigen::Matrix<double, 2, 6> J;
+  projectPoint(intrinsicsOf(m), p, nullptr, &J);
+  // d(pixel) / d(fx, fy, cx, cy, k1, k2)
+  for (int k = 0; k < 6; ++k) {
+    const double h = k < 4 ? 1e-4 : 1e-7;
+    Intrinsics plus = intrinsicsOf(m), minus = plus;
+    double* fields[6][2] = {{&plus.fx, &minus.fx}, {&plus.fy, &minus.fy}, {&plus.cx, &minus.cx},
+                            {&plus.cy, &minus.cy}, {&plus.k1, &minus.k1}, {&plus.k2, &minus.k2}};
+    *fields[k][0] += h;
+    *fields[k][1] -= h;
+    const Eigen::Vector2d numeric = (projectPoint(plus, p) - projectPoint(minus, p)) / (2 * h);
+    EXPECT_NEAR(J(0, k), numeric.x(), 1e-5 * (1 + std::abs(numeric.x()))) << k;
+    EXPECT_NEAR(J(1, k), numeric.y(), 1e-5 * (1 + std::abs(numeric.y()))) << k;
+  }
+  // The numbers back into a model: the same projection.
+  const CameraModel back = withIntrinsics(m, intrinsicsOf(m));
+  EXPECT_NEAR((projectPoint(back, p) - projectPoint(m, p)).norm(), 0.0, 1e-12);
+}
+
+TEST(Projection, CornerShiftsAreWhereTheOtherModelPutsTheImageCorners) {
+  CameraModel given;
+  given.width = 640;
+  given.height = 480;
+  given.K << 800, 0, 320, 0, 800, 240, 0, 0, 1;
+  given.D = {-0.1, 0.05, 0.0, 0.0, 0.0};
+  for (double d : cornerShifts(given, given)) EXPECT_NEAR(d, 0.0, 1e-6);
+  // A pixel's ray back through the model, exactly.
+  const std::optional<Eigen::Vector2d> ray = unprojectPixel(given, Eigen::Vector2d(5.0, 470.0));
+  ASSERT_TRUE(ray.has_value());
+  EXPECT_NEAR((projectPoint(given, Eigen::Vector3d(ray->x(), ray->y(), 1.0)) - Eigen::Vector2d(5.0, 470.0)).norm(), 0.0,
+              1e-6);
+  // Without distortion, a focal length 3 % longer moves each corner by 3 % of its distance from the principal point.
+  CameraModel plain = given, longer = given;
+  plain.D.clear();
+  longer.D.clear();
+  longer.K(0, 0) *= 1.03;
+  longer.K(1, 1) *= 1.03;
+  const std::array<double, 4> s = cornerShifts(plain, longer);
+  EXPECT_NEAR(s[0], 0.03 * Eigen::Vector2d(320, 240).norm(), 1e-6);
+  EXPECT_NEAR(s[2], 0.03 * Eigen::Vector2d(319, 239).norm(), 1e-6);
+  // An unknown image size: twice the principal point.
+  plain.width = plain.height = 0;
+  EXPECT_NEAR(cornerShifts(plain, longer)[2], 0.03 * Eigen::Vector2d(320, 240).norm(), 1e-6);
+}

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/solvers/refine.h"
 #include "test_util.h"
@@ -97,4 +98,41 @@ TEST(RefineReprojection, RejectsCornerListsThatDoNotMatchTheTarget) {
   } catch (const HandEyeError& e) {
     EXPECT_NE(std::string(e.what()).find("sample 2"), std::string::npos) << e.what();
   }
+}
+
+TEST(RefineReprojection, EstimatesTheCameraModelWithTheHandEyeTransform) {
+  // Exact corners of the generator's lens, refined from a camera file with the focal lengths 2 % long, the principal
+  // point 6 px off and k1, k2 at 0: the model's blocks find the lens (their priors pull by far less than a pixel's
+  // worth here), and the hand-eye transform with them.
+  SyntheticOptions o = pixelOptions(handeye_ata::Setup::EyeInHand, false, 6);
+  o.num_poses = 20;
+  const SyntheticData d = generateSynthetic(o);
+  ReprojectionData data = reprojectionData(d);
+  const CameraModel lens = data.camera;
+  data.camera.K(0, 0) *= 1.02;
+  data.camera.K(1, 1) *= 1.02;
+  data.camera.K(0, 2) += 6.0;
+  data.camera.D[0] = data.camera.D[1] = 0.0;
+  RefineOptions options;
+  const RefineOutput fixed = refineReprojection(data, d.parent_T_camera, d.anchor_T_target, options);
+  EXPECT_FALSE(fixed.camera.has_value());
+  options.camera_model.estimate = true;
+  const RefineOutput out = refineReprojection(data, d.parent_T_camera, d.anchor_T_target, options);
+  ASSERT_TRUE(out.camera.has_value());
+  const CameraModel& m = out.camera->model;
+  EXPECT_NEAR(m.K(0, 0), lens.K(0, 0), 0.5);
+  EXPECT_NEAR(m.K(1, 1), lens.K(1, 1), 0.5);
+  EXPECT_NEAR(m.K(0, 2), lens.K(0, 2), 0.5);
+  EXPECT_NEAR(m.D[0], lens.D[0], 0.01);
+  EXPECT_DOUBLE_EQ(m.D[2], lens.D[2]);  // tangential terms stay as in the file
+  EXPECT_LT(test::translationDistance(out.parent_T_camera, d.parent_T_camera),
+            0.1 * test::translationDistance(fixed.parent_T_camera, d.parent_T_camera));
+  for (const auto& pixel : {Eigen::Vector2d(0, 0), Eigen::Vector2d(639, 479)}) {
+    const auto ray = unprojectPixel(lens, pixel);
+    ASSERT_TRUE(ray.has_value());
+    EXPECT_LT((projectPoint(m, Eigen::Vector3d(ray->x(), ray->y(), 1.0)) - pixel).norm(), 1.0);
+  }
+  // A prior width that is no number is refused, naming it.
+  options.camera_model.radial = -1.0;
+  EXPECT_THROW(refineReprojection(data, d.parent_T_camera, d.anchor_T_target, options), HandEyeError);
 }

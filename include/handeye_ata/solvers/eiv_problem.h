@@ -1,6 +1,7 @@
 // The errors-in-variables problem both absolute refinements build (refine.h): the shared unknowns
 // parent_T_camera (H), anchor_T_target (F) and, with a right camera, left_T_right (E); one unknown true robot
-// pose per sample; residual terms whose rows belong to noise groups (core/noise.h). It solves with Ceres
+// pose per sample; optionally numbers of the camera models (blocks of 2, pose_costs::ModelBlock), shared like H;
+// residual terms whose rows belong to noise groups (core/noise.h). It solves with Ceres
 // (DENSE_SCHUR, the robot poses eliminated first), estimates the groups' sigmas from its own residuals by
 // variance components (variance_components.h: re-weight every group by its residual sum of squares over its
 // redundancy until the factors settle) and gives the covariance of the shared unknowns; what it adds costs
@@ -36,6 +37,14 @@ class EivProblem {
   ceres_pose::Block& robot(size_t i) { return robot_[i]; }
   bool stereo() const { return stereo_; }
   size_t samples() const { return samples_; }
+  /// Adds a block of the left (or right) camera model as an unknown shared by every sample, started at `value`;
+  /// returns its storage (stable for the problem's life). Its prior is a term like any other (pose_costs::blockPrior).
+  double* addModelBlock(bool right, pose_costs::ModelBlock block, const Eigen::Vector2d& value);
+  /// The block's storage, nullptr when it is not an unknown; its first column among the shared parameters (-1).
+  const double* modelBlock(bool right, pose_costs::ModelBlock block) const;
+  int modelColumn(bool right, pose_costs::ModelBlock block) const;
+  /// The shared parameters' count on their tangents: H, F (and E), then the model blocks in the order added.
+  int sharedParameters() const;
   ceres::Problem& ceresProblem() { return *problem_; }
 
   /// 1 / sigma of a group in the solver's units (rad, m, a factor, px): the costs keep this pointer.
@@ -95,6 +104,12 @@ class EivProblem {
   bool stereo_;
   ceres_pose::Block h_{}, f_{}, e_{};
   std::vector<ceres_pose::Block> robot_;
+  static constexpr int kModelSlots = 2 * pose_costs::kModelBlocks;  // left then right camera
+  std::array<std::array<double, 2>, kModelSlots> model_{};
+  std::array<int, kModelSlots> model_column_{};  // -1: not an unknown
+  int shared_ = 0;
+  // The tangent column of a shared block (-1 for a sample's robot pose) and its width.
+  int columnOf(const double* block, int* width) const;
   std::array<double, kNoiseGroups> scale_{};
   NoiseSigmas sigmas_;
   // Each group's component: the group whose variance factor it shares (itself when it is estimated alone).

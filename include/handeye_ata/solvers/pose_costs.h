@@ -18,6 +18,7 @@
 // with J_l the left Jacobian of SO(3). Ceres multiplies the Jacobian it is given (over the 7 stored
 // numbers) by the manifold's PlusJacobian P (7 x 6, orthonormal columns, the quaternion tangent d turning
 // by 2 d); handing it J_tangent * diag(2, 2, 2, 1, 1, 1) * P^T therefore yields exactly J_tangent.
+// A block that is not a pose (the camera model's numbers, 2 doubles each) is Euclidean: its tangent is itself.
 #pragma once
 
 #include <ceres/cost_function.h>
@@ -27,6 +28,7 @@
 #include <vector>
 
 #include "handeye_ata/core/noise.h"
+#include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/se3.h"
 #include "handeye_ata/core/types.h"
 
@@ -38,7 +40,9 @@ namespace pose_costs {
 class TangentCost : public ceres::CostFunction {
  public:
   static constexpr int kMaxRows = 6;
-  /// residuals, and for every non-null jacobians[k] the row-major (rows x 6) derivative on block k's tangent.
+  static constexpr int kMaxBlocks = 8;
+  /// residuals, and for every non-null jacobians[k] the row-major (rows x 6) derivative on block k's tangent
+  /// (rows x its size for a block that is not a pose).
   virtual bool evaluateTangent(double const* const* parameters, double* residuals, double** jacobians) const = 0;
   virtual NoiseGroup rowGroup(int row) const = 0;
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const final;
@@ -93,6 +97,29 @@ Prediction predictCamera(Setup setup, const Eigen::Isometry3d& H, const Eigen::I
 /// model and the prediction must outlive the cost.
 TangentCost* corner(const CameraModel& camera, const Eigen::Vector3d& target_point, const Eigen::Vector2d& measured,
                     const Prediction* prediction, bool right, const double* scale);
+
+/// The row group of a prior with a fixed sigma (the camera model's): weighted as it is, in no noise group.
+constexpr NoiseGroup kFixedPrior = static_cast<NoiseGroup>(-1);
+
+/// The camera model a corner projects with: the numbers of the camera file (projection.h) where fixed, and its
+/// estimated blocks, each of 2 doubles, in this order: focal (fx, fy), principal point (cx, cy), radial (k1, k2).
+enum ModelBlock { kFocal = 0, kPrincipalPoint = 1, kRadial = 2 };
+constexpr int kModelBlocks = 3;
+struct CornerModel {
+  Intrinsics fixed;
+  std::array<bool, kModelBlocks> estimated = {false, false, false};  // each an extra parameter block, in order
+};
+
+/// A corner whose camera model has estimated blocks: blocks (H, F, B[, E]) then one per estimated block.
+TangentCost* corner(const CornerModel& model, const Eigen::Vector3d& target_point, const Eigen::Vector2d& measured,
+                    const Prediction* prediction, bool right, const double* scale);
+
+/// (value - prior) / sigma on one 2-double block, in kFixedPrior rows.
+TangentCost* blockPrior(const Eigen::Vector2d& prior, const Eigen::Vector2d& sigma);
+
+/// The 2 numbers of a model block from intrinsics, and back.
+Eigen::Vector2d modelBlockOf(const Intrinsics& intrinsics, ModelBlock block);
+void setModelBlock(ModelBlock block, const double* value, Intrinsics* intrinsics);
 
 /// The inverse of leftJacobianSO3 (se3.h).
 Eigen::Matrix3d inverseLeftJacobianSO3(const Eigen::Vector3d& rotation_vector);

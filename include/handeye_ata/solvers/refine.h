@@ -20,6 +20,10 @@
 //            camera term is every detected corner against the projection of its target point through the
 //            predicted camera pose (core/projection.h), in pixels / sigma_px, with a robust loss per corner;
 //            the right camera's corners through left_T_right. A camera without corners keeps its pose term.
+//            Optionally the camera models too (RefineOptions::camera_model): focal lengths, principal point and
+//            the first two radial terms of each camera with corners, as unknowns shared by every sample, each
+//            block tied to the camera file's value by a prior (value - file) / sigma of fixed weight (Koide and
+//            Menegatti refine the intrinsics in the same likelihood); the stereo extrinsic is an unknown anyway.
 //   Both absolute refinements estimate their sigmas from their own residuals unless told not to
 //   (RefineOptions::noise, core/noise.h; eiv_problem.h): variance components, the given or default sigmas
 //   as the prior.
@@ -41,6 +45,18 @@
 
 namespace handeye_ata {
 
+/// `reprojection`: the camera models estimated with the hand-eye transform (focal lengths, principal point and the
+/// first two radial distortion terms of each camera with corners; skew, tangential terms and k3 stay as in the file),
+/// each number tied to the camera file's value by a Gaussian prior of this 1-sigma. The same for both cameras of a
+/// stereo pair. A width of 0 keeps that block as in the file.
+struct CameraModelPriors {
+  bool estimate = false;
+  double focal_fraction = 0.05;      // fx, fy: a fraction of the file's (0.05 = 5 %)
+  double principal_point_px = 10.0;  // cx, cy, px
+  double radial = 0.1;               // k1, k2 (unitless, on normalised image coordinates)
+  bool any() const { return focal_fraction > 0.0 || principal_point_px > 0.0 || radial > 0.0; }
+};
+
 struct RefineOptions {
   NoiseSigmas sigmas;  // the prior of the estimate, or the sigmas used (noise.mode fixed)
   NoiseEstimationOptions noise;
@@ -56,6 +72,14 @@ struct RefineOptions {
   // `reprojection`: the loss on each corner (2 residuals, in pixel sigmas; switches at scale * sqrt(2)).
   RobustLoss pixel_loss = RobustLoss::Huber;
   double pixel_loss_scale = 3.0;
+  CameraModelPriors camera_model;  // `reprojection` only
+};
+
+/// A camera model the `reprojection` refinement estimated: the model, and the 1-sigma of fx, fy, cx, cy, k1, k2
+/// from the refinement's covariance (0 for a block kept as in the file; unset without a covariance).
+struct EstimatedCamera {
+  CameraModel model;
+  std::optional<Eigen::Matrix<double, 6, 1>> sigma;
 };
 
 struct RefineOutput {
@@ -81,6 +105,11 @@ struct RefineOutput {
   // parent_T_camera * left_T_right (same convention and scaling as `covariance`).
   std::optional<Eigen::Isometry3d> left_T_right;
   std::optional<Matrix6d> covariance_right;
+  // `reprojection` with RefineOptions::camera_model: the estimated camera models (the right one only for a right
+  // camera with corners).
+  std::optional<EstimatedCamera> camera, camera_right;
+  // The covariance of every shared unknown on its tangent (H, F, E, the camera models' blocks), when computed.
+  Eigen::MatrixXd shared_covariance;
 };
 
 /// Eq. 18 over `motions`, started at parent_T_camera.

@@ -27,14 +27,15 @@
 namespace handeye_ata {
 namespace vce {
 
-/// The most rows of one block and the most shared parameters (hand-eye, target, extrinsic): fixed upper
-/// bounds keep every block and product off the heap.
+/// The most rows of one block and the most shared parameters (hand-eye, target, extrinsic: 18; the two cameras'
+/// focal lengths, principal points and radial terms: 12): fixed upper bounds keep every block and product off
+/// the heap.
 constexpr int kMaxBlockRows = 6;
-constexpr int kMaxShared = 18;
+constexpr int kMaxShared = 30;
 
 /// One residual block at the solution, whitened (and multiplied by the square root of the robust loss'
 /// weight): residuals, Jacobian on the sample's own 6-dof block (no columns for a shared-only block) and
-/// on the p shared parameters, and each row's group.
+/// on the p shared parameters, and each row's group (negative: a prior of fixed weight, in no group).
 struct Block {
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBlockRows, 1> r;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, kMaxBlockRows, 6> Jx;  // rows x 6 or x 0
