@@ -121,7 +121,7 @@ TrainedModel fitConfig(const Config& c, const SampleSet& set, const NoiseSigmas&
                        const CalibrationOptions& options) {
   const Outcome out = run(c, set, sigmas, nullptr, options);
   if (!out.ok) throw HandEyeError(out.error);
-  return {out.parent_T_camera, out.anchor_T_target};
+  return {out.parent_T_camera, out.anchor_T_target, std::nullopt};
 }
 
 // The data set's own comparison columns: Tabb's consistency, MoveIt's and camodocal's reference, ETH's spread.
@@ -296,7 +296,7 @@ void runDraw(const Case& rc, const std::vector<std::pair<Config, NoiseSigmas>>& 
       continue;
     }
     if (!out.diagnosis.empty()) ++(*diagnosed)[c.name];
-    const TrainedModel model{out.parent_T_camera, out.anchor_T_target};
+    const TrainedModel model{out.parent_T_camera, out.anchor_T_target, std::nullopt};
     double sr = 0, st = 0, sp = 0;
     int np = 0;
     for (int j : test) {

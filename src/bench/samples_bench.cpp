@@ -25,23 +25,37 @@ struct Row {
 
 std::vector<Row> rows(const SampleSet& set) {
   std::vector<Row> out;
-  const auto defaults = [](StereoMode stereo) {
-    return [stereo](const SampleSet& s) {
-      CalibrationOptions o;  // the defaults, with the cross-validation the never-worse and reprojection checks use
-      o.stereo = stereo;
+  // The defaults, with the cross-validation the never-worse and reprojection checks use, and what `change` sets.
+  const auto configured = [](const std::function<void(CalibrationOptions*)>& change) {
+    return [change](const SampleSet& s) {
+      CalibrationOptions o;
+      change(&o);
       const CalibrationResult r = calibrate(s, o);
-      return TrainedModel{r.parent_T_camera, r.anchor_T_target};
+      return TrainedModel{r.parent_T_camera, r.anchor_T_target,
+                          r.camera ? std::optional<CameraModel>(r.camera->refined) : std::nullopt};
     };
   };
   const CalibrationOptions d;
-  out.push_back({"default (" + d.method + " + " + toString(d.refine) + ")", defaults(StereoMode::Auto)});
+  out.push_back({"default (" + d.method + " + " + toString(d.refine) + ")", configured([](CalibrationOptions*) {})});
+  out.push_back({"default, refine_camera_model off",
+                 configured([](CalibrationOptions* o) { o->refine_camera_model = CameraModelMode::Off; })});
+  out.push_back({"default, refine_camera_model on",
+                 configured([](CalibrationOptions* o) { o->refine_camera_model = CameraModelMode::On; })});
+  out.push_back({d.method + " + reprojection, refine_camera_model on", configured([](CalibrationOptions* o) {
+                   o->refine = Refinement::Reprojection;
+                   o->refine_camera_model = CameraModelMode::On;
+                 })});
+  out.push_back({d.method + " + pose", configured([](CalibrationOptions* o) { o->refine = Refinement::Pose; })});
   const bool stereo = !set.samples.empty() && set.samples[0].camera_right_T_target.has_value();
-  if (stereo) out.push_back({"default, left camera only", defaults(StereoMode::Off)});
+  if (stereo) {
+    out.push_back(
+        {"default, left camera only", configured([](CalibrationOptions* o) { o->stereo = StereoMode::Off; })});
+  }
   for (const std::string& m : opencvMethodNames()) {
     out.push_back({m, [m](const SampleSet& s) {
                      const Outcome o = run(opencv(m), s, NoiseSigmas(), nullptr, CalibrationOptions());
                      if (!o.ok) throw HandEyeError(o.error);
-                     return TrainedModel{o.parent_T_camera, o.anchor_T_target};
+                     return TrainedModel{o.parent_T_camera, o.anchor_T_target, std::nullopt};
                    }});
   }
   return out;

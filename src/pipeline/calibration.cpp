@@ -88,6 +88,40 @@ Refinement parseRefinement(const std::string& text) {
   throw HandEyeError("unknown refinement '" + text + "' (expected auto, none, motion, pose or reprojection)");
 }
 
+std::string toString(CameraModelMode mode) {
+  switch (mode) {
+    case CameraModelMode::Auto:
+      return "auto";
+    case CameraModelMode::On:
+      return "on";
+    case CameraModelMode::Off:
+      return "off";
+  }
+  return "auto";
+}
+
+CameraModelMode parseCameraModelMode(const std::string& text) {
+  if (text == "auto") return CameraModelMode::Auto;
+  if (text == "on") return CameraModelMode::On;
+  if (text == "off") return CameraModelMode::Off;
+  throw HandEyeError("unknown refine_camera_model '" + text + "' (expected auto, on or off)");
+}
+
+RefinedCamera describeRefinedCamera(const CameraModel& given, const CameraModel& refined,
+                                    const std::optional<Eigen::Matrix<double, 6, 1>>& sigma) {
+  RefinedCamera c;
+  c.given = given;
+  c.refined = refined;
+  c.sigma = sigma;
+  c.corner_shifts_px = cornerShifts(given, refined);
+  c.max_corner_shift_px = 0.0;
+  for (double d : c.corner_shifts_px) {
+    c.max_corner_shift_px =
+        std::max(c.max_corner_shift_px, std::isnan(d) ? std::numeric_limits<double>::infinity() : d);
+  }
+  return c;
+}
+
 std::string toString(StereoMode mode) {
   switch (mode) {
     case StereoMode::Auto:
@@ -435,6 +469,7 @@ void checkGivenExtrinsic(Job* job) {
 FitSettings mainFitSettings(Job* job) {
   FitSettings settings;
   settings.refine = resolveRefinement(job->set, job->consensus.inliers, job->options.refine);
+  settings.camera_model = job->options.refine_camera_model == CameraModelMode::On;
   const SampleSet& set = job->set;
   if (job->options.refine == Refinement::Auto && settings.refine == Refinement::Pose) {
     bool some_corners = false;
@@ -510,12 +545,10 @@ void chooseInseparableSplits(Job* job) {
     for (double share : options.split_shares) {
       const NoiseSigmas candidate = split(share);
       const SubsetCalibration refit = [&](const std::vector<int>& train) {
-        FitSettings settings;
-        settings.refine = job->fit.refine;
+        FitSettings settings = settingsOf(job->fit);
         settings.fixed_sigmas = candidate;
         settings.covariance = false;
-        const Fit f = fitSamples(job->set, train, job->stereo, options, settings, nullptr);
-        return TrainedModel{f.parent_T_camera, f.anchor_T_target};
+        return fitSamples(job->set, train, job->stereo, options, settings, nullptr).trained();
       };
       const Validation v = crossValidate(job->set, use, refit, options.validation);
       if (!reference) reference = v;
@@ -545,6 +578,12 @@ void takeFit(Job* job) {
   result.anchor_T_target = fit.anchor_T_target;
   if (!fit.refined) return;
   const RefineOutput& r = *fit.refined;
+  if (fit.camera && r.camera && job->set.camera_info) {
+    result.camera = describeRefinedCamera(*job->set.camera_info, *fit.camera, r.camera->sigma);
+  }
+  if (fit.camera_right && r.camera_right && job->set.camera_info_right) {
+    result.camera_right = describeRefinedCamera(*job->set.camera_info_right, *fit.camera_right, r.camera_right->sigma);
+  }
   if (r.covariance) result.uncertainty = makeUncertainty(*r.covariance, r.reduced_chi2);
   if (job->stereo && r.covariance) {
     // The motion refinement keeps the extrinsic fixed; the pose refinement estimates it jointly.
@@ -584,13 +623,14 @@ void fillResiduals(Job* job) {
 SubsetCalibration refitter(const Job* job, Refinement refine, const Fit& fit) {
   std::optional<NoiseSigmas> sigmas;
   if ((refine == Refinement::Pose || refine == Refinement::Reprojection) && fit.refined) sigmas = fit.refined->sigmas;
-  return [job, refine, sigmas](const std::vector<int>& train) {
+  const bool camera_model = refine == Refinement::Reprojection && fit.camera_model;
+  return [job, refine, sigmas, camera_model](const std::vector<int>& train) {
     FitSettings settings;
     settings.refine = refine;
     settings.covariance = false;
     settings.fixed_sigmas = sigmas;
-    const Fit f = fitSamples(job->set, train, job->stereo, job->options, settings, nullptr);
-    return TrainedModel{f.parent_T_camera, f.anchor_T_target};
+    settings.camera_model = camera_model;
+    return fitSamples(job->set, train, job->stereo, job->options, settings, nullptr).trained();
   };
 }
 
@@ -630,6 +670,50 @@ void settle(Job* job, const PredictionCheck& c, Fit* alternative) {
   job->validated = c.alternative;
 }
 
+// refine_camera_model auto with the reprojection refinement: the camera models estimated with the hand-eye transform
+// are used only when they predict held-out images (Eq. 30 in pixels, each fold's own estimate of the models) better
+// than the file's by the check's margin and beyond the folds' chance (PredictionCheck, the file's model the one kept
+// unless it predicts worse). Where the file's model is right the extra freedom only fits the training images' noise,
+// and the file's model stays.
+void checkCameraModelRefinement(Job* job) {
+  const CalibrationOptions& options = job->options;
+  const std::vector<int>& use = job->consensus.inliers;
+  if (options.refine_camera_model != CameraModelMode::Auto || !options.refinement.camera_model.any() ||
+      !options.validation.enabled || job->fit.refine != Refinement::Reprojection || job->fit.camera_model ||
+      !job->fit.refined || static_cast<int>(use.size()) < options.never_worse_min_samples) {
+    return;
+  }
+  FitSettings settings = settingsOf(job->fit);
+  settings.camera_model = true;
+  Fit refined;
+  try {
+    refined = fitSamples(job->set, use, job->stereo, options, settings, nullptr);
+  } catch (const HandEyeError& e) {
+    job->warnings.push_back(std::string("the camera model could not be refined, the file's is used: ") + e.what());
+    return;
+  }
+  PredictionCheck c =
+      judge("file_model",
+            job->validated ? *job->validated
+                           : crossValidate(job->set, use, refitter(job, job->fit.refine, job->fit), options.validation),
+            "refined_model", crossValidate(job->set, use, refitter(job, refined.refine, refined), options.validation),
+            options);
+  const std::string ratio = formatFixed(1.0 / c.score, 3) + " of the file's (" + predictionSummary(c.alternative) +
+                            " against " + predictionSummary(c.validation) + ")";
+  if (c.kept) {
+    c.reason =
+        "kept the camera file's model: the camera model refined with the hand-eye transform predicts held-out "
+        "images at " +
+        ratio + ", not better by more than " + formatFixed(100 * options.never_worse_margin, 0) + " % and " +
+        formatFixed(options.never_worse_sigmas, 1) + " standard errors";
+  } else {
+    c.reason = "refined the camera model with the hand-eye transform: it predicts held-out images at " + ratio +
+               ", better by " + formatFixed(c.difference_sigmas, 1) + " standard errors";
+  }
+  settle(job, c, &refined);
+  job->result.camera_model_check = std::move(c);
+}
+
 // refine auto with corners: the pose refinement instead of the reprojection one when the latter predicts
 // held-out samples worse beyond the folds' chance (PredictionCheck).
 void checkReprojectionAgainstPose(Job* job) {
@@ -645,8 +729,10 @@ void checkReprojectionAgainstPose(Job* job) {
   Fit pose = fitSamples(job->set, use, job->stereo, options, settings, nullptr);
   PredictionCheck c =
       judge("reprojection",
-            crossValidate(job->set, use, refitter(job, Refinement::Reprojection, job->fit), options.validation), "pose",
-            crossValidate(job->set, use, refitter(job, Refinement::Pose, pose), options.validation), options);
+            job->validated
+                ? *job->validated
+                : crossValidate(job->set, use, refitter(job, Refinement::Reprojection, job->fit), options.validation),
+            "pose", crossValidate(job->set, use, refitter(job, Refinement::Pose, pose), options.validation), options);
   const std::string ratio = formatFixed(c.score, 3) + " of the pose refinement's (" + predictionSummary(c.validation) +
                             " against " + predictionSummary(c.alternative) + ")";
   if (c.kept) {
@@ -681,9 +767,7 @@ void checkCameraNoiseModel(Job* job) {
   if (!apart) return;  // every pair merged: the isotropic model already
   CalibrationOptions isotropic = options;
   isotropic.refinement.noise.camera_model = CameraNoiseModel::Isotropic;
-  FitSettings settings;
-  settings.refine = job->fit.refine;
-  Fit alternative = fitSamples(job->set, use, job->stereo, isotropic, settings, nullptr);
+  Fit alternative = fitSamples(job->set, use, job->stereo, isotropic, settingsOf(job->fit), nullptr);
   PredictionCheck c = judge(
       "pnp",
       job->validated ? *job->validated
@@ -736,6 +820,8 @@ void crossValidateResult(Job* job) {
                formatFixed(c.difference_sigmas, 1) + " standard errors";
     CalibrationResult& result = job->result;
     result.parent_T_camera = fit.closed_form;
+    result.camera.reset();
+    result.camera_right.reset();
     PoseData data;
     data.setup = job->set.setup;
     for (int i : use) {
@@ -886,6 +972,7 @@ CalibrationResult calibrate(const SampleSet& set, const CalibrationOptions& opti
   checkGivenExtrinsic(&job);
   job.fit =
       fitSamples(samples, job.consensus.inliers, job.stereo, options, mainFitSettings(&job), &job.result.diagnostics);
+  checkCameraModelRefinement(&job);
   checkReprojectionAgainstPose(&job);
   checkCameraNoiseModel(&job);
   chooseInseparableSplits(&job);

@@ -242,7 +242,7 @@ Judged judge(const Reading& r, const CalibrationOptions& options) {
       fold.covariance = false;
       fold.fixed_sigmas = sigmas;
       const Fit f = fitSamples(r.set, train, std::nullopt, options, fold, nullptr);
-      return TrainedModel{f.parent_T_camera, f.anchor_T_target};
+      return f.trained();
     };
     j.validation = crossValidate(r.set, all, refit, options.validation);
     j.noise_units =

@@ -77,10 +77,11 @@ ReprojectionData reprojectionDataOf(const SampleSet& set, const std::vector<int>
   return data;
 }
 
-RefineOptions refineOptions(const CalibrationOptions& options, const std::optional<NoiseSigmas>& fixed,
-                            bool covariance) {
+RefineOptions refineOptions(const CalibrationOptions& options, const std::optional<NoiseSigmas>& fixed, bool covariance,
+                            bool camera_model) {
   RefineOptions ro = options.refinement;
   ro.compute_covariance = ro.compute_covariance && covariance;
+  ro.camera_model.estimate = camera_model;
   if (fixed) {
     ro.sigmas = *fixed;
     ro.noise.mode = SigmaMode::Fixed;
@@ -106,9 +107,20 @@ void takeRefined(const RefineOutput& r, Fit* fit) {
   fit->parent_T_camera = r.parent_T_camera;
   fit->anchor_T_target = r.anchor_T_target;
   if (r.left_T_right) fit->left_T_right = r.left_T_right;
+  fit->camera.reset();
+  fit->camera_right.reset();
+  if (r.camera) fit->camera = r.camera->model;
+  if (r.camera_right) fit->camera_right = r.camera_right->model;
 }
 
 }  // namespace
+
+FitSettings settingsOf(const Fit& fit) {
+  FitSettings settings;
+  settings.refine = fit.refine;
+  settings.camera_model = fit.camera_model;
+  return settings;
+}
 
 Refinement resolveRefinement(const SampleSet& set, const std::vector<int>& use, Refinement requested) {
   if (requested != Refinement::Auto) return requested;
@@ -165,7 +177,8 @@ Fit fitSamples(const SampleSet& set, const std::vector<int>& use, const std::opt
 
   const PoseData data = poseDataOf(set, use, stereo, left_T_right);
   fit.refine = settings.refine;
-  const RefineOptions ro = refineOptions(options, settings.fixed_sigmas, settings.covariance);
+  fit.camera_model = settings.camera_model && settings.refine == Refinement::Reprojection;
+  const RefineOptions ro = refineOptions(options, settings.fixed_sigmas, settings.covariance, fit.camera_model);
   switch (settings.refine) {
     case Refinement::None:
     case Refinement::Auto:
@@ -211,7 +224,7 @@ Fit refitWithSigmas(const SampleSet& set, const std::vector<int>& use, const std
                     const CalibrationOptions& options, const Fit& fit, const NoiseSigmas& sigmas, bool covariance) {
   Fit out = fit;
   PoseData data = poseDataOf(set, use, stereo, extrinsicOf(set, use, stereo));
-  const RefineOptions ro = refineOptions(options, sigmas, covariance);
+  const RefineOptions ro = refineOptions(options, sigmas, covariance, fit.camera_model);
   const RefineOutput& last = *fit.refined;
   if (fit.refine == Refinement::Reprojection) {
     out.refined = reprojectFrom(reprojectionDataOf(set, use, data), last, ro);

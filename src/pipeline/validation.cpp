@@ -41,7 +41,7 @@ SamplePrediction predictionError(const SampleSet& set, int index, const TrainedM
     // target points projected with the measured pose.
     const std::vector<Eigen::Vector3d> corner_points = cornerTargetPoints(set, s);
     const std::vector<Eigen::Vector3d>& points = corner_points.empty() ? set.target_points : corner_points;
-    const auto projected = projectTarget(*set.camera_info, predicted, points);
+    const auto projected = projectTarget(model.camera ? *model.camera : *set.camera_info, predicted, points);
     const auto reference =
         corner_points.empty() ? projectTarget(*set.camera_info, s.camera_T_target, points) : s.corners;
     double sum = 0.0;

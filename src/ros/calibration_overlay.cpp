@@ -193,7 +193,7 @@ void CalibrationOverlayNode::process(const Pending& p, const std::optional<Eigen
     if (parent_T_frame) {
       // Eq. 30 with the result's target pose.
       predicted = predictCameraTTarget(calibration_->setup, *base_T_effector,
-                                       TrainedModel{*parent_T_frame, *calibration_->anchor_T_target});
+                                       TrainedModel{*parent_T_frame, *calibration_->anchor_T_target, std::nullopt});
       r = reprojection(points, detected, *predicted, *camera_.model());
       msg.has_prediction = true;
       msg.predicted_pose = toPoseMsg(*predicted);

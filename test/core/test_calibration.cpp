@@ -6,6 +6,7 @@
 #include <random>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/projection.h"
 #include "handeye_ata/pipeline/calibration.h"
 #include "test_util.h"
 
@@ -518,4 +519,201 @@ TEST(Calibration, TheCameraNoiseCheckIsJudgedInRotationAndTranslationNotInPixels
                                   c.validation.median_translation_mm / c.alternative.median_translation_mm);
   EXPECT_NEAR(c.score, geometric, 1e-12);
   EXPECT_NE(c.reason.find("in rotation and translation"), std::string::npos) << c.reason;
+}
+
+namespace {
+
+// A camera pose fitted to a sample's corners through `camera` (PnP by Gauss-Newton on the package's projection,
+// from `start`): what a detector with that camera model reports.
+Eigen::Isometry3d fitPoseToCorners(const CameraModel& camera, const std::vector<Eigen::Vector3d>& points,
+                                   const std::vector<Eigen::Vector2d>& corners, Eigen::Isometry3d pose) {
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    Eigen::MatrixXd J(2 * points.size(), 6);
+    Eigen::VectorXd r(2 * points.size());
+    for (size_t k = 0; k < points.size(); ++k) {
+      const Eigen::Vector3d p = pose * points[k];
+      Eigen::Matrix<double, 2, 3> dp;
+      r.segment<2>(2 * k) = projectPoint(camera, p, &dp) - corners[k];
+      // A perturbation exp(w) R, t + dt of the pose moves the point by -[R X]_x w + dt.
+      Eigen::Matrix<double, 3, 6> dX;
+      dX << -skew(pose.linear() * points[k]), Eigen::Matrix3d::Identity();
+      J.middleRows<2>(2 * k) = dp * dX;
+    }
+    const Vector6d step = -(J.transpose() * J).ldlt().solve(J.transpose() * r);
+    pose.linear() = expSO3(step.head<3>()) * pose.linear();
+    pose.translation() += step.tail<3>();
+    if (step.norm() < 1e-12) break;
+  }
+  return pose;
+}
+
+// The set as a camera with the model `truth` sees it: each sample's corners projected from its true pose through
+// `truth` with 0.3 px of noise, and its camera pose fitted to them through `file`, which the set carries as its
+// camera_info (a detector with that file).
+SampleSet seenThrough(const SyntheticData& d, const CameraModel& truth, const CameraModel& file, uint64_t seed) {
+  SampleSet set = d.samples;
+  set.camera_info = file;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  for (size_t i = 0; i < set.samples.size(); ++i) {
+    Sample& s = set.samples[i];
+    s.corners = projectTarget(truth, d.truth[i].camera_T_target, set.target_points);
+    for (Eigen::Vector2d& c : s.corners) c += Eigen::Vector2d(noise(rng), noise(rng));
+    s.camera_T_target = fitPoseToCorners(file, set.target_points, s.corners, d.truth[i].camera_T_target);
+  }
+  return set;
+}
+
+// A lens with radial distortion only (k1, k2), the image size of `sized` (0 when some corner falls outside it).
+CameraModel radialLens(const CameraModel& sized) {
+  CameraModel m;
+  m.width = sized.width;
+  m.height = sized.height;
+  m.K << 800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0;
+  m.D = {-0.1, 0.05, 0.0, 0.0, 0.0};
+  return m;
+}
+
+// The generator's camera with its focal lengths `focal_scale` times the true ones and no distortion: a stale camera
+// file.
+CameraModel staleModel(const CameraModel& truth, double focal_scale) {
+  CameraModel m = truth;
+  m.K(0, 0) *= focal_scale;
+  m.K(1, 1) *= focal_scale;
+  m.D.clear();
+  return m;
+}
+
+// An eye-in-hand session as one records it to calibrate: the camera aimed at a 24 x 18 cm board from 0.30 to 0.60 m,
+// tilted up to 35 deg from its normal in any direction, rolled up to 30 deg, the optical axis within 4 cm of the
+// board's centre; robot noise 0.05 deg / 0.2 mm.
+SyntheticOptions cameraModelSession(uint64_t seed, int poses = 14) {
+  const Eigen::Isometry3d effector_T_camera =
+      makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05));
+  const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d(0.3, -0.2, 0.1), Eigen::Vector3d(0.6, 0.1, 0.2));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  SyntheticOptions so;
+  so.setup = handeye_ata::Setup::EyeInHand;
+  so.parent_T_camera = effector_T_camera;
+  so.anchor_T_target = base_T_target;
+  for (int i = 0; i < poses; ++i) {
+    const double tilt = 35.0 / kRadToDeg * std::sqrt(0.5 * (u(rng) + 1.0)), azimuth = M_PI * u(rng);
+    const Eigen::Vector3d aim(0.04 * u(rng), 0.04 * u(rng), 0.0);  // where the optical axis meets the board
+    const double distance = 0.45 + 0.15 * u(rng);
+    const Eigen::Vector3d position =
+        aim - distance * Eigen::Vector3d(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth),
+                                         std::cos(tilt));
+    const Eigen::Vector3d z = (aim - position).normalized();
+    const Eigen::Vector3d x0 = Eigen::Vector3d::UnitY().cross(z).normalized();
+    Eigen::Matrix3d R;
+    R.col(0) = x0;
+    R.col(1) = z.cross(x0);
+    R.col(2) = z;
+    Eigen::Isometry3d target_T_camera = Eigen::Isometry3d::Identity();
+    target_T_camera.linear() = R * Eigen::AngleAxisd(30.0 / kRadToDeg * u(rng), Eigen::Vector3d::UnitZ());
+    target_T_camera.translation() = position;
+    so.base_T_effector.push_back(base_T_target * target_T_camera * effector_T_camera.inverse());
+  }
+  so.robot_noise_rotation_deg = 0.05;
+  so.robot_noise_translation_m = 0.0002;
+  so.pixels = true;
+  so.target_cols = 9;
+  so.target_rows = 7;
+  so.target_square_m = 0.03;
+  so.seed = seed;
+  return so;
+}
+
+double medianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+}  // namespace
+
+TEST(Calibration, AStaleCameraModelIsRefinedWithTheHandEyeTransform) {
+  // The camera file's focal lengths 3 % off and its distortion missing: the default estimates the camera model with
+  // the hand-eye transform because it predicts held-out images better, and lands where the same pipeline given the
+  // true model and told to refine it lands; without it the hand-eye translation is off by the focal error's share of
+  // the distance. The price of estimating the model from the same images is measured against the pipeline given the
+  // true model (which then keeps it): on these sets about 1.5 times its error in translation, 1.2 in rotation (a focal
+  // length known to a pixel moves the target 0.1 % along the optical axis, which the hand-eye translation follows).
+  std::vector<double> stale_mm, right_mm, right_refined_mm, off_mm, stale_deg, right_deg;
+  using test::rotationDistance;
+  using test::translationDistance;
+  CalibrationOptions on, off;
+  on.refine_camera_model = CameraModelMode::On;
+  off.refine_camera_model = CameraModelMode::Off;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const SyntheticData d = generateSynthetic(cameraModelSession(seed));
+    const CameraModel lens = radialLens(*d.samples.camera_info);
+    const CameraModel file = staleModel(lens, 1.03);
+    const SampleSet stale = seenThrough(d, lens, file, seed);
+    const SampleSet right = seenThrough(d, lens, lens, seed);
+    const CalibrationResult r = calibrate(stale, CalibrationOptions());
+    ASSERT_TRUE(r.camera_model_check.has_value()) << seed;
+    EXPECT_FALSE(r.camera_model_check->kept) << seed << ": " << r.camera_model_check->reason;
+    EXPECT_TRUE(contains(r.camera_model_check->reason, "refined the camera model")) << r.camera_model_check->reason;
+    ASSERT_TRUE(r.camera.has_value()) << seed;
+    EXPECT_EQ(r.refine, Refinement::Reprojection);
+    // The refined model is the lens within its reported uncertainty, and the reported displacement of the image's
+    // corners is the one the file's error causes there.
+    const RefinedCamera& c = *r.camera;
+    ASSERT_TRUE(c.sigma.has_value());
+    EXPECT_NEAR(c.refined.K(0, 0), lens.K(0, 0), 4.0 * (*c.sigma)(0)) << seed;
+    EXPECT_NEAR(c.refined.K(0, 2), lens.K(0, 2), 4.0 * (*c.sigma)(2)) << seed;
+    EXPECT_NEAR(c.refined.D[0], lens.D[0], 4.0 * (*c.sigma)(4)) << seed;
+    const std::array<double, 4> applied = cornerShifts(file, lens);
+    const double applied_max = *std::max_element(applied.begin(), applied.end());
+    EXPECT_GT(applied_max, 15.0);
+    EXPECT_NEAR(c.max_corner_shift_px, applied_max, 0.1 * applied_max) << seed;
+    for (size_t k = 0; k < 4; ++k) EXPECT_NEAR(c.corner_shifts_px[k], applied[k], 0.15 * applied[k]) << seed;
+    EXPECT_TRUE(c.given.K.isApprox(file.K));
+
+    const CalibrationResult t = calibrate(right, CalibrationOptions());
+    const CalibrationResult t_on = calibrate(right, on);
+    const CalibrationResult o = calibrate(stale, off);
+    stale_mm.push_back(translationDistance(r.parent_T_camera, d.parent_T_camera));
+    right_mm.push_back(translationDistance(t.parent_T_camera, d.parent_T_camera));
+    right_refined_mm.push_back(translationDistance(t_on.parent_T_camera, d.parent_T_camera));
+    off_mm.push_back(translationDistance(o.parent_T_camera, d.parent_T_camera));
+    stale_deg.push_back(rotationDistance(r.parent_T_camera, d.parent_T_camera));
+    right_deg.push_back(rotationDistance(t.parent_T_camera, d.parent_T_camera));
+  }
+  const double stale = medianOf(stale_mm), right = medianOf(right_mm);
+  EXPECT_LT(stale, 1.7 * right) << stale << " against " << right;
+  EXPECT_LT(medianOf(stale_deg), 1.3 * medianOf(right_deg));
+  EXPECT_NEAR(stale / medianOf(right_refined_mm), 1.0, 0.05);
+  EXPECT_GT(medianOf(off_mm), 10.0 * stale);
+}
+
+TEST(Calibration, ARightCameraModelIsKept) {
+  // The camera file is the lens: the camera model refined with the hand-eye transform does not predict held-out
+  // images better by the check's margin, so the result is the file's model and carries no refined one.
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const SyntheticData d = generateSynthetic(cameraModelSession(seed));
+    const CameraModel lens = radialLens(*d.samples.camera_info);
+    const CalibrationResult r = calibrate(seenThrough(d, lens, lens, seed), CalibrationOptions());
+    ASSERT_TRUE(r.camera_model_check.has_value()) << seed;
+    EXPECT_TRUE(r.camera_model_check->kept) << seed << ": " << r.camera_model_check->reason;
+    EXPECT_TRUE(contains(r.camera_model_check->reason, "kept the camera file's model"));
+    EXPECT_FALSE(r.camera.has_value()) << seed;
+  }
+  // Off: no check; on: refined without one.
+  const SyntheticData d = generateSynthetic(cameraModelSession(1));
+  const CameraModel lens = radialLens(*d.samples.camera_info);
+  const SampleSet set = seenThrough(d, lens, lens, 1);
+  CalibrationOptions o;
+  o.refine_camera_model = CameraModelMode::Off;
+  const CalibrationResult off = calibrate(set, o);
+  EXPECT_FALSE(off.camera_model_check.has_value());
+  EXPECT_FALSE(off.camera.has_value());
+  o.refine_camera_model = CameraModelMode::On;
+  const CalibrationResult on = calibrate(set, o);
+  EXPECT_FALSE(on.camera_model_check.has_value());
+  ASSERT_TRUE(on.camera.has_value());
+  EXPECT_LT(on.camera->max_corner_shift_px, 3.0);
+  EXPECT_THROW(parseCameraModelMode("sometimes"), HandEyeError);
+  EXPECT_EQ(parseCameraModelMode(toString(CameraModelMode::Off)), CameraModelMode::Off);
 }

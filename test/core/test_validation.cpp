@@ -25,7 +25,7 @@ CalibrationOptions exact() {
 
 TEST(Validation, Eq30WithAnyReferenceSampleIsTheAveragedPrediction) {
   const SyntheticData d = test::noiseFree(handeye_ata::Setup::EyeInHand, test::farFromIdentity(), 6);
-  const TrainedModel model{d.parent_T_camera, d.anchor_T_target};
+  const TrainedModel model{d.parent_T_camera, d.anchor_T_target, std::nullopt};
   const Eigen::Isometry3d X = d.parent_T_camera.inverse();
   const auto& s = d.samples.samples;
   for (size_t j = 0; j < s.size(); ++j) {

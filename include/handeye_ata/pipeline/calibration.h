@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,14 @@ Refinement parseRefinement(const std::string& text);
 enum class StereoMode { Auto, On, Off };
 std::string toString(StereoMode mode);
 StereoMode parseStereoMode(const std::string& text);
+
+/// Whether the reprojection refinement estimates the camera models too (focal lengths, principal point, k1, k2:
+/// RefineOptions::camera_model): auto = when they predict held-out images (Eq. 30 in pixels) better than the
+/// camera file's model by the check's margin (CalibrationOptions::camera_model_check), on = always with the
+/// reprojection refinement, off = never.
+enum class CameraModelMode { Auto, On, Off };
+std::string toString(CameraModelMode mode);
+CameraModelMode parseCameraModelMode(const std::string& text);
 
 /// The accuracy a calibration is judged against (the verdict, motionVerdict): the predicted 1-sigma of the
 /// hand-eye transform on its worst axis.
@@ -80,6 +89,11 @@ struct CalibrationOptions {
   // the reprojection refinement predicts held-out samples (Eq. 30) worse by never_worse_margin and
   // never_worse_sigmas (needs the validation).
   bool reprojection_check = true;
+  // With the reprojection refinement: the camera models estimated with the hand-eye transform (CameraModelMode).
+  // auto: the refinement with them also runs, and is used only when it predicts held-out images better than the one
+  // with the file's models by never_worse_margin and never_worse_sigmas standard errors (needs the validation and
+  // never_worse_min_samples samples). The prior widths are refinement.camera_model's.
+  CameraModelMode refine_camera_model = CameraModelMode::Auto;
   // Plain camera poses whose noise the estimate kept in PnP's terms (two sigmas of one kind): the same refinement
   // with one camera sigma per kind also runs, and is used instead when the PnP groups predict held-out samples
   // (Eq. 30) worse by more than camera_noise_check_sigmas standard errors (any margin: they are extra freedom of
@@ -145,6 +159,21 @@ struct RejectedSample {
   double translation_mm = 0.0;
 };
 
+/// A camera model the reprojection refinement estimated with the hand-eye transform, against the camera file's.
+struct RefinedCamera {
+  CameraModel given;    // the samples file's camera_info
+  CameraModel refined;  // the same with the estimated fx, fy, cx, cy, k1, k2
+  // The 1-sigma of fx, fy, cx, cy (px), k1, k2 from the refinement's covariance; unset without one.
+  std::optional<Eigen::Matrix<double, 6, 1>> sigma;
+  // How far the refined model moves the pixel of each of the image's four corners (the pixel the file's model sees a
+  // ray at, against where the refined model projects that ray; core/projection.h cornerShifts), px, and the largest.
+  std::array<double, 4> corner_shifts_px{};
+  double max_corner_shift_px = 0.0;
+  std::string written_to;  // the camera_info file the caller wrote it to, when it did (handeye_calibrate)
+};
+RefinedCamera describeRefinedCamera(const CameraModel& given, const CameraModel& refined,
+                                    const std::optional<Eigen::Matrix<double, 6, 1>>& sigma);
+
 struct CalibrationResult {
   Setup setup = Setup::EyeInHand;
   std::string parent_frame;  // robot_effector (eye_in_hand) or robot_base (eye_on_base)
@@ -194,7 +223,11 @@ struct CalibrationResult {
   std::optional<PredictionCheck> start_check;         // set when the refined result was checked against its start
   std::optional<PredictionCheck> refinement_check;    // set when reprojection was checked against pose
   std::optional<PredictionCheck> camera_noise_check;  // set when PnP's terms were checked against one sigma per kind
-  RobustLoss robust_loss = RobustLoss::None;          // the refinement's loss and its scale (refine.h)
+  std::optional<PredictionCheck>
+      camera_model_check;  // set when the file's camera model was checked against a refined one
+  // The camera models the result was computed with when they were estimated (refine_camera_model): left, right.
+  std::optional<RefinedCamera> camera, camera_right;
+  RobustLoss robust_loss = RobustLoss::None;  // the refinement's loss and its scale (refine.h)
   double robust_scale = 0.0;
   std::optional<Uncertainty> uncertainty;  // set by the motion and pose refinements
   MotionDiagnostics diagnostics;

@@ -31,6 +31,12 @@ struct Fit {
   Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d anchor_T_target = Eigen::Isometry3d::Identity();
   std::optional<Eigen::Isometry3d> left_T_right;  // stereo: the one used, or the refinement's estimate
+  // reprojection with FitSettings::camera_model: the camera models estimated with it (the right one only for a right
+  // camera with corners); unset otherwise.
+  bool camera_model = false;
+  std::optional<CameraModel> camera, camera_right;
+  /// What the Eq. 30 cross-validation predicts with.
+  TrainedModel trained() const { return TrainedModel{parent_T_camera, anchor_T_target, camera}; }
 };
 
 /// What a fit may do differently from the options.
@@ -38,7 +44,13 @@ struct FitSettings {
   Refinement refine = Refinement::Pose;     // resolved: never Auto
   std::optional<NoiseSigmas> fixed_sigmas;  // use these as they are (the folds reuse the whole set's estimate)
   bool covariance = true;
+  // reprojection: the camera models' focal lengths, principal points and k1, k2 estimated too
+  // (RefineOptions::camera_model, with the prior widths of the options).
+  bool camera_model = false;
 };
+
+/// The settings that fit `fit` again on other samples: its refinement, and the camera model blocks when it had them.
+FitSettings settingsOf(const Fit& fit);
 
 /// `requested`, with Auto resolved: reprojection when the set has a camera model and target points and every
 /// sample in `use` has its corners, else pose.

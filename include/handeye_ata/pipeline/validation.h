@@ -49,6 +49,9 @@ struct Validation {
 struct TrainedModel {
   Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d anchor_T_target = Eigen::Isometry3d::Identity();
+  // The camera model the calibration estimated with it (the reprojection refinement's camera model blocks): the
+  // held-out corners are predicted through it; unset, through the samples file's.
+  std::optional<CameraModel> camera;
 };
 /// Calibrates the samples listed (indices into the SampleSet); throws HandEyeError when it cannot.
 using SubsetCalibration = std::function<TrainedModel(const std::vector<int>& train)>;
