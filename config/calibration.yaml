@@ -30,6 +30,15 @@ reprojection_check: true    # refine auto with corners: also run the pose refine
                             # reprojection one predicts held-out samples worse by never_worse_margin and
                             # never_worse_sigmas (lens distortion the camera model lacks, a board that is not
                             # flat: errors the corners' noise does not explain; needs validation.enabled)
+refine_camera_model: auto   # the reprojection refinement also estimates each camera's fx, fy, cx, cy, k1, k2
+                            # (tangential terms and k3 stay as in the file): auto (also run it, and use it only
+                            # when it predicts held-out images better by never_worse_margin and never_worse_sigmas;
+                            # needs validation.enabled) | on | off. The refined model is in the result (`camera_model`)
+                            # and handeye_calibrate writes it as a camera_info file beside --output
+camera_model_prior:         # the priors of those numbers, Gaussian at the camera file's values (0 keeps one fixed)
+  focal_fraction: 0.05      # 1-sigma of fx, fy, a fraction of the file's (unitless; 0.05 = 5 %)
+  principal_point_px: 10.0  # 1-sigma of cx, cy, px
+  radial: 0.1               # 1-sigma of k1, k2 (unitless, on normalised image coordinates)
 camera_noise_check: true    # camera poses whose noise was estimated in PnP's terms (see noise_estimation): also
                             # run the refinement with one camera sigma per kind, and use it when PnP's terms
                             # predict held-out samples worse in rotation and translation (never judged in

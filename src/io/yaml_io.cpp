@@ -618,6 +618,12 @@ void emitPredictionChecks(YAML::Emitter& out, const CalibrationResult& r) {
               "refine auto: the reprojection refinement against the pose refinement, by Eq. 30 (medians)",
               *r.refinement_check);
   }
+  if (r.camera_model_check) {
+    emitCheck(out, "camera_model_check",
+              "refine_camera_model auto: the camera file's model against one refined with the hand-eye transform, by "
+              "Eq. 30 in pixels (medians)",
+              *r.camera_model_check);
+  }
   if (r.camera_noise_check) {
     emitCheck(out, "camera_noise_check",
               "the camera noise in PnP's terms against one sigma per kind, by Eq. 30 (medians)", *r.camera_noise_check);
@@ -668,6 +674,31 @@ void emitDiagnosticsAndConsensus(YAML::Emitter& out, const CalibrationResult& r)
   }
 }
 
+// A camera model refined with the hand-eye transform: the model, the file's, the 1-sigma of its numbers, how far it
+// moves the image's corners, and the camera_info file it was written to.
+void emitRefinedCamera(YAML::Emitter& out, const char* key, const RefinedCamera& c) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  out << YAML::Comment("estimated with the hand-eye transform (refine_camera_model); K row-major, D plumb_bob");
+  out << YAML::Key << "refined" << YAML::Value;
+  emitCameraInfo(out, c.refined);
+  out << YAML::Key << "given" << YAML::Value;
+  emitCameraInfo(out, c.given);
+  if (c.sigma) {
+    out << YAML::Key << "sigma" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    const char* names[6] = {"fx", "fy", "cx", "cy", "k1", "k2"};
+    for (int k = 0; k < 6; ++k) out << YAML::Key << names[k] << YAML::Value << (*c.sigma)(k);
+    out << YAML::EndMap;
+  }
+  out << YAML::Key << "corner_shifts_px" << YAML::Value;
+  yamlEmitVector(out, c.corner_shifts_px.data(), 4);
+  out << YAML::Comment(
+      "image corners (0,0), (w-1,0), (w-1,h-1), (0,h-1): the refined model's pixel of the ray the "
+      "file's model sees there");
+  out << YAML::Key << "max_corner_shift_px" << YAML::Value << c.max_corner_shift_px;
+  if (!c.written_to.empty()) out << YAML::Key << "camera_info_file" << YAML::Value << c.written_to;
+  out << YAML::EndMap;
+}
+
 // The target pose the result implies, and every sample's residual (per camera).
 void emitTargetAndResiduals(YAML::Emitter& out, const CalibrationResult& r) {
   out << YAML::Key << "target" << YAML::Value << YAML::BeginMap;
@@ -707,6 +738,8 @@ std::string resultToYaml(const CalibrationResult& r) {
   out << YAML::Key << "stereo" << YAML::Value << r.stereo;
   if (r.left_T_right) emitStereoExtrinsic(out, r);
   emitFit(out, r);
+  if (r.camera) emitRefinedCamera(out, "camera_model", *r.camera);
+  if (r.camera_right) emitRefinedCamera(out, "camera_model_right", *r.camera_right);
   if (r.refine == Refinement::Pose || r.refine == Refinement::Reprojection) emitNoise(out, r);
   if (r.uncertainty) {
     out << YAML::Key << "uncertainty" << YAML::Value;
@@ -728,6 +761,40 @@ std::string resultToYaml(const CalibrationResult& r) {
 
 void saveResult(const std::string& path, const CalibrationResult& result) {
   writeFileAtomically(path, resultToYaml(result));
+}
+
+std::string cameraInfoYaml(const CameraModel& model, const std::string& camera_name) {
+  checkCameraModel(model, "camera model");
+  // plumb_bob with its five coefficients, the form camera_calibration writes (a model without distortion: zeros).
+  std::vector<double> D = model.distortion_model == "plumb_bob" ? model.D : std::vector<double>();
+  D.resize(5, 0.0);
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  const auto matrix = [&](const char* key, int rows, int cols, const double* row_major) {
+    out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "rows" << YAML::Value << rows << YAML::Key << "cols" << YAML::Value << cols;
+    out << YAML::Key << "data" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int k = 0; k < rows * cols; ++k) out << row_major[k];
+    out << YAML::EndSeq << YAML::EndMap;
+  };
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> K = model.K, R = Eigen::Matrix3d::Identity();
+  Eigen::Matrix<double, 3, 4, Eigen::RowMajor> P = Eigen::Matrix<double, 3, 4, Eigen::RowMajor>::Zero();
+  P.leftCols<3>() = K;
+  out << YAML::BeginMap;
+  out << YAML::Key << "image_width" << YAML::Value << model.width;
+  out << YAML::Key << "image_height" << YAML::Value << model.height;
+  out << YAML::Key << "camera_name" << YAML::Value << (camera_name.empty() ? "camera" : camera_name);
+  matrix("camera_matrix", 3, 3, K.data());
+  out << YAML::Key << "distortion_model" << YAML::Value << "plumb_bob";
+  matrix("distortion_coefficients", 1, 5, D.data());
+  matrix("rectification_matrix", 3, 3, R.data());
+  matrix("projection_matrix", 3, 4, P.data());
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+void saveCameraInfo(const std::string& path, const CameraModel& model, const std::string& camera_name) {
+  writeFileAtomically(path, cameraInfoYaml(model, camera_name));
 }
 
 namespace {

@@ -69,6 +69,17 @@ void printNoise(const CalibrationResult& r) {
 }
 
 // The setup mistakes the samples show, with the evidence and the fix (or what the search did).
+void printRefinedCamera(const char* which, const RefinedCamera& c) {
+  const Eigen::Matrix3d& K = c.refined.K;
+  const auto d = [&](size_t k) { return k < c.refined.D.size() ? c.refined.D[k] : 0.0; };
+  std::printf(
+      "%scamera model refined with the hand-eye transform: fx %.2f, fy %.2f, cx %.2f, cy %.2f px, k1 %.4f, "
+      "k2 %.4f (file: fx %.2f, fy %.2f, cx %.2f, cy %.2f); it moves the image corners by up to %.2f px\n",
+      which, K(0, 0), K(1, 1), K(0, 2), K(1, 2), d(0), d(1), c.given.K(0, 0), c.given.K(1, 1), c.given.K(0, 2),
+      c.given.K(1, 2), c.max_corner_shift_px);
+  if (!c.written_to.empty()) std::printf("%scamera_info written to %s\n", which, c.written_to.c_str());
+}
+
 void printDiagnosis(const Diagnosis& d) {
   if (d.causes.empty() && !d.note.empty()) std::printf("setup diagnosis: no mistake found; %s\n", d.note.c_str());
   for (const DiagnosedCause& c : d.causes) {
@@ -91,6 +102,18 @@ int contradictionExit(const CalibrationResult& r, const std::string& output) {
   std::cerr << kProgram << ": the samples contradict the setup: " << tools::oneLine(describeDiagnosis(r.diagnosis))
             << (output.empty() ? "" : " (the result written to " + output + " is marked so: do not use it)") << "\n";
   return 3;
+}
+
+// The checks by Eq. 30 that chose between two results, and the camera models refined with the hand-eye transform.
+void printChecks(const CalibrationResult& r) {
+  if (r.camera_model_check) std::printf("camera model: %s\n", r.camera_model_check->reason.c_str());
+  for (const auto* c : {&r.camera, &r.camera_right}) {
+    if (!*c) continue;
+    printRefinedCamera(c == &r.camera ? "" : "right ", **c);
+  }
+  if (r.refinement_check) std::printf("pixels against poses: %s\n", r.refinement_check->reason.c_str());
+  if (r.start_check) std::printf("never worse than the start: %s\n", r.start_check->reason.c_str());
+  if (r.camera_noise_check) std::printf("camera noise model: %s\n", r.camera_noise_check->reason.c_str());
 }
 
 void printResult(const CalibrationResult& r) {
@@ -133,9 +156,7 @@ void printResult(const CalibrationResult& r) {
     if (v.median_pixels) std::printf("; median %.3f px", *v.median_pixels);
     std::printf("\n");
   }
-  if (r.refinement_check) std::printf("pixels against poses: %s\n", r.refinement_check->reason.c_str());
-  if (r.start_check) std::printf("never worse than the start: %s\n", r.start_check->reason.c_str());
-  if (r.camera_noise_check) std::printf("camera noise model: %s\n", r.camera_noise_check->reason.c_str());
+  printChecks(r);
   std::printf("motion axis spread %.1f deg, largest rotation %.1f deg, largest translation %.1f mm\n",
               r.diagnostics.axis_spread_deg, r.diagnostics.max_rotation_deg, r.diagnostics.max_translation_mm);
   std::printf("verdict: %s\n", r.diagnostics.verdict.c_str());
@@ -278,6 +299,27 @@ std::vector<std::string> allRefinements(const SampleSet& set) {
   return all_refinements;
 }
 
+// The camera models refined with the hand-eye transform as camera_info files beside the result file
+// (RESULT_camera_info.yaml, RESULT_camera_info_right.yaml, RESULT without its .yaml / .yml), their paths into the
+// result.
+void writeRefinedCameras(const std::string& output, const SampleSet& set, CalibrationResult* result) {
+  std::string stem = output;
+  for (const std::string ext : {".yaml", ".yml"}) {
+    if (stem.size() > ext.size() && stem.compare(stem.size() - ext.size(), ext.size(), ext) == 0) {
+      stem.resize(stem.size() - ext.size());
+      break;
+    }
+  }
+  if (result->camera) {
+    result->camera->written_to = stem + "_camera_info.yaml";
+    saveCameraInfo(result->camera->written_to, result->camera->refined, set.frames.camera);
+  }
+  if (result->camera_right) {
+    result->camera_right->written_to = stem + "_camera_info_right.yaml";
+    saveCameraInfo(result->camera_right->written_to, result->camera_right->refined, set.frames.camera_right);
+  }
+}
+
 // One calibration, printed (with its error against the ground truth) and written to `output`; returns the exit
 // code (3 when the samples contradict the setup).
 int runOne(const SampleSet& set, const CalibrationOptions& options, const std::optional<ResultFile>& truth,
@@ -288,6 +330,7 @@ int runOne(const SampleSet& set, const CalibrationOptions& options, const std::o
   } catch (const HandEyeError& e) {
     throw HandEyeError(samples_path + ": " + e.what());
   }
+  if (!output.empty()) writeRefinedCameras(output, set, &result);
   printResult(result);
   if (truth) {
     const PoseError e = poseError(result.parent_T_camera, truth->parent_T_child);

@@ -288,3 +288,17 @@ TEST(OptionsFile, CameraSigmasOfEveryAxisAndInPnpTerms) {
         "d.yaml: noise_estimation.camera_model: unknown camera noise model 'ellipsoid' (expected pnp or isotropic)");
   }
 }
+
+TEST(OptionsFile, TheCameraModelRefinementAndItsPriors) {
+  const CalibrationOptions o = parseCalibrationOptions(
+      "refine_camera_model: on\ncamera_model_prior: {focal_fraction: 0.02, principal_point_px: 4, radial: 0}\n", "x");
+  EXPECT_EQ(o.refine_camera_model, CameraModelMode::On);
+  EXPECT_EQ(o.refinement.camera_model.focal_fraction, 0.02);
+  EXPECT_EQ(o.refinement.camera_model.principal_point_px, 4.0);
+  EXPECT_EQ(o.refinement.camera_model.radial, 0.0);
+  EXPECT_EQ(CalibrationOptions().refine_camera_model, CameraModelMode::Auto);
+  EXPECT_NE(errorOf("refine_camera_model: sometimes\n").find("refine_camera_model: unknown refine_camera_model"),
+            std::string::npos);
+  EXPECT_NE(errorOf("camera_model_prior: {focal_fraction: -0.1}\n").find("camera_model_prior.focal_fraction: must be"),
+            std::string::npos);
+}

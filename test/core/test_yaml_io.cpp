@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/yaml_util.h"
 #include "handeye_ata/io/yaml_io.h"
 #include "test_util.h"
@@ -636,4 +637,41 @@ TEST(AtomicWrite, ReplacesTheFileAndLeavesNoTemporary) {
 
 TEST(AtomicWrite, UnwritableDirectoryIsAnError) {
   EXPECT_THROW(writeFileAtomically("/proc/handeye_ata_cannot_write_here.yaml", "x"), HandEyeError);
+}
+
+TEST(ResultFile, ARefinedCameraModelIsWrittenWithHowFarItMoved) {
+  const SyntheticData d = generateSynthetic(SyntheticOptions());
+  CalibrationResult r = calibrate(d.samples, CalibrationOptions());
+  CameraModel given;
+  given.width = 640;
+  given.height = 480;
+  given.K << 800, 0, 320, 0, 800, 240, 0, 0, 1;
+  CameraModel refined = given;
+  refined.K(0, 0) = refined.K(1, 1) = 824.0;
+  refined.D = {-0.1, 0.05, 0.0, 0.0, 0.0};
+  r.camera = describeRefinedCamera(given, refined, std::nullopt);
+  r.camera->written_to = "result_camera_info.yaml";
+  TempDir dir;
+  const std::string path = dir.file("refined.yaml");
+  saveResult(path, r);
+  const YAML::Node block = YAML::LoadFile(path)["camera_model"];
+  ASSERT_TRUE(block.IsMap());
+  EXPECT_DOUBLE_EQ(block["refined"]["K"][0].as<double>(), 824.0);
+  EXPECT_DOUBLE_EQ(block["given"]["K"][0].as<double>(), 800.0);
+  EXPECT_DOUBLE_EQ(block["refined"]["D"][0].as<double>(), -0.1);
+  EXPECT_NEAR(block["max_corner_shift_px"].as<double>(), r.camera->max_corner_shift_px, 1e-9);
+  const std::array<double, 4> shifts = cornerShifts(given, refined);
+  EXPECT_DOUBLE_EQ(r.camera->max_corner_shift_px, *std::max_element(shifts.begin(), shifts.end()));
+  EXPECT_GT(r.camera->max_corner_shift_px, 1.0);
+  EXPECT_EQ(block["corner_shifts_px"].size(), 4u);
+  EXPECT_EQ(block["camera_info_file"].as<std::string>(), "result_camera_info.yaml");
+  EXPECT_FALSE(YAML::LoadFile(path)["camera_model_right"].IsDefined());
+  // The camera_info text is camera_calibration's layout.
+  const YAML::Node info = YAML::Load(cameraInfoYaml(refined, "cam"));
+  EXPECT_EQ(info["image_width"].as<int>(), 640);
+  EXPECT_EQ(info["camera_name"].as<std::string>(), "cam");
+  EXPECT_EQ(info["distortion_model"].as<std::string>(), "plumb_bob");
+  EXPECT_EQ(info["distortion_coefficients"]["cols"].as<int>(), 5);
+  EXPECT_DOUBLE_EQ(info["camera_matrix"]["data"][0].as<double>(), 824.0);
+  EXPECT_DOUBLE_EQ(info["projection_matrix"]["data"][2].as<double>(), 320.0);
 }

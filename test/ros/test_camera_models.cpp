@@ -15,8 +15,12 @@
 #include "../common/test_paths.h"
 #include "../core/test_util.h"
 #include "handeye_ata/core/error.h"
+#include "handeye_ata/core/projection.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/detection/view_model.h"
+#include "handeye_ata/io/yaml_io.h"
 #include "handeye_ata/ros/camera_models.h"
+#include "handeye_ata/ros/conversions.h"
 
 using namespace handeye_ata;
 
@@ -195,4 +199,39 @@ TEST(StereoFromCameraInfo, PairRectifiedByOpenCvGivesTheTrueExtrinsic) {
   std::string why;
   EXPECT_FALSE(leftTRightFromCameraInfo(left, right, &why).has_value());
   EXPECT_NE(why.find("right camera_info"), std::string::npos) << why;
+}
+
+TEST(CameraFiles, ARefinedCameraModelWrittenAsCameraInfoReadsBack) {
+  // What handeye_calibrate writes for a camera model refined with the hand-eye transform (io/yaml_io.h
+  // saveCameraInfo), read by camera_calibration_parsers as any camera file: the same model, its distortion
+  // coefficients padded to plumb_bob's five.
+  CameraModel model;
+  model.width = 1920;
+  model.height = 1080;
+  model.K << 1357.953, 0.0, 770.591, 0.0, 1358.791, 628.237, 0.0, 0.0, 1.0;
+  model.D = {-0.1147, 0.1702, 0.0, 0.0};
+  const std::string path = ::testing::TempDir() + "/refined_camera_info.yaml";
+  std::remove(path.c_str());
+  saveCameraInfo(path, model, "endoscope_left");
+  const sensor_msgs::CameraInfo info = readCameraFile(path);
+  EXPECT_EQ(info.width, 1920u);
+  EXPECT_EQ(info.height, 1080u);
+  EXPECT_EQ(info.distortion_model, "plumb_bob");
+  const CameraModel back = coreCameraModel(fromCameraInfo(info, path));
+  EXPECT_TRUE(back.K.isApprox(model.K, 1e-12)) << back.K;
+  ASSERT_EQ(back.D.size(), 5u);
+  for (size_t k = 0; k < 4; ++k) EXPECT_DOUBLE_EQ(back.D[k], model.D[k]);
+  EXPECT_DOUBLE_EQ(back.D[4], 0.0);
+  for (double d : cornerShifts(model, back)) EXPECT_NEAR(d, 0.0, 1e-5);  // the unprojection's tolerance
+  std::string name;
+  sensor_msgs::CameraInfo parsed;
+  ASSERT_TRUE(camera_calibration_parsers::readCalibration(path, name, parsed));
+  EXPECT_EQ(name, "endoscope_left");
+  // A model that cannot be used is refused, naming it, and nothing is written.
+  CameraModel bad = model;
+  bad.K(0, 0) = -1.0;
+  const std::string bad_path = ::testing::TempDir() + "/refused_camera_info.yaml";
+  std::remove(bad_path.c_str());
+  EXPECT_THROW(saveCameraInfo(bad_path, bad, "camera"), HandEyeError);
+  EXPECT_FALSE(std::ifstream(bad_path).good());
 }

@@ -65,6 +65,14 @@ struct ResultFile {
 std::string resultToYaml(const CalibrationResult& result);
 void saveResult(const std::string& path, const CalibrationResult& result);
 ResultFile loadResult(const std::string& path);
+
+/// A camera model as a ROS camera calibration file (camera_calibration_parsers' YAML, what camera_info_manager and
+/// cameracalibrator.py read and write): image_width, image_height, camera_name, camera_matrix, distortion_model
+/// plumb_bob with five distortion_coefficients, rectification_matrix I and projection_matrix [K | 0] (a mono camera's
+/// rectified image with the same intrinsics). Throws HandEyeError when the model cannot be used (checkCameraModel).
+std::string cameraInfoYaml(const CameraModel& model, const std::string& camera_name);
+/// The same, written atomically to `path`.
+void saveCameraInfo(const std::string& path, const CameraModel& model, const std::string& camera_name);
 ResultFile parseResult(const std::string& yaml_text, const std::string& source_name);
 
 }  // namespace handeye_ata
