@@ -41,10 +41,6 @@ std::vector<Row> rows(const SampleSet& set) {
                  configured([](CalibrationOptions* o) { o->refine_camera_model = CameraModelMode::Off; })});
   out.push_back({"default, refine_camera_model on",
                  configured([](CalibrationOptions* o) { o->refine_camera_model = CameraModelMode::On; })});
-  out.push_back({d.method + " + reprojection, refine_camera_model on", configured([](CalibrationOptions* o) {
-                   o->refine = Refinement::Reprojection;
-                   o->refine_camera_model = CameraModelMode::On;
-                 })});
   out.push_back({d.method + " + pose", configured([](CalibrationOptions* o) { o->refine = Refinement::Pose; })});
   const bool stereo = !set.samples.empty() && set.samples[0].camera_right_T_target.has_value();
   if (stereo) {

@@ -131,7 +131,7 @@ struct Uncertainty {
 /// One result against an alternative on the same samples, by the Eq. 30 cross-validation of both on the same
 /// folds: score = its prediction error over the alternative's (predictionScore), difference = the same sample by
 /// sample in standard errors (predictionDifference). It gives way to the alternative when the score exceeds
-/// 1 + never_worse_margin and the difference exceeds never_worse_sigmas. Three checks use it:
+/// 1 + never_worse_margin and the difference exceeds never_worse_sigmas. Four checks use it:
 ///  - never worse than the start (start_check): the refined result against the closed-form one it started from;
 ///  - pixels against poses (refinement_check, refine auto with corners): the reprojection refinement against
 ///    the pose refinement. The pixel likelihood takes each image's pose error to come from its corners' noise
@@ -142,10 +142,15 @@ struct Uncertainty {
 ///    target's normal and along the optical axis apart, against the isotropic model. Where a detector's errors
 ///    are not independent on those axes (a pose given at a board corner, whose tilt then moves it sideways), the
 ///    extra freedom fits the noise of these samples rather than the camera's, and held-out samples show it.
+///  - the file's camera model against one refined with the hand-eye transform (camera_model_check,
+///    refine_camera_model auto), in pixels: the file's is kept unless the refined one predicts held-out images better
+///    by the margin, each fold projecting its held-out corners through the model it estimated.
 struct PredictionCheck {
-  std::string name, alternative_name;  // as the result file writes them: refined / closed_form, reprojection / pose
-  Validation validation;               // the result's
-  Validation alternative;              // the alternative's
+  // As the result file writes them: refined / closed_form, reprojection / pose, pnp / isotropic, file_model /
+  // refined_model.
+  std::string name, alternative_name;
+  Validation validation;   // the result's
+  Validation alternative;  // the alternative's
   double score = 1.0;
   double difference_sigmas = 0.0;
   bool kept = true;  // false: the alternative was used
