@@ -797,6 +797,25 @@ void saveCameraInfo(const std::string& path, const CameraModel& model, const std
   writeFileAtomically(path, cameraInfoYaml(model, camera_name));
 }
 
+void saveResultAndCameraInfo(const std::string& path, CalibrationResult* result) {
+  std::string stem = path;
+  for (const std::string ext : {".yaml", ".yml"}) {
+    if (stem.size() > ext.size() && stem.compare(stem.size() - ext.size(), ext.size(), ext) == 0) {
+      stem.resize(stem.size() - ext.size());
+      break;
+    }
+  }
+  if (result->camera) {
+    result->camera->written_to = stem + "_camera_info.yaml";
+    saveCameraInfo(result->camera->written_to, result->camera->refined, result->child_frame);
+  }
+  if (result->camera_right) {
+    result->camera_right->written_to = stem + "_camera_info_right.yaml";
+    saveCameraInfo(result->camera_right->written_to, result->camera_right->refined, result->child_frame_right);
+  }
+  saveResult(path, *result);
+}
+
 namespace {
 
 // root[key] when present (it must then be a mapping); an undefined node otherwise.

@@ -457,7 +457,8 @@ void CalibratorNode::writeComputeResult(const CalibrationResult& result, const s
                                        describeDiagnosis(result.diagnosis) + "): "
                                  : "";
   try {
-    saveResult(settings_.result_file, result);
+    CalibrationResult written = result;  // with the paths of the refined camera models' camera_info files
+    saveResultAndCameraInfo(settings_.result_file, &written);
     res->result_file = settings_.result_file;
     res->success = true;
     const std::string symmetric = result.symmetry.note.empty() ? "" : "; symmetric target: " + result.symmetry.note;
@@ -636,7 +637,8 @@ bool CalibratorNode::onSaveCalibration(FileOperation::Request& req, FileOperatio
     return true;
   }
   try {
-    saveResult(res.path, *last_result_);
+    CalibrationResult written = *last_result_;
+    saveResultAndCameraInfo(res.path, &written);
     res.success = true;
     res.message = "result written to " + res.path;
   } catch (const std::exception& e) {

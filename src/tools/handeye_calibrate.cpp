@@ -77,7 +77,6 @@ void printRefinedCamera(const char* which, const RefinedCamera& c) {
       "k2 %.4f (file: fx %.2f, fy %.2f, cx %.2f, cy %.2f); it moves the image corners by up to %.2f px\n",
       which, K(0, 0), K(1, 1), K(0, 2), K(1, 2), d(0), d(1), c.given.K(0, 0), c.given.K(1, 1), c.given.K(0, 2),
       c.given.K(1, 2), c.max_corner_shift_px);
-  if (!c.written_to.empty()) std::printf("%scamera_info written to %s\n", which, c.written_to.c_str());
 }
 
 void printDiagnosis(const Diagnosis& d) {
@@ -299,27 +298,6 @@ std::vector<std::string> allRefinements(const SampleSet& set) {
   return all_refinements;
 }
 
-// The camera models refined with the hand-eye transform as camera_info files beside the result file
-// (RESULT_camera_info.yaml, RESULT_camera_info_right.yaml, RESULT without its .yaml / .yml), their paths into the
-// result.
-void writeRefinedCameras(const std::string& output, const SampleSet& set, CalibrationResult* result) {
-  std::string stem = output;
-  for (const std::string ext : {".yaml", ".yml"}) {
-    if (stem.size() > ext.size() && stem.compare(stem.size() - ext.size(), ext.size(), ext) == 0) {
-      stem.resize(stem.size() - ext.size());
-      break;
-    }
-  }
-  if (result->camera) {
-    result->camera->written_to = stem + "_camera_info.yaml";
-    saveCameraInfo(result->camera->written_to, result->camera->refined, set.frames.camera);
-  }
-  if (result->camera_right) {
-    result->camera_right->written_to = stem + "_camera_info_right.yaml";
-    saveCameraInfo(result->camera_right->written_to, result->camera_right->refined, set.frames.camera_right);
-  }
-}
-
 // One calibration, printed (with its error against the ground truth) and written to `output`; returns the exit
 // code (3 when the samples contradict the setup).
 int runOne(const SampleSet& set, const CalibrationOptions& options, const std::optional<ResultFile>& truth,
@@ -330,14 +308,16 @@ int runOne(const SampleSet& set, const CalibrationOptions& options, const std::o
   } catch (const HandEyeError& e) {
     throw HandEyeError(samples_path + ": " + e.what());
   }
-  if (!output.empty()) writeRefinedCameras(output, set, &result);
   printResult(result);
   if (truth) {
     const PoseError e = poseError(result.parent_T_camera, truth->parent_T_child);
     std::printf("error against ground truth: %.4f deg, %.4f mm\n", e.rotation_rad * kRadToDeg, e.translation * 1000.0);
   }
   if (!output.empty()) {
-    saveResult(output, result);
+    saveResultAndCameraInfo(output, &result);
+    for (const auto* c : {&result.camera, &result.camera_right}) {
+      if (*c) std::printf("refined camera model written to %s\n", (*c)->written_to.c_str());
+    }
     std::printf("result written to %s%s\n", output.c_str(), result.contradicted() ? " (marked: diagnosis)" : "");
   }
   return contradictionExit(result, output);

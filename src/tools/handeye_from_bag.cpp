@@ -162,7 +162,10 @@ void calibrateAndWrite(const BagCollection& collection, const NodeSettings& sett
                        const std::optional<TimeOffsetReport>& time_offset, const std::string& result_out) {
   CalibrationResult result = calibrate(collection.samples, settings.solver);
   result.time_offset = time_offset;
-  saveResult(result_out, result);
+  saveResultAndCameraInfo(result_out, &result);
+  for (const auto* c : {&result.camera, &result.camera_right}) {
+    if (*c) std::printf("refined camera model written to %s\n", (*c)->written_to.c_str());
+  }
   const Eigen::Vector3d t = result.parent_T_camera.translation();
   const Eigen::Quaterniond q = canonicalQuaternion(result.parent_T_camera.linear());
   std::printf(

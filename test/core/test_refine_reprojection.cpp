@@ -136,3 +136,24 @@ TEST(RefineReprojection, EstimatesTheCameraModelWithTheHandEyeTransform) {
   options.camera_model.radial = -1.0;
   EXPECT_THROW(refineReprojection(data, d.parent_T_camera, d.anchor_T_target, options), HandEyeError);
 }
+
+TEST(RefineReprojection, EstimatesBothCameraModelsOfAStereoPair) {
+  // Exact corners of both cameras, the files' focal lengths 1 % long (left) and short (right): each camera's blocks
+  // find its own lens, with the extrinsic.
+  SyntheticOptions o = pixelOptions(handeye_ata::Setup::EyeInHand, true, 7);
+  o.num_poses = 20;
+  const SyntheticData d = generateSynthetic(o);
+  ReprojectionData data = reprojectionData(d);
+  const CameraModel lens = data.camera;
+  data.camera.K(0, 0) *= 1.01;
+  data.camera_right->K(1, 1) *= 0.99;
+  RefineOptions options;
+  options.camera_model.estimate = true;
+  const RefineOutput out = refineReprojection(data, d.parent_T_camera, d.anchor_T_target, options);
+  ASSERT_TRUE(out.camera.has_value());
+  ASSERT_TRUE(out.camera_right.has_value());
+  EXPECT_NEAR(out.camera->model.K(0, 0), lens.K(0, 0), 0.5);
+  EXPECT_NEAR(out.camera_right->model.K(1, 1), lens.K(1, 1), 0.5);
+  ASSERT_TRUE(out.left_T_right.has_value());
+  EXPECT_POSE_NEAR(*out.left_T_right, *d.samples.left_T_right, 1e-3, 1e-4);
+}

@@ -666,6 +666,13 @@ TEST(ResultFile, ARefinedCameraModelIsWrittenWithHowFarItMoved) {
   EXPECT_EQ(block["corner_shifts_px"].size(), 4u);
   EXPECT_EQ(block["camera_info_file"].as<std::string>(), "result_camera_info.yaml");
   EXPECT_FALSE(YAML::LoadFile(path)["camera_model_right"].IsDefined());
+  // Written with the result: the camera_info file beside it, its path in the result.
+  r.camera->written_to.clear();
+  const std::string beside = dir.file("run.yaml");
+  saveResultAndCameraInfo(beside, &r);
+  EXPECT_EQ(r.camera->written_to, dir.file("run_camera_info.yaml"));
+  EXPECT_EQ(YAML::LoadFile(beside)["camera_model"]["camera_info_file"].as<std::string>(), r.camera->written_to);
+  EXPECT_DOUBLE_EQ(YAML::LoadFile(r.camera->written_to)["camera_matrix"]["data"][0].as<double>(), 824.0);
   // The camera_info text is camera_calibration's layout.
   const YAML::Node info = YAML::Load(cameraInfoYaml(refined, "cam"));
   EXPECT_EQ(info["image_width"].as<int>(), 640);

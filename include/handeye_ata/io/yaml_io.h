@@ -73,6 +73,10 @@ ResultFile loadResult(const std::string& path);
 std::string cameraInfoYaml(const CameraModel& model, const std::string& camera_name);
 /// The same, written atomically to `path`.
 void saveCameraInfo(const std::string& path, const CameraModel& model, const std::string& camera_name);
+/// saveResult, and beside the result file (RESULT_camera_info.yaml and RESULT_camera_info_right.yaml, RESULT the path
+/// without its .yaml / .yml) the camera models refined with the hand-eye transform as camera_info files, named after
+/// the result's camera frames; their paths go into the result (RefinedCamera::written_to) before it is written.
+void saveResultAndCameraInfo(const std::string& path, CalibrationResult* result);
 ResultFile parseResult(const std::string& yaml_text, const std::string& source_name);
 
 }  // namespace handeye_ata
