@@ -35,6 +35,9 @@ refine_camera_model: auto   # the reprojection refinement also estimates each ca
                             # when it predicts held-out images better by never_worse_margin and never_worse_sigmas;
                             # needs validation.enabled) | on | off. The refined model is in the result (`camera_model`)
                             # and handeye_calibrate writes it as a camera_info file beside --output
+camera_model_warning_sigmas: 5.0  # auto with the file's model kept: warn when the model refined on every sample is
+                            # further than this many of its own sigmas from the file's in fx, fy, cx, cy, k1 or k2...
+camera_model_warning_px: 1.0  # ...and moves an image corner by more than this, px
 camera_model_prior:         # the priors of those numbers, Gaussian at the camera file's values (0 keeps one fixed)
   focal_fraction: 0.05      # 1-sigma of fx, fy, a fraction of the file's (unitless; 0.05 = 5 %)
   principal_point_px: 10.0  # 1-sigma of cx, cy, px

@@ -670,6 +670,35 @@ void settle(Job* job, const PredictionCheck& c, Fit* alternative) {
   job->validated = c.alternative;
 }
 
+// The file's camera model kept, but the one refined on every sample far from it in its own uncertainty: held-out images
+// may not show a focal error (where every view sees the target from about one distance, the hand-eye translation along
+// the optical axis takes it up), so the user hears of it.
+void warnAboutAFarCameraModel(Job* job, const Fit& refined) {
+  if (!refined.refined || !refined.refined->camera || !refined.refined->camera->sigma || !job->set.camera_info) return;
+  const EstimatedCamera& e = *refined.refined->camera;
+  const Intrinsics file = intrinsicsOf(*job->set.camera_info), fitted = intrinsicsOf(e.model);
+  const Eigen::Matrix<double, 6, 1> d =
+      (Eigen::Matrix<double, 6, 1>() << fitted.fx - file.fx, fitted.fy - file.fy, fitted.cx - file.cx,
+       fitted.cy - file.cy, fitted.k1 - file.k1, fitted.k2 - file.k2)
+          .finished();
+  double worst = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    const double sigma = (*e.sigma)(k);
+    if (sigma > 0.0) worst = std::max(worst, std::abs(d(k)) / sigma);
+  }
+  const std::array<double, 4> shifts = cornerShifts(*job->set.camera_info, e.model);
+  const double shift = *std::max_element(shifts.begin(), shifts.end());
+  const CalibrationOptions& o = job->options;
+  if (!(worst > o.camera_model_warning_sigmas) || !(shift > o.camera_model_warning_px)) return;
+  job->warnings.push_back(
+      "the camera model refined with the hand-eye transform is " + formatFixed(worst, 1) +
+      " of its sigmas from the camera file's (fx " + formatFixed(fitted.fx, 1) + " against " + formatFixed(file.fx, 1) +
+      " px, it moves the image's corners by up to " + formatFixed(shift, 1) +
+      " px) but does not predict held-out images better, so the file's is used: if the camera was refocused or its "
+      "file lacks distortion, check it (refine_camera_model: on, or calibrate the camera again); views from several "
+      "distances let held-out images tell");
+}
+
 // refine_camera_model auto with the reprojection refinement: the camera models estimated with the hand-eye transform
 // are used only when they predict held-out images (Eq. 30 in pixels, each fold's own estimate of the models) better
 // than the file's by the check's margin and beyond the folds' chance (PredictionCheck, the file's model the one kept
@@ -710,6 +739,7 @@ void checkCameraModelRefinement(Job* job) {
     c.reason = "refined the camera model with the hand-eye transform: it predicts held-out images at " + ratio +
                ", better by " + formatFixed(c.difference_sigmas, 1) + " standard errors";
   }
+  if (c.kept) warnAboutAFarCameraModel(job, refined);
   settle(job, c, &refined);
   job->result.camera_model_check = std::move(c);
 }

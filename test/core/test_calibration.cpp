@@ -584,10 +584,10 @@ CameraModel staleModel(const CameraModel& truth, double focal_scale) {
   return m;
 }
 
-// An eye-in-hand session as one records it to calibrate: the camera aimed at a 24 x 18 cm board from 0.30 to 0.60 m,
-// tilted up to 35 deg from its normal in any direction, rolled up to 30 deg, the optical axis within 4 cm of the
-// board's centre; robot noise 0.05 deg / 0.2 mm.
-SyntheticOptions cameraModelSession(uint64_t seed, int poses = 14) {
+// An eye-in-hand session as one records it to calibrate: the camera aimed at a 24 x 18 cm board from 0.45 m +- the
+// spread, tilted up to 35 deg from its normal in any direction, rolled up to 30 deg, the optical axis within 4 cm of
+// the board's centre; robot noise 0.05 deg / 0.2 mm.
+SyntheticOptions cameraModelSession(uint64_t seed, double distance_spread_m = 0.15, int poses = 14) {
   const Eigen::Isometry3d effector_T_camera =
       makePose(Eigen::Vector3d(2.0, -1.2, 0.7), Eigen::Vector3d(0.03, -0.02, 0.05));
   const Eigen::Isometry3d base_T_target = makePose(Eigen::Vector3d(0.3, -0.2, 0.1), Eigen::Vector3d(0.6, 0.1, 0.2));
@@ -600,7 +600,7 @@ SyntheticOptions cameraModelSession(uint64_t seed, int poses = 14) {
   for (int i = 0; i < poses; ++i) {
     const double tilt = 35.0 / kRadToDeg * std::sqrt(0.5 * (u(rng) + 1.0)), azimuth = M_PI * u(rng);
     const Eigen::Vector3d aim(0.04 * u(rng), 0.04 * u(rng), 0.0);  // where the optical axis meets the board
-    const double distance = 0.45 + 0.15 * u(rng);
+    const double distance = 0.45 + distance_spread_m * u(rng);
     const Eigen::Vector3d position =
         aim - distance * Eigen::Vector3d(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth),
                                          std::cos(tilt));
@@ -699,6 +699,7 @@ TEST(Calibration, ARightCameraModelIsKept) {
     EXPECT_TRUE(r.camera_model_check->kept) << seed << ": " << r.camera_model_check->reason;
     EXPECT_TRUE(contains(r.camera_model_check->reason, "kept the camera file's model"));
     EXPECT_FALSE(r.camera.has_value()) << seed;
+    for (const auto& w : r.diagnostics.warnings) EXPECT_FALSE(contains(w, "of its sigmas from the camera file's")) << w;
   }
   // Off: no check; on: refined without one.
   const SyntheticData d = generateSynthetic(cameraModelSession(1));
@@ -716,4 +717,23 @@ TEST(Calibration, ARightCameraModelIsKept) {
   EXPECT_LT(on.camera->max_corner_shift_px, 3.0);
   EXPECT_THROW(parseCameraModelMode("sometimes"), HandEyeError);
   EXPECT_EQ(parseCameraModelMode(toString(CameraModelMode::Off)), CameraModelMode::Off);
+}
+
+TEST(Calibration, AStaleCameraModelTheHeldOutImagesCannotTellIsWarnedAbout) {
+  // Every view from one distance: a focal error is taken up by the hand-eye translation along the optical axis and
+  // hardly shows in held-out images. Where the check then keeps the file's model, the refined one's distance from it
+  // in its own sigmas is said in a warning.
+  int kept = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    const SyntheticData d = generateSynthetic(cameraModelSession(seed, 0.0));
+    const CameraModel lens = radialLens(*d.samples.camera_info);
+    const CalibrationResult r = calibrate(seenThrough(d, lens, staleModel(lens, 1.03), seed), CalibrationOptions());
+    ASSERT_TRUE(r.camera_model_check.has_value());
+    bool warned = false;
+    for (const auto& w : r.diagnostics.warnings) warned |= contains(w, "of its sigmas from the camera file's");
+    if (!r.camera_model_check->kept) continue;
+    ++kept;
+    EXPECT_TRUE(warned) << seed;
+  }
+  EXPECT_GT(kept, 0);
 }

@@ -94,6 +94,10 @@ struct CalibrationOptions {
   // with the file's models by never_worse_margin and never_worse_sigmas standard errors (needs the validation and
   // never_worse_min_samples samples). The prior widths are refinement.camera_model's.
   CameraModelMode refine_camera_model = CameraModelMode::Auto;
+  // auto, the file's model kept: a warning when the model refined on every sample is further from the file's than
+  // this many of its own sigmas in some number (fx, fy, cx, cy, k1, k2) and moves an image corner by more than this.
+  double camera_model_warning_sigmas = 5.0;
+  double camera_model_warning_px = 1.0;
   // Plain camera poses whose noise the estimate kept in PnP's terms (two sigmas of one kind): the same refinement
   // with one camera sigma per kind also runs, and is used instead when the PnP groups predict held-out samples
   // (Eq. 30) worse by more than camera_noise_check_sigmas standard errors (any margin: they are extra freedom of
