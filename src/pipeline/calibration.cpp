@@ -821,26 +821,27 @@ void noiseWarnings(Job* job) {
 
 // Poses visited more than once (RevisitOptions): the pose refinement's covariance widened by what the revisit model
 // adds to it, the sandwich of the independent weighting (both linearised at the result, so that the refinement's own
-// covariance, which agrees with the model's to a few per cent, keeps its exact value when no pose is revisited).
+// covariance, which agrees with the model's to a few per cent, keeps its exact value when no pose is revisited). The
+// right camera's covariance takes the same widening through the rig (its hand-eye part; the extrinsic's is unchanged).
 void revisitUncertainty(Job* job) {
   CalibrationResult& result = job->result;
   const RevisitOptions& o = job->options.revisits;
   if (!result.uncertainty || result.refine != Refinement::Pose || !(o.correlation > 0.0)) return;
   try {
+    bool estimated = false;
     DesignState state = designStateFromResult(job->set, result);
-    // The correlation the revisits show, where there are enough of them; else the given one.
-    const std::optional<double> estimated =
-        estimateRevisitCorrelation(state.setup, state.samples, state.parent_T_camera, state.anchor_T_target,
-                                   o.repeat_rotation_deg, o.repeat_translation_mm);
-    NextPoseOptions model_options;
-    model_options.revisit_correlation = estimated ? *estimated : o.correlation;
-    model_options.repeat_rotation_deg = o.repeat_rotation_deg;
-    model_options.repeat_translation_mm = o.repeat_translation_mm;
+    const NextPoseOptions model_options = withRevisitModel(NextPoseOptions(), state, o, true, &estimated);
     const InformationModel model(std::move(state), model_options);
     const int used = static_cast<int>(model.state().samples.size());
     if (model.distinctPoses() == used) return;
     const Matrix6d widening = model.equalWeightCovariance() - model.independentCovariance();
     result.uncertainty = makeUncertainty(result.uncertainty->covariance + widening, result.uncertainty->reduced_chi2);
+    if (result.uncertainty_right && result.left_T_right) {
+      const Matrix6d right = rightHandEyeCovariance(result.parent_T_camera, *result.left_T_right, widening,
+                                                    Matrix6d::Zero(), Matrix6d::Zero());
+      result.uncertainty_right =
+          makeUncertainty(result.uncertainty_right->covariance + right, result.uncertainty_right->reduced_chi2);
+    }
     result.noise.notes.push_back(
         std::to_string(used) + " samples at " + std::to_string(model.distinctPoses()) +
         " distinct poses: the covariance counts a revisit as repeating " +

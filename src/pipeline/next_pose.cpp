@@ -144,6 +144,21 @@ std::optional<double> estimateRevisitCorrelation(Setup setup, const std::vector<
   return rho;
 }
 
+NextPoseOptions withRevisitModel(NextPoseOptions options, const DesignState& state, const RevisitOptions& revisits,
+                                 bool estimate, bool* estimated) {
+  options.revisit_correlation = revisits.correlation;
+  options.repeat_rotation_deg = revisits.repeat_rotation_deg;
+  options.repeat_translation_mm = revisits.repeat_translation_mm;
+  std::optional<double> rho;
+  if (estimate) {
+    rho = estimateRevisitCorrelation(state.setup, state.samples, state.parent_T_camera, state.anchor_T_target,
+                                     revisits.repeat_rotation_deg, revisits.repeat_translation_mm);
+  }
+  if (rho) options.revisit_correlation = *rho;
+  if (estimated) *estimated = rho.has_value();
+  return options;
+}
+
 int distinctPoses(const std::vector<Sample>& samples, double repeat_rotation_deg, double repeat_translation_mm) {
   std::vector<Eigen::Isometry3d> poses;
   for (const Sample& s : samples) poses.push_back(s.base_T_effector);

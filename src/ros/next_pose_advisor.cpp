@@ -121,16 +121,16 @@ std::optional<Suggestion> NextPoseAdvisor::compute(const State& st, std::string*
   try {
     const bool stereo = settings_.stereo();
     std::optional<DesignState> design;
-    if (st.result && resultStillApplies(st.set, st.result_stamps)) {
+    const bool calibrated = st.result && resultStillApplies(st.set, st.result_stamps);
+    if (calibrated) {
       design = designStateFromResult(st.set, *st.result);
     } else {
       design = designStateFromGuess(st.set, n.prior_hand_eye, settings_.solver.refinement.sigmas,
                                     stereo && !st.set.samples.empty() && st.set.samples[0].camera_right_T_target);
     }
-    NextPoseOptions options = n.options;  // revisits scored by the model the calibration's covariance uses
-    options.revisit_correlation = settings_.solver.revisits.correlation;
-    options.repeat_rotation_deg = settings_.solver.revisits.repeat_rotation_deg;
-    options.repeat_translation_mm = settings_.solver.revisits.repeat_translation_mm;
+    // Revisits scored by the model the calibration's covariance uses: its rho estimated from the revisits when a
+    // calibration places the samples' target poses and there are enough of them, else the configured one.
+    const NextPoseOptions options = withRevisitModel(n.options, *design, settings_.solver.revisits, calibrated);
     const InformationModel model(*design, options);
     std::optional<Eigen::AlignedBox3d> box = n.box;
     if (!st.taught.empty() || (n.workspace == WorkspaceKind::Box && !box)) box = taughtBox(st.taught);

@@ -12,6 +12,7 @@
 #include "handeye_ata/core/synthetic.h"
 #include "handeye_ata/pipeline/calibration.h"
 #include "handeye_ata/pipeline/next_pose.h"
+#include "handeye_ata/solvers/refine.h"
 #include "test_util.h"
 
 namespace handeye_ata {
@@ -217,32 +218,53 @@ TEST(NextPose, ARevisitIsWorthWhatTheRevisitModelSays) {
 }
 
 // The reported covariance under the same model: every pose visited twice with the same errors (a revisit that repeats
-// it all) is no more certain than one visit each; with independent visits (correlation 0) it is sqrt(2) more.
+// it all) is no more certain than one visit each; with independent visits (correlation 0) it is sqrt(2) more. On a
+// stereo rig the right camera's covariance takes the same widening through the rig.
 TEST(NextPose, TheReportedCovarianceCountsARevisitAsTheModelDoes) {
-  const SyntheticData d = generateSynthetic(noisy(false, 8, 13));
-  SampleSet twice = d.samples;
-  for (const Sample& sample : d.samples.samples) {
-    Sample again = sample;
-    again.stamp += 1000.0;
-    twice.samples.push_back(again);
-  }
-  CalibrationOptions o = poseRefinement();
-  o.refine = Refinement::Pose;
-  o.refinement.noise.mode = SigmaMode::Fixed;
-  const CalibrationResult once = calibrate(d.samples, o);
-  ASSERT_TRUE(once.uncertainty);
-  for (const double rho : {0.0, 1.0}) {
-    o.revisits.correlation = rho;
-    const CalibrationResult r = calibrate(twice, o);
-    ASSERT_TRUE(r.uncertainty);
-    ASSERT_EQ(r.samples_used, 16);
+  for (const bool stereo : {false, true}) {
+    const SyntheticData d = generateSynthetic(noisy(stereo, 8, 13));
+    SampleSet twice = d.samples;
+    for (const Sample& sample : d.samples.samples) {
+      Sample again = sample;
+      again.stamp += 1000.0;
+      twice.samples.push_back(again);
+    }
+    CalibrationOptions o = poseRefinement();
+    o.refine = Refinement::Pose;
+    o.refinement.noise.mode = SigmaMode::Fixed;
+    const CalibrationResult once = calibrate(d.samples, o);
+    ASSERT_TRUE(once.uncertainty);
+    std::vector<CalibrationResult> results;
+    for (const double rho : {0.0, 1.0}) {
+      o.revisits.correlation = rho;
+      const CalibrationResult r = calibrate(twice, o);
+      ASSERT_TRUE(r.uncertainty);
+      ASSERT_EQ(r.samples_used, 16);
+      ASSERT_EQ(r.uncertainty_right.has_value(), stereo);
+      for (int k = 0; k < 3; ++k) {
+        // The duplicates leave the residuals as they are; the reduced chi-square changes only by the degrees of
+        // freedom.
+        const double rotation = r.uncertainty->sigma_rotation_deg(k) / once.uncertainty->sigma_rotation_deg(k);
+        const double translation = r.uncertainty->sigma_translation_mm(k) / once.uncertainty->sigma_translation_mm(k);
+        const double expected = rho == 1.0 ? 1.0 : std::sqrt(0.5);
+        EXPECT_NEAR(rotation, expected, 0.15 * expected) << "rho " << rho << " axis " << k << " stereo " << stereo;
+        EXPECT_NEAR(translation, expected, 0.15 * expected) << "rho " << rho << " axis " << k << " stereo " << stereo;
+      }
+      results.push_back(r);
+    }
+    if (!stereo) continue;
+    // rho 1 against rho 0 (no widening): the right camera's covariance grows by the left's growth through the rig.
+    const CalibrationResult &independent = results[0], &repeated = results[1];
+    ASSERT_TRUE(repeated.left_T_right);
+    const Matrix6d growth = repeated.uncertainty->covariance - independent.uncertainty->covariance;
+    const Matrix6d right_growth = repeated.uncertainty_right->covariance - independent.uncertainty_right->covariance;
+    const Matrix6d expected_growth = rightHandEyeCovariance(repeated.parent_T_camera, *repeated.left_T_right, growth,
+                                                            Matrix6d::Zero(), Matrix6d::Zero());
+    EXPECT_GT(growth.trace(), 0.2 * independent.uncertainty->covariance.trace());
+    EXPECT_LT((right_growth - expected_growth).norm(), 1e-6 * expected_growth.norm());
     for (int k = 0; k < 3; ++k) {
-      // The duplicates leave the residuals as they are; the reduced chi-square changes only by the degrees of freedom.
-      const double rotation = r.uncertainty->sigma_rotation_deg(k) / once.uncertainty->sigma_rotation_deg(k);
-      const double translation = r.uncertainty->sigma_translation_mm(k) / once.uncertainty->sigma_translation_mm(k);
-      const double expected = rho == 1.0 ? 1.0 : std::sqrt(0.5);
-      EXPECT_NEAR(rotation, expected, 0.15 * expected) << "rho " << rho << " axis " << k;
-      EXPECT_NEAR(translation, expected, 0.15 * expected) << "rho " << rho << " axis " << k;
+      EXPECT_GT(repeated.uncertainty_right->sigma_translation_mm(k),
+                1.2 * independent.uncertainty_right->sigma_translation_mm(k));
     }
   }
 }
@@ -301,6 +323,33 @@ TEST(NextPose, TheRevisitCorrelationIsEstimatedFromRepeatedVisits) {
   EXPECT_LT(*estimate(fresh, 3), 0.4);
   EXPECT_FALSE(estimate(fresh, 11));  // 10 revisits only
   EXPECT_FALSE(estimate(std::vector<Sample>(d.samples.samples.begin(), d.samples.samples.end()), 1));  // none
+
+  // The model the calibration's covariance and the advisor take: the estimate where there is one, else the setting.
+  RevisitOptions revisits;
+  revisits.correlation = 0.3;
+  revisits.repeat_rotation_deg = 2.0;
+  revisits.repeat_translation_mm = 3.0;
+  auto model = [&](const std::vector<Sample>& samples, bool calibrated, bool* estimated) {
+    DesignState state;
+    state.parent_T_camera = d.parent_T_camera;
+    state.anchor_T_target = d.anchor_T_target;
+    state.samples = samples;
+    return withRevisitModel(NextPoseOptions(), state, revisits, calibrated, estimated);
+  };
+  bool estimated = false;
+  EXPECT_NEAR(model(repeated, true, &estimated).revisit_correlation, 1.0, 1e-9);
+  EXPECT_TRUE(estimated);
+  EXPECT_LT(model(fresh, true, &estimated).revisit_correlation, 0.4);
+  EXPECT_NE(model(fresh, true, &estimated).revisit_correlation, revisits.correlation);
+  EXPECT_TRUE(estimated);
+  const NextPoseOptions guessed = model(repeated, false, &estimated);  // no calibration places the targets
+  EXPECT_EQ(guessed.revisit_correlation, revisits.correlation);
+  EXPECT_FALSE(estimated);
+  EXPECT_EQ(guessed.repeat_rotation_deg, revisits.repeat_rotation_deg);
+  EXPECT_EQ(guessed.repeat_translation_mm, revisits.repeat_translation_mm);
+  const std::vector<Sample> once(d.samples.samples.begin(), d.samples.samples.end());
+  EXPECT_EQ(model(once, true, &estimated).revisit_correlation, revisits.correlation);
+  EXPECT_FALSE(estimated);
 }
 
 TEST(NextPose, TheGoalReachedMeansNoMoreSamplesHelp) {

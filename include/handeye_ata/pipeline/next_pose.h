@@ -21,7 +21,8 @@
 // candidate adds what that model says: a new pose its full L, a revisit the increase of the factor
 // 1 / (rho + (1 - rho) / (m + 1)) - 1 / (rho + (1 - rho) / m) (small), and a candidate near a taken pose a blend of the
 // two weighted by exp(-d^2 / 2), d its distance to that pose in units of the repeatability. The calibration estimates
-// rho from the revisits where there are enough (estimateRevisitCorrelation); the advisor uses the configured one.
+// rho from the revisits where there are enough (estimateRevisitCorrelation), and the advisor scores a calibrated
+// design with the same rho (withRevisitModel).
 //
 // Criteria on that 6x6 covariance C, in the units of the goal W = diag(1/goal_rotation x3, 1/goal_translation x3):
 //   a_optimal: trace(W C W) (the summed variances, rotation against translation weighted by the goal);
@@ -115,6 +116,13 @@ DesignState designStateFromResult(const SampleSet& set, const CalibrationResult&
 /// mean implied pose. Throws HandEyeError when there is no sample yet (nothing tells where the target is).
 DesignState designStateFromGuess(const SampleSet& set, const Eigen::Isometry3d& parent_T_camera_guess,
                                  const NoiseSigmas& sigmas, bool stereo);
+
+/// The revisit model of a design: `options` with the repeatability of `revisits` and its correlation, or, when
+/// `estimate` and the design's samples hold enough revisits, the correlation they show (estimateRevisitCorrelation,
+/// which needs the design to be a calibration's: the implied target poses scatter by the noise only there).
+/// `estimated`, when given, says which was used. The calibration's covariance and the advisor both take it.
+NextPoseOptions withRevisitModel(NextPoseOptions options, const DesignState& state, const RevisitOptions& revisits,
+                                 bool estimate, bool* estimated = nullptr);
 
 class InformationModel {
  public:
