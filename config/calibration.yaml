@@ -45,7 +45,7 @@ revisits:                   # samples taken again at one pose (within the robot'
                             # there, the camera's view-dependent bias); the pose refinement's covariance is widened to
                             # what its equal weighting gives under it (0 = visits independent, the covariance as is);
                             # with 3 revisits or more the correlation they show is used instead (the result's notes
-                            # say which)
+                            # say which), by the calibration and by the node's next-pose advisor alike
   repeat_rotation_deg: 0.5  # deg; samples closer than this rotation and this translation are one pose
   repeat_translation_mm: 0.5  # mm
 
