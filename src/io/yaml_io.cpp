@@ -364,7 +364,16 @@ void emitNoise(YAML::Emitter& out, const CalibrationResult& r) {
   }
   if (r.refine == Refinement::Reprojection) out << YAML::Key << "pixel_px" << YAML::Value << r.sigmas.pixel_px;
   out << YAML::EndMap;
-  if (n.mode == SigmaMode::Fixed) return;
+  if (n.mode == SigmaMode::Fixed) {
+    // Sigmas used as they are (given so, or fixed by a choice the notes tell): no estimate, but what was decided.
+    if (n.notes.empty()) return;
+    out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
+    out << YAML::Comment("the sigmas were used as they are; how they came to be");
+    out << YAML::Key << "notes" << YAML::Value << YAML::BeginSeq;
+    for (const auto& note : n.notes) out << note;
+    out << YAML::EndSeq << YAML::EndMap;
+    return;
+  }
   out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
   out << YAML::Comment("the sigmas estimated from the residuals (variance components), group by group");
   out << YAML::Key << "iterations" << YAML::Value << n.iterations;

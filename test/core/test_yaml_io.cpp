@@ -504,6 +504,29 @@ TEST(ResultFile, TheNoiseBlockHasThePnpSigmasAndTheMergedGroups) {
   EXPECT_FALSE(file["noise"]["groups"]["camera_rotation"]["merged_into"].IsDefined());
 }
 
+// Sigmas used as they are still say how they came to be (a split of inseparable noise chosen by cross-validation, a
+// revisit widening): the notes are written without an estimate's groups; with neither, there is no noise block.
+TEST(ResultFile, FixedSigmasKeepTheirNotes) {
+  const SyntheticData d = generateSynthetic(SyntheticOptions());
+  CalibrationResult r = calibrate(d.samples, CalibrationOptions());
+  r.noise.mode = SigmaMode::Fixed;
+  r.noise.notes = {"robot_rotation / camera_rotation: split chosen by a test"};
+  TempDir dir;
+  const std::string path = dir.file("fixed.yaml");
+  saveResult(path, r);
+  YAML::Node file = YAML::LoadFile(path);
+  EXPECT_EQ(file["sigmas"]["mode"].as<std::string>(), "fixed");
+  ASSERT_TRUE(file["noise"]["notes"].IsSequence());
+  ASSERT_EQ(file["noise"]["notes"].size(), 1u);
+  EXPECT_EQ(file["noise"]["notes"][0].as<std::string>(), r.noise.notes[0]);
+  EXPECT_FALSE(file["noise"]["groups"].IsDefined());
+  EXPECT_POSE_NEAR(loadResult(path).parent_T_child, r.parent_T_camera, 1e-11, 1e-11);  // the file still reads
+  r.noise.notes.clear();
+  saveResult(path, r);
+  file = YAML::LoadFile(path);
+  EXPECT_FALSE(file["noise"].IsDefined());
+}
+
 TEST(ResultFile, TimeOffsetBlockRoundTrips) {
   const SyntheticData d = generateSynthetic(SyntheticOptions());
   CalibrationResult r = calibrate(d.samples, CalibrationOptions());
