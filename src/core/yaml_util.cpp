@@ -283,6 +283,33 @@ void emitPose(YAML::Emitter& out, const Eigen::Isometry3d& pose) {
   out << YAML::EndMap;
 }
 
+std::string cameraCalibrationYaml(const CameraCalibrationFields& c) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  const auto matrix = [&](const char* key, int rows, int cols, const double* row_major) {
+    out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "rows" << YAML::Value << rows << YAML::Key << "cols" << YAML::Value << cols;
+    out << YAML::Key << "data" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int k = 0; k < rows * cols; ++k) out << row_major[k];
+    out << YAML::EndSeq << YAML::EndMap;
+  };
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> K = c.K, R = c.R;
+  out << YAML::BeginMap;
+  out << YAML::Key << "image_width" << YAML::Value << c.image_width;
+  out << YAML::Key << "image_height" << YAML::Value << c.image_height;
+  out << YAML::Key << "camera_name" << YAML::Value << (c.camera_name.empty() ? "camera" : c.camera_name);
+  matrix("camera_matrix", 3, 3, K.data());
+  out << YAML::Key << "distortion_model" << YAML::Value << c.distortion_model;
+  matrix("distortion_coefficients", 1, static_cast<int>(c.D.size()), c.D.data());
+  matrix("rectification_matrix", 3, 3, R.data());
+  if (c.P) {
+    const Eigen::Matrix<double, 3, 4, Eigen::RowMajor> P = *c.P;
+    matrix("projection_matrix", 3, 4, P.data());
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
 void writeFileAtomically(const std::string& path, const std::string& content) {
   namespace fs = std::filesystem;
   const fs::path target(path);

@@ -9,6 +9,7 @@
 
 #include "handeye_ata/core/error.h"
 #include "handeye_ata/core/se3.h"
+#include "handeye_ata/core/yaml_util.h"
 #include "yaml_fields.h"
 
 namespace handeye_ata {
@@ -150,28 +151,16 @@ PinholeCamera makePinholeCamera(int width, int height, double fx, double fy, dou
 }
 
 std::string cameraCalibrationToYaml(const CameraCalibration& c) {
-  YAML::Emitter out;
-  out.SetDoublePrecision(12);
-  const auto matrix = [&](const char* key, int rows, int cols, const double* row_major) {
-    out << YAML::Key << key << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "rows" << YAML::Value << rows << YAML::Key << "cols" << YAML::Value << cols;
-    out << YAML::Key << "data" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (int k = 0; k < rows * cols; ++k) out << row_major[k];
-    out << YAML::EndSeq << YAML::EndMap;
-  };
-  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> K = c.K, R = c.R;
-  const Eigen::Matrix<double, 3, 4, Eigen::RowMajor> P = c.P;
-  out << YAML::BeginMap;
-  out << YAML::Key << "image_width" << YAML::Value << c.image_width;
-  out << YAML::Key << "image_height" << YAML::Value << c.image_height;
-  out << YAML::Key << "camera_name" << YAML::Value << (c.camera_name.empty() ? "camera" : c.camera_name);
-  matrix("camera_matrix", 3, 3, K.data());
-  out << YAML::Key << "distortion_model" << YAML::Value << c.distortion_model;
-  matrix("distortion_coefficients", 1, static_cast<int>(c.D.size()), c.D.data());
-  matrix("rectification_matrix", 3, 3, R.data());
-  if (c.has_projection) matrix("projection_matrix", 3, 4, P.data());
-  out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
+  CameraCalibrationFields f;
+  f.camera_name = c.camera_name;
+  f.image_width = c.image_width;
+  f.image_height = c.image_height;
+  f.K = c.K;
+  f.distortion_model = c.distortion_model;
+  f.D = c.D;
+  f.R = c.R;
+  if (c.has_projection) f.P = c.P;
+  return cameraCalibrationYaml(f);
 }
 
 ModelCorners cornersInSampleModel(const PinholeCamera& camera, const std::vector<cv::Point2d>& pixels) {

@@ -774,32 +774,17 @@ void saveResult(const std::string& path, const CalibrationResult& result) {
 
 std::string cameraInfoYaml(const CameraModel& model, const std::string& camera_name) {
   checkCameraModel(model, "camera model");
+  CameraCalibrationFields c;
+  c.camera_name = camera_name;
+  c.image_width = model.width;
+  c.image_height = model.height;
+  c.K = model.K;
   // plumb_bob with its five coefficients, the form camera_calibration writes (a model without distortion: zeros).
-  std::vector<double> D = model.distortion_model == "plumb_bob" ? model.D : std::vector<double>();
-  D.resize(5, 0.0);
-  YAML::Emitter out;
-  out.SetDoublePrecision(12);
-  const auto matrix = [&](const char* key, int rows, int cols, const double* row_major) {
-    out << YAML::Key << key << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "rows" << YAML::Value << rows << YAML::Key << "cols" << YAML::Value << cols;
-    out << YAML::Key << "data" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (int k = 0; k < rows * cols; ++k) out << row_major[k];
-    out << YAML::EndSeq << YAML::EndMap;
-  };
-  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> K = model.K, R = Eigen::Matrix3d::Identity();
-  Eigen::Matrix<double, 3, 4, Eigen::RowMajor> P = Eigen::Matrix<double, 3, 4, Eigen::RowMajor>::Zero();
-  P.leftCols<3>() = K;
-  out << YAML::BeginMap;
-  out << YAML::Key << "image_width" << YAML::Value << model.width;
-  out << YAML::Key << "image_height" << YAML::Value << model.height;
-  out << YAML::Key << "camera_name" << YAML::Value << (camera_name.empty() ? "camera" : camera_name);
-  matrix("camera_matrix", 3, 3, K.data());
-  out << YAML::Key << "distortion_model" << YAML::Value << "plumb_bob";
-  matrix("distortion_coefficients", 1, 5, D.data());
-  matrix("rectification_matrix", 3, 3, R.data());
-  matrix("projection_matrix", 3, 4, P.data());
-  out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
+  c.D = model.distortion_model == "plumb_bob" ? model.D : std::vector<double>();
+  c.D.resize(5, 0.0);
+  c.P = Eigen::Matrix<double, 3, 4>::Zero();
+  c.P->leftCols<3>() = model.K;
+  return cameraCalibrationYaml(c);
 }
 
 void saveCameraInfo(const std::string& path, const CameraModel& model, const std::string& camera_name) {

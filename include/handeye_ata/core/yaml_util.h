@@ -7,7 +7,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "handeye_ata/core/error.h"
 
@@ -26,6 +28,23 @@ struct YamlFieldError : HandEyeError {
 constexpr size_t kMaxDataFileBytes = size_t(256) << 20;
 constexpr size_t kMaxSettingsFileBytes = size_t(1) << 20;
 constexpr size_t kMaxImageFileBytes = size_t(256) << 20;
+
+/// What camera_calibration's YAML file (the one camera_calibration_parsers reads and writes, and ROS camera drivers
+/// load) holds for one camera: pixels of the image, K, the distortion model and its coefficients, the rectification
+/// R and, when known, the projection P.
+struct CameraCalibrationFields {
+  std::string camera_name = "camera";
+  int image_width = 0;
+  int image_height = 0;
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  std::string distortion_model = "plumb_bob";
+  std::vector<double> D;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  std::optional<Eigen::Matrix<double, 3, 4>> P;  // unset: no projection_matrix
+};
+
+/// Their text: each matrix {rows, cols, data} row-major, numbers to 12 significant digits.
+std::string cameraCalibrationYaml(const CameraCalibrationFields& c);
 
 /// Checks that `path` is a regular file of at most `max_bytes` (never blocks: a named pipe or a device is
 /// refused before anything is read); returns its size. HandEyeError "PATH: ..." otherwise.
