@@ -51,7 +51,7 @@ class Session {
   Session(const GuidedScene& scene, const GuidedBenchOptions& options, int seed)
       : scene_(scene), options_(options), seed_(seed) {
     set_.setup = Setup::EyeInHand;
-    set_.left_T_right = scene.left_T_right;  // the stereo calibration's (exact here)
+    if (scene.right) set_.left_T_right = scene.left_T_right;  // the stereo calibration's (exact here)
   }
 
   bool visible(const Vector4d& q) const {
@@ -59,7 +59,7 @@ class Session {
         scene_.parent_T_camera.inverse() * scene_.chain.forward(q).inverse() * scene_.base_T_target;
     ViewLimits view = options_.next.view;
     return targetInView(scene_.left, left, scene_.target, view) &&
-           targetInView(scene_.right, scene_.left_T_right.inverse() * left, scene_.target, view);
+           (!scene_.right || targetInView(*scene_.right, scene_.left_T_right.inverse() * left, scene_.target, view));
   }
 
   // Visits the pose: a sample when the target is in view, then a calibration from the third sample on. `key` >= 0
@@ -82,7 +82,7 @@ class Session {
       s.stamp = poses_;
       s.base_T_effector = scene_.chain.forward(reported);
       s.camera_T_target = left;
-      s.camera_right_T_target = right;
+      if (scene_.right) s.camera_right_T_target = right;  // drawn either way: mono and stereo share the stream
       set_.samples.push_back(s);
       // A pose is the same when its true joints are (a workspace pose, or a pattern pose clipped to the same place).
       if (std::none_of(sampled_.begin(), sampled_.end(), [&](const Vector4d& p) { return (p - q).norm() < 1e-12; }))
@@ -160,9 +160,10 @@ std::vector<Row> runGuided(const GuidedScene& scene, const GuidedBenchOptions& o
     int key = startKey(o);
     if (!session.set().samples.empty()) {
       const auto t0 = std::chrono::steady_clock::now();
-      const DesignState state = session.result() ? designStateFromResult(session.set(), *session.result())
-                                                 : designStateFromGuess(session.set(), scene.prior_guess,
-                                                                        o.calibration.refinement.sigmas, true);
+      const DesignState state = session.result()
+                                    ? designStateFromResult(session.set(), *session.result())
+                                    : designStateFromGuess(session.set(), scene.prior_guess,
+                                                           o.calibration.refinement.sigmas, scene.right.has_value());
       const InformationModel model(state, o.next);
       const std::vector<Candidate> candidates =
           workspace.empty() ? sampleRcmCandidates(scene.chain, scene.limits, std::nullopt, o.candidates, rng)
@@ -449,9 +450,10 @@ void writeCoverageTable(std::ostream& md, const std::map<std::string, Curve>& cu
 
 // guided_summary.md: the setting, the curves, the poses to each level and the suggestion time.
 std::string summaryMarkdown(const std::map<std::string, Curve>& curves, const GuidedBenchOptions& o,
-                            const std::vector<double>& suggest_ms) {
+                            const std::vector<double>& suggest_ms, bool stereo) {
   std::ostringstream md;
-  md << "Simulated ECM, " << o.seeds << " seeds (" << o.first_seed << " to " << o.first_seed + o.seeds - 1 << "), "
+  md << "Simulated ECM (" << (stereo ? "stereo" : "mono") << " camera), " << o.seeds << " seeds (" << o.first_seed
+     << " to " << o.first_seed + o.seeds - 1 << "), "
      << (o.workspace_poses > 0 ? "a fixed workspace of " + std::to_string(o.workspace_poses) +
                                      " poses per seed (guided scores them all, random picks among them), "
                                : std::to_string(o.candidates) + " candidates per suggestion, ")
@@ -465,8 +467,8 @@ std::string summaryMarkdown(const std::map<std::string, Curve>& curves, const Gu
   writeLevelsTable(md, curves, o);
   writeCoverageTable(md, curves);
   md << "\nSuggestion time (" << (o.workspace_poses > 0 ? o.workspace_poses : o.candidates)
-     << " candidates, the view check of both cameras included): median " << formatFixed(medianOf(suggest_ms), 1)
-     << " ms over " << suggest_ms.size() << " suggestions.\n";
+     << " candidates, the view check of " << (stereo ? "both cameras" : "the camera") << " included): median "
+     << formatFixed(medianOf(suggest_ms), 1) << " ms over " << suggest_ms.size() << " suggestions.\n";
   return md.str();
 }
 
@@ -478,7 +480,7 @@ void runGuidedBench(const GuidedScene& scene, const GuidedBenchOptions& o, const
   const Runs runs = runAllSeeds(scene, o, csv, &suggest_ms);
   std::map<std::string, Curve> curves;
   for (const auto& name : kStrategies) curves[name] = summarise(runs.at(name));
-  const std::string md = summaryMarkdown(curves, o, suggest_ms);
+  const std::string md = summaryMarkdown(curves, o, suggest_ms, scene.right.has_value());
   std::ofstream(out_dir + "/guided_summary.md") << md;
   std::cout << md;
 }

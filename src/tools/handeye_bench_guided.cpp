@@ -59,6 +59,8 @@ Eigen::Isometry3d targetPose(const YAML::Node& root, const std::string& source, 
 int main(int argc, char** argv) {
   std::string out_dir = ".", profile, criterion = "a_optimal";
   GuidedBenchOptions o;
+  double camera_rotation_deg = GuidedScene().camera_noise_rotation_deg;
+  double camera_translation_mm = 1000.0 * GuidedScene().camera_noise_translation_m;
   po::options_description desc(
       "handeye_bench_guided: guided poses (the next-best pose) against random poses and easy_handeye's 17-pose\n"
       "pattern adapted to the RCM, on the simulated ECM of a simulator profile; writes guided_trials.csv and\n"
@@ -76,7 +78,11 @@ int main(int argc, char** argv) {
       "systematic", po::bool_switch(&o.systematic),
       "each visit of a workspace pose repeats its first visit's errors (needs --workspace-poses)")(
       "revisit-correlation", po::value(&o.next.revisit_correlation)->default_value(o.next.revisit_correlation),
-      "the advisor's next_pose.revisit_correlation (0..1)");
+      "the advisor's next_pose.revisit_correlation (0..1)")(
+      "camera-noise-rotation-deg", po::value(&camera_rotation_deg)->default_value(camera_rotation_deg),
+      "1-sigma of each camera pose's rotation per axis, deg")(
+      "camera-noise-translation-mm", po::value(&camera_translation_mm)->default_value(camera_translation_mm),
+      "1-sigma of each camera pose's translation per axis, mm");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, desc), vm);
@@ -102,7 +108,11 @@ int main(int argc, char** argv) {
     };
     if (key(root, "robot.model", profile).as<std::string>() != "ecm")
       throw HandEyeError(profile + ": robot.model: ecm expected");
+    if (!(camera_rotation_deg >= 0.0) || !(camera_translation_mm >= 0.0))
+      throw HandEyeError("--camera-noise-rotation-deg, --camera-noise-translation-mm: must be 0 or more");
     GuidedScene scene;
+    scene.camera_noise_rotation_deg = camera_rotation_deg;
+    scene.camera_noise_translation_m = camera_translation_mm / 1000.0;
     const double yaw = number(root, "robot.yaw_deg", profile) * kDegToRad;
     const double pitch = number(root, "robot.pitch_deg", profile) * kDegToRad;
     const Eigen::Vector2d insertion = yamlVector<2>(key(root, "robot.insertion_mm", profile), profile) / 1000.0;
@@ -115,7 +125,8 @@ int main(int argc, char** argv) {
     scene.parent_T_camera = parsePose(key(root, "hand_eye", profile), profile + ": hand_eye");
     scene.left_T_right = parsePose(key(root, "camera.left_T_right", profile), profile + ": camera.left_T_right");
     scene.left = camera(file("camera.left_file"));
-    scene.right = camera(file("camera.right_file"));
+    if (!key(root, "camera.right_file", profile).as<std::string>().empty())
+      scene.right = camera(file("camera.right_file"));
     scene.target = targetOutline(loadTarget(file("target.file")));
     scene.base_T_target = targetPose(root, profile, scene.target.centre);
     o.next.view.margin_px = number(root, "camera.margin_px", profile);

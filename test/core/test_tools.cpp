@@ -339,3 +339,35 @@ TEST(HandeyeTimeOffset, EstimatesTheOffsetOfTwoCsvStreamsAndWritesTheResult) {
   }
   for (const auto& f : {robot, camera, out}) std::filesystem::remove(f);
 }
+
+// handeye_bench_guided on a mono profile (camera.right_file ""), with the camera noise given on the command line:
+// every strategy runs and the summary says the camera is mono; a negative noise is refused.
+TEST(HandeyeBenchGuided, RunsAMonoProfile) {
+  const std::string package = handeye_ata::test::packageDir();
+  std::string profile = readTextFile(package + "/config/simulation/ecm.yaml");
+  const std::string right = "right_file: config/simulation/endoscope_right.yaml";
+  ASSERT_NE(profile.find(right), std::string::npos);
+  profile.replace(profile.find(right), right.size(), "right_file: \"\"");
+  for (const std::string relative : {"config/simulation/endoscope_left.yaml", "config/targets/"}) {
+    const size_t at = profile.find(relative);
+    ASSERT_NE(at, std::string::npos) << relative;
+    profile.replace(at, relative.size(), package + "/" + relative);
+  }
+  const std::string dir = tempPath("guided_mono");
+  std::filesystem::create_directories(dir);
+  writeFileAtomically(dir + "/mono.yaml", profile);
+  const std::string tool = handeye_ata::test::toolPath("handeye_bench_guided");
+  const std::string common = tool + " --profile " + dir + "/mono.yaml --out-dir " + dir +
+                             " --seeds 2 --max-poses 6 --workspace-poses 60 --camera-noise-translation-mm 0.37";
+  CommandRun r = run(common + " --camera-noise-rotation-deg 0.15");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string summary = readTextFile(dir + "/guided_summary.md");
+  EXPECT_NE(summary.find("(mono camera)"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("the view check of the camera included"), std::string::npos);
+  for (const char* strategy : {"| guided |", "| random |", "| easy_handeye |"})
+    EXPECT_NE(summary.find(strategy), std::string::npos) << strategy;
+  r = run(common + " --camera-noise-rotation-deg -1");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("--camera-noise-rotation-deg"), std::string::npos) << r.out;
+  std::filesystem::remove_all(dir);
+}

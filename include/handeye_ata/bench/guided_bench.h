@@ -43,7 +43,8 @@ struct GuidedScene {
   Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();  // the truth
   Eigen::Isometry3d base_T_target = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d left_T_right = Eigen::Isometry3d::Identity();
-  CameraModel left, right;
+  CameraModel left;
+  std::optional<CameraModel> right;  // unset: a mono camera
   TargetOutline target;
   double camera_noise_rotation_deg = 0.05;
   double camera_noise_translation_m = 0.0001;
