@@ -81,6 +81,10 @@ class Session {
       Sample s;
       s.stamp = poses_;
       s.base_T_effector = scene_.chain.forward(reported);
+      if (scene_.pose_error_rotation_rad > 0.0 || scene_.pose_error_translation_m > 0.0) {
+        s.base_T_effector =
+            withNoise(s.base_T_effector, scene_.pose_error_rotation_rad, scene_.pose_error_translation_m, rng);
+      }
       s.camera_T_target = left;
       if (scene_.right) s.camera_right_T_target = right;  // drawn either way: mono and stereo share the stream
       set_.samples.push_back(s);

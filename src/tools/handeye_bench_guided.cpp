@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
   GuidedBenchOptions o;
   double camera_rotation_deg = GuidedScene().camera_noise_rotation_deg;
   double camera_translation_mm = 1000.0 * GuidedScene().camera_noise_translation_m;
+  double pose_rotation_deg = 0.0, pose_translation_mm = 0.0;
+  bool validation = false;
   po::options_description desc(
       "handeye_bench_guided: guided poses (the next-best pose) against random poses and easy_handeye's 17-pose\n"
       "pattern adapted to the RCM, on the simulated ECM of a simulator profile; writes guided_trials.csv and\n"
@@ -82,7 +84,13 @@ int main(int argc, char** argv) {
       "camera-noise-rotation-deg", po::value(&camera_rotation_deg)->default_value(camera_rotation_deg),
       "1-sigma of each camera pose's rotation per axis, deg")(
       "camera-noise-translation-mm", po::value(&camera_translation_mm)->default_value(camera_translation_mm),
-      "1-sigma of each camera pose's translation per axis, mm");
+      "1-sigma of each camera pose's translation per axis, mm")(
+      "pose-error-rotation-deg", po::value(&pose_rotation_deg)->default_value(0.0),
+      "1-sigma per pose and axis of an error of the reported effector pose in its own frame, on top of the "
+      "profile's joint errors, deg")("pose-error-translation-mm", po::value(&pose_translation_mm)->default_value(0.0),
+                                     "likewise in translation, mm")(
+      "validation", po::bool_switch(&validation),
+      "calibrate with the Eq. 30 checks on (validation.enabled, as the node does; off by default here for speed)");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, desc), vm);
@@ -108,11 +116,17 @@ int main(int argc, char** argv) {
     };
     if (key(root, "robot.model", profile).as<std::string>() != "ecm")
       throw HandEyeError(profile + ": robot.model: ecm expected");
-    if (!(camera_rotation_deg >= 0.0) || !(camera_translation_mm >= 0.0))
-      throw HandEyeError("--camera-noise-rotation-deg, --camera-noise-translation-mm: must be 0 or more");
+    if (!(camera_rotation_deg >= 0.0) || !(camera_translation_mm >= 0.0) || !(pose_rotation_deg >= 0.0) ||
+        !(pose_translation_mm >= 0.0)) {
+      throw HandEyeError(
+          "--camera-noise-rotation-deg, --camera-noise-translation-mm, --pose-error-rotation-deg, "
+          "--pose-error-translation-mm: must be 0 or more");
+    }
     GuidedScene scene;
     scene.camera_noise_rotation_deg = camera_rotation_deg;
     scene.camera_noise_translation_m = camera_translation_mm / 1000.0;
+    scene.pose_error_rotation_rad = pose_rotation_deg * kDegToRad;
+    scene.pose_error_translation_m = pose_translation_mm / 1000.0;
     const double yaw = number(root, "robot.yaw_deg", profile) * kDegToRad;
     const double pitch = number(root, "robot.pitch_deg", profile) * kDegToRad;
     const Eigen::Vector2d insertion = yamlVector<2>(key(root, "robot.insertion_mm", profile), profile) / 1000.0;
@@ -135,7 +149,7 @@ int main(int argc, char** argv) {
     scene.prior_guess = makePose(Eigen::Vector3d(0.0, 0.0, M_PI / 2), Eigen::Vector3d::Zero());
     o.next.prior_rotation_deg = 2.0;  // and how far it may be off (config/demo_auto.yaml)
     o.next.prior_translation_mm = 5.0;
-    o.calibration.validation.enabled = false;
+    o.calibration.validation.enabled = validation;
     // The same revisit model in the calibration's covariance as in the advisor's scoring.
     o.calibration.revisits.correlation = o.next.revisit_correlation;
     o.calibration.revisits.repeat_rotation_deg = o.next.repeat_rotation_deg;

@@ -39,7 +39,11 @@ struct GuidedScene {
   RcmChain chain;
   JointLimits limits;
   Vector4d start = Vector4d::Zero();
-  Vector4d joint_error = Vector4d::Zero();                            // 1-sigma per pose: rad, rad, m, rad
+  Vector4d joint_error = Vector4d::Zero();  // 1-sigma per pose: rad, rad, m, rad
+  // 1-sigma per pose and axis of an error of the reported effector pose in its own frame, on top of the joints'
+  // (an arm whose error is not in its joints alone): rad, m.
+  double pose_error_rotation_rad = 0.0;
+  double pose_error_translation_m = 0.0;
   Eigen::Isometry3d parent_T_camera = Eigen::Isometry3d::Identity();  // the truth
   Eigen::Isometry3d base_T_target = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d left_T_right = Eigen::Isometry3d::Identity();
