@@ -358,7 +358,8 @@ TEST(HandeyeBenchGuided, RunsAMonoProfile) {
   writeFileAtomically(dir + "/mono.yaml", profile);
   const std::string tool = handeye_ata::test::toolPath("handeye_bench_guided");
   const std::string common = tool + " --profile " + dir + "/mono.yaml --out-dir " + dir +
-                             " --seeds 2 --max-poses 6 --workspace-poses 60 --camera-noise-translation-mm 0.37";
+                             " --seeds 2 --max-poses 6 --workspace-poses 60 --camera-noise-translation-mm 0.37 "
+                             "--pose-error-translation-mm 0.3";
   CommandRun r = run(common + " --camera-noise-rotation-deg 0.15");
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string summary = readTextFile(dir + "/guided_summary.md");
