@@ -326,6 +326,9 @@ class RqtHandeye(unittest.TestCase):
                      60, 'rqt_handeye to follow /gui_check_eye_on_hand')
             gui = [n for n in subscribers('/gui_check_eye_on_hand/status') if n.startswith('/rqt_handeye')]
             self.assertEqual(len(gui), 1)
+            # Its subscriptions register one by one: the next pose's may come a moment after the status's.
+            wait_for(lambda: gui[0] in subscribers('/gui_check_eye_on_hand/next_pose'), 30,
+                     'rqt_handeye to subscribe to /gui_check_eye_on_hand/next_pose')
             self.assertIn(gui[0], subscribers('/gui_check_eye_on_hand/next_pose'))
             self.assertIsNone(launch.proc.poll())
             # The node selector lists both calibrators and stays on the one it follows.
