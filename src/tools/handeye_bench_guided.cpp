@@ -54,6 +54,39 @@ Eigen::Isometry3d targetPose(const YAML::Node& root, const std::string& source, 
   return T;
 }
 
+// The scene of a simulator profile (robot.model ecm): joint ranges and errors, the truth, the cameras and the target;
+// the view limits into the advisor's options.
+GuidedScene sceneFromProfile(const std::string& profile, GuidedBenchOptions* o) {
+  const YAML::Node root = loadYamlMapping(readTextFile(profile), profile);
+  const fs::path package = fs::absolute(profile).parent_path().parent_path().parent_path();
+  auto file = [&](const std::string& path) {
+    const std::string p = key(root, path, profile).as<std::string>();
+    return fs::path(p).is_absolute() ? p : (package / p).string();
+  };
+  if (key(root, "robot.model", profile).as<std::string>() != "ecm")
+    throw HandEyeError(profile + ": robot.model: ecm expected");
+  GuidedScene scene;
+  const double yaw = number(root, "robot.yaw_deg", profile) * kDegToRad;
+  const double pitch = number(root, "robot.pitch_deg", profile) * kDegToRad;
+  const Eigen::Vector2d insertion = yamlVector<2>(key(root, "robot.insertion_mm", profile), profile) / 1000.0;
+  const double roll = number(root, "robot.roll_deg", profile) * kDegToRad;
+  scene.limits.lower = Vector4d(-yaw, -pitch, insertion(0), -roll);
+  scene.limits.upper = Vector4d(yaw, pitch, insertion(1), roll);
+  scene.start = 0.5 * (scene.limits.lower + scene.limits.upper);
+  const Vector4d e = yamlVector<4>(key(root, "robot.joint_error", profile), profile);
+  scene.joint_error = Vector4d(e(0) * kDegToRad, e(1) * kDegToRad, e(2) / 1000.0, e(3) * kDegToRad);
+  scene.parent_T_camera = parsePose(key(root, "hand_eye", profile), profile + ": hand_eye");
+  scene.left_T_right = parsePose(key(root, "camera.left_T_right", profile), profile + ": camera.left_T_right");
+  scene.left = camera(file("camera.left_file"));
+  if (!key(root, "camera.right_file", profile).as<std::string>().empty())
+    scene.right = camera(file("camera.right_file"));
+  scene.target = targetOutline(loadTarget(file("target.file")));
+  scene.base_T_target = targetPose(root, profile, scene.target.centre);
+  o->next.view.margin_px = number(root, "camera.margin_px", profile);
+  o->next.view.max_obliquity_deg = number(root, "camera.max_obliquity_deg", profile);
+  return scene;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -108,43 +141,17 @@ int main(int argc, char** argv) {
     if (o.seeds < 1 || o.max_poses < 3 || o.candidates < 1)
       throw HandEyeError("--seeds, --max-poses (>= 3), --candidates: too small");
     if (o.systematic && o.workspace_poses <= 0) throw HandEyeError("--systematic needs --workspace-poses");
-    const YAML::Node root = loadYamlMapping(readTextFile(profile), profile);
-    const fs::path package = fs::absolute(profile).parent_path().parent_path().parent_path();
-    auto file = [&](const std::string& path) {
-      const std::string p = key(root, path, profile).as<std::string>();
-      return fs::path(p).is_absolute() ? p : (package / p).string();
-    };
-    if (key(root, "robot.model", profile).as<std::string>() != "ecm")
-      throw HandEyeError(profile + ": robot.model: ecm expected");
+    GuidedScene scene = sceneFromProfile(profile, &o);
     if (!(camera_rotation_deg >= 0.0) || !(camera_translation_mm >= 0.0) || !(pose_rotation_deg >= 0.0) ||
         !(pose_translation_mm >= 0.0)) {
       throw HandEyeError(
           "--camera-noise-rotation-deg, --camera-noise-translation-mm, --pose-error-rotation-deg, "
           "--pose-error-translation-mm: must be 0 or more");
     }
-    GuidedScene scene;
     scene.camera_noise_rotation_deg = camera_rotation_deg;
     scene.camera_noise_translation_m = camera_translation_mm / 1000.0;
     scene.pose_error_rotation_rad = pose_rotation_deg * kDegToRad;
     scene.pose_error_translation_m = pose_translation_mm / 1000.0;
-    const double yaw = number(root, "robot.yaw_deg", profile) * kDegToRad;
-    const double pitch = number(root, "robot.pitch_deg", profile) * kDegToRad;
-    const Eigen::Vector2d insertion = yamlVector<2>(key(root, "robot.insertion_mm", profile), profile) / 1000.0;
-    const double roll = number(root, "robot.roll_deg", profile) * kDegToRad;
-    scene.limits.lower = Vector4d(-yaw, -pitch, insertion(0), -roll);
-    scene.limits.upper = Vector4d(yaw, pitch, insertion(1), roll);
-    scene.start = 0.5 * (scene.limits.lower + scene.limits.upper);
-    const Vector4d e = yamlVector<4>(key(root, "robot.joint_error", profile), profile);
-    scene.joint_error = Vector4d(e(0) * kDegToRad, e(1) * kDegToRad, e(2) / 1000.0, e(3) * kDegToRad);
-    scene.parent_T_camera = parsePose(key(root, "hand_eye", profile), profile + ": hand_eye");
-    scene.left_T_right = parsePose(key(root, "camera.left_T_right", profile), profile + ": camera.left_T_right");
-    scene.left = camera(file("camera.left_file"));
-    if (!key(root, "camera.right_file", profile).as<std::string>().empty())
-      scene.right = camera(file("camera.right_file"));
-    scene.target = targetOutline(loadTarget(file("target.file")));
-    scene.base_T_target = targetPose(root, profile, scene.target.centre);
-    o.next.view.margin_px = number(root, "camera.margin_px", profile);
-    o.next.view.max_obliquity_deg = number(root, "camera.max_obliquity_deg", profile);
     // The nominal mount: the camera turned 90 deg about the shaft (config/demo_auto.yaml's prior_hand_eye).
     scene.prior_guess = makePose(Eigen::Vector3d(0.0, 0.0, M_PI / 2), Eigen::Vector3d::Zero());
     o.next.prior_rotation_deg = 2.0;  // and how far it may be off (config/demo_auto.yaml)
