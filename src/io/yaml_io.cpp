@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <sstream>
 
 #include "handeye_ata/core/error.h"
@@ -792,13 +793,9 @@ void saveCameraInfo(const std::string& path, const CameraModel& model, const std
 }
 
 void saveResultAndCameraInfo(const std::string& path, CalibrationResult* result) {
-  std::string stem = path;
-  for (const std::string ext : {".yaml", ".yml"}) {
-    if (stem.size() > ext.size() && stem.compare(stem.size() - ext.size(), ext.size(), ext) == 0) {
-      stem.resize(stem.size() - ext.size());
-      break;
-    }
-  }
+  std::filesystem::path base(path);
+  if (base.extension() == ".yaml" || base.extension() == ".yml") base.replace_extension();
+  const std::string stem = base.string();
   if (result->camera) {
     result->camera->written_to = stem + "_camera_info.yaml";
     saveCameraInfo(result->camera->written_to, result->camera->refined, result->child_frame);
